@@ -1,0 +1,10 @@
+add_executable(tubescope
+  main.cc
+  info_command.cc
+  planned_commands.cc
+  summary_format.cc)
+target_include_directories(tubescope PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(tubescope PRIVATE tubescope::reports tubescope::analysis
+                                        tubescope::acquisition tubescope::calibration
+                                        tubescope::core CLI11::CLI11)
+tubescope_warnings(tubescope)

@@ -1,0 +1,21 @@
+// Subcommands of `tubescope`. Each RegisterX adds its CLI11 subcommand and, when it is
+// chosen, sets `action` to the typed call that does the work (libraries do the work;
+// app/ only parses arguments and prints).
+#pragma once
+
+#include <functional>
+
+namespace CLI {
+class App;
+}
+
+namespace tubescope::app {
+
+// Returns the process exit code (0 ok, 1 runtime failure).
+using Action = std::function<int()>;
+
+void RegisterInfo(CLI::App& app, Action& action);
+// Subcommands whose work lands with later issues: registered with their options.
+void RegisterPlanned(CLI::App& app, Action& action);
+
+}  // namespace tubescope::app

@@ -1,0 +1,90 @@
+// Subcommands registered with their options now; the work behind each lands with its issue.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "app/commands.h"
+
+namespace tubescope::app {
+namespace {
+
+CLI::App* Planned(CLI::App& app, Action& action, const std::string& name,
+                  const std::string& description, const std::string& issue) {
+  auto* cmd = app.add_subcommand(name, description);
+  cmd->callback([&action, name, issue] {
+    action = [name, issue] {
+      std::fprintf(stderr,
+                   "tubescope: error: '%s' is not available in this build yet (tracked as issue "
+                   "%s)\n",
+                   name.c_str(), issue.c_str());
+      return 1;
+    };
+  });
+  return cmd;
+}
+
+}  // namespace
+
+void RegisterPlanned(CLI::App& app, Action& action) {
+  // Option storage lives as long as the CLI::App (static: main owns one app per process).
+  static std::string s_out, s_preset = "default", s_truth, s_record, s_csv, s_rig, s_frames_range,
+                     s_pair;
+  static int s_frames = 12, s_jobs = 0, s_frame = -1, s_count = 0;
+  static unsigned s_seed = 1;
+  static double s_interval = 0;
+  static bool s_force = false;
+
+  auto* demo = Planned(app, action, "demo",
+                       "Simulate a short record, calibrate, process, export and print metrics",
+                       "5");
+  demo->add_option("--out", s_out, "Folder for the demo record (default: a temporary folder)");
+
+  auto* sim = Planned(app, action, "simulate",
+                      "Render a synthetic test record with ground truth beside it", "3");
+  sim->add_option("--out", s_out, "Record folder to create")->required();
+  sim->add_option("--preset", s_preset, "Scene preset (docs/simulator.md)");
+  sim->add_option("--frames", s_frames, "Number of frames");
+  sim->add_option("--seed", s_seed, "Random seed (same seed, same bytes)");
+  sim->add_option("--truth", s_truth, "Ground-truth folder (default <record>/../<name>.truth)");
+
+  auto* cal = Planned(app, action, "calibrate",
+                      "Calibrate both stereo pairs and the world frame from calibration/", "4");
+  cal->add_option("record", s_record, "Test record folder")->required();
+
+  auto* proc = Planned(app, action, "process",
+                       "Reconstruct, correct, mesh and measure every frame (resumable)", "5");
+  proc->add_option("record", s_record, "Test record folder")->required();
+  proc->add_option("--frames", s_frames_range, "Frame range A:B");
+  proc->add_option("--jobs", s_jobs, "Worker threads (0 = all cores)");
+  proc->add_flag("--force", s_force, "Redo frames that are already done");
+
+  auto* exp = Planned(app, action, "export", "Export the diameter measurements as CSV", "5");
+  exp->add_option("record", s_record, "Test record folder")->required();
+  exp->add_option("--csv", s_csv, "CSV file to write")->required();
+
+  auto* rep = Planned(app, action, "report", "Write the HTML report with charts and renderings",
+                      "7");
+  rep->add_option("record", s_record, "Test record folder")->required();
+  rep->add_option("--out", s_out, "Report folder (default results/report)");
+
+  auto* view = Planned(app, action, "view", "Interactive 3D viewer of the meshes", "7");
+  view->add_option("record", s_record, "Test record folder")->required();
+  view->add_option("--frame", s_frame, "Frame to show first");
+
+  auto* acq = Planned(app, action, "acquire", "Capture synchronized shots from the rig's cameras",
+                      "6");
+  acq->add_option("--rig", s_rig, "rig.yaml")->required();
+  acq->add_option("--out", s_out, "Record folder")->required();
+  acq->add_option("--interval", s_interval, "Seconds between shots (default from rig.yaml)");
+  acq->add_option("--count", s_count, "Number of shots (0 = until stopped)");
+
+  auto* mon = Planned(app, action, "monitor",
+                      "Acquire (or follow a record) and process each shot as it lands", "6");
+  mon->add_option("--rig", s_rig, "rig.yaml")->required();
+  mon->add_option("--out", s_out, "Record folder")->required();
+  (void)s_pair;
+}
+
+}  // namespace tubescope::app

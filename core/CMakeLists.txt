@@ -1,0 +1,17 @@
+configure_file(version.cc.in ${CMAKE_CURRENT_BINARY_DIR}/version.cc @ONLY)
+
+tubescope_library(core
+  SOURCES
+    csv.cc
+    error.cc
+    log.cc
+    record_summary.cc
+    rig.cc
+    store.cc
+    store_schema.cc
+    test_record.cc
+    ${CMAKE_CURRENT_BINARY_DIR}/version.cc
+  PUBLIC_DEPS
+    Eigen3::Eigen fmt::fmt
+  PRIVATE_DEPS
+    opencv_core SQLite::SQLite3 spdlog::spdlog Threads::Threads)

@@ -1,0 +1,90 @@
+// The rig description (rig.yaml of a test record): cameras, stereo pairs, boards,
+// specimen and lasers. Loaded with cv::FileStorage and validated completely.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace tubescope {
+
+enum class Side { kLeft, kRight };
+enum class BoardType { kChessboard, kCirclesAsymmetric };
+
+std::string ToString(Side side);
+std::string ToString(BoardType type);
+
+struct Board {
+  BoardType type = BoardType::kChessboard;
+  int cols = 9;            // inner corners (chessboard) or circles per row
+  int rows = 6;
+  double square_mm = 25.;  // square size, or circle spacing
+};
+
+struct Camera {
+  std::string id;      // e.g. "cam0"; used in file names
+  std::string pair;    // stereo pair id, e.g. "A"
+  Side side = Side::kLeft;
+  std::string serial;  // GigE Vision serial number (may be empty for replayed records)
+};
+
+struct StereoPair {
+  std::string id;
+  int left = -1;   // index into Rig::cameras
+  int right = -1;
+};
+
+struct Box {
+  Eigen::Vector3d min = Eigen::Vector3d::Zero();
+  Eigen::Vector3d max = Eigen::Vector3d::Zero();
+  bool Contains(const Eigen::Vector3d& p) const {
+    return (p.array() >= min.array()).all() && (p.array() <= max.array()).all();
+  }
+};
+
+struct Specimen {
+  double nominal_diameter_mm = 0.;
+  Eigen::Vector3d up_world{0., -1., 0.};   // unit, base to top (approximate)
+  Eigen::Vector3d base_point_world = Eigen::Vector3d::Zero();
+  std::vector<double> sections_mm;         // heights above the base plane
+  Box roi_world;                           // pass-through box
+  std::optional<double> height_mm;         // optional extension key `specimen.height_mm`
+};
+
+struct Lasers {
+  Eigen::Vector3d axis_world{1., 0., 0.};  // unit
+};
+
+struct Acquisition {
+  double interval_s = 60.;
+};
+
+struct Rig {
+  std::string units = "mm";
+  std::vector<Camera> cameras;  // in file order; cameras[0] defines the world origin
+  std::vector<StereoPair> pairs;  // derived, in order of first appearance
+  Board board;
+  Board world_board;  // defaults to `board` when the key is absent
+  bool world_board_given = false;
+  Specimen specimen;
+  Lasers lasers;
+  Acquisition acquisition;
+
+  // Loads and validates; throws InputError naming the file and key on any problem.
+  static Rig Load(const std::filesystem::path& file);
+  // Same, from YAML text; `name` is used in error messages.
+  static Rig Parse(const std::string& yaml, const std::filesystem::path& name);
+  // Writes the rig in the spec's format (round-trips through Load).
+  void Save(const std::filesystem::path& file) const;
+
+  // Throws InputError (naming `file`) if anything is inconsistent.
+  void Validate(const std::filesystem::path& file) const;
+
+  int CameraIndex(const std::string& id) const;  // -1 if unknown
+  const StereoPair* Pair(const std::string& id) const;
+};
+
+}  // namespace tubescope

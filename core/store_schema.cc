@@ -1,0 +1,85 @@
+#include "core/store_schema.h"
+
+namespace tubescope::internal {
+
+const std::vector<Migration>& Migrations() {
+  static const std::vector<Migration> migrations = {
+      {1, "record, runs, frames, measurements, stage timings", R"SQL(
+CREATE TABLE record (
+  id            INTEGER PRIMARY KEY CHECK (id = 1),
+  root_path     TEXT NOT NULL,
+  rig_sha256    TEXT NOT NULL,
+  created_utc   TEXT NOT NULL
+);
+CREATE TABLE runs (
+  id               INTEGER PRIMARY KEY,
+  command          TEXT NOT NULL,
+  software_version TEXT NOT NULL,
+  options_json     TEXT NOT NULL DEFAULT '{}',
+  started_utc      TEXT NOT NULL,
+  finished_utc     TEXT,
+  status           TEXT NOT NULL DEFAULT 'running'
+                   CHECK (status IN ('running', 'finished', 'failed', 'interrupted')),
+  pid              INTEGER NOT NULL DEFAULT 0,
+  host             TEXT NOT NULL DEFAULT ''
+);
+CREATE TABLE frames (
+  frame        INTEGER PRIMARY KEY CHECK (frame >= 0),
+  timestamp_s  REAL NOT NULL,
+  status       TEXT NOT NULL DEFAULT 'pending' CHECK (status IN ('pending', 'done', 'failed')),
+  reason       TEXT NOT NULL DEFAULT '',
+  run_id       INTEGER REFERENCES runs(id) ON DELETE SET NULL,
+  updated_utc  TEXT
+);
+CREATE INDEX frames_by_status ON frames(status);
+CREATE TABLE measurements (
+  id               INTEGER PRIMARY KEY,
+  frame            INTEGER NOT NULL REFERENCES frames(frame) ON DELETE CASCADE,
+  height_mm        REAL NOT NULL,
+  diameter_mm      REAL NOT NULL,
+  method           TEXT NOT NULL CHECK (method IN ('uncorrected', 'corrected')),
+  estimator        TEXT NOT NULL DEFAULT 'mesh' CHECK (estimator IN ('mesh', 'fit')),
+  fit_residual_mm  REAL,
+  UNIQUE (frame, height_mm, method, estimator)
+);
+CREATE TABLE stage_timings (
+  run_id   INTEGER NOT NULL REFERENCES runs(id) ON DELETE CASCADE,
+  frame    INTEGER REFERENCES frames(frame) ON DELETE CASCADE,
+  stage    TEXT NOT NULL,
+  seconds  REAL NOT NULL
+);
+CREATE INDEX stage_timings_by_run ON stage_timings(run_id, frame);
+)SQL"},
+      {2, "calibrations, per-frame clouds/meshes (artifacts) and stagger correction", R"SQL(
+CREATE TABLE calibrations (
+  id            INTEGER PRIMARY KEY,
+  run_id        INTEGER REFERENCES runs(id) ON DELETE SET NULL,
+  created_utc   TEXT NOT NULL,
+  yaml_path     TEXT NOT NULL,
+  inputs_json   TEXT NOT NULL,
+  quality_json  TEXT NOT NULL,
+  verdict       TEXT NOT NULL CHECK (verdict IN ('good', 'marginal', 'bad'))
+);
+ALTER TABLE frames ADD COLUMN calibration_id INTEGER REFERENCES calibrations(id);
+CREATE TABLE artifacts (
+  id           INTEGER PRIMARY KEY,
+  frame        INTEGER NOT NULL REFERENCES frames(frame) ON DELETE CASCADE,
+  kind         TEXT NOT NULL,
+  path         TEXT NOT NULL,
+  point_count  INTEGER NOT NULL DEFAULT 0,
+  face_count   INTEGER NOT NULL DEFAULT 0,
+  UNIQUE (frame, kind)
+);
+CREATE TABLE stagger (
+  frame        INTEGER PRIMARY KEY REFERENCES frames(frame) ON DELETE CASCADE,
+  px_mm        REAL NOT NULL,
+  pz_mm        REAL NOT NULL,
+  residual_mm  REAL,
+  slices       INTEGER NOT NULL DEFAULT 0
+);
+)SQL"},
+  };
+  return migrations;
+}
+
+}  // namespace tubescope::internal

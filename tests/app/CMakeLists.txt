@@ -1,0 +1,2 @@
+tubescope_test(tubescope_app_tests SOURCES cli_test.cc)
+add_dependencies(tubescope_app_tests tubescope)
