@@ -1,5 +1,13 @@
-# tubescope_acquisition: filled by its own issue (see docs/architecture.md); an interface target
-# until it has sources, so that higher layers can already link it.
-add_library(tubescope_acquisition INTERFACE)
-add_library(tubescope::acquisition ALIAS tubescope_acquisition)
-target_link_libraries(tubescope_acquisition INTERFACE tubescope::core)
+tubescope_library(acquisition
+  SOURCES
+    sim/render.cc
+    sim/scene.cc
+    sim/sim_camera.cc
+    sim/sim_config.cc
+    sim/sim_rig.cc
+    sim/simulate_record.cc
+    sim/texture.cc
+  PUBLIC_DEPS
+    tubescope::calibration tubescope::core opencv_core
+  PRIVATE_DEPS
+    opencv_imgproc opencv_imgcodecs)

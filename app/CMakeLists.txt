@@ -1,7 +1,10 @@
 add_executable(tubescope
+  demo_command.cc
   main.cc
   info_command.cc
   planned_commands.cc
+  progress_bar.cc
+  simulate_command.cc
   summary_format.cc)
 target_include_directories(tubescope PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(tubescope PRIVATE tubescope::reports tubescope::analysis

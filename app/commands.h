@@ -15,6 +15,8 @@ namespace tubescope::app {
 using Action = std::function<int()>;
 
 void RegisterInfo(CLI::App& app, Action& action);
+void RegisterSimulate(CLI::App& app, Action& action);
+void RegisterDemo(CLI::App& app, Action& action);
 // Subcommands whose work lands with later issues: registered with their options.
 void RegisterPlanned(CLI::App& app, Action& action);
 

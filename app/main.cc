@@ -36,6 +36,8 @@ int main(int argc, char** argv) {
 
   app::Action action;
   app::RegisterInfo(cli, action);
+  app::RegisterDemo(cli, action);
+  app::RegisterSimulate(cli, action);
   app::RegisterPlanned(cli, action);
 
   try {

@@ -29,25 +29,11 @@ CLI::App* Planned(CLI::App& app, Action& action, const std::string& name,
 
 void RegisterPlanned(CLI::App& app, Action& action) {
   // Option storage lives as long as the CLI::App (static: main owns one app per process).
-  static std::string s_out, s_preset = "default", s_truth, s_record, s_csv, s_rig, s_frames_range,
+  static std::string s_out, s_record, s_csv, s_rig, s_frames_range,
                      s_pair;
-  static int s_frames = 12, s_jobs = 0, s_frame = -1, s_count = 0;
-  static unsigned s_seed = 1;
+  static int s_jobs = 0, s_frame = -1, s_count = 0;
   static double s_interval = 0;
   static bool s_force = false;
-
-  auto* demo = Planned(app, action, "demo",
-                       "Simulate a short record, calibrate, process, export and print metrics",
-                       "5");
-  demo->add_option("--out", s_out, "Folder for the demo record (default: a temporary folder)");
-
-  auto* sim = Planned(app, action, "simulate",
-                      "Render a synthetic test record with ground truth beside it", "3");
-  sim->add_option("--out", s_out, "Record folder to create")->required();
-  sim->add_option("--preset", s_preset, "Scene preset (docs/simulator.md)");
-  sim->add_option("--frames", s_frames, "Number of frames");
-  sim->add_option("--seed", s_seed, "Random seed (same seed, same bytes)");
-  sim->add_option("--truth", s_truth, "Ground-truth folder (default <record>/../<name>.truth)");
 
   auto* cal = Planned(app, action, "calibrate",
                       "Calibrate both stereo pairs and the world frame from calibration/", "4");

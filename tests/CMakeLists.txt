@@ -25,4 +25,8 @@ function(tubescope_test name)
 endfunction()
 
 add_subdirectory(core)
+add_subdirectory(acquisition)
 add_subdirectory(app)
+if(TUBESCOPE_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

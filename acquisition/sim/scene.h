@@ -1,0 +1,135 @@
+// The simulated laboratory scene, in world coordinates (mm): a deforming speckled CFST
+// specimen on a foundation plate, a textured backdrop and floor, calibration targets and
+// point lights. Ray casting returns the nearest surface with its albedo and normal.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <optional>
+#include <vector>
+
+#include "acquisition/sim/texture.h"
+#include "core/rig.h"
+
+namespace tubescope::sim {
+
+struct Ray {
+  Eigen::Vector3d origin;
+  Eigen::Vector3d dir;  // unit
+};
+
+// Deformation of the specimen at one instant.
+struct Deformation {
+  double bulge_amplitude_mm = 0.;   // peak outward radial displacement
+  double bulge_height_mm = 110.;    // height of the bulge centre above the base
+  double bulge_sigma_mm = 35.;      // Gaussian width along the height
+  double bulge_angle_rad = 1.92;    // angle of the strongest side (from the specimen X axis)
+  double bulge_ring = 0.6;          // angular profile ring + (1 - ring) cos(theta - angle)
+  double sway_top_mm = 0.;          // lateral displacement of the top, along specimen X
+  double ovalization_mm = 0.;       // radial amplitude of the cos(2 theta) mode
+  double ovalization_angle_rad = 0.;
+};
+
+// Specimen geometry: material point (theta, h) sits at
+//   base + h a + s(h) e_x + r(theta, h) (cos theta e_x + sin theta e_z)
+// with a the (tilted) axis, s(h) = sway_top (h/H)^2 (3 - h/H) / 2 the cantilever deflection
+// and r = R + bulge + ovalization. Sections perpendicular to a stay planar, so the true width
+// of a section along e_x is r(0, h) + r(pi, h).
+struct Specimen {
+  Eigen::Vector3d base_world = Eigen::Vector3d::Zero();
+  Eigen::Vector3d axis = Eigen::Vector3d(0., -1., 0.);  // unit, base to top
+  Eigen::Vector3d e_x = Eigen::Vector3d(1., 0., 0.);    // unit, perpendicular to axis
+  double radius_mm = 101.5;
+  double height_mm = 1200.;
+  Deformation deformation;
+  SpeckleTexture speckle;
+
+  // Caches derived values (e_z, angle cosines); call after changing any field above.
+  void Prepare();
+  Eigen::Vector3d e_z() const { return cache_.e_z; }
+  double Sway(double h) const;
+  Eigen::Vector3d AxisPoint(double h) const;
+  // r(theta, h) from cos/sin of theta.
+  double Radius(double cos_t, double sin_t, double h) const;
+  double Radius(double theta, double h) const;
+  Eigen::Vector3d SurfacePoint(double theta, double h) const;
+  // rho - r at p (zero on the surface, positive outside); also the material coordinates.
+  double Implicit(const Eigen::Vector3d& p, double* theta = nullptr, double* h = nullptr) const;
+  double WidthAlongX(double h) const { return Radius(1., 0., h) + Radius(-1., 0., h); }
+  double MaxRadialDeviation() const;
+
+  // Nearest intersection distance along the ray with the lateral surface, h in [0, H].
+  std::optional<double> Intersect(const Ray& ray, double t_max) const;
+
+ private:
+  struct Cache {
+    bool ready = false;
+    Eigen::Vector3d e_z = Eigen::Vector3d::Zero();
+    double bulge_c = 1., bulge_s = 0., oval_c = 1., oval_s = 0.;
+  } cache_;
+};
+
+// Planar calibration target (chessboard or asymmetric circle grid) on a white board.
+// Board frame: point (i, j) of the pattern at the OpenCV object coordinates (z = 0).
+struct Target {
+  Board board;
+  Eigen::Isometry3d T_world_board = Eigen::Isometry3d::Identity();
+  double margin_squares = 1.0;  // white border beyond the pattern, in squares
+
+  std::vector<Eigen::Vector3d> ObjectPoints() const;  // OpenCV order, board frame
+  void SetPose(const Eigen::Isometry3d& T_world_board_in) {
+    T_world_board = T_world_board_in;
+    T_board_world = T_world_board_in.inverse();
+  }
+  Eigen::Isometry3d T_board_world = Eigen::Isometry3d::Identity();  // kept with SetPose
+  std::optional<double> Intersect(const Ray& ray, double* u, double* v) const;
+  double Albedo(double u, double v, double footprint_mm) const;
+  void Extent(double* u0, double* v0, double* u1, double* v1) const;
+};
+
+struct Light {
+  Eigen::Vector3d position;
+  double intensity = 1.0;  // irradiance at 1000 mm facing the light, in units of full scale
+};
+
+struct Environment {
+  // Backdrop: vertical plane through `backdrop_point` with normal `backdrop_normal`.
+  Eigen::Vector3d backdrop_point{0., 0., 700.};
+  Eigen::Vector3d backdrop_normal{0., 0., -1.};
+  MottleTexture backdrop{0.50, 0.30, 40., 11};
+  // Foundation plate: a box below the base plane, half size in the base plane, thickness down.
+  double plate_half_size_mm = 450.;
+  double plate_thickness_mm = 200.;
+  MottleTexture plate{0.40, 0.20, 12., 12};
+  MottleTexture floor{0.30, 0.15, 60., 13};
+};
+
+struct Hit {
+  double t = 0.;
+  Eigen::Vector3d point, normal;
+  double albedo = 0.;
+  enum class Object { kNone, kSpecimen, kTarget, kBackdrop, kPlate, kFloor } object = Object::kNone;
+};
+
+struct Scene {
+  std::optional<Specimen> specimen;
+  std::optional<Target> target;
+  Environment environment;
+  // Base frame of the foundation: the plate's top is the plane through base_point with
+  // normal `up`; the floor lies plate_thickness below it.
+  Eigen::Vector3d base_point = Eigen::Vector3d::Zero();
+  Eigen::Vector3d up = Eigen::Vector3d(0., -1., 0.);
+  std::vector<Light> lights;
+  double ambient = 0.12;
+
+  // Call once after changing base_point / up (caches the plate's frame).
+  void Prepare();
+  // `spread`: angular size of one sample (rad), for texture band-limiting.
+  Hit Cast(const Ray& ray, double spread) const;
+  Eigen::Vector3d plate_x = Eigen::Vector3d::UnitX(), plate_z = Eigen::Vector3d::UnitZ();
+  // Radiance (fraction of full scale before exposure) of a hit lit by the lights.
+  double Shade(const Hit& hit) const;
+};
+
+}  // namespace tubescope::sim

@@ -1,0 +1,64 @@
+// Parameters of a simulated test record, and the named presets (docs/simulator.md).
+#pragma once
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "acquisition/sim/render.h"
+#include "acquisition/sim/scene.h"
+#include "acquisition/sim/sim_camera.h"
+#include "core/rig.h"
+
+namespace tubescope::sim {
+
+struct SimConfig {
+  std::string preset = "default";
+  int frames = 12;
+  std::uint64_t seed = 1;
+  double interval_s = 60.;
+
+  // Specimen.
+  double nominal_diameter_mm = 203.;
+  double diameter_offset_mm = 0.3;  // true diameter = nominal + offset (mill tolerance)
+  double specimen_height_mm = 1200.;
+  std::vector<double> sections_mm{150., 450.};
+  double tilt_deg = 0.25;           // installation tilt of the axis
+  Deformation final_deformation{8.0, 110., 35., 1.92, 0.6, 15.0, 0.4, 0.6};
+
+  // Targets.
+  Board board{BoardType::kChessboard, 9, 6, 25.};
+  Board world_board{BoardType::kChessboard, 12, 9, 40.};
+  double world_board_top_mm = 600.;  // height of the world board's first row above the base
+  int views_per_pair = 14;
+  double max_tilt_deg = 35.;
+
+  // Rig: two (or more) pairs around the specimen.
+  int pairs = 2;
+  double pair_azimuth_deg = 45.;     // pairs at +-azimuth from the bisector
+  double distance_mm = 1000.;        // pair centre to specimen axis
+  double camera_height_mm = 350.;    // above the base
+  double baseline_mm = 200.;
+  double convergence_mm = 1600.;     // toe-in: both cameras aim at a point this far ahead
+  Intrinsics intrinsics{1600, 1200, 1500., 1500.75, 800., 600., {-0.10, 0.15, 0.0004, -0.0003, -0.05}};
+  bool vary_intrinsics = true;       // each camera's lens differs slightly (seeded)
+
+  // Disturbance: from `shift_from_frame` on, every camera of `shifted_pair` moves by
+  // `shift_mm` (world) without recalibration. -1 = no disturbance.
+  std::string shifted_pair = "B";
+  int shift_from_frame = -1;
+  Eigen::Vector3d shift_mm = Eigen::Vector3d::Zero();
+
+  double laser_noise_mm = 0.3;
+  RenderOptions render;
+};
+
+std::vector<std::string> PresetNames();
+// Throws tubescope::Error naming the preset and listing the known ones.
+SimConfig Preset(const std::string& name);
+// One line per parameter for docs and `simulate --help`.
+std::string DescribePreset(const SimConfig& config);
+
+}  // namespace tubescope::sim

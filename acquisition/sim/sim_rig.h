@@ -1,0 +1,47 @@
+// The simulated rig built from a SimConfig: cameras with their true intrinsics and poses,
+// lights, the specimen at every frame, the calibration target poses, and the rig.yaml that
+// describes it.
+#pragma once
+
+#include <vector>
+
+#include "acquisition/sim/scene.h"
+#include "acquisition/sim/sim_camera.h"
+#include "acquisition/sim/sim_config.h"
+#include "core/rig.h"
+
+namespace tubescope::sim {
+
+class SimRig {
+ public:
+  explicit SimRig(const SimConfig& config);
+
+  const SimConfig& config() const { return config_; }
+  const Rig& rig() const { return rig_; }
+  // Cameras as calibrated (before any disturbance), in rig order.
+  const std::vector<SimCamera>& cameras() const { return cameras_; }
+  // Cameras as they are at `frame` (the shifted pair moved).
+  std::vector<SimCamera> CamerasAt(int frame) const;
+  Eigen::Vector3d ShiftAt(int frame, const std::string& camera_id) const;
+
+  Deformation DeformationAt(int frame) const;
+  Specimen SpecimenAt(int frame) const;
+  double TimestampAt(int frame) const { return frame * config_.interval_s; }
+
+  // Scenes: the lab without specimen plus a target, and the lab with the specimen.
+  Scene CalibrationScene(const Target& target) const;
+  Scene FrameScene(int frame) const;
+
+  Target WorldTarget() const;  // T_world_board = identity by definition of the world frame
+  // Board poses for the stereo views of pair `pair_index` (deterministic from the seed).
+  std::vector<Target> StereoTargets(int pair_index) const;
+
+ private:
+  SimConfig config_;
+  Rig rig_;
+  std::vector<SimCamera> cameras_;
+  std::vector<Light> lights_;
+  Specimen base_specimen_;
+};
+
+}  // namespace tubescope::sim
