@@ -8,6 +8,7 @@
 #include "app/commands.h"
 #include "app/progress_bar.h"
 #include "app/summary_format.h"
+#include "core/error.h"
 #include "core/record_summary.h"
 #include "core/test_record.h"
 
