@@ -197,8 +197,9 @@ double Target::Albedo(double u, double v, double w) const {
     const double black = 0.5 * (1. + a) * cover;
     return kWhite + (kBlack - kWhite) * black;
   }
-  // Asymmetric circles: black discs of diameter s on white.
-  const double r = 0.5 * s;
+  // Asymmetric circles: black discs of radius 0.3 s on white (OpenCV's gen_pattern.py uses
+  // 0.2 s; small discs keep the perspective bias of blob centres low).
+  const double r = 0.3 * s;
   const int i0 = static_cast<int>(std::floor(v / s));
   double cover = 0.;
   for (int i = i0 - 1; i <= i0 + 1; ++i) {

@@ -64,7 +64,10 @@ bool Detect(const cv::Mat& img, const Board& b, std::vector<cv::Point2f>* corner
                      cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 60, 1e-4));
     return true;
   }
-  return cv::findCirclesGrid(img, size, *corners, cv::CALIB_CB_ASYMMETRIC_GRID);
+  // Oblique views over a dotted backdrop need the clustering grid finder.
+  return cv::findCirclesGrid(img, size, *corners, cv::CALIB_CB_ASYMMETRIC_GRID) ||
+         cv::findCirclesGrid(img, size, *corners,
+                             cv::CALIB_CB_ASYMMETRIC_GRID | cv::CALIB_CB_CLUSTERING);
 }
 
 TEST(SimCalibration, ChessboardCornersAreWhereProjectPointsPutsThem) {
@@ -144,6 +147,59 @@ TEST(SimCalibration, OpenCVRecoversFocalLengthAndBaseline) {
   RecordProperty("rms_right", std::to_string(rms2));
   RecordProperty("rms_stereo", std::to_string(rms));
   EXPECT_LT(rms, 0.3);
+}
+
+}  // namespace
+}  // namespace tubescope::sim
+
+namespace tubescope::sim {
+namespace {
+
+// RMS distance between detected points and projected truth (either numbering direction).
+double PointRms(const std::vector<cv::Point2f>& found, const std::vector<cv::Point2f>& truth) {
+  double fwd = 0., rev = 0.;
+  for (std::size_t k = 0; k < truth.size(); ++k) {
+    fwd += std::pow(cv::norm(found[k] - truth[k]), 2);
+    rev += std::pow(cv::norm(found[truth.size() - 1 - k] - truth[k]), 2);
+  }
+  return std::sqrt(std::min(fwd, rev) / truth.size());
+}
+
+TEST(SimCalibration, CircleGridCentresAreDetected) {
+  const PairViews& v = Views("circles-board");
+  const SimRig& rig = TheRig("circles-board");
+  int detected = 0;
+  double sum2 = 0.;
+  int n = 0;
+  for (std::size_t i = 0; i < v.targets.size(); ++i) {
+    std::vector<cv::Point2f> centres;
+    if (!Detect(v.left[i], rig.config().board, &centres)) continue;
+    ++detected;
+    const double rms = PointRms(centres, Truth(rig.cameras()[0], v.targets[i]));
+    sum2 += rms * rms * centres.size();
+    n += static_cast<int>(centres.size());
+  }
+  EXPECT_GE(detected, static_cast<int>(v.targets.size()) - 1);
+  // Blob centres of projected circles carry a small perspective bias (physics, not a bug).
+  const double rms = std::sqrt(sum2 / std::max(n, 1));
+  RecordProperty("circle_centre_rms_px", std::to_string(rms));
+  EXPECT_LT(rms, 0.15) << "px";
+}
+
+TEST(SimCalibration, WorldBoardIsSeenByEveryCamera) {
+  for (const std::string preset : {"default", "circles-board"}) {
+    const SimRig& rig = TheRig(preset);
+    const Scene scene = rig.CalibrationScene(rig.WorldTarget());
+    for (std::size_t c = 0; c < rig.cameras().size(); ++c) {
+      const SimCamera& cam = rig.cameras()[c];
+      const RayGrid grid(cam.intrinsics, 2);
+      const cv::Mat img = Render(scene, cam, grid, RenderOptions{});
+      std::vector<cv::Point2f> pts;
+      ASSERT_TRUE(Detect(img, rig.config().world_board, &pts)) << preset << " " << cam.id;
+      const auto truth = Truth(cam, rig.WorldTarget());
+      EXPECT_LT(PointRms(pts, truth), 0.15) << preset << " " << cam.id;
+    }
+  }
 }
 
 }  // namespace
