@@ -1,4 +1,5 @@
 add_executable(tubescope
+  calibrate_command.cc
   demo_command.cc
   main.cc
   info_command.cc

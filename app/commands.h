@@ -17,6 +17,9 @@ using Action = std::function<int()>;
 void RegisterInfo(CLI::App& app, Action& action);
 void RegisterSimulate(CLI::App& app, Action& action);
 void RegisterDemo(CLI::App& app, Action& action);
+void RegisterCalibrate(CLI::App& app, Action& action);
+// Runs `tubescope calibrate` on a record (also used by demo).
+int RunCalibrate(const std::string& record, const std::string& results_dir);
 // Subcommands whose work lands with later issues: registered with their options.
 void RegisterPlanned(CLI::App& app, Action& action);
 

@@ -38,6 +38,7 @@ int main(int argc, char** argv) {
   app::RegisterInfo(cli, action);
   app::RegisterDemo(cli, action);
   app::RegisterSimulate(cli, action);
+  app::RegisterCalibrate(cli, action);
   app::RegisterPlanned(cli, action);
 
   try {

@@ -35,10 +35,6 @@ void RegisterPlanned(CLI::App& app, Action& action) {
   static double s_interval = 0;
   static bool s_force = false;
 
-  auto* cal = Planned(app, action, "calibrate",
-                      "Calibrate both stereo pairs and the world frame from calibration/", "4");
-  cal->add_option("record", s_record, "Test record folder")->required();
-
   auto* proc = Planned(app, action, "process",
                        "Reconstruct, correct, mesh and measure every frame (resumable)", "5");
   proc->add_option("record", s_record, "Test record folder")->required();

@@ -1,5 +1,11 @@
-# tubescope_calibration: filled by its own issue (see docs/architecture.md); an interface target
-# until it has sources, so that higher layers can already link it.
-add_library(tubescope_calibration INTERFACE)
-add_library(tubescope::calibration ALIAS tubescope_calibration)
-target_link_libraries(tubescope_calibration INTERFACE tubescope::core)
+tubescope_library(calibration
+  SOURCES
+    board_detection.cc
+    calibration.cc
+    calibration_report.cc
+    geometric_calibration.cc
+    record_calibration.cc
+  PUBLIC_DEPS
+    tubescope::core opencv_core
+  PRIVATE_DEPS
+    opencv_calib3d opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json)

@@ -9,6 +9,7 @@ find_package(Ceres 2.1 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3.11 REQUIRED)
 
 # PCL pulls in VTK; both are only linked PRIVATE into analysis/ and reports/.
 find_package(PCL 1.13 REQUIRED COMPONENTS common io kdtree search filters features

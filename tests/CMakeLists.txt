@@ -25,6 +25,7 @@ function(tubescope_test name)
 endfunction()
 
 add_subdirectory(core)
+add_subdirectory(calibration)
 add_subdirectory(acquisition)
 add_subdirectory(app)
 if(TUBESCOPE_BUILD_BENCHMARKS)

@@ -190,12 +190,16 @@ std::vector<Target> SimRig::StereoTargets(int pair_index) const {
       // The first 9 views walk a 3x3 grid over the image, the rest are random.
       double ox, oy;
       if (view_index < 9) {
-        ox = (view_index % 3 - 1) * 0.5 + Uniform(k, 1, 0, -0.08, 0.08);
-        oy = (view_index / 3 - 1) * 0.45 + Uniform(k, 2, 0, -0.08, 0.08);
+        ox = (view_index % 3 - 1) * 0.62 + Uniform(k, 1, 0, -0.08, 0.08);
+        oy = (view_index / 3 - 1) * 0.56 + Uniform(k, 2, 0, -0.08, 0.08);
       } else {
-        ox = Uniform(k, 1, 0, -0.55, 0.55);
-        oy = Uniform(k, 2, 0, -0.5, 0.5);
+        ox = Uniform(k, 1, 0, -0.65, 0.65);
+        oy = Uniform(k, 2, 0, -0.6, 0.6);
       }
+      // Pull the target towards the centre when it does not fit (late attempts).
+      const double shrink = 1. - 0.6 * attempt / 500.;
+      ox *= shrink;
+      oy *= shrink;
       const double depth = Uniform(k, 3, 0, 650., 1000.);
       const Eigen::Vector3d p_center =
           center + depth * (view + ox * tan_h * x_p + oy * tan_v * y_p).normalized();

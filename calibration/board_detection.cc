@@ -1,0 +1,89 @@
+#include "calibration/board_detection.h"
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <fmt/core.h>
+
+namespace tubescope {
+
+std::vector<cv::Point3f> BoardObjectPoints(const Board& b) {
+  std::vector<cv::Point3f> pts;
+  const float s = static_cast<float>(b.square_mm);
+  for (int i = 0; i < b.rows; ++i) {
+    for (int j = 0; j < b.cols; ++j) {
+      if (b.type == BoardType::kChessboard) {
+        pts.emplace_back(j * s, i * s, 0.f);
+      } else {
+        pts.emplace_back((2 * j + i % 2) * s, i * s, 0.f);
+      }
+    }
+  }
+  return pts;
+}
+
+namespace {
+
+// The detectors may number from the opposite end (a 180 degree relabelling, a symmetry of
+// every board whose numbering is ambiguous); make the first point the top-left one.
+void Canonicalize(std::vector<cv::Point2f>* pts) {
+  const cv::Point2f d = pts->back() - pts->front();
+  if (d.x + d.y < 0.f) std::reverse(pts->begin(), pts->end());
+}
+
+}  // namespace
+
+Detection DetectBoard(const cv::Mat& gray_in, const Board& board, const DetectionOptions& o) {
+  Detection d;
+  cv::Mat gray = gray_in;
+  if (gray.channels() != 1) cv::cvtColor(gray_in, gray, cv::COLOR_BGR2GRAY);
+  if (gray.depth() != CV_8U) gray.convertTo(gray, CV_8U, gray.depth() == CV_16U ? 1. / 256. : 1.);
+  const cv::Size size(board.cols, board.rows);
+  if (board.type == BoardType::kChessboard) {
+    bool ok = cv::findChessboardCorners(gray, size, d.points,
+                                        cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
+    if (ok) {
+      cv::cornerSubPix(gray, d.points, cv::Size(o.subpix_window / 2, o.subpix_window / 2),
+                       cv::Size(-1, -1),
+                       cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 60, 1e-4));
+    } else {
+      ok = cv::findChessboardCornersSB(gray, size, d.points,
+                                       cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_ACCURACY);
+    }
+    if (!ok) {
+      d.reason = fmt::format("board not found (chessboard {}x{} inner corners)", board.cols,
+                             board.rows);
+      return d;
+    }
+    const cv::Scalar sharp = cv::estimateChessboardSharpness(gray, size, d.points);
+    d.sharpness_px = sharp[0];
+    if (d.sharpness_px > o.max_edge_width_px) {
+      d.reason = fmt::format("blurred (edge width {:.1f} px > {:.1f} px)", d.sharpness_px,
+                             o.max_edge_width_px);
+      d.points.clear();
+      return d;
+    }
+  } else {
+    bool ok = cv::findCirclesGrid(gray, size, d.points, cv::CALIB_CB_ASYMMETRIC_GRID) ||
+              cv::findCirclesGrid(gray, size, d.points,
+                                  cv::CALIB_CB_ASYMMETRIC_GRID | cv::CALIB_CB_CLUSTERING);
+    if (!ok) {
+      d.reason = fmt::format("board not found (asymmetric circle grid {}x{})", board.cols,
+                             board.rows);
+      return d;
+    }
+  }
+  for (const cv::Point2f& p : d.points) {
+    if (p.x < o.border_margin_px || p.y < o.border_margin_px ||
+        p.x > gray.cols - 1 - o.border_margin_px || p.y > gray.rows - 1 - o.border_margin_px) {
+      d.reason = "board partly outside the image";
+      d.points.clear();
+      return d;
+    }
+  }
+  Canonicalize(&d.points);
+  d.found = true;
+  return d;
+}
+
+}  // namespace tubescope

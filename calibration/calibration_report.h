@@ -1,0 +1,10 @@
+#pragma once
+
+#include "core/test_record.h"
+
+namespace tubescope {
+struct CalibrationRun;
+// results/calibration/report.html with a coverage picture per camera (detected corners drawn
+// on one of its images), a histogram of per-view errors and the quality tables.
+void WriteCalibrationReport(const TestRecord& record, const CalibrationRun& run);
+}  // namespace tubescope

@@ -1,0 +1,93 @@
+// Calibrating a test record: detect the boards in calibration/ (in parallel), calibrate every
+// camera and pair, fix the world frame, judge the quality, and write the results
+// (results/calibration.yaml, the store, results/calibration/report.html).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "calibration/board_detection.h"
+#include "calibration/calibration.h"
+#include "calibration/geometric_calibration.h"
+#include "core/progress.h"
+#include "core/store.h"
+#include "core/test_record.h"
+
+namespace tubescope {
+
+// Verdict thresholds (documented in docs/calibration.md).
+struct QualityThresholds {
+  double camera_rms_good_px = 0.5, camera_rms_marginal_px = 1.0;
+  double coverage_good = 0.5, coverage_marginal = 0.3;
+  int views_good = 10;  // fewer (but >= min_views) is marginal
+  double stereo_rms_good_px = 0.5, stereo_rms_marginal_px = 1.0;
+  double epipolar_good_px = 0.3, epipolar_marginal_px = 0.8;
+  double world_residual_good_mm = 0.5, world_residual_marginal_mm = 1.5;
+  double world_agreement_good_mm = 1.0, world_agreement_marginal_mm = 3.0;
+  double world_agreement_good_deg = 0.1, world_agreement_marginal_deg = 0.3;
+};
+
+struct CalibrateOptions {
+  DetectionOptions detection;
+  IntrinsicsOptions intrinsics;
+  QualityThresholds thresholds;
+};
+
+struct ViewStatus {
+  std::string view;  // "A/007" or "world"
+  std::string file;  // image file (relative to the record)
+  enum class State { kUsed, kRejected, kDropped, kMissing } state = State::kUsed;
+  std::string reason;
+  double error_px = 0.;  // reprojection RMS when used or dropped
+};
+std::string ToString(ViewStatus::State s);
+
+struct CameraQuality {
+  std::string id;
+  std::vector<ViewStatus> views;
+  int views_used = 0;
+  double rms_px = 0., coverage = 0.;
+  std::vector<double> std_dev;  // fx, fy, cx, cy, k1, k2, p1, p2, k3
+  double world_pnp_rms_px = 0.;
+  double world_pnp_vs_stereo_mm = 0., world_pnp_vs_stereo_deg = 0.;
+  Verdict verdict = Verdict::kGood;
+  std::vector<std::string> notes;  // why not good
+  // For the report's coverage picture: every corner used, and one of the camera's images.
+  std::vector<cv::Point2f> corners;
+  std::filesystem::path sample_image;
+};
+
+struct PairQuality {
+  std::string id;
+  int views_used = 0;
+  std::vector<std::string> dropped;  // stereo outlier views
+  double rms_px = 0., baseline_mm = 0.;
+  double epipolar_rms_px = 0., epipolar_max_px = 0.;
+  double world_residual_rms_mm = 0., world_residual_max_mm = 0.;
+  Verdict verdict = Verdict::kGood;
+  std::vector<std::string> notes;
+};
+
+struct CalibrationRun {
+  Calibration calibration;
+  std::vector<CameraQuality> cameras;
+  std::vector<PairQuality> pairs;
+  Verdict verdict = Verdict::kGood;
+  std::vector<std::string> warnings;  // dropped views, disagreements
+  double seconds = 0.;
+};
+
+// Throws InputError/Error naming the files for the fatal cases (too few views, no board in a
+// world image, images of different sizes in one camera).
+CalibrationRun CalibrateRecord(const TestRecord& record, const CalibrateOptions& options = {},
+                               const ProgressCallback& progress = {});
+
+// results/calibration.yaml, results/calibration/report.html (+ images) and a row in the
+// store with inputs and quality. Returns the calibration id in the store.
+std::int64_t WriteCalibration(const TestRecord& record, const CalibrationRun& run,
+                              const CalibrateOptions& options, Store& store,
+                              std::int64_t run_id);
+
+std::string QualityJson(const CalibrationRun& run);
+
+}  // namespace tubescope
