@@ -25,13 +25,42 @@ std::vector<cv::Point3f> BoardObjectPoints(const Board& b) {
 namespace {
 
 // The detectors may number from the opposite end (a 180 degree relabelling, a symmetry of
-// every board whose numbering is ambiguous); make the first point the top-left one.
-void Canonicalize(std::vector<cv::Point2f>* pts) {
-  const cv::Point2f d = pts->back() - pts->front();
-  if (d.x + d.y < 0.f) std::reverse(pts->begin(), pts->end());
+// every board whose numbering is ambiguous). Make the board's x axis (along a row) point
+// right and its y axis (along a column) point down in the image, as far as they can.
+void Canonicalize(std::vector<cv::Point2f>* pts, const Board& b) {
+  const std::vector<cv::Point2f>& p = *pts;
+  const cv::Point2f ax = p[b.cols - 1] - p[0];
+  const cv::Point2f ay = p[static_cast<std::size_t>(b.rows - 1) * b.cols] - p[0];
+  if (ax.x + ay.y < 0.f) std::reverse(pts->begin(), pts->end());
 }
 
 }  // namespace
+
+namespace {
+double DisplacementSpread(const std::vector<cv::Point2f>& a, const std::vector<cv::Point2f>& b,
+                          bool reversed) {
+  const std::size_t n = a.size();
+  cv::Point2d mean(0., 0.);
+  std::vector<cv::Point2d> d(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const cv::Point2f q = reversed ? b[n - 1 - i] : b[i];
+    d[i] = cv::Point2d(q.x - a[i].x, q.y - a[i].y);
+    mean += d[i];
+  }
+  mean *= 1. / static_cast<double>(n);
+  double s = 0.;
+  for (const auto& v : d) s += (v.x - mean.x) * (v.x - mean.x) + (v.y - mean.y) * (v.y - mean.y);
+  return s;
+}
+}  // namespace
+
+void MatchPartnerOrder(const std::vector<cv::Point2f>& reference,
+                       std::vector<cv::Point2f>* partner) {
+  if (reference.size() != partner->size() || reference.empty()) return;
+  if (DisplacementSpread(reference, *partner, true) < DisplacementSpread(reference, *partner, false)) {
+    std::reverse(partner->begin(), partner->end());
+  }
+}
 
 Detection DetectBoard(const cv::Mat& gray_in, const Board& board, const DetectionOptions& o) {
   Detection d;
@@ -43,7 +72,7 @@ Detection DetectBoard(const cv::Mat& gray_in, const Board& board, const Detectio
     bool ok = cv::findChessboardCorners(gray, size, d.points,
                                         cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
     if (ok) {
-      cv::cornerSubPix(gray, d.points, cv::Size(o.subpix_window / 2, o.subpix_window / 2),
+      cv::cornerSubPix(gray, d.points, cv::Size(o.subpix_half_window, o.subpix_half_window),
                        cv::Size(-1, -1),
                        cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 60, 1e-4));
     } else {
@@ -81,7 +110,7 @@ Detection DetectBoard(const cv::Mat& gray_in, const Board& board, const Detectio
       return d;
     }
   }
-  Canonicalize(&d.points);
+  Canonicalize(&d.points, board);
   d.found = true;
   return d;
 }

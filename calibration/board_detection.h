@@ -14,7 +14,9 @@
 namespace tubescope {
 
 struct DetectionOptions {
-  int subpix_window = 11;       // cornerSubPix half window is subpix_window / 2
+  // cornerSubPix half window (OpenCV's winSize): 5 = an 11x11 window. OpenCV's stereo sample
+  // uses 11 (23x23), which pulls corners on steep views of small boards.
+  int subpix_half_window = 5;
   int border_margin_px = 4;     // points closer to the image border: "partly outside"
   double max_edge_width_px = 6.;  // chessboard sharpness (estimateChessboardSharpness) above: blurred
 };
@@ -31,5 +33,12 @@ std::vector<cv::Point3f> BoardObjectPoints(const Board& board);
 
 Detection DetectBoard(const cv::Mat& gray, const Board& board,
                       const DetectionOptions& options = {});
+
+// For a stereo view: if the partner image's points are numbered from the opposite end
+// (possible when the board is held rotated by about 90 degrees), reverse them. Correct
+// correspondences have a nearly constant displacement between the two images; the wrong
+// numbering does not.
+void MatchPartnerOrder(const std::vector<cv::Point2f>& reference,
+                       std::vector<cv::Point2f>* partner);
 
 }  // namespace tubescope

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <set>
 
+#include "calibration/board_detection.h"
 #include "core/error.h"
 
 namespace tubescope {
@@ -112,6 +113,7 @@ StereoResult CalibrateStereo(const std::vector<ViewPoints>& left,
       obj.push_back(left[i].object);
       l.push_back(left[i].image);
       rt.push_back(right[i].image);
+      MatchPartnerOrder(l.back(), &rt.back());
     }
     cv::Mat k1 = K1.clone(), d1 = D1.clone(), k2 = K2.clone(), d2 = D2.clone(), E, F, per_view;
     r.R = cv::Mat();
@@ -157,7 +159,9 @@ StereoResult CalibrateStereo(const std::vector<ViewPoints>& left,
   for (int i : r.kept) {
     std::vector<cv::Point2f> lr, rr;
     cv::undistortPoints(left[i].image, lr, K1r, D1r, r.R1, r.P1);
-    cv::undistortPoints(right[i].image, rr, K2r, D2r, r.R2, r.P2);
+    std::vector<cv::Point2f> ri = right[i].image;
+    MatchPartnerOrder(left[i].image, &ri);
+    cv::undistortPoints(ri, rr, K2r, D2r, r.R2, r.P2);
     for (std::size_t k = 0; k < lr.size(); ++k) {
       const double dy = lr[k].y - rr[k].y;
       sum2 += dy * dy;

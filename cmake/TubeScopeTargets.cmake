@@ -3,7 +3,9 @@
 function(tubescope_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow
                                            -Wnon-virtual-dtor -Wno-unused-parameter
-                                           -Wno-missing-field-initializers)
+                                           -Wno-missing-field-initializers
+                                           # GCC 12 false positives on std::string (bug 105329)
+                                           -Wno-restrict)
   if(TUBESCOPE_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
   endif()
