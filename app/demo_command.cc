@@ -36,20 +36,23 @@ void RegisterDemo(CLI::App& app, Action& action) {
         record = fs::path(templ) / "record";
       }
       const sim::SimConfig config = sim::Preset(a->preset);
-      std::printf("1/2 simulating a %d-frame record (%s)\n%s", config.frames, a->preset.c_str(),
+      std::printf("1/3 simulating a %d-frame record (%s)\n%s", config.frames, a->preset.c_str(),
                   sim::DescribePreset(config).c_str());
       std::fflush(stdout);
       const auto r = sim::SimulateRecord(config, record, sim::DefaultTruthDir(record),
                                          MakeProgressBar());
       std::printf("    %d images in %.1f s (%.1f Mpixel/s)\n", r.images, r.seconds,
                   r.megapixels / r.seconds);
-      std::printf("2/2 the record:\n");
+      std::printf("2/3 calibrating both pairs and the world frame\n");
+      std::fflush(stdout);
+      RunCalibrate(record.string(), "");
+      std::printf("\n3/3 the record now:\n");
       const TestRecord rec = TestRecord::Open(record);
       std::fputs(FormatSummary(rec.rig(), Summarize(rec)).c_str(), stdout);
       std::printf(
-          "\nCalibration, processing and the metrics table are not in this build yet (issues 4 "
-          "and 5); the record is ready for them:\n  %s\n",
-          record.c_str());
+          "\nProcessing (reconstruction, stagger correction, diameters) and the metrics table "
+          "are not in this build yet (issue 5).\nRecord: %s\nCalibration report: %s\n",
+          record.c_str(), (rec.results_dir() / "calibration" / "report.html").c_str());
       return 0;
     };
   });

@@ -1,2 +1,4 @@
-tubescope_test(tubescope_app_tests SOURCES cli_test.cc)
+tubescope_test(tubescope_app_tests
+  SOURCES cli_test.cc calibrate_cli_test.cc
+  DEPS tubescope::acquisition tubescope::calibration)
 add_dependencies(tubescope_app_tests tubescope)

@@ -1,0 +1,75 @@
+// `tubescope calibrate` end to end on a small simulated record.
+#include <gtest/gtest.h>
+
+#include "acquisition/sim/simulate_record.h"
+#include "calibration/calibration.h"
+#include "core/store.h"
+#include "tests/testing/temp_dir.h"
+
+namespace tubescope {
+namespace {
+
+namespace fs = std::filesystem;
+
+void MakeRecord(const fs::path& dir) {
+  sim::SimConfig c = sim::Preset("default");
+  c.frames = 1;
+  c.views_per_pair = 7;
+  c.intrinsics.width = 800;
+  c.intrinsics.height = 600;
+  c.intrinsics.fx *= 0.5;
+  c.intrinsics.fy *= 0.5;
+  c.intrinsics.cx = 400.;
+  c.intrinsics.cy = 300.;
+  sim::SimulateRecord(c, dir / "rec", dir / "rec.truth");
+}
+
+TEST(CalibrateCli, WritesYamlReportAndStoreRow) {
+  testing::TempDir dir;
+  MakeRecord(dir.path());
+  const auto r = testing::RunTubescope({"calibrate", (dir / "rec").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  // 7 views per pair are fewer than the 10 a "good" camera needs: marginal, and it says why.
+  EXPECT_NE(r.out.find("VERDICT: marginal"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("cam3"), std::string::npos) << r.out;
+  const fs::path results = dir / "rec" / "results";
+  const Calibration cal = Calibration::Load(results / "calibration.yaml");
+  EXPECT_EQ(cal.cameras.size(), 4u);
+  ASSERT_EQ(cal.pairs.size(), 2u);
+  EXPECT_NEAR(cal.pairs[1].baseline_mm, 200., 1.0);
+  EXPECT_EQ(cal.pairs[0].P2.cols, 4);
+  const std::string html = testing::ReadFile(results / "calibration" / "report.html");
+  EXPECT_NE(html.find("coverage_cam0.png"), std::string::npos);
+  for (const char* f : {"coverage_cam0.png", "coverage_cam3.png", "error_histogram.png"}) {
+    EXPECT_GT(fs::file_size(results / "calibration" / f), 1000u) << f;
+  }
+  auto store = Store::Open(results / "tubescope.db");
+  const auto row = store->LatestCalibration();
+  ASSERT_TRUE(row.has_value());
+  EXPECT_EQ(row->verdict, Verdict::kMarginal);
+  EXPECT_NE(row->quality_json.find("views used (want >= 10)"), std::string::npos);
+  EXPECT_NE(row->quality_json.find("\"epipolar_rms_px\""), std::string::npos);
+  EXPECT_NE(row->inputs_json.find("calibration/stereo/A/000_cam0.png"), std::string::npos);
+  ASSERT_EQ(store->Runs().size(), 1u);
+  EXPECT_EQ(store->Runs()[0].status, RunStatus::kFinished);
+  // info now reports the calibration.
+  const auto info = testing::RunTubescope({"info", (dir / "rec").string()});
+  EXPECT_NE(info.out.find("calibration.yaml present"), std::string::npos) << info.out;
+  EXPECT_NE(info.out.find("1 calibrations"), std::string::npos) << info.out;
+}
+
+TEST(CalibrateCli, MissingWorldImageFailsOnOneLine) {
+  testing::TempDir dir;
+  MakeRecord(dir.path());
+  fs::remove(dir / "rec" / "calibration" / "world" / "cam1.png");
+  const auto r = testing::RunTubescope({"calibrate", (dir / "rec").string()});
+  EXPECT_EQ(r.exit_code, 1);
+  const std::string last = r.err.substr(r.err.rfind("tubescope: error:"));
+  EXPECT_NE(last.find("calibration/world/cam1.png"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(last.begin(), last.end(), '\n'), 1) << last;
+  auto store = Store::Open(dir / "rec" / "results" / "tubescope.db");
+  EXPECT_EQ(store->Runs().at(0).status, RunStatus::kFailed);
+}
+
+}  // namespace
+}  // namespace tubescope

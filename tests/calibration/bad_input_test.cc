@@ -1,0 +1,134 @@
+// Calibration of a small simulated record (quarter-size images) with damaged inputs: each
+// fault is reported naming the file, and the record is never modified.
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "acquisition/sim/simulate_record.h"
+#include "calibration/record_calibration.h"
+#include "core/error.h"
+#include "tests/testing/temp_dir.h"
+
+namespace tubescope {
+namespace {
+
+namespace fs = std::filesystem;
+
+// One small record per test binary, copied for each test.
+const fs::path& SmallRecord() {
+  static testing::TempDir* dir = nullptr;
+  static fs::path record;
+  if (!dir) {
+    dir = new testing::TempDir;
+    sim::SimConfig c = sim::Preset("default");
+    c.frames = 1;
+    c.views_per_pair = 7;
+    c.intrinsics.width = 800;
+    c.intrinsics.height = 600;
+    c.intrinsics.fx *= 0.5;
+    c.intrinsics.fy *= 0.5;
+    c.intrinsics.cx = 400.;
+    c.intrinsics.cy = 300.;
+    record = dir->path() / "rec";
+    sim::SimulateRecord(c, record, dir->path() / "rec.truth");
+  }
+  return record;
+}
+
+class BadCalibrationInput : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    root_ = dir_ / "rec";
+    testing::CopyTree(SmallRecord(), root_);
+  }
+  // Calibrates; returns the error message ("" on success).
+  std::string Calibrate(CalibrationRun* run = nullptr) {
+    const auto before = testing::ChecksumTree(root_, "results");
+    std::string msg;
+    try {
+      CalibrationRun r = CalibrateRecord(TestRecord::Open(root_));
+      if (run) *run = r;
+    } catch (const Error& e) {
+      msg = e.what();
+    }
+    EXPECT_EQ(testing::ChecksumTree(root_, "results"), before) << "inputs modified";
+    return msg;
+  }
+  testing::TempDir dir_;
+  fs::path root_;
+};
+
+TEST_F(BadCalibrationInput, IntactRecordCalibrates) {
+  CalibrationRun run;
+  EXPECT_EQ(Calibrate(&run), "");
+  EXPECT_EQ(run.calibration.cameras.size(), 4u);
+  EXPECT_TRUE(run.warnings.empty());
+}
+
+TEST_F(BadCalibrationInput, MissingImageDropsTheViewWithAWarning) {
+  fs::remove(root_ / "calibration/stereo/A/003_cam1.png");
+  CalibrationRun run;
+  ASSERT_EQ(Calibrate(&run), "");
+  ASSERT_FALSE(run.warnings.empty());
+  EXPECT_NE(run.warnings[0].find("A/003"), std::string::npos) << run.warnings[0];
+  EXPECT_NE(run.warnings[0].find("cam1"), std::string::npos) << run.warnings[0];
+  EXPECT_EQ(run.pairs[0].views_used, 7);  // 6 stereo views + the world view
+}
+
+TEST_F(BadCalibrationInput, TooFewViewsNamesThePairFolder) {
+  for (const char* f : {"001_cam2.png", "002_cam2.png"}) {
+    ASSERT_TRUE(fs::remove(root_ / "calibration/stereo/B" / f)) << f;
+  }
+  const std::string msg = Calibrate();
+  EXPECT_NE(msg.find("calibration/stereo/B"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("need at least 6"), std::string::npos) << msg;
+}
+
+TEST_F(BadCalibrationInput, NoBoardInAWorldImageNamesTheFile) {
+  cv::imwrite((root_ / "calibration/world/cam2.png").string(), cv::Mat(600, 800, CV_8U, cv::Scalar(90)));
+  const std::string msg = Calibrate();
+  EXPECT_NE(msg.find("calibration/world/cam2.png"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("no world board"), std::string::npos) << msg;
+}
+
+TEST_F(BadCalibrationInput, MissingWorldImageNamesTheFile) {
+  fs::remove(root_ / "calibration/world/cam3.png");
+  const std::string msg = Calibrate();
+  EXPECT_NE(msg.find("calibration/world/cam3.png"), std::string::npos) << msg;
+}
+
+TEST_F(BadCalibrationInput, ImagesOfDifferentSizesNameBothFiles) {
+  const fs::path f = root_ / "calibration/stereo/A/004_cam0.png";
+  cv::Mat img = cv::imread(f.string(), cv::IMREAD_GRAYSCALE), big;
+  cv::resize(img, big, {}, 1.25, 1.25);
+  cv::imwrite(f.string(), big);
+  const std::string msg = Calibrate();
+  EXPECT_NE(msg.find("004_cam0.png"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("same size"), std::string::npos) << msg;
+}
+
+TEST_F(BadCalibrationInput, UnreadableImageNamesTheFile) {
+  testing::WriteFile(root_ / "calibration/stereo/B/005_cam3.png", "not a png");
+  const std::string msg = Calibrate();
+  EXPECT_NE(msg.find("005_cam3.png"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("cannot be read"), std::string::npos) << msg;
+}
+
+TEST_F(BadCalibrationInput, BlankStereoViewIsRejectedWithAReason) {
+  cv::imwrite((root_ / "calibration/stereo/A/002_cam0.png").string(),
+              cv::Mat(600, 800, CV_8U, cv::Scalar(128)));
+  CalibrationRun run;
+  ASSERT_EQ(Calibrate(&run), "");
+  bool found = false;
+  for (const ViewStatus& v : run.cameras[0].views) {
+    if (v.view == "A/002") {
+      found = true;
+      EXPECT_EQ(v.state, ViewStatus::State::kRejected);
+      EXPECT_NE(v.reason.find("board not found"), std::string::npos) << v.reason;
+    }
+  }
+  EXPECT_TRUE(found);
+}
+
+}  // namespace
+}  // namespace tubescope
