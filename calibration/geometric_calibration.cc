@@ -31,6 +31,27 @@ std::vector<int> Outliers(const std::vector<double>& errors, const IntrinsicsOpt
   return out;
 }
 
+// One drop-and-redo round: removes the outlier views from `active` (recording them in
+// `dropped`) and returns true, or returns false when the current set is final.
+bool DropOutliers(const std::vector<double>& errors, int round, const IntrinsicsOptions& o,
+                  std::vector<int>* active, std::vector<std::pair<int, double>>* dropped) {
+  const std::vector<int> bad = Outliers(errors, o);
+  if (bad.empty() || round + 1 >= o.max_rounds ||
+      static_cast<int>(active->size() - bad.size()) < o.min_views) {
+    return false;
+  }
+  std::vector<int> next;
+  for (std::size_t k = 0; k < active->size(); ++k) {
+    if (std::find(bad.begin(), bad.end(), static_cast<int>(k)) != bad.end()) {
+      dropped->emplace_back((*active)[k], errors[k]);
+    } else {
+      next.push_back((*active)[k]);
+    }
+  }
+  *active = next;
+  return true;
+}
+
 }  // namespace
 
 double CornerCoverage(const std::vector<ViewPoints>& views, cv::Size size, int cols, int rows) {
@@ -69,23 +90,10 @@ IntrinsicsResult CalibrateIntrinsics(const std::vector<ViewPoints>& views, cv::S
         obj, img, size, r.K, r.dist, rvecs, tvecs, std_intr, std_extr, per_view, o.flags,
         cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, 1e-9));
     std::vector<double> errors(per_view.begin<double>(), per_view.end<double>());
-    const std::vector<int> bad = Outliers(errors, o);
-    if (bad.empty() || round + 1 >= o.max_rounds ||
-        static_cast<int>(active.size() - bad.size()) < o.min_views) {
-      r.kept = active;
-      r.kept_error_px = errors;
-      r.std_dev = std_intr.rowRange(0, 9).clone();
-      break;
-    }
-    std::vector<int> next;
-    for (std::size_t k = 0; k < active.size(); ++k) {
-      if (std::find(bad.begin(), bad.end(), static_cast<int>(k)) != bad.end()) {
-        r.dropped.emplace_back(active[k], errors[k]);
-      } else {
-        next.push_back(active[k]);
-      }
-    }
-    active = next;
+    r.kept = active;
+    r.kept_error_px = errors;
+    r.std_dev = std_intr.rowRange(0, 9).clone();
+    if (!DropOutliers(errors, round, o, &active, &r.dropped)) break;
   }
   r.dist = r.dist.reshape(1, 1).colRange(0, 5).clone();
   std::vector<ViewPoints> used;
@@ -128,26 +136,13 @@ StereoResult CalibrateStereo(const std::vector<ViewPoints>& left,
       const double a = per_view.at<double>(k, 0), b = per_view.at<double>(k, 1);
       errors.push_back(std::sqrt(0.5 * (a * a + b * b)));
     }
-    const std::vector<int> bad = Outliers(errors, o);
-    if (bad.empty() || round + 1 >= o.max_rounds ||
-        static_cast<int>(active.size() - bad.size()) < o.min_views) {
-      r.kept = active;
-      r.kept_error_px = errors;
-      r.K1 = k1;
-      r.D1 = d1;
-      r.K2 = k2;
-      r.D2 = d2;
-      break;
-    }
-    std::vector<int> next;
-    for (std::size_t k = 0; k < active.size(); ++k) {
-      if (std::find(bad.begin(), bad.end(), static_cast<int>(k)) != bad.end()) {
-        r.dropped.emplace_back(active[k], errors[k]);
-      } else {
-        next.push_back(active[k]);
-      }
-    }
-    active = next;
+    r.kept = active;
+    r.kept_error_px = errors;
+    r.K1 = k1;
+    r.D1 = d1;
+    r.K2 = k2;
+    r.D2 = d2;
+    if (!DropOutliers(errors, round, o, &active, &r.dropped)) break;
   }
   r.baseline_mm = cv::norm(r.T);
   const cv::Mat &K1r = r.K1, &D1r = r.D1, &K2r = r.K2, &D2r = r.D2;

@@ -168,6 +168,31 @@ int UserVersion(sqlite3* db, const std::string& name) {
   return st.Step() ? static_cast<int>(st.Int(0)) : 0;
 }
 
+// Columns: frame, timestamp_s, status, reason, run_id.
+FrameRow ReadFrameRow(const Statement& st) {
+  FrameRow r;
+  r.frame = static_cast<int>(st.Int(0));
+  r.timestamp_s = st.Real(1);
+  r.status = ParseFrameStatus(st.Text(2));
+  r.reason = st.Text(3);
+  if (!st.IsNull(4)) r.run_id = st.Int(4);
+  return r;
+}
+
+FrameCounts CountFrameStatuses(sqlite3* db, const std::string& name) {
+  FrameCounts c;
+  Statement st(db, name, "SELECT status, COUNT(*) FROM frames GROUP BY status");
+  while (st.Step()) {
+    const int n = static_cast<int>(st.Int(1));
+    switch (ParseFrameStatus(st.Text(0))) {
+      case FrameStatus::kPending: c.pending += n; break;
+      case FrameStatus::kDone: c.done += n; break;
+      case FrameStatus::kFailed: c.failed += n; break;
+    }
+  }
+  return c;
+}
+
 bool ProcessAlive(int pid) { return pid > 0 && (kill(pid, 0) == 0 || errno == EPERM); }
 
 }  // namespace
@@ -292,15 +317,7 @@ StoreStatus Store::Inspect(const std::filesystem::path& path) {
     return st.Step() ? static_cast<int>(st.Int(0)) : 0;
   };
   if (status.schema_version >= 1) {
-    Statement st(db, name, "SELECT status, COUNT(*) FROM frames GROUP BY status");
-    while (st.Step()) {
-      const int n = static_cast<int>(st.Int(1));
-      switch (ParseFrameStatus(st.Text(0))) {
-        case FrameStatus::kPending: status.frames.pending += n; break;
-        case FrameStatus::kDone: status.frames.done += n; break;
-        case FrameStatus::kFailed: status.frames.failed += n; break;
-      }
-    }
+    status.frames = CountFrameStatuses(db, name);
     status.runs = count("SELECT COUNT(*) FROM runs");
     status.measurements = count("SELECT COUNT(*) FROM measurements");
   }
@@ -432,15 +449,7 @@ std::vector<FrameRow> Store::Frames() const {
   Statement st(impl_->db, impl_->name,
                "SELECT frame, timestamp_s, status, reason, run_id FROM frames ORDER BY frame");
   std::vector<FrameRow> out;
-  while (st.Step()) {
-    FrameRow r;
-    r.frame = static_cast<int>(st.Int(0));
-    r.timestamp_s = st.Real(1);
-    r.status = ParseFrameStatus(st.Text(2));
-    r.reason = st.Text(3);
-    if (!st.IsNull(4)) r.run_id = st.Int(4);
-    out.push_back(std::move(r));
-  }
+  while (st.Step()) out.push_back(ReadFrameRow(st));
   return out;
 }
 
@@ -457,27 +466,11 @@ std::optional<FrameRow> Store::Frame(int frame) const {
                "SELECT frame, timestamp_s, status, reason, run_id FROM frames WHERE frame = ?");
   st.Bind(1, frame);
   if (!st.Step()) return std::nullopt;
-  FrameRow r;
-  r.frame = static_cast<int>(st.Int(0));
-  r.timestamp_s = st.Real(1);
-  r.status = ParseFrameStatus(st.Text(2));
-  r.reason = st.Text(3);
-  if (!st.IsNull(4)) r.run_id = st.Int(4);
-  return r;
+  return ReadFrameRow(st);
 }
 
 FrameCounts Store::CountFrames() const {
-  FrameCounts c;
-  Statement st(impl_->db, impl_->name, "SELECT status, COUNT(*) FROM frames GROUP BY status");
-  while (st.Step()) {
-    const int n = static_cast<int>(st.Int(1));
-    switch (ParseFrameStatus(st.Text(0))) {
-      case FrameStatus::kPending: c.pending += n; break;
-      case FrameStatus::kDone: c.done += n; break;
-      case FrameStatus::kFailed: c.failed += n; break;
-    }
-  }
-  return c;
+  return CountFrameStatuses(impl_->db, impl_->name);
 }
 
 void Store::CommitFrame(const FrameResult& result) {

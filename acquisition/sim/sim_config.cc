@@ -2,9 +2,21 @@
 
 #include <fmt/core.h>
 
+#include <cmath>
+
 #include "core/error.h"
 
 namespace tubescope::sim {
+
+void ScaleImages(SimConfig* c, double factor) {
+  Intrinsics& in = c->intrinsics;
+  in.width = static_cast<int>(std::lround(in.width * factor));
+  in.height = static_cast<int>(std::lround(in.height * factor));
+  in.fx *= factor;
+  in.fy *= factor;
+  in.cx = 0.5 * in.width;
+  in.cy = 0.5 * in.height;
+}
 
 std::vector<std::string> PresetNames() {
   return {"default", "small-tube", "large-tube", "circles-board", "disturbed", "undeformed", "demo"};

@@ -55,6 +55,10 @@ struct SimConfig {
   RenderOptions render;
 };
 
+// Scales the image size and focal length by `factor` (e.g. 0.5 for 800x600), principal
+// point to the centre: the same scene on a smaller sensor, for quick records.
+void ScaleImages(SimConfig* config, double factor);
+
 std::vector<std::string> PresetNames();
 // Throws tubescope::Error naming the preset and listing the known ones.
 SimConfig Preset(const std::string& name);

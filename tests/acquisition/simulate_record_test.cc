@@ -22,12 +22,7 @@ SimConfig Small(std::uint64_t seed) {
   c.views_per_pair = 2;
   c.shift_from_frame = 2;
   c.seed = seed;
-  c.intrinsics.width = 400;
-  c.intrinsics.height = 300;
-  c.intrinsics.fx *= 0.25;
-  c.intrinsics.fy *= 0.25;
-  c.intrinsics.cx = 200.;
-  c.intrinsics.cy = 150.;
+  ScaleImages(&c, 0.25);
   return c;
 }
 

@@ -23,12 +23,7 @@ const fs::path& SmallRecord() {
     sim::SimConfig c = sim::Preset("default");
     c.frames = 1;
     c.views_per_pair = 7;
-    c.intrinsics.width = 800;
-    c.intrinsics.height = 600;
-    c.intrinsics.fx *= 0.5;
-    c.intrinsics.fy *= 0.5;
-    c.intrinsics.cx = 400.;
-    c.intrinsics.cy = 300.;
+    sim::ScaleImages(&c, 0.25);
     record = dir->path() / "rec";
     sim::SimulateRecord(c, record, dir->path() / "rec.truth");
   }

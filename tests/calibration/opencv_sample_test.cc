@@ -96,6 +96,23 @@ Plain PlainOpenCV() {
   return p;
 }
 
+// Our steps configured like plain OpenCV: no outlier rounds, intrinsics fixed in the stereo step.
+struct LikeForLike {
+  IntrinsicsResult left, right;
+  StereoResult stereo;
+};
+LikeForLike CalibrateLikeOpenCV(const Sample& s) {
+  IntrinsicsOptions o;
+  o.max_rounds = 1;
+  o.stereo_refines_intrinsics = false;
+  LikeForLike c;
+  c.left = CalibrateIntrinsics(s.left, s.size, o, "left");
+  c.right = CalibrateIntrinsics(s.right, s.size, o, "right");
+  c.stereo = CalibrateStereo(s.left, s.right, c.left.K, c.left.dist, c.right.K, c.right.dist,
+                             s.size, o, "AB");
+  return c;
+}
+
 TEST(OpenCVSample, AllThirteenPairsAreDetected) {
   if (!HaveData()) GTEST_SKIP() << "no " << kDir;
   EXPECT_EQ(Load().left.size(), 13u);
@@ -113,13 +130,10 @@ TEST(OpenCVSample, RmsWithinTenPercentOfPlainOpenCV) {
   RecordProperty("plain_rms_left", std::to_string(plain.rms_left));
   RecordProperty("plain_rms_right", std::to_string(plain.rms_right));
   RecordProperty("plain_rms_stereo", std::to_string(plain.rms_stereo));
-  // Like for like: no outlier rounds, intrinsics fixed in the stereo step.
-  IntrinsicsOptions o;
-  o.max_rounds = 1;
-  o.stereo_refines_intrinsics = false;
-  const IntrinsicsResult l = CalibrateIntrinsics(s.left, s.size, o, "left");
-  const IntrinsicsResult r = CalibrateIntrinsics(s.right, s.size, o, "right");
-  const StereoResult st = CalibrateStereo(s.left, s.right, l.K, l.dist, r.K, r.dist, s.size, o, "AB");
+  const LikeForLike c = CalibrateLikeOpenCV(s);
+  const IntrinsicsResult& l = c.left;
+  const IntrinsicsResult& r = c.right;
+  const StereoResult& st = c.stereo;
   RecordProperty("rms_left", std::to_string(l.rms_px));
   RecordProperty("rms_right", std::to_string(r.rms_px));
   RecordProperty("rms_stereo", std::to_string(st.rms_px));
@@ -132,12 +146,10 @@ TEST(OpenCVSample, RmsWithinTenPercentOfPlainOpenCV) {
 TEST(OpenCVSample, SampleSettingsReproduceThePublishedNumbers) {
   if (!HaveData()) GTEST_SKIP() << "no " << kDir;
   const Sample& s = Load(11);  // the sample's cornerSubPix window
-  IntrinsicsOptions o;
-  o.max_rounds = 1;
-  o.stereo_refines_intrinsics = false;
-  const IntrinsicsResult l = CalibrateIntrinsics(s.left, s.size, o, "left");
-  const IntrinsicsResult r = CalibrateIntrinsics(s.right, s.size, o, "right");
-  const StereoResult st = CalibrateStereo(s.left, s.right, l.K, l.dist, r.K, r.dist, s.size, o, "AB");
+  const LikeForLike c = CalibrateLikeOpenCV(s);
+  const IntrinsicsResult& l = c.left;
+  const IntrinsicsResult& r = c.right;
+  const StereoResult& st = c.stereo;
   // SOURCE.md's numbers for OpenCV 4.6 (tolerances suggested there).
   EXPECT_NEAR(l.rms_px, 0.407942, 0.02);
   EXPECT_NEAR(r.rms_px, 0.457764, 0.02);
