@@ -15,7 +15,7 @@ void MakeRecord(const fs::path& dir) {
   sim::SimConfig c = sim::Preset("default");
   c.frames = 1;
   c.views_per_pair = 7;
-  sim::ScaleImages(&c, 0.25);
+  sim::ScaleImages(&c, 0.5);
   sim::SimulateRecord(c, dir / "rec", dir / "rec.truth");
 }
 

@@ -23,7 +23,7 @@ const fs::path& SmallRecord() {
     sim::SimConfig c = sim::Preset("default");
     c.frames = 1;
     c.views_per_pair = 7;
-    sim::ScaleImages(&c, 0.25);
+    sim::ScaleImages(&c, 0.5);
     record = dir->path() / "rec";
     sim::SimulateRecord(c, record, dir->path() / "rec.truth");
   }
