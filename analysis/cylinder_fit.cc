@@ -1,0 +1,120 @@
+#include "analysis/cylinder_fit.h"
+
+#include <ceres/ceres.h>
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+
+namespace tubescope {
+namespace {
+
+// Residual of one point: distance from the axis through p0 = c + a u + b v with direction s
+// (unit), minus R. u, v are a fixed basis perpendicular to the start axis (removes the gauge
+// freedom of p0 along the axis).
+struct AxisDistance {
+  AxisDistance(const Eigen::Vector3d& x, const Eigen::Vector3d& c, const Eigen::Vector3d& u,
+               const Eigen::Vector3d& v)
+      : x_(x), c_(c), u_(u), v_(v) {}
+  template <typename T>
+  bool operator()(const T* s, const T* ab, const T* r, T* residual) const {
+    Eigen::Matrix<T, 3, 1> p0 = c_.cast<T>() + ab[0] * u_.cast<T>() + ab[1] * v_.cast<T>();
+    Eigen::Matrix<T, 3, 1> d = x_.cast<T>() - p0;
+    Eigen::Matrix<T, 3, 1> dir(s[0], s[1], s[2]);
+    Eigen::Matrix<T, 3, 1> cross = d.cross(dir);
+    residual[0] = sqrt(cross.squaredNorm() + T(1e-18)) - r[0];
+    return true;
+  }
+  Eigen::Vector3d x_, c_, u_, v_;
+};
+
+}  // namespace
+
+CylinderFit FitCylinder(const std::vector<Eigen::Vector3f>& all, const CylinderFitOptions& o) {
+  CylinderFit fit;
+  if (all.size() < 10) {
+    fit.message = "too few points for a cylinder fit (" + std::to_string(all.size()) + ")";
+    return fit;
+  }
+  const std::size_t step = std::max<std::size_t>(1, all.size() / o.max_points);
+  std::vector<Eigen::Vector3d> pts;
+  for (std::size_t i = 0; i < all.size(); i += step) pts.push_back(all[i].cast<double>());
+  fit.points_used = pts.size();
+
+  // PCA start.
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (const auto& p : pts) c += p;
+  c /= static_cast<double>(pts.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& p : pts) cov += (p - c) * (p - c).transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  Eigen::Vector3d axis = eig.eigenvectors().col(2);
+  const Eigen::Vector3d u = eig.eigenvectors().col(1), v = eig.eigenvectors().col(0);
+  // Circle fit (Kasa) in the (u, v) plane for the start centre and radius.
+  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d bvec = Eigen::Vector3d::Zero();
+  for (const auto& p : pts) {
+    const double x = (p - c).dot(u), y = (p - c).dot(v);
+    const Eigen::Vector3d row(x, y, 1.);
+    A += row * row.transpose();
+    bvec += row * (x * x + y * y);
+  }
+  const Eigen::Vector3d sol = A.ldlt().solve(bvec);
+  double ab[2] = {0.5 * sol[0], 0.5 * sol[1]};
+  double radius = std::sqrt(std::max(1e-6, sol[2] + ab[0] * ab[0] + ab[1] * ab[1]));
+  double s[3] = {axis.x(), axis.y(), axis.z()};
+
+  ceres::Solver::Summary summary;
+  std::vector<const Eigen::Vector3d*> used;
+  for (const auto& p : pts) used.push_back(&p);
+  for (int round = 0; round <= o.trim_rounds; ++round) {
+    ceres::Problem problem;
+    for (const Eigen::Vector3d* p : used) {
+      auto* cost =
+          new ceres::AutoDiffCostFunction<AxisDistance, 1, 3, 2, 1>(new AxisDistance(*p, c, u, v));
+      problem.AddResidualBlock(cost, o.huber_mm > 0 ? new ceres::HuberLoss(o.huber_mm) : nullptr,
+                               s, ab, &radius);
+    }
+    problem.SetManifold(s, new ceres::SphereManifold<3>());
+    ceres::Solver::Options so;
+    so.linear_solver_type = ceres::DENSE_QR;
+    so.max_num_iterations = o.max_iterations;
+    so.num_threads = 2;
+    so.function_tolerance = 1e-12;
+    so.parameter_tolerance = 1e-12;
+    ceres::Solve(so, &problem, &summary);
+    fit.iterations += static_cast<int>(summary.iterations.size());
+    fit.points_used = used.size();
+    if (round == o.trim_rounds) break;
+    // Trim: robust spread of the residuals over all sampled points.
+    const Eigen::Vector3d dir = Eigen::Vector3d(s[0], s[1], s[2]).normalized();
+    const Eigen::Vector3d p0 = c + ab[0] * u + ab[1] * v;
+    std::vector<double> res(pts.size()), absdev;
+    for (std::size_t i = 0; i < pts.size(); ++i) res[i] = (pts[i] - p0).cross(dir).norm() - radius;
+    for (double r : res) absdev.push_back(std::abs(r));
+    std::nth_element(absdev.begin(), absdev.begin() + absdev.size() / 2, absdev.end());
+    const double limit = std::max(o.trim_sigma * 1.4826 * absdev[absdev.size() / 2], o.trim_floor_mm);
+    used.clear();
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      if (std::abs(res[i]) <= limit) used.push_back(&pts[i]);
+    }
+    if (used.size() < 10) break;
+  }
+  fit.converged = summary.IsSolutionUsable() &&
+                  summary.termination_type == ceres::CONVERGENCE;
+  fit.message = summary.BriefReport();
+  fit.axis = Eigen::Vector3d(s[0], s[1], s[2]).normalized();
+  if (o.prefer_direction.squaredNorm() > 0. && fit.axis.dot(o.prefer_direction) < 0.) fit.axis = -fit.axis;
+  const Eigen::Vector3d p0 = c + ab[0] * u + ab[1] * v;
+  // Point on the axis nearest the centroid.
+  fit.point = p0 + (c - p0).dot(fit.axis) * fit.axis;
+  fit.radius_mm = radius;
+  double sum2 = 0.;
+  for (const Eigen::Vector3d* p : used) {
+    const double e = (*p - fit.point).cross(fit.axis).norm() - radius;
+    sum2 += e * e;
+  }
+  fit.rms_mm = std::sqrt(sum2 / static_cast<double>(std::max<std::size_t>(1, used.size())));
+  return fit;
+}
+
+}  // namespace tubescope

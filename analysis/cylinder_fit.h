@@ -1,0 +1,42 @@
+// Cylinder fit (paper 002 eq. 17-18) with Ceres: unit axis s kept on the sphere (manifold),
+// a point on the axis, radius R; residual = distance of a point from the axis - R; robust
+// (Huber) loss; started from PCA of the cloud and a circle fit of the points projected on the
+// plane perpendicular to the PCA axis.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <string>
+#include <vector>
+
+namespace tubescope {
+
+struct CylinderFitOptions {
+  double huber_mm = 1.0;        // Huber loss scale; 0 = plain least squares
+  int max_iterations = 100;
+  std::size_t max_points = 60000;  // the fit uses an even subsample of at most this many
+  // After a fit, points farther than max(trim_sigma * 1.4826 * MAD, trim_floor_mm) from the
+  // surface are left out and the fit is redone (stereo clouds carry streaks at silhouettes).
+  int trim_rounds = 2;
+  double trim_sigma = 3.0;
+  double trim_floor_mm = 0.5;
+  // Orientation of the axis: the fitted direction is flipped to agree with this (e.g.
+  // up_world); zero = leave as found.
+  Eigen::Vector3d prefer_direction = Eigen::Vector3d::Zero();
+};
+
+struct CylinderFit {
+  bool converged = false;
+  std::string message;
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitY();  // unit
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();  // on the axis, nearest the cloud's centroid
+  double radius_mm = 0.;
+  double rms_mm = 0.;     // RMS of the residuals of the points used in the last round
+  int iterations = 0;
+  std::size_t points_used = 0;  // in the last round (after trimming)
+};
+
+CylinderFit FitCylinder(const std::vector<Eigen::Vector3f>& points,
+                        const CylinderFitOptions& options = {});
+
+}  // namespace tubescope

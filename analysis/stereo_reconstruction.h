@@ -1,0 +1,47 @@
+// Stage 1 of processing: one stereo pair's images -> rectification with the calibration ->
+// StereoSGBM (disparity range derived from the ROI box and the calibration) with the
+// left-right consistency check -> sub-pixel disparity -> 3D points in the world frame, cut to
+// the ROI box (paper 002 eq. 4), with the left image's intensity per point.
+#pragma once
+
+#include <Eigen/Core>
+#include <opencv2/core/mat.hpp>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "calibration/calibration.h"
+#include "core/rig.h"
+
+namespace tubescope {
+
+struct StereoOptions {
+  int block_size = 5;          // SGBM block size (odd)
+  bool three_way = true;       // MODE_SGBM_3WAY (fast) instead of MODE_SGBM
+  int uniqueness_ratio = 10;   // %
+  int speckle_window = 100;    // px; 0 disables the speckle filter
+  int speckle_range = 2;       // disparity units of 1 px
+  int lr_max_diff = 1;         // left-right consistency check tolerance (px); < 0 disables
+  double disparity_margin_px = 8.;  // added on both ends of the ROI's disparity range
+};
+
+struct PairCloud {
+  std::string pair;
+  std::vector<Eigen::Vector3f> points;  // world frame, mm, inside the ROI box
+  std::vector<std::uint8_t> intensity;  // left image grey level per point
+  int min_disparity = 0, num_disparities = 0;
+  double seconds = 0.;
+};
+
+// Disparity range (px) in which the ROI box can appear for the rectified pair.
+void RoiDisparityRange(const CameraCalibration& left, const PairCalibration& pair, const Box& roi,
+                       double margin_px, int* min_disparity, int* num_disparities);
+
+// Throws Error naming the pair if the images do not match the calibration.
+PairCloud ReconstructPair(const cv::Mat& left_image, const cv::Mat& right_image,
+                          const CameraCalibration& left, const CameraCalibration& right,
+                          const PairCalibration& pair, const Box& roi_world,
+                          const StereoOptions& options = {});
+
+}  // namespace tubescope

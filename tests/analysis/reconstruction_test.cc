@@ -1,0 +1,112 @@
+// Stereo reconstruction and the cylinder fit on a rendered undeformed frame, with the exact
+// calibration, against the simulator's surface.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "acquisition/sim/render.h"
+#include "analysis/cylinder_fit.h"
+#include "analysis/stereo_reconstruction.h"
+#include "tests/analysis/true_calibration.h"
+
+namespace tubescope {
+namespace {
+
+struct Frame0 {
+  sim::SimRig rig{sim::Preset("undeformed")};
+  Calibration cal = testing::TrueCalibration(rig);
+  std::vector<PairCloud> clouds;
+};
+
+const Frame0& Reconstructed() {
+  static Frame0* f = [] {
+    auto* out = new Frame0;
+    const sim::Scene scene = out->rig.FrameScene(0);
+    std::vector<cv::Mat> images;
+    for (std::size_t i = 0; i < out->rig.cameras().size(); ++i) {
+      const sim::SimCamera& cam = out->rig.cameras()[i];
+      sim::RenderOptions o;
+      o.noise_key = 77 + i;
+      images.push_back(sim::Render(scene, cam, sim::RayGrid(cam.intrinsics, 2), o));
+    }
+    for (const StereoPair& p : out->rig.rig().pairs) {
+      const PairCalibration& pc = *out->cal.Pair(p.id);
+      out->clouds.push_back(ReconstructPair(images[p.left], images[p.right],
+                                            *out->cal.Camera(pc.left), *out->cal.Camera(pc.right),
+                                            pc, out->rig.rig().specimen.roi_world));
+    }
+    return out;
+  }();
+  return *f;
+}
+
+TEST(StereoReconstruction, DisparityRangeCoversTheRoi) {
+  const Frame0& f = Reconstructed();
+  for (const PairCloud& c : f.clouds) {
+    EXPECT_GT(c.min_disparity, 150) << c.pair;
+    EXPECT_EQ(c.num_disparities % 16, 0);
+    EXPECT_LE(c.num_disparities, 256) << c.pair;
+  }
+}
+
+TEST(StereoReconstruction, PointsLieOnTheTrueSurface) {
+  const Frame0& f = Reconstructed();
+  const sim::Specimen s = f.rig.SpecimenAt(0);
+  for (const PairCloud& c : f.clouds) {
+    ASSERT_GT(c.points.size(), 200000u) << c.pair;
+    std::vector<double> err, signed_err;
+    for (const Eigen::Vector3f& p : c.points) {
+      signed_err.push_back(s.Implicit(p.cast<double>()));
+      err.push_back(std::abs(signed_err.back()));
+    }
+    std::sort(err.begin(), err.end());
+    std::sort(signed_err.begin(), signed_err.end());
+    std::printf("pair %s signed error: 5%% %.3f, 25%% %.3f, median %.3f, 75%% %.3f, 95%% %.3f mm\n",
+                c.pair.c_str(), signed_err[err.size() / 20], signed_err[err.size() / 4],
+                signed_err[err.size() / 2], signed_err[err.size() * 3 / 4],
+                signed_err[err.size() * 19 / 20]);
+    const double median = err[err.size() / 2], p95 = err[err.size() * 95 / 100];
+    (void)p95;
+    std::printf("pair %s: %zu points, |distance to surface| median %.3f mm, 95%% %.3f mm, %.2f s\n",
+                c.pair.c_str(), c.points.size(), median, p95, c.seconds);
+    // The bulk of the cloud lies on the surface; the tail (~6 %) is SGBM streaks at the
+    // silhouettes (foreground fattening onto the backdrop), for the filter stage to remove.
+    const double within_1mm =
+        static_cast<double>(std::lower_bound(err.begin(), err.end(), 1.0) - err.begin()) / err.size();
+    std::printf("pair %s: %.1f %% of the points within 1 mm of the surface\n", c.pair.c_str(),
+                100. * within_1mm);
+    EXPECT_LT(std::abs(signed_err[err.size() / 2]), 0.15) << c.pair << ": median bias";
+    EXPECT_LT(median, 0.35) << c.pair;
+    EXPECT_GT(within_1mm, 0.88) << c.pair;
+  }
+}
+
+TEST(CylinderFit, RecoversTheUndeformedSpecimen) {
+  const Frame0& f = Reconstructed();
+  std::vector<Eigen::Vector3f> merged;
+  for (const PairCloud& c : f.clouds) merged.insert(merged.end(), c.points.begin(), c.points.end());
+  CylinderFitOptions o;
+  o.prefer_direction = f.rig.rig().specimen.up_world;
+  const CylinderFit fit = FitCylinder(merged, o);
+  ASSERT_TRUE(fit.converged) << fit.message;
+  const sim::Specimen s = f.rig.SpecimenAt(0);
+  const double angle_deg = std::acos(std::min(1., fit.axis.dot(s.axis))) * 180. / M_PI;
+  // Distance of the fitted axis point from the true axis.
+  const Eigen::Vector3d d = fit.point - s.base_world;
+  const double offset = (d - d.dot(s.axis) * s.axis).norm();
+  std::printf("axis %.4f deg, radius %+.3f mm, axis offset %.3f mm, rms %.3f mm, %d iterations\n",
+              angle_deg, fit.radius_mm - s.radius_mm, offset, fit.rms_mm, fit.iterations);
+  EXPECT_LT(angle_deg, 0.1);
+  EXPECT_NEAR(fit.radius_mm, s.radius_mm, 0.2);
+  EXPECT_LT(offset, 0.5);
+}
+
+TEST(CylinderFit, RejectsTooFewPoints) {
+  const CylinderFit fit = FitCylinder({{0.f, 0.f, 0.f}, {1.f, 0.f, 0.f}});
+  EXPECT_FALSE(fit.converged);
+  EXPECT_NE(fit.message.find("too few points"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace tubescope

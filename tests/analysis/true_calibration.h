@@ -1,0 +1,42 @@
+// Test helper: the simulated rig's exact calibration, to test processing stages without
+// calibration error.
+#pragma once
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core/eigen.hpp>
+
+#include "acquisition/sim/sim_rig.h"
+#include "calibration/calibration.h"
+
+namespace tubescope::testing {
+
+inline Calibration TrueCalibration(const sim::SimRig& rig) {
+  Calibration c;
+  for (const sim::SimCamera& cam : rig.cameras()) {
+    CameraCalibration cc;
+    cc.id = cam.id;
+    cc.image_size = cv::Size(cam.intrinsics.width, cam.intrinsics.height);
+    cv::eigen2cv(Eigen::Matrix3d(cam.intrinsics.K()), cc.K);
+    cc.dist = cv::Mat(1, 5, CV_64F, const_cast<double*>(cam.intrinsics.dist.data())).clone();
+    cc.T_world_cam = cam.T_world_cam;
+    c.cameras.push_back(cc);
+  }
+  for (const StereoPair& p : rig.rig().pairs) {
+    PairCalibration pc;
+    pc.id = p.id;
+    const CameraCalibration& l = c.cameras[p.left];
+    const CameraCalibration& r = c.cameras[p.right];
+    pc.left = l.id;
+    pc.right = r.id;
+    const Eigen::Isometry3d T_rl = r.T_world_cam.inverse() * l.T_world_cam;
+    cv::eigen2cv(Eigen::Matrix3d(T_rl.linear()), pc.R);
+    cv::eigen2cv(Eigen::Vector3d(T_rl.translation()), pc.T);
+    pc.baseline_mm = T_rl.translation().norm();
+    cv::stereoRectify(l.K, l.dist, r.K, r.dist, l.image_size, pc.R, pc.T, pc.R1, pc.R2, pc.P1,
+                      pc.P2, pc.Q, cv::CALIB_ZERO_DISPARITY, 0.);
+    c.pairs.push_back(pc);
+  }
+  return c;
+}
+
+}  // namespace tubescope::testing
