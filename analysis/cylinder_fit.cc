@@ -48,19 +48,31 @@ CylinderFit FitCylinder(const std::vector<Eigen::Vector3f>& all, const CylinderF
   for (const auto& p : pts) cov += (p - c) * (p - c).transpose();
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
   Eigen::Vector3d axis = eig.eigenvectors().col(2);
-  const Eigen::Vector3d u = eig.eigenvectors().col(1), v = eig.eigenvectors().col(0);
-  // Circle fit (Kasa) in the (u, v) plane for the start centre and radius.
-  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d bvec = Eigen::Vector3d::Zero();
-  for (const auto& p : pts) {
-    const double x = (p - c).dot(u), y = (p - c).dot(v);
-    const Eigen::Vector3d row(x, y, 1.);
-    A += row * row.transpose();
-    bvec += row * (x * x + y * y);
+  Eigen::Vector3d u = eig.eigenvectors().col(1), v = eig.eigenvectors().col(0);
+  double ab[2] = {0., 0.};
+  double radius = 0.;
+  if (o.start) {
+    axis = o.start->axis.normalized();
+    u = axis.unitOrthogonal();
+    v = axis.cross(u);
+    ab[0] = (o.start->point - c).dot(u);
+    ab[1] = (o.start->point - c).dot(v);
+    radius = o.start->radius_mm;
+  } else {
+    // Circle fit (Kasa) in the (u, v) plane for the start centre and radius.
+    Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d bvec = Eigen::Vector3d::Zero();
+    for (const auto& p : pts) {
+      const double x = (p - c).dot(u), y = (p - c).dot(v);
+      const Eigen::Vector3d row(x, y, 1.);
+      A += row * row.transpose();
+      bvec += row * (x * x + y * y);
+    }
+    const Eigen::Vector3d sol = A.ldlt().solve(bvec);
+    ab[0] = 0.5 * sol[0];
+    ab[1] = 0.5 * sol[1];
+    radius = std::sqrt(std::max(1e-6, sol[2] + ab[0] * ab[0] + ab[1] * ab[1]));
   }
-  const Eigen::Vector3d sol = A.ldlt().solve(bvec);
-  double ab[2] = {0.5 * sol[0], 0.5 * sol[1]};
-  double radius = std::sqrt(std::max(1e-6, sol[2] + ab[0] * ab[0] + ab[1] * ab[1]));
   double s[3] = {axis.x(), axis.y(), axis.z()};
 
   ceres::Solver::Summary summary;

@@ -6,12 +6,21 @@
 
 #include <Eigen/Core>
 
+#include <optional>
 #include <string>
 #include <vector>
 
 namespace tubescope {
 
+struct CylinderStart {
+  Eigen::Vector3d axis, point;  // a point on the axis
+  double radius_mm = 0.;
+};
+
 struct CylinderFitOptions {
+  // Start of the iterations; without one, PCA of the cloud plus a circle fit (good for tall
+  // cylinders such as our specimens, not for short ones).
+  std::optional<CylinderStart> start;
   double huber_mm = 1.0;        // Huber loss scale; 0 = plain least squares
   int max_iterations = 100;
   std::size_t max_points = 60000;  // the fit uses an even subsample of at most this many

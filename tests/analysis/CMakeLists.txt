@@ -1,3 +1,3 @@
 tubescope_test(tubescope_analysis_tests
-  SOURCES reconstruction_test.cc
+  SOURCES reconstruction_test.cc mug_test.cc
   DEPS tubescope::analysis tubescope::acquisition opencv_calib3d)

@@ -1,0 +1,35 @@
+// Finding a cylinder in a cluttered scene: the dominant plane is removed, normals are
+// estimated, a RANSAC cylinder with normals (PCL) gives the inliers and a start, and the
+// Ceres fit (cylinder_fit.h) refines it on those inliers. Same steps as PCL's cylinder
+// segmentation tutorial, with our fit at the end.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <vector>
+
+#include "analysis/cylinder_fit.h"
+
+namespace tubescope {
+
+struct CylinderSearchOptions {
+  double plane_threshold = 30.;      // RANSAC plane inlier distance (units of the cloud)
+  int normal_neighbours = 50;
+  double normal_weight = 0.1;
+  double cylinder_threshold = 50.;   // RANSAC cylinder inlier distance
+  double max_radius = 100.;
+  int ransac_iterations = 10000;
+  CylinderFitOptions fit;            // final refinement on the RANSAC inliers
+};
+
+struct CylinderSearch {
+  bool found = false;
+  std::size_t plane_inliers = 0, cylinder_inliers = 0;
+  double ransac_radius = 0.;  // PCL's estimate, before our refinement
+  CylinderFit fit;
+};
+
+CylinderSearch FindCylinder(const std::vector<Eigen::Vector3f>& points,
+                            const CylinderSearchOptions& options = {});
+
+}  // namespace tubescope
