@@ -3,6 +3,7 @@ tubescope_library(analysis
     cloud_io.cc
     cylinder_fit.cc
     cylinder_search.cc
+    stagger_correction.cc
     stereo_reconstruction.cc
   PUBLIC_DEPS
     tubescope::calibration tubescope::core

@@ -1,0 +1,43 @@
+// Stagger correction (paper 002 eq. 11-13): when a pair moves on the floor after calibration,
+// its cloud is offset from the other pair's. Horizontal slices through the upper,
+// little-deformed part of the specimen are fitted with circles; pair A's and pair B's points
+// of a slice share one circle once B is moved by P_M = (px, 0, pz) (R_M = I). All slices are
+// fitted together (Ceres, robust loss), giving P_M.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <string>
+#include <vector>
+
+namespace tubescope {
+
+struct StaggerOptions {
+  double from_height_mm = 300.;  // slices between these heights above the base
+  double to_height_mm = 650.;
+  int slices = 12;
+  double thickness_mm = 4.;      // slab thickness of a slice
+  double huber_mm = 0.5;
+  // Only the part of each pair's arc that faces the pair is used: points more than this
+  // angle from the arc's middle (seen from the slice centre) are grazing views where stereo
+  // is biased.
+  double max_arc_angle_deg = 180.;  // 180 = whole arc (55 was tried: no better, docs)
+  int min_points_per_pair = 200;  // a slice needs this many points from each pair
+};
+
+struct StaggerResult {
+  bool ok = false;
+  std::string message;
+  Eigen::Vector3d shift = Eigen::Vector3d::Zero();  // P_M, world; add to pair B's points
+  int slices_used = 0;
+  double rms_mm = 0.;  // circle residual RMS after the correction
+};
+
+// `up` is the specimen's up direction (unit), `base` a point on the base plane; the
+// horizontal plane is spanned by world x and z made perpendicular to `up`.
+StaggerResult EstimateStagger(const std::vector<Eigen::Vector3f>& pair_a,
+                              const std::vector<Eigen::Vector3f>& pair_b,
+                              const Eigen::Vector3d& base, const Eigen::Vector3d& up,
+                              const StaggerOptions& options = {});
+
+}  // namespace tubescope

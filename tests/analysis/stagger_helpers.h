@@ -1,0 +1,54 @@
+// Test helper: stagger estimate on a rendered frame with the exact pre-disturbance calibration.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "acquisition/sim/render.h"
+#include "analysis/stagger_correction.h"
+#include "analysis/stereo_reconstruction.h"
+#include "tests/analysis/true_calibration.h"
+
+namespace tubescope::testing {
+
+
+inline StaggerResult Estimate(const sim::SimRig& rig, int frame) {
+  const Calibration cal = TrueCalibration(rig);
+  const sim::Scene scene = rig.FrameScene(frame);
+  const auto cams = rig.CamerasAt(frame);  // where the cameras really are
+  std::vector<PairCloud> clouds;
+  for (const StereoPair& p : rig.rig().pairs) {
+    cv::Mat img[2];
+    for (int side = 0; side < 2; ++side) {
+      const sim::SimCamera& cam = cams[side == 0 ? p.left : p.right];
+      sim::RenderOptions o;
+      o.noise_key = 900 + 10 * frame + (side == 0 ? p.left : p.right);
+      img[side] = sim::Render(scene, cam, sim::RayGrid(cam.intrinsics, 2), o);
+    }
+    const PairCalibration& pc = *cal.Pair(p.id);
+    clouds.push_back(ReconstructPair(img[0], img[1], *cal.Camera(pc.left), *cal.Camera(pc.right),
+                                     pc, rig.rig().specimen.roi_world));
+  }
+  return EstimateStagger(clouds[0].points, clouds[1].points, rig.rig().specimen.base_point_world,
+                         rig.rig().specimen.up_world);
+}
+
+// `tolerance_mm`: the issue's bar is 0.3 mm; the default suite guards the current level
+// (0.22-0.43 mm on these frames, see the issue note) and the accuracy-labelled
+// StaggerAccuracy tests hold the bar.
+inline void ExpectShift(const std::string& preset, int frame, double tolerance_mm) {
+  const sim::SimRig rig(sim::Preset(preset));
+  const StaggerResult r = Estimate(rig, frame);
+  ASSERT_TRUE(r.ok) << r.message;
+  const Eigen::Vector3d truth = rig.ShiftAt(frame, "cam2");  // P_M = +shift (docs/simulator.md)
+  const Eigen::Vector3d err = r.shift - Eigen::Vector3d(truth.x(), 0., truth.z());
+  std::printf("%s frame %d: true shift [%.2f, %.2f] mm, estimated [%.3f, %.3f, %.3f] mm, "
+              "error %.3f mm, %d slices, rms %.3f mm\n",
+              preset.c_str(), frame, truth.x(), truth.z(), r.shift.x(), r.shift.y(), r.shift.z(),
+              err.norm(), r.slices_used, r.rms_mm);
+  EXPECT_GE(r.slices_used, 10);
+  EXPECT_LT(err.norm(), tolerance_mm) << preset << " frame " << frame;
+}
+
+}  // namespace tubescope::testing
