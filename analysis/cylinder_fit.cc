@@ -83,8 +83,8 @@ CylinderFit FitCylinder(const std::vector<Eigen::Vector3f>& all, const CylinderF
     for (const Eigen::Vector3d* p : used) {
       auto* cost =
           new ceres::AutoDiffCostFunction<AxisDistance, 1, 3, 2, 1>(new AxisDistance(*p, c, u, v));
-      problem.AddResidualBlock(cost, o.huber_mm > 0 ? new ceres::HuberLoss(o.huber_mm) : nullptr,
-                               s, ab, &radius);
+      problem.AddResidualBlock(cost, o.huber_mm > 0 ? new ceres::HuberLoss(o.huber_mm) : nullptr, s,
+                               ab, &radius);
     }
     problem.SetManifold(s, new ceres::SphereManifold<3>());
     ceres::Solver::Options so;
@@ -104,18 +104,19 @@ CylinderFit FitCylinder(const std::vector<Eigen::Vector3f>& all, const CylinderF
     for (std::size_t i = 0; i < pts.size(); ++i) res[i] = (pts[i] - p0).cross(dir).norm() - radius;
     for (double r : res) absdev.push_back(std::abs(r));
     std::nth_element(absdev.begin(), absdev.begin() + absdev.size() / 2, absdev.end());
-    const double limit = std::max(o.trim_sigma * 1.4826 * absdev[absdev.size() / 2], o.trim_floor_mm);
+    const double limit =
+        std::max(o.trim_sigma * 1.4826 * absdev[absdev.size() / 2], o.trim_floor_mm);
     used.clear();
     for (std::size_t i = 0; i < pts.size(); ++i) {
       if (std::abs(res[i]) <= limit) used.push_back(&pts[i]);
     }
     if (used.size() < 10) break;
   }
-  fit.converged = summary.IsSolutionUsable() &&
-                  summary.termination_type == ceres::CONVERGENCE;
+  fit.converged = summary.IsSolutionUsable() && summary.termination_type == ceres::CONVERGENCE;
   fit.message = summary.BriefReport();
   fit.axis = Eigen::Vector3d(s[0], s[1], s[2]).normalized();
-  if (o.prefer_direction.squaredNorm() > 0. && fit.axis.dot(o.prefer_direction) < 0.) fit.axis = -fit.axis;
+  if (o.prefer_direction.squaredNorm() > 0. && fit.axis.dot(o.prefer_direction) < 0.)
+    fit.axis = -fit.axis;
   const Eigen::Vector3d p0 = c + ab[0] * u + ab[1] * v;
   // Point on the axis nearest the centroid.
   fit.point = p0 + (c - p0).dot(fit.axis) * fit.axis;

@@ -21,7 +21,7 @@ struct CylinderFitOptions {
   // Start of the iterations; without one, PCA of the cloud plus a circle fit (good for tall
   // cylinders such as our specimens, not for short ones).
   std::optional<CylinderStart> start;
-  double huber_mm = 1.0;        // Huber loss scale; 0 = plain least squares
+  double huber_mm = 1.0;  // Huber loss scale; 0 = plain least squares
   int max_iterations = 100;
   std::size_t max_points = 60000;  // the fit uses an even subsample of at most this many
   // After a fit, points farther than max(trim_sigma * 1.4826 * MAD, trim_floor_mm) from the
@@ -40,7 +40,7 @@ struct CylinderFit {
   Eigen::Vector3d axis = Eigen::Vector3d::UnitY();  // unit
   Eigen::Vector3d point = Eigen::Vector3d::Zero();  // on the axis, nearest the cloud's centroid
   double radius_mm = 0.;
-  double rms_mm = 0.;     // RMS of the residuals of the points used in the last round
+  double rms_mm = 0.;  // RMS of the residuals of the points used in the last round
   int iterations = 0;
   std::size_t points_used = 0;  // in the last round (after trimming)
 };

@@ -72,8 +72,8 @@ CylinderSearch FindCylinder(const std::vector<Eigen::Vector3f>& points,
   for (int i : cyl->indices) inliers.push_back((*rest)[i].getVector3fMap());
   CylinderFitOptions fo = o.fit;
   const auto& k = coeffs.values;
-  fo.start = CylinderStart{Eigen::Vector3d(k[3], k[4], k[5]), Eigen::Vector3d(k[0], k[1], k[2]),
-                           k[6]};
+  fo.start =
+      CylinderStart{Eigen::Vector3d(k[3], k[4], k[5]), Eigen::Vector3d(k[0], k[1], k[2]), k[6]};
   out.fit = FitCylinder(inliers, fo);
   out.found = out.fit.converged;
   return out;

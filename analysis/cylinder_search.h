@@ -13,13 +13,13 @@
 namespace tubescope {
 
 struct CylinderSearchOptions {
-  double plane_threshold = 30.;      // RANSAC plane inlier distance (units of the cloud)
+  double plane_threshold = 30.;  // RANSAC plane inlier distance (units of the cloud)
   int normal_neighbours = 50;
   double normal_weight = 0.1;
-  double cylinder_threshold = 50.;   // RANSAC cylinder inlier distance
+  double cylinder_threshold = 50.;  // RANSAC cylinder inlier distance
   double max_radius = 100.;
   int ransac_iterations = 10000;
-  CylinderFitOptions fit;            // final refinement on the RANSAC inliers
+  CylinderFitOptions fit;  // final refinement on the RANSAC inliers
 };
 
 struct CylinderSearch {

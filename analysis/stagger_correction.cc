@@ -36,7 +36,8 @@ StaggerResult EstimateStagger(const std::vector<Eigen::Vector3f>& pair_a,
                               const StaggerOptions& o) {
   StaggerResult out;
   const Eigen::Vector3d up = up_in.normalized();
-  const Eigen::Vector3d ex = (Eigen::Vector3d::UnitX() - Eigen::Vector3d::UnitX().dot(up) * up).normalized();
+  const Eigen::Vector3d ex =
+      (Eigen::Vector3d::UnitX() - Eigen::Vector3d::UnitX().dot(up) * up).normalized();
   const Eigen::Vector3d ez = ex.cross(up);
   const int n = std::max(1, o.slices);
   struct Slice {
@@ -83,7 +84,8 @@ StaggerResult EstimateStagger(const std::vector<Eigen::Vector3f>& pair_a,
     const Eigen::Vector3d sol = A.ldlt().solve(b);
     s.circle[0] = 0.5 * sol[0];
     s.circle[1] = 0.5 * sol[1];
-    s.circle[2] = std::sqrt(std::max(1., sol[2] + s.circle[0] * s.circle[0] + s.circle[1] * s.circle[1]));
+    s.circle[2] =
+        std::sqrt(std::max(1., sol[2] + s.circle[0] * s.circle[0] + s.circle[1] * s.circle[1]));
     // Keep the middle of each arc (facing its pair).
     const double max_angle = o.max_arc_angle_deg * M_PI / 180.;
     for (auto* set : {&s.a, &s.b}) {

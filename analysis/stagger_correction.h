@@ -16,13 +16,13 @@ struct StaggerOptions {
   double from_height_mm = 300.;  // slices between these heights above the base
   double to_height_mm = 650.;
   int slices = 12;
-  double thickness_mm = 4.;      // slab thickness of a slice
+  double thickness_mm = 4.;  // slab thickness of a slice
   double huber_mm = 0.5;
   // Only the part of each pair's arc that faces the pair is used: points more than this
   // angle from the arc's middle (seen from the slice centre) are grazing views where stereo
   // is biased.
   double max_arc_angle_deg = 180.;  // 180 = whole arc (55 was tried: no better, docs)
-  int min_points_per_pair = 200;  // a slice needs this many points from each pair
+  int min_points_per_pair = 200;    // a slice needs this many points from each pair
 };
 
 struct StaggerResult {

@@ -65,9 +65,10 @@ PairCloud ReconstructPair(const cv::Mat& left_image, const cv::Mat& right_image,
   if (gr.depth() != CV_8U) gr.convertTo(gr, CV_8U, 1. / 256.);
 
   cv::Mat m1x, m1y, m2x, m2y, rl, rr;
-  cv::initUndistortRectifyMap(left.K, left.dist, pair.R1, pair.P1, left.image_size, CV_16SC2, m1x, m1y);
-  cv::initUndistortRectifyMap(right.K, right.dist, pair.R2, pair.P2, right.image_size, CV_16SC2, m2x,
-                              m2y);
+  cv::initUndistortRectifyMap(left.K, left.dist, pair.R1, pair.P1, left.image_size, CV_16SC2, m1x,
+                              m1y);
+  cv::initUndistortRectifyMap(right.K, right.dist, pair.R2, pair.P2, right.image_size, CV_16SC2,
+                              m2x, m2y);
   cv::remap(gl, rl, m1x, m1y, cv::INTER_LINEAR);
   cv::remap(gr, rr, m2x, m2y, cv::INTER_LINEAR);
 
@@ -76,11 +77,10 @@ PairCloud ReconstructPair(const cv::Mat& left_image, const cv::Mat& right_image,
   RoiDisparityRange(left, pair, roi, o.disparity_margin_px, &out.min_disparity,
                     &out.num_disparities);
   const int b = o.block_size;
-  auto sgbm = cv::StereoSGBM::create(out.min_disparity, out.num_disparities, b, 8 * b * b,
-                                     32 * b * b, o.lr_max_diff, 0, o.uniqueness_ratio,
-                                     o.speckle_window, o.speckle_range,
-                                     o.three_way ? cv::StereoSGBM::MODE_SGBM_3WAY
-                                                 : cv::StereoSGBM::MODE_SGBM);
+  auto sgbm = cv::StereoSGBM::create(
+      out.min_disparity, out.num_disparities, b, 8 * b * b, 32 * b * b, o.lr_max_diff, 0,
+      o.uniqueness_ratio, o.speckle_window, o.speckle_range,
+      o.three_way ? cv::StereoSGBM::MODE_SGBM_3WAY : cv::StereoSGBM::MODE_SGBM);
   cv::Mat disp16;
   sgbm->compute(rl, rr, disp16);
 

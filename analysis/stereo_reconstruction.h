@@ -17,12 +17,12 @@
 namespace tubescope {
 
 struct StereoOptions {
-  int block_size = 5;          // SGBM block size (odd)
-  bool three_way = true;       // MODE_SGBM_3WAY (fast) instead of MODE_SGBM
-  int uniqueness_ratio = 10;   // %
-  int speckle_window = 100;    // px; 0 disables the speckle filter
-  int speckle_range = 2;       // disparity units of 1 px
-  int lr_max_diff = 1;         // left-right consistency check tolerance (px); < 0 disables
+  int block_size = 5;               // SGBM block size (odd)
+  bool three_way = true;            // MODE_SGBM_3WAY (fast) instead of MODE_SGBM
+  int uniqueness_ratio = 10;        // %
+  int speckle_window = 100;         // px; 0 disables the speckle filter
+  int speckle_range = 2;            // disparity units of 1 px
+  int lr_max_diff = 1;              // left-right consistency check tolerance (px); < 0 disables
   double disparity_margin_px = 8.;  // added on both ends of the ROI's disparity range
 };
 

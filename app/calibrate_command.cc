@@ -2,11 +2,11 @@
 
 #include <cstdio>
 
+#include <fmt/core.h>
 #include "app/commands.h"
 #include "app/progress_bar.h"
 #include "calibration/record_calibration.h"
 #include "core/store.h"
-#include <fmt/core.h>
 
 #include "core/version.h"
 
@@ -17,16 +17,16 @@ std::string CalibrationSummary(const CalibrationRun& run) {
   s += fmt::format("{:<8} {:>5} {:>8} {:>8} {:>12} {:>13}  {}\n", "camera", "views", "RMS px",
                    "coverage", "world PnP px", "PnP-stereo mm", "verdict");
   for (const CameraQuality& q : run.cameras) {
-    s += fmt::format("{:<8} {:>5} {:>8.3f} {:>7.0f}% {:>12.3f} {:>13.2f}  {}\n", q.id,
-                     q.views_used, q.rms_px, 100. * q.coverage, q.world_pnp_rms_px,
-                     q.world_pnp_vs_stereo_mm, ToString(q.verdict));
+    s += fmt::format("{:<8} {:>5} {:>8.3f} {:>7.0f}% {:>12.3f} {:>13.2f}  {}\n", q.id, q.views_used,
+                     q.rms_px, 100. * q.coverage, q.world_pnp_rms_px, q.world_pnp_vs_stereo_mm,
+                     ToString(q.verdict));
   }
   s += fmt::format("\n{:<8} {:>5} {:>8} {:>11} {:>13} {:>15}  {}\n", "pair", "views", "RMS px",
                    "baseline mm", "epipolar px", "world res. mm", "verdict");
   for (const PairQuality& q : run.pairs) {
-    s += fmt::format("{:<8} {:>5} {:>8.3f} {:>11.2f} {:>13.3f} {:>15.3f}  {}\n", q.id,
-                     q.views_used, q.rms_px, q.baseline_mm, q.epipolar_rms_px,
-                     q.world_residual_rms_mm, ToString(q.verdict));
+    s += fmt::format("{:<8} {:>5} {:>8.3f} {:>11.2f} {:>13.3f} {:>15.3f}  {}\n", q.id, q.views_used,
+                     q.rms_px, q.baseline_mm, q.epipolar_rms_px, q.world_residual_rms_mm,
+                     ToString(q.verdict));
   }
   for (const auto& w : run.warnings) s += "warning: " + w + "\n";
   s += fmt::format("\nVERDICT: {}  ({:.1f} s)\n", ToString(run.verdict), run.seconds);
@@ -54,14 +54,17 @@ int RunCalibrate(const std::string& record_dir, const std::string& results_dir) 
 }
 
 void RegisterCalibrate(CLI::App& app, Action& action) {
-  auto* cmd = app.add_subcommand(
-      "calibrate", "Calibrate every camera, every stereo pair and the world frame from the "
-                   "record's calibration/ images; writes results/calibration.yaml and "
-                   "results/calibration/report.html and prints the verdict "
-                   "(thresholds: docs/calibration.md)");
+  auto* cmd =
+      app.add_subcommand("calibrate",
+                         "Calibrate every camera, every stereo pair and the world frame from the "
+                         "record's calibration/ images; writes results/calibration.yaml and "
+                         "results/calibration/report.html and prints the verdict "
+                         "(thresholds: docs/calibration.md)");
   auto record = std::make_shared<std::string>();
   auto results = std::make_shared<std::string>();
-  cmd->add_option("record", *record, "Test record folder")->required()->check(CLI::ExistingDirectory);
+  cmd->add_option("record", *record, "Test record folder")
+      ->required()
+      ->check(CLI::ExistingDirectory);
   cmd->add_option("--results", *results, "Write results here instead of <record>/results");
   cmd->callback([&action, record, results] {
     action = [record, results] { return RunCalibrate(*record, *results); };

@@ -1,5 +1,5 @@
-#include <CLI/CLI.hpp>
 #include <unistd.h>
+#include <CLI/CLI.hpp>
 
 #include <cstdio>
 #include <filesystem>
@@ -16,8 +16,9 @@ namespace tubescope::app {
 
 void RegisterDemo(CLI::App& app, Action& action) {
   auto* cmd = app.add_subcommand(
-      "demo", "Simulate a short record with the embedded simulated rig (no cameras needed) and "
-              "run the pipeline on it");
+      "demo",
+      "Simulate a short record with the embedded simulated rig (no cameras needed) and "
+      "run the pipeline on it");
   struct Args {
     std::string out;
     std::string preset = "demo";
@@ -39,8 +40,8 @@ void RegisterDemo(CLI::App& app, Action& action) {
       std::printf("1/3 simulating a %d-frame record (%s)\n%s", config.frames, a->preset.c_str(),
                   sim::DescribePreset(config).c_str());
       std::fflush(stdout);
-      const auto r = sim::SimulateRecord(config, record, sim::DefaultTruthDir(record),
-                                         MakeProgressBar());
+      const auto r =
+          sim::SimulateRecord(config, record, sim::DefaultTruthDir(record), MakeProgressBar());
       std::printf("    %d images in %.1f s (%.1f Mpixel/s)\n", r.images, r.seconds,
                   r.megapixels / r.seconds);
       std::printf("2/3 calibrating both pairs and the world frame\n");

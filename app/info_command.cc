@@ -10,10 +10,13 @@
 namespace tubescope::app {
 
 void RegisterInfo(CLI::App& app, Action& action) {
-  auto* cmd = app.add_subcommand("info", "Summarize a test record: rig, calibration views, "
-                                         "frames, laser readings and database status");
+  auto* cmd = app.add_subcommand("info",
+                                 "Summarize a test record: rig, calibration views, "
+                                 "frames, laser readings and database status");
   auto record = std::make_shared<std::string>();
-  cmd->add_option("record", *record, "Test record folder")->required()->check(CLI::ExistingDirectory);
+  cmd->add_option("record", *record, "Test record folder")
+      ->required()
+      ->check(CLI::ExistingDirectory);
   cmd->callback([&action, record] {
     action = [record] {
       TestRecord r = TestRecord::Open(*record);

@@ -25,9 +25,10 @@ std::string OneLine(std::string s) {
 
 int main(int argc, char** argv) {
   using namespace tubescope;
-  CLI::App cli{"TubeScope: stereo reconstruction and diameter measurement of tubular test "
-               "specimens under load.",
-               "tubescope"};
+  CLI::App cli{
+      "TubeScope: stereo reconstruction and diameter measurement of tubular test "
+      "specimens under load.",
+      "tubescope"};
   cli.set_version_flag("--version", "tubescope " + SoftwareVersion());
   cli.require_subcommand(0, 1);
   bool verbose = false, quiet = false;

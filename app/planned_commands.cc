@@ -29,8 +29,7 @@ CLI::App* Planned(CLI::App& app, Action& action, const std::string& name,
 
 void RegisterPlanned(CLI::App& app, Action& action) {
   // Option storage lives as long as the CLI::App (static: main owns one app per process).
-  static std::string s_out, s_record, s_csv, s_rig, s_frames_range,
-                     s_pair;
+  static std::string s_out, s_record, s_csv, s_rig, s_frames_range, s_pair;
   static int s_jobs = 0, s_frame = -1, s_count = 0;
   static double s_interval = 0;
   static bool s_force = false;
@@ -46,8 +45,8 @@ void RegisterPlanned(CLI::App& app, Action& action) {
   exp->add_option("record", s_record, "Test record folder")->required();
   exp->add_option("--csv", s_csv, "CSV file to write")->required();
 
-  auto* rep = Planned(app, action, "report", "Write the HTML report with charts and renderings",
-                      "7");
+  auto* rep =
+      Planned(app, action, "report", "Write the HTML report with charts and renderings", "7");
   rep->add_option("record", s_record, "Test record folder")->required();
   rep->add_option("--out", s_out, "Report folder (default results/report)");
 
@@ -55,8 +54,8 @@ void RegisterPlanned(CLI::App& app, Action& action) {
   view->add_option("record", s_record, "Test record folder")->required();
   view->add_option("--frame", s_frame, "Frame to show first");
 
-  auto* acq = Planned(app, action, "acquire", "Capture synchronized shots from the rig's cameras",
-                      "6");
+  auto* acq =
+      Planned(app, action, "acquire", "Capture synchronized shots from the rig's cameras", "6");
   acq->add_option("--rig", s_rig, "rig.yaml")->required();
   acq->add_option("--out", s_out, "Record folder")->required();
   acq->add_option("--interval", s_interval, "Seconds between shots (default from rig.yaml)");

@@ -12,9 +12,10 @@ void RegisterSimulate(CLI::App& app, Action& action) {
   std::string presets;
   for (const std::string& n : sim::PresetNames()) presets += (presets.empty() ? "" : ", ") + n;
   auto* cmd = app.add_subcommand(
-      "simulate", "Render a synthetic test record (4 cameras, calibration views, frames, laser "
-                  "readings) with its ground truth in a separate folder. Presets: " + presets +
-                  " (docs/simulator.md).");
+      "simulate",
+      "Render a synthetic test record (4 cameras, calibration views, frames, laser "
+      "readings) with its ground truth in a separate folder. Presets: " +
+          presets + " (docs/simulator.md).");
   struct Args {
     std::string out, preset = "default", truth;
     int frames = -1;
@@ -40,9 +41,10 @@ void RegisterSimulate(CLI::App& app, Action& action) {
       std::fputs(sim::DescribePreset(config).c_str(), stdout);
       std::fflush(stdout);
       const sim::SimulateResult r = sim::SimulateRecord(config, a->out, truth, MakeProgressBar());
-      std::printf("wrote %d images (%.0f Mpixel) in %.1f s (%.1f Mpixel/s)\nrecord: %s\ntruth:  %s\n",
-                  r.images, r.megapixels, r.seconds, r.megapixels / r.seconds, a->out.c_str(),
-                  truth.c_str());
+      std::printf(
+          "wrote %d images (%.0f Mpixel) in %.1f s (%.1f Mpixel/s)\nrecord: %s\ntruth:  %s\n",
+          r.images, r.megapixels, r.seconds, r.megapixels / r.seconds, a->out.c_str(),
+          truth.c_str());
       return 0;
     };
   });

@@ -5,7 +5,9 @@
 namespace tubescope::app {
 namespace {
 
-std::string Vec(const Eigen::Vector3d& v) { return fmt::format("[{:g}, {:g}, {:g}]", v.x(), v.y(), v.z()); }
+std::string Vec(const Eigen::Vector3d& v) {
+  return fmt::format("[{:g}, {:g}, {:g}]", v.x(), v.y(), v.z());
+}
 
 std::string BoardText(const Board& b) {
   return fmt::format("{} {}x{}, {:g} mm", ToString(b.type), b.cols, b.rows, b.square_mm);
@@ -36,21 +38,23 @@ std::string FormatSummary(const Rig& rig, const RecordSummary& s) {
                      c.serial.empty() ? "-" : c.serial));
   }
   line("Board      " + BoardText(rig.board));
-  line("World      " + BoardText(rig.world_board) + (rig.world_board_given ? "" : " (same as board)"));
+  line("World      " + BoardText(rig.world_board) +
+       (rig.world_board_given ? "" : " (same as board)"));
   const Specimen& sp = rig.specimen;
   std::string sections;
-  for (double h : sp.sections_mm) sections += (sections.empty() ? "" : ", ") + fmt::format("{:g}", h);
+  for (double h : sp.sections_mm)
+    sections += (sections.empty() ? "" : ", ") + fmt::format("{:g}", h);
   line(fmt::format("Specimen   nominal diameter {:g} mm, sections at {} mm", sp.nominal_diameter_mm,
                    sections));
-  line("           up " + Vec(sp.up_world) + ", base point " + Vec(sp.base_point_world) +
-       ", ROI " + Vec(sp.roi_world.min) + " .. " + Vec(sp.roi_world.max));
+  line("           up " + Vec(sp.up_world) + ", base point " + Vec(sp.base_point_world) + ", ROI " +
+       Vec(sp.roi_world.min) + " .. " + Vec(sp.roi_world.max));
   line("Lasers     axis " + Vec(rig.lasers.axis_world));
   line("Calibration views");
   for (const PairSummary& p : s.pairs) {
-    line(fmt::format("  pair {:<4} ({} + {}): {} complete stereo views{}", p.id, p.left, p.right,
-                     p.views_complete,
-                     p.views_incomplete ? fmt::format(", {} with a missing image", p.views_incomplete)
-                                        : ""));
+    line(fmt::format(
+        "  pair {:<4} ({} + {}): {} complete stereo views{}", p.id, p.left, p.right,
+        p.views_complete,
+        p.views_incomplete ? fmt::format(", {} with a missing image", p.views_incomplete) : ""));
   }
   line(fmt::format("  world: {} of {} cameras{}", s.world_present.size(),
                    s.world_present.size() + s.world_missing.size(),
@@ -70,15 +74,17 @@ std::string FormatSummary(const Rig& rig, const RecordSummary& s) {
   if (!db.exists) {
     line("Database   none yet (results/tubescope.db is created by the first run)");
   } else {
-    line(fmt::format("Database   schema v{}{}, integrity {}", db.schema_version,
-                     db.schema_version < db.latest_schema_version
-                         ? fmt::format(" (v{} after the next run migrates it)", db.latest_schema_version)
-                         : "",
-                     db.integrity));
-    line(fmt::format("           frames: {} done, {} failed, {} pending; {} measurements, {} runs, "
-                     "{} calibrations",
-                     db.frames.done, db.frames.failed, db.frames.pending, db.measurements, db.runs,
-                     db.calibrations));
+    line(fmt::format(
+        "Database   schema v{}{}, integrity {}", db.schema_version,
+        db.schema_version < db.latest_schema_version
+            ? fmt::format(" (v{} after the next run migrates it)", db.latest_schema_version)
+            : "",
+        db.integrity));
+    line(
+        fmt::format("           frames: {} done, {} failed, {} pending; {} measurements, {} runs, "
+                    "{} calibrations",
+                    db.frames.done, db.frames.failed, db.frames.pending, db.measurements, db.runs,
+                    db.calibrations));
   }
   return out;
 }

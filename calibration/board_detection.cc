@@ -57,7 +57,8 @@ double DisplacementSpread(const std::vector<cv::Point2f>& a, const std::vector<c
 void MatchPartnerOrder(const std::vector<cv::Point2f>& reference,
                        std::vector<cv::Point2f>* partner) {
   if (reference.size() != partner->size() || reference.empty()) return;
-  if (DisplacementSpread(reference, *partner, true) < DisplacementSpread(reference, *partner, false)) {
+  if (DisplacementSpread(reference, *partner, true) <
+      DisplacementSpread(reference, *partner, false)) {
     std::reverse(partner->begin(), partner->end());
   }
 }
@@ -69,8 +70,8 @@ Detection DetectBoard(const cv::Mat& gray_in, const Board& board, const Detectio
   if (gray.depth() != CV_8U) gray.convertTo(gray, CV_8U, gray.depth() == CV_16U ? 1. / 256. : 1.);
   const cv::Size size(board.cols, board.rows);
   if (board.type == BoardType::kChessboard) {
-    bool ok = cv::findChessboardCorners(gray, size, d.points,
-                                        cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
+    bool ok = cv::findChessboardCorners(
+        gray, size, d.points, cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
     if (ok) {
       cv::cornerSubPix(gray, d.points, cv::Size(o.subpix_half_window, o.subpix_half_window),
                        cv::Size(-1, -1),
@@ -80,8 +81,8 @@ Detection DetectBoard(const cv::Mat& gray_in, const Board& board, const Detectio
                                        cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_ACCURACY);
     }
     if (!ok) {
-      d.reason = fmt::format("board not found (chessboard {}x{} inner corners)", board.cols,
-                             board.rows);
+      d.reason =
+          fmt::format("board not found (chessboard {}x{} inner corners)", board.cols, board.rows);
       return d;
     }
     const cv::Scalar sharp = cv::estimateChessboardSharpness(gray, size, d.points);
@@ -97,8 +98,8 @@ Detection DetectBoard(const cv::Mat& gray_in, const Board& board, const Detectio
               cv::findCirclesGrid(gray, size, d.points,
                                   cv::CALIB_CB_ASYMMETRIC_GRID | cv::CALIB_CB_CLUSTERING);
     if (!ok) {
-      d.reason = fmt::format("board not found (asymmetric circle grid {}x{})", board.cols,
-                             board.rows);
+      d.reason =
+          fmt::format("board not found (asymmetric circle grid {}x{})", board.cols, board.rows);
       return d;
     }
   }

@@ -17,8 +17,9 @@ struct DetectionOptions {
   // cornerSubPix half window (OpenCV's winSize): 5 = an 11x11 window. OpenCV's stereo sample
   // uses 11 (23x23), which pulls corners on steep views of small boards.
   int subpix_half_window = 5;
-  int border_margin_px = 4;     // points closer to the image border: "partly outside"
-  double max_edge_width_px = 6.;  // chessboard sharpness (estimateChessboardSharpness) above: blurred
+  int border_margin_px = 4;  // points closer to the image border: "partly outside"
+  double max_edge_width_px =
+      6.;  // chessboard sharpness (estimateChessboardSharpness) above: blurred
 };
 
 struct Detection {

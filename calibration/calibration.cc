@@ -31,21 +31,26 @@ const PairCalibration* Calibration::Pair(const std::string& id) const {
 void Calibration::Save(const std::filesystem::path& file) const {
   cv::FileStorage fs(file.string(), cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML);
   if (!fs.isOpened()) throw Error(file.string() + ": cannot write calibration");
-  fs << "units" << "mm";
-  fs << "cameras" << "[";
+  fs << "units"
+     << "mm";
+  fs << "cameras"
+     << "[";
   for (const CameraCalibration& c : cameras) {
     cv::Mat T;
     cv::eigen2cv(Eigen::Matrix4d(c.T_world_cam.matrix()), T);
-    fs << "{" << "id" << c.id << "image_size" << "[:" << c.image_size.width << c.image_size.height
-       << "]" << "K" << c.K << "dist" << c.dist << "rms_px" << c.rms_px << "T_world_cam" << T
-       << "}";
+    fs << "{"
+       << "id" << c.id << "image_size"
+       << "[:" << c.image_size.width << c.image_size.height << "]"
+       << "K" << c.K << "dist" << c.dist << "rms_px" << c.rms_px << "T_world_cam" << T << "}";
   }
   fs << "]";
-  fs << "pairs" << "[";
+  fs << "pairs"
+     << "[";
   for (const PairCalibration& p : pairs) {
-    fs << "{" << "id" << p.id << "left" << p.left << "right" << p.right << "R" << p.R << "T"
-       << p.T << "rms_px" << p.rms_px << "baseline_mm" << p.baseline_mm << "R1" << p.R1 << "R2"
-       << p.R2 << "P1" << p.P1 << "P2" << p.P2 << "Q" << p.Q << "}";
+    fs << "{"
+       << "id" << p.id << "left" << p.left << "right" << p.right << "R" << p.R << "T" << p.T
+       << "rms_px" << p.rms_px << "baseline_mm" << p.baseline_mm << "R1" << p.R1 << "R2" << p.R2
+       << "P1" << p.P1 << "P2" << p.P2 << "Q" << p.Q << "}";
   }
   fs << "]";
 }
@@ -61,8 +66,8 @@ cv::Mat ReadMat(const cv::FileNode& n, const std::filesystem::path& file, const 
     throw InputError(file, key, "expected an OpenCV matrix");
   }
   if (m.rows != rows || m.cols != cols) {
-    throw InputError(file, key, "expected a " + std::to_string(rows) + "x" + std::to_string(cols) +
-                                    " matrix");
+    throw InputError(file, key,
+                     "expected a " + std::to_string(rows) + "x" + std::to_string(cols) + " matrix");
   }
   m.convertTo(m, CV_64F);
   return m;

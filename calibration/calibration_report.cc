@@ -18,9 +18,12 @@ namespace {
 
 const char* VerdictColor(Verdict v) {
   switch (v) {
-    case Verdict::kGood: return "#1a7f37";
-    case Verdict::kMarginal: return "#b08800";
-    case Verdict::kBad: return "#cf222e";
+    case Verdict::kGood:
+      return "#1a7f37";
+    case Verdict::kMarginal:
+      return "#b08800";
+    case Verdict::kBad:
+      return "#cf222e";
   }
   return "#000";
 }
@@ -38,9 +41,10 @@ void WriteCoverage(const CameraQuality& q, const fs::path& file) {
     cv::line(color, {0, i * color.rows / 6}, {color.cols, i * color.rows / 6}, {90, 90, 90}, 1);
   }
   for (const cv::Point2f& p : q.corners) cv::circle(color, p, 4, {0, 220, 255}, -1, cv::LINE_AA);
-  cv::putText(color, fmt::format("{}: {} corners, coverage {:.0f} %", q.id, q.corners.size(),
-                                 100. * q.coverage),
-              {20, 50}, cv::FONT_HERSHEY_SIMPLEX, 1.5, {255, 255, 255}, 3, cv::LINE_AA);
+  cv::putText(
+      color,
+      fmt::format("{}: {} corners, coverage {:.0f} %", q.id, q.corners.size(), 100. * q.coverage),
+      {20, 50}, cv::FONT_HERSHEY_SIMPLEX, 1.5, {255, 255, 255}, 3, cv::LINE_AA);
   cv::Mat small;
   cv::resize(color, small, {}, 0.5, 0.5, cv::INTER_AREA);
   cv::imwrite(file.string(), small);
@@ -50,8 +54,8 @@ void WriteHistogram(const CalibrationRun& run, const fs::path& file) {
   std::vector<double> errors;
   for (const CameraQuality& q : run.cameras) {
     for (const ViewStatus& v : q.views) {
-      if (v.view != "world" && (v.state == ViewStatus::State::kUsed ||
-                                v.state == ViewStatus::State::kDropped)) {
+      if (v.view != "world" &&
+          (v.state == ViewStatus::State::kUsed || v.state == ViewStatus::State::kDropped)) {
         errors.push_back(v.error_px);
       }
     }
@@ -88,10 +92,14 @@ void WriteHistogram(const CalibrationRun& run, const fs::path& file) {
 std::string Escape(const std::string& s) {
   std::string o;
   for (char c : s) {
-    if (c == '<') o += "&lt;";
-    else if (c == '>') o += "&gt;";
-    else if (c == '&') o += "&amp;";
-    else o += c;
+    if (c == '<')
+      o += "&lt;";
+    else if (c == '>')
+      o += "&gt;";
+    else if (c == '&')
+      o += "&amp;";
+    else
+      o += c;
   }
   return o;
 }
@@ -103,34 +111,38 @@ void WriteCalibrationReport(const TestRecord& record, const CalibrationRun& run)
   fs::create_directories(dir);
   for (const CameraQuality& q : run.cameras) WriteCoverage(q, dir / ("coverage_" + q.id + ".png"));
   WriteHistogram(run, dir / "error_histogram.png");
-  std::string html = R"(<!DOCTYPE html><html><head><meta charset="utf-8"><title>TubeScope calibration</title>
+  std::string html =
+      R"(<!DOCTYPE html><html><head><meta charset="utf-8"><title>TubeScope calibration</title>
 <style>body{font-family:sans-serif;margin:2em;max-width:1200px}table{border-collapse:collapse;margin:1em 0}
 td,th{border:1px solid #ccc;padding:4px 8px;text-align:right}th{background:#f4f4f4}td.l{text-align:left}
 .v{font-weight:bold;color:#fff;padding:2px 8px;border-radius:4px}img{max-width:48%;margin:4px}</style></head><body>
 )";
   html += fmt::format("<h1>Calibration of {}</h1>\n", Escape(record.root().filename().string()));
-  html += fmt::format("<p>Overall verdict: <span class=v style='background:{}'>{}</span> &nbsp; "
-                      "({:.1f} s, TubeScope {})</p>\n",
-                      VerdictColor(run.verdict), ToString(run.verdict), run.seconds,
-                      Escape(SoftwareVersion()));
-  html += "<h2>Cameras</h2><table><tr><th>camera</th><th>verdict</th><th>views used</th>"
-          "<th>RMS px</th><th>coverage</th><th>&sigma; fx</th><th>&sigma; cx</th><th>&sigma; cy</th>"
-          "<th>world PnP px</th><th>PnP vs stereo mm / deg</th><th class=l>notes</th></tr>\n";
+  html += fmt::format(
+      "<p>Overall verdict: <span class=v style='background:{}'>{}</span> &nbsp; "
+      "({:.1f} s, TubeScope {})</p>\n",
+      VerdictColor(run.verdict), ToString(run.verdict), run.seconds, Escape(SoftwareVersion()));
+  html +=
+      "<h2>Cameras</h2><table><tr><th>camera</th><th>verdict</th><th>views used</th>"
+      "<th>RMS px</th><th>coverage</th><th>&sigma; fx</th><th>&sigma; cx</th><th>&sigma; cy</th>"
+      "<th>world PnP px</th><th>PnP vs stereo mm / deg</th><th class=l>notes</th></tr>\n";
   for (const CameraQuality& q : run.cameras) {
     auto sd = [&](std::size_t i) { return i < q.std_dev.size() ? q.std_dev[i] : 0.; };
     std::string notes;
     for (const auto& n : q.notes) notes += Escape(n) + "<br>";
     html += fmt::format(
         "<tr><td class=l>{}</td><td><span class=v style='background:{}'>{}</span></td><td>{}</td>"
-        "<td>{:.3f}</td><td>{:.0f} %</td><td>{:.2f}</td><td>{:.2f}</td><td>{:.2f}</td><td>{:.3f}</td>"
+        "<td>{:.3f}</td><td>{:.0f} "
+        "%</td><td>{:.2f}</td><td>{:.2f}</td><td>{:.2f}</td><td>{:.3f}</td>"
         "<td>{:.2f} / {:.3f}</td><td class=l>{}</td></tr>\n",
         q.id, VerdictColor(q.verdict), ToString(q.verdict), q.views_used, q.rms_px,
         100. * q.coverage, sd(0), sd(2), sd(3), q.world_pnp_rms_px, q.world_pnp_vs_stereo_mm,
         q.world_pnp_vs_stereo_deg, notes);
   }
-  html += "</table><h2>Stereo pairs</h2><table><tr><th>pair</th><th>verdict</th><th>views</th>"
-          "<th>RMS px</th><th>baseline mm</th><th>epipolar RMS / max px</th>"
-          "<th>world residual RMS / max mm</th><th class=l>notes</th></tr>\n";
+  html +=
+      "</table><h2>Stereo pairs</h2><table><tr><th>pair</th><th>verdict</th><th>views</th>"
+      "<th>RMS px</th><th>baseline mm</th><th>epipolar RMS / max px</th>"
+      "<th>world residual RMS / max mm</th><th class=l>notes</th></tr>\n";
   for (const PairQuality& q : run.pairs) {
     std::string notes;
     for (const auto& n : q.notes) notes += Escape(n) + "<br>";
@@ -153,14 +165,15 @@ td,th{border:1px solid #ccc;padding:4px 8px;text-align:right}th{background:#f4f4
     for (const auto& w : run.warnings) html += "<li>" + Escape(w) + "</li>\n";
     html += "</ul>\n";
   }
-  html += "<h2>Views</h2><table><tr><th>camera</th><th>view</th><th class=l>file</th><th>state</th>"
-          "<th>error px</th><th class=l>reason</th></tr>\n";
+  html +=
+      "<h2>Views</h2><table><tr><th>camera</th><th>view</th><th class=l>file</th><th>state</th>"
+      "<th>error px</th><th class=l>reason</th></tr>\n";
   for (const CameraQuality& q : run.cameras) {
     for (const ViewStatus& v : q.views) {
-      html += fmt::format("<tr><td class=l>{}</td><td class=l>{}</td><td class=l>{}</td><td>{}</td>"
-                          "<td>{:.3f}</td><td class=l>{}</td></tr>\n",
-                          q.id, v.view, Escape(v.file), ToString(v.state), v.error_px,
-                          Escape(v.reason));
+      html += fmt::format(
+          "<tr><td class=l>{}</td><td class=l>{}</td><td class=l>{}</td><td>{}</td>"
+          "<td>{:.3f}</td><td class=l>{}</td></tr>\n",
+          q.id, v.view, Escape(v.file), ToString(v.state), v.error_px, Escape(v.reason));
     }
   }
   html += "</table><p>Thresholds: docs/calibration.md.</p></body></html>\n";

@@ -104,8 +104,8 @@ IntrinsicsResult CalibrateIntrinsics(const std::vector<ViewPoints>& views, cv::S
 
 StereoResult CalibrateStereo(const std::vector<ViewPoints>& left,
                              const std::vector<ViewPoints>& right, const cv::Mat& K1,
-                             const cv::Mat& D1, const cv::Mat& K2, const cv::Mat& D2,
-                             cv::Size size, const IntrinsicsOptions& o, const std::string& pair) {
+                             const cv::Mat& D1, const cv::Mat& K2, const cv::Mat& D2, cv::Size size,
+                             const IntrinsicsOptions& o, const std::string& pair) {
   TS_CHECK(left.size() == right.size());
   StereoResult r;
   std::vector<int> active(left.size());
@@ -185,12 +185,14 @@ Eigen::Isometry3d FromRt(const cv::Mat& R, const cv::Mat& t) {
 BoardPose PoseFromBoard(const ViewPoints& view, const cv::Mat& K, const cv::Mat& D) {
   cv::Mat rvec, tvec;
   cv::solvePnP(view.object, view.image, K, D, rvec, tvec, false, cv::SOLVEPNP_ITERATIVE);
-  cv::solvePnPRefineLM(view.object, view.image, K, D, rvec, tvec,
-                       cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 50, 1e-12));
+  cv::solvePnPRefineLM(
+      view.object, view.image, K, D, rvec, tvec,
+      cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 50, 1e-12));
   std::vector<cv::Point2f> proj;
   cv::projectPoints(view.object, rvec, tvec, K, D, proj);
   double sum2 = 0.;
-  for (std::size_t i = 0; i < proj.size(); ++i) sum2 += std::pow(cv::norm(proj[i] - view.image[i]), 2);
+  for (std::size_t i = 0; i < proj.size(); ++i)
+    sum2 += std::pow(cv::norm(proj[i] - view.image[i]), 2);
   cv::Mat R;
   cv::Rodrigues(rvec, R);
   BoardPose p;

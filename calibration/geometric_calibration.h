@@ -33,11 +33,11 @@ struct IntrinsicsOptions {
 struct IntrinsicsResult {
   cv::Mat K, dist;
   double rms_px = 0.;
-  std::vector<int> kept;                       // indices of the views used
-  std::vector<double> kept_error_px;           // their RMS errors
+  std::vector<int> kept;                        // indices of the views used
+  std::vector<double> kept_error_px;            // their RMS errors
   std::vector<std::pair<int, double>> dropped;  // outlier views: index, RMS error when dropped
-  cv::Mat std_dev;                             // fx, fy, cx, cy, k1, k2, p1, p2, k3
-  double coverage = 0.;                        // fraction of grid cells with a corner
+  cv::Mat std_dev;                              // fx, fy, cx, cy, k1, k2, p1, p2, k3
+  double coverage = 0.;                         // fraction of grid cells with a corner
 };
 
 // Throws Error if fewer than min_views remain.
@@ -49,7 +49,7 @@ double CornerCoverage(const std::vector<ViewPoints>& views, cv::Size image_size,
 
 struct StereoResult {
   cv::Mat K1, D1, K2, D2;  // intrinsics after the stereo step (refined or as given)
-  cv::Mat R, T;  // X_right = R X_left + T
+  cv::Mat R, T;            // X_right = R X_left + T
   double rms_px = 0.;
   double baseline_mm = 0.;
   std::vector<int> kept;

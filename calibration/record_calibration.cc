@@ -21,10 +21,14 @@ namespace tubescope {
 
 std::string ToString(ViewStatus::State s) {
   switch (s) {
-    case ViewStatus::State::kUsed: return "used";
-    case ViewStatus::State::kRejected: return "rejected";
-    case ViewStatus::State::kDropped: return "dropped";
-    case ViewStatus::State::kMissing: return "missing";
+    case ViewStatus::State::kUsed:
+      return "used";
+    case ViewStatus::State::kRejected:
+      return "rejected";
+    case ViewStatus::State::kDropped:
+      return "dropped";
+    case ViewStatus::State::kMissing:
+      return "missing";
   }
   return "?";
 }
@@ -102,8 +106,8 @@ CalibrationRun CalibrateRecord(const TestRecord& record, const CalibrateOptions&
         log::Warn("{}", msg);
         run.warnings.push_back(msg);
         for (const auto& [cam, file] : v.images) {
-          quality[cam].views.push_back({name, Rel(record, file), ViewStatus::State::kMissing,
-                                        "partner image missing"});
+          quality[cam].views.push_back(
+              {name, Rel(record, file), ViewStatus::State::kMissing, "partner image missing"});
         }
         continue;
       }
@@ -135,9 +139,8 @@ CalibrationRun CalibrateRecord(const TestRecord& record, const CalibrateOptions&
       throw InputError(j.file, "",
                        fmt::format("image of camera {} is {}x{} but {} is {}x{}; all images of "
                                    "one camera must have the same size",
-                                   cam, j.size.width, j.size.height,
-                                   it->second.second.string(), it->second.first.width,
-                                   it->second.first.height));
+                                   cam, j.size.width, j.size.height, it->second.second.string(),
+                                   it->second.first.width, it->second.first.height));
     }
   };
   for (const StereoPair& p : rig.pairs) {
@@ -165,14 +168,16 @@ CalibrationRun CalibrateRecord(const TestRecord& record, const CalibrateOptions&
     std::vector<std::size_t> status_index;
     for (const auto& [name, j] : cam_views[c.id]) {
       const Job& job = jobs[j];
-      q.views.push_back({name, Rel(record, job.file),
-                         job.detection.found ? ViewStatus::State::kUsed : ViewStatus::State::kRejected,
-                         job.detection.reason});
+      q.views.push_back(
+          {name, Rel(record, job.file),
+           job.detection.found ? ViewStatus::State::kUsed : ViewStatus::State::kRejected,
+           job.detection.reason});
       if (job.detection.found) {
         views.push_back({name, board_pts, job.detection.points});
         status_index.push_back(q.views.size() - 1);
       } else {
-        run.warnings.push_back(fmt::format("{} view {} rejected: {}", c.id, name, job.detection.reason));
+        run.warnings.push_back(
+            fmt::format("{} view {} rejected: {}", c.id, name, job.detection.reason));
       }
     }
     // The world board is a large, oblique view of the same camera: it constrains the
@@ -200,15 +205,16 @@ CalibrationRun CalibrateRecord(const TestRecord& record, const CalibrateOptions&
       q.views[status_index[r.kept[k]]].error_px = r.kept_error_px[k];
       const auto& pts = views[r.kept[k]].image;
       q.corners.insert(q.corners.end(), pts.begin(), pts.end());
-      if (q.sample_image.empty()) q.sample_image = record.root() / q.views[status_index[r.kept[k]]].file;
+      if (q.sample_image.empty())
+        q.sample_image = record.root() / q.views[status_index[r.kept[k]]].file;
     }
     for (const auto& [index, err] : r.dropped) {
       ViewStatus& s = q.views[status_index[index]];
       s.state = ViewStatus::State::kDropped;
       s.error_px = err;
       s.reason = fmt::format("outlier: reprojection error {:.2f} px", err);
-      run.warnings.push_back(fmt::format("{} view {} dropped as an outlier ({:.2f} px)", c.id,
-                                         s.view, err));
+      run.warnings.push_back(
+          fmt::format("{} view {} dropped as an outlier ({:.2f} px)", c.id, s.view, err));
     }
     q.views_used = static_cast<int>(r.kept.size());
     q.rms_px = r.rms_px;
@@ -269,8 +275,8 @@ CalibrationRun CalibrateRecord(const TestRecord& record, const CalibrateOptions&
     pq.views_used = static_cast<int>(s.kept.size());
     for (const auto& [index, err] : s.dropped) {
       pq.dropped.push_back(lv[index].name);
-      run.warnings.push_back(
-          fmt::format("pair {} view {} dropped as a stereo outlier ({:.2f} px)", p.id, lv[index].name, err));
+      run.warnings.push_back(fmt::format("pair {} view {} dropped as a stereo outlier ({:.2f} px)",
+                                         p.id, lv[index].name, err));
     }
     pq.rms_px = s.rms_px;
     pq.baseline_mm = s.baseline_mm;
@@ -304,8 +310,9 @@ CalibrationRun CalibrateRecord(const TestRecord& record, const CalibrateOptions&
       const std::string& cam = side == 0 ? pc.left : pc.right;
       const Job& j = jobs[world_job.at(cam)];
       if (!j.detection.found) {
-        throw InputError(j.file, "", "no world board found in the image of camera " + cam + " (" +
-                                         j.detection.reason + ")");
+        throw InputError(
+            j.file, "",
+            "no world board found in the image of camera " + cam + " (" + j.detection.reason + ")");
       }
       wv[side] = {"world", world_pts, j.detection.points};
     }
@@ -332,7 +339,8 @@ CalibrationRun CalibrateRecord(const TestRecord& record, const CalibrateOptions&
   const QualityThresholds& t = o.thresholds;
   for (const Camera& c : rig.cameras) {
     CameraQuality& q = quality[c.id];
-    Verdict v = Grade(q.rms_px, t.camera_rms_good_px, t.camera_rms_marginal_px, "RMS error (px)", &q.notes);
+    Verdict v =
+        Grade(q.rms_px, t.camera_rms_good_px, t.camera_rms_marginal_px, "RMS error (px)", &q.notes);
     if (q.coverage < t.coverage_good) {
       const Verdict cv = q.coverage < t.coverage_marginal ? Verdict::kBad : Verdict::kMarginal;
       q.notes.push_back(fmt::format("corners cover {:.0f} % of the image (want >= {:.0f} %)",
@@ -352,13 +360,15 @@ CalibrationRun CalibrateRecord(const TestRecord& record, const CalibrateOptions&
     run.cameras.push_back(q);
     if (q.world_pnp_vs_stereo_mm > t.world_agreement_good_mm ||
         q.world_pnp_vs_stereo_deg > t.world_agreement_good_deg) {
-      run.warnings.push_back(fmt::format(
-          "{}: world pose from PnP and from the pair's triangulation disagree by {:.2f} mm, {:.3f} deg",
-          c.id, q.world_pnp_vs_stereo_mm, q.world_pnp_vs_stereo_deg));
+      run.warnings.push_back(
+          fmt::format("{}: world pose from PnP and from the pair's triangulation disagree by "
+                      "{:.2f} mm, {:.3f} deg",
+                      c.id, q.world_pnp_vs_stereo_mm, q.world_pnp_vs_stereo_deg));
     }
   }
   for (PairQuality& pq : run.pairs) {
-    Verdict v = Grade(pq.rms_px, t.stereo_rms_good_px, t.stereo_rms_marginal_px, "stereo RMS (px)", &pq.notes);
+    Verdict v = Grade(pq.rms_px, t.stereo_rms_good_px, t.stereo_rms_marginal_px, "stereo RMS (px)",
+                      &pq.notes);
     v = Worst(v, Grade(pq.epipolar_rms_px, t.epipolar_good_px, t.epipolar_marginal_px,
                        "epipolar error (px)", &pq.notes));
     v = Worst(v, Grade(pq.world_residual_rms_mm, t.world_residual_good_mm,
@@ -388,18 +398,26 @@ std::string QualityJson(const CalibrationRun& run) {
     c["world_pnp_vs_stereo_deg"] = q.world_pnp_vs_stereo_deg;
     c["notes"] = q.notes;
     for (const ViewStatus& v : q.views) {
-      c["views"].push_back({{"view", v.view}, {"file", v.file}, {"state", ToString(v.state)},
-                            {"reason", v.reason}, {"error_px", v.error_px}});
+      c["views"].push_back({{"view", v.view},
+                            {"file", v.file},
+                            {"state", ToString(v.state)},
+                            {"reason", v.reason},
+                            {"error_px", v.error_px}});
     }
     j["cameras"].push_back(c);
   }
   for (const PairQuality& q : run.pairs) {
-    j["pairs"].push_back({{"id", q.id}, {"verdict", ToString(q.verdict)}, {"rms_px", q.rms_px},
-                          {"baseline_mm", q.baseline_mm}, {"views_used", q.views_used},
-                          {"dropped", q.dropped}, {"epipolar_rms_px", q.epipolar_rms_px},
+    j["pairs"].push_back({{"id", q.id},
+                          {"verdict", ToString(q.verdict)},
+                          {"rms_px", q.rms_px},
+                          {"baseline_mm", q.baseline_mm},
+                          {"views_used", q.views_used},
+                          {"dropped", q.dropped},
+                          {"epipolar_rms_px", q.epipolar_rms_px},
                           {"epipolar_max_px", q.epipolar_max_px},
                           {"world_residual_rms_mm", q.world_residual_rms_mm},
-                          {"world_residual_max_mm", q.world_residual_max_mm}, {"notes", q.notes}});
+                          {"world_residual_max_mm", q.world_residual_max_mm},
+                          {"notes", q.notes}});
   }
   return j.dump();
 }
@@ -413,8 +431,10 @@ std::int64_t WriteCalibration(const TestRecord& record, const CalibrationRun& ru
   fs::rename(tmp, yaml);
   WriteCalibrationReport(record, run);
   nlohmann::json inputs;
-  inputs["board"] = {{"type", ToString(record.rig().board.type)}, {"cols", record.rig().board.cols},
-                     {"rows", record.rig().board.rows}, {"square_mm", record.rig().board.square_mm}};
+  inputs["board"] = {{"type", ToString(record.rig().board.type)},
+                     {"cols", record.rig().board.cols},
+                     {"rows", record.rig().board.rows},
+                     {"square_mm", record.rig().board.square_mm}};
   inputs["world_board"] = {{"type", ToString(record.rig().world_board.type)},
                            {"cols", record.rig().world_board.cols},
                            {"rows", record.rig().world_board.rows},
@@ -424,7 +444,8 @@ std::int64_t WriteCalibration(const TestRecord& record, const CalibrationRun& ru
                        {"outlier_floor_px", o.intrinsics.outlier_floor_px},
                        {"min_views", o.intrinsics.min_views}};
   for (const CameraQuality& q : run.cameras) {
-    for (const ViewStatus& v : q.views) inputs["views"][q.id].push_back({v.file, ToString(v.state)});
+    for (const ViewStatus& v : q.views)
+      inputs["views"][q.id].push_back({v.file, ToString(v.state)});
   }
   CalibrationRow row;
   row.run_id = run_id;

@@ -85,8 +85,7 @@ CalibrationRun CalibrateRecord(const TestRecord& record, const CalibrateOptions&
 // results/calibration.yaml, results/calibration/report.html (+ images) and a row in the
 // store with inputs and quality. Returns the calibration id in the store.
 std::int64_t WriteCalibration(const TestRecord& record, const CalibrationRun& run,
-                              const CalibrateOptions& options, Store& store,
-                              std::int64_t run_id);
+                              const CalibrateOptions& options, Store& store, std::int64_t run_id);
 
 std::string QualityJson(const CalibrationRun& run);
 

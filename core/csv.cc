@@ -50,8 +50,10 @@ CsvTable CsvTable::Read(const std::filesystem::path& file) {
     }
     if (cells.size() != t.header_.size()) {
       throw InputError(file, number,
-                       "expected " + std::to_string(t.header_.size()) + " comma-separated values "
-                       "(as in the header), got " + std::to_string(cells.size()));
+                       "expected " + std::to_string(t.header_.size()) +
+                           " comma-separated values "
+                           "(as in the header), got " +
+                           std::to_string(cells.size()));
     }
     t.rows_.push_back(Row{number, std::move(cells)});
   }
@@ -72,8 +74,8 @@ double CsvTable::Number(const Row& row, std::size_t column) const {
   auto [ptr, ec] = std::from_chars(cell.data(), cell.data() + cell.size(), value);
   if (cell.empty() || ec != std::errc() || ptr != cell.data() + cell.size() ||
       !std::isfinite(value)) {
-    throw InputError(file_, row.line, "column '" + header_[column] + "': expected a number, got '" +
-                                          cell + "'");
+    throw InputError(file_, row.line,
+                     "column '" + header_[column] + "': expected a number, got '" + cell + "'");
   }
   return value;
 }
@@ -83,8 +85,8 @@ long long CsvTable::Integer(const Row& row, std::size_t column) const {
   long long value = 0;
   auto [ptr, ec] = std::from_chars(cell.data(), cell.data() + cell.size(), value);
   if (cell.empty() || ec != std::errc() || ptr != cell.data() + cell.size()) {
-    throw InputError(file_, row.line, "column '" + header_[column] +
-                                          "': expected an integer, got '" + cell + "'");
+    throw InputError(file_, row.line,
+                     "column '" + header_[column] + "': expected an integer, got '" + cell + "'");
   }
   return value;
 }

@@ -45,10 +45,10 @@ namespace internal {
 }  // namespace tubescope
 
 // Aborts on a broken invariant (a bug, never bad input).
-#define TS_CHECK(cond, ...)                                                        \
-  do {                                                                             \
-    if (!(cond)) {                                                                 \
-      ::tubescope::internal::CheckFailed(#cond, __FILE__, __LINE__,                \
-                                         ::std::string(__VA_OPT__(__VA_ARGS__)));  \
-    }                                                                              \
+#define TS_CHECK(cond, ...)                                                       \
+  do {                                                                            \
+    if (!(cond)) {                                                                \
+      ::tubescope::internal::CheckFailed(#cond, __FILE__, __LINE__,               \
+                                         ::std::string(__VA_OPT__(__VA_ARGS__))); \
+    }                                                                             \
   } while (false)

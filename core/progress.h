@@ -8,10 +8,10 @@
 namespace tubescope {
 
 struct Progress {
-  std::string stage;    // e.g. "render", "calibrate", "process"
+  std::string stage;      // e.g. "render", "calibrate", "process"
   std::size_t done = 0;   // units finished so far
   std::size_t total = 0;  // 0 when unknown
-  std::string message;  // what was just finished, e.g. "frame 12"
+  std::string message;    // what was just finished, e.g. "frame 12"
 };
 
 // Called from the worker thread(s) that make progress; must be thread safe and cheap.

@@ -3,8 +3,8 @@
 #include <fmt/core.h>
 #include <opencv2/core.hpp>
 
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <set>
 
 #include "core/error.h"
@@ -123,7 +123,6 @@ std::vector<StereoPair> DerivePairs(const std::vector<Camera>& cameras,
   }
   if (derived.size() < 2) fail("cameras", "expected at least 2 stereo pairs, got 1");
   return derived;
-
 }
 
 void WriteVector(cv::FileStorage& fs, const std::string& name, const Eigen::Vector3d& v) {
@@ -216,9 +215,9 @@ Rig FromStorage(const cv::FileStorage& fs, const std::filesystem::path& file) {
   cv::FileNode sp = r.Required(root, "specimen", "specimen");
   if (!sp.isMap()) r.Fail("specimen", "expected a map");
   Specimen& s = rig.specimen;
-  s.nominal_diameter_mm = r.Number(r.Required(sp, "nominal_diameter_mm",
-                                              "specimen.nominal_diameter_mm"),
-                                   "specimen.nominal_diameter_mm");
+  s.nominal_diameter_mm =
+      r.Number(r.Required(sp, "nominal_diameter_mm", "specimen.nominal_diameter_mm"),
+               "specimen.nominal_diameter_mm");
   s.up_world = r.UnitVector(r.Required(sp, "up_world", "specimen.up_world"), "specimen.up_world");
   s.base_point_world = r.Vector3(r.Required(sp, "base_point_world", "specimen.base_point_world"),
                                  "specimen.base_point_world");
@@ -231,10 +230,10 @@ Rig FromStorage(const cv::FileStorage& fs, const std::filesystem::path& file) {
         r.Number(sections[i], "specimen.sections_mm[" + std::to_string(i) + "]"));
   }
   cv::FileNode roi = r.Required(sp, "roi_world", "specimen.roi_world");
-  s.roi_world.min = r.Vector3(r.Required(roi, "min", "specimen.roi_world.min"),
-                              "specimen.roi_world.min");
-  s.roi_world.max = r.Vector3(r.Required(roi, "max", "specimen.roi_world.max"),
-                              "specimen.roi_world.max");
+  s.roi_world.min =
+      r.Vector3(r.Required(roi, "min", "specimen.roi_world.min"), "specimen.roi_world.min");
+  s.roi_world.max =
+      r.Vector3(r.Required(roi, "max", "specimen.roi_world.max"), "specimen.roi_world.max");
   if (cv::FileNode h = sp["height_mm"]; !h.empty()) {
     s.height_mm = r.Number(h, "specimen.height_mm");
   }
@@ -271,8 +270,8 @@ void Rig::Validate(const std::filesystem::path& file) const {
     const std::string key = "cameras[" + std::to_string(i) + "]";
     if (c.id.empty()) fail(key + ".id", "expected a non-empty camera id");
     if (c.id.find_first_of("/\\ ") != std::string::npos) {
-      fail(key + ".id", "expected an id usable in file names (no '/', '\\' or spaces), got '" +
-                            c.id + "'");
+      fail(key + ".id",
+           "expected an id usable in file names (no '/', '\\' or spaces), got '" + c.id + "'");
     }
     if (!ids.insert(c.id).second) fail(key + ".id", "duplicate camera id '" + c.id + "'");
     if (!c.serial.empty() && !serials.insert(c.serial).second) {
@@ -290,16 +289,16 @@ void Rig::Validate(const std::filesystem::path& file) const {
   }
   for (int a = 0; a < 3; ++a) {
     if (s.roi_world.min[a] >= s.roi_world.max[a]) {
-      fail("specimen.roi_world", "expected min < max on every axis (axis " +
-                                     std::string(1, "xyz"[a]) + ")");
+      fail("specimen.roi_world",
+           "expected min < max on every axis (axis " + std::string(1, "xyz"[a]) + ")");
     }
   }
   if (s.height_mm && *s.height_mm <= 0) fail("specimen.height_mm", "expected a height > 0 mm");
   for (std::size_t i = 0; i < s.sections_mm.size(); ++i) {
     const double h = s.sections_mm[i];
     const std::string key = "specimen.sections_mm[" + std::to_string(i) + "]";
-    if (h <= 0) fail(key, "expected a height above the base plane (> 0 mm), got " +
-                              fmt::format("{:g}", h));
+    if (h <= 0)
+      fail(key, "expected a height above the base plane (> 0 mm), got " + fmt::format("{:g}", h));
     if (s.height_mm && h >= *s.height_mm) {
       fail(key, "section at " + fmt::format("{:g}", h) + " mm is above the specimen top (" +
                     fmt::format("{:g}", *s.height_mm) + " mm)");
@@ -334,31 +333,39 @@ void Rig::Save(const std::filesystem::path& file) const {
   cv::FileStorage fs(file.string(), cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML);
   if (!fs.isOpened()) throw Error("cannot write " + file.string());
   fs << "units" << units;
-  fs << "cameras" << "[";
+  fs << "cameras"
+     << "[";
   for (const Camera& c : cameras) {
-    fs << "{:" << "id" << c.id << "pair" << c.pair << "side" << ToString(c.side) << "serial"
-       << c.serial << "}";
+    fs << "{:"
+       << "id" << c.id << "pair" << c.pair << "side" << ToString(c.side) << "serial" << c.serial
+       << "}";
   }
   fs << "]";
   WriteBoard(fs, "board", board);
   if (world_board_given) WriteBoard(fs, "world_board", world_board);
-  fs << "specimen" << "{";
+  fs << "specimen"
+     << "{";
   fs << "nominal_diameter_mm" << specimen.nominal_diameter_mm;
   WriteVector(fs, "up_world", specimen.up_world);
   WriteVector(fs, "base_point_world", specimen.base_point_world);
-  fs << "sections_mm" << "[:";
+  fs << "sections_mm"
+     << "[:";
   for (double h : specimen.sections_mm) fs << h;
   fs << "]";
-  fs << "roi_world" << "{:";
+  fs << "roi_world"
+     << "{:";
   WriteVector(fs, "min", specimen.roi_world.min);
   WriteVector(fs, "max", specimen.roi_world.max);
   fs << "}";
   if (specimen.height_mm) fs << "height_mm" << *specimen.height_mm;
   fs << "}";
-  fs << "lasers" << "{";
+  fs << "lasers"
+     << "{";
   WriteVector(fs, "axis_world", lasers.axis_world);
   fs << "}";
-  fs << "acquisition" << "{" << "interval_s" << acquisition.interval_s << "}";
+  fs << "acquisition"
+     << "{"
+     << "interval_s" << acquisition.interval_s << "}";
   fs.release();
 }
 

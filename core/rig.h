@@ -19,21 +19,21 @@ std::string ToString(BoardType type);
 
 struct Board {
   BoardType type = BoardType::kChessboard;
-  int cols = 9;            // inner corners (chessboard) or circles per row
+  int cols = 9;  // inner corners (chessboard) or circles per row
   int rows = 6;
   double square_mm = 25.;  // square size, or circle spacing
 };
 
 struct Camera {
-  std::string id;      // e.g. "cam0"; used in file names
-  std::string pair;    // stereo pair id, e.g. "A"
+  std::string id;    // e.g. "cam0"; used in file names
+  std::string pair;  // stereo pair id, e.g. "A"
   Side side = Side::kLeft;
   std::string serial;  // GigE Vision serial number (may be empty for replayed records)
 };
 
 struct StereoPair {
   std::string id;
-  int left = -1;   // index into Rig::cameras
+  int left = -1;  // index into Rig::cameras
   int right = -1;
 };
 
@@ -47,11 +47,11 @@ struct Box {
 
 struct Specimen {
   double nominal_diameter_mm = 0.;
-  Eigen::Vector3d up_world{0., -1., 0.};   // unit, base to top (approximate)
+  Eigen::Vector3d up_world{0., -1., 0.};  // unit, base to top (approximate)
   Eigen::Vector3d base_point_world = Eigen::Vector3d::Zero();
-  std::vector<double> sections_mm;         // heights above the base plane
-  Box roi_world;                           // pass-through box
-  std::optional<double> height_mm;         // optional extension key `specimen.height_mm`
+  std::vector<double> sections_mm;  // heights above the base plane
+  Box roi_world;                    // pass-through box
+  std::optional<double> height_mm;  // optional extension key `specimen.height_mm`
 };
 
 struct Lasers {
@@ -64,7 +64,7 @@ struct Acquisition {
 
 struct Rig {
   std::string units = "mm";
-  std::vector<Camera> cameras;  // in file order; cameras[0] defines the world origin
+  std::vector<Camera> cameras;    // in file order; cameras[0] defines the world origin
   std::vector<StereoPair> pairs;  // derived, in order of first appearance
   Board board;
   Board world_board;  // defaults to `board` when the key is absent

@@ -14,9 +14,12 @@ namespace tubescope {
 
 std::string ToString(FrameStatus s) {
   switch (s) {
-    case FrameStatus::kPending: return "pending";
-    case FrameStatus::kDone: return "done";
-    case FrameStatus::kFailed: return "failed";
+    case FrameStatus::kPending:
+      return "pending";
+    case FrameStatus::kDone:
+      return "done";
+    case FrameStatus::kFailed:
+      return "failed";
   }
   return "?";
 }
@@ -24,18 +27,25 @@ std::string ToString(Method m) { return m == Method::kCorrected ? "corrected" : 
 std::string ToString(Estimator e) { return e == Estimator::kMesh ? "mesh" : "fit"; }
 std::string ToString(RunStatus s) {
   switch (s) {
-    case RunStatus::kRunning: return "running";
-    case RunStatus::kFinished: return "finished";
-    case RunStatus::kFailed: return "failed";
-    case RunStatus::kInterrupted: return "interrupted";
+    case RunStatus::kRunning:
+      return "running";
+    case RunStatus::kFinished:
+      return "finished";
+    case RunStatus::kFailed:
+      return "failed";
+    case RunStatus::kInterrupted:
+      return "interrupted";
   }
   return "?";
 }
 std::string ToString(Verdict v) {
   switch (v) {
-    case Verdict::kGood: return "good";
-    case Verdict::kMarginal: return "marginal";
-    case Verdict::kBad: return "bad";
+    case Verdict::kGood:
+      return "good";
+    case Verdict::kMarginal:
+      return "marginal";
+    case Verdict::kBad:
+      return "bad";
   }
   return "?";
 }
@@ -185,9 +195,15 @@ FrameCounts CountFrameStatuses(sqlite3* db, const std::string& name) {
   while (st.Step()) {
     const int n = static_cast<int>(st.Int(1));
     switch (ParseFrameStatus(st.Text(0))) {
-      case FrameStatus::kPending: c.pending += n; break;
-      case FrameStatus::kDone: c.done += n; break;
-      case FrameStatus::kFailed: c.failed += n; break;
+      case FrameStatus::kPending:
+        c.pending += n;
+        break;
+      case FrameStatus::kDone:
+        c.done += n;
+        break;
+      case FrameStatus::kFailed:
+        c.failed += n;
+        break;
     }
   }
   return c;
@@ -469,9 +485,7 @@ std::optional<FrameRow> Store::Frame(int frame) const {
   return ReadFrameRow(st);
 }
 
-FrameCounts Store::CountFrames() const {
-  return CountFrameStatuses(impl_->db, impl_->name);
-}
+FrameCounts Store::CountFrames() const { return CountFrameStatuses(impl_->db, impl_->name); }
 
 void Store::CommitFrame(const FrameResult& result) {
   sqlite3* db = impl_->db;

@@ -36,8 +36,8 @@ TestRecord TestRecord::Open(const fs::path& root, const fs::path& results_dir) {
   if (r.root_.has_filename() == false) r.root_ = r.root_.parent_path();
   r.rig_ = Rig::Load(r.rig_path());
   r.results_overridden_ = !results_dir.empty();
-  r.results_ = r.results_overridden_ ? fs::absolute(results_dir).lexically_normal()
-                                     : r.root_ / "results";
+  r.results_ =
+      r.results_overridden_ ? fs::absolute(results_dir).lexically_normal() : r.root_ / "results";
   return r;
 }
 
@@ -69,9 +69,11 @@ void TestRecord::PrepareResults() const {
   std::error_code ec;
   if (!results_overridden_ && !fs::exists(results_, ec)) {
     const auto perms = fs::status(root_, ec).permissions();
-    const auto write_bits = fs::perms::owner_write | fs::perms::group_write | fs::perms::others_write;
+    const auto write_bits =
+        fs::perms::owner_write | fs::perms::group_write | fs::perms::others_write;
     if (!ec && (perms & write_bits) == fs::perms::none) {
-      throw Error(root_.string() + ": the record is read-only and has no results/ folder; "
+      throw Error(root_.string() +
+                  ": the record is read-only and has no results/ folder; "
                   "give a results folder elsewhere (--results DIR)");
     }
   }
@@ -140,13 +142,13 @@ std::vector<FrameEntry> TestRecord::Frames() const {
   for (const CsvTable::Row& row : table.rows()) {
     const long long frame = table.Integer(row, frame_col);
     if (frame < 0 || frame > 999999) {
-      throw InputError(index, row.line, "column 'frame': expected 0..999999, got " +
-                                            std::to_string(frame));
+      throw InputError(index, row.line,
+                       "column 'frame': expected 0..999999, got " + std::to_string(frame));
     }
     if (auto it = seen.find(static_cast<int>(frame)); it != seen.end()) {
-      throw InputError(index, row.line, "frame " + std::to_string(frame) +
-                                            " is listed twice (first on line " +
-                                            std::to_string(it->second) + ")");
+      throw InputError(index, row.line,
+                       "frame " + std::to_string(frame) + " is listed twice (first on line " +
+                           std::to_string(it->second) + ")");
     }
     seen[static_cast<int>(frame)] = row.line;
     FrameEntry e;

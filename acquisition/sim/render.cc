@@ -19,7 +19,8 @@ RayGrid::RayGrid(const Intrinsics& in, int n) : intrinsics_(in), n_(n), width_(i
             const double u = x - 0.5 + (sx + 0.5) / n;
             const double v = y - 0.5 + (sy + 0.5) / n;
             const Eigen::Vector2d p = in.Undistort({(u - in.cx) / in.fx, (v - in.cy) / in.fy});
-            const std::size_t i = (static_cast<std::size_t>(y) * in.width + x) * n * n + sy * n + sx;
+            const std::size_t i =
+                (static_cast<std::size_t>(y) * in.width + x) * n * n + sy * n + sx;
             xy_[2 * i] = p.x();
             xy_[2 * i + 1] = p.y();
           }
@@ -68,8 +69,8 @@ cv::Mat Render(const Scene& scene, const SimCamera& camera, const RayGrid& rays,
       for (int x = 0; x < in.width; ++x) {
         double dn = 255. * o.exposure * src[x];
         if (o.noise) {
-          const std::uint64_t h = Hash(o.noise_key, static_cast<std::uint64_t>(y),
-                                       static_cast<std::uint64_t>(x));
+          const std::uint64_t h =
+              Hash(o.noise_key, static_cast<std::uint64_t>(y), static_cast<std::uint64_t>(x));
           // Box-Muller from two hashed uniforms.
           const double u1 = std::max(HashUniform(h), 1e-300), u2 = HashUniform(Hash(h, 1));
           const double g = std::sqrt(-2. * std::log(u1)) * std::cos(2. * M_PI * u2);

@@ -14,14 +14,14 @@
 namespace tubescope::sim {
 
 struct RenderOptions {
-  int supersampling = 2;          // n x n samples per pixel (box filter)
-  double exposure = 1.05;         // full scale (255 DN) per unit radiance
-  double vignetting_power = 4.;   // cos^n of the angle off the optical axis (4 = natural)
-  double read_noise_dn = 1.0;     // Gaussian read noise, DN
-  double full_well_e = 10000.;    // electrons at 255 DN (shot noise); 0 = no shot noise
-  double defocus_sigma_px = 0.;   // Gaussian blur of the optical image, px (0 = sharp)
+  int supersampling = 2;         // n x n samples per pixel (box filter)
+  double exposure = 1.05;        // full scale (255 DN) per unit radiance
+  double vignetting_power = 4.;  // cos^n of the angle off the optical axis (4 = natural)
+  double read_noise_dn = 1.0;    // Gaussian read noise, DN
+  double full_well_e = 10000.;   // electrons at 255 DN (shot noise); 0 = no shot noise
+  double defocus_sigma_px = 0.;  // Gaussian blur of the optical image, px (0 = sharp)
   bool noise = true;
-  std::uint64_t noise_key = 0;    // seed for the sensor noise (same key, same image)
+  std::uint64_t noise_key = 0;  // seed for the sensor noise (same key, same image)
 };
 
 // Undistorted ray directions of every sample of an image, computed once per camera.

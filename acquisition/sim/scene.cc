@@ -168,7 +168,8 @@ namespace {
 // blended over the footprint w (in units) at the inner edges 1 .. n-1 only.
 double FilteredSquare(double x, int n, double w) {
   x = std::clamp(x, 0., static_cast<double>(n));
-  const long long k = std::min(static_cast<long long>(std::floor(x)), static_cast<long long>(n - 1));
+  const long long k =
+      std::min(static_cast<long long>(std::floor(x)), static_cast<long long>(n - 1));
   const double f = x - static_cast<double>(k);
   const double sign = (k % 2 == 0) ? 1. : -1.;
   double edge = 1e9;
@@ -266,8 +267,7 @@ Hit Scene::Cast(const Ray& ray, double spread) const {
       const Eigen::Vector3d off = ray.origin + t * ray.dir - base_point;
       const double depth = -off.dot(up);
       const Eigen::Vector3d lateral = off - off.dot(up) * up - off.dot(n0) * n0;
-      if (depth < 0. || depth > env.plate_thickness_mm ||
-          lateral.norm() > env.plate_half_size_mm) {
+      if (depth < 0. || depth > env.plate_thickness_mm || lateral.norm() > env.plate_half_size_mm) {
         continue;
       }
       best.t = t;
@@ -315,7 +315,9 @@ Hit Scene::Cast(const Ray& ray, double spread) const {
       best.albedo = specimen->speckle.Albedo(th * specimen->radius_mm, h, w);
       break;
     }
-    case Hit::Object::kTarget: best.albedo = target->Albedo(tu, tv, w); break;
+    case Hit::Object::kTarget:
+      best.albedo = target->Albedo(tu, tv, w);
+      break;
     case Hit::Object::kBackdrop: {
       best.albedo = env.backdrop.Albedo(best.point.x(), best.point.y(), w);
       break;
@@ -325,8 +327,11 @@ Hit Scene::Cast(const Ray& ray, double spread) const {
       best.albedo = env.plate.Albedo(off.x() + off.y(), off.z() + 0.5 * off.y(), w);
       break;
     }
-    case Hit::Object::kFloor: best.albedo = env.floor.Albedo(best.point.x(), best.point.z(), w); break;
-    case Hit::Object::kNone: break;
+    case Hit::Object::kFloor:
+      best.albedo = env.floor.Albedo(best.point.x(), best.point.z(), w);
+      break;
+    case Hit::Object::kNone:
+      break;
   }
   return best;
 }

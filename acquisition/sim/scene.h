@@ -21,13 +21,13 @@ struct Ray {
 
 // Deformation of the specimen at one instant.
 struct Deformation {
-  double bulge_amplitude_mm = 0.;   // peak outward radial displacement
-  double bulge_height_mm = 110.;    // height of the bulge centre above the base
-  double bulge_sigma_mm = 35.;      // Gaussian width along the height
-  double bulge_angle_rad = 1.92;    // angle of the strongest side (from the specimen X axis)
-  double bulge_ring = 0.6;          // angular profile ring + (1 - ring) cos(theta - angle)
-  double sway_top_mm = 0.;          // lateral displacement of the top, along specimen X
-  double ovalization_mm = 0.;       // radial amplitude of the cos(2 theta) mode
+  double bulge_amplitude_mm = 0.;  // peak outward radial displacement
+  double bulge_height_mm = 110.;   // height of the bulge centre above the base
+  double bulge_sigma_mm = 35.;     // Gaussian width along the height
+  double bulge_angle_rad = 1.92;   // angle of the strongest side (from the specimen X axis)
+  double bulge_ring = 0.6;         // angular profile ring + (1 - ring) cos(theta - angle)
+  double sway_top_mm = 0.;         // lateral displacement of the top, along specimen X
+  double ovalization_mm = 0.;      // radial amplitude of the cos(2 theta) mode
   double ovalization_angle_rad = 0.;
 };
 

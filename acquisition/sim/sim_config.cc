@@ -19,7 +19,8 @@ void ScaleImages(SimConfig* c, double factor) {
 }
 
 std::vector<std::string> PresetNames() {
-  return {"default", "small-tube", "large-tube", "circles-board", "disturbed", "undeformed", "demo"};
+  return {"default",   "small-tube", "large-tube", "circles-board",
+          "disturbed", "undeformed", "demo"};
 }
 
 SimConfig Preset(const std::string& name) {

@@ -25,7 +25,7 @@ struct SimConfig {
   double diameter_offset_mm = 0.3;  // true diameter = nominal + offset (mill tolerance)
   double specimen_height_mm = 1200.;
   std::vector<double> sections_mm{150., 450.};
-  double tilt_deg = 0.25;           // installation tilt of the axis
+  double tilt_deg = 0.25;  // installation tilt of the axis
   Deformation final_deformation{8.0, 110., 35., 1.92, 0.6, 15.0, 0.4, 0.6};
 
   // Targets.
@@ -37,13 +37,14 @@ struct SimConfig {
 
   // Rig: two (or more) pairs around the specimen.
   int pairs = 2;
-  double pair_azimuth_deg = 45.;     // pairs at +-azimuth from the bisector
-  double distance_mm = 1000.;        // pair centre to specimen axis
-  double camera_height_mm = 350.;    // above the base
+  double pair_azimuth_deg = 45.;   // pairs at +-azimuth from the bisector
+  double distance_mm = 1000.;      // pair centre to specimen axis
+  double camera_height_mm = 350.;  // above the base
   double baseline_mm = 200.;
-  double convergence_mm = 1600.;     // toe-in: both cameras aim at a point this far ahead
-  Intrinsics intrinsics{1600, 1200, 1500., 1500.75, 800., 600., {-0.10, 0.15, 0.0004, -0.0003, -0.05}};
-  bool vary_intrinsics = true;       // each camera's lens differs slightly (seeded)
+  double convergence_mm = 1600.;  // toe-in: both cameras aim at a point this far ahead
+  Intrinsics intrinsics{
+      1600, 1200, 1500., 1500.75, 800., 600., {-0.10, 0.15, 0.0004, -0.0003, -0.05}};
+  bool vary_intrinsics = true;  // each camera's lens differs slightly (seeded)
 
   // Disturbance: from `shift_from_frame` on, every camera of `shifted_pair` moves by
   // `shift_mm` (world) without recalibration. -1 = no disturbance.

@@ -56,9 +56,9 @@ SimRig::SimRig(const SimConfig& c) : config_(c) {
   rig_.world_board_given = true;
   const Eigen::Vector3d look_point = base + c.camera_height_mm * (-down);
   for (int p = 0; p < c.pairs; ++p) {
-    const double az = c.pairs == 1 ? 0.
-                                   : (-c.pair_azimuth_deg +
-                                      2. * c.pair_azimuth_deg * p / (c.pairs - 1)) * kDeg;
+    const double az =
+        c.pairs == 1 ? 0.
+                     : (-c.pair_azimuth_deg + 2. * c.pair_azimuth_deg * p / (c.pairs - 1)) * kDeg;
     // az < 0: to the left (-x) of the bisector.
     const Eigen::Vector3d dir(std::sin(az), 0., -std::cos(az));  // from axis toward the pair
     const Eigen::Vector3d center = look_point + c.distance_mm * dir;
@@ -130,7 +130,7 @@ std::vector<SimCamera> SimRig::CamerasAt(int frame) const {
 Deformation SimRig::DeformationAt(int frame) const {
   const double t = config_.frames > 1 ? static_cast<double>(frame) / (config_.frames - 1) : 0.;
   Deformation d = config_.final_deformation;
-  d.bulge_amplitude_mm *= t * t;              // local buckling grows late in the test
+  d.bulge_amplitude_mm *= t * t;                // local buckling grows late in the test
   d.sway_top_mm *= t * (frame % 2 ? 1. : -1.);  // cyclic lateral load, growing peaks
   d.ovalization_mm *= t;
   return d;
@@ -185,8 +185,8 @@ std::vector<Target> SimRig::StereoTargets(int pair_index) const {
   for (int view_index = 0; view_index < config_.views_per_pair; ++view_index) {
     bool placed = false;
     for (int attempt = 0; attempt < 500 && !placed; ++attempt) {
-      const std::uint64_t k = Hash(seed, static_cast<std::uint64_t>(view_index),
-                                   static_cast<std::uint64_t>(attempt));
+      const std::uint64_t k =
+          Hash(seed, static_cast<std::uint64_t>(view_index), static_cast<std::uint64_t>(attempt));
       // The first 9 views walk a 3x3 grid over the image, the rest are random.
       double ox, oy;
       if (view_index < 9) {

@@ -33,8 +33,8 @@ void RequireEmpty(const fs::path& dir, const char* what) {
 void WriteAtomically(const fs::path& file, const std::function<void(const fs::path&)>& write) {
   fs::create_directories(file.parent_path());
   // Same extension, so that encoders chosen by extension still work.
-  const fs::path tmp = file.parent_path() / fmt::format(".{}.tmp{}", file.stem().string(),
-                                                        file.extension().string());
+  const fs::path tmp = file.parent_path() /
+                       fmt::format(".{}.tmp{}", file.stem().string(), file.extension().string());
   write(tmp);
   fs::rename(tmp, file);
 }
@@ -83,9 +83,9 @@ SimulateResult SimulateRecord(const SimConfig& config, const fs::path& record,
   RequireEmpty(truth, "truth");
 
   const int n_pairs = static_cast<int>(rig.pairs.size());
-  const std::size_t total =
-      static_cast<std::size_t>(n_pairs) * config.views_per_pair * 2 + rig.cameras.size() +
-      static_cast<std::size_t>(config.frames) * rig.cameras.size();
+  const std::size_t total = static_cast<std::size_t>(n_pairs) * config.views_per_pair * 2 +
+                            rig.cameras.size() +
+                            static_cast<std::size_t>(config.frames) * rig.cameras.size();
   SimulateResult result;
   auto rendered = [&](const std::string& what) {
     ++result.images;
@@ -93,7 +93,8 @@ SimulateResult SimulateRecord(const SimConfig& config, const fs::path& record,
   };
 
   std::vector<RayGrid> grids;
-  for (const SimCamera& cam : sim.cameras()) grids.emplace_back(cam.intrinsics, config.render.supersampling);
+  for (const SimCamera& cam : sim.cameras())
+    grids.emplace_back(cam.intrinsics, config.render.supersampling);
   auto render = [&](const Scene& scene, const SimCamera& cam, int cam_index, std::uint64_t key) {
     RenderOptions o = config.render;
     o.noise_key = Hash(config.seed, key, static_cast<std::uint64_t>(cam_index));
@@ -106,7 +107,8 @@ SimulateResult SimulateRecord(const SimConfig& config, const fs::path& record,
   // Stereo calibration views, per pair.
   cv::FileStorage tfs((truth / "truth.yaml").string(), cv::FileStorage::WRITE);
   tfs << "preset" << config.preset << "seed" << static_cast<int>(config.seed);
-  tfs << "stereo_views" << "[";
+  tfs << "stereo_views"
+      << "[";
   for (int p = 0; p < n_pairs; ++p) {
     const StereoPair& pair = rig.pairs[p];
     const auto targets = sim.StereoTargets(p);
@@ -119,7 +121,8 @@ SimulateResult SimulateRecord(const SimConfig& config, const fs::path& record,
         WritePng(record / "calibration" / "stereo" / pair.id / name, img);
         rendered("calibration/stereo/" + pair.id + "/" + name);
       }
-      tfs << "{" << "pair" << pair.id << "view" << static_cast<int>(v) << "T_world_board"
+      tfs << "{"
+          << "pair" << pair.id << "view" << static_cast<int>(v) << "T_world_board"
           << ToCv(targets[v].T_world_board.matrix()) << "}";
     }
   }
@@ -140,7 +143,8 @@ SimulateResult SimulateRecord(const SimConfig& config, const fs::path& record,
   std::string index = "frame,timestamp_s\n";
   std::string laser = "timestamp_s,height_mm,diameter_mm\n";
   std::string diameters = "frame,timestamp_s,height_mm,diameter_mm\n";
-  tfs << "frames" << "[";
+  tfs << "frames"
+      << "[";
   for (int f = 0; f < config.frames; ++f) {
     const Scene scene = sim.FrameScene(f);
     const auto cams = sim.CamerasAt(f);
@@ -153,16 +157,19 @@ SimulateResult SimulateRecord(const SimConfig& config, const fs::path& record,
     index += fmt::format("{},{:.3f}\n", f, t);
     const Specimen& s = *scene.specimen;
     const Deformation& d = s.deformation;
-    tfs << "{" << "frame" << f << "timestamp_s" << t << "bulge_amplitude_mm"
-        << d.bulge_amplitude_mm << "bulge_height_mm" << d.bulge_height_mm << "bulge_angle_deg"
+    tfs << "{"
+        << "frame" << f << "timestamp_s" << t << "bulge_amplitude_mm" << d.bulge_amplitude_mm
+        << "bulge_height_mm" << d.bulge_height_mm << "bulge_angle_deg"
         << d.bulge_angle_rad * 180. / M_PI << "sway_top_mm" << d.sway_top_mm << "ovalization_mm"
         << d.ovalization_mm;
-    tfs << "sections" << "[";
+    tfs << "sections"
+        << "[";
     for (double h : config.sections_mm) {
       const double D = s.WidthAlongX(h);
       const Eigen::Vector3d axis_point = s.AxisPoint(h);
-      tfs << "{" << "height_mm" << h << "diameter_mm" << D << "sway_mm" << s.Sway(h)
-          << "axis_point_world" << ToCv(axis_point) << "}";
+      tfs << "{"
+          << "height_mm" << h << "diameter_mm" << D << "sway_mm" << s.Sway(h) << "axis_point_world"
+          << ToCv(axis_point) << "}";
       diameters += fmt::format("{},{:.3f},{:g},{:.6f}\n", f, t, h, D);
       const double noise = config.laser_noise_mm *
                            Gaussian(Hash(config.seed, 4000, static_cast<std::uint64_t>(f),
@@ -170,11 +177,13 @@ SimulateResult SimulateRecord(const SimConfig& config, const fs::path& record,
       laser += fmt::format("{:.3f},{:g},{:.3f}\n", t, h, D + noise);
     }
     tfs << "]";
-    tfs << "pair_shift_mm" << "{";
+    tfs << "pair_shift_mm"
+        << "{";
     for (const StereoPair& p : rig.pairs) {
       tfs << p.id << ToCv(sim.ShiftAt(f, rig.cameras[p.left].id));
     }
-    tfs << "}" << "}";
+    tfs << "}"
+        << "}";
   }
   tfs << "]";
   WriteText(record / "frames" / "index.csv", index);
@@ -182,37 +191,42 @@ SimulateResult SimulateRecord(const SimConfig& config, const fs::path& record,
   WriteText(truth / "diameters.csv", diameters);
 
   // True cameras, pairs and specimen geometry.
-  tfs << "cameras" << "[";
+  tfs << "cameras"
+      << "[";
   for (const SimCamera& cam : sim.cameras()) {
     const Intrinsics& in = cam.intrinsics;
-    tfs << "{" << "id" << cam.id << "image_size" << "[:" << in.width << in.height << "]"
+    tfs << "{"
+        << "id" << cam.id << "image_size"
+        << "[:" << in.width << in.height << "]"
         << "K" << ToCv(in.K()) << "dist"
-        << cv::Mat(1, 5, CV_64F, const_cast<double*>(in.dist.data())).clone()
-        << "T_world_cam" << ToCv(cam.T_world_cam.matrix()) << "}";
+        << cv::Mat(1, 5, CV_64F, const_cast<double*>(in.dist.data())).clone() << "T_world_cam"
+        << ToCv(cam.T_world_cam.matrix()) << "}";
   }
   tfs << "]";
-  tfs << "pairs" << "[";
+  tfs << "pairs"
+      << "[";
   for (const StereoPair& p : rig.pairs) {
     const SimCamera& l = sim.cameras()[p.left];
     const SimCamera& r = sim.cameras()[p.right];
     const Eigen::Isometry3d T_right_left = r.T_world_cam.inverse() * l.T_world_cam;
-    tfs << "{" << "id" << p.id << "left" << l.id << "right" << r.id << "R"
-        << ToCv(T_right_left.linear()) << "T" << ToCv(T_right_left.translation()) << "baseline_mm"
+    tfs << "{"
+        << "id" << p.id << "left" << l.id << "right" << r.id << "R" << ToCv(T_right_left.linear())
+        << "T" << ToCv(T_right_left.translation()) << "baseline_mm"
         << T_right_left.translation().norm() << "}";
   }
   tfs << "]";
   const Specimen s0 = sim.SpecimenAt(0);
-  tfs << "specimen" << "{" << "base_world" << ToCv(s0.base_world) << "axis_world" << ToCv(s0.axis)
-      << "x_world" << ToCv(s0.e_x) << "radius_mm" << s0.radius_mm << "height_mm" << s0.height_mm
-      << "}";
+  tfs << "specimen"
+      << "{"
+      << "base_world" << ToCv(s0.base_world) << "axis_world" << ToCv(s0.axis) << "x_world"
+      << ToCv(s0.e_x) << "radius_mm" << s0.radius_mm << "height_mm" << s0.height_mm << "}";
   tfs << "notes"
       << "pair_shift_mm is the translation applied to that pair's cameras (world frame); a "
          "cloud reconstructed with the stale calibration appears moved by -shift, so the "
          "stagger correction P_M that moves pair B onto pair A equals +shift (x and z).";
   tfs.release();
 
-  result.seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
 }
 

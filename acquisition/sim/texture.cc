@@ -68,14 +68,16 @@ std::uint64_t Hash(std::uint64_t a, std::uint64_t b, std::uint64_t c, std::uint6
   return SplitMix(h ^ d);
 }
 
-double HashUniform(std::uint64_t h) { return static_cast<double>(h >> 11) * (1.0 / 9007199254740992.0); }
+double HashUniform(std::uint64_t h) {
+  return static_cast<double>(h >> 11) * (1.0 / 9007199254740992.0);
+}
 
 double SpeckleTexture::Albedo(double u, double v, double w) const {
   // Coverage falls to the mean when the footprint is larger than the dots (band limit).
-  const double c = DotCoverage(u, v, cell_mm, radius_min_mm, radius_max_mm, fill, seed,
-                               period_u_mm, w, nullptr);
-  const double mean_cov = std::min(1., fill * M_PI * std::pow(0.5 * (radius_min_mm + radius_max_mm), 2) /
-                                           (cell_mm * cell_mm));
+  const double c =
+      DotCoverage(u, v, cell_mm, radius_min_mm, radius_max_mm, fill, seed, period_u_mm, w, nullptr);
+  const double mean_cov = std::min(
+      1., fill * M_PI * std::pow(0.5 * (radius_min_mm + radius_max_mm), 2) / (cell_mm * cell_mm));
   const double blend = std::clamp(w / (radius_min_mm * 2.) - 0.5, 0., 1.);
   const double cov = (1. - blend) * c + blend * mean_cov;
   return background + (dot - background) * cov;
@@ -83,8 +85,8 @@ double SpeckleTexture::Albedo(double u, double v, double w) const {
 
 double MottleTexture::Albedo(double u, double v, double w) const {
   double value = 0.5;
-  const double c1 = DotCoverage(u, v, cell_mm, 0.2 * cell_mm, 0.45 * cell_mm, 0.7, seed, 0., w,
-                                &value);
+  const double c1 =
+      DotCoverage(u, v, cell_mm, 0.2 * cell_mm, 0.45 * cell_mm, 0.7, seed, 0., w, &value);
   return std::clamp(base + contrast * c1 * (value - 0.5) * 2., 0.02, 0.95);
 }
 

@@ -8,7 +8,8 @@ namespace tubescope::sim {
 namespace {
 
 Intrinsics Lens() {
-  return Intrinsics{1600, 1200, 1512.3, 1513.1, 806.2, 593.7, {-0.11, 0.17, 0.0006, -0.0004, -0.06}};
+  return Intrinsics{
+      1600, 1200, 1512.3, 1513.1, 806.2, 593.7, {-0.11, 0.17, 0.0006, -0.0004, -0.06}};
 }
 
 TEST(SimCamera, ProjectMatchesOpenCV) {

@@ -29,13 +29,13 @@ SimConfig Small(std::uint64_t seed) {
 TEST(SimulateRecord, WritesACompleteRecordWithTruthBeside) {
   testing::TempDir dir;
   std::size_t last_done = 0, calls = 0;
-  const auto result = SimulateRecord(Small(5), dir / "rec", DefaultTruthDir(dir / "rec"),
-                                     [&](const Progress& p) {
-                                       EXPECT_EQ(p.stage, "render");
-                                       EXPECT_GT(p.done, last_done);
-                                       last_done = p.done;
-                                       ++calls;
-                                     });
+  const auto result =
+      SimulateRecord(Small(5), dir / "rec", DefaultTruthDir(dir / "rec"), [&](const Progress& p) {
+        EXPECT_EQ(p.stage, "render");
+        EXPECT_GT(p.done, last_done);
+        last_done = p.done;
+        ++calls;
+      });
   EXPECT_EQ(result.images, 2 * 2 * 2 + 4 + 3 * 4);
   EXPECT_EQ(calls, static_cast<std::size_t>(result.images));
 

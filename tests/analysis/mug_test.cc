@@ -16,7 +16,8 @@ namespace tubescope {
 namespace {
 
 namespace fs = std::filesystem;
-const fs::path kMug = fs::path(TUBESCOPE_SHARED_DATA_DIR) / "clouds" / "table_scene_mug_stereo_textured.pcd";
+const fs::path kMug =
+    fs::path(TUBESCOPE_SHARED_DATA_DIR) / "clouds" / "table_scene_mug_stereo_textured.pcd";
 
 TEST(MugScene, CylinderFitFindsTheMug) {
   if (!fs::exists(kMug)) GTEST_SKIP() << "no " << kMug;
@@ -36,7 +37,8 @@ TEST(MugScene, CylinderFitFindsTheMug) {
   ASSERT_TRUE(s.found) << "plane " << s.plane_inliers << " cylinder " << s.cylinder_inliers
                        << " ransac r " << s.ransac_radius << ": " << s.fit.message;
   const Eigen::Vector3d tutorial_axis = Eigen::Vector3d(0.20495, -0.721649, -0.661225).normalized();
-  const double angle = std::acos(std::min(1., std::abs(s.fit.axis.dot(tutorial_axis)))) * 180. / M_PI;
+  const double angle =
+      std::acos(std::min(1., std::abs(s.fit.axis.dot(tutorial_axis)))) * 180. / M_PI;
   // The mug stands on the table: its axis should be the table's normal (tutorial's plane).
   const Eigen::Vector3d table_normal = Eigen::Vector3d(-0.0161854, 0.837724, 0.545855).normalized();
   const double tilt = std::acos(std::min(1., std::abs(s.fit.axis.dot(table_normal)))) * 180. / M_PI;
@@ -44,10 +46,11 @@ TEST(MugScene, CylinderFitFindsTheMug) {
       std::acos(std::min(1., std::abs(tutorial_axis.dot(table_normal)))) * 180. / M_PI;
   std::printf("axis %.1f deg from the table normal (the tutorial's axis: %.1f deg)\n", tilt,
               tutorial_tilt);
-  std::printf("plane inliers %zu, cylinder inliers %zu, RANSAC radius %.2f mm, fitted radius %.2f "
-              "mm (rms %.2f mm, %zu points), axis %.1f deg from the tutorial's\n",
-              s.plane_inliers, s.cylinder_inliers, s.ransac_radius, s.fit.radius_mm, s.fit.rms_mm,
-              s.fit.points_used, angle);
+  std::printf(
+      "plane inliers %zu, cylinder inliers %zu, RANSAC radius %.2f mm, fitted radius %.2f "
+      "mm (rms %.2f mm, %zu points), axis %.1f deg from the tutorial's\n",
+      s.plane_inliers, s.cylinder_inliers, s.ransac_radius, s.fit.radius_mm, s.fit.rms_mm,
+      s.fit.points_used, angle);
   EXPECT_GT(s.fit.radius_mm, 35.);
   EXPECT_LT(s.fit.radius_mm, 45.);
   // The tutorial's own RANSAC axis is 14 deg off the table normal ("the cylindrical model is

@@ -73,7 +73,8 @@ TEST(StereoReconstruction, PointsLieOnTheTrueSurface) {
     // The bulk of the cloud lies on the surface; the tail (~6 %) is SGBM streaks at the
     // silhouettes (foreground fattening onto the backdrop), for the filter stage to remove.
     const double within_1mm =
-        static_cast<double>(std::lower_bound(err.begin(), err.end(), 1.0) - err.begin()) / err.size();
+        static_cast<double>(std::lower_bound(err.begin(), err.end(), 1.0) - err.begin()) /
+        err.size();
     std::printf("pair %s: %.1f %% of the points within 1 mm of the surface\n", c.pair.c_str(),
                 100. * within_1mm);
     EXPECT_LT(std::abs(signed_err[err.size() / 2]), 0.15) << c.pair << ": median bias";

@@ -12,7 +12,6 @@
 
 namespace tubescope::testing {
 
-
 inline StaggerResult Estimate(const sim::SimRig& rig, int frame) {
   const Calibration cal = TrueCalibration(rig);
   const sim::Scene scene = rig.FrameScene(frame);
@@ -43,10 +42,11 @@ inline void ExpectShift(const std::string& preset, int frame, double tolerance_m
   ASSERT_TRUE(r.ok) << r.message;
   const Eigen::Vector3d truth = rig.ShiftAt(frame, "cam2");  // P_M = +shift (docs/simulator.md)
   const Eigen::Vector3d err = r.shift - Eigen::Vector3d(truth.x(), 0., truth.z());
-  std::printf("%s frame %d: true shift [%.2f, %.2f] mm, estimated [%.3f, %.3f, %.3f] mm, "
-              "error %.3f mm, %d slices, rms %.3f mm\n",
-              preset.c_str(), frame, truth.x(), truth.z(), r.shift.x(), r.shift.y(), r.shift.z(),
-              err.norm(), r.slices_used, r.rms_mm);
+  std::printf(
+      "%s frame %d: true shift [%.2f, %.2f] mm, estimated [%.3f, %.3f, %.3f] mm, "
+      "error %.3f mm, %d slices, rms %.3f mm\n",
+      preset.c_str(), frame, truth.x(), truth.z(), r.shift.x(), r.shift.y(), r.shift.z(),
+      err.norm(), r.slices_used, r.rms_mm);
   EXPECT_GE(r.slices_used, 10);
   EXPECT_LT(err.norm(), tolerance_mm) << preset << " frame " << frame;
 }

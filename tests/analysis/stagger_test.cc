@@ -12,7 +12,8 @@ TEST(StaggerCorrection, RecoversTheShiftOfPairB) { ExpectShift("disturbed", 11, 
 TEST(StaggerCorrection, RecoversTheDefaultPresetsShift) { ExpectShift("default", 8, 0.6); }
 
 TEST(StaggerCorrection, ReportsWhenNoSliceHasPoints) {
-  const StaggerResult r = EstimateStagger({}, {}, Eigen::Vector3d::Zero(), Eigen::Vector3d(0., -1., 0.));
+  const StaggerResult r =
+      EstimateStagger({}, {}, Eigen::Vector3d::Zero(), Eigen::Vector3d(0., -1., 0.));
   EXPECT_FALSE(r.ok);
   EXPECT_NE(r.message.find("no slice"), std::string::npos);
 }

@@ -60,7 +60,8 @@ TEST(Cli, InfoSummarizesAHandMadeRecord) {
             std::string::npos)
       << o;
   EXPECT_NE(o.find("world: 3 of 4 cameras (missing: cam3)"), std::string::npos) << o;
-  EXPECT_NE(o.find("Frames     3 in index.csv, 2 with every camera's image"), std::string::npos) << o;
+  EXPECT_NE(o.find("Frames     3 in index.csv, 2 with every camera's image"), std::string::npos)
+      << o;
   EXPECT_NE(o.find("missing images in frames 1"), std::string::npos) << o;
   EXPECT_NE(o.find("folders not in index.csv: 3"), std::string::npos) << o;
   EXPECT_NE(o.find("Laser      4 readings"), std::string::npos) << o;

@@ -80,7 +80,8 @@ TEST_F(BadCalibrationInput, TooFewViewsNamesThePairFolder) {
 }
 
 TEST_F(BadCalibrationInput, NoBoardInAWorldImageNamesTheFile) {
-  cv::imwrite((root_ / "calibration/world/cam2.png").string(), cv::Mat(600, 800, CV_8U, cv::Scalar(90)));
+  cv::imwrite((root_ / "calibration/world/cam2.png").string(),
+              cv::Mat(600, 800, CV_8U, cv::Scalar(90)));
   const std::string msg = Calibrate();
   EXPECT_NE(msg.find("calibration/world/cam2.png"), std::string::npos) << msg;
   EXPECT_NE(msg.find("no world board"), std::string::npos) << msg;

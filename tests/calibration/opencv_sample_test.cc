@@ -28,23 +28,25 @@ struct Sample {
 const Sample& Load(int half_window = 5) {
   static std::map<int, Sample*> cache;
   Sample*& s = cache[half_window];
-  if (!s) s = [half_window] {
-    DetectionOptions d;
-    d.subpix_half_window = half_window;
-    auto* out = new Sample;
-    for (int i : {1, 2, 3, 4, 5, 6, 7, 8, 9, 11, 12, 13, 14}) {
-      const std::string n = (i < 10 ? "0" : "") + std::to_string(i);
-      const cv::Mat l = cv::imread((kDir / ("left" + n + ".jpg")).string(), cv::IMREAD_GRAYSCALE);
-      const cv::Mat r = cv::imread((kDir / ("right" + n + ".jpg")).string(), cv::IMREAD_GRAYSCALE);
-      if (l.empty() || r.empty()) continue;
-      out->size = l.size();
-      const Detection dl = DetectBoard(l, kBoard, d), dr = DetectBoard(r, kBoard, d);
-      if (!dl.found || !dr.found) continue;
-      out->left.push_back({"view" + n, BoardObjectPoints(kBoard), dl.points});
-      out->right.push_back({"view" + n, BoardObjectPoints(kBoard), dr.points});
-    }
-    return out;
-  }();
+  if (!s)
+    s = [half_window] {
+      DetectionOptions d;
+      d.subpix_half_window = half_window;
+      auto* out = new Sample;
+      for (int i : {1, 2, 3, 4, 5, 6, 7, 8, 9, 11, 12, 13, 14}) {
+        const std::string n = (i < 10 ? "0" : "") + std::to_string(i);
+        const cv::Mat l = cv::imread((kDir / ("left" + n + ".jpg")).string(), cv::IMREAD_GRAYSCALE);
+        const cv::Mat r =
+            cv::imread((kDir / ("right" + n + ".jpg")).string(), cv::IMREAD_GRAYSCALE);
+        if (l.empty() || r.empty()) continue;
+        out->size = l.size();
+        const Detection dl = DetectBoard(l, kBoard, d), dr = DetectBoard(r, kBoard, d);
+        if (!dl.found || !dr.found) continue;
+        out->left.push_back({"view" + n, BoardObjectPoints(kBoard), dl.points});
+        out->right.push_back({"view" + n, BoardObjectPoints(kBoard), dr.points});
+      }
+      return out;
+    }();
   return *s;
 }
 
@@ -69,14 +71,16 @@ Plain PlainOpenCV() {
     std::vector<cv::Point2f> c[2];
     bool ok = true;
     for (int side = 0; side < 2; ++side) {
-      const cv::Mat img = cv::imread(
-          (kDir / ((side ? "right" : "left") + n + ".jpg")).string(), cv::IMREAD_GRAYSCALE);
+      const cv::Mat img = cv::imread((kDir / ((side ? "right" : "left") + n + ".jpg")).string(),
+                                     cv::IMREAD_GRAYSCALE);
       size = img.size();
-      ok = ok && cv::findChessboardCorners(img, {9, 6}, c[side],
-                                           cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
+      ok = ok &&
+           cv::findChessboardCorners(img, {9, 6}, c[side],
+                                     cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
       if (ok) {
-        cv::cornerSubPix(img, c[side], {5, 5}, {-1, -1},
-                         cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 30, 0.01));
+        cv::cornerSubPix(
+            img, c[side], {5, 5}, {-1, -1},
+            cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 30, 0.01));
       }
     }
     if (!ok) continue;

@@ -105,8 +105,9 @@ TEST(Rig, AcceptsMoreThanTwoPairs) {
 
 TEST(Rig, SaveRoundTrips) {
   testing::TempDir dir;
-  Rig rig = Rig::Parse(Yaml() + "world_board: { type: circles_asymmetric, cols: 4, rows: 11, "
-                                "square_mm: 20. }\n",
+  Rig rig = Rig::Parse(Yaml() +
+                           "world_board: { type: circles_asymmetric, cols: 4, rows: 11, "
+                           "square_mm: 20. }\n",
                        "rig.yaml");
   rig.specimen.height_mm = 900.;
   rig.Save(dir / "rig.yaml");

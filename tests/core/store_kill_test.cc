@@ -22,9 +22,10 @@ constexpr int kPerFrame = 400;
 pid_t StartWriter(const std::filesystem::path& db, int sleep_ms) {
   const std::string frames = std::to_string(kFrames), per = std::to_string(kPerFrame),
                     sleep = std::to_string(sleep_ms), path = db.string();
-  std::vector<char*> argv{const_cast<char*>(TUBESCOPE_STORE_WRITER), const_cast<char*>(path.c_str()),
-                          const_cast<char*>(frames.c_str()), const_cast<char*>(per.c_str()),
-                          const_cast<char*>(sleep.c_str()), nullptr};
+  std::vector<char*> argv{
+      const_cast<char*>(TUBESCOPE_STORE_WRITER), const_cast<char*>(path.c_str()),
+      const_cast<char*>(frames.c_str()),         const_cast<char*>(per.c_str()),
+      const_cast<char*>(sleep.c_str()),          nullptr};
   pid_t pid = 0;
   EXPECT_EQ(posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ), 0);
   return pid;

@@ -12,8 +12,8 @@ namespace {
 std::vector<Measurement> SomeMeasurements(int frame, int n) {
   std::vector<Measurement> out;
   for (int i = 0; i < n; ++i) {
-    out.push_back({frame, 100. + i, 203. + 0.01 * i, i % 2 ? Method::kCorrected : Method::kUncorrected,
-                   Estimator::kMesh, 0.05});
+    out.push_back({frame, 100. + i, 203. + 0.01 * i,
+                   i % 2 ? Method::kCorrected : Method::kUncorrected, Estimator::kMesh, 0.05});
   }
   return out;
 }
@@ -77,8 +77,12 @@ TEST(Store, MigratesForwardKeepingData) {
   // v2 tables are usable after the migration.
   store->AddCalibration({0, std::nullopt, "", "calibration.yaml", "{}", "{}", Verdict::kMarginal});
   EXPECT_EQ(store->LatestCalibration()->verdict, Verdict::kMarginal);
-  store->CommitFrame({1, 1, SomeMeasurements(1, 2), {{"mesh", "meshes/000001.ply", 10, 20}},
-                      Stagger{1.5, -0.5, 0.1, 8}, {}});
+  store->CommitFrame({1,
+                      1,
+                      SomeMeasurements(1, 2),
+                      {{"mesh", "meshes/000001.ply", 10, 20}},
+                      Stagger{1.5, -0.5, 0.1, 8},
+                      {}});
   EXPECT_EQ(store->Artifacts(1).at(0).face_count, 20);
   EXPECT_DOUBLE_EQ(store->FrameStagger(1)->px_mm, 1.5);
 }

@@ -33,7 +33,8 @@ int main(int argc, char** argv) {
                                 i % 2 ? Method::kCorrected : Method::kUncorrected, Estimator::kMesh,
                                 0.1});
     }
-    r.artifacts.push_back({"mesh", "meshes/" + std::to_string(f) + ".ply", per_frame, 2 * per_frame});
+    r.artifacts.push_back(
+        {"mesh", "meshes/" + std::to_string(f) + ".ply", per_frame, 2 * per_frame});
     r.timings.push_back({"write", 0.001});
     store->CommitFrame(r);
     ++committed;

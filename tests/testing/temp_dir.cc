@@ -76,8 +76,8 @@ void SetTreeWritable(const fs::path& root, bool writable) {
                     writable ? fs::perm_options::add : fs::perm_options::remove, ec);
   };
   apply(root);
-  for (auto it = fs::recursive_directory_iterator(root, ec); it != fs::recursive_directory_iterator();
-       it.increment(ec)) {
+  for (auto it = fs::recursive_directory_iterator(root, ec);
+       it != fs::recursive_directory_iterator(); it.increment(ec)) {
     apply(it->path());
   }
 }
