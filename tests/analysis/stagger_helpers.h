@@ -34,7 +34,7 @@ inline StaggerResult Estimate(const sim::SimRig& rig, int frame) {
 }
 
 // `tolerance_mm`: the issue's bar is 0.3 mm; the default suite guards the current level
-// (0.22-0.43 mm on these frames, see the issue note) and the accuracy-labelled
+// (0.22-0.43 mm on these frames, docs/analysis.md) and the accuracy-labelled
 // StaggerAccuracy tests hold the bar.
 inline void ExpectShift(const std::string& preset, int frame, double tolerance_mm) {
   const sim::SimRig rig(sim::Preset(preset));
