@@ -33,13 +33,11 @@ inline StaggerResult Estimate(const sim::SimRig& rig, int frame) {
                          rig.rig().specimen.up_world);
 }
 
-// `tolerance_mm`: the bar is 0.3 mm; the default suite guards the current level
-// (0.22-0.43 mm on these frames, docs/analysis.md) and the accuracy-labelled
-// StaggerAccuracy tests hold the bar.
-inline void ExpectShift(const std::string& preset, int frame, double tolerance_mm) {
+// Returns the error (mm) of the estimated P_M against the true shift, printing both.
+inline double ShiftError(const std::string& preset, int frame) {
   const sim::SimRig rig(sim::Preset(preset));
   const StaggerResult r = Estimate(rig, frame);
-  ASSERT_TRUE(r.ok) << r.message;
+  EXPECT_TRUE(r.ok) << r.message;
   const Eigen::Vector3d truth = rig.ShiftAt(frame, "cam2");  // P_M = +shift (docs/simulator.md)
   const Eigen::Vector3d err = r.shift - Eigen::Vector3d(truth.x(), 0., truth.z());
   std::printf(
@@ -48,7 +46,7 @@ inline void ExpectShift(const std::string& preset, int frame, double tolerance_m
       preset.c_str(), frame, truth.x(), truth.z(), r.shift.x(), r.shift.y(), r.shift.z(),
       err.norm(), r.slices_used, r.rms_mm);
   EXPECT_GE(r.slices_used, 10);
-  EXPECT_LT(err.norm(), tolerance_mm) << preset << " frame " << frame;
+  return r.ok ? err.norm() : 1e9;
 }
 
 }  // namespace tubescope::testing

@@ -5,11 +5,21 @@
 namespace tubescope {
 namespace {
 
-using testing::ExpectShift;
+using testing::ShiftError;
 
-TEST(StaggerCorrection, NoShiftBeforeTheDisturbance) { ExpectShift("disturbed", 1, 0.6); }
-TEST(StaggerCorrection, RecoversTheShiftOfPairB) { ExpectShift("disturbed", 11, 0.6); }
-TEST(StaggerCorrection, RecoversTheDefaultPresetsShift) { ExpectShift("default", 8, 0.6); }
+// The bar is 0.3 mm; this suite guards the current level (0.22-0.43 mm on these
+// frames, docs/analysis.md) and stagger_accuracy_test.cc (ctest -L accuracy) holds the bar.
+constexpr double kGuardMm = 0.6;
+
+TEST(StaggerCorrection, NoShiftBeforeTheDisturbance) {
+  EXPECT_LT(ShiftError("disturbed", 1), kGuardMm);
+}
+TEST(StaggerCorrection, RecoversTheShiftOfPairB) {
+  EXPECT_LT(ShiftError("disturbed", 11), kGuardMm);
+}
+TEST(StaggerCorrection, RecoversTheDefaultPresetsShift) {
+  EXPECT_LT(ShiftError("default", 8), kGuardMm);
+}
 
 TEST(StaggerCorrection, ReportsWhenNoSliceHasPoints) {
   const StaggerResult r =
