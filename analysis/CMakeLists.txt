@@ -1,5 +1,6 @@
 tubescope_library(analysis
   SOURCES
+    cloud_filters.cc
     cloud_io.cc
     cylinder_fit.cc
     cylinder_search.cc

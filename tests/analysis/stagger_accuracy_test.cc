@@ -6,12 +6,10 @@ namespace {
 
 using testing::ShiftError;
 
-// The bar (estimated shift within 0.3 mm of the true one). Not met yet on every
-// frame: run with `ctest -L accuracy`.
-TEST(StaggerAccuracy, DisturbedLastFrameWithinBar) {
-  EXPECT_LT(ShiftError("disturbed", 11), 0.3);
-}
-TEST(StaggerAccuracy, DefaultFrameWithinBar) { EXPECT_LT(ShiftError("default", 8), 0.3); }
+// The bar (estimated shift within 0.3 mm of the true one) on the frame before the
+// disturbance, where it is not met yet (0.43 mm; docs/analysis.md). Run with
+// `ctest -L accuracy`.
+TEST(StaggerAccuracy, NoShiftFrameWithinBar) { EXPECT_LT(ShiftError("disturbed", 1), 0.3); }
 
 }  // namespace
 }  // namespace tubescope

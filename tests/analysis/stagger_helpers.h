@@ -6,7 +6,9 @@
 #include <cstdio>
 
 #include "acquisition/sim/render.h"
+#include "analysis/cloud_filters.h"
 #include "analysis/stagger_correction.h"
+
 #include "analysis/stereo_reconstruction.h"
 #include "tests/analysis/true_calibration.h"
 
@@ -29,7 +31,11 @@ inline StaggerResult Estimate(const sim::SimRig& rig, int frame) {
     clouds.push_back(ReconstructPair(img[0], img[1], *cal.Camera(pc.left), *cal.Camera(pc.right),
                                      pc, rig.rig().specimen.roi_world));
   }
-  return EstimateStagger(clouds[0].points, clouds[1].points, rig.rig().specimen.base_point_world,
+  // Pipeline order: filters (stage 2) before the stagger correction (stage 4).
+  const FilterResult a = FilterCloud(clouds[0].points), b = FilterCloud(clouds[1].points);
+  std::printf("filtered: A %zu -> %zu -> %zu, B %zu -> %zu -> %zu\n", a.input, a.after_voxel,
+              a.after_sor, b.input, b.after_voxel, b.after_sor);
+  return EstimateStagger(a.points, b.points, rig.rig().specimen.base_point_world,
                          rig.rig().specimen.up_world);
 }
 

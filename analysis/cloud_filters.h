@@ -1,0 +1,25 @@
+// Stage 2 of processing: cloud filters (PCL inside): voxel-grid downsampling and statistical
+// outlier removal, each optional.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <vector>
+
+namespace tubescope {
+
+struct FilterOptions {
+  double voxel_mm = 1.5;     // voxel grid leaf size; 0 = keep every point
+  int sor_neighbours = 20;   // statistical outlier removal: k nearest neighbours; 0 = off
+  double sor_stddev = 1.0;   // ... points whose mean neighbour distance is beyond mean + this * sigma go
+};
+
+struct FilterResult {
+  std::vector<Eigen::Vector3f> points;
+  std::size_t input = 0, after_voxel = 0, after_sor = 0;
+};
+
+// Voxel grid first (SOR on 600k points costs ~5 s; on the downsampled cloud ~0.3 s).
+FilterResult FilterCloud(const std::vector<Eigen::Vector3f>& points, const FilterOptions& options = {});
+
+}  // namespace tubescope
