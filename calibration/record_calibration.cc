@@ -259,17 +259,15 @@ CalibrationRun CalibrateRecord(const TestRecord& record, const CalibrateOptions&
       lv.push_back({"world", world_obj, jobs[world_job.at(l)].detection.points});
       rv.push_back({"world", world_obj, jobs[world_job.at(r)].detection.points});
     }
-    const CameraCalibration& cl = *run.calibration.Camera(l);
-    const CameraCalibration& cr = *run.calibration.Camera(r);
+    CameraCalibration& cl = *run.calibration.Camera(l);
+    CameraCalibration& cr = *run.calibration.Camera(r);
     const StereoResult s =
         CalibrateStereo(lv, rv, cl.K, cl.dist, cr.K, cr.dist, cl.image_size, o.intrinsics, p.id);
     // Keep the intrinsics the stereo step refined (consistent with R, T and rectification).
-    CameraCalibration& ml = *run.calibration.Camera(l);
-    CameraCalibration& mr = *run.calibration.Camera(r);
-    ml.K = s.K1;
-    ml.dist = s.D1;
-    mr.K = s.K2;
-    mr.dist = s.D2;
+    cl.K = s.K1;
+    cl.dist = s.D1;
+    cr.K = s.K2;
+    cr.dist = s.D2;
     PairQuality pq;
     pq.id = p.id;
     pq.views_used = static_cast<int>(s.kept.size());
