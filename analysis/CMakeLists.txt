@@ -1,11 +1,17 @@
 tubescope_library(analysis
   SOURCES
+    circle_fit.cc
     cloud_filters.cc
     cloud_io.cc
     cylinder_fit.cc
     cylinder_search.cc
+    frame_pipeline.cc
+    metrics.cc
+    sections.cc
+    specimen_frame.cc
     stagger_correction.cc
     stereo_reconstruction.cc
+    surface_mesh.cc
   PUBLIC_DEPS
     tubescope::calibration tubescope::core
   PRIVATE_DEPS

@@ -88,11 +88,11 @@ CylinderFit FitCylinder(const std::vector<Eigen::Vector3f>& all, const CylinderF
     }
     problem.SetManifold(s, new ceres::SphereManifold<3>());
     ceres::Solver::Options so;
-    so.linear_solver_type = ceres::DENSE_QR;
+    so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
     so.max_num_iterations = o.max_iterations;
     so.num_threads = 2;
-    so.function_tolerance = 1e-12;
-    so.parameter_tolerance = 1e-12;
+    so.function_tolerance = 1e-10;
+    so.parameter_tolerance = 1e-10;
     ceres::Solve(so, &problem, &summary);
     fit.iterations += static_cast<int>(summary.iterations.size());
     fit.points_used = used.size();

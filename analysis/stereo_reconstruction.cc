@@ -27,6 +27,28 @@ Eigen::Isometry3d WorldFromRectified(const CameraCalibration& left, const PairCa
 
 }  // namespace
 
+cv::Rect RoiRectifiedRect(const CameraCalibration& left, const PairCalibration& pair,
+                          const Box& roi, int margin_px) {
+  const Eigen::Isometry3d T_rect_world = WorldFromRectified(left, pair).inverse();
+  const cv::Mat& P = pair.P1;
+  double u0 = 1e30, u1 = -1e30, v0 = 1e30, v1 = -1e30;
+  for (int k = 0; k < 8; ++k) {
+    const Eigen::Vector3d corner((k & 1) ? roi.max.x() : roi.min.x(),
+                                 (k & 2) ? roi.max.y() : roi.min.y(),
+                                 (k & 4) ? roi.max.z() : roi.min.z());
+    const Eigen::Vector3d q = T_rect_world * corner;
+    if (q.z() <= 1.) return cv::Rect(0, 0, left.image_size.width, left.image_size.height);
+    const double u = (P.at<double>(0, 0) * q.x() + P.at<double>(0, 2) * q.z()) / q.z();
+    const double v = (P.at<double>(1, 1) * q.y() + P.at<double>(1, 2) * q.z()) / q.z();
+    u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
+  }
+  const cv::Rect r(static_cast<int>(std::floor(u0)) - margin_px,
+                   static_cast<int>(std::floor(v0)) - margin_px,
+                   static_cast<int>(std::ceil(u1 - u0)) + 2 * margin_px + 1,
+                   static_cast<int>(std::ceil(v1 - v0)) + 2 * margin_px + 1);
+  return r & cv::Rect(0, 0, left.image_size.width, left.image_size.height);
+}
+
 void RoiDisparityRange(const CameraCalibration& left, const PairCalibration& pair, const Box& roi,
                        double margin_px, int* min_disparity, int* num_disparities) {
   const Eigen::Isometry3d T_rect_world = WorldFromRectified(left, pair).inverse();
@@ -48,9 +70,21 @@ void RoiDisparityRange(const CameraCalibration& left, const PairCalibration& pai
   *num_disparities = std::max(16, (span + 15) / 16 * 16);
 }
 
+RectifyMaps MakeRectifyMaps(const CameraCalibration& left, const CameraCalibration& right,
+                            const PairCalibration& pair) {
+  if (pair.R1.empty()) throw Error("pair " + pair.id + ": calibration has no rectification");
+  RectifyMaps m;
+  cv::initUndistortRectifyMap(left.K, left.dist, pair.R1, pair.P1, left.image_size, CV_16SC2,
+                              m.left_x, m.left_y);
+  cv::initUndistortRectifyMap(right.K, right.dist, pair.R2, pair.P2, right.image_size, CV_16SC2,
+                              m.right_x, m.right_y);
+  return m;
+}
+
 PairCloud ReconstructPair(const cv::Mat& left_image, const cv::Mat& right_image,
                           const CameraCalibration& left, const CameraCalibration& right,
-                          const PairCalibration& pair, const Box& roi, const StereoOptions& o) {
+                          const PairCalibration& pair, const Box& roi, const StereoOptions& o,
+                          const RectifyMaps* maps_in) {
   const auto start = std::chrono::steady_clock::now();
   if (left_image.size() != left.image_size || right_image.size() != right.image_size) {
     throw Error("pair " + pair.id + ": image size differs from the calibration (" +
@@ -64,18 +98,26 @@ PairCloud ReconstructPair(const cv::Mat& left_image, const cv::Mat& right_image,
   if (gl.depth() != CV_8U) gl.convertTo(gl, CV_8U, 1. / 256.);
   if (gr.depth() != CV_8U) gr.convertTo(gr, CV_8U, 1. / 256.);
 
-  cv::Mat m1x, m1y, m2x, m2y, rl, rr;
-  cv::initUndistortRectifyMap(left.K, left.dist, pair.R1, pair.P1, left.image_size, CV_16SC2, m1x,
-                              m1y);
-  cv::initUndistortRectifyMap(right.K, right.dist, pair.R2, pair.P2, right.image_size, CV_16SC2,
-                              m2x, m2y);
-  cv::remap(gl, rl, m1x, m1y, cv::INTER_LINEAR);
-  cv::remap(gr, rr, m2x, m2y, cv::INTER_LINEAR);
-
+  RectifyMaps own;
+  if (!maps_in) own = MakeRectifyMaps(left, right, pair);
+  const RectifyMaps& maps = maps_in ? *maps_in : own;
   PairCloud out;
   out.pair = pair.id;
   RoiDisparityRange(left, pair, roi, o.disparity_margin_px, &out.min_disparity,
                     &out.num_disparities);
+  // Only the rectified rows and columns where the ROI box can appear are matched; the crop
+  // starts (min + num) disparities left of the box so SGBM's invalid left band falls outside.
+  cv::Rect crop(0, 0, left.image_size.width, left.image_size.height);
+  if (o.crop_to_roi) {
+    const cv::Rect box = RoiRectifiedRect(left, pair, roi, o.crop_margin_px);
+    const int x0 = std::max(0, box.x - out.min_disparity - out.num_disparities);
+    crop = cv::Rect(x0, box.y, box.x + box.width - x0, box.height) &
+           cv::Rect(0, 0, left.image_size.width, left.image_size.height);
+    if (crop.empty()) throw Error("pair " + pair.id + ": the ROI box is outside the images");
+  }
+  cv::Mat rl, rr;
+  cv::remap(gl, rl, maps.left_x(crop), maps.left_y(crop), cv::INTER_LINEAR);
+  cv::remap(gr, rr, maps.right_x(crop), maps.right_y(crop), cv::INTER_LINEAR);
   const int b = o.block_size;
   auto sgbm = cv::StereoSGBM::create(
       out.min_disparity, out.num_disparities, b, 8 * b * b, 32 * b * b, o.lr_max_diff, 0,
@@ -97,7 +139,7 @@ PairCloud ReconstructPair(const cv::Mat& left_image, const cv::Mat& right_image,
       const double disp = d[x] / 16.;
       const double w = q32 * disp + q33;
       if (std::abs(w) < 1e-12) continue;
-      const Eigen::Vector3d p_rect((x + q03) / w, (y + q13) / w, q23 / w);
+      const Eigen::Vector3d p_rect((x + crop.x + q03) / w, (y + crop.y + q13) / w, q23 / w);
       const Eigen::Vector3d p = T_world_rect * p_rect;
       if (!roi.Contains(p)) continue;
       out.points.push_back(p.cast<float>());

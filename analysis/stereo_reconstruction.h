@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <opencv2/core/mat.hpp>
+#include <opencv2/core/types.hpp>
 
 #include <cstdint>
 #include <string>
@@ -24,6 +25,8 @@ struct StereoOptions {
   int speckle_range = 2;            // disparity units of 1 px
   int lr_max_diff = 1;              // left-right consistency check tolerance (px); < 0 disables
   double disparity_margin_px = 8.;  // added on both ends of the ROI's disparity range
+  bool crop_to_roi = true;          // match only where the ROI box appears (faster)
+  int crop_margin_px = 32;          // around the ROI box's rectified image
 };
 
 struct PairCloud {
@@ -34,14 +37,28 @@ struct PairCloud {
   double seconds = 0.;
 };
 
+// Bounding rectangle of the ROI box in the rectified left image, grown by `margin_px` and
+// clipped to the image.
+cv::Rect RoiRectifiedRect(const CameraCalibration& left, const PairCalibration& pair,
+                          const Box& roi, int margin_px);
+
 // Disparity range (px) in which the ROI box can appear for the rectified pair.
 void RoiDisparityRange(const CameraCalibration& left, const PairCalibration& pair, const Box& roi,
                        double margin_px, int* min_disparity, int* num_disparities);
 
-// Throws Error naming the pair if the images do not match the calibration.
+// Undistort+rectify maps of a pair (cv::initUndistortRectifyMap), built once per calibration
+// and reused for every frame (~60 ms per pair saved).
+struct RectifyMaps {
+  cv::Mat left_x, left_y, right_x, right_y;
+};
+RectifyMaps MakeRectifyMaps(const CameraCalibration& left, const CameraCalibration& right,
+                            const PairCalibration& pair);
+
+// Throws Error naming the pair if the images do not match the calibration. `maps` (from
+// MakeRectifyMaps with the same calibration) may be null: they are built for this call.
 PairCloud ReconstructPair(const cv::Mat& left_image, const cv::Mat& right_image,
                           const CameraCalibration& left, const CameraCalibration& right,
                           const PairCalibration& pair, const Box& roi_world,
-                          const StereoOptions& options = {});
+                          const StereoOptions& options = {}, const RectifyMaps* maps = nullptr);
 
 }  // namespace tubescope

@@ -2,6 +2,7 @@ configure_file(version.cc.in ${CMAKE_CURRENT_BINARY_DIR}/version.cc @ONLY)
 
 tubescope_library(core
   SOURCES
+    atomic_file.cc
     csv.cc
     error.cc
     log.cc

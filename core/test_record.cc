@@ -189,10 +189,7 @@ std::vector<int> TestRecord::UnindexedFrameDirs() const {
   return out;
 }
 
-std::optional<std::vector<LaserReading>> TestRecord::LaserReadings() const {
-  const fs::path file = laser_csv();
-  std::error_code ec;
-  if (!fs::exists(file, ec)) return std::nullopt;
+std::vector<LaserReading> ReadDiameterCsv(const fs::path& file) {
   CsvTable table = CsvTable::Read(file);
   const std::size_t t = table.Column("timestamp_s");
   const std::size_t h = table.Column("height_mm");
@@ -206,6 +203,13 @@ std::optional<std::vector<LaserReading>> TestRecord::LaserReadings() const {
     out.push_back(r);
   }
   return out;
+}
+
+std::optional<std::vector<LaserReading>> TestRecord::LaserReadings() const {
+  const fs::path file = laser_csv();
+  std::error_code ec;
+  if (!fs::exists(file, ec)) return std::nullopt;
+  return ReadDiameterCsv(file);
 }
 
 }  // namespace tubescope

@@ -36,6 +36,11 @@ struct LaserReading {
   int line = 0;
 };
 
+// Reads a CSV with the columns timestamp_s, height_mm, diameter_mm (reference/laser.csv, or a
+// simulated record's truth diameters.csv; other columns ignored). Throws InputError with the
+// line number on a malformed row.
+std::vector<LaserReading> ReadDiameterCsv(const std::filesystem::path& file);
+
 class TestRecord {
  public:
   // Opens a record folder and loads its rig.yaml (throws InputError if either is bad).

@@ -12,6 +12,7 @@
 
 #include "acquisition/sim/render.h"
 #include "acquisition/sim/sim_rig.h"
+#include "core/atomic_file.h"
 #include "core/error.h"
 
 namespace fs = std::filesystem;
@@ -30,28 +31,11 @@ void RequireEmpty(const fs::path& dir, const char* what) {
   if (ec) throw Error(dir.string() + ": cannot create " + what + " folder: " + ec.message());
 }
 
-void WriteAtomically(const fs::path& file, const std::function<void(const fs::path&)>& write) {
-  fs::create_directories(file.parent_path());
-  // Same extension, so that encoders chosen by extension still work.
-  const fs::path tmp = file.parent_path() /
-                       fmt::format(".{}.tmp{}", file.stem().string(), file.extension().string());
-  write(tmp);
-  fs::rename(tmp, file);
-}
-
 void WritePng(const fs::path& file, const cv::Mat& image) {
   WriteAtomically(file, [&](const fs::path& tmp) {
     if (!cv::imwrite(tmp.string(), image, {cv::IMWRITE_PNG_COMPRESSION, 3})) {
       throw Error(file.string() + ": cannot write PNG");
     }
-  });
-}
-
-void WriteText(const fs::path& file, const std::string& text) {
-  WriteAtomically(file, [&](const fs::path& tmp) {
-    std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    if (!out) throw Error(file.string() + ": cannot write");
   });
 }
 
@@ -186,9 +170,9 @@ SimulateResult SimulateRecord(const SimConfig& config, const fs::path& record,
         << "}";
   }
   tfs << "]";
-  WriteText(record / "frames" / "index.csv", index);
-  WriteText(record / "reference" / "laser.csv", laser);
-  WriteText(truth / "diameters.csv", diameters);
+  WriteTextAtomically(record / "frames" / "index.csv", index);
+  WriteTextAtomically(record / "reference" / "laser.csv", laser);
+  WriteTextAtomically(truth / "diameters.csv", diameters);
 
   // True cameras, pairs and specimen geometry.
   tfs << "cameras"

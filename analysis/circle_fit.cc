@@ -1,0 +1,84 @@
+#include "analysis/circle_fit.h"
+
+#include <ceres/ceres.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/core.h>
+
+namespace tubescope {
+namespace {
+
+struct CircleResidual {
+  CircleResidual(double x, double y) : x_(x), y_(y) {}
+  template <typename T>
+  bool operator()(const T* c, T* r) const {
+    const T dx = T(x_) - c[0], dy = T(y_) - c[1];
+    r[0] = sqrt(dx * dx + dy * dy + T(1e-18)) - c[2];
+    return true;
+  }
+  double x_, y_;
+};
+
+}  // namespace
+
+CircleFit FitCircle(const std::vector<Eigen::Vector2d>& points, const CircleFitOptions& o) {
+  CircleFit out;
+  if (points.size() < std::max<std::size_t>(3, o.min_points)) {
+    out.message = fmt::format("{} points, at least {} needed", points.size(),
+                              std::max<std::size_t>(3, o.min_points));
+    return out;
+  }
+  // Kasa: x^2 + y^2 = 2 a x + 2 b y + c.
+  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector2d& p : points) {
+    const Eigen::Vector3d row(p.x(), p.y(), 1.);
+    A += row * row.transpose();
+    b += row * p.squaredNorm();
+  }
+  const Eigen::Vector3d sol = A.ldlt().solve(b);
+  double c[3] = {0.5 * sol[0], 0.5 * sol[1], 0.};
+  c[2] = std::sqrt(std::max(1e-6, sol[2] + c[0] * c[0] + c[1] * c[1]));
+  auto distance = [&](const Eigen::Vector2d& p) {
+    return std::hypot(p.x() - c[0], p.y() - c[1]) - c[2];
+  };
+  double limit = 1e30;
+  ceres::Solver::Summary summary;
+  for (int round = 0; round <= std::max(0, o.trim_rounds); ++round) {
+    ceres::Problem problem;
+    std::size_t used = 0;
+    for (const Eigen::Vector2d& p : points) {
+      if (std::abs(distance(p)) > limit) continue;
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<CircleResidual, 1, 3>(new CircleResidual(p.x(), p.y())),
+          o.huber_mm > 0. ? new ceres::HuberLoss(o.huber_mm) : nullptr, c);
+      ++used;
+    }
+    if (used < std::max<std::size_t>(3, o.min_points)) break;
+    ceres::Solver::Options so;
+    so.linear_solver_type = ceres::DENSE_QR;
+    so.max_num_iterations = 50;
+    ceres::Solve(so, &problem, &summary);
+    out.points_used = used;
+    std::vector<double> dev;
+    dev.reserve(points.size());
+    double sq = 0.;
+    for (const Eigen::Vector2d& p : points) {
+      const double d = distance(p);
+      if (std::abs(d) <= limit) sq += d * d;
+      dev.push_back(std::abs(d));
+    }
+    out.rms_mm = std::sqrt(sq / static_cast<double>(used));
+    std::nth_element(dev.begin(), dev.begin() + dev.size() / 2, dev.end());
+    limit = std::max(o.trim_sigma * 1.4826 * dev[dev.size() / 2], o.trim_floor_mm);
+  }
+  out.ok = summary.IsSolutionUsable() && std::isfinite(c[2]) && c[2] > 0.;
+  out.message = summary.BriefReport();
+  out.centre = {c[0], c[1]};
+  out.radius_mm = c[2];
+  return out;
+}
+
+}  // namespace tubescope

@@ -1,0 +1,32 @@
+// Robust circle fit in a plane (paper 002 eq. 14-16, with the geometric distance instead of
+// the algebraic one): Kasa start, Ceres with a Huber loss, then rounds that leave out points
+// farther than max(trim_sigma * 1.4826 * MAD, trim_floor_mm) from the circle.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <string>
+#include <vector>
+
+namespace tubescope {
+
+struct CircleFitOptions {
+  double huber_mm = 0.5;  // 0 = plain least squares
+  int trim_rounds = 2;
+  double trim_sigma = 3.0;
+  double trim_floor_mm = 0.5;
+  std::size_t min_points = 20;
+};
+
+struct CircleFit {
+  bool ok = false;
+  std::string message;
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+  double radius_mm = 0.;
+  double rms_mm = 0.;        // of the points kept in the last round
+  std::size_t points_used = 0;
+};
+
+CircleFit FitCircle(const std::vector<Eigen::Vector2d>& points, const CircleFitOptions& options = {});
+
+}  // namespace tubescope

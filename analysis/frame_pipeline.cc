@@ -1,0 +1,177 @@
+#include "analysis/frame_pipeline.h"
+
+#include <chrono>
+#include <future>
+
+#include <fmt/core.h>
+
+#include "core/error.h"
+
+namespace tubescope {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+void Measure(MethodOutput& m, const std::vector<Eigen::Vector3f>& merged, const Rig& rig,
+             const PipelineOptions& o, bool mesh, const std::string& label,
+             std::vector<StageTiming>& timings, const CylinderFit* start = nullptr) {
+  auto t = Clock::now();
+  CylinderFitOptions co = o.cylinder;
+  if (start && !co.start) co.start = CylinderStart{start->axis, start->point, start->radius_mm};
+  co.prefer_direction = rig.specimen.up_world;
+  m.cylinder = FitCylinder(merged, co);
+  if (!m.cylinder.converged) {
+    throw Error(fmt::format("{} cylinder fit did not converge: {}", label, m.cylinder.message));
+  }
+  m.frame = MakeSpecimenFrame(m.cylinder, rig.specimen, rig.lasers);
+  m.points.resize(merged.size());
+  const Eigen::Isometry3f T = m.frame.T_specimen_world.cast<float>();
+  for (std::size_t i = 0; i < merged.size(); ++i) m.points[i] = T * merged[i];
+  timings.push_back({"cylinder_" + label, Since(t)});
+  if (mesh) {
+    t = Clock::now();
+    // In the specimen frame the axis is Y through the origin (the fitted cylinder).
+    m.mesh = BuildSurfaceMesh(m.points, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitY(), o.mesh);
+    if (m.mesh.ok) {
+      SetRadialDeviation(m.mesh.mesh, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitY(),
+                         m.cylinder.radius_mm);
+    }
+    timings.push_back({"mesh_" + label, Since(t)});
+  }
+  t = Clock::now();
+  for (double h : rig.specimen.sections_mm) {
+    m.sections.push_back(
+        MeasureSection(m.points, mesh && m.mesh.ok ? &m.mesh.mesh : nullptr, h, o.section));
+  }
+  timings.push_back({"sections_" + label, Since(t)});
+}
+
+}  // namespace
+
+PreparedCalibration::PreparedCalibration(const Calibration& calibration, const Rig& rig)
+    : calibration_(calibration) {
+  for (const StereoPair& p : rig.pairs) {
+    const PairCalibration* pc = calibration_.Pair(p.id);
+    if (!pc) throw Error("calibration has no pair " + p.id + " (run tubescope calibrate again)");
+    const CameraCalibration* l = calibration_.Camera(pc->left);
+    const CameraCalibration* r = calibration_.Camera(pc->right);
+    if (!l || !r) throw Error("calibration of pair " + p.id + " names a camera it does not have");
+    maps_[p.id] = MakeRectifyMaps(*l, *r, *pc);
+  }
+}
+
+FrameOutput ProcessFrame(const std::map<std::string, cv::Mat>& images,
+                         const PreparedCalibration& prepared, const Rig& rig,
+                         const PipelineOptions& o) {
+  FrameOutput out;
+  const Calibration& cal = prepared.calibration();
+  const std::string ref = o.reference_pair.empty() ? rig.pairs.at(0).id : o.reference_pair;
+  bool have_ref = false;
+  for (const StereoPair& p : rig.pairs) have_ref |= p.id == ref;
+  if (!have_ref) throw Error("reference pair '" + ref + "' is not a pair of the rig");
+
+  // Stages 1-3 and 2: each pair on its own thread (SGBM and the filters are mostly serial).
+  auto t0 = Clock::now();
+  struct PairWork {
+    std::string id;
+    PairCloud cloud;
+    FilterResult filtered;
+    double stereo_s = 0., filter_s = 0.;
+  };
+  std::vector<std::future<PairWork>> work;
+  for (const StereoPair& p : rig.pairs) {
+    const PairCalibration& pc = *cal.Pair(p.id);
+    const cv::Mat* img[2] = {nullptr, nullptr};
+    for (int side = 0; side < 2; ++side) {
+      const std::string& cam = side == 0 ? pc.left : pc.right;
+      const auto it = images.find(cam);
+      if (it == images.end() || it->second.empty()) {
+        throw Error("camera " + cam + " (pair " + p.id + "): no image for this frame");
+      }
+      img[side] = &it->second;
+    }
+    work.push_back(std::async(std::launch::async, [&, img, p] {
+      PairWork w;
+      w.id = p.id;
+      auto t = Clock::now();
+      const PairCalibration& c = *cal.Pair(p.id);
+      w.cloud = ReconstructPair(*img[0], *img[1], *cal.Camera(c.left), *cal.Camera(c.right), c,
+                                rig.specimen.roi_world, o.stereo, &prepared.maps(p.id));
+      w.stereo_s = Since(t);
+      t = Clock::now();
+      w.filtered = FilterCloud(w.cloud.points, o.filter);
+      w.filter_s = Since(t);
+      return w;
+    }));
+  }
+  std::map<std::string, std::vector<Eigen::Vector3f>> clouds;
+  for (auto& f : work) {
+    PairWork w = f.get();
+    out.timings.push_back({"stereo_" + w.id, w.stereo_s});
+    out.timings.push_back({"filter_" + w.id, w.filter_s});
+    out.raw_points[w.id] = w.cloud.points.size();
+    out.filtered_points[w.id] = w.filtered.points.size();
+    if (w.filtered.points.size() < o.min_pair_points) {
+      throw Error(fmt::format("pair {}: {} points in the ROI box after the filters ({} from stereo), "
+                              "at least {} needed",
+                              w.id, w.filtered.points.size(), w.cloud.points.size(),
+                              o.min_pair_points));
+    }
+    clouds[w.id] = std::move(w.filtered.points);
+  }
+  out.timings.push_back({"stereo_and_filters", Since(t0)});
+
+  // Stage 4: stagger of every other pair against the reference pair.
+  auto t = Clock::now();
+  std::vector<Eigen::Vector3f> merged_raw = clouds[ref], merged_corrected = clouds[ref];
+  for (const StereoPair& p : rig.pairs) {
+    if (p.id == ref) continue;
+    const std::vector<Eigen::Vector3f>& pts = clouds[p.id];
+    const StaggerResult s = EstimateStagger(clouds[ref], pts, rig.specimen.base_point_world,
+                                            rig.specimen.up_world, o.stagger);
+    if (!s.ok) {
+      throw Error(fmt::format("stagger correction of pair {} onto pair {}: {}", p.id, ref,
+                              s.message));
+    }
+    out.stagger[p.id] = s;
+    const Eigen::Vector3f shift = s.shift.cast<float>();
+    merged_raw.insert(merged_raw.end(), pts.begin(), pts.end());
+    for (const Eigen::Vector3f& q : pts) merged_corrected.push_back(q + shift);
+  }
+  out.timings.push_back({"stagger", Since(t)});
+
+  out.corrected.method = Method::kCorrected;
+  out.uncorrected.method = Method::kUncorrected;
+  Measure(out.corrected, merged_corrected, rig, o, true, "corrected", out.timings);
+  Measure(out.uncorrected, merged_raw, rig, o, o.mesh_uncorrected, "uncorrected", out.timings,
+          &out.corrected.cylinder);
+  if (!out.corrected.mesh.ok) out.warnings.push_back("mesh: " + out.corrected.mesh.message);
+  for (const Section& s : out.corrected.sections) {
+    if (!s.note.empty()) out.warnings.push_back(fmt::format("section {:g} mm: {}", s.height_mm,
+                                                            s.note));
+  }
+  return out;
+}
+
+std::vector<Measurement> FrameMeasurements(int frame, const FrameOutput& out) {
+  std::vector<Measurement> m;
+  for (const MethodOutput* mo : {&out.uncorrected, &out.corrected}) {
+    for (const Section& s : mo->sections) {
+      if (s.mesh_width_mm) {
+        m.push_back({frame, s.height_mm, *s.mesh_width_mm, mo->method, Estimator::kMesh,
+                     mo->cylinder.rms_mm});
+      }
+      if (s.fit_diameter_mm) {
+        m.push_back({frame, s.height_mm, *s.fit_diameter_mm, mo->method, Estimator::kFit,
+                     s.fit_rms_mm});
+      }
+    }
+  }
+  return m;
+}
+
+}  // namespace tubescope

@@ -1,0 +1,81 @@
+// One frame, end to end (docs/analysis.md): every pair's images -> stereo cloud in the world
+// frame (stages 1-3) -> filters (2) -> stagger correction of every other pair onto the
+// reference pair (4) -> for the corrected and the uncorrected merged cloud: cylinder fit and
+// specimen frame (5), Poisson mesh with radial deviation (6), sections (7).
+#pragma once
+
+#include <map>
+#include <opencv2/core/mat.hpp>
+#include <string>
+#include <vector>
+
+#include "analysis/cloud_filters.h"
+#include "analysis/cylinder_fit.h"
+#include "analysis/sections.h"
+#include "analysis/specimen_frame.h"
+#include "analysis/stagger_correction.h"
+#include "analysis/stereo_reconstruction.h"
+#include "analysis/surface_mesh.h"
+#include "calibration/calibration.h"
+#include "core/rig.h"
+#include "core/store.h"
+
+namespace tubescope {
+
+struct PipelineOptions {
+  PipelineOptions() {
+    cylinder.max_points = 12000;
+  }
+  StereoOptions stereo;
+  FilterOptions filter;
+  StaggerOptions stagger;
+  CylinderFitOptions cylinder;  // max_points 12000 here (statistically ample, 0.4 s less)
+  MeshOptions mesh;
+  SectionOptions section;
+  std::string reference_pair;        // the pair that stays put; empty = the rig's first pair
+  std::size_t min_pair_points = 5000;  // after the filters; fewer = the frame fails
+  bool mesh_uncorrected = false;     // also mesh the uncorrected cloud (mesh-based uncorrected
+                                     // diameters; costs one more Poisson run)
+};
+
+// Result of one method (stagger-corrected, or not).
+struct MethodOutput {
+  Method method = Method::kCorrected;
+  CylinderFit cylinder;
+  SpecimenFrame frame;
+  std::vector<Eigen::Vector3f> points;  // merged cloud, specimen frame
+  MeshResult mesh;                      // specimen frame, deviation from `cylinder`
+  std::vector<Section> sections;
+};
+
+struct FrameOutput {
+  std::map<std::string, std::size_t> raw_points;       // per pair, from stereo
+  std::map<std::string, std::size_t> filtered_points;  // per pair, after the filters
+  std::map<std::string, StaggerResult> stagger;        // per non-reference pair
+  MethodOutput corrected, uncorrected;
+  std::vector<StageTiming> timings;
+  std::vector<std::string> warnings;
+};
+
+// Calibration with its rectification maps, prepared once for many frames.
+class PreparedCalibration {
+ public:
+  PreparedCalibration(const Calibration& calibration, const Rig& rig);
+  const Calibration& calibration() const { return calibration_; }
+  const RectifyMaps& maps(const std::string& pair) const { return maps_.at(pair); }
+
+ private:
+  Calibration calibration_;
+  std::map<std::string, RectifyMaps> maps_;
+};
+
+// `images`: camera id -> image. Throws Error naming the pair/camera when the frame cannot be
+// measured (missing image, too few points, a fit that did not converge).
+FrameOutput ProcessFrame(const std::map<std::string, cv::Mat>& images,
+                         const PreparedCalibration& calibration, const Rig& rig,
+                         const PipelineOptions& options = {});
+
+// Measurements of a processed frame as stored (corrected and uncorrected x mesh and fit).
+std::vector<Measurement> FrameMeasurements(int frame, const FrameOutput& out);
+
+}  // namespace tubescope

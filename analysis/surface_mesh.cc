@@ -1,0 +1,206 @@
+#include "analysis/surface_mesh.h"
+
+#include <pcl/common/io.h>
+#include <pcl/features/normal_3d_omp.h>
+#include <pcl/filters/voxel_grid.h>
+#include <pcl/kdtree/kdtree_flann.h>
+#include <pcl/point_types.h>
+#include <pcl/surface/poisson.h>
+
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include <fmt/core.h>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+
+namespace tubescope {
+
+MeshResult BuildSurfaceMesh(const std::vector<Eigen::Vector3f>& points,
+                            const Eigen::Vector3d& axis_point, const Eigen::Vector3d& axis_dir_in,
+                            const MeshOptions& o) {
+  MeshResult out;
+  if (points.size() < 100) {
+    out.message = fmt::format("{} points, too few to mesh", points.size());
+    return out;
+  }
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
+  cloud->reserve(points.size());
+  for (const auto& p : points) cloud->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
+  if (o.voxel_mm > 0.) {
+    pcl::PointCloud<pcl::PointXYZ>::Ptr down(new pcl::PointCloud<pcl::PointXYZ>);
+    pcl::VoxelGrid<pcl::PointXYZ> grid;
+    const float leaf = static_cast<float>(o.voxel_mm);
+    grid.setLeafSize(leaf, leaf, leaf);
+    grid.setInputCloud(cloud);
+    grid.filter(*down);
+    cloud = down;
+  }
+
+  pcl::PointCloud<pcl::Normal> normals;
+  pcl::NormalEstimationOMP<pcl::PointXYZ, pcl::Normal> ne(o.threads);
+  pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
+  ne.setSearchMethod(tree);
+  ne.setInputCloud(cloud);
+  ne.setKSearch(o.normal_neighbours);
+  ne.compute(normals);
+
+  const Eigen::Vector3f c = axis_point.cast<float>();
+  const Eigen::Vector3f s = axis_dir_in.normalized().cast<float>();
+  pcl::PointCloud<pcl::PointNormal>::Ptr oriented(new pcl::PointCloud<pcl::PointNormal>);
+  oriented->reserve(cloud->size());
+  for (std::size_t i = 0; i < cloud->size(); ++i) {
+    Eigen::Vector3f n = normals[i].getNormalVector3fMap();
+    if (!n.allFinite()) continue;
+    const Eigen::Vector3f p = (*cloud)[i].getVector3fMap();
+    Eigen::Vector3f radial = p - c;
+    radial -= radial.dot(s) * s;
+    if (n.dot(radial) < 0.f) n = -n;
+    pcl::PointNormal pn;
+    pn.getVector3fMap() = p;
+    pn.getNormalVector3fMap() = n;
+    oriented->push_back(pn);
+  }
+
+  pcl::Poisson<pcl::PointNormal> poisson;
+  poisson.setDepth(o.poisson_depth);
+  poisson.setSamplesPerNode(o.samples_per_node);
+  poisson.setPointWeight(o.point_weight);
+  poisson.setThreads(o.threads);
+  poisson.setManifold(false);  // the manifold polygon pass only prints warnings for triangles
+  poisson.setInputCloud(oriented);
+  pcl::PointCloud<pcl::PointNormal> verts;
+  std::vector<pcl::Vertices> polys;
+  poisson.reconstruct(verts, polys);
+  out.faces_before_trim = polys.size();
+  if (verts.empty() || polys.empty()) {
+    out.message = "Poisson reconstruction returned an empty mesh";
+    return out;
+  }
+
+  // Trim: keep faces whose three vertices are all near an input point.
+  std::vector<char> near(verts.size(), 1);
+  if (o.trim_distance_mm > 0.) {
+    pcl::KdTreeFLANN<pcl::PointXYZ> kd;
+    kd.setInputCloud(cloud);
+    std::vector<int> idx(1);
+    std::vector<float> d2(1);
+    const float limit2 = static_cast<float>(o.trim_distance_mm * o.trim_distance_mm);
+    for (std::size_t i = 0; i < verts.size(); ++i) {
+      pcl::PointXYZ q(verts[i].x, verts[i].y, verts[i].z);
+      near[i] = kd.nearestKSearch(q, 1, idx, d2) == 1 && d2[0] <= limit2;
+    }
+  }
+  std::vector<int> remap(verts.size(), -1);
+  for (const pcl::Vertices& poly : polys) {
+    if (poly.vertices.size() != 3) continue;
+    const auto a = poly.vertices[0], b = poly.vertices[1], cidx = poly.vertices[2];
+    if (!near[a] || !near[b] || !near[cidx]) continue;
+    Eigen::Vector3i f;
+    for (int k = 0; k < 3; ++k) {
+      const auto v = poly.vertices[k];
+      if (remap[v] < 0) {
+        remap[v] = static_cast<int>(out.mesh.vertices.size());
+        out.mesh.vertices.push_back(verts[v].getVector3fMap());
+      }
+      f[k] = remap[v];
+    }
+    out.mesh.faces.push_back(f);
+  }
+  out.ok = !out.mesh.faces.empty();
+  out.message = out.ok ? fmt::format("{} faces kept of {}", out.mesh.faces.size(),
+                                     out.faces_before_trim)
+                       : "every Poisson face was farther than the trim distance from the points";
+  return out;
+}
+
+void SetRadialDeviation(TriangleMesh& mesh, const Eigen::Vector3d& axis_point,
+                        const Eigen::Vector3d& axis_dir, double radius_mm) {
+  const Eigen::Vector3d s = axis_dir.normalized();
+  mesh.deviation_mm.resize(mesh.vertices.size());
+  for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
+    Eigen::Vector3d d = mesh.vertices[i].cast<double>() - axis_point;
+    d -= d.dot(s) * s;
+    mesh.deviation_mm[i] = static_cast<float>(d.norm() - radius_mm);
+  }
+}
+
+void SavePly(const TriangleMesh& mesh, const std::filesystem::path& file,
+             const std::string& comment) {
+  WriteAtomically(file, [&](const std::filesystem::path& tmp) {
+    std::ofstream out(tmp, std::ios::binary);
+    out << "ply\nformat binary_little_endian 1.0\n";
+    if (!comment.empty()) out << "comment " << comment << "\n";
+    out << "element vertex " << mesh.vertices.size()
+        << "\nproperty float x\nproperty float y\nproperty float z\nproperty float deviation\n"
+        << "element face " << mesh.faces.size()
+        << "\nproperty list uchar int vertex_indices\nend_header\n";
+    for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
+      const float v[4] = {mesh.vertices[i].x(), mesh.vertices[i].y(), mesh.vertices[i].z(),
+                          i < mesh.deviation_mm.size() ? mesh.deviation_mm[i] : 0.f};
+      out.write(reinterpret_cast<const char*>(v), sizeof v);
+    }
+    for (const Eigen::Vector3i& f : mesh.faces) {
+      const unsigned char n = 3;
+      out.write(reinterpret_cast<const char*>(&n), 1);
+      out.write(reinterpret_cast<const char*>(f.data()), 3 * sizeof(int));
+    }
+    out.close();
+    if (!out) throw Error(file.string() + ": cannot write PLY");
+  });
+}
+
+TriangleMesh LoadPly(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw InputError(file, "", "cannot open");
+  std::string line;
+  std::size_t nv = 0, nf = 0;
+  int vertex_props = 0;
+  bool in_vertex = false;
+  while (std::getline(in, line)) {
+    if (line == "end_header") break;
+    std::istringstream ls(line);
+    std::string w, kind;
+    ls >> w;
+    if (w == "format" && (ls >> kind, kind != "binary_little_endian")) {
+      throw InputError(file, "", "expected a binary_little_endian PLY written by TubeScope");
+    }
+    if (w == "element") {
+      ls >> kind;
+      in_vertex = kind == "vertex";
+      (in_vertex ? nv : nf) = 0;
+      ls >> (in_vertex ? nv : nf);
+    }
+    if (w == "property" && in_vertex) ++vertex_props;
+  }
+  if (vertex_props != 4) {
+    throw InputError(file, "", "expected vertex properties x, y, z, deviation");
+  }
+  TriangleMesh m;
+  m.vertices.resize(nv);
+  m.deviation_mm.resize(nv);
+  for (std::size_t i = 0; i < nv; ++i) {
+    float v[4];
+    in.read(reinterpret_cast<char*>(v), sizeof v);
+    m.vertices[i] = {v[0], v[1], v[2]};
+    m.deviation_mm[i] = v[3];
+  }
+  m.faces.resize(nf);
+  for (std::size_t i = 0; i < nf; ++i) {
+    unsigned char n = 0;
+    in.read(reinterpret_cast<char*>(&n), 1);
+    if (n != 3) throw InputError(file, "", fmt::format("face {} is not a triangle", i));
+    in.read(reinterpret_cast<char*>(m.faces[i].data()), 3 * sizeof(int));
+  }
+  if (!in) throw InputError(file, "", "file ends early");
+  for (const auto& f : m.faces) {
+    if ((f.array() < 0).any() || (f.array() >= static_cast<int>(nv)).any()) {
+      throw InputError(file, "", "face with a vertex index out of range");
+    }
+  }
+  return m;
+}
+
+}  // namespace tubescope

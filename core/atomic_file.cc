@@ -1,0 +1,44 @@
+#include "core/atomic_file.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <fstream>
+
+#include "core/error.h"
+
+namespace tubescope {
+namespace fs = std::filesystem;
+
+void WriteAtomically(const fs::path& file, const std::function<void(const fs::path&)>& write) {
+  std::error_code ec;
+  fs::create_directories(file.parent_path(), ec);
+  if (ec) throw Error(file.parent_path().string() + ": cannot create folder: " + ec.message());
+  const fs::path tmp =
+      file.parent_path() / ("." + file.stem().string() + ".tmp" + file.extension().string());
+  try {
+    write(tmp);
+    const int fd = ::open(tmp.c_str(), O_RDONLY);
+    if (fd < 0 || ::fsync(fd) != 0) {
+      if (fd >= 0) ::close(fd);
+      throw Error(file.string() + ": cannot flush the temporary file " + tmp.string());
+    }
+    ::close(fd);
+    fs::rename(tmp, file, ec);
+    if (ec) throw Error(file.string() + ": cannot rename the temporary file: " + ec.message());
+  } catch (...) {
+    fs::remove(tmp, ec);
+    throw;
+  }
+}
+
+void WriteTextAtomically(const fs::path& file, const std::string& text) {
+  WriteAtomically(file, [&](const fs::path& tmp) {
+    std::ofstream out(tmp, std::ios::binary);
+    out << text;
+    out.close();
+    if (!out) throw Error(file.string() + ": cannot write");
+  });
+}
+
+}  // namespace tubescope
