@@ -1,6 +1,7 @@
 tubescope_library(acquisition
   SOURCES
     sim/render.cc
+    sim/true_calibration.cc
     sim/scene.cc
     sim/sim_camera.cc
     sim/sim_config.cc
@@ -10,4 +11,4 @@ tubescope_library(acquisition
   PUBLIC_DEPS
     tubescope::calibration tubescope::core opencv_core
   PRIVATE_DEPS
-    opencv_imgproc opencv_imgcodecs)
+    opencv_imgproc opencv_imgcodecs opencv_calib3d)

@@ -7,6 +7,7 @@ tubescope_library(analysis
     cylinder_search.cc
     frame_pipeline.cc
     metrics.cc
+    record_processing.cc
     sections.cc
     specimen_frame.cc
     stagger_correction.cc
@@ -15,4 +16,5 @@ tubescope_library(analysis
   PUBLIC_DEPS
     tubescope::calibration tubescope::core
   PRIVATE_DEPS
-    opencv_calib3d opencv_imgproc Ceres::ceres tubescope_pcl)
+    opencv_calib3d opencv_imgproc opencv_imgcodecs Ceres::ceres tubescope_pcl
+    nlohmann_json::nlohmann_json)

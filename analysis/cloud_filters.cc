@@ -3,6 +3,8 @@
 #include <pcl/filters/statistical_outlier_removal.h>
 #include <pcl/filters/voxel_grid.h>
 #include <pcl/point_types.h>
+#include <pcl/search/kdtree.h>
+#include <pcl/surface/mls.h>
 
 namespace tubescope {
 
@@ -32,6 +34,18 @@ FilterResult FilterCloud(const std::vector<Eigen::Vector3f>& points, const Filte
     cloud = kept;
   }
   r.after_sor = cloud->size();
+  if (o.smooth_radius_mm > 0. && !cloud->empty()) {
+    pcl::PointCloud<pcl::PointXYZ>::Ptr smooth(new pcl::PointCloud<pcl::PointXYZ>);
+    pcl::MovingLeastSquares<pcl::PointXYZ, pcl::PointXYZ> mls;
+    pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
+    mls.setInputCloud(cloud);
+    mls.setSearchMethod(tree);
+    mls.setPolynomialOrder(2);
+    mls.setSearchRadius(o.smooth_radius_mm);
+    mls.process(*smooth);
+    cloud = smooth;
+  }
+  r.after_smoothing = cloud->size();
   r.points.reserve(cloud->size());
   for (const auto& p : *cloud) r.points.emplace_back(p.x, p.y, p.z);
   return r;

@@ -18,7 +18,7 @@
 namespace tubescope {
 
 struct StereoOptions {
-  int block_size = 5;               // SGBM block size (odd)
+  int block_size = 3;  // SGBM block size (odd); 3 measured better than 5 and 7 (docs/analysis.md)
   bool three_way = true;            // MODE_SGBM_3WAY (fast) instead of MODE_SGBM
   int uniqueness_ratio = 10;        // %
   int speckle_window = 100;         // px; 0 disables the speckle filter

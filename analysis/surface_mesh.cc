@@ -7,7 +7,12 @@
 #include <pcl/point_types.h>
 #include <pcl/surface/poisson.h>
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cstdio>
 #include <cstring>
+#include <mutex>
 #include <fstream>
 #include <sstream>
 
@@ -17,6 +22,41 @@
 #include "core/error.h"
 
 namespace tubescope {
+namespace {
+
+// PCL's Poisson (3rdparty poisson4) printf()s "Vertex pair not in list" diagnostics to stdout
+// for boundary cells, which would garble our command output: stdout is pointed at /dev/null
+// while it runs. Process-wide, so serialized; nothing else of ours writes stdout meanwhile
+// (progress goes to stderr).
+class QuietStdout {
+ public:
+  QuietStdout() : lock_(Mutex()) {
+    std::fflush(stdout);
+    saved_ = ::dup(STDOUT_FILENO);
+    const int null = ::open("/dev/null", O_WRONLY);
+    if (saved_ >= 0 && null >= 0) ::dup2(null, STDOUT_FILENO);
+    if (null >= 0) ::close(null);
+  }
+  ~QuietStdout() {
+    std::fflush(stdout);
+    if (saved_ >= 0) {
+      ::dup2(saved_, STDOUT_FILENO);
+      ::close(saved_);
+    }
+  }
+  QuietStdout(const QuietStdout&) = delete;
+  QuietStdout& operator=(const QuietStdout&) = delete;
+
+ private:
+  static std::mutex& Mutex() {
+    static std::mutex m;
+    return m;
+  }
+  std::lock_guard<std::mutex> lock_;
+  int saved_ = -1;
+};
+
+}  // namespace
 
 MeshResult BuildSurfaceMesh(const std::vector<Eigen::Vector3f>& points,
                             const Eigen::Vector3d& axis_point, const Eigen::Vector3d& axis_dir_in,
@@ -73,7 +113,10 @@ MeshResult BuildSurfaceMesh(const std::vector<Eigen::Vector3f>& points,
   poisson.setInputCloud(oriented);
   pcl::PointCloud<pcl::PointNormal> verts;
   std::vector<pcl::Vertices> polys;
-  poisson.reconstruct(verts, polys);
+  {
+    QuietStdout quiet;
+    poisson.reconstruct(verts, polys);
+  }
   out.faces_before_trim = polys.size();
   if (verts.empty() || polys.empty()) {
     out.message = "Poisson reconstruction returned an empty mesh";

@@ -4,6 +4,7 @@ add_executable(tubescope
   main.cc
   info_command.cc
   planned_commands.cc
+  process_command.cc
   progress_bar.cc
   simulate_command.cc
   summary_format.cc)

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <functional>
+#include <string>
 
 namespace CLI {
 class App;
@@ -20,6 +21,17 @@ void RegisterDemo(CLI::App& app, Action& action);
 void RegisterCalibrate(CLI::App& app, Action& action);
 // Runs `tubescope calibrate` on a record (also used by demo).
 int RunCalibrate(const std::string& record, const std::string& results_dir);
+void RegisterProcess(CLI::App& app, Action& action);
+void RegisterExport(CLI::App& app, Action& action);
+}  // namespace tubescope::app
+namespace tubescope {
+struct ProcessOptions;
+}
+namespace tubescope::app {
+// `tubescope process` / `export` (also used by demo). Process returns 3 when frames failed.
+int RunProcess(const std::string& record, const std::string& results_dir,
+               const tubescope::ProcessOptions& options);
+int RunExport(const std::string& record, const std::string& results_dir, const std::string& csv);
 // Subcommands whose work lands with later issues: registered with their options.
 void RegisterPlanned(CLI::App& app, Action& action);
 

@@ -5,11 +5,10 @@
 #include <filesystem>
 
 #include "acquisition/sim/simulate_record.h"
+#include "analysis/record_processing.h"
 #include "app/commands.h"
 #include "app/progress_bar.h"
-#include "app/summary_format.h"
 #include "core/error.h"
-#include "core/record_summary.h"
 #include "core/test_record.h"
 
 namespace tubescope::app {
@@ -18,7 +17,7 @@ void RegisterDemo(CLI::App& app, Action& action) {
   auto* cmd = app.add_subcommand(
       "demo",
       "Simulate a short record with the embedded simulated rig (no cameras needed) and "
-      "run the pipeline on it");
+      "run the pipeline on it: calibrate, process, export, metrics against the laser");
   struct Args {
     std::string out;
     std::string preset = "demo";
@@ -44,17 +43,23 @@ void RegisterDemo(CLI::App& app, Action& action) {
           sim::SimulateRecord(config, record, sim::DefaultTruthDir(record), MakeProgressBar());
       std::printf("    %d images in %.1f s (%.1f Mpixel/s)\n", r.images, r.seconds,
                   r.megapixels / r.seconds);
-      std::printf("2/3 calibrating both pairs and the world frame\n");
+      std::printf("2/4 calibrating both pairs and the world frame\n");
       std::fflush(stdout);
       RunCalibrate(record.string(), "");
-      std::printf("\n3/3 the record now:\n");
+      std::printf("\n3/4 processing every frame (stereo, stagger correction, cylinder, mesh, "
+                  "sections)\n");
+      std::fflush(stdout);
+      ProcessOptions po;
+      const int status = RunProcess(record.string(), "", po);
       const TestRecord rec = TestRecord::Open(record);
-      std::fputs(FormatSummary(rec.rig(), Summarize(rec)).c_str(), stdout);
-      std::printf(
-          "\nProcessing (reconstruction, stagger correction, diameters) and the metrics table "
-          "are not in this build yet (issue 5).\nRecord: %s\nCalibration report: %s\n",
-          record.c_str(), (rec.results_dir() / "calibration" / "report.html").c_str());
-      return 0;
+      const fs::path csv = rec.results_dir() / "diameters.csv";
+      std::printf("\n4/4 exporting\n");
+      RunExport(record.string(), "", csv.string());
+      std::printf("\nRecord: %s\nTruth (simulator): %s\nCalibration report: %s\nMeshes: %s\n",
+                  record.c_str(), sim::DefaultTruthDir(record).c_str(),
+                  (rec.results_dir() / "calibration" / "report.html").c_str(),
+                  (rec.results_dir() / "meshes").c_str());
+      return status;
     };
   });
 }

@@ -40,6 +40,8 @@ int main(int argc, char** argv) {
   app::RegisterDemo(cli, action);
   app::RegisterSimulate(cli, action);
   app::RegisterCalibrate(cli, action);
+  app::RegisterProcess(cli, action);
+  app::RegisterExport(cli, action);
   app::RegisterPlanned(cli, action);
 
   try {

@@ -29,21 +29,9 @@ CLI::App* Planned(CLI::App& app, Action& action, const std::string& name,
 
 void RegisterPlanned(CLI::App& app, Action& action) {
   // Option storage lives as long as the CLI::App (static: main owns one app per process).
-  static std::string s_out, s_record, s_csv, s_rig, s_frames_range, s_pair;
-  static int s_jobs = 0, s_frame = -1, s_count = 0;
+  static std::string s_out, s_record, s_rig, s_pair;
+  static int s_frame = -1, s_count = 0;
   static double s_interval = 0;
-  static bool s_force = false;
-
-  auto* proc = Planned(app, action, "process",
-                       "Reconstruct, correct, mesh and measure every frame (resumable)", "5");
-  proc->add_option("record", s_record, "Test record folder")->required();
-  proc->add_option("--frames", s_frames_range, "Frame range A:B");
-  proc->add_option("--jobs", s_jobs, "Worker threads (0 = all cores)");
-  proc->add_flag("--force", s_force, "Redo frames that are already done");
-
-  auto* exp = Planned(app, action, "export", "Export the diameter measurements as CSV", "5");
-  exp->add_option("record", s_record, "Test record folder")->required();
-  exp->add_option("--csv", s_csv, "CSV file to write")->required();
 
   auto* rep =
       Planned(app, action, "report", "Write the HTML report with charts and renderings", "7");

@@ -1,5 +1,7 @@
-# tubescope_reports: filled by its own issue (see docs/architecture.md); an interface target
-# until it has sources, so that higher layers can already link it.
-add_library(tubescope_reports INTERFACE)
-add_library(tubescope::reports ALIAS tubescope_reports)
-target_link_libraries(tubescope_reports INTERFACE tubescope::core)
+# tubescope_reports: CSV export and metric tables now; charts, VTK renderings, the HTML report
+# and the viewer land with issue 7 (VTK stays inside this folder's .cc files).
+tubescope_library(reports
+  SOURCES
+    csv_export.cc
+  PUBLIC_DEPS
+    tubescope::analysis tubescope::core)

@@ -33,6 +33,8 @@ struct SimConfig {
   Board world_board{BoardType::kChessboard, 12, 9, 40.};
   double world_board_top_mm = 600.;  // height of the world board's first row above the base
   int views_per_pair = 14;
+  bool calibration_images = true;  // false: no calibration/ views (tests that use the truth
+                                   // calibration; `tubescope calibrate` cannot run then)
   double max_tilt_deg = 35.;
 
   // Rig: two (or more) pairs around the specimen.

@@ -12,6 +12,7 @@
 
 #include "acquisition/sim/render.h"
 #include "acquisition/sim/sim_rig.h"
+#include "acquisition/sim/true_calibration.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
 
@@ -67,9 +68,11 @@ SimulateResult SimulateRecord(const SimConfig& config, const fs::path& record,
   RequireEmpty(truth, "truth");
 
   const int n_pairs = static_cast<int>(rig.pairs.size());
-  const std::size_t total = static_cast<std::size_t>(n_pairs) * config.views_per_pair * 2 +
-                            rig.cameras.size() +
-                            static_cast<std::size_t>(config.frames) * rig.cameras.size();
+  const std::size_t total =
+      (config.calibration_images
+           ? static_cast<std::size_t>(n_pairs) * config.views_per_pair * 2 + rig.cameras.size()
+           : 0) +
+      static_cast<std::size_t>(config.frames) * rig.cameras.size();
   SimulateResult result;
   auto rendered = [&](const std::string& what) {
     ++result.images;
@@ -87,13 +90,18 @@ SimulateResult SimulateRecord(const SimConfig& config, const fs::path& record,
   };
 
   rig.Save(record / "rig.yaml");
+  {
+    const fs::path tmp = truth / ".calibration.tmp.yaml";
+    TrueCalibration(sim).Save(tmp);
+    fs::rename(tmp, truth / "calibration.yaml");
+  }
 
   // Stereo calibration views, per pair.
   cv::FileStorage tfs((truth / "truth.yaml").string(), cv::FileStorage::WRITE);
   tfs << "preset" << config.preset << "seed" << static_cast<int>(config.seed);
   tfs << "stereo_views"
       << "[";
-  for (int p = 0; p < n_pairs; ++p) {
+  for (int p = 0; p < (config.calibration_images ? n_pairs : 0); ++p) {
     const StereoPair& pair = rig.pairs[p];
     const auto targets = sim.StereoTargets(p);
     for (std::size_t v = 0; v < targets.size(); ++v) {
@@ -113,7 +121,7 @@ SimulateResult SimulateRecord(const SimConfig& config, const fs::path& record,
   tfs << "]";
 
   // World board, seen by every camera at once.
-  {
+  if (config.calibration_images) {
     const Scene scene = sim.CalibrationScene(sim.WorldTarget());
     for (std::size_t i = 0; i < sim.cameras().size(); ++i) {
       const SimCamera& cam = sim.cameras()[i];

@@ -8,7 +8,7 @@
 
 #include "analysis/frame_pipeline.h"
 #include "tests/analysis/render_frame.h"
-#include "tests/analysis/true_calibration.h"
+#include "acquisition/sim/true_calibration.h"
 
 namespace tubescope {
 namespace {
@@ -20,7 +20,7 @@ struct Case {
 
 Case RunPipeline(const std::string& preset, int frame) {
   Case c{sim::SimRig(sim::Preset(preset)), {}};
-  const PreparedCalibration cal(testing::TrueCalibration(c.rig), c.rig.rig());
+  const PreparedCalibration cal(sim::TrueCalibration(c.rig), c.rig.rig());
   c.out = ProcessFrame(testing::RenderFrame(c.rig, frame), cal, c.rig.rig());
   const sim::Specimen truth = c.rig.SpecimenAt(frame);
   for (const StageTiming& t : c.out.timings) std::printf("  %-24s %.3f s\n", t.stage.c_str(), t.seconds);

@@ -8,14 +8,14 @@
 #include "acquisition/sim/render.h"
 #include "analysis/cylinder_fit.h"
 #include "analysis/stereo_reconstruction.h"
-#include "tests/analysis/true_calibration.h"
+#include "acquisition/sim/true_calibration.h"
 
 namespace tubescope {
 namespace {
 
 struct Frame0 {
   sim::SimRig rig{sim::Preset("undeformed")};
-  Calibration cal = testing::TrueCalibration(rig);
+  Calibration cal = sim::TrueCalibration(rig);
   std::vector<PairCloud> clouds;
 };
 

@@ -10,12 +10,12 @@
 #include "analysis/stagger_correction.h"
 
 #include "analysis/stereo_reconstruction.h"
-#include "tests/analysis/true_calibration.h"
+#include "acquisition/sim/true_calibration.h"
 
 namespace tubescope::testing {
 
 inline StaggerResult Estimate(const sim::SimRig& rig, int frame) {
-  const Calibration cal = TrueCalibration(rig);
+  const Calibration cal = sim::TrueCalibration(rig);
   const sim::Scene scene = rig.FrameScene(frame);
   const auto cams = rig.CamerasAt(frame);  // where the cameras really are
   std::vector<PairCloud> clouds;

@@ -1,4 +1,4 @@
 tubescope_test(tubescope_app_tests
-  SOURCES cli_test.cc calibrate_cli_test.cc
-  DEPS tubescope::acquisition tubescope::calibration)
+  SOURCES cli_test.cc calibrate_cli_test.cc process_cli_test.cc
+  DEPS tubescope::acquisition tubescope::calibration tubescope::analysis)
 add_dependencies(tubescope_app_tests tubescope)

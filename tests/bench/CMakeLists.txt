@@ -8,3 +8,20 @@ add_executable(tubescope_calibration_bench calibration_bench.cc)
 target_link_libraries(tubescope_calibration_bench PRIVATE tubescope::calibration
                                                           tubescope::acquisition benchmark::benchmark)
 tubescope_warnings(tubescope_calibration_bench)
+
+# Accuracy + speed table of `tubescope process` (tests/bench/process_bench.cc). Also run by
+# `ctest -L accuracy` with --check (minutes: renders and calibrates full records).
+add_executable(tubescope_process_bench process_bench.cc)
+target_include_directories(tubescope_process_bench PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(tubescope_process_bench PRIVATE tubescope::reports tubescope::analysis
+                                                      tubescope::calibration
+                                                      tubescope::acquisition CLI11::CLI11)
+tubescope_warnings(tubescope_process_bench)
+add_test(NAME accuracy.default_preset
+         COMMAND tubescope_process_bench --preset default --check
+                 --dir ${CMAKE_BINARY_DIR}/accuracy/default)
+add_test(NAME accuracy.disturbed_preset
+         COMMAND tubescope_process_bench --preset disturbed --check
+                 --dir ${CMAKE_BINARY_DIR}/accuracy/disturbed)
+set_tests_properties(accuracy.default_preset accuracy.disturbed_preset PROPERTIES
+                     LABELS accuracy TIMEOUT 1800)

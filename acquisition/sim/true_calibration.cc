@@ -1,18 +1,13 @@
-// Test helper: the simulated rig's exact calibration, to test processing stages without
-// calibration error.
-#pragma once
+#include "acquisition/sim/true_calibration.h"
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 
-#include "acquisition/sim/sim_rig.h"
-#include "calibration/calibration.h"
+namespace tubescope::sim {
 
-namespace tubescope::testing {
-
-inline Calibration TrueCalibration(const sim::SimRig& rig) {
+Calibration TrueCalibration(const SimRig& rig) {
   Calibration c;
-  for (const sim::SimCamera& cam : rig.cameras()) {
+  for (const SimCamera& cam : rig.cameras()) {
     CameraCalibration cc;
     cc.id = cam.id;
     cc.image_size = cv::Size(cam.intrinsics.width, cam.intrinsics.height);
@@ -39,4 +34,4 @@ inline Calibration TrueCalibration(const sim::SimRig& rig) {
   return c;
 }
 
-}  // namespace tubescope::testing
+}  // namespace tubescope::sim

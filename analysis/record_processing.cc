@@ -1,0 +1,214 @@
+#include "analysis/record_processing.h"
+
+#include <opencv2/imgcodecs.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <map>
+#include <mutex>
+#include <thread>
+
+#include <fmt/core.h>
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+#include "core/log.h"
+
+namespace tubescope {
+namespace fs = std::filesystem;
+
+std::string MeshPath(int frame) { return fmt::format("meshes/{:06d}.ply", frame); }
+
+std::string OptionsJson(const ProcessOptions& o) {
+  const PipelineOptions& p = o.pipeline;
+  nlohmann::json j;
+  j["frames"] = {{"first", o.first_frame ? nlohmann::json(*o.first_frame) : nlohmann::json()},
+                 {"last", o.last_frame ? nlohmann::json(*o.last_frame) : nlohmann::json()}};
+  j["jobs"] = o.jobs;
+  j["force"] = o.force;
+  j["stereo"] = {{"block_size", p.stereo.block_size},
+                 {"uniqueness_ratio", p.stereo.uniqueness_ratio},
+                 {"speckle_window", p.stereo.speckle_window},
+                 {"lr_max_diff", p.stereo.lr_max_diff},
+                 {"disparity_margin_px", p.stereo.disparity_margin_px}};
+  j["filter"] = {{"voxel_mm", p.filter.voxel_mm},
+                 {"sor_neighbours", p.filter.sor_neighbours},
+                 {"sor_stddev", p.filter.sor_stddev},
+                 {"smooth_radius_mm", p.filter.smooth_radius_mm}};
+  j["stagger"] = {{"from_height_mm", p.stagger.from_height_mm},
+                  {"to_height_mm", p.stagger.to_height_mm},
+                  {"slices", p.stagger.slices},
+                  {"thickness_mm", p.stagger.thickness_mm},
+                  {"huber_mm", p.stagger.huber_mm}};
+  j["cylinder"] = {{"huber_mm", p.cylinder.huber_mm},
+                   {"max_points", p.cylinder.max_points},
+                   {"trim_rounds", p.cylinder.trim_rounds}};
+  j["mesh"] = {{"voxel_mm", p.mesh.voxel_mm},
+               {"poisson_depth", p.mesh.poisson_depth},
+               {"samples_per_node", p.mesh.samples_per_node},
+               {"trim_distance_mm", p.mesh.trim_distance_mm},
+               {"mesh_uncorrected", p.mesh_uncorrected}};
+  j["section"] = {{"slab_mm", p.section.slab_mm}};
+  j["reference_pair"] = p.reference_pair;
+  return j.dump();
+}
+
+namespace {
+
+std::map<std::string, cv::Mat> LoadImages(const TestRecord& record, const FrameEntry& e) {
+  if (!e.missing.empty()) {
+    std::string list;
+    for (const std::string& c : e.missing) {
+      list += (list.empty() ? "" : ", ") +
+              fs::relative(record.frame_image(e.frame, c), record.root()).string();
+    }
+    throw Error("missing image(s): " + list);
+  }
+  std::map<std::string, cv::Mat> images;
+  for (const auto& [camera, file] : e.images) {
+    cv::Mat img = cv::imread(file.string(), cv::IMREAD_UNCHANGED);
+    if (img.empty()) {
+      throw Error("camera " + camera + ": cannot read " +
+                  fs::relative(file, record.root()).string() +
+                  " (not an image OpenCV can decode, or damaged)");
+    }
+    images[camera] = img;
+  }
+  return images;
+}
+
+}  // namespace
+
+ProcessSummary ProcessRecord(const TestRecord& record, Store& store, std::int64_t run_id,
+                             const ProcessOptions& o, const ProgressCallback& progress) {
+  const auto start = std::chrono::steady_clock::now();
+  ProcessSummary summary;
+  const fs::path cal_file = record.calibration_yaml_path();
+  std::error_code ec;
+  if (!fs::exists(cal_file, ec)) {
+    throw Error(cal_file.string() + ": no calibration; run `tubescope calibrate " +
+                record.root().string() + "` first");
+  }
+  const PreparedCalibration calibration(Calibration::Load(cal_file), record.rig());
+  const std::vector<FrameEntry> entries = record.Frames();
+  if (entries.empty()) throw Error(record.index_csv().string() + ": no frames listed");
+  std::vector<std::pair<int, double>> stamps;
+  for (const FrameEntry& e : entries) stamps.emplace_back(e.frame, e.timestamp_s);
+  store.RegisterFrames(stamps);
+
+  std::vector<const FrameEntry*> todo;
+  for (const FrameEntry& e : entries) {
+    if (o.first_frame && e.frame < *o.first_frame) continue;
+    if (o.last_frame && e.frame > *o.last_frame) continue;
+    ++summary.frames_in_range;
+    const auto row = store.Frame(e.frame);
+    if (row && row->status == FrameStatus::kDone && !o.force) {
+      ++summary.skipped;
+      continue;
+    }
+    todo.push_back(&e);
+  }
+  if (o.save_mesh) record.PrepareResults();
+
+  std::mutex mutex;  // store, summary, timings
+  std::map<std::string, std::pair<double, int>> stage_sum;
+  std::vector<std::string> stage_order;
+  std::atomic<std::size_t> next{0}, done{0};
+  auto worker = [&] {
+    for (std::size_t i = next++; i < todo.size(); i = next++) {
+      const FrameEntry& e = *todo[i];
+      std::string failure;
+      std::vector<std::string> warnings;
+      try {
+        const auto t0 = std::chrono::steady_clock::now();
+        const auto images = LoadImages(record, e);
+        const double load_s =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        FrameOutput out = ProcessFrame(images, calibration, record.rig(), o.pipeline);
+        out.timings.insert(out.timings.begin(), StageTiming{"load_images", load_s});
+        FrameResult r;
+        r.frame = e.frame;
+        r.run_id = run_id;
+        r.measurements = FrameMeasurements(e.frame, out);
+        if (!out.stagger.empty()) {
+          const StaggerResult& s = out.stagger.begin()->second;
+          r.stagger = Stagger{s.shift.x(), s.shift.z(), s.rms_mm, s.slices_used};
+        }
+        if (o.save_mesh && out.corrected.mesh.ok) {
+          const auto t = std::chrono::steady_clock::now();
+          const std::string rel = MeshPath(e.frame);
+          SavePly(out.corrected.mesh.mesh, record.ResultPath(rel),
+                  fmt::format("TubeScope frame {} corrected, specimen frame (mm), deviation = "
+                              "radial deviation from the fitted cylinder r={:.3f} mm",
+                              e.frame, out.corrected.cylinder.radius_mm));
+          r.artifacts.push_back({"mesh", rel,
+                                 static_cast<std::int64_t>(out.corrected.mesh.mesh.vertices.size()),
+                                 static_cast<std::int64_t>(out.corrected.mesh.mesh.faces.size())});
+          r.timings = out.timings;
+          r.timings.push_back({"save_mesh", std::chrono::duration<double>(
+                                                std::chrono::steady_clock::now() - t)
+                                                .count()});
+        } else {
+          r.timings = out.timings;
+        }
+        const double total =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        r.timings.push_back({"frame_total", total});
+        for (const std::string& w : out.warnings) warnings.push_back(w);
+        if (r.measurements.empty()) throw Error("no section could be measured");
+        std::lock_guard<std::mutex> lock(mutex);
+        store.CommitFrame(r);
+        ++summary.processed;
+        for (const StageTiming& t : r.timings) {
+          if (!stage_sum.count(t.stage)) stage_order.push_back(t.stage);
+          stage_sum[t.stage].first += t.seconds;
+          stage_sum[t.stage].second += 1;
+        }
+      } catch (const StoreError&) {
+        throw;  // the database itself is broken: stop
+      } catch (const std::exception& ex) {
+        failure = ex.what();
+      }
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (!failure.empty()) {
+          store.MarkFrameFailed(e.frame, run_id, failure);
+          summary.failures.emplace_back(e.frame, failure);
+          log::Warn("frame {}: failed: {}", e.frame, failure);
+        }
+        for (const std::string& w : warnings) {
+          summary.warnings.push_back(fmt::format("frame {}: {}", e.frame, w));
+        }
+      }
+      Report(progress, {"process", ++done, todo.size(),
+                        fmt::format("frame {}{}", e.frame, failure.empty() ? "" : " FAILED")});
+    }
+  };
+  const int jobs = std::max(1, std::min<int>(o.jobs, static_cast<int>(todo.size())));
+  std::vector<std::thread> threads;
+  std::exception_ptr error;
+  std::mutex error_mutex;
+  for (int j = 0; j < jobs; ++j) {
+    threads.emplace_back([&] {
+      try {
+        worker();
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(error_mutex);
+        if (!error) error = std::current_exception();
+        next = todo.size();
+      }
+    });
+  }
+  for (std::thread& t : threads) t.join();
+  if (error) std::rethrow_exception(error);
+  std::sort(summary.failures.begin(), summary.failures.end());
+  for (const std::string& stage : stage_order) {
+    const auto& [sum, n] = stage_sum[stage];
+    summary.mean_timings.push_back({stage, sum / n});
+  }
+  summary.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return summary;
+}
+
+}  // namespace tubescope

@@ -1,0 +1,187 @@
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <thread>
+
+#include <fmt/core.h>
+
+#include "analysis/metrics.h"
+#include "analysis/record_processing.h"
+#include "app/commands.h"
+#include "app/progress_bar.h"
+#include "core/error.h"
+#include "core/store.h"
+#include "core/version.h"
+#include "reports/csv_export.h"
+
+namespace tubescope::app {
+namespace {
+
+// "A:B", "A:", ":B" or "A" (inclusive).
+void ParseFrameRange(const std::string& s, ProcessOptions& o) {
+  if (s.empty()) return;
+  auto number = [&](const std::string& part) {
+    std::size_t used = 0;
+    int v = -1;
+    try {
+      v = std::stoi(part, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != part.size() || v < 0) {
+      throw Error("--frames '" + s + "': expected A:B with frame numbers >= 0 (A:, :B or A too)");
+    }
+    return v;
+  };
+  const auto colon = s.find(':');
+  if (colon == std::string::npos) {
+    o.first_frame = o.last_frame = number(s);
+    return;
+  }
+  if (colon > 0) o.first_frame = number(s.substr(0, colon));
+  if (colon + 1 < s.size()) o.last_frame = number(s.substr(colon + 1));
+  if (o.first_frame && o.last_frame && *o.first_frame > *o.last_frame) {
+    throw Error("--frames '" + s + "': the first frame is after the last");
+  }
+}
+
+}  // namespace
+
+std::string ProcessReport(const ProcessSummary& s) {
+  std::string out = fmt::format(
+      "frames in range {}: {} processed, {} already done (skipped), {} failed  ({:.1f} s",
+      s.frames_in_range, s.processed, s.skipped, s.failures.size(), s.seconds);
+  if (s.processed > 0) out += fmt::format(", {:.2f} s per frame", s.seconds / s.processed);
+  out += ")\n";
+  if (!s.mean_timings.empty()) {
+    out += "mean time per frame by stage:\n";
+    for (const StageTiming& t : s.mean_timings) {
+      out += fmt::format("  {:<24} {:>7.3f} s\n", t.stage, t.seconds);
+    }
+  }
+  for (const auto& [frame, reason] : s.failures) {
+    out += fmt::format("FAILED frame {}: {}\n", frame, reason);
+  }
+  const std::size_t shown = std::min<std::size_t>(s.warnings.size(), 10);
+  for (std::size_t i = 0; i < shown; ++i) out += "warning: " + s.warnings[i] + "\n";
+  if (s.warnings.size() > shown) {
+    out += fmt::format("({} more warnings)\n", s.warnings.size() - shown);
+  }
+  return out;
+}
+
+std::string MetricsReport(const TestRecord& record, const Store& store) {
+  const auto laser = record.LaserReadings();
+  if (!laser) return "no reference/laser.csv: no metrics against the laser\n";
+  std::vector<FrameTime> times;
+  for (const FrameRow& f : store.Frames()) times.push_back({f.frame, f.timestamp_s});
+  const auto measurements = store.Measurements();
+  std::string out = "diameters against reference/laser.csv (M = largest |error|):\n";
+  out += FormatMetricsTable(CompareWithReference(measurements, times, *laser));
+  out += FormatMetricsTable(PoolMetrics(measurements, times, *laser))
+             .substr(FormatMetricsTable({}).size());  // pooled rows, no second header
+  return out;
+}
+
+int RunProcess(const std::string& record_dir, const std::string& results_dir,
+               const ProcessOptions& options) {
+  const TestRecord record = TestRecord::Open(record_dir, results_dir);
+  record.PrepareResults();
+  auto store = Store::Open(record.database_path());
+  const auto run_id = store->BeginRun({"process", SoftwareVersion(), OptionsJson(options)});
+  ProcessSummary summary;
+  try {
+    summary = ProcessRecord(record, *store, run_id, options, MakeProgressBar());
+    store->FinishRun(run_id, RunStatus::kFinished);
+  } catch (...) {
+    store->FinishRun(run_id, RunStatus::kFailed);
+    throw;
+  }
+  std::fputs(ProcessReport(summary).c_str(), stdout);
+  std::fputs(MetricsReport(record, *store).c_str(), stdout);
+  const FrameCounts c = store->CountFrames();
+  std::printf("record: %d frames done, %d failed, %d pending; database %s\n", c.done, c.failed,
+              c.pending, record.database_path().c_str());
+  return summary.failures.empty() ? 0 : 3;
+}
+
+void RegisterProcess(CLI::App& app, Action& action) {
+  auto* cmd = app.add_subcommand(
+      "process",
+      "Reconstruct both pairs, correct the stagger, fit the specimen frame, mesh and measure "
+      "the section diameters of every frame (resumable: frames already done are skipped)");
+  cmd->footer(
+      "Exit status: 0 all frames done, 3 finished but some frames failed (listed with the "
+      "reason; the others are stored), 1 error, 2 usage error. Needs results/calibration.yaml "
+      "(tubescope calibrate). Details: docs/analysis.md");
+  struct Args {
+    std::string record, results, frames;
+    int jobs = 1;
+    bool force = false, mesh_uncorrected = false, no_mesh_files = false;
+    std::string reference_pair;
+  };
+  auto a = std::make_shared<Args>();
+  cmd->add_option("record", a->record, "Test record folder")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  cmd->add_option("--results", a->results, "Write results here instead of <record>/results");
+  cmd->add_option("--frames", a->frames, "Frame range A:B (inclusive; A:, :B and A also work)");
+  cmd->add_option("--jobs", a->jobs, "Frames processed at once (0 = one per 2 cores)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--force", a->force, "Redo frames that are already done");
+  cmd->add_flag("--mesh-uncorrected", a->mesh_uncorrected,
+                "Also mesh the uncorrected cloud (mesh-based uncorrected diameters; ~1 s more "
+                "per frame)");
+  cmd->add_flag("--no-mesh-files", a->no_mesh_files,
+                "Do not write results/meshes/NNNNNN.ply");
+  cmd->add_option("--reference-pair", a->reference_pair,
+                  "Pair that stays put; the others are moved onto it (default: the first pair)");
+  cmd->callback([&action, a] {
+    action = [a] {
+      ProcessOptions o;
+      ParseFrameRange(a->frames, o);
+      o.jobs = a->jobs > 0 ? a->jobs
+                           : std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / 2);
+      o.force = a->force;
+      o.save_mesh = !a->no_mesh_files;
+      o.pipeline.mesh_uncorrected = a->mesh_uncorrected;
+      o.pipeline.reference_pair = a->reference_pair;
+      return RunProcess(a->record, a->results, o);
+    };
+  });
+}
+
+void RegisterExport(CLI::App& app, Action& action) {
+  auto* cmd = app.add_subcommand(
+      "export", "Export the measured diameters of the processed frames (one row per frame and "
+                "section) as CSV; columns in docs/analysis.md");
+  struct Args {
+    std::string record, results, csv;
+  };
+  auto a = std::make_shared<Args>();
+  cmd->add_option("record", a->record, "Test record folder")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  cmd->add_option("--results", a->results, "Results folder used instead of <record>/results");
+  cmd->add_option("--csv", a->csv, "CSV file to write")->required();
+  cmd->callback([&action, a] {
+    action = [a] { return RunExport(a->record, a->results, a->csv); };
+  });
+}
+
+int RunExport(const std::string& record_dir, const std::string& results_dir,
+              const std::string& csv) {
+  const TestRecord record = TestRecord::Open(record_dir, results_dir);
+  const StoreStatus status = Store::Inspect(record.database_path());
+  if (!status.exists) {
+    throw Error(record.database_path().string() + ": no database; run `tubescope process " +
+                record_dir + "` first");
+  }
+  auto store = Store::Open(record.database_path());
+  const int rows = WriteExportCsv(record, *store, csv);
+  std::printf("wrote %s: %d rows (%d frames done)\n", csv.c_str(), rows, store->CountFrames().done);
+  return 0;
+}
+
+}  // namespace tubescope::app

@@ -1,0 +1,91 @@
+#include "reports/csv_export.h"
+
+#include <cmath>
+#include <map>
+#include <optional>
+
+#include <fmt/core.h>
+
+#include "core/atomic_file.h"
+
+namespace tubescope {
+namespace {
+
+std::string Num(std::optional<double> v, int digits = 3) {
+  return v ? fmt::format("{:.{}f}", *v, digits) : "";
+}
+
+}  // namespace
+
+std::string ExportCsv(const Store& store, const std::vector<LaserReading>& laser,
+                      const MatchOptions& match) {
+  std::string out =
+      "frame,timestamp_s,height_mm,diameter_mm,diameter_estimator,diameter_fit_mm,"
+      "uncorrected_diameter_mm,uncorrected_fit_mm,stagger_px_mm,stagger_pz_mm,stagger_rms_mm,"
+      "cylinder_rms_mm,fit_rms_mm,laser_diameter_mm,error_mm,uncorrected_error_mm\n";
+  std::map<int, std::map<double, std::map<std::pair<Method, Estimator>, Measurement>>> by_frame;
+  for (const Measurement& m : store.Measurements()) {
+    by_frame[m.frame][m.height_mm][{m.method, m.estimator}] = m;
+  }
+  for (const FrameRow& f : store.Frames()) {
+    if (f.status != FrameStatus::kDone) continue;
+    const auto stagger = store.FrameStagger(f.frame);
+    for (const auto& [h, ms] : by_frame[f.frame]) {
+      auto get = [&](Method m, Estimator e) -> const Measurement* {
+        const auto it = ms.find({m, e});
+        return it == ms.end() ? nullptr : &it->second;
+      };
+      const Measurement* cm = get(Method::kCorrected, Estimator::kMesh);
+      const Measurement* cf = get(Method::kCorrected, Estimator::kFit);
+      const Measurement* um = get(Method::kUncorrected, Estimator::kMesh);
+      const Measurement* uf = get(Method::kUncorrected, Estimator::kFit);
+      const Measurement* main = cm ? cm : cf;
+      const Measurement* unc = um ? um : uf;
+      if (!main) continue;
+      const std::optional<double> ref = ReferenceAt(laser, f.timestamp_s, h, match);
+      auto value = [](const Measurement* m) {
+        return m ? std::optional<double>(m->diameter_mm) : std::nullopt;
+      };
+      auto error = [&](const Measurement* m) {
+        return m && ref ? std::optional<double>(m->diameter_mm - *ref) : std::nullopt;
+      };
+      out += fmt::format(
+          "{},{:.3f},{:g},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", f.frame, f.timestamp_s, h,
+          Num(main->diameter_mm), cm ? "mesh" : "fit", Num(value(cf)), Num(value(unc)),
+          Num(value(uf)), stagger ? Num(stagger->px_mm) : "", stagger ? Num(stagger->pz_mm) : "",
+          stagger ? Num(stagger->residual_mm) : "", cm ? Num(cm->fit_residual_mm) : "",
+          cf ? Num(cf->fit_residual_mm) : "", Num(ref), Num(error(main)), Num(error(unc)));
+    }
+  }
+  return out;
+}
+
+int WriteExportCsv(const TestRecord& record, const Store& store, const std::filesystem::path& file,
+                   const MatchOptions& match) {
+  const auto laser = record.LaserReadings();
+  const std::string csv = ExportCsv(store, laser ? *laser : std::vector<LaserReading>{}, match);
+  WriteTextAtomically(file, csv);
+  int rows = -1;
+  for (char c : csv) rows += c == '\n';
+  return rows;
+}
+
+std::string FormatMetricsTable(const std::vector<SectionMetrics>& metrics) {
+  std::string s = fmt::format("{:>10} {:<12} {:<9} {:>7} {:>9} {:>9} {:>8} {:>9}\n", "height mm",
+                              "method", "estimator", "frames", "M mm", "MAE mm", "MRE %",
+                              "RMSE mm");
+  for (const SectionMetrics& m : metrics) {
+    const std::string h = std::isnan(m.height_mm) ? "all" : fmt::format("{:g}", m.height_mm);
+    if (m.matched == 0) {
+      s += fmt::format("{:>10} {:<12} {:<9} {:>7} {:>9}\n", h, ToString(m.method),
+                       ToString(m.estimator), 0, "no reference");
+      continue;
+    }
+    s += fmt::format("{:>10} {:<12} {:<9} {:>7} {:>9.3f} {:>9.3f} {:>8.3f} {:>9.3f}\n", h,
+                     ToString(m.method), ToString(m.estimator), m.matched, m.max_abs_mm, m.mae_mm,
+                     m.mre_percent, m.rmse_mm);
+  }
+  return s;
+}
+
+}  // namespace tubescope

@@ -1,0 +1,159 @@
+// Stages 5-8 on synthetic geometry with exact answers: specimen frame, circle fit, mesh
+// sections, PLY round trip, metrics.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "analysis/circle_fit.h"
+#include "analysis/metrics.h"
+#include "analysis/sections.h"
+#include "analysis/specimen_frame.h"
+#include "analysis/surface_mesh.h"
+#include "core/error.h"
+#include "tests/testing/temp_dir.h"
+
+namespace tubescope {
+namespace {
+
+// A closed elliptic tube along Y: semi-axes a (X) and b (Z), heights 0..H, n segments around.
+TriangleMesh EllipticTube(double a, double b, double H, int n, int rings) {
+  TriangleMesh m;
+  for (int r = 0; r <= rings; ++r) {
+    for (int i = 0; i < n; ++i) {
+      const double t = 2. * M_PI * (i + 0.5 * (r % 2)) / n;
+      m.vertices.emplace_back(a * std::cos(t), H * r / rings, b * std::sin(t));
+    }
+  }
+  for (int r = 0; r < rings; ++r) {
+    for (int i = 0; i < n; ++i) {
+      const int a0 = r * n + i, a1 = r * n + (i + 1) % n, b0 = a0 + n, b1 = a1 + n;
+      m.faces.emplace_back(a0, a1, b0);
+      m.faces.emplace_back(a1, b1, b0);
+    }
+  }
+  return m;
+}
+
+TEST(Sections, MeshWidthIsTheWidthAlongTheLaserLine) {
+  const TriangleMesh m = EllipticTube(103., 99., 600., 720, 60);
+  const auto w = MeshWidthAlongX(m, 333.);
+  ASSERT_TRUE(w);
+  EXPECT_NEAR(*w, 206., 0.01);  // the X semi-axis, not the mean diameter
+  EXPECT_FALSE(MeshWidthAlongX(m, 700.));  // above the mesh
+}
+
+TEST(Sections, MeshWidthNeedsBothSides) {
+  TriangleMesh m = EllipticTube(100., 100., 600., 360, 30);
+  std::erase_if(m.faces, [&](const Eigen::Vector3i& f) { return m.vertices[f[0]].x() < 0.f; });
+  EXPECT_FALSE(MeshWidthAlongX(m, 300.));
+}
+
+TEST(CircleFit, RobustToOutliersAndPartialArcs) {
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0., 0.3);
+  std::uniform_real_distribution<double> u(0., 1.);
+  std::vector<Eigen::Vector2d> pts;
+  for (int i = 0; i < 3000; ++i) {
+    const double t = -0.3 + 3.6 * u(rng);  // ~206 degrees of arc
+    const double r = 101.5 + noise(rng) + (i % 20 == 0 ? 5. + 10. * u(rng) : 0.);  // 5% streaks
+    pts.emplace_back(12. + r * std::cos(t), -7. + r * std::sin(t));
+  }
+  const CircleFit f = FitCircle(pts);
+  ASSERT_TRUE(f.ok) << f.message;
+  EXPECT_NEAR(f.radius_mm, 101.5, 0.05);
+  EXPECT_NEAR(f.centre.x(), 12., 0.05);
+  EXPECT_NEAR(f.centre.y(), -7., 0.05);
+  EXPECT_NEAR(f.rms_mm, 0.3, 0.05);
+  EXPECT_FALSE(FitCircle({{0., 0.}, {1., 1.}}).ok);
+}
+
+TEST(SpecimenFrame, AxesFollowTheConvention) {
+  CylinderFit fit;
+  fit.axis = Eigen::Vector3d(0.01, 1., 0.).normalized();  // fitted direction points down
+  fit.point = Eigen::Vector3d(5., -300., 40.);
+  Specimen s;
+  s.up_world = {0., -1., 0.};
+  s.base_point_world = {0., 0., 0.};
+  Lasers l;
+  l.axis_world = {1., 0., 0.};
+  const SpecimenFrame f = MakeSpecimenFrame(fit, s, l);
+  EXPECT_GT(f.y_world.dot(s.up_world), 0.99);  // Y points up (world -y) though the fit did not
+  EXPECT_NEAR(f.x_world.dot(f.y_world), 0., 1e-12);
+  EXPECT_GT(f.x_world.x(), 0.99);
+  EXPECT_NEAR(f.z_world.dot(f.x_world.cross(f.y_world)), 1., 1e-12);
+  // The origin is on the axis, on the base plane; heights are distances above it.
+  EXPECT_NEAR((f.origin_world - s.base_point_world).dot(f.y_world), 0., 1e-9);
+  EXPECT_NEAR((f.origin_world - fit.point).cross(f.y_world).norm(), 0., 1e-9);
+  EXPECT_NEAR(f.Height(fit.point), 300., 0.1);
+  EXPECT_NEAR(f.ToSpecimen(f.origin_world + 2. * f.x_world).x(), 2., 1e-9);
+  Lasers along;
+  along.axis_world = {0., 1., 0.};
+  EXPECT_THROW(MakeSpecimenFrame(fit, s, along), Error);
+}
+
+TEST(SurfaceMesh, PoissonOfANoisyCylinderAndPlyRoundTrip) {
+  std::mt19937 rng(9);
+  std::normal_distribution<double> noise(0., 0.2);
+  std::uniform_real_distribution<double> u(0., 1.);
+  std::vector<Eigen::Vector3f> pts;
+  for (int i = 0; i < 60000; ++i) {
+    const double t = -0.3 * M_PI + 1.6 * M_PI * u(rng);  // 288 degrees, open at -Z
+    const double r = 100. + noise(rng);
+    pts.emplace_back(r * std::cos(t), 600. * u(rng), r * std::sin(t));
+  }
+  MeshResult m = BuildSurfaceMesh(pts, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitY());
+  ASSERT_TRUE(m.ok) << m.message;
+  EXPECT_LT(m.mesh.faces.size(), m.faces_before_trim);  // Poisson's closing of the back trimmed
+  SetRadialDeviation(m.mesh, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitY(), 100.);
+  std::vector<float> dev;
+  for (std::size_t i = 0; i < m.mesh.vertices.size(); ++i) {
+    const float y = m.mesh.vertices[i].y();
+    if (y > 50.f && y < 550.f) dev.push_back(std::abs(m.mesh.deviation_mm[i]));
+  }
+  std::sort(dev.begin(), dev.end());
+  EXPECT_LT(dev[dev.size() / 2], 0.2);
+  const auto w = MeshWidthAlongX(m.mesh, 300.);
+  ASSERT_TRUE(w);
+  EXPECT_NEAR(*w, 200., 0.3);
+
+  testing::TempDir dir;
+  SavePly(m.mesh, dir / "m.ply", "test");
+  const TriangleMesh back = LoadPly(dir / "m.ply");
+  EXPECT_EQ(back.faces, m.mesh.faces);
+  EXPECT_EQ(back.vertices, m.mesh.vertices);
+  EXPECT_EQ(back.deviation_mm, m.mesh.deviation_mm);
+  testing::WriteFile(dir / "bad.ply", "ply\nformat ascii 1.0\nend_header\n");
+  EXPECT_THROW(LoadPly(dir / "bad.ply"), InputError);
+}
+
+TEST(Metrics, MatchesByTimeAndHeight) {
+  const std::vector<LaserReading> laser = {
+      {0., 150., 200., 2}, {0., 450., 200., 3}, {60.2, 150., 201., 4}, {60.2, 450., 202., 5}};
+  const std::vector<FrameTime> frames = {{0, 0.}, {1, 60.}, {2, 120.}};
+  std::vector<Measurement> ms = {
+      {0, 150., 200.5, Method::kCorrected, Estimator::kMesh, {}},
+      {1, 150., 200.0, Method::kCorrected, Estimator::kMesh, {}},
+      {2, 150., 203.0, Method::kCorrected, Estimator::kMesh, {}},  // no laser at 120 s
+      {0, 450., 201.0, Method::kCorrected, Estimator::kMesh, {}},
+  };
+  EXPECT_EQ(ReferenceAt(laser, 60., 150.).value(), 201.);
+  EXPECT_FALSE(ReferenceAt(laser, 62., 150.));
+  EXPECT_FALSE(ReferenceAt(laser, 60., 300.));
+  const auto m = CompareWithReference(ms, frames, laser);
+  ASSERT_EQ(m.size(), 2u);
+  EXPECT_EQ(m[0].height_mm, 150.);
+  EXPECT_EQ(m[0].matched, 2);
+  EXPECT_EQ(m[0].unmatched, 1);
+  EXPECT_DOUBLE_EQ(m[0].max_abs_mm, 1.0);
+  EXPECT_DOUBLE_EQ(m[0].mae_mm, 0.75);
+  EXPECT_DOUBLE_EQ(m[0].rmse_mm, std::sqrt((0.25 + 1.) / 2.));
+  EXPECT_NEAR(m[0].mre_percent, 100. * (0.5 / 200. + 1. / 201.) / 2., 1e-12);
+  const auto pooled = PoolMetrics(ms, frames, laser);
+  ASSERT_EQ(pooled.size(), 1u);
+  EXPECT_EQ(pooled[0].matched, 3);
+  EXPECT_DOUBLE_EQ(pooled[0].mae_mm, (0.5 + 1. + 1.) / 3.);
+}
+
+}  // namespace
+}  // namespace tubescope

@@ -1,0 +1,182 @@
+// `tubescope process` and `export` end to end on a short simulated record (pair B knocked by
+// 4 mm from frame 1 on) with the simulator's exact calibration: accuracy against the truth,
+// resuming, --force, failing frames, untouched inputs.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+
+#include "acquisition/sim/simulate_record.h"
+#include "analysis/record_processing.h"
+#include "analysis/surface_mesh.h"
+#include "core/store.h"
+#include "core/test_record.h"
+#include "tests/testing/temp_dir.h"
+
+namespace tubescope {
+namespace {
+
+namespace fs = std::filesystem;
+
+class ProcessCli : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new testing::TempDir;
+    sim::SimConfig c = sim::Preset("default");
+    c.frames = 3;
+    c.shift_from_frame = 1;
+    c.calibration_images = false;
+    sim::SimulateRecord(c, *dir_ / "rec", *dir_ / "rec.truth");
+  }
+  static void TearDownTestSuite() {
+    delete dir_;
+    dir_ = nullptr;
+  }
+  // A fresh copy of the record with the true calibration in results/.
+  static fs::path Copy(const std::string& name) {
+    const fs::path rec = *dir_ / name;
+    testing::CopyTree(*dir_ / "rec", rec);
+    fs::create_directories(rec / "results");
+    fs::copy_file(*dir_ / "rec.truth" / "calibration.yaml", rec / "results" / "calibration.yaml");
+    return rec;
+  }
+  static fs::path Truth() { return *dir_ / "rec.truth"; }
+  static testing::TempDir* dir_;
+};
+testing::TempDir* ProcessCli::dir_ = nullptr;
+
+TEST_F(ProcessCli, MeasuresEveryFrameWithinTheBars) {
+  const fs::path rec = Copy("full");
+  const auto before = testing::ChecksumTree(rec, "results");
+  const auto r = testing::RunTubescope({"process", rec.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("3 processed"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("RMSE"), std::string::npos) << r.out;  // metrics table vs the laser
+  EXPECT_EQ(testing::ChecksumTree(rec, "results"), before) << "inputs were modified";
+
+  auto store = Store::Open(rec / "results" / "tubescope.db");
+  EXPECT_EQ(store->CountFrames().done, 3);
+  std::map<std::pair<int, double>, double> truth;
+  for (const LaserReading& t : ReadDiameterCsv(Truth() / "diameters.csv")) {
+    truth[{static_cast<int>(std::lround(t.timestamp_s / 60.)), t.height_mm}] = t.diameter_mm;
+  }
+  double sum_corr = 0., max_corr = 0., sum_unc = 0.;
+  int n = 0, n_unc = 0;
+  for (const Measurement& m : store->Measurements()) {
+    const double err = m.diameter_mm - truth.at({m.frame, m.height_mm});
+    std::printf("frame %d h %g %s %s: %.3f (error %+.3f)\n", m.frame, m.height_mm,
+                ToString(m.method).c_str(), ToString(m.estimator).c_str(), m.diameter_mm, err);
+    if (m.method == Method::kCorrected && m.estimator == Estimator::kMesh) {
+      sum_corr += std::abs(err);
+      max_corr = std::max(max_corr, std::abs(err));
+      ++n;
+    }
+    if (m.method == Method::kUncorrected && m.frame >= 1) {
+      sum_unc += std::abs(err);
+      ++n_unc;
+    }
+  }
+  ASSERT_EQ(n, 6);  // 3 frames x 2 sections
+  std::printf("corrected mesh MAE %.3f mm, max %.3f mm; uncorrected (shifted frames) MAE %.3f\n",
+              sum_corr / n, max_corr, sum_unc / n_unc);
+  // Issue 5's bars: max <= 1.0 mm is met here; MAE <= 0.3 mm is not met on this short record
+  // (0.34 mm: a +0.2-0.4 mm stagger-estimate bias on the unshifted frame, docs/analysis.md).
+  // It is held by `ctest -L accuracy` (tubescope_accuracy_tests) on the full default record;
+  // this default-suite test guards against regressions beyond today's value.
+  EXPECT_LE(max_corr, 1.0);
+  EXPECT_LE(sum_corr / n, 0.4);
+  EXPECT_GT(sum_unc / n_unc, 5. * sum_corr / n);
+
+  const auto stagger = store->FrameStagger(2);
+  ASSERT_TRUE(stagger);
+  EXPECT_NEAR(stagger->px_mm, 3.2, 0.3);
+  EXPECT_NEAR(stagger->pz_mm, -2.4, 0.3);
+
+  const auto artifacts = store->Artifacts(1);
+  ASSERT_EQ(artifacts.size(), 1u);
+  const TriangleMesh mesh = LoadPly(rec / "results" / artifacts[0].path);
+  EXPECT_EQ(static_cast<std::int64_t>(mesh.faces.size()), artifacts[0].face_count);
+  EXPECT_GT(mesh.faces.size(), 5000u);
+  // Radial deviation of an almost undeformed frame: small everywhere except at the trimmed
+  // border.
+  std::vector<float> dev = mesh.deviation_mm;
+  std::nth_element(dev.begin(), dev.begin() + dev.size() / 2, dev.end(),
+                   [](float a, float b) { return std::abs(a) < std::abs(b); });
+  EXPECT_LT(std::abs(dev[dev.size() / 2]), 1.0);
+
+  const fs::path csv = rec / "out.csv";
+  const auto e = testing::RunTubescope({"export", rec.string(), "--csv", csv.string()});
+  ASSERT_EQ(e.exit_code, 0) << e.err;
+  const std::string text = testing::ReadFile(csv);
+  EXPECT_EQ(text.rfind("frame,timestamp_s,height_mm,diameter_mm,", 0), 0u) << text;
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 7) << text;  // header + 3 x 2
+}
+
+TEST_F(ProcessCli, ResumesSkipsDoneFramesAndRedoesThemWithForce) {
+  const fs::path rec = Copy("resume");
+  auto r = testing::RunTubescope({"process", rec.string(), "--frames", "0:1"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  {
+    auto store = Store::Open(rec / "results" / "tubescope.db");
+    EXPECT_EQ(store->CountFrames().done, 2);
+    EXPECT_EQ(store->CountFrames().pending, 1);
+  }
+  r = testing::RunTubescope({"process", rec.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("1 processed, 2 already done (skipped)"), std::string::npos) << r.out;
+  r = testing::RunTubescope({"process", rec.string(), "--frames", "2", "--force"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("frames in range 1: 1 processed, 0 already done"), std::string::npos)
+      << r.out;
+  auto store = Store::Open(rec / "results" / "tubescope.db");
+  EXPECT_EQ(store->CountFrames().done, 3);
+  EXPECT_EQ(store->Runs().size(), 3u);
+  EXPECT_EQ(store->IntegrityCheck(), "ok");
+}
+
+TEST_F(ProcessCli, FailingFramesAreMarkedAndTheOthersGoOn) {
+  const fs::path rec = Copy("broken");
+  const fs::path saved = *dir_ / "saved";
+  fs::create_directories(saved);
+  fs::rename(rec / "frames" / "000001" / "cam2.png", saved / "cam2.png");
+  fs::copy_file(rec / "frames" / "000002" / "cam0.png", saved / "cam0.png");
+  testing::WriteFile(rec / "frames" / "000002" / "cam0.png", "not a png");
+  auto r = testing::RunTubescope({"process", rec.string(), "--jobs", "2"});
+  EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
+  EXPECT_NE(r.out.find("FAILED frame 1: missing image(s): frames/000001/cam2.png"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("FAILED frame 2: camera cam0: cannot read frames/000002/cam0.png"),
+            std::string::npos)
+      << r.out;
+  {
+    auto store = Store::Open(rec / "results" / "tubescope.db");
+    EXPECT_EQ(store->Frame(0)->status, FrameStatus::kDone);
+    EXPECT_EQ(store->Frame(1)->status, FrameStatus::kFailed);
+    EXPECT_NE(store->Frame(2)->reason.find("cam0.png"), std::string::npos);
+    EXPECT_TRUE(store->Measurements(1).empty());
+  }
+  // The images come back: the failed frames are retried, the done one is left alone.
+  fs::rename(saved / "cam2.png", rec / "frames" / "000001" / "cam2.png");
+  fs::remove(rec / "frames" / "000002" / "cam0.png");
+  fs::rename(saved / "cam0.png", rec / "frames" / "000002" / "cam0.png");
+  r = testing::RunTubescope({"process", rec.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("2 processed, 1 already done"), std::string::npos) << r.out;
+}
+
+TEST_F(ProcessCli, NeedsACalibration) {
+  const fs::path rec = *dir_ / "uncalibrated";
+  testing::CopyTree(*dir_ / "rec", rec);
+  const auto r = testing::RunTubescope({"process", rec.string()});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("calibration.yaml: no calibration; run `tubescope calibrate"),
+            std::string::npos)
+      << r.err;
+  const auto bad = testing::RunTubescope({"process", rec.string(), "--frames", "5:x"});
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.err.find("--frames '5:x'"), std::string::npos) << bad.err;
+}
+
+}  // namespace
+}  // namespace tubescope

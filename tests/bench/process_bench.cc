@@ -1,0 +1,152 @@
+// `tubescope_process_bench`: accuracy and speed of processing on a simulated record, end to
+// end (images on disk -> measurements in SQLite), printed as tables to compare run to run.
+//
+//   tubescope_process_bench [--preset default] [--frames N] [--calibration calibrated|true]
+//                           [--jobs N] [--dir DIR] [--check]
+//
+// The record is rendered once into DIR (default /tmp/tubescope-bench/<preset>-<frames>) and
+// reused; it is calibrated with `tubescope calibrate`'s code (or given the simulator's exact
+// calibration) and processed from scratch each run. With --check the exit status says whether
+// issue 5's bars hold: corrected mesh diameters MAE <= 0.3 mm and max <= 1.0 mm against the
+// truth at every section and frame; on a record with a shift, corrected MAE at least 5x below
+// uncorrected and the estimated shift within 0.3 mm of the truth on every shifted frame.
+#include <sys/resource.h>
+
+#include <CLI/CLI.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+
+#include <fmt/core.h>
+
+#include "acquisition/sim/simulate_record.h"
+#include "acquisition/sim/sim_rig.h"
+#include "analysis/metrics.h"
+#include "analysis/record_processing.h"
+#include "calibration/record_calibration.h"
+#include "core/store.h"
+#include "core/version.h"
+#include "reports/csv_export.h"
+
+namespace fs = std::filesystem;
+using namespace tubescope;
+
+int main(int argc, char** argv) {
+  CLI::App cli{"Accuracy and speed of `tubescope process` on a simulated record"};
+  std::string preset = "default", calibration = "calibrated", dir;
+  int frames = 0, jobs = 1;
+  bool check = false, sgbm_full = false;
+  int block_size = 3;
+  double smooth_radius = 0.;
+  int max_frames = -1;
+  cli.add_option("--preset", preset, "Simulator preset")->capture_default_str();
+  cli.add_option("--frames", frames, "Frames to simulate (0 = the preset's)");
+  cli.add_option("--calibration", calibration, "calibrated (from the record's views) or true")
+      ->check(CLI::IsMember({"calibrated", "true"}))
+      ->capture_default_str();
+  cli.add_option("--jobs", jobs, "Frames at once")->capture_default_str();
+  cli.add_option("--dir", dir, "Where the record is kept between runs");
+  cli.add_flag("--check", check, "Exit 1 when a bar of issue 5 is not met");
+  cli.add_option("--block-size", block_size, "SGBM block size")->capture_default_str();
+  cli.add_flag("--sgbm-full", sgbm_full, "MODE_SGBM (8 paths) instead of 3-way");
+  cli.add_option("--smooth-radius", smooth_radius, "MLS smoothing radius (mm, 0 = off)");
+  cli.add_option("--process-frames", max_frames, "Process only frames 0..N-1 of the record");
+  CLI11_PARSE(cli, argc, argv);
+
+  sim::SimConfig config = sim::Preset(preset);
+  if (frames > 0) config.frames = frames;
+  if (dir.empty()) dir = fmt::format("/tmp/tubescope-bench/{}-{}", preset, config.frames);
+  const fs::path record_dir = fs::path(dir) / "record", truth_dir = fs::path(dir) / "truth";
+  if (!fs::exists(record_dir / "frames" / "index.csv")) {
+    fs::remove_all(dir);
+    std::printf("rendering the %s record (%d frames) into %s ...\n", preset.c_str(),
+                config.frames, dir.c_str());
+    std::fflush(stdout);
+    sim::SimulateRecord(config, record_dir, truth_dir);
+  }
+  const fs::path results = fs::path(dir) / ("results-" + calibration);
+  fs::remove_all(results);
+  const TestRecord record = TestRecord::Open(record_dir, results);
+  record.PrepareResults();
+  auto store = Store::Open(record.database_path());
+  if (calibration == "true") {
+    fs::copy_file(truth_dir / "calibration.yaml", record.calibration_yaml_path());
+  } else {
+    const auto run_id = store->BeginRun({"calibrate", SoftwareVersion(), "{}"});
+    const CalibrateOptions co;
+    const CalibrationRun run = CalibrateRecord(record, co);
+    WriteCalibration(record, run, co, *store, run_id);
+    store->FinishRun(run_id, RunStatus::kFinished);
+    std::printf("calibration: verdict %s\n", ToString(run.verdict).c_str());
+  }
+
+  ProcessOptions po;
+  po.jobs = jobs;
+  po.pipeline.stereo.block_size = block_size;
+  po.pipeline.stereo.three_way = !sgbm_full;
+  po.pipeline.filter.smooth_radius_mm = smooth_radius;
+  if (max_frames > 0) po.last_frame = max_frames - 1;
+  const auto run_id = store->BeginRun({"process", SoftwareVersion(), OptionsJson(po)});
+  const ProcessSummary s = ProcessRecord(record, *store, run_id, po);
+  store->FinishRun(run_id, RunStatus::kFinished);
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+
+  std::printf("\n== speed (%s, %d frames, jobs %d) ==\n", preset.c_str(), s.processed, jobs);
+  std::printf("%-24s %9s\n", "stage", "mean s");
+  for (const StageTiming& t : s.mean_timings) std::printf("%-24s %9.3f\n", t.stage.c_str(), t.seconds);
+  std::printf("%-24s %9.3f\n", "wall per frame", s.seconds / std::max(1, s.processed));
+  std::printf("%-24s %9.0f MiB\n", "peak RSS", usage.ru_maxrss / 1024.);
+  for (const auto& [frame, reason] : s.failures) std::printf("FAILED frame %d: %s\n", frame, reason.c_str());
+
+  std::vector<FrameTime> times;
+  for (const FrameRow& f : store->Frames()) times.push_back({f.frame, f.timestamp_s});
+  const auto truth = ReadDiameterCsv(truth_dir / "diameters.csv");
+  const auto ms = store->Measurements();
+  std::printf("\n== accuracy against the simulator's truth (calibration: %s) ==\n",
+              calibration.c_str());
+  std::fputs(FormatMetricsTable(CompareWithReference(ms, times, truth)).c_str(), stdout);
+  const auto pooled = PoolMetrics(ms, times, truth);
+  std::fputs(FormatMetricsTable(pooled).c_str(), stdout);
+
+  const sim::SimRig rig(config);
+  std::printf("\n%-6s %18s %18s %9s\n", "frame", "true shift x,z", "estimated x,z", "error");
+  double worst_shift = 0.;
+  bool any_shift = false;
+  for (const FrameRow& f : store->Frames()) {
+    const auto st = store->FrameStagger(f.frame);
+    if (!st) continue;
+    const Eigen::Vector3d t = rig.ShiftAt(f.frame, rig.rig().cameras[rig.rig().pairs[1].left].id);
+    const double err = std::hypot(st->px_mm - t.x(), st->pz_mm - t.z());
+    if (t.norm() > 0) {
+      any_shift = true;
+      worst_shift = std::max(worst_shift, err);
+    }
+    std::printf("%-6d %8.3f,%8.3f  %8.3f,%8.3f  %9.3f\n", f.frame, t.x(), t.z(), st->px_mm,
+                st->pz_mm, err);
+  }
+
+  bool ok = s.failures.empty();
+  double mae_c = -1, max_c = -1, mae_u = -1;
+  for (const SectionMetrics& m : pooled) {
+    if (m.method == Method::kCorrected && m.estimator == Estimator::kMesh) {
+      mae_c = m.mae_mm;
+      max_c = m.max_abs_mm;
+    }
+    if (m.method == Method::kUncorrected && m.estimator == Estimator::kFit) mae_u = m.mae_mm;
+  }
+  std::printf("\nbars: corrected MAE %.3f (<= 0.3) %s, max %.3f (<= 1.0) %s", mae_c,
+              mae_c <= 0.3 ? "met" : "NOT MET", max_c, max_c <= 1.0 ? "met" : "NOT MET");
+  ok = ok && mae_c >= 0 && mae_c <= 0.3 && max_c <= 1.0;
+  if (any_shift) {
+    const bool ratio = mae_u >= 5. * mae_c;
+    std::printf(", uncorrected/corrected MAE %.1fx (>= 5) %s, worst shift error %.3f (<= 0.3) %s",
+                mae_u / mae_c, ratio ? "met" : "NOT MET", worst_shift,
+                worst_shift <= 0.3 ? "met" : "NOT MET");
+    ok = ok && ratio && worst_shift <= 0.3;
+  }
+  std::printf("\n");
+  return check && !ok ? 1 : 0;
+}
