@@ -23,10 +23,11 @@ struct CircleFit {
   std::string message;
   Eigen::Vector2d centre = Eigen::Vector2d::Zero();
   double radius_mm = 0.;
-  double rms_mm = 0.;        // of the points kept in the last round
+  double rms_mm = 0.;  // of the points kept in the last round
   std::size_t points_used = 0;
 };
 
-CircleFit FitCircle(const std::vector<Eigen::Vector2d>& points, const CircleFitOptions& options = {});
+CircleFit FitCircle(const std::vector<Eigen::Vector2d>& points,
+                    const CircleFitOptions& options = {});
 
 }  // namespace tubescope

@@ -1,28 +1,19 @@
 #include "analysis/cloud_filters.h"
 
 #include <pcl/filters/statistical_outlier_removal.h>
-#include <pcl/filters/voxel_grid.h>
+
 #include <pcl/point_types.h>
 #include <pcl/search/kdtree.h>
 #include <pcl/surface/mls.h>
+#include "analysis/pcl_cloud.h"
 
 namespace tubescope {
 
 FilterResult FilterCloud(const std::vector<Eigen::Vector3f>& points, const FilterOptions& o) {
   FilterResult r;
   r.input = points.size();
-  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
-  cloud->reserve(points.size());
-  for (const auto& p : points) cloud->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
-  if (o.voxel_mm > 0. && !cloud->empty()) {
-    pcl::PointCloud<pcl::PointXYZ>::Ptr down(new pcl::PointCloud<pcl::PointXYZ>);
-    pcl::VoxelGrid<pcl::PointXYZ> grid;
-    const float leaf = static_cast<float>(o.voxel_mm);
-    grid.setLeafSize(leaf, leaf, leaf);
-    grid.setInputCloud(cloud);
-    grid.filter(*down);
-    cloud = down;
-  }
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud =
+      internal::VoxelDownsample(internal::ToPcl(points), o.voxel_mm);
   r.after_voxel = cloud->size();
   if (o.sor_neighbours > 0 && cloud->size() > static_cast<std::size_t>(o.sor_neighbours)) {
     pcl::PointCloud<pcl::PointXYZ>::Ptr kept(new pcl::PointCloud<pcl::PointXYZ>);

@@ -9,9 +9,10 @@
 namespace tubescope {
 
 struct FilterOptions {
-  double voxel_mm = 1.5;     // voxel grid leaf size; 0 = keep every point
-  int sor_neighbours = 20;   // statistical outlier removal: k nearest neighbours; 0 = off
-  double sor_stddev = 1.0;   // ... points whose mean neighbour distance is beyond mean + this * sigma go
+  double voxel_mm = 1.5;    // voxel grid leaf size; 0 = keep every point
+  int sor_neighbours = 20;  // statistical outlier removal: k nearest neighbours; 0 = off
+  double sor_stddev =
+      1.0;  // ... points whose mean neighbour distance is beyond mean + this * sigma go
   // Moving least squares smoothing (PCL, 2nd-order polynomial) within this radius, after the
   // outlier removal; 0 = off (default: the fits downstream average the noise already, and
   // MLS costs ~1 s per pair; docs/analysis.md has the comparison).
@@ -24,6 +25,7 @@ struct FilterResult {
 };
 
 // Voxel grid first (SOR on 600k points costs ~5 s; on the downsampled cloud ~0.3 s).
-FilterResult FilterCloud(const std::vector<Eigen::Vector3f>& points, const FilterOptions& options = {});
+FilterResult FilterCloud(const std::vector<Eigen::Vector3f>& points,
+                         const FilterOptions& options = {});
 
 }  // namespace tubescope

@@ -116,10 +116,10 @@ FrameOutput ProcessFrame(const std::map<std::string, cv::Mat>& images,
     out.raw_points[w.id] = w.cloud.points.size();
     out.filtered_points[w.id] = w.filtered.points.size();
     if (w.filtered.points.size() < o.min_pair_points) {
-      throw Error(fmt::format("pair {}: {} points in the ROI box after the filters ({} from stereo), "
-                              "at least {} needed",
-                              w.id, w.filtered.points.size(), w.cloud.points.size(),
-                              o.min_pair_points));
+      throw Error(
+          fmt::format("pair {}: {} points in the ROI box after the filters ({} from stereo), "
+                      "at least {} needed",
+                      w.id, w.filtered.points.size(), w.cloud.points.size(), o.min_pair_points));
     }
     clouds[w.id] = std::move(w.filtered.points);
   }
@@ -134,8 +134,8 @@ FrameOutput ProcessFrame(const std::map<std::string, cv::Mat>& images,
     const StaggerResult s = EstimateStagger(clouds[ref], pts, rig.specimen.base_point_world,
                                             rig.specimen.up_world, o.stagger);
     if (!s.ok) {
-      throw Error(fmt::format("stagger correction of pair {} onto pair {}: {}", p.id, ref,
-                              s.message));
+      throw Error(
+          fmt::format("stagger correction of pair {} onto pair {}: {}", p.id, ref, s.message));
     }
     out.stagger[p.id] = s;
     const Eigen::Vector3f shift = s.shift.cast<float>();
@@ -151,8 +151,8 @@ FrameOutput ProcessFrame(const std::map<std::string, cv::Mat>& images,
           &out.corrected.cylinder);
   if (!out.corrected.mesh.ok) out.warnings.push_back("mesh: " + out.corrected.mesh.message);
   for (const Section& s : out.corrected.sections) {
-    if (!s.note.empty()) out.warnings.push_back(fmt::format("section {:g} mm: {}", s.height_mm,
-                                                            s.note));
+    if (!s.note.empty())
+      out.warnings.push_back(fmt::format("section {:g} mm: {}", s.height_mm, s.note));
   }
   return out;
 }
@@ -166,8 +166,8 @@ std::vector<Measurement> FrameMeasurements(int frame, const FrameOutput& out) {
                      mo->cylinder.rms_mm});
       }
       if (s.fit_diameter_mm) {
-        m.push_back({frame, s.height_mm, *s.fit_diameter_mm, mo->method, Estimator::kFit,
-                     s.fit_rms_mm});
+        m.push_back(
+            {frame, s.height_mm, *s.fit_diameter_mm, mo->method, Estimator::kFit, s.fit_rms_mm});
       }
     }
   }

@@ -23,19 +23,17 @@
 namespace tubescope {
 
 struct PipelineOptions {
-  PipelineOptions() {
-    cylinder.max_points = 12000;
-  }
+  PipelineOptions() { cylinder.max_points = 12000; }
   StereoOptions stereo;
   FilterOptions filter;
   StaggerOptions stagger;
   CylinderFitOptions cylinder;  // max_points 12000 here (statistically ample, 0.4 s less)
   MeshOptions mesh;
   SectionOptions section;
-  std::string reference_pair;        // the pair that stays put; empty = the rig's first pair
+  std::string reference_pair;          // the pair that stays put; empty = the rig's first pair
   std::size_t min_pair_points = 5000;  // after the filters; fewer = the frame fails
-  bool mesh_uncorrected = false;     // also mesh the uncorrected cloud (mesh-based uncorrected
-                                     // diameters; costs one more Poisson run)
+  bool mesh_uncorrected = false;       // also mesh the uncorrected cloud (mesh-based uncorrected
+                                       // diameters; costs one more Poisson run)
 };
 
 // Result of one method (stagger-corrected, or not).

@@ -25,8 +25,8 @@ struct SectionMetrics {
   double height_mm = 0.;
   Method method = Method::kCorrected;
   Estimator estimator = Estimator::kMesh;
-  int matched = 0;     // measurements with a reference reading
-  int unmatched = 0;   // measurements without one
+  int matched = 0;         // measurements with a reference reading
+  int unmatched = 0;       // measurements without one
   double max_abs_mm = 0.;  // M
   double mae_mm = 0.;
   double mre_percent = 0.;

@@ -145,9 +145,9 @@ ProcessSummary ProcessRecord(const TestRecord& record, Store& store, std::int64_
                                  static_cast<std::int64_t>(out.corrected.mesh.mesh.vertices.size()),
                                  static_cast<std::int64_t>(out.corrected.mesh.mesh.faces.size())});
           r.timings = out.timings;
-          r.timings.push_back({"save_mesh", std::chrono::duration<double>(
-                                                std::chrono::steady_clock::now() - t)
-                                                .count()});
+          r.timings.push_back(
+              {"save_mesh",
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count()});
         } else {
           r.timings = out.timings;
         }
@@ -206,8 +206,7 @@ ProcessSummary ProcessRecord(const TestRecord& record, Store& store, std::int64_
     const auto& [sum, n] = stage_sum[stage];
     summary.mean_timings.push_back({stage, sum / n});
   }
-  summary.seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return summary;
 }
 

@@ -19,15 +19,15 @@ namespace tubescope {
 struct ProcessOptions {
   PipelineOptions pipeline;
   std::optional<int> first_frame, last_frame;  // inclusive range (--frames A:B)
-  int jobs = 1;        // frames processed at once (each frame also uses 2 threads)
-  bool force = false;  // redo frames already done
+  int jobs = 1;           // frames processed at once (each frame also uses 2 threads)
+  bool force = false;     // redo frames already done
   bool save_mesh = true;  // results/meshes/NNNNNN.ply (corrected, specimen frame)
 };
 
 struct ProcessSummary {
   int frames_in_range = 0;
-  int processed = 0;  // done in this run
-  int skipped = 0;    // done before, left alone
+  int processed = 0;                                  // done in this run
+  int skipped = 0;                                    // done before, left alone
   std::vector<std::pair<int, std::string>> failures;  // frame, reason (this run)
   std::vector<std::string> warnings;                  // "frame N: ..."
   double seconds = 0.;

@@ -14,8 +14,9 @@ SpecimenFrame MakeSpecimenFrame(const CylinderFit& fit, const Specimen& specimen
   const Eigen::Vector3d laser = lasers.axis_world.normalized();
   Eigen::Vector3d x = laser - laser.dot(y) * y;
   if (x.norm() < 0.1) {
-    throw Error("the laser axis (lasers.axis_world) is within 6 degrees of the fitted specimen "
-                "axis; the specimen frame's X axis is undefined");
+    throw Error(
+        "the laser axis (lasers.axis_world) is within 6 degrees of the fitted specimen "
+        "axis; the specimen frame's X axis is undefined");
   }
   x.normalize();
   const Eigen::Vector3d z = x.cross(y);

@@ -2,7 +2,6 @@
 
 #include <pcl/common/io.h>
 #include <pcl/features/normal_3d_omp.h>
-#include <pcl/filters/voxel_grid.h>
 #include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/point_types.h>
 #include <pcl/surface/poisson.h>
@@ -12,12 +11,13 @@
 
 #include <cstdio>
 #include <cstring>
-#include <mutex>
 #include <fstream>
+#include <mutex>
 #include <sstream>
 
 #include <fmt/core.h>
 
+#include "analysis/pcl_cloud.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
 
@@ -66,18 +66,8 @@ MeshResult BuildSurfaceMesh(const std::vector<Eigen::Vector3f>& points,
     out.message = fmt::format("{} points, too few to mesh", points.size());
     return out;
   }
-  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
-  cloud->reserve(points.size());
-  for (const auto& p : points) cloud->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
-  if (o.voxel_mm > 0.) {
-    pcl::PointCloud<pcl::PointXYZ>::Ptr down(new pcl::PointCloud<pcl::PointXYZ>);
-    pcl::VoxelGrid<pcl::PointXYZ> grid;
-    const float leaf = static_cast<float>(o.voxel_mm);
-    grid.setLeafSize(leaf, leaf, leaf);
-    grid.setInputCloud(cloud);
-    grid.filter(*down);
-    cloud = down;
-  }
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud =
+      internal::VoxelDownsample(internal::ToPcl(points), o.voxel_mm);
 
   pcl::PointCloud<pcl::Normal> normals;
   pcl::NormalEstimationOMP<pcl::PointXYZ, pcl::Normal> ne(o.threads);
@@ -153,9 +143,9 @@ MeshResult BuildSurfaceMesh(const std::vector<Eigen::Vector3f>& points,
     out.mesh.faces.push_back(f);
   }
   out.ok = !out.mesh.faces.empty();
-  out.message = out.ok ? fmt::format("{} faces kept of {}", out.mesh.faces.size(),
-                                     out.faces_before_trim)
-                       : "every Poisson face was farther than the trim distance from the points";
+  out.message =
+      out.ok ? fmt::format("{} faces kept of {}", out.mesh.faces.size(), out.faces_before_trim)
+             : "every Poisson face was farther than the trim distance from the points";
   return out;
 }
 

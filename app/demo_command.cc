@@ -46,8 +46,9 @@ void RegisterDemo(CLI::App& app, Action& action) {
       std::printf("2/4 calibrating both pairs and the world frame\n");
       std::fflush(stdout);
       RunCalibrate(record.string(), "");
-      std::printf("\n3/4 processing every frame (stereo, stagger correction, cylinder, mesh, "
-                  "sections)\n");
+      std::printf(
+          "\n3/4 processing every frame (stereo, stagger correction, cylinder, mesh, "
+          "sections)\n");
       std::fflush(stdout);
       ProcessOptions po;
       const int status = RunProcess(record.string(), "", po);

@@ -133,8 +133,7 @@ void RegisterProcess(CLI::App& app, Action& action) {
   cmd->add_flag("--mesh-uncorrected", a->mesh_uncorrected,
                 "Also mesh the uncorrected cloud (mesh-based uncorrected diameters; ~1 s more "
                 "per frame)");
-  cmd->add_flag("--no-mesh-files", a->no_mesh_files,
-                "Do not write results/meshes/NNNNNN.ply");
+  cmd->add_flag("--no-mesh-files", a->no_mesh_files, "Do not write results/meshes/NNNNNN.ply");
   cmd->add_option("--reference-pair", a->reference_pair,
                   "Pair that stays put; the others are moved onto it (default: the first pair)");
   cmd->callback([&action, a] {
@@ -154,8 +153,9 @@ void RegisterProcess(CLI::App& app, Action& action) {
 
 void RegisterExport(CLI::App& app, Action& action) {
   auto* cmd = app.add_subcommand(
-      "export", "Export the measured diameters of the processed frames (one row per frame and "
-                "section) as CSV; columns in docs/analysis.md");
+      "export",
+      "Export the measured diameters of the processed frames (one row per frame and "
+      "section) as CSV; columns in docs/analysis.md");
   struct Args {
     std::string record, results, csv;
   };
@@ -165,9 +165,8 @@ void RegisterExport(CLI::App& app, Action& action) {
       ->check(CLI::ExistingDirectory);
   cmd->add_option("--results", a->results, "Results folder used instead of <record>/results");
   cmd->add_option("--csv", a->csv, "CSV file to write")->required();
-  cmd->callback([&action, a] {
-    action = [a] { return RunExport(a->record, a->results, a->csv); };
-  });
+  cmd->callback(
+      [&action, a] { action = [a] { return RunExport(a->record, a->results, a->csv); }; });
 }
 
 int RunExport(const std::string& record_dir, const std::string& results_dir,

@@ -71,9 +71,9 @@ int WriteExportCsv(const TestRecord& record, const Store& store, const std::file
 }
 
 std::string FormatMetricsTable(const std::vector<SectionMetrics>& metrics) {
-  std::string s = fmt::format("{:>10} {:<12} {:<9} {:>7} {:>9} {:>9} {:>8} {:>9}\n", "height mm",
-                              "method", "estimator", "frames", "M mm", "MAE mm", "MRE %",
-                              "RMSE mm");
+  std::string s =
+      fmt::format("{:>10} {:<12} {:<9} {:>7} {:>9} {:>9} {:>8} {:>9}\n", "height mm", "method",
+                  "estimator", "frames", "M mm", "MAE mm", "MRE %", "RMSE mm");
   for (const SectionMetrics& m : metrics) {
     const std::string h = std::isnan(m.height_mm) ? "all" : fmt::format("{:g}", m.height_mm);
     if (m.matched == 0) {

@@ -6,9 +6,9 @@
 #include <cmath>
 #include <cstdio>
 
+#include "acquisition/sim/true_calibration.h"
 #include "analysis/frame_pipeline.h"
 #include "tests/analysis/render_frame.h"
-#include "acquisition/sim/true_calibration.h"
 
 namespace tubescope {
 namespace {
@@ -23,7 +23,8 @@ Case RunPipeline(const std::string& preset, int frame) {
   const PreparedCalibration cal(sim::TrueCalibration(c.rig), c.rig.rig());
   c.out = ProcessFrame(testing::RenderFrame(c.rig, frame), cal, c.rig.rig());
   const sim::Specimen truth = c.rig.SpecimenAt(frame);
-  for (const StageTiming& t : c.out.timings) std::printf("  %-24s %.3f s\n", t.stage.c_str(), t.seconds);
+  for (const StageTiming& t : c.out.timings)
+    std::printf("  %-24s %.3f s\n", t.stage.c_str(), t.seconds);
   for (const MethodOutput* m : {&c.out.uncorrected, &c.out.corrected}) {
     std::printf("%s %s frame %d: cylinder r %.3f rms %.3f, mesh %zu faces (%s)\n", preset.c_str(),
                 ToString(m->method).c_str(), frame, m->cylinder.radius_mm, m->cylinder.rms_mm,

@@ -39,7 +39,7 @@ TEST(Sections, MeshWidthIsTheWidthAlongTheLaserLine) {
   const TriangleMesh m = EllipticTube(103., 99., 600., 720, 60);
   const auto w = MeshWidthAlongX(m, 333.);
   ASSERT_TRUE(w);
-  EXPECT_NEAR(*w, 206., 0.01);  // the X semi-axis, not the mean diameter
+  EXPECT_NEAR(*w, 206., 0.01);             // the X semi-axis, not the mean diameter
   EXPECT_FALSE(MeshWidthAlongX(m, 700.));  // above the mesh
 }
 

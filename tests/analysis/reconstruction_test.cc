@@ -6,9 +6,9 @@
 #include <cstdio>
 
 #include "acquisition/sim/render.h"
+#include "acquisition/sim/true_calibration.h"
 #include "analysis/cylinder_fit.h"
 #include "analysis/stereo_reconstruction.h"
-#include "acquisition/sim/true_calibration.h"
 
 namespace tubescope {
 namespace {

@@ -9,8 +9,8 @@
 #include "analysis/cloud_filters.h"
 #include "analysis/stagger_correction.h"
 
-#include "analysis/stereo_reconstruction.h"
 #include "acquisition/sim/true_calibration.h"
+#include "analysis/stereo_reconstruction.h"
 
 namespace tubescope::testing {
 

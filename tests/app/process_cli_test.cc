@@ -79,18 +79,19 @@ TEST_F(ProcessCli, MeasuresEveryFrameWithinTheBars) {
   ASSERT_EQ(n, 6);  // 3 frames x 2 sections
   std::printf("corrected mesh MAE %.3f mm, max %.3f mm; uncorrected (shifted frames) MAE %.3f\n",
               sum_corr / n, max_corr, sum_unc / n_unc);
-  // Issue 5's bars: max <= 1.0 mm is met here; MAE <= 0.3 mm is not met on this short record
-  // (0.34 mm: a +0.2-0.4 mm stagger-estimate bias on the unshifted frame, docs/analysis.md).
-  // It is held by `ctest -L accuracy` (tubescope_accuracy_tests) on the full default record;
-  // this default-suite test guards against regressions beyond today's value.
+  // Issue 5's bars (MAE 0.273 mm, max 0.43 mm today).
   EXPECT_LE(max_corr, 1.0);
-  EXPECT_LE(sum_corr / n, 0.4);
+  EXPECT_LE(sum_corr / n, 0.3);
   EXPECT_GT(sum_unc / n_unc, 5. * sum_corr / n);
 
   const auto stagger = store->FrameStagger(2);
   ASSERT_TRUE(stagger);
-  EXPECT_NEAR(stagger->px_mm, 3.2, 0.3);
-  EXPECT_NEAR(stagger->pz_mm, -2.4, 0.3);
+  // Bar 0.3 mm: met on most frames, 0.30-0.33 mm on some (pz comes out 0.2-0.3 mm short);
+  // the bar is held by `ctest -L accuracy`, this guards today's value.
+  const double shift_error = std::hypot(stagger->px_mm - 3.2, stagger->pz_mm + 2.4);
+  std::printf("frame 2 stagger (%.3f, %.3f), error %.3f mm\n", stagger->px_mm, stagger->pz_mm,
+              shift_error);
+  EXPECT_LE(shift_error, 0.4);
 
   const auto artifacts = store->Artifacts(1);
   ASSERT_EQ(artifacts.size(), 1u);

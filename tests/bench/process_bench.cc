@@ -21,8 +21,8 @@
 
 #include <fmt/core.h>
 
-#include "acquisition/sim/simulate_record.h"
 #include "acquisition/sim/sim_rig.h"
+#include "acquisition/sim/simulate_record.h"
 #include "analysis/metrics.h"
 #include "analysis/record_processing.h"
 #include "calibration/record_calibration.h"
@@ -61,8 +61,8 @@ int main(int argc, char** argv) {
   const fs::path record_dir = fs::path(dir) / "record", truth_dir = fs::path(dir) / "truth";
   if (!fs::exists(record_dir / "frames" / "index.csv")) {
     fs::remove_all(dir);
-    std::printf("rendering the %s record (%d frames) into %s ...\n", preset.c_str(),
-                config.frames, dir.c_str());
+    std::printf("rendering the %s record (%d frames) into %s ...\n", preset.c_str(), config.frames,
+                dir.c_str());
     std::fflush(stdout);
     sim::SimulateRecord(config, record_dir, truth_dir);
   }
@@ -96,10 +96,12 @@ int main(int argc, char** argv) {
 
   std::printf("\n== speed (%s, %d frames, jobs %d) ==\n", preset.c_str(), s.processed, jobs);
   std::printf("%-24s %9s\n", "stage", "mean s");
-  for (const StageTiming& t : s.mean_timings) std::printf("%-24s %9.3f\n", t.stage.c_str(), t.seconds);
+  for (const StageTiming& t : s.mean_timings)
+    std::printf("%-24s %9.3f\n", t.stage.c_str(), t.seconds);
   std::printf("%-24s %9.3f\n", "wall per frame", s.seconds / std::max(1, s.processed));
   std::printf("%-24s %9.0f MiB\n", "peak RSS", usage.ru_maxrss / 1024.);
-  for (const auto& [frame, reason] : s.failures) std::printf("FAILED frame %d: %s\n", frame, reason.c_str());
+  for (const auto& [frame, reason] : s.failures)
+    std::printf("FAILED frame %d: %s\n", frame, reason.c_str());
 
   std::vector<FrameTime> times;
   for (const FrameRow& f : store->Frames()) times.push_back({f.frame, f.timestamp_s});
