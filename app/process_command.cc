@@ -116,7 +116,7 @@ void RegisterProcess(CLI::App& app, Action& action) {
       "(tubescope calibrate). Details: docs/analysis.md");
   struct Args {
     std::string record, results, frames;
-    int jobs = 1;
+    int jobs = 2;
     bool force = false, mesh_uncorrected = false, no_mesh_files = false;
     std::string reference_pair;
   };
