@@ -19,7 +19,7 @@ namespace tubescope {
 struct ProcessOptions {
   PipelineOptions pipeline;
   std::optional<int> first_frame, last_frame;  // inclusive range (--frames A:B)
-  int jobs = 1;           // frames processed at once (each frame also uses 2 threads)
+  int jobs = 2;           // frames at once (each frame also uses 2 threads); 2 measured best
   bool force = false;     // redo frames already done
   bool save_mesh = true;  // results/meshes/NNNNNN.ply (corrected, specimen frame)
 };
