@@ -130,6 +130,18 @@ ProcessSummary ProcessRecord(const TestRecord& record, Store& store, std::int64_
         r.frame = e.frame;
         r.run_id = run_id;
         r.measurements = FrameMeasurements(e.frame, out);
+        for (const MethodOutput* mo : {&out.corrected, &out.uncorrected}) {
+          CylinderRow c;
+          c.method = mo->method;
+          for (int k = 0; k < 3; ++k) {
+            c.axis[k] = mo->frame.y_world[k];
+            c.origin[k] = mo->frame.origin_world[k];
+          }
+          c.radius_mm = mo->cylinder.radius_mm;
+          c.rms_mm = mo->cylinder.rms_mm;
+          c.points = static_cast<std::int64_t>(mo->cylinder.points_used);
+          r.cylinders.push_back(c);
+        }
         if (!out.stagger.empty()) {
           const StaggerResult& s = out.stagger.begin()->second;
           r.stagger = Stagger{s.shift.x(), s.shift.z(), s.rms_mm, s.slices_used};

@@ -243,6 +243,9 @@ struct Store::Impl {
       Statement(db, name, "DELETE FROM artifacts WHERE frame = ?").Bind(1, frame).Run();
       Statement(db, name, "DELETE FROM stagger WHERE frame = ?").Bind(1, frame).Run();
     }
+    if (version >= 3) {
+      Statement(db, name, "DELETE FROM cylinders WHERE frame = ?").Bind(1, frame).Run();
+    }
   }
 
   void SetFrameStatus(int frame, FrameStatus status, std::optional<std::int64_t> run_id,
@@ -531,6 +534,24 @@ void Store::CommitFrame(const FrameResult& result) {
           .Bind(5, result.stagger->slices)
           .Run();
     }
+    for (const CylinderRow& c : result.cylinders) {
+      Statement(db, name,
+                "INSERT INTO cylinders (frame, method, axis_x, axis_y, axis_z, origin_x, "
+                "origin_y, origin_z, radius_mm, rms_mm, points) "
+                "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)")
+          .Bind(1, result.frame)
+          .Bind(2, ToString(c.method))
+          .Bind(3, c.axis[0])
+          .Bind(4, c.axis[1])
+          .Bind(5, c.axis[2])
+          .Bind(6, c.origin[0])
+          .Bind(7, c.origin[1])
+          .Bind(8, c.origin[2])
+          .Bind(9, c.radius_mm)
+          .Bind(10, c.rms_mm)
+          .Bind(11, c.points)
+          .Run();
+    }
     Statement t(db, name,
                 "INSERT INTO stage_timings (run_id, frame, stage, seconds) VALUES (?, ?, ?, ?)");
     for (const StageTiming& x : result.timings) {
@@ -592,6 +613,27 @@ std::optional<Stagger> Store::FrameStagger(int frame) const {
   st.Bind(1, frame);
   if (!st.Step()) return std::nullopt;
   return Stagger{st.Real(0), st.Real(1), st.OptReal(2), static_cast<int>(st.Int(3))};
+}
+
+std::vector<CylinderRow> Store::Cylinders(int frame) const {
+  Statement st(impl_->db, impl_->name,
+               "SELECT method, axis_x, axis_y, axis_z, origin_x, origin_y, origin_z, radius_mm, "
+               "rms_mm, points FROM cylinders WHERE frame = ? ORDER BY method");
+  st.Bind(1, frame);
+  std::vector<CylinderRow> out;
+  while (st.Step()) {
+    CylinderRow c;
+    c.method = st.Text(0) == "corrected" ? Method::kCorrected : Method::kUncorrected;
+    for (int k = 0; k < 3; ++k) {
+      c.axis[k] = st.Real(1 + k);
+      c.origin[k] = st.Real(4 + k);
+    }
+    c.radius_mm = st.Real(7);
+    c.rms_mm = st.Real(8);
+    c.points = st.Int(9);
+    out.push_back(c);
+  }
+  return out;
 }
 
 std::int64_t Store::AddCalibration(const CalibrationRow& row) {

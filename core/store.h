@@ -76,6 +76,17 @@ struct Stagger {
   int slices = 0;
 };
 
+// The fitted cylinder of a frame (world frame): unit axis from base to top, the specimen
+// frame's origin (axis point on the base plane), radius. Schema v3.
+struct CylinderRow {
+  Method method = Method::kCorrected;
+  double axis[3] = {0., 1., 0.};
+  double origin[3] = {0., 0., 0.};
+  double radius_mm = 0.;
+  double rms_mm = 0.;
+  std::int64_t points = 0;
+};
+
 struct StageTiming {
   std::string stage;
   double seconds = 0.;
@@ -89,6 +100,7 @@ struct FrameResult {
   std::vector<Artifact> artifacts;
   std::optional<Stagger> stagger;
   std::vector<StageTiming> timings;
+  std::vector<CylinderRow> cylinders;  // schema v3
 };
 
 struct CalibrationRow {
@@ -166,6 +178,7 @@ class Store {
   std::vector<Measurement> Measurements(std::optional<int> frame = std::nullopt) const;
   std::vector<Artifact> Artifacts(int frame) const;
   std::optional<Stagger> FrameStagger(int frame) const;
+  std::vector<CylinderRow> Cylinders(int frame) const;
 
   // Calibrations.
   std::int64_t AddCalibration(const CalibrationRow& row);

@@ -78,6 +78,18 @@ CREATE TABLE stagger (
   slices       INTEGER NOT NULL DEFAULT 0
 );
 )SQL"},
+      {3, "per-frame cylinder fits and specimen frames (corrected and uncorrected)", R"SQL(
+CREATE TABLE cylinders (
+  frame       INTEGER NOT NULL REFERENCES frames(frame) ON DELETE CASCADE,
+  method      TEXT NOT NULL CHECK (method IN ('uncorrected', 'corrected')),
+  axis_x REAL NOT NULL, axis_y REAL NOT NULL, axis_z REAL NOT NULL,
+  origin_x REAL NOT NULL, origin_y REAL NOT NULL, origin_z REAL NOT NULL,
+  radius_mm   REAL NOT NULL,
+  rms_mm      REAL NOT NULL,
+  points      INTEGER NOT NULL DEFAULT 0,
+  PRIMARY KEY (frame, method)
+);
+)SQL"},
   };
   return migrations;
 }

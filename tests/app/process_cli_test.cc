@@ -93,6 +93,12 @@ TEST_F(ProcessCli, MeasuresEveryFrameWithinTheBars) {
               shift_error);
   EXPECT_LE(shift_error, 0.4);
 
+  const auto cylinders = store->Cylinders(2);
+  ASSERT_EQ(cylinders.size(), 2u);  // corrected and uncorrected
+  for (const CylinderRow& c : cylinders) {
+    EXPECT_NEAR(c.axis[1], -1., 1e-3);  // world up is -y
+    EXPECT_NEAR(c.radius_mm, 101.65, c.method == Method::kCorrected ? 0.6 : 2.5);
+  }
   const auto artifacts = store->Artifacts(1);
   ASSERT_EQ(artifacts.size(), 1u);
   const TriangleMesh mesh = LoadPly(rec / "results" / artifacts[0].path);
