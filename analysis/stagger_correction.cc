@@ -9,23 +9,33 @@
 namespace tubescope {
 namespace {
 
-// Distance of a slice point (2D, horizontal plane) from its slice's circle, minus the radius;
-// pair B's points are moved by the shared shift first.
+// Distance of a slice point (2D, horizontal plane) from its slice's section, minus the
+// section's radius at that angle; pair B's points are moved by the shared shift first. The
+// section is a circle (centre circle[0..1], radius circle[2]) plus, when `oval`, the second
+// harmonic circle[3] cos 2t + circle[4] sin 2t: a loaded tube ovalizes, and fitting an oval
+// section with a circle biases the shift because each pair sees a different part of it.
 struct SliceResidual {
-  SliceResidual(double x, double z, bool moved) : x_(x), z_(z), moved_(moved) {}
+  SliceResidual(double x, double z, bool moved, bool oval)
+      : x_(x), z_(z), moved_(moved), oval_(oval) {}
   template <typename T>
-  bool operator()(const T* circle, const T* shift, T* r) const {
+  bool operator()(const T* circle, const T* oval, const T* shift, T* r) const {
     T x = T(x_), z = T(z_);
     if (moved_) {
       x += shift[0];
       z += shift[1];
     }
     const T dx = x - circle[0], dz = z - circle[1];
-    r[0] = sqrt(dx * dx + dz * dz + T(1e-18)) - circle[2];
+    const T rho2 = dx * dx + dz * dz + T(1e-18);
+    T radius = circle[2];
+    if (oval_) {
+      // cos 2t = (dx^2 - dz^2) / rho^2, sin 2t = 2 dx dz / rho^2.
+      radius += (oval[0] * (dx * dx - dz * dz) + oval[1] * T(2.) * dx * dz) / rho2;
+    }
+    r[0] = sqrt(rho2) - radius;
     return true;
   }
   double x_, z_;
-  bool moved_;
+  bool moved_, oval_;
 };
 
 }  // namespace
@@ -45,6 +55,7 @@ StaggerResult EstimateStagger(const std::vector<Eigen::Vector3f>& pair_a,
     std::vector<Eigen::Vector2d> a, b;
     double circle[3];
   };
+  double oval[2] = {0., 0.};  // shared by all slices
   std::vector<Slice> slices(n);
   for (int i = 0; i < n; ++i) {
     slices[i].h = n == 1 ? o.from_height_mm
@@ -107,8 +118,9 @@ StaggerResult EstimateStagger(const std::vector<Eigen::Vector3f>& pair_a,
     return out;
   }
   auto residual = [&](const Slice& s, const Eigen::Vector2d& p, bool moved) {
-    const double x = p.x() + (moved ? shift[0] : 0.), z = p.y() + (moved ? shift[1] : 0.);
-    return std::hypot(x - s.circle[0], z - s.circle[1]) - s.circle[2];
+    double r = 0.;
+    SliceResidual(p.x(), p.y(), moved, o.ovalization)(s.circle, oval, shift, &r);
+    return r;
   };
   // Rounds: fit, then leave out points far from their circle (stereo streaks at the
   // silhouettes sit on one side of each pair's arc and would bias the shift), fit again.
@@ -123,12 +135,14 @@ StaggerResult EstimateStagger(const std::vector<Eigen::Vector3f>& pair_a,
         const std::size_t step = std::max<std::size_t>(1, set.size() / 3000);
         for (std::size_t i = 0; i < set.size(); i += step) {
           if (std::abs(residual(s, set[i], k == 1)) > limit) continue;
-          problem.AddResidualBlock(new ceres::AutoDiffCostFunction<SliceResidual, 1, 3, 2>(
-                                       new SliceResidual(set[i].x(), set[i].y(), k == 1)),
-                                   new ceres::HuberLoss(o.huber_mm), s.circle, shift);
+          problem.AddResidualBlock(
+              new ceres::AutoDiffCostFunction<SliceResidual, 1, 3, 2, 2>(
+                  new SliceResidual(set[i].x(), set[i].y(), k == 1, o.ovalization)),
+              new ceres::HuberLoss(o.huber_mm), s.circle, oval, shift);
         }
       }
     }
+    if (!o.ovalization && problem.HasParameterBlock(oval)) problem.SetParameterBlockConstant(oval);
     ceres::Solver::Options so;
     so.linear_solver_type = ceres::SPARSE_SCHUR;
     so.max_num_iterations = 100;

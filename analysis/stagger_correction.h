@@ -23,6 +23,10 @@ struct StaggerOptions {
   // is biased.
   double max_arc_angle_deg = 180.;  // 180 = whole arc (55 was tried: no better, docs)
   int min_points_per_pair = 200;    // a slice needs this many points from each pair
+  // Each slice's section is a circle plus a cos/sin 2t term (ovalization of the loaded tube);
+  // false = plain circles (paper 002). With ovalization 0.4 mm the circles bias the shift by
+  // 0.35-0.5 mm even on exact points (docs/analysis.md).
+  bool ovalization = true;
 };
 
 struct StaggerResult {

@@ -2,9 +2,3 @@ tubescope_test(tubescope_analysis_tests
   SOURCES reconstruction_test.cc mug_test.cc stagger_test.cc cloud_filters_test.cc
     frame_pipeline_test.cc measurement_test.cc
   DEPS tubescope::analysis tubescope::acquisition opencv_calib3d)
-
-# Tests that hold an issue's accuracy bar not met yet: `ctest -L accuracy` only.
-tubescope_test(tubescope_analysis_accuracy_tests
-  SOURCES stagger_accuracy_test.cc
-  DEPS tubescope::analysis tubescope::acquisition opencv_calib3d
-  LABELS accuracy)

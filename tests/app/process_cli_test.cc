@@ -79,19 +79,18 @@ TEST_F(ProcessCli, MeasuresEveryFrameWithinTheBars) {
   ASSERT_EQ(n, 6);  // 3 frames x 2 sections
   std::printf("corrected mesh MAE %.3f mm, max %.3f mm; uncorrected (shifted frames) MAE %.3f\n",
               sum_corr / n, max_corr, sum_unc / n_unc);
-  // Issue 5's bars (MAE 0.273 mm, max 0.43 mm today).
+  // Issue 5's bars.
   EXPECT_LE(max_corr, 1.0);
   EXPECT_LE(sum_corr / n, 0.3);
   EXPECT_GT(sum_unc / n_unc, 5. * sum_corr / n);
 
   const auto stagger = store->FrameStagger(2);
   ASSERT_TRUE(stagger);
-  // Bar 0.3 mm: met on most frames, 0.30-0.33 mm on some (pz comes out 0.2-0.3 mm short);
-  // the bar is held by `ctest -L accuracy`, this guards today's value.
+  // Issue 5's bar: the estimated shift within 0.3 mm of the true one.
   const double shift_error = std::hypot(stagger->px_mm - 3.2, stagger->pz_mm + 2.4);
   std::printf("frame 2 stagger (%.3f, %.3f), error %.3f mm\n", stagger->px_mm, stagger->pz_mm,
               shift_error);
-  EXPECT_LE(shift_error, 0.4);
+  EXPECT_LE(shift_error, 0.3);
 
   const auto cylinders = store->Cylinders(2);
   ASSERT_EQ(cylinders.size(), 2u);  // corrected and uncorrected
