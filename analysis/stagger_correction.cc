@@ -126,7 +126,10 @@ StaggerResult EstimateStagger(const std::vector<Eigen::Vector3f>& pair_a,
   // silhouettes sit on one side of each pair's arc and would bias the shift), fit again.
   double limit = 1e30;
   ceres::Solver::Summary summary;
-  for (int round = 0; round < 3; ++round) {
+  // Round 0 fits circles only (the ovalization held at 0): from a zero start the shift and
+  // the oval term can trade for each other when the shift is large (a 6 mm shift converged
+  // to 0.5 mm once); the later rounds free the oval term from that circle solution.
+  for (int round = 0; round < (o.ovalization ? 4 : 3); ++round) {
     ceres::Problem problem;
     for (Slice& s : slices) {
       if (s.a.empty()) continue;
@@ -142,7 +145,9 @@ StaggerResult EstimateStagger(const std::vector<Eigen::Vector3f>& pair_a,
         }
       }
     }
-    if (!o.ovalization && problem.HasParameterBlock(oval)) problem.SetParameterBlockConstant(oval);
+    if ((!o.ovalization || round == 0) && problem.HasParameterBlock(oval)) {
+      problem.SetParameterBlockConstant(oval);
+    }
     ceres::Solver::Options so;
     so.linear_solver_type = ceres::SPARSE_SCHUR;
     so.max_num_iterations = 100;
