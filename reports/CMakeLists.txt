@@ -3,5 +3,8 @@
 tubescope_library(reports
   SOURCES
     csv_export.cc
+    radial_map.cc
   PUBLIC_DEPS
-    tubescope::analysis tubescope::core)
+    tubescope::analysis tubescope::core opencv_core
+  PRIVATE_DEPS
+    opencv_imgproc opencv_imgcodecs)

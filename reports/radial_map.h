@@ -1,0 +1,66 @@
+// Unwrapped radial map of a frame (issue 7): the mesh's radial deviation from the fitted
+// cylinder, binned by angle around the axis (0-360°, from the specimen X axis towards Z) and
+// height, the bulge's peak located on it, and a PNG rendering with a diverging colour map.
+#pragma once
+
+#include <opencv2/core/mat.hpp>
+
+#include <filesystem>
+#include <vector>
+
+#include "analysis/specimen_frame.h"
+#include "analysis/surface_mesh.h"
+
+namespace tubescope {
+
+struct RadialMapOptions {
+  double angle_step_deg = 4.;
+  double height_step_mm = 5.;
+  double min_height_mm = 0.;  // map extent; the mesh's own range is clipped to it
+  double max_height_mm = 1e9;
+  int min_samples = 1;  // a bin needs this many vertices
+  // Mesh vertices farther than this from the cylinder are not the specimen's surface (pieces
+  // of the backdrop or plate that survived the filters) and are left out.
+  double max_abs_deviation_mm = 25.;
+};
+
+struct RadialMap {
+  int cols = 0, rows = 0;  // angles x heights
+  double angle_step_deg = 4.;
+  double height0_mm = 0., height_step_mm = 5.;  // row r covers height0 + r * step ...
+  std::vector<float> deviation;                 // rows x cols, NaN where no vertex fell
+  float at(int row, int col) const { return deviation[static_cast<std::size_t>(row) * cols + col]; }
+  double Height(int row) const { return height0_mm + (row + 0.5) * height_step_mm; }
+  double Angle(int col) const { return (col + 0.5) * angle_step_deg; }
+};
+
+struct BulgePeak {
+  bool found = false;
+  double amplitude_mm = 0.;  // 5x5-bin mean deviation at the peak
+  double height_mm = 0.;
+  double angle_deg = 0.;
+};
+
+// A frame's mesh (in its own specimen frame `current`) re-expressed in a reference frame
+// (e.g. the first frame's: `reference`, cylinder radius `reference_radius_mm`), with the
+// deviation recomputed from the reference cylinder. The frame's own fit follows the sway of
+// the loaded column (its straight axis tilts with the top), which shows as a cos θ term in
+// its deviations; against the first frame's cylinder the bulge is where it really is.
+TriangleMesh InReferenceFrame(const TriangleMesh& mesh, const SpecimenFrame& current,
+                              const SpecimenFrame& reference, double reference_radius_mm);
+
+// `mesh` in the specimen frame (as process writes it), with deviation_mm set.
+RadialMap UnwrapMesh(const TriangleMesh& mesh, const RadialMapOptions& options = {});
+// Largest outward deviation averaged over 5x5 bins (20° x 25 mm by default); windows with
+// fewer than 20 of 25 bins filled are skipped, so the narrow streaks stereo leaves at the
+// silhouettes do not count. The angle is the direction of the first harmonic fitted to the
+// peak's rows (with a second harmonic for ovalization), not the arg-max of a flat top.
+BulgePeak FindBulgePeak(const RadialMap& map);
+
+// Colour image (BGR): angle left to right, height bottom to top, blue (inward) - white -
+// red (outward) over ±range_mm, grey where empty, the peak circled, axes and a colour bar
+// labelled in mm.
+cv::Mat RenderRadialMap(const RadialMap& map, double range_mm, const BulgePeak& peak);
+void WritePng(const std::filesystem::path& file, const cv::Mat& image);
+
+}  // namespace tubescope
