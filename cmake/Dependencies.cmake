@@ -16,7 +16,7 @@ find_package(PCL 1.13 REQUIRED COMPONENTS common io kdtree search filters featur
              surface registration sample_consensus segmentation)
 find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel RenderingCore
              RenderingOpenGL2 InteractionStyle IOImage IOPLY IOXML ChartsCore ViewsContext2D
-             RenderingContextOpenGL2 RenderingFreeType RenderingAnnotation)
+             RenderingContextOpenGL2 RenderingFreeType RenderingAnnotation FiltersSources)
 
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ARAVIS REQUIRED IMPORTED_TARGET aravis-0.8>=0.8.20)

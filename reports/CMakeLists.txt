@@ -3,8 +3,14 @@
 tubescope_library(reports
   SOURCES
     csv_export.cc
+    deformation_render.cc
     radial_map.cc
   PUBLIC_DEPS
     tubescope::analysis tubescope::core opencv_core
   PRIVATE_DEPS
-    opencv_imgproc opencv_imgcodecs)
+    opencv_imgproc opencv_imgcodecs
+    VTK::CommonCore VTK::CommonDataModel VTK::RenderingCore VTK::RenderingOpenGL2
+    VTK::FiltersSources VTK::RenderingAnnotation VTK::RenderingFreeType
+    VTK::InteractionStyle)
+vtk_module_autoinit(TARGETS tubescope_reports
+  MODULES VTK::RenderingOpenGL2 VTK::RenderingFreeType VTK::InteractionStyle)
