@@ -2,8 +2,10 @@
 # and the viewer land with issue 7 (VTK stays inside this folder's .cc files).
 tubescope_library(reports
   SOURCES
+    chart.cc
     csv_export.cc
     deformation_render.cc
+    diameter_chart.cc
     radial_map.cc
   PUBLIC_DEPS
     tubescope::analysis tubescope::core opencv_core
@@ -11,6 +13,7 @@ tubescope_library(reports
     opencv_imgproc opencv_imgcodecs
     VTK::CommonCore VTK::CommonDataModel VTK::RenderingCore VTK::RenderingOpenGL2
     VTK::FiltersSources VTK::RenderingAnnotation VTK::RenderingFreeType
-    VTK::InteractionStyle)
+    VTK::InteractionStyle VTK::ChartsCore VTK::ViewsContext2D VTK::RenderingContextOpenGL2)
 vtk_module_autoinit(TARGETS tubescope_reports
-  MODULES VTK::RenderingOpenGL2 VTK::RenderingFreeType VTK::InteractionStyle)
+  MODULES VTK::RenderingOpenGL2 VTK::RenderingFreeType VTK::InteractionStyle
+          VTK::RenderingContextOpenGL2)

@@ -1,0 +1,82 @@
+#include "reports/chart.h"
+
+#include <vtkAxis.h>
+#include <vtkChartLegend.h>
+#include <vtkChartXY.h>
+#include <vtkContextScene.h>
+#include <vtkContextView.h>
+#include <vtkDoubleArray.h>
+#include <vtkImageData.h>
+#include <vtkNew.h>
+#include <vtkPen.h>
+#include <vtkPlot.h>
+#include <vtkRenderWindow.h>
+#include <vtkRenderer.h>
+#include <vtkTable.h>
+#include <vtkTextProperty.h>
+#include <vtkWindowToImageFilter.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include "core/error.h"
+
+namespace tubescope {
+
+cv::Mat RenderChart(const std::vector<ChartSeries>& series, const ChartOptions& o) {
+  vtkNew<vtkContextView> view;
+  view->GetRenderer()->SetBackground(1., 1., 1.);
+  view->GetRenderWindow()->SetOffScreenRendering(1);
+  view->GetRenderWindow()->SetSize(o.width, o.height);
+  view->GetRenderWindow()->SetMultiSamples(0);
+  vtkNew<vtkChartXY> chart;
+  view->GetScene()->AddItem(chart);
+  chart->SetTitle(o.title);
+  chart->GetTitleProperties()->SetFontSize(16);
+  chart->GetAxis(vtkAxis::BOTTOM)->SetTitle(o.x_title);
+  chart->GetAxis(vtkAxis::LEFT)->SetTitle(o.y_title);
+  chart->SetShowLegend(true);
+  std::size_t points = 0;
+  std::vector<vtkSmartPointer<vtkTable>> tables;
+  for (const ChartSeries& s : series) {
+    if (s.x.size() != s.y.size()) {
+      throw Error("chart '" + o.title + "': series '" + s.name + "' has " +
+                  std::to_string(s.x.size()) + " x values and " + std::to_string(s.y.size()) +
+                  " y values");
+    }
+    if (s.x.empty()) continue;
+    auto table = vtkSmartPointer<vtkTable>::New();
+    vtkNew<vtkDoubleArray> x, y;
+    x->SetName("x");
+    y->SetName(s.name.c_str());
+    for (std::size_t i = 0; i < s.x.size(); ++i) {
+      x->InsertNextValue(s.x[i]);
+      y->InsertNextValue(s.y[i]);
+    }
+    table->AddColumn(x);
+    table->AddColumn(y);
+    tables.push_back(table);
+    vtkPlot* plot = chart->AddPlot(s.markers ? vtkChart::POINTS : vtkChart::LINE);
+    plot->SetInputData(table, 0, 1);
+    plot->SetColor(s.rgb[0], s.rgb[1], s.rgb[2], 255);
+    plot->SetWidth(s.markers ? 4.f : 2.5f);
+    plot->SetLabel(s.name);
+    points += s.x.size();
+  }
+  if (points == 0) throw Error("chart '" + o.title + "': no data");
+  view->GetRenderWindow()->Render();
+  vtkNew<vtkWindowToImageFilter> grab;
+  grab->SetInput(view->GetRenderWindow());
+  grab->SetInputBufferTypeToRGB();
+  grab->ReadFrontBufferOff();
+  grab->Update();
+  vtkImageData* img = grab->GetOutput();
+  int dims[3];
+  img->GetDimensions(dims);
+  cv::Mat rgb(dims[1], dims[0], CV_8UC3, img->GetScalarPointer());
+  cv::Mat out;
+  cv::flip(rgb, out, 0);
+  cv::cvtColor(out, out, cv::COLOR_RGB2BGR);
+  return out;
+}
+
+}  // namespace tubescope

@@ -1,0 +1,102 @@
+// VTK line charts rendered offscreen (xvfb-run): the three curves of the paper's Fig. 20 are
+// all there, each in its own colour.
+#include <gtest/gtest.h>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include <cmath>
+#include <cstdlib>
+
+#include "core/error.h"
+#include "reports/chart.h"
+#include "reports/diameter_chart.h"
+
+namespace tubescope {
+namespace {
+
+int CountNear(const cv::Mat& bgr, const unsigned char rgb[3], int tolerance = 40) {
+  int n = 0;
+  for (int y = 0; y < bgr.rows; ++y) {
+    for (int x = 0; x < bgr.cols; ++x) {
+      const cv::Vec3b p = bgr.at<cv::Vec3b>(y, x);
+      if (std::abs(p[2] - rgb[0]) < tolerance && std::abs(p[1] - rgb[1]) < tolerance &&
+          std::abs(p[0] - rgb[2]) < tolerance) {
+        ++n;
+      }
+    }
+  }
+  return n;
+}
+
+TEST(Chart, ThreeCurvesInDistinctColours) {
+  ChartSeries unc{"uncorrected", {}, {}, {}, false}, cor{"corrected", {}, {}, {}, false},
+      laser{"laser", {}, {}, {}, true};
+  for (int i = 0; i < 3; ++i) {
+    unc.rgb[i] = kUncorrectedRgb[i];
+    cor.rgb[i] = kCorrectedRgb[i];
+    laser.rgb[i] = kLaserRgb[i];
+  }
+  for (int f = 0; f < 12; ++f) {
+    const double t = 60. * f, d = 203.3 + 0.5 * f;
+    unc.x.push_back(t);
+    unc.y.push_back(d - (f >= 6 ? 3.2 : 0.));
+    cor.x.push_back(t);
+    cor.y.push_back(d + 0.1);
+    laser.x.push_back(t);
+    laser.y.push_back(d + 0.05 * std::sin(f));
+  }
+  ChartOptions o;
+  o.title = "diameter at 150 mm";
+  o.x_title = "time (s)";
+  o.y_title = "diameter (mm)";
+  const cv::Mat img = RenderChart({unc, cor, laser}, o);
+  ASSERT_EQ(img.cols, 900);
+  ASSERT_EQ(img.rows, 500);
+  const int n_unc = CountNear(img, kUncorrectedRgb), n_cor = CountNear(img, kCorrectedRgb),
+            n_laser = CountNear(img, kLaserRgb);
+  std::printf("pixels: uncorrected %d, corrected %d, laser %d\n", n_unc, n_cor, n_laser);
+  EXPECT_GT(n_unc, 300);
+  EXPECT_GT(n_cor, 300);
+  EXPECT_GT(n_laser, 50);
+  if (const char* keep = std::getenv("TUBESCOPE_KEEP_RENDERINGS")) {
+    cv::imwrite(std::string(keep) + "/chart.png", img);
+  }
+  // Without the uncorrected series its colour is gone (the legend swatch too).
+  const cv::Mat two = RenderChart({cor, laser}, o);
+  EXPECT_LT(CountNear(two, kUncorrectedRgb), 10);
+}
+
+TEST(Chart, DiameterSeriesFromTheStore) {
+  auto store = Store::Open(":memory:");
+  store->RegisterFrames({{0, 0.}, {1, 60.}, {2, 120.}});
+  const auto run = store->BeginRun({"process", "test", "{}"});
+  for (int f = 0; f < 2; ++f) {  // frame 2 stays pending: not charted
+    FrameResult r;
+    r.frame = f;
+    r.run_id = run;
+    r.measurements = {{f, 150., 203. + f, Method::kCorrected, Estimator::kMesh, {}},
+                      {f, 150., 202. + f, Method::kCorrected, Estimator::kFit, {}},
+                      {f, 150., 200. + f, Method::kUncorrected, Estimator::kFit, {}},
+                      {f, 450., 190., Method::kCorrected, Estimator::kMesh, {}}};
+    store->CommitFrame(r);
+  }
+  const std::vector<LaserReading> laser = {
+      {0., 150., 203.1, 2}, {60., 150., 204.2, 3}, {0., 450., 190.2, 4}};
+  const auto s = DiameterSeries(*store, laser, 150.);
+  ASSERT_EQ(s.size(), 3u);
+  EXPECT_EQ(s[0].name, "uncorrected");
+  EXPECT_EQ(s[0].y, (std::vector<double>{200., 201.}));  // fit: no uncorrected mesh
+  EXPECT_EQ(s[1].y, (std::vector<double>{203., 204.}));  // mesh preferred over fit
+  EXPECT_EQ(s[1].x, (std::vector<double>{0., 60.}));
+  EXPECT_EQ(s[2].y, (std::vector<double>{203.1, 204.2}));
+  EXPECT_TRUE(s[2].markers);
+}
+
+TEST(Chart, RejectsMismatchedSeries) {
+  ChartSeries bad{"bad", {1., 2.}, {1.}, {}, false};
+  EXPECT_THROW(RenderChart({bad}, {}), Error);
+  EXPECT_THROW(RenderChart({}, {}), Error);
+}
+
+}  // namespace
+}  // namespace tubescope
