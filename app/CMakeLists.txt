@@ -5,6 +5,7 @@ add_executable(tubescope
   info_command.cc
   planned_commands.cc
   process_command.cc
+  report_command.cc
   progress_bar.cc
   simulate_command.cc
   summary_format.cc)

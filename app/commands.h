@@ -23,6 +23,7 @@ void RegisterCalibrate(CLI::App& app, Action& action);
 int RunCalibrate(const std::string& record, const std::string& results_dir);
 void RegisterProcess(CLI::App& app, Action& action);
 void RegisterExport(CLI::App& app, Action& action);
+void RegisterReport(CLI::App& app, Action& action);
 }  // namespace tubescope::app
 namespace tubescope {
 struct ProcessOptions;

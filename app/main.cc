@@ -42,6 +42,7 @@ int main(int argc, char** argv) {
   app::RegisterCalibrate(cli, action);
   app::RegisterProcess(cli, action);
   app::RegisterExport(cli, action);
+  app::RegisterReport(cli, action);
   app::RegisterPlanned(cli, action);
 
   try {

@@ -33,11 +33,6 @@ void RegisterPlanned(CLI::App& app, Action& action) {
   static int s_frame = -1, s_count = 0;
   static double s_interval = 0;
 
-  auto* rep =
-      Planned(app, action, "report", "Write the HTML report with charts and renderings", "7");
-  rep->add_option("record", s_record, "Test record folder")->required();
-  rep->add_option("--out", s_out, "Report folder (default results/report)");
-
   auto* view = Planned(app, action, "view", "Interactive 3D viewer of the meshes", "7");
   view->add_option("record", s_record, "Test record folder")->required();
   view->add_option("--frame", s_frame, "Frame to show first");

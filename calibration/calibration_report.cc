@@ -9,6 +9,7 @@
 
 #include "calibration/record_calibration.h"
 #include "core/error.h"
+#include "core/html.h"
 #include "core/version.h"
 
 namespace fs = std::filesystem;
@@ -89,21 +90,6 @@ void WriteHistogram(const CalibrationRun& run, const fs::path& file) {
   cv::imwrite(file.string(), img);
 }
 
-std::string Escape(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    if (c == '<')
-      o += "&lt;";
-    else if (c == '>')
-      o += "&gt;";
-    else if (c == '&')
-      o += "&amp;";
-    else
-      o += c;
-  }
-  return o;
-}
-
 }  // namespace
 
 void WriteCalibrationReport(const TestRecord& record, const CalibrationRun& run) {
@@ -117,11 +103,12 @@ void WriteCalibrationReport(const TestRecord& record, const CalibrationRun& run)
 td,th{border:1px solid #ccc;padding:4px 8px;text-align:right}th{background:#f4f4f4}td.l{text-align:left}
 .v{font-weight:bold;color:#fff;padding:2px 8px;border-radius:4px}img{max-width:48%;margin:4px}</style></head><body>
 )";
-  html += fmt::format("<h1>Calibration of {}</h1>\n", Escape(record.root().filename().string()));
+  html +=
+      fmt::format("<h1>Calibration of {}</h1>\n", HtmlEscape(record.root().filename().string()));
   html += fmt::format(
       "<p>Overall verdict: <span class=v style='background:{}'>{}</span> &nbsp; "
       "({:.1f} s, TubeScope {})</p>\n",
-      VerdictColor(run.verdict), ToString(run.verdict), run.seconds, Escape(SoftwareVersion()));
+      VerdictColor(run.verdict), ToString(run.verdict), run.seconds, HtmlEscape(SoftwareVersion()));
   html +=
       "<h2>Cameras</h2><table><tr><th>camera</th><th>verdict</th><th>views used</th>"
       "<th>RMS px</th><th>coverage</th><th>&sigma; fx</th><th>&sigma; cx</th><th>&sigma; cy</th>"
@@ -129,7 +116,7 @@ td,th{border:1px solid #ccc;padding:4px 8px;text-align:right}th{background:#f4f4
   for (const CameraQuality& q : run.cameras) {
     auto sd = [&](std::size_t i) { return i < q.std_dev.size() ? q.std_dev[i] : 0.; };
     std::string notes;
-    for (const auto& n : q.notes) notes += Escape(n) + "<br>";
+    for (const auto& n : q.notes) notes += HtmlEscape(n) + "<br>";
     html += fmt::format(
         "<tr><td class=l>{}</td><td><span class=v style='background:{}'>{}</span></td><td>{}</td>"
         "<td>{:.3f}</td><td>{:.0f} "
@@ -145,8 +132,8 @@ td,th{border:1px solid #ccc;padding:4px 8px;text-align:right}th{background:#f4f4
       "<th>world residual RMS / max mm</th><th class=l>notes</th></tr>\n";
   for (const PairQuality& q : run.pairs) {
     std::string notes;
-    for (const auto& n : q.notes) notes += Escape(n) + "<br>";
-    for (const auto& d : q.dropped) notes += "dropped " + Escape(d) + "<br>";
+    for (const auto& n : q.notes) notes += HtmlEscape(n) + "<br>";
+    for (const auto& d : q.dropped) notes += "dropped " + HtmlEscape(d) + "<br>";
     html += fmt::format(
         "<tr><td class=l>{}</td><td><span class=v style='background:{}'>{}</span></td><td>{}</td>"
         "<td>{:.3f}</td><td>{:.2f}</td><td>{:.3f} / {:.3f}</td><td>{:.3f} / {:.3f}</td>"
@@ -162,7 +149,7 @@ td,th{border:1px solid #ccc;padding:4px 8px;text-align:right}th{background:#f4f4
   html += "<h2>Per-view errors</h2><img src='error_histogram.png' alt='error histogram'>\n";
   if (!run.warnings.empty()) {
     html += "<h2>Warnings</h2><ul>\n";
-    for (const auto& w : run.warnings) html += "<li>" + Escape(w) + "</li>\n";
+    for (const auto& w : run.warnings) html += "<li>" + HtmlEscape(w) + "</li>\n";
     html += "</ul>\n";
   }
   html +=
@@ -173,7 +160,7 @@ td,th{border:1px solid #ccc;padding:4px 8px;text-align:right}th{background:#f4f4
       html += fmt::format(
           "<tr><td class=l>{}</td><td class=l>{}</td><td class=l>{}</td><td>{}</td>"
           "<td>{:.3f}</td><td class=l>{}</td></tr>\n",
-          q.id, v.view, Escape(v.file), ToString(v.state), v.error_px, Escape(v.reason));
+          q.id, v.view, HtmlEscape(v.file), ToString(v.state), v.error_px, HtmlEscape(v.reason));
     }
   }
   html += "</table><p>Thresholds: docs/calibration.md.</p></body></html>\n";

@@ -6,6 +6,7 @@ tubescope_library(reports
     csv_export.cc
     deformation_render.cc
     diameter_chart.cc
+    html_report.cc
     radial_map.cc
   PUBLIC_DEPS
     tubescope::analysis tubescope::core opencv_core

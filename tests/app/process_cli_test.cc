@@ -118,6 +118,24 @@ TEST_F(ProcessCli, MeasuresEveryFrameWithinTheBars) {
   EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 7) << text;  // header + 3 x 2
 }
 
+TEST_F(ProcessCli, ReportHasTheCurvesAndRenderings) {
+  const fs::path rec = Copy("report");
+  ASSERT_EQ(testing::RunTubescope({"process", rec.string()}).exit_code, 0);
+  const auto r = testing::RunTubescope({"report", rec.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  const fs::path dir = rec / "results" / "report";
+  const std::string html = testing::ReadFile(dir / "report.html");
+  for (const char* s :
+       {"Diameters against the laser", "diameter_150.png", "stagger.png", "bulge.png",
+        "deformation_000000.png", "radial_map_000002.png", "<td class=l>process</td>"}) {
+    EXPECT_NE(html.find(s), std::string::npos) << s;
+  }
+  for (const char* f : {"diameter_150.png", "diameter_450.png", "stagger.png", "bulge.png",
+                        "deformation_000002.png", "radial_map_000000.png"}) {
+    EXPECT_GT(fs::file_size(dir / f), 5000u) << f;
+  }
+}
+
 TEST_F(ProcessCli, ResumesSkipsDoneFramesAndRedoesThemWithForce) {
   const fs::path rec = Copy("resume");
   auto r = testing::RunTubescope({"process", rec.string(), "--frames", "0:1"});

@@ -1,0 +1,239 @@
+#include "reports/html_report.h"
+
+#include <cmath>
+#include <map>
+
+#include <fmt/core.h>
+
+#include "analysis/metrics.h"
+#include "analysis/specimen_frame.h"
+#include "analysis/surface_mesh.h"
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "core/html.h"
+#include "core/version.h"
+#include "reports/chart.h"
+#include "reports/csv_export.h"
+#include "reports/deformation_render.h"
+#include "reports/diameter_chart.h"
+#include "reports/radial_map.h"
+
+namespace tubescope {
+namespace fs = std::filesystem;
+namespace {
+
+std::optional<SpecimenFrame> FrameOf(const Store& store, int frame, const Rig& rig) {
+  for (const CylinderRow& c : store.Cylinders(frame)) {
+    if (c.method != Method::kCorrected) continue;
+    CylinderFit fit;
+    fit.axis = Eigen::Vector3d(c.axis[0], c.axis[1], c.axis[2]);
+    fit.point = Eigen::Vector3d(c.origin[0], c.origin[1], c.origin[2]);
+    fit.radius_mm = c.radius_mm;
+    return MakeSpecimenFrame(fit, rig.specimen, rig.lasers);
+  }
+  return std::nullopt;
+}
+
+double RadiusOf(const Store& store, int frame) {
+  for (const CylinderRow& c : store.Cylinders(frame)) {
+    if (c.method == Method::kCorrected) return c.radius_mm;
+  }
+  return 0.;
+}
+
+std::string Img(const std::string& file, const std::string& alt) {
+  return fmt::format("<img src=\"{}\" alt=\"{}\">\n", file, HtmlEscape(alt));
+}
+
+}  // namespace
+
+ReportResult WriteReport(const TestRecord& record, const Store& store, const ReportOptions& o,
+                         const ProgressCallback& progress) {
+  ReportResult result;
+  const fs::path dir = o.out_dir.empty() ? record.ResultPath("report") : o.out_dir;
+  fs::create_directories(dir);
+  const Rig& rig = record.rig();
+  const auto laser_opt = record.LaserReadings();
+  const std::vector<LaserReading> laser = laser_opt ? *laser_opt : std::vector<LaserReading>{};
+  std::vector<FrameRow> frames = store.Frames();
+  std::vector<int> done;
+  std::vector<FrameTime> times;
+  for (const FrameRow& f : frames) {
+    times.push_back({f.frame, f.timestamp_s});
+    if (f.status == FrameStatus::kDone) done.push_back(f.frame);
+  }
+  result.frames_done = static_cast<int>(done.size());
+  std::map<int, double> time_of;
+  for (const FrameRow& f : frames) time_of[f.frame] = f.timestamp_s;
+  auto save = [&](const std::string& name, const cv::Mat& img) {
+    WritePng(dir / name, img);
+    ++result.images;
+    return name;
+  };
+
+  std::string h =
+      R"(<!DOCTYPE html><html><head><meta charset="utf-8"><title>TubeScope report</title>
+<style>body{font-family:sans-serif;margin:2em;max-width:1400px}table{border-collapse:collapse;margin:1em 0}
+td,th{border:1px solid #ccc;padding:4px 8px;text-align:right}th{background:#f4f4f4}td.l{text-align:left}
+img{max-width:100%;margin:4px 0}.half img{max-width:49%}</style></head><body>
+)";
+  h += fmt::format("<h1>TubeScope report: {}</h1>\n<p>Record {}<br>TubeScope {}</p>\n",
+                   HtmlEscape(record.root().filename().string()),
+                   HtmlEscape(record.root().string()), HtmlEscape(SoftwareVersion()));
+  // Rig and calibration.
+  h += fmt::format(
+      "<h2>Rig</h2><p>{} cameras in {} stereo pairs; specimen nominal diameter {:g} mm; "
+      "sections at",
+      rig.cameras.size(), rig.pairs.size(), rig.specimen.nominal_diameter_mm);
+  for (double s : rig.specimen.sections_mm) h += fmt::format(" {:g}", s);
+  h += " mm.</p>\n";
+  if (const auto cal = store.LatestCalibration()) {
+    h += fmt::format(
+        "<p>Calibration {} ({}): verdict <b>{}</b>; details in "
+        "<code>results/calibration/report.html</code>.</p>\n",
+        cal->id, HtmlEscape(cal->created_utc), ToString(cal->verdict));
+  } else {
+    h += "<p>No calibration in the database.</p>\n";
+  }
+  // Frames.
+  const FrameCounts c = store.CountFrames();
+  h += fmt::format("<h2>Frames</h2><p>{} done, {} failed, {} pending.</p>\n", c.done, c.failed,
+                   c.pending);
+  bool any_failed = false;
+  for (const FrameRow& f : frames) {
+    if (f.status != FrameStatus::kFailed) continue;
+    if (!any_failed) h += "<table><tr><th>failed frame</th><th class=l>reason</th></tr>\n";
+    any_failed = true;
+    h += fmt::format("<tr><td>{}</td><td class=l>{}</td></tr>\n", f.frame, HtmlEscape(f.reason));
+  }
+  if (any_failed) h += "</table>\n";
+
+  // Metrics.
+  const auto measurements = store.Measurements();
+  h += "<h2>Diameters against the laser</h2>\n";
+  if (laser.empty()) {
+    h += "<p>No reference/laser.csv.</p>\n";
+  } else {
+    h += "<table><tr><th>height mm</th><th>method</th><th>estimator</th><th>frames</th>"
+         "<th>M mm</th><th>MAE mm</th><th>MRE %</th><th>RMSE mm</th></tr>\n";
+    auto rows = CompareWithReference(measurements, times, laser);
+    for (const auto& m : PoolMetrics(measurements, times, laser)) rows.push_back(m);
+    for (const SectionMetrics& m : rows) {
+      h += fmt::format(
+          "<tr><td>{}</td><td class=l>{}</td><td class=l>{}</td><td>{}</td><td>{:.3f}</td>"
+          "<td>{:.3f}</td><td>{:.3f}</td><td>{:.3f}</td></tr>\n",
+          std::isnan(m.height_mm) ? std::string("all") : fmt::format("{:g}", m.height_mm),
+          ToString(m.method), ToString(m.estimator), m.matched, m.max_abs_mm, m.mae_mm,
+          m.mre_percent, m.rmse_mm);
+    }
+    h += "</table>\n";
+  }
+  for (double s : rig.specimen.sections_mm) {
+    ChartOptions co;
+    co.title = fmt::format("diameter at {:g} mm", s);
+    co.x_title = "time (s)";
+    co.y_title = "diameter (mm)";
+    const auto series = DiameterSeries(store, laser, s);
+    bool any = false;
+    for (const auto& x : series) any |= !x.x.empty();
+    if (!any) continue;
+    h += Img(save(fmt::format("diameter_{:g}.png", s), RenderChart(series, co)), co.title);
+  }
+  Report(progress, {"report", 1, 4, "charts"});
+
+  // Stagger.
+  ChartSeries px{"px (mm)", {}, {}, {200, 40, 40}, false},
+      pz{"pz (mm)", {}, {}, {40, 40, 200}, false};
+  for (int f : done) {
+    if (const auto st = store.FrameStagger(f)) {
+      px.x.push_back(time_of[f]);
+      px.y.push_back(st->px_mm);
+      pz.x.push_back(time_of[f]);
+      pz.y.push_back(st->pz_mm);
+    }
+  }
+  if (!px.x.empty()) {
+    h += "<h2>Stagger correction</h2>\n";
+    h += Img(save("stagger.png", RenderChart({px, pz}, {"stagger correction P_M", "time (s)",
+                                                        "shift (mm)", 900, 400})),
+             "stagger");
+  }
+
+  // Deformation: every done frame's mesh against the first frame's cylinder.
+  const int first = done.empty() ? -1 : done.front();
+  const auto ref = first >= 0 ? FrameOf(store, first, rig) : std::nullopt;
+  const double ref_r = first >= 0 ? RadiusOf(store, first) : 0.;
+  ChartSeries bulge{"bulge peak (mm)", {}, {}, {180, 20, 40}, false};
+  std::map<int, std::pair<TriangleMesh, BulgePeak>> shown;
+  for (std::size_t i = 0; i < done.size() && ref; ++i) {
+    const int f = done[i];
+    std::string mesh_path;
+    for (const Artifact& a : store.Artifacts(f)) {
+      if (a.kind == "mesh") mesh_path = a.path;
+    }
+    const auto frame = FrameOf(store, f, rig);
+    if (mesh_path.empty() || !frame) continue;
+    const fs::path file = record.results_dir() / mesh_path;
+    std::error_code ec;
+    if (!fs::exists(file, ec)) continue;
+    TriangleMesh mesh = InReferenceFrame(LoadPly(file), *frame, *ref, ref_r);
+    RadialMapOptions ro;
+    ro.min_height_mm = 20.;
+    const BulgePeak peak = FindBulgePeak(UnwrapMesh(mesh, ro));
+    if (peak.found) {
+      bulge.x.push_back(time_of[f]);
+      bulge.y.push_back(peak.amplitude_mm);
+    }
+    if (f == first || i + 1 == done.size()) shown[f] = {std::move(mesh), peak};
+  }
+  Report(progress, {"report", 2, 4, "meshes"});
+  if (!shown.empty()) {
+    h += "<h2>Deformation (radial deviation from the first frame's cylinder)</h2>\n";
+    if (!bulge.x.empty()) {
+      h += Img(save("bulge.png", RenderChart({bulge}, {"bulge amplitude", "time (s)",
+                                                       "peak radial deviation (mm)", 900, 400})),
+               "bulge amplitude");
+    }
+    double range = 1.;
+    for (const auto& [f, mp] : shown) range = std::max(range, std::abs(mp.second.amplitude_mm));
+    for (const auto& [f, mp] : shown) {
+      const auto& [mesh, peak] = mp;
+      h += fmt::format("<h3>Frame {} (t = {:g} s)</h3>\n", f, time_of[f]);
+      if (peak.found) {
+        h += fmt::format("<p>Bulge peak {:+.2f} mm at {:.0f} mm, {:.0f}&deg;.</p>\n",
+                         peak.amplitude_mm, peak.height_mm, peak.angle_deg);
+      }
+      DeformationRenderOptions dro;
+      dro.width = dro.height = 360;
+      dro.range_mm = range;
+      dro.sections_mm = rig.specimen.sections_mm;
+      dro.caption = fmt::format("frame {}  t = {:g} s", f, time_of[f]);
+      h += Img(save(fmt::format("deformation_{:06d}.png", f), RenderDeformationSheet(mesh, dro)),
+               "deformation");
+      RadialMapOptions ro;
+      ro.min_height_mm = 20.;
+      h += Img(save(fmt::format("radial_map_{:06d}.png", f),
+                    RenderRadialMap(UnwrapMesh(mesh, ro), range, peak)),
+               "radial map");
+    }
+  }
+  Report(progress, {"report", 3, 4, "renderings"});
+
+  // Provenance.
+  h += "<h2>Runs</h2><table><tr><th>run</th><th class=l>command</th><th class=l>started</th>"
+       "<th class=l>status</th><th class=l>version</th><th class=l>options</th></tr>\n";
+  for (const RunRow& r : store.Runs()) {
+    h += fmt::format(
+        "<tr><td>{}</td><td class=l>{}</td><td class=l>{}</td><td class=l>{}</td>"
+        "<td class=l>{}</td><td class=l><code>{}</code></td></tr>\n",
+        r.id, HtmlEscape(r.info.command), HtmlEscape(r.started_utc), ToString(r.status),
+        HtmlEscape(r.info.software_version), HtmlEscape(r.info.options_json));
+  }
+  h += "</table>\n</body></html>\n";
+  result.html = dir / "report.html";
+  WriteTextAtomically(result.html, h);
+  Report(progress, {"report", 4, 4, "html"});
+  return result;
+}
+
+}  // namespace tubescope
