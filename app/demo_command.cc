@@ -9,7 +9,10 @@
 #include "app/commands.h"
 #include "app/progress_bar.h"
 #include "core/error.h"
+#include "core/store.h"
 #include "core/test_record.h"
+#include "reports/display.h"
+#include "reports/html_report.h"
 
 namespace tubescope::app {
 
@@ -54,8 +57,16 @@ void RegisterDemo(CLI::App& app, Action& action) {
       const int status = RunProcess(record.string(), "", po);
       const TestRecord rec = TestRecord::Open(record);
       const fs::path csv = rec.results_dir() / "diameters.csv";
-      std::printf("\n4/4 exporting\n");
+      std::printf("\n4/4 exporting and reporting\n");
       RunExport(record.string(), "", csv.string());
+      if (HaveDisplay()) {
+        auto store = Store::Open(rec.database_path());
+        const ReportResult rr = WriteReport(rec, *store, {}, MakeProgressBar());
+        std::printf("wrote %s (%d images)\n", rr.html.c_str(), rr.images);
+      } else {
+        std::printf("report skipped: no X display (run `xvfb-run -a tubescope report %s`)\n",
+                    record.c_str());
+      }
       std::printf("\nRecord: %s\nTruth (simulator): %s\nCalibration report: %s\nMeshes: %s\n",
                   record.c_str(), sim::DefaultTruthDir(record).c_str(),
                   (rec.results_dir() / "calibration" / "report.html").c_str(),

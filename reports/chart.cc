@@ -19,10 +19,12 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
+#include "reports/display.h"
 
 namespace tubescope {
 
 cv::Mat RenderChart(const std::vector<ChartSeries>& series, const ChartOptions& o) {
+  RequireDisplay();
   vtkNew<vtkContextView> view;
   view->GetRenderer()->SetBackground(1., 1., 1.);
   view->GetRenderWindow()->SetOffScreenRendering(1);

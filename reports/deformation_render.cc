@@ -30,6 +30,7 @@
 #include <fmt/core.h>
 
 #include "core/error.h"
+#include "reports/display.h"
 
 namespace tubescope {
 
@@ -62,6 +63,7 @@ struct DeformationScene {
 
 void BuildScene(DeformationScene& scene, const TriangleMesh& mesh,
                 const DeformationRenderOptions& o) {
+  RequireDisplay();
   if (mesh.vertices.empty() || mesh.faces.empty()) throw Error("render: the mesh is empty");
   if (mesh.deviation_mm.size() != mesh.vertices.size()) {
     throw Error("render: the mesh has no per-vertex deviation");

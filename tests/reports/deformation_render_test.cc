@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdlib>
 
+#include "core/error.h"
 #include "reports/deformation_render.h"
 
 namespace tubescope {
@@ -71,6 +72,25 @@ TEST(DeformationRender, BumpIsRedOnTheFrontAndNeutralElsewhere) {
   if (const char* keep = std::getenv("TUBESCOPE_KEEP_RENDERINGS")) {
     cv::imwrite(std::string(keep) + "/deformation_sheet.png", sheet);
   }
+}
+
+}  // namespace
+}  // namespace tubescope
+
+namespace tubescope {
+namespace {
+
+TEST(DeformationRender, WithoutADisplayItSaysSoInsteadOfAborting) {
+  const char* d = std::getenv("DISPLAY");
+  const std::string saved = d ? d : "";
+  unsetenv("DISPLAY");
+  try {
+    RenderDeformationView(FrontBump(), View::kFront, {});
+    ADD_FAILURE() << "no error without a display";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("xvfb-run"), std::string::npos) << e.what();
+  }
+  if (!saved.empty()) setenv("DISPLAY", saved.c_str(), 1);
 }
 
 }  // namespace
