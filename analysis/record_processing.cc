@@ -27,6 +27,8 @@ std::string OptionsJson(const ProcessOptions& o) {
   j["jobs"] = o.jobs;
   j["force"] = o.force;
   j["stereo"] = {{"block_size", p.stereo.block_size},
+                 {"three_way", p.stereo.three_way},
+                 {"crop_to_roi", p.stereo.crop_to_roi},
                  {"uniqueness_ratio", p.stereo.uniqueness_ratio},
                  {"speckle_window", p.stereo.speckle_window},
                  {"lr_max_diff", p.stereo.lr_max_diff},
@@ -39,7 +41,9 @@ std::string OptionsJson(const ProcessOptions& o) {
                   {"to_height_mm", p.stagger.to_height_mm},
                   {"slices", p.stagger.slices},
                   {"thickness_mm", p.stagger.thickness_mm},
-                  {"huber_mm", p.stagger.huber_mm}};
+                  {"huber_mm", p.stagger.huber_mm},
+                  {"ovalization", p.stagger.ovalization},
+                  {"max_arc_angle_deg", p.stagger.max_arc_angle_deg}};
   j["cylinder"] = {{"huber_mm", p.cylinder.huber_mm},
                    {"max_points", p.cylinder.max_points},
                    {"trim_rounds", p.cylinder.trim_rounds}};
