@@ -8,6 +8,7 @@ tubescope_library(reports
     diameter_chart.cc
     html_report.cc
     radial_map.cc
+    vtk_capture.cc
   PUBLIC_DEPS
     tubescope::analysis tubescope::core opencv_core
   PRIVATE_DEPS

@@ -6,7 +6,6 @@
 #include <vtkContextScene.h>
 #include <vtkContextView.h>
 #include <vtkDoubleArray.h>
-#include <vtkImageData.h>
 #include <vtkNew.h>
 #include <vtkPen.h>
 #include <vtkPlot.h>
@@ -14,12 +13,11 @@
 #include <vtkRenderer.h>
 #include <vtkTable.h>
 #include <vtkTextProperty.h>
-#include <vtkWindowToImageFilter.h>
 
-#include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
 #include "reports/display.h"
+#include "reports/vtk_capture.h"
 
 namespace tubescope {
 
@@ -65,20 +63,7 @@ cv::Mat RenderChart(const std::vector<ChartSeries>& series, const ChartOptions& 
     points += s.x.size();
   }
   if (points == 0) throw Error("chart '" + o.title + "': no data");
-  view->GetRenderWindow()->Render();
-  vtkNew<vtkWindowToImageFilter> grab;
-  grab->SetInput(view->GetRenderWindow());
-  grab->SetInputBufferTypeToRGB();
-  grab->ReadFrontBufferOff();
-  grab->Update();
-  vtkImageData* img = grab->GetOutput();
-  int dims[3];
-  img->GetDimensions(dims);
-  cv::Mat rgb(dims[1], dims[0], CV_8UC3, img->GetScalarPointer());
-  cv::Mat out;
-  cv::flip(rgb, out, 0);
-  cv::cvtColor(out, out, cv::COLOR_RGB2BGR);
-  return out;
+  return internal::CaptureWindow(view->GetRenderWindow());
 }
 
 }  // namespace tubescope

@@ -5,7 +5,6 @@
 #include <vtkCellArray.h>
 #include <vtkColorTransferFunction.h>
 #include <vtkFloatArray.h>
-#include <vtkImageData.h>
 #include <vtkNew.h>
 #include <vtkPointData.h>
 #include <vtkPoints.h>
@@ -20,7 +19,6 @@
 #include <vtkTextActor.h>
 #include <vtkTextProperty.h>
 #include <vtkUnsignedCharArray.h>
-#include <vtkWindowToImageFilter.h>
 
 #include <opencv2/imgproc.hpp>
 
@@ -31,6 +29,7 @@
 
 #include "core/error.h"
 #include "reports/display.h"
+#include "reports/vtk_capture.h"
 
 namespace tubescope {
 
@@ -194,21 +193,7 @@ cv::Mat RenderView(DeformationScene& scene, View view, const DeformationRenderOp
     cam->SetViewAngle(25.);
   }
   scene.renderer->ResetCameraClippingRange();
-  vtkRenderWindow* window = scene.window;
-  window->Render();
-  vtkNew<vtkWindowToImageFilter> grab;
-  grab->SetInput(window);
-  grab->SetInputBufferTypeToRGB();
-  grab->ReadFrontBufferOff();
-  grab->Update();
-  vtkImageData* img = grab->GetOutput();
-  int dims[3];
-  img->GetDimensions(dims);
-  cv::Mat rgb(dims[1], dims[0], CV_8UC3, img->GetScalarPointer());
-  cv::Mat out;
-  cv::flip(rgb, out, 0);  // VTK's origin is bottom-left
-  cv::cvtColor(out, out, cv::COLOR_RGB2BGR);
-  return out;
+  return internal::CaptureWindow(scene.window);
 }
 
 }  // namespace
