@@ -9,11 +9,13 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <mutex>
 #include <sstream>
+#include <tuple>
 
 #include <fmt/core.h>
 
@@ -142,11 +144,69 @@ MeshResult BuildSurfaceMesh(const std::vector<Eigen::Vector3f>& points,
     }
     out.mesh.faces.push_back(f);
   }
+  if (o.min_fragment_fraction > 0.) {
+    std::tie(out.fragments_removed, out.fragment_faces_removed) =
+        RemoveSmallFragments(out.mesh, o.min_fragment_fraction);
+  }
   out.ok = !out.mesh.faces.empty();
-  out.message =
-      out.ok ? fmt::format("{} faces kept of {}", out.mesh.faces.size(), out.faces_before_trim)
-             : "every Poisson face was farther than the trim distance from the points";
+  out.message = out.ok
+                    ? fmt::format("{} faces kept of {} ({} small fragments with {} faces removed)",
+                                  out.mesh.faces.size(), out.faces_before_trim,
+                                  out.fragments_removed, out.fragment_faces_removed)
+                    : "every Poisson face was farther than the trim distance from the points";
   return out;
+}
+
+std::pair<std::size_t, std::size_t> RemoveSmallFragments(TriangleMesh& mesh, double fraction) {
+  const std::size_t nv = mesh.vertices.size();
+  std::vector<int> parent(nv);
+  for (std::size_t i = 0; i < nv; ++i) parent[i] = static_cast<int>(i);
+  auto find = [&](int v) {
+    while (parent[v] != v) {
+      parent[v] = parent[parent[v]];
+      v = parent[v];
+    }
+    return v;
+  };
+  for (const Eigen::Vector3i& f : mesh.faces) {
+    for (int k = 1; k < 3; ++k) {
+      const int a = find(f[0]), b = find(f[k]);
+      if (a != b) parent[b] = a;
+    }
+  }
+  std::vector<std::size_t> faces_of(nv, 0);
+  for (const Eigen::Vector3i& f : mesh.faces) ++faces_of[find(f[0])];
+  std::size_t largest = 0, pieces = 0;
+  for (std::size_t c : faces_of) {
+    largest = std::max(largest, c);
+    pieces += c > 0;
+  }
+  const double limit = fraction * static_cast<double>(largest);
+  std::size_t kept_pieces = 0;
+  for (std::size_t c : faces_of) kept_pieces += c > 0 && static_cast<double>(c) >= limit;
+  if (kept_pieces == pieces) return {0, 0};
+  TriangleMesh out;
+  std::vector<int> remap(nv, -1);
+  const bool dev = mesh.deviation_mm.size() == nv;
+  std::size_t removed_faces = 0;
+  for (const Eigen::Vector3i& f : mesh.faces) {
+    if (static_cast<double>(faces_of[find(f[0])]) < limit) {
+      ++removed_faces;
+      continue;
+    }
+    Eigen::Vector3i g;
+    for (int k = 0; k < 3; ++k) {
+      if (remap[f[k]] < 0) {
+        remap[f[k]] = static_cast<int>(out.vertices.size());
+        out.vertices.push_back(mesh.vertices[f[k]]);
+        if (dev) out.deviation_mm.push_back(mesh.deviation_mm[f[k]]);
+      }
+      g[k] = remap[f[k]];
+    }
+    out.faces.push_back(g);
+  }
+  mesh = std::move(out);
+  return {pieces - kept_pieces, removed_faces};
 }
 
 void SetRadialDeviation(TriangleMesh& mesh, const Eigen::Vector3d& axis_point,

@@ -8,6 +8,7 @@
 
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace tubescope {
@@ -19,6 +20,9 @@ struct MeshOptions {
   float samples_per_node = 4.f;   // >1 for noisy clouds (PCL default 1)
   float point_weight = 4.f;       // screening weight (PCL default 4)
   double trim_distance_mm = 4.0;  // 0 = keep every face
+  // After trimming, connected pieces with fewer faces than this fraction of the largest piece
+  // are removed (the floating fragments stereo streaks at the silhouettes leave); 0 = keep.
+  double min_fragment_fraction = 0.02;
   int threads = 2;
 };
 
@@ -33,7 +37,13 @@ struct MeshResult {
   std::string message;
   TriangleMesh mesh;
   std::size_t faces_before_trim = 0;
+  std::size_t fragments_removed = 0, fragment_faces_removed = 0;
 };
+
+// Removes the connected pieces (faces sharing vertices) with fewer faces than `fraction` of
+// the largest one, and the vertices no face uses any more (deviation kept in step). Returns
+// {pieces removed, faces removed}.
+std::pair<std::size_t, std::size_t> RemoveSmallFragments(TriangleMesh& mesh, double fraction);
 
 // `axis_point`, `axis_dir`: the specimen axis; normals are turned to point away from it.
 MeshResult BuildSurfaceMesh(const std::vector<Eigen::Vector3f>& points,

@@ -1,6 +1,7 @@
 add_executable(tubescope
   calibrate_command.cc
   demo_command.cc
+  export_command.cc
   main.cc
   info_command.cc
   planned_commands.cc

@@ -24,6 +24,7 @@ int RunCalibrate(const std::string& record, const std::string& results_dir);
 void RegisterProcess(CLI::App& app, Action& action);
 void RegisterExport(CLI::App& app, Action& action);
 void RegisterReport(CLI::App& app, Action& action);
+void RegisterView(CLI::App& app, Action& action);
 }  // namespace tubescope::app
 namespace tubescope {
 struct ProcessOptions;
@@ -32,7 +33,10 @@ namespace tubescope::app {
 // `tubescope process` / `export` (also used by demo). Process returns 3 when frames failed.
 int RunProcess(const std::string& record, const std::string& results_dir,
                const tubescope::ProcessOptions& options);
-int RunExport(const std::string& record, const std::string& results_dir, const std::string& csv);
+// Writes the CSV (when `csv` is set) and, when `vtp_dir` is set, every done frame's mesh as
+// .vtp in the first frame's specimen frame with the deviation from its cylinder.
+int RunExport(const std::string& record, const std::string& results_dir, const std::string& csv,
+              const std::string& vtp_dir = "");
 // Subcommands whose work lands with later issues: registered with their options.
 void RegisterPlanned(CLI::App& app, Action& action);
 

@@ -43,6 +43,7 @@ int main(int argc, char** argv) {
   app::RegisterProcess(cli, action);
   app::RegisterExport(cli, action);
   app::RegisterReport(cli, action);
+  app::RegisterView(cli, action);
   app::RegisterPlanned(cli, action);
 
   try {

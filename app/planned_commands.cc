@@ -29,13 +29,9 @@ CLI::App* Planned(CLI::App& app, Action& action, const std::string& name,
 
 void RegisterPlanned(CLI::App& app, Action& action) {
   // Option storage lives as long as the CLI::App (static: main owns one app per process).
-  static std::string s_out, s_record, s_rig, s_pair;
-  static int s_frame = -1, s_count = 0;
+  static std::string s_out, s_rig, s_pair;
+  static int s_count = 0;
   static double s_interval = 0;
-
-  auto* view = Planned(app, action, "view", "Interactive 3D viewer of the meshes", "7");
-  view->add_option("record", s_record, "Test record folder")->required();
-  view->add_option("--frame", s_frame, "Frame to show first");
 
   auto* acq =
       Planned(app, action, "acquire", "Capture synchronized shots from the rig's cameras", "6");

@@ -151,36 +151,4 @@ void RegisterProcess(CLI::App& app, Action& action) {
   });
 }
 
-void RegisterExport(CLI::App& app, Action& action) {
-  auto* cmd = app.add_subcommand(
-      "export",
-      "Export the measured diameters of the processed frames (one row per frame and "
-      "section) as CSV; columns in docs/analysis.md");
-  struct Args {
-    std::string record, results, csv;
-  };
-  auto a = std::make_shared<Args>();
-  cmd->add_option("record", a->record, "Test record folder")
-      ->required()
-      ->check(CLI::ExistingDirectory);
-  cmd->add_option("--results", a->results, "Results folder used instead of <record>/results");
-  cmd->add_option("--csv", a->csv, "CSV file to write")->required();
-  cmd->callback(
-      [&action, a] { action = [a] { return RunExport(a->record, a->results, a->csv); }; });
-}
-
-int RunExport(const std::string& record_dir, const std::string& results_dir,
-              const std::string& csv) {
-  const TestRecord record = TestRecord::Open(record_dir, results_dir);
-  const StoreStatus status = Store::Inspect(record.database_path());
-  if (!status.exists) {
-    throw Error(record.database_path().string() + ": no database; run `tubescope process " +
-                record_dir + "` first");
-  }
-  auto store = Store::Open(record.database_path());
-  const int rows = WriteExportCsv(record, *store, csv);
-  std::printf("wrote %s: %d rows (%d frames done)\n", csv.c_str(), rows, store->CountFrames().done);
-  return 0;
-}
-
 }  // namespace tubescope::app

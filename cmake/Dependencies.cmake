@@ -15,7 +15,7 @@ find_package(nlohmann_json 3.11 REQUIRED)
 find_package(PCL 1.13 REQUIRED COMPONENTS common io kdtree search filters features
              surface registration sample_consensus segmentation)
 find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel RenderingCore
-             RenderingOpenGL2 InteractionStyle IOImage IOPLY IOXML ChartsCore ViewsContext2D
+             RenderingOpenGL2 InteractionStyle InteractionWidgets IOExport IOImage IOPLY IOXML ChartsCore ViewsContext2D
              RenderingContextOpenGL2 RenderingFreeType RenderingAnnotation FiltersSources)
 
 find_package(PkgConfig REQUIRED)

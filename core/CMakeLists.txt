@@ -10,6 +10,7 @@ tubescope_library(core
     rig.cc
     store.cc
     store_schema.cc
+    subprocess.cc
     test_record.cc
     ${CMAKE_CURRENT_BINARY_DIR}/version.cc
   PUBLIC_DEPS

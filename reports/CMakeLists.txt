@@ -1,13 +1,17 @@
-# tubescope_reports: CSV export and metric tables now; charts, VTK renderings, the HTML report
-# and the viewer land with issue 7 (VTK stays inside this folder's .cc files).
+# tubescope_reports: CSV export, charts, VTK renderings, the HTML report, the frame sequence,
+# .vtp export and the interactive viewer (VTK stays inside this folder's .cc files).
 tubescope_library(reports
   SOURCES
     chart.cc
     csv_export.cc
     deformation_render.cc
-    diameter_chart.cc
+    frame_meshes.cc
+    frame_sequence.cc
     html_report.cc
+    mesh_export.cc
     radial_map.cc
+    store_series.cc
+    viewer.cc
     vtk_capture.cc
   PUBLIC_DEPS
     tubescope::analysis tubescope::core opencv_core
@@ -15,7 +19,7 @@ tubescope_library(reports
     opencv_imgproc opencv_imgcodecs
     VTK::CommonCore VTK::CommonDataModel VTK::RenderingCore VTK::RenderingOpenGL2
     VTK::FiltersSources VTK::RenderingAnnotation VTK::RenderingFreeType
-    VTK::InteractionStyle VTK::ChartsCore VTK::ViewsContext2D VTK::RenderingContextOpenGL2)
+    VTK::InteractionStyle VTK::InteractionWidgets VTK::IOExport VTK::IOXML VTK::ChartsCore VTK::ViewsContext2D VTK::RenderingContextOpenGL2)
 vtk_module_autoinit(TARGETS tubescope_reports
   MODULES VTK::RenderingOpenGL2 VTK::RenderingFreeType VTK::InteractionStyle
           VTK::RenderingContextOpenGL2)

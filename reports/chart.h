@@ -1,29 +1,38 @@
-// Line charts (VTK charts, offscreen; VTK stays in chart.cc): several named series against a
-// common x axis, each in its own colour, with a legend and axis titles; rendered to an image.
+// Charts (VTK charts, offscreen; VTK stays in chart.cc): several named series against a common
+// x axis, each in its own colour and style (line, markers or bars; bar series sharing x values
+// are drawn side by side), with a legend and axis titles; rendered to an image and, on
+// request, to SVG from the same scene (vtkSVGExporter: vector lines and text, for papers).
 // Needs an X display (xvfb-run), as the deformation rendering.
 #pragma once
 
 #include <opencv2/core/mat.hpp>
 
+#include <filesystem>
 #include <string>
 #include <vector>
 
 namespace tubescope {
 
+enum class ChartStyle { kLine, kMarkers, kBars };
+
 struct ChartSeries {
   std::string name;
   std::vector<double> x, y;
   unsigned char rgb[3] = {0, 0, 0};
-  bool markers = false;  // points only (e.g. laser readings) instead of a line
+  ChartStyle style = ChartStyle::kLine;  // kMarkers: points only (e.g. laser readings)
 };
 
 struct ChartOptions {
   std::string title, x_title, y_title;
   int width = 900, height = 500;
+  // Categorical x axis: series' x are 1..N, the ticks are labelled with these names.
+  std::vector<std::string> x_categories;
 };
 
-// BGR image. Throws Error when a series' x and y differ in length or no series has a point.
-cv::Mat RenderChart(const std::vector<ChartSeries>& series, const ChartOptions& options);
+// BGR image; with `svg` set, the same chart is also written there as SVG (atomically).
+// Throws Error when a series' x and y differ in length or no series has a point.
+cv::Mat RenderChart(const std::vector<ChartSeries>& series, const ChartOptions& options,
+                    const std::filesystem::path& svg = {});
 
 // Colours used for the paper's three curves (Fig. 20): uncorrected, corrected, laser.
 constexpr unsigned char kUncorrectedRgb[3] = {230, 120, 20};  // orange

@@ -28,6 +28,7 @@
 #include <fmt/core.h>
 
 #include "core/error.h"
+#include "reports/deformation_scene.h"
 #include "reports/display.h"
 #include "reports/vtk_capture.h"
 
@@ -49,25 +50,14 @@ std::string ToString(View v) {
   return "?";
 }
 
-namespace {
+namespace internal {
 
-// One VTK pipeline (mesh, rings, scalar bar, caption, offscreen window), rendered from any
-// view: the five views of a sheet share it (window creation dominates a single view).
-struct DeformationScene {
-  vtkNew<vtkRenderer> renderer;
-  vtkNew<vtkRenderWindow> window;
-  vtkNew<vtkTextActor> text;
-  double hm = 0., span = 1.;
-};
-
-void BuildScene(DeformationScene& scene, const TriangleMesh& mesh,
-                const DeformationRenderOptions& o) {
-  RequireDisplay();
+void SetSceneMesh(DeformationScene& scene, const TriangleMesh& mesh, double range_mm) {
   if (mesh.vertices.empty() || mesh.faces.empty()) throw Error("render: the mesh is empty");
   if (mesh.deviation_mm.size() != mesh.vertices.size()) {
     throw Error("render: the mesh has no per-vertex deviation");
   }
-  double range = o.range_mm;
+  double range = range_mm;
   if (range <= 0.) {
     std::vector<float> a;
     for (float d : mesh.deviation_mm) a.push_back(std::abs(d));
@@ -88,52 +78,66 @@ void BuildScene(DeformationScene& scene, const TriangleMesh& mesh,
     if (i % 16 == 0) radii.push_back(std::hypot(v.x(), v.z()));
   }
   std::nth_element(radii.begin(), radii.begin() + radii.size() / 2, radii.end());
-  const double radius = radii[radii.size() / 2];
+  scene.radius = radii[radii.size() / 2];
   vtkNew<vtkCellArray> cells;
   for (const Eigen::Vector3i& f : mesh.faces) {
     const vtkIdType ids[3] = {f[0], f[1], f[2]};
     cells->InsertNextCell(3, ids);
   }
-  vtkNew<vtkPolyData> poly;
-  poly->SetPoints(points);
-  poly->SetPolys(cells);
-  poly->GetPointData()->SetScalars(scalars);
+  scene.poly->SetPoints(points);
+  scene.poly->SetPolys(cells);
+  scene.poly->GetPointData()->SetScalars(scalars);
+  scene.poly->Modified();
 
-  vtkNew<vtkColorTransferFunction> lut;
-  lut->SetColorSpaceToDiverging();
-  lut->AddRGBPoint(-range, 0.230, 0.299, 0.754);
-  lut->AddRGBPoint(0., 0.865, 0.865, 0.865);
-  lut->AddRGBPoint(range, 0.706, 0.016, 0.150);
-  vtkNew<vtkPolyDataMapper> mapper;
-  mapper->SetInputData(poly);
-  mapper->SetLookupTable(lut);
-  mapper->SetScalarRange(-range, range);
-  mapper->SetScalarModeToUsePointData();
-  vtkNew<vtkActor> actor;
-  actor->SetMapper(mapper);
-  actor->GetProperty()->SetAmbient(0.35);
-  actor->GetProperty()->SetDiffuse(0.65);
+  scene.range = range;
+  scene.lut->RemoveAllPoints();
+  scene.lut->AddRGBPoint(-range, 0.230, 0.299, 0.754);
+  scene.lut->AddRGBPoint(0., 0.865, 0.865, 0.865);
+  scene.lut->AddRGBPoint(range, 0.706, 0.016, 0.150);
+  scene.actor->GetMapper()->SetScalarRange(-range, range);
 
-  vtkRenderer* renderer = scene.renderer;
-  renderer->SetBackground(1., 1., 1.);
-  renderer->AddActor(actor);
-  for (double h : o.sections_mm) {
+  for (const auto& ring : scene.rings) scene.renderer->RemoveActor(ring);
+  scene.rings.clear();
+  for (double h : scene.sections_mm) {
     vtkNew<vtkRegularPolygonSource> ring;
     ring->SetNumberOfSides(120);
-    ring->SetRadius(radius + 3.);
+    ring->SetRadius(scene.radius + 3.);
     ring->SetCenter(0., h, 0.);
     ring->SetNormal(0., 1., 0.);
     ring->GeneratePolygonOff();
     vtkNew<vtkPolyDataMapper> rm;
     rm->SetInputConnection(ring->GetOutputPort());
-    vtkNew<vtkActor> ra;
+    auto ra = vtkSmartPointer<vtkActor>::New();
     ra->SetMapper(rm);
     ra->GetProperty()->SetColor(0., 0., 0.);
     ra->GetProperty()->SetLineWidth(2.);
-    renderer->AddActor(ra);
+    ra->PickableOff();
+    scene.renderer->AddActor(ra);
+    scene.rings.push_back(ra);
   }
+  scene.hm = 0.5 * (y0 + y1);
+  scene.span = y1 - y0;
+}
+
+void BuildScene(DeformationScene& scene, const TriangleMesh& mesh,
+                const DeformationRenderOptions& o, bool offscreen) {
+  RequireDisplay();
+  scene.sections_mm = o.sections_mm;
+  scene.lut->SetColorSpaceToDiverging();
+  vtkNew<vtkPolyDataMapper> mapper;
+  mapper->SetInputData(scene.poly);
+  mapper->SetLookupTable(scene.lut);
+  mapper->SetScalarModeToUsePointData();
+  scene.actor->SetMapper(mapper);
+  scene.actor->GetProperty()->SetAmbient(0.35);
+  scene.actor->GetProperty()->SetDiffuse(0.65);
+  SetSceneMesh(scene, mesh, o.range_mm);
+
+  vtkRenderer* renderer = scene.renderer;
+  renderer->SetBackground(1., 1., 1.);
+  renderer->AddActor(scene.actor);
   vtkNew<vtkScalarBarActor> bar;
-  bar->SetLookupTable(lut);
+  bar->SetLookupTable(scene.lut);
   bar->SetTitle("mm");
   bar->SetNumberOfLabels(5);
   bar->SetLabelFormat("%+.1f");
@@ -152,17 +156,13 @@ void BuildScene(DeformationScene& scene, const TriangleMesh& mesh,
   text->GetTextProperty()->SetFontSize(14);
   renderer->AddViewProp(text);
 
-  scene.hm = 0.5 * (y0 + y1);
-  scene.span = y1 - y0;
-  scene.window->SetOffScreenRendering(1);
+  scene.window->SetOffScreenRendering(offscreen ? 1 : 0);
   scene.window->SetSize(o.width, o.height);
   scene.window->AddRenderer(renderer);
   scene.window->SetMultiSamples(0);
 }
 
-cv::Mat RenderView(DeformationScene& scene, View view, const DeformationRenderOptions& o) {
-  scene.text->SetInput(
-      fmt::format("{}{}{}", o.caption, o.caption.empty() ? "" : "   ", ToString(view)).c_str());
+void PlaceCamera(DeformationScene& scene, View view) {
   const double hm = scene.hm, span = scene.span;
   vtkCamera* cam = scene.renderer->GetActiveCamera();
   cam->SetFocalPoint(0., hm, 0.);
@@ -193,6 +193,18 @@ cv::Mat RenderView(DeformationScene& scene, View view, const DeformationRenderOp
     cam->SetViewAngle(25.);
   }
   scene.renderer->ResetCameraClippingRange();
+}
+
+}  // namespace internal
+
+namespace {
+
+using internal::DeformationScene;
+
+cv::Mat RenderView(DeformationScene& scene, View view, const DeformationRenderOptions& o) {
+  scene.text->SetInput(
+      fmt::format("{}{}{}", o.caption, o.caption.empty() ? "" : "   ", ToString(view)).c_str());
+  internal::PlaceCamera(scene, view);
   return internal::CaptureWindow(scene.window);
 }
 
@@ -201,13 +213,13 @@ cv::Mat RenderView(DeformationScene& scene, View view, const DeformationRenderOp
 cv::Mat RenderDeformationView(const TriangleMesh& mesh, View view,
                               const DeformationRenderOptions& o) {
   DeformationScene scene;
-  BuildScene(scene, mesh, o);
+  internal::BuildScene(scene, mesh, o);
   return RenderView(scene, view, o);
 }
 
 cv::Mat RenderDeformationSheet(const TriangleMesh& mesh, const DeformationRenderOptions& o) {
   DeformationScene scene;
-  BuildScene(scene, mesh, o);
+  internal::BuildScene(scene, mesh, o);
   std::vector<cv::Mat> tiles;
   for (View v : {View::kFront, View::kLeft, View::kRight, View::kBack, View::kOblique}) {
     tiles.push_back(RenderView(scene, v, o));

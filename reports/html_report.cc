@@ -1,5 +1,6 @@
 #include "reports/html_report.h"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 
@@ -15,31 +16,13 @@
 #include "reports/chart.h"
 #include "reports/csv_export.h"
 #include "reports/deformation_render.h"
-#include "reports/diameter_chart.h"
+#include "reports/frame_sequence.h"
 #include "reports/radial_map.h"
+#include "reports/store_series.h"
 
 namespace tubescope {
 namespace fs = std::filesystem;
 namespace {
-
-std::optional<SpecimenFrame> FrameOf(const Store& store, int frame, const Rig& rig) {
-  for (const CylinderRow& c : store.Cylinders(frame)) {
-    if (c.method != Method::kCorrected) continue;
-    CylinderFit fit;
-    fit.axis = Eigen::Vector3d(c.axis[0], c.axis[1], c.axis[2]);
-    fit.point = Eigen::Vector3d(c.origin[0], c.origin[1], c.origin[2]);
-    fit.radius_mm = c.radius_mm;
-    return MakeSpecimenFrame(fit, rig.specimen, rig.lasers);
-  }
-  return std::nullopt;
-}
-
-double RadiusOf(const Store& store, int frame) {
-  for (const CylinderRow& c : store.Cylinders(frame)) {
-    if (c.method == Method::kCorrected) return c.radius_mm;
-  }
-  return 0.;
-}
 
 std::string Img(const std::string& file, const std::string& alt) {
   return fmt::format("<img src=\"{}\" alt=\"{}\">\n", file, HtmlEscape(alt));
@@ -69,6 +52,24 @@ ReportResult WriteReport(const TestRecord& record, const Store& store, const Rep
     WritePng(dir / name, img);
     ++result.images;
     return name;
+  };
+  // A chart as PNG (shown) and SVG (linked).
+  auto chart = [&](const std::string& stem, const std::vector<ChartSeries>& series,
+                   const ChartOptions& co) {
+    const std::string svg = o.svg ? stem + ".svg" : "";
+    const cv::Mat img = RenderChart(series, co, o.svg ? dir / svg : fs::path());
+    if (o.svg) ++result.images;
+    std::string html = Img(save(stem + ".png", img), co.title);
+    if (o.svg)
+      html +=
+          fmt::format("<p class=svg><a href=\"{}\">{} (SVG)</a></p>\n", svg, HtmlEscape(co.title));
+    return html;
+  };
+  auto any_points = [](const std::vector<ChartSeries>& series) {
+    for (const auto& x : series) {
+      if (!x.x.empty()) return true;
+    }
+    return false;
   };
 
   std::string h =
@@ -127,6 +128,16 @@ img{max-width:100%;margin:4px 0}.half img{max-width:49%}</style></head><body>
           m.mre_percent, m.rmse_mm);
     }
     h += "</table>\n";
+    h += "<div class=half>\n";
+    for (Metric m : {Metric::kMaxAbs, Metric::kMae, Metric::kMre, Metric::kRmse}) {
+      const MetricChart mc = MetricSeries(rows, m);
+      if (!any_points(mc.series)) continue;
+      const std::string name = ToString(m);
+      const std::string stem = "metric_" + name.substr(0, name.find(' '));
+      h +=
+          chart(stem, mc.series, {name + " per section", "section", name, 700, 400, mc.categories});
+    }
+    h += "</div>\n";
   }
   for (double s : rig.specimen.sections_mm) {
     ChartOptions co;
@@ -134,16 +145,14 @@ img{max-width:100%;margin:4px 0}.half img{max-width:49%}</style></head><body>
     co.x_title = "time (s)";
     co.y_title = "diameter (mm)";
     const auto series = DiameterSeries(store, laser, s);
-    bool any = false;
-    for (const auto& x : series) any |= !x.x.empty();
-    if (!any) continue;
-    h += Img(save(fmt::format("diameter_{:g}.png", s), RenderChart(series, co)), co.title);
+    if (!any_points(series)) continue;
+    h += chart(fmt::format("diameter_{:g}", s), series, co);
   }
   Report(progress, {"report", 1, 4, "charts"});
 
   // Stagger.
-  ChartSeries px{"px (mm)", {}, {}, {200, 40, 40}, false},
-      pz{"pz (mm)", {}, {}, {40, 40, 200}, false};
+  ChartSeries px{"px (mm)", {}, {}, {200, 40, 40}, ChartStyle::kLine},
+      pz{"pz (mm)", {}, {}, {40, 40, 200}, ChartStyle::kLine};
   for (int f : done) {
     if (const auto st = store.FrameStagger(f)) {
       px.x.push_back(time_of[f]);
@@ -154,29 +163,30 @@ img{max-width:100%;margin:4px 0}.half img{max-width:49%}</style></head><body>
   }
   if (!px.x.empty()) {
     h += "<h2>Stagger correction</h2>\n";
-    h += Img(save("stagger.png", RenderChart({px, pz}, {"stagger correction P_M", "time (s)",
-                                                        "shift (mm)", 900, 400})),
-             "stagger");
+    h += chart("stagger", {px, pz}, {"stagger correction P_M", "time (s)", "shift (mm)", 900, 400});
   }
 
-  // Deformation: every done frame's mesh against the first frame's cylinder.
-  const int first = done.empty() ? -1 : done.front();
-  const auto ref = first >= 0 ? FrameOf(store, first, rig) : std::nullopt;
-  const double ref_r = first >= 0 ? RadiusOf(store, first) : 0.;
-  ChartSeries bulge{"bulge peak (mm)", {}, {}, {180, 20, 40}, false};
+  // Deformation: every done frame's mesh against the reference (first frame's cylinder or
+  // the nominal diameter).
+  const FrameMeshes meshes(record, store, o.reference);
+  const std::string reference_name = o.reference == DeviationReference::kNominal
+                                         ? "the nominal diameter"
+                                         : "the first frame's cylinder";
+  ChartSeries bulge{"bulge peak (mm)", {}, {}, {180, 20, 40}, ChartStyle::kLine};
   std::map<int, std::pair<TriangleMesh, BulgePeak>> shown;
-  for (std::size_t i = 0; i < done.size() && ref; ++i) {
-    const int f = done[i];
-    std::string mesh_path;
-    for (const Artifact& a : store.Artifacts(f)) {
-      if (a.kind == "mesh") mesh_path = a.path;
+  std::vector<int> detail = o.frames;
+  if (detail.empty() && !meshes.empty()) {
+    detail = {meshes.frames().front().frame, meshes.frames().back().frame};
+  }
+  for (std::size_t i = 0; i < meshes.frames().size(); ++i) {
+    const int f = meshes.frames()[i].frame;
+    TriangleMesh mesh;
+    try {
+      mesh = meshes.Load(i);
+    } catch (const std::exception& e) {
+      h += fmt::format("<p>Frame {}: mesh not readable: {}</p>\n", f, HtmlEscape(e.what()));
+      continue;
     }
-    const auto frame = FrameOf(store, f, rig);
-    if (mesh_path.empty() || !frame) continue;
-    const fs::path file = record.results_dir() / mesh_path;
-    std::error_code ec;
-    if (!fs::exists(file, ec)) continue;
-    TriangleMesh mesh = InReferenceFrame(LoadPly(file), *frame, *ref, ref_r);
     RadialMapOptions ro;
     ro.min_height_mm = 20.;
     const BulgePeak peak = FindBulgePeak(UnwrapMesh(mesh, ro));
@@ -184,24 +194,30 @@ img{max-width:100%;margin:4px 0}.half img{max-width:49%}</style></head><body>
       bulge.x.push_back(time_of[f]);
       bulge.y.push_back(peak.amplitude_mm);
     }
-    if (f == first || i + 1 == done.size()) shown[f] = {std::move(mesh), peak};
+    if (std::find(detail.begin(), detail.end(), f) != detail.end()) {
+      shown[f] = {std::move(mesh), peak};
+    }
   }
   Report(progress, {"report", 2, 4, "meshes"});
+  double range = 1.;
+  for (const auto& [f, mp] : shown) range = std::max(range, std::abs(mp.second.amplitude_mm));
   if (!shown.empty()) {
-    h += "<h2>Deformation (radial deviation from the first frame's cylinder)</h2>\n";
+    h += "<h2>Deformation (radial deviation from " + reference_name + ")</h2>\n";
     if (!bulge.x.empty()) {
-      h += Img(save("bulge.png", RenderChart({bulge}, {"bulge amplitude", "time (s)",
-                                                       "peak radial deviation (mm)", 900, 400})),
-               "bulge amplitude");
+      h += chart("bulge", {bulge},
+                 {"bulge amplitude", "time (s)", "peak radial deviation (mm)", 900, 400});
     }
-    double range = 1.;
-    for (const auto& [f, mp] : shown) range = std::max(range, std::abs(mp.second.amplitude_mm));
     for (const auto& [f, mp] : shown) {
       const auto& [mesh, peak] = mp;
       h += fmt::format("<h3>Frame {} (t = {:g} s)</h3>\n", f, time_of[f]);
-      if (peak.found) {
+      if (peak.significant) {
         h += fmt::format("<p>Bulge peak {:+.2f} mm at {:.0f} mm, {:.0f}&deg;.</p>\n",
                          peak.amplitude_mm, peak.height_mm, peak.angle_deg);
+      } else if (peak.found) {
+        h += fmt::format(
+            "<p>No bulge: the largest outward deviation is {:+.2f} mm (below "
+            "1 mm).</p>\n",
+            peak.amplitude_mm);
       }
       DeformationRenderOptions dro;
       dro.width = dro.height = 360;
@@ -216,6 +232,27 @@ img{max-width:100%;margin:4px 0}.half img{max-width:49%}</style></head><body>
                     RenderRadialMap(UnwrapMesh(mesh, ro), range, peak)),
                "radial map");
     }
+  }
+  if (o.sequence && !meshes.empty()) {
+    SequenceOptions so;
+    so.range_mm = range;
+    so.sections_mm = rig.specimen.sections_mm;
+    const SequenceResult seq = RenderSequence(meshes, so, dir / "sequence", progress);
+    result.sequence_frames = static_cast<int>(seq.pngs.size());
+    result.animation_note = seq.animation_note;
+    h += fmt::format("<h2>Sequence</h2><p>{} frames in <code>sequence/</code> ({}).</p>\n",
+                     seq.pngs.size(), HtmlEscape(seq.animation_note));
+    if (!seq.gif.empty()) {
+      h += Img("sequence/" + seq.gif.filename().string(), "deformation over the test");
+      h += "<p><a href=\"sequence/" + seq.mp4.filename().string() + "\">MP4</a></p>\n";
+    }
+  }
+  // Processing time per frame.
+  const auto timing = TimingSeries(store);
+  if (any_points(timing)) {
+    h += "<h2>Processing time</h2>\n";
+    h += chart("processing_time", timing,
+               {"processing time per frame", "frame", "seconds", 900, 400});
   }
   Report(progress, {"report", 3, 4, "renderings"});
 

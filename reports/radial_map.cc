@@ -75,7 +75,7 @@ RadialMap UnwrapMesh(const TriangleMesh& mesh, const RadialMapOptions& o) {
   return map;
 }
 
-BulgePeak FindBulgePeak(const RadialMap& map) {
+BulgePeak FindBulgePeak(const RadialMap& map, double significant_mm) {
   BulgePeak peak;
   double best = -1e30;
   for (int r = 2; r + 2 < map.rows; ++r) {
@@ -94,11 +94,12 @@ BulgePeak FindBulgePeak(const RadialMap& map) {
       if (filled < 20 || !std::isfinite(map.at(r, c))) continue;
       if (s / filled > best) {
         best = s / filled;
-        peak = {true, best, map.Height(r), map.Angle(c)};
+        peak = {true, false, best, map.Height(r), map.Angle(c)};
       }
     }
   }
   if (!peak.found) return peak;
+  peak.significant = peak.amplitude_mm >= significant_mm;
   // The angle: a bulge's angular profile is broad and flat-topped (a ring plus a lobe), so
   // the arg-max is at the mercy of 0.1 mm of noise. The lobe's direction comes from a least
   // squares fit of a0 + a1 cos t + b1 sin t + a2 cos 2t + b2 sin 2t (the second harmonic
@@ -182,7 +183,10 @@ cv::Mat RenderRadialMap(const RadialMap& map, double range_mm, const BulgePeak& 
   cv::putText(img, "0", {bx + bar_w + 4, top + h / 2 + 4}, font, 0.4, black);
   cv::putText(img, fmt::format("-{:.1f}", range_mm), {bx + bar_w + 4, top + h}, font, 0.4, black);
   cv::putText(img, "mm", {bx, top - 10}, font, 0.45, black);
-  if (peak.found) {
+  if (peak.found && !peak.significant) {
+    cv::putText(img, fmt::format("no bulge (largest {:+.2f} mm)", peak.amplitude_mm),
+                {left, top - 34}, font, 0.5, black);
+  } else if (peak.found) {
     const int px = left + static_cast<int>(peak.angle_deg / map.angle_step_deg * cell_w);
     const int py =
         top + h - static_cast<int>((peak.height_mm - map.height0_mm) / map.height_step_mm * cell_h);

@@ -35,7 +35,8 @@ struct RadialMap {
 };
 
 struct BulgePeak {
-  bool found = false;
+  bool found = false;        // a window with enough data exists
+  bool significant = false;  // amplitude >= the threshold given to FindBulgePeak
   double amplitude_mm = 0.;  // 5x5-bin mean deviation at the peak
   double height_mm = 0.;
   double angle_deg = 0.;
@@ -55,11 +56,13 @@ RadialMap UnwrapMesh(const TriangleMesh& mesh, const RadialMapOptions& options =
 // fewer than 20 of 25 bins filled are skipped, so the narrow streaks stereo leaves at the
 // silhouettes do not count. The angle is the direction of the first harmonic fitted to the
 // peak's rows (with a second harmonic for ovalization), not the arg-max of a flat top.
-BulgePeak FindBulgePeak(const RadialMap& map);
+// `significant_mm`: below it the largest window is reported but not called a bulge (an
+// undeformed frame's stereo noise, sway and border effects stay under 1 mm on our rigs).
+BulgePeak FindBulgePeak(const RadialMap& map, double significant_mm = 1.0);
 
 // Colour image (BGR): angle left to right, height bottom to top, blue (inward) - white -
 // red (outward) over ±range_mm, grey where empty, the peak circled, axes and a colour bar
-// labelled in mm.
+// labelled in mm; a significant peak is circled, otherwise the caption says there is none.
 cv::Mat RenderRadialMap(const RadialMap& map, double range_mm, const BulgePeak& peak);
 void WritePng(const std::filesystem::path& file, const cv::Mat& image);
 

@@ -127,6 +127,66 @@ TEST(SurfaceMesh, PoissonOfANoisyCylinderAndPlyRoundTrip) {
   EXPECT_THROW(LoadPly(dir / "bad.ply"), InputError);
 }
 
+TEST(SurfaceMesh, FloatingFragmentsAreRemoved) {
+  // A noisy cylinder plus a detached patch 40 mm outside it (as a stereo streak at a
+  // silhouette leaves): Poisson meshes the patch too; the fragment filter drops it.
+  std::mt19937 rng(4);
+  std::normal_distribution<double> noise(0., 0.2);
+  std::uniform_real_distribution<double> u(0., 1.);
+  std::vector<Eigen::Vector3f> pts;
+  for (int i = 0; i < 60000; ++i) {
+    const double t = -0.3 * M_PI + 1.6 * M_PI * u(rng);
+    const double r = 100. + noise(rng);
+    pts.emplace_back(r * std::cos(t), 600. * u(rng), r * std::sin(t));
+  }
+  for (int i = 0; i < 1500; ++i) {  // 30 x 30 mm patch at radius 140, angle 90°
+    pts.emplace_back(30. * u(rng) - 15., 300. + 30. * u(rng), 140. + noise(rng));
+  }
+  auto far_faces = [](const TriangleMesh& m) {
+    int n = 0;
+    for (const auto& f : m.faces)
+      n += std::hypot(m.vertices[f[0]].x(), m.vertices[f[0]].z()) > 125.;
+    return n;
+  };
+  MeshOptions keep;
+  keep.min_fragment_fraction = 0.;
+  const MeshResult with =
+      BuildSurfaceMesh(pts, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitY(), keep);
+  ASSERT_TRUE(with.ok) << with.message;
+  const MeshResult without =
+      BuildSurfaceMesh(pts, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitY());
+  ASSERT_TRUE(without.ok) << without.message;
+  std::printf("faces > 125 mm from the axis: %d unfiltered, %d filtered (%zu pieces removed)\n",
+              far_faces(with.mesh), far_faces(without.mesh), without.fragments_removed);
+  EXPECT_GT(far_faces(with.mesh), 20);
+  EXPECT_EQ(far_faces(without.mesh), 0);
+  EXPECT_GE(without.fragments_removed, 1u);
+  EXPECT_GT(without.mesh.faces.size(), with.mesh.faces.size() * 9 / 10);  // the tube stays
+
+  // Directly: two separate strips, the small one goes, vertices and deviations compacted.
+  TriangleMesh m;
+  for (int i = 0; i < 40; ++i) {
+    m.vertices.emplace_back(static_cast<float>(i), 0.f, 0.f);
+    m.vertices.emplace_back(static_cast<float>(i), 1.f, 0.f);
+  }
+  for (int i = 0; i + 1 < 40; ++i) {
+    m.faces.emplace_back(2 * i, 2 * i + 1, 2 * i + 2);
+    m.faces.emplace_back(2 * i + 1, 2 * i + 3, 2 * i + 2);
+  }
+  const int base = static_cast<int>(m.vertices.size());
+  for (int i = 0; i < 3; ++i) m.vertices.emplace_back(100.f + static_cast<float>(i), 5.f, 0.f);
+  m.faces.emplace_back(base, base + 1, base + 2);
+  m.deviation_mm.assign(m.vertices.size(), 1.f);
+  m.deviation_mm[static_cast<std::size_t>(base)] = 9.f;
+  const auto [pieces, faces] = RemoveSmallFragments(m, 0.05);
+  EXPECT_EQ(pieces, 1u);
+  EXPECT_EQ(faces, 1u);
+  EXPECT_EQ(m.faces.size(), 78u);
+  EXPECT_EQ(m.vertices.size(), 80u);
+  EXPECT_EQ(m.deviation_mm.size(), 80u);
+  EXPECT_EQ(*std::max_element(m.deviation_mm.begin(), m.deviation_mm.end()), 1.f);
+}
+
 TEST(Metrics, MatchesByTimeAndHeight) {
   const std::vector<LaserReading> laser = {
       {0., 150., 200., 2}, {0., 450., 200., 3}, {60.2, 150., 201., 4}, {60.2, 450., 202., 5}};

@@ -25,3 +25,10 @@ add_test(NAME accuracy.disturbed_preset
                  --dir ${CMAKE_BINARY_DIR}/accuracy/disturbed)
 set_tests_properties(accuracy.default_preset accuracy.disturbed_preset PROPERTIES
                      LABELS accuracy TIMEOUT 1800)
+
+# Speed of `tubescope report` on a synthetic 100-frame record (needs X: xvfb-run).
+add_executable(tubescope_report_bench report_bench.cc)
+target_include_directories(tubescope_report_bench PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(tubescope_report_bench PRIVATE tubescope::reports tubescope_synthetic_record
+                                                     CLI11::CLI11)
+tubescope_warnings(tubescope_report_bench)

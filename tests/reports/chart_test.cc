@@ -9,7 +9,7 @@
 
 #include "core/error.h"
 #include "reports/chart.h"
-#include "reports/diameter_chart.h"
+#include "reports/store_series.h"
 
 namespace tubescope {
 namespace {
@@ -29,8 +29,9 @@ int CountNear(const cv::Mat& bgr, const unsigned char rgb[3], int tolerance = 40
 }
 
 TEST(Chart, ThreeCurvesInDistinctColours) {
-  ChartSeries unc{"uncorrected", {}, {}, {}, false}, cor{"corrected", {}, {}, {}, false},
-      laser{"laser", {}, {}, {}, true};
+  ChartSeries unc{"uncorrected", {}, {}, {}, ChartStyle::kLine},
+      cor{"corrected", {}, {}, {}, ChartStyle::kLine},
+      laser{"laser", {}, {}, {}, ChartStyle::kMarkers};
   for (int i = 0; i < 3; ++i) {
     unc.rgb[i] = kUncorrectedRgb[i];
     cor.rgb[i] = kCorrectedRgb[i];
@@ -89,11 +90,11 @@ TEST(Chart, DiameterSeriesFromTheStore) {
   EXPECT_EQ(s[1].y, (std::vector<double>{203., 204.}));  // mesh preferred over fit
   EXPECT_EQ(s[1].x, (std::vector<double>{0., 60.}));
   EXPECT_EQ(s[2].y, (std::vector<double>{203.1, 204.2}));
-  EXPECT_TRUE(s[2].markers);
+  EXPECT_EQ(s[2].style, ChartStyle::kMarkers);
 }
 
 TEST(Chart, RejectsMismatchedSeries) {
-  ChartSeries bad{"bad", {1., 2.}, {1.}, {}, false};
+  ChartSeries bad{"bad", {1., 2.}, {1.}, {}, ChartStyle::kLine};
   EXPECT_THROW(RenderChart({bad}, {}), Error);
   EXPECT_THROW(RenderChart({}, {}), Error);
 }

@@ -1,0 +1,161 @@
+#include "reports/store_series.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include <fmt/core.h>
+
+namespace tubescope {
+
+std::vector<ChartSeries> DiameterSeries(const Store& store, const std::vector<LaserReading>& laser,
+                                        double h) {
+  std::map<int, double> time;
+  for (const FrameRow& f : store.Frames()) {
+    if (f.status == FrameStatus::kDone) time[f.frame] = f.timestamp_s;
+  }
+  // frame -> (method, estimator) -> value
+  std::map<int, std::map<std::pair<Method, Estimator>, double>> values;
+  for (const Measurement& m : store.Measurements()) {
+    if (std::abs(m.height_mm - h) <= 0.5 && time.count(m.frame)) {
+      values[m.frame][{m.method, m.estimator}] = m.diameter_mm;
+    }
+  }
+  ChartSeries unc{"uncorrected", {}, {}, {}, ChartStyle::kLine},
+      cor{"corrected", {}, {}, {}, ChartStyle::kLine},
+      las{"laser", {}, {}, {}, ChartStyle::kMarkers};
+  for (int i = 0; i < 3; ++i) {
+    unc.rgb[i] = kUncorrectedRgb[i];
+    cor.rgb[i] = kCorrectedRgb[i];
+    las.rgb[i] = kLaserRgb[i];
+  }
+  auto pick = [](const std::map<std::pair<Method, Estimator>, double>& v, Method m, double* out) {
+    for (Estimator e : {Estimator::kMesh, Estimator::kFit}) {
+      const auto it = v.find({m, e});
+      if (it != v.end()) {
+        *out = it->second;
+        return true;
+      }
+    }
+    return false;
+  };
+  for (const auto& [frame, v] : values) {
+    double d = 0.;
+    if (pick(v, Method::kUncorrected, &d)) {
+      unc.x.push_back(time[frame]);
+      unc.y.push_back(d);
+    }
+    if (pick(v, Method::kCorrected, &d)) {
+      cor.x.push_back(time[frame]);
+      cor.y.push_back(d);
+    }
+  }
+  for (const LaserReading& r : laser) {
+    if (std::abs(r.height_mm - h) <= 0.5) {
+      las.x.push_back(r.timestamp_s);
+      las.y.push_back(r.diameter_mm);
+    }
+  }
+  return {unc, cor, las};
+}
+
+}  // namespace tubescope
+
+namespace tubescope {
+
+std::string ToString(Metric m) {
+  switch (m) {
+    case Metric::kMaxAbs:
+      return "M (mm)";
+    case Metric::kMae:
+      return "MAE (mm)";
+    case Metric::kMre:
+      return "MRE (%)";
+    case Metric::kRmse:
+      return "RMSE (mm)";
+  }
+  return "?";
+}
+
+MetricChart MetricSeries(const std::vector<SectionMetrics>& rows, Metric metric) {
+  std::map<double, int> category;  // height -> 1..N
+  for (const SectionMetrics& m : rows) {
+    if (!std::isnan(m.height_mm) && m.matched > 0) category[m.height_mm] = 0;
+  }
+  MetricChart out;
+  for (auto& [h, k] : category) {
+    k = static_cast<int>(out.categories.size()) + 1;
+    out.categories.push_back(fmt::format("{:g} mm", h));
+  }
+  for (Method method : {Method::kUncorrected, Method::kCorrected}) {
+    ChartSeries s;
+    s.name = ToString(method);
+    s.style = ChartStyle::kBars;
+    const unsigned char* rgb = method == Method::kCorrected ? kCorrectedRgb : kUncorrectedRgb;
+    std::copy(rgb, rgb + 3, s.rgb);
+    bool has_mesh = false;
+    for (const SectionMetrics& m : rows) {
+      has_mesh |= m.method == method && m.estimator == Estimator::kMesh && m.matched > 0;
+    }
+    const Estimator wanted = has_mesh ? Estimator::kMesh : Estimator::kFit;
+    std::map<double, double> by_height;
+    for (const SectionMetrics& m : rows) {
+      if (m.method != method || m.estimator != wanted || std::isnan(m.height_mm) ||
+          m.matched == 0) {
+        continue;
+      }
+      const double v = metric == Metric::kMaxAbs ? m.max_abs_mm
+                       : metric == Metric::kMae  ? m.mae_mm
+                       : metric == Metric::kMre  ? m.mre_percent
+                                                 : m.rmse_mm;
+      by_height[m.height_mm] = v;
+    }
+    for (const auto& [h, v] : by_height) {
+      s.x.push_back(category[h]);
+      s.y.push_back(v);
+    }
+    out.series.push_back(std::move(s));
+  }
+  return out;
+}
+
+std::vector<ChartSeries> TimingSeries(const Store& store) {
+  struct Group {
+    const char* name;
+    std::vector<std::string> prefixes;
+    unsigned char rgb[3];
+  };
+  const std::vector<Group> groups = {{"total", {"frame_total"}, {20, 20, 20}},
+                                     {"stereo + filters", {"stereo_and_filters"}, {30, 100, 220}},
+                                     {"stagger", {"stagger"}, {230, 120, 20}},
+                                     {"cylinders", {"cylinder_"}, {20, 160, 60}},
+                                     {"meshing", {"mesh_"}, {180, 20, 40}}};
+  std::vector<ChartSeries> out(groups.size());
+  for (std::size_t g = 0; g < groups.size(); ++g) {
+    out[g].name = groups[g].name;
+    std::copy(groups[g].rgb, groups[g].rgb + 3, out[g].rgb);
+  }
+  for (const FrameRow& f : store.Frames()) {
+    if (f.status != FrameStatus::kDone || !f.run_id) continue;
+    const std::vector<StageTiming> timings = store.Timings(*f.run_id, f.frame);
+    if (timings.empty()) continue;
+    for (std::size_t g = 0; g < groups.size(); ++g) {
+      double sum = 0.;
+      bool any = false;
+      for (const StageTiming& t : timings) {
+        for (const std::string& p : groups[g].prefixes) {
+          if (t.stage.rfind(p, 0) == 0) {
+            sum += t.seconds;
+            any = true;
+          }
+        }
+      }
+      if (!any) continue;
+      out[g].x.push_back(f.frame);
+      out[g].y.push_back(sum);
+    }
+  }
+  return out;
+}
+
+}  // namespace tubescope

@@ -1,0 +1,115 @@
+// `tubescope view` under Xvfb: the window opens on a processed record, renders the mesh,
+// steps frames on key presses delivered through the interactor, picks a point where a click
+// lands (height, angle, deviation agree with the synthetic bulge), and closes.
+#include <gtest/gtest.h>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include <cmath>
+
+#include "core/store.h"
+#include "core/test_record.h"
+#include "reports/frame_meshes.h"
+#include "reports/viewer.h"
+#include "tests/reports/synthetic_record.h"
+#include "tests/testing/temp_dir.h"
+
+namespace tubescope {
+namespace {
+
+// Pixels clearly red (the outward end of the map): B, G low, R high.
+int CountRed(const cv::Mat& bgr, cv::Point* reddest = nullptr) {
+  int n = 0, best = -1;
+  for (int y = 0; y < bgr.rows; ++y) {
+    for (int x = 0; x < bgr.cols * 8 / 10; ++x) {  // left of the scalar bar
+      const cv::Vec3b p = bgr.at<cv::Vec3b>(y, x);
+      const int redness = p[2] - (p[0] + p[1]) / 2;
+      if (p[2] > 120 && redness > 80) ++n;
+      if (reddest && redness > best) {
+        best = redness;
+        *reddest = {x, y};
+      }
+    }
+  }
+  return n;
+}
+
+TEST(Viewer, StepsFramesPicksAndCloses) {
+  testing::TempDir tmp;
+  testing::SyntheticRecordOptions so;
+  so.frames = 3;
+  so.final_bulge_mm = 6.;
+  so.bulge_height_mm = 150.;
+  so.bulge_angle_deg = 90.;  // faces the cameras (+Z): the front view looks at it
+  const auto dir = testing::MakeSyntheticRecord(tmp / "rec", so);
+  const TestRecord record = TestRecord::Open(dir);
+  auto store = Store::Open(record.database_path());
+  const FrameMeshes meshes(record, *store);
+  ASSERT_EQ(meshes.frames().size(), 3u);
+
+  ViewerOptions vo;
+  vo.width = 800;
+  vo.height = 700;
+  vo.sections_mm = {150., 450.};
+  Viewer viewer(meshes, 0, vo);
+  EXPECT_EQ(viewer.current(), 0u);
+  EXPECT_TRUE(viewer.PressKey("f"));  // front view
+  const cv::Mat first = viewer.Capture();
+  ASSERT_EQ(first.cols, 800);
+  ASSERT_EQ(first.rows, 700);
+  const int red0 = CountRed(first);
+
+  EXPECT_TRUE(viewer.PressKey("End"));
+  EXPECT_EQ(viewer.current(), 2u);
+  cv::Point at;
+  const cv::Mat last = viewer.Capture();
+  const int red2 = CountRed(last, &at);
+  std::printf("red pixels: frame 0 %d, frame 2 %d; reddest at (%d, %d)\n", red0, red2, at.x, at.y);
+  EXPECT_LT(red0, 50);   // no bulge in frame 0
+  EXPECT_GT(red2, 500);  // a 6 mm bulge in frame 2, on the side facing the view
+  if (const char* keep = std::getenv("TUBESCOPE_KEEP_RENDERINGS")) {
+    cv::imwrite(std::string(keep) + "/viewer.png", last);
+  }
+
+  // A click where the bulge is red picks the bulge.
+  const ViewerPick pick = viewer.ClickAt(at.x, at.y);
+  ASSERT_TRUE(pick.hit);
+  std::printf("pick: height %.1f mm, angle %.1f deg, deviation %+.2f mm\n", pick.height_mm,
+              pick.angle_deg, pick.deviation_mm);
+  // On the bulge, and the deviation shown is the bulge's at the picked height and angle.
+  EXPECT_NEAR(pick.height_mm, 150., 40.);
+  EXPECT_NEAR(pick.angle_deg, 90., 30.);
+  const double dh = (pick.height_mm - 150.) / 40., da = (pick.angle_deg - 90.) / 35.;
+  EXPECT_NEAR(pick.deviation_mm, 6. * std::exp(-0.5 * (dh * dh + da * da)), 0.3);
+  EXPECT_GT(pick.deviation_mm, 3.);
+  // A click on the background picks nothing.
+  EXPECT_FALSE(viewer.ClickAt(5, 350).hit);
+
+  EXPECT_TRUE(viewer.PressKey("Left"));
+  EXPECT_EQ(viewer.current(), 1u);
+  EXPECT_TRUE(viewer.PressKey("Home"));
+  EXPECT_EQ(viewer.current(), 0u);
+  EXPECT_TRUE(viewer.PressKey("Left"));  // stays at the first frame
+  EXPECT_EQ(viewer.current(), 0u);
+  EXPECT_FALSE(viewer.PressKey("q"));
+}
+
+TEST(Viewer, CommandScreenshotAfterKeys) {
+  testing::TempDir tmp;
+  const auto dir = testing::MakeSyntheticRecord(tmp / "rec");
+  const auto png = tmp / "view.png";
+  const auto r = testing::RunTubescope(
+      {"view", dir.string(), "--frame", "1", "--keys", "Right,f", "--screenshot", png.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("(frame 2)"), std::string::npos) << r.out;
+  const cv::Mat img = cv::imread(png.string());
+  ASSERT_FALSE(img.empty());
+  EXPECT_GT(CountRed(img), 500);
+
+  const auto bad = testing::RunTubescope({"view", dir.string(), "--frame", "7"});
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.err.find("frame 7 has no mesh"), std::string::npos) << bad.err;
+}
+
+}  // namespace
+}  // namespace tubescope
