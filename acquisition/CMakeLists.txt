@@ -1,5 +1,8 @@
 tubescope_library(acquisition
   SOURCES
+    live/aravis_camera.cc
+    live/fake_camera.cc
+    live/shot_recorder.cc
     sim/render.cc
     sim/true_calibration.cc
     sim/scene.cc
@@ -11,4 +14,4 @@ tubescope_library(acquisition
   PUBLIC_DEPS
     tubescope::calibration tubescope::core opencv_core
   PRIVATE_DEPS
-    opencv_imgproc opencv_imgcodecs opencv_calib3d)
+    opencv_imgproc opencv_imgcodecs opencv_calib3d PkgConfig::ARAVIS Threads::Threads)

@@ -1,4 +1,5 @@
 add_executable(tubescope
+  acquire_command.cc
   calibrate_command.cc
   demo_command.cc
   export_command.cc

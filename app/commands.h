@@ -25,6 +25,7 @@ void RegisterProcess(CLI::App& app, Action& action);
 void RegisterExport(CLI::App& app, Action& action);
 void RegisterReport(CLI::App& app, Action& action);
 void RegisterView(CLI::App& app, Action& action);
+void RegisterAcquire(CLI::App& app, Action& action);  // cameras, acquire, monitor
 }  // namespace tubescope::app
 namespace tubescope {
 struct ProcessOptions;

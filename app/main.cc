@@ -44,6 +44,7 @@ int main(int argc, char** argv) {
   app::RegisterExport(cli, action);
   app::RegisterReport(cli, action);
   app::RegisterView(cli, action);
+  app::RegisterAcquire(cli, action);
   app::RegisterPlanned(cli, action);
 
   try {

@@ -30,21 +30,11 @@ CLI::App* Planned(CLI::App& app, Action& action, const std::string& name,
 void RegisterPlanned(CLI::App& app, Action& action) {
   // Option storage lives as long as the CLI::App (static: main owns one app per process).
   static std::string s_out, s_rig, s_pair;
-  static int s_count = 0;
-  static double s_interval = 0;
-
-  auto* acq =
-      Planned(app, action, "acquire", "Capture synchronized shots from the rig's cameras", "6");
-  acq->add_option("--rig", s_rig, "rig.yaml")->required();
-  acq->add_option("--out", s_out, "Record folder")->required();
-  acq->add_option("--interval", s_interval, "Seconds between shots (default from rig.yaml)");
-  acq->add_option("--count", s_count, "Number of shots (0 = until stopped)");
-
-  auto* mon = Planned(app, action, "monitor",
-                      "Acquire (or follow a record) and process each shot as it lands", "6");
-  mon->add_option("--rig", s_rig, "rig.yaml")->required();
-  mon->add_option("--out", s_out, "Record folder")->required();
-  (void)s_pair;
+  auto* cal = Planned(app, action, "acquire-calibration",
+                      "Capture calibration views live with board detection and coverage", "6");
+  cal->add_option("--rig", s_rig, "rig.yaml")->required();
+  cal->add_option("--out", s_out, "Record folder")->required();
+  cal->add_option("--pair", s_pair, "Stereo pair id, or world")->required();
 }
 
 }  // namespace tubescope::app

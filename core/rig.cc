@@ -244,9 +244,34 @@ Rig FromStorage(const cv::FileStorage& fs, const std::filesystem::path& file) {
     }
   }
   if (cv::FileNode acq = root["acquisition"]; !acq.empty()) {
-    if (cv::FileNode iv = acq["interval_s"]; !iv.empty()) {
-      rig.acquisition.interval_s = r.Number(iv, "acquisition.interval_s");
-    }
+    Acquisition& a = rig.acquisition;
+    auto number = [&](const char* name, auto& out) {
+      if (cv::FileNode n = acq[name]; !n.empty()) {
+        out = r.Number(n, std::string("acquisition.") + name);
+      }
+    };
+    auto integer = [&](const char* name, std::optional<int>& out) {
+      if (cv::FileNode n = acq[name]; !n.empty()) {
+        out = r.Integer(n, std::string("acquisition.") + name);
+      }
+    };
+    auto text = [&](const char* name, std::string& out) {
+      if (cv::FileNode n = acq[name]; !n.empty()) {
+        out = r.String(n, std::string("acquisition.") + name);
+      }
+    };
+    number("interval_s", a.interval_s);
+    number("exposure_us", a.exposure_us);
+    number("gain_db", a.gain_db);
+    number("timeout_s", a.timeout_s);
+    number("skew_tolerance_ms", a.skew_tolerance_ms);
+    text("pixel_format", a.pixel_format);
+    text("trigger", a.trigger);
+    text("trigger_line", a.trigger_line);
+    integer("width", a.width);
+    integer("height", a.height);
+    integer("packet_size", a.packet_size);
+    integer("socket_buffer_bytes", a.socket_buffer_bytes);
   }
 
   rig.pairs = DerivePairs(rig.cameras, file);
@@ -313,6 +338,20 @@ void Rig::Validate(const std::filesystem::path& file) const {
     fail("lasers.axis_world", "expected a direction across the specimen, not along up_world");
   }
   if (acquisition.interval_s <= 0) fail("acquisition.interval_s", "expected an interval > 0 s");
+  if (acquisition.trigger != "software" && acquisition.trigger != "hardware") {
+    fail("acquisition.trigger", "expected software or hardware, got '" + acquisition.trigger + "'");
+  }
+  if (acquisition.pixel_format != "Mono8" && acquisition.pixel_format != "Mono16") {
+    fail("acquisition.pixel_format",
+         "expected Mono8 or Mono16 (the record stores mono PNGs), got '" +
+             acquisition.pixel_format + "'");
+  }
+  if (acquisition.timeout_s <= 0) fail("acquisition.timeout_s", "expected a timeout > 0 s");
+  for (const auto& [key, v] : {std::pair{"acquisition.width", acquisition.width},
+                               std::pair{"acquisition.height", acquisition.height},
+                               std::pair{"acquisition.packet_size", acquisition.packet_size}}) {
+    if (v && *v <= 0) fail(key, "expected a positive number of pixels / bytes");
+  }
 }
 
 int Rig::CameraIndex(const std::string& id) const {
@@ -365,7 +404,19 @@ void Rig::Save(const std::filesystem::path& file) const {
   fs << "}";
   fs << "acquisition"
      << "{"
-     << "interval_s" << acquisition.interval_s << "}";
+     << "interval_s" << acquisition.interval_s << "pixel_format" << acquisition.pixel_format
+     << "trigger" << acquisition.trigger << "trigger_line" << acquisition.trigger_line
+     << "timeout_s" << acquisition.timeout_s << "skew_tolerance_ms"
+     << acquisition.skew_tolerance_ms;
+  if (acquisition.exposure_us) fs << "exposure_us" << *acquisition.exposure_us;
+  if (acquisition.gain_db) fs << "gain_db" << *acquisition.gain_db;
+  if (acquisition.width) fs << "width" << *acquisition.width;
+  if (acquisition.height) fs << "height" << *acquisition.height;
+  if (acquisition.packet_size) fs << "packet_size" << *acquisition.packet_size;
+  if (acquisition.socket_buffer_bytes) {
+    fs << "socket_buffer_bytes" << *acquisition.socket_buffer_bytes;
+  }
+  fs << "}";
   fs.release();
 }
 

@@ -58,8 +58,21 @@ struct Lasers {
   Eigen::Vector3d axis_world{1., 0., 0.};  // unit
 };
 
+// rig.yaml `acquisition:` (live capture through GigE Vision; docs/acquisition.md). Every key
+// is optional; the camera keeps its own value for a feature that is not given.
 struct Acquisition {
   double interval_s = 60.;
+  std::string pixel_format = "Mono8";
+  std::optional<double> exposure_us, gain_db;
+  std::string trigger = "software";        // software | hardware
+  std::string trigger_line = "Line1";      // the external line (trigger: hardware)
+  std::optional<int> width, height;        // sensor region; default: the camera's
+  std::optional<int> packet_size;          // GVSP packet size in bytes; default: negotiated
+  std::optional<int> socket_buffer_bytes;  // receive buffer; default: Aravis' automatic size
+  double timeout_s = 5.;                   // wait for each camera's buffer after the trigger
+  // Shots whose buffers' host arrival times spread more are flagged (not dropped). Arrival,
+  // not exposure: four 1.9 MB images share one GigE link, so ~60 ms spread is normal.
+  double skew_tolerance_ms = 100.;
 };
 
 struct Rig {

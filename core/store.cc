@@ -666,4 +666,105 @@ std::optional<CalibrationRow> Store::LatestCalibration() const {
   return r;
 }
 
+std::optional<double> Store::AcquisitionClock() const {
+  Statement st(impl_->db, impl_->name, "SELECT t0_unix_s FROM acquisition_clock WHERE id = 1");
+  if (!st.Step()) return std::nullopt;
+  return st.Real(0);
+}
+
+double Store::SetAcquisitionClockIfUnset(double t0_unix_s) {
+  Statement(impl_->db, impl_->name,
+            "INSERT OR IGNORE INTO acquisition_clock (id, t0_unix_s, t0_utc) VALUES (1, ?, ?)")
+      .Bind(1, t0_unix_s)
+      .Bind(2, NowUtc())
+      .Run();
+  return *AcquisitionClock();
+}
+
+void Store::RecordShot(const ShotRow& shot, double timestamp_s) {
+  impl_->Transaction([&] {
+    Statement(impl_->db, impl_->name,
+              "INSERT OR IGNORE INTO frames (frame, timestamp_s) VALUES (?, ?)")
+        .Bind(1, shot.frame)
+        .Bind(2, timestamp_s)
+        .Run();
+    Statement(impl_->db, impl_->name,
+              "INSERT OR REPLACE INTO shots (frame, run_id, cameras_expected, cameras_ok, "
+              "missing, skew_ms, complete) VALUES (?, ?, ?, ?, ?, ?, ?)")
+        .Bind(1, shot.frame)
+        .Bind(2, shot.run_id)
+        .Bind(3, shot.cameras_expected)
+        .Bind(4, shot.cameras_ok)
+        .Bind(5, shot.missing)
+        .Bind(6, shot.skew_ms)
+        .Bind(7, shot.complete() ? 1 : 0)
+        .Run();
+  });
+}
+
+std::vector<ShotRow> Store::Shots() const {
+  Statement st(impl_->db, impl_->name,
+               "SELECT frame, run_id, cameras_expected, cameras_ok, missing, skew_ms FROM shots "
+               "ORDER BY frame");
+  std::vector<ShotRow> out;
+  while (st.Step()) {
+    ShotRow r;
+    r.frame = static_cast<int>(st.Int(0));
+    if (!st.IsNull(1)) r.run_id = st.Int(1);
+    r.cameras_expected = static_cast<int>(st.Int(2));
+    r.cameras_ok = static_cast<int>(st.Int(3));
+    r.missing = st.Text(4);
+    r.skew_ms = st.OptReal(5);
+    out.push_back(r);
+  }
+  return out;
+}
+
+void Store::SetCameraStats(std::int64_t run_id, const CameraStatsRow& c) {
+  Statement(impl_->db, impl_->name,
+            "INSERT OR REPLACE INTO camera_stats (run_id, camera, serial, shots_ok, failures, "
+            "incomplete_buffers, reconnects, resent_packets, missing_packets, max_skew_ms, bytes, "
+            "seconds, last_error) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)")
+      .Bind(1, run_id)
+      .Bind(2, c.camera)
+      .Bind(3, c.serial)
+      .Bind(4, c.shots_ok)
+      .Bind(5, c.failures)
+      .Bind(6, c.incomplete_buffers)
+      .Bind(7, c.reconnects)
+      .Bind(8, c.resent_packets)
+      .Bind(9, c.missing_packets)
+      .Bind(10, c.max_skew_ms)
+      .Bind(11, c.bytes)
+      .Bind(12, c.seconds)
+      .Bind(13, c.last_error)
+      .Run();
+}
+
+std::vector<CameraStatsRow> Store::CameraStats(std::int64_t run_id) const {
+  Statement st(impl_->db, impl_->name,
+               "SELECT camera, serial, shots_ok, failures, incomplete_buffers, reconnects, "
+               "resent_packets, missing_packets, max_skew_ms, bytes, seconds, last_error FROM "
+               "camera_stats WHERE run_id = ? ORDER BY camera");
+  st.Bind(1, run_id);
+  std::vector<CameraStatsRow> out;
+  while (st.Step()) {
+    CameraStatsRow c;
+    c.camera = st.Text(0);
+    c.serial = st.Text(1);
+    c.shots_ok = st.Int(2);
+    c.failures = st.Int(3);
+    c.incomplete_buffers = st.Int(4);
+    c.reconnects = st.Int(5);
+    c.resent_packets = st.Int(6);
+    c.missing_packets = st.Int(7);
+    c.max_skew_ms = st.Real(8);
+    c.bytes = st.Int(9);
+    c.seconds = st.Real(10);
+    c.last_error = st.Text(11);
+    out.push_back(c);
+  }
+  return out;
+}
+
 }  // namespace tubescope

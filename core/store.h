@@ -103,6 +103,28 @@ struct FrameResult {
   std::vector<CylinderRow> cylinders;  // schema v3
 };
 
+// One live shot (schema v4): which of the rig's cameras delivered a buffer.
+struct ShotRow {
+  int frame = 0;
+  std::optional<std::int64_t> run_id;
+  int cameras_expected = 0, cameras_ok = 0;
+  std::string missing;            // comma-separated camera ids that did not arrive
+  std::optional<double> skew_ms;  // spread of the buffers' timestamps
+  bool complete() const { return cameras_ok == cameras_expected; }
+};
+
+// Per acquisition run and camera (schema v4).
+struct CameraStatsRow {
+  std::string camera, serial;
+  std::int64_t shots_ok = 0, failures = 0, incomplete_buffers = 0, reconnects = 0;
+  std::int64_t resent_packets = 0, missing_packets = 0;
+  double max_skew_ms = 0.;
+  std::int64_t bytes = 0;
+  double seconds = 0.;  // time the camera was being acquired from
+  std::string last_error;
+  double bandwidth_mb_s() const { return seconds > 0. ? bytes / seconds / 1e6 : 0.; }
+};
+
 struct CalibrationRow {
   std::int64_t id = 0;
   std::optional<std::int64_t> run_id;
@@ -179,6 +201,16 @@ class Store {
   std::vector<Artifact> Artifacts(int frame) const;
   std::optional<Stagger> FrameStagger(int frame) const;
   std::vector<CylinderRow> Cylinders(int frame) const;
+
+  // Live acquisition (schema v4). The clock: the first shot's wall time, set once; shots'
+  // timestamp_s count from it. RecordShot registers the frame (pending) and its shot row in
+  // one transaction; SetCameraStats replaces the run's row for that camera.
+  std::optional<double> AcquisitionClock() const;
+  double SetAcquisitionClockIfUnset(double t0_unix_s);  // returns the clock in force
+  void RecordShot(const ShotRow& shot, double timestamp_s);
+  std::vector<ShotRow> Shots() const;
+  void SetCameraStats(std::int64_t run_id, const CameraStatsRow& stats);
+  std::vector<CameraStatsRow> CameraStats(std::int64_t run_id) const;
 
   // Calibrations.
   std::int64_t AddCalibration(const CalibrationRow& row);

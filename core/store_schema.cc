@@ -90,6 +90,38 @@ CREATE TABLE cylinders (
   PRIMARY KEY (frame, method)
 );
 )SQL"},
+      {4, "live acquisition: shots (which cameras arrived), per-camera statistics, clock", R"SQL(
+CREATE TABLE acquisition_clock (
+  id            INTEGER PRIMARY KEY CHECK (id = 1),
+  t0_unix_s     REAL NOT NULL,
+  t0_utc        TEXT NOT NULL
+);
+CREATE TABLE shots (
+  frame          INTEGER PRIMARY KEY REFERENCES frames(frame) ON DELETE CASCADE,
+  run_id         INTEGER REFERENCES runs(id) ON DELETE SET NULL,
+  cameras_expected INTEGER NOT NULL,
+  cameras_ok     INTEGER NOT NULL,
+  missing        TEXT NOT NULL DEFAULT '',
+  skew_ms        REAL,
+  complete       INTEGER NOT NULL CHECK (complete IN (0, 1))
+);
+CREATE TABLE camera_stats (
+  run_id        INTEGER NOT NULL REFERENCES runs(id) ON DELETE CASCADE,
+  camera        TEXT NOT NULL,
+  serial        TEXT NOT NULL,
+  shots_ok      INTEGER NOT NULL DEFAULT 0,
+  failures      INTEGER NOT NULL DEFAULT 0,
+  incomplete_buffers INTEGER NOT NULL DEFAULT 0,
+  reconnects    INTEGER NOT NULL DEFAULT 0,
+  resent_packets INTEGER NOT NULL DEFAULT 0,
+  missing_packets INTEGER NOT NULL DEFAULT 0,
+  max_skew_ms   REAL NOT NULL DEFAULT 0,
+  bytes         INTEGER NOT NULL DEFAULT 0,
+  seconds       REAL NOT NULL DEFAULT 0,
+  last_error    TEXT NOT NULL DEFAULT '',
+  PRIMARY KEY (run_id, camera)
+);
+)SQL"},
   };
   return migrations;
 }

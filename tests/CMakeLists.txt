@@ -10,18 +10,30 @@ target_compile_definitions(tubescope_testing PUBLIC
   TUBESCOPE_BIN="$<TARGET_FILE:tubescope>")
 tubescope_warnings(tubescope_testing)
 
-# tubescope_test(<name> SOURCES ... DEPS ... [LABELS ...])
+# Simulated records rendered once per build and shared by the test processes.
+add_library(tubescope_sim_cache STATIC testing/sim_cache.cc)
+target_link_libraries(tubescope_sim_cache PUBLIC tubescope_testing tubescope::acquisition)
+target_compile_definitions(tubescope_sim_cache PRIVATE
+  TUBESCOPE_TEST_CACHE_DIR="${CMAKE_BINARY_DIR}/test-cache"
+  TUBESCOPE_ACQUISITION_LIB="$<TARGET_FILE:tubescope_acquisition>")
+tubescope_warnings(tubescope_sim_cache)
+
+# tubescope_test(<name> SOURCES ... DEPS ... [LABELS ...] [RESOURCE_LOCK name])
 function(tubescope_test name)
-  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;DEPS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "" "TIMEOUT;RESOURCE_LOCK" "SOURCES;DEPS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE tubescope_testing ${ARG_DEPS})
   tubescope_warnings(${name})
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 300)
   endif()
+  set(lock)
+  if(ARG_RESOURCE_LOCK)
+    set(lock RESOURCE_LOCK ${ARG_RESOURCE_LOCK})
+  endif()
   gtest_discover_tests(${name}
     DISCOVERY_TIMEOUT 60
-    PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}")
+    PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}" ${lock})
 endfunction()
 
 add_subdirectory(core)

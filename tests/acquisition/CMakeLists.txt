@@ -1,3 +1,11 @@
 tubescope_test(tubescope_acquisition_tests
   SOURCES sim_camera_test.cc scene_test.cc sim_calibration_test.cc simulate_record_test.cc
   DEPS tubescope::acquisition opencv_calib3d opencv_imgcodecs)
+
+# Live acquisition over GigE Vision with Aravis fake cameras on 127.0.0.1-4 (adds addresses
+# to lo: needs root, as CI has). One at a time: the cameras' GVCP port is per address.
+tubescope_test(tubescope_live_acquisition_tests
+  SOURCES live_acquisition_test.cc live_test_support.cc
+  DEPS tubescope::acquisition tubescope_sim_cache opencv_imgcodecs
+  RESOURCE_LOCK gige_loopback TIMEOUT 240)
+add_dependencies(tubescope_live_acquisition_tests tubescope)

@@ -11,6 +11,7 @@
 #include "analysis/surface_mesh.h"
 #include "core/store.h"
 #include "core/test_record.h"
+#include "tests/testing/sim_cache.h"
 #include "tests/testing/temp_dir.h"
 
 namespace tubescope {
@@ -26,7 +27,7 @@ class ProcessCli : public ::testing::Test {
     c.frames = 3;
     c.shift_from_frame = 1;
     c.calibration_images = false;
-    sim::SimulateRecord(c, *dir_ / "rec", *dir_ / "rec.truth");
+    source_ = testing::CachedSimRecord("process-cli-3", c);
   }
   static void TearDownTestSuite() {
     delete dir_;
@@ -35,15 +36,17 @@ class ProcessCli : public ::testing::Test {
   // A fresh copy of the record with the true calibration in results/.
   static fs::path Copy(const std::string& name) {
     const fs::path rec = *dir_ / name;
-    testing::CopyTree(*dir_ / "rec", rec);
+    testing::CopyTree(source_, rec);
     fs::create_directories(rec / "results");
-    fs::copy_file(*dir_ / "rec.truth" / "calibration.yaml", rec / "results" / "calibration.yaml");
+    fs::copy_file(Truth() / "calibration.yaml", rec / "results" / "calibration.yaml");
     return rec;
   }
-  static fs::path Truth() { return *dir_ / "rec.truth"; }
+  static fs::path Truth() { return source_.parent_path() / "rec.truth"; }
   static testing::TempDir* dir_;
+  static fs::path source_;
 };
 testing::TempDir* ProcessCli::dir_ = nullptr;
+fs::path ProcessCli::source_;
 
 TEST_F(ProcessCli, MeasuresEveryFrameWithinTheBars) {
   const fs::path rec = Copy("full");
@@ -191,7 +194,7 @@ TEST_F(ProcessCli, FailingFramesAreMarkedAndTheOthersGoOn) {
 
 TEST_F(ProcessCli, NeedsACalibration) {
   const fs::path rec = *dir_ / "uncalibrated";
-  testing::CopyTree(*dir_ / "rec", rec);
+  testing::CopyTree(source_, rec);
   const auto r = testing::RunTubescope({"process", rec.string()});
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("calibration.yaml: no calibration; run `tubescope calibrate"),

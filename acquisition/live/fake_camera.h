@@ -1,0 +1,38 @@
+// Aravis' GigE Vision fake camera (ArvGvFakeCamera) serving our own images, in-process, on a
+// loopback address: the tests (and `tubescope fake-cameras`) put four of them on 127.0.0.1-4
+// so acquisition runs over real GVCP/GVSP. arv.h stays inside fake_camera.cc.
+#pragma once
+
+#include <opencv2/core/mat.hpp>
+
+#include <memory>
+#include <mutex>
+#include <string>
+
+namespace tubescope {
+
+class FakeGigECamera {
+ public:
+  // Listens on `address` (an IPv4 address of a local interface) with this serial number.
+  // Throws Error when Aravis cannot start it (address not on an interface, port in use).
+  FakeGigECamera(const std::string& address, const std::string& serial);
+  ~FakeGigECamera();
+  FakeGigECamera(const FakeGigECamera&) = delete;
+  FakeGigECamera& operator=(const FakeGigECamera&) = delete;
+
+  // The image every following shot delivers (Mono8, any size up to 2048 x 2048; the client
+  // must set Width/Height to match, as rig.yaml acquisition.width/height do). Thread-safe.
+  void SetImage(const cv::Mat& mono8);
+  // Fraction (0..1) of GVSP packets the camera drops (the client must ask for resends).
+  void SetLostPacketRatio(double ratio);
+  const std::string& address() const { return address_; }
+  const std::string& serial() const { return serial_; }
+
+  struct Impl;  // opaque
+
+ private:
+  std::string address_, serial_;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace tubescope

@@ -1,0 +1,60 @@
+#include "tests/acquisition/live_test_support.h"
+
+#include <opencv2/imgcodecs.hpp>
+
+#include <fmt/core.h>
+
+#include "acquisition/sim/sim_config.h"
+#include "core/rig.h"
+#include "core/subprocess.h"
+#include "tests/testing/sim_cache.h"
+#include "tests/testing/temp_dir.h"
+
+namespace tubescope::testing {
+namespace fs = std::filesystem;
+
+std::string AddressOf(int i) { return fmt::format("127.0.0.{}", i + 1); }
+
+LoopbackAddresses::LoopbackAddresses(const std::vector<std::string>& addresses) {
+  TempDir tmp;
+  const fs::path out = tmp / "ip.txt";
+  RunProgram({"ip", "-4", "addr", "show", "dev", "lo"}, out);
+  const std::string present = ReadFile(out);
+  for (const std::string& a : addresses) {
+    if (present.find("inet " + a + "/") != std::string::npos) continue;
+    const int rc = RunProgram({"ip", "addr", "add", a + "/8", "dev", "lo"}, {}, tmp / "err.txt");
+    if (rc != 0) {
+      error_ = "cannot add " + a + " to lo (needs root): " + ReadFile(tmp / "err.txt");
+      return;
+    }
+    added_.push_back(a);
+  }
+}
+
+LoopbackAddresses::~LoopbackAddresses() {
+  for (const std::string& a : added_) RunProgram({"ip", "addr", "del", a + "/8", "dev", "lo"});
+}
+
+LiveRig MakeLiveRig(const fs::path& dir, double timeout_s) {
+  sim::SimConfig c = sim::Preset("default");
+  c.frames = 1;
+  c.calibration_images = false;
+  LiveRig live;
+  live.sim_record = CachedSimRecord("live-1", c);
+  Rig rig = Rig::Load(live.sim_record / "rig.yaml");
+  rig.acquisition.width = 1600;
+  rig.acquisition.height = 1200;
+  rig.acquisition.timeout_s = timeout_s;
+  rig.acquisition.interval_s = 1.;
+  fs::create_directories(dir);
+  live.rig_yaml = dir / "rig.yaml";
+  rig.Save(live.rig_yaml);
+  for (const Camera& cam : rig.cameras) {
+    live.images[cam.id] = cv::imread(
+        (live.sim_record / "frames" / "000000" / (cam.id + ".png")).string(), cv::IMREAD_UNCHANGED);
+    live.serial[cam.id] = cam.serial;
+  }
+  return live;
+}
+
+}  // namespace tubescope::testing

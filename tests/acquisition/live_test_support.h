@@ -1,0 +1,44 @@
+// Four Aravis GigE Vision fake cameras on loopback (127.0.0.1-4) serving the simulated rig's
+// images, for the live acquisition tests. Addresses 127.0.0.2-4 are added to `lo` (root, as
+// in CI) when missing and removed again by the fixture; the tests hold the ctest resource
+// lock `gige_loopback` so two test processes never serve cameras at once.
+#pragma once
+
+#include <opencv2/core/mat.hpp>
+
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "acquisition/live/fake_camera.h"
+
+namespace tubescope::testing {
+
+class LoopbackAddresses {
+ public:
+  explicit LoopbackAddresses(const std::vector<std::string>& addresses);
+  ~LoopbackAddresses();
+  LoopbackAddresses(const LoopbackAddresses&) = delete;
+  LoopbackAddresses& operator=(const LoopbackAddresses&) = delete;
+  const std::string& error() const { return error_; }
+
+ private:
+  std::vector<std::string> added_;
+  std::string error_;
+};
+
+// The simulated record (default preset, 1 frame, no calibration views) with a rig.yaml whose
+// acquisition section matches the fake cameras (1600 x 1200, short timeouts).
+struct LiveRig {
+  std::filesystem::path sim_record;           // cached, read-only
+  std::filesystem::path rig_yaml;             // in `dir`
+  std::map<std::string, cv::Mat> images;      // camera id -> frame 0's image
+  std::map<std::string, std::string> serial;  // camera id -> serial
+};
+LiveRig MakeLiveRig(const std::filesystem::path& dir, double timeout_s = 1.0);
+
+std::string AddressOf(int camera_index);  // 127.0.0.(index + 1)
+
+}  // namespace tubescope::testing

@@ -1,0 +1,42 @@
+#include "tests/testing/sim_cache.h"
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <fmt/core.h>
+
+#include "acquisition/sim/simulate_record.h"
+#include "core/error.h"
+
+namespace tubescope::testing {
+namespace fs = std::filesystem;
+
+fs::path CachedSimRecord(const std::string& name, const sim::SimConfig& config) {
+  std::error_code ec;
+  const auto stamp = fs::last_write_time(TUBESCOPE_ACQUISITION_LIB, ec).time_since_epoch().count();
+  const fs::path cache = fs::path(TUBESCOPE_TEST_CACHE_DIR);
+  fs::create_directories(cache);
+  const fs::path dir = cache / fmt::format("{}-{:x}", name, static_cast<unsigned long long>(stamp));
+  const fs::path record = dir / "rec";
+  // One process renders, the others wait on the lock.
+  const fs::path lock_file = cache / (name + ".lock");
+  const int fd = open(lock_file.c_str(), O_CREAT | O_RDWR, 0644);
+  if (fd < 0) throw Error("cannot open " + lock_file.string());
+  flock(fd, LOCK_EX);
+  if (!fs::exists(dir / "complete", ec)) {
+    fs::remove_all(dir, ec);
+    const fs::path tmp = cache / (name + ".tmp");
+    fs::remove_all(tmp, ec);
+    fs::create_directories(tmp);
+    sim::SimulateRecord(config, tmp / "rec", tmp / "rec.truth");
+    std::FILE* f = std::fopen((tmp / "complete").c_str(), "w");
+    if (f) std::fclose(f);
+    fs::rename(tmp, dir);
+  }
+  flock(fd, LOCK_UN);
+  close(fd);
+  return record;
+}
+
+}  // namespace tubescope::testing

@@ -1,0 +1,19 @@
+// Simulated records shared by the test processes of one build: gtest_discover_tests runs
+// every test in its own process, and rendering a record takes seconds per image, so a record
+// is rendered once per build into <build>/test-cache/<name>-<key> (under a lock, renamed into
+// place when complete) and copied by the tests that need it. The key changes when the
+// acquisition library (the simulator) is rebuilt.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include "acquisition/sim/sim_config.h"
+
+namespace tubescope::testing {
+
+// The record folder (its truth beside it as <record>.truth). Never modify it: copy it
+// (CopyTree) first.
+std::filesystem::path CachedSimRecord(const std::string& name, const sim::SimConfig& config);
+
+}  // namespace tubescope::testing
