@@ -1,6 +1,7 @@
 tubescope_library(acquisition
   SOURCES
     live/aravis_camera.cc
+    live/calibration_capture.cc
     live/fake_camera.cc
     live/shot_recorder.cc
     sim/render.cc

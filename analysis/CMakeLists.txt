@@ -8,6 +8,8 @@ tubescope_library(analysis
     frame_pipeline.cc
     metrics.cc
     record_processing.cc
+    registration/icp.cc
+    registration/pcf.cc
     sections.cc
     specimen_frame.cc
     stagger_correction.cc
@@ -18,3 +20,6 @@ tubescope_library(analysis
   PRIVATE_DEPS
     opencv_calib3d opencv_imgproc opencv_imgcodecs Ceres::ceres tubescope_pcl
     nlohmann_json::nlohmann_json)
+# GCC 12 reports -Warray-bounds false positives inside Eigen's SSE code as instantiated by
+# PCL's registration templates (Umeyama, SVD estimation); our code is not involved.
+set_source_files_properties(registration/icp.cc PROPERTIES COMPILE_OPTIONS "-Wno-array-bounds")

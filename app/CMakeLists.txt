@@ -5,8 +5,8 @@ add_executable(tubescope
   export_command.cc
   main.cc
   info_command.cc
-  planned_commands.cc
   process_command.cc
+  register_command.cc
   report_command.cc
   progress_bar.cc
   simulate_command.cc

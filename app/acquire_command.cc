@@ -3,10 +3,13 @@
 
 #include <csignal>
 #include <cstdio>
+#include <iostream>
+#include <set>
 #include <thread>
 
 #include <fmt/core.h>
 
+#include "acquisition/live/calibration_capture.h"
 #include "acquisition/live/camera_source.h"
 #include "acquisition/live/shot_recorder.h"
 #include "analysis/record_processing.h"
@@ -165,6 +168,59 @@ void RegisterAcquire(CLI::App& app, Action& action) {
             });
         PrintSummary(s);
         return s.incomplete > 0 ? 3 : 0;
+      };
+    });
+  }
+  {
+    auto* cmd = app.add_subcommand(
+        "acquire-calibration",
+        "Capture calibration views live: each capture triggers the pair's cameras (or all, "
+        "for the world board), keeps the view when every camera sees the whole board, and "
+        "prints the coverage of each camera's image so far (docs/acquisition.md)");
+    cmd->footer(
+        "Without --interval: press Enter to capture, type q and Enter to finish. The record "
+        "is created from --rig if it does not exist.");
+    struct Args {
+      std::string rig, out, pair;
+      int count = 0;
+      double interval = 0.;
+    };
+    auto a = std::make_shared<Args>();
+    cmd->add_option("--rig", a->rig, "rig.yaml")->required()->check(CLI::ExistingFile);
+    cmd->add_option("--out", a->out, "Record folder")->required();
+    cmd->add_option("--pair", a->pair, "Stereo pair id (e.g. A), or world")->required();
+    cmd->add_option("--count", a->count, "Captures to make (0 = until q / Ctrl-C)");
+    cmd->add_option("--interval", a->interval, "Capture every S seconds instead of on Enter");
+    cmd->callback([&action, a] {
+      action = [a] {
+        PrepareRecordForAcquisition(a->out, a->rig);
+        StopOnSignal stop;
+        CalibrationCaptureOptions o;
+        o.pair = a->pair;
+        o.count = a->count;
+        o.interval_s = a->interval;
+        o.stop = &g_stop;
+        o.wait_for_user = [] {
+          std::printf("Enter: capture, q: finish > ");
+          std::fflush(stdout);
+          std::string line;
+          if (!std::getline(std::cin, line)) return false;
+          return line != "q";
+        };
+        const auto s =
+            CaptureCalibrationViews(a->out, AravisCameraFactory(), o, [](const CaptureReport& r) {
+              std::string cov;
+              for (const auto& [cam, share] : r.coverage) {
+                cov += fmt::format(" {} {:.0f}%", cam, 100. * share);
+              }
+              std::printf("capture %d: %s; %d views, coverage%s; %s\n", r.capture,
+                          r.kept ? "kept" : ("not kept: " + r.reason).c_str(), r.views, cov.c_str(),
+                          r.advice.c_str());
+              std::fflush(stdout);
+            });
+        std::printf("%d captures, %d kept, %d views of %s%s\n", s.captures, s.kept, s.views,
+                    a->pair.c_str(), s.enough ? " (enough)" : " (not enough yet)");
+        return 0;
       };
     });
   }

@@ -25,7 +25,8 @@ void RegisterProcess(CLI::App& app, Action& action);
 void RegisterExport(CLI::App& app, Action& action);
 void RegisterReport(CLI::App& app, Action& action);
 void RegisterView(CLI::App& app, Action& action);
-void RegisterAcquire(CLI::App& app, Action& action);  // cameras, acquire, monitor
+void RegisterAcquire(CLI::App& app, Action& action);
+void RegisterRegister(CLI::App& app, Action& action);  // issue 8  // cameras, acquire, monitor
 }  // namespace tubescope::app
 namespace tubescope {
 struct ProcessOptions;
@@ -38,7 +39,5 @@ int RunProcess(const std::string& record, const std::string& results_dir,
 // .vtp in the first frame's specimen frame with the deviation from its cylinder.
 int RunExport(const std::string& record, const std::string& results_dir, const std::string& csv,
               const std::string& vtp_dir = "");
-// Subcommands whose work lands with later issues: registered with their options.
-void RegisterPlanned(CLI::App& app, Action& action);
 
 }  // namespace tubescope::app

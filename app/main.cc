@@ -45,7 +45,7 @@ int main(int argc, char** argv) {
   app::RegisterReport(cli, action);
   app::RegisterView(cli, action);
   app::RegisterAcquire(cli, action);
-  app::RegisterPlanned(cli, action);
+  app::RegisterRegister(cli, action);
 
   try {
     cli.parse(argc, argv);

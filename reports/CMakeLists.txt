@@ -3,6 +3,7 @@
 tubescope_library(reports
   SOURCES
     chart.cc
+    cloud_render.cc
     csv_export.cc
     deformation_render.cc
     frame_meshes.cc

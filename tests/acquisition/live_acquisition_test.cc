@@ -296,5 +296,71 @@ TEST_F(LiveAcquisition, KilledProcessLeavesAReadableResumableRecord) {
   EXPECT_NE(refused.err.find("another rig.yaml"), std::string::npos) << refused.err;
 }
 
+TEST_F(LiveAcquisition, MonitorProcessesEachShotAsItLands) {
+  const fs::path rec = tmp_ / "rec";
+  PrepareRecordForAcquisition(rec, live_.rig_yaml);
+  fs::create_directories(rec / "results");
+  fs::copy_file(live_.sim_record.parent_path() / "rec.truth" / "calibration.yaml",
+                rec / "results" / "calibration.yaml");
+  const auto r = testing::RunTubescope({"monitor", "--rig", live_.rig_yaml.string(), "--out",
+                                        rec.string(), "--count", "2", "--interval", "0.5"});
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  for (const char* line : {"frame 0:  D(150) = ", "frame 1:  D(150) = "}) {
+    EXPECT_NE(r.out.find(line), std::string::npos) << r.out;
+  }
+  auto store = Store::Open(rec / "results" / "tubescope.db");
+  EXPECT_EQ(store->CountFrames().done, 2);
+  // The simulated tube's frame-0 diameter at 150 mm is ~203.3 mm.
+  for (const Measurement& m : store->Measurements()) {
+    if (m.method == Method::kCorrected && m.estimator == Estimator::kMesh) {
+      EXPECT_NEAR(m.diameter_mm, 203.3, 1.5) << "frame " << m.frame << " h " << m.height_mm;
+    }
+  }
+  // Follow mode on the same record: nothing new to do, both frames seen as done.
+  const auto f = testing::RunTubescope({"monitor", "--follow", rec.string(), "--count", "2"});
+  EXPECT_EQ(f.exit_code, 0) << f.out << f.err;
+}
+
+// acquire-calibration of pair A against two fake cameras serving OpenCV's stereo chessboard
+// sample (real images, 640 x 480, 9 x 6 inner corners); pair B's cameras are not needed.
+TEST(LiveCalibrationCapture, KeepsViewsWithTheBoardAndReportsCoverage) {
+  testing::LoopbackAddresses addresses({"127.0.0.2"});
+  ASSERT_TRUE(addresses.error().empty()) << addresses.error();
+  testing::TempDir tmp;
+  Rig rig = Rig::Load(fs::path(TUBESCOPE_TEST_DATA_DIR) / "record-minimal" / "rig.yaml");
+  rig.cameras[0].serial = "CAL-L";
+  rig.cameras[1].serial = "CAL-R";
+  rig.acquisition.width = 640;
+  rig.acquisition.height = 480;
+  rig.acquisition.timeout_s = 1.;
+  rig.Save(tmp / "rig.yaml");
+  const fs::path data = fs::path(TUBESCOPE_SHARED_DATA_DIR) / "stereo" / "opencv-chessboard";
+  FakeGigECamera left("127.0.0.1", "CAL-L"), right("127.0.0.2", "CAL-R");
+  left.SetImage(cv::imread((data / "left01.jpg").string(), cv::IMREAD_GRAYSCALE));
+  right.SetImage(cv::imread((data / "right01.jpg").string(), cv::IMREAD_GRAYSCALE));
+  const fs::path rec = tmp / "rec";
+  auto r =
+      testing::RunTubescope({"acquire-calibration", "--rig", (tmp / "rig.yaml").string(), "--out",
+                             rec.string(), "--pair", "A", "--count", "2", "--interval", "0.2"});
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("2 captures, 2 kept, 2 views of A"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("coverage cam0 "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("more views: 2 of 12"), std::string::npos) << r.out;
+  const TestRecord record = TestRecord::Open(rec);
+  const auto views = record.StereoViews("A");
+  ASSERT_EQ(views.size(), 2u);
+  EXPECT_EQ(views[1].index, 1);
+  const cv::Mat saved = cv::imread(views[0].images.at("cam1").string(), cv::IMREAD_GRAYSCALE);
+  const cv::Mat served = cv::imread((data / "right01.jpg").string(), cv::IMREAD_GRAYSCALE);
+  EXPECT_EQ(cv::norm(saved, served, cv::NORM_INF), 0.);
+  // A view without the board is not kept.
+  right.SetImage(cv::Mat(480, 640, CV_8UC1, cv::Scalar(128)));
+  r = testing::RunTubescope({"acquire-calibration", "--rig", (tmp / "rig.yaml").string(), "--out",
+                             rec.string(), "--pair", "A", "--count", "1", "--interval", "0.2"});
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("not kept: camera cam1: board not found"), std::string::npos) << r.out;
+  EXPECT_EQ(TestRecord::Open(rec).StereoViews("A").size(), 2u);
+}
+
 }  // namespace
 }  // namespace tubescope

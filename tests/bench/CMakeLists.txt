@@ -32,3 +32,13 @@ target_include_directories(tubescope_report_bench PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(tubescope_report_bench PRIVATE tubescope::reports tubescope_synthetic_record
                                                      CLI11::CLI11)
 tubescope_warnings(tubescope_report_bench)
+
+# Live acquisition soak (4 fake GigE cameras, 1 shot/s, 10 min; needs root): ctest -L soak.
+add_executable(tubescope_acquisition_soak acquisition_soak.cc)
+target_include_directories(tubescope_acquisition_soak PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(tubescope_acquisition_soak PRIVATE tubescope_live_test_support CLI11::CLI11)
+tubescope_warnings(tubescope_acquisition_soak)
+add_test(NAME soak.live_acquisition_10min COMMAND tubescope_acquisition_soak --minutes 10 --check
+                                                 --dir ${CMAKE_BINARY_DIR}/soak/acquisition)
+set_tests_properties(soak.live_acquisition_10min PROPERTIES LABELS soak TIMEOUT 900
+                     RESOURCE_LOCK gige_loopback)

@@ -1,0 +1,169 @@
+#include "acquisition/live/calibration_capture.h"
+
+#include <opencv2/imgcodecs.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <future>
+#include <set>
+#include <thread>
+
+#include <fmt/core.h>
+
+#include "calibration/board_detection.h"
+#include "core/atomic_file.h"
+#include "core/test_record.h"
+
+namespace tubescope {
+namespace fs = std::filesystem;
+namespace {
+
+constexpr int kGridCols = 8, kGridRows = 6;
+
+struct Coverage {
+  std::map<std::string, std::set<int>> cells;  // camera -> cells reached
+  void Add(const std::string& camera, const std::vector<cv::Point2f>& points, cv::Size size) {
+    for (const cv::Point2f& p : points) {
+      const int cx = std::clamp(static_cast<int>(p.x * kGridCols / size.width), 0, kGridCols - 1);
+      const int cy = std::clamp(static_cast<int>(p.y * kGridRows / size.height), 0, kGridRows - 1);
+      cells[camera].insert(cy * kGridCols + cx);
+    }
+  }
+  double Share(const std::string& camera) const {
+    const auto it = cells.find(camera);
+    return it == cells.end() ? 0.
+                             : static_cast<double>(it->second.size()) / (kGridCols * kGridRows);
+  }
+};
+
+}  // namespace
+
+CalibrationCaptureSummary CaptureCalibrationViews(
+    const fs::path& record_dir, const CameraFactory& factory, const CalibrationCaptureOptions& o,
+    const std::function<void(const CaptureReport&)>& on_capture) {
+  const TestRecord record = TestRecord::Open(record_dir);
+  const Rig& rig = record.rig();
+  const bool world = o.pair == "world";
+  std::vector<Camera> cams;
+  if (world) {
+    cams = rig.cameras;
+  } else {
+    const StereoPair* pair = nullptr;
+    for (const StereoPair& p : rig.pairs) {
+      if (p.id == o.pair) pair = &p;
+    }
+    if (!pair) {
+      std::string ids;
+      for (const StereoPair& p : rig.pairs) ids += " " + p.id;
+      throw Error(record.rig_path().string() + ": no stereo pair '" + o.pair + "' (pairs:" + ids +
+                  ", or world)");
+    }
+    cams = {rig.cameras[static_cast<std::size_t>(pair->left)],
+            rig.cameras[static_cast<std::size_t>(pair->right)]};
+  }
+  const Board& board = world ? rig.world_board : rig.board;
+
+  // What the views already on disk cover.
+  Coverage coverage;
+  int views = 0, next_index = 0;
+  if (!world) {
+    for (const StereoView& v : record.StereoViews(o.pair)) {
+      next_index = std::max(next_index, v.index + 1);
+      if (!v.missing.empty()) continue;
+      ++views;
+      for (const auto& [cam, file] : v.images) {
+        const cv::Mat img = cv::imread(file.string(), cv::IMREAD_GRAYSCALE);
+        const Detection d = img.empty() ? Detection{} : DetectBoard(img, board);
+        if (d.found) coverage.Add(cam, d.points, img.size());
+      }
+    }
+  }
+
+  std::vector<std::unique_ptr<CameraSource>> sources;
+  for (const Camera& c : cams) {
+    sources.push_back(factory(c));
+    sources.back()->Start(rig.acquisition);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // see RecordShots
+  CalibrationCaptureSummary summary;
+  auto stopped = [&] { return o.stop && o.stop->load(); };
+  for (int k = 0; (o.count == 0 || k < o.count) && !stopped(); ++k) {
+    if (o.interval_s > 0. && k > 0) {
+      const auto until = std::chrono::steady_clock::now() +
+                         std::chrono::milliseconds(static_cast<int>(o.interval_s * 1000));
+      while (std::chrono::steady_clock::now() < until && !stopped()) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+    } else if (o.interval_s <= 0. && o.wait_for_user && !o.wait_for_user()) {
+      break;
+    }
+    if (stopped()) break;
+    CaptureReport report;
+    report.capture = k;
+    ++summary.captures;
+    for (auto& s : sources) s->Trigger();
+    std::vector<std::future<Grab>> grabs;
+    for (auto& s : sources) {
+      grabs.push_back(
+          std::async(std::launch::async,
+                     [src = s.get(), t = rig.acquisition.timeout_s] { return src->Next(t); }));
+    }
+    std::vector<Grab> got;
+    for (auto& g : grabs) got.push_back(g.get());
+    std::vector<Detection> found(cams.size());
+    for (std::size_t i = 0; i < cams.size() && report.reason.empty(); ++i) {
+      if (got[i].status != GrabStatus::kOk) {
+        report.reason = fmt::format("camera {}: {}", cams[i].id, got[i].message);
+        break;
+      }
+      cv::Mat gray = got[i].image;
+      if (gray.type() != CV_8UC1) gray.convertTo(gray, CV_8U, 1. / 256.);
+      found[i] = DetectBoard(gray, board);
+      if (!found[i].found) {
+        report.reason = fmt::format("camera {}: board not found ({})", cams[i].id, found[i].reason);
+      }
+    }
+    if (report.reason.empty()) {
+      for (std::size_t i = 0; i < cams.size(); ++i) {
+        const fs::path file = world ? record.world_dir() / (cams[i].id + ".png")
+                                    : record.stereo_dir(o.pair) /
+                                          fmt::format("{:03d}_{}.png", next_index, cams[i].id);
+        fs::create_directories(file.parent_path());
+        WriteAtomically(file, [&](const fs::path& tmp) {
+          if (!cv::imwrite(tmp.string(), got[i].image))
+            throw Error(file.string() + ": cannot write");
+        });
+        coverage.Add(cams[i].id, found[i].points, got[i].image.size());
+      }
+      report.kept = true;
+      ++summary.kept;
+      ++next_index;
+      ++views;
+    }
+    report.views = world ? summary.kept : views;
+    bool enough = report.views >= (world ? 1 : o.enough_views);
+    std::string thin;
+    for (const Camera& c : cams) {
+      report.coverage[c.id] = coverage.Share(c.id);
+      if (!world && report.coverage[c.id] < o.enough_coverage) {
+        enough = false;
+        thin += " " + c.id;
+      }
+    }
+    report.advice =
+        enough  ? "enough views"
+        : world ? "capture the world board once, seen whole by every camera"
+                : fmt::format(
+                      "more views: {} of {}{}", report.views, o.enough_views,
+                      thin.empty() ? "" : "; move the board towards the uncovered parts of" + thin);
+    summary.views = report.views;
+    summary.coverage = report.coverage;
+    summary.enough = enough;
+    if (on_capture) on_capture(report);
+    if (world && report.kept) break;  // one world view
+  }
+  for (auto& s : sources) s->Stop();
+  return summary;
+}
+
+}  // namespace tubescope

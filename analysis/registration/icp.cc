@@ -1,0 +1,277 @@
+#include "analysis/registration/icp.h"
+
+#include <pcl/features/normal_3d.h>
+#include <pcl/filters/voxel_grid.h>
+#include <pcl/point_types.h>
+#include <pcl/registration/gicp.h>
+#include <pcl/registration/icp.h>
+#include <pcl/registration/icp_nl.h>
+
+#include <Eigen/Geometry>
+
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <set>
+#include <tuple>
+
+#include <fmt/core.h>
+
+#include "core/error.h"
+
+namespace tubescope {
+namespace {
+
+pcl::PointCloud<pcl::PointXYZ>::Ptr ToPclXyz(const Cloud& c, double voxel) {
+  auto out = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+  out->reserve(c.size());
+  for (const Eigen::Vector3f& p : c) out->push_back({p.x(), p.y(), p.z()});
+  if (voxel > 0.) {
+    pcl::VoxelGrid<pcl::PointXYZ> grid;
+    grid.setInputCloud(out);
+    const float v = static_cast<float>(voxel);
+    grid.setLeafSize(v, v, v);
+    auto thin = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+    grid.filter(*thin);
+    return thin;
+  }
+  return out;
+}
+
+pcl::PointCloud<pcl::PointNormal>::Ptr WithNormals(const pcl::PointCloud<pcl::PointXYZ>::Ptr& c,
+                                                   int k) {
+  pcl::NormalEstimation<pcl::PointXYZ, pcl::Normal> ne;
+  ne.setInputCloud(c);
+  auto tree = pcl::make_shared<pcl::search::KdTree<pcl::PointXYZ>>();
+  ne.setSearchMethod(tree);
+  ne.setKSearch(k);
+  pcl::PointCloud<pcl::Normal> normals;
+  ne.compute(normals);
+  auto out = pcl::make_shared<pcl::PointCloud<pcl::PointNormal>>();
+  pcl::concatenateFields(*c, normals, *out);
+  return out;
+}
+
+template <typename Icp, typename Cloud>
+void Configure(Icp& icp, const Cloud& src, const Cloud& dst, const IcpOptions& o) {
+  icp.setInputSource(src);
+  icp.setInputTarget(dst);
+  icp.setMaximumIterations(o.max_iterations);
+  icp.setMaxCorrespondenceDistance(o.max_correspondence_mm);
+  icp.setTransformationEpsilon(o.transformation_epsilon);
+  icp.setEuclideanFitnessEpsilon(1e-12);
+}
+
+}  // namespace
+
+std::string ToString(IcpFlavour f) {
+  switch (f) {
+    case IcpFlavour::kPointToPoint:
+      return "point-to-point";
+    case IcpFlavour::kPointToPlane:
+      return "point-to-plane";
+    case IcpFlavour::kGeneralized:
+      return "generalized";
+  }
+  return "?";
+}
+
+IcpFlavour ParseIcpFlavour(const std::string& s) {
+  for (IcpFlavour f :
+       {IcpFlavour::kPointToPoint, IcpFlavour::kPointToPlane, IcpFlavour::kGeneralized}) {
+    if (s == ToString(f)) return f;
+  }
+  throw Error("unknown ICP flavour '" + s + "' (point-to-point, point-to-plane, generalized)");
+}
+
+IcpResult AlignIcp(const Cloud& scan, const Cloud& design, const Eigen::Matrix4d& initial,
+                   const IcpOptions& o) {
+  if (scan.size() < 10 || design.size() < 10) {
+    throw Error(fmt::format("ICP needs at least 10 points in each cloud (scan {}, design {})",
+                            scan.size(), design.size()));
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  IcpResult r;
+  const auto src = ToPclXyz(scan, o.downsample_mm), dst = ToPclXyz(design, o.downsample_mm);
+  r.scan_points = src->size();
+  r.design_points = dst->size();
+  const Eigen::Matrix4f guess = initial.cast<float>();
+  Eigen::Matrix4f T = guess;
+  double fitness = 0.;
+  switch (o.flavour) {
+    case IcpFlavour::kPointToPoint: {
+      pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> icp;
+      Configure(icp, src, dst, o);
+      pcl::PointCloud<pcl::PointXYZ> out;
+      icp.align(out, guess);
+      r.converged = icp.hasConverged();
+      T = icp.getFinalTransformation();
+      fitness = icp.getFitnessScore(o.max_correspondence_mm);
+      break;
+    }
+    case IcpFlavour::kPointToPlane: {
+      const auto s = WithNormals(src, o.normal_neighbours),
+                 d = WithNormals(dst, o.normal_neighbours);
+      pcl::IterativeClosestPointWithNormals<pcl::PointNormal, pcl::PointNormal> icp;
+      Configure(icp, s, d, o);
+      pcl::PointCloud<pcl::PointNormal> out;
+      icp.align(out, guess);
+      r.converged = icp.hasConverged();
+      T = icp.getFinalTransformation();
+      fitness = icp.getFitnessScore(o.max_correspondence_mm);
+      break;
+    }
+    case IcpFlavour::kGeneralized: {
+      pcl::GeneralizedIterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> icp;
+      Configure(icp, src, dst, o);
+      icp.setCorrespondenceRandomness(o.normal_neighbours);
+      pcl::PointCloud<pcl::PointXYZ> out;
+      icp.align(out, guess);
+      r.converged = icp.hasConverged();
+      T = icp.getFinalTransformation();
+      fitness = icp.getFitnessScore(o.max_correspondence_mm);
+      break;
+    }
+  }
+  r.T_design_scan = T.cast<double>();
+  r.rmse_mm = std::sqrt(std::max(0., fitness));
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+Eigen::Matrix4d PoseMatrix(double x, double y, double z, double rx, double ry, double rz) {
+  const double d = M_PI / 180.;
+  const Eigen::Matrix3d R = (Eigen::AngleAxisd(rz * d, Eigen::Vector3d::UnitZ()) *
+                             Eigen::AngleAxisd(ry * d, Eigen::Vector3d::UnitY()) *
+                             Eigen::AngleAxisd(rx * d, Eigen::Vector3d::UnitX()))
+                                .toRotationMatrix();
+  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+  T.topLeftCorner<3, 3>() = R;
+  T.topRightCorner<3, 1>() = Eigen::Vector3d(x, y, z);
+  return T;
+}
+
+void PoseDifference(const Eigen::Matrix4d& a, const Eigen::Matrix4d& b, double* angle_deg,
+                    double* translation_mm) {
+  const Eigen::Matrix4d d = a.inverse() * b;
+  const Eigen::AngleAxisd aa(Eigen::Matrix3d(d.topLeftCorner<3, 3>()));
+  *angle_deg = std::abs(aa.angle()) * 180. / M_PI;
+  *translation_mm = d.topRightCorner<3, 1>().norm();
+}
+
+Cloud Transformed(const Cloud& cloud, const Eigen::Matrix4d& T) {
+  const Eigen::Matrix3f R = T.topLeftCorner<3, 3>().cast<float>();
+  const Eigen::Vector3f t = T.topRightCorner<3, 1>().cast<float>();
+  Cloud out;
+  out.reserve(cloud.size());
+  for (const Eigen::Vector3f& p : cloud) out.push_back(R * p + t);
+  return out;
+}
+
+Cloud CropBox(const Cloud& cloud, const Eigen::Vector3f& lo, const Eigen::Vector3f& hi) {
+  Cloud out;
+  for (const Eigen::Vector3f& p : cloud) {
+    if ((p.array() >= lo.array()).all() && (p.array() <= hi.array()).all()) out.push_back(p);
+  }
+  return out;
+}
+
+Cloud DepthEdges(const cv::Mat& xyz, double threshold) {
+  if (xyz.type() != CV_32FC3) throw Error("DepthEdges: expected a CV_32FC3 XYZ image");
+  Cloud out;
+  for (int y = 0; y < xyz.rows; ++y) {
+    for (int x = 0; x < xyz.cols; ++x) {
+      const cv::Vec3f p = xyz.at<cv::Vec3f>(y, x);
+      if (!std::isfinite(p[2])) continue;
+      bool edge = false;
+      for (int dy = -1; dy <= 1 && !edge; ++dy) {
+        for (int dx = -1; dx <= 1 && !edge; ++dx) {
+          const int u = x + dx, v = y + dy;
+          if ((dx == 0 && dy == 0) || u < 0 || v < 0 || u >= xyz.cols || v >= xyz.rows) continue;
+          const float z = xyz.at<cv::Vec3f>(v, u)[2];
+          edge = std::isfinite(z) && std::abs(z - p[2]) > threshold;
+        }
+      }
+      if (edge) out.emplace_back(p[0], p[1], p[2]);
+    }
+  }
+  return out;
+}
+
+RegionEvaluation EvaluateRegions(const Cloud& scan, const Cloud& design, int n) {
+  RegionEvaluation ev;
+  if (design.empty() || n <= 0) return ev;
+  Eigen::Vector3f lo = design.front(), hi = design.front();
+  for (const Eigen::Vector3f& p : design) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const Eigen::Vector3f size = (hi - lo).cwiseMax(Eigen::Vector3f::Constant(1e-3f));
+  auto cell = [&](const Eigen::Vector3f& p, std::tuple<int, int, int>* key) {
+    const Eigen::Vector3f u = (p - lo).cwiseQuotient(size) * static_cast<float>(n);
+    int i[3];
+    for (int k = 0; k < 3; ++k) {
+      if (u[k] < 0.f || u[k] > static_cast<float>(n)) return false;
+      i[k] = std::min(n - 1, static_cast<int>(u[k]));
+    }
+    *key = {i[0], i[1], i[2]};
+    return true;
+  };
+  std::map<std::tuple<int, int, int>, std::pair<Eigen::Vector3d, int>> s, d;
+  std::tuple<int, int, int> key;
+  for (const Eigen::Vector3f& p : scan) {
+    if (!cell(p, &key)) continue;
+    auto& e = s[key];
+    if (e.second == 0) e.first.setZero();
+    e.first += p.cast<double>();
+    ++e.second;
+  }
+  for (const Eigen::Vector3f& p : design) {
+    if (!cell(p, &key)) continue;
+    auto& e = d[key];
+    if (e.second == 0) e.first.setZero();
+    e.first += p.cast<double>();
+    ++e.second;
+  }
+  std::set<std::tuple<int, int, int>> all;
+  for (const auto& [k, v] : s) all.insert(k);
+  for (const auto& [k, v] : d) all.insert(k);
+  for (const auto& k : all) {
+    const auto is = s.find(k), id = d.find(k);
+    if (is == s.end() || id == d.end()) {
+      ++ev.skipped;
+      continue;
+    }
+    RegionError r;
+    std::tie(r.ix, r.iy, r.iz) = k;
+    r.scan_points = is->second.second;
+    r.design_points = id->second.second;
+    r.mean_scan = is->second.first / r.scan_points;
+    r.mean_design = id->second.first / r.design_points;
+    ev.mean_abs_error_mm += r.error().cwiseAbs();
+    ev.mean_distance_mm += r.error().norm();
+    ev.regions.push_back(r);
+  }
+  if (!ev.regions.empty()) {
+    ev.mean_abs_error_mm /= static_cast<double>(ev.regions.size());
+    ev.mean_distance_mm /= static_cast<double>(ev.regions.size());
+  }
+  return ev;
+}
+
+std::string RegionsCsv(const RegionEvaluation& ev) {
+  std::string out =
+      "ix,iy,iz,scan_points,design_points,scan_x,scan_y,scan_z,design_x,design_y,design_z,"
+      "error_x,error_y,error_z\n";
+  for (const RegionError& r : ev.regions) {
+    const Eigen::Vector3d e = r.error();
+    out += fmt::format(
+        "{},{},{},{},{},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f}\n", r.ix,
+        r.iy, r.iz, r.scan_points, r.design_points, r.mean_scan.x(), r.mean_scan.y(),
+        r.mean_scan.z(), r.mean_design.x(), r.mean_design.y(), r.mean_design.z(), e.x(), e.y(),
+        e.z());
+  }
+  return out;
+}
+
+}  // namespace tubescope

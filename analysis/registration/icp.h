@@ -1,0 +1,76 @@
+// Registration of a scan to a design cloud (seeds 000 and 001): ROI crop, the organized-cloud
+// depth-edge thinning, ICP in several flavours (PCL), and the paper's per-region error: the
+// design's bounding box split into N x N x N regions, the mean point of each region in both
+// clouds, their X/Y/Z difference, regions missing in either cloud skipped.
+#pragma once
+
+#include <Eigen/Core>
+#include <opencv2/core/mat.hpp>
+
+#include <string>
+#include <vector>
+
+namespace tubescope {
+
+using Cloud = std::vector<Eigen::Vector3f>;
+
+enum class IcpFlavour { kPointToPoint, kPointToPlane, kGeneralized };
+std::string ToString(IcpFlavour f);  // "point-to-point", "point-to-plane", "generalized"
+IcpFlavour ParseIcpFlavour(const std::string& s);  // throws Error listing the names
+
+struct IcpOptions {
+  IcpFlavour flavour = IcpFlavour::kPointToPlane;
+  int max_iterations = 100;
+  double max_correspondence_mm = 100.;  // pairs farther apart are not used
+  double transformation_epsilon = 1e-10;
+  int normal_neighbours = 16;  // for point-to-plane normals (on the design)
+  double downsample_mm = 0.;   // voxel grid on both clouds first; 0 = none
+};
+
+struct IcpResult {
+  bool converged = false;
+  Eigen::Matrix4d T_design_scan = Eigen::Matrix4d::Identity();  // maps scan points onto the design
+  double rmse_mm = 0.;  // PCL's fitness score (mean squared distance of pairs) as RMS
+  double seconds = 0.;
+  std::size_t scan_points = 0, design_points = 0;
+};
+
+// `initial`: the starting guess (scan -> design).
+IcpResult AlignIcp(const Cloud& scan, const Cloud& design, const Eigen::Matrix4d& initial,
+                   const IcpOptions& options = {});
+
+// x, y, z (mm) and rotations about x, y, z (degrees, applied X then Y then Z) -> 4x4.
+Eigen::Matrix4d PoseMatrix(double x, double y, double z, double rx_deg, double ry_deg,
+                           double rz_deg);
+// Rotation angle (degrees) and translation (mm) of A^-1 B.
+void PoseDifference(const Eigen::Matrix4d& a, const Eigen::Matrix4d& b, double* angle_deg,
+                    double* translation_mm);
+
+Cloud Transformed(const Cloud& cloud, const Eigen::Matrix4d& T);
+// Points inside the axis-aligned box.
+Cloud CropBox(const Cloud& cloud, const Eigen::Vector3f& min, const Eigen::Vector3f& max);
+
+// The seed's edge detector on an organized cloud (CV_32FC3 XYZ image, NaN = no point): a pixel
+// is an edge when its depth (z) differs from one of its 3 x 3 neighbours by more than
+// `threshold_mm` (200 mm in the paper). Returns the edge points.
+Cloud DepthEdges(const cv::Mat& xyz, double threshold_mm);
+
+struct RegionError {
+  int ix = 0, iy = 0, iz = 0;
+  int scan_points = 0, design_points = 0;
+  Eigen::Vector3d mean_scan = Eigen::Vector3d::Zero(), mean_design = Eigen::Vector3d::Zero();
+  Eigen::Vector3d error() const { return mean_scan - mean_design; }
+};
+
+struct RegionEvaluation {
+  std::vector<RegionError> regions;  // regions with points in both clouds
+  int skipped = 0;                   // regions with points in only one of them
+  Eigen::Vector3d mean_abs_error_mm = Eigen::Vector3d::Zero();  // |X|, |Y|, |Z| averaged
+  double mean_distance_mm = 0.;  // |mean_scan - mean_design| averaged
+};
+
+RegionEvaluation EvaluateRegions(const Cloud& aligned_scan, const Cloud& design, int divisions = 5);
+// The regions as CSV (ix,iy,iz,scan_points,design_points,mean_scan_x,...,error_x,error_y,error_z).
+std::string RegionsCsv(const RegionEvaluation& evaluation);
+
+}  // namespace tubescope
