@@ -18,9 +18,9 @@ target_compile_definitions(tubescope_sim_cache PRIVATE
   TUBESCOPE_ACQUISITION_LIB="$<TARGET_FILE:tubescope_acquisition>")
 tubescope_warnings(tubescope_sim_cache)
 
-# tubescope_test(<name> SOURCES ... DEPS ... [LABELS ...] [RESOURCE_LOCK name])
+# tubescope_test(<name> SOURCES ... DEPS ... [LABELS ...] [RESOURCE_LOCK name] [RUN_SERIAL])
 function(tubescope_test name)
-  cmake_parse_arguments(ARG "" "TIMEOUT;RESOURCE_LOCK" "SOURCES;DEPS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "RUN_SERIAL" "TIMEOUT;RESOURCE_LOCK" "SOURCES;DEPS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE tubescope_testing ${ARG_DEPS})
   tubescope_warnings(${name})
@@ -31,9 +31,15 @@ function(tubescope_test name)
   if(ARG_RESOURCE_LOCK)
     set(lock RESOURCE_LOCK ${ARG_RESOURCE_LOCK})
   endif()
+  if(ARG_RUN_SERIAL)
+    list(APPEND lock RUN_SERIAL TRUE)
+  endif()
+  if(ARG_LABELS)
+    list(APPEND lock LABELS "${ARG_LABELS}")  # an empty LABELS would swallow the next key
+  endif()
   gtest_discover_tests(${name}
     DISCOVERY_TIMEOUT 60
-    PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}" ${lock})
+    PROPERTIES TIMEOUT ${ARG_TIMEOUT} ${lock})
 endfunction()
 
 add_subdirectory(core)

@@ -3,7 +3,9 @@ tubescope_test(tubescope_acquisition_tests
   DEPS tubescope::acquisition opencv_calib3d opencv_imgcodecs)
 
 # Live acquisition over GigE Vision with Aravis fake cameras on 127.0.0.1-4 (adds addresses
-# to lo: needs root, as CI has). One at a time: the cameras' GVCP port is per address.
+# to lo: needs root, as CI has). One at a time (the cameras' GVCP port is per address) and
+# alone: on 2 cores a parallel CPU-heavy test starves the in-process fake cameras until GVCP
+# times out and the client loses control.
 add_library(tubescope_live_test_support STATIC live_test_support.cc)
 target_link_libraries(tubescope_live_test_support PUBLIC tubescope_sim_cache tubescope::acquisition
                                                          opencv_imgcodecs)
@@ -11,5 +13,5 @@ tubescope_warnings(tubescope_live_test_support)
 tubescope_test(tubescope_live_acquisition_tests
   SOURCES live_acquisition_test.cc
   DEPS tubescope::acquisition tubescope_live_test_support opencv_imgcodecs
-  RESOURCE_LOCK gige_loopback TIMEOUT 240)
+  RESOURCE_LOCK gige_loopback RUN_SERIAL TIMEOUT 240)
 add_dependencies(tubescope_live_acquisition_tests tubescope)
