@@ -52,14 +52,21 @@ pcl::PointCloud<pcl::PointNormal>::Ptr WithNormals(const pcl::PointCloud<pcl::Po
   return out;
 }
 
-template <typename Icp, typename Cloud>
-void Configure(Icp& icp, const Cloud& src, const Cloud& dst, const IcpOptions& o) {
+// Runs a configured PCL registration; returns the transform, sets converged and fitness.
+template <typename Icp, typename CloudPtr>
+Eigen::Matrix4f Run(Icp& icp, const CloudPtr& src, const CloudPtr& dst, const IcpOptions& o,
+                    const Eigen::Matrix4f& guess, bool* converged, double* fitness) {
   icp.setInputSource(src);
   icp.setInputTarget(dst);
   icp.setMaximumIterations(o.max_iterations);
   icp.setMaxCorrespondenceDistance(o.max_correspondence_mm);
   icp.setTransformationEpsilon(o.transformation_epsilon);
   icp.setEuclideanFitnessEpsilon(1e-12);
+  typename CloudPtr::element_type out;
+  icp.align(out, guess);
+  *converged = icp.hasConverged();
+  *fitness = icp.getFitnessScore(o.max_correspondence_mm);
+  return icp.getFinalTransformation();
 }
 
 }  // namespace
@@ -101,35 +108,20 @@ IcpResult AlignIcp(const Cloud& scan, const Cloud& design, const Eigen::Matrix4d
   switch (o.flavour) {
     case IcpFlavour::kPointToPoint: {
       pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> icp;
-      Configure(icp, src, dst, o);
-      pcl::PointCloud<pcl::PointXYZ> out;
-      icp.align(out, guess);
-      r.converged = icp.hasConverged();
-      T = icp.getFinalTransformation();
-      fitness = icp.getFitnessScore(o.max_correspondence_mm);
+      T = Run(icp, src, dst, o, guess, &r.converged, &fitness);
       break;
     }
     case IcpFlavour::kPointToPlane: {
       const auto s = WithNormals(src, o.normal_neighbours),
                  d = WithNormals(dst, o.normal_neighbours);
       pcl::IterativeClosestPointWithNormals<pcl::PointNormal, pcl::PointNormal> icp;
-      Configure(icp, s, d, o);
-      pcl::PointCloud<pcl::PointNormal> out;
-      icp.align(out, guess);
-      r.converged = icp.hasConverged();
-      T = icp.getFinalTransformation();
-      fitness = icp.getFitnessScore(o.max_correspondence_mm);
+      T = Run(icp, s, d, o, guess, &r.converged, &fitness);
       break;
     }
     case IcpFlavour::kGeneralized: {
       pcl::GeneralizedIterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> icp;
-      Configure(icp, src, dst, o);
       icp.setCorrespondenceRandomness(o.normal_neighbours);
-      pcl::PointCloud<pcl::PointXYZ> out;
-      icp.align(out, guess);
-      r.converged = icp.hasConverged();
-      T = icp.getFinalTransformation();
-      fitness = icp.getFitnessScore(o.max_correspondence_mm);
+      T = Run(icp, src, dst, o, guess, &r.converged, &fitness);
       break;
     }
   }

@@ -296,6 +296,56 @@ TEST_F(LiveAcquisition, KilledProcessLeavesAReadableResumableRecord) {
   EXPECT_NE(refused.err.find("another rig.yaml"), std::string::npos) << refused.err;
 }
 
+TEST_F(LiveAcquisition, CtrlCStopsAfterTheShotAndARefusedFeatureIsNamed) {
+  const fs::path rec = tmp_ / "rec";
+  const std::string bin = TUBESCOPE_BIN;
+  std::vector<std::string> args = {bin,     "acquire",    "--rig",      live_.rig_yaml.string(),
+                                   "--out", rec.string(), "--interval", "0.3"};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  const fs::path log = tmp_ / "acquire.log";
+  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  pid_t pid = 0;
+  ASSERT_EQ(posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ), 0);
+  posix_spawn_file_actions_destroy(&actions);
+  for (int i = 0; i < 300; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    std::error_code ec;
+    if (fs::exists(rec / "frames" / "index.csv", ec) &&
+        TestRecord::Open(rec).Frames().size() >= 2) {
+      break;
+    }
+  }
+  kill(pid, SIGINT);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status)) << "killed by a signal instead of stopping";
+  EXPECT_EQ(WEXITSTATUS(status), 0) << testing::ReadFile(log);
+  const std::string out = testing::ReadFile(log);
+  EXPECT_NE(out.find(" complete, 0 incomplete"), std::string::npos) << out;
+  auto store = Store::Open(rec / "results" / "tubescope.db");
+  const auto runs = store->Runs();
+  ASSERT_FALSE(runs.empty());
+  EXPECT_EQ(runs.back().status, RunStatus::kInterrupted);
+  EXPECT_EQ(static_cast<int>(store->Shots().size()), CheckRecord(rec, true));
+
+  // A trigger line the cameras do not have: the error names the camera and the feature.
+  Rig rig = Rig::Load(live_.rig_yaml);
+  rig.acquisition.trigger = "hardware";
+  rig.acquisition.trigger_line = "Line7";
+  rig.Save(tmp_ / "wide.yaml");
+  const auto r = testing::RunTubescope({"acquire", "--rig", (tmp_ / "wide.yaml").string(), "--out",
+                                        (tmp_ / "wide").string(), "--count", "1"});
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(
+      r.err.find("camera cam0 (serial " + live_.serial["cam0"] + "): feature TriggerSource=Line7"),
+      std::string::npos)
+      << r.err;
+}
+
 TEST_F(LiveAcquisition, MonitorProcessesEachShotAsItLands) {
   const fs::path rec = tmp_ / "rec";
   PrepareRecordForAcquisition(rec, live_.rig_yaml);
