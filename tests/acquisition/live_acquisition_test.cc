@@ -81,6 +81,24 @@ class LiveAcquisition : public ::testing::Test {
     }
     return rows;
   }
+  // `tubescope acquire` in the background (until count or signal), stdout and stderr into
+  // `log`; returns its pid (0 when it could not be started).
+  pid_t StartAcquire(const fs::path& rec, const std::string& interval, const fs::path& log) {
+    std::vector<std::string> args = {
+        TUBESCOPE_BIN, "acquire",    "--rig",      live_.rig_yaml.string(),
+        "--out",       rec.string(), "--interval", interval};
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_adddup2(&actions, 1, 2);
+    pid_t pid = 0;
+    if (posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ) != 0) pid = 0;
+    posix_spawn_file_actions_destroy(&actions);
+    return pid;
+  }
   testing::TempDir tmp_;
   std::unique_ptr<testing::LoopbackAddresses> addresses_;
   testing::LiveRig live_;
@@ -248,20 +266,9 @@ TEST_F(LiveAcquisition, CameraStoppedMidRunIsMarkedAndReconnected) {
 
 TEST_F(LiveAcquisition, KilledProcessLeavesAReadableResumableRecord) {
   const fs::path rec = tmp_ / "rec";
-  const std::string bin = TUBESCOPE_BIN;
-  std::vector<std::string> args = {bin,     "acquire",    "--rig",      live_.rig_yaml.string(),
-                                   "--out", rec.string(), "--interval", "0.2"};
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
   const fs::path log = tmp_ / "acquire.log";
-  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_addopen(&actions, 2, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-  pid_t pid = 0;
-  ASSERT_EQ(posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ), 0);
-  posix_spawn_file_actions_destroy(&actions);
+  const pid_t pid = StartAcquire(rec, "0.2", log);
+  ASSERT_GT(pid, 0);
   // Let it take a few shots, then kill it without warning (mid-shot, most likely).
   int rows = 0;
   for (int i = 0; i < 300 && rows < 4; ++i) {
@@ -298,19 +305,9 @@ TEST_F(LiveAcquisition, KilledProcessLeavesAReadableResumableRecord) {
 
 TEST_F(LiveAcquisition, CtrlCStopsAfterTheShotAndARefusedFeatureIsNamed) {
   const fs::path rec = tmp_ / "rec";
-  const std::string bin = TUBESCOPE_BIN;
-  std::vector<std::string> args = {bin,     "acquire",    "--rig",      live_.rig_yaml.string(),
-                                   "--out", rec.string(), "--interval", "0.3"};
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
   const fs::path log = tmp_ / "acquire.log";
-  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  pid_t pid = 0;
-  ASSERT_EQ(posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ), 0);
-  posix_spawn_file_actions_destroy(&actions);
+  const pid_t pid = StartAcquire(rec, "0.3", log);
+  ASSERT_GT(pid, 0);
   for (int i = 0; i < 300; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
     std::error_code ec;
