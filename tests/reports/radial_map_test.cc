@@ -11,6 +11,7 @@
 #include "analysis/frame_pipeline.h"
 #include "reports/radial_map.h"
 #include "tests/analysis/render_frame.h"
+#include "tests/reports/synthetic_record.h"
 #include "tests/testing/temp_dir.h"
 
 namespace tubescope {
@@ -18,28 +19,9 @@ namespace {
 
 double AngleDiff(double a, double b) { return std::abs(std::remainder(a - b, 360.)); }
 
-// Cylinder mesh of radius 100 along Y (0..600) with a Gaussian bump.
+// Cylinder mesh of radius 100 along Y (0..600) with a Gaussian bump (30 mm, 20°).
 TriangleMesh BumpedCylinder(double bump_h, double bump_deg, double amp) {
-  TriangleMesh m;
-  const int n = 360, rings = 300;
-  for (int r = 0; r <= rings; ++r) {
-    for (int i = 0; i < n; ++i) {
-      const double t = 2. * M_PI * i / n, h = 600. * r / rings;
-      const double da = std::remainder(t * 180. / M_PI - bump_deg, 360.);
-      const double dev = amp * std::exp(-0.5 * ((h - bump_h) / 30.) * ((h - bump_h) / 30.) -
-                                        0.5 * (da / 20.) * (da / 20.));
-      m.vertices.emplace_back((100. + dev) * std::cos(t), h, (100. + dev) * std::sin(t));
-      m.deviation_mm.push_back(static_cast<float>(dev));
-    }
-  }
-  for (int r = 0; r < rings; ++r) {
-    for (int i = 0; i < n; ++i) {
-      const int a = r * n + i, b = r * n + (i + 1) % n;
-      m.faces.emplace_back(a, b, a + n);
-      m.faces.emplace_back(b, b + n, a + n);
-    }
-  }
-  return m;
+  return testing::BulgedCylinderMesh(100., amp, bump_h, bump_deg, 360, 300, 600., 30., 20.);
 }
 
 TEST(RadialMap, FindsASyntheticBumpAndColoursIt) {

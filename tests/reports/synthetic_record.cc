@@ -12,14 +12,15 @@ namespace tubescope::testing {
 namespace fs = std::filesystem;
 
 TriangleMesh BulgedCylinderMesh(double radius, double amp, double bulge_h, double bulge_deg, int n,
-                                int rings) {
+                                int rings, double length_mm, double sigma_h, double sigma_deg) {
   TriangleMesh m;
   for (int r = 0; r <= rings; ++r) {
     for (int i = 0; i < n; ++i) {
-      const double t = 2. * M_PI * i / n, h = 650. * r / rings;
+      const double t = 2. * M_PI * i / n, h = length_mm * r / rings;
       const double da = std::remainder(t * 180. / M_PI - bulge_deg, 360.);
-      const double dev = amp * std::exp(-0.5 * ((h - bulge_h) / 40.) * ((h - bulge_h) / 40.) -
-                                        0.5 * (da / 35.) * (da / 35.));
+      const double dev =
+          amp * std::exp(-0.5 * ((h - bulge_h) / sigma_h) * ((h - bulge_h) / sigma_h) -
+                         0.5 * (da / sigma_deg) * (da / sigma_deg));
       m.vertices.emplace_back((radius + dev) * std::cos(t), h, (radius + dev) * std::sin(t));
       m.deviation_mm.push_back(static_cast<float>(dev));
     }

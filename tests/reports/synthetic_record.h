@@ -20,9 +20,11 @@ struct SyntheticRecordOptions {
   int mesh_columns = 180, mesh_rows = 130;  // ~23k vertices, ~47k faces: a Poisson mesh's size
 };
 
-// Cylinder of `radius` along Y from 0 to 650 mm with the bulge; deviation_mm = the bulge.
+// Cylinder of `radius` along Y from 0 to `length_mm` with a Gaussian bulge (standard
+// deviations sigma_h_mm in height, sigma_deg around); deviation_mm = the bulge.
 TriangleMesh BulgedCylinderMesh(double radius, double amplitude_mm, double height_mm,
-                                double angle_deg, int columns, int rows);
+                                double angle_deg, int columns, int rows, double length_mm = 650.,
+                                double sigma_h_mm = 40., double sigma_deg = 35.);
 
 // Creates `dir` (must not exist) as a processed record; returns dir.
 std::filesystem::path MakeSyntheticRecord(const std::filesystem::path& dir,
