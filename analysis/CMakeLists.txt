@@ -9,7 +9,9 @@ tubescope_library(analysis
     metrics.cc
     record_processing.cc
     registration/icp.cc
+    registration/multiview.cc
     registration/pcf.cc
+    registration/solid_model.cc
     sections.cc
     specimen_frame.cc
     stagger_correction.cc
@@ -21,5 +23,6 @@ tubescope_library(analysis
     opencv_calib3d opencv_imgproc opencv_imgcodecs Ceres::ceres tubescope_pcl
     nlohmann_json::nlohmann_json)
 # GCC 12 reports -Warray-bounds false positives inside Eigen's SSE code as instantiated by
-# PCL's registration templates (Umeyama, SVD estimation); our code is not involved.
-set_source_files_properties(registration/icp.cc PROPERTIES COMPILE_OPTIONS "-Wno-array-bounds")
+# PCL's registration templates (Umeyama, SVD estimation), and -Wuse-after-free in Eigen's
+# temporaries under the colour ICP's templates; our code is not involved.
+set_source_files_properties(registration/icp.cc registration/multiview.cc PROPERTIES COMPILE_OPTIONS "-Wno-array-bounds;-Wno-use-after-free")

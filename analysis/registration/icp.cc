@@ -1,16 +1,21 @@
 #include "analysis/registration/icp.h"
 
+#include <pcl/common/io.h>
 #include <pcl/features/normal_3d.h>
 #include <pcl/filters/voxel_grid.h>
+#include <pcl/point_representation.h>
 #include <pcl/point_types.h>
+#include <pcl/registration/correspondence_estimation.h>
 #include <pcl/registration/gicp.h>
 #include <pcl/registration/icp.h>
 #include <pcl/registration/icp_nl.h>
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <map>
 #include <set>
 #include <tuple>
@@ -22,40 +27,98 @@
 namespace tubescope {
 namespace {
 
+template <typename PointT>
+typename pcl::PointCloud<PointT>::Ptr Thinned(typename pcl::PointCloud<PointT>::Ptr c,
+                                              double voxel) {
+  if (voxel <= 0.) return c;
+  pcl::VoxelGrid<PointT> grid;
+  grid.setInputCloud(c);
+  const float v = static_cast<float>(voxel);
+  grid.setLeafSize(v, v, v);
+  auto thin = pcl::make_shared<pcl::PointCloud<PointT>>();
+  grid.filter(*thin);
+  return thin;
+}
+
 pcl::PointCloud<pcl::PointXYZ>::Ptr ToPclXyz(const Cloud& c, double voxel) {
   auto out = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
   out->reserve(c.size());
   for (const Eigen::Vector3f& p : c) out->push_back({p.x(), p.y(), p.z()});
-  if (voxel > 0.) {
-    pcl::VoxelGrid<pcl::PointXYZ> grid;
-    grid.setInputCloud(out);
-    const float v = static_cast<float>(voxel);
-    grid.setLeafSize(v, v, v);
-    auto thin = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
-    grid.filter(*thin);
-    return thin;
+  return Thinned<pcl::PointXYZ>(out, voxel);
+}
+
+using ColourPoint = pcl::PointXYZRGBNormal;
+
+pcl::PointCloud<ColourPoint>::Ptr ToPclColour(const Cloud& c, const Colours& rgb, double voxel) {
+  auto out = pcl::make_shared<pcl::PointCloud<ColourPoint>>();
+  out->reserve(c.size());
+  const auto byte = [](float v) {
+    return static_cast<std::uint8_t>(std::lround(std::clamp(v, 0.f, 1.f) * 255.f));
+  };
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    ColourPoint p;
+    p.getVector3fMap() = c[i];
+    p.r = byte(rgb[i].x());
+    p.g = byte(rgb[i].y());
+    p.b = byte(rgb[i].z());
+    out->push_back(p);
   }
-  return out;
+  return Thinned<ColourPoint>(out, voxel);
+}
+
+// Nearest neighbours in (x, y, z, w r, w g, w b).
+class XyzRgbRepresentation : public pcl::PointRepresentation<ColourPoint> {
+ public:
+  explicit XyzRgbRepresentation(float weight) : weight_(weight) { nr_dimensions_ = 6; }
+  void copyToFloatArray(const ColourPoint& p, float* out) const override {
+    out[0] = p.x;
+    out[1] = p.y;
+    out[2] = p.z;
+    out[3] = weight_ * static_cast<float>(p.r) / 255.f;
+    out[4] = weight_ * static_cast<float>(p.g) / 255.f;
+    out[5] = weight_ * static_cast<float>(p.b) / 255.f;
+  }
+
+ private:
+  float weight_;
+};
+
+template <typename PointT>
+void EstimateNormals(const typename pcl::PointCloud<PointT>::Ptr& c, int k) {
+  auto xyz = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+  pcl::copyPointCloud(*c, *xyz);
+  pcl::NormalEstimation<pcl::PointXYZ, pcl::Normal> ne;
+  ne.setInputCloud(xyz);
+  ne.setSearchMethod(pcl::make_shared<pcl::search::KdTree<pcl::PointXYZ>>());
+  ne.setKSearch(k);
+  pcl::PointCloud<pcl::Normal> normals;
+  ne.compute(normals);
+  for (std::size_t i = 0; i < c->size(); ++i) {
+    (*c)[i].normal_x = normals[i].normal_x;
+    (*c)[i].normal_y = normals[i].normal_y;
+    (*c)[i].normal_z = normals[i].normal_z;
+    (*c)[i].curvature = normals[i].curvature;
+  }
 }
 
 pcl::PointCloud<pcl::PointNormal>::Ptr WithNormals(const pcl::PointCloud<pcl::PointXYZ>::Ptr& c,
                                                    int k) {
-  pcl::NormalEstimation<pcl::PointXYZ, pcl::Normal> ne;
-  ne.setInputCloud(c);
-  auto tree = pcl::make_shared<pcl::search::KdTree<pcl::PointXYZ>>();
-  ne.setSearchMethod(tree);
-  ne.setKSearch(k);
-  pcl::PointCloud<pcl::Normal> normals;
-  ne.compute(normals);
   auto out = pcl::make_shared<pcl::PointCloud<pcl::PointNormal>>();
-  pcl::concatenateFields(*c, normals, *out);
+  pcl::copyPointCloud(*c, *out);
+  EstimateNormals<pcl::PointNormal>(out, k);
   return out;
 }
+
+// PCL's registrations keep their iteration count protected.
+template <typename Base>
+struct Counted : Base {
+  int iterations() const { return this->nr_iterations_; }
+};
 
 // Runs a configured PCL registration; returns the transform, sets converged and fitness.
 template <typename Icp, typename CloudPtr>
 Eigen::Matrix4f Run(Icp& icp, const CloudPtr& src, const CloudPtr& dst, const IcpOptions& o,
-                    const Eigen::Matrix4f& guess, bool* converged, double* fitness) {
+                    const Eigen::Matrix4f& guess, IcpResult* r, double* fitness) {
   icp.setInputSource(src);
   icp.setInputTarget(dst);
   icp.setMaximumIterations(o.max_iterations);
@@ -64,7 +127,8 @@ Eigen::Matrix4f Run(Icp& icp, const CloudPtr& src, const CloudPtr& dst, const Ic
   icp.setEuclideanFitnessEpsilon(1e-12);
   typename CloudPtr::element_type out;
   icp.align(out, guess);
-  *converged = icp.hasConverged();
+  r->converged = icp.hasConverged();
+  r->iterations = icp.iterations();
   *fitness = icp.getFitnessScore(o.max_correspondence_mm);
   return icp.getFinalTransformation();
 }
@@ -79,50 +143,103 @@ std::string ToString(IcpFlavour f) {
       return "point-to-plane";
     case IcpFlavour::kGeneralized:
       return "generalized";
+    case IcpFlavour::kColour:
+      return "colour";
+    case IcpFlavour::kColourNormals:
+      return "colour+normals";
   }
   return "?";
 }
 
+const std::vector<IcpFlavour>& AllIcpFlavours() {
+  static const std::vector<IcpFlavour> all = {IcpFlavour::kPointToPoint, IcpFlavour::kPointToPlane,
+                                              IcpFlavour::kGeneralized, IcpFlavour::kColour,
+                                              IcpFlavour::kColourNormals};
+  return all;
+}
+
+bool NeedsColour(IcpFlavour f) {
+  return f == IcpFlavour::kColour || f == IcpFlavour::kColourNormals;
+}
+
 IcpFlavour ParseIcpFlavour(const std::string& s) {
-  for (IcpFlavour f :
-       {IcpFlavour::kPointToPoint, IcpFlavour::kPointToPlane, IcpFlavour::kGeneralized}) {
+  std::string names;
+  for (IcpFlavour f : AllIcpFlavours()) {
     if (s == ToString(f)) return f;
+    names += (names.empty() ? "" : ", ") + ToString(f);
   }
-  throw Error("unknown ICP flavour '" + s + "' (point-to-point, point-to-plane, generalized)");
+  throw Error("unknown ICP flavour '" + s + "' (" + names + ")");
 }
 
 IcpResult AlignIcp(const Cloud& scan, const Cloud& design, const Eigen::Matrix4d& initial,
-                   const IcpOptions& o) {
+                   const IcpOptions& o, const Colours* scan_rgb, const Colours* design_rgb) {
   if (scan.size() < 10 || design.size() < 10) {
     throw Error(fmt::format("ICP needs at least 10 points in each cloud (scan {}, design {})",
                             scan.size(), design.size()));
   }
+  if (NeedsColour(o.flavour)) {
+    if (!scan_rgb || scan_rgb->size() != scan.size()) {
+      throw Error(fmt::format(
+          "ICP flavour {} needs a colour for every scan point ({} points, {})", ToString(o.flavour),
+          scan.size(),
+          scan_rgb ? std::to_string(scan_rgb->size()) + " colours" : std::string("no colours")));
+    }
+    if (!design_rgb || design_rgb->size() != design.size()) {
+      throw Error(
+          fmt::format("ICP flavour {} needs a colour for every design point ({} points, {})",
+                      ToString(o.flavour), design.size(),
+                      design_rgb ? std::to_string(design_rgb->size()) + " colours"
+                                 : std::string("no colours")));
+    }
+  }
   const auto t0 = std::chrono::steady_clock::now();
   IcpResult r;
-  const auto src = ToPclXyz(scan, o.downsample_mm), dst = ToPclXyz(design, o.downsample_mm);
-  r.scan_points = src->size();
-  r.design_points = dst->size();
   const Eigen::Matrix4f guess = initial.cast<float>();
   Eigen::Matrix4f T = guess;
   double fitness = 0.;
-  switch (o.flavour) {
-    case IcpFlavour::kPointToPoint: {
-      pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> icp;
-      T = Run(icp, src, dst, o, guess, &r.converged, &fitness);
-      break;
+  if (NeedsColour(o.flavour)) {
+    const auto src = ToPclColour(scan, *scan_rgb, o.downsample_mm),
+               dst = ToPclColour(design, *design_rgb, o.downsample_mm);
+    r.scan_points = src->size();
+    r.design_points = dst->size();
+    auto ce = pcl::make_shared<
+        pcl::registration::CorrespondenceEstimation<ColourPoint, ColourPoint, float>>();
+    ce->setPointRepresentation(
+        pcl::make_shared<XyzRgbRepresentation>(static_cast<float>(o.colour_weight_mm)));
+    if (o.flavour == IcpFlavour::kColour) {
+      Counted<pcl::IterativeClosestPoint<ColourPoint, ColourPoint>> icp;
+      icp.setCorrespondenceEstimation(ce);
+      T = Run(icp, src, dst, o, guess, &r, &fitness);
+    } else {
+      EstimateNormals<ColourPoint>(src, o.normal_neighbours);
+      EstimateNormals<ColourPoint>(dst, o.normal_neighbours);
+      Counted<pcl::IterativeClosestPointWithNormals<ColourPoint, ColourPoint>> icp;
+      icp.setCorrespondenceEstimation(ce);
+      T = Run(icp, src, dst, o, guess, &r, &fitness);
     }
-    case IcpFlavour::kPointToPlane: {
-      const auto s = WithNormals(src, o.normal_neighbours),
-                 d = WithNormals(dst, o.normal_neighbours);
-      pcl::IterativeClosestPointWithNormals<pcl::PointNormal, pcl::PointNormal> icp;
-      T = Run(icp, s, d, o, guess, &r.converged, &fitness);
-      break;
-    }
-    case IcpFlavour::kGeneralized: {
-      pcl::GeneralizedIterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> icp;
-      icp.setCorrespondenceRandomness(o.normal_neighbours);
-      T = Run(icp, src, dst, o, guess, &r.converged, &fitness);
-      break;
+  } else {
+    const auto src = ToPclXyz(scan, o.downsample_mm), dst = ToPclXyz(design, o.downsample_mm);
+    r.scan_points = src->size();
+    r.design_points = dst->size();
+    switch (o.flavour) {
+      case IcpFlavour::kPointToPlane: {
+        const auto s = WithNormals(src, o.normal_neighbours),
+                   d = WithNormals(dst, o.normal_neighbours);
+        Counted<pcl::IterativeClosestPointWithNormals<pcl::PointNormal, pcl::PointNormal>> icp;
+        T = Run(icp, s, d, o, guess, &r, &fitness);
+        break;
+      }
+      case IcpFlavour::kGeneralized: {
+        Counted<pcl::GeneralizedIterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ>> icp;
+        icp.setCorrespondenceRandomness(o.normal_neighbours);
+        T = Run(icp, src, dst, o, guess, &r, &fitness);
+        break;
+      }
+      default: {
+        Counted<pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ>> icp;
+        T = Run(icp, src, dst, o, guess, &r, &fitness);
+        break;
+      }
     }
   }
   r.T_design_scan = T.cast<double>();

@@ -14,17 +14,27 @@ namespace tubescope {
 
 using Cloud = std::vector<Eigen::Vector3f>;
 
-enum class IcpFlavour { kPointToPoint, kPointToPlane, kGeneralized };
-std::string ToString(IcpFlavour f);  // "point-to-point", "point-to-plane", "generalized"
+// Colour-assisted flavours (seed 001's best: "two-step data association relying on normal
+// vectors and color"): pairs are the nearest neighbours in (x, y, z, w r, w g, w b), so a point
+// pairs with a near point of its own colour; the step is point-to-point (colour) or
+// point-to-plane (colour + normals). They need a colour per point in both clouds.
+enum class IcpFlavour { kPointToPoint, kPointToPlane, kGeneralized, kColour, kColourNormals };
+// "point-to-point", "point-to-plane", "generalized", "colour", "colour+normals"
+std::string ToString(IcpFlavour f);
 IcpFlavour ParseIcpFlavour(const std::string& s);  // throws Error listing the names
+const std::vector<IcpFlavour>& AllIcpFlavours();
+bool NeedsColour(IcpFlavour f);
+
+using Colours = std::vector<Eigen::Vector3f>;  // r, g, b in 0..1, one per point
 
 struct IcpOptions {
   IcpFlavour flavour = IcpFlavour::kPointToPlane;
   int max_iterations = 100;
   double max_correspondence_mm = 100.;  // pairs farther apart are not used
   double transformation_epsilon = 1e-10;
-  int normal_neighbours = 16;  // for point-to-plane normals (on the design)
-  double downsample_mm = 0.;   // voxel grid on both clouds first; 0 = none
+  int normal_neighbours = 16;      // for point-to-plane normals (on the design)
+  double downsample_mm = 0.;       // voxel grid on both clouds first; 0 = none (colours averaged)
+  double colour_weight_mm = 100.;  // colour flavours: mm of distance per unit of colour difference
 };
 
 struct IcpResult {
@@ -32,12 +42,15 @@ struct IcpResult {
   Eigen::Matrix4d T_design_scan = Eigen::Matrix4d::Identity();  // maps scan points onto the design
   double rmse_mm = 0.;  // PCL's fitness score (mean squared distance of pairs) as RMS
   double seconds = 0.;
+  int iterations = 0;
   std::size_t scan_points = 0, design_points = 0;
 };
 
-// `initial`: the starting guess (scan -> design).
+// `initial`: the starting guess (scan -> design). The colour flavours need `scan_colours` and
+// `design_colours` (one per point; Error otherwise); the others ignore them.
 IcpResult AlignIcp(const Cloud& scan, const Cloud& design, const Eigen::Matrix4d& initial,
-                   const IcpOptions& options = {});
+                   const IcpOptions& options = {}, const Colours* scan_colours = nullptr,
+                   const Colours* design_colours = nullptr);
 
 // x, y, z (mm) and rotations about x, y, z (degrees, applied X then Y then Z) -> 4x4.
 Eigen::Matrix4d PoseMatrix(double x, double y, double z, double rx_deg, double ry_deg,

@@ -3,7 +3,13 @@ tubescope_test(tubescope_analysis_tests
     frame_pipeline_test.cc measurement_test.cc
   DEPS tubescope::analysis tubescope::acquisition opencv_calib3d)
 
+# Synthetic scenes with known truth for the registration tests and bench.
+add_library(tubescope_registration_scenes STATIC registration_scenes.cc)
+target_include_directories(tubescope_registration_scenes PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(tubescope_registration_scenes PUBLIC tubescope::analysis tubescope_testing)
+tubescope_warnings(tubescope_registration_scenes)
+
 tubescope_test(tubescope_registration_tests
-  SOURCES registration_test.cc
-  DEPS tubescope::analysis opencv_core)
+  SOURCES registration_test.cc multiview_test.cc
+  DEPS tubescope::analysis tubescope_registration_scenes opencv_core)
 add_dependencies(tubescope_registration_tests tubescope)

@@ -15,6 +15,7 @@
 #include "analysis/registration/pcf.h"
 #include "analysis/surface_mesh.h"
 #include "core/error.h"
+#include "tests/analysis/registration_scenes.h"
 #include "tests/testing/temp_dir.h"
 
 namespace tubescope {
@@ -108,40 +109,14 @@ TEST(Pcf, DesignCloudLiesOnTheSurfaces) {
   EXPECT_GT(cloud.not_sampled.count("SUPPORT"), 0u);
 }
 
-// The paper's test: a design cloud moved by a known transform, noise, 20 % removed.
-Cloud Occluded(const Cloud& design, const Eigen::Matrix4d& T_scan_design, std::mt19937& rng) {
-  std::normal_distribution<float> noise(0.f, 0.5f);
-  Cloud scan;
-  const Eigen::Vector3f lo = design.front();
-  // Remove a slab (20 % of the points along x), then move and add noise.
-  std::vector<float> xs;
-  for (const auto& p : design) xs.push_back(p.x());
-  std::nth_element(xs.begin(), xs.begin() + xs.size() / 5, xs.end());
-  const float cut = xs[xs.size() / 5];
-  (void)lo;
-  for (const auto& p : design) {
-    if (p.x() < cut) continue;
-    scan.push_back(p + Eigen::Vector3f(noise(rng), noise(rng), noise(rng)));
-  }
-  return Transformed(scan, T_scan_design);
-}
-
 TEST(Icp, RecoversAKnownTransformOfADesign) {
   // A piece of the AN-211-002F line (its first 40 components): pipes, flanges, bends.
-  PcfFile pcf = ReadPcf(kPcf / "opps_teste2_AN-211-002F.pcf");
-  pcf.components.resize(40);
-  const DesignCloud design = SampleDesign(pcf, {15.});
-  Cloud d(design.points.begin(), design.points.end());
-  // Centre it (the file's coordinates are plant coordinates).
-  Eigen::Vector3f c = Eigen::Vector3f::Zero();
-  for (const auto& p : d) c += p;
-  c /= static_cast<float>(d.size());
-  for (auto& p : d) p -= c;
+  const Cloud d = testing::PipingDesign(40, 15.);
   std::mt19937 rng(5);
   for (double angle : {10., 30.}) {
     const Eigen::Matrix4d T_scan_design =
         PoseMatrix(40., -25., 30., angle * 0.6, -angle * 0.5, angle * 0.62);
-    const Cloud scan = Occluded(d, T_scan_design, rng);
+    const Cloud scan = testing::Occluded(d, T_scan_design, 0.2, 0.5, rng);
     for (IcpFlavour f : {IcpFlavour::kPointToPoint, IcpFlavour::kPointToPlane}) {
       IcpOptions o;
       o.flavour = f;

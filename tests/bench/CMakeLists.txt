@@ -42,3 +42,9 @@ add_test(NAME soak.live_acquisition_10min COMMAND tubescope_acquisition_soak --m
                                                  --dir ${CMAKE_BINARY_DIR}/soak/acquisition)
 set_tests_properties(soak.live_acquisition_10min PROPERTIES LABELS soak TIMEOUT 900
                      RESOURCE_LOCK gige_loopback)
+
+# Registration tables (ICP flavours, success by initial angle, LUM vs ELCH): prints markdown.
+add_executable(tubescope_registration_bench registration_bench.cc)
+target_link_libraries(tubescope_registration_bench PRIVATE tubescope_registration_scenes
+                                                           CLI11::CLI11)
+tubescope_warnings(tubescope_registration_bench)

@@ -1,0 +1,160 @@
+#include "analysis/registration/multiview.h"
+
+#include <pcl/common/transforms.h>
+#include <pcl/point_types.h>
+#include <pcl/registration/elch.h>
+#include <pcl/registration/lum.h>
+#include <pcl/registration/transformation_estimation_svd.h>
+
+#include <chrono>
+#include <cmath>
+
+#include <fmt/core.h>
+
+#include "core/error.h"
+
+namespace tubescope {
+namespace {
+
+using PclCloud = pcl::PointCloud<pcl::PointXYZ>;
+
+// A view's points moved into the global frame by its estimated pose.
+PclCloud::Ptr Global(const Cloud& view, const Eigen::Matrix4d& pose) {
+  auto out = pcl::make_shared<PclCloud>();
+  out->reserve(view.size());
+  for (const Eigen::Vector3f& p : Transformed(view, pose)) out->push_back({p.x(), p.y(), p.z()});
+  return out;
+}
+
+pcl::CorrespondencesPtr ToCorrespondences(const ViewLink& link) {
+  auto c = pcl::make_shared<pcl::Correspondences>();
+  c->reserve(link.matches.size());
+  for (const auto& [a, b] : link.matches) c->emplace_back(a, b, 0.f);
+  return c;
+}
+
+void Check(const MultiView& in) {
+  const int n = static_cast<int>(in.views.size());
+  if (n < 2) throw Error("multi-view refinement needs at least 2 views");
+  if (in.poses.size() != in.views.size()) {
+    throw Error(fmt::format("multi-view refinement: {} views but {} poses", n, in.poses.size()));
+  }
+  for (const ViewLink& l : in.links) {
+    if (l.from < 0 || l.to < 0 || l.from >= n || l.to >= n || l.from == l.to) {
+      throw Error(fmt::format("link {} -> {}: views are 0..{}", l.from, l.to, n - 1));
+    }
+    for (const auto& [a, b] : l.matches) {
+      if (a < 0 || b < 0 || a >= static_cast<int>(in.views[l.from].size()) ||
+          b >= static_cast<int>(in.views[l.to].size())) {
+        throw Error(fmt::format("link {} -> {}: match ({}, {}) outside the views' {} and {} points",
+                                l.from, l.to, a, b, in.views[l.from].size(),
+                                in.views[l.to].size()));
+      }
+    }
+  }
+}
+
+// LUM on the views pre-moved into the global frame (poses zero there): PCL's linearization is
+// taken about the current pose, and its corrections come back as getTransformation().
+std::vector<Eigen::Matrix4d> Lum(const MultiView& in, const LoopOptions& o) {
+  pcl::registration::LUM<pcl::PointXYZ> lum;
+  for (std::size_t v = 0; v < in.views.size(); ++v)
+    lum.addPointCloud(Global(in.views[v], in.poses[v]));
+  for (const ViewLink& l : in.links) {
+    if (l.matches.size() >= 3) lum.setCorrespondences(l.from, l.to, ToCorrespondences(l));
+  }
+  lum.setMaxIterations(o.max_iterations);
+  lum.setConvergenceThreshold(static_cast<float>(o.convergence));
+  lum.compute();
+  std::vector<Eigen::Matrix4d> out;
+  for (std::size_t v = 0; v < in.views.size(); ++v) {
+    const Eigen::Matrix4d correction =
+        lum.getTransformation(static_cast<int>(v)).matrix().cast<double>();
+    out.push_back(correction * in.poses[v]);
+  }
+  return out;
+}
+
+// ELCH: the loop transform from the (last -> first) link's matches (SVD), then PCL spreads it
+// over the chain 0 -> 1 -> ... -> last.
+std::vector<Eigen::Matrix4d> Elch(const MultiView& in) {
+  const int last = static_cast<int>(in.views.size()) - 1;
+  const ViewLink* closing = nullptr;
+  for (const ViewLink& l : in.links) {
+    if ((l.from == last && l.to == 0) || (l.from == 0 && l.to == last)) closing = &l;
+  }
+  if (!closing || closing->matches.size() < 3) {
+    throw Error(
+        fmt::format("ELCH needs a link between the last view ({}) and view 0 with at "
+                    "least 3 matches to close the loop",
+                    last));
+  }
+  std::vector<PclCloud::Ptr> global;
+  for (std::size_t v = 0; v < in.views.size(); ++v)
+    global.push_back(Global(in.views[v], in.poses[v]));
+  // Points of the last view and their partners in view 0, both in the global frame.
+  PclCloud end_pts, start_pts;
+  for (const auto& [a, b] : closing->matches) {
+    const int ia = closing->from == last ? a : b, ib = closing->from == last ? b : a;
+    end_pts.push_back((*global[last])[ia]);
+    start_pts.push_back((*global[0])[ib]);
+  }
+  pcl::registration::TransformationEstimationSVD<pcl::PointXYZ, pcl::PointXYZ> svd;
+  Eigen::Matrix4f loop = Eigen::Matrix4f::Identity();
+  svd.estimateRigidTransformation(end_pts, start_pts, loop);
+  pcl::registration::ELCH<pcl::PointXYZ> elch;
+  for (const auto& c : global) elch.addPointCloud(c);
+  elch.setLoopStart(0);
+  elch.setLoopEnd(last);
+  elch.setLoopTransform(loop);
+  elch.compute();
+  const auto graph = elch.getLoopGraph();
+  std::vector<Eigen::Matrix4d> out;
+  for (std::size_t v = 0; v < in.views.size(); ++v) {
+    out.push_back((*graph)[v].transform.matrix().cast<double>() * in.poses[v]);
+  }
+  // ELCH moves view 0 too (by its weight); keep view 0 where it was, as LUM does.
+  const Eigen::Matrix4d fix = in.poses[0] * out[0].inverse();
+  for (Eigen::Matrix4d& p : out) p = fix * p;
+  return out;
+}
+
+}  // namespace
+
+std::string ToString(LoopMethod m) { return m == LoopMethod::kLum ? "lum" : "elch"; }
+
+LoopMethod ParseLoopMethod(const std::string& s) {
+  if (s == "lum") return LoopMethod::kLum;
+  if (s == "elch") return LoopMethod::kElch;
+  throw Error("unknown loop closure method '" + s + "' (lum, elch)");
+}
+
+double MatchRms(const MultiView& in, const std::vector<Eigen::Matrix4d>& poses) {
+  double sum = 0.;
+  std::size_t n = 0;
+  for (const ViewLink& l : in.links) {
+    const Eigen::Matrix4d A = poses[l.from], B = poses[l.to];
+    for (const auto& [a, b] : l.matches) {
+      const Eigen::Vector3d pa =
+          A.topLeftCorner<3, 3>() * in.views[l.from][a].cast<double>() + A.topRightCorner<3, 1>();
+      const Eigen::Vector3d pb =
+          B.topLeftCorner<3, 3>() * in.views[l.to][b].cast<double>() + B.topRightCorner<3, 1>();
+      sum += (pa - pb).squaredNorm();
+      ++n;
+    }
+  }
+  return n ? std::sqrt(sum / static_cast<double>(n)) : 0.;
+}
+
+LoopResult RefineViews(const MultiView& in, const LoopOptions& o) {
+  Check(in);
+  const auto t0 = std::chrono::steady_clock::now();
+  LoopResult r;
+  r.rms_before_mm = MatchRms(in, in.poses);
+  r.poses = o.method == LoopMethod::kLum ? Lum(in, o) : Elch(in);
+  r.rms_after_mm = MatchRms(in, r.poses);
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+}  // namespace tubescope
