@@ -10,6 +10,6 @@ target_link_libraries(tubescope_registration_scenes PUBLIC tubescope::analysis t
 tubescope_warnings(tubescope_registration_scenes)
 
 tubescope_test(tubescope_registration_tests
-  SOURCES registration_test.cc multiview_test.cc
-  DEPS tubescope::analysis tubescope_registration_scenes opencv_core)
+  SOURCES registration_test.cc multiview_test.cc features_test.cc
+  DEPS tubescope::analysis tubescope_registration_scenes opencv_core opencv_imgcodecs)
 add_dependencies(tubescope_registration_tests tubescope)
