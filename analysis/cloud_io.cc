@@ -1,36 +1,66 @@
 #include "analysis/cloud_io.h"
 
+#include <pcl/PCLPointCloud2.h>
+#include <pcl/common/io.h>
+#include <pcl/conversions.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
 #include <pcl/point_types.h>
 
 #include <cmath>
+#include <limits>
 
 #include "core/error.h"
 
 namespace tubescope {
 
-std::vector<Eigen::Vector3f> LoadCloud(const std::filesystem::path& file, double scale) {
-  pcl::PointCloud<pcl::PointXYZ> cloud;
+CloudFile ReadCloudFile(const std::filesystem::path& file, double scale) {
+  pcl::PCLPointCloud2 blob;
   const std::string ext = file.extension().string();
   int rc = -1;
   if (ext == ".pcd") {
-    rc = pcl::io::loadPCDFile(file.string(), cloud);
+    rc = pcl::io::loadPCDFile(file.string(), blob);
   } else if (ext == ".ply") {
-    rc = pcl::io::loadPLYFile(file.string(), cloud);
+    rc = pcl::io::loadPLYFile(file.string(), blob);
   } else {
     throw InputError(file, "", "unknown point cloud format; expected .pcd or .ply");
   }
   if (rc < 0) throw InputError(file, "", "cannot be read as a point cloud");
-  std::vector<Eigen::Vector3f> out;
-  out.reserve(cloud.size());
-  for (const auto& p : cloud) {
-    if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) {
-      out.emplace_back(static_cast<float>(p.x * scale), static_cast<float>(p.y * scale),
-                       static_cast<float>(p.z * scale));
+  bool has_rgb = false;
+  for (const pcl::PCLPointField& f : blob.fields) has_rgb |= f.name == "rgb" || f.name == "rgba";
+  pcl::PointCloud<pcl::PointXYZRGB> cloud;
+  if (has_rgb) {
+    pcl::fromPCLPointCloud2(blob, cloud);
+  } else {
+    pcl::PointCloud<pcl::PointXYZ> xyz;
+    pcl::fromPCLPointCloud2(blob, xyz);
+    pcl::copyPointCloud(xyz, cloud);
+  }
+  CloudFile out;
+  out.width = static_cast<int>(cloud.width);
+  out.height = static_cast<int>(cloud.height);
+  const bool organized =
+      cloud.height > 1 && cloud.size() == std::size_t(cloud.width) * cloud.height;
+  if (organized) {
+    out.xyz = cv::Mat(out.height, out.width, CV_32FC3,
+                      cv::Scalar::all(std::numeric_limits<float>::quiet_NaN()));
+  }
+  const float s = static_cast<float>(scale);
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const auto& p = cloud[i];
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) continue;
+    out.points.emplace_back(p.x * s, p.y * s, p.z * s);
+    if (has_rgb) out.colours.emplace_back(p.r / 255.f, p.g / 255.f, p.b / 255.f);
+    if (organized) {
+      out.xyz.at<cv::Vec3f>(static_cast<int>(i / cloud.width), static_cast<int>(i % cloud.width)) =
+          cv::Vec3f(p.x * s, p.y * s, p.z * s);
     }
   }
   return out;
+}
+
+std::vector<Eigen::Vector3f> LoadCloud(const std::filesystem::path& file, double scale) {
+  return ReadCloudFile(file, scale).points;
 }
 
 }  // namespace tubescope

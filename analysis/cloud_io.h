@@ -2,11 +2,23 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <opencv2/core/mat.hpp>
 
 #include <filesystem>
 #include <vector>
 
 namespace tubescope {
+
+struct CloudFile {
+  std::vector<Eigen::Vector3f> points;   // finite points only, scaled
+  std::vector<Eigen::Vector3f> colours;  // r, g, b in 0..1 per point when the file has colour
+  cv::Mat xyz;  // organized files (height > 1): CV_32FC3 width x height, NaN = no point
+  int width = 0, height = 0;
+};
+
+// Reads a .pcd or .ply with its colours (rgb / rgba field) and, for an organized cloud, its
+// XYZ image. Throws InputError naming the file if it cannot be read.
+CloudFile ReadCloudFile(const std::filesystem::path& file, double scale = 1.);
 
 // Loads x, y, z of every finite point, multiplied by `scale` (e.g. 1000 for metres -> mm).
 // Throws InputError naming the file if it cannot be read.

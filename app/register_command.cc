@@ -11,6 +11,7 @@
 #include "analysis/cloud_io.h"
 #include "analysis/registration/icp.h"
 #include "analysis/registration/pcf.h"
+#include "analysis/registration/solid_model.h"
 #include "analysis/surface_mesh.h"
 #include "app/commands.h"
 #include "core/atomic_file.h"
@@ -41,50 +42,127 @@ std::vector<double> Numbers(const std::string& s, std::size_t n, const std::stri
   return v;
 }
 
+bool IsCloudFile(const std::string& f) {
+  const std::string ext = std::filesystem::path(f).extension().string();
+  return ext == ".ply" || ext == ".pcd";
+}
+
 }  // namespace
 
 void RegisterRegister(CLI::App& app, Action& action) {
   auto* cmd = app.add_subcommand(
       "register",
-      "Align a scan (.ply/.pcd) to a design (a PCF piping file or cylinder:D,H) by ICP; writes "
-      "the aligned design, the transform, the 125-region error table and a rendering "
+      "Align a scan (.ply/.pcd) to a design (a PCF piping file, cylinder:D,H or a reference "
+      "cloud) by ICP; writes the aligned design, the transform, the 125-region error table and "
+      "a rendering; --solid measures a model against a box or cylinder of known size "
       "(docs/registration.md)");
   struct Args {
-    std::string scan, design, icp = "point-to-plane", init, roi, out;
-    double spacing = 10., downsample = 0., max_distance = 100., scan_scale = 1.;
+    std::string scan, design, icp = "point-to-plane", init, roi, out, solid;
+    double spacing = 10., downsample = 0., max_distance = 100., scan_scale = 1., design_scale = 1.,
+           edges = 0., colour_weight = 20.;
     int divisions = 5, iterations = 100;
   };
   auto a = std::make_shared<Args>();
-  cmd->add_option("--scan", a->scan, "Scan cloud (.ply or .pcd)")
+  std::vector<std::string> flavours;
+  for (IcpFlavour f : AllIcpFlavours()) flavours.push_back(ToString(f));
+  cmd->add_option("--scan", a->scan, "Scan cloud (.ply or .pcd; colours are read when present)")
       ->required()
       ->check(CLI::ExistingFile);
-  cmd->add_option("--design", a->design, "Design: a .pcf file, or cylinder:DIAMETER,HEIGHT (mm)")
-      ->required();
-  cmd->add_option("--icp", a->icp, "ICP flavour: point-to-point, point-to-plane, generalized")
-      ->check(CLI::IsMember({"point-to-point", "point-to-plane", "generalized"}));
+  cmd->add_option("--design", a->design,
+                  "Design: a .pcf file, cylinder:DIAMETER,HEIGHT (mm), or a reference cloud "
+                  "(.ply/.pcd)");
+  cmd->add_option("--icp", a->icp,
+                  "ICP flavour: point-to-point, point-to-plane, generalized, colour, "
+                  "colour+normals (the colour ones need colours in scan and design)")
+      ->check(CLI::IsMember(flavours));
   cmd->add_option("--init", a->init,
                   "Initial guess scan -> design: x,y,z (mm),rx,ry,rz (degrees, X then Y then Z)");
   cmd->add_option("--roi", a->roi, "Crop the scan to the box xmin,ymin,zmin,xmax,ymax,zmax (mm)");
+  cmd->add_option("--edges", a->edges,
+                  "Keep only the scan's depth edges: points whose depth differs from a 3x3 "
+                  "neighbour by more than this (mm; 200 in seed 000); needs an organized scan")
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--spacing", a->spacing, "Design cloud sample spacing (mm)");
   cmd->add_option("--downsample", a->downsample, "Voxel size for both clouds before ICP (mm)");
   cmd->add_option("--max-distance", a->max_distance, "ICP correspondence distance (mm)");
   cmd->add_option("--iterations", a->iterations, "ICP iterations at most");
+  cmd->add_option("--colour-weight", a->colour_weight,
+                  "Colour flavours: mm of distance per unit of colour difference");
   cmd->add_option("--scan-scale", a->scan_scale, "Multiply scan coordinates (e.g. 1000 for m)");
+  cmd->add_option("--design-scale", a->design_scale,
+                  "Multiply a reference cloud's coordinates (e.g. 1000 for m)");
   cmd->add_option("--regions", a->divisions, "Regions per axis of the design's box (5 = 125)");
+  cmd->add_option("--solid", a->solid,
+                  "Also (or only, without --design) measure the scan against a solid of known "
+                  "size, box:X,Y,Z or cylinder:D,H (mm): RMSE and max distance from its surface "
+                  "(seed 001 Table 4)");
   cmd->add_option("--out", a->out, "Output folder")->required();
   cmd->callback([&action, a] {
     action = [a] {
       namespace fs = std::filesystem;
-      Cloud scan = LoadCloud(a->scan, a->scan_scale);
+      if (a->design.empty() && a->solid.empty()) {
+        throw Error("register: give --design (what to align to) and/or --solid");
+      }
+      const CloudFile file = ReadCloudFile(a->scan, a->scan_scale);
+      Cloud scan = file.points;
+      Colours scan_rgb = file.colours;
       const std::size_t loaded = scan.size();
+      if (a->edges > 0.) {
+        if (file.xyz.empty()) {
+          throw InputError(a->scan, "",
+                           fmt::format("--edges needs an organized cloud (width x height); this "
+                                       "one is {} x {}",
+                                       file.width, file.height));
+        }
+        scan = DepthEdges(file.xyz, a->edges);
+        scan_rgb.clear();
+        std::printf("edges (depth jump > %g mm): %zu of %zu points kept\n", a->edges, scan.size(),
+                    loaded);
+      }
       if (!a->roi.empty()) {
         const auto b = Numbers(a->roi, 6, "--roi");
-        scan = CropBox(scan, Eigen::Vector3f(b[0], b[1], b[2]), Eigen::Vector3f(b[3], b[4], b[5]));
+        const Eigen::Vector3f lo(b[0], b[1], b[2]), hi(b[3], b[4], b[5]);
+        Cloud kept;
+        Colours kept_rgb;
+        for (std::size_t i = 0; i < scan.size(); ++i) {
+          if ((scan[i].array() < lo.array()).any() || (scan[i].array() > hi.array()).any())
+            continue;
+          kept.push_back(scan[i]);
+          if (!scan_rgb.empty()) kept_rgb.push_back(scan_rgb[i]);
+        }
+        scan = std::move(kept);
+        scan_rgb = std::move(kept_rgb);
+        std::printf("ROI: %zu points inside\n", scan.size());
+      }
+      fs::create_directories(a->out);
+      const fs::path out(a->out);
+      int status = 0;
+      if (!a->solid.empty()) {
+        const Solid solid = ParseSolid(a->solid);
+        const SolidEvaluation ev = EvaluateAgainstSolid(scan, solid);
+        std::ostringstream text;
+        text << fmt::format(
+                    "# TubeScope register --solid: {} points against {}\nrmse_mm {:.4f}\nmax_mm "
+                    "{:.4f}\nmean_mm {:.4f}\n# T_solid_scan\n",
+                    ev.points, ToString(solid), ev.rmse_mm, ev.max_mm, ev.mean_mm)
+             << ev.T_solid_model.format(Eigen::IOFormat(10)) << "\n";
+        WriteTextAtomically(out / "solid.txt", text.str());
+        std::printf("solid %s: RMSE %.3f mm, max %.3f mm over %zu points\n",
+                    ToString(solid).c_str(), ev.rmse_mm, ev.max_mm, ev.points);
+      }
+      if (a->design.empty()) {
+        std::printf("wrote %s\n", a->out.c_str());
+        return status;
       }
       DesignCloud design;
+      Colours design_rgb;
       if (a->design.rfind("cylinder:", 0) == 0) {
         const auto v = Numbers(a->design.substr(9), 2, "--design cylinder:D,H");
         design = SampleCylinder(v[0], v[1], {a->spacing});
+      } else if (IsCloudFile(a->design)) {
+        const CloudFile ref = ReadCloudFile(a->design, a->design_scale);
+        design.points = ref.points;
+        design_rgb = ref.colours;
       } else {
         const PcfFile pcf = ReadPcf(a->design);
         for (const PcfSkipped& s : pcf.skipped) {
@@ -104,31 +182,38 @@ void RegisterRegister(CLI::App& app, Action& action) {
       o.max_correspondence_mm = a->max_distance;
       o.max_iterations = a->iterations;
       o.downsample_mm = a->downsample;
-      std::printf("scan: %zu points loaded, %zu after the ROI; design: %zu points\n", loaded,
-                  scan.size(), d.size());
-      const IcpResult r = AlignIcp(scan, d, init, o);
+      o.colour_weight_mm = a->colour_weight;
+      if (NeedsColour(o.flavour) && (scan_rgb.empty() || design_rgb.empty())) {
+        throw Error(
+            fmt::format("--icp {} needs colours in both clouds: the scan {} them, the "
+                        "design {} them (a reference cloud with rgb is needed)",
+                        ToString(o.flavour), scan_rgb.empty() ? "lacks" : "has",
+                        design_rgb.empty() ? "lacks" : "has"));
+      }
+      std::printf("scan: %zu points loaded, %zu used; design: %zu points\n", loaded, scan.size(),
+                  d.size());
+      const IcpResult r = AlignIcp(scan, d, init, o, &scan_rgb, &design_rgb);
       const Eigen::Matrix4d T_scan_design = r.T_design_scan.inverse();
       const Cloud aligned_design = Transformed(d, T_scan_design);
       const RegionEvaluation ev =
           EvaluateRegions(Transformed(scan, r.T_design_scan), d, a->divisions);
-      fs::create_directories(a->out);
-      const fs::path out(a->out);
       TriangleMesh m;
       m.vertices = aligned_design;
       SavePly(m, out / "design_aligned.ply", "TubeScope register: design in the scan's frame (mm)");
       std::ostringstream t;
       t << "# TubeScope register: " << ToString(o.flavour) << ", converged "
-        << (r.converged ? "yes" : "no") << fmt::format(", RMSE {:.4f} mm\n", r.rmse_mm)
+        << (r.converged ? "yes" : "no")
+        << fmt::format(", {} iterations, RMSE {:.4f} mm\n", r.iterations, r.rmse_mm)
         << "# T_design_scan (maps scan points onto the design)\n"
         << r.T_design_scan.format(Eigen::IOFormat(10)) << "\n# T_scan_design\n"
         << T_scan_design.format(Eigen::IOFormat(10)) << "\n";
       WriteTextAtomically(out / "transform.txt", t.str());
       WriteTextAtomically(out / "regions.csv", RegionsCsv(ev));
       std::printf(
-          "ICP %s: %s in %.2f s, RMSE %.3f mm\nregions: %zu compared, %d skipped; mean |error| X "
-          "%.3f Y %.3f Z %.3f mm, mean distance %.3f mm\n",
-          ToString(o.flavour).c_str(), r.converged ? "converged" : "NOT converged", r.seconds,
-          r.rmse_mm, ev.regions.size(), ev.skipped, ev.mean_abs_error_mm.x(),
+          "ICP %s: %s after %d iterations in %.2f s, RMSE %.3f mm\nregions: %zu compared, %d "
+          "skipped; mean |error| X %.3f Y %.3f Z %.3f mm, mean distance %.3f mm\n",
+          ToString(o.flavour).c_str(), r.converged ? "converged" : "NOT converged", r.iterations,
+          r.seconds, r.rmse_mm, ev.regions.size(), ev.skipped, ev.mean_abs_error_mm.x(),
           ev.mean_abs_error_mm.y(), ev.mean_abs_error_mm.z(), ev.mean_distance_mm);
       if (HaveDisplay()) {
         CloudLayer s{scan, {30, 100, 220}, "scan"},
@@ -138,7 +223,7 @@ void RegisterRegister(CLI::App& app, Action& action) {
         std::printf("no X display: registration.png not rendered (run under xvfb-run)\n");
       }
       std::printf("wrote %s\n", a->out.c_str());
-      return r.converged ? 0 : 3;
+      return r.converged ? status : 3;
     };
   });
 }

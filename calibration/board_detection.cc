@@ -3,23 +3,47 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
+#include <utility>
+
 #include <fmt/core.h>
+
+#include "core/board_layout.h"
 
 namespace tubescope {
 
 std::vector<cv::Point3f> BoardObjectPoints(const Board& b) {
   std::vector<cv::Point3f> pts;
-  const float s = static_cast<float>(b.square_mm);
-  for (int i = 0; i < b.rows; ++i) {
-    for (int j = 0; j < b.cols; ++j) {
-      if (b.type == BoardType::kChessboard) {
-        pts.emplace_back(j * s, i * s, 0.f);
-      } else {
-        pts.emplace_back((2 * j + i % 2) * s, i * s, 0.f);
-      }
-    }
+  for (const Eigen::Vector3d& p : BoardPoints(b)) {
+    pts.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()),
+                     static_cast<float>(p.z()));
   }
   return pts;
+}
+
+std::vector<cv::Point3f> DetectedObjectPoints(const Detection& d, const Board& board) {
+  const std::vector<cv::Point3f> all = BoardObjectPoints(board);
+  std::vector<cv::Point3f> out;
+  for (int id : d.point_ids) out.push_back(all.at(static_cast<std::size_t>(id)));
+  return out;
+}
+
+void KeepCommonPoints(Detection* a, Detection* b) {
+  auto keep = [](Detection* d, const std::vector<int>& other) {
+    std::vector<cv::Point2f> pts;
+    std::vector<int> ids;
+    for (std::size_t k = 0; k < d->point_ids.size(); ++k) {
+      if (std::find(other.begin(), other.end(), d->point_ids[k]) != other.end()) {
+        pts.push_back(d->points[k]);
+        ids.push_back(d->point_ids[k]);
+      }
+    }
+    d->points = std::move(pts);
+    d->point_ids = std::move(ids);
+  };
+  const std::vector<int> ids_a = a->point_ids;
+  keep(a, b->point_ids);
+  keep(b, ids_a);
 }
 
 namespace {
@@ -63,11 +87,11 @@ void MatchPartnerOrder(const std::vector<cv::Point2f>& reference,
   }
 }
 
-Detection DetectBoard(const cv::Mat& gray_in, const Board& board, const DetectionOptions& o) {
+namespace {
+
+// One chessboard or asymmetric circle grid (dark discs) in an 8-bit grey image.
+Detection DetectPattern(const cv::Mat& gray, const Board& board, const DetectionOptions& o) {
   Detection d;
-  cv::Mat gray = gray_in;
-  if (gray.channels() != 1) cv::cvtColor(gray_in, gray, cv::COLOR_BGR2GRAY);
-  if (gray.depth() != CV_8U) gray.convertTo(gray, CV_8U, gray.depth() == CV_16U ? 1. / 256. : 1.);
   const cv::Size size(board.cols, board.rows);
   if (board.type == BoardType::kChessboard) {
     bool ok = cv::findChessboardCorners(
@@ -113,6 +137,39 @@ Detection DetectBoard(const cv::Mat& gray_in, const Board& board, const Detectio
   }
   Canonicalize(&d.points, board);
   d.found = true;
+  d.patterns_found = 1;
+  for (int k = 0; k < static_cast<int>(d.points.size()); ++k) d.point_ids.push_back(k);
+  return d;
+}
+
+}  // namespace
+
+Detection DetectBoard(const cv::Mat& gray_in, const Board& board, const DetectionOptions& o) {
+  cv::Mat gray = gray_in;
+  if (gray.channels() != 1) cv::cvtColor(gray_in, gray, cv::COLOR_BGR2GRAY);
+  if (gray.depth() != CV_8U) gray.convertTo(gray, CV_8U, gray.depth() == CV_16U ? 1. / 256. : 1.);
+  if (board.type != BoardType::kDualCircles) return DetectPattern(gray, board, o);
+  Board grid = board;
+  grid.type = BoardType::kCirclesAsymmetric;
+  cv::Mat inverted;
+  cv::bitwise_not(gray, inverted);
+  const Detection white = DetectPattern(inverted, grid, o), black = DetectPattern(gray, grid, o);
+  Detection d;
+  const int n = PatternPointCount(board);
+  for (const auto& [part, offset] : {std::pair{&white, 0}, std::pair{&black, n}}) {
+    if (!part->found) continue;
+    ++d.patterns_found;
+    for (std::size_t k = 0; k < part->points.size(); ++k) {
+      d.points.push_back(part->points[k]);
+      d.point_ids.push_back(part->point_ids[k] + offset);
+    }
+  }
+  d.found = d.patterns_found > 0;
+  if (!white.found) d.reason = "white-on-black pattern: " + white.reason;
+  if (!black.found) {
+    d.reason +=
+        (d.reason.empty() ? "" : "; ") + std::string("black-on-white pattern: ") + black.reason;
+  }
   return d;
 }
 

@@ -24,16 +24,25 @@ struct DetectionOptions {
 
 struct Detection {
   bool found = false;
-  std::string reason;               // why not found / rejected
+  std::string reason;               // why not found / rejected (or, found, what was missing)
   std::vector<cv::Point2f> points;  // canonical order
+  std::vector<int> point_ids;       // index of each point in BoardObjectPoints(board)
+  int patterns_found = 0;           // dual_circles: 1 when one of the two patterns is hidden
   double sharpness_px = 0.;         // average edge width (chessboards), 0 if unknown
 };
 
 // Object points of a board in its own frame (mm, z = 0), OpenCV order.
 std::vector<cv::Point3f> BoardObjectPoints(const Board& board);
 
+// dual_circles: each pattern is searched for on its own (the white-on-black one in the inverted
+// image); found when at least one is complete, with the points of the pattern(s) found.
 Detection DetectBoard(const cv::Mat& gray, const Board& board,
                       const DetectionOptions& options = {});
+
+// The object points of the board points a detection found, in its order.
+std::vector<cv::Point3f> DetectedObjectPoints(const Detection& d, const Board& board);
+// Keeps in both detections only the points both found (same order in both).
+void KeepCommonPoints(Detection* a, Detection* b);
 
 // For a stereo view: if the partner image's points are numbered from the opposite end
 // (possible when the board is held rotated by about 90 degrees), reverse them. Correct

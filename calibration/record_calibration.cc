@@ -185,7 +185,8 @@ CalibrationRun CalibrateRecord(const TestRecord& record, const CalibrateOptions&
     const Job& world = jobs[world_job.at(c.id)];
     const bool use_world = world.detection.found;
     if (use_world) {
-      views.push_back({"world", BoardObjectPoints(rig.world_board), world.detection.points});
+      views.push_back({"world", DetectedObjectPoints(world.detection, rig.world_board),
+                       world.detection.points});
     }
     IntrinsicsResult r = CalibrateIntrinsics(views, sizes.at(c.id).first, o.intrinsics, c.id);
     if (use_world) {
@@ -255,9 +256,13 @@ CalibrationRun CalibrateRecord(const TestRecord& record, const CalibrateOptions&
     }
     // The world board, seen by both cameras at once, is one more (large, oblique) stereo view.
     if (jobs[world_job.at(l)].detection.found && jobs[world_job.at(r)].detection.found) {
-      const auto world_obj = BoardObjectPoints(rig.world_board);
-      lv.push_back({"world", world_obj, jobs[world_job.at(l)].detection.points});
-      rv.push_back({"world", world_obj, jobs[world_job.at(r)].detection.points});
+      Detection dl = jobs[world_job.at(l)].detection, dr = jobs[world_job.at(r)].detection;
+      KeepCommonPoints(&dl, &dr);  // a dual board may show one pattern to one camera only
+      if (dl.points.size() >= 4) {
+        const auto world_obj = DetectedObjectPoints(dl, rig.world_board);
+        lv.push_back({"world", world_obj, dl.points});
+        rv.push_back({"world", world_obj, dr.points});
+      }
     }
     CameraCalibration& cl = *run.calibration.Camera(l);
     CameraCalibration& cr = *run.calibration.Camera(r);
@@ -299,11 +304,11 @@ CalibrationRun CalibrateRecord(const TestRecord& record, const CalibrateOptions&
 
   // 5. World frame: PnP per camera, triangulation + Umeyama per pair (used for T_world_cam,
   // so that each pair's poses stay consistent with its stereo calibration).
-  const std::vector<cv::Point3f> world_pts = BoardObjectPoints(rig.world_board);
   for (std::size_t pi = 0; pi < rig.pairs.size(); ++pi) {
     PairCalibration& pc = run.calibration.pairs[pi];
     PairQuality& pq = run.pairs[pi];
-    ViewPoints wv[2];
+    ViewPoints wv[2];     // each camera's own board points (PnP)
+    Detection common[2];  // the points both cameras found (triangulation)
     for (int side = 0; side < 2; ++side) {
       const std::string& cam = side == 0 ? pc.left : pc.right;
       const Job& j = jobs[world_job.at(cam)];
@@ -312,11 +317,22 @@ CalibrationRun CalibrateRecord(const TestRecord& record, const CalibrateOptions&
             j.file, "",
             "no world board found in the image of camera " + cam + " (" + j.detection.reason + ")");
       }
-      wv[side] = {"world", world_pts, j.detection.points};
+      wv[side] = {"world", DetectedObjectPoints(j.detection, rig.world_board), j.detection.points};
+      common[side] = j.detection;
+    }
+    KeepCommonPoints(&common[0], &common[1]);
+    if (common[0].points.size() < 4) {
+      throw InputError(jobs[world_job.at(pc.left)].file, "",
+                       fmt::format("pair {}: cameras {} and {} see no common part of the world "
+                                   "board ({} points in common, need 4)",
+                                   pc.id, pc.left, pc.right, common[0].points.size()));
     }
     CameraCalibration& cl = *run.calibration.Camera(pc.left);
     CameraCalibration& cr = *run.calibration.Camera(pc.right);
-    const PairWorld w = PairWorldFromBoard(wv[0], wv[1], cl.K, cl.dist, cr.K, cr.dist, pc.R, pc.T);
+    const PairWorld w = PairWorldFromBoard(
+        {"world", DetectedObjectPoints(common[0], rig.world_board), common[0].points},
+        {"world", DetectedObjectPoints(common[1], rig.world_board), common[1].points}, cl.K,
+        cl.dist, cr.K, cr.dist, pc.R, pc.T);
     pq.world_residual_rms_mm = w.residual_rms_mm;
     pq.world_residual_max_mm = w.residual_max_mm;
     cl.T_world_cam = w.T_world_left;

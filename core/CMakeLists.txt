@@ -3,6 +3,7 @@ configure_file(version.cc.in ${CMAKE_CURRENT_BINARY_DIR}/version.cc @ONLY)
 tubescope_library(core
   SOURCES
     atomic_file.cc
+    board_layout.cc
     csv.cc
     error.cc
     log.cc

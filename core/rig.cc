@@ -13,7 +13,15 @@ namespace tubescope {
 
 std::string ToString(Side side) { return side == Side::kLeft ? "left" : "right"; }
 std::string ToString(BoardType type) {
-  return type == BoardType::kChessboard ? "chessboard" : "circles_asymmetric";
+  switch (type) {
+    case BoardType::kChessboard:
+      return "chessboard";
+    case BoardType::kCirclesAsymmetric:
+      return "circles_asymmetric";
+    case BoardType::kDualCircles:
+      return "dual_circles";
+  }
+  return "?";
 }
 
 namespace {
@@ -73,8 +81,11 @@ class Reader {
       b.type = BoardType::kChessboard;
     } else if (type == "circles_asymmetric") {
       b.type = BoardType::kCirclesAsymmetric;
+    } else if (type == "dual_circles") {
+      b.type = BoardType::kDualCircles;
     } else {
-      Fail(key + ".type", "expected 'chessboard' or 'circles_asymmetric', got '" + type + "'");
+      Fail(key + ".type",
+           "expected 'chessboard', 'circles_asymmetric' or 'dual_circles', got '" + type + "'");
     }
     b.cols = Integer(Required(n, "cols", key + ".cols"), key + ".cols");
     b.rows = Integer(Required(n, "rows", key + ".rows"), key + ".rows");
@@ -82,6 +93,10 @@ class Reader {
     if (b.cols <= 0) Fail(key + ".cols", "expected an integer > 0, got " + std::to_string(b.cols));
     if (b.rows <= 0) Fail(key + ".rows", "expected an integer > 0, got " + std::to_string(b.rows));
     if (b.square_mm <= 0) Fail(key + ".square_mm", "expected a size > 0 mm");
+    if (!n["gap_mm"].empty()) {
+      b.gap_mm = Number(n["gap_mm"], key + ".gap_mm");
+      if (b.gap_mm < 0) Fail(key + ".gap_mm", "expected a distance >= 0 mm");
+    }
     if (b.type == BoardType::kChessboard && (b.cols < 2 || b.rows < 2)) {
       Fail(key, "a chessboard needs at least 2x2 inner corners");
     }
@@ -133,6 +148,7 @@ void WriteBoard(cv::FileStorage& fs, const std::string& name, const Board& b) {
   fs << name << "{";
   fs << "type" << ToString(b.type) << "cols" << b.cols << "rows" << b.rows << "square_mm"
      << b.square_mm;
+  if (b.gap_mm > 0.) fs << "gap_mm" << b.gap_mm;
   fs << "}";
 }
 
@@ -205,6 +221,11 @@ Rig FromStorage(const cv::FileStorage& fs, const std::filesystem::path& file) {
   }
 
   rig.board = r.ParseBoard(r.Required(root, "board", "board"), "board");
+  if (rig.board.type == BoardType::kDualCircles) {
+    r.Fail("board.type",
+           "dual_circles is a world board (world_board:); the stereo views need "
+           "'chessboard' or 'circles_asymmetric'");
+  }
   if (cv::FileNode wb = root["world_board"]; !wb.empty()) {
     rig.world_board = r.ParseBoard(wb, "world_board");
     rig.world_board_given = true;

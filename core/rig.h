@@ -12,7 +12,10 @@
 namespace tubescope {
 
 enum class Side { kLeft, kRight };
-enum class BoardType { kChessboard, kCirclesAsymmetric };
+// kDualCircles: seed 001's fiducial board, two asymmetric circle grids side by side, the first
+// white discs on a black plate, the second black discs on white; either one alone gives the
+// board's pose (core/board_layout.h has the geometry).
+enum class BoardType { kChessboard, kCirclesAsymmetric, kDualCircles };
 
 std::string ToString(Side side);
 std::string ToString(BoardType type);
@@ -22,6 +25,7 @@ struct Board {
   int cols = 9;  // inner corners (chessboard) or circles per row
   int rows = 6;
   double square_mm = 25.;  // square size, or circle spacing
+  double gap_mm = 0.;      // dual_circles: extra space between the two patterns (0 = square_mm)
 };
 
 struct Camera {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/board_layout.h"
 #include "core/error.h"
 
 namespace tubescope::sim {
@@ -118,19 +119,7 @@ std::optional<double> Specimen::Intersect(const Ray& ray, double t_max) const {
   return std::nullopt;
 }
 
-std::vector<Eigen::Vector3d> Target::ObjectPoints() const {
-  std::vector<Eigen::Vector3d> pts;
-  for (int i = 0; i < board.rows; ++i) {
-    for (int j = 0; j < board.cols; ++j) {
-      if (board.type == BoardType::kChessboard) {
-        pts.emplace_back(j * board.square_mm, i * board.square_mm, 0.);
-      } else {
-        pts.emplace_back((2 * j + i % 2) * board.square_mm, i * board.square_mm, 0.);
-      }
-    }
-  }
-  return pts;
-}
+std::vector<Eigen::Vector3d> Target::ObjectPoints() const { return BoardPoints(board); }
 
 void Target::Extent(double* u0, double* v0, double* u1, double* v1) const {
   const double s = board.square_mm;
@@ -141,10 +130,11 @@ void Target::Extent(double* u0, double* v0, double* u1, double* v1) const {
     *u1 = board.cols * s + margin_squares * s;
     *v1 = board.rows * s + margin_squares * s;
   } else {
-    *u0 = -2. * s * margin_squares;
-    *v0 = -2. * s * margin_squares;
-    *u1 = (2 * (board.cols - 1) + 1) * s + 2. * s * margin_squares;
-    *v1 = (board.rows - 1) * s + 2. * s * margin_squares;
+    BoardPointExtent(board, u0, v0, u1, v1);
+    *u0 -= 2. * s * margin_squares;
+    *v0 -= 2. * s * margin_squares;
+    *u1 += 2. * s * margin_squares;
+    *v1 += 2. * s * margin_squares;
   }
 }
 
@@ -199,21 +189,32 @@ double Target::Albedo(double u, double v, double w) const {
     return kWhite + (kBlack - kWhite) * black;
   }
   // Asymmetric circles: black discs of radius 0.3 s on white (OpenCV's gen_pattern.py uses
-  // 0.2 s; small discs keep the perspective bias of blob centres low).
+  // 0.2 s; small discs keep the perspective bias of blob centres low). dual_circles: the same
+  // grid twice, the first inverted (white discs on a black plate).
   const double r = 0.3 * s;
-  const int i0 = static_cast<int>(std::floor(v / s));
-  double cover = 0.;
-  for (int i = i0 - 1; i <= i0 + 1; ++i) {
-    if (i < 0 || i >= board.rows) continue;
-    const double x0 = (i % 2) * s;
-    const int j = static_cast<int>(std::lround((u - x0) / (2. * s)));
-    for (int jj = j - 1; jj <= j + 1; ++jj) {
-      if (jj < 0 || jj >= board.cols) continue;
-      const double d = std::hypot(u - (2 * jj + i % 2) * s, v - i * s) - r;
-      cover = std::max(cover, Coverage(-d, w));
+  auto disc_cover = [&](double uu) {
+    const int i0 = static_cast<int>(std::floor(v / s));
+    double cover = 0.;
+    for (int i = i0 - 1; i <= i0 + 1; ++i) {
+      if (i < 0 || i >= board.rows) continue;
+      const double x0 = (i % 2) * s;
+      const int j = static_cast<int>(std::lround((uu - x0) / (2. * s)));
+      for (int jj = j - 1; jj <= j + 1; ++jj) {
+        if (jj < 0 || jj >= board.cols) continue;
+        const double d = std::hypot(uu - (2 * jj + i % 2) * s, v - i * s) - r;
+        cover = std::max(cover, Coverage(-d, w));
+      }
     }
+    return cover;
+  };
+  if (board.type == BoardType::kDualCircles) {
+    const double plate =
+        Coverage(std::min({u + s, 2. * board.cols * s - u, v + s, board.rows * s - v}), w);
+    const double black =
+        plate > 0. ? plate * (1. - disc_cover(u)) : disc_cover(u - DualOffsetMm(board));
+    return kWhite + (kBlack - kWhite) * black;
   }
-  return kWhite + (kBlack - kWhite) * cover;
+  return kWhite + (kBlack - kWhite) * disc_cover(u);
 }
 
 void Scene::Prepare() {

@@ -19,8 +19,8 @@ void ScaleImages(SimConfig* c, double factor) {
 }
 
 std::vector<std::string> PresetNames() {
-  return {"default",   "small-tube", "large-tube", "circles-board",
-          "disturbed", "undeformed", "demo"};
+  return {"default",    "small-tube", "large-tube", "circles-board",
+          "dual-board", "disturbed",  "undeformed", "demo"};
 }
 
 SimConfig Preset(const std::string& name) {
@@ -46,6 +46,10 @@ SimConfig Preset(const std::string& name) {
   if (name == "circles-board") {
     c.board = Board{BoardType::kCirclesAsymmetric, 4, 11, 15.};
     c.world_board = Board{BoardType::kCirclesAsymmetric, 6, 13, 30.};
+    return c;
+  }
+  if (name == "dual-board") {  // seed 001's fiducial board as the world board
+    c.world_board = Board{BoardType::kDualCircles, 4, 11, 25., 0.};
     return c;
   }
   if (name == "disturbed") {

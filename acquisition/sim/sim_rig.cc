@@ -4,6 +4,7 @@
 #include <cmath>
 #include <string>
 
+#include "core/board_layout.h"
 #include "core/error.h"
 
 namespace tubescope::sim {
@@ -17,10 +18,9 @@ double Uniform(std::uint64_t seed, std::uint64_t a, std::uint64_t b, double lo, 
 
 // Extent of the pattern's points in board coordinates.
 Eigen::Vector2d PatternCenter(const Board& b) {
-  if (b.type == BoardType::kChessboard) {
-    return {0.5 * (b.cols - 1) * b.square_mm, 0.5 * (b.rows - 1) * b.square_mm};
-  }
-  return {0.5 * (2 * (b.cols - 1) + 1) * b.square_mm, 0.5 * (b.rows - 1) * b.square_mm};
+  double u0, v0, u1, v1;
+  BoardPointExtent(b, &u0, &v0, &u1, &v1);
+  return {0.5 * (u0 + u1), 0.5 * (v0 + v1)};
 }
 
 }  // namespace

@@ -124,11 +124,12 @@ Eigen::Matrix4f Run(Icp& icp, const CloudPtr& src, const CloudPtr& dst, const Ic
   icp.setMaximumIterations(o.max_iterations);
   icp.setMaxCorrespondenceDistance(o.max_correspondence_mm);
   icp.setTransformationEpsilon(o.transformation_epsilon);
-  icp.setEuclideanFitnessEpsilon(1e-12);
+  icp.setEuclideanFitnessEpsilon(o.relative_mse_epsilon);  // PCL: the relative MSE change
   typename CloudPtr::element_type out;
   icp.align(out, guess);
-  r->converged = icp.hasConverged();
+  // PCL counts reaching the iteration limit as converged; we do not.
   r->iterations = icp.iterations();
+  r->converged = icp.hasConverged() && r->iterations < o.max_iterations;
   *fitness = icp.getFitnessScore(o.max_correspondence_mm);
   return icp.getFinalTransformation();
 }
@@ -283,6 +284,25 @@ Cloud CropBox(const Cloud& cloud, const Eigen::Vector3f& lo, const Eigen::Vector
     if ((p.array() >= lo.array()).all() && (p.array() <= hi.array()).all()) out.push_back(p);
   }
   return out;
+}
+
+cv::Mat BoxMask(const cv::Mat& xyz, const Eigen::Matrix4d& T, const Eigen::Vector3f& lo,
+                const Eigen::Vector3f& hi) {
+  if (xyz.type() != CV_32FC3) throw Error("BoxMask: expected a CV_32FC3 XYZ image");
+  const Eigen::Matrix3f R = T.topLeftCorner<3, 3>().cast<float>();
+  const Eigen::Vector3f t = T.topRightCorner<3, 1>().cast<float>();
+  cv::Mat mask(xyz.size(), CV_8U, cv::Scalar(0));
+  for (int y = 0; y < xyz.rows; ++y) {
+    for (int x = 0; x < xyz.cols; ++x) {
+      const cv::Vec3f p = xyz.at<cv::Vec3f>(y, x);
+      if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2])) continue;
+      const Eigen::Vector3f q = R * Eigen::Vector3f(p[0], p[1], p[2]) + t;
+      if ((q.array() >= lo.array()).all() && (q.array() <= hi.array()).all()) {
+        mask.at<std::uint8_t>(y, x) = 255;
+      }
+    }
+  }
+  return mask;
 }
 
 Cloud DepthEdges(const cv::Mat& xyz, double threshold) {

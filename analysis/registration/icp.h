@@ -30,15 +30,17 @@ using Colours = std::vector<Eigen::Vector3f>;  // r, g, b in 0..1, one per point
 struct IcpOptions {
   IcpFlavour flavour = IcpFlavour::kPointToPlane;
   int max_iterations = 100;
-  double max_correspondence_mm = 100.;  // pairs farther apart are not used
-  double transformation_epsilon = 1e-10;
-  int normal_neighbours = 16;      // for point-to-plane normals (on the design)
-  double downsample_mm = 0.;       // voxel grid on both clouds first; 0 = none (colours averaged)
-  double colour_weight_mm = 100.;  // colour flavours: mm of distance per unit of colour difference
+  double max_correspondence_mm = 100.;    // pairs farther apart are not used
+  double transformation_epsilon = 1e-10;  // stop when the step is below this (squared)...
+  double relative_mse_epsilon = 1e-7;     // ... or the pairs' mean square error changes less
+  int normal_neighbours = 16;             // for point-to-plane normals (on the design)
+  double downsample_mm = 0.;      // voxel grid on both clouds first; 0 = none (colours averaged)
+  double colour_weight_mm = 20.;  // colour flavours: mm of distance per unit of colour difference
 };
 
 struct IcpResult {
-  bool converged = false;
+  bool converged = false;  // the criteria were met before max_iterations (PCL would also count
+                           // running into the limit as converged)
   Eigen::Matrix4d T_design_scan = Eigen::Matrix4d::Identity();  // maps scan points onto the design
   double rmse_mm = 0.;  // PCL's fitness score (mean squared distance of pairs) as RMS
   double seconds = 0.;
@@ -62,6 +64,12 @@ void PoseDifference(const Eigen::Matrix4d& a, const Eigen::Matrix4d& b, double* 
 Cloud Transformed(const Cloud& cloud, const Eigen::Matrix4d& T);
 // Points inside the axis-aligned box.
 Cloud CropBox(const Cloud& cloud, const Eigen::Vector3f& min, const Eigen::Vector3f& max);
+// The object mask of seed 001: pixels of an organized cloud (CV_32FC3 XYZ image in the camera
+// frame, NaN = no point) whose point lies inside a box given in the board frame, with
+// T_board_cam the camera's pose in the board frame (e.g. PnP on the dual-circle board).
+// CV_8U, 255 inside.
+cv::Mat BoxMask(const cv::Mat& xyz, const Eigen::Matrix4d& T_board_cam, const Eigen::Vector3f& min,
+                const Eigen::Vector3f& max);
 
 // The seed's edge detector on an organized cloud (CV_32FC3 XYZ image, NaN = no point): a pixel
 // is an edge when its depth (z) differs from one of its 3 x 3 neighbours by more than

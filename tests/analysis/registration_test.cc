@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <opencv2/core.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -168,6 +169,14 @@ TEST(Icp, RegionEvaluationAndEdges) {
   }
   const Cloud edges = DepthEdges(xyz, 200.);
   EXPECT_EQ(edges.size(), 20u);  // columns 4 and 5
+  // Object mask: the box [0, 4] x [0, 9] x [-50, 50] in a board frame 1000 mm in front of the
+  // camera (board z = camera z - 1000): the near half of the image.
+  Eigen::Matrix4d T_board_cam = Eigen::Matrix4d::Identity();
+  T_board_cam(2, 3) = -1000.;
+  const cv::Mat mask = BoxMask(xyz, T_board_cam, {0.f, 0.f, -50.f}, {4.f, 9.f, 50.f});
+  EXPECT_EQ(cv::countNonZero(mask), 50);
+  EXPECT_EQ(mask.at<std::uint8_t>(3, 2), 255);
+  EXPECT_EQ(mask.at<std::uint8_t>(3, 7), 0);
 }
 
 TEST(Register, CommandAlignsAScanToTheNominalCylinder) {
@@ -215,6 +224,54 @@ TEST(Register, CommandAlignsAScanToTheNominalCylinder) {
                              "cylinder:203", "--out", (tmp / "o2").string()});
   EXPECT_NE(bad.exit_code, 0);
   EXPECT_NE(bad.err.find("cylinder:D,H"), std::string::npos) << bad.err;
+}
+
+TEST(Register, EdgesColoursAndSolidFromTheCommandLine) {
+  testing::TempDir tmp;
+  // The real organized, coloured stereo scan of PCL's tutorial (640 x 480, metres): its depth
+  // edges, aligned to the whole scan from a guess 8 mm / 2 degrees off, by colour ICP.
+  const std::string mug =
+      (fs::path(TUBESCOPE_SHARED_DATA_DIR) / "clouds" / "table_scene_mug_stereo_textured.pcd")
+          .string();
+  const auto edges = testing::RunTubescope(
+      {"register", "--scan", mug, "--scan-scale", "1000", "--edges", "200", "--design", mug,
+       "--design-scale", "1000", "--downsample", "5", "--max-distance", "30", "--icp",
+       "point-to-point", "--out", (tmp / "edges").string()});
+  ASSERT_EQ(edges.exit_code, 0) << edges.out << edges.err;
+  EXPECT_NE(edges.out.find("edges (depth jump > 200 mm):"), std::string::npos) << edges.out;
+  const auto colour = testing::RunTubescope(
+      {"register", "--scan", mug, "--scan-scale", "1000", "--design", mug, "--design-scale", "1000",
+       "--downsample", "5", "--max-distance", "30", "--icp", "colour", "--init", "8,0,0,0,2,0",
+       "--out", (tmp / "colour").string()});
+  ASSERT_EQ(colour.exit_code, 0) << colour.out << colour.err;
+  EXPECT_NE(colour.out.find("ICP colour: converged"), std::string::npos) << colour.out;
+  // The same scan against a geometric design has no colours to use: a clear error.
+  const auto no_colour =
+      testing::RunTubescope({"register", "--scan", mug, "--design", "cylinder:80,100", "--icp",
+                             "colour", "--out", (tmp / "x").string()});
+  EXPECT_NE(no_colour.exit_code, 0);
+  EXPECT_NE(no_colour.err.find("needs colours"), std::string::npos) << no_colour.err;
+  // An unorganized scan cannot give depth edges.
+  const auto flat = testing::RunTubescope(
+      {"register", "--scan", (fs::path(TUBESCOPE_SHARED_DATA_DIR) / "clouds" / "bun0.pcd").string(),
+       "--edges", "10", "--solid", "box:1,1,1", "--out", (tmp / "y").string()});
+  EXPECT_NE(flat.exit_code, 0);
+  EXPECT_NE(flat.err.find("organized"), std::string::npos) << flat.err;
+  // --solid: a box model with 0.5 mm noise, somewhere in space (Table 4's evaluation).
+  std::mt19937 rng(2);
+  testing::TexturedCloud model =
+      testing::TexturedSolid(ParseSolid("box:150,100,60"), 3., 0.5, 0., rng);
+  TriangleMesh m;
+  m.vertices = Transformed(model.points, PoseMatrix(200., -50., 900., 5., 10., -3.));
+  SavePly(m, tmp / "model.ply", "test model");
+  const auto solid =
+      testing::RunTubescope({"register", "--scan", (tmp / "model.ply").string(), "--solid",
+                             "box:150,100,60", "--out", (tmp / "solid").string()});
+  ASSERT_EQ(solid.exit_code, 0) << solid.out << solid.err;
+  const std::string text = testing::ReadFile(tmp / "solid" / "solid.txt");
+  const auto at = text.find("rmse_mm ");
+  ASSERT_NE(at, std::string::npos) << text;
+  EXPECT_NEAR(std::stod(text.substr(at + 8)), 0.5, 0.1) << text;
 }
 
 }  // namespace

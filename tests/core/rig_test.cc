@@ -103,6 +103,31 @@ TEST(Rig, AcceptsMoreThanTwoPairs) {
   EXPECT_EQ(rig.cameras[rig.pairs[2].right].id, "cam5");
 }
 
+TEST(Rig, DualCircleWorldBoard) {
+  testing::TempDir dir;
+  Rig rig = Rig::Parse(Yaml() +
+                           "world_board: { type: dual_circles, cols: 4, rows: 11, "
+                           "square_mm: 25., gap_mm: 40. }\n",
+                       "rig.yaml");
+  EXPECT_EQ(rig.world_board.type, BoardType::kDualCircles);
+  EXPECT_DOUBLE_EQ(rig.world_board.gap_mm, 40.);
+  rig.Save(dir / "rig.yaml");
+  const Rig back = Rig::Load(dir / "rig.yaml");
+  EXPECT_EQ(back.world_board.type, BoardType::kDualCircles);
+  EXPECT_DOUBLE_EQ(back.world_board.gap_mm, 40.);
+  // Not for the stereo views (a partly seen board cannot pair left and right views).
+  std::string yaml = Yaml();
+  const auto at = yaml.find("type: chessboard");
+  ASSERT_NE(at, std::string::npos);
+  yaml.replace(at, 16, "type: dual_circles");
+  try {
+    Rig::Parse(yaml, "rig.yaml");
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("board.type"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Rig, SaveRoundTrips) {
   testing::TempDir dir;
   Rig rig = Rig::Parse(Yaml() +
