@@ -12,6 +12,7 @@ tubescope_library(analysis
     registration/icp.cc
     registration/multiview.cc
     registration/pcf.cc
+    registration/view_registration.cc
     registration/solid_model.cc
     sections.cc
     specimen_frame.cc

@@ -7,7 +7,9 @@
 #include <pcl/io/ply_io.h>
 #include <pcl/point_types.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 #include "core/error.h"
@@ -44,10 +46,15 @@ CloudFile ReadCloudFile(const std::filesystem::path& file, double scale) {
   if (organized) {
     out.xyz = cv::Mat(out.height, out.width, CV_32FC3,
                       cv::Scalar::all(std::numeric_limits<float>::quiet_NaN()));
+    if (has_rgb) out.bgr = cv::Mat(out.height, out.width, CV_8UC3, cv::Scalar::all(0));
   }
   const float s = static_cast<float>(scale);
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     const auto& p = cloud[i];
+    if (organized && has_rgb) {
+      out.bgr.at<cv::Vec3b>(static_cast<int>(i / cloud.width), static_cast<int>(i % cloud.width)) =
+          cv::Vec3b(p.b, p.g, p.r);
+    }
     if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) continue;
     out.points.emplace_back(p.x * s, p.y * s, p.z * s);
     if (has_rgb) out.colours.emplace_back(p.r / 255.f, p.g / 255.f, p.b / 255.f);
@@ -57,6 +64,50 @@ CloudFile ReadCloudFile(const std::filesystem::path& file, double scale) {
     }
   }
   return out;
+}
+
+void WriteCloudFile(const std::filesystem::path& file, const CloudFile& c) {
+  pcl::PointCloud<pcl::PointXYZRGB> out;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  if (!c.xyz.empty()) {
+    out.width = static_cast<std::uint32_t>(c.xyz.cols);
+    out.height = static_cast<std::uint32_t>(c.xyz.rows);
+    out.is_dense = false;
+    for (int y = 0; y < c.xyz.rows; ++y) {
+      for (int x = 0; x < c.xyz.cols; ++x) {
+        pcl::PointXYZRGB p;
+        const cv::Vec3f q = c.xyz.at<cv::Vec3f>(y, x);
+        p.x = std::isfinite(q[2]) ? q[0] : nan;
+        p.y = std::isfinite(q[2]) ? q[1] : nan;
+        p.z = std::isfinite(q[2]) ? q[2] : nan;
+        if (!c.bgr.empty()) {
+          const cv::Vec3b b = c.bgr.at<cv::Vec3b>(y, x);
+          p.r = b[2];
+          p.g = b[1];
+          p.b = b[0];
+        }
+        out.push_back(p);
+      }
+    }
+    out.width = static_cast<std::uint32_t>(c.xyz.cols);
+    out.height = static_cast<std::uint32_t>(c.xyz.rows);
+  } else {
+    for (std::size_t i = 0; i < c.points.size(); ++i) {
+      pcl::PointXYZRGB p;
+      p.getVector3fMap() = c.points[i];
+      if (c.colours.size() == c.points.size()) {
+        p.r = static_cast<std::uint8_t>(std::lround(std::clamp(c.colours[i].x(), 0.f, 1.f) * 255));
+        p.g = static_cast<std::uint8_t>(std::lround(std::clamp(c.colours[i].y(), 0.f, 1.f) * 255));
+        p.b = static_cast<std::uint8_t>(std::lround(std::clamp(c.colours[i].z(), 0.f, 1.f) * 255));
+      }
+      out.push_back(p);
+    }
+  }
+  const std::filesystem::path tmp = file.string() + ".tmp";
+  if (pcl::io::savePCDFileBinary(tmp.string(), out) < 0) {
+    throw InputError(file, "", "cannot be written");
+  }
+  std::filesystem::rename(tmp, file);
 }
 
 std::vector<Eigen::Vector3f> LoadCloud(const std::filesystem::path& file, double scale) {

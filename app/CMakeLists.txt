@@ -7,6 +7,7 @@ add_executable(tubescope
   info_command.cc
   process_command.cc
   register_command.cc
+  register_views_command.cc
   report_command.cc
   progress_bar.cc
   simulate_command.cc

@@ -26,7 +26,8 @@ void RegisterExport(CLI::App& app, Action& action);
 void RegisterReport(CLI::App& app, Action& action);
 void RegisterView(CLI::App& app, Action& action);
 void RegisterAcquire(CLI::App& app, Action& action);
-void RegisterRegister(CLI::App& app, Action& action);  // issue 8  // cameras, acquire, monitor
+void RegisterRegister(CLI::App& app, Action& action);       // issue 8
+void RegisterRegisterViews(CLI::App& app, Action& action);  // issue 8
 }  // namespace tubescope::app
 namespace tubescope {
 struct ProcessOptions;

@@ -46,6 +46,7 @@ int main(int argc, char** argv) {
   app::RegisterView(cli, action);
   app::RegisterAcquire(cli, action);
   app::RegisterRegister(cli, action);
+  app::RegisterRegisterViews(cli, action);
 
   try {
     cli.parse(argc, argv);

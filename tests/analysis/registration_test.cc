@@ -11,7 +11,9 @@
 #include <cmath>
 #include <cstdlib>
 #include <random>
+#include <sstream>
 
+#include "analysis/cloud_io.h"
 #include "analysis/registration/icp.h"
 #include "analysis/registration/pcf.h"
 #include "analysis/surface_mesh.h"
@@ -272,6 +274,73 @@ TEST(Register, EdgesColoursAndSolidFromTheCommandLine) {
   const auto at = text.find("rmse_mm ");
   ASSERT_NE(at, std::string::npos) << text;
   EXPECT_NEAR(std::stod(text.substr(at + 8)), 0.5, 0.1) << text;
+}
+
+TEST(RegisterViews, AModelFromFourViewsOfTheRealMugScan) {
+  // Four views made from PCL's organized coloured mug scan: each the scan with its own 0.5 mm
+  // noise, expressed in its own frame (true pose: a turn of 5 degrees per view about a
+  // vertical axis through the scene plus a shift). The command must recover the poses.
+  testing::TempDir tmp;
+  const CloudFile mug = ReadCloudFile(
+      fs::path(TUBESCOPE_SHARED_DATA_DIR) / "clouds" / "table_scene_mug_stereo_textured.pcd",
+      1000.);
+  ASSERT_FALSE(mug.bgr.empty());
+  std::mt19937 rng(6);
+  std::normal_distribution<float> noise(0.f, 0.5f);
+  std::vector<Eigen::Matrix4d> truth;
+  std::vector<std::string> args = {"register-views"};
+  for (int k = 0; k < 4; ++k) {
+    const Eigen::Matrix4d T = PoseMatrix(0., 0., 700., 0., 0., 0.) *
+                              PoseMatrix(3. * k, -2. * k, 0., 0., 5. * k, 0.) *
+                              PoseMatrix(0., 0., -700., 0., 0., 0.);
+    truth.push_back(T);
+    const Eigen::Matrix4d inv = T.inverse();
+    CloudFile view = mug;
+    view.xyz = mug.xyz.clone();  // cv::Mat copies share their pixels
+    for (int y = 0; y < view.xyz.rows; ++y) {
+      for (int x = 0; x < view.xyz.cols; ++x) {
+        cv::Vec3f& p = view.xyz.at<cv::Vec3f>(y, x);
+        if (!std::isfinite(p[2])) continue;
+        const Eigen::Vector3d q = inv.topLeftCorner<3, 3>() * Eigen::Vector3d(p[0], p[1], p[2]) +
+                                  inv.topRightCorner<3, 1>();
+        p = cv::Vec3f(static_cast<float>(q.x()) + noise(rng),
+                      static_cast<float>(q.y()) + noise(rng),
+                      static_cast<float>(q.z()) + noise(rng));
+      }
+    }
+    const fs::path file = tmp / ("view" + std::to_string(k) + ".pcd");
+    WriteCloudFile(file, view);
+    args.push_back("--view");
+    args.push_back(file.string());
+  }
+  args.push_back("--out");
+  args.push_back((tmp / "model").string());
+  const auto r = testing::RunTubescope(args);
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("link 3 -> 0"), std::string::npos) << r.out;
+  std::printf("%s", r.out.c_str());
+  const std::string poses = testing::ReadFile(tmp / "model" / "poses.txt");
+  for (int k = 1; k < 4; ++k) {
+    const auto at = poses.find("# view" + std::to_string(k) + ".pcd\n");
+    ASSERT_NE(at, std::string::npos) << poses;
+    std::istringstream in(poses.substr(at + 12));
+    Eigen::Matrix4d P;
+    for (int i = 0; i < 16; ++i) in >> P(i / 4, i % 4);
+    double deg = 0., mm = 0.;
+    PoseDifference(truth[0].inverse() * truth[k], P, &deg, &mm);
+    std::printf("view %d: pose error %.4f deg, %.3f mm\n", k, deg, mm);
+    EXPECT_LT(deg, 0.1) << k;
+    EXPECT_LT(mm, 1.) << k;
+  }
+  EXPECT_TRUE(fs::exists(tmp / "model" / "model.pcd"));
+  EXPECT_GT(ReadCloudFile(tmp / "model" / "model.pcd").points.size(), 4 * 200000u);
+  // A view without organization is refused with its name.
+  const auto bad = testing::RunTubescope(
+      {"register-views", "--view",
+       (fs::path(TUBESCOPE_SHARED_DATA_DIR) / "clouds" / "bun0.pcd").string(), "--view",
+       (tmp / "view0.pcd").string(), "--out", (tmp / "bad").string()});
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.err.find("bun0.pcd"), std::string::npos) << bad.err;
 }
 
 }  // namespace

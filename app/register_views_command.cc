@@ -1,0 +1,123 @@
+// `tubescope register-views` (issue 8, seed 001): a model from several views of one object,
+// each an organized coloured cloud (.pcd/.ply with rgb): features, reciprocal matching and
+// RANSAC per neighbouring pair, chained poses, LUM / ELCH loop closure.
+#include <CLI/CLI.hpp>
+
+#include <array>
+#include <cstdio>
+#include <sstream>
+
+#include <fmt/core.h>
+
+#include "analysis/cloud_io.h"
+#include "analysis/registration/view_registration.h"
+#include "app/commands.h"
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "reports/cloud_render.h"
+#include "reports/display.h"
+#include "reports/radial_map.h"
+
+namespace tubescope::app {
+
+void RegisterRegisterViews(CLI::App& app, Action& action) {
+  auto* cmd = app.add_subcommand(
+      "register-views",
+      "Build one model from several views of an object (organized coloured clouds, e.g. a "
+      "turntable series): SIFT/ORB matches between neighbouring views, RANSAC, chained poses, "
+      "then LUM (or ELCH) loop closure; writes the poses, the link table and the merged model "
+      "(docs/registration.md)");
+  struct Args {
+    std::vector<std::string> views;
+    std::string features = "sift", loop = "lum", out;
+    double scale = 1., ransac_mm = 5.;
+    bool open = false;
+    int iterations = 20;
+  };
+  auto a = std::make_shared<Args>();
+  cmd->add_option("--view", a->views,
+                  "A view: organized .pcd/.ply with rgb (give 2 or more, in order around the "
+                  "object)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--features", a->features, "sift or orb")->check(CLI::IsMember({"sift", "orb"}));
+  cmd->add_option("--loop", a->loop, "Global refinement: lum, elch or none")
+      ->check(CLI::IsMember({"lum", "elch", "none"}));
+  cmd->add_flag("--open", a->open, "The views do not close a loop (no last -> first link)");
+  cmd->add_option("--ransac-mm", a->ransac_mm, "RANSAC inlier distance (mm)");
+  cmd->add_option("--iterations", a->iterations, "LUM iterations at most");
+  cmd->add_option("--scale", a->scale, "Multiply coordinates (e.g. 1000 for metres)");
+  cmd->add_option("--out", a->out, "Output folder")->required();
+  cmd->callback([&action, a] {
+    action = [a] {
+      namespace fs = std::filesystem;
+      if (a->views.size() < 2) throw Error("register-views: give at least 2 --view files");
+      std::vector<ViewImage> views;
+      std::vector<CloudFile> files;
+      for (const std::string& f : a->views) {
+        CloudFile c = ReadCloudFile(f, a->scale);
+        if (c.xyz.empty() || c.bgr.empty()) {
+          throw InputError(f, "",
+                           fmt::format("a view must be an organized cloud with colour (width x "
+                                       "height with rgb); this one is {} x {}{}",
+                                       c.width, c.height, c.colours.empty() ? " without rgb" : ""));
+        }
+        views.push_back({fs::path(f).filename().string(), c.bgr, c.xyz});
+        files.push_back(std::move(c));
+        std::printf("view %zu: %s, %zu points\n", views.size() - 1, f.c_str(),
+                    files.back().points.size());
+      }
+      ViewRegistrationOptions o;
+      o.features.kind = ParseFeatureKind(a->features);
+      o.ransac_threshold_mm = a->ransac_mm;
+      o.closed_loop = !a->open;
+      o.refine = a->loop != "none";
+      if (o.refine) o.loop.method = ParseLoopMethod(a->loop);
+      o.loop.max_iterations = a->iterations;
+      const ViewRegistration r = RegisterViews(views, o);
+      fs::create_directories(a->out);
+      const fs::path out(a->out);
+      std::string csv = "from,to,matches,inliers,inlier_rms_mm\n";
+      for (const ViewLinkReport& l : r.links) {
+        csv += fmt::format("{},{},{},{},{:.4f}\n", l.from, l.to, l.matches, l.inliers,
+                           l.inlier_rms_mm);
+        std::printf("link %d -> %d: %d reciprocal matches, %d RANSAC inliers, RMS %.3f mm\n",
+                    l.from, l.to, l.matches, l.inliers, l.inlier_rms_mm);
+      }
+      WriteTextAtomically(out / "links.csv", csv);
+      std::ostringstream poses;
+      poses << "# TubeScope register-views: view -> view 0 (model frame), " << a->loop
+            << fmt::format("; match RMS chained {:.4f} mm, refined {:.4f} mm\n",
+                           r.match_rms_chained_mm, r.match_rms_mm);
+      CloudFile model;
+      std::vector<CloudLayer> layers;
+      const std::array<std::array<unsigned char, 3>, 6> palette = {{{30, 100, 220},
+                                                                    {230, 120, 20},
+                                                                    {40, 160, 60},
+                                                                    {200, 40, 40},
+                                                                    {140, 80, 200},
+                                                                    {120, 120, 120}}};
+      for (std::size_t v = 0; v < views.size(); ++v) {
+        poses << "# " << views[v].name << "\n" << r.poses[v].format(Eigen::IOFormat(10)) << "\n";
+        const Cloud moved = Transformed(files[v].points, r.poses[v]);
+        model.points.insert(model.points.end(), moved.begin(), moved.end());
+        model.colours.insert(model.colours.end(), files[v].colours.begin(), files[v].colours.end());
+        const auto& c = palette[v % palette.size()];
+        layers.push_back({moved, {c[0], c[1], c[2]}, views[v].name});
+      }
+      WriteTextAtomically(out / "poses.txt", poses.str());
+      WriteCloudFile(out / "model.pcd", model);
+      std::printf("match RMS: chained %.3f mm, after %s %.3f mm\n", r.match_rms_chained_mm,
+                  a->loop.c_str(), r.match_rms_mm);
+      if (HaveDisplay()) {
+        WritePng(out / "model.png", RenderClouds(layers));
+      } else {
+        std::printf("no X display: model.png not rendered (run under xvfb-run)\n");
+      }
+      std::printf("wrote %s\n", a->out.c_str());
+      return 0;
+    };
+  });
+}
+
+}  // namespace tubescope::app
