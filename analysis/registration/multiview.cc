@@ -55,24 +55,34 @@ void Check(const MultiView& in) {
 }
 
 // LUM on the views pre-moved into the global frame (poses zero there): PCL's linearization is
-// taken about the current pose, and its corrections come back as getTransformation().
+// taken about the current pose, and its corrections come back as getTransformation(). One
+// linearize-and-solve step per round, the views moved again by the corrected poses before the
+// next: every step is then taken about zero, where the linearization is best (PCL's own
+// iterations, linearized about poses that grow, diverged from 60 degrees off).
 std::vector<Eigen::Matrix4d> Lum(const MultiView& in, const LoopOptions& o) {
-  pcl::registration::LUM<pcl::PointXYZ> lum;
-  for (std::size_t v = 0; v < in.views.size(); ++v)
-    lum.addPointCloud(Global(in.views[v], in.poses[v]));
-  for (const ViewLink& l : in.links) {
-    if (l.matches.size() >= 3) lum.setCorrespondences(l.from, l.to, ToCorrespondences(l));
+  std::vector<Eigen::Matrix4d> poses = in.poses;
+  for (int round = 0; round < o.max_iterations; ++round) {
+    pcl::registration::LUM<pcl::PointXYZ> lum;
+    for (std::size_t v = 0; v < in.views.size(); ++v)
+      lum.addPointCloud(Global(in.views[v], poses[v]));
+    for (const ViewLink& l : in.links) {
+      if (l.matches.size() >= 3) lum.setCorrespondences(l.from, l.to, ToCorrespondences(l));
+    }
+    lum.setMaxIterations(1);
+    lum.compute();
+    double step = 0.;
+    for (std::size_t v = 0; v < in.views.size(); ++v) {
+      const Eigen::Matrix4d correction =
+          lum.getTransformation(static_cast<int>(v)).matrix().cast<double>();
+      double deg = 0., mm = 0.;
+      PoseDifference(Eigen::Matrix4d::Identity(), correction, &deg, &mm);
+      step += deg + mm;
+      poses[v] = correction * poses[v];
+    }
+    if (!std::isfinite(step)) break;
+    if (step / static_cast<double>(in.views.size()) < o.convergence) break;
   }
-  lum.setMaxIterations(o.max_iterations);
-  lum.setConvergenceThreshold(static_cast<float>(o.convergence));
-  lum.compute();
-  std::vector<Eigen::Matrix4d> out;
-  for (std::size_t v = 0; v < in.views.size(); ++v) {
-    const Eigen::Matrix4d correction =
-        lum.getTransformation(static_cast<int>(v)).matrix().cast<double>();
-    out.push_back(correction * in.poses[v]);
-  }
-  return out;
+  return poses;
 }
 
 // ELCH: the loop transform from the (last -> first) link's matches (SVD), then PCL spreads it
@@ -153,6 +163,12 @@ LoopResult RefineViews(const MultiView& in, const LoopOptions& o) {
   r.rms_before_mm = MatchRms(in, in.poses);
   r.poses = o.method == LoopMethod::kLum ? Lum(in, o) : Elch(in);
   r.rms_after_mm = MatchRms(in, r.poses);
+  if (!std::isfinite(r.rms_after_mm) || r.rms_after_mm > r.rms_before_mm) {
+    // Never hand back a worse model than was given.
+    r.diverged = true;
+    r.poses = in.poses;
+    r.rms_after_mm = r.rms_before_mm;
+  }
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
 }

@@ -40,6 +40,7 @@ struct LoopOptions {
 struct LoopResult {
   std::vector<Eigen::Matrix4d> poses;            // refined view -> global; view 0 is kept as given
   double rms_before_mm = 0., rms_after_mm = 0.;  // of the matched points' distances (global)
+  bool diverged = false;  // the refinement made the matches worse: the input poses are kept
   double seconds = 0.;
 };
 

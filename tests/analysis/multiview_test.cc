@@ -24,8 +24,8 @@ struct LoopCase {
 };
 
 TEST(Loop, LumRemovesMostOfTheInjectedPoseError) {
-  for (const LoopCase& c :
-       {LoopCase{3., 10., false}, LoopCase{10., 30., false}, LoopCase{8., 40., true}}) {
+  for (const LoopCase& c : {LoopCase{3., 10., false}, LoopCase{10., 30., false},
+                            LoopCase{60., 50., false}, LoopCase{8., 40., true}}) {
     testing::LoopSceneOptions o;
     o.views = 8;
     o.noise_angle_deg = c.angle_deg;
