@@ -213,7 +213,7 @@ TEST(RigErrors, UnknownSide) {
 
 TEST(RigErrors, UnknownBoardType) {
   ExpectError(Replace(Yaml(), "type: chessboard", "type: charuco"), "board.type",
-              "expected 'chessboard' or 'circles_asymmetric', got 'charuco'");
+              "expected 'chessboard', 'circles_asymmetric' or 'dual_circles', got 'charuco'");
 }
 
 TEST(RigErrors, BoardSizeNotPositive) {
