@@ -19,6 +19,55 @@
 #include "reports/radial_map.h"
 
 namespace tubescope::app {
+namespace {
+
+std::vector<double> ParseNumbers(const std::string& s, std::size_t n, const std::string& what) {
+  std::vector<double> v;
+  std::stringstream in(s);
+  std::string part;
+  while (std::getline(in, part, ',')) {
+    try {
+      std::size_t used = 0;
+      v.push_back(std::stod(part, &used));
+      if (used != part.size()) throw std::invalid_argument(part);
+    } catch (const std::exception&) {
+      throw Error(fmt::format("{}: '{}' is not a number", what, part));
+    }
+  }
+  if (n > 0 && v.size() != n) {
+    throw Error(fmt::format("{}: expected {} comma-separated numbers, got '{}'", what, n, s));
+  }
+  return v;
+}
+
+Board ParseBoardSpec(const std::string& s) {
+  const auto colon = s.find(':');
+  const std::string type = s.substr(0, colon);
+  Board b;
+  if (type == "dual_circles") {
+    b.type = BoardType::kDualCircles;
+  } else if (type == "circles_asymmetric") {
+    b.type = BoardType::kCirclesAsymmetric;
+  } else if (type == "chessboard") {
+    b.type = BoardType::kChessboard;
+  } else {
+    throw Error("--board '" + s +
+                "': expected TYPE:COLS,ROWS,SQUARE_MM[,GAP_MM] with TYPE "
+                "dual_circles, circles_asymmetric or chessboard");
+  }
+  const std::vector<double> v =
+      ParseNumbers(colon == std::string::npos ? "" : s.substr(colon + 1), 0, "--board");
+  if (v.size() < 3 || v.size() > 4 || v[0] < 1 || v[1] < 1 || v[2] <= 0) {
+    throw Error("--board '" + s + "': expected TYPE:COLS,ROWS,SQUARE_MM[,GAP_MM]");
+  }
+  b.cols = static_cast<int>(v[0]);
+  b.rows = static_cast<int>(v[1]);
+  b.square_mm = v[2];
+  if (v.size() == 4) b.gap_mm = v[3];
+  return b;
+}
+
+}  // namespace
 
 void RegisterRegisterViews(CLI::App& app, Action& action) {
   auto* cmd = app.add_subcommand(
@@ -29,7 +78,7 @@ void RegisterRegisterViews(CLI::App& app, Action& action) {
       "(docs/registration.md)");
   struct Args {
     std::vector<std::string> views;
-    std::string features = "sift", loop = "lum", out;
+    std::string features = "sift", loop = "lum", out, board, box;
     double scale = 1., ransac_mm = 5.;
     bool open = false;
     int iterations = 20;
@@ -47,6 +96,13 @@ void RegisterRegisterViews(CLI::App& app, Action& action) {
   cmd->add_option("--ransac-mm", a->ransac_mm, "RANSAC inlier distance (mm)");
   cmd->add_option("--iterations", a->iterations, "LUM iterations at most");
   cmd->add_option("--scale", a->scale, "Multiply coordinates (e.g. 1000 for metres)");
+  cmd->add_option("--board", a->board,
+                  "A board seen in the views, TYPE:COLS,ROWS,SQUARE_MM[,GAP_MM] (TYPE "
+                  "dual_circles, circles_asymmetric or chessboard): each view's initial pose is "
+                  "the board's (from its points' 3D positions); the model frame is the board's");
+  cmd->add_option("--box", a->box,
+                  "With --board: the object's box in the board frame, xmin,ymin,zmin,xmax,ymax,"
+                  "zmax (mm): only matches and model points inside it are kept");
   cmd->add_option("--out", a->out, "Output folder")->required();
   cmd->callback([&action, a] {
     action = [a] {
@@ -74,7 +130,24 @@ void RegisterRegisterViews(CLI::App& app, Action& action) {
       o.refine = a->loop != "none";
       if (o.refine) o.loop.method = ParseLoopMethod(a->loop);
       o.loop.max_iterations = a->iterations;
+      if (!a->board.empty()) o.board = ParseBoardSpec(a->board);
+      if (!a->box.empty()) {
+        if (!o.board) throw Error("--box is given in the board frame: it needs --board");
+        const std::vector<double> b = ParseNumbers(a->box, 6, "--box");
+        o.object_box =
+            std::pair{Eigen::Vector3f(b[0], b[1], b[2]), Eigen::Vector3f(b[3], b[4], b[5])};
+      }
       const ViewRegistration r = RegisterViews(views, o);
+      for (std::size_t v = 0; v < r.boards.size(); ++v) {
+        const BoardInView& b = r.boards[v];
+        if (b.found) {
+          std::printf("view %zu: board pose from %d points (fit RMS %.3f mm)\n", v, b.points,
+                      b.rms_mm);
+        } else {
+          std::printf("view %zu: no board (%s); pose chained from view %zu\n", v, b.reason.c_str(),
+                      v == 0 ? 0 : v - 1);
+        }
+      }
       fs::create_directories(a->out);
       const fs::path out(a->out);
       std::string csv = "from,to,matches,inliers,inlier_rms_mm\n";

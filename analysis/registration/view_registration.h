@@ -9,11 +9,14 @@
 #include <Eigen/Core>
 #include <opencv2/core/mat.hpp>
 
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "analysis/registration/features.h"
 #include "analysis/registration/multiview.h"
+#include "core/rig.h"
 
 namespace tubescope {
 
@@ -23,6 +26,18 @@ struct ViewImage {
   cv::Mat xyz;    // CV_32FC3, same size, NaN = no point
 };
 
+// The board's pose in a view from the 3D positions of its detected points (no intrinsics
+// needed): the XYZ image at each detected point (bilinear), then the least-squares rigid motion
+// from the board's own coordinates (SVD). For the dual-circle board either pattern is enough.
+struct BoardInView {
+  bool found = false;
+  Eigen::Matrix4d T_view_board = Eigen::Matrix4d::Identity();
+  int points = 0;
+  double rms_mm = 0.;  // fit residual
+  std::string reason;  // when not found
+};
+BoardInView BoardPoseFromXyz(const cv::Mat& image, const cv::Mat& xyz, const Board& board);
+
 struct ViewRegistrationOptions {
   FeatureOptions features;
   double ransac_threshold_mm = 5.;
@@ -30,6 +45,11 @@ struct ViewRegistrationOptions {
   bool closed_loop = true;  // also link the last view to the first
   bool refine = true;       // run the loop closure after the chain
   LoopOptions loop;
+  // seed 001's board: when set, a view's initial pose is the board's pose in it (the model
+  // frame is then the board frame); views without the board are chained from their neighbour.
+  std::optional<Board> board;
+  // With a board: only matches whose points lie in this box (board frame) join the graph.
+  std::optional<std::pair<Eigen::Vector3f, Eigen::Vector3f>> object_box;
 };
 
 struct ViewLinkReport {
@@ -39,14 +59,15 @@ struct ViewLinkReport {
 };
 
 struct ViewRegistration {
-  std::vector<Eigen::Matrix4d> chained;  // view -> view 0 from the pair transforms alone
+  std::vector<Eigen::Matrix4d> chained;  // initial view -> model poses (board or pair chain)
+  std::vector<BoardInView> boards;       // per view, with options.board
   std::vector<Eigen::Matrix4d> poses;    // after the loop closure (= chained without refine)
   std::vector<ViewLinkReport> links;
   double match_rms_chained_mm = 0., match_rms_mm = 0.;
 };
 
-// Throws Error naming the views when a consecutive pair has fewer than 3 inliers (the chain
-// would break).
+// Throws Error naming the views when a consecutive pair has fewer than 3 inliers and the
+// later view has no board pose either (the chain would break).
 ViewRegistration RegisterViews(const std::vector<ViewImage>& views,
                                const ViewRegistrationOptions& options = {});
 

@@ -334,6 +334,24 @@ TEST(RegisterViews, AModelFromFourViewsOfTheRealMugScan) {
   }
   EXPECT_TRUE(fs::exists(tmp / "model" / "model.pcd"));
   EXPECT_GT(ReadCloudFile(tmp / "model" / "model.pcd").points.size(), 4 * 200000u);
+  // No board in these views: with --board every view says so and the poses are chained.
+  std::vector<std::string> with_board(args.begin(), args.end() - 2);
+  for (const char* extra :
+       {"--board", "chessboard:9,6,25", "--box", "-1000,-1000,0,1000,1000,3000", "--out"}) {
+    with_board.push_back(extra);
+  }
+  with_board.push_back((tmp / "board").string());
+  const auto chained = testing::RunTubescope(with_board);
+  ASSERT_EQ(chained.exit_code, 0) << chained.out << chained.err;
+  EXPECT_NE(chained.out.find("view 3: no board"), std::string::npos) << chained.out;
+  const auto bad_board = testing::RunTubescope(
+      {"register-views", "--view", (tmp / "view0.pcd").string(), "--view",
+       (tmp / "view1.pcd").string(), "--board", "hexagon:1,2,3", "--out", (tmp / "b1").string()});
+  EXPECT_NE(bad_board.err.find("TYPE:COLS,ROWS,SQUARE_MM"), std::string::npos) << bad_board.err;
+  const auto box_alone = testing::RunTubescope(
+      {"register-views", "--view", (tmp / "view0.pcd").string(), "--view",
+       (tmp / "view1.pcd").string(), "--box", "0,0,0,1,1,1", "--out", (tmp / "b2").string()});
+  EXPECT_NE(box_alone.err.find("needs --board"), std::string::npos) << box_alone.err;
   // A view without organization is refused with its name.
   const auto bad = testing::RunTubescope(
       {"register-views", "--view",

@@ -1,3 +1,4 @@
 tubescope_test(tubescope_calibration_tests
   SOURCES record_calibration_test.cc opencv_sample_test.cc bad_input_test.cc dual_board_test.cc
-  DEPS tubescope::calibration tubescope::acquisition opencv_calib3d opencv_imgcodecs opencv_imgproc)
+  DEPS tubescope::calibration tubescope::acquisition tubescope::analysis opencv_calib3d
+    opencv_imgcodecs opencv_imgproc)

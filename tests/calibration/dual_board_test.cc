@@ -8,12 +8,14 @@
 #include <opencv2/imgproc.hpp>
 
 #include <cstdio>
+#include <limits>
 
 #include <opencv2/imgcodecs.hpp>
 
 #include "acquisition/sim/render.h"
 #include "acquisition/sim/sim_rig.h"
 #include "acquisition/sim/simulate_record.h"
+#include "analysis/registration/view_registration.h"
 #include "calibration/board_detection.h"
 #include "calibration/geometric_calibration.h"
 #include "calibration/record_calibration.h"
@@ -114,6 +116,52 @@ TEST(DualBoard, RecordCalibrationWithOnePatternHiddenFromOneCamera) {
     EXPECT_LT(deg, 0.05) << c.id;
   }
   EXPECT_EQ(run.verdict, Verdict::kGood);
+}
+
+// The camera-frame XYZ image of the board plane (z = 0 in the world = board frame), exact.
+cv::Mat PlaneXyz(const sim::SimCamera& cam) {
+  cv::Mat xyz(cam.intrinsics.height, cam.intrinsics.width, CV_32FC3,
+              cv::Scalar::all(std::numeric_limits<float>::quiet_NaN()));
+  const Eigen::Isometry3d T_cam_world = cam.T_world_cam.inverse();
+  const Eigen::Vector3d n = T_cam_world.linear().col(2), o = T_cam_world.translation();
+  for (int y = 0; y < xyz.rows; ++y) {
+    for (int x = 0; x < xyz.cols; ++x) {
+      const Eigen::Vector3d d = cam.intrinsics.PixelRay({x, y});
+      const double t = n.dot(o) / n.dot(d);
+      if (t > 0.) xyz.at<cv::Vec3f>(y, x) = cv::Vec3f(d.x() * t, d.y() * t, d.z() * t);
+    }
+  }
+  return xyz;
+}
+
+TEST(DualBoard, ViewPosesFromTheBoardInTheirXyzImages) {
+  // seed 001's use of the board: every view's initial pose is the board's pose in it, found
+  // from the 3D points of its circles (no intrinsics). Four simulated cameras look at it.
+  sim::SimConfig config = sim::Preset("dual-board");
+  const sim::SimRig rig(config);
+  const sim::Scene scene = rig.CalibrationScene(rig.WorldTarget());
+  std::vector<ViewImage> views;
+  for (const sim::SimCamera& cam : rig.cameras()) {
+    const sim::RayGrid grid(cam.intrinsics, 2);
+    views.push_back({cam.id, sim::Render(scene, cam, grid, sim::RenderOptions{}), PlaneXyz(cam)});
+  }
+  views[2].image = Hide(views[2].image, rig.cameras()[2], config.world_board, 1);
+  const BoardInView b = BoardPoseFromXyz(views[2].image, views[2].xyz, config.world_board);
+  ASSERT_TRUE(b.found) << b.reason;
+  EXPECT_EQ(b.points, 44);  // one pattern
+  ViewRegistrationOptions o;
+  o.board = config.world_board;
+  o.refine = false;
+  const ViewRegistration r = RegisterViews(views, o);
+  for (std::size_t v = 0; v < views.size(); ++v) {
+    double mm = 0., deg = 0.;
+    PoseDifference(Eigen::Isometry3d(r.poses[v]), rig.cameras()[v].T_world_cam, &mm, &deg);
+    std::printf("%s: board pose from %d points (fit %.3f mm): error %.3f mm, %.4f deg\n",
+                views[v].name.c_str(), r.boards[v].points, r.boards[v].rms_mm, mm, deg);
+    EXPECT_TRUE(r.boards[v].found);
+    EXPECT_LT(mm, 0.2) << views[v].name;  // exact XYZ here: detection and fit only
+    EXPECT_LT(deg, 0.01) << views[v].name;
+  }
 }
 
 TEST(DualBoard, RigYamlAndCommonPoints) {
