@@ -6,6 +6,7 @@ add_executable(tubescope
   main.cc
   info_command.cc
   process_command.cc
+  number_list.cc
   register_command.cc
   register_views_command.cc
   report_command.cc

@@ -14,6 +14,7 @@
 #include "analysis/registration/solid_model.h"
 #include "analysis/surface_mesh.h"
 #include "app/commands.h"
+#include "app/number_list.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "reports/cloud_render.h"
@@ -22,25 +23,6 @@
 
 namespace tubescope::app {
 namespace {
-
-std::vector<double> Numbers(const std::string& s, std::size_t n, const std::string& option) {
-  std::vector<double> v;
-  std::stringstream ss(s);
-  std::string part;
-  while (std::getline(ss, part, ',')) {
-    try {
-      v.push_back(std::stod(part));
-    } catch (const std::exception&) {
-      throw Error(option + ": expected " + std::to_string(n) + " comma-separated numbers, got '" +
-                  s + "'");
-    }
-  }
-  if (v.size() != n) {
-    throw Error(option + ": expected " + std::to_string(n) + " comma-separated numbers, got '" + s +
-                "'");
-  }
-  return v;
-}
 
 bool IsCloudFile(const std::string& f) {
   const std::string ext = std::filesystem::path(f).extension().string();
@@ -120,7 +102,7 @@ void RegisterRegister(CLI::App& app, Action& action) {
                     loaded);
       }
       if (!a->roi.empty()) {
-        const auto b = Numbers(a->roi, 6, "--roi");
+        const auto b = ParseNumberList(a->roi, 6, "--roi");
         const Eigen::Vector3f lo(b[0], b[1], b[2]), hi(b[3], b[4], b[5]);
         Cloud kept;
         Colours kept_rgb;
@@ -157,7 +139,7 @@ void RegisterRegister(CLI::App& app, Action& action) {
       DesignCloud design;
       Colours design_rgb;
       if (a->design.rfind("cylinder:", 0) == 0) {
-        const auto v = Numbers(a->design.substr(9), 2, "--design cylinder:D,H");
+        const auto v = ParseNumberList(a->design.substr(9), 2, "--design cylinder:D,H");
         design = SampleCylinder(v[0], v[1], {a->spacing});
       } else if (IsCloudFile(a->design)) {
         const CloudFile ref = ReadCloudFile(a->design, a->design_scale);
@@ -174,7 +156,7 @@ void RegisterRegister(CLI::App& app, Action& action) {
       const Cloud d(design.points.begin(), design.points.end());
       Eigen::Matrix4d init = Eigen::Matrix4d::Identity();
       if (!a->init.empty()) {
-        const auto v = Numbers(a->init, 6, "--init");
+        const auto v = ParseNumberList(a->init, 6, "--init");
         init = PoseMatrix(v[0], v[1], v[2], v[3], v[4], v[5]);
       }
       IcpOptions o;

@@ -12,6 +12,7 @@
 #include "analysis/cloud_io.h"
 #include "analysis/registration/view_registration.h"
 #include "app/commands.h"
+#include "app/number_list.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "reports/cloud_render.h"
@@ -20,25 +21,6 @@
 
 namespace tubescope::app {
 namespace {
-
-std::vector<double> ParseNumbers(const std::string& s, std::size_t n, const std::string& what) {
-  std::vector<double> v;
-  std::stringstream in(s);
-  std::string part;
-  while (std::getline(in, part, ',')) {
-    try {
-      std::size_t used = 0;
-      v.push_back(std::stod(part, &used));
-      if (used != part.size()) throw std::invalid_argument(part);
-    } catch (const std::exception&) {
-      throw Error(fmt::format("{}: '{}' is not a number", what, part));
-    }
-  }
-  if (n > 0 && v.size() != n) {
-    throw Error(fmt::format("{}: expected {} comma-separated numbers, got '{}'", what, n, s));
-  }
-  return v;
-}
 
 Board ParseBoardSpec(const std::string& s) {
   const auto colon = s.find(':');
@@ -56,7 +38,7 @@ Board ParseBoardSpec(const std::string& s) {
                 "dual_circles, circles_asymmetric or chessboard");
   }
   const std::vector<double> v =
-      ParseNumbers(colon == std::string::npos ? "" : s.substr(colon + 1), 0, "--board");
+      ParseNumberList(colon == std::string::npos ? "" : s.substr(colon + 1), 0, "--board");
   if (v.size() < 3 || v.size() > 4 || v[0] < 1 || v[1] < 1 || v[2] <= 0) {
     throw Error("--board '" + s + "': expected TYPE:COLS,ROWS,SQUARE_MM[,GAP_MM]");
   }
@@ -133,7 +115,7 @@ void RegisterRegisterViews(CLI::App& app, Action& action) {
       if (!a->board.empty()) o.board = ParseBoardSpec(a->board);
       if (!a->box.empty()) {
         if (!o.board) throw Error("--box is given in the board frame: it needs --board");
-        const std::vector<double> b = ParseNumbers(a->box, 6, "--box");
+        const std::vector<double> b = ParseNumberList(a->box, 6, "--box");
         o.object_box =
             std::pair{Eigen::Vector3f(b[0], b[1], b[2]), Eigen::Vector3f(b[3], b[4], b[5])};
       }
