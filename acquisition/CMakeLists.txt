@@ -1,18 +1,16 @@
+# tubescope_sim (acquisition/sim/): the simulated rig. It renders records, it is not a camera,
+# so it depends on core and calibration only and carries no Aravis.
+add_subdirectory(sim)
+
+# tubescope_acquisition: live GigE Vision capture through Aravis (acquisition/live/).
 tubescope_library(acquisition
   SOURCES
     live/aravis_camera.cc
     live/calibration_capture.cc
     live/fake_camera.cc
     live/shot_recorder.cc
-    sim/render.cc
-    sim/true_calibration.cc
-    sim/scene.cc
-    sim/sim_camera.cc
-    sim/sim_config.cc
-    sim/sim_rig.cc
-    sim/simulate_record.cc
-    sim/texture.cc
+    live/shot_store.cc
   PUBLIC_DEPS
     tubescope::calibration tubescope::core opencv_core
   PRIVATE_DEPS
-    opencv_imgproc opencv_imgcodecs opencv_calib3d PkgConfig::ARAVIS Threads::Threads)
+    opencv_imgproc opencv_imgcodecs PkgConfig::ARAVIS Threads::Threads nlohmann_json::nlohmann_json)

@@ -1,3 +1,5 @@
+# tubescope_analysis: the tube pipeline (stereo, filters, stagger, cylinder, specimen frame,
+# meshing, sections, metrics, record processing, the result store, cloud I/O).
 tubescope_library(analysis
   SOURCES
     circle_fit.cc
@@ -8,12 +10,7 @@ tubescope_library(analysis
     frame_pipeline.cc
     metrics.cc
     record_processing.cc
-    registration/features.cc
-    registration/icp.cc
-    registration/multiview.cc
-    registration/pcf.cc
-    registration/view_registration.cc
-    registration/solid_model.cc
+    result_store.cc
     sections.cc
     specimen_frame.cc
     stagger_correction.cc
@@ -22,10 +19,7 @@ tubescope_library(analysis
   PUBLIC_DEPS
     tubescope::calibration tubescope::core
   PRIVATE_DEPS
-    opencv_calib3d opencv_features2d opencv_flann opencv_imgproc opencv_imgcodecs Ceres::ceres tubescope_pcl
+    opencv_calib3d opencv_imgproc opencv_imgcodecs Ceres::ceres tubescope_pcl
     nlohmann_json::nlohmann_json)
-# GCC 12 reports -Warray-bounds false positives inside Eigen's SSE code as instantiated by
-# PCL's registration templates (Umeyama, SVD estimation), and -Wuse-after-free in Eigen's
-# temporaries under the colour ICP's templates; our code is not involved.
-set_source_files_properties(registration/features.cc registration/icp.cc registration/multiview.cc
-                            PROPERTIES COMPILE_OPTIONS "-Wno-array-bounds;-Wno-use-after-free")
+
+add_subdirectory(registration)

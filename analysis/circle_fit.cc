@@ -23,6 +23,14 @@ struct CircleResidual {
 
 }  // namespace
 
+void CircleFitOptions::Check() const {
+  options::ExpectNonNegative("huber_mm", huber_mm);
+  options::ExpectInRange("trim_rounds", trim_rounds, 0, 100);
+  options::ExpectPositive("trim_sigma", trim_sigma);
+  options::ExpectNonNegative("trim_floor_mm", trim_floor_mm);
+  options::Expect(min_points >= 3, "min_points", min_points, "a number >= 3");
+}
+
 CircleFit FitCircle(const std::vector<Eigen::Vector2d>& points, const CircleFitOptions& o) {
   CircleFit out;
   if (points.size() < std::max<std::size_t>(3, o.min_points)) {

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "core/options.h"
+
 namespace tubescope {
 
 struct CircleFitOptions {
@@ -16,6 +18,16 @@ struct CircleFitOptions {
   double trim_sigma = 3.0;
   double trim_floor_mm = 0.5;
   std::size_t min_points = 20;
+
+  template <class Self, class Visit>
+  static void Fields(Self& s, Visit& v) {
+    v("huber_mm", s.huber_mm);
+    v("trim_rounds", s.trim_rounds);
+    v("trim_sigma", s.trim_sigma);
+    v("trim_floor_mm", s.trim_floor_mm);
+    v("min_points", s.min_points);
+  }
+  void Check() const;
 };
 
 struct CircleFit {

@@ -9,6 +9,13 @@
 
 namespace tubescope {
 
+void FilterOptions::Check() const {
+  options::ExpectNonNegative("voxel_mm", voxel_mm);
+  options::ExpectInRange("sor_neighbours", sor_neighbours, 0, 1000);
+  options::ExpectPositive("sor_stddev", sor_stddev);
+  options::ExpectNonNegative("smooth_radius_mm", smooth_radius_mm);
+}
+
 FilterResult FilterCloud(const std::vector<Eigen::Vector3f>& points, const FilterOptions& o) {
   FilterResult r;
   r.input = points.size();

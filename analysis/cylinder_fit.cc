@@ -29,6 +29,15 @@ struct AxisDistance {
 
 }  // namespace
 
+void CylinderFitOptions::Check() const {
+  options::ExpectNonNegative("huber_mm", huber_mm);
+  options::ExpectInRange("max_iterations", max_iterations, 1, 100000);
+  options::Expect(max_points >= 10, "max_points", max_points, "a number >= 10");
+  options::ExpectInRange("trim_rounds", trim_rounds, 0, 100);
+  options::ExpectPositive("trim_sigma", trim_sigma);
+  options::ExpectNonNegative("trim_floor_mm", trim_floor_mm);
+}
+
 CylinderFit FitCylinder(const std::vector<Eigen::Vector3f>& all, const CylinderFitOptions& o) {
   CylinderFit fit;
   if (all.size() < 10) {

@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "core/options.h"
+
 namespace tubescope {
 
 struct CylinderStart {
@@ -32,6 +34,19 @@ struct CylinderFitOptions {
   // Orientation of the axis: the fitted direction is flipped to agree with this (e.g.
   // up_world); zero = leave as found.
   Eigen::Vector3d prefer_direction = Eigen::Vector3d::Zero();
+
+  template <class Self, class Visit>
+  static void Fields(Self& s, Visit& v) {
+    v.Runtime("start", s.start);  // e.g. the corrected cylinder for the uncorrected fit
+    v("huber_mm", s.huber_mm);
+    v("max_iterations", s.max_iterations);
+    v("max_points", s.max_points);
+    v("trim_rounds", s.trim_rounds);
+    v("trim_sigma", s.trim_sigma);
+    v("trim_floor_mm", s.trim_floor_mm);
+    v.Runtime("prefer_direction", s.prefer_direction);  // the rig's up_world
+  }
+  void Check() const;
 };
 
 struct CylinderFit {

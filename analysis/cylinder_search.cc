@@ -12,6 +12,16 @@
 
 namespace tubescope {
 
+void CylinderSearchOptions::Check() const {
+  options::ExpectPositive("plane_threshold", plane_threshold);
+  options::ExpectInRange("normal_neighbours", normal_neighbours, 3, 1000);
+  options::ExpectInRange("normal_weight", normal_weight, 0., 1.);
+  options::ExpectPositive("cylinder_threshold", cylinder_threshold);
+  options::ExpectPositive("max_radius", max_radius);
+  options::ExpectInRange("ransac_iterations", ransac_iterations, 1, 100000000);
+  options::CheckWithin("fit", fit);
+}
+
 CylinderSearch FindCylinder(const std::vector<Eigen::Vector3f>& points,
                             const CylinderSearchOptions& o) {
   CylinderSearch out;

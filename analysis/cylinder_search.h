@@ -20,6 +20,18 @@ struct CylinderSearchOptions {
   double max_radius = 100.;
   int ransac_iterations = 10000;
   CylinderFitOptions fit;  // final refinement on the RANSAC inliers
+
+  template <class Self, class Visit>
+  static void Fields(Self& s, Visit& v) {
+    v("plane_threshold", s.plane_threshold);
+    v("normal_neighbours", s.normal_neighbours);
+    v("normal_weight", s.normal_weight);
+    v("cylinder_threshold", s.cylinder_threshold);
+    v("max_radius", s.max_radius);
+    v("ransac_iterations", s.ransac_iterations);
+    v("fit", s.fit);
+  }
+  void Check() const;
 };
 
 struct CylinderSearch {

@@ -52,6 +52,20 @@ void Measure(MethodOutput& m, const std::vector<Eigen::Vector3f>& merged, const 
 
 }  // namespace
 
+void PipelineOptions::Check(const Rig& rig) const {
+  options::CheckWithin("stereo", stereo);
+  options::CheckWithin("filter", filter);
+  options::CheckWithin("stagger", stagger);
+  options::CheckWithin("cylinder", cylinder);
+  options::CheckWithin("mesh", mesh);
+  options::CheckWithin("section", section);
+  std::string pairs;
+  for (const StereoPair& p : rig.pairs) pairs += (pairs.empty() ? "" : ", ") + p.id;
+  options::Expect(reference_pair.empty() || rig.Pair(reference_pair) != nullptr, "reference_pair",
+                  reference_pair, "a pair of the rig (" + pairs + ")");
+  options::Expect(min_pair_points >= 1, "min_pair_points", min_pair_points, "a number >= 1");
+}
+
 PreparedCalibration::PreparedCalibration(const Calibration& calibration, const Rig& rig)
     : calibration_(calibration) {
   for (const StereoPair& p : rig.pairs) {
@@ -73,6 +87,7 @@ FrameOutput ProcessFrame(const std::map<std::string, cv::Mat>& images,
   bool have_ref = false;
   for (const StereoPair& p : rig.pairs) have_ref |= p.id == ref;
   if (!have_ref) throw Error("reference pair '" + ref + "' is not a pair of the rig");
+  out.reference_pair = ref;
 
   // Stages 1-3 and 2: each pair on its own thread (SGBM and the filters are mostly serial).
   auto t0 = Clock::now();

@@ -11,6 +11,7 @@
 
 #include "analysis/cloud_filters.h"
 #include "analysis/cylinder_fit.h"
+#include "analysis/measurement.h"
 #include "analysis/sections.h"
 #include "analysis/specimen_frame.h"
 #include "analysis/stagger_correction.h"
@@ -18,22 +19,36 @@
 #include "analysis/surface_mesh.h"
 #include "calibration/calibration.h"
 #include "core/rig.h"
-#include "core/store.h"
 
 namespace tubescope {
 
 struct PipelineOptions {
-  PipelineOptions() { cylinder.max_points = 12000; }
   StereoOptions stereo;
   FilterOptions filter;
   StaggerOptions stagger;
-  CylinderFitOptions cylinder;  // max_points 12000 here (statistically ample, 0.4 s less)
+  // max_points 12000 here (statistically ample, 0.4 s less than the fit's default)
+  CylinderFitOptions cylinder{.max_points = 12000};
   MeshOptions mesh;
   SectionOptions section;
   std::string reference_pair;          // the pair that stays put; empty = the rig's first pair
   std::size_t min_pair_points = 5000;  // after the filters; fewer = the frame fails
   bool mesh_uncorrected = false;       // also mesh the uncorrected cloud (mesh-based uncorrected
                                        // diameters; costs one more Poisson run)
+
+  template <class Self, class Visit>
+  static void Fields(Self& s, Visit& v) {
+    v("stereo", s.stereo);
+    v("filter", s.filter);
+    v("stagger", s.stagger);
+    v("cylinder", s.cylinder);
+    v("mesh", s.mesh);
+    v("section", s.section);
+    v("reference_pair", s.reference_pair);
+    v("min_pair_points", s.min_pair_points);
+    v("mesh_uncorrected", s.mesh_uncorrected);
+  }
+  // Also checks that the reference pair is one of the rig's.
+  void Check(const Rig& rig) const;
 };
 
 // Result of one method (stagger-corrected, or not).
@@ -49,6 +64,7 @@ struct MethodOutput {
 struct FrameOutput {
   std::map<std::string, std::size_t> raw_points;       // per pair, from stereo
   std::map<std::string, std::size_t> filtered_points;  // per pair, after the filters
+  std::string reference_pair;                          // the pair the others are moved onto
   std::map<std::string, StaggerResult> stagger;        // per non-reference pair
   MethodOutput corrected, uncorrected;
   std::vector<StageTiming> timings;

@@ -65,6 +65,11 @@ std::vector<SectionMetrics> Compare(const std::vector<Measurement>& measurements
 
 }  // namespace
 
+void MatchOptions::Check() const {
+  options::ExpectNonNegative("time_tolerance_s", time_tolerance_s);
+  options::ExpectNonNegative("height_tolerance_mm", height_tolerance_mm);
+}
+
 std::optional<double> ReferenceAt(const std::vector<LaserReading>& readings, double t, double h,
                                   const MatchOptions& o) {
   const LaserReading* best = nullptr;

@@ -7,7 +7,8 @@
 #include <optional>
 #include <vector>
 
-#include "core/store.h"
+#include "analysis/measurement.h"
+#include "core/options.h"
 #include "core/test_record.h"
 
 namespace tubescope {
@@ -15,6 +16,13 @@ namespace tubescope {
 struct MatchOptions {
   double time_tolerance_s = 1.0;
   double height_tolerance_mm = 1.0;
+
+  template <class Self, class Visit>
+  static void Fields(Self& s, Visit& v) {
+    v("time_tolerance_s", s.time_tolerance_s);
+    v("height_tolerance_mm", s.height_tolerance_mm);
+  }
+  void Check() const;
 };
 
 // The reference diameter for a section height at a time, if a reading matches.

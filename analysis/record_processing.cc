@@ -9,52 +9,33 @@
 #include <thread>
 
 #include <fmt/core.h>
-#include <nlohmann/json.hpp>
 
+#include "analysis/result_store.h"
+#include "calibration/calibration_store.h"
+#include "core/checksum.h"
 #include "core/error.h"
 #include "core/log.h"
+#include "core/options_json.h"
+#include "core/run_store.h"
 
 namespace tubescope {
 namespace fs = std::filesystem;
 
 std::string MeshPath(int frame) { return fmt::format("meshes/{:06d}.ply", frame); }
 
-std::string OptionsJson(const ProcessOptions& o) {
-  const PipelineOptions& p = o.pipeline;
-  nlohmann::json j;
-  j["frames"] = {{"first", o.first_frame ? nlohmann::json(*o.first_frame) : nlohmann::json()},
-                 {"last", o.last_frame ? nlohmann::json(*o.last_frame) : nlohmann::json()}};
-  j["jobs"] = o.jobs;
-  j["force"] = o.force;
-  j["stereo"] = {{"block_size", p.stereo.block_size},
-                 {"three_way", p.stereo.three_way},
-                 {"crop_to_roi", p.stereo.crop_to_roi},
-                 {"uniqueness_ratio", p.stereo.uniqueness_ratio},
-                 {"speckle_window", p.stereo.speckle_window},
-                 {"lr_max_diff", p.stereo.lr_max_diff},
-                 {"disparity_margin_px", p.stereo.disparity_margin_px}};
-  j["filter"] = {{"voxel_mm", p.filter.voxel_mm},
-                 {"sor_neighbours", p.filter.sor_neighbours},
-                 {"sor_stddev", p.filter.sor_stddev},
-                 {"smooth_radius_mm", p.filter.smooth_radius_mm}};
-  j["stagger"] = {{"from_height_mm", p.stagger.from_height_mm},
-                  {"to_height_mm", p.stagger.to_height_mm},
-                  {"slices", p.stagger.slices},
-                  {"thickness_mm", p.stagger.thickness_mm},
-                  {"huber_mm", p.stagger.huber_mm},
-                  {"ovalization", p.stagger.ovalization},
-                  {"max_arc_angle_deg", p.stagger.max_arc_angle_deg}};
-  j["cylinder"] = {{"huber_mm", p.cylinder.huber_mm},
-                   {"max_points", p.cylinder.max_points},
-                   {"trim_rounds", p.cylinder.trim_rounds}};
-  j["mesh"] = {{"voxel_mm", p.mesh.voxel_mm},
-               {"poisson_depth", p.mesh.poisson_depth},
-               {"samples_per_node", p.mesh.samples_per_node},
-               {"trim_distance_mm", p.mesh.trim_distance_mm},
-               {"mesh_uncorrected", p.mesh_uncorrected}};
-  j["section"] = {{"slab_mm", p.section.slab_mm}};
-  j["reference_pair"] = p.reference_pair;
-  return j.dump();
+void ProcessOptions::Check(const Rig& rig) const {
+  options::CheckWithin("pipeline", pipeline, rig);
+  options::Expect(!first_frame || *first_frame >= 0, "first_frame", first_frame.value_or(0),
+                  "a frame number >= 0");
+  options::Expect(!first_frame || !last_frame || *last_frame >= *first_frame, "last_frame",
+                  last_frame.value_or(0), "a frame number >= first_frame");
+  options::ExpectInRange("jobs", jobs, 1, 1024);
+}
+
+std::string OptionsJson(const ProcessOptions& o) { return options::ToJson(o); }
+
+ProcessOptions ProcessOptionsFromJson(const std::string& json) {
+  return options::FromJson<ProcessOptions>(json);
 }
 
 namespace {
@@ -83,9 +64,10 @@ std::map<std::string, cv::Mat> LoadImages(const TestRecord& record, const FrameE
 
 }  // namespace
 
-ProcessSummary ProcessRecord(const TestRecord& record, Store& store, std::int64_t run_id,
+ProcessSummary ProcessRecord(const TestRecord& record, Database& db, std::int64_t run_id,
                              const ProcessOptions& o, const ProgressCallback& progress) {
   const auto start = std::chrono::steady_clock::now();
+  o.Check(record.rig());
   ProcessSummary summary;
   const fs::path cal_file = record.calibration_yaml_path();
   std::error_code ec;
@@ -94,18 +76,30 @@ ProcessSummary ProcessRecord(const TestRecord& record, Store& store, std::int64_
                 record.root().string() + "` first");
   }
   const PreparedCalibration calibration(Calibration::Load(cal_file), record.rig());
+  // The calibrations row of the yaml in use (none when the file was put there by hand).
+  const auto cal_row = CalibrationStore(db).CalibrationWithYaml(FileChecksum(cal_file));
+  const std::optional<std::int64_t> calibration_id =
+      cal_row ? std::optional<std::int64_t>(cal_row->id) : std::nullopt;
+  if (!cal_row) {
+    log::Info(
+        "{}: not written by `tubescope calibrate` here (no calibration with its checksum); "
+        "frames.calibration_id stays empty",
+        cal_file.string());
+  }
+  RunStore runs(db);
+  ResultStore results(db);
   const std::vector<FrameEntry> entries = record.Frames();
   if (entries.empty()) throw Error(record.index_csv().string() + ": no frames listed");
   std::vector<std::pair<int, double>> stamps;
   for (const FrameEntry& e : entries) stamps.emplace_back(e.frame, e.timestamp_s);
-  store.RegisterFrames(stamps);
+  runs.RegisterFrames(stamps);
 
   std::vector<const FrameEntry*> todo;
   for (const FrameEntry& e : entries) {
     if (o.first_frame && e.frame < *o.first_frame) continue;
     if (o.last_frame && e.frame > *o.last_frame) continue;
     ++summary.frames_in_range;
-    const auto row = store.Frame(e.frame);
+    const auto row = runs.Frame(e.frame);
     if (row && row->status == FrameStatus::kDone && !o.force) {
       ++summary.skipped;
       continue;
@@ -133,6 +127,7 @@ ProcessSummary ProcessRecord(const TestRecord& record, Store& store, std::int64_
         FrameResult r;
         r.frame = e.frame;
         r.run_id = run_id;
+        r.calibration_id = calibration_id;
         r.measurements = FrameMeasurements(e.frame, out);
         for (const MethodOutput* mo : {&out.corrected, &out.uncorrected}) {
           CylinderRow c;
@@ -146,9 +141,9 @@ ProcessSummary ProcessRecord(const TestRecord& record, Store& store, std::int64_
           c.points = static_cast<std::int64_t>(mo->cylinder.points_used);
           r.cylinders.push_back(c);
         }
-        if (!out.stagger.empty()) {
-          const StaggerResult& s = out.stagger.begin()->second;
-          r.stagger = Stagger{s.shift.x(), s.shift.z(), s.rms_mm, s.slices_used};
+        for (const auto& [pair, s] : out.stagger) {
+          r.stagger.push_back({pair, out.reference_pair, s.shift.x(), s.shift.z(), s.rms_mm,
+                               s.huber_cost_mm, s.slices_used});
         }
         if (o.save_mesh && out.corrected.mesh.ok) {
           const auto t = std::chrono::steady_clock::now();
@@ -173,7 +168,7 @@ ProcessSummary ProcessRecord(const TestRecord& record, Store& store, std::int64_
         for (const std::string& w : out.warnings) warnings.push_back(w);
         if (r.measurements.empty()) throw Error("no section could be measured");
         std::lock_guard<std::mutex> lock(mutex);
-        store.CommitFrame(r);
+        results.CommitFrame(r);
         ++summary.processed;
         for (const StageTiming& t : r.timings) {
           if (!stage_sum.count(t.stage)) stage_order.push_back(t.stage);
@@ -188,7 +183,7 @@ ProcessSummary ProcessRecord(const TestRecord& record, Store& store, std::int64_
       {
         std::lock_guard<std::mutex> lock(mutex);
         if (!failure.empty()) {
-          store.MarkFrameFailed(e.frame, run_id, failure);
+          results.MarkFrameFailed(e.frame, run_id, failure);
           summary.failures.emplace_back(e.frame, failure);
           log::Warn("frame {}: failed: {}", e.frame, failure);
         }

@@ -10,8 +10,9 @@
 #include <vector>
 
 #include "analysis/frame_pipeline.h"
+#include "analysis/measurement.h"
+#include "core/database.h"
 #include "core/progress.h"
-#include "core/store.h"
 #include "core/test_record.h"
 
 namespace tubescope {
@@ -22,6 +23,18 @@ struct ProcessOptions {
   int jobs = 2;           // frames at once (each frame also uses 2 threads); 2 measured best
   bool force = false;     // redo frames already done
   bool save_mesh = true;  // results/meshes/NNNNNN.ply (corrected, specimen frame)
+
+  template <class Self, class Visit>
+  static void Fields(Self& s, Visit& v) {
+    v("pipeline", s.pipeline);
+    v("first_frame", s.first_frame);
+    v("last_frame", s.last_frame);
+    v("jobs", s.jobs);
+    v("force", s.force);
+    v("save_mesh", s.save_mesh);
+  }
+  // Throws OptionError naming the option; called before anything is read or written.
+  void Check(const Rig& rig) const;
 };
 
 struct ProcessSummary {
@@ -34,11 +47,14 @@ struct ProcessSummary {
   std::vector<StageTiming> mean_timings;  // per stage, over the frames processed
 };
 
-// Options as JSON, stored with the run (provenance).
+// Every option as JSON, stored with the run (provenance); ProcessOptionsFromJson reads it back
+// (missing keys keep their defaults). Both from ProcessOptions::Fields.
 std::string OptionsJson(const ProcessOptions& options);
+ProcessOptions ProcessOptionsFromJson(const std::string& json);
 
-// Throws Error when the record has no calibration (results/calibration.yaml) or index.
-ProcessSummary ProcessRecord(const TestRecord& record, Store& store, std::int64_t run_id,
+// Throws OptionError for a bad option (before anything is written), Error when the record has
+// no calibration (results/calibration.yaml) or index.
+ProcessSummary ProcessRecord(const TestRecord& record, Database& db, std::int64_t run_id,
                              const ProcessOptions& options, const ProgressCallback& progress = {});
 
 // Relative path (inside results/) of a frame's mesh.

@@ -6,6 +6,11 @@
 
 namespace tubescope {
 
+void SectionOptions::Check() const {
+  options::ExpectPositive("slab_mm", slab_mm);
+  options::CheckWithin("circle", circle);
+}
+
 std::optional<double> MeshWidthAlongX(const TriangleMesh& mesh, double h) {
   // Each triangle crossing the plane Y = h gives a segment; where the segment crosses Z = 0
   // it meets the laser line.

@@ -21,6 +21,13 @@ namespace tubescope {
 struct SectionOptions {
   double slab_mm = 4.;  // thickness of the slab of points for the circle fit
   CircleFitOptions circle;
+
+  template <class Self, class Visit>
+  static void Fields(Self& s, Visit& v) {
+    v("slab_mm", s.slab_mm);
+    v("circle", s.circle);
+  }
+  void Check() const;
 };
 
 struct Section {

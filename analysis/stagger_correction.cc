@@ -40,6 +40,18 @@ struct SliceResidual {
 
 }  // namespace
 
+void StaggerOptions::Check() const {
+  options::Expect(std::isfinite(from_height_mm), "from_height_mm", from_height_mm, "a number");
+  options::Expect(to_height_mm > from_height_mm && std::isfinite(to_height_mm), "to_height_mm",
+                  to_height_mm, fmt::format("a number above from_height_mm ({})", from_height_mm));
+  options::ExpectInRange("slices", slices, 1, 1000);
+  options::ExpectPositive("thickness_mm", thickness_mm);
+  options::ExpectNonNegative("huber_mm", huber_mm);
+  options::Expect(max_arc_angle_deg > 0. && max_arc_angle_deg <= 180., "max_arc_angle_deg",
+                  max_arc_angle_deg, "an angle in (0, 180] degrees");
+  options::ExpectInRange("min_points_per_pair", min_points_per_pair, 3, 100000000);
+}
+
 StaggerResult EstimateStagger(const std::vector<Eigen::Vector3f>& pair_a,
                               const std::vector<Eigen::Vector3f>& pair_b,
                               const Eigen::Vector3d& base, const Eigen::Vector3d& up_in,
@@ -126,11 +138,18 @@ StaggerResult EstimateStagger(const std::vector<Eigen::Vector3f>& pair_a,
   // silhouettes sit on one side of each pair's arc and would bias the shift), fit again.
   double limit = 1e30;
   ceres::Solver::Summary summary;
+  struct Used {
+    const Slice* slice;
+    const Eigen::Vector2d* point;
+    bool moved;
+  };
+  std::vector<Used> used;  // the points of the round's fit
   // Round 0 fits circles only (the ovalization held at 0): from a zero start the shift and
   // the oval term can trade for each other when the shift is large (a 6 mm shift converged
   // to 0.5 mm once); the later rounds free the oval term from that circle solution.
   for (int round = 0; round < (o.ovalization ? 4 : 3); ++round) {
     ceres::Problem problem;
+    used.clear();
     for (Slice& s : slices) {
       if (s.a.empty()) continue;
       for (int k = 0; k < 2; ++k) {
@@ -138,6 +157,7 @@ StaggerResult EstimateStagger(const std::vector<Eigen::Vector3f>& pair_a,
         const std::size_t step = std::max<std::size_t>(1, set.size() / 3000);
         for (std::size_t i = 0; i < set.size(); i += step) {
           if (std::abs(residual(s, set[i], k == 1)) > limit) continue;
+          used.push_back({&s, &set[i], k == 1});
           problem.AddResidualBlock(
               new ceres::AutoDiffCostFunction<SliceResidual, 1, 3, 2, 2>(
                   new SliceResidual(set[i].x(), set[i].y(), k == 1, o.ovalization)),
@@ -166,7 +186,10 @@ StaggerResult EstimateStagger(const std::vector<Eigen::Vector3f>& pair_a,
   out.ok = summary.IsSolutionUsable();
   out.message = summary.BriefReport();
   out.shift = shift[0] * ex + shift[1] * ez;
-  out.rms_mm = std::sqrt(2. * summary.final_cost / std::max(1, summary.num_residuals));
+  double sum2 = 0.;
+  for (const Used& u : used) sum2 += std::pow(residual(*u.slice, *u.point, u.moved), 2);
+  out.rms_mm = std::sqrt(sum2 / static_cast<double>(std::max<std::size_t>(1, used.size())));
+  out.huber_cost_mm = std::sqrt(2. * summary.final_cost / std::max(1, summary.num_residuals));
   return out;
 }
 

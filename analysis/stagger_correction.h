@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "core/options.h"
+
 namespace tubescope {
 
 struct StaggerOptions {
@@ -27,6 +29,19 @@ struct StaggerOptions {
   // false = plain circles (paper 002). With ovalization 0.4 mm the circles bias the shift by
   // 0.35-0.5 mm even on exact points (docs/analysis.md).
   bool ovalization = true;
+
+  template <class Self, class Visit>
+  static void Fields(Self& s, Visit& v) {
+    v("from_height_mm", s.from_height_mm);
+    v("to_height_mm", s.to_height_mm);
+    v("slices", s.slices);
+    v("thickness_mm", s.thickness_mm);
+    v("huber_mm", s.huber_mm);
+    v("max_arc_angle_deg", s.max_arc_angle_deg);
+    v("min_points_per_pair", s.min_points_per_pair);
+    v("ovalization", s.ovalization);
+  }
+  void Check() const;
 };
 
 struct StaggerResult {
@@ -34,7 +49,8 @@ struct StaggerResult {
   std::string message;
   Eigen::Vector3d shift = Eigen::Vector3d::Zero();  // P_M, world; add to pair B's points
   int slices_used = 0;
-  double rms_mm = 0.;  // circle residual RMS after the correction
+  double rms_mm = 0.;         // RMS (mm) of the section residuals of the points in the last fit
+  double huber_cost_mm = 0.;  // sqrt(2 cost / residuals) of the robust (Huber) last fit
 };
 
 // `up` is the specimen's up direction (unit), `base` a point on the base plane; the

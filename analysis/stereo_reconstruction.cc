@@ -27,6 +27,17 @@ Eigen::Isometry3d WorldFromRectified(const CameraCalibration& left, const PairCa
 
 }  // namespace
 
+void StereoOptions::Check() const {
+  options::Expect(block_size >= 1 && block_size <= 11 && block_size % 2 == 1, "block_size",
+                  block_size, "an odd number from 1 to 11");
+  options::ExpectInRange("uniqueness_ratio", uniqueness_ratio, 0, 100);
+  options::ExpectNonNegative("speckle_window", speckle_window);
+  options::ExpectInRange("speckle_range", speckle_range, 0, 1000);
+  options::ExpectInRange("lr_max_diff", lr_max_diff, -1, 1000);
+  options::ExpectNonNegative("disparity_margin_px", disparity_margin_px);
+  options::ExpectNonNegative("crop_margin_px", crop_margin_px);
+}
+
 cv::Rect RoiRectifiedRect(const CameraCalibration& left, const PairCalibration& pair,
                           const Box& roi, int margin_px) {
   const Eigen::Isometry3d T_rect_world = WorldFromRectified(left, pair).inverse();

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "calibration/calibration.h"
+#include "core/options.h"
 #include "core/rig.h"
 
 namespace tubescope {
@@ -27,6 +28,20 @@ struct StereoOptions {
   double disparity_margin_px = 8.;  // added on both ends of the ROI's disparity range
   bool crop_to_roi = true;          // match only where the ROI box appears (faster)
   int crop_margin_px = 32;          // around the ROI box's rectified image
+
+  template <class Self, class Visit>
+  static void Fields(Self& s, Visit& v) {
+    v("block_size", s.block_size);
+    v("three_way", s.three_way);
+    v("uniqueness_ratio", s.uniqueness_ratio);
+    v("speckle_window", s.speckle_window);
+    v("speckle_range", s.speckle_range);
+    v("lr_max_diff", s.lr_max_diff);
+    v("disparity_margin_px", s.disparity_margin_px);
+    v("crop_to_roi", s.crop_to_roi);
+    v("crop_margin_px", s.crop_margin_px);
+  }
+  void Check() const;
 };
 
 struct PairCloud {

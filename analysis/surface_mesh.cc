@@ -60,6 +60,17 @@ class QuietStdout {
 
 }  // namespace
 
+void MeshOptions::Check() const {
+  options::ExpectNonNegative("voxel_mm", voxel_mm);
+  options::ExpectInRange("normal_neighbours", normal_neighbours, 3, 1000);
+  options::ExpectInRange("poisson_depth", poisson_depth, 2, 14);
+  options::ExpectPositive("samples_per_node", samples_per_node);
+  options::ExpectNonNegative("point_weight", point_weight);
+  options::ExpectNonNegative("trim_distance_mm", trim_distance_mm);
+  options::ExpectInRange("min_fragment_fraction", min_fragment_fraction, 0., 1.);
+  options::ExpectInRange("threads", threads, 1, 1024);
+}
+
 MeshResult BuildSurfaceMesh(const std::vector<Eigen::Vector3f>& points,
                             const Eigen::Vector3d& axis_point, const Eigen::Vector3d& axis_dir_in,
                             const MeshOptions& o) {

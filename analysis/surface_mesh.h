@@ -11,6 +11,8 @@
 #include <utility>
 #include <vector>
 
+#include "core/options.h"
+
 namespace tubescope {
 
 struct MeshOptions {
@@ -24,6 +26,19 @@ struct MeshOptions {
   // are removed (the floating fragments stereo streaks at the silhouettes leave); 0 = keep.
   double min_fragment_fraction = 0.02;
   int threads = 2;
+
+  template <class Self, class Visit>
+  static void Fields(Self& s, Visit& v) {
+    v("voxel_mm", s.voxel_mm);
+    v("normal_neighbours", s.normal_neighbours);
+    v("poisson_depth", s.poisson_depth);
+    v("samples_per_node", s.samples_per_node);
+    v("point_weight", s.point_weight);
+    v("trim_distance_mm", s.trim_distance_mm);
+    v("min_fragment_fraction", s.min_fragment_fraction);
+    v("threads", s.threads);
+  }
+  void Check() const;
 };
 
 struct TriangleMesh {

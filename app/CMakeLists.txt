@@ -14,7 +14,8 @@ add_executable(tubescope
   simulate_command.cc
   summary_format.cc)
 target_include_directories(tubescope PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(tubescope PRIVATE tubescope::reports tubescope::analysis
-                                        tubescope::acquisition tubescope::calibration
-                                        tubescope::core CLI11::CLI11)
+target_link_libraries(tubescope PRIVATE tubescope::reports tubescope::registration
+                                        tubescope::analysis tubescope::acquisition
+                                        tubescope::sim tubescope::calibration tubescope::core
+                                        CLI11::CLI11)
 tubescope_warnings(tubescope)

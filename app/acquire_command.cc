@@ -13,11 +13,12 @@
 #include "acquisition/live/camera_source.h"
 #include "acquisition/live/shot_recorder.h"
 #include "analysis/record_processing.h"
+#include "analysis/result_store.h"
 #include "app/commands.h"
 #include "core/error.h"
 #include "core/log.h"
 #include "core/rig.h"
-#include "core/store.h"
+#include "core/run_store.h"
 #include "core/test_record.h"
 #include "core/version.h"
 
@@ -245,23 +246,25 @@ void RegisterAcquire(CLI::App& app, Action& action) {
         const std::string dir = follow->empty() ? a->out : *follow;
         if (follow->empty()) PrepareRecordForAcquisition(a->out, a->rig);
         StopOnSignal stop;
-        // Processing runs on its own thread, one frame at a time, as shots land.
+        // Each shot is processed as it lands, inside the recorder's shot callback (so a slow
+        // frame delays the next shot; issue 16 moves processing to its own thread).
         auto process = [dir](int frame) {
           const TestRecord record = TestRecord::Open(dir);
-          auto store = Store::Open(record.database_path());
+          auto db = Database::Open(record.database_path());
+          RunStore runs(*db);
           ProcessOptions po;
           po.first_frame = frame;
           po.last_frame = frame;
           po.jobs = 1;
-          const auto run = store->BeginRun({"monitor", SoftwareVersion(), OptionsJson(po)});
-          const ProcessSummary ps = ProcessRecord(record, *store, run, po);
-          store->FinishRun(run, RunStatus::kFinished);
+          const auto run = runs.BeginRun({"monitor", SoftwareVersion(), OptionsJson(po)});
+          const ProcessSummary ps = ProcessRecord(record, *db, run, po);
+          runs.FinishRun(run, RunStatus::kFinished);
           if (!ps.failures.empty()) {
             std::printf("  frame %d: FAILED: %s\n", frame, ps.failures.front().second.c_str());
             return;
           }
           std::string line = fmt::format("  frame {}:", frame);
-          for (const Measurement& m : store->Measurements(frame)) {
+          for (const Measurement& m : ResultStore(*db).Measurements(frame)) {
             if (m.method == Method::kCorrected && m.estimator == Estimator::kMesh) {
               line += fmt::format("  D({:g}) = {:.2f} mm", m.height_mm, m.diameter_mm);
             }

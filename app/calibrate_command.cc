@@ -6,7 +6,8 @@
 #include "app/commands.h"
 #include "app/progress_bar.h"
 #include "calibration/record_calibration.h"
-#include "core/store.h"
+#include "core/options_json.h"
+#include "core/run_store.h"
 
 #include "core/version.h"
 
@@ -36,18 +37,20 @@ std::string CalibrationSummary(const CalibrationRun& run) {
 int RunCalibrate(const std::string& record_dir, const std::string& results_dir) {
   const TestRecord record = TestRecord::Open(record_dir, results_dir);
   record.PrepareResults();
-  auto store = Store::Open(record.database_path());
-  const auto run_id = store->BeginRun({"calibrate", SoftwareVersion(), "{}"});
+  const CalibrateOptions options;
+  options.Check();
+  auto db = Database::Open(record.database_path());
+  RunStore runs(*db);
+  const auto run_id = runs.BeginRun({"calibrate", SoftwareVersion(), options::ToJson(options)});
   try {
-    const CalibrateOptions options;
     const CalibrationRun run = CalibrateRecord(record, options, MakeProgressBar());
-    WriteCalibration(record, run, options, *store, run_id);
-    store->FinishRun(run_id, RunStatus::kFinished);
+    WriteCalibration(record, run, options, *db, run_id);
+    runs.FinishRun(run_id, RunStatus::kFinished);
     std::fputs(CalibrationSummary(run).c_str(), stdout);
     std::printf("wrote %s and %s\n", record.calibration_yaml_path().c_str(),
                 (record.results_dir() / "calibration" / "report.html").c_str());
   } catch (...) {
-    store->FinishRun(run_id, RunStatus::kFailed);
+    runs.FinishRun(run_id, RunStatus::kFailed);
     throw;
   }
   return 0;

@@ -8,8 +8,8 @@
 #include "analysis/record_processing.h"
 #include "app/commands.h"
 #include "app/progress_bar.h"
+#include "core/database.h"
 #include "core/error.h"
-#include "core/store.h"
 #include "core/test_record.h"
 #include "reports/display.h"
 #include "reports/html_report.h"
@@ -60,8 +60,8 @@ void RegisterDemo(CLI::App& app, Action& action) {
       std::printf("\n4/4 exporting and reporting\n");
       RunExport(record.string(), "", csv.string());
       if (HaveDisplay()) {
-        auto store = Store::Open(rec.database_path());
-        const ReportResult rr = WriteReport(rec, *store, {}, MakeProgressBar());
+        auto db = Database::Open(rec.database_path());
+        const ReportResult rr = WriteReport(rec, *db, {}, MakeProgressBar());
         std::printf("wrote %s (%d images)\n", rr.html.c_str(), rr.images);
       } else {
         std::printf("report skipped: no X display (run `xvfb-run -a tubescope report %s`)\n",

@@ -7,7 +7,7 @@
 #include "app/commands.h"
 #include "app/progress_bar.h"
 #include "core/error.h"
-#include "core/store.h"
+#include "core/run_store.h"
 #include "core/test_record.h"
 #include "reports/csv_export.h"
 #include "reports/frame_meshes.h"
@@ -44,19 +44,19 @@ void RegisterExport(CLI::App& app, Action& action) {
 int RunExport(const std::string& record_dir, const std::string& results_dir, const std::string& csv,
               const std::string& vtp_dir) {
   const TestRecord record = TestRecord::Open(record_dir, results_dir);
-  const StoreStatus status = Store::Inspect(record.database_path());
+  const DatabaseStatus status = Database::Inspect(record.database_path());
   if (!status.exists) {
     throw Error(record.database_path().string() + ": no database; run `tubescope process " +
                 record_dir + "` first");
   }
-  auto store = Store::Open(record.database_path());
+  auto db = Database::Open(record.database_path());
   if (!csv.empty()) {
-    const int rows = WriteExportCsv(record, *store, csv);
+    const int rows = WriteExportCsv(record, *db, csv);
     std::printf("wrote %s: %d rows (%d frames done)\n", csv.c_str(), rows,
-                store->CountFrames().done);
+                RunStore(*db).CountFrames().done);
   }
   if (!vtp_dir.empty()) {
-    const FrameMeshes meshes(record, *store);
+    const FrameMeshes meshes(record, *db);
     if (meshes.empty()) throw Error(record_dir + ": no processed frame has a mesh to export");
     const auto progress = MakeProgressBar();
     const std::size_t n = meshes.frames().size();

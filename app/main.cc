@@ -1,5 +1,6 @@
 // The `tubescope` command: parses arguments, dispatches to a subcommand, maps failures to
-// exit codes (0 ok, 1 runtime failure, 2 usage error) and prints errors on one line.
+// exit codes (0 ok, 1 runtime failure, 2 usage error: arguments or option values) and prints
+// errors on one line.
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
@@ -9,6 +10,7 @@
 #include "app/commands.h"
 #include "core/error.h"
 #include "core/log.h"
+#include "core/options.h"
 #include "core/version.h"
 
 namespace {
@@ -63,6 +65,9 @@ int main(int argc, char** argv) {
   }
   try {
     return action();
+  } catch (const OptionError& e) {  // a bad option value, found before anything was touched
+    std::fprintf(stderr, "tubescope: usage error: %s\n", OneLine(e.what()).c_str());
+    return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "tubescope: error: %s\n", OneLine(e.what()).c_str());
     return 1;

@@ -7,10 +7,11 @@
 
 #include "analysis/metrics.h"
 #include "analysis/record_processing.h"
+#include "analysis/result_store.h"
 #include "app/commands.h"
 #include "app/progress_bar.h"
 #include "core/error.h"
-#include "core/store.h"
+#include "core/run_store.h"
 #include "core/version.h"
 #include "reports/csv_export.h"
 
@@ -70,12 +71,12 @@ std::string ProcessReport(const ProcessSummary& s) {
   return out;
 }
 
-std::string MetricsReport(const TestRecord& record, const Store& store) {
+std::string MetricsReport(const TestRecord& record, Database& db) {
   const auto laser = record.LaserReadings();
   if (!laser) return "no reference/laser.csv: no metrics against the laser\n";
   std::vector<FrameTime> times;
-  for (const FrameRow& f : store.Frames()) times.push_back({f.frame, f.timestamp_s});
-  const auto measurements = store.Measurements();
+  for (const FrameRow& f : RunStore(db).Frames()) times.push_back({f.frame, f.timestamp_s});
+  const auto measurements = ResultStore(db).Measurements();
   std::string out = "diameters against reference/laser.csv (M = largest |error|):\n";
   out += FormatMetricsTable(CompareWithReference(measurements, times, *laser));
   out += FormatMetricsTable(PoolMetrics(measurements, times, *laser))
@@ -87,19 +88,21 @@ int RunProcess(const std::string& record_dir, const std::string& results_dir,
                const ProcessOptions& options) {
   const TestRecord record = TestRecord::Open(record_dir, results_dir);
   record.PrepareResults();
-  auto store = Store::Open(record.database_path());
-  const auto run_id = store->BeginRun({"process", SoftwareVersion(), OptionsJson(options)});
+  options.Check(record.rig());  // before anything is read or written
+  auto db = Database::Open(record.database_path());
+  RunStore runs(*db);
+  const auto run_id = runs.BeginRun({"process", SoftwareVersion(), OptionsJson(options)});
   ProcessSummary summary;
   try {
-    summary = ProcessRecord(record, *store, run_id, options, MakeProgressBar());
-    store->FinishRun(run_id, RunStatus::kFinished);
+    summary = ProcessRecord(record, *db, run_id, options, MakeProgressBar());
+    runs.FinishRun(run_id, RunStatus::kFinished);
   } catch (...) {
-    store->FinishRun(run_id, RunStatus::kFailed);
+    runs.FinishRun(run_id, RunStatus::kFailed);
     throw;
   }
   std::fputs(ProcessReport(summary).c_str(), stdout);
-  std::fputs(MetricsReport(record, *store).c_str(), stdout);
-  const FrameCounts c = store->CountFrames();
+  std::fputs(MetricsReport(record, *db).c_str(), stdout);
+  const FrameCounts c = runs.CountFrames();
   std::printf("record: %d frames done, %d failed, %d pending; database %s\n", c.done, c.failed,
               c.pending, record.database_path().c_str());
   return summary.failures.empty() ? 0 : 3;

@@ -104,16 +104,7 @@ void RegisterRegister(CLI::App& app, Action& action) {
       if (!a->roi.empty()) {
         const auto b = ParseNumberList(a->roi, 6, "--roi");
         const Eigen::Vector3f lo(b[0], b[1], b[2]), hi(b[3], b[4], b[5]);
-        Cloud kept;
-        Colours kept_rgb;
-        for (std::size_t i = 0; i < scan.size(); ++i) {
-          if ((scan[i].array() < lo.array()).any() || (scan[i].array() > hi.array()).any())
-            continue;
-          kept.push_back(scan[i]);
-          if (!scan_rgb.empty()) kept_rgb.push_back(scan_rgb[i]);
-        }
-        scan = std::move(kept);
-        scan_rgb = std::move(kept_rgb);
+        scan = CropBox(scan, lo, hi, &scan_rgb);
         std::printf("ROI: %zu points inside\n", scan.size());
       }
       fs::create_directories(a->out);
@@ -127,7 +118,7 @@ void RegisterRegister(CLI::App& app, Action& action) {
                     "# TubeScope register --solid: {} points against {}\nrmse_mm {:.4f}\nmax_mm "
                     "{:.4f}\nmean_mm {:.4f}\n# T_solid_scan\n",
                     ev.points, ToString(solid), ev.rmse_mm, ev.max_mm, ev.mean_mm)
-             << ev.T_solid_model.format(Eigen::IOFormat(10)) << "\n";
+             << ev.T_solid_model.matrix().format(Eigen::IOFormat(10)) << "\n";
         WriteTextAtomically(out / "solid.txt", text.str());
         std::printf("solid %s: RMSE %.3f mm, max %.3f mm over %zu points\n",
                     ToString(solid).c_str(), ev.rmse_mm, ev.max_mm, ev.points);
@@ -154,10 +145,10 @@ void RegisterRegister(CLI::App& app, Action& action) {
         design = SampleDesign(pcf, {a->spacing});
       }
       const Cloud d(design.points.begin(), design.points.end());
-      Eigen::Matrix4d init = Eigen::Matrix4d::Identity();
+      Eigen::Isometry3d init = Eigen::Isometry3d::Identity();
       if (!a->init.empty()) {
         const auto v = ParseNumberList(a->init, 6, "--init");
-        init = PoseMatrix(v[0], v[1], v[2], v[3], v[4], v[5]);
+        init = PoseFromXyzAngles(v[0], v[1], v[2], v[3], v[4], v[5]);
       }
       IcpOptions o;
       o.flavour = ParseIcpFlavour(a->icp);
@@ -175,7 +166,7 @@ void RegisterRegister(CLI::App& app, Action& action) {
       std::printf("scan: %zu points loaded, %zu used; design: %zu points\n", loaded, scan.size(),
                   d.size());
       const IcpResult r = AlignIcp(scan, d, init, o, &scan_rgb, &design_rgb);
-      const Eigen::Matrix4d T_scan_design = r.T_design_scan.inverse();
+      const Eigen::Isometry3d T_scan_design = r.T_design_scan.inverse();
       const Cloud aligned_design = Transformed(d, T_scan_design);
       const RegionEvaluation ev =
           EvaluateRegions(Transformed(scan, r.T_design_scan), d, a->divisions);
@@ -187,8 +178,8 @@ void RegisterRegister(CLI::App& app, Action& action) {
         << (r.converged ? "yes" : "no")
         << fmt::format(", {} iterations, RMSE {:.4f} mm\n", r.iterations, r.rmse_mm)
         << "# T_design_scan (maps scan points onto the design)\n"
-        << r.T_design_scan.format(Eigen::IOFormat(10)) << "\n# T_scan_design\n"
-        << T_scan_design.format(Eigen::IOFormat(10)) << "\n";
+        << r.T_design_scan.matrix().format(Eigen::IOFormat(10)) << "\n# T_scan_design\n"
+        << T_scan_design.matrix().format(Eigen::IOFormat(10)) << "\n";
       WriteTextAtomically(out / "transform.txt", t.str());
       WriteTextAtomically(out / "regions.csv", RegionsCsv(ev));
       std::printf(

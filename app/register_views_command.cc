@@ -153,8 +153,9 @@ void RegisterRegisterViews(CLI::App& app, Action& action) {
                                                                     {140, 80, 200},
                                                                     {120, 120, 120}}};
       for (std::size_t v = 0; v < views.size(); ++v) {
-        poses << "# " << views[v].name << "\n" << r.poses[v].format(Eigen::IOFormat(10)) << "\n";
-        const Cloud moved = Transformed(files[v].points, r.poses[v]);
+        poses << "# " << views[v].name << "\n"
+              << r.T_model_view[v].matrix().format(Eigen::IOFormat(10)) << "\n";
+        const Cloud moved = Transformed(files[v].points, r.T_model_view[v]);
         model.points.insert(model.points.end(), moved.begin(), moved.end());
         model.colours.insert(model.colours.end(), files[v].colours.begin(), files[v].colours.end());
         const auto& c = palette[v % palette.size()];

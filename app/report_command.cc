@@ -5,8 +5,8 @@
 
 #include "app/commands.h"
 #include "app/progress_bar.h"
+#include "core/database.h"
 #include "core/error.h"
-#include "core/store.h"
 #include "core/test_record.h"
 #include "reports/html_report.h"
 #include "reports/radial_map.h"
@@ -18,12 +18,12 @@ namespace {
 const std::map<std::string, DeviationReference> kReferences = {
     {"first-frame", DeviationReference::kFirstFrame}, {"nominal", DeviationReference::kNominal}};
 
-std::unique_ptr<Store> OpenProcessedStore(const TestRecord& record, const std::string& dir) {
-  if (!Store::Inspect(record.database_path()).exists) {
+std::unique_ptr<Database> OpenProcessedStore(const TestRecord& record, const std::string& dir) {
+  if (!Database::Inspect(record.database_path()).exists) {
     throw Error(record.database_path().string() + ": no database; run `tubescope process " + dir +
                 "` first");
   }
-  return Store::Open(record.database_path());
+  return Database::Open(record.database_path());
 }
 
 }  // namespace

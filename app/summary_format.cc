@@ -70,7 +70,7 @@ std::string FormatSummary(const Rig& rig, const RecordSummary& s) {
   line(s.laser_readings ? fmt::format("Laser      {} readings", *s.laser_readings)
                         : std::string("Laser      no reference/laser.csv"));
   line(std::string("Results    calibration.yaml ") + (s.calibration_yaml ? "present" : "absent"));
-  const StoreStatus& db = s.database;
+  const DatabaseStatus& db = s.database;
   if (!db.exists) {
     line("Database   none yet (results/tubescope.db is created by the first run)");
   } else {

@@ -2,6 +2,7 @@ tubescope_library(calibration
   SOURCES
     board_detection.cc
     calibration.cc
+    calibration_store.cc
     calibration_report.cc
     geometric_calibration.cc
     record_calibration.cc

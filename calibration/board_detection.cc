@@ -144,6 +144,12 @@ Detection DetectPattern(const cv::Mat& gray, const Board& board, const Detection
 
 }  // namespace
 
+void DetectionOptions::Check() const {
+  options::ExpectInRange("subpix_half_window", subpix_half_window, 1, 50);
+  options::ExpectNonNegative("border_margin_px", border_margin_px);
+  options::ExpectPositive("max_edge_width_px", max_edge_width_px);
+}
+
 Detection DetectBoard(const cv::Mat& gray_in, const Board& board, const DetectionOptions& o) {
   cv::Mat gray = gray_in;
   if (gray.channels() != 1) cv::cvtColor(gray_in, gray, cv::COLOR_BGR2GRAY);

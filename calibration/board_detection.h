@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "core/options.h"
 #include "core/rig.h"
 
 namespace tubescope {
@@ -18,8 +19,17 @@ struct DetectionOptions {
   // uses 11 (23x23), which pulls corners on steep views of small boards.
   int subpix_half_window = 5;
   int border_margin_px = 4;  // points closer to the image border: "partly outside"
-  double max_edge_width_px =
-      6.;  // chessboard sharpness (estimateChessboardSharpness) above: blurred
+  // Chessboard sharpness (estimateChessboardSharpness): an average edge wider than this (px)
+  // is a blurred view.
+  double max_edge_width_px = 6.;
+
+  template <class Self, class Visit>
+  static void Fields(Self& s, Visit& v) {
+    v("subpix_half_window", s.subpix_half_window);
+    v("border_margin_px", s.border_margin_px);
+    v("max_edge_width_px", s.max_edge_width_px);
+  }
+  void Check() const;
 };
 
 struct Detection {

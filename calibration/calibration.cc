@@ -3,7 +3,10 @@
 #include <opencv2/core.hpp>
 #include <opencv2/core/eigen.hpp>
 
+#include <cmath>
+
 #include "core/error.h"
+#include "core/pose.h"
 
 namespace tubescope {
 
@@ -28,6 +31,32 @@ const PairCalibration* Calibration::Pair(const std::string& id) const {
   return nullptr;
 }
 
+cv::Mat RotationCv(const Eigen::Isometry3d& T) {
+  cv::Mat R;
+  cv::eigen2cv(Eigen::Matrix3d(T.linear()), R);
+  return R;
+}
+
+cv::Mat TranslationCv(const Eigen::Isometry3d& T) {
+  cv::Mat t;
+  cv::eigen2cv(Eigen::Vector3d(T.translation()), t);
+  return t;
+}
+
+Eigen::Isometry3d IsometryFromCv(const cv::Mat& R, const cv::Mat& t) {
+  Eigen::Matrix3d r;
+  Eigen::Vector3d v;
+  cv::Mat R64, t64;
+  R.convertTo(R64, CV_64F);
+  t.convertTo(t64, CV_64F);
+  cv::cv2eigen(R64, r);
+  cv::cv2eigen(t64.reshape(1, 3), v);
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = r;
+  T.translation() = v;
+  return T;
+}
+
 void Calibration::Save(const std::filesystem::path& file) const {
   cv::FileStorage fs(file.string(), cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML);
   if (!fs.isOpened()) throw Error(file.string() + ": cannot write calibration");
@@ -48,14 +77,17 @@ void Calibration::Save(const std::filesystem::path& file) const {
      << "[";
   for (const PairCalibration& p : pairs) {
     fs << "{"
-       << "id" << p.id << "left" << p.left << "right" << p.right << "R" << p.R << "T" << p.T
-       << "rms_px" << p.rms_px << "baseline_mm" << p.baseline_mm << "R1" << p.R1 << "R2" << p.R2
-       << "P1" << p.P1 << "P2" << p.P2 << "Q" << p.Q << "}";
+       << "id" << p.id << "left" << p.left << "right" << p.right << "R"
+       << RotationCv(p.T_right_left) << "T" << TranslationCv(p.T_right_left) << "rms_px" << p.rms_px
+       << "baseline_mm" << p.baseline_mm << "R1" << p.R1 << "R2" << p.R2 << "P1" << p.P1 << "P2"
+       << p.P2 << "Q" << p.Q << "}";
   }
   fs << "]";
 }
 
 namespace {
+
+// A numeric single-channel matrix of this shape with finite values, as CV_64F.
 cv::Mat ReadMat(const cv::FileNode& n, const std::filesystem::path& file, const std::string& key,
                 int rows, int cols) {
   cv::Mat m;
@@ -65,14 +97,87 @@ cv::Mat ReadMat(const cv::FileNode& n, const std::filesystem::path& file, const 
   } catch (const cv::Exception&) {
     throw InputError(file, key, "expected an OpenCV matrix");
   }
+  const std::string shape = std::to_string(rows) + "x" + std::to_string(cols);
+  if (m.empty() || m.channels() != 1) {
+    throw InputError(file, key, "expected a " + shape + " matrix of numbers");
+  }
   if (m.rows != rows || m.cols != cols) {
     throw InputError(file, key,
-                     "expected a " + std::to_string(rows) + "x" + std::to_string(cols) + " matrix");
+                     "expected a " + shape + " matrix, found " + std::to_string(m.rows) + "x" +
+                         std::to_string(m.cols));
   }
   m.convertTo(m, CV_64F);
+  if (!cv::checkRange(m)) throw InputError(file, key, "expected finite numbers (found NaN or inf)");
   return m;
 }
+
+double ReadNumber(const cv::FileNode& n, const std::filesystem::path& file,
+                  const std::string& key) {
+  if (n.empty()) return 0.;  // optional statistics
+  if (!n.isReal() && !n.isInt()) throw InputError(file, key, "expected a number");
+  const double v = static_cast<double>(n);
+  if (!std::isfinite(v)) throw InputError(file, key, "expected a finite number");
+  return v;
+}
+
+void CheckMat(const cv::Mat& m, const std::filesystem::path& file, const std::string& key, int rows,
+              int cols) {
+  if (m.rows != rows || m.cols != cols || m.type() != CV_64F) {
+    throw InputError(
+        file, key,
+        "expected a " + std::to_string(rows) + "x" + std::to_string(cols) + " CV_64F matrix");
+  }
+  if (!cv::checkRange(m)) throw InputError(file, key, "expected finite numbers (found NaN or inf)");
+}
+
+void CheckRigid(const Eigen::Isometry3d& T, const std::filesystem::path& file,
+                const std::string& key) {
+  if (!IsRigid(T.matrix(), 1e-6)) {
+    throw InputError(file, key, "expected a rigid motion (orthonormal rotation, det +1)");
+  }
+}
+
 }  // namespace
+
+void Calibration::Validate(const std::filesystem::path& file) const {
+  for (std::size_t i = 0; i < cameras.size(); ++i) {
+    const CameraCalibration& c = cameras[i];
+    const std::string key = "cameras[" + std::to_string(i) + "]";
+    if (c.id.empty()) throw InputError(file, key + ".id", "missing");
+    if (c.image_size.width < 1 || c.image_size.height < 1 || c.image_size.width > kMaxImageSide ||
+        c.image_size.height > kMaxImageSide) {
+      throw InputError(file, key + ".image_size",
+                       "expected [width, height] from 1 to " + std::to_string(kMaxImageSide) +
+                           " px, found [" + std::to_string(c.image_size.width) + ", " +
+                           std::to_string(c.image_size.height) + "]");
+    }
+    CheckMat(c.K, file, key + ".K", 3, 3);
+    if (!(c.K.at<double>(0, 0) > 0.) || !(c.K.at<double>(1, 1) > 0.)) {
+      throw InputError(file, key + ".K", "expected positive focal lengths fx, fy");
+    }
+    CheckMat(c.dist, file, key + ".dist", 1, 5);
+    CheckRigid(c.T_world_cam, file, key + ".T_world_cam");
+  }
+  for (std::size_t i = 0; i < pairs.size(); ++i) {
+    const PairCalibration& p = pairs[i];
+    const std::string key = "pairs[" + std::to_string(i) + "]";
+    for (const std::string* cam : {&p.left, &p.right}) {
+      if (!Camera(*cam)) {
+        throw InputError(file, key + (cam == &p.left ? ".left" : ".right"),
+                         "pair " + p.id + " names camera '" + *cam +
+                             "', which is not among the calibration's cameras");
+      }
+    }
+    CheckRigid(p.T_right_left, file, key + ".R");
+    if (!p.R1.empty()) {
+      CheckMat(p.R1, file, key + ".R1", 3, 3);
+      CheckMat(p.R2, file, key + ".R2", 3, 3);
+      CheckMat(p.P1, file, key + ".P1", 3, 4);
+      CheckMat(p.P2, file, key + ".P2", 3, 4);
+      CheckMat(p.Q, file, key + ".Q", 4, 4);
+    }
+  }
+}
 
 Calibration Calibration::Load(const std::filesystem::path& file) {
   cv::FileStorage fs;
@@ -94,16 +199,20 @@ Calibration Calibration::Load(const std::filesystem::path& file) {
     cam.id = static_cast<std::string>(n["id"]);
     if (cam.id.empty()) throw InputError(file, key + ".id", "missing");
     const cv::FileNode size = n["image_size"];
-    if (!size.isSeq() || size.size() != 2) {
-      throw InputError(file, key + ".image_size", "expected [width, height]");
+    if (!size.isSeq() || size.size() != 2 || !size[0].isInt() || !size[1].isInt()) {
+      throw InputError(file, key + ".image_size", "expected [width, height] (integers)");
     }
     cam.image_size = cv::Size(static_cast<int>(size[0]), static_cast<int>(size[1]));
     cam.K = ReadMat(n["K"], file, key + ".K", 3, 3);
     cam.dist = ReadMat(n["dist"], file, key + ".dist", 1, 5);
-    cam.rms_px = static_cast<double>(n["rms_px"]);
+    cam.rms_px = ReadNumber(n["rms_px"], file, key + ".rms_px");
     const cv::Mat T = ReadMat(n["T_world_cam"], file, key + ".T_world_cam", 4, 4);
     Eigen::Matrix4d m;
     cv::cv2eigen(T, m);
+    if (!IsRigid(m, 1e-6)) {
+      throw InputError(file, key + ".T_world_cam",
+                       "expected a rigid motion (orthonormal rotation, det +1, last row 0 0 0 1)");
+    }
     cam.T_world_cam.matrix() = m;
     c.cameras.push_back(cam);
   }
@@ -119,10 +228,10 @@ Calibration Calibration::Load(const std::filesystem::path& file) {
     if (p.id.empty() || p.left.empty() || p.right.empty()) {
       throw InputError(file, key, "expected id, left and right");
     }
-    p.R = ReadMat(n["R"], file, key + ".R", 3, 3);
-    p.T = ReadMat(n["T"], file, key + ".T", 3, 1);
-    p.rms_px = static_cast<double>(n["rms_px"]);
-    p.baseline_mm = static_cast<double>(n["baseline_mm"]);
+    p.T_right_left = IsometryFromCv(ReadMat(n["R"], file, key + ".R", 3, 3),
+                                    ReadMat(n["T"], file, key + ".T", 3, 1));
+    p.rms_px = ReadNumber(n["rms_px"], file, key + ".rms_px");
+    p.baseline_mm = ReadNumber(n["baseline_mm"], file, key + ".baseline_mm");
     if (!n["R1"].empty()) {
       p.R1 = ReadMat(n["R1"], file, key + ".R1", 3, 3);
       p.R2 = ReadMat(n["R2"], file, key + ".R2", 3, 3);
@@ -132,6 +241,7 @@ Calibration Calibration::Load(const std::filesystem::path& file) {
     }
     c.pairs.push_back(p);
   }
+  c.Validate(file);
   return c;
 }
 

@@ -12,6 +12,11 @@
 
 namespace tubescope {
 
+// Largest image side accepted (px): larger values in a file are an error, not an allocation.
+inline constexpr int kMaxImageSide = 65536;
+
+// Shapes and types below are checked by Load (and Validate): a file that does not match is
+// an InputError naming the file and key.
 struct CameraCalibration {
   std::string id;
   cv::Size image_size;
@@ -23,12 +28,21 @@ struct CameraCalibration {
 
 struct PairCalibration {
   std::string id, left, right;
-  cv::Mat R, T;  // X_right = R X_left + T (mm)
+  // p_right = T_right_left * p_left (mm); calibration.yaml keeps it as the spec's R (3x3) and
+  // T (3x1), OpenCV's X_right = R X_left + T.
+  Eigen::Isometry3d T_right_left = Eigen::Isometry3d::Identity();
   double rms_px = 0.;
   double baseline_mm = 0.;
-  // Rectification (cv::stereoRectify, CALIB_ZERO_DISPARITY): R1, R2 3x3; P1, P2 3x4; Q 4x4.
+  // Rectification (cv::stereoRectify, CALIB_ZERO_DISPARITY): R1, R2 3x3; P1, P2 3x4; Q 4x4,
+  // all CV_64F (empty when the file has none).
   cv::Mat R1, R2, P1, P2, Q;
 };
+
+// OpenCV's rotation matrix (3x3) and translation vector (3x1), CV_64F, of a rigid motion, for
+// the OpenCV calls that need them, and back.
+cv::Mat RotationCv(const Eigen::Isometry3d& T);
+cv::Mat TranslationCv(const Eigen::Isometry3d& T);
+Eigen::Isometry3d IsometryFromCv(const cv::Mat& R, const cv::Mat& t);
 
 struct Calibration {
   std::vector<CameraCalibration> cameras;
@@ -39,8 +53,11 @@ struct Calibration {
   const PairCalibration* Pair(const std::string& id) const;
 
   void Save(const std::filesystem::path& file) const;
-  // Throws InputError naming the file and key when something is missing or malformed.
+  // Throws InputError naming the file and key when something is missing or malformed: matrix
+  // shapes and types, finite values, rigid poses, image sizes, pairs naming known cameras.
   static Calibration Load(const std::filesystem::path& file);
+  // The same checks on a calibration in memory (`file` names it in the messages).
+  void Validate(const std::filesystem::path& file) const;
 };
 
 }  // namespace tubescope

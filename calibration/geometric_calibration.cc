@@ -9,6 +9,7 @@
 #include <set>
 
 #include "calibration/board_detection.h"
+#include "calibration/calibration.h"
 #include "core/error.h"
 
 namespace tubescope {
@@ -64,6 +65,17 @@ double CornerCoverage(const std::vector<ViewPoints>& views, cv::Size size, int c
     }
   }
   return static_cast<double>(cells.size()) / (cols * rows);
+}
+
+void IntrinsicsOptions::Check() const {
+  options::ExpectNonNegative("flags", flags);
+  options::Expect(outlier_factor >= 1. && std::isfinite(outlier_factor), "outlier_factor",
+                  outlier_factor, "a number >= 1");
+  options::ExpectNonNegative("outlier_floor_px", outlier_floor_px);
+  options::ExpectInRange("max_rounds", max_rounds, 1, 100);
+  options::ExpectInRange("min_views", min_views, 3, 10000);
+  options::ExpectInRange("coverage_cols", coverage_cols, 1, 1000);
+  options::ExpectInRange("coverage_rows", coverage_rows, 1, 1000);
 }
 
 IntrinsicsResult CalibrateIntrinsics(const std::vector<ViewPoints>& views, cv::Size size,
@@ -124,10 +136,9 @@ StereoResult CalibrateStereo(const std::vector<ViewPoints>& left,
       MatchPartnerOrder(l.back(), &rt.back());
     }
     cv::Mat k1 = K1.clone(), d1 = D1.clone(), k2 = K2.clone(), d2 = D2.clone(), E, F, per_view;
-    r.R = cv::Mat();
-    r.T = cv::Mat();
+    cv::Mat R, T;
     r.rms_px = cv::stereoCalibrate(
-        obj, l, rt, k1, d1, k2, d2, size, r.R, r.T, E, F, per_view,
+        obj, l, rt, k1, d1, k2, d2, size, R, T, E, F, per_view,
         o.stereo_refines_intrinsics ? cv::CALIB_USE_INTRINSIC_GUESS : cv::CALIB_FIX_INTRINSIC,
         cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, 1e-9));
     std::vector<double> errors;
@@ -136,6 +147,7 @@ StereoResult CalibrateStereo(const std::vector<ViewPoints>& left,
       const double a = per_view.at<double>(k, 0), b = per_view.at<double>(k, 1);
       errors.push_back(std::sqrt(0.5 * (a * a + b * b)));
     }
+    r.T_right_left = IsometryFromCv(R, T);
     r.kept = active;
     r.kept_error_px = errors;
     r.K1 = k1;
@@ -144,9 +156,10 @@ StereoResult CalibrateStereo(const std::vector<ViewPoints>& left,
     r.D2 = d2;
     if (!DropOutliers(errors, round, o, &active, &r.dropped)) break;
   }
-  r.baseline_mm = cv::norm(r.T);
+  r.baseline_mm = r.T_right_left.translation().norm();
   const cv::Mat &K1r = r.K1, &D1r = r.D1, &K2r = r.K2, &D2r = r.D2;
-  cv::stereoRectify(K1r, D1r, K2r, D2r, size, r.R, r.T, r.R1, r.R2, r.P1, r.P2, r.Q,
+  cv::stereoRectify(K1r, D1r, K2r, D2r, size, RotationCv(r.T_right_left),
+                    TranslationCv(r.T_right_left), r.R1, r.R2, r.P1, r.P2, r.Q,
                     cv::CALIB_ZERO_DISPARITY, 0.);
   // Epipolar error: rectified corresponding corners should share their row.
   double sum2 = 0.;
@@ -168,20 +181,6 @@ StereoResult CalibrateStereo(const std::vector<ViewPoints>& left,
   return r;
 }
 
-Eigen::Isometry3d FromRt(const cv::Mat& R, const cv::Mat& t) {
-  Eigen::Matrix3d r;
-  Eigen::Vector3d v;
-  cv::Mat R64, t64;
-  R.convertTo(R64, CV_64F);
-  t.convertTo(t64, CV_64F);
-  cv::cv2eigen(R64, r);
-  cv::cv2eigen(t64.reshape(1, 3), v);
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = r;
-  T.translation() = v;
-  return T;
-}
-
 BoardPose PoseFromBoard(const ViewPoints& view, const cv::Mat& K, const cv::Mat& D) {
   cv::Mat rvec, tvec;
   cv::solvePnP(view.object, view.image, K, D, rvec, tvec, false, cv::SOLVEPNP_ITERATIVE);
@@ -196,20 +195,20 @@ BoardPose PoseFromBoard(const ViewPoints& view, const cv::Mat& K, const cv::Mat&
   cv::Mat R;
   cv::Rodrigues(rvec, R);
   BoardPose p;
-  p.T_world_cam = FromRt(R, tvec).inverse();  // T_cam_board -> T_board_cam
+  p.T_world_cam = IsometryFromCv(R, tvec).inverse();  // T_cam_board -> T_board_cam
   p.rms_px = std::sqrt(sum2 / std::max<std::size_t>(1, proj.size()));
   return p;
 }
 
 PairWorld PairWorldFromBoard(const ViewPoints& left, const ViewPoints& right, const cv::Mat& K1,
                              const cv::Mat& D1, const cv::Mat& K2, const cv::Mat& D2,
-                             const cv::Mat& R, const cv::Mat& T) {
+                             const Eigen::Isometry3d& T_right_left) {
   std::vector<cv::Point2f> nl, nr;
   cv::undistortPoints(left.image, nl, K1, D1);
   cv::undistortPoints(right.image, nr, K2, D2);
   cv::Mat P1 = cv::Mat::eye(3, 4, CV_64F), P2(3, 4, CV_64F);
-  R.copyTo(P2.colRange(0, 3));
-  T.reshape(1, 3).copyTo(P2.col(3));
+  RotationCv(T_right_left).copyTo(P2.colRange(0, 3));
+  TranslationCv(T_right_left).copyTo(P2.col(3));
   cv::Mat X;
   cv::triangulatePoints(P1, P2, nl, nr, X);
   X.convertTo(X, CV_64F);
@@ -230,13 +229,6 @@ PairWorld PairWorldFromBoard(const ViewPoints& left, const ViewPoints& right, co
   }
   out.residual_rms_mm = std::sqrt(sum2 / std::max(n, 1));
   return out;
-}
-
-void PoseDifference(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double* mm,
-                    double* deg) {
-  *mm = (a.translation() - b.translation()).norm();
-  const Eigen::AngleAxisd aa(a.linear().transpose() * b.linear());
-  *deg = std::abs(aa.angle()) * 180. / M_PI;
 }
 
 }  // namespace tubescope

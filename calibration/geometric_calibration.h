@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "core/options.h"
+
 namespace tubescope {
 
 struct ViewPoints {
@@ -28,6 +30,19 @@ struct IntrinsicsOptions {
   // Stereo: refine both cameras' intrinsics jointly with the pair's geometry (each board pose
   // is then seen by two cameras at once); false keeps the per-camera intrinsics fixed.
   bool stereo_refines_intrinsics = true;
+
+  template <class Self, class Visit>
+  static void Fields(Self& s, Visit& v) {
+    v("flags", s.flags);
+    v("outlier_factor", s.outlier_factor);
+    v("outlier_floor_px", s.outlier_floor_px);
+    v("max_rounds", s.max_rounds);
+    v("min_views", s.min_views);
+    v("coverage_cols", s.coverage_cols);
+    v("coverage_rows", s.coverage_rows);
+    v("stereo_refines_intrinsics", s.stereo_refines_intrinsics);
+  }
+  void Check() const;
 };
 
 struct IntrinsicsResult {
@@ -49,7 +64,7 @@ double CornerCoverage(const std::vector<ViewPoints>& views, cv::Size image_size,
 
 struct StereoResult {
   cv::Mat K1, D1, K2, D2;  // intrinsics after the stereo step (refined or as given)
-  cv::Mat R, T;            // X_right = R X_left + T
+  Eigen::Isometry3d T_right_left = Eigen::Isometry3d::Identity();  // p_right = T * p_left
   double rms_px = 0.;
   double baseline_mm = 0.;
   std::vector<int> kept;
@@ -80,11 +95,6 @@ struct PairWorld {
 // transform from the left camera frame to the board (world) frame.
 PairWorld PairWorldFromBoard(const ViewPoints& left, const ViewPoints& right, const cv::Mat& K1,
                              const cv::Mat& D1, const cv::Mat& K2, const cv::Mat& D2,
-                             const cv::Mat& R, const cv::Mat& T);
-
-Eigen::Isometry3d FromRt(const cv::Mat& R, const cv::Mat& t);
-// Translation (mm) and rotation (degrees) between two poses.
-void PoseDifference(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double* mm,
-                    double* deg);
+                             const Eigen::Isometry3d& T_right_left);
 
 }  // namespace tubescope

@@ -12,8 +12,11 @@
 #include <nlohmann/json.hpp>
 
 #include "calibration/calibration_report.h"
+#include "core/checksum.h"
 #include "core/error.h"
 #include "core/log.h"
+#include "core/options_json.h"
+#include "core/pose.h"
 
 namespace fs = std::filesystem;
 
@@ -78,6 +81,33 @@ std::string Rel(const TestRecord& r, const fs::path& p) {
 }
 
 }  // namespace
+
+void QualityThresholds::Check() const {
+  auto pair = [](const char* good_name, double good, const char* marginal_name, double marginal) {
+    options::ExpectPositive(good_name, good);
+    options::ExpectPositive(marginal_name, marginal);
+    options::Expect(marginal >= good, marginal_name, marginal,
+                    fmt::format("a number >= {} ({})", good, good_name));
+  };
+  pair("camera_rms_good_px", camera_rms_good_px, "camera_rms_marginal_px", camera_rms_marginal_px);
+  pair("stereo_rms_good_px", stereo_rms_good_px, "stereo_rms_marginal_px", stereo_rms_marginal_px);
+  pair("epipolar_good_px", epipolar_good_px, "epipolar_marginal_px", epipolar_marginal_px);
+  pair("world_residual_good_mm", world_residual_good_mm, "world_residual_marginal_mm",
+       world_residual_marginal_mm);
+  pair("world_agreement_good_mm", world_agreement_good_mm, "world_agreement_marginal_mm",
+       world_agreement_marginal_mm);
+  pair("world_agreement_good_deg", world_agreement_good_deg, "world_agreement_marginal_deg",
+       world_agreement_marginal_deg);
+  options::ExpectInRange("coverage_good", coverage_good, 0., 1.);
+  options::ExpectInRange("coverage_marginal", coverage_marginal, 0., coverage_good);
+  options::ExpectInRange("views_good", views_good, 1, 10000);
+}
+
+void CalibrateOptions::Check() const {
+  options::CheckWithin("detection", detection);
+  options::CheckWithin("intrinsics", intrinsics);
+  options::CheckWithin("thresholds", thresholds);
+}
 
 CalibrationRun CalibrateRecord(const TestRecord& record, const CalibrateOptions& o,
                                const ProgressCallback& progress) {
@@ -289,8 +319,7 @@ CalibrationRun CalibrateRecord(const TestRecord& record, const CalibrateOptions&
     pc.id = p.id;
     pc.left = l;
     pc.right = r;
-    pc.R = s.R;
-    pc.T = s.T;
+    pc.T_right_left = s.T_right_left;
     pc.rms_px = s.rms_px;
     pc.baseline_mm = s.baseline_mm;
     pc.R1 = s.R1;
@@ -332,18 +361,19 @@ CalibrationRun CalibrateRecord(const TestRecord& record, const CalibrateOptions&
     const PairWorld w = PairWorldFromBoard(
         {"world", DetectedObjectPoints(common[0], rig.world_board), common[0].points},
         {"world", DetectedObjectPoints(common[1], rig.world_board), common[1].points}, cl.K,
-        cl.dist, cr.K, cr.dist, pc.R, pc.T);
+        cl.dist, cr.K, cr.dist, pc.T_right_left);
     pq.world_residual_rms_mm = w.residual_rms_mm;
     pq.world_residual_max_mm = w.residual_max_mm;
     cl.T_world_cam = w.T_world_left;
-    cr.T_world_cam = w.T_world_left * FromRt(pc.R, pc.T).inverse();
+    cr.T_world_cam = w.T_world_left * pc.T_right_left.inverse();
     for (int side = 0; side < 2; ++side) {
       CameraCalibration& cc = side == 0 ? cl : cr;
       CameraQuality& q = quality[cc.id];
       const BoardPose pnp = PoseFromBoard(wv[side], cc.K, cc.dist);
       q.world_pnp_rms_px = pnp.rms_px;
-      PoseDifference(pnp.T_world_cam, cc.T_world_cam, &q.world_pnp_vs_stereo_mm,
-                     &q.world_pnp_vs_stereo_deg);
+      const PoseDelta d = PoseDifference(pnp.T_world_cam, cc.T_world_cam);
+      q.world_pnp_vs_stereo_mm = d.millimetres;
+      q.world_pnp_vs_stereo_deg = d.degrees;
       q.views.push_back({"world", Rel(record, jobs[world_job.at(cc.id)].file),
                          ViewStatus::State::kUsed, "", pnp.rms_px});
     }
@@ -437,7 +467,7 @@ std::string QualityJson(const CalibrationRun& run) {
 }
 
 std::int64_t WriteCalibration(const TestRecord& record, const CalibrationRun& run,
-                              const CalibrateOptions& o, Store& store, std::int64_t run_id) {
+                              const CalibrateOptions& o, Database& db, std::int64_t run_id) {
   record.PrepareResults();
   const fs::path yaml = record.calibration_yaml_path();
   const fs::path tmp = yaml.parent_path() / ".calibration.yaml.tmp.yaml";
@@ -453,10 +483,7 @@ std::int64_t WriteCalibration(const TestRecord& record, const CalibrationRun& ru
                            {"cols", record.rig().world_board.cols},
                            {"rows", record.rig().world_board.rows},
                            {"square_mm", record.rig().world_board.square_mm}};
-  inputs["options"] = {{"intrinsics_flags", o.intrinsics.flags},
-                       {"outlier_factor", o.intrinsics.outlier_factor},
-                       {"outlier_floor_px", o.intrinsics.outlier_floor_px},
-                       {"min_views", o.intrinsics.min_views}};
+  inputs["options"] = options::ToJsonValue(o);
   for (const CameraQuality& q : run.cameras) {
     for (const ViewStatus& v : q.views)
       inputs["views"][q.id].push_back({v.file, ToString(v.state)});
@@ -467,7 +494,8 @@ std::int64_t WriteCalibration(const TestRecord& record, const CalibrationRun& ru
   row.inputs_json = inputs.dump();
   row.quality_json = QualityJson(run);
   row.verdict = run.verdict;
-  return store.AddCalibration(row);
+  row.yaml_checksum = FileChecksum(yaml);
+  return CalibrationStore(db).AddCalibration(row);
 }
 
 }  // namespace tubescope

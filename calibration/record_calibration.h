@@ -8,9 +8,11 @@
 
 #include "calibration/board_detection.h"
 #include "calibration/calibration.h"
+#include "calibration/calibration_store.h"
 #include "calibration/geometric_calibration.h"
+#include "calibration/verdict.h"
+#include "core/database.h"
 #include "core/progress.h"
-#include "core/store.h"
 #include "core/test_record.h"
 
 namespace tubescope {
@@ -25,12 +27,40 @@ struct QualityThresholds {
   double world_residual_good_mm = 0.5, world_residual_marginal_mm = 1.5;
   double world_agreement_good_mm = 1.0, world_agreement_marginal_mm = 3.0;
   double world_agreement_good_deg = 0.1, world_agreement_marginal_deg = 0.3;
+
+  template <class Self, class Visit>
+  static void Fields(Self& s, Visit& v) {
+    v("camera_rms_good_px", s.camera_rms_good_px);
+    v("camera_rms_marginal_px", s.camera_rms_marginal_px);
+    v("coverage_good", s.coverage_good);
+    v("coverage_marginal", s.coverage_marginal);
+    v("views_good", s.views_good);
+    v("stereo_rms_good_px", s.stereo_rms_good_px);
+    v("stereo_rms_marginal_px", s.stereo_rms_marginal_px);
+    v("epipolar_good_px", s.epipolar_good_px);
+    v("epipolar_marginal_px", s.epipolar_marginal_px);
+    v("world_residual_good_mm", s.world_residual_good_mm);
+    v("world_residual_marginal_mm", s.world_residual_marginal_mm);
+    v("world_agreement_good_mm", s.world_agreement_good_mm);
+    v("world_agreement_marginal_mm", s.world_agreement_marginal_mm);
+    v("world_agreement_good_deg", s.world_agreement_good_deg);
+    v("world_agreement_marginal_deg", s.world_agreement_marginal_deg);
+  }
+  void Check() const;  // each good threshold within its marginal one
 };
 
 struct CalibrateOptions {
   DetectionOptions detection;
   IntrinsicsOptions intrinsics;
   QualityThresholds thresholds;
+
+  template <class Self, class Visit>
+  static void Fields(Self& s, Visit& v) {
+    v("detection", s.detection);
+    v("intrinsics", s.intrinsics);
+    v("thresholds", s.thresholds);
+  }
+  void Check() const;
 };
 
 struct ViewStatus {
@@ -83,9 +113,10 @@ CalibrationRun CalibrateRecord(const TestRecord& record, const CalibrateOptions&
                                const ProgressCallback& progress = {});
 
 // results/calibration.yaml, results/calibration/report.html (+ images) and a row in the
-// store with inputs and quality. Returns the calibration id in the store.
+// database (calibrations, with the yaml's checksum) with inputs and quality. Returns the
+// calibration's id.
 std::int64_t WriteCalibration(const TestRecord& record, const CalibrationRun& run,
-                              const CalibrateOptions& options, Store& store, std::int64_t run_id);
+                              const CalibrateOptions& options, Database& db, std::int64_t run_id);
 
 std::string QualityJson(const CalibrationRun& run);
 

@@ -4,13 +4,17 @@ tubescope_library(core
   SOURCES
     atomic_file.cc
     board_layout.cc
+    checksum.cc
     csv.cc
+    database.cc
+    database_schema.cc
     error.cc
     log.cc
+    options.cc
+    pose.cc
     record_summary.cc
     rig.cc
-    store.cc
-    store_schema.cc
+    run_store.cc
     subprocess.cc
     test_record.cc
     ${CMAKE_CURRENT_BINARY_DIR}/version.cc

@@ -1,6 +1,5 @@
 #include "core/log.h"
 
-#include <spdlog/sinks/basic_file_sink.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
@@ -32,7 +31,6 @@ spdlog::level::level_enum ToSpd(Level level) {
 struct Loggers {
   std::mutex mutex;
   std::shared_ptr<spdlog::logger> console;
-  std::shared_ptr<spdlog::logger> file;
 };
 
 Loggers& Get() {
@@ -53,24 +51,11 @@ Loggers& Get() {
 void SetLevel(Level level) { g_level = level; }
 Level GetLevel() { return g_level; }
 
-void SetFile(const std::filesystem::path& file) {
-  Loggers& l = Get();
-  std::lock_guard lock(l.mutex);
-  l.file.reset();
-  if (file.empty()) return;
-  auto sink = std::make_shared<spdlog::sinks::basic_file_sink_mt>(file.string(), false);
-  l.file = std::make_shared<spdlog::logger>("tubescope-file", sink);
-  l.file->set_pattern("%Y-%m-%dT%H:%M:%S.%e [%l] %v");
-  l.file->set_level(spdlog::level::trace);
-  l.file->flush_on(spdlog::level::trace);
-}
-
 void Write(Level level, const std::string& message) {
   if (level < g_level.load() || level == Level::kOff) return;
   Loggers& l = Get();
   std::lock_guard lock(l.mutex);
   l.console->log(ToSpd(level), message);
-  if (l.file) l.file->log(ToSpd(level), message);
 }
 
 }  // namespace tubescope::log

@@ -4,7 +4,6 @@
 
 #include <fmt/core.h>
 
-#include <filesystem>
 #include <string>
 
 namespace tubescope::log {
@@ -14,8 +13,6 @@ enum class Level { kDebug, kInfo, kWarn, kError, kOff };
 // Global level; messages below it are dropped. Default kInfo.
 void SetLevel(Level level);
 Level GetLevel();
-// Also append every message to this file (e.g. results/tubescope.log); empty path stops it.
-void SetFile(const std::filesystem::path& file);
 
 void Write(Level level, const std::string& message);
 

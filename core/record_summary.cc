@@ -29,7 +29,7 @@ RecordSummary Summarize(const TestRecord& record) {
   if (auto laser = record.LaserReadings()) s.laser_readings = static_cast<int>(laser->size());
   std::error_code ec;
   s.calibration_yaml = std::filesystem::exists(record.calibration_yaml_path(), ec);
-  s.database = Store::Inspect(record.database_path());
+  s.database = Database::Inspect(record.database_path());
   return s;
 }
 

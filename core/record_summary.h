@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "core/store.h"
+#include "core/database.h"
 #include "core/test_record.h"
 
 namespace tubescope {
@@ -26,7 +26,7 @@ struct RecordSummary {
   std::vector<int> unindexed_frame_dirs;
   std::optional<int> laser_readings;  // nullopt: no reference/laser.csv
   bool calibration_yaml = false;      // results/calibration.yaml exists
-  StoreStatus database;
+  DatabaseStatus database;
 };
 
 // Reads only; never creates results/ or the database.

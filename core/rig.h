@@ -26,6 +26,15 @@ struct Board {
   int rows = 6;
   double square_mm = 25.;  // square size, or circle spacing
   double gap_mm = 0.;      // dual_circles: extra space between the two patterns (0 = square_mm)
+
+  template <class Self, class Visit>
+  static void Fields(Self& s, Visit& v) {
+    v("type", s.type);
+    v("cols", s.cols);
+    v("rows", s.rows);
+    v("square_mm", s.square_mm);
+    v("gap_mm", s.gap_mm);
+  }
 };
 
 struct Camera {

@@ -26,8 +26,14 @@
 
 namespace tubescope {
 
+void ChartOptions::Check() const {
+  options::ExpectInRange("width", width, 64, 16384);
+  options::ExpectInRange("height", height, 64, 16384);
+}
+
 cv::Mat RenderChart(const std::vector<ChartSeries>& series, const ChartOptions& o,
                     const std::filesystem::path& svg) {
+  o.Check();
   RequireDisplay();
   vtkNew<vtkContextView> view;
   view->GetRenderer()->SetBackground(1., 1., 1.);

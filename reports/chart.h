@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <string>
 #include <vector>
+#include "core/options.h"
 
 namespace tubescope {
 
@@ -27,6 +28,8 @@ struct ChartOptions {
   int width = 900, height = 500;
   // Categorical x axis: series' x are 1..N, the ticks are labelled with these names.
   std::vector<std::string> x_categories;
+
+  void Check() const;  // throws OptionError naming the field
 };
 
 // BGR image; with `svg` set, the same chart is also written there as SVG (atomically).

@@ -1,5 +1,8 @@
 #include "reports/csv_export.h"
 
+#include "analysis/result_store.h"
+#include "core/run_store.h"
+
 #include <cmath>
 #include <map>
 #include <optional>
@@ -17,19 +20,23 @@ std::string Num(std::optional<double> v, int digits = 3) {
 
 }  // namespace
 
-std::string ExportCsv(const Store& store, const std::vector<LaserReading>& laser,
+std::string ExportCsv(Database& db, const std::vector<LaserReading>& laser,
                       const MatchOptions& match) {
   std::string out =
       "frame,timestamp_s,height_mm,diameter_mm,diameter_estimator,diameter_fit_mm,"
       "uncorrected_diameter_mm,uncorrected_fit_mm,stagger_px_mm,stagger_pz_mm,stagger_rms_mm,"
       "cylinder_rms_mm,fit_rms_mm,laser_diameter_mm,error_mm,uncorrected_error_mm\n";
   std::map<int, std::map<double, std::map<std::pair<Method, Estimator>, Measurement>>> by_frame;
-  for (const Measurement& m : store.Measurements()) {
+  const RunStore runs(db);
+  const ResultStore results(db);
+  for (const Measurement& m : results.Measurements()) {
     by_frame[m.frame][m.height_mm][{m.method, m.estimator}] = m;
   }
-  for (const FrameRow& f : store.Frames()) {
+  for (const FrameRow& f : runs.Frames()) {
     if (f.status != FrameStatus::kDone) continue;
-    const auto stagger = store.FrameStagger(f.frame);
+    // The first moved pair's shift (by pair name); every pair's is in the database.
+    const std::vector<Stagger> staggers = results.FrameStagger(f.frame);
+    const Stagger* stagger = staggers.empty() ? nullptr : &staggers.front();
     for (const auto& [h, ms] : by_frame[f.frame]) {
       auto get = [&](Method m, Estimator e) -> const Measurement* {
         const auto it = ms.find({m, e});
@@ -53,17 +60,17 @@ std::string ExportCsv(const Store& store, const std::vector<LaserReading>& laser
           "{},{:.3f},{:g},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", f.frame, f.timestamp_s, h,
           Num(main->diameter_mm), cm ? "mesh" : "fit", Num(value(cf)), Num(value(unc)),
           Num(value(uf)), stagger ? Num(stagger->px_mm) : "", stagger ? Num(stagger->pz_mm) : "",
-          stagger ? Num(stagger->residual_mm) : "", cm ? Num(cm->fit_residual_mm) : "",
+          stagger ? Num(stagger->rms_mm) : "", cm ? Num(cm->fit_residual_mm) : "",
           cf ? Num(cf->fit_residual_mm) : "", Num(ref), Num(error(main)), Num(error(unc)));
     }
   }
   return out;
 }
 
-int WriteExportCsv(const TestRecord& record, const Store& store, const std::filesystem::path& file,
+int WriteExportCsv(const TestRecord& record, Database& db, const std::filesystem::path& file,
                    const MatchOptions& match) {
   const auto laser = record.LaserReadings();
-  const std::string csv = ExportCsv(store, laser ? *laser : std::vector<LaserReading>{}, match);
+  const std::string csv = ExportCsv(db, laser ? *laser : std::vector<LaserReading>{}, match);
   WriteTextAtomically(file, csv);
   int rows = -1;
   for (char c : csv) rows += c == '\n';

@@ -10,16 +10,16 @@
 #include <string>
 
 #include "analysis/metrics.h"
-#include "core/store.h"
+#include "core/database.h"
 #include "core/test_record.h"
 
 namespace tubescope {
 
-std::string ExportCsv(const Store& store, const std::vector<LaserReading>& laser,
+std::string ExportCsv(Database& db, const std::vector<LaserReading>& laser,
                       const MatchOptions& match = {});
 
 // Writes the CSV atomically; returns the number of data rows.
-int WriteExportCsv(const TestRecord& record, const Store& store, const std::filesystem::path& file,
+int WriteExportCsv(const TestRecord& record, Database& db, const std::filesystem::path& file,
                    const MatchOptions& match = {});
 
 // Metrics of the stored diameters against the laser readings, as an aligned text table.

@@ -197,6 +197,12 @@ void PlaceCamera(DeformationScene& scene, View view) {
 
 }  // namespace internal
 
+void DeformationRenderOptions::Check() const {
+  options::ExpectInRange("width", width, 64, 16384);
+  options::ExpectInRange("height", height, 64, 16384);
+  options::ExpectNonNegative("range_mm", range_mm);
+}
+
 namespace {
 
 using internal::DeformationScene;
@@ -218,6 +224,7 @@ cv::Mat RenderDeformationView(const TriangleMesh& mesh, View view,
 }
 
 cv::Mat RenderDeformationSheet(const TriangleMesh& mesh, const DeformationRenderOptions& o) {
+  o.Check();
   DeformationScene scene;
   internal::BuildScene(scene, mesh, o);
   std::vector<cv::Mat> tiles;

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "analysis/surface_mesh.h"
+#include "core/options.h"
 
 namespace tubescope {
 
@@ -22,6 +23,8 @@ struct DeformationRenderOptions {
   double range_mm = 0.;  // colour map spans ±range; 0 = the 99th percentile of |deviation|
   std::vector<double> sections_mm;
   std::string caption;  // e.g. "frame 11  t = 660 s"
+
+  void Check() const;  // throws OptionError naming the field
 };
 
 // `mesh` in the specimen frame (Y up, the cameras on +Z) with deviation_mm set. Returns a BGR

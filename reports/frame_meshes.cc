@@ -1,25 +1,28 @@
 #include "reports/frame_meshes.h"
 
+#include "analysis/result_store.h"
+#include "core/run_store.h"
+
 #include "reports/radial_map.h"
 
 namespace tubescope {
 namespace fs = std::filesystem;
 
-FrameMeshes::FrameMeshes(const TestRecord& record, const Store& store,
-                         DeviationReference reference) {
+FrameMeshes::FrameMeshes(const TestRecord& record, Database& db, DeviationReference reference) {
   const Rig& rig = record.rig();
   double first_radius = 0.;
-  for (const FrameRow& f : store.Frames()) {
+  const ResultStore results(db);
+  for (const FrameRow& f : RunStore(db).Frames()) {
     if (f.status != FrameStatus::kDone) continue;
     std::string mesh_path;
-    for (const Artifact& a : store.Artifacts(f.frame)) {
+    for (const Artifact& a : results.Artifacts(f.frame)) {
       if (a.kind == "mesh") mesh_path = a.path;
     }
     if (mesh_path.empty()) continue;
     const fs::path file = record.results_dir() / mesh_path;
     std::error_code ec;
     if (!fs::exists(file, ec)) continue;
-    for (const CylinderRow& c : store.Cylinders(f.frame)) {
+    for (const CylinderRow& c : results.Cylinders(f.frame)) {
       if (c.method != Method::kCorrected) continue;
       CylinderFit fit;
       fit.axis = Eigen::Vector3d(c.axis[0], c.axis[1], c.axis[2]);

@@ -9,7 +9,7 @@
 
 #include "analysis/specimen_frame.h"
 #include "analysis/surface_mesh.h"
-#include "core/store.h"
+#include "core/database.h"
 #include "core/test_record.h"
 
 namespace tubescope {
@@ -25,7 +25,7 @@ struct FrameMeshRef {
 
 class FrameMeshes {
  public:
-  FrameMeshes(const TestRecord& record, const Store& store,
+  FrameMeshes(const TestRecord& record, Database& db,
               DeviationReference reference = DeviationReference::kFirstFrame);
   const std::vector<FrameMeshRef>& frames() const { return frames_; }
   bool empty() const { return frames_.empty(); }

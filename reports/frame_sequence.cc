@@ -57,8 +57,15 @@ void Ffmpeg(const fs::path& ffmpeg, const fs::path& dir, double fps, const fs::p
 
 }  // namespace
 
+void SequenceOptions::Check() const {
+  options::ExpectInRange("view_size", view_size, 64, 8192);
+  options::ExpectNonNegative("range_mm", range_mm);
+  options::ExpectPositive("fps", fps);
+}
+
 SequenceResult RenderSequence(const FrameMeshes& meshes, const SequenceOptions& o,
                               const fs::path& dir, const ProgressCallback& progress) {
+  o.Check();
   SequenceResult result;
   if (meshes.empty()) throw Error("no processed frame has a mesh: nothing to render");
   fs::create_directories(dir);

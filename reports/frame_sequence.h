@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "core/options.h"
 #include "core/progress.h"
 #include "reports/frame_meshes.h"
 
@@ -20,6 +21,8 @@ struct SequenceOptions {
   double fps = 4.;       // animation frame rate
   bool animate = true;   // make the GIF / MP4 when ffmpeg is present
   std::vector<double> sections_mm;
+
+  void Check() const;  // throws OptionError naming the field
 };
 
 struct SequenceResult {

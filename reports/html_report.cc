@@ -1,5 +1,9 @@
 #include "reports/html_report.h"
 
+#include "analysis/result_store.h"
+#include "calibration/calibration_store.h"
+#include "core/run_store.h"
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -30,15 +34,22 @@ std::string Img(const std::string& file, const std::string& alt) {
 
 }  // namespace
 
-ReportResult WriteReport(const TestRecord& record, const Store& store, const ReportOptions& o,
+void ReportOptions::Check() const {
+  for (int f : frames) options::ExpectNonNegative("frames", f);
+}
+
+ReportResult WriteReport(const TestRecord& record, Database& db, const ReportOptions& o,
                          const ProgressCallback& progress) {
+  o.Check();
   ReportResult result;
   const fs::path dir = o.out_dir.empty() ? record.ResultPath("report") : o.out_dir;
   fs::create_directories(dir);
   const Rig& rig = record.rig();
   const auto laser_opt = record.LaserReadings();
   const std::vector<LaserReading> laser = laser_opt ? *laser_opt : std::vector<LaserReading>{};
-  std::vector<FrameRow> frames = store.Frames();
+  const RunStore runs(db);
+  const ResultStore results(db);
+  std::vector<FrameRow> frames = runs.Frames();
   std::vector<int> done;
   std::vector<FrameTime> times;
   for (const FrameRow& f : frames) {
@@ -88,7 +99,7 @@ img{max-width:100%;margin:4px 0}.half img{max-width:49%}</style></head><body>
       rig.cameras.size(), rig.pairs.size(), rig.specimen.nominal_diameter_mm);
   for (double s : rig.specimen.sections_mm) h += fmt::format(" {:g}", s);
   h += " mm.</p>\n";
-  if (const auto cal = store.LatestCalibration()) {
+  if (const auto cal = CalibrationStore(db).LatestCalibration()) {
     h += fmt::format(
         "<p>Calibration {} ({}): verdict <b>{}</b>; details in "
         "<code>results/calibration/report.html</code>.</p>\n",
@@ -97,7 +108,7 @@ img{max-width:100%;margin:4px 0}.half img{max-width:49%}</style></head><body>
     h += "<p>No calibration in the database.</p>\n";
   }
   // Frames.
-  const FrameCounts c = store.CountFrames();
+  const FrameCounts c = runs.CountFrames();
   h += fmt::format("<h2>Frames</h2><p>{} done, {} failed, {} pending.</p>\n", c.done, c.failed,
                    c.pending);
   bool any_failed = false;
@@ -110,7 +121,7 @@ img{max-width:100%;margin:4px 0}.half img{max-width:49%}</style></head><body>
   if (any_failed) h += "</table>\n";
 
   // Metrics.
-  const auto measurements = store.Measurements();
+  const auto measurements = results.Measurements();
   h += "<h2>Diameters against the laser</h2>\n";
   if (laser.empty()) {
     h += "<p>No reference/laser.csv.</p>\n";
@@ -144,31 +155,42 @@ img{max-width:100%;margin:4px 0}.half img{max-width:49%}</style></head><body>
     co.title = fmt::format("diameter at {:g} mm", s);
     co.x_title = "time (s)";
     co.y_title = "diameter (mm)";
-    const auto series = DiameterSeries(store, laser, s);
+    const auto series = DiameterSeries(db, laser, s);
     if (!any_points(series)) continue;
     h += chart(fmt::format("diameter_{:g}", s), series, co);
   }
   Report(progress, {"report", 1, 4, "charts"});
 
   // Stagger.
-  ChartSeries px{"px (mm)", {}, {}, {200, 40, 40}, ChartStyle::kLine},
-      pz{"pz (mm)", {}, {}, {40, 40, 200}, ChartStyle::kLine};
+  // One px and one pz curve per moved pair (named when the rig moves more than one).
+  std::map<std::string, std::pair<ChartSeries, ChartSeries>> by_pair;
   for (int f : done) {
-    if (const auto st = store.FrameStagger(f)) {
+    for (const Stagger& st : results.FrameStagger(f)) {
+      auto& [px, pz] = by_pair[st.pair];
       px.x.push_back(time_of[f]);
-      px.y.push_back(st->px_mm);
+      px.y.push_back(st.px_mm);
       pz.x.push_back(time_of[f]);
-      pz.y.push_back(st->pz_mm);
+      pz.y.push_back(st.pz_mm);
     }
   }
-  if (!px.x.empty()) {
+  if (!by_pair.empty()) {
+    std::vector<ChartSeries> curves;
+    for (auto& [pair, xz] : by_pair) {
+      const std::string suffix = by_pair.size() > 1 ? " " + pair : "";
+      xz.first.name = "px" + suffix + " (mm)";
+      xz.first.rgb[0] = 200, xz.first.rgb[1] = 40, xz.first.rgb[2] = 40;
+      xz.second.name = "pz" + suffix + " (mm)";
+      xz.second.rgb[0] = 40, xz.second.rgb[1] = 40, xz.second.rgb[2] = 200;
+      curves.push_back(xz.first);
+      curves.push_back(xz.second);
+    }
     h += "<h2>Stagger correction</h2>\n";
-    h += chart("stagger", {px, pz}, {"stagger correction P_M", "time (s)", "shift (mm)", 900, 400});
+    h += chart("stagger", curves, {"stagger correction P_M", "time (s)", "shift (mm)", 900, 400});
   }
 
   // Deformation: every done frame's mesh against the reference (first frame's cylinder or
   // the nominal diameter).
-  const FrameMeshes meshes(record, store, o.reference);
+  const FrameMeshes meshes(record, db, o.reference);
   const std::string reference_name = o.reference == DeviationReference::kNominal
                                          ? "the nominal diameter"
                                          : "the first frame's cylinder";
@@ -248,7 +270,7 @@ img{max-width:100%;margin:4px 0}.half img{max-width:49%}</style></head><body>
     }
   }
   // Processing time per frame.
-  const auto timing = TimingSeries(store);
+  const auto timing = TimingSeries(db);
   if (any_points(timing)) {
     h += "<h2>Processing time</h2>\n";
     h += chart("processing_time", timing,
@@ -259,7 +281,7 @@ img{max-width:100%;margin:4px 0}.half img{max-width:49%}</style></head><body>
   // Provenance.
   h += "<h2>Runs</h2><table><tr><th>run</th><th class=l>command</th><th class=l>started</th>"
        "<th class=l>status</th><th class=l>version</th><th class=l>options</th></tr>\n";
-  for (const RunRow& r : store.Runs()) {
+  for (const RunRow& r : runs.Runs()) {
     h += fmt::format(
         "<tr><td>{}</td><td class=l>{}</td><td class=l>{}</td><td class=l>{}</td>"
         "<td class=l>{}</td><td class=l><code>{}</code></td></tr>\n",

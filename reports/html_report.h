@@ -12,8 +12,9 @@
 #include <string>
 #include <vector>
 
+#include "core/database.h"
+#include "core/options.h"
 #include "core/progress.h"
-#include "core/store.h"
 #include "core/test_record.h"
 #include "reports/frame_meshes.h"
 
@@ -25,6 +26,8 @@ struct ReportOptions {
   bool sequence = false;    // also the per-frame PNG sequence (+ GIF / MP4 with ffmpeg)
   bool svg = true;          // every chart also as SVG beside its PNG
   std::vector<int> frames;  // frames rendered in detail; empty = the first and last done
+
+  void Check() const;  // throws OptionError naming the field
 };
 
 struct ReportResult {
@@ -35,7 +38,7 @@ struct ReportResult {
   std::string animation_note;
 };
 
-ReportResult WriteReport(const TestRecord& record, const Store& store, const ReportOptions& options,
+ReportResult WriteReport(const TestRecord& record, Database& db, const ReportOptions& options,
                          const ProgressCallback& progress = {});
 
 }  // namespace tubescope

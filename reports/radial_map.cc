@@ -25,7 +25,17 @@ TriangleMesh InReferenceFrame(const TriangleMesh& mesh, const SpecimenFrame& cur
   return out;
 }
 
+void RadialMapOptions::Check() const {
+  options::ExpectInRange("angle_step_deg", angle_step_deg, 0.01, 90.);
+  options::ExpectPositive("height_step_mm", height_step_mm);
+  options::Expect(max_height_mm > min_height_mm, "max_height_mm", max_height_mm,
+                  fmt::format("a height above min_height_mm ({})", min_height_mm));
+  options::ExpectInRange("min_samples", min_samples, 1, 1000000);
+  options::ExpectPositive("max_abs_deviation_mm", max_abs_deviation_mm);
+}
+
 RadialMap UnwrapMesh(const TriangleMesh& mesh, const RadialMapOptions& o) {
+  o.Check();
   if (mesh.deviation_mm.size() != mesh.vertices.size()) {
     throw Error("radial map: the mesh has no per-vertex deviation");
   }

@@ -10,6 +10,7 @@
 
 #include "analysis/specimen_frame.h"
 #include "analysis/surface_mesh.h"
+#include "core/options.h"
 
 namespace tubescope {
 
@@ -22,6 +23,8 @@ struct RadialMapOptions {
   // Mesh vertices farther than this from the cylinder are not the specimen's surface (pieces
   // of the backdrop or plate that survived the filters) and are left out.
   double max_abs_deviation_mm = 25.;
+
+  void Check() const;  // throws OptionError naming the field
 };
 
 struct RadialMap {

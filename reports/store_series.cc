@@ -1,5 +1,8 @@
 #include "reports/store_series.h"
 
+#include "analysis/result_store.h"
+#include "core/run_store.h"
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -8,15 +11,15 @@
 
 namespace tubescope {
 
-std::vector<ChartSeries> DiameterSeries(const Store& store, const std::vector<LaserReading>& laser,
+std::vector<ChartSeries> DiameterSeries(Database& db, const std::vector<LaserReading>& laser,
                                         double h) {
   std::map<int, double> time;
-  for (const FrameRow& f : store.Frames()) {
+  for (const FrameRow& f : RunStore(db).Frames()) {
     if (f.status == FrameStatus::kDone) time[f.frame] = f.timestamp_s;
   }
   // frame -> (method, estimator) -> value
   std::map<int, std::map<std::pair<Method, Estimator>, double>> values;
-  for (const Measurement& m : store.Measurements()) {
+  for (const Measurement& m : ResultStore(db).Measurements()) {
     if (std::abs(m.height_mm - h) <= 0.5 && time.count(m.frame)) {
       values[m.frame][{m.method, m.estimator}] = m.diameter_mm;
     }
@@ -119,7 +122,7 @@ MetricChart MetricSeries(const std::vector<SectionMetrics>& rows, Metric metric)
   return out;
 }
 
-std::vector<ChartSeries> TimingSeries(const Store& store) {
+std::vector<ChartSeries> TimingSeries(Database& db) {
   struct Group {
     const char* name;
     std::vector<std::string> prefixes;
@@ -135,9 +138,9 @@ std::vector<ChartSeries> TimingSeries(const Store& store) {
     out[g].name = groups[g].name;
     std::copy(groups[g].rgb, groups[g].rgb + 3, out[g].rgb);
   }
-  for (const FrameRow& f : store.Frames()) {
+  for (const FrameRow& f : RunStore(db).Frames()) {
     if (f.status != FrameStatus::kDone || !f.run_id) continue;
-    const std::vector<StageTiming> timings = store.Timings(*f.run_id, f.frame);
+    const std::vector<StageTiming> timings = ResultStore(db).Timings(*f.run_id, f.frame);
     if (timings.empty()) continue;
     for (std::size_t g = 0; g < groups.size(); ++g) {
       double sum = 0.;

@@ -1,4 +1,4 @@
-// Chart series built from the store (the report's curves):
+// Chart series built from the database (the report's curves):
 // * DiameterSeries: the paper's Fig. 20 for one section, diameter against time, uncorrected,
 //   corrected (the reported estimator: mesh where present, else fit) and the laser readings;
 // * MetricSeries: its Fig. 21, one error metric per section as bars, uncorrected beside
@@ -10,14 +10,14 @@
 #include <vector>
 
 #include "analysis/metrics.h"
-#include "core/store.h"
+#include "core/database.h"
 #include "core/test_record.h"
 #include "reports/chart.h"
 
 namespace tubescope {
 
 // Series of done frames at `height_mm` (±0.5 mm), and the laser readings at that height.
-std::vector<ChartSeries> DiameterSeries(const Store& store, const std::vector<LaserReading>& laser,
+std::vector<ChartSeries> DiameterSeries(Database& db, const std::vector<LaserReading>& laser,
                                         double height_mm);
 
 enum class Metric { kMaxAbs, kMae, kMre, kRmse };
@@ -34,6 +34,6 @@ MetricChart MetricSeries(const std::vector<SectionMetrics>& rows, Metric metric)
 
 // x = frame number, y = seconds: "total" and the stages "stereo + filters", "stagger",
 // "cylinders", "meshing", for done frames with timings stored.
-std::vector<ChartSeries> TimingSeries(const Store& store);
+std::vector<ChartSeries> TimingSeries(Database& db);
 
 }  // namespace tubescope

@@ -148,8 +148,15 @@ void ViewerStyle::OnLeftButtonUp() {
   }
 }
 
+void ViewerOptions::Check() const {
+  options::ExpectInRange("width", width, 64, 16384);
+  options::ExpectInRange("height", height, 64, 16384);
+  options::ExpectNonNegative("range_mm", range_mm);
+}
+
 Viewer::Viewer(const FrameMeshes& meshes, std::size_t start, const ViewerOptions& o)
     : impl_(std::make_unique<Impl>(meshes, o)) {
+  o.Check();
   RequireDisplay();
   if (meshes.empty()) throw Error("view: no processed frame with a mesh (run tubescope process)");
   Impl& v = *impl_;

@@ -13,6 +13,7 @@
 #include <memory>
 #include <string>
 
+#include "core/options.h"
 #include "reports/frame_meshes.h"
 
 namespace tubescope {
@@ -21,6 +22,8 @@ struct ViewerOptions {
   int width = 1100, height = 850;
   double range_mm = 0.;  // colour range, the same for every frame; 0 = from the last frame
   std::vector<double> sections_mm;
+
+  void Check() const;  // throws OptionError naming the field
 };
 
 struct ViewerPick {

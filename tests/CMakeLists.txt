@@ -6,16 +6,17 @@ target_include_directories(tubescope_testing PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(tubescope_testing PUBLIC GTest::gtest tubescope::core)
 target_compile_definitions(tubescope_testing PUBLIC
   TUBESCOPE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
-  TUBESCOPE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
   TUBESCOPE_BIN="$<TARGET_FILE:tubescope>")
 tubescope_warnings(tubescope_testing)
 
 # Simulated records rendered once per build and shared by the test processes.
 add_library(tubescope_sim_cache STATIC testing/sim_cache.cc)
-target_link_libraries(tubescope_sim_cache PUBLIC tubescope_testing tubescope::acquisition)
+# Keyed on the simulator's own inputs: the config and the libraries that render (sim, and the
+# calibration and core code it runs), never on the unrelated live-acquisition library.
+target_link_libraries(tubescope_sim_cache PUBLIC tubescope_testing tubescope::sim)
 target_compile_definitions(tubescope_sim_cache PRIVATE
   TUBESCOPE_TEST_CACHE_DIR="${CMAKE_BINARY_DIR}/test-cache"
-  TUBESCOPE_ACQUISITION_LIB="$<TARGET_FILE:tubescope_acquisition>")
+  TUBESCOPE_SIM_LIBS="$<TARGET_FILE:tubescope_sim>|$<TARGET_FILE:tubescope_calibration>|$<TARGET_FILE:tubescope_core>")
 tubescope_warnings(tubescope_sim_cache)
 
 # tubescope_test(<name> SOURCES ... DEPS ... [LABELS ...] [RESOURCE_LOCK name] [RUN_SERIAL])
@@ -51,3 +52,11 @@ add_subdirectory(app)
 if(TUBESCOPE_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
+
+# The layering of docs/architecture.md on the sources, and the test binaries of the layers
+# below acquisition linking no Aravis (tests/architecture/check_layers.sh).
+add_test(NAME architecture.layering
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_layers.sh ${PROJECT_SOURCE_DIR}
+                 --no-aravis $<TARGET_FILE:tubescope_sim_tests>
+                 $<TARGET_FILE:tubescope_calibration_tests> $<TARGET_FILE:tubescope_analysis_tests>
+                 $<TARGET_FILE:tubescope_registration_tests> $<TARGET_FILE:tubescope_reports_tests>)

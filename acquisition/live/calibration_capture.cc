@@ -38,9 +38,18 @@ struct Coverage {
 
 }  // namespace
 
+void CalibrationCaptureOptions::Check() const {
+  options::Expect(!pair.empty(), "pair", pair, "a stereo pair id from rig.yaml, or world");
+  options::ExpectNonNegative("count", count);
+  options::ExpectNonNegative("interval_s", interval_s);
+  options::ExpectInRange("enough_views", enough_views, 1, 10000);
+  options::ExpectInRange("enough_coverage", enough_coverage, 0., 1.);
+}
+
 CalibrationCaptureSummary CaptureCalibrationViews(
     const fs::path& record_dir, const CameraFactory& factory, const CalibrationCaptureOptions& o,
     const std::function<void(const CaptureReport&)>& on_capture) {
+  o.Check();
   const TestRecord record = TestRecord::Open(record_dir);
   const Rig& rig = record.rig();
   const bool world = o.pair == "world";

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "acquisition/live/shot_recorder.h"
+#include "core/options.h"
 
 namespace tubescope {
 
@@ -27,6 +28,8 @@ struct CalibrationCaptureOptions {
   const std::atomic<bool>* stop = nullptr;
   int enough_views = 12;         // advice thresholds
   double enough_coverage = 0.6;  // per camera, share of the 8 x 6 grid
+
+  void Check() const;  // throws OptionError naming the field
 };
 
 struct CaptureReport {

@@ -1,6 +1,6 @@
 // Aravis' GigE Vision fake camera (ArvGvFakeCamera) serving our own images, in-process, on a
-// loopback address: the tests (and `tubescope fake-cameras`) put four of them on 127.0.0.1-4
-// so acquisition runs over real GVCP/GVSP. arv.h stays inside fake_camera.cc.
+// loopback address: the live tests and the soak bench put four of them on 127.0.0.1-4 so
+// acquisition runs over real GVCP/GVSP. arv.h stays inside fake_camera.cc.
 #pragma once
 
 #include <opencv2/core/mat.hpp>

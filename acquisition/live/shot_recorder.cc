@@ -17,6 +17,8 @@
 
 #include "core/atomic_file.h"
 #include "core/log.h"
+#include "core/options_json.h"
+#include "core/run_store.h"
 #include "core/test_record.h"
 #include "core/version.h"
 
@@ -138,19 +140,34 @@ void PrepareRecordForAcquisition(const fs::path& dir, const fs::path& rig_yaml) 
   WriteTextAtomically(dir / "rig.yaml", rig_text);
 }
 
+void RecorderOptions::Check() const {
+  options::ExpectNonNegative("interval_s", interval_s);
+  options::ExpectNonNegative("count", count);
+  options::ExpectInRange("timeouts_before_reconnect", timeouts_before_reconnect, 1, 1000);
+  options::ExpectPositive("reconnect_first_s", reconnect_first_s);
+  options::Expect(reconnect_max_s >= reconnect_first_s && std::isfinite(reconnect_max_s),
+                  "reconnect_max_s", reconnect_max_s, "a number >= reconnect_first_s");
+  options::ExpectNonNegative("startup_retry_s", startup_retry_s);
+}
+
 RecorderSummary RecordShots(const fs::path& record_dir, const CameraFactory& factory,
                             const RecorderOptions& o, const ShotCallback& on_shot) {
+  o.Check();
   const TestRecord record = TestRecord::Open(record_dir);
   const Rig& rig = record.rig();
   const Acquisition& acq = rig.acquisition;
   const double interval = o.interval_s > 0. ? o.interval_s : acq.interval_s;
   record.PrepareResults();
-  auto store = Store::Open(record.database_path());
+  auto db = Database::Open(record.database_path());
+  RunStore runs(*db);
+  ShotStore shots(*db);
   RecorderSummary summary;
-  summary.run_id = store->BeginRun(
-      {"acquire", SoftwareVersion(),
-       fmt::format(R"({{"interval_s": {}, "count": {}, "trigger": "{}", "pixel_format": "{}"}})",
-                   interval, o.count, acq.trigger, acq.pixel_format)});
+  RecorderOptions effective = o;
+  effective.interval_s = interval;
+  nlohmann::json run_options = options::ToJsonValue(effective);
+  run_options["trigger"] = acq.trigger;  // the rig's settings in force (rig.yaml)
+  run_options["pixel_format"] = acq.pixel_format;
+  summary.run_id = runs.BeginRun({"acquire", SoftwareVersion(), run_options.dump()});
 
   // Resume after the last indexed shot; index rows are kept as they are.
   std::vector<FrameEntry> existing = record.Frames();
@@ -169,7 +186,7 @@ RecorderSummary RecordShots(const fs::path& record_dir, const CameraFactory& fac
   }
   int frame = existing.empty() ? 0 : existing.back().frame + 1;
   summary.first_frame = frame;
-  const double t0 = store->SetAcquisitionClockIfUnset(UnixNow());
+  const double t0 = shots.SetAcquisitionClockIfUnset(UnixNow());
 
   std::vector<Slot> slots;
   for (const Camera& c : rig.cameras) {
@@ -216,7 +233,7 @@ RecorderSummary RecordShots(const fs::path& record_dir, const CameraFactory& fac
       }
     }
     if (up == 0) {
-      store->FinishRun(summary.run_id, RunStatus::kFailed);
+      runs.FinishRun(summary.run_id, RunStatus::kFailed);
       throw CameraError("all", "", "no camera of the rig could be started:" + errors);
     }
   }
@@ -329,7 +346,7 @@ RecorderSummary RecordShots(const fs::path& record_dir, const CameraFactory& fac
     for (std::size_t i = 0; i < slots.size(); ++i) {
       if (write_errors[i].empty()) continue;
       // A disk problem loses data: stop rather than carry on silently.
-      store->FinishRun(summary.run_id, RunStatus::kFailed);
+      runs.FinishRun(summary.run_id, RunStatus::kFailed);
       throw Error("frame " + std::to_string(frame) + ", camera " + slots[i].camera.id + ": " +
                   write_errors[i]);
     }
@@ -356,7 +373,7 @@ RecorderSummary RecordShots(const fs::path& record_dir, const CameraFactory& fac
       row.cameras_ok = report.cameras_ok;
       row.missing = missing;
       if (!stamps.empty()) row.skew_ms = report.skew_ms;
-      store->RecordShot(row, timestamp_s);
+      shots.RecordShot(row, timestamp_s);
       ++summary.shots;
       report.missing.empty() ? ++summary.complete : ++summary.incomplete;
       ++frame;
@@ -380,7 +397,7 @@ RecorderSummary RecordShots(const fs::path& record_dir, const CameraFactory& fac
       Accumulate(s);
       CameraStatsRow row = s.stats;
       if (s.up()) row.seconds += Seconds(Clock::now() - s.up_since);
-      store->SetCameraStats(summary.run_id, row);
+      shots.SetCameraStats(summary.run_id, row);
       report.cameras.push_back({s.camera.id, s.up(), row});
     }
     if (on_shot) on_shot(report);
@@ -392,7 +409,7 @@ RecorderSummary RecordShots(const fs::path& record_dir, const CameraFactory& fac
     Accumulate(s);
     if (s.up()) s.stats.seconds += Seconds(Clock::now() - s.up_since);
     if (s.source) s.source->Stop();
-    store->SetCameraStats(summary.run_id, s.stats);
+    shots.SetCameraStats(summary.run_id, s.stats);
     summary.cameras.push_back(s.stats);
   }
   for (Slot& s : slots) {
@@ -405,7 +422,7 @@ RecorderSummary RecordShots(const fs::path& record_dir, const CameraFactory& fac
   }
   summary.seconds = Seconds(Clock::now() - start);
   summary.cpu_seconds = CpuSeconds() - cpu0;
-  store->FinishRun(summary.run_id, stopped() ? RunStatus::kInterrupted : RunStatus::kFinished);
+  runs.FinishRun(summary.run_id, stopped() ? RunStatus::kInterrupted : RunStatus::kFinished);
   return summary;
 }
 

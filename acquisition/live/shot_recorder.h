@@ -17,8 +17,9 @@
 #include <vector>
 
 #include "acquisition/live/camera_source.h"
+#include "acquisition/live/shot_store.h"
+#include "core/options.h"
 #include "core/rig.h"
-#include "core/store.h"
 
 namespace tubescope {
 
@@ -29,6 +30,18 @@ struct RecorderOptions {
   int timeouts_before_reconnect = 2;  // consecutive missed buffers before a camera is reopened
   double reconnect_first_s = 0.5, reconnect_max_s = 30.;  // back-off between reopen attempts
   double startup_retry_s = 6.;  // keep trying to open a camera at start-up for this long
+
+  template <class Self, class Visit>
+  static void Fields(Self& s, Visit& v) {
+    v("interval_s", s.interval_s);
+    v("count", s.count);
+    v.Runtime("stop", s.stop);
+    v("timeouts_before_reconnect", s.timeouts_before_reconnect);
+    v("reconnect_first_s", s.reconnect_first_s);
+    v("reconnect_max_s", s.reconnect_max_s);
+    v("startup_retry_s", s.startup_retry_s);
+  }
+  void Check() const;
 };
 
 // Opens and returns the rig camera's source (not started). Throws CameraError.
@@ -68,8 +81,8 @@ struct RecorderSummary {
 void PrepareRecordForAcquisition(const std::filesystem::path& record_dir,
                                  const std::filesystem::path& rig_yaml);
 
-// Captures into the record (numbering after its last indexed frame). The store
-// (results/tubescope.sqlite) gets the run, the clock, the shots and per-camera statistics.
+// Captures into the record (numbering after its last indexed frame). The database
+// (results/tubescope.db) gets the run, the clock, the shots and per-camera statistics.
 // Throws CameraError when no camera can be started at all.
 RecorderSummary RecordShots(const std::filesystem::path& record_dir, const CameraFactory& factory,
                             const RecorderOptions& options, const ShotCallback& on_shot = {});

@@ -30,8 +30,18 @@ RayGrid::RayGrid(const Intrinsics& in, int n) : intrinsics_(in), n_(n), width_(i
   });
 }
 
+void RenderOptions::Check() const {
+  options::ExpectInRange("supersampling", supersampling, 1, 16);
+  options::ExpectPositive("exposure", exposure);
+  options::ExpectNonNegative("vignetting_power", vignetting_power);
+  options::ExpectNonNegative("read_noise_dn", read_noise_dn);
+  options::ExpectNonNegative("full_well_e", full_well_e);
+  options::ExpectNonNegative("defocus_sigma_px", defocus_sigma_px);
+}
+
 cv::Mat Render(const Scene& scene, const SimCamera& camera, const RayGrid& rays,
                const RenderOptions& o) {
+  o.Check();
   const Intrinsics& in = camera.intrinsics;
   cv::Mat radiance(in.height, in.width, CV_32F);
   const Eigen::Matrix3d R = camera.T_world_cam.linear();

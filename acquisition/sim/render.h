@@ -10,6 +10,7 @@
 
 #include "acquisition/sim/scene.h"
 #include "acquisition/sim/sim_camera.h"
+#include "core/options.h"
 
 namespace tubescope::sim {
 
@@ -22,6 +23,19 @@ struct RenderOptions {
   double defocus_sigma_px = 0.;  // Gaussian blur of the optical image, px (0 = sharp)
   bool noise = true;
   std::uint64_t noise_key = 0;  // seed for the sensor noise (same key, same image)
+
+  template <class Self, class Visit>
+  static void Fields(Self& s, Visit& v) {
+    v("supersampling", s.supersampling);
+    v("exposure", s.exposure);
+    v("vignetting_power", s.vignetting_power);
+    v("read_noise_dn", s.read_noise_dn);
+    v("full_well_e", s.full_well_e);
+    v("defocus_sigma_px", s.defocus_sigma_px);
+    v("noise", s.noise);
+    v("noise_key", s.noise_key);
+  }
+  void Check() const;
 };
 
 // Undistorted ray directions of every sample of an image, computed once per camera.

@@ -29,6 +29,18 @@ struct Deformation {
   double sway_top_mm = 0.;         // lateral displacement of the top, along specimen X
   double ovalization_mm = 0.;      // radial amplitude of the cos(2 theta) mode
   double ovalization_angle_rad = 0.;
+
+  template <class Self, class Visit>
+  static void Fields(Self& s, Visit& v) {
+    v("bulge_amplitude_mm", s.bulge_amplitude_mm);
+    v("bulge_height_mm", s.bulge_height_mm);
+    v("bulge_sigma_mm", s.bulge_sigma_mm);
+    v("bulge_angle_rad", s.bulge_angle_rad);
+    v("bulge_ring", s.bulge_ring);
+    v("sway_top_mm", s.sway_top_mm);
+    v("ovalization_mm", s.ovalization_mm);
+    v("ovalization_angle_rad", s.ovalization_angle_rad);
+  }
 };
 
 // Specimen geometry: material point (theta, h) sits at

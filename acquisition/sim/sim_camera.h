@@ -16,6 +16,17 @@ struct Intrinsics {
   double fx = 1500., fy = 1500., cx = 800., cy = 600.;
   std::array<double, 5> dist{0., 0., 0., 0., 0.};  // k1, k2, p1, p2, k3
 
+  template <class Self, class Visit>
+  static void Fields(Self& s, Visit& v) {
+    v("width", s.width);
+    v("height", s.height);
+    v("fx", s.fx);
+    v("fy", s.fy);
+    v("cx", s.cx);
+    v("cy", s.cy);
+    v("dist", s.dist);
+  }
+
   Eigen::Matrix3d K() const;
   // Normalized undistorted (x', y') -> distorted normalized (x'', y'').
   Eigen::Vector2d Distort(const Eigen::Vector2d& xy) const;

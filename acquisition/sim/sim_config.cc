@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "core/options_json.h"
 
 namespace tubescope::sim {
 
@@ -73,6 +74,8 @@ SimConfig Preset(const std::string& name) {
   for (const std::string& n : PresetNames()) known += (known.empty() ? "" : ", ") + n;
   throw Error("unknown simulator preset '" + name + "'; expected one of: " + known);
 }
+
+std::string DescribeConfig(const SimConfig& config) { return options::ToJson(config); }
 
 std::string DescribePreset(const SimConfig& c) {
   auto board = [](const Board& b) {

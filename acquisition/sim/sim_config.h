@@ -56,6 +56,39 @@ struct SimConfig {
 
   double laser_noise_mm = 0.3;
   RenderOptions render;
+
+  template <class Self, class Visit>
+  static void Fields(Self& s, Visit& v) {
+    v("preset", s.preset);
+    v("frames", s.frames);
+    v("seed", s.seed);
+    v("interval_s", s.interval_s);
+    v("nominal_diameter_mm", s.nominal_diameter_mm);
+    v("diameter_offset_mm", s.diameter_offset_mm);
+    v("specimen_height_mm", s.specimen_height_mm);
+    v("sections_mm", s.sections_mm);
+    v("tilt_deg", s.tilt_deg);
+    v("final_deformation", s.final_deformation);
+    v("board", s.board);
+    v("world_board", s.world_board);
+    v("world_board_top_mm", s.world_board_top_mm);
+    v("views_per_pair", s.views_per_pair);
+    v("calibration_images", s.calibration_images);
+    v("max_tilt_deg", s.max_tilt_deg);
+    v("pairs", s.pairs);
+    v("pair_azimuth_deg", s.pair_azimuth_deg);
+    v("distance_mm", s.distance_mm);
+    v("camera_height_mm", s.camera_height_mm);
+    v("baseline_mm", s.baseline_mm);
+    v("convergence_mm", s.convergence_mm);
+    v("intrinsics", s.intrinsics);
+    v("vary_intrinsics", s.vary_intrinsics);
+    v("shifted_pair", s.shifted_pair);
+    v("shift_from_frame", s.shift_from_frame);
+    v("shift_mm", s.shift_mm);
+    v("laser_noise_mm", s.laser_noise_mm);
+    v("render", s.render);
+  }
 };
 
 // Scales the image size and focal length by `factor` (e.g. 0.5 for 800x600), principal
@@ -67,5 +100,7 @@ std::vector<std::string> PresetNames();
 SimConfig Preset(const std::string& name);
 // One line per parameter for docs and `simulate --help`.
 std::string DescribePreset(const SimConfig& config);
+// Every parameter, as JSON (SimConfig::Fields): the simulator's inputs, e.g. for caches.
+std::string DescribeConfig(const SimConfig& config);
 
 }  // namespace tubescope::sim

@@ -23,12 +23,11 @@ Calibration TrueCalibration(const SimRig& rig) {
     const CameraCalibration& r = c.cameras[p.right];
     pc.left = l.id;
     pc.right = r.id;
-    const Eigen::Isometry3d T_rl = r.T_world_cam.inverse() * l.T_world_cam;
-    cv::eigen2cv(Eigen::Matrix3d(T_rl.linear()), pc.R);
-    cv::eigen2cv(Eigen::Vector3d(T_rl.translation()), pc.T);
-    pc.baseline_mm = T_rl.translation().norm();
-    cv::stereoRectify(l.K, l.dist, r.K, r.dist, l.image_size, pc.R, pc.T, pc.R1, pc.R2, pc.P1,
-                      pc.P2, pc.Q, cv::CALIB_ZERO_DISPARITY, 0.);
+    pc.T_right_left = r.T_world_cam.inverse() * l.T_world_cam;
+    pc.baseline_mm = pc.T_right_left.translation().norm();
+    cv::stereoRectify(l.K, l.dist, r.K, r.dist, l.image_size, RotationCv(pc.T_right_left),
+                      TranslationCv(pc.T_right_left), pc.R1, pc.R2, pc.P1, pc.P2, pc.Q,
+                      cv::CALIB_ZERO_DISPARITY, 0.);
     c.pairs.push_back(pc);
   }
   return c;

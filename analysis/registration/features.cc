@@ -62,7 +62,12 @@ FeatureKind ParseFeatureKind(const std::string& s) {
   throw Error("unknown feature kind '" + s + "' (sift, orb)");
 }
 
+void FeatureOptions::Check() const {
+  options::ExpectInRange("max_features", max_features, 1, 1000000);
+}
+
 FeatureCloud ExtractFeatures(const cv::Mat& image, const cv::Mat& xyz, const FeatureOptions& o) {
+  o.Check();
   if (image.empty() || image.depth() != CV_8U) {
     throw Error("features: expected an 8-bit grey or colour image");
   }
@@ -108,7 +113,7 @@ Matches MatchReciprocal(const FeatureCloud& a, const FeatureCloud& b) {
 }
 
 Matches RejectByDistance(const Matches& m, const Cloud& a, const Cloud& b,
-                         const Eigen::Matrix4d& T_a_b, double max_mm) {
+                         const Eigen::Isometry3d& T_a_b, double max_mm) {
   pcl::registration::CorrespondenceRejectorDistance rejector;
   rejector.setInputSource<pcl::PointXYZ>(ToPcl(Transformed(b, T_a_b)));
   rejector.setInputTarget<pcl::PointXYZ>(ToPcl(a));
@@ -119,8 +124,8 @@ Matches RejectByDistance(const Matches& m, const Cloud& a, const Cloud& b,
 }
 
 Matches RejectRansac(const Matches& m, const Cloud& a, const Cloud& b, double threshold_mm,
-                     int iterations, Eigen::Matrix4d* T_a_b) {
-  *T_a_b = Eigen::Matrix4d::Identity();
+                     int iterations, Eigen::Isometry3d* T_a_b) {
+  *T_a_b = Eigen::Isometry3d::Identity();
   if (m.size() < 3) return {};
   pcl::registration::CorrespondenceRejectorSampleConsensus<pcl::PointXYZ> rejector;
   rejector.setInputSource(ToPcl(b));
@@ -130,11 +135,11 @@ Matches RejectRansac(const Matches& m, const Cloud& a, const Cloud& b, double th
   rejector.setRefineModel(false);
   pcl::Correspondences kept;
   rejector.getRemainingCorrespondences(*ToCorrespondences(m), kept);
-  *T_a_b = rejector.getBestTransformation().cast<double>();
+  *T_a_b = Eigen::Isometry3d(Eigen::Matrix4d(rejector.getBestTransformation().cast<double>()));
   return FromCorrespondences(kept);
 }
 
-Eigen::Matrix4d RigidFromMatches(const Matches& m, const Cloud& a, const Cloud& b) {
+Eigen::Isometry3d RigidFromMatches(const Matches& m, const Cloud& a, const Cloud& b) {
   if (m.size() < 3) {
     throw Error(fmt::format("a rigid transform needs at least 3 matches, got {}", m.size()));
   }
@@ -146,7 +151,7 @@ Eigen::Matrix4d RigidFromMatches(const Matches& m, const Cloud& a, const Cloud& 
   pcl::registration::TransformationEstimationSVD<pcl::PointXYZ, pcl::PointXYZ> svd;
   Eigen::Matrix4f T = Eigen::Matrix4f::Identity();
   svd.estimateRigidTransformation(pb, pa, T);
-  return T.cast<double>();
+  return Eigen::Isometry3d(Eigen::Matrix4d(T.cast<double>()));
 }
 
 }  // namespace tubescope

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "analysis/registration/icp.h"
+#include "core/options.h"
 
 namespace tubescope {
 
@@ -25,6 +26,8 @@ FeatureKind ParseFeatureKind(const std::string& s);
 struct FeatureOptions {
   FeatureKind kind = FeatureKind::kSift;
   int max_features = 4000;
+
+  void Check() const;  // throws OptionError naming the field
 };
 
 struct FeatureCloud {
@@ -46,14 +49,14 @@ Matches MatchReciprocal(const FeatureCloud& a, const FeatureCloud& b);
 
 // Keeps pairs whose points are within max_mm once b's points are moved by T_a_b.
 Matches RejectByDistance(const Matches& m, const Cloud& a, const Cloud& b,
-                         const Eigen::Matrix4d& T_a_b, double max_mm);
+                         const Eigen::Isometry3d& T_a_b, double max_mm);
 
 // RANSAC over rigid transforms (PCL CorrespondenceRejectorSampleConsensus): the inliers
 // within threshold_mm; *T_a_b gets the transform of the best hypothesis.
 Matches RejectRansac(const Matches& m, const Cloud& a, const Cloud& b, double threshold_mm,
-                     int iterations, Eigen::Matrix4d* T_a_b);
+                     int iterations, Eigen::Isometry3d* T_a_b);
 
-// Least-squares rigid transform taking b's matched points onto a's (SVD). Needs 3 pairs.
-Eigen::Matrix4d RigidFromMatches(const Matches& m, const Cloud& a, const Cloud& b);
+// Least-squares rigid transform T_a_b taking b's matched points onto a's (SVD). Needs 3 pairs.
+Eigen::Isometry3d RigidFromMatches(const Matches& m, const Cloud& a, const Cloud& b);
 
 }  // namespace tubescope

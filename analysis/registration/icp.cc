@@ -172,8 +172,19 @@ IcpFlavour ParseIcpFlavour(const std::string& s) {
   throw Error("unknown ICP flavour '" + s + "' (" + names + ")");
 }
 
-IcpResult AlignIcp(const Cloud& scan, const Cloud& design, const Eigen::Matrix4d& initial,
+void IcpOptions::Check() const {
+  options::ExpectInRange("max_iterations", max_iterations, 1, 1000000);
+  options::ExpectPositive("max_correspondence_mm", max_correspondence_mm);
+  options::ExpectNonNegative("transformation_epsilon", transformation_epsilon);
+  options::ExpectNonNegative("relative_mse_epsilon", relative_mse_epsilon);
+  options::ExpectInRange("normal_neighbours", normal_neighbours, 3, 1000);
+  options::ExpectNonNegative("downsample_mm", downsample_mm);
+  options::ExpectNonNegative("colour_weight_mm", colour_weight_mm);
+}
+
+IcpResult AlignIcp(const Cloud& scan, const Cloud& design, const Eigen::Isometry3d& initial,
                    const IcpOptions& o, const Colours* scan_rgb, const Colours* design_rgb) {
+  o.Check();
   if (scan.size() < 10 || design.size() < 10) {
     throw Error(fmt::format("ICP needs at least 10 points in each cloud (scan {}, design {})",
                             scan.size(), design.size()));
@@ -195,7 +206,7 @@ IcpResult AlignIcp(const Cloud& scan, const Cloud& design, const Eigen::Matrix4d
   }
   const auto t0 = std::chrono::steady_clock::now();
   IcpResult r;
-  const Eigen::Matrix4f guess = initial.cast<float>();
+  const Eigen::Matrix4f guess = initial.matrix().cast<float>();
   Eigen::Matrix4f T = guess;
   double fitness = 0.;
   if (NeedsColour(o.flavour)) {
@@ -243,54 +254,53 @@ IcpResult AlignIcp(const Cloud& scan, const Cloud& design, const Eigen::Matrix4d
       }
     }
   }
-  r.T_design_scan = T.cast<double>();
+  r.T_design_scan = Eigen::Isometry3d(Eigen::Matrix4d(T.cast<double>()));
   r.rmse_mm = std::sqrt(std::max(0., fitness));
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
 }
 
-Eigen::Matrix4d PoseMatrix(double x, double y, double z, double rx, double ry, double rz) {
+Eigen::Isometry3d PoseFromXyzAngles(double x, double y, double z, double rx, double ry, double rz) {
   const double d = M_PI / 180.;
   const Eigen::Matrix3d R = (Eigen::AngleAxisd(rz * d, Eigen::Vector3d::UnitZ()) *
                              Eigen::AngleAxisd(ry * d, Eigen::Vector3d::UnitY()) *
                              Eigen::AngleAxisd(rx * d, Eigen::Vector3d::UnitX()))
                                 .toRotationMatrix();
-  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
-  T.topLeftCorner<3, 3>() = R;
-  T.topRightCorner<3, 1>() = Eigen::Vector3d(x, y, z);
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = R;
+  T.translation() = Eigen::Vector3d(x, y, z);
   return T;
 }
 
-void PoseDifference(const Eigen::Matrix4d& a, const Eigen::Matrix4d& b, double* angle_deg,
-                    double* translation_mm) {
-  const Eigen::Matrix4d d = a.inverse() * b;
-  const Eigen::AngleAxisd aa(Eigen::Matrix3d(d.topLeftCorner<3, 3>()));
-  *angle_deg = std::abs(aa.angle()) * 180. / M_PI;
-  *translation_mm = d.topRightCorner<3, 1>().norm();
-}
-
-Cloud Transformed(const Cloud& cloud, const Eigen::Matrix4d& T) {
-  const Eigen::Matrix3f R = T.topLeftCorner<3, 3>().cast<float>();
-  const Eigen::Vector3f t = T.topRightCorner<3, 1>().cast<float>();
+Cloud Transformed(const Cloud& cloud, const Eigen::Isometry3d& T) {
+  const Eigen::Matrix3f R = T.linear().cast<float>();
+  const Eigen::Vector3f t = T.translation().cast<float>();
   Cloud out;
   out.reserve(cloud.size());
   for (const Eigen::Vector3f& p : cloud) out.push_back(R * p + t);
   return out;
 }
 
-Cloud CropBox(const Cloud& cloud, const Eigen::Vector3f& lo, const Eigen::Vector3f& hi) {
+Cloud CropBox(const Cloud& cloud, const Eigen::Vector3f& lo, const Eigen::Vector3f& hi,
+              Colours* colours) {
+  const bool with_colours = colours && colours->size() == cloud.size();
   Cloud out;
-  for (const Eigen::Vector3f& p : cloud) {
-    if ((p.array() >= lo.array()).all() && (p.array() <= hi.array()).all()) out.push_back(p);
+  Colours kept;
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const Eigen::Vector3f& p = cloud[i];
+    if ((p.array() < lo.array()).any() || (p.array() > hi.array()).any()) continue;
+    out.push_back(p);
+    if (with_colours) kept.push_back((*colours)[i]);
   }
+  if (with_colours) *colours = std::move(kept);
   return out;
 }
 
-cv::Mat BoxMask(const cv::Mat& xyz, const Eigen::Matrix4d& T, const Eigen::Vector3f& lo,
+cv::Mat BoxMask(const cv::Mat& xyz, const Eigen::Isometry3d& T, const Eigen::Vector3f& lo,
                 const Eigen::Vector3f& hi) {
   if (xyz.type() != CV_32FC3) throw Error("BoxMask: expected a CV_32FC3 XYZ image");
-  const Eigen::Matrix3f R = T.topLeftCorner<3, 3>().cast<float>();
-  const Eigen::Vector3f t = T.topRightCorner<3, 1>().cast<float>();
+  const Eigen::Matrix3f R = T.linear().cast<float>();
+  const Eigen::Vector3f t = T.translation().cast<float>();
   cv::Mat mask(xyz.size(), CV_8U, cv::Scalar(0));
   for (int y = 0; y < xyz.rows; ++y) {
     for (int x = 0; x < xyz.cols; ++x) {

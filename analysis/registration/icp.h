@@ -5,10 +5,12 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <opencv2/core/mat.hpp>
 
 #include <string>
 #include <vector>
+#include "core/options.h"
 
 namespace tubescope {
 
@@ -36,40 +38,41 @@ struct IcpOptions {
   int normal_neighbours = 16;             // for point-to-plane normals (on the design)
   double downsample_mm = 0.;      // voxel grid on both clouds first; 0 = none (colours averaged)
   double colour_weight_mm = 20.;  // colour flavours: mm of distance per unit of colour difference
+
+  void Check() const;  // throws OptionError naming the field
 };
 
 struct IcpResult {
   bool converged = false;  // the criteria were met before max_iterations (PCL would also count
                            // running into the limit as converged)
-  Eigen::Matrix4d T_design_scan = Eigen::Matrix4d::Identity();  // maps scan points onto the design
+  Eigen::Isometry3d T_design_scan = Eigen::Isometry3d::Identity();  // scan points -> design
   double rmse_mm = 0.;  // PCL's fitness score (mean squared distance of pairs) as RMS
   double seconds = 0.;
   int iterations = 0;
   std::size_t scan_points = 0, design_points = 0;
 };
 
-// `initial`: the starting guess (scan -> design). The colour flavours need `scan_colours` and
+// `initial`: the starting guess of T_design_scan. The colour flavours need `scan_colours` and
 // `design_colours` (one per point; Error otherwise); the others ignore them.
-IcpResult AlignIcp(const Cloud& scan, const Cloud& design, const Eigen::Matrix4d& initial,
+IcpResult AlignIcp(const Cloud& scan, const Cloud& design, const Eigen::Isometry3d& initial,
                    const IcpOptions& options = {}, const Colours* scan_colours = nullptr,
                    const Colours* design_colours = nullptr);
 
-// x, y, z (mm) and rotations about x, y, z (degrees, applied X then Y then Z) -> 4x4.
-Eigen::Matrix4d PoseMatrix(double x, double y, double z, double rx_deg, double ry_deg,
-                           double rz_deg);
-// Rotation angle (degrees) and translation (mm) of A^-1 B.
-void PoseDifference(const Eigen::Matrix4d& a, const Eigen::Matrix4d& b, double* angle_deg,
-                    double* translation_mm);
+// x, y, z (mm) and rotations about x, y, z (degrees, applied X then Y then Z) -> a pose.
+Eigen::Isometry3d PoseFromXyzAngles(double x, double y, double z, double rx_deg, double ry_deg,
+                                    double rz_deg);
 
-Cloud Transformed(const Cloud& cloud, const Eigen::Matrix4d& T);
-// Points inside the axis-aligned box.
-Cloud CropBox(const Cloud& cloud, const Eigen::Vector3f& min, const Eigen::Vector3f& max);
+// T * p for every point (T_to_from: points given in `from`, returned in `to`).
+Cloud Transformed(const Cloud& cloud, const Eigen::Isometry3d& T);
+// Points inside the axis-aligned box; `colours` (one per point, or empty) are cropped in step.
+Cloud CropBox(const Cloud& cloud, const Eigen::Vector3f& min, const Eigen::Vector3f& max,
+              Colours* colours = nullptr);
 // The object mask of seed 001: pixels of an organized cloud (CV_32FC3 XYZ image in the camera
 // frame, NaN = no point) whose point lies inside a box given in the board frame, with
 // T_board_cam the camera's pose in the board frame (e.g. PnP on the dual-circle board).
 // CV_8U, 255 inside.
-cv::Mat BoxMask(const cv::Mat& xyz, const Eigen::Matrix4d& T_board_cam, const Eigen::Vector3f& min,
-                const Eigen::Vector3f& max);
+cv::Mat BoxMask(const cv::Mat& xyz, const Eigen::Isometry3d& T_board_cam,
+                const Eigen::Vector3f& min, const Eigen::Vector3f& max);
 
 // The seed's edge detector on an organized cloud (CV_32FC3 XYZ image, NaN = no point): a pixel
 // is an edge when its depth (z) differs from one of its 3 x 3 neighbours by more than

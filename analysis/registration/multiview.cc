@@ -12,6 +12,7 @@
 #include <fmt/core.h>
 
 #include "core/error.h"
+#include "core/pose.h"
 
 namespace tubescope {
 namespace {
@@ -19,7 +20,7 @@ namespace {
 using PclCloud = pcl::PointCloud<pcl::PointXYZ>;
 
 // A view's points moved into the global frame by its estimated pose.
-PclCloud::Ptr Global(const Cloud& view, const Eigen::Matrix4d& pose) {
+PclCloud::Ptr Global(const Cloud& view, const Eigen::Isometry3d& pose) {
   auto out = pcl::make_shared<PclCloud>();
   out->reserve(view.size());
   for (const Eigen::Vector3f& p : Transformed(view, pose)) out->push_back({p.x(), p.y(), p.z()});
@@ -36,8 +37,9 @@ pcl::CorrespondencesPtr ToCorrespondences(const ViewLink& link) {
 void Check(const MultiView& in) {
   const int n = static_cast<int>(in.views.size());
   if (n < 2) throw Error("multi-view refinement needs at least 2 views");
-  if (in.poses.size() != in.views.size()) {
-    throw Error(fmt::format("multi-view refinement: {} views but {} poses", n, in.poses.size()));
+  if (in.T_global_view.size() != in.views.size()) {
+    throw Error(
+        fmt::format("multi-view refinement: {} views but {} poses", n, in.T_global_view.size()));
   }
   for (const ViewLink& l : in.links) {
     if (l.from < 0 || l.to < 0 || l.from >= n || l.to >= n || l.from == l.to) {
@@ -59,8 +61,8 @@ void Check(const MultiView& in) {
 // linearize-and-solve step per round, the views moved again by the corrected poses before the
 // next: every step is then taken about zero, where the linearization is best (PCL's own
 // iterations, linearized about poses that grow, diverged from 60 degrees off).
-std::vector<Eigen::Matrix4d> Lum(const MultiView& in, const LoopOptions& o) {
-  std::vector<Eigen::Matrix4d> poses = in.poses;
+std::vector<Eigen::Isometry3d> Lum(const MultiView& in, const LoopOptions& o) {
+  std::vector<Eigen::Isometry3d> poses = in.T_global_view;
   for (int round = 0; round < o.max_iterations; ++round) {
     pcl::registration::LUM<pcl::PointXYZ> lum;
     for (std::size_t v = 0; v < in.views.size(); ++v)
@@ -72,11 +74,10 @@ std::vector<Eigen::Matrix4d> Lum(const MultiView& in, const LoopOptions& o) {
     lum.compute();
     double step = 0.;
     for (std::size_t v = 0; v < in.views.size(); ++v) {
-      const Eigen::Matrix4d correction =
-          lum.getTransformation(static_cast<int>(v)).matrix().cast<double>();
-      double deg = 0., mm = 0.;
-      PoseDifference(Eigen::Matrix4d::Identity(), correction, &deg, &mm);
-      step += deg + mm;
+      const Eigen::Isometry3d correction(
+          Eigen::Matrix4d(lum.getTransformation(static_cast<int>(v)).matrix().cast<double>()));
+      const PoseDelta d = PoseDifference(Eigen::Isometry3d::Identity(), correction);
+      step += d.degrees + d.millimetres;
       poses[v] = correction * poses[v];
     }
     if (!std::isfinite(step)) break;
@@ -87,7 +88,7 @@ std::vector<Eigen::Matrix4d> Lum(const MultiView& in, const LoopOptions& o) {
 
 // ELCH: the loop transform from the (last -> first) link's matches (SVD), then PCL spreads it
 // over the chain 0 -> 1 -> ... -> last.
-std::vector<Eigen::Matrix4d> Elch(const MultiView& in) {
+std::vector<Eigen::Isometry3d> Elch(const MultiView& in) {
   const int last = static_cast<int>(in.views.size()) - 1;
   const ViewLink* closing = nullptr;
   for (const ViewLink& l : in.links) {
@@ -101,7 +102,7 @@ std::vector<Eigen::Matrix4d> Elch(const MultiView& in) {
   }
   std::vector<PclCloud::Ptr> global;
   for (std::size_t v = 0; v < in.views.size(); ++v)
-    global.push_back(Global(in.views[v], in.poses[v]));
+    global.push_back(Global(in.views[v], in.T_global_view[v]));
   // Points of the last view and their partners in view 0, both in the global frame.
   PclCloud end_pts, start_pts;
   for (const auto& [a, b] : closing->matches) {
@@ -119,13 +120,15 @@ std::vector<Eigen::Matrix4d> Elch(const MultiView& in) {
   elch.setLoopTransform(loop);
   elch.compute();
   const auto graph = elch.getLoopGraph();
-  std::vector<Eigen::Matrix4d> out;
+  std::vector<Eigen::Isometry3d> out;
   for (std::size_t v = 0; v < in.views.size(); ++v) {
-    out.push_back((*graph)[v].transform.matrix().cast<double>() * in.poses[v]);
+    out.push_back(
+        Eigen::Isometry3d(Eigen::Matrix4d((*graph)[v].transform.matrix().cast<double>())) *
+        in.T_global_view[v]);
   }
   // ELCH moves view 0 too (by its weight); keep view 0 where it was, as LUM does.
-  const Eigen::Matrix4d fix = in.poses[0] * out[0].inverse();
-  for (Eigen::Matrix4d& p : out) p = fix * p;
+  const Eigen::Isometry3d fix = in.T_global_view[0] * out[0].inverse();
+  for (Eigen::Isometry3d& p : out) p = fix * p;
   return out;
 }
 
@@ -139,16 +142,15 @@ LoopMethod ParseLoopMethod(const std::string& s) {
   throw Error("unknown loop closure method '" + s + "' (lum, elch)");
 }
 
-double MatchRms(const MultiView& in, const std::vector<Eigen::Matrix4d>& poses) {
+double MatchRms(const MultiView& in, const std::vector<Eigen::Isometry3d>& poses) {
   double sum = 0.;
   std::size_t n = 0;
   for (const ViewLink& l : in.links) {
-    const Eigen::Matrix4d A = poses[l.from], B = poses[l.to];
+    const Eigen::Isometry3d& A = poses[l.from];
+    const Eigen::Isometry3d& B = poses[l.to];
     for (const auto& [a, b] : l.matches) {
-      const Eigen::Vector3d pa =
-          A.topLeftCorner<3, 3>() * in.views[l.from][a].cast<double>() + A.topRightCorner<3, 1>();
-      const Eigen::Vector3d pb =
-          B.topLeftCorner<3, 3>() * in.views[l.to][b].cast<double>() + B.topRightCorner<3, 1>();
+      const Eigen::Vector3d pa = A * in.views[l.from][a].cast<double>();
+      const Eigen::Vector3d pb = B * in.views[l.to][b].cast<double>();
       sum += (pa - pb).squaredNorm();
       ++n;
     }
@@ -156,17 +158,23 @@ double MatchRms(const MultiView& in, const std::vector<Eigen::Matrix4d>& poses) 
   return n ? std::sqrt(sum / static_cast<double>(n)) : 0.;
 }
 
+void LoopOptions::Check() const {
+  options::ExpectInRange("max_iterations", max_iterations, 1, 100000);
+  options::ExpectPositive("convergence", convergence);
+}
+
 LoopResult RefineViews(const MultiView& in, const LoopOptions& o) {
+  o.Check();
   Check(in);
   const auto t0 = std::chrono::steady_clock::now();
   LoopResult r;
-  r.rms_before_mm = MatchRms(in, in.poses);
-  r.poses = o.method == LoopMethod::kLum ? Lum(in, o) : Elch(in);
-  r.rms_after_mm = MatchRms(in, r.poses);
+  r.rms_before_mm = MatchRms(in, in.T_global_view);
+  r.T_global_view = o.method == LoopMethod::kLum ? Lum(in, o) : Elch(in);
+  r.rms_after_mm = MatchRms(in, r.T_global_view);
   if (!std::isfinite(r.rms_after_mm) || r.rms_after_mm > r.rms_before_mm) {
     // Never hand back a worse model than was given.
     r.diverged = true;
-    r.poses = in.poses;
+    r.T_global_view = in.T_global_view;
     r.rms_after_mm = r.rms_before_mm;
   }
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

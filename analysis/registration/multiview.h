@@ -7,12 +7,14 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "analysis/registration/icp.h"
+#include "core/options.h"
 
 namespace tubescope {
 
@@ -22,9 +24,9 @@ struct ViewLink {
 };
 
 struct MultiView {
-  std::vector<Cloud> views;            // points in each view's own frame
-  std::vector<Eigen::Matrix4d> poses;  // estimated view -> global, one per view
-  std::vector<ViewLink> links;         // the graph's edges
+  std::vector<Cloud> views;                      // points in each view's own frame
+  std::vector<Eigen::Isometry3d> T_global_view;  // estimated pose of each view
+  std::vector<ViewLink> links;                   // the graph's edges
 };
 
 enum class LoopMethod { kLum, kElch };
@@ -35,10 +37,12 @@ struct LoopOptions {
   LoopMethod method = LoopMethod::kLum;
   int max_iterations = 20;    // LUM's linearize-and-solve rounds
   double convergence = 1e-6;  // LUM stops when the mean pose update is below this
+
+  void Check() const;  // throws OptionError naming the field
 };
 
 struct LoopResult {
-  std::vector<Eigen::Matrix4d> poses;            // refined view -> global; view 0 is kept as given
+  std::vector<Eigen::Isometry3d> T_global_view;  // refined; view 0 is kept as given
   double rms_before_mm = 0., rms_after_mm = 0.;  // of the matched points' distances (global)
   bool diverged = false;  // the refinement made the matches worse: the input poses are kept
   double seconds = 0.;
@@ -49,6 +53,6 @@ struct LoopResult {
 LoopResult RefineViews(const MultiView& input, const LoopOptions& options = {});
 
 // RMS distance (mm) between matched points with the given poses.
-double MatchRms(const MultiView& input, const std::vector<Eigen::Matrix4d>& poses);
+double MatchRms(const MultiView& input, const std::vector<Eigen::Isometry3d>& T_global_view);
 
 }  // namespace tubescope

@@ -290,7 +290,13 @@ struct Sampler {
 
 }  // namespace
 
+void DesignCloudOptions::Check() const {
+  options::Expect(spacing_mm >= 0.01 && std::isfinite(spacing_mm), "spacing_mm", spacing_mm,
+                  "a spacing >= 0.01 mm");
+}
+
 DesignCloud SampleDesign(const PcfFile& pcf, const DesignCloudOptions& o) {
+  o.Check();
   DesignCloud out;
   Sampler s{&out, o.spacing_mm};
   for (std::size_t i = 0; i < pcf.components.size(); ++i) {

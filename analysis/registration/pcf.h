@@ -10,6 +10,7 @@
 #include <optional>
 #include <string>
 #include <vector>
+#include "core/options.h"
 
 namespace tubescope {
 
@@ -62,6 +63,8 @@ PcfFile ReadPcf(const std::filesystem::path& file);
 
 struct DesignCloudOptions {
   double spacing_mm = 10.;  // between samples along and around each surface
+
+  void Check() const;  // throws OptionError naming the field
 };
 
 struct DesignCloud {

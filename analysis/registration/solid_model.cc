@@ -123,7 +123,7 @@ double SurfaceDistance(const Solid& s, const Eigen::Vector3d& p) {
 }
 
 SolidEvaluation EvaluateAgainstSolid(const Cloud& model, const Solid& solid,
-                                     const Eigen::Matrix4d& initial, bool align) {
+                                     const Eigen::Isometry3d& initial, bool align) {
   if (model.empty()) throw Error("model evaluation: the model has no points");
   SolidEvaluation ev;
   ev.T_solid_model = initial;
@@ -131,8 +131,8 @@ SolidEvaluation EvaluateAgainstSolid(const Cloud& model, const Solid& solid,
     Eigen::Vector3d c = Eigen::Vector3d::Zero();
     for (const Eigen::Vector3f& p : Transformed(model, initial)) c += p.cast<double>();
     c /= static_cast<double>(model.size());
-    Eigen::Matrix4d centre = Eigen::Matrix4d::Identity();
-    centre.topRightCorner<3, 1>() = -c;
+    Eigen::Isometry3d centre = Eigen::Isometry3d::Identity();
+    centre.translation() = -c;
     const double size = solid.kind == Solid::Kind::kBox
                             ? solid.box_size_mm.minCoeff()
                             : std::min(solid.diameter_mm, solid.height_mm);

@@ -29,15 +29,15 @@ Cloud SampleSolid(const Solid& solid, double spacing_mm);
 double SurfaceDistance(const Solid& solid, const Eigen::Vector3d& p);
 
 struct SolidEvaluation {
-  Eigen::Matrix4d T_solid_model = Eigen::Matrix4d::Identity();  // the alignment used
+  Eigen::Isometry3d T_solid_model = Eigen::Isometry3d::Identity();  // the alignment used
   double rmse_mm = 0., max_mm = 0., mean_mm = 0.;
   std::size_t points = 0;
 };
 
 // Aligns the model (initial guess: centroids together, then `initial`) onto the solid with
 // point-to-plane ICP and measures every model point's distance from its surface.
-SolidEvaluation EvaluateAgainstSolid(const Cloud& model, const Solid& solid,
-                                     const Eigen::Matrix4d& initial = Eigen::Matrix4d::Identity(),
-                                     bool align = true);
+SolidEvaluation EvaluateAgainstSolid(
+    const Cloud& model, const Solid& solid,
+    const Eigen::Isometry3d& initial = Eigen::Isometry3d::Identity(), bool align = true);
 
 }  // namespace tubescope

@@ -64,8 +64,24 @@ BoardInView BoardPoseFromXyz(const cv::Mat& image, const cv::Mat& xyz, const Boa
   return out;
 }
 
+void ViewRegistrationOptions::Check() const {
+  options::CheckWithin("features", features);
+  options::ExpectPositive("ransac_threshold_mm", ransac_threshold_mm);
+  options::ExpectInRange("ransac_iterations", ransac_iterations, 1, 100000000);
+  options::CheckWithin("loop", loop);
+  if (object_box) {
+    options::Expect(
+        (object_box->first.array() < object_box->second.array()).all(), "object_box",
+        fmt::format("[{} {} {}] .. [{} {} {}]", object_box->first.x(), object_box->first.y(),
+                    object_box->first.z(), object_box->second.x(), object_box->second.y(),
+                    object_box->second.z()),
+        "a box with min < max on every axis");
+  }
+}
+
 ViewRegistration RegisterViews(const std::vector<ViewImage>& views,
                                const ViewRegistrationOptions& o) {
+  o.Check();
   const int n = static_cast<int>(views.size());
   if (n < 2) throw Error("view registration needs at least 2 views");
   std::vector<FeatureCloud> features;
@@ -80,19 +96,19 @@ ViewRegistration RegisterViews(const std::vector<ViewImage>& views,
   const auto has_board = [&](int v) {
     return o.board && out.boards[static_cast<std::size_t>(v)].found;
   };
-  std::vector<Eigen::Matrix4d> pair_T;  // T_from_to of each consecutive link
+  std::vector<Eigen::Isometry3d> pair_T;  // T_from_to of each consecutive link
   const int links = o.closed_loop && n > 2 ? n : n - 1;
   for (int i = 0; i < links; ++i) {
     const int j = (i + 1) % n;
     const Matches all = MatchReciprocal(features[i], features[j]);
-    Eigen::Matrix4d T_ransac;
+    Eigen::Isometry3d T_ransac;
     const Matches inliers = RejectRansac(all, features[i].points, features[j].points,
                                          o.ransac_threshold_mm, o.ransac_iterations, &T_ransac);
     ViewLinkReport report{i, j, static_cast<int>(all.size()), static_cast<int>(inliers.size()), 0.};
     if (inliers.size() < 3) {
       out.links.push_back(report);
       if (j == 0 || has_board(j)) {  // the closing link is optional; a board gives the pose
-        pair_T.push_back(Eigen::Matrix4d::Identity());
+        pair_T.push_back(Eigen::Isometry3d::Identity());
         continue;
       }
       throw Error(
@@ -101,11 +117,10 @@ ViewRegistration RegisterViews(const std::vector<ViewImage>& views,
                       "texture?)",
                       views[i].name, views[j].name, all.size(), inliers.size()));
     }
-    const Eigen::Matrix4d T = RigidFromMatches(inliers, features[i].points, features[j].points);
+    const Eigen::Isometry3d T = RigidFromMatches(inliers, features[i].points, features[j].points);
     double sum = 0.;
     for (const auto& [a, b] : inliers) {
-      const Eigen::Vector3d q =
-          T.topLeftCorner<3, 3>() * features[j].points[b].cast<double>() + T.topRightCorner<3, 1>();
+      const Eigen::Vector3d q = T * features[j].points[b].cast<double>();
       sum += (q - features[i].points[a].cast<double>()).squaredNorm();
     }
     report.inlier_rms_mm = std::sqrt(sum / static_cast<double>(inliers.size()));
@@ -116,18 +131,21 @@ ViewRegistration RegisterViews(const std::vector<ViewImage>& views,
   // Initial poses: the board's where it is seen (model frame = board frame), else chained.
   for (int v = 0; v < n; ++v) {
     if (has_board(v)) {
-      out.chained.push_back(out.boards[static_cast<std::size_t>(v)].T_view_board.inverse());
+      out.T_model_view_chained.push_back(
+          out.boards[static_cast<std::size_t>(v)].T_view_board.inverse());
     } else if (v == 0) {
-      out.chained.push_back(Eigen::Matrix4d::Identity());
+      out.T_model_view_chained.push_back(Eigen::Isometry3d::Identity());
     } else {
-      out.chained.push_back(out.chained.back() * pair_T[static_cast<std::size_t>(v - 1)]);
+      out.T_model_view_chained.push_back(out.T_model_view_chained.back() *
+                                         pair_T[static_cast<std::size_t>(v - 1)]);
     }
   }
   if (o.object_box) {
     // Keep the matches on the object: both points inside the box in the model frame.
     const auto& [lo, hi] = *o.object_box;
     const auto inside = [&](int v, int index) {
-      const Eigen::Vector3f p = Transformed({graph.views[v][index]}, out.chained[v])[0];
+      const Eigen::Vector3f p =
+          Transformed({graph.views[v][index]}, out.T_model_view_chained[v])[0];
       return (p.array() >= lo.array()).all() && (p.array() <= hi.array()).all();
     };
     for (ViewLink& l : graph.links) {
@@ -136,14 +154,14 @@ ViewRegistration RegisterViews(const std::vector<ViewImage>& views,
       });
     }
   }
-  graph.poses = out.chained;
-  out.match_rms_chained_mm = MatchRms(graph, out.chained);
-  out.poses = out.chained;
+  graph.T_global_view = out.T_model_view_chained;
+  out.match_rms_chained_mm = MatchRms(graph, out.T_model_view_chained);
+  out.T_model_view = out.T_model_view_chained;
   if (o.refine) {
     const LoopResult r = RefineViews(graph, o.loop);
-    out.poses = r.poses;
+    out.T_model_view = r.T_global_view;
   }
-  out.match_rms_mm = MatchRms(graph, out.poses);
+  out.match_rms_mm = MatchRms(graph, out.T_model_view);
   return out;
 }
 

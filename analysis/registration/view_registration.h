@@ -7,6 +7,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <opencv2/core/mat.hpp>
 
 #include <optional>
@@ -16,6 +17,7 @@
 
 #include "analysis/registration/features.h"
 #include "analysis/registration/multiview.h"
+#include "core/options.h"
 #include "core/rig.h"
 
 namespace tubescope {
@@ -31,7 +33,7 @@ struct ViewImage {
 // from the board's own coordinates (SVD). For the dual-circle board either pattern is enough.
 struct BoardInView {
   bool found = false;
-  Eigen::Matrix4d T_view_board = Eigen::Matrix4d::Identity();
+  Eigen::Isometry3d T_view_board = Eigen::Isometry3d::Identity();
   int points = 0;
   double rms_mm = 0.;  // fit residual
   std::string reason;  // when not found
@@ -50,6 +52,8 @@ struct ViewRegistrationOptions {
   std::optional<Board> board;
   // With a board: only matches whose points lie in this box (board frame) join the graph.
   std::optional<std::pair<Eigen::Vector3f, Eigen::Vector3f>> object_box;
+
+  void Check() const;  // throws OptionError naming the field
 };
 
 struct ViewLinkReport {
@@ -59,9 +63,10 @@ struct ViewLinkReport {
 };
 
 struct ViewRegistration {
-  std::vector<Eigen::Matrix4d> chained;  // initial view -> model poses (board or pair chain)
-  std::vector<BoardInView> boards;       // per view, with options.board
-  std::vector<Eigen::Matrix4d> poses;    // after the loop closure (= chained without refine)
+  std::vector<Eigen::Isometry3d> T_model_view_chained;  // initial poses (board or pair chain)
+  std::vector<BoardInView> boards;                      // per view, with options.board
+  std::vector<Eigen::Isometry3d> T_model_view;          // after the loop closure (= chained without
+                                                        // refine)
   std::vector<ViewLinkReport> links;
   double match_rms_chained_mm = 0., match_rms_mm = 0.;
 };

@@ -1,6 +1,4 @@
-tubescope_test(tubescope_acquisition_tests
-  SOURCES sim_camera_test.cc scene_test.cc sim_calibration_test.cc simulate_record_test.cc
-  DEPS tubescope::acquisition opencv_calib3d opencv_imgcodecs)
+add_subdirectory(sim)
 
 # Live acquisition over GigE Vision with Aravis fake cameras on 127.0.0.1-4 (adds addresses
 # to lo: needs root, as CI has). One at a time (the cameras' GVCP port is per address) and
@@ -12,6 +10,6 @@ target_link_libraries(tubescope_live_test_support PUBLIC tubescope_sim_cache tub
 tubescope_warnings(tubescope_live_test_support)
 tubescope_test(tubescope_live_acquisition_tests
   SOURCES live_acquisition_test.cc
-  DEPS tubescope::acquisition tubescope_live_test_support opencv_imgcodecs
+  DEPS tubescope::acquisition tubescope::analysis tubescope_live_test_support opencv_imgcodecs
   RESOURCE_LOCK gige_loopback RUN_SERIAL TIMEOUT 240)
 add_dependencies(tubescope_live_acquisition_tests tubescope)

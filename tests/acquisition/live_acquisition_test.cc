@@ -19,8 +19,10 @@
 #include "acquisition/live/camera_source.h"
 #include "acquisition/live/fake_camera.h"
 #include "acquisition/live/shot_recorder.h"
+#include "acquisition/live/shot_store.h"
+#include "analysis/result_store.h"
 #include "core/csv.h"
-#include "core/store.h"
+#include "core/run_store.h"
 #include "core/test_record.h"
 #include "tests/acquisition/live_test_support.h"
 #include "tests/testing/temp_dir.h"
@@ -148,16 +150,16 @@ TEST_F(LiveAcquisition, ShotsAreBitIdenticalAndIndexed) {
   const CsvTable index = CsvTable::Read(rec / "frames" / "index.csv");
   EXPECT_EQ(index.rows().size(), 3u);
   EXPECT_NO_THROW(index.Column("cameras"));
-  auto store = Store::Open(rec / "results" / "tubescope.db");
-  const auto shots = store->Shots();
+  auto store = Database::Open(rec / "results" / "tubescope.db");
+  const auto shots = ShotStore(*store).Shots();
   ASSERT_EQ(shots.size(), 3u);
   for (const ShotRow& sh : shots) {
     EXPECT_TRUE(sh.complete());
     ASSERT_TRUE(sh.skew_ms);
     std::printf("frame %d: skew %.2f ms\n", sh.frame, *sh.skew_ms);
   }
-  EXPECT_EQ(store->CountFrames().pending, 3);  // registered for processing
-  const auto stats = store->CameraStats(s.run_id);
+  EXPECT_EQ(RunStore(*store).CountFrames().pending, 3);  // registered for processing
+  const auto stats = ShotStore(*store).CameraStats(s.run_id);
   ASSERT_EQ(stats.size(), 4u);
   for (const CameraStatsRow& c : stats) {
     EXPECT_EQ(c.shots_ok, 3) << c.camera;
@@ -238,9 +240,9 @@ TEST_F(LiveAcquisition, CameraStoppedMidRunIsMarkedAndReconnected) {
   EXPECT_GE(incomplete_seen, 3);
   EXPECT_GE(complete_after, 2) << "the camera was not reconnected";
   CheckRecord(rec, false);
-  auto store = Store::Open(rec / "results" / "tubescope.db");
+  auto store = Database::Open(rec / "results" / "tubescope.db");
   int incomplete = 0;
-  for (const ShotRow& sh : store->Shots()) {
+  for (const ShotRow& sh : ShotStore(*store).Shots()) {
     if (!sh.complete()) {
       ++incomplete;
       EXPECT_EQ(sh.missing, victim);
@@ -291,8 +293,8 @@ TEST_F(LiveAcquisition, KilledProcessLeavesAReadableResumableRecord) {
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   EXPECT_NE(r.out.find("2 shots (2 complete"), std::string::npos) << r.out;
   EXPECT_EQ(CheckRecord(rec, true), before + 2);
-  auto store = Store::Open(rec / "results" / "tubescope.db");
-  EXPECT_EQ(static_cast<int>(store->Shots().size()), before + 2);
+  auto store = Database::Open(rec / "results" / "tubescope.db");
+  EXPECT_EQ(static_cast<int>(ShotStore(*store).Shots().size()), before + 2);
   // A record of another rig is refused.
   Rig other = Rig::Load(live_.rig_yaml);
   other.acquisition.interval_s = 7.;
@@ -323,11 +325,11 @@ TEST_F(LiveAcquisition, CtrlCStopsAfterTheShotAndARefusedFeatureIsNamed) {
   EXPECT_EQ(WEXITSTATUS(status), 0) << testing::ReadFile(log);
   const std::string out = testing::ReadFile(log);
   EXPECT_NE(out.find(" complete, 0 incomplete"), std::string::npos) << out;
-  auto store = Store::Open(rec / "results" / "tubescope.db");
-  const auto runs = store->Runs();
+  auto store = Database::Open(rec / "results" / "tubescope.db");
+  const auto runs = RunStore(*store).Runs();
   ASSERT_FALSE(runs.empty());
   EXPECT_EQ(runs.back().status, RunStatus::kInterrupted);
-  EXPECT_EQ(static_cast<int>(store->Shots().size()), CheckRecord(rec, true));
+  EXPECT_EQ(static_cast<int>(ShotStore(*store).Shots().size()), CheckRecord(rec, true));
 
   // A trigger line the cameras do not have: the error names the camera and the feature.
   Rig rig = Rig::Load(live_.rig_yaml);
@@ -355,10 +357,10 @@ TEST_F(LiveAcquisition, MonitorProcessesEachShotAsItLands) {
   for (const char* line : {"frame 0:  D(150) = ", "frame 1:  D(150) = "}) {
     EXPECT_NE(r.out.find(line), std::string::npos) << r.out;
   }
-  auto store = Store::Open(rec / "results" / "tubescope.db");
-  EXPECT_EQ(store->CountFrames().done, 2);
+  auto store = Database::Open(rec / "results" / "tubescope.db");
+  EXPECT_EQ(RunStore(*store).CountFrames().done, 2);
   // The simulated tube's frame-0 diameter at 150 mm is ~203.3 mm.
-  for (const Measurement& m : store->Measurements()) {
+  for (const Measurement& m : ResultStore(*store).Measurements()) {
     if (m.method == Method::kCorrected && m.estimator == Estimator::kMesh) {
       EXPECT_NEAR(m.diameter_mm, 203.3, 1.5) << "frame " << m.frame << " h " << m.height_mm;
     }
@@ -381,7 +383,7 @@ TEST(LiveCalibrationCapture, KeepsViewsWithTheBoardAndReportsCoverage) {
   rig.acquisition.height = 480;
   rig.acquisition.timeout_s = 1.;
   rig.Save(tmp / "rig.yaml");
-  const fs::path data = fs::path(TUBESCOPE_SHARED_DATA_DIR) / "stereo" / "opencv-chessboard";
+  const fs::path data = fs::path(TUBESCOPE_TEST_DATA_DIR) / "stereo" / "opencv-chessboard";
   FakeGigECamera left("127.0.0.1", "CAL-L"), right("127.0.0.2", "CAL-R");
   left.SetImage(cv::imread((data / "left01.jpg").string(), cv::IMREAD_GRAYSCALE));
   right.SetImage(cv::imread((data / "right01.jpg").string(), cv::IMREAD_GRAYSCALE));
@@ -407,6 +409,17 @@ TEST(LiveCalibrationCapture, KeepsViewsWithTheBoardAndReportsCoverage) {
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   EXPECT_NE(r.out.find("not kept: camera cam1: board not found"), std::string::npos) << r.out;
   EXPECT_EQ(TestRecord::Open(rec).StereoViews("A").size(), 2u);
+}
+
+TEST(RecorderOptions, ListEveryFieldAndCheckValues) {
+  EXPECT_TRUE(options::ListsEveryField<RecorderOptions>());
+  RecorderOptions o;
+  EXPECT_NO_THROW(o.Check());
+  o.reconnect_max_s = 0.1;  // below reconnect_first_s
+  EXPECT_THROW(o.Check(), OptionError);
+  o = {};
+  o.count = -1;
+  EXPECT_THROW(o.Check(), OptionError);
 }
 
 }  // namespace

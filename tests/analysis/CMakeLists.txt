@@ -1,15 +1,15 @@
+# A writer process for the kill test: commits frames slowly enough to be SIGKILLed mid-run.
+add_executable(result_store_writer result_store_writer_main.cc)
+target_link_libraries(result_store_writer PRIVATE tubescope::analysis)
+tubescope_warnings(result_store_writer)
+
 tubescope_test(tubescope_analysis_tests
   SOURCES reconstruction_test.cc mug_test.cc stagger_test.cc cloud_filters_test.cc
-    frame_pipeline_test.cc measurement_test.cc
-  DEPS tubescope::analysis tubescope::acquisition opencv_calib3d)
+    frame_pipeline_test.cc measurement_test.cc result_store_test.cc result_store_kill_test.cc
+    options_test.cc
+  DEPS tubescope::analysis tubescope::sim opencv_calib3d)
+target_compile_definitions(tubescope_analysis_tests PRIVATE
+  TUBESCOPE_RESULT_STORE_WRITER="$<TARGET_FILE:result_store_writer>")
+add_dependencies(tubescope_analysis_tests result_store_writer)
 
-# Synthetic scenes with known truth for the registration tests and bench.
-add_library(tubescope_registration_scenes STATIC registration_scenes.cc)
-target_include_directories(tubescope_registration_scenes PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(tubescope_registration_scenes PUBLIC tubescope::analysis tubescope_testing)
-tubescope_warnings(tubescope_registration_scenes)
-
-tubescope_test(tubescope_registration_tests
-  SOURCES registration_test.cc multiview_test.cc features_test.cc
-  DEPS tubescope::analysis tubescope_registration_scenes opencv_core opencv_imgcodecs)
-add_dependencies(tubescope_registration_tests tubescope)
+add_subdirectory(registration)

@@ -1,4 +1,4 @@
-// Filters against PCL's own unit-test numbers on bun0.pcd (../shared/data/clouds/SOURCE.md):
+// Filters against PCL's own unit-test numbers on bun0.pcd (tests/data/clouds/SOURCE.md):
 // VoxelGrid leaf 0.02 -> 103 points; StatisticalOutlierRemoval meanK 50, stddev 1.0 -> 352.
 #include "analysis/cloud_filters.h"
 
@@ -12,10 +12,10 @@ namespace tubescope {
 namespace {
 
 const std::filesystem::path kBun0 =
-    std::filesystem::path(TUBESCOPE_SHARED_DATA_DIR) / "clouds" / "bun0.pcd";
+    std::filesystem::path(TUBESCOPE_TEST_DATA_DIR) / "clouds" / "bun0.pcd";
 
 TEST(CloudFilters, VoxelGridMatchesPcl) {
-  if (!std::filesystem::exists(kBun0)) GTEST_SKIP() << "no " << kBun0;
+  ASSERT_TRUE(std::filesystem::exists(kBun0)) << "no " << kBun0;
   const auto pts = LoadCloud(kBun0);
   ASSERT_EQ(pts.size(), 397u);
   const FilterResult r = FilterCloud(pts, {0.02, 0, 1.0});
@@ -24,7 +24,7 @@ TEST(CloudFilters, VoxelGridMatchesPcl) {
 }
 
 TEST(CloudFilters, StatisticalOutlierRemovalMatchesPcl) {
-  if (!std::filesystem::exists(kBun0)) GTEST_SKIP() << "no " << kBun0;
+  ASSERT_TRUE(std::filesystem::exists(kBun0)) << "no " << kBun0;
   const FilterResult r = FilterCloud(LoadCloud(kBun0), {0., 50, 1.0});
   EXPECT_EQ(r.after_sor, 352u);
   EXPECT_NEAR(r.points.back().x(), -0.034667, 1e-5);

@@ -1,4 +1,4 @@
-// Real data: the mug in PCL's tutorial scene (../shared/data/clouds). PCL's cylinder
+// Real data: the mug in PCL's tutorial scene (tests/data/clouds). PCL's cylinder
 // segmentation tutorial reports radius 0.0396354 m (suggested tolerance 0.035-0.045 m) and
 // axis direction ~ +-(0.205, -0.722, -0.661) (SOURCE.md), which is 14 deg off its own table
 // normal; a mug standing on the table has its axis along that normal.
@@ -17,10 +17,10 @@ namespace {
 
 namespace fs = std::filesystem;
 const fs::path kMug =
-    fs::path(TUBESCOPE_SHARED_DATA_DIR) / "clouds" / "table_scene_mug_stereo_textured.pcd";
+    fs::path(TUBESCOPE_TEST_DATA_DIR) / "clouds" / "table_scene_mug_stereo_textured.pcd";
 
 TEST(MugScene, CylinderFitFindsTheMug) {
-  if (!fs::exists(kMug)) GTEST_SKIP() << "no " << kMug;
+  ASSERT_TRUE(fs::exists(kMug)) << "no " << kMug;
   // Millimetres; the tutorial's pass-through z in [0, 1.5 m].
   std::vector<Eigen::Vector3f> pts;
   for (const auto& p : LoadCloud(kMug, 1000.)) {

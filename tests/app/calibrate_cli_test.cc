@@ -3,7 +3,9 @@
 
 #include "acquisition/sim/simulate_record.h"
 #include "calibration/calibration.h"
-#include "core/store.h"
+#include "calibration/calibration_store.h"
+#include "core/checksum.h"
+#include "core/run_store.h"
 #include "tests/testing/temp_dir.h"
 
 namespace tubescope {
@@ -38,15 +40,21 @@ TEST(CalibrateCli, WritesYamlReportAndStoreRow) {
   for (const char* f : {"coverage_cam0.png", "coverage_cam3.png", "error_histogram.png"}) {
     EXPECT_GT(fs::file_size(results / "calibration" / f), 1000u) << f;
   }
-  auto store = Store::Open(results / "tubescope.db");
-  const auto row = store->LatestCalibration();
+  auto db = Database::Open(results / "tubescope.db");
+  const auto row = CalibrationStore(*db).LatestCalibration();
   ASSERT_TRUE(row.has_value());
   EXPECT_EQ(row->verdict, Verdict::kMarginal);
+  EXPECT_EQ(row->yaml_checksum, FileChecksum(results / "calibration.yaml"));
+  // The run stores the complete calibration options.
+  const RunStore runs(*db);
+  EXPECT_NE(runs.Runs().at(0).info.options_json.find("\"outlier_floor_px\""), std::string::npos);
+  EXPECT_NE(runs.Runs().at(0).info.options_json.find("\"world_agreement_good_deg\""),
+            std::string::npos);
   EXPECT_NE(row->quality_json.find("views used (want >= 10)"), std::string::npos);
   EXPECT_NE(row->quality_json.find("\"epipolar_rms_px\""), std::string::npos);
   EXPECT_NE(row->inputs_json.find("calibration/stereo/A/000_cam0.png"), std::string::npos);
-  ASSERT_EQ(store->Runs().size(), 1u);
-  EXPECT_EQ(store->Runs()[0].status, RunStatus::kFinished);
+  ASSERT_EQ(runs.Runs().size(), 1u);
+  EXPECT_EQ(runs.Runs()[0].status, RunStatus::kFinished);
   // info now reports the calibration.
   const auto info = testing::RunTubescope({"info", (dir / "rec").string()});
   EXPECT_NE(info.out.find("calibration.yaml present"), std::string::npos) << info.out;
@@ -62,8 +70,8 @@ TEST(CalibrateCli, MissingWorldImageFailsOnOneLine) {
   const std::string last = r.err.substr(r.err.rfind("tubescope: error:"));
   EXPECT_NE(last.find("calibration/world/cam1.png"), std::string::npos) << r.err;
   EXPECT_EQ(std::count(last.begin(), last.end(), '\n'), 1) << last;
-  auto store = Store::Open(dir / "rec" / "results" / "tubescope.db");
-  EXPECT_EQ(store->Runs().at(0).status, RunStatus::kFailed);
+  auto db = Database::Open(dir / "rec" / "results" / "tubescope.db");
+  EXPECT_EQ(RunStore(*db).Runs().at(0).status, RunStatus::kFailed);
 }
 
 }  // namespace

@@ -1,7 +1,8 @@
 // End-to-end tests of the tubescope binary: exit codes, --help, info.
 #include <gtest/gtest.h>
 
-#include "core/store.h"
+#include "analysis/result_store.h"
+#include "core/run_store.h"
 #include "core/version.h"
 #include "tests/testing/temp_dir.h"
 
@@ -74,16 +75,22 @@ TEST(Cli, InfoShowsDatabaseStatus) {
   testing::CopyTree(kMinimal, dir / "rec");
   fs::create_directories(dir / "rec" / "results");
   {
-    auto store = Store::Open(dir / "rec" / "results" / "tubescope.db");
-    store->RegisterFrames({{0, 0.}, {1, 60.}, {2, 120.}});
-    const auto run = store->BeginRun({"process", "test", "{}"});
-    store->CommitFrame({0, run, {{0, 150., 203.1, Method::kCorrected}}, {}, {}, {}});
-    store->MarkFrameFailed(1, run, "cam2 missing");
-    store->FinishRun(run, RunStatus::kFinished);
+    auto db = Database::Open(dir / "rec" / "results" / "tubescope.db");
+    RunStore runs(*db);
+    ResultStore results(*db);
+    runs.RegisterFrames({{0, 0.}, {1, 60.}, {2, 120.}});
+    const auto run = runs.BeginRun({"process", "test", "{}"});
+    FrameResult r;
+    r.frame = 0;
+    r.run_id = run;
+    r.measurements = {{0, 150., 203.1, Method::kCorrected}};
+    results.CommitFrame(r);
+    results.MarkFrameFailed(1, run, "cam2 missing");
+    runs.FinishRun(run, RunStatus::kFinished);
   }
   auto r = RunTubescope({"info", (dir / "rec").string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.out.find("Database   schema v" + std::to_string(Store::LatestSchemaVersion()) +
+  EXPECT_NE(r.out.find("Database   schema v" + std::to_string(Database::LatestSchemaVersion()) +
                        ", integrity ok"),
             std::string::npos)
       << r.out;

@@ -3,13 +3,19 @@
 // resuming, --force, failing frames, untouched inputs.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
+#include <tuple>
 
+#include <opencv2/imgcodecs.hpp>
 #include "acquisition/sim/simulate_record.h"
+
+#include "analysis/frame_pipeline.h"
 #include "analysis/record_processing.h"
+#include "analysis/result_store.h"
 #include "analysis/surface_mesh.h"
-#include "core/store.h"
+#include "core/run_store.h"
 #include "core/test_record.h"
 #include "tests/testing/sim_cache.h"
 #include "tests/testing/temp_dir.h"
@@ -18,6 +24,14 @@ namespace tubescope {
 namespace {
 
 namespace fs = std::filesystem;
+
+// A record's database with its run and result stores.
+struct Db {
+  explicit Db(const fs::path& file) : db(Database::Open(file)), runs(*db), results(*db) {}
+  std::unique_ptr<Database> db;
+  RunStore runs;
+  ResultStore results;
+};
 
 class ProcessCli : public ::testing::Test {
  protected:
@@ -57,15 +71,15 @@ TEST_F(ProcessCli, MeasuresEveryFrameWithinTheBars) {
   EXPECT_NE(r.out.find("RMSE"), std::string::npos) << r.out;  // metrics table vs the laser
   EXPECT_EQ(testing::ChecksumTree(rec, "results"), before) << "inputs were modified";
 
-  auto store = Store::Open(rec / "results" / "tubescope.db");
-  EXPECT_EQ(store->CountFrames().done, 3);
+  Db store(rec / "results" / "tubescope.db");
+  EXPECT_EQ(store.runs.CountFrames().done, 3);
   std::map<std::pair<int, double>, double> truth;
   for (const LaserReading& t : ReadDiameterCsv(Truth() / "diameters.csv")) {
     truth[{static_cast<int>(std::lround(t.timestamp_s / 60.)), t.height_mm}] = t.diameter_mm;
   }
   double sum_corr = 0., max_corr = 0., sum_unc = 0.;
   int n = 0, n_unc = 0;
-  for (const Measurement& m : store->Measurements()) {
+  for (const Measurement& m : store.results.Measurements()) {
     const double err = m.diameter_mm - truth.at({m.frame, m.height_mm});
     std::printf("frame %d h %g %s %s: %.3f (error %+.3f)\n", m.frame, m.height_mm,
                 ToString(m.method).c_str(), ToString(m.estimator).c_str(), m.diameter_mm, err);
@@ -87,21 +101,30 @@ TEST_F(ProcessCli, MeasuresEveryFrameWithinTheBars) {
   EXPECT_LE(sum_corr / n, 0.3);
   EXPECT_GT(sum_unc / n_unc, 5. * sum_corr / n);
 
-  const auto stagger = store->FrameStagger(2);
-  ASSERT_TRUE(stagger);
+  const auto staggers = store.results.FrameStagger(2);
+  ASSERT_EQ(staggers.size(), 1u);
+  const Stagger& stagger = staggers[0];
+  EXPECT_EQ(stagger.pair, "B");
+  EXPECT_EQ(stagger.reference_pair, "A");
   // Issue 5's bar: the estimated shift within 0.3 mm of the true one.
-  const double shift_error = std::hypot(stagger->px_mm - 3.2, stagger->pz_mm + 2.4);
-  std::printf("frame 2 stagger (%.3f, %.3f), error %.3f mm\n", stagger->px_mm, stagger->pz_mm,
-              shift_error);
+  const double shift_error = std::hypot(stagger.px_mm - 3.2, stagger.pz_mm + 2.4);
+  std::printf("frame 2 stagger (%.3f, %.3f), error %.3f mm, RMS %.3f mm\n", stagger.px_mm,
+              stagger.pz_mm, shift_error, stagger.rms_mm.value_or(-1.));
   EXPECT_LE(shift_error, 0.3);
+  // A true RMS of the slice residuals: stereo noise is a few tenths of a millimetre.
+  ASSERT_TRUE(stagger.rms_mm.has_value());
+  EXPECT_GT(*stagger.rms_mm, 0.02);
+  EXPECT_LT(*stagger.rms_mm, 1.0);
+  // The truth calibration was put there by hand: no calibrations row to point to.
+  EXPECT_FALSE(store.runs.Frame(2)->calibration_id.has_value());
 
-  const auto cylinders = store->Cylinders(2);
+  const auto cylinders = store.results.Cylinders(2);
   ASSERT_EQ(cylinders.size(), 2u);  // corrected and uncorrected
   for (const CylinderRow& c : cylinders) {
     EXPECT_NEAR(c.axis[1], -1., 1e-3);  // world up is -y
     EXPECT_NEAR(c.radius_mm, 101.65, c.method == Method::kCorrected ? 0.6 : 2.5);
   }
-  const auto artifacts = store->Artifacts(1);
+  const auto artifacts = store.results.Artifacts(1);
   ASSERT_EQ(artifacts.size(), 1u);
   const TriangleMesh mesh = LoadPly(rec / "results" / artifacts[0].path);
   EXPECT_EQ(static_cast<std::int64_t>(mesh.faces.size()), artifacts[0].face_count);
@@ -144,9 +167,9 @@ TEST_F(ProcessCli, ResumesSkipsDoneFramesAndRedoesThemWithForce) {
   auto r = testing::RunTubescope({"process", rec.string(), "--frames", "0:1"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   {
-    auto store = Store::Open(rec / "results" / "tubescope.db");
-    EXPECT_EQ(store->CountFrames().done, 2);
-    EXPECT_EQ(store->CountFrames().pending, 1);
+    Db store(rec / "results" / "tubescope.db");
+    EXPECT_EQ(store.runs.CountFrames().done, 2);
+    EXPECT_EQ(store.runs.CountFrames().pending, 1);
   }
   r = testing::RunTubescope({"process", rec.string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -155,10 +178,10 @@ TEST_F(ProcessCli, ResumesSkipsDoneFramesAndRedoesThemWithForce) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("frames in range 1: 1 processed, 0 already done"), std::string::npos)
       << r.out;
-  auto store = Store::Open(rec / "results" / "tubescope.db");
-  EXPECT_EQ(store->CountFrames().done, 3);
-  EXPECT_EQ(store->Runs().size(), 3u);
-  EXPECT_EQ(store->IntegrityCheck(), "ok");
+  Db store(rec / "results" / "tubescope.db");
+  EXPECT_EQ(store.runs.CountFrames().done, 3);
+  EXPECT_EQ(store.runs.Runs().size(), 3u);
+  EXPECT_EQ(store.db->IntegrityCheck(), "ok");
 }
 
 TEST_F(ProcessCli, FailingFramesAreMarkedAndTheOthersGoOn) {
@@ -177,11 +200,11 @@ TEST_F(ProcessCli, FailingFramesAreMarkedAndTheOthersGoOn) {
             std::string::npos)
       << r.out;
   {
-    auto store = Store::Open(rec / "results" / "tubescope.db");
-    EXPECT_EQ(store->Frame(0)->status, FrameStatus::kDone);
-    EXPECT_EQ(store->Frame(1)->status, FrameStatus::kFailed);
-    EXPECT_NE(store->Frame(2)->reason.find("cam0.png"), std::string::npos);
-    EXPECT_TRUE(store->Measurements(1).empty());
+    Db store(rec / "results" / "tubescope.db");
+    EXPECT_EQ(store.runs.Frame(0)->status, FrameStatus::kDone);
+    EXPECT_EQ(store.runs.Frame(1)->status, FrameStatus::kFailed);
+    EXPECT_NE(store.runs.Frame(2)->reason.find("cam0.png"), std::string::npos);
+    EXPECT_TRUE(store.results.Measurements(1).empty());
   }
   // The images come back: the failed frames are retried, the done one is left alone.
   fs::rename(saved / "cam2.png", rec / "frames" / "000001" / "cam2.png");
@@ -203,6 +226,77 @@ TEST_F(ProcessCli, NeedsACalibration) {
   const auto bad = testing::RunTubescope({"process", rec.string(), "--frames", "5:x"});
   EXPECT_EQ(bad.exit_code, 1);
   EXPECT_NE(bad.err.find("--frames '5:x'"), std::string::npos) << bad.err;
+}
+
+// Provenance: the options stored with a run are complete, so a frame re-run from the run row
+// alone (nothing else known about how it was made) gives the stored numbers exactly.
+TEST_F(ProcessCli, StoredOptionsAloneReproduceAFrame) {
+  const fs::path rec = Copy("provenance");
+  const TestRecord record = TestRecord::Open(rec);
+  ProcessOptions o;  // not the defaults, so that defaults could not reproduce it
+  o.pipeline.stereo.block_size = 5;
+  o.pipeline.stereo.uniqueness_ratio = 12;
+  o.pipeline.filter.sor_stddev = 1.5;
+  o.pipeline.stagger.slices = 10;
+  o.pipeline.cylinder.trim_sigma = 2.5;
+  o.pipeline.mesh.poisson_depth = 7;
+  o.pipeline.section.slab_mm = 6.;
+  o.pipeline.section.circle.huber_mm = 0.4;
+  o.first_frame = o.last_frame = 1;
+  o.jobs = 1;
+  o.save_mesh = false;
+  std::int64_t run = 0;
+  {
+    Db store(record.database_path());
+    run = store.runs.BeginRun({"process", "test", OptionsJson(o)});
+    const ProcessSummary summary = ProcessRecord(record, *store.db, run, o);
+    ASSERT_EQ(summary.processed, 1);
+    store.runs.FinishRun(run, RunStatus::kFinished);
+  }
+  Db store(record.database_path());
+  const ProcessOptions stored = ProcessOptionsFromJson(store.runs.Run(run)->info.options_json);
+  ASSERT_EQ(stored.pipeline.mesh.poisson_depth, 7);
+  const PreparedCalibration calibration(Calibration::Load(record.calibration_yaml_path()),
+                                        record.rig());
+  std::map<std::string, cv::Mat> images;
+  for (const Camera& c : record.rig().cameras) {
+    images[c.id] = cv::imread(record.frame_image(1, c.id).string(), cv::IMREAD_UNCHANGED);
+  }
+  const FrameOutput again = ProcessFrame(images, calibration, record.rig(), stored.pipeline);
+  std::vector<Measurement> expected = store.results.Measurements(1);
+  std::vector<Measurement> got = FrameMeasurements(1, again);
+  for (auto* v : {&expected, &got}) {
+    std::sort(v->begin(), v->end(), [](const Measurement& a, const Measurement& b) {
+      return std::tie(a.height_mm, a.method, a.estimator) <
+             std::tie(b.height_mm, b.method, b.estimator);
+    });
+  }
+  ASSERT_EQ(got.size(), expected.size());
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    EXPECT_EQ(got[i].height_mm, expected[i].height_mm);
+    EXPECT_EQ(got[i].method, expected[i].method);
+    EXPECT_EQ(got[i].estimator, expected[i].estimator);
+    EXPECT_EQ(got[i].diameter_mm, expected[i].diameter_mm) << i;
+  }
+  // The shift agrees to rounding only: Ceres sums the stagger fit's two threads' parts in
+  // whichever order they finish (~1e-15 mm); the clouds are float, so the diameters above
+  // are bit-identical all the same.
+  const Stagger stagger = store.results.FrameStagger(1).at(0);
+  EXPECT_NEAR(again.stagger.at("B").shift.x(), stagger.px_mm, 1e-9);
+  EXPECT_NEAR(again.stagger.at("B").shift.z(), stagger.pz_mm, 1e-9);
+}
+
+// Options are checked at the command boundary: a bad value is a usage error on one line and
+// the record's database is not even created.
+TEST_F(ProcessCli, BadOptionIsRefusedBeforeAnythingIsWritten) {
+  const fs::path rec = Copy("bad-option");
+  const auto r = testing::RunTubescope({"process", rec.string(), "--reference-pair", "C"});
+  EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
+  EXPECT_NE(r.err.find("option pipeline.reference_pair = 'C': expected a pair of the rig (A, B)"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(fs::exists(rec / "results" / "tubescope.db"));
 }
 
 }  // namespace

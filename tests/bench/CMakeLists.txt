@@ -1,12 +1,12 @@
 # Benchmarks (Google Benchmark); not part of ctest. Build Release and run directly.
 add_executable(tubescope_sim_bench sim_bench.cc)
-target_link_libraries(tubescope_sim_bench PRIVATE tubescope::acquisition opencv_imgcodecs
+target_link_libraries(tubescope_sim_bench PRIVATE tubescope::sim opencv_imgcodecs
                                                   benchmark::benchmark)
 tubescope_warnings(tubescope_sim_bench)
 
 add_executable(tubescope_calibration_bench calibration_bench.cc)
 target_link_libraries(tubescope_calibration_bench PRIVATE tubescope::calibration
-                                                          tubescope::acquisition benchmark::benchmark)
+                                                          tubescope::sim benchmark::benchmark)
 tubescope_warnings(tubescope_calibration_bench)
 
 # Accuracy + speed table of `tubescope process` (tests/bench/process_bench.cc). Also run by
@@ -15,7 +15,7 @@ add_executable(tubescope_process_bench process_bench.cc)
 target_include_directories(tubescope_process_bench PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(tubescope_process_bench PRIVATE tubescope::reports tubescope::analysis
                                                       tubescope::calibration
-                                                      tubescope::acquisition CLI11::CLI11)
+                                                      tubescope::sim CLI11::CLI11)
 tubescope_warnings(tubescope_process_bench)
 add_test(NAME accuracy.default_preset
          COMMAND tubescope_process_bench --preset default --check
@@ -25,6 +25,16 @@ add_test(NAME accuracy.disturbed_preset
                  --dir ${CMAKE_BINARY_DIR}/accuracy/disturbed)
 set_tests_properties(accuracy.default_preset accuracy.disturbed_preset PROPERTIES
                      LABELS accuracy TIMEOUT 1800)
+# The quick accuracy guard of the default run: the short demo record (4 frames, pair B moved
+# from frame 2), processed with the simulator's exact calibration and with our own, against
+# issue 5's bars. They share the rendered record, so they run one after the other.
+foreach(calibration true calibrated)
+  add_test(NAME accuracy_quick.demo_${calibration}_calibration
+           COMMAND tubescope_process_bench --preset demo --check --calibration ${calibration}
+                   --jobs 2 --dir ${CMAKE_BINARY_DIR}/accuracy-quick/demo)
+  set_tests_properties(accuracy_quick.demo_${calibration}_calibration PROPERTIES
+                       LABELS accuracy_quick TIMEOUT 900 RESOURCE_LOCK accuracy_quick_record)
+endforeach()
 
 # Speed of `tubescope report` on a synthetic 100-frame record (needs X: xvfb-run).
 add_executable(tubescope_report_bench report_bench.cc)

@@ -25,8 +25,9 @@
 #include "acquisition/sim/simulate_record.h"
 #include "analysis/metrics.h"
 #include "analysis/record_processing.h"
+#include "analysis/result_store.h"
 #include "calibration/record_calibration.h"
-#include "core/store.h"
+#include "core/run_store.h"
 #include "core/version.h"
 #include "reports/csv_export.h"
 
@@ -70,15 +71,15 @@ int main(int argc, char** argv) {
   fs::remove_all(results);
   const TestRecord record = TestRecord::Open(record_dir, results);
   record.PrepareResults();
-  auto store = Store::Open(record.database_path());
+  auto store = Database::Open(record.database_path());
   if (calibration == "true") {
     fs::copy_file(truth_dir / "calibration.yaml", record.calibration_yaml_path());
   } else {
-    const auto run_id = store->BeginRun({"calibrate", SoftwareVersion(), "{}"});
+    const auto run_id = RunStore(*store).BeginRun({"calibrate", SoftwareVersion(), "{}"});
     const CalibrateOptions co;
     const CalibrationRun run = CalibrateRecord(record, co);
     WriteCalibration(record, run, co, *store, run_id);
-    store->FinishRun(run_id, RunStatus::kFinished);
+    RunStore(*store).FinishRun(run_id, RunStatus::kFinished);
     std::printf("calibration: verdict %s\n", ToString(run.verdict).c_str());
   }
 
@@ -88,9 +89,9 @@ int main(int argc, char** argv) {
   po.pipeline.stereo.three_way = !sgbm_full;
   po.pipeline.filter.smooth_radius_mm = smooth_radius;
   if (max_frames > 0) po.last_frame = max_frames - 1;
-  const auto run_id = store->BeginRun({"process", SoftwareVersion(), OptionsJson(po)});
+  const auto run_id = RunStore(*store).BeginRun({"process", SoftwareVersion(), OptionsJson(po)});
   const ProcessSummary s = ProcessRecord(record, *store, run_id, po);
-  store->FinishRun(run_id, RunStatus::kFinished);
+  RunStore(*store).FinishRun(run_id, RunStatus::kFinished);
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
 
@@ -104,9 +105,9 @@ int main(int argc, char** argv) {
     std::printf("FAILED frame %d: %s\n", frame, reason.c_str());
 
   std::vector<FrameTime> times;
-  for (const FrameRow& f : store->Frames()) times.push_back({f.frame, f.timestamp_s});
+  for (const FrameRow& f : RunStore(*store).Frames()) times.push_back({f.frame, f.timestamp_s});
   const auto truth = ReadDiameterCsv(truth_dir / "diameters.csv");
-  const auto ms = store->Measurements();
+  const auto ms = ResultStore(*store).Measurements();
   std::printf("\n== accuracy against the simulator's truth (calibration: %s) ==\n",
               calibration.c_str());
   std::fputs(FormatMetricsTable(CompareWithReference(ms, times, truth)).c_str(), stdout);
@@ -117,9 +118,10 @@ int main(int argc, char** argv) {
   std::printf("\n%-6s %18s %18s %9s\n", "frame", "true shift x,z", "estimated x,z", "error");
   double worst_shift = 0.;
   bool any_shift = false;
-  for (const FrameRow& f : store->Frames()) {
-    const auto st = store->FrameStagger(f.frame);
-    if (!st) continue;
+  for (const FrameRow& f : RunStore(*store).Frames()) {
+    const auto staggers = ResultStore(*store).FrameStagger(f.frame);
+    if (staggers.empty()) continue;
+    const Stagger* st = &staggers.front();  // pair B, the one the simulator moves
     const Eigen::Vector3d t = rig.ShiftAt(f.frame, rig.rig().cameras[rig.rig().pairs[1].left].id);
     const double err = std::hypot(st->px_mm - t.x(), st->pz_mm - t.z());
     if (t.norm() > 0) {

@@ -2,7 +2,7 @@
 //   --table flavours  ICP flavours on a textured box from random starts (paper Table 1: not
 //                     converged / bad convergence / success / mean iterations), with timing;
 //   --table angles    success rate by initial rotation 10..50 degrees on a real piping design
-//                     (AN-211-002F), per geometric flavour, with timing (issue 8's Table 2);
+//                     (the Revit FVF line), per geometric flavour, with timing (issue 8's Table 2);
 //   --table loop      LUM vs ELCH on a loop of views with injected translation or rotation
 //                     noise (paper Table 2: error after refinement).
 // Run: build/tests/bench/tubescope_registration_bench [--table all] [--trials N]
@@ -17,7 +17,8 @@
 #include "analysis/registration/icp.h"
 #include "analysis/registration/multiview.h"
 #include "analysis/registration/solid_model.h"
-#include "tests/analysis/registration_scenes.h"
+#include "core/pose.h"
+#include "tests/analysis/registration/registration_scenes.h"
 
 namespace {
 using namespace tubescope;
@@ -55,7 +56,7 @@ void Flavours(const Solid& solid, int trials, double max_angle, unsigned seed) {
   std::printf(
       "| flavour | not converged [%%] | bad convergence [%%] | success [%%] | mean "
       "iterations | mean time [s] |\n|---|---|---|---|---|---|\n");
-  std::vector<std::pair<Eigen::Matrix4d, testing::TexturedCloud>> cases;
+  std::vector<std::pair<Eigen::Isometry3d, testing::TexturedCloud>> cases;
   std::uniform_real_distribution<double> u(0., 1.);
   for (int t = 0; t < trials; ++t) {
     testing::TexturedCloud scan = testing::TexturedSolid(solid, 2.3, 0.5, 0.02, rng);
@@ -65,7 +66,7 @@ void Flavours(const Solid& solid, int trials, double max_angle, unsigned seed) {
       seen.points.push_back(scan.points[i]);
       seen.colours.push_back(scan.colours[i]);
     }
-    const Eigen::Matrix4d T = testing::RandomMotion(max_angle * u(rng), 30. * u(rng), rng);
+    const Eigen::Isometry3d T = testing::RandomMotion(max_angle * u(rng), 30. * u(rng), rng);
     seen.points = Transformed(seen.points, T);
     cases.emplace_back(T, std::move(seen));
   }
@@ -78,10 +79,14 @@ void Flavours(const Solid& solid, int trials, double max_angle, unsigned seed) {
       o.max_iterations = 50;
       o.downsample_mm = 4.;
       o.transformation_epsilon = 1e-8;
-      const IcpResult r = AlignIcp(scan.points, design.points, Eigen::Matrix4d::Identity(), o,
+      const IcpResult r = AlignIcp(scan.points, design.points, Eigen::Isometry3d::Identity(), o,
                                    &scan.colours, &design.colours);
       double da = 0., dt = 0.;
-      PoseDifference(T.inverse(), r.T_design_scan, &da, &dt);
+      {
+        const PoseDelta delta = PoseDifference(T.inverse(), r.T_design_scan);
+        da = delta.degrees;
+        dt = delta.millimetres;
+      }
       tally.Add(r, da, dt, 1., 2.);
     }
     const double n = trials / 100.;
@@ -94,9 +99,9 @@ void Flavours(const Solid& solid, int trials, double max_angle, unsigned seed) {
 
 void Angles(int trials, unsigned seed) {
   std::mt19937 rng(seed);
-  const Cloud design = testing::PipingDesign(40, 15.);
+  const Cloud design = testing::PipingDesign(1000, 15.);
   std::printf(
-      "\nSuccess rate by initial rotation, AN-211-002F (first 40 components, %zu "
+      "\nSuccess rate by initial rotation, Revit FVF line (all 97 components, %zu "
       "points), scan: 20 %% removed, 0.5 mm noise, translation 50 mm; %d random axes "
       "per angle; success = error < 0.1 deg and < 0.5 mm\n\n",
       design.size(), trials);
@@ -104,10 +109,10 @@ void Angles(int trials, unsigned seed) {
       "| flavour | 10 deg | 20 deg | 30 deg | 40 deg | 50 deg | mean time [s] |\n"
       "|---|---|---|---|---|---|---|\n");
   const double angles[] = {10., 20., 30., 40., 50.};
-  std::vector<std::vector<std::pair<Eigen::Matrix4d, Cloud>>> cases(5);
+  std::vector<std::vector<std::pair<Eigen::Isometry3d, Cloud>>> cases(5);
   for (int a = 0; a < 5; ++a) {
     for (int t = 0; t < trials; ++t) {
-      const Eigen::Matrix4d T = testing::RandomMotion(angles[a], 50., rng);
+      const Eigen::Isometry3d T = testing::RandomMotion(angles[a], 50., rng);
       cases[a].emplace_back(T, testing::Occluded(design, T, 0.2, 0.5, rng));
     }
   }
@@ -124,9 +129,13 @@ void Angles(int trials, unsigned seed) {
         o.max_iterations = 100;
         o.downsample_mm = 12.;
         o.transformation_epsilon = 1e-8;
-        const IcpResult r = AlignIcp(scan, design, Eigen::Matrix4d::Identity(), o);
+        const IcpResult r = AlignIcp(scan, design, Eigen::Isometry3d::Identity(), o);
         double da = 0., dt = 0.;
-        PoseDifference(T.inverse(), r.T_design_scan, &da, &dt);
+        {
+          const PoseDelta delta = PoseDifference(T.inverse(), r.T_design_scan);
+          da = delta.degrees;
+          dt = delta.millimetres;
+        }
         ok += r.converged && da < 0.1 && dt < 0.5;
         seconds += r.seconds;
       }
@@ -158,9 +167,9 @@ void Loop(unsigned seed) {
     const testing::LoopScene scene = testing::MakeLoopScene(o);
     double la = 0., lt = 0., ea = 0., et = 0.;
     const LoopResult lum = RefineViews(scene.views, {LoopMethod::kLum, 50, 1e-7});
-    testing::LoopError(lum.poses, scene.truth, &la, &lt);
+    testing::LoopError(lum.T_global_view, scene.truth, &la, &lt);
     const LoopResult elch = RefineViews(scene.views, {LoopMethod::kElch});
-    testing::LoopError(elch.poses, scene.truth, &ea, &et);
+    testing::LoopError(elch.T_global_view, scene.truth, &ea, &et);
     std::printf("| %s | %.2f | %.2f | %.2f | %.2f | %.3f |\n",
                 row.deg > 0. ? (std::to_string(static_cast<int>(row.deg)) + " deg").c_str()
                              : (std::to_string(static_cast<int>(row.mm)) + " mm").c_str(),

@@ -9,7 +9,8 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "core/store.h"
+#include "analysis/result_store.h"
+#include "core/run_store.h"
 #include "core/test_record.h"
 #include "reports/deformation_render.h"
 #include "reports/frame_meshes.h"
@@ -42,7 +43,7 @@ int main(int argc, char** argv) {
   const fs::path rec = testing::MakeSyntheticRecord(fs::path(dir) / "rec", so);
   const double make_s = Since(t);
   const TestRecord record = TestRecord::Open(rec);
-  auto store = Store::Open(record.database_path());
+  auto store = Database::Open(record.database_path());
 
   const FrameMeshes meshes(record, *store);
   const TriangleMesh mesh = meshes.Load(meshes.frames().size() - 1);

@@ -4,7 +4,11 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <cmath>
+
+#include "acquisition/sim/sim_rig.h"
 #include "acquisition/sim/simulate_record.h"
+#include "acquisition/sim/true_calibration.h"
 #include "calibration/record_calibration.h"
 #include "core/error.h"
 #include "tests/testing/temp_dir.h"
@@ -124,6 +128,69 @@ TEST_F(BadCalibrationInput, BlankStereoViewIsRejectedWithAReason) {
     }
   }
   EXPECT_TRUE(found);
+}
+
+// calibration.yaml is checked when loaded: matrix shapes and types, finite values, rigid
+// poses, sane image sizes, pairs naming known cameras; the error names the file and key.
+TEST(CalibrationYaml, IsCheckedWhenLoaded) {
+  const sim::SimRig rig(sim::Preset("default"));
+  const Calibration good = sim::TrueCalibration(rig);
+  testing::TempDir dir;
+  const fs::path file = dir / "calibration.yaml";
+  auto error = [&](const Calibration& c) -> std::string {
+    c.Save(file);
+    try {
+      Calibration::Load(file);
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_EQ(error(good), "");
+  const Calibration back = Calibration::Load(file);
+  EXPECT_TRUE(back.pairs[0].T_right_left.isApprox(good.pairs[0].T_right_left, 1e-12));
+  Calibration c = good;
+  c.cameras[1].K = cv::Mat::eye(2, 3, CV_64F);
+  EXPECT_NE(error(c).find("key 'cameras[1].K': expected a 3x3 matrix, found 2x3"),
+            std::string::npos)
+      << error(c);
+  c = good;
+  c.cameras[0].K = good.cameras[0].K.clone();
+  c.cameras[0].K.at<double>(0, 2) = std::nan("");
+  EXPECT_NE(error(c).find("key 'cameras[0].K': expected finite numbers"), std::string::npos)
+      << error(c);
+  c = good;
+  c.cameras[2].T_world_cam.linear() *= 1.1;
+  EXPECT_NE(error(c).find("key 'cameras[2].T_world_cam': expected a rigid motion"),
+            std::string::npos)
+      << error(c);
+  c = good;
+  c.cameras[0].image_size = cv::Size(100000, 100000);
+  EXPECT_NE(error(c).find("key 'cameras[0].image_size'"), std::string::npos) << error(c);
+  c = good;
+  c.pairs[1].right = "cam9";
+  EXPECT_NE(error(c).find("key 'pairs[1].right': pair B names camera 'cam9'"), std::string::npos)
+      << error(c);
+  EXPECT_NE(error(c).find(file.string()), std::string::npos);
+}
+
+TEST(CalibrationOptions, ListEveryFieldAndNameBadValues) {
+  EXPECT_TRUE(options::ListsEveryField<DetectionOptions>());
+  EXPECT_TRUE(options::ListsEveryField<IntrinsicsOptions>());
+  EXPECT_TRUE(options::ListsEveryField<QualityThresholds>());
+  EXPECT_TRUE(options::ListsEveryField<CalibrateOptions>());
+  CalibrateOptions o;
+  EXPECT_NO_THROW(o.Check());
+  o.thresholds.stereo_rms_marginal_px = 0.1;  // below the good threshold
+  try {
+    o.Check();
+    FAIL();
+  } catch (const OptionError& e) {
+    EXPECT_EQ(e.option(), "thresholds.stereo_rms_marginal_px") << e.what();
+  }
+  o = {};
+  o.intrinsics.min_views = 1;
+  EXPECT_THROW(o.Check(), OptionError);
 }
 
 }  // namespace

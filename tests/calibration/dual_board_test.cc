@@ -20,6 +20,7 @@
 #include "calibration/geometric_calibration.h"
 #include "calibration/record_calibration.h"
 #include "core/board_layout.h"
+#include "core/pose.h"
 #include "core/rig.h"
 #include "core/test_record.h"
 #include "tests/calibration/sim_truth.h"
@@ -76,8 +77,8 @@ TEST(DualBoard, EitherPatternAloneGivesThePose) {
       }
       const BoardPose pose =
           PoseFromBoard({"world", DetectedObjectPoints(d, board), d.points}, K, D);
-      double mm = 0., deg = 0.;
-      PoseDifference(pose.T_world_cam, cam.T_world_cam, &mm, &deg);
+      const PoseDelta delta = PoseDifference(pose.T_world_cam, cam.T_world_cam);
+      const double mm = delta.millimetres, deg = delta.degrees;
       std::printf(
           "%s, %s: %zu points (worst %.2f px off), PnP %.3f px, pose error %.2f mm, "
           "%.3f deg\n",
@@ -109,8 +110,8 @@ TEST(DualBoard, RecordCalibrationWithOnePatternHiddenFromOneCamera) {
   const CalibrationRun run = CalibrateRecord(TestRecord::Open(dir / "rec"));
   const testing::Truth truth = testing::ReadTruth(dir / "truth");
   for (const CameraCalibration& c : run.calibration.cameras) {
-    double mm = 0., deg = 0.;
-    PoseDifference(c.T_world_cam, truth.cameras.at(c.id).T_world_cam, &mm, &deg);
+    const PoseDelta delta = PoseDifference(c.T_world_cam, truth.cameras.at(c.id).T_world_cam);
+    const double mm = delta.millimetres, deg = delta.degrees;
     std::printf("dual board, %s: pose error %.3f mm, %.4f deg\n", c.id.c_str(), mm, deg);
     EXPECT_LT(mm, 0.5) << c.id;
     EXPECT_LT(deg, 0.05) << c.id;
@@ -154,8 +155,8 @@ TEST(DualBoard, ViewPosesFromTheBoardInTheirXyzImages) {
   o.refine = false;
   const ViewRegistration r = RegisterViews(views, o);
   for (std::size_t v = 0; v < views.size(); ++v) {
-    double mm = 0., deg = 0.;
-    PoseDifference(Eigen::Isometry3d(r.poses[v]), rig.cameras()[v].T_world_cam, &mm, &deg);
+    const PoseDelta delta = PoseDifference(r.T_model_view[v], rig.cameras()[v].T_world_cam);
+    const double mm = delta.millimetres, deg = delta.degrees;
     std::printf("%s: board pose from %d points (fit %.3f mm): error %.3f mm, %.4f deg\n",
                 views[v].name.c_str(), r.boards[v].points, r.boards[v].rms_mm, mm, deg);
     EXPECT_TRUE(r.boards[v].found);

@@ -1,4 +1,4 @@
-// Real images: OpenCV's stereo calibration sample (../shared/data/stereo/opencv-chessboard,
+// Real images: OpenCV's stereo calibration sample (tests/data/stereo/opencv-chessboard,
 // 13 pairs, 9x6 inner corners, 25 mm squares as OpenCV states). Our calibration is compared
 // with plain OpenCV calls made here, and with the reference numbers in SOURCE.md.
 #include <gtest/gtest.h>
@@ -16,7 +16,7 @@ namespace tubescope {
 namespace {
 
 namespace fs = std::filesystem;
-const fs::path kDir = fs::path(TUBESCOPE_SHARED_DATA_DIR) / "stereo" / "opencv-chessboard";
+const fs::path kDir = fs::path(TUBESCOPE_TEST_DATA_DIR) / "stereo" / "opencv-chessboard";
 const Board kBoard{BoardType::kChessboard, 9, 6, 25.};
 
 struct Sample {
@@ -50,6 +50,7 @@ const Sample& Load(int half_window = 5) {
   return *s;
 }
 
+// A missing file is a failure (the data is part of the project), never a skip.
 bool HaveData() { return fs::exists(kDir / "left01.jpg"); }
 
 // Plain OpenCV, detection included: findChessboardCorners + cornerSubPix (the same window
@@ -118,7 +119,7 @@ LikeForLike CalibrateLikeOpenCV(const Sample& s) {
 }
 
 TEST(OpenCVSample, AllThirteenPairsAreDetected) {
-  if (!HaveData()) GTEST_SKIP() << "no " << kDir;
+  ASSERT_TRUE(HaveData()) << "no " << kDir;
   EXPECT_EQ(Load().left.size(), 13u);
   // Canonical order: the board's x axis points right and its y axis down, as far as they can.
   for (const ViewPoints& v : Load().left) {
@@ -128,7 +129,7 @@ TEST(OpenCVSample, AllThirteenPairsAreDetected) {
 }
 
 TEST(OpenCVSample, RmsWithinTenPercentOfPlainOpenCV) {
-  if (!HaveData()) GTEST_SKIP() << "no " << kDir;
+  ASSERT_TRUE(HaveData()) << "no " << kDir;
   const Sample& s = Load();
   const Plain plain = PlainOpenCV();
   RecordProperty("plain_rms_left", std::to_string(plain.rms_left));
@@ -148,7 +149,7 @@ TEST(OpenCVSample, RmsWithinTenPercentOfPlainOpenCV) {
 }
 
 TEST(OpenCVSample, SampleSettingsReproduceThePublishedNumbers) {
-  if (!HaveData()) GTEST_SKIP() << "no " << kDir;
+  ASSERT_TRUE(HaveData()) << "no " << kDir;
   const Sample& s = Load(11);  // the sample's cornerSubPix window
   const LikeForLike c = CalibrateLikeOpenCV(s);
   const IntrinsicsResult& l = c.left;
@@ -164,7 +165,7 @@ TEST(OpenCVSample, SampleSettingsReproduceThePublishedNumbers) {
 }
 
 TEST(OpenCVSample, DefaultsDropTheKnownOutlierView) {
-  if (!HaveData()) GTEST_SKIP() << "no " << kDir;
+  ASSERT_TRUE(HaveData()) << "no " << kDir;
   // With the sample's 23x23 cornerSubPix window, left02 is the ~1.2 px outlier of SOURCE.md.
   const Sample& s = Load(11);
   const IntrinsicsResult l = CalibrateIntrinsics(s.left, s.size, IntrinsicsOptions{}, "left");

@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "acquisition/sim/simulate_record.h"
+#include "core/pose.h"
 #include "tests/calibration/sim_truth.h"
 #include "tests/testing/temp_dir.h"
 
@@ -32,8 +33,8 @@ Errors CalibrateAndCompare(const std::string& preset, const fs::path& dir, Calib
       e.f_rel = std::max(e.f_rel, std::abs(c.K.at<double>(i, i) / t.K.at<double>(i, i) - 1.));
       e.c_px = std::max(e.c_px, std::abs(c.K.at<double>(i, 2) - t.K.at<double>(i, 2)));
     }
-    double mm = 0., deg = 0.;
-    PoseDifference(c.T_world_cam, t.T_world_cam, &mm, &deg);
+    const PoseDelta delta = PoseDifference(c.T_world_cam, t.T_world_cam);
+    const double mm = delta.millimetres, deg = delta.degrees;
     std::printf("%s %s: fx %+.3f fy %+.3f cx %+.3f cy %+.3f px, pose %.3f mm %.4f deg\n",
                 preset.c_str(), c.id.c_str(), c.K.at<double>(0, 0) - t.K.at<double>(0, 0),
                 c.K.at<double>(1, 1) - t.K.at<double>(1, 1),

@@ -5,7 +5,7 @@
 
 #include "core/error.h"
 #include "core/record_summary.h"
-#include "core/store.h"
+#include "core/run_store.h"
 #include "tests/testing/temp_dir.h"
 
 namespace tubescope {
@@ -146,22 +146,24 @@ TEST_F(RecordCopy, ResultPathsStayInsideResults) {
 // What a processing run does to a record, in miniature: results/, the database, a result file.
 void SimulateRun(const TestRecord& r) {
   r.PrepareResults();
-  auto store = Store::Open(r.database_path());
-  store->SetRecord(r.root().string(), "sha");
-  const auto run = store->BeginRun({"process", "test", "{}"});
+  auto db = Database::Open(r.database_path());
+  RunStore store(*db);
+  store.SetRecord(r.root().string(), "sha");
+  const auto run = store.BeginRun({"process", "test", "{}"});
   std::vector<std::pair<int, double>> frames;
   for (const FrameEntry& f : r.Frames()) frames.emplace_back(f.frame, f.timestamp_s);
-  store->RegisterFrames(frames);
+  store.RegisterFrames(frames);
   for (const FrameEntry& f : r.Frames()) {
     if (!f.missing.empty()) {
-      store->MarkFrameFailed(f.frame, run, "missing image of " + f.missing[0]);
+      store.SetFrameStatus(f.frame, FrameStatus::kFailed, run, "missing image of " + f.missing[0]);
       continue;
     }
-    FrameResult result{f.frame, run, {{f.frame, 150., 203., Method::kCorrected}}, {}, {}, {}};
-    store->CommitFrame(result);
+    db->Execute("INSERT INTO stage_timings (run_id, frame, stage, seconds) VALUES (?, ?, ?, ?)",
+                run, f.frame, "test", 0.1);
+    store.SetFrameStatus(f.frame, FrameStatus::kDone, run, "");
   }
   testing::WriteFile(r.ResultPath("measurements.csv"), "frame,timestamp_s,height_mm,diameter_mm\n");
-  store->FinishRun(run, RunStatus::kFinished);
+  store.FinishRun(run, RunStatus::kFinished);
 }
 
 TEST_F(RecordCopy, RunWritesNothingOutsideResults) {

@@ -7,5 +7,5 @@ tubescope_warnings(tubescope_synthetic_record)
 tubescope_test(tubescope_reports_tests
   SOURCES radial_map_test.cc deformation_render_test.cc chart_test.cc viewer_test.cc
           report_outputs_test.cc
-  DEPS tubescope::reports tubescope::analysis tubescope::acquisition tubescope_synthetic_record
+  DEPS tubescope::reports tubescope::analysis tubescope::sim tubescope_synthetic_record
        opencv_imgcodecs)

@@ -7,7 +7,9 @@
 #include <cmath>
 #include <cstdlib>
 
+#include "analysis/result_store.h"
 #include "core/error.h"
+#include "core/run_store.h"
 #include "reports/chart.h"
 #include "reports/store_series.h"
 #include "tests/reports/pixels.h"
@@ -57,9 +59,9 @@ TEST(Chart, ThreeCurvesInDistinctColours) {
 }
 
 TEST(Chart, DiameterSeriesFromTheStore) {
-  auto store = Store::Open(":memory:");
-  store->RegisterFrames({{0, 0.}, {1, 60.}, {2, 120.}});
-  const auto run = store->BeginRun({"process", "test", "{}"});
+  auto store = Database::Open(":memory:");
+  RunStore(*store).RegisterFrames({{0, 0.}, {1, 60.}, {2, 120.}});
+  const auto run = RunStore(*store).BeginRun({"process", "test", "{}"});
   for (int f = 0; f < 2; ++f) {  // frame 2 stays pending: not charted
     FrameResult r;
     r.frame = f;
@@ -68,7 +70,7 @@ TEST(Chart, DiameterSeriesFromTheStore) {
                       {f, 150., 202. + f, Method::kCorrected, Estimator::kFit, {}},
                       {f, 150., 200. + f, Method::kUncorrected, Estimator::kFit, {}},
                       {f, 450., 190., Method::kCorrected, Estimator::kMesh, {}}};
-    store->CommitFrame(r);
+    ResultStore(*store).CommitFrame(r);
   }
   const std::vector<LaserReading> laser = {
       {0., 150., 203.1, 2}, {60., 150., 204.2, 3}, {0., 450., 190.2, 4}};

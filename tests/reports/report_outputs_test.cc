@@ -13,8 +13,9 @@
 
 #include <fmt/core.h>
 
+#include "analysis/result_store.h"
 #include "core/error.h"
-#include "core/store.h"
+#include "core/run_store.h"
 #include "core/subprocess.h"
 #include "core/test_record.h"
 #include "reports/chart.h"
@@ -46,7 +47,7 @@ TEST(ReportOutputs, HtmlLoadsInHeadlessChromium) {
   testing::TempDir tmp;
   const auto dir = testing::MakeSyntheticRecord(tmp / "rec");
   const TestRecord record = TestRecord::Open(dir);
-  auto store = Store::Open(record.database_path());
+  auto store = Database::Open(record.database_path());
   ReportOptions o;
   const ReportResult r = WriteReport(record, *store, o);
   ASSERT_TRUE(fs::exists(r.html));
@@ -94,7 +95,7 @@ TEST(ReportOutputs, ChartSvgBarsAndTimings) {
   testing::TempDir tmp;
   const auto dir = testing::MakeSyntheticRecord(tmp / "rec");
   const TestRecord record = TestRecord::Open(dir);
-  auto store = Store::Open(record.database_path());
+  auto store = Database::Open(record.database_path());
 
   // Fig. 21: per-section bars of a metric, uncorrected beside corrected.
   SectionMetrics a{150., Method::kCorrected, Estimator::kMesh, 3, 0, 0.4, 0.2, 0.1, 0.25};
@@ -138,7 +139,7 @@ TEST(ReportOutputs, SequenceWithAnimation) {
   so.frames = 4;
   const auto dir = testing::MakeSyntheticRecord(tmp / "rec", so);
   const TestRecord record = TestRecord::Open(dir);
-  auto store = Store::Open(record.database_path());
+  auto store = Database::Open(record.database_path());
   const FrameMeshes meshes(record, *store);
   SequenceOptions o;
   o.view_size = 240;

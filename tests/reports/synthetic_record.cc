@@ -4,7 +4,8 @@
 
 #include <fmt/core.h>
 
-#include "core/store.h"
+#include "analysis/result_store.h"
+#include "core/run_store.h"
 #include "core/test_record.h"
 #include "tests/testing/temp_dir.h"
 
@@ -39,11 +40,11 @@ fs::path MakeSyntheticRecord(const fs::path& dir, const SyntheticRecordOptions& 
   CopyTree(fs::path(TUBESCOPE_TEST_DATA_DIR) / "record-minimal", dir);
   const TestRecord record = TestRecord::Open(dir);
   record.PrepareResults();
-  auto store = Store::Open(record.database_path());
+  auto store = Database::Open(record.database_path());
   std::vector<std::pair<int, double>> stamps;
   for (int f = 0; f < o.frames; ++f) stamps.emplace_back(f, 60. * f);
-  store->RegisterFrames(stamps);
-  const auto run = store->BeginRun({"process", "synthetic", "{}"});
+  RunStore(*store).RegisterFrames(stamps);
+  const auto run = RunStore(*store).BeginRun({"process", "synthetic", "{}"});
   const double radius = 101.5;
   for (int f = 0; f < o.frames; ++f) {
     const double amp = o.frames > 1 ? o.final_bulge_mm * f / (o.frames - 1) : o.final_bulge_mm;
@@ -63,7 +64,8 @@ fs::path MakeSyntheticRecord(const fs::path& dir, const SyntheticRecordOptions& 
     }
     r.artifacts.push_back({"mesh", rel, static_cast<std::int64_t>(mesh.vertices.size()),
                            static_cast<std::int64_t>(mesh.faces.size())});
-    r.stagger = Stagger{f >= o.frames / 2 ? 3.2 : 0., f >= o.frames / 2 ? -2.4 : 0., 0.2, 60};
+    r.stagger = {
+        {"B", "A", f >= o.frames / 2 ? 3.2 : 0., f >= o.frames / 2 ? -2.4 : 0., 0.2, 0.15, 60}};
     CylinderRow c;
     c.method = Method::kCorrected;
     c.axis[0] = 0.;
@@ -78,9 +80,9 @@ fs::path MakeSyntheticRecord(const fs::path& dir, const SyntheticRecordOptions& 
     r.timings = {{"load_images", 0.09},    {"stereo_and_filters", 1.1 + 0.01 * f},
                  {"stagger", 0.36},        {"cylinder_corrected", 0.16},
                  {"mesh_corrected", 0.95}, {"frame_total", 2.9}};
-    store->CommitFrame(r);
+    ResultStore(*store).CommitFrame(r);
   }
-  store->FinishRun(run, RunStatus::kFinished);
+  RunStore(*store).FinishRun(run, RunStatus::kFinished);
   return dir;
 }
 

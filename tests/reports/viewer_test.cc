@@ -7,7 +7,8 @@
 
 #include <cmath>
 
-#include "core/store.h"
+#include "analysis/result_store.h"
+#include "core/run_store.h"
 #include "core/test_record.h"
 #include "reports/frame_meshes.h"
 #include "reports/viewer.h"
@@ -43,7 +44,7 @@ TEST(Viewer, StepsFramesPicksAndCloses) {
   so.bulge_angle_deg = 90.;  // faces the cameras (+Z): the front view looks at it
   const auto dir = testing::MakeSyntheticRecord(tmp / "rec", so);
   const TestRecord record = TestRecord::Open(dir);
-  auto store = Store::Open(record.database_path());
+  auto store = Database::Open(record.database_path());
   const FrameMeshes meshes(record, *store);
   ASSERT_EQ(meshes.frames().size(), 3u);
 

@@ -6,24 +6,39 @@
 
 #include <fmt/core.h>
 
+#include <sstream>
+
 #include "acquisition/sim/simulate_record.h"
+#include "core/checksum.h"
 #include "core/error.h"
 
 namespace tubescope::testing {
 namespace fs = std::filesystem;
+namespace {
+
+// The simulator's own inputs: the bytes of the libraries that render and every parameter of
+// the config (DescribeConfig), so a change to either renders afresh and nothing else does.
+std::string CacheKey(const sim::SimConfig& config) {
+  std::uint64_t h = Fnv1a64(sim::DescribeConfig(config));
+  std::stringstream libs(TUBESCOPE_SIM_LIBS);
+  std::string lib;
+  while (std::getline(libs, lib, '|')) h = Fnv1a64(FileChecksum(lib), h);
+  return Hex64(h);
+}
+
+}  // namespace
 
 fs::path CachedSimRecord(const std::string& name, const sim::SimConfig& config) {
-  std::error_code ec;
-  const auto stamp = fs::last_write_time(TUBESCOPE_ACQUISITION_LIB, ec).time_since_epoch().count();
   const fs::path cache = fs::path(TUBESCOPE_TEST_CACHE_DIR);
   fs::create_directories(cache);
-  const fs::path dir = cache / fmt::format("{}-{:x}", name, static_cast<unsigned long long>(stamp));
+  const fs::path dir = cache / fmt::format("{}-{}", name, CacheKey(config));
   const fs::path record = dir / "rec";
   // One process renders, the others wait on the lock.
   const fs::path lock_file = cache / (name + ".lock");
   const int fd = open(lock_file.c_str(), O_CREAT | O_RDWR, 0644);
   if (fd < 0) throw Error("cannot open " + lock_file.string());
   flock(fd, LOCK_EX);
+  std::error_code ec;
   if (!fs::exists(dir / "complete", ec)) {
     fs::remove_all(dir, ec);
     const fs::path tmp = cache / (name + ".tmp");

@@ -1,8 +1,8 @@
 // Simulated records shared by the test processes of one build: gtest_discover_tests runs
 // every test in its own process, and rendering a record takes seconds per image, so a record
 // is rendered once per build into <build>/test-cache/<name>-<key> (under a lock, renamed into
-// place when complete) and copied by the tests that need it. The key changes when the
-// acquisition library (the simulator) is rebuilt.
+// place when complete) and copied by the tests that need it. The key is the simulator's own
+// inputs: every parameter of the config and the bytes of the libraries that render it.
 #pragma once
 
 #include <filesystem>

@@ -1,0 +1,15 @@
+tubescope_library(sim
+  SOURCES
+    render.cc
+    true_calibration.cc
+    scene.cc
+    sim_camera.cc
+    sim_config.cc
+    sim_rig.cc
+    simulate_record.cc
+    texture.cc
+  PUBLIC_DEPS
+    tubescope::calibration tubescope::core opencv_core
+  PRIVATE_DEPS
+    opencv_imgproc opencv_imgcodecs opencv_calib3d Threads::Threads
+    nlohmann_json::nlohmann_json)

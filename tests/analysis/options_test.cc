@@ -1,0 +1,110 @@
+// Processing options: every struct lists every field (so the options stored with a run are
+// complete), the defaults pass their checks, bad values fail naming the option, and the JSON
+// stored with a run reads back to the same options.
+#include <gtest/gtest.h>
+
+#include "analysis/cylinder_search.h"
+#include "analysis/metrics.h"
+#include "analysis/record_processing.h"
+#include "core/error.h"
+
+namespace tubescope {
+namespace {
+
+Rig TwoPairRig() {
+  Rig rig;
+  rig.pairs = {{"A", 0, 1}, {"B", 2, 3}};
+  return rig;
+}
+
+TEST(ProcessingOptions, EveryStructListsEveryField) {
+  EXPECT_TRUE(options::ListsEveryField<StereoOptions>());
+  EXPECT_TRUE(options::ListsEveryField<FilterOptions>());
+  EXPECT_TRUE(options::ListsEveryField<StaggerOptions>());
+  EXPECT_TRUE(options::ListsEveryField<CylinderFitOptions>());
+  EXPECT_TRUE(options::ListsEveryField<MeshOptions>());
+  EXPECT_TRUE(options::ListsEveryField<CircleFitOptions>());
+  EXPECT_TRUE(options::ListsEveryField<SectionOptions>());
+  EXPECT_TRUE(options::ListsEveryField<PipelineOptions>());
+  EXPECT_TRUE(options::ListsEveryField<ProcessOptions>());
+  EXPECT_TRUE(options::ListsEveryField<CylinderSearchOptions>());
+  EXPECT_TRUE(options::ListsEveryField<MatchOptions>());
+}
+
+TEST(ProcessingOptions, DefaultsPassTheirChecks) {
+  EXPECT_NO_THROW(ProcessOptions{}.Check(TwoPairRig()));
+  EXPECT_NO_THROW(CylinderSearchOptions{}.Check());
+  EXPECT_NO_THROW(MatchOptions{}.Check());
+  EXPECT_EQ(PipelineOptions{}.cylinder.max_points, 12000u);
+}
+
+std::string CheckError(const ProcessOptions& o) {
+  try {
+    o.Check(TwoPairRig());
+  } catch (const OptionError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ProcessingOptions, BadValuesFailNamingTheOption) {
+  ProcessOptions o;
+  o.pipeline.stereo.block_size = 4;
+  EXPECT_EQ(CheckError(o),
+            "option pipeline.stereo.block_size = 4: expected an odd number from 1 to 11");
+  o = {};
+  o.pipeline.reference_pair = "C";
+  EXPECT_EQ(CheckError(o),
+            "option pipeline.reference_pair = 'C': expected a pair of the rig (A, B)");
+  o = {};
+  o.pipeline.stagger.to_height_mm = 100.;
+  EXPECT_NE(CheckError(o).find("pipeline.stagger.to_height_mm"), std::string::npos);
+  o = {};
+  o.pipeline.mesh.poisson_depth = 30;
+  EXPECT_NE(CheckError(o).find("pipeline.mesh.poisson_depth"), std::string::npos);
+  o = {};
+  o.pipeline.section.circle.min_points = 1;
+  EXPECT_NE(CheckError(o).find("pipeline.section.circle.min_points"), std::string::npos);
+  o = {};
+  o.pipeline.filter.voxel_mm = -1.;
+  EXPECT_NE(CheckError(o).find("pipeline.filter.voxel_mm"), std::string::npos);
+  o = {};
+  o.first_frame = 5;
+  o.last_frame = 2;
+  EXPECT_NE(CheckError(o).find("last_frame"), std::string::npos);
+  o = {};
+  o.jobs = 0;
+  EXPECT_NE(CheckError(o).find("jobs"), std::string::npos);
+}
+
+TEST(ProcessingOptions, StoredJsonReadsBackToTheSameOptions) {
+  ProcessOptions o;
+  o.pipeline.stereo.block_size = 5;
+  o.pipeline.stereo.speckle_range = 3;
+  o.pipeline.filter.smooth_radius_mm = 2.25;
+  o.pipeline.stagger.slices = 9;
+  o.pipeline.stagger.ovalization = false;
+  o.pipeline.cylinder.trim_sigma = 2.5;
+  o.pipeline.mesh.min_fragment_fraction = 0.05;
+  o.pipeline.section.circle.huber_mm = 0.3;
+  o.pipeline.reference_pair = "B";
+  o.pipeline.min_pair_points = 1234;
+  o.first_frame = 2;
+  o.jobs = 1;
+  const std::string json = OptionsJson(o);
+  for (const char* key : {"speckle_range", "trim_sigma", "min_fragment_fraction", "min_pair_points",
+                          "max_arc_angle_deg", "normal_neighbours"}) {
+    EXPECT_NE(json.find(std::string("\"") + key + "\""), std::string::npos) << key << ": " << json;
+  }
+  EXPECT_EQ(json.find("prefer_direction"), std::string::npos) << "runtime field stored";
+  const ProcessOptions back = ProcessOptionsFromJson(json);
+  EXPECT_EQ(OptionsJson(back), json);
+  EXPECT_EQ(back.pipeline.stereo.block_size, 5);
+  EXPECT_FALSE(back.pipeline.stagger.ovalization);
+  EXPECT_EQ(back.pipeline.min_pair_points, 1234u);
+  EXPECT_EQ(back.first_frame, 2);
+  EXPECT_FALSE(back.last_frame.has_value());
+}
+
+}  // namespace
+}  // namespace tubescope
