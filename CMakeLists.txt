@@ -15,9 +15,14 @@ endif()
 option(TUBESCOPE_WERROR "Treat compiler warnings as errors (on in CI)" OFF)
 option(TUBESCOPE_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(TUBESCOPE_BUILD_BENCHMARKS "Build the benchmarks" ON)
+option(TUBESCOPE_SANITIZE "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer"
+       OFF)
+option(TUBESCOPE_FUZZ "Also build the libFuzzer harnesses (clang; implies TUBESCOPE_SANITIZE)"
+       OFF)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(Ccache)
+include(Sanitizers)
 include(Dependencies)
 include(TubeScopeTargets)
 include(Version)

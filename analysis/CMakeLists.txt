@@ -3,6 +3,7 @@
 tubescope_library(analysis
   SOURCES
     circle_fit.cc
+    cloud_file_check.cc
     cloud_filters.cc
     cloud_io.cc
     cylinder_fit.cc

@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <limits>
 
+#include "analysis/cloud_file_check.h"
 #include "core/error.h"
 
 namespace tubescope {
@@ -20,14 +21,20 @@ CloudFile ReadCloudFile(const std::filesystem::path& file, double scale) {
   pcl::PCLPointCloud2 blob;
   const std::string ext = file.extension().string();
   int rc = -1;
+  // PCL trusts the header: it is checked against the file first (analysis/cloud_file_check.h).
   if (ext == ".pcd") {
+    internal::CheckPcdFile(file);
     rc = pcl::io::loadPCDFile(file.string(), blob);
   } else if (ext == ".ply") {
+    internal::CheckPlyFile(file);
     rc = pcl::io::loadPLYFile(file.string(), blob);
   } else {
     throw InputError(file, "", "unknown point cloud format; expected .pcd or .ply");
   }
   if (rc < 0) throw InputError(file, "", "cannot be read as a point cloud");
+  if (blob.data.size() < static_cast<std::size_t>(blob.width) * blob.height * blob.point_step) {
+    throw InputError(file, "", "the point data is shorter than its header says");
+  }
   bool has_rgb = false;
   for (const pcl::PCLPointField& f : blob.fields) has_rgb |= f.name == "rgb" || f.name == "rgba";
   pcl::PointCloud<pcl::PointXYZRGB> cloud;

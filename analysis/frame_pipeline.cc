@@ -107,6 +107,13 @@ FrameOutput ProcessFrame(const std::map<std::string, cv::Mat>& images,
       if (it == images.end() || it->second.empty()) {
         throw Error("camera " + cam + " (pair " + p.id + "): no image for this frame");
       }
+      const cv::Size expected = cal.Camera(cam)->image_size;
+      if (it->second.size() != expected) {
+        throw Error(fmt::format(
+            "camera {} (pair {}): image is {} x {} px, the calibration expects "
+            "{} x {}",
+            cam, p.id, it->second.cols, it->second.rows, expected.width, expected.height));
+      }
       img[side] = &it->second;
     }
     work.push_back(std::async(std::launch::async, [&, img, p] {

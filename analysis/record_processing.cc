@@ -12,6 +12,7 @@
 
 #include "analysis/result_store.h"
 #include "calibration/calibration_store.h"
+#include "calibration/image_io.h"
 #include "core/checksum.h"
 #include "core/error.h"
 #include "core/log.h"
@@ -51,13 +52,12 @@ std::map<std::string, cv::Mat> LoadImages(const TestRecord& record, const FrameE
   }
   std::map<std::string, cv::Mat> images;
   for (const auto& [camera, file] : e.images) {
-    cv::Mat img = cv::imread(file.string(), cv::IMREAD_UNCHANGED);
-    if (img.empty()) {
+    try {
+      images[camera] = ReadImage(file, cv::IMREAD_UNCHANGED);
+    } catch (const InputError& bad) {
       throw Error("camera " + camera + ": cannot read " +
-                  fs::relative(file, record.root()).string() +
-                  " (not an image OpenCV can decode, or damaged)");
+                  fs::relative(file, record.root()).string() + ": " + bad.what_was_wrong());
     }
-    images[camera] = img;
   }
   return images;
 }
@@ -65,7 +65,8 @@ std::map<std::string, cv::Mat> LoadImages(const TestRecord& record, const FrameE
 }  // namespace
 
 ProcessSummary ProcessRecord(const TestRecord& record, Database& db, std::int64_t run_id,
-                             const ProcessOptions& o, const ProgressCallback& progress) {
+                             const ProcessOptions& o, const ProgressCallback& progress,
+                             const std::atomic<bool>* stop) {
   const auto start = std::chrono::steady_clock::now();
   o.Check(record.rig());
   ProcessSummary summary;
@@ -114,6 +115,11 @@ ProcessSummary ProcessRecord(const TestRecord& record, Database& db, std::int64_
   std::atomic<std::size_t> next{0}, done{0};
   auto worker = [&] {
     for (std::size_t i = next++; i < todo.size(); i = next++) {
+      if (stop && *stop) {
+        std::lock_guard<std::mutex> lock(mutex);
+        ++summary.not_started;
+        continue;
+      }
       const FrameEntry& e = *todo[i];
       std::string failure;
       std::vector<std::string> warnings;
@@ -183,8 +189,9 @@ ProcessSummary ProcessRecord(const TestRecord& record, Database& db, std::int64_
       {
         std::lock_guard<std::mutex> lock(mutex);
         if (!failure.empty()) {
-          results.MarkFrameFailed(e.frame, run_id, failure);
-          summary.failures.emplace_back(e.frame, failure);
+          const bool kept = results.MarkFrameFailed(e.frame, run_id, failure);
+          summary.failures.emplace_back(e.frame,
+                                        kept ? failure + " (its earlier result is kept)" : failure);
           log::Warn("frame {}: failed: {}", e.frame, failure);
         }
         for (const std::string& w : warnings) {

@@ -4,6 +4,7 @@
 // measured is marked failed with the reason and the others go on.
 #pragma once
 
+#include <atomic>
 #include <optional>
 #include <string>
 #include <utility>
@@ -45,6 +46,7 @@ struct ProcessSummary {
   std::vector<std::string> warnings;                  // "frame N: ..."
   double seconds = 0.;
   std::vector<StageTiming> mean_timings;  // per stage, over the frames processed
+  int not_started = 0;                    // frames left pending because `stop` was set
 };
 
 // Every option as JSON, stored with the run (provenance); ProcessOptionsFromJson reads it back
@@ -54,8 +56,11 @@ ProcessOptions ProcessOptionsFromJson(const std::string& json);
 
 // Throws OptionError for a bad option (before anything is written), Error when the record has
 // no calibration (results/calibration.yaml) or index.
+// `stop` (e.g. set by SIGTERM): the frames in flight are finished and committed, the others
+// stay pending for the next run.
 ProcessSummary ProcessRecord(const TestRecord& record, Database& db, std::int64_t run_id,
-                             const ProcessOptions& options, const ProgressCallback& progress = {});
+                             const ProcessOptions& options, const ProgressCallback& progress = {},
+                             const std::atomic<bool>* stop = nullptr);
 
 // Relative path (inside results/) of a frame's mesh.
 std::string MeshPath(int frame);

@@ -62,11 +62,20 @@ void ResultStore::CommitFrame(const FrameResult& r) {
   });
 }
 
-void ResultStore::MarkFrameFailed(int frame, std::int64_t run_id, const std::string& reason) {
+bool ResultStore::MarkFrameFailed(int frame, std::int64_t run_id, const std::string& reason) {
+  bool kept = false;
   db_.Transaction([&] {
-    ClearFrameResults(frame);
-    RunStore(db_).SetFrameStatus(frame, FrameStatus::kFailed, run_id, reason);
+    RunStore runs(db_);
+    const auto row = runs.Frame(frame);
+    kept = row && row->status == FrameStatus::kDone;
+    if (kept) {
+      runs.SetRetryFailure(frame, run_id, reason);
+    } else {
+      ClearFrameResults(frame);
+      runs.SetFrameStatus(frame, FrameStatus::kFailed, run_id, reason);
+    }
   });
+  return kept;
 }
 
 void ResultStore::ResetFrame(int frame) {

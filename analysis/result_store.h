@@ -21,8 +21,10 @@ class ResultStore {
   // One transaction: replaces the frame's previous results and marks it done (with its run
   // and calibration).
   void CommitFrame(const FrameResult& result);
-  // One transaction: removes previous results, marks failed with the reason.
-  void MarkFrameFailed(int frame, std::int64_t run_id, const std::string& reason);
+  // One transaction. A frame that is done keeps its results and state; the failure is
+  // recorded beside them (FrameRow::retry_failure) and true is returned. Any other frame is
+  // marked failed with the reason (false).
+  bool MarkFrameFailed(int frame, std::int64_t run_id, const std::string& reason);
   // Back to pending, results removed (for --force).
   void ResetFrame(int frame);
 

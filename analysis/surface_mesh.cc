@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -234,6 +235,7 @@ void SetRadialDeviation(TriangleMesh& mesh, const Eigen::Vector3d& axis_point,
 void SavePly(const TriangleMesh& mesh, const std::filesystem::path& file,
              const std::string& comment) {
   WriteAtomically(file, [&](const std::filesystem::path& tmp) {
+    errno = 0;
     std::ofstream out(tmp, std::ios::binary);
     out << "ply\nformat binary_little_endian 1.0\n";
     if (!comment.empty()) out << "comment " << comment << "\n";
@@ -252,7 +254,7 @@ void SavePly(const TriangleMesh& mesh, const std::filesystem::path& file,
       out.write(reinterpret_cast<const char*>(f.data()), 3 * sizeof(int));
     }
     out.close();
-    if (!out) throw Error(file.string() + ": cannot write PLY");
+    if (!out) throw Error(WriteFailure(file));
   });
 }
 
@@ -263,8 +265,12 @@ TriangleMesh LoadPly(const std::filesystem::path& file) {
   std::size_t nv = 0, nf = 0;
   int vertex_props = 0;
   bool in_vertex = false;
+  bool header_done = false;
   while (std::getline(in, line)) {
-    if (line == "end_header") break;
+    if (line == "end_header") {
+      header_done = true;
+      break;
+    }
     std::istringstream ls(line);
     std::string w, kind;
     ls >> w;
@@ -279,8 +285,20 @@ TriangleMesh LoadPly(const std::filesystem::path& file) {
     }
     if (w == "property" && in_vertex) ++vertex_props;
   }
+  if (!header_done) throw InputError(file, "", "expected a PLY header ending in end_header");
   if (vertex_props != 4) {
     throw InputError(file, "", "expected vertex properties x, y, z, deviation");
+  }
+  // Every count against the bytes that follow the header, before anything is allocated.
+  std::error_code ec;
+  const std::uintmax_t size = std::filesystem::file_size(file, ec);
+  const std::streamoff at = in.tellg();
+  const std::uintmax_t left = ec || at < 0 ? 0 : size - static_cast<std::uintmax_t>(at);
+  if (nv > left / 16 || nf > left / 13 || nv * 16 + nf * 13 > left) {
+    throw InputError(file, "",
+                     fmt::format("the header promises {} vertices and {} faces ({} bytes), the "
+                                 "file has {} after the header",
+                                 nv, nf, nv * 16 + nf * 13, left));
   }
   TriangleMesh m;
   m.vertices.resize(nv);

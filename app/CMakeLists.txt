@@ -12,6 +12,7 @@ add_executable(tubescope
   report_command.cc
   progress_bar.cc
   simulate_command.cc
+  stop_signal.cc
   summary_format.cc)
 target_include_directories(tubescope PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(tubescope PRIVATE tubescope::reports tubescope::registration

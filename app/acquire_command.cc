@@ -15,6 +15,7 @@
 #include "analysis/record_processing.h"
 #include "analysis/result_store.h"
 #include "app/commands.h"
+#include "app/stop_signal.h"
 #include "core/error.h"
 #include "core/log.h"
 #include "core/rig.h"
@@ -24,23 +25,6 @@
 
 namespace tubescope::app {
 namespace {
-
-std::atomic<bool> g_stop{false};
-
-void OnSignal(int) { g_stop = true; }
-
-// SIGINT / SIGTERM: stop after the current shot (a second Ctrl-C still kills at once).
-struct StopOnSignal {
-  StopOnSignal() {
-    g_stop = false;
-    std::signal(SIGINT, OnSignal);
-    std::signal(SIGTERM, OnSignal);
-  }
-  ~StopOnSignal() {
-    std::signal(SIGINT, SIG_DFL);
-    std::signal(SIGTERM, SIG_DFL);
-  }
-};
 
 std::string Health(const ShotReport& r) {
   std::string s;

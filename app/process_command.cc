@@ -10,6 +10,7 @@
 #include "analysis/result_store.h"
 #include "app/commands.h"
 #include "app/progress_bar.h"
+#include "app/stop_signal.h"
 #include "core/error.h"
 #include "core/run_store.h"
 #include "core/version.h"
@@ -87,20 +88,29 @@ std::string MetricsReport(const TestRecord& record, Database& db) {
 int RunProcess(const std::string& record_dir, const std::string& results_dir,
                const ProcessOptions& options) {
   const TestRecord record = TestRecord::Open(record_dir, results_dir);
+  options.Check(record.rig());  // before anything is written
   record.PrepareResults();
-  options.Check(record.rig());  // before anything is read or written
   auto db = Database::Open(record.database_path());
   RunStore runs(*db);
   const auto run_id = runs.BeginRun({"process", SoftwareVersion(), OptionsJson(options)});
   ProcessSummary summary;
+  StopOnSignal stop;  // SIGINT/SIGTERM: finish the frames in flight, leave the rest pending
   try {
-    summary = ProcessRecord(record, *db, run_id, options, MakeProgressBar());
-    runs.FinishRun(run_id, RunStatus::kFinished);
+    summary = ProcessRecord(record, *db, run_id, options, MakeProgressBar(), &g_stop);
+    runs.FinishRun(run_id,
+                   summary.not_started > 0 ? RunStatus::kInterrupted : RunStatus::kFinished);
   } catch (...) {
     runs.FinishRun(run_id, RunStatus::kFailed);
     throw;
   }
   std::fputs(ProcessReport(summary).c_str(), stdout);
+  if (summary.not_started > 0) {
+    std::fprintf(stderr,
+                 "tubescope: stopped by a signal: the frames in progress were finished and "
+                 "stored, %d stay pending; run the same `tubescope process` again to continue\n",
+                 summary.not_started);
+    return 130;
+  }
   std::fputs(MetricsReport(record, *db).c_str(), stdout);
   const FrameCounts c = runs.CountFrames();
   std::printf("record: %d frames done, %d failed, %d pending; database %s\n", c.done, c.failed,

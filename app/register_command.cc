@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include <fmt/core.h>
@@ -138,9 +139,16 @@ void RegisterRegister(CLI::App& app, Action& action) {
         design_rgb = ref.colours;
       } else {
         const PcfFile pcf = ReadPcf(a->design);
-        for (const PcfSkipped& s : pcf.skipped) {
-          std::printf("%s:%d: unknown component %s skipped\n", a->design.c_str(), s.line,
-                      s.type.c_str());
+        if (!pcf.skipped.empty()) {
+          std::map<std::string, int> unknown;
+          for (const PcfSkipped& s : pcf.skipped) ++unknown[s.type];
+          std::string list;
+          for (const auto& [type, n] : unknown) {
+            list += fmt::format("{}{} x{}", list.empty() ? "" : ", ", type, n);
+          }
+          std::printf("%s: %zu unknown components skipped (%s; first at line %d)\n",
+                      a->design.c_str(), pcf.skipped.size(), list.c_str(),
+                      pcf.skipped.front().line);
         }
         design = SampleDesign(pcf, {a->spacing});
       }

@@ -85,6 +85,12 @@ std::string FormatSummary(const Rig& rig, const RecordSummary& s) {
                     "{} calibrations",
                     db.frames.done, db.frames.failed, db.frames.pending, db.measurements, db.runs,
                     db.calibrations));
+    if (db.retry_failures > 0) {
+      line(
+          fmt::format("           {} done frames kept their result after a later attempt "
+                      "failed (`tubescope report` lists why)",
+                      db.retry_failures));
+    }
   }
   return out;
 }

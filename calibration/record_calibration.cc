@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "calibration/calibration_report.h"
+#include "calibration/image_io.h"
 #include "core/checksum.h"
 #include "core/error.h"
 #include "core/log.h"
@@ -41,27 +42,64 @@ namespace {
 struct Job {
   fs::path file;
   const Board* board = nullptr;
+  int camera = -1;  // index into the rig's cameras for stereo views (-1: world view)
   cv::Size size;
   Detection detection;
   std::string error;  // unreadable image
+  bool skipped = false;
 };
 
-void RunDetections(std::vector<Job>& jobs, const DetectionOptions& o,
-                   const ProgressCallback& progress) {
+// Detection stops early (the remaining jobs are skipped) as soon as an image is unreadable or
+// a camera has missed the board in so many of its stereo views that fewer than `min_found`
+// can remain: a record without boards fails in seconds, not after every detection.
+struct DetectionOutcome {
+  int failed_camera = -1;  // the camera that cannot reach min_found
+  int failed = 0, views = 0;
+};
+
+DetectionOutcome RunDetections(std::vector<Job>& jobs, const DetectionOptions& o, int cameras,
+                               int min_found, const ProgressCallback& progress) {
+  std::vector<int> views(static_cast<std::size_t>(cameras), 0);
+  for (const Job& j : jobs) {
+    if (j.camera >= 0) ++views[static_cast<std::size_t>(j.camera)];
+  }
+  std::vector<std::atomic<int>> failed(static_cast<std::size_t>(cameras));
+  std::atomic<bool> stop{false};
+  std::atomic<int> failed_camera{-1};
   std::atomic<std::size_t> done{0};
   cv::parallel_for_(cv::Range(0, static_cast<int>(jobs.size())), [&](const cv::Range& r) {
     for (int i = r.start; i < r.end; ++i) {
       Job& j = jobs[i];
-      const cv::Mat img = cv::imread(j.file.string(), cv::IMREAD_GRAYSCALE);
-      if (img.empty()) {
-        j.error = "cannot be read as an image";
-      } else {
+      if (stop) {
+        j.skipped = true;
+        continue;
+      }
+      try {
+        const cv::Mat img = ReadImage(j.file, cv::IMREAD_GRAYSCALE);
         j.size = img.size();
         j.detection = DetectBoard(img, *j.board, o);
+      } catch (const InputError& e) {
+        j.error = e.what_was_wrong();
+        stop = true;
+      }
+      if (j.camera >= 0 && j.error.empty() && !j.detection.found) {
+        const std::size_t c = static_cast<std::size_t>(j.camera);
+        if (views[c] - ++failed[c] < min_found) {
+          int none = -1;
+          failed_camera.compare_exchange_strong(none, j.camera);
+          stop = true;
+        }
       }
       Report(progress, {"detect", ++done, jobs.size(), j.file.filename().string()});
     }
   });
+  DetectionOutcome out;
+  out.failed_camera = failed_camera;
+  if (out.failed_camera >= 0) {
+    out.failed = failed[static_cast<std::size_t>(out.failed_camera)];
+    out.views = views[static_cast<std::size_t>(out.failed_camera)];
+  }
+  return out;
 }
 
 Verdict Worst(Verdict a, Verdict b) { return static_cast<int>(a) > static_cast<int>(b) ? a : b; }
@@ -141,8 +179,8 @@ CalibrationRun CalibrateRecord(const TestRecord& record, const CalibrateOptions&
         }
         continue;
       }
-      jobs.push_back({v.images.at(l), &rig.board});
-      jobs.push_back({v.images.at(r), &rig.board});
+      jobs.push_back({v.images.at(l), &rig.board, p.left});
+      jobs.push_back({v.images.at(r), &rig.board, p.right});
       pair_views[p.id].push_back({v.index, jobs.size() - 2, jobs.size() - 1});
     }
     for (const fs::path& f : ignored) log::Debug("ignoring {}", f.string());
@@ -158,7 +196,20 @@ CalibrationRun CalibrateRecord(const TestRecord& record, const CalibrateOptions&
     jobs.push_back({it->second, &rig.world_board});
     world_job[c.id] = jobs.size() - 1;
   }
-  RunDetections(jobs, o.detection, progress);
+  const DetectionOutcome detected =
+      RunDetections(jobs, o.detection, static_cast<int>(rig.cameras.size()),
+                    o.intrinsics.min_views - 1, progress);  // - 1: the world view counts too
+  for (const Job& j : jobs) {
+    if (!j.error.empty()) throw InputError(j.file, "", j.error);
+  }
+  if (detected.failed_camera >= 0) {
+    const Camera& c = rig.cameras[static_cast<std::size_t>(detected.failed_camera)];
+    throw InputError(record.stereo_dir(c.pair), "",
+                     fmt::format("camera {}: no {} found in {} of its {} stereo views, so fewer "
+                                 "than the {} needed can remain; detection stopped early",
+                                 c.id, ToString(rig.board.type), detected.failed, detected.views,
+                                 o.intrinsics.min_views - 1));
+  }
 
   // 2. Image sizes must agree within each camera.
   std::map<std::string, std::pair<cv::Size, fs::path>> sizes;

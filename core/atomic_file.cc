@@ -3,6 +3,8 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <cerrno>
+#include <cstring>
 #include <fstream>
 
 #include "core/error.h"
@@ -32,12 +34,20 @@ void WriteAtomically(const fs::path& file, const std::function<void(const fs::pa
   }
 }
 
+std::string WriteFailure(const fs::path& file) {
+  const int e = errno;
+  return file.string() + ": cannot write (" +
+         (e != 0 ? std::string(std::strerror(e)) : std::string("the disk refused the data")) +
+         "; free space and run again: nothing written before is lost)";
+}
+
 void WriteTextAtomically(const fs::path& file, const std::string& text) {
   WriteAtomically(file, [&](const fs::path& tmp) {
+    errno = 0;
     std::ofstream out(tmp, std::ios::binary);
     out << text;
     out.close();
-    if (!out) throw Error(file.string() + ": cannot write");
+    if (!out) throw Error(WriteFailure(file));
   });
 }
 

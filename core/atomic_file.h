@@ -15,4 +15,8 @@ void WriteAtomically(const std::filesystem::path& file,
                      const std::function<void(const std::filesystem::path&)>& write);
 void WriteTextAtomically(const std::filesystem::path& file, const std::string& text);
 
+// "<file>: cannot write (<what the system said, e.g. No space left on device>)", for a failed
+// write of `file`; call right after the failing stream operation (it reads errno).
+std::string WriteFailure(const std::filesystem::path& file);
+
 }  // namespace tubescope

@@ -22,12 +22,39 @@ std::string OneLine(const char* sql) {
   throw StoreError(name + ": SQLite error '" + message + "' in: " + OneLine(sql));
 }
 
+// SQLite's message, with what it means for a record when the cause is common.
+std::string Describe(sqlite3* db) {
+  std::string msg = sqlite3_errmsg(db);
+  switch (sqlite3_extended_errcode(db) & 0xff) {
+    case SQLITE_BUSY:
+    case SQLITE_LOCKED:
+      msg +=
+          " (another process has held the database's write lock for longer than the busy "
+          "timeout: is another tubescope writing to this record?)";
+      break;
+    case SQLITE_FULL:
+      msg +=
+          " (the disk is full: free space and run the command again; nothing committed is "
+          "lost)";
+      break;
+    case SQLITE_IOERR:
+      msg += " (the disk refused a write or read: full, removed or failing?)";
+      break;
+    case SQLITE_CORRUPT:
+    case SQLITE_NOTADB:
+      msg += " (the file is damaged or not a TubeScope database)";
+      break;
+    default:
+      break;
+  }
+  return msg;
+}
+
 void ExecSql(sqlite3* db, const std::string& name, const char* sql) {
   char* err = nullptr;
   if (sqlite3_exec(db, sql, nullptr, nullptr, &err) != SQLITE_OK) {
-    const std::string msg = err ? err : sqlite3_errmsg(db);
     sqlite3_free(err);
-    Throw(name, sql, msg);
+    Throw(name, sql, Describe(db));
   }
 }
 
@@ -48,7 +75,7 @@ int CountRows(sqlite3* db, const std::string& name, const char* sql) {
 Statement::Statement(sqlite3* db, const std::string& db_name, const char* sql)
     : db_(db), name_(db_name) {
   if (sqlite3_prepare_v2(db, sql, -1, &stmt_, nullptr) != SQLITE_OK) {
-    Throw(name_, sql, sqlite3_errmsg(db_));
+    Throw(name_, sql, Describe(db_));
   }
 }
 
@@ -63,7 +90,7 @@ void Statement::Check(int rc) const {
   if (rc != SQLITE_OK) Fail();
 }
 
-void Statement::Fail() const { Throw(name_, sqlite3_sql(stmt_), sqlite3_errmsg(db_)); }
+void Statement::Fail() const { Throw(name_, sqlite3_sql(stmt_), Describe(db_)); }
 
 void Statement::BindOne(int i, std::int64_t v) { Check(sqlite3_bind_int64(stmt_, i, v)); }
 void Statement::BindOne(int i, double v) { Check(sqlite3_bind_double(stmt_, i, v)); }
@@ -187,6 +214,10 @@ DatabaseStatus Database::Inspect(const std::filesystem::path& path) {
   }
   if (status.schema_version >= 2) {
     status.calibrations = CountRows(db, name, "SELECT COUNT(*) FROM calibrations");
+  }
+  if (status.schema_version >= 6) {
+    status.retry_failures =
+        CountRows(db, name, "SELECT COUNT(*) FROM frames WHERE retry_failure != ''");
   }
   return status;
 }

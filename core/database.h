@@ -107,6 +107,7 @@ struct DatabaseStatus {
   int runs = 0;
   int calibrations = 0;
   int measurements = 0;
+  int retry_failures = 0;  // done frames whose later retry failed (their result kept; v6)
 };
 
 class Database {

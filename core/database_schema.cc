@@ -143,6 +143,11 @@ DROP TABLE stagger;
 ALTER TABLE stagger_v5 RENAME TO stagger;
 ALTER TABLE calibrations ADD COLUMN yaml_checksum TEXT;
 )SQL"},
+      {6, "a failed retry of a done frame (--force) is recorded beside its kept result", R"SQL(
+ALTER TABLE frames ADD COLUMN retry_failure TEXT NOT NULL DEFAULT '';
+ALTER TABLE frames ADD COLUMN retry_failure_run_id INTEGER REFERENCES runs(id) ON DELETE SET NULL;
+ALTER TABLE frames ADD COLUMN retry_failure_utc TEXT;
+)SQL"},
   };
   return migrations;
 }

@@ -20,10 +20,12 @@ std::string Join(const std::filesystem::path& file, std::string_view key, std::s
 
 InputError::InputError(const std::filesystem::path& file, std::string_view key,
                        std::string_view what)
-    : Error(Join(file, key, what)), file_(file), key_(key) {}
+    : Error(Join(file, key, what)), file_(file), key_(key), what_(what) {}
 
 InputError::InputError(const std::filesystem::path& file, int line, std::string_view what)
-    : Error(file.string() + ":" + std::to_string(line) + ": " + std::string(what)), file_(file) {}
+    : Error(file.string() + ":" + std::to_string(line) + ": " + std::string(what)),
+      file_(file),
+      what_(what) {}
 
 namespace internal {
 void CheckFailed(const char* condition, const char* file, int line, const std::string& message) {

@@ -25,10 +25,12 @@ class InputError : public Error {
 
   const std::filesystem::path& file() const { return file_; }
   const std::string& key() const { return key_; }
+  // What was wrong, without the file and key (for messages that name the file otherwise).
+  const std::string& what_was_wrong() const { return what_; }
 
  private:
   std::filesystem::path file_;
-  std::string key_;
+  std::string key_, what_;
 };
 
 // A database failure; the message names the database file and the SQL step.

@@ -70,12 +70,14 @@ std::string HostName() {
 bool ProcessAlive(int pid) { return pid > 0 && (kill(pid, 0) == 0 || errno == EPERM); }
 
 constexpr const char* kFrameColumns =
-    "SELECT frame, timestamp_s, status, reason, run_id, calibration_id FROM frames";
+    "SELECT frame, timestamp_s, status, reason, run_id, calibration_id, retry_failure, "
+    "retry_failure_run_id FROM frames";
 
 FrameRow ReadFrame(const Statement& st) {
   FrameRow r;
   std::string status;
-  st.Read(r.frame, r.timestamp_s, status, r.reason, r.run_id, r.calibration_id);
+  st.Read(r.frame, r.timestamp_s, status, r.reason, r.run_id, r.calibration_id, r.retry_failure,
+          r.retry_failure_run_id);
   r.status = ParseFrameStatus(status);
   return r;
 }
@@ -214,13 +216,25 @@ FrameCounts RunStore::CountFrames() const {
 void RunStore::SetFrameStatus(int frame, FrameStatus status, std::optional<std::int64_t> run_id,
                               const std::string& reason,
                               std::optional<std::int64_t> calibration_id) {
+  // A new state clears any earlier failed retry: it is about the result it replaces.
   db_.Execute(
       "UPDATE frames SET status = ?, reason = ?, run_id = ?, calibration_id = ?, "
-      "updated_utc = ? WHERE frame = ?",
+      "updated_utc = ?, retry_failure = '', retry_failure_run_id = NULL, retry_failure_utc = NULL "
+      "WHERE frame = ?",
       ToString(status), reason, run_id, calibration_id, NowUtc(), frame);
   if (db_.Changes() != 1) {
     throw StoreError(db_.name() + ": frame " + std::to_string(frame) +
                      " is not registered (RegisterFrames first)");
+  }
+}
+
+void RunStore::SetRetryFailure(int frame, std::int64_t run_id, const std::string& reason) {
+  db_.Execute(
+      "UPDATE frames SET retry_failure = ?, retry_failure_run_id = ?, retry_failure_utc = ? "
+      "WHERE frame = ?",
+      reason, run_id, NowUtc(), frame);
+  if (db_.Changes() != 1) {
+    throw StoreError(db_.name() + ": frame " + std::to_string(frame) + " is not registered");
   }
 }
 

@@ -42,6 +42,10 @@ struct FrameRow {
   std::string reason;  // why it failed
   std::optional<std::int64_t> run_id;
   std::optional<std::int64_t> calibration_id;  // the calibration its results were made with
+  // A later attempt (e.g. --force) that failed while this frame's done result was kept: why,
+  // by which run (empty when there was none; schema v6).
+  std::string retry_failure;
+  std::optional<std::int64_t> retry_failure_run_id;
 };
 
 // "YYYY-MM-DDTHH:MM:SSZ" now.
@@ -74,6 +78,8 @@ class RunStore {
   void SetFrameStatus(int frame, FrameStatus status, std::optional<std::int64_t> run_id,
                       const std::string& reason,
                       std::optional<std::int64_t> calibration_id = std::nullopt);
+  // Records a failed retry beside a done frame's kept result (status and results unchanged).
+  void SetRetryFailure(int frame, std::int64_t run_id, const std::string& reason);
 
  private:
   Database& db_;

@@ -111,6 +111,18 @@ img{max-width:100%;margin:4px 0}.half img{max-width:49%}</style></head><body>
   const FrameCounts c = runs.CountFrames();
   h += fmt::format("<h2>Frames</h2><p>{} done, {} failed, {} pending.</p>\n", c.done, c.failed,
                    c.pending);
+  bool any_retry = false;
+  for (const FrameRow& f : frames) {
+    if (f.retry_failure.empty()) continue;
+    if (!any_retry) {
+      h += "<p>Done frames whose later attempt failed (their earlier result is kept and shown):"
+           "</p><table><tr><th>frame</th><th class=l>why the later attempt failed</th></tr>\n";
+    }
+    any_retry = true;
+    h += fmt::format("<tr><td>{}</td><td class=l>{}</td></tr>\n", f.frame,
+                     HtmlEscape(f.retry_failure));
+  }
+  if (any_retry) h += "</table>\n";
   bool any_failed = false;
   for (const FrameRow& f : frames) {
     if (f.status != FrameStatus::kFailed) continue;

@@ -11,6 +11,7 @@
 #include <fmt/core.h>
 
 #include "calibration/board_detection.h"
+#include "calibration/image_io.h"
 #include "core/atomic_file.h"
 #include "core/test_record.h"
 
@@ -81,8 +82,8 @@ CalibrationCaptureSummary CaptureCalibrationViews(
       if (!v.missing.empty()) continue;
       ++views;
       for (const auto& [cam, file] : v.images) {
-        const cv::Mat img = cv::imread(file.string(), cv::IMREAD_GRAYSCALE);
-        const Detection d = img.empty() ? Detection{} : DetectBoard(img, board);
+        const cv::Mat img = ReadImage(file, cv::IMREAD_GRAYSCALE);
+        const Detection d = DetectBoard(img, board);
         if (d.found) coverage.Add(cam, d.points, img.size());
       }
     }

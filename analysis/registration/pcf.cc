@@ -7,6 +7,8 @@
 #include <set>
 #include <sstream>
 
+#include <fmt/core.h>
+
 #include "core/error.h"
 
 namespace tubescope {
@@ -85,6 +87,11 @@ std::vector<double> Numbers(std::istringstream& in, int n, const std::filesystem
       if (used != tok.size()) throw std::invalid_argument(tok);
     } catch (const std::exception&) {
       throw InputError(file, line, key + ": expected a number, got '" + tok + "'");
+    }
+    // Plant coordinates within 1000 km, in any of the units (an inch of 1e9 is damage).
+    if (!std::isfinite(v.back()) || std::abs(v.back()) > 1e9) {
+      throw InputError(file, line,
+                       key + ": expected a finite number within 1e9, got '" + tok + "'");
     }
   }
   if (static_cast<int>(v.size()) < n) {
@@ -170,7 +177,14 @@ PcfFile ReadPcf(const std::filesystem::path& file) {
       const auto v = Numbers(ss, with_bore ? 4 : 3, file, line, key);
       PcfPoint p;
       p.p = Eigen::Vector3d(v[0], v[1], v[2]) * coord_scale;
-      if (with_bore) p.bore_mm = v[3] * bore_scale;
+      if (with_bore) {
+        p.bore_mm = v[3] * bore_scale;
+        if (p.bore_mm < 0. || p.bore_mm > kMaxBoreMm) {
+          throw InputError(file, line,
+                           key + ": expected a bore from 0 to " + std::to_string(kMaxBoreMm) +
+                               " mm, got " + std::to_string(p.bore_mm));
+        }
+      }
       return p;
     };
     if (key == "END-POINT") {
@@ -193,6 +207,23 @@ PcfFile ReadPcf(const std::filesystem::path& file) {
       current->attributes[key] = value;
     }
   }
+  if (pcf.components.empty()) {
+    std::map<std::string, int> unknown;
+    for (const PcfSkipped& s : pcf.skipped) ++unknown[s.type];
+    std::string list;
+    for (const auto& [type, n] : unknown) {
+      if (list.size() > 200) {
+        list += ", ...";
+        break;
+      }
+      list += (list.empty() ? "" : ", ") + type + (n > 1 ? " x" + std::to_string(n) : "");
+    }
+    throw InputError(file, "",
+                     "no piping component PCF defines (PIPE, ELBOW, BEND, TEE, FLANGE, VALVE, "
+                     "REDUCER-..., SUPPORT, ...) in " +
+                         std::to_string(line) + " lines" +
+                         (list.empty() ? "" : "; unknown keywords: " + list));
+  }
   // Components that need their points.
   for (const PcfComponent& c : pcf.components) {
     const bool two_ends = c.kind == PcfKind::kPipe || c.kind == PcfKind::kElbow ||
@@ -206,6 +237,16 @@ PcfFile ReadPcf(const std::filesystem::path& file) {
     }
     if ((c.kind == PcfKind::kElbow || c.kind == PcfKind::kTee) && !c.centre) {
       throw InputError(file, c.line, c.type + ": expected a CENTRE-POINT");
+    }
+    if (c.kind == PcfKind::kElbow) {
+      // The tangent-intersection point lies off both ends, and the ends do not double back.
+      const Eigen::Vector3d t1 = *c.centre - c.end_points[0].p, t2 = c.end_points[1].p - *c.centre;
+      if (t1.norm() < 1e-6 || t2.norm() < 1e-6 || t1.normalized().dot(t2.normalized()) < -0.999) {
+        throw InputError(file, c.line,
+                         c.type +
+                             ": CENTRE-POINT must lie off both END-POINTs, at a bend below "
+                             "180 degrees");
+      }
     }
     if (c.kind == PcfKind::kTee && !c.branch1) {
       throw InputError(file, c.line, "TEE: expected a BRANCH1-POINT");
@@ -230,11 +271,24 @@ struct Sampler {
   double step;
   int component = 0;
 
+  // Refuses to grow the cloud past kMaxDesignPoints (a huge file or a tiny spacing).
+  int Count(double length) const {
+    const double n = std::ceil(length / step);
+    if (!(n <= static_cast<double>(kMaxDesignPoints)) ||
+        out->points.size() + static_cast<std::size_t>(n) > kMaxDesignPoints) {
+      throw Error(
+          fmt::format("design cloud: more than {} points at a spacing of {:g} mm "
+                      "(component {}); sample with a larger spacing",
+                      kMaxDesignPoints, step, component + 1));
+    }
+    return static_cast<int>(n);
+  }
+
   void Ring(const Eigen::Vector3d& c, const Eigen::Vector3d& axis, double r) {
     if (r <= 0.) return;
     Eigen::Vector3d u, v;
     Basis(axis, &u, &v);
-    const int n = std::max(8, static_cast<int>(std::ceil(2. * M_PI * r / step)));
+    const int n = std::max(8, Count(2. * M_PI * r));
     for (int i = 0; i < n; ++i) {
       const double t = 2. * M_PI * i / n;
       out->points.push_back((c + r * (std::cos(t) * u + std::sin(t) * v)).cast<float>());
@@ -245,7 +299,7 @@ struct Sampler {
   void Frustum(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double ra, double rb) {
     const double len = (b - a).norm();
     if (len < 1e-9) return;
-    const int n = std::max(1, static_cast<int>(std::ceil(len / step)));
+    const int n = std::max(1, Count(len));
     for (int k = 0; k <= n; ++k) {
       const double s = static_cast<double>(k) / n;
       Ring(a + s * (b - a), b - a, ra + s * (rb - ra));
@@ -278,7 +332,7 @@ struct Sampler {
     const Eigen::Quaterniond q0 = Eigen::Quaterniond::Identity();
     const Eigen::Quaterniond q1(Eigen::AngleAxisd(deflection, k));
     const double arc = bend_radius * deflection;
-    const int n = std::max(2, static_cast<int>(std::ceil(arc / step)));
+    const int n = std::max(2, Count(arc));
     for (int i = 0; i <= n; ++i) {
       const Eigen::Quaterniond q = q0.slerp(static_cast<double>(i) / n, q1);
       const Eigen::Vector3d spine = o + q * (e1 - o);

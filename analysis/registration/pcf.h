@@ -14,6 +14,11 @@
 
 namespace tubescope {
 
+// Limits a PCF must keep (beyond them the file is damaged): bores up to 100 m, design clouds up
+// to 50 million points.
+inline constexpr double kMaxBoreMm = 100000.;
+inline constexpr std::size_t kMaxDesignPoints = 50'000'000;
+
 struct PcfPoint {
   Eigen::Vector3d p = Eigen::Vector3d::Zero();  // mm
   double bore_mm = 0.;

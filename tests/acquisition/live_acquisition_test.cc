@@ -305,31 +305,37 @@ TEST_F(LiveAcquisition, KilledProcessLeavesAReadableResumableRecord) {
   EXPECT_NE(refused.err.find("another rig.yaml"), std::string::npos) << refused.err;
 }
 
-TEST_F(LiveAcquisition, CtrlCStopsAfterTheShotAndARefusedFeatureIsNamed) {
+TEST_F(LiveAcquisition, CtrlCAndSigtermStopAfterTheShotAndARefusedFeatureIsNamed) {
   const fs::path rec = tmp_ / "rec";
-  const fs::path log = tmp_ / "acquire.log";
-  const pid_t pid = StartAcquire(rec, "0.3", log);
-  ASSERT_GT(pid, 0);
-  for (int i = 0; i < 300; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    std::error_code ec;
-    if (fs::exists(rec / "frames" / "index.csv", ec) &&
-        TestRecord::Open(rec).Frames().size() >= 2) {
-      break;
+  // Ctrl-C, then SIGTERM on the resumed acquisition: each stops after the shot in progress,
+  // the run is marked interrupted and every indexed shot is whole.
+  std::size_t shots = 0;
+  for (const int sig : {SIGINT, SIGTERM}) {
+    const fs::path log = tmp_ / ("acquire-" + std::to_string(sig) + ".log");
+    const pid_t pid = StartAcquire(rec, "0.3", log);
+    ASSERT_GT(pid, 0);
+    for (int i = 0; i < 300; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      std::error_code ec;
+      if (fs::exists(rec / "frames" / "index.csv", ec) &&
+          TestRecord::Open(rec).Frames().size() >= shots + 2) {
+        break;
+      }
     }
+    kill(pid, sig);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << sig << " instead of stopping";
+    EXPECT_EQ(WEXITSTATUS(status), 0) << testing::ReadFile(log);
+    const std::string out = testing::ReadFile(log);
+    EXPECT_NE(out.find(" complete, 0 incomplete"), std::string::npos) << out;
+    auto store = Database::Open(rec / "results" / "tubescope.db");
+    const auto runs = RunStore(*store).Runs();
+    ASSERT_FALSE(runs.empty());
+    EXPECT_EQ(runs.back().status, RunStatus::kInterrupted);
+    EXPECT_EQ(static_cast<int>(ShotStore(*store).Shots().size()), CheckRecord(rec, true));
+    shots = TestRecord::Open(rec).Frames().size();
   }
-  kill(pid, SIGINT);
-  int status = 0;
-  waitpid(pid, &status, 0);
-  ASSERT_TRUE(WIFEXITED(status)) << "killed by a signal instead of stopping";
-  EXPECT_EQ(WEXITSTATUS(status), 0) << testing::ReadFile(log);
-  const std::string out = testing::ReadFile(log);
-  EXPECT_NE(out.find(" complete, 0 incomplete"), std::string::npos) << out;
-  auto store = Database::Open(rec / "results" / "tubescope.db");
-  const auto runs = RunStore(*store).Runs();
-  ASSERT_FALSE(runs.empty());
-  EXPECT_EQ(runs.back().status, RunStatus::kInterrupted);
-  EXPECT_EQ(static_cast<int>(ShotStore(*store).Shots().size()), CheckRecord(rec, true));
 
   // A trigger line the cameras do not have: the error names the camera and the feature.
   Rig rig = Rig::Load(live_.rig_yaml);

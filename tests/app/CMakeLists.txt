@@ -1,5 +1,13 @@
+# A helper that holds a database's write lock (faults_cli_test.cc).
+add_executable(db_locker db_locker_main.cc)
+target_link_libraries(db_locker PRIVATE SQLite::SQLite3)
+tubescope_warnings(db_locker)
+
 tubescope_test(tubescope_app_tests
-  SOURCES cli_test.cc calibrate_cli_test.cc process_cli_test.cc
+  SOURCES cli_test.cc calibrate_cli_test.cc process_cli_test.cc bad_input_cli_test.cc
+    faults_cli_test.cc
   DEPS tubescope::sim tubescope::calibration tubescope::analysis tubescope_sim_cache
-       opencv_imgcodecs)
-add_dependencies(tubescope_app_tests tubescope)
+       opencv_imgcodecs opencv_imgproc)
+target_compile_definitions(tubescope_app_tests PRIVATE
+  TUBESCOPE_DB_LOCKER="$<TARGET_FILE:db_locker>")
+add_dependencies(tubescope_app_tests tubescope db_locker)

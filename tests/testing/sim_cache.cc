@@ -28,12 +28,12 @@ std::string CacheKey(const sim::SimConfig& config) {
 
 }  // namespace
 
-fs::path CachedSimRecord(const std::string& name, const sim::SimConfig& config) {
+fs::path CachedFolder(const std::string& name, const std::string& key,
+                      const std::function<void(const fs::path&)>& make) {
   const fs::path cache = fs::path(TUBESCOPE_TEST_CACHE_DIR);
   fs::create_directories(cache);
-  const fs::path dir = cache / fmt::format("{}-{}", name, CacheKey(config));
-  const fs::path record = dir / "rec";
-  // One process renders, the others wait on the lock.
+  const fs::path dir = cache / fmt::format("{}-{}", name, key);
+  // One process makes it, the others wait on the lock.
   const fs::path lock_file = cache / (name + ".lock");
   const int fd = open(lock_file.c_str(), O_CREAT | O_RDWR, 0644);
   if (fd < 0) throw Error("cannot open " + lock_file.string());
@@ -44,14 +44,28 @@ fs::path CachedSimRecord(const std::string& name, const sim::SimConfig& config) 
     const fs::path tmp = cache / (name + ".tmp");
     fs::remove_all(tmp, ec);
     fs::create_directories(tmp);
-    sim::SimulateRecord(config, tmp / "rec", tmp / "rec.truth");
+    try {
+      make(tmp);
+    } catch (...) {
+      flock(fd, LOCK_UN);
+      close(fd);
+      throw;
+    }
     std::FILE* f = std::fopen((tmp / "complete").c_str(), "w");
     if (f) std::fclose(f);
     fs::rename(tmp, dir);
   }
   flock(fd, LOCK_UN);
   close(fd);
-  return record;
+  return dir;
+}
+
+fs::path CachedSimRecord(const std::string& name, const sim::SimConfig& config) {
+  return CachedFolder(name, CacheKey(config),
+                      [&](const fs::path& dir) {
+                        sim::SimulateRecord(config, dir / "rec", dir / "rec.truth");
+                      }) /
+         "rec";
 }
 
 }  // namespace tubescope::testing

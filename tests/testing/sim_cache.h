@@ -6,6 +6,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <string>
 
 #include "acquisition/sim/sim_config.h"
@@ -15,5 +16,11 @@ namespace tubescope::testing {
 // The record folder (its truth beside it as <record>.truth). Never modify it: copy it
 // (CopyTree) first.
 std::filesystem::path CachedSimRecord(const std::string& name, const sim::SimConfig& config);
+
+// A folder made once by `make` (called with an empty folder to fill) and shared the same way,
+// under <build>/test-cache/<name>-<key>; e.g. a processed record, keyed on the record and the
+// binary that processed it. Never modify it: copy it first.
+std::filesystem::path CachedFolder(const std::string& name, const std::string& key,
+                                   const std::function<void(const std::filesystem::path&)>& make);
 
 }  // namespace tubescope::testing
