@@ -5,7 +5,7 @@ function(tubescope_warnings target)
                                            -Wnon-virtual-dtor -Wno-unused-parameter
                                            -Wno-missing-field-initializers
                                            # GCC 12 false positives on std::string (bug 105329)
-                                           -Wno-restrict)
+                                           $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
   if(TUBESCOPE_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
   endif()

@@ -16,5 +16,7 @@ tubescope_library(registration
 # GCC 12 reports -Warray-bounds false positives inside Eigen's SSE code as instantiated by
 # PCL's registration templates (Umeyama, SVD estimation), and -Wuse-after-free in Eigen's
 # temporaries under the colour ICP's templates; our code is not involved.
-set_source_files_properties(features.cc icp.cc multiview.cc
-                            PROPERTIES COMPILE_OPTIONS "-Wno-array-bounds;-Wno-use-after-free")
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set_source_files_properties(features.cc icp.cc multiview.cc
+                              PROPERTIES COMPILE_OPTIONS "-Wno-array-bounds;-Wno-use-after-free")
+endif()

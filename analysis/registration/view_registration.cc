@@ -142,7 +142,7 @@ ViewRegistration RegisterViews(const std::vector<ViewImage>& views,
   }
   if (o.object_box) {
     // Keep the matches on the object: both points inside the box in the model frame.
-    const auto& [lo, hi] = *o.object_box;
+    const Eigen::Vector3f lo = o.object_box->first, hi = o.object_box->second;
     const auto inside = [&](int v, int index) {
       const Eigen::Vector3f p =
           Transformed({graph.views[v][index]}, out.T_model_view_chained[v])[0];
