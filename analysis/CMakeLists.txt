@@ -9,6 +9,8 @@ tubescope_library(analysis
     cylinder_fit.cc
     cylinder_search.cc
     frame_pipeline.cc
+    height_field_mesh.cc
+    live_processing.cc
     metrics.cc
     record_processing.cc
     result_store.cc

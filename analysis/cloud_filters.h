@@ -1,9 +1,15 @@
-// Stage 2 of processing: cloud filters (PCL inside): voxel-grid downsampling and statistical
-// outlier removal, each optional.
+// Stage 2 of processing: cloud filters: voxel-grid downsampling (PCL), then an outlier test on
+// the downsampled cloud, then optional MLS smoothing (PCL).
+// Outlier tests: "grid" (default): a point is kept when at least `grid_min_neighbours` other
+// points lie in the 3 x 3 x 3 voxels around it (a surface sampled at the voxel size has 3 (a
+// corner) to 8 or more; a stray stereo match none or one), O(n) with a hash of the voxels, ~20 ms per
+// pair; "sor": PCL's statistical outlier removal (k nearest neighbours, mean + k sigma),
+// ~0.5 s per pair; "none".
 #pragma once
 
 #include <Eigen/Core>
 
+#include <string>
 #include <vector>
 
 #include "core/options.h"
@@ -12,7 +18,9 @@ namespace tubescope {
 
 struct FilterOptions {
   double voxel_mm = 1.5;    // voxel grid leaf size; 0 = keep every point
-  int sor_neighbours = 20;  // statistical outlier removal: k nearest neighbours; 0 = off
+  std::string outlier = "grid";  // grid | sor | none
+  int grid_min_neighbours = 3;   // "grid": fewer other points in the 27 voxels around = outlier
+  int sor_neighbours = 20;  // "sor": k nearest neighbours; 0 = off
   // ... points whose mean neighbour distance is beyond mean + this * sigma go
   double sor_stddev = 1.0;
   // Moving least squares smoothing (PCL, 2nd-order polynomial) within this radius, after the
@@ -23,6 +31,8 @@ struct FilterOptions {
   template <class Self, class Visit>
   static void Fields(Self& s, Visit& v) {
     v("voxel_mm", s.voxel_mm);
+    v("outlier", s.outlier);
+    v("grid_min_neighbours", s.grid_min_neighbours);
     v("sor_neighbours", s.sor_neighbours);
     v("sor_stddev", s.sor_stddev);
     v("smooth_radius_mm", s.smooth_radius_mm);
@@ -35,7 +45,7 @@ struct FilterResult {
   std::size_t input = 0, after_voxel = 0, after_sor = 0, after_smoothing = 0;
 };
 
-// Voxel grid first (SOR on 600k points costs ~5 s; on the downsampled cloud ~0.3 s).
+// Voxel grid first: the outlier test and smoothing see the downsampled cloud only.
 FilterResult FilterCloud(const std::vector<Eigen::Vector3f>& points,
                          const FilterOptions& options = {});
 

@@ -35,7 +35,11 @@ void Measure(MethodOutput& m, const std::vector<Eigen::Vector3f>& merged, const 
   if (mesh) {
     t = Clock::now();
     // In the specimen frame the axis is Y through the origin (the fitted cylinder).
-    m.mesh = BuildSurfaceMesh(m.points, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitY(), o.mesh);
+    m.mesh = o.mesher == "poisson"
+                 ? BuildSurfaceMesh(m.points, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitY(),
+                                    o.mesh)
+                 : BuildHeightFieldMesh(m.points, Eigen::Vector3d::Zero(),
+                                        Eigen::Vector3d::UnitY(), o.height_field);
     if (m.mesh.ok) {
       SetRadialDeviation(m.mesh.mesh, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitY(),
                          m.cylinder.radius_mm);
@@ -57,6 +61,9 @@ void PipelineOptions::Check(const Rig& rig) const {
   options::CheckWithin("filter", filter);
   options::CheckWithin("stagger", stagger);
   options::CheckWithin("cylinder", cylinder);
+  options::Expect(mesher == "height_field" || mesher == "poisson", "mesher", mesher,
+                  "height_field or poisson");
+  options::CheckWithin("height_field", height_field);
   options::CheckWithin("mesh", mesh);
   options::CheckWithin("section", section);
   std::string pairs;

@@ -1,7 +1,8 @@
 // One frame, end to end (docs/analysis.md): every pair's images -> stereo cloud in the world
 // frame (stages 1-3) -> filters (2) -> stagger correction of every other pair onto the
 // reference pair (4) -> for the corrected and the uncorrected merged cloud: cylinder fit and
-// specimen frame (5), Poisson mesh with radial deviation (6), sections (7).
+// specimen frame (5), surface mesh (height field or Poisson) with radial deviation (6),
+// sections (7).
 #pragma once
 
 #include <map>
@@ -11,6 +12,7 @@
 
 #include "analysis/cloud_filters.h"
 #include "analysis/cylinder_fit.h"
+#include "analysis/height_field_mesh.h"
 #include "analysis/measurement.h"
 #include "analysis/sections.h"
 #include "analysis/specimen_frame.h"
@@ -28,7 +30,11 @@ struct PipelineOptions {
   StaggerOptions stagger;
   // max_points 12000 here (statistically ample, 0.4 s less than the fit's default)
   CylinderFitOptions cylinder{.max_points = 12000};
-  MeshOptions mesh;
+  // "height_field" (default: r(θ, h) on a grid around the fitted axis, tens of ms) or
+  // "poisson" (PCL's Poisson reconstruction with `mesh`, about 1 s); docs/analysis.md.
+  std::string mesher = "height_field";
+  HeightFieldOptions height_field;
+  MeshOptions mesh;  // the Poisson mesher's options
   SectionOptions section;
   std::string reference_pair;          // the pair that stays put; empty = the rig's first pair
   std::size_t min_pair_points = 5000;  // after the filters; fewer = the frame fails
@@ -41,6 +47,8 @@ struct PipelineOptions {
     v("filter", s.filter);
     v("stagger", s.stagger);
     v("cylinder", s.cylinder);
+    v("mesher", s.mesher);
+    v("height_field", s.height_field);
     v("mesh", s.mesh);
     v("section", s.section);
     v("reference_pair", s.reference_pair);

@@ -36,7 +36,10 @@ void ProcessOptions::Check(const Rig& rig) const {
 std::string OptionsJson(const ProcessOptions& o) { return options::ToJson(o); }
 
 ProcessOptions ProcessOptionsFromJson(const std::string& json) {
-  return options::FromJson<ProcessOptions>(json);
+  ProcessOptions o = options::FromJson<ProcessOptions>(json);
+  // Runs stored before the height-field mesher existed (no "mesher" key) used Poisson.
+  if (json.find("\"mesher\"") == std::string::npos) o.pipeline.mesher = "poisson";
+  return o;
 }
 
 namespace {
@@ -62,33 +65,120 @@ std::map<std::string, cv::Mat> LoadImages(const TestRecord& record, const FrameE
   return images;
 }
 
-}  // namespace
-
-ProcessSummary ProcessRecord(const TestRecord& record, Database& db, std::int64_t run_id,
-                             const ProcessOptions& o, const ProgressCallback& progress,
-                             const std::atomic<bool>* stop) {
-  const auto start = std::chrono::steady_clock::now();
+// The record's calibration, checked to exist (named in the error).
+Calibration LoadRecordCalibration(const TestRecord& record, const ProcessOptions& o) {
   o.Check(record.rig());
-  ProcessSummary summary;
   const fs::path cal_file = record.calibration_yaml_path();
   std::error_code ec;
   if (!fs::exists(cal_file, ec)) {
     throw Error(cal_file.string() + ": no calibration; run `tubescope calibrate " +
                 record.root().string() + "` first");
   }
-  const PreparedCalibration calibration(Calibration::Load(cal_file), record.rig());
-  // The calibrations row of the yaml in use (none when the file was put there by hand).
-  const auto cal_row = CalibrationStore(db).CalibrationWithYaml(FileChecksum(cal_file));
-  const std::optional<std::int64_t> calibration_id =
-      cal_row ? std::optional<std::int64_t>(cal_row->id) : std::nullopt;
-  if (!cal_row) {
-    log::Info(
-        "{}: not written by `tubescope calibrate` here (no calibration with its checksum); "
-        "frames.calibration_id stays empty",
-        cal_file.string());
+  return Calibration::Load(cal_file);
+}
+
+// The calibrations row of the yaml in use (none when the file was put there by hand).
+std::optional<std::int64_t> CalibrationId(const TestRecord& record, Database& db) {
+  const fs::path cal_file = record.calibration_yaml_path();
+  const auto row = CalibrationStore(db).CalibrationWithYaml(FileChecksum(cal_file));
+  if (row) return row->id;
+  log::Info(
+      "{}: not written by `tubescope calibrate` here (no calibration with its checksum); "
+      "frames.calibration_id stays empty",
+      cal_file.string());
+  return std::nullopt;
+}
+
+double SecondsSince(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+FrameResult ToFrameResult(int frame, std::int64_t run_id, std::optional<std::int64_t> cal_id,
+                          const FrameOutput& out) {
+  FrameResult r;
+  r.frame = frame;
+  r.run_id = run_id;
+  r.calibration_id = cal_id;
+  r.measurements = FrameMeasurements(frame, out);
+  for (const MethodOutput* mo : {&out.corrected, &out.uncorrected}) {
+    CylinderRow c;
+    c.method = mo->method;
+    for (int k = 0; k < 3; ++k) {
+      c.axis[k] = mo->frame.y_world[k];
+      c.origin[k] = mo->frame.origin_world[k];
+    }
+    c.radius_mm = mo->cylinder.radius_mm;
+    c.rms_mm = mo->cylinder.rms_mm;
+    c.points = static_cast<std::int64_t>(mo->cylinder.points_used);
+    r.cylinders.push_back(c);
   }
+  for (const auto& [pair, st] : out.stagger) {
+    r.stagger.push_back({pair, out.reference_pair, st.shift.x(), st.shift.z(), st.rms_mm,
+                         st.huber_cost_mm, st.slices_used});
+  }
+  r.timings = out.timings;
+  return r;
+}
+
+}  // namespace
+
+RecordProcessor::RecordProcessor(const TestRecord& record, Database& db, std::int64_t run_id,
+                                 const ProcessOptions& o)
+    : record_(record),
+      options_(o),
+      calibration_(LoadRecordCalibration(record, o), record.rig()),
+      calibration_id_(CalibrationId(record, db)),
+      run_id_(run_id),
+      results_(db) {
+  if (o.save_mesh) record.PrepareResults();
+}
+
+FrameAttempt RecordProcessor::Process(const FrameEntry& e) {
+  FrameAttempt a;
+  a.frame = e.frame;
+  try {
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto images = LoadImages(record_, e);
+    const double load_s = SecondsSince(t0);
+    FrameOutput out = ProcessFrame(images, calibration_, record_.rig(), options_.pipeline);
+    out.timings.insert(out.timings.begin(), StageTiming{"load_images", load_s});
+    FrameResult r = ToFrameResult(e.frame, run_id_, calibration_id_, out);
+    if (options_.save_mesh && out.corrected.mesh.ok) {
+      const auto t = std::chrono::steady_clock::now();
+      const std::string rel = MeshPath(e.frame);
+      SavePly(out.corrected.mesh.mesh, record_.ResultPath(rel),
+              fmt::format("TubeScope frame {} corrected, specimen frame (mm), {} mesh, deviation = "
+                          "radial deviation from the fitted cylinder r={:.3f} mm",
+                          e.frame, options_.pipeline.mesher, out.corrected.cylinder.radius_mm));
+      r.artifacts.push_back({"mesh", rel,
+                             static_cast<std::int64_t>(out.corrected.mesh.mesh.vertices.size()),
+                             static_cast<std::int64_t>(out.corrected.mesh.mesh.faces.size())});
+      r.timings.push_back({"save_mesh", SecondsSince(t)});
+    }
+    r.timings.push_back({"frame_total", SecondsSince(t0)});
+    a.warnings = out.warnings;
+    if (r.measurements.empty()) throw Error("no section could be measured");
+    std::lock_guard<std::mutex> lock(store_mutex_);
+    results_.CommitFrame(r);
+    a.result = std::move(r);
+  } catch (const StoreError&) {
+    throw;  // the database itself is broken: stop
+  } catch (const std::exception& ex) {
+    a.failure = ex.what();
+    std::lock_guard<std::mutex> lock(store_mutex_);
+    a.kept_earlier = results_.MarkFrameFailed(e.frame, run_id_, a.failure);
+    log::Warn("frame {}: failed: {}", e.frame, a.failure);
+  }
+  return a;
+}
+
+ProcessSummary ProcessRecord(const TestRecord& record, Database& db, std::int64_t run_id,
+                             const ProcessOptions& o, const ProgressCallback& progress,
+                             const std::atomic<bool>* stop) {
+  const auto start = std::chrono::steady_clock::now();
+  RecordProcessor processor(record, db, run_id, o);
+  ProcessSummary summary;
   RunStore runs(db);
-  ResultStore results(db);
   const std::vector<FrameEntry> entries = record.Frames();
   if (entries.empty()) throw Error(record.index_csv().string() + ": no frames listed");
   std::vector<std::pair<int, double>> stamps;
@@ -107,9 +197,8 @@ ProcessSummary ProcessRecord(const TestRecord& record, Database& db, std::int64_
     }
     todo.push_back(&e);
   }
-  if (o.save_mesh) record.PrepareResults();
 
-  std::mutex mutex;  // store, summary, timings
+  std::mutex mutex;  // summary, timings
   std::map<std::string, std::pair<double, int>> stage_sum;
   std::vector<std::string> stage_order;
   std::atomic<std::size_t> next{0}, done{0};
@@ -120,86 +209,26 @@ ProcessSummary ProcessRecord(const TestRecord& record, Database& db, std::int64_
         ++summary.not_started;
         continue;
       }
-      const FrameEntry& e = *todo[i];
-      std::string failure;
-      std::vector<std::string> warnings;
-      try {
-        const auto t0 = std::chrono::steady_clock::now();
-        const auto images = LoadImages(record, e);
-        const double load_s =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        FrameOutput out = ProcessFrame(images, calibration, record.rig(), o.pipeline);
-        out.timings.insert(out.timings.begin(), StageTiming{"load_images", load_s});
-        FrameResult r;
-        r.frame = e.frame;
-        r.run_id = run_id;
-        r.calibration_id = calibration_id;
-        r.measurements = FrameMeasurements(e.frame, out);
-        for (const MethodOutput* mo : {&out.corrected, &out.uncorrected}) {
-          CylinderRow c;
-          c.method = mo->method;
-          for (int k = 0; k < 3; ++k) {
-            c.axis[k] = mo->frame.y_world[k];
-            c.origin[k] = mo->frame.origin_world[k];
-          }
-          c.radius_mm = mo->cylinder.radius_mm;
-          c.rms_mm = mo->cylinder.rms_mm;
-          c.points = static_cast<std::int64_t>(mo->cylinder.points_used);
-          r.cylinders.push_back(c);
-        }
-        for (const auto& [pair, s] : out.stagger) {
-          r.stagger.push_back({pair, out.reference_pair, s.shift.x(), s.shift.z(), s.rms_mm,
-                               s.huber_cost_mm, s.slices_used});
-        }
-        if (o.save_mesh && out.corrected.mesh.ok) {
-          const auto t = std::chrono::steady_clock::now();
-          const std::string rel = MeshPath(e.frame);
-          SavePly(out.corrected.mesh.mesh, record.ResultPath(rel),
-                  fmt::format("TubeScope frame {} corrected, specimen frame (mm), deviation = "
-                              "radial deviation from the fitted cylinder r={:.3f} mm",
-                              e.frame, out.corrected.cylinder.radius_mm));
-          r.artifacts.push_back({"mesh", rel,
-                                 static_cast<std::int64_t>(out.corrected.mesh.mesh.vertices.size()),
-                                 static_cast<std::int64_t>(out.corrected.mesh.mesh.faces.size())});
-          r.timings = out.timings;
-          r.timings.push_back(
-              {"save_mesh",
-               std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count()});
-        } else {
-          r.timings = out.timings;
-        }
-        const double total =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        r.timings.push_back({"frame_total", total});
-        for (const std::string& w : out.warnings) warnings.push_back(w);
-        if (r.measurements.empty()) throw Error("no section could be measured");
-        std::lock_guard<std::mutex> lock(mutex);
-        results.CommitFrame(r);
-        ++summary.processed;
-        for (const StageTiming& t : r.timings) {
-          if (!stage_sum.count(t.stage)) stage_order.push_back(t.stage);
-          stage_sum[t.stage].first += t.seconds;
-          stage_sum[t.stage].second += 1;
-        }
-      } catch (const StoreError&) {
-        throw;  // the database itself is broken: stop
-      } catch (const std::exception& ex) {
-        failure = ex.what();
-      }
+      const FrameAttempt a = processor.Process(*todo[i]);
       {
         std::lock_guard<std::mutex> lock(mutex);
-        if (!failure.empty()) {
-          const bool kept = results.MarkFrameFailed(e.frame, run_id, failure);
-          summary.failures.emplace_back(e.frame,
-                                        kept ? failure + " (its earlier result is kept)" : failure);
-          log::Warn("frame {}: failed: {}", e.frame, failure);
+        if (a.failure.empty()) {
+          ++summary.processed;
+          for (const StageTiming& t : a.result.timings) {
+            if (!stage_sum.count(t.stage)) stage_order.push_back(t.stage);
+            stage_sum[t.stage].first += t.seconds;
+            stage_sum[t.stage].second += 1;
+          }
+        } else {
+          summary.failures.emplace_back(
+              a.frame, a.kept_earlier ? a.failure + " (its earlier result is kept)" : a.failure);
         }
-        for (const std::string& w : warnings) {
-          summary.warnings.push_back(fmt::format("frame {}: {}", e.frame, w));
+        for (const std::string& w : a.warnings) {
+          summary.warnings.push_back(fmt::format("frame {}: {}", a.frame, w));
         }
       }
       Report(progress, {"process", ++done, todo.size(),
-                        fmt::format("frame {}{}", e.frame, failure.empty() ? "" : " FAILED")});
+                        fmt::format("frame {}{}", a.frame, a.failure.empty() ? "" : " FAILED")});
     }
   };
   const int jobs = std::max(1, std::min<int>(o.jobs, static_cast<int>(todo.size())));

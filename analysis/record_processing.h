@@ -5,6 +5,7 @@
 #pragma once
 
 #include <atomic>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <utility>
@@ -12,6 +13,7 @@
 
 #include "analysis/frame_pipeline.h"
 #include "analysis/measurement.h"
+#include "analysis/result_store.h"
 #include "core/database.h"
 #include "core/progress.h"
 #include "core/test_record.h"
@@ -47,6 +49,40 @@ struct ProcessSummary {
   double seconds = 0.;
   std::vector<StageTiming> mean_timings;  // per stage, over the frames processed
   int not_started = 0;                    // frames left pending because `stop` was set
+};
+
+// One frame's outcome (for the caller's summary and the live display).
+struct FrameAttempt {
+  int frame = 0;
+  std::string failure;        // empty: measured and committed
+  bool kept_earlier = false;  // failed, and the frame's earlier result stays
+  std::vector<std::string> warnings;
+  FrameResult result;  // what was committed (measurements, stagger, cylinders, timings)
+};
+
+// Processes single frames of one record into its store: the calibration is loaded, checked and
+// its rectification maps prepared once, for `process` and for the live path (`monitor`).
+// Process() is thread-safe (frames at once share the store under a mutex).
+class RecordProcessor {
+ public:
+  // Checks the options (OptionError) and loads the calibration (Error when there is none).
+  RecordProcessor(const TestRecord& record, Database& db, std::int64_t run_id,
+                  const ProcessOptions& options);
+  RecordProcessor(const RecordProcessor&) = delete;
+  RecordProcessor& operator=(const RecordProcessor&) = delete;
+
+  // Load the images, measure, commit in one transaction (results, mesh file, timings); on
+  // failure the frame is marked failed and an earlier result kept. Throws StoreError only.
+  FrameAttempt Process(const FrameEntry& entry);
+
+ private:
+  const TestRecord& record_;
+  ProcessOptions options_;
+  PreparedCalibration calibration_;
+  std::optional<std::int64_t> calibration_id_;
+  std::int64_t run_id_;
+  ResultStore results_;
+  std::mutex store_mutex_;
 };
 
 // Every option as JSON, stored with the run (provenance); ProcessOptionsFromJson reads it back

@@ -3,6 +3,7 @@ add_executable(tubescope
   calibrate_command.cc
   demo_command.cc
   export_command.cc
+  fake_cameras_command.cc
   main.cc
   info_command.cc
   process_command.cc

@@ -12,6 +12,7 @@
 #include "acquisition/live/calibration_capture.h"
 #include "acquisition/live/camera_source.h"
 #include "acquisition/live/shot_recorder.h"
+#include "analysis/live_processing.h"
 #include "analysis/record_processing.h"
 #include "analysis/result_store.h"
 #include "app/commands.h"
@@ -36,8 +37,9 @@ std::string Health(const ShotReport& r) {
 }
 
 void PrintShot(const ShotReport& r, int count) {
-  std::printf("shot %d%s t=%.1fs %d/%d cameras skew %.1f ms%s%s |%s\n", r.frame,
+  std::printf("shot %d%s t=%.1fs (+%.0f ms) %d/%d cameras skew %.1f ms%s%s |%s\n", r.frame,
               count > 0 ? fmt::format(" ({} to go)", count).c_str() : "", r.timestamp_s,
+              r.start_delay_ms,
               r.cameras_ok, r.cameras_expected, r.skew_ms, r.skew_exceeded ? " SKEW" : "",
               r.missing.empty() ? "" : " INCOMPLETE", Health(r).c_str());
   std::fflush(stdout);
@@ -49,6 +51,8 @@ void PrintSummary(const RecorderSummary& s) {
       "CPU %.1f s (%.0f %% of one core)\n",
       s.shots, s.complete, s.incomplete, s.late, s.skew_exceeded, s.seconds, s.cpu_seconds,
       s.seconds > 0 ? 100. * s.cpu_seconds / s.seconds : 0.);
+  std::printf("shot start after its tick: median %.1f ms, p99 %.1f ms, max %.1f ms\n",
+              s.start_delay_median_ms, s.start_delay_p99_ms, s.start_delay_max_ms);
   std::printf("%-6s %-12s %6s %6s %6s %6s %8s %8s %9s %8s\n", "camera", "serial", "shots", "failed",
               "incomp", "reconn", "resent", "missing", "MB/s", "skew ms");
   for (const CameraStatsRow& c : s.cameras) {
@@ -57,6 +61,45 @@ void PrintSummary(const RecorderSummary& s) {
                 static_cast<long long>(c.failures), static_cast<long long>(c.incomplete_buffers),
                 static_cast<long long>(c.reconnects), static_cast<long long>(c.resent_packets),
                 static_cast<long long>(c.missing_packets), c.bandwidth_mb_s(), c.max_skew_ms);
+  }
+}
+
+// One line per measured shot: latency, corrected diameters, every pair's stagger.
+void PrintMeasured(const LiveResult& r) {
+  const FrameAttempt& a = r.attempt;
+  std::string line = fmt::format("  frame {}{}: {:.2f} s after the shot", a.frame,
+                                 r.backfilled ? " (back-filled)" : "", r.latency_s);
+  if (!a.failure.empty()) {
+    line += "  FAILED: " + a.failure;
+  } else {
+    for (const Measurement& m : a.result.measurements) {
+      if (m.method == Method::kCorrected && m.estimator == Estimator::kMesh) {
+        line += fmt::format("  D({:g}) = {:.2f} mm", m.height_mm, m.diameter_mm);
+      }
+    }
+    for (const Stagger& st : a.result.stagger) {
+      line += fmt::format("  stagger {}: {:+.2f}, {:+.2f} mm", st.pair, st.px_mm, st.pz_mm);
+    }
+  }
+  if (r.waiting > 0) line += fmt::format("  [{} waiting]", r.waiting);
+  std::printf("%s\n", line.c_str());
+  std::fflush(stdout);
+}
+
+// --follow: another process acquires; every new indexed frame not yet done is submitted.
+void FollowRecord(const TestRecord& record, RunStore& runs, LiveProcessor& processor,
+                  int count) {
+  std::set<int> seen;
+  for (const FrameRow& f : runs.Frames()) {
+    if (f.status == FrameStatus::kDone) seen.insert(f.frame);
+  }
+  // --count N: until N of the record's frames are seen (done before, or submitted now).
+  while (!g_stop && (count == 0 || static_cast<int>(seen.size()) < count)) {
+    for (const FrameEntry& e : record.Frames()) {
+      if (seen.insert(e.frame).second) processor.Submit(e.frame);
+    }
+    if (count > 0 && static_cast<int>(seen.size()) >= count) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
   }
 }
 
@@ -212,9 +255,14 @@ void RegisterAcquire(CLI::App& app, Action& action) {
   {
     auto* cmd = app.add_subcommand(
         "monitor",
-        "Acquire (as `acquire`) and process every shot as it lands, printing the latest "
-        "diameters; with --follow, process the shots another `acquire` is writing instead");
-    cmd->footer("Needs results/calibration.yaml in the record (tubescope calibrate).");
+        "Acquire (as `acquire`) and measure every shot on a processing thread of its own, "
+        "printing each shot's latency, diameters and stagger; with --follow, measure the "
+        "shots another `acquire` is writing instead");
+    cmd->footer(
+        "Needs results/calibration.yaml in the record (tubescope calibrate). Shots keep their "
+        "schedule while processing runs; when it falls behind, the newest shot is measured "
+        "first and the others are back-filled before monitor exits. Ctrl-C: the frame being "
+        "measured is finished, the rest stay pending for `tubescope process`.");
     auto a = std::make_shared<AcquireArgs>();
     auto follow = std::make_shared<std::string>();
     cmd->add_option("--rig", a->rig, "rig.yaml (not with --follow)")->check(CLI::ExistingFile);
@@ -230,61 +278,42 @@ void RegisterAcquire(CLI::App& app, Action& action) {
         const std::string dir = follow->empty() ? a->out : *follow;
         if (follow->empty()) PrepareRecordForAcquisition(a->out, a->rig);
         StopOnSignal stop;
-        // Each shot is processed as it lands, inside the recorder's shot callback (so a slow
-        // frame delays the next shot; issue 16 moves processing to its own thread).
-        auto process = [dir](int frame) {
-          const TestRecord record = TestRecord::Open(dir);
-          auto db = Database::Open(record.database_path());
-          RunStore runs(*db);
-          ProcessOptions po;
-          po.first_frame = frame;
-          po.last_frame = frame;
-          po.jobs = 1;
-          const auto run = runs.BeginRun({"monitor", SoftwareVersion(), OptionsJson(po)});
-          const ProcessSummary ps = ProcessRecord(record, *db, run, po);
-          runs.FinishRun(run, RunStatus::kFinished);
-          if (!ps.failures.empty()) {
-            std::printf("  frame %d: FAILED: %s\n", frame, ps.failures.front().second.c_str());
-            return;
-          }
-          std::string line = fmt::format("  frame {}:", frame);
-          for (const Measurement& m : ResultStore(*db).Measurements(frame)) {
-            if (m.method == Method::kCorrected && m.estimator == Estimator::kMesh) {
-              line += fmt::format("  D({:g}) = {:.2f} mm", m.height_mm, m.diameter_mm);
-            }
-          }
-          std::printf("%s\n", line.c_str());
-          std::fflush(stdout);
-        };
+        const TestRecord record = TestRecord::Open(dir);
+        auto db = Database::Open(record.database_path());
+        RunStore runs(*db);
+        LiveProcessingOptions lo;
+        const auto run = runs.BeginRun({"monitor", SoftwareVersion(), OptionsJson(lo.process)});
+        // Processing runs on its own thread behind a bounded queue: a slow frame delays its
+        // measurement, never the next shot (docs/acquisition.md).
+        LiveProcessor processor(record, run, lo, PrintMeasured);
+        int status = 0;
         if (!follow->empty()) {
-          // Follow mode: poll the index for frames not yet done.
-          std::set<int> seen;
-          while (!g_stop) {
-            const TestRecord record = TestRecord::Open(dir);
-            for (const FrameEntry& e : record.Frames()) {
-              if (seen.insert(e.frame).second) process(e.frame);
-              if (g_stop) break;
-            }
-            if (a->count > 0 && static_cast<int>(seen.size()) >= a->count) break;
-            std::this_thread::sleep_for(std::chrono::milliseconds(500));
-          }
-          return 0;
+          FollowRecord(record, runs, processor, a->count);
+        } else {
+          RecorderOptions o;
+          o.interval_s = a->interval;
+          o.count = a->count;
+          o.stop = &g_stop;
+          const RecorderSummary s =
+              RecordShots(a->out, AravisCameraFactory(), o, [&](const ShotReport& r) {
+                PrintShot(r, 0);
+                if (r.cameras_ok > 0) processor.Submit(r.frame, r.triggered_at);
+              });
+          PrintSummary(s);
+          status = s.incomplete > 0 ? 3 : 0;
         }
-        RecorderOptions o;
-        o.interval_s = a->interval;
-        o.count = a->count;
-        o.stop = &g_stop;
-        const RecorderSummary s =
-            RecordShots(a->out, AravisCameraFactory(), o, [&](const ShotReport& r) {
-              PrintShot(r, 0);
-              try {
-                process(r.frame);
-              } catch (const std::exception& e) {
-                std::printf("  frame %d: not processed: %s\n", r.frame, e.what());
-              }
-            });
-        PrintSummary(s);
-        return s.incomplete > 0 ? 3 : 0;
+        if (!g_stop) std::printf("processing the shots still waiting ...\n");
+        const std::set<int> left = processor.Finish(g_stop);
+        runs.FinishRun(run, g_stop ? RunStatus::kInterrupted : RunStatus::kFinished);
+        const auto c = processor.counts();
+        std::printf("%d shots measured (%d back-filled), %d failed, %zu left pending%s\n",
+                    c.processed, c.backfilled, c.failed, left.size(),
+                    left.empty() ? "" : " (`tubescope process` completes them)");
+        if (!processor.fatal_error().empty()) {
+          std::fprintf(stderr, "tubescope: error: %s\n", processor.fatal_error().c_str());
+          return 1;
+        }
+        return status;
       };
     });
   }

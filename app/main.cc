@@ -47,6 +47,7 @@ int main(int argc, char** argv) {
   app::RegisterReport(cli, action);
   app::RegisterView(cli, action);
   app::RegisterAcquire(cli, action);
+  app::RegisterFakeCameras(cli, action);
   app::RegisterRegister(cli, action);
   app::RegisterRegisterViews(cli, action);
 

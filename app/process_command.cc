@@ -131,7 +131,7 @@ void RegisterProcess(CLI::App& app, Action& action) {
     std::string record, results, frames;
     int jobs = 2;
     bool force = false, mesh_uncorrected = false, no_mesh_files = false;
-    std::string reference_pair;
+    std::string reference_pair, mesher = "height_field";
   };
   auto a = std::make_shared<Args>();
   cmd->add_option("record", a->record, "Test record folder")
@@ -147,6 +147,11 @@ void RegisterProcess(CLI::App& app, Action& action) {
                 "Also mesh the uncorrected cloud (mesh-based uncorrected diameters; ~1 s more "
                 "per frame)");
   cmd->add_flag("--no-mesh-files", a->no_mesh_files, "Do not write results/meshes/NNNNNN.ply");
+  cmd->add_option("--mesher", a->mesher,
+                  "height_field (radius on an angle x height grid around the fitted axis, fast) or poisson (PCL, ~1 s "
+                  "a frame)")
+      ->check(CLI::IsMember({"height_field", "poisson"}))
+      ->capture_default_str();
   cmd->add_option("--reference-pair", a->reference_pair,
                   "Pair that stays put; the others are moved onto it (default: the first pair)");
   cmd->callback([&action, a] {
@@ -159,6 +164,7 @@ void RegisterProcess(CLI::App& app, Action& action) {
       o.save_mesh = !a->no_mesh_files;
       o.pipeline.mesh_uncorrected = a->mesh_uncorrected;
       o.pipeline.reference_pair = a->reference_pair;
+      o.pipeline.mesher = a->mesher;
       return RunProcess(a->record, a->results, o);
     };
   });

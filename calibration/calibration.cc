@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "core/yaml_check.h"
 #include "core/pose.h"
 
 namespace tubescope {
@@ -179,22 +180,15 @@ void Calibration::Validate(const std::filesystem::path& file) const {
   }
 }
 
-Calibration Calibration::Load(const std::filesystem::path& file) {
-  cv::FileStorage fs;
-  try {
-    fs.open(file.string(), cv::FileStorage::READ);
-  } catch (const std::exception& e) {
-    throw InputError(file, "", std::string("not a readable calibration (") + e.what() + ")");
-  }
-  if (!fs.isOpened()) {
-    throw InputError(file, "", "calibration not found; run 'tubescope calibrate' first");
-  }
+namespace {
+Calibration FromStorage(const cv::FileStorage& fs, const std::filesystem::path& file) {
   Calibration c;
   const cv::FileNode cams = fs["cameras"];
   if (!cams.isSeq()) throw InputError(file, "cameras", "expected a list");
   for (int i = 0; i < static_cast<int>(cams.size()); ++i) {
     const std::string key = "cameras[" + std::to_string(i) + "]";
     const cv::FileNode n = cams[i];
+    if (!n.isMap()) throw InputError(file, key, "expected a map with id, image_size, K, ...");
     CameraCalibration cam;
     cam.id = static_cast<std::string>(n["id"]);
     if (cam.id.empty()) throw InputError(file, key + ".id", "missing");
@@ -221,6 +215,7 @@ Calibration Calibration::Load(const std::filesystem::path& file) {
   for (int i = 0; i < static_cast<int>(pairs.size()); ++i) {
     const std::string key = "pairs[" + std::to_string(i) + "]";
     const cv::FileNode n = pairs[i];
+    if (!n.isMap()) throw InputError(file, key, "expected a map with id, left, right, R, T, ...");
     PairCalibration p;
     p.id = static_cast<std::string>(n["id"]);
     p.left = static_cast<std::string>(n["left"]);
@@ -243,6 +238,32 @@ Calibration Calibration::Load(const std::filesystem::path& file) {
   }
   c.Validate(file);
   return c;
+}
+
+}  // namespace
+
+Calibration Calibration::Load(const std::filesystem::path& file) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec)) {
+    throw InputError(file, "", "calibration not found; run 'tubescope calibrate' first");
+  }
+  const std::string text = ReadCheckedYaml(file);
+  cv::FileStorage fs;
+  try {
+    fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY);
+  } catch (const std::exception& e) {
+    throw InputError(file, "", std::string("not a readable calibration (") + e.what() + ")");
+  }
+  if (!fs.isOpened()) {
+    throw InputError(file, "", "calibration not found; run 'tubescope calibrate' first");
+  }
+  if (!fs.root().isMap()) throw InputError(file, "", "expected a map with cameras and pairs");
+  try {
+    return FromStorage(fs, file);
+  } catch (const cv::Exception& e) {
+    // A node of an unexpected kind deeper down (OpenCV asserts instead of returning empty).
+    throw InputError(file, "", "unexpected structure (" + e.err + ")");
+  }
 }
 
 }  // namespace tubescope

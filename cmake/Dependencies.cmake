@@ -20,6 +20,7 @@ find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel RenderingCor
 
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ARAVIS REQUIRED IMPORTED_TARGET aravis-0.8>=0.8.20)
+pkg_check_modules(YAML REQUIRED IMPORTED_TARGET yaml-0.1)  # strict YAML check before FileStorage
 
 if(TUBESCOPE_BUILD_TESTS)
   find_package(GTest 1.12 REQUIRED)

@@ -17,8 +17,9 @@ tubescope_library(core
     run_store.cc
     subprocess.cc
     test_record.cc
+    yaml_check.cc
     ${CMAKE_CURRENT_BINARY_DIR}/version.cc
   PUBLIC_DEPS
     Eigen3::Eigen fmt::fmt
   PRIVATE_DEPS
-    opencv_core SQLite::SQLite3 spdlog::spdlog Threads::Threads)
+    opencv_core PkgConfig::YAML SQLite::SQLite3 spdlog::spdlog Threads::Threads)

@@ -8,6 +8,7 @@
 #include <set>
 
 #include "core/error.h"
+#include "core/yaml_check.h"
 
 namespace tubescope {
 
@@ -37,9 +38,21 @@ class Reader {
 
   cv::FileNode Required(const cv::FileNode& parent, const std::string& name,
                         const std::string& key) const {
-    cv::FileNode n = parent[name];
+    cv::FileNode n = Optional(parent, name, key);
     if (n.empty() || n.isNone()) Fail(key, "missing (required)");
     return n;
+  }
+
+  // parent[name], empty when absent; fails naming the parent when it is not a map (OpenCV
+  // would assert).
+  cv::FileNode Optional(const cv::FileNode& parent, const std::string& name,
+                        const std::string& key) const {
+    if (!parent.isMap()) {
+      const std::string parent_key =
+          key.size() > name.size() ? key.substr(0, key.size() - name.size() - 1) : "";
+      Fail(parent_key, "expected a map (with " + name + ")");
+    }
+    return parent[name];
   }
 
   double Number(const cv::FileNode& n, const std::string& key) const {
@@ -93,7 +106,7 @@ class Reader {
     if (b.cols <= 0) Fail(key + ".cols", "expected an integer > 0, got " + std::to_string(b.cols));
     if (b.rows <= 0) Fail(key + ".rows", "expected an integer > 0, got " + std::to_string(b.rows));
     if (b.square_mm <= 0) Fail(key + ".square_mm", "expected a size > 0 mm");
-    if (!n["gap_mm"].empty()) {
+    if (!Optional(n, "gap_mm", key + ".gap_mm").empty()) {
       b.gap_mm = Number(n["gap_mm"], key + ".gap_mm");
       if (b.gap_mm < 0) Fail(key + ".gap_mm", "expected a distance >= 0 mm");
     }
@@ -163,19 +176,11 @@ Rig Rig::Load(const std::filesystem::path& file) {
   if (!std::filesystem::is_regular_file(file, ec)) {
     throw InputError(file, "", "rig description not found (expected a rig.yaml file)");
   }
-  cv::FileStorage fs;
-  try {
-    fs.open(file.string(), cv::FileStorage::READ);
-  } catch (const cv::Exception& e) {
-    throw InputError(file, "", "not valid OpenCV FileStorage YAML (" + e.err + ")");
-  } catch (const std::exception& e) {
-    throw InputError(file, "", std::string("not valid OpenCV FileStorage YAML (") + e.what() + ")");
-  }
-  if (!fs.isOpened()) throw InputError(file, "", "cannot be opened as OpenCV FileStorage YAML");
-  return FromStorage(fs, file);
+  return Parse(ReadCheckedYaml(file, 1u << 20), file);
 }
 
 Rig Rig::Parse(const std::string& yaml, const std::filesystem::path& name) {
+  CheckYamlSyntax(yaml, name);
   cv::FileStorage fs;
   try {
     fs.open(yaml, cv::FileStorage::READ | cv::FileStorage::MEMORY);
@@ -185,7 +190,12 @@ Rig Rig::Parse(const std::string& yaml, const std::filesystem::path& name) {
     throw InputError(name, "", std::string("not valid OpenCV FileStorage YAML (") + e.what() + ")");
   }
   if (!fs.isOpened()) throw InputError(name, "", "cannot be parsed as OpenCV FileStorage YAML");
-  return FromStorage(fs, name);
+  try {
+    return FromStorage(fs, name);
+  } catch (const cv::Exception& e) {
+    // A node of an unexpected kind that no check above caught (OpenCV asserts).
+    throw InputError(name, "", "unexpected structure (" + e.err + ")");
+  }
 }
 
 namespace {
@@ -194,7 +204,7 @@ Rig FromStorage(const cv::FileStorage& fs, const std::filesystem::path& file) {
   Reader r(file);
   cv::FileNode root = fs.root();
 
-  if (cv::FileNode u = root["units"]; !u.empty()) {
+  if (cv::FileNode u = r.Optional(root, "units", "units"); !u.empty()) {
     rig.units = r.String(u, "units");
     if (rig.units != "mm") r.Fail("units", "expected 'mm', got '" + rig.units + "'");
   }
@@ -216,7 +226,7 @@ Rig FromStorage(const cv::FileStorage& fs, const std::filesystem::path& file) {
     } else {
       r.Fail(key + ".side", "expected 'left' or 'right', got '" + side + "'");
     }
-    if (cv::FileNode s = c["serial"]; !s.empty()) cam.serial = r.String(s, key + ".serial");
+    if (cv::FileNode s = r.Optional(c, "serial", key + ".serial"); !s.empty()) cam.serial = r.String(s, key + ".serial");
     rig.cameras.push_back(cam);
   }
 
@@ -226,7 +236,7 @@ Rig FromStorage(const cv::FileStorage& fs, const std::filesystem::path& file) {
            "dual_circles is a world board (world_board:); the stereo views need "
            "'chessboard' or 'circles_asymmetric'");
   }
-  if (cv::FileNode wb = root["world_board"]; !wb.empty()) {
+  if (cv::FileNode wb = r.Optional(root, "world_board", "world_board"); !wb.empty()) {
     rig.world_board = r.ParseBoard(wb, "world_board");
     rig.world_board_given = true;
   } else {
@@ -255,29 +265,29 @@ Rig FromStorage(const cv::FileStorage& fs, const std::filesystem::path& file) {
       r.Vector3(r.Required(roi, "min", "specimen.roi_world.min"), "specimen.roi_world.min");
   s.roi_world.max =
       r.Vector3(r.Required(roi, "max", "specimen.roi_world.max"), "specimen.roi_world.max");
-  if (cv::FileNode h = sp["height_mm"]; !h.empty()) {
+  if (cv::FileNode h = r.Optional(sp, "height_mm", "specimen.height_mm"); !h.empty()) {
     s.height_mm = r.Number(h, "specimen.height_mm");
   }
 
-  if (cv::FileNode lasers = root["lasers"]; !lasers.empty()) {
-    if (cv::FileNode axis = lasers["axis_world"]; !axis.empty()) {
+  if (cv::FileNode lasers = r.Optional(root, "lasers", "lasers"); !lasers.empty()) {
+    if (cv::FileNode axis = r.Optional(lasers, "axis_world", "lasers.axis_world"); !axis.empty()) {
       rig.lasers.axis_world = r.UnitVector(axis, "lasers.axis_world");
     }
   }
-  if (cv::FileNode acq = root["acquisition"]; !acq.empty()) {
+  if (cv::FileNode acq = r.Optional(root, "acquisition", "acquisition"); !acq.empty()) {
     Acquisition& a = rig.acquisition;
     auto number = [&](const char* name, auto& out) {
-      if (cv::FileNode n = acq[name]; !n.empty()) {
+      if (cv::FileNode n = r.Optional(acq, name, std::string("acquisition.") + name); !n.empty()) {
         out = r.Number(n, std::string("acquisition.") + name);
       }
     };
     auto integer = [&](const char* name, std::optional<int>& out) {
-      if (cv::FileNode n = acq[name]; !n.empty()) {
+      if (cv::FileNode n = r.Optional(acq, name, std::string("acquisition.") + name); !n.empty()) {
         out = r.Integer(n, std::string("acquisition.") + name);
       }
     };
     auto text = [&](const char* name, std::string& out) {
-      if (cv::FileNode n = acq[name]; !n.empty()) {
+      if (cv::FileNode n = r.Optional(acq, name, std::string("acquisition.") + name); !n.empty()) {
         out = r.String(n, std::string("acquisition.") + name);
       }
     };

@@ -14,6 +14,8 @@ struct FakeGigECamera::Impl {
   ArvGvFakeCamera* camera = nullptr;
   std::mutex mutex;
   cv::Mat image;
+  std::vector<cv::Mat> sequence;  // when not empty: frame n is sequence[n % size]
+  std::uint64_t sent = 0;
 
   // Aravis calls this from the fake camera's thread for every frame it sends.
   static void Fill(ArvBuffer* buffer, void* data, guint32, guint32, ArvPixelFormat) {  // NOLINT
@@ -25,6 +27,8 @@ struct FakeGigECamera::Impl {
     const int w = arv_buffer_get_image_width(buffer), h = arv_buffer_get_image_height(buffer);
     std::lock_guard<std::mutex> lock(self->mutex);
     if (!out || w <= 0 || h <= 0) return;
+    if (!self->sequence.empty()) self->image = self->sequence[self->sent % self->sequence.size()];
+    ++self->sent;
     const std::size_t need = static_cast<std::size_t>(w) * h;
     if (need > arv_fake_camera_get_payload(arv_gv_fake_camera_get_fake_camera(self->camera))) {
       return;
@@ -61,6 +65,21 @@ void FakeGigECamera::SetImage(const cv::Mat& mono8) {
   if (mono8.type() != CV_8UC1) throw Error("fake camera " + serial_ + ": expected a Mono8 image");
   std::lock_guard<std::mutex> lock(impl_->mutex);
   impl_->image = mono8.clone();
+  impl_->sequence.clear();
+}
+
+void FakeGigECamera::SetSequence(std::vector<cv::Mat> mono8) {
+  for (const cv::Mat& m : mono8) {
+    if (m.type() != CV_8UC1) throw Error("fake camera " + serial_ + ": expected Mono8 images");
+  }
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  impl_->sequence = std::move(mono8);
+  impl_->sent = 0;
+}
+
+std::uint64_t FakeGigECamera::frames_sent() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->sent;
 }
 
 void FakeGigECamera::SetLostPacketRatio(double ratio) {

@@ -8,6 +8,7 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <vector>
 
 namespace tubescope {
 
@@ -23,6 +24,10 @@ class FakeGigECamera {
   // The image every following shot delivers (Mono8, any size up to 2048 x 2048; the client
   // must set Width/Height to match, as rig.yaml acquisition.width/height do). Thread-safe.
   void SetImage(const cv::Mat& mono8);
+  // A sequence instead: the n-th frame the camera sends is images[n % size] (four cameras
+  // given the same sequence stay in step as long as each gets every trigger). Thread-safe.
+  void SetSequence(std::vector<cv::Mat> mono8);
+  std::uint64_t frames_sent() const;
   // Fraction (0..1) of GVSP packets the camera drops (the client must ask for resends).
   void SetLostPacketRatio(double ratio);
   const std::string& address() const { return address_; }

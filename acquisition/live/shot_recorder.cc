@@ -243,6 +243,7 @@ RecorderSummary RecordShots(const fs::path& record_dir, const CameraFactory& fac
   const Clock::time_point start = Clock::now();
   const double cpu0 = CpuSeconds();
   Clock::time_point next = start;
+  std::vector<double> start_delays;
   auto stopped = [&] { return o.stop && o.stop->load(); };
   for (int shot = 0; (o.count == 0 || shot < o.count) && !stopped(); ++shot) {
     // Wait for the tick (in small steps so a stop request is seen).
@@ -282,6 +283,10 @@ RecorderSummary RecordShots(const fs::path& record_dir, const CameraFactory& fac
     }
 
     const double timestamp_s = UnixNow() - t0;
+    report.triggered_at = Clock::now();
+    report.start_delay_ms =
+        std::chrono::duration<double, std::milli>(report.triggered_at - next).count();
+    start_delays.push_back(report.start_delay_ms);
     for (Slot& s : slots) {
       if (!s.up()) continue;
       try {
@@ -422,6 +427,15 @@ RecorderSummary RecordShots(const fs::path& record_dir, const CameraFactory& fac
   }
   summary.seconds = Seconds(Clock::now() - start);
   summary.cpu_seconds = CpuSeconds() - cpu0;
+  if (!start_delays.empty()) {
+    std::sort(start_delays.begin(), start_delays.end());
+    const auto at = [&](double q) {
+      return start_delays[static_cast<std::size_t>(q * static_cast<double>(start_delays.size() - 1) + 0.5)];
+    };
+    summary.start_delay_median_ms = at(0.5);
+    summary.start_delay_p99_ms = at(0.99);
+    summary.start_delay_max_ms = start_delays.back();
+  }
   runs.FinishRun(summary.run_id, stopped() ? RunStatus::kInterrupted : RunStatus::kFinished);
   return summary;
 }

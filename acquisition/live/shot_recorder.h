@@ -10,6 +10,7 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <filesystem>
 #include <functional>
 #include <memory>
@@ -63,6 +64,9 @@ struct ShotReport {
   double skew_ms = 0.;
   bool skew_exceeded = false;
   bool late = false;  // the shot started later than its tick (the previous one took too long)
+  // When the cameras were triggered, and how long after the shot's scheduled tick.
+  std::chrono::steady_clock::time_point triggered_at;
+  double start_delay_ms = 0.;
   std::vector<CameraHealth> cameras;
 };
 using ShotCallback = std::function<void(const ShotReport&)>;
@@ -72,6 +76,8 @@ struct RecorderSummary {
   int shots = 0, complete = 0, incomplete = 0, late = 0, skew_exceeded = 0;
   int first_frame = 0;
   double seconds = 0., cpu_seconds = 0.;
+  // Trigger time after the scheduled tick over the shots (the schedule's jitter).
+  double start_delay_median_ms = 0., start_delay_p99_ms = 0., start_delay_max_ms = 0.;
   std::vector<CameraStatsRow> cameras;
 };
 

@@ -360,8 +360,12 @@ TEST_F(LiveAcquisition, MonitorProcessesEachShotAsItLands) {
   const auto r = testing::RunTubescope({"monitor", "--rig", live_.rig_yaml.string(), "--out",
                                         rec.string(), "--count", "2", "--interval", "0.5"});
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
-  for (const char* line : {"frame 0:  D(150) = ", "frame 1:  D(150) = "}) {
-    EXPECT_NE(r.out.find(line), std::string::npos) << r.out;
+  for (const char* frame : {"frame 0: ", "frame 1: "}) {
+    const auto at = r.out.find(frame);
+    ASSERT_NE(at, std::string::npos) << r.out;
+    const std::string line = r.out.substr(at, r.out.find('\n', at) - at);
+    EXPECT_NE(line.find("s after the shot  D(150) = "), std::string::npos) << line;
+    EXPECT_NE(line.find("stagger B: "), std::string::npos) << line;
   }
   auto store = Database::Open(rec / "results" / "tubescope.db");
   EXPECT_EQ(RunStore(*store).CountFrames().done, 2);

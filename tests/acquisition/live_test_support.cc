@@ -13,27 +13,7 @@
 namespace tubescope::testing {
 namespace fs = std::filesystem;
 
-std::string AddressOf(int i) { return fmt::format("127.0.0.{}", i + 1); }
-
-LoopbackAddresses::LoopbackAddresses(const std::vector<std::string>& addresses) {
-  TempDir tmp;
-  const fs::path out = tmp / "ip.txt";
-  RunProgram({"ip", "-4", "addr", "show", "dev", "lo"}, out);
-  const std::string present = ReadFile(out);
-  for (const std::string& a : addresses) {
-    if (present.find("inet " + a + "/") != std::string::npos) continue;
-    const int rc = RunProgram({"ip", "addr", "add", a + "/8", "dev", "lo"}, {}, tmp / "err.txt");
-    if (rc != 0) {
-      error_ = "cannot add " + a + " to lo (needs root): " + ReadFile(tmp / "err.txt");
-      return;
-    }
-    added_.push_back(a);
-  }
-}
-
-LoopbackAddresses::~LoopbackAddresses() {
-  for (const std::string& a : added_) RunProgram({"ip", "addr", "del", a + "/8", "dev", "lo"});
-}
+std::string AddressOf(int i) { return FakeCameraAddress(i); }
 
 LiveRig MakeLiveRig(const fs::path& dir, double timeout_s) {
   sim::SimConfig c = sim::Preset("default");

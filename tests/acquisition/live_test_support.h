@@ -13,21 +13,11 @@
 #include <vector>
 
 #include "acquisition/live/fake_camera.h"
+#include "acquisition/live/loopback_addresses.h"
 
 namespace tubescope::testing {
 
-class LoopbackAddresses {
- public:
-  explicit LoopbackAddresses(const std::vector<std::string>& addresses);
-  ~LoopbackAddresses();
-  LoopbackAddresses(const LoopbackAddresses&) = delete;
-  LoopbackAddresses& operator=(const LoopbackAddresses&) = delete;
-  const std::string& error() const { return error_; }
-
- private:
-  std::vector<std::string> added_;
-  std::string error_;
-};
+using tubescope::LoopbackAddresses;
 
 // The simulated record (default preset, 1 frame, no calibration views) with a rig.yaml whose
 // acquisition section matches the fake cameras (1600 x 1200, short timeouts).

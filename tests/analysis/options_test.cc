@@ -23,6 +23,7 @@ TEST(ProcessingOptions, EveryStructListsEveryField) {
   EXPECT_TRUE(options::ListsEveryField<StaggerOptions>());
   EXPECT_TRUE(options::ListsEveryField<CylinderFitOptions>());
   EXPECT_TRUE(options::ListsEveryField<MeshOptions>());
+  EXPECT_TRUE(options::ListsEveryField<HeightFieldOptions>());
   EXPECT_TRUE(options::ListsEveryField<CircleFitOptions>());
   EXPECT_TRUE(options::ListsEveryField<SectionOptions>());
   EXPECT_TRUE(options::ListsEveryField<PipelineOptions>());
@@ -32,10 +33,13 @@ TEST(ProcessingOptions, EveryStructListsEveryField) {
 }
 
 TEST(ProcessingOptions, DefaultsPassTheirChecks) {
-  EXPECT_NO_THROW(ProcessOptions{}.Check(TwoPairRig()));
+  const ProcessOptions defaults;  // a named object: GCC 12 warns on the temporary's strings
+  EXPECT_NO_THROW(defaults.Check(TwoPairRig()));
+  EXPECT_EQ(defaults.pipeline.mesher, "height_field");
+  EXPECT_EQ(defaults.pipeline.filter.outlier, "grid");
   EXPECT_NO_THROW(CylinderSearchOptions{}.Check());
   EXPECT_NO_THROW(MatchOptions{}.Check());
-  EXPECT_EQ(PipelineOptions{}.cylinder.max_points, 12000u);
+  EXPECT_EQ(defaults.pipeline.cylinder.max_points, 12000u);
 }
 
 std::string CheckError(const ProcessOptions& o) {
@@ -48,33 +52,44 @@ std::string CheckError(const ProcessOptions& o) {
 }
 
 TEST(ProcessingOptions, BadValuesFailNamingTheOption) {
+  const ProcessOptions defaults;  // assigned back, not `o = {}` (GCC 12 false warning)
   ProcessOptions o;
   o.pipeline.stereo.block_size = 4;
   EXPECT_EQ(CheckError(o),
             "option pipeline.stereo.block_size = 4: expected an odd number from 1 to 11");
-  o = {};
+  o = defaults;
   o.pipeline.reference_pair = "C";
   EXPECT_EQ(CheckError(o),
             "option pipeline.reference_pair = 'C': expected a pair of the rig (A, B)");
-  o = {};
+  o = defaults;
   o.pipeline.stagger.to_height_mm = 100.;
   EXPECT_NE(CheckError(o).find("pipeline.stagger.to_height_mm"), std::string::npos);
-  o = {};
+  o = defaults;
   o.pipeline.mesh.poisson_depth = 30;
   EXPECT_NE(CheckError(o).find("pipeline.mesh.poisson_depth"), std::string::npos);
-  o = {};
+  o = defaults;
   o.pipeline.section.circle.min_points = 1;
   EXPECT_NE(CheckError(o).find("pipeline.section.circle.min_points"), std::string::npos);
-  o = {};
+  o = defaults;
   o.pipeline.filter.voxel_mm = -1.;
   EXPECT_NE(CheckError(o).find("pipeline.filter.voxel_mm"), std::string::npos);
-  o = {};
+  o = defaults;
   o.first_frame = 5;
   o.last_frame = 2;
   EXPECT_NE(CheckError(o).find("last_frame"), std::string::npos);
-  o = {};
+  o = defaults;
   o.jobs = 0;
   EXPECT_NE(CheckError(o).find("jobs"), std::string::npos);
+  o = defaults;
+  o.pipeline.mesher = "marching";
+  EXPECT_EQ(CheckError(o),
+            "option pipeline.mesher = 'marching': expected height_field or poisson");
+  o = defaults;
+  o.pipeline.filter.outlier = "median";
+  EXPECT_NE(CheckError(o).find("pipeline.filter.outlier"), std::string::npos);
+  o = defaults;
+  o.pipeline.height_field.cell_mm = 0.;
+  EXPECT_NE(CheckError(o).find("pipeline.height_field.cell_mm"), std::string::npos);
 }
 
 TEST(ProcessingOptions, StoredJsonReadsBackToTheSameOptions) {

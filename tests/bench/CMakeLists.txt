@@ -15,7 +15,8 @@ add_executable(tubescope_process_bench process_bench.cc)
 target_include_directories(tubescope_process_bench PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(tubescope_process_bench PRIVATE tubescope::reports tubescope::analysis
                                                       tubescope::calibration
-                                                      tubescope::sim CLI11::CLI11)
+                                                      tubescope::sim CLI11::CLI11
+                                                      opencv_calib3d opencv_imgcodecs)
 tubescope_warnings(tubescope_process_bench)
 add_test(NAME accuracy.default_preset
          COMMAND tubescope_process_bench --preset default --check

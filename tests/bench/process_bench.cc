@@ -14,9 +14,15 @@
 
 #include <CLI/CLI.hpp>
 
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <future>
 #include <map>
 
 #include <fmt/core.h>
@@ -34,6 +40,44 @@
 namespace fs = std::filesystem;
 using namespace tubescope;
 
+// The reference cost of a frame: SGBM alone (3-way, the pipeline's block size and disparity
+// range) on both pairs' full rectified images, one thread per pair, images already in memory.
+// Mean wall seconds over the frames.
+double SgbmOnlySeconds(const TestRecord& record, int frames, int block) {
+  const PreparedCalibration prepared(Calibration::Load(record.calibration_yaml_path()),
+                                     record.rig());
+  const Calibration& cal = prepared.calibration();
+  double total = 0.;
+  int n = 0;
+  for (const FrameEntry& e : record.Frames()) {
+    if (n == frames) break;
+    std::map<std::string, cv::Mat> img;
+    for (const auto& [cam, file] : e.images) img[cam] = cv::imread(file.string(), cv::IMREAD_GRAYSCALE);
+    const auto t0 = std::chrono::steady_clock::now();
+    std::vector<std::future<void>> work;
+    for (const StereoPair& p : record.rig().pairs) {
+      work.push_back(std::async(std::launch::async, [&, p] {
+        const PairCalibration& pc = *cal.Pair(p.id);
+        const RectifyMaps& m = prepared.maps(p.id);
+        int min_d = 0, num_d = 16;
+        RoiDisparityRange(*cal.Camera(pc.left), pc, record.rig().specimen.roi_world, 8., &min_d,
+                          &num_d);
+        cv::Mat rl, rr, disp;
+        cv::remap(img.at(pc.left), rl, m.left_x, m.left_y, cv::INTER_LINEAR);
+        cv::remap(img.at(pc.right), rr, m.right_x, m.right_y, cv::INTER_LINEAR);
+        auto sgbm = cv::StereoSGBM::create(min_d, num_d, block, 8 * block * block,
+                                           32 * block * block, 1, 0, 10, 100, 2,
+                                           cv::StereoSGBM::MODE_SGBM_3WAY);
+        sgbm->compute(rl, rr, disp);
+      }));
+    }
+    for (auto& w : work) w.get();
+    total += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ++n;
+  }
+  return total / std::max(1, n);
+}
+
 int main(int argc, char** argv) {
   CLI::App cli{"Accuracy and speed of `tubescope process` on a simulated record"};
   std::string preset = "default", calibration = "calibrated", dir;
@@ -42,6 +86,7 @@ int main(int argc, char** argv) {
   int block_size = 3;
   double smooth_radius = 0.;
   int max_frames = -1;
+  std::string mesher = "height_field", outlier = "grid";
   cli.add_option("--preset", preset, "Simulator preset")->capture_default_str();
   cli.add_option("--frames", frames, "Frames to simulate (0 = the preset's)");
   cli.add_option("--calibration", calibration, "calibrated (from the record's views) or true")
@@ -54,6 +99,8 @@ int main(int argc, char** argv) {
   cli.add_flag("--sgbm-full", sgbm_full, "MODE_SGBM (8 paths) instead of 3-way");
   cli.add_option("--smooth-radius", smooth_radius, "MLS smoothing radius (mm, 0 = off)");
   cli.add_option("--process-frames", max_frames, "Process only frames 0..N-1 of the record");
+  cli.add_option("--mesher", mesher, "height_field or poisson")->capture_default_str();
+  cli.add_option("--outlier", outlier, "Outlier test: grid, sor or none")->capture_default_str();
   CLI11_PARSE(cli, argc, argv);
 
   sim::SimConfig config = sim::Preset(preset);
@@ -88,6 +135,8 @@ int main(int argc, char** argv) {
   po.pipeline.stereo.block_size = block_size;
   po.pipeline.stereo.three_way = !sgbm_full;
   po.pipeline.filter.smooth_radius_mm = smooth_radius;
+  po.pipeline.mesher = mesher;
+  po.pipeline.filter.outlier = outlier;
   if (max_frames > 0) po.last_frame = max_frames - 1;
   const auto run_id = RunStore(*store).BeginRun({"process", SoftwareVersion(), OptionsJson(po)});
   const ProcessSummary s = ProcessRecord(record, *store, run_id, po);
@@ -99,7 +148,17 @@ int main(int argc, char** argv) {
   std::printf("%-24s %9s\n", "stage", "mean s");
   for (const StageTiming& t : s.mean_timings)
     std::printf("%-24s %9.3f\n", t.stage.c_str(), t.seconds);
-  std::printf("%-24s %9.3f\n", "wall per frame", s.seconds / std::max(1, s.processed));
+  const double wall = s.seconds / std::max(1, s.processed);
+  std::printf("%-24s %9.3f\n", "wall per frame", wall);
+  std::printf("%-24s %9.2f\n", "frames per second", 1. / wall);
+  double latency = 0.;
+  for (const StageTiming& t : s.mean_timings) {
+    if (t.stage == "frame_total") latency = t.seconds;
+  }
+  const double sgbm = SgbmOnlySeconds(record, std::max(1, std::min(s.processed, 4)), block_size);
+  std::printf("%-24s %9.3f\n", "SGBM only (both pairs)", sgbm);
+  std::printf("%-24s %9.2f  (frame_total / SGBM only; bar <= 1.3 at --jobs 1)\n",
+              "latency ratio", latency / sgbm);
   std::printf("%-24s %9.0f MiB\n", "peak RSS", usage.ru_maxrss / 1024.);
   for (const auto& [frame, reason] : s.failures)
     std::printf("FAILED frame %d: %s\n", frame, reason.c_str());

@@ -260,5 +260,55 @@ TEST(RigErrors, NonPositiveDiameter) {
               "specimen.nominal_diameter_mm", "> 0");
 }
 
+// Malformed YAML that OpenCV's own parser hangs on, over-reads or recurses on (found by
+// fuzzing): refused by the libyaml check first, naming the line.
+void ExpectSyntaxError(const std::string& yaml, const std::string& where,
+                       const std::string& expected) {
+  try {
+    Rig::Parse(yaml, "rig.yaml");
+    ADD_FAILURE() << "no error for " << where;
+  } catch (const InputError& e) {
+    const std::string msg = e.what();
+    EXPECT_EQ(msg.rfind("rig.yaml:" + where + ":", 0), 0u) << msg;
+    EXPECT_NE(msg.find(expected), std::string::npos) << msg;
+    EXPECT_EQ(msg.find('\n'), std::string::npos) << "one line: " << msg;
+  }
+}
+
+TEST(RigErrors, YamlThatHangsOpenCv) {
+  ExpectSyntaxError("%YAML:1.0\n---\nunits: mm\n  baseline: 1.9e+02\n53e-0,orld\n  l_s: 60.\n",
+                    "4", "not valid YAML");
+}
+
+TEST(RigErrors, EmptyKey) {
+  ExpectSyntaxError("%YAML:1.0\n---\nunits: mm\n\"\": 10\n", "4", "key name");
+}
+
+TEST(RigErrors, DeepNesting) {
+  ExpectSyntaxError("%YAML:1.0\n---\na: " + std::string(100, '[') + "\n", "3", "deeper");
+}
+
+// OpenCV's writer puts no space in "min:[" inside flow maps and escapes ' as \' (its own
+// dialect): accepted.
+TEST(Rig, AcceptsOpenCvsYamlDialect) {
+  std::string yaml = Replace(Yaml(), "roi_world: { min: [", "roi_world: { min:[");
+  yaml = Replace(yaml, "serial: \"SIM-0\"", "serial: \"SIM\\'0\"");
+  EXPECT_EQ(Rig::Parse(yaml, "rig.yaml").cameras[0].serial, "SIM'0");
+}
+
+TEST(RigErrors, TopLevelNotAMap) {
+  try {
+    Rig::Parse("%YAML:1.0\n---\n- 1\n- 2\n", "rig.yaml");
+    ADD_FAILURE() << "a list was accepted as a rig";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), "rig.yaml: expected a map (with units)");
+  }
+}
+
+TEST(RigErrors, AcquisitionNotAMap) {
+  ExpectError(Replace(Yaml(), "acquisition:\n   interval_s: 60.\n", "acquisition: 5\n"),
+              "acquisition", "expected a map");
+}
+
 }  // namespace
 }  // namespace tubescope

@@ -1,0 +1,128 @@
+#include "analysis/live_processing.h"
+
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
+#include "core/log.h"
+#include "core/run_store.h"
+
+namespace tubescope {
+
+LiveProcessor::LiveProcessor(const TestRecord& record, std::int64_t run_id,
+                             const LiveProcessingOptions& options, LiveResultCallback on_result)
+    : record_(record), options_(options), on_result_(std::move(on_result)) {
+  options_.process.first_frame.reset();
+  options_.process.last_frame.reset();
+  options_.process.jobs = 1;
+  db_ = Database::Open(record_.database_path());
+  processor_ = std::make_unique<RecordProcessor>(record_, *db_, run_id, options_.process);
+  thread_ = std::thread([this] { Run(); });
+}
+
+LiveProcessor::~LiveProcessor() {
+  if (thread_.joinable()) Finish(true);
+}
+
+void LiveProcessor::Submit(int frame, Clock::time_point shot_time) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (closing_) return;
+    fresh_.emplace_back(frame, shot_time);
+    while (fresh_.size() > std::max<std::size_t>(1, options_.queue_capacity)) {
+      backlog_.insert(fresh_.front());
+      fresh_.pop_front();
+    }
+  }
+  wake_.notify_one();
+}
+
+std::set<int> LiveProcessor::Finish(bool stop) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    closing_ = true;
+    stopping_ = stop;
+  }
+  wake_.notify_one();
+  if (thread_.joinable()) thread_.join();
+  std::set<int> left;
+  for (const auto& f : fresh_) left.insert(f.first);
+  for (const auto& b : backlog_) left.insert(b.first);
+  return left;
+}
+
+std::string LiveProcessor::fatal_error() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return fatal_;
+}
+
+LiveProcessor::Counts LiveProcessor::counts() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return counts_;
+}
+
+// The newest fresh shot, else the oldest of the backlog; false when there is nothing more to do.
+bool LiveProcessor::Next(int* frame, Clock::time_point* shot_time, bool* backfill) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  wake_.wait(lock, [&] {
+    return stopping_ || !fresh_.empty() || !backlog_.empty() || closing_;
+  });
+  if (stopping_) return false;
+  if (!fresh_.empty()) {
+    std::tie(*frame, *shot_time) = fresh_.back();
+    fresh_.pop_back();
+    *backfill = false;
+    return true;
+  }
+  if (!backlog_.empty()) {
+    std::tie(*frame, *shot_time) = *backlog_.begin();
+    backlog_.erase(backlog_.begin());
+    *backfill = true;
+    return true;
+  }
+  return false;  // closing and nothing left
+}
+
+void LiveProcessor::Run() {
+  // Lower this thread's priority (and that of the pair threads it starts, which inherit it):
+  // on a 2-core machine the shot loop must keep its schedule while a frame is measured.
+  if (options_.nice > 0) {
+    setpriority(PRIO_PROCESS, static_cast<id_t>(::syscall(SYS_gettid)), options_.nice);
+  }
+  RunStore runs(*db_);
+  int frame = 0;
+  Clock::time_point shot_time;
+  bool backfill = false;
+  while (Next(&frame, &shot_time, &backfill)) {
+    LiveResult r;
+    r.backfilled = backfill;
+    try {
+      std::optional<FrameEntry> entry;
+      for (const FrameEntry& e : record_.Frames()) {
+        if (e.frame == frame) entry = e;
+      }
+      if (!entry) throw Error("frame " + std::to_string(frame) + " is not in the index");
+      runs.RegisterFrame(entry->frame, entry->timestamp_s);
+      r.attempt = processor_->Process(*entry);
+    } catch (const StoreError& e) {
+      // The database itself is broken: nothing more can be stored; Finish() reports it.
+      std::lock_guard<std::mutex> lock(mutex_);
+      fatal_ = e.what();
+      stopping_ = true;
+      break;
+    } catch (const std::exception& e) {
+      r.attempt.frame = frame;
+      r.attempt.failure = e.what();
+    }
+    r.latency_s = std::chrono::duration<double>(Clock::now() - shot_time).count();
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      r.attempt.failure.empty() ? ++counts_.processed : ++counts_.failed;
+      counts_.backfilled += backfill;
+      r.waiting = fresh_.size() + backlog_.size();
+    }
+    if (on_result_) on_result_(r);
+  }
+}
+
+}  // namespace tubescope

@@ -1,0 +1,84 @@
+// The live path's processing stage (issue 16): shots are handed over as they land and
+// processed on a thread of their own, so acquisition never waits for a measurement. Between
+// the two, a bounded queue of fresh shots; when processing falls behind, the newest shot is
+// processed first and the ones pushed out of the queue become backlog, processed whenever no
+// fresh shot waits and before Finish() returns (unless stopped: then they stay pending in the
+// store and a later `tubescope process` completes them). The calibration is prepared once.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <set>
+#include <string>
+#include <thread>
+
+#include "analysis/record_processing.h"
+
+namespace tubescope {
+
+struct LiveProcessingOptions {
+  ProcessOptions process;        // frame range and jobs are ignored: one frame at a time
+  std::size_t queue_capacity = 3;  // fresh shots waiting; older ones become backlog
+  int nice = 10;  // the processing thread's niceness (acquisition keeps its schedule on 2 cores)
+};
+
+// What the display gets per processed shot.
+struct LiveResult {
+  FrameAttempt attempt;
+  double latency_s = 0.;   // shot (Submit's time point) -> measurements committed
+  bool backfilled = false;  // processed from the backlog, not as the newest shot
+  std::size_t waiting = 0;  // fresh + backlog left when it finished
+};
+using LiveResultCallback = std::function<void(const LiveResult&)>;
+
+class LiveProcessor {
+ public:
+  using Clock = std::chrono::steady_clock;
+  // Opens its own connection to the record's database; `on_result` runs on the processing
+  // thread. Throws like RecordProcessor (no calibration, bad options).
+  LiveProcessor(const TestRecord& record, std::int64_t run_id, const LiveProcessingOptions& options,
+                LiveResultCallback on_result);
+  ~LiveProcessor();  // as Finish(stop = true)
+  LiveProcessor(const LiveProcessor&) = delete;
+  LiveProcessor& operator=(const LiveProcessor&) = delete;
+
+  // A shot that is in the record's index (never blocks beyond a mutex).
+  void Submit(int frame, Clock::time_point shot_time = Clock::now());
+  // No more shots. With `stop` false, processes everything submitted, then returns; with
+  // `stop` true, finishes the frame in progress only. Returns the frames left unprocessed.
+  std::set<int> Finish(bool stop);
+
+  struct Counts {
+    int processed = 0, failed = 0, backfilled = 0;
+  };
+  Counts counts() const;
+  // Set when the store failed (StoreError): processing stopped there.
+  std::string fatal_error() const;
+
+ private:
+  void Run();
+  bool Next(int* frame, Clock::time_point* shot_time, bool* backfill);
+
+  TestRecord record_;
+  LiveProcessingOptions options_;
+  LiveResultCallback on_result_;
+  std::unique_ptr<Database> db_;
+  std::unique_ptr<RecordProcessor> processor_;
+
+  mutable std::mutex mutex_;
+  std::condition_variable wake_;
+  std::deque<std::pair<int, Clock::time_point>> fresh_;
+  std::map<int, Clock::time_point> backlog_;
+  bool closing_ = false, stopping_ = false;
+  std::string fatal_;
+  Counts counts_;
+  std::thread thread_;
+};
+
+}  // namespace tubescope

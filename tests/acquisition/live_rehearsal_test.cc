@@ -1,0 +1,115 @@
+// The whole live path on simulated images over real GVCP/GVSP (issue 16): `tubescope
+// fake-cameras` serves a simulated record through four fake cameras, `tubescope monitor`
+// takes 20 shots at 1 s and measures them on its processing thread. Every shot must be taken
+// on schedule and complete, every shot measured by the end, and the diameters within issue
+// 5's bar of the simulator's truth for the frame each shot showed.
+#include <gtest/gtest.h>
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <regex>
+#include <thread>
+
+#include "acquisition/sim/sim_rig.h"
+#include "analysis/result_store.h"
+#include "core/rig.h"
+#include "core/run_store.h"
+#include "core/test_record.h"
+#include "tests/testing/sim_cache.h"
+#include "tests/testing/temp_dir.h"
+
+extern char** environ;
+
+namespace tubescope {
+namespace {
+namespace fs = std::filesystem;
+
+pid_t Spawn(const std::vector<std::string>& args, const fs::path& log) {
+  std::vector<std::string> a = args;
+  std::vector<char*> argv;
+  for (auto& s : a) argv.push_back(s.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&actions, 1, 2);
+  pid_t pid = 0;
+  if (posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ) != 0) pid = 0;
+  posix_spawn_file_actions_destroy(&actions);
+  return pid;
+}
+
+TEST(LiveRehearsal, FakeCamerasServeARecordAndMonitorMeasuresEveryShotOnSchedule) {
+  sim::SimConfig c = sim::Preset("default");
+  c.frames = 3;
+  c.shift_from_frame = 1;
+  c.calibration_images = false;
+  const fs::path source = testing::CachedSimRecord("process-cli-3", c);
+  testing::TempDir tmp;
+
+  // fake-cameras in the background; it prints the rig.yaml block once the cameras listen.
+  const fs::path served_log = tmp / "fake-cameras.log";
+  const pid_t server =
+      Spawn({TUBESCOPE_BIN, "fake-cameras", "--record", source.string()}, served_log);
+  ASSERT_GT(server, 0);
+  for (int i = 0; i < 300 && testing::ReadFile(served_log).find("timeout_s") == std::string::npos;
+       ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  ASSERT_NE(testing::ReadFile(served_log).find("trigger: software"), std::string::npos)
+      << testing::ReadFile(served_log);
+
+  Rig rig = Rig::Load(source / "rig.yaml");
+  rig.acquisition.width = 1600;
+  rig.acquisition.height = 1200;
+  rig.acquisition.timeout_s = 2.;
+  rig.acquisition.interval_s = 1.;
+  const fs::path rig_yaml = tmp / "rig.yaml", rec = tmp / "rec";
+  rig.Save(rig_yaml);
+  fs::create_directories(rec / "results");
+  fs::create_directories(rec / "frames");
+  fs::copy_file(rig_yaml, rec / "rig.yaml");
+  fs::copy_file(source.parent_path() / "rec.truth" / "calibration.yaml",
+                rec / "results" / "calibration.yaml");
+
+  const auto r = testing::RunTubescope({"monitor", "--rig", rig_yaml.string(), "--out",
+                                        rec.string(), "--count", "20", "--interval", "1"});
+  kill(server, SIGINT);
+  int status = 0;
+  waitpid(server, &status, 0);
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  for (const char* line : {"shot start after its tick", "shots measured"}) {
+    const auto at = r.out.find(line);
+    if (at != std::string::npos) std::printf("%s\n", r.out.substr(at, r.out.find('\n', at) - at).c_str());
+  }
+
+  // On schedule: the shots' start after their tick (printed by monitor).
+  std::smatch m;
+  const std::regex jitter("median ([0-9.]+) ms, p99 ([0-9.]+) ms, max ([0-9.]+) ms");
+  ASSERT_TRUE(std::regex_search(r.out, m, jitter)) << r.out;
+  EXPECT_LE(std::stod(m[2]), 50.) << "p99 start delay";
+  EXPECT_NE(r.out.find("20 shots (20 complete, 0 incomplete, 0 late"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("20 shots measured"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("0 failed, 0 left pending"), std::string::npos) << r.out;
+
+  // Every shot measured; shot n showed the record's frame n % 3: issue 5's bar per section.
+  auto db = Database::Open(rec / "results" / "tubescope.db");
+  EXPECT_EQ(RunStore(*db).CountFrames().done, 20);
+  const sim::SimRig truth(c);
+  int checked = 0;
+  for (const Measurement& mm : ResultStore(*db).Measurements()) {
+    if (mm.method != Method::kCorrected || mm.estimator != Estimator::kMesh) continue;
+    const double want = truth.SpecimenAt(mm.frame % 3).WidthAlongX(mm.height_mm);
+    EXPECT_NEAR(mm.diameter_mm, want, 1.0) << "shot " << mm.frame << " h " << mm.height_mm;
+    ++checked;
+  }
+  EXPECT_EQ(checked, 20 * static_cast<int>(rig.specimen.sections_mm.size()));
+}
+
+}  // namespace
+}  // namespace tubescope
