@@ -18,10 +18,9 @@ double Since(Clock::time_point t) {
 
 void Measure(MethodOutput& m, const std::vector<Eigen::Vector3f>& merged, const Rig& rig,
              const PipelineOptions& o, bool mesh, const std::string& label,
-             std::vector<StageTiming>& timings, const CylinderFit* start = nullptr) {
+             std::vector<StageTiming>& timings) {
   auto t = Clock::now();
   CylinderFitOptions co = o.cylinder;
-  if (start && !co.start) co.start = CylinderStart{start->axis, start->point, start->radius_mm};
   co.prefer_direction = rig.specimen.up_world;
   m.cylinder = FitCylinder(merged, co);
   if (!m.cylinder.converged) {
@@ -154,30 +153,44 @@ FrameOutput ProcessFrame(const std::map<std::string, cv::Mat>& images,
   }
   out.timings.push_back({"stereo_and_filters", Since(t0)});
 
+  // The uncorrected method needs no stagger: measured on a thread of its own meanwhile.
+  std::vector<Eigen::Vector3f> merged_raw = clouds[ref];
+  for (const StereoPair& p : rig.pairs) {
+    if (p.id != ref) merged_raw.insert(merged_raw.end(), clouds[p.id].begin(), clouds[p.id].end());
+  }
+  out.uncorrected.method = Method::kUncorrected;
+  std::vector<StageTiming> uncorrected_timings;
+  auto uncorrected = std::async(std::launch::async, [&] {
+    Measure(out.uncorrected, merged_raw, rig, o, o.mesh_uncorrected, "uncorrected",
+            uncorrected_timings);
+  });
+
   // Stage 4: stagger of every other pair against the reference pair.
   auto t = Clock::now();
-  std::vector<Eigen::Vector3f> merged_raw = clouds[ref], merged_corrected = clouds[ref];
-  for (const StereoPair& p : rig.pairs) {
-    if (p.id == ref) continue;
-    const std::vector<Eigen::Vector3f>& pts = clouds[p.id];
-    const StaggerResult s = EstimateStagger(clouds[ref], pts, rig.specimen.base_point_world,
-                                            rig.specimen.up_world, o.stagger);
-    if (!s.ok) {
-      throw Error(
-          fmt::format("stagger correction of pair {} onto pair {}: {}", p.id, ref, s.message));
+  std::vector<Eigen::Vector3f> merged_corrected = clouds[ref];
+  try {
+    for (const StereoPair& p : rig.pairs) {
+      if (p.id == ref) continue;
+      const std::vector<Eigen::Vector3f>& pts = clouds[p.id];
+      const StaggerResult s = EstimateStagger(clouds[ref], pts, rig.specimen.base_point_world,
+                                              rig.specimen.up_world, o.stagger);
+      if (!s.ok) {
+        throw Error(
+            fmt::format("stagger correction of pair {} onto pair {}: {}", p.id, ref, s.message));
+      }
+      out.stagger[p.id] = s;
+      const Eigen::Vector3f shift = s.shift.cast<float>();
+      for (const Eigen::Vector3f& q : pts) merged_corrected.push_back(q + shift);
     }
-    out.stagger[p.id] = s;
-    const Eigen::Vector3f shift = s.shift.cast<float>();
-    merged_raw.insert(merged_raw.end(), pts.begin(), pts.end());
-    for (const Eigen::Vector3f& q : pts) merged_corrected.push_back(q + shift);
+    out.timings.push_back({"stagger", Since(t)});
+    out.corrected.method = Method::kCorrected;
+    Measure(out.corrected, merged_corrected, rig, o, true, "corrected", out.timings);
+  } catch (...) {
+    uncorrected.wait();  // it refers to this frame's data
+    throw;
   }
-  out.timings.push_back({"stagger", Since(t)});
-
-  out.corrected.method = Method::kCorrected;
-  out.uncorrected.method = Method::kUncorrected;
-  Measure(out.corrected, merged_corrected, rig, o, true, "corrected", out.timings);
-  Measure(out.uncorrected, merged_raw, rig, o, o.mesh_uncorrected, "uncorrected", out.timings,
-          &out.corrected.cylinder);
+  uncorrected.get();
+  out.timings.insert(out.timings.end(), uncorrected_timings.begin(), uncorrected_timings.end());
   if (!out.corrected.mesh.ok) out.warnings.push_back("mesh: " + out.corrected.mesh.message);
   for (const Section& s : out.corrected.sections) {
     if (!s.note.empty())

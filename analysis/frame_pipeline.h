@@ -28,8 +28,9 @@ struct PipelineOptions {
   StereoOptions stereo;
   FilterOptions filter;
   StaggerOptions stagger;
-  // max_points 12000 here (statistically ample, 0.4 s less than the fit's default)
-  CylinderFitOptions cylinder{.max_points = 12000};
+  // max_points 4000 here (statistically ample: 0.09 s less per fit than 12000 at the same
+  // accuracy, docs/analysis.md)
+  CylinderFitOptions cylinder{.max_points = 4000};
   // "height_field" (default: r(θ, h) on a grid around the fitted axis, tens of ms) or
   // "poisson" (PCL's Poisson reconstruction with `mesh`, about 1 s); docs/analysis.md.
   std::string mesher = "height_field";

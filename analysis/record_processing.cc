@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <future>
 #include <map>
 #include <mutex>
 #include <thread>
@@ -53,13 +54,21 @@ std::map<std::string, cv::Mat> LoadImages(const TestRecord& record, const FrameE
     }
     throw Error("missing image(s): " + list);
   }
-  std::map<std::string, cv::Mat> images;
+  // Decoded two at a time (PNG decoding is serial per image).
+  std::map<std::string, std::future<cv::Mat>> decoding;
+  std::size_t i = 0;
   for (const auto& [camera, file] : e.images) {
+    decoding[camera] = std::async(i++ % 2 ? std::launch::async : std::launch::deferred,
+                                  [file = file] { return ReadImage(file, cv::IMREAD_UNCHANGED); });
+  }
+  std::map<std::string, cv::Mat> images;
+  for (auto& [camera, image] : decoding) {
     try {
-      images[camera] = ReadImage(file, cv::IMREAD_UNCHANGED);
+      images[camera] = image.get();
     } catch (const InputError& bad) {
       throw Error("camera " + camera + ": cannot read " +
-                  fs::relative(file, record.root()).string() + ": " + bad.what_was_wrong());
+                  fs::relative(e.images.at(camera), record.root()).string() + ": " +
+                  bad.what_was_wrong());
     }
   }
   return images;

@@ -2,7 +2,9 @@
 
 #include <ceres/ceres.h>
 
+#include <algorithm>
 #include <cmath>
+#include <initializer_list>
 
 #include <fmt/core.h>
 
@@ -38,6 +40,34 @@ struct SliceResidual {
   bool moved_, oval_;
 };
 
+// Algebraic (Kasa) circle (centre x, y, radius) through the points of `sets`, the second set
+// moved by `offset_second`.
+Eigen::Vector3d KasaCircle(std::initializer_list<const std::vector<Eigen::Vector2d>*> sets,
+                           const Eigen::Vector2d& offset_second) {
+  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  int index = 0;
+  for (const auto* set : sets) {
+    const Eigen::Vector2d offset = index++ == 1 ? offset_second : Eigen::Vector2d::Zero();
+    for (const Eigen::Vector2d& p0 : *set) {
+      const Eigen::Vector2d p = p0 + offset;
+      const Eigen::Vector3d row(p.x(), p.y(), 1.);
+      A += row * row.transpose();
+      b += row * p.squaredNorm();
+    }
+  }
+  const Eigen::Vector3d sol = A.ldlt().solve(b);
+  const Eigen::Vector2d c = 0.5 * sol.head<2>();
+  return {c.x(), c.y(), std::sqrt(std::max(1., sol[2] + c.squaredNorm()))};
+}
+
+double MedianOf(std::vector<Eigen::Vector2d> v, int coordinate) {
+  std::vector<double> x;
+  for (const Eigen::Vector2d& p : v) x.push_back(p[coordinate]);
+  std::nth_element(x.begin(), x.begin() + x.size() / 2, x.end());
+  return x[x.size() / 2];
+}
+
 }  // namespace
 
 void StaggerOptions::Check() const {
@@ -50,6 +80,7 @@ void StaggerOptions::Check() const {
   options::Expect(max_arc_angle_deg > 0. && max_arc_angle_deg <= 180., "max_arc_angle_deg",
                   max_arc_angle_deg, "an angle in (0, 180] degrees");
   options::ExpectInRange("min_points_per_pair", min_points_per_pair, 3, 100000000);
+  options::ExpectInRange("max_points_per_pair", max_points_per_pair, 3, 100000000);
 }
 
 StaggerResult EstimateStagger(const std::vector<Eigen::Vector3f>& pair_a,
@@ -87,47 +118,44 @@ StaggerResult EstimateStagger(const std::vector<Eigen::Vector3f>& pair_a,
   bin(pair_a, false);
   bin(pair_b, true);
 
-  double shift[2] = {0., 0.};
-  // Start circles: algebraic (Kasa) fit of both arcs of a slice together.
+  // Start: each pair's arc of a slice fitted alone (algebraic, Kasa); the shift starts at
+  // the median over the slices of the two centres' difference (so round 0 starts near the
+  // answer instead of at zero), each slice's circle at the fit of both arcs with it applied.
+  std::vector<Eigen::Vector2d> centre_offsets;
   for (Slice& s : slices) {
     if (static_cast<int>(s.a.size()) < o.min_points_per_pair ||
         static_cast<int>(s.b.size()) < o.min_points_per_pair) {
       s.a.clear();
       continue;
     }
-    Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
-    Eigen::Vector3d b = Eigen::Vector3d::Zero();
-    for (const auto* set : {&s.a, &s.b}) {
-      for (const Eigen::Vector2d& p : *set) {
-        const Eigen::Vector3d row(p.x(), p.y(), 1.);
-        A += row * row.transpose();
-        b += row * p.squaredNorm();
-      }
-    }
-    const Eigen::Vector3d sol = A.ldlt().solve(b);
-    s.circle[0] = 0.5 * sol[0];
-    s.circle[1] = 0.5 * sol[1];
-    s.circle[2] =
-        std::sqrt(std::max(1., sol[2] + s.circle[0] * s.circle[0] + s.circle[1] * s.circle[1]));
-    // Keep the middle of each arc (facing its pair).
-    const double max_angle = o.max_arc_angle_deg * M_PI / 180.;
-    for (auto* set : {&s.a, &s.b}) {
-      Eigen::Vector2d mean_dir = Eigen::Vector2d::Zero();
-      for (const Eigen::Vector2d& p : *set) {
-        mean_dir += (p - Eigen::Vector2d(s.circle[0], s.circle[1])).normalized();
-      }
-      const double mid = std::atan2(mean_dir.y(), mean_dir.x());
-      std::erase_if(*set, [&](const Eigen::Vector2d& p) {
-        const double a = std::atan2(p.y() - s.circle[1], p.x() - s.circle[0]);
-        return std::abs(std::remainder(a - mid, 2. * M_PI)) > max_angle;
-      });
-    }
-    ++out.slices_used;
+    centre_offsets.push_back(KasaCircle({&s.a}, {}).head<2>() -
+                             KasaCircle({&s.b}, {}).head<2>());
   }
-  if (out.slices_used == 0) {
+  if (centre_offsets.empty()) {
     out.message = fmt::format("no slice between {:g} and {:g} mm has {} points from both pairs",
                               o.from_height_mm, o.to_height_mm, o.min_points_per_pair);
     return out;
+  }
+  double shift[2] = {MedianOf(centre_offsets, 0), MedianOf(centre_offsets, 1)};
+  for (Slice& s : slices) {
+    if (s.a.empty()) continue;
+    const Eigen::Vector3d c = KasaCircle({&s.a, &s.b}, Eigen::Vector2d(shift[0], shift[1]));
+    for (int k = 0; k < 3; ++k) s.circle[k] = c[k];
+    // Keep the middle of each arc (facing its pair).
+    const double max_angle = o.max_arc_angle_deg * M_PI / 180.;
+    for (auto* set : {&s.a, &s.b}) {
+      const Eigen::Vector2d offset =
+          set == &s.b ? Eigen::Vector2d(shift[0], shift[1]) : Eigen::Vector2d::Zero();
+      const Eigen::Vector2d centre(s.circle[0], s.circle[1]);
+      Eigen::Vector2d mean_dir = Eigen::Vector2d::Zero();
+      for (const Eigen::Vector2d& p : *set) mean_dir += (p + offset - centre).normalized();
+      const double mid = std::atan2(mean_dir.y(), mean_dir.x());
+      std::erase_if(*set, [&](const Eigen::Vector2d& p) {
+        const Eigen::Vector2d q = p + offset - centre;
+        return std::abs(std::remainder(std::atan2(q.y(), q.x()) - mid, 2. * M_PI)) > max_angle;
+      });
+    }
+    ++out.slices_used;
   }
   auto residual = [&](const Slice& s, const Eigen::Vector2d& p, bool moved) {
     double r = 0.;
@@ -154,7 +182,10 @@ StaggerResult EstimateStagger(const std::vector<Eigen::Vector3f>& pair_a,
       if (s.a.empty()) continue;
       for (int k = 0; k < 2; ++k) {
         const auto& set = k == 0 ? s.a : s.b;
-        const std::size_t step = std::max<std::size_t>(1, set.size() / 3000);
+        // Round 0 only finds the circles for the trimming: a quarter of the points.
+        const std::size_t cap = round == 0 ? std::max(3, o.max_points_per_pair / 4)
+                                           : static_cast<std::size_t>(o.max_points_per_pair);
+        const std::size_t step = std::max<std::size_t>(1, (set.size() + cap - 1) / cap);
         for (std::size_t i = 0; i < set.size(); i += step) {
           if (std::abs(residual(s, set[i], k == 1)) > limit) continue;
           used.push_back({&s, &set[i], k == 1});

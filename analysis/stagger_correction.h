@@ -25,6 +25,10 @@ struct StaggerOptions {
   // is biased.
   double max_arc_angle_deg = 180.;  // 180 = whole arc (55 was tried: no better, docs)
   int min_points_per_pair = 200;    // a slice needs this many points from each pair
+  // Each pair's points of a slice are thinned evenly to at most this many for the fit (1000:
+  // as accurate as 3000 on the default and disturbed presets, 400 was 0.02 mm worse on the
+  // disturbed preset's worst shift; docs/analysis.md).
+  int max_points_per_pair = 1000;
   // Each slice's section is a circle plus a cos/sin 2t term (ovalization of the loaded tube);
   // false = plain circles (paper 002). With ovalization 0.4 mm the circles bias the shift by
   // 0.35-0.5 mm even on exact points (docs/analysis.md).
@@ -39,6 +43,7 @@ struct StaggerOptions {
     v("huber_mm", s.huber_mm);
     v("max_arc_angle_deg", s.max_arc_angle_deg);
     v("min_points_per_pair", s.min_points_per_pair);
+    v("max_points_per_pair", s.max_points_per_pair);
     v("ovalization", s.ovalization);
   }
   void Check() const;

@@ -93,12 +93,27 @@ cv::Mat ReadMat(const cv::FileNode& n, const std::filesystem::path& file, const 
                 int rows, int cols) {
   cv::Mat m;
   if (n.empty()) throw InputError(file, key, "missing");
+  const std::string shape = std::to_string(rows) + "x" + std::to_string(cols);
+  // The declared shape first: OpenCV allocates rows x cols before reading the data.
+  if (!n.isMap() || !n["rows"].isInt() || !n["cols"].isInt() || !n["data"].isSeq()) {
+    throw InputError(file, key, "expected an OpenCV matrix (rows, cols, dt, data)");
+  }
+  const int declared_rows = static_cast<int>(n["rows"]), declared_cols = static_cast<int>(n["cols"]);
+  if (declared_rows != rows || declared_cols != cols) {
+    throw InputError(file, key,
+                     "expected a " + shape + " matrix, found " + std::to_string(declared_rows) +
+                         "x" + std::to_string(declared_cols));
+  }
+  if (n["data"].size() != static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols)) {
+    throw InputError(file, key,
+                     "expected " + std::to_string(rows * cols) + " values in data, found " +
+                         std::to_string(n["data"].size()));
+  }
   try {
     n >> m;
   } catch (const cv::Exception&) {
     throw InputError(file, key, "expected an OpenCV matrix");
   }
-  const std::string shape = std::to_string(rows) + "x" + std::to_string(cols);
   if (m.empty() || m.channels() != 1) {
     throw InputError(file, key, "expected a " + shape + " matrix of numbers");
   }

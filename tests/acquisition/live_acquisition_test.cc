@@ -89,17 +89,7 @@ class LiveAcquisition : public ::testing::Test {
     std::vector<std::string> args = {
         TUBESCOPE_BIN, "acquire",    "--rig",      live_.rig_yaml.string(),
         "--out",       rec.string(), "--interval", interval};
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_adddup2(&actions, 1, 2);
-    pid_t pid = 0;
-    if (posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ) != 0) pid = 0;
-    posix_spawn_file_actions_destroy(&actions);
-    return pid;
+    return testing::SpawnLogged(args, log);
   }
   testing::TempDir tmp_;
   std::unique_ptr<testing::LoopbackAddresses> addresses_;

@@ -5,9 +5,7 @@
 // 5's bar of the simulator's truth for the frame each shot showed.
 #include <gtest/gtest.h>
 
-#include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/wait.h>
 
 #include <chrono>
@@ -20,42 +18,22 @@
 #include "core/rig.h"
 #include "core/run_store.h"
 #include "core/test_record.h"
+#include "tests/acquisition/live_test_support.h"
 #include "tests/testing/sim_cache.h"
 #include "tests/testing/temp_dir.h"
-
-extern char** environ;
 
 namespace tubescope {
 namespace {
 namespace fs = std::filesystem;
 
-pid_t Spawn(const std::vector<std::string>& args, const fs::path& log) {
-  std::vector<std::string> a = args;
-  std::vector<char*> argv;
-  for (auto& s : a) argv.push_back(s.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&actions, 1, 2);
-  pid_t pid = 0;
-  if (posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ) != 0) pid = 0;
-  posix_spawn_file_actions_destroy(&actions);
-  return pid;
-}
-
 TEST(LiveRehearsal, FakeCamerasServeARecordAndMonitorMeasuresEveryShotOnSchedule) {
-  sim::SimConfig c = sim::Preset("default");
-  c.frames = 3;
-  c.shift_from_frame = 1;
-  c.calibration_images = false;
-  const fs::path source = testing::CachedSimRecord("process-cli-3", c);
+  const fs::path source = testing::ThreeFrameRecord();
   testing::TempDir tmp;
 
   // fake-cameras in the background; it prints the rig.yaml block once the cameras listen.
   const fs::path served_log = tmp / "fake-cameras.log";
   const pid_t server =
-      Spawn({TUBESCOPE_BIN, "fake-cameras", "--record", source.string()}, served_log);
+      testing::SpawnLogged({TUBESCOPE_BIN, "fake-cameras", "--record", source.string()}, served_log);
   ASSERT_GT(server, 0);
   for (int i = 0; i < 300 && testing::ReadFile(served_log).find("timeout_s") == std::string::npos;
        ++i) {
@@ -100,6 +78,9 @@ TEST(LiveRehearsal, FakeCamerasServeARecordAndMonitorMeasuresEveryShotOnSchedule
   // Every shot measured; shot n showed the record's frame n % 3: issue 5's bar per section.
   auto db = Database::Open(rec / "results" / "tubescope.db");
   EXPECT_EQ(RunStore(*db).CountFrames().done, 20);
+  sim::SimConfig c = sim::Preset("default");
+  c.frames = 3;
+  c.shift_from_frame = 1;
   const sim::SimRig truth(c);
   int checked = 0;
   for (const Measurement& mm : ResultStore(*db).Measurements()) {

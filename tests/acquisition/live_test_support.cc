@@ -1,5 +1,8 @@
 #include "tests/acquisition/live_test_support.h"
 
+#include <fcntl.h>
+#include <spawn.h>
+
 #include <opencv2/imgcodecs.hpp>
 
 #include <fmt/core.h>
@@ -10,10 +13,27 @@
 #include "tests/testing/sim_cache.h"
 #include "tests/testing/temp_dir.h"
 
+extern char** environ;
+
 namespace tubescope::testing {
 namespace fs = std::filesystem;
 
 std::string AddressOf(int i) { return FakeCameraAddress(i); }
+
+pid_t SpawnLogged(const std::vector<std::string>& args, const fs::path& log) {
+  std::vector<std::string> a = args;
+  std::vector<char*> argv;
+  for (auto& s : a) argv.push_back(s.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&actions, 1, 2);
+  pid_t pid = 0;
+  if (posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ) != 0) pid = 0;
+  posix_spawn_file_actions_destroy(&actions);
+  return pid;
+}
 
 LiveRig MakeLiveRig(const fs::path& dir, double timeout_s) {
   sim::SimConfig c = sim::Preset("default");

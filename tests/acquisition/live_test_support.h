@@ -4,6 +4,8 @@
 // lock `gige_loopback` so two test processes never serve cameras at once.
 #pragma once
 
+#include <sys/types.h>
+
 #include <opencv2/core/mat.hpp>
 
 #include <filesystem>
@@ -30,5 +32,9 @@ struct LiveRig {
 LiveRig MakeLiveRig(const std::filesystem::path& dir, double timeout_s = 1.0);
 
 std::string AddressOf(int camera_index);  // 127.0.0.(index + 1)
+
+// Starts argv (argv[0] a path) in the background with stdout and stderr into `log`; returns
+// its pid, 0 when it could not be started.
+pid_t SpawnLogged(const std::vector<std::string>& argv, const std::filesystem::path& log);
 
 }  // namespace tubescope::testing

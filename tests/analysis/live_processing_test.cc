@@ -19,17 +19,7 @@ namespace fs = std::filesystem;
 
 class LiveProcessing : public ::testing::Test {
  protected:
-  void SetUp() override {
-    sim::SimConfig c = sim::Preset("default");
-    c.frames = 3;
-    c.shift_from_frame = 1;
-    c.calibration_images = false;
-    const fs::path source = testing::CachedSimRecord("process-cli-3", c);
-    testing::CopyTree(source, rec_);
-    fs::create_directories(rec_ / "results");
-    fs::copy_file(source.parent_path() / "rec.truth" / "calibration.yaml",
-                  rec_ / "results" / "calibration.yaml");
-  }
+  void SetUp() override { testing::CopyThreeFrameRecordCalibrated(rec_); }
   FrameCounts Counts() {
     auto db = Database::Open(rec_ / "results" / "tubescope.db");
     return RunStore(*db).CountFrames();

@@ -39,7 +39,7 @@ TEST(ProcessingOptions, DefaultsPassTheirChecks) {
   EXPECT_EQ(defaults.pipeline.filter.outlier, "grid");
   EXPECT_NO_THROW(CylinderSearchOptions{}.Check());
   EXPECT_NO_THROW(MatchOptions{}.Check());
-  EXPECT_EQ(defaults.pipeline.cylinder.max_points, 12000u);
+  EXPECT_EQ(defaults.pipeline.cylinder.max_points, 4000u);
 }
 
 std::string CheckError(const ProcessOptions& o) {

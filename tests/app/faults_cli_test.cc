@@ -25,16 +25,8 @@ namespace fs = std::filesystem;
 class Faults : public ::testing::Test {
  protected:
   void SetUp() override {
-    sim::SimConfig c = sim::Preset("default");
-    c.frames = 3;
-    c.shift_from_frame = 1;
-    c.calibration_images = false;
-    const fs::path source = testing::CachedSimRecord("process-cli-3", c);
     rec_ = tmp_ / "rec";
-    testing::CopyTree(source, rec_);
-    fs::create_directories(rec_ / "results");
-    fs::copy_file(source.parent_path() / "rec.truth" / "calibration.yaml",
-                  rec_ / "results" / "calibration.yaml");
+    testing::CopyThreeFrameRecordCalibrated(rec_);
   }
   // `tubescope process` through bash with a file size limit (KiB) and SIGXFSZ ignored.
   testing::CommandResult ProcessWithFileLimit(int kib) {

@@ -87,6 +87,7 @@ int main(int argc, char** argv) {
   double smooth_radius = 0.;
   int max_frames = -1;
   std::string mesher = "height_field", outlier = "grid";
+  int stagger_points = 0, cylinder_points = 0;
   cli.add_option("--preset", preset, "Simulator preset")->capture_default_str();
   cli.add_option("--frames", frames, "Frames to simulate (0 = the preset's)");
   cli.add_option("--calibration", calibration, "calibrated (from the record's views) or true")
@@ -101,6 +102,8 @@ int main(int argc, char** argv) {
   cli.add_option("--process-frames", max_frames, "Process only frames 0..N-1 of the record");
   cli.add_option("--mesher", mesher, "height_field or poisson")->capture_default_str();
   cli.add_option("--outlier", outlier, "Outlier test: grid, sor or none")->capture_default_str();
+  cli.add_option("--stagger-points", stagger_points, "Stagger: points per pair and slice (0 = default)");
+  cli.add_option("--cylinder-points", cylinder_points, "Cylinder fit subsample (0 = default)");
   CLI11_PARSE(cli, argc, argv);
 
   sim::SimConfig config = sim::Preset(preset);
@@ -137,6 +140,8 @@ int main(int argc, char** argv) {
   po.pipeline.filter.smooth_radius_mm = smooth_radius;
   po.pipeline.mesher = mesher;
   po.pipeline.filter.outlier = outlier;
+  if (stagger_points > 0) po.pipeline.stagger.max_points_per_pair = stagger_points;
+  if (cylinder_points > 0) po.pipeline.cylinder.max_points = static_cast<std::size_t>(cylinder_points);
   if (max_frames > 0) po.last_frame = max_frames - 1;
   const auto run_id = RunStore(*store).BeginRun({"process", SoftwareVersion(), OptionsJson(po)});
   const ProcessSummary s = ProcessRecord(record, *store, run_id, po);

@@ -11,6 +11,7 @@
 #include "acquisition/sim/simulate_record.h"
 #include "core/checksum.h"
 #include "core/error.h"
+#include "tests/testing/temp_dir.h"
 
 namespace tubescope::testing {
 namespace fs = std::filesystem;
@@ -66,6 +67,22 @@ fs::path CachedSimRecord(const std::string& name, const sim::SimConfig& config) 
                         sim::SimulateRecord(config, dir / "rec", dir / "rec.truth");
                       }) /
          "rec";
+}
+
+fs::path ThreeFrameRecord() {
+  sim::SimConfig c = sim::Preset("default");
+  c.frames = 3;
+  c.shift_from_frame = 1;
+  c.calibration_images = false;
+  return CachedSimRecord("process-cli-3", c);
+}
+
+void CopyThreeFrameRecordCalibrated(const fs::path& dest) {
+  const fs::path source = ThreeFrameRecord();
+  CopyTree(source, dest);
+  fs::create_directories(dest / "results");
+  fs::copy_file(source.parent_path() / "rec.truth" / "calibration.yaml",
+                dest / "results" / "calibration.yaml");
 }
 
 }  // namespace tubescope::testing

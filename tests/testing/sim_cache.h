@@ -23,4 +23,11 @@ std::filesystem::path CachedSimRecord(const std::string& name, const sim::SimCon
 std::filesystem::path CachedFolder(const std::string& name, const std::string& key,
                                    const std::function<void(const std::filesystem::path&)>& make);
 
+// The default preset's first 3 frames (pair B shifted from frame 1, no calibration views),
+// shared by the process, fault, bad-input and live tests: the cached record's folder.
+std::filesystem::path ThreeFrameRecord();
+// ThreeFrameRecord() copied to `dest` with the simulator's exact calibration in
+// results/calibration.yaml, ready to process.
+void CopyThreeFrameRecordCalibrated(const std::filesystem::path& dest);
+
 }  // namespace tubescope::testing
