@@ -70,6 +70,7 @@ void CheckYamlSyntax(const std::string& text_in, const std::filesystem::path& fi
     bool expect_key;
   };
   std::vector<Open> open;
+  int documents = 0;
   for (;;) {
     yaml_event_t event;
     if (!yaml_parser_parse(parser.get(), &event)) {
@@ -98,6 +99,13 @@ void CheckYamlSyntax(const std::string& text_in, const std::filesystem::path& fi
     }
     const bool is_node = type == YAML_SCALAR_EVENT || type == YAML_MAPPING_START_EVENT ||
                          type == YAML_SEQUENCE_START_EVENT;
+    // Our files are one document, a map at the top (OpenCV hangs on some top-level scalars).
+    if (type == YAML_DOCUMENT_START_EVENT && ++documents > 1) {
+      throw InputError(file, line, "expected one YAML document, found a second ('---')");
+    }
+    if (is_node && open.empty() && type != YAML_MAPPING_START_EVENT) {
+      throw InputError(file, line, "expected a map of keys at the top of the file");
+    }
     if (is_node && !open.empty() && open.back().mapping) {
       if (open.back().expect_key && (type != YAML_SCALAR_EVENT || is_empty_scalar)) {
         throw InputError(file, line, "expected a key name before ':'");

@@ -11,8 +11,9 @@
 
 namespace tubescope {
 
-// Throws InputError "<file>:<line>: <problem>" for text that is not YAML, nests deeper than
-// 32 levels, has an empty mapping key, or uses anchors/aliases (FileStorage has none).
+// Throws InputError "<file>:<line>: <problem>" for text that is not YAML, is not one document
+// with a map at the top, nests deeper than 32 levels, has an empty mapping key, or uses
+// anchors/aliases (FileStorage has none).
 void CheckYamlSyntax(const std::string& text, const std::filesystem::path& file);
 
 // Reads a YAML file (at most `max_bytes`) and checks it; returns its text.

@@ -280,6 +280,10 @@ TEST(RigErrors, YamlThatHangsOpenCv) {
                     "4", "not valid YAML");
 }
 
+TEST(RigErrors, TopLevelScalarThatHangsOpenCv) {
+  ExpectSyntaxError("%YAML:1.0\n---------m--\n----8---\n  0.\n", "2", "a map of keys at the top");
+}
+
 TEST(RigErrors, EmptyKey) {
   ExpectSyntaxError("%YAML:1.0\n---\nunits: mm\n\"\": 10\n", "4", "key name");
 }
@@ -301,7 +305,7 @@ TEST(RigErrors, TopLevelNotAMap) {
     Rig::Parse("%YAML:1.0\n---\n- 1\n- 2\n", "rig.yaml");
     ADD_FAILURE() << "a list was accepted as a rig";
   } catch (const InputError& e) {
-    EXPECT_EQ(std::string(e.what()), "rig.yaml: expected a map (with units)");
+    EXPECT_EQ(std::string(e.what()), "rig.yaml:3: expected a map of keys at the top of the file");
   }
 }
 
