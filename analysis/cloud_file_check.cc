@@ -103,12 +103,13 @@ CloudHeader CheckPcdFile(const fs::path& file) {
     if (w.empty() || w[0][0] == '#') continue;
     // PCL's reader misbehaves on lines it does not know (a null read on a stray "FIEL" line
     // found by fuzzing): only the format's keywords, each once.
-    static const std::set<std::string> kKeywords = {"VERSION", "FIELDS", "SIZE",      "TYPE",
-                                                    "COUNT",   "WIDTH",  "HEIGHT",    "VIEWPOINT",
+    static const std::set<std::string> kKeywords = {"VERSION", "FIELDS", "SIZE",   "TYPE",
+                                                    "COUNT",   "WIDTH",  "HEIGHT", "VIEWPOINT",
                                                     "POINTS",  "DATA"};
     if (!kKeywords.count(w[0])) {
-      throw InputError(file, number, "expected a PCD header keyword (FIELDS, SIZE, ...), found '" +
-                                         w[0].substr(0, 40) + "'");
+      throw InputError(
+          file, number,
+          "expected a PCD header keyword (FIELDS, SIZE, ...), found '" + w[0].substr(0, 40) + "'");
     }
     if (keys.count(w[0])) throw InputError(file, number, w[0] + " given twice in the header");
     keys[w[0]] = {number, std::vector<std::string>(w.begin() + 1, w.end())};

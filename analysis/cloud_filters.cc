@@ -4,12 +4,12 @@
 
 #include <pcl/point_types.h>
 
+#include <pcl/search/kdtree.h>
+#include <pcl/surface/mls.h>
 #include <array>
 #include <cmath>
 #include <cstdint>
 #include <unordered_map>
-#include <pcl/search/kdtree.h>
-#include <pcl/surface/mls.h>
 #include "analysis/pcl_cloud.h"
 
 namespace tubescope {
@@ -19,8 +19,8 @@ using Cloud = pcl::PointCloud<pcl::PointXYZ>;
 
 std::uint64_t VoxelKey(std::int64_t x, std::int64_t y, std::int64_t z) {
   constexpr std::int64_t kBias = 1 << 20;  // +-1 km at 1 mm voxels
-  return (static_cast<std::uint64_t>(x + kBias) << 42) | (static_cast<std::uint64_t>(y + kBias) << 21) |
-         static_cast<std::uint64_t>(z + kBias);
+  return (static_cast<std::uint64_t>(x + kBias) << 42) |
+         (static_cast<std::uint64_t>(y + kBias) << 21) | static_cast<std::uint64_t>(z + kBias);
 }
 
 // Keeps the points with at least `min_neighbours` other points in the 27 cells of `cell_mm`

@@ -2,9 +2,9 @@
 // the downsampled cloud, then optional MLS smoothing (PCL).
 // Outlier tests: "grid" (default): a point is kept when at least `grid_min_neighbours` other
 // points lie in the 3 x 3 x 3 voxels around it (a surface sampled at the voxel size has 3 (a
-// corner) to 8 or more; a stray stereo match none or one), O(n) with a hash of the voxels, ~20 ms per
-// pair; "sor": PCL's statistical outlier removal (k nearest neighbours, mean + k sigma),
-// ~0.5 s per pair; "none".
+// corner) to 8 or more; a stray stereo match none or one), O(n) with a hash of the voxels, ~20 ms
+// per pair; "sor": PCL's statistical outlier removal (k nearest neighbours, mean + k sigma), ~0.5 s
+// per pair; "none".
 #pragma once
 
 #include <Eigen/Core>
@@ -17,10 +17,10 @@
 namespace tubescope {
 
 struct FilterOptions {
-  double voxel_mm = 1.5;    // voxel grid leaf size; 0 = keep every point
+  double voxel_mm = 1.5;         // voxel grid leaf size; 0 = keep every point
   std::string outlier = "grid";  // grid | sor | none
   int grid_min_neighbours = 3;   // "grid": fewer other points in the 27 voxels around = outlier
-  int sor_neighbours = 20;  // "sor": k nearest neighbours; 0 = off
+  int sor_neighbours = 20;       // "sor": k nearest neighbours; 0 = off
   // ... points whose mean neighbour distance is beyond mean + this * sigma go
   double sor_stddev = 1.0;
   // Moving least squares smoothing (PCL, 2nd-order polynomial) within this radius, after the

@@ -234,8 +234,8 @@ MeshResult BuildHeightFieldMesh(const std::vector<Eigen::Vector3f>& points,
   g.n_h = static_cast<int>(std::floor(*h_hi / o.cell_mm + 0.5)) - g.j0 + 1;
   const std::size_t cells = static_cast<std::size_t>(g.n_theta) * g.n_h;
   if (cells > kMaxCells) {
-    out.message = fmt::format("a {} x {} grid of {:g} mm cells is too large", g.n_theta, g.n_h,
-                              o.cell_mm);
+    out.message =
+        fmt::format("a {} x {} grid of {:g} mm cells is too large", g.n_theta, g.n_h, o.cell_mm);
     return out;
   }
 

@@ -18,13 +18,13 @@
 namespace tubescope {
 
 struct HeightFieldOptions {
-  double cell_mm = 3.;          // cell size along the axis and around it (at the median radius)
-  int min_cell_points = 2;      // fewer points = an empty cell
+  double cell_mm = 3.;      // cell size along the axis and around it (at the median radius)
+  int min_cell_points = 2;  // fewer points = an empty cell
   // Each seen cell's radius becomes the point-weighted mean of the seen cells within this
   // many cells around it (stereo points scatter ~1 mm; one 3 mm cell holds a handful).
-  int smooth_cells = 2;  // 5 x 5 cells of 3 mm: measured best of 0-2 (docs/analysis.md)
-  int max_gap_cells = 3;        // holes up to this many cells across are interpolated
-  double spike_mm = 2.;         // a cell this far from its neighbours' median radius is dropped
+  int smooth_cells = 2;   // 5 x 5 cells of 3 mm: measured best of 0-2 (docs/analysis.md)
+  int max_gap_cells = 3;  // holes up to this many cells across are interpolated
+  double spike_mm = 2.;   // a cell this far from its neighbours' median radius is dropped
   // A cell this far from the median radius of all points is not the specimen (clutter in the
   // ROI box, mismatches); large enough for local buckling.
   double max_deviation_mm = 25.;

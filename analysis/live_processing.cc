@@ -64,9 +64,7 @@ LiveProcessor::Counts LiveProcessor::counts() const {
 // The newest fresh shot, else the oldest of the backlog; false when there is nothing more to do.
 bool LiveProcessor::Next(int* frame, Clock::time_point* shot_time, bool* backfill) {
   std::unique_lock<std::mutex> lock(mutex_);
-  wake_.wait(lock, [&] {
-    return stopping_ || !fresh_.empty() || !backlog_.empty() || closing_;
-  });
+  wake_.wait(lock, [&] { return stopping_ || !fresh_.empty() || !backlog_.empty() || closing_; });
   if (stopping_) return false;
   if (!fresh_.empty()) {
     std::tie(*frame, *shot_time) = fresh_.back();

@@ -23,7 +23,7 @@
 namespace tubescope {
 
 struct LiveProcessingOptions {
-  ProcessOptions process;        // frame range and jobs are ignored: one frame at a time
+  ProcessOptions process;          // frame range and jobs are ignored: one frame at a time
   std::size_t queue_capacity = 3;  // fresh shots waiting; older ones become backlog
   int nice = 10;  // the processing thread's niceness (acquisition keeps its schedule on 2 cores)
 };
@@ -31,7 +31,7 @@ struct LiveProcessingOptions {
 // What the display gets per processed shot.
 struct LiveResult {
   FrameAttempt attempt;
-  double latency_s = 0.;   // shot (Submit's time point) -> measurements committed
+  double latency_s = 0.;    // shot (Submit's time point) -> measurements committed
   bool backfilled = false;  // processed from the backlog, not as the newest shot
   std::size_t waiting = 0;  // fresh + backlog left when it finished
 };

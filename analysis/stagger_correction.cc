@@ -128,8 +128,7 @@ StaggerResult EstimateStagger(const std::vector<Eigen::Vector3f>& pair_a,
       s.a.clear();
       continue;
     }
-    centre_offsets.push_back(KasaCircle({&s.a}, {}).head<2>() -
-                             KasaCircle({&s.b}, {}).head<2>());
+    centre_offsets.push_back(KasaCircle({&s.a}, {}).head<2>() - KasaCircle({&s.b}, {}).head<2>());
   }
   if (centre_offsets.empty()) {
     out.message = fmt::format("no slice between {:g} and {:g} mm has {} points from both pairs",

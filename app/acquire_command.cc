@@ -39,9 +39,9 @@ std::string Health(const ShotReport& r) {
 void PrintShot(const ShotReport& r, int count) {
   std::printf("shot %d%s t=%.1fs (+%.0f ms) %d/%d cameras skew %.1f ms%s%s |%s\n", r.frame,
               count > 0 ? fmt::format(" ({} to go)", count).c_str() : "", r.timestamp_s,
-              r.start_delay_ms,
-              r.cameras_ok, r.cameras_expected, r.skew_ms, r.skew_exceeded ? " SKEW" : "",
-              r.missing.empty() ? "" : " INCOMPLETE", Health(r).c_str());
+              r.start_delay_ms, r.cameras_ok, r.cameras_expected, r.skew_ms,
+              r.skew_exceeded ? " SKEW" : "", r.missing.empty() ? "" : " INCOMPLETE",
+              Health(r).c_str());
   std::fflush(stdout);
 }
 
@@ -87,8 +87,7 @@ void PrintMeasured(const LiveResult& r) {
 }
 
 // --follow: another process acquires; every new indexed frame not yet done is submitted.
-void FollowRecord(const TestRecord& record, RunStore& runs, LiveProcessor& processor,
-                  int count) {
+void FollowRecord(const TestRecord& record, RunStore& runs, LiveProcessor& processor, int count) {
   std::set<int> seen;
   for (const FrameRow& f : runs.Frames()) {
     if (f.status == FrameStatus::kDone) seen.insert(f.frame);

@@ -26,7 +26,7 @@ void RegisterExport(CLI::App& app, Action& action);
 void RegisterReport(CLI::App& app, Action& action);
 void RegisterView(CLI::App& app, Action& action);
 void RegisterAcquire(CLI::App& app, Action& action);
-void RegisterFakeCameras(CLI::App& app, Action& action);  // issue 16
+void RegisterFakeCameras(CLI::App& app, Action& action);    // issue 16
 void RegisterRegister(CLI::App& app, Action& action);       // issue 8
 void RegisterRegisterViews(CLI::App& app, Action& action);  // issue 8
 }  // namespace tubescope::app

@@ -43,9 +43,10 @@ std::map<std::string, std::vector<cv::Mat>> LoadSequences(const TestRecord& reco
       cv::Mat m = ReadImage(file, cv::IMREAD_GRAYSCALE);
       bytes += m.total();
       if (bytes > kMaxBytes) {
-        throw Error(fmt::format("{}: frames up to {} are {} MB, more than fake-cameras holds; "
-                                "serve a shorter record",
-                                record.root().string(), e.frame, bytes >> 20));
+        throw Error(
+            fmt::format("{}: frames up to {} are {} MB, more than fake-cameras holds; "
+                        "serve a shorter record",
+                        record.root().string(), e.frame, bytes >> 20));
       }
       seq[c.id].push_back(m);
     }
@@ -98,7 +99,8 @@ int Serve(const Args& a) {
   const auto start = std::chrono::steady_clock::now();
   std::size_t shown = static_cast<std::size_t>(-1);
   while (!g_stop) {
-    const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double t =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (a.duration > 0. && t >= a.duration) break;
     if (a.interval > 0.) {
       const std::size_t k = static_cast<std::size_t>(t / a.interval) % frames;

@@ -6,8 +6,8 @@
 #include <cmath>
 
 #include "core/error.h"
-#include "core/yaml_check.h"
 #include "core/pose.h"
+#include "core/yaml_check.h"
 
 namespace tubescope {
 
@@ -98,7 +98,8 @@ cv::Mat ReadMat(const cv::FileNode& n, const std::filesystem::path& file, const 
   if (!n.isMap() || !n["rows"].isInt() || !n["cols"].isInt() || !n["data"].isSeq()) {
     throw InputError(file, key, "expected an OpenCV matrix (rows, cols, dt, data)");
   }
-  const int declared_rows = static_cast<int>(n["rows"]), declared_cols = static_cast<int>(n["cols"]);
+  const int declared_rows = static_cast<int>(n["rows"]),
+            declared_cols = static_cast<int>(n["cols"]);
   if (declared_rows != rows || declared_cols != cols) {
     throw InputError(file, key,
                      "expected a " + shape + " matrix, found " + std::to_string(declared_rows) +

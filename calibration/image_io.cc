@@ -3,6 +3,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <array>
+#include <cctype>
 #include <cstdint>
 #include <fstream>
 #include <string>
@@ -60,17 +61,51 @@ std::optional<ImageHeader> JpegHeader(std::ifstream& in) {
   return std::nullopt;
 }
 
+// PNM (PBM/PGM/PPM, P1-P6): "P<n>", then width and height as text (comments start with #).
+std::optional<ImageHeader> PnmHeader(std::ifstream& in) {
+  in.clear();
+  in.seekg(0);
+  char magic[2] = {0, 0};
+  in.read(magic, 2);
+  if (in.gcount() < 2 || magic[0] != 'P' || magic[1] < '1' || magic[1] > '6') return std::nullopt;
+  long long size[2] = {-1, -1};
+  for (long long& v : size) {
+    int c = in.get();
+    for (int guard = 0; guard < 4096 && (std::isspace(c) || c == '#'); ++guard) {
+      if (c == '#') {
+        while (c != '\n' && c != EOF) c = in.get();
+      }
+      c = in.get();
+    }
+    if (!std::isdigit(c)) return ImageHeader{-1, -1};
+    v = 0;
+    for (int digits = 0; std::isdigit(c) && digits < 12; ++digits, c = in.get()) {
+      v = 10 * v + (c - '0');
+    }
+  }
+  const auto clamp = [](long long v) { return v > 0x7fffffff ? -1 : static_cast<int>(v); };
+  return ImageHeader{clamp(size[0]), clamp(size[1])};
+}
+
 }  // namespace
 
 std::optional<ImageHeader> ReadImageHeader(const std::filesystem::path& file) {
   std::ifstream in(file, std::ios::binary);
   if (!in) throw InputError(file, "", "cannot be read");
   if (auto png = PngHeader(in)) return png;
-  return JpegHeader(in);
+  if (auto jpeg = JpegHeader(in)) return jpeg;
+  return PnmHeader(in);
 }
 
 cv::Mat ReadImage(const std::filesystem::path& file, int flags) {
-  if (const auto h = ReadImageHeader(file)) {
+  // Only the formats a record uses: OpenCV would otherwise try every codec it has (DICOM,
+  // JPEG 2000, HDR, ...), and fuzzing found those allocating 4 GB for a 9 KB file.
+  const auto h = ReadImageHeader(file);
+  if (!h) {
+    throw InputError(file, "",
+                     "not a PNG, JPEG or PNM (PGM/PPM) image (or its header is cut short)");
+  }
+  {
     const long long pixels = static_cast<long long>(h->width) * h->height;
     if (h->width < 1 || h->height < 1 || h->width > kMaxImageSidePx ||
         h->height > kMaxImageSidePx || pixels > kMaxImagePixels) {

@@ -19,13 +19,13 @@ struct ImageHeader {
   int width = 0, height = 0;
 };
 
-// The size a PNG or JPEG header states; nullopt for other formats or a header too short to
-// tell (OpenCV then judges the file). Throws InputError naming the file when it cannot be
-// read.
+// The size a PNG, JPEG or PNM header states; nullopt for other formats or a header too short
+// to tell. Throws InputError naming the file when it cannot be read.
 std::optional<ImageHeader> ReadImageHeader(const std::filesystem::path& file);
 
-// cv::imread with `flags` (cv::IMREAD_*). Throws InputError naming the file: unreadable,
-// not an image OpenCV can decode, or a header stating more than the limits above.
+// cv::imread with `flags` (cv::IMREAD_*) for PNG, JPEG and PNM files only. Throws InputError
+// naming the file: unreadable, another format, not decodable, or a header stating more than
+// the limits above.
 cv::Mat ReadImage(const std::filesystem::path& file, int flags);
 
 }  // namespace tubescope

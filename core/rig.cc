@@ -226,7 +226,8 @@ Rig FromStorage(const cv::FileStorage& fs, const std::filesystem::path& file) {
     } else {
       r.Fail(key + ".side", "expected 'left' or 'right', got '" + side + "'");
     }
-    if (cv::FileNode s = r.Optional(c, "serial", key + ".serial"); !s.empty()) cam.serial = r.String(s, key + ".serial");
+    if (cv::FileNode s = r.Optional(c, "serial", key + ".serial"); !s.empty())
+      cam.serial = r.String(s, key + ".serial");
     rig.cameras.push_back(cam);
   }
 

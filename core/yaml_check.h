@@ -17,6 +17,7 @@ namespace tubescope {
 void CheckYamlSyntax(const std::string& text, const std::filesystem::path& file);
 
 // Reads a YAML file (at most `max_bytes`) and checks it; returns its text.
-std::string ReadCheckedYaml(const std::filesystem::path& file, std::uintmax_t max_bytes = 16u << 20);
+std::string ReadCheckedYaml(const std::filesystem::path& file,
+                            std::uintmax_t max_bytes = 16u << 20);
 
 }  // namespace tubescope

@@ -430,7 +430,8 @@ RecorderSummary RecordShots(const fs::path& record_dir, const CameraFactory& fac
   if (!start_delays.empty()) {
     std::sort(start_delays.begin(), start_delays.end());
     const auto at = [&](double q) {
-      return start_delays[static_cast<std::size_t>(q * static_cast<double>(start_delays.size() - 1) + 0.5)];
+      return start_delays[static_cast<std::size_t>(
+          q * static_cast<double>(start_delays.size() - 1) + 0.5)];
     };
     summary.start_delay_median_ms = at(0.5);
     summary.start_delay_p99_ms = at(0.99);

@@ -32,8 +32,8 @@ TEST(LiveRehearsal, FakeCamerasServeARecordAndMonitorMeasuresEveryShotOnSchedule
 
   // fake-cameras in the background; it prints the rig.yaml block once the cameras listen.
   const fs::path served_log = tmp / "fake-cameras.log";
-  const pid_t server =
-      testing::SpawnLogged({TUBESCOPE_BIN, "fake-cameras", "--record", source.string()}, served_log);
+  const pid_t server = testing::SpawnLogged(
+      {TUBESCOPE_BIN, "fake-cameras", "--record", source.string()}, served_log);
   ASSERT_GT(server, 0);
   for (int i = 0; i < 300 && testing::ReadFile(served_log).find("timeout_s") == std::string::npos;
        ++i) {
@@ -63,7 +63,8 @@ TEST(LiveRehearsal, FakeCamerasServeARecordAndMonitorMeasuresEveryShotOnSchedule
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   for (const char* line : {"shot start after its tick", "shots measured"}) {
     const auto at = r.out.find(line);
-    if (at != std::string::npos) std::printf("%s\n", r.out.substr(at, r.out.find('\n', at) - at).c_str());
+    if (at != std::string::npos)
+      std::printf("%s\n", r.out.substr(at, r.out.find('\n', at) - at).c_str());
   }
 
   // On schedule: the shots' start after their tick (printed by monitor).

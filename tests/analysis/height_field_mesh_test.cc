@@ -111,8 +111,9 @@ TEST(HeightFieldMesh, AgainstPoissonOnARenderedFrame) {
   const PreparedCalibration cal(sim::TrueCalibration(rig), rig.rig());
   const auto images = testing::RenderFrame(rig, frame);
   const sim::Specimen truth = rig.SpecimenAt(frame);
-  std::printf("| mesher | mesh s | vertices | radial RMS vs truth mm | section width error mm |\n"
-              "|---|---|---|---|---|\n");
+  std::printf(
+      "| mesher | mesh s | vertices | radial RMS vs truth mm | section width error mm |\n"
+      "|---|---|---|---|---|\n");
   std::map<std::string, double> rms, worst_width;
   for (const std::string mesher : {"poisson", "height_field"}) {
     PipelineOptions o;

@@ -82,8 +82,7 @@ TEST(ProcessingOptions, BadValuesFailNamingTheOption) {
   EXPECT_NE(CheckError(o).find("jobs"), std::string::npos);
   o = defaults;
   o.pipeline.mesher = "marching";
-  EXPECT_EQ(CheckError(o),
-            "option pipeline.mesher = 'marching': expected height_field or poisson");
+  EXPECT_EQ(CheckError(o), "option pipeline.mesher = 'marching': expected height_field or poisson");
   o = defaults;
   o.pipeline.filter.outlier = "median";
   EXPECT_NE(CheckError(o).find("pipeline.filter.outlier"), std::string::npos);

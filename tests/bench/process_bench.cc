@@ -52,7 +52,8 @@ double SgbmOnlySeconds(const TestRecord& record, int frames, int block) {
   for (const FrameEntry& e : record.Frames()) {
     if (n == frames) break;
     std::map<std::string, cv::Mat> img;
-    for (const auto& [cam, file] : e.images) img[cam] = cv::imread(file.string(), cv::IMREAD_GRAYSCALE);
+    for (const auto& [cam, file] : e.images)
+      img[cam] = cv::imread(file.string(), cv::IMREAD_GRAYSCALE);
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<std::future<void>> work;
     for (const StereoPair& p : record.rig().pairs) {
@@ -65,9 +66,9 @@ double SgbmOnlySeconds(const TestRecord& record, int frames, int block) {
         cv::Mat rl, rr, disp;
         cv::remap(img.at(pc.left), rl, m.left_x, m.left_y, cv::INTER_LINEAR);
         cv::remap(img.at(pc.right), rr, m.right_x, m.right_y, cv::INTER_LINEAR);
-        auto sgbm = cv::StereoSGBM::create(min_d, num_d, block, 8 * block * block,
-                                           32 * block * block, 1, 0, 10, 100, 2,
-                                           cv::StereoSGBM::MODE_SGBM_3WAY);
+        auto sgbm =
+            cv::StereoSGBM::create(min_d, num_d, block, 8 * block * block, 32 * block * block, 1, 0,
+                                   10, 100, 2, cv::StereoSGBM::MODE_SGBM_3WAY);
         sgbm->compute(rl, rr, disp);
       }));
     }
@@ -102,7 +103,8 @@ int main(int argc, char** argv) {
   cli.add_option("--process-frames", max_frames, "Process only frames 0..N-1 of the record");
   cli.add_option("--mesher", mesher, "height_field or poisson")->capture_default_str();
   cli.add_option("--outlier", outlier, "Outlier test: grid, sor or none")->capture_default_str();
-  cli.add_option("--stagger-points", stagger_points, "Stagger: points per pair and slice (0 = default)");
+  cli.add_option("--stagger-points", stagger_points,
+                 "Stagger: points per pair and slice (0 = default)");
   cli.add_option("--cylinder-points", cylinder_points, "Cylinder fit subsample (0 = default)");
   CLI11_PARSE(cli, argc, argv);
 
@@ -141,7 +143,8 @@ int main(int argc, char** argv) {
   po.pipeline.mesher = mesher;
   po.pipeline.filter.outlier = outlier;
   if (stagger_points > 0) po.pipeline.stagger.max_points_per_pair = stagger_points;
-  if (cylinder_points > 0) po.pipeline.cylinder.max_points = static_cast<std::size_t>(cylinder_points);
+  if (cylinder_points > 0)
+    po.pipeline.cylinder.max_points = static_cast<std::size_t>(cylinder_points);
   if (max_frames > 0) po.last_frame = max_frames - 1;
   const auto run_id = RunStore(*store).BeginRun({"process", SoftwareVersion(), OptionsJson(po)});
   const ProcessSummary s = ProcessRecord(record, *store, run_id, po);
@@ -162,8 +165,8 @@ int main(int argc, char** argv) {
   }
   const double sgbm = SgbmOnlySeconds(record, std::max(1, std::min(s.processed, 4)), block_size);
   std::printf("%-24s %9.3f\n", "SGBM only (both pairs)", sgbm);
-  std::printf("%-24s %9.2f  (frame_total / SGBM only; bar <= 1.3 at --jobs 1)\n",
-              "latency ratio", latency / sgbm);
+  std::printf("%-24s %9.2f  (frame_total / SGBM only; bar <= 1.3 at --jobs 1)\n", "latency ratio",
+              latency / sgbm);
   std::printf("%-24s %9.0f MiB\n", "peak RSS", usage.ru_maxrss / 1024.);
   for (const auto& [frame, reason] : s.failures)
     std::printf("FAILED frame %d: %s\n", frame, reason.c_str());

@@ -111,7 +111,7 @@ TEST_F(BadCalibrationInput, UnreadableImageNamesTheFile) {
   testing::WriteFile(root_ / "calibration/stereo/B/005_cam3.png", "not a png");
   const std::string msg = Calibrate();
   EXPECT_NE(msg.find("005_cam3.png"), std::string::npos) << msg;
-  EXPECT_NE(msg.find("not an image OpenCV can decode"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("not a PNG, JPEG or PNM"), std::string::npos) << msg;
 }
 
 TEST_F(BadCalibrationInput, BlankStereoViewIsRejectedWithAReason) {

@@ -276,8 +276,8 @@ void ExpectSyntaxError(const std::string& yaml, const std::string& where,
 }
 
 TEST(RigErrors, YamlThatHangsOpenCv) {
-  ExpectSyntaxError("%YAML:1.0\n---\nunits: mm\n  baseline: 1.9e+02\n53e-0,orld\n  l_s: 60.\n",
-                    "4", "not valid YAML");
+  ExpectSyntaxError("%YAML:1.0\n---\nunits: mm\n  baseline: 1.9e+02\n53e-0,orld\n  l_s: 60.\n", "4",
+                    "not valid YAML");
 }
 
 TEST(RigErrors, TopLevelScalarThatHangsOpenCv) {

@@ -164,7 +164,7 @@ TEST(Images, AHeaderClaimingAHugeImageIsRefusedBeforeDecoding) {
   EXPECT_NE(e.find("cam0.png"), std::string::npos) << e;
   const std::string junk =
       Refusal(f, "not an image at all", [](const fs::path& p) { ReadImage(p, 0); });
-  EXPECT_NE(junk.find("not an image OpenCV can decode"), std::string::npos) << junk;
+  EXPECT_NE(junk.find("not a PNG, JPEG or PNM"), std::string::npos) << junk;
 }
 
 TEST(Pcf, AFileWithoutComponentsSaysSoOnce) {
