@@ -68,9 +68,12 @@ std::optional<ImageHeader> PnmHeader(std::ifstream& in) {
   char magic[2] = {0, 0};
   in.read(magic, 2);
   if (in.gcount() < 2 || magic[0] != 'P' || magic[1] < '1' || magic[1] > '6') return std::nullopt;
+  // As OpenCV recognises PNM (whitespace after the magic), so that no other decoder of its
+  // gets the file.
+  int c = in.get();
+  if (!std::isspace(c)) return std::nullopt;
   long long size[2] = {-1, -1};
   for (long long& v : size) {
-    int c = in.get();
     for (int guard = 0; guard < 4096 && (std::isspace(c) || c == '#'); ++guard) {
       if (c == '#') {
         while (c != '\n' && c != EOF) c = in.get();
@@ -82,6 +85,7 @@ std::optional<ImageHeader> PnmHeader(std::ifstream& in) {
     for (int digits = 0; std::isdigit(c) && digits < 12; ++digits, c = in.get()) {
       v = 10 * v + (c - '0');
     }
+    if (!std::isspace(c) && c != '#') return ImageHeader{-1, -1};
   }
   const auto clamp = [](long long v) { return v > 0x7fffffff ? -1 : static_cast<int>(v); };
   return ImageHeader{clamp(size[0]), clamp(size[1])};
