@@ -31,6 +31,12 @@ void CircleFitOptions::Check() const {
   options::Expect(min_points >= 3, "min_points", min_points, "a number >= 3");
 }
 
+Eigen::Vector3d KasaCircle::Solve(double min_radius_squared) const {
+  const Eigen::Vector3d sol = a_.ldlt().solve(b_);
+  const double x = 0.5 * sol[0], y = 0.5 * sol[1];
+  return {x, y, std::sqrt(std::max(min_radius_squared, sol[2] + x * x + y * y))};
+}
+
 CircleFit FitCircle(const std::vector<Eigen::Vector2d>& points, const CircleFitOptions& o) {
   CircleFit out;
   if (points.size() < std::max<std::size_t>(3, o.min_points)) {
@@ -38,17 +44,10 @@ CircleFit FitCircle(const std::vector<Eigen::Vector2d>& points, const CircleFitO
                               std::max<std::size_t>(3, o.min_points));
     return out;
   }
-  // Kasa: x^2 + y^2 = 2 a x + 2 b y + c.
-  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d b = Eigen::Vector3d::Zero();
-  for (const Eigen::Vector2d& p : points) {
-    const Eigen::Vector3d row(p.x(), p.y(), 1.);
-    A += row * row.transpose();
-    b += row * p.squaredNorm();
-  }
-  const Eigen::Vector3d sol = A.ldlt().solve(b);
-  double c[3] = {0.5 * sol[0], 0.5 * sol[1], 0.};
-  c[2] = std::sqrt(std::max(1e-6, sol[2] + c[0] * c[0] + c[1] * c[1]));
+  KasaCircle kasa;
+  for (const Eigen::Vector2d& p : points) kasa.Add(p);
+  const Eigen::Vector3d start = kasa.Solve();
+  double c[3] = {start[0], start[1], start[2]};
   auto distance = [&](const Eigen::Vector2d& p) {
     return std::hypot(p.x() - c[0], p.y() - c[1]) - c[2];
   };

@@ -39,6 +39,23 @@ struct CircleFit {
   std::size_t points_used = 0;
 };
 
+// Algebraic (Kasa) circle fit, x² + y² = 2ax + 2by + c, accumulated point by point: the
+// start of the circle, cylinder and stagger fits.
+class KasaCircle {
+ public:
+  void Add(const Eigen::Vector2d& p) {
+    const Eigen::Vector3d row(p.x(), p.y(), 1.);
+    a_ += row * row.transpose();
+    b_ += row * (p.x() * p.x() + p.y() * p.y());
+  }
+  // Centre x, y and radius; the squared radius is at least `min_radius_squared`.
+  Eigen::Vector3d Solve(double min_radius_squared = 1e-6) const;
+
+ private:
+  Eigen::Matrix3d a_ = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d b_ = Eigen::Vector3d::Zero();
+};
+
 CircleFit FitCircle(const std::vector<Eigen::Vector2d>& points,
                     const CircleFitOptions& options = {});
 

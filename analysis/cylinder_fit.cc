@@ -1,5 +1,7 @@
 #include "analysis/cylinder_fit.h"
 
+#include "analysis/circle_fit.h"
+
 #include <ceres/ceres.h>
 
 #include <Eigen/Eigenvalues>
@@ -69,18 +71,12 @@ CylinderFit FitCylinder(const std::vector<Eigen::Vector3f>& all, const CylinderF
     radius = o.start->radius_mm;
   } else {
     // Circle fit (Kasa) in the (u, v) plane for the start centre and radius.
-    Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
-    Eigen::Vector3d bvec = Eigen::Vector3d::Zero();
-    for (const auto& p : pts) {
-      const double x = (p - c).dot(u), y = (p - c).dot(v);
-      const Eigen::Vector3d row(x, y, 1.);
-      A += row * row.transpose();
-      bvec += row * (x * x + y * y);
-    }
-    const Eigen::Vector3d sol = A.ldlt().solve(bvec);
-    ab[0] = 0.5 * sol[0];
-    ab[1] = 0.5 * sol[1];
-    radius = std::sqrt(std::max(1e-6, sol[2] + ab[0] * ab[0] + ab[1] * ab[1]));
+    KasaCircle kasa;
+    for (const auto& p : pts) kasa.Add({(p - c).dot(u), (p - c).dot(v)});
+    const Eigen::Vector3d circle = kasa.Solve();
+    ab[0] = circle[0];
+    ab[1] = circle[1];
+    radius = circle[2];
   }
   double s[3] = {axis.x(), axis.y(), axis.z()};
 

@@ -88,6 +88,7 @@ void LiveProcessor::Run() {
     setpriority(PRIO_PROCESS, static_cast<id_t>(::syscall(SYS_gettid)), options_.nice);
   }
   RunStore runs(*db_);
+  std::map<int, FrameEntry> index;
   int frame = 0;
   Clock::time_point shot_time;
   bool backfill = false;
@@ -95,13 +96,16 @@ void LiveProcessor::Run() {
     LiveResult r;
     r.backfilled = backfill;
     try {
-      std::optional<FrameEntry> entry;
-      for (const FrameEntry& e : record_.Frames()) {
-        if (e.frame == frame) entry = e;
+      // index.csv is read again only when a frame is not in the copy read last.
+      if (!index.count(frame)) {
+        for (const FrameEntry& e : record_.Frames()) index.insert_or_assign(e.frame, e);
       }
-      if (!entry) throw Error("frame " + std::to_string(frame) + " is not in the index");
-      runs.RegisterFrame(entry->frame, entry->timestamp_s);
-      r.attempt = processor_->Process(*entry);
+      const auto entry = index.find(frame);
+      if (entry == index.end()) {
+        throw Error("frame " + std::to_string(frame) + " is not in the index");
+      }
+      runs.RegisterFrame(entry->second.frame, entry->second.timestamp_s);
+      r.attempt = processor_->Process(entry->second);
     } catch (const StoreError& e) {
       // The database itself is broken: nothing more can be stored; Finish() reports it.
       std::lock_guard<std::mutex> lock(mutex_);

@@ -1,5 +1,7 @@
 #include "analysis/stagger_correction.h"
 
+#include "analysis/circle_fit.h"
+
 #include <ceres/ceres.h>
 
 #include <algorithm>
@@ -40,25 +42,16 @@ struct SliceResidual {
   bool moved_, oval_;
 };
 
-// Algebraic (Kasa) circle (centre x, y, radius) through the points of `sets`, the second set
-// moved by `offset_second`.
-Eigen::Vector3d KasaCircle(std::initializer_list<const std::vector<Eigen::Vector2d>*> sets,
-                           const Eigen::Vector2d& offset_second) {
-  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+// Kasa circle through the points of `sets`, the second set moved by `offset_second`.
+Eigen::Vector3d KasaOf(std::initializer_list<const std::vector<Eigen::Vector2d>*> sets,
+                       const Eigen::Vector2d& offset_second) {
+  KasaCircle kasa;
   int index = 0;
   for (const auto* set : sets) {
     const Eigen::Vector2d offset = index++ == 1 ? offset_second : Eigen::Vector2d::Zero();
-    for (const Eigen::Vector2d& p0 : *set) {
-      const Eigen::Vector2d p = p0 + offset;
-      const Eigen::Vector3d row(p.x(), p.y(), 1.);
-      A += row * row.transpose();
-      b += row * p.squaredNorm();
-    }
+    for (const Eigen::Vector2d& p : *set) kasa.Add(p + offset);
   }
-  const Eigen::Vector3d sol = A.ldlt().solve(b);
-  const Eigen::Vector2d c = 0.5 * sol.head<2>();
-  return {c.x(), c.y(), std::sqrt(std::max(1., sol[2] + c.squaredNorm()))};
+  return kasa.Solve(1.);
 }
 
 double MedianOf(std::vector<Eigen::Vector2d> v, int coordinate) {
@@ -128,7 +121,7 @@ StaggerResult EstimateStagger(const std::vector<Eigen::Vector3f>& pair_a,
       s.a.clear();
       continue;
     }
-    centre_offsets.push_back(KasaCircle({&s.a}, {}).head<2>() - KasaCircle({&s.b}, {}).head<2>());
+    centre_offsets.push_back(KasaOf({&s.a}, {}).head<2>() - KasaOf({&s.b}, {}).head<2>());
   }
   if (centre_offsets.empty()) {
     out.message = fmt::format("no slice between {:g} and {:g} mm has {} points from both pairs",
@@ -138,7 +131,7 @@ StaggerResult EstimateStagger(const std::vector<Eigen::Vector3f>& pair_a,
   double shift[2] = {MedianOf(centre_offsets, 0), MedianOf(centre_offsets, 1)};
   for (Slice& s : slices) {
     if (s.a.empty()) continue;
-    const Eigen::Vector3d c = KasaCircle({&s.a, &s.b}, Eigen::Vector2d(shift[0], shift[1]));
+    const Eigen::Vector3d c = KasaOf({&s.a, &s.b}, Eigen::Vector2d(shift[0], shift[1]));
     for (int k = 0; k < 3; ++k) s.circle[k] = c[k];
     // Keep the middle of each arc (facing its pair).
     const double max_angle = o.max_arc_angle_deg * M_PI / 180.;
