@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <initializer_list>
+#include <utility>
 
 #include <fmt/core.h>
 
@@ -16,30 +17,67 @@ namespace {
 // Distance of a slice point (2D, horizontal plane) from its slice's section, minus the
 // section's radius at that angle; pair B's points are moved by the shared shift first. The
 // section is a circle (centre circle[0..1], radius circle[2]) plus, when `oval`, the second
-// harmonic circle[3] cos 2t + circle[4] sin 2t: a loaded tube ovalizes, and fitting an oval
+// harmonic oval[0] cos 2t + oval[1] sin 2t: a loaded tube ovalizes, and fitting an oval
 // section with a circle biases the shift because each pair sees a different part of it.
-struct SliceResidual {
-  SliceResidual(double x, double z, bool moved, bool oval)
-      : x_(x), z_(z), moved_(moved), oval_(oval) {}
-  template <typename T>
-  bool operator()(const T* circle, const T* oval, const T* shift, T* r) const {
-    T x = T(x_), z = T(z_);
-    if (moved_) {
-      x += shift[0];
-      z += shift[1];
+// `d` (when given) receives the partial derivatives: circle (3), oval (2), shift (2).
+double SectionResidual(double x, double z, bool moved, bool oval_on, const double* circle,
+                       const double* oval, const double* shift, double* d = nullptr) {
+  const double m = moved ? 1. : 0.;
+  const double dx = x + m * shift[0] - circle[0], dz = z + m * shift[1] - circle[1];
+  const double rho2 = dx * dx + dz * dz + 1e-18, rho = std::sqrt(rho2);
+  // cos 2t = (dx^2 - dz^2) / rho^2, sin 2t = 2 dx dz / rho^2.
+  const double c2 = (dx * dx - dz * dz) / rho2, s2 = 2. * dx * dz / rho2;
+  const double o0 = oval_on ? oval[0] : 0., o1 = oval_on ? oval[1] : 0.;
+  if (d) {
+    // The oval term is N / rho^2 with N = o0 (dx^2 - dz^2) + 2 o1 dx dz.
+    const double n = o0 * (dx * dx - dz * dz) + 2. * o1 * dx * dz;
+    const double df_dx = (2. * (o0 * dx + o1 * dz) * rho2 - 2. * n * dx) / (rho2 * rho2);
+    const double df_dz = (2. * (o1 * dx - o0 * dz) * rho2 - 2. * n * dz) / (rho2 * rho2);
+    const double dr_dx = dx / rho - df_dx, dr_dz = dz / rho - df_dz;
+    const double row[7] = {-dr_dx,    -dr_dz,   -1., oval_on ? -c2 : 0., oval_on ? -s2 : 0.,
+                           m * dr_dx, m * dr_dz};
+    std::copy(row, row + 7, d);
+  }
+  return rho - circle[2] - (o0 * c2 + o1 * s2);
+}
+
+// One pair's points of one slice as one residual block (parameters: circle, oval, shift).
+// Each point keeps its own Huber loss, applied as Ceres does for a block of one residual:
+// r' = sign(r) sqrt(rho(r^2)), so the cost is the same sum of rho; a block per point made
+// Ceres's per-block bookkeeping the costliest stage after stereo (0.26 s a frame).
+class ArcCost : public ceres::CostFunction {
+ public:
+  ArcCost(std::vector<Eigen::Vector2d> points, bool moved, bool oval, double huber_mm)
+      : points_(std::move(points)), moved_(moved), oval_(oval), huber_(huber_mm) {
+    set_num_residuals(static_cast<int>(points_.size()));
+    *mutable_parameter_block_sizes() = {3, 2, 2};
+  }
+
+  bool Evaluate(double const* const* p, double* r, double** jac) const override {
+    double d[7];
+    for (std::size_t i = 0; i < points_.size(); ++i) {
+      const double e = SectionResidual(points_[i].x(), points_[i].y(), moved_, oval_, p[0], p[1],
+                                       p[2], jac ? d : nullptr);
+      double scale = 1.;  // d r' / d r
+      r[i] = e;
+      if (huber_ > 0. && std::abs(e) > huber_) {  // rho(s) = 2 delta sqrt(s) - delta^2
+        r[i] = std::copysign(std::sqrt(2. * huber_ * std::abs(e) - huber_ * huber_), e);
+        scale = huber_ / std::abs(r[i]);
+      }
+      if (!jac) continue;
+      const int offset[3] = {0, 3, 5}, size[3] = {3, 2, 2};
+      for (int b = 0; b < 3; ++b) {
+        if (!jac[b]) continue;
+        for (int j = 0; j < size[b]; ++j) jac[b][i * size[b] + j] = scale * d[offset[b] + j];
+      }
     }
-    const T dx = x - circle[0], dz = z - circle[1];
-    const T rho2 = dx * dx + dz * dz + T(1e-18);
-    T radius = circle[2];
-    if (oval_) {
-      // cos 2t = (dx^2 - dz^2) / rho^2, sin 2t = 2 dx dz / rho^2.
-      radius += (oval[0] * (dx * dx - dz * dz) + oval[1] * T(2.) * dx * dz) / rho2;
-    }
-    r[0] = sqrt(rho2) - radius;
     return true;
   }
-  double x_, z_;
+
+ private:
+  std::vector<Eigen::Vector2d> points_;
   bool moved_, oval_;
+  double huber_;
 };
 
 // Kasa circle through the points of `sets`, the second set moved by `offset_second`.
@@ -150,9 +188,7 @@ StaggerResult EstimateStagger(const std::vector<Eigen::Vector3f>& pair_a,
     ++out.slices_used;
   }
   auto residual = [&](const Slice& s, const Eigen::Vector2d& p, bool moved) {
-    double r = 0.;
-    SliceResidual(p.x(), p.y(), moved, o.ovalization)(s.circle, oval, shift, &r);
-    return r;
+    return SectionResidual(p.x(), p.y(), moved, o.ovalization, s.circle, oval, shift);
   };
   // Rounds: fit, then leave out points far from their circle (stereo streaks at the
   // silhouettes sit on one side of each pair's arc and would bias the shift), fit again.
@@ -178,23 +214,26 @@ StaggerResult EstimateStagger(const std::vector<Eigen::Vector3f>& pair_a,
         const std::size_t cap = round == 0 ? std::max(3, o.max_points_per_pair / 4)
                                            : static_cast<std::size_t>(o.max_points_per_pair);
         const std::size_t step = std::max<std::size_t>(1, (set.size() + cap - 1) / cap);
+        std::vector<Eigen::Vector2d> arc;
         for (std::size_t i = 0; i < set.size(); i += step) {
           if (std::abs(residual(s, set[i], k == 1)) > limit) continue;
           used.push_back({&s, &set[i], k == 1});
-          problem.AddResidualBlock(
-              new ceres::AutoDiffCostFunction<SliceResidual, 1, 3, 2, 2>(
-                  new SliceResidual(set[i].x(), set[i].y(), k == 1, o.ovalization)),
-              new ceres::HuberLoss(o.huber_mm), s.circle, oval, shift);
+          arc.push_back(set[i]);
         }
+        if (arc.empty()) continue;
+        problem.AddResidualBlock(new ArcCost(std::move(arc), k == 1, o.ovalization, o.huber_mm),
+                                 nullptr, s.circle, oval, shift);
       }
     }
     if ((!o.ovalization || round == 0) && problem.HasParameterBlock(oval)) {
       problem.SetParameterBlockConstant(oval);
     }
     ceres::Solver::Options so;
-    so.linear_solver_type = ceres::SPARSE_SCHUR;
+    // The circles are eliminated (Schur) and leave a 4x4 system: dense is fastest, and one
+    // thread, as the uncorrected method is measured on the other core meanwhile.
+    so.linear_solver_type = ceres::DENSE_SCHUR;
     so.max_num_iterations = 100;
-    so.num_threads = 2;
+    so.num_threads = 1;
     ceres::Solve(so, &problem, &summary);
     std::vector<double> dev;
     for (const Slice& s : slices) {
