@@ -19,6 +19,7 @@ tubescope_library(analysis
     stagger_correction.cc
     stereo_reconstruction.cc
     surface_mesh.cc
+    voxel_index.cc
   PUBLIC_DEPS
     tubescope::calibration tubescope::core
   PRIVATE_DEPS

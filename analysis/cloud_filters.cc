@@ -6,50 +6,78 @@
 
 #include <pcl/search/kdtree.h>
 #include <pcl/surface/mls.h>
-#include <array>
+#include <algorithm>
 #include <cmath>
-#include <cstdint>
-#include <unordered_map>
+#include <utility>
 #include "analysis/pcl_cloud.h"
+#include "analysis/voxel_index.h"
 
 namespace tubescope {
 namespace {
 
 using Cloud = pcl::PointCloud<pcl::PointXYZ>;
 
-std::uint64_t VoxelKey(std::int64_t x, std::int64_t y, std::int64_t z) {
-  constexpr std::int64_t kBias = 1 << 20;  // +-1 km at 1 mm voxels
-  return (static_cast<std::uint64_t>(x + kBias) << 42) |
-         (static_cast<std::uint64_t>(y + kBias) << 21) | static_cast<std::uint64_t>(z + kBias);
+// One point per occupied voxel: the centroid of its points (what PCL's VoxelGrid gives, in
+// the order the voxels are first seen instead of PCL's sorted order).
+std::vector<Eigen::Vector3f> VoxelCentroids(const std::vector<Eigen::Vector3f>& points,
+                                            double voxel_mm) {
+  VoxelIndex index(voxel_mm, points.size() / 3);
+  std::vector<Eigen::Vector3d> sum;
+  std::vector<int> count;
+  for (const Eigen::Vector3f& p : points) {
+    const std::size_t v = static_cast<std::size_t>(index.FindOrAdd(index.Cell(p)));
+    if (v == sum.size()) sum.emplace_back(Eigen::Vector3d::Zero()), count.push_back(0);
+    sum[v] += p.cast<double>();
+    ++count[v];
+  }
+  std::vector<Eigen::Vector3f> centroids(sum.size());
+  for (std::size_t v = 0; v < sum.size(); ++v) centroids[v] = (sum[v] / count[v]).cast<float>();
+  return centroids;
+}
+
+// The 26 cells around a cell, the 6 sharing a face first, then the 12 sharing an edge, then
+// the 8 corners: a point on a surface has its first neighbours in the first few.
+std::vector<Eigen::Vector3i> CellsAround() {
+  std::vector<Eigen::Vector3i> around;
+  for (int dx = -1; dx <= 1; ++dx) {
+    for (int dy = -1; dy <= 1; ++dy) {
+      for (int dz = -1; dz <= 1; ++dz) {
+        if (dx || dy || dz) around.emplace_back(dx, dy, dz);
+      }
+    }
+  }
+  std::stable_sort(around.begin(), around.end(), [](const auto& a, const auto& b) {
+    return a.cwiseAbs().sum() < b.cwiseAbs().sum();
+  });
+  return around;
 }
 
 // Keeps the points with at least `min_neighbours` other points in the 27 cells of `cell_mm`
-// around them.
-Cloud::Ptr GridOutlierRemoval(const Cloud::Ptr& cloud, double cell_mm, int min_neighbours) {
-  const float inv = static_cast<float>(1. / cell_mm);
-  std::vector<std::array<std::int64_t, 3>> cell(cloud->size());
-  std::unordered_map<std::uint64_t, int> count;
-  count.reserve(cloud->size() * 2);
-  for (std::size_t i = 0; i < cloud->size(); ++i) {
-    const pcl::PointXYZ& p = (*cloud)[i];
-    cell[i] = {static_cast<std::int64_t>(std::floor(p.x * inv)),
-               static_cast<std::int64_t>(std::floor(p.y * inv)),
-               static_cast<std::int64_t>(std::floor(p.z * inv))};
-    ++count[VoxelKey(cell[i][0], cell[i][1], cell[i][2])];
+// around them. The count stops once it reaches `min_neighbours` (reading every cell made
+// this 45 ms a pair).
+std::vector<Eigen::Vector3f> GridOutlierRemoval(const std::vector<Eigen::Vector3f>& points,
+                                                double cell_mm, int min_neighbours) {
+  static const std::vector<Eigen::Vector3i> kAround = CellsAround();
+  VoxelIndex index(cell_mm, points.size());
+  std::vector<int> voxel(points.size()), count;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    voxel[i] = index.FindOrAdd(index.Cell(points[i]));
+    if (static_cast<std::size_t>(voxel[i]) == count.size()) count.push_back(0);
+    ++count[voxel[i]];
   }
-  Cloud::Ptr kept(new Cloud);
-  kept->reserve(cloud->size());
-  for (std::size_t i = 0; i < cloud->size(); ++i) {
-    int n = -1;  // not itself
-    for (int dx = -1; dx <= 1; ++dx) {
-      for (int dy = -1; dy <= 1; ++dy) {
-        for (int dz = -1; dz <= 1; ++dz) {
-          const auto it = count.find(VoxelKey(cell[i][0] + dx, cell[i][1] + dy, cell[i][2] + dz));
-          if (it != count.end()) n += it->second;
-        }
-      }
+  std::vector<char> keep(index.size(), 0);
+  for (std::size_t v = 0; v < index.size(); ++v) {
+    int n = count[v] - 1;  // the others in its own cell
+    for (std::size_t k = 0; k < kAround.size() && n < min_neighbours; ++k) {
+      const int w = index.Find(index.cell(static_cast<int>(v)) + kAround[k]);
+      if (w >= 0) n += count[w];
     }
-    if (n >= min_neighbours) kept->push_back((*cloud)[i]);
+    keep[v] = n >= min_neighbours;
+  }
+  std::vector<Eigen::Vector3f> kept;
+  kept.reserve(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (keep[voxel[i]]) kept.push_back(points[i]);
   }
   return kept;
 }
@@ -69,36 +97,35 @@ void FilterOptions::Check() const {
 FilterResult FilterCloud(const std::vector<Eigen::Vector3f>& points, const FilterOptions& o) {
   FilterResult r;
   r.input = points.size();
-  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud =
-      internal::VoxelDownsample(internal::ToPcl(points), o.voxel_mm);
-  r.after_voxel = cloud->size();
+  std::vector<Eigen::Vector3f> cloud =
+      o.voxel_mm > 0. ? VoxelCentroids(points, o.voxel_mm) : points;
+  r.after_voxel = cloud.size();
   if (o.outlier == "grid") {
     cloud = GridOutlierRemoval(cloud, o.voxel_mm > 0. ? o.voxel_mm : 1.5, o.grid_min_neighbours);
   } else if (o.outlier == "sor" && o.sor_neighbours > 0 &&
-             cloud->size() > static_cast<std::size_t>(o.sor_neighbours)) {
-    pcl::PointCloud<pcl::PointXYZ>::Ptr kept(new pcl::PointCloud<pcl::PointXYZ>);
+             cloud.size() > static_cast<std::size_t>(o.sor_neighbours)) {
+    Cloud kept;
     pcl::StatisticalOutlierRemoval<pcl::PointXYZ> sor;
-    sor.setInputCloud(cloud);
+    sor.setInputCloud(internal::ToPcl(cloud));
     sor.setMeanK(o.sor_neighbours);
     sor.setStddevMulThresh(o.sor_stddev);
-    sor.filter(*kept);
-    cloud = kept;
+    sor.filter(kept);
+    cloud = internal::FromPcl(kept);
   }
-  r.after_sor = cloud->size();
-  if (o.smooth_radius_mm > 0. && !cloud->empty()) {
-    pcl::PointCloud<pcl::PointXYZ>::Ptr smooth(new pcl::PointCloud<pcl::PointXYZ>);
+  r.after_sor = cloud.size();
+  if (o.smooth_radius_mm > 0. && !cloud.empty()) {
+    Cloud smooth;
     pcl::MovingLeastSquares<pcl::PointXYZ, pcl::PointXYZ> mls;
     pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
-    mls.setInputCloud(cloud);
+    mls.setInputCloud(internal::ToPcl(cloud));
     mls.setSearchMethod(tree);
     mls.setPolynomialOrder(2);
     mls.setSearchRadius(o.smooth_radius_mm);
-    mls.process(*smooth);
-    cloud = smooth;
+    mls.process(smooth);
+    cloud = internal::FromPcl(smooth);
   }
-  r.after_smoothing = cloud->size();
-  r.points.reserve(cloud->size());
-  for (const auto& p : *cloud) r.points.emplace_back(p.x, p.y, p.z);
+  r.after_smoothing = cloud.size();
+  r.points = std::move(cloud);
   return r;
 }
 

@@ -1,9 +1,9 @@
-// Stage 2 of processing: cloud filters: voxel-grid downsampling (PCL), then an outlier test on
-// the downsampled cloud, then optional MLS smoothing (PCL).
+// Stage 2 of processing: cloud filters: voxel-grid downsampling (the centroid per voxel, as
+// PCL's VoxelGrid, O(n) with voxel_index.h), then an outlier test on the downsampled cloud,
+// then optional MLS smoothing (PCL).
 // Outlier tests: "grid" (default): a point is kept when at least `grid_min_neighbours` other
 // points lie in the 3 x 3 x 3 voxels around it (a surface sampled at the voxel size has 3 (a
-// corner) to 8 or more; a stray stereo match none or one), O(n) with a hash of the voxels, ~20 ms
-// per pair; "sor": PCL's statistical outlier removal (k nearest neighbours, mean + k sigma), ~0.5 s
+// corner) to 8 or more; a stray stereo match none or one), O(n), ~5 ms per pair; "sor": PCL's statistical outlier removal (k nearest neighbours, mean + k sigma), ~0.5 s
 // per pair; "none".
 #pragma once
 

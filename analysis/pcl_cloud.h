@@ -17,6 +17,13 @@ inline pcl::PointCloud<pcl::PointXYZ>::Ptr ToPcl(const std::vector<Eigen::Vector
   return cloud;
 }
 
+inline std::vector<Eigen::Vector3f> FromPcl(const pcl::PointCloud<pcl::PointXYZ>& cloud) {
+  std::vector<Eigen::Vector3f> points;
+  points.reserve(cloud.size());
+  for (const auto& p : cloud) points.emplace_back(p.x, p.y, p.z);
+  return points;
+}
+
 // One point per occupied voxel (centroid); leaf <= 0 or an empty cloud: unchanged.
 inline pcl::PointCloud<pcl::PointXYZ>::Ptr VoxelDownsample(
     const pcl::PointCloud<pcl::PointXYZ>::Ptr& cloud, double leaf_mm) {

@@ -1,5 +1,7 @@
 // Filters against PCL's own unit-test numbers on bun0.pcd (tests/data/clouds/SOURCE.md):
 // VoxelGrid leaf 0.02 -> 103 points; StatisticalOutlierRemoval meanK 50, stddev 1.0 -> 352.
+// Our voxel grid (voxel_index.h) against pcl::VoxelGrid's centroids on the same cloud (their
+// sum and the point of largest x, printed by a program calling PCL 1.13).
 #include "analysis/cloud_filters.h"
 
 #include <gtest/gtest.h>
@@ -7,6 +9,7 @@
 #include <filesystem>
 
 #include "analysis/cloud_io.h"
+#include "analysis/voxel_index.h"
 
 namespace tubescope {
 namespace {
@@ -20,7 +23,38 @@ TEST(CloudFilters, VoxelGridMatchesPcl) {
   ASSERT_EQ(pts.size(), 397u);
   const FilterResult r = FilterCloud(pts, {.voxel_mm = 0.02, .outlier = "none"});
   EXPECT_EQ(r.after_voxel, 103u);
-  EXPECT_EQ(r.points.size(), 103u);
+  ASSERT_EQ(r.points.size(), 103u);
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  Eigen::Vector3f max_x = r.points[0];
+  for (const Eigen::Vector3f& p : r.points) {
+    sum += p.cast<double>();
+    if (p.x() > max_x.x()) max_x = p;
+  }
+  EXPECT_NEAR(sum.x(), -3.055399, 1e-5);
+  EXPECT_NEAR(sum.y(), 10.687813, 1e-5);
+  EXPECT_NEAR(sum.z(), 2.681842, 1e-5);
+  EXPECT_NEAR(max_x.x(), 0.055233, 1e-6);
+  EXPECT_NEAR(max_x.y(), 0.050670, 1e-6);
+  EXPECT_NEAR(max_x.z(), 0.018898, 1e-6);
+}
+
+// Cells on both sides of 0, far more than reserved (the table grows), each found again.
+TEST(VoxelIndex, NumbersCellsInTheOrderSeenAndFindsThemAfterGrowing) {
+  VoxelIndex index(1.5, 4);
+  std::vector<Eigen::Vector3i> cells;
+  for (int i = -20; i < 20; ++i) {
+    for (int j = -20; j < 20; ++j) cells.emplace_back(i, j, (i * 7 + j * 3) % 11 - 5);
+  }
+  for (std::size_t n = 0; n < cells.size(); ++n) {
+    ASSERT_EQ(index.FindOrAdd(cells[n]), static_cast<int>(n));
+  }
+  EXPECT_EQ(index.size(), cells.size());
+  for (std::size_t n = 0; n < cells.size(); ++n) {
+    EXPECT_EQ(index.Find(cells[n]), static_cast<int>(n));
+    EXPECT_EQ(index.FindOrAdd(cells[n]), static_cast<int>(n));
+  }
+  EXPECT_EQ(index.Find(Eigen::Vector3i(0, 0, 100)), -1);
+  EXPECT_EQ(index.Cell(Eigen::Vector3f(-0.1f, 1.6f, -1.5f)), Eigen::Vector3i(-1, 1, -1));
 }
 
 TEST(CloudFilters, StatisticalOutlierRemovalMatchesPcl) {
