@@ -1,32 +1,54 @@
 #include "analysis/cylinder_fit.h"
 
 #include "analysis/circle_fit.h"
+#include "analysis/robust_rows.h"
 
 #include <ceres/ceres.h>
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <utility>
 
 namespace tubescope {
 namespace {
 
-// Residual of one point: distance from the axis through p0 = c + a u + b v with direction s
-// (unit), minus R. u, v are a fixed basis perpendicular to the start axis (removes the gauge
-// freedom of p0 along the axis).
-struct AxisDistance {
-  AxisDistance(const Eigen::Vector3d& x, const Eigen::Vector3d& c, const Eigen::Vector3d& u,
-               const Eigen::Vector3d& v)
-      : x_(x), c_(c), u_(u), v_(v) {}
-  template <typename T>
-  bool operator()(const T* s, const T* ab, const T* r, T* residual) const {
-    Eigen::Matrix<T, 3, 1> p0 = c_.cast<T>() + ab[0] * u_.cast<T>() + ab[1] * v_.cast<T>();
-    Eigen::Matrix<T, 3, 1> d = x_.cast<T>() - p0;
-    Eigen::Matrix<T, 3, 1> dir(s[0], s[1], s[2]);
-    Eigen::Matrix<T, 3, 1> cross = d.cross(dir);
-    residual[0] = sqrt(cross.squaredNorm() + T(1e-18)) - r[0];
+// Residuals of the points: distance from the axis through p0 = c + a u + b v with direction s
+// (unit, on the sphere manifold), minus R. u, v are a fixed basis perpendicular to the start
+// axis (removes the gauge freedom of p0 along the axis). One block for all points, each with
+// its own Huber loss (robust_rows.h), analytic derivatives: with n the unit direction of
+// (x - p0) x s, de/ds = n x (x - p0), de/da = n . (s x u), de/db = n . (s x v), de/dR = -1.
+class AxisDistances : public ceres::CostFunction {
+ public:
+  AxisDistances(std::vector<const Eigen::Vector3d*> points, const Eigen::Vector3d& c,
+                const Eigen::Vector3d& u, const Eigen::Vector3d& v, double huber_mm)
+      : points_(std::move(points)), c_(c), u_(u), v_(v), huber_(huber_mm) {
+    set_num_residuals(static_cast<int>(points_.size()));
+    *mutable_parameter_block_sizes() = {3, 2, 1};
+  }
+
+  bool Evaluate(double const* const* p, double* r, double** jac) const override {
+    const Eigen::Vector3d s(p[0][0], p[0][1], p[0][2]);
+    const Eigen::Vector3d p0 = c_ + p[1][0] * u_ + p[1][1] * v_;
+    const Eigen::Vector3d su = s.cross(u_), sv = s.cross(v_);
+    for (std::size_t i = 0; i < points_.size(); ++i) {
+      const Eigen::Vector3d d = *points_[i] - p0;
+      const Eigen::Vector3d cross = d.cross(s);
+      const double norm = std::sqrt(cross.squaredNorm() + 1e-18);
+      r[i] = norm - p[2][0];
+      const double scale = HuberRow(huber_, &r[i]);
+      if (!jac) continue;
+      const Eigen::Vector3d n = cross / norm;
+      if (jac[0]) Eigen::Map<Eigen::Vector3d>(jac[0] + 3 * i) = scale * n.cross(d);
+      if (jac[1]) jac[1][2 * i] = scale * n.dot(su), jac[1][2 * i + 1] = scale * n.dot(sv);
+      if (jac[2]) jac[2][i] = -scale;
+    }
     return true;
   }
-  Eigen::Vector3d x_, c_, u_, v_;
+
+ private:
+  std::vector<const Eigen::Vector3d*> points_;
+  Eigen::Vector3d c_, u_, v_;
+  double huber_;
 };
 
 }  // namespace
@@ -85,17 +107,12 @@ CylinderFit FitCylinder(const std::vector<Eigen::Vector3f>& all, const CylinderF
   for (const auto& p : pts) used.push_back(&p);
   for (int round = 0; round <= o.trim_rounds; ++round) {
     ceres::Problem problem;
-    for (const Eigen::Vector3d* p : used) {
-      auto* cost =
-          new ceres::AutoDiffCostFunction<AxisDistance, 1, 3, 2, 1>(new AxisDistance(*p, c, u, v));
-      problem.AddResidualBlock(cost, o.huber_mm > 0 ? new ceres::HuberLoss(o.huber_mm) : nullptr, s,
-                               ab, &radius);
-    }
+    problem.AddResidualBlock(new AxisDistances(used, c, u, v, o.huber_mm), nullptr, s, ab, &radius);
     problem.SetManifold(s, new ceres::SphereManifold<3>());
     ceres::Solver::Options so;
     so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
     so.max_num_iterations = o.max_iterations;
-    so.num_threads = 2;
+    so.num_threads = 1;  // one block; the corrected and uncorrected fits run side by side
     so.function_tolerance = 1e-10;
     so.parameter_tolerance = 1e-10;
     ceres::Solve(so, &problem, &summary);

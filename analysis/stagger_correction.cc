@@ -1,6 +1,7 @@
 #include "analysis/stagger_correction.h"
 
 #include "analysis/circle_fit.h"
+#include "analysis/robust_rows.h"
 
 #include <ceres/ceres.h>
 
@@ -41,10 +42,9 @@ double SectionResidual(double x, double z, bool moved, bool oval_on, const doubl
   return rho - circle[2] - (o0 * c2 + o1 * s2);
 }
 
-// One pair's points of one slice as one residual block (parameters: circle, oval, shift).
-// Each point keeps its own Huber loss, applied as Ceres does for a block of one residual:
-// r' = sign(r) sqrt(rho(r^2)), so the cost is the same sum of rho; a block per point made
-// Ceres's per-block bookkeeping the costliest stage after stereo (0.26 s a frame).
+// One pair's points of one slice as one residual block (parameters: circle, oval, shift),
+// each point with its own Huber loss (robust_rows.h): a block per point made Ceres's
+// bookkeeping the costliest stage after stereo (0.26 s a frame).
 class ArcCost : public ceres::CostFunction {
  public:
   ArcCost(std::vector<Eigen::Vector2d> points, bool moved, bool oval, double huber_mm)
@@ -58,12 +58,8 @@ class ArcCost : public ceres::CostFunction {
     for (std::size_t i = 0; i < points_.size(); ++i) {
       const double e = SectionResidual(points_[i].x(), points_[i].y(), moved_, oval_, p[0], p[1],
                                        p[2], jac ? d : nullptr);
-      double scale = 1.;  // d r' / d r
       r[i] = e;
-      if (huber_ > 0. && std::abs(e) > huber_) {  // rho(s) = 2 delta sqrt(s) - delta^2
-        r[i] = std::copysign(std::sqrt(2. * huber_ * std::abs(e) - huber_ * huber_), e);
-        scale = huber_ / std::abs(r[i]);
-      }
+      const double scale = HuberRow(huber_, &r[i]);
       if (!jac) continue;
       const int offset[3] = {0, 3, 5}, size[3] = {3, 2, 2};
       for (int b = 0; b < 3; ++b) {
