@@ -21,7 +21,7 @@ using Cloud = pcl::PointCloud<pcl::PointXYZ>;
 // the order the voxels are first seen instead of PCL's sorted order).
 std::vector<Eigen::Vector3f> VoxelCentroids(const std::vector<Eigen::Vector3f>& points,
                                             double voxel_mm) {
-  VoxelIndex index(voxel_mm, points.size() / 3);
+  VoxelIndex index(voxel_mm, points.size() / 4);  // stereo: ~4.5 points a voxel
   std::vector<Eigen::Vector3d> sum;
   std::vector<int> count;
   for (const Eigen::Vector3f& p : points) {

@@ -137,21 +137,26 @@ PairCloud ReconstructPair(const cv::Mat& left_image, const cv::Mat& right_image,
   cv::Mat disp16;
   sgbm->compute(rl, rr, disp16);
 
+  // Reprojection (Q) and the move to the world frame folded per row: with w = q32 d + q33,
+  // p = (a_row + ex x) / w + t, where a_row = R (crop.x + q03, y + crop.y + q13, q23), ex = R e_x.
   const Eigen::Isometry3d T_world_rect = WorldFromRectified(left, pair);
   const cv::Mat& Q = pair.Q;
   const double q03 = Q.at<double>(0, 3), q13 = Q.at<double>(1, 3), q23 = Q.at<double>(2, 3),
                q32 = Q.at<double>(3, 2), q33 = Q.at<double>(3, 3);
+  const Eigen::Matrix3d R = T_world_rect.linear();
+  const Eigen::Vector3d t = T_world_rect.translation(), ex = R.col(0);
   const short invalid = static_cast<short>((out.min_disparity - 1) * 16);
+  out.points.reserve(static_cast<std::size_t>(disp16.total() / 2));
+  out.intensity.reserve(out.points.capacity());
   for (int y = 0; y < disp16.rows; ++y) {
     const short* d = disp16.ptr<short>(y);
     const unsigned char* g = rl.ptr<unsigned char>(y);
+    const Eigen::Vector3d a = R * Eigen::Vector3d(crop.x + q03, y + crop.y + q13, q23);
     for (int x = 0; x < disp16.cols; ++x) {
       if (d[x] <= invalid) continue;
-      const double disp = d[x] / 16.;
-      const double w = q32 * disp + q33;
+      const double w = q32 * (d[x] / 16.) + q33;
       if (std::abs(w) < 1e-12) continue;
-      const Eigen::Vector3d p_rect((x + crop.x + q03) / w, (y + crop.y + q13) / w, q23 / w);
-      const Eigen::Vector3d p = T_world_rect * p_rect;
+      const Eigen::Vector3d p = (a + ex * x) / w + t;
       if (!roi.Contains(p)) continue;
       out.points.push_back(p.cast<float>());
       out.intensity.push_back(g[x]);

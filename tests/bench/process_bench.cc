@@ -146,6 +146,10 @@ int main(int argc, char** argv) {
   if (cylinder_points > 0)
     po.pipeline.cylinder.max_points = static_cast<std::size_t>(cylinder_points);
   if (max_frames > 0) po.last_frame = max_frames - 1;
+  // The reference is measured before and after processing and averaged: this machine's speed
+  // drifts by 10-30% over a minute, and one measurement on one side moved the ratio by 0.1.
+  const int reference_frames = std::max(1, std::min(static_cast<int>(record.Frames().size()), 4));
+  const double sgbm_before = SgbmOnlySeconds(record, reference_frames, block_size);
   const auto run_id = RunStore(*store).BeginRun({"process", SoftwareVersion(), OptionsJson(po)});
   const ProcessSummary s = ProcessRecord(record, *store, run_id, po);
   RunStore(*store).FinishRun(run_id, RunStatus::kFinished);
@@ -163,8 +167,10 @@ int main(int argc, char** argv) {
   for (const StageTiming& t : s.mean_timings) {
     if (t.stage == "frame_total") latency = t.seconds;
   }
-  const double sgbm = SgbmOnlySeconds(record, std::max(1, std::min(s.processed, 4)), block_size);
-  std::printf("%-24s %9.3f\n", "SGBM only (both pairs)", sgbm);
+  const double sgbm_after = SgbmOnlySeconds(record, reference_frames, block_size);
+  const double sgbm = 0.5 * (sgbm_before + sgbm_after);
+  std::printf("%-24s %9.3f  (before %.3f, after processing %.3f)\n", "SGBM only (both pairs)", sgbm,
+              sgbm_before, sgbm_after);
   std::printf("%-24s %9.2f  (frame_total / SGBM only; bar <= 1.3 at --jobs 1)\n", "latency ratio",
               latency / sgbm);
   std::printf("%-24s %9.0f MiB\n", "peak RSS", usage.ru_maxrss / 1024.);
