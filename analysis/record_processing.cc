@@ -38,8 +38,14 @@ std::string OptionsJson(const ProcessOptions& o) { return options::ToJson(o); }
 
 ProcessOptions ProcessOptionsFromJson(const std::string& json) {
   ProcessOptions o = options::FromJson<ProcessOptions>(json);
-  // Runs stored before the height-field mesher existed (no "mesher" key) used Poisson.
-  if (json.find("\"mesher\"") == std::string::npos) o.pipeline.mesher = "poisson";
+  // Keys added after runs were stored: a run without one used what came before it (issue 16:
+  // Poisson, PCL's SOR, every point of a slice in the stagger fit).
+  const auto lacks = [&](const char* key) {
+    return json.find(std::string("\"") + key + "\"") == std::string::npos;
+  };
+  if (lacks("mesher")) o.pipeline.mesher = "poisson";
+  if (lacks("outlier")) o.pipeline.filter.outlier = "sor";
+  if (lacks("max_points_per_pair")) o.pipeline.stagger.max_points_per_pair = 100000000;
   return o;
 }
 
