@@ -14,6 +14,7 @@ tubescope_library(analysis
     metrics.cc
     record_processing.cc
     result_store.cc
+    rig_drift.cc
     sections.cc
     specimen_frame.cc
     stagger_correction.cc

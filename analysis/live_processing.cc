@@ -4,6 +4,7 @@
 #include <sys/syscall.h>
 #include <unistd.h>
 
+#include "core/event_store.h"
 #include "core/log.h"
 #include "core/run_store.h"
 
@@ -11,7 +12,11 @@ namespace tubescope {
 
 LiveProcessor::LiveProcessor(const TestRecord& record, std::int64_t run_id,
                              const LiveProcessingOptions& options, LiveResultCallback on_result)
-    : record_(record), options_(options), on_result_(std::move(on_result)) {
+    : record_(record),
+      options_(options),
+      on_result_(std::move(on_result)),
+      run_id_(run_id),
+      drift_(record.rig().drift.alarm_mm) {
   options_.process.first_frame.reset();
   options_.process.last_frame.reset();
   options_.process.jobs = 1;
@@ -81,6 +86,22 @@ bool LiveProcessor::Next(int* frame, Clock::time_point* shot_time, bool* backfil
   return false;  // closing and nothing left
 }
 
+void LiveProcessor::RecordEvents(LiveResult& r) {
+  EventStore events(*db_);
+  const FrameAttempt& a = r.attempt;
+  if (!a.failure.empty()) {
+    events.Add({EventKind::kFrameFailed, a.frame, "", a.failure, run_id_});
+    return;
+  }
+  for (const Stagger& st : a.result.stagger) {
+    for (DriftAlarm& alarm :
+         drift_.Observe(a.frame, st.pair, Eigen::Vector2d(st.px_mm, st.pz_mm))) {
+      events.Add({EventKind::kAlarm, alarm.frame, alarm.pair, alarm.message, run_id_});
+      r.alarms.push_back(std::move(alarm));
+    }
+  }
+}
+
 void LiveProcessor::Run() {
   // Lower this thread's priority (and that of the pair threads it starts, which inherit it):
   // on a 2-core machine the shot loop must keep its schedule while a frame is measured.
@@ -115,6 +136,14 @@ void LiveProcessor::Run() {
     } catch (const std::exception& e) {
       r.attempt.frame = frame;
       r.attempt.failure = e.what();
+    }
+    try {
+      RecordEvents(r);
+    } catch (const StoreError& e) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      fatal_ = e.what();
+      stopping_ = true;
+      break;
     }
     r.latency_s = std::chrono::duration<double>(Clock::now() - shot_time).count();
     {

@@ -19,6 +19,7 @@
 #include <thread>
 
 #include "analysis/record_processing.h"
+#include "analysis/rig_drift.h"
 
 namespace tubescope {
 
@@ -34,6 +35,9 @@ struct LiveResult {
   double latency_s = 0.;    // shot (Submit's time point) -> measurements committed
   bool backfilled = false;  // processed from the backlog, not as the newest shot
   std::size_t waiting = 0;  // fresh + backlog left when it finished
+  // Drift alarms this shot raised or cleared (rig.yaml drift.alarm_mm), also stored as events
+  // with the frame's failure, if any (core/event_store.h).
+  std::vector<DriftAlarm> alarms;
 };
 using LiveResultCallback = std::function<void(const LiveResult&)>;
 
@@ -64,10 +68,13 @@ class LiveProcessor {
  private:
   void Run();
   bool Next(int* frame, Clock::time_point* shot_time, bool* backfill);
+  void RecordEvents(LiveResult& r);  // throws StoreError
 
   TestRecord record_;
   LiveProcessingOptions options_;
   LiveResultCallback on_result_;
+  std::int64_t run_id_;
+  DriftWatch drift_;
   std::unique_ptr<Database> db_;
   std::unique_ptr<RecordProcessor> processor_;
 

@@ -82,6 +82,9 @@ void PrintMeasured(const LiveResult& r) {
     }
   }
   if (r.waiting > 0) line += fmt::format("  [{} waiting]", r.waiting);
+  for (const DriftAlarm& alarm : r.alarms) {
+    line += fmt::format("\n  {} {}", alarm.raised ? "ALARM" : "cleared", alarm.message);
+  }
   std::printf("%s\n", line.c_str());
   std::fflush(stdout);
 }

@@ -9,6 +9,7 @@ tubescope_library(core
     database.cc
     database_schema.cc
     error.cc
+    event_store.cc
     log.cc
     options.cc
     pose.cc

@@ -148,6 +148,18 @@ ALTER TABLE frames ADD COLUMN retry_failure TEXT NOT NULL DEFAULT '';
 ALTER TABLE frames ADD COLUMN retry_failure_run_id INTEGER REFERENCES runs(id) ON DELETE SET NULL;
 ALTER TABLE frames ADD COLUMN retry_failure_utc TEXT;
 )SQL"},
+      {7, "the event log: alarms, failed frames, camera events, operator notes", R"SQL(
+CREATE TABLE events (
+  id       INTEGER PRIMARY KEY,
+  utc      TEXT NOT NULL,
+  kind     TEXT NOT NULL CHECK (kind IN ('alarm', 'frame_failed', 'camera', 'note', 'mark')),
+  frame    INTEGER,
+  pair     TEXT NOT NULL DEFAULT '',
+  message  TEXT NOT NULL,
+  run_id   INTEGER REFERENCES runs(id) ON DELETE SET NULL
+);
+CREATE INDEX events_by_frame ON events(frame);
+)SQL"},
   };
   return migrations;
 }

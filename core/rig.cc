@@ -305,6 +305,11 @@ Rig FromStorage(const cv::FileStorage& fs, const std::filesystem::path& file) {
     integer("packet_size", a.packet_size);
     integer("socket_buffer_bytes", a.socket_buffer_bytes);
   }
+  if (cv::FileNode drift = r.Optional(root, "drift", "drift"); !drift.empty()) {
+    if (cv::FileNode n = r.Optional(drift, "alarm_mm", "drift.alarm_mm"); !n.empty()) {
+      rig.drift.alarm_mm = r.Number(n, "drift.alarm_mm");
+    }
+  }
 
   rig.pairs = DerivePairs(rig.cameras, file);
   rig.Validate(file);
@@ -384,6 +389,7 @@ void Rig::Validate(const std::filesystem::path& file) const {
                                std::pair{"acquisition.packet_size", acquisition.packet_size}}) {
     if (v && *v <= 0) fail(key, "expected a positive number of pixels / bytes");
   }
+  if (!(drift.alarm_mm > 0.)) fail("drift.alarm_mm", "expected a distance > 0 mm");
 }
 
 int Rig::CameraIndex(const std::string& id) const {
@@ -449,6 +455,9 @@ void Rig::Save(const std::filesystem::path& file) const {
     fs << "socket_buffer_bytes" << *acquisition.socket_buffer_bytes;
   }
   fs << "}";
+  fs << "drift"
+     << "{"
+     << "alarm_mm" << drift.alarm_mm << "}";
   fs.release();
 }
 

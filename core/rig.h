@@ -88,6 +88,14 @@ struct Acquisition {
   double skew_tolerance_ms = 100.;
 };
 
+// rig.yaml `drift:` (optional, docs/record-format.md): when the live path raises an alarm about
+// a pair's stagger shift.
+struct Drift {
+  // A pair moved more than this since calibration (|shift|), or its shift changed by more
+  // than this from the previous measured shot.
+  double alarm_mm = 1.;
+};
+
 struct Rig {
   std::string units = "mm";
   std::vector<Camera> cameras;    // in file order; cameras[0] defines the world origin
@@ -98,6 +106,7 @@ struct Rig {
   Specimen specimen;
   Lasers lasers;
   Acquisition acquisition;
+  Drift drift;
 
   // Loads and validates; throws InputError naming the file and key on any problem.
   static Rig Load(const std::filesystem::path& file);

@@ -15,6 +15,7 @@
 #include "analysis/surface_mesh.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/event_store.h"
 #include "core/html.h"
 #include "core/version.h"
 #include "reports/chart.h"
@@ -87,7 +88,7 @@ ReportResult WriteReport(const TestRecord& record, Database& db, const ReportOpt
       R"(<!DOCTYPE html><html><head><meta charset="utf-8"><title>TubeScope report</title>
 <style>body{font-family:sans-serif;margin:2em;max-width:1400px}table{border-collapse:collapse;margin:1em 0}
 td,th{border:1px solid #ccc;padding:4px 8px;text-align:right}th{background:#f4f4f4}td.l{text-align:left}
-img{max-width:100%;margin:4px 0}.half img{max-width:49%}</style></head><body>
+img{max-width:100%;margin:4px 0}.half img{max-width:49%}tr.alarm td{background:#fde2e2}</style></head><body>
 )";
   h += fmt::format("<h1>TubeScope report: {}</h1>\n<p>Record {}<br>TubeScope {}</p>\n",
                    HtmlEscape(record.root().filename().string()),
@@ -289,6 +290,22 @@ img{max-width:100%;margin:4px 0}.half img{max-width:49%}</style></head><body>
                {"processing time per frame", "frame", "seconds", 900, 400});
   }
   Report(progress, {"report", 3, 4, "renderings"});
+
+  // The event log (alarms, failed frames, notes; core/event_store.h).
+  const std::vector<Event> events = EventStore(db).Events();
+  if (!events.empty()) {
+    h += fmt::format("<h2>Event log</h2><p>{} events.</p>", events.size());
+    h += "<table><tr><th class=l>UTC</th><th class=l>kind</th><th>frame</th><th>pair</th>"
+         "<th class=l>what</th></tr>\n";
+    for (const Event& e : events) {
+      h += fmt::format(
+          "<tr{}><td class=l>{}</td><td class=l>{}</td><td>{}</td><td>{}</td><td class=l>{}</td>"
+          "</tr>\n",
+          e.kind == EventKind::kAlarm ? " class=alarm" : "", HtmlEscape(e.utc), ToString(e.kind),
+          e.frame ? std::to_string(*e.frame) : "", HtmlEscape(e.pair), HtmlEscape(e.message));
+    }
+    h += "</table>\n";
+  }
 
   // Provenance.
   h += "<h2>Runs</h2><table><tr><th>run</th><th class=l>command</th><th class=l>started</th>"

@@ -15,6 +15,7 @@
 
 #include "acquisition/sim/sim_rig.h"
 #include "analysis/result_store.h"
+#include "core/event_store.h"
 #include "core/rig.h"
 #include "core/run_store.h"
 #include "core/test_record.h"
@@ -91,6 +92,20 @@ TEST(LiveRehearsal, FakeCamerasServeARecordAndMonitorMeasuresEveryShotOnSchedule
     ++checked;
   }
   EXPECT_EQ(checked, 20 * static_cast<int>(rig.specimen.sections_mm.size()));
+
+  // The served record's pair B is knocked 4 mm from its frame 1 on (frames 0, 1, 2 looping):
+  // monitor prints the drift alarm and stores it in the event log.
+  EXPECT_NE(r.out.find("ALARM pair B has moved"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("ALARM pair B jumped"), std::string::npos) << r.out;
+  int moved = 0, jumps = 0;
+  for (const Event& e : EventStore(*db).Events()) {
+    if (e.kind != EventKind::kAlarm) continue;
+    EXPECT_EQ(e.pair, "B");
+    moved += e.message.find("since calibration") != std::string::npos;
+    jumps += e.message.find("jumped") != std::string::npos;
+  }
+  EXPECT_GE(moved, 1);
+  EXPECT_GE(jumps, 2);
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <sqlite3.h>
 
 #include "core/error.h"
+#include "core/event_store.h"
 #include "core/run_store.h"
 #include "tests/testing/temp_dir.h"
 
@@ -199,6 +200,32 @@ TEST(RunStore, MarksRunsOfDeadProcessesInterrupted) {
   store.FinishRun(second, RunStatus::kFinished);
   EXPECT_EQ(store.Runs()[1].status, RunStatus::kFinished);
   EXPECT_FALSE(store.Runs()[1].finished_utc.empty());
+}
+
+// The event log (v7): events come back in the order added, with their kind, frame, pair, run
+// and a UTC stamp; the kind is checked by the schema.
+TEST(EventStore, KeepsEventsInOrderWithTheirFrameAndRun) {
+  testing::TempDir dir;
+  auto db = Database::Open(dir / "t.db");
+  const std::int64_t run = RunStore(*db).BeginRun({"monitor", "test", "{}"});
+  EventStore events(*db);
+  events.Add({EventKind::kAlarm, 6, "B", "pair B jumped 4.00 mm", run});
+  events.Add({EventKind::kFrameFailed, 7, "", "missing image(s): frames/000007/cam2.png", run});
+  events.Add({EventKind::kNote, std::nullopt, "", "operator: specimen cracked at the base", {}});
+  const std::vector<Event> all = events.Events();
+  ASSERT_EQ(all.size(), 3u);
+  EXPECT_EQ(all[0].kind, EventKind::kAlarm);
+  EXPECT_EQ(all[0].frame, 6);
+  EXPECT_EQ(all[0].pair, "B");
+  EXPECT_EQ(all[0].run_id, run);
+  EXPECT_EQ(all[1].kind, EventKind::kFrameFailed);
+  EXPECT_EQ(all[1].message, "missing image(s): frames/000007/cam2.png");
+  EXPECT_FALSE(all[2].frame.has_value());
+  EXPECT_FALSE(all[2].run_id.has_value());
+  EXPECT_EQ(all[2].utc.size(), 20u) << all[2].utc;  // YYYY-MM-DDTHH:MM:SSZ
+  EXPECT_EQ(ToString(EventKind::kMark), "mark");
+  EXPECT_THROW(db->Execute("INSERT INTO events (utc, kind, message) VALUES ('t', 'gossip', 'x')"),
+               StoreError);
 }
 
 }  // namespace

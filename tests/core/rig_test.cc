@@ -85,6 +85,7 @@ TEST(Rig, LoadsTheSpecExample) {
   EXPECT_DOUBLE_EQ(rig.specimen.roi_world.max.z(), 350.);
   EXPECT_DOUBLE_EQ(rig.lasers.axis_world.x(), 1.);
   EXPECT_DOUBLE_EQ(rig.acquisition.interval_s, 60.);
+  EXPECT_DOUBLE_EQ(rig.drift.alarm_mm, 1.);  // the default without a drift: block
 }
 
 TEST(Rig, NormalizesDirectionsAndIgnoresUnknownKeys) {
@@ -135,6 +136,7 @@ TEST(Rig, SaveRoundTrips) {
                            "square_mm: 20. }\n",
                        "rig.yaml");
   rig.specimen.height_mm = 900.;
+  rig.drift.alarm_mm = 0.75;
   rig.Save(dir / "rig.yaml");
   const std::string text = testing::ReadFile(dir / "rig.yaml");
   EXPECT_EQ(text.rfind("%YAML:1.0", 0), 0u);
@@ -147,6 +149,7 @@ TEST(Rig, SaveRoundTrips) {
   EXPECT_EQ(back.specimen.sections_mm, rig.specimen.sections_mm);
   EXPECT_EQ(back.specimen.roi_world.max, rig.specimen.roi_world.max);
   EXPECT_DOUBLE_EQ(*back.specimen.height_mm, 900.);
+  EXPECT_DOUBLE_EQ(back.drift.alarm_mm, 0.75);
 }
 
 TEST(RigErrors, MissingFile) {
@@ -307,6 +310,13 @@ TEST(RigErrors, TopLevelNotAMap) {
   } catch (const InputError& e) {
     EXPECT_EQ(std::string(e.what()), "rig.yaml:3: expected a map of keys at the top of the file");
   }
+}
+
+TEST(RigErrors, DriftAlarmMustBePositive) {
+  EXPECT_DOUBLE_EQ(Rig::Parse(Yaml() + "drift: { alarm_mm: 2.5 }\n", "rig.yaml").drift.alarm_mm,
+                   2.5);
+  ExpectError(Yaml() + "drift: { alarm_mm: 0 }\n", "drift.alarm_mm", "expected a distance > 0 mm");
+  ExpectError(Yaml() + "drift: { alarm_mm: near }\n", "drift.alarm_mm", "expected a number");
 }
 
 TEST(RigErrors, AcquisitionNotAMap) {

@@ -15,6 +15,7 @@
 
 #include "analysis/result_store.h"
 #include "core/error.h"
+#include "core/event_store.h"
 #include "core/run_store.h"
 #include "core/subprocess.h"
 #include "core/test_record.h"
@@ -48,10 +49,15 @@ TEST(ReportOutputs, HtmlLoadsInHeadlessChromium) {
   const auto dir = testing::MakeSyntheticRecord(tmp / "rec");
   const TestRecord record = TestRecord::Open(dir);
   auto store = Database::Open(record.database_path());
+  EventStore(*store).Add({EventKind::kAlarm, 2, "B", "pair B jumped 4.00 mm <between> frames", {}});
   ReportOptions o;
   const ReportResult r = WriteReport(record, *store, o);
   ASSERT_TRUE(fs::exists(r.html));
   EXPECT_EQ(r.frames_done, 3);
+  // The event log lists the alarm, escaped.
+  EXPECT_NE(testing::ReadFile(r.html).find("<h2>Event log</h2>"), std::string::npos);
+  EXPECT_NE(testing::ReadFile(r.html).find("jumped 4.00 mm &lt;between&gt; frames"),
+            std::string::npos);
   // Every image the page refers to is there.
   const std::string html = testing::ReadFile(r.html);
   const std::regex src("src=\"([^\"]+)\"");
