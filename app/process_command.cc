@@ -149,8 +149,7 @@ void RegisterProcess(CLI::App& app, Action& action) {
   cmd->add_flag("--no-mesh-files", a->no_mesh_files, "Do not write results/meshes/NNNNNN.ply");
   cmd->add_option("--mesher", a->mesher,
                   "height_field (radius on an angle x height grid around the fitted axis, fast) or "
-                  "poisson (PCL, ~1 s "
-                  "a frame)")
+                  "poisson (PCL, ~1 s a frame)")
       ->check(CLI::IsMember({"height_field", "poisson"}))
       ->capture_default_str();
   cmd->add_option("--reference-pair", a->reference_pair,

@@ -80,10 +80,7 @@ TEST(LiveRehearsal, FakeCamerasServeARecordAndMonitorMeasuresEveryShotOnSchedule
   // Every shot measured; shot n showed the record's frame n % 3: issue 5's bar per section.
   auto db = Database::Open(rec / "results" / "tubescope.db");
   EXPECT_EQ(RunStore(*db).CountFrames().done, 20);
-  sim::SimConfig c = sim::Preset("default");
-  c.frames = 3;
-  c.shift_from_frame = 1;
-  const sim::SimRig truth(c);
+  const sim::SimRig truth(testing::ThreeFrameConfig());
   int checked = 0;
   for (const Measurement& mm : ResultStore(*db).Measurements()) {
     if (mm.method != Method::kCorrected || mm.estimator != Estimator::kMesh) continue;

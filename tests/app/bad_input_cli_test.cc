@@ -423,11 +423,7 @@ class BadInput : public ::testing::TestWithParam<Case> {
  protected:
   static void SetUpTestSuite() {
     dir_ = new testing::TempDir;
-    sim::SimConfig c = sim::Preset("default");
-    c.frames = 3;
-    c.shift_from_frame = 1;
-    c.calibration_images = false;
-    const fs::path source = testing::CachedSimRecord("process-cli-3", c);
+    const fs::path source = testing::ThreeFrameRecord();
     // Processed once per build of the binary and shared by the cases' processes.
     const std::string key = Hex64(Fnv1a64(source.parent_path().filename().string(),
                                           std::stoull(FileChecksum(TUBESCOPE_BIN), nullptr, 16)));

@@ -37,11 +37,7 @@ class ProcessCli : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new testing::TempDir;
-    sim::SimConfig c = sim::Preset("default");
-    c.frames = 3;
-    c.shift_from_frame = 1;
-    c.calibration_images = false;
-    source_ = testing::CachedSimRecord("process-cli-3", c);
+    source_ = testing::ThreeFrameRecord();
   }
   static void TearDownTestSuite() {
     delete dir_;

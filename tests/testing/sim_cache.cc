@@ -69,13 +69,15 @@ fs::path CachedSimRecord(const std::string& name, const sim::SimConfig& config) 
          "rec";
 }
 
-fs::path ThreeFrameRecord() {
+sim::SimConfig ThreeFrameConfig() {
   sim::SimConfig c = sim::Preset("default");
   c.frames = 3;
   c.shift_from_frame = 1;
   c.calibration_images = false;
-  return CachedSimRecord("process-cli-3", c);
+  return c;
 }
+
+fs::path ThreeFrameRecord() { return CachedSimRecord("process-cli-3", ThreeFrameConfig()); }
 
 void CopyThreeFrameRecordCalibrated(const fs::path& dest) {
   const fs::path source = ThreeFrameRecord();

@@ -24,7 +24,9 @@ std::filesystem::path CachedFolder(const std::string& name, const std::string& k
                                    const std::function<void(const std::filesystem::path&)>& make);
 
 // The default preset's first 3 frames (pair B shifted from frame 1, no calibration views),
-// shared by the process, fault, bad-input and live tests: the cached record's folder.
+// shared by the process, fault, bad-input and live tests: its configuration (for the truth)
+// and the cached record's folder.
+sim::SimConfig ThreeFrameConfig();
 std::filesystem::path ThreeFrameRecord();
 // ThreeFrameRecord() copied to `dest` with the simulator's exact calibration in
 // results/calibration.yaml, ready to process.
