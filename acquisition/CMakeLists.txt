@@ -11,6 +11,7 @@ tubescope_library(acquisition
     live/loopback_addresses.cc
     live/shot_recorder.cc
     live/shot_store.cc
+    live/test_shot.cc
   PUBLIC_DEPS
     tubescope::calibration tubescope::core opencv_core
   PRIVATE_DEPS

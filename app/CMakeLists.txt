@@ -1,6 +1,9 @@
+add_subdirectory(console)
+
 add_executable(tubescope
   acquire_command.cc
   calibrate_command.cc
+  console_command.cc
   demo_command.cc
   export_command.cc
   fake_cameras_command.cc
@@ -16,7 +19,7 @@ add_executable(tubescope
   stop_signal.cc
   summary_format.cc)
 target_include_directories(tubescope PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(tubescope PRIVATE tubescope::reports tubescope::registration
+target_link_libraries(tubescope PRIVATE tubescope::console tubescope::reports tubescope::registration
                                         tubescope::analysis tubescope::acquisition
                                         tubescope::sim tubescope::calibration tubescope::core
                                         CLI11::CLI11)

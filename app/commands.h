@@ -27,6 +27,7 @@ void RegisterReport(CLI::App& app, Action& action);
 void RegisterView(CLI::App& app, Action& action);
 void RegisterAcquire(CLI::App& app, Action& action);
 void RegisterFakeCameras(CLI::App& app, Action& action);    // issue 16
+void RegisterConsole(CLI::App& app, Action& action);        // issue 17
 void RegisterRegister(CLI::App& app, Action& action);       // issue 8
 void RegisterRegisterViews(CLI::App& app, Action& action);  // issue 8
 }  // namespace tubescope::app

@@ -48,6 +48,7 @@ int main(int argc, char** argv) {
   app::RegisterView(cli, action);
   app::RegisterAcquire(cli, action);
   app::RegisterFakeCameras(cli, action);
+  app::RegisterConsole(cli, action);
   app::RegisterRegister(cli, action);
   app::RegisterRegisterViews(cli, action);
 

@@ -16,7 +16,10 @@ find_package(PCL 1.13 REQUIRED COMPONENTS common io kdtree search filters featur
              surface registration sample_consensus segmentation)
 find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel RenderingCore
              RenderingOpenGL2 InteractionStyle InteractionWidgets IOExport IOImage IOPLY IOXML ChartsCore ViewsContext2D
-             RenderingContextOpenGL2 RenderingFreeType RenderingAnnotation FiltersSources)
+             RenderingContextOpenGL2 RenderingFreeType RenderingAnnotation FiltersSources
+             GUISupportQt)  # GUISupportQt: QVTKOpenGLNativeWidget for the console
+# The operator console (app/console/): Qt 5 widgets and VTK's Qt widget.
+find_package(Qt5 5.15 REQUIRED COMPONENTS Widgets Test)
 
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ARAVIS REQUIRED IMPORTED_TARGET aravis-0.8>=0.8.20)

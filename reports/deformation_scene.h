@@ -1,7 +1,7 @@
-// Private to reports/ .cc files (it includes VTK): the VTK scene of a deformation rendering,
-// shared by the offscreen renderings (deformation_render.cc) and the interactive viewer
-// (viewer.cc). The mesh can be replaced (the viewer steps through frames) without rebuilding
-// the window.
+// Internal (it includes VTK; only .cc files include it): the VTK scene of a deformation
+// rendering, shared by the offscreen renderings (deformation_render.cc), the interactive
+// viewer (viewer.cc) and the console's 3D view (app/console). The mesh can be replaced (the
+// viewer steps through frames) without rebuilding the window.
 #pragma once
 
 #include <vtkActor.h>
@@ -21,7 +21,8 @@ namespace tubescope::internal {
 
 struct DeformationScene {
   vtkNew<vtkRenderer> renderer;
-  vtkNew<vtkRenderWindow> window;
+  // Replaceable before BuildScene (the console puts a Qt widget's render window here).
+  vtkSmartPointer<vtkRenderWindow> window = vtkSmartPointer<vtkRenderWindow>::New();
   vtkNew<vtkTextActor> text;
   vtkNew<vtkActor> actor;  // the mesh
   vtkNew<vtkPolyData> poly;

@@ -16,6 +16,7 @@
 #include <fmt/core.h>
 
 #include "core/atomic_file.h"
+#include "core/event_store.h"
 #include "core/log.h"
 #include "core/options_json.h"
 #include "core/run_store.h"
@@ -84,6 +85,12 @@ void TakeDown(Slot& s, const std::string& why, const RecorderOptions& o) {
   s.retry_at = Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                   std::chrono::duration<double>(s.backoff_s));
   log::Warn("camera {}: {}; reconnecting in the background", s.camera.id, why);
+}
+
+// A camera drop, reconnect or start-up failure in the record's event log (core/event_store.h).
+void CameraEvent(EventStore& events, std::int64_t run_id, int frame, const std::string& camera,
+                 const std::string& what) {
+  events.Add({EventKind::kCamera, frame, "", "camera " + camera + ": " + what, run_id});
 }
 
 }  // namespace
@@ -161,6 +168,7 @@ RecorderSummary RecordShots(const fs::path& record_dir, const CameraFactory& fac
   auto db = Database::Open(record.database_path());
   RunStore runs(*db);
   ShotStore shots(*db);
+  EventStore events(*db);
   RecorderSummary summary;
   RecorderOptions effective = o;
   effective.interval_s = interval;
@@ -230,6 +238,8 @@ RecorderSummary RecordShots(const fs::path& record_dir, const CameraFactory& fac
         slots[i].backoff_s = o.reconnect_first_s;
         slots[i].retry_at = Clock::now();
         log::Warn("{}", e.what());
+        CameraEvent(events, summary.run_id, frame, slots[i].camera.id,
+                    std::string("not started: ") + e.what());
       }
     }
     if (up == 0) {
@@ -266,6 +276,7 @@ RecorderSummary RecordShots(const fs::path& record_dir, const CameraFactory& fac
           ++s.stats.reconnects;
           s.consecutive_misses = 0;
           log::Info("camera {}: reconnected", s.camera.id);
+          CameraEvent(events, summary.run_id, frame, s.camera.id, "reconnected");
         } catch (const std::exception& e) {
           s.stats.last_error = e.what();
           s.backoff_s =
@@ -328,6 +339,8 @@ RecorderSummary RecordShots(const fs::path& record_dir, const CameraFactory& fac
             (g.status == GrabStatus::kTimeout &&
              ++s.consecutive_misses >= o.timeouts_before_reconnect)) {
           TakeDown(s, s.stats.last_error, o);
+          CameraEvent(events, summary.run_id, frame, s.camera.id,
+                      "lost (" + s.stats.last_error + "), reconnecting");
         }
         continue;
       }

@@ -6,7 +6,8 @@
 // atomically after the shot's images, so a killed process leaves every indexed shot
 // readable. A shot with a missing camera is kept with the cameras that arrived and marked
 // incomplete (index.csv `complete` = 0, and the store's `shots` table). A camera that stops
-// answering is reopened in the background with back-off while the others go on.
+// answering is reopened in the background with back-off while the others go on; its drop,
+// reconnect and start-up failure are events in the record's log (core/event_store.h).
 #pragma once
 
 #include <atomic>

@@ -42,8 +42,9 @@ while IFS= read -r file; do
   done < <(sed -n 's/^#include "\([a-z_]*\/[^"]*\)".*/\1/p' "$file")
 done < <(find core calibration acquisition analysis reports -name '*.h' -o -name '*.cc' | sort)
 
-# Internal headers that include a vendor library on purpose (only .cc files include them).
-internal='^(analysis/pcl_cloud\.h|core/options_json\.h|reports/deformation_scene\.h)$'
+# Internal headers that include a vendor library on purpose (only .cc files include them; the
+# console's Qt headers: app/console is the top layer, only app/ and its tests include it).
+internal='^(analysis/pcl_cloud\.h|core/options_json\.h|reports/deformation_scene\.h|app/console/.*\.h)$'
 vendor='^#include <(sqlite3\.h|spdlog/|pcl/|vtk|arv\.h|ceres/|torch/|Q[A-Z]|QVTK|nlohmann/)'
 while IFS= read -r header; do
   [[ $header =~ $internal ]] && continue

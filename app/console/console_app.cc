@@ -1,0 +1,62 @@
+#include "app/console/console_app.h"
+
+#include <QApplication>
+#include <QPainter>
+#include <QSurfaceFormat>
+#include <QTimer>
+#include <QVTKOpenGLNativeWidget.h>
+
+#include <chrono>
+
+#include "core/error.h"
+
+namespace tubescope::console {
+
+void PrepareQtForVtk() { QSurfaceFormat::setDefaultFormat(QVTKOpenGLNativeWidget::defaultFormat()); }
+
+QImage GrabWindow(ConsoleWindow& window) {
+  QImage image = window.grab().toImage();
+  auto* view = window.findChild<QWidget*>("view3d");
+  if (view && view->isVisible()) {
+    QPainter p(&image);
+    const QPoint at = view->mapTo(&window, QPoint(0, 0));
+    p.drawImage(QRect(at, view->size()), window.Grab3D());
+  }
+  return image;
+}
+
+int RunConsoleApp(const ConsoleAppOptions& o) {
+  if (qEnvironmentVariableIsEmpty("DISPLAY") && qEnvironmentVariableIsEmpty("WAYLAND_DISPLAY") &&
+      qEnvironmentVariableIsEmpty("QT_QPA_PLATFORM")) {
+    throw Error("tubescope console needs a display (DISPLAY is not set; under no screen use "
+                "xvfb-run -a tubescope console ...)");
+  }
+  PrepareQtForVtk();
+  int argc = 1;
+  char name[] = "tubescope";
+  char* argv[] = {name, nullptr};
+  QApplication app(argc, argv);
+  QApplication::setOrganizationName("TubeScope");
+  QApplication::setApplicationName("console");
+  ConsoleWindow window(o.engine, o.window);
+  window.show();
+  int status = 0;
+  if (!o.screenshot.empty()) {
+    const auto until = std::chrono::steady_clock::now() +
+                       std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                           std::chrono::duration<double>(o.screenshot_timeout_s));
+    auto* timer = new QTimer(&window);
+    QObject::connect(timer, &QTimer::timeout, &window, [&] {
+      const bool ready = window.go_no_go_done() && window.snapshot().view_frame >= 0;
+      if (!ready && std::chrono::steady_clock::now() < until) return;
+      if (!GrabWindow(window).save(QString::fromStdString(o.screenshot.string()))) status = 1;
+      if (!ready) status = 1;
+      window.close();
+    });
+    timer->start(500);
+  }
+  const int rc = app.exec();
+  return status != 0 ? status : rc;
+}
+
+}  // namespace tubescope::console

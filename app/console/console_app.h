@@ -1,0 +1,27 @@
+// `tubescope console`: the Qt application around the console window (issue 17).
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include "app/console/console_window.h"
+
+namespace tubescope::console {
+
+struct ConsoleAppOptions {
+  EngineOptions engine;
+  WindowOptions window;
+  // Write the window (with its 3D view) to this PNG once the go/no-go list and a measured
+  // frame are shown, then quit (documentation screenshots, checks without a person).
+  std::filesystem::path screenshot;
+  double screenshot_timeout_s = 60.;
+};
+
+// Sets up OpenGL for VTK, creates the QApplication and runs the window. Returns the exit code.
+int RunConsoleApp(const ConsoleAppOptions& options);
+// The default surface format VTK's widget needs; call before constructing a QApplication.
+void PrepareQtForVtk();
+// The whole window as a person sees it: the widgets with the 3D view's framebuffer painted in.
+QImage GrabWindow(ConsoleWindow& window);
+
+}  // namespace tubescope::console

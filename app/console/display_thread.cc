@@ -1,0 +1,71 @@
+#include "app/console/display_thread.h"
+
+#include "core/log.h"
+
+namespace tubescope::console {
+
+DisplayThread::DisplayThread(std::filesystem::path record_dir, Deliver deliver)
+    : reader_(std::move(record_dir)), deliver_(std::move(deliver)) {
+  thread_ = std::thread([this] { Loop(); });
+}
+
+DisplayThread::~DisplayThread() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    quit_ = true;
+  }
+  wake_.notify_all();
+  thread_.join();
+}
+
+void DisplayThread::Refresh(std::optional<int> at_frame,
+                            std::optional<Clock::time_point> measured_at, LiveHealth health) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    pending_ = true;
+    at_frame_ = at_frame;
+    if (measured_at) measured_at_ = measured_at;
+    health_ = std::move(health);
+  }
+  wake_.notify_all();
+}
+
+void DisplayThread::Run(std::function<void()> job) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    jobs_.push_back(std::move(job));
+  }
+  wake_.notify_all();
+}
+
+void DisplayThread::Loop() {
+  for (;;) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    wake_.wait(lock, [&] { return quit_ || pending_ || !jobs_.empty(); });
+    if (quit_) return;
+    if (pending_) {
+      pending_ = false;
+      const auto at = at_frame_;
+      const auto measured = measured_at_;
+      measured_at_.reset();
+      const LiveHealth health = health_;
+      lock.unlock();
+      try {
+        deliver_(reader_.Read(at, health.empty() ? nullptr : &health), measured);
+      } catch (const std::exception& e) {
+        log::Warn("console: the record could not be read: {}", e.what());
+      }
+      continue;
+    }
+    auto job = std::move(jobs_.front());
+    jobs_.pop_front();
+    lock.unlock();
+    try {
+      job();
+    } catch (const std::exception& e) {
+      log::Warn("console: {}", e.what());
+    }
+  }
+}
+
+}  // namespace tubescope::console

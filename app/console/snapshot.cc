@@ -1,0 +1,200 @@
+#include "app/console/snapshot.h"
+
+#include <opencv2/imgcodecs.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+#include "acquisition/live/shot_store.h"
+#include "analysis/result_store.h"
+#include "analysis/rig_drift.h"
+#include "core/database.h"
+#include "core/run_store.h"
+#include "core/test_record.h"
+#include "reports/frame_meshes.h"
+#include "reports/store_series.h"
+
+namespace tubescope::console {
+namespace fs = std::filesystem;
+
+constexpr int kTileWidth = 480;
+
+struct SnapshotReader::Cache {
+  std::optional<TestRecord> record;
+  std::unique_ptr<Database> db;
+  std::map<std::pair<std::string, int>, std::pair<cv::Mat, ImageFigures>> tiles;
+  std::map<int, std::vector<Stagger>> stagger;  // per done frame
+  int mesh_frame = -1;
+  std::shared_ptr<const TriangleMesh> mesh;
+  cv::Mat map;
+  BulgePeak peak;
+  std::map<int, double> peaks;  // |peak amplitude| of the frames shown so far
+};
+
+SnapshotReader::SnapshotReader(fs::path record_dir)
+    : dir_(std::move(record_dir)), cache_(std::make_unique<Cache>()) {}
+SnapshotReader::~SnapshotReader() = default;
+
+namespace {
+
+void ReadTiles(const TestRecord& record, Database* db, int frame, const LiveHealth* health,
+               std::map<std::pair<std::string, int>, std::pair<cv::Mat, ImageFigures>>& cache,
+               Snapshot& s) {
+  std::vector<CameraStatsRow> stats;
+  if (db) {
+    const ShotStore shots(*db);
+    for (const RunRow& run : RunStore(*db).Runs()) {  // the latest acquisition's statistics
+      if (run.info.command != "acquire") continue;
+      auto rows = shots.CameraStats(run.id);
+      if (!rows.empty()) stats = std::move(rows);
+    }
+  }
+  if (cache.size() > 64) cache.clear();
+  for (const Camera& c : record.rig().cameras) {
+    CameraTile t;
+    t.id = c.id;
+    t.serial = c.serial;
+    t.frame = frame;
+    if (frame >= 0) {
+      auto it = cache.find({c.id, frame});
+      if (it == cache.end()) {
+        const cv::Mat image = cv::imread(record.frame_image(frame, c.id).string(),
+                                         cv::IMREAD_UNCHANGED);
+        it = cache.emplace(std::pair{c.id, frame},
+                           std::pair{SaturationOverlay(image, kTileWidth), MeasureImage(image)})
+                 .first;
+      }
+      t.image = it->second.first;
+      t.figures = it->second.second;
+    }
+    for (const CameraStatsRow& r : stats) {
+      if (r.camera != c.id) continue;
+      t.shots = r.shots_ok;
+      t.failures = r.failures;
+      t.reconnects = r.reconnects;
+      t.last_error = r.last_error;
+    }
+    if (health && health->count(c.id)) t.up = health->at(c.id);
+    s.tiles.push_back(std::move(t));
+  }
+}
+
+// The pairs' shifts over the measured frames, and the drift alarms standing at the end: the
+// live path's rule (analysis/rig_drift.h) replayed over the measured frames in frame order, so
+// a record processed offline shows the same alarms as one watched live.
+void ReadDrift(Database& db, const std::vector<std::pair<int, double>>& done, double alarm_mm,
+               std::map<int, std::vector<Stagger>>& cache, Snapshot& s) {
+  const ResultStore results(db);
+  std::map<std::string, PairDrift> by_pair;
+  DriftWatch watch(alarm_mm);
+  std::vector<std::string> jumps;
+  const int latest = done.empty() ? -1 : done.back().first;
+  for (const auto& [frame, t] : done) {
+    auto it = cache.find(frame);
+    if (it == cache.end()) it = cache.emplace(frame, results.FrameStagger(frame)).first;
+    for (const Stagger& st : it->second) {
+      PairDrift& d = by_pair[st.pair];
+      d.pair = st.pair;
+      d.t_s.push_back(t);
+      d.shift_mm.push_back(std::hypot(st.px_mm, st.pz_mm));
+      d.px_mm = st.px_mm;
+      d.pz_mm = st.pz_mm;
+      for (const DriftAlarm& a : watch.Observe(frame, st.pair, {st.px_mm, st.pz_mm})) {
+        if (a.message.find("jumped") != std::string::npos) {
+          if (frame == latest) jumps.push_back(a.message);
+        } else {
+          d.alarm = a.raised;
+          d.message = a.message;
+        }
+      }
+    }
+  }
+  for (auto& [pair, d] : by_pair) {
+    if (d.alarm) s.alarms.push_back(d.message);
+    s.drift.push_back(std::move(d));
+  }
+  s.alarms.insert(s.alarms.end(), jumps.begin(), jumps.end());
+}
+
+}  // namespace
+
+Snapshot SnapshotReader::Read(std::optional<int> at_frame, const LiveHealth* health) {
+  Cache& c = *cache_;
+  if (!c.record) c.record = TestRecord::Open(dir_);
+  const TestRecord& record = *c.record;
+  Snapshot s;
+  s.sections_mm = record.rig().specimen.sections_mm;
+  const int limit = at_frame.value_or(std::numeric_limits<int>::max());
+  for (const FrameEntry& e : record.Frames()) {
+    if (e.frame > limit) break;
+    ++s.shots;
+    s.last_shot = e.frame;
+  }
+  if (!c.db && fs::exists(record.database_path())) c.db = Database::Open(record.database_path());
+  ReadTiles(record, c.db.get(), s.last_shot, health, c.tiles, s);
+  if (!c.db) return s;
+  Database& db = *c.db;
+
+  for (const FrameRow& f : RunStore(db).Frames()) {
+    if (f.frame > limit) continue;
+    if (f.status == FrameStatus::kDone) {
+      ++s.measured;
+      s.done_frames.emplace_back(f.frame, f.timestamp_s);
+    }
+    s.failed += f.status == FrameStatus::kFailed;
+  }
+  for (Event& e : EventStore(db).Events()) {
+    if (!e.frame || *e.frame <= limit) s.events.push_back(std::move(e));
+  }
+  const double until = s.done_frames.empty() ? 0. : s.done_frames.back().second;
+  if (at_frame) s.cursor_time_s = until;
+  const auto laser = record.LaserReadings().value_or(std::vector<LaserReading>{});
+  for (double h : s.sections_mm) {
+    SectionChart chart{h, DiameterSeries(db, laser, h)};
+    for (ChartSeries& cs : chart.series) {  // as it was at the slider's frame
+      std::size_t n = 0;
+      while (n < cs.x.size() && (!at_frame || cs.x[n] <= until + 1e-9)) ++n;
+      cs.x.resize(n);
+      cs.y.resize(n);
+    }
+    s.diameters.push_back(std::move(chart));
+  }
+  ReadDrift(db, s.done_frames, record.rig().drift.alarm_mm, c.stagger, s);
+
+  if (s.done_frames.empty()) return s;
+  const FrameMeshes meshes(record, db);
+  std::optional<std::size_t> shown;
+  for (std::size_t i = 0; i < meshes.frames().size(); ++i) {
+    if (meshes.frames()[i].frame <= limit) shown = i;
+  }
+  if (!shown) return s;
+  const FrameMeshRef& ref = meshes.frames()[*shown];
+  if (ref.frame != c.mesh_frame) {
+    try {
+      auto mesh = std::make_shared<TriangleMesh>(meshes.Load(*shown));
+      RadialMapOptions ro;
+      ro.min_height_mm = 20.;  // as the report: the foot's plate is not the tube
+      const RadialMap map = UnwrapMesh(*mesh, ro);
+      c.peak = FindBulgePeak(map);
+      c.peaks[ref.frame] = std::abs(c.peak.amplitude_mm);
+      double range = 1.;
+      for (const auto& [f, a] : c.peaks) range = std::max(range, a);
+      c.map = RenderRadialMap(map, range, c.peak);
+      c.mesh = std::move(mesh);
+      c.mesh_frame = ref.frame;
+    } catch (const std::exception&) {
+      c.mesh.reset();
+      c.map = cv::Mat();
+      c.mesh_frame = ref.frame;
+    }
+  }
+  s.view_frame = ref.frame;
+  s.view_time_s = ref.timestamp_s;
+  s.mesh = c.mesh;
+  s.radial_map = c.map;
+  s.peak = c.peak;
+  for (const auto& [f, a] : c.peaks) s.range_mm = std::max(s.range_mm, a);
+  return s;
+}
+
+}  // namespace tubescope::console

@@ -1,0 +1,85 @@
+// What the console shows, read from the record and its database (issue 17): the display
+// stage reads what acquisition and processing publish (index.csv, the images, the store,
+// the meshes), never their internals, so every mode (live, follow, a finished record) shows
+// the same things the same way. No Qt here.
+#pragma once
+
+#include <opencv2/core/mat.hpp>
+
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "analysis/surface_mesh.h"
+#include "app/console/go_no_go.h"
+#include "core/event_store.h"
+#include "reports/chart.h"
+#include "reports/radial_map.h"
+
+namespace tubescope::console {
+
+struct CameraTile {
+  std::string id, serial;
+  int frame = -1;  // the shot shown
+  cv::Mat image;   // BGR, downscaled, saturated pixels red
+  ImageFigures figures;
+  std::int64_t shots = 0, failures = 0, reconnects = 0;
+  bool up = true;  // connection state (live: the recorder's; otherwise from its failures)
+  std::string last_error;
+};
+
+struct SectionChart {
+  double height_mm = 0.;
+  std::vector<ChartSeries> series;  // uncorrected, corrected, laser (reports/store_series.h)
+};
+
+struct PairDrift {
+  std::string pair;
+  std::vector<double> t_s, shift_mm;  // |(px, pz)| per measured frame
+  double px_mm = 0., pz_mm = 0.;      // the latest
+  bool alarm = false;                 // a "moved since calibration" alarm is standing
+  std::string message;                // that alarm's (or its clearing's) text
+};
+
+struct Snapshot {
+  int shots = 0, last_shot = -1;  // indexed shots
+  int measured = 0, failed = 0;   // frames done / failed
+  int view_frame = -1;            // the frame of the 3D view and the map
+  double view_time_s = 0.;
+  std::vector<CameraTile> tiles;
+  std::vector<SectionChart> diameters;
+  std::vector<PairDrift> drift;
+  // The banner: the standing "moved since calibration" alarms and the latest measured frame's
+  // jumps (rig.yaml drift.alarm_mm, the live path's rule).
+  std::vector<std::string> alarms;
+  std::vector<Event> events;
+  std::shared_ptr<const TriangleMesh> mesh;  // in the first frame's specimen frame
+  cv::Mat radial_map;                        // BGR
+  BulgePeak peak;
+  double range_mm = 1.;  // colour scale: the report's rule (max(1 mm, |largest peak|))
+  std::vector<double> sections_mm;
+  std::vector<std::pair<int, double>> done_frames;  // (frame, timestamp) for the time slider
+  double cursor_time_s = -1.;                       // record mode: the slider's time
+};
+
+// Connection state from the live recorder (camera id -> up), when the console acquires.
+using LiveHealth = std::map<std::string, bool>;
+
+class SnapshotReader {
+ public:
+  explicit SnapshotReader(std::filesystem::path record_dir);
+  ~SnapshotReader();
+  // Everything up to `at_frame` (record mode's slider), or the latest. Throws Error for a
+  // record that cannot be read; a frame whose image or mesh is unreadable is left empty.
+  Snapshot Read(std::optional<int> at_frame = std::nullopt, const LiveHealth* health = nullptr);
+
+ private:
+  struct Cache;
+  std::filesystem::path dir_;
+  std::unique_ptr<Cache> cache_;
+};
+
+}  // namespace tubescope::console
