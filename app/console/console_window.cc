@@ -210,7 +210,7 @@ void ConsoleWindow::BuildLayout() {
   add_note_->setObjectName("add_note");
   auto add_note = [this] {
     if (note_text_->text().trimmed().isEmpty()) return;
-    engine_->Note(note_text_->text().trimmed().toStdString());
+    engine_->Note(note_text_->text().trimmed().toStdString(), ShownFrame());
     note_text_->clear();
     Refresh(ShownFrame());
   };
@@ -291,7 +291,9 @@ void ConsoleWindow::BuildControls(QWidget* box) {
   mark_->setShortcut(QKeySequence("Ctrl+M"));
   connect(mark_, &QPushButton::clicked, this, [this] {
     const QString text = mark_text_->text().trimmed();
-    if (engine_->Mark(text.isEmpty() ? "mark" : text.toStdString())) mark_text_->clear();
+    if (engine_->Mark(text.isEmpty() ? "mark" : text.toStdString(), ShownFrame())) {
+      mark_text_->clear();
+    }
     Refresh(ShownFrame());
   });
   override_ = new QPushButton("Override...", box);
@@ -424,7 +426,7 @@ void ConsoleWindow::ApplyControls() {
                                  acquiring ? ToString(s) : "finished record", snapshot_.shots,
                                  snapshot_.measured, snapshot_.failed);
   if (last_update_ms_ >= 0.) text += fmt::format("  |  shown {:.0f} ms after storing", last_update_ms_);
-  if (!engine_message_.empty()) text += "  |  " + engine_message_;
+  if (!engine_message_.empty() && engine_message_ != ToString(s)) text += "  |  " + engine_message_;
   status_->setText(QString::fromStdString(text));
 }
 

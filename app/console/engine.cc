@@ -227,8 +227,8 @@ std::optional<int> Engine::LatestShot() const {
   return frames.back().frame;
 }
 
-std::optional<int> Engine::Mark(const std::string& text) {
-  const std::optional<int> frame = LatestShot();
+std::optional<int> Engine::Mark(const std::string& text, std::optional<int> shown) {
+  const std::optional<int> frame = shown ? shown : LatestShot();
   if (!frame) return std::nullopt;
   std::lock_guard<std::mutex> lock(mutex_);
   EventStore(*db_).Add({EventKind::kMark, frame, "", text,
@@ -236,8 +236,8 @@ std::optional<int> Engine::Mark(const std::string& text) {
   return frame;
 }
 
-void Engine::Note(const std::string& text) {
-  const std::optional<int> frame = LatestShot();
+void Engine::Note(const std::string& text, std::optional<int> shown) {
+  const std::optional<int> frame = shown ? shown : LatestShot();
   std::lock_guard<std::mutex> lock(mutex_);
   EventStore(*db_).Add({EventKind::kNote, frame, "", text,
                         run_id_ > 0 ? std::optional<std::int64_t>(run_id_) : std::nullopt});

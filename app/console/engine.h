@@ -65,9 +65,10 @@ class Engine {
   void Stop();   // no more shots; the shots taken are all measured, then kStopped
   void SetInterval(double seconds);  // from the next shot on
   double interval_s() const;
-  // Tags the latest shot (e.g. "peak of cycle 5"); returns the frame, nullopt before any shot.
-  std::optional<int> Mark(const std::string& text);
-  void Note(const std::string& text);
+  // Tags `frame` (default: the latest shot) e.g. "peak of cycle 5"; returns the frame tagged,
+  // nullopt before any shot.
+  std::optional<int> Mark(const std::string& text, std::optional<int> frame = std::nullopt);
+  void Note(const std::string& text, std::optional<int> frame = std::nullopt);  // as Mark
   // Live: a test shot through the rig's cameras (blocks for up to the rig's timeout; not
   // while running). Other modes: the record's latest shot's images.
   std::optional<TestShot> GoNoGoShot();

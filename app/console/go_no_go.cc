@@ -150,7 +150,7 @@ GoNoGoItem DiskItem(const fs::path& record_dir, const TestShot* shot, int planne
   const fs::space_info space = fs::space(record_dir, ec);
   if (ec) return Item("disk space", Light::kRed, record_dir.string() + ": " + ec.message());
   const double need = 1.25 * per_shot * planned, have = static_cast<double>(space.available);
-  const std::string why = fmt::format("{:.1f} GB free, {} planned shots need ~{:.1f} GB",
+  const std::string why = fmt::format("{:.1f} GB free, {} planned shots need ~{:.2f} GB",
                                       have / 1e9, planned, need / 1e9);
   return Item("disk space", have < need               ? Light::kRed
                             : have < t.disk_margin * need ? Light::kAmber

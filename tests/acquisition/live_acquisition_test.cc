@@ -22,6 +22,7 @@
 #include "acquisition/live/shot_store.h"
 #include "analysis/result_store.h"
 #include "core/csv.h"
+#include "core/event_store.h"
 #include "core/run_store.h"
 #include "core/test_record.h"
 #include "tests/acquisition/live_test_support.h"
@@ -240,6 +241,16 @@ TEST_F(LiveAcquisition, CameraStoppedMidRunIsMarkedAndReconnected) {
     }
   }
   EXPECT_EQ(incomplete, s.incomplete);
+  // The drop and the reconnect are in the record's event log (the console and report show it).
+  int lost = 0, back = 0;
+  for (const Event& e : EventStore(*store).Events()) {
+    ASSERT_EQ(e.kind, EventKind::kCamera) << e.message;
+    EXPECT_EQ(e.message.rfind("camera " + victim + ": ", 0), 0u) << e.message;
+    lost += e.message.find("lost (") != std::string::npos;
+    back += e.message.find("reconnected") != std::string::npos;
+  }
+  EXPECT_EQ(lost, 1);
+  EXPECT_GE(back, 1);
   for (const CameraStatsRow& c : s.cameras) {
     if (c.camera == victim) {
       EXPECT_GE(c.reconnects, 1);

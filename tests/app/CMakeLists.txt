@@ -11,3 +11,11 @@ tubescope_test(tubescope_app_tests
 target_compile_definitions(tubescope_app_tests PRIVATE
   TUBESCOPE_DB_LOCKER="$<TARGET_FILE:db_locker>")
 add_dependencies(tubescope_app_tests tubescope db_locker)
+
+# The operator console, a real Qt window under Xvfb (issue 17); the live test serves
+# cameras on loopback like tests/acquisition and takes the same lock.
+tubescope_test(tubescope_console_tests
+  SOURCES console_test.cc
+  DEPS tubescope::console tubescope_sim_cache tubescope_live_test_support Qt5::Test
+  RESOURCE_LOCK gige_loopback RUN_SERIAL TIMEOUT 300)
+add_dependencies(tubescope_console_tests tubescope)
