@@ -9,6 +9,7 @@ add_executable(tubescope
   fake_cameras_command.cc
   main.cc
   info_command.cc
+  live_summary.cc
   process_command.cc
   number_list.cc
   register_command.cc

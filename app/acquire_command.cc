@@ -16,6 +16,7 @@
 #include "analysis/record_processing.h"
 #include "analysis/result_store.h"
 #include "app/commands.h"
+#include "app/live_summary.h"
 #include "app/stop_signal.h"
 #include "core/error.h"
 #include "core/log.h"
@@ -43,25 +44,6 @@ void PrintShot(const ShotReport& r, int count) {
               r.skew_exceeded ? " SKEW" : "", r.missing.empty() ? "" : " INCOMPLETE",
               Health(r).c_str());
   std::fflush(stdout);
-}
-
-void PrintSummary(const RecorderSummary& s) {
-  std::printf(
-      "%d shots (%d complete, %d incomplete, %d late, %d over the skew tolerance) in %.1f s; "
-      "CPU %.1f s (%.0f %% of one core)\n",
-      s.shots, s.complete, s.incomplete, s.late, s.skew_exceeded, s.seconds, s.cpu_seconds,
-      s.seconds > 0 ? 100. * s.cpu_seconds / s.seconds : 0.);
-  std::printf("shot start after its tick: median %.1f ms, p99 %.1f ms, max %.1f ms\n",
-              s.start_delay_median_ms, s.start_delay_p99_ms, s.start_delay_max_ms);
-  std::printf("%-6s %-12s %6s %6s %6s %6s %8s %8s %9s %8s\n", "camera", "serial", "shots", "failed",
-              "incomp", "reconn", "resent", "missing", "MB/s", "skew ms");
-  for (const CameraStatsRow& c : s.cameras) {
-    std::printf("%-6s %-12s %6lld %6lld %6lld %6lld %8lld %8lld %9.2f %8.1f\n", c.camera.c_str(),
-                c.serial.c_str(), static_cast<long long>(c.shots_ok),
-                static_cast<long long>(c.failures), static_cast<long long>(c.incomplete_buffers),
-                static_cast<long long>(c.reconnects), static_cast<long long>(c.resent_packets),
-                static_cast<long long>(c.missing_packets), c.bandwidth_mb_s(), c.max_skew_ms);
-  }
 }
 
 // One line per measured shot: latency, corrected diameters, every pair's stagger.
@@ -196,7 +178,7 @@ void RegisterAcquire(CLI::App& app, Action& action) {
               ++done;
               PrintShot(r, count > 0 ? count - done : 0);
             });
-        PrintSummary(s);
+        PrintRecorderSummary(s);
         return s.incomplete > 0 ? 3 : 0;
       };
     });
@@ -301,7 +283,7 @@ void RegisterAcquire(CLI::App& app, Action& action) {
                 PrintShot(r, 0);
                 if (r.cameras_ok > 0) processor.Submit(r.frame, r.triggered_at);
               });
-          PrintSummary(s);
+          PrintRecorderSummary(s);
           status = s.incomplete > 0 ? 3 : 0;
         }
         if (!g_stop) std::printf("processing the shots still waiting ...\n");

@@ -1,8 +1,11 @@
 // `tubescope console` (issue 17): the operator console window (app/console/).
 #include <CLI/CLI.hpp>
 
+#include <cstdio>
+
 #include "acquisition/live/shot_recorder.h"
 #include "app/commands.h"
+#include "app/live_summary.h"
 #include "app/console/console_app.h"
 
 namespace tubescope::app {
@@ -22,6 +25,7 @@ void RegisterConsole(CLI::App& app, Action& action) {
     std::string rig, out, follow, record, screenshot;
     double interval = 0.;
     int count = 0, planned = 1000;
+    bool autostart = false;
   };
   auto a = std::make_shared<Args>();
   cmd->add_option("--rig", a->rig, "rig.yaml (live mode, with --out)")->check(CLI::ExistingFile);
@@ -35,8 +39,11 @@ void RegisterConsole(CLI::App& app, Action& action) {
   cmd->add_option("--planned", a->planned, "Planned shots, for the disk-space check")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--screenshot", a->screenshot,
-                  "Save the window to this PNG once checked and showing a measured frame, then "
-                  "quit");
+                  "Save the window to this PNG once checked and showing a measured frame (with "
+                  "--autostart: once stopped), then quit");
+  cmd->add_flag("--autostart", a->autostart,
+                "Start as soon as no go/no-go check is red (unattended rehearsals; with "
+                "--count and --screenshot: the picture after the last shot is measured)");
   cmd->callback([&action, a] {
     const int modes = !a->out.empty() + !a->follow.empty() + !a->record.empty();
     if (modes != 1 || (!a->out.empty() && a->rig.empty()) || (a->out.empty() && !a->rig.empty())) {
@@ -55,7 +62,18 @@ void RegisterConsole(CLI::App& app, Action& action) {
       o.engine.count = a->count;
       o.window.planned_shots = a->planned;
       o.screenshot = a->screenshot;
-      return console::RunConsoleApp(o);
+      o.autostart = a->autostart;
+      const console::ConsoleRun run = console::RunConsoleApp(o);
+      // What monitor prints, for rehearsals and soaks.
+      for (const RecorderSummary& r : run.engine.recorder) PrintRecorderSummary(r);
+      const auto& c = run.engine.counts;
+      if (c.processed + c.failed > 0) {
+        std::printf("%d shots measured (%d back-filled), %d failed, %zu left pending\n",
+                    c.processed, c.backfilled, c.failed, run.engine.left);
+        PrintLatencies("latency shot -> measurements", run.engine.latency_s, "s");
+        PrintLatencies("window behind the store", run.update_ms, "ms");
+      }
+      return run.exit_code;
     };
   });
 }

@@ -7,6 +7,7 @@
 #include <QVTKOpenGLNativeWidget.h>
 
 #include <chrono>
+#include <cstdio>
 
 #include "core/error.h"
 
@@ -25,7 +26,7 @@ QImage GrabWindow(ConsoleWindow& window) {
   return image;
 }
 
-int RunConsoleApp(const ConsoleAppOptions& o) {
+ConsoleRun RunConsoleApp(const ConsoleAppOptions& o) {
   if (qEnvironmentVariableIsEmpty("DISPLAY") && qEnvironmentVariableIsEmpty("WAYLAND_DISPLAY") &&
       qEnvironmentVariableIsEmpty("QT_QPA_PLATFORM")) {
     throw Error("tubescope console needs a display (DISPLAY is not set; under no screen use "
@@ -41,22 +42,39 @@ int RunConsoleApp(const ConsoleAppOptions& o) {
   ConsoleWindow window(o.engine, o.window);
   window.show();
   int status = 0;
-  if (!o.screenshot.empty()) {
-    const auto until = std::chrono::steady_clock::now() +
-                       std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                           std::chrono::duration<double>(o.screenshot_timeout_s));
-    auto* timer = new QTimer(&window);
-    QObject::connect(timer, &QTimer::timeout, &window, [&] {
-      const bool ready = window.go_no_go_done() && window.snapshot().view_frame >= 0;
-      if (!ready && std::chrono::steady_clock::now() < until) return;
-      if (!GrabWindow(window).save(QString::fromStdString(o.screenshot.string()))) status = 1;
-      if (!ready) status = 1;
-      window.close();
-    });
-    timer->start(500);
-  }
+  auto* timer = new QTimer(&window);
+  bool started = false;
+  const auto until = std::chrono::steady_clock::now() +
+                     std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                         std::chrono::duration<double>(o.screenshot_timeout_s));
+  QObject::connect(timer, &QTimer::timeout, &window, [&] {
+    if (o.autostart && !started && window.go_no_go_done()) {
+      started = true;
+      if (StartAllowed(window.go_no_go())) {
+        window.engine().Start();
+      } else {
+        std::fprintf(stderr, "tubescope: error: not started: a go/no-go check is red\n");
+        status = 1;
+        window.close();
+        return;
+      }
+    }
+    if (o.screenshot.empty()) return;
+    const bool ready = o.autostart ? started && window.engine().state() == RunState::kStopped &&
+                                         window.applied_measured() >= window.snapshot().shots
+                                   : window.go_no_go_done() && window.snapshot().view_frame >= 0;
+    if (!ready && (o.autostart || std::chrono::steady_clock::now() < until)) return;
+    if (!GrabWindow(window).save(QString::fromStdString(o.screenshot.string()))) status = 1;
+    if (!ready) status = 1;
+    window.close();
+  });
+  timer->start(250);
   const int rc = app.exec();
-  return status != 0 ? status : rc;
+  ConsoleRun run;
+  run.exit_code = status != 0 ? status : rc;
+  run.engine = window.engine().stats();
+  run.update_ms = window.update_ms();
+  return run;
 }
 
 }  // namespace tubescope::console

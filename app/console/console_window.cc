@@ -26,6 +26,7 @@
 
 #include "app/console/chart_widget.h"
 #include "app/console/display_thread.h"
+#include "core/log.h"
 #include "core/test_record.h"
 
 namespace tubescope::console {
@@ -58,29 +59,38 @@ ConsoleWindow::ConsoleWindow(EngineOptions engine, WindowOptions options, QWidge
     : QMainWindow(parent), options_(options) {
   const Mode mode = engine.mode;
   const std::filesystem::path dir = engine.record_dir;
-  engine_ = std::make_unique<Engine>(std::move(engine),
-                                     [this](const EngineEvent& e) { OnEngineEvent(e); });
-  setWindowTitle(QString::fromStdString(fmt::format(
-      "TubeScope console - {} ({})", std::filesystem::absolute(dir).filename().string(),
-      ModeName(mode))));
-  BuildLayout();
+  // The display thread first: the engine's threads notify it (it reads the record lazily).
   display_ = std::make_unique<DisplayThread>(
       dir, [this](Snapshot s, std::optional<Clock::time_point> measured) {
         const double t0 = measured ? std::chrono::duration<double, std::milli>(
                                          measured->time_since_epoch())
                                          .count()
                                    : -1.;
+        if (t0 >= 0.) {
+          log::Debug("console: snapshot read {:.1f} ms after the store",
+                     std::chrono::duration<double, std::milli>(Clock::now().time_since_epoch())
+                             .count() - t0);
+        }
         QMetaObject::invokeMethod(
             this, [this, s = std::move(s), t0]() mutable { Apply(std::move(s), t0); },
             Qt::QueuedConnection);
       });
+  engine_ = std::make_unique<Engine>(std::move(engine),
+                                     [this](const EngineEvent& e) { OnEngineEvent(e); });
+  setWindowTitle(QString::fromStdString(fmt::format(
+      "TubeScope console - {} ({})", std::filesystem::absolute(dir).filename().string(),
+      ModeName(mode))));
+  BuildLayout();
   Refresh();
   RunGoNoGo();
 }
 
 ConsoleWindow::~ConsoleWindow() {
-  display_.reset();  // before the engine: its jobs use it
+  // The display thread's jobs use the engine, and the engine's threads notify the display
+  // thread until they end: stop the display first, then the engine, then free the display.
+  display_->Stop();
   engine_.reset();
+  display_.reset();
 }
 
 void ConsoleWindow::BuildLayout() {
@@ -433,7 +443,9 @@ void ConsoleWindow::ApplyControls() {
 void ConsoleWindow::Apply(Snapshot s, double measured_at_ms) {
   const int previous_view = snapshot_.view_frame;
   snapshot_ = std::move(s);
+  const auto t0 = Clock::now();
   ApplyTiles();
+  const auto t1 = Clock::now();
   if (snapshot_.mesh && snapshot_.view_frame != previous_view) {
     scene_->SetMesh(snapshot_.mesh, snapshot_.sections_mm, snapshot_.range_mm,
                     fmt::format("frame {}  t = {:g} s", snapshot_.view_frame,
@@ -443,9 +455,15 @@ void ConsoleWindow::Apply(Snapshot s, double measured_at_ms) {
                           .scaled(map_->size(), Qt::KeepAspectRatio, Qt::SmoothTransformation));
     }
   }
+  const auto t2 = Clock::now();
   ApplyCharts();
   ApplyEvents();
   ApplyBanner();
+  const auto ms = [](Clock::time_point a, Clock::time_point b) {
+    return std::chrono::duration<double, std::milli>(b - a).count();
+  };
+  log::Debug("console: applied: tiles {:.1f} ms, 3D + map {:.1f} ms, charts + log {:.1f} ms",
+             ms(t0, t1), ms(t1, t2), ms(t2, Clock::now()));
   if (engine_->options().mode == Mode::kRecord) {
     const QSignalBlocker block(slider_);
     const int n = static_cast<int>(snapshot_.done_frames.size());
@@ -458,6 +476,9 @@ void ConsoleWindow::Apply(Snapshot s, double measured_at_ms) {
     const double now =
         std::chrono::duration<double, std::milli>(Clock::now().time_since_epoch()).count();
     last_update_ms_ = now - measured_at_ms;
+    update_ms_.push_back(last_update_ms_);
+    log::Debug("console: frame {} shown {:.1f} ms after the store", snapshot_.view_frame,
+               last_update_ms_);
   }
   applied_measured_ = snapshot_.measured;
   ApplyControls();

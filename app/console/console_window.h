@@ -57,6 +57,7 @@ class ConsoleWindow : public QMainWindow {
   // Milliseconds from a frame's measurements being stored to the window showing them (the
   // latest measured frame; -1 before any).
   double last_update_ms() const { return last_update_ms_; }
+  const std::vector<double>& update_ms() const { return update_ms_; }  // every measured frame
   int applied_measured() const { return applied_measured_; }
   Engine& engine() { return *engine_; }
   // Picks the surface under the 3D view's pixel (x, y from the top-left).
@@ -96,6 +97,7 @@ class ConsoleWindow : public QMainWindow {
   std::vector<GoNoGoItem> go_no_go_;
   bool go_no_go_done_ = false, overridden_ = false;
   double last_update_ms_ = -1.;
+  std::vector<double> update_ms_;
   int applied_measured_ = 0;
   std::mutex health_mutex_;
   LiveHealth health_;  // the recorder's camera states (live mode)

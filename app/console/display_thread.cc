@@ -9,13 +9,15 @@ DisplayThread::DisplayThread(std::filesystem::path record_dir, Deliver deliver)
   thread_ = std::thread([this] { Loop(); });
 }
 
-DisplayThread::~DisplayThread() {
+DisplayThread::~DisplayThread() { Stop(); }
+
+void DisplayThread::Stop() {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     quit_ = true;
   }
   wake_.notify_all();
-  thread_.join();
+  if (thread_.joinable()) thread_.join();
 }
 
 void DisplayThread::Refresh(std::optional<int> at_frame,
@@ -51,7 +53,13 @@ void DisplayThread::Loop() {
       const LiveHealth health = health_;
       lock.unlock();
       try {
-        deliver_(reader_.Read(at, health.empty() ? nullptr : &health), measured);
+        // A new measurement is shown at once; new camera images follow in the next snapshot.
+        Snapshot snap = reader_.Read(at, health.empty() ? nullptr : &health, !measured);
+        if (snap.tiles_pending) {
+          std::lock_guard<std::mutex> again(mutex_);
+          pending_ = true;
+        }
+        deliver_(std::move(snap), measured);
       } catch (const std::exception& e) {
         log::Warn("console: the record could not be read: {}", e.what());
       }

@@ -24,13 +24,15 @@ class DisplayThread {
   // was asked for was measured (when the request came from a measurement).
   using Deliver = std::function<void(Snapshot, std::optional<Clock::time_point>)>;
   DisplayThread(std::filesystem::path record_dir, Deliver deliver);
-  ~DisplayThread();  // finishes the job in progress
+  ~DisplayThread();  // as Stop()
   DisplayThread(const DisplayThread&) = delete;
   DisplayThread& operator=(const DisplayThread&) = delete;
 
   void Refresh(std::optional<int> at_frame, std::optional<Clock::time_point> measured_at,
                LiveHealth health);
   void Run(std::function<void()> job);  // e.g. the go/no-go checks, after any refresh
+  // Finishes the job in progress and ends the thread; later requests are dropped.
+  void Stop();
 
  private:
   void Loop();

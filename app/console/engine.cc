@@ -127,6 +127,10 @@ void Engine::Supervise() {
   try {
     processor_ = std::make_unique<LiveProcessor>(
         record, run_id_, LiveProcessingOptions{}, [this](const LiveResult& r) {
+          {
+            std::lock_guard<std::mutex> stats_lock(mutex_);
+            stats_.latency_s.push_back(r.latency_s);
+          }
           EngineEvent e{EngineEvent::kMeasured, r.attempt.frame, {}, r.attempt.failure};
           e.alarms = r.alarms;
           Emit(std::move(e));
@@ -161,6 +165,8 @@ void Engine::Finish(bool stop) {
   if (processor_) left = processor_->Finish(stop).size();
   {
     std::lock_guard<std::mutex> lock(mutex_);
+    stats_.left = left;
+    if (processor_) stats_.counts = processor_->counts();
     RunStore(*db_).FinishRun(run_id_, stop ? RunStatus::kInterrupted : RunStatus::kFinished);
     state_ = RunState::kStopped;
   }
@@ -176,7 +182,7 @@ void Engine::Acquire() {
   o.count = options_.count > 0 ? options_.count - shots_ : 0;
   o.stop = &pause_;
   try {
-    RecordShots(options_.record_dir, options_.factory, o, [&](const ShotReport& r) {
+    const RecorderSummary summary = RecordShots(options_.record_dir, options_.factory, o, [&](const ShotReport& r) {
       {
         std::lock_guard<std::mutex> lock(mutex_);
         ++shots_;
@@ -187,6 +193,8 @@ void Engine::Acquire() {
       if (!r.missing.empty()) e.message = "incomplete shot";
       Emit(std::move(e));
     });
+    std::lock_guard<std::mutex> lock(mutex_);
+    stats_.recorder.push_back(summary);
   } catch (const std::exception& e) {
     {
       std::lock_guard<std::mutex> lock(mutex_);
@@ -219,6 +227,11 @@ void Engine::Follow() {
     if (options_.count > 0 && shots_ >= options_.count) return;
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
+}
+
+EngineStats Engine::stats() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return stats_;
 }
 
 std::optional<int> Engine::LatestShot() const {

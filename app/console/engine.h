@@ -50,6 +50,14 @@ struct EngineEvent {
 };
 using EngineNotify = std::function<void(const EngineEvent&)>;
 
+// What the engine did, for the summary printed when the console closes.
+struct EngineStats {
+  std::vector<RecorderSummary> recorder;  // one per uninterrupted stretch of shots
+  std::vector<double> latency_s;          // shot -> measurements committed, per measured shot
+  LiveProcessor::Counts counts;
+  std::size_t left = 0;  // shots left unmeasured (for `tubescope process`)
+};
+
 class Engine {
  public:
   // Live mode prepares the record folder from the rig (throws Error like `acquire`).
@@ -72,6 +80,7 @@ class Engine {
   // Live: a test shot through the rig's cameras (blocks for up to the rig's timeout; not
   // while running). Other modes: the record's latest shot's images.
   std::optional<TestShot> GoNoGoShot();
+  EngineStats stats() const;
 
  private:
   void Supervise();
@@ -93,7 +102,8 @@ class Engine {
   bool quit_ = false;
   double interval_s_ = 0.;
   int shots_ = 0;
-  std::set<int> followed_;  // follow mode: the record's shots already submitted or done
+  std::set<int> followed_;
+  EngineStats stats_;  // follow mode: the record's shots already submitted or done
   std::atomic<bool> pause_{false};
   std::thread thread_;
 };

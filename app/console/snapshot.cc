@@ -3,12 +3,15 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <algorithm>
+#include <chrono>
+#include <future>
 #include <cmath>
 
 #include "acquisition/live/shot_store.h"
 #include "analysis/result_store.h"
 #include "analysis/rig_drift.h"
 #include "core/database.h"
+#include "core/log.h"
 #include "core/run_store.h"
 #include "core/test_record.h"
 #include "reports/frame_meshes.h"
@@ -19,10 +22,20 @@ namespace fs = std::filesystem;
 
 constexpr int kTileWidth = 480;
 
+namespace {
+struct TileImage {
+  int frame = -1;
+  cv::Mat image;
+  ImageFigures figures;
+};
+// camera id -> its newest decoded image.
+using TileCache = std::map<std::string, TileImage>;
+}  // namespace
+
 struct SnapshotReader::Cache {
   std::optional<TestRecord> record;
   std::unique_ptr<Database> db;
-  std::map<std::pair<std::string, int>, std::pair<cv::Mat, ImageFigures>> tiles;
+  TileCache tiles;
   std::map<int, std::vector<Stagger>> stagger;  // per done frame
   int mesh_frame = -1;
   std::shared_ptr<const TriangleMesh> mesh;
@@ -38,8 +51,7 @@ SnapshotReader::~SnapshotReader() = default;
 namespace {
 
 void ReadTiles(const TestRecord& record, Database* db, int frame, const LiveHealth* health,
-               std::map<std::pair<std::string, int>, std::pair<cv::Mat, ImageFigures>>& cache,
-               Snapshot& s) {
+               bool decode, TileCache& cache, Snapshot& s) {
   std::vector<CameraStatsRow> stats;
   if (db) {
     const ShotStore shots(*db);
@@ -49,23 +61,33 @@ void ReadTiles(const TestRecord& record, Database* db, int frame, const LiveHeal
       if (!rows.empty()) stats = std::move(rows);
     }
   }
-  if (cache.size() > 64) cache.clear();
-  for (const Camera& c : record.rig().cameras) {
+  // The cameras' images in parallel (PNG decoding dominates).
+  const auto& cameras = record.rig().cameras;
+  std::vector<std::future<TileImage>> decoding(cameras.size());
+  for (std::size_t i = 0; i < cameras.size(); ++i) {
+    const auto it = cache.find(cameras[i].id);
+    if (frame < 0 || (it != cache.end() && it->second.frame == frame)) continue;
+    if (!decode) {
+      s.tiles_pending = true;
+      continue;
+    }
+    decoding[i] = std::async(std::launch::async, [&record, frame, id = cameras[i].id] {
+      const cv::Mat image =
+          cv::imread(record.frame_image(frame, id).string(), cv::IMREAD_UNCHANGED);
+      return TileImage{frame, SaturationOverlay(image, kTileWidth), MeasureImage(image)};
+    });
+  }
+  for (std::size_t i = 0; i < cameras.size(); ++i) {
+    if (decoding[i].valid()) cache[cameras[i].id] = decoding[i].get();
+  }
+  for (const Camera& c : cameras) {
     CameraTile t;
     t.id = c.id;
     t.serial = c.serial;
-    t.frame = frame;
-    if (frame >= 0) {
-      auto it = cache.find({c.id, frame});
-      if (it == cache.end()) {
-        const cv::Mat image = cv::imread(record.frame_image(frame, c.id).string(),
-                                         cv::IMREAD_UNCHANGED);
-        it = cache.emplace(std::pair{c.id, frame},
-                           std::pair{SaturationOverlay(image, kTileWidth), MeasureImage(image)})
-                 .first;
-      }
-      t.image = it->second.first;
-      t.figures = it->second.second;
+    if (const auto it = cache.find(c.id); it != cache.end()) {
+      t.frame = it->second.frame;
+      t.image = it->second.image;
+      t.figures = it->second.figures;
     }
     for (const CameraStatsRow& r : stats) {
       if (r.camera != c.id) continue;
@@ -118,7 +140,15 @@ void ReadDrift(Database& db, const std::vector<std::pair<int, double>>& done, do
 
 }  // namespace
 
-Snapshot SnapshotReader::Read(std::optional<int> at_frame, const LiveHealth* health) {
+namespace {
+double MsSince(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
+}
+}  // namespace
+
+Snapshot SnapshotReader::Read(std::optional<int> at_frame, const LiveHealth* health,
+                              bool decode_tiles) {
+  const auto t0 = std::chrono::steady_clock::now();
   Cache& c = *cache_;
   if (!c.record) c.record = TestRecord::Open(dir_);
   const TestRecord& record = *c.record;
@@ -131,7 +161,8 @@ Snapshot SnapshotReader::Read(std::optional<int> at_frame, const LiveHealth* hea
     s.last_shot = e.frame;
   }
   if (!c.db && fs::exists(record.database_path())) c.db = Database::Open(record.database_path());
-  ReadTiles(record, c.db.get(), s.last_shot, health, c.tiles, s);
+  ReadTiles(record, c.db.get(), s.last_shot, health, decode_tiles, c.tiles, s);
+  const double tiles_ms = MsSince(t0);
   if (!c.db) return s;
   Database& db = *c.db;
 
@@ -160,6 +191,15 @@ Snapshot SnapshotReader::Read(std::optional<int> at_frame, const LiveHealth* hea
     s.diameters.push_back(std::move(chart));
   }
   ReadDrift(db, s.done_frames, record.rig().drift.alarm_mm, c.stagger, s);
+  const double series_ms = MsSince(t0) - tiles_ms;
+  struct Timing {  // logged at debug level (tubescope -v console ...)
+    double tiles, series;
+    std::chrono::steady_clock::time_point t0;
+    ~Timing() {
+      log::Debug("console snapshot: tiles {:.1f} ms, series {:.1f} ms, mesh + map {:.1f} ms",
+                 tiles, series, MsSince(t0) - tiles - series);
+    }
+  } timing{tiles_ms, series_ms, t0};
 
   if (s.done_frames.empty()) return s;
   const FrameMeshes meshes(record, db);

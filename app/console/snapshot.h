@@ -63,6 +63,8 @@ struct Snapshot {
   std::vector<double> sections_mm;
   std::vector<std::pair<int, double>> done_frames;  // (frame, timestamp) for the time slider
   double cursor_time_s = -1.;                       // record mode: the slider's time
+  // A tile shows an older shot: the newest one's images were not decoded for this snapshot.
+  bool tiles_pending = false;
 };
 
 // Connection state from the live recorder (camera id -> up), when the console acquires.
@@ -74,7 +76,11 @@ class SnapshotReader {
   ~SnapshotReader();
   // Everything up to `at_frame` (record mode's slider), or the latest. Throws Error for a
   // record that cannot be read; a frame whose image or mesh is unreadable is left empty.
-  Snapshot Read(std::optional<int> at_frame = std::nullopt, const LiveHealth* health = nullptr);
+  // `decode_tiles` false: tiles not decoded yet show the camera's previous image and
+  // tiles_pending is set (decoding four full images takes ~50-100 ms; a new measurement
+  // should not wait for it).
+  Snapshot Read(std::optional<int> at_frame = std::nullopt, const LiveHealth* health = nullptr,
+                bool decode_tiles = true);
 
  private:
   struct Cache;

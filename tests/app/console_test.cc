@@ -96,6 +96,13 @@ double MeanGrey(const QImage& image) {
   return sum / std::max(1, im.width() * im.height());
 }
 
+// The part of a grabbed window image that `widget` covers.
+QImage Region(const QImage& window_image, ConsoleWindow& w, const QString& name) {
+  auto* widget = w.findChild<QWidget*>(name);
+  if (!widget) return {};
+  return window_image.copy(QRect(widget->mapTo(&w, QPoint(0, 0)), widget->size()));
+}
+
 const GoNoGoItem* Find(const std::vector<GoNoGoItem>& items, const std::string& name) {
   for (const GoNoGoItem& i : items) {
     if (i.name == name) return &i;
@@ -327,7 +334,19 @@ TEST_F(Console, LiveOnFakeCamerasMeasuresEveryShotAndRaisesTheDriftAlarm) {
   EXPECT_EQ(marks, 1);
   EXPECT_EQ(w.findChild<QTableWidget*>("events")->rowCount(),
             static_cast<int>(EventStore(*db).Events().size()));
-  if (const char* out = std::getenv("TUBESCOPE_CONSOLE_LIVE_SCREENSHOT")) GrabWindow(w).save(out);
+  // The window as a person sees it, through a PNG: the tiles, the chart and the 3D view.
+  const fs::path png = tmp / "console.png";
+  ASSERT_TRUE(GrabWindow(w).save(QString::fromStdString(png.string())));
+  const QImage shot(QString::fromStdString(png.string()));
+  ASSERT_FALSE(shot.isNull());
+  for (const CameraTile& t : s.tiles) {
+    EXPECT_GT(MeanGrey(Region(shot, w, QString::fromStdString("tile_" + t.id))), 20.) << t.id;
+  }
+  const QImage chart = Region(shot, w, "chart_diameter");
+  EXPECT_GT(CountColour(chart, kCorrectedRgb[0], kCorrectedRgb[1], kCorrectedRgb[2]), 40);
+  EXPECT_GT(CountColoured(Region(shot, w, "view3d")), 2000);
+  EXPECT_GT(CountColour(Region(shot, w, "banner"), 200, 20, 20), 500);
+  if (const char* out = std::getenv("TUBESCOPE_CONSOLE_LIVE_SCREENSHOT")) shot.save(out);
   w.close();
 }
 
@@ -390,6 +409,40 @@ TEST_F(Console, FollowsARecordAnotherProcessWritesAndMeasuresEachNewShot) {
   EXPECT_GT(CountColoured(w.Grab3D()), 2000);
   EXPECT_LE(w.last_update_ms(), 100.);
   if (const char* out = std::getenv("TUBESCOPE_CONSOLE_FOLLOW_SCREENSHOT")) GrabWindow(w).save(out);
+  w.close();
+}
+
+TEST_F(Console, StartNeedsGreenChecksOrAnOverrideWithItsReasonLogged) {
+  // A record without calibration: the calibration check is red, Start stays disabled until
+  // an override with a typed reason, which goes into the event log.
+  const fs::path source = testing::ThreeFrameRecord();
+  testing::TempDir tmp;
+  const fs::path rec = tmp / "rec";
+  testing::CopyTree(source, rec);
+  EngineOptions eo;
+  eo.mode = Mode::kFollow;
+  eo.record_dir = rec;
+  ConsoleWindow w(eo);
+  w.show();
+  ASSERT_TRUE(QTest::qWaitFor([&] { return w.go_no_go_done(); }, 30000));
+  const GoNoGoItem* cal = Find(w.go_no_go(), "calibration");
+  ASSERT_NE(cal, nullptr);
+  EXPECT_EQ(cal->light, Light::kRed);
+  EXPECT_NE(cal->reason.find("no results/calibration.yaml"), std::string::npos) << cal->reason;
+  auto* start = w.findChild<QPushButton*>("start");
+  EXPECT_FALSE(start->isEnabled());
+  EXPECT_TRUE(w.findChild<QPushButton*>("override")->isEnabled());
+  w.Override("   ");  // no reason: no override
+  EXPECT_FALSE(start->isEnabled());
+  w.Override("rehearsal of the camera set-up, nothing to measure");
+  EXPECT_TRUE(start->isEnabled());
+  auto db = Database::Open(rec / "results" / "tubescope.db");
+  const auto events = EventStore(*db).Events();
+  ASSERT_EQ(events.size(), 1u);
+  EXPECT_EQ(events[0].kind, EventKind::kNote);
+  EXPECT_EQ(events[0].message,
+            "go/no-go override (red: calibration): rehearsal of the camera set-up, nothing to "
+            "measure");
   w.close();
 }
 
