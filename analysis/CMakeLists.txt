@@ -2,12 +2,14 @@
 # meshing, sections, metrics, record processing, the result store, cloud I/O).
 tubescope_library(analysis
   SOURCES
+    bspline_image.cc
     circle_fit.cc
     cloud_file_check.cc
     cloud_filters.cc
     cloud_io.cc
     cylinder_fit.cc
     cylinder_search.cc
+    dic_refine.cc
     frame_pipeline.cc
     height_field_mesh.cc
     live_processing.cc

@@ -417,6 +417,7 @@ RecorderSummary RecordShots(const fs::path& record_dir, const CameraFactory& fac
       if (s.up()) row.seconds += Seconds(Clock::now() - s.up_since);
       shots.SetCameraStats(summary.run_id, row);
       report.cameras.push_back({s.camera.id, s.up(), row});
+      if (got[i].status == GrabStatus::kOk) report.images[s.camera.id] = got[i].image;
     }
     if (on_shot) on_shot(report);
     next += std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(interval));

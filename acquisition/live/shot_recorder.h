@@ -14,6 +14,7 @@
 #include <chrono>
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -69,6 +70,9 @@ struct ShotReport {
   std::chrono::steady_clock::time_point triggered_at;
   double start_delay_ms = 0.;
   std::vector<CameraHealth> cameras;
+  // The images as they arrived (camera id -> image; shared, not copied), for a display that
+  // should not decode the PNGs again. Valid after the callback returns (reference counted).
+  std::map<std::string, cv::Mat> images;
 };
 using ShotCallback = std::function<void(const ShotReport&)>;
 

@@ -354,9 +354,11 @@ void ConsoleWindow::OnEngineEvent(const EngineEvent& e) {  // on the engine's th
     health = health_;
   }
   if (e.kind == EngineEvent::kShot || e.kind == EngineEvent::kMeasured) {
+    ShotImages images;
+    if (e.kind == EngineEvent::kShot && !e.images.empty()) images = {e.frame, e.images};
     display_->Refresh(std::nullopt,
                       e.kind == EngineEvent::kMeasured ? std::optional(e.at) : std::nullopt,
-                      std::move(health));
+                      std::move(health), std::move(images));
     return;
   }
   const std::string message = e.message;

@@ -1,12 +1,21 @@
 #include "app/console/display_thread.h"
 
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
 #include "core/log.h"
 
 namespace tubescope::console {
 
 DisplayThread::DisplayThread(std::filesystem::path record_dir, Deliver deliver)
     : reader_(std::move(record_dir)), deliver_(std::move(deliver)) {
-  thread_ = std::thread([this] { Loop(); });
+  thread_ = std::thread([this] {
+    // As nice as the processing thread: on a 2-core machine the display must not starve
+    // the measurements (the GUI thread only paints and keeps its priority).
+    setpriority(PRIO_PROCESS, static_cast<id_t>(::syscall(SYS_gettid)), 10);
+    Loop();
+  });
 }
 
 DisplayThread::~DisplayThread() { Stop(); }
@@ -21,10 +30,12 @@ void DisplayThread::Stop() {
 }
 
 void DisplayThread::Refresh(std::optional<int> at_frame,
-                            std::optional<Clock::time_point> measured_at, LiveHealth health) {
+                            std::optional<Clock::time_point> measured_at, LiveHealth health,
+                            ShotImages images) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     pending_ = true;
+    if (images.frame >= 0) images_ = std::move(images);
     at_frame_ = at_frame;
     if (measured_at) measured_at_ = measured_at;
     health_ = std::move(health);
@@ -51,10 +62,12 @@ void DisplayThread::Loop() {
       const auto measured = measured_at_;
       measured_at_.reset();
       const LiveHealth health = health_;
+      const ShotImages images = images_;  // shared pixels, not copied
       lock.unlock();
       try {
         // A new measurement is shown at once; new camera images follow in the next snapshot.
-        Snapshot snap = reader_.Read(at, health.empty() ? nullptr : &health, !measured);
+        Snapshot snap =
+            reader_.Read(at, health.empty() ? nullptr : &health, !measured, &images);
         if (snap.tiles_pending) {
           std::lock_guard<std::mutex> again(mutex_);
           pending_ = true;

@@ -28,8 +28,9 @@ class DisplayThread {
   DisplayThread(const DisplayThread&) = delete;
   DisplayThread& operator=(const DisplayThread&) = delete;
 
+  // `images`: a new shot's images in memory (live mode), when there are.
   void Refresh(std::optional<int> at_frame, std::optional<Clock::time_point> measured_at,
-               LiveHealth health);
+               LiveHealth health, ShotImages images = {});
   void Run(std::function<void()> job);  // e.g. the go/no-go checks, after any refresh
   // Finishes the job in progress and ends the thread; later requests are dropped.
   void Stop();
@@ -45,6 +46,7 @@ class DisplayThread {
   std::optional<int> at_frame_;
   std::optional<Clock::time_point> measured_at_;
   LiveHealth health_;
+  ShotImages images_;
   std::deque<std::function<void()>> jobs_;
   std::thread thread_;
 };

@@ -190,6 +190,7 @@ void Engine::Acquire() {
       if (processor_ && r.cameras_ok > 0) processor_->Submit(r.frame, r.triggered_at);
       EngineEvent e{EngineEvent::kShot, r.frame};
       for (const CameraHealth& c : r.cameras) e.health[c.id] = c.up;
+      e.images = r.images;
       if (!r.missing.empty()) e.message = "incomplete shot";
       Emit(std::move(e));
     });

@@ -13,6 +13,7 @@
 #include <condition_variable>
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -47,6 +48,7 @@ struct EngineEvent {
   std::string message;
   std::vector<DriftAlarm> alarms;  // kMeasured
   std::chrono::steady_clock::time_point at = std::chrono::steady_clock::now();
+  std::map<std::string, cv::Mat> images;  // kShot: the shot's images as they arrived
 };
 using EngineNotify = std::function<void(const EngineEvent&)>;
 

@@ -51,7 +51,7 @@ SnapshotReader::~SnapshotReader() = default;
 namespace {
 
 void ReadTiles(const TestRecord& record, Database* db, int frame, const LiveHealth* health,
-               bool decode, TileCache& cache, Snapshot& s) {
+               bool decode, const ShotImages* in_memory, TileCache& cache, Snapshot& s) {
   std::vector<CameraStatsRow> stats;
   if (db) {
     const ShotStore shots(*db);
@@ -67,6 +67,13 @@ void ReadTiles(const TestRecord& record, Database* db, int frame, const LiveHeal
   for (std::size_t i = 0; i < cameras.size(); ++i) {
     const auto it = cache.find(cameras[i].id);
     if (frame < 0 || (it != cache.end() && it->second.frame == frame)) continue;
+    if (in_memory && in_memory->frame == frame && in_memory->images.count(cameras[i].id)) {
+      const cv::Mat& image = in_memory->images.at(cameras[i].id);  // no PNG to decode
+      decoding[i] = std::async(std::launch::deferred, [&image, frame] {
+        return TileImage{frame, SaturationOverlay(image, kTileWidth), MeasureImage(image)};
+      });
+      continue;
+    }
     if (!decode) {
       s.tiles_pending = true;
       continue;
@@ -147,7 +154,7 @@ double MsSince(std::chrono::steady_clock::time_point t) {
 }  // namespace
 
 Snapshot SnapshotReader::Read(std::optional<int> at_frame, const LiveHealth* health,
-                              bool decode_tiles) {
+                              bool decode_tiles, const ShotImages* images) {
   const auto t0 = std::chrono::steady_clock::now();
   Cache& c = *cache_;
   if (!c.record) c.record = TestRecord::Open(dir_);
@@ -161,7 +168,7 @@ Snapshot SnapshotReader::Read(std::optional<int> at_frame, const LiveHealth* hea
     s.last_shot = e.frame;
   }
   if (!c.db && fs::exists(record.database_path())) c.db = Database::Open(record.database_path());
-  ReadTiles(record, c.db.get(), s.last_shot, health, decode_tiles, c.tiles, s);
+  ReadTiles(record, c.db.get(), s.last_shot, health, decode_tiles, images, c.tiles, s);
   const double tiles_ms = MsSince(t0);
   if (!c.db) return s;
   Database& db = *c.db;

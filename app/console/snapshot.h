@@ -69,6 +69,11 @@ struct Snapshot {
 
 // Connection state from the live recorder (camera id -> up), when the console acquires.
 using LiveHealth = std::map<std::string, bool>;
+// A shot's images in memory: the frame and camera id -> image.
+struct ShotImages {
+  int frame = -1;
+  std::map<std::string, cv::Mat> images;
+};
 
 class SnapshotReader {
  public:
@@ -79,8 +84,10 @@ class SnapshotReader {
   // `decode_tiles` false: tiles not decoded yet show the camera's previous image and
   // tiles_pending is set (decoding four full images takes ~50-100 ms; a new measurement
   // should not wait for it).
+  // `images`: the latest shot's images already in memory (camera id -> image), used instead
+  // of decoding its PNGs.
   Snapshot Read(std::optional<int> at_frame = std::nullopt, const LiveHealth* health = nullptr,
-                bool decode_tiles = true);
+                bool decode_tiles = true, const ShotImages* images = nullptr);
 
  private:
   struct Cache;

@@ -1,0 +1,130 @@
+#include "analysis/bspline_image.h"
+
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "core/error.h"
+
+namespace tubescope {
+namespace {
+
+constexpr double kPole = -0.26794919243112270;  // sqrt(3) - 2
+
+// In-place cubic B-spline prefilter of one line (mirror-symmetric boundaries).
+void Prefilter(double* c, int n, int stride) {
+  if (n < 2) return;
+  const double z = kPole, lambda = (1. - z) * (1. - 1. / z);
+  for (int k = 0; k < n; ++k) c[k * stride] *= lambda;
+  // Causal initialisation, truncated where z^k is negligible.
+  const int horizon = std::min(n, 30);
+  double sum = c[0], zn = z;
+  for (int k = 1; k < horizon; ++k) {
+    sum += zn * c[k * stride];
+    zn *= z;
+  }
+  c[0] = sum;
+  for (int k = 1; k < n; ++k) c[k * stride] += z * c[(k - 1) * stride];
+  c[(n - 1) * stride] = (z / (z * z - 1.)) * (z * c[(n - 2) * stride] + c[(n - 1) * stride]);
+  for (int k = n - 2; k >= 0; --k) c[k * stride] = z * (c[(k + 1) * stride] - c[k * stride]);
+}
+
+int Mirror(int i, int n) {
+  if (n == 1) return 0;
+  const int period = 2 * n - 2;
+  i = std::abs(i) % period;
+  return i < n ? i : period - i;
+}
+
+void Weights(double t, double w[4], double dw[4]) {
+  const double t2 = t * t, t3 = t2 * t, s = 1. - t;
+  w[0] = s * s * s / 6.;
+  w[1] = (3. * t3 - 6. * t2 + 4.) / 6.;
+  w[2] = (-3. * t3 + 3. * t2 + 3. * t + 1.) / 6.;
+  w[3] = t3 / 6.;
+  if (dw) {
+    dw[0] = -0.5 * s * s;
+    dw[1] = 1.5 * t2 - 2. * t;
+    dw[2] = -1.5 * t2 + t + 0.5;
+    dw[3] = 0.5 * t2;
+  }
+}
+
+}  // namespace
+
+BsplineImage::BsplineImage(const cv::Mat& image) {
+  if (image.empty() || image.channels() != 1) {
+    throw Error("BsplineImage: expected a non-empty one-channel image");
+  }
+  image.convertTo(coeff_, CV_64F);
+  for (int r = 0; r < coeff_.rows; ++r) Prefilter(coeff_.ptr<double>(r), coeff_.cols, 1);
+  const int stride = static_cast<int>(coeff_.step1());
+  for (int c = 0; c < coeff_.cols; ++c) Prefilter(coeff_.ptr<double>(0) + c, coeff_.rows, stride);
+}
+
+namespace {
+// Far outside (or not a number): clamped to a band around the image, where the mirrored
+// spline is still defined (a diverging warp must not overflow the index arithmetic).
+double Clamp(double v, int n) {
+  return std::isfinite(v) ? std::clamp(v, -static_cast<double>(n), 2. * n) : 0.;
+}
+}  // namespace
+
+double BsplineImage::Value(double x, double y) const {
+  x = Clamp(x, coeff_.cols);
+  y = Clamp(y, coeff_.rows);
+  const int ix = static_cast<int>(std::floor(x)), iy = static_cast<int>(std::floor(y));
+  double wx[4], wy[4];
+  Weights(x - ix, wx, nullptr);
+  Weights(y - iy, wy, nullptr);
+  double v = 0.;
+  for (int j = 0; j < 4; ++j) {
+    const double* row = coeff_.ptr<double>(Mirror(iy - 1 + j, coeff_.rows));
+    double s = 0.;
+    for (int i = 0; i < 4; ++i) s += wx[i] * row[Mirror(ix - 1 + i, coeff_.cols)];
+    v += wy[j] * s;
+  }
+  return v;
+}
+
+double BsplineImage::ValueGradient(double x, double y, double* gx, double* gy) const {
+  x = Clamp(x, coeff_.cols);
+  y = Clamp(y, coeff_.rows);
+  const int ix = static_cast<int>(std::floor(x)), iy = static_cast<int>(std::floor(y));
+  double wx[4], wy[4], dx[4], dy[4];
+  Weights(x - ix, wx, dx);
+  Weights(y - iy, wy, dy);
+  double v = 0., vx = 0., vy = 0.;
+  for (int j = 0; j < 4; ++j) {
+    const double* row = coeff_.ptr<double>(Mirror(iy - 1 + j, coeff_.rows));
+    double s = 0., sx = 0.;
+    for (int i = 0; i < 4; ++i) {
+      const double c = row[Mirror(ix - 1 + i, coeff_.cols)];
+      s += wx[i] * c;
+      sx += dx[i] * c;
+    }
+    v += wy[j] * s;
+    vx += wy[j] * sx;
+    vy += dy[j] * s;
+  }
+  *gx = vx;
+  *gy = vy;
+  return v;
+}
+
+double EstimateNoiseSigma(const cv::Mat& image) {
+  // Immerkaer (1996): sigma = sqrt(pi / 2) / (6 (W - 2)(H - 2)) * sum |I * M|,
+  // M = [1 -2 1; -2 4 -2; 1 -2 1].
+  if (image.rows < 3 || image.cols < 3) return 0.;
+  cv::Mat f;
+  image.convertTo(f, CV_64F);
+  const cv::Mat mask = (cv::Mat_<double>(3, 3) << 1, -2, 1, -2, 4, -2, 1, -2, 1);
+  cv::Mat r;
+  cv::filter2D(f, r, CV_64F, mask, cv::Point(-1, -1), 0., cv::BORDER_REFLECT);
+  const cv::Mat inner = r(cv::Rect(1, 1, r.cols - 2, r.rows - 2));
+  return std::sqrt(M_PI / 2.) / (6. * inner.total()) * cv::sum(cv::abs(inner))[0];
+}
+
+}  // namespace tubescope

@@ -1,0 +1,61 @@
+// Sub-pixel refinement of stereo correspondences by digital image correlation (issue 18, first
+// part): each point of the rectified left image is matched in the rectified right image by
+// inverse-compositional Gauss-Newton (IC-GN) on the zero-normalized sum of squared differences
+// (ZNSSD), with a first-order (affine) shape function, the right image interpolated as a cubic
+// B-spline (prefiltered once). The start is the coarse disparity (e.g. SGBM's). Per point: the
+// disparity, the vertical offset, ZNCC, iterations, convergence, and the matching sigma from the
+// image noise and the subset's gradients (sigma_u^2 = 2 sigma_n^2 (H^-1)_uu, the DIC formula
+// 2 sigma_n^2 / sum g_x^2 for a pure translation).
+#pragma once
+
+#include <opencv2/core/mat.hpp>
+
+#include "analysis/bspline_image.h"
+#include "core/options.h"
+
+namespace tubescope {
+
+struct DicOptions {
+  int subset_radius = 10;       // subset (2r + 1)^2 pixels (7: the affine terms converge slowly)
+  int max_iterations = 20;
+  double tolerance = 1e-3;      // stop when the update moves the subset's corners less (px)
+  double min_zncc = 0.8;        // below: not a match
+  double max_update_px = 2.;    // a refined disparity farther from the start: not converged
+
+  template <class Self, class Visit>
+  static void Fields(Self& s, Visit& v) {
+    v("subset_radius", s.subset_radius);
+    v("max_iterations", s.max_iterations);
+    v("tolerance", s.tolerance);
+    v("min_zncc", s.min_zncc);
+    v("max_update_px", s.max_update_px);
+  }
+  void Check() const;  // throws OptionError naming the field
+};
+
+struct DicMatch {
+  double disparity = 0.;  // x_left - x_right at the subset centre
+  double dy = 0.;         // y_right - y_left (0 for a perfect rectification)
+  double zncc = 0.;
+  int iterations = 0;
+  bool converged = false;  // and zncc >= min_zncc, within max_update_px of the start
+  double sigma_px = 0.;    // matching standard deviation of the disparity
+};
+
+class DicMatcher {
+ public:
+  // Rectified images, one channel each, the same size. Prefilters the right one (~0.1 s for
+  // 1600 x 1200) and estimates the noise from both.
+  DicMatcher(const cv::Mat& left, const cv::Mat& right, const DicOptions& options = {});
+  // The left pixel (x, y) (integers: subset centres are pixels) from disparity d0.
+  DicMatch Refine(int x, int y, double d0) const;
+  double noise_sigma() const { return noise_; }
+
+ private:
+  cv::Mat left_;  // CV_64F
+  BsplineImage left_spline_, right_;
+  DicOptions options_;
+  double noise_ = 0.;
+};
+
+}  // namespace tubescope

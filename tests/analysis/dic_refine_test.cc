@@ -1,0 +1,142 @@
+// DIC refinement of stereo correspondences (issue 18, first part): the cubic B-spline image and
+// IC-GN on a speckle pair with a known sub-pixel disparity ramp (accuracy, no pixel locking, a
+// sigma that matches the error). Middlebury's real pairs are not here yet: refinement does not
+// beat SGBM on them so far (docs/analysis.md).
+#include <gtest/gtest.h>
+
+#include <opencv2/core.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <random>
+#include <vector>
+
+#include "analysis/bspline_image.h"
+#include "analysis/dic_refine.h"
+
+namespace tubescope {
+namespace {
+
+TEST(BsplineImage, InterpolatesPixelsExactlyAndSmoothFunctionsClosely) {
+  cv::Mat img(60, 80, CV_64F);
+  auto fn = [](double x, double y) { return 100. + 50. * std::sin(0.3 * x) * std::cos(0.2 * y); };
+  for (int y = 0; y < img.rows; ++y) {
+    for (int x = 0; x < img.cols; ++x) img.at<double>(y, x) = fn(x, y);
+  }
+  const BsplineImage s(img);
+  double worst_node = 0., worst = 0., worst_gx = 0.;
+  for (int y = 5; y < 55; ++y) {
+    for (int x = 5; x < 75; ++x) {
+      worst_node = std::max(worst_node, std::abs(s.Value(x, y) - img.at<double>(y, x)));
+      const double fx = x + 0.37, fy = y + 0.61;
+      double gx = 0., gy = 0.;
+      const double v = s.ValueGradient(fx, fy, &gx, &gy);
+      worst = std::max(worst, std::abs(v - fn(fx, fy)));
+      const double want_gx = 50. * 0.3 * std::cos(0.3 * fx) * std::cos(0.2 * fy);
+      worst_gx = std::max(worst_gx, std::abs(gx - want_gx));
+    }
+  }
+  EXPECT_LT(worst_node, 1e-9);  // an interpolating spline
+  EXPECT_LT(worst, 0.05);       // of 50 grey levels amplitude
+  EXPECT_LT(worst_gx, 0.1);     // of 15 / px
+}
+
+TEST(BsplineImage, NoiseEstimateOfAFlatNoisyImage) {
+  cv::Mat img(200, 200, CV_64F);
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0., 2.);
+  for (int y = 0; y < img.rows; ++y) {
+    for (int x = 0; x < img.cols; ++x) img.at<double>(y, x) = 100. + 0.2 * x + noise(rng);
+  }
+  EXPECT_NEAR(EstimateNoiseSigma(img), 2., 0.15);
+}
+
+// A continuous speckle pattern: Gaussian dots of radius ~2.5 px at random places.
+struct Speckle {
+  std::vector<cv::Point3d> dots;  // x, y, amplitude
+  double radius = 2.5;
+  Speckle(int cols, int rows, unsigned seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> ux(-5., cols + 5.), uy(-5., rows + 5.), ua(20., 50.);
+    const int n = cols * rows / 20;  // mean ~110 grey levels, peaks below 255
+    for (int i = 0; i < n; ++i) dots.push_back({ux(rng), uy(rng), ua(rng)});
+  }
+  // Rendered with a per-pixel x mapping (x_pixel -> pattern x) and noise, as 8-bit.
+  cv::Mat Render(int cols, int rows, const std::function<double(double)>& map_x, double noise,
+                 unsigned seed) const {
+    cv::Mat acc(rows, cols, CV_64F, cv::Scalar(40.));
+    const double s2 = 2. * radius * radius;
+    for (const cv::Point3d& d : dots) {
+      for (int y = std::max(0, int(d.y - 4 * radius)); y < std::min(rows, int(d.y + 4 * radius) + 1);
+           ++y) {
+        for (int x = 0; x < cols; ++x) {
+          const double px = map_x(x);
+          if (std::abs(px - d.x) > 4 * radius) continue;
+          acc.at<double>(y, x) += d.z * std::exp(-((px - d.x) * (px - d.x) + (y - d.y) * (y - d.y)) / s2);
+        }
+      }
+    }
+    std::mt19937 rng(seed);
+    std::normal_distribution<double> n(0., noise);
+    for (double& v : cv::Mat_<double>(acc)) v += n(rng);
+    cv::Mat out;
+    acc.convertTo(out, CV_8U);  // rounds and saturates like a camera
+    return out;
+  }
+};
+
+TEST(DicRefine, RecoversASubPixelDisparityRampWithoutPixelLocking) {
+  const int cols = 420, rows = 300;
+  // Disparity ramp over the points' columns x0..x1: d = 6 + (x - x0) / (x1 - x0), so every
+  // fractional part occurs equally often.
+  const int x0 = 20, x1 = cols - 20;
+  const double span = x1 - x0;
+  const auto disparity = [&](double xl) { return 6. + (xl - x0) / span; };
+  const Speckle speckle(cols, rows, 11);
+  const cv::Mat left = speckle.Render(cols, rows, [](double x) { return x; }, 1.0, 1);
+  // x_right = x_left - d(x_left)  =>  x_left = (x_right + 6 - x0 / span) / (1 - 1 / span).
+  const cv::Mat right = speckle.Render(
+      cols, rows, [&](double xr) { return (xr + 6. - x0 / span) / (1. - 1. / span); }, 1.0, 2);
+  const DicMatcher dic(left, right);
+  EXPECT_NEAR(dic.noise_sigma(), 1.0, 0.35);
+
+  std::vector<double> err, sigma;
+  int histogram[16] = {0};
+  for (int y = 12; y < rows - 12; y += 3) {
+    for (int x = x0; x < x1; x += 3) {
+      const double truth = disparity(x);
+      const DicMatch m = dic.Refine(x, y, std::round(truth));  // an integer start
+      ASSERT_TRUE(m.converged) << x << "," << y << " zncc " << m.zncc << " iterations "
+                               << m.iterations << " error " << m.disparity - truth;
+      err.push_back(m.disparity - truth);
+      sigma.push_back(m.sigma_px);
+      ++histogram[static_cast<int>((m.disparity - std::floor(m.disparity)) * 16.) % 16];
+      EXPECT_LT(std::abs(m.dy), 0.05);
+    }
+  }
+  double mean = 0., rms = 0., mean_sigma = 0.;
+  for (std::size_t i = 0; i < err.size(); ++i) {
+    mean += err[i];
+    rms += err[i] * err[i];
+    mean_sigma += sigma[i];
+  }
+  mean /= err.size();
+  rms = std::sqrt(rms / err.size());
+  mean_sigma /= sigma.size();
+  std::printf("DIC on the speckle ramp: %zu points, mean error %+.4f px, RMS %.4f px, "
+              "predicted sigma %.4f px\n", err.size(), mean, rms, mean_sigma);
+  EXPECT_LT(std::abs(mean), 0.005);
+  EXPECT_LT(rms, 0.02);
+  // The matching sigma is an honest prediction of the error, not merely large.
+  EXPECT_GT(rms / mean_sigma, 0.5);
+  EXPECT_LT(rms / mean_sigma, 2.0);
+  // No pixel locking: every 1/16-px bin of the fractional parts within 20 % of the mean.
+  const double per_bin = err.size() / 16.;
+  for (int b = 0; b < 16; ++b) {
+    EXPECT_NEAR(histogram[b], per_bin, 0.2 * per_bin) << "bin " << b;
+  }
+}
+
+}  // namespace
+}  // namespace tubescope
