@@ -113,8 +113,10 @@ void Engine::SetInterval(double seconds) {
 void Engine::Supervise() {
   std::unique_lock<std::mutex> lock(mutex_);
   wake_.wait(lock, [&] { return quit_ || state_ != RunState::kIdle; });
-  if (quit_ || state_ == RunState::kFinishing) {
+  if (quit_ || state_ == RunState::kFinishing) {  // stopped before it started
     state_ = RunState::kStopped;
+    lock.unlock();
+    Emit({EngineEvent::kState, -1, {}, ToString(RunState::kStopped)});
     return;
   }
   lock.unlock();
@@ -225,7 +227,10 @@ void Engine::Follow() {
       ++shots_;
     }
     if (newest >= 0) Emit({EngineEvent::kShot, newest});
-    if (options_.count > 0 && shots_ >= options_.count) return;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (options_.count > 0 && shots_ >= options_.count) return;
+    }
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
 }

@@ -5,11 +5,9 @@
 // 5's bar of the simulator's truth for the frame each shot showed.
 #include <gtest/gtest.h>
 
-#include <signal.h>
-#include <sys/wait.h>
-
 #include <chrono>
 #include <cstdlib>
+#include <memory>
 #include <regex>
 #include <thread>
 
@@ -32,16 +30,8 @@ TEST(LiveRehearsal, FakeCamerasServeARecordAndMonitorMeasuresEveryShotOnSchedule
   testing::TempDir tmp;
 
   // fake-cameras in the background; it prints the rig.yaml block once the cameras listen.
-  const fs::path served_log = tmp / "fake-cameras.log";
-  const pid_t server = testing::SpawnLogged(
-      {TUBESCOPE_BIN, "fake-cameras", "--record", source.string()}, served_log);
-  ASSERT_GT(server, 0);
-  for (int i = 0; i < 300 && testing::ReadFile(served_log).find("timeout_s") == std::string::npos;
-       ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
-  ASSERT_NE(testing::ReadFile(served_log).find("trigger: software"), std::string::npos)
-      << testing::ReadFile(served_log);
+  auto served = std::make_unique<testing::ServedRecord>(source, tmp / "fake-cameras.log");
+  ASSERT_NE(served->log().find("trigger: software"), std::string::npos) << served->log();
 
   Rig rig = Rig::Load(source / "rig.yaml");
   rig.acquisition.width = 1600;
@@ -58,9 +48,7 @@ TEST(LiveRehearsal, FakeCamerasServeARecordAndMonitorMeasuresEveryShotOnSchedule
 
   const auto r = testing::RunTubescope({"monitor", "--rig", rig_yaml.string(), "--out",
                                         rec.string(), "--count", "20", "--interval", "1"});
-  kill(server, SIGINT);
-  int status = 0;
-  waitpid(server, &status, 0);
+  served.reset();
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   for (const char* line : {"shot start after its tick", "shots measured"}) {
     const auto at = r.out.find(line);

@@ -1,9 +1,14 @@
 #include "tests/acquisition/live_test_support.h"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <spawn.h>
+#include <sys/wait.h>
 
 #include <opencv2/imgcodecs.hpp>
+
+#include <chrono>
+#include <thread>
 
 #include <fmt/core.h>
 
@@ -34,6 +39,26 @@ pid_t SpawnLogged(const std::vector<std::string>& args, const fs::path& log) {
   posix_spawn_file_actions_destroy(&actions);
   return pid;
 }
+
+ServedRecord::ServedRecord(const fs::path& record, const fs::path& log) : log_(log) {
+  pid_ = SpawnLogged({TUBESCOPE_BIN, "fake-cameras", "--record", record.string()}, log);
+  for (int i = 0; pid_ > 0 && i < 300 && !ready(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+}
+
+ServedRecord::~ServedRecord() {
+  if (pid_ <= 0) return;
+  kill(pid_, SIGINT);
+  int status = 0;
+  waitpid(pid_, &status, 0);
+}
+
+bool ServedRecord::ready() const {
+  return pid_ > 0 && ReadFile(log_).find("timeout_s") != std::string::npos;
+}
+
+std::string ServedRecord::log() const { return ReadFile(log_); }
 
 LiveRig MakeLiveRig(const fs::path& dir, double timeout_s) {
   sim::SimConfig c = sim::Preset("default");

@@ -37,4 +37,21 @@ std::string AddressOf(int camera_index);  // 127.0.0.(index + 1)
 // its pid, 0 when it could not be started.
 pid_t SpawnLogged(const std::vector<std::string>& argv, const std::filesystem::path& log);
 
+// `tubescope fake-cameras --record RECORD` in the background (stdout and stderr into `log`),
+// waited for until it prints its rig.yaml block (the cameras listen); stopped with SIGINT when
+// destroyed.
+class ServedRecord {
+ public:
+  ServedRecord(const std::filesystem::path& record, const std::filesystem::path& log);
+  ~ServedRecord();
+  ServedRecord(const ServedRecord&) = delete;
+  ServedRecord& operator=(const ServedRecord&) = delete;
+  bool ready() const;  // started and listening
+  std::string log() const;
+
+ private:
+  pid_t pid_ = 0;
+  std::filesystem::path log_;
+};
+
 }  // namespace tubescope::testing

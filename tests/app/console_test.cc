@@ -18,9 +18,6 @@
 #include <QTableWidget>
 #include <QtTest/QTest>
 
-#include <signal.h>
-#include <sys/wait.h>
-
 #include <cstdlib>
 #include <sstream>
 #include <thread>
@@ -232,22 +229,8 @@ TEST_F(Console, ReplaysAProcessedRecordAndReadsOffEveryPanel) {
 TEST_F(Console, LiveOnFakeCamerasMeasuresEveryShotAndRaisesTheDriftAlarm) {
   const fs::path source = testing::ThreeFrameRecord();
   testing::TempDir tmp;
-  const fs::path served_log = tmp / "fake-cameras.log";
-  const pid_t server = testing::SpawnLogged(
-      {TUBESCOPE_BIN, "fake-cameras", "--record", source.string()}, served_log);
-  ASSERT_GT(server, 0);
-  for (int i = 0; i < 300 && testing::ReadFile(served_log).find("timeout_s") == std::string::npos;
-       ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
-  struct Stop {
-    pid_t pid;
-    ~Stop() {
-      kill(pid, SIGINT);
-      int status = 0;
-      waitpid(pid, &status, 0);
-    }
-  } stop_server{server};
+  const testing::ServedRecord served(source, tmp / "fake-cameras.log");
+  ASSERT_TRUE(served.ready()) << served.log();
 
   Rig rig = Rig::Load(source / "rig.yaml");
   rig.acquisition.width = 1600;
