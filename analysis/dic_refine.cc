@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -15,6 +16,7 @@ void DicOptions::Check() const {
   options::ExpectPositive("tolerance", tolerance);
   options::ExpectInRange("min_zncc", min_zncc, -1., 1.);
   options::ExpectPositive("max_update_px", max_update_px);
+  options::ExpectNonNegative("max_neighbour_jump_px", max_neighbour_jump_px);
 }
 
 DicMatcher::DicMatcher(const cv::Mat& left, const cv::Mat& right, const DicOptions& options)
@@ -116,6 +118,31 @@ DicMatch DicMatcher::Refine(int x, int y, double d0) const {
   m.converged = m.converged && m.zncc >= options_.min_zncc &&
                 std::abs(m.disparity - d0) <= options_.max_update_px;
   return m;
+}
+
+DicMatch DicMatcher::RefineFromMap(int x, int y, const cv::Mat& coarse) const {
+  DicMatch m;
+  const int r = options_.subset_radius;
+  if (coarse.type() != CV_32F || coarse.size() != left_.size()) {
+    throw Error("DIC refinement: the coarse disparity map must be CV_32F, the images' size");
+  }
+  if (x - r < 0 || y - r < 0 || x + r >= coarse.cols || y + r >= coarse.rows) return m;
+  m.disparity = coarse.at<float>(y, x);
+  const float jump = static_cast<float>(options_.max_neighbour_jump_px);
+  for (int dy = -r; dy <= r; ++dy) {
+    const float* row = coarse.ptr<float>(y + dy);
+    const float* below = dy < r ? coarse.ptr<float>(y + dy + 1) : nullptr;
+    for (int dx = -r; dx <= r; ++dx) {
+      const float d = row[x + dx];
+      const bool edge = !(d > 0.f) || (dx < r && !(std::abs(row[x + dx + 1] - d) <= jump)) ||
+                        (below && !(std::abs(below[x + dx] - d) <= jump));
+      if (edge) {  // invalid (NaN included) or a depth edge
+        m.on_one_surface = false;
+        return m;
+      }
+    }
+  }
+  return Refine(x, y, coarse.at<float>(y, x));
 }
 
 }  // namespace tubescope

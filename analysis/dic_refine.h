@@ -16,11 +16,15 @@
 namespace tubescope {
 
 struct DicOptions {
-  int subset_radius = 10;       // subset (2r + 1)^2 pixels (7: the affine terms converge slowly)
+  int subset_radius = 10;       // subset (2r + 1)^2 pixels (speckle: 7 converges slowly)
   int max_iterations = 20;
   double tolerance = 1e-3;      // stop when the update moves the subset's corners less (px)
   double min_zncc = 0.8;        // below: not a match
   double max_update_px = 2.;    // a refined disparity farther from the start: not converged
+  // RefineFromMap: a subset in which two neighbouring coarse disparities differ by more (a
+  // depth edge inside it, where a square subset straddles two surfaces) is not refined;
+  // slanted surfaces pass (the affine shape function follows them).
+  double max_neighbour_jump_px = 0.5;
 
   template <class Self, class Visit>
   static void Fields(Self& s, Visit& v) {
@@ -29,6 +33,7 @@ struct DicOptions {
     v("tolerance", s.tolerance);
     v("min_zncc", s.min_zncc);
     v("max_update_px", s.max_update_px);
+    v("max_neighbour_jump_px", s.max_neighbour_jump_px);
   }
   void Check() const;  // throws OptionError naming the field
 };
@@ -40,6 +45,7 @@ struct DicMatch {
   int iterations = 0;
   bool converged = false;  // and zncc >= min_zncc, within max_update_px of the start
   double sigma_px = 0.;    // matching standard deviation of the disparity
+  bool on_one_surface = true;  // RefineFromMap: the subset did not straddle a depth edge
 };
 
 class DicMatcher {
@@ -49,6 +55,11 @@ class DicMatcher {
   DicMatcher(const cv::Mat& left, const cv::Mat& right, const DicOptions& options = {});
   // The left pixel (x, y) (integers: subset centres are pixels) from disparity d0.
   DicMatch Refine(int x, int y, double d0) const;
+  // As Refine, starting from a coarse disparity map (CV_32F, px; <= 0 or NaN: invalid) at
+  // (x, y), where the subset lies on one surface: every coarse disparity within it valid and
+  // no jump between neighbours above max_neighbour_jump_px. Elsewhere on_one_surface is false,
+  // nothing is refined (converged false) and the caller keeps the coarse value.
+  DicMatch RefineFromMap(int x, int y, const cv::Mat& coarse) const;
   double noise_sigma() const { return noise_; }
 
  private:
