@@ -69,14 +69,25 @@ TestShot TakeTestShot(const Rig& rig, const CameraFactory& factory) {
 
   // As the recorder: cameras drop a trigger that arrives while their acquisition starts.
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  TestShot shot;
   // A second attempt when a camera's buffer was incomplete or late (one bad buffer is not a
   // faulty camera; two in a row are reported).
   const auto open = static_cast<std::size_t>(
       std::count_if(cams.begin(), cams.end(), [](const Opened& c) { return c.source != nullptr; }));
+  TestShot shot;
   for (int attempt = 0; attempt < 2; ++attempt) {
     shot = Shoot(rig, cams);
     if (shot.images.size() == open) break;
+  }
+  // The skew: the median of three shots. The arrival spread of four large buffers sharing a
+  // link jitters (a shot in ~50 goes over 100 ms on loopback); a sync fault shows every time.
+  if (shot.images.size() == open && open > 1) {
+    std::vector<double> skews = {shot.skew_ms};
+    for (int extra = 0; extra < 2; ++extra) {
+      const TestShot again = Shoot(rig, cams);
+      if (again.images.size() == open) skews.push_back(again.skew_ms);
+    }
+    std::sort(skews.begin(), skews.end());
+    shot.skew_ms = skews[skews.size() / 2];
   }
   for (std::size_t i = 0; i < cams.size(); ++i) {
     if (!cams[i].source) {

@@ -1,6 +1,6 @@
 // A test shot before a live test starts (issue 17, the console's go/no-go): every rig camera is
-// opened with the rig's acquisition settings, triggered once and read, and closed again;
-// nothing is written to the record. The images give exposure and focus, the buffers' arrival
+// opened with the rig's acquisition settings, triggered and read (three times, for the
+// skew's median), and closed again; nothing is written to the record. The images give exposure and focus, the buffers' arrival
 // times the sync skew.
 #pragma once
 
@@ -17,7 +17,7 @@ namespace tubescope {
 struct TestShot {
   std::map<std::string, cv::Mat> images;       // camera id -> its image, for those that answered
   std::map<std::string, std::string> failures;  // camera id -> why it gave no image
-  double skew_ms = 0.;                          // spread of the arrival times of the images
+  double skew_ms = 0.;  // spread of the images' arrival times (live: the median of 3 shots)
 };
 
 // Never throws for a camera fault: the camera is listed in `failures` with the reason.

@@ -74,7 +74,14 @@ void DisplayThread::Loop() {
         }
         deliver_(std::move(snap), measured);
       } catch (const std::exception& e) {
-        log::Warn("console: the record could not be read: {}", e.what());
+        // Read again shortly (a file being replaced, a busy database): the window must catch
+        // up with the record even when no new shot or measurement comes to ask for it.
+        if (e.what() != last_error_) log::Warn("console: the record could not be read: {}", e.what());
+        last_error_ = e.what();
+        std::this_thread::sleep_for(std::chrono::milliseconds(200));
+        std::lock_guard<std::mutex> again(mutex_);
+        pending_ = true;
+        if (measured) measured_at_ = measured;
       }
       continue;
     }

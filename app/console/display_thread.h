@@ -11,6 +11,7 @@
 #include <functional>
 #include <mutex>
 #include <optional>
+#include <string>
 #include <thread>
 
 #include "app/console/snapshot.h"
@@ -48,6 +49,7 @@ class DisplayThread {
   LiveHealth health_;
   ShotImages images_;
   std::deque<std::function<void()>> jobs_;
+  std::string last_error_;  // the display thread's own
   std::thread thread_;
 };
 

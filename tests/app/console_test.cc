@@ -272,12 +272,16 @@ TEST_F(Console, LiveOnFakeCamerasMeasuresEveryShotAndRaisesTheDriftAlarm) {
   w.activateWindow();
   ASSERT_TRUE(QTest::qWaitForWindowActive(&w));
   QTest::keyClick(&w, Qt::Key_M, Qt::ControlModifier);  // the shortcut
-  ASSERT_TRUE(QTest::qWaitFor(
+  const bool done = QTest::qWaitFor(
       [&] { return w.engine().state() == RunState::kStopped && w.applied_measured() == 6; },
-      90000))
-      << "measured " << w.applied_measured() << ", " << ToString(w.engine().state());
-
+      90000);
   const Snapshot& s = w.snapshot();
+  if (!done) {  // what the window shows, to tell a lost camera from a stuck display
+    std::string log;
+    for (const Event& e : s.events) log += "\n  " + ToString(e.kind) + ": " + e.message;
+    FAIL() << "engine " << ToString(w.engine().state()) << ", shots " << s.shots << ", measured "
+           << w.applied_measured() << ", failed " << s.failed << ", events:" << log;
+  }
   EXPECT_EQ(s.shots, 6);
   EXPECT_EQ(s.failed, 0);
   EXPECT_EQ(s.view_frame, 5);
