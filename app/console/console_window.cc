@@ -345,12 +345,9 @@ void ConsoleWindow::Refresh(std::optional<int> at_frame) {
 
 void ConsoleWindow::OnEngineEvent(const EngineEvent& e) {  // on the engine's threads
   LiveHealth health;
-  if (e.kind == EngineEvent::kShot && !e.health.empty()) {
-    std::lock_guard<std::mutex> lock(health_mutex_);
-    health_ = e.health;
-  }
   {
     std::lock_guard<std::mutex> lock(health_mutex_);
+    if (e.kind == EngineEvent::kShot && !e.health.empty()) health_ = e.health;
     health = health_;
   }
   if (e.kind == EngineEvent::kShot || e.kind == EngineEvent::kMeasured) {
