@@ -31,6 +31,41 @@ void Prefilter(double* c, int n, int stride) {
   for (int k = n - 2; k >= 0; --k) c[k * stride] = z * (c[(k + 1) * stride] - c[k * stride]);
 }
 
+// The same filter down every column at once, row by row (cache-friendly, vectorizable).
+void PrefilterColumns(cv::Mat& c) {
+  const int n = c.rows, w = c.cols;
+  if (n < 2) return;
+  const double z = kPole, lambda = (1. - z) * (1. - 1. / z);
+  auto row = [&](int k) { return c.ptr<double>(k); };
+  for (int k = 0; k < n; ++k) {
+    double* a = row(k);
+    for (int x = 0; x < w; ++x) a[x] *= lambda;
+  }
+  const int horizon = std::min(n, 30);
+  std::vector<double> sum(row(0), row(0) + w);
+  double zn = z;
+  for (int k = 1; k < horizon; ++k, zn *= z) {
+    const double* a = row(k);
+    for (int x = 0; x < w; ++x) sum[x] += zn * a[x];
+  }
+  std::copy(sum.begin(), sum.end(), row(0));
+  for (int k = 1; k < n; ++k) {
+    double* a = row(k);
+    const double* b = row(k - 1);
+    for (int x = 0; x < w; ++x) a[x] += z * b[x];
+  }
+  {
+    double* a = row(n - 1);
+    const double* b = row(n - 2);
+    for (int x = 0; x < w; ++x) a[x] = (z / (z * z - 1.)) * (z * b[x] + a[x]);
+  }
+  for (int k = n - 2; k >= 0; --k) {
+    double* a = row(k);
+    const double* b = row(k + 1);
+    for (int x = 0; x < w; ++x) a[x] = z * (b[x] - a[x]);
+  }
+}
+
 int Mirror(int i, int n) {
   if (n == 1) return 0;
   const int period = 2 * n - 2;
@@ -60,8 +95,7 @@ BsplineImage::BsplineImage(const cv::Mat& image) {
   }
   image.convertTo(coeff_, CV_64F);
   for (int r = 0; r < coeff_.rows; ++r) Prefilter(coeff_.ptr<double>(r), coeff_.cols, 1);
-  const int stride = static_cast<int>(coeff_.step1());
-  for (int c = 0; c < coeff_.cols; ++c) Prefilter(coeff_.ptr<double>(0) + c, coeff_.rows, stride);
+  PrefilterColumns(coeff_);
 }
 
 namespace {
@@ -80,6 +114,13 @@ double BsplineImage::Value(double x, double y) const {
   Weights(x - ix, wx, nullptr);
   Weights(y - iy, wy, nullptr);
   double v = 0.;
+  if (Inside(ix, iy)) {  // the common case: no mirroring
+    for (int j = 0; j < 4; ++j) {
+      const double* c = coeff_.ptr<double>(iy - 1 + j) + ix - 1;
+      v += wy[j] * (wx[0] * c[0] + wx[1] * c[1] + wx[2] * c[2] + wx[3] * c[3]);
+    }
+    return v;
+  }
   for (int j = 0; j < 4; ++j) {
     const double* row = coeff_.ptr<double>(Mirror(iy - 1 + j, coeff_.rows));
     double s = 0.;
@@ -97,11 +138,12 @@ double BsplineImage::ValueGradient(double x, double y, double* gx, double* gy) c
   Weights(x - ix, wx, dx);
   Weights(y - iy, wy, dy);
   double v = 0., vx = 0., vy = 0.;
+  const bool inside = Inside(ix, iy);
   for (int j = 0; j < 4; ++j) {
-    const double* row = coeff_.ptr<double>(Mirror(iy - 1 + j, coeff_.rows));
+    const double* row = coeff_.ptr<double>(inside ? iy - 1 + j : Mirror(iy - 1 + j, coeff_.rows));
     double s = 0., sx = 0.;
     for (int i = 0; i < 4; ++i) {
-      const double c = row[Mirror(ix - 1 + i, coeff_.cols)];
+      const double c = row[inside ? ix - 1 + i : Mirror(ix - 1 + i, coeff_.cols)];
       s += wx[i] * c;
       sx += dx[i] * c;
     }
@@ -114,17 +156,38 @@ double BsplineImage::ValueGradient(double x, double y, double* gx, double* gy) c
   return v;
 }
 
+void BsplineImage::PixelGradients(cv::Mat* gx, cv::Mat* gy) const {
+  // At a knot the weights are (1, 4, 1) / 6 and their derivatives (-1, 0, 1) / 2.
+  const int w = coeff_.cols, h = coeff_.rows;
+  gx->create(h, w, CV_64F);
+  gy->create(h, w, CV_64F);
+  std::vector<int> left(w), right(w);
+  for (int x = 0; x < w; ++x) left[x] = Mirror(x - 1, w), right[x] = Mirror(x + 1, w);
+  for (int y = 0; y < h; ++y) {
+    const double* up = coeff_.ptr<double>(Mirror(y - 1, h));
+    const double* mid = coeff_.ptr<double>(y);
+    const double* down = coeff_.ptr<double>(Mirror(y + 1, h));
+    double* ox = gx->ptr<double>(y);
+    double* oy = gy->ptr<double>(y);
+    for (int x = 0; x < w; ++x) {
+      const int l = left[x], r = right[x];
+      ox[x] = (up[r] - up[l] + 4. * (mid[r] - mid[l]) + down[r] - down[l]) / 12.;
+      oy[x] = (down[l] - up[l] + 4. * (down[x] - up[x]) + down[r] - up[r]) / 12.;
+    }
+  }
+}
+
 double EstimateNoiseSigma(const cv::Mat& image) {
   // Immerkaer (1996): sigma = sqrt(pi / 2) / (6 (W - 2)(H - 2)) * sum |I * M|,
-  // M = [1 -2 1; -2 4 -2; 1 -2 1].
+  // M = [1 -2 1; -2 4 -2; 1 -2 1] = [1 -2 1]^T [1 -2 1] (applied separably).
   if (image.rows < 3 || image.cols < 3) return 0.;
   cv::Mat f;
-  image.convertTo(f, CV_64F);
-  const cv::Mat mask = (cv::Mat_<double>(3, 3) << 1, -2, 1, -2, 4, -2, 1, -2, 1);
+  image.convertTo(f, CV_32F);
+  const cv::Mat k = (cv::Mat_<float>(3, 1) << 1.f, -2.f, 1.f);
   cv::Mat r;
-  cv::filter2D(f, r, CV_64F, mask, cv::Point(-1, -1), 0., cv::BORDER_REFLECT);
+  cv::sepFilter2D(f, r, CV_32F, k, k, cv::Point(-1, -1), 0., cv::BORDER_REFLECT);
   const cv::Mat inner = r(cv::Rect(1, 1, r.cols - 2, r.rows - 2));
-  return std::sqrt(M_PI / 2.) / (6. * inner.total()) * cv::sum(cv::abs(inner))[0];
+  return std::sqrt(M_PI / 2.) / (6. * inner.total()) * cv::norm(inner, cv::NORM_L1);
 }
 
 }  // namespace tubescope

@@ -19,8 +19,14 @@ class BsplineImage {
   double Value(double x, double y) const;
   // Value and gradient (d/dx, d/dy).
   double ValueGradient(double x, double y, double* gx, double* gy) const;
+  // The gradient at every pixel centre at once (CV_64F each), as ValueGradient gives it there.
+  void PixelGradients(cv::Mat* gx, cv::Mat* gy) const;
 
  private:
+  // The 4 x 4 coefficients around (ix, iy) need no mirroring.
+  bool Inside(int ix, int iy) const {
+    return ix >= 1 && iy >= 1 && ix + 2 < coeff_.cols && iy + 2 < coeff_.rows;
+  }
   cv::Mat coeff_;  // CV_64F
 };
 

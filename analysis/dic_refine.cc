@@ -26,7 +26,7 @@ DicMatcher::DicMatcher(const cv::Mat& left, const cv::Mat& right, const DicOptio
     throw Error("DIC refinement: expected two one-channel images of the same size");
   }
   left.convertTo(left_, CV_64F);
-  left_spline_ = BsplineImage(left);
+  BsplineImage(left).PixelGradients(&left_gx_, &left_gy_);
   right_ = BsplineImage(right);
   noise_ = 0.5 * (EstimateNoiseSigma(left) + EstimateNoiseSigma(right));
 }
@@ -45,10 +45,12 @@ DicMatch DicMatcher::Refine(int x, int y, double d0) const {
   double fm = 0.;
   int k = 0;
   for (int dy = -r; dy <= r; ++dy) {
+    const double* fr = left_.ptr<double>(y + dy) + x;
+    const double* gxr = left_gx_.ptr<double>(y + dy) + x;
+    const double* gyr = left_gy_.ptr<double>(y + dy) + x;
     for (int dx = -r; dx <= r; ++dx, ++k) {
-      double gx = 0., gy = 0.;
-      left_spline_.ValueGradient(x + dx, y + dy, &gx, &gy);
-      f[k] = left_.at<double>(y + dy, x + dx);
+      const double gx = gxr[dx], gy = gyr[dx];
+      f[k] = fr[dx];
       fm += f[k];
       sd[k] << gx, gx * dx, gx * dy, gy, gy * dx, gy * dy;
     }

@@ -63,8 +63,8 @@ class DicMatcher {
   double noise_sigma() const { return noise_; }
 
  private:
-  cv::Mat left_;  // CV_64F
-  BsplineImage left_spline_, right_;
+  cv::Mat left_, left_gx_, left_gy_;  // CV_64F: the reference image and its gradients
+  BsplineImage right_;
   DicOptions options_;
   double noise_ = 0.;
 };

@@ -71,7 +71,8 @@ void PipelineOptions::Check(const Rig& rig) const {
   options::Expect(min_pair_points >= 1, "min_pair_points", min_pair_points, "a number >= 1");
 }
 
-PreparedCalibration::PreparedCalibration(const Calibration& calibration, const Rig& rig)
+PreparedCalibration::PreparedCalibration(const Calibration& calibration, const Rig& rig,
+                                         bool float_maps)
     : calibration_(calibration) {
   for (const StereoPair& p : rig.pairs) {
     const PairCalibration* pc = calibration_.Pair(p.id);
@@ -79,7 +80,7 @@ PreparedCalibration::PreparedCalibration(const Calibration& calibration, const R
     const CameraCalibration* l = calibration_.Camera(pc->left);
     const CameraCalibration* r = calibration_.Camera(pc->right);
     if (!l || !r) throw Error("calibration of pair " + p.id + " names a camera it does not have");
-    maps_[p.id] = MakeRectifyMaps(*l, *r, *pc);
+    maps_[p.id] = MakeRectifyMaps(*l, *r, *pc, float_maps);
   }
 }
 
@@ -130,7 +131,11 @@ FrameOutput ProcessFrame(const std::map<std::string, cv::Mat>& images,
                                 rig.specimen.roi_world, o.stereo, &prepared.maps(p.id));
       w.stereo_s = Since(t);
       t = Clock::now();
-      w.filtered = FilterCloud(w.cloud.points, o.filter);
+      // The DIC grid is sparser than the filter's voxels: they grow to its spacing so that
+      // the outlier test sees its neighbours.
+      FilterOptions filter = o.filter;
+      if (filter.voxel_mm > 0.) filter.voxel_mm = std::max(filter.voxel_mm, w.cloud.grid_spacing_mm);
+      w.filtered = FilterCloud(w.cloud.points, filter);
       w.filter_s = Since(t);
       return w;
     }));

@@ -83,7 +83,8 @@ struct FrameOutput {
 // Calibration with its rectification maps, prepared once for many frames.
 class PreparedCalibration {
  public:
-  PreparedCalibration(const Calibration& calibration, const Rig& rig);
+  // `float_maps`: also the float rectification maps the DIC matcher needs (~15 MB a camera).
+  PreparedCalibration(const Calibration& calibration, const Rig& rig, bool float_maps = false);
   const Calibration& calibration() const { return calibration_; }
   const RectifyMaps& maps(const std::string& pair) const { return maps_.at(pair); }
 

@@ -19,7 +19,7 @@ namespace tubescope {
 
 struct HeightFieldOptions {
   double cell_mm = 3.;      // cell size along the axis and around it (at the median radius)
-  int min_cell_points = 2;  // fewer points = an empty cell
+  int min_cell_points = 1;  // fewer points = an empty cell
   // Each seen cell's radius becomes the point-weighted mean of the seen cells within this
   // many cells around it (stereo points scatter ~1 mm; one 3 mm cell holds a handful).
   int smooth_cells = 2;   // 5 x 5 cells of 3 mm: measured best of 0-2 (docs/analysis.md)

@@ -141,7 +141,8 @@ RecordProcessor::RecordProcessor(const TestRecord& record, Database& db, std::in
                                  const ProcessOptions& o)
     : record_(record),
       options_(o),
-      calibration_(LoadRecordCalibration(record, o), record.rig()),
+      calibration_(LoadRecordCalibration(record, o), record.rig(),
+                   o.pipeline.stereo.matcher == "dic"),
       calibration_id_(CalibrationId(record, db)),
       run_id_(run_id),
       results_(db) {

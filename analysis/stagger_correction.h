@@ -24,7 +24,7 @@ struct StaggerOptions {
   // angle from the arc's middle (seen from the slice centre) are grazing views where stereo
   // is biased.
   double max_arc_angle_deg = 180.;  // 180 = whole arc (55 was tried: no better, docs)
-  int min_points_per_pair = 200;    // a slice needs this many points from each pair
+  int min_points_per_pair = 100;    // a slice needs this many points from each pair (DIC: ~130)
   // Each pair's points of a slice are thinned evenly to at most this many for the fit (1000:
   // as accurate as 3000 on the default and disturbed presets, 400 was 0.02 mm worse on the
   // disturbed preset's worst shift; docs/analysis.md).

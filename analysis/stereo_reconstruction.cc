@@ -5,7 +5,9 @@
 #include <opencv2/imgproc.hpp>
 
 #include <chrono>
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "core/error.h"
 
@@ -25,6 +27,208 @@ Eigen::Isometry3d WorldFromRectified(const CameraCalibration& left, const PairCa
   return left.T_world_cam * T_left_rect;
 }
 
+cv::Mat Gray8(const cv::Mat& image) {
+  cv::Mat g = image;
+  if (g.channels() != 1) cv::cvtColor(image, g, cv::COLOR_BGR2GRAY);
+  if (g.depth() != CV_8U) g.convertTo(g, CV_8U, 1. / 256.);
+  return g;
+}
+
+// Reprojection (Q) and the move to the world frame folded per row: with w = q32 d + q33,
+// p = (a_row + ex x) / w + t, where a_row = R (crop.x + q03, y + crop.y + q13, q23), ex = R e_x.
+class RectifiedToWorld {
+ public:
+  RectifiedToWorld(const CameraCalibration& left, const PairCalibration& pair, cv::Point offset)
+      : offset_(offset) {
+    const Eigen::Isometry3d T = WorldFromRectified(left, pair);
+    const cv::Mat& Q = pair.Q;
+    q03_ = Q.at<double>(0, 3), q13_ = Q.at<double>(1, 3), q23_ = Q.at<double>(2, 3);
+    q32_ = Q.at<double>(3, 2), q33_ = Q.at<double>(3, 3);
+    R_ = T.linear();
+    t_ = T.translation();
+    ex_ = R_.col(0);
+  }
+  Eigen::Vector3d Row(int y) const {
+    return R_ * Eigen::Vector3d(offset_.x + q03_, y + offset_.y + q13_, q23_);
+  }
+  // The world point of crop pixel (x, y) with disparity d and the row term `a` = Row(y).
+  bool Point(const Eigen::Vector3d& a, int x, double d, Eigen::Vector3d* p) const {
+    const double w = q32_ * d + q33_;
+    if (std::abs(w) < 1e-12) return false;
+    *p = (a + ex_ * x) / w + t_;
+    return true;
+  }
+
+ private:
+  cv::Point offset_;
+  double q03_, q13_, q23_, q32_, q33_;
+  Eigen::Matrix3d R_;
+  Eigen::Vector3d t_, ex_;
+};
+
+cv::Mat Sgbm(const cv::Mat& rl, const cv::Mat& rr, int min_disparity, int num_disparities,
+             const StereoOptions& o) {
+  const int b = o.block_size;
+  auto sgbm = cv::StereoSGBM::create(
+      min_disparity, num_disparities, b, 8 * b * b, 32 * b * b, o.lr_max_diff, 0,
+      o.uniqueness_ratio, o.speckle_window, o.speckle_range,
+      o.three_way ? cv::StereoSGBM::MODE_SGBM_3WAY : cv::StereoSGBM::MODE_SGBM);
+  cv::Mat disp16;
+  sgbm->compute(rl, rr, disp16);
+  return disp16;
+}
+
+// SGBM's disparities as CV_32F px, NaN where invalid; with coarse_scale 2 matched on the
+// images downscaled by two and brought back to their size.
+cv::Mat CoarseDisparity(const cv::Mat& rl, const cv::Mat& rr, const PairCloud& range,
+                        const StereoOptions& o) {
+  const int s = o.coarse_scale;
+  cv::Mat l = rl, r = rr;
+  if (s > 1) {
+    cv::resize(rl, l, cv::Size(), 1. / s, 1. / s, cv::INTER_AREA);
+    cv::resize(rr, r, cv::Size(), 1. / s, 1. / s, cv::INTER_AREA);
+  }
+  const int min_d = static_cast<int>(std::floor(static_cast<double>(range.min_disparity) / s));
+  const int num_d = std::max(16, (range.num_disparities / s + 1 + 15) / 16 * 16);
+  const cv::Mat disp16 = Sgbm(l, r, min_d, num_d, o);
+  cv::Mat d(disp16.size(), CV_32F);
+  const short invalid = static_cast<short>((min_d - 1) * 16);
+  for (int y = 0; y < d.rows; ++y) {
+    const short* src = disp16.ptr<short>(y);
+    float* dst = d.ptr<float>(y);
+    for (int x = 0; x < d.cols; ++x) {
+      dst[x] = src[x] <= invalid ? std::numeric_limits<float>::quiet_NaN()
+                                 : static_cast<float>(s * src[x] / 16.);
+    }
+  }
+  if (s > 1) cv::resize(d, d, rl.size(), 0., 0., cv::INTER_LINEAR);  // NaN spreads: edges drop
+  return d;
+}
+
+void SgbmPoints(const cv::Mat& rl, const cv::Mat& rr, const RectifiedToWorld& to_world,
+                const Box& roi, const StereoOptions& o, PairCloud* out) {
+  const cv::Mat disp16 = Sgbm(rl, rr, out->min_disparity, out->num_disparities, o);
+  const short invalid = static_cast<short>((out->min_disparity - 1) * 16);
+  out->points.reserve(static_cast<std::size_t>(disp16.total() / 2));
+  out->intensity.reserve(out->points.capacity());
+  Eigen::Vector3d p;
+  for (int y = 0; y < disp16.rows; ++y) {
+    const short* d = disp16.ptr<short>(y);
+    const unsigned char* g = rl.ptr<unsigned char>(y);
+    const Eigen::Vector3d a = to_world.Row(y);
+    for (int x = 0; x < disp16.cols; ++x) {
+      if (d[x] <= invalid || !to_world.Point(a, x, d[x] / 16., &p) || !roi.Contains(p)) continue;
+      out->points.push_back(p.cast<float>());
+      out->intensity.push_back(g[x]);
+    }
+  }
+}
+
+// The affine shape function fitted to a curved disparity field d(x, y) returns, at the subset
+// centre, d + (d_xx + d_yy) / 2 * <k^2> (k = -r..r, <k^2> = r (r + 1) / 3): on the tube's
+// convex surface a bias inwards that grows with r^2 (0.05 mm at r = 10, 0.02 mm at r = 5).
+// The curvatures come from second differences of the refined disparities on the grid,
+// averaged over (2 kCurvatureCells + 1)^2 cells (a second difference alone is noisy; a
+// second-order shape function would have to estimate them from one subset's pixels).
+constexpr int kCurvatureCells = 2;
+
+cv::Mat CurvatureBias(const cv::Mat& grid, int step, int radius) {
+  cv::Mat sum(grid.size(), CV_32F, cv::Scalar(0)), count(grid.size(), CV_32F, cv::Scalar(0));
+  auto at = [&](int i, int j) {
+    return i < 0 || j < 0 || i >= grid.rows || j >= grid.cols
+               ? std::numeric_limits<float>::quiet_NaN()
+               : grid.at<float>(i, j);
+  };
+  for (int i = 0; i < grid.rows; ++i) {
+    for (int j = 0; j < grid.cols; ++j) {
+      const float c = at(i, j);
+      const float dxx = at(i, j - 1) - 2.f * c + at(i, j + 1);
+      const float dyy = at(i - 1, j) - 2.f * c + at(i + 1, j);
+      // Both directions where both are seen; the surface's curvature, not a sample's.
+      if (std::isfinite(dxx) && std::isfinite(dyy)) {
+        sum.at<float>(i, j) = dxx + dyy;
+        count.at<float>(i, j) = 1.f;
+      }
+    }
+  }
+  const cv::Size window(2 * kCurvatureCells + 1, 2 * kCurvatureCells + 1);
+  cv::boxFilter(sum, sum, -1, window, cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
+  cv::boxFilter(count, count, -1, window, cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
+  const double scale = 0.5 * radius * (radius + 1) / 3. / (static_cast<double>(step) * step);
+  cv::Mat bias(grid.size(), CV_32F);
+  for (int i = 0; i < grid.rows; ++i) {
+    for (int j = 0; j < grid.cols; ++j) {
+      const float n = count.at<float>(i, j);
+      bias.at<float>(i, j) = n > 0.f ? static_cast<float>(scale * sum.at<float>(i, j) / n) : 0.f;
+    }
+  }
+  return bias;
+}
+
+// The DIC matcher: float-map rectification with cubic interpolation, SGBM as the start, IC-GN
+// on a grid of left pixels, the shape function's curvature bias removed.
+void DicPoints(const cv::Mat& gl, const cv::Mat& gr, const PairCalibration& pair,
+               const RectifyMaps& maps, cv::Rect crop,
+               const RectifiedToWorld& to_world, const Box& roi, const StereoOptions& o,
+               PairCloud* out) {
+  cv::Mat fl, fr, rl, rr, rl8, rr8;
+  gl.convertTo(fl, CV_32F);
+  gr.convertTo(fr, CV_32F);
+  cv::remap(fl, rl, maps.left_fx(crop), maps.left_fy(crop), cv::INTER_CUBIC);
+  cv::remap(fr, rr, maps.right_fx(crop), maps.right_fy(crop), cv::INTER_CUBIC);
+  rl.convertTo(rl8, CV_8U);
+  rr.convertTo(rr8, CV_8U);
+  const cv::Mat coarse = CoarseDisparity(rl8, rr8, *out, o);
+  const DicMatcher dic(rl, rr, o.dic);
+  out->noise_sigma = dic.noise_sigma();
+  const int step = o.dic_step_px, r = o.dic.subset_radius;
+  const double fb = -pair.P2.at<double>(0, 3), focal = pair.P1.at<double>(0, 0);
+  const auto nan = std::numeric_limits<float>::quiet_NaN();
+  // Pass 1: refine the grid (row i, column j: pixel (r + j step, r + i step)).
+  cv::Mat grid((coarse.rows - 2 * r + step - 1) / step, (coarse.cols - 2 * r + step - 1) / step,
+               CV_32F, cv::Scalar(nan));
+  cv::Mat sigma(grid.size(), CV_32F, cv::Scalar(nan));
+  Eigen::Vector3d p;
+  for (int i = 0; i < grid.rows; ++i) {
+    const int y = r + i * step;
+    const float* d = coarse.ptr<float>(y);
+    const Eigen::Vector3d a = to_world.Row(y);
+    for (int j = 0; j < grid.cols; ++j) {
+      const int x = r + j * step;
+      if (!(d[x] > 0.f) || !to_world.Point(a, x, d[x], &p) || !roi.Contains(p)) continue;
+      ++out->refine_attempts;
+      const DicMatch m = dic.RefineFromMap(x, y, coarse);
+      out->refine_iterations += static_cast<std::size_t>(m.iterations);
+      if (!m.converged || std::abs(m.dy) > o.max_dy_px) continue;
+      grid.at<float>(i, j) = static_cast<float>(m.disparity);
+      sigma.at<float>(i, j) = static_cast<float>(m.sigma_px);
+    }
+  }
+  // Pass 2: the curvature bias off, triangulated.
+  std::vector<float> depth;
+  const cv::Mat bias = o.curvature_correction ? CurvatureBias(grid, step, r)
+                                              : cv::Mat(grid.size(), CV_32F, cv::Scalar(0));
+  for (int i = 0; i < grid.rows; ++i) {
+    const int y = r + i * step;
+    const Eigen::Vector3d a = to_world.Row(y);
+    for (int j = 0; j < grid.cols; ++j) {
+      const float d = grid.at<float>(i, j);
+      if (!std::isfinite(d)) continue;
+      const int x = r + j * step;
+      const double dc = d - bias.at<float>(i, j);
+      if (!to_world.Point(a, x, dc, &p) || !roi.Contains(p)) continue;
+      depth.push_back(static_cast<float>(fb / dc));
+      out->points.push_back(p.cast<float>());
+      out->intensity.push_back(rl8.at<unsigned char>(y, x));
+      out->sigma_px.push_back(sigma.at<float>(i, j));
+    }
+  }
+  if (!depth.empty()) {
+    std::nth_element(depth.begin(), depth.begin() + depth.size() / 2, depth.end());
+    out->grid_spacing_mm = step * depth[depth.size() / 2] / focal;
+  }
+}
+
 }  // namespace
 
 void StereoOptions::Check() const {
@@ -36,6 +240,12 @@ void StereoOptions::Check() const {
   options::ExpectInRange("lr_max_diff", lr_max_diff, -1, 1000);
   options::ExpectNonNegative("disparity_margin_px", disparity_margin_px);
   options::ExpectNonNegative("crop_margin_px", crop_margin_px);
+  options::Expect(matcher == "sgbm" || matcher == "dic", "matcher", matcher, "sgbm or dic");
+  options::ExpectInRange("dic_step_px", dic_step_px, 1, 64);
+  options::ExpectInRange("coarse_scale", coarse_scale, 1, 2);
+  options::ExpectPositive("max_dy_px", max_dy_px);
+
+  dic.Check();
 }
 
 cv::Rect RoiRectifiedRect(const CameraCalibration& left, const PairCalibration& pair,
@@ -82,13 +292,18 @@ void RoiDisparityRange(const CameraCalibration& left, const PairCalibration& pai
 }
 
 RectifyMaps MakeRectifyMaps(const CameraCalibration& left, const CameraCalibration& right,
-                            const PairCalibration& pair) {
+                            const PairCalibration& pair, bool float_maps) {
   if (pair.R1.empty()) throw Error("pair " + pair.id + ": calibration has no rectification");
   RectifyMaps m;
   cv::initUndistortRectifyMap(left.K, left.dist, pair.R1, pair.P1, left.image_size, CV_16SC2,
                               m.left_x, m.left_y);
   cv::initUndistortRectifyMap(right.K, right.dist, pair.R2, pair.P2, right.image_size, CV_16SC2,
                               m.right_x, m.right_y);
+  if (!float_maps) return m;
+  cv::initUndistortRectifyMap(left.K, left.dist, pair.R1, pair.P1, left.image_size, CV_32FC1,
+                              m.left_fx, m.left_fy);
+  cv::initUndistortRectifyMap(right.K, right.dist, pair.R2, pair.P2, right.image_size, CV_32FC1,
+                              m.right_fx, m.right_fy);
   return m;
 }
 
@@ -103,14 +318,10 @@ PairCloud ReconstructPair(const cv::Mat& left_image, const cv::Mat& right_image,
                 std::to_string(left.image_size.height) + " expected)");
   }
   if (pair.R1.empty()) throw Error("pair " + pair.id + ": calibration has no rectification");
-  cv::Mat gl = left_image, gr = right_image;
-  if (gl.channels() != 1) cv::cvtColor(left_image, gl, cv::COLOR_BGR2GRAY);
-  if (gr.channels() != 1) cv::cvtColor(right_image, gr, cv::COLOR_BGR2GRAY);
-  if (gl.depth() != CV_8U) gl.convertTo(gl, CV_8U, 1. / 256.);
-  if (gr.depth() != CV_8U) gr.convertTo(gr, CV_8U, 1. / 256.);
+  const cv::Mat gl = Gray8(left_image), gr = Gray8(right_image);
 
   RectifyMaps own;
-  if (!maps_in) own = MakeRectifyMaps(left, right, pair);
+  if (!maps_in) own = MakeRectifyMaps(left, right, pair, o.matcher == "dic");
   const RectifyMaps& maps = maps_in ? *maps_in : own;
   PairCloud out;
   out.pair = pair.id;
@@ -126,41 +337,17 @@ PairCloud ReconstructPair(const cv::Mat& left_image, const cv::Mat& right_image,
            cv::Rect(0, 0, left.image_size.width, left.image_size.height);
     if (crop.empty()) throw Error("pair " + pair.id + ": the ROI box is outside the images");
   }
-  cv::Mat rl, rr;
-  cv::remap(gl, rl, maps.left_x(crop), maps.left_y(crop), cv::INTER_LINEAR);
-  cv::remap(gr, rr, maps.right_x(crop), maps.right_y(crop), cv::INTER_LINEAR);
-  const int b = o.block_size;
-  auto sgbm = cv::StereoSGBM::create(
-      out.min_disparity, out.num_disparities, b, 8 * b * b, 32 * b * b, o.lr_max_diff, 0,
-      o.uniqueness_ratio, o.speckle_window, o.speckle_range,
-      o.three_way ? cv::StereoSGBM::MODE_SGBM_3WAY : cv::StereoSGBM::MODE_SGBM);
-  cv::Mat disp16;
-  sgbm->compute(rl, rr, disp16);
-
-  // Reprojection (Q) and the move to the world frame folded per row: with w = q32 d + q33,
-  // p = (a_row + ex x) / w + t, where a_row = R (crop.x + q03, y + crop.y + q13, q23), ex = R e_x.
-  const Eigen::Isometry3d T_world_rect = WorldFromRectified(left, pair);
-  const cv::Mat& Q = pair.Q;
-  const double q03 = Q.at<double>(0, 3), q13 = Q.at<double>(1, 3), q23 = Q.at<double>(2, 3),
-               q32 = Q.at<double>(3, 2), q33 = Q.at<double>(3, 3);
-  const Eigen::Matrix3d R = T_world_rect.linear();
-  const Eigen::Vector3d t = T_world_rect.translation(), ex = R.col(0);
-  const short invalid = static_cast<short>((out.min_disparity - 1) * 16);
-  out.points.reserve(static_cast<std::size_t>(disp16.total() / 2));
-  out.intensity.reserve(out.points.capacity());
-  for (int y = 0; y < disp16.rows; ++y) {
-    const short* d = disp16.ptr<short>(y);
-    const unsigned char* g = rl.ptr<unsigned char>(y);
-    const Eigen::Vector3d a = R * Eigen::Vector3d(crop.x + q03, y + crop.y + q13, q23);
-    for (int x = 0; x < disp16.cols; ++x) {
-      if (d[x] <= invalid) continue;
-      const double w = q32 * (d[x] / 16.) + q33;
-      if (std::abs(w) < 1e-12) continue;
-      const Eigen::Vector3d p = (a + ex * x) / w + t;
-      if (!roi.Contains(p)) continue;
-      out.points.push_back(p.cast<float>());
-      out.intensity.push_back(g[x]);
+  const RectifiedToWorld to_world(left, pair, crop.tl());
+  if (o.matcher == "dic") {
+    if (maps.left_fx.empty()) {
+      throw Error("pair " + pair.id + ": the DIC matcher needs float rectification maps");
     }
+    DicPoints(gl, gr, pair, maps, crop, to_world, roi, o, &out);
+  } else {
+    cv::Mat rl, rr;
+    cv::remap(gl, rl, maps.left_x(crop), maps.left_y(crop), cv::INTER_LINEAR);
+    cv::remap(gr, rr, maps.right_x(crop), maps.right_y(crop), cv::INTER_LINEAR);
+    SgbmPoints(rl, rr, to_world, roi, o, &out);
   }
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;

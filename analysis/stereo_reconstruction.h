@@ -2,6 +2,11 @@
 // StereoSGBM (disparity range derived from the ROI box and the calibration) with the
 // left-right consistency check -> sub-pixel disparity -> 3D points in the world frame, cut to
 // the ROI box (paper 002 eq. 4), with the left image's intensity per point.
+// With matcher "dic" (issue 18) SGBM only starts the match (optionally on the pair downscaled
+// by coarse_scale): the rectified images are built with float maps and cubic interpolation,
+// and on a grid of left pixels (dic_step_px apart) each correspondence is refined by IC-GN
+// (analysis/dic_refine.h); points that do not converge, match poorly or straddle a depth edge
+// are dropped, and every point carries its matching sigma.
 #pragma once
 
 #include <Eigen/Core>
@@ -12,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "analysis/dic_refine.h"
 #include "calibration/calibration.h"
 #include "core/options.h"
 #include "core/rig.h"
@@ -28,6 +34,16 @@ struct StereoOptions {
   double disparity_margin_px = 8.;  // added on both ends of the ROI's disparity range
   bool crop_to_roi = true;          // match only where the ROI box appears (faster)
   int crop_margin_px = 32;          // around the ROI box's rectified image
+  std::string matcher = "sgbm";     // sgbm | dic
+  int dic_step_px = 3;              // dic: refined left pixels this far apart (both axes)
+  int coarse_scale = 2;             // dic: SGBM on the pair downscaled by 1 or 2
+  double max_dy_px = 0.5;           // dic: a refined vertical offset beyond: dropped
+  bool curvature_correction = true;  // dic: remove the affine subset's bias on curved surfaces
+  // Measured on the default preset (docs/analysis.md): 11 x 11 subsets (the curvature bias
+  // grows with r^2 and is corrected; larger subsets cost more), stop at 0.01 px (1e-3: 14 %
+  // slower, no more accurate), and 2 px between neighbouring SGBM disparities inside a subset
+  // (the tube has no depth edges inside the ROI but its silhouettes; 0.5 rejected 84 %).
+  DicOptions dic{.subset_radius = 5, .tolerance = 0.01, .max_neighbour_jump_px = 2.};
 
   template <class Self, class Visit>
   static void Fields(Self& s, Visit& v) {
@@ -40,6 +56,12 @@ struct StereoOptions {
     v("disparity_margin_px", s.disparity_margin_px);
     v("crop_to_roi", s.crop_to_roi);
     v("crop_margin_px", s.crop_margin_px);
+    v("matcher", s.matcher);
+    v("dic_step_px", s.dic_step_px);
+    v("coarse_scale", s.coarse_scale);
+    v("max_dy_px", s.max_dy_px);
+    v("curvature_correction", s.curvature_correction);
+    v("dic", s.dic);
   }
   void Check() const;
 };
@@ -48,6 +70,11 @@ struct PairCloud {
   std::string pair;
   std::vector<Eigen::Vector3f> points;  // world frame, mm, inside the ROI box
   std::vector<std::uint8_t> intensity;  // left image grey level per point
+  std::vector<float> sigma_px;          // dic: matching sigma of the disparity per point
+  std::size_t refine_attempts = 0;      // dic: grid pixels with a coarse match in the ROI
+  std::size_t refine_iterations = 0;    // dic: IC-GN iterations, all attempts together
+  double noise_sigma = 0.;              // dic: image noise estimated from the pair (grey levels)
+  double grid_spacing_mm = 0.;          // dic: the refined grid's spacing on the surface (median)
   int min_disparity = 0, num_disparities = 0;
   double seconds = 0.;
 };
@@ -64,10 +91,11 @@ void RoiDisparityRange(const CameraCalibration& left, const PairCalibration& pai
 // Undistort+rectify maps of a pair (cv::initUndistortRectifyMap), built once per calibration
 // and reused for every frame (~60 ms per pair saved).
 struct RectifyMaps {
-  cv::Mat left_x, left_y, right_x, right_y;
+  cv::Mat left_x, left_y, right_x, right_y;      // CV_16SC2 + CV_16UC1 (fixed point, fast)
+  cv::Mat left_fx, left_fy, right_fx, right_fy;  // CV_32FC1 (the DIC matcher's)
 };
 RectifyMaps MakeRectifyMaps(const CameraCalibration& left, const CameraCalibration& right,
-                            const PairCalibration& pair);
+                            const PairCalibration& pair, bool float_maps = true);
 
 // Throws Error naming the pair if the images do not match the calibration. `maps` (from
 // MakeRectifyMaps with the same calibration) may be null: they are built for this call.

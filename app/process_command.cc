@@ -131,7 +131,7 @@ void RegisterProcess(CLI::App& app, Action& action) {
     std::string record, results, frames;
     int jobs = 2;
     bool force = false, mesh_uncorrected = false, no_mesh_files = false;
-    std::string reference_pair, mesher = "height_field";
+    std::string reference_pair, mesher = "height_field", matcher = "sgbm";
   };
   auto a = std::make_shared<Args>();
   cmd->add_option("record", a->record, "Test record folder")
@@ -152,6 +152,12 @@ void RegisterProcess(CLI::App& app, Action& action) {
                   "poisson (PCL, ~1 s a frame)")
       ->check(CLI::IsMember({"height_field", "poisson"}))
       ->capture_default_str();
+  cmd->add_option("--matcher", a->matcher,
+                  "sgbm (OpenCV's semi-global matching, the default) or dic (SGBM on the pair "
+                  "downscaled by 2 as the start, each point refined by image correlation: "
+                  "~4x more accurate diameters on the simulator, ~2.4x slower)")
+      ->check(CLI::IsMember({"sgbm", "dic"}))
+      ->capture_default_str();
   cmd->add_option("--reference-pair", a->reference_pair,
                   "Pair that stays put; the others are moved onto it (default: the first pair)");
   cmd->callback([&action, a] {
@@ -165,6 +171,7 @@ void RegisterProcess(CLI::App& app, Action& action) {
       o.pipeline.mesh_uncorrected = a->mesh_uncorrected;
       o.pipeline.reference_pair = a->reference_pair;
       o.pipeline.mesher = a->mesher;
+      o.pipeline.stereo.matcher = a->matcher;
       return RunProcess(a->record, a->results, o);
     };
   });

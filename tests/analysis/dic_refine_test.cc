@@ -44,6 +44,26 @@ TEST(BsplineImage, InterpolatesPixelsExactlyAndSmoothFunctionsClosely) {
   EXPECT_LT(worst_gx, 0.1);     // of 15 / px
 }
 
+// The whole-image gradients (the DIC reference subset's) equal ValueGradient at every pixel
+// centre, borders (mirrored) included.
+TEST(BsplineImage, PixelGradientsEqualTheSplinesGradientAtPixelCentres) {
+  cv::Mat img(37, 53, CV_8U);
+  cv::randu(img, 0, 256);
+  const BsplineImage s(img);
+  cv::Mat gx, gy;
+  s.PixelGradients(&gx, &gy);
+  ASSERT_EQ(gx.size(), img.size());
+  double worst = 0.;
+  for (int y = 0; y < img.rows; ++y) {
+    for (int x = 0; x < img.cols; ++x) {
+      double ex = 0., ey = 0.;
+      s.ValueGradient(x, y, &ex, &ey);
+      worst = std::max({worst, std::abs(gx.at<double>(y, x) - ex), std::abs(gy.at<double>(y, x) - ey)});
+    }
+  }
+  EXPECT_LT(worst, 1e-9);
+}
+
 TEST(BsplineImage, NoiseEstimateOfAFlatNoisyImage) {
   cv::Mat img(200, 200, CV_64F);
   std::mt19937 rng(5);

@@ -16,6 +16,7 @@ namespace {
 struct Frame0 {
   sim::SimRig rig{sim::Preset("undeformed")};
   Calibration cal = sim::TrueCalibration(rig);
+  std::vector<cv::Mat> images;
   std::vector<PairCloud> clouds;
 };
 
@@ -23,7 +24,7 @@ const Frame0& Reconstructed() {
   static Frame0* f = [] {
     auto* out = new Frame0;
     const sim::Scene scene = out->rig.FrameScene(0);
-    std::vector<cv::Mat> images;
+    std::vector<cv::Mat>& images = out->images;
     for (std::size_t i = 0; i < out->rig.cameras().size(); ++i) {
       const sim::SimCamera& cam = out->rig.cameras()[i];
       sim::RenderOptions o;
@@ -107,6 +108,72 @@ TEST(CylinderFit, RejectsTooFewPoints) {
   const CylinderFit fit = FitCylinder({{0.f, 0.f, 0.f}, {1.f, 0.f, 0.f}});
   EXPECT_FALSE(fit.converged);
   EXPECT_NE(fit.message.find("too few points"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace tubescope
+
+namespace tubescope {
+namespace {
+
+// Issue 18: the DIC matcher's points against the true surface (same frame, exact calibration):
+// no bias (issue 18's bar: median signed distance within +-0.01 mm), a narrow spread, a sigma
+// per point, and the affine subset's curvature bias that the correction removes.
+struct DicCloudStats {
+  std::size_t points = 0, attempts = 0;
+  double p05 = 0., median = 0., p95 = 0., rms = 0., sigma_median = 0.;
+};
+
+DicCloudStats DicStats(const Frame0& f, const StereoPair& p, const StereoOptions& o) {
+  const PairCalibration& pc = *f.cal.Pair(p.id);
+  const PairCloud c = ReconstructPair(f.images[p.left], f.images[p.right], *f.cal.Camera(pc.left),
+                                      *f.cal.Camera(pc.right), pc, f.rig.rig().specimen.roi_world,
+                                      o);
+  EXPECT_EQ(c.sigma_px.size(), c.points.size());
+  DicCloudStats st;
+  st.points = c.points.size();
+  st.attempts = c.refine_attempts;
+  if (c.points.empty()) return st;
+  const sim::Specimen s = f.rig.SpecimenAt(0);
+  std::vector<double> e;
+  for (const Eigen::Vector3f& q : c.points) {
+    e.push_back(s.Implicit(q.cast<double>()));
+    st.rms += e.back() * e.back();
+  }
+  std::sort(e.begin(), e.end());
+  std::vector<float> sig = c.sigma_px;
+  std::sort(sig.begin(), sig.end());
+  st.p05 = e[e.size() / 20], st.median = e[e.size() / 2], st.p95 = e[e.size() * 19 / 20];
+  st.rms = std::sqrt(st.rms / e.size());
+  st.sigma_median = sig[sig.size() / 2];
+  std::printf("pair %s (dic%s): %zu of %zu grid points kept, signed distance 5%% %.3f, median "
+              "%+.4f, 95%% %.3f mm, RMS %.3f mm; sigma median %.4f px, noise %.2f; %.2f s, "
+              "%.1f iterations\n",
+              c.pair.c_str(), o.curvature_correction ? "" : ", no curvature correction",
+              st.points, st.attempts, st.p05, st.median, st.p95, st.rms, st.sigma_median,
+              c.noise_sigma, c.seconds, double(c.refine_iterations) / c.refine_attempts);
+  return st;
+}
+
+TEST(StereoReconstruction, DicPointsLieOnTheTrueSurface) {
+  const Frame0& f = Reconstructed();
+  StereoOptions o;
+  o.matcher = "dic";
+  for (const StereoPair& p : f.rig.rig().pairs) {
+    const DicCloudStats st = DicStats(f, p, o);
+    EXPECT_GT(st.points, 20000u) << p.id;
+    EXPECT_GT(st.points, st.attempts * 7 / 10) << p.id;
+    EXPECT_LE(std::abs(st.median), 0.01) << p.id << ": median bias";
+    // SGBM's points on the same images: 5 % / 95 % at -0.65 / +2.6 mm (the test above).
+    EXPECT_GT(st.p05, -0.3) << p.id;
+    EXPECT_LT(st.p95, 0.3) << p.id;
+    EXPECT_GT(st.sigma_median, 0.f);
+    EXPECT_LT(st.sigma_median, 0.05) << p.id;
+    o.curvature_correction = false;
+    const DicCloudStats biased = DicStats(f, p, o);
+    o.curvature_correction = true;
+    EXPECT_LT(biased.median, st.median - 0.01) << p.id << ": the bias the correction removes";
+  }
 }
 
 }  // namespace

@@ -89,6 +89,7 @@ int main(int argc, char** argv) {
   int max_frames = -1;
   std::string mesher = "height_field", outlier = "grid";
   int stagger_points = 0, cylinder_points = 0;
+  StereoOptions stereo;
   cli.add_option("--preset", preset, "Simulator preset")->capture_default_str();
   cli.add_option("--frames", frames, "Frames to simulate (0 = the preset's)");
   cli.add_option("--calibration", calibration, "calibrated (from the record's views) or true")
@@ -106,6 +107,20 @@ int main(int argc, char** argv) {
   cli.add_option("--stagger-points", stagger_points,
                  "Stagger: points per pair and slice (0 = default)");
   cli.add_option("--cylinder-points", cylinder_points, "Cylinder fit subsample (0 = default)");
+  cli.add_option("--matcher", stereo.matcher, "sgbm or dic")->capture_default_str();
+  cli.add_option("--dic-step", stereo.dic_step_px, "dic: grid step (px)")->capture_default_str();
+  cli.add_option("--coarse-scale", stereo.coarse_scale, "dic: SGBM start downscaled by 1 or 2")
+      ->capture_default_str();
+  cli.add_option("--subset-radius", stereo.dic.subset_radius, "dic: subset radius (px)")
+      ->capture_default_str();
+  cli.add_option("--dic-tolerance", stereo.dic.tolerance, "dic: IC-GN stop (px)")
+      ->capture_default_str();
+  cli.add_option("--max-jump", stereo.dic.max_neighbour_jump_px,
+                 "dic: largest coarse disparity jump inside a subset (px)")
+      ->capture_default_str();
+  cli.add_option("--curvature-correction", stereo.curvature_correction,
+                 "dic: remove the affine subset's curvature bias (1/0)")
+      ->capture_default_str();
   CLI11_PARSE(cli, argc, argv);
 
   sim::SimConfig config = sim::Preset(preset);
@@ -137,6 +152,7 @@ int main(int argc, char** argv) {
 
   ProcessOptions po;
   po.jobs = jobs;
+  po.pipeline.stereo = stereo;
   po.pipeline.stereo.block_size = block_size;
   po.pipeline.stereo.three_way = !sgbm_full;
   po.pipeline.filter.smooth_radius_mm = smooth_radius;
