@@ -19,11 +19,13 @@ void DicOptions::Check() const {
   options::ExpectNonNegative("max_neighbour_jump_px", max_neighbour_jump_px);
 }
 
-DicMatcher::DicMatcher(const cv::Mat& left, const cv::Mat& right, const DicOptions& options)
-    : options_(options) {
+DicMatcher::DicMatcher(const cv::Mat& left, const cv::Mat& right, const DicOptions& options,
+                       int right_x0)
+    : options_(options), right_x0_(right_x0) {
   options_.Check();
-  if (left.size() != right.size() || left.channels() != 1 || right.channels() != 1) {
-    throw Error("DIC refinement: expected two one-channel images of the same size");
+  if (left.rows != right.rows || left.empty() || right.empty() || left.channels() != 1 ||
+      right.channels() != 1) {
+    throw Error("DIC refinement: expected two one-channel images with the same rows");
   }
   left.convertTo(left_, CV_64F);
   BsplineImage(left).PixelGradients(&left_gx_, &left_gy_);
@@ -31,7 +33,7 @@ DicMatcher::DicMatcher(const cv::Mat& left, const cv::Mat& right, const DicOptio
   noise_ = 0.5 * (EstimateNoiseSigma(left) + EstimateNoiseSigma(right));
 }
 
-DicMatch DicMatcher::Refine(int x, int y, double d0) const {
+DicMatch DicMatcher::Refine(int x, int y, double d0, const DicMatch* shape) const {
   using Vec6 = Eigen::Matrix<double, 6, 1>;
   using Mat6 = Eigen::Matrix<double, 6, 6>;
   DicMatch m;
@@ -70,6 +72,10 @@ DicMatch DicMatcher::Refine(int x, int y, double d0) const {
   // Warp W(p): x' = x + dx + u + ux dx + uy dy, y' = y + dy + v + vx dx + vy dy, as a 3x3.
   Eigen::Matrix3d w = Eigen::Matrix3d::Identity();
   w(0, 2) = -d0;
+  if (shape) {
+    w(0, 0) += shape->ux, w(0, 1) = shape->uy, w(1, 0) = shape->vx, w(1, 1) += shape->vy;
+    w(1, 2) = shape->dy;
+  }
   std::vector<double> g(n);
   double dg = 0.;
   for (m.iterations = 1; m.iterations <= options_.max_iterations; ++m.iterations) {
@@ -77,7 +83,7 @@ DicMatch DicMatcher::Refine(int x, int y, double d0) const {
     k = 0;
     for (int dy = -r; dy <= r; ++dy) {
       for (int dx = -r; dx <= r; ++dx, ++k) {
-        const double wx = x + w(0, 0) * dx + w(0, 1) * dy + w(0, 2);
+        const double wx = x + w(0, 0) * dx + w(0, 1) * dy + w(0, 2) - right_x0_;
         const double wy = y + w(1, 0) * dx + w(1, 1) * dy + w(1, 2);
         g[k] = right_.Value(wx, wy);
         gm += g[k];
@@ -116,13 +122,15 @@ DicMatch DicMatcher::Refine(int x, int y, double d0) const {
   m.zncc = 1. - 0.5 * znssd;
   m.disparity = -w(0, 2);
   m.dy = w(1, 2);
+  m.ux = w(0, 0) - 1., m.uy = w(0, 1), m.vx = w(1, 0), m.vy = w(1, 1) - 1.;
   m.sigma_px = std::sqrt(2. * noise_ * noise_ * solver.solve(Vec6::Unit(0))[0]);
   m.converged = m.converged && m.zncc >= options_.min_zncc &&
                 std::abs(m.disparity - d0) <= options_.max_update_px;
   return m;
 }
 
-DicMatch DicMatcher::RefineFromMap(int x, int y, const cv::Mat& coarse) const {
+DicMatch DicMatcher::RefineFromMap(int x, int y, const cv::Mat& coarse, const DicMatch* neighbour,
+                                   int neighbour_dx) const {
   DicMatch m;
   const int r = options_.subset_radius;
   if (coarse.type() != CV_32F || coarse.size() != left_.size()) {
@@ -144,7 +152,14 @@ DicMatch DicMatcher::RefineFromMap(int x, int y, const cv::Mat& coarse) const {
       }
     }
   }
-  return Refine(x, y, coarse.at<float>(y, x));
+  const double d0 = coarse.at<float>(y, x);
+  if (neighbour && neighbour->converged) {
+    DicMatch start = *neighbour;
+    start.dy += neighbour->vx * neighbour_dx;
+    const double predicted = neighbour->disparity - neighbour->ux * neighbour_dx;
+    if (std::abs(predicted - d0) <= 1.) return Refine(x, y, predicted, &start);
+  }
+  return Refine(x, y, d0);
 }
 
 }  // namespace tubescope

@@ -46,20 +46,31 @@ struct DicMatch {
   bool converged = false;  // and zncc >= min_zncc, within max_update_px of the start
   double sigma_px = 0.;    // matching standard deviation of the disparity
   bool on_one_surface = true;  // RefineFromMap: the subset did not straddle a depth edge
+  // The affine terms of the warp: x' = x + dx - disparity + ux dx + uy dy,
+  // y' = y + dy + dy_offset + vx dx + vy dy (left subset offsets dx, dy).
+  double ux = 0., uy = 0., vx = 0., vy = 0.;
 };
 
 class DicMatcher {
  public:
   // Rectified images, one channel each, the same size. Prefilters the right one (~0.1 s for
   // 1600 x 1200) and estimates the noise from both.
-  DicMatcher(const cv::Mat& left, const cv::Mat& right, const DicOptions& options = {});
-  // The left pixel (x, y) (integers: subset centres are pixels) from disparity d0.
-  DicMatch Refine(int x, int y, double d0) const;
+  // `right_x0`: the right image may be a column range of the left image's frame, starting at
+  // this column (the same rows); disparities stay in the left image's frame.
+  DicMatcher(const cv::Mat& left, const cv::Mat& right, const DicOptions& options = {},
+             int right_x0 = 0);
+  // The left pixel (x, y) (integers: subset centres are pixels) from disparity d0; `shape`
+  // (optional) gives the start's vertical offset and affine terms.
+  DicMatch Refine(int x, int y, double d0, const DicMatch* shape = nullptr) const;
   // As Refine, starting from a coarse disparity map (CV_32F, px; <= 0 or NaN: invalid) at
   // (x, y), where the subset lies on one surface: every coarse disparity within it valid and
   // no jump between neighbours above max_neighbour_jump_px. Elsewhere on_one_surface is false,
   // nothing is refined (converged false) and the caller keeps the coarse value.
-  DicMatch RefineFromMap(int x, int y, const cv::Mat& coarse) const;
+  // `neighbour` (optional): a converged match of the same row `neighbour_dx` px to the left;
+  // its affine terms predict the start (closer than the coarse map's: fewer iterations) where
+  // the prediction lies within 1 px of the coarse disparity.
+  DicMatch RefineFromMap(int x, int y, const cv::Mat& coarse, const DicMatch* neighbour = nullptr,
+                         int neighbour_dx = 0) const;
   double noise_sigma() const { return noise_; }
 
  private:
@@ -67,6 +78,7 @@ class DicMatcher {
   BsplineImage right_;
   DicOptions options_;
   double noise_ = 0.;
+  int right_x0_ = 0;
 };
 
 }  // namespace tubescope

@@ -167,10 +167,9 @@ cv::Mat CurvatureBias(const cv::Mat& grid, int step, int radius) {
 
 // The DIC matcher: float-map rectification with cubic interpolation, SGBM as the start, IC-GN
 // on a grid of left pixels, the shape function's curvature bias removed.
-void DicPoints(const cv::Mat& gl, const cv::Mat& gr, const PairCalibration& pair,
-               const RectifyMaps& maps, cv::Rect crop,
-               const RectifiedToWorld& to_world, const Box& roi, const StereoOptions& o,
-               PairCloud* out) {
+void DicPoints(const cv::Mat& gl, const cv::Mat& gr, const CameraCalibration& left,
+               const PairCalibration& pair, const RectifyMaps& maps, cv::Rect crop, cv::Rect box,
+               const Box& roi, const StereoOptions& o, PairCloud* out) {
   cv::Mat fl, fr, rl, rr, rl8, rr8;
   gl.convertTo(fl, CV_32F);
   gr.convertTo(fr, CV_32F);
@@ -178,13 +177,23 @@ void DicPoints(const cv::Mat& gl, const cv::Mat& gr, const PairCalibration& pair
   cv::remap(fr, rr, maps.right_fx(crop), maps.right_fy(crop), cv::INTER_CUBIC);
   rl.convertTo(rl8, CV_8U);
   rr.convertTo(rr8, CV_8U);
-  const cv::Mat coarse = CoarseDisparity(rl8, rr8, *out, o);
-  const DicMatcher dic(rl, rr, o.dic);
-  out->noise_sigma = dic.noise_sigma();
+  const cv::Mat coarse_crop = CoarseDisparity(rl8, rr8, *out, o);
   const int step = o.dic_step_px, r = o.dic.subset_radius;
+  // The matcher's images: the left one's columns where the ROI box appears (box: in the crop's
+  // coordinates), the right one's where those can match (the disparity range, the largest
+  // update and the spline's taps beside).
+  const cv::Range lc(std::max(0, box.x - r - 2), std::min(crop.width, box.x + box.width + r + 2));
+  const cv::Range rc(std::max(0, lc.start - out->min_disparity - out->num_disparities - 4),
+                     std::min(crop.width, lc.end - out->min_disparity + 4));
+  if (lc.size() <= 2 * r || rc.size() <= 2 * r) return;
+  const cv::Mat coarse = coarse_crop.colRange(lc);
+  const DicMatcher dic(rl.colRange(lc), rr.colRange(rc), o.dic, rc.start - lc.start);
+  out->noise_sigma = dic.noise_sigma();
+  const RectifiedToWorld to_world(left, pair, crop.tl() + cv::Point(lc.start, 0));
   const double fb = -pair.P2.at<double>(0, 3), focal = pair.P1.at<double>(0, 0);
   const auto nan = std::numeric_limits<float>::quiet_NaN();
-  // Pass 1: refine the grid (row i, column j: pixel (r + j step, r + i step)).
+  // Pass 1: refine the grid (row i, column j: pixel (r + j step, r + i step)), each match
+  // started from its left neighbour's where that one converged.
   cv::Mat grid((coarse.rows - 2 * r + step - 1) / step, (coarse.cols - 2 * r + step - 1) / step,
                CV_32F, cv::Scalar(nan));
   cv::Mat sigma(grid.size(), CV_32F, cv::Scalar(nan));
@@ -193,12 +202,17 @@ void DicPoints(const cv::Mat& gl, const cv::Mat& gr, const PairCalibration& pair
     const int y = r + i * step;
     const float* d = coarse.ptr<float>(y);
     const Eigen::Vector3d a = to_world.Row(y);
+    DicMatch previous;  // converged false: no neighbour
     for (int j = 0; j < grid.cols; ++j) {
       const int x = r + j * step;
-      if (!(d[x] > 0.f) || !to_world.Point(a, x, d[x], &p) || !roi.Contains(p)) continue;
+      if (!(d[x] > 0.f) || !to_world.Point(a, x, d[x], &p) || !roi.Contains(p)) {
+        previous.converged = false;
+        continue;
+      }
       ++out->refine_attempts;
-      const DicMatch m = dic.RefineFromMap(x, y, coarse);
+      const DicMatch m = dic.RefineFromMap(x, y, coarse, &previous, step);
       out->refine_iterations += static_cast<std::size_t>(m.iterations);
+      previous = m;
       if (!m.converged || std::abs(m.dy) > o.max_dy_px) continue;
       grid.at<float>(i, j) = static_cast<float>(m.disparity);
       sigma.at<float>(i, j) = static_cast<float>(m.sigma_px);
@@ -219,8 +233,9 @@ void DicPoints(const cv::Mat& gl, const cv::Mat& gr, const PairCalibration& pair
       if (!to_world.Point(a, x, dc, &p) || !roi.Contains(p)) continue;
       depth.push_back(static_cast<float>(fb / dc));
       out->points.push_back(p.cast<float>());
-      out->intensity.push_back(rl8.at<unsigned char>(y, x));
+      out->intensity.push_back(rl8.at<unsigned char>(y, lc.start + x));
       out->sigma_px.push_back(sigma.at<float>(i, j));
+      out->disparity_px.push_back(static_cast<float>(dc));
     }
   }
   if (!depth.empty()) {
@@ -337,13 +352,14 @@ PairCloud ReconstructPair(const cv::Mat& left_image, const cv::Mat& right_image,
            cv::Rect(0, 0, left.image_size.width, left.image_size.height);
     if (crop.empty()) throw Error("pair " + pair.id + ": the ROI box is outside the images");
   }
-  const RectifiedToWorld to_world(left, pair, crop.tl());
   if (o.matcher == "dic") {
     if (maps.left_fx.empty()) {
       throw Error("pair " + pair.id + ": the DIC matcher needs float rectification maps");
     }
-    DicPoints(gl, gr, pair, maps, crop, to_world, roi, o, &out);
+    const cv::Rect box = RoiRectifiedRect(left, pair, roi, o.crop_margin_px);
+    DicPoints(gl, gr, left, pair, maps, crop, box - crop.tl(), roi, o, &out);
   } else {
+    const RectifiedToWorld to_world(left, pair, crop.tl());
     cv::Mat rl, rr;
     cv::remap(gl, rl, maps.left_x(crop), maps.left_y(crop), cv::INTER_LINEAR);
     cv::remap(gr, rr, maps.right_x(crop), maps.right_y(crop), cv::INTER_LINEAR);

@@ -71,6 +71,7 @@ struct PairCloud {
   std::vector<Eigen::Vector3f> points;  // world frame, mm, inside the ROI box
   std::vector<std::uint8_t> intensity;  // left image grey level per point
   std::vector<float> sigma_px;          // dic: matching sigma of the disparity per point
+  std::vector<float> disparity_px;      // dic: the refined disparity per point (diagnostics)
   std::size_t refine_attempts = 0;      // dic: grid pixels with a coarse match in the ROI
   std::size_t refine_iterations = 0;    // dic: IC-GN iterations, all attempts together
   double noise_sigma = 0.;              // dic: image noise estimated from the pair (grey levels)

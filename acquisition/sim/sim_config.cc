@@ -20,8 +20,8 @@ void ScaleImages(SimConfig* c, double factor) {
 }
 
 std::vector<std::string> PresetNames() {
-  return {"default",    "small-tube", "large-tube", "circles-board",
-          "dual-board", "disturbed",  "undeformed", "demo"};
+  return {"default",   "small-tube", "large-tube", "circles-board", "dual-board",
+          "disturbed", "undeformed", "small-lowres", "demo"};
 }
 
 SimConfig Preset(const std::string& name) {
@@ -62,6 +62,15 @@ SimConfig Preset(const std::string& name) {
     c.final_deformation = Deformation{0., 110., 35., 1.92, 0.6, 0., 0., 0.};
     c.shift_from_frame = -1;
     c.shift_mm.setZero();
+    return c;
+  }
+  if (name == "small-lowres") {  // issue 18's hard rig: small tube, circle grids, fewer pixels
+    c.nominal_diameter_mm = 159.;
+    c.final_deformation.bulge_amplitude_mm = 6.;
+    c.board = Board{BoardType::kCirclesAsymmetric, 4, 11, 15.};
+    c.world_board = Board{BoardType::kCirclesAsymmetric, 6, 13, 30.};
+    ScaleImages(&c, 0.75);            // 1200 x 900 px, the same field of view: 1.25 px/mm
+    c.render.defocus_sigma_px = 0.7;  // a softer lens (the other presets' is perfect)
     return c;
   }
   if (name == "demo") {  // short record for scripts/demo

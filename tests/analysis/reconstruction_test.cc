@@ -130,7 +130,9 @@ DicCloudStats DicStats(const Frame0& f, const StereoPair& p, const StereoOptions
                                       *f.cal.Camera(pc.right), pc, f.rig.rig().specimen.roi_world,
                                       o);
   EXPECT_EQ(c.sigma_px.size(), c.points.size());
+  EXPECT_EQ(c.disparity_px.size(), c.points.size());
   DicCloudStats st;
+
   st.points = c.points.size();
   st.attempts = c.refine_attempts;
   if (c.points.empty()) return st;
@@ -169,6 +171,7 @@ TEST(StereoReconstruction, DicPointsLieOnTheTrueSurface) {
     EXPECT_LT(st.p95, 0.3) << p.id;
     EXPECT_GT(st.sigma_median, 0.f);
     EXPECT_LT(st.sigma_median, 0.05) << p.id;
+
     o.curvature_correction = false;
     const DicCloudStats biased = DicStats(f, p, o);
     o.curvature_correction = true;

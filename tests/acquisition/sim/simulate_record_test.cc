@@ -112,6 +112,10 @@ TEST(SimulatePresets, AllBuildAndUnknownNamesAreListed) {
   EXPECT_DOUBLE_EQ(Preset("small-tube").nominal_diameter_mm, 159.);
   EXPECT_DOUBLE_EQ(Preset("large-tube").nominal_diameter_mm, 273.);
   EXPECT_EQ(Preset("circles-board").board.type, BoardType::kCirclesAsymmetric);
+  const SimConfig hard = Preset("small-lowres");
+  EXPECT_EQ(hard.intrinsics.width, 1200);
+  EXPECT_EQ(hard.world_board.type, BoardType::kCirclesAsymmetric);
+  EXPECT_GT(hard.render.defocus_sigma_px, 0.);
   try {
     Preset("huge");
     FAIL();
