@@ -155,7 +155,7 @@ void RegisterProcess(CLI::App& app, Action& action) {
   cmd->add_option("--matcher", a->matcher,
                   "sgbm (OpenCV's semi-global matching, the default) or dic (SGBM on the pair "
                   "downscaled by 2 as the start, each point refined by image correlation: "
-                  "~4x more accurate diameters on the simulator, ~2.4x slower)")
+                  "a more accurate stagger and surface, ~1.7x slower; docs/analysis.md)")
       ->check(CLI::IsMember({"sgbm", "dic"}))
       ->capture_default_str();
   cmd->add_option("--reference-pair", a->reference_pair,
