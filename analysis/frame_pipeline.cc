@@ -131,10 +131,14 @@ FrameOutput ProcessFrame(const std::map<std::string, cv::Mat>& images,
                                 rig.specimen.roi_world, o.stereo, &prepared.maps(p.id));
       w.stereo_s = Since(t);
       t = Clock::now();
-      // The DIC grid is sparser than the filter's voxels: they grow to its spacing so that
-      // the outlier test sees its neighbours.
+      // The DIC grid (grid_spacing_mm > 0) is sparser than the filter's voxels: they grow to
+      // its spacing, and its outliers are gone already (on the grid, where its spacing on the
+      // surface, 3x wider at grazing views, does not matter).
       FilterOptions filter = o.filter;
-      if (filter.voxel_mm > 0.) filter.voxel_mm = std::max(filter.voxel_mm, w.cloud.grid_spacing_mm);
+      if (w.cloud.grid_spacing_mm > 0.) {
+        if (filter.voxel_mm > 0.) filter.voxel_mm = std::max(filter.voxel_mm, w.cloud.grid_spacing_mm);
+        filter.outlier = "none";
+      }
       w.filtered = FilterCloud(w.cloud.points, filter);
       w.filter_s = Since(t);
       return w;

@@ -165,6 +165,54 @@ cv::Mat CurvatureBias(const cv::Mat& grid, int step, int radius) {
   return bias;
 }
 
+// A refined disparity farther than max_px from what its grid neighbours predict (the median of
+// the midpoints of its opposite neighbour pairs: a wrong neighbour spoils one pair only) is a
+// wrong match; so is a cell without one pair of opposite neighbours. Returns how many went.
+std::size_t RemoveGridOutliers(cv::Mat& grid, double max_px) {
+  auto at = [&](int i, int j) {
+    return i < 0 || j < 0 || i >= grid.rows || j >= grid.cols
+               ? std::numeric_limits<float>::quiet_NaN()
+               : grid.at<float>(i, j);
+  };
+  static constexpr int kPairs[4][2] = {{0, 1}, {1, 0}, {1, 1}, {1, -1}};
+  std::vector<cv::Point> bad;
+  for (int i = 0; i < grid.rows; ++i) {
+    for (int j = 0; j < grid.cols; ++j) {
+      const float d = grid.at<float>(i, j);
+      if (!std::isfinite(d)) continue;
+      float mid[4];
+      int n = 0;
+      for (const auto& k : kPairs) {  // kept sorted as they come (insertion)
+        const float m = 0.5f * (at(i - k[0], j - k[1]) + at(i + k[0], j + k[1]));
+        if (!std::isfinite(m)) continue;
+        int q = n++;
+        for (; q > 0 && mid[q - 1] > m; --q) mid[q] = mid[q - 1];
+        mid[q] = m;
+      }
+      const float median = n == 0 ? 0.f : n % 2 ? mid[n / 2] : 0.5f * (mid[n / 2 - 1] + mid[n / 2]);
+      if (n == 0 || std::abs(d - median) > max_px) bad.emplace_back(j, i);
+    }
+  }
+  for (const cv::Point& b : bad) grid.at<float>(b.y, b.x) = std::numeric_limits<float>::quiet_NaN();
+  return bad.size();
+}
+
+// The grid step (px) that puts the refined points `spacing_mm` apart on the surface at the
+// median depth of SGBM's matches (px per mm = f / z = f d / (f b)); at least 2.
+int GridStep(const cv::Mat& coarse, const PairCalibration& pair, double spacing_mm) {
+  std::vector<float> d;
+  for (int y = 0; y < coarse.rows; y += 8) {
+    const float* row = coarse.ptr<float>(y);
+    for (int x = 0; x < coarse.cols; x += 8) {
+      if (row[x] > 0.f) d.push_back(row[x]);
+    }
+  }
+  if (d.empty()) return 2;
+  std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
+  const double fb = -pair.P2.at<double>(0, 3), focal = pair.P1.at<double>(0, 0);
+  return std::max(2, static_cast<int>(std::lround(spacing_mm * focal * d[d.size() / 2] / fb)));
+}
+
 // The DIC matcher: float-map rectification with cubic interpolation, SGBM as the start, IC-GN
 // on a grid of left pixels, the shape function's curvature bias removed.
 void DicPoints(const cv::Mat& gl, const cv::Mat& gr, const CameraCalibration& left,
@@ -178,7 +226,7 @@ void DicPoints(const cv::Mat& gl, const cv::Mat& gr, const CameraCalibration& le
   rl.convertTo(rl8, CV_8U);
   rr.convertTo(rr8, CV_8U);
   const cv::Mat coarse_crop = CoarseDisparity(rl8, rr8, *out, o);
-  const int step = o.dic_step_px, r = o.dic.subset_radius;
+  const int r = o.dic.subset_radius;
   // The matcher's images: the left one's columns where the ROI box appears (box: in the crop's
   // coordinates), the right one's where those can match (the disparity range, the largest
   // update and the spline's taps beside).
@@ -187,6 +235,7 @@ void DicPoints(const cv::Mat& gl, const cv::Mat& gr, const CameraCalibration& le
                      std::min(crop.width, lc.end - out->min_disparity + 4));
   if (lc.size() <= 2 * r || rc.size() <= 2 * r) return;
   const cv::Mat coarse = coarse_crop.colRange(lc);
+  const int step = o.dic_step_px > 0 ? o.dic_step_px : GridStep(coarse, pair, o.dic_spacing_mm);
   const DicMatcher dic(rl.colRange(lc), rr.colRange(rc), o.dic, rc.start - lc.start);
   out->noise_sigma = dic.noise_sigma();
   const RectifiedToWorld to_world(left, pair, crop.tl() + cv::Point(lc.start, 0));
@@ -218,7 +267,9 @@ void DicPoints(const cv::Mat& gl, const cv::Mat& gr, const CameraCalibration& le
       sigma.at<float>(i, j) = static_cast<float>(m.sigma_px);
     }
   }
-  // Pass 2: the curvature bias off, triangulated.
+  // Pass 2: wrong matches off (on the grid: the 3D outlier test downstream assumes a dense
+  // cloud and took the sparse grazing ends of the arcs), the curvature bias off, triangulated.
+  out->grid_outliers = RemoveGridOutliers(grid, o.dic_outlier_px);
   std::vector<float> depth;
   const cv::Mat bias = o.curvature_correction ? CurvatureBias(grid, step, r)
                                               : cv::Mat(grid.size(), CV_32F, cv::Scalar(0));
@@ -256,9 +307,11 @@ void StereoOptions::Check() const {
   options::ExpectNonNegative("disparity_margin_px", disparity_margin_px);
   options::ExpectNonNegative("crop_margin_px", crop_margin_px);
   options::Expect(matcher == "sgbm" || matcher == "dic", "matcher", matcher, "sgbm or dic");
-  options::ExpectInRange("dic_step_px", dic_step_px, 1, 64);
+  options::ExpectInRange("dic_step_px", dic_step_px, 0, 64);
+  options::ExpectPositive("dic_spacing_mm", dic_spacing_mm);
   options::ExpectInRange("coarse_scale", coarse_scale, 1, 2);
   options::ExpectPositive("max_dy_px", max_dy_px);
+  options::ExpectPositive("dic_outlier_px", dic_outlier_px);
 
   dic.Check();
 }

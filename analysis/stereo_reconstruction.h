@@ -35,10 +35,12 @@ struct StereoOptions {
   bool crop_to_roi = true;          // match only where the ROI box appears (faster)
   int crop_margin_px = 32;          // around the ROI box's rectified image
   std::string matcher = "sgbm";     // sgbm | dic
-  int dic_step_px = 3;              // dic: refined left pixels this far apart (both axes)
+  int dic_step_px = 0;              // dic: refined left pixels this far apart; 0: from
+  double dic_spacing_mm = 2.0;      // dic: ... this spacing on the surface (4 px on the default rig)
   int coarse_scale = 2;             // dic: SGBM on the pair downscaled by 1 or 2
   double max_dy_px = 0.5;           // dic: a refined vertical offset beyond: dropped
   bool curvature_correction = true;  // dic: remove the affine subset's bias on curved surfaces
+  double dic_outlier_px = 0.5;  // dic: farther from the grid neighbours' prediction: dropped
   // Measured on the default preset (docs/analysis.md): 11 x 11 subsets (the curvature bias
   // grows with r^2 and is corrected; larger subsets cost more), stop at 0.01 px (1e-3: 14 %
   // slower, no more accurate), and 2 px between neighbouring SGBM disparities inside a subset
@@ -58,9 +60,11 @@ struct StereoOptions {
     v("crop_margin_px", s.crop_margin_px);
     v("matcher", s.matcher);
     v("dic_step_px", s.dic_step_px);
+    v("dic_spacing_mm", s.dic_spacing_mm);
     v("coarse_scale", s.coarse_scale);
     v("max_dy_px", s.max_dy_px);
     v("curvature_correction", s.curvature_correction);
+    v("dic_outlier_px", s.dic_outlier_px);
     v("dic", s.dic);
   }
   void Check() const;
@@ -74,6 +78,7 @@ struct PairCloud {
   std::vector<float> disparity_px;      // dic: the refined disparity per point (diagnostics)
   std::size_t refine_attempts = 0;      // dic: grid pixels with a coarse match in the ROI
   std::size_t refine_iterations = 0;    // dic: IC-GN iterations, all attempts together
+  std::size_t grid_outliers = 0;        // dic: converged matches dropped as outliers on the grid
   double noise_sigma = 0.;              // dic: image noise estimated from the pair (grey levels)
   double grid_spacing_mm = 0.;          // dic: the refined grid's spacing on the surface (median)
   int min_disparity = 0, num_disparities = 0;

@@ -155,7 +155,8 @@ void RegisterProcess(CLI::App& app, Action& action) {
   cmd->add_option("--matcher", a->matcher,
                   "sgbm (OpenCV's semi-global matching, the default) or dic (SGBM on the pair "
                   "downscaled by 2 as the start, each point refined by image correlation: "
-                  "a more accurate stagger and surface, ~1.7x slower; docs/analysis.md)")
+                  "diameter and stagger errors a third to a half of SGBM's, ~1.5x the time; "
+                  "docs/analysis.md)")
       ->check(CLI::IsMember({"sgbm", "dic"}))
       ->capture_default_str();
   cmd->add_option("--reference-pair", a->reference_pair,

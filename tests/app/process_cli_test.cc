@@ -140,12 +140,10 @@ TEST_F(ProcessCli, MeasuresEveryFrameWithinTheBars) {
   EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 7) << text;  // header + 3 x 2
 }
 
-// Issue 18: `--matcher dic` end to end (the true calibration). Asserted: the option reaches the
-// pipeline and the stored run, issue 5's diameter bars and issue 18's stagger bar (0.15 mm).
-// Issue 18's diameter bar (MAE <= 0.10 mm) is NOT met on this record (fit MAE 0.145 mm when
-// written) and is printed, not asserted; the height-field mesh reaches the laser line on only
-// some sections with DIC's narrower arcs (docs/analysis.md).
-TEST_F(ProcessCli, DicMatcherEndToEnd) {
+// Issue 18: `--matcher dic` end to end (the true calibration): the option reaches the pipeline
+// and the stored run, and issue 18's bars hold on this record: corrected mesh diameters MAE <=
+// 0.10 mm, max <= 0.40 mm, the stagger within 0.15 mm (the fit estimator is printed).
+TEST_F(ProcessCli, DicMatcherMeetsItsBars) {
   const fs::path rec = Copy("dic");
   const auto r = testing::RunTubescope({"process", rec.string(), "--matcher", "dic"});
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
@@ -157,24 +155,32 @@ TEST_F(ProcessCli, DicMatcherEndToEnd) {
   for (const LaserReading& t : ReadDiameterCsv(Truth() / "diameters.csv")) {
     truth[{static_cast<int>(std::lround(t.timestamp_s / 60.)), t.height_mm}] = t.diameter_mm;
   }
-  double sum = 0., worst = 0.;
-  int n = 0, mesh = 0;
+  std::map<Estimator, std::vector<double>> errors;
   for (const Measurement& m : store.results.Measurements()) {
     if (m.method != Method::kCorrected) continue;
-    if (m.estimator == Estimator::kMesh) ++mesh;
-    if (m.estimator != Estimator::kFit) continue;
-    const double err = std::abs(m.diameter_mm - truth.at({m.frame, m.height_mm}));
-    sum += err, worst = std::max(worst, err), ++n;
+    errors[m.estimator].push_back(std::abs(m.diameter_mm - truth.at({m.frame, m.height_mm})));
   }
-  ASSERT_EQ(n, 6);  // 3 frames x 2 sections
+  auto mae = [](const std::vector<double>& e) {
+    double sum = 0.;
+    for (double v : e) sum += v;
+    return e.empty() ? -1. : sum / e.size();
+  };
+  auto worst = [](const std::vector<double>& e) {
+    return e.empty() ? -1. : *std::max_element(e.begin(), e.end());
+  };
+  const auto& mesh = errors[Estimator::kMesh];
+  const auto& fit = errors[Estimator::kFit];
   const auto staggers = store.results.FrameStagger(2);
   ASSERT_EQ(staggers.size(), 1u);
   const double shift_error = std::hypot(staggers[0].px_mm - 3.2, staggers[0].pz_mm + 2.4);
-  std::printf("dic: corrected fit MAE %.3f mm (issue 18's bar 0.10: %s), max %.3f mm; frame 2 "
-              "shift error %.3f mm; %d of 6 mesh diameters\n",
-              sum / n, sum / n <= 0.10 ? "met" : "NOT met", worst, shift_error, mesh);
-  EXPECT_LE(sum / n, 0.3);
-  EXPECT_LE(worst, 1.0);
+  std::printf("dic: corrected mesh MAE %.3f / max %.3f mm (%zu), fit MAE %.3f / max %.3f mm "
+              "(%zu); frame 2 shift error %.3f mm\n",
+              mae(mesh), worst(mesh), mesh.size(), mae(fit), worst(fit), fit.size(), shift_error);
+  ASSERT_EQ(mesh.size(), 6u);  // 3 frames x 2 sections
+  ASSERT_EQ(fit.size(), 6u);
+  EXPECT_LE(mae(mesh), 0.10);
+  EXPECT_LE(worst(mesh), 0.40);
+  EXPECT_LE(worst(fit), 0.40);
   EXPECT_LE(shift_error, 0.15);
 }
 

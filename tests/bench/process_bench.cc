@@ -108,7 +108,9 @@ int main(int argc, char** argv) {
                  "Stagger: points per pair and slice (0 = default)");
   cli.add_option("--cylinder-points", cylinder_points, "Cylinder fit subsample (0 = default)");
   cli.add_option("--matcher", stereo.matcher, "sgbm or dic")->capture_default_str();
-  cli.add_option("--dic-step", stereo.dic_step_px, "dic: grid step (px)")->capture_default_str();
+  cli.add_option("--dic-step", stereo.dic_step_px, "dic: grid step (px; 0 = from --dic-spacing)")->capture_default_str();
+  cli.add_option("--dic-spacing", stereo.dic_spacing_mm, "dic: grid spacing on the surface (mm)")
+      ->capture_default_str();
   cli.add_option("--coarse-scale", stereo.coarse_scale, "dic: SGBM start downscaled by 1 or 2")
       ->capture_default_str();
   cli.add_option("--subset-radius", stereo.dic.subset_radius, "dic: subset radius (px)")
