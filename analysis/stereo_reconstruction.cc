@@ -4,8 +4,8 @@
 #include <opencv2/core/eigen.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include <chrono>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 
@@ -132,13 +132,16 @@ void SgbmPoints(const cv::Mat& rl, const cv::Mat& rr, const RectifiedToWorld& to
 // second-order shape function would have to estimate them from one subset's pixels).
 constexpr int kCurvatureCells = 2;
 
+// A cell of the refined disparity grid (CV_32F); outside it: NaN, as a cell not refined.
+float GridAt(const cv::Mat& grid, int i, int j) {
+  return i < 0 || j < 0 || i >= grid.rows || j >= grid.cols
+             ? std::numeric_limits<float>::quiet_NaN()
+             : grid.at<float>(i, j);
+}
+
 cv::Mat CurvatureBias(const cv::Mat& grid, int step, int radius) {
   cv::Mat sum(grid.size(), CV_32F, cv::Scalar(0)), count(grid.size(), CV_32F, cv::Scalar(0));
-  auto at = [&](int i, int j) {
-    return i < 0 || j < 0 || i >= grid.rows || j >= grid.cols
-               ? std::numeric_limits<float>::quiet_NaN()
-               : grid.at<float>(i, j);
-  };
+  auto at = [&](int i, int j) { return GridAt(grid, i, j); };
   for (int i = 0; i < grid.rows; ++i) {
     for (int j = 0; j < grid.cols; ++j) {
       const float c = at(i, j);
@@ -169,11 +172,7 @@ cv::Mat CurvatureBias(const cv::Mat& grid, int step, int radius) {
 // the midpoints of its opposite neighbour pairs: a wrong neighbour spoils one pair only) is a
 // wrong match; so is a cell without one pair of opposite neighbours. Returns how many went.
 std::size_t RemoveGridOutliers(cv::Mat& grid, double max_px) {
-  auto at = [&](int i, int j) {
-    return i < 0 || j < 0 || i >= grid.rows || j >= grid.cols
-               ? std::numeric_limits<float>::quiet_NaN()
-               : grid.at<float>(i, j);
-  };
+  auto at = [&](int i, int j) { return GridAt(grid, i, j); };
   static constexpr int kPairs[4][2] = {{0, 1}, {1, 0}, {1, 1}, {1, -1}};
   std::vector<cv::Point> bad;
   for (int i = 0; i < grid.rows; ++i) {
