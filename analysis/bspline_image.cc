@@ -156,24 +156,42 @@ double BsplineImage::ValueGradient(double x, double y, double* gx, double* gy) c
   return v;
 }
 
-void BsplineImage::PixelGradients(cv::Mat* gx, cv::Mat* gy) const {
-  // At a knot the weights are (1, 4, 1) / 6 and their derivatives (-1, 0, 1) / 2.
-  const int w = coeff_.cols, h = coeff_.rows;
+void BsplineImage::SampleRow(double y, int x0, int n, double* out) const {
+  y = Clamp(y, coeff_.rows);
+  const int iy = static_cast<int>(std::floor(y));
+  double wy[4];
+  Weights(y - iy, wy, nullptr);
+  const double* c[4];
+  for (int j = 0; j < 4; ++j) c[j] = coeff_.ptr<double>(Mirror(iy - 1 + j, coeff_.rows));
+  const bool inside = x0 >= 0 && x0 + n <= coeff_.cols;
+  for (int k = 0; k < n; ++k) {
+    const int x = inside ? x0 + k : Mirror(x0 + k, coeff_.cols);
+    out[k] = wy[0] * c[0][x] + wy[1] * c[1][x] + wy[2] * c[2][x] + wy[3] * c[3][x];
+  }
+}
+
+void SplinePixelGradients(const cv::Mat& image, cv::Mat* gx, cv::Mat* gy) {
+  if (image.empty() || image.channels() != 1) {
+    throw Error("SplinePixelGradients: expected a non-empty one-channel image");
+  }
+  // The derivative of the 1D spline at a knot: (c[i + 1] - c[i - 1]) / 2 of its coefficients.
+  cv::Mat along_rows, along_columns;
+  image.convertTo(along_rows, CV_64F);
+  along_columns = along_rows.clone();
+  const int w = image.cols, h = image.rows;
+  for (int y = 0; y < h; ++y) Prefilter(along_rows.ptr<double>(y), w, 1);
+  PrefilterColumns(along_columns);
   gx->create(h, w, CV_64F);
   gy->create(h, w, CV_64F);
-  std::vector<int> left(w), right(w);
-  for (int x = 0; x < w; ++x) left[x] = Mirror(x - 1, w), right[x] = Mirror(x + 1, w);
   for (int y = 0; y < h; ++y) {
-    const double* up = coeff_.ptr<double>(Mirror(y - 1, h));
-    const double* mid = coeff_.ptr<double>(y);
-    const double* down = coeff_.ptr<double>(Mirror(y + 1, h));
+    const double* c = along_rows.ptr<double>(y);
+    const double* up = along_columns.ptr<double>(Mirror(y - 1, h));
+    const double* down = along_columns.ptr<double>(Mirror(y + 1, h));
     double* ox = gx->ptr<double>(y);
     double* oy = gy->ptr<double>(y);
-    for (int x = 0; x < w; ++x) {
-      const int l = left[x], r = right[x];
-      ox[x] = (up[r] - up[l] + 4. * (mid[r] - mid[l]) + down[r] - down[l]) / 12.;
-      oy[x] = (down[l] - up[l] + 4. * (down[x] - up[x]) + down[r] - up[r]) / 12.;
-    }
+    for (int x = 1; x + 1 < w; ++x) ox[x] = 0.5 * (c[x + 1] - c[x - 1]);
+    ox[0] = ox[w - 1] = 0.;  // mirrored: c[-1] = c[1], c[w] = c[w - 2]
+    for (int x = 0; x < w; ++x) oy[x] = 0.5 * (down[x] - up[x]);
   }
 }
 

@@ -19,8 +19,12 @@ class BsplineImage {
   double Value(double x, double y) const;
   // Value and gradient (d/dx, d/dy).
   double ValueGradient(double x, double y, double* gx, double* gy) const;
-  // The gradient at every pixel centre at once (CV_64F each), as ValueGradient gives it there.
-  void PixelGradients(cv::Mat* gx, cv::Mat* gy) const;
+  // The spline along row y (any real y) at the columns x0 .. x0 + n - 1: the coefficients
+  // interpolated vertically only, out[k] = sum_j B(y - j) c(j, x0 + k). Along that row the
+  // image is then the 1D spline of out: Value(x, y) = Interpolate1D(out + floor(x) - 1 - x0,
+  // x - floor(x)) for 1 <= floor(x) - x0 <= n - 3. DIC subsets whose rows stay rows (rectified
+  // pairs) are interpolated this way at a quarter of the cost of Value per pixel.
+  void SampleRow(double y, int x0, int n, double* out) const;
 
  private:
   // The 4 x 4 coefficients around (ix, iy) need no mirroring.
@@ -29,6 +33,20 @@ class BsplineImage {
   }
   cv::Mat coeff_;  // CV_64F
 };
+
+// The gradient of `image`'s cubic B-spline at every pixel centre (CV_64F each), as
+// BsplineImage(image).ValueGradient gives it there, without the 2D prefilter: at a knot the
+// interpolation across a direction is the identity, so each component is the 1D spline's
+// derivative along its own direction.
+void SplinePixelGradients(const cv::Mat& image, cv::Mat* gx, cv::Mat* gy);
+
+// The cubic B-spline through four consecutive coefficients c[0..3] at c[1] + t (0 <= t < 1).
+inline double Interpolate1D(const double* c, double t) {
+  const double s = 1. - t, t2 = t * t, t3 = t2 * t;
+  return (s * s * s * c[0] + (3. * t3 - 6. * t2 + 4.) * c[1] +
+          (-3. * t3 + 3. * t2 + 3. * t + 1.) * c[2] + t3 * c[3]) *
+         (1. / 6.);
+}
 
 // The image noise (standard deviation, grey levels) from the image itself: Immerkaer's
 // estimator (a Laplacian-difference mask that cancels smooth structure), as DIC codes use for

@@ -28,14 +28,34 @@ DicMatcher::DicMatcher(const cv::Mat& left, const cv::Mat& right, const DicOptio
     throw Error("DIC refinement: expected two one-channel images with the same rows");
   }
   left.convertTo(left_, CV_64F);
-  BsplineImage(left).PixelGradients(&left_gx_, &left_gy_);
+  SplinePixelGradients(left, &left_gx_, &left_gy_);
   right_ = BsplineImage(right);
   noise_ = 0.5 * (EstimateNoiseSigma(left) + EstimateNoiseSigma(right));
 }
 
+namespace {
+
+// The warp of a subset in a rectified pair, on the offsets (dx, dy) from its centre:
+// dx' = a dx + b dy + u, dy' = dy + v. Rows stay rows (the vertical offset v, from calibration
+// error, is one number over a subset); the horizontal part is affine. These warps form a group,
+// as inverse-compositional Gauss-Newton needs.
+struct RowWarp {
+  double a = 1., b = 0., u = 0., v = 0.;
+  // This warp after the inverse of the increment (du, da, db, dv): W <- W o D^-1.
+  void ComposeInverse(double du, double da, double db, double dv) {
+    const double ai = 1. / (1. + da), bi = -db * ai, ui = (db * dv - du) * ai;
+    u += a * ui + b * -dv;
+    b += a * bi;
+    a *= ai;
+    v -= dv;
+  }
+};
+
+}  // namespace
+
 DicMatch DicMatcher::Refine(int x, int y, double d0, const DicMatch* shape) const {
-  using Vec6 = Eigen::Matrix<double, 6, 1>;
-  using Mat6 = Eigen::Matrix<double, 6, 6>;
+  using Vec4 = Eigen::Matrix<double, 4, 1>;
+  using Mat4 = Eigen::Matrix<double, 4, 4>;
   DicMatch m;
   const int r = options_.subset_radius;
   if (x - r < 0 || y - r < 0 || x + r >= left_.cols || y + r >= left_.rows) return m;
@@ -43,7 +63,7 @@ DicMatch DicMatcher::Refine(int x, int y, double d0, const DicMatch* shape) cons
 
   // The reference subset: intensities, mean, norm, steepest-descent images, Hessian.
   std::vector<double> f(n);
-  std::vector<Vec6> sd(n);
+  std::vector<Vec4> sd(n);
   double fm = 0.;
   int k = 0;
   for (int dy = -r; dy <= r; ++dy) {
@@ -51,41 +71,43 @@ DicMatch DicMatcher::Refine(int x, int y, double d0, const DicMatch* shape) cons
     const double* gxr = left_gx_.ptr<double>(y + dy) + x;
     const double* gyr = left_gy_.ptr<double>(y + dy) + x;
     for (int dx = -r; dx <= r; ++dx, ++k) {
-      const double gx = gxr[dx], gy = gyr[dx];
+      const double gx = gxr[dx];
       f[k] = fr[dx];
       fm += f[k];
-      sd[k] << gx, gx * dx, gx * dy, gy, gy * dx, gy * dy;
+      sd[k] << gx, gx * dx, gx * dy, gyr[dx];
     }
   }
   fm /= n;
   double fss = 0.;
-  Mat6 h = Mat6::Zero();
+  Mat4 h = Mat4::Zero();
   for (int i = 0; i < n; ++i) {
     f[i] -= fm;
     fss += f[i] * f[i];
     h.noalias() += sd[i] * sd[i].transpose();
   }
   const double df = std::sqrt(fss);
-  Eigen::LDLT<Mat6> solver(h);
+  Eigen::LDLT<Mat4> solver(h);
   if (df < 1e-6 || solver.info() != Eigen::Success) return m;
 
-  // Warp W(p): x' = x + dx + u + ux dx + uy dy, y' = y + dy + v + vx dx + vy dy, as a 3x3.
-  Eigen::Matrix3d w = Eigen::Matrix3d::Identity();
-  w(0, 2) = -d0;
-  if (shape) {
-    w(0, 0) += shape->ux, w(0, 1) = shape->uy, w(1, 0) = shape->vx, w(1, 1) += shape->vy;
-    w(1, 2) = shape->dy;
-  }
+  RowWarp w;
+  w.u = -d0;
+  if (shape) w.a += shape->ux, w.b = shape->uy, w.v = shape->dy;
+  const double v0 = w.v;
+  // One row of the right image's spline at the warped height, wide enough for |a - 1| <= 0.9.
+  std::vector<double> row(static_cast<std::size_t>(4 * r + 8));
   std::vector<double> g(n);
   double dg = 0.;
   for (m.iterations = 1; m.iterations <= options_.max_iterations; ++m.iterations) {
     double gm = 0.;
     k = 0;
     for (int dy = -r; dy <= r; ++dy) {
+      const double first = x - right_x0_ + w.u + w.b * dy - w.a * r;  // dx = -r
+      const int x0 = static_cast<int>(std::floor(std::min(first, first + 2 * r * w.a))) - 1;
+      right_.SampleRow(y + dy + w.v, x0, static_cast<int>(row.size()), row.data());
       for (int dx = -r; dx <= r; ++dx, ++k) {
-        const double wx = x + w(0, 0) * dx + w(0, 1) * dy + w(0, 2) - right_x0_;
-        const double wy = y + w(1, 0) * dx + w(1, 1) * dy + w(1, 2);
-        g[k] = right_.Value(wx, wy);
+        const double xp = first + w.a * (dx + r);
+        const int ix = static_cast<int>(std::floor(xp));
+        g[k] = Interpolate1D(&row[ix - 1 - x0], xp - ix);
         gm += g[k];
       }
     }
@@ -97,17 +119,18 @@ DicMatch DicMatcher::Refine(int x, int y, double d0, const DicMatch* shape) cons
     }
     dg = std::sqrt(gss);
     if (dg < 1e-6) return m;
-    Vec6 b = Vec6::Zero();
+    Vec4 b = Vec4::Zero();
     for (int i = 0; i < n; ++i) b.noalias() += sd[i] * (f[i] - df / dg * g[i]);
-    const Vec6 dp = -solver.solve(b);
-    // Inverse composition: W(p) <- W(p) W(dp)^-1.
-    Eigen::Matrix3d wd = Eigen::Matrix3d::Identity();
-    wd << 1. + dp[1], dp[2], dp[0], dp[4], 1. + dp[5], dp[3], 0., 0., 1.;
-    w = w * wd.inverse();
-    if (!w.allFinite() || std::abs(-w(0, 2) - d0) > 2. * options_.max_update_px) break;  // diverged
+    const Vec4 dp = -solver.solve(b);
+    w.ComposeInverse(dp[0], dp[1], dp[2], dp[3]);
+    const bool finite = std::isfinite(w.a + w.b + w.u + w.v);
+    if (!finite || std::abs(-w.u - d0) > 2. * options_.max_update_px ||
+        std::abs(w.v - v0) > 2. * options_.max_update_px || std::abs(w.a - 1.) > 0.9 ||
+        std::abs(w.b) > 1.) {
+      break;  // diverged (or a shape the row buffer does not cover)
+    }
     const double move = std::sqrt(dp[0] * dp[0] + dp[3] * dp[3] +
-                                  r * r * (dp[1] * dp[1] + dp[2] * dp[2] + dp[4] * dp[4] +
-                                           dp[5] * dp[5]));
+                                  r * r * (dp[1] * dp[1] + dp[2] * dp[2]));
     if (move < options_.tolerance) {
       m.converged = true;
       break;
@@ -120,10 +143,10 @@ DicMatch DicMatcher::Refine(int x, int y, double d0, const DicMatch* shape) cons
     znssd += e * e;
   }
   m.zncc = 1. - 0.5 * znssd;
-  m.disparity = -w(0, 2);
-  m.dy = w(1, 2);
-  m.ux = w(0, 0) - 1., m.uy = w(0, 1), m.vx = w(1, 0), m.vy = w(1, 1) - 1.;
-  m.sigma_px = std::sqrt(2. * noise_ * noise_ * solver.solve(Vec6::Unit(0))[0]);
+  m.disparity = -w.u;
+  m.dy = w.v;
+  m.ux = w.a - 1., m.uy = w.b;
+  m.sigma_px = std::sqrt(2. * noise_ * noise_ * solver.solve(Vec4::Unit(0))[0]);
   m.converged = m.converged && m.zncc >= options_.min_zncc &&
                 std::abs(m.disparity - d0) <= options_.max_update_px;
   return m;
@@ -154,8 +177,7 @@ DicMatch DicMatcher::RefineFromMap(int x, int y, const cv::Mat& coarse, const Di
   }
   const double d0 = coarse.at<float>(y, x);
   if (neighbour && neighbour->converged) {
-    DicMatch start = *neighbour;
-    start.dy += neighbour->vx * neighbour_dx;
+    const DicMatch& start = *neighbour;  // the same vertical offset: rows stay rows
     const double predicted = neighbour->disparity - neighbour->ux * neighbour_dx;
     if (std::abs(predicted - d0) <= 1.) return Refine(x, y, predicted, &start);
   }

@@ -1,8 +1,9 @@
 // Sub-pixel refinement of stereo correspondences by digital image correlation (issue 18, first
 // part): each point of the rectified left image is matched in the rectified right image by
 // inverse-compositional Gauss-Newton (IC-GN) on the zero-normalized sum of squared differences
-// (ZNSSD), with a first-order (affine) shape function, the right image interpolated as a cubic
-// B-spline (prefiltered once). The start is the coarse disparity (e.g. SGBM's). Per point: the
+// (ZNSSD), with a first-order shape function for rectified pairs (rows stay rows: an affine
+// horizontal warp and one vertical offset per subset, the epipolar constraint of a rectified
+// pair), the right image interpolated as a cubic B-spline (prefiltered once). The start is the coarse disparity (e.g. SGBM's). Per point: the
 // disparity, the vertical offset, ZNCC, iterations, convergence, and the matching sigma from the
 // image noise and the subset's gradients (sigma_u^2 = 2 sigma_n^2 (H^-1)_uu, the DIC formula
 // 2 sigma_n^2 / sum g_x^2 for a pure translation).
@@ -46,9 +47,9 @@ struct DicMatch {
   bool converged = false;  // and zncc >= min_zncc, within max_update_px of the start
   double sigma_px = 0.;    // matching standard deviation of the disparity
   bool on_one_surface = true;  // RefineFromMap: the subset did not straddle a depth edge
-  // The affine terms of the warp: x' = x + dx - disparity + ux dx + uy dy,
-  // y' = y + dy + dy_offset + vx dx + vy dy (left subset offsets dx, dy).
-  double ux = 0., uy = 0., vx = 0., vy = 0.;
+  // The affine terms of the warp: x' = x + dx - disparity + ux dx + uy dy, y' = y + dy + dy_offset
+  // (left subset offsets dx, dy).
+  double ux = 0., uy = 0.;
 };
 
 class DicMatcher {
@@ -60,7 +61,8 @@ class DicMatcher {
   DicMatcher(const cv::Mat& left, const cv::Mat& right, const DicOptions& options = {},
              int right_x0 = 0);
   // The left pixel (x, y) (integers: subset centres are pixels) from disparity d0; `shape`
-  // (optional) gives the start's vertical offset and affine terms.
+  // (optional) gives the start's vertical offset and affine terms. Matches whose shape leaves
+  // |ux| <= 0.9, |uy| <= 1 (beyond: folded or grazing) count as diverged.
   DicMatch Refine(int x, int y, double d0, const DicMatch* shape = nullptr) const;
   // As Refine, starting from a coarse disparity map (CV_32F, px; <= 0 or NaN: invalid) at
   // (x, y), where the subset lies on one surface: every coarse disparity within it valid and

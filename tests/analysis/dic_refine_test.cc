@@ -44,14 +44,14 @@ TEST(BsplineImage, InterpolatesPixelsExactlyAndSmoothFunctionsClosely) {
   EXPECT_LT(worst_gx, 0.1);     // of 15 / px
 }
 
-// The whole-image gradients (the DIC reference subset's) equal ValueGradient at every pixel
-// centre, borders (mirrored) included.
+// The whole-image gradients (the DIC reference subset's, from 1D prefilters) equal the 2D
+// spline's ValueGradient at every pixel centre, borders (mirrored) included.
 TEST(BsplineImage, PixelGradientsEqualTheSplinesGradientAtPixelCentres) {
   cv::Mat img(37, 53, CV_8U);
   cv::randu(img, 0, 256);
   const BsplineImage s(img);
   cv::Mat gx, gy;
-  s.PixelGradients(&gx, &gy);
+  SplinePixelGradients(img, &gx, &gy);
   ASSERT_EQ(gx.size(), img.size());
   double worst = 0.;
   for (int y = 0; y < img.rows; ++y) {
@@ -59,6 +59,25 @@ TEST(BsplineImage, PixelGradientsEqualTheSplinesGradientAtPixelCentres) {
       double ex = 0., ey = 0.;
       s.ValueGradient(x, y, &ex, &ey);
       worst = std::max({worst, std::abs(gx.at<double>(y, x) - ex), std::abs(gy.at<double>(y, x) - ey)});
+    }
+  }
+  EXPECT_LT(worst, 1e-9);
+}
+
+// A row of the spline (vertical interpolation only, then the 1D spline along it) is the 2D
+// spline, at any height and column, borders (mirrored) included.
+TEST(BsplineImage, SampleRowThenInterpolate1DEqualsValue) {
+  cv::Mat img(37, 53, CV_8U);
+  cv::randu(img, 0, 256);
+  const BsplineImage s(img);
+  std::vector<double> row(64);
+  double worst = 0.;
+  for (double y : {-0.7, 0., 3.25, 18.5, 35.9, 36.4}) {
+    const int x0 = -4;
+    s.SampleRow(y, x0, static_cast<int>(row.size()), row.data());
+    for (double x = -2.; x < 54.; x += 0.37) {
+      const int ix = static_cast<int>(std::floor(x));
+      worst = std::max(worst, std::abs(Interpolate1D(&row[ix - 1 - x0], x - ix) - s.Value(x, y)));
     }
   }
   EXPECT_LT(worst, 1e-9);
