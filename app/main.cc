@@ -10,6 +10,7 @@
 #include "app/commands.h"
 #include "core/error.h"
 #include "core/log.h"
+#include "core/memory.h"
 #include "core/options.h"
 #include "core/version.h"
 
@@ -27,6 +28,7 @@ std::string OneLine(std::string s) {
 
 int main(int argc, char** argv) {
   using namespace tubescope;
+  KeepFreedMemoryForReuse();
   CLI::App cli{
       "TubeScope: stereo reconstruction and diameter measurement of tubular test "
       "specimens under load.",

@@ -11,6 +11,7 @@ tubescope_library(core
     error.cc
     event_store.cc
     log.cc
+    memory.cc
     options.cc
     pose.cc
     record_summary.cc

@@ -33,6 +33,7 @@
 #include "analysis/record_processing.h"
 #include "analysis/result_store.h"
 #include "calibration/record_calibration.h"
+#include "core/memory.h"
 #include "core/run_store.h"
 #include "core/version.h"
 #include "reports/csv_export.h"
@@ -123,7 +124,11 @@ int main(int argc, char** argv) {
   cli.add_option("--curvature-correction", stereo.curvature_correction,
                  "dic: remove the affine subset's curvature bias (1/0)")
       ->capture_default_str();
+  bool return_memory = false;
+  cli.add_flag("--return-memory", return_memory,
+               "Let freed memory go back to the kernel (glibc's default; tubescope keeps it)");
   CLI11_PARSE(cli, argc, argv);
+  if (!return_memory) KeepFreedMemoryForReuse();  // as the tubescope command does
 
   sim::SimConfig config = sim::Preset(preset);
   if (frames > 0) config.frames = frames;
