@@ -71,6 +71,18 @@ void PipelineOptions::Check(const Rig& rig) const {
   options::Expect(min_pair_points >= 1, "min_pair_points", min_pair_points, "a number >= 1");
 }
 
+FilterOptions PairFilterOptions(const FilterOptions& base, const PairCloud& cloud) {
+  // The DIC grid (grid_spacing_mm > 0) is sparser than the filter's voxels: they grow to its
+  // spacing, and its outliers are gone already (on the grid, where its spacing on the surface,
+  // 3x wider at grazing views, does not matter).
+  FilterOptions filter = base;
+  if (cloud.grid_spacing_mm > 0.) {
+    if (filter.voxel_mm > 0.) filter.voxel_mm = std::max(filter.voxel_mm, cloud.grid_spacing_mm);
+    filter.outlier = "none";
+  }
+  return filter;
+}
+
 PreparedCalibration::PreparedCalibration(const Calibration& calibration, const Rig& rig,
                                          bool float_maps)
     : calibration_(calibration) {
@@ -131,15 +143,7 @@ FrameOutput ProcessFrame(const std::map<std::string, cv::Mat>& images,
                                 rig.specimen.roi_world, o.stereo, &prepared.maps(p.id));
       w.stereo_s = Since(t);
       t = Clock::now();
-      // The DIC grid (grid_spacing_mm > 0) is sparser than the filter's voxels: they grow to
-      // its spacing, and its outliers are gone already (on the grid, where its spacing on the
-      // surface, 3x wider at grazing views, does not matter).
-      FilterOptions filter = o.filter;
-      if (w.cloud.grid_spacing_mm > 0.) {
-        if (filter.voxel_mm > 0.) filter.voxel_mm = std::max(filter.voxel_mm, w.cloud.grid_spacing_mm);
-        filter.outlier = "none";
-      }
-      w.filtered = FilterCloud(w.cloud.points, filter);
+      w.filtered = FilterCloud(w.cloud.points, PairFilterOptions(o.filter, w.cloud));
       w.filter_s = Since(t);
       return w;
     }));

@@ -80,11 +80,15 @@ struct FrameOutput {
   std::vector<std::string> warnings;
 };
 
+// Stage 2's options for one pair's cloud: `base`, adapted to a DIC grid's spacing.
+FilterOptions PairFilterOptions(const FilterOptions& base, const PairCloud& cloud);
+
 // Calibration with its rectification maps, prepared once for many frames.
 class PreparedCalibration {
  public:
-  // `float_maps`: also the float rectification maps the DIC matcher needs (~15 MB a camera).
-  PreparedCalibration(const Calibration& calibration, const Rig& rig, bool float_maps = false);
+  // `float_maps`: also the float rectification maps the DIC matcher (the default) needs (~15 MB
+  // a camera); false saves them for SGBM-only processing.
+  PreparedCalibration(const Calibration& calibration, const Rig& rig, bool float_maps = true);
   const Calibration& calibration() const { return calibration_; }
   const RectifyMaps& maps(const std::string& pair) const { return maps_.at(pair); }
 

@@ -39,13 +39,14 @@ std::string OptionsJson(const ProcessOptions& o) { return options::ToJson(o); }
 ProcessOptions ProcessOptionsFromJson(const std::string& json) {
   ProcessOptions o = options::FromJson<ProcessOptions>(json);
   // Keys added after runs were stored: a run without one used what came before it (issue 16:
-  // Poisson, PCL's SOR, every point of a slice in the stagger fit).
+  // Poisson, PCL's SOR, every point of a slice in the stagger fit; issue 18: SGBM's matches).
   const auto lacks = [&](const char* key) {
     return json.find(std::string("\"") + key + "\"") == std::string::npos;
   };
   if (lacks("mesher")) o.pipeline.mesher = "poisson";
   if (lacks("outlier")) o.pipeline.filter.outlier = "sor";
   if (lacks("max_points_per_pair")) o.pipeline.stagger.max_points_per_pair = 100000000;
+  if (lacks("matcher")) o.pipeline.stereo.matcher = "sgbm";
   return o;
 }
 

@@ -2,7 +2,7 @@
 // StereoSGBM (disparity range derived from the ROI box and the calibration) with the
 // left-right consistency check -> sub-pixel disparity -> 3D points in the world frame, cut to
 // the ROI box (paper 002 eq. 4), with the left image's intensity per point.
-// With matcher "dic" (issue 18) SGBM only starts the match (optionally on the pair downscaled
+// With matcher "dic" (issue 18; the default) SGBM only starts the match (optionally on the pair downscaled
 // by coarse_scale): the rectified images are built with float maps and cubic interpolation,
 // and on a grid of left pixels (dic_step_px apart) each correspondence is refined by IC-GN
 // (analysis/dic_refine.h); points that do not converge, match poorly or straddle a depth edge
@@ -34,7 +34,7 @@ struct StereoOptions {
   double disparity_margin_px = 8.;  // added on both ends of the ROI's disparity range
   bool crop_to_roi = true;          // match only where the ROI box appears (faster)
   int crop_margin_px = 32;          // around the ROI box's rectified image
-  std::string matcher = "sgbm";     // sgbm | dic
+  std::string matcher = "dic";      // dic | sgbm
   int dic_step_px = 0;              // dic: refined left pixels this far apart; 0: from
   double dic_spacing_mm = 2.0;      // dic: ... this spacing on the surface (4 px on the default rig)
   int coarse_scale = 2;             // dic: SGBM on the pair downscaled by 1 or 2

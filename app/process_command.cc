@@ -131,7 +131,7 @@ void RegisterProcess(CLI::App& app, Action& action) {
     std::string record, results, frames;
     int jobs = 2;
     bool force = false, mesh_uncorrected = false, no_mesh_files = false;
-    std::string reference_pair, mesher = "height_field", matcher = "sgbm";
+    std::string reference_pair, mesher = "height_field", matcher = "dic";
   };
   auto a = std::make_shared<Args>();
   cmd->add_option("record", a->record, "Test record folder")
@@ -153,10 +153,10 @@ void RegisterProcess(CLI::App& app, Action& action) {
       ->check(CLI::IsMember({"height_field", "poisson"}))
       ->capture_default_str();
   cmd->add_option("--matcher", a->matcher,
-                  "sgbm (OpenCV's semi-global matching, the default) or dic (SGBM on the pair "
-                  "downscaled by 2 as the start, each point refined by image correlation: "
-                  "diameter and stagger errors a third to a half of SGBM's, ~1.5x the time; "
-                  "docs/analysis.md)")
+                  "dic (the default: SGBM on the pair downscaled by 2 as the start, each point "
+                  "of a 2 mm grid refined by image correlation; diameter and stagger errors a "
+                  "third to a quarter of SGBM's, no slower) or sgbm (OpenCV's semi-global "
+                  "matching alone, 1/16 px; docs/analysis.md)")
       ->check(CLI::IsMember({"sgbm", "dic"}))
       ->capture_default_str();
   cmd->add_option("--reference-pair", a->reference_pair,

@@ -120,8 +120,9 @@ TEST(ProcessingOptions, StoredJsonReadsBackToTheSameOptions) {
   EXPECT_FALSE(back.last_frame.has_value());
 }
 
-// A run stored before issue 16 has no mesher, outlier or max_points_per_pair key: it read back
-// as today's defaults (height field, grid test, 1000 points) and so did not reproduce.
+// A run stored before issue 16 has no mesher, outlier or max_points_per_pair key (before issue
+// 18 no matcher): it read back as today's defaults (height field, grid test, 1000 points, DIC)
+// and so did not reproduce.
 TEST(ProcessingOptions, OlderRunsReadBackWithWhatTheyUsed) {
   const ProcessOptions back =
       ProcessOptionsFromJson(R"({"pipeline": {"stereo": {"block_size": 5}}, "jobs": 1})");
@@ -129,10 +130,12 @@ TEST(ProcessingOptions, OlderRunsReadBackWithWhatTheyUsed) {
   EXPECT_EQ(back.pipeline.mesher, "poisson");
   EXPECT_EQ(back.pipeline.filter.outlier, "sor");
   EXPECT_EQ(back.pipeline.stagger.max_points_per_pair, 100000000);
+  EXPECT_EQ(back.pipeline.stereo.matcher, "sgbm");
   const ProcessOptions today = ProcessOptionsFromJson(OptionsJson(ProcessOptions{}));
   EXPECT_EQ(today.pipeline.mesher, "height_field");
   EXPECT_EQ(today.pipeline.filter.outlier, "grid");
   EXPECT_EQ(today.pipeline.stagger.max_points_per_pair, 1000);
+  EXPECT_EQ(today.pipeline.stereo.matcher, "dic");
 }
 
 }  // namespace

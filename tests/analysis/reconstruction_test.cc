@@ -31,11 +31,13 @@ const Frame0& Reconstructed() {
       o.noise_key = 77 + i;
       images.push_back(sim::Render(scene, cam, sim::RayGrid(cam.intrinsics, 2), o));
     }
+    StereoOptions sgbm;  // SGBM's dense clouds (the DIC matcher's: DicPointsLieOnTheTrueSurface)
+    sgbm.matcher = "sgbm";
     for (const StereoPair& p : out->rig.rig().pairs) {
       const PairCalibration& pc = *out->cal.Pair(p.id);
       out->clouds.push_back(ReconstructPair(images[p.left], images[p.right],
                                             *out->cal.Camera(pc.left), *out->cal.Camera(pc.right),
-                                            pc, out->rig.rig().specimen.roi_world));
+                                            pc, out->rig.rig().specimen.roi_world, sgbm));
     }
     return out;
   }();

@@ -7,6 +7,7 @@
 
 #include "acquisition/sim/render.h"
 #include "analysis/cloud_filters.h"
+#include "analysis/frame_pipeline.h"
 #include "analysis/stagger_correction.h"
 
 #include "acquisition/sim/true_calibration.h"
@@ -31,8 +32,10 @@ inline StaggerResult Estimate(const sim::SimRig& rig, int frame) {
     clouds.push_back(ReconstructPair(img[0], img[1], *cal.Camera(pc.left), *cal.Camera(pc.right),
                                      pc, rig.rig().specimen.roi_world));
   }
-  // Pipeline order: filters (stage 2) before the stagger correction (stage 4).
-  const FilterResult a = FilterCloud(clouds[0].points), b = FilterCloud(clouds[1].points);
+  // Pipeline order: filters (stage 2, as the pipeline sets them for each cloud) before the
+  // stagger correction (stage 4).
+  const FilterResult a = FilterCloud(clouds[0].points, PairFilterOptions({}, clouds[0]));
+  const FilterResult b = FilterCloud(clouds[1].points, PairFilterOptions({}, clouds[1]));
   std::printf("filtered: A %zu -> %zu -> %zu, B %zu -> %zu -> %zu\n", a.input, a.after_voxel,
               a.after_sor, b.input, b.after_voxel, b.after_sor);
   return EstimateStagger(a.points, b.points, rig.rig().specimen.base_point_world,

@@ -4,9 +4,11 @@
 #include <cstdlib>
 
 #include "core/log.h"
+#include "core/memory.h"
 
 int main(int argc, char** argv) {
   ::testing::InitGoogleTest(&argc, argv);
+  tubescope::KeepFreedMemoryForReuse();  // as the tubescope command does
   std::srand(20261214);
   ::testing::GTEST_FLAG(random_seed) = 20261214;
   tubescope::log::SetLevel(std::getenv("TUBESCOPE_TEST_LOG") ? tubescope::log::Level::kDebug
