@@ -2,6 +2,10 @@
 // calibration, against the simulator's surface.
 #include <gtest/gtest.h>
 
+#include <Eigen/Core>
+#include <opencv2/core/eigen.hpp>
+
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -178,6 +182,89 @@ TEST(StereoReconstruction, DicPointsLieOnTheTrueSurface) {
     const DicCloudStats biased = DicStats(f, p, o);
     o.curvature_correction = true;
     EXPECT_LT(biased.median, st.median - 0.01) << p.id << ": the bias the correction removes";
+  }
+}
+
+
+// Pixel locking against the truth (issue 18's bar): each point's disparity beside the true
+// disparity of its left rectified pixel (the pixel's ray through the point, intersected with the
+// simulator's surface). A matcher that locks pulls disparities towards integers (or its
+// quantization steps): the histogram of their fractional parts then departs from the true
+// disparities' histogram over the same pixels, bin by bin (a rendered scene's own disparities are
+// not uniform, so the truth is the reference, not a flat histogram).
+struct LockingStats {
+  std::size_t points = 0;
+  double worst_ratio_off = 0.;  // max over the 16 bins of |measured / true count - 1|
+  double worst_bin_bias_px = 0.;  // max over the bins (by true fraction) of |mean error|
+  double rms_px = 0.;
+};
+
+LockingStats Locking(const Frame0& f, const StereoPair& p, const PairCloud& c, int every) {
+  const PairCalibration& pc = *f.cal.Pair(p.id);
+  const CameraCalibration& left = *f.cal.Camera(pc.left);
+  Eigen::Matrix3d r1;
+  cv::cv2eigen(pc.R1, r1);
+  Eigen::Isometry3d world_rect = Eigen::Isometry3d::Identity();
+  world_rect.linear() = r1.transpose();
+  world_rect = left.T_world_cam * world_rect;
+  const Eigen::Isometry3d rect_world = world_rect.inverse();
+  const double fb = -pc.P2.at<double>(0, 3);
+  const sim::Specimen s = f.rig.SpecimenAt(0);
+  int measured[16] = {0}, truth[16] = {0}, in_bin[16] = {0};
+  double bias[16] = {0.};
+  LockingStats st;
+  const auto bin = [](double d) { return static_cast<int>((d - std::floor(d)) * 16.) % 16; };
+  for (std::size_t i = 0; i < c.points.size(); i += every) {
+    const Eigen::Vector3d w = c.points[i].cast<double>();
+    if (std::abs(s.Implicit(w)) > 1.) continue;  // not on the tube (the foundation plate)
+    const Eigen::Vector3d q = rect_world * w;
+    const double d = c.disparity_px.empty() ? fb / q.z() : c.disparity_px[i];
+    const sim::Ray ray{world_rect.translation(), (w - world_rect.translation()).normalized()};
+    const auto t = s.Intersect(ray, 1e5);
+    if (!t) continue;
+    const double z_true = (rect_world * (ray.origin + *t * ray.dir)).z();
+    if (std::abs(z_true - q.z()) > 3.) continue;  // the far side or a grazing miss
+    const double d_true = fb / z_true, e = d - d_true;
+    ++measured[bin(d)];
+    ++truth[bin(d_true)];
+    ++in_bin[bin(d_true)];
+    bias[bin(d_true)] += e;
+    st.rms_px += e * e;
+    ++st.points;
+  }
+  st.rms_px = std::sqrt(st.rms_px / std::max<std::size_t>(1, st.points));
+  for (int b = 0; b < 16; ++b) {
+    st.worst_ratio_off = std::max(st.worst_ratio_off,
+                                  std::abs(double(measured[b]) / std::max(1, truth[b]) - 1.));
+    st.worst_bin_bias_px =
+        std::max(st.worst_bin_bias_px, std::abs(bias[b] / std::max(1, in_bin[b])));
+  }
+  std::printf("pair %s: %zu points, fractional-part histogram vs the truth's: worst bin %+.0f %%, "
+              "worst mean error of a bin %.4f px, RMS error %.4f px\n",
+              p.id.c_str(), st.points, 100. * st.worst_ratio_off, st.worst_bin_bias_px, st.rms_px);
+  return st;
+}
+
+TEST(StereoReconstruction, DicDisparitiesDoNotLockToPixelsOnARenderedFrame) {
+  const Frame0& f = Reconstructed();
+  StereoOptions o;
+  o.matcher = "dic";
+  for (std::size_t k = 0; k < f.rig.rig().pairs.size(); ++k) {
+    const StereoPair& p = f.rig.rig().pairs[k];
+    const PairCalibration& pc = *f.cal.Pair(p.id);
+    const PairCloud dic = ReconstructPair(f.images[p.left], f.images[p.right],
+                                          *f.cal.Camera(pc.left), *f.cal.Camera(pc.right), pc,
+                                          f.rig.rig().specimen.roi_world, o);
+    std::printf("DIC ");
+    const LockingStats d = Locking(f, p, dic, 1);
+    EXPECT_GT(d.points, 15000u) << p.id;
+    EXPECT_LE(d.worst_ratio_off, 0.2) << p.id << ": the issue's bar, every bin within 20 %";
+    // Nor a sawtooth in the error against the true fraction: DIC codes match to 0.01 px.
+    EXPECT_LE(d.worst_bin_bias_px, 0.01) << p.id;
+    std::printf("SGBM ");
+    const LockingStats g = Locking(f, p, f.clouds[k], 10);
+    // The test sees locking where there is some: SGBM's parabola on aggregated costs.
+    EXPECT_GT(g.worst_ratio_off, 0.2) << p.id;
   }
 }
 
