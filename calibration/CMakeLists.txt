@@ -2,6 +2,7 @@ tubescope_library(calibration
   SOURCES
     board_detection.cc
     calibration.cc
+    calibration_covariance.cc
     calibration_store.cc
     image_io.cc
     calibration_report.cc
@@ -10,4 +11,4 @@ tubescope_library(calibration
   PUBLIC_DEPS
     tubescope::core opencv_core
   PRIVATE_DEPS
-    opencv_calib3d opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json)
+    opencv_calib3d opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json Ceres::ceres)

@@ -81,7 +81,11 @@ void Calibration::Save(const std::filesystem::path& file) const {
        << "id" << p.id << "left" << p.left << "right" << p.right << "R"
        << RotationCv(p.T_right_left) << "T" << TranslationCv(p.T_right_left) << "rms_px" << p.rms_px
        << "baseline_mm" << p.baseline_mm << "R1" << p.R1 << "R2" << p.R2 << "P1" << p.P1 << "P2"
-       << p.P2 << "Q" << p.Q << "}";
+       << p.P2 << "Q" << p.Q;
+    if (!p.covariance.empty()) {
+      fs << "covariance" << p.covariance << "corner_sigma_px" << p.corner_sigma_px;
+    }
+    fs << "}";
   }
   fs << "]";
 }
@@ -193,6 +197,15 @@ void Calibration::Validate(const std::filesystem::path& file) const {
       CheckMat(p.P2, file, key + ".P2", 3, 4);
       CheckMat(p.Q, file, key + ".Q", 4, 4);
     }
+    if (!p.covariance.empty()) {
+      CheckMat(p.covariance, file, key + ".covariance", 24, 24);
+      for (int k = 0; k < 24; ++k) {
+        if (!(p.covariance.at<double>(k, k) >= 0.)) {
+          throw InputError(file, key + ".covariance",
+                           "expected a covariance (a negative variance on the diagonal)");
+        }
+      }
+    }
   }
 }
 
@@ -249,6 +262,10 @@ Calibration FromStorage(const cv::FileStorage& fs, const std::filesystem::path& 
       p.P1 = ReadMat(n["P1"], file, key + ".P1", 3, 4);
       p.P2 = ReadMat(n["P2"], file, key + ".P2", 3, 4);
       p.Q = ReadMat(n["Q"], file, key + ".Q", 4, 4);
+    }
+    if (!n["covariance"].empty()) {
+      p.covariance = ReadMat(n["covariance"], file, key + ".covariance", 24, 24);
+      p.corner_sigma_px = ReadNumber(n["corner_sigma_px"], file, key + ".corner_sigma_px");
     }
     c.pairs.push_back(p);
   }

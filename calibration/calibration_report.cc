@@ -17,6 +17,40 @@ namespace fs = std::filesystem;
 namespace tubescope {
 namespace {
 
+// Issue 19: what each pair's calibration covariance means for a disparity, over the image.
+std::string UncertaintySection(const CalibrationRun& run) {
+  std::string html =
+      "<h2>Calibration uncertainty</h2><p>From each pair's calibration covariance (its own "
+      "least-squares problem, the corner noise estimated from its residuals): the standard "
+      "deviation of where a point at the depth of the world origin, seen at a left-image "
+      "position, projects into the right camera, along x (a disparity error) and y (across the "
+      "epipolar line), px. For scale: the DIC matcher's matching sigma is ~0.01 px.</p>\n";
+  for (const PairQuality& q : run.pairs) {
+    if (q.projection_sigma.empty()) {
+      html += fmt::format("<p>Pair {}: no covariance (see the warnings).</p>\n", q.id);
+      continue;
+    }
+    html += fmt::format(
+        "<p>Pair {}: corner noise {:.3f} px, depth {:.0f} mm. Each cell: sigma x / y px at that "
+        "left-image position.</p><table>\n",
+        q.id, q.corner_sigma_px, q.uncertainty_depth_mm);
+    float row_y = -1.f;
+    for (const ProjectionSigma& s : q.projection_sigma) {
+      if (s.left_px.y != row_y) {
+        html += row_y < 0.f ? "<tr>" : "</tr>\n<tr>";
+        row_y = s.left_px.y;
+      }
+      html += fmt::format("<td title='left ({:.0f}, {:.0f})'>{:.3f} / {:.3f}</td>", s.left_px.x,
+                          s.left_px.y, s.x_px, s.y_px);
+    }
+    html += "</tr></table>\n";
+  }
+  return html;
+}
+
+}  // namespace
+namespace {
+
 const char* VerdictColor(Verdict v) {
   switch (v) {
     case Verdict::kGood:
@@ -142,7 +176,8 @@ td,th{border:1px solid #ccc;padding:4px 8px;text-align:right}th{background:#f4f4
         q.epipolar_rms_px, q.epipolar_max_px, q.world_residual_rms_mm, q.world_residual_max_mm,
         notes);
   }
-  html += "</table><h2>Coverage</h2>\n";
+  html += "</table>\n" + UncertaintySection(run);
+  html += "<h2>Coverage</h2>\n";
   for (const CameraQuality& q : run.cameras) {
     html += fmt::format("<img src='coverage_{}.png' alt='coverage of {}'>\n", q.id, q.id);
   }

@@ -11,6 +11,7 @@
 #include "calibration/board_detection.h"
 #include "calibration/calibration.h"
 #include "core/error.h"
+#include "core/log.h"
 
 namespace tubescope {
 namespace {
@@ -122,13 +123,14 @@ StereoResult CalibrateStereo(const std::vector<ViewPoints>& left,
   StereoResult r;
   std::vector<int> active(left.size());
   for (std::size_t i = 0; i < left.size(); ++i) active[i] = static_cast<int>(i);
+  std::vector<std::vector<cv::Point3f>> obj;
+  std::vector<std::vector<cv::Point2f>> l, rt;
   for (int round = 0;; ++round) {
     if (static_cast<int>(active.size()) < o.min_views) {
       throw Error("pair " + pair + ": only " + std::to_string(active.size()) +
                   " usable stereo views, need at least " + std::to_string(o.min_views));
     }
-    std::vector<std::vector<cv::Point3f>> obj;
-    std::vector<std::vector<cv::Point2f>> l, rt;
+    obj.clear(), l.clear(), rt.clear();
     for (int i : active) {
       obj.push_back(left[i].object);
       l.push_back(left[i].image);
@@ -157,6 +159,18 @@ StereoResult CalibrateStereo(const std::vector<ViewPoints>& left,
     if (!DropOutliers(errors, round, o, &active, &r.dropped)) break;
   }
   r.baseline_mm = r.T_right_left.translation().norm();
+  // Issue 19: the covariance of the final round's problem (the intrinsics free, as OpenCV had
+  // them; with fixed intrinsics or flags the problem differs and it is not computed).
+  if (o.stereo_refines_intrinsics && o.flags == 0) {
+    r.covariance = StereoCovariance(obj, l, rt, r.K1, r.D1, r.K2, r.D2, r.T_right_left);
+    log::Debug("pair {}: covariance {} (corner noise {:.3f} px, {} residuals, {} parameters; the "
+               "polish moved the cameras by up to {:.2f} sigma) {}",
+               pair, r.covariance.ok ? "computed" : "not computed", r.covariance.corner_sigma_px,
+               r.covariance.observations, r.covariance.free_parameters,
+               r.covariance.max_polish_sigma, r.covariance.message);
+  } else {
+    r.covariance.message = "not computed with fixed intrinsics or calibration flags";
+  }
   const cv::Mat &K1r = r.K1, &D1r = r.D1, &K2r = r.K2, &D2r = r.D2;
   cv::stereoRectify(K1r, D1r, K2r, D2r, size, RotationCv(r.T_right_left),
                     TranslationCv(r.T_right_left), r.R1, r.R2, r.P1, r.P2, r.Q,

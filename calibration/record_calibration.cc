@@ -3,6 +3,7 @@
 #include <fmt/core.h>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
+#include <opencv2/core/eigen.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include <atomic>
@@ -378,6 +379,13 @@ CalibrationRun CalibrateRecord(const TestRecord& record, const CalibrateOptions&
     pc.P1 = s.P1;
     pc.P2 = s.P2;
     pc.Q = s.Q;
+    if (s.covariance.ok) {
+      cv::eigen2cv(s.covariance.covariance, pc.covariance);
+      pc.corner_sigma_px = s.covariance.corner_sigma_px;
+    } else {
+      run.warnings.push_back("pair " + p.id + ": no calibration covariance (" +
+                             s.covariance.message + ")");
+    }
     run.calibration.pairs.push_back(pc);
     run.pairs.push_back(pq);
   }
@@ -417,6 +425,15 @@ CalibrationRun CalibrateRecord(const TestRecord& record, const CalibrateOptions&
     pq.world_residual_max_mm = w.residual_max_mm;
     cl.T_world_cam = w.T_world_left;
     cr.T_world_cam = w.T_world_left * pc.T_right_left.inverse();
+    if (!pc.covariance.empty()) {
+      Eigen::MatrixXd cov;
+      cv::cv2eigen(pc.covariance, cov);
+      pq.corner_sigma_px = pc.corner_sigma_px;
+      pq.uncertainty_depth_mm = (cl.T_world_cam.inverse() * Eigen::Vector3d::Zero()).z();
+      pq.projection_sigma = ProjectionUncertainty(
+          PairParameters(cl.K, cl.dist, cr.K, cr.dist, pc.T_right_left), cov, cl.image_size,
+          pq.uncertainty_depth_mm, 6, 4);
+    }
     for (int side = 0; side < 2; ++side) {
       CameraCalibration& cc = side == 0 ? cl : cr;
       CameraQuality& q = quality[cc.id];
@@ -475,6 +492,15 @@ CalibrationRun CalibrateRecord(const TestRecord& record, const CalibrateOptions&
   return run;
 }
 
+namespace {
+// The largest calibration sigma of the right projection along x (a disparity), px.
+double MaxSigmaX(const PairQuality& q) {
+  double m = 0.;
+  for (const ProjectionSigma& s : q.projection_sigma) m = std::max(m, s.x_px);
+  return m;
+}
+}  // namespace
+
 std::string QualityJson(const CalibrationRun& run) {
   nlohmann::json j;
   j["verdict"] = ToString(run.verdict);
@@ -512,6 +538,8 @@ std::string QualityJson(const CalibrationRun& run) {
                           {"epipolar_max_px", q.epipolar_max_px},
                           {"world_residual_rms_mm", q.world_residual_rms_mm},
                           {"world_residual_max_mm", q.world_residual_max_mm},
+                          {"corner_sigma_px", q.corner_sigma_px},
+                          {"calibration_disparity_sigma_max_px", MaxSigmaX(q)},
                           {"notes", q.notes}});
   }
   return j.dump();

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "calibration/calibration_covariance.h"
 #include "calibration/board_detection.h"
 #include "calibration/calibration.h"
 #include "calibration/calibration_store.h"
@@ -94,6 +95,12 @@ struct PairQuality {
   double rms_px = 0., baseline_mm = 0.;
   double epipolar_rms_px = 0., epipolar_max_px = 0.;
   double world_residual_rms_mm = 0., world_residual_max_mm = 0.;
+  // Issue 19: the corner noise the stereo residuals imply, and what the calibration's
+  // covariance means for the right projection of a point at the depth of the world origin (the
+  // specimen's base) over a 6 x 4 grid of the left image (empty without a covariance).
+  double corner_sigma_px = 0.;
+  double uncertainty_depth_mm = 0.;
+  std::vector<ProjectionSigma> projection_sigma;
   Verdict verdict = Verdict::kGood;
   std::vector<std::string> notes;
 };

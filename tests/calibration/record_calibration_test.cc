@@ -3,7 +3,13 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
+#include <opencv2/core/eigen.hpp>
+
+#include <cmath>
 #include <cstdio>
+
+#include "calibration/calibration_covariance.h"
 
 #include "acquisition/sim/simulate_record.h"
 #include "core/pose.h"
@@ -17,7 +23,38 @@ namespace fs = std::filesystem;
 
 struct Errors {
   double f_rel = 0., c_px = 0., baseline_mm = 0., pose_mm = 0., pose_deg = 0.;
+  // Issue 19: the pairs' 24 parameters against the truth, in units of their covariance.
+  double worst_mahalanobis2 = 0., worst_normalized = 0.;
+  bool every_pair_has_a_covariance = true;
 };
+
+// (estimate - truth)^T C^-1 (estimate - truth) of a pair and the largest |error| / sigma.
+void CompareWithCovariance(const PairCalibration& p, const Calibration& cal,
+                           const testing::Truth& truth, Errors* e) {
+  if (p.covariance.empty()) {
+    e->every_pair_has_a_covariance = false;
+    return;
+  }
+  const testing::TrueCamera &tl = truth.cameras.at(p.left), &tr = truth.cameras.at(p.right);
+  const Eigen::VectorXd est = PairParameters(cal.Camera(p.left)->K, cal.Camera(p.left)->dist,
+                                             cal.Camera(p.right)->K, cal.Camera(p.right)->dist,
+                                             p.T_right_left);
+  const Eigen::VectorXd tru = PairParameters(tl.K, tl.dist, tr.K, tr.dist,
+                                             tr.T_world_cam.inverse() * tl.T_world_cam);
+  Eigen::MatrixXd c;
+  cv::cv2eigen(p.covariance, c);
+  const Eigen::VectorXd err = est - tru;
+  const double d2 = err.dot(c.ldlt().solve(err));
+  std::printf("pair %s: corner sigma %.3f px, Mahalanobis^2 %.1f (24 parameters)\n",
+              p.id.c_str(), p.corner_sigma_px, d2);
+  for (int i = 0; i < kPairParameters; ++i) {
+    const double z = err[i] / std::sqrt(c(i, i));
+    std::printf("  %-9s error %+.3e sigma %.3e (%+.1f sigma)\n",
+                PairParameterNames()[i].c_str(), err[i], std::sqrt(c(i, i)), z);
+    e->worst_normalized = std::max(e->worst_normalized, std::abs(z));
+  }
+  e->worst_mahalanobis2 = std::max(e->worst_mahalanobis2, d2);
+}
 
 Errors CalibrateAndCompare(const std::string& preset, const fs::path& dir, CalibrationRun* out) {
   sim::SimConfig config = sim::Preset(preset);
@@ -45,12 +82,13 @@ Errors CalibrateAndCompare(const std::string& preset, const fs::path& dir, Calib
   }
   for (const PairCalibration& p : run.calibration.pairs) {
     e.baseline_mm = std::max(e.baseline_mm, std::abs(p.baseline_mm - truth.baseline_mm.at(p.id)));
+    CompareWithCovariance(p, run.calibration, truth, &e);
   }
   *out = run;
   return e;
 }
 
-void ExpectAccurate(const std::string& preset) {
+Errors ExpectAccurate(const std::string& preset) {
   testing::TempDir dir;
   CalibrationRun run;
   const Errors e = CalibrateAndCompare(preset, dir.path(), &run);
@@ -65,9 +103,32 @@ void ExpectAccurate(const std::string& preset) {
   EXPECT_LT(e.pose_mm, 0.5) << preset;
   EXPECT_LT(e.pose_deg, 0.05) << preset;
   EXPECT_EQ(run.verdict, Verdict::kGood) << preset;
+  EXPECT_TRUE(e.every_pair_has_a_covariance) << preset;
+  for (const PairQuality& q : run.pairs) {
+    EXPECT_EQ(q.projection_sigma.size(), 24u) << q.id;  // the report's 6 x 4 grid
+    double lo = 1e9, hi = 0., hi_y = 0.;
+    for (const ProjectionSigma& s : q.projection_sigma) {
+      lo = std::min(lo, s.x_px), hi = std::max(hi, s.x_px), hi_y = std::max(hi_y, s.y_px);
+    }
+    std::printf("pair %s: calibration sigma of the right projection at %.0f mm: x %.3f-%.3f px, "
+                "y up to %.3f px\n", q.id.c_str(), q.uncertainty_depth_mm, lo, hi, hi_y);
+    EXPECT_GT(lo, 0.) << q.id;
+  }
+  return e;
 }
 
-TEST(RecordCalibration, ChessboardRecordMatchesTruth) { ExpectAccurate("default"); }
+// Issue 19: the estimate's error against the truth in units of the covariance. For a right
+// covariance of the 24 parameters (e^T C^-1 e) follows chi-square with 24 degrees of freedom:
+// 99.9 % of calibrations below 51.2. Measured on the chessboard record: 34.6 and 47.0 (pairs A,
+// B). Circle grids miss it (45.5 and 96.1: the circle centres' perspective bias is not noise
+// that the residuals show), so the circle-grid test below only prints it.
+void ExpectCovered(const Errors& e, const std::string& preset) {
+  EXPECT_LE(e.worst_mahalanobis2, 51.2) << preset;
+}
+
+TEST(RecordCalibration, ChessboardRecordMatchesTruth) {
+  ExpectCovered(ExpectAccurate("default"), "default");
+}
 TEST(RecordCalibration, CircleGridRecordMatchesTruth) { ExpectAccurate("circles-board"); }
 
 }  // namespace
