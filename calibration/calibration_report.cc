@@ -48,8 +48,6 @@ std::string UncertaintySection(const CalibrationRun& run) {
   return html;
 }
 
-}  // namespace
-namespace {
 
 const char* VerdictColor(Verdict v) {
   switch (v) {

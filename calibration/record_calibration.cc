@@ -119,6 +119,13 @@ std::string Rel(const TestRecord& r, const fs::path& p) {
   return fs::relative(p, r.root()).string();
 }
 
+// The largest calibration sigma of the right projection along x (a disparity), px.
+double MaxSigmaX(const PairQuality& q) {
+  double m = 0.;
+  for (const ProjectionSigma& s : q.projection_sigma) m = std::max(m, s.x_px);
+  return m;
+}
+
 }  // namespace
 
 void QualityThresholds::Check() const {
@@ -491,15 +498,6 @@ CalibrationRun CalibrateRecord(const TestRecord& record, const CalibrateOptions&
   run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return run;
 }
-
-namespace {
-// The largest calibration sigma of the right projection along x (a disparity), px.
-double MaxSigmaX(const PairQuality& q) {
-  double m = 0.;
-  for (const ProjectionSigma& s : q.projection_sigma) m = std::max(m, s.x_px);
-  return m;
-}
-}  // namespace
 
 std::string QualityJson(const CalibrationRun& run) {
   nlohmann::json j;

@@ -46,7 +46,7 @@ using namespace tubescope;
 // Mean wall seconds over the frames.
 double SgbmOnlySeconds(const TestRecord& record, int frames, int block) {
   const PreparedCalibration prepared(Calibration::Load(record.calibration_yaml_path()),
-                                     record.rig());
+                                     record.rig(), /*float_maps=*/false);  // SGBM's maps only
   const Calibration& cal = prepared.calibration();
   double total = 0.;
   int n = 0;
