@@ -11,6 +11,7 @@ tubescope_library(analysis
     cylinder_search.cc
     dic_refine.cc
     frame_pipeline.cc
+    frame_uncertainty.cc
     height_field_mesh.cc
     live_processing.cc
     metrics.cc
@@ -22,6 +23,7 @@ tubescope_library(analysis
     stagger_correction.cc
     stereo_reconstruction.cc
     surface_mesh.cc
+    uncertainty.cc
     voxel_index.cc
   PUBLIC_DEPS
     tubescope::calibration tubescope::core

@@ -2,6 +2,9 @@
 
 #include <ceres/ceres.h>
 
+#include <Eigen/LU>
+#include <limits>
+
 #include <algorithm>
 #include <cmath>
 
@@ -72,11 +75,20 @@ CircleFit FitCircle(const std::vector<Eigen::Vector2d>& points, const CircleFitO
     std::vector<double> dev;
     dev.reserve(points.size());
     double sq = 0.;
+    Eigen::Matrix3d normal = Eigen::Matrix3d::Zero();  // J^T J of (centre, radius)
     for (const Eigen::Vector2d& p : points) {
       const double d = distance(p);
-      if (std::abs(d) <= limit) sq += d * d;
+      if (std::abs(d) <= limit) {
+        sq += d * d;
+        const Eigen::Vector2d n = (p - Eigen::Vector2d(c[0], c[1])).normalized();
+        const Eigen::Vector3d row(n.x(), n.y(), 1.);
+        normal += row * row.transpose();
+      }
       dev.push_back(std::abs(d));
     }
+    const Eigen::FullPivLU<Eigen::Matrix3d> lu(normal);
+    out.radius_variance_factor =
+        lu.isInvertible() ? lu.inverse()(2, 2) : std::numeric_limits<double>::infinity();
     out.rms_mm = std::sqrt(sq / static_cast<double>(used));
     std::nth_element(dev.begin(), dev.begin() + dev.size() / 2, dev.end());
     limit = std::max(o.trim_sigma * 1.4826 * dev[dev.size() / 2], o.trim_floor_mm);

@@ -37,6 +37,9 @@ struct CircleFit {
   double radius_mm = 0.;
   double rms_mm = 0.;  // of the points kept in the last round
   std::size_t points_used = 0;
+  // [(J^T J)^-1] of the radius over the points kept (issue 19): independent point noise sigma
+  // gives the radius a variance sigma^2 * this (1 / n on a whole circle, more on an arc).
+  double radius_variance_factor = 0.;
 };
 
 // Algebraic (Kasa) circle fit, x² + y² = 2ax + 2by + c, accumulated point by point: the

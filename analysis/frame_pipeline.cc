@@ -5,6 +5,7 @@
 
 #include <fmt/core.h>
 
+#include "analysis/frame_uncertainty.h"
 #include "core/error.h"
 
 namespace tubescope {
@@ -54,6 +55,30 @@ void Measure(MethodOutput& m, const std::vector<Eigen::Vector3f>& merged, const 
 
 }  // namespace
 
+void MeasureCorrected(const PairClouds& clouds, const std::string& ref, const Rig& rig,
+                      const PipelineOptions& o, FrameOutput& out) {
+  // Stage 4: stagger of every other pair against the reference pair.
+  auto t = Clock::now();
+  const std::vector<Eigen::Vector3f>& reference = clouds.at(ref);
+  std::vector<Eigen::Vector3f> merged = reference;
+  for (const StereoPair& p : rig.pairs) {
+    if (p.id == ref) continue;
+    const std::vector<Eigen::Vector3f>& pts = clouds.at(p.id);
+    const StaggerResult s = EstimateStagger(reference, pts, rig.specimen.base_point_world,
+                                            rig.specimen.up_world, o.stagger);
+    if (!s.ok) {
+      throw Error(
+          fmt::format("stagger correction of pair {} onto pair {}: {}", p.id, ref, s.message));
+    }
+    out.stagger[p.id] = s;
+    const Eigen::Vector3f shift = s.shift.cast<float>();
+    for (const Eigen::Vector3f& q : pts) merged.push_back(q + shift);
+  }
+  out.timings.push_back({"stagger", Since(t)});
+  out.corrected.method = Method::kCorrected;
+  Measure(out.corrected, merged, rig, o, true, "corrected", out.timings);
+}
+
 void PipelineOptions::Check(const Rig& rig) const {
   options::CheckWithin("stereo", stereo);
   options::CheckWithin("filter", filter);
@@ -64,6 +89,7 @@ void PipelineOptions::Check(const Rig& rig) const {
   options::CheckWithin("height_field", height_field);
   options::CheckWithin("mesh", mesh);
   options::CheckWithin("section", section);
+  options::CheckWithin("uncertainty", uncertainty);
   std::string pairs;
   for (const StereoPair& p : rig.pairs) pairs += (pairs.empty() ? "" : ", ") + p.id;
   options::Expect(reference_pair.empty() || rig.Pair(reference_pair) != nullptr, "reference_pair",
@@ -148,7 +174,8 @@ FrameOutput ProcessFrame(const std::map<std::string, cv::Mat>& images,
       return w;
     }));
   }
-  std::map<std::string, std::vector<Eigen::Vector3f>> clouds;
+  PairClouds clouds;
+  std::map<std::string, PairCloud> raw;  // the matches, for the matching uncertainty
   for (auto& f : work) {
     PairWork w = f.get();
     out.timings.push_back({"stereo_" + w.id, w.stereo_s});
@@ -162,6 +189,7 @@ FrameOutput ProcessFrame(const std::map<std::string, cv::Mat>& images,
                       w.id, w.filtered.points.size(), w.cloud.points.size(), o.min_pair_points));
     }
     clouds[w.id] = std::move(w.filtered.points);
+    raw[w.id] = std::move(w.cloud);
   }
   out.timings.push_back({"stereo_and_filters", Since(t0)});
 
@@ -177,26 +205,11 @@ FrameOutput ProcessFrame(const std::map<std::string, cv::Mat>& images,
             uncorrected_timings);
   });
 
-  // Stage 4: stagger of every other pair against the reference pair.
-  auto t = Clock::now();
-  std::vector<Eigen::Vector3f> merged_corrected = clouds[ref];
   try {
-    for (const StereoPair& p : rig.pairs) {
-      if (p.id == ref) continue;
-      const std::vector<Eigen::Vector3f>& pts = clouds[p.id];
-      const StaggerResult s = EstimateStagger(clouds[ref], pts, rig.specimen.base_point_world,
-                                              rig.specimen.up_world, o.stagger);
-      if (!s.ok) {
-        throw Error(
-            fmt::format("stagger correction of pair {} onto pair {}: {}", p.id, ref, s.message));
-      }
-      out.stagger[p.id] = s;
-      const Eigen::Vector3f shift = s.shift.cast<float>();
-      for (const Eigen::Vector3f& q : pts) merged_corrected.push_back(q + shift);
-    }
-    out.timings.push_back({"stagger", Since(t)});
-    out.corrected.method = Method::kCorrected;
-    Measure(out.corrected, merged_corrected, rig, o, true, "corrected", out.timings);
+    MeasureCorrected(clouds, ref, rig, o, out);
+    const auto t = Clock::now();
+    EstimateUncertainty(out, clouds, raw, cal, rig, o);
+    if (o.uncertainty.samples > 0) out.timings.push_back({"uncertainty", Since(t)});
   } catch (...) {
     uncorrected.wait();  // it refers to this frame's data
     throw;
@@ -217,11 +230,11 @@ std::vector<Measurement> FrameMeasurements(int frame, const FrameOutput& out) {
     for (const Section& s : mo->sections) {
       if (s.mesh_width_mm) {
         m.push_back({frame, s.height_mm, *s.mesh_width_mm, mo->method, Estimator::kMesh,
-                     mo->cylinder.rms_mm});
+                     mo->cylinder.rms_mm, s.mesh_sigma});
       }
       if (s.fit_diameter_mm) {
-        m.push_back(
-            {frame, s.height_mm, *s.fit_diameter_mm, mo->method, Estimator::kFit, s.fit_rms_mm});
+        m.push_back({frame, s.height_mm, *s.fit_diameter_mm, mo->method, Estimator::kFit,
+                     s.fit_rms_mm, s.fit_sigma});
       }
     }
   }

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <map>
+#include <optional>
 #include <opencv2/core/mat.hpp>
 #include <string>
 #include <vector>
@@ -19,6 +20,7 @@
 #include "analysis/stagger_correction.h"
 #include "analysis/stereo_reconstruction.h"
 #include "analysis/surface_mesh.h"
+#include "analysis/uncertainty.h"
 #include "calibration/calibration.h"
 #include "core/rig.h"
 
@@ -41,6 +43,7 @@ struct PipelineOptions {
   std::size_t min_pair_points = 5000;  // after the filters; fewer = the frame fails
   bool mesh_uncorrected = false;       // also mesh the uncorrected cloud (mesh-based uncorrected
                                        // diameters; costs one more Poisson run)
+  UncertaintyOptions uncertainty;      // issue 19: each corrected estimate's sigma
 
   template <class Self, class Visit>
   static void Fields(Self& s, Visit& v) {
@@ -55,6 +58,7 @@ struct PipelineOptions {
     v("reference_pair", s.reference_pair);
     v("min_pair_points", s.min_pair_points);
     v("mesh_uncorrected", s.mesh_uncorrected);
+    v("uncertainty", s.uncertainty);
   }
   // Also checks that the reference pair is one of the rig's.
   void Check(const Rig& rig) const;
@@ -68,6 +72,7 @@ struct MethodOutput {
   std::vector<Eigen::Vector3f> points;  // merged cloud, specimen frame
   MeshResult mesh;                      // specimen frame, deviation from `cylinder`
   std::vector<Section> sections;
+  std::optional<double> radius_sigma_mm;  // issue 19: the cylinder radius's (calibration part)
 };
 
 struct FrameOutput {
@@ -75,6 +80,9 @@ struct FrameOutput {
   std::map<std::string, std::size_t> filtered_points;  // per pair, after the filters
   std::string reference_pair;                          // the pair the others are moved onto
   std::map<std::string, StaggerResult> stagger;        // per non-reference pair
+  // Issue 19: each shift's sigma (mm) along world x and z, the fit's and the calibration's
+  // parts together; empty where not estimated.
+  std::map<std::string, Eigen::Vector2d> stagger_sigma;
   MethodOutput corrected, uncorrected;
   std::vector<StageTiming> timings;
   std::vector<std::string> warnings;
@@ -102,6 +110,11 @@ class PreparedCalibration {
 FrameOutput ProcessFrame(const std::map<std::string, cv::Mat>& images,
                          const PreparedCalibration& calibration, const Rig& rig,
                          const PipelineOptions& options = {});
+
+// Stage 4 and the corrected method's stages 5-7 on the pairs' filtered clouds (world frame):
+// fills out.stagger, out.corrected and the timings. Throws Error as ProcessFrame.
+void MeasureCorrected(const PairClouds& clouds, const std::string& reference_pair,
+                      const Rig& rig, const PipelineOptions& options, FrameOutput& out);
 
 // Measurements of a processed frame as stored (corrected and uncorrected x mesh and fit).
 std::vector<Measurement> FrameMeasurements(int frame, const FrameOutput& out);

@@ -20,6 +20,14 @@ std::string ToString(Estimator e);  // "mesh", "fit"
 Method ParseMethod(const std::string& s);
 Estimator ParseEstimator(const std::string& s);
 
+// Issue 19: the parts of an estimate's standard deviation (mm), taken as independent
+// (analysis/uncertainty.h says how each is found).
+struct SigmaBudget {
+  double calibration_mm = 0., matching_mm = 0., stagger_mm = 0., fit_mm = 0.;
+  double Total() const;          // the root of the sum of squares
+  std::string Dominant() const;  // "calibration", "matching", "stagger" or "fit"
+};
+
 struct Measurement {
   int frame = 0;
   double height_mm = 0.;
@@ -27,6 +35,7 @@ struct Measurement {
   Method method = Method::kCorrected;
   Estimator estimator = Estimator::kMesh;
   std::optional<double> fit_residual_mm;
+  std::optional<SigmaBudget> sigma;  // none: not estimated (uncorrected, no covariance, old row)
 };
 
 // A cloud or mesh written for a frame (path relative to results/).
@@ -46,6 +55,7 @@ struct Stagger {
   std::optional<double> rms_mm;         // RMS of the slice residuals used (NULL before v5)
   std::optional<double> huber_cost_mm;  // sqrt(2 cost / residuals) of the robust fit
   int slices = 0;
+  std::optional<double> sigma_px_mm, sigma_pz_mm;  // issue 19 (NULL before schema v8)
 };
 
 // The fitted cylinder of a frame (world frame): unit axis from base to top, the specimen
@@ -57,6 +67,7 @@ struct CylinderRow {
   double radius_mm = 0.;
   double rms_mm = 0.;
   std::int64_t points = 0;
+  std::optional<double> radius_sigma_mm;  // issue 19 (NULL before schema v8)
 };
 
 struct StageTiming {

@@ -126,11 +126,16 @@ FrameResult ToFrameResult(int frame, std::int64_t run_id, std::optional<std::int
     c.radius_mm = mo->cylinder.radius_mm;
     c.rms_mm = mo->cylinder.rms_mm;
     c.points = static_cast<std::int64_t>(mo->cylinder.points_used);
+    c.radius_sigma_mm = mo->radius_sigma_mm;
     r.cylinders.push_back(c);
   }
   for (const auto& [pair, st] : out.stagger) {
-    r.stagger.push_back({pair, out.reference_pair, st.shift.x(), st.shift.z(), st.rms_mm,
-                         st.huber_cost_mm, st.slices_used});
+    Stagger row{pair, out.reference_pair, st.shift.x(), st.shift.z(), st.rms_mm,
+                st.huber_cost_mm, st.slices_used};
+    if (const auto sigma = out.stagger_sigma.find(pair); sigma != out.stagger_sigma.end()) {
+      row.sigma_px_mm = sigma->second.x(), row.sigma_pz_mm = sigma->second.y();
+    }
+    r.stagger.push_back(row);
   }
   r.timings = out.timings;
   return r;

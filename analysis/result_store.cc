@@ -27,10 +27,16 @@ void ResultStore::CommitFrame(const FrameResult& r) {
     ClearFrameResults(r.frame);
     Statement m = db_.Prepare(
         "INSERT INTO measurements (frame, height_mm, diameter_mm, method, estimator, "
-        "fit_residual_mm) VALUES (?, ?, ?, ?, ?, ?)");
+        "fit_residual_mm, sigma_mm, sigma_calibration_mm, sigma_matching_mm, sigma_stagger_mm, "
+        "sigma_fit_mm) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
     for (const Measurement& x : r.measurements) {
+      const auto part = [&](double SigmaBudget::*p) -> std::optional<double> {
+        return x.sigma ? std::optional<double>((*x.sigma).*p) : std::nullopt;
+      };
       m.Bind(r.frame, x.height_mm, x.diameter_mm, ToString(x.method), ToString(x.estimator),
-             x.fit_residual_mm)
+             x.fit_residual_mm, x.sigma ? std::optional<double>(x.sigma->Total()) : std::nullopt,
+             part(&SigmaBudget::calibration_mm), part(&SigmaBudget::matching_mm),
+             part(&SigmaBudget::stagger_mm), part(&SigmaBudget::fit_mm))
           .Run();
     }
     Statement a = db_.Prepare(
@@ -41,18 +47,19 @@ void ResultStore::CommitFrame(const FrameResult& r) {
     }
     Statement s = db_.Prepare(
         "INSERT INTO stagger (frame, pair, reference_pair, px_mm, pz_mm, rms_mm, "
-        "huber_cost_mm, slices) VALUES (?, ?, ?, ?, ?, ?, ?, ?)");
+        "huber_cost_mm, slices, sigma_px_mm, sigma_pz_mm) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
     for (const Stagger& x : r.stagger) {
       s.Bind(r.frame, x.pair, x.reference_pair, x.px_mm, x.pz_mm, x.rms_mm, x.huber_cost_mm,
-             x.slices)
+             x.slices, x.sigma_px_mm, x.sigma_pz_mm)
           .Run();
     }
     Statement c = db_.Prepare(
         "INSERT INTO cylinders (frame, method, axis_x, axis_y, axis_z, origin_x, origin_y, "
-        "origin_z, radius_mm, rms_mm, points) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+        "origin_z, radius_mm, rms_mm, points, radius_sigma_mm) "
+        "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
     for (const CylinderRow& x : r.cylinders) {
       c.Bind(r.frame, ToString(x.method), x.axis[0], x.axis[1], x.axis[2], x.origin[0], x.origin[1],
-             x.origin[2], x.radius_mm, x.rms_mm, x.points)
+             x.origin[2], x.radius_mm, x.rms_mm, x.points, x.radius_sigma_mm)
           .Run();
     }
     Statement t = db_.Prepare(
@@ -86,17 +93,27 @@ void ResultStore::ResetFrame(int frame) {
 }
 
 std::vector<Measurement> ResultStore::Measurements(std::optional<int> frame) const {
-  Statement st = db_.Prepare(
-      frame ? "SELECT frame, height_mm, diameter_mm, method, estimator, fit_residual_mm "
-              "FROM measurements WHERE frame = ? ORDER BY frame, height_mm, method, estimator"
-            : "SELECT frame, height_mm, diameter_mm, method, estimator, fit_residual_mm "
-              "FROM measurements ORDER BY frame, height_mm, method, estimator");
+  const std::string sql =
+      std::string("SELECT frame, height_mm, diameter_mm, method, estimator, fit_residual_mm, "
+                  "sigma_mm, sigma_calibration_mm, sigma_matching_mm, sigma_stagger_mm, "
+                  "sigma_fit_mm FROM measurements ") +
+      (frame ? "WHERE frame = ? " : "") + "ORDER BY frame, height_mm, method, estimator";
+  Statement st = db_.Prepare(sql.c_str());
   if (frame) st.Bind(*frame);
   std::vector<Measurement> out;
   while (st.Step()) {
     Measurement m;
     std::string method, estimator;
-    st.Read(m.frame, m.height_mm, m.diameter_mm, method, estimator, m.fit_residual_mm);
+    std::optional<double> total;
+    SigmaBudget b;
+    std::optional<double> parts[4];
+    st.Read(m.frame, m.height_mm, m.diameter_mm, method, estimator, m.fit_residual_mm, total,
+            parts[0], parts[1], parts[2], parts[3]);
+    if (total) {
+      b.calibration_mm = parts[0].value_or(0.), b.matching_mm = parts[1].value_or(0.);
+      b.stagger_mm = parts[2].value_or(0.), b.fit_mm = parts[3].value_or(0.);
+      m.sigma = b;
+    }
     m.method = ParseMethod(method);
     m.estimator = ParseEstimator(estimator);
     out.push_back(m);
@@ -119,13 +136,14 @@ std::vector<Artifact> ResultStore::Artifacts(int frame) const {
 
 std::vector<Stagger> ResultStore::FrameStagger(int frame) const {
   Statement st = db_.Prepare(
-      "SELECT pair, reference_pair, px_mm, pz_mm, rms_mm, huber_cost_mm, slices FROM stagger "
-      "WHERE frame = ? ORDER BY pair");
+      "SELECT pair, reference_pair, px_mm, pz_mm, rms_mm, huber_cost_mm, slices, sigma_px_mm, "
+      "sigma_pz_mm FROM stagger WHERE frame = ? ORDER BY pair");
   st.Bind(frame);
   std::vector<Stagger> out;
   while (st.Step()) {
     Stagger s;
-    st.Read(s.pair, s.reference_pair, s.px_mm, s.pz_mm, s.rms_mm, s.huber_cost_mm, s.slices);
+    st.Read(s.pair, s.reference_pair, s.px_mm, s.pz_mm, s.rms_mm, s.huber_cost_mm, s.slices,
+            s.sigma_px_mm, s.sigma_pz_mm);
     out.push_back(s);
   }
   return out;
@@ -134,14 +152,14 @@ std::vector<Stagger> ResultStore::FrameStagger(int frame) const {
 std::vector<CylinderRow> ResultStore::Cylinders(int frame) const {
   Statement st = db_.Prepare(
       "SELECT method, axis_x, axis_y, axis_z, origin_x, origin_y, origin_z, radius_mm, rms_mm, "
-      "points FROM cylinders WHERE frame = ? ORDER BY method");
+      "points, radius_sigma_mm FROM cylinders WHERE frame = ? ORDER BY method");
   st.Bind(frame);
   std::vector<CylinderRow> out;
   while (st.Step()) {
     CylinderRow c;
     std::string method;
     st.Read(method, c.axis[0], c.axis[1], c.axis[2], c.origin[0], c.origin[1], c.origin[2],
-            c.radius_mm, c.rms_mm, c.points);
+            c.radius_mm, c.rms_mm, c.points, c.radius_sigma_mm);
     c.method = ParseMethod(method);
     out.push_back(c);
   }

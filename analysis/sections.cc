@@ -64,6 +64,7 @@ Section MeasureSection(const std::vector<Eigen::Vector3f>& points, const Triangl
   if (c.ok) {
     s.fit_diameter_mm = 2. * c.radius_mm;
     s.fit_rms_mm = c.rms_mm;
+    s.fit_radius_factor = c.radius_variance_factor;
   } else {
     s.note += fmt::format("circle fit in the {:g} mm slab: {}; ", o.slab_mm, c.message);
   }

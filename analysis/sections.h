@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "analysis/circle_fit.h"
+#include "analysis/measurement.h"
 #include "analysis/surface_mesh.h"
 
 namespace tubescope {
@@ -36,6 +37,9 @@ struct Section {
   std::optional<double> fit_diameter_mm;
   double fit_rms_mm = 0.;
   std::size_t slab_points = 0;
+  double fit_radius_factor = 0.;  // CircleFit::radius_variance_factor of the fit (issue 19)
+  // Issue 19 (set by the pipeline where the calibration has covariances): each estimate's sigma.
+  std::optional<SigmaBudget> mesh_sigma, fit_sigma;
   std::string note;  // why an estimator gave no value
 };
 

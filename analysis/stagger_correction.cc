@@ -5,9 +5,12 @@
 
 #include <ceres/ceres.h>
 
+#include <Eigen/LU>
+
 #include <algorithm>
 #include <cmath>
 #include <initializer_list>
+#include <map>
 #include <utility>
 
 #include <fmt/core.h>
@@ -93,6 +96,56 @@ double MedianOf(std::vector<Eigen::Vector2d> v, int coordinate) {
   for (const Eigen::Vector2d& p : v) x.push_back(p[coordinate]);
   std::nth_element(x.begin(), x.begin() + x.size() / 2, x.end());
   return x[x.size() / 2];
+}
+
+// The covariance of the shift (issue 19) from the last fit: the cluster-robust ("sandwich")
+// estimate B M B, B = (J^T J)^-1, M = G / (G - 1) sum_c g_c g_c^T with g_c = J_c^T r_c over each
+// arc (one pair's points of one slice) c of G. A stereo cloud's errors are correlated along
+// the surface (subsets overlap, a slice's shape deviation is shared by its points): taking
+// the residuals as independent gave a sigma half the shift's real error; the arcs as
+// independent clusters allow any correlation inside an arc. Zero where the problem is singular.
+Eigen::Matrix2d ShiftCovariance(ceres::Problem& problem, double* shift) {
+  std::vector<double*> blocks, all;
+  problem.GetParameterBlocks(&all);
+  std::map<const double*, int> offset;
+  int n = 0;
+  for (double* b : all) {
+    if (problem.IsParameterBlockConstant(b)) continue;
+    blocks.push_back(b);
+    offset[b] = n;
+    n += problem.ParameterBlockSize(b);
+  }
+  std::vector<ceres::ResidualBlockId> arcs;
+  problem.GetResidualBlocks(&arcs);
+  ceres::Problem::EvaluateOptions eo;
+  eo.parameter_blocks = blocks;
+  eo.residual_blocks = arcs;
+  std::vector<double> r;
+  ceres::CRSMatrix J;
+  problem.Evaluate(eo, nullptr, &r, nullptr, &J);
+  Eigen::MatrixXd bread = Eigen::MatrixXd::Zero(n, n), meat = Eigen::MatrixXd::Zero(n, n);
+  int row = 0;
+  for (ceres::ResidualBlockId arc : arcs) {
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
+    const int rows = problem.GetCostFunctionForResidualBlock(arc)->num_residuals();
+    for (int end = row + rows; row < end; ++row) {
+      for (int a = J.rows[row]; a < J.rows[row + 1]; ++a) {
+        g[J.cols[a]] += J.values[a] * r[row];
+        for (int b = J.rows[row]; b < J.rows[row + 1]; ++b)
+          bread(J.cols[a], J.cols[b]) += J.values[a] * J.values[b];
+      }
+    }
+    meat += g * g.transpose();
+  }
+  Eigen::Matrix2d c = Eigen::Matrix2d::Zero();
+  const int clusters = static_cast<int>(arcs.size());
+  const Eigen::FullPivLU<Eigen::MatrixXd> lu(bread);
+  if (clusters < 2 || !lu.isInvertible()) return c;
+  const Eigen::MatrixXd B = lu.inverse();
+  const int k = offset.at(shift);
+  const Eigen::MatrixXd Bs = B.middleRows(k, 2);
+  c = Bs * meat * Bs.transpose() * (clusters / (clusters - 1.));
+  return c;
 }
 
 }  // namespace
@@ -231,6 +284,9 @@ StaggerResult EstimateStagger(const std::vector<Eigen::Vector3f>& pair_a,
     so.max_num_iterations = 100;
     so.num_threads = 1;
     ceres::Solve(so, &problem, &summary);
+    if (o.covariance && round + 1 == (o.ovalization ? 4 : 3)) {
+      out.fit_covariance = ShiftCovariance(problem, shift);
+    }
     std::vector<double> dev;
     for (const Slice& s : slices) {
       if (s.a.empty()) continue;

@@ -33,6 +33,7 @@ struct StaggerOptions {
   // false = plain circles (paper 002). With ovalization 0.4 mm the circles bias the shift by
   // 0.35-0.5 mm even on exact points (docs/analysis.md).
   bool ovalization = true;
+  bool covariance = true;  // also the shift's covariance (issue 19; off for the sigma's draws)
 
   template <class Self, class Visit>
   static void Fields(Self& s, Visit& v) {
@@ -45,6 +46,7 @@ struct StaggerOptions {
     v("min_points_per_pair", s.min_points_per_pair);
     v("max_points_per_pair", s.max_points_per_pair);
     v("ovalization", s.ovalization);
+    v("covariance", s.covariance);
   }
   void Check() const;
 };
@@ -56,6 +58,11 @@ struct StaggerResult {
   int slices_used = 0;
   double rms_mm = 0.;         // RMS (mm) of the section residuals of the points in the last fit
   double huber_cost_mm = 0.;  // sqrt(2 cost / residuals) of the robust (Huber) last fit
+  // Issue 19: the covariance (mm^2) of the shift's horizontal components (world x and z made
+  // perpendicular to up) from the last fit, each pair's arc of a slice taken as an
+  // independent cluster of correlated residuals (stagger_correction.cc); zero where it could
+  // not be computed.
+  Eigen::Matrix2d fit_covariance = Eigen::Matrix2d::Zero();
 };
 
 // `up` is the specimen's up direction (unit), `base` a point on the base plane; the

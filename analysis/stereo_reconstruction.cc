@@ -235,6 +235,7 @@ void DicPoints(const cv::Mat& gl, const cv::Mat& gr, const CameraCalibration& le
   if (lc.size() <= 2 * r || rc.size() <= 2 * r) return;
   const cv::Mat coarse = coarse_crop.colRange(lc);
   const int step = o.dic_step_px > 0 ? o.dic_step_px : GridStep(coarse, pair, o.dic_spacing_mm);
+  out->grid_step_px = step;
   const DicMatcher dic(rl.colRange(lc), rr.colRange(rc), o.dic, rc.start - lc.start);
   out->noise_sigma = dic.noise_sigma();
   const RectifiedToWorld to_world(left, pair, crop.tl() + cv::Point(lc.start, 0));

@@ -81,6 +81,7 @@ struct PairCloud {
   std::size_t grid_outliers = 0;        // dic: converged matches dropped as outliers on the grid
   double noise_sigma = 0.;              // dic: image noise estimated from the pair (grey levels)
   double grid_spacing_mm = 0.;          // dic: the refined grid's spacing on the surface (median)
+  int grid_step_px = 0;                 // dic: ... and in the rectified image
   int min_disparity = 0, num_disparities = 0;
   double seconds = 0.;
 };

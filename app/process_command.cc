@@ -132,6 +132,7 @@ void RegisterProcess(CLI::App& app, Action& action) {
     int jobs = 2;
     bool force = false, mesh_uncorrected = false, no_mesh_files = false;
     std::string reference_pair, mesher = "height_field", matcher = "dic";
+    int uncertainty_samples = UncertaintyOptions{}.samples;
   };
   auto a = std::make_shared<Args>();
   cmd->add_option("record", a->record, "Test record folder")
@@ -159,6 +160,12 @@ void RegisterProcess(CLI::App& app, Action& action) {
                   "matching alone, 1/16 px; docs/analysis.md)")
       ->check(CLI::IsMember({"sgbm", "dic"}))
       ->capture_default_str();
+  cmd->add_option("--uncertainty-samples", a->uncertainty_samples,
+                  "Calibrations drawn from the calibration's covariance per frame for each "
+                  "diameter's sigma (0 = no sigma; each draw costs ~the frame's fits again; "
+                  "docs/uncertainty.md)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1000));
   cmd->add_option("--reference-pair", a->reference_pair,
                   "Pair that stays put; the others are moved onto it (default: the first pair)");
   cmd->callback([&action, a] {
@@ -173,6 +180,7 @@ void RegisterProcess(CLI::App& app, Action& action) {
       o.pipeline.reference_pair = a->reference_pair;
       o.pipeline.mesher = a->mesher;
       o.pipeline.stereo.matcher = a->matcher;
+      o.pipeline.uncertainty.samples = a->uncertainty_samples;
       return RunProcess(a->record, a->results, o);
     };
   });

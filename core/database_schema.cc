@@ -160,6 +160,17 @@ CREATE TABLE events (
 );
 CREATE INDEX events_by_frame ON events(frame);
 )SQL"},
+      {8, "uncertainty (issue 19): each diameter's sigma and its budget, each shift's and radius's sigma",
+       R"SQL(
+ALTER TABLE measurements ADD COLUMN sigma_mm REAL;
+ALTER TABLE measurements ADD COLUMN sigma_calibration_mm REAL;
+ALTER TABLE measurements ADD COLUMN sigma_matching_mm REAL;
+ALTER TABLE measurements ADD COLUMN sigma_stagger_mm REAL;
+ALTER TABLE measurements ADD COLUMN sigma_fit_mm REAL;
+ALTER TABLE stagger ADD COLUMN sigma_px_mm REAL;
+ALTER TABLE stagger ADD COLUMN sigma_pz_mm REAL;
+ALTER TABLE cylinders ADD COLUMN radius_sigma_mm REAL;
+)SQL"},
   };
   return migrations;
 }

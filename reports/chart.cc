@@ -70,24 +70,41 @@ cv::Mat RenderChart(const std::vector<ChartSeries>& series, const ChartOptions& 
                   std::to_string(s.x.size()) + " x values and " + std::to_string(s.y.size()) +
                   " y values");
     }
+    const bool band = s.style == ChartStyle::kBand;
+    if (band && s.y_upper.size() != s.y.size()) {
+      throw Error("chart '" + o.title + "': band '" + s.name + "' has " +
+                  std::to_string(s.y.size()) + " lower and " + std::to_string(s.y_upper.size()) +
+                  " upper values");
+    }
     if (s.x.empty()) continue;
     auto table = vtkSmartPointer<vtkTable>::New();
-    vtkNew<vtkDoubleArray> x, y;
+    vtkNew<vtkDoubleArray> x, y, y2;
     x->SetName("x");
     y->SetName(s.name.c_str());
+    y2->SetName((s.name + " upper").c_str());
     for (std::size_t i = 0; i < s.x.size(); ++i) {
       x->InsertNextValue(s.x[i]);
       y->InsertNextValue(s.y[i]);
+      if (band) y2->InsertNextValue(s.y_upper[i]);
     }
     table->AddColumn(x);
     table->AddColumn(y);
+    if (band) table->AddColumn(y2);
     tables.push_back(table);
     const int type = s.style == ChartStyle::kMarkers ? vtkChart::POINTS
                      : s.style == ChartStyle::kBars  ? vtkChart::BAR
+                     : band                          ? vtkChart::AREA
                                                      : vtkChart::LINE;
     vtkPlot* plot = chart->AddPlot(type);
-    plot->SetInputData(table, 0, 1);
-    plot->SetColor(s.rgb[0], s.rgb[1], s.rgb[2], 255);
+    if (band) {
+      plot->SetInputData(table);
+      plot->SetInputArray(0, "x");
+      plot->SetInputArray(1, s.name);
+      plot->SetInputArray(2, s.name + " upper");
+    } else {
+      plot->SetInputData(table, 0, 1);
+    }
+    plot->SetColor(s.rgb[0], s.rgb[1], s.rgb[2], band ? 70 : 255);
     if (auto* bar = vtkPlotBar::SafeDownCast(plot)) {
       // Bars side by side around each x: together 70 % of the spacing of the x values.
       // vtkPlotBar draws a bar from x - width / 2 - offset.
@@ -99,7 +116,7 @@ cv::Mat RenderChart(const std::vector<ChartSeries>& series, const ChartOptions& 
       bar->SetWidth(static_cast<float>(w));
       bar->SetOffset(static_cast<float>(0.35 * spacing - w * (bar_index + 0.5)));
       ++bar_index;
-    } else {
+    } else if (!band) {  // a band's outline stays thin
       plot->SetWidth(s.style == ChartStyle::kMarkers ? 4.f : 2.5f);
     }
     plot->SetLabel(s.name);

@@ -14,13 +14,16 @@
 
 namespace tubescope {
 
-enum class ChartStyle { kLine, kMarkers, kBars };
+// kBand: the area between y (lower) and y_upper, translucent (e.g. +-2 sigma about a curve);
+// put it before the curve it surrounds.
+enum class ChartStyle { kLine, kMarkers, kBars, kBand };
 
 struct ChartSeries {
   std::string name;
   std::vector<double> x, y;
   unsigned char rgb[3] = {0, 0, 0};
   ChartStyle style = ChartStyle::kLine;  // kMarkers: points only (e.g. laser readings)
+  std::vector<double> y_upper;           // kBand only: as long as y
 };
 
 struct ChartOptions {

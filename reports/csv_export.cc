@@ -26,7 +26,8 @@ std::string ExportCsv(Database& db, const std::vector<LaserReading>& laser,
       "frame,timestamp_s,height_mm,diameter_mm,diameter_estimator,diameter_fit_mm,"
       "uncorrected_diameter_mm,uncorrected_fit_mm,stagger_px_mm,stagger_pz_mm,stagger_rms_mm,"
       "cylinder_rms_mm,fit_rms_mm,laser_diameter_mm,error_mm,uncorrected_error_mm,"
-      "retry_failed\n";
+      "retry_failed,diameter_sigma_mm,diameter_fit_sigma_mm,stagger_sigma_px_mm,"
+      "stagger_sigma_pz_mm,sigma_dominant\n";
   std::map<int, std::map<double, std::map<std::pair<Method, Estimator>, Measurement>>> by_frame;
   const RunStore runs(db);
   const ResultStore results(db);
@@ -57,13 +58,19 @@ std::string ExportCsv(Database& db, const std::vector<LaserReading>& laser,
       auto error = [&](const Measurement* m) {
         return m && ref ? std::optional<double>(m->diameter_mm - *ref) : std::nullopt;
       };
-      out +=
-          fmt::format("{},{:.3f},{:g},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", f.frame,
-                      f.timestamp_s, h, Num(main->diameter_mm), cm ? "mesh" : "fit", Num(value(cf)),
-                      Num(value(unc)), Num(value(uf)), stagger ? Num(stagger->px_mm) : "",
-                      stagger ? Num(stagger->pz_mm) : "", stagger ? Num(stagger->rms_mm) : "",
-                      cm ? Num(cm->fit_residual_mm) : "", cf ? Num(cf->fit_residual_mm) : "",
-                      Num(ref), Num(error(main)), Num(error(unc)), f.retry_failure.empty() ? 0 : 1);
+      auto sigma = [](const Measurement* m) {
+        return m && m->sigma ? std::optional<double>(m->sigma->Total()) : std::nullopt;
+      };
+      out += fmt::format(
+          "{},{:.3f},{:g},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", f.frame,
+          f.timestamp_s, h, Num(main->diameter_mm), cm ? "mesh" : "fit", Num(value(cf)),
+          Num(value(unc)), Num(value(uf)), stagger ? Num(stagger->px_mm) : "",
+          stagger ? Num(stagger->pz_mm) : "", stagger ? Num(stagger->rms_mm) : "",
+          cm ? Num(cm->fit_residual_mm) : "", cf ? Num(cf->fit_residual_mm) : "", Num(ref),
+          Num(error(main)), Num(error(unc)), f.retry_failure.empty() ? 0 : 1,
+          Num(sigma(main), 4), Num(sigma(cf), 4), stagger ? Num(stagger->sigma_px_mm, 4) : "",
+          stagger ? Num(stagger->sigma_pz_mm, 4) : "",
+          main->sigma ? main->sigma->Dominant() : "");
     }
   }
   return out;

@@ -18,10 +18,10 @@ std::vector<ChartSeries> DiameterSeries(Database& db, const std::vector<LaserRea
     if (f.status == FrameStatus::kDone) time[f.frame] = f.timestamp_s;
   }
   // frame -> (method, estimator) -> value
-  std::map<int, std::map<std::pair<Method, Estimator>, double>> values;
+  std::map<int, std::map<std::pair<Method, Estimator>, Measurement>> values;
   for (const Measurement& m : ResultStore(db).Measurements()) {
     if (std::abs(m.height_mm - h) <= 0.5 && time.count(m.frame)) {
-      values[m.frame][{m.method, m.estimator}] = m.diameter_mm;
+      values[m.frame][{m.method, m.estimator}] = m;
     }
   }
   ChartSeries unc{"uncorrected", {}, {}, {}, ChartStyle::kLine},
@@ -32,25 +32,30 @@ std::vector<ChartSeries> DiameterSeries(Database& db, const std::vector<LaserRea
     cor.rgb[i] = kCorrectedRgb[i];
     las.rgb[i] = kLaserRgb[i];
   }
-  auto pick = [](const std::map<std::pair<Method, Estimator>, double>& v, Method m, double* out) {
+  // Issue 19: the corrected curve's +-2 sigma, where its diameters have one.
+  ChartSeries band{"corrected +-2 sigma", {}, {}, {}, ChartStyle::kBand};
+  for (int i = 0; i < 3; ++i) band.rgb[i] = kCorrectedRgb[i];
+  auto pick = [](const std::map<std::pair<Method, Estimator>, Measurement>& v,
+                 Method m) -> const Measurement* {
     for (Estimator e : {Estimator::kMesh, Estimator::kFit}) {
       const auto it = v.find({m, e});
-      if (it != v.end()) {
-        *out = it->second;
-        return true;
-      }
+      if (it != v.end()) return &it->second;
     }
-    return false;
+    return nullptr;
   };
   for (const auto& [frame, v] : values) {
-    double d = 0.;
-    if (pick(v, Method::kUncorrected, &d)) {
+    if (const Measurement* m = pick(v, Method::kUncorrected)) {
       unc.x.push_back(time[frame]);
-      unc.y.push_back(d);
+      unc.y.push_back(m->diameter_mm);
     }
-    if (pick(v, Method::kCorrected, &d)) {
+    if (const Measurement* m = pick(v, Method::kCorrected)) {
       cor.x.push_back(time[frame]);
-      cor.y.push_back(d);
+      cor.y.push_back(m->diameter_mm);
+      if (m->sigma) {
+        band.x.push_back(time[frame]);
+        band.y.push_back(m->diameter_mm - 2. * m->sigma->Total());
+        band.y_upper.push_back(m->diameter_mm + 2. * m->sigma->Total());
+      }
     }
   }
   for (const LaserReading& r : laser) {
@@ -59,7 +64,8 @@ std::vector<ChartSeries> DiameterSeries(Database& db, const std::vector<LaserRea
       las.y.push_back(r.diameter_mm);
     }
   }
-  return {unc, cor, las};
+  if (band.x.empty()) return {unc, cor, las};
+  return {unc, band, cor, las};
 }
 
 }  // namespace tubescope

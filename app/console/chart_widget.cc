@@ -52,6 +52,7 @@ void ChartWidget::paintEvent(QPaintEvent*) {
       if (!std::isfinite(s.y[i])) continue;
       x0 = std::min(x0, s.x[i]), x1 = std::max(x1, s.x[i]);
       y0 = std::min(y0, s.y[i]), y1 = std::max(y1, s.y[i]);
+      if (i < s.y_upper.size() && std::isfinite(s.y_upper[i])) y1 = std::max(y1, s.y_upper[i]);
     }
   }
   p.drawRect(plot);
@@ -92,6 +93,21 @@ void ChartWidget::paintEvent(QPaintEvent*) {
     if (dim) c.setAlpha(80);
     p.setPen(QPen(c, 2.));
     p.setBrush(c);
+    if (s.style == ChartStyle::kBand && s.y_upper.size() == s.y.size() && !s.x.empty()) {
+      // The area between y and y_upper (issue 19's +-2 sigma), translucent, no outline.
+      QPolygonF area;
+      for (std::size_t i = 0; i < s.x.size(); ++i) area << QPointF(px(s.x[i]), py(s.y_upper[i]));
+      for (std::size_t i = s.x.size(); i-- > 0;) area << QPointF(px(s.x[i]), py(s.y[i]));
+      c.setAlpha(dim ? 30 : 70);
+      p.setPen(Qt::NoPen);
+      p.setBrush(c);
+      p.drawPolygon(area);
+      p.fillRect(QRectF(plot.right() - 110, legend_y + 2, 18, 8), c);
+      p.setPen(Qt::black);
+      p.drawText(plot.right() - 88, legend_y + 11, QString::fromStdString(s.name));
+      legend_y += 16;
+      continue;
+    }
     QPainterPath path;
     bool started = false;
     for (std::size_t i = 0; i < s.x.size(); ++i) {

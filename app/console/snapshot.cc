@@ -194,6 +194,7 @@ Snapshot SnapshotReader::Read(std::optional<int> at_frame, const LiveHealth* hea
       while (n < cs.x.size() && (!at_frame || cs.x[n] <= until + 1e-9)) ++n;
       cs.x.resize(n);
       cs.y.resize(n);
+      if (!cs.y_upper.empty()) cs.y_upper.resize(n);
     }
     s.diameters.push_back(std::move(chart));
   }

@@ -15,6 +15,7 @@
 #include "analysis/record_processing.h"
 #include "analysis/result_store.h"
 #include "analysis/surface_mesh.h"
+#include "calibration/calibration.h"
 #include "core/run_store.h"
 #include "core/test_record.h"
 #include "tests/testing/sim_cache.h"
@@ -270,6 +271,100 @@ TEST_F(ProcessCli, NeedsACalibration) {
 
 // Provenance: the options stored with a run are complete, so a frame re-run from the run row
 // alone (nothing else known about how it was made) gives the stored numbers exactly.
+// Issue 19 end to end: a calibration with covariances gives every corrected diameter, shift
+// and cylinder its sigma, stored and exported; the same frame processed again draws the same
+// calibrations (the same digits); --uncertainty-samples 0 stores none. The covariance here is
+// set by hand (the true calibration has none): sigmas of 0.1 px on the principal points and
+// 1e-4 rad on the pair's rotation, a corner noise of 0.05 px.
+TEST_F(ProcessCli, StoresAndExportsEachDiametersSigma) {
+  const fs::path rec = Copy("sigma");
+  const fs::path yaml = rec / "results" / "calibration.yaml";
+  Calibration cal = Calibration::Load(yaml);
+  for (PairCalibration& p : cal.pairs) {
+    p.covariance = cv::Mat::zeros(24, 24, CV_64F);
+    for (int k : {2, 3, 11, 12}) p.covariance.at<double>(k, k) = 0.01;      // cx, cy (px^2)
+    for (int k : {18, 19, 20}) p.covariance.at<double>(k, k) = 1e-8;       // R (rad^2)
+    p.corner_sigma_px = 0.05;
+  }
+  cal.Save(yaml);
+  auto r = testing::RunTubescope({"process", rec.string(), "--uncertainty-samples", "6"});
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  std::vector<Measurement> first;
+  {
+    Db store(rec / "results" / "tubescope.db");
+    first = store.results.Measurements();
+    int with_sigma = 0;
+    for (const Measurement& m : first) {
+      if (m.method == Method::kUncorrected) {
+        EXPECT_FALSE(m.sigma.has_value());  // biased by the stagger by design: no sigma
+        continue;
+      }
+      ASSERT_TRUE(m.sigma.has_value()) << m.frame << " " << m.height_mm;
+      const SigmaBudget& b = *m.sigma;
+      std::printf("frame %d h %g %s: sigma %.4f (calibration %.4f matching %.4f stagger %.4f "
+                  "fit %.4f) mm\n", m.frame, m.height_mm, ToString(m.estimator).c_str(),
+                  b.Total(), b.calibration_mm, b.matching_mm, b.stagger_mm, b.fit_mm);
+      EXPECT_GT(b.calibration_mm, 0.);
+      EXPECT_GT(b.stagger_mm, 0.);
+      EXPECT_GT(b.Total(), 0.005);
+      EXPECT_LT(b.Total(), 1.0);
+      ++with_sigma;
+    }
+    EXPECT_EQ(with_sigma, 12);  // 3 frames x 2 sections x mesh and fit
+    const Stagger st = store.results.FrameStagger(2).at(0);
+    ASSERT_TRUE(st.sigma_px_mm && st.sigma_pz_mm);
+    EXPECT_GT(*st.sigma_px_mm, 0.);
+    EXPECT_LT(*st.sigma_px_mm, 1.);
+    for (const CylinderRow& c : store.results.Cylinders(2)) {
+      EXPECT_EQ(c.radius_sigma_mm.has_value(), c.method == Method::kCorrected);
+    }
+  }
+  const fs::path csv = rec / "out.csv";
+  ASSERT_EQ(testing::RunTubescope({"export", rec.string(), "--csv", csv.string()}).exit_code, 0);
+  const std::string text = testing::ReadFile(csv);
+  const std::string header = text.substr(0, text.find('\n'));
+  EXPECT_NE(header.find(",diameter_sigma_mm,diameter_fit_sigma_mm,stagger_sigma_px_mm,"
+                        "stagger_sigma_pz_mm,sigma_dominant"),
+            std::string::npos)
+      << header;
+  const std::string row = text.substr(header.size() + 1, text.find('\n', header.size() + 1) -
+                                                             header.size() - 1);
+  std::vector<std::string> fields;
+  for (std::size_t a = 0, b; a <= row.size(); a = b + 1) {
+    b = std::min(row.find(',', a), row.size());
+    fields.push_back(row.substr(a, b - a));
+  }
+  ASSERT_GE(fields.size(), 5u);
+  for (std::size_t k = fields.size() - 5; k < fields.size(); ++k)
+    EXPECT_FALSE(fields[k].empty()) << "column " << k << " of " << row;  // the sigma columns
+
+  r = testing::RunTubescope(
+      {"process", rec.string(), "--uncertainty-samples", "6", "--force", "--frames", "1"});
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  {
+    Db store(rec / "results" / "tubescope.db");
+    const std::vector<Measurement> again = store.results.Measurements(1);
+    int compared = 0;
+    for (const Measurement& a : again) {
+      for (const Measurement& f : first) {
+        if (f.frame != 1 || f.height_mm != a.height_mm || f.method != a.method ||
+            f.estimator != a.estimator || !f.sigma) {
+          continue;
+        }
+        ASSERT_TRUE(a.sigma.has_value());
+        EXPECT_EQ(a.sigma->calibration_mm, f.sigma->calibration_mm);
+        ++compared;
+      }
+    }
+    EXPECT_EQ(compared, 4);
+  }
+  r = testing::RunTubescope(
+      {"process", rec.string(), "--uncertainty-samples", "0", "--force", "--frames", "1"});
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  Db store(rec / "results" / "tubescope.db");
+  for (const Measurement& m : store.results.Measurements(1)) EXPECT_FALSE(m.sigma.has_value());
+}
+
 TEST_F(ProcessCli, StoredOptionsAloneReproduceAFrame) {
   const fs::path rec = Copy("provenance");
   const TestRecord record = TestRecord::Open(rec);

@@ -9,11 +9,24 @@ target_link_libraries(tubescope_calibration_bench PRIVATE tubescope::calibration
                                                           tubescope::sim benchmark::benchmark)
 tubescope_warnings(tubescope_calibration_bench)
 
+# The benches' simulated records (rendered once, calibrated, processed fresh).
+add_library(tubescope_bench_record STATIC bench_record.cc)
+target_include_directories(tubescope_bench_record PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(tubescope_bench_record PUBLIC tubescope::calibration tubescope::sim)
+tubescope_warnings(tubescope_bench_record)
+
+# Issue 19's validation: coverage of the sigmas on >= 20 records (tests/bench/uncertainty_bench.cc).
+add_executable(tubescope_uncertainty_bench uncertainty_bench.cc)
+target_link_libraries(tubescope_uncertainty_bench PRIVATE tubescope_bench_record
+                                                          tubescope::analysis CLI11::CLI11)
+tubescope_warnings(tubescope_uncertainty_bench)
+
 # Accuracy + speed table of `tubescope process` (tests/bench/process_bench.cc). Also run by
 # `ctest -L accuracy` with --check (minutes: renders and calibrates full records).
 add_executable(tubescope_process_bench process_bench.cc)
 target_include_directories(tubescope_process_bench PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(tubescope_process_bench PRIVATE tubescope::reports tubescope::analysis
+target_link_libraries(tubescope_process_bench PRIVATE tubescope_bench_record
+                                                      tubescope::reports tubescope::analysis
                                                       tubescope::calibration
                                                       tubescope::sim CLI11::CLI11
                                                       opencv_calib3d opencv_imgcodecs)

@@ -28,15 +28,14 @@
 #include <fmt/core.h>
 
 #include "acquisition/sim/sim_rig.h"
-#include "acquisition/sim/simulate_record.h"
 #include "analysis/metrics.h"
 #include "analysis/record_processing.h"
 #include "analysis/result_store.h"
-#include "calibration/record_calibration.h"
 #include "core/memory.h"
 #include "core/run_store.h"
 #include "core/version.h"
 #include "reports/csv_export.h"
+#include "tests/bench/bench_record.h"
 
 namespace fs = std::filesystem;
 using namespace tubescope;
@@ -134,28 +133,13 @@ int main(int argc, char** argv) {
   if (frames > 0) config.frames = frames;
   if (dir.empty()) dir = fmt::format("/tmp/tubescope-bench/{}-{}", preset, config.frames);
   const fs::path record_dir = fs::path(dir) / "record", truth_dir = fs::path(dir) / "truth";
-  if (!fs::exists(record_dir / "frames" / "index.csv")) {
-    fs::remove_all(dir);
-    std::printf("rendering the %s record (%d frames) into %s ...\n", preset.c_str(), config.frames,
-                dir.c_str());
-    std::fflush(stdout);
-    sim::SimulateRecord(config, record_dir, truth_dir);
-  }
+  bench::RenderOnce(config, dir);
   const fs::path results = fs::path(dir) / ("results-" + calibration);
   fs::remove_all(results);
   const TestRecord record = TestRecord::Open(record_dir, results);
   record.PrepareResults();
   auto store = Database::Open(record.database_path());
-  if (calibration == "true") {
-    fs::copy_file(truth_dir / "calibration.yaml", record.calibration_yaml_path());
-  } else {
-    const auto run_id = RunStore(*store).BeginRun({"calibrate", SoftwareVersion(), "{}"});
-    const CalibrateOptions co;
-    const CalibrationRun run = CalibrateRecord(record, co);
-    WriteCalibration(record, run, co, *store, run_id);
-    RunStore(*store).FinishRun(run_id, RunStatus::kFinished);
-    std::printf("calibration: verdict %s\n", ToString(run.verdict).c_str());
-  }
+  bench::CalibrateForBench(record, *store, calibration, truth_dir);
 
   ProcessOptions po;
   po.jobs = jobs;

@@ -12,35 +12,18 @@
 #include <random>
 
 #include "calibration/calibration.h"
+#include "tests/testing/example_pair.h"
 #include "tests/testing/temp_dir.h"
 
 namespace tubescope {
 namespace {
 
-// A 1600 x 1200 pair like the default rig's, and a covariance with the default calibration's
-// magnitudes (sigma fx 0.25 px, cx 0.35 px, k1 8e-4, R 1e-4 rad, T 0.02-0.08 mm) and
-// correlations between fx and fy and between the rotation and the translation.
-Eigen::VectorXd Parameters() {
-  Eigen::VectorXd p(kPairParameters);
-  p << 2400., 2400., 800., 600., -0.08, 0.1, 1e-4, -2e-4, 0., 2410., 2405., 790., 610., -0.07,
-      0.09, 0., 1e-4, 0., 0.01, -0.25, 0.005, 330., 2., 40.;
-  return p;
-}
-
-Eigen::MatrixXd Covariance() {
-  Eigen::VectorXd s(kPairParameters);
-  s << 0.25, 0.24, 0.35, 0.3, 8e-4, 6e-3, 6e-5, 6e-5, 1.4e-2, 0.25, 0.24, 0.35, 0.3, 9e-4, 8e-3,
-      6e-5, 6e-5, 2e-2, 9e-5, 1.5e-4, 4e-5, 0.02, 0.013, 0.08;
-  Eigen::MatrixXd corr = Eigen::MatrixXd::Identity(kPairParameters, kPairParameters);
-  corr(0, 1) = corr(1, 0) = 0.9;
-  corr(9, 10) = corr(10, 9) = 0.9;
-  corr(19, 21) = corr(21, 19) = -0.6;
-  return s.asDiagonal() * corr * s.asDiagonal();
-}
+using testing::ExamplePairCovariance;
+using testing::ExamplePairParameters;
 
 TEST(CalibrationCovariance, ProjectionSigmaMatchesSamplingTheCovariance) {
-  const Eigen::VectorXd p = Parameters();
-  const Eigen::MatrixXd c = Covariance();
+  const Eigen::VectorXd p = ExamplePairParameters();
+  const Eigen::MatrixXd c = ExamplePairCovariance();
   const double depth = 1500.;
   const auto grid = ProjectionUncertainty(p, c, cv::Size(1600, 1200), depth, 3, 2);
   ASSERT_EQ(grid.size(), 6u);
@@ -79,7 +62,7 @@ TEST(CalibrationCovariance, TravelsThroughCalibrationYaml) {
   pair.R1 = cv::Mat::eye(3, 3, CV_64F), pair.R2 = cv::Mat::eye(3, 3, CV_64F);
   pair.P1 = cv::Mat::eye(3, 4, CV_64F), pair.P2 = cv::Mat::eye(3, 4, CV_64F);
   pair.Q = cv::Mat::eye(4, 4, CV_64F);
-  cv::eigen2cv(Covariance(), pair.covariance);
+  cv::eigen2cv(ExamplePairCovariance(), pair.covariance);
   pair.corner_sigma_px = 0.045;
   cal.pairs = {pair};
   testing::TempDir dir;

@@ -84,6 +84,44 @@ TEST(Chart, DiameterSeriesFromTheStore) {
   EXPECT_EQ(s[2].style, ChartStyle::kMarkers);
 }
 
+// Issue 19's +-2 sigma band: a translucent area between its bounds around the curve, drawn
+// where the diameters have a sigma (the store's band series), absent where none has.
+TEST(Chart, SigmaBandIsFilledBetweenItsBounds) {
+  auto store = Database::Open(":memory:");
+  RunStore(*store).RegisterFrames({{0, 0.}, {1, 60.}, {2, 120.}});
+  const auto run = RunStore(*store).BeginRun({"process", "test", "{}"});
+  for (int f = 0; f < 3; ++f) {
+    FrameResult r;
+    r.frame = f;
+    r.run_id = run;
+    Measurement m{f, 150., 203. + 0.2 * f, Method::kCorrected, Estimator::kMesh, {}};
+    m.sigma = SigmaBudget{.calibration_mm = 0.4, .matching_mm = 0., .stagger_mm = 0.3, .fit_mm = 0.};
+    r.measurements = {m, {f, 150., 201., Method::kUncorrected, Estimator::kFit, {}}};
+    ResultStore(*store).CommitFrame(r);
+  }
+  const auto s = DiameterSeries(*store, {}, 150.);
+  ASSERT_EQ(s.size(), 4u);
+  ASSERT_EQ(s[1].style, ChartStyle::kBand);
+  EXPECT_EQ(s[1].y, (std::vector<double>{202., 202.2, 202.4}));  // d - 2 x 0.5
+  EXPECT_EQ(s[1].y_upper, (std::vector<double>{204., 204.2, 204.4}));
+  ChartOptions o;
+  o.title = "diameter at 150 mm";
+  const cv::Mat with = RenderChart(s, o);
+  const cv::Mat without = RenderChart({s[0], s[2]}, o);
+  // The band's colour: the corrected blue at alpha 70 / 255 over white.
+  unsigned char tint[3];
+  for (int i = 0; i < 3; ++i)
+    tint[i] = static_cast<unsigned char>(255 - (255 - kCorrectedRgb[i]) * 70 / 255);
+  const int band = CountNear(with, tint, 20), none = CountNear(without, tint, 20);
+  std::printf("band-coloured pixels: %d with the band, %d without\n", band, none);
+  if (const char* keep = std::getenv("TUBESCOPE_KEEP_RENDERINGS")) {
+    cv::imwrite(std::string(keep) + "/chart_sigma_band.png", with);
+  }
+  EXPECT_GT(band, 20000);  // a ~2 mm tall band across the plot
+  EXPECT_LT(none, 500);
+  EXPECT_THROW(RenderChart({ChartSeries{"b", {1.}, {1.}, {}, ChartStyle::kBand}}, o), Error);
+}
+
 TEST(Chart, RejectsMismatchedSeries) {
   ChartSeries bad{"bad", {1., 2.}, {1.}, {}, ChartStyle::kLine};
   EXPECT_THROW(RenderChart({bad}, {}), Error);

@@ -1,0 +1,105 @@
+// Issue 19: the uncertainty of a frame's measurements (docs/uncertainty.md).
+//  * calibration: Monte Carlo. Each pair's calibration is drawn from its covariance
+//    (calibration.yaml `covariance`), every point is moved to where the drawn calibration
+//    would triangulate the same two image points, in the world frame the drawn calibration
+//    would have found from the world-board image (its corners, with their detection noise
+//    drawn too, triangulated and fitted to the board as `calibrate` does: the gauge is the
+//    board), and the corrected chain
+//    (stagger, cylinder, mesh, sections) is measured again; the RMS of the draws' change is
+//    the sigma.
+//  * matching: each DIC point's disparity sigma through the triangulation (the point moves
+//    along (P - C) / d, C the left camera centre), its radial part averaged as the estimator
+//    averages the points.
+//  * fit: the points' own scatter about the estimate beyond what matching explains.
+//  * stagger: the stagger fit's covariance (StaggerResult::covariance) on the diameter
+//    (at most one to one: the moved pair's half of a section moves with it).
+// The parts are taken as independent: sigma^2 = their sum.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "analysis/measurement.h"
+#include "calibration/calibration.h"
+#include "core/options.h"
+#include "core/rig.h"
+
+namespace tubescope {
+
+struct UncertaintyOptions {
+  // Calibrations drawn per frame (0: no calibration part, and no sigma is stored). 12: the
+  // sigma's own relative error ~20 % (docs/uncertainty.md).
+  int samples = 12;
+  std::uint64_t seed = 19;  // the draws of frame f use seed + f: a rerun gives the same digits
+
+  template <class Self, class Visit>
+  static void Fields(Self& s, Visit& v) {
+    v("samples", s.samples);
+    v("seed", s.seed);
+  }
+  void Check() const;
+};
+
+using PairClouds = std::map<std::string, std::vector<Eigen::Vector3f>>;
+
+// Each pair's points as a calibration drawn from the pairs' covariances would have
+// triangulated them. Pairs whose calibration has no covariance stay put.
+class CalibrationSampler {
+ public:
+  CalibrationSampler(const Calibration& calibration, const Rig& rig);
+  // Pairs with a covariance (none: sampling is pointless).
+  const std::vector<std::string>& pairs() const { return sampled_; }
+
+  // The points' image coordinates in both cameras of their pair (nominal calibration), kept
+  // for the draws that follow.
+  void SetClouds(const PairClouds& clouds);
+  PairClouds Draw(std::mt19937_64& rng) const;
+  // One pair's cloud as `parameters` (calibration_covariance.h's 24) would have measured it,
+  // the world board's corners found `board_noise_px` (left then right camera's, 2 per corner;
+  // empty = none) off; the nominal parameters give the cloud back.
+  std::vector<Eigen::Vector3f> Moved(const std::string& pair, const Eigen::VectorXd& parameters,
+                                     const Eigen::VectorXd& board_noise_px = {}) const;
+  const Eigen::VectorXd& Nominal(const std::string& pair) const { return models_.at(pair).nominal; }
+
+ private:
+  struct PairModel {
+    std::string left, right;
+    Eigen::VectorXd nominal;  // calibration_covariance.h's 24 parameters
+    Eigen::MatrixXd root;     // covariance = root root^T
+    Eigen::Isometry3d T_world_left;
+    // The world board's corners both cameras see (world mm) and their pixels.
+    std::vector<Eigen::Vector3d> board;
+    std::vector<Eigen::Vector2d> board_left_px, board_right_px;
+    Eigen::Isometry3d T_world_left_nominal;  // from the board with the nominal parameters
+    std::vector<Eigen::Vector3f> points;     // the cloud set by SetClouds
+    std::vector<Eigen::Vector2d> left_px, right_px;
+    std::vector<Eigen::Vector3d> nominal_world;  // points re-triangulated nominally
+    double corner_sigma_px = 0.;  // the calibration's corner noise (0: the board's not drawn)
+  };
+  // The left camera's world pose a calibration with `parameters` would have found, the board's
+  // corners found `noise` off (as Moved).
+  static Eigen::Isometry3d WorldFromBoard(const PairModel& m, const Eigen::VectorXd& parameters,
+                                          const Eigen::VectorXd& noise);
+  std::map<std::string, PairModel> models_;
+  std::vector<std::string> sampled_;
+};
+
+// The two image points (raw pixels) triangulated with the pair's 24 parameters: the midpoint
+// of the two rays, in the left camera's frame (mm). Exposed for tests.
+std::vector<Eigen::Vector3d> TriangulateWithParameters(const Eigen::VectorXd& parameters,
+                                                       const std::vector<Eigen::Vector2d>& left_px,
+                                                       const std::vector<Eigen::Vector2d>& right_px);
+
+// The RMS over the draws of (value in draw k - nominal value); nullopt values (an estimator
+// that failed in a draw) are left out; nullopt when fewer than 2 draws gave a value.
+std::optional<double> DrawRms(double nominal, const std::vector<std::optional<double>>& draws);
+
+}  // namespace tubescope
