@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <future>
 
 #include "core/error.h"
 
@@ -47,18 +48,33 @@ DrawValues RunDraws(const FrameOutput& out, const PairClouds& clouds, const Cali
   const CylinderFit& c = out.corrected.cylinder;
   draw_options.cylinder.start = CylinderStart{c.axis, c.point, c.radius_mm};
   draw_options.stagger.covariance = false;  // the draws' spread is what is wanted
+  // The draws in order (the same digits on every run), measured on two threads (a frame's
+  // latency; the chain is single-threaded), collected in order.
   std::mt19937_64 rng(FrameSeed(o.uncertainty.seed, clouds));
-  for (int k = 0; k < o.uncertainty.samples; ++k) {
-    PairClouds drawn = sampler.Draw(rng);
-    for (const auto& [id, pts] : clouds) {
-      if (!drawn.count(id)) drawn[id] = pts;
+  std::vector<CalibrationSampler::Drawn> drawn(static_cast<std::size_t>(o.uncertainty.samples));
+  for (CalibrationSampler::Drawn& d : drawn) d = sampler.DrawCalibration(rng);
+  std::vector<std::optional<FrameOutput>> measured(drawn.size());
+  auto measure = [&](std::size_t first, std::size_t step) {
+    for (std::size_t k = first; k < drawn.size(); k += step) {
+      PairClouds moved = sampler.Apply(drawn[k]);
+      for (const auto& [id, pts] : clouds) {
+        if (!moved.count(id)) moved[id] = pts;
+      }
+      FrameOutput d;
+      try {
+        MeasureCorrected(moved, out.reference_pair, rig, draw_options, d);
+        measured[k] = std::move(d);
+      } catch (const Error&) {
+        // a draw the chain cannot measure adds no value (DrawRms needs 2)
+      }
     }
-    FrameOutput d;
-    try {
-      MeasureCorrected(drawn, out.reference_pair, rig, draw_options, d);
-    } catch (const Error&) {
-      continue;  // a draw the chain cannot measure adds no value (DrawRms needs 2)
-    }
+  };
+  auto other = std::async(std::launch::async, measure, 1, 2);
+  measure(0, 2);
+  other.get();
+  for (const std::optional<FrameOutput>& m : measured) {
+    if (!m) continue;
+    const FrameOutput& d = *m;
     for (std::size_t s = 0; s < n_sections && s < d.corrected.sections.size(); ++s) {
       v.mesh[s].push_back(d.corrected.sections[s].mesh_width_mm);
       v.fit[s].push_back(d.corrected.sections[s].fit_diameter_mm);

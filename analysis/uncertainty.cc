@@ -163,16 +163,22 @@ void CalibrationSampler::SetClouds(const PairClouds& clouds) {
   }
 }
 
-PairClouds CalibrationSampler::Draw(std::mt19937_64& rng) const {
-  PairClouds out;
+CalibrationSampler::Drawn CalibrationSampler::DrawCalibration(std::mt19937_64& rng) const {
+  Drawn out;
   std::normal_distribution<double> normal;
   for (const auto& [id, m] : models_) {
     Eigen::VectorXd z(m.nominal.size());
     for (int k = 0; k < z.size(); ++k) z[k] = normal(rng);
     Eigen::VectorXd noise(m.corner_sigma_px > 0. ? 4 * m.board.size() : 0);
     for (int k = 0; k < noise.size(); ++k) noise[k] = m.corner_sigma_px * normal(rng);
-    out[id] = Moved(id, m.nominal + m.root * z, noise);
+    out.pairs[id] = {m.nominal + m.root * z, noise};
   }
+  return out;
+}
+
+PairClouds CalibrationSampler::Apply(const Drawn& drawn) const {
+  PairClouds out;
+  for (const auto& [id, d] : drawn.pairs) out[id] = Moved(id, d.first, d.second);
   return out;
 }
 

@@ -61,7 +61,14 @@ class CalibrationSampler {
   // The points' image coordinates in both cameras of their pair (nominal calibration), kept
   // for the draws that follow.
   void SetClouds(const PairClouds& clouds);
-  PairClouds Draw(std::mt19937_64& rng) const;
+  PairClouds Draw(std::mt19937_64& rng) const { return Apply(DrawCalibration(rng)); }
+  // The same in two steps: the draw (sequential: the generator's order fixes the digits) and
+  // the clouds it gives (thread-safe).
+  struct Drawn {
+    std::map<std::string, std::pair<Eigen::VectorXd, Eigen::VectorXd>> pairs;  // (params, noise)
+  };
+  Drawn DrawCalibration(std::mt19937_64& rng) const;
+  PairClouds Apply(const Drawn& drawn) const;
   // One pair's cloud as `parameters` (calibration_covariance.h's 24) would have measured it,
   // the world board's corners found `board_noise_px` (left then right camera's, 2 per corner;
   // empty = none) off; the nominal parameters give the cloud back.

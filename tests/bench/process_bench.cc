@@ -123,6 +123,10 @@ int main(int argc, char** argv) {
   cli.add_option("--curvature-correction", stereo.curvature_correction,
                  "dic: remove the affine subset's curvature bias (1/0)")
       ->capture_default_str();
+  int uncertainty_samples = UncertaintyOptions{}.samples;
+  cli.add_option("--uncertainty-samples", uncertainty_samples,
+                 "Calibration draws per frame for the sigmas (0 = none)")
+      ->capture_default_str();
   bool return_memory = false;
   cli.add_flag("--return-memory", return_memory,
                "Let freed memory go back to the kernel (glibc's default; tubescope keeps it)");
@@ -144,6 +148,7 @@ int main(int argc, char** argv) {
   ProcessOptions po;
   po.jobs = jobs;
   po.pipeline.stereo = stereo;
+  po.pipeline.uncertainty.samples = uncertainty_samples;
   po.pipeline.stereo.block_size = block_size;
   po.pipeline.stereo.three_way = !sgbm_full;
   po.pipeline.filter.smooth_radius_mm = smooth_radius;
