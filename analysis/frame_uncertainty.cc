@@ -89,7 +89,7 @@ DrawValues RunDraws(const FrameOutput& out, const PairClouds& clouds, const Cali
 }
 
 // A raw match in the specimen frame with the variance of its radial position from matching
-// alone (mm^2), and its pair.
+// alone (mm^2).
 struct MatchPoint {
   Eigen::Vector3f q;
   float radial_variance;

@@ -176,6 +176,14 @@ CalibrationSampler::Drawn CalibrationSampler::DrawCalibration(std::mt19937_64& r
   return out;
 }
 
+Eigen::Isometry3d CalibrationSampler::WorldFromLeft(const std::string& pair,
+                                                    const Drawn& drawn) const {
+  const PairModel& m = models_.at(pair);
+  const auto d = drawn.pairs.find(pair);
+  if (d == drawn.pairs.end()) return m.T_world_left_nominal;
+  return WorldFromBoard(m, d->second.first, d->second.second);
+}
+
 PairClouds CalibrationSampler::Apply(const Drawn& drawn) const {
   PairClouds out;
   for (const auto& [id, d] : drawn.pairs) out[id] = Moved(id, d.first, d.second);

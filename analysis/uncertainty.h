@@ -69,6 +69,9 @@ class CalibrationSampler {
   };
   Drawn DrawCalibration(std::mt19937_64& rng) const;
   PairClouds Apply(const Drawn& drawn) const;
+  // The pair's left camera pose in the world as the drawn calibration would have found it
+  // from the world board (with Drawn{}: as the nominal one did), for diagnostics.
+  Eigen::Isometry3d WorldFromLeft(const std::string& pair, const Drawn& drawn) const;
   // One pair's cloud as `parameters` (calibration_covariance.h's 24) would have measured it,
   // the world board's corners found `board_noise_px` (left then right camera's, 2 per corner;
   // empty = none) off; the nominal parameters give the cloud back.

@@ -13,6 +13,7 @@
 #include <CLI/CLI.hpp>
 
 #include <Eigen/Cholesky>
+#include <Eigen/Geometry>
 #include <opencv2/core/eigen.hpp>
 
 #include <algorithm>
@@ -21,16 +22,18 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <random>
 #include <sstream>
 
 #include <fmt/core.h>
 
 #include "acquisition/sim/sim_rig.h"
 #include "analysis/metrics.h"
-#include "calibration/calibration.h"
-#include "calibration/calibration_covariance.h"
 #include "analysis/record_processing.h"
 #include "analysis/result_store.h"
+#include "analysis/uncertainty.h"
+#include "calibration/calibration.h"
+#include "calibration/calibration_covariance.h"
 #include "core/memory.h"
 #include "core/run_store.h"
 #include "core/version.h"
@@ -105,6 +108,42 @@ void PrintCalibrationErrors(const Calibration& own, const Calibration& truth) {
   }
 }
 
+// Is the world frame's part right? Pair B's left camera in pair A's left camera frame (what
+// the diameters see after the stagger's translation): its error against the truth, and the
+// spread the calibration draws give it (200 draws), rotation (mrad) and position (mm).
+void PrintRelativePoseErrors(const Calibration& own, const Calibration& truth, const Rig& rig) {
+  if (rig.pairs.size() < 2) return;
+  const std::string a = rig.pairs[0].id, b = rig.pairs[1].id;
+  const auto left = [](const Calibration& c, const std::string& p) {
+    return c.Camera(c.Pair(p)->left)->T_world_cam;
+  };
+  const auto relative = [](const Eigen::Isometry3d& wa, const Eigen::Isometry3d& wb) {
+    return Eigen::Isometry3d(wa.inverse() * wb);
+  };
+  const auto angle = [](const Eigen::Isometry3d& x, const Eigen::Isometry3d& y) {
+    return 1e3 * Eigen::AngleAxisd(x.linear().transpose() * y.linear()).angle();
+  };
+  const Eigen::Isometry3d t = relative(left(truth, a), left(truth, b));
+  const Eigen::Isometry3d e = relative(left(own, a), left(own, b));
+  CalibrationSampler sampler(own, rig);
+  if (sampler.pairs().size() < 2) return;
+  const Eigen::Isometry3d n =
+      relative(sampler.WorldFromLeft(a, {}), sampler.WorldFromLeft(b, {}));
+  std::mt19937_64 rng(5);
+  double rot2 = 0., pos2 = 0.;
+  const int draws = 200;
+  for (int k = 0; k < draws; ++k) {
+    const CalibrationSampler::Drawn d = sampler.DrawCalibration(rng);
+    const Eigen::Isometry3d x = relative(sampler.WorldFromLeft(a, d), sampler.WorldFromLeft(b, d));
+    rot2 += std::pow(angle(x, n), 2);
+    pos2 += (x.translation() - n.translation()).squaredNorm();
+  }
+  std::printf("  pair %s in pair %s's frame: off by %.3f mrad / %.3f mm, the draws' RMS %.3f "
+              "mrad / %.3f mm\n",
+              b.c_str(), a.c_str(), angle(e, t), (e.translation() - t.translation()).norm(),
+              std::sqrt(rot2 / draws), std::sqrt(pos2 / draws));
+}
+
 // One record: rendered (cached), calibrated, processed; its rows appended.
 void RunRecord(const std::string& preset, std::uint64_t seed, int frames, int samples, int jobs,
                const fs::path& dir, std::vector<Row>& rows, std::vector<ShiftRow>& shifts) {
@@ -127,8 +166,10 @@ void RunRecord(const std::string& preset, std::uint64_t seed, int frames, int sa
   for (const auto& [frame, reason] : s.failures)
     std::printf("  FAILED frame %d: %s\n", frame, reason.c_str());
 
-  PrintCalibrationErrors(Calibration::Load(record.calibration_yaml_path()),
-                         Calibration::Load(dir / "truth" / "calibration.yaml"));
+  const Calibration own = Calibration::Load(record.calibration_yaml_path());
+  const Calibration exact = Calibration::Load(dir / "truth" / "calibration.yaml");
+  PrintCalibrationErrors(own, exact);
+  PrintRelativePoseErrors(own, exact, record.rig());
   const auto truth = ReadDiameterCsv(dir / "truth" / "diameters.csv");
   std::map<int, double> times;
   for (const FrameRow& f : RunStore(*store).Frames()) times[f.frame] = f.timestamp_s;
