@@ -22,6 +22,15 @@ void CameraOf(const Eigen::VectorXd& p, int offset, cv::Mat* K, cv::Mat* D) {
         p[offset + 8]);
 }
 
+// X_right = R X_left + T from the parameters' angle-axis R and T.
+Eigen::Isometry3d RightFromLeft(const Eigen::VectorXd& p) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  const Eigen::Vector3d aa = p.segment<3>(18);
+  if (aa.norm() > 0.) T.linear() = Eigen::AngleAxisd(aa.norm(), aa.normalized()).toRotationMatrix();
+  T.translation() = p.segment<3>(21);
+  return T;
+}
+
 std::vector<cv::Point2d> Normalized(const std::vector<Eigen::Vector2d>& px, const cv::Mat& K,
                                     const cv::Mat& D) {
   std::vector<cv::Point2d> in(px.size()), out;
@@ -64,12 +73,10 @@ std::vector<Eigen::Vector3d> TriangulateWithParameters(const Eigen::VectorXd& p,
   CameraOf(p, 0, &K1, &D1);
   CameraOf(p, 9, &K2, &D2);
   const std::vector<cv::Point2d> l = Normalized(left_px, K1, D1), r = Normalized(right_px, K2, D2);
-  const Eigen::Vector3d aa = p.segment<3>(18);
-  const Eigen::Matrix3d R =
-      aa.norm() > 0. ? Eigen::AngleAxisd(aa.norm(), aa.normalized()).toRotationMatrix()
-                     : Eigen::Matrix3d::Identity();
-  // X_right = R X_left + T: the right camera's centre and rays in the left frame.
-  const Eigen::Vector3d c = -R.transpose() * p.segment<3>(21);
+  const Eigen::Isometry3d T = RightFromLeft(p);
+  const Eigen::Matrix3d R = T.linear();
+  // The right camera's centre and rays in the left frame.
+  const Eigen::Vector3d c = -R.transpose() * T.translation();
   std::vector<Eigen::Vector3d> out(l.size());
   for (std::size_t i = 0; i < l.size(); ++i) {
     const Eigen::Vector3d u(l[i].x, l[i].y, 1.), v = R.transpose() * Eigen::Vector3d(r[i].x, r[i].y, 1.);
@@ -151,10 +158,7 @@ void CalibrationSampler::SetClouds(const PairClouds& clouds) {
     CameraOf(m.nominal, 0, &K1, &D1);
     CameraOf(m.nominal, 9, &K2, &D2);
     const Eigen::Isometry3d T_left_world = m.T_world_left.inverse();
-    Eigen::Isometry3d T_right_left = Eigen::Isometry3d::Identity();
-    const Eigen::Vector3d aa = m.nominal.segment<3>(18);
-    if (aa.norm() > 0.) T_right_left.linear() = Eigen::AngleAxisd(aa.norm(), aa.normalized()).toRotationMatrix();
-    T_right_left.translation() = m.nominal.segment<3>(21);
+    const Eigen::Isometry3d T_right_left = RightFromLeft(m.nominal);
     m.left_px = Project(m.points, T_left_world, K1, D1);
     m.right_px = Project(m.points, T_right_left * T_left_world, K2, D2);
     const std::vector<Eigen::Vector3d> left = TriangulateWithParameters(m.nominal, m.left_px, m.right_px);
