@@ -126,39 +126,55 @@ std::vector<MatchPoint> MatchPoints(const FrameOutput& out,
   return m;
 }
 
-// The points of a mesh crossing's window (side +1: +X, -1: -X; `half` mm in height and along
-// the surface): their count, the variance of their radii about a plane in (arc, height), and
-// the fraction from each pair.
+// The height field's estimate at a mesh crossing (side +1: +X, -1: -X): its window (`half_h`
+// mm in height, `half_arc` mm along the surface) and its model, a plane in (arc, height) or,
+// where the smoothing keeps the height's curvature, a quadratic in height. The window's point
+// count, the variance of their radii about the model, the variance of the model's value at the
+// crossing per unit point variance (1/n for a mean), and the fraction from each pair.
+struct WindowShape {
+  double half_h = 0., half_arc = 0., radius = 0.;
+  bool quadratic = false;
+};
+
 struct Window {
   std::size_t n = 0;
   double scatter_variance = 0.;
+  double factor = 0.;
   std::map<std::string, double> fraction;
 };
 
-bool InCrossingWindow(const Eigen::Vector3f& q, double h, int side, double half, double radius) {
-  if (std::abs(q.y() - h) > half || side * q.x() <= 0.f) return false;
-  return std::abs(std::atan2(q.z(), side * q.x())) * radius <= half;
+bool InCrossingWindow(const Eigen::Vector3f& q, double h, int side, const WindowShape& s) {
+  if (std::abs(q.y() - h) > s.half_h || side * q.x() <= 0.f) return false;
+  return std::abs(std::atan2(q.z(), side * q.x())) * s.radius <= s.half_arc;
 }
 
 Window CrossingWindow(const std::vector<Eigen::Vector3f>& pts,
                       const std::vector<const std::string*>& pair_of, double h, int side,
-                      double half, double radius) {
+                      const WindowShape& shape) {
   Window w;
-  Eigen::Matrix3d normal = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
+  const int terms = shape.quadratic ? 4 : 3;
+  Eigen::Matrix4d normal = Eigen::Matrix4d::Zero();
+  Eigen::Vector4d rhs = Eigen::Vector4d::Zero();
   double rr = 0.;
   for (std::size_t i = 0; i < pts.size(); ++i) {
     const Eigen::Vector3f& q = pts[i];
-    if (!InCrossingWindow(q, h, side, half, radius)) continue;
-    const double r = std::hypot(q.x(), q.z());
-    const Eigen::Vector3d row(1., std::atan2(q.z(), side * q.x()) * radius, q.y() - h);
+    if (!InCrossingWindow(q, h, side, shape)) continue;
+    const double r = std::hypot(q.x(), q.z()), dh = q.y() - h;
+    Eigen::Vector4d row(1., std::atan2(q.z(), side * q.x()) * shape.radius, dh,
+                        shape.quadratic ? dh * dh : 0.);
     normal += row * row.transpose(), rhs += row * r, rr += r * r;
     ++w.n;
     w.fraction[*pair_of[i]] += 1.;
   }
-  if (w.n <= 3) return w;
-  const Eigen::Vector3d beta = normal.ldlt().solve(rhs);
-  w.scatter_variance = std::max(0., (rr - beta.dot(rhs)) / static_cast<double>(w.n - 3));
+  if (w.n <= static_cast<std::size_t>(terms)) return w;
+  const auto N = normal.topLeftCorner(terms, terms);
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt{Eigen::MatrixXd(N)};
+  const Eigen::VectorXd beta = ldlt.solve(rhs.head(terms));
+  w.scatter_variance =
+      std::max(0., (rr - beta.dot(rhs.head(terms))) / static_cast<double>(w.n - terms));
+  const Eigen::VectorXd e0 = Eigen::VectorXd::Unit(terms, 0);
+  w.factor = ldlt.solve(e0)[0];
+  if (!std::isfinite(w.factor) || w.factor <= 0.) w.factor = 1. / static_cast<double>(w.n);
   for (auto& [id, f] : w.fraction) f /= static_cast<double>(w.n);
   return w;
 }
@@ -252,8 +268,10 @@ void EstimateUncertainty(FrameOutput& out, const PairClouds& clouds,
     correlated = std::max(correlated, side * side / (c.grid_step_px * c.grid_step_px));
   }
   const std::map<std::string, Eigen::Matrix2d> shift_cov = ShiftCovariances(out, rig);
-  const double half = (o.height_field.smooth_cells + 0.5) * o.height_field.cell_mm;
-  const double radius = m.cylinder.radius_mm;
+  const HeightFieldOptions& hf = o.height_field;
+  const bool quadratic = hf.keep_height_curvature && hf.smooth_cells > 0;
+  const WindowShape shape{((quadratic ? 2 : 1) * hf.smooth_cells + 0.5) * hf.cell_mm,
+                          (hf.smooth_cells + 0.5) * hf.cell_mm, m.cylinder.radius_mm, quadratic};
 
   for (std::size_t s = 0; s < m.sections.size(); ++s) {
     Section& sec = m.sections[s];
@@ -264,11 +282,13 @@ void EstimateUncertainty(FrameOutput& out, const PairClouds& clouds,
       double noise = 0., matching = 0., stagger = 0.;
       std::map<std::string, double> fraction_difference;
       for (int side : {1, -1}) {
-        const Window w = CrossingWindow(m.points, pair_of, h, side, half, radius);
-        if (w.n > 3) noise += correlated * w.scatter_variance / static_cast<double>(w.n);
+        const Window w = CrossingWindow(m.points, pair_of, h, side, shape);
+        if (w.factor > 0.) noise += correlated * w.scatter_variance * w.factor;
         const auto [mv, mn] = MatchingVariance(
-            matches, [&](const Eigen::Vector3f& q) { return InCrossingWindow(q, h, side, half, radius); });
-        if (mn > 0) matching += correlated * mv / static_cast<double>(mn);
+            matches, [&](const Eigen::Vector3f& q) { return InCrossingWindow(q, h, side, shape); });
+        // The matches' mean variance over their own count, inflated as the model's value is.
+        if (mn > 0 && w.factor > 0.)
+          matching += correlated * mv * w.factor * static_cast<double>(w.n) / static_cast<double>(mn);
         for (const auto& [id, f] : w.fraction) fraction_difference[id] += side * f;
       }
       for (const auto& [id, c] : shift_cov) {

@@ -1,5 +1,6 @@
 #include "analysis/height_field_mesh.h"
 
+#include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 
 #include <algorithm>
@@ -46,25 +47,43 @@ struct Grid {
   int Wrap(int k) const { return (k % n_theta + n_theta) % n_theta; }
 };
 
-// Point-weighted mean of the seen cells' radii within `w` cells (wrapping around the axis).
-void Smooth(Grid& g, int w) {
+// Point-weighted mean of the seen cells' radii within `w` cells (wrapping around the axis);
+// with `quadratic`, the value at the cell of a point-weighted fit r = c0 + c1 dh + c2 dh^2 +
+// c3 ds over 2w rows either side and w columns (a mean flattens the bulge's curvature along the
+// height by about 9 c2 with w = 2; the fit keeps it), the mean where the rows do not reach
+// both sides of the cell.
+void Smooth(Grid& g, int w, bool quadratic) {
   std::vector<float> out = g.radius;
+  const int rows = quadratic ? 2 * w : w;
   for (int j = 0; j < g.n_h; ++j) {
     for (int k = 0; k < g.n_theta; ++k) {
       const std::size_t c = g.Index(k, j);
       if (!g.seen[c]) continue;
       double sum = 0., weight = 0.;
-      for (int dj = -w; dj <= w; ++dj) {
+      Eigen::Matrix4d normal = Eigen::Matrix4d::Zero();
+      Eigen::Vector4d rhs = Eigen::Vector4d::Zero();
+      bool below = false, above = false;
+      for (int dj = -rows; dj <= rows; ++dj) {
         const int jj = j + dj;
         if (jj < 0 || jj >= g.n_h) continue;
         for (int dk = -w; dk <= w; ++dk) {
           const std::size_t n = g.Index(g.Wrap(k + dk), jj);
           if (!g.seen[n]) continue;
-          sum += static_cast<double>(g.points[n]) * g.radius[n];
-          weight += g.points[n];
+          const double p = g.points[n];
+          if (std::abs(dj) <= w) sum += p * g.radius[n], weight += p;
+          if (!quadratic) continue;
+          const Eigen::Vector4d x(1., dj, dj * dj, dk);
+          normal += p * x * x.transpose();
+          rhs += p * g.radius[n] * x;
+          below |= dj < 0, above |= dj > 0;
         }
       }
       out[c] = static_cast<float>(sum / weight);
+      if (quadratic && below && above) {
+        const Eigen::LDLT<Eigen::Matrix4d> ldlt(normal);
+        const Eigen::Vector4d coef = ldlt.solve(rhs);
+        if (ldlt.info() == Eigen::Success && std::isfinite(coef[0])) out[c] = static_cast<float>(coef[0]);
+      }
     }
   }
   g.radius = std::move(out);
@@ -265,7 +284,7 @@ MeshResult BuildHeightFieldMesh(const std::vector<Eigen::Vector3f>& points,
     g.points[c] = static_cast<int>(count);
   }
   DropSpikes(g, o.spike_mm);
-  if (o.smooth_cells > 0) Smooth(g, o.smooth_cells);
+  if (o.smooth_cells > 0) Smooth(g, o.smooth_cells, o.keep_height_curvature);
   if (o.max_gap_cells > 0) FillGaps(g, o.max_gap_cells);
   Triangulate(g, a, d, u, v, out.mesh);
   out.faces_before_trim = out.mesh.faces.size();

@@ -23,6 +23,10 @@ struct HeightFieldOptions {
   // Each seen cell's radius becomes the point-weighted mean of the seen cells within this
   // many cells around it (stereo points scatter ~1 mm; one 3 mm cell holds a handful).
   int smooth_cells = 2;   // 5 x 5 cells of 3 mm: measured best of 0-2 (docs/analysis.md)
+  // Along the height the smoothing fits a quadratic over 2 smooth_cells rows either side
+  // instead of averaging: a mean over the bulge flattens its curvature (0.05-0.09 mm of
+  // diameter on a 9 mm bulge, docs/analysis.md), the fit keeps it for ~13 % more noise.
+  bool keep_height_curvature = true;
   int max_gap_cells = 3;  // holes up to this many cells across are interpolated
   double spike_mm = 2.;   // a cell this far from its neighbours' median radius is dropped
   // A cell this far from the median radius of all points is not the specimen (clutter in the
@@ -35,6 +39,7 @@ struct HeightFieldOptions {
     v("cell_mm", s.cell_mm);
     v("min_cell_points", s.min_cell_points);
     v("smooth_cells", s.smooth_cells);
+    v("keep_height_curvature", s.keep_height_curvature);
     v("max_gap_cells", s.max_gap_cells);
     v("spike_mm", s.spike_mm);
     v("max_deviation_mm", s.max_deviation_mm);

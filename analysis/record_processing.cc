@@ -47,6 +47,7 @@ ProcessOptions ProcessOptionsFromJson(const std::string& json) {
   if (lacks("outlier")) o.pipeline.filter.outlier = "sor";
   if (lacks("max_points_per_pair")) o.pipeline.stagger.max_points_per_pair = 100000000;
   if (lacks("matcher")) o.pipeline.stereo.matcher = "sgbm";
+  if (lacks("keep_height_curvature")) o.pipeline.height_field.keep_height_curvature = false;
   return o;
 }
 

@@ -22,6 +22,11 @@ void CameraOf(const Eigen::VectorXd& p, int offset, cv::Mat* K, cv::Mat* D) {
         p[offset + 8]);
 }
 
+Eigen::Vector3d AngleAxisOf(const Eigen::Matrix3d& R) {
+  const Eigen::AngleAxisd aa(R);
+  return aa.angle() * aa.axis();
+}
+
 // X_right = R X_left + T from the parameters' angle-axis R and T.
 Eigen::Isometry3d RightFromLeft(const Eigen::VectorXd& p) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
@@ -100,7 +105,7 @@ CalibrationSampler::CalibrationSampler(const Calibration& cal, const Rig& rig) {
     m.left = pc->left, m.right = pc->right;
     m.nominal = PairParameters(l->K, l->dist, r->K, r->dist, pc->T_right_left);
     Eigen::MatrixXd c;
-    cv::cv2eigen(pc->covariance, c);
+    cv::cv2eigen(pc->world_covariance.empty() ? pc->covariance : pc->world_covariance, c);
     const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(0.5 * (c + c.transpose()));
     m.root = eig.eigenvectors() * eig.eigenvalues().cwiseMax(0.).cwiseSqrt().asDiagonal();
     m.T_world_left = l->T_world_cam;
@@ -127,24 +132,32 @@ CalibrationSampler::CalibrationSampler(const Calibration& cal, const Rig& rig) {
       m.board_right_px.push_back(rp[j]);
     }
     if (m.board.size() < 4) continue;  // no gauge: such a calibration could not have been made
-    m.T_world_left_nominal = WorldFromBoard(m, m.nominal, {});
+    m.T_world_left_nominal = m.joint() ? m.T_world_left : WorldFromBoard(m, {m.nominal, {}});
     m.corner_sigma_px = pc->corner_sigma_px;
     models_[sp.id] = std::move(m);
     sampled_.push_back(sp.id);
   }
 }
 
-Eigen::Isometry3d CalibrationSampler::WorldFromBoard(const PairModel& m,
-                                                     const Eigen::VectorXd& parameters,
-                                                     const Eigen::VectorXd& noise) {
+Eigen::Isometry3d CalibrationSampler::WorldFromBoard(const PairModel& m, const DrawnPair& d) {
+  if (m.joint()) {
+    // The board view's pose in the left camera, moved by the draw, is the world frame.
+    const Eigen::Isometry3d board_in_left = m.T_world_left.inverse();
+    const Eigen::Vector3d aa = AngleAxisOf(board_in_left.linear()) + d.gauge.head<3>();
+    Eigen::Isometry3d drawn = Eigen::Isometry3d::Identity();
+    if (aa.norm() > 0.) drawn.linear() = Eigen::AngleAxisd(aa.norm(), aa.normalized()).toRotationMatrix();
+    drawn.translation() = board_in_left.translation() + d.gauge.tail<3>();
+    return drawn.inverse();
+  }
   std::vector<Eigen::Vector2d> l = m.board_left_px, r = m.board_right_px;
+  const Eigen::VectorXd& noise = d.board_noise_px;
   if (noise.size() == static_cast<Eigen::Index>(4 * l.size())) {
     for (std::size_t j = 0; j < l.size(); ++j) {
       l[j] += noise.segment<2>(2 * j);
       r[j] += noise.segment<2>(2 * (l.size() + j));
     }
   }
-  const std::vector<Eigen::Vector3d> y = TriangulateWithParameters(parameters, l, r);
+  const std::vector<Eigen::Vector3d> y = TriangulateWithParameters(d.parameters, l, r);
   Eigen::Matrix3Xd from(3, y.size()), to(3, y.size());
   for (std::size_t j = 0; j < y.size(); ++j) from.col(j) = y[j], to.col(j) = m.board[j];
   return Eigen::Isometry3d(Eigen::umeyama(from, to, false));
@@ -171,11 +184,17 @@ CalibrationSampler::Drawn CalibrationSampler::DrawCalibration(std::mt19937_64& r
   Drawn out;
   std::normal_distribution<double> normal;
   for (const auto& [id, m] : models_) {
-    Eigen::VectorXd z(m.nominal.size());
+    Eigen::VectorXd z(m.root.cols());
     for (int k = 0; k < z.size(); ++k) z[k] = normal(rng);
-    Eigen::VectorXd noise(m.corner_sigma_px > 0. ? 4 * m.board.size() : 0);
-    for (int k = 0; k < noise.size(); ++k) noise[k] = m.corner_sigma_px * normal(rng);
-    out.pairs[id] = {m.nominal + m.root * z, noise};
+    const Eigen::VectorXd x = m.root * z;
+    DrawnPair d{m.nominal + x.head(kPairParameters), {}};
+    if (m.joint()) {
+      d.gauge = x.tail<6>();
+    } else if (m.corner_sigma_px > 0.) {
+      d.board_noise_px.resize(static_cast<Eigen::Index>(4 * m.board.size()));
+      for (int k = 0; k < d.board_noise_px.size(); ++k) d.board_noise_px[k] = m.corner_sigma_px * normal(rng);
+    }
+    out.pairs[id] = std::move(d);
   }
   return out;
 }
@@ -185,22 +204,21 @@ Eigen::Isometry3d CalibrationSampler::WorldFromLeft(const std::string& pair,
   const PairModel& m = models_.at(pair);
   const auto d = drawn.pairs.find(pair);
   if (d == drawn.pairs.end()) return m.T_world_left_nominal;
-  return WorldFromBoard(m, d->second.first, d->second.second);
+  return WorldFromBoard(m, d->second);
 }
 
 PairClouds CalibrationSampler::Apply(const Drawn& drawn) const {
   PairClouds out;
-  for (const auto& [id, d] : drawn.pairs) out[id] = Moved(id, d.first, d.second);
+  for (const auto& [id, d] : drawn.pairs) out[id] = Moved(id, d);
   return out;
 }
 
 std::vector<Eigen::Vector3f> CalibrationSampler::Moved(const std::string& pair,
-                                                       const Eigen::VectorXd& parameters,
-                                                       const Eigen::VectorXd& board_noise_px) const {
+                                                       const DrawnPair& drawn) const {
   const PairModel& m = models_.at(pair);
   const std::vector<Eigen::Vector3d> moved =
-      TriangulateWithParameters(parameters, m.left_px, m.right_px);
-  const Eigen::Isometry3d T = WorldFromBoard(m, parameters, board_noise_px);
+      TriangulateWithParameters(drawn.parameters, m.left_px, m.right_px);
+  const Eigen::Isometry3d T = WorldFromBoard(m, drawn);
   std::vector<Eigen::Vector3f> pts(m.points.size());
   for (std::size_t i = 0; i < pts.size(); ++i) {
     pts[i] = m.points[i] + (T * moved[i] - m.nominal_world[i]).cast<float>();

@@ -2,9 +2,11 @@
 //  * calibration: Monte Carlo. Each pair's calibration is drawn from its covariance
 //    (calibration.yaml `covariance`), every point is moved to where the drawn calibration
 //    would triangulate the same two image points, in the world frame the drawn calibration
-//    would have found from the world-board image (its corners, with their detection noise
-//    drawn too, triangulated and fitted to the board as `calibrate` does: the gauge is the
-//    board), and the corrected chain
+//    would have found from the world-board image (the gauge is the board: with the
+//    calibration's `world_covariance`, the board view's pose is drawn jointly with the cameras,
+//    the world board's corner noise moving both; older calibrations: its corners, with their
+//    detection noise drawn independently, triangulated and fitted to the board as `calibrate`
+//    does), and the corrected chain
 //    (stagger, cylinder, mesh, sections) is measured again; the RMS of the draws' change is
 //    the sigma.
 //  * matching: each DIC point's disparity sigma through the triangulation (the point moves
@@ -29,6 +31,7 @@
 
 #include "analysis/measurement.h"
 #include "calibration/calibration.h"
+#include "calibration/calibration_covariance.h"
 #include "core/options.h"
 #include "core/rig.h"
 
@@ -64,26 +67,38 @@ class CalibrationSampler {
   PairClouds Draw(std::mt19937_64& rng) const { return Apply(DrawCalibration(rng)); }
   // The same in two steps: the draw (sequential: the generator's order fixes the digits) and
   // the clouds it gives (thread-safe).
+  struct DrawnPair {
+    Eigen::VectorXd parameters;      // calibration_covariance.h's 24
+    Eigen::VectorXd board_noise_px;  // the world board's corners' noise (no world_covariance)
+    // The world board view's pose change (angle-axis rad, mm; with a world_covariance).
+    Eigen::Matrix<double, 6, 1> gauge = Eigen::Matrix<double, 6, 1>::Zero();
+  };
   struct Drawn {
-    std::map<std::string, std::pair<Eigen::VectorXd, Eigen::VectorXd>> pairs;  // (params, noise)
+    std::map<std::string, DrawnPair> pairs;
   };
   Drawn DrawCalibration(std::mt19937_64& rng) const;
   PairClouds Apply(const Drawn& drawn) const;
   // The pair's left camera pose in the world as the drawn calibration would have found it
   // from the world board (with Drawn{}: as the nominal one did), for diagnostics.
   Eigen::Isometry3d WorldFromLeft(const std::string& pair, const Drawn& drawn) const;
-  // One pair's cloud as `parameters` (calibration_covariance.h's 24) would have measured it,
-  // the world board's corners found `board_noise_px` (left then right camera's, 2 per corner;
-  // empty = none) off; the nominal parameters give the cloud back.
+  // One pair's cloud as a drawn calibration would have measured it; the nominal one
+  // (parameters Nominal(pair), no noise, no gauge change) gives the cloud back.
+  std::vector<Eigen::Vector3f> Moved(const std::string& pair, const DrawnPair& drawn) const;
+  // The same with `parameters` and the world board's corners found `board_noise_px` (left then
+  // right camera's, 2 per corner; empty = none) off.
   std::vector<Eigen::Vector3f> Moved(const std::string& pair, const Eigen::VectorXd& parameters,
-                                     const Eigen::VectorXd& board_noise_px = {}) const;
+                                     const Eigen::VectorXd& board_noise_px = {}) const {
+    return Moved(pair, DrawnPair{parameters, board_noise_px});
+  }
   const Eigen::VectorXd& Nominal(const std::string& pair) const { return models_.at(pair).nominal; }
 
  private:
   struct PairModel {
     std::string left, right;
     Eigen::VectorXd nominal;  // calibration_covariance.h's 24 parameters
-    Eigen::MatrixXd root;     // covariance = root root^T
+    // covariance = root root^T: 24 square, or 30 with the world board view's pose (joint).
+    Eigen::MatrixXd root;
+    bool joint() const { return root.rows() == kGaugeParameters; }
     Eigen::Isometry3d T_world_left;
     // The world board's corners both cameras see (world mm) and their pixels.
     std::vector<Eigen::Vector3d> board;
@@ -94,10 +109,8 @@ class CalibrationSampler {
     std::vector<Eigen::Vector3d> nominal_world;  // points re-triangulated nominally
     double corner_sigma_px = 0.;  // the calibration's corner noise (0: the board's not drawn)
   };
-  // The left camera's world pose a calibration with `parameters` would have found, the board's
-  // corners found `noise` off (as Moved).
-  static Eigen::Isometry3d WorldFromBoard(const PairModel& m, const Eigen::VectorXd& parameters,
-                                          const Eigen::VectorXd& noise);
+  // The left camera's world pose the drawn calibration would have found (as Moved).
+  static Eigen::Isometry3d WorldFromBoard(const PairModel& m, const DrawnPair& drawn);
   std::map<std::string, PairModel> models_;
   std::vector<std::string> sampled_;
 };

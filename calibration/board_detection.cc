@@ -97,7 +97,12 @@ Detection DetectPattern(const cv::Mat& gray, const Board& board, const Detection
     bool ok = cv::findChessboardCorners(
         gray, size, d.points, cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
     if (ok) {
-      cv::cornerSubPix(gray, d.points, cv::Size(o.subpix_half_window, o.subpix_half_window),
+      cv::Mat refine = gray;
+      if (o.subpix_smoothing_px > 0.) {
+        gray.convertTo(refine, CV_32F);
+        cv::GaussianBlur(refine, refine, cv::Size(0, 0), o.subpix_smoothing_px);
+      }
+      cv::cornerSubPix(refine, d.points, cv::Size(o.subpix_half_window, o.subpix_half_window),
                        cv::Size(-1, -1),
                        cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 60, 1e-4));
     } else {
@@ -148,6 +153,7 @@ void DetectionOptions::Check() const {
   options::ExpectInRange("subpix_half_window", subpix_half_window, 1, 50);
   options::ExpectNonNegative("border_margin_px", border_margin_px);
   options::ExpectPositive("max_edge_width_px", max_edge_width_px);
+  options::ExpectInRange("subpix_smoothing_px", subpix_smoothing_px, 0., 5.);
 }
 
 Detection DetectBoard(const cv::Mat& gray_in, const Board& board, const DetectionOptions& o) {

@@ -22,12 +22,18 @@ struct DetectionOptions {
   // Chessboard sharpness (estimateChessboardSharpness): an average edge wider than this (px)
   // is a blurred view.
   double max_edge_width_px = 6.;
+  // Gaussian smoothing (sigma, px) of the image cornerSubPix refines in (0: none). On sharp
+  // images an edge spans about one pixel and cornerSubPix's result depends on where the corner
+  // falls inside its pixel (docs/calibration.md); smoothing keeps a chessboard corner where it
+  // is (the pattern is point-symmetric about it) and removes that bias.
+  double subpix_smoothing_px = 1.5;
 
   template <class Self, class Visit>
   static void Fields(Self& s, Visit& v) {
     v("subpix_half_window", s.subpix_half_window);
     v("border_margin_px", s.border_margin_px);
     v("max_edge_width_px", s.max_edge_width_px);
+    v("subpix_smoothing_px", s.subpix_smoothing_px);
   }
   void Check() const;
 };

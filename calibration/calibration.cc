@@ -85,6 +85,7 @@ void Calibration::Save(const std::filesystem::path& file) const {
     if (!p.covariance.empty()) {
       fs << "covariance" << p.covariance << "corner_sigma_px" << p.corner_sigma_px;
     }
+    if (!p.world_covariance.empty()) fs << "world_covariance" << p.world_covariance;
     fs << "}";
   }
   fs << "]";
@@ -197,15 +198,18 @@ void Calibration::Validate(const std::filesystem::path& file) const {
       CheckMat(p.P2, file, key + ".P2", 3, 4);
       CheckMat(p.Q, file, key + ".Q", 4, 4);
     }
-    if (!p.covariance.empty()) {
-      CheckMat(p.covariance, file, key + ".covariance", 24, 24);
-      for (int k = 0; k < 24; ++k) {
-        if (!(p.covariance.at<double>(k, k) >= 0.)) {
-          throw InputError(file, key + ".covariance",
+    const auto check_covariance = [&](const cv::Mat& c, const char* name, int n) {
+      if (c.empty()) return;
+      CheckMat(c, file, key + "." + name, n, n);
+      for (int k = 0; k < n; ++k) {
+        if (!(c.at<double>(k, k) >= 0.)) {
+          throw InputError(file, key + "." + name,
                            "expected a covariance (a negative variance on the diagonal)");
         }
       }
-    }
+    };
+    check_covariance(p.covariance, "covariance", 24);
+    check_covariance(p.world_covariance, "world_covariance", 30);
   }
 }
 
@@ -266,6 +270,9 @@ Calibration FromStorage(const cv::FileStorage& fs, const std::filesystem::path& 
     if (!n["covariance"].empty()) {
       p.covariance = ReadMat(n["covariance"], file, key + ".covariance", 24, 24);
       p.corner_sigma_px = ReadNumber(n["corner_sigma_px"], file, key + ".corner_sigma_px");
+    }
+    if (!n["world_covariance"].empty()) {
+      p.world_covariance = ReadMat(n["world_covariance"], file, key + ".world_covariance", 30, 30);
     }
     c.pairs.push_back(p);
   }

@@ -42,6 +42,11 @@ struct PairCalibration {
   // and 0 when the file has none.
   cv::Mat covariance;
   double corner_sigma_px = 0.;
+  // Optional key `world_covariance` (30 x 30 CV_64F): the 24 parameters above jointly with the
+  // world board view's pose in the left camera (angle-axis rad, translation mm), whose noise
+  // moves the cameras and the world frame together (calibration_covariance.h). Empty when the
+  // file has none (older calibrations: the world frame's noise is then drawn from the corners).
+  cv::Mat world_covariance;
 };
 
 // OpenCV's rotation matrix (3x3) and translation vector (3x1), CV_64F, of a rigid motion, for

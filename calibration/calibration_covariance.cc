@@ -70,6 +70,14 @@ const std::vector<std::string>& PairParameterNames() {
   return names;
 }
 
+Eigen::Isometry3d PoseFromAngleAxis(const Eigen::Matrix<double, 6, 1>& v) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  const Eigen::Vector3d aa = v.head<3>();
+  if (aa.norm() > 0.) T.linear() = Eigen::AngleAxisd(aa.norm(), aa.normalized()).toRotationMatrix();
+  T.translation() = v.tail<3>();
+  return T;
+}
+
 Eigen::VectorXd PairParameters(const cv::Mat& K1, const cv::Mat& D1, const cv::Mat& K2,
                                const cv::Mat& D2, const Eigen::Isometry3d& T_right_left) {
   Eigen::VectorXd v(kPairParameters);
@@ -132,7 +140,8 @@ PairCovariance StereoCovariance(const std::vector<std::vector<cv::Point3f>>& obj
                                 const std::vector<std::vector<cv::Point2f>>& left,
                                 const std::vector<std::vector<cv::Point2f>>& right,
                                 const cv::Mat& K1, const cv::Mat& D1, const cv::Mat& K2,
-                                const cv::Mat& D2, const Eigen::Isometry3d& T_right_left) {
+                                const cv::Mat& D2, const Eigen::Isometry3d& T_right_left,
+                                int gauge_view) {
   PairCovariance out;
   std::array<double, 9> intr_l = Intrinsics(K1, D1), intr_r = Intrinsics(K2, D2);
   Eigen::Vector3d rot = AngleAxis(T_right_left.linear()), trans = T_right_left.translation();
@@ -172,23 +181,37 @@ PairCovariance StereoCovariance(const std::vector<std::vector<cv::Point3f>>& obj
   ceres::Covariance::Options co;
   co.algorithm_type = ceres::DENSE_SVD;
   ceres::Covariance covariance(co);
-  const std::vector<const double*> blocks = {intr_l.data(), intr_r.data(), rot.data(),
-                                             trans.data()};
-  const int sizes[4] = {9, 9, 3, 3}, starts[4] = {0, 9, 18, 21};
-  if (!covariance.Compute(blocks, &problem)) {
+  std::vector<const double*> blocks = {intr_l.data(), intr_r.data(), rot.data(), trans.data()};
+  std::vector<int> sizes = {9, 9, 3, 3}, starts = {0, 9, 18, 21};
+  const bool gauge = gauge_view >= 0 && gauge_view < static_cast<int>(poses.size());
+  if (gauge) {
+    blocks.push_back(poses[static_cast<std::size_t>(gauge_view)].data());
+    sizes.push_back(6), starts.push_back(kPairParameters);
+  }
+  std::vector<std::pair<const double*, const double*>> pairs;
+  for (std::size_t a = 0; a < blocks.size(); ++a) {
+    for (std::size_t b = a; b < blocks.size(); ++b) pairs.emplace_back(blocks[a], blocks[b]);
+  }
+  if (!covariance.Compute(pairs, &problem)) {
     out.message = "the calibration's Jacobian is rank-deficient (too few or too similar views)";
     return out;
   }
-  out.covariance.setZero(kPairParameters, kPairParameters);
+  const int n = gauge ? kGaugeParameters : kPairParameters;
+  Eigen::MatrixXd joint = Eigen::MatrixXd::Zero(n, n);
   const double scale = out.corner_sigma_px * out.corner_sigma_px;
-  for (int a = 0; a < 4; ++a) {
-    for (int b = a; b < 4; ++b) {
+  for (std::size_t a = 0; a < blocks.size(); ++a) {
+    for (std::size_t b = a; b < blocks.size(); ++b) {
       Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> block(sizes[a],
                                                                                    sizes[b]);
       covariance.GetCovarianceBlock(blocks[a], blocks[b], block.data());
-      out.covariance.block(starts[a], starts[b], sizes[a], sizes[b]) = scale * block;
-      out.covariance.block(starts[b], starts[a], sizes[b], sizes[a]) = scale * block.transpose();
+      joint.block(starts[a], starts[b], sizes[a], sizes[b]) = scale * block;
+      joint.block(starts[b], starts[a], sizes[b], sizes[a]) = scale * block.transpose();
     }
+  }
+  out.covariance = joint.topLeftCorner(kPairParameters, kPairParameters);
+  if (gauge) {
+    out.gauge_covariance = joint;
+    for (int i = 0; i < 6; ++i) out.gauge_pose[i] = poses[static_cast<std::size_t>(gauge_view)][i];
   }
   Eigen::VectorXd moved(kPairParameters);
   for (int i = 0; i < 9; ++i) moved[i] = intr_l[i] - opencv_l[i], moved[9 + i] = intr_r[i] - opencv_r[i];

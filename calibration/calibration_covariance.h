@@ -21,6 +21,7 @@ namespace tubescope {
 // left fx fy cx cy k1 k2 p1 p2 k3, right (the same 9), the rotation R as an angle-axis vector
 // (rad; X_right = R X_left + T), T (mm).
 inline constexpr int kPairParameters = 24;
+inline constexpr int kGaugeParameters = kPairParameters + 6;
 const std::vector<std::string>& PairParameterNames();
 
 struct PairCovariance {
@@ -33,6 +34,13 @@ struct PairCovariance {
   // How far Ceres's polish moved OpenCV's camera parameters, in their sigmas (the largest):
   // well below 1, the covariance describes OpenCV's solution too.
   double max_polish_sigma = 0.;
+  // With a gauge view (the world board): the joint covariance (kGaugeParameters square) of the
+  // 24 camera parameters and that view's pose, the board in the left camera as an angle-axis
+  // vector (rad) then its translation (mm), in the residuals' own correlation: the world
+  // board's corner noise moves the cameras and the world frame together. Empty without.
+  Eigen::MatrixXd gauge_covariance;
+  // That view's pose at the solution (the same order; the board in the left camera).
+  Eigen::Matrix<double, 6, 1> gauge_pose = Eigen::Matrix<double, 6, 1>::Zero();
 };
 
 // `object` per view (board mm), `left`/`right` per view (the same corners in the same order).
@@ -42,7 +50,8 @@ PairCovariance StereoCovariance(const std::vector<std::vector<cv::Point3f>>& obj
                                 const std::vector<std::vector<cv::Point2f>>& left,
                                 const std::vector<std::vector<cv::Point2f>>& right,
                                 const cv::Mat& K1, const cv::Mat& D1, const cv::Mat& K2,
-                                const cv::Mat& D2, const Eigen::Isometry3d& T_right_left);
+                                const cv::Mat& D2, const Eigen::Isometry3d& T_right_left,
+                                int gauge_view = -1);
 
 // What the covariance means for stereo: a point `depth_mm` in front of the left camera, seen at
 // left pixel `left_px`, projects into the right camera at q(parameters); the standard deviation
@@ -59,6 +68,9 @@ std::vector<ProjectionSigma> ProjectionUncertainty(const Eigen::VectorXd& parame
 // q for one left pixel and parameter vector (the function ProjectionUncertainty linearizes).
 cv::Point2d RightProjection(const Eigen::VectorXd& parameters, cv::Point2f left_px,
                             double depth_mm);
+
+// A pose as an angle-axis vector (rad) then a translation (mm), e.g. PairCovariance::gauge_pose.
+Eigen::Isometry3d PoseFromAngleAxis(const Eigen::Matrix<double, 6, 1>& v);
 
 // The 24 parameters of a pair in the covariance's order (to compare with the truth).
 Eigen::VectorXd PairParameters(const cv::Mat& K1, const cv::Mat& D1, const cv::Mat& K2,

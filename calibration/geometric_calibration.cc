@@ -162,7 +162,14 @@ StereoResult CalibrateStereo(const std::vector<ViewPoints>& left,
   // Issue 19: the covariance of the final round's problem (the intrinsics free, as OpenCV had
   // them; with fixed intrinsics or flags the problem differs and it is not computed).
   if (o.stereo_refines_intrinsics && o.flags == 0) {
-    r.covariance = StereoCovariance(obj, l, rt, r.K1, r.D1, r.K2, r.D2, r.T_right_left);
+    // The world board's view (when it is one of the kept views) fixes the world frame: its
+    // pose's covariance with the cameras' is kept too.
+    int gauge_view = -1;
+    for (std::size_t k = 0; k < r.kept.size(); ++k) {
+      if (left[static_cast<std::size_t>(r.kept[k])].name == "world") gauge_view = static_cast<int>(k);
+    }
+    r.covariance =
+        StereoCovariance(obj, l, rt, r.K1, r.D1, r.K2, r.D2, r.T_right_left, gauge_view);
     log::Debug("pair {}: covariance {} (corner noise {:.3f} px, {} residuals, {} parameters; the "
                "polish moved the cameras by up to {:.2f} sigma) {}",
                pair, r.covariance.ok ? "computed" : "not computed", r.covariance.corner_sigma_px,
@@ -216,7 +223,8 @@ BoardPose PoseFromBoard(const ViewPoints& view, const cv::Mat& K, const cv::Mat&
 
 PairWorld PairWorldFromBoard(const ViewPoints& left, const ViewPoints& right, const cv::Mat& K1,
                              const cv::Mat& D1, const cv::Mat& K2, const cv::Mat& D2,
-                             const Eigen::Isometry3d& T_right_left) {
+                             const Eigen::Isometry3d& T_right_left,
+                             const Eigen::Isometry3d* given) {
   std::vector<cv::Point2f> nl, nr;
   cv::undistortPoints(left.image, nl, K1, D1);
   cv::undistortPoints(right.image, nr, K2, D2);
@@ -234,7 +242,11 @@ PairWorld PairWorldFromBoard(const ViewPoints& left, const ViewPoints& right, co
     dst.col(i) << left.object[i].x, left.object[i].y, left.object[i].z;
   }
   PairWorld out;
-  out.T_world_left.matrix() = Eigen::umeyama(src, dst, false);
+  if (given) {
+    out.T_world_left = *given;
+  } else {
+    out.T_world_left.matrix() = Eigen::umeyama(src, dst, false);
+  }
   double sum2 = 0.;
   for (int i = 0; i < n; ++i) {
     const double e = (out.T_world_left * Eigen::Vector3d(src.col(i)) - dst.col(i)).norm();

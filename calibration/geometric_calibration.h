@@ -94,9 +94,12 @@ struct PairWorld {
   double residual_rms_mm = 0., residual_max_mm = 0.;
 };
 // Triangulates the board points with the pair's stereo calibration and fits the rigid
-// transform from the left camera frame to the board (world) frame.
+// transform from the left camera frame to the board (world) frame; with `given`, takes that
+// transform instead (the stereo step's own estimate of the world board view's pose) and
+// reports its residuals.
 PairWorld PairWorldFromBoard(const ViewPoints& left, const ViewPoints& right, const cv::Mat& K1,
                              const cv::Mat& D1, const cv::Mat& K2, const cv::Mat& D2,
-                             const Eigen::Isometry3d& T_right_left);
+                             const Eigen::Isometry3d& T_right_left,
+                             const Eigen::Isometry3d* given = nullptr);
 
 }  // namespace tubescope

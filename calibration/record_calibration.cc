@@ -321,6 +321,8 @@ CalibrationRun CalibrateRecord(const TestRecord& record, const CalibrateOptions&
   }
 
   // 4. Stereo per pair, on views used by both cameras.
+  // The stereo step's estimate of the world board view's pose per pair (with its covariance).
+  std::map<std::string, Eigen::Isometry3d> world_view_pose;
   for (const StereoPair& p : rig.pairs) {
     const std::string& l = rig.cameras[p.left].id;
     const std::string& r = rig.cameras[p.right].id;
@@ -389,6 +391,10 @@ CalibrationRun CalibrateRecord(const TestRecord& record, const CalibrateOptions&
     if (s.covariance.ok) {
       cv::eigen2cv(s.covariance.covariance, pc.covariance);
       pc.corner_sigma_px = s.covariance.corner_sigma_px;
+      if (s.covariance.gauge_covariance.size() > 0) {
+        cv::eigen2cv(s.covariance.gauge_covariance, pc.world_covariance);
+        world_view_pose[p.id] = PoseFromAngleAxis(s.covariance.gauge_pose).inverse();
+      }
     } else {
       run.warnings.push_back("pair " + p.id + ": no calibration covariance (" +
                              s.covariance.message + ")");
@@ -397,8 +403,9 @@ CalibrationRun CalibrateRecord(const TestRecord& record, const CalibrateOptions&
     run.pairs.push_back(pq);
   }
 
-  // 5. World frame: PnP per camera, triangulation + Umeyama per pair (used for T_world_cam,
-  // so that each pair's poses stay consistent with its stereo calibration).
+  // 5. World frame: PnP per camera; per pair the stereo step's estimate of the world view's
+  // pose (or triangulation + Umeyama without one), used for T_world_cam so that each pair's
+  // poses stay consistent with its stereo calibration.
   for (std::size_t pi = 0; pi < rig.pairs.size(); ++pi) {
     PairCalibration& pc = run.calibration.pairs[pi];
     PairQuality& pq = run.pairs[pi];
@@ -424,10 +431,14 @@ CalibrationRun CalibrateRecord(const TestRecord& record, const CalibrateOptions&
     }
     CameraCalibration& cl = *run.calibration.Camera(pc.left);
     CameraCalibration& cr = *run.calibration.Camera(pc.right);
+    // The stereo step's joint estimate of the world view's pose where it was kept (the one its
+    // covariance describes, docs/calibration.md); else triangulation and a rigid fit.
+    const auto joint = world_view_pose.find(pc.id);
     const PairWorld w = PairWorldFromBoard(
         {"world", DetectedObjectPoints(common[0], rig.world_board), common[0].points},
         {"world", DetectedObjectPoints(common[1], rig.world_board), common[1].points}, cl.K,
-        cl.dist, cr.K, cr.dist, pc.T_right_left);
+        cl.dist, cr.K, cr.dist, pc.T_right_left,
+        joint == world_view_pose.end() ? nullptr : &joint->second);
     pq.world_residual_rms_mm = w.residual_rms_mm;
     pq.world_residual_max_mm = w.residual_max_mm;
     cl.T_world_cam = w.T_world_left;

@@ -94,6 +94,40 @@ TEST(HeightFieldMesh, WidthOfAFullRing) {
   EXPECT_NEAR(*w, 2. * kR, 0.01);  // the laser line runs through cell centres: no chord bias
 }
 
+// A 9 mm bulge of sigma 35 mm (the large-tube preset's last frame) on a noise-free ring: the
+// width at the bulge's peak and on its flank against the truth. Averaging the height over 5 rows
+// of 3 mm flattens the peak by about 9 mm^2 times the width's second derivative (-0.13 mm here)
+// and lifts the flank; the quadratic along the height keeps the curvature.
+TEST(HeightFieldMesh, KeepsTheBulgesCurvatureAlongTheHeight) {
+  const auto radius = [](double h) { return 137. + 9. * std::exp(-0.5 * std::pow((h - 110.) / 35., 2)); };
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> th(-M_PI, M_PI), hh(0., 300.);
+  std::vector<Eigen::Vector3f> p;
+  for (int i = 0; i < 300000; ++i) {
+    const double t = th(rng), h = hh(rng), r = radius(h);
+    p.emplace_back(static_cast<float>(r * std::cos(t)), static_cast<float>(h),
+                   static_cast<float>(r * std::sin(t)));
+  }
+  HeightFieldOptions mean_only;
+  mean_only.keep_height_curvature = false;
+  const MeshResult kept = BuildHeightFieldMesh(p, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitY());
+  const MeshResult flat =
+      BuildHeightFieldMesh(p, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitY(), mean_only);
+  ASSERT_TRUE(kept.ok && flat.ok);
+
+  // When written: kept -0.019 / -0.015 mm at 110 / 150 mm, the mean -0.148 / +0.167. What is
+  // left is there without any smoothing too (-0.020 / -0.017 mm: the cells' own radii and the
+  // interpolation between rows), not the smoothing's.
+  for (double h : {110., 150.}) {
+    const auto a = MeshWidthAlongX(kept.mesh, h), b = MeshWidthAlongX(flat.mesh, h);
+    ASSERT_TRUE(a && b);
+    const double ea = *a - 2. * radius(h), eb = *b - 2. * radius(h);
+    std::printf("h %.0f: width error kept %+.4f, mean only %+.4f mm\n", h, ea, eb);
+    EXPECT_LT(std::abs(ea), 0.025) << h;
+    EXPECT_GT(std::abs(eb), 0.1) << h << ": the bias the quadratic removes";
+  }
+}
+
 // RMS of the true surface's radial distance at the mesh's vertices (mesh in the specimen frame).
 double RadialErrorRms(const MethodOutput& m, const sim::Specimen& truth) {
   const Eigen::Isometry3d T_world_specimen = m.frame.T_specimen_world.inverse();

@@ -171,6 +171,35 @@ TEST(Uncertainty, TheWorldBoardHoldsItsPlaceInEveryDraw) {
   EXPECT_LT(on, 0.2 * off);
 }
 
+// With the calibration's joint covariance (world_covariance), the world frame is the board
+// view's pose drawn with the cameras: here only the board's position in the left camera is
+// uncertain (0.2 mm a coordinate), so every draw moves the whole cloud rigidly by minus that
+// change (the left camera looks along the world's axes).
+TEST(Uncertainty, WithAWorldCovarianceTheBoardsPoseIsDrawnWithTheCameras) {
+  PairSetup s = MakePairSetup(Covariance());
+  Eigen::MatrixXd joint = Eigen::MatrixXd::Zero(kGaugeParameters, kGaugeParameters);
+  joint.bottomRightCorner<3, 3>() = 0.04 * Eigen::Matrix3d::Identity();
+  cv::eigen2cv(joint, s.cal.pairs[0].world_covariance);
+  CalibrationSampler sampler(s.cal, s.rig);
+  const std::vector<Eigen::Vector3f> pts = Patch();
+  sampler.SetClouds({{"A", pts}});
+  std::mt19937_64 rng(5);
+  Eigen::Vector3d sum2 = Eigen::Vector3d::Zero();
+  double spread = 0.;
+  const int n = 400;
+  for (int k = 0; k < n; ++k) {
+    const auto d = sampler.Draw(rng).at("A");
+    const Eigen::Vector3f first = d[0] - pts[0];
+    sum2 += first.cast<double>().cwiseAbs2();
+    for (std::size_t i = 1; i < pts.size(); ++i) spread = std::max(spread, double((d[i] - pts[i] - first).norm()));
+  }
+  const Eigen::Vector3d rms = (sum2 / n).cwiseSqrt();
+  std::printf("rigid movement RMS %.4f %.4f %.4f mm, largest difference inside a draw %.2e mm\n",
+              rms.x(), rms.y(), rms.z(), spread);
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(rms[c], 0.2, 0.02) << c;  // 400 draws: ~3.5 %
+  EXPECT_LT(spread, 1e-3);
+}
+
 TEST(Uncertainty, WithoutACovarianceNothingIsDrawn) {
   const PairSetup s = MakePairSetup({});
   CalibrationSampler sampler(s.cal, s.rig);

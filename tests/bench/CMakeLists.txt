@@ -20,6 +20,11 @@ add_executable(tubescope_uncertainty_bench uncertainty_bench.cc)
 target_link_libraries(tubescope_uncertainty_bench PRIVATE tubescope_bench_record
                                                           tubescope::analysis CLI11::CLI11)
 tubescope_warnings(tubescope_uncertainty_bench)
+# Does the draws' chain respond to a calibration error as the pipeline does (one record's frame)?
+add_executable(tubescope_uncertainty_probe uncertainty_probe.cc)
+target_link_libraries(tubescope_uncertainty_probe PRIVATE tubescope_bench_record
+                                                          tubescope::analysis CLI11::CLI11)
+tubescope_warnings(tubescope_uncertainty_probe)
 
 # Accuracy + speed table of `tubescope process` (tests/bench/process_bench.cc). Also run by
 # `ctest -L accuracy` with --check (minutes: renders and calibrates full records).

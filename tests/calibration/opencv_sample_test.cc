@@ -8,6 +8,7 @@
 
 #include <filesystem>
 #include <map>
+#include <utility>
 
 #include "calibration/board_detection.h"
 #include "calibration/geometric_calibration.h"
@@ -25,13 +26,16 @@ struct Sample {
 };
 
 // `half_window`: cornerSubPix winSize; 11 is what OpenCV's stereo_calib.cpp uses.
-const Sample& Load(int half_window = 5) {
-  static std::map<int, Sample*> cache;
-  Sample*& s = cache[half_window];
+// `smoothing`: DetectionOptions::subpix_smoothing_px (negative: our default; the sample's own
+// settings are 11 and 0).
+const Sample& Load(int half_window = 5, double smoothing = -1.) {
+  static std::map<std::pair<int, double>, Sample*> cache;
+  Sample*& s = cache[{half_window, smoothing}];
   if (!s)
-    s = [half_window] {
+    s = [half_window, smoothing] {
       DetectionOptions d;
       d.subpix_half_window = half_window;
+      if (smoothing >= 0.) d.subpix_smoothing_px = smoothing;
       auto* out = new Sample;
       for (int i : {1, 2, 3, 4, 5, 6, 7, 8, 9, 11, 12, 13, 14}) {
         const std::string n = (i < 10 ? "0" : "") + std::to_string(i);
@@ -142,15 +146,35 @@ TEST(OpenCVSample, RmsWithinTenPercentOfPlainOpenCV) {
   RecordProperty("rms_left", std::to_string(l.rms_px));
   RecordProperty("rms_right", std::to_string(r.rms_px));
   RecordProperty("rms_stereo", std::to_string(st.rms_px));
-  EXPECT_NEAR(l.rms_px, plain.rms_left, 0.1 * plain.rms_left);
-  EXPECT_NEAR(r.rms_px, plain.rms_right, 0.1 * plain.rms_right);
-  EXPECT_NEAR(st.rms_px, plain.rms_stereo, 0.1 * plain.rms_stereo);
+  // Our detection smooths the image cornerSubPix refines in (subpix_smoothing_px): on these
+  // real images the corners fit the camera model better than plain OpenCV's (0.181 / 0.186 /
+  // 0.200 px against 0.196 / 0.207 / 0.217 when written), never worse.
+  EXPECT_LE(l.rms_px, plain.rms_left);
+  EXPECT_LE(r.rms_px, plain.rms_right);
+  EXPECT_LE(st.rms_px, plain.rms_stereo);
+  EXPECT_GT(l.rms_px, 0.8 * plain.rms_left);  // the same corners, not a different problem
   EXPECT_NEAR(st.baseline_mm, plain.baseline, 0.003 * plain.baseline);
+}
+
+TEST(OpenCVSample, SubpixSmoothingLowersTheRmsOnRealImages) {
+  ASSERT_TRUE(HaveData()) << "no " << kDir;
+  // With the sample's 23x23 window, where cornerSubPix's pixel-phase bias shows most.
+  const LikeForLike sharp = CalibrateLikeOpenCV(Load(11, 0.));
+  const LikeForLike smooth = CalibrateLikeOpenCV(Load(11, 1.5));
+  for (const auto& [name, c] : {std::pair{"sharp", &sharp}, {"smooth", &smooth}}) {
+    RecordProperty(std::string(name) + "_rms_left", std::to_string(c->left.rms_px));
+    RecordProperty(std::string(name) + "_rms_right", std::to_string(c->right.rms_px));
+    RecordProperty(std::string(name) + "_rms_stereo", std::to_string(c->stereo.rms_px));
+  }
+  EXPECT_LT(smooth.left.rms_px, 0.9 * sharp.left.rms_px);
+  EXPECT_LT(smooth.right.rms_px, 0.9 * sharp.right.rms_px);
+  EXPECT_LT(smooth.stereo.rms_px, 0.9 * sharp.stereo.rms_px);
+  EXPECT_NEAR(smooth.stereo.baseline_mm, sharp.stereo.baseline_mm, 0.003 * sharp.stereo.baseline_mm);
 }
 
 TEST(OpenCVSample, SampleSettingsReproduceThePublishedNumbers) {
   ASSERT_TRUE(HaveData()) << "no " << kDir;
-  const Sample& s = Load(11);  // the sample's cornerSubPix window
+  const Sample& s = Load(11, 0.);  // the sample's cornerSubPix window, no smoothing
   const LikeForLike c = CalibrateLikeOpenCV(s);
   const IntrinsicsResult& l = c.left;
   const IntrinsicsResult& r = c.right;
@@ -167,7 +191,7 @@ TEST(OpenCVSample, SampleSettingsReproduceThePublishedNumbers) {
 TEST(OpenCVSample, DefaultsDropTheKnownOutlierView) {
   ASSERT_TRUE(HaveData()) << "no " << kDir;
   // With the sample's 23x23 cornerSubPix window, left02 is the ~1.2 px outlier of SOURCE.md.
-  const Sample& s = Load(11);
+  const Sample& s = Load(11, 0.);
   const IntrinsicsResult l = CalibrateIntrinsics(s.left, s.size, IntrinsicsOptions{}, "left");
   // left02 is the outlier at ~1.2 px (SOURCE.md); it is dropped and the RMS falls.
   bool dropped02 = false;

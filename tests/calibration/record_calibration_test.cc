@@ -24,8 +24,8 @@ namespace fs = std::filesystem;
 struct Errors {
   double f_rel = 0., c_px = 0., baseline_mm = 0., pose_mm = 0., pose_deg = 0.;
   // Issue 19: the pairs' 24 parameters against the truth, in units of their covariance.
-  double worst_mahalanobis2 = 0., worst_normalized = 0.;
-  bool every_pair_has_a_covariance = true;
+  double worst_mahalanobis2 = 0., worst_normalized = 0., worst_world_mahalanobis2 = 0.;
+  bool every_pair_has_a_covariance = true, every_pair_has_a_world_covariance = true;
 };
 
 // (estimate - truth)^T C^-1 (estimate - truth) of a pair and the largest |error| / sigma.
@@ -54,6 +54,30 @@ void CompareWithCovariance(const PairCalibration& p, const Calibration& cal,
     e->worst_normalized = std::max(e->worst_normalized, std::abs(z));
   }
   e->worst_mahalanobis2 = std::max(e->worst_mahalanobis2, d2);
+
+  // The joint covariance with the world board view's pose: the same 24 parameters' block, and
+  // the world pose's error (the board in the left camera) with them in its units (chi-square
+  // with 30 degrees of freedom, 99.9 % below 59.7).
+  if (p.world_covariance.empty()) {
+    e->every_pair_has_a_world_covariance = false;
+    return;
+  }
+  Eigen::MatrixXd w;
+  cv::cv2eigen(p.world_covariance, w);
+  EXPECT_LT((w.topLeftCorner(kPairParameters, kPairParameters) - c).norm(), 1e-9 * c.norm()) << p.id;
+  const auto board_in_left = [](const Eigen::Isometry3d& T_world_left) {
+    const Eigen::Isometry3d b = T_world_left.inverse();
+    const Eigen::AngleAxisd aa(b.linear());
+    Eigen::Matrix<double, 6, 1> v;
+    v << aa.angle() * aa.axis(), b.translation();
+    return v;
+  };
+  Eigen::VectorXd e30(kGaugeParameters);
+  e30 << err, board_in_left(cal.Camera(p.left)->T_world_cam) - board_in_left(tl.T_world_cam);
+  const double d30 = e30.dot(w.ldlt().solve(e30));
+  std::printf("pair %s: with the world board's pose, Mahalanobis^2 %.1f (30 parameters)\n",
+              p.id.c_str(), d30);
+  e->worst_world_mahalanobis2 = std::max(e->worst_world_mahalanobis2, d30);
 }
 
 Errors CalibrateAndCompare(const std::string& preset, const fs::path& dir, CalibrationRun* out) {
@@ -104,6 +128,7 @@ Errors ExpectAccurate(const std::string& preset) {
   EXPECT_LT(e.pose_deg, 0.05) << preset;
   EXPECT_EQ(run.verdict, Verdict::kGood) << preset;
   EXPECT_TRUE(e.every_pair_has_a_covariance) << preset;
+  EXPECT_TRUE(e.every_pair_has_a_world_covariance) << preset;
   for (const PairQuality& q : run.pairs) {
     EXPECT_EQ(q.projection_sigma.size(), 24u) << q.id;  // the report's 6 x 4 grid
     double lo = 1e9, hi = 0., hi_y = 0.;
@@ -124,6 +149,7 @@ Errors ExpectAccurate(const std::string& preset) {
 // that the residuals show), so the circle-grid test below only prints it.
 void ExpectCovered(const Errors& e, const std::string& preset) {
   EXPECT_LE(e.worst_mahalanobis2, 51.2) << preset;
+  EXPECT_LE(e.worst_world_mahalanobis2, 59.7) << preset;
 }
 
 TEST(RecordCalibration, ChessboardRecordMatchesTruth) {
