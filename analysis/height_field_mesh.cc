@@ -51,39 +51,62 @@ struct Grid {
 // with `quadratic`, the value at the cell of a point-weighted fit r = c0 + c1 dh + c2 dh^2 +
 // c3 ds over 2w rows either side and w columns (a mean flattens the bulge's curvature along the
 // height by about 9 c2 with w = 2; the fit keeps it), the mean where the rows do not reach
-// both sides of the cell.
+// both sides of the cell. Separable: each row's sums over the columns first (weights p, p dk,
+// p dk^2, p r, p r dk), then the rows' moments in dj.
 void Smooth(Grid& g, int w, bool quadratic) {
+  struct RowSums {
+    double p = 0., pk = 0., pkk = 0., pr = 0., prk = 0.;
+  };
+  std::vector<RowSums> rows(g.radius.size());
+  for (int j = 0; j < g.n_h; ++j) {
+    for (int k = 0; k < g.n_theta; ++k) {
+      RowSums& a = rows[g.Index(k, j)];
+      for (int dk = -w; dk <= w; ++dk) {
+        const std::size_t n = g.Index(g.Wrap(k + dk), j);
+        if (!g.seen[n]) continue;
+        const double p = g.points[n], pr = p * g.radius[n];
+        a.p += p, a.pk += p * dk, a.pkk += p * dk * dk, a.pr += pr, a.prk += pr * dk;
+      }
+    }
+  }
   std::vector<float> out = g.radius;
-  const int rows = quadratic ? 2 * w : w;
+  const int reach = quadratic ? 2 * w : w;
   for (int j = 0; j < g.n_h; ++j) {
     for (int k = 0; k < g.n_theta; ++k) {
       const std::size_t c = g.Index(k, j);
       if (!g.seen[c]) continue;
       double sum = 0., weight = 0.;
-      Eigen::Matrix4d normal = Eigen::Matrix4d::Zero();
-      Eigen::Vector4d rhs = Eigen::Vector4d::Zero();
+      double m[5] = {0., 0., 0., 0., 0.};  // sum p dj^i
+      double mk[3] = {0., 0., 0.};          // sum p dk dj^i
+      double mr[3] = {0., 0., 0.};          // sum p r dj^i
+      double kk = 0., rk = 0.;
       bool below = false, above = false;
-      for (int dj = -rows; dj <= rows; ++dj) {
+      for (int dj = -reach; dj <= reach; ++dj) {
         const int jj = j + dj;
         if (jj < 0 || jj >= g.n_h) continue;
-        for (int dk = -w; dk <= w; ++dk) {
-          const std::size_t n = g.Index(g.Wrap(k + dk), jj);
-          if (!g.seen[n]) continue;
-          const double p = g.points[n];
-          if (std::abs(dj) <= w) sum += p * g.radius[n], weight += p;
-          if (!quadratic) continue;
-          const Eigen::Vector4d x(1., dj, dj * dj, dk);
-          normal += p * x * x.transpose();
-          rhs += p * g.radius[n] * x;
-          below |= dj < 0, above |= dj > 0;
+        const RowSums& a = rows[g.Index(k, jj)];
+        if (a.p == 0.) continue;
+        if (std::abs(dj) <= w) sum += a.pr, weight += a.p;
+        if (!quadratic) continue;
+        double x = 1.;
+        for (int i = 0; i < 5; ++i, x *= dj) {
+          m[i] += a.p * x;
+          if (i < 3) mk[i] += a.pk * x, mr[i] += a.pr * x;
         }
+        kk += a.pkk, rk += a.prk;
+        below |= dj < 0, above |= dj > 0;
       }
       out[c] = static_cast<float>(sum / weight);
-      if (quadratic && below && above) {
-        const Eigen::LDLT<Eigen::Matrix4d> ldlt(normal);
-        const Eigen::Vector4d coef = ldlt.solve(rhs);
-        if (ldlt.info() == Eigen::Success && std::isfinite(coef[0])) out[c] = static_cast<float>(coef[0]);
-      }
+      if (!(quadratic && below && above)) continue;
+      Eigen::Matrix4d normal;
+      normal << m[0], m[1], m[2], mk[0],  //
+          m[1], m[2], m[3], mk[1],        //
+          m[2], m[3], m[4], mk[2],        //
+          mk[0], mk[1], mk[2], kk;
+      const Eigen::Vector4d rhs(mr[0], mr[1], mr[2], rk);
+      const Eigen::LDLT<Eigen::Matrix4d> ldlt(normal);
+      const Eigen::Vector4d coef = ldlt.solve(rhs);
+      if (ldlt.info() == Eigen::Success && std::isfinite(coef[0])) out[c] = static_cast<float>(coef[0]);
     }
   }
   g.radius = std::move(out);
