@@ -46,7 +46,8 @@ void PrintShot(const ShotReport& r, int count) {
   std::fflush(stdout);
 }
 
-// One line per measured shot: latency, corrected diameters, every pair's stagger.
+// One line per measured shot: latency, corrected diameters, every pair's stagger, each with
+// its sigma where the frame has one (issue 19).
 void PrintMeasured(const LiveResult& r) {
   const FrameAttempt& a = r.attempt;
   std::string line = fmt::format("  frame {}{}: {:.2f} s after the shot", a.frame,
@@ -56,11 +57,16 @@ void PrintMeasured(const LiveResult& r) {
   } else {
     for (const Measurement& m : a.result.measurements) {
       if (m.method == Method::kCorrected && m.estimator == Estimator::kMesh) {
-        line += fmt::format("  D({:g}) = {:.2f} mm", m.height_mm, m.diameter_mm);
+        line += fmt::format("  D({:g}) = {:.2f}{} mm", m.height_mm, m.diameter_mm,
+                            m.sigma ? fmt::format(" ± {:.2f}", m.sigma->Total()) : "");
       }
     }
+    const auto pm = [](std::optional<double> sigma) {
+      return sigma ? fmt::format(" ± {:.2f}", *sigma) : std::string();
+    };
     for (const Stagger& st : a.result.stagger) {
-      line += fmt::format("  stagger {}: {:+.2f}, {:+.2f} mm", st.pair, st.px_mm, st.pz_mm);
+      line += fmt::format("  stagger {}: {:+.2f}{}, {:+.2f}{} mm", st.pair, st.px_mm,
+                          pm(st.sigma_px_mm), st.pz_mm, pm(st.sigma_pz_mm));
     }
   }
   if (r.waiting > 0) line += fmt::format("  [{} waiting]", r.waiting);

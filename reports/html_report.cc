@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <utility>
+#include <vector>
 
 #include <fmt/core.h>
 
@@ -31,6 +33,54 @@ namespace {
 
 std::string Img(const std::string& file, const std::string& alt) {
   return fmt::format("<img src=\"{}\" alt=\"{}\">\n", file, HtmlEscape(alt));
+}
+
+double MedianOf(std::vector<double> v) {
+  if (v.empty()) return 0.;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+// Issue 19: per section and estimator, the median sigma of the corrected diameters and of each
+// part of its budget over the frames, and which part dominates in how many frames (empty when
+// no diameter has a sigma).
+std::string BudgetTable(const std::vector<Measurement>& measurements) {
+  struct Parts {
+    std::vector<double> total, calibration, matching, stagger, fit;
+    std::map<std::string, int> dominant;
+  };
+  std::map<std::pair<double, Estimator>, Parts> sections;
+  for (const Measurement& m : measurements) {
+    if (m.method != Method::kCorrected || !m.sigma) continue;
+    Parts& p = sections[{m.height_mm, m.estimator}];
+    const SigmaBudget& b = *m.sigma;
+    p.total.push_back(b.Total());
+    p.calibration.push_back(b.calibration_mm), p.matching.push_back(b.matching_mm);
+    p.stagger.push_back(b.stagger_mm), p.fit.push_back(b.fit_mm);
+    ++p.dominant[b.Dominant()];
+  }
+  if (sections.empty()) return "";
+  std::string h =
+      "<h2>Uncertainty budget</h2><p>Each corrected diameter's sigma and its parts, the median "
+      "over the frames (mm), and the part that dominates in how many frames "
+      "(docs/uncertainty.md).</p>\n<table><tr><th>height mm</th><th>estimator</th>"
+      "<th>frames</th><th>sigma</th><th>calibration</th><th>matching</th><th>stagger</th>"
+      "<th>fit</th><th class=l>dominant part</th></tr>\n";
+  for (const auto& [key, p] : sections) {
+    std::vector<std::pair<int, std::string>> by_count;
+    for (const auto& [part, n] : p.dominant) by_count.emplace_back(-n, part);
+    std::sort(by_count.begin(), by_count.end());
+    std::string dominant;
+    for (const auto& [n, part] : by_count)
+      dominant += fmt::format("{}{} ({})", dominant.empty() ? "" : ", ", part, -n);
+    h += fmt::format(
+        "<tr><td>{:g}</td><td class=l>{}</td><td>{}</td><td>{:.3f}</td><td>{:.3f}</td>"
+        "<td>{:.3f}</td><td>{:.3f}</td><td>{:.3f}</td><td class=l>{}</td></tr>\n",
+        key.first, ToString(key.second), p.total.size(), MedianOf(p.total),
+        MedianOf(p.calibration), MedianOf(p.matching), MedianOf(p.stagger), MedianOf(p.fit),
+        dominant);
+  }
+  return h + "</table>\n";
 }
 
 }  // namespace
@@ -172,6 +222,7 @@ img{max-width:100%;margin:4px 0}.half img{max-width:49%}tr.alarm td{background:#
     if (!any_points(series)) continue;
     h += chart(fmt::format("diameter_{:g}", s), series, co);
   }
+  h += BudgetTable(measurements);
   Report(progress, {"report", 1, 4, "charts"});
 
   // Stagger.

@@ -319,6 +319,27 @@ TEST_F(ProcessCli, StoresAndExportsEachDiametersSigma) {
       EXPECT_EQ(c.radius_sigma_mm.has_value(), c.method == Method::kCorrected);
     }
   }
+  // The report's budget table: a row per section and estimator, each naming its dominant part.
+  {
+    const auto rep = testing::RunTubescope({"report", rec.string()});
+    ASSERT_EQ(rep.exit_code, 0) << rep.out << rep.err;
+    const std::string html = testing::ReadFile(rec / "results" / "report" / "report.html");
+    const std::size_t at = html.find("<h2>Uncertainty budget</h2>");
+    ASSERT_NE(at, std::string::npos);
+    const std::string table = html.substr(at, html.find("</table>", at) - at);
+    int rows = 0;
+    for (std::size_t k = table.find("<tr><td>"); k != std::string::npos;
+         k = table.find("<tr><td>", k + 1)) {
+      ++rows;
+    }
+    EXPECT_EQ(rows, 4) << table;  // 150 and 450 mm, mesh and fit
+    int named = 0;  // "stagger (2), fit (1)": the parts that dominate, with their frames
+    for (const char* part : {"calibration (", "matching (", "stagger (", "fit ("}) {
+      for (std::size_t k = table.find(part); k != std::string::npos; k = table.find(part, k + 1))
+        ++named;
+    }
+    EXPECT_GE(named, 4) << table;
+  }
   const fs::path csv = rec / "out.csv";
   ASSERT_EQ(testing::RunTubescope({"export", rec.string(), "--csv", csv.string()}).exit_code, 0);
   const std::string text = testing::ReadFile(csv);
