@@ -22,18 +22,9 @@ void CameraOf(const Eigen::VectorXd& p, int offset, cv::Mat* K, cv::Mat* D) {
         p[offset + 8]);
 }
 
-Eigen::Vector3d AngleAxisOf(const Eigen::Matrix3d& R) {
-  const Eigen::AngleAxisd aa(R);
-  return aa.angle() * aa.axis();
-}
-
 // X_right = R X_left + T from the parameters' angle-axis R and T.
 Eigen::Isometry3d RightFromLeft(const Eigen::VectorXd& p) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  const Eigen::Vector3d aa = p.segment<3>(18);
-  if (aa.norm() > 0.) T.linear() = Eigen::AngleAxisd(aa.norm(), aa.normalized()).toRotationMatrix();
-  T.translation() = p.segment<3>(21);
-  return T;
+  return PoseFromAngleAxis(p.segment<6>(18));
 }
 
 std::vector<cv::Point2d> Normalized(const std::vector<Eigen::Vector2d>& px, const cv::Mat& K,
@@ -142,12 +133,7 @@ CalibrationSampler::CalibrationSampler(const Calibration& cal, const Rig& rig) {
 Eigen::Isometry3d CalibrationSampler::WorldFromBoard(const PairModel& m, const DrawnPair& d) {
   if (m.joint()) {
     // The board view's pose in the left camera, moved by the draw, is the world frame.
-    const Eigen::Isometry3d board_in_left = m.T_world_left.inverse();
-    const Eigen::Vector3d aa = AngleAxisOf(board_in_left.linear()) + d.gauge.head<3>();
-    Eigen::Isometry3d drawn = Eigen::Isometry3d::Identity();
-    if (aa.norm() > 0.) drawn.linear() = Eigen::AngleAxisd(aa.norm(), aa.normalized()).toRotationMatrix();
-    drawn.translation() = board_in_left.translation() + d.gauge.tail<3>();
-    return drawn.inverse();
+    return PoseFromAngleAxis(AngleAxisFromPose(m.T_world_left.inverse()) + d.gauge).inverse();
   }
   std::vector<Eigen::Vector2d> l = m.board_left_px, r = m.board_right_px;
   const Eigen::VectorXd& noise = d.board_noise_px;

@@ -78,13 +78,18 @@ Eigen::Isometry3d PoseFromAngleAxis(const Eigen::Matrix<double, 6, 1>& v) {
   return T;
 }
 
+Eigen::Matrix<double, 6, 1> AngleAxisFromPose(const Eigen::Isometry3d& T) {
+  Eigen::Matrix<double, 6, 1> v;
+  v << AngleAxis(T.linear()), T.translation();
+  return v;
+}
+
 Eigen::VectorXd PairParameters(const cv::Mat& K1, const cv::Mat& D1, const cv::Mat& K2,
                                const cv::Mat& D2, const Eigen::Isometry3d& T_right_left) {
   Eigen::VectorXd v(kPairParameters);
   const auto l = Intrinsics(K1, D1), r = Intrinsics(K2, D2);
   for (int i = 0; i < 9; ++i) v[i] = l[i], v[9 + i] = r[i];
-  v.segment<3>(18) = AngleAxis(T_right_left.linear());
-  v.segment<3>(21) = T_right_left.translation();
+  v.segment<6>(18) = AngleAxisFromPose(T_right_left);
   return v;
 }
 

@@ -69,8 +69,10 @@ std::vector<ProjectionSigma> ProjectionUncertainty(const Eigen::VectorXd& parame
 cv::Point2d RightProjection(const Eigen::VectorXd& parameters, cv::Point2f left_px,
                             double depth_mm);
 
-// A pose as an angle-axis vector (rad) then a translation (mm), e.g. PairCovariance::gauge_pose.
+// A pose as an angle-axis vector (rad) then a translation (mm), e.g. PairCovariance::gauge_pose
+// or the 24 parameters' last six (R, T), and back.
 Eigen::Isometry3d PoseFromAngleAxis(const Eigen::Matrix<double, 6, 1>& v);
+Eigen::Matrix<double, 6, 1> AngleAxisFromPose(const Eigen::Isometry3d& T);
 
 // The 24 parameters of a pair in the covariance's order (to compare with the truth).
 Eigen::VectorXd PairParameters(const cv::Mat& K1, const cv::Mat& D1, const cv::Mat& K2,

@@ -65,15 +65,9 @@ void CompareWithCovariance(const PairCalibration& p, const Calibration& cal,
   Eigen::MatrixXd w;
   cv::cv2eigen(p.world_covariance, w);
   EXPECT_LT((w.topLeftCorner(kPairParameters, kPairParameters) - c).norm(), 1e-9 * c.norm()) << p.id;
-  const auto board_in_left = [](const Eigen::Isometry3d& T_world_left) {
-    const Eigen::Isometry3d b = T_world_left.inverse();
-    const Eigen::AngleAxisd aa(b.linear());
-    Eigen::Matrix<double, 6, 1> v;
-    v << aa.angle() * aa.axis(), b.translation();
-    return v;
-  };
   Eigen::VectorXd e30(kGaugeParameters);
-  e30 << err, board_in_left(cal.Camera(p.left)->T_world_cam) - board_in_left(tl.T_world_cam);
+  e30 << err, AngleAxisFromPose(cal.Camera(p.left)->T_world_cam.inverse()) -
+                  AngleAxisFromPose(tl.T_world_cam.inverse());
   const double d30 = e30.dot(w.ldlt().solve(e30));
   std::printf("pair %s: with the world board's pose, Mahalanobis^2 %.1f (30 parameters)\n",
               p.id.c_str(), d30);
