@@ -12,6 +12,7 @@ namespace tubescope {
 
 void DicOptions::Check() const {
   options::ExpectInRange("subset_radius", subset_radius, 2, 50);
+  options::ExpectInRange("shape_order", shape_order, 1, 2);
   options::ExpectInRange("max_iterations", max_iterations, 1, 1000);
   options::ExpectPositive("tolerance", tolerance);
   options::ExpectInRange("min_zncc", min_zncc, -1., 1.);
@@ -36,26 +37,58 @@ DicMatcher::DicMatcher(const cv::Mat& left, const cv::Mat& right, const DicOptio
 namespace {
 
 // The warp of a subset in a rectified pair, on the offsets (dx, dy) from its centre:
-// dx' = a dx + b dy + u, dy' = dy + v. Rows stay rows (the vertical offset v, from calibration
-// error, is one number over a subset); the horizontal part is affine. These warps form a group,
-// as inverse-compositional Gauss-Newton needs.
+// dx' = a dx + b dy + c dx^2 / 2 + e dx dy + f dy^2 / 2 + u, dy' = dy + v. Rows stay rows (the
+// vertical offset v, from calibration error, is one number over a subset); the horizontal part
+// is affine (c = e = f = 0: these warps form a group, as inverse-compositional Gauss-Newton
+// needs) or second order.
 struct RowWarp {
-  double a = 1., b = 0., u = 0., v = 0.;
-  // This warp after the inverse of the increment (du, da, db, dv): W <- W o D^-1.
-  void ComposeInverse(double du, double da, double db, double dv) {
-    const double ai = 1. / (1. + da), bi = -db * ai, ui = (db * dv - du) * ai;
-    u += a * ui + b * -dv;
-    b += a * bi;
-    a *= ai;
-    v -= dv;
+  double a = 1., b = 0., u = 0., v = 0., c = 0., e = 0., f = 0.;
+  // The horizontal position of the subset's pixel (dx, dy), relative to x.
+  double X(int dx, int dy) const {
+    return u + a * dx + b * dy + 0.5 * c * dx * dx + e * dx * dy + 0.5 * f * dy * dy;
+  }
+  // This warp after the inverse of the increment (du, da, db, dv[, dc, de, df]): W <- W o D^-1.
+  // Exact for the affine warp; for the second-order one to first order in the increment (and
+  // the product's third-order terms dropped), which leaves the fixed point, where the
+  // increment is zero, unchanged.
+  void ComposeInverse(const double* d, int n) {
+    if (n == 4) {
+      const double du = d[0], da = d[1], db = d[2], dv = d[3];
+      const double ai = 1. / (1. + da), bi = -db * ai, ui = (db * dv - du) * ai;
+      u += a * ui + b * -dv;
+      b += a * bi;
+      a *= ai;
+      v -= dv;
+      return;
+    }
+    const double du = d[0], da = d[1], db = d[2], dv = d[3], dc = d[4], de = d[5], df = d[6];
+    const RowWarp w = *this;
+    u = w.u - w.a * du - w.b * dv;
+    a = w.a - w.a * da - w.c * du - w.e * dv;
+    b = w.b - w.a * db - w.e * du - w.f * dv;
+    c = w.c - w.a * dc - 2. * w.c * da;
+    e = w.e - w.a * de - w.c * db - w.e * da;
+    f = w.f - w.a * df - 2. * w.e * db;
+    v = w.v - dv;
+  }
+  // A shape the row buffer covers and that neither folds nor grazes over the subset.
+  bool Plausible(int r) const {
+    return std::abs(a - 1.) <= 0.9 && std::abs(b) <= 1. && std::abs(c) * r <= 0.5 &&
+           std::abs(e) * r <= 0.5 && std::abs(f) * r <= 0.5;
   }
 };
 
 }  // namespace
 
 DicMatch DicMatcher::Refine(int x, int y, double d0, const DicMatch* shape) const {
-  using Vec4 = Eigen::Matrix<double, 4, 1>;
-  using Mat4 = Eigen::Matrix<double, 4, 4>;
+  return options_.shape_order == 2 ? RefineWith<7>(x, y, d0, shape)
+                                   : RefineWith<4>(x, y, d0, shape);
+}
+
+template <int N>
+DicMatch DicMatcher::RefineWith(int x, int y, double d0, const DicMatch* shape) const {
+  using VecN = Eigen::Matrix<double, N, 1>;
+  using MatN = Eigen::Matrix<double, N, N>;
   DicMatch m;
   const int r = options_.subset_radius;
   if (x - r < 0 || y - r < 0 || x + r >= left_.cols || y + r >= left_.rows) return m;
@@ -63,7 +96,7 @@ DicMatch DicMatcher::Refine(int x, int y, double d0, const DicMatch* shape) cons
 
   // The reference subset: intensities, mean, norm, steepest-descent images, Hessian.
   std::vector<double> f(n);
-  std::vector<Vec4> sd(n);
+  std::vector<VecN> sd(n);
   double fm = 0.;
   int k = 0;
   for (int dy = -r; dy <= r; ++dy) {
@@ -74,38 +107,48 @@ DicMatch DicMatcher::Refine(int x, int y, double d0, const DicMatch* shape) cons
       const double gx = gxr[dx];
       f[k] = fr[dx];
       fm += f[k];
-      sd[k] << gx, gx * dx, gx * dy, gyr[dx];
+      sd[k].template head<4>() << gx, gx * dx, gx * dy, gyr[dx];
+      if constexpr (N == 7) sd[k].template tail<3>() << 0.5 * gx * dx * dx, gx * dx * dy, 0.5 * gx * dy * dy;
     }
   }
   fm /= n;
   double fss = 0.;
-  Mat4 h = Mat4::Zero();
+  MatN h = MatN::Zero();
   for (int i = 0; i < n; ++i) {
     f[i] -= fm;
     fss += f[i] * f[i];
     h.noalias() += sd[i] * sd[i].transpose();
   }
   const double df = std::sqrt(fss);
-  Eigen::LDLT<Mat4> solver(h);
+  Eigen::LDLT<MatN> solver(h);
   if (df < 1e-6 || solver.info() != Eigen::Success) return m;
 
   RowWarp w;
   w.u = -d0;
-  if (shape) w.a += shape->ux, w.b = shape->uy, w.v = shape->dy;
+  if (shape) {
+    w.a += shape->ux, w.b = shape->uy, w.v = shape->dy;
+    if (N == 7) w.c = shape->uxx, w.e = shape->uxy, w.f = shape->uyy;
+  }
   const double v0 = w.v;
-  // One row of the right image's spline at the warped height, wide enough for |a - 1| <= 0.9.
-  std::vector<double> row(static_cast<std::size_t>(4 * r + 8));
+  // One row of the right image's spline at the warped height, wide enough for any plausible
+  // shape (|a - 1| <= 0.9 and each second-order term moving the ends by at most r / 2).
+  std::vector<double> row(static_cast<std::size_t>(7 * r + 8));
   std::vector<double> g(n);
   double dg = 0.;
   for (m.iterations = 1; m.iterations <= options_.max_iterations; ++m.iterations) {
     double gm = 0.;
     k = 0;
     for (int dy = -r; dy <= r; ++dy) {
-      const double first = x - right_x0_ + w.u + w.b * dy - w.a * r;  // dx = -r
-      const int x0 = static_cast<int>(std::floor(std::min(first, first + 2 * r * w.a))) - 1;
+      const double base = x - right_x0_;
+      const double first = base + w.u + w.b * dy - w.a * r;  // dx = -r, affine part
+      // The row's leftmost sample: an end of the affine row, a bound of the quadratic one.
+      const double lo = N == 4 ? std::min(first, first + 2 * r * w.a)
+                               : base + w.X(0, dy) - (w.a + std::abs(w.e * dy)) * r -
+                                     0.5 * std::abs(w.c) * r * r;
+      const int x0 = static_cast<int>(std::floor(lo)) - 1;
       right_.SampleRow(y + dy + w.v, x0, static_cast<int>(row.size()), row.data());
       for (int dx = -r; dx <= r; ++dx, ++k) {
-        const double xp = first + w.a * (dx + r);
+        const double xp = N == 4 ? first + w.a * (dx + r) : base + w.X(dx, dy);
         const int ix = static_cast<int>(std::floor(xp));
         g[k] = Interpolate1D(&row[ix - 1 - x0], xp - ix);
         gm += g[k];
@@ -119,19 +162,21 @@ DicMatch DicMatcher::Refine(int x, int y, double d0, const DicMatch* shape) cons
     }
     dg = std::sqrt(gss);
     if (dg < 1e-6) return m;
-    Vec4 b = Vec4::Zero();
+    VecN b = VecN::Zero();
     for (int i = 0; i < n; ++i) b.noalias() += sd[i] * (f[i] - df / dg * g[i]);
-    const Vec4 dp = -solver.solve(b);
-    w.ComposeInverse(dp[0], dp[1], dp[2], dp[3]);
-    const bool finite = std::isfinite(w.a + w.b + w.u + w.v);
+    const VecN dp = -solver.solve(b);
+    w.ComposeInverse(dp.data(), N);
+    const bool finite = std::isfinite(w.a + w.b + w.u + w.v + w.c + w.e + w.f);
     if (!finite || std::abs(-w.u - d0) > 2. * options_.max_update_px ||
-        std::abs(w.v - v0) > 2. * options_.max_update_px || std::abs(w.a - 1.) > 0.9 ||
-        std::abs(w.b) > 1.) {
+        std::abs(w.v - v0) > 2. * options_.max_update_px || !w.Plausible(r)) {
       break;  // diverged (or a shape the row buffer does not cover)
     }
-    const double move = std::sqrt(dp[0] * dp[0] + dp[3] * dp[3] +
-                                  r * r * (dp[1] * dp[1] + dp[2] * dp[2]));
-    if (move < options_.tolerance) {
+    // How far the update moves the subset's corners.
+    double move2 = dp[0] * dp[0] + dp[3] * dp[3] + r * r * (dp[1] * dp[1] + dp[2] * dp[2]);
+    if constexpr (N == 7) {
+      move2 += 0.25 * r * r * r * r * (dp[4] * dp[4] + 4. * dp[5] * dp[5] + dp[6] * dp[6]);
+    }
+    if (std::sqrt(move2) < options_.tolerance) {
       m.converged = true;
       break;
     }
@@ -146,7 +191,8 @@ DicMatch DicMatcher::Refine(int x, int y, double d0, const DicMatch* shape) cons
   m.disparity = -w.u;
   m.dy = w.v;
   m.ux = w.a - 1., m.uy = w.b;
-  m.sigma_px = std::sqrt(2. * noise_ * noise_ * solver.solve(Vec4::Unit(0))[0]);
+  m.uxx = w.c, m.uxy = w.e, m.uyy = w.f;
+  m.sigma_px = std::sqrt(2. * noise_ * noise_ * solver.solve(VecN::Unit(0))[0]);
   m.converged = m.converged && m.zncc >= options_.min_zncc &&
                 std::abs(m.disparity - d0) <= options_.max_update_px;
   return m;

@@ -18,6 +18,10 @@ namespace tubescope {
 
 struct DicOptions {
   int subset_radius = 10;       // subset (2r + 1)^2 pixels (speckle: 7 converges slowly)
+  // 1: the horizontal displacement affine over the subset; 2: also its three second-order
+  // terms (dx^2, dx dy, dy^2), so a curved surface's disparity is matched without the affine
+  // subset's bias (d_xx + d_yy)/2 r(r+1)/3, at the cost of a noisier centre value.
+  int shape_order = 1;
   int max_iterations = 20;
   double tolerance = 1e-3;      // stop when the update moves the subset's corners less (px)
   double min_zncc = 0.8;        // below: not a match
@@ -30,6 +34,7 @@ struct DicOptions {
   template <class Self, class Visit>
   static void Fields(Self& s, Visit& v) {
     v("subset_radius", s.subset_radius);
+    v("shape_order", s.shape_order);
     v("max_iterations", s.max_iterations);
     v("tolerance", s.tolerance);
     v("min_zncc", s.min_zncc);
@@ -47,9 +52,10 @@ struct DicMatch {
   bool converged = false;  // and zncc >= min_zncc, within max_update_px of the start
   double sigma_px = 0.;    // matching standard deviation of the disparity
   bool on_one_surface = true;  // RefineFromMap: the subset did not straddle a depth edge
-  // The affine terms of the warp: x' = x + dx - disparity + ux dx + uy dy, y' = y + dy + dy_offset
-  // (left subset offsets dx, dy).
-  double ux = 0., uy = 0.;
+  // The shape of the warp: x' = x + dx - disparity + ux dx + uy dy + uxx dx^2 / 2 + uxy dx dy +
+  // uyy dy^2 / 2, y' = y + dy + dy_offset (left subset offsets dx, dy; the second-order terms
+  // stay 0 with shape_order 1).
+  double ux = 0., uy = 0., uxx = 0., uxy = 0., uyy = 0.;
 };
 
 class DicMatcher {
@@ -76,6 +82,9 @@ class DicMatcher {
   double noise_sigma() const { return noise_; }
 
  private:
+  template <int N>
+  DicMatch RefineWith(int x, int y, double d0, const DicMatch* shape) const;
+
   cv::Mat left_, left_gx_, left_gy_;  // CV_64F: the reference image and its gradients
   BsplineImage right_;
   DicOptions options_;

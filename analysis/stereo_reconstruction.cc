@@ -271,7 +271,9 @@ void DicPoints(const cv::Mat& gl, const cv::Mat& gr, const CameraCalibration& le
   // cloud and took the sparse grazing ends of the arcs), the curvature bias off, triangulated.
   out->grid_outliers = RemoveGridOutliers(grid, o.dic_outlier_px);
   std::vector<float> depth;
-  const cv::Mat bias = o.curvature_correction ? CurvatureBias(grid, step, r)
+  // (A second-order subset matches the curvature itself: no bias to remove.)
+  const bool correct = o.curvature_correction && o.dic.shape_order == 1;
+  const cv::Mat bias = correct ? CurvatureBias(grid, step, r)
                                               : cv::Mat(grid.size(), CV_32F, cv::Scalar(0));
   for (int i = 0; i < grid.rows; ++i) {
     const int y = r + i * step;

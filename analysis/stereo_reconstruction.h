@@ -40,6 +40,7 @@ struct StereoOptions {
   int coarse_scale = 2;             // dic: SGBM on the pair downscaled by 1 or 2
   double max_dy_px = 0.5;           // dic: a refined vertical offset beyond: dropped
   bool curvature_correction = true;  // dic: remove the affine subset's bias on curved surfaces
+                                     // (shape_order 1; order 2 has none)
   double dic_outlier_px = 0.5;  // dic: farther from the grid neighbours' prediction: dropped
   // Measured on the default preset (docs/analysis.md): 11 x 11 subsets (the curvature bias
   // grows with r^2 and is corrected; larger subsets cost more), stop at 0.01 px (1e-3: 14 %

@@ -260,11 +260,17 @@ void RegisterAcquire(CLI::App& app, Action& action) {
     cmd->add_option("--interval", a->interval, "Seconds between shots");
     cmd->add_option("--count", a->count, "Number of shots (0 = until Ctrl-C)");
     cmd->add_option("--follow", *follow, "Record another process is acquiring into");
-    cmd->callback([&action, a, follow] {
+    auto matcher = std::make_shared<std::string>("dic");
+    cmd->add_option("--matcher", *matcher,
+                    "dic (the default: image correlation on a 2 mm grid) or sgbm (semi-global "
+                    "matching alone, denser and less accurate), as in `process`")
+        ->check(CLI::IsMember({"sgbm", "dic"}))
+        ->capture_default_str();
+    cmd->callback([&action, a, follow, matcher] {
       if (follow->empty() && (a->rig.empty() || a->out.empty())) {
         throw CLI::ValidationError("monitor", "give --rig and --out, or --follow RECORD");
       }
-      action = [a, follow] {
+      action = [a, follow, matcher] {
         const std::string dir = follow->empty() ? a->out : *follow;
         if (follow->empty()) PrepareRecordForAcquisition(a->out, a->rig);
         StopOnSignal stop;
@@ -272,6 +278,7 @@ void RegisterAcquire(CLI::App& app, Action& action) {
         auto db = Database::Open(record.database_path());
         RunStore runs(*db);
         LiveProcessingOptions lo;
+        lo.process.pipeline.stereo.matcher = *matcher;
         const auto run = runs.BeginRun({"monitor", SoftwareVersion(), OptionsJson(lo.process)});
         // Processing runs on its own thread behind a bounded queue: a slow frame delays its
         // measurement, never the next shot (docs/acquisition.md).

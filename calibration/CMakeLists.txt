@@ -3,6 +3,7 @@ tubescope_library(calibration
     board_detection.cc
     calibration.cc
     calibration_covariance.cc
+    circle_centres.cc
     calibration_store.cc
     image_io.cc
     calibration_report.cc

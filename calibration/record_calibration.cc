@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "calibration/calibration_report.h"
+#include "calibration/circle_centres.h"
 #include "calibration/image_io.h"
 #include "core/checksum.h"
 #include "core/error.h"
@@ -155,6 +156,29 @@ void CalibrateOptions::Check() const {
   options::CheckWithin("thresholds", thresholds);
 }
 
+namespace {
+
+// Circle boards of a known disc diameter: each view's detected centres (and its job's, which
+// the stereo and world steps read) corrected for perspective with the camera's first
+// calibration (calibration/circle_centres.h). False where nothing was corrected.
+bool CorrectCircleViews(std::vector<ViewPoints>* views, const std::vector<std::size_t>& view_job,
+                        std::vector<Job>* jobs, const IntrinsicsResult& r) {
+  bool any = false;
+  for (std::size_t k = 0; k < views->size(); ++k) {
+    Job& job = (*jobs)[view_job[k]];
+    const double diameter = job.board->circle_diameter_mm;
+    if (job.board->type == BoardType::kChessboard || diameter <= 0.) continue;
+    const double largest = CorrectCircleCentres(&(*views)[k], diameter, r.K, r.dist);
+    job.detection.points = (*views)[k].image;
+    log::Debug("{}: circle centres corrected for perspective by up to {:.3f} px",
+               job.file.string(), largest);
+    any = true;
+  }
+  return any;
+}
+
+}  // namespace
+
 CalibrationRun CalibrateRecord(const TestRecord& record, const CalibrateOptions& o,
                                const ProgressCallback& progress) {
   const auto start = std::chrono::steady_clock::now();
@@ -254,7 +278,7 @@ CalibrationRun CalibrateRecord(const TestRecord& record, const CalibrateOptions&
   for (const Camera& c : rig.cameras) {
     CameraQuality& q = quality[c.id];
     std::vector<ViewPoints> views;
-    std::vector<std::size_t> status_index;
+    std::vector<std::size_t> status_index, view_job;
     for (const auto& [name, j] : cam_views[c.id]) {
       const Job& job = jobs[j];
       q.views.push_back(
@@ -264,6 +288,7 @@ CalibrationRun CalibrateRecord(const TestRecord& record, const CalibrateOptions&
       if (job.detection.found) {
         views.push_back({name, board_pts, job.detection.points});
         status_index.push_back(q.views.size() - 1);
+        view_job.push_back(j);
       } else {
         run.warnings.push_back(
             fmt::format("{} view {} rejected: {}", c.id, name, job.detection.reason));
@@ -276,8 +301,12 @@ CalibrationRun CalibrateRecord(const TestRecord& record, const CalibrateOptions&
     if (use_world) {
       views.push_back({"world", DetectedObjectPoints(world.detection, rig.world_board),
                        world.detection.points});
+      view_job.push_back(world_job.at(c.id));
     }
     IntrinsicsResult r = CalibrateIntrinsics(views, sizes.at(c.id).first, o.intrinsics, c.id);
+    if (o.circle_perspective_correction && CorrectCircleViews(&views, view_job, &jobs, r)) {
+      r = CalibrateIntrinsics(views, sizes.at(c.id).first, o.intrinsics, c.id);
+    }
     if (use_world) {
       // Keep only the stereo views in the bookkeeping below.
       const int world_index = static_cast<int>(views.size()) - 1;

@@ -54,12 +54,16 @@ struct CalibrateOptions {
   DetectionOptions detection;
   IntrinsicsOptions intrinsics;
   QualityThresholds thresholds;
+  // Circle boards whose rig.yaml gives circle_diameter_mm: detected centres corrected for
+  // perspective after a first calibration of each camera, which is then redone.
+  bool circle_perspective_correction = true;
 
   template <class Self, class Visit>
   static void Fields(Self& s, Visit& v) {
     v("detection", s.detection);
     v("intrinsics", s.intrinsics);
     v("thresholds", s.thresholds);
+    v("circle_perspective_correction", s.circle_perspective_correction);
   }
   void Check() const;
 };

@@ -9,6 +9,10 @@ double DualOffsetMm(const Board& b) {
   return (2 * b.cols + 1) * b.square_mm + gap;
 }
 
+double SimDiscDiameterMm(const Board& b) {
+  return b.circle_diameter_mm > 0. ? b.circle_diameter_mm : 0.6 * b.square_mm;
+}
+
 std::vector<Eigen::Vector3d> BoardPoints(const Board& b) {
   std::vector<Eigen::Vector3d> pts;
   const double s = b.square_mm;

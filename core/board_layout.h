@@ -21,6 +21,8 @@ std::vector<Eigen::Vector3d> BoardPoints(const Board& board);
 int PatternPointCount(const Board& board);
 // dual_circles: x offset of pattern 1's first circle from pattern 0's.
 double DualOffsetMm(const Board& board);
+// The simulator's discs: the board's circle_diameter_mm, else 0.6 square_mm.
+double SimDiscDiameterMm(const Board& board);
 // The rectangle [u0, u1] x [v0, v1] spanned by the board's points.
 void BoardPointExtent(const Board& board, double* u0, double* v0, double* u1, double* v1);
 

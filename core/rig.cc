@@ -110,6 +110,18 @@ class Reader {
       b.gap_mm = Number(n["gap_mm"], key + ".gap_mm");
       if (b.gap_mm < 0) Fail(key + ".gap_mm", "expected a distance >= 0 mm");
     }
+    if (!Optional(n, "circle_diameter_mm", key + ".circle_diameter_mm").empty()) {
+      b.circle_diameter_mm = Number(n["circle_diameter_mm"], key + ".circle_diameter_mm");
+      if (b.type == BoardType::kChessboard) {
+        Fail(key + ".circle_diameter_mm", "a chessboard has no circles; remove the key");
+      }
+      // Neighbouring centres of an asymmetric grid are sqrt(2) square_mm apart.
+      if (!(b.circle_diameter_mm > 0. && b.circle_diameter_mm < std::sqrt(2.) * b.square_mm)) {
+        Fail(key + ".circle_diameter_mm",
+             "expected a diameter > 0 mm and below the circles' spacing (sqrt(2) x square_mm = " +
+                 std::to_string(std::sqrt(2.) * b.square_mm) + " mm)");
+      }
+    }
     if (b.type == BoardType::kChessboard && (b.cols < 2 || b.rows < 2)) {
       Fail(key, "a chessboard needs at least 2x2 inner corners");
     }
@@ -162,6 +174,7 @@ void WriteBoard(cv::FileStorage& fs, const std::string& name, const Board& b) {
   fs << "type" << ToString(b.type) << "cols" << b.cols << "rows" << b.rows << "square_mm"
      << b.square_mm;
   if (b.gap_mm > 0.) fs << "gap_mm" << b.gap_mm;
+  if (b.circle_diameter_mm > 0.) fs << "circle_diameter_mm" << b.circle_diameter_mm;
   fs << "}";
 }
 

@@ -26,6 +26,10 @@ struct Board {
   int rows = 6;
   double square_mm = 25.;  // square size, or circle spacing
   double gap_mm = 0.;      // dual_circles: extra space between the two patterns (0 = square_mm)
+  // Circle boards: the discs' diameter (0 = not given). Known, calibration corrects each
+  // detected centre for perspective (a disc's image is an ellipse whose centre is not the image
+  // of the disc's centre; docs/calibration.md).
+  double circle_diameter_mm = 0.;
 
   template <class Self, class Visit>
   static void Fields(Self& s, Visit& v) {
@@ -34,6 +38,7 @@ struct Board {
     v("rows", s.rows);
     v("square_mm", s.square_mm);
     v("gap_mm", s.gap_mm);
+    v("circle_diameter_mm", s.circle_diameter_mm);
   }
 };
 

@@ -188,10 +188,10 @@ double Target::Albedo(double u, double v, double w) const {
     const double black = 0.5 * (1. + a) * cover;
     return kWhite + (kBlack - kWhite) * black;
   }
-  // Asymmetric circles: black discs of radius 0.3 s on white (OpenCV's gen_pattern.py uses
-  // 0.2 s; small discs keep the perspective bias of blob centres low). dual_circles: the same
-  // grid twice, the first inverted (white discs on a black plate).
-  const double r = 0.3 * s;
+  // Asymmetric circles: black discs on white, of the board's circle_diameter_mm (the rig.yaml the
+  // simulator writes gives it: 0.6 s by default; OpenCV's gen_pattern.py uses 0.4 s).
+  // dual_circles: the same grid twice, the first inverted (white discs on a black plate).
+  const double r = 0.5 * SimDiscDiameterMm(board);
   auto disc_cover = [&](double uu) {
     const int i0 = static_cast<int>(std::floor(v / s));
     double cover = 0.;

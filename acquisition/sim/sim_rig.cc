@@ -53,6 +53,9 @@ SimRig::SimRig(const SimConfig& c) : config_(c) {
   rig_.units = "mm";
   rig_.board = c.board;
   rig_.world_board = c.world_board;
+  for (Board* b : {&rig_.board, &rig_.world_board}) {  // what the printed board's sheet says
+    if (b->type != BoardType::kChessboard) b->circle_diameter_mm = SimDiscDiameterMm(*b);
+  }
   rig_.world_board_given = true;
   const Eigen::Vector3d look_point = base + c.camera_height_mm * (-down);
   for (int p = 0; p < c.pairs; ++p) {

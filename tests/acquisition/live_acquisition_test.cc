@@ -376,9 +376,18 @@ TEST_F(LiveAcquisition, MonitorProcessesEachShotAsItLands) {
       EXPECT_NEAR(m.diameter_mm, 203.3, 1.5) << "frame " << m.frame << " h " << m.height_mm;
     }
   }
-  // Follow mode on the same record: nothing new to do, both frames seen as done.
-  const auto f = testing::RunTubescope({"monitor", "--follow", rec.string(), "--count", "2"});
+  // Follow mode on the same record: nothing new to do, both frames seen as done; --matcher
+  // reaches the run's options (the first run's is the default, dic).
+  const auto f = testing::RunTubescope(
+      {"monitor", "--follow", rec.string(), "--count", "2", "--matcher", "sgbm"});
   EXPECT_EQ(f.exit_code, 0) << f.out << f.err;
+  std::vector<std::string> matchers;
+  for (const RunRow& run : RunStore(*store).Runs()) {
+    const std::string& json = run.info.options_json;
+    const auto at = json.find("\"matcher\":\"");
+    if (at != std::string::npos) matchers.push_back(json.substr(at + 11, 4));
+  }
+  EXPECT_EQ(matchers, (std::vector<std::string>{"dic\"", "sgbm"}));
 }
 
 // acquire-calibration of pair A against two fake cameras serving OpenCV's stereo chessboard

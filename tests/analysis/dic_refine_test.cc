@@ -8,6 +8,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -177,6 +178,62 @@ TEST(DicRefine, RecoversASubPixelDisparityRampWithoutPixelLocking) {
   for (int b = 0; b < 16; ++b) {
     EXPECT_NEAR(histogram[b], per_bin, 0.2 * per_bin) << "bin " << b;
   }
+}
+
+// A curved disparity field d = 6 + k (x - xc)^2 / 2 (a convex surface's, exaggerated): the
+// affine subset returns d + k / 2 r (r + 1) / 3 at its centre (the bias that stereo's
+// curvature_correction removes from the grid), the second-order one d itself, with an honest,
+// larger sigma. Measured when written (r = 10, k = 1e-3, 6322 points): order 1 mean error
+// +0.0178 px (predicted +0.0183), RMS 0.0201 px, sigma 0.0085 px; order 2 mean -0.0002 px, RMS
+// 0.0163 px, sigma 0.0160 px.
+TEST(DicRefine, SecondOrderShapeFunctionMatchesACurvedDisparityWithoutBias) {
+  const int cols = 420, rows = 200;
+  const double k = 1e-3, xc = 0.5 * cols;
+  const auto disparity = [&](double xl) { return 6. + 0.5 * k * (xl - xc) * (xl - xc); };
+  const Speckle speckle(cols, rows, 12);
+  const cv::Mat left = speckle.Render(cols, rows, [](double x) { return x; }, 1.0, 3);
+  // x_right = x_left - d(x_left): with u = x_left - xc, u - k u^2 / 2 = x_right - xc + 6.
+  const cv::Mat right = speckle.Render(cols, rows, [&](double xr) {
+    const double w = xr - xc + 6.;
+    return xc + (1. - std::sqrt(std::max(0., 1. - 2. * k * w))) / k;
+  }, 1.0, 4);
+  struct Stats {
+    double mean = 0., rms = 0., sigma = 0.;
+    int n = 0, tried = 0;
+  };
+  auto run = [&](int order) {
+    DicOptions o;
+    o.shape_order = order;
+    const DicMatcher dic(left, right, o);
+    Stats s;
+    for (int y = 14; y < rows - 14; y += 3) {
+      for (int x = 64; x < cols - 30; x += 3) {  // the right subset inside the image
+        const double truth = disparity(x);
+        const DicMatch m = dic.Refine(x, y, std::round(truth));
+        ++s.tried;
+        if (!m.converged) continue;
+        s.mean += m.disparity - truth;
+        s.rms += std::pow(m.disparity - truth, 2);
+        s.sigma += m.sigma_px;
+        ++s.n;
+      }
+    }
+    s.mean /= s.n, s.rms = std::sqrt(s.rms / s.n), s.sigma /= s.n;
+    return s;
+  };
+  const Stats a = run(1), b = run(2);
+  const int r = DicOptions{}.subset_radius;
+  const double predicted = 0.5 * k * r * (r + 1) / 3.;
+  std::printf("curved disparity (k = %g /px), %d points: order 1 mean error %+.4f px (predicted "
+              "%+.4f), RMS %.4f, sigma %.4f; order 2 mean %+.4f px, RMS %.4f, sigma %.4f\n",
+              k, a.n, a.mean, predicted, a.rms, a.sigma, b.mean, b.rms, b.sigma);
+  EXPECT_GT(a.n, 0.995 * a.tried);  // (2 of 6322 points stop at 20 iterations with order 2)
+  EXPECT_GT(b.n, 0.995 * b.tried);
+  EXPECT_NEAR(a.mean, predicted, 0.25 * predicted);
+  EXPECT_LT(std::abs(b.mean), 0.15 * predicted);
+  EXPECT_GT(b.rms / b.sigma, 0.5);
+  EXPECT_LT(b.rms / b.sigma, 2.0);
+  EXPECT_GT(b.sigma, a.sigma);  // the centre value is noisier: the price of the curvature terms
 }
 
 // Middlebury 2003 (quarter size): ground truth disparities x 4 in disp2.pgm, 0 = unknown.

@@ -115,6 +115,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   cli.add_option("--subset-radius", stereo.dic.subset_radius, "dic: subset radius (px)")
       ->capture_default_str();
+  cli.add_option("--shape-order", stereo.dic.shape_order,
+                 "dic: shape function order (1: affine + curvature correction, 2: second order)")
+      ->capture_default_str();
   cli.add_option("--dic-tolerance", stereo.dic.tolerance, "dic: IC-GN stop (px)")
       ->capture_default_str();
   cli.add_option("--max-jump", stereo.dic.max_neighbour_jump_px,
@@ -201,7 +204,7 @@ int main(int argc, char** argv) {
 
   const sim::SimRig rig(config);
   std::printf("\n%-6s %18s %18s %9s\n", "frame", "true shift x,z", "estimated x,z", "error");
-  double worst_shift = 0.;
+  double worst_shift = 0., worst_any = 0.;  // over the shifted frames (issue 5), every frame
   bool any_shift = false;
   for (const FrameRow& f : RunStore(*store).Frames()) {
     const auto staggers = ResultStore(*store).FrameStagger(f.frame);
@@ -209,6 +212,7 @@ int main(int argc, char** argv) {
     const Stagger* st = &staggers.front();  // pair B, the one the simulator moves
     const Eigen::Vector3d t = rig.ShiftAt(f.frame, rig.rig().cameras[rig.rig().pairs[1].left].id);
     const double err = std::hypot(st->px_mm - t.x(), st->pz_mm - t.z());
+    worst_any = std::max(worst_any, err);
     if (t.norm() > 0) {
       any_shift = true;
       worst_shift = std::max(worst_shift, err);
@@ -236,6 +240,9 @@ int main(int argc, char** argv) {
                 worst_shift <= 0.3 ? "met" : "NOT MET");
     ok = ok && ratio && worst_shift <= 0.3;
   }
-  std::printf("\n");
+  // Issue 18's bar counts every frame, the unshifted ones too (their error is the calibration's
+  // and the matching's alone).
+  std::printf("\nissue 18: worst shift error over every frame %.3f mm (<= 0.15) %s\n", worst_any,
+              worst_any <= 0.15 ? "met" : "NOT MET");
   return check && !ok ? 1 : 0;
 }

@@ -36,6 +36,7 @@
 #include "analysis/metrics.h"
 #include "analysis/sections.h"
 #include "analysis/uncertainty.h"
+#include "calibration/circle_centres.h"
 #include "calibration/calibration.h"
 #include "calibration/calibration_covariance.h"
 #include "calibration/board_detection.h"
@@ -158,9 +159,18 @@ void DetectionErrors(const TestRecord& record, const Calibration& own, const Cal
   for (const PairCalibration& p : exact.pairs) {
     for (const std::string& cam : {p.left, p.right}) {
       const cv::Mat img = ReadImage(record.world_dir() / (cam + ".png"), cv::IMREAD_GRAYSCALE);
-      const Detection d = DetectBoard(img, rig.world_board, detection);
+      Detection d = DetectBoard(img, rig.world_board, detection);
       const std::vector<cv::Point2d> proj =
           ProjectWorld(*exact.Camera(cam), DetectedObjectPoints(d, rig.world_board));
+      if (rig.world_board.circle_diameter_mm > 0.) {  // as calibrate corrects them (exactly here)
+        const CameraCalibration& ce = *exact.Camera(cam);
+        const auto off = CircleCentreOffsets(DetectedObjectPoints(d, rig.world_board),
+                                             rig.world_board.circle_diameter_mm, ce.K, ce.dist,
+                                             ce.T_world_cam.inverse());
+        for (std::size_t i = 0; i < off.size(); ++i) {
+          d.points[i] -= cv::Point2f(static_cast<float>(off[i].x), static_cast<float>(off[i].y));
+        }
+      }
       double sx = 0., sy = 0., s2 = 0.;
       FILE* f = dump.empty() ? nullptr : std::fopen((dump + "_" + cam + ".csv").c_str(), "w");
       for (std::size_t i = 0; i < proj.size(); ++i) {
@@ -231,6 +241,28 @@ void SurfaceBias(const PairClouds& clouds, const sim::Specimen& specimen) {
       if (std::abs(c) < std::cos(0.3)) continue;
       bins[{c > 0. ? 1 : -1, static_cast<int>(std::floor(h / 25.))}].push_back(d);
     }
+    std::vector<double> all;
+    for (const Eigen::Vector3f& q : pts) all.push_back(specimen.Implicit(q.cast<double>()));
+    double rms = 0.;
+    for (double d : all) rms += d * d;
+    rms = all.empty() ? 0. : std::sqrt(rms / all.size());
+    if (!all.empty()) {
+      std::nth_element(all.begin(), all.begin() + all.size() / 2, all.end());
+      std::printf("  pair %s: every point (%zu): median %+.4f mm, RMS %.4f mm\n", id.c_str(),
+                  all.size(), all[all.size() / 2], rms);
+    }
+    std::map<int, std::vector<double>> by_angle;  // 0.2 rad bands, every height
+    for (const Eigen::Vector3f& q : pts) {
+      double theta = 0., h = 0.;
+      const double d = specimen.Implicit(q.cast<double>(), &theta, &h);
+      by_angle[static_cast<int>(std::floor(std::remainder(theta, 2. * M_PI) / 0.2))].push_back(d);
+    }
+    for (auto& [k, v] : by_angle) {
+      if (v.size() < 30) continue;
+      std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+      std::printf("  pair %s angle %+.1f..%+.1f rad: %+.4f (%zu)\n", id.c_str(), 0.2 * k,
+                  0.2 * k + 0.2, v[v.size() / 2], v.size());
+    }
     for (auto& [k, v] : bins) {
       if (v.size() < 30) continue;
       std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
@@ -260,6 +292,11 @@ int main(int argc, char** argv) {
                  "Write each camera's world corners (id, true x y, error x y) to PREFIX_CAM.csv");
   cli.add_option("--preset", preset, "The record's simulator preset (with --seed: the surface bias)");
   cli.add_option("--seed", seed, "The record's seed");
+  bool no_curvature = false;
+  int subset_radius = 0, shape_order = 1;
+  cli.add_option("--shape-order", shape_order, "Stereo: the DIC shape function's order (1, 2)");
+  cli.add_flag("--no-curvature-correction", no_curvature, "Stereo: without the DIC curvature correction");
+  cli.add_option("--subset-radius", subset_radius, "Stereo: the DIC subset radius (0: the default)");
   CLI11_PARSE(cli, argc, argv);
   const fs::path root(dir);
   const TestRecord record = TestRecord::Open(root / "record", root / "results");
@@ -271,6 +308,9 @@ int main(int argc, char** argv) {
   std::map<std::string, cv::Mat> images;
   for (const auto& [camera, file] : e.images) images[camera] = ReadImage(file, cv::IMREAD_UNCHANGED);
   PipelineOptions o;
+  if (no_curvature) o.stereo.curvature_correction = false;
+  if (subset_radius > 0) o.stereo.dic.subset_radius = subset_radius;
+  o.stereo.dic.shape_order = shape_order;
 
   const PairClouds own_clouds = Reconstruct(images, own, rig, o);
   const FrameOutput a = Measure(own_clouds, rig, o);

@@ -139,8 +139,10 @@ Errors ExpectAccurate(const std::string& preset) {
 // Issue 19: the estimate's error against the truth in units of the covariance. For a right
 // covariance of the 24 parameters (e^T C^-1 e) follows chi-square with 24 degrees of freedom:
 // 99.9 % of calibrations below 51.2. Measured on the chessboard record: 34.6 and 47.0 (pairs A,
-// B). Circle grids miss it (45.5 and 96.1: the circle centres' perspective bias is not noise
-// that the residuals show), so the circle-grid test below only prints it.
+// B). Circle grids missed it by far (45.5 and 96.1: the circle centres' perspective bias is not
+// noise that the residuals show); with the centres corrected for it (issue 18,
+// calibration/circle_centres.h) 24.4 and 55.4 (30 parameters: 36.8, 73.4), pair B still above,
+// so the circle-grid test below only prints it.
 void ExpectCovered(const Errors& e, const std::string& preset) {
   EXPECT_LE(e.worst_mahalanobis2, 51.2) << preset;
   EXPECT_LE(e.worst_world_mahalanobis2, 59.7) << preset;

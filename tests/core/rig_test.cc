@@ -129,6 +129,35 @@ TEST(Rig, DualCircleWorldBoard) {
   }
 }
 
+// Issue 18: the discs' diameter of a circle board (optional; calibration corrects the centres
+// for perspective with it), kept by Save; named errors for a chessboard or a diameter the
+// spacing cannot hold.
+TEST(Rig, CircleDiameter) {
+  testing::TempDir dir;
+  Rig rig = Rig::Parse(Yaml() +
+                           "world_board: { type: circles_asymmetric, cols: 4, rows: 11, "
+                           "square_mm: 20., circle_diameter_mm: 12. }\n",
+                       "rig.yaml");
+  EXPECT_DOUBLE_EQ(rig.world_board.circle_diameter_mm, 12.);
+  EXPECT_DOUBLE_EQ(rig.board.circle_diameter_mm, 0.);  // not given: used as detected
+  rig.Save(dir / "rig.yaml");
+  EXPECT_DOUBLE_EQ(Rig::Load(dir / "rig.yaml").world_board.circle_diameter_mm, 12.);
+  for (const auto& [board, want] :
+       {std::pair{"{ type: chessboard, cols: 9, rows: 6, square_mm: 25., circle_diameter_mm: 5. }",
+                  "a chessboard has no circles"},
+        {"{ type: circles_asymmetric, cols: 4, rows: 11, square_mm: 20., circle_diameter_mm: 30. }",
+         "below the circles' spacing"}}) {
+    try {
+      Rig::Parse(Yaml() + "world_board: " + board + "\n", "rig.yaml");
+      FAIL() << "no error for " << board;
+    } catch (const InputError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("world_board.circle_diameter_mm"), std::string::npos) << what;
+      EXPECT_NE(what.find(want), std::string::npos) << what;
+    }
+  }
+}
+
 TEST(Rig, SaveRoundTrips) {
   testing::TempDir dir;
   Rig rig = Rig::Parse(Yaml() +
