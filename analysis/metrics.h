@@ -41,11 +41,6 @@ struct SectionMetrics {
   double rmse_mm = 0.;
 };
 
-struct FrameTime {
-  int frame = 0;
-  double timestamp_s = 0.;
-};
-
 // One row per (height, method, estimator) present in `measurements`, sorted.
 std::vector<SectionMetrics> CompareWithReference(const std::vector<Measurement>& measurements,
                                                  const std::vector<FrameTime>& frames,

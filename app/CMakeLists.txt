@@ -10,6 +10,7 @@ add_executable(tubescope
   main.cc
   info_command.cc
   live_summary.cc
+  load_history_command.cc
   process_command.cc
   number_list.cc
   register_command.cc

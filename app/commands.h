@@ -30,6 +30,7 @@ void RegisterFakeCameras(CLI::App& app, Action& action);    // issue 16
 void RegisterConsole(CLI::App& app, Action& action);        // issue 17
 void RegisterRegister(CLI::App& app, Action& action);       // issue 8
 void RegisterRegisterViews(CLI::App& app, Action& action);  // issue 8
+void RegisterLoadHistory(CLI::App& app, Action& action);    // issue 20
 }  // namespace tubescope::app
 namespace tubescope {
 struct ProcessOptions;
@@ -41,6 +42,6 @@ int RunProcess(const std::string& record, const std::string& results_dir,
 // Writes the CSV (when `csv` is set) and, when `vtp_dir` is set, every done frame's mesh as
 // .vtp in the first frame's specimen frame with the deviation from its cylinder.
 int RunExport(const std::string& record, const std::string& results_dir, const std::string& csv,
-              const std::string& vtp_dir = "");
+              const std::string& vtp_dir = "", const std::string& frames_csv = "");
 
 }  // namespace tubescope::app

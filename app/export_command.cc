@@ -7,10 +7,12 @@
 #include "app/commands.h"
 #include "app/progress_bar.h"
 #include "core/error.h"
+#include "core/load_history_store.h"
 #include "core/run_store.h"
 #include "core/test_record.h"
 #include "reports/csv_export.h"
 #include "reports/frame_meshes.h"
+#include "reports/frames_export.h"
 #include "reports/mesh_export.h"
 
 namespace tubescope::app {
@@ -22,7 +24,7 @@ void RegisterExport(CLI::App& app, Action& action) {
       "per frame and section; columns in docs/analysis.md) and/or every frame's mesh as VTK "
       ".vtp with the radial deviation, which ParaView opens (docs/reports.md)");
   struct Args {
-    std::string record, results, csv, vtp;
+    std::string record, results, csv, vtp, frames_csv;
   };
   auto a = std::make_shared<Args>();
   cmd->add_option("record", a->record, "Test record folder")
@@ -33,16 +35,20 @@ void RegisterExport(CLI::App& app, Action& action) {
   cmd->add_option("--vtp", a->vtp,
                   "Folder for NNNNNN.vtp meshes (first frame's specimen frame, deviation_mm "
                   "from its cylinder)");
+  cmd->add_option("--frames-csv", a->frames_csv,
+                  "CSV with one row per frame: its load, displacement, drift ratio, cycle and "
+                  "half-cycle from the imported loading history (tubescope load-history import) "
+                  "and every pair's stagger (docs/load-history.md)");
   cmd->callback([&action, a] {
-    if (a->csv.empty() && a->vtp.empty()) {
-      throw CLI::ValidationError("export", "give --csv FILE and/or --vtp DIR");
+    if (a->csv.empty() && a->vtp.empty() && a->frames_csv.empty()) {
+      throw CLI::ValidationError("export", "give --csv FILE, --frames-csv FILE and/or --vtp DIR");
     }
-    action = [a] { return RunExport(a->record, a->results, a->csv, a->vtp); };
+    action = [a] { return RunExport(a->record, a->results, a->csv, a->vtp, a->frames_csv); };
   });
 }
 
 int RunExport(const std::string& record_dir, const std::string& results_dir, const std::string& csv,
-              const std::string& vtp_dir) {
+              const std::string& vtp_dir, const std::string& frames_csv) {
   const TestRecord record = TestRecord::Open(record_dir, results_dir);
   const DatabaseStatus status = Database::Inspect(record.database_path());
   if (!status.exists) {
@@ -54,6 +60,13 @@ int RunExport(const std::string& record_dir, const std::string& results_dir, con
     const int rows = WriteExportCsv(record, *db, csv);
     std::printf("wrote %s: %d rows (%d frames done)\n", csv.c_str(), rows,
                 RunStore(*db).CountFrames().done);
+  }
+  if (!frames_csv.empty()) {
+    const int rows = WriteFramesCsv(record, *db, frames_csv);
+    std::printf("wrote %s: %d frames%s\n", frames_csv.c_str(), rows,
+                LoadHistoryStore(*db).Load() ? ""
+                                             : " (no loading history imported: its columns are "
+                                               "empty; tubescope load-history import)");
   }
   if (!vtp_dir.empty()) {
     const FrameMeshes meshes(record, *db);

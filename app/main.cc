@@ -53,6 +53,7 @@ int main(int argc, char** argv) {
   app::RegisterConsole(cli, action);
   app::RegisterRegister(cli, action);
   app::RegisterRegisterViews(cli, action);
+  app::RegisterLoadHistory(cli, action);
 
   try {
     cli.parse(argc, argv);

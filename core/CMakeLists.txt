@@ -10,6 +10,8 @@ tubescope_library(core
     database_schema.cc
     error.cc
     event_store.cc
+    load_history.cc
+    load_history_store.cc
     log.cc
     memory.cc
     options.cc

@@ -171,6 +171,34 @@ ALTER TABLE stagger ADD COLUMN sigma_px_mm REAL;
 ALTER TABLE stagger ADD COLUMN sigma_pz_mm REAL;
 ALTER TABLE cylinders ADD COLUMN radius_sigma_mm REAL;
 )SQL"},
+      {9, "the loading frame's log (issue 20): its source, columns, units, clock offset, samples",
+       R"SQL(
+CREATE TABLE load_history (
+  id                   INTEGER PRIMARY KEY CHECK (id = 1),
+  source               TEXT NOT NULL,
+  layout               TEXT NOT NULL,
+  title                TEXT NOT NULL DEFAULT '',
+  time_column          TEXT NOT NULL,
+  displacement_column  TEXT NOT NULL,
+  load_column          TEXT NOT NULL DEFAULT '',
+  cycle_column         TEXT NOT NULL DEFAULT '',
+  time_unit            TEXT NOT NULL DEFAULT '',
+  displacement_unit    TEXT NOT NULL DEFAULT '',
+  load_unit            TEXT NOT NULL DEFAULT '',
+  offset_s             REAL NOT NULL,
+  sync                 TEXT NOT NULL CHECK (sync IN ('offset', 'auto')),
+  sync_note            TEXT NOT NULL DEFAULT '',
+  imported_utc         TEXT NOT NULL,
+  run_id               INTEGER REFERENCES runs(id) ON DELETE SET NULL
+);
+CREATE TABLE load_samples (
+  i                INTEGER PRIMARY KEY,
+  time_s           REAL NOT NULL,
+  displacement_mm  REAL NOT NULL,
+  load_kn          REAL,
+  cycle            INTEGER
+);
+)SQL"},
   };
   return migrations;
 }

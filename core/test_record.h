@@ -20,6 +20,12 @@ struct StereoView {
   std::vector<std::string> missing;                     // camera ids of the pair with no file
 };
 
+// A frame and its time (frames/index.csv's timestamp_s, the cameras' clock).
+struct FrameTime {
+  int frame = 0;
+  double timestamp_s = 0.;
+};
+
 struct FrameEntry {
   int frame = 0;
   double timestamp_s = 0.;

@@ -7,6 +7,7 @@ tubescope_library(reports
     csv_export.cc
     deformation_render.cc
     frame_meshes.cc
+    frames_export.cc
     frame_sequence.cc
     html_report.cc
     mesh_export.cc

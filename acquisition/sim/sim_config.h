@@ -57,6 +57,13 @@ struct SimConfig {
   double laser_noise_mm = 0.3;
   RenderOptions render;
 
+  // The loading frame's log (truth/controller_log.csv, issue 20): the lateral displacement
+  // that sways the top, sampled every `controller_sample_s` on the controller's clock, which
+  // this many seconds added give the cameras' clock; the force at `lateral_stiffness_kN_mm`.
+  double controller_offset_s = -12.5;
+  double controller_sample_s = 0.5;
+  double lateral_stiffness_kN_mm = 1.5;
+
   template <class Self, class Visit>
   static void Fields(Self& s, Visit& v) {
     v("preset", s.preset);
@@ -88,6 +95,9 @@ struct SimConfig {
     v("shift_mm", s.shift_mm);
     v("laser_noise_mm", s.laser_noise_mm);
     v("render", s.render);
+    v("controller_offset_s", s.controller_offset_s);
+    v("controller_sample_s", s.controller_sample_s);
+    v("lateral_stiffness_kN_mm", s.lateral_stiffness_kN_mm);
   }
 };
 

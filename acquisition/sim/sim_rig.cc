@@ -1,6 +1,7 @@
 #include "acquisition/sim/sim_rig.h"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -137,6 +138,26 @@ Deformation SimRig::DeformationAt(int frame) const {
   d.sway_top_mm *= t * (frame % 2 ? 1. : -1.);  // cyclic lateral load, growing peaks
   d.ovalization_mm *= t;
   return d;
+}
+
+double SimRig::DisplacementAt(double t) const {
+  if (t <= TimestampAt(0) || config_.frames < 1) return DeformationAt(0).sway_top_mm;
+  const int last = config_.frames - 1;
+  if (t >= TimestampAt(last)) return DeformationAt(last).sway_top_mm;
+  const int k = std::min(last - 1, static_cast<int>(std::floor(t / config_.interval_s)));
+  const double w = (t - TimestampAt(k)) / config_.interval_s;
+  return (1. - w) * DeformationAt(k).sway_top_mm + w * DeformationAt(k + 1).sway_top_mm;
+}
+
+int SimRig::CycleAt(double t) const {
+  int cycle = 1;
+  for (int k = 2; k + 1 < config_.frames; k += 2) {  // pull peak k, push peak k + 1
+    const double a = DisplacementAt(TimestampAt(k)), b = DisplacementAt(TimestampAt(k + 1));
+    if (!(a < 0. && b > 0.)) continue;
+    const double crossing = TimestampAt(k) + a / (a - b) * config_.interval_s;
+    if (t > crossing) ++cycle;
+  }
+  return cycle;
 }
 
 Specimen SimRig::SpecimenAt(int frame) const {

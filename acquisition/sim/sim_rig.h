@@ -27,6 +27,11 @@ class SimRig {
   Deformation DeformationAt(int frame) const;
   Specimen SpecimenAt(int frame) const;
   double TimestampAt(int frame) const { return frame * config_.interval_s; }
+  // The loading history on the cameras' clock: the top's lateral displacement, linear between
+  // the frames (each frame a peak of the cyclic history, DeformationAt's sway_top_mm), 0 before
+  // the first; and the controller's cycle count (a cycle begins where pull turns to push).
+  double DisplacementAt(double t_s) const;
+  int CycleAt(double t_s) const;
 
   // Scenes: the lab without specimen plus a target, and the lab with the specimen.
   Scene CalibrationScene(const Target& target) const;

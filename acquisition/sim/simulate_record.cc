@@ -51,6 +51,26 @@ double Gaussian(std::uint64_t h) {
   return std::sqrt(-2. * std::log(u1)) * std::cos(2. * M_PI * u2);
 }
 
+// The loading frame's log as an MTS TestSuite-style CSV export (docs/load-history.md): title
+// lines, a quoted header, a units row; the force in N, time on the controller's clock.
+std::string ControllerLog(const SimRig& sim, const SimConfig& c) {
+  std::string s = fmt::format(
+      "\"MTS TestSuite\",\"TubeScope simulator\"\n\"Test Run Name:\",\"{} seed {}\"\n"
+      "\"Specimen:\",\"CFST column, {:g} mm\"\n\n"
+      "\"Time\",\"Lateral Displacement\",\"Lateral Force\",\"Cycle Count\"\n"
+      "\"sec\",\"mm\",\"N\",\"cycles\"\n",
+      c.preset, c.seed, c.nominal_diameter_mm);
+  const double end = sim.TimestampAt(std::max(0, c.frames - 1)) - c.controller_offset_s + 10.;
+  const int n = static_cast<int>(std::floor(end / c.controller_sample_s)) + 1;
+  for (int i = 0; i < n; ++i) {
+    const double t = i * c.controller_sample_s, camera_t = t + c.controller_offset_s;
+    const double d = sim.DisplacementAt(camera_t) + 0.;  // (no "-0")
+    s += fmt::format("\"{:.3f}\",\"{:.4f}\",\"{:.1f}\",\"{}\"\n", t, d,
+                     1e3 * c.lateral_stiffness_kN_mm * d, sim.CycleAt(camera_t));
+  }
+  return s;
+}
+
 }  // namespace
 
 fs::path DefaultTruthDir(const fs::path& record) {
@@ -181,6 +201,8 @@ SimulateResult SimulateRecord(const SimConfig& config, const fs::path& record,
   WriteTextAtomically(record / "frames" / "index.csv", index);
   WriteTextAtomically(record / "reference" / "laser.csv", laser);
   WriteTextAtomically(truth / "diameters.csv", diameters);
+  WriteTextAtomically(truth / "controller_log.csv", ControllerLog(sim, config));
+  tfs << "controller_offset_s" << config.controller_offset_s;
 
   // True cameras, pairs and specimen geometry.
   tfs << "cameras"
