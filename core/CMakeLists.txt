@@ -5,6 +5,7 @@ tubescope_library(core
     atomic_file.cc
     board_layout.cc
     checksum.cc
+    controller_log.cc
     csv.cc
     database.cc
     database_schema.cc

@@ -2,7 +2,8 @@
 // before the header, a units row under it or units in the header ("Load (kN)"), comma, tab,
 // semicolon or space separated, quoted or not, decimal point or comma, MTS 793's
 // "MTS793|MPT|..." first line naming its separators — converted to s, mm and kN, and joined to
-// the cameras' frames by a clock offset (docs/load-history.md).
+// the cameras' frames by a clock offset (docs/load-history.md). Reading: controller_log.cc;
+// the join and the offset's estimate: load_history.cc.
 #pragma once
 
 #include <filesystem>

@@ -13,7 +13,8 @@ tubescope_test(tubescope_input_tests
   DEPS tubescope_fuzz_targets)
 
 if(TUBESCOPE_FUZZ)
-  foreach(target rig calibration index_csv laser_csv pcf ply_mesh ply_cloud pcd image database)
+  foreach(target rig calibration index_csv laser_csv pcf ply_mesh ply_cloud pcd image database
+                 controller_log)
     add_executable(fuzz_${target} fuzz_main.cc)
     target_compile_definitions(fuzz_${target} PRIVATE TUBESCOPE_FUZZ_TARGET="${target}")
     target_link_libraries(fuzz_${target} PRIVATE tubescope_fuzz_targets)

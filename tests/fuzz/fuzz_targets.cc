@@ -14,6 +14,7 @@
 #include "calibration/image_io.h"
 #include "core/database.h"
 #include "core/error.h"
+#include "core/load_history.h"
 #include "core/rig.h"
 #include "core/run_store.h"
 #include "core/test_record.h"
@@ -131,6 +132,25 @@ void ImageTarget(const std::uint8_t* d, std::size_t n) {
   Guard([&] { ReadImage(f, cv::IMREAD_UNCHANGED); });
 }
 
+// A loading frame's export (issue 20), then the join and the offset's estimate on what it gave.
+void ControllerLogTarget(const std::uint8_t* d, std::size_t n) {
+  const fs::path f = Write("controller.csv", d, n);
+  Guard([&] {
+    const LoadHistory h = ReadControllerLog(f);
+    if (h.samples.empty()) return;
+    const double t0 = h.samples.front().time_s, t1 = h.samples.back().time_s;
+    std::vector<FrameTime> times;
+    std::vector<FrameSignal> signal;
+    for (int k = 0; k < 4; ++k) {
+      const double t = t0 + (t1 - t0) * k / 3.;
+      times.push_back({k, t});
+      signal.push_back({t, static_cast<double>(k % 2)});
+    }
+    JoinFrames(h.samples, 0., times, 1000.);
+    EstimateClockOffset(h.samples, signal);
+  });
+}
+
 void DatabaseTarget(const std::uint8_t* d, std::size_t n) {
   const fs::path f = Write("tubescope.db", d, n);
   std::error_code ec;
@@ -160,6 +180,7 @@ const std::vector<NamedTarget>& Targets() {
       {"pcd", "*.pcd", PcdTarget},
       {"image", "*.png *.jpg *.pgm", ImageTarget},
       {"database", "*.db", DatabaseTarget},
+      {"controller_log", "*controller_log.csv *controller_log.dat", ControllerLogTarget},
   };
   return targets;
 }

@@ -76,7 +76,8 @@ TEST_P(FuzzInputs, EverySeedAndRegressionParsesOrIsRefusedCleanly) {
 
 INSTANTIATE_TEST_SUITE_P(Targets, FuzzInputs,
                          ::testing::Values("rig", "calibration", "index_csv", "laser_csv", "pcf",
-                                           "ply_mesh", "ply_cloud", "pcd", "image", "database"),
+                                           "ply_mesh", "ply_cloud", "pcd", "image", "database",
+                                           "controller_log"),
                          [](const auto& p) { return p.param; });
 
 // The refusal of `parse` on a file holding `text`, as the user sees it.
