@@ -252,7 +252,13 @@ LoadHistory ReadControllerLog(const std::filesystem::path& file, const LoadColum
   const std::vector<Line> lines = ReadLines(file);
   const Layout layout = Detect(lines, file);
   std::size_t data = 0;
-  DataLines(lines, layout.delim, layout.decimal, &data);
+  if (DataLines(lines, layout.delim, layout.decimal, &data) == 0) {  // (an MTS793 line alone)
+    throw InputError(file, "", fmt::format("no data found: expected rows of numbers separated "
+                                           "by {} at the end of the file",
+                                           layout.delim == '\t'  ? "tabs"
+                                           : layout.delim == ' ' ? "blanks"
+                                                                 : std::string(1, layout.delim)));
+  }
   const std::size_t cols = Split(lines[data].text, layout.delim).size();
   // The header: the nearest line above the data with as many cells, not numbers; a units row
   // may sit between it and the data.

@@ -111,6 +111,11 @@ TEST(LoadHistory, BadInputNamesTheFileLineColumnAndWhatWasExpected) {
   const std::string n = ErrorOf(named, {"", "Position", "", ""});
   EXPECT_NE(n.find("--displacement 'Position': no such column (columns: 1='Time', 2='Stroke')"),
             std::string::npos) << n;
+  // An MTS793 first line names the separators but the data may still be missing (this once
+  // crashed the reader: tests/fuzz/regressions/controller_log/).
+  const auto header_only = Write(dir, "header.dat", "MTS793|MPT|ENU|1|2|,|/|:|1|0|0|A\nTime\tDisp\n");
+  EXPECT_NE(ErrorOf(header_only).find("header.dat: no data found: expected rows of numbers separated by tabs"),
+            std::string::npos) << ErrorOf(header_only);
   const auto empty = Write(dir, "empty.csv", "just a title\n");
   EXPECT_NE(ErrorOf(empty).find("no data found"), std::string::npos) << ErrorOf(empty);
 }
