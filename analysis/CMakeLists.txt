@@ -14,6 +14,7 @@ tubescope_library(analysis
     frame_uncertainty.cc
     height_field_mesh.cc
     live_processing.cc
+    local_bulge.cc
     metrics.cc
     record_processing.cc
     result_store.cc

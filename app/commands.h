@@ -3,6 +3,8 @@
 // app/ only parses arguments and prints).
 #pragma once
 
+#include "analysis/local_bulge.h"
+
 #include <functional>
 #include <string>
 
@@ -42,6 +44,7 @@ int RunProcess(const std::string& record, const std::string& results_dir,
 // Writes the CSV (when `csv` is set) and, when `vtp_dir` is set, every done frame's mesh as
 // .vtp in the first frame's specimen frame with the deviation from its cylinder.
 int RunExport(const std::string& record, const std::string& results_dir, const std::string& csv,
-              const std::string& vtp_dir = "", const std::string& frames_csv = "");
+              const std::string& vtp_dir = "", const std::string& frames_csv = "",
+              const std::string& cycles_csv = "", double bulge_k = LocalBulgeOptions{}.noise_k);
 
 }  // namespace tubescope::app

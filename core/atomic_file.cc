@@ -14,7 +14,8 @@ namespace fs = std::filesystem;
 
 void WriteAtomically(const fs::path& file, const std::function<void(const fs::path&)>& write) {
   std::error_code ec;
-  fs::create_directories(file.parent_path(), ec);
+  // A bare file name ("out.csv") is in the working folder: nothing to create.
+  if (!file.parent_path().empty()) fs::create_directories(file.parent_path(), ec);
   if (ec) throw Error(file.parent_path().string() + ": cannot create folder: " + ec.message());
   const fs::path tmp =
       file.parent_path() / ("." + file.stem().string() + ".tmp" + file.extension().string());

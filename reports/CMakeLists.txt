@@ -2,6 +2,9 @@
 # .vtp export and the interactive viewer (VTK stays inside this folder's .cc files).
 tubescope_library(reports
   SOURCES
+    bulge_history.cc
+    cycle_table.cc
+    cycles_section.cc
     chart.cc
     cloud_render.cc
     csv_export.cc

@@ -22,6 +22,7 @@
 #include "core/version.h"
 #include "reports/chart.h"
 #include "reports/csv_export.h"
+#include "reports/cycles_section.h"
 #include "reports/deformation_render.h"
 #include "reports/frame_sequence.h"
 #include "reports/radial_map.h"
@@ -333,6 +334,8 @@ img{max-width:100%;margin:4px 0}.half img{max-width:49%}tr.alarm td{background:#
       h += "<p><a href=\"sequence/" + seq.mp4.filename().string() + "\">MP4</a></p>\n";
     }
   }
+  // Cycles: the loading history, the bulge about the local axis and its onset (issue 20).
+  h += CyclesSection(BuildCycleTable(record, db, ComputeBulgeHistory(record, db)), chart);
   // Processing time per frame.
   const auto timing = TimingSeries(db);
   if (any_points(timing)) {

@@ -68,6 +68,25 @@ double Specimen::MaxRadialDeviation() const {
   return std::abs(deformation.bulge_amplitude_mm) + std::abs(deformation.ovalization_mm);
 }
 
+Specimen::RadialPeak Specimen::PeakRadialDeviation() const {
+  RadialPeak best{-1e30, 0., 0.};
+  auto visit = [&](double theta, double h) {
+    const double d = Radius(theta, h) - radius_mm;
+    if (d > best.deviation_mm) best = {d, h, theta};
+  };
+  for (double h = 0.; h <= height_mm; h += 1.) {
+    for (int k = 0; k < 720; ++k) visit(k * M_PI / 360., h);
+  }
+  const RadialPeak coarse = best;
+  for (double dh = -1.; dh <= 1.; dh += 0.05) {
+    for (double dt = -M_PI / 360.; dt <= M_PI / 360.; dt += M_PI / 7200.) {
+      visit(coarse.angle_rad + dt, std::clamp(coarse.height_mm + dh, 0., height_mm));
+    }
+  }
+  best.angle_rad = std::fmod(best.angle_rad + 2. * M_PI, 2. * M_PI);
+  return best;
+}
+
 std::optional<double> Specimen::Intersect(const Ray& ray, double t_max) const {
   // Bounding cylinder around the straight axis, wide enough for sway and bulge.
   const double bound = radius_mm + MaxRadialDeviation() + std::abs(deformation.sway_top_mm) + 1.;

@@ -69,7 +69,13 @@ struct Specimen {
   // rho - r at p (zero on the surface, positive outside); also the material coordinates.
   double Implicit(const Eigen::Vector3d& p, double* theta = nullptr, double* h = nullptr) const;
   double WidthAlongX(double h) const { return Radius(1., 0., h) + Radius(-1., 0., h); }
-  double MaxRadialDeviation() const;
+  double MaxRadialDeviation() const;  // a bound: |bulge| + |ovalization|
+  // The largest r(theta, h) - R over the surface (0.5° x 1 mm grid, then refined), where it is:
+  // the bulge amplitude about the local axis as issue 20 defines it (ovalization included).
+  struct RadialPeak {
+    double deviation_mm = 0., height_mm = 0., angle_rad = 0.;
+  };
+  RadialPeak PeakRadialDeviation() const;
 
   // Nearest intersection distance along the ray with the lateral surface, h in [0, H].
   std::optional<double> Intersect(const Ray& ray, double t_max) const;

@@ -21,7 +21,7 @@ void ScaleImages(SimConfig* c, double factor) {
 
 std::vector<std::string> PresetNames() {
   return {"default",   "small-tube", "large-tube", "circles-board", "dual-board",
-          "disturbed", "undeformed", "small-lowres", "demo"};
+          "disturbed", "undeformed", "small-lowres", "buckling", "demo"};
 }
 
 SimConfig Preset(const std::string& name) {
@@ -73,6 +73,10 @@ SimConfig Preset(const std::string& name) {
     c.render.defocus_sigma_px = 0.7;  // a softer lens (the other presets' is perfect)
     return c;
   }
+  if (name == "buckling") {  // issue 20: no bulge before the 4th cycle, then a growing buckle
+    c.bulge_onset_cycle = 4;
+    return c;
+  }
   if (name == "demo") {  // short record for scripts/demo
     c.frames = 4;
     c.views_per_pair = 8;
@@ -102,6 +106,10 @@ std::string DescribePreset(const SimConfig& c) {
        fmt::format(", {} views per pair\n", c.views_per_pair);
   s += fmt::format("  rig: {} pairs at +-{:g} deg, {:g} mm away, baseline {:g} mm, f {:g} px\n",
                    c.pairs, c.pair_azimuth_deg, c.distance_mm, c.baseline_mm, c.intrinsics.fx);
+  if (c.bulge_onset_cycle > 0) {
+    s += fmt::format("  bulge onset: none before cycle {}, then growing linearly to the last frame\n",
+                     c.bulge_onset_cycle);
+  }
   if (c.shift_from_frame >= 0) {
     s += fmt::format("  disturbance: pair {} moves by [{:g}, {:g}, {:g}] mm from frame {}\n",
                      c.shifted_pair, c.shift_mm.x(), c.shift_mm.y(), c.shift_mm.z(),

@@ -63,6 +63,9 @@ struct SimConfig {
   double controller_offset_s = -12.5;
   double controller_sample_s = 0.5;
   double lateral_stiffness_kN_mm = 1.5;
+  // The onset of local buckling (issue 20): 0 = the bulge grows from the first frame as t^2;
+  // N >= 1 = no bulge before cycle N's first frame, then linear growth to its final amplitude.
+  int bulge_onset_cycle = 0;
 
   template <class Self, class Visit>
   static void Fields(Self& s, Visit& v) {
@@ -98,6 +101,7 @@ struct SimConfig {
     v("controller_offset_s", s.controller_offset_s);
     v("controller_sample_s", s.controller_sample_s);
     v("lateral_stiffness_kN_mm", s.lateral_stiffness_kN_mm);
+    v("bulge_onset_cycle", s.bulge_onset_cycle);
   }
 };
 

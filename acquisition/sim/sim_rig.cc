@@ -131,22 +131,42 @@ std::vector<SimCamera> SimRig::CamerasAt(int frame) const {
   return out;
 }
 
+double SimRig::SwayTopAt(int frame) const {
+  const double t = config_.frames > 1 ? static_cast<double>(frame) / (config_.frames - 1) : 0.;
+  return config_.final_deformation.sway_top_mm * t * (frame % 2 ? 1. : -1.);  // growing peaks
+}
+
+int SimRig::BulgeOnsetFrame() const {
+  if (config_.bulge_onset_cycle <= 0) return 0;
+  for (int f = 0; f < config_.frames; ++f) {
+    if (CycleAt(TimestampAt(f)) >= config_.bulge_onset_cycle) return f;
+  }
+  return config_.frames;  // the test ends before
+}
+
 Deformation SimRig::DeformationAt(int frame) const {
   const double t = config_.frames > 1 ? static_cast<double>(frame) / (config_.frames - 1) : 0.;
   Deformation d = config_.final_deformation;
-  d.bulge_amplitude_mm *= t * t;                // local buckling grows late in the test
-  d.sway_top_mm *= t * (frame % 2 ? 1. : -1.);  // cyclic lateral load, growing peaks
+  if (config_.bulge_onset_cycle <= 0) {
+    d.bulge_amplitude_mm *= t * t;  // local buckling grows late in the test
+  } else {
+    // Nothing before the onset cycle's first frame, then a linear growth to the full amplitude
+    // at the last frame (a buckle, once started, grows with every cycle).
+    const int on = BulgeOnsetFrame(), last = config_.frames - 1;
+    d.bulge_amplitude_mm *= frame < on ? 0. : static_cast<double>(frame - on + 1) / (last - on + 1);
+  }
+  d.sway_top_mm = SwayTopAt(frame);  // cyclic lateral load
   d.ovalization_mm *= t;
   return d;
 }
 
 double SimRig::DisplacementAt(double t) const {
-  if (t <= TimestampAt(0) || config_.frames < 1) return DeformationAt(0).sway_top_mm;
+  if (t <= TimestampAt(0) || config_.frames < 1) return SwayTopAt(0);
   const int last = config_.frames - 1;
-  if (t >= TimestampAt(last)) return DeformationAt(last).sway_top_mm;
+  if (t >= TimestampAt(last)) return SwayTopAt(last);
   const int k = std::min(last - 1, static_cast<int>(std::floor(t / config_.interval_s)));
   const double w = (t - TimestampAt(k)) / config_.interval_s;
-  return (1. - w) * DeformationAt(k).sway_top_mm + w * DeformationAt(k + 1).sway_top_mm;
+  return (1. - w) * SwayTopAt(k) + w * SwayTopAt(k + 1);
 }
 
 int SimRig::CycleAt(double t) const {

@@ -32,6 +32,9 @@ class SimRig {
   // the first; and the controller's cycle count (a cycle begins where pull turns to push).
   double DisplacementAt(double t_s) const;
   int CycleAt(double t_s) const;
+  // The first frame with a bulge when config().bulge_onset_cycle > 0 (the first frame of that
+  // cycle; frames() when the test ends before it), else 0.
+  int BulgeOnsetFrame() const;
 
   // Scenes: the lab without specimen plus a target, and the lab with the specimen.
   Scene CalibrationScene(const Target& target) const;
@@ -42,6 +45,8 @@ class SimRig {
   std::vector<Target> StereoTargets(int pair_index) const;
 
  private:
+  double SwayTopAt(int frame) const;
+
   SimConfig config_;
   Rig rig_;
   std::vector<SimCamera> cameras_;

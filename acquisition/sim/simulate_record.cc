@@ -173,7 +173,10 @@ SimulateResult SimulateRecord(const SimConfig& config, const fs::path& record,
         << "frame" << f << "timestamp_s" << t << "bulge_amplitude_mm" << d.bulge_amplitude_mm
         << "bulge_height_mm" << d.bulge_height_mm << "bulge_angle_deg"
         << d.bulge_angle_rad * 180. / M_PI << "sway_top_mm" << d.sway_top_mm << "ovalization_mm"
-        << d.ovalization_mm;
+        << d.ovalization_mm << "cycle" << sim.CycleAt(t);
+    const Specimen::RadialPeak peak = s.PeakRadialDeviation();
+    tfs << "bulge_peak_mm" << peak.deviation_mm << "bulge_peak_height_mm" << peak.height_mm
+        << "bulge_peak_angle_deg" << peak.angle_rad * 180. / M_PI;
     tfs << "sections"
         << "[";
     for (double h : config.sections_mm) {
@@ -203,6 +206,8 @@ SimulateResult SimulateRecord(const SimConfig& config, const fs::path& record,
   WriteTextAtomically(truth / "diameters.csv", diameters);
   WriteTextAtomically(truth / "controller_log.csv", ControllerLog(sim, config));
   tfs << "controller_offset_s" << config.controller_offset_s;
+  tfs << "bulge_onset_cycle" << config.bulge_onset_cycle << "bulge_onset_frame"
+      << sim.BulgeOnsetFrame();
 
   // True cameras, pairs and specimen geometry.
   tfs << "cameras"

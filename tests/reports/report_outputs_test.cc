@@ -201,7 +201,7 @@ TEST(ReportOutputs, VtpExportRoundTripAndCommand) {
   EXPECT_TRUE(fs::exists(tmp / "d.csv"));
   const auto none = testing::RunTubescope({"export", dir.string()});
   EXPECT_NE(none.exit_code, 0);
-  EXPECT_NE(none.err.find("give --csv FILE, --frames-csv FILE and/or --vtp DIR"), std::string::npos) << none.err;
+  EXPECT_NE(none.err.find("give --csv FILE, --frames-csv FILE, --cycles-csv FILE and/or --vtp DIR"), std::string::npos) << none.err;
 }
 
 TEST(ReportOutputs, NoBulgeOnAnUndeformedFrame) {
