@@ -3,6 +3,7 @@
 tubescope_library(analysis
   SOURCES
     bspline_image.cc
+    bulge_watch.cc
     circle_fit.cc
     cloud_file_check.cc
     cloud_filters.cc

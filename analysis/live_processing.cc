@@ -4,7 +4,10 @@
 #include <sys/syscall.h>
 #include <unistd.h>
 
+#include "analysis/surface_mesh.h"
+#include "core/error.h"
 #include "core/event_store.h"
+#include "core/load_history_store.h"
 #include "core/log.h"
 #include "core/run_store.h"
 
@@ -16,7 +19,8 @@ LiveProcessor::LiveProcessor(const TestRecord& record, std::int64_t run_id,
       options_(options),
       on_result_(std::move(on_result)),
       run_id_(run_id),
-      drift_(record.rig().drift.alarm_mm) {
+      drift_(record.rig().drift.alarm_mm),
+      bulge_(options.bulge_baseline_frames) {
   options_.process.first_frame.reset();
   options_.process.last_frame.reset();
   options_.process.jobs = 1;
@@ -100,6 +104,62 @@ void LiveProcessor::RecordEvents(LiveResult& r) {
       r.alarms.push_back(std::move(alarm));
     }
   }
+  if (options_.watch_bulge) WatchBulge(r, events);
+  if (!options_.controller_log.empty()) FollowLog(r);
+}
+
+void LiveProcessor::WatchBulge(LiveResult& r, EventStore& events) {
+  const FrameAttempt& a = r.attempt;
+  for (const Artifact& art : a.result.artifacts) {
+    if (art.kind != "mesh") continue;
+    TriangleMesh mesh;
+    try {
+      mesh = LoadPly(record_.results_dir() / art.path);
+    } catch (const std::exception& e) {
+      log::Warn("frame {}: bulge not watched: {}", a.frame, e.what());
+      return;
+    }
+    BulgeWatch::Observation o = bulge_.Observe(a.frame, mesh);
+    r.bulge = std::move(o.bulge);
+    r.bulge_beyond = o.beyond;
+    if (o.onset_frame) {
+      events.Add({EventKind::kAlarm, *o.onset_frame, "", o.message, run_id_});
+      r.bulge_onset = o.message;
+    }
+    return;
+  }
+}
+
+// The log is read again only when its size or time changed; a read that fails (a line half
+// written as the controller appends) keeps the last good one and says so once.
+void LiveProcessor::FollowLog(LiveResult& r) {
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(options_.controller_log, ec);
+  const auto mtime = std::filesystem::last_write_time(options_.controller_log, ec);
+  if (!ec && (size != log_.size || mtime != log_.mtime)) {
+    log_.size = size;
+    log_.mtime = mtime;
+    try {
+      StoredLoadHistory stored;
+      stored.history = ReadControllerLog(options_.controller_log, options_.log_columns, true);
+      stored.offset_s = options_.log_offset_s;
+      stored.sync_note = "followed live by monitor";
+      LoadHistoryStore(*db_).Replace(stored, run_id_);
+      log_.history = std::move(stored.history);
+      log_.problem.clear();
+    } catch (const InputError& e) {
+      if (log_.problem != e.what()) r.log_problem = e.what();
+      log_.problem = e.what();
+    }
+  } else if (ec && log_.problem != ec.message()) {
+    r.log_problem = options_.controller_log.string() + ": " + ec.message();
+    log_.problem = ec.message();
+  }
+  if (!log_.history) return;
+  const auto loads = JoinFrames(log_.history->samples, options_.log_offset_s,
+                                {{r.attempt.frame, r.timestamp_s}},
+                                record_.rig().specimen.height_mm.value_or(0.));
+  if (!loads.empty() && loads.front().in_log) r.load = loads.front();
 }
 
 void LiveProcessor::Run() {
@@ -126,6 +186,7 @@ void LiveProcessor::Run() {
         throw Error("frame " + std::to_string(frame) + " is not in the index");
       }
       runs.RegisterFrame(entry->second.frame, entry->second.timestamp_s);
+      r.timestamp_s = entry->second.timestamp_s;
       r.attempt = processor_->Process(entry->second);
     } catch (const StoreError& e) {
       // The database itself is broken: nothing more can be stored; Finish() reports it.

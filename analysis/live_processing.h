@@ -18,26 +18,49 @@
 #include <string>
 #include <thread>
 
+#include "analysis/bulge_watch.h"
 #include "analysis/record_processing.h"
 #include "analysis/rig_drift.h"
+#include "core/load_history.h"
 
 namespace tubescope {
+
+class EventStore;
 
 struct LiveProcessingOptions {
   ProcessOptions process;          // frame range and jobs are ignored: one frame at a time
   std::size_t queue_capacity = 3;  // fresh shots waiting; older ones become backlog
   int nice = 10;  // the processing thread's niceness (acquisition keeps its schedule on 2 cores)
+  // Issue 20: each frame's bulge about the local axis watched (from its mesh), the onset raised
+  // as an event; the baseline of the noise band is this many frames after the first.
+  bool watch_bulge = true;
+  int bulge_baseline_frames = 3;
+  // The controller's log as it grows (e.g. a TestSuite data file written during the test):
+  // read again when it changed, stored as the record's loading history (replacing the last),
+  // and each frame's cycle taken from it. Empty = none.
+  std::filesystem::path controller_log;
+  LoadColumns log_columns;
+  double log_offset_s = 0.;  // controller clock + offset = the cameras' clock
 };
 
 // What the display gets per processed shot.
 struct LiveResult {
   FrameAttempt attempt;
+  double timestamp_s = 0.;  // the frame's, from the index
   double latency_s = 0.;    // shot (Submit's time point) -> measurements committed
   bool backfilled = false;  // processed from the backlog, not as the newest shot
   std::size_t waiting = 0;  // fresh + backlog left when it finished
   // Drift alarms this shot raised or cleared (rig.yaml drift.alarm_mm), also stored as events
   // with the frame's failure, if any (core/event_store.h).
   std::vector<DriftAlarm> alarms;
+  // Issue 20: the bulge of this frame (none when not watched or no mesh), whether it is beyond
+  // the noise band, the onset event's text when this shot confirmed it; the frame's place in
+  // the followed controller log (none outside it or without one) and why it could not be read.
+  std::optional<LocalBulge> bulge;
+  bool bulge_beyond = false;
+  std::string bulge_onset;
+  std::optional<FrameLoad> load;
+  std::string log_problem;
 };
 using LiveResultCallback = std::function<void(const LiveResult&)>;
 
@@ -69,12 +92,23 @@ class LiveProcessor {
   void Run();
   bool Next(int* frame, Clock::time_point* shot_time, bool* backfill);
   void RecordEvents(LiveResult& r);  // throws StoreError
+  void WatchBulge(LiveResult& r, EventStore& events);
+  void FollowLog(LiveResult& r);
+
+  struct LogState {
+    std::filesystem::file_time_type mtime{};
+    std::uintmax_t size = 0;
+    std::optional<LoadHistory> history;
+    std::string problem;  // the last read's error, reported once
+  };
 
   TestRecord record_;
   LiveProcessingOptions options_;
   LiveResultCallback on_result_;
   std::int64_t run_id_;
   DriftWatch drift_;
+  BulgeWatch bulge_;
+  LogState log_;
   std::unique_ptr<Database> db_;
   std::unique_ptr<RecordProcessor> processor_;
 

@@ -69,7 +69,17 @@ void PrintMeasured(const LiveResult& r) {
                           pm(st.sigma_px_mm), st.pz_mm, pm(st.sigma_pz_mm));
     }
   }
+  if (r.load) {
+    line += fmt::format("  cycle {}{} {:+.2f} mm", r.load->cycle,
+                        r.load->half.empty() ? "" : " " + r.load->half, r.load->displacement_mm);
+  }
+  if (r.bulge && r.bulge->ok) {
+    line += fmt::format("  bulge {:.2f} mm at {:.0f} mm{}", r.bulge->amplitude_mm,
+                        r.bulge->height_mm, r.bulge_beyond ? " (beyond the noise band)" : "");
+  }
   if (r.waiting > 0) line += fmt::format("  [{} waiting]", r.waiting);
+  if (!r.log_problem.empty()) line += "\n  controller log: " + r.log_problem;
+  if (!r.bulge_onset.empty()) line += "\n  EVENT " + r.bulge_onset;
   for (const DriftAlarm& alarm : r.alarms) {
     line += fmt::format("\n  {} {}", alarm.raised ? "ALARM" : "cleared", alarm.message);
   }
@@ -266,11 +276,24 @@ void RegisterAcquire(CLI::App& app, Action& action) {
                     "matching alone, denser and less accurate), as in `process`")
         ->check(CLI::IsMember({"sgbm", "dic"}))
         ->capture_default_str();
-    cmd->callback([&action, a, follow, matcher] {
+    struct LogArgs {
+      std::string file;
+      double offset_s = 0.;
+    };
+    auto log = std::make_shared<LogArgs>();
+    cmd->add_option("--controller-log", log->file,
+                    "The loading frame's log as the controller writes it during the test: read "
+                    "again when it grows, stored as the record's loading history, each frame's "
+                    "cycle shown (columns found by name; docs/load-history.md)");
+    cmd->add_option("--log-offset", log->offset_s,
+                    "Seconds added to the controller's clock to get the cameras' (as "
+                    "load-history import --offset)")
+        ->capture_default_str();
+    cmd->callback([&action, a, follow, matcher, log] {
       if (follow->empty() && (a->rig.empty() || a->out.empty())) {
         throw CLI::ValidationError("monitor", "give --rig and --out, or --follow RECORD");
       }
-      action = [a, follow, matcher] {
+      action = [a, follow, matcher, log] {
         const std::string dir = follow->empty() ? a->out : *follow;
         if (follow->empty()) PrepareRecordForAcquisition(a->out, a->rig);
         StopOnSignal stop;
@@ -279,6 +302,8 @@ void RegisterAcquire(CLI::App& app, Action& action) {
         RunStore runs(*db);
         LiveProcessingOptions lo;
         lo.process.pipeline.stereo.matcher = *matcher;
+        lo.controller_log = log->file;
+        lo.log_offset_s = log->offset_s;
         const auto run = runs.BeginRun({"monitor", SoftwareVersion(), OptionsJson(lo.process)});
         // Processing runs on its own thread behind a bounded queue: a slow frame delays its
         // measurement, never the next shot (docs/acquisition.md).

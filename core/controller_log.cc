@@ -32,12 +32,14 @@ std::string Lower(std::string s) {
   return s;
 }
 
-std::vector<Line> ReadLines(const std::filesystem::path& file) {
+// `growing`: a last line without its newline is still being written and is left out.
+std::vector<Line> ReadLines(const std::filesystem::path& file, bool growing) {
   std::ifstream in(file, std::ios::binary);
   if (!in) throw InputError(file, "", "cannot read the controller log");
   std::vector<Line> lines;
   std::string text;
   for (int n = 1; std::getline(in, text); ++n) {
+    if (growing && in.eof()) break;  // no newline after it
     if (n == 1 && text.rfind("\xEF\xBB\xBF", 0) == 0) text.erase(0, 3);  // UTF-8 BOM
     if (!text.empty() && text.back() == '\r') text.pop_back();
     lines.push_back({n, text});
@@ -248,8 +250,9 @@ std::optional<double> UnitFactor(const std::string& quantity, const std::string&
   return f->second;
 }
 
-LoadHistory ReadControllerLog(const std::filesystem::path& file, const LoadColumns& want) {
-  const std::vector<Line> lines = ReadLines(file);
+LoadHistory ReadControllerLog(const std::filesystem::path& file, const LoadColumns& want,
+                              bool growing) {
+  const std::vector<Line> lines = ReadLines(file, growing);
   const Layout layout = Detect(lines, file);
   std::size_t data = 0;
   if (DataLines(lines, layout.delim, layout.decimal, &data) == 0) {  // (an MTS793 line alone)

@@ -39,7 +39,10 @@ struct LoadHistory {
 };
 
 // Throws InputError naming the file (and line, column or unit) and what was expected.
-LoadHistory ReadControllerLog(const std::filesystem::path& file, const LoadColumns& columns = {});
+// `growing`: the controller is still writing the file, so a last line without its newline is
+// half written and left out (monitor --controller-log).
+LoadHistory ReadControllerLog(const std::filesystem::path& file, const LoadColumns& columns = {},
+                              bool growing = false);
 
 // Factor to s / mm / kN of a unit as controllers write it ("sec", "(mm)", "[N]", "lbf", ...);
 // nullopt for an unknown one. `quantity`: "time", "displacement" or "load".

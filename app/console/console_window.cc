@@ -434,6 +434,7 @@ void ConsoleWindow::ApplyControls() {
   std::string text = fmt::format("{}  |  shots {}  measured {}  failed {}",
                                  acquiring ? ToString(s) : "finished record", snapshot_.shots,
                                  snapshot_.measured, snapshot_.failed);
+  if (!snapshot_.cycle.empty()) text += "  |  frame " + std::to_string(snapshot_.view_frame) + ": " + snapshot_.cycle;
   if (last_update_ms_ >= 0.) text += fmt::format("  |  shown {:.0f} ms after storing", last_update_ms_);
   if (!engine_message_.empty() && engine_message_ != ToString(s)) text += "  |  " + engine_message_;
   status_->setText(QString::fromStdString(text));

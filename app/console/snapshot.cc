@@ -11,6 +11,7 @@
 #include "analysis/result_store.h"
 #include "analysis/rig_drift.h"
 #include "core/database.h"
+#include "core/load_history_store.h"
 #include "core/log.h"
 #include "core/run_store.h"
 #include "core/test_record.h"
@@ -38,6 +39,7 @@ struct SnapshotReader::Cache {
   TileCache tiles;
   std::map<int, std::vector<Stagger>> stagger;  // per done frame
   int mesh_frame = -1;
+  std::string cycle;  // the mesh frame's place in the loading history
   std::shared_ptr<const TriangleMesh> mesh;
   cv::Mat map;
   BulgePeak peak;
@@ -106,6 +108,18 @@ void ReadTiles(const TestRecord& record, Database* db, int frame, const LiveHeal
     if (health && health->count(c.id)) t.up = health->at(c.id);
     s.tiles.push_back(std::move(t));
   }
+}
+
+// "cycle 4 push +9.55 mm, 14.3 kN" from the stored loading history; empty without one.
+std::string CycleText(const TestRecord& record, Database& db, int frame, double t_s) {
+  const auto stored = LoadHistoryStore(db).Load();
+  if (!stored) return "";
+  const auto loads = JoinFrames(stored->history.samples, stored->offset_s, {{frame, t_s}},
+                                record.rig().specimen.height_mm.value_or(0.));
+  if (loads.empty() || !loads.front().in_log) return "";
+  const FrameLoad& l = loads.front();
+  return fmt::format("cycle {}{} {:+.2f} mm{}", l.cycle, l.half.empty() ? "" : " " + l.half,
+                     l.displacement_mm, l.load_kN ? fmt::format(", {:.1f} kN", *l.load_kN) : "");
 }
 
 // The pairs' shifts over the measured frames, and the drift alarms standing at the end: the
@@ -182,7 +196,12 @@ Snapshot SnapshotReader::Read(std::optional<int> at_frame, const LiveHealth* hea
     s.failed += f.status == FrameStatus::kFailed;
   }
   for (Event& e : EventStore(db).Events()) {
-    if (!e.frame || *e.frame <= limit) s.events.push_back(std::move(e));
+    if (e.frame && *e.frame > limit) continue;
+    // The bulge onset (issue 20) stands in the banner, as the drift alarms do.
+    if (e.kind == EventKind::kAlarm && e.message.rfind("bulge onset", 0) == 0) {
+      s.alarms.push_back(e.message);
+    }
+    s.events.push_back(std::move(e));
   }
   const double until = s.done_frames.empty() ? 0. : s.done_frames.back().second;
   if (at_frame) s.cursor_time_s = until;
@@ -230,6 +249,7 @@ Snapshot SnapshotReader::Read(std::optional<int> at_frame, const LiveHealth* hea
       c.map = RenderRadialMap(map, range, c.peak);
       c.mesh = std::move(mesh);
       c.mesh_frame = ref.frame;
+      c.cycle = CycleText(record, db, ref.frame, ref.timestamp_s);
     } catch (const std::exception&) {
       c.mesh.reset();
       c.map = cv::Mat();
@@ -241,6 +261,7 @@ Snapshot SnapshotReader::Read(std::optional<int> at_frame, const LiveHealth* hea
   s.mesh = c.mesh;
   s.radial_map = c.map;
   s.peak = c.peak;
+  s.cycle = c.cycle;
   for (const auto& [f, a] : c.peaks) s.range_mm = std::max(s.range_mm, a);
   return s;
 }

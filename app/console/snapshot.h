@@ -65,6 +65,9 @@ struct Snapshot {
   double cursor_time_s = -1.;                       // record mode: the slider's time
   // A tile shows an older shot: the newest one's images were not decoded for this snapshot.
   bool tiles_pending = false;
+  // Issue 20: the shown frame's place in the stored loading history ("cycle 4 push +9.55 mm,
+  // 14.3 kN"; empty without one or outside it).
+  std::string cycle;
 };
 
 // Connection state from the live recorder (camera id -> up), when the console acquires.

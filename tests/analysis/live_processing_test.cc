@@ -7,8 +7,12 @@
 
 #include <algorithm>
 #include <mutex>
+#include <thread>
 #include <vector>
 
+#include "acquisition/sim/sim_rig.h"
+#include "core/event_store.h"
+#include "core/load_history_store.h"
 #include "core/run_store.h"
 #include "tests/testing/sim_cache.h"
 #include "tests/testing/temp_dir.h"
@@ -94,6 +98,84 @@ TEST_F(LiveProcessing, StopLeavesTheRestPending) {
   const ProcessSummary s = ProcessRecord(record, *db, run, po);
   EXPECT_EQ(s.processed, static_cast<int>(left.size()));
   EXPECT_EQ(RunStore(*db).CountFrames().done, 3);
+}
+
+// Issue 20 on the live path: shots of a column that starts to buckle in its 4th cycle, one at a
+// time as an acquisition hands them over, while the controller's log grows beside them (the
+// lines up to each shot's time, the last one half written): every frame gets its cycle from
+// the log, the bulge is watched, and the onset is raised once, as an event, for the frame the
+// offline export finds (7), when the next frame confirms it.
+TEST(LiveBulgeWatch, RaisesTheOnsetOnceAndFollowsTheGrowingControllerLog) {
+  testing::TempDir tmp;
+  const fs::path rec = tmp / "rec";
+  testing::CopyBucklingRecordCalibrated(rec);
+  const sim::SimConfig config = testing::BucklingConfig();
+  const sim::SimRig truth(config);
+  const std::string full = testing::ReadFile(testing::BucklingRecord().string() +
+                                             ".truth/controller_log.csv");
+  const fs::path log = tmp / "growing.csv";
+  // The log up to controller time t (its lines are "time",...; the header's 6 lines first).
+  auto write_log_until = [&](double t_controller) {
+    std::string out;
+    std::size_t pos = 0;
+    int line = 0;
+    while (pos < full.size()) {
+      const std::size_t end = full.find('\n', pos);
+      const std::string l = full.substr(pos, end - pos);
+      if (++line > 6 && std::stod(l.substr(1)) > t_controller) break;
+      out += l + "\n";
+      pos = end + 1;
+    }
+    testing::WriteFile(log, out + "\"" + std::to_string(t_controller + 0.25) + "\",\"0.");
+  };
+  const TestRecord record = TestRecord::Open(rec);
+  std::mutex m;
+  std::vector<LiveResult> results;
+  LiveProcessingOptions o;
+  o.controller_log = log;
+  o.log_offset_s = config.controller_offset_s;
+  {
+    auto db = Database::Open(record.database_path());
+    const auto run = RunStore(*db).BeginRun({"test", "", "{}"});
+    LiveProcessor p(record, run, o, [&](const LiveResult& r) {
+      std::lock_guard<std::mutex> lock(m);
+      results.push_back(r);
+    });
+    for (int f = 0; f < config.frames; ++f) {
+      write_log_until(truth.TimestampAt(f) - config.controller_offset_s + 1.);
+      p.Submit(f);
+      for (int wait = 0; wait < 6000; ++wait) {  // as shots come: one measured before the next
+        {
+          std::lock_guard<std::mutex> lock(m);
+          if (static_cast<int>(results.size()) > f) break;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      }
+    }
+    EXPECT_TRUE(p.Finish(false).empty());
+  }
+  ASSERT_EQ(results.size(), static_cast<std::size_t>(config.frames));
+  int onsets = 0;
+  for (const LiveResult& r : results) {
+    const int f = r.attempt.frame;
+    ASSERT_TRUE(r.attempt.failure.empty()) << r.attempt.failure;
+    ASSERT_TRUE(r.load.has_value()) << "frame " << f << " " << r.log_problem;
+    EXPECT_EQ(r.load->cycle, truth.CycleAt(truth.TimestampAt(f))) << "frame " << f;
+    ASSERT_TRUE(r.bulge.has_value() && r.bulge->ok) << "frame " << f;
+    if (!r.bulge_onset.empty()) {
+      ++onsets;
+      EXPECT_EQ(f, 8) << r.bulge_onset;  // confirmed by the frame after the onset
+      EXPECT_NE(r.bulge_onset.find("bulge onset at frame 7"), std::string::npos) << r.bulge_onset;
+    }
+  }
+  EXPECT_EQ(onsets, 1);
+  auto db = Database::Open(record.database_path());
+  int stored = 0;
+  for (const Event& e : EventStore(*db).Events()) {
+    stored += e.message.find("bulge onset") != std::string::npos && e.frame == 7;
+  }
+  EXPECT_EQ(stored, 1);
+  ASSERT_TRUE(LoadHistoryStore(*db).Load().has_value());  // the log as last read, stored
 }
 
 }  // namespace

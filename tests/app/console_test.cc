@@ -120,6 +120,11 @@ TEST_F(Console, ReplaysAProcessedRecordAndReadsOffEveryPanel) {
   testing::CopyThreeFrameRecordCalibrated(rec);
   const auto p = testing::RunTubescope({"process", rec.string()});
   ASSERT_EQ(p.exit_code, 0) << p.out << p.err;
+  // The controller's log imported (issue 20): the status bar shows the frame's cycle.
+  const auto imp = testing::RunTubescope(
+      {"load-history", "import", rec.string(), "--csv",
+       testing::ThreeFrameRecord().string() + ".truth/controller_log.csv", "--offset", "-12.5"});
+  ASSERT_EQ(imp.exit_code, 0) << imp.out << imp.err;
 
   EngineOptions eo;
   eo.mode = Mode::kRecord;
@@ -142,6 +147,9 @@ TEST_F(Console, ReplaysAProcessedRecordAndReadsOffEveryPanel) {
   EXPECT_EQ(Find(w.go_no_go(), "disk space")->light, Light::kGreen);
   // A finished record: nothing to start.
   EXPECT_FALSE(w.findChild<QPushButton*>("start")->isEnabled());
+  // Frame 2 is the first cycle's pull peak (the last of 3: the full 15 mm, 1.5 kN/mm).
+  const std::string status = w.findChild<QLabel*>("status")->text().toStdString();
+  EXPECT_NE(status.find("frame 2: cycle 1 pull -15.00 mm, -22.5 kN"), std::string::npos) << status;
 
   // Tiles: four images of the latest shot, the specimen bright in a dark lab.
   const Snapshot& s = w.snapshot();

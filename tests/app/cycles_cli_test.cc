@@ -21,29 +21,20 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The record with the simulator's exact calibration, processed.
-fs::path ProcessedCopy(const std::string& name, const sim::SimConfig& config,
-                       const testing::TempDir& tmp) {
-  const fs::path source = testing::CachedSimRecord(name, config);
-  const fs::path rec = tmp / "rec";
-  testing::CopyTree(source, rec);
-  fs::create_directories(rec / "results");
-  fs::copy_file(source.parent_path() / "rec.truth" / "calibration.yaml",
-                rec / "results" / "calibration.yaml");
+void Process(const fs::path& rec) {
   const auto r = testing::RunTubescope(
       {"process", rec.string(), "--jobs", "2", "--uncertainty-samples", "0"});
   EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
-  return rec;
 }
 
 TEST(CyclesCli, BulgeAmplitudeAndOnsetOfABucklingColumnMatchTheTruth) {
-  sim::SimConfig config = sim::Preset("buckling");
-  config.calibration_images = false;
+  const sim::SimConfig config = testing::BucklingConfig();
   const sim::SimRig truth(config);
   testing::TempDir tmp;
-  const fs::path rec = ProcessedCopy("cycles-buckling-12", config, tmp);
-  const fs::path log = testing::CachedSimRecord("cycles-buckling-12", config).string() +
-                       ".truth/controller_log.csv";
+  const fs::path rec = tmp / "rec";
+  testing::CopyBucklingRecordCalibrated(rec);
+  Process(rec);
+  const fs::path log = testing::BucklingRecord().string() + ".truth/controller_log.csv";
   auto r = testing::RunTubescope({"load-history", "import", rec.string(), "--csv", log.string(),
                                   "--offset", std::to_string(config.controller_offset_s)});
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
@@ -113,7 +104,13 @@ TEST(CyclesCli, NoOnsetOnTheUndeformedColumn) {
   config.frames = 8;
   config.calibration_images = false;
   testing::TempDir tmp;
-  const fs::path rec = ProcessedCopy("cycles-undeformed-8", config, tmp);
+  const fs::path rec = tmp / "rec";
+  const fs::path source = testing::CachedSimRecord("cycles-undeformed-8", config);
+  testing::CopyTree(source, rec);
+  fs::create_directories(rec / "results");
+  fs::copy_file(source.parent_path() / "rec.truth" / "calibration.yaml",
+                rec / "results" / "calibration.yaml");
+  Process(rec);
   const auto r = testing::RunTubescope({"export", rec.string(), "--frames-csv", (tmp / "f.csv").string()});
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   std::printf("%s", r.out.c_str());

@@ -79,12 +79,27 @@ sim::SimConfig ThreeFrameConfig() {
 
 fs::path ThreeFrameRecord() { return CachedSimRecord("process-cli-3", ThreeFrameConfig()); }
 
-void CopyThreeFrameRecordCalibrated(const fs::path& dest) {
-  const fs::path source = ThreeFrameRecord();
+namespace {
+
+void CopyCalibrated(const fs::path& source, const fs::path& dest) {
   CopyTree(source, dest);
   fs::create_directories(dest / "results");
   fs::copy_file(source.parent_path() / "rec.truth" / "calibration.yaml",
                 dest / "results" / "calibration.yaml");
 }
+
+}  // namespace
+
+void CopyThreeFrameRecordCalibrated(const fs::path& dest) { CopyCalibrated(ThreeFrameRecord(), dest); }
+
+sim::SimConfig BucklingConfig() {
+  sim::SimConfig c = sim::Preset("buckling");
+  c.calibration_images = false;
+  return c;
+}
+
+fs::path BucklingRecord() { return CachedSimRecord("buckling-12", BucklingConfig()); }
+
+void CopyBucklingRecordCalibrated(const fs::path& dest) { CopyCalibrated(BucklingRecord(), dest); }
 
 }  // namespace tubescope::testing

@@ -32,4 +32,10 @@ std::filesystem::path ThreeFrameRecord();
 // results/calibration.yaml, ready to process.
 void CopyThreeFrameRecordCalibrated(const std::filesystem::path& dest);
 
+// Issue 20: the "buckling" preset's 12 frames (no bulge before cycle 4; no calibration views),
+// shared by the cycles and live tests, and a copy with the exact calibration.
+sim::SimConfig BucklingConfig();
+std::filesystem::path BucklingRecord();
+void CopyBucklingRecordCalibrated(const std::filesystem::path& dest);
+
 }  // namespace tubescope::testing
