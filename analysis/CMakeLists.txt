@@ -17,6 +17,7 @@ tubescope_library(analysis
     live_processing.cc
     local_bulge.cc
     metrics.cc
+    radial_map.cc
     record_processing.cc
     result_store.cc
     rig_drift.cc

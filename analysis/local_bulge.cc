@@ -8,6 +8,7 @@
 #include <random>
 
 #include "analysis/circle_fit.h"
+#include "analysis/radial_map.h"
 #include "core/options.h"
 
 namespace tubescope {
@@ -249,54 +250,56 @@ LocalBulge MeasureLocalBulge(const TriangleMesh& mesh, const RadiusProfile* refe
   out.rows_used = static_cast<int>(centres.size());
   const AxisCurve axis(centres, o.axis_degree);
 
-  // Radii about the local axis, binned: this frame's shape (a reference for later frames),
-  // then the deviations from the reference's.
-  out.profile.height0_mm = g.height0;
-  out.profile.height_step_mm = g.step;
-  out.profile.angle_step_deg = g.angle_step;
-  out.profile.cols = g.cols;
-  out.profile.radius_mm.assign(g.rows, kNaN);
-  out.profile.bin_radius_mm.assign(static_cast<std::size_t>(g.rows) * g.cols, kNaN);
-  std::vector<double> sum(out.profile.bin_radius_mm.size(), 0.);
-  std::vector<int> n(sum.size(), 0);
-  for (int r = 0; r < g.rows; ++r) {
-    std::vector<double> radii;
-    for (std::size_t i : row_vertices[r]) {
+  // The mesh about the local axis (each vertex moved by the axis' offset at its height), its
+  // radii binned as the radial map bins deviations: this frame's shape (a reference for later
+  // frames), then the deviations from the reference's shape at each vertex.
+  TriangleMesh local;
+  std::vector<double> rho;
+  for (const std::vector<std::size_t>& row : row_vertices) {
+    for (std::size_t i : row) {
       const Eigen::Vector3f& v = mesh.vertices[i];
       const Eigen::Vector2d q = Eigen::Vector2d(v.x(), v.z()) - axis.At(v.y());
-      radii.push_back(q.norm());
-      const std::size_t k = g.Index(r, g.Col(q.x(), q.y()));
-      sum[k] += q.norm();
-      ++n[k];
-    }
-    if (static_cast<int>(radii.size()) >= o.min_row_points) {
-      out.profile.radius_mm[r] = Median(std::move(radii));
+      local.vertices.emplace_back(static_cast<float>(q.x()), v.y(), static_cast<float>(q.y()));
+      rho.push_back(q.norm());
     }
   }
-  for (std::size_t k = 0; k < sum.size(); ++k) {
-    if (n[k] > 0) out.profile.bin_radius_mm[k] = sum[k] / n[k];
+  RadialMapOptions ro;
+  ro.angle_step_deg = o.angle_step_deg;
+  ro.height_step_mm = o.height_step_mm;
+  ro.min_height_mm = h_lo;
+  ro.max_height_mm = h_hi + 1e-6;
+  ro.max_abs_deviation_mm = o.max_abs_deviation_mm;
+  const double r0 = Median(rho);  // the map keeps deviations near 0: it drops |d| > the limit
+  local.deviation_mm.resize(rho.size());
+  for (std::size_t k = 0; k < rho.size(); ++k) local.deviation_mm[k] = static_cast<float>(rho[k] - r0);
+  const RadialMap shape = UnwrapMesh(local, ro);
+  out.profile.height0_mm = shape.height0_mm;
+  out.profile.height_step_mm = shape.height_step_mm;
+  out.profile.angle_step_deg = shape.angle_step_deg;
+  out.profile.cols = shape.cols;
+  for (float d : shape.deviation) out.profile.bin_radius_mm.push_back(d + r0);  // NaN stays
+  std::vector<std::vector<double>> radii(shape.rows);
+  for (std::size_t k = 0; k < rho.size(); ++k) {
+    const int r = static_cast<int>(std::floor((local.vertices[k].y() - shape.height0_mm) /
+                                              shape.height_step_mm));
+    if (r >= 0 && r < shape.rows) radii[r].push_back(rho[k]);
+  }
+  for (std::vector<double>& row : radii) {
+    out.profile.radius_mm.push_back(
+        static_cast<int>(row.size()) >= o.min_row_points ? Median(std::move(row)) : kNaN);
   }
   out.is_reference = !reference || reference->empty();
   const RadiusProfile& ref = out.is_reference ? out.profile : *reference;
-  std::vector<double> bins(sum.size(), kNaN);
-  for (int r = 0; r < g.rows; ++r) {
-    for (int c = 0; c < g.cols; ++c) {
-      const double here = out.profile.bin_radius_mm[g.Index(r, c)];
-      const double dev = here - ref.At(g.height0 + (r + 0.5) * g.step, (c + 0.5) * g.angle_step);
-      if (std::abs(dev) <= o.max_abs_deviation_mm) bins[g.Index(r, c)] = dev;
-    }
+  for (std::size_t k = 0; k < rho.size(); ++k) {
+    const Eigen::Vector3f& v = local.vertices[k];
+    double a = std::atan2(v.z(), v.x()) * 180. / M_PI;
+    local.deviation_mm[k] = static_cast<float>(rho[k] - ref.At(v.y(), a < 0. ? a + 360. : a));
   }
-  // Poisson's vertices sit on octree planes: a row left empty between two filled ones takes
-  // their mean (as the radial map does).
-  std::vector<double> filled = bins;
-  for (int r = 1; r + 1 < g.rows; ++r) {
-    for (int c = 0; c < g.cols; ++c) {
-      const double below = bins[g.Index(r - 1, c)], above = bins[g.Index(r + 1, c)];
-      if (!std::isfinite(bins[g.Index(r, c)]) && std::isfinite(below) && std::isfinite(above)) {
-        filled[g.Index(r, c)] = 0.5 * (below + above);
-      }
-    }
-  }
+  const RadialMap map = UnwrapMesh(local, ro);
+  g.height0 = map.height0_mm;
+  g.rows = map.rows;
+  g.cols = map.cols;
+  const std::vector<double> filled(map.deviation.begin(), map.deviation.end());
   const std::vector<double> win = WindowMeans(g, filled, o.window_rows, o.window_cols);
   std::vector<double> values;
   std::size_t best = 0;
