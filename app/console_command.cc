@@ -22,8 +22,8 @@ void RegisterConsole(CLI::App& app, Action& action) {
       "Keys: F5 Start, F6 Pause, F8 Stop, Ctrl+M Mark, Ctrl+L note, Ctrl+U unwrapped map. "
       "Needs a display (under none: xvfb-run -a tubescope console ...).");
   struct Args {
-    std::string rig, out, follow, record, screenshot;
-    double interval = 0.;
+    std::string rig, out, follow, record, screenshot, controller_log;
+    double interval = 0., log_offset = 0.;
     int count = 0, planned = 1000;
     bool autostart = false;
   };
@@ -36,6 +36,13 @@ void RegisterConsole(CLI::App& app, Action& action) {
       ->check(CLI::ExistingDirectory);
   cmd->add_option("--interval", a->interval, "Seconds between shots (live; default rig.yaml)");
   cmd->add_option("--count", a->count, "Stop by itself after this many shots (0 = until Stop)");
+  cmd->add_option("--controller-log", a->controller_log,
+                  "The loading frame's log as the controller writes it (live / follow): stored "
+                  "as the record's loading history as it grows, the shown frame's cycle in the "
+                  "status bar (docs/load-history.md)");
+  cmd->add_option("--log-offset", a->log_offset,
+                  "Seconds added to the controller's clock to get the cameras'")
+      ->capture_default_str();
   cmd->add_option("--planned", a->planned, "Planned shots, for the disk-space check")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--screenshot", a->screenshot,
@@ -60,6 +67,8 @@ void RegisterConsole(CLI::App& app, Action& action) {
       if (o.engine.mode == console::Mode::kLive) o.engine.factory = AravisCameraFactory();
       o.engine.interval_s = a->interval;
       o.engine.count = a->count;
+      o.engine.controller_log = a->controller_log;
+      o.engine.log_offset_s = a->log_offset;
       o.window.planned_shots = a->planned;
       o.screenshot = a->screenshot;
       o.autostart = a->autostart;

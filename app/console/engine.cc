@@ -126,9 +126,12 @@ void Engine::Supervise() {
     run_id_ = RunStore(*db_).BeginRun(
         {"console", SoftwareVersion(), OptionsJson(LiveProcessingOptions{}.process)});
   }
+  LiveProcessingOptions lo;
+  lo.controller_log = options_.controller_log;
+  lo.log_offset_s = options_.log_offset_s;
   try {
     processor_ = std::make_unique<LiveProcessor>(
-        record, run_id_, LiveProcessingOptions{}, [this](const LiveResult& r) {
+        record, run_id_, lo, [this](const LiveResult& r) {
           {
             std::lock_guard<std::mutex> stats_lock(mutex_);
             stats_.latency_s.push_back(r.latency_s);

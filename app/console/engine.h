@@ -39,6 +39,9 @@ struct EngineOptions {
   CameraFactory factory;           // live: the cameras (AravisCameraFactory())
   double interval_s = 0.;          // 0 = rig.yaml acquisition.interval_s
   int count = 0;                   // shots before it stops by itself; 0 = until Stop
+  // Issue 20: the controller's log followed as it grows (LiveProcessingOptions), its offset.
+  std::filesystem::path controller_log;
+  double log_offset_s = 0.;
 };
 
 struct EngineEvent {
