@@ -4,11 +4,13 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <optional>
 
 #include <Eigen/Core>
 #include <fmt/core.h>
 
 #include "analysis/result_store.h"
+#include "analysis/specimen_frame.h"
 #include "app/commands.h"
 #include "core/database.h"
 #include "core/error.h"
@@ -33,17 +35,16 @@ std::vector<FrameSignal> MeasuredTopSway(const TestRecord& record, Database& db)
   const ResultStore results(db);
   const double h = record.rig().specimen.height_mm.value_or(1000.);
   std::vector<FrameSignal> out;
-  Eigen::Vector3d x = Eigen::Vector3d::Zero();
+  std::optional<Eigen::Vector3d> x;  // the first measured frame's specimen X axis
   for (const FrameRow& f : RunStore(db).Frames()) {
     if (f.status != FrameStatus::kDone) continue;
     for (const CylinderRow& c : results.Cylinders(f.frame)) {
       if (c.method != Method::kCorrected) continue;
-      const Eigen::Vector3d axis(c.axis[0], c.axis[1], c.axis[2]), origin(c.origin[0], c.origin[1], c.origin[2]);
-      if (x.isZero()) {
-        const Eigen::Vector3d laser = record.rig().lasers.axis_world.normalized();
-        x = (laser - laser.dot(axis) * axis).normalized();
-      }
-      out.push_back({f.timestamp_s, (origin + h * axis).dot(x)});
+      CylinderFit fit;
+      fit.axis = Eigen::Vector3d(c.axis[0], c.axis[1], c.axis[2]);
+      fit.point = Eigen::Vector3d(c.origin[0], c.origin[1], c.origin[2]);
+      if (!x) x = MakeSpecimenFrame(fit, record.rig().specimen, record.rig().lasers).x_world;
+      out.push_back({f.timestamp_s, (fit.point + h * fit.axis).dot(*x)});
     }
   }
   return out;
