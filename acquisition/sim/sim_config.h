@@ -59,10 +59,14 @@ struct SimConfig {
 
   // The loading frame's log (truth/controller_log.csv, issue 20): the lateral displacement
   // that sways the top, sampled every `controller_sample_s` on the controller's clock, which
-  // this many seconds added give the cameras' clock; the force at `lateral_stiffness_kN_mm`.
+  // this many seconds added give the cameras' clock; the force from it by a Bouc-Wen
+  // hysteresis (SimRig::LateralForce): initial stiffness `lateral_stiffness_kN_mm`, yield at
+  // `lateral_yield_mm` (0 = elastic), post-yield stiffness `post_yield_ratio` of the initial.
   double controller_offset_s = -12.5;
   double controller_sample_s = 0.5;
   double lateral_stiffness_kN_mm = 1.5;
+  double lateral_yield_mm = 6.;
+  double post_yield_ratio = 0.1;
   // The onset of local buckling (issue 20): 0 = the bulge grows from the first frame as t^2;
   // N >= 1 = no bulge before cycle N's first frame, then linear growth to its final amplitude.
   int bulge_onset_cycle = 0;
@@ -101,6 +105,8 @@ struct SimConfig {
     v("controller_offset_s", s.controller_offset_s);
     v("controller_sample_s", s.controller_sample_s);
     v("lateral_stiffness_kN_mm", s.lateral_stiffness_kN_mm);
+    v("lateral_yield_mm", s.lateral_yield_mm);
+    v("post_yield_ratio", s.post_yield_ratio);
     v("bulge_onset_cycle", s.bulge_onset_cycle);
   }
 };

@@ -169,6 +169,32 @@ double SimRig::DisplacementAt(double t) const {
   return (1. - w) * SwayTopAt(k) + w * SwayTopAt(k + 1);
 }
 
+std::vector<double> SimRig::LateralForce(const std::vector<double>& times) const {
+  const double k = config_.lateral_stiffness_kN_mm, uy = config_.lateral_yield_mm;
+  const double a = config_.post_yield_ratio;
+  std::vector<double> out;
+  out.reserve(times.size());
+  if (uy <= 0.) {
+    for (double t : times) out.push_back(k * DisplacementAt(t));
+    return out;
+  }
+  constexpr double kStep = 0.05;
+  double t = std::min(times.empty() ? 0. : times.front(), TimestampAt(0));
+  double u = DisplacementAt(t), z = 0.;
+  for (double target : times) {
+    while (t < target) {
+      const double next = std::min(target, t + kStep);
+      const double u_next = DisplacementAt(next), du = u_next - u;
+      const double sign = du * z >= 0. ? 1. : -1.;
+      z += (1. - std::abs(z) * (0.55 * sign + 0.45)) * du / uy;
+      u = u_next;
+      t = next;
+    }
+    out.push_back(k * (a * u + (1. - a) * uy * z));
+  }
+  return out;
+}
+
 int SimRig::CycleAt(double t) const {
   int cycle = 1;
   for (int k = 2; k + 1 < config_.frames; k += 2) {  // pull peak k, push peak k + 1

@@ -32,6 +32,11 @@ class SimRig {
   // the first; and the controller's cycle count (a cycle begins where pull turns to push).
   double DisplacementAt(double t_s) const;
   int CycleAt(double t_s) const;
+  // The lateral force (kN) at each of `times_s` (ascending, the cameras' clock): a Bouc-Wen
+  // hysteresis driven by DisplacementAt from rest, F = k (a u + (1 - a) u_y z),
+  // dz = (1 - |z| (0.55 sgn(du z) + 0.45)) du / u_y, integrated in steps of 0.05 s; elastic
+  // (k u) where lateral_yield_mm is 0.
+  std::vector<double> LateralForce(const std::vector<double>& times_s) const;
   // The first frame with a bulge when config().bulge_onset_cycle > 0 (the first frame of that
   // cycle; frames() when the test ends before it), else 0.
   int BulgeOnsetFrame() const;

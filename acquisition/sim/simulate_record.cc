@@ -62,11 +62,14 @@ std::string ControllerLog(const SimRig& sim, const SimConfig& c) {
       c.preset, c.seed, c.nominal_diameter_mm);
   const double end = sim.TimestampAt(std::max(0, c.frames - 1)) - c.controller_offset_s + 10.;
   const int n = static_cast<int>(std::floor(end / c.controller_sample_s)) + 1;
+  std::vector<double> camera_times;
+  for (int i = 0; i < n; ++i) camera_times.push_back(i * c.controller_sample_s + c.controller_offset_s);
+  const std::vector<double> force = sim.LateralForce(camera_times);
   for (int i = 0; i < n; ++i) {
-    const double t = i * c.controller_sample_s, camera_t = t + c.controller_offset_s;
+    const double t = i * c.controller_sample_s, camera_t = camera_times[i];
     const double d = sim.DisplacementAt(camera_t) + 0.;  // (no "-0")
-    s += fmt::format("\"{:.3f}\",\"{:.4f}\",\"{:.1f}\",\"{}\"\n", t, d,
-                     1e3 * c.lateral_stiffness_kN_mm * d, sim.CycleAt(camera_t));
+    s += fmt::format("\"{:.3f}\",\"{:.4f}\",\"{:.1f}\",\"{}\"\n", t, d, 1e3 * force[i] + 0.,
+                     sim.CycleAt(camera_t));
   }
   return s;
 }

@@ -25,6 +25,7 @@
 #include <fmt/core.h>
 
 #include "acquisition/live/shot_recorder.h"
+#include "acquisition/sim/sim_rig.h"
 #include "app/console/chart_widget.h"
 #include "app/console/console_app.h"
 #include "app/console/console_window.h"
@@ -147,9 +148,13 @@ TEST_F(Console, ReplaysAProcessedRecordAndReadsOffEveryPanel) {
   EXPECT_EQ(Find(w.go_no_go(), "disk space")->light, Light::kGreen);
   // A finished record: nothing to start.
   EXPECT_FALSE(w.findChild<QPushButton*>("start")->isEnabled());
-  // Frame 2 is the first cycle's pull peak (the last of 3: the full 15 mm, 1.5 kN/mm).
+  // Frame 2 is the first cycle's pull peak (the last of 3: the full 15 mm; the simulator's
+  // hysteretic force there, SimRig::LateralForce).
   const std::string status = w.findChild<QLabel*>("status")->text().toStdString();
-  EXPECT_NE(status.find("frame 2: cycle 1 pull -15.00 mm, -22.5 kN"), std::string::npos) << status;
+  const sim::SimRig truth(testing::ThreeFrameConfig());
+  const double force = truth.LateralForce({truth.TimestampAt(2)}).front();
+  EXPECT_NE(status.find(fmt::format("frame 2: cycle 1 pull -15.00 mm, {:.1f} kN", force)),
+            std::string::npos) << status;
 
   // Tiles: four images of the latest shot, the specimen bright in a dark lab.
   const Snapshot& s = w.snapshot();

@@ -44,12 +44,16 @@ TEST(LoadHistoryCli, ImportJoinsTheControllersLogToEveryFrame) {
   const CsvTable t = CsvTable::Read(tmp / "f.csv");
   ASSERT_EQ(t.rows().size(), 3u);
   const sim::SimRig truth(config);
+  const std::vector<double> force =
+      truth.LateralForce({truth.TimestampAt(0), truth.TimestampAt(1), truth.TimestampAt(2)});
   const char* halves[] = {"", "push", "pull"};
   for (const CsvTable::Row& row : t.rows()) {
     const int f = static_cast<int>(t.Integer(row, t.Column("frame")));
     const double want = truth.DeformationAt(f).sway_top_mm;
     EXPECT_NEAR(t.Number(row, t.Column("displacement_mm")), want, 0.05) << "frame " << f;
-    EXPECT_NEAR(t.Number(row, t.Column("load_kN")), config.lateral_stiffness_kN_mm * want, 0.01);
+    // The hysteretic force at the frame's time (the log's 0.1 N and the join's interpolation
+    // between samples 0.5 s apart).
+    EXPECT_NEAR(t.Number(row, t.Column("load_kN")), force[f], 0.01) << "frame " << f;
     EXPECT_NEAR(t.Number(row, t.Column("drift_ratio")), want / config.specimen_height_mm, 1e-5);
     EXPECT_EQ(t.Integer(row, t.Column("cycle")), 1);
     EXPECT_EQ(row.cells.at(t.Column("half_cycle")), halves[f]) << "frame " << f;
