@@ -4,6 +4,7 @@
 #include <sys/syscall.h>
 #include <unistd.h>
 
+#include "analysis/result_store.h"
 #include "analysis/surface_mesh.h"
 #include "core/error.h"
 #include "core/event_store.h"
@@ -108,25 +109,50 @@ void LiveProcessor::RecordEvents(LiveResult& r) {
   if (!options_.controller_log.empty()) FollowLog(r);
 }
 
-void LiveProcessor::WatchBulge(LiveResult& r, EventStore& events) {
-  const FrameAttempt& a = r.attempt;
-  for (const Artifact& art : a.result.artifacts) {
-    if (art.kind != "mesh") continue;
-    TriangleMesh mesh;
+// A frame's mesh as process stored it (empty without one); throws InputError when unreadable.
+std::optional<TriangleMesh> LiveProcessor::StoredMesh(int frame) const {
+  for (const Artifact& art : ResultStore(*db_).Artifacts(frame)) {
+    if (art.kind == "mesh") return LoadPly(record_.results_dir() / art.path);
+  }
+  return std::nullopt;
+}
+
+// A run that resumes a record (frames already done before it) takes its reference and its
+// band's baseline from the record's first done frames, not from its own first shot, which may
+// already be bulged.
+void LiveProcessor::SeedBulgeWatch(int first_live_frame) {
+  bulge_seeded_ = true;
+  int wanted = 1 + options_.bulge_baseline_frames;
+  for (const FrameRow& f : RunStore(*db_).Frames()) {
+    if (wanted == 0 || f.frame >= first_live_frame) break;
+    if (f.status != FrameStatus::kDone) continue;
     try {
-      mesh = LoadPly(record_.results_dir() / art.path);
+      if (const auto mesh = StoredMesh(f.frame)) {
+        bulge_.Observe(f.frame, *mesh);
+        --wanted;
+      }
     } catch (const std::exception& e) {
-      log::Warn("frame {}: bulge not watched: {}", a.frame, e.what());
-      return;
+      log::Warn("frame {}: not used for the bulge's reference: {}", f.frame, e.what());
     }
-    BulgeWatch::Observation o = bulge_.Observe(a.frame, mesh);
-    r.bulge = std::move(o.bulge);
-    r.bulge_beyond = o.beyond;
-    if (o.onset_frame) {
-      events.Add({EventKind::kAlarm, *o.onset_frame, "", o.message, run_id_});
-      r.bulge_onset = o.message;
-    }
-    return;
+  }
+}
+
+void LiveProcessor::WatchBulge(LiveResult& r, EventStore& events) {
+  const int frame = r.attempt.frame;
+  if (!bulge_seeded_) SeedBulgeWatch(frame);
+  std::optional<TriangleMesh> mesh;
+  try {
+    mesh = StoredMesh(frame);
+  } catch (const std::exception& e) {
+    log::Warn("frame {}: bulge not watched: {}", frame, e.what());
+  }
+  if (!mesh) return;
+  BulgeWatch::Observation o = bulge_.Observe(frame, *mesh);
+  r.bulge = std::move(o.bulge);
+  r.bulge_beyond = o.beyond;
+  if (o.onset_frame) {
+    events.Add({EventKind::kAlarm, *o.onset_frame, "", o.message, run_id_});
+    r.bulge_onset = o.message;
   }
 }
 

@@ -32,7 +32,8 @@ struct LiveProcessingOptions {
   std::size_t queue_capacity = 3;  // fresh shots waiting; older ones become backlog
   int nice = 10;  // the processing thread's niceness (acquisition keeps its schedule on 2 cores)
   // Issue 20: each frame's bulge about the local axis watched (from its mesh), the onset raised
-  // as an event; the baseline of the noise band is this many frames after the first.
+  // as an event; the baseline of the noise band is this many frames after the first. A run
+  // that resumes a record takes the reference and baseline from its first done frames.
   bool watch_bulge = true;
   int bulge_baseline_frames = 3;
   // The controller's log as it grows (e.g. a TestSuite data file written during the test):
@@ -93,6 +94,8 @@ class LiveProcessor {
   bool Next(int* frame, Clock::time_point* shot_time, bool* backfill);
   void RecordEvents(LiveResult& r);  // throws StoreError
   void WatchBulge(LiveResult& r, EventStore& events);
+  void SeedBulgeWatch(int first_live_frame);
+  std::optional<TriangleMesh> StoredMesh(int frame) const;
   void FollowLog(LiveResult& r);
 
   struct LogState {
@@ -108,6 +111,7 @@ class LiveProcessor {
   std::int64_t run_id_;
   DriftWatch drift_;
   BulgeWatch bulge_;
+  bool bulge_seeded_ = false;
   LogState log_;
   std::unique_ptr<Database> db_;
   std::unique_ptr<RecordProcessor> processor_;

@@ -178,5 +178,54 @@ TEST(LiveBulgeWatch, RaisesTheOnsetOnceAndFollowsTheGrowingControllerLog) {
   ASSERT_TRUE(LoadHistoryStore(*db).Load().has_value());  // the log as last read, stored
 }
 
+// A live run that resumes a record whose first 9 frames were processed before it (the buckle
+// began at frame 7, unseen by this run): its bulge is measured against the record's first
+// frame, not its own first shot, so the buckle is seen and the onset raised (for frame 9, the
+// first this run saw beyond the band, confirmed by frame 10).
+TEST(LiveBulgeWatch, AResumedRunMeasuresAgainstTheRecordsFirstFrame) {
+  testing::TempDir tmp;
+  const fs::path rec = tmp / "rec";
+  testing::CopyBucklingRecordCalibrated(rec);
+  const TestRecord record = TestRecord::Open(rec);
+  {
+    auto db = Database::Open(record.database_path());
+    const auto run = RunStore(*db).BeginRun({"process", "", "{}"});
+    ProcessOptions po;
+    po.last_frame = 8;
+    po.pipeline.uncertainty.samples = 0;
+    EXPECT_EQ(ProcessRecord(record, *db, run, po).processed, 9);
+  }
+  std::mutex m;
+  std::vector<LiveResult> results;
+  {
+    auto db = Database::Open(record.database_path());
+    const auto run = RunStore(*db).BeginRun({"monitor", "", "{}"});
+    LiveProcessor p(record, run, {}, [&](const LiveResult& r) {
+      std::lock_guard<std::mutex> lock(m);
+      results.push_back(r);
+    });
+    for (int f = 9; f < 12; ++f) {
+      p.Submit(f);
+      for (int wait = 0; wait < 6000; ++wait) {
+        {
+          std::lock_guard<std::mutex> lock(m);
+          if (static_cast<int>(results.size()) > f - 9) break;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      }
+    }
+    EXPECT_TRUE(p.Finish(false).empty());
+  }
+  ASSERT_EQ(results.size(), 3u);
+  const sim::SimRig truth(testing::BucklingConfig());
+  for (const LiveResult& r : results) {
+    ASSERT_TRUE(r.bulge.has_value() && r.bulge->ok) << "frame " << r.attempt.frame;
+    const double want = truth.SpecimenAt(r.attempt.frame).PeakRadialDeviation().deviation_mm;
+    EXPECT_NEAR(r.bulge->amplitude_mm, want, 0.3) << "frame " << r.attempt.frame;
+  }
+  EXPECT_NE(results[1].bulge_onset.find("bulge onset at frame 9"), std::string::npos)
+      << results[1].bulge_onset;
+}
+
 }  // namespace
 }  // namespace tubescope
