@@ -140,14 +140,8 @@ void LiveProcessor::SeedBulgeWatch(int first_live_frame) {
 void LiveProcessor::WatchBulge(LiveResult& r, EventStore& events) {
   const int frame = r.attempt.frame;
   if (!bulge_seeded_) SeedBulgeWatch(frame);
-  std::optional<TriangleMesh> mesh;
-  try {
-    mesh = StoredMesh(frame);
-  } catch (const std::exception& e) {
-    log::Warn("frame {}: bulge not watched: {}", frame, e.what());
-  }
-  if (!mesh) return;
-  BulgeWatch::Observation o = bulge_.Observe(frame, *mesh);
+  if (!r.attempt.mesh) return;  // failed, or no mesh made
+  BulgeWatch::Observation o = bulge_.Observe(frame, *r.attempt.mesh);
   r.bulge = std::move(o.bulge);
   r.bulge_beyond = o.beyond;
   if (o.onset_frame) {

@@ -206,12 +206,7 @@ LocalBulge MeasureLocalBulge(const TriangleMesh& mesh, const RadiusProfile* refe
                              const LocalBulgeOptions& o) {
   o.Check();
   LocalBulge out;
-  double h_lo = 1e30, h_hi = -1e30;
-  for (const Eigen::Vector3f& v : mesh.vertices) {
-    h_lo = std::min<double>(h_lo, v.y()), h_hi = std::max<double>(h_hi, v.y());
-  }
-  h_lo = std::max(h_lo, o.min_height_mm);
-  h_hi = std::min(h_hi, o.max_height_mm);
+  const auto [h_lo, h_hi] = HeightSpan(mesh, o.min_height_mm, o.max_height_mm);
   Grid g;
   g.step = o.height_step_mm;
   g.angle_step = o.angle_step_deg;

@@ -18,18 +18,21 @@ void RadialMapOptions::Check() const {
   options::ExpectPositive("max_abs_deviation_mm", max_abs_deviation_mm);
 }
 
+std::pair<double, double> HeightSpan(const TriangleMesh& mesh, double min_mm, double max_mm) {
+  double lo = 1e30, hi = -1e30;
+  for (const Eigen::Vector3f& v : mesh.vertices) {
+    lo = std::min<double>(lo, v.y());
+    hi = std::max<double>(hi, v.y());
+  }
+  return {std::max(lo, min_mm), std::min(hi, max_mm)};
+}
+
 RadialMap UnwrapMesh(const TriangleMesh& mesh, const RadialMapOptions& o) {
   o.Check();
   if (mesh.deviation_mm.size() != mesh.vertices.size()) {
     throw Error("radial map: the mesh has no per-vertex deviation");
   }
-  double h_min = 1e30, h_max = -1e30;
-  for (const Eigen::Vector3f& v : mesh.vertices) {
-    h_min = std::min<double>(h_min, v.y());
-    h_max = std::max<double>(h_max, v.y());
-  }
-  h_min = std::max(h_min, o.min_height_mm);
-  h_max = std::min(h_max, o.max_height_mm);
+  const auto [h_min, h_max] = HeightSpan(mesh, o.min_height_mm, o.max_height_mm);
   RadialMap map;
   map.angle_step_deg = o.angle_step_deg;
   map.height_step_mm = o.height_step_mm;

@@ -4,6 +4,7 @@
 // the bulge about the local axis (analysis/local_bulge.h) are made from it.
 #pragma once
 
+#include <utility>
 #include <vector>
 
 #include "analysis/surface_mesh.h"
@@ -33,6 +34,10 @@ struct RadialMap {
   double Height(int row) const { return height0_mm + (row + 0.5) * height_step_mm; }
   double Angle(int col) const { return (col + 0.5) * angle_step_deg; }
 };
+
+// The heights (Y) the mesh's vertices span, clipped to [min_mm, max_mm]; empty (second <=
+// first) when none falls inside.
+std::pair<double, double> HeightSpan(const TriangleMesh& mesh, double min_mm, double max_mm);
 
 // `mesh` in the specimen frame (as process writes it), with deviation_mm set.
 RadialMap UnwrapMesh(const TriangleMesh& mesh, const RadialMapOptions& options = {});

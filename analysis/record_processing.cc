@@ -181,6 +181,9 @@ FrameAttempt RecordProcessor::Process(const FrameEntry& e) {
     r.timings.push_back({"frame_total", SecondsSince(t0)});
     a.warnings = out.warnings;
     if (r.measurements.empty()) throw Error("no section could be measured");
+    if (out.corrected.mesh.ok) {
+      a.mesh = std::make_shared<const TriangleMesh>(std::move(out.corrected.mesh.mesh));
+    }
     std::lock_guard<std::mutex> lock(store_mutex_);
     results_.CommitFrame(r);
     a.result = std::move(r);

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <atomic>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -58,6 +59,9 @@ struct FrameAttempt {
   bool kept_earlier = false;  // failed, and the frame's earlier result stays
   std::vector<std::string> warnings;
   FrameResult result;  // what was committed (measurements, stagger, cylinders, timings)
+  // The corrected mesh in the specimen frame (also when not saved), for the live path's
+  // bulge watch: no need to read back the PLY just written.
+  std::shared_ptr<const TriangleMesh> mesh;
 };
 
 // Processes single frames of one record into its store: the calibration is loaded, checked and

@@ -29,7 +29,6 @@ BulgeHistory ComputeBulgeHistory(const TestRecord& record, Database& db,
     if (!reference && out.frames.back().bulge.ok) reference = out.frames.back().bulge.profile;
     if (progress) progress(static_cast<int>(out.frames.size()), total);
   }
-  LocateOnset(&out, DefaultBaselineFrames(out.frames.size()));
   return out;
 }
 

@@ -34,7 +34,8 @@ int DefaultBaselineFrames(std::size_t measured_frames);
 // Sets band and onset from the first `baseline_frames` measured frames after the reference.
 void LocateOnset(BulgeHistory* history, int baseline_frames);
 
-// Band and onset with DefaultBaselineFrames. `progress(done, total)` after each frame, where given. Throws InputError naming a mesh file
+// Band and onset not yet located (LocateOnset; BuildCycleTable does it). `progress(done,
+// total)` after each frame, where given. Throws InputError naming a mesh file
 // that cannot be read.
 BulgeHistory ComputeBulgeHistory(const TestRecord& record, Database& db,
                                  const LocalBulgeOptions& options = {},

@@ -128,10 +128,7 @@ CycleTable BuildCycleTable(const TestRecord& record, Database& db, BulgeHistory 
     const bool measured = row.bulge && row.bulge->bulge.ok && !row.bulge->bulge.is_reference;
     if (measured && row.load && row.load->cycle == first_cycle) ++first_cycle_frames;
   }
-  if (first_cycle_frames > 0) {
-    LocateOnset(&t.bulge, std::max(first_cycle_frames,
-                                   DefaultBaselineFrames(t.bulge.frames.size())));
-  }
+  LocateOnset(&t.bulge, std::max(first_cycle_frames, DefaultBaselineFrames(t.bulge.frames.size())));
   if (t.bulge.onset) {
     const int onset_frame = t.bulge.onset->frame;
     for (const FrameRecordRow& row : t.frames) t.onset = row.frame == onset_frame ? &row : t.onset;
