@@ -1,5 +1,7 @@
 #include "analysis/cloud_io.h"
 
+#include "core/atomic_file.h"
+
 #include <pcl/PCLPointCloud2.h>
 #include <pcl/common/io.h>
 #include <pcl/conversions.h>
@@ -110,11 +112,11 @@ void WriteCloudFile(const std::filesystem::path& file, const CloudFile& c) {
       out.push_back(p);
     }
   }
-  const std::filesystem::path tmp = file.string() + ".tmp";
-  if (pcl::io::savePCDFileBinary(tmp.string(), out) < 0) {
-    throw InputError(file, "", "cannot be written");
-  }
-  std::filesystem::rename(tmp, file);
+  WriteAtomically(file, [&](const std::filesystem::path& tmp) {
+    if (pcl::io::savePCDFileBinary(tmp.string(), out) < 0) {
+      throw InputError(file, "", "cannot be written");
+    }
+  });
 }
 
 std::vector<Eigen::Vector3f> LoadCloud(const std::filesystem::path& file, double scale) {

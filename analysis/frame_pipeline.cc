@@ -6,6 +6,8 @@
 #include <fmt/core.h>
 
 #include "analysis/frame_uncertainty.h"
+#include "analysis/learned_stagger.h"
+#include "analysis/stagger_net.h"
 #include "core/error.h"
 
 namespace tubescope {
@@ -53,6 +55,36 @@ void Measure(MethodOutput& m, const std::vector<Eigen::Vector3f>& merged, const 
   timings.push_back({"sections_" + label, Since(t)});
 }
 
+// Stage 4 for one pair: the estimates the options ask for; returns the one applied.
+StaggerResult EstimatePairStagger(const std::vector<Eigen::Vector3f>& reference,
+                                  const std::vector<Eigen::Vector3f>& pts, const std::string& pair,
+                                  const std::string& ref, const Rig& rig,
+                                  const PipelineOptions& o, FrameOutput& out) {
+  const Eigen::Vector3d& base = rig.specimen.base_point_world;
+  const Eigen::Vector3d& up = rig.specimen.up_world;
+  auto check = [&](const StaggerResult& s, const char* method) {
+    if (!s.ok) {
+      throw Error(fmt::format("stagger correction ({}) of pair {} onto pair {}: {}", method, pair,
+                              ref, s.message));
+    }
+  };
+  StaggerResult geometric, learned;
+  if (o.stagger_method != "learned") {
+    const auto t = Clock::now();
+    geometric = EstimateStagger(reference, pts, base, up, o.stagger);
+    check(geometric, "geometric");
+    out.stagger_estimates.push_back({pair, "geometric", geometric.shift, Since(t)});
+  }
+  if (o.stagger_method != "geometric") {
+    const auto t = Clock::now();
+    const auto net = StaggerNet::Shared(StaggerModelPath(o.stagger_model));
+    learned = EstimateStaggerLearned(reference, pts, base, up, o.stagger, *net);
+    check(learned, "learned");
+    out.stagger_estimates.push_back({pair, "learned", learned.shift, Since(t)});
+  }
+  return o.stagger_method == "learned" ? learned : geometric;
+}
+
 }  // namespace
 
 void MeasureCorrected(const PairClouds& clouds, const std::string& ref, const Rig& rig,
@@ -64,12 +96,7 @@ void MeasureCorrected(const PairClouds& clouds, const std::string& ref, const Ri
   for (const StereoPair& p : rig.pairs) {
     if (p.id == ref) continue;
     const std::vector<Eigen::Vector3f>& pts = clouds.at(p.id);
-    const StaggerResult s = EstimateStagger(reference, pts, rig.specimen.base_point_world,
-                                            rig.specimen.up_world, o.stagger);
-    if (!s.ok) {
-      throw Error(
-          fmt::format("stagger correction of pair {} onto pair {}: {}", p.id, ref, s.message));
-    }
+    const StaggerResult s = EstimatePairStagger(reference, pts, p.id, ref, rig, o, out);
     out.stagger[p.id] = s;
     const Eigen::Vector3f shift = s.shift.cast<float>();
     for (const Eigen::Vector3f& q : pts) merged.push_back(q + shift);
@@ -90,6 +117,9 @@ void PipelineOptions::Check(const Rig& rig) const {
   options::CheckWithin("mesh", mesh);
   options::CheckWithin("section", section);
   options::CheckWithin("uncertainty", uncertainty);
+  options::Expect(stagger_method == "geometric" || stagger_method == "learned" ||
+                      stagger_method == "both",
+                  "stagger_method", stagger_method, "geometric, learned or both");
   std::string pairs;
   for (const StereoPair& p : rig.pairs) pairs += (pairs.empty() ? "" : ", ") + p.id;
   options::Expect(reference_pair.empty() || rig.Pair(reference_pair) != nullptr, "reference_pair",
@@ -215,6 +245,7 @@ FrameOutput ProcessFrame(const std::map<std::string, cv::Mat>& images,
     throw;
   }
   uncorrected.get();
+  out.filtered_clouds = std::move(clouds);
   out.timings.insert(out.timings.end(), uncorrected_timings.begin(), uncorrected_timings.end());
   if (!out.corrected.mesh.ok) out.warnings.push_back("mesh: " + out.corrected.mesh.message);
   for (const Section& s : out.corrected.sections) {

@@ -44,6 +44,11 @@ struct PipelineOptions {
   bool mesh_uncorrected = false;       // also mesh the uncorrected cloud (mesh-based uncorrected
                                        // diameters; costs one more Poisson run)
   UncertaintyOptions uncertainty;      // issue 19: each corrected estimate's sigma
+  // Issue 21: which stagger estimate corrects the cloud: "geometric" (the section fit, the
+  // default), "learned" (the PointNet++ network of `stagger_model`) or "both" (both are
+  // estimated and stored, the geometric one corrects).
+  std::string stagger_method = "geometric";
+  std::string stagger_model;  // .pt file; empty = the model shipped in models/ (DefaultStaggerModel)
 
   template <class Self, class Visit>
   static void Fields(Self& s, Visit& v) {
@@ -59,6 +64,8 @@ struct PipelineOptions {
     v("min_pair_points", s.min_pair_points);
     v("mesh_uncorrected", s.mesh_uncorrected);
     v("uncertainty", s.uncertainty);
+    v("stagger_method", s.stagger_method);
+    v("stagger_model", s.stagger_model);
   }
   // Also checks that the reference pair is one of the rig's.
   void Check(const Rig& rig) const;
@@ -79,7 +86,11 @@ struct FrameOutput {
   std::map<std::string, std::size_t> raw_points;       // per pair, from stereo
   std::map<std::string, std::size_t> filtered_points;  // per pair, after the filters
   std::string reference_pair;                          // the pair the others are moved onto
-  std::map<std::string, StaggerResult> stagger;        // per non-reference pair
+  std::map<std::string, StaggerResult> stagger;        // per non-reference pair (applied)
+  // Every estimate made of each pair's shift (issue 21: "geometric", "learned"), the applied
+  // one among them.
+  std::vector<StaggerEstimate> stagger_estimates;
+  PairClouds filtered_clouds;  // each pair's cloud after the filters (world frame)
   // Issue 19: each shift's sigma (mm) along world x and z, the fit's and the calibration's
   // parts together; empty where not estimated.
   std::map<std::string, Eigen::Vector2d> stagger_sigma;

@@ -48,6 +48,8 @@ DrawValues RunDraws(const FrameOutput& out, const PairClouds& clouds, const Cali
   const CylinderFit& c = out.corrected.cylinder;
   draw_options.cylinder.start = CylinderStart{c.axis, c.point, c.radius_mm};
   draw_options.stagger.covariance = false;  // the draws' spread is what is wanted
+  // The applied method's spread only ("both" applies the geometric one).
+  if (o.stagger_method == "both") draw_options.stagger_method = "geometric";
   // The draws in order (the same digits on every run), measured on two threads (a frame's
   // latency; the chain is single-threaded), collected in order.
   std::mt19937_64 rng(FrameSeed(o.uncertainty.seed, clouds));

@@ -58,6 +58,15 @@ struct Stagger {
   std::optional<double> sigma_px_mm, sigma_pz_mm;  // issue 19 (NULL before schema v8)
 };
 
+// One method's estimate of a pair's shift (schema v10, issue 21): every estimate made, the
+// applied one (in `stagger`) among them.
+struct StaggerEstimateRow {
+  std::string pair;
+  std::string method;  // "geometric" or "learned"
+  double px_mm = 0., pz_mm = 0.;
+  double seconds = 0.;
+};
+
 // The fitted cylinder of a frame (world frame): unit axis from base to top, the specimen
 // frame's origin (axis point on the base plane), radius.
 struct CylinderRow {
@@ -83,6 +92,7 @@ struct FrameResult {
   std::vector<Measurement> measurements;
   std::vector<Artifact> artifacts;
   std::vector<Stagger> stagger;  // one per pair moved onto the reference pair
+  std::vector<StaggerEstimateRow> stagger_estimates;
   std::vector<StageTiming> timings;
   std::vector<CylinderRow> cylinders;
 };

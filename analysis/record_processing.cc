@@ -11,6 +11,9 @@
 
 #include <fmt/core.h>
 
+#include "analysis/cloud_io.h"
+#include "analysis/learned_stagger.h"
+#include "analysis/stagger_net.h"
 #include "analysis/result_store.h"
 #include "calibration/calibration_store.h"
 #include "calibration/image_io.h"
@@ -24,6 +27,9 @@ namespace tubescope {
 namespace fs = std::filesystem;
 
 std::string MeshPath(int frame) { return fmt::format("meshes/{:06d}.ply", frame); }
+std::string PairCloudPath(int frame, const std::string& pair) {
+  return fmt::format("clouds/{:06d}_{}.pcd", frame, pair);
+}
 
 void ProcessOptions::Check(const Rig& rig) const {
   options::CheckWithin("pipeline", pipeline, rig);
@@ -138,11 +144,26 @@ FrameResult ToFrameResult(int frame, std::int64_t run_id, std::optional<std::int
     }
     r.stagger.push_back(row);
   }
+  for (const StaggerEstimate& e : out.stagger_estimates) {
+    r.stagger_estimates.push_back({e.pair, e.method, e.shift.x(), e.shift.z(), e.seconds});
+  }
   r.timings = out.timings;
   return r;
 }
 
 }  // namespace
+
+void RecordProcessor::SaveClouds(int frame, const FrameOutput& out, FrameResult& r) const {
+  const auto t = std::chrono::steady_clock::now();
+  for (const auto& [pair, points] : out.filtered_clouds) {
+    const std::string rel = PairCloudPath(frame, pair);
+    CloudFile cloud;
+    cloud.points = points;
+    WriteCloudFile(record_.ResultPath(rel), cloud);
+    r.artifacts.push_back({"cloud_" + pair, rel, static_cast<std::int64_t>(points.size()), 0});
+  }
+  r.timings.push_back({"save_clouds", SecondsSince(t)});
+}
 
 RecordProcessor::RecordProcessor(const TestRecord& record, Database& db, std::int64_t run_id,
                                  const ProcessOptions& o)
@@ -153,7 +174,10 @@ RecordProcessor::RecordProcessor(const TestRecord& record, Database& db, std::in
       calibration_id_(CalibrationId(record, db)),
       run_id_(run_id),
       results_(db) {
-  if (o.save_mesh) record.PrepareResults();
+  if (o.save_mesh || o.save_clouds) record.PrepareResults();
+  if (o.pipeline.stagger_method != "geometric") {  // a missing or bad model: one error, up front
+    StaggerNet::Shared(StaggerModelPath(o.pipeline.stagger_model));
+  }
 }
 
 FrameAttempt RecordProcessor::Process(const FrameEntry& e) {
@@ -178,6 +202,7 @@ FrameAttempt RecordProcessor::Process(const FrameEntry& e) {
                              static_cast<std::int64_t>(out.corrected.mesh.mesh.faces.size())});
       r.timings.push_back({"save_mesh", SecondsSince(t)});
     }
+    if (options_.save_clouds) SaveClouds(e.frame, out, r);
     r.timings.push_back({"frame_total", SecondsSince(t0)});
     a.warnings = out.warnings;
     if (r.measurements.empty()) throw Error("no section could be measured");

@@ -27,6 +27,9 @@ struct ProcessOptions {
   int jobs = 2;           // frames at once (each frame also uses 2 threads); 2 measured best
   bool force = false;     // redo frames already done
   bool save_mesh = true;  // results/meshes/NNNNNN.ply (corrected, specimen frame)
+  // results/clouds/NNNNNN_<pair>.pcd: each pair's filtered cloud (world frame), the training
+  // data of `tubescope train-stagger` (issue 21)
+  bool save_clouds = false;
 
   template <class Self, class Visit>
   static void Fields(Self& s, Visit& v) {
@@ -36,6 +39,7 @@ struct ProcessOptions {
     v("jobs", s.jobs);
     v("force", s.force);
     v("save_mesh", s.save_mesh);
+    v("save_clouds", s.save_clouds);
   }
   // Throws OptionError naming the option; called before anything is read or written.
   void Check(const Rig& rig) const;
@@ -80,6 +84,7 @@ class RecordProcessor {
   FrameAttempt Process(const FrameEntry& entry);
 
  private:
+  void SaveClouds(int frame, const FrameOutput& out, FrameResult& r) const;
   const TestRecord& record_;
   ProcessOptions options_;
   PreparedCalibration calibration_;
@@ -102,7 +107,8 @@ ProcessSummary ProcessRecord(const TestRecord& record, Database& db, std::int64_
                              const ProcessOptions& options, const ProgressCallback& progress = {},
                              const std::atomic<bool>* stop = nullptr);
 
-// Relative path (inside results/) of a frame's mesh.
+// Relative paths (inside results/) of a frame's mesh and of a pair's filtered cloud.
 std::string MeshPath(int frame);
+std::string PairCloudPath(int frame, const std::string& pair);
 
 }  // namespace tubescope

@@ -17,7 +17,7 @@ void ResultStore::ClearFrameResults(int frame) {
   for (const char* sql :
        {"DELETE FROM measurements WHERE frame = ?", "DELETE FROM stage_timings WHERE frame = ?",
         "DELETE FROM artifacts WHERE frame = ?", "DELETE FROM stagger WHERE frame = ?",
-        "DELETE FROM cylinders WHERE frame = ?"}) {
+        "DELETE FROM stagger_estimates WHERE frame = ?", "DELETE FROM cylinders WHERE frame = ?"}) {
     db_.Execute(sql, frame);
   }
 }
@@ -52,6 +52,12 @@ void ResultStore::CommitFrame(const FrameResult& r) {
       s.Bind(r.frame, x.pair, x.reference_pair, x.px_mm, x.pz_mm, x.rms_mm, x.huber_cost_mm,
              x.slices, x.sigma_px_mm, x.sigma_pz_mm)
           .Run();
+    }
+    Statement e = db_.Prepare(
+        "INSERT INTO stagger_estimates (frame, pair, method, px_mm, pz_mm, seconds) "
+        "VALUES (?, ?, ?, ?, ?, ?)");
+    for (const StaggerEstimateRow& x : r.stagger_estimates) {
+      e.Bind(r.frame, x.pair, x.method, x.px_mm, x.pz_mm, x.seconds).Run();
     }
     Statement c = db_.Prepare(
         "INSERT INTO cylinders (frame, method, axis_x, axis_y, axis_z, origin_x, origin_y, "
@@ -145,6 +151,20 @@ std::vector<Stagger> ResultStore::FrameStagger(int frame) const {
     st.Read(s.pair, s.reference_pair, s.px_mm, s.pz_mm, s.rms_mm, s.huber_cost_mm, s.slices,
             s.sigma_px_mm, s.sigma_pz_mm);
     out.push_back(s);
+  }
+  return out;
+}
+
+std::vector<std::pair<int, StaggerEstimateRow>> ResultStore::StaggerEstimates() const {
+  Statement st = db_.Prepare(
+      "SELECT frame, pair, method, px_mm, pz_mm, seconds FROM stagger_estimates "
+      "ORDER BY frame, pair, method");
+  std::vector<std::pair<int, StaggerEstimateRow>> out;
+  while (st.Step()) {
+    int frame = 0;
+    StaggerEstimateRow e;
+    st.Read(frame, e.pair, e.method, e.px_mm, e.pz_mm, e.seconds);
+    out.emplace_back(frame, e);
   }
   return out;
 }

@@ -65,6 +65,14 @@ struct StaggerResult {
   Eigen::Matrix2d fit_covariance = Eigen::Matrix2d::Zero();
 };
 
+// One method's estimate of a pair's shift (world), with the time it took.
+struct StaggerEstimate {
+  std::string pair;
+  std::string method;  // "geometric" or "learned"
+  Eigen::Vector3d shift = Eigen::Vector3d::Zero();
+  double seconds = 0.;
+};
+
 // `up` is the specimen's up direction (unit), `base` a point on the base plane; the
 // horizontal plane is spanned by world x and z made perpendicular to `up`.
 StaggerResult EstimateStagger(const std::vector<Eigen::Vector3f>& pair_a,

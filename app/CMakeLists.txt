@@ -19,7 +19,8 @@ add_executable(tubescope
   progress_bar.cc
   simulate_command.cc
   stop_signal.cc
-  summary_format.cc)
+  summary_format.cc
+  train_stagger_command.cc)
 target_include_directories(tubescope PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(tubescope PRIVATE tubescope::console tubescope::reports tubescope::registration
                                         tubescope::analysis tubescope::acquisition

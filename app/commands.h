@@ -33,6 +33,7 @@ void RegisterConsole(CLI::App& app, Action& action);        // issue 17
 void RegisterRegister(CLI::App& app, Action& action);       // issue 8
 void RegisterRegisterViews(CLI::App& app, Action& action);  // issue 8
 void RegisterLoadHistory(CLI::App& app, Action& action);    // issue 20
+void RegisterTrainStagger(CLI::App& app, Action& action);   // issue 21
 }  // namespace tubescope::app
 namespace tubescope {
 struct ProcessOptions;

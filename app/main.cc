@@ -54,6 +54,7 @@ int main(int argc, char** argv) {
   app::RegisterRegister(cli, action);
   app::RegisterRegisterViews(cli, action);
   app::RegisterLoadHistory(cli, action);
+  app::RegisterTrainStagger(cli, action);
 
   try {
     cli.parse(argc, argv);

@@ -130,8 +130,9 @@ void RegisterProcess(CLI::App& app, Action& action) {
   struct Args {
     std::string record, results, frames;
     int jobs = 2;
-    bool force = false, mesh_uncorrected = false, no_mesh_files = false;
+    bool force = false, mesh_uncorrected = false, no_mesh_files = false, save_clouds = false;
     std::string reference_pair, mesher = "height_field", matcher = "dic";
+    std::string stagger = "geometric", stagger_model;
     int uncertainty_samples = UncertaintyOptions{}.samples;
   };
   auto a = std::make_shared<Args>();
@@ -168,9 +169,25 @@ void RegisterProcess(CLI::App& app, Action& action) {
       ->check(CLI::Range(0, 1000));
   cmd->add_option("--reference-pair", a->reference_pair,
                   "Pair that stays put; the others are moved onto it (default: the first pair)");
+  cmd->add_option("--stagger", a->stagger,
+                  "Stagger correction: geometric (slices fitted with circles, the default), "
+                  "learned (the PointNet++ network, --stagger-model) or both (both stored, "
+                  "the geometric one applied; the report compares them; docs/stagger-learned.md)")
+      ->check(CLI::IsMember({"geometric", "learned", "both"}))
+      ->capture_default_str();
+  cmd->add_option("--stagger-model", a->stagger_model,
+                  "The learned stagger's model (.pt, from tubescope train-stagger; default: the "
+                  "model shipped in models/)")
+      ->check(CLI::ExistingFile);
+  cmd->add_flag("--save-clouds", a->save_clouds,
+                "Also write each pair's filtered cloud, results/clouds/NNNNNN_<pair>.pcd (the "
+                "training data of tubescope train-stagger)");
   cmd->callback([&action, a] {
     action = [a] {
       ProcessOptions o;
+      o.save_clouds = a->save_clouds;
+      o.pipeline.stagger_method = a->stagger;
+      o.pipeline.stagger_model = a->stagger_model;
       ParseFrameRange(a->frames, o);
       o.jobs = a->jobs > 0 ? a->jobs
                            : std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / 2);

@@ -199,6 +199,18 @@ CREATE TABLE load_samples (
   cycle            INTEGER
 );
 )SQL"},
+      {10, "every stagger estimate per frame and pair by method (issue 21: geometric, learned)",
+       R"SQL(
+CREATE TABLE stagger_estimates (
+  frame    INTEGER NOT NULL REFERENCES frames(frame) ON DELETE CASCADE,
+  pair     TEXT NOT NULL,
+  method   TEXT NOT NULL CHECK (method IN ('geometric', 'learned')),
+  px_mm    REAL NOT NULL,
+  pz_mm    REAL NOT NULL,
+  seconds  REAL NOT NULL DEFAULT 0,
+  PRIMARY KEY (frame, pair, method)
+);
+)SQL"},
   };
   return migrations;
 }

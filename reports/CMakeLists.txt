@@ -15,6 +15,7 @@ tubescope_library(reports
     html_report.cc
     mesh_export.cc
     radial_map.cc
+    stagger_methods_section.cc
     store_series.cc
     viewer.cc
     vtk_capture.cc

@@ -23,6 +23,7 @@
 #include "reports/chart.h"
 #include "reports/csv_export.h"
 #include "reports/cycles_section.h"
+#include "reports/stagger_methods_section.h"
 #include "reports/deformation_render.h"
 #include "reports/frame_sequence.h"
 #include "reports/radial_map.h"
@@ -252,6 +253,7 @@ img{max-width:100%;margin:4px 0}.half img{max-width:49%}tr.alarm td{background:#
     h += "<h2>Stagger correction</h2>\n";
     h += chart("stagger", curves, {"stagger correction P_M", "time (s)", "shift (mm)", 900, 400});
   }
+  h += StaggerMethodsSection(ResultStore(db).StaggerEstimates(), time_of, chart);
 
   // Deformation: every done frame's mesh against the reference (first frame's cylinder or
   // the nominal diameter).

@@ -23,6 +23,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <future>
+#include <algorithm>
 #include <map>
 
 #include <fmt/core.h>
@@ -79,6 +80,29 @@ double SgbmOnlySeconds(const TestRecord& record, int frames, int block) {
   return total / std::max(1, n);
 }
 
+// Issue 21: each stored estimate's error against the truth, per method (median, worst, time).
+void PrintEstimateErrors(const std::vector<std::pair<int, StaggerEstimateRow>>& estimates,
+                         const sim::SimRig& rig) {
+  std::map<std::string, std::vector<double>> errors, seconds;
+  const std::string moved = rig.rig().cameras[rig.rig().pairs[1].left].id;
+  for (const auto& [frame, e] : estimates) {
+    const Eigen::Vector3d t = rig.ShiftAt(frame, moved);
+    errors[e.method].push_back(std::hypot(e.px_mm - t.x(), e.pz_mm - t.z()));
+    seconds[e.method].push_back(e.seconds);
+  }
+  if (errors.empty()) return;
+  std::printf("\n%-10s %7s %12s %12s %12s\n", "estimate", "frames", "median mm", "worst mm",
+              "mean s");
+  for (auto& [method, v] : errors) {
+    std::vector<double> sorted = v;
+    std::sort(sorted.begin(), sorted.end());
+    double mean_s = 0.;
+    for (double x : seconds[method]) mean_s += x / seconds[method].size();
+    std::printf("%-10s %7zu %12.3f %12.3f %12.4f\n", method.c_str(), v.size(),
+                sorted[sorted.size() / 2], sorted.back(), mean_s);
+  }
+}
+
 int main(int argc, char** argv) {
   CLI::App cli{"Accuracy and speed of `tubescope process` on a simulated record"};
   std::string preset = "default", calibration = "calibrated", dir;
@@ -107,6 +131,12 @@ int main(int argc, char** argv) {
   cli.add_option("--stagger-points", stagger_points,
                  "Stagger: points per pair and slice (0 = default)");
   cli.add_option("--cylinder-points", cylinder_points, "Cylinder fit subsample (0 = default)");
+  std::string stagger_method = "geometric", stagger_model;
+  cli.add_option("--stagger", stagger_method,
+                 "geometric, learned or both (issue 21: both estimates' errors are tabled)")
+      ->check(CLI::IsMember({"geometric", "learned", "both"}))
+      ->capture_default_str();
+  cli.add_option("--stagger-model", stagger_model, "learned: model file (default: models/)");
   cli.add_option("--matcher", stereo.matcher, "sgbm or dic")->capture_default_str();
   cli.add_option("--dic-step", stereo.dic_step_px, "dic: grid step (px; 0 = from --dic-spacing)")->capture_default_str();
   cli.add_option("--dic-spacing", stereo.dic_spacing_mm, "dic: grid spacing on the surface (mm)")
@@ -158,6 +188,8 @@ int main(int argc, char** argv) {
   po.pipeline.mesher = mesher;
   po.pipeline.filter.outlier = outlier;
   if (stagger_points > 0) po.pipeline.stagger.max_points_per_pair = stagger_points;
+  po.pipeline.stagger_method = stagger_method;
+  po.pipeline.stagger_model = stagger_model;
   if (cylinder_points > 0)
     po.pipeline.cylinder.max_points = static_cast<std::size_t>(cylinder_points);
   if (max_frames > 0) po.last_frame = max_frames - 1;
@@ -220,6 +252,8 @@ int main(int argc, char** argv) {
     std::printf("%-6d %8.3f,%8.3f  %8.3f,%8.3f  %9.3f\n", f.frame, t.x(), t.z(), st->px_mm,
                 st->pz_mm, err);
   }
+
+  PrintEstimateErrors(ResultStore(*store).StaggerEstimates(), rig);
 
   bool ok = s.failures.empty();
   double mae_c = -1, max_c = -1, mae_u = -1;

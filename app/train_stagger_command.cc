@@ -1,0 +1,158 @@
+// `tubescope train-stagger`: the learned stagger correction's network from processed simulated
+// records (issue 21, docs/stagger-learned.md).
+#include <CLI/CLI.hpp>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include <cstdio>
+#include <filesystem>
+
+#include <fmt/core.h>
+#include <nlohmann/json.hpp>
+
+#include "analysis/stagger_training.h"
+#include "app/commands.h"
+#include "app/progress_bar.h"
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "core/log.h"
+#include "core/version.h"
+#include "reports/chart.h"
+
+namespace tubescope::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct TrainArgs {
+  std::vector<std::string> records;
+  std::string out;
+  StaggerTrainOptions options;
+  std::string command_line;
+};
+
+void WriteLossChart(const StaggerTrainReport& r, const fs::path& png) {
+  ChartSeries loss{"training loss (x10, normalized shift)", {}, {}, {30, 100, 220}};
+  ChartSeries val{"validation median shift error (mm)", {}, {}, {230, 120, 20}};
+  for (const EpochStats& e : r.epochs) {
+    loss.x.push_back(e.epoch);
+    loss.y.push_back(10. * e.train_loss);
+    val.x.push_back(e.epoch);
+    val.y.push_back(e.validation_median_mm);
+  }
+  ChartOptions o;
+  o.title = "train-stagger: loss and validation error per epoch";
+  o.x_title = "epoch";
+  o.y_title = "loss x10 / error (mm)";
+  const cv::Mat image = RenderChart({loss, val}, o);
+  WriteAtomically(png, [&](const fs::path& tmp) {
+    if (!cv::imwrite(tmp.string(), image)) throw Error(WriteFailure(png));
+  });
+}
+
+nlohmann::json Provenance(const TrainArgs& a, const StaggerTrainReport& r) {
+  const StaggerTrainOptions& o = a.options;
+  nlohmann::json j;
+  j["software"] = SoftwareVersion();
+  j["command"] = a.command_line;
+  j["records"] = a.records;
+  j["seed"] = o.seed;
+  j["epochs"] = o.epochs;
+  j["steps_per_epoch"] = o.steps_per_epoch;
+  j["batch"] = o.batch;
+  j["learning_rate"] = o.learning_rate;
+  j["threads"] = o.threads;
+  j["train_frames"] = r.train_frames;
+  j["validation_frames"] = r.validation_frames;
+  j["parameters"] = r.parameters;
+  j["best_epoch"] = r.best_epoch;
+  j["seconds"] = r.seconds;
+  for (const EpochStats& e : r.epochs) {
+    j["history"].push_back({{"epoch", e.epoch},
+                            {"train_loss", e.train_loss},
+                            {"validation_median_mm", e.validation_median_mm},
+                            {"validation_p90_mm", e.validation_p90_mm},
+                            {"seconds", e.seconds}});
+  }
+  return j;
+}
+
+int RunTrain(const TrainArgs& a) {
+  std::vector<StaggerSample> samples;
+  for (const std::string& r : a.records) {
+    auto s = LoadStaggerSamples(r);
+    std::printf("%s: %zu frames\n", r.c_str(), s.size());
+    samples.insert(samples.end(), std::make_move_iterator(s.begin()),
+                   std::make_move_iterator(s.end()));
+  }
+  const fs::path out = a.out;
+  const StaggerTrainReport r = TrainStagger(samples, a.options, out, MakeProgressBar());
+  std::printf("\n%-6s %12s %14s %12s %9s\n", "epoch", "train loss", "val median mm",
+              "val p90 mm", "seconds");
+  for (const EpochStats& e : r.epochs) {
+    std::printf("%-6d %12.5f %14.3f %12.3f %9.0f\n", e.epoch, e.train_loss,
+                e.validation_median_mm, e.validation_p90_mm, e.seconds);
+  }
+  const fs::path json = fs::path(out).replace_extension(".json");
+  WriteTextAtomically(json, Provenance(a, r).dump(2) + "\n");
+  const fs::path png = fs::path(out).replace_extension(".loss.png");
+  try {
+    WriteLossChart(r, png);
+  } catch (const std::exception& e) {
+    log::Warn("the loss curve was not drawn ({}); the numbers are in {}", e.what(), json.string());
+  }
+  std::printf("\n%s: best epoch %d of %d (validation median %.3f mm), %zu parameters, %d train / "
+              "%d validation frames, %.0f s; provenance %s, loss curve %s\n",
+              out.string().c_str(), r.best_epoch, static_cast<int>(r.epochs.size()),
+              r.epochs.at(r.best_epoch - 1).validation_median_mm, r.parameters, r.train_frames,
+              r.validation_frames, r.seconds, json.string().c_str(), png.string().c_str());
+  return 0;
+}
+
+}  // namespace
+
+void RegisterTrainStagger(CLI::App& app, Action& action) {
+  CLI::App* cmd = app.add_subcommand(
+      "train-stagger",
+      "Train the learned stagger correction (PointNet++) on processed simulated records");
+  cmd->footer(
+      "Each record must be simulated (its truth beside it, <record>.truth/) and processed with "
+      "--save-clouds. Writes the model, <out>.json (provenance and the loss history) and "
+      "<out>.loss.png (needs an X display; xvfb-run). Details: docs/stagger-learned.md");
+  auto a = std::make_shared<TrainArgs>();
+  StaggerTrainOptions& o = a->options;
+  cmd->add_option("--records", a->records, "Processed simulated record folders")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  cmd->add_option("--out", a->out, "Model file to write (.pt)")->required();
+  cmd->add_option("--epochs", o.epochs, "Epochs")->capture_default_str()->check(CLI::Range(1, 10000));
+  cmd->add_option("--steps", o.steps_per_epoch, "Optimizer steps per epoch")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
+  cmd->add_option("--batch", o.batch, "Augmented frames per step")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1024));
+  cmd->add_option("--learning-rate", o.learning_rate, "Adam's initial step (cosine decay)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--seed", o.seed, "Seed of the weights, the split and the augmentation")
+      ->capture_default_str();
+  cmd->add_option("--validation", o.validation_fraction, "Fraction of the frames held out")
+      ->capture_default_str()
+      ->check(CLI::Range(0.01, 0.9));
+  cmd->add_option("--threads", o.threads, "torch threads")->capture_default_str()->check(
+      CLI::Range(1, 256));
+  cmd->add_option("--max-shift", o.augment.max_shift_mm, "Largest random shift drawn (mm)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->callback([&action, a] {
+    a->command_line = "tubescope train-stagger";
+    for (const std::string& r : a->records) a->command_line += " --records " + r;
+    a->command_line += fmt::format(" --out {} --epochs {} --steps {} --batch {} --seed {}", a->out,
+                                   a->options.epochs, a->options.steps_per_epoch,
+                                   a->options.batch, a->options.seed);
+    action = [a] { return RunTrain(*a); };
+  });
+}
+
+}  // namespace tubescope::app
