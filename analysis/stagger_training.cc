@@ -52,6 +52,22 @@ double Quantile(std::vector<double> v, double q) {
   return v[static_cast<std::size_t>(q * (v.size() - 1))];
 }
 
+// One training batch: `o.batch` frames drawn from `train`, each augmented afresh.
+std::vector<StaggerNetInput> DrawBatch(const std::vector<StaggerSample>& train,
+                                       const StaggerTrainOptions& o, std::mt19937& rng,
+                                       std::vector<Eigen::Vector2d>& shifts) {
+  std::uniform_int_distribution<std::size_t> pick(0, train.size() - 1);
+  std::vector<StaggerNetInput> batch;
+  shifts.clear();
+  for (int k = 0; k < o.batch; ++k) {
+    Eigen::Vector2d shift;
+    const StaggerCloud c = Augment(train[pick(rng)], o.augment, rng, shift);
+    batch.push_back(MakeNetInput(c, o.net.points_per_pair, rng));
+    shifts.push_back(shift);
+  }
+  return batch;
+}
+
 }  // namespace
 
 std::vector<StaggerSample> LoadStaggerSamples(const fs::path& record_dir,
@@ -144,21 +160,14 @@ StaggerTrainReport TrainStagger(const std::vector<StaggerSample>& samples,
   report.validation_frames = static_cast<int>(val.size());
   report.parameters = net->parameters();
   double best = 1e300;
-  std::uniform_int_distribution<std::size_t> pick(0, train.size() - 1);
   const int total_steps = o.epochs * o.steps_per_epoch;
   for (int epoch = 1; epoch <= o.epochs; ++epoch) {
     double loss = 0.;
     for (int step = 0; step < o.steps_per_epoch; ++step) {
       const double progress_f = ((epoch - 1) * o.steps_per_epoch + step) / double(total_steps);
       const double lr = o.learning_rate * (0.01 + 0.99 * 0.5 * (1. + std::cos(std::numbers::pi * progress_f)));
-      std::vector<StaggerNetInput> batch;
       std::vector<Eigen::Vector2d> shifts;
-      for (int k = 0; k < o.batch; ++k) {
-        Eigen::Vector2d shift;
-        const StaggerCloud c = Augment(train[pick(rng)], o.augment, rng, shift);
-        batch.push_back(MakeNetInput(c, o.net.points_per_pair, rng));
-        shifts.push_back(shift);
-      }
+      const std::vector<StaggerNetInput> batch = DrawBatch(train, o, rng, shifts);
       loss += net->TrainStep(batch, shifts, lr);
       Report(progress, {"train", static_cast<std::size_t>((epoch - 1) * o.steps_per_epoch + step + 1),
                         static_cast<std::size_t>(total_steps), fmt::format("epoch {}", epoch)});
