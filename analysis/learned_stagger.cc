@@ -12,19 +12,6 @@
 namespace tubescope {
 namespace {
 
-struct Basis {
-  Eigen::Vector3d ex, ez;
-};
-
-// The geometric fit's horizontal basis (stagger_correction.cc).
-Basis HorizontalBasis(const Eigen::Vector3d& up_in) {
-  const Eigen::Vector3d up = up_in.normalized();
-  Basis b;
-  b.ex = (Eigen::Vector3d::UnitX() - Eigen::Vector3d::UnitX().dot(up) * up).normalized();
-  b.ez = b.ex.cross(up);
-  return b;
-}
-
 Eigen::Vector3d CircleOf(const StaggerCloud& c) {
   KasaCircle kasa;
   for (const auto* set : {&c.reference, &c.moved}) {
@@ -70,7 +57,7 @@ StaggerCloud ToStaggerFrame(const std::vector<Eigen::Vector3f>& pair_a,
                             const Eigen::Vector3d& base, const Eigen::Vector3d& up_in,
                             const StaggerOptions& band) {
   const Eigen::Vector3d up = up_in.normalized();
-  const Basis b = HorizontalBasis(up);
+  const HorizontalBasis b = HorizontalBasisOf(up);
   StaggerCloud out;
   auto add = [&](const std::vector<Eigen::Vector3f>& pts, std::vector<Eigen::Vector3f>& to) {
     for (const Eigen::Vector3f& pf : pts) {
@@ -86,12 +73,12 @@ StaggerCloud ToStaggerFrame(const std::vector<Eigen::Vector3f>& pair_a,
 }
 
 Eigen::Vector3d StaggerFrameToWorld(const Eigen::Vector2d& s, const Eigen::Vector3d& up) {
-  const Basis b = HorizontalBasis(up);
+  const HorizontalBasis b = HorizontalBasisOf(up);
   return s.x() * b.ex + s.y() * b.ez;
 }
 
 Eigen::Vector2d WorldToStaggerFrame(const Eigen::Vector3d& s, const Eigen::Vector3d& up) {
-  const Basis b = HorizontalBasis(up);
+  const HorizontalBasis b = HorizontalBasisOf(up);
   return {s.dot(b.ex), s.dot(b.ez)};
 }
 

@@ -163,15 +163,22 @@ void StaggerOptions::Check() const {
   options::ExpectInRange("max_points_per_pair", max_points_per_pair, 3, 100000000);
 }
 
+HorizontalBasis HorizontalBasisOf(const Eigen::Vector3d& up_in) {
+  const Eigen::Vector3d up = up_in.normalized();
+  HorizontalBasis b;
+  b.ex = (Eigen::Vector3d::UnitX() - Eigen::Vector3d::UnitX().dot(up) * up).normalized();
+  b.ez = b.ex.cross(up);
+  return b;
+}
+
 StaggerResult EstimateStagger(const std::vector<Eigen::Vector3f>& pair_a,
                               const std::vector<Eigen::Vector3f>& pair_b,
                               const Eigen::Vector3d& base, const Eigen::Vector3d& up_in,
                               const StaggerOptions& o) {
   StaggerResult out;
   const Eigen::Vector3d up = up_in.normalized();
-  const Eigen::Vector3d ex =
-      (Eigen::Vector3d::UnitX() - Eigen::Vector3d::UnitX().dot(up) * up).normalized();
-  const Eigen::Vector3d ez = ex.cross(up);
+  const HorizontalBasis basis = HorizontalBasisOf(up);
+  const Eigen::Vector3d &ex = basis.ex, &ez = basis.ez;
   const int n = std::max(1, o.slices);
   struct Slice {
     double h;

@@ -73,6 +73,13 @@ struct StaggerEstimate {
   double seconds = 0.;
 };
 
+// The horizontal plane's basis the stagger estimates use: world x made perpendicular to `up`
+// (unit), and ez = ex x up.
+struct HorizontalBasis {
+  Eigen::Vector3d ex, ez;
+};
+HorizontalBasis HorizontalBasisOf(const Eigen::Vector3d& up);
+
 // `up` is the specimen's up direction (unit), `base` a point on the base plane; the
 // horizontal plane is spanned by world x and z made perpendicular to `up`.
 StaggerResult EstimateStagger(const std::vector<Eigen::Vector3f>& pair_a,
