@@ -21,6 +21,7 @@ tubescope_library(analysis
     radial_map.cc
     record_processing.cc
     result_store.cc
+    shard_store.cc
     rig_drift.cc
     sections.cc
     specimen_frame.cc

@@ -2,6 +2,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <future>
@@ -38,6 +39,9 @@ void ProcessOptions::Check(const Rig& rig) const {
   options::Expect(!first_frame || !last_frame || *last_frame >= *first_frame, "last_frame",
                   last_frame.value_or(0), "a frame number >= first_frame");
   options::ExpectInRange("jobs", jobs, 1, 1024);
+  for (const int f : frame_list) {
+    options::Expect(f >= 0, "frame_list", f, "frame numbers >= 0");
+  }
 }
 
 std::string OptionsJson(const ProcessOptions& o) { return options::ToJson(o); }
@@ -240,6 +244,10 @@ ProcessSummary ProcessRecord(const TestRecord& record, Database& db, std::int64_
   for (const FrameEntry& e : entries) {
     if (o.first_frame && e.frame < *o.first_frame) continue;
     if (o.last_frame && e.frame > *o.last_frame) continue;
+    if (!o.frame_list.empty() &&
+        std::find(o.frame_list.begin(), o.frame_list.end(), e.frame) == o.frame_list.end()) {
+      continue;
+    }
     ++summary.frames_in_range;
     const auto row = runs.Frame(e.frame);
     if (row && row->status == FrameStatus::kDone && !o.force) {

@@ -24,6 +24,9 @@ namespace tubescope {
 struct ProcessOptions {
   PipelineOptions pipeline;
   std::optional<int> first_frame, last_frame;  // inclusive range (--frames A:B)
+  // Only these frames (and within the range); empty = every frame. A cluster task's chunk
+  // (docs/cluster.md).
+  std::vector<int> frame_list;
   int jobs = 2;           // frames at once (each frame also uses 2 threads); 2 measured best
   bool force = false;     // redo frames already done
   bool save_mesh = true;  // results/meshes/NNNNNN.ply (corrected, specimen frame)
@@ -36,6 +39,7 @@ struct ProcessOptions {
     v("pipeline", s.pipeline);
     v("first_frame", s.first_frame);
     v("last_frame", s.last_frame);
+    v("frame_list", s.frame_list);
     v("jobs", s.jobs);
     v("force", s.force);
     v("save_mesh", s.save_mesh);

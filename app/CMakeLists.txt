@@ -3,6 +3,8 @@ add_subdirectory(console)
 add_executable(tubescope
   acquire_command.cc
   calibrate_command.cc
+  cluster_commands.cc
+  cluster_plan.cc
   console_command.cc
   demo_command.cc
   export_command.cc

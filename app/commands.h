@@ -34,14 +34,24 @@ void RegisterRegister(CLI::App& app, Action& action);       // issue 8
 void RegisterRegisterViews(CLI::App& app, Action& action);  // issue 8
 void RegisterLoadHistory(CLI::App& app, Action& action);    // issue 20
 void RegisterTrainStagger(CLI::App& app, Action& action);   // issue 21
+void RegisterMerge(CLI::App& app, Action& action);          // issue 22
+void RegisterStatus(CLI::App& app, Action& action);         // issue 22
+void RegisterClusterTask(CLI::App& app, Action& action);    // issue 22
 }  // namespace tubescope::app
 namespace tubescope {
 struct ProcessOptions;
+struct ProcessSummary;
 }
 namespace tubescope::app {
 // `tubescope process` / `export` (also used by demo). Process returns 3 when frames failed.
 int RunProcess(const std::string& record, const std::string& results_dir,
                const tubescope::ProcessOptions& options);
+// What a processing run did: frames, time per stage, failures, warnings (process, cluster-task).
+std::string ProcessReport(const tubescope::ProcessSummary& summary);
+struct SlurmSettings;
+// `tubescope process --slurm`: the frames to do sent to Slurm (app/cluster_plan.h).
+int SubmitProcess(const std::string& record, const std::string& results_dir,
+                  const tubescope::ProcessOptions& options, const SlurmSettings& slurm);
 // Writes the CSV (when `csv` is set) and, when `vtp_dir` is set, every done frame's mesh as
 // .vtp in the first frame's specimen frame with the deviation from its cylinder.
 int RunExport(const std::string& record, const std::string& results_dir, const std::string& csv,

@@ -55,6 +55,9 @@ int main(int argc, char** argv) {
   app::RegisterRegisterViews(cli, action);
   app::RegisterLoadHistory(cli, action);
   app::RegisterTrainStagger(cli, action);
+  app::RegisterMerge(cli, action);
+  app::RegisterStatus(cli, action);
+  app::RegisterClusterTask(cli, action);
 
   try {
     cli.parse(argc, argv);

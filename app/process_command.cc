@@ -8,6 +8,7 @@
 #include "analysis/metrics.h"
 #include "analysis/record_processing.h"
 #include "analysis/result_store.h"
+#include "app/cluster_plan.h"
 #include "app/commands.h"
 #include "app/progress_bar.h"
 #include "app/stop_signal.h"
@@ -134,6 +135,8 @@ void RegisterProcess(CLI::App& app, Action& action) {
     std::string reference_pair, mesher = "height_field", matcher = "dic";
     std::string stagger = "geometric", stagger_model;
     int uncertainty_samples = UncertaintyOptions{}.samples;
+    bool slurm = false;
+    SlurmSettings cluster;
   };
   auto a = std::make_shared<Args>();
   cmd->add_option("record", a->record, "Test record folder")
@@ -182,6 +185,24 @@ void RegisterProcess(CLI::App& app, Action& action) {
   cmd->add_flag("--save-clouds", a->save_clouds,
                 "Also write each pair's filtered cloud, results/clouds/NNNNNN_<pair>.pcd (the "
                 "training data of tubescope train-stagger)");
+  cmd->add_flag("--slurm", a->slurm,
+                "Process on a Slurm cluster instead: a job array (one task per chunk of frames, "
+                "each into its own shard under results/shards/), a merge job after it; prints "
+                "the job ids (tubescope status follows them; docs/cluster.md)");
+  cmd->add_option("--partition", a->cluster.partition, "With --slurm: the partition (sbatch -p)");
+  cmd->add_option("--frames-per-task", a->cluster.frames_per_task,
+                  "With --slurm: frames per task (one chunk each)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--time", a->cluster.time,
+                  "With --slurm: each task's time limit (sbatch --time, e.g. 30:00)");
+  cmd->add_option("--cpus-per-task", a->cluster.cpus_per_task,
+                  "With --slurm: cores per task (default: 2 per frame at once, 2 x --jobs)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--sbatch-arg", a->cluster.sbatch_args,
+                  "With --slurm: one more argument for every sbatch, as it is (repeatable, e.g. "
+                  "--sbatch-arg=--account=lab)")
+      ->allow_extra_args(false);
   cmd->callback([&action, a] {
     action = [a] {
       ProcessOptions o;
@@ -198,6 +219,7 @@ void RegisterProcess(CLI::App& app, Action& action) {
       o.pipeline.mesher = a->mesher;
       o.pipeline.stereo.matcher = a->matcher;
       o.pipeline.uncertainty.samples = a->uncertainty_samples;
+      if (a->slurm) return SubmitProcess(a->record, a->results, o, a->cluster);
       return RunProcess(a->record, a->results, o);
     };
   });

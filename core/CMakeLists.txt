@@ -20,6 +20,7 @@ tubescope_library(core
     record_summary.cc
     rig.cc
     run_store.cc
+    slurm.cc
     subprocess.cc
     test_record.cc
     yaml_check.cc

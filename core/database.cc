@@ -147,9 +147,11 @@ std::unique_ptr<Database> Database::Open(const std::filesystem::path& path,
   sqlite3_busy_timeout(raw, options.busy_timeout_ms);
   db->Exec("PRAGMA foreign_keys = ON");
   if (path != ":memory:") {
-    Statement wal = db->Prepare("PRAGMA journal_mode = WAL");
-    if (!wal.Step() || wal.Text(0) != "wal") {
-      throw StoreError(name + ": cannot switch the database to WAL mode");
+    const std::string mode = options.wal ? "wal" : "delete";
+    Statement journal = db->Prepare(options.wal ? "PRAGMA journal_mode = WAL"
+                                                : "PRAGMA journal_mode = DELETE");
+    if (!journal.Step() || journal.Text(0) != mode) {
+      throw StoreError(name + ": cannot switch the database to journal mode " + mode);
     }
   }
   // FULL: a committed frame survives power loss, not only a killed process.

@@ -116,6 +116,10 @@ class Database {
     // Migrate no further than this version (tests of the migrations); 0 = latest.
     int target_version = 0;
     int busy_timeout_ms = 10000;
+    // WAL (the default) lets readers see committed frames while a run writes; a file on a
+    // network filesystem (a cluster task's shard, docs/cluster.md) takes SQLite's rollback
+    // journal instead: WAL needs memory shared by every process that opens the file.
+    bool wal = true;
   };
 
   // Opens or creates the database (":memory:" allowed) and migrates it forward.

@@ -211,6 +211,24 @@ CREATE TABLE stagger_estimates (
   PRIMARY KEY (frame, pair, method)
 );
 )SQL"},
+      {11, "cluster shards folded in by `tubescope merge` (issue 22): their runs and frames",
+       R"SQL(
+CREATE TABLE shard_runs (
+  shard         TEXT NOT NULL,
+  shard_run_id  INTEGER NOT NULL,
+  run_id        INTEGER NOT NULL REFERENCES runs(id) ON DELETE CASCADE,
+  PRIMARY KEY (shard, shard_run_id)
+);
+CREATE TABLE shard_frames (
+  shard              TEXT NOT NULL,
+  frame              INTEGER NOT NULL REFERENCES frames(frame) ON DELETE CASCADE,
+  shard_updated_utc  TEXT NOT NULL,
+  outcome            TEXT NOT NULL
+                     CHECK (outcome IN ('merged', 'failed', 'retry_failure', 'kept_newer')),
+  merged_utc         TEXT NOT NULL,
+  PRIMARY KEY (shard, frame)
+);
+)SQL"},
   };
   return migrations;
 }

@@ -18,4 +18,11 @@ std::optional<std::filesystem::path> FindOnPath(const std::string& program);
 int RunProgram(const std::vector<std::string>& argv, const std::filesystem::path& stdout_file = {},
                const std::filesystem::path& stderr_file = {});
 
+// RunProgram with stdout and stderr read back (through temporary files, removed after).
+struct ProgramOutput {
+  int exit_code = 0;
+  std::string out, err;
+};
+ProgramOutput RunProgramCaptured(const std::vector<std::string>& argv);
+
 }  // namespace tubescope

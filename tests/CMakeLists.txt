@@ -19,6 +19,11 @@ target_compile_definitions(tubescope_sim_cache PRIVATE
   TUBESCOPE_SIM_LIBS="$<TARGET_FILE:tubescope_sim>|$<TARGET_FILE:tubescope_calibration>|$<TARGET_FILE:tubescope_core>")
 tubescope_warnings(tubescope_sim_cache)
 
+# A single-node Slurm for the cluster tests (issue 22).
+add_library(tubescope_local_slurm STATIC testing/local_slurm.cc)
+target_link_libraries(tubescope_local_slurm PUBLIC tubescope_testing)
+tubescope_warnings(tubescope_local_slurm)
+
 # tubescope_test(<name> SOURCES ... DEPS ... [LABELS ...] [RESOURCE_LOCK name] [RUN_SERIAL])
 function(tubescope_test name)
   cmake_parse_arguments(ARG "RUN_SERIAL" "TIMEOUT;RESOURCE_LOCK" "SOURCES;DEPS;LABELS" ${ARGN})

@@ -20,3 +20,11 @@ tubescope_test(tubescope_console_tests
   DEPS tubescope::console tubescope_sim_cache tubescope_live_test_support Qt5::Test
   RESOURCE_LOCK gige_loopback RUN_SERIAL TIMEOUT 300)
 add_dependencies(tubescope_console_tests tubescope)
+
+# Slurm for real (issue 22): a single-node cluster started by the test, a job array of 3
+# tasks; skipped with the reason where slurm-wlm / munge are not installed.
+tubescope_test(tubescope_cluster_tests
+  SOURCES cluster_cli_test.cc
+  DEPS tubescope_sim_cache tubescope_local_slurm
+  RESOURCE_LOCK slurm TIMEOUT 900)
+add_dependencies(tubescope_cluster_tests tubescope)

@@ -25,7 +25,8 @@ TEST(Cli, HelpListsEveryCommand) {
   auto r = RunTubescope({"--help"});
   EXPECT_EQ(r.exit_code, 0);
   for (const char* cmd : {"demo", "simulate", "calibrate", "process", "export", "report", "view",
-                          "acquire", "monitor", "cameras", "acquire-calibration", "info"}) {
+                          "acquire", "monitor", "cameras", "acquire-calibration", "info", "merge",
+                          "status", "cluster-task"}) {
     EXPECT_NE(r.out.find(cmd), std::string::npos) << cmd;
     auto sub = RunTubescope({cmd, "--help"});
     EXPECT_EQ(sub.exit_code, 0) << cmd;

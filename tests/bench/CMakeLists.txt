@@ -77,3 +77,12 @@ add_executable(tubescope_registration_bench registration_bench.cc)
 target_link_libraries(tubescope_registration_bench PRIVATE tubescope_registration_scenes
                                                            CLI11::CLI11)
 tubescope_warnings(tubescope_registration_bench)
+
+# Issue 22: local against Slurm processing of one record, timed in the same run (a single-node
+# Slurm started by the bench; needs root, slurm-wlm and munge).
+add_executable(tubescope_cluster_bench cluster_bench.cc)
+target_include_directories(tubescope_cluster_bench PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(tubescope_cluster_bench PRIVATE tubescope_bench_record tubescope_local_slurm
+                                                      CLI11::CLI11)
+tubescope_warnings(tubescope_cluster_bench)
+add_dependencies(tubescope_cluster_bench tubescope)
