@@ -1,13 +1,12 @@
 #include "analysis/shard_store.h"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <optional>
 
 #include <fmt/core.h>
 
 #include "core/error.h"
+#include "core/temp_file.h"
 
 namespace tubescope {
 namespace fs = std::filesystem;
@@ -231,24 +230,14 @@ void CheckRig(const Database& db, const fs::path& shard, const std::string& rig_
 // write transaction never locks a shard that a running task still writes.
 class Snapshot {
  public:
-  Snapshot(Database& db, const fs::path& shard)
-      : path_(fs::temp_directory_path() /
-              fmt::format("tubescope-merge-{}-{}.db", getpid(), shard.stem().string())) {
-    std::error_code ec;
-    fs::remove(path_, ec);
+  Snapshot(Database& db, const fs::path& shard) : file_("tubescope-merge") {
     Attached attached(db, shard);
-    db.Execute("VACUUM shard INTO ?", path_.string());
+    db.Execute("VACUUM shard INTO ?", file_.path().string());
   }
-  ~Snapshot() {
-    std::error_code ec;
-    fs::remove(path_, ec);
-  }
-  Snapshot(const Snapshot&) = delete;
-  Snapshot& operator=(const Snapshot&) = delete;
-  const fs::path& path() const { return path_; }
+  const fs::path& path() const { return file_.path(); }
 
  private:
-  fs::path path_;
+  TempFile file_;  // created empty, which VACUUM INTO accepts
 };
 
 void MergeShard(Database& db, const fs::path& shard, const std::string& name,

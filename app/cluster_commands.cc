@@ -14,8 +14,6 @@
 #include "analysis/stagger_net.h"
 #include "app/cluster_plan.h"
 #include "app/commands.h"
-#include "app/progress_bar.h"
-#include "app/stop_signal.h"
 #include "core/checksum.h"
 #include "core/error.h"
 #include "core/log.h"
@@ -221,26 +219,21 @@ int RunClusterTask(const std::string& plan_file, std::optional<int> task_index) 
                 "the chunk again with tubescope status --resubmit-failed");
   }
   auto db = Database::Open(shard, ShardDatabaseOptions());
-  RunStore runs(*db);
-  const auto run_id = runs.BeginRun({"process", SoftwareVersion(), OptionsJson(o)});
   std::printf("%s task %d: frames %s into %s\n", plan.name.c_str(), task->index,
               FrameRanges(task->frames).c_str(), shard.string().c_str());
-  ProcessSummary summary;
-  StopOnSignal stop;  // scancel / the time limit: finish the frames in flight
-  try {
-    summary = ProcessRecord(record, *db, run_id, o, MakeProgressBar(), &g_stop);
-    runs.FinishRun(run_id,
-                   summary.not_started > 0 ? RunStatus::kInterrupted : RunStatus::kFinished);
-  } catch (...) {
-    runs.FinishRun(run_id, RunStatus::kFailed);
-    throw;
-  }
-  std::fputs(ProcessReport(summary).c_str(), stdout);
+  std::fflush(stdout);  // before the progress lines on stderr, in the task's log
+  // scancel and the time limit send SIGTERM: the frames in flight are finished and stored
+  const ProcessSummary summary = RunProcessing(record, *db, o);
   if (summary.not_started > 0) return 130;
   return summary.failures.empty() ? 0 : 3;
 }
 
 }  // namespace
+
+void AddRecordArguments(CLI::App& cmd, std::string& record, std::string& results) {
+  cmd.add_option("record", record, "Test record folder")->required()->check(CLI::ExistingDirectory);
+  cmd.add_option("--results", results, "The record's results folder, if not <record>/results");
+}
 
 int SubmitProcess(const std::string& record_dir, const std::string& results_dir,
                   const ProcessOptions& options, const SlurmSettings& slurm) {
@@ -290,8 +283,7 @@ void RegisterMerge(CLI::App& app, Action& action) {
               "time. Details: docs/cluster.md");
   auto record = std::make_shared<std::string>();
   auto results = std::make_shared<std::string>();
-  cmd->add_option("record", *record, "Test record folder")->required()->check(CLI::ExistingDirectory);
-  cmd->add_option("--results", *results, "The record's results folder, if not <record>/results");
+  AddRecordArguments(*cmd, *record, *results);
   cmd->callback([&action, record, results] {
     action = [record, results] { return RunMerge(*record, *results); };
   });
@@ -309,8 +301,7 @@ void RegisterStatus(CLI::App& app, Action& action) {
     bool resubmit = false;
   };
   auto a = std::make_shared<Args>();
-  cmd->add_option("record", a->record, "Test record folder")->required()->check(CLI::ExistingDirectory);
-  cmd->add_option("--results", a->results, "The record's results folder, if not <record>/results");
+  AddRecordArguments(*cmd, a->record, a->results);
   cmd->add_flag("--resubmit-failed", a->resubmit,
                 "Send the failed chunks' frames that are not done again (a new submission with "
                 "the same options, one task per chunk)");

@@ -39,15 +39,25 @@ void RegisterStatus(CLI::App& app, Action& action);         // issue 22
 void RegisterClusterTask(CLI::App& app, Action& action);    // issue 22
 }  // namespace tubescope::app
 namespace tubescope {
+class Database;
+class TestRecord;
 struct ProcessOptions;
 struct ProcessSummary;
 }
 namespace tubescope::app {
+// The record argument and --results of a command that works on a processed record.
+void AddRecordArguments(CLI::App& cmd, std::string& record, std::string& results);
 // `tubescope process` / `export` (also used by demo). Process returns 3 when frames failed.
 int RunProcess(const std::string& record, const std::string& results_dir,
                const tubescope::ProcessOptions& options);
 // What a processing run did: frames, time per stage, failures, warnings (process, cluster-task).
 std::string ProcessReport(const tubescope::ProcessSummary& summary);
+// One processing run into `db` (the record's database, or a cluster task's shard): its runs
+// row with the complete options, progress, a clean stop on SIGINT/SIGTERM (the frames in
+// flight finished, the rest pending), the report printed.
+tubescope::ProcessSummary RunProcessing(const tubescope::TestRecord& record,
+                                        tubescope::Database& db,
+                                        const tubescope::ProcessOptions& options);
 struct SlurmSettings;
 // `tubescope process --slurm`: the frames to do sent to Slurm (app/cluster_plan.h).
 int SubmitProcess(const std::string& record, const std::string& results_dir,

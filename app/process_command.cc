@@ -86,18 +86,14 @@ std::string MetricsReport(const TestRecord& record, Database& db) {
   return out;
 }
 
-int RunProcess(const std::string& record_dir, const std::string& results_dir,
-               const ProcessOptions& options) {
-  const TestRecord record = TestRecord::Open(record_dir, results_dir);
-  options.Check(record.rig());  // before anything is written
-  record.PrepareResults();
-  auto db = Database::Open(record.database_path());
-  RunStore runs(*db);
+ProcessSummary RunProcessing(const TestRecord& record, Database& db,
+                             const ProcessOptions& options) {
+  RunStore runs(db);
   const auto run_id = runs.BeginRun({"process", SoftwareVersion(), OptionsJson(options)});
   ProcessSummary summary;
   StopOnSignal stop;  // SIGINT/SIGTERM: finish the frames in flight, leave the rest pending
   try {
-    summary = ProcessRecord(record, *db, run_id, options, MakeProgressBar(), &g_stop);
+    summary = ProcessRecord(record, db, run_id, options, MakeProgressBar(), &g_stop);
     runs.FinishRun(run_id,
                    summary.not_started > 0 ? RunStatus::kInterrupted : RunStatus::kFinished);
   } catch (...) {
@@ -105,6 +101,17 @@ int RunProcess(const std::string& record_dir, const std::string& results_dir,
     throw;
   }
   std::fputs(ProcessReport(summary).c_str(), stdout);
+  return summary;
+}
+
+int RunProcess(const std::string& record_dir, const std::string& results_dir,
+               const ProcessOptions& options) {
+  const TestRecord record = TestRecord::Open(record_dir, results_dir);
+  options.Check(record.rig());  // before anything is written
+  record.PrepareResults();
+  auto db = Database::Open(record.database_path());
+  RunStore runs(*db);
+  const ProcessSummary summary = RunProcessing(record, *db, options);
   if (summary.not_started > 0) {
     std::fprintf(stderr,
                  "tubescope: stopped by a signal: the frames in progress were finished and "

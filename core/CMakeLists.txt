@@ -22,6 +22,7 @@ tubescope_library(core
     run_store.cc
     slurm.cc
     subprocess.cc
+    temp_file.cc
     test_record.cc
     yaml_check.cc
     ${CMAKE_CURRENT_BINARY_DIR}/version.cc

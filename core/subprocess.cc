@@ -8,10 +8,10 @@
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
-#include <fstream>
 #include <sstream>
 
 #include "core/error.h"
+#include "core/temp_file.h"
 
 extern char** environ;
 
@@ -61,38 +61,6 @@ int RunProgram(const std::vector<std::string>& args, const fs::path& stdout_file
   }
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
-
-namespace {
-
-// A fresh empty file in the temporary folder, removed when this goes.
-class TempFile {
- public:
-  TempFile() {
-    std::string pattern = (fs::temp_directory_path() / "tubescope-XXXXXX").string();
-    const int fd = mkstemp(pattern.data());
-    if (fd < 0) throw Error("cannot create a temporary file: " + std::string(std::strerror(errno)));
-    close(fd);
-    path_ = pattern;
-  }
-  ~TempFile() {
-    std::error_code ec;
-    fs::remove(path_, ec);
-  }
-  TempFile(const TempFile&) = delete;
-  TempFile& operator=(const TempFile&) = delete;
-  const fs::path& path() const { return path_; }
-  std::string Read() const {
-    std::ifstream in(path_);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
-  }
-
- private:
-  fs::path path_;
-};
-
-}  // namespace
 
 ProgramOutput RunProgramCaptured(const std::vector<std::string>& argv) {
   const TempFile out, err;

@@ -30,6 +30,7 @@ struct Row {
   fs::path results;
   double seconds = 0.;
   int done = 0;
+  double tasks_seconds = 0.;  // Slurm: until the last task left the queue
 };
 
 std::vector<std::string> Diameters(const fs::path& results) {
@@ -79,11 +80,15 @@ Row Cluster(const fs::path& dir, const fs::path& record, const fs::path& truth,
   if (r.exit_code != 0) throw std::runtime_error("process --slurm failed: " + r.err);
   std::ifstream in(results / "slurm" / "sub-001" / "plan.json");
   const auto plan = nlohmann::json::parse(in);
-  if (!slurm.WaitUntilGone({plan["array_job"], plan["merge_job"], plan["report_job"]}, 3600)) {
-    throw std::runtime_error("the jobs did not finish in an hour:\n" + slurm.Logs());
+  if (!slurm.WaitUntilGone({plan["array_job"]}, 3600)) {
+    throw std::runtime_error("the tasks did not finish in an hour:\n" + slurm.Logs());
+  }
+  const double tasks_s = Seconds(t0);
+  if (!slurm.WaitUntilGone({plan["merge_job"], plan["report_job"]}, 600)) {
+    throw std::runtime_error("the merge did not finish in 10 min:\n" + slurm.Logs());
   }
   return {fmt::format("slurm, {} task{} x {} cpu, --jobs 1", tasks, tasks > 1 ? "s" : "", cpus),
-          results, Seconds(t0), Done(results)};
+          results, Seconds(t0), Done(results), tasks_s};
 }
 
 int Main(int argc, char** argv) {
@@ -113,11 +118,12 @@ int Main(int argc, char** argv) {
   const auto reference = Diameters(rows[0].results);
   std::printf("%s, %d frames, this machine (%u cores), a single-node Slurm:\n", preset.c_str(),
               frames, std::thread::hardware_concurrency());
-  std::printf("%-36s %9s %10s %8s %6s %s\n", "run", "total s", "s / frame", "speed-up", "done",
-              "same digits as local --jobs 1");
+  std::printf("%-36s %9s %9s %10s %8s %6s %s\n", "run", "total s", "tasks s", "s / frame",
+              "speed-up", "done", "same digits as local --jobs 1");
   for (const Row& r : rows) {
-    std::printf("%-36s %9.1f %10.2f %8.2f %6d %s\n", r.what.c_str(), r.seconds, r.seconds / frames,
-                rows[0].seconds / r.seconds, r.done,
+    const std::string tasks = r.tasks_seconds > 0 ? fmt::format("{:.1f}", r.tasks_seconds) : "-";
+    std::printf("%-36s %9.1f %9s %10.2f %8.2f %6d %s\n", r.what.c_str(), r.seconds, tasks.c_str(),
+                r.seconds / frames, rows[0].seconds / r.seconds, r.done,
                 Diameters(r.results) == reference ? "yes" : "NO");
   }
   return 0;
