@@ -107,13 +107,24 @@ std::string StatusTable(const std::vector<ClusterPlan>& plans,
 }
 
 // The failed chunks not sent again yet, per plan: one new submission each.
+// The old submission's Slurm settings with what was given again (e.g. a longer --time for
+// chunks that timed out).
+SlurmSettings Resettled(SlurmSettings s, const SlurmSettings& given) {
+  if (!given.time.empty()) s.time = given.time;
+  if (!given.partition.empty()) s.partition = given.partition;
+  if (given.cpus_per_task > 0) s.cpus_per_task = given.cpus_per_task;
+  s.sbatch_args.insert(s.sbatch_args.end(), given.sbatch_args.begin(), given.sbatch_args.end());
+  return s;
+}
+
 int ResubmitFailed(const TestRecord& record, const std::vector<ClusterPlan>& plans,
-                   const std::map<std::string, std::vector<TaskStatus>>& status) {
+                   const std::map<std::string, std::vector<TaskStatus>>& status,
+                   const SlurmSettings& given) {
   auto db = Database::Open(record.database_path());
   int submitted = 0;
   for (const ClusterPlan& p : plans) {
     std::vector<std::vector<int>> chunks;  // one task per failed chunk, as before
-    ClusterPlan again = NewPlan(record, p.options_json, p.slurm);
+    ClusterPlan again = NewPlan(record, p.options_json, Resettled(p.slurm, given));
     for (std::size_t i = 0; i < p.tasks.size(); ++i) {
       const TaskStatus& s = status.at(p.name)[i];
       if (s.state != "failed" || !s.resubmitted.empty() || s.not_done.empty()) continue;
@@ -129,7 +140,8 @@ int ResubmitFailed(const TestRecord& record, const std::vector<ClusterPlan>& pla
   return 0;
 }
 
-int ShowStatus(const std::string& record_dir, const std::string& results_dir, bool resubmit) {
+int ShowStatus(const std::string& record_dir, const std::string& results_dir, bool resubmit,
+               const SlurmSettings& given) {
   const TestRecord record = TestRecord::Open(record_dir, results_dir);
   const std::vector<ClusterPlan> plans = LoadPlans(record);
   if (plans.empty()) {
@@ -155,7 +167,7 @@ int ShowStatus(const std::string& record_dir, const std::string& results_dir, bo
     throw Error("--resubmit-failed needs the queue (" + problem +
                 "): a task still running would be sent twice");
   }
-  return ResubmitFailed(record, plans, status);
+  return ResubmitFailed(record, plans, status, given);
 }
 
 int RunMerge(const std::string& record_dir, const std::string& results_dir) {
@@ -299,14 +311,25 @@ void RegisterStatus(CLI::App& app, Action& action) {
   struct Args {
     std::string record, results;
     bool resubmit = false;
+    SlurmSettings given;
   };
   auto a = std::make_shared<Args>();
   AddRecordArguments(*cmd, a->record, a->results);
   cmd->add_flag("--resubmit-failed", a->resubmit,
                 "Send the failed chunks' frames that are not done again (a new submission with "
                 "the same options, one task per chunk)");
+  cmd->add_option("--time", a->given.time,
+                  "With --resubmit-failed: each task's time limit instead of the old one's");
+  cmd->add_option("--partition", a->given.partition,
+                  "With --resubmit-failed: the partition instead of the old one's");
+  cmd->add_option("--cpus-per-task", a->given.cpus_per_task,
+                  "With --resubmit-failed: cores per task instead of the old one's")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--sbatch-arg", a->given.sbatch_args,
+                  "With --resubmit-failed: one more sbatch argument (repeatable)")
+      ->allow_extra_args(false);
   cmd->callback([&action, a] {
-    action = [a] { return ShowStatus(a->record, a->results, a->resubmit); };
+    action = [a] { return ShowStatus(a->record, a->results, a->resubmit, a->given); };
   });
 }
 

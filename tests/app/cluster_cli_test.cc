@@ -171,12 +171,15 @@ TEST_F(ClusterCli, AFailedChunkIsReportedAndSentAgain) {
   }
 
   testing::WriteFile(image, good);
-  const auto r = testing::RunTubescope({"status", rec.string(), "--resubmit-failed"});
+  const auto r =
+      testing::RunTubescope({"status", rec.string(), "--resubmit-failed", "--time", "10:00"});
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   EXPECT_NE(r.out.find("submitted sub-002: 1 tasks"), std::string::npos) << r.out;
   const auto plan2 = Plan(rec, "sub-002");
   EXPECT_EQ(plan2["tasks"][0]["frames"], nlohmann::json::array({6})) << plan2.dump();
   EXPECT_EQ(plan2["resubmits"], nlohmann::json::array({"sub-001/0"}));
+  EXPECT_EQ(plan2["slurm"]["time"], "10:00") << "the time limit given again";
+  EXPECT_EQ(plan2["slurm"]["frames_per_task"], 2) << "the rest as before";
   ASSERT_TRUE(slurm_->WaitUntilGone(Jobs(plan2), 400)) << slurm_->Logs();
 
   auto db = Database::Open(rec / "results" / "tubescope.db");
