@@ -1,6 +1,6 @@
 // Issue 22 for real: a single-node Slurm started on this machine (munged, slurmctld, slurmd;
 // tests/testing/local_slurm.h), `tubescope process --slurm` submitting a job array of 3 tasks
-// over 6 frames of a simulated record, the merge job folding the shards in, and the merged
+// over a 6-frame simulated record (pair B moved from frame 3), the merge job folding the shards in, and the merged
 // database compared with a local run's, value by value (every double to its last bit). A
 // failing chunk: the report job, `status` and `--resubmit-failed`. Skipped with the reason
 // where Slurm is not installed.
@@ -87,14 +87,13 @@ class ClusterCli : public ::testing::Test {
 
 TEST_F(ClusterCli, ThreeTasksMergeIntoTheDatabaseOfALocalRun) {
   const fs::path local = dir_ / "local", cluster = dir_ / "cluster";
-  testing::CopyBucklingRecordCalibrated(local);
-  testing::CopyBucklingRecordCalibrated(cluster);
-  const auto l = testing::RunTubescope({"process", local.string(), "--frames", "0:5", "--jobs", "1"});
+  testing::CopySixFrameRecordCalibrated(local);
+  testing::CopySixFrameRecordCalibrated(cluster);
+  const auto l = testing::RunTubescope({"process", local.string(), "--jobs", "1"});
   ASSERT_EQ(l.exit_code, 0) << l.out << l.err;
 
-  const auto s = testing::RunTubescope({"process", cluster.string(), "--slurm", "--frames", "0:5",
-                                        "--jobs", "1", "--frames-per-task", "2",
-                                        "--cpus-per-task", "1"});
+  const auto s = testing::RunTubescope({"process", cluster.string(), "--slurm", "--jobs", "1",
+                                        "--frames-per-task", "2", "--cpus-per-task", "1"});
   ASSERT_EQ(s.exit_code, 0) << s.out << s.err;
   EXPECT_NE(s.out.find("submitted sub-001: 3 tasks"), std::string::npos) << s.out;
   const auto plan = Plan(cluster, "sub-001");
@@ -119,7 +118,6 @@ TEST_F(ClusterCli, ThreeTasksMergeIntoTheDatabaseOfALocalRun) {
     EXPECT_FALSE(ra.empty()) << table;
     EXPECT_EQ(ra, rb) << table << ": the merged database differs from the local run's";
   }
-  EXPECT_EQ(Rows(*b, "frames", 6, 11).size(), 6u);  // registered, pending
   EXPECT_EQ(RunStore(*b).CountFrames().done, 6);
   int task_runs = 0;
   for (const RunRow& r : RunStore(*b).Runs()) {
@@ -146,28 +144,28 @@ TEST_F(ClusterCli, ThreeTasksMergeIntoTheDatabaseOfALocalRun) {
 
 TEST_F(ClusterCli, AFailedChunkIsReportedAndSentAgain) {
   const fs::path rec = dir_ / "rec";
-  testing::CopyBucklingRecordCalibrated(rec);
-  const fs::path image = TestRecord::Open(rec).Frames().at(6).images.begin()->second;
+  testing::CopySixFrameRecordCalibrated(rec);
+  const fs::path image = TestRecord::Open(rec).Frames().at(2).images.begin()->second;
   const std::string good = testing::ReadFile(image);
   testing::WriteFile(image, "not a PNG");
 
-  const auto s = testing::RunTubescope({"process", rec.string(), "--slurm", "--frames", "6:9",
+  const auto s = testing::RunTubescope({"process", rec.string(), "--slurm", "--frames", "2:5",
                                         "--jobs", "1", "--frames-per-task", "2",
                                         "--cpus-per-task", "1"});
   ASSERT_EQ(s.exit_code, 0) << s.out << s.err;
   ASSERT_TRUE(slurm_->WaitUntilGone(Jobs(Plan(rec, "sub-001")), 400)) << slurm_->Logs();
   const fs::path sub = rec / "results" / "slurm" / "sub-001";
   const std::string report = testing::ReadFile(sub / "failed-tasks.txt");
-  EXPECT_EQ(TaskRow(report, "6-7"), (Words{"0", "6-7", "1", "1", "0", "1", "-", "failed"}))
+  EXPECT_EQ(TaskRow(report, "2-3"), (Words{"0", "2-3", "1", "1", "0", "1", "-", "failed"}))
       << report;
-  EXPECT_EQ(TaskRow(report, "8-9"), (Words{"1", "8-9", "2", "0", "0", "2", "-", "done"})) << report;
-  EXPECT_NE(testing::ReadFile(sub / "task-0.out").find("FAILED frame 6"), std::string::npos);
+  EXPECT_EQ(TaskRow(report, "4-5"), (Words{"1", "4-5", "2", "0", "0", "2", "-", "done"})) << report;
+  EXPECT_NE(testing::ReadFile(sub / "task-0.out").find("FAILED frame 2"), std::string::npos);
   {
     auto db = Database::Open(rec / "results" / "tubescope.db");
-    const auto frame6 = RunStore(*db).Frame(6);
-    ASSERT_TRUE(frame6);
-    EXPECT_EQ(frame6->status, FrameStatus::kFailed);
-    EXPECT_NE(frame6->reason.find("cannot read"), std::string::npos) << frame6->reason;
+    const auto frame2 = RunStore(*db).Frame(2);
+    ASSERT_TRUE(frame2);
+    EXPECT_EQ(frame2->status, FrameStatus::kFailed);
+    EXPECT_NE(frame2->reason.find("cannot read"), std::string::npos) << frame2->reason;
   }
 
   testing::WriteFile(image, good);
@@ -176,14 +174,14 @@ TEST_F(ClusterCli, AFailedChunkIsReportedAndSentAgain) {
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   EXPECT_NE(r.out.find("submitted sub-002: 1 tasks"), std::string::npos) << r.out;
   const auto plan2 = Plan(rec, "sub-002");
-  EXPECT_EQ(plan2["tasks"][0]["frames"], nlohmann::json::array({6})) << plan2.dump();
+  EXPECT_EQ(plan2["tasks"][0]["frames"], nlohmann::json::array({2})) << plan2.dump();
   EXPECT_EQ(plan2["resubmits"], nlohmann::json::array({"sub-001/0"}));
   EXPECT_EQ(plan2["slurm"]["time"], "10:00") << "the time limit given again";
   EXPECT_EQ(plan2["slurm"]["frames_per_task"], 2) << "the rest as before";
   ASSERT_TRUE(slurm_->WaitUntilGone(Jobs(plan2), 400)) << slurm_->Logs();
 
   auto db = Database::Open(rec / "results" / "tubescope.db");
-  EXPECT_EQ(RunStore(*db).Frame(6)->status, FrameStatus::kDone);
+  EXPECT_EQ(RunStore(*db).Frame(2)->status, FrameStatus::kDone);
   EXPECT_EQ(RunStore(*db).CountFrames().done, 4);
   const auto status = testing::RunTubescope({"status", rec.string()});
   EXPECT_NE(status.out.find("failed (sent again in sub-002)"), std::string::npos) << status.out;

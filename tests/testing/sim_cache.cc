@@ -92,6 +92,18 @@ void CopyCalibrated(const fs::path& source, const fs::path& dest) {
 
 void CopyThreeFrameRecordCalibrated(const fs::path& dest) { CopyCalibrated(ThreeFrameRecord(), dest); }
 
+sim::SimConfig SixFrameConfig() {
+  sim::SimConfig c = sim::Preset("default");
+  c.frames = 6;
+  c.shift_from_frame = 3;
+  c.calibration_images = false;
+  return c;
+}
+
+fs::path SixFrameRecord() { return CachedSimRecord("cluster-6", SixFrameConfig()); }
+
+void CopySixFrameRecordCalibrated(const fs::path& dest) { CopyCalibrated(SixFrameRecord(), dest); }
+
 sim::SimConfig BucklingConfig() {
   sim::SimConfig c = sim::Preset("buckling");
   c.calibration_images = false;
