@@ -44,6 +44,34 @@ void ProcessOptions::Check(const Rig& rig) const {
   }
 }
 
+bool ProcessOptions::Selects(int frame) const {
+  if ((first_frame && frame < *first_frame) || (last_frame && frame > *last_frame)) return false;
+  return frame_list.empty() ||
+         std::find(frame_list.begin(), frame_list.end(), frame) != frame_list.end();
+}
+
+void CheckProcessingInputs(const TestRecord& record, const ProcessOptions& o) {
+  o.Check(record.rig());
+  const fs::path cal_file = record.calibration_yaml_path();
+  std::error_code ec;
+  if (!fs::exists(cal_file, ec)) {
+    throw Error(cal_file.string() + ": no calibration; run `tubescope calibrate " +
+                record.root().string() + "` first");
+  }
+  if (o.pipeline.stagger_method != "geometric") {  // a missing or bad model: one error, up front
+    StaggerNet::Shared(StaggerModelPath(o.pipeline.stagger_model));
+  }
+}
+
+std::vector<FrameEntry> RegisterRecordFrames(const TestRecord& record, Database& db) {
+  std::vector<FrameEntry> entries = record.Frames();
+  if (entries.empty()) throw Error(record.index_csv().string() + ": no frames listed");
+  std::vector<std::pair<int, double>> stamps;
+  for (const FrameEntry& e : entries) stamps.emplace_back(e.frame, e.timestamp_s);
+  RunStore(db).RegisterFrames(stamps);
+  return entries;
+}
+
 std::string OptionsJson(const ProcessOptions& o) { return options::ToJson(o); }
 
 ProcessOptions ProcessOptionsFromJson(const std::string& json) {
@@ -94,14 +122,8 @@ std::map<std::string, cv::Mat> LoadImages(const TestRecord& record, const FrameE
 
 // The record's calibration, checked to exist (named in the error).
 Calibration LoadRecordCalibration(const TestRecord& record, const ProcessOptions& o) {
-  o.Check(record.rig());
-  const fs::path cal_file = record.calibration_yaml_path();
-  std::error_code ec;
-  if (!fs::exists(cal_file, ec)) {
-    throw Error(cal_file.string() + ": no calibration; run `tubescope calibrate " +
-                record.root().string() + "` first");
-  }
-  return Calibration::Load(cal_file);
+  CheckProcessingInputs(record, o);
+  return Calibration::Load(record.calibration_yaml_path());
 }
 
 // The calibrations row of the yaml in use (none when the file was put there by hand).
@@ -179,9 +201,6 @@ RecordProcessor::RecordProcessor(const TestRecord& record, Database& db, std::in
       run_id_(run_id),
       results_(db) {
   if (o.save_mesh || o.save_clouds) record.PrepareResults();
-  if (o.pipeline.stagger_method != "geometric") {  // a missing or bad model: one error, up front
-    StaggerNet::Shared(StaggerModelPath(o.pipeline.stagger_model));
-  }
 }
 
 FrameAttempt RecordProcessor::Process(const FrameEntry& e) {
@@ -234,20 +253,11 @@ ProcessSummary ProcessRecord(const TestRecord& record, Database& db, std::int64_
   RecordProcessor processor(record, db, run_id, o);
   ProcessSummary summary;
   RunStore runs(db);
-  const std::vector<FrameEntry> entries = record.Frames();
-  if (entries.empty()) throw Error(record.index_csv().string() + ": no frames listed");
-  std::vector<std::pair<int, double>> stamps;
-  for (const FrameEntry& e : entries) stamps.emplace_back(e.frame, e.timestamp_s);
-  runs.RegisterFrames(stamps);
+  const std::vector<FrameEntry> entries = RegisterRecordFrames(record, db);
 
   std::vector<const FrameEntry*> todo;
   for (const FrameEntry& e : entries) {
-    if (o.first_frame && e.frame < *o.first_frame) continue;
-    if (o.last_frame && e.frame > *o.last_frame) continue;
-    if (!o.frame_list.empty() &&
-        std::find(o.frame_list.begin(), o.frame_list.end(), e.frame) == o.frame_list.end()) {
-      continue;
-    }
+    if (!o.Selects(e.frame)) continue;
     ++summary.frames_in_range;
     const auto row = runs.Frame(e.frame);
     if (row && row->status == FrameStatus::kDone && !o.force) {

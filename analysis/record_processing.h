@@ -47,7 +47,18 @@ struct ProcessOptions {
   }
   // Throws OptionError naming the option; called before anything is read or written.
   void Check(const Rig& rig) const;
+  // Whether `frame` is one of those to process (the range and the list; done or not).
+  bool Selects(int frame) const;
 };
+
+// What a run needs before its first frame, checked before anything is written: the options
+// (OptionError), results/calibration.yaml (Error naming it) and, for the learned stagger, its
+// model (one error naming the file). For `process`, the live path and `process --slurm`.
+void CheckProcessingInputs(const TestRecord& record, const ProcessOptions& options);
+
+// The record's frames from its index, registered in `db` (new ones pending); Error when the
+// index lists none.
+std::vector<FrameEntry> RegisterRecordFrames(const TestRecord& record, Database& db);
 
 struct ProcessSummary {
   int frames_in_range = 0;

@@ -111,8 +111,10 @@ void ClearFrame(Database& db, int frame) {
   }
 }
 
-// Copies the frame's rows of every result table; run ids mapped, row ids left to main.
-void CopyFrame(Database& db, int frame) {
+// For every result table, the statement that copies a frame's rows from the shard: run ids
+// mapped, row ids left to main. Built once per shard from main's schema.
+std::vector<std::string> CopyStatements(const Database& db) {
+  std::vector<std::string> statements;
   for (const std::string& table : ShardFrameTables()) {
     std::vector<std::string> columns = Columns(db, table);
     columns.erase(std::remove(columns.begin(), columns.end(), "id"), columns.end());
@@ -122,11 +124,14 @@ void CopyFrame(Database& db, int frame) {
                                      : "(SELECT r.run_id FROM main.shard_runs r, temp.merge_shard "
                                        "n WHERE r.shard = n.name AND r.shard_run_id = s.run_id)");
     }
-    const std::string sql = "INSERT INTO main." + table + " (" + Join(columns, ", ") +
-                            ") SELECT " + Join(values, ", ") + " FROM shard." + table +
-                            " s WHERE s.frame = ?";
-    db.Execute(sql.c_str(), frame);
+    statements.push_back("INSERT INTO main." + table + " (" + Join(columns, ", ") + ") SELECT " +
+                         Join(values, ", ") + " FROM shard." + table + " s WHERE s.frame = ?");
   }
+  return statements;
+}
+
+void CopyFrame(Database& db, const std::vector<std::string>& copy, int frame) {
+  for (const std::string& sql : copy) db.Execute(sql.c_str(), frame);
 }
 
 struct MainFrame {
@@ -173,14 +178,14 @@ std::string RetryFailure(Database& db, const MainFrame& m, const std::string& na
 }
 
 // The shard's state and results in place of main's.
-std::string Take(Database& db, const MainFrame& m, const std::string& name, const ShardFrame& f,
-                 ShardMergeSummary& summary) {
+std::string Take(Database& db, const std::vector<std::string>& copy, const MainFrame& m,
+                 const std::string& name, const ShardFrame& f, ShardMergeSummary& summary) {
   if (m.status == "done") {
     summary.log.push_back(fmt::format("frame {}: {}'s result ({}) replaces that of {} ({})",
                                       f.frame, name, f.updated_utc, Origin(m), m.updated_utc));
   }
   ClearFrame(db, f.frame);
-  if (f.status == "done") CopyFrame(db, f.frame);
+  if (f.status == "done") CopyFrame(db, copy, f.frame);
   db.Execute(
       "UPDATE main.frames SET status = ?, reason = ?, run_id = ?, calibration_id = ?, "
       "updated_utc = ?, retry_failure = ?, retry_failure_run_id = ?, retry_failure_utc = ? "
@@ -194,21 +199,21 @@ std::string Take(Database& db, const MainFrame& m, const std::string& name, cons
 // One shard frame into main; returns the outcome remembered in shard_frames. Done beats
 // failed whatever their times (a failure never removes a result); between two results of the
 // same kind the newer wins.
-std::string MergeFrame(Database& db, const std::string& name, const ShardFrame& f,
-                       ShardMergeSummary& summary) {
+std::string MergeFrame(Database& db, const std::vector<std::string>& copy,
+                       const std::string& name, const ShardFrame& f, ShardMergeSummary& summary) {
   db.Execute("INSERT OR IGNORE INTO main.frames (frame, timestamp_s) VALUES (?, ?)", f.frame,
              f.timestamp_s);
   const MainFrame m = *MainFrameRow(db, f.frame);
   const bool main_newer = m.updated_utc > f.updated_utc;
   if (f.status == "done") {
     if (m.status == "done" && main_newer) return KeptNewer(m, name, f, summary);
-    return Take(db, m, name, f, summary);
+    return Take(db, copy, m, name, f, summary);
   }
   if (m.status == "done") {
     return main_newer ? KeptNewer(m, name, f, summary) : RetryFailure(db, m, name, f, summary);
   }
   if (m.status == "failed" && main_newer) return KeptNewer(m, name, f, summary);
-  return Take(db, m, name, f, summary);
+  return Take(db, copy, m, name, f, summary);
 }
 
 bool AlreadyMerged(const Database& db, const std::string& name, const ShardFrame& f) {
@@ -251,12 +256,13 @@ void MergeShard(Database& db, const fs::path& shard, const std::string& name,
     db.Execute("DELETE FROM temp.merge_shard");
     db.Execute("INSERT INTO temp.merge_shard (name) VALUES (?)", name);
     MapRuns(db, name);
+    const std::vector<std::string> copy = CopyStatements(db);
     for (const ShardFrame& f : ShardFrames(db)) {
       if (AlreadyMerged(db, name, f)) {
         ++summary.unchanged;
         continue;
       }
-      const std::string outcome = MergeFrame(db, name, f, summary);
+      const std::string outcome = MergeFrame(db, copy, name, f, summary);
       db.Execute(
           "INSERT OR REPLACE INTO main.shard_frames (shard, frame, shard_updated_utc, outcome, "
           "merged_utc) VALUES (?, ?, ?, ?, ?)",
@@ -314,6 +320,15 @@ ShardMergeSummary MergeShards(Database& main, const std::vector<fs::path>& shard
     MergeShard(main, shards[i], names.at(i), rig_sha256, summary);
   }
   return summary;
+}
+
+std::set<int> MergedFrames(const Database& main, const std::string& name) {
+  Statement st =
+      main.Prepare("SELECT frame FROM shard_frames WHERE shard = ? AND outcome = 'merged'");
+  st.Bind(name);
+  std::set<int> frames;
+  while (st.Step()) frames.insert(static_cast<int>(st.Int(0)));
+  return frames;
 }
 
 std::map<int, FrameStatus> ShardFrameStates(const fs::path& shard) {

@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -52,6 +53,9 @@ ShardMergeSummary MergeShards(Database& main, const std::vector<std::filesystem:
 
 // A shard's frame states (an absent shard: empty), for `tubescope status`.
 std::map<int, FrameStatus> ShardFrameStates(const std::filesystem::path& shard);
+
+// The frames whose results in `main` came from the shard remembered as `name`.
+std::set<int> MergedFrames(const Database& main, const std::string& name);
 
 // The tables with per-frame results that a merge copies (also cleared when replaced).
 const std::vector<std::string>& ShardFrameTables();

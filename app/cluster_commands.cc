@@ -8,10 +8,8 @@
 
 #include <fmt/core.h>
 
-#include "analysis/learned_stagger.h"
 #include "analysis/record_processing.h"
 #include "analysis/shard_store.h"
-#include "analysis/stagger_net.h"
 #include "app/cluster_plan.h"
 #include "app/commands.h"
 #include "core/checksum.h"
@@ -39,17 +37,12 @@ std::string FrameRanges(const std::vector<int>& frames) {
   return out;
 }
 
-// The frames a run with these options would process (range, list, done ones unless --force).
-std::vector<int> FramesToDo(const TestRecord& record, RunStore& runs, const ProcessOptions& o) {
+// The frames a run with these options would process (selected, done ones unless --force).
+std::vector<int> FramesToDo(const std::vector<FrameEntry>& frames, RunStore& runs,
+                            const ProcessOptions& o) {
   std::vector<int> todo;
-  for (const FrameEntry& e : record.Frames()) {
-    if ((o.first_frame && e.frame < *o.first_frame) || (o.last_frame && e.frame > *o.last_frame)) {
-      continue;
-    }
-    if (!o.frame_list.empty() &&
-        std::find(o.frame_list.begin(), o.frame_list.end(), e.frame) == o.frame_list.end()) {
-      continue;
-    }
+  for (const FrameEntry& e : frames) {
+    if (!o.Selects(e.frame)) continue;
     const auto row = runs.Frame(e.frame);
     if (!o.force && row && row->status == FrameStatus::kDone) continue;
     todo.push_back(e.frame);
@@ -117,10 +110,9 @@ SlurmSettings Resettled(SlurmSettings s, const SlurmSettings& given) {
   return s;
 }
 
-int ResubmitFailed(const TestRecord& record, const std::vector<ClusterPlan>& plans,
+int ResubmitFailed(const TestRecord& record, Database& db, const std::vector<ClusterPlan>& plans,
                    const std::map<std::string, std::vector<TaskStatus>>& status,
                    const SlurmSettings& given) {
-  auto db = Database::Open(record.database_path());
   int submitted = 0;
   for (const ClusterPlan& p : plans) {
     std::vector<std::vector<int>> chunks;  // one task per failed chunk, as before
@@ -132,7 +124,7 @@ int ResubmitFailed(const TestRecord& record, const std::vector<ClusterPlan>& pla
       again.resubmits.push_back(p.name + "/" + std::to_string(p.tasks[i].index));
     }
     if (chunks.empty()) continue;
-    SubmitPlan(again, record, *db, chunks);
+    SubmitPlan(again, record, db, chunks);
     PrintSubmitted(again);
     ++submitted;
   }
@@ -155,9 +147,9 @@ int ShowStatus(const std::string& record_dir, const std::string& results_dir, bo
     std::printf("warning: the queue could not be asked (%s): states from the shards only\n",
                 problem.c_str());
   }
-  const auto status = PlansStatus(record, plans, queue);
-  std::fputs(StatusTable(plans, status).c_str(), stdout);
   auto db = Database::Open(record.database_path());
+  const auto status = PlansStatus(record, *db, plans, queue);
+  std::fputs(StatusTable(plans, status).c_str(), stdout);
   const FrameCounts c = RunStore(*db).CountFrames();
   std::printf("record database: %d frames done, %d failed, %d pending (tubescope merge %s folds "
               "in what the shards have)\n",
@@ -167,7 +159,7 @@ int ShowStatus(const std::string& record_dir, const std::string& results_dir, bo
     throw Error("--resubmit-failed needs the queue (" + problem +
                 "): a task still running would be sent twice");
   }
-  return ResubmitFailed(record, plans, status, given);
+  return ResubmitFailed(record, *db, plans, status, given);
 }
 
 int RunMerge(const std::string& record_dir, const std::string& results_dir) {
@@ -186,9 +178,7 @@ int RunMerge(const std::string& record_dir, const std::string& results_dir) {
   for (const fs::path& s : shards) names.push_back("shards/" + s.filename().string());
   auto db = Database::Open(record.database_path());
   RunStore runs(*db);
-  std::vector<std::pair<int, double>> stamps;
-  for (const FrameEntry& e : record.Frames()) stamps.emplace_back(e.frame, e.timestamp_s);
-  runs.RegisterFrames(stamps);
+  RegisterRecordFrames(record, *db);
   const auto run_id = runs.BeginRun({"merge", SoftwareVersion(), "{}"});
   ShardMergeSummary m;
   try {
@@ -242,6 +232,18 @@ int RunClusterTask(const std::string& plan_file, std::optional<int> task_index) 
 
 }  // namespace
 
+void AddSlurmOptions(CLI::App& cmd, SlurmSettings& s, const std::string& when) {
+  cmd.add_option("--partition", s.partition, when + "the partition (sbatch --partition)");
+  cmd.add_option("--time", s.time, when + "each task's time limit (sbatch --time, e.g. 30:00)");
+  cmd.add_option("--cpus-per-task", s.cpus_per_task,
+                 when + "cores per task (default: 2 per frame at once, 2 x --jobs)")
+      ->check(CLI::PositiveNumber);
+  cmd.add_option("--sbatch-arg", s.sbatch_args,
+                 when + "one more argument for every sbatch, as it is (repeatable, e.g. "
+                        "--sbatch-arg=--account=lab)")
+      ->allow_extra_args(false);
+}
+
 void AddRecordArguments(CLI::App& cmd, std::string& record, std::string& results) {
   cmd.add_option("record", record, "Test record folder")->required()->check(CLI::ExistingDirectory);
   cmd.add_option("--results", results, "The record's results folder, if not <record>/results");
@@ -251,23 +253,11 @@ int SubmitProcess(const std::string& record_dir, const std::string& results_dir,
                   const ProcessOptions& options, const SlurmSettings& slurm) {
   if (const auto why = slurm::Missing()) throw Error("--slurm: " + *why);
   const TestRecord record = TestRecord::Open(record_dir, results_dir);
-  options.Check(record.rig());
-  std::error_code ec;
-  if (!fs::exists(record.calibration_yaml_path(), ec)) {
-    throw Error(record.calibration_yaml_path().string() + ": no calibration; run `tubescope "
-                "calibrate " + record_dir + "` first");
-  }
-  if (options.pipeline.stagger_method != "geometric") {  // a bad model: one error, here
-    StaggerNet::Shared(StaggerModelPath(options.pipeline.stagger_model));
-  }
+  CheckProcessingInputs(record, options);  // as a local run does, before anything is written
   record.PrepareResults();
   auto db = Database::Open(record.database_path());
   RunStore runs(*db);
-  std::vector<std::pair<int, double>> stamps;
-  for (const FrameEntry& e : record.Frames()) stamps.emplace_back(e.frame, e.timestamp_s);
-  if (stamps.empty()) throw Error(record.index_csv().string() + ": no frames listed");
-  runs.RegisterFrames(stamps);
-  const std::vector<int> todo = FramesToDo(record, runs, options);
+  const std::vector<int> todo = FramesToDo(RegisterRecordFrames(record, *db), runs, options);
   if (todo.empty()) {
     std::printf("nothing to submit: every frame in range is done (--force redoes them)\n");
     return 0;
@@ -318,16 +308,9 @@ void RegisterStatus(CLI::App& app, Action& action) {
   cmd->add_flag("--resubmit-failed", a->resubmit,
                 "Send the failed chunks' frames that are not done again (a new submission with "
                 "the same options, one task per chunk)");
-  cmd->add_option("--time", a->given.time,
-                  "With --resubmit-failed: each task's time limit instead of the old one's");
-  cmd->add_option("--partition", a->given.partition,
-                  "With --resubmit-failed: the partition instead of the old one's");
-  cmd->add_option("--cpus-per-task", a->given.cpus_per_task,
-                  "With --resubmit-failed: cores per task instead of the old one's")
-      ->check(CLI::PositiveNumber);
-  cmd->add_option("--sbatch-arg", a->given.sbatch_args,
-                  "With --resubmit-failed: one more sbatch argument (repeatable)")
-      ->allow_extra_args(false);
+  AddSlurmOptions(*cmd, a->given,
+                  "With --resubmit-failed, instead of (for --sbatch-arg: beside) the old "
+                  "submission's: ");
   cmd->callback([&action, a] {
     action = [a] { return ShowStatus(a->record, a->results, a->resubmit, a->given); };
   });

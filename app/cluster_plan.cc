@@ -237,24 +237,19 @@ void SubmitPlan(ClusterPlan& p, const TestRecord& record, Database& main,
 }
 
 std::map<std::string, std::vector<TaskStatus>> PlansStatus(
-    const TestRecord& record, const std::vector<ClusterPlan>& plans,
+    const TestRecord& record, Database& db, const std::vector<ClusterPlan>& plans,
     const std::map<std::string, std::string>& queue) {
   std::map<std::string, std::string> resubmitted;  // "sub-001/1" -> "sub-002"
   for (const ClusterPlan& p : plans) {
     for (const std::string& r : p.resubmits) resubmitted[r] = p.name;
   }
-  auto db = Database::Open(record.database_path());
-  RunStore runs(*db);
+  RunStore runs(db);
   std::map<std::string, std::vector<TaskStatus>> out;
   for (const ClusterPlan& p : plans) {
     for (const ClusterTask& t : p.tasks) {
       TaskStatus s;
       const auto shard = ShardFrameStates(record.ResultPath(t.shard));
-      Statement merged =
-          db->Prepare("SELECT frame FROM shard_frames WHERE shard = ? AND outcome = 'merged'");
-      merged.Bind(t.shard);
-      std::set<int> merged_frames;
-      while (merged.Step()) merged_frames.insert(static_cast<int>(merged.Int(0)));
+      const std::set<int> merged_frames = MergedFrames(db, t.shard);
       for (const int f : t.frames) {
         const auto it = shard.find(f);
         const FrameStatus st = it == shard.end() ? FrameStatus::kPending : it->second;

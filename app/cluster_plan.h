@@ -73,9 +73,10 @@ struct TaskStatus {
   std::vector<int> not_done;  // its frames not done in the shard nor in the record's database
 };
 
-// Every task of every plan (by plan name, then task index). `queue` from slurm::QueueStates.
+// Every task of every plan (by plan name, then task index). `db`: the record's database;
+// `queue` from slurm::QueueStates.
 std::map<std::string, std::vector<TaskStatus>> PlansStatus(
-    const TestRecord& record, const std::vector<ClusterPlan>& plans,
+    const TestRecord& record, Database& db, const std::vector<ClusterPlan>& plans,
     const std::map<std::string, std::string>& queue);
 
 }  // namespace tubescope::app

@@ -59,6 +59,8 @@ tubescope::ProcessSummary RunProcessing(const tubescope::TestRecord& record,
                                         tubescope::Database& db,
                                         const tubescope::ProcessOptions& options);
 struct SlurmSettings;
+// --partition, --time, --cpus-per-task, --sbatch-arg into `settings`; `when` starts each help.
+void AddSlurmOptions(CLI::App& cmd, SlurmSettings& settings, const std::string& when);
 // `tubescope process --slurm`: the frames to do sent to Slurm (app/cluster_plan.h).
 int SubmitProcess(const std::string& record, const std::string& results_dir,
                   const tubescope::ProcessOptions& options, const SlurmSettings& slurm);

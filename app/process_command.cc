@@ -196,20 +196,11 @@ void RegisterProcess(CLI::App& app, Action& action) {
                 "Process on a Slurm cluster instead: a job array (one task per chunk of frames, "
                 "each into its own shard under results/shards/), a merge job after it; prints "
                 "the job ids (tubescope status follows them; docs/cluster.md)");
-  cmd->add_option("--partition", a->cluster.partition, "With --slurm: the partition (sbatch -p)");
   cmd->add_option("--frames-per-task", a->cluster.frames_per_task,
                   "With --slurm: frames per task (one chunk each)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  cmd->add_option("--time", a->cluster.time,
-                  "With --slurm: each task's time limit (sbatch --time, e.g. 30:00)");
-  cmd->add_option("--cpus-per-task", a->cluster.cpus_per_task,
-                  "With --slurm: cores per task (default: 2 per frame at once, 2 x --jobs)")
-      ->check(CLI::PositiveNumber);
-  cmd->add_option("--sbatch-arg", a->cluster.sbatch_args,
-                  "With --slurm: one more argument for every sbatch, as it is (repeatable, e.g. "
-                  "--sbatch-arg=--account=lab)")
-      ->allow_extra_args(false);
+  AddSlurmOptions(*cmd, a->cluster, "With --slurm: ");
   cmd->callback([&action, a] {
     action = [a] {
       ProcessOptions o;

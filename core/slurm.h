@@ -1,4 +1,4 @@
-// Slurm's own command-line tools (sbatch, squeue, scancel) behind a small interface: a lab's
+// Slurm's own command-line tools (sbatch, squeue) behind a small interface: a lab's
 // cluster is driven through the scheduler it already runs (issue 22, docs/cluster.md). The
 // tools are found on $PATH; SLURM_CONF and the other SLURM_* variables pass through.
 #pragma once

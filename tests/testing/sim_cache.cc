@@ -69,13 +69,21 @@ fs::path CachedSimRecord(const std::string& name, const sim::SimConfig& config) 
          "rec";
 }
 
-sim::SimConfig ThreeFrameConfig() {
+namespace {
+
+// The default preset's first `frames` frames, pair B shifted from `shift_from`, no calibration
+// views.
+sim::SimConfig DefaultFrames(int frames, int shift_from) {
   sim::SimConfig c = sim::Preset("default");
-  c.frames = 3;
-  c.shift_from_frame = 1;
+  c.frames = frames;
+  c.shift_from_frame = shift_from;
   c.calibration_images = false;
   return c;
 }
+
+}  // namespace
+
+sim::SimConfig ThreeFrameConfig() { return DefaultFrames(3, 1); }
 
 fs::path ThreeFrameRecord() { return CachedSimRecord("process-cli-3", ThreeFrameConfig()); }
 
@@ -92,13 +100,7 @@ void CopyCalibrated(const fs::path& source, const fs::path& dest) {
 
 void CopyThreeFrameRecordCalibrated(const fs::path& dest) { CopyCalibrated(ThreeFrameRecord(), dest); }
 
-sim::SimConfig SixFrameConfig() {
-  sim::SimConfig c = sim::Preset("default");
-  c.frames = 6;
-  c.shift_from_frame = 3;
-  c.calibration_images = false;
-  return c;
-}
+sim::SimConfig SixFrameConfig() { return DefaultFrames(6, 3); }
 
 fs::path SixFrameRecord() { return CachedSimRecord("cluster-6", SixFrameConfig()); }
 
