@@ -114,10 +114,20 @@ DicMatch DicMatcher::RefineWith(int x, int y, double d0, const DicMatch* shape) 
   fm /= n;
   double fss = 0.;
   MatN h = MatN::Zero();
-  for (int i = 0; i < n; ++i) {
-    f[i] -= fm;
-    fss += f[i] * f[i];
-    h.noalias() += sd[i] * sd[i].transpose();
+  Eigen::Matrix<double, N, 3> h_quadratic = Eigen::Matrix<double, N, 3>::Zero();
+  k = 0;
+  for (int dy = -r; dy <= r; ++dy) {
+    for (int dx = -r; dx <= r; ++dx, ++k) {
+      f[k] -= fm;
+      fss += f[k] * f[k];
+      h.noalias() += sd[k] * sd[k].transpose();
+      if constexpr (N == 4) {
+        // The quadratic terms' steepest-descent columns (as order 2's) against the affine ones.
+        const double gx = sd[k][0];
+        h_quadratic.noalias() +=
+            sd[k] * Eigen::RowVector3d(0.5 * gx * dx * dx, gx * dx * dy, 0.5 * gx * dy * dy);
+      }
+    }
   }
   const double df = std::sqrt(fss);
   Eigen::LDLT<MatN> solver(h);
@@ -192,7 +202,12 @@ DicMatch DicMatcher::RefineWith(int x, int y, double d0, const DicMatch* shape) 
   m.dy = w.v;
   m.ux = w.a - 1., m.uy = w.b;
   m.uxx = w.c, m.uxy = w.e, m.uyy = w.f;
-  m.sigma_px = std::sqrt(2. * noise_ * noise_ * solver.solve(VecN::Unit(0))[0]);
+  const VecN centre_row = solver.solve(VecN::Unit(0));  // row 0 of H^-1
+  m.sigma_px = std::sqrt(2. * noise_ * noise_ * centre_row[0]);
+  if constexpr (N == 4) {
+    const Eigen::RowVector3d c = centre_row.transpose() * h_quadratic;
+    m.curv_xx = c[0], m.curv_xy = c[1], m.curv_yy = c[2];
+  }
   m.converged = m.converged && m.zncc >= options_.min_zncc &&
                 std::abs(m.disparity - d0) <= options_.max_update_px;
   return m;

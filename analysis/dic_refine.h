@@ -56,6 +56,12 @@ struct DicMatch {
   // uyy dy^2 / 2, y' = y + dy + dy_offset (left subset offsets dx, dy; the second-order terms
   // stay 0 with shape_order 1).
   double ux = 0., uy = 0., uxx = 0., uxy = 0., uyy = 0.;
+  // shape_order 1: how the disparity answers the true disparity field's second derivatives
+  // (px per px^-2): an affine subset returns d + curv_xx d_xx + curv_xy d_xy + curv_yy d_yy at
+  // its centre. From the subset's own gradients (the Gauss-Newton projection of the quadratic
+  // terms onto the affine shape), not the uniform r (r + 1) / 6: a subset whose texture is
+  // foreshortened or blurred unevenly weighs its pixels unevenly. 0 with shape_order 2.
+  double curv_xx = 0., curv_xy = 0., curv_yy = 0.;
 };
 
 class DicMatcher {

@@ -71,7 +71,11 @@ StaggerResult EstimatePairStagger(const std::vector<Eigen::Vector3f>& reference,
   StaggerResult geometric, learned;
   if (o.stagger_method != "learned") {
     const auto t = Clock::now();
-    geometric = EstimateStagger(reference, pts, base, up, o.stagger);
+    StaggerOptions so = o.stagger;
+    if (const auto start = o.stagger_starts.find(pair); start != o.stagger_starts.end()) {
+      so.start = start->second;
+    }
+    geometric = EstimateStagger(reference, pts, base, up, so);
     check(geometric, "geometric");
     out.stagger_estimates.push_back({pair, "geometric", geometric.shift, Since(t)});
   }

@@ -49,6 +49,9 @@ struct PipelineOptions {
   // estimated and stored, the geometric one corrects).
   std::string stagger_method = "geometric";
   std::string stagger_model;  // .pt file; empty = the model shipped in models/ (DefaultStaggerModel)
+  // Per moved pair, where the geometric stagger fit starts (StaggerStart; the calibration
+  // draws start at the frame's own solution). Not an option of a run: not stored.
+  std::map<std::string, StaggerStart> stagger_starts;
 
   template <class Self, class Visit>
   static void Fields(Self& s, Visit& v) {
@@ -66,6 +69,7 @@ struct PipelineOptions {
     v("uncertainty", s.uncertainty);
     v("stagger_method", s.stagger_method);
     v("stagger_model", s.stagger_model);
+    v.Runtime("stagger_starts", s.stagger_starts);
   }
   // Also checks that the reference pair is one of the rig's.
   void Check(const Rig& rig) const;

@@ -77,7 +77,8 @@ std::string OptionsJson(const ProcessOptions& o) { return options::ToJson(o); }
 ProcessOptions ProcessOptionsFromJson(const std::string& json) {
   ProcessOptions o = options::FromJson<ProcessOptions>(json);
   // Keys added after runs were stored: a run without one used what came before it (issue 16:
-  // Poisson, PCL's SOR, every point of a slice in the stagger fit; issue 18: SGBM's matches).
+  // Poisson, PCL's SOR, every point of a slice in the stagger fit; issue 18: SGBM's matches,
+  // then the uniform curvature response).
   const auto lacks = [&](const char* key) {
     return json.find(std::string("\"") + key + "\"") == std::string::npos;
   };
@@ -86,6 +87,7 @@ ProcessOptions ProcessOptionsFromJson(const std::string& json) {
   if (lacks("max_points_per_pair")) o.pipeline.stagger.max_points_per_pair = 100000000;
   if (lacks("matcher")) o.pipeline.stereo.matcher = "sgbm";
   if (lacks("keep_height_curvature")) o.pipeline.height_field.keep_height_curvature = false;
+  if (lacks("curvature_response")) o.pipeline.stereo.curvature_response = "uniform";
   return o;
 }
 

@@ -191,11 +191,19 @@ StaggerResult EstimateStagger(const std::vector<Eigen::Vector3f>& pair_a,
     slices[i].h = n == 1 ? o.from_height_mm
                          : o.from_height_mm + (o.to_height_mm - o.from_height_mm) * i / (n - 1);
   }
+  // The slices' centres are evenly spaced: a point can only be in the few around its height.
+  const double spacing = n == 1 ? 1. : (o.to_height_mm - o.from_height_mm) / (n - 1);
+  const int reach = static_cast<int>(std::ceil(0.5 * o.thickness_mm / spacing));
   auto bin = [&](const std::vector<Eigen::Vector3f>& pts, bool is_b) {
     for (const Eigen::Vector3f& pf : pts) {
       const Eigen::Vector3d d = pf.cast<double>() - base;
       const double h = d.dot(up);
-      for (Slice& s : slices) {
+      const double nearest = std::round((h - o.from_height_mm) / spacing);
+      if (nearest < -reach || nearest > n - 1 + reach) continue;
+      const int first = std::max(0, static_cast<int>(nearest) - reach);
+      const int last = std::min(n - 1, static_cast<int>(nearest) + reach);
+      for (int i = first; i <= last; ++i) {
+        Slice& s = slices[static_cast<std::size_t>(i)];
         if (std::abs(h - s.h) <= 0.5 * o.thickness_mm) {
           (is_b ? s.b : s.a).emplace_back(d.dot(ex), d.dot(ez));
         }
@@ -223,6 +231,10 @@ StaggerResult EstimateStagger(const std::vector<Eigen::Vector3f>& pair_a,
     return out;
   }
   double shift[2] = {MedianOf(centre_offsets, 0), MedianOf(centre_offsets, 1)};
+  if (o.start) {
+    shift[0] = o.start->shift.x(), shift[1] = o.start->shift.y();
+    if (o.ovalization) oval[0] = o.start->oval.x(), oval[1] = o.start->oval.y();
+  }
   for (Slice& s : slices) {
     if (s.a.empty()) continue;
     const Eigen::Vector3d c = KasaOf({&s.a, &s.b}, Eigen::Vector2d(shift[0], shift[1]));
@@ -248,7 +260,7 @@ StaggerResult EstimateStagger(const std::vector<Eigen::Vector3f>& pair_a,
   };
   // Rounds: fit, then leave out points far from their circle (stereo streaks at the
   // silhouettes sit on one side of each pair's arc and would bias the shift), fit again.
-  double limit = 1e30;
+  double limit = o.start ? o.start->limit_mm : 1e30;
   ceres::Solver::Summary summary;
   struct Used {
     const Slice* slice;
@@ -259,7 +271,9 @@ StaggerResult EstimateStagger(const std::vector<Eigen::Vector3f>& pair_a,
   // Round 0 fits circles only (the ovalization held at 0): from a zero start the shift and
   // the oval term can trade for each other when the shift is large (a 6 mm shift converged
   // to 0.5 mm once); the later rounds free the oval term from that circle solution.
-  for (int round = 0; round < (o.ovalization ? 4 : 3); ++round) {
+  // From a known start: the last round alone.
+  const int rounds = o.ovalization ? 4 : 3;
+  for (int round = o.start ? rounds - 1 : 0; round < rounds; ++round) {
     ceres::Problem problem;
     used.clear();
     for (Slice& s : slices) {
@@ -291,9 +305,8 @@ StaggerResult EstimateStagger(const std::vector<Eigen::Vector3f>& pair_a,
     so.max_num_iterations = 100;
     so.num_threads = 1;
     ceres::Solve(so, &problem, &summary);
-    if (o.covariance && round + 1 == (o.ovalization ? 4 : 3)) {
-      out.fit_covariance = ShiftCovariance(problem, shift);
-    }
+    if (o.covariance && round + 1 == rounds) out.fit_covariance = ShiftCovariance(problem, shift);
+    out.solution.limit_mm = limit;  // the limit this round's fit used
     std::vector<double> dev;
     for (const Slice& s : slices) {
       if (s.a.empty()) continue;
@@ -307,6 +320,8 @@ StaggerResult EstimateStagger(const std::vector<Eigen::Vector3f>& pair_a,
   out.ok = summary.IsSolutionUsable();
   out.message = summary.BriefReport();
   out.shift = shift[0] * ex + shift[1] * ez;
+  out.solution.shift = Eigen::Vector2d(shift[0], shift[1]);
+  out.solution.oval = Eigen::Vector2d(oval[0], oval[1]);
   double sum2 = 0.;
   for (const Used& u : used) sum2 += std::pow(residual(*u.slice, *u.point, u.moved), 2);
   out.rms_mm = std::sqrt(sum2 / static_cast<double>(std::max<std::size_t>(1, used.size())));

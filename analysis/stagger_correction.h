@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -14,11 +15,24 @@
 
 namespace tubescope {
 
+// Where a fit starts when it is known to be near (the calibration draws of issue 19: each draw
+// moves the frame's points a little): the shift and oval term in the horizontal basis
+// (HorizontalBasisOf) and the inlier limit of the fit it comes from. With one, the fit is a
+// single solve from it with that limit instead of the rounds from the arcs' centres.
+struct StaggerStart {
+  Eigen::Vector2d shift = Eigen::Vector2d::Zero();
+  Eigen::Vector2d oval = Eigen::Vector2d::Zero();
+  double limit_mm = 1e30;
+};
+
 struct StaggerOptions {
   double from_height_mm = 300.;  // slices between these heights above the base
   double to_height_mm = 650.;
-  int slices = 12;
-  double thickness_mm = 4.;  // slab thickness of a slice
+  // The slices tile the band (44 slabs of 8 mm, 8.1 mm apart): every point of the band is
+  // used. Paper 002's 12 slabs of 4 mm used a seventh of it; the whole band lowers the shift's
+  // frame-to-frame scatter (small-lowres' worst frame 0.184 -> 0.150 mm, docs/analysis.md).
+  int slices = 44;
+  double thickness_mm = 8.;  // slab thickness of a slice
   double huber_mm = 0.5;
   // Only the part of each pair's arc that faces the pair is used: points more than this
   // angle from the arc's middle (seen from the slice centre) are grazing views where stereo
@@ -34,6 +48,7 @@ struct StaggerOptions {
   // 0.35-0.5 mm even on exact points (docs/analysis.md).
   bool ovalization = true;
   bool covariance = true;  // also the shift's covariance (issue 19; off for the sigma's draws)
+  std::optional<StaggerStart> start;  // a runtime setting, not stored with a run
 
   template <class Self, class Visit>
   static void Fields(Self& s, Visit& v) {
@@ -47,6 +62,7 @@ struct StaggerOptions {
     v("max_points_per_pair", s.max_points_per_pair);
     v("ovalization", s.ovalization);
     v("covariance", s.covariance);
+    v.Runtime("start", s.start);
   }
   void Check() const;
 };
@@ -63,6 +79,7 @@ struct StaggerResult {
   // independent cluster of correlated residuals (stagger_correction.cc); zero where it could
   // not be computed.
   Eigen::Matrix2d fit_covariance = Eigen::Matrix2d::Zero();
+  StaggerStart solution;  // the last fit's shift, oval term and inlier limit (a draw's start)
 };
 
 // One method's estimate of a pair's shift (world), with the time it took.

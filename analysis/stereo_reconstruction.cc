@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <initializer_list>
 #include <limits>
 
 #include "core/error.h"
@@ -125,11 +126,13 @@ void SgbmPoints(const cv::Mat& rl, const cv::Mat& rr, const RectifiedToWorld& to
 }
 
 // The affine shape function fitted to a curved disparity field d(x, y) returns, at the subset
-// centre, d + (d_xx + d_yy) / 2 * <k^2> (k = -r..r, <k^2> = r (r + 1) / 3): on the tube's
-// convex surface a bias inwards that grows with r^2 (0.05 mm at r = 10, 0.02 mm at r = 5).
-// The curvatures come from second differences of the refined disparities on the grid,
-// averaged over (2 kCurvatureCells + 1)^2 cells (a second difference alone is noisy; a
-// second-order shape function would have to estimate them from one subset's pixels).
+// centre, d + c_xx d_xx + c_xy d_xy + c_yy d_yy: on the tube's convex surface a bias inwards
+// that grows with r^2 (0.05 mm at r = 10, 0.02 mm at r = 5). Each subset's c come from its
+// own gradients (DicMatch::curv_*; for evenly textured pixels c_xx = c_yy = r (r + 1) / 6,
+// c_xy = 0; towards an arc's grazing end the uniform value overstated the bias by up to half,
+// docs/analysis.md). The curvatures come from second differences of the refined disparities on
+// the grid, averaged over (2 kCurvatureCells + 1)^2 cells (a second difference alone is noisy;
+// a second-order shape function would have to estimate them from one subset's pixels).
 constexpr int kCurvatureCells = 2;
 
 // A cell of the refined disparity grid (CV_32F); outside it: NaN, as a cell not refined.
@@ -139,30 +142,72 @@ float GridAt(const cv::Mat& grid, int i, int j) {
              : grid.at<float>(i, j);
 }
 
-cv::Mat CurvatureBias(const cv::Mat& grid, int step, int radius) {
-  cv::Mat sum(grid.size(), CV_32F, cv::Scalar(0)), count(grid.size(), CV_32F, cv::Scalar(0));
+// Per grid cell the subset's response to the disparity's second derivatives (px per px^-2).
+struct CurvatureResponse {
+  cv::Mat xx, xy, yy;  // CV_32F, the grid's size
+};
+
+// Per cell of the refined grid its second differences d_xx, d_xy, d_yy (d_xy only `with_xy`)
+// and `count` 1 where every one is seen (the surface's curvature, not a sample's); 0 elsewhere.
+struct GridCurvatures {
+  cv::Mat xx, xy, yy, count;  // CV_32F, the grid's size
+};
+
+GridCurvatures SecondDifferences(const cv::Mat& grid, bool with_xy) {
+  GridCurvatures g;
+  for (cv::Mat* m : {&g.xx, &g.xy, &g.yy, &g.count}) *m = cv::Mat(grid.size(), CV_32F, cv::Scalar(0));
   auto at = [&](int i, int j) { return GridAt(grid, i, j); };
   for (int i = 0; i < grid.rows; ++i) {
     for (int j = 0; j < grid.cols; ++j) {
-      const float c = at(i, j);
-      const float dxx = at(i, j - 1) - 2.f * c + at(i, j + 1);
-      const float dyy = at(i - 1, j) - 2.f * c + at(i + 1, j);
-      // Both directions where both are seen; the surface's curvature, not a sample's.
-      if (std::isfinite(dxx) && std::isfinite(dyy)) {
-        sum.at<float>(i, j) = dxx + dyy;
-        count.at<float>(i, j) = 1.f;
-      }
+      const float m = at(i, j);
+      const float dxx = at(i, j - 1) - 2.f * m + at(i, j + 1);
+      const float dyy = at(i - 1, j) - 2.f * m + at(i + 1, j);
+      const float dxy = with_xy ? 0.25f * (at(i + 1, j + 1) - at(i + 1, j - 1) -
+                                           at(i - 1, j + 1) + at(i - 1, j - 1))
+                                : 0.f;
+      if (!std::isfinite(dxx) || !std::isfinite(dyy) || !std::isfinite(dxy)) continue;
+      g.xx.at<float>(i, j) = dxx, g.xy.at<float>(i, j) = dxy, g.yy.at<float>(i, j) = dyy;
+      g.count.at<float>(i, j) = 1.f;
     }
   }
+  return g;
+}
+
+// Each cell's sum over the (2 kCurvatureCells + 1)^2 cells around it.
+void WindowSum(cv::Mat& m) {
   const cv::Size window(2 * kCurvatureCells + 1, 2 * kCurvatureCells + 1);
-  cv::boxFilter(sum, sum, -1, window, cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
-  cv::boxFilter(count, count, -1, window, cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
-  const double scale = 0.5 * radius * (radius + 1) / 3. / (static_cast<double>(step) * step);
-  cv::Mat bias(grid.size(), CV_32F);
+  cv::boxFilter(m, m, -1, window, cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
+}
+
+// The bias to subtract per grid cell, px. `c` null: every subset's response the uniform
+// r (r + 1) / 6 and d_xy left out (StereoOptions::curvature_response "uniform", the model
+// before each subset's own, with the same arithmetic).
+cv::Mat CurvatureBias(const cv::Mat& grid, const CurvatureResponse* c, int step, int radius) {
+  GridCurvatures g = SecondDifferences(grid, c != nullptr);
+  cv::Mat bias(grid.size(), CV_32F, cv::Scalar(0));
+  if (!c) {
+    cv::Mat sum = g.xx + g.yy;
+    WindowSum(sum);
+    WindowSum(g.count);
+    const double uniform = 0.5 * radius * (radius + 1) / 3. / (static_cast<double>(step) * step);
+    for (int i = 0; i < grid.rows; ++i) {
+      for (int j = 0; j < grid.cols; ++j) {
+        const float n = g.count.at<float>(i, j);
+        if (n > 0.f) bias.at<float>(i, j) = static_cast<float>(uniform * sum.at<float>(i, j) / n);
+      }
+    }
+    return bias;
+  }
+  for (cv::Mat* m : {&g.xx, &g.xy, &g.yy, &g.count}) WindowSum(*m);
+  const double per_px2 = 1. / (static_cast<double>(step) * step);  // per grid cell^2 -> per px^2
   for (int i = 0; i < grid.rows; ++i) {
     for (int j = 0; j < grid.cols; ++j) {
-      const float n = count.at<float>(i, j);
-      bias.at<float>(i, j) = n > 0.f ? static_cast<float>(scale * sum.at<float>(i, j) / n) : 0.f;
+      const float n = g.count.at<float>(i, j);
+      if (!(n > 0.f) || !std::isfinite(grid.at<float>(i, j))) continue;
+      const double response = c->xx.at<float>(i, j) * g.xx.at<float>(i, j) +
+                              c->xy.at<float>(i, j) * g.xy.at<float>(i, j) +
+                              c->yy.at<float>(i, j) * g.yy.at<float>(i, j);
+      bias.at<float>(i, j) = static_cast<float>(per_px2 / n * response);
     }
   }
   return bias;
@@ -246,6 +291,8 @@ void DicPoints(const cv::Mat& gl, const cv::Mat& gr, const CameraCalibration& le
   cv::Mat grid((coarse.rows - 2 * r + step - 1) / step, (coarse.cols - 2 * r + step - 1) / step,
                CV_32F, cv::Scalar(nan));
   cv::Mat sigma(grid.size(), CV_32F, cv::Scalar(nan));
+  CurvatureResponse response;
+  for (cv::Mat* m : {&response.xx, &response.xy, &response.yy}) *m = cv::Mat(grid.size(), CV_32F, cv::Scalar(0));
   Eigen::Vector3d p;
   for (int i = 0; i < grid.rows; ++i) {
     const int y = r + i * step;
@@ -265,6 +312,9 @@ void DicPoints(const cv::Mat& gl, const cv::Mat& gr, const CameraCalibration& le
       if (!m.converged || std::abs(m.dy) > o.max_dy_px) continue;
       grid.at<float>(i, j) = static_cast<float>(m.disparity);
       sigma.at<float>(i, j) = static_cast<float>(m.sigma_px);
+      response.xx.at<float>(i, j) = static_cast<float>(m.curv_xx);
+      response.xy.at<float>(i, j) = static_cast<float>(m.curv_xy);
+      response.yy.at<float>(i, j) = static_cast<float>(m.curv_yy);
     }
   }
   // Pass 2: wrong matches off (on the grid: the 3D outlier test downstream assumes a dense
@@ -273,7 +323,9 @@ void DicPoints(const cv::Mat& gl, const cv::Mat& gr, const CameraCalibration& le
   std::vector<float> depth;
   // (A second-order subset matches the curvature itself: no bias to remove.)
   const bool correct = o.curvature_correction && o.dic.shape_order == 1;
-  const cv::Mat bias = correct ? CurvatureBias(grid, step, r)
+  const cv::Mat bias = correct ? CurvatureBias(grid,
+                                               o.curvature_response == "subset" ? &response : nullptr,
+                                               step, r)
                                               : cv::Mat(grid.size(), CV_32F, cv::Scalar(0));
   for (int i = 0; i < grid.rows; ++i) {
     const int y = r + i * step;
@@ -314,6 +366,8 @@ void StereoOptions::Check() const {
   options::ExpectInRange("coarse_scale", coarse_scale, 1, 2);
   options::ExpectPositive("max_dy_px", max_dy_px);
   options::ExpectPositive("dic_outlier_px", dic_outlier_px);
+  options::Expect(curvature_response == "subset" || curvature_response == "uniform",
+                  "curvature_response", curvature_response, "subset or uniform");
 
   dic.Check();
 }

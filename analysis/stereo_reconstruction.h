@@ -41,6 +41,10 @@ struct StereoOptions {
   double max_dy_px = 0.5;           // dic: a refined vertical offset beyond: dropped
   bool curvature_correction = true;  // dic: remove the affine subset's bias on curved surfaces
                                      // (shape_order 1; order 2 has none)
+  // dic: the bias's model: "subset" (each subset's own response from its gradients) or
+  // "uniform" (r (r + 1) / 6 for every subset, d_xx + d_yy alone: before issue 18's fourth
+  // part; runs without the key read back so)
+  std::string curvature_response = "subset";
   double dic_outlier_px = 0.5;  // dic: farther from the grid neighbours' prediction: dropped
   // Measured on the default preset (docs/analysis.md): 11 x 11 subsets (the curvature bias
   // grows with r^2 and is corrected; larger subsets cost more), stop at 0.01 px (1e-3: 14 %
@@ -65,6 +69,7 @@ struct StereoOptions {
     v("coarse_scale", s.coarse_scale);
     v("max_dy_px", s.max_dy_px);
     v("curvature_correction", s.curvature_correction);
+    v("curvature_response", s.curvature_response);
     v("dic_outlier_px", s.dic_outlier_px);
     v("dic", s.dic);
   }

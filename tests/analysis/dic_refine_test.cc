@@ -236,6 +236,55 @@ TEST(DicRefine, SecondOrderShapeFunctionMatchesACurvedDisparityWithoutBias) {
   EXPECT_GT(b.sigma, a.sigma);  // the centre value is noisier: the price of the curvature terms
 }
 
+// The same curved field on paint whose contrast changes in bands (30 px strong, 30 px faint,
+// as a foreshortened or unevenly blurred texture weighs a subset's pixels unevenly): a subset
+// straddling a band's edge weighs one side more, and the uniform bias k / 2 r (r + 1) / 3 is
+// wrong there; each match's own response (DicMatch::curv_xx, from its gradients) is not.
+// Measured when written (5921 points): mean error +0.0124 px against the uniform +0.0183, mean
+// response x k +0.0128; RMS after the uniform correction 0.0149 px, after each subset's 0.0107.
+TEST(DicRefine, AffineSubsetsCurvatureBiasFollowsTheirOwnGradients) {
+  const int cols = 420, rows = 200;
+  const double k = 1e-3, xc = 0.5 * cols;
+  const auto disparity = [&](double xl) { return 6. + 0.5 * k * (xl - xc) * (xl - xc); };
+  Speckle speckle(cols, rows, 12);
+  for (cv::Point3d& d : speckle.dots) {
+    if (std::fmod(d.x + 1000., 60.) >= 30.) d.z *= 0.15;
+  }
+  const cv::Mat left = speckle.Render(cols, rows, [](double x) { return x; }, 0.3, 3);
+  const cv::Mat right = speckle.Render(cols, rows, [&](double xr) {
+    const double w = xr - xc + 6.;
+    return xc + (1. - std::sqrt(std::max(0., 1. - 2. * k * w))) / k;
+  }, 0.3, 4);
+  const DicMatcher dic(left, right, DicOptions{});
+  const int r = DicOptions{}.subset_radius;
+  const double uniform = 0.5 * k * r * (r + 1) / 3.;
+  double own2 = 0., uniform2 = 0., response = 0., raw = 0.;
+  int n = 0;
+  for (int y = 14; y < rows - 14; y += 3) {
+    for (int x = 64; x < cols - 30; x += 3) {
+      const double truth = disparity(x);
+      const DicMatch m = dic.Refine(x, y, std::round(truth));
+      if (!m.converged) continue;
+      const double e = m.disparity - truth;
+      raw += e;
+      own2 += std::pow(e - m.curv_xx * k, 2);
+      uniform2 += std::pow(e - uniform, 2);
+      response += m.curv_xx;
+      ++n;
+    }
+  }
+  ASSERT_GT(n, 5000);
+  const double own_rms = std::sqrt(own2 / n), uniform_rms = std::sqrt(uniform2 / n);
+  std::printf("banded paint, %d points: mean error %+.4f px (uniform bias %+.4f), RMS after the "
+              "uniform correction %.4f px, after each subset's own %.4f px; mean curv_xx %.2f "
+              "(uniform %.2f)\n",
+              n, raw / n, uniform, uniform_rms, own_rms, response / n, r * (r + 1) / 6.);
+  EXPECT_LT(own_rms, 0.8 * uniform_rms);
+  // The responses also explain the mean: the faint bands pull it well below the uniform bias.
+  EXPECT_NEAR(raw / n, k * response / n, 0.1 * uniform);
+  EXPECT_LT(raw / n, 0.8 * uniform);
+}
+
 // Middlebury 2003 (quarter size): ground truth disparities x 4 in disp2.pgm, 0 = unknown.
 struct MiddleburyRow {
   int pixels = 0, refined = 0;

@@ -22,7 +22,11 @@ TEST(StaggerCorrection, NoShiftBeforeTheDisturbance) {
 // pair's left camera, moved the way a pre-shift calibration reconstructs them (by -shift).
 // With the ovalization term the estimate is exact; plain circles (paper 002's model) are
 // biased by the loaded tube's 0.4 mm ovalization.
-StaggerResult EstimateOnExactPoints(const sim::SimRig& rig, int frame, bool ovalization) {
+struct PairPoints {
+  std::vector<Eigen::Vector3f> a, b;
+};
+
+PairPoints ExactPoints(const sim::SimRig& rig, int frame) {
   sim::Scene scene = rig.FrameScene(frame);
   const auto cams = rig.CamerasAt(frame);
   std::vector<Eigen::Vector3f> pts[2];
@@ -40,10 +44,18 @@ StaggerResult EstimateOnExactPoints(const sim::SimRig& rig, int frame, bool oval
       }
     }
   }
+  return {pts[0], pts[1]};
+}
+
+StaggerResult Estimate(const sim::SimRig& rig, const PairPoints& p, const StaggerOptions& o) {
+  return EstimateStagger(p.a, p.b, rig.rig().specimen.base_point_world,
+                         rig.rig().specimen.up_world, o);
+}
+
+StaggerResult EstimateOnExactPoints(const sim::SimRig& rig, int frame, bool ovalization) {
   StaggerOptions o;
   o.ovalization = ovalization;
-  return EstimateStagger(pts[0], pts[1], rig.rig().specimen.base_point_world,
-                         rig.rig().specimen.up_world, o);
+  return Estimate(rig, ExactPoints(rig, frame), o);
 }
 
 TEST(StaggerCorrection, ExactOnNoiselessOvalizedSections) {
@@ -60,6 +72,34 @@ TEST(StaggerCorrection, ExactOnNoiselessOvalizedSections) {
       e_oval, e_circles);
   EXPECT_LT(e_oval, 0.01);
   EXPECT_GT(e_circles, 0.2);
+}
+
+// The calibration draws start each fit at the frame's own solution (one solve): on points
+// moved a little, as a draw moves them, that gives what the whole fit from the arcs' centres
+// gives.
+TEST(StaggerCorrection, AStartAtTheFramesSolutionGivesTheWholeFitsAnswer) {
+  const sim::SimRig rig(sim::Preset("disturbed"));
+  PairPoints p = ExactPoints(rig, 11);
+  const StaggerResult frame = Estimate(rig, p, {});
+  ASSERT_TRUE(frame.ok);
+  for (Eigen::Vector3f& q : p.b) q += Eigen::Vector3f(0.12f, 0.f, -0.05f);  // a "draw"
+  const StaggerResult whole = Estimate(rig, p, {});
+  StaggerOptions warm;
+  warm.start = frame.solution;
+  const StaggerResult started = Estimate(rig, p, warm);
+  ASSERT_TRUE(whole.ok && started.ok);
+  std::printf("moved by (0.12, -0.05) mm: whole fit (%+.4f, %+.4f), from the frame's solution "
+              "(%+.4f, %+.4f) mm from the frame's shift; oval (%+.4f, %+.4f) and (%+.4f, %+.4f) mm\n",
+              whole.shift.x() - frame.shift.x(), whole.shift.z() - frame.shift.z(),
+              started.shift.x() - frame.shift.x(), started.shift.z() - frame.shift.z(),
+              whole.solution.oval.x(), whole.solution.oval.y(), started.solution.oval.x(),
+              started.solution.oval.y());
+  EXPECT_NEAR((whole.shift - frame.shift).x(), -0.12, 0.01);
+  // Measured when written: 0.0015 mm apart, the oval terms 0.006 mm (the one solve ends at a
+  // lower cost than the whole fit's last round, 12.90 against 13.69, which stops at once where
+  // the previous round left it; why is not understood); a draw's spread is ~0.02 mm.
+  EXPECT_LT((started.shift - whole.shift).norm(), 0.005);
+  EXPECT_LT((started.solution.oval - whole.solution.oval).norm(), 0.02);
 }
 
 TEST(StaggerCorrection, ReportsWhenNoSliceHasPoints) {

@@ -86,3 +86,11 @@ target_link_libraries(tubescope_cluster_bench PRIVATE tubescope_bench_record tub
                                                       CLI11::CLI11)
 tubescope_warnings(tubescope_cluster_bench)
 add_dependencies(tubescope_cluster_bench tubescope)
+
+# Issue 18: the DIC matcher's disparity error by angle around the tube against the affine
+# subset's curvature bias (one frame of a bench record, exact calibration).
+add_executable(tubescope_dic_bias_probe dic_bias_probe.cc)
+target_include_directories(tubescope_dic_bias_probe PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(tubescope_dic_bias_probe PRIVATE tubescope::analysis tubescope::calibration
+                                                       tubescope::sim CLI11::CLI11)
+tubescope_warnings(tubescope_dic_bias_probe)

@@ -131,6 +131,17 @@ int main(int argc, char** argv) {
   cli.add_option("--stagger-points", stagger_points,
                  "Stagger: points per pair and slice (0 = default)");
   cli.add_option("--cylinder-points", cylinder_points, "Cylinder fit subsample (0 = default)");
+  StaggerOptions stagger;
+  cli.add_option("--stagger-slices", stagger.slices, "Stagger: slices")->capture_default_str();
+  cli.add_option("--stagger-thickness", stagger.thickness_mm, "Stagger: slab thickness (mm)")
+      ->capture_default_str();
+  cli.add_option("--stagger-arc", stagger.max_arc_angle_deg,
+                 "Stagger: largest angle from each arc's middle (deg)")
+      ->capture_default_str();
+  cli.add_option("--stagger-to", stagger.to_height_mm, "Stagger: top of the band (mm)")
+      ->capture_default_str();
+  cli.add_option("--stagger-oval", stagger.ovalization, "Stagger: the ovalization term (1/0)")
+      ->capture_default_str();
   std::string stagger_method = "geometric", stagger_model;
   cli.add_option("--stagger", stagger_method,
                  "geometric, learned or both (issue 21: both estimates' errors are tabled)")
@@ -152,6 +163,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   cli.add_option("--max-jump", stereo.dic.max_neighbour_jump_px,
                  "dic: largest coarse disparity jump inside a subset (px)")
+      ->capture_default_str();
+  cli.add_option("--curvature-response", stereo.curvature_response,
+                 "dic: the curvature bias's model, subset or uniform")
       ->capture_default_str();
   cli.add_option("--curvature-correction", stereo.curvature_correction,
                  "dic: remove the affine subset's curvature bias (1/0)")
@@ -187,6 +201,11 @@ int main(int argc, char** argv) {
   po.pipeline.filter.smooth_radius_mm = smooth_radius;
   po.pipeline.mesher = mesher;
   po.pipeline.filter.outlier = outlier;
+  po.pipeline.stagger.slices = stagger.slices;
+  po.pipeline.stagger.thickness_mm = stagger.thickness_mm;
+  po.pipeline.stagger.max_arc_angle_deg = stagger.max_arc_angle_deg;
+  po.pipeline.stagger.ovalization = stagger.ovalization;
+  po.pipeline.stagger.to_height_mm = stagger.to_height_mm;
   if (stagger_points > 0) po.pipeline.stagger.max_points_per_pair = stagger_points;
   po.pipeline.stagger_method = stagger_method;
   po.pipeline.stagger_model = stagger_model;
