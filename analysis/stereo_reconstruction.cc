@@ -129,8 +129,8 @@ void SgbmPoints(const cv::Mat& rl, const cv::Mat& rr, const RectifiedToWorld& to
 // centre, d + c_xx d_xx + c_xy d_xy + c_yy d_yy: on the tube's convex surface a bias inwards
 // that grows with r^2 (0.05 mm at r = 10, 0.02 mm at r = 5). Each subset's c come from its
 // own gradients (DicMatch::curv_*; for evenly textured pixels c_xx = c_yy = r (r + 1) / 6,
-// c_xy = 0; towards an arc's grazing end the uniform value overstated the bias by up to half,
-// docs/analysis.md). The curvatures come from second differences of the refined disparities on
+// c_xy = 0; on the blurred low-resolution rig the uniform value overstated the bias towards
+// the arcs' grazing ends, docs/analysis.md). The curvatures come from second differences of the refined disparities on
 // the grid, averaged over (2 kCurvatureCells + 1)^2 cells (a second difference alone is noisy;
 // a second-order shape function would have to estimate them from one subset's pixels).
 constexpr int kCurvatureCells = 2;
@@ -323,10 +323,9 @@ void DicPoints(const cv::Mat& gl, const cv::Mat& gr, const CameraCalibration& le
   std::vector<float> depth;
   // (A second-order subset matches the curvature itself: no bias to remove.)
   const bool correct = o.curvature_correction && o.dic.shape_order == 1;
-  const cv::Mat bias = correct ? CurvatureBias(grid,
-                                               o.curvature_response == "subset" ? &response : nullptr,
-                                               step, r)
-                                              : cv::Mat(grid.size(), CV_32F, cv::Scalar(0));
+  const CurvatureResponse* own = o.curvature_response == "subset" ? &response : nullptr;
+  const cv::Mat bias = correct ? CurvatureBias(grid, own, step, r)
+                               : cv::Mat(grid.size(), CV_32F, cv::Scalar(0));
   for (int i = 0; i < grid.rows; ++i) {
     const int y = r + i * step;
     const Eigen::Vector3d a = to_world.Row(y);
