@@ -21,13 +21,6 @@ Eigen::Matrix3d ToEigen3(const cv::Mat& m) {
   return e;
 }
 
-// Rectified left camera frame -> world.
-Eigen::Isometry3d WorldFromRectified(const CameraCalibration& left, const PairCalibration& pair) {
-  Eigen::Isometry3d T_left_rect = Eigen::Isometry3d::Identity();
-  T_left_rect.linear() = ToEigen3(pair.R1).transpose();
-  return left.T_world_cam * T_left_rect;
-}
-
 cv::Mat Gray8(const cv::Mat& image) {
   cv::Mat g = image;
   if (g.channels() != 1) cv::cvtColor(image, g, cv::COLOR_BGR2GRAY);
@@ -349,6 +342,12 @@ void DicPoints(const cv::Mat& gl, const cv::Mat& gr, const CameraCalibration& le
 }
 
 }  // namespace
+
+Eigen::Isometry3d WorldFromRectified(const CameraCalibration& left, const PairCalibration& pair) {
+  Eigen::Isometry3d T_left_rect = Eigen::Isometry3d::Identity();
+  T_left_rect.linear() = ToEigen3(pair.R1).transpose();
+  return left.T_world_cam * T_left_rect;
+}
 
 void StereoOptions::Check() const {
   options::Expect(block_size >= 1 && block_size <= 11 && block_size % 2 == 1, "block_size",

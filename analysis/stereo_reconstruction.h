@@ -10,6 +10,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <opencv2/core/mat.hpp>
 #include <opencv2/core/types.hpp>
 
@@ -91,6 +92,9 @@ struct PairCloud {
   int min_disparity = 0, num_disparities = 0;
   double seconds = 0.;
 };
+
+// The rectified left camera's frame -> world (the left camera rotated by the pair's R1).
+Eigen::Isometry3d WorldFromRectified(const CameraCalibration& left, const PairCalibration& pair);
 
 // Bounding rectangle of the ROI box in the rectified left image, grown by `margin_px` and
 // clipped to the image.

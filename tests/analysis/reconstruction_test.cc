@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
-#include <opencv2/core/eigen.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -202,11 +201,7 @@ struct LockingStats {
 LockingStats Locking(const Frame0& f, const StereoPair& p, const PairCloud& c, int every) {
   const PairCalibration& pc = *f.cal.Pair(p.id);
   const CameraCalibration& left = *f.cal.Camera(pc.left);
-  Eigen::Matrix3d r1;
-  cv::cv2eigen(pc.R1, r1);
-  Eigen::Isometry3d world_rect = Eigen::Isometry3d::Identity();
-  world_rect.linear() = r1.transpose();
-  world_rect = left.T_world_cam * world_rect;
+  const Eigen::Isometry3d world_rect = WorldFromRectified(left, pc);
   const Eigen::Isometry3d rect_world = world_rect.inverse();
   const double fb = -pc.P2.at<double>(0, 3);
   const sim::Specimen s = f.rig.SpecimenAt(0);

@@ -4,8 +4,6 @@
 // curvature correction, the bias the affine model predicts from the true disparity field's
 // curvature, and the correction the matcher applied, by angle around the tube.
 #include <CLI/CLI.hpp>
-#include <Eigen/Geometry>
-#include <opencv2/core/eigen.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include <cmath>
@@ -31,11 +29,7 @@ struct RectFrame {
 
 RectFrame RectOf(const Calibration& cal, const PairCalibration& pc) {
   RectFrame r;
-  Eigen::Matrix3d r1;
-  cv::cv2eigen(pc.R1, r1);
-  r.world_rect = Eigen::Isometry3d::Identity();
-  r.world_rect.linear() = r1.transpose();
-  r.world_rect = cal.Camera(pc.left)->T_world_cam * r.world_rect;
+  r.world_rect = WorldFromRectified(*cal.Camera(pc.left), pc);
   r.rect_world = r.world_rect.inverse();
   r.f = pc.P1.at<double>(0, 0), r.cx = pc.P1.at<double>(0, 2), r.cy = pc.P1.at<double>(1, 2);
   r.fb = -pc.P2.at<double>(0, 3);

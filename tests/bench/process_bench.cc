@@ -201,11 +201,7 @@ int main(int argc, char** argv) {
   po.pipeline.filter.smooth_radius_mm = smooth_radius;
   po.pipeline.mesher = mesher;
   po.pipeline.filter.outlier = outlier;
-  po.pipeline.stagger.slices = stagger.slices;
-  po.pipeline.stagger.thickness_mm = stagger.thickness_mm;
-  po.pipeline.stagger.max_arc_angle_deg = stagger.max_arc_angle_deg;
-  po.pipeline.stagger.ovalization = stagger.ovalization;
-  po.pipeline.stagger.to_height_mm = stagger.to_height_mm;
+  po.pipeline.stagger = stagger;
   if (stagger_points > 0) po.pipeline.stagger.max_points_per_pair = stagger_points;
   po.pipeline.stagger_method = stagger_method;
   po.pipeline.stagger_model = stagger_model;
