@@ -10,7 +10,10 @@ tubescope_library(analysis
     cloud_io.cc
     cylinder_fit.cc
     cylinder_search.cc
+    dic_epipolar.cc
+    dic_grid.cc
     dic_refine.cc
+    raw_dic_points.cc
     frame_pipeline.cc
     frame_uncertainty.cc
     height_field_mesh.cc

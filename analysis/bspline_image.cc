@@ -87,6 +87,17 @@ void Weights(double t, double w[4], double dw[4]) {
   }
 }
 
+// Weights() for n fractions t at once, tap by tap: w[j * n + k] (a loop that vectorizes).
+void CubicWeights(const double* t, int n, double* w) {
+  for (int k = 0; k < n; ++k) {
+    const double a = t[k], a2 = a * a, a3 = a2 * a, s = 1. - a;
+    w[k] = s * s * s * (1. / 6.);
+    w[n + k] = (3. * a3 - 6. * a2 + 4.) * (1. / 6.);
+    w[2 * n + k] = (-3. * a3 + 3. * a2 + 3. * a + 1.) * (1. / 6.);
+    w[3 * n + k] = a3 * (1. / 6.);
+  }
+}
+
 }  // namespace
 
 BsplineImage::BsplineImage(const cv::Mat& image) {
@@ -167,6 +178,62 @@ void BsplineImage::SampleRow(double y, int x0, int n, double* out) const {
   for (int k = 0; k < n; ++k) {
     const int x = inside ? x0 + k : Mirror(x0 + k, coeff_.cols);
     out[k] = wy[0] * c[0][x] + wy[1] * c[1][x] + wy[2] * c[2][x] + wy[3] * c[3][x];
+  }
+}
+
+void BsplineImage::SampleAffine(double x, double y, const double A[4], int r, double* out) const {
+  // Inside when the subset's four corners are (the samples lie within their convex hull).
+  bool inside = true;
+  for (int cy = -r; cy <= r; cy += 2 * r) {
+    for (int cx = -r; cx <= r; cx += 2 * r) {
+      const double px = x + A[0] * cx + A[1] * cy, py = y + A[2] * cx + A[3] * cy;
+      inside = inside && std::isfinite(px + py) && px >= 1. && py >= 1. && px < coeff_.cols - 3. &&
+               py < coeff_.rows - 3.;
+    }
+  }
+  const int w = 2 * r + 1, n = w * w;
+  if (!inside) {
+    for (int dy = -r, k = 0; dy <= r; ++dy) {
+      for (int dx = -r; dx <= r; ++dx, ++k) {
+        out[k] = Value(x + A[0] * dx + A[1] * dy, y + A[2] * dx + A[3] * dy);
+      }
+    }
+    return;
+  }
+  // In passes over all samples (positions, then weights, then the 4 x 4 taps) so that the
+  // first two vectorize; the weights stored by tap (w[t * n + k]).
+  thread_local std::vector<double> buffer;
+  thread_local std::vector<int> index;
+  buffer.resize(static_cast<std::size_t>(10 * n));
+  index.resize(static_cast<std::size_t>(n));
+  double* tx = buffer.data();
+  double* ty = tx + n;
+  double* wx = ty + n;
+  double* wy = wx + 4 * n;
+  for (int dy = -r, k = 0; dy <= r; ++dy) {
+    for (int dx = -r; dx <= r; ++dx, ++k) {
+      tx[k] = x + A[0] * dx + A[1] * dy;
+      ty[k] = y + A[2] * dx + A[3] * dy;
+    }
+  }
+  const int stride = static_cast<int>(coeff_.step1());
+  for (int k = 0; k < n; ++k) {
+    const int ix = static_cast<int>(tx[k]), iy = static_cast<int>(ty[k]);  // >= 1: floor
+    index[k] = (iy - 1) * stride + ix - 1;
+    tx[k] -= ix;
+    ty[k] -= iy;
+  }
+  CubicWeights(tx, n, wx);
+  CubicWeights(ty, n, wy);
+  const double* base = coeff_.ptr<double>(0);
+  for (int k = 0; k < n; ++k) {
+    const double* c = base + index[k];
+    double v = 0.;
+    for (int j = 0; j < 4; ++j, c += stride) {
+      v += wy[j * n + k] *
+           (wx[k] * c[0] + wx[n + k] * c[1] + wx[2 * n + k] * c[2] + wx[3 * n + k] * c[3]);
+    }
+    out[k] = v;
   }
 }
 

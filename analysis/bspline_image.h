@@ -25,6 +25,9 @@ class BsplineImage {
   // x - floor(x)) for 1 <= floor(x) - x0 <= n - 3. DIC subsets whose rows stay rows (rectified
   // pairs) are interpolated this way at a quarter of the cost of Value per pixel.
   void SampleRow(double y, int x0, int n, double* out) const;
+  // The spline at the (2r + 1)^2 points (x, y) + A (dx, dy), dx and dy from -r to r, row by
+  // row (dy outer) into out: an affine DIC subset's samples, as Value gives them.
+  void SampleAffine(double x, double y, const double A[4], int r, double* out) const;
 
  private:
   // The 4 x 4 coefficients around (ix, iy) need no mirroring.

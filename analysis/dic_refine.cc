@@ -6,6 +6,7 @@
 #include <cmath>
 #include <vector>
 
+#include "analysis/dic_warp.h"
 #include "core/error.h"
 
 namespace tubescope {
@@ -34,51 +35,7 @@ DicMatcher::DicMatcher(const cv::Mat& left, const cv::Mat& right, const DicOptio
   noise_ = 0.5 * (EstimateNoiseSigma(left) + EstimateNoiseSigma(right));
 }
 
-namespace {
-
-// The warp of a subset in a rectified pair, on the offsets (dx, dy) from its centre:
-// dx' = a dx + b dy + c dx^2 / 2 + e dx dy + f dy^2 / 2 + u, dy' = dy + v. Rows stay rows (the
-// vertical offset v, from calibration error, is one number over a subset); the horizontal part
-// is affine (c = e = f = 0: these warps form a group, as inverse-compositional Gauss-Newton
-// needs) or second order.
-struct RowWarp {
-  double a = 1., b = 0., u = 0., v = 0., c = 0., e = 0., f = 0.;
-  // The horizontal position of the subset's pixel (dx, dy), relative to x.
-  double X(int dx, int dy) const {
-    return u + a * dx + b * dy + 0.5 * c * dx * dx + e * dx * dy + 0.5 * f * dy * dy;
-  }
-  // This warp after the inverse of the increment (du, da, db, dv[, dc, de, df]): W <- W o D^-1.
-  // Exact for the affine warp; for the second-order one to first order in the increment (and
-  // the product's third-order terms dropped), which leaves the fixed point, where the
-  // increment is zero, unchanged.
-  void ComposeInverse(const double* d, int n) {
-    if (n == 4) {
-      const double du = d[0], da = d[1], db = d[2], dv = d[3];
-      const double ai = 1. / (1. + da), bi = -db * ai, ui = (db * dv - du) * ai;
-      u += a * ui + b * -dv;
-      b += a * bi;
-      a *= ai;
-      v -= dv;
-      return;
-    }
-    const double du = d[0], da = d[1], db = d[2], dv = d[3], dc = d[4], de = d[5], df = d[6];
-    const RowWarp w = *this;
-    u = w.u - w.a * du - w.b * dv;
-    a = w.a - w.a * da - w.c * du - w.e * dv;
-    b = w.b - w.a * db - w.e * du - w.f * dv;
-    c = w.c - w.a * dc - 2. * w.c * da;
-    e = w.e - w.a * de - w.c * db - w.e * da;
-    f = w.f - w.a * df - 2. * w.e * db;
-    v = w.v - dv;
-  }
-  // A shape the row buffer covers and that neither folds nor grazes over the subset.
-  bool Plausible(int r) const {
-    return std::abs(a - 1.) <= 0.9 && std::abs(b) <= 1. && std::abs(c) * r <= 0.5 &&
-           std::abs(e) * r <= 0.5 && std::abs(f) * r <= 0.5;
-  }
-};
-
-}  // namespace
+using internal::RowWarp;
 
 DicMatch DicMatcher::Refine(int x, int y, double d0, const DicMatch* shape) const {
   return options_.shape_order == 2 ? RefineWith<7>(x, y, d0, shape)
@@ -108,7 +65,8 @@ DicMatch DicMatcher::RefineWith(int x, int y, double d0, const DicMatch* shape) 
       f[k] = fr[dx];
       fm += f[k];
       sd[k].template head<4>() << gx, gx * dx, gx * dy, gyr[dx];
-      if constexpr (N == 7) sd[k].template tail<3>() << 0.5 * gx * dx * dx, gx * dx * dy, 0.5 * gx * dy * dy;
+      if constexpr (N == 7)
+        sd[k].template tail<3>() << 0.5 * gx * dx * dx, gx * dx * dy, 0.5 * gx * dy * dy;
     }
   }
   fm /= n;
@@ -152,9 +110,9 @@ DicMatch DicMatcher::RefineWith(int x, int y, double d0, const DicMatch* shape) 
       const double base = x - right_x0_;
       const double first = base + w.u + w.b * dy - w.a * r;  // dx = -r, affine part
       // The row's leftmost sample: an end of the affine row, a bound of the quadratic one.
-      const double lo = N == 4 ? std::min(first, first + 2 * r * w.a)
-                               : base + w.X(0, dy) - (w.a + std::abs(w.e * dy)) * r -
-                                     0.5 * std::abs(w.c) * r * r;
+      const double lo =
+          N == 4 ? std::min(first, first + 2 * r * w.a)
+                 : base + w.X(0, dy) - (w.a + std::abs(w.e * dy)) * r - 0.5 * std::abs(w.c) * r * r;
       const int x0 = static_cast<int>(std::floor(lo)) - 1;
       right_.SampleRow(y + dy + w.v, x0, static_cast<int>(row.size()), row.data());
       for (int dx = -r; dx <= r; ++dx, ++k) {
@@ -213,6 +171,22 @@ DicMatch DicMatcher::RefineWith(int x, int y, double d0, const DicMatch* shape) 
   return m;
 }
 
+bool CoarseSubsetOnOneSurface(const cv::Mat& coarse, int x, int y, int r, double jump_px) {
+  if (x - r < 0 || y - r < 0 || x + r >= coarse.cols || y + r >= coarse.rows) return false;
+  const float jump = static_cast<float>(jump_px);
+  for (int dy = -r; dy <= r; ++dy) {
+    const float* row = coarse.ptr<float>(y + dy);
+    const float* below = dy < r ? coarse.ptr<float>(y + dy + 1) : nullptr;
+    for (int dx = -r; dx <= r; ++dx) {
+      const float d = row[x + dx];
+      const bool edge = !(d > 0.f) || (dx < r && !(std::abs(row[x + dx + 1] - d) <= jump)) ||
+                        (below && !(std::abs(below[x + dx] - d) <= jump));
+      if (edge) return false;  // invalid (NaN included) or a depth edge
+    }
+  }
+  return true;
+}
+
 DicMatch DicMatcher::RefineFromMap(int x, int y, const cv::Mat& coarse, const DicMatch* neighbour,
                                    int neighbour_dx) const {
   DicMatch m;
@@ -222,19 +196,9 @@ DicMatch DicMatcher::RefineFromMap(int x, int y, const cv::Mat& coarse, const Di
   }
   if (x - r < 0 || y - r < 0 || x + r >= coarse.cols || y + r >= coarse.rows) return m;
   m.disparity = coarse.at<float>(y, x);
-  const float jump = static_cast<float>(options_.max_neighbour_jump_px);
-  for (int dy = -r; dy <= r; ++dy) {
-    const float* row = coarse.ptr<float>(y + dy);
-    const float* below = dy < r ? coarse.ptr<float>(y + dy + 1) : nullptr;
-    for (int dx = -r; dx <= r; ++dx) {
-      const float d = row[x + dx];
-      const bool edge = !(d > 0.f) || (dx < r && !(std::abs(row[x + dx + 1] - d) <= jump)) ||
-                        (below && !(std::abs(below[x + dx] - d) <= jump));
-      if (edge) {  // invalid (NaN included) or a depth edge
-        m.on_one_surface = false;
-        return m;
-      }
-    }
+  if (!CoarseSubsetOnOneSurface(coarse, x, y, r, options_.max_neighbour_jump_px)) {
+    m.on_one_surface = false;
+    return m;
   }
   const double d0 = coarse.at<float>(y, x);
   if (neighbour && neighbour->converged) {

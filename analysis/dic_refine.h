@@ -3,10 +3,10 @@
 // inverse-compositional Gauss-Newton (IC-GN) on the zero-normalized sum of squared differences
 // (ZNSSD), with a first-order shape function for rectified pairs (rows stay rows: an affine
 // horizontal warp and one vertical offset per subset, the epipolar constraint of a rectified
-// pair), the right image interpolated as a cubic B-spline (prefiltered once). The start is the coarse disparity (e.g. SGBM's). Per point: the
-// disparity, the vertical offset, ZNCC, iterations, convergence, and the matching sigma from the
-// image noise and the subset's gradients (sigma_u^2 = 2 sigma_n^2 (H^-1)_uu, the DIC formula
-// 2 sigma_n^2 / sum g_x^2 for a pure translation).
+// pair), the right image interpolated as a cubic B-spline (prefiltered once). The start is the
+// coarse disparity (e.g. SGBM's). Per point: the disparity, the vertical offset, ZNCC, iterations,
+// convergence, and the matching sigma from the image noise and the subset's gradients (sigma_u^2 =
+// 2 sigma_n^2 (H^-1)_uu, the DIC formula 2 sigma_n^2 / sum g_x^2 for a pure translation).
 #pragma once
 
 #include <opencv2/core/mat.hpp>
@@ -17,15 +17,15 @@
 namespace tubescope {
 
 struct DicOptions {
-  int subset_radius = 10;       // subset (2r + 1)^2 pixels (speckle: 7 converges slowly)
+  int subset_radius = 10;  // subset (2r + 1)^2 pixels (speckle: 7 converges slowly)
   // 1: the horizontal displacement affine over the subset; 2: also its three second-order
   // terms (dx^2, dx dy, dy^2), so a curved surface's disparity is matched without the affine
   // subset's bias (d_xx + d_yy)/2 r(r+1)/3, at the cost of a noisier centre value.
   int shape_order = 1;
   int max_iterations = 20;
-  double tolerance = 1e-3;      // stop when the update moves the subset's corners less (px)
-  double min_zncc = 0.8;        // below: not a match
-  double max_update_px = 2.;    // a refined disparity farther from the start: not converged
+  double tolerance = 1e-3;    // stop when the update moves the subset's corners less (px)
+  double min_zncc = 0.8;      // below: not a match
+  double max_update_px = 2.;  // a refined disparity farther from the start: not converged
   // RefineFromMap: a subset in which two neighbouring coarse disparities differ by more (a
   // depth edge inside it, where a square subset straddles two surfaces) is not refined;
   // slanted surfaces pass (the affine shape function follows them).
@@ -49,8 +49,8 @@ struct DicMatch {
   double dy = 0.;         // y_right - y_left (0 for a perfect rectification)
   double zncc = 0.;
   int iterations = 0;
-  bool converged = false;  // and zncc >= min_zncc, within max_update_px of the start
-  double sigma_px = 0.;    // matching standard deviation of the disparity
+  bool converged = false;      // and zncc >= min_zncc, within max_update_px of the start
+  double sigma_px = 0.;        // matching standard deviation of the disparity
   bool on_one_surface = true;  // RefineFromMap: the subset did not straddle a depth edge
   // The shape of the warp: x' = x + dx - disparity + ux dx + uy dy + uxx dx^2 / 2 + uxy dx dy +
   // uyy dy^2 / 2, y' = y + dy + dy_offset (left subset offsets dx, dy; the second-order terms
@@ -63,6 +63,11 @@ struct DicMatch {
   // foreshortened or blurred unevenly weighs its pixels unevenly. 0 with shape_order 2.
   double curv_xx = 0., curv_xy = 0., curv_yy = 0.;
 };
+
+// Whether the subset of radius r around (x, y) of a coarse disparity map (CV_32F; <= 0 or NaN:
+// invalid) lies on one surface: every coarse disparity in it valid, no jump above `jump_px`
+// between neighbours (a depth edge inside the subset). False also where it leaves the map.
+bool CoarseSubsetOnOneSurface(const cv::Mat& coarse, int x, int y, int r, double jump_px);
 
 class DicMatcher {
  public:

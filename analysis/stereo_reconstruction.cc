@@ -10,10 +10,17 @@
 #include <initializer_list>
 #include <limits>
 
+#include "analysis/dic_grid.h"
+#include "analysis/raw_dic_points.h"
 #include "core/error.h"
 
 namespace tubescope {
 namespace {
+
+using internal::CurvatureBias;
+using internal::CurvatureResponse;
+using internal::RectifiedToWorld;
+using internal::RemoveGridOutliers;
 
 Eigen::Matrix3d ToEigen3(const cv::Mat& m) {
   Eigen::Matrix3d e;
@@ -27,38 +34,6 @@ cv::Mat Gray8(const cv::Mat& image) {
   if (g.depth() != CV_8U) g.convertTo(g, CV_8U, 1. / 256.);
   return g;
 }
-
-// Reprojection (Q) and the move to the world frame folded per row: with w = q32 d + q33,
-// p = (a_row + ex x) / w + t, where a_row = R (crop.x + q03, y + crop.y + q13, q23), ex = R e_x.
-class RectifiedToWorld {
- public:
-  RectifiedToWorld(const CameraCalibration& left, const PairCalibration& pair, cv::Point offset)
-      : offset_(offset) {
-    const Eigen::Isometry3d T = WorldFromRectified(left, pair);
-    const cv::Mat& Q = pair.Q;
-    q03_ = Q.at<double>(0, 3), q13_ = Q.at<double>(1, 3), q23_ = Q.at<double>(2, 3);
-    q32_ = Q.at<double>(3, 2), q33_ = Q.at<double>(3, 3);
-    R_ = T.linear();
-    t_ = T.translation();
-    ex_ = R_.col(0);
-  }
-  Eigen::Vector3d Row(int y) const {
-    return R_ * Eigen::Vector3d(offset_.x + q03_, y + offset_.y + q13_, q23_);
-  }
-  // The world point of crop pixel (x, y) with disparity d and the row term `a` = Row(y).
-  bool Point(const Eigen::Vector3d& a, int x, double d, Eigen::Vector3d* p) const {
-    const double w = q32_ * d + q33_;
-    if (std::abs(w) < 1e-12) return false;
-    *p = (a + ex_ * x) / w + t_;
-    return true;
-  }
-
- private:
-  cv::Point offset_;
-  double q03_, q13_, q23_, q32_, q33_;
-  Eigen::Matrix3d R_;
-  Eigen::Vector3d t_, ex_;
-};
 
 cv::Mat Sgbm(const cv::Mat& rl, const cv::Mat& rr, int min_disparity, int num_disparities,
              const StereoOptions& o) {
@@ -118,125 +93,10 @@ void SgbmPoints(const cv::Mat& rl, const cv::Mat& rr, const RectifiedToWorld& to
   }
 }
 
-// The affine shape function fitted to a curved disparity field d(x, y) returns, at the subset
-// centre, d + c_xx d_xx + c_xy d_xy + c_yy d_yy: on the tube's convex surface a bias inwards
-// that grows with r^2 (0.05 mm at r = 10, 0.02 mm at r = 5). Each subset's c come from its
-// own gradients (DicMatch::curv_*; for evenly textured pixels c_xx = c_yy = r (r + 1) / 6,
-// c_xy = 0; on the blurred low-resolution rig the uniform value overstated the bias towards
-// the arcs' grazing ends, docs/analysis.md). The curvatures come from second differences of the refined disparities on
-// the grid, averaged over (2 kCurvatureCells + 1)^2 cells (a second difference alone is noisy;
-// a second-order shape function would have to estimate them from one subset's pixels).
-constexpr int kCurvatureCells = 2;
-
-// A cell of the refined disparity grid (CV_32F); outside it: NaN, as a cell not refined.
-float GridAt(const cv::Mat& grid, int i, int j) {
-  return i < 0 || j < 0 || i >= grid.rows || j >= grid.cols
-             ? std::numeric_limits<float>::quiet_NaN()
-             : grid.at<float>(i, j);
-}
-
-// Per grid cell the subset's response to the disparity's second derivatives (px per px^-2).
-struct CurvatureResponse {
-  cv::Mat xx, xy, yy;  // CV_32F, the grid's size
-};
-
-// Per cell of the refined grid its second differences d_xx, d_xy, d_yy (d_xy only `with_xy`)
-// and `count` 1 where every one is seen (the surface's curvature, not a sample's); 0 elsewhere.
-struct GridCurvatures {
-  cv::Mat xx, xy, yy, count;  // CV_32F, the grid's size
-};
-
-GridCurvatures SecondDifferences(const cv::Mat& grid, bool with_xy) {
-  GridCurvatures g;
-  for (cv::Mat* m : {&g.xx, &g.xy, &g.yy, &g.count}) *m = cv::Mat(grid.size(), CV_32F, cv::Scalar(0));
-  auto at = [&](int i, int j) { return GridAt(grid, i, j); };
-  for (int i = 0; i < grid.rows; ++i) {
-    for (int j = 0; j < grid.cols; ++j) {
-      const float m = at(i, j);
-      const float dxx = at(i, j - 1) - 2.f * m + at(i, j + 1);
-      const float dyy = at(i - 1, j) - 2.f * m + at(i + 1, j);
-      const float dxy = with_xy ? 0.25f * (at(i + 1, j + 1) - at(i + 1, j - 1) -
-                                           at(i - 1, j + 1) + at(i - 1, j - 1))
-                                : 0.f;
-      if (!std::isfinite(dxx) || !std::isfinite(dyy) || !std::isfinite(dxy)) continue;
-      g.xx.at<float>(i, j) = dxx, g.xy.at<float>(i, j) = dxy, g.yy.at<float>(i, j) = dyy;
-      g.count.at<float>(i, j) = 1.f;
-    }
-  }
-  return g;
-}
-
-// Each cell's sum over the (2 kCurvatureCells + 1)^2 cells around it.
-void WindowSum(cv::Mat& m) {
-  const cv::Size window(2 * kCurvatureCells + 1, 2 * kCurvatureCells + 1);
-  cv::boxFilter(m, m, -1, window, cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
-}
-
-// The bias to subtract per grid cell, px. `c` null: every subset's response the uniform
-// r (r + 1) / 6 and d_xy left out (StereoOptions::curvature_response "uniform", the model
-// before each subset's own, with the same arithmetic).
-cv::Mat CurvatureBias(const cv::Mat& grid, const CurvatureResponse* c, int step, int radius) {
-  GridCurvatures g = SecondDifferences(grid, c != nullptr);
-  cv::Mat bias(grid.size(), CV_32F, cv::Scalar(0));
-  if (!c) {
-    cv::Mat sum = g.xx + g.yy;
-    WindowSum(sum);
-    WindowSum(g.count);
-    const double uniform = 0.5 * radius * (radius + 1) / 3. / (static_cast<double>(step) * step);
-    for (int i = 0; i < grid.rows; ++i) {
-      for (int j = 0; j < grid.cols; ++j) {
-        const float n = g.count.at<float>(i, j);
-        if (n > 0.f) bias.at<float>(i, j) = static_cast<float>(uniform * sum.at<float>(i, j) / n);
-      }
-    }
-    return bias;
-  }
-  for (cv::Mat* m : {&g.xx, &g.xy, &g.yy, &g.count}) WindowSum(*m);
-  const double per_px2 = 1. / (static_cast<double>(step) * step);  // per grid cell^2 -> per px^2
-  for (int i = 0; i < grid.rows; ++i) {
-    for (int j = 0; j < grid.cols; ++j) {
-      const float n = g.count.at<float>(i, j);
-      if (!(n > 0.f) || !std::isfinite(grid.at<float>(i, j))) continue;
-      const double response = c->xx.at<float>(i, j) * g.xx.at<float>(i, j) +
-                              c->xy.at<float>(i, j) * g.xy.at<float>(i, j) +
-                              c->yy.at<float>(i, j) * g.yy.at<float>(i, j);
-      bias.at<float>(i, j) = static_cast<float>(per_px2 / n * response);
-    }
-  }
-  return bias;
-}
-
-// A refined disparity farther than max_px from what its grid neighbours predict (the median of
-// the midpoints of its opposite neighbour pairs: a wrong neighbour spoils one pair only) is a
-// wrong match; so is a cell without one pair of opposite neighbours. Returns how many went.
-std::size_t RemoveGridOutliers(cv::Mat& grid, double max_px) {
-  auto at = [&](int i, int j) { return GridAt(grid, i, j); };
-  static constexpr int kPairs[4][2] = {{0, 1}, {1, 0}, {1, 1}, {1, -1}};
-  std::vector<cv::Point> bad;
-  for (int i = 0; i < grid.rows; ++i) {
-    for (int j = 0; j < grid.cols; ++j) {
-      const float d = grid.at<float>(i, j);
-      if (!std::isfinite(d)) continue;
-      float mid[4];
-      int n = 0;
-      for (const auto& k : kPairs) {  // kept sorted as they come (insertion)
-        const float m = 0.5f * (at(i - k[0], j - k[1]) + at(i + k[0], j + k[1]));
-        if (!std::isfinite(m)) continue;
-        int q = n++;
-        for (; q > 0 && mid[q - 1] > m; --q) mid[q] = mid[q - 1];
-        mid[q] = m;
-      }
-      const float median = n == 0 ? 0.f : n % 2 ? mid[n / 2] : 0.5f * (mid[n / 2 - 1] + mid[n / 2]);
-      if (n == 0 || std::abs(d - median) > max_px) bad.emplace_back(j, i);
-    }
-  }
-  for (const cv::Point& b : bad) grid.at<float>(b.y, b.x) = std::numeric_limits<float>::quiet_NaN();
-  return bad.size();
-}
-
-// The grid step (px) that puts the refined points `spacing_mm` apart on the surface at the
-// median depth of SGBM's matches (px per mm = f / z = f d / (f b)); at least 2.
-int GridStep(const cv::Mat& coarse, const PairCalibration& pair, double spacing_mm) {
+// The grid step (px of an image of focal length `focal`: the rectified or the raw left one)
+// that puts the refined points `spacing_mm` apart on the surface at the median depth of
+// SGBM's matches (px per mm = f / z, z = f_rect b / d); at least 2.
+int GridStep(const cv::Mat& coarse, const PairCalibration& pair, double spacing_mm, double focal) {
   std::vector<float> d;
   for (int y = 0; y < coarse.rows; y += 8) {
     const float* row = coarse.ptr<float>(y);
@@ -246,15 +106,16 @@ int GridStep(const cv::Mat& coarse, const PairCalibration& pair, double spacing_
   }
   if (d.empty()) return 2;
   std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
-  const double fb = -pair.P2.at<double>(0, 3), focal = pair.P1.at<double>(0, 0);
+  const double fb = -pair.P2.at<double>(0, 3);
   return std::max(2, static_cast<int>(std::lround(spacing_mm * focal * d[d.size() / 2] / fb)));
 }
 
 // The DIC matcher: float-map rectification with cubic interpolation, SGBM as the start, IC-GN
 // on a grid of left pixels, the shape function's curvature bias removed.
 void DicPoints(const cv::Mat& gl, const cv::Mat& gr, const CameraCalibration& left,
-               const PairCalibration& pair, const RectifyMaps& maps, cv::Rect crop, cv::Rect box,
-               const Box& roi, const StereoOptions& o, PairCloud* out) {
+               const CameraCalibration& right, const PairCalibration& pair, const RectifyMaps& maps,
+               cv::Rect crop, cv::Rect box, const Box& roi, const StereoOptions& o,
+               PairCloud* out) {
   cv::Mat fl, fr, rl, rr, rl8, rr8;
   gl.convertTo(fl, CV_32F);
   gr.convertTo(fr, CV_32F);
@@ -272,8 +133,16 @@ void DicPoints(const cv::Mat& gl, const cv::Mat& gr, const CameraCalibration& le
                      std::min(crop.width, lc.end - out->min_disparity + 4));
   if (lc.size() <= 2 * r || rc.size() <= 2 * r) return;
   const cv::Mat coarse = coarse_crop.colRange(lc);
-  const int step = o.dic_step_px > 0 ? o.dic_step_px : GridStep(coarse, pair, o.dic_spacing_mm);
+  const double grid_focal = (o.dic_images == "raw" ? left.K : pair.P1).at<double>(0, 0);
+  const int step =
+      o.dic_step_px > 0 ? o.dic_step_px : GridStep(coarse, pair, o.dic_spacing_mm, grid_focal);
   out->grid_step_px = step;
+  if (o.dic_images == "raw") {
+    const internal::RawDicInput in{gl,   gr,   left, right,       pair,
+                                        maps, crop, box,  coarse_crop, step};
+    internal::RawDicPoints(in, roi, o, out);
+    return;
+  }
   const DicMatcher dic(rl.colRange(lc), rr.colRange(rc), o.dic, rc.start - lc.start);
   out->noise_sigma = dic.noise_sigma();
   const RectifiedToWorld to_world(left, pair, crop.tl() + cv::Point(lc.start, 0));
@@ -285,7 +154,8 @@ void DicPoints(const cv::Mat& gl, const cv::Mat& gr, const CameraCalibration& le
                CV_32F, cv::Scalar(nan));
   cv::Mat sigma(grid.size(), CV_32F, cv::Scalar(nan));
   CurvatureResponse response;
-  for (cv::Mat* m : {&response.xx, &response.xy, &response.yy}) *m = cv::Mat(grid.size(), CV_32F, cv::Scalar(0));
+  for (cv::Mat* m : {&response.xx, &response.xy, &response.yy})
+    *m = cv::Mat(grid.size(), CV_32F, cv::Scalar(0));
   Eigen::Vector3d p;
   for (int i = 0; i < grid.rows; ++i) {
     const int y = r + i * step;
@@ -317,8 +187,8 @@ void DicPoints(const cv::Mat& gl, const cv::Mat& gr, const CameraCalibration& le
   // (A second-order subset matches the curvature itself: no bias to remove.)
   const bool correct = o.curvature_correction && o.dic.shape_order == 1;
   const CurvatureResponse* own = o.curvature_response == "subset" ? &response : nullptr;
-  const cv::Mat bias = correct ? CurvatureBias(grid, own, step, r)
-                               : cv::Mat(grid.size(), CV_32F, cv::Scalar(0));
+  const cv::Mat bias =
+      correct ? CurvatureBias(grid, own, step, r) : cv::Mat(grid.size(), CV_32F, cv::Scalar(0));
   for (int i = 0; i < grid.rows; ++i) {
     const int y = r + i * step;
     const Eigen::Vector3d a = to_world.Row(y);
@@ -364,6 +234,8 @@ void StereoOptions::Check() const {
   options::ExpectInRange("coarse_scale", coarse_scale, 1, 2);
   options::ExpectPositive("max_dy_px", max_dy_px);
   options::ExpectPositive("dic_outlier_px", dic_outlier_px);
+  options::Expect(dic_images == "rectified" || dic_images == "raw", "dic_images", dic_images,
+                  "rectified or raw");
   options::Expect(curvature_response == "subset" || curvature_response == "uniform",
                   "curvature_response", curvature_response, "subset or uniform");
 
@@ -464,7 +336,7 @@ PairCloud ReconstructPair(const cv::Mat& left_image, const cv::Mat& right_image,
       throw Error("pair " + pair.id + ": the DIC matcher needs float rectification maps");
     }
     const cv::Rect box = RoiRectifiedRect(left, pair, roi, o.crop_margin_px);
-    DicPoints(gl, gr, left, pair, maps, crop, box - crop.tl(), roi, o, &out);
+    DicPoints(gl, gr, left, right, pair, maps, crop, box - crop.tl(), roi, o, &out);
   } else {
     const RectifiedToWorld to_world(left, pair, crop.tl());
     cv::Mat rl, rr;

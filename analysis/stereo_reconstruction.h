@@ -2,10 +2,10 @@
 // StereoSGBM (disparity range derived from the ROI box and the calibration) with the
 // left-right consistency check -> sub-pixel disparity -> 3D points in the world frame, cut to
 // the ROI box (paper 002 eq. 4), with the left image's intensity per point.
-// With matcher "dic" (issue 18; the default) SGBM only starts the match (optionally on the pair downscaled
-// by coarse_scale): the rectified images are built with float maps and cubic interpolation,
-// and on a grid of left pixels (dic_step_px apart) each correspondence is refined by IC-GN
-// (analysis/dic_refine.h); points that do not converge, match poorly or straddle a depth edge
+// With matcher "dic" (issue 18; the default) SGBM only starts the match (optionally on the pair
+// downscaled by coarse_scale): the rectified images are built with float maps and cubic
+// interpolation, and on a grid of left pixels (dic_step_px apart) each correspondence is refined by
+// IC-GN (analysis/dic_refine.h); points that do not converge, match poorly or straddle a depth edge
 // are dropped, and every point carries its matching sigma.
 #pragma once
 
@@ -37,9 +37,14 @@ struct StereoOptions {
   int crop_margin_px = 32;          // around the ROI box's rectified image
   std::string matcher = "dic";      // dic | sgbm
   int dic_step_px = 0;              // dic: refined left pixels this far apart; 0: from
-  double dic_spacing_mm = 2.0;      // dic: ... this spacing on the surface (4 px on the default rig)
-  int coarse_scale = 2;             // dic: SGBM on the pair downscaled by 1 or 2
-  double max_dy_px = 0.5;           // dic: a refined vertical offset beyond: dropped
+  double dic_spacing_mm = 2.0;  // dic: ... this spacing on the surface (4 px on the default rig)
+  int coarse_scale = 2;         // dic: SGBM on the pair downscaled by 1 or 2
+  // dic: where the subsets are matched: "rectified" (the images resampled by the float maps,
+  // cubic, then matched along rows) or "raw" (on the left camera's own pixels, in the right
+  // camera's raw image by a 2D affine warp, read along the epipolar curve;
+  // analysis/epipolar_dic.h). docs/analysis.md compares them.
+  std::string dic_images = "rectified";
+  double max_dy_px = 0.5;            // dic: a refined vertical offset beyond: dropped
   bool curvature_correction = true;  // dic: remove the affine subset's bias on curved surfaces
                                      // (shape_order 1; order 2 has none)
   // dic: the bias's model: "subset" (each subset's own response from its gradients) or
@@ -68,6 +73,7 @@ struct StereoOptions {
     v("dic_step_px", s.dic_step_px);
     v("dic_spacing_mm", s.dic_spacing_mm);
     v("coarse_scale", s.coarse_scale);
+    v("dic_images", s.dic_images);
     v("max_dy_px", s.max_dy_px);
     v("curvature_correction", s.curvature_correction);
     v("curvature_response", s.curvature_response);
@@ -88,7 +94,7 @@ struct PairCloud {
   std::size_t grid_outliers = 0;        // dic: converged matches dropped as outliers on the grid
   double noise_sigma = 0.;              // dic: image noise estimated from the pair (grey levels)
   double grid_spacing_mm = 0.;          // dic: the refined grid's spacing on the surface (median)
-  int grid_step_px = 0;                 // dic: ... and in the rectified image
+  int grid_step_px = 0;                 // dic: ... and in the rectified (raw variant: raw) image
   int min_disparity = 0, num_disparities = 0;
   double seconds = 0.;
 };

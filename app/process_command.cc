@@ -140,6 +140,7 @@ void RegisterProcess(CLI::App& app, Action& action) {
     int jobs = 2;
     bool force = false, mesh_uncorrected = false, no_mesh_files = false, save_clouds = false;
     std::string reference_pair, mesher = "height_field", matcher = "dic";
+    std::string dic_images = StereoOptions{}.dic_images;
     std::string stagger = "geometric", stagger_model;
     int uncertainty_samples = UncertaintyOptions{}.samples;
     bool slurm = false;
@@ -170,6 +171,13 @@ void RegisterProcess(CLI::App& app, Action& action) {
                   "third to a quarter of SGBM's, no slower) or sgbm (OpenCV's semi-global "
                   "matching alone, 1/16 px; docs/analysis.md)")
       ->check(CLI::IsMember({"sgbm", "dic"}))
+      ->capture_default_str();
+  cmd->add_option("--dic-images", a->dic_images,
+                  "dic: match in the rectified images (the default; inside the live budget) or "
+                  "in the raw ones, along the epipolar curve on the left camera's own pixels "
+                  "(no resampling: diameter MAE lower on 4 of the 6 simulator presets, ~25 % "
+                  "more time a frame; docs/analysis.md)")
+      ->check(CLI::IsMember({"rectified", "raw"}))
       ->capture_default_str();
   cmd->add_option("--uncertainty-samples", a->uncertainty_samples,
                   "Calibrations drawn from the calibration's covariance per frame for each "
@@ -216,6 +224,7 @@ void RegisterProcess(CLI::App& app, Action& action) {
       o.pipeline.reference_pair = a->reference_pair;
       o.pipeline.mesher = a->mesher;
       o.pipeline.stereo.matcher = a->matcher;
+      o.pipeline.stereo.dic_images = a->dic_images;
       o.pipeline.uncertainty.samples = a->uncertainty_samples;
       if (a->slurm) return SubmitProcess(a->record, a->results, o, a->cluster);
       return RunProcess(a->record, a->results, o);

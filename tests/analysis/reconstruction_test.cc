@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <string>
 
 #include "acquisition/sim/render.h"
 #include "acquisition/sim/true_calibration.h"
@@ -153,19 +154,24 @@ DicCloudStats DicStats(const Frame0& f, const StereoPair& p, const StereoOptions
   st.p05 = e[e.size() / 20], st.median = e[e.size() / 2], st.p95 = e[e.size() * 19 / 20];
   st.rms = std::sqrt(st.rms / e.size());
   st.sigma_median = sig[sig.size() / 2];
-  std::printf("pair %s (dic%s): %zu of %zu grid points kept, signed distance 5%% %.3f, median "
+  std::printf("pair %s (dic, %s images%s): %zu of %zu grid points kept, signed distance 5%% %.3f, median "
               "%+.4f, 95%% %.3f mm, RMS %.3f mm; sigma median %.4f px, noise %.2f; %.2f s, "
               "%.1f iterations\n",
-              c.pair.c_str(), o.curvature_correction ? "" : ", no curvature correction",
+              c.pair.c_str(), o.dic_images.c_str(),
+              o.curvature_correction ? "" : ", no curvature correction",
               st.points, st.attempts, st.p05, st.median, st.p95, st.rms, st.sigma_median,
               c.noise_sigma, c.seconds, double(c.refine_iterations) / c.refine_attempts);
   return st;
 }
 
-TEST(StereoReconstruction, DicPointsLieOnTheTrueSurface) {
+// Both variants: subsets in the rectified images, and on the raw images' own pixels.
+class DicImages : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(DicImages, DicPointsLieOnTheTrueSurface) {
   const Frame0& f = Reconstructed();
   StereoOptions o;
   o.matcher = "dic";
+  o.dic_images = GetParam();
   for (const StereoPair& p : f.rig.rig().pairs) {
     const DicCloudStats st = DicStats(f, p, o);
     EXPECT_GT(st.points, 20000u) << p.id;
@@ -240,10 +246,11 @@ LockingStats Locking(const Frame0& f, const StereoPair& p, const PairCloud& c, i
   return st;
 }
 
-TEST(StereoReconstruction, DicDisparitiesDoNotLockToPixelsOnARenderedFrame) {
+TEST_P(DicImages, DicDisparitiesDoNotLockToPixelsOnARenderedFrame) {
   const Frame0& f = Reconstructed();
   StereoOptions o;
   o.matcher = "dic";
+  o.dic_images = GetParam();
   for (std::size_t k = 0; k < f.rig.rig().pairs.size(); ++k) {
     const StereoPair& p = f.rig.rig().pairs[k];
     const PairCalibration& pc = *f.cal.Pair(p.id);
@@ -262,6 +269,12 @@ TEST(StereoReconstruction, DicDisparitiesDoNotLockToPixelsOnARenderedFrame) {
     EXPECT_GT(g.worst_ratio_off, 0.2) << p.id;
   }
 }
+
+std::string VariantName(const ::testing::TestParamInfo<const char*>& variant) {
+  return variant.param;
+}
+INSTANTIATE_TEST_SUITE_P(StereoReconstruction, DicImages, ::testing::Values("rectified", "raw"),
+                         VariantName);
 
 }  // namespace
 }  // namespace tubescope

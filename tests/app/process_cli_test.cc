@@ -53,6 +53,7 @@ class ProcessCli : public ::testing::Test {
     return rec;
   }
   static fs::path Truth() { return source_.parent_path() / "rec.truth"; }
+  static void CheckDicBars(const std::string& images);
   static testing::TempDir* dir_;
   static fs::path source_;
 };
@@ -141,17 +142,19 @@ TEST_F(ProcessCli, MeasuresEveryFrameWithinTheBars) {
   EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 7) << text;  // header + 3 x 2
 }
 
-// Issue 18: `--matcher dic` end to end (the true calibration): the option reaches the pipeline
-// and the stored run, and issue 18's bars hold on this record: corrected mesh diameters MAE <=
-// 0.10 mm, max <= 0.40 mm, the stagger within 0.15 mm (the fit estimator is printed).
-TEST_F(ProcessCli, DicMatcherMeetsItsBars) {
-  const fs::path rec = Copy("dic");
-  const auto r = testing::RunTubescope({"process", rec.string(), "--matcher", "dic"});
+// Issue 18: `--matcher dic` end to end (the true calibration), in the rectified images (the
+// default) and in the raw ones (`--dic-images raw`): the options reach the pipeline and the
+// stored run, and issue 18's bars hold on this record: corrected mesh diameters MAE <= 0.10 mm,
+// max <= 0.40 mm, the stagger within 0.15 mm (the fit estimator is printed).
+void ProcessCli::CheckDicBars(const std::string& images) {
+  const fs::path rec = Copy("dic-" + images);
+  const auto r = testing::RunTubescope(
+      {"process", rec.string(), "--matcher", "dic", "--dic-images", images});
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   Db store(rec / "results" / "tubescope.db");
   const std::string options = store.runs.Runs().back().info.options_json;
-  EXPECT_NE(options.find("\"matcher\""), std::string::npos) << options;
-  EXPECT_NE(options.find("\"dic\""), std::string::npos) << options;
+  EXPECT_NE(options.find("\"matcher\":\"dic\""), std::string::npos) << options;
+  EXPECT_NE(options.find("\"dic_images\":\"" + images + "\""), std::string::npos) << options;
   std::map<std::pair<int, double>, double> truth;
   for (const LaserReading& t : ReadDiameterCsv(Truth() / "diameters.csv")) {
     truth[{static_cast<int>(std::lround(t.timestamp_s / 60.)), t.height_mm}] = t.diameter_mm;
@@ -174,9 +177,10 @@ TEST_F(ProcessCli, DicMatcherMeetsItsBars) {
   const auto staggers = store.results.FrameStagger(2);
   ASSERT_EQ(staggers.size(), 1u);
   const double shift_error = std::hypot(staggers[0].px_mm - 3.2, staggers[0].pz_mm + 2.4);
-  std::printf("dic: corrected mesh MAE %.3f / max %.3f mm (%zu), fit MAE %.3f / max %.3f mm "
+  std::printf("dic (%s images): corrected mesh MAE %.3f / max %.3f mm (%zu), fit MAE %.3f / max %.3f mm "
               "(%zu); frame 2 shift error %.3f mm\n",
-              mae(mesh), worst(mesh), mesh.size(), mae(fit), worst(fit), fit.size(), shift_error);
+              images.c_str(), mae(mesh), worst(mesh), mesh.size(), mae(fit), worst(fit), fit.size(),
+              shift_error);
   ASSERT_EQ(mesh.size(), 6u);  // 3 frames x 2 sections
   ASSERT_EQ(fit.size(), 6u);
   EXPECT_LE(mae(mesh), 0.10);
@@ -184,6 +188,9 @@ TEST_F(ProcessCli, DicMatcherMeetsItsBars) {
   EXPECT_LE(worst(fit), 0.40);
   EXPECT_LE(shift_error, 0.15);
 }
+
+TEST_F(ProcessCli, DicMatcherMeetsItsBars) { CheckDicBars("rectified"); }
+TEST_F(ProcessCli, DicMatcherInTheRawImagesMeetsItsBars) { CheckDicBars("raw"); }
 
 TEST_F(ProcessCli, ReportHasTheCurvesAndRenderings) {
   const fs::path rec = Copy("report");

@@ -93,6 +93,8 @@ int main(int argc, char** argv) {
   cli.add_option("--preset", preset, "The record's simulator preset")->capture_default_str();
   cli.add_option("--seed", seed, "The record's seed")->capture_default_str();
   cli.add_option("--subset-radius", o.dic.subset_radius, "DIC subset radius")->capture_default_str();
+  cli.add_option("--dic-images", o.dic_images, "rectified or raw (the \"predicted\" column is in "
+                 "rectified px: for raw it is the rectified subset's bias)")->capture_default_str();
   CLI11_PARSE(cli, argc, argv);
   const fs::path root(dir);
   const TestRecord record = TestRecord::Open(root / "record", root / "results");

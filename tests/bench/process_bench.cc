@@ -164,6 +164,9 @@ int main(int argc, char** argv) {
   cli.add_option("--max-jump", stereo.dic.max_neighbour_jump_px,
                  "dic: largest coarse disparity jump inside a subset (px)")
       ->capture_default_str();
+  cli.add_option("--dic-images", stereo.dic_images,
+                 "dic: match in the rectified or the raw images")
+      ->capture_default_str();
   cli.add_option("--curvature-response", stereo.curvature_response,
                  "dic: the curvature bias's model, subset or uniform")
       ->capture_default_str();
