@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <functional>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "analysis/bspline_image.h"
@@ -79,6 +80,28 @@ TEST(BsplineImage, SampleRowThenInterpolate1DEqualsValue) {
     for (double x = -2.; x < 54.; x += 0.37) {
       const int ix = static_cast<int>(std::floor(x));
       worst = std::max(worst, std::abs(Interpolate1D(&row[ix - 1 - x0], x - ix) - s.Value(x, y)));
+    }
+  }
+  EXPECT_LT(worst, 1e-9);
+}
+
+// An affine subset's samples (the raw-image matcher's) are the 2D spline's values at the warped
+// points, inside the image and across its (mirrored) border.
+TEST(BsplineImage, SampleAffineEqualsValueAtTheWarpedPoints) {
+  cv::Mat img(37, 53, CV_8U);
+  cv::randu(img, 0, 256);
+  const BsplineImage s(img);
+  const int r = 4, n = (2 * r + 1) * (2 * r + 1);
+  const double A[4] = {0.93, -0.12, 0.08, 1.05};
+  std::vector<double> out(n);
+  double worst = 0.;
+  for (const auto& [x, y] : {std::pair{20.3, 17.8}, std::pair{2.5, 3.1}, std::pair{50.2, 35.6}}) {
+    s.SampleAffine(x, y, A, r, out.data());
+    for (int dy = -r, k = 0; dy <= r; ++dy) {
+      for (int dx = -r; dx <= r; ++dx, ++k) {
+        const double want = s.Value(x + A[0] * dx + A[1] * dy, y + A[2] * dx + A[3] * dy);
+        worst = std::max(worst, std::abs(out[k] - want));
+      }
     }
   }
   EXPECT_LT(worst, 1e-9);
