@@ -38,23 +38,34 @@ Eigen::Matrix2d RawJacobian(const cv::Mat& fx, const cv::Mat& fy, double x, doub
   return J;
 }
 
-// The raw image's bounding window of a rectified window (its border through the maps).
-cv::Rect RawWindow(const cv::Mat& fx, const cv::Mat& fy, cv::Rect rectified) {
+// The pixel window around `points` (NaN ones skipped) grown by `pad`, inside `image`.
+cv::Rect Around(const std::vector<Eigen::Vector2d>& points, int pad, cv::Rect image) {
   double x0 = 1e30, y0 = 1e30, x1 = -1e30, y1 = -1e30;
-  auto see = [&](int x, int y) {
-    const Eigen::Vector2d p = RawOf(fx, fy, x, y);
-    if (!p.allFinite()) return;
+  for (const Eigen::Vector2d& p : points) {
+    if (!p.allFinite()) continue;
     x0 = std::min(x0, p.x()), y0 = std::min(y0, p.y());
     x1 = std::max(x1, p.x()), y1 = std::max(y1, p.y());
-  };
-  const int xe = rectified.x + rectified.width - 1, ye = rectified.y + rectified.height - 1;
-  for (int x = rectified.x; x <= xe; x += 4) see(x, rectified.y), see(x, ye);
-  for (int y = rectified.y; y <= ye; y += 4) see(rectified.x, y), see(xe, y);
-  see(xe, ye);
+  }
   if (x0 > x1) return {};
-  return cv::Rect(
-      cv::Point(static_cast<int>(std::floor(x0)), static_cast<int>(std::floor(y0))),
-      cv::Point(static_cast<int>(std::ceil(x1)) + 1, static_cast<int>(std::ceil(y1)) + 1));
+  return cv::Rect(cv::Point(static_cast<int>(std::floor(x0)) - pad,
+                            static_cast<int>(std::floor(y0)) - pad),
+                  cv::Point(static_cast<int>(std::ceil(x1)) + 1 + pad,
+                            static_cast<int>(std::ceil(y1)) + 1 + pad)) &
+         image;
+}
+
+// The raw image's window of a rectified window (its border through the maps).
+cv::Rect RawWindow(const cv::Mat& fx, const cv::Mat& fy, cv::Rect rectified, cv::Rect image) {
+  std::vector<Eigen::Vector2d> border;
+  const int xe = rectified.x + rectified.width - 1, ye = rectified.y + rectified.height - 1;
+  for (int x = rectified.x; x <= xe; x += 4) {
+    border.push_back(RawOf(fx, fy, x, rectified.y)), border.push_back(RawOf(fx, fy, x, ye));
+  }
+  for (int y = rectified.y; y <= ye; y += 4) {
+    border.push_back(RawOf(fx, fy, rectified.x, y)), border.push_back(RawOf(fx, fy, xe, y));
+  }
+  border.push_back(RawOf(fx, fy, xe, ye));
+  return Around(border, 0, image);
 }
 
 // Raw pixels -> the rectified image of their camera (undistorted, rotated by R, projected by P).
@@ -110,47 +121,20 @@ std::vector<Cell> Starts(const RawDicInput& in, cv::Rect raw, int step, int r, d
   return cells;
 }
 
-}  // namespace
-
-void RawDicPoints(const RawDicInput& in, const Box& roi, const StereoOptions& o, PairCloud* out) {
-  const int r = o.dic.subset_radius;
-  const cv::Rect image(0, 0, in.left_raw.cols, in.left_raw.rows);
-  const cv::Rect box = in.box + in.crop.tl();
-  const cv::Rect raw = RawWindow(in.maps.left_fx, in.maps.left_fy, box) & image;
-  if (raw.width <= 2 * r || raw.height <= 2 * r) return;
-  const int step = in.step_px;
-  cv::Size size;
-  std::vector<Cell> cells = Starts(in, raw, step, r, o.dic.max_neighbour_jump_px, &size);
-  if (cells.empty()) return;
-
-  // The right window: every start, with room for the largest update, shape and spline taps.
-  double x0 = 1e30, y0 = 1e30, x1 = -1e30, y1 = -1e30;
-  for (const Cell& c : cells) {
-    x0 = std::min(x0, c.start.x()), y0 = std::min(y0, c.start.y());
-    x1 = std::max(x1, c.start.x()), y1 = std::max(y1, c.start.y());
-  }
-  const int pad = 2 * r + static_cast<int>(std::ceil(2. * o.dic.max_update_px)) + 4;
-  const cv::Rect right_window =
-      cv::Rect(
-          cv::Point(static_cast<int>(std::floor(x0)) - pad, static_cast<int>(std::floor(y0)) - pad),
-          cv::Point(static_cast<int>(std::ceil(x1)) + pad, static_cast<int>(std::ceil(y1)) + pad)) &
-      cv::Rect(0, 0, in.right_raw.cols, in.right_raw.rows);
-  if (right_window.width <= 2 * r || right_window.height <= 2 * r) return;
-  const EpipolarDicMatcher dic(in.left_raw(raw), raw.tl(), in.right_raw(right_window),
-                               right_window.tl(), o.dic);
-
-  // Refined row by row, each from its left neighbour's match where that converged, else from
-  // the one above it (a row's first cell lies at the tube's grazing edge, where the coarse
-  // start's shape is far off), else from the coarse start.
+// The cells refined row by row, each from its left neighbour's match where that converged,
+// else from the one above it (a row's first cell lies at the tube's grazing edge, where the
+// coarse start's shape is far off), else from the coarse start. `at`: cell (i, j) -> k.
+std::vector<EpipolarMatch> Refine(const EpipolarDicMatcher& dic, const std::vector<Cell>& cells,
+                                  cv::Size size, int step, std::vector<int>* at, PairCloud* out) {
   std::vector<EpipolarMatch> matches(cells.size());
-  std::vector<int> at(static_cast<std::size_t>(size.area()), -1);  // cell (i, j) -> k
+  at->assign(static_cast<std::size_t>(size.area()), -1);
   for (std::size_t k = 0; k < cells.size(); ++k) {
     const Cell& c = cells[k];
     Eigen::Vector2d start = c.start;
     const EpipolarMatch* shape = nullptr;
     auto predict = [&](int i, int j, const Eigen::Vector2d& offset) {
       if (i < 0 || j < 0) return false;
-      const int n = at[static_cast<std::size_t>(i * size.width + j)];
+      const int n = (*at)[static_cast<std::size_t>(i * size.width + j)];
       if (n < 0 || !matches[static_cast<std::size_t>(n)].converged) return false;
       const EpipolarMatch& p = matches[static_cast<std::size_t>(n)];
       const Eigen::Vector2d predicted = p.centre + p.shape * offset;
@@ -162,44 +146,56 @@ void RawDicPoints(const RawDicInput& in, const Box& roi, const StereoOptions& o,
     ++out->refine_attempts;
     matches[k] = dic.Refine(c.x, c.y, start, c.frame, shape);
     out->refine_iterations += static_cast<std::size_t>(matches[k].iterations);
-    at[static_cast<std::size_t>(c.i * size.width + c.j)] = static_cast<int>(k);
+    (*at)[static_cast<std::size_t>(c.i * size.width + c.j)] = static_cast<int>(k);
   }
-  // The matches in the right rectified image: the column gives the disparity, the row the
-  // offset across the epipolar curve (calibration error; dropped beyond max_dy_px).
+  return matches;
+}
+
+// The matches as a disparity grid (NaN where none) with their sigmas and curvature responses:
+// each match's exact rectified column in the right image gives the disparity, its row the
+// offset across the epipolar curve (calibration error; dropped beyond max_dy_px).
+struct MatchGrid {
+  cv::Mat disparity, sigma;  // CV_32F
+  CurvatureResponse response;
+};
+
+MatchGrid Gridded(const RawDicInput& in, const std::vector<Cell>& cells,
+                  const std::vector<EpipolarMatch>& matches, cv::Size size, double max_dy_px) {
   std::vector<cv::Point2d> centres;
   for (const EpipolarMatch& m : matches) centres.emplace_back(m.centre.x(), m.centre.y());
-  const std::vector<cv::Point2d> right_rect = Rectified(centres, in.right, in.pair.R2, in.pair.P2);
-  out->noise_sigma = dic.noise_sigma();
+  const std::vector<cv::Point2d> right = Rectified(centres, in.right, in.pair.R2, in.pair.P2);
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  cv::Mat grid(size, CV_32F, cv::Scalar(nan)), sigma(size, CV_32F, cv::Scalar(nan));
-  CurvatureResponse response;
-  for (cv::Mat* m : {&response.xx, &response.xy, &response.yy})
+  MatchGrid g;
+  g.disparity = cv::Mat(size, CV_32F, cv::Scalar(nan));
+  g.sigma = cv::Mat(size, CV_32F, cv::Scalar(nan));
+  for (cv::Mat* m : {&g.response.xx, &g.response.xy, &g.response.yy}) {
     *m = cv::Mat(size, CV_32F, cv::Scalar(0));
+  }
   for (std::size_t k = 0; k < cells.size(); ++k) {
     const Cell& c = cells[k];
     const EpipolarMatch& m = matches[k];
-    const double dy = right_rect[k].y - c.rectified_left.y();
-    if (!m.converged || !std::isfinite(dy) || std::abs(dy) > o.max_dy_px) continue;
-    grid.at<float>(c.i, c.j) = static_cast<float>(c.rectified_left.x() - right_rect[k].x);
-    sigma.at<float>(c.i, c.j) = static_cast<float>(m.sigma_px);
-    response.xx.at<float>(c.i, c.j) = static_cast<float>(m.curv_xx);
-    response.xy.at<float>(c.i, c.j) = static_cast<float>(m.curv_xy);
-    response.yy.at<float>(c.i, c.j) = static_cast<float>(m.curv_yy);
+    const double dy = right[k].y - c.rectified_left.y();
+    if (!m.converged || !std::isfinite(dy) || std::abs(dy) > max_dy_px) continue;
+    g.disparity.at<float>(c.i, c.j) = static_cast<float>(c.rectified_left.x() - right[k].x);
+    g.sigma.at<float>(c.i, c.j) = static_cast<float>(m.sigma_px);
+    g.response.xx.at<float>(c.i, c.j) = static_cast<float>(m.curv_xx);
+    g.response.xy.at<float>(c.i, c.j) = static_cast<float>(m.curv_xy);
+    g.response.yy.at<float>(c.i, c.j) = static_cast<float>(m.curv_yy);
   }
-  out->grid_outliers = RemoveGridOutliers(grid, o.dic_outlier_px);
-  const bool correct = o.curvature_correction && o.dic.shape_order == 1;
-  const CurvatureResponse* own = o.curvature_response == "subset" ? &response : nullptr;
-  const cv::Mat bias =
-      correct ? CurvatureBias(grid, own, step, r) : cv::Mat(size, CV_32F, cv::Scalar(0));
+  return g;
+}
 
+// The grid's points less `bias`, triangulated at their rectified left positions, inside the ROI.
+void Triangulate(const RawDicInput& in, const std::vector<Cell>& cells, const std::vector<int>& at,
+                 const MatchGrid& g, const cv::Mat& bias, const Box& roi, PairCloud* out) {
   const RectifiedToWorld to_world(in.left, in.pair, cv::Point(0, 0));
   const double fb = -in.pair.P2.at<double>(0, 3);
   std::vector<float> depth;
   Eigen::Vector3d p;
-  for (int i = 0; i < size.height; ++i) {
-    for (int j = 0; j < size.width; ++j) {
-      const float d = grid.at<float>(i, j);
-      const int k = at[static_cast<std::size_t>(i * size.width + j)];
+  for (int i = 0; i < g.disparity.rows; ++i) {
+    for (int j = 0; j < g.disparity.cols; ++j) {
+      const float d = g.disparity.at<float>(i, j);
+      const int k = at[static_cast<std::size_t>(i * g.disparity.cols + j)];
       if (!std::isfinite(d) || k < 0) continue;
       const Cell& c = cells[static_cast<std::size_t>(k)];
       const double dc = d - bias.at<float>(i, j);
@@ -208,14 +204,46 @@ void RawDicPoints(const RawDicInput& in, const Box& roi, const StereoOptions& o,
       depth.push_back(static_cast<float>(fb / dc));
       out->points.push_back(p.cast<float>());
       out->intensity.push_back(in.left_raw.at<unsigned char>(c.y, c.x));
-      out->sigma_px.push_back(sigma.at<float>(i, j));
+      out->sigma_px.push_back(g.sigma.at<float>(i, j));
       out->disparity_px.push_back(static_cast<float>(dc));
     }
   }
   if (!depth.empty()) {
     std::nth_element(depth.begin(), depth.begin() + depth.size() / 2, depth.end());
-    out->grid_spacing_mm = step * depth[depth.size() / 2] / in.left.K.at<double>(0, 0);
+    out->grid_spacing_mm = in.step_px * depth[depth.size() / 2] / in.left.K.at<double>(0, 0);
   }
+}
+
+}  // namespace
+
+void RawDicPoints(const RawDicInput& in, const Box& roi, const StereoOptions& o, PairCloud* out) {
+  const int r = o.dic.subset_radius;
+  const cv::Rect raw = RawWindow(in.maps.left_fx, in.maps.left_fy, in.box + in.crop.tl(),
+                                 cv::Rect(0, 0, in.left_raw.cols, in.left_raw.rows));
+  if (raw.width <= 2 * r || raw.height <= 2 * r) return;
+  cv::Size size;
+  const std::vector<Cell> cells =
+      Starts(in, raw, in.step_px, r, o.dic.max_neighbour_jump_px, &size);
+  if (cells.empty()) return;
+  // The right window: every start, with room for the largest update, shape and spline taps.
+  std::vector<Eigen::Vector2d> starts;
+  for (const Cell& c : cells) starts.push_back(c.start);
+  const int pad = 2 * r + static_cast<int>(std::ceil(2. * o.dic.max_update_px)) + 3;
+  const cv::Rect right_window =
+      Around(starts, pad, cv::Rect(0, 0, in.right_raw.cols, in.right_raw.rows));
+  if (right_window.width <= 2 * r || right_window.height <= 2 * r) return;
+  const EpipolarDicMatcher dic(in.left_raw(raw), raw.tl(), in.right_raw(right_window),
+                               right_window.tl(), o.dic);
+  out->noise_sigma = dic.noise_sigma();
+  std::vector<int> at;
+  const std::vector<EpipolarMatch> matches = Refine(dic, cells, size, in.step_px, &at, out);
+  MatchGrid g = Gridded(in, cells, matches, size, o.max_dy_px);
+  out->grid_outliers = RemoveGridOutliers(g.disparity, o.dic_outlier_px);
+  const bool correct = o.curvature_correction && o.dic.shape_order == 1;
+  const CurvatureResponse* own = o.curvature_response == "subset" ? &g.response : nullptr;
+  const cv::Mat bias = correct ? CurvatureBias(g.disparity, own, in.step_px, r)
+                               : cv::Mat(size, CV_32F, cv::Scalar(0));
+  Triangulate(in, cells, at, g, bias, roi, out);
 }
 
 }  // namespace tubescope::internal
