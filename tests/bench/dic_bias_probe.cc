@@ -2,7 +2,8 @@
 // affine subset's curvature bias? For every point of one frame of a bench record (exact
 // calibration): its disparity error against the simulator's surface with and without the
 // curvature correction, the bias the affine model predicts from the true disparity field's
-// curvature, and the correction the matcher applied, by angle around the tube.
+// curvature, the correction the matcher applied, and the points' matching sigma along the
+// surface normal (mm: what a sigma fit weight would see), by angle around the tube.
 #include <CLI/CLI.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -39,8 +40,8 @@ RectFrame RectOf(const Calibration& cal, const PairCalibration& pc) {
 // The true disparity at rectified left pixel (x, y): the pixel's ray against the surface.
 std::optional<double> TrueDisparity(const RectFrame& r, const sim::Specimen& s, double x,
                                     double y) {
-  const Eigen::Vector3d dir = r.world_rect.linear() *
-                              Eigen::Vector3d((x - r.cx) / r.f, (y - r.cy) / r.f, 1.).normalized();
+  const Eigen::Vector3d dir =
+      r.world_rect.linear() * Eigen::Vector3d((x - r.cx) / r.f, (y - r.cy) / r.f, 1.).normalized();
   const sim::Ray ray{r.world_rect.translation(), dir};
   const auto t = s.Intersect(ray, 1e5);
   if (!t) return std::nullopt;
@@ -50,6 +51,7 @@ std::optional<double> TrueDisparity(const RectFrame& r, const sim::Specimen& s, 
 struct Bin {
   int n = 0;
   double e = 0., predicted = 0.;
+  double radial_sigma = 0.;  // sum of each point's matching sigma along the surface normal, mm
 };
 
 // Per 0.2 rad of angle: mean disparity error and the affine model's predicted bias.
@@ -73,6 +75,14 @@ std::map<int, Bin> Errors(const PairCloud& c, const RectFrame& r, const sim::Spe
     Bin& b = bins[static_cast<int>(std::floor(std::remainder(theta, 2. * M_PI) / 0.2))];
     ++b.n;
     b.e += c.disparity_px[i] - *d0;
+    // The point moves along dP/dd = -(P - C) / d for a disparity error: its normal part.
+    Eigen::Vector3d normal;
+    for (int a = 0; a < 3; ++a) {
+      const Eigen::Vector3d h = 0.01 * Eigen::Vector3d::Unit(a);
+      normal[a] = s.Implicit(w + h) - s.Implicit(w - h);
+    }
+    const Eigen::Vector3d ray = w - r.world_rect.translation();
+    b.radial_sigma += std::abs(ray.dot(normal.normalized())) / c.disparity_px[i] * c.sigma_px[i];
     b.predicted += 0.5 * curvature * k2;
   }
   return bins;
@@ -81,8 +91,9 @@ std::map<int, Bin> Errors(const PairCloud& c, const RectFrame& r, const sim::Spe
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App cli{"The DIC matcher's disparity error by angle around the tube, against the affine "
-               "subset's curvature bias (one frame of a bench record, exact calibration)"};
+  CLI::App cli{
+      "The DIC matcher's disparity error by angle around the tube, against the affine "
+      "subset's curvature bias (one frame of a bench record, exact calibration)"};
   std::string dir, preset = "default";
   int frame = 0;
   std::uint64_t seed = 1;
@@ -92,9 +103,12 @@ int main(int argc, char** argv) {
   cli.add_option("--frame", frame, "Frame")->capture_default_str();
   cli.add_option("--preset", preset, "The record's simulator preset")->capture_default_str();
   cli.add_option("--seed", seed, "The record's seed")->capture_default_str();
-  cli.add_option("--subset-radius", o.dic.subset_radius, "DIC subset radius")->capture_default_str();
-  cli.add_option("--dic-images", o.dic_images, "rectified or raw (the \"predicted\" column is in "
-                 "rectified px: for raw it is the rectified subset's bias)")->capture_default_str();
+  cli.add_option("--subset-radius", o.dic.subset_radius, "DIC subset radius")
+      ->capture_default_str();
+  cli.add_option("--dic-images", o.dic_images,
+                 "rectified or raw (the \"predicted\" column is in "
+                 "rectified px: for raw it is the rectified subset's bias)")
+      ->capture_default_str();
   CLI11_PARSE(cli, argc, argv);
   const fs::path root(dir);
   const TestRecord record = TestRecord::Open(root / "record", root / "results");
@@ -107,28 +121,31 @@ int main(int argc, char** argv) {
   for (const StereoPair& p : record.rig().pairs) {
     const PairCalibration& pc = *exact.Pair(p.id);
     const cv::Mat l = ReadImage(e.images.at(record.rig().cameras[p.left].id), cv::IMREAD_UNCHANGED);
-    const cv::Mat rimg = ReadImage(e.images.at(record.rig().cameras[p.right].id), cv::IMREAD_UNCHANGED);
+    const cv::Mat rimg =
+        ReadImage(e.images.at(record.rig().cameras[p.right].id), cv::IMREAD_UNCHANGED);
     StereoOptions off = o;
     off.curvature_correction = false;
     const Box& roi = record.rig().specimen.roi_world;
-    const PairCloud con = ReconstructPair(l, rimg, *exact.Camera(pc.left), *exact.Camera(pc.right),
-                                          pc, roi, o);
-    const PairCloud coff = ReconstructPair(l, rimg, *exact.Camera(pc.left),
-                                           *exact.Camera(pc.right), pc, roi, off);
+    const PairCloud con =
+        ReconstructPair(l, rimg, *exact.Camera(pc.left), *exact.Camera(pc.right), pc, roi, o);
+    const PairCloud coff =
+        ReconstructPair(l, rimg, *exact.Camera(pc.left), *exact.Camera(pc.right), pc, roi, off);
     const RectFrame r = RectOf(exact, pc);
     const auto on = Errors(con, r, s, o.dic.subset_radius);
     const auto bare = Errors(coff, r, s, o.dic.subset_radius);
     std::printf("pair %s (grid step %d px): disparity error, px (mean per 0.2 rad)\n", p.id.c_str(),
                 con.grid_step_px);
-    std::printf("%16s %6s %10s %10s %10s %10s %10s\n", "angle rad", "n", "uncorr.", "predicted",
-                "unexpl.", "corrected", "applied");
+    std::printf("%16s %6s %10s %10s %10s %10s %10s %12s\n", "angle rad", "n", "uncorr.",
+                "predicted", "unexpl.", "corrected", "applied", "sigma_n mm");
     for (const auto& [k, b] : bare) {
       if (b.n < 30) continue;
       const auto c = on.find(k);
       const double eb = b.e / b.n, pred = b.predicted / b.n;
       const double ec = c == on.end() || c->second.n == 0 ? NAN : c->second.e / c->second.n;
-      std::printf("   %+.1f..%+.1f %6d %+10.4f %+10.4f %+10.4f %+10.4f %+10.4f\n", 0.2 * k,
-                  0.2 * k + 0.2, b.n, eb, pred, eb - pred, ec, eb - ec);
+      const double sn =
+          c == on.end() || c->second.n == 0 ? NAN : c->second.radial_sigma / c->second.n;
+      std::printf("   %+.1f..%+.1f %6d %+10.4f %+10.4f %+10.4f %+10.4f %+10.4f %12.4f\n", 0.2 * k,
+                  0.2 * k + 0.2, b.n, eb, pred, eb - pred, ec, eb - ec, sn);
     }
   }
   return 0;
