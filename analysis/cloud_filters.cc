@@ -18,20 +18,32 @@ namespace {
 using Cloud = pcl::PointCloud<pcl::PointXYZ>;
 
 // One point per occupied voxel: the centroid of its points (what PCL's VoxelGrid gives, in
-// the order the voxels are first seen instead of PCL's sorted order).
+// the order the voxels are first seen instead of PCL's sorted order), and with `sigma` each
+// centroid's sigma, sqrt(sum sigma^2) / n.
 std::vector<Eigen::Vector3f> VoxelCentroids(const std::vector<Eigen::Vector3f>& points,
-                                            double voxel_mm) {
+                                            double voxel_mm, const std::vector<float>* sigma,
+                                            std::vector<float>* centroid_sigma) {
   VoxelIndex index(voxel_mm, points.size() / 4);  // stereo: ~4.5 points a voxel
   std::vector<Eigen::Vector3d> sum;
+  std::vector<double> sum2;
   std::vector<int> count;
-  for (const Eigen::Vector3f& p : points) {
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Eigen::Vector3f& p = points[i];
     const std::size_t v = static_cast<std::size_t>(index.FindOrAdd(index.Cell(p)));
-    if (v == sum.size()) sum.emplace_back(Eigen::Vector3d::Zero()), count.push_back(0);
+    if (v == sum.size())
+      sum.emplace_back(Eigen::Vector3d::Zero()), sum2.push_back(0.), count.push_back(0);
     sum[v] += p.cast<double>();
+    if (sigma) sum2[v] += static_cast<double>((*sigma)[i]) * (*sigma)[i];
     ++count[v];
   }
   std::vector<Eigen::Vector3f> centroids(sum.size());
   for (std::size_t v = 0; v < sum.size(); ++v) centroids[v] = (sum[v] / count[v]).cast<float>();
+  if (sigma) {
+    centroid_sigma->resize(sum.size());
+    for (std::size_t v = 0; v < sum.size(); ++v) {
+      (*centroid_sigma)[v] = static_cast<float>(std::sqrt(sum2[v]) / count[v]);
+    }
+  }
   return centroids;
 }
 
@@ -52,11 +64,11 @@ std::vector<Eigen::Vector3i> CellsAround() {
   return around;
 }
 
-// Keeps the points with at least `min_neighbours` other points in the 27 cells of `cell_mm`
+// Which points have at least `min_neighbours` other points in the 27 cells of `cell_mm`
 // around them. The count stops once it reaches `min_neighbours` (reading every cell made
 // this 45 ms a pair).
-std::vector<Eigen::Vector3f> GridOutlierRemoval(const std::vector<Eigen::Vector3f>& points,
-                                                double cell_mm, int min_neighbours) {
+std::vector<char> GridInliers(const std::vector<Eigen::Vector3f>& points, double cell_mm,
+                              int min_neighbours) {
   static const std::vector<Eigen::Vector3i> kAround = CellsAround();
   VoxelIndex index(cell_mm, points.size());
   std::vector<int> voxel(points.size()), count;
@@ -74,12 +86,19 @@ std::vector<Eigen::Vector3f> GridOutlierRemoval(const std::vector<Eigen::Vector3
     }
     keep[v] = n >= min_neighbours;
   }
-  std::vector<Eigen::Vector3f> kept;
-  kept.reserve(points.size());
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    if (keep[voxel[i]]) kept.push_back(points[i]);
+  std::vector<char> inlier(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) inlier[i] = keep[voxel[i]];
+  return inlier;
+}
+
+// The elements of `v` where `keep` is set.
+template <class T>
+void KeepWhere(std::vector<T>& v, const std::vector<char>& keep) {
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (keep[i]) v[n++] = v[i];
   }
-  return kept;
+  v.resize(n);
 }
 
 }  // namespace
@@ -94,14 +113,20 @@ void FilterOptions::Check() const {
   options::ExpectNonNegative("smooth_radius_mm", smooth_radius_mm);
 }
 
-FilterResult FilterCloud(const std::vector<Eigen::Vector3f>& points, const FilterOptions& o) {
+FilterResult FilterCloud(const std::vector<Eigen::Vector3f>& points, const FilterOptions& o,
+                         const std::vector<float>* sigma) {
   FilterResult r;
   r.input = points.size();
+  if (sigma && sigma->size() != points.size()) sigma = nullptr;
+  std::vector<float> sig = sigma && o.voxel_mm <= 0. ? *sigma : std::vector<float>();
   std::vector<Eigen::Vector3f> cloud =
-      o.voxel_mm > 0. ? VoxelCentroids(points, o.voxel_mm) : points;
+      o.voxel_mm > 0. ? VoxelCentroids(points, o.voxel_mm, sigma, &sig) : points;
   r.after_voxel = cloud.size();
   if (o.outlier == "grid") {
-    cloud = GridOutlierRemoval(cloud, o.voxel_mm > 0. ? o.voxel_mm : 1.5, o.grid_min_neighbours);
+    const std::vector<char> keep =
+        GridInliers(cloud, o.voxel_mm > 0. ? o.voxel_mm : 1.5, o.grid_min_neighbours);
+    KeepWhere(cloud, keep);
+    if (sigma) KeepWhere(sig, keep);
   } else if (o.outlier == "sor" && o.sor_neighbours > 0 &&
              cloud.size() > static_cast<std::size_t>(o.sor_neighbours)) {
     Cloud kept;
@@ -111,6 +136,7 @@ FilterResult FilterCloud(const std::vector<Eigen::Vector3f>& points, const Filte
     sor.setStddevMulThresh(o.sor_stddev);
     sor.filter(kept);
     cloud = internal::FromPcl(kept);
+    sig.clear();
   }
   r.after_sor = cloud.size();
   if (o.smooth_radius_mm > 0. && !cloud.empty()) {
@@ -123,9 +149,11 @@ FilterResult FilterCloud(const std::vector<Eigen::Vector3f>& points, const Filte
     mls.setSearchRadius(o.smooth_radius_mm);
     mls.process(smooth);
     cloud = internal::FromPcl(smooth);
+    sig.clear();
   }
   r.after_smoothing = cloud.size();
   r.points = std::move(cloud);
+  if (sigma && sig.size() == r.points.size()) r.sigma = std::move(sig);
   return r;
 }
 

@@ -3,8 +3,8 @@
 // then optional MLS smoothing (PCL).
 // Outlier tests: "grid" (default): a point is kept when at least `grid_min_neighbours` other
 // points lie in the 3 x 3 x 3 voxels around it (a surface sampled at the voxel size has 3 (a
-// corner) to 8 or more; a stray stereo match none or one), O(n), ~5 ms per pair; "sor": PCL's statistical outlier removal (k nearest neighbours, mean + k sigma), ~0.5 s
-// per pair; "none".
+// corner) to 8 or more; a stray stereo match none or one), O(n), ~5 ms per pair; "sor": PCL's
+// statistical outlier removal (k nearest neighbours, mean + k sigma), ~0.5 s per pair; "none".
 #pragma once
 
 #include <Eigen/Core>
@@ -42,11 +42,17 @@ struct FilterOptions {
 
 struct FilterResult {
   std::vector<Eigen::Vector3f> points;
+  // Each kept point's sigma (as `sigma` given to FilterCloud; a voxel's centroid of n points
+  // sqrt(sum sigma^2) / n); empty without `sigma`, after "sor" (PCL's filter: not tracked) and
+  // after smoothing (new points).
+  std::vector<float> sigma;
   std::size_t input = 0, after_voxel = 0, after_sor = 0, after_smoothing = 0;
 };
 
-// Voxel grid first: the outlier test and smoothing see the downsampled cloud only.
+// Voxel grid first: the outlier test and smoothing see the downsampled cloud only. `sigma`
+// (optional): one per point, carried to the kept points.
 FilterResult FilterCloud(const std::vector<Eigen::Vector3f>& points,
-                         const FilterOptions& options = {});
+                         const FilterOptions& options = {},
+                         const std::vector<float>* sigma = nullptr);
 
 }  // namespace tubescope

@@ -58,8 +58,8 @@ void Measure(MethodOutput& m, const std::vector<Eigen::Vector3f>& merged, const 
 // Stage 4 for one pair: the estimates the options ask for; returns the one applied.
 StaggerResult EstimatePairStagger(const std::vector<Eigen::Vector3f>& reference,
                                   const std::vector<Eigen::Vector3f>& pts, const std::string& pair,
-                                  const std::string& ref, const Rig& rig,
-                                  const PipelineOptions& o, FrameOutput& out) {
+                                  const std::string& ref, const Rig& rig, const PipelineOptions& o,
+                                  const StaggerSigmas& sigmas, FrameOutput& out) {
   const Eigen::Vector3d& base = rig.specimen.base_point_world;
   const Eigen::Vector3d& up = rig.specimen.up_world;
   auto check = [&](const StaggerResult& s, const char* method) {
@@ -75,7 +75,7 @@ StaggerResult EstimatePairStagger(const std::vector<Eigen::Vector3f>& reference,
     if (const auto start = o.stagger_starts.find(pair); start != o.stagger_starts.end()) {
       so.start = start->second;
     }
-    geometric = EstimateStagger(reference, pts, base, up, so);
+    geometric = EstimateStagger(reference, pts, base, up, so, sigmas);
     check(geometric, "geometric");
     out.stagger_estimates.push_back({pair, "geometric", geometric.shift, Since(t)});
   }
@@ -89,10 +89,32 @@ StaggerResult EstimatePairStagger(const std::vector<Eigen::Vector3f>& reference,
   return o.stagger_method == "learned" ? learned : geometric;
 }
 
+// Each DIC point's matching sigma along the surface normal (mm): a disparity error moves the
+// point along dP/dd = -(P - C) / d (C the left camera's centre); the normal is taken as the
+// horizontal direction from the rig's nominal axis. Empty for clouds without sigmas.
+std::vector<float> NormalSigmaMm(const PairCloud& c, const Eigen::Vector3d& camera,
+                                 const Rig& rig) {
+  std::vector<float> sigma;
+  if (c.sigma_px.size() != c.points.size() || c.disparity_px.size() != c.points.size()) {
+    return sigma;
+  }
+  const Eigen::Vector3d up = rig.specimen.up_world.normalized();
+  sigma.resize(c.points.size());
+  for (std::size_t i = 0; i < c.points.size(); ++i) {
+    const Eigen::Vector3d p = c.points[i].cast<double>();
+    Eigen::Vector3d n = p - rig.specimen.base_point_world;
+    n -= n.dot(up) * up;
+    const double along = std::abs((p - camera).dot(n.normalized())) / c.disparity_px[i];
+    sigma[i] = static_cast<float>(along * c.sigma_px[i]);
+  }
+  return sigma;
+}
+
 }  // namespace
 
 void MeasureCorrected(const PairClouds& clouds, const std::string& ref, const Rig& rig,
-                      const PipelineOptions& o, FrameOutput& out) {
+                      const PipelineOptions& o, FrameOutput& out,
+                      const std::map<std::string, std::vector<float>>* sigmas) {
   // Stage 4: stagger of every other pair against the reference pair.
   auto t = Clock::now();
   const std::vector<Eigen::Vector3f>& reference = clouds.at(ref);
@@ -100,7 +122,11 @@ void MeasureCorrected(const PairClouds& clouds, const std::string& ref, const Ri
   for (const StereoPair& p : rig.pairs) {
     if (p.id == ref) continue;
     const std::vector<Eigen::Vector3f>& pts = clouds.at(p.id);
-    const StaggerResult s = EstimatePairStagger(reference, pts, p.id, ref, rig, o, out);
+    StaggerSigmas weights;
+    if (o.fit_weights == "sigma" && sigmas && sigmas->count(ref) && sigmas->count(p.id)) {
+      weights = {&sigmas->at(ref), &sigmas->at(p.id)};
+    }
+    const StaggerResult s = EstimatePairStagger(reference, pts, p.id, ref, rig, o, weights, out);
     out.stagger[p.id] = s;
     const Eigen::Vector3f shift = s.shift.cast<float>();
     for (const Eigen::Vector3f& q : pts) merged.push_back(q + shift);
@@ -121,9 +147,11 @@ void PipelineOptions::Check(const Rig& rig) const {
   options::CheckWithin("mesh", mesh);
   options::CheckWithin("section", section);
   options::CheckWithin("uncertainty", uncertainty);
-  options::Expect(stagger_method == "geometric" || stagger_method == "learned" ||
-                      stagger_method == "both",
-                  "stagger_method", stagger_method, "geometric, learned or both");
+  options::Expect(fit_weights == "none" || fit_weights == "sigma", "fit_weights", fit_weights,
+                  "none or sigma");
+  options::Expect(
+      stagger_method == "geometric" || stagger_method == "learned" || stagger_method == "both",
+      "stagger_method", stagger_method, "geometric, learned or both");
   std::string pairs;
   for (const StereoPair& p : rig.pairs) pairs += (pairs.empty() ? "" : ", ") + p.id;
   options::Expect(reference_pair.empty() || rig.Pair(reference_pair) != nullptr, "reference_pair",
@@ -203,7 +231,10 @@ FrameOutput ProcessFrame(const std::map<std::string, cv::Mat>& images,
                                 rig.specimen.roi_world, o.stereo, &prepared.maps(p.id));
       w.stereo_s = Since(t);
       t = Clock::now();
-      w.filtered = FilterCloud(w.cloud.points, PairFilterOptions(o.filter, w.cloud));
+      const std::vector<float> sigma =
+          NormalSigmaMm(w.cloud, cal.Camera(c.left)->T_world_cam.translation(), rig);
+      w.filtered = FilterCloud(w.cloud.points, PairFilterOptions(o.filter, w.cloud),
+                               sigma.empty() ? nullptr : &sigma);
       w.filter_s = Since(t);
       return w;
     }));
@@ -223,6 +254,7 @@ FrameOutput ProcessFrame(const std::map<std::string, cv::Mat>& images,
                       w.id, w.filtered.points.size(), w.cloud.points.size(), o.min_pair_points));
     }
     clouds[w.id] = std::move(w.filtered.points);
+    if (!w.filtered.sigma.empty()) out.filtered_sigma[w.id] = std::move(w.filtered.sigma);
     raw[w.id] = std::move(w.cloud);
   }
   out.timings.push_back({"stereo_and_filters", Since(t0)});
@@ -240,7 +272,7 @@ FrameOutput ProcessFrame(const std::map<std::string, cv::Mat>& images,
   });
 
   try {
-    MeasureCorrected(clouds, ref, rig, o, out);
+    MeasureCorrected(clouds, ref, rig, o, out, &out.filtered_sigma);
     const auto t = Clock::now();
     EstimateUncertainty(out, clouds, raw, cal, rig, o);
     if (o.uncertainty.samples > 0) out.timings.push_back({"uncertainty", Since(t)});

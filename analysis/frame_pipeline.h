@@ -6,8 +6,8 @@
 #pragma once
 
 #include <map>
-#include <optional>
 #include <opencv2/core/mat.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -48,7 +48,11 @@ struct PipelineOptions {
   // default), "learned" (the PointNet++ network of `stagger_model`) or "both" (both are
   // estimated and stored, the geometric one corrects).
   std::string stagger_method = "geometric";
-  std::string stagger_model;  // .pt file; empty = the model shipped in models/ (DefaultStaggerModel)
+  std::string
+      stagger_model;  // .pt file; empty = the model shipped in models/ (DefaultStaggerModel)
+  // Issue 18: "sigma" weighs each DIC point in the geometric stagger fit by its matching sigma
+  // along the surface normal (median sigma / sigma); "none" (the default, docs/analysis.md).
+  std::string fit_weights = "none";
   // Per moved pair, where the geometric stagger fit starts (StaggerStart; the calibration
   // draws start at the frame's own solution). Not an option of a run: not stored.
   std::map<std::string, StaggerStart> stagger_starts;
@@ -69,6 +73,7 @@ struct PipelineOptions {
     v("uncertainty", s.uncertainty);
     v("stagger_method", s.stagger_method);
     v("stagger_model", s.stagger_model);
+    v("fit_weights", s.fit_weights);
     v.Runtime("stagger_starts", s.stagger_starts);
   }
   // Also checks that the reference pair is one of the rig's.
@@ -95,6 +100,8 @@ struct FrameOutput {
   // one among them.
   std::vector<StaggerEstimate> stagger_estimates;
   PairClouds filtered_clouds;  // each pair's cloud after the filters (world frame)
+  // Each filtered point's matching sigma along the surface normal (mm; DIC clouds only).
+  std::map<std::string, std::vector<float>> filtered_sigma;
   // Issue 19: each shift's sigma (mm) along world x and z, the fit's and the calibration's
   // parts together; empty where not estimated.
   std::map<std::string, Eigen::Vector2d> stagger_sigma;
@@ -128,8 +135,11 @@ FrameOutput ProcessFrame(const std::map<std::string, cv::Mat>& images,
 
 // Stage 4 and the corrected method's stages 5-7 on the pairs' filtered clouds (world frame):
 // fills out.stagger, out.corrected and the timings. Throws Error as ProcessFrame.
-void MeasureCorrected(const PairClouds& clouds, const std::string& reference_pair,
-                      const Rig& rig, const PipelineOptions& options, FrameOutput& out);
+// `sigmas` (optional): each cloud's points' sigmas (FrameOutput::filtered_sigma), the fit
+// weights of options.fit_weights "sigma".
+void MeasureCorrected(const PairClouds& clouds, const std::string& reference_pair, const Rig& rig,
+                      const PipelineOptions& options, FrameOutput& out,
+                      const std::map<std::string, std::vector<float>>* sigmas = nullptr);
 
 // Measurements of a processed frame as stored (corrected and uncorrected x mesh and fit).
 std::vector<Measurement> FrameMeasurements(int frame, const FrameOutput& out);

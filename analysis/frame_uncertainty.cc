@@ -69,7 +69,7 @@ DrawValues RunDraws(const FrameOutput& out, const PairClouds& clouds, const Cali
       }
       FrameOutput d;
       try {
-        MeasureCorrected(moved, out.reference_pair, rig, draw_options, d);
+        MeasureCorrected(moved, out.reference_pair, rig, draw_options, d, &out.filtered_sigma);
         measured[k] = std::move(d);
       } catch (const Error&) {
         // a draw the chain cannot measure adds no value (DrawRms needs 2)

@@ -50,8 +50,13 @@ double SectionResidual(double x, double z, bool moved, bool oval_on, const doubl
 // bookkeeping the costliest stage after stereo (0.26 s a frame).
 class ArcCost : public ceres::CostFunction {
  public:
-  ArcCost(std::vector<Eigen::Vector2d> points, bool moved, bool oval, double huber_mm)
-      : points_(std::move(points)), moved_(moved), oval_(oval), huber_(huber_mm) {
+  ArcCost(std::vector<Eigen::Vector2d> points, std::vector<double> weights, bool moved, bool oval,
+          double huber_mm)
+      : points_(std::move(points)),
+        weights_(std::move(weights)),
+        moved_(moved),
+        oval_(oval),
+        huber_(huber_mm) {
     set_num_residuals(static_cast<int>(points_.size()));
     *mutable_parameter_block_sizes() = {3, 2, 2};
   }
@@ -61,8 +66,9 @@ class ArcCost : public ceres::CostFunction {
     for (std::size_t i = 0; i < points_.size(); ++i) {
       const double e = SectionResidual(points_[i].x(), points_[i].y(), moved_, oval_, p[0], p[1],
                                        p[2], jac ? d : nullptr);
-      r[i] = e;
-      const double scale = HuberRow(huber_, &r[i]);
+      const double w = weights_.empty() ? 1. : weights_[i];
+      r[i] = w * e;
+      const double scale = w * HuberRow(huber_, &r[i]);
       if (!jac) continue;
       const int offset[3] = {0, 3, 5}, size[3] = {3, 2, 2};
       for (int b = 0; b < 3; ++b) {
@@ -75,9 +81,28 @@ class ArcCost : public ceres::CostFunction {
 
  private:
   std::vector<Eigen::Vector2d> points_;
+  std::vector<double> weights_;  // empty: 1
   bool moved_, oval_;
   double huber_;
 };
+
+// Each point's weight, median sigma / sigma over both pairs' points; empty without sigmas.
+std::pair<std::vector<double>, std::vector<double>> Weights(const StaggerSigmas& sigmas,
+                                                            std::size_t na, std::size_t nb) {
+  if (!sigmas.a || !sigmas.b || sigmas.a->size() != na || sigmas.b->size() != nb) return {};
+  std::vector<float> all(*sigmas.a);
+  all.insert(all.end(), sigmas.b->begin(), sigmas.b->end());
+  std::erase_if(all, [](float v) { return !(v > 0.f); });
+  if (all.empty()) return {};
+  std::nth_element(all.begin(), all.begin() + all.size() / 2, all.end());
+  const double median = all[all.size() / 2];
+  auto of = [&](const std::vector<float>& s) {
+    std::vector<double> w(s.size());
+    for (std::size_t i = 0; i < s.size(); ++i) w[i] = s[i] > 0.f ? median / s[i] : 1.;
+    return w;
+  };
+  return {of(*sigmas.a), of(*sigmas.b)};
+}
 
 // Kasa circle through the points of `sets`, the second set moved by `offset_second`.
 Eigen::Vector3d KasaOf(std::initializer_list<const std::vector<Eigen::Vector2d>*> sets,
@@ -174,7 +199,7 @@ HorizontalBasis HorizontalBasisOf(const Eigen::Vector3d& up_in) {
 StaggerResult EstimateStagger(const std::vector<Eigen::Vector3f>& pair_a,
                               const std::vector<Eigen::Vector3f>& pair_b,
                               const Eigen::Vector3d& base, const Eigen::Vector3d& up_in,
-                              const StaggerOptions& o) {
+                              const StaggerOptions& o, const StaggerSigmas& sigmas) {
   StaggerResult out;
   const Eigen::Vector3d up = up_in.normalized();
   const HorizontalBasis basis = HorizontalBasisOf(up);
@@ -183,8 +208,11 @@ StaggerResult EstimateStagger(const std::vector<Eigen::Vector3f>& pair_a,
   struct Slice {
     double h;
     std::vector<Eigen::Vector2d> a, b;
+    std::vector<double> wa, wb;  // their weights (empty: unweighted)
     double circle[3];
   };
+  const auto [weight_a, weight_b] = Weights(sigmas, pair_a.size(), pair_b.size());
+  const bool weighted = !weight_a.empty();
   double oval[2] = {0., 0.};  // shared by all slices
   std::vector<Slice> slices(n);
   for (int i = 0; i < n; ++i) {
@@ -195,8 +223,8 @@ StaggerResult EstimateStagger(const std::vector<Eigen::Vector3f>& pair_a,
   const double spacing = n == 1 ? 1. : (o.to_height_mm - o.from_height_mm) / (n - 1);
   const int reach = static_cast<int>(std::ceil(0.5 * o.thickness_mm / spacing));
   auto bin = [&](const std::vector<Eigen::Vector3f>& pts, bool is_b) {
-    for (const Eigen::Vector3f& pf : pts) {
-      const Eigen::Vector3d d = pf.cast<double>() - base;
+    for (std::size_t k = 0; k < pts.size(); ++k) {
+      const Eigen::Vector3d d = pts[k].cast<double>() - base;
       const double h = d.dot(up);
       const double nearest = std::round((h - o.from_height_mm) / spacing);
       if (nearest < -reach || nearest > n - 1 + reach) continue;
@@ -206,6 +234,7 @@ StaggerResult EstimateStagger(const std::vector<Eigen::Vector3f>& pair_a,
         Slice& s = slices[static_cast<std::size_t>(i)];
         if (std::abs(h - s.h) <= 0.5 * o.thickness_mm) {
           (is_b ? s.b : s.a).emplace_back(d.dot(ex), d.dot(ez));
+          if (weighted) (is_b ? s.wb : s.wa).push_back((is_b ? weight_b : weight_a)[k]);
         }
       }
     }
@@ -241,17 +270,25 @@ StaggerResult EstimateStagger(const std::vector<Eigen::Vector3f>& pair_a,
     for (int k = 0; k < 3; ++k) s.circle[k] = c[k];
     // Keep the middle of each arc (facing its pair).
     const double max_angle = o.max_arc_angle_deg * M_PI / 180.;
-    for (auto* set : {&s.a, &s.b}) {
+    for (const bool is_b : {false, true}) {
+      std::vector<Eigen::Vector2d>& set = is_b ? s.b : s.a;
+      std::vector<double>& w = is_b ? s.wb : s.wa;
       const Eigen::Vector2d offset =
-          set == &s.b ? Eigen::Vector2d(shift[0], shift[1]) : Eigen::Vector2d::Zero();
+          is_b ? Eigen::Vector2d(shift[0], shift[1]) : Eigen::Vector2d::Zero();
       const Eigen::Vector2d centre(s.circle[0], s.circle[1]);
       Eigen::Vector2d mean_dir = Eigen::Vector2d::Zero();
-      for (const Eigen::Vector2d& p : *set) mean_dir += (p + offset - centre).normalized();
+      for (const Eigen::Vector2d& p : set) mean_dir += (p + offset - centre).normalized();
       const double mid = std::atan2(mean_dir.y(), mean_dir.x());
-      std::erase_if(*set, [&](const Eigen::Vector2d& p) {
-        const Eigen::Vector2d q = p + offset - centre;
-        return std::abs(std::remainder(std::atan2(q.y(), q.x()) - mid, 2. * M_PI)) > max_angle;
-      });
+      std::size_t kept = 0;
+      for (std::size_t i = 0; i < set.size(); ++i) {
+        const Eigen::Vector2d q = set[i] + offset - centre;
+        if (std::abs(std::remainder(std::atan2(q.y(), q.x()) - mid, 2. * M_PI)) > max_angle)
+          continue;
+        if (!w.empty()) w[kept] = w[i];
+        set[kept++] = set[i];
+      }
+      set.resize(kept);
+      if (!w.empty()) w.resize(kept);
     }
     ++out.slices_used;
   }
@@ -284,15 +321,19 @@ StaggerResult EstimateStagger(const std::vector<Eigen::Vector3f>& pair_a,
         const std::size_t cap = round == 0 ? std::max(3, o.max_points_per_pair / 4)
                                            : static_cast<std::size_t>(o.max_points_per_pair);
         const std::size_t step = std::max<std::size_t>(1, (set.size() + cap - 1) / cap);
+        const std::vector<double>& weights = k == 0 ? s.wa : s.wb;
         std::vector<Eigen::Vector2d> arc;
+        std::vector<double> arc_weights;
         for (std::size_t i = 0; i < set.size(); i += step) {
           if (std::abs(residual(s, set[i], k == 1)) > limit) continue;
           used.push_back({&s, &set[i], k == 1});
           arc.push_back(set[i]);
+          if (!weights.empty()) arc_weights.push_back(weights[i]);
         }
         if (arc.empty()) continue;
-        problem.AddResidualBlock(new ArcCost(std::move(arc), k == 1, o.ovalization, o.huber_mm),
-                                 nullptr, s.circle, oval, shift);
+        problem.AddResidualBlock(
+            new ArcCost(std::move(arc), std::move(arc_weights), k == 1, o.ovalization, o.huber_mm),
+            nullptr, s.circle, oval, shift);
       }
     }
     if ((!o.ovalization || round == 0) && problem.HasParameterBlock(oval)) {

@@ -97,11 +97,19 @@ struct HorizontalBasis {
 };
 HorizontalBasis HorizontalBasisOf(const Eigen::Vector3d& up);
 
+// Each point's sigma (mm, one per point of its pair) as a fit weight: residuals scaled by
+// median sigma / sigma (so the Huber threshold stays in mm of a typical point).
+struct StaggerSigmas {
+  const std::vector<float>* a = nullptr;
+  const std::vector<float>* b = nullptr;
+};
+
 // `up` is the specimen's up direction (unit), `base` a point on the base plane; the
-// horizontal plane is spanned by world x and z made perpendicular to `up`.
+// horizontal plane is spanned by world x and z made perpendicular to `up`. `sigmas`
+// (optional; both pairs' or none): weighted least squares.
 StaggerResult EstimateStagger(const std::vector<Eigen::Vector3f>& pair_a,
                               const std::vector<Eigen::Vector3f>& pair_b,
                               const Eigen::Vector3d& base, const Eigen::Vector3d& up,
-                              const StaggerOptions& options = {});
+                              const StaggerOptions& options = {}, const StaggerSigmas& sigmas = {});
 
 }  // namespace tubescope

@@ -84,3 +84,33 @@ TEST(CloudFilters, GridOutlierTestDropsStrayPointsOnly) {
 
 }  // namespace
 }  // namespace tubescope
+
+namespace tubescope {
+namespace {
+
+// Each point's sigma travels through the filters: a voxel's centroid of n points gets
+// sqrt(sum sigma^2) / n, the grid outlier test keeps each kept point's own.
+TEST(CloudFilters, SigmasTravelWithThePoints) {
+  std::vector<Eigen::Vector3f> pts;
+  std::vector<float> sigma;
+  for (int i = 0; i < 20; ++i) {
+    for (int j = 0; j < 20; ++j) {
+      // Two points in each 1 mm voxel of a plane, sigmas 0.3 and 0.4 (centroid: 0.25).
+      pts.emplace_back(i + 0.2f, j + 0.5f, 0.5f), sigma.push_back(0.3f);
+      pts.emplace_back(i + 0.7f, j + 0.5f, 0.5f), sigma.push_back(0.4f);
+    }
+  }
+  pts.emplace_back(100.5f, 100.5f, 100.5f), sigma.push_back(9.f);  // a stray point
+  FilterOptions o;
+  o.voxel_mm = 1.;
+  const FilterResult r = FilterCloud(pts, o, &sigma);
+  ASSERT_EQ(r.points.size(), 400u);  // the stray one is gone
+  ASSERT_EQ(r.sigma.size(), r.points.size());
+  for (float s : r.sigma) EXPECT_NEAR(s, 0.25f, 1e-6f);
+  EXPECT_TRUE(FilterCloud(pts, o).sigma.empty());
+  o.outlier = "sor";
+  EXPECT_TRUE(FilterCloud(pts, o, &sigma).sigma.empty());  // new points: no sigma
+}
+
+}  // namespace
+}  // namespace tubescope

@@ -48,8 +48,8 @@ PairPoints ExactPoints(const sim::SimRig& rig, int frame) {
 }
 
 StaggerResult Estimate(const sim::SimRig& rig, const PairPoints& p, const StaggerOptions& o) {
-  return EstimateStagger(p.a, p.b, rig.rig().specimen.base_point_world,
-                         rig.rig().specimen.up_world, o);
+  return EstimateStagger(p.a, p.b, rig.rig().specimen.base_point_world, rig.rig().specimen.up_world,
+                         o);
 }
 
 StaggerResult EstimateOnExactPoints(const sim::SimRig& rig, int frame, bool ovalization) {
@@ -88,18 +88,49 @@ TEST(StaggerCorrection, AStartAtTheFramesSolutionGivesTheWholeFitsAnswer) {
   warm.start = frame.solution;
   const StaggerResult started = Estimate(rig, p, warm);
   ASSERT_TRUE(whole.ok && started.ok);
-  std::printf("moved by (0.12, -0.05) mm: whole fit (%+.4f, %+.4f), from the frame's solution "
-              "(%+.4f, %+.4f) mm from the frame's shift; oval (%+.4f, %+.4f) and (%+.4f, %+.4f) mm\n",
-              whole.shift.x() - frame.shift.x(), whole.shift.z() - frame.shift.z(),
-              started.shift.x() - frame.shift.x(), started.shift.z() - frame.shift.z(),
-              whole.solution.oval.x(), whole.solution.oval.y(), started.solution.oval.x(),
-              started.solution.oval.y());
+  std::printf(
+      "moved by (0.12, -0.05) mm: whole fit (%+.4f, %+.4f), from the frame's solution "
+      "(%+.4f, %+.4f) mm from the frame's shift; oval (%+.4f, %+.4f) and (%+.4f, %+.4f) mm\n",
+      whole.shift.x() - frame.shift.x(), whole.shift.z() - frame.shift.z(),
+      started.shift.x() - frame.shift.x(), started.shift.z() - frame.shift.z(),
+      whole.solution.oval.x(), whole.solution.oval.y(), started.solution.oval.x(),
+      started.solution.oval.y());
   EXPECT_NEAR((whole.shift - frame.shift).x(), -0.12, 0.01);
   // Measured when written: 0.0015 mm apart, the oval terms 0.006 mm (the one solve ends at a
   // lower cost than the whole fit's last round, 12.90 against 13.69, which stops at once where
   // the previous round left it; why is not understood); a draw's spread is ~0.02 mm.
   EXPECT_LT((started.shift - whole.shift).norm(), 0.005);
   EXPECT_LT((started.solution.oval - whole.solution.oval).norm(), 0.02);
+}
+
+// Issue 18: each point's sigma as a fit weight. Half of pair B's arc pushed 0.3 mm outwards
+// (a biased stretch of the arc) with a sigma ten times the rest: unweighted the shift follows
+// the biased half, weighted (median sigma / sigma) it all but ignores it.
+TEST(StaggerCorrection, SigmaWeightsDiscountPointsThatSayTheyArePoor) {
+  const sim::SimRig rig(sim::Preset("disturbed"));
+  const Eigen::Vector3d truth = rig.ShiftAt(11, "cam2");
+  PairPoints p = ExactPoints(rig, 11);
+  const Eigen::Vector3d base = rig.rig().specimen.base_point_world;
+  const Eigen::Vector3d up = rig.rig().specimen.up_world.normalized();
+  std::vector<float> sigma_a(p.a.size(), 0.02f), sigma_b(p.b.size(), 0.02f);
+  double mean_x = 0.;
+  for (const Eigen::Vector3f& q : p.b) mean_x += q.x();
+  mean_x /= static_cast<double>(p.b.size());
+  for (std::size_t i = 0; i < p.b.size(); ++i) {
+    if (p.b[i].x() < mean_x) continue;
+    Eigen::Vector3d r = p.b[i].cast<double>() - base;
+    r -= r.dot(up) * up;
+    p.b[i] += (0.3 * r.normalized()).cast<float>();
+    sigma_b[i] = 0.2f;
+  }
+  const StaggerResult plain = Estimate(rig, p, {});
+  const StaggerResult weighted = EstimateStagger(p.a, p.b, base, up, {}, {&sigma_a, &sigma_b});
+  ASSERT_TRUE(plain.ok && weighted.ok);
+  const Eigen::Vector3d t(truth.x(), 0., truth.z());
+  std::printf("half of B's arc biased 0.3 mm: shift error %.4f mm unweighted, %.4f mm weighted\n",
+              (plain.shift - t).norm(), (weighted.shift - t).norm());
+  EXPECT_GT((plain.shift - t).norm(), 0.05);
+  EXPECT_LT((weighted.shift - t).norm(), 0.25 * (plain.shift - t).norm());
 }
 
 TEST(StaggerCorrection, ReportsWhenNoSliceHasPoints) {

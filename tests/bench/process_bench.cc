@@ -142,7 +142,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   cli.add_option("--stagger-oval", stagger.ovalization, "Stagger: the ovalization term (1/0)")
       ->capture_default_str();
-  std::string stagger_method = "geometric", stagger_model;
+  std::string stagger_method = "geometric", stagger_model, fit_weights = "none";
+  cli.add_option("--fit-weights", fit_weights, "none or sigma (the stagger fit's weights)")
+      ->capture_default_str();
   cli.add_option("--stagger", stagger_method,
                  "geometric, learned or both (issue 21: both estimates' errors are tabled)")
       ->check(CLI::IsMember({"geometric", "learned", "both"}))
@@ -207,6 +209,7 @@ int main(int argc, char** argv) {
   po.pipeline.stagger = stagger;
   if (stagger_points > 0) po.pipeline.stagger.max_points_per_pair = stagger_points;
   po.pipeline.stagger_method = stagger_method;
+  po.pipeline.fit_weights = fit_weights;
   po.pipeline.stagger_model = stagger_model;
   if (cylinder_points > 0)
     po.pipeline.cylinder.max_points = static_cast<std::size_t>(cylinder_points);
