@@ -89,9 +89,9 @@ StaggerResult EstimatePairStagger(const std::vector<Eigen::Vector3f>& reference,
   return o.stagger_method == "learned" ? learned : geometric;
 }
 
-// Each DIC point's matching sigma along the surface normal (mm): a disparity error moves the
-// point along dP/dd = -(P - C) / d (C the left camera's centre); the normal is taken as the
-// horizontal direction from the rig's nominal axis. Empty for clouds without sigmas.
+// Each DIC point's matching sigma along the surface normal (mm, MatchingSigmaAlong), the
+// normal taken as the horizontal direction from the rig's nominal axis. Empty for clouds
+// without sigmas.
 std::vector<float> NormalSigmaMm(const PairCloud& c, const Eigen::Vector3d& camera,
                                  const Rig& rig) {
   std::vector<float> sigma;
@@ -104,8 +104,8 @@ std::vector<float> NormalSigmaMm(const PairCloud& c, const Eigen::Vector3d& came
     const Eigen::Vector3d p = c.points[i].cast<double>();
     Eigen::Vector3d n = p - rig.specimen.base_point_world;
     n -= n.dot(up) * up;
-    const double along = std::abs((p - camera).dot(n.normalized())) / c.disparity_px[i];
-    sigma[i] = static_cast<float>(along * c.sigma_px[i]);
+    sigma[i] = static_cast<float>(
+        MatchingSigmaAlong(p, camera, c.disparity_px[i], c.sigma_px[i], n.normalized()));
   }
   return sigma;
 }
@@ -231,8 +231,11 @@ FrameOutput ProcessFrame(const std::map<std::string, cv::Mat>& images,
                                 rig.specimen.roi_world, o.stereo, &prepared.maps(p.id));
       w.stereo_s = Since(t);
       t = Clock::now();
+      // Only a sigma-weighted fit needs them (fit_weights "sigma").
       const std::vector<float> sigma =
-          NormalSigmaMm(w.cloud, cal.Camera(c.left)->T_world_cam.translation(), rig);
+          o.fit_weights == "sigma"
+              ? NormalSigmaMm(w.cloud, cal.Camera(c.left)->T_world_cam.translation(), rig)
+              : std::vector<float>();
       w.filtered = FilterCloud(w.cloud.points, PairFilterOptions(o.filter, w.cloud),
                                sigma.empty() ? nullptr : &sigma);
       w.filter_s = Since(t);

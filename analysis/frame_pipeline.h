@@ -48,8 +48,8 @@ struct PipelineOptions {
   // default), "learned" (the PointNet++ network of `stagger_model`) or "both" (both are
   // estimated and stored, the geometric one corrects).
   std::string stagger_method = "geometric";
-  std::string
-      stagger_model;  // .pt file; empty = the model shipped in models/ (DefaultStaggerModel)
+  // .pt file; empty = the model shipped in models/ (DefaultStaggerModel)
+  std::string stagger_model;
   // Issue 18: "sigma" weighs each DIC point in the geometric stagger fit by its matching sigma
   // along the surface normal (median sigma / sigma); "none" (the default, docs/analysis.md).
   std::string fit_weights = "none";

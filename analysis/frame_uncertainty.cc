@@ -102,8 +102,8 @@ struct MatchPoint {
   float radial_variance;
 };
 
-// DIC's per-point disparity sigma moves the point along dP/dd = -(P - C) / d (C: the left
-// camera's centre, P - C nearly parallel to the rectified ray); its radial part is what a
+// DIC's per-point disparity sigma moves the point along dP/dd = -(P - C) / d
+// (MatchingSigmaAlong; P - C nearly parallel to the rectified ray); its radial part is what a
 // diameter sees.
 std::vector<MatchPoint> MatchPoints(const FrameOutput& out,
                                     const std::map<std::string, PairCloud>& raw,
@@ -120,13 +120,16 @@ std::vector<MatchPoint> MatchPoints(const FrameOutput& out,
     if (!left) continue;
     const Eigen::Vector3d centre = left->T_world_cam.translation();
     const auto st = out.stagger.find(id);
-    const Eigen::Vector3d shift = st == out.stagger.end() ? Eigen::Vector3d::Zero() : st->second.shift;
+    const Eigen::Vector3d shift =
+        st == out.stagger.end() ? Eigen::Vector3d::Zero() : st->second.shift;
     for (std::size_t i = 0; i < cloud.points.size(); ++i) {
       const Eigen::Vector3d p = cloud.points[i].cast<double>();
       const Eigen::Vector3d q = T * (p + shift);
-      const Eigen::Vector3d u = T.linear() * (p - centre) / cloud.disparity_px[i];
-      const Eigen::Vector3d radial = Eigen::Vector3d(q.x(), 0., q.z()).normalized();
-      const double s = u.dot(radial) * cloud.sigma_px[i];
+      // The radial direction in the specimen frame (axis Y), carried back to the world.
+      const Eigen::Vector3d radial =
+          T.linear().transpose() * Eigen::Vector3d(q.x(), 0., q.z()).normalized();
+      const double s =
+          MatchingSigmaAlong(p, centre, cloud.disparity_px[i], cloud.sigma_px[i], radial);
       m.push_back({q.cast<float>(), static_cast<float>(s * s)});
     }
   }
@@ -295,7 +298,8 @@ void EstimateUncertainty(FrameOutput& out, const PairClouds& clouds,
             matches, [&](const Eigen::Vector3f& q) { return InCrossingWindow(q, h, side, shape); });
         // The matches' mean variance over their own count, inflated as the model's value is.
         if (mn > 0 && w.factor > 0.)
-          matching += correlated * mv * w.factor * static_cast<double>(w.n) / static_cast<double>(mn);
+          matching +=
+              correlated * mv * w.factor * static_cast<double>(w.n) / static_cast<double>(mn);
         for (const auto& [id, f] : w.fraction) fraction_difference[id] += side * f;
       }
       for (const auto& [id, c] : shift_cov) {

@@ -14,6 +14,7 @@
 #include <opencv2/core/mat.hpp>
 #include <opencv2/core/types.hpp>
 
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -98,6 +99,15 @@ struct PairCloud {
   int min_disparity = 0, num_disparities = 0;
   double seconds = 0.;
 };
+
+// How far a matched point `p` (world) moves along the unit `direction` for a disparity error of
+// `sigma_px`: a disparity error moves it along dP/dd = -(P - C) / d, C the left camera's centre
+// (`camera`), d its disparity. Absolute value, mm.
+inline double MatchingSigmaAlong(const Eigen::Vector3d& p, const Eigen::Vector3d& camera,
+                                 double disparity_px, double sigma_px,
+                                 const Eigen::Vector3d& direction) {
+  return std::abs((p - camera).dot(direction)) / disparity_px * sigma_px;
+}
 
 // The rectified left camera's frame -> world (the left camera rotated by the pair's R1).
 Eigen::Isometry3d WorldFromRectified(const CameraCalibration& left, const PairCalibration& pair);
