@@ -8,6 +8,7 @@ tubescope_library(acquisition
     live/aravis_camera.cc
     live/calibration_capture.cc
     live/fake_camera.cc
+    live/host_interfaces.cc
     live/loopback_addresses.cc
     live/shot_recorder.cc
     live/shot_store.cc

@@ -9,6 +9,7 @@
 #include <fmt/core.h>
 
 #include "acquisition/live/camera_source.h"
+#include "acquisition/live/host_interfaces.h"
 #include "core/log.h"
 
 namespace tubescope {
@@ -36,7 +37,7 @@ std::string ToString(GrabStatus s) {
 
 namespace {
 
-std::mutex& DiscoveryMutex() {  // Aravis' device list is global
+std::mutex& DiscoveryMutex() {  // Aravis' device list is global; opening cameras too
   static std::mutex m;
   return m;
 }
@@ -51,12 +52,31 @@ void Check(GError* error, const std::string& camera, const std::string& feature)
   throw CameraError(camera, feature, message);
 }
 
+// The camera opened through the host address whose subnet holds it (host_interfaces.h says
+// why); by Aravis' device id when no host address does (or it is not a GigE Vision camera).
+// One at a time, as Aravis' own open by id is: parsing cameras' GenICam files in parallel
+// races in GObject's type set-up.
+ArvCamera* OpenOnItsInterface(const CameraInfo& info, GError** error) {
+  std::lock_guard<std::mutex> lock(DiscoveryMutex());
+  const auto host = HostAddressFor(info.address, HostIpv4Addresses());
+  if (!host) return arv_camera_new(info.device_id.c_str(), error);
+  GInetAddress* interface_address = g_inet_address_new_from_string(host->c_str());
+  GInetAddress* device_address = g_inet_address_new_from_string(info.address.c_str());
+  ArvDevice* device = arv_gv_device_new(interface_address, device_address, error);
+  g_object_unref(interface_address);
+  g_object_unref(device_address);
+  if (!device) return nullptr;
+  ArvCamera* camera = arv_camera_new_with_device(device, error);
+  g_object_unref(device);  // the camera holds its own reference
+  return camera;
+}
+
 class AravisCamera : public CameraSource {
  public:
   AravisCamera(std::string rig_id, CameraInfo info)
       : name_(std::move(rig_id)), info_(std::move(info)) {
     GError* error = nullptr;
-    camera_ = arv_camera_new(info_.device_id.c_str(), &error);
+    camera_ = OpenOnItsInterface(info_, &error);
     if (!camera_ && !error) {
       throw CameraError(Label(), "", "Aravis could not open " + info_.device_id);
     }
