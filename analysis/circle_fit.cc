@@ -14,14 +14,14 @@ namespace tubescope {
 namespace {
 
 struct CircleResidual {
-  CircleResidual(double x, double y) : x_(x), y_(y) {}
+  CircleResidual(double x, double y, double w) : x_(x), y_(y), w_(w) {}
   template <typename T>
   bool operator()(const T* c, T* r) const {
     const T dx = T(x_) - c[0], dy = T(y_) - c[1];
-    r[0] = sqrt(dx * dx + dy * dy + T(1e-18)) - c[2];
+    r[0] = T(w_) * (sqrt(dx * dx + dy * dy + T(1e-18)) - c[2]);
     return true;
   }
-  double x_, y_;
+  double x_, y_, w_;  // w_: the point's fit weight
 };
 
 }  // namespace
@@ -40,7 +40,10 @@ Eigen::Vector3d KasaCircle::Solve(double min_radius_squared) const {
   return {x, y, std::sqrt(std::max(min_radius_squared, sol[2] + x * x + y * y))};
 }
 
-CircleFit FitCircle(const std::vector<Eigen::Vector2d>& points, const CircleFitOptions& o) {
+CircleFit FitCircle(const std::vector<Eigen::Vector2d>& points, const CircleFitOptions& o,
+                    const std::vector<double>* weights) {
+  if (weights && weights->size() != points.size()) weights = nullptr;
+  auto weight = [&](std::size_t i) { return weights ? (*weights)[i] : 1.; };
   CircleFit out;
   if (points.size() < std::max<std::size_t>(3, o.min_points)) {
     out.message = fmt::format("{} points, at least {} needed", points.size(),
@@ -59,11 +62,12 @@ CircleFit FitCircle(const std::vector<Eigen::Vector2d>& points, const CircleFitO
   for (int round = 0; round <= std::max(0, o.trim_rounds); ++round) {
     ceres::Problem problem;
     std::size_t used = 0;
-    for (const Eigen::Vector2d& p : points) {
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      const Eigen::Vector2d& p = points[i];
       if (std::abs(distance(p)) > limit) continue;
-      problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<CircleResidual, 1, 3>(new CircleResidual(p.x(), p.y())),
-          o.huber_mm > 0. ? new ceres::HuberLoss(o.huber_mm) : nullptr, c);
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<CircleResidual, 1, 3>(
+                                   new CircleResidual(p.x(), p.y(), weight(i))),
+                               o.huber_mm > 0. ? new ceres::HuberLoss(o.huber_mm) : nullptr, c);
       ++used;
     }
     if (used < std::max<std::size_t>(3, o.min_points)) break;
@@ -74,21 +78,26 @@ CircleFit FitCircle(const std::vector<Eigen::Vector2d>& points, const CircleFitO
     out.points_used = used;
     std::vector<double> dev;
     dev.reserve(points.size());
-    double sq = 0.;
-    Eigen::Matrix3d normal = Eigen::Matrix3d::Zero();  // J^T J of (centre, radius)
-    for (const Eigen::Vector2d& p : points) {
-      const double d = distance(p);
+    double sq = 0., weighted_sq = 0.;
+    Eigen::Matrix3d normal = Eigen::Matrix3d::Zero();  // J^T W J of (centre, radius)
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      const Eigen::Vector2d& p = points[i];
+      const double d = distance(p), w2 = weight(i) * weight(i);
       if (std::abs(d) <= limit) {
         sq += d * d;
+        weighted_sq += w2 * d * d;
         const Eigen::Vector2d n = (p - Eigen::Vector2d(c[0], c[1])).normalized();
         const Eigen::Vector3d row(n.x(), n.y(), 1.);
-        normal += row * row.transpose();
+        normal += w2 * row * row.transpose();
       }
       dev.push_back(std::abs(d));
     }
     const Eigen::FullPivLU<Eigen::Matrix3d> lu(normal);
-    out.radius_variance_factor =
-        lu.isInvertible() ? lu.inverse()(2, 2) : std::numeric_limits<double>::infinity();
+    // Weighted: the radius' variance is s0^2 [(J^T W J)^-1]_RR, with s0^2 = sum w^2 d^2 / n
+    // the unit weight's; scaled so that rms_mm^2 times the factor still gives it.
+    out.radius_variance_factor = lu.isInvertible()
+                                     ? lu.inverse()(2, 2) * (sq > 0. ? weighted_sq / sq : 1.)
+                                     : std::numeric_limits<double>::infinity();
     out.rms_mm = std::sqrt(sq / static_cast<double>(used));
     std::nth_element(dev.begin(), dev.begin() + dev.size() / 2, dev.end());
     limit = std::max(o.trim_sigma * 1.4826 * dev[dev.size() / 2], o.trim_floor_mm);

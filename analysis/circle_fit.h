@@ -59,7 +59,10 @@ class KasaCircle {
   Eigen::Vector3d b_ = Eigen::Vector3d::Zero();
 };
 
+// `weights` (optional, one per point): each residual times its weight (issue 18's fit
+// weights, sigma_weights.h); the trimming and rms_mm stay geometric (unweighted mm).
 CircleFit FitCircle(const std::vector<Eigen::Vector2d>& points,
-                    const CircleFitOptions& options = {});
+                    const CircleFitOptions& options = {},
+                    const std::vector<double>* weights = nullptr);
 
 }  // namespace tubescope

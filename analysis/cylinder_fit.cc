@@ -2,6 +2,7 @@
 
 #include "analysis/circle_fit.h"
 #include "analysis/robust_rows.h"
+#include "analysis/sigma_weights.h"
 
 #include <ceres/ceres.h>
 
@@ -17,11 +18,18 @@ namespace {
 // axis (removes the gauge freedom of p0 along the axis). One block for all points, each with
 // its own Huber loss (robust_rows.h), analytic derivatives: with n the unit direction of
 // (x - p0) x s, de/ds = n x (x - p0), de/da = n . (s x u), de/db = n . (s x v), de/dR = -1.
+// With weights (one per point, or empty), each residual is w e (sigma_weights.h).
 class AxisDistances : public ceres::CostFunction {
  public:
-  AxisDistances(std::vector<const Eigen::Vector3d*> points, const Eigen::Vector3d& c,
-                const Eigen::Vector3d& u, const Eigen::Vector3d& v, double huber_mm)
-      : points_(std::move(points)), c_(c), u_(u), v_(v), huber_(huber_mm) {
+  AxisDistances(std::vector<const Eigen::Vector3d*> points, std::vector<double> weights,
+                const Eigen::Vector3d& c, const Eigen::Vector3d& u, const Eigen::Vector3d& v,
+                double huber_mm)
+      : points_(std::move(points)),
+        weights_(std::move(weights)),
+        c_(c),
+        u_(u),
+        v_(v),
+        huber_(huber_mm) {
     set_num_residuals(static_cast<int>(points_.size()));
     *mutable_parameter_block_sizes() = {3, 2, 1};
   }
@@ -34,8 +42,9 @@ class AxisDistances : public ceres::CostFunction {
       const Eigen::Vector3d d = *points_[i] - p0;
       const Eigen::Vector3d cross = d.cross(s);
       const double norm = std::sqrt(cross.squaredNorm() + 1e-18);
-      r[i] = norm - p[2][0];
-      const double scale = HuberRow(huber_, &r[i]);
+      const double w = weights_.empty() ? 1. : weights_[i];
+      r[i] = w * (norm - p[2][0]);
+      const double scale = w * HuberRow(huber_, &r[i]);
       if (!jac) continue;
       const Eigen::Vector3d n = cross / norm;
       if (jac[0]) Eigen::Map<Eigen::Vector3d>(jac[0] + 3 * i) = scale * n.cross(d);
@@ -47,6 +56,7 @@ class AxisDistances : public ceres::CostFunction {
 
  private:
   std::vector<const Eigen::Vector3d*> points_;
+  std::vector<double> weights_;
   Eigen::Vector3d c_, u_, v_;
   double huber_;
 };
@@ -62,7 +72,8 @@ void CylinderFitOptions::Check() const {
   options::ExpectNonNegative("trim_floor_mm", trim_floor_mm);
 }
 
-CylinderFit FitCylinder(const std::vector<Eigen::Vector3f>& all, const CylinderFitOptions& o) {
+CylinderFit FitCylinder(const std::vector<Eigen::Vector3f>& all, const CylinderFitOptions& o,
+                        const std::vector<float>* sigma) {
   CylinderFit fit;
   if (all.size() < 10) {
     fit.message = "too few points for a cylinder fit (" + std::to_string(all.size()) + ")";
@@ -71,6 +82,11 @@ CylinderFit FitCylinder(const std::vector<Eigen::Vector3f>& all, const CylinderF
   const std::size_t step = std::max<std::size_t>(1, all.size() / o.max_points);
   std::vector<Eigen::Vector3d> pts;
   for (std::size_t i = 0; i < all.size(); i += step) pts.push_back(all[i].cast<double>());
+  std::vector<double> weights;  // of pts (empty: unweighted)
+  if (sigma && sigma->size() == all.size()) {
+    const std::vector<double> w = SigmaWeights(*sigma);
+    for (std::size_t i = 0; i < w.size(); i += step) weights.push_back(w[i]);
+  }
   fit.points_used = pts.size();
 
   // PCA start.
@@ -104,10 +120,12 @@ CylinderFit FitCylinder(const std::vector<Eigen::Vector3f>& all, const CylinderF
 
   ceres::Solver::Summary summary;
   std::vector<const Eigen::Vector3d*> used;
+  std::vector<double> used_weights = weights;
   for (const auto& p : pts) used.push_back(&p);
   for (int round = 0; round <= o.trim_rounds; ++round) {
     ceres::Problem problem;
-    problem.AddResidualBlock(new AxisDistances(used, c, u, v, o.huber_mm), nullptr, s, ab, &radius);
+    problem.AddResidualBlock(new AxisDistances(used, used_weights, c, u, v, o.huber_mm), nullptr, s,
+                             ab, &radius);
     problem.SetManifold(s, new ceres::SphereManifold<3>());
     ceres::Solver::Options so;
     so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
@@ -129,8 +147,11 @@ CylinderFit FitCylinder(const std::vector<Eigen::Vector3f>& all, const CylinderF
     const double limit =
         std::max(o.trim_sigma * 1.4826 * absdev[absdev.size() / 2], o.trim_floor_mm);
     used.clear();
+    used_weights.clear();
     for (std::size_t i = 0; i < pts.size(); ++i) {
-      if (std::abs(res[i]) <= limit) used.push_back(&pts[i]);
+      if (std::abs(res[i]) > limit) continue;
+      used.push_back(&pts[i]);
+      if (!weights.empty()) used_weights.push_back(weights[i]);
     }
     if (used.size() < 10) break;
   }

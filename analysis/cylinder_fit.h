@@ -60,7 +60,10 @@ struct CylinderFit {
   std::size_t points_used = 0;  // in the last round (after trimming)
 };
 
+// `sigma` (optional, one per point): each point weighted by median sigma / sigma (issue 18's
+// fit weights); the trimming and rms_mm stay geometric (unweighted mm).
 CylinderFit FitCylinder(const std::vector<Eigen::Vector3f>& points,
-                        const CylinderFitOptions& options = {});
+                        const CylinderFitOptions& options = {},
+                        const std::vector<float>* sigma = nullptr);
 
 }  // namespace tubescope

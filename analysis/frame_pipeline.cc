@@ -19,13 +19,14 @@ double Since(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
 }
 
+// `sigma` (null, or one per merged point): the cylinder and section circle fits' weights.
 void Measure(MethodOutput& m, const std::vector<Eigen::Vector3f>& merged, const Rig& rig,
              const PipelineOptions& o, bool mesh, const std::string& label,
-             std::vector<StageTiming>& timings) {
+             std::vector<StageTiming>& timings, const std::vector<float>* sigma) {
   auto t = Clock::now();
   CylinderFitOptions co = o.cylinder;
   co.prefer_direction = rig.specimen.up_world;
-  m.cylinder = FitCylinder(merged, co);
+  m.cylinder = FitCylinder(merged, co, sigma);
   if (!m.cylinder.converged) {
     throw Error(fmt::format("{} cylinder fit did not converge: {}", label, m.cylinder.message));
   }
@@ -50,7 +51,7 @@ void Measure(MethodOutput& m, const std::vector<Eigen::Vector3f>& merged, const 
   t = Clock::now();
   for (double h : rig.specimen.sections_mm) {
     m.sections.push_back(
-        MeasureSection(m.points, mesh && m.mesh.ok ? &m.mesh.mesh : nullptr, h, o.section));
+        MeasureSection(m.points, mesh && m.mesh.ok ? &m.mesh.mesh : nullptr, h, o.section, sigma));
   }
   timings.push_back({"sections_" + label, Since(t)});
 }
@@ -110,6 +111,26 @@ std::vector<float> NormalSigmaMm(const PairCloud& c, const Eigen::Vector3d& came
   return sigma;
 }
 
+// The sigmas of the merged cloud (the reference pair's points, then each other pair's in the
+// rig's order) when the cylinder and section fits are weighted; empty otherwise or when a pair
+// has none.
+std::vector<float> MergedSigma(const PairClouds& clouds, const std::string& ref, const Rig& rig,
+                               const PipelineOptions& o,
+                               const std::map<std::string, std::vector<float>>* sigmas) {
+  if (!o.WeighsFits() || !sigmas) return {};
+  std::vector<std::string> order = {ref};
+  for (const StereoPair& p : rig.pairs) {
+    if (p.id != ref) order.push_back(p.id);
+  }
+  std::vector<float> merged;
+  for (const std::string& id : order) {
+    const auto s = sigmas->find(id);
+    if (s == sigmas->end() || s->second.size() != clouds.at(id).size()) return {};
+    merged.insert(merged.end(), s->second.begin(), s->second.end());
+  }
+  return merged;
+}
+
 }  // namespace
 
 void MeasureCorrected(const PairClouds& clouds, const std::string& ref, const Rig& rig,
@@ -119,11 +140,12 @@ void MeasureCorrected(const PairClouds& clouds, const std::string& ref, const Ri
   auto t = Clock::now();
   const std::vector<Eigen::Vector3f>& reference = clouds.at(ref);
   std::vector<Eigen::Vector3f> merged = reference;
+  std::vector<float> merged_sigma = MergedSigma(clouds, ref, rig, o, sigmas);
   for (const StereoPair& p : rig.pairs) {
     if (p.id == ref) continue;
     const std::vector<Eigen::Vector3f>& pts = clouds.at(p.id);
     StaggerSigmas weights;
-    if (o.fit_weights == "sigma" && sigmas && sigmas->count(ref) && sigmas->count(p.id)) {
+    if (o.WeighsStagger() && sigmas && sigmas->count(ref) && sigmas->count(p.id)) {
       weights = {&sigmas->at(ref), &sigmas->at(p.id)};
     }
     const StaggerResult s = EstimatePairStagger(reference, pts, p.id, ref, rig, o, weights, out);
@@ -133,7 +155,8 @@ void MeasureCorrected(const PairClouds& clouds, const std::string& ref, const Ri
   }
   out.timings.push_back({"stagger", Since(t)});
   out.corrected.method = Method::kCorrected;
-  Measure(out.corrected, merged, rig, o, true, "corrected", out.timings);
+  Measure(out.corrected, merged, rig, o, true, "corrected", out.timings,
+          merged_sigma.empty() ? nullptr : &merged_sigma);
 }
 
 void PipelineOptions::Check(const Rig& rig) const {
@@ -147,8 +170,9 @@ void PipelineOptions::Check(const Rig& rig) const {
   options::CheckWithin("mesh", mesh);
   options::CheckWithin("section", section);
   options::CheckWithin("uncertainty", uncertainty);
-  options::Expect(fit_weights == "none" || fit_weights == "sigma", "fit_weights", fit_weights,
-                  "none or sigma");
+  options::Expect(fit_weights == "none" || fit_weights == "fits" || fit_weights == "stagger" ||
+                      fit_weights == "all",
+                  "fit_weights", fit_weights, "none, fits, stagger or all");
   options::Expect(
       stagger_method == "geometric" || stagger_method == "learned" || stagger_method == "both",
       "stagger_method", stagger_method, "geometric, learned or both");
@@ -231,9 +255,9 @@ FrameOutput ProcessFrame(const std::map<std::string, cv::Mat>& images,
                                 rig.specimen.roi_world, o.stereo, &prepared.maps(p.id));
       w.stereo_s = Since(t);
       t = Clock::now();
-      // Only a sigma-weighted fit needs them (fit_weights "sigma").
+      // Only sigma-weighted fits need them.
       const std::vector<float> sigma =
-          o.fit_weights == "sigma"
+          o.fit_weights != "none"
               ? NormalSigmaMm(w.cloud, cal.Camera(c.left)->T_world_cam.translation(), rig)
               : std::vector<float>();
       w.filtered = FilterCloud(w.cloud.points, PairFilterOptions(o.filter, w.cloud),
@@ -267,11 +291,12 @@ FrameOutput ProcessFrame(const std::map<std::string, cv::Mat>& images,
   for (const StereoPair& p : rig.pairs) {
     if (p.id != ref) merged_raw.insert(merged_raw.end(), clouds[p.id].begin(), clouds[p.id].end());
   }
+  const std::vector<float> merged_raw_sigma = MergedSigma(clouds, ref, rig, o, &out.filtered_sigma);
   out.uncorrected.method = Method::kUncorrected;
   std::vector<StageTiming> uncorrected_timings;
   auto uncorrected = std::async(std::launch::async, [&] {
     Measure(out.uncorrected, merged_raw, rig, o, o.mesh_uncorrected, "uncorrected",
-            uncorrected_timings);
+            uncorrected_timings, merged_raw_sigma.empty() ? nullptr : &merged_raw_sigma);
   });
 
   try {

@@ -50,9 +50,14 @@ struct PipelineOptions {
   std::string stagger_method = "geometric";
   // .pt file; empty = the model shipped in models/ (DefaultStaggerModel)
   std::string stagger_model;
-  // Issue 18: "sigma" weighs each DIC point in the geometric stagger fit by its matching sigma
-  // along the surface normal (median sigma / sigma); "none" (the default, docs/analysis.md).
-  std::string fit_weights = "none";
+  // Issue 18: each DIC point weighed by its matching sigma along the surface normal (median
+  // sigma / sigma, sigma_weights.h) in the cylinder and section circle fits ("fits", the
+  // default), the geometric stagger fit ("stagger"), both ("all") or none ("none"). Measured
+  // in docs/analysis.md: the fits' weights help the circle-fit diameters, the stagger's hurt.
+  // Runs stored before the option existed (and with the SGBM matcher: no sigmas) are unweighted.
+  std::string fit_weights = "fits";
+  bool WeighsFits() const { return fit_weights == "fits" || fit_weights == "all"; }
+  bool WeighsStagger() const { return fit_weights == "stagger" || fit_weights == "all"; }
   // Per moved pair, where the geometric stagger fit starts (StaggerStart; the calibration
   // draws start at the frame's own solution). Not an option of a run: not stored.
   std::map<std::string, StaggerStart> stagger_starts;
@@ -136,7 +141,7 @@ FrameOutput ProcessFrame(const std::map<std::string, cv::Mat>& images,
 // Stage 4 and the corrected method's stages 5-7 on the pairs' filtered clouds (world frame):
 // fills out.stagger, out.corrected and the timings. Throws Error as ProcessFrame.
 // `sigmas` (optional): each cloud's points' sigmas (FrameOutput::filtered_sigma), the fit
-// weights of options.fit_weights "sigma".
+// weights of options.fit_weights.
 void MeasureCorrected(const PairClouds& clouds, const std::string& reference_pair, const Rig& rig,
                       const PipelineOptions& options, FrameOutput& out,
                       const std::map<std::string, std::vector<float>>* sigmas = nullptr);

@@ -14,8 +14,8 @@
 
 #include "analysis/cloud_io.h"
 #include "analysis/learned_stagger.h"
-#include "analysis/stagger_net.h"
 #include "analysis/result_store.h"
+#include "analysis/stagger_net.h"
 #include "calibration/calibration_store.h"
 #include "calibration/image_io.h"
 #include "core/checksum.h"
@@ -78,7 +78,7 @@ ProcessOptions ProcessOptionsFromJson(const std::string& json) {
   ProcessOptions o = options::FromJson<ProcessOptions>(json);
   // Keys added after runs were stored: a run without one used what came before it (issue 16:
   // Poisson, PCL's SOR, every point of a slice in the stagger fit; issue 18: SGBM's matches,
-  // then the uniform curvature response).
+  // then the uniform curvature response, then unweighted fits).
   const auto lacks = [&](const char* key) {
     return json.find(std::string("\"") + key + "\"") == std::string::npos;
   };
@@ -88,6 +88,9 @@ ProcessOptions ProcessOptionsFromJson(const std::string& json) {
   if (lacks("matcher")) o.pipeline.stereo.matcher = "sgbm";
   if (lacks("keep_height_curvature")) o.pipeline.height_field.keep_height_curvature = false;
   if (lacks("curvature_response")) o.pipeline.stereo.curvature_response = "uniform";
+  // Issue 18's fit weights: none before the key; "sigma" was the stagger-only weighting's name.
+  if (lacks("fit_weights")) o.pipeline.fit_weights = "none";
+  if (o.pipeline.fit_weights == "sigma") o.pipeline.fit_weights = "stagger";
   return o;
 }
 
@@ -165,8 +168,8 @@ FrameResult ToFrameResult(int frame, std::int64_t run_id, std::optional<std::int
     r.cylinders.push_back(c);
   }
   for (const auto& [pair, st] : out.stagger) {
-    Stagger row{pair, out.reference_pair, st.shift.x(), st.shift.z(), st.rms_mm,
-                st.huber_cost_mm, st.slices_used};
+    Stagger row{pair,      out.reference_pair, st.shift.x(),  st.shift.z(),
+                st.rms_mm, st.huber_cost_mm,   st.slices_used};
     if (const auto sigma = out.stagger_sigma.find(pair); sigma != out.stagger_sigma.end()) {
       row.sigma_px_mm = sigma->second.x(), row.sigma_pz_mm = sigma->second.y();
     }

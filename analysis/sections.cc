@@ -1,5 +1,7 @@
 #include "analysis/sections.h"
 
+#include "analysis/sigma_weights.h"
+
 #include <cmath>
 
 #include <fmt/core.h>
@@ -48,7 +50,8 @@ std::optional<double> MeshWidthAlongX(const TriangleMesh& mesh, double h) {
 }
 
 Section MeasureSection(const std::vector<Eigen::Vector3f>& points, const TriangleMesh* mesh,
-                       double h, const SectionOptions& o) {
+                       double h, const SectionOptions& o, const std::vector<float>* sigma) {
+  if (sigma && sigma->size() != points.size()) sigma = nullptr;
   Section s;
   s.height_mm = h;
   if (mesh) {
@@ -56,11 +59,16 @@ Section MeasureSection(const std::vector<Eigen::Vector3f>& points, const Triangl
     if (!s.mesh_width_mm) s.note += "the mesh does not reach the laser line on both sides; ";
   }
   std::vector<Eigen::Vector2d> slab;
-  for (const Eigen::Vector3f& p : points) {
-    if (std::abs(p.y() - h) <= 0.5 * o.slab_mm) slab.emplace_back(p.x(), p.z());
+  std::vector<float> slab_sigma;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Eigen::Vector3f& p = points[i];
+    if (std::abs(p.y() - h) > 0.5 * o.slab_mm) continue;
+    slab.emplace_back(p.x(), p.z());
+    if (sigma) slab_sigma.push_back((*sigma)[i]);
   }
   s.slab_points = slab.size();
-  const CircleFit c = FitCircle(slab, o.circle);
+  const std::vector<double> weights = SigmaWeights(slab_sigma);  // the slab's median
+  const CircleFit c = FitCircle(slab, o.circle, weights.empty() ? nullptr : &weights);
   if (c.ok) {
     s.fit_diameter_mm = 2. * c.radius_mm;
     s.fit_rms_mm = c.rms_mm;

@@ -47,8 +47,11 @@ struct Section {
 // nullopt when the mesh does not reach the laser line on both sides.
 std::optional<double> MeshWidthAlongX(const TriangleMesh& mesh, double height_mm);
 
-// `points` and `mesh` in the specimen frame; `mesh` may be null (fit only).
+// `points` and `mesh` in the specimen frame; `mesh` may be null (fit only). `sigma`
+// (optional, one per point): the circle fit weighs the slab's points by the slab's median
+// sigma / sigma (issue 18's fit weights); the mesh width does not use them.
 Section MeasureSection(const std::vector<Eigen::Vector3f>& points, const TriangleMesh* mesh,
-                       double height_mm, const SectionOptions& options = {});
+                       double height_mm, const SectionOptions& options = {},
+                       const std::vector<float>* sigma = nullptr);
 
 }  // namespace tubescope

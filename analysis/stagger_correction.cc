@@ -2,6 +2,7 @@
 
 #include "analysis/circle_fit.h"
 #include "analysis/robust_rows.h"
+#include "analysis/sigma_weights.h"
 
 #include <ceres/ceres.h>
 
@@ -92,16 +93,9 @@ std::pair<std::vector<double>, std::vector<double>> Weights(const StaggerSigmas&
   if (!sigmas.a || !sigmas.b || sigmas.a->size() != na || sigmas.b->size() != nb) return {};
   std::vector<float> all(*sigmas.a);
   all.insert(all.end(), sigmas.b->begin(), sigmas.b->end());
-  std::erase_if(all, [](float v) { return !(v > 0.f); });
-  if (all.empty()) return {};
-  std::nth_element(all.begin(), all.begin() + all.size() / 2, all.end());
-  const double median = all[all.size() / 2];
-  auto of = [&](const std::vector<float>& s) {
-    std::vector<double> w(s.size());
-    for (std::size_t i = 0; i < s.size(); ++i) w[i] = s[i] > 0.f ? median / s[i] : 1.;
-    return w;
-  };
-  return {of(*sigmas.a), of(*sigmas.b)};
+  const double median = MedianSigma(std::move(all));
+  if (!(median > 0.)) return {};
+  return {SigmaWeights(*sigmas.a, median), SigmaWeights(*sigmas.b, median)};
 }
 
 // Kasa circle through the points of `sets`, the second set moved by `offset_second`.

@@ -141,6 +141,7 @@ void RegisterProcess(CLI::App& app, Action& action) {
     bool force = false, mesh_uncorrected = false, no_mesh_files = false, save_clouds = false;
     std::string reference_pair, mesher = "height_field", matcher = "dic";
     std::string dic_images = StereoOptions{}.dic_images;
+    std::string fit_weights = PipelineOptions{}.fit_weights;
     std::string stagger = "geometric", stagger_model;
     int uncertainty_samples = UncertaintyOptions{}.samples;
     bool slurm = false;
@@ -178,6 +179,13 @@ void RegisterProcess(CLI::App& app, Action& action) {
                   "(no resampling: diameter MAE lower on 4 of the 6 simulator presets, ~25 % "
                   "more time a frame; docs/analysis.md)")
       ->check(CLI::IsMember({"rectified", "raw"}))
+      ->capture_default_str();
+  cmd->add_option("--fit-weights", a->fit_weights,
+                  "dic: weigh each point by its matching sigma in the cylinder and section "
+                  "circle fits (fits, the default: the circle-fit diameters' largest error "
+                  "lower on every preset), the stagger fit (stagger: worse on 5 of 6), both "
+                  "(all) or none (docs/analysis.md)")
+      ->check(CLI::IsMember({"none", "fits", "stagger", "all"}))
       ->capture_default_str();
   cmd->add_option("--uncertainty-samples", a->uncertainty_samples,
                   "Calibrations drawn from the calibration's covariance per frame for each "
@@ -225,6 +233,7 @@ void RegisterProcess(CLI::App& app, Action& action) {
       o.pipeline.mesher = a->mesher;
       o.pipeline.stereo.matcher = a->matcher;
       o.pipeline.stereo.dic_images = a->dic_images;
+      o.pipeline.fit_weights = a->fit_weights;
       o.pipeline.uncertainty.samples = a->uncertainty_samples;
       if (a->slurm) return SubmitProcess(a->record, a->results, o, a->cluster);
       return RunProcess(a->record, a->results, o);

@@ -121,9 +121,9 @@ TEST(ProcessingOptions, StoredJsonReadsBackToTheSameOptions) {
 }
 
 // A run stored before issue 16 has no mesher, outlier or max_points_per_pair key (before issue
-// 18 no matcher, before its fourth part no curvature_response): it read back as today's
-// defaults (height field, grid test, 1000 points, DIC, each subset's response) and so did not
-// reproduce.
+// 18 no matcher, before its fourth part no curvature_response, before its sixth no
+// fit_weights): it read back as today's defaults (height field, grid test, 1000 points, DIC,
+// each subset's response, weighted fits) and so did not reproduce.
 TEST(ProcessingOptions, OlderRunsReadBackWithWhatTheyUsed) {
   const ProcessOptions back =
       ProcessOptionsFromJson(R"({"pipeline": {"stereo": {"block_size": 5}}, "jobs": 1})");
@@ -133,10 +133,15 @@ TEST(ProcessingOptions, OlderRunsReadBackWithWhatTheyUsed) {
   EXPECT_EQ(back.pipeline.stagger.max_points_per_pair, 100000000);
   EXPECT_EQ(back.pipeline.stereo.matcher, "sgbm");
   EXPECT_EQ(back.pipeline.stereo.curvature_response, "uniform");
+  EXPECT_EQ(back.pipeline.fit_weights, "none");
+  // Issue 18's stagger-only weights were stored as "sigma" before the fits had weights.
+  EXPECT_EQ(
+      ProcessOptionsFromJson(R"({"pipeline": {"fit_weights": "sigma"}})").pipeline.fit_weights,
+      "stagger");
   // The stagger's slices are stored with every run (paper 002's 12 x 4 mm until the band was
   // tiled): a run that has them keeps them.
-  const ProcessOptions tiled = ProcessOptionsFromJson(
-      R"({"pipeline": {"stagger": {"slices": 12, "thickness_mm": 4.0}}})");
+  const ProcessOptions tiled =
+      ProcessOptionsFromJson(R"({"pipeline": {"stagger": {"slices": 12, "thickness_mm": 4.0}}})");
   EXPECT_EQ(tiled.pipeline.stagger.slices, 12);
   EXPECT_EQ(tiled.pipeline.stagger.thickness_mm, 4.);
   const ProcessOptions today = ProcessOptionsFromJson(OptionsJson(ProcessOptions{}));
@@ -145,6 +150,7 @@ TEST(ProcessingOptions, OlderRunsReadBackWithWhatTheyUsed) {
   EXPECT_EQ(today.pipeline.stagger.max_points_per_pair, 1000);
   EXPECT_EQ(today.pipeline.stereo.matcher, "dic");
   EXPECT_EQ(today.pipeline.stereo.curvature_response, "subset");
+  EXPECT_EQ(today.pipeline.fit_weights, "fits");
   EXPECT_EQ(today.pipeline.stagger.slices, 44);
 }
 

@@ -18,12 +18,12 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <future>
-#include <algorithm>
 #include <map>
 
 #include <fmt/core.h>
@@ -142,8 +142,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   cli.add_option("--stagger-oval", stagger.ovalization, "Stagger: the ovalization term (1/0)")
       ->capture_default_str();
-  std::string stagger_method = "geometric", stagger_model, fit_weights = "none";
-  cli.add_option("--fit-weights", fit_weights, "none or sigma (the stagger fit's weights)")
+  std::string stagger_method = "geometric", stagger_model;
+  std::string fit_weights = PipelineOptions{}.fit_weights;
+  cli.add_option("--fit-weights", fit_weights,
+                 "Sigma weights in: fits (cylinder and section circles), stagger, all or none")
       ->capture_default_str();
   cli.add_option("--stagger", stagger_method,
                  "geometric, learned or both (issue 21: both estimates' errors are tabled)")
@@ -151,7 +153,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   cli.add_option("--stagger-model", stagger_model, "learned: model file (default: models/)");
   cli.add_option("--matcher", stereo.matcher, "sgbm or dic")->capture_default_str();
-  cli.add_option("--dic-step", stereo.dic_step_px, "dic: grid step (px; 0 = from --dic-spacing)")->capture_default_str();
+  cli.add_option("--dic-step", stereo.dic_step_px, "dic: grid step (px; 0 = from --dic-spacing)")
+      ->capture_default_str();
   cli.add_option("--dic-spacing", stereo.dic_spacing_mm, "dic: grid spacing on the surface (mm)")
       ->capture_default_str();
   cli.add_option("--coarse-scale", stereo.coarse_scale, "dic: SGBM start downscaled by 1 or 2")
@@ -166,8 +169,7 @@ int main(int argc, char** argv) {
   cli.add_option("--max-jump", stereo.dic.max_neighbour_jump_px,
                  "dic: largest coarse disparity jump inside a subset (px)")
       ->capture_default_str();
-  cli.add_option("--dic-images", stereo.dic_images,
-                 "dic: match in the rectified or the raw images")
+  cli.add_option("--dic-images", stereo.dic_images, "dic: match in the rectified or the raw images")
       ->capture_default_str();
   cli.add_option("--curvature-response", stereo.curvature_response,
                  "dic: the curvature bias's model, subset or uniform")
