@@ -102,9 +102,10 @@ void PrintCalibrationErrors(const Calibration& own, const Calibration& truth) {
     cv::cv2eigen(p.covariance, c);
     const double d2 = e.dot(c.ldlt().solve(e));
     const Eigen::Vector3d dw = l.T_world_cam.translation() - tl.T_world_cam.translation();
-    std::printf("  pair %s: calibration error %.1f in units of its covariance (chi2_24), left "
-                "camera's world position off by %.3f mm\n",
-                p.id.c_str(), d2, dw.norm());
+    std::printf(
+        "  pair %s: calibration error %.1f in units of its covariance (chi2_24), left "
+        "camera's world position off by %.3f mm\n",
+        p.id.c_str(), d2, dw.norm());
   }
 }
 
@@ -127,8 +128,7 @@ void PrintRelativePoseErrors(const Calibration& own, const Calibration& truth, c
   const Eigen::Isometry3d e = relative(left(own, a), left(own, b));
   CalibrationSampler sampler(own, rig);
   if (sampler.pairs().size() < 2) return;
-  const Eigen::Isometry3d n =
-      relative(sampler.WorldFromLeft(a, {}), sampler.WorldFromLeft(b, {}));
+  const Eigen::Isometry3d n = relative(sampler.WorldFromLeft(a, {}), sampler.WorldFromLeft(b, {}));
   std::mt19937_64 rng(5);
   double rot2 = 0., pos2 = 0.;
   const int draws = 200;
@@ -138,15 +138,18 @@ void PrintRelativePoseErrors(const Calibration& own, const Calibration& truth, c
     rot2 += std::pow(angle(x, n), 2);
     pos2 += (x.translation() - n.translation()).squaredNorm();
   }
-  std::printf("  pair %s in pair %s's frame: off by %.3f mrad / %.3f mm, the draws' RMS %.3f "
-              "mrad / %.3f mm\n",
-              b.c_str(), a.c_str(), angle(e, t), (e.translation() - t.translation()).norm(),
-              std::sqrt(rot2 / draws), std::sqrt(pos2 / draws));
+  std::printf(
+      "  pair %s in pair %s's frame: off by %.3f mrad / %.3f mm, the draws' RMS %.3f "
+      "mrad / %.3f mm\n",
+      b.c_str(), a.c_str(), angle(e, t), (e.translation() - t.translation()).norm(),
+      std::sqrt(rot2 / draws), std::sqrt(pos2 / draws));
 }
 
 // One record: rendered (cached), calibrated, processed; its rows appended.
-void RunRecord(const std::string& preset, std::uint64_t seed, int frames, int samples, int jobs,
-               const fs::path& dir, std::vector<Row>& rows, std::vector<ShiftRow>& shifts) {
+// `base`: the processing options (jobs, draws, fit weights).
+void RunRecord(const std::string& preset, std::uint64_t seed, int frames,
+               const ProcessOptions& base, const fs::path& dir, std::vector<Row>& rows,
+               std::vector<ShiftRow>& shifts) {
   sim::SimConfig config = sim::Preset(preset);
   config.seed = seed;
   if (frames > 0) config.frames = frames;
@@ -157,9 +160,7 @@ void RunRecord(const std::string& preset, std::uint64_t seed, int frames, int sa
   record.PrepareResults();
   auto store = Database::Open(record.database_path());
   bench::CalibrateForBench(record, *store, "calibrated", dir / "truth");
-  ProcessOptions po;
-  po.jobs = jobs;
-  po.pipeline.uncertainty.samples = samples;
+  const ProcessOptions& po = base;
   const auto run_id = RunStore(*store).BeginRun({"process", SoftwareVersion(), OptionsJson(po)});
   const ProcessSummary s = ProcessRecord(record, *store, run_id, po);
   RunStore(*store).FinishRun(run_id, RunStatus::kFinished);
@@ -218,8 +219,15 @@ int main(int argc, char** argv) {
   cli.add_option("--jobs", jobs, "Frames at once")->capture_default_str();
   cli.add_option("--dir", dir, "Where the records are kept between runs")->capture_default_str();
   cli.add_option("--csv", csv, "Write every diameter's error and sigma budget here");
+  std::string fit_weights = PipelineOptions{}.fit_weights;
+  cli.add_option("--fit-weights", fit_weights, "Sigma weights: fits, stagger, all or none")
+      ->capture_default_str();
   cli.add_flag("--check", check, "Exit 1 when a bar of issue 19 is not met");
   CLI11_PARSE(cli, argc, argv);
+  ProcessOptions po;
+  po.jobs = jobs;
+  po.pipeline.uncertainty.samples = samples;
+  po.pipeline.fit_weights = fit_weights;
   KeepFreedMemoryForReuse();
   const std::vector<std::string> preset_list = Split(presets);
   if (preset_list.empty()) {
@@ -235,8 +243,8 @@ int main(int argc, char** argv) {
     std::printf("record %d/%d: %s, seed %llu\n", r + 1, records, preset.c_str(),
                 static_cast<unsigned long long>(s));
     std::fflush(stdout);
-    RunRecord(preset, s, frames, samples, jobs,
-              fs::path(dir) / fmt::format("{}-{}-{}", preset, s, frames), rows, shifts);
+    RunRecord(preset, s, frames, po, fs::path(dir) / fmt::format("{}-{}-{}", preset, s, frames),
+              rows, shifts);
   }
 
   std::map<std::string, Coverage> by_preset;
@@ -249,8 +257,8 @@ int main(int argc, char** argv) {
     by_record[fmt::format("{}-{}", x.preset, x.seed)].Add(x.error, sigma, x.sigma.Dominant());
   }
   std::printf("\n== corrected diameters (mesh) against the truth ==\n");
-  std::printf("%-16s %6s %8s %8s %10s %10s  %s\n", "preset", "n", "<=1s %", "<=2s %",
-              "median s", "median |e|", "dominant part");
+  std::printf("%-16s %6s %8s %8s %10s %10s  %s\n", "preset", "n", "<=1s %", "<=2s %", "median s",
+              "median |e|", "dominant part");
   for (const auto& [p, c] : by_record) PrintCoverage(p, c);
   std::printf("\n");
   for (const auto& [p, c] : by_preset) PrintCoverage(p, c);
@@ -294,14 +302,19 @@ int main(int argc, char** argv) {
     }
   }
   const double cov = all.Percent(all.in2), scov = shift_all.Percent(shift_all.in2);
-  const double median_default =
-      by_preset.count("default") ? Median(by_preset["default"].sigma) : 0.;
+  // The sigma bar is the default preset's: not measured (and not met) without its records.
+  const bool has_default = by_preset.count("default") > 0;
+  const double median_default = has_default ? Median(by_preset["default"].sigma) : 0.;
+  const bool sigma_met = has_default && median_default <= 0.15;
   const bool ok = all.n > 0 && cov >= 90. && cov <= 98. && shift_all.n > 0 && scov >= 90. &&
-                  scov <= 98. && median_default <= 0.15;
-  std::printf("\nbars: diameter 2-sigma coverage %.1f %% (90-98) %s, shift %.1f %% (90-98) %s, "
-              "median sigma (default) %.3f mm (<= 0.15) %s\n",
-              cov, cov >= 90. && cov <= 98. ? "met" : "NOT MET", scov,
-              scov >= 90. && scov <= 98. ? "met" : "NOT MET", median_default,
-              median_default <= 0.15 ? "met" : "NOT MET");
+                  scov <= 98. && sigma_met;
+  const std::string sigma_bar = has_default ? fmt::format("{:.3f} mm (<= 0.15) {}", median_default,
+                                                          sigma_met ? "met" : "NOT MET")
+                                            : "not measured (no record of the default preset)";
+  std::printf(
+      "\nbars: diameter 2-sigma coverage %.1f %% (90-98) %s, shift %.1f %% (90-98) %s, "
+      "median sigma (default) %s\n",
+      cov, cov >= 90. && cov <= 98. ? "met" : "NOT MET", scov,
+      scov >= 90. && scov <= 98. ? "met" : "NOT MET", sigma_bar.c_str());
   return check && !ok ? 1 : 0;
 }
