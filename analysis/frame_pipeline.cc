@@ -257,7 +257,7 @@ FrameOutput ProcessFrame(const std::map<std::string, cv::Mat>& images,
       t = Clock::now();
       // Only sigma-weighted fits need them.
       const std::vector<float> sigma =
-          o.fit_weights != "none"
+          o.WeighsFits() || o.WeighsStagger()
               ? NormalSigmaMm(w.cloud, cal.Camera(c.left)->T_world_cam.translation(), rig)
               : std::vector<float>();
       w.filtered = FilterCloud(w.cloud.points, PairFilterOptions(o.filter, w.cloud),
