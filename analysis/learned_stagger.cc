@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include <fmt/core.h>
+#include <Eigen/Geometry>
 
 #include "analysis/circle_fit.h"
 #include "analysis/stagger_net.h"
@@ -24,20 +25,20 @@ void Append(const std::vector<Eigen::Vector3f>& pts, float sign, int n, const Ei
             double h_mid, std::mt19937& rng, StaggerNetInput& in) {
   std::uniform_int_distribution<std::size_t> pick(0, pts.size() - 1);
   for (int i = 0; i < n; ++i) {
-    const Eigen::Vector3f& p = pts[pts.size() >= static_cast<std::size_t>(n) ? pick(rng)
-                                                                                : i % pts.size()];
+    const Eigen::Vector3f& p =
+        pts[pts.size() >= static_cast<std::size_t>(n) ? pick(rng) : i % pts.size()];
     const double dx = p.x() - c.x(), dz = p.z() - c.y();
     const double r = std::hypot(dx, dz);
-    in.xyz.insert(in.xyz.end(), {static_cast<float>(dx / c.z()),
-                                 static_cast<float>((p.y() - h_mid) / c.z()),
-                                 static_cast<float>(dz / c.z())});
+    in.xyz.insert(in.xyz.end(),
+                  {static_cast<float>(dx / c.z()), static_cast<float>((p.y() - h_mid) / c.z()),
+                   static_cast<float>(dz / c.z())});
     // The residual also as a horizontal vector (residual times the radial direction): a pair's
     // shift is, to first order, the mean of these over its arc, which pooling can average.
     const double e = (r - c.z()) / kResidualScaleMm, ux = dx / std::max(r, 1e-9),
                  uz = dz / std::max(r, 1e-9);
-    in.features.insert(in.features.end(),
-                       {sign, static_cast<float>(e), static_cast<float>(e * ux),
-                        static_cast<float>(e * uz), static_cast<float>(ux), static_cast<float>(uz)});
+    in.features.insert(in.features.end(), {sign, static_cast<float>(e), static_cast<float>(e * ux),
+                                           static_cast<float>(e * uz), static_cast<float>(ux),
+                                           static_cast<float>(uz)});
   }
 }
 
@@ -50,12 +51,29 @@ struct Bump {
   }
 };
 
+// The cloud with pair B moved by `shift`, then both rotated by `rot` about the vertical
+// through the frame's origin (a shift rotates with it: translation does not depend on the axis).
+StaggerCloud RotatedAndMoved(const StaggerCloud& c, const Eigen::Matrix2d& rot,
+                             const Eigen::Vector2d& shift) {
+  StaggerCloud out;
+  auto put = [&](const std::vector<Eigen::Vector3f>& pts, const Eigen::Vector2d& by,
+                 std::vector<Eigen::Vector3f>& to) {
+    to.reserve(pts.size());
+    for (const Eigen::Vector3f& p : pts) {
+      const Eigen::Vector2d q = rot * (Eigen::Vector2d(p.x(), p.z()) + by);
+      to.emplace_back(static_cast<float>(q.x()), p.y(), static_cast<float>(q.y()));
+    }
+  };
+  put(c.reference, Eigen::Vector2d::Zero(), out.reference);
+  put(c.moved, shift, out.moved);
+  return out;
+}
+
 }  // namespace
 
 StaggerCloud ToStaggerFrame(const std::vector<Eigen::Vector3f>& pair_a,
-                            const std::vector<Eigen::Vector3f>& pair_b,
-                            const Eigen::Vector3d& base, const Eigen::Vector3d& up_in,
-                            const StaggerOptions& band) {
+                            const std::vector<Eigen::Vector3f>& pair_b, const Eigen::Vector3d& base,
+                            const Eigen::Vector3d& up_in, const StaggerOptions& band) {
   const Eigen::Vector3d up = up_in.normalized();
   const HorizontalBasis b = HorizontalBasisOf(up);
   StaggerCloud out;
@@ -153,7 +171,8 @@ StaggerCloud Augment(const StaggerSample& sample, const AugmentOptions& o, std::
 StaggerResult EstimateStaggerLearned(const std::vector<Eigen::Vector3f>& pair_a,
                                      const std::vector<Eigen::Vector3f>& pair_b,
                                      const Eigen::Vector3d& base, const Eigen::Vector3d& up,
-                                     const StaggerOptions& band, const StaggerNet& net) {
+                                     const StaggerOptions& band, const StaggerNet& net,
+                                     const LearnedStaggerOptions& how) {
   StaggerResult r;
   const StaggerCloud cloud = ToStaggerFrame(pair_a, pair_b, base, up, band);
   const std::size_t need = static_cast<std::size_t>(std::max(1, band.min_points_per_pair));
@@ -163,11 +182,32 @@ StaggerResult EstimateStaggerLearned(const std::vector<Eigen::Vector3f>& pair_a,
                             band.to_height_mm, need);
     return r;
   }
-  std::mt19937 rng(20261218u);
-  const Eigen::Vector2d s = net.Predict({MakeNetInput(cloud, net.config().points_per_pair, rng)})[0];
-  r.shift = StaggerFrameToWorld(s, up);
+  r.shift = StaggerFrameToWorld(PredictStaggerShift(cloud, net, how), up);
   r.ok = true;
   return r;
+}
+
+Eigen::Vector2d PredictStaggerShift(const StaggerCloud& cloud, const StaggerNet& net,
+                                    const LearnedStaggerOptions& how) {
+  std::mt19937 rng(20261218u);
+  const int draws = std::max(1, how.draws);
+  Eigen::Vector2d total = Eigen::Vector2d::Zero();
+  for (int pass = 0; pass < std::max(1, how.iterations); ++pass) {
+    std::vector<StaggerNetInput> batch;
+    std::vector<Eigen::Matrix2d> back;
+    for (int d = 0; d < draws; ++d) {
+      const double t = 2. * std::numbers::pi * d / draws;
+      const Eigen::Matrix2d rot = Eigen::Rotation2Dd(t).toRotationMatrix();
+      batch.push_back(
+          MakeNetInput(RotatedAndMoved(cloud, rot, total), net.config().points_per_pair, rng));
+      back.push_back(rot.transpose());
+    }
+    const std::vector<Eigen::Vector2d> predicted = net.Predict(batch);
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+    for (int d = 0; d < draws; ++d) mean += back[d] * predicted[d];
+    total += mean / draws;
+  }
+  return total;
 }
 
 std::filesystem::path DefaultStaggerModel() {

@@ -25,9 +25,8 @@ struct StaggerCloud {
   std::vector<Eigen::Vector3f> reference, moved;  // pair A (stays), pair B (to be shifted)
 };
 StaggerCloud ToStaggerFrame(const std::vector<Eigen::Vector3f>& pair_a,
-                            const std::vector<Eigen::Vector3f>& pair_b,
-                            const Eigen::Vector3d& base, const Eigen::Vector3d& up,
-                            const StaggerOptions& band);
+                            const std::vector<Eigen::Vector3f>& pair_b, const Eigen::Vector3d& base,
+                            const Eigen::Vector3d& up, const StaggerOptions& band);
 
 // The horizontal shift (x, z of the stagger frame) as a world vector, and back.
 Eigen::Vector3d StaggerFrameToWorld(const Eigen::Vector2d& shift, const Eigen::Vector3d& up);
@@ -56,21 +55,31 @@ struct StaggerSample {
 };
 
 struct AugmentOptions {
-  double max_shift_mm = 10.;    // new shifts: direction uniform, length uniform in [0, this]
-  double min_scale = 0.6;       // diameter scale range
+  double max_shift_mm = 10.;  // new shifts: direction uniform, length uniform in [0, this]
+  double min_scale = 0.6;     // diameter scale range
   double max_scale = 1.6;
   double bulge_probability = 0.3;
   double max_bulge_mm = 3.;
-  double max_noise_mm = 0.08;   // extra Gaussian noise per point, sigma drawn in [0, this]
-  double min_keep = 0.5;        // point density: this fraction of the points kept at least
+  double max_noise_mm = 0.08;  // extra Gaussian noise per point, sigma drawn in [0, this]
+  double min_keep = 0.5;       // point density: this fraction of the points kept at least
 };
 
 // The sample with its moved pair put back by its true shift, then rotated about the axis by a
 // random angle, scaled radially, given a bulge (sometimes), noise and fewer points, and moved
 // by a new random shift (returned in `shift`): beyond max_shift_mm the network has not been
 // trained (a 7.5 mm shift with a 6 mm model was underestimated by ~1 mm).
-StaggerCloud Augment(const StaggerSample& sample, const AugmentOptions& options,
-                     std::mt19937& rng, Eigen::Vector2d& shift);
+StaggerCloud Augment(const StaggerSample& sample, const AugmentOptions& options, std::mt19937& rng,
+                     Eigen::Vector2d& shift);
+
+// How the network is applied to one frame. Each pass runs the network on `draws` inputs (the
+// clouds rotated about the vertical by k * 360 deg / draws, fresh points drawn; each
+// prediction rotated back) and averages them; each further pass first moves pair B by the
+// shift found so far and adds what the network still sees (iterative refinement: the
+// network's error grows with the shift it is shown).
+struct LearnedStaggerOptions {
+  int iterations = 2;
+  int draws = 8;
+};
 
 // The learned estimate of P_M (world) for pair B onto pair A: the band's heights and
 // min_points_per_pair from `band`; the input's points drawn with a fixed seed, so the same
@@ -78,7 +87,11 @@ StaggerCloud Augment(const StaggerSample& sample, const AugmentOptions& options,
 StaggerResult EstimateStaggerLearned(const std::vector<Eigen::Vector3f>& pair_a,
                                      const std::vector<Eigen::Vector3f>& pair_b,
                                      const Eigen::Vector3d& base, const Eigen::Vector3d& up,
-                                     const StaggerOptions& band, const StaggerNet& net);
+                                     const StaggerOptions& band, const StaggerNet& net,
+                                     const LearnedStaggerOptions& how = {});
+// The same on clouds already in the stagger frame: the shift in that frame (mm).
+Eigen::Vector2d PredictStaggerShift(const StaggerCloud& cloud, const StaggerNet& net,
+                                    const LearnedStaggerOptions& how);
 
 // The model shipped with TubeScope (models/stagger-pointnet2.pt in the source tree), and the
 // model an option names (empty: the shipped one).

@@ -15,7 +15,10 @@
 #include <sstream>
 
 #include "acquisition/sim/sim_rig.h"
+#include "analysis/learned_stagger.h"
 #include "analysis/result_store.h"
+#include "analysis/stagger_net.h"
+#include "analysis/stagger_training.h"
 #include "core/database.h"
 #include "tests/testing/sim_cache.h"
 #include "tests/testing/temp_dir.h"
@@ -62,16 +65,34 @@ TEST(StaggerLearnedCli, BothEstimatesTrainAndCompare) {
   const auto errors = Errors(rec, truth);
   ASSERT_EQ(errors.at("geometric").size(), 12u);
   ASSERT_EQ(errors.at("learned").size(), 12u);
-  std::printf("buckling (held out), shipped model: median shift error geometric %.3f mm, "
-              "learned %.3f mm (largest %.3f)\n",
-              Median(errors.at("geometric")), Median(errors.at("learned")),
-              *std::max_element(errors.at("learned").begin(), errors.at("learned").end()));
+  std::printf(
+      "buckling (held out), shipped model: median shift error geometric %.3f mm, "
+      "learned %.3f mm (largest %.3f)\n",
+      Median(errors.at("geometric")), Median(errors.at("learned")),
+      *std::max_element(errors.at("learned").begin(), errors.at("learned").end()));
   EXPECT_LE(Median(errors.at("learned")), kLearnedMedianBarMm);
   EXPECT_TRUE(fs::is_regular_file(rec / "results" / "clouds" / "000011_B.pcd"));
 
-  // Train a (tiny) model on the saved clouds; the truth lies beside the copy.
+  // The truth beside the copy, for LoadStaggerSamples and train-stagger.
   fs::create_directory_symlink(testing::BucklingRecord().string() + ".truth",
                                rec.string() + ".truth");
+
+  // How the network is applied (learned_stagger.h): one draw of the input errs mostly by the
+  // network's dependence on where the arcs lie around the axis, which the rotated draws
+  // average out, and on large shifts, which the second pass takes out.
+  std::vector<double> single, applied;
+  const auto shipped = StaggerNet::Load(DefaultStaggerModel());
+  for (const StaggerSample& s : LoadStaggerSamples(rec)) {
+    single.push_back((PredictStaggerShift(s.cloud, *shipped, {1, 1}) - s.shift).norm());
+    applied.push_back((PredictStaggerShift(s.cloud, *shipped, {}) - s.shift).norm());
+  }
+  std::printf(
+      "buckling: median learned shift error %.3f mm with one draw, %.3f mm with 2 "
+      "passes x 8 rotated draws (the default)\n",
+      Median(single), Median(applied));
+  EXPECT_LT(Median(applied), Median(single));
+
+  // Train a (tiny) model on the saved clouds.
   const fs::path model = tmp / "m.pt";
   r = testing::RunTubescope({"train-stagger", "--records", rec.string(), "--out", model.string(),
                              "--epochs", "2", "--steps", "2", "--batch", "2"});
@@ -103,8 +124,8 @@ TEST(StaggerLearnedCli, ReportComparesTheEstimates) {
   testing::TempDir tmp;
   const fs::path rec = tmp / "rec";
   testing::CopyThreeFrameRecordCalibrated(rec);
-  auto r = testing::RunTubescope({"process", rec.string(), "--uncertainty-samples", "0",
-                                  "--stagger", "both"});
+  auto r = testing::RunTubescope(
+      {"process", rec.string(), "--uncertainty-samples", "0", "--stagger", "both"});
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   r = testing::RunTubescope({"report", rec.string(), "--out", (tmp / "report").string()});
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;

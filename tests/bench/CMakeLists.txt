@@ -94,3 +94,9 @@ target_include_directories(tubescope_dic_bias_probe PRIVATE ${PROJECT_SOURCE_DIR
 target_link_libraries(tubescope_dic_bias_probe PRIVATE tubescope::analysis tubescope::calibration
                                                        tubescope::sim CLI11::CLI11)
 tubescope_warnings(tubescope_dic_bias_probe)
+
+# Issue 21: the learned stagger's shift error on processed records, per way of applying it.
+add_executable(tubescope_stagger_bench stagger_bench.cc)
+target_include_directories(tubescope_stagger_bench PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(tubescope_stagger_bench PRIVATE tubescope::analysis CLI11::CLI11)
+tubescope_warnings(tubescope_stagger_bench)
