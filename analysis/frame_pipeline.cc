@@ -83,7 +83,12 @@ StaggerResult EstimatePairStagger(const std::vector<Eigen::Vector3f>& reference,
   if (o.stagger_method != "geometric") {
     const auto t = Clock::now();
     const auto net = StaggerNet::Shared(StaggerModelPath(o.stagger_model));
-    learned = EstimateStaggerLearned(reference, pts, base, up, o.stagger, *net);
+    LearnedStaggerOptions how;
+    if (const auto start = o.stagger_starts.find(pair); start != o.stagger_starts.end()) {
+      how.iterations = 1;  // a calibration draw: one pass from the frame's own estimate
+      how.start = start->second.shift;
+    }
+    learned = EstimateStaggerLearned(reference, pts, base, up, o.stagger, *net, how);
     check(learned, "learned");
     out.stagger_estimates.push_back({pair, "learned", learned.shift, Since(t)});
   }

@@ -49,10 +49,9 @@ DrawValues RunDraws(const FrameOutput& out, const PairClouds& clouds, const Cali
   draw_options.cylinder.start = CylinderStart{c.axis, c.point, c.radius_mm};
   draw_options.stagger.covariance = false;  // the draws' spread is what is wanted
   // Each draw moves the frame's points a little: its stagger fit starts at the frame's own
-  // solution (one solve with the frame's inlier limit, not the rounds from the arcs' centres).
-  if (o.stagger_method != "learned") {
-    for (const auto& [id, st] : out.stagger) draw_options.stagger_starts[id] = st.solution;
-  }
+  // solution (one solve with the frame's inlier limit, not the rounds from the arcs' centres;
+  // the learned estimate: one pass from the frame's shift instead of two from zero).
+  for (const auto& [id, st] : out.stagger) draw_options.stagger_starts[id] = st.solution;
   // The applied method's spread only ("both" applies the geometric one).
   if (o.stagger_method == "both") draw_options.stagger_method = "geometric";
   // The draws in order (the same digits on every run), measured on two threads (a frame's

@@ -182,7 +182,8 @@ StaggerResult EstimateStaggerLearned(const std::vector<Eigen::Vector3f>& pair_a,
                             band.to_height_mm, need);
     return r;
   }
-  r.shift = StaggerFrameToWorld(PredictStaggerShift(cloud, net, how), up);
+  r.solution.shift = PredictStaggerShift(cloud, net, how);  // a draw's start
+  r.shift = StaggerFrameToWorld(r.solution.shift, up);
   r.ok = true;
   return r;
 }
@@ -191,7 +192,7 @@ Eigen::Vector2d PredictStaggerShift(const StaggerCloud& cloud, const StaggerNet&
                                     const LearnedStaggerOptions& how) {
   std::mt19937 rng(20261218u);
   const int draws = std::max(1, how.draws);
-  Eigen::Vector2d total = Eigen::Vector2d::Zero();
+  Eigen::Vector2d total = how.start.value_or(Eigen::Vector2d::Zero());
   for (int pass = 0; pass < std::max(1, how.iterations); ++pass) {
     std::vector<StaggerNetInput> batch;
     std::vector<Eigen::Matrix2d> back;

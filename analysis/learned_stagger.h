@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 
 #include <filesystem>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -79,6 +80,9 @@ StaggerCloud Augment(const StaggerSample& sample, const AugmentOptions& options,
 struct LearnedStaggerOptions {
   int iterations = 2;
   int draws = 8;
+  // A known start (stagger frame, mm): the passes refine it instead of starting at zero (the
+  // uncertainty's calibration draws start at the frame's own estimate, with one pass).
+  std::optional<Eigen::Vector2d> start;
 };
 
 // The learned estimate of P_M (world) for pair B onto pair A: the band's heights and

@@ -91,6 +91,8 @@ ProcessOptions ProcessOptionsFromJson(const std::string& json) {
   // Issue 18's fit weights: none before the key; "sigma" was the stagger-only weighting's name.
   if (lacks("fit_weights")) o.pipeline.fit_weights = "none";
   if (o.pipeline.fit_weights == "sigma") o.pipeline.fit_weights = "stagger";
+  // Issue 19's shift covariance: each slice's arcs were their own clusters before the key.
+  if (lacks("covariance_cluster_slices")) o.pipeline.stagger.covariance_cluster_slices = 1;
   return o;
 }
 

@@ -119,11 +119,13 @@ double MedianOf(std::vector<Eigen::Vector2d> v, int coordinate) {
 
 // The covariance of the shift (issue 19) from the last fit: the cluster-robust ("sandwich")
 // estimate B M B, B = (J^T J)^-1, M = G / (G - 1) sum_c g_c g_c^T with g_c = J_c^T r_c over each
-// arc (one pair's points of one slice) c of G. A stereo cloud's errors are correlated along
-// the surface (subsets overlap, a slice's shape deviation is shared by its points): taking
-// the residuals as independent gave a sigma half the shift's real error; the arcs as
-// independent clusters allow any correlation inside an arc. Zero where the problem is singular.
-Eigen::Matrix2d ShiftCovariance(ceres::Problem& problem, double* shift) {
+// cluster c of G (`cluster_of`: one pair's arcs of covariance_cluster_slices neighbouring
+// slices). A stereo cloud's errors are correlated along the surface (subsets overlap, a
+// slice's shape deviation is shared by its points, and the tiled slices touch): taking the
+// residuals as independent gave a sigma half the shift's real error; independent clusters
+// allow any correlation inside one. Zero where the problem is singular.
+Eigen::Matrix2d ShiftCovariance(ceres::Problem& problem, double* shift,
+                                const std::map<ceres::ResidualBlockId, int>& cluster_of) {
   std::vector<double*> blocks, all;
   problem.GetParameterBlocks(&all);
   std::map<const double*, int> offset;
@@ -143,21 +145,22 @@ Eigen::Matrix2d ShiftCovariance(ceres::Problem& problem, double* shift) {
   ceres::CRSMatrix J;
   problem.Evaluate(eo, nullptr, &r, nullptr, &J);
   Eigen::MatrixXd bread = Eigen::MatrixXd::Zero(n, n), meat = Eigen::MatrixXd::Zero(n, n);
+  std::map<int, Eigen::VectorXd> g;  // per cluster
   int row = 0;
   for (ceres::ResidualBlockId arc : arcs) {
-    Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
+    Eigen::VectorXd& gc = g.try_emplace(cluster_of.at(arc), Eigen::VectorXd::Zero(n)).first->second;
     const int rows = problem.GetCostFunctionForResidualBlock(arc)->num_residuals();
     for (int end = row + rows; row < end; ++row) {
       for (int a = J.rows[row]; a < J.rows[row + 1]; ++a) {
-        g[J.cols[a]] += J.values[a] * r[row];
+        gc[J.cols[a]] += J.values[a] * r[row];
         for (int b = J.rows[row]; b < J.rows[row + 1]; ++b)
           bread(J.cols[a], J.cols[b]) += J.values[a] * J.values[b];
       }
     }
-    meat += g * g.transpose();
   }
+  for (const auto& [id, gc] : g) meat += gc * gc.transpose();
   Eigen::Matrix2d c = Eigen::Matrix2d::Zero();
-  const int clusters = static_cast<int>(arcs.size());
+  const int clusters = static_cast<int>(g.size());
   const Eigen::FullPivLU<Eigen::MatrixXd> lu(bread);
   if (clusters < 2 || !lu.isInvertible()) return c;
   const Eigen::MatrixXd B = lu.inverse();
@@ -180,6 +183,7 @@ void StaggerOptions::Check() const {
                   max_arc_angle_deg, "an angle in (0, 180] degrees");
   options::ExpectInRange("min_points_per_pair", min_points_per_pair, 3, 100000000);
   options::ExpectInRange("max_points_per_pair", max_points_per_pair, 3, 100000000);
+  options::ExpectInRange("covariance_cluster_slices", covariance_cluster_slices, 1, 100000);
 }
 
 HorizontalBasis HorizontalBasisOf(const Eigen::Vector3d& up_in) {
@@ -306,8 +310,10 @@ StaggerResult EstimateStagger(const std::vector<Eigen::Vector3f>& pair_a,
   const int rounds = o.ovalization ? 4 : 3;
   for (int round = o.start ? rounds - 1 : 0; round < rounds; ++round) {
     ceres::Problem problem;
+    std::map<ceres::ResidualBlockId, int> cluster_of;  // the covariance's clusters
     used.clear();
-    for (Slice& s : slices) {
+    for (std::size_t si = 0; si < slices.size(); ++si) {
+      Slice& s = slices[si];
       if (s.a.empty()) continue;
       for (int k = 0; k < 2; ++k) {
         const auto& set = k == 0 ? s.a : s.b;
@@ -325,9 +331,10 @@ StaggerResult EstimateStagger(const std::vector<Eigen::Vector3f>& pair_a,
           if (!weights.empty()) arc_weights.push_back(weights[i]);
         }
         if (arc.empty()) continue;
-        problem.AddResidualBlock(
+        const ceres::ResidualBlockId id = problem.AddResidualBlock(
             new ArcCost(std::move(arc), std::move(arc_weights), k == 1, o.ovalization, o.huber_mm),
             nullptr, s.circle, oval, shift);
+        cluster_of[id] = 2 * static_cast<int>(si / std::max(1, o.covariance_cluster_slices)) + k;
       }
     }
     if ((!o.ovalization || round == 0) && problem.HasParameterBlock(oval)) {
@@ -340,7 +347,8 @@ StaggerResult EstimateStagger(const std::vector<Eigen::Vector3f>& pair_a,
     so.max_num_iterations = 100;
     so.num_threads = 1;
     ceres::Solve(so, &problem, &summary);
-    if (o.covariance && round + 1 == rounds) out.fit_covariance = ShiftCovariance(problem, shift);
+    if (o.covariance && round + 1 == rounds)
+      out.fit_covariance = ShiftCovariance(problem, shift, cluster_of);
     out.solution.limit_mm = limit;  // the limit this round's fit used
     std::vector<double> dev;
     for (const Slice& s : slices) {

@@ -48,6 +48,9 @@ struct StaggerOptions {
   // 0.35-0.5 mm even on exact points (docs/analysis.md).
   bool ovalization = true;
   bool covariance = true;  // also the shift's covariance (issue 19; off for the sigma's draws)
+  // The covariance's clusters: each pair's arcs of this many neighbouring slices together (the
+  // slices tile the band, so neighbours' residuals are correlated; stagger_correction.cc).
+  int covariance_cluster_slices = 4;
   std::optional<StaggerStart> start;  // a runtime setting, not stored with a run
 
   template <class Self, class Visit>
@@ -62,6 +65,7 @@ struct StaggerOptions {
     v("max_points_per_pair", s.max_points_per_pair);
     v("ovalization", s.ovalization);
     v("covariance", s.covariance);
+    v("covariance_cluster_slices", s.covariance_cluster_slices);
     v.Runtime("start", s.start);
   }
   void Check() const;

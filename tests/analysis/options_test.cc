@@ -89,6 +89,9 @@ TEST(ProcessingOptions, BadValuesFailNamingTheOption) {
   o = defaults;
   o.pipeline.height_field.cell_mm = 0.;
   EXPECT_NE(CheckError(o).find("pipeline.height_field.cell_mm"), std::string::npos);
+  o = defaults;
+  o.pipeline.stagger.covariance_cluster_slices = 0;
+  EXPECT_NE(CheckError(o).find("pipeline.stagger.covariance_cluster_slices"), std::string::npos);
 }
 
 TEST(ProcessingOptions, StoredJsonReadsBackToTheSameOptions) {
@@ -122,8 +125,9 @@ TEST(ProcessingOptions, StoredJsonReadsBackToTheSameOptions) {
 
 // A run stored before issue 16 has no mesher, outlier or max_points_per_pair key (before issue
 // 18 no matcher, before its fourth part no curvature_response, before its sixth no
-// fit_weights): it read back as today's defaults (height field, grid test, 1000 points, DIC,
-// each subset's response, weighted fits) and so did not reproduce.
+// fit_weights, before issue 19's mend no covariance_cluster_slices): it read back as today's
+// defaults (height field, grid test, 1000 points, DIC, each subset's response, weighted fits,
+// 4 slices a cluster) and so did not reproduce.
 TEST(ProcessingOptions, OlderRunsReadBackWithWhatTheyUsed) {
   const ProcessOptions back =
       ProcessOptionsFromJson(R"({"pipeline": {"stereo": {"block_size": 5}}, "jobs": 1})");
@@ -134,6 +138,7 @@ TEST(ProcessingOptions, OlderRunsReadBackWithWhatTheyUsed) {
   EXPECT_EQ(back.pipeline.stereo.matcher, "sgbm");
   EXPECT_EQ(back.pipeline.stereo.curvature_response, "uniform");
   EXPECT_EQ(back.pipeline.fit_weights, "none");
+  EXPECT_EQ(back.pipeline.stagger.covariance_cluster_slices, 1);
   // Issue 18's stagger-only weights were stored as "sigma" before the fits had weights.
   EXPECT_EQ(
       ProcessOptionsFromJson(R"({"pipeline": {"fit_weights": "sigma"}})").pipeline.fit_weights,
@@ -152,6 +157,7 @@ TEST(ProcessingOptions, OlderRunsReadBackWithWhatTheyUsed) {
   EXPECT_EQ(today.pipeline.stereo.curvature_response, "subset");
   EXPECT_EQ(today.pipeline.fit_weights, "fits");
   EXPECT_EQ(today.pipeline.stagger.slices, 44);
+  EXPECT_EQ(today.pipeline.stagger.covariance_cluster_slices, 4);
 }
 
 }  // namespace

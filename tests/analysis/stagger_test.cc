@@ -2,6 +2,13 @@
 // calibration used is the exact one from before the move).
 #include "tests/analysis/stagger_helpers.h"
 
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
 namespace tubescope {
 namespace {
 
@@ -131,6 +138,68 @@ TEST(StaggerCorrection, SigmaWeightsDiscountPointsThatSayTheyArePoor) {
               (plain.shift - t).norm(), (weighted.shift - t).norm());
   EXPECT_GT((plain.shift - t).norm(), 0.05);
   EXPECT_LT((weighted.shift - t).norm(), 0.25 * (plain.shift - t).norm());
+}
+
+// Issue 19: the shift's sigma (fit_covariance) on points whose errors are correlated along the
+// surface over more than a slice, as a stereo cloud's are (subsets overlap; a speckle's
+// bias is shared by its neighbours): exact points of a shifted frame given white noise (0.02
+// mm) and a smooth radial error field (0.03 mm; white noise on a ~1 mm grid of arc length x
+// height blurred by a Gaussian of 4 mm, drawn anew for each pair and each trial). Taking each
+// slice's arcs as independent clusters (the 8 mm slices tile the band) makes the 2-sigma
+// interval cover too few of the errors; clustering 4 neighbouring slices covers about what a
+// normal error should (95 %; 160 components, so +-2 %). Measured when written: 83.8 % and
+// 91.2 %.
+TEST(StaggerCorrection, ShiftSigmaCoversErrorsCorrelatedAcrossSlices) {
+  const sim::SimRig rig(sim::Preset("disturbed"));
+  const Eigen::Vector3d truth = rig.ShiftAt(11, "cam2");
+  const PairPoints exact = ExactPoints(rig, 11);
+  const Eigen::Vector3d base = rig.rig().specimen.base_point_world;
+  const Eigen::Vector3d up = rig.rig().specimen.up_world.normalized();
+  std::mt19937 rng(19);
+  std::normal_distribution<double> white(0., 0.02);
+  cv::RNG field_rng(19);
+  auto noisy = [&](const std::vector<Eigen::Vector3f>& pts) {
+    // The field on angle (0.01 rad, ~1 mm of arc) x height (1 mm, 0-1000 mm).
+    cv::Mat field(1000, 700, CV_64F);
+    field_rng.fill(field, cv::RNG::NORMAL, 0., 1.);
+    cv::GaussianBlur(field, field, cv::Size(0, 0), 4.);
+    cv::Scalar mean, sd;
+    cv::meanStdDev(field, mean, sd);
+    field *= 0.03 / sd[0];
+    std::vector<Eigen::Vector3f> out;
+    for (const Eigen::Vector3f& q : pts) {
+      Eigen::Vector3d d = q.cast<double>() - base;
+      const double h = d.dot(up);
+      d -= h * up;
+      const int row = std::clamp(static_cast<int>(h), 0, field.rows - 1);
+      const int col = std::clamp(static_cast<int>(100. * (std::atan2(d.z(), d.x()) + M_PI)), 0,
+                                 field.cols - 1);
+      out.push_back(q + ((field.at<double>(row, col) + white(rng)) * d.normalized()).cast<float>());
+    }
+    return out;
+  };
+  const Eigen::Vector2d t(truth.x(), truth.z());
+  int within[2] = {0, 0}, n = 0;
+  for (int trial = 0; trial < 80; ++trial) {
+    const std::vector<Eigen::Vector3f> a = noisy(exact.a), b = noisy(exact.b);
+    for (int k = 0; k < 2; ++k) {
+      StaggerOptions o;
+      o.covariance_cluster_slices = k == 0 ? 1 : 4;
+      const StaggerResult r = EstimateStagger(a, b, base, up, o);
+      ASSERT_TRUE(r.ok) << r.message;
+      const Eigen::Vector2d e = Eigen::Vector2d(r.shift.x(), r.shift.z()) - t;
+      for (int c = 0; c < 2; ++c)
+        within[k] += std::abs(e[c]) <= 2. * std::sqrt(r.fit_covariance(c, c));
+    }
+    n += 2;
+  }
+  const double one = 100. * within[0] / n, four = 100. * within[1] / n;
+  std::printf("errors correlated over ~4 mm: %.1f %% of the shifts' components within 2 sigma "
+              "with each slice a cluster, %.1f %% with 4 slices a cluster\n",
+              one, four);
+  EXPECT_LT(one, 87.);
+  EXPECT_GE(four, 88.);
+  EXPECT_LE(four, 99.);
 }
 
 TEST(StaggerCorrection, ReportsWhenNoSliceHasPoints) {

@@ -222,12 +222,17 @@ int main(int argc, char** argv) {
   std::string fit_weights = PipelineOptions{}.fit_weights;
   cli.add_option("--fit-weights", fit_weights, "Sigma weights: fits, stagger, all or none")
       ->capture_default_str();
+  int cluster_slices = StaggerOptions{}.covariance_cluster_slices;
+  cli.add_option("--stagger-cluster-slices", cluster_slices,
+                 "The stagger covariance's clusters: each pair's arcs of this many slices")
+      ->capture_default_str();
   cli.add_flag("--check", check, "Exit 1 when a bar of issue 19 is not met");
   CLI11_PARSE(cli, argc, argv);
   ProcessOptions po;
   po.jobs = jobs;
   po.pipeline.uncertainty.samples = samples;
   po.pipeline.fit_weights = fit_weights;
+  po.pipeline.stagger.covariance_cluster_slices = cluster_slices;
   KeepFreedMemoryForReuse();
   const std::vector<std::string> preset_list = Split(presets);
   if (preset_list.empty()) {
