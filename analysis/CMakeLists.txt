@@ -29,6 +29,7 @@ tubescope_library(analysis
     sections.cc
     specimen_frame.cc
     stagger_correction.cc
+    stagger_net.cc
     stagger_training.cc
     stereo_reconstruction.cc
     surface_mesh.cc
@@ -38,17 +39,21 @@ tubescope_library(analysis
     tubescope::calibration tubescope::core
   PRIVATE_DEPS
     opencv_calib3d opencv_imgproc opencv_imgcodecs Ceres::ceres tubescope_pcl
-    nlohmann_json::nlohmann_json tubescope_stagger_net)
-# The shipped stagger model (issue 21) is found in the source tree's models/.
+    nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
+# The shipped stagger model (issue 21) is found in the source tree's models/, the libtorch
+# module beside the build's other outputs.
 target_compile_definitions(tubescope_analysis PRIVATE
-  TUBESCOPE_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
+  TUBESCOPE_MODELS_DIR="${PROJECT_SOURCE_DIR}/models"
+  TUBESCOPE_STAGGER_MODULE="$<TARGET_FILE:tubescope_stagger_torch>")
+add_dependencies(tubescope_analysis tubescope_stagger_torch)
 
-# libtorch's one translation unit, in a library of its own so that torch's include paths and
-# definitions reach no other file (docs/building.md).
-add_library(tubescope_stagger_net STATIC stagger_net.cc)
-target_include_directories(tubescope_stagger_net PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
-target_link_libraries(tubescope_stagger_net PUBLIC Eigen3::Eigen
-                      PRIVATE ${TORCH_LIBRARIES} tubescope::core fmt::fmt)
-tubescope_warnings(tubescope_stagger_net)
+# libtorch's one translation unit, a module of its own opened (dlopen) when a network is first
+# made or read (analysis/stagger_backend.h): torch's include paths and definitions reach no
+# other file, and only the processes that use the learned stagger load libtorch
+# (docs/building.md). It links libtorch and fmt alone.
+add_library(tubescope_stagger_torch MODULE stagger_torch.cc)
+target_include_directories(tubescope_stagger_torch PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(tubescope_stagger_torch PRIVATE Eigen3::Eigen ${TORCH_LIBRARIES} fmt::fmt)
+tubescope_warnings(tubescope_stagger_torch)
 
 add_subdirectory(registration)

@@ -1,5 +1,7 @@
 // The PointNet++ stagger network (issue 21) behind an interface with no torch in it: libtorch
-// lives in stagger_net.cc alone (its headers cost ~20 s a translation unit).
+// lives in stagger_torch.cc alone (its headers cost ~20 s a translation unit), a module opened
+// when the first network is made or read (stagger_backend.h): a process that never uses the
+// learned stagger does not load libtorch. A module that cannot be opened is an Error naming it.
 //
 // Architecture (single-scale grouping, Qi et al. 2017): three set abstraction levels over the
 // two pairs' normalized points (learned_stagger.h): farthest point sampling of centroids, a
@@ -30,6 +32,7 @@ struct StaggerNetConfig {
 
 class StaggerNet {
  public:
+  struct Impl;  // the module's network (stagger_backend.h)
   ~StaggerNet();
   // A fresh network with random weights (seeded).
   static std::unique_ptr<StaggerNet> Create(const StaggerNetConfig& config, unsigned seed);
@@ -51,7 +54,6 @@ class StaggerNet {
                    const std::vector<Eigen::Vector2d>& shifts, double learning_rate);
 
  private:
-  struct Impl;
   explicit StaggerNet(const StaggerNetConfig& config, std::unique_ptr<Impl> impl);
   StaggerNetConfig config_;
   std::unique_ptr<Impl> impl_;

@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 
@@ -118,6 +119,19 @@ TEST(StaggerLearnedCli, BothEstimatesTrainAndCompare) {
                              "learned", "--stagger-model", (tmp / "junk.pt").string()});
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE((r.out + r.err).find("junk.pt"), std::string::npos) << r.out << r.err;
+
+  // libtorch is a module opened only by the learned method: without it the geometric method
+  // runs, and the learned one fails naming the module.
+  ::setenv("TUBESCOPE_STAGGER_MODULE", (tmp / "no-torch.so").c_str(), 1);
+  r = testing::RunTubescope({"process", rec.string(), "--force", "--frames", "0",
+                             "--uncertainty-samples", "0", "--stagger", "geometric"});
+  const testing::CommandResult learned = testing::RunTubescope(
+      {"process", rec.string(), "--force", "--frames", "0", "--uncertainty-samples", "0",
+       "--stagger", "learned"});
+  ::unsetenv("TUBESCOPE_STAGGER_MODULE");
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(learned.exit_code, 0);
+  EXPECT_NE(learned.err.find("no-torch.so"), std::string::npos) << learned.out << learned.err;
 }
 
 TEST(StaggerLearnedCli, ReportComparesTheEstimates) {
