@@ -146,10 +146,9 @@ void PrintRelativePoseErrors(const Calibration& own, const Calibration& truth, c
 }
 
 // One record: rendered (cached), calibrated, processed; its rows appended.
-// `base`: the processing options (jobs, draws, fit weights).
-void RunRecord(const std::string& preset, std::uint64_t seed, int frames,
-               const ProcessOptions& base, const fs::path& dir, std::vector<Row>& rows,
-               std::vector<ShiftRow>& shifts) {
+// `po`: the processing options (jobs, draws, fit weights, stagger clusters).
+void RunRecord(const std::string& preset, std::uint64_t seed, int frames, const ProcessOptions& po,
+               const fs::path& dir, std::vector<Row>& rows, std::vector<ShiftRow>& shifts) {
   sim::SimConfig config = sim::Preset(preset);
   config.seed = seed;
   if (frames > 0) config.frames = frames;
@@ -160,7 +159,6 @@ void RunRecord(const std::string& preset, std::uint64_t seed, int frames,
   record.PrepareResults();
   auto store = Database::Open(record.database_path());
   bench::CalibrateForBench(record, *store, "calibrated", dir / "truth");
-  const ProcessOptions& po = base;
   const auto run_id = RunStore(*store).BeginRun({"process", SoftwareVersion(), OptionsJson(po)});
   const ProcessSummary s = ProcessRecord(record, *store, run_id, po);
   RunStore(*store).FinishRun(run_id, RunStatus::kFinished);
