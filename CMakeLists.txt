@@ -31,6 +31,7 @@ add_subdirectory(core)
 add_subdirectory(calibration)
 add_subdirectory(acquisition)
 add_subdirectory(analysis)
+add_subdirectory(registration)
 add_subdirectory(reports)
 add_subdirectory(app)
 

@@ -14,6 +14,6 @@ tubescope_library(acquisition
     live/shot_store.cc
     live/test_shot.cc
   PUBLIC_DEPS
-    tubescope::calibration tubescope::core opencv_core
+    tubescope::calibration tubescope::database tubescope::record tubescope::util opencv_core
   PRIVATE_DEPS
     opencv_imgproc opencv_imgcodecs PkgConfig::ARAVIS Threads::Threads nlohmann_json::nlohmann_json)

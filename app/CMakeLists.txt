@@ -25,7 +25,10 @@ add_executable(tubescope
   train_stagger_command.cc)
 target_include_directories(tubescope PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(tubescope PRIVATE tubescope::console tubescope::reports tubescope::registration
-                                        tubescope::analysis tubescope::acquisition
-                                        tubescope::sim tubescope::calibration tubescope::core
+                                        tubescope::processing tubescope::results
+                                        tubescope::monitoring tubescope::surface tubescope::cloud
+                                        tubescope::acquisition
+                                        tubescope::sim tubescope::calibration tubescope::database
+                                        tubescope::record tubescope::util
                                         CLI11::CLI11)
 tubescope_warnings(tubescope)

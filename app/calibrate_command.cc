@@ -6,10 +6,10 @@
 #include "app/commands.h"
 #include "app/progress_bar.h"
 #include "calibration/record_calibration.h"
-#include "core/options_json.h"
-#include "core/run_store.h"
+#include "core/util/options_json.h"
+#include "core/database/run_store.h"
 
-#include "core/version.h"
+#include "core/util/version.h"
 
 namespace tubescope::app {
 

@@ -8,16 +8,16 @@
 
 #include <fmt/core.h>
 
-#include "analysis/record_processing.h"
-#include "analysis/shard_store.h"
+#include "analysis/processing/record_processing.h"
+#include "analysis/results/shard_store.h"
 #include "app/cluster_plan.h"
 #include "app/commands.h"
-#include "core/checksum.h"
-#include "core/error.h"
-#include "core/log.h"
-#include "core/run_store.h"
-#include "core/slurm.h"
-#include "core/version.h"
+#include "core/util/checksum.h"
+#include "core/util/error.h"
+#include "core/util/log.h"
+#include "core/database/run_store.h"
+#include "analysis/processing/slurm.h"
+#include "core/util/version.h"
 
 namespace tubescope::app {
 namespace fs = std::filesystem;

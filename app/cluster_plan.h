@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "core/database.h"
-#include "core/test_record.h"
+#include "core/database/database.h"
+#include "core/record/test_record.h"
 
 namespace tubescope {
 struct ProcessOptions;

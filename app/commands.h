@@ -3,7 +3,7 @@
 // app/ only parses arguments and prints).
 #pragma once
 
-#include "analysis/local_bulge.h"
+#include "analysis/monitoring/local_bulge.h"
 
 #include <functional>
 #include <string>

@@ -5,12 +5,12 @@
 #include <filesystem>
 
 #include "acquisition/sim/simulate_record.h"
-#include "analysis/record_processing.h"
+#include "analysis/processing/record_processing.h"
 #include "app/commands.h"
 #include "app/progress_bar.h"
-#include "core/database.h"
-#include "core/error.h"
-#include "core/test_record.h"
+#include "core/database/database.h"
+#include "core/util/error.h"
+#include "core/record/test_record.h"
 #include "reports/display.h"
 #include "reports/html_report.h"
 

@@ -16,8 +16,8 @@
 #include "app/commands.h"
 #include "app/stop_signal.h"
 #include "calibration/image_io.h"
-#include "core/error.h"
-#include "core/test_record.h"
+#include "core/util/error.h"
+#include "core/record/test_record.h"
 
 namespace tubescope::app {
 namespace {

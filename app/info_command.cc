@@ -4,8 +4,8 @@
 
 #include "app/commands.h"
 #include "app/summary_format.h"
-#include "core/record_summary.h"
-#include "core/test_record.h"
+#include "core/database/record_summary.h"
+#include "core/record/test_record.h"
 
 namespace tubescope::app {
 

@@ -9,15 +9,15 @@
 #include <Eigen/Core>
 #include <fmt/core.h>
 
-#include "analysis/result_store.h"
-#include "analysis/specimen_frame.h"
+#include "analysis/results/result_store.h"
+#include "analysis/surface/specimen_frame.h"
 #include "app/commands.h"
-#include "core/database.h"
-#include "core/error.h"
-#include "core/load_history_store.h"
-#include "core/run_store.h"
-#include "core/test_record.h"
-#include "core/version.h"
+#include "core/database/database.h"
+#include "core/util/error.h"
+#include "core/database/load_history_store.h"
+#include "core/database/run_store.h"
+#include "core/record/test_record.h"
+#include "core/util/version.h"
 
 namespace tubescope::app {
 namespace {

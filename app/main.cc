@@ -8,11 +8,11 @@
 #include <string>
 
 #include "app/commands.h"
-#include "core/error.h"
-#include "core/log.h"
-#include "core/memory.h"
-#include "core/options.h"
-#include "core/version.h"
+#include "core/util/error.h"
+#include "core/util/log.h"
+#include "core/util/memory.h"
+#include "core/util/options.h"
+#include "core/util/version.h"
 
 namespace {
 

@@ -5,16 +5,16 @@
 
 #include <fmt/core.h>
 
-#include "analysis/metrics.h"
-#include "analysis/record_processing.h"
-#include "analysis/result_store.h"
+#include "analysis/monitoring/metrics.h"
+#include "analysis/processing/record_processing.h"
+#include "analysis/results/result_store.h"
 #include "app/cluster_plan.h"
 #include "app/commands.h"
 #include "app/progress_bar.h"
 #include "app/stop_signal.h"
-#include "core/error.h"
-#include "core/run_store.h"
-#include "core/version.h"
+#include "core/util/error.h"
+#include "core/database/run_store.h"
+#include "core/util/version.h"
 #include "reports/csv_export.h"
 
 namespace tubescope::app {

@@ -2,7 +2,7 @@
 // one line every 10 %.
 #pragma once
 
-#include "core/progress.h"
+#include "core/util/progress.h"
 
 namespace tubescope::app {
 ProgressCallback MakeProgressBar();

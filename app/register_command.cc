@@ -9,18 +9,18 @@
 
 #include <fmt/core.h>
 
-#include "analysis/cloud_io.h"
-#include "analysis/registration/icp.h"
-#include "analysis/registration/pcf.h"
-#include "analysis/registration/solid_model.h"
-#include "analysis/surface_mesh.h"
+#include "analysis/cloud/cloud_io.h"
+#include "registration/icp.h"
+#include "registration/pcf.h"
+#include "registration/solid_model.h"
+#include "analysis/surface/surface_mesh.h"
 #include "app/commands.h"
 #include "app/number_list.h"
-#include "core/atomic_file.h"
-#include "core/error.h"
+#include "core/util/atomic_file.h"
+#include "core/util/error.h"
 #include "reports/cloud_render.h"
 #include "reports/display.h"
-#include "reports/radial_map.h"
+#include "reports/radial_map_render.h"
 
 namespace tubescope::app {
 namespace {

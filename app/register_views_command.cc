@@ -9,15 +9,15 @@
 
 #include <fmt/core.h>
 
-#include "analysis/cloud_io.h"
-#include "analysis/registration/view_registration.h"
+#include "analysis/cloud/cloud_io.h"
+#include "registration/view_registration.h"
 #include "app/commands.h"
 #include "app/number_list.h"
-#include "core/atomic_file.h"
-#include "core/error.h"
+#include "core/util/atomic_file.h"
+#include "core/util/error.h"
 #include "reports/cloud_render.h"
 #include "reports/display.h"
-#include "reports/radial_map.h"
+#include "reports/radial_map_render.h"
 
 namespace tubescope::app {
 namespace {

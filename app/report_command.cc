@@ -5,11 +5,11 @@
 
 #include "app/commands.h"
 #include "app/progress_bar.h"
-#include "core/database.h"
-#include "core/error.h"
-#include "core/test_record.h"
+#include "core/database/database.h"
+#include "core/util/error.h"
+#include "core/record/test_record.h"
 #include "reports/html_report.h"
-#include "reports/radial_map.h"
+#include "reports/radial_map_render.h"
 #include "reports/viewer.h"
 
 namespace tubescope::app {

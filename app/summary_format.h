@@ -2,7 +2,7 @@
 
 #include <string>
 
-#include "core/record_summary.h"
+#include "core/database/record_summary.h"
 
 namespace tubescope::app {
 // Human-readable text of `tubescope info`.

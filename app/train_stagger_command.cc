@@ -10,13 +10,13 @@
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
 
-#include "analysis/stagger_training.h"
+#include "analysis/processing/stagger_training.h"
 #include "app/commands.h"
 #include "app/progress_bar.h"
-#include "core/atomic_file.h"
-#include "core/error.h"
-#include "core/log.h"
-#include "core/version.h"
+#include "core/util/atomic_file.h"
+#include "core/util/error.h"
+#include "core/util/log.h"
+#include "core/util/version.h"
 #include "reports/chart.h"
 
 namespace tubescope::app {

@@ -10,6 +10,6 @@ tubescope_library(calibration
     geometric_calibration.cc
     record_calibration.cc
   PUBLIC_DEPS
-    tubescope::core opencv_core
+    tubescope::database tubescope::record tubescope::util opencv_core
   PRIVATE_DEPS
     opencv_calib3d opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json Ceres::ceres)

@@ -8,7 +8,7 @@
 
 #include <fmt/core.h>
 
-#include "core/board_layout.h"
+#include "core/record/board_layout.h"
 
 namespace tubescope {
 

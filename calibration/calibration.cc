@@ -5,9 +5,9 @@
 
 #include <cmath>
 
-#include "core/error.h"
-#include "core/pose.h"
-#include "core/yaml_check.h"
+#include "core/util/error.h"
+#include "core/record/pose.h"
+#include "core/util/yaml_check.h"
 
 namespace tubescope {
 

@@ -8,9 +8,9 @@
 #include <fstream>
 
 #include "calibration/record_calibration.h"
-#include "core/error.h"
-#include "core/html.h"
-#include "core/version.h"
+#include "core/util/error.h"
+#include "core/util/html.h"
+#include "core/util/version.h"
 
 namespace fs = std::filesystem;
 

@@ -1,6 +1,6 @@
 #pragma once
 
-#include "core/test_record.h"
+#include "core/record/test_record.h"
 
 namespace tubescope {
 struct CalibrationRun;

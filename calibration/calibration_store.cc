@@ -2,7 +2,7 @@
 
 #include <string>
 
-#include "core/run_store.h"
+#include "core/database/run_store.h"
 
 namespace tubescope {
 

@@ -8,7 +8,7 @@
 #include <string>
 
 #include "calibration/verdict.h"
-#include "core/database.h"
+#include "core/database/database.h"
 
 namespace tubescope {
 
@@ -29,7 +29,7 @@ class CalibrationStore {
 
   std::int64_t AddCalibration(const CalibrationRow& row);
   std::optional<CalibrationRow> LatestCalibration() const;
-  // The newest calibration whose calibration.yaml had this checksum (core/checksum.h; the file a
+  // The newest calibration whose calibration.yaml had this checksum (core/util/checksum.h; the file a
   // run uses is the one `calibrate` wrote), if any.
   std::optional<CalibrationRow> CalibrationWithYaml(const std::string& yaml_checksum) const;
 

@@ -10,8 +10,8 @@
 
 #include "calibration/board_detection.h"
 #include "calibration/calibration.h"
-#include "core/error.h"
-#include "core/log.h"
+#include "core/util/error.h"
+#include "core/util/log.h"
 
 namespace tubescope {
 namespace {

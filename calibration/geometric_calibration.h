@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "calibration/calibration_covariance.h"
-#include "core/options.h"
+#include "core/util/options.h"
 
 namespace tubescope {
 

@@ -10,7 +10,7 @@
 
 #include <fmt/core.h>
 
-#include "core/error.h"
+#include "core/util/error.h"
 
 namespace tubescope {
 namespace {

@@ -15,11 +15,11 @@
 #include "calibration/calibration_report.h"
 #include "calibration/circle_centres.h"
 #include "calibration/image_io.h"
-#include "core/checksum.h"
-#include "core/error.h"
-#include "core/log.h"
-#include "core/options_json.h"
-#include "core/pose.h"
+#include "core/util/checksum.h"
+#include "core/util/error.h"
+#include "core/util/log.h"
+#include "core/util/options_json.h"
+#include "core/record/pose.h"
 
 namespace fs = std::filesystem;
 

@@ -12,9 +12,9 @@
 #include "calibration/calibration_store.h"
 #include "calibration/geometric_calibration.h"
 #include "calibration/verdict.h"
-#include "core/database.h"
-#include "core/progress.h"
-#include "core/test_record.h"
+#include "core/database/database.h"
+#include "core/util/progress.h"
+#include "core/record/test_record.h"
 
 namespace tubescope {
 

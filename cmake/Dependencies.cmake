@@ -20,7 +20,7 @@ find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel RenderingCor
              GUISupportQt)  # GUISupportQt: QVTKOpenGLNativeWidget for the console
 # The operator console (app/console/): Qt 5 widgets and VTK's Qt widget.
 find_package(Qt5 5.15 REQUIRED COMPONENTS Widgets Test)
-# The learned stagger correction (issue 21): libtorch, CPU, linked into analysis/stagger_net.cc
+# The learned stagger correction (issue 21): libtorch, CPU, linked into analysis/stagger/stagger_net.cc
 # only. TorchConfig also appends its flags to CMAKE_CXX_FLAGS (the C++11 ABI, the default).
 find_package(Torch REQUIRED)
 

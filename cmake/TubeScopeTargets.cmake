@@ -13,7 +13,7 @@ endfunction()
 
 # tubescope_library(<folder> SOURCES ... PUBLIC_DEPS ... PRIVATE_DEPS ...)
 # Creates tubescope_<folder> with alias tubescope::<folder>; the repository root is the
-# include root, so headers are included as "core/rig.h".
+# include root, so headers are included as "core/record/rig.h".
 function(tubescope_library name)
   cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
   set(target tubescope_${name})

@@ -14,15 +14,16 @@ tubescope_library(reports
     frame_sequence.cc
     html_report.cc
     mesh_export.cc
-    radial_map.cc
+    radial_map_render.cc
     stagger_methods_section.cc
     store_series.cc
     viewer.cc
     vtk_capture.cc
   PUBLIC_DEPS
-    tubescope::analysis tubescope::core opencv_core
+    tubescope::monitoring tubescope::surface tubescope::database tubescope::record
+    tubescope::util opencv_core
   PRIVATE_DEPS
-    opencv_imgproc opencv_imgcodecs
+    tubescope::results tubescope::calibration opencv_imgproc opencv_imgcodecs
     VTK::CommonCore VTK::CommonDataModel VTK::RenderingCore VTK::RenderingOpenGL2
     VTK::FiltersSources VTK::RenderingAnnotation VTK::RenderingFreeType
     VTK::InteractionStyle VTK::InteractionWidgets VTK::IOExport VTK::IOXML VTK::ChartsCore VTK::ViewsContext2D VTK::RenderingContextOpenGL2)

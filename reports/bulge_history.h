@@ -8,9 +8,9 @@
 #include <optional>
 #include <vector>
 
-#include "analysis/local_bulge.h"
-#include "core/database.h"
-#include "core/test_record.h"
+#include "analysis/monitoring/local_bulge.h"
+#include "core/database/database.h"
+#include "core/record/test_record.h"
 
 namespace tubescope {
 

@@ -19,8 +19,8 @@
 
 #include <algorithm>
 
-#include "core/atomic_file.h"
-#include "core/error.h"
+#include "core/util/atomic_file.h"
+#include "core/util/error.h"
 #include "reports/display.h"
 #include "reports/vtk_capture.h"
 

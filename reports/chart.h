@@ -10,7 +10,7 @@
 #include <filesystem>
 #include <string>
 #include <vector>
-#include "core/options.h"
+#include "core/util/options.h"
 
 namespace tubescope {
 

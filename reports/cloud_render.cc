@@ -13,7 +13,7 @@
 #include <vtkTextActor.h>
 #include <vtkTextProperty.h>
 
-#include "core/error.h"
+#include "core/util/error.h"
 #include "reports/display.h"
 #include "reports/vtk_capture.h"
 

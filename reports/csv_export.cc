@@ -1,7 +1,7 @@
 #include "reports/csv_export.h"
 
-#include "analysis/result_store.h"
-#include "core/run_store.h"
+#include "analysis/results/result_store.h"
+#include "core/database/run_store.h"
 
 #include <cmath>
 #include <map>
@@ -9,7 +9,7 @@
 
 #include <fmt/core.h>
 
-#include "core/atomic_file.h"
+#include "core/util/atomic_file.h"
 
 namespace tubescope {
 namespace {

@@ -11,9 +11,9 @@
 #include <filesystem>
 #include <string>
 
-#include "analysis/metrics.h"
-#include "core/database.h"
-#include "core/test_record.h"
+#include "analysis/monitoring/metrics.h"
+#include "core/database/database.h"
+#include "core/record/test_record.h"
 
 namespace tubescope {
 

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "analysis/result_store.h"
-#include "core/load_history_store.h"
+#include "analysis/results/result_store.h"
+#include "core/database/load_history_store.h"
 
 namespace tubescope {
 namespace {

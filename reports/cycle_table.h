@@ -10,10 +10,10 @@
 #include <string>
 #include <vector>
 
-#include "analysis/measurement.h"
-#include "core/database.h"
-#include "core/load_history.h"
-#include "core/test_record.h"
+#include "core/record/measurement.h"
+#include "core/database/database.h"
+#include "core/record/load_history.h"
+#include "core/record/test_record.h"
 #include "reports/bulge_history.h"
 
 namespace tubescope {

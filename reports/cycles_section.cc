@@ -2,7 +2,7 @@
 
 #include <fmt/core.h>
 
-#include "core/html.h"
+#include "core/util/html.h"
 
 namespace tubescope {
 namespace {

@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "analysis/surface_mesh.h"
-#include "core/options.h"
+#include "analysis/surface/surface_mesh.h"
+#include "core/util/options.h"
 
 namespace tubescope {
 

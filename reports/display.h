@@ -4,7 +4,7 @@
 
 #include <cstdlib>
 
-#include "core/error.h"
+#include "core/util/error.h"
 
 namespace tubescope {
 

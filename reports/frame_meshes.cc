@@ -1,9 +1,9 @@
 #include "reports/frame_meshes.h"
 
-#include "analysis/result_store.h"
-#include "core/run_store.h"
+#include "analysis/results/result_store.h"
+#include "core/database/run_store.h"
 
-#include "reports/radial_map.h"
+#include "reports/radial_map_render.h"
 
 namespace tubescope {
 namespace fs = std::filesystem;

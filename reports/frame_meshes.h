@@ -7,10 +7,10 @@
 #include <optional>
 #include <vector>
 
-#include "analysis/specimen_frame.h"
-#include "analysis/surface_mesh.h"
-#include "core/database.h"
-#include "core/test_record.h"
+#include "analysis/surface/specimen_frame.h"
+#include "analysis/surface/surface_mesh.h"
+#include "core/database/database.h"
+#include "core/record/test_record.h"
 
 namespace tubescope {
 

@@ -7,12 +7,12 @@
 
 #include <fmt/core.h>
 
-#include "core/atomic_file.h"
-#include "core/error.h"
-#include "core/log.h"
-#include "core/subprocess.h"
+#include "core/util/atomic_file.h"
+#include "core/util/error.h"
+#include "core/util/log.h"
+#include "core/util/subprocess.h"
 #include "reports/deformation_render.h"
-#include "reports/radial_map.h"
+#include "reports/radial_map_render.h"
 
 namespace tubescope {
 namespace fs = std::filesystem;

@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "core/options.h"
-#include "core/progress.h"
+#include "core/util/options.h"
+#include "core/util/progress.h"
 #include "reports/frame_meshes.h"
 
 namespace tubescope {

@@ -2,7 +2,7 @@
 
 #include <fmt/core.h>
 
-#include "core/atomic_file.h"
+#include "core/util/atomic_file.h"
 
 namespace tubescope {
 namespace {

@@ -1,8 +1,8 @@
 #include "reports/html_report.h"
 
-#include "analysis/result_store.h"
+#include "analysis/results/result_store.h"
 #include "calibration/calibration_store.h"
-#include "core/run_store.h"
+#include "core/database/run_store.h"
 
 #include <algorithm>
 #include <cmath>
@@ -12,21 +12,21 @@
 
 #include <fmt/core.h>
 
-#include "analysis/metrics.h"
-#include "analysis/specimen_frame.h"
-#include "analysis/surface_mesh.h"
-#include "core/atomic_file.h"
-#include "core/error.h"
-#include "core/event_store.h"
-#include "core/html.h"
-#include "core/version.h"
+#include "analysis/monitoring/metrics.h"
+#include "analysis/surface/specimen_frame.h"
+#include "analysis/surface/surface_mesh.h"
+#include "core/util/atomic_file.h"
+#include "core/util/error.h"
+#include "core/database/event_store.h"
+#include "core/util/html.h"
+#include "core/util/version.h"
 #include "reports/chart.h"
 #include "reports/csv_export.h"
 #include "reports/cycles_section.h"
 #include "reports/stagger_methods_section.h"
 #include "reports/deformation_render.h"
 #include "reports/frame_sequence.h"
-#include "reports/radial_map.h"
+#include "reports/radial_map_render.h"
 #include "reports/store_series.h"
 
 namespace tubescope {
@@ -347,7 +347,7 @@ img{max-width:100%;margin:4px 0}.half img{max-width:49%}tr.alarm td{background:#
   }
   Report(progress, {"report", 3, 4, "renderings"});
 
-  // The event log (alarms, failed frames, notes; core/event_store.h).
+  // The event log (alarms, failed frames, notes; core/database/event_store.h).
   const std::vector<Event> events = EventStore(db).Events();
   if (!events.empty()) {
     h += fmt::format("<h2>Event log</h2><p>{} events.</p>", events.size());

@@ -12,10 +12,10 @@
 #include <string>
 #include <vector>
 
-#include "core/database.h"
-#include "core/options.h"
-#include "core/progress.h"
-#include "core/test_record.h"
+#include "core/database/database.h"
+#include "core/util/options.h"
+#include "core/util/progress.h"
+#include "core/record/test_record.h"
 #include "reports/frame_meshes.h"
 
 namespace tubescope {

@@ -5,7 +5,7 @@
 
 #include <filesystem>
 
-#include "analysis/surface_mesh.h"
+#include "analysis/surface/surface_mesh.h"
 
 namespace tubescope {
 

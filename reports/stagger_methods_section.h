@@ -8,7 +8,7 @@
 #include <utility>
 #include <vector>
 
-#include "analysis/measurement.h"
+#include "core/record/measurement.h"
 #include "reports/cycles_section.h"
 
 namespace tubescope {

@@ -1,7 +1,7 @@
 #include "reports/store_series.h"
 
-#include "analysis/result_store.h"
-#include "core/run_store.h"
+#include "analysis/results/result_store.h"
+#include "core/database/run_store.h"
 
 #include <algorithm>
 #include <cmath>

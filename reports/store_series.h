@@ -9,9 +9,9 @@
 
 #include <vector>
 
-#include "analysis/metrics.h"
-#include "core/database.h"
-#include "core/test_record.h"
+#include "analysis/monitoring/metrics.h"
+#include "core/database/database.h"
+#include "core/record/test_record.h"
 #include "reports/chart.h"
 
 namespace tubescope {

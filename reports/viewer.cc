@@ -19,7 +19,7 @@
 
 #include <fmt/core.h>
 
-#include "core/error.h"
+#include "core/util/error.h"
 #include "reports/deformation_scene.h"
 #include "reports/display.h"
 #include "reports/vtk_capture.h"

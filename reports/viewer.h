@@ -13,7 +13,7 @@
 #include <memory>
 #include <string>
 
-#include "core/options.h"
+#include "core/util/options.h"
 #include "reports/frame_meshes.h"
 
 namespace tubescope {

@@ -3,7 +3,7 @@ include(GoogleTest)
 # Shared test support: test main (fixed seeds), temp folders, file checksums.
 add_library(tubescope_testing STATIC testing/test_main.cc testing/temp_dir.cc)
 target_include_directories(tubescope_testing PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(tubescope_testing PUBLIC GTest::gtest tubescope::core)
+target_link_libraries(tubescope_testing PUBLIC GTest::gtest tubescope::util)
 target_compile_definitions(tubescope_testing PUBLIC
   TUBESCOPE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
   TUBESCOPE_BIN="$<TARGET_FILE:tubescope>")
@@ -16,7 +16,7 @@ add_library(tubescope_sim_cache STATIC testing/sim_cache.cc)
 target_link_libraries(tubescope_sim_cache PUBLIC tubescope_testing tubescope::sim)
 target_compile_definitions(tubescope_sim_cache PRIVATE
   TUBESCOPE_TEST_CACHE_DIR="${CMAKE_BINARY_DIR}/test-cache"
-  TUBESCOPE_SIM_LIBS="$<TARGET_FILE:tubescope_sim>|$<TARGET_FILE:tubescope_calibration>|$<TARGET_FILE:tubescope_core>")
+  TUBESCOPE_SIM_LIBS="$<TARGET_FILE:tubescope_sim>|$<TARGET_FILE:tubescope_calibration>|$<TARGET_FILE:tubescope_database>|$<TARGET_FILE:tubescope_record>|$<TARGET_FILE:tubescope_util>")
 tubescope_warnings(tubescope_sim_cache)
 
 # A single-node Slurm for the cluster tests (issue 22).
@@ -52,6 +52,7 @@ add_subdirectory(core)
 add_subdirectory(calibration)
 add_subdirectory(acquisition)
 add_subdirectory(analysis)
+add_subdirectory(registration)
 add_subdirectory(reports)
 add_subdirectory(app)
 add_subdirectory(fuzz)
@@ -61,8 +62,9 @@ endif()
 
 # The layering of docs/architecture.md on the sources, and the test binaries of the layers
 # below acquisition linking no Aravis (tests/architecture/check_layers.sh).
+set(no_aravis_tests sim calibration stereo cloud fit stagger surface uncertainty monitoring
+                    pipeline results processing registration reports)
+list(TRANSFORM no_aravis_tests REPLACE "(.+)" "$<TARGET_FILE:tubescope_\\1_tests>")
 add_test(NAME architecture.layering
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_layers.sh ${PROJECT_SOURCE_DIR}
-                 --no-aravis $<TARGET_FILE:tubescope_sim_tests>
-                 $<TARGET_FILE:tubescope_calibration_tests> $<TARGET_FILE:tubescope_analysis_tests>
-                 $<TARGET_FILE:tubescope_registration_tests> $<TARGET_FILE:tubescope_reports_tests>)
+                 --no-aravis ${no_aravis_tests})

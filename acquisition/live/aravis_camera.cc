@@ -10,7 +10,7 @@
 
 #include "acquisition/live/camera_source.h"
 #include "acquisition/live/host_interfaces.h"
-#include "core/log.h"
+#include "core/util/log.h"
 
 namespace tubescope {
 

@@ -12,8 +12,8 @@
 
 #include "calibration/board_detection.h"
 #include "calibration/image_io.h"
-#include "core/atomic_file.h"
-#include "core/test_record.h"
+#include "core/util/atomic_file.h"
+#include "core/record/test_record.h"
 
 namespace tubescope {
 namespace fs = std::filesystem;

@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "acquisition/live/shot_recorder.h"
-#include "core/options.h"
+#include "core/util/options.h"
 
 namespace tubescope {
 

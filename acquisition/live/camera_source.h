@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "core/error.h"
-#include "core/rig.h"
+#include "core/util/error.h"
+#include "core/record/rig.h"
 
 namespace tubescope {
 

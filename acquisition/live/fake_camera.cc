@@ -6,7 +6,7 @@
 
 #include <cstring>
 
-#include "core/error.h"
+#include "core/util/error.h"
 
 namespace tubescope {
 

@@ -8,7 +8,7 @@
 
 #include <fmt/core.h>
 
-#include "core/subprocess.h"
+#include "core/util/subprocess.h"
 
 namespace tubescope {
 namespace fs = std::filesystem;

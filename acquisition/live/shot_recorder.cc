@@ -15,13 +15,13 @@
 
 #include <fmt/core.h>
 
-#include "core/atomic_file.h"
-#include "core/event_store.h"
-#include "core/log.h"
-#include "core/options_json.h"
-#include "core/run_store.h"
-#include "core/test_record.h"
-#include "core/version.h"
+#include "core/util/atomic_file.h"
+#include "core/database/event_store.h"
+#include "core/util/log.h"
+#include "core/util/options_json.h"
+#include "core/database/run_store.h"
+#include "core/record/test_record.h"
+#include "core/util/version.h"
 
 namespace tubescope {
 namespace fs = std::filesystem;
@@ -87,7 +87,7 @@ void TakeDown(Slot& s, const std::string& why, const RecorderOptions& o) {
   log::Warn("camera {}: {}; reconnecting in the background", s.camera.id, why);
 }
 
-// A camera drop, reconnect or start-up failure in the record's event log (core/event_store.h).
+// A camera drop, reconnect or start-up failure in the record's event log (core/database/event_store.h).
 void CameraEvent(EventStore& events, std::int64_t run_id, int frame, const std::string& camera,
                  const std::string& what) {
   events.Add({EventKind::kCamera, frame, "", "camera " + camera + ": " + what, run_id});

@@ -7,7 +7,7 @@
 // readable. A shot with a missing camera is kept with the cameras that arrived and marked
 // incomplete (index.csv `complete` = 0, and the store's `shots` table). A camera that stops
 // answering is reopened in the background with back-off while the others go on; its drop,
-// reconnect and start-up failure are events in the record's log (core/event_store.h).
+// reconnect and start-up failure are events in the record's log (core/database/event_store.h).
 #pragma once
 
 #include <atomic>
@@ -21,8 +21,8 @@
 
 #include "acquisition/live/camera_source.h"
 #include "acquisition/live/shot_store.h"
-#include "core/options.h"
-#include "core/rig.h"
+#include "core/util/options.h"
+#include "core/record/rig.h"
 
 namespace tubescope {
 

@@ -1,6 +1,6 @@
 #include "acquisition/live/shot_store.h"
 
-#include "core/run_store.h"
+#include "core/database/run_store.h"
 
 namespace tubescope {
 

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "core/database.h"
+#include "core/database/database.h"
 
 namespace tubescope {
 

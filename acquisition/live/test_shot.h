@@ -10,7 +10,7 @@
 #include <string>
 
 #include "acquisition/live/shot_recorder.h"
-#include "core/rig.h"
+#include "core/record/rig.h"
 
 namespace tubescope {
 

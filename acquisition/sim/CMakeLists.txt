@@ -9,7 +9,7 @@ tubescope_library(sim
     simulate_record.cc
     texture.cc
   PUBLIC_DEPS
-    tubescope::calibration tubescope::core opencv_core
+    tubescope::calibration tubescope::record tubescope::util opencv_core
   PRIVATE_DEPS
     opencv_imgproc opencv_imgcodecs opencv_calib3d Threads::Threads
     nlohmann_json::nlohmann_json)

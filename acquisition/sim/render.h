@@ -10,7 +10,7 @@
 
 #include "acquisition/sim/scene.h"
 #include "acquisition/sim/sim_camera.h"
-#include "core/options.h"
+#include "core/util/options.h"
 
 namespace tubescope::sim {
 

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "core/board_layout.h"
-#include "core/error.h"
+#include "core/record/board_layout.h"
+#include "core/util/error.h"
 
 namespace tubescope::sim {
 

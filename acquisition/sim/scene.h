@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "acquisition/sim/texture.h"
-#include "core/rig.h"
+#include "core/record/rig.h"
 
 namespace tubescope::sim {
 

@@ -4,8 +4,8 @@
 
 #include <cmath>
 
-#include "core/error.h"
-#include "core/options_json.h"
+#include "core/util/error.h"
+#include "core/util/options_json.h"
 
 namespace tubescope::sim {
 

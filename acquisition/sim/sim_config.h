@@ -10,7 +10,7 @@
 #include "acquisition/sim/render.h"
 #include "acquisition/sim/scene.h"
 #include "acquisition/sim/sim_camera.h"
-#include "core/rig.h"
+#include "core/record/rig.h"
 
 namespace tubescope::sim {
 

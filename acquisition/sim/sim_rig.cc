@@ -5,8 +5,8 @@
 #include <cmath>
 #include <string>
 
-#include "core/board_layout.h"
-#include "core/error.h"
+#include "core/record/board_layout.h"
+#include "core/util/error.h"
 
 namespace tubescope::sim {
 namespace {

@@ -8,7 +8,7 @@
 #include "acquisition/sim/scene.h"
 #include "acquisition/sim/sim_camera.h"
 #include "acquisition/sim/sim_config.h"
-#include "core/rig.h"
+#include "core/record/rig.h"
 
 namespace tubescope::sim {
 

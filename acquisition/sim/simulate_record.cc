@@ -13,8 +13,8 @@
 #include "acquisition/sim/render.h"
 #include "acquisition/sim/sim_rig.h"
 #include "acquisition/sim/true_calibration.h"
-#include "core/atomic_file.h"
-#include "core/error.h"
+#include "core/util/atomic_file.h"
+#include "core/util/error.h"
 
 namespace fs = std::filesystem;
 

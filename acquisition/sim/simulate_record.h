@@ -5,7 +5,7 @@
 #include <filesystem>
 
 #include "acquisition/sim/sim_config.h"
-#include "core/progress.h"
+#include "core/util/progress.h"
 
 namespace tubescope::sim {
 

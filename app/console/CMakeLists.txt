@@ -13,9 +13,10 @@ add_library(tubescope::console ALIAS tubescope_console)
 set_target_properties(tubescope_console PROPERTIES AUTOMOC ON)
 target_include_directories(tubescope_console PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(tubescope_console
-  PUBLIC tubescope::reports tubescope::analysis tubescope::acquisition tubescope::calibration
-         tubescope::core Qt5::Widgets opencv_core
-  PRIVATE opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json fmt::fmt
+  PUBLIC tubescope::reports tubescope::processing tubescope::acquisition tubescope::surface
+         tubescope::database tubescope::record Qt5::Widgets opencv_core
+  PRIVATE tubescope::monitoring tubescope::results tubescope::calibration
+          tubescope::util opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json fmt::fmt
           VTK::GUISupportQt VTK::RenderingOpenGL2 VTK::RenderingCore VTK::CommonCore
           VTK::FiltersSources VTK::RenderingAnnotation VTK::RenderingFreeType
           VTK::InteractionStyle)

@@ -9,7 +9,7 @@
 #include <chrono>
 #include <cstdio>
 
-#include "core/error.h"
+#include "core/util/error.h"
 
 namespace tubescope::console {
 

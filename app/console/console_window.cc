@@ -26,8 +26,8 @@
 
 #include "app/console/chart_widget.h"
 #include "app/console/display_thread.h"
-#include "core/log.h"
-#include "core/test_record.h"
+#include "core/util/log.h"
+#include "core/record/test_record.h"
 
 namespace tubescope::console {
 namespace {

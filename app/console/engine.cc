@@ -5,12 +5,12 @@
 #include <set>
 
 #include "acquisition/live/shot_store.h"
-#include "core/error.h"
-#include "core/event_store.h"
-#include "core/log.h"
-#include "core/run_store.h"
-#include "core/test_record.h"
-#include "core/version.h"
+#include "core/util/error.h"
+#include "core/database/event_store.h"
+#include "core/util/log.h"
+#include "core/database/run_store.h"
+#include "core/record/test_record.h"
+#include "core/util/version.h"
 
 namespace tubescope::console {
 

@@ -23,7 +23,7 @@
 
 #include "acquisition/live/shot_recorder.h"
 #include "acquisition/live/test_shot.h"
-#include "analysis/live_processing.h"
+#include "analysis/processing/live_processing.h"
 #include "app/console/snapshot.h"
 
 namespace tubescope::console {

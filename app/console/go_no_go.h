@@ -14,7 +14,7 @@
 
 #include "acquisition/live/camera_source.h"
 #include "acquisition/live/test_shot.h"
-#include "core/rig.h"
+#include "core/record/rig.h"
 
 namespace tubescope::console {
 

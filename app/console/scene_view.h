@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "analysis/surface_mesh.h"
+#include "analysis/surface/surface_mesh.h"
 
 namespace tubescope::console {
 

@@ -8,13 +8,13 @@
 #include <cmath>
 
 #include "acquisition/live/shot_store.h"
-#include "analysis/result_store.h"
-#include "analysis/rig_drift.h"
-#include "core/database.h"
-#include "core/load_history_store.h"
-#include "core/log.h"
-#include "core/run_store.h"
-#include "core/test_record.h"
+#include "analysis/results/result_store.h"
+#include "analysis/monitoring/rig_drift.h"
+#include "core/database/database.h"
+#include "core/database/load_history_store.h"
+#include "core/util/log.h"
+#include "core/database/run_store.h"
+#include "core/record/test_record.h"
 #include "reports/frame_meshes.h"
 #include "reports/store_series.h"
 
@@ -123,7 +123,7 @@ std::string CycleText(const TestRecord& record, Database& db, int frame, double 
 }
 
 // The pairs' shifts over the measured frames, and the drift alarms standing at the end: the
-// live path's rule (analysis/rig_drift.h) replayed over the measured frames in frame order, so
+// live path's rule (analysis/monitoring/rig_drift.h) replayed over the measured frames in frame order, so
 // a record processed offline shows the same alarms as one watched live.
 void ReadDrift(Database& db, const std::vector<std::pair<int, double>>& done, double alarm_mm,
                std::map<int, std::vector<Stagger>>& cache, Snapshot& s) {

@@ -13,11 +13,11 @@
 #include <string>
 #include <vector>
 
-#include "analysis/surface_mesh.h"
+#include "analysis/surface/surface_mesh.h"
 #include "app/console/go_no_go.h"
-#include "core/event_store.h"
+#include "core/database/event_store.h"
 #include "reports/chart.h"
-#include "reports/radial_map.h"
+#include "reports/radial_map_render.h"
 
 namespace tubescope::console {
 

@@ -12,11 +12,11 @@
 #include <thread>
 
 #include "acquisition/sim/sim_rig.h"
-#include "analysis/result_store.h"
-#include "core/event_store.h"
-#include "core/rig.h"
-#include "core/run_store.h"
-#include "core/test_record.h"
+#include "analysis/results/result_store.h"
+#include "core/database/event_store.h"
+#include "core/record/rig.h"
+#include "core/database/run_store.h"
+#include "core/record/test_record.h"
 #include "tests/acquisition/live_test_support.h"
 #include "tests/testing/sim_cache.h"
 #include "tests/testing/temp_dir.h"

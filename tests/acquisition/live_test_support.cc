@@ -13,8 +13,8 @@
 #include <fmt/core.h>
 
 #include "acquisition/sim/sim_config.h"
-#include "core/rig.h"
-#include "core/subprocess.h"
+#include "core/record/rig.h"
+#include "core/util/subprocess.h"
 #include "tests/testing/sim_cache.h"
 #include "tests/testing/temp_dir.h"
 

@@ -15,10 +15,10 @@
 #include <sstream>
 
 #include "acquisition/sim/sim_config.h"
-#include "analysis/result_store.h"
-#include "core/checksum.h"
-#include "core/error.h"
-#include "core/run_store.h"
+#include "analysis/results/result_store.h"
+#include "core/util/checksum.h"
+#include "core/util/error.h"
+#include "core/database/run_store.h"
 #include "tests/testing/sim_cache.h"
 #include "tests/testing/temp_dir.h"
 

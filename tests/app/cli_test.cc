@@ -1,9 +1,9 @@
 // End-to-end tests of the tubescope binary: exit codes, --help, info.
 #include <gtest/gtest.h>
 
-#include "analysis/result_store.h"
-#include "core/run_store.h"
-#include "core/version.h"
+#include "analysis/results/result_store.h"
+#include "core/database/run_store.h"
+#include "core/util/version.h"
 #include "tests/testing/temp_dir.h"
 
 namespace tubescope {

@@ -11,9 +11,9 @@
 #include <fstream>
 #include <sstream>
 
-#include "core/database.h"
-#include "core/run_store.h"
-#include "core/test_record.h"
+#include "core/database/database.h"
+#include "core/database/run_store.h"
+#include "core/record/test_record.h"
 #include "tests/testing/local_slurm.h"
 #include "tests/testing/sim_cache.h"
 #include "tests/testing/temp_dir.h"

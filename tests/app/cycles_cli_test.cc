@@ -12,7 +12,7 @@
 #include <cstdio>
 
 #include "acquisition/sim/sim_rig.h"
-#include "core/csv.h"
+#include "core/util/csv.h"
 #include "tests/testing/sim_cache.h"
 #include "tests/testing/temp_dir.h"
 

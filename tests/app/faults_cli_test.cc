@@ -10,8 +10,8 @@
 #include <chrono>
 #include <thread>
 
-#include "analysis/result_store.h"
-#include "core/run_store.h"
+#include "analysis/results/result_store.h"
+#include "core/database/run_store.h"
 #include "tests/testing/sim_cache.h"
 #include "tests/testing/temp_dir.h"
 

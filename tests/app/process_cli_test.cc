@@ -11,13 +11,13 @@
 #include <opencv2/imgcodecs.hpp>
 #include "acquisition/sim/simulate_record.h"
 
-#include "analysis/frame_pipeline.h"
-#include "analysis/record_processing.h"
-#include "analysis/result_store.h"
-#include "analysis/surface_mesh.h"
+#include "analysis/pipeline/frame_pipeline.h"
+#include "analysis/processing/record_processing.h"
+#include "analysis/results/result_store.h"
+#include "analysis/surface/surface_mesh.h"
 #include "calibration/calibration.h"
-#include "core/run_store.h"
-#include "core/test_record.h"
+#include "core/database/run_store.h"
+#include "core/record/test_record.h"
 #include "tests/testing/sim_cache.h"
 #include "tests/testing/temp_dir.h"
 

@@ -16,11 +16,11 @@
 #include <sstream>
 
 #include "acquisition/sim/sim_rig.h"
-#include "analysis/learned_stagger.h"
-#include "analysis/result_store.h"
-#include "analysis/stagger_net.h"
-#include "analysis/stagger_training.h"
-#include "core/database.h"
+#include "analysis/stagger/learned_stagger.h"
+#include "analysis/results/result_store.h"
+#include "analysis/stagger/stagger_net.h"
+#include "analysis/processing/stagger_training.h"
+#include "core/database/database.h"
 #include "tests/testing/sim_cache.h"
 #include "tests/testing/temp_dir.h"
 

@@ -12,21 +12,34 @@ shift
 fail=0
 say() { printf '%s\n' "$*" >&2; fail=1; }
 
-# folder -> folders its code may include (besides itself and system headers)
+# folder -> folders its code may include (besides itself and system headers); every folder
+# that defines a library target (tubescope_library in its CMakeLists.txt) must be listed.
+core_all="core/util core/record core/database"
 declare -A allowed=(
-  [core]="core"
-  [calibration]="core calibration"
-  [acquisition/sim]="core calibration acquisition/sim"
-  [acquisition/live]="core calibration acquisition/live"
-  [analysis]="core calibration analysis"
-  [analysis/registration]="core calibration analysis/registration"
-  [reports]="core calibration analysis reports"
+  [core/util]=""
+  [core/record]="core/util"
+  [core/database]="core/util core/record"
+  [calibration]="$core_all"
+  [acquisition/sim]="$core_all calibration"
+  [acquisition/live]="$core_all calibration"
+  [analysis/stereo]="core/util core/record calibration"
+  [analysis/cloud]="core/util"
+  [analysis/fit]="core/util"
+  [analysis/stagger]="core/util analysis/fit"
+  [analysis/surface]="core/util core/record analysis/fit analysis/cloud"
+  [analysis/uncertainty]="core/util core/record calibration"
+  [analysis/monitoring]="core/util core/record analysis/fit analysis/surface"
+  [analysis/pipeline]="core/util core/record calibration analysis/stereo analysis/cloud analysis/fit
+                       analysis/stagger analysis/surface analysis/uncertainty"
+  [analysis/results]="$core_all"
+  [analysis/processing]="$core_all calibration analysis/cloud analysis/fit analysis/stagger
+                         analysis/surface analysis/monitoring analysis/pipeline analysis/results"
+  [registration]="core/util core/record calibration"
+  [reports]="$core_all calibration analysis/fit analysis/surface analysis/monitoring analysis/results"
 )
-folder_of() {  # the target folder a file belongs to
+folder_of() {  # the target folder a file belongs to (its internal/ headers included)
   case $1 in
-    acquisition/sim/*) echo acquisition/sim ;;
-    acquisition/live/*) echo acquisition/live ;;
-    analysis/registration/*) echo analysis/registration ;;
+    core/*/* | acquisition/*/* | analysis/*/*) echo "$1" | cut -d/ -f1-2 ;;
     *) echo "${1%%/*}" ;;
   esac
 }
@@ -37,21 +50,34 @@ while IFS= read -r file; do
   while IFS= read -r inc; do
     target=$(folder_of "$inc")
     ok=0
+    [[ $target == "$folder" ]] && ok=1
     for a in ${allowed[$folder]}; do [[ $target == "$a" ]] && ok=1; done
-    ((ok)) || say "$file includes \"$inc\": $folder may use only: ${allowed[$folder]}"
+    ((ok)) || say "$file includes \"$inc\": $folder may use only:" ${allowed[$folder]}
+    if [[ $inc == */internal/* && $target != "$folder" ]]; then
+      say "$file includes \"$inc\": a header of $target/internal/ is private to $target"
+    fi
   done < <(sed -n 's/^#include "\([a-z_]*\/[^"]*\)".*/\1/p' "$file")
-done < <(find core calibration acquisition analysis reports -name '*.h' -o -name '*.cc' | sort)
+done < <(find core calibration acquisition analysis registration reports -name '*.h' -o -name '*.cc' | sort)
+
+# Every library folder is in the table above.
+while IFS= read -r cmake; do
+  folder=${cmake%/CMakeLists.txt}
+  [[ $folder == acquisition ]] && folder=acquisition/live  # its target's sources live there
+  [[ -n ${allowed[$folder]+x} ]] || say "$folder defines a library but has no layering rule here"
+done < <(grep -l 'tubescope_library(' core/*/CMakeLists.txt calibration/CMakeLists.txt \
+           acquisition/CMakeLists.txt acquisition/*/CMakeLists.txt analysis/*/CMakeLists.txt \
+           registration/CMakeLists.txt reports/CMakeLists.txt)
 
 # Internal headers that include a vendor library on purpose (only .cc files include them; the
 # console's Qt headers: app/console is the top layer, only app/ and its tests include it).
-internal='^(analysis/pcl_cloud\.h|core/options_json\.h|reports/deformation_scene\.h|app/console/.*\.h)$'
+internal='^(analysis/cloud/pcl_cloud\.h|core/util/options_json\.h|reports/deformation_scene\.h|app/console/.*\.h)$'
 vendor='^#include <(sqlite3\.h|spdlog/|pcl/|vtk|arv\.h|ceres/|torch/|Q[A-Z]|QVTK|nlohmann/)'
 while IFS= read -r header; do
   [[ $header =~ $internal ]] && continue
   if grep -Eq "$vendor" "$header"; then
     say "$header: a public header includes a private vendor header: $(grep -Em1 "$vendor" "$header")"
   fi
-done < <(find core calibration acquisition analysis reports app -name '*.h' | sort)
+done < <(find core calibration acquisition analysis registration reports app -name '*.h' | sort)
 
 if [[ ${1:-} == --no-aravis ]]; then
   shift

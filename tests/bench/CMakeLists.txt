@@ -18,12 +18,12 @@ tubescope_warnings(tubescope_bench_record)
 # Issue 19's validation: coverage of the sigmas on >= 20 records (tests/bench/uncertainty_bench.cc).
 add_executable(tubescope_uncertainty_bench uncertainty_bench.cc)
 target_link_libraries(tubescope_uncertainty_bench PRIVATE tubescope_bench_record
-                                                          tubescope::analysis CLI11::CLI11)
+                                                          tubescope::processing CLI11::CLI11)
 tubescope_warnings(tubescope_uncertainty_bench)
 # Does the draws' chain respond to a calibration error as the pipeline does (one record's frame)?
 add_executable(tubescope_uncertainty_probe uncertainty_probe.cc)
 target_link_libraries(tubescope_uncertainty_probe PRIVATE tubescope_bench_record
-                                                          tubescope::analysis CLI11::CLI11)
+                                                          tubescope::processing CLI11::CLI11)
 tubescope_warnings(tubescope_uncertainty_probe)
 
 # Accuracy + speed table of `tubescope process` (tests/bench/process_bench.cc). Also run by
@@ -31,7 +31,7 @@ tubescope_warnings(tubescope_uncertainty_probe)
 add_executable(tubescope_process_bench process_bench.cc)
 target_include_directories(tubescope_process_bench PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(tubescope_process_bench PRIVATE tubescope_bench_record
-                                                      tubescope::reports tubescope::analysis
+                                                      tubescope::reports tubescope::processing
                                                       tubescope::calibration
                                                       tubescope::sim CLI11::CLI11
                                                       opencv_calib3d opencv_imgcodecs)
@@ -91,12 +91,12 @@ add_dependencies(tubescope_cluster_bench tubescope)
 # subset's curvature bias (one frame of a bench record, exact calibration).
 add_executable(tubescope_dic_bias_probe dic_bias_probe.cc)
 target_include_directories(tubescope_dic_bias_probe PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(tubescope_dic_bias_probe PRIVATE tubescope::analysis tubescope::calibration
+target_link_libraries(tubescope_dic_bias_probe PRIVATE tubescope::pipeline tubescope::calibration
                                                        tubescope::sim CLI11::CLI11)
 tubescope_warnings(tubescope_dic_bias_probe)
 
 # Issue 21: the learned stagger's shift error on processed records, per way of applying it.
 add_executable(tubescope_stagger_bench stagger_bench.cc)
 target_include_directories(tubescope_stagger_bench PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(tubescope_stagger_bench PRIVATE tubescope::analysis CLI11::CLI11)
+target_link_libraries(tubescope_stagger_bench PRIVATE tubescope::processing CLI11::CLI11)
 tubescope_warnings(tubescope_stagger_bench)

@@ -12,7 +12,7 @@
 
 #include "acquisition/live/fake_camera.h"
 #include "acquisition/live/shot_recorder.h"
-#include "core/rig.h"
+#include "core/record/rig.h"
 #include "tests/acquisition/live_test_support.h"
 
 int main(int argc, char** argv) {

@@ -4,8 +4,8 @@
 
 #include "acquisition/sim/simulate_record.h"
 #include "calibration/record_calibration.h"
-#include "core/run_store.h"
-#include "core/version.h"
+#include "core/database/run_store.h"
+#include "core/util/version.h"
 
 namespace fs = std::filesystem;
 

@@ -7,8 +7,8 @@
 #include <string>
 
 #include "acquisition/sim/sim_config.h"
-#include "core/database.h"
-#include "core/test_record.h"
+#include "core/database/database.h"
+#include "core/record/test_record.h"
 
 namespace tubescope::bench {
 

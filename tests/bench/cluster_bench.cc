@@ -14,8 +14,8 @@
 #include <nlohmann/json.hpp>
 
 #include "acquisition/sim/sim_config.h"
-#include "core/database.h"
-#include "core/run_store.h"
+#include "core/database/database.h"
+#include "core/database/run_store.h"
 #include "tests/bench/bench_record.h"
 #include "tests/testing/local_slurm.h"
 #include "tests/testing/temp_dir.h"

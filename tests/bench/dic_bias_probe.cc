@@ -13,10 +13,10 @@
 #include <map>
 
 #include "acquisition/sim/sim_rig.h"
-#include "analysis/stereo_reconstruction.h"
+#include "analysis/stereo/stereo_reconstruction.h"
 #include "calibration/calibration.h"
 #include "calibration/image_io.h"
-#include "core/test_record.h"
+#include "core/record/test_record.h"
 
 namespace fs = std::filesystem;
 using namespace tubescope;

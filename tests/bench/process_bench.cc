@@ -29,12 +29,12 @@
 #include <fmt/core.h>
 
 #include "acquisition/sim/sim_rig.h"
-#include "analysis/metrics.h"
-#include "analysis/record_processing.h"
-#include "analysis/result_store.h"
-#include "core/memory.h"
-#include "core/run_store.h"
-#include "core/version.h"
+#include "analysis/monitoring/metrics.h"
+#include "analysis/processing/record_processing.h"
+#include "analysis/results/result_store.h"
+#include "core/util/memory.h"
+#include "core/database/run_store.h"
+#include "core/util/version.h"
 #include "reports/csv_export.h"
 #include "tests/bench/bench_record.h"
 

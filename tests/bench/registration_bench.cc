@@ -14,11 +14,11 @@
 #include <random>
 #include <string>
 
-#include "analysis/registration/icp.h"
-#include "analysis/registration/multiview.h"
-#include "analysis/registration/solid_model.h"
-#include "core/pose.h"
-#include "tests/analysis/registration/registration_scenes.h"
+#include "registration/icp.h"
+#include "registration/multiview.h"
+#include "registration/solid_model.h"
+#include "core/record/pose.h"
+#include "tests/registration/registration_scenes.h"
 
 namespace {
 using namespace tubescope;

@@ -9,9 +9,9 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "analysis/result_store.h"
-#include "core/run_store.h"
-#include "core/test_record.h"
+#include "analysis/results/result_store.h"
+#include "core/database/run_store.h"
+#include "core/record/test_record.h"
 #include "reports/deformation_render.h"
 #include "reports/frame_meshes.h"
 #include "reports/html_report.h"

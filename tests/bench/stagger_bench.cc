@@ -14,9 +14,9 @@
 
 #include <fmt/core.h>
 
-#include "analysis/learned_stagger.h"
-#include "analysis/stagger_net.h"
-#include "analysis/stagger_training.h"
+#include "analysis/stagger/learned_stagger.h"
+#include "analysis/stagger/stagger_net.h"
+#include "analysis/processing/stagger_training.h"
 
 namespace {
 

@@ -31,18 +31,19 @@
 #include <filesystem>
 
 #include "acquisition/sim/sim_rig.h"
-#include "analysis/cloud_filters.h"
-#include "analysis/frame_pipeline.h"
-#include "analysis/metrics.h"
-#include "analysis/sections.h"
-#include "analysis/uncertainty.h"
+#include "analysis/cloud/cloud_filters.h"
+#include "analysis/pipeline/frame_pipeline.h"
+#include "analysis/pipeline/measure_clouds.h"
+#include "analysis/monitoring/metrics.h"
+#include "analysis/surface/sections.h"
+#include "analysis/uncertainty/uncertainty.h"
 #include "calibration/circle_centres.h"
 #include "calibration/calibration.h"
 #include "calibration/calibration_covariance.h"
 #include "calibration/board_detection.h"
 #include "calibration/geometric_calibration.h"
 #include "calibration/image_io.h"
-#include "core/test_record.h"
+#include "core/record/test_record.h"
 
 namespace fs = std::filesystem;
 using namespace tubescope;

@@ -10,7 +10,7 @@
 #include "acquisition/sim/simulate_record.h"
 #include "acquisition/sim/true_calibration.h"
 #include "calibration/record_calibration.h"
-#include "core/error.h"
+#include "core/util/error.h"
 #include "tests/testing/temp_dir.h"
 
 namespace tubescope {

@@ -15,7 +15,7 @@
 
 #include "calibration/board_detection.h"
 #include "calibration/circle_centres.h"
-#include "core/board_layout.h"
+#include "core/record/board_layout.h"
 
 namespace tubescope {
 namespace {

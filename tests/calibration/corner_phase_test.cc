@@ -14,7 +14,7 @@
 #include <cstdio>
 
 #include "calibration/board_detection.h"
-#include "core/board_layout.h"
+#include "core/record/board_layout.h"
 
 namespace tubescope {
 namespace {

@@ -12,7 +12,7 @@
 #include "calibration/calibration_covariance.h"
 
 #include "acquisition/sim/simulate_record.h"
-#include "core/pose.h"
+#include "core/record/pose.h"
 #include "tests/calibration/sim_truth.h"
 #include "tests/testing/temp_dir.h"
 

@@ -3,8 +3,8 @@
 # (scripts/fuzz builds and runs them).
 add_library(tubescope_fuzz_targets STATIC fuzz_targets.cc)
 target_include_directories(tubescope_fuzz_targets PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(tubescope_fuzz_targets PUBLIC tubescope::analysis tubescope::registration
-                                                    tubescope::calibration tubescope::core
+target_link_libraries(tubescope_fuzz_targets PUBLIC tubescope::cloud tubescope::surface tubescope::registration
+                                                    tubescope::calibration tubescope::database tubescope::record tubescope::util
                                                     opencv_imgcodecs)
 tubescope_warnings(tubescope_fuzz_targets)
 

@@ -7,17 +7,17 @@
 #include <filesystem>
 #include <fstream>
 
-#include "analysis/cloud_io.h"
-#include "analysis/registration/pcf.h"
-#include "analysis/surface_mesh.h"
+#include "analysis/cloud/cloud_io.h"
+#include "registration/pcf.h"
+#include "analysis/surface/surface_mesh.h"
 #include "calibration/calibration.h"
 #include "calibration/image_io.h"
-#include "core/database.h"
-#include "core/error.h"
-#include "core/load_history.h"
-#include "core/rig.h"
-#include "core/run_store.h"
-#include "core/test_record.h"
+#include "core/database/database.h"
+#include "core/util/error.h"
+#include "core/record/load_history.h"
+#include "core/record/rig.h"
+#include "core/database/run_store.h"
+#include "core/record/test_record.h"
 
 namespace tubescope::fuzz {
 namespace {

@@ -9,12 +9,12 @@
 #include <fstream>
 #include <sstream>
 
-#include "analysis/cloud_io.h"
-#include "analysis/registration/pcf.h"
-#include "analysis/surface_mesh.h"
+#include "analysis/cloud/cloud_io.h"
+#include "registration/pcf.h"
+#include "analysis/surface/surface_mesh.h"
 #include "calibration/image_io.h"
-#include "core/database.h"
-#include "core/error.h"
+#include "core/database/database.h"
+#include "core/util/error.h"
 #include "tests/fuzz/fuzz_targets.h"
 #include "tests/testing/temp_dir.h"
 

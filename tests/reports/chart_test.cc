@@ -7,9 +7,9 @@
 #include <cmath>
 #include <cstdlib>
 
-#include "analysis/result_store.h"
-#include "core/error.h"
-#include "core/run_store.h"
+#include "analysis/results/result_store.h"
+#include "core/util/error.h"
+#include "core/database/run_store.h"
 #include "reports/chart.h"
 #include "reports/store_series.h"
 #include "tests/reports/pixels.h"

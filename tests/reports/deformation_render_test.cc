@@ -9,7 +9,7 @@
 #include <cmath>
 #include <cstdlib>
 
-#include "core/error.h"
+#include "core/util/error.h"
 #include "reports/deformation_render.h"
 
 namespace tubescope {

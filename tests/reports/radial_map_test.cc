@@ -8,9 +8,9 @@
 #include <cmath>
 
 #include "acquisition/sim/true_calibration.h"
-#include "analysis/frame_pipeline.h"
-#include "reports/radial_map.h"
-#include "tests/analysis/render_frame.h"
+#include "analysis/pipeline/frame_pipeline.h"
+#include "reports/radial_map_render.h"
+#include "tests/testing/render_frame.h"
 #include "tests/reports/synthetic_record.h"
 #include "tests/testing/temp_dir.h"
 

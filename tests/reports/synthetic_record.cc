@@ -4,9 +4,9 @@
 
 #include <fmt/core.h>
 
-#include "analysis/result_store.h"
-#include "core/run_store.h"
-#include "core/test_record.h"
+#include "analysis/results/result_store.h"
+#include "core/database/run_store.h"
+#include "core/record/test_record.h"
 #include "tests/testing/temp_dir.h"
 
 namespace tubescope::testing {

@@ -7,9 +7,9 @@
 
 #include <cmath>
 
-#include "analysis/result_store.h"
-#include "core/run_store.h"
-#include "core/test_record.h"
+#include "analysis/results/result_store.h"
+#include "core/database/run_store.h"
+#include "core/record/test_record.h"
 #include "reports/frame_meshes.h"
 #include "reports/viewer.h"
 #include "tests/reports/synthetic_record.h"

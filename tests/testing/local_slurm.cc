@@ -13,7 +13,7 @@
 #include <stdexcept>
 #include <thread>
 
-#include "core/subprocess.h"
+#include "core/util/subprocess.h"
 #include "tests/testing/temp_dir.h"
 
 extern char** environ;

@@ -9,8 +9,8 @@
 #include <sstream>
 
 #include "acquisition/sim/simulate_record.h"
-#include "core/checksum.h"
-#include "core/error.h"
+#include "core/util/checksum.h"
+#include "core/util/error.h"
 #include "tests/testing/temp_dir.h"
 
 namespace tubescope::testing {

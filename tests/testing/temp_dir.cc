@@ -8,7 +8,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "core/subprocess.h"
+#include "core/util/subprocess.h"
 
 namespace fs = std::filesystem;
 

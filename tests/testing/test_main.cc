@@ -3,8 +3,8 @@
 
 #include <cstdlib>
 
-#include "core/log.h"
-#include "core/memory.h"
+#include "core/util/log.h"
+#include "core/util/memory.h"
 
 int main(int argc, char** argv) {
   ::testing::InitGoogleTest(&argc, argv);

@@ -1,0 +1,44 @@
+// One frame, end to end (docs/analysis.md): every pair's images -> stereo cloud in the world
+// frame (stages 1-3) -> filters (2) -> stagger correction of every other pair onto the
+// reference pair (4) -> for the corrected and the uncorrected merged cloud: cylinder fit and
+// specimen frame (5), surface mesh (height field or Poisson) with radial deviation (6),
+// sections (7).
+#pragma once
+
+#include <map>
+#include <opencv2/core/mat.hpp>
+#include <string>
+
+#include "analysis/cloud/cloud_filters.h"
+#include "analysis/pipeline/frame_output.h"
+#include "analysis/pipeline/pipeline_options.h"
+#include "analysis/stereo/stereo_reconstruction.h"
+#include "calibration/calibration.h"
+#include "core/record/rig.h"
+
+namespace tubescope {
+
+// Stage 2's options for one pair's cloud: `base`, adapted to a DIC grid's spacing.
+FilterOptions PairFilterOptions(const FilterOptions& base, const PairCloud& cloud);
+
+// Calibration with its rectification maps, prepared once for many frames.
+class PreparedCalibration {
+ public:
+  // `float_maps`: also the float rectification maps the DIC matcher (the default) needs (~15 MB
+  // a camera); false saves them for SGBM-only processing.
+  PreparedCalibration(const Calibration& calibration, const Rig& rig, bool float_maps = true);
+  const Calibration& calibration() const { return calibration_; }
+  const RectifyMaps& maps(const std::string& pair) const { return maps_.at(pair); }
+
+ private:
+  Calibration calibration_;
+  std::map<std::string, RectifyMaps> maps_;
+};
+
+// `images`: camera id -> image. Throws Error naming the pair/camera when the frame cannot be
+// measured (missing image, too few points, a fit that did not converge).
+FrameOutput ProcessFrame(const std::map<std::string, cv::Mat>& images,
+                         const PreparedCalibration& calibration, const Rig& rig,
+                         const PipelineOptions& options = {});
+
+}  // namespace tubescope

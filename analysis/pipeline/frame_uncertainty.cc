@@ -1,0 +1,339 @@
+#include "analysis/pipeline/frame_uncertainty.h"
+
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
+
+#include <cmath>
+#include <cstring>
+#include <future>
+
+#include "analysis/pipeline/measure_clouds.h"
+#include "core/util/error.h"
+
+namespace tubescope {
+namespace {
+
+using Values = std::vector<std::optional<double>>;  // one per draw
+
+// The draws of frame `clouds`: seeded by the options' seed and the frame's own points, so a
+// rerun (or another machine) draws the same calibrations for it.
+std::uint64_t FrameSeed(std::uint64_t seed, const PairClouds& clouds) {
+  std::uint64_t h = 1469598103934665603ull ^ seed;
+  auto mix = [&](const void* data, std::size_t n) {
+    const auto* b = static_cast<const unsigned char*>(data);
+    for (std::size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 1099511628211ull;
+  };
+  for (const auto& [id, pts] : clouds) {
+    const std::size_t n = pts.size();
+    mix(&n, sizeof n);
+    if (n > 0) mix(pts[n / 2].data(), 3 * sizeof(float));
+  }
+  return h;
+}
+
+struct DrawValues {
+  std::vector<Values> mesh, fit;  // per section
+  std::map<std::string, Values> px, pz;
+  Values radius;
+};
+
+DrawValues RunDraws(const FrameOutput& out, const PairClouds& clouds, const Calibration& cal,
+                    const Rig& rig, const PipelineOptions& o) {
+  CalibrationSampler sampler(cal, rig);
+  DrawValues v;
+  const std::size_t n_sections = out.corrected.sections.size();
+  v.mesh.resize(n_sections), v.fit.resize(n_sections);
+  if (sampler.pairs().empty()) return v;
+  sampler.SetClouds(clouds);
+  PipelineOptions draw_options = o;
+  const CylinderFit& c = out.corrected.cylinder;
+  draw_options.cylinder.start = CylinderStart{c.axis, c.point, c.radius_mm};
+  draw_options.stagger.covariance = false;  // the draws' spread is what is wanted
+  // Each draw moves the frame's points a little: its stagger fit starts at the frame's own
+  // solution (one solve with the frame's inlier limit, not the rounds from the arcs' centres;
+  // the learned estimate: one pass from the frame's shift instead of two from zero).
+  for (const auto& [id, st] : out.stagger) draw_options.stagger_starts[id] = st.solution;
+  // The applied method's spread only ("both" applies the geometric one).
+  if (o.stagger_method == "both") draw_options.stagger_method = "geometric";
+  // The draws in order (the same digits on every run), measured on two threads (a frame's
+  // latency; the chain is single-threaded), collected in order.
+  std::mt19937_64 rng(FrameSeed(o.uncertainty.seed, clouds));
+  std::vector<CalibrationSampler::Drawn> drawn(static_cast<std::size_t>(o.uncertainty.samples));
+  for (CalibrationSampler::Drawn& d : drawn) d = sampler.DrawCalibration(rng);
+  std::vector<std::optional<FrameOutput>> measured(drawn.size());
+  auto measure = [&](std::size_t first, std::size_t step) {
+    for (std::size_t k = first; k < drawn.size(); k += step) {
+      PairClouds moved = sampler.Apply(drawn[k]);
+      for (const auto& [id, pts] : clouds) {
+        if (!moved.count(id)) moved[id] = pts;
+      }
+      FrameOutput d;
+      try {
+        MeasureCorrected(moved, out.reference_pair, rig, draw_options, d, &out.filtered_sigma);
+        measured[k] = std::move(d);
+      } catch (const Error&) {
+        // a draw the chain cannot measure adds no value (DrawRms needs 2)
+      }
+    }
+  };
+  auto other = std::async(std::launch::async, measure, 1, 2);
+  measure(0, 2);
+  other.get();
+  for (const std::optional<FrameOutput>& m : measured) {
+    if (!m) continue;
+    const FrameOutput& d = *m;
+    for (std::size_t s = 0; s < n_sections && s < d.corrected.sections.size(); ++s) {
+      v.mesh[s].push_back(d.corrected.sections[s].mesh_width_mm);
+      v.fit[s].push_back(d.corrected.sections[s].fit_diameter_mm);
+    }
+    for (const auto& [id, st] : d.stagger) {
+      v.px[id].push_back(st.shift.x());
+      v.pz[id].push_back(st.shift.z());
+    }
+    v.radius.push_back(d.corrected.cylinder.radius_mm);
+  }
+  return v;
+}
+
+// A raw match in the specimen frame with the variance of its radial position from matching
+// alone (mm^2).
+struct MatchPoint {
+  Eigen::Vector3f q;
+  float radial_variance;
+};
+
+// DIC's per-point disparity sigma moves the point along dP/dd = -(P - C) / d
+// (MatchingSigmaAlong; P - C nearly parallel to the rectified ray); its radial part is what a
+// diameter sees.
+std::vector<MatchPoint> MatchPoints(const FrameOutput& out,
+                                    const std::map<std::string, PairCloud>& raw,
+                                    const Calibration& cal) {
+  std::vector<MatchPoint> m;
+  const Eigen::Isometry3d& T = out.corrected.frame.T_specimen_world;
+  for (const auto& [id, cloud] : raw) {
+    if (cloud.sigma_px.size() != cloud.points.size() ||
+        cloud.disparity_px.size() != cloud.points.size()) {
+      continue;
+    }
+    const PairCalibration* pc = cal.Pair(id);
+    const CameraCalibration* left = pc ? cal.Camera(pc->left) : nullptr;
+    if (!left) continue;
+    const Eigen::Vector3d centre = left->T_world_cam.translation();
+    const auto st = out.stagger.find(id);
+    const Eigen::Vector3d shift =
+        st == out.stagger.end() ? Eigen::Vector3d::Zero() : st->second.shift;
+    for (std::size_t i = 0; i < cloud.points.size(); ++i) {
+      const Eigen::Vector3d p = cloud.points[i].cast<double>();
+      const Eigen::Vector3d q = T * (p + shift);
+      // The radial direction in the specimen frame (axis Y), carried back to the world.
+      const Eigen::Vector3d radial =
+          T.linear().transpose() * Eigen::Vector3d(q.x(), 0., q.z()).normalized();
+      const double s =
+          MatchingSigmaAlong(p, centre, cloud.disparity_px[i], cloud.sigma_px[i], radial);
+      m.push_back({q.cast<float>(), static_cast<float>(s * s)});
+    }
+  }
+  return m;
+}
+
+// The height field's estimate at a mesh crossing (side +1: +X, -1: -X): its window (`half_h`
+// mm in height, `half_arc` mm along the surface) and its model, a plane in (arc, height) or,
+// where the smoothing keeps the height's curvature, a quadratic in height. The window's point
+// count, the variance of their radii about the model, the variance of the model's value at the
+// crossing per unit point variance (1/n for a mean), and the fraction from each pair.
+struct WindowShape {
+  double half_h = 0., half_arc = 0., radius = 0.;
+  bool quadratic = false;
+};
+
+struct Window {
+  std::size_t n = 0;
+  double scatter_variance = 0.;
+  double factor = 0.;
+  std::map<std::string, double> fraction;
+};
+
+bool InCrossingWindow(const Eigen::Vector3f& q, double h, int side, const WindowShape& s) {
+  if (std::abs(q.y() - h) > s.half_h || side * q.x() <= 0.f) return false;
+  return std::abs(std::atan2(q.z(), side * q.x())) * s.radius <= s.half_arc;
+}
+
+Window CrossingWindow(const std::vector<Eigen::Vector3f>& pts,
+                      const std::vector<const std::string*>& pair_of, double h, int side,
+                      const WindowShape& shape) {
+  Window w;
+  const int terms = shape.quadratic ? 4 : 3;
+  Eigen::Matrix4d normal = Eigen::Matrix4d::Zero();
+  Eigen::Vector4d rhs = Eigen::Vector4d::Zero();
+  double rr = 0.;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const Eigen::Vector3f& q = pts[i];
+    if (!InCrossingWindow(q, h, side, shape)) continue;
+    const double r = std::hypot(q.x(), q.z()), dh = q.y() - h;
+    Eigen::Vector4d row(1., std::atan2(q.z(), side * q.x()) * shape.radius, dh,
+                        shape.quadratic ? dh * dh : 0.);
+    normal += row * row.transpose(), rhs += row * r, rr += r * r;
+    ++w.n;
+    w.fraction[*pair_of[i]] += 1.;
+  }
+  if (w.n <= static_cast<std::size_t>(terms)) return w;
+  const auto N = normal.topLeftCorner(terms, terms);
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt{Eigen::MatrixXd(N)};
+  const Eigen::VectorXd beta = ldlt.solve(rhs.head(terms));
+  w.scatter_variance =
+      std::max(0., (rr - beta.dot(rhs.head(terms))) / static_cast<double>(w.n - terms));
+  const Eigen::VectorXd e0 = Eigen::VectorXd::Unit(terms, 0);
+  w.factor = ldlt.solve(e0)[0];
+  if (!std::isfinite(w.factor) || w.factor <= 0.) w.factor = 1. / static_cast<double>(w.n);
+  for (auto& [id, f] : w.fraction) f /= static_cast<double>(w.n);
+  return w;
+}
+
+// Mean and count of the matching variance of the points a predicate takes.
+template <class Pred>
+std::pair<double, std::size_t> MatchingVariance(const std::vector<MatchPoint>& m, Pred take) {
+  double sum = 0.;
+  std::size_t n = 0;
+  for (const MatchPoint& p : m) {
+    if (!take(p.q)) continue;
+    sum += p.radial_variance;
+    ++n;
+  }
+  return {n ? sum / static_cast<double>(n) : 0., n};
+}
+
+// Each pair's shift covariance in the specimen frame's (X, Z).
+std::map<std::string, Eigen::Matrix2d> ShiftCovariances(const FrameOutput& out, const Rig& rig) {
+  const Eigen::Vector3d up = rig.specimen.up_world.normalized();
+  const Eigen::Vector3d ex =
+      (Eigen::Vector3d::UnitX() - Eigen::Vector3d::UnitX().dot(up) * up).normalized();
+  const Eigen::Vector3d ez = ex.cross(up);
+  const Eigen::Matrix3d R = out.corrected.frame.T_specimen_world.linear();
+  Eigen::Matrix2d A;
+  A << (R * ex).x(), (R * ez).x(), (R * ex).z(), (R * ez).z();
+  std::map<std::string, Eigen::Matrix2d> c;
+  for (const auto& [id, s] : out.stagger) c[id] = A * s.fit_covariance * A.transpose();
+  return c;
+}
+
+// The fit diameter's response to each pair's shift (linearized circle fit over the slab):
+// dR / d(shift) = row 2 of N^-1 sum_i (n_i, 1) n_i^T over the pair's points.
+double FitStaggerVariance(const std::vector<Eigen::Vector3f>& pts,
+                          const std::vector<const std::string*>& pair_of, double h, double slab,
+                          const std::map<std::string, Eigen::Matrix2d>& shift_cov) {
+  Eigen::Matrix3d normal = Eigen::Matrix3d::Zero();
+  std::map<std::string, Eigen::Matrix<double, 3, 2>> moved;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    if (std::abs(pts[i].y() - h) > 0.5 * slab) continue;
+    const Eigen::Vector2d n = Eigen::Vector2d(pts[i].x(), pts[i].z()).normalized();
+    const Eigen::Vector3d row(n.x(), n.y(), 1.);
+    normal += row * row.transpose();
+    const auto c = shift_cov.find(*pair_of[i]);
+    if (c == shift_cov.end()) continue;
+    auto& m = moved.try_emplace(c->first, Eigen::Matrix<double, 3, 2>::Zero()).first->second;
+    m += row * n.transpose();
+  }
+  const Eigen::FullPivLU<Eigen::Matrix3d> lu(normal);
+  if (!lu.isInvertible()) return 0.;
+  double var = 0.;
+  for (const auto& [id, m] : moved) {
+    const Eigen::RowVector2d g = (lu.inverse() * m).row(2);
+    var += 4. * (g * shift_cov.at(id) * g.transpose())(0, 0);  // diameter = 2 R
+  }
+  return var;
+}
+
+double Root(double variance) { return std::sqrt(std::max(0., variance)); }
+
+}  // namespace
+
+void EstimateUncertainty(FrameOutput& out, const PairClouds& clouds,
+                         const std::map<std::string, PairCloud>& raw, const Calibration& cal,
+                         const Rig& rig, const PipelineOptions& o) {
+  if (o.uncertainty.samples <= 0) return;
+  const DrawValues draws = RunDraws(out, clouds, cal, rig, o);
+  MethodOutput& m = out.corrected;
+  if (draws.radius.size() < 2) return;  // no covariance, or the draws failed
+  m.radius_sigma_mm = DrawRms(m.cylinder.radius_mm, draws.radius);
+
+  // Which pair each merged point came from (MeasureCorrected's order).
+  std::vector<const std::string*> pair_of;
+  pair_of.reserve(m.points.size());
+  auto label = [&](const std::string& id) {
+    pair_of.insert(pair_of.end(), clouds.at(id).size(), &id);
+  };
+  label(out.reference_pair);
+  for (const StereoPair& p : rig.pairs) {
+    if (p.id != out.reference_pair) label(p.id);
+  }
+  if (pair_of.size() != m.points.size()) return;  // not MeasureCorrected's cloud
+  const std::vector<MatchPoint> matches = MatchPoints(out, raw, cal);
+  // Neighbouring DIC points share pixels (subsets of 2r + 1 px every `step` px): their errors
+  // are correlated, and the mean of n of them varies as that of n step^2 / (2r + 1)^2
+  // independent ones. SGBM's points (no grid) are taken as independent.
+  double correlated = 1.;
+  for (const auto& [id, c] : raw) {
+    if (c.grid_step_px <= 0) continue;
+    const double side = 2. * o.stereo.dic.subset_radius + 1.;
+    correlated = std::max(correlated, side * side / (c.grid_step_px * c.grid_step_px));
+  }
+  const std::map<std::string, Eigen::Matrix2d> shift_cov = ShiftCovariances(out, rig);
+  const HeightFieldOptions& hf = o.height_field;
+  const bool quadratic = hf.keep_height_curvature && hf.smooth_cells > 0;
+  const WindowShape shape{((quadratic ? 2 : 1) * hf.smooth_cells + 0.5) * hf.cell_mm,
+                          (hf.smooth_cells + 0.5) * hf.cell_mm, m.cylinder.radius_mm, quadratic};
+
+  for (std::size_t s = 0; s < m.sections.size(); ++s) {
+    Section& sec = m.sections[s];
+    const double h = sec.height_mm;
+    if (sec.mesh_width_mm) {
+      SigmaBudget b;
+      b.calibration_mm = DrawRms(*sec.mesh_width_mm, draws.mesh[s]).value_or(0.);
+      double noise = 0., matching = 0., stagger = 0.;
+      std::map<std::string, double> fraction_difference;
+      for (int side : {1, -1}) {
+        const Window w = CrossingWindow(m.points, pair_of, h, side, shape);
+        if (w.factor > 0.) noise += correlated * w.scatter_variance * w.factor;
+        const auto [mv, mn] = MatchingVariance(
+            matches, [&](const Eigen::Vector3f& q) { return InCrossingWindow(q, h, side, shape); });
+        // The matches' mean variance over their own count, inflated as the model's value is.
+        if (mn > 0 && w.factor > 0.)
+          matching +=
+              correlated * mv * w.factor * static_cast<double>(w.n) / static_cast<double>(mn);
+        for (const auto& [id, f] : w.fraction) fraction_difference[id] += side * f;
+      }
+      for (const auto& [id, c] : shift_cov) {
+        const double f = fraction_difference.count(id) ? fraction_difference[id] : 0.;
+        stagger += f * f * c(0, 0);  // the width is along X
+      }
+      b.matching_mm = Root(matching);
+      b.fit_mm = Root(noise - matching);
+      b.stagger_mm = Root(stagger);
+      sec.mesh_sigma = b;
+    }
+    if (sec.fit_diameter_mm && std::isfinite(sec.fit_radius_factor)) {
+      SigmaBudget b;
+      b.calibration_mm = DrawRms(*sec.fit_diameter_mm, draws.fit[s]).value_or(0.);
+      const double noise =
+          correlated * 4. * sec.fit_rms_mm * sec.fit_rms_mm * sec.fit_radius_factor;
+      const auto [mv, mn] = MatchingVariance(matches, [&](const Eigen::Vector3f& q) {
+        return std::abs(q.y() - h) <= 0.5 * o.section.slab_mm;
+      });
+      const double matching = mn > 0 ? correlated * 4. * mv * sec.fit_radius_factor : 0.;
+      b.matching_mm = Root(matching);
+      b.fit_mm = Root(noise - matching);
+      b.stagger_mm = Root(FitStaggerVariance(m.points, pair_of, h, o.section.slab_mm, shift_cov));
+      sec.fit_sigma = b;
+    }
+  }
+  for (const auto& [id, st] : out.stagger) {
+    const auto px = draws.px.find(id), pz = draws.pz.find(id);
+    if (px == draws.px.end() || pz == draws.pz.end()) continue;
+    const double cx = DrawRms(st.shift.x(), px->second).value_or(0.);
+    const double cz = DrawRms(st.shift.z(), pz->second).value_or(0.);
+    out.stagger_sigma[id] = Eigen::Vector2d(std::sqrt(cx * cx + st.fit_covariance(0, 0)),
+                                            std::sqrt(cz * cz + st.fit_covariance(1, 1)));
+  }
+}
+
+}  // namespace tubescope

@@ -1,0 +1,278 @@
+#include "analysis/stereo/bspline_image.h"
+
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "core/util/error.h"
+
+namespace tubescope {
+namespace {
+
+constexpr double kPole = -0.26794919243112270;  // sqrt(3) - 2
+
+// In-place cubic B-spline prefilter of one line (mirror-symmetric boundaries).
+void Prefilter(double* c, int n, int stride) {
+  if (n < 2) return;
+  const double z = kPole, lambda = (1. - z) * (1. - 1. / z);
+  for (int k = 0; k < n; ++k) c[k * stride] *= lambda;
+  // Causal initialisation, truncated where z^k is negligible.
+  const int horizon = std::min(n, 30);
+  double sum = c[0], zn = z;
+  for (int k = 1; k < horizon; ++k) {
+    sum += zn * c[k * stride];
+    zn *= z;
+  }
+  c[0] = sum;
+  for (int k = 1; k < n; ++k) c[k * stride] += z * c[(k - 1) * stride];
+  c[(n - 1) * stride] = (z / (z * z - 1.)) * (z * c[(n - 2) * stride] + c[(n - 1) * stride]);
+  for (int k = n - 2; k >= 0; --k) c[k * stride] = z * (c[(k + 1) * stride] - c[k * stride]);
+}
+
+// The same filter down every column at once, row by row (cache-friendly, vectorizable).
+void PrefilterColumns(cv::Mat& c) {
+  const int n = c.rows, w = c.cols;
+  if (n < 2) return;
+  const double z = kPole, lambda = (1. - z) * (1. - 1. / z);
+  auto row = [&](int k) { return c.ptr<double>(k); };
+  for (int k = 0; k < n; ++k) {
+    double* a = row(k);
+    for (int x = 0; x < w; ++x) a[x] *= lambda;
+  }
+  const int horizon = std::min(n, 30);
+  std::vector<double> sum(row(0), row(0) + w);
+  double zn = z;
+  for (int k = 1; k < horizon; ++k, zn *= z) {
+    const double* a = row(k);
+    for (int x = 0; x < w; ++x) sum[x] += zn * a[x];
+  }
+  std::copy(sum.begin(), sum.end(), row(0));
+  for (int k = 1; k < n; ++k) {
+    double* a = row(k);
+    const double* b = row(k - 1);
+    for (int x = 0; x < w; ++x) a[x] += z * b[x];
+  }
+  {
+    double* a = row(n - 1);
+    const double* b = row(n - 2);
+    for (int x = 0; x < w; ++x) a[x] = (z / (z * z - 1.)) * (z * b[x] + a[x]);
+  }
+  for (int k = n - 2; k >= 0; --k) {
+    double* a = row(k);
+    const double* b = row(k + 1);
+    for (int x = 0; x < w; ++x) a[x] = z * (b[x] - a[x]);
+  }
+}
+
+int Mirror(int i, int n) {
+  if (n == 1) return 0;
+  const int period = 2 * n - 2;
+  i = std::abs(i) % period;
+  return i < n ? i : period - i;
+}
+
+void Weights(double t, double w[4], double dw[4]) {
+  const double t2 = t * t, t3 = t2 * t, s = 1. - t;
+  w[0] = s * s * s / 6.;
+  w[1] = (3. * t3 - 6. * t2 + 4.) / 6.;
+  w[2] = (-3. * t3 + 3. * t2 + 3. * t + 1.) / 6.;
+  w[3] = t3 / 6.;
+  if (dw) {
+    dw[0] = -0.5 * s * s;
+    dw[1] = 1.5 * t2 - 2. * t;
+    dw[2] = -1.5 * t2 + t + 0.5;
+    dw[3] = 0.5 * t2;
+  }
+}
+
+// Weights() for n fractions t at once, tap by tap: w[j * n + k] (a loop that vectorizes).
+void CubicWeights(const double* t, int n, double* w) {
+  for (int k = 0; k < n; ++k) {
+    const double a = t[k], a2 = a * a, a3 = a2 * a, s = 1. - a;
+    w[k] = s * s * s * (1. / 6.);
+    w[n + k] = (3. * a3 - 6. * a2 + 4.) * (1. / 6.);
+    w[2 * n + k] = (-3. * a3 + 3. * a2 + 3. * a + 1.) * (1. / 6.);
+    w[3 * n + k] = a3 * (1. / 6.);
+  }
+}
+
+}  // namespace
+
+BsplineImage::BsplineImage(const cv::Mat& image) {
+  if (image.empty() || image.channels() != 1) {
+    throw Error("BsplineImage: expected a non-empty one-channel image");
+  }
+  image.convertTo(coeff_, CV_64F);
+  for (int r = 0; r < coeff_.rows; ++r) Prefilter(coeff_.ptr<double>(r), coeff_.cols, 1);
+  PrefilterColumns(coeff_);
+}
+
+namespace {
+// Far outside (or not a number): clamped to a band around the image, where the mirrored
+// spline is still defined (a diverging warp must not overflow the index arithmetic).
+double Clamp(double v, int n) {
+  return std::isfinite(v) ? std::clamp(v, -static_cast<double>(n), 2. * n) : 0.;
+}
+}  // namespace
+
+double BsplineImage::Value(double x, double y) const {
+  x = Clamp(x, coeff_.cols);
+  y = Clamp(y, coeff_.rows);
+  const int ix = static_cast<int>(std::floor(x)), iy = static_cast<int>(std::floor(y));
+  double wx[4], wy[4];
+  Weights(x - ix, wx, nullptr);
+  Weights(y - iy, wy, nullptr);
+  double v = 0.;
+  if (Inside(ix, iy)) {  // the common case: no mirroring
+    for (int j = 0; j < 4; ++j) {
+      const double* c = coeff_.ptr<double>(iy - 1 + j) + ix - 1;
+      v += wy[j] * (wx[0] * c[0] + wx[1] * c[1] + wx[2] * c[2] + wx[3] * c[3]);
+    }
+    return v;
+  }
+  for (int j = 0; j < 4; ++j) {
+    const double* row = coeff_.ptr<double>(Mirror(iy - 1 + j, coeff_.rows));
+    double s = 0.;
+    for (int i = 0; i < 4; ++i) s += wx[i] * row[Mirror(ix - 1 + i, coeff_.cols)];
+    v += wy[j] * s;
+  }
+  return v;
+}
+
+double BsplineImage::ValueGradient(double x, double y, double* gx, double* gy) const {
+  x = Clamp(x, coeff_.cols);
+  y = Clamp(y, coeff_.rows);
+  const int ix = static_cast<int>(std::floor(x)), iy = static_cast<int>(std::floor(y));
+  double wx[4], wy[4], dx[4], dy[4];
+  Weights(x - ix, wx, dx);
+  Weights(y - iy, wy, dy);
+  double v = 0., vx = 0., vy = 0.;
+  const bool inside = Inside(ix, iy);
+  for (int j = 0; j < 4; ++j) {
+    const double* row = coeff_.ptr<double>(inside ? iy - 1 + j : Mirror(iy - 1 + j, coeff_.rows));
+    double s = 0., sx = 0.;
+    for (int i = 0; i < 4; ++i) {
+      const double c = row[inside ? ix - 1 + i : Mirror(ix - 1 + i, coeff_.cols)];
+      s += wx[i] * c;
+      sx += dx[i] * c;
+    }
+    v += wy[j] * s;
+    vx += wy[j] * sx;
+    vy += dy[j] * s;
+  }
+  *gx = vx;
+  *gy = vy;
+  return v;
+}
+
+void BsplineImage::SampleRow(double y, int x0, int n, double* out) const {
+  y = Clamp(y, coeff_.rows);
+  const int iy = static_cast<int>(std::floor(y));
+  double wy[4];
+  Weights(y - iy, wy, nullptr);
+  const double* c[4];
+  for (int j = 0; j < 4; ++j) c[j] = coeff_.ptr<double>(Mirror(iy - 1 + j, coeff_.rows));
+  const bool inside = x0 >= 0 && x0 + n <= coeff_.cols;
+  for (int k = 0; k < n; ++k) {
+    const int x = inside ? x0 + k : Mirror(x0 + k, coeff_.cols);
+    out[k] = wy[0] * c[0][x] + wy[1] * c[1][x] + wy[2] * c[2][x] + wy[3] * c[3][x];
+  }
+}
+
+void BsplineImage::SampleAffine(double x, double y, const double A[4], int r, double* out) const {
+  // Inside when the subset's four corners are (the samples lie within their convex hull).
+  bool inside = true;
+  for (int cy = -r; cy <= r; cy += 2 * r) {
+    for (int cx = -r; cx <= r; cx += 2 * r) {
+      const double px = x + A[0] * cx + A[1] * cy, py = y + A[2] * cx + A[3] * cy;
+      inside = inside && std::isfinite(px + py) && px >= 1. && py >= 1. && px < coeff_.cols - 3. &&
+               py < coeff_.rows - 3.;
+    }
+  }
+  const int w = 2 * r + 1, n = w * w;
+  if (!inside) {
+    for (int dy = -r, k = 0; dy <= r; ++dy) {
+      for (int dx = -r; dx <= r; ++dx, ++k) {
+        out[k] = Value(x + A[0] * dx + A[1] * dy, y + A[2] * dx + A[3] * dy);
+      }
+    }
+    return;
+  }
+  // In passes over all samples (positions, then weights, then the 4 x 4 taps) so that the
+  // first two vectorize; the weights stored by tap (w[t * n + k]).
+  thread_local std::vector<double> buffer;
+  thread_local std::vector<int> index;
+  buffer.resize(static_cast<std::size_t>(10 * n));
+  index.resize(static_cast<std::size_t>(n));
+  double* tx = buffer.data();
+  double* ty = tx + n;
+  double* wx = ty + n;
+  double* wy = wx + 4 * n;
+  for (int dy = -r, k = 0; dy <= r; ++dy) {
+    for (int dx = -r; dx <= r; ++dx, ++k) {
+      tx[k] = x + A[0] * dx + A[1] * dy;
+      ty[k] = y + A[2] * dx + A[3] * dy;
+    }
+  }
+  const int stride = static_cast<int>(coeff_.step1());
+  for (int k = 0; k < n; ++k) {
+    const int ix = static_cast<int>(tx[k]), iy = static_cast<int>(ty[k]);  // >= 1: floor
+    index[k] = (iy - 1) * stride + ix - 1;
+    tx[k] -= ix;
+    ty[k] -= iy;
+  }
+  CubicWeights(tx, n, wx);
+  CubicWeights(ty, n, wy);
+  const double* base = coeff_.ptr<double>(0);
+  for (int k = 0; k < n; ++k) {
+    const double* c = base + index[k];
+    double v = 0.;
+    for (int j = 0; j < 4; ++j, c += stride) {
+      v += wy[j * n + k] *
+           (wx[k] * c[0] + wx[n + k] * c[1] + wx[2 * n + k] * c[2] + wx[3 * n + k] * c[3]);
+    }
+    out[k] = v;
+  }
+}
+
+void SplinePixelGradients(const cv::Mat& image, cv::Mat* gx, cv::Mat* gy) {
+  if (image.empty() || image.channels() != 1) {
+    throw Error("SplinePixelGradients: expected a non-empty one-channel image");
+  }
+  // The derivative of the 1D spline at a knot: (c[i + 1] - c[i - 1]) / 2 of its coefficients.
+  cv::Mat along_rows, along_columns;
+  image.convertTo(along_rows, CV_64F);
+  along_columns = along_rows.clone();
+  const int w = image.cols, h = image.rows;
+  for (int y = 0; y < h; ++y) Prefilter(along_rows.ptr<double>(y), w, 1);
+  PrefilterColumns(along_columns);
+  gx->create(h, w, CV_64F);
+  gy->create(h, w, CV_64F);
+  for (int y = 0; y < h; ++y) {
+    const double* c = along_rows.ptr<double>(y);
+    const double* up = along_columns.ptr<double>(Mirror(y - 1, h));
+    const double* down = along_columns.ptr<double>(Mirror(y + 1, h));
+    double* ox = gx->ptr<double>(y);
+    double* oy = gy->ptr<double>(y);
+    for (int x = 1; x + 1 < w; ++x) ox[x] = 0.5 * (c[x + 1] - c[x - 1]);
+    ox[0] = ox[w - 1] = 0.;  // mirrored: c[-1] = c[1], c[w] = c[w - 2]
+    for (int x = 0; x < w; ++x) oy[x] = 0.5 * (down[x] - up[x]);
+  }
+}
+
+double EstimateNoiseSigma(const cv::Mat& image) {
+  // Immerkaer (1996): sigma = sqrt(pi / 2) / (6 (W - 2)(H - 2)) * sum |I * M|,
+  // M = [1 -2 1; -2 4 -2; 1 -2 1] = [1 -2 1]^T [1 -2 1] (applied separably).
+  if (image.rows < 3 || image.cols < 3) return 0.;
+  cv::Mat f;
+  image.convertTo(f, CV_32F);
+  const cv::Mat k = (cv::Mat_<float>(3, 1) << 1.f, -2.f, 1.f);
+  cv::Mat r;
+  cv::sepFilter2D(f, r, CV_32F, k, k, cv::Point(-1, -1), 0., cv::BORDER_REFLECT);
+  const cv::Mat inner = r(cv::Rect(1, 1, r.cols - 2, r.rows - 2));
+  return std::sqrt(M_PI / 2.) / (6. * inner.total()) * cv::norm(inner, cv::NORM_L1);
+}
+
+}  // namespace tubescope

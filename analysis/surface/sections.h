@@ -1,0 +1,57 @@
+// Stage 7: diameters at the section heights, in the specimen frame (X = laser axis, Y = axis,
+// heights = Y). Two estimators:
+//  * mesh: the width of the Poisson mesh's cross-section along the laser line (the line
+//    X through the axis at that height), outermost crossing on each side, i.e. what two
+//    opposed laser rangefinders report. This is `diameter_mm` in the export.
+//  * fit: 2 x the radius of a robust circle fitted to the points in a thin slab around the
+//    height. Equal to the width for round sections; smaller/larger under ovalization.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "analysis/fit/circle_fit.h"
+#include "core/record/measurement.h"
+#include "analysis/surface/surface_mesh.h"
+
+namespace tubescope {
+
+struct SectionOptions {
+  double slab_mm = 4.;  // thickness of the slab of points for the circle fit
+  CircleFitOptions circle;
+
+  template <class Self, class Visit>
+  static void Fields(Self& s, Visit& v) {
+    v("slab_mm", s.slab_mm);
+    v("circle", s.circle);
+  }
+  void Check() const;
+};
+
+struct Section {
+  double height_mm = 0.;
+  std::optional<double> mesh_width_mm;
+  std::optional<double> fit_diameter_mm;
+  double fit_rms_mm = 0.;
+  std::size_t slab_points = 0;
+  double fit_radius_factor = 0.;  // CircleFit::radius_variance_factor of the fit (issue 19)
+  // Issue 19 (set by the pipeline where the calibration has covariances): each estimate's sigma.
+  std::optional<SigmaBudget> mesh_sigma, fit_sigma;
+  std::string note;  // why an estimator gave no value
+};
+
+// Width of the mesh along X at Y = height (both in the mesh's frame, the specimen frame);
+// nullopt when the mesh does not reach the laser line on both sides.
+std::optional<double> MeshWidthAlongX(const TriangleMesh& mesh, double height_mm);
+
+// `points` and `mesh` in the specimen frame; `mesh` may be null (fit only). `sigma`
+// (optional, one per point): the circle fit weighs the slab's points by the slab's median
+// sigma / sigma (issue 18's fit weights); the mesh width does not use them.
+Section MeasureSection(const std::vector<Eigen::Vector3f>& points, const TriangleMesh* mesh,
+                       double height_mm, const SectionOptions& options = {},
+                       const std::vector<float>* sigma = nullptr);
+
+}  // namespace tubescope

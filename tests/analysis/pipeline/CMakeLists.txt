@@ -1,0 +1,3 @@
+tubescope_test(tubescope_pipeline_tests
+  SOURCES frame_pipeline_test.cc
+  DEPS tubescope::pipeline tubescope::sim)
