@@ -16,6 +16,7 @@
 #include "analysis/processing/record_processing.h"
 #include "analysis/results/result_store.h"
 #include "app/commands.h"
+#include "app/mode_option.h"
 #include "app/live_summary.h"
 #include "app/stop_signal.h"
 #include "core/util/error.h"
@@ -186,14 +187,15 @@ void RegisterAcquire(CLI::App& app, Action& action) {
         RecorderOptions o;
         o.interval_s = a->interval;
         o.count = a->count;
-        o.stop = &g_stop;
         const int count = a->count;
         int done = 0;
-        const RecorderSummary s =
-            RecordShots(a->out, AravisCameraFactory(), o, [&](const ShotReport& r) {
+        const RecorderSummary s = RecordShots(
+            a->out, AravisCameraFactory(), o,
+            [&](const ShotReport& r) {
               ++done;
               PrintShot(r, count > 0 ? count - done : 0);
-            });
+            },
+            StopFlag(g_stop));
         PrintRecorderSummary(s);
         return s.incomplete > 0 ? 3 : 0;
       };
@@ -227,25 +229,25 @@ void RegisterAcquire(CLI::App& app, Action& action) {
         o.pair = a->pair;
         o.count = a->count;
         o.interval_s = a->interval;
-        o.stop = &g_stop;
-        o.wait_for_user = [] {
+        const auto wait_for_user = [] {
           std::printf("Enter: capture, q: finish > ");
           std::fflush(stdout);
           std::string line;
           if (!std::getline(std::cin, line)) return false;
           return line != "q";
         };
-        const auto s =
-            CaptureCalibrationViews(a->out, AravisCameraFactory(), o, [](const CaptureReport& r) {
-              std::string cov;
-              for (const auto& [cam, share] : r.coverage) {
-                cov += fmt::format(" {} {:.0f}%", cam, 100. * share);
-              }
-              std::printf("capture %d: %s; %d views, coverage%s; %s\n", r.capture,
-                          r.kept ? "kept" : ("not kept: " + r.reason).c_str(), r.views, cov.c_str(),
-                          r.advice.c_str());
-              std::fflush(stdout);
-            });
+        const auto print_capture = [](const CaptureReport& r) {
+          std::string cov;
+          for (const auto& [cam, share] : r.coverage) {
+            cov += fmt::format(" {} {:.0f}%", cam, 100. * share);
+          }
+          std::printf("capture %d: %s; %d views, coverage%s; %s\n", r.capture,
+                      r.kept ? "kept" : ("not kept: " + r.reason).c_str(), r.views, cov.c_str(),
+                      r.advice.c_str());
+          std::fflush(stdout);
+        };
+        const auto s = CaptureCalibrationViews(a->out, AravisCameraFactory(), o, print_capture,
+                                               wait_for_user, StopFlag(g_stop));
         std::printf("%d captures, %d kept, %d views of %s%s\n", s.captures, s.kept, s.views,
                     a->pair.c_str(), s.enough ? " (enough)" : " (not enough yet)");
         return 0;
@@ -270,12 +272,10 @@ void RegisterAcquire(CLI::App& app, Action& action) {
     cmd->add_option("--interval", a->interval, "Seconds between shots");
     cmd->add_option("--count", a->count, "Number of shots (0 = until Ctrl-C)");
     cmd->add_option("--follow", *follow, "Record another process is acquiring into");
-    auto matcher = std::make_shared<std::string>("dic");
-    cmd->add_option("--matcher", *matcher,
-                    "dic (the default: image correlation on a 2 mm grid) or sgbm (semi-global "
-                    "matching alone, denser and less accurate), as in `process`")
-        ->check(CLI::IsMember({"sgbm", "dic"}))
-        ->capture_default_str();
+    auto matcher = std::make_shared<Matcher>(StereoOptions{}.matcher);
+    AddModeOption(*cmd, "--matcher", *matcher,
+                  "dic (the default: image correlation on a 2 mm grid) or sgbm (semi-global "
+                  "matching alone, denser and less accurate), as in `process`");
     struct LogArgs {
       std::string file;
       double offset_s = 0.;
@@ -315,12 +315,13 @@ void RegisterAcquire(CLI::App& app, Action& action) {
           RecorderOptions o;
           o.interval_s = a->interval;
           o.count = a->count;
-          o.stop = &g_stop;
-          const RecorderSummary s =
-              RecordShots(a->out, AravisCameraFactory(), o, [&](const ShotReport& r) {
+          const RecorderSummary s = RecordShots(
+              a->out, AravisCameraFactory(), o,
+              [&](const ShotReport& r) {
                 PrintShot(r, 0);
                 if (r.cameras_ok > 0) processor.Submit(r.frame, r.triggered_at);
-              });
+              },
+              StopFlag(g_stop));
           PrintRecorderSummary(s);
           status = s.incomplete > 0 ? 3 : 0;
         }

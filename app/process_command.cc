@@ -10,6 +10,7 @@
 #include "analysis/results/result_store.h"
 #include "app/cluster_plan.h"
 #include "app/commands.h"
+#include "app/mode_option.h"
 #include "app/progress_bar.h"
 #include "app/stop_signal.h"
 #include "core/util/error.h"
@@ -93,7 +94,7 @@ ProcessSummary RunProcessing(const TestRecord& record, Database& db,
   ProcessSummary summary;
   StopOnSignal stop;  // SIGINT/SIGTERM: finish the frames in flight, leave the rest pending
   try {
-    summary = ProcessRecord(record, db, run_id, options, MakeProgressBar(), &g_stop);
+    summary = ProcessRecord(record, db, run_id, options, MakeProgressBar(), StopFlag(g_stop));
     runs.FinishRun(run_id,
                    summary.not_started > 0 ? RunStatus::kInterrupted : RunStatus::kFinished);
   } catch (...) {
@@ -139,10 +140,12 @@ void RegisterProcess(CLI::App& app, Action& action) {
     std::string record, results, frames;
     int jobs = 2;
     bool force = false, mesh_uncorrected = false, no_mesh_files = false, save_clouds = false;
-    std::string reference_pair, mesher = "height_field", matcher = "dic";
-    std::string dic_images = StereoOptions{}.dic_images;
-    std::string fit_weights = PipelineOptions{}.fit_weights;
-    std::string stagger = "geometric", stagger_model;
+    std::string reference_pair, stagger_model;
+    Mesher mesher = PipelineOptions{}.mesher;
+    Matcher matcher = StereoOptions{}.matcher;
+    DicImages dic_images = StereoOptions{}.dic_images;
+    FitWeights fit_weights = PipelineOptions{}.fit_weights;
+    StaggerMode stagger = PipelineOptions{}.stagger_method;
     int uncertainty_samples = UncertaintyOptions{}.samples;
     bool slurm = false;
     SlurmSettings cluster;
@@ -161,32 +164,24 @@ void RegisterProcess(CLI::App& app, Action& action) {
                 "Also mesh the uncorrected cloud (mesh-based uncorrected diameters; ~1 s more "
                 "per frame)");
   cmd->add_flag("--no-mesh-files", a->no_mesh_files, "Do not write results/meshes/NNNNNN.ply");
-  cmd->add_option("--mesher", a->mesher,
-                  "height_field (radius on an angle x height grid around the fitted axis, fast) or "
-                  "poisson (PCL, ~1 s a frame)")
-      ->check(CLI::IsMember({"height_field", "poisson"}))
-      ->capture_default_str();
-  cmd->add_option("--matcher", a->matcher,
-                  "dic (the default: SGBM on the pair downscaled by 2 as the start, each point "
-                  "of a 2 mm grid refined by image correlation; diameter and stagger errors a "
-                  "third to a quarter of SGBM's, no slower) or sgbm (OpenCV's semi-global "
-                  "matching alone, 1/16 px; docs/analysis.md)")
-      ->check(CLI::IsMember({"sgbm", "dic"}))
-      ->capture_default_str();
-  cmd->add_option("--dic-images", a->dic_images,
-                  "dic: match in the rectified images (the default; inside the live budget) or "
-                  "in the raw ones, along the epipolar curve on the left camera's own pixels "
-                  "(no resampling: diameter MAE lower on 4 of the 6 simulator presets, ~25 % "
-                  "more time a frame; docs/analysis.md)")
-      ->check(CLI::IsMember({"rectified", "raw"}))
-      ->capture_default_str();
-  cmd->add_option("--fit-weights", a->fit_weights,
-                  "dic: weigh each point by its matching sigma in the cylinder and section "
-                  "circle fits (fits, the default: the circle-fit diameters' largest error "
-                  "lower on every preset), the stagger fit (stagger: worse on 5 of 6), both "
-                  "(all) or none (docs/analysis.md)")
-      ->check(CLI::IsMember({"none", "fits", "stagger", "all"}))
-      ->capture_default_str();
+  AddModeOption(*cmd, "--mesher", a->mesher,
+                "height_field (radius on an angle x height grid around the fitted axis, fast) or "
+                "poisson (PCL, ~1 s a frame)");
+  AddModeOption(*cmd, "--matcher", a->matcher,
+                "dic (the default: SGBM on the pair downscaled by 2 as the start, each point "
+                "of a 2 mm grid refined by image correlation; diameter and stagger errors a "
+                "third to a quarter of SGBM's, no slower) or sgbm (OpenCV's semi-global "
+                "matching alone, 1/16 px; docs/analysis.md)");
+  AddModeOption(*cmd, "--dic-images", a->dic_images,
+                "dic: match in the rectified images (the default; inside the live budget) or "
+                "in the raw ones, along the epipolar curve on the left camera's own pixels "
+                "(no resampling: diameter MAE lower on 4 of the 6 simulator presets, ~25 % "
+                "more time a frame; docs/analysis.md)");
+  AddModeOption(*cmd, "--fit-weights", a->fit_weights,
+                "dic: weigh each point by its matching sigma in the cylinder and section "
+                "circle fits (fits, the default: the circle-fit diameters' largest error "
+                "lower on every preset), the stagger fit (stagger: worse on 5 of 6), both "
+                "(all) or none (docs/analysis.md)");
   cmd->add_option("--uncertainty-samples", a->uncertainty_samples,
                   "Calibrations drawn from the calibration's covariance per frame for each "
                   "diameter's sigma (0 = no sigma; each draw costs ~the frame's fits again; "
@@ -195,12 +190,10 @@ void RegisterProcess(CLI::App& app, Action& action) {
       ->check(CLI::Range(0, 1000));
   cmd->add_option("--reference-pair", a->reference_pair,
                   "Pair that stays put; the others are moved onto it (default: the first pair)");
-  cmd->add_option("--stagger", a->stagger,
-                  "Stagger correction: geometric (slices fitted with circles, the default), "
-                  "learned (the PointNet++ network, --stagger-model) or both (both stored, "
-                  "the geometric one applied; the report compares them; docs/stagger-learned.md)")
-      ->check(CLI::IsMember({"geometric", "learned", "both"}))
-      ->capture_default_str();
+  AddModeOption(*cmd, "--stagger", a->stagger,
+                "Stagger correction: geometric (slices fitted with circles, the default), "
+                "learned (the PointNet++ network, --stagger-model) or both (both stored, "
+                "the geometric one applied; the report compares them; docs/stagger-learned.md)");
   cmd->add_option("--stagger-model", a->stagger_model,
                   "The learned stagger's model (.pt, from tubescope train-stagger; default: the "
                   "model shipped in models/)")

@@ -49,7 +49,8 @@ void CalibrationCaptureOptions::Check() const {
 
 CalibrationCaptureSummary CaptureCalibrationViews(
     const fs::path& record_dir, const CameraFactory& factory, const CalibrationCaptureOptions& o,
-    const std::function<void(const CaptureReport&)>& on_capture) {
+    const std::function<void(const CaptureReport&)>& on_capture,
+    const std::function<bool()>& wait_for_user, StopFlag stop) {
   o.Check();
   const TestRecord record = TestRecord::Open(record_dir);
   const Rig& rig = record.rig();
@@ -96,7 +97,7 @@ CalibrationCaptureSummary CaptureCalibrationViews(
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(300));  // see RecordShots
   CalibrationCaptureSummary summary;
-  auto stopped = [&] { return o.stop && o.stop->load(); };
+  auto stopped = [&] { return stop.Requested(); };
   for (int k = 0; (o.count == 0 || k < o.count) && !stopped(); ++k) {
     if (o.interval_s > 0. && k > 0) {
       const auto until = std::chrono::steady_clock::now() +
@@ -104,7 +105,7 @@ CalibrationCaptureSummary CaptureCalibrationViews(
       while (std::chrono::steady_clock::now() < until && !stopped()) {
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
       }
-    } else if (o.interval_s <= 0. && o.wait_for_user && !o.wait_for_user()) {
+    } else if (o.interval_s <= 0. && wait_for_user && !wait_for_user()) {
       break;
     }
     if (stopped()) break;

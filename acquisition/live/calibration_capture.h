@@ -17,15 +17,15 @@
 
 #include "acquisition/live/shot_recorder.h"
 #include "core/util/options.h"
+#include "core/util/stop_flag.h"
 
 namespace tubescope {
 
 struct CalibrationCaptureOptions {
   std::string pair;                     // a stereo pair id from rig.yaml, or "world"
   int count = 0;                        // captures (kept or not); 0 = until stopped
-  double interval_s = 0.;               // between captures; 0 = when `wait_for_user` returns
-  std::function<bool()> wait_for_user;  // e.g. "press Enter"; false = finish
-  const std::atomic<bool>* stop = nullptr;
+  double interval_s = 0.;  // between captures; 0 = when CaptureCalibrationViews' wait_for_user
+                           // returns
   int enough_views = 12;         // advice thresholds
   double enough_coverage = 0.6;  // per camera, share of the 8 x 6 grid
 
@@ -47,9 +47,12 @@ struct CalibrationCaptureSummary {
   bool enough = false;
 };
 
+// `wait_for_user` (with interval_s 0): called before each capture, e.g. "press Enter"; false
+// finishes. `stop` (e.g. set by SIGINT): no capture after the current one.
 CalibrationCaptureSummary CaptureCalibrationViews(
     const std::filesystem::path& record_dir, const CameraFactory& factory,
     const CalibrationCaptureOptions& options,
-    const std::function<void(const CaptureReport&)>& on_capture = {});
+    const std::function<void(const CaptureReport&)>& on_capture = {},
+    const std::function<bool()>& wait_for_user = {}, StopFlag stop = {});
 
 }  // namespace tubescope

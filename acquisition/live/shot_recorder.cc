@@ -158,7 +158,8 @@ void RecorderOptions::Check() const {
 }
 
 RecorderSummary RecordShots(const fs::path& record_dir, const CameraFactory& factory,
-                            const RecorderOptions& o, const ShotCallback& on_shot) {
+                            const RecorderOptions& o, const ShotCallback& on_shot,
+                            StopFlag stop) {
   o.Check();
   const TestRecord record = TestRecord::Open(record_dir);
   const Rig& rig = record.rig();
@@ -254,7 +255,7 @@ RecorderSummary RecordShots(const fs::path& record_dir, const CameraFactory& fac
   const double cpu0 = CpuSeconds();
   Clock::time_point next = start;
   std::vector<double> start_delays;
-  auto stopped = [&] { return o.stop && o.stop->load(); };
+  auto stopped = [&] { return stop.Requested(); };
   for (int shot = 0; (o.count == 0 || shot < o.count) && !stopped(); ++shot) {
     // Wait for the tick (in small steps so a stop request is seen).
     while (Clock::now() < next && !stopped()) {

@@ -22,6 +22,7 @@
 #include "acquisition/live/camera_source.h"
 #include "acquisition/live/shot_store.h"
 #include "core/util/options.h"
+#include "core/util/stop_flag.h"
 #include "core/record/rig.h"
 
 namespace tubescope {
@@ -29,7 +30,6 @@ namespace tubescope {
 struct RecorderOptions {
   double interval_s = 0.;                   // 0 = rig.yaml acquisition.interval_s
   int count = 0;                            // shots to take; 0 = until stopped
-  const std::atomic<bool>* stop = nullptr;  // set (e.g. by SIGINT): stop after the current shot
   int timeouts_before_reconnect = 2;  // consecutive missed buffers before a camera is reopened
   double reconnect_first_s = 0.5, reconnect_max_s = 30.;  // back-off between reopen attempts
   double startup_retry_s = 6.;  // keep trying to open a camera at start-up for this long
@@ -38,7 +38,6 @@ struct RecorderOptions {
   static void Fields(Self& s, Visit& v) {
     v("interval_s", s.interval_s);
     v("count", s.count);
-    v.Runtime("stop", s.stop);
     v("timeouts_before_reconnect", s.timeouts_before_reconnect);
     v("reconnect_first_s", s.reconnect_first_s);
     v("reconnect_max_s", s.reconnect_max_s);
@@ -94,8 +93,10 @@ void PrepareRecordForAcquisition(const std::filesystem::path& record_dir,
 
 // Captures into the record (numbering after its last indexed frame). The database
 // (results/tubescope.db) gets the run, the clock, the shots and per-camera statistics.
-// Throws CameraError when no camera can be started at all.
+// Throws CameraError when no camera can be started at all. `stop` (e.g. set by SIGINT): no
+// shot after the current one.
 RecorderSummary RecordShots(const std::filesystem::path& record_dir, const CameraFactory& factory,
-                            const RecorderOptions& options, const ShotCallback& on_shot = {});
+                            const RecorderOptions& options, const ShotCallback& on_shot = {},
+                            StopFlag stop = {});
 
 }  // namespace tubescope

@@ -18,11 +18,11 @@ namespace {
 using Cloud = pcl::PointCloud<pcl::PointXYZ>;
 
 // One point per occupied voxel: the centroid of its points (what PCL's VoxelGrid gives, in
-// the order the voxels are first seen instead of PCL's sorted order), and with `sigma` each
-// centroid's sigma, sqrt(sum sigma^2) / n.
+// the order the voxels are first seen instead of PCL's sorted order), and with `sigma` (one per
+// point, or empty) each centroid's sigma, sqrt(sum sigma^2) / n.
 std::vector<Eigen::Vector3f> VoxelCentroids(const std::vector<Eigen::Vector3f>& points,
-                                            double voxel_mm, const std::vector<float>* sigma,
-                                            std::vector<float>* centroid_sigma) {
+                                            double voxel_mm, std::span<const float> sigma,
+                                            std::vector<float>& centroid_sigma) {
   VoxelIndex index(voxel_mm, points.size() / 4);  // stereo: ~4.5 points a voxel
   std::vector<Eigen::Vector3d> sum;
   std::vector<double> sum2;
@@ -33,15 +33,15 @@ std::vector<Eigen::Vector3f> VoxelCentroids(const std::vector<Eigen::Vector3f>& 
     if (v == sum.size())
       sum.emplace_back(Eigen::Vector3d::Zero()), sum2.push_back(0.), count.push_back(0);
     sum[v] += p.cast<double>();
-    if (sigma) sum2[v] += static_cast<double>((*sigma)[i]) * (*sigma)[i];
+    if (!sigma.empty()) sum2[v] += static_cast<double>(sigma[i]) * sigma[i];
     ++count[v];
   }
   std::vector<Eigen::Vector3f> centroids(sum.size());
   for (std::size_t v = 0; v < sum.size(); ++v) centroids[v] = (sum[v] / count[v]).cast<float>();
-  if (sigma) {
-    centroid_sigma->resize(sum.size());
+  if (!sigma.empty()) {
+    centroid_sigma.resize(sum.size());
     for (std::size_t v = 0; v < sum.size(); ++v) {
-      (*centroid_sigma)[v] = static_cast<float>(std::sqrt(sum2[v]) / count[v]);
+      centroid_sigma[v] = static_cast<float>(std::sqrt(sum2[v]) / count[v]);
     }
   }
   return centroids;
@@ -105,8 +105,6 @@ void KeepWhere(std::vector<T>& v, const std::vector<char>& keep) {
 
 void FilterOptions::Check() const {
   options::ExpectNonNegative("voxel_mm", voxel_mm);
-  options::Expect(outlier == "grid" || outlier == "sor" || outlier == "none", "outlier", outlier,
-                  "grid, sor or none");
   options::ExpectInRange("grid_min_neighbours", grid_min_neighbours, 0, 26 * 8);
   options::ExpectInRange("sor_neighbours", sor_neighbours, 0, 1000);
   options::ExpectPositive("sor_stddev", sor_stddev);
@@ -114,20 +112,23 @@ void FilterOptions::Check() const {
 }
 
 FilterResult FilterCloud(const std::vector<Eigen::Vector3f>& points, const FilterOptions& o,
-                         const std::vector<float>* sigma) {
+                         std::span<const float> sigma) {
   FilterResult r;
   r.input = points.size();
-  if (sigma && sigma->size() != points.size()) sigma = nullptr;
-  std::vector<float> sig = sigma && o.voxel_mm <= 0. ? *sigma : std::vector<float>();
+  if (sigma.size() != points.size()) sigma = {};
+  const bool with_sigma = !sigma.empty();
+  std::vector<float> sig =
+      with_sigma && o.voxel_mm <= 0. ? std::vector<float>(sigma.begin(), sigma.end())
+                                     : std::vector<float>();
   std::vector<Eigen::Vector3f> cloud =
-      o.voxel_mm > 0. ? VoxelCentroids(points, o.voxel_mm, sigma, &sig) : points;
+      o.voxel_mm > 0. ? VoxelCentroids(points, o.voxel_mm, sigma, sig) : points;
   r.after_voxel = cloud.size();
-  if (o.outlier == "grid") {
+  if (o.outlier == OutlierTest::kGrid) {
     const std::vector<char> keep =
         GridInliers(cloud, o.voxel_mm > 0. ? o.voxel_mm : 1.5, o.grid_min_neighbours);
     KeepWhere(cloud, keep);
-    if (sigma) KeepWhere(sig, keep);
-  } else if (o.outlier == "sor" && o.sor_neighbours > 0 &&
+    if (with_sigma) KeepWhere(sig, keep);
+  } else if (o.outlier == OutlierTest::kSor && o.sor_neighbours > 0 &&
              cloud.size() > static_cast<std::size_t>(o.sor_neighbours)) {
     Cloud kept;
     pcl::StatisticalOutlierRemoval<pcl::PointXYZ> sor;
@@ -153,7 +154,7 @@ FilterResult FilterCloud(const std::vector<Eigen::Vector3f>& points, const Filte
   }
   r.after_smoothing = cloud.size();
   r.points = std::move(cloud);
-  if (sigma && sig.size() == r.points.size()) r.sigma = std::move(sig);
+  if (with_sigma && sig.size() == r.points.size()) r.sigma = std::move(sig);
   return r;
 }
 

@@ -41,9 +41,9 @@ Eigen::Vector3d KasaCircle::Solve(double min_radius_squared) const {
 }
 
 CircleFit FitCircle(const std::vector<Eigen::Vector2d>& points, const CircleFitOptions& o,
-                    const std::vector<double>* weights) {
-  if (weights && weights->size() != points.size()) weights = nullptr;
-  auto weight = [&](std::size_t i) { return weights ? (*weights)[i] : 1.; };
+                    std::span<const double> weights) {
+  if (weights.size() != points.size()) weights = {};
+  auto weight = [&](std::size_t i) { return weights.empty() ? 1. : weights[i]; };
   CircleFit out;
   if (points.size() < std::max<std::size_t>(3, o.min_points)) {
     out.message = fmt::format("{} points, at least {} needed", points.size(),

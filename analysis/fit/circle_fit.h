@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 
+#include <span>
 #include <string>
 #include <vector>
 
@@ -37,7 +38,7 @@ struct CircleFit {
   double radius_mm = 0.;
   double rms_mm = 0.;  // of the points kept in the last round
   std::size_t points_used = 0;
-  // [(J^T J)^-1] of the radius over the points kept (issue 19): independent point noise sigma
+  // [(J^T J)^-1] of the radius over the points kept: independent point noise sigma
   // gives the radius a variance sigma^2 * this (1 / n on a whole circle, more on an arc).
   double radius_variance_factor = 0.;
 };
@@ -59,10 +60,10 @@ class KasaCircle {
   Eigen::Vector3d b_ = Eigen::Vector3d::Zero();
 };
 
-// `weights` (optional, one per point): each residual times its weight (issue 18's fit
-// weights, sigma_weights.h); the trimming and rms_mm stay geometric (unweighted mm).
+// `weights` (empty, or one per point): each residual times its weight (the fit weights,
+// sigma_weights.h); the trimming and rms_mm stay geometric (unweighted mm). !ok with the reason
+// when too few points are left.
 CircleFit FitCircle(const std::vector<Eigen::Vector2d>& points,
-                    const CircleFitOptions& options = {},
-                    const std::vector<double>* weights = nullptr);
+                    const CircleFitOptions& options = {}, std::span<const double> weights = {});
 
 }  // namespace tubescope

@@ -73,7 +73,7 @@ void CylinderFitOptions::Check() const {
 }
 
 CylinderFit FitCylinder(const std::vector<Eigen::Vector3f>& all, const CylinderFitOptions& o,
-                        const std::vector<float>* sigma) {
+                        std::span<const float> sigma, const CylinderPrior& prior) {
   CylinderFit fit;
   if (all.size() < 10) {
     fit.message = "too few points for a cylinder fit (" + std::to_string(all.size()) + ")";
@@ -83,8 +83,8 @@ CylinderFit FitCylinder(const std::vector<Eigen::Vector3f>& all, const CylinderF
   std::vector<Eigen::Vector3d> pts;
   for (std::size_t i = 0; i < all.size(); i += step) pts.push_back(all[i].cast<double>());
   std::vector<double> weights;  // of pts (empty: unweighted)
-  if (sigma && sigma->size() == all.size()) {
-    const std::vector<double> w = SigmaWeights(*sigma);
+  if (!sigma.empty() && sigma.size() == all.size()) {
+    const std::vector<double> w = SigmaWeights(sigma);
     for (std::size_t i = 0; i < w.size(); i += step) weights.push_back(w[i]);
   }
   fit.points_used = pts.size();
@@ -100,13 +100,13 @@ CylinderFit FitCylinder(const std::vector<Eigen::Vector3f>& all, const CylinderF
   Eigen::Vector3d u = eig.eigenvectors().col(1), v = eig.eigenvectors().col(0);
   double ab[2] = {0., 0.};
   double radius = 0.;
-  if (o.start) {
-    axis = o.start->axis.normalized();
+  if (prior.start) {
+    axis = prior.start->axis.normalized();
     u = axis.unitOrthogonal();
     v = axis.cross(u);
-    ab[0] = (o.start->point - c).dot(u);
-    ab[1] = (o.start->point - c).dot(v);
-    radius = o.start->radius_mm;
+    ab[0] = (prior.start->point - c).dot(u);
+    ab[1] = (prior.start->point - c).dot(v);
+    radius = prior.start->radius_mm;
   } else {
     // Circle fit (Kasa) in the (u, v) plane for the start centre and radius.
     KasaCircle kasa;
@@ -158,7 +158,7 @@ CylinderFit FitCylinder(const std::vector<Eigen::Vector3f>& all, const CylinderF
   fit.converged = summary.IsSolutionUsable() && summary.termination_type == ceres::CONVERGENCE;
   fit.message = summary.BriefReport();
   fit.axis = Eigen::Vector3d(s[0], s[1], s[2]).normalized();
-  if (o.prefer_direction.squaredNorm() > 0. && fit.axis.dot(o.prefer_direction) < 0.)
+  if (prior.prefer_direction.squaredNorm() > 0. && fit.axis.dot(prior.prefer_direction) < 0.)
     fit.axis = -fit.axis;
   const Eigen::Vector3d p0 = c + ab[0] * u + ab[1] * v;
   // Point on the axis nearest the centroid.

@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -19,10 +20,17 @@ struct CylinderStart {
   double radius_mm = 0.;
 };
 
-struct CylinderFitOptions {
+// What the caller knows before a fit (not an option of a run: not stored).
+struct CylinderPrior {
   // Start of the iterations; without one, PCA of the cloud plus a circle fit (good for tall
   // cylinders such as our specimens, not for short ones).
   std::optional<CylinderStart> start;
+  // The fitted direction is flipped to agree with this (e.g. the rig's up_world); zero = leave
+  // as found.
+  Eigen::Vector3d prefer_direction = Eigen::Vector3d::Zero();
+};
+
+struct CylinderFitOptions {
   double huber_mm = 1.0;  // Huber loss scale; 0 = plain least squares
   int max_iterations = 100;
   std::size_t max_points = 60000;  // the fit uses an even subsample of at most this many
@@ -31,20 +39,15 @@ struct CylinderFitOptions {
   int trim_rounds = 2;
   double trim_sigma = 3.0;
   double trim_floor_mm = 0.5;
-  // Orientation of the axis: the fitted direction is flipped to agree with this (e.g.
-  // up_world); zero = leave as found.
-  Eigen::Vector3d prefer_direction = Eigen::Vector3d::Zero();
 
   template <class Self, class Visit>
   static void Fields(Self& s, Visit& v) {
-    v.Runtime("start", s.start);  // e.g. the corrected cylinder for the uncorrected fit
     v("huber_mm", s.huber_mm);
     v("max_iterations", s.max_iterations);
     v("max_points", s.max_points);
     v("trim_rounds", s.trim_rounds);
     v("trim_sigma", s.trim_sigma);
     v("trim_floor_mm", s.trim_floor_mm);
-    v.Runtime("prefer_direction", s.prefer_direction);  // the rig's up_world
   }
   void Check() const;
 };
@@ -60,10 +63,10 @@ struct CylinderFit {
   std::size_t points_used = 0;  // in the last round (after trimming)
 };
 
-// `sigma` (optional, one per point): each point weighted by median sigma / sigma (issue 18's
-// fit weights); the trimming and rms_mm stay geometric (unweighted mm).
+// `sigma` (empty, or one per point): each point weighted by median sigma / sigma (the fit
+// weights, sigma_weights.h); the trimming and rms_mm stay geometric (unweighted mm).
 CylinderFit FitCylinder(const std::vector<Eigen::Vector3f>& points,
-                        const CylinderFitOptions& options = {},
-                        const std::vector<float>* sigma = nullptr);
+                        const CylinderFitOptions& options = {}, std::span<const float> sigma = {},
+                        const CylinderPrior& prior = {});
 
 }  // namespace tubescope

@@ -80,11 +80,11 @@ CylinderSearch FindCylinder(const std::vector<Eigen::Vector3f>& points,
 
   std::vector<Eigen::Vector3f> inliers;
   for (int i : cyl->indices) inliers.push_back((*rest)[i].getVector3fMap());
-  CylinderFitOptions fo = o.fit;
   const auto& k = coeffs.values;
-  fo.start =
+  CylinderPrior prior;
+  prior.start =
       CylinderStart{Eigen::Vector3d(k[3], k[4], k[5]), Eigen::Vector3d(k[0], k[1], k[2]), k[6]};
-  out.fit = FitCylinder(inliers, fo);
+  out.fit = FitCylinder(inliers, o.fit, {}, prior);
   out.found = out.fit.converged;
   return out;
 }

@@ -4,12 +4,14 @@
 #pragma once
 
 #include <algorithm>
+#include <span>
 #include <vector>
 
 namespace tubescope {
 
 // Median of the positive sigmas; 0 when there is none.
-inline double MedianSigma(std::vector<float> sigma) {
+inline double MedianSigma(std::span<const float> given) {
+  std::vector<float> sigma(given.begin(), given.end());
   std::erase_if(sigma, [](float v) { return !(v > 0.f); });
   if (sigma.empty()) return 0.;
   std::nth_element(sigma.begin(), sigma.begin() + sigma.size() / 2, sigma.end());
@@ -17,14 +19,14 @@ inline double MedianSigma(std::vector<float> sigma) {
 }
 
 // median / sigma per point (1 where a sigma is not positive); empty when median is not.
-inline std::vector<double> SigmaWeights(const std::vector<float>& sigma, double median) {
+inline std::vector<double> SigmaWeights(std::span<const float> sigma, double median) {
   if (!(median > 0.)) return {};
   std::vector<double> w(sigma.size());
   for (std::size_t i = 0; i < sigma.size(); ++i) w[i] = sigma[i] > 0.f ? median / sigma[i] : 1.;
   return w;
 }
 
-inline std::vector<double> SigmaWeights(const std::vector<float>& sigma) {
+inline std::vector<double> SigmaWeights(std::span<const float> sigma) {
   return SigmaWeights(sigma, MedianSigma(sigma));
 }
 

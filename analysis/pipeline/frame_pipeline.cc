@@ -48,7 +48,7 @@ FilterOptions PairFilterOptions(const FilterOptions& base, const PairCloud& clou
   FilterOptions filter = base;
   if (cloud.grid_spacing_mm > 0.) {
     if (filter.voxel_mm > 0.) filter.voxel_mm = std::max(filter.voxel_mm, cloud.grid_spacing_mm);
-    filter.outlier = "none";
+    filter.outlier = OutlierTest::kNone;
   }
   return filter;
 }
@@ -118,8 +118,7 @@ FrameOutput ProcessFrame(const std::map<std::string, cv::Mat>& images,
           o.WeighsFits() || o.WeighsStagger()
               ? NormalSigmaMm(w.cloud, cal.Camera(c.left)->T_world_cam.translation(), rig)
               : std::vector<float>();
-      w.filtered = FilterCloud(w.cloud.points, PairFilterOptions(o.filter, w.cloud),
-                               sigma.empty() ? nullptr : &sigma);
+      w.filtered = FilterCloud(w.cloud.points, PairFilterOptions(o.filter, w.cloud), sigma);
       w.filter_s = Since(t);
       return w;
     }));
@@ -149,16 +148,16 @@ FrameOutput ProcessFrame(const std::map<std::string, cv::Mat>& images,
   for (const StereoPair& p : rig.pairs) {
     if (p.id != ref) merged_raw.insert(merged_raw.end(), clouds[p.id].begin(), clouds[p.id].end());
   }
-  const std::vector<float> merged_raw_sigma = MergedSigma(clouds, ref, rig, o, &out.filtered_sigma);
+  const std::vector<float> merged_raw_sigma = MergedSigma(clouds, ref, rig, o, out.filtered_sigma);
   out.uncorrected.method = Method::kUncorrected;
   std::vector<StageTiming> uncorrected_timings;
   auto uncorrected = std::async(std::launch::async, [&] {
     MeasureMethod(out.uncorrected, merged_raw, rig, o, o.mesh_uncorrected, "uncorrected",
-            uncorrected_timings, merged_raw_sigma.empty() ? nullptr : &merged_raw_sigma);
+                  uncorrected_timings, merged_raw_sigma);
   });
 
   try {
-    MeasureCorrected(clouds, ref, rig, o, out, &out.filtered_sigma);
+    MeasureCorrected(clouds, ref, rig, o, out, out.filtered_sigma);
     const auto t = Clock::now();
     EstimateUncertainty(out, clouds, raw, cal, rig, o);
     if (o.uncertainty.samples > 0) out.timings.push_back({"uncertainty", Since(t)});

@@ -46,15 +46,16 @@ DrawValues RunDraws(const FrameOutput& out, const PairClouds& clouds, const Cali
   if (sampler.pairs().empty()) return v;
   sampler.SetClouds(clouds);
   PipelineOptions draw_options = o;
-  const CylinderFit& c = out.corrected.cylinder;
-  draw_options.cylinder.start = CylinderStart{c.axis, c.point, c.radius_mm};
   draw_options.stagger.covariance = false;  // the draws' spread is what is wanted
-  // Each draw moves the frame's points a little: its stagger fit starts at the frame's own
-  // solution (one solve with the frame's inlier limit, not the rounds from the arcs' centres;
-  // the learned estimate: one pass from the frame's shift instead of two from zero).
-  for (const auto& [id, st] : out.stagger) draw_options.stagger_starts[id] = st.solution;
+  // Each draw moves the frame's points a little: its fits start at the frame's own solutions
+  // (the stagger: one solve with the frame's inlier limit, not the rounds from the arcs'
+  // centres; the learned estimate: one pass from the frame's shift instead of two from zero).
+  FitStarts starts;
+  const CylinderFit& c = out.corrected.cylinder;
+  starts.cylinder = CylinderStart{c.axis, c.point, c.radius_mm};
+  for (const auto& [id, st] : out.stagger) starts.stagger[id] = st.solution;
   // The applied method's spread only ("both" applies the geometric one).
-  if (o.stagger_method == "both") draw_options.stagger_method = "geometric";
+  if (o.stagger_method == StaggerMode::kBoth) draw_options.stagger_method = StaggerMode::kGeometric;
   // The draws in order (the same digits on every run), measured on two threads (a frame's
   // latency; the chain is single-threaded), collected in order.
   std::mt19937_64 rng(FrameSeed(o.uncertainty.seed, clouds));
@@ -69,7 +70,8 @@ DrawValues RunDraws(const FrameOutput& out, const PairClouds& clouds, const Cali
       }
       FrameOutput d;
       try {
-        MeasureCorrected(moved, out.reference_pair, rig, draw_options, d, &out.filtered_sigma);
+        MeasureCorrected(moved, out.reference_pair, rig, draw_options, d, out.filtered_sigma,
+                         starts);
         measured[k] = std::move(d);
       } catch (const Error&) {
         // a draw the chain cannot measure adds no value (DrawRms needs 2)

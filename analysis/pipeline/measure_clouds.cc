@@ -21,7 +21,8 @@ double Since(Clock::time_point t) {
 StaggerResult EstimatePairStagger(const std::vector<Eigen::Vector3f>& reference,
                                   const std::vector<Eigen::Vector3f>& pts, const std::string& pair,
                                   const std::string& ref, const Rig& rig, const PipelineOptions& o,
-                                  const StaggerSigmas& sigmas, FrameOutput& out) {
+                                  const StaggerSigmas& sigmas, const FitStarts& starts,
+                                  FrameOutput& out) {
   const Eigen::Vector3d& base = rig.specimen.base_point_world;
   const Eigen::Vector3d& up = rig.specimen.up_world;
   auto check = [&](const StaggerResult& s, const char* method) {
@@ -31,40 +32,38 @@ StaggerResult EstimatePairStagger(const std::vector<Eigen::Vector3f>& reference,
     }
   };
   StaggerResult geometric, learned;
-  if (o.stagger_method != "learned") {
+  const auto start = starts.stagger.find(pair);
+  const bool warm = start != starts.stagger.end();
+  if (o.stagger_method != StaggerMode::kLearned) {
     const auto t = Clock::now();
-    StaggerOptions so = o.stagger;
-    if (const auto start = o.stagger_starts.find(pair); start != o.stagger_starts.end()) {
-      so.start = start->second;
-    }
-    geometric = EstimateStagger(reference, pts, base, up, so, sigmas);
+    geometric = EstimateStagger(reference, pts, base, up, o.stagger, sigmas,
+                                warm ? std::optional<StaggerStart>(start->second) : std::nullopt);
     check(geometric, "geometric");
-    out.stagger_estimates.push_back({pair, "geometric", geometric.shift, Since(t)});
+    out.stagger_estimates.push_back({pair, StaggerMethod::kGeometric, geometric.shift, Since(t)});
   }
-  if (o.stagger_method != "geometric") {
+  if (o.stagger_method != StaggerMode::kGeometric) {
     const auto t = Clock::now();
     const auto net = StaggerNet::Shared(StaggerModelPath(o.stagger_model));
     LearnedStaggerOptions how;
-    if (const auto start = o.stagger_starts.find(pair); start != o.stagger_starts.end()) {
+    if (warm) {
       how.iterations = 1;  // a calibration draw: one pass from the frame's own estimate
       how.start = start->second.shift;
     }
     learned = EstimateStaggerLearned(reference, pts, base, up, o.stagger, *net, how);
     check(learned, "learned");
-    out.stagger_estimates.push_back({pair, "learned", learned.shift, Since(t)});
+    out.stagger_estimates.push_back({pair, StaggerMethod::kLearned, learned.shift, Since(t)});
   }
-  return o.stagger_method == "learned" ? learned : geometric;
+  return o.stagger_method == StaggerMode::kLearned ? learned : geometric;
 }
 
 }  // namespace
 
 void MeasureMethod(MethodOutput& m, const std::vector<Eigen::Vector3f>& merged, const Rig& rig,
                    const PipelineOptions& o, bool mesh, const std::string& label,
-                   std::vector<StageTiming>& timings, const std::vector<float>* sigma) {
+                   std::vector<StageTiming>& timings, std::span<const float> sigma,
+                   const std::optional<CylinderStart>& start) {
   auto t = Clock::now();
-  CylinderFitOptions co = o.cylinder;
-  co.prefer_direction = rig.specimen.up_world;
-  m.cylinder = FitCylinder(merged, co, sigma);
+  m.cylinder = FitCylinder(merged, o.cylinder, sigma, {start, rig.specimen.up_world});
   if (!m.cylinder.converged) {
     throw Error(fmt::format("{} cylinder fit did not converge: {}", label, m.cylinder.message));
   }
@@ -76,7 +75,7 @@ void MeasureMethod(MethodOutput& m, const std::vector<Eigen::Vector3f>& merged, 
   if (mesh) {
     t = Clock::now();
     // In the specimen frame the axis is Y through the origin (the fitted cylinder).
-    m.mesh = o.mesher == "poisson" ? BuildSurfaceMesh(m.points, Eigen::Vector3d::Zero(),
+    m.mesh = o.mesher == Mesher::kPoisson ? BuildSurfaceMesh(m.points, Eigen::Vector3d::Zero(),
                                                       Eigen::Vector3d::UnitY(), o.mesh)
                                    : BuildHeightFieldMesh(m.points, Eigen::Vector3d::Zero(),
                                                           Eigen::Vector3d::UnitY(), o.height_field);
@@ -88,33 +87,34 @@ void MeasureMethod(MethodOutput& m, const std::vector<Eigen::Vector3f>& merged, 
   }
   t = Clock::now();
   for (double h : rig.specimen.sections_mm) {
-    m.sections.push_back(
-        MeasureSection(m.points, mesh && m.mesh.ok ? &m.mesh.mesh : nullptr, h, o.section, sigma));
+    m.sections.push_back(mesh && m.mesh.ok
+                             ? MeasureSection(m.points, m.mesh.mesh, h, o.section, sigma)
+                             : MeasureSection(m.points, h, o.section, sigma));
   }
   timings.push_back({"sections_" + label, Since(t)});
 }
 
 std::vector<float> MergedSigma(const PairClouds& clouds, const std::string& ref, const Rig& rig,
                                const PipelineOptions& o,
-                               const std::map<std::string, std::vector<float>>* sigmas) {
-  if (!o.WeighsFits() || !sigmas) return {};
+                               const std::map<std::string, std::vector<float>>& sigmas) {
+  if (!o.WeighsFits()) return {};
   std::vector<std::string> order = {ref};
   for (const StereoPair& p : rig.pairs) {
     if (p.id != ref) order.push_back(p.id);
   }
   std::vector<float> merged;
   for (const std::string& id : order) {
-    const auto s = sigmas->find(id);
-    if (s == sigmas->end() || s->second.size() != clouds.at(id).size()) return {};
+    const auto s = sigmas.find(id);
+    if (s == sigmas.end() || s->second.size() != clouds.at(id).size()) return {};
     merged.insert(merged.end(), s->second.begin(), s->second.end());
   }
   return merged;
 }
 
-
 void MeasureCorrected(const PairClouds& clouds, const std::string& ref, const Rig& rig,
                       const PipelineOptions& o, FrameOutput& out,
-                      const std::map<std::string, std::vector<float>>* sigmas) {
+                      const std::map<std::string, std::vector<float>>& sigmas,
+                      const FitStarts& starts) {
   // Stage 4: stagger of every other pair against the reference pair.
   auto t = Clock::now();
   const std::vector<Eigen::Vector3f>& reference = clouds.at(ref);
@@ -124,18 +124,19 @@ void MeasureCorrected(const PairClouds& clouds, const std::string& ref, const Ri
     if (p.id == ref) continue;
     const std::vector<Eigen::Vector3f>& pts = clouds.at(p.id);
     StaggerSigmas weights;
-    if (o.WeighsStagger() && sigmas && sigmas->count(ref) && sigmas->count(p.id)) {
-      weights = {&sigmas->at(ref), &sigmas->at(p.id)};
+    if (o.WeighsStagger() && sigmas.count(ref) && sigmas.count(p.id)) {
+      weights = {sigmas.at(ref), sigmas.at(p.id)};
     }
-    const StaggerResult s = EstimatePairStagger(reference, pts, p.id, ref, rig, o, weights, out);
+    const StaggerResult s =
+        EstimatePairStagger(reference, pts, p.id, ref, rig, o, weights, starts, out);
     out.stagger[p.id] = s;
     const Eigen::Vector3f shift = s.shift.cast<float>();
     for (const Eigen::Vector3f& q : pts) merged.push_back(q + shift);
   }
   out.timings.push_back({"stagger", Since(t)});
   out.corrected.method = Method::kCorrected;
-  MeasureMethod(out.corrected, merged, rig, o, true, "corrected", out.timings,
-          merged_sigma.empty() ? nullptr : &merged_sigma);
+  MeasureMethod(out.corrected, merged, rig, o, true, "corrected", out.timings, merged_sigma,
+                starts.cylinder);
 }
 
 }  // namespace tubescope

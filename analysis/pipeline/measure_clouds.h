@@ -5,6 +5,8 @@
 #pragma once
 
 #include <map>
+#include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -14,27 +16,39 @@
 
 namespace tubescope {
 
+// Where a re-measurement's fits start: a calibration draw moves the frame's points a little,
+// so its fits start at the frame's own solutions. Empty: every fit finds its own start.
+struct FitStarts {
+  std::optional<CylinderStart> cylinder;        // the corrected cylinder fit's
+  std::map<std::string, StaggerStart> stagger;  // per moved pair (the learned estimate: one
+                                                // pass from its shift)
+};
+
 // Stages 5-7 of one method on its merged cloud (world frame): the cylinder fit (throws Error
 // naming `label` when it does not converge), the specimen frame, the mesh when `mesh` (its
 // failure is m.mesh.message), the sections; each stage's time appended to `timings` as
-// "<stage>_<label>". `sigma` (null, or one per merged point): the fits' weights.
+// "<stage>_<label>". `sigma` (empty, or one per merged point): the fits' weights. `start`: the
+// cylinder fit's start (CylinderPrior).
 void MeasureMethod(MethodOutput& m, const std::vector<Eigen::Vector3f>& merged, const Rig& rig,
                    const PipelineOptions& options, bool mesh, const std::string& label,
-                   std::vector<StageTiming>& timings, const std::vector<float>* sigma);
+                   std::vector<StageTiming>& timings, std::span<const float> sigma,
+                   const std::optional<CylinderStart>& start = std::nullopt);
 
 // The sigmas of the merged cloud (the reference pair's points, then each other pair's in the
 // rig's order) when the cylinder and section fits are weighted; empty otherwise or when a pair
 // has none.
 std::vector<float> MergedSigma(const PairClouds& clouds, const std::string& reference_pair,
                                const Rig& rig, const PipelineOptions& options,
-                               const std::map<std::string, std::vector<float>>* sigmas);
+                               const std::map<std::string, std::vector<float>>& sigmas);
 
 // Stage 4 and the corrected method's stages 5-7 on the pairs' filtered clouds (world frame):
-// fills out.stagger, out.corrected and the timings. Throws Error as ProcessFrame.
-// `sigmas` (optional): each cloud's points' sigmas (FrameOutput::filtered_sigma), the fit
-// weights of options.fit_weights.
+// fills out.stagger, out.stagger_estimates, out.corrected and the timings. Throws Error naming
+// the pair or method when a stagger estimate or the cylinder fit fails. `sigmas`: each cloud's
+// points' sigmas (FrameOutput::filtered_sigma; a pair without: unweighted), the fit weights of
+// options.fit_weights.
 void MeasureCorrected(const PairClouds& clouds, const std::string& reference_pair, const Rig& rig,
                       const PipelineOptions& options, FrameOutput& out,
-                      const std::map<std::string, std::vector<float>>* sigmas = nullptr);
+                      const std::map<std::string, std::vector<float>>& sigmas = {},
+                      const FitStarts& starts = {});
 
 }  // namespace tubescope

@@ -7,18 +7,10 @@ void PipelineOptions::Check(const Rig& rig) const {
   options::CheckWithin("filter", filter);
   options::CheckWithin("stagger", stagger);
   options::CheckWithin("cylinder", cylinder);
-  options::Expect(mesher == "height_field" || mesher == "poisson", "mesher", mesher,
-                  "height_field or poisson");
   options::CheckWithin("height_field", height_field);
   options::CheckWithin("mesh", mesh);
   options::CheckWithin("section", section);
   options::CheckWithin("uncertainty", uncertainty);
-  options::Expect(fit_weights == "none" || fit_weights == "fits" || fit_weights == "stagger" ||
-                      fit_weights == "all",
-                  "fit_weights", fit_weights, "none, fits, stagger or all");
-  options::Expect(
-      stagger_method == "geometric" || stagger_method == "learned" || stagger_method == "both",
-      "stagger_method", stagger_method, "geometric, learned or both");
   std::string pairs;
   for (const StereoPair& p : rig.pairs) pairs += (pairs.empty() ? "" : ", ") + p.id;
   options::Expect(reference_pair.empty() || rig.Pair(reference_pair) != nullptr, "reference_pair",

@@ -2,6 +2,7 @@
 // each run and read back to reproduce its results.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <map>
 #include <string>
@@ -18,16 +19,39 @@
 
 namespace tubescope {
 
+// Stage 6's mesher: the height field r(theta, h) on a grid around the fitted axis (tens of ms)
+// or PCL's Poisson reconstruction (about 1 s); docs/analysis.md compares them.
+enum class Mesher { kHeightField, kPoisson };
+constexpr std::array<NamedValue<Mesher>, 2> Names(Mesher) {
+  return {{{Mesher::kHeightField, "height_field"}, {Mesher::kPoisson, "poisson"}}};
+}
+
+// Which stagger estimates a frame makes: the geometric fit, the learned network, or both (both
+// stored, the geometric one applied).
+enum class StaggerMode { kGeometric, kLearned, kBoth };
+constexpr std::array<NamedValue<StaggerMode>, 3> Names(StaggerMode) {
+  return {{{StaggerMode::kGeometric, "geometric"},
+           {StaggerMode::kLearned, "learned"},
+           {StaggerMode::kBoth, "both"}}};
+}
+
+// Which fits weigh each DIC point by its matching sigma along the surface normal (median sigma
+// / sigma, sigma_weights.h): the cylinder and section circle fits, the geometric stagger fit,
+// both, or none. Clouds without sigmas (the SGBM matcher) are unweighted whatever the choice.
+enum class FitWeights { kNone, kFits, kStagger, kAll };
+constexpr std::array<NamedValue<FitWeights>, 4> Names(FitWeights) {
+  return {{{FitWeights::kNone, "none"},
+           {FitWeights::kFits, "fits"},
+           {FitWeights::kStagger, "stagger"},
+           {FitWeights::kAll, "all"}}};
+}
+
 struct PipelineOptions {
   StereoOptions stereo;
   FilterOptions filter;
   StaggerOptions stagger;
-  // max_points 4000 here (statistically ample: 0.09 s less per fit than 12000 at the same
-  // accuracy, docs/analysis.md)
-  CylinderFitOptions cylinder{.max_points = 4000};
-  // "height_field" (default: r(θ, h) on a grid around the fitted axis, tens of ms) or
-  // "poisson" (PCL's Poisson reconstruction with `mesh`, about 1 s); docs/analysis.md.
-  std::string mesher = "height_field";
+  CylinderFitOptions cylinder{.max_points = 4000};  // docs/decisions.md, "Fits"
+  Mesher mesher = Mesher::kHeightField;
   HeightFieldOptions height_field;
   MeshOptions mesh;  // the Poisson mesher's options
   SectionOptions section;
@@ -35,24 +59,18 @@ struct PipelineOptions {
   std::size_t min_pair_points = 5000;  // after the filters; fewer = the frame fails
   bool mesh_uncorrected = false;       // also mesh the uncorrected cloud (mesh-based uncorrected
                                        // diameters; costs one more Poisson run)
-  UncertaintyOptions uncertainty;      // issue 19: each corrected estimate's sigma
-  // Issue 21: which stagger estimate corrects the cloud: "geometric" (the section fit, the
-  // default), "learned" (the PointNet++ network of `stagger_model`) or "both" (both are
-  // estimated and stored, the geometric one corrects).
-  std::string stagger_method = "geometric";
+  UncertaintyOptions uncertainty;      // each corrected estimate's sigma
+  // Which stagger estimates are made; the learned one uses the network of `stagger_model`.
+  StaggerMode stagger_method = StaggerMode::kGeometric;
   // .pt file; empty = the model shipped in models/ (DefaultStaggerModel)
   std::string stagger_model;
-  // Issue 18: each DIC point weighed by its matching sigma along the surface normal (median
-  // sigma / sigma, sigma_weights.h) in the cylinder and section circle fits ("fits", the
-  // default), the geometric stagger fit ("stagger"), both ("all") or none ("none"). Measured
-  // in docs/analysis.md: the fits' weights help the circle-fit diameters, the stagger's hurt.
-  // Runs stored before the option existed (and with the SGBM matcher: no sigmas) are unweighted.
-  std::string fit_weights = "fits";
-  bool WeighsFits() const { return fit_weights == "fits" || fit_weights == "all"; }
-  bool WeighsStagger() const { return fit_weights == "stagger" || fit_weights == "all"; }
-  // Per moved pair, where the geometric stagger fit starts (StaggerStart; the calibration
-  // draws start at the frame's own solution). Not an option of a run: not stored.
-  std::map<std::string, StaggerStart> stagger_starts;
+  FitWeights fit_weights = FitWeights::kFits;
+  bool WeighsFits() const {
+    return fit_weights == FitWeights::kFits || fit_weights == FitWeights::kAll;
+  }
+  bool WeighsStagger() const {
+    return fit_weights == FitWeights::kStagger || fit_weights == FitWeights::kAll;
+  }
 
   template <class Self, class Visit>
   static void Fields(Self& s, Visit& v) {
@@ -71,7 +89,6 @@ struct PipelineOptions {
     v("stagger_method", s.stagger_method);
     v("stagger_model", s.stagger_model);
     v("fit_weights", s.fit_weights);
-    v.Runtime("stagger_starts", s.stagger_starts);
   }
   // Also checks that the reference pair is one of the rig's.
   void Check(const Rig& rig) const;

@@ -58,7 +58,7 @@ void CheckProcessingInputs(const TestRecord& record, const ProcessOptions& o) {
     throw Error(cal_file.string() + ": no calibration; run `tubescope calibrate " +
                 record.root().string() + "` first");
   }
-  if (o.pipeline.stagger_method != "geometric") {  // a missing or bad model: one error, up front
+  if (o.pipeline.stagger_method != StaggerMode::kGeometric) {  // a bad model: one error, up front
     StaggerNet::Shared(StaggerModelPath(o.pipeline.stagger_model));
   }
 }
@@ -75,23 +75,24 @@ std::vector<FrameEntry> RegisterRecordFrames(const TestRecord& record, Database&
 std::string OptionsJson(const ProcessOptions& o) { return options::ToJson(o); }
 
 ProcessOptions ProcessOptionsFromJson(const std::string& json) {
-  ProcessOptions o = options::FromJson<ProcessOptions>(json);
-  // Keys added after runs were stored: a run without one used what came before it (issue 16:
-  // Poisson, PCL's SOR, every point of a slice in the stagger fit; issue 18: SGBM's matches,
-  // then the uniform curvature response, then unweighted fits).
+  nlohmann::json j = options::ParseJson(json);
+  // "sigma" was the stagger-only weighting's name.
+  if (const auto p = j.find("pipeline"); p != j.end() && p->is_object()) {
+    if (const auto w = p->find("fit_weights"); w != p->end() && *w == "sigma") *w = "stagger";
+  }
+  ProcessOptions o = options::FromJsonValue<ProcessOptions>(j);
+  // Keys added after runs were stored: a run without one used what came before it
+  // (docs/decisions.md, "Stored options").
   const auto lacks = [&](const char* key) {
     return json.find(std::string("\"") + key + "\"") == std::string::npos;
   };
-  if (lacks("mesher")) o.pipeline.mesher = "poisson";
-  if (lacks("outlier")) o.pipeline.filter.outlier = "sor";
+  if (lacks("mesher")) o.pipeline.mesher = Mesher::kPoisson;
+  if (lacks("outlier")) o.pipeline.filter.outlier = OutlierTest::kSor;
   if (lacks("max_points_per_pair")) o.pipeline.stagger.max_points_per_pair = 100000000;
-  if (lacks("matcher")) o.pipeline.stereo.matcher = "sgbm";
+  if (lacks("matcher")) o.pipeline.stereo.matcher = Matcher::kSgbm;
   if (lacks("keep_height_curvature")) o.pipeline.height_field.keep_height_curvature = false;
-  if (lacks("curvature_response")) o.pipeline.stereo.curvature_response = "uniform";
-  // Issue 18's fit weights: none before the key; "sigma" was the stagger-only weighting's name.
-  if (lacks("fit_weights")) o.pipeline.fit_weights = "none";
-  if (o.pipeline.fit_weights == "sigma") o.pipeline.fit_weights = "stagger";
-  // Issue 19's shift covariance: each slice's arcs were their own clusters before the key.
+  if (lacks("curvature_response")) o.pipeline.stereo.curvature_response = CurvatureModel::kUniform;
+  if (lacks("fit_weights")) o.pipeline.fit_weights = FitWeights::kNone;
   if (lacks("covariance_cluster_slices")) o.pipeline.stagger.covariance_cluster_slices = 1;
   return o;
 }
@@ -178,7 +179,8 @@ FrameResult ToFrameResult(int frame, std::int64_t run_id, std::optional<std::int
     r.stagger.push_back(row);
   }
   for (const StaggerEstimate& e : out.stagger_estimates) {
-    r.stagger_estimates.push_back({e.pair, e.method, e.shift.x(), e.shift.z(), e.seconds});
+    r.stagger_estimates.push_back(
+        {e.pair, ToString(e.method), e.shift.x(), e.shift.z(), e.seconds});
   }
   r.timings = out.timings;
   return r;
@@ -203,7 +205,7 @@ RecordProcessor::RecordProcessor(const TestRecord& record, Database& db, std::in
     : record_(record),
       options_(o),
       calibration_(LoadRecordCalibration(record, o), record.rig(),
-                   o.pipeline.stereo.matcher == "dic"),
+                   o.pipeline.stereo.matcher == Matcher::kDic),
       calibration_id_(CalibrationId(record, db)),
       run_id_(run_id),
       results_(db) {
@@ -226,7 +228,8 @@ FrameAttempt RecordProcessor::Process(const FrameEntry& e) {
       SavePly(out.corrected.mesh.mesh, record_.ResultPath(rel),
               fmt::format("TubeScope frame {} corrected, specimen frame (mm), {} mesh, deviation = "
                           "radial deviation from the fitted cylinder r={:.3f} mm",
-                          e.frame, options_.pipeline.mesher, out.corrected.cylinder.radius_mm));
+                          e.frame, ToString(options_.pipeline.mesher),
+                          out.corrected.cylinder.radius_mm));
       r.artifacts.push_back({"mesh", rel,
                              static_cast<std::int64_t>(out.corrected.mesh.mesh.vertices.size()),
                              static_cast<std::int64_t>(out.corrected.mesh.mesh.faces.size())});
@@ -255,7 +258,7 @@ FrameAttempt RecordProcessor::Process(const FrameEntry& e) {
 
 ProcessSummary ProcessRecord(const TestRecord& record, Database& db, std::int64_t run_id,
                              const ProcessOptions& o, const ProgressCallback& progress,
-                             const std::atomic<bool>* stop) {
+                             StopFlag stop) {
   const auto start = std::chrono::steady_clock::now();
   RecordProcessor processor(record, db, run_id, o);
   ProcessSummary summary;
@@ -280,7 +283,7 @@ ProcessSummary ProcessRecord(const TestRecord& record, Database& db, std::int64_
   std::atomic<std::size_t> next{0}, done{0};
   auto worker = [&] {
     for (std::size_t i = next++; i < todo.size(); i = next++) {
-      if (stop && *stop) {
+      if (stop.Requested()) {
         std::lock_guard<std::mutex> lock(mutex);
         ++summary.not_started;
         continue;

@@ -15,6 +15,7 @@
 #include "analysis/pipeline/frame_pipeline.h"
 #include "core/record/measurement.h"
 #include "analysis/results/result_store.h"
+#include "core/util/stop_flag.h"
 #include "core/database/database.h"
 #include "core/util/progress.h"
 #include "core/record/test_record.h"
@@ -120,7 +121,7 @@ ProcessOptions ProcessOptionsFromJson(const std::string& json);
 // stay pending for the next run.
 ProcessSummary ProcessRecord(const TestRecord& record, Database& db, std::int64_t run_id,
                              const ProcessOptions& options, const ProgressCallback& progress = {},
-                             const std::atomic<bool>* stop = nullptr);
+                             StopFlag stop = {});
 
 // Relative paths (inside results/) of a frame's mesh and of a pair's filtered cloud.
 std::string MeshPath(int frame);

@@ -90,12 +90,14 @@ class ArcCost : public ceres::CostFunction {
 // Each point's weight, median sigma / sigma over both pairs' points; empty without sigmas.
 std::pair<std::vector<double>, std::vector<double>> Weights(const StaggerSigmas& sigmas,
                                                             std::size_t na, std::size_t nb) {
-  if (!sigmas.a || !sigmas.b || sigmas.a->size() != na || sigmas.b->size() != nb) return {};
-  std::vector<float> all(*sigmas.a);
-  all.insert(all.end(), sigmas.b->begin(), sigmas.b->end());
-  const double median = MedianSigma(std::move(all));
+  if (sigmas.a.empty() || sigmas.b.empty() || sigmas.a.size() != na || sigmas.b.size() != nb) {
+    return {};
+  }
+  std::vector<float> all(sigmas.a.begin(), sigmas.a.end());
+  all.insert(all.end(), sigmas.b.begin(), sigmas.b.end());
+  const double median = MedianSigma(all);
   if (!(median > 0.)) return {};
-  return {SigmaWeights(*sigmas.a, median), SigmaWeights(*sigmas.b, median)};
+  return {SigmaWeights(sigmas.a, median), SigmaWeights(sigmas.b, median)};
 }
 
 // Kasa circle through the points of `sets`, the second set moved by `offset_second`.
@@ -197,7 +199,8 @@ HorizontalBasis HorizontalBasisOf(const Eigen::Vector3d& up_in) {
 StaggerResult EstimateStagger(const std::vector<Eigen::Vector3f>& pair_a,
                               const std::vector<Eigen::Vector3f>& pair_b,
                               const Eigen::Vector3d& base, const Eigen::Vector3d& up_in,
-                              const StaggerOptions& o, const StaggerSigmas& sigmas) {
+                              const StaggerOptions& o, const StaggerSigmas& sigmas,
+                              const std::optional<StaggerStart>& start) {
   StaggerResult out;
   const Eigen::Vector3d up = up_in.normalized();
   const HorizontalBasis basis = HorizontalBasisOf(up);
@@ -258,9 +261,9 @@ StaggerResult EstimateStagger(const std::vector<Eigen::Vector3f>& pair_a,
     return out;
   }
   double shift[2] = {MedianOf(centre_offsets, 0), MedianOf(centre_offsets, 1)};
-  if (o.start) {
-    shift[0] = o.start->shift.x(), shift[1] = o.start->shift.y();
-    if (o.ovalization) oval[0] = o.start->oval.x(), oval[1] = o.start->oval.y();
+  if (start) {
+    shift[0] = start->shift.x(), shift[1] = start->shift.y();
+    if (o.ovalization) oval[0] = start->oval.x(), oval[1] = start->oval.y();
   }
   for (Slice& s : slices) {
     if (s.a.empty()) continue;
@@ -295,7 +298,7 @@ StaggerResult EstimateStagger(const std::vector<Eigen::Vector3f>& pair_a,
   };
   // Rounds: fit, then leave out points far from their circle (stereo streaks at the
   // silhouettes sit on one side of each pair's arc and would bias the shift), fit again.
-  double limit = o.start ? o.start->limit_mm : 1e30;
+  double limit = start ? start->limit_mm : 1e30;
   ceres::Solver::Summary summary;
   struct Used {
     const Slice* slice;
@@ -308,7 +311,7 @@ StaggerResult EstimateStagger(const std::vector<Eigen::Vector3f>& pair_a,
   // to 0.5 mm once); the later rounds free the oval term from that circle solution.
   // From a known start: the last round alone.
   const int rounds = o.ovalization ? 4 : 3;
-  for (int round = o.start ? rounds - 1 : 0; round < rounds; ++round) {
+  for (int round = start ? rounds - 1 : 0; round < rounds; ++round) {
     ceres::Problem problem;
     std::map<ceres::ResidualBlockId, int> cluster_of;  // the covariance's clusters
     used.clear();

@@ -7,7 +7,9 @@
 
 #include <Eigen/Core>
 
+#include <array>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -15,10 +17,10 @@
 
 namespace tubescope {
 
-// Where a fit starts when it is known to be near (the calibration draws of issue 19: each draw
-// moves the frame's points a little): the shift and oval term in the horizontal basis
-// (HorizontalBasisOf) and the inlier limit of the fit it comes from. With one, the fit is a
-// single solve from it with that limit instead of the rounds from the arcs' centres.
+// Where a fit starts when it is known to be near (a calibration draw moves the frame's points
+// a little): the shift and oval term in the horizontal basis (HorizontalBasisOf) and the inlier
+// limit of the fit it comes from. With one, the fit is a single solve from it with that limit
+// instead of the rounds from the arcs' centres.
 struct StaggerStart {
   Eigen::Vector2d shift = Eigen::Vector2d::Zero();
   Eigen::Vector2d oval = Eigen::Vector2d::Zero();
@@ -28,30 +30,24 @@ struct StaggerStart {
 struct StaggerOptions {
   double from_height_mm = 300.;  // slices between these heights above the base
   double to_height_mm = 650.;
-  // The slices tile the band (44 slabs of 8 mm, 8.1 mm apart): every point of the band is
-  // used. Paper 002's 12 slabs of 4 mm used a seventh of it; the whole band lowers the shift's
-  // frame-to-frame scatter (small-lowres' worst frame 0.184 -> 0.150 mm, docs/analysis.md).
+  // Slices evenly spaced between the heights; with 44 slabs of 8 mm (8.1 mm apart) they tile
+  // the band, every point of it used (the defaults: docs/decisions.md, "Stagger").
   int slices = 44;
   double thickness_mm = 8.;  // slab thickness of a slice
-  double huber_mm = 0.5;
+  double huber_mm = 0.5;     // the fit's Huber loss scale (mm)
   // Only the part of each pair's arc that faces the pair is used: points more than this
-  // angle from the arc's middle (seen from the slice centre) are grazing views where stereo
-  // is biased.
-  double max_arc_angle_deg = 180.;  // 180 = whole arc (55 was tried: no better, docs)
-  int min_points_per_pair = 100;    // a slice needs this many points from each pair (DIC: ~130)
-  // Each pair's points of a slice are thinned evenly to at most this many for the fit (1000:
-  // as accurate as 3000 on the default and disturbed presets, 400 was 0.02 mm worse on the
-  // disturbed preset's worst shift; docs/analysis.md).
+  // angle from the arc's middle (seen from the slice centre) are left out. 180 = whole arc.
+  double max_arc_angle_deg = 180.;
+  int min_points_per_pair = 100;  // a slice needs this many points from each pair (DIC: ~130)
+  // Each pair's points of a slice are thinned evenly to at most this many for the fit.
   int max_points_per_pair = 1000;
   // Each slice's section is a circle plus a cos/sin 2t term (ovalization of the loaded tube);
-  // false = plain circles (paper 002). With ovalization 0.4 mm the circles bias the shift by
-  // 0.35-0.5 mm even on exact points (docs/analysis.md).
+  // false = plain circles (paper 002).
   bool ovalization = true;
-  bool covariance = true;  // also the shift's covariance (issue 19; off for the sigma's draws)
+  bool covariance = true;  // also the shift's covariance (off for the sigma's draws)
   // The covariance's clusters: each pair's arcs of this many neighbouring slices together (the
   // slices tile the band, so neighbours' residuals are correlated; stagger_correction.cc).
   int covariance_cluster_slices = 4;
-  std::optional<StaggerStart> start;  // a runtime setting, not stored with a run
 
   template <class Self, class Visit>
   static void Fields(Self& s, Visit& v) {
@@ -66,7 +62,6 @@ struct StaggerOptions {
     v("ovalization", s.ovalization);
     v("covariance", s.covariance);
     v("covariance_cluster_slices", s.covariance_cluster_slices);
-    v.Runtime("start", s.start);
   }
   void Check() const;
 };
@@ -86,10 +81,17 @@ struct StaggerResult {
   StaggerStart solution;  // the last fit's shift, oval term and inlier limit (a draw's start)
 };
 
+// How a pair's shift is estimated: the slice fit below, or the PointNet++ network
+// (learned_stagger.h).
+enum class StaggerMethod { kGeometric, kLearned };
+constexpr std::array<NamedValue<StaggerMethod>, 2> Names(StaggerMethod) {
+  return {{{StaggerMethod::kGeometric, "geometric"}, {StaggerMethod::kLearned, "learned"}}};
+}
+
 // One method's estimate of a pair's shift (world), with the time it took.
 struct StaggerEstimate {
   std::string pair;
-  std::string method;  // "geometric" or "learned"
+  StaggerMethod method = StaggerMethod::kGeometric;
   Eigen::Vector3d shift = Eigen::Vector3d::Zero();
   double seconds = 0.;
 };
@@ -102,18 +104,20 @@ struct HorizontalBasis {
 HorizontalBasis HorizontalBasisOf(const Eigen::Vector3d& up);
 
 // Each point's sigma (mm, one per point of its pair) as a fit weight: residuals scaled by
-// median sigma / sigma (so the Huber threshold stays in mm of a typical point).
+// median sigma / sigma (so the Huber threshold stays in mm of a typical point). Both empty, or
+// either not one per point of its pair: unweighted.
 struct StaggerSigmas {
-  const std::vector<float>* a = nullptr;
-  const std::vector<float>* b = nullptr;
+  std::span<const float> a, b;
 };
 
 // `up` is the specimen's up direction (unit), `base` a point on the base plane; the
-// horizontal plane is spanned by world x and z made perpendicular to `up`. `sigmas`
-// (optional; both pairs' or none): weighted least squares.
+// horizontal plane is spanned by world x and z made perpendicular to `up`. `sigmas`: weighted
+// least squares. `start`: a single solve from it (StaggerStart). !ok with the reason when no
+// slice has enough points of both pairs or the solve fails.
 StaggerResult EstimateStagger(const std::vector<Eigen::Vector3f>& pair_a,
                               const std::vector<Eigen::Vector3f>& pair_b,
                               const Eigen::Vector3d& base, const Eigen::Vector3d& up,
-                              const StaggerOptions& options = {}, const StaggerSigmas& sigmas = {});
+                              const StaggerOptions& options = {}, const StaggerSigmas& sigmas = {},
+                              const std::optional<StaggerStart>& start = std::nullopt);
 
 }  // namespace tubescope

@@ -133,11 +133,11 @@ void DicPoints(const cv::Mat& gl, const cv::Mat& gr, const CameraCalibration& le
                      std::min(crop.width, lc.end - out->min_disparity + 4));
   if (lc.size() <= 2 * r || rc.size() <= 2 * r) return;
   const cv::Mat coarse = coarse_crop.colRange(lc);
-  const double grid_focal = (o.dic_images == "raw" ? left.K : pair.P1).at<double>(0, 0);
+  const double grid_focal = (o.dic_images == DicImages::kRaw ? left.K : pair.P1).at<double>(0, 0);
   const int step =
       o.dic_step_px > 0 ? o.dic_step_px : GridStep(coarse, pair, o.dic_spacing_mm, grid_focal);
   out->grid_step_px = step;
-  if (o.dic_images == "raw") {
+  if (o.dic_images == DicImages::kRaw) {
     const internal::RawDicInput in{gl,   gr,   left, right,       pair,
                                         maps, crop, box,  coarse_crop, step};
     internal::RawDicPoints(in, roi, o, out);
@@ -186,7 +186,7 @@ void DicPoints(const cv::Mat& gl, const cv::Mat& gr, const CameraCalibration& le
   std::vector<float> depth;
   // (A second-order subset matches the curvature itself: no bias to remove.)
   const bool correct = o.curvature_correction && o.dic.shape_order == 1;
-  const CurvatureResponse* own = o.curvature_response == "subset" ? &response : nullptr;
+  const CurvatureResponse* own = o.curvature_response == CurvatureModel::kSubset ? &response : nullptr;
   const cv::Mat bias =
       correct ? CurvatureBias(grid, own, step, r) : cv::Mat(grid.size(), CV_32F, cv::Scalar(0));
   for (int i = 0; i < grid.rows; ++i) {
@@ -228,16 +228,11 @@ void StereoOptions::Check() const {
   options::ExpectInRange("lr_max_diff", lr_max_diff, -1, 1000);
   options::ExpectNonNegative("disparity_margin_px", disparity_margin_px);
   options::ExpectNonNegative("crop_margin_px", crop_margin_px);
-  options::Expect(matcher == "sgbm" || matcher == "dic", "matcher", matcher, "sgbm or dic");
   options::ExpectInRange("dic_step_px", dic_step_px, 0, 64);
   options::ExpectPositive("dic_spacing_mm", dic_spacing_mm);
   options::ExpectInRange("coarse_scale", coarse_scale, 1, 2);
   options::ExpectPositive("max_dy_px", max_dy_px);
   options::ExpectPositive("dic_outlier_px", dic_outlier_px);
-  options::Expect(dic_images == "rectified" || dic_images == "raw", "dic_images", dic_images,
-                  "rectified or raw");
-  options::Expect(curvature_response == "subset" || curvature_response == "uniform",
-                  "curvature_response", curvature_response, "subset or uniform");
 
   dic.Check();
 }
@@ -315,7 +310,7 @@ PairCloud ReconstructPair(const cv::Mat& left_image, const cv::Mat& right_image,
   const cv::Mat gl = Gray8(left_image), gr = Gray8(right_image);
 
   RectifyMaps own;
-  if (!maps_in) own = MakeRectifyMaps(left, right, pair, o.matcher == "dic");
+  if (!maps_in) own = MakeRectifyMaps(left, right, pair, o.matcher == Matcher::kDic);
   const RectifyMaps& maps = maps_in ? *maps_in : own;
   PairCloud out;
   out.pair = pair.id;
@@ -331,7 +326,7 @@ PairCloud ReconstructPair(const cv::Mat& left_image, const cv::Mat& right_image,
            cv::Rect(0, 0, left.image_size.width, left.image_size.height);
     if (crop.empty()) throw Error("pair " + pair.id + ": the ROI box is outside the images");
   }
-  if (o.matcher == "dic") {
+  if (o.matcher == Matcher::kDic) {
     if (maps.left_fx.empty()) {
       throw Error("pair " + pair.id + ": the DIC matcher needs float rectification maps");
     }

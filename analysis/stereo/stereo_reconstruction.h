@@ -2,7 +2,7 @@
 // StereoSGBM (disparity range derived from the ROI box and the calibration) with the
 // left-right consistency check -> sub-pixel disparity -> 3D points in the world frame, cut to
 // the ROI box (paper 002 eq. 4), with the left image's intensity per point.
-// With matcher "dic" (issue 18; the default) SGBM only starts the match (optionally on the pair
+// With the DIC matcher (the default) SGBM only starts the match (optionally on the pair
 // downscaled by coarse_scale): the rectified images are built with float maps and cubic
 // interpolation, and on a grid of left pixels (dic_step_px apart) each correspondence is refined by
 // IC-GN (analysis/stereo/dic_refine.h); points that do not converge, match poorly or straddle a depth edge
@@ -14,6 +14,7 @@
 #include <opencv2/core/mat.hpp>
 #include <opencv2/core/types.hpp>
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <string>
@@ -26,8 +27,30 @@
 
 namespace tubescope {
 
+// How a pair's correspondences are found: SGBM alone (1/16 px), or SGBM's match refined by
+// image correlation on a grid of subsets (the default; docs/analysis.md compares them).
+enum class Matcher { kSgbm, kDic };
+constexpr std::array<NamedValue<Matcher>, 2> Names(Matcher) {
+  return {{{Matcher::kSgbm, "sgbm"}, {Matcher::kDic, "dic"}}};
+}
+
+// Where the DIC matcher reads its subsets: in the rectified images (resampled by the float
+// maps, cubic, matched along rows) or in the raw ones (the left camera's own pixels, the right
+// camera's raw image by a 2D affine warp read along the epipolar curve; dic_epipolar.h).
+enum class DicImages { kRectified, kRaw };
+constexpr std::array<NamedValue<DicImages>, 2> Names(DicImages) {
+  return {{{DicImages::kRectified, "rectified"}, {DicImages::kRaw, "raw"}}};
+}
+
+// The model of the affine subset's bias on a curved surface: each subset's own response from
+// its gradients, or the same response r (r + 1) / 6 for every subset (d_xx + d_yy alone).
+enum class CurvatureModel { kSubset, kUniform };
+constexpr std::array<NamedValue<CurvatureModel>, 2> Names(CurvatureModel) {
+  return {{{CurvatureModel::kSubset, "subset"}, {CurvatureModel::kUniform, "uniform"}}};
+}
+
 struct StereoOptions {
-  int block_size = 3;  // SGBM block size (odd); 3 measured better than 5 and 7 (docs/analysis.md)
+  int block_size = 3;               // SGBM block size (odd)
   bool three_way = true;            // MODE_SGBM_3WAY (fast) instead of MODE_SGBM
   int uniqueness_ratio = 10;        // %
   int speckle_window = 100;         // px; 0 disables the speckle filter
@@ -36,27 +59,18 @@ struct StereoOptions {
   double disparity_margin_px = 8.;  // added on both ends of the ROI's disparity range
   bool crop_to_roi = true;          // match only where the ROI box appears (faster)
   int crop_margin_px = 32;          // around the ROI box's rectified image
-  std::string matcher = "dic";      // dic | sgbm
+  Matcher matcher = Matcher::kDic;
   int dic_step_px = 0;              // dic: refined left pixels this far apart; 0: from
   double dic_spacing_mm = 2.0;  // dic: ... this spacing on the surface (4 px on the default rig)
   int coarse_scale = 2;         // dic: SGBM on the pair downscaled by 1 or 2
-  // dic: where the subsets are matched: "rectified" (the images resampled by the float maps,
-  // cubic, then matched along rows) or "raw" (on the left camera's own pixels, in the right
-  // camera's raw image by a 2D affine warp, read along the epipolar curve;
-  // analysis/epipolar_dic.h). docs/analysis.md compares them.
-  std::string dic_images = "rectified";
+  DicImages dic_images = DicImages::kRectified;  // dic: where the subsets are matched
   double max_dy_px = 0.5;            // dic: a refined vertical offset beyond: dropped
   bool curvature_correction = true;  // dic: remove the affine subset's bias on curved surfaces
                                      // (shape_order 1; order 2 has none)
-  // dic: the bias's model: "subset" (each subset's own response from its gradients) or
-  // "uniform" (r (r + 1) / 6 for every subset, d_xx + d_yy alone: before issue 18's fourth
-  // part; runs without the key read back so)
-  std::string curvature_response = "subset";
+  CurvatureModel curvature_response = CurvatureModel::kSubset;  // dic: the bias's model
   double dic_outlier_px = 0.5;  // dic: farther from the grid neighbours' prediction: dropped
-  // Measured on the default preset (docs/analysis.md): 11 x 11 subsets (the curvature bias
-  // grows with r^2 and is corrected; larger subsets cost more), stop at 0.01 px (1e-3: 14 %
-  // slower, no more accurate), and 2 px between neighbouring SGBM disparities inside a subset
-  // (the tube has no depth edges inside the ROI but its silhouettes; 0.5 rejected 84 %).
+  // The IC-GN matcher's options for the tube: 11 x 11 subsets, stop at 0.01 px, 2 px allowed
+  // between neighbouring SGBM disparities inside a subset (docs/decisions.md, "Stereo").
   DicOptions dic{.subset_radius = 5, .tolerance = 0.01, .max_neighbour_jump_px = 2.};
 
   template <class Self, class Visit>

@@ -22,10 +22,9 @@ struct HeightFieldOptions {
   int min_cell_points = 1;  // fewer points = an empty cell
   // Each seen cell's radius becomes the point-weighted mean of the seen cells within this
   // many cells around it (stereo points scatter ~1 mm; one 3 mm cell holds a handful).
-  int smooth_cells = 2;   // 5 x 5 cells of 3 mm: measured best of 0-2 (docs/analysis.md)
+  int smooth_cells = 2;
   // Along the height the smoothing fits a quadratic over 2 smooth_cells rows either side
-  // instead of averaging: a mean over the bulge flattens its curvature (0.05-0.09 mm of
-  // diameter on a 9 mm bulge, docs/analysis.md), the fit keeps it for ~13 % more noise.
+  // instead of averaging, so that a bulge keeps its curvature (docs/decisions.md, "Meshes").
   bool keep_height_curvature = true;
   int max_gap_cells = 3;  // holes up to this many cells across are interpolated
   double spike_mm = 2.;   // a cell this far from its neighbours' median radius is dropped

@@ -49,26 +49,22 @@ std::optional<double> MeshWidthAlongX(const TriangleMesh& mesh, double h) {
   return x_pos - x_neg;
 }
 
-Section MeasureSection(const std::vector<Eigen::Vector3f>& points, const TriangleMesh* mesh,
-                       double h, const SectionOptions& o, const std::vector<float>* sigma) {
-  if (sigma && sigma->size() != points.size()) sigma = nullptr;
+Section MeasureSection(const std::vector<Eigen::Vector3f>& points, double h,
+                       const SectionOptions& o, std::span<const float> sigma) {
+  if (sigma.size() != points.size()) sigma = {};
   Section s;
   s.height_mm = h;
-  if (mesh) {
-    s.mesh_width_mm = MeshWidthAlongX(*mesh, h);
-    if (!s.mesh_width_mm) s.note += "the mesh does not reach the laser line on both sides; ";
-  }
   std::vector<Eigen::Vector2d> slab;
   std::vector<float> slab_sigma;
   for (std::size_t i = 0; i < points.size(); ++i) {
     const Eigen::Vector3f& p = points[i];
     if (std::abs(p.y() - h) > 0.5 * o.slab_mm) continue;
     slab.emplace_back(p.x(), p.z());
-    if (sigma) slab_sigma.push_back((*sigma)[i]);
+    if (!sigma.empty()) slab_sigma.push_back(sigma[i]);
   }
   s.slab_points = slab.size();
   const std::vector<double> weights = SigmaWeights(slab_sigma);  // the slab's median
-  const CircleFit c = FitCircle(slab, o.circle, weights.empty() ? nullptr : &weights);
+  const CircleFit c = FitCircle(slab, o.circle, weights);
   if (c.ok) {
     s.fit_diameter_mm = 2. * c.radius_mm;
     s.fit_rms_mm = c.rms_mm;
@@ -76,6 +72,14 @@ Section MeasureSection(const std::vector<Eigen::Vector3f>& points, const Triangl
   } else {
     s.note += fmt::format("circle fit in the {:g} mm slab: {}; ", o.slab_mm, c.message);
   }
+  return s;
+}
+
+Section MeasureSection(const std::vector<Eigen::Vector3f>& points, const TriangleMesh& mesh,
+                       double h, const SectionOptions& o, std::span<const float> sigma) {
+  Section s = MeasureSection(points, h, o, sigma);
+  s.mesh_width_mm = MeshWidthAlongX(mesh, h);
+  if (!s.mesh_width_mm) s.note = "the mesh does not reach the laser line on both sides; " + s.note;
   return s;
 }
 

@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -37,8 +38,8 @@ struct Section {
   std::optional<double> fit_diameter_mm;
   double fit_rms_mm = 0.;
   std::size_t slab_points = 0;
-  double fit_radius_factor = 0.;  // CircleFit::radius_variance_factor of the fit (issue 19)
-  // Issue 19 (set by the pipeline where the calibration has covariances): each estimate's sigma.
+  double fit_radius_factor = 0.;  // CircleFit::radius_variance_factor of the fit
+  // Each estimate's sigma (set by the pipeline where the calibration has covariances).
   std::optional<SigmaBudget> mesh_sigma, fit_sigma;
   std::string note;  // why an estimator gave no value
 };
@@ -47,11 +48,16 @@ struct Section {
 // nullopt when the mesh does not reach the laser line on both sides.
 std::optional<double> MeshWidthAlongX(const TriangleMesh& mesh, double height_mm);
 
-// `points` and `mesh` in the specimen frame; `mesh` may be null (fit only). `sigma`
-// (optional, one per point): the circle fit weighs the slab's points by the slab's median
-// sigma / sigma (issue 18's fit weights); the mesh width does not use them.
-Section MeasureSection(const std::vector<Eigen::Vector3f>& points, const TriangleMesh* mesh,
+// The fit estimator at `height_mm`: `points` in the specimen frame. `sigma` (empty, or one per
+// point): the circle fit weighs the slab's points by the slab's median sigma / sigma (the fit
+// weights). A fit that fails leaves fit_diameter_mm empty and says why in `note`.
+Section MeasureSection(const std::vector<Eigen::Vector3f>& points, double height_mm,
+                       const SectionOptions& options = {}, std::span<const float> sigma = {});
+
+// Both estimators: the fit as above and the width of `mesh` (specimen frame) along the laser
+// line, which does not use the sigmas.
+Section MeasureSection(const std::vector<Eigen::Vector3f>& points, const TriangleMesh& mesh,
                        double height_mm, const SectionOptions& options = {},
-                       const std::vector<float>* sigma = nullptr);
+                       std::span<const float> sigma = {});
 
 }  // namespace tubescope

@@ -38,8 +38,8 @@
 namespace tubescope {
 
 struct UncertaintyOptions {
-  // Calibrations drawn per frame (0: no calibration part, and no sigma is stored). 12: the
-  // sigma's own relative error ~20 % (docs/uncertainty.md).
+  // Calibrations drawn per frame (0: no calibration part, and no sigma is stored); 12 leave
+  // the sigma a relative error of ~20 % (docs/decisions.md, "Uncertainty").
   int samples = 12;
   std::uint64_t seed = 19;  // the draws of frame f use seed + f: a rerun gives the same digits
 

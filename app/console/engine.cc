@@ -185,9 +185,8 @@ void Engine::Acquire() {
   RecorderOptions o;
   o.interval_s = interval_s();
   o.count = options_.count > 0 ? options_.count - shots_ : 0;
-  o.stop = &pause_;
   try {
-    const RecorderSummary summary = RecordShots(options_.record_dir, options_.factory, o, [&](const ShotReport& r) {
+    const auto on_shot = [&](const ShotReport& r) {
       {
         std::lock_guard<std::mutex> lock(mutex_);
         ++shots_;
@@ -198,7 +197,9 @@ void Engine::Acquire() {
       e.images = r.images;
       if (!r.missing.empty()) e.message = "incomplete shot";
       Emit(std::move(e));
-    });
+    };
+    const RecorderSummary summary =
+        RecordShots(options_.record_dir, options_.factory, o, on_shot, StopFlag(pause_));
     std::lock_guard<std::mutex> lock(mutex_);
     stats_.recorder.push_back(summary);
   } catch (const std::exception& e) {

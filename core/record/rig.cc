@@ -13,17 +13,6 @@
 namespace tubescope {
 
 std::string ToString(Side side) { return side == Side::kLeft ? "left" : "right"; }
-std::string ToString(BoardType type) {
-  switch (type) {
-    case BoardType::kChessboard:
-      return "chessboard";
-    case BoardType::kCirclesAsymmetric:
-      return "circles_asymmetric";
-    case BoardType::kDualCircles:
-      return "dual_circles";
-  }
-  return "?";
-}
 
 namespace {
 
@@ -90,16 +79,14 @@ class Reader {
     if (!n.isMap()) Fail(key, "expected a map with type, cols, rows, square_mm");
     Board b;
     std::string type = String(Required(n, "type", key + ".type"), key + ".type");
-    if (type == "chessboard") {
-      b.type = BoardType::kChessboard;
-    } else if (type == "circles_asymmetric") {
-      b.type = BoardType::kCirclesAsymmetric;
-    } else if (type == "dual_circles") {
-      b.type = BoardType::kDualCircles;
-    } else {
+    const auto names = Names(BoardType{});
+    const auto named = std::find_if(names.begin(), names.end(),
+                                    [&](const auto& entry) { return entry.name == type; });
+    if (named == names.end()) {
       Fail(key + ".type",
            "expected 'chessboard', 'circles_asymmetric' or 'dual_circles', got '" + type + "'");
     }
+    b.type = named->value;
     b.cols = Integer(Required(n, "cols", key + ".cols"), key + ".cols");
     b.rows = Integer(Required(n, "rows", key + ".rows"), key + ".rows");
     b.square_mm = Number(Required(n, "square_mm", key + ".square_mm"), key + ".square_mm");

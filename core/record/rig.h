@@ -4,10 +4,13 @@
 
 #include <Eigen/Core>
 
+#include <array>
 #include <filesystem>
 #include <optional>
 #include <string>
 #include <vector>
+
+#include "core/util/options.h"
 
 namespace tubescope {
 
@@ -16,9 +19,13 @@ enum class Side { kLeft, kRight };
 // white discs on a black plate, the second black discs on white; either one alone gives the
 // board's pose (core/record/board_layout.h has the geometry).
 enum class BoardType { kChessboard, kCirclesAsymmetric, kDualCircles };
+constexpr std::array<NamedValue<BoardType>, 3> Names(BoardType) {
+  return {{{BoardType::kChessboard, "chessboard"},
+           {BoardType::kCirclesAsymmetric, "circles_asymmetric"},
+           {BoardType::kDualCircles, "dual_circles"}}};
+}
 
 std::string ToString(Side side);
-std::string ToString(BoardType type);
 
 struct Board {
   BoardType type = BoardType::kChessboard;

@@ -6,7 +6,6 @@
 //     template <class Self, class Visit>
 //     static void Fields(Self& s, Visit& v) {
 //       v("block_size", s.block_size);
-//       v.Runtime("start", s.start);  // set by the caller at run time: not an option
 //     }
 //     void Check() const;  // throws OptionError naming the field and what was expected
 //   };
@@ -18,6 +17,7 @@
 
 #include <fmt/format.h>
 
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <optional>
@@ -25,6 +25,7 @@
 #include <string_view>
 #include <type_traits>
 #include <utility>
+#include <vector>
 
 #include "core/util/error.h"
 
@@ -42,7 +43,55 @@ class OptionError : public Error {
   std::string option_, value_, expected_;
 };
 
+// One value of a mode and its name (the name stored with a run and given on the command line).
+template <typename E>
+struct NamedValue {
+  E value;
+  std::string_view name;
+};
+
+// An enum class with a table of names: `Names(E{})`, found by argument-dependent lookup.
+template <typename E>
+concept Mode = std::is_enum_v<E> && requires { Names(E{}); };
+
+// The name of a mode's value.
+template <Mode E>
+std::string ToString(E value) {
+  for (const auto& [v, name] : Names(E{})) {
+    if (v == value) return std::string(name);
+  }
+  return std::to_string(static_cast<int>(value));  // a value outside the table: a bug
+}
+
 namespace options {
+
+// The names of a mode's values, in the table's order ("height_field", "poisson").
+template <Mode E>
+std::vector<std::string> NameList() {
+  std::vector<std::string> names;
+  for (const auto& named : Names(E{})) names.emplace_back(named.name);
+  return names;
+}
+
+// The names as a sentence: "a, b or c".
+template <Mode E>
+std::string Choices() {
+  const std::vector<std::string> names = NameList<E>();
+  std::string out;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    out += (i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + names[i];
+  }
+  return out;
+}
+
+// The value named `text`; throws OptionError(option, 'text', Choices) for any other text.
+template <Mode E>
+E Parse(std::string_view text, std::string_view option) {
+  for (const auto& [v, name] : Names(E{})) {
+    if (name == text) return v;
+  }
+  throw OptionError(std::string(option), "'" + std::string(text) + "'", Choices<E>());
+}
 
 // Throws OptionError(name, value, expected) unless `ok`.
 template <typename T>
@@ -113,10 +162,6 @@ struct Counter {
   std::size_t n = 0;
   template <typename F>
   void operator()(const char*, F&) {
-    ++n;
-  }
-  template <typename F>
-  void Runtime(const char*, F&) {
     ++n;
   }
 };

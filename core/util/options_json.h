@@ -1,8 +1,8 @@
 // Options structs (core/util/options.h) as JSON and back: the complete options stored with a run
 // (runs.options_json) and read again to reproduce a stored result. Include only in .cc files
-// (nlohmann/json is heavy); every field listed in T::Fields is written, runtime fields are
-// not. Reading: missing keys keep their defaults, unknown keys and values of the wrong type
-// are an OptionError naming the key.
+// (nlohmann/json is heavy); every field listed in T::Fields is written, a mode by its name.
+// Reading: missing keys keep their defaults, unknown keys, values of the wrong type and names a
+// mode does not have are an OptionError naming the key.
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -23,8 +23,6 @@ struct NameCollector {
   void operator()(const char* name, F&) {
     names.emplace_back(name);
   }
-  template <typename F>
-  void Runtime(const char*, F&) {}
 };
 
 template <typename T>
@@ -47,8 +45,6 @@ struct JsonWriter {
   void operator()(const char* name, const F& f) {
     (*out)[name] = ToValue(f);
   }
-  template <typename F>
-  void Runtime(const char*, const F&) {}
 };
 
 template <typename F>
@@ -60,8 +56,8 @@ nlohmann::json ToValue(const F& f) {
     return o;
   } else if constexpr (IsOptional<F>::value) {
     return f ? ToValue(*f) : nlohmann::json();
-  } else if constexpr (std::is_enum_v<F>) {
-    return ToString(f);  // found by ADL next to the enum
+  } else if constexpr (Mode<F>) {
+    return tubescope::ToString(f);
   } else if constexpr (EigenVector<F>) {
     nlohmann::json a = nlohmann::json::array();
     for (int i = 0; i < static_cast<int>(f.size()); ++i) a.push_back(f(i));
@@ -81,8 +77,6 @@ struct JsonReader {
   void operator()(const char* name, F& f) {
     if (in->contains(name)) FromValue((*in)[name], f, prefix + name);
   }
-  template <typename F>
-  void Runtime(const char*, F&) {}
 };
 
 template <typename F>
@@ -107,9 +101,9 @@ void FromValue(const nlohmann::json& j, F& f, const std::string& name) {
       FromValue(j, v, name);
       f = v;
     }
-  } else if constexpr (std::is_enum_v<F>) {
-    Expect(j.is_string(), name, j.dump(), "a name");
-    f = Parse(j.get<std::string>(), static_cast<F*>(nullptr));  // found by ADL
+  } else if constexpr (Mode<F>) {
+    Expect(j.is_string(), name, j.dump(), Choices<F>());
+    f = options::Parse<F>(j.get<std::string>(), name);
   } else if constexpr (EigenVector<F>) {
     Expect(j.is_array() && static_cast<int>(j.size()) == static_cast<int>(f.size()), name, j.dump(),
            fmt::format("an array of {} numbers", f.size()));
@@ -144,18 +138,27 @@ std::string ToJson(const T& options) {
   return detail::ToValue(options).dump();
 }
 
-// Throws OptionError naming the key (unknown key, wrong type) or Error (not JSON).
-template <typename T>
-T FromJson(const std::string& text) {
-  nlohmann::json j;
+// Throws Error (not JSON).
+inline nlohmann::json ParseJson(const std::string& text) {
   try {
-    j = nlohmann::json::parse(text);
+    return nlohmann::json::parse(text);
   } catch (const nlohmann::json::exception& e) {
     throw Error(std::string("stored options are not JSON: ") + e.what());
   }
+}
+
+// Throws OptionError naming the key (unknown key, wrong type, a name not of the mode).
+template <typename T>
+T FromJsonValue(const nlohmann::json& j) {
   T options{};
   detail::FromValue(j, options, "");
   return options;
+}
+
+// Throws OptionError naming the key (unknown key, wrong type) or Error (not JSON).
+template <typename T>
+T FromJson(const std::string& text) {
+  return FromJsonValue<T>(ParseJson(text));
 }
 
 }  // namespace tubescope::options

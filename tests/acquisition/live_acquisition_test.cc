@@ -210,7 +210,6 @@ TEST_F(LiveAcquisition, CameraStoppedMidRunIsMarkedAndReconnected) {
   RecorderOptions o;
   o.interval_s = 0.3;
   o.count = 40;
-  o.stop = &stop;
   o.reconnect_first_s = 0.2;
   o.reconnect_max_s = 1.;
   const std::string victim = ids_[2];
@@ -227,7 +226,7 @@ TEST_F(LiveAcquisition, CameraStoppedMidRunIsMarkedAndReconnected) {
     } else if (restarted && ++complete_after >= 2) {
       stop = true;
     }
-  });
+  }, StopFlag(stop));
   EXPECT_GE(incomplete_seen, 3);
   EXPECT_GE(complete_after, 2) << "the camera was not reconnected";
   CheckRecord(rec, false);

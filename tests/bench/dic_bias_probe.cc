@@ -14,6 +14,7 @@
 
 #include "acquisition/sim/sim_rig.h"
 #include "analysis/stereo/stereo_reconstruction.h"
+#include "app/mode_option.h"
 #include "calibration/calibration.h"
 #include "calibration/image_io.h"
 #include "core/record/test_record.h"
@@ -98,17 +99,16 @@ int main(int argc, char** argv) {
   int frame = 0;
   std::uint64_t seed = 1;
   StereoOptions o;
-  o.matcher = "dic";
+  o.matcher = Matcher::kDic;
   cli.add_option("--dir", dir, "A bench record's directory (record/, truth/)")->required();
   cli.add_option("--frame", frame, "Frame")->capture_default_str();
   cli.add_option("--preset", preset, "The record's simulator preset")->capture_default_str();
   cli.add_option("--seed", seed, "The record's seed")->capture_default_str();
   cli.add_option("--subset-radius", o.dic.subset_radius, "DIC subset radius")
       ->capture_default_str();
-  cli.add_option("--dic-images", o.dic_images,
-                 "rectified or raw (the \"predicted\" column is in "
-                 "rectified px: for raw it is the rectified subset's bias)")
-      ->capture_default_str();
+  app::AddModeOption(cli, "--dic-images", o.dic_images,
+                     "rectified or raw (the \"predicted\" column is in "
+                     "rectified px: for raw it is the rectified subset's bias)");
   CLI11_PARSE(cli, argc, argv);
   const fs::path root(dir);
   const TestRecord record = TestRecord::Open(root / "record", root / "results");

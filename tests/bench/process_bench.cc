@@ -32,6 +32,7 @@
 #include "analysis/monitoring/metrics.h"
 #include "analysis/processing/record_processing.h"
 #include "analysis/results/result_store.h"
+#include "app/mode_option.h"
 #include "core/util/memory.h"
 #include "core/database/run_store.h"
 #include "core/util/version.h"
@@ -111,7 +112,8 @@ int main(int argc, char** argv) {
   int block_size = 3;
   double smooth_radius = 0.;
   int max_frames = -1;
-  std::string mesher = "height_field", outlier = "grid";
+  Mesher mesher = PipelineOptions{}.mesher;
+  OutlierTest outlier = FilterOptions{}.outlier;
   int stagger_points = 0, cylinder_points = 0;
   StereoOptions stereo;
   cli.add_option("--preset", preset, "Simulator preset")->capture_default_str();
@@ -126,8 +128,8 @@ int main(int argc, char** argv) {
   cli.add_flag("--sgbm-full", sgbm_full, "MODE_SGBM (8 paths) instead of 3-way");
   cli.add_option("--smooth-radius", smooth_radius, "MLS smoothing radius (mm, 0 = off)");
   cli.add_option("--process-frames", max_frames, "Process only frames 0..N-1 of the record");
-  cli.add_option("--mesher", mesher, "height_field or poisson")->capture_default_str();
-  cli.add_option("--outlier", outlier, "Outlier test: grid, sor or none")->capture_default_str();
+  app::AddModeOption(cli, "--mesher", mesher, "height_field or poisson");
+  app::AddModeOption(cli, "--outlier", outlier, "Outlier test: grid, sor or none");
   cli.add_option("--stagger-points", stagger_points,
                  "Stagger: points per pair and slice (0 = default)");
   cli.add_option("--cylinder-points", cylinder_points, "Cylinder fit subsample (0 = default)");
@@ -142,17 +144,15 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   cli.add_option("--stagger-oval", stagger.ovalization, "Stagger: the ovalization term (1/0)")
       ->capture_default_str();
-  std::string stagger_method = "geometric", stagger_model;
-  std::string fit_weights = PipelineOptions{}.fit_weights;
-  cli.add_option("--fit-weights", fit_weights,
-                 "Sigma weights in: fits (cylinder and section circles), stagger, all or none")
-      ->capture_default_str();
-  cli.add_option("--stagger", stagger_method,
-                 "geometric, learned or both (issue 21: both estimates' errors are tabled)")
-      ->check(CLI::IsMember({"geometric", "learned", "both"}))
-      ->capture_default_str();
+  std::string stagger_model;
+  StaggerMode stagger_method = PipelineOptions{}.stagger_method;
+  FitWeights fit_weights = PipelineOptions{}.fit_weights;
+  app::AddModeOption(cli, "--fit-weights", fit_weights,
+                     "Sigma weights in: fits (cylinder and section circles), stagger, all or none");
+  app::AddModeOption(cli, "--stagger", stagger_method,
+                     "geometric, learned or both (both: both estimates' errors are tabled)");
   cli.add_option("--stagger-model", stagger_model, "learned: model file (default: models/)");
-  cli.add_option("--matcher", stereo.matcher, "sgbm or dic")->capture_default_str();
+  app::AddModeOption(cli, "--matcher", stereo.matcher, "sgbm or dic");
   cli.add_option("--dic-step", stereo.dic_step_px, "dic: grid step (px; 0 = from --dic-spacing)")
       ->capture_default_str();
   cli.add_option("--dic-spacing", stereo.dic_spacing_mm, "dic: grid spacing on the surface (mm)")
@@ -169,11 +169,10 @@ int main(int argc, char** argv) {
   cli.add_option("--max-jump", stereo.dic.max_neighbour_jump_px,
                  "dic: largest coarse disparity jump inside a subset (px)")
       ->capture_default_str();
-  cli.add_option("--dic-images", stereo.dic_images, "dic: match in the rectified or the raw images")
-      ->capture_default_str();
-  cli.add_option("--curvature-response", stereo.curvature_response,
-                 "dic: the curvature bias's model, subset or uniform")
-      ->capture_default_str();
+  app::AddModeOption(cli, "--dic-images", stereo.dic_images,
+                     "dic: match in the rectified or the raw images");
+  app::AddModeOption(cli, "--curvature-response", stereo.curvature_response,
+                     "dic: the curvature bias's model, subset or uniform");
   cli.add_option("--curvature-correction", stereo.curvature_correction,
                  "dic: remove the affine subset's curvature bias (1/0)")
       ->capture_default_str();

@@ -32,6 +32,7 @@
 #include "analysis/processing/record_processing.h"
 #include "analysis/results/result_store.h"
 #include "analysis/uncertainty/uncertainty.h"
+#include "app/mode_option.h"
 #include "calibration/calibration.h"
 #include "calibration/calibration_covariance.h"
 #include "core/util/memory.h"
@@ -217,9 +218,8 @@ int main(int argc, char** argv) {
   cli.add_option("--jobs", jobs, "Frames at once")->capture_default_str();
   cli.add_option("--dir", dir, "Where the records are kept between runs")->capture_default_str();
   cli.add_option("--csv", csv, "Write every diameter's error and sigma budget here");
-  std::string fit_weights = PipelineOptions{}.fit_weights;
-  cli.add_option("--fit-weights", fit_weights, "Sigma weights: fits, stagger, all or none")
-      ->capture_default_str();
+  FitWeights fit_weights = PipelineOptions{}.fit_weights;
+  app::AddModeOption(cli, "--fit-weights", fit_weights, "Sigma weights: fits, stagger, all or none");
   int cluster_slices = StaggerOptions{}.covariance_cluster_slices;
   cli.add_option("--stagger-cluster-slices", cluster_slices,
                  "The stagger covariance's clusters: each pair's arcs of this many slices")

@@ -240,7 +240,7 @@ void RawDicPoints(const RawDicInput& in, const Box& roi, const StereoOptions& o,
   MatchGrid g = Gridded(in, cells, matches, size, o.max_dy_px);
   out->grid_outliers = RemoveGridOutliers(g.disparity, o.dic_outlier_px);
   const bool correct = o.curvature_correction && o.dic.shape_order == 1;
-  const CurvatureResponse* own = o.curvature_response == "subset" ? &g.response : nullptr;
+  const CurvatureResponse* own = o.curvature_response == CurvatureModel::kSubset ? &g.response : nullptr;
   const cv::Mat bias = correct ? CurvatureBias(g.disparity, own, in.step_px, r)
                                : cv::Mat(size, CV_32F, cv::Scalar(0));
   Triangulate(in, cells, at, g, bias, roi, out);

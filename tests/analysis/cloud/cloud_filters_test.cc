@@ -21,7 +21,7 @@ TEST(CloudFilters, VoxelGridMatchesPcl) {
   ASSERT_TRUE(std::filesystem::exists(kBun0)) << "no " << kBun0;
   const auto pts = LoadCloud(kBun0);
   ASSERT_EQ(pts.size(), 397u);
-  const FilterResult r = FilterCloud(pts, {.voxel_mm = 0.02, .outlier = "none"});
+  const FilterResult r = FilterCloud(pts, {.voxel_mm = 0.02, .outlier = OutlierTest::kNone});
   EXPECT_EQ(r.after_voxel, 103u);
   ASSERT_EQ(r.points.size(), 103u);
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
@@ -60,7 +60,7 @@ TEST(VoxelIndex, NumbersCellsInTheOrderSeenAndFindsThemAfterGrowing) {
 TEST(CloudFilters, StatisticalOutlierRemovalMatchesPcl) {
   ASSERT_TRUE(std::filesystem::exists(kBun0)) << "no " << kBun0;
   const FilterResult r =
-      FilterCloud(LoadCloud(kBun0), {.voxel_mm = 0., .outlier = "sor", .sor_neighbours = 50});
+      FilterCloud(LoadCloud(kBun0), {.voxel_mm = 0., .outlier = OutlierTest::kSor, .sor_neighbours = 50});
   EXPECT_EQ(r.after_sor, 352u);
   EXPECT_NEAR(r.points.back().x(), -0.034667, 1e-5);
   EXPECT_NEAR(r.points.back().y(), 0.15131, 1e-5);
@@ -103,13 +103,13 @@ TEST(CloudFilters, SigmasTravelWithThePoints) {
   pts.emplace_back(100.5f, 100.5f, 100.5f), sigma.push_back(9.f);  // a stray point
   FilterOptions o;
   o.voxel_mm = 1.;
-  const FilterResult r = FilterCloud(pts, o, &sigma);
+  const FilterResult r = FilterCloud(pts, o, sigma);
   ASSERT_EQ(r.points.size(), 400u);  // the stray one is gone
   ASSERT_EQ(r.sigma.size(), r.points.size());
   for (float s : r.sigma) EXPECT_NEAR(s, 0.25f, 1e-6f);
   EXPECT_TRUE(FilterCloud(pts, o).sigma.empty());
-  o.outlier = "sor";
-  EXPECT_TRUE(FilterCloud(pts, o, &sigma).sigma.empty());  // new points: no sigma
+  o.outlier = OutlierTest::kSor;
+  EXPECT_TRUE(FilterCloud(pts, o, sigma).sigma.empty());  // new points: no sigma
 }
 
 }  // namespace

@@ -55,7 +55,7 @@ TEST(CircleFit, SigmaWeightsShrinkTheRadiusSpreadAndItsVarianceStaysHonest) {
     o.huber_mm = 0.;  // the variance formula is least squares'
     o.trim_rounds = 0;
     for (int k = 0; k < 2; ++k) {
-      const CircleFit f = FitCircle(pts, o, k == 1 ? &w : nullptr);
+      const CircleFit f = FitCircle(pts, o, k == 1 ? std::span<const double>(w) : std::span<const double>());
       ASSERT_TRUE(f.ok) << f.message;
       sum[k] += f.radius_mm;
       sum2[k] += f.radius_mm * f.radius_mm;
@@ -80,7 +80,7 @@ TEST(CircleFit, SigmaWeightsShrinkTheRadiusSpreadAndItsVarianceStaysHonest) {
     pts.emplace_back((50. + 0.1 * unit(rng)) * std::cos(a), (50. + 0.1 * unit(rng)) * std::sin(a));
   }
   const std::vector<double> ones = SigmaWeights(std::vector<float>(pts.size(), 0.2f));
-  const CircleFit a = FitCircle(pts), b = FitCircle(pts, {}, &ones);
+  const CircleFit a = FitCircle(pts), b = FitCircle(pts, {}, ones);
   EXPECT_NEAR(a.radius_mm, b.radius_mm, 1e-9);
   EXPECT_NEAR(a.radius_variance_factor, b.radius_variance_factor, 1e-12);
 }
@@ -101,9 +101,8 @@ TEST(CylinderFit, SigmaWeightsDiscountPointsThatSayTheyArePoor) {
                      static_cast<float>(r * std::sin(a)));
     sigma.push_back(poor ? 0.2f : 0.02f);
   }
-  CylinderFitOptions o;
-  o.prefer_direction = Eigen::Vector3d::UnitY();
-  const CylinderFit plain = FitCylinder(pts, o), weighted = FitCylinder(pts, o, &sigma);
+  const CylinderPrior up{.prefer_direction = Eigen::Vector3d::UnitY()};
+  const CylinderFit plain = FitCylinder(pts, {}, {}, up), weighted = FitCylinder(pts, {}, sigma, up);
   ASSERT_TRUE(plain.converged && weighted.converged) << plain.message << weighted.message;
   const auto offset = [](const CylinderFit& f) {
     return Eigen::Vector2d(f.point.x(), f.point.z()).norm();

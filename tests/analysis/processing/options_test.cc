@@ -35,8 +35,8 @@ TEST(ProcessingOptions, EveryStructListsEveryField) {
 TEST(ProcessingOptions, DefaultsPassTheirChecks) {
   const ProcessOptions defaults;  // a named object: GCC 12 warns on the temporary's strings
   EXPECT_NO_THROW(defaults.Check(TwoPairRig()));
-  EXPECT_EQ(defaults.pipeline.mesher, "height_field");
-  EXPECT_EQ(defaults.pipeline.filter.outlier, "grid");
+  EXPECT_EQ(defaults.pipeline.mesher, Mesher::kHeightField);
+  EXPECT_EQ(defaults.pipeline.filter.outlier, OutlierTest::kGrid);
   EXPECT_NO_THROW(CylinderSearchOptions{}.Check());
   EXPECT_NO_THROW(MatchOptions{}.Check());
   EXPECT_EQ(defaults.pipeline.cylinder.max_points, 4000u);
@@ -81,17 +81,58 @@ TEST(ProcessingOptions, BadValuesFailNamingTheOption) {
   o.jobs = 0;
   EXPECT_NE(CheckError(o).find("jobs"), std::string::npos);
   o = defaults;
-  o.pipeline.mesher = "marching";
-  EXPECT_EQ(CheckError(o), "option pipeline.mesher = 'marching': expected height_field or poisson");
-  o = defaults;
-  o.pipeline.filter.outlier = "median";
-  EXPECT_NE(CheckError(o).find("pipeline.filter.outlier"), std::string::npos);
-  o = defaults;
   o.pipeline.height_field.cell_mm = 0.;
   EXPECT_NE(CheckError(o).find("pipeline.height_field.cell_mm"), std::string::npos);
   o = defaults;
   o.pipeline.stagger.covariance_cluster_slices = 0;
   EXPECT_NE(CheckError(o).find("pipeline.stagger.covariance_cluster_slices"), std::string::npos);
+}
+
+std::string JsonError(const std::string& json) {
+  try {
+    ProcessOptionsFromJson(json);
+  } catch (const OptionError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// Every mode is stored by its name; a name the mode does not have is one line naming the option
+// and the names it has.
+TEST(ProcessingOptions, ModesAreStoredByNameAndOtherNamesAreRefused) {
+  EXPECT_EQ(JsonError(R"({"pipeline": {"mesher": "marching"}})"),
+            "option pipeline.mesher = 'marching': expected height_field or poisson");
+  EXPECT_EQ(JsonError(R"({"pipeline": {"filter": {"outlier": "median"}}})"),
+            "option pipeline.filter.outlier = 'median': expected grid, sor or none");
+  EXPECT_EQ(JsonError(R"({"pipeline": {"stereo": {"matcher": "bm"}}})"),
+            "option pipeline.stereo.matcher = 'bm': expected sgbm or dic");
+  EXPECT_EQ(JsonError(R"({"pipeline": {"stereo": {"dic_images": "both"}}})"),
+            "option pipeline.stereo.dic_images = 'both': expected rectified or raw");
+  EXPECT_EQ(JsonError(R"({"pipeline": {"stereo": {"curvature_response": "none"}}})"),
+            "option pipeline.stereo.curvature_response = 'none': expected subset or uniform");
+  EXPECT_EQ(JsonError(R"({"pipeline": {"stagger_method": "average"}})"),
+            "option pipeline.stagger_method = 'average': expected geometric, learned or both");
+  EXPECT_EQ(JsonError(R"({"pipeline": {"fit_weights": "some"}})"),
+            "option pipeline.fit_weights = 'some': expected none, fits, stagger or all");
+  EXPECT_EQ(JsonError(R"({"pipeline": {"mesher": 3}})"),
+            "option pipeline.mesher = '3': expected height_field or poisson");
+
+  ProcessOptions o;
+  o.pipeline.mesher = Mesher::kPoisson;
+  o.pipeline.filter.outlier = OutlierTest::kNone;
+  o.pipeline.stereo.matcher = Matcher::kSgbm;
+  o.pipeline.stereo.dic_images = DicImages::kRaw;
+  o.pipeline.stereo.curvature_response = CurvatureModel::kUniform;
+  o.pipeline.stagger_method = StaggerMode::kBoth;
+  o.pipeline.fit_weights = FitWeights::kAll;
+  const std::string json = OptionsJson(o);
+  for (const char* stored :
+       {R"("mesher":"poisson")", R"("outlier":"none")", R"("matcher":"sgbm")",
+        R"("dic_images":"raw")", R"("curvature_response":"uniform")",
+        R"("stagger_method":"both")", R"("fit_weights":"all")"}) {
+    EXPECT_NE(json.find(stored), std::string::npos) << stored << " in " << json;
+  }
+  EXPECT_EQ(OptionsJson(ProcessOptionsFromJson(json)), json);
 }
 
 TEST(ProcessingOptions, StoredJsonReadsBackToTheSameOptions) {
@@ -113,7 +154,6 @@ TEST(ProcessingOptions, StoredJsonReadsBackToTheSameOptions) {
                           "max_arc_angle_deg", "normal_neighbours"}) {
     EXPECT_NE(json.find(std::string("\"") + key + "\""), std::string::npos) << key << ": " << json;
   }
-  EXPECT_EQ(json.find("prefer_direction"), std::string::npos) << "runtime field stored";
   const ProcessOptions back = ProcessOptionsFromJson(json);
   EXPECT_EQ(OptionsJson(back), json);
   EXPECT_EQ(back.pipeline.stereo.block_size, 5);
@@ -123,39 +163,40 @@ TEST(ProcessingOptions, StoredJsonReadsBackToTheSameOptions) {
   EXPECT_FALSE(back.last_frame.has_value());
 }
 
-// A run stored before issue 16 has no mesher, outlier or max_points_per_pair key (before issue
-// 18 no matcher, before its fourth part no curvature_response, before its sixth no
-// fit_weights, before issue 19's mend no covariance_cluster_slices): it read back as today's
-// defaults (height field, grid test, 1000 points, DIC, each subset's response, weighted fits,
-// 4 slices a cluster) and so did not reproduce.
+// A run stored by an earlier version lacks the keys added since (mesher, outlier,
+// max_points_per_pair, matcher, keep_height_curvature, curvature_response, fit_weights,
+// covariance_cluster_slices): it reads back with what that version used (Poisson, SOR, every
+// point, SGBM, no height curvature, the uniform response, unweighted fits, one slice a
+// cluster), not with today's defaults, so that it reproduces.
 TEST(ProcessingOptions, OlderRunsReadBackWithWhatTheyUsed) {
   const ProcessOptions back =
       ProcessOptionsFromJson(R"({"pipeline": {"stereo": {"block_size": 5}}, "jobs": 1})");
   EXPECT_EQ(back.pipeline.stereo.block_size, 5);
-  EXPECT_EQ(back.pipeline.mesher, "poisson");
-  EXPECT_EQ(back.pipeline.filter.outlier, "sor");
+  EXPECT_EQ(back.pipeline.mesher, Mesher::kPoisson);
+  EXPECT_EQ(back.pipeline.filter.outlier, OutlierTest::kSor);
   EXPECT_EQ(back.pipeline.stagger.max_points_per_pair, 100000000);
-  EXPECT_EQ(back.pipeline.stereo.matcher, "sgbm");
-  EXPECT_EQ(back.pipeline.stereo.curvature_response, "uniform");
-  EXPECT_EQ(back.pipeline.fit_weights, "none");
+  EXPECT_EQ(back.pipeline.stereo.matcher, Matcher::kSgbm);
+  EXPECT_FALSE(back.pipeline.height_field.keep_height_curvature);
+  EXPECT_EQ(back.pipeline.stereo.curvature_response, CurvatureModel::kUniform);
+  EXPECT_EQ(back.pipeline.fit_weights, FitWeights::kNone);
   EXPECT_EQ(back.pipeline.stagger.covariance_cluster_slices, 1);
-  // Issue 18's stagger-only weights were stored as "sigma" before the fits had weights.
+  // The stagger-only weights were stored as "sigma" before the other fits had weights.
   EXPECT_EQ(
       ProcessOptionsFromJson(R"({"pipeline": {"fit_weights": "sigma"}})").pipeline.fit_weights,
-      "stagger");
-  // The stagger's slices are stored with every run (paper 002's 12 x 4 mm until the band was
-  // tiled): a run that has them keeps them.
+      FitWeights::kStagger);
+  // A run that has the stagger's slices keeps them (paper 002's 12 x 4 mm, say).
   const ProcessOptions tiled =
       ProcessOptionsFromJson(R"({"pipeline": {"stagger": {"slices": 12, "thickness_mm": 4.0}}})");
   EXPECT_EQ(tiled.pipeline.stagger.slices, 12);
   EXPECT_EQ(tiled.pipeline.stagger.thickness_mm, 4.);
   const ProcessOptions today = ProcessOptionsFromJson(OptionsJson(ProcessOptions{}));
-  EXPECT_EQ(today.pipeline.mesher, "height_field");
-  EXPECT_EQ(today.pipeline.filter.outlier, "grid");
+  EXPECT_EQ(today.pipeline.mesher, Mesher::kHeightField);
+  EXPECT_EQ(today.pipeline.filter.outlier, OutlierTest::kGrid);
   EXPECT_EQ(today.pipeline.stagger.max_points_per_pair, 1000);
-  EXPECT_EQ(today.pipeline.stereo.matcher, "dic");
-  EXPECT_EQ(today.pipeline.stereo.curvature_response, "subset");
-  EXPECT_EQ(today.pipeline.fit_weights, "fits");
+  EXPECT_EQ(today.pipeline.stereo.matcher, Matcher::kDic);
+  EXPECT_TRUE(today.pipeline.height_field.keep_height_curvature);
+  EXPECT_EQ(today.pipeline.stereo.curvature_response, CurvatureModel::kSubset);
+  EXPECT_EQ(today.pipeline.fit_weights, FitWeights::kFits);
   EXPECT_EQ(today.pipeline.stagger.slices, 44);
   EXPECT_EQ(today.pipeline.stagger.covariance_cluster_slices, 4);
 }

@@ -54,9 +54,10 @@ PairPoints ExactPoints(const sim::SimRig& rig, int frame) {
   return {pts[0], pts[1]};
 }
 
-StaggerResult Estimate(const sim::SimRig& rig, const PairPoints& p, const StaggerOptions& o) {
+StaggerResult Estimate(const sim::SimRig& rig, const PairPoints& p, const StaggerOptions& o,
+                       const std::optional<StaggerStart>& start = std::nullopt) {
   return EstimateStagger(p.a, p.b, rig.rig().specimen.base_point_world, rig.rig().specimen.up_world,
-                         o);
+                         o, {}, start);
 }
 
 StaggerResult EstimateOnExactPoints(const sim::SimRig& rig, int frame, bool ovalization) {
@@ -91,9 +92,7 @@ TEST(StaggerCorrection, AStartAtTheFramesSolutionGivesTheWholeFitsAnswer) {
   ASSERT_TRUE(frame.ok);
   for (Eigen::Vector3f& q : p.b) q += Eigen::Vector3f(0.12f, 0.f, -0.05f);  // a "draw"
   const StaggerResult whole = Estimate(rig, p, {});
-  StaggerOptions warm;
-  warm.start = frame.solution;
-  const StaggerResult started = Estimate(rig, p, warm);
+  const StaggerResult started = Estimate(rig, p, {}, frame.solution);
   ASSERT_TRUE(whole.ok && started.ok);
   std::printf(
       "moved by (0.12, -0.05) mm: whole fit (%+.4f, %+.4f), from the frame's solution "
@@ -131,7 +130,7 @@ TEST(StaggerCorrection, SigmaWeightsDiscountPointsThatSayTheyArePoor) {
     sigma_b[i] = 0.2f;
   }
   const StaggerResult plain = Estimate(rig, p, {});
-  const StaggerResult weighted = EstimateStagger(p.a, p.b, base, up, {}, {&sigma_a, &sigma_b});
+  const StaggerResult weighted = EstimateStagger(p.a, p.b, base, up, {}, {sigma_a, sigma_b});
   ASSERT_TRUE(plain.ok && weighted.ok);
   const Eigen::Vector3d t(truth.x(), 0., truth.z());
   std::printf("half of B's arc biased 0.3 mm: shift error %.4f mm unweighted, %.4f mm weighted\n",

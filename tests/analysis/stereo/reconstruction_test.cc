@@ -36,7 +36,7 @@ const Frame0& Reconstructed() {
       images.push_back(sim::Render(scene, cam, sim::RayGrid(cam.intrinsics, 2), o));
     }
     StereoOptions sgbm;  // SGBM's dense clouds (the DIC matcher's: DicPointsLieOnTheTrueSurface)
-    sgbm.matcher = "sgbm";
+    sgbm.matcher = Matcher::kSgbm;
     for (const StereoPair& p : out->rig.rig().pairs) {
       const PairCalibration& pc = *out->cal.Pair(p.id);
       out->clouds.push_back(ReconstructPair(images[p.left], images[p.right],
@@ -94,9 +94,7 @@ TEST(CylinderFit, RecoversTheUndeformedSpecimen) {
   const Frame0& f = Reconstructed();
   std::vector<Eigen::Vector3f> merged;
   for (const PairCloud& c : f.clouds) merged.insert(merged.end(), c.points.begin(), c.points.end());
-  CylinderFitOptions o;
-  o.prefer_direction = f.rig.rig().specimen.up_world;
-  const CylinderFit fit = FitCylinder(merged, o);
+  const CylinderFit fit = FitCylinder(merged, {}, {}, {.prefer_direction = f.rig.rig().specimen.up_world});
   ASSERT_TRUE(fit.converged) << fit.message;
   const sim::Specimen s = f.rig.SpecimenAt(0);
   const double angle_deg = std::acos(std::min(1., fit.axis.dot(s.axis))) * 180. / M_PI;
@@ -157,7 +155,7 @@ DicCloudStats DicStats(const Frame0& f, const StereoPair& p, const StereoOptions
   std::printf("pair %s (dic, %s images%s): %zu of %zu grid points kept, signed distance 5%% %.3f, median "
               "%+.4f, 95%% %.3f mm, RMS %.3f mm; sigma median %.4f px, noise %.2f; %.2f s, "
               "%.1f iterations\n",
-              c.pair.c_str(), o.dic_images.c_str(),
+              c.pair.c_str(), ToString(o.dic_images).c_str(),
               o.curvature_correction ? "" : ", no curvature correction",
               st.points, st.attempts, st.p05, st.median, st.p95, st.rms, st.sigma_median,
               c.noise_sigma, c.seconds, double(c.refine_iterations) / c.refine_attempts);
@@ -165,13 +163,13 @@ DicCloudStats DicStats(const Frame0& f, const StereoPair& p, const StereoOptions
 }
 
 // Both variants: subsets in the rectified images, and on the raw images' own pixels.
-class DicImages : public ::testing::TestWithParam<const char*> {};
+class DicImageVariant : public ::testing::TestWithParam<const char*> {};
 
-TEST_P(DicImages, DicPointsLieOnTheTrueSurface) {
+TEST_P(DicImageVariant, DicPointsLieOnTheTrueSurface) {
   const Frame0& f = Reconstructed();
   StereoOptions o;
-  o.matcher = "dic";
-  o.dic_images = GetParam();
+  o.matcher = Matcher::kDic;
+  o.dic_images = options::Parse<DicImages>(GetParam(), "dic_images");
   for (const StereoPair& p : f.rig.rig().pairs) {
     const DicCloudStats st = DicStats(f, p, o);
     EXPECT_GT(st.points, 20000u) << p.id;
@@ -246,11 +244,11 @@ LockingStats Locking(const Frame0& f, const StereoPair& p, const PairCloud& c, i
   return st;
 }
 
-TEST_P(DicImages, DicDisparitiesDoNotLockToPixelsOnARenderedFrame) {
+TEST_P(DicImageVariant, DicDisparitiesDoNotLockToPixelsOnARenderedFrame) {
   const Frame0& f = Reconstructed();
   StereoOptions o;
-  o.matcher = "dic";
-  o.dic_images = GetParam();
+  o.matcher = Matcher::kDic;
+  o.dic_images = options::Parse<DicImages>(GetParam(), "dic_images");
   for (std::size_t k = 0; k < f.rig.rig().pairs.size(); ++k) {
     const StereoPair& p = f.rig.rig().pairs[k];
     const PairCalibration& pc = *f.cal.Pair(p.id);
@@ -273,7 +271,7 @@ TEST_P(DicImages, DicDisparitiesDoNotLockToPixelsOnARenderedFrame) {
 std::string VariantName(const ::testing::TestParamInfo<const char*>& variant) {
   return variant.param;
 }
-INSTANTIATE_TEST_SUITE_P(StereoReconstruction, DicImages, ::testing::Values("rectified", "raw"),
+INSTANTIATE_TEST_SUITE_P(StereoReconstruction, DicImageVariant, ::testing::Values("rectified", "raw"),
                          VariantName);
 
 }  // namespace

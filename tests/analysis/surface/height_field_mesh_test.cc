@@ -149,9 +149,10 @@ TEST(HeightFieldMesh, AgainstPoissonOnARenderedFrame) {
       "| mesher | mesh s | vertices | radial RMS vs truth mm | section width error mm |\n"
       "|---|---|---|---|---|\n");
   std::map<std::string, double> rms, worst_width;
-  for (const std::string mesher : {"poisson", "height_field"}) {
+  for (const Mesher m : {Mesher::kPoisson, Mesher::kHeightField}) {
+    const std::string mesher = ToString(m);
     PipelineOptions o;
-    o.mesher = mesher;
+    o.mesher = m;
     const FrameOutput out = ProcessFrame(images, cal, rig.rig(), o);
     double mesh_s = 0.;
     for (const StageTiming& t : out.timings) {

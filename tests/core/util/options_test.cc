@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -28,11 +29,8 @@ struct Inner {
 };
 
 enum class Colour { kRed, kBlue };
-std::string ToString(Colour c) { return c == Colour::kRed ? "red" : "blue"; }
-Colour Parse(const std::string& s, Colour*) {
-  if (s == "red") return Colour::kRed;
-  if (s == "blue") return Colour::kBlue;
-  throw OptionError("colour", "'" + s + "'", "red or blue");
+constexpr std::array<NamedValue<Colour>, 2> Names(Colour) {
+  return {{{Colour::kRed, "red"}, {Colour::kBlue, "blue"}}};
 }
 
 struct Outer {
@@ -44,7 +42,6 @@ struct Outer {
   std::vector<double> heights{150., 450.};
   Eigen::Vector3d up{0., -1., 0.};
   Colour colour = Colour::kRed;
-  const int* runtime = nullptr;
   template <class Self, class Visit>
   static void Fields(Self& s, Visit& v) {
     v("inner", s.inner);
@@ -55,7 +52,6 @@ struct Outer {
     v("heights", s.heights);
     v("up", s.up);
     v("colour", s.colour);
-    v.Runtime("runtime", s.runtime);
   }
   void Check() const { options::CheckWithin("inner", inner); }
 };
@@ -70,13 +66,13 @@ struct Forgetful {  // lists one field fewer than it has
 
 TEST(Options, MemberCountSeesEveryKindOfMember) {
   EXPECT_EQ(options::MemberCount<Inner>(), 2u);
-  EXPECT_EQ(options::MemberCount<Outer>(), 9u);
+  EXPECT_EQ(options::MemberCount<Outer>(), 8u);
   EXPECT_TRUE(options::ListsEveryField<Outer>());
   EXPECT_FALSE(options::ListsEveryField<Forgetful>());
   EXPECT_TRUE(options::ListsEveryField<Board>());
 }
 
-TEST(Options, JsonRoundTripKeepsEveryValueAndSkipsRuntimeFields) {
+TEST(Options, JsonRoundTripKeepsEveryValue) {
   Outer o;
   o.inner.a = 7;
   o.inner.b = 0.1 + 0.2;  // not a short decimal: must survive exactly
@@ -88,7 +84,7 @@ TEST(Options, JsonRoundTripKeepsEveryValueAndSkipsRuntimeFields) {
   o.up = {0.25, -0.5, 1e-17};
   o.colour = Colour::kBlue;
   const std::string json = options::ToJson(o);
-  EXPECT_EQ(json.find("runtime"), std::string::npos) << json;
+  EXPECT_NE(json.find(R"("colour":"blue")"), std::string::npos) << json;
   const Outer back = options::FromJson<Outer>(json);
   EXPECT_EQ(back.inner.a, 7);
   EXPECT_EQ(back.inner.b, 0.1 + 0.2);
@@ -122,7 +118,12 @@ TEST(Options, StoredJsonWithUnknownKeysOrWrongTypesNamesTheKey) {
     EXPECT_NE(std::string(e.what()).find("true or false"), std::string::npos) << e.what();
   }
   EXPECT_THROW(options::FromJson<Outer>(R"({"up": [1, 2]})"), OptionError);
-  EXPECT_THROW(options::FromJson<Outer>(R"({"colour": "green"})"), OptionError);
+  try {
+    options::FromJson<Outer>(R"({"colour": "green"})");
+    FAIL();
+  } catch (const OptionError& e) {
+    EXPECT_EQ(std::string(e.what()), "option colour = 'green': expected red or blue");
+  }
   EXPECT_THROW(options::FromJson<Outer>("{not json"), Error);
 }
 
