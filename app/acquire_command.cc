@@ -29,7 +29,7 @@
 namespace tubescope::app {
 namespace {
 
-std::string Health(const ShotReport& r) {
+std::string Health(const ShotResult& r) {
   std::string s;
   for (const CameraHealth& c : r.cameras) {
     s += fmt::format(" {}:{}", c.id, c.up ? "ok" : "DOWN");
@@ -38,7 +38,7 @@ std::string Health(const ShotReport& r) {
   return s;
 }
 
-void PrintShot(const ShotReport& r, int count) {
+void PrintShot(const ShotResult& r, int count) {
   std::printf("shot %d%s t=%.1fs (+%.0f ms) %d/%d cameras skew %.1f ms%s%s |%s\n", r.frame,
               count > 0 ? fmt::format(" ({} to go)", count).c_str() : "", r.timestamp_s,
               r.start_delay_ms, r.cameras_ok, r.cameras_expected, r.skew_ms,
@@ -50,11 +50,11 @@ void PrintShot(const ShotReport& r, int count) {
 // One line per measured shot: latency, corrected diameters, every pair's stagger, each with
 // its sigma where the frame has one (issue 19).
 void PrintMeasured(const LiveResult& r) {
-  const FrameAttempt& a = r.attempt;
+  const FrameProcessResult& a = r.processed;
   std::string line = fmt::format("  frame {}{}: {:.2f} s after the shot", a.frame,
                                  r.backfilled ? " (back-filled)" : "", r.latency_s);
-  if (!a.failure.empty()) {
-    line += "  FAILED: " + a.failure;
+  if (!a.ok) {
+    line += "  FAILED: " + a.message;
   } else {
     for (const Measurement& m : a.result.measurements) {
       if (m.method == Method::kCorrected && m.estimator == Estimator::kMesh) {
@@ -191,7 +191,7 @@ void RegisterAcquire(CLI::App& app, Action& action) {
         int done = 0;
         const RecorderSummary s = RecordShots(
             a->out, AravisCameraFactory(), o,
-            [&](const ShotReport& r) {
+            [&](const ShotResult& r) {
               ++done;
               PrintShot(r, count > 0 ? count - done : 0);
             },
@@ -236,13 +236,13 @@ void RegisterAcquire(CLI::App& app, Action& action) {
           if (!std::getline(std::cin, line)) return false;
           return line != "q";
         };
-        const auto print_capture = [](const CaptureReport& r) {
+        const auto print_capture = [](const CaptureResult& r) {
           std::string cov;
           for (const auto& [cam, share] : r.coverage) {
             cov += fmt::format(" {} {:.0f}%", cam, 100. * share);
           }
           std::printf("capture %d: %s; %d views, coverage%s; %s\n", r.capture,
-                      r.kept ? "kept" : ("not kept: " + r.reason).c_str(), r.views, cov.c_str(),
+                      r.ok ? "kept" : ("not kept: " + r.message).c_str(), r.views, cov.c_str(),
                       r.advice.c_str());
           std::fflush(stdout);
         };
@@ -317,7 +317,7 @@ void RegisterAcquire(CLI::App& app, Action& action) {
           o.count = a->count;
           const RecorderSummary s = RecordShots(
               a->out, AravisCameraFactory(), o,
-              [&](const ShotReport& r) {
+              [&](const ShotResult& r) {
                 PrintShot(r, 0);
                 if (r.cameras_ok > 0) processor.Submit(r.frame, r.triggered_at);
               },

@@ -13,7 +13,7 @@
 
 namespace tubescope::app {
 
-std::string CalibrationSummary(const CalibrationRun& run) {
+std::string SummaryText(const CalibrationSummary& run) {
   std::string s;
   s += fmt::format("{:<8} {:>5} {:>8} {:>8} {:>12} {:>13}  {}\n", "camera", "views", "RMS px",
                    "coverage", "world PnP px", "PnP-stereo mm", "verdict");
@@ -43,10 +43,10 @@ int RunCalibrate(const std::string& record_dir, const std::string& results_dir) 
   RunStore runs(*db);
   const auto run_id = runs.BeginRun({"calibrate", SoftwareVersion(), options::ToJson(options)});
   try {
-    const CalibrationRun run = CalibrateRecord(record, options, MakeProgressBar());
+    const CalibrationSummary run = CalibrateRecord(record, options, MakeProgressBar());
     WriteCalibration(record, run, options, *db, run_id);
     runs.FinishRun(run_id, RunStatus::kFinished);
-    std::fputs(CalibrationSummary(run).c_str(), stdout);
+    std::fputs(SummaryText(run).c_str(), stdout);
     std::printf("wrote %s and %s\n", record.calibration_yaml_path().c_str(),
                 (record.results_dir() / "calibration" / "report.html").c_str());
   } catch (...) {

@@ -72,7 +72,7 @@ void RegisterConsole(CLI::App& app, Action& action) {
       o.window.planned_shots = a->planned;
       o.screenshot = a->screenshot;
       o.autostart = a->autostart;
-      const console::ConsoleRun run = console::RunConsoleApp(o);
+      const console::ConsoleSummary run = console::RunConsoleApp(o);
       // What monitor prints, for rehearsals and soaks.
       for (const RecorderSummary& r : run.engine.recorder) PrintRecorderSummary(r);
       const auto& c = run.engine.counts;

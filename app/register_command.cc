@@ -173,7 +173,7 @@ void RegisterRegister(CLI::App& app, Action& action) {
       }
       std::printf("scan: %zu points loaded, %zu used; design: %zu points\n", loaded, scan.size(),
                   d.size());
-      const IcpResult r = AlignIcp(scan, d, init, o, &scan_rgb, &design_rgb);
+      const IcpResult r = AlignIcp(scan, d, init, o, scan_rgb, design_rgb);
       const Eigen::Isometry3d T_scan_design = r.T_design_scan.inverse();
       const Cloud aligned_design = Transformed(d, T_scan_design);
       const RegionEvaluation ev =
@@ -183,7 +183,7 @@ void RegisterRegister(CLI::App& app, Action& action) {
       SavePly(m, out / "design_aligned.ply", "TubeScope register: design in the scan's frame (mm)");
       std::ostringstream t;
       t << "# TubeScope register: " << ToString(o.flavour) << ", converged "
-        << (r.converged ? "yes" : "no")
+        << (r.ok ? "yes" : "no")
         << fmt::format(", {} iterations, RMSE {:.4f} mm\n", r.iterations, r.rmse_mm)
         << "# T_design_scan (maps scan points onto the design)\n"
         << r.T_design_scan.matrix().format(Eigen::IOFormat(10)) << "\n# T_scan_design\n"
@@ -193,7 +193,7 @@ void RegisterRegister(CLI::App& app, Action& action) {
       std::printf(
           "ICP %s: %s after %d iterations in %.2f s, RMSE %.3f mm\nregions: %zu compared, %d "
           "skipped; mean |error| X %.3f Y %.3f Z %.3f mm, mean distance %.3f mm\n",
-          ToString(o.flavour).c_str(), r.converged ? "converged" : "NOT converged", r.iterations,
+          ToString(o.flavour).c_str(), r.ok ? "converged" : "NOT converged", r.iterations,
           r.seconds, r.rmse_mm, ev.regions.size(), ev.skipped, ev.mean_abs_error_mm.x(),
           ev.mean_abs_error_mm.y(), ev.mean_abs_error_mm.z(), ev.mean_distance_mm);
       if (HaveDisplay()) {
@@ -204,7 +204,7 @@ void RegisterRegister(CLI::App& app, Action& action) {
         std::printf("no X display: registration.png not rendered (run under xvfb-run)\n");
       }
       std::printf("wrote %s\n", a->out.c_str());
-      return r.converged ? status : 3;
+      return r.ok ? status : 3;
     };
   });
 }

@@ -122,18 +122,18 @@ void RegisterRegisterViews(CLI::App& app, Action& action) {
       const ViewRegistration r = RegisterViews(views, o);
       for (std::size_t v = 0; v < r.boards.size(); ++v) {
         const BoardInView& b = r.boards[v];
-        if (b.found) {
+        if (b.ok) {
           std::printf("view %zu: board pose from %d points (fit RMS %.3f mm)\n", v, b.points,
                       b.rms_mm);
         } else {
-          std::printf("view %zu: no board (%s); pose chained from view %zu\n", v, b.reason.c_str(),
+          std::printf("view %zu: no board (%s); pose chained from view %zu\n", v, b.message.c_str(),
                       v == 0 ? 0 : v - 1);
         }
       }
       fs::create_directories(a->out);
       const fs::path out(a->out);
       std::string csv = "from,to,matches,inliers,inlier_rms_mm\n";
-      for (const ViewLinkReport& l : r.links) {
+      for (const ViewLinkStats& l : r.links) {
         csv += fmt::format("{},{},{},{},{:.4f}\n", l.from, l.to, l.matches, l.inliers,
                            l.inlier_rms_mm);
         std::printf("link %d -> %d: %d reciprocal matches, %d RANSAC inliers, RMS %.3f mm\n",

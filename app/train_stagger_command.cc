@@ -31,7 +31,7 @@ struct TrainArgs {
   std::string command_line;
 };
 
-void WriteLossChart(const StaggerTrainReport& r, const fs::path& png) {
+void WriteLossChart(const StaggerTrainingSummary& r, const fs::path& png) {
   ChartSeries loss{"training loss (x10, normalized shift)", {}, {}, {30, 100, 220}};
   ChartSeries val{"validation median shift error (mm)", {}, {}, {230, 120, 20}};
   for (const EpochStats& e : r.epochs) {
@@ -50,7 +50,7 @@ void WriteLossChart(const StaggerTrainReport& r, const fs::path& png) {
   });
 }
 
-nlohmann::json Provenance(const TrainArgs& a, const StaggerTrainReport& r) {
+nlohmann::json Provenance(const TrainArgs& a, const StaggerTrainingSummary& r) {
   const StaggerTrainOptions& o = a.options;
   nlohmann::json j;
   j["software"] = SoftwareVersion();
@@ -86,7 +86,7 @@ int RunTrain(const TrainArgs& a) {
                    std::make_move_iterator(s.end()));
   }
   const fs::path out = a.out;
-  const StaggerTrainReport r = TrainStagger(samples, a.options, out, MakeProgressBar());
+  const StaggerTrainingSummary r = TrainStagger(samples, a.options, out, MakeProgressBar());
   std::printf("\n%-6s %12s %14s %12s %9s\n", "epoch", "train loss", "val median mm",
               "val p90 mm", "seconds");
   for (const EpochStats& e : r.epochs) {

@@ -110,14 +110,14 @@ Detection DetectPattern(const cv::Mat& gray, const Board& board, const Detection
                                        cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_ACCURACY);
     }
     if (!ok) {
-      d.reason =
+      d.message =
           fmt::format("board not found (chessboard {}x{} inner corners)", board.cols, board.rows);
       return d;
     }
     const cv::Scalar sharp = cv::estimateChessboardSharpness(gray, size, d.points);
     d.sharpness_px = sharp[0];
     if (d.sharpness_px > o.max_edge_width_px) {
-      d.reason = fmt::format("blurred (edge width {:.1f} px > {:.1f} px)", d.sharpness_px,
+      d.message = fmt::format("blurred (edge width {:.1f} px > {:.1f} px)", d.sharpness_px,
                              o.max_edge_width_px);
       d.points.clear();
       return d;
@@ -127,7 +127,7 @@ Detection DetectPattern(const cv::Mat& gray, const Board& board, const Detection
               cv::findCirclesGrid(gray, size, d.points,
                                   cv::CALIB_CB_ASYMMETRIC_GRID | cv::CALIB_CB_CLUSTERING);
     if (!ok) {
-      d.reason =
+      d.message =
           fmt::format("board not found (asymmetric circle grid {}x{})", board.cols, board.rows);
       return d;
     }
@@ -135,13 +135,13 @@ Detection DetectPattern(const cv::Mat& gray, const Board& board, const Detection
   for (const cv::Point2f& p : d.points) {
     if (p.x < o.border_margin_px || p.y < o.border_margin_px ||
         p.x > gray.cols - 1 - o.border_margin_px || p.y > gray.rows - 1 - o.border_margin_px) {
-      d.reason = "board partly outside the image";
+      d.message = "board partly outside the image";
       d.points.clear();
       return d;
     }
   }
   Canonicalize(&d.points, board);
-  d.found = true;
+  d.ok = true;
   d.patterns_found = 1;
   for (int k = 0; k < static_cast<int>(d.points.size()); ++k) d.point_ids.push_back(k);
   return d;
@@ -169,18 +169,18 @@ Detection DetectBoard(const cv::Mat& gray_in, const Board& board, const Detectio
   Detection d;
   const int n = PatternPointCount(board);
   for (const auto& [part, offset] : {std::pair{&white, 0}, std::pair{&black, n}}) {
-    if (!part->found) continue;
+    if (!part->ok) continue;
     ++d.patterns_found;
     for (std::size_t k = 0; k < part->points.size(); ++k) {
       d.points.push_back(part->points[k]);
       d.point_ids.push_back(part->point_ids[k] + offset);
     }
   }
-  d.found = d.patterns_found > 0;
-  if (!white.found) d.reason = "white-on-black pattern: " + white.reason;
-  if (!black.found) {
-    d.reason +=
-        (d.reason.empty() ? "" : "; ") + std::string("black-on-white pattern: ") + black.reason;
+  d.ok = d.patterns_found > 0;
+  if (!white.ok) d.message = "white-on-black pattern: " + white.message;
+  if (!black.ok) {
+    d.message +=
+        (d.message.empty() ? "" : "; ") + std::string("black-on-white pattern: ") + black.message;
   }
   return d;
 }

@@ -39,8 +39,8 @@ struct DetectionOptions {
 };
 
 struct Detection {
-  bool found = false;
-  std::string reason;               // why not found / rejected (or, found, what was missing)
+  bool ok = false;
+  std::string message;              // why not ok / rejected (or, ok, what was missing)
   std::vector<cv::Point2f> points;  // canonical order
   std::vector<int> point_ids;       // index of each point in BoardObjectPoints(board)
   int patterns_found = 0;           // dual_circles: 1 when one of the two patterns is hidden

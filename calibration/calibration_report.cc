@@ -18,7 +18,7 @@ namespace tubescope {
 namespace {
 
 // Issue 19: what each pair's calibration covariance means for a disparity, over the image.
-std::string UncertaintySection(const CalibrationRun& run) {
+std::string UncertaintySection(const CalibrationSummary& run) {
   std::string html =
       "<h2>Calibration uncertainty</h2><p>From each pair's calibration covariance (its own "
       "least-squares problem, the corner noise estimated from its residuals): the standard "
@@ -83,7 +83,7 @@ void WriteCoverage(const CameraQuality& q, const fs::path& file) {
   cv::imwrite(file.string(), small);
 }
 
-void WriteHistogram(const CalibrationRun& run, const fs::path& file) {
+void WriteHistogram(const CalibrationSummary& run, const fs::path& file) {
   std::vector<double> errors;
   for (const CameraQuality& q : run.cameras) {
     for (const ViewStatus& v : q.views) {
@@ -124,7 +124,7 @@ void WriteHistogram(const CalibrationRun& run, const fs::path& file) {
 
 }  // namespace
 
-void WriteCalibrationReport(const TestRecord& record, const CalibrationRun& run) {
+void WriteCalibrationReport(const TestRecord& record, const CalibrationSummary& run) {
   const fs::path dir = record.ResultPath("calibration");
   fs::create_directories(dir);
   for (const CameraQuality& q : run.cameras) WriteCoverage(q, dir / ("coverage_" + q.id + ".png"));

@@ -224,7 +224,7 @@ BoardPose PoseFromBoard(const ViewPoints& view, const cv::Mat& K, const cv::Mat&
 PairWorld PairWorldFromBoard(const ViewPoints& left, const ViewPoints& right, const cv::Mat& K1,
                              const cv::Mat& D1, const cv::Mat& K2, const cv::Mat& D2,
                              const Eigen::Isometry3d& T_right_left,
-                             const Eigen::Isometry3d* given) {
+                             const std::optional<Eigen::Isometry3d>& given) {
   std::vector<cv::Point2f> nl, nr;
   cv::undistortPoints(left.image, nl, K1, D1);
   cv::undistortPoints(right.image, nr, K2, D2);

@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 #include <opencv2/core/mat.hpp>
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -100,6 +101,6 @@ struct PairWorld {
 PairWorld PairWorldFromBoard(const ViewPoints& left, const ViewPoints& right, const cv::Mat& K1,
                              const cv::Mat& D1, const cv::Mat& K2, const cv::Mat& D2,
                              const Eigen::Isometry3d& T_right_left,
-                             const Eigen::Isometry3d* given = nullptr);
+                             const std::optional<Eigen::Isometry3d>& given = std::nullopt);
 
 }  // namespace tubescope

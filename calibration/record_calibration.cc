@@ -84,7 +84,7 @@ DetectionOutcome RunDetections(std::vector<Job>& jobs, const DetectionOptions& o
         j.error = e.what_was_wrong();
         stop = true;
       }
-      if (j.camera >= 0 && j.error.empty() && !j.detection.found) {
+      if (j.camera >= 0 && j.error.empty() && !j.detection.ok) {
         const std::size_t c = static_cast<std::size_t>(j.camera);
         if (views[c] - ++failed[c] < min_found) {
           int none = -1;
@@ -179,11 +179,11 @@ bool CorrectCircleViews(std::vector<ViewPoints>* views, const std::vector<std::s
 
 }  // namespace
 
-CalibrationRun CalibrateRecord(const TestRecord& record, const CalibrateOptions& o,
+CalibrationSummary CalibrateRecord(const TestRecord& record, const CalibrateOptions& o,
                                const ProgressCallback& progress) {
   const auto start = std::chrono::steady_clock::now();
   const Rig& rig = record.rig();
-  CalibrationRun run;
+  CalibrationSummary run;
   std::map<std::string, CameraQuality> quality;
   for (const Camera& c : rig.cameras) quality[c.id].id = c.id;
 
@@ -283,21 +283,21 @@ CalibrationRun CalibrateRecord(const TestRecord& record, const CalibrateOptions&
       const Job& job = jobs[j];
       q.views.push_back(
           {name, Rel(record, job.file),
-           job.detection.found ? ViewStatus::State::kUsed : ViewStatus::State::kRejected,
-           job.detection.reason});
-      if (job.detection.found) {
+           job.detection.ok ? ViewStatus::State::kUsed : ViewStatus::State::kRejected,
+           job.detection.message});
+      if (job.detection.ok) {
         views.push_back({name, board_pts, job.detection.points});
         status_index.push_back(q.views.size() - 1);
         view_job.push_back(j);
       } else {
         run.warnings.push_back(
-            fmt::format("{} view {} rejected: {}", c.id, name, job.detection.reason));
+            fmt::format("{} view {} rejected: {}", c.id, name, job.detection.message));
       }
     }
     // The world board is a large, oblique view of the same camera: it constrains the
     // intrinsics as well (it is never dropped as an outlier by index because it goes last).
     const Job& world = jobs[world_job.at(c.id)];
-    const bool use_world = world.detection.found;
+    const bool use_world = world.detection.ok;
     if (use_world) {
       views.push_back({"world", DetectedObjectPoints(world.detection, rig.world_board),
                        world.detection.points});
@@ -375,7 +375,7 @@ CalibrationRun CalibrateRecord(const TestRecord& record, const CalibrateOptions&
                                    p.id, lv.size(), l, r, o.intrinsics.min_views));
     }
     // The world board, seen by both cameras at once, is one more (large, oblique) stereo view.
-    if (jobs[world_job.at(l)].detection.found && jobs[world_job.at(r)].detection.found) {
+    if (jobs[world_job.at(l)].detection.ok && jobs[world_job.at(r)].detection.ok) {
       Detection dl = jobs[world_job.at(l)].detection, dr = jobs[world_job.at(r)].detection;
       KeepCommonPoints(&dl, &dr);  // a dual board may show one pattern to one camera only
       if (dl.points.size() >= 4) {
@@ -443,10 +443,10 @@ CalibrationRun CalibrateRecord(const TestRecord& record, const CalibrateOptions&
     for (int side = 0; side < 2; ++side) {
       const std::string& cam = side == 0 ? pc.left : pc.right;
       const Job& j = jobs[world_job.at(cam)];
-      if (!j.detection.found) {
+      if (!j.detection.ok) {
         throw InputError(
             j.file, "",
-            "no world board found in the image of camera " + cam + " (" + j.detection.reason + ")");
+            "no world board found in the image of camera " + cam + " (" + j.detection.message + ")");
       }
       wv[side] = {"world", DetectedObjectPoints(j.detection, rig.world_board), j.detection.points};
       common[side] = j.detection;
@@ -467,7 +467,8 @@ CalibrationRun CalibrateRecord(const TestRecord& record, const CalibrateOptions&
         {"world", DetectedObjectPoints(common[0], rig.world_board), common[0].points},
         {"world", DetectedObjectPoints(common[1], rig.world_board), common[1].points}, cl.K,
         cl.dist, cr.K, cr.dist, pc.T_right_left,
-        joint == world_view_pose.end() ? nullptr : &joint->second);
+        joint == world_view_pose.end() ? std::nullopt
+                                       : std::optional<Eigen::Isometry3d>(joint->second));
     pq.world_residual_rms_mm = w.residual_rms_mm;
     pq.world_residual_max_mm = w.residual_max_mm;
     cl.T_world_cam = w.T_world_left;
@@ -539,7 +540,7 @@ CalibrationRun CalibrateRecord(const TestRecord& record, const CalibrateOptions&
   return run;
 }
 
-std::string QualityJson(const CalibrationRun& run) {
+std::string QualityJson(const CalibrationSummary& run) {
   nlohmann::json j;
   j["verdict"] = ToString(run.verdict);
   j["seconds"] = run.seconds;
@@ -583,7 +584,7 @@ std::string QualityJson(const CalibrationRun& run) {
   return j.dump();
 }
 
-std::int64_t WriteCalibration(const TestRecord& record, const CalibrationRun& run,
+std::int64_t WriteCalibration(const TestRecord& record, const CalibrationSummary& run,
                               const CalibrateOptions& o, Database& db, std::int64_t run_id) {
   record.PrepareResults();
   const fs::path yaml = record.calibration_yaml_path();

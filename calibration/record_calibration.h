@@ -109,7 +109,7 @@ struct PairQuality {
   std::vector<std::string> notes;
 };
 
-struct CalibrationRun {
+struct CalibrationSummary {
   Calibration calibration;
   std::vector<CameraQuality> cameras;
   std::vector<PairQuality> pairs;
@@ -120,15 +120,15 @@ struct CalibrationRun {
 
 // Throws InputError/Error naming the files for the fatal cases (too few views, no board in a
 // world image, images of different sizes in one camera).
-CalibrationRun CalibrateRecord(const TestRecord& record, const CalibrateOptions& options = {},
+CalibrationSummary CalibrateRecord(const TestRecord& record, const CalibrateOptions& options = {},
                                const ProgressCallback& progress = {});
 
 // results/calibration.yaml, results/calibration/report.html (+ images) and a row in the
 // database (calibrations, with the yaml's checksum) with inputs and quality. Returns the
 // calibration's id.
-std::int64_t WriteCalibration(const TestRecord& record, const CalibrationRun& run,
+std::int64_t WriteCalibration(const TestRecord& record, const CalibrationSummary& run,
                               const CalibrateOptions& options, Database& db, std::int64_t run_id);
 
-std::string QualityJson(const CalibrationRun& run);
+std::string QualityJson(const CalibrationSummary& run);
 
 }  // namespace tubescope

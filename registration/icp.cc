@@ -115,7 +115,7 @@ struct Counted : Base {
   int iterations() const { return this->nr_iterations_; }
 };
 
-// Runs a configured PCL registration; returns the transform, sets converged and fitness.
+// Runs a configured PCL registration; returns the transform, sets ok (converged) and fitness.
 template <typename Icp, typename CloudPtr>
 Eigen::Matrix4f Run(Icp& icp, const CloudPtr& src, const CloudPtr& dst, const IcpOptions& o,
                     const Eigen::Matrix4f& guess, IcpResult* r, double* fitness) {
@@ -129,7 +129,7 @@ Eigen::Matrix4f Run(Icp& icp, const CloudPtr& src, const CloudPtr& dst, const Ic
   icp.align(out, guess);
   // PCL counts reaching the iteration limit as converged; we do not.
   r->iterations = icp.iterations();
-  r->converged = icp.hasConverged() && r->iterations < o.max_iterations;
+  r->ok = icp.hasConverged() && r->iterations < o.max_iterations;
   *fitness = icp.getFitnessScore(o.max_correspondence_mm);
   return icp.getFinalTransformation();
 }
@@ -183,24 +183,25 @@ void IcpOptions::Check() const {
 }
 
 IcpResult AlignIcp(const Cloud& scan, const Cloud& design, const Eigen::Isometry3d& initial,
-                   const IcpOptions& o, const Colours* scan_rgb, const Colours* design_rgb) {
+                   const IcpOptions& o, const Colours& scan_rgb, const Colours& design_rgb) {
   o.Check();
   if (scan.size() < 10 || design.size() < 10) {
     throw Error(fmt::format("ICP needs at least 10 points in each cloud (scan {}, design {})",
                             scan.size(), design.size()));
   }
   if (NeedsColour(o.flavour)) {
-    if (!scan_rgb || scan_rgb->size() != scan.size()) {
+    if (scan_rgb.size() != scan.size()) {
       throw Error(fmt::format(
           "ICP flavour {} needs a colour for every scan point ({} points, {})", ToString(o.flavour),
           scan.size(),
-          scan_rgb ? std::to_string(scan_rgb->size()) + " colours" : std::string("no colours")));
+          scan_rgb.empty() ? std::string("no colours")
+                           : std::to_string(scan_rgb.size()) + " colours"));
     }
-    if (!design_rgb || design_rgb->size() != design.size()) {
+    if (design_rgb.size() != design.size()) {
       throw Error(
           fmt::format("ICP flavour {} needs a colour for every design point ({} points, {})",
                       ToString(o.flavour), design.size(),
-                      design_rgb ? std::to_string(design_rgb->size()) + " colours"
+                      !design_rgb.empty() ? std::to_string(design_rgb.size()) + " colours"
                                  : std::string("no colours")));
     }
   }
@@ -210,8 +211,8 @@ IcpResult AlignIcp(const Cloud& scan, const Cloud& design, const Eigen::Isometry
   Eigen::Matrix4f T = guess;
   double fitness = 0.;
   if (NeedsColour(o.flavour)) {
-    const auto src = ToPclColour(scan, *scan_rgb, o.downsample_mm),
-               dst = ToPclColour(design, *design_rgb, o.downsample_mm);
+    const auto src = ToPclColour(scan, scan_rgb, o.downsample_mm),
+               dst = ToPclColour(design, design_rgb, o.downsample_mm);
     r.scan_points = src->size();
     r.design_points = dst->size();
     auto ce = pcl::make_shared<

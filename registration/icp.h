@@ -43,7 +43,7 @@ struct IcpOptions {
 };
 
 struct IcpResult {
-  bool converged = false;  // the criteria were met before max_iterations (PCL would also count
+  bool ok = false;  // the criteria were met before max_iterations (PCL would also count
                            // running into the limit as converged)
   Eigen::Isometry3d T_design_scan = Eigen::Isometry3d::Identity();  // scan points -> design
   double rmse_mm = 0.;  // PCL's fitness score (mean squared distance of pairs) as RMS
@@ -55,8 +55,8 @@ struct IcpResult {
 // `initial`: the starting guess of T_design_scan. The colour flavours need `scan_colours` and
 // `design_colours` (one per point; Error otherwise); the others ignore them.
 IcpResult AlignIcp(const Cloud& scan, const Cloud& design, const Eigen::Isometry3d& initial,
-                   const IcpOptions& options = {}, const Colours* scan_colours = nullptr,
-                   const Colours* design_colours = nullptr);
+                   const IcpOptions& options = {}, const Colours& scan_colours = {},
+                   const Colours& design_colours = {});
 
 // x, y, z (mm) and rotations about x, y, z (degrees, applied X then Y then Z) -> a pose.
 Eigen::Isometry3d PoseFromXyzAngles(double x, double y, double z, double rx_deg, double ry_deg,

@@ -36,8 +36,8 @@ bool SampleXyz(const cv::Mat& xyz, const cv::Point2f& at, Eigen::Vector3f* out) 
 BoardInView BoardPoseFromXyz(const cv::Mat& image, const cv::Mat& xyz, const Board& board) {
   BoardInView out;
   const Detection d = DetectBoard(image, board);
-  if (!d.found) {
-    out.reason = d.reason;
+  if (!d.ok) {
+    out.message = d.message;
     return out;
   }
   const std::vector<cv::Point3f> object = DetectedObjectPoints(d, board);
@@ -51,7 +51,7 @@ BoardInView BoardPoseFromXyz(const cv::Mat& image, const cv::Mat& xyz, const Boa
     model.emplace_back(object[k].x, object[k].y, object[k].z);
   }
   if (m.size() < 4) {
-    out.reason = fmt::format("board found but only {} of its points have a 3D point", m.size());
+    out.message = fmt::format("board found but only {} of its points have a 3D point", m.size());
     return out;
   }
   out.T_view_board = RigidFromMatches(m, seen, model);
@@ -60,7 +60,7 @@ BoardInView BoardPoseFromXyz(const cv::Mat& image, const cv::Mat& xyz, const Boa
   for (std::size_t k = 0; k < moved.size(); ++k) sum += (moved[k] - seen[k]).squaredNorm();
   out.points = static_cast<int>(m.size());
   out.rms_mm = std::sqrt(sum / static_cast<double>(m.size()));
-  out.found = true;
+  out.ok = true;
   return out;
 }
 
@@ -94,7 +94,7 @@ ViewRegistration RegisterViews(const std::vector<ViewImage>& views,
       out.boards.push_back(BoardPoseFromXyz(v.image, v.xyz, *o.board));
   }
   const auto has_board = [&](int v) {
-    return o.board && out.boards[static_cast<std::size_t>(v)].found;
+    return o.board && out.boards[static_cast<std::size_t>(v)].ok;
   };
   std::vector<Eigen::Isometry3d> pair_T;  // T_from_to of each consecutive link
   const int links = o.closed_loop && n > 2 ? n : n - 1;
@@ -104,7 +104,7 @@ ViewRegistration RegisterViews(const std::vector<ViewImage>& views,
     Eigen::Isometry3d T_ransac;
     const Matches inliers = RejectRansac(all, features[i].points, features[j].points,
                                          o.ransac_threshold_mm, o.ransac_iterations, &T_ransac);
-    ViewLinkReport report{i, j, static_cast<int>(all.size()), static_cast<int>(inliers.size()), 0.};
+    ViewLinkStats report{i, j, static_cast<int>(all.size()), static_cast<int>(inliers.size()), 0.};
     if (inliers.size() < 3) {
       out.links.push_back(report);
       if (j == 0 || has_board(j)) {  // the closing link is optional; a board gives the pose

@@ -32,11 +32,11 @@ struct ViewImage {
 // needed): the XYZ image at each detected point (bilinear), then the least-squares rigid motion
 // from the board's own coordinates (SVD). For the dual-circle board either pattern is enough.
 struct BoardInView {
-  bool found = false;
+  bool ok = false;
   Eigen::Isometry3d T_view_board = Eigen::Isometry3d::Identity();
   int points = 0;
   double rms_mm = 0.;  // fit residual
-  std::string reason;  // when not found
+  std::string message;  // why not, when !ok
 };
 BoardInView BoardPoseFromXyz(const cv::Mat& image, const cv::Mat& xyz, const Board& board);
 
@@ -56,7 +56,7 @@ struct ViewRegistrationOptions {
   void Check() const;  // throws OptionError naming the field
 };
 
-struct ViewLinkReport {
+struct ViewLinkStats {
   int from = 0, to = 0;
   int matches = 0, inliers = 0;
   double inlier_rms_mm = 0.;  // of the inliers under the pair's own transform
@@ -67,7 +67,7 @@ struct ViewRegistration {
   std::vector<BoardInView> boards;                      // per view, with options.board
   std::vector<Eigen::Isometry3d> T_model_view;          // after the loop closure (= chained without
                                                         // refine)
-  std::vector<ViewLinkReport> links;
+  std::vector<ViewLinkStats> links;
   double match_rms_chained_mm = 0., match_rms_mm = 0.;
 };
 

@@ -25,7 +25,7 @@ BulgeHistory ComputeBulgeHistory(const TestRecord& record, Database& db,
     // The mesh as process wrote it: in the frame's own specimen frame.
     out.frames.push_back(
         {f.frame, f.timestamp_s,
-         MeasureLocalBulge(LoadPly(f.file), reference ? &*reference : nullptr, options)});
+         MeasureLocalBulge(LoadPly(f.file), reference, options)});
     if (!reference && out.frames.back().bulge.ok) reference = out.frames.back().bulge.profile;
     if (progress) progress(static_cast<int>(out.frames.size()), total);
   }

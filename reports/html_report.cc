@@ -279,7 +279,7 @@ img{max-width:100%;margin:4px 0}.half img{max-width:49%}tr.alarm td{background:#
     RadialMapOptions ro;
     ro.min_height_mm = 20.;
     const BulgePeak peak = FindBulgePeak(UnwrapMesh(mesh, ro));
-    if (peak.found) {
+    if (peak.ok) {
       bulge.x.push_back(time_of[f]);
       bulge.y.push_back(peak.amplitude_mm);
     }
@@ -302,7 +302,7 @@ img{max-width:100%;margin:4px 0}.half img{max-width:49%}tr.alarm td{background:#
       if (peak.significant) {
         h += fmt::format("<p>Bulge peak {:+.2f} mm at {:.0f} mm, {:.0f}&deg;.</p>\n",
                          peak.amplitude_mm, peak.height_mm, peak.angle_deg);
-      } else if (peak.found) {
+      } else if (peak.ok) {
         h += fmt::format(
             "<p>No bulge: the largest outward deviation is {:+.2f} mm (below "
             "1 mm).</p>\n",

@@ -48,7 +48,7 @@ BulgePeak FindBulgePeak(const RadialMap& map, double significant_mm) {
       }
     }
   }
-  if (!peak.found) return peak;
+  if (!peak.ok) return peak;
   peak.significant = peak.amplitude_mm >= significant_mm;
   // The angle: a bulge's angular profile is broad and flat-topped (a ring plus a lobe), so
   // the arg-max is at the mercy of 0.1 mm of noise. The lobe's direction comes from a least
@@ -133,10 +133,10 @@ cv::Mat RenderRadialMap(const RadialMap& map, double range_mm, const BulgePeak& 
   cv::putText(img, "0", {bx + bar_w + 4, top + h / 2 + 4}, font, 0.4, black);
   cv::putText(img, fmt::format("-{:.1f}", range_mm), {bx + bar_w + 4, top + h}, font, 0.4, black);
   cv::putText(img, "mm", {bx, top - 10}, font, 0.45, black);
-  if (peak.found && !peak.significant) {
+  if (peak.ok && !peak.significant) {
     cv::putText(img, fmt::format("no bulge (largest {:+.2f} mm)", peak.amplitude_mm),
                 {left, top - 34}, font, 0.5, black);
-  } else if (peak.found) {
+  } else if (peak.ok) {
     const int px = left + static_cast<int>(peak.angle_deg / map.angle_step_deg * cell_w);
     const int py =
         top + h - static_cast<int>((peak.height_mm - map.height0_mm) / map.height_step_mm * cell_h);

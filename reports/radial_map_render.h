@@ -15,7 +15,7 @@
 namespace tubescope {
 
 struct BulgePeak {
-  bool found = false;        // a window with enough data exists
+  bool ok = false;        // a window with enough data exists
   bool significant = false;  // amplitude >= the threshold given to FindBulgePeak
   double amplitude_mm = 0.;  // 5x5-bin mean deviation at the peak
   double height_mm = 0.;

@@ -323,11 +323,9 @@ std::vector<CameraInfo> ListCameras() {
 
 std::unique_ptr<CameraSource> OpenCamera(const std::string& rig_camera_id,
                                          const std::string& serial,
-                                         const std::vector<CameraInfo>* known) {
-  if (known) {
-    for (const CameraInfo& c : *known) {
-      if (c.serial == serial) return std::make_unique<AravisCamera>(rig_camera_id, c);
-    }
+                                         std::span<const CameraInfo> known) {
+  for (const CameraInfo& c : known) {
+    if (c.serial == serial) return std::make_unique<AravisCamera>(rig_camera_id, c);
   }
   for (const CameraInfo& c : ListCameras()) {
     if (c.serial == serial) return std::make_unique<AravisCamera>(rig_camera_id, c);

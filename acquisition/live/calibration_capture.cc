@@ -49,7 +49,7 @@ void CalibrationCaptureOptions::Check() const {
 
 CalibrationCaptureSummary CaptureCalibrationViews(
     const fs::path& record_dir, const CameraFactory& factory, const CalibrationCaptureOptions& o,
-    const std::function<void(const CaptureReport&)>& on_capture,
+    const std::function<void(const CaptureResult&)>& on_capture,
     const std::function<bool()>& wait_for_user, StopFlag stop) {
   o.Check();
   const TestRecord record = TestRecord::Open(record_dir);
@@ -85,7 +85,7 @@ CalibrationCaptureSummary CaptureCalibrationViews(
       for (const auto& [cam, file] : v.images) {
         const cv::Mat img = ReadImage(file, cv::IMREAD_GRAYSCALE);
         const Detection d = DetectBoard(img, board);
-        if (d.found) coverage.Add(cam, d.points, img.size());
+        if (d.ok) coverage.Add(cam, d.points, img.size());
       }
     }
   }
@@ -109,7 +109,7 @@ CalibrationCaptureSummary CaptureCalibrationViews(
       break;
     }
     if (stopped()) break;
-    CaptureReport report;
+    CaptureResult report;
     report.capture = k;
     ++summary.captures;
     for (auto& s : sources) s->Trigger();
@@ -122,19 +122,19 @@ CalibrationCaptureSummary CaptureCalibrationViews(
     std::vector<Grab> got;
     for (auto& g : grabs) got.push_back(g.get());
     std::vector<Detection> found(cams.size());
-    for (std::size_t i = 0; i < cams.size() && report.reason.empty(); ++i) {
+    for (std::size_t i = 0; i < cams.size() && report.message.empty(); ++i) {
       if (got[i].status != GrabStatus::kOk) {
-        report.reason = fmt::format("camera {}: {}", cams[i].id, got[i].message);
+        report.message = fmt::format("camera {}: {}", cams[i].id, got[i].message);
         break;
       }
       cv::Mat gray = got[i].image;
       if (gray.type() != CV_8UC1) gray.convertTo(gray, CV_8U, 1. / 256.);
       found[i] = DetectBoard(gray, board);
-      if (!found[i].found) {
-        report.reason = fmt::format("camera {}: board not found ({})", cams[i].id, found[i].reason);
+      if (!found[i].ok) {
+        report.message = fmt::format("camera {}: board not found ({})", cams[i].id, found[i].message);
       }
     }
-    if (report.reason.empty()) {
+    if (report.message.empty()) {
       for (std::size_t i = 0; i < cams.size(); ++i) {
         const fs::path file = world ? record.world_dir() / (cams[i].id + ".png")
                                     : record.stereo_dir(o.pair) /
@@ -146,7 +146,7 @@ CalibrationCaptureSummary CaptureCalibrationViews(
         });
         coverage.Add(cams[i].id, found[i].points, got[i].image.size());
       }
-      report.kept = true;
+      report.ok = true;
       ++summary.kept;
       ++next_index;
       ++views;
@@ -171,7 +171,7 @@ CalibrationCaptureSummary CaptureCalibrationViews(
     summary.coverage = report.coverage;
     summary.enough = enough;
     if (on_capture) on_capture(report);
-    if (world && report.kept) break;  // one world view
+    if (world && report.ok) break;  // one world view
   }
   for (auto& s : sources) s->Stop();
   return summary;

@@ -32,10 +32,10 @@ struct CalibrationCaptureOptions {
   void Check() const;  // throws OptionError naming the field
 };
 
-struct CaptureReport {
+struct CaptureResult {
   int capture = 0;
-  bool kept = false;
-  std::string reason;                      // why not kept
+  bool ok = false;                         // kept for the calibration
+  std::string message;                     // why not, when !ok
   int views = 0;                           // views of the pair now on disk
   std::map<std::string, double> coverage;  // camera -> share of grid cells reached
   std::string advice;
@@ -52,7 +52,7 @@ struct CalibrationCaptureSummary {
 CalibrationCaptureSummary CaptureCalibrationViews(
     const std::filesystem::path& record_dir, const CameraFactory& factory,
     const CalibrationCaptureOptions& options,
-    const std::function<void(const CaptureReport&)>& on_capture = {},
+    const std::function<void(const CaptureResult&)>& on_capture = {},
     const std::function<bool()>& wait_for_user = {}, StopFlag stop = {});
 
 }  // namespace tubescope

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -72,9 +73,10 @@ class CameraSource {
 std::vector<CameraInfo> ListCameras();
 // Opens the camera with this serial number (discovery first). Throws CameraError naming
 // `rig_camera_id` and the serial when it is not found or cannot be opened.
-// `known`: a discovery result to look the serial up in first (discovery takes ~1 s).
+// `known`: a discovery result to look the serial up in first (discovery takes ~1 s); empty:
+// discover.
 std::unique_ptr<CameraSource> OpenCamera(const std::string& rig_camera_id,
                                          const std::string& serial,
-                                         const std::vector<CameraInfo>* known = nullptr);
+                                         std::span<const CameraInfo> known = {});
 
 }  // namespace tubescope

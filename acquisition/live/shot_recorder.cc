@@ -117,7 +117,7 @@ CameraFactory AravisCameraFactory() {
         }
       }
     }
-    return OpenCamera(c.id, c.serial, &known);
+    return OpenCamera(c.id, c.serial, known);
   };
 }
 
@@ -263,7 +263,7 @@ RecorderSummary RecordShots(const fs::path& record_dir, const CameraFactory& fac
           std::min<Clock::duration>(next - Clock::now(), std::chrono::milliseconds(20)));
     }
     if (stopped()) break;
-    ShotReport report;
+    ShotResult report;
     report.late = Clock::now() - next > std::chrono::milliseconds(200) && shot > 0;
 
     // Cameras coming back: reopen attempts in the background, swapped in when ready.

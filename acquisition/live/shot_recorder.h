@@ -57,7 +57,7 @@ struct CameraHealth {
   CameraStatsRow stats;
 };
 
-struct ShotReport {
+struct ShotResult {
   int frame = 0;
   double timestamp_s = 0.;
   int cameras_ok = 0, cameras_expected = 0;
@@ -73,7 +73,7 @@ struct ShotReport {
   // should not decode the PNGs again. Valid after the callback returns (reference counted).
   std::map<std::string, cv::Mat> images;
 };
-using ShotCallback = std::function<void(const ShotReport&)>;
+using ShotCallback = std::function<void(const ShotResult&)>;
 
 struct RecorderSummary {
   std::int64_t run_id = 0;

@@ -155,7 +155,7 @@ CylinderFit FitCylinder(const std::vector<Eigen::Vector3f>& all, const CylinderF
     }
     if (used.size() < 10) break;
   }
-  fit.converged = summary.IsSolutionUsable() && summary.termination_type == ceres::CONVERGENCE;
+  fit.ok = summary.IsSolutionUsable() && summary.termination_type == ceres::CONVERGENCE;
   fit.message = summary.BriefReport();
   fit.axis = Eigen::Vector3d(s[0], s[1], s[2]).normalized();
   if (prior.prefer_direction.squaredNorm() > 0. && fit.axis.dot(prior.prefer_direction) < 0.)

@@ -53,7 +53,7 @@ struct CylinderFitOptions {
 };
 
 struct CylinderFit {
-  bool converged = false;
+  bool ok = false;
   std::string message;
   Eigen::Vector3d axis = Eigen::Vector3d::UnitY();  // unit
   Eigen::Vector3d point = Eigen::Vector3d::Zero();  // on the axis, nearest the cloud's centroid

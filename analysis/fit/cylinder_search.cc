@@ -27,7 +27,10 @@ CylinderSearch FindCylinder(const std::vector<Eigen::Vector3f>& points,
   CylinderSearch out;
   pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
   for (const auto& p : points) cloud->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
-  if (cloud->size() < 100) return out;
+  if (cloud->size() < 100) {
+    out.message = "too few points (" + std::to_string(cloud->size()) + ", at least 100)";
+    return out;
+  }
 
   auto tree = std::make_shared<pcl::search::KdTree<pcl::PointXYZ>>();
   pcl::PointCloud<pcl::Normal>::Ptr normals(new pcl::PointCloud<pcl::Normal>);
@@ -75,7 +78,10 @@ CylinderSearch FindCylinder(const std::vector<Eigen::Vector3f>& points,
   seg.setInputNormals(rest_normals);
   seg.segment(*cyl, coeffs);
   out.cylinder_inliers = cyl->indices.size();
-  if (cyl->indices.size() < 10 || coeffs.values.size() < 7) return out;
+  if (cyl->indices.size() < 10 || coeffs.values.size() < 7) {
+    out.message = "RANSAC found no cylinder (" + std::to_string(cyl->indices.size()) + " inliers)";
+    return out;
+  }
   out.ransac_radius = coeffs.values[6];
 
   std::vector<Eigen::Vector3f> inliers;
@@ -85,7 +91,8 @@ CylinderSearch FindCylinder(const std::vector<Eigen::Vector3f>& points,
   prior.start =
       CylinderStart{Eigen::Vector3d(k[3], k[4], k[5]), Eigen::Vector3d(k[0], k[1], k[2]), k[6]};
   out.fit = FitCylinder(inliers, o.fit, {}, prior);
-  out.found = out.fit.converged;
+  out.ok = out.fit.ok;
+  if (!out.ok) out.message = "the fit on the RANSAC inliers did not converge: " + out.fit.message;
   return out;
 }
 

@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 
+#include <string>
 #include <vector>
 
 #include "analysis/fit/cylinder_fit.h"
@@ -35,12 +36,15 @@ struct CylinderSearchOptions {
 };
 
 struct CylinderSearch {
-  bool found = false;
+  bool ok = false;
+  std::string message;  // why not, when !ok
   std::size_t plane_inliers = 0, cylinder_inliers = 0;
   double ransac_radius = 0.;  // PCL's estimate, before our refinement
   CylinderFit fit;
 };
 
+// !ok with the reason when the cloud is too small, RANSAC finds no cylinder or the fit on its
+// inliers does not converge.
 CylinderSearch FindCylinder(const std::vector<Eigen::Vector3f>& points,
                             const CylinderSearchOptions& options = {});
 

@@ -13,7 +13,7 @@ BulgeWatch::BulgeWatch(int baseline_frames, const LocalBulgeOptions& options)
 
 BulgeWatch::Observation BulgeWatch::Observe(int frame, const TriangleMesh& mesh) {
   Observation out;
-  out.bulge = MeasureLocalBulge(mesh, reference_ ? &*reference_ : nullptr, options_);
+  out.bulge = MeasureLocalBulge(mesh, reference_, options_);
   if (!reference_ && out.bulge.ok) reference_ = out.bulge.profile;
   out.bulge.profile = {};  // the series keeps what the band needs, not every frame's shape
   series_[frame] = out.bulge;

@@ -202,7 +202,8 @@ double RadiusProfile::At(double height_mm, double angle_deg) const {
   return n ? s / n : kNaN;
 }
 
-LocalBulge MeasureLocalBulge(const TriangleMesh& mesh, const RadiusProfile* reference,
+LocalBulge MeasureLocalBulge(const TriangleMesh& mesh,
+                             const std::optional<RadiusProfile>& reference,
                              const LocalBulgeOptions& o) {
   o.Check();
   LocalBulge out;

@@ -66,9 +66,10 @@ struct LocalBulge {
   bool is_reference = false;
 };
 
-// `reference`: the undeformed profile (the first frame's LocalBulge::profile); null = this
-// frame is the reference (its deviations are then from its own profile).
-LocalBulge MeasureLocalBulge(const TriangleMesh& mesh, const RadiusProfile* reference,
+// `reference`: the undeformed profile (the first frame's LocalBulge::profile); none (or empty)
+// = this frame is the reference (its deviations are then from its own profile).
+LocalBulge MeasureLocalBulge(const TriangleMesh& mesh,
+                             const std::optional<RadiusProfile>& reference,
                              const LocalBulgeOptions& options = {});
 
 // The noise band and the onset of local buckling in a series of frames (in frame order).

@@ -3,7 +3,7 @@
 tubescope_library(pipeline
   SOURCES
     frame_pipeline.cc
-    frame_output.cc
+    frame_result.cc
     frame_uncertainty.cc
     measure_clouds.cc
     pipeline_options.cc

@@ -66,10 +66,10 @@ PreparedCalibration::PreparedCalibration(const Calibration& calibration, const R
   }
 }
 
-FrameOutput ProcessFrame(const std::map<std::string, cv::Mat>& images,
+FrameResult ProcessFrame(const std::map<std::string, cv::Mat>& images,
                          const PreparedCalibration& prepared, const Rig& rig,
                          const PipelineOptions& o) {
-  FrameOutput out;
+  FrameResult out;
   const Calibration& cal = prepared.calibration();
   const std::string ref = o.reference_pair.empty() ? rig.pairs.at(0).id : o.reference_pair;
   bool have_ref = false;
@@ -110,7 +110,7 @@ FrameOutput ProcessFrame(const std::map<std::string, cv::Mat>& images,
       auto t = Clock::now();
       const PairCalibration& c = *cal.Pair(p.id);
       w.cloud = ReconstructPair(*img[0], *img[1], *cal.Camera(c.left), *cal.Camera(c.right), c,
-                                rig.specimen.roi_world, o.stereo, &prepared.maps(p.id));
+                                rig.specimen.roi_world, o.stereo, prepared.maps(p.id));
       w.stereo_s = Since(t);
       t = Clock::now();
       // Only sigma-weighted fits need them.

@@ -10,7 +10,7 @@
 #include <string>
 
 #include "analysis/cloud/cloud_filters.h"
-#include "analysis/pipeline/frame_output.h"
+#include "analysis/pipeline/frame_result.h"
 #include "analysis/pipeline/pipeline_options.h"
 #include "analysis/stereo/stereo_reconstruction.h"
 #include "calibration/calibration.h"
@@ -37,7 +37,7 @@ class PreparedCalibration {
 
 // `images`: camera id -> image. Throws Error naming the pair/camera when the frame cannot be
 // measured (missing image, too few points, a fit that did not converge).
-FrameOutput ProcessFrame(const std::map<std::string, cv::Mat>& images,
+FrameResult ProcessFrame(const std::map<std::string, cv::Mat>& images,
                          const PreparedCalibration& calibration, const Rig& rig,
                          const PipelineOptions& options = {});
 

@@ -37,7 +37,7 @@ struct DrawValues {
   Values radius;
 };
 
-DrawValues RunDraws(const FrameOutput& out, const PairClouds& clouds, const Calibration& cal,
+DrawValues RunDraws(const FrameResult& out, const PairClouds& clouds, const Calibration& cal,
                     const Rig& rig, const PipelineOptions& o) {
   CalibrationSampler sampler(cal, rig);
   DrawValues v;
@@ -61,14 +61,14 @@ DrawValues RunDraws(const FrameOutput& out, const PairClouds& clouds, const Cali
   std::mt19937_64 rng(FrameSeed(o.uncertainty.seed, clouds));
   std::vector<CalibrationSampler::Drawn> drawn(static_cast<std::size_t>(o.uncertainty.samples));
   for (CalibrationSampler::Drawn& d : drawn) d = sampler.DrawCalibration(rng);
-  std::vector<std::optional<FrameOutput>> measured(drawn.size());
+  std::vector<std::optional<FrameResult>> measured(drawn.size());
   auto measure = [&](std::size_t first, std::size_t step) {
     for (std::size_t k = first; k < drawn.size(); k += step) {
       PairClouds moved = sampler.Apply(drawn[k]);
       for (const auto& [id, pts] : clouds) {
         if (!moved.count(id)) moved[id] = pts;
       }
-      FrameOutput d;
+      FrameResult d;
       try {
         MeasureCorrected(moved, out.reference_pair, rig, draw_options, d, out.filtered_sigma,
                          starts);
@@ -81,9 +81,9 @@ DrawValues RunDraws(const FrameOutput& out, const PairClouds& clouds, const Cali
   auto other = std::async(std::launch::async, measure, 1, 2);
   measure(0, 2);
   other.get();
-  for (const std::optional<FrameOutput>& m : measured) {
+  for (const std::optional<FrameResult>& m : measured) {
     if (!m) continue;
-    const FrameOutput& d = *m;
+    const FrameResult& d = *m;
     for (std::size_t s = 0; s < n_sections && s < d.corrected.sections.size(); ++s) {
       v.mesh[s].push_back(d.corrected.sections[s].mesh_width_mm);
       v.fit[s].push_back(d.corrected.sections[s].fit_diameter_mm);
@@ -107,7 +107,7 @@ struct MatchPoint {
 // DIC's per-point disparity sigma moves the point along dP/dd = -(P - C) / d
 // (MatchingSigmaAlong; P - C nearly parallel to the rectified ray); its radial part is what a
 // diameter sees.
-std::vector<MatchPoint> MatchPoints(const FrameOutput& out,
+std::vector<MatchPoint> MatchPoints(const FrameResult& out,
                                     const std::map<std::string, PairCloud>& raw,
                                     const Calibration& cal) {
   std::vector<MatchPoint> m;
@@ -205,7 +205,7 @@ std::pair<double, std::size_t> MatchingVariance(const std::vector<MatchPoint>& m
 }
 
 // Each pair's shift covariance in the specimen frame's (X, Z).
-std::map<std::string, Eigen::Matrix2d> ShiftCovariances(const FrameOutput& out, const Rig& rig) {
+std::map<std::string, Eigen::Matrix2d> ShiftCovariances(const FrameResult& out, const Rig& rig) {
   const Eigen::Vector3d up = rig.specimen.up_world.normalized();
   const Eigen::Vector3d ex =
       (Eigen::Vector3d::UnitX() - Eigen::Vector3d::UnitX().dot(up) * up).normalized();
@@ -249,12 +249,12 @@ double Root(double variance) { return std::sqrt(std::max(0., variance)); }
 
 }  // namespace
 
-void EstimateUncertainty(FrameOutput& out, const PairClouds& clouds,
+void EstimateUncertainty(FrameResult& out, const PairClouds& clouds,
                          const std::map<std::string, PairCloud>& raw, const Calibration& cal,
                          const Rig& rig, const PipelineOptions& o) {
   if (o.uncertainty.samples <= 0) return;
   const DrawValues draws = RunDraws(out, clouds, cal, rig, o);
-  MethodOutput& m = out.corrected;
+  MethodResult& m = out.corrected;
   if (draws.radius.size() < 2) return;  // no covariance, or the draws failed
   m.radius_sigma_mm = DrawRms(m.cylinder.radius_mm, draws.radius);
 

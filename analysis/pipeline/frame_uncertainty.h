@@ -7,7 +7,7 @@
 #include <map>
 #include <string>
 
-#include "analysis/pipeline/frame_output.h"
+#include "analysis/pipeline/frame_result.h"
 #include "analysis/pipeline/pipeline_options.h"
 #include "analysis/stereo/stereo_reconstruction.h"
 #include "calibration/calibration.h"
@@ -17,7 +17,7 @@ namespace tubescope {
 
 // `clouds`: the pairs' filtered clouds the frame was measured on; `raw`: the pairs' matches
 // (DIC: with their sigma_px and disparity_px; other matchers: no matching part).
-void EstimateUncertainty(FrameOutput& out, const PairClouds& clouds,
+void EstimateUncertainty(FrameResult& out, const PairClouds& clouds,
                          const std::map<std::string, PairCloud>& raw, const Calibration& calibration,
                          const Rig& rig, const PipelineOptions& options);
 

@@ -22,7 +22,7 @@ StaggerResult EstimatePairStagger(const std::vector<Eigen::Vector3f>& reference,
                                   const std::vector<Eigen::Vector3f>& pts, const std::string& pair,
                                   const std::string& ref, const Rig& rig, const PipelineOptions& o,
                                   const StaggerSigmas& sigmas, const FitStarts& starts,
-                                  FrameOutput& out) {
+                                  FrameResult& out) {
   const Eigen::Vector3d& base = rig.specimen.base_point_world;
   const Eigen::Vector3d& up = rig.specimen.up_world;
   auto check = [&](const StaggerResult& s, const char* method) {
@@ -58,13 +58,13 @@ StaggerResult EstimatePairStagger(const std::vector<Eigen::Vector3f>& reference,
 
 }  // namespace
 
-void MeasureMethod(MethodOutput& m, const std::vector<Eigen::Vector3f>& merged, const Rig& rig,
+void MeasureMethod(MethodResult& m, const std::vector<Eigen::Vector3f>& merged, const Rig& rig,
                    const PipelineOptions& o, bool mesh, const std::string& label,
                    std::vector<StageTiming>& timings, std::span<const float> sigma,
                    const std::optional<CylinderStart>& start) {
   auto t = Clock::now();
   m.cylinder = FitCylinder(merged, o.cylinder, sigma, {start, rig.specimen.up_world});
-  if (!m.cylinder.converged) {
+  if (!m.cylinder.ok) {
     throw Error(fmt::format("{} cylinder fit did not converge: {}", label, m.cylinder.message));
   }
   m.frame = MakeSpecimenFrame(m.cylinder, rig.specimen, rig.lasers);
@@ -112,7 +112,7 @@ std::vector<float> MergedSigma(const PairClouds& clouds, const std::string& ref,
 }
 
 void MeasureCorrected(const PairClouds& clouds, const std::string& ref, const Rig& rig,
-                      const PipelineOptions& o, FrameOutput& out,
+                      const PipelineOptions& o, FrameResult& out,
                       const std::map<std::string, std::vector<float>>& sigmas,
                       const FitStarts& starts) {
   // Stage 4: stagger of every other pair against the reference pair.

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "analysis/pipeline/frame_output.h"
+#include "analysis/pipeline/frame_result.h"
 #include "analysis/pipeline/pipeline_options.h"
 #include "core/record/rig.h"
 
@@ -29,7 +29,7 @@ struct FitStarts {
 // failure is m.mesh.message), the sections; each stage's time appended to `timings` as
 // "<stage>_<label>". `sigma` (empty, or one per merged point): the fits' weights. `start`: the
 // cylinder fit's start (CylinderPrior).
-void MeasureMethod(MethodOutput& m, const std::vector<Eigen::Vector3f>& merged, const Rig& rig,
+void MeasureMethod(MethodResult& m, const std::vector<Eigen::Vector3f>& merged, const Rig& rig,
                    const PipelineOptions& options, bool mesh, const std::string& label,
                    std::vector<StageTiming>& timings, std::span<const float> sigma,
                    const std::optional<CylinderStart>& start = std::nullopt);
@@ -44,10 +44,10 @@ std::vector<float> MergedSigma(const PairClouds& clouds, const std::string& refe
 // Stage 4 and the corrected method's stages 5-7 on the pairs' filtered clouds (world frame):
 // fills out.stagger, out.stagger_estimates, out.corrected and the timings. Throws Error naming
 // the pair or method when a stagger estimate or the cylinder fit fails. `sigmas`: each cloud's
-// points' sigmas (FrameOutput::filtered_sigma; a pair without: unweighted), the fit weights of
+// points' sigmas (FrameResult::filtered_sigma; a pair without: unweighted), the fit weights of
 // options.fit_weights.
 void MeasureCorrected(const PairClouds& clouds, const std::string& reference_pair, const Rig& rig,
-                      const PipelineOptions& options, FrameOutput& out,
+                      const PipelineOptions& options, FrameResult& out,
                       const std::map<std::string, std::vector<float>>& sigmas = {},
                       const FitStarts& starts = {});
 

@@ -93,9 +93,9 @@ bool LiveProcessor::Next(int* frame, Clock::time_point* shot_time, bool* backfil
 
 void LiveProcessor::RecordEvents(LiveResult& r) {
   EventStore events(*db_);
-  const FrameAttempt& a = r.attempt;
-  if (!a.failure.empty()) {
-    events.Add({EventKind::kFrameFailed, a.frame, "", a.failure, run_id_});
+  const FrameProcessResult& a = r.processed;
+  if (!a.ok) {
+    events.Add({EventKind::kFrameFailed, a.frame, "", a.message, run_id_});
     return;
   }
   for (const Stagger& st : a.result.stagger) {
@@ -138,10 +138,10 @@ void LiveProcessor::SeedBulgeWatch(int first_live_frame) {
 }
 
 void LiveProcessor::WatchBulge(LiveResult& r, EventStore& events) {
-  const int frame = r.attempt.frame;
+  const int frame = r.processed.frame;
   if (!bulge_seeded_) SeedBulgeWatch(frame);
-  if (!r.attempt.mesh) return;  // failed, or no mesh made
-  BulgeWatch::Observation o = bulge_.Observe(frame, *r.attempt.mesh);
+  if (!r.processed.mesh) return;  // failed, or no mesh made
+  BulgeWatch::Observation o = bulge_.Observe(frame, *r.processed.mesh);
   r.bulge = std::move(o.bulge);
   r.bulge_beyond = o.beyond;
   if (o.onset_frame) {
@@ -177,7 +177,7 @@ void LiveProcessor::FollowLog(LiveResult& r) {
   }
   if (!log_.history) return;
   const auto loads = JoinFrames(log_.history->samples, options_.log_offset_s,
-                                {{r.attempt.frame, r.timestamp_s}},
+                                {{r.processed.frame, r.timestamp_s}},
                                 record_.rig().specimen.height_mm.value_or(0.));
   if (!loads.empty() && loads.front().in_log) r.load = loads.front();
 }
@@ -207,7 +207,7 @@ void LiveProcessor::Run() {
       }
       runs.RegisterFrame(entry->second.frame, entry->second.timestamp_s);
       r.timestamp_s = entry->second.timestamp_s;
-      r.attempt = processor_->Process(entry->second);
+      r.processed = processor_->Process(entry->second);
     } catch (const StoreError& e) {
       // The database itself is broken: nothing more can be stored; Finish() reports it.
       std::lock_guard<std::mutex> lock(mutex_);
@@ -215,8 +215,9 @@ void LiveProcessor::Run() {
       stopping_ = true;
       break;
     } catch (const std::exception& e) {
-      r.attempt.frame = frame;
-      r.attempt.failure = e.what();
+      r.processed.frame = frame;
+      r.processed.ok = false;
+      r.processed.message = e.what();
     }
     try {
       RecordEvents(r);
@@ -229,7 +230,7 @@ void LiveProcessor::Run() {
     r.latency_s = std::chrono::duration<double>(Clock::now() - shot_time).count();
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      r.attempt.failure.empty() ? ++counts_.processed : ++counts_.failed;
+      r.processed.ok ? ++counts_.processed : ++counts_.failed;
       counts_.backfilled += backfill;
       r.waiting = fresh_.size() + backlog_.size();
     }

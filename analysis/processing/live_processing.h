@@ -46,7 +46,7 @@ struct LiveProcessingOptions {
 
 // What the display gets per processed shot.
 struct LiveResult {
-  FrameAttempt attempt;
+  FrameProcessResult processed;
   double timestamp_s = 0.;  // the frame's, from the index
   double latency_s = 0.;    // shot (Submit's time point) -> measurements committed
   bool backfilled = false;  // processed from the backlog, not as the newest shot

@@ -150,14 +150,14 @@ double SecondsSince(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
 
-FrameResult ToFrameResult(int frame, std::int64_t run_id, std::optional<std::int64_t> cal_id,
-                          const FrameOutput& out) {
-  FrameResult r;
+FrameRows ToFrameRows(int frame, std::int64_t run_id, std::optional<std::int64_t> cal_id,
+                          const FrameResult& out) {
+  FrameRows r;
   r.frame = frame;
   r.run_id = run_id;
   r.calibration_id = cal_id;
   r.measurements = FrameMeasurements(frame, out);
-  for (const MethodOutput* mo : {&out.corrected, &out.uncorrected}) {
+  for (const MethodResult* mo : {&out.corrected, &out.uncorrected}) {
     CylinderRow c;
     c.method = mo->method;
     for (int k = 0; k < 3; ++k) {
@@ -188,7 +188,7 @@ FrameResult ToFrameResult(int frame, std::int64_t run_id, std::optional<std::int
 
 }  // namespace
 
-void RecordProcessor::SaveClouds(int frame, const FrameOutput& out, FrameResult& r) const {
+void RecordProcessor::SaveClouds(int frame, const FrameResult& out, FrameRows& r) const {
   const auto t = std::chrono::steady_clock::now();
   for (const auto& [pair, points] : out.filtered_clouds) {
     const std::string rel = PairCloudPath(frame, pair);
@@ -212,16 +212,16 @@ RecordProcessor::RecordProcessor(const TestRecord& record, Database& db, std::in
   if (o.save_mesh || o.save_clouds) record.PrepareResults();
 }
 
-FrameAttempt RecordProcessor::Process(const FrameEntry& e) {
-  FrameAttempt a;
+FrameProcessResult RecordProcessor::Process(const FrameEntry& e) {
+  FrameProcessResult a;
   a.frame = e.frame;
   try {
     const auto t0 = std::chrono::steady_clock::now();
     const auto images = LoadImages(record_, e);
     const double load_s = SecondsSince(t0);
-    FrameOutput out = ProcessFrame(images, calibration_, record_.rig(), options_.pipeline);
+    FrameResult out = ProcessFrame(images, calibration_, record_.rig(), options_.pipeline);
     out.timings.insert(out.timings.begin(), StageTiming{"load_images", load_s});
-    FrameResult r = ToFrameResult(e.frame, run_id_, calibration_id_, out);
+    FrameRows r = ToFrameRows(e.frame, run_id_, calibration_id_, out);
     if (options_.save_mesh && out.corrected.mesh.ok) {
       const auto t = std::chrono::steady_clock::now();
       const std::string rel = MeshPath(e.frame);
@@ -245,13 +245,14 @@ FrameAttempt RecordProcessor::Process(const FrameEntry& e) {
     std::lock_guard<std::mutex> lock(store_mutex_);
     results_.CommitFrame(r);
     a.result = std::move(r);
+    a.ok = true;
   } catch (const StoreError&) {
     throw;  // the database itself is broken: stop
   } catch (const std::exception& ex) {
-    a.failure = ex.what();
+    a.message = ex.what();
     std::lock_guard<std::mutex> lock(store_mutex_);
-    a.kept_earlier = results_.MarkFrameFailed(e.frame, run_id_, a.failure);
-    log::Warn("frame {}: failed: {}", e.frame, a.failure);
+    a.kept_earlier = results_.MarkFrameFailed(e.frame, run_id_, a.message);
+    log::Warn("frame {}: failed: {}", e.frame, a.message);
   }
   return a;
 }
@@ -288,10 +289,10 @@ ProcessSummary ProcessRecord(const TestRecord& record, Database& db, std::int64_
         ++summary.not_started;
         continue;
       }
-      const FrameAttempt a = processor.Process(*todo[i]);
+      const FrameProcessResult a = processor.Process(*todo[i]);
       {
         std::lock_guard<std::mutex> lock(mutex);
-        if (a.failure.empty()) {
+        if (a.ok) {
           ++summary.processed;
           for (const StageTiming& t : a.result.timings) {
             if (!stage_sum.count(t.stage)) stage_order.push_back(t.stage);
@@ -300,14 +301,14 @@ ProcessSummary ProcessRecord(const TestRecord& record, Database& db, std::int64_
           }
         } else {
           summary.failures.emplace_back(
-              a.frame, a.kept_earlier ? a.failure + " (its earlier result is kept)" : a.failure);
+              a.frame, a.kept_earlier ? a.message + " (its earlier result is kept)" : a.message);
         }
         for (const std::string& w : a.warnings) {
           summary.warnings.push_back(fmt::format("frame {}: {}", a.frame, w));
         }
       }
       Report(progress, {"process", ++done, todo.size(),
-                        fmt::format("frame {}{}", a.frame, a.failure.empty() ? "" : " FAILED")});
+                        fmt::format("frame {}{}", a.frame, a.ok ? "" : " FAILED")});
     }
   };
   const int jobs = std::max(1, std::min<int>(o.jobs, static_cast<int>(todo.size())));

@@ -73,12 +73,13 @@ struct ProcessSummary {
 };
 
 // One frame's outcome (for the caller's summary and the live display).
-struct FrameAttempt {
+struct FrameProcessResult {
   int frame = 0;
-  std::string failure;        // empty: measured and committed
+  bool ok = false;            // measured and committed
+  std::string message;        // why not, when !ok
   bool kept_earlier = false;  // failed, and the frame's earlier result stays
   std::vector<std::string> warnings;
-  FrameResult result;  // what was committed (measurements, stagger, cylinders, timings)
+  FrameRows result;  // what was committed (measurements, stagger, cylinders, timings)
   // The corrected mesh in the specimen frame (also when not saved), for the live path's
   // bulge watch: no need to read back the PLY just written.
   std::shared_ptr<const TriangleMesh> mesh;
@@ -97,10 +98,10 @@ class RecordProcessor {
 
   // Load the images, measure, commit in one transaction (results, mesh file, timings); on
   // failure the frame is marked failed and an earlier result kept. Throws StoreError only.
-  FrameAttempt Process(const FrameEntry& entry);
+  FrameProcessResult Process(const FrameEntry& entry);
 
  private:
-  void SaveClouds(int frame, const FrameOutput& out, FrameResult& r) const;
+  void SaveClouds(int frame, const FrameResult& out, FrameRows& r) const;
   const TestRecord& record_;
   ProcessOptions options_;
   PreparedCalibration calibration_;

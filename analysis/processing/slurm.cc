@@ -15,7 +15,7 @@ std::string Trimmed(std::string s) {
   return s;
 }
 
-ProgramOutput Run(const std::vector<std::string>& argv) {
+ProgramResult Run(const std::vector<std::string>& argv) {
   if (!FindOnPath(argv.front())) {
     throw Error(argv.front() + " not found on $PATH: is this a Slurm submit host?");
   }
@@ -37,7 +37,7 @@ std::string Submit(const std::string& script, const std::vector<std::string>& ar
   std::vector<std::string> argv = {"sbatch", "--parsable"};
   argv.insert(argv.end(), args.begin(), args.end());
   argv.push_back(script);
-  const ProgramOutput r = Run(argv);
+  const ProgramResult r = Run(argv);
   const std::string out = Trimmed(r.out);
   if (r.exit_code != 0 || out.empty()) {
     throw Error("sbatch " + script + " failed (exit " + std::to_string(r.exit_code) +
@@ -47,7 +47,7 @@ std::string Submit(const std::string& script, const std::vector<std::string>& ar
 }
 
 std::map<std::string, std::string> QueueStates(const std::vector<std::string>& job_ids) {
-  const ProgramOutput r = Run({"squeue", "--noheader", "--array", "--format=%i|%T"});
+  const ProgramResult r = Run({"squeue", "--noheader", "--array", "--format=%i|%T"});
   if (r.exit_code != 0) {
     throw Error("squeue failed (exit " + std::to_string(r.exit_code) + "): " + Trimmed(r.err));
   }

@@ -137,7 +137,7 @@ std::vector<double> StaggerErrors(const StaggerNet& net, const std::vector<Stagg
   return errors;
 }
 
-StaggerTrainReport TrainStagger(const std::vector<StaggerSample>& samples,
+StaggerTrainingSummary TrainStagger(const std::vector<StaggerSample>& samples,
                                 const StaggerTrainOptions& o, const fs::path& out,
                                 const ProgressCallback& progress) {
   if (samples.size() < 2) throw Error("train-stagger: at least 2 frames are needed");
@@ -155,7 +155,7 @@ StaggerTrainReport TrainStagger(const std::vector<StaggerSample>& samples,
     (i < n_val ? val : train).push_back(samples[order[i]]);
 
   auto net = StaggerNet::Create(o.net, o.seed);
-  StaggerTrainReport report;
+  StaggerTrainingSummary report;
   report.train_frames = static_cast<int>(train.size());
   report.validation_frames = static_cast<int>(val.size());
   report.parameters = net->parameters();

@@ -42,7 +42,7 @@ struct EpochStats {
   double seconds = 0.;  // since training began
 };
 
-struct StaggerTrainReport {
+struct StaggerTrainingSummary {
   std::vector<EpochStats> epochs;
   int best_epoch = 0;  // the saved model's
   int train_frames = 0, validation_frames = 0;
@@ -51,7 +51,7 @@ struct StaggerTrainReport {
 };
 
 // Trains and saves the best epoch's model to `out` (atomically). Progress per step.
-StaggerTrainReport TrainStagger(const std::vector<StaggerSample>& samples,
+StaggerTrainingSummary TrainStagger(const std::vector<StaggerSample>& samples,
                                 const StaggerTrainOptions& options,
                                 const std::filesystem::path& out,
                                 const ProgressCallback& progress = {});

@@ -13,7 +13,7 @@ void ResultStore::ClearFrameResults(int frame) {
   }
 }
 
-void ResultStore::CommitFrame(const FrameResult& r) {
+void ResultStore::CommitFrame(const FrameRows& r) {
   db_.Transaction([&] {
     ClearFrameResults(r.frame);
     Statement m = db_.Prepare(

@@ -20,7 +20,7 @@ class ResultStore {
 
   // One transaction: replaces the frame's previous results and marks it done (with its run
   // and calibration).
-  void CommitFrame(const FrameResult& result);
+  void CommitFrame(const FrameRows& result);
   // One transaction. A frame that is done keeps its results and state; the failure is
   // recorded beside them (FrameRow::retry_failure) and true is returned. Any other frame is
   // marked failed with the reason (false).

@@ -81,8 +81,19 @@ ReferenceSubset ReadSubset(const cv::Mat& image, const cv::Mat& gx, const cv::Ma
 }  // namespace
 
 EpipolarMatch EpipolarDicMatcher::Refine(int x, int y, const Eigen::Vector2d& start,
+                                         const EpipolarFrame& frame) const {
+  return RefineShaped(x, y, start, frame, nullptr);
+}
+
+EpipolarMatch EpipolarDicMatcher::Refine(int x, int y, const Eigen::Vector2d& start,
                                          const EpipolarFrame& frame,
-                                         const EpipolarMatch* shape) const {
+                                         const EpipolarMatch& shape) const {
+  return RefineShaped(x, y, start, frame, &shape);
+}
+
+EpipolarMatch EpipolarDicMatcher::RefineShaped(int x, int y, const Eigen::Vector2d& start,
+                                               const EpipolarFrame& frame,
+                                               const EpipolarMatch* shape) const {
   EpipolarMatch m;
   const int r = options_.subset_radius;
   const int lx = x - left_origin_.x, ly = y - left_origin_.y;
@@ -135,7 +146,7 @@ EpipolarMatch EpipolarDicMatcher::Refine(int x, int y, const Eigen::Vector2d& st
     const double move =
         std::sqrt(dp[0] * dp[0] + dp[3] * dp[3] + r * r * (dp[1] * dp[1] + dp[2] * dp[2]));
     if (move < options_.tolerance) {
-      m.converged = true;
+      m.ok = true;
       break;
     }
   }
@@ -156,8 +167,8 @@ EpipolarMatch EpipolarDicMatcher::Refine(int x, int y, const Eigen::Vector2d& st
   m.sigma_px = std::sqrt(2. * noise_ * noise_ * row[0]);
   const Eigen::RowVector3d c = row.transpose() * s.quadratic;
   m.curv_xx = c[0], m.curv_xy = c[1], m.curv_yy = c[2];
-  m.converged =
-      m.converged && m.zncc >= options_.min_zncc && std::abs(w.u) <= options_.max_update_px;
+  m.ok =
+      m.ok && m.zncc >= options_.min_zncc && std::abs(w.u) <= options_.max_update_px;
   return m;
 }
 

@@ -31,7 +31,7 @@ struct EpipolarMatch {
   double ux = 0., uy = 0.;
   double zncc = 0.;
   int iterations = 0;
-  bool converged = false;  // and zncc >= min_zncc, within max_update_px of the start
+  bool ok = false;  // and zncc >= min_zncc, within max_update_px of the start
   double sigma_px = 0.;    // matching standard deviation of the disparity (rectified px)
   // How the disparity answers its second derivatives over the left raw pixels (the grid's):
   // it returns d + curv_xx d_xx + curv_xy d_xy + curv_yy d_yy (DicMatch::curv_*).
@@ -46,12 +46,16 @@ class EpipolarDicMatcher {
   EpipolarDicMatcher(const cv::Mat& left, cv::Point left_origin, const cv::Mat& right,
                      cv::Point right_origin, const DicOptions& options);
   // The subset around left pixel (x, y), from `start` in the right image with the rectified
-  // shape (ux, uy) of `shape` (optional: 0), in the pair's rectification at the match `frame`.
+  // shape (ux, uy) zero or that of `shape`, in the pair's rectification at the match `frame`.
+  EpipolarMatch Refine(int x, int y, const Eigen::Vector2d& start,
+                       const EpipolarFrame& frame) const;
   EpipolarMatch Refine(int x, int y, const Eigen::Vector2d& start, const EpipolarFrame& frame,
-                       const EpipolarMatch* shape = nullptr) const;
+                       const EpipolarMatch& shape) const;
   double noise_sigma() const { return noise_; }  // Immerkaer's, grey levels
 
  private:
+  EpipolarMatch RefineShaped(int x, int y, const Eigen::Vector2d& start,
+                             const EpipolarFrame& frame, const EpipolarMatch* shape) const;
   cv::Mat left_, left_gx_, left_gy_;  // CV_64F
   BsplineImage right_;
   cv::Point left_origin_, right_origin_;

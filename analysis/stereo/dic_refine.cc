@@ -37,7 +37,15 @@ DicMatcher::DicMatcher(const cv::Mat& left, const cv::Mat& right, const DicOptio
 
 using internal::RowWarp;
 
-DicMatch DicMatcher::Refine(int x, int y, double d0, const DicMatch* shape) const {
+DicMatch DicMatcher::Refine(int x, int y, double d0) const {
+  return RefineShaped(x, y, d0, nullptr);
+}
+
+DicMatch DicMatcher::Refine(int x, int y, double d0, const DicMatch& shape) const {
+  return RefineShaped(x, y, d0, &shape);
+}
+
+DicMatch DicMatcher::RefineShaped(int x, int y, double d0, const DicMatch* shape) const {
   return options_.shape_order == 2 ? RefineWith<7>(x, y, d0, shape)
                                    : RefineWith<4>(x, y, d0, shape);
 }
@@ -145,7 +153,7 @@ DicMatch DicMatcher::RefineWith(int x, int y, double d0, const DicMatch* shape) 
       move2 += 0.25 * r * r * r * r * (dp[4] * dp[4] + 4. * dp[5] * dp[5] + dp[6] * dp[6]);
     }
     if (std::sqrt(move2) < options_.tolerance) {
-      m.converged = true;
+      m.ok = true;
       break;
     }
   }
@@ -166,7 +174,7 @@ DicMatch DicMatcher::RefineWith(int x, int y, double d0, const DicMatch* shape) 
     const Eigen::RowVector3d c = centre_row.transpose() * h_quadratic;
     m.curv_xx = c[0], m.curv_xy = c[1], m.curv_yy = c[2];
   }
-  m.converged = m.converged && m.zncc >= options_.min_zncc &&
+  m.ok = m.ok && m.zncc >= options_.min_zncc &&
                 std::abs(m.disparity - d0) <= options_.max_update_px;
   return m;
 }
@@ -187,8 +195,17 @@ bool CoarseSubsetOnOneSurface(const cv::Mat& coarse, int x, int y, int r, double
   return true;
 }
 
-DicMatch DicMatcher::RefineFromMap(int x, int y, const cv::Mat& coarse, const DicMatch* neighbour,
+DicMatch DicMatcher::RefineFromMap(int x, int y, const cv::Mat& coarse) const {
+  return RefineFromMapWith(x, y, coarse, nullptr, 0);
+}
+
+DicMatch DicMatcher::RefineFromMap(int x, int y, const cv::Mat& coarse, const DicMatch& neighbour,
                                    int neighbour_dx) const {
+  return RefineFromMapWith(x, y, coarse, &neighbour, neighbour_dx);
+}
+
+DicMatch DicMatcher::RefineFromMapWith(int x, int y, const cv::Mat& coarse,
+                                       const DicMatch* neighbour, int neighbour_dx) const {
   DicMatch m;
   const int r = options_.subset_radius;
   if (coarse.type() != CV_32F || coarse.size() != left_.size()) {
@@ -201,10 +218,10 @@ DicMatch DicMatcher::RefineFromMap(int x, int y, const cv::Mat& coarse, const Di
     return m;
   }
   const double d0 = coarse.at<float>(y, x);
-  if (neighbour && neighbour->converged) {
+  if (neighbour && neighbour->ok) {
     const DicMatch& start = *neighbour;  // the same vertical offset: rows stay rows
     const double predicted = neighbour->disparity - neighbour->ux * neighbour_dx;
-    if (std::abs(predicted - d0) <= 1.) return Refine(x, y, predicted, &start);
+    if (std::abs(predicted - d0) <= 1.) return Refine(x, y, predicted, start);
   }
   return Refine(x, y, d0);
 }

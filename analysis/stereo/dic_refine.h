@@ -49,7 +49,7 @@ struct DicMatch {
   double dy = 0.;         // y_right - y_left (0 for a perfect rectification)
   double zncc = 0.;
   int iterations = 0;
-  bool converged = false;      // and zncc >= min_zncc, within max_update_px of the start
+  bool ok = false;      // and zncc >= min_zncc, within max_update_px of the start
   double sigma_px = 0.;        // matching standard deviation of the disparity
   bool on_one_surface = true;  // RefineFromMap: the subset did not straddle a depth edge
   // The shape of the warp: x' = x + dx - disparity + ux dx + uy dy + uxx dx^2 / 2 + uxy dx dy +
@@ -77,24 +77,29 @@ class DicMatcher {
   // this column (the same rows); disparities stay in the left image's frame.
   DicMatcher(const cv::Mat& left, const cv::Mat& right, const DicOptions& options = {},
              int right_x0 = 0);
-  // The left pixel (x, y) (integers: subset centres are pixels) from disparity d0; `shape`
-  // (optional) gives the start's vertical offset and affine terms. Matches whose shape leaves
-  // |ux| <= 0.9, |uy| <= 1 (beyond: folded or grazing) count as diverged.
-  DicMatch Refine(int x, int y, double d0, const DicMatch* shape = nullptr) const;
+  // The left pixel (x, y) (integers: subset centres are pixels) from disparity d0, the start's
+  // shape zero or that of `shape` (its vertical offset and affine terms). Matches whose shape
+  // leaves |ux| <= 0.9, |uy| <= 1 (beyond: folded or grazing) count as diverged (!ok).
+  DicMatch Refine(int x, int y, double d0) const;
+  DicMatch Refine(int x, int y, double d0, const DicMatch& shape) const;
   // As Refine, starting from a coarse disparity map (CV_32F, px; <= 0 or NaN: invalid) at
   // (x, y), where the subset lies on one surface: every coarse disparity within it valid and
   // no jump between neighbours above max_neighbour_jump_px. Elsewhere on_one_surface is false,
-  // nothing is refined (converged false) and the caller keeps the coarse value.
-  // `neighbour` (optional): a converged match of the same row `neighbour_dx` px to the left;
-  // its affine terms predict the start (closer than the coarse map's: fewer iterations) where
-  // the prediction lies within 1 px of the coarse disparity.
-  DicMatch RefineFromMap(int x, int y, const cv::Mat& coarse, const DicMatch* neighbour = nullptr,
-                         int neighbour_dx = 0) const;
+  // nothing is refined (ok false) and the caller keeps the coarse value.
+  DicMatch RefineFromMap(int x, int y, const cv::Mat& coarse) const;
+  // The same, `neighbour` a match of the same row `neighbour_dx` px to the left: when ok, its
+  // affine terms predict the start (closer than the coarse map's: fewer iterations) where the
+  // prediction lies within 1 px of the coarse disparity.
+  DicMatch RefineFromMap(int x, int y, const cv::Mat& coarse, const DicMatch& neighbour,
+                         int neighbour_dx) const;
   double noise_sigma() const { return noise_; }
 
  private:
   template <int N>
-  DicMatch RefineWith(int x, int y, double d0, const DicMatch* shape) const;
+  DicMatch RefineWith(int x, int y, double d0, const DicMatch* shape) const;  // shape: or null
+  DicMatch RefineShaped(int x, int y, double d0, const DicMatch* shape) const;
+  DicMatch RefineFromMapWith(int x, int y, const cv::Mat& coarse, const DicMatch* neighbour,
+                             int neighbour_dx) const;
 
   cv::Mat left_, left_gx_, left_gy_;  // CV_64F: the reference image and its gradients
   BsplineImage right_;

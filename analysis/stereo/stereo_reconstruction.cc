@@ -161,18 +161,18 @@ void DicPoints(const cv::Mat& gl, const cv::Mat& gr, const CameraCalibration& le
     const int y = r + i * step;
     const float* d = coarse.ptr<float>(y);
     const Eigen::Vector3d a = to_world.Row(y);
-    DicMatch previous;  // converged false: no neighbour
+    DicMatch previous;  // ok false: no neighbour
     for (int j = 0; j < grid.cols; ++j) {
       const int x = r + j * step;
       if (!(d[x] > 0.f) || !to_world.Point(a, x, d[x], &p) || !roi.Contains(p)) {
-        previous.converged = false;
+        previous.ok = false;
         continue;
       }
       ++out->refine_attempts;
-      const DicMatch m = dic.RefineFromMap(x, y, coarse, &previous, step);
+      const DicMatch m = dic.RefineFromMap(x, y, coarse, previous, step);
       out->refine_iterations += static_cast<std::size_t>(m.iterations);
       previous = m;
-      if (!m.converged || std::abs(m.dy) > o.max_dy_px) continue;
+      if (!m.ok || std::abs(m.dy) > o.max_dy_px) continue;
       grid.at<float>(i, j) = static_cast<float>(m.disparity);
       sigma.at<float>(i, j) = static_cast<float>(m.sigma_px);
       response.xx.at<float>(i, j) = static_cast<float>(m.curv_xx);
@@ -209,6 +209,54 @@ void DicPoints(const cv::Mat& gl, const cv::Mat& gr, const CameraCalibration& le
     std::nth_element(depth.begin(), depth.begin() + depth.size() / 2, depth.end());
     out->grid_spacing_mm = step * depth[depth.size() / 2] / focal;
   }
+}
+
+// ReconstructPair with `maps_in` or (null) maps of its own.
+PairCloud Reconstruct(const cv::Mat& left_image, const cv::Mat& right_image,
+                      const CameraCalibration& left, const CameraCalibration& right,
+                      const PairCalibration& pair, const Box& roi, const StereoOptions& o,
+                      const RectifyMaps* maps_in) {
+  const auto start = std::chrono::steady_clock::now();
+  if (left_image.size() != left.image_size || right_image.size() != right.image_size) {
+    throw Error("pair " + pair.id + ": image size differs from the calibration (" +
+                std::to_string(left.image_size.width) + "x" +
+                std::to_string(left.image_size.height) + " expected)");
+  }
+  if (pair.R1.empty()) throw Error("pair " + pair.id + ": calibration has no rectification");
+  const cv::Mat gl = Gray8(left_image), gr = Gray8(right_image);
+
+  RectifyMaps own;
+  if (!maps_in) own = MakeRectifyMaps(left, right, pair, o.matcher == Matcher::kDic);
+  const RectifyMaps& maps = maps_in ? *maps_in : own;
+  PairCloud out;
+  out.pair = pair.id;
+  RoiDisparityRange(left, pair, roi, o.disparity_margin_px, &out.min_disparity,
+                    &out.num_disparities);
+  // Only the rectified rows and columns where the ROI box can appear are matched; the crop
+  // starts (min + num) disparities left of the box so SGBM's invalid left band falls outside.
+  cv::Rect crop(0, 0, left.image_size.width, left.image_size.height);
+  if (o.crop_to_roi) {
+    const cv::Rect box = RoiRectifiedRect(left, pair, roi, o.crop_margin_px);
+    const int x0 = std::max(0, box.x - out.min_disparity - out.num_disparities);
+    crop = cv::Rect(x0, box.y, box.x + box.width - x0, box.height) &
+           cv::Rect(0, 0, left.image_size.width, left.image_size.height);
+    if (crop.empty()) throw Error("pair " + pair.id + ": the ROI box is outside the images");
+  }
+  if (o.matcher == Matcher::kDic) {
+    if (maps.left_fx.empty()) {
+      throw Error("pair " + pair.id + ": the DIC matcher needs float rectification maps");
+    }
+    const cv::Rect box = RoiRectifiedRect(left, pair, roi, o.crop_margin_px);
+    DicPoints(gl, gr, left, right, pair, maps, crop, box - crop.tl(), roi, o, &out);
+  } else {
+    const RectifiedToWorld to_world(left, pair, crop.tl());
+    cv::Mat rl, rr;
+    cv::remap(gl, rl, maps.left_x(crop), maps.left_y(crop), cv::INTER_LINEAR);
+    cv::remap(gr, rr, maps.right_x(crop), maps.right_y(crop), cv::INTER_LINEAR);
+    SgbmPoints(rl, rr, to_world, roi, o, &out);
+  }
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return out;
 }
 
 }  // namespace
@@ -296,51 +344,18 @@ RectifyMaps MakeRectifyMaps(const CameraCalibration& left, const CameraCalibrati
   return m;
 }
 
+
+PairCloud ReconstructPair(const cv::Mat& left_image, const cv::Mat& right_image,
+                          const CameraCalibration& left, const CameraCalibration& right,
+                          const PairCalibration& pair, const Box& roi, const StereoOptions& o) {
+  return Reconstruct(left_image, right_image, left, right, pair, roi, o, nullptr);
+}
+
 PairCloud ReconstructPair(const cv::Mat& left_image, const cv::Mat& right_image,
                           const CameraCalibration& left, const CameraCalibration& right,
                           const PairCalibration& pair, const Box& roi, const StereoOptions& o,
-                          const RectifyMaps* maps_in) {
-  const auto start = std::chrono::steady_clock::now();
-  if (left_image.size() != left.image_size || right_image.size() != right.image_size) {
-    throw Error("pair " + pair.id + ": image size differs from the calibration (" +
-                std::to_string(left.image_size.width) + "x" +
-                std::to_string(left.image_size.height) + " expected)");
-  }
-  if (pair.R1.empty()) throw Error("pair " + pair.id + ": calibration has no rectification");
-  const cv::Mat gl = Gray8(left_image), gr = Gray8(right_image);
-
-  RectifyMaps own;
-  if (!maps_in) own = MakeRectifyMaps(left, right, pair, o.matcher == Matcher::kDic);
-  const RectifyMaps& maps = maps_in ? *maps_in : own;
-  PairCloud out;
-  out.pair = pair.id;
-  RoiDisparityRange(left, pair, roi, o.disparity_margin_px, &out.min_disparity,
-                    &out.num_disparities);
-  // Only the rectified rows and columns where the ROI box can appear are matched; the crop
-  // starts (min + num) disparities left of the box so SGBM's invalid left band falls outside.
-  cv::Rect crop(0, 0, left.image_size.width, left.image_size.height);
-  if (o.crop_to_roi) {
-    const cv::Rect box = RoiRectifiedRect(left, pair, roi, o.crop_margin_px);
-    const int x0 = std::max(0, box.x - out.min_disparity - out.num_disparities);
-    crop = cv::Rect(x0, box.y, box.x + box.width - x0, box.height) &
-           cv::Rect(0, 0, left.image_size.width, left.image_size.height);
-    if (crop.empty()) throw Error("pair " + pair.id + ": the ROI box is outside the images");
-  }
-  if (o.matcher == Matcher::kDic) {
-    if (maps.left_fx.empty()) {
-      throw Error("pair " + pair.id + ": the DIC matcher needs float rectification maps");
-    }
-    const cv::Rect box = RoiRectifiedRect(left, pair, roi, o.crop_margin_px);
-    DicPoints(gl, gr, left, right, pair, maps, crop, box - crop.tl(), roi, o, &out);
-  } else {
-    const RectifiedToWorld to_world(left, pair, crop.tl());
-    cv::Mat rl, rr;
-    cv::remap(gl, rl, maps.left_x(crop), maps.left_y(crop), cv::INTER_LINEAR);
-    cv::remap(gr, rr, maps.right_x(crop), maps.right_y(crop), cv::INTER_LINEAR);
-    SgbmPoints(rl, rr, to_world, roi, o, &out);
-  }
-  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  return out;
+                          const RectifyMaps& maps) {
+  return Reconstruct(left_image, right_image, left, right, pair, roi, o, &maps);
 }
 
 }  // namespace tubescope

@@ -144,11 +144,17 @@ struct RectifyMaps {
 RectifyMaps MakeRectifyMaps(const CameraCalibration& left, const CameraCalibration& right,
                             const PairCalibration& pair, bool float_maps = true);
 
-// Throws Error naming the pair if the images do not match the calibration. `maps` (from
-// MakeRectifyMaps with the same calibration) may be null: they are built for this call.
+// Throws Error naming the pair if the images do not match the calibration. The rectification
+// maps are built for this call.
 PairCloud ReconstructPair(const cv::Mat& left_image, const cv::Mat& right_image,
                           const CameraCalibration& left, const CameraCalibration& right,
                           const PairCalibration& pair, const Box& roi_world,
-                          const StereoOptions& options = {}, const RectifyMaps* maps = nullptr);
+                          const StereoOptions& options = {});
+// The same with `maps` from MakeRectifyMaps with the same calibration (the DIC matcher needs
+// the float maps: Error otherwise).
+PairCloud ReconstructPair(const cv::Mat& left_image, const cv::Mat& right_image,
+                          const CameraCalibration& left, const CameraCalibration& right,
+                          const PairCalibration& pair, const Box& roi_world,
+                          const StereoOptions& options, const RectifyMaps& maps);
 
 }  // namespace tubescope

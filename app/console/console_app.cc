@@ -26,7 +26,7 @@ QImage GrabWindow(ConsoleWindow& window) {
   return image;
 }
 
-ConsoleRun RunConsoleApp(const ConsoleAppOptions& o) {
+ConsoleSummary RunConsoleApp(const ConsoleAppOptions& o) {
   if (qEnvironmentVariableIsEmpty("DISPLAY") && qEnvironmentVariableIsEmpty("WAYLAND_DISPLAY") &&
       qEnvironmentVariableIsEmpty("QT_QPA_PLATFORM")) {
     throw Error("tubescope console needs a display (DISPLAY is not set; under no screen use "
@@ -70,7 +70,7 @@ ConsoleRun RunConsoleApp(const ConsoleAppOptions& o) {
   });
   timer->start(250);
   const int rc = app.exec();
-  ConsoleRun run;
+  ConsoleSummary run;
   run.exit_code = status != 0 ? status : rc;
   run.engine = window.engine().stats();
   run.update_ms = window.update_ms();

@@ -21,13 +21,13 @@ struct ConsoleAppOptions {
   bool autostart = false;
 };
 
-struct ConsoleRun {
+struct ConsoleSummary {
   int exit_code = 0;
   EngineStats engine;
   std::vector<double> update_ms;  // store -> window, per measured frame
 };
 // Sets up OpenGL for VTK, creates the QApplication and runs the window until it is closed.
-ConsoleRun RunConsoleApp(const ConsoleAppOptions& options);
+ConsoleSummary RunConsoleApp(const ConsoleAppOptions& options);
 // The default surface format VTK's widget needs; call before constructing a QApplication.
 void PrepareQtForVtk();
 // The whole window as a person sees it: the widgets with the 3D view's framebuffer painted in.

@@ -136,7 +136,8 @@ void Engine::Supervise() {
             std::lock_guard<std::mutex> stats_lock(mutex_);
             stats_.latency_s.push_back(r.latency_s);
           }
-          EngineEvent e{EngineEvent::kMeasured, r.attempt.frame, {}, r.attempt.failure};
+          EngineEvent e{EngineEvent::kMeasured, r.processed.frame, {},
+                        r.processed.ok ? "" : r.processed.message};
           e.alarms = r.alarms;
           Emit(std::move(e));
         });
@@ -186,7 +187,7 @@ void Engine::Acquire() {
   o.interval_s = interval_s();
   o.count = options_.count > 0 ? options_.count - shots_ : 0;
   try {
-    const auto on_shot = [&](const ShotReport& r) {
+    const auto on_shot = [&](const ShotResult& r) {
       {
         std::lock_guard<std::mutex> lock(mutex_);
         ++shots_;

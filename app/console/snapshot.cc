@@ -52,8 +52,8 @@ SnapshotReader::~SnapshotReader() = default;
 
 namespace {
 
-void ReadTiles(const TestRecord& record, Database* db, int frame, const LiveHealth* health,
-               bool decode, const ShotImages* in_memory, TileCache& cache, Snapshot& s) {
+void ReadTiles(const TestRecord& record, Database* db, int frame, const LiveHealth& health,
+               bool decode, const ShotImages& in_memory, TileCache& cache, Snapshot& s) {
   std::vector<CameraStatsRow> stats;
   if (db) {
     const ShotStore shots(*db);
@@ -69,8 +69,8 @@ void ReadTiles(const TestRecord& record, Database* db, int frame, const LiveHeal
   for (std::size_t i = 0; i < cameras.size(); ++i) {
     const auto it = cache.find(cameras[i].id);
     if (frame < 0 || (it != cache.end() && it->second.frame == frame)) continue;
-    if (in_memory && in_memory->frame == frame && in_memory->images.count(cameras[i].id)) {
-      const cv::Mat& image = in_memory->images.at(cameras[i].id);  // no PNG to decode
+    if (in_memory.frame == frame && in_memory.images.count(cameras[i].id)) {
+      const cv::Mat& image = in_memory.images.at(cameras[i].id);  // no PNG to decode
       decoding[i] = std::async(std::launch::deferred, [&image, frame] {
         return TileImage{frame, SaturationOverlay(image, kTileWidth), MeasureImage(image)};
       });
@@ -105,7 +105,7 @@ void ReadTiles(const TestRecord& record, Database* db, int frame, const LiveHeal
       t.reconnects = r.reconnects;
       t.last_error = r.last_error;
     }
-    if (health && health->count(c.id)) t.up = health->at(c.id);
+    if (health.count(c.id)) t.up = health.at(c.id);
     s.tiles.push_back(std::move(t));
   }
 }
@@ -167,8 +167,8 @@ double MsSince(std::chrono::steady_clock::time_point t) {
 }
 }  // namespace
 
-Snapshot SnapshotReader::Read(std::optional<int> at_frame, const LiveHealth* health,
-                              bool decode_tiles, const ShotImages* images) {
+Snapshot SnapshotReader::Read(std::optional<int> at_frame, const LiveHealth& health,
+                              bool decode_tiles, const ShotImages& images) {
   const auto t0 = std::chrono::steady_clock::now();
   Cache& c = *cache_;
   if (!c.record) c.record = TestRecord::Open(dir_);

@@ -87,10 +87,10 @@ class SnapshotReader {
   // `decode_tiles` false: tiles not decoded yet show the camera's previous image and
   // tiles_pending is set (decoding four full images takes ~50-100 ms; a new measurement
   // should not wait for it).
-  // `images`: the latest shot's images already in memory (camera id -> image), used instead
-  // of decoding its PNGs.
-  Snapshot Read(std::optional<int> at_frame = std::nullopt, const LiveHealth* health = nullptr,
-                bool decode_tiles = true, const ShotImages* images = nullptr);
+  // `health`: the live cameras' state (empty: from the record). `images`: the latest shot's
+  // images already in memory (camera id -> image), used instead of decoding its PNGs.
+  Snapshot Read(std::optional<int> at_frame = std::nullopt, const LiveHealth& health = {},
+                bool decode_tiles = true, const ShotImages& images = {});
 
  private:
   struct Cache;

@@ -85,7 +85,7 @@ struct StageTiming {
 };
 
 // Everything a processed frame produces, committed atomically.
-struct FrameResult {
+struct FrameRows {
   int frame = 0;
   std::int64_t run_id = 0;
   std::optional<std::int64_t> calibration_id;  // the calibrations row of the yaml used

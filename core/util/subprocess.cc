@@ -62,9 +62,9 @@ int RunProgram(const std::vector<std::string>& args, const fs::path& stdout_file
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
-ProgramOutput RunProgramCaptured(const std::vector<std::string>& argv) {
+ProgramResult RunProgramCaptured(const std::vector<std::string>& argv) {
   const TempFile out, err;
-  ProgramOutput r;
+  ProgramResult r;
   r.exit_code = RunProgram(argv, out.path(), err.path());
   r.out = out.Read();
   r.err = err.Read();

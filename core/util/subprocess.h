@@ -19,10 +19,10 @@ int RunProgram(const std::vector<std::string>& argv, const std::filesystem::path
                const std::filesystem::path& stderr_file = {});
 
 // RunProgram with stdout and stderr read back (through temporary files, removed after).
-struct ProgramOutput {
+struct ProgramResult {
   int exit_code = 0;
   std::string out, err;
 };
-ProgramOutput RunProgramCaptured(const std::vector<std::string>& argv);
+ProgramResult RunProgramCaptured(const std::vector<std::string>& argv);
 
 }  // namespace tubescope

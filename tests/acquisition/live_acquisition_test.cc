@@ -215,7 +215,7 @@ TEST_F(LiveAcquisition, CameraStoppedMidRunIsMarkedAndReconnected) {
   const std::string victim = ids_[2];
   int incomplete_seen = 0, complete_after = 0;
   bool restarted = false;
-  const RecorderSummary s = RecordShots(rec, AravisCameraFactory(), o, [&](const ShotReport& r) {
+  const RecorderSummary s = RecordShots(rec, AravisCameraFactory(), o, [&](const ShotResult& r) {
     if (r.frame == 1) fakes_.erase(victim);  // the camera goes away after shot 1
     if (!r.missing.empty()) {
       EXPECT_EQ(r.missing, std::vector<std::string>{victim}) << "frame " << r.frame;

@@ -81,7 +81,7 @@ TEST(Cli, InfoShowsDatabaseStatus) {
     ResultStore results(*db);
     runs.RegisterFrames({{0, 0.}, {1, 60.}, {2, 120.}});
     const auto run = runs.BeginRun({"process", "test", "{}"});
-    FrameResult r;
+    FrameRows r;
     r.frame = 0;
     r.run_id = run;
     r.measurements = {{0, 150., 203.1, Method::kCorrected}};

@@ -425,7 +425,7 @@ TEST_F(ProcessCli, StoredOptionsAloneReproduceAFrame) {
   for (const Camera& c : record.rig().cameras) {
     images[c.id] = cv::imread(record.frame_image(1, c.id).string(), cv::IMREAD_UNCHANGED);
   }
-  const FrameOutput again = ProcessFrame(images, calibration, record.rig(), stored.pipeline);
+  const FrameResult again = ProcessFrame(images, calibration, record.rig(), stored.pipeline);
   std::vector<Measurement> expected = store.results.Measurements(1);
   std::vector<Measurement> got = FrameMeasurements(1, again);
   for (auto* v : {&expected, &got}) {

@@ -48,7 +48,7 @@ int main(int argc, char** argv) {
   o.interval_s = interval;
   o.count = static_cast<int>(minutes * 60. / interval);
   double worst_skew = 0.;
-  const RecorderSummary s = RecordShots(rec, AravisCameraFactory(), o, [&](const ShotReport& r) {
+  const RecorderSummary s = RecordShots(rec, AravisCameraFactory(), o, [&](const ShotResult& r) {
     worst_skew = std::max(worst_skew, r.skew_ms);
     if (r.frame % 60 == 0 || !r.missing.empty() || r.late) {
       std::printf("shot %d t=%.0fs %d/%d skew %.1f ms%s%s\n", r.frame, r.timestamp_s, r.cameras_ok,

@@ -28,7 +28,7 @@ void CalibrateForBench(const TestRecord& record, Database& db, const std::string
   }
   const auto run_id = RunStore(db).BeginRun({"calibrate", SoftwareVersion(), "{}"});
   const CalibrateOptions co;
-  const CalibrationRun run = CalibrateRecord(record, co);
+  const CalibrationSummary run = CalibrateRecord(record, co);
   WriteCalibration(record, run, co, db, run_id);
   RunStore(db).FinishRun(run_id, RunStatus::kFinished);
   std::printf("calibration: verdict %s\n", ToString(run.verdict).c_str());

@@ -30,7 +30,7 @@ std::filesystem::path Record() {
 void BM_CalibrateRecord(benchmark::State& state) {
   const TestRecord record = TestRecord::Open(Record());
   for (auto _ : state) {
-    CalibrationRun run = CalibrateRecord(record);
+    CalibrationSummary run = CalibrateRecord(record);
     benchmark::DoNotOptimize(run);
     state.counters["verdict_good"] = run.verdict == Verdict::kGood;
   }

@@ -29,7 +29,7 @@ struct Tally {
   void Add(const IcpResult& r, double angle_err, double mm_err, double max_deg, double max_mm) {
     iterations += r.iterations;
     seconds += r.seconds;
-    if (!r.converged) {
+    if (!r.ok) {
       ++not_converged;
     } else if (angle_err > max_deg || mm_err > max_mm) {
       ++bad;
@@ -80,7 +80,7 @@ void Flavours(const Solid& solid, int trials, double max_angle, unsigned seed) {
       o.downsample_mm = 4.;
       o.transformation_epsilon = 1e-8;
       const IcpResult r = AlignIcp(scan.points, design.points, Eigen::Isometry3d::Identity(), o,
-                                   &scan.colours, &design.colours);
+                                   scan.colours, design.colours);
       double da = 0., dt = 0.;
       {
         const PoseDelta delta = PoseDifference(T.inverse(), r.T_design_scan);
@@ -136,7 +136,7 @@ void Angles(int trials, unsigned seed) {
           da = delta.degrees;
           dt = delta.millimetres;
         }
-        ok += r.converged && da < 0.1 && dt < 0.5;
+        ok += r.ok && da < 0.1 && dt < 0.5;
         seconds += r.seconds;
       }
       std::printf(" %.0f %% |", 100. * ok / trials);

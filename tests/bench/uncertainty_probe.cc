@@ -59,14 +59,14 @@ PairClouds Reconstruct(const std::map<std::string, cv::Mat>& images, const Calib
     const PairCloud cloud =
         ReconstructPair(images.at(c.left), images.at(c.right), *cal.Camera(c.left),
                         *cal.Camera(c.right), c, rig.specimen.roi_world, o.stereo,
-                        &prepared.maps(p.id));
+                        prepared.maps(p.id));
     clouds[p.id] = FilterCloud(cloud.points, PairFilterOptions(o.filter, cloud)).points;
   }
   return clouds;
 }
 
-FrameOutput Measure(const PairClouds& clouds, const Rig& rig, const PipelineOptions& o) {
-  FrameOutput out;
+FrameResult Measure(const PairClouds& clouds, const Rig& rig, const PipelineOptions& o) {
+  FrameResult out;
   out.reference_pair = rig.pairs.at(0).id;
   MeasureCorrected(clouds, out.reference_pair, rig, o, out);
   return out;
@@ -314,9 +314,9 @@ int main(int argc, char** argv) {
   o.stereo.dic.shape_order = shape_order;
 
   const PairClouds own_clouds = Reconstruct(images, own, rig, o);
-  const FrameOutput a = Measure(own_clouds, rig, o);
+  const FrameResult a = Measure(own_clouds, rig, o);
   const PairClouds exact_clouds = Reconstruct(images, exact, rig, o);
-  const FrameOutput b = Measure(exact_clouds, rig, o);
+  const FrameResult b = Measure(exact_clouds, rig, o);
   if (!preset.empty()) {
     sim::SimConfig config = sim::Preset(preset);
     config.seed = seed;
@@ -372,7 +372,7 @@ int main(int argc, char** argv) {
       for (Eigen::Vector3f& q : pts) q = (T * q.cast<double>()).cast<float>();
     }
   }
-  const FrameOutput c = gauge == "exact"                ? Measure(ExactGauge(own_clouds, own, exact), rig, o)
+  const FrameResult c = gauge == "exact"                ? Measure(ExactGauge(own_clouds, own, exact), rig, o)
                         : gauge.rfind("rigid-", 0) == 0 ? Measure(rigid, rig, o)
                                                         : Measure(moved, rig, o);
 

@@ -41,11 +41,11 @@ class BadCalibrationInput : public ::testing::Test {
     testing::CopyTree(SmallRecord(), root_);
   }
   // Calibrates; returns the error message ("" on success).
-  std::string Calibrate(CalibrationRun* run = nullptr) {
+  std::string Calibrate(CalibrationSummary* run = nullptr) {
     const auto before = testing::ChecksumTree(root_, "results");
     std::string msg;
     try {
-      CalibrationRun r = CalibrateRecord(TestRecord::Open(root_));
+      CalibrationSummary r = CalibrateRecord(TestRecord::Open(root_));
       if (run) *run = r;
     } catch (const Error& e) {
       msg = e.what();
@@ -58,7 +58,7 @@ class BadCalibrationInput : public ::testing::Test {
 };
 
 TEST_F(BadCalibrationInput, IntactRecordCalibrates) {
-  CalibrationRun run;
+  CalibrationSummary run;
   EXPECT_EQ(Calibrate(&run), "");
   EXPECT_EQ(run.calibration.cameras.size(), 4u);
   EXPECT_TRUE(run.warnings.empty());
@@ -66,7 +66,7 @@ TEST_F(BadCalibrationInput, IntactRecordCalibrates) {
 
 TEST_F(BadCalibrationInput, MissingImageDropsTheViewWithAWarning) {
   fs::remove(root_ / "calibration/stereo/A/003_cam1.png");
-  CalibrationRun run;
+  CalibrationSummary run;
   ASSERT_EQ(Calibrate(&run), "");
   ASSERT_FALSE(run.warnings.empty());
   EXPECT_NE(run.warnings[0].find("A/003"), std::string::npos) << run.warnings[0];
@@ -117,7 +117,7 @@ TEST_F(BadCalibrationInput, UnreadableImageNamesTheFile) {
 TEST_F(BadCalibrationInput, BlankStereoViewIsRejectedWithAReason) {
   cv::imwrite((root_ / "calibration/stereo/A/002_cam0.png").string(),
               cv::Mat(600, 800, CV_8U, cv::Scalar(128)));
-  CalibrationRun run;
+  CalibrationSummary run;
   ASSERT_EQ(Calibrate(&run), "");
   bool found = false;
   for (const ViewStatus& v : run.cameras[0].views) {

@@ -89,7 +89,7 @@ TEST(CircleCentres, PerspectiveCorrectionRemovesTheEllipseCentresOffset) {
   v.T_cam_board.translation() = Eigen::Vector3d(0., 0., 600.) - v.T_cam_board.linear() * Eigen::Vector3d(70., 50., 0.);
   const cv::Mat img = Render(v);
   const Detection d = DetectBoard(img, kBoard, DetectionOptions{});
-  ASSERT_TRUE(d.found) << d.reason;
+  ASSERT_TRUE(d.ok) << d.message;
   const std::vector<cv::Point3f> object = DetectedObjectPoints(d, kBoard);
   std::vector<cv::Point3d> cam;
   for (const cv::Point3f& p : object) {

@@ -63,8 +63,8 @@ double DetectionRms(const DetectionOptions& o) {
     std::vector<cv::Point2d> truth;
     const cv::Mat img = Render(150. + k / 8., 120. + k / 8., 38.3, &truth);
     const Detection d = DetectBoard(img, kBoard, o);
-    EXPECT_TRUE(d.found) << d.reason;
-    if (!d.found) continue;
+    EXPECT_TRUE(d.ok) << d.message;
+    if (!d.ok) continue;
     EXPECT_EQ(d.points.size(), truth.size());
     for (const cv::Point2f& q : d.points) {  // each against its true corner (the nearest)
       double best = 1e18;

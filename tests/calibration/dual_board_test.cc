@@ -65,8 +65,8 @@ TEST(DualBoard, EitherPatternAloneGivesThePose) {
     for (int hidden : {-1, 0, 1}) {
       const cv::Mat seen = hidden < 0 ? image : Hide(image, cam, board, hidden);
       const Detection d = DetectBoard(seen, board);
-      ASSERT_TRUE(d.found) << cam.id << " hidden " << hidden << ": " << d.reason;
-      EXPECT_EQ(d.patterns_found, hidden < 0 ? 2 : 1) << cam.id << " " << d.reason;
+      ASSERT_TRUE(d.ok) << cam.id << " hidden " << hidden << ": " << d.message;
+      EXPECT_EQ(d.patterns_found, hidden < 0 ? 2 : 1) << cam.id << " " << d.message;
       EXPECT_EQ(static_cast<int>(d.points.size()), (hidden < 0 ? 2 : 1) * 44);
       // Points where the camera truly sees them (the ids name the right pattern).
       double worst_px = 0.;
@@ -107,7 +107,7 @@ TEST(DualBoard, RecordCalibrationWithOnePatternHiddenFromOneCamera) {
   const cv::Mat image = cv::imread(world_png.string(), cv::IMREAD_GRAYSCALE);
   ASSERT_FALSE(image.empty());
   cv::imwrite(world_png.string(), Hide(image, rig.cameras()[2], config.world_board, 0));
-  const CalibrationRun run = CalibrateRecord(TestRecord::Open(dir / "rec"));
+  const CalibrationSummary run = CalibrateRecord(TestRecord::Open(dir / "rec"));
   const testing::Truth truth = testing::ReadTruth(dir / "truth");
   for (const CameraCalibration& c : run.calibration.cameras) {
     const PoseDelta delta = PoseDifference(c.T_world_cam, truth.cameras.at(c.id).T_world_cam);
@@ -148,7 +148,7 @@ TEST(DualBoard, ViewPosesFromTheBoardInTheirXyzImages) {
   }
   views[2].image = Hide(views[2].image, rig.cameras()[2], config.world_board, 1);
   const BoardInView b = BoardPoseFromXyz(views[2].image, views[2].xyz, config.world_board);
-  ASSERT_TRUE(b.found) << b.reason;
+  ASSERT_TRUE(b.ok) << b.message;
   EXPECT_EQ(b.points, 44);  // one pattern
   ViewRegistrationOptions o;
   o.board = config.world_board;
@@ -159,7 +159,7 @@ TEST(DualBoard, ViewPosesFromTheBoardInTheirXyzImages) {
     const double mm = delta.millimetres, deg = delta.degrees;
     std::printf("%s: board pose from %d points (fit %.3f mm): error %.3f mm, %.4f deg\n",
                 views[v].name.c_str(), r.boards[v].points, r.boards[v].rms_mm, mm, deg);
-    EXPECT_TRUE(r.boards[v].found);
+    EXPECT_TRUE(r.boards[v].ok);
     EXPECT_LT(mm, 0.2) << views[v].name;  // exact XYZ here: detection and fit only
     EXPECT_LT(deg, 0.01) << views[v].name;
   }

@@ -45,7 +45,7 @@ const Sample& Load(int half_window = 5, double smoothing = -1.) {
         if (l.empty() || r.empty()) continue;
         out->size = l.size();
         const Detection dl = DetectBoard(l, kBoard, d), dr = DetectBoard(r, kBoard, d);
-        if (!dl.found || !dr.found) continue;
+        if (!dl.ok || !dr.ok) continue;
         out->left.push_back({"view" + n, BoardObjectPoints(kBoard), dl.points});
         out->right.push_back({"view" + n, BoardObjectPoints(kBoard), dr.points});
       }

@@ -74,12 +74,12 @@ void CompareWithCovariance(const PairCalibration& p, const Calibration& cal,
   e->worst_world_mahalanobis2 = std::max(e->worst_world_mahalanobis2, d30);
 }
 
-Errors CalibrateAndCompare(const std::string& preset, const fs::path& dir, CalibrationRun* out) {
+Errors CalibrateAndCompare(const std::string& preset, const fs::path& dir, CalibrationSummary* out) {
   sim::SimConfig config = sim::Preset(preset);
   config.frames = 1;
   sim::SimulateRecord(config, dir / "rec", dir / "truth");
   const TestRecord record = TestRecord::Open(dir / "rec");
-  const CalibrationRun run = CalibrateRecord(record);
+  const CalibrationSummary run = CalibrateRecord(record);
   const testing::Truth truth = testing::ReadTruth(dir / "truth");
   Errors e;
   for (const CameraCalibration& c : run.calibration.cameras) {
@@ -108,7 +108,7 @@ Errors CalibrateAndCompare(const std::string& preset, const fs::path& dir, Calib
 
 Errors ExpectAccurate(const std::string& preset) {
   testing::TempDir dir;
-  CalibrationRun run;
+  CalibrationSummary run;
   const Errors e = CalibrateAndCompare(preset, dir.path(), &run);
   ::testing::Test::RecordProperty("f_rel", std::to_string(e.f_rel));
   ::testing::Test::RecordProperty("c_px", std::to_string(e.c_px));

@@ -110,7 +110,7 @@ TEST(ColourIcp, FixesARotationThatGeometryCannotSee) {
     o.max_iterations = 100;
     o.downsample_mm = 3.;
     const IcpResult r = AlignIcp(scan.points, design.points, Eigen::Isometry3d::Identity(), o,
-                                 &scan.colours, &design.colours);
+                                 scan.colours, design.colours);
     double da = 0., dt = 0.;
     {
       const PoseDelta delta = PoseDifference(T_scan_design.inverse(), r.T_design_scan);

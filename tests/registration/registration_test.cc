@@ -178,7 +178,7 @@ TEST(Icp, RecoversAKnownTransformOfADesign) {
                   std::abs(Eigen::AngleAxisd(Eigen::Matrix3d(T_scan_design.linear())).angle()) *
                       180. / M_PI,
                   da, dt, r.rmse_mm, r.seconds);
-      EXPECT_TRUE(r.converged);
+      EXPECT_TRUE(r.ok);
       EXPECT_LT(da, 0.1) << ToString(f) << " at " << angle;
       EXPECT_LT(dt, 0.5) << ToString(f) << " at " << angle;
     }

@@ -63,7 +63,7 @@ TEST(Chart, DiameterSeriesFromTheStore) {
   RunStore(*store).RegisterFrames({{0, 0.}, {1, 60.}, {2, 120.}});
   const auto run = RunStore(*store).BeginRun({"process", "test", "{}"});
   for (int f = 0; f < 2; ++f) {  // frame 2 stays pending: not charted
-    FrameResult r;
+    FrameRows r;
     r.frame = f;
     r.run_id = run;
     r.measurements = {{f, 150., 203. + f, Method::kCorrected, Estimator::kMesh, {}},
@@ -91,7 +91,7 @@ TEST(Chart, SigmaBandIsFilledBetweenItsBounds) {
   RunStore(*store).RegisterFrames({{0, 0.}, {1, 60.}, {2, 120.}});
   const auto run = RunStore(*store).BeginRun({"process", "test", "{}"});
   for (int f = 0; f < 3; ++f) {
-    FrameResult r;
+    FrameRows r;
     r.frame = f;
     r.run_id = run;
     Measurement m{f, 150., 203. + 0.2 * f, Method::kCorrected, Estimator::kMesh, {}};

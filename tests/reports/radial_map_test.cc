@@ -29,7 +29,7 @@ TEST(RadialMap, FindsASyntheticBumpAndColoursIt) {
   const RadialMap map = UnwrapMesh(mesh);
   ASSERT_EQ(map.cols, 90);
   const BulgePeak peak = FindBulgePeak(map);
-  ASSERT_TRUE(peak.found);
+  ASSERT_TRUE(peak.ok);
   EXPECT_NEAR(peak.height_mm, 200., 5.);
   EXPECT_LT(AngleDiff(peak.angle_deg, 300.), 5.);
   EXPECT_NEAR(peak.amplitude_mm, 3., 0.5);
@@ -58,8 +58,8 @@ TEST(RadialMap, BulgeOfAReconstructedFrameMatchesTheTruth) {
   const sim::SimRig rig(sim::Preset("default"));
   const int frame = 11;  // the bulge at its largest
   const PreparedCalibration cal(sim::TrueCalibration(rig), rig.rig());
-  const FrameOutput first = ProcessFrame(testing::RenderFrame(rig, 0), cal, rig.rig());
-  const FrameOutput out = ProcessFrame(testing::RenderFrame(rig, frame), cal, rig.rig());
+  const FrameResult first = ProcessFrame(testing::RenderFrame(rig, 0), cal, rig.rig());
+  const FrameResult out = ProcessFrame(testing::RenderFrame(rig, frame), cal, rig.rig());
   ASSERT_TRUE(out.corrected.mesh.ok) << out.corrected.mesh.message;
   // Deviations from the first frame's cylinder (the reference issue 7 asks for).
   const TriangleMesh mesh =
@@ -69,7 +69,7 @@ TEST(RadialMap, BulgeOfAReconstructedFrameMatchesTheTruth) {
   o.min_height_mm = 20.;  // the mesh's trimmed lower border
   const RadialMap map = UnwrapMesh(mesh, o);
   const BulgePeak peak = FindBulgePeak(map);
-  ASSERT_TRUE(peak.found);
+  ASSERT_TRUE(peak.ok);
   const sim::Deformation d = rig.DeformationAt(frame);
   const double truth_deg = d.bulge_angle_rad * 180. / M_PI;
   std::printf("peak %+.2f mm at %.1f mm, %.1f deg; truth %.2f mm at %.1f mm, %.1f deg\n",

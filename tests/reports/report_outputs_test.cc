@@ -207,7 +207,7 @@ TEST(ReportOutputs, VtpExportRoundTripAndCommand) {
 TEST(ReportOutputs, NoBulgeOnAnUndeformedFrame) {
   const TriangleMesh flat = testing::BulgedCylinderMesh(101.5, 0.4, 300., 0., 180, 130);
   const BulgePeak small = FindBulgePeak(UnwrapMesh(flat));
-  EXPECT_TRUE(small.found);
+  EXPECT_TRUE(small.ok);
   EXPECT_FALSE(small.significant);
   const TriangleMesh bulged = testing::BulgedCylinderMesh(101.5, 3., 300., 0., 180, 130);
   EXPECT_TRUE(FindBulgePeak(UnwrapMesh(bulged)).significant);

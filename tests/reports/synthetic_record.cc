@@ -52,7 +52,7 @@ fs::path MakeSyntheticRecord(const fs::path& dir, const SyntheticRecordOptions& 
                                                  o.mesh_columns, o.mesh_rows);
     const std::string rel = fmt::format("meshes/{:06d}.ply", f);
     SavePly(mesh, record.ResultPath(rel), "synthetic");
-    FrameResult r;
+    FrameRows r;
     r.frame = f;
     r.run_id = run;
     for (double h : {150., 450.}) {

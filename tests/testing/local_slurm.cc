@@ -116,7 +116,7 @@ LocalSlurm::LocalSlurm(int cpus) {
   Spawn({"/usr/sbin/slurmd", "-D", "-f", conf.string(), "-N", HostName()}, "slurmd.out");
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   while (std::chrono::steady_clock::now() < deadline) {
-    const ProgramOutput r = RunProgramCaptured({"sinfo", "--noheader", "--format=%T"});
+    const ProgramResult r = RunProgramCaptured({"sinfo", "--noheader", "--format=%T"});
     if (r.exit_code == 0 && r.out.find("idle") != std::string::npos) return;
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
   }
@@ -152,7 +152,7 @@ bool LocalSlurm::WaitUntilGone(const std::vector<std::string>& job_ids, double t
   const auto deadline =
       std::chrono::steady_clock::now() + std::chrono::milliseconds(static_cast<int>(timeout_s * 1e3));
   while (std::chrono::steady_clock::now() < deadline) {
-    const ProgramOutput r = RunProgramCaptured({"squeue", "--noheader", "--format=%A"});
+    const ProgramResult r = RunProgramCaptured({"squeue", "--noheader", "--format=%A"});
     bool any = false;
     std::istringstream lines(r.out);
     for (std::string line; std::getline(lines, line);) {

@@ -135,7 +135,7 @@ std::vector<EpipolarMatch> Refine(const EpipolarDicMatcher& dic, const std::vect
     auto predict = [&](int i, int j, const Eigen::Vector2d& offset) {
       if (i < 0 || j < 0) return false;
       const int n = (*at)[static_cast<std::size_t>(i * size.width + j)];
-      if (n < 0 || !matches[static_cast<std::size_t>(n)].converged) return false;
+      if (n < 0 || !matches[static_cast<std::size_t>(n)].ok) return false;
       const EpipolarMatch& p = matches[static_cast<std::size_t>(n)];
       const Eigen::Vector2d predicted = p.centre + p.shape * offset;
       if ((predicted - c.start).norm() > 1.) return false;
@@ -144,7 +144,8 @@ std::vector<EpipolarMatch> Refine(const EpipolarDicMatcher& dic, const std::vect
     };
     if (!predict(c.i, c.j - 1, {step, 0.})) predict(c.i - 1, c.j, {0., step});
     ++out->refine_attempts;
-    matches[k] = dic.Refine(c.x, c.y, start, c.frame, shape);
+    matches[k] = shape ? dic.Refine(c.x, c.y, start, c.frame, *shape)
+                       : dic.Refine(c.x, c.y, start, c.frame);
     out->refine_iterations += static_cast<std::size_t>(matches[k].iterations);
     (*at)[static_cast<std::size_t>(c.i * size.width + c.j)] = static_cast<int>(k);
   }
@@ -175,7 +176,7 @@ MatchGrid Gridded(const RawDicInput& in, const std::vector<Cell>& cells,
     const Cell& c = cells[k];
     const EpipolarMatch& m = matches[k];
     const double dy = right[k].y - c.rectified_left.y();
-    if (!m.converged || !std::isfinite(dy) || std::abs(dy) > max_dy_px) continue;
+    if (!m.ok || !std::isfinite(dy) || std::abs(dy) > max_dy_px) continue;
     g.disparity.at<float>(c.i, c.j) = static_cast<float>(c.rectified_left.x() - right[k].x);
     g.sigma.at<float>(c.i, c.j) = static_cast<float>(m.sigma_px);
     g.response.xx.at<float>(c.i, c.j) = static_cast<float>(m.curv_xx);

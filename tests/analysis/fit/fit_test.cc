@@ -103,7 +103,7 @@ TEST(CylinderFit, SigmaWeightsDiscountPointsThatSayTheyArePoor) {
   }
   const CylinderPrior up{.prefer_direction = Eigen::Vector3d::UnitY()};
   const CylinderFit plain = FitCylinder(pts, {}, {}, up), weighted = FitCylinder(pts, {}, sigma, up);
-  ASSERT_TRUE(plain.converged && weighted.converged) << plain.message << weighted.message;
+  ASSERT_TRUE(plain.ok && weighted.ok) << plain.message << weighted.message;
   const auto offset = [](const CylinderFit& f) {
     return Eigen::Vector2d(f.point.x(), f.point.z()).norm();
   };

@@ -34,7 +34,7 @@ TEST(MugScene, CylinderFitFindsTheMug) {
   o.fit.huber_mm = 2.;
   o.fit.trim_floor_mm = 3.;
   const CylinderSearch s = FindCylinder(pts, o);
-  ASSERT_TRUE(s.found) << "plane " << s.plane_inliers << " cylinder " << s.cylinder_inliers
+  ASSERT_TRUE(s.ok) << "plane " << s.plane_inliers << " cylinder " << s.cylinder_inliers
                        << " ransac r " << s.ransac_radius << ": " << s.fit.message;
   const Eigen::Vector3d tutorial_axis = Eigen::Vector3d(0.20495, -0.721649, -0.661225).normalized();
   const double angle =

@@ -43,12 +43,12 @@ struct Surface {
 TEST(LocalBulge, SwayAndTiltAreNotABulge) {
   Surface s;
   s.noise = 0.05;
-  const LocalBulge ref = MeasureLocalBulge(s.Mesh(1), nullptr);
+  const LocalBulge ref = MeasureLocalBulge(s.Mesh(1), std::nullopt);
   ASSERT_TRUE(ref.ok) << ref.message;
   s.sway_top = 30.;   // twice the simulator's largest
   s.tilt = -0.02;     // the straight fit leans against the sway
   s.offset_x = 1.5;
-  const LocalBulge swayed = MeasureLocalBulge(s.Mesh(2), &ref.profile);
+  const LocalBulge swayed = MeasureLocalBulge(s.Mesh(2), ref.profile);
   ASSERT_TRUE(swayed.ok) << swayed.message;
   std::printf("swayed: amplitude %.3f mm, median %.3f, noise %.3f\n", swayed.amplitude_mm,
               swayed.median_mm, swayed.noise_mm);
@@ -58,12 +58,12 @@ TEST(LocalBulge, SwayAndTiltAreNotABulge) {
 TEST(LocalBulge, AmplitudeHeightAndAngleOfABulgeOnASwayedColumn) {
   Surface s;
   s.noise = 0.05;
-  const LocalBulge ref = MeasureLocalBulge(s.Mesh(1), nullptr);
+  const LocalBulge ref = MeasureLocalBulge(s.Mesh(1), std::nullopt);
   ASSERT_TRUE(ref.ok);
   s.sway_top = 15.;
   s.tilt = 0.0125;
   s.bulge = 8.;
-  const LocalBulge b = MeasureLocalBulge(s.Mesh(3), &ref.profile);
+  const LocalBulge b = MeasureLocalBulge(s.Mesh(3), ref.profile);
   ASSERT_TRUE(b.ok) << b.message;
   std::printf("bulge: %.3f mm (window %.3f) at %.1f mm, %.1f deg; truth 8 mm at 110 mm, 110 deg\n",
               b.amplitude_mm, b.window_mm, b.height_mm, b.angle_deg);
@@ -79,14 +79,14 @@ TEST(LocalBulge, AmplitudeHeightAndAngleOfABulgeOnASwayedColumn) {
 TEST(LocalBulge, OnsetNeedsTwoFramesInARowBeyondTheBand) {
   Surface s;
   s.noise = 0.05;
-  std::vector<LocalBulge> series{MeasureLocalBulge(s.Mesh(1), nullptr)};  // the reference
+  std::vector<LocalBulge> series{MeasureLocalBulge(s.Mesh(1), std::nullopt)};  // the reference
   ASSERT_TRUE(series[0].is_reference);
   std::vector<int> frames{100};
   const double amplitude[] = {0., 0., 2., 0., 1., 2., 3.};  // a blip at 103, onset at 105
   for (int f = 1; f < 8; ++f) {
     s.bulge = amplitude[f - 1];
     s.sway_top = f % 2 ? 10. : -10.;
-    series.push_back(MeasureLocalBulge(s.Mesh(10 + f), &series[0].profile));
+    series.push_back(MeasureLocalBulge(s.Mesh(10 + f), series[0].profile));
     frames.push_back(100 + f);
   }
   // The baseline: frames 101 and 102 (after the reference), noise only.
@@ -111,7 +111,7 @@ TEST(LocalBulge, OnsetNeedsTwoFramesInARowBeyondTheBand) {
 TEST(LocalBulge, TooLittleSurfaceIsSaid) {
   TriangleMesh m;
   m.vertices.emplace_back(100.f, 50.f, 0.f);
-  const LocalBulge b = MeasureLocalBulge(m, nullptr);
+  const LocalBulge b = MeasureLocalBulge(m, std::nullopt);
   EXPECT_FALSE(b.ok);
   EXPECT_NE(b.message.find("no vertices between the heights"), std::string::npos) << b.message;
 }

@@ -15,7 +15,7 @@ namespace {
 
 struct Case {
   sim::SimRig rig;
-  FrameOutput out;
+  FrameResult out;
 };
 
 Case RunPipeline(const std::string& preset, int frame) {
@@ -25,7 +25,7 @@ Case RunPipeline(const std::string& preset, int frame) {
   const sim::Specimen truth = c.rig.SpecimenAt(frame);
   for (const StageTiming& t : c.out.timings)
     std::printf("  %-24s %.3f s\n", t.stage.c_str(), t.seconds);
-  for (const MethodOutput* m : {&c.out.uncorrected, &c.out.corrected}) {
+  for (const MethodResult* m : {&c.out.uncorrected, &c.out.corrected}) {
     std::printf("%s %s frame %d: cylinder r %.3f rms %.3f, mesh %zu faces (%s)\n", preset.c_str(),
                 ToString(m->method).c_str(), frame, m->cylinder.radius_mm, m->cylinder.rms_mm,
                 m->mesh.mesh.faces.size(), m->mesh.message.c_str());

@@ -57,20 +57,20 @@ TEST_F(LiveProcessing, NewestFirstThenBackfill) {
   std::vector<int> backfilled;
   bool newest_seen = false;
   for (const LiveResult& r : results) {
-    if (r.attempt.frame == 2) {
+    if (r.processed.frame == 2) {
       EXPECT_FALSE(r.backfilled);
       newest_seen = true;
     }
     if (r.backfilled) {
-      EXPECT_TRUE(newest_seen) << "frame " << r.attempt.frame << " back-filled before the newest";
-      backfilled.push_back(r.attempt.frame);
+      EXPECT_TRUE(newest_seen) << "frame " << r.processed.frame << " back-filled before the newest";
+      backfilled.push_back(r.processed.frame);
     }
   }
   EXPECT_TRUE(std::is_sorted(backfilled.begin(), backfilled.end()));
   for (const LiveResult& r : results) {
-    EXPECT_TRUE(r.attempt.failure.empty()) << r.attempt.failure;
-    EXPECT_FALSE(r.attempt.result.measurements.empty());
-    EXPECT_EQ(r.attempt.result.stagger.size(), 1u);  // two pairs: one moved onto the other
+    EXPECT_TRUE(r.processed.ok) << r.processed.message;
+    EXPECT_FALSE(r.processed.result.measurements.empty());
+    EXPECT_EQ(r.processed.result.stagger.size(), 1u);  // two pairs: one moved onto the other
     EXPECT_GT(r.latency_s, 0.);
   }
   EXPECT_GT(results[2].latency_s, results[0].latency_s);  // it waited for the others
@@ -157,8 +157,8 @@ TEST(LiveBulgeWatch, RaisesTheOnsetOnceAndFollowsTheGrowingControllerLog) {
   ASSERT_EQ(results.size(), static_cast<std::size_t>(config.frames));
   int onsets = 0;
   for (const LiveResult& r : results) {
-    const int f = r.attempt.frame;
-    ASSERT_TRUE(r.attempt.failure.empty()) << r.attempt.failure;
+    const int f = r.processed.frame;
+    ASSERT_TRUE(r.processed.ok) << r.processed.message;
     ASSERT_TRUE(r.load.has_value()) << "frame " << f << " " << r.log_problem;
     EXPECT_EQ(r.load->cycle, truth.CycleAt(truth.TimestampAt(f))) << "frame " << f;
     ASSERT_TRUE(r.bulge.has_value() && r.bulge->ok) << "frame " << f;
@@ -219,9 +219,9 @@ TEST(LiveBulgeWatch, AResumedRunMeasuresAgainstTheRecordsFirstFrame) {
   ASSERT_EQ(results.size(), 3u);
   const sim::SimRig truth(testing::BucklingConfig());
   for (const LiveResult& r : results) {
-    ASSERT_TRUE(r.bulge.has_value() && r.bulge->ok) << "frame " << r.attempt.frame;
-    const double want = truth.SpecimenAt(r.attempt.frame).PeakRadialDeviation().deviation_mm;
-    EXPECT_NEAR(r.bulge->amplitude_mm, want, 0.3) << "frame " << r.attempt.frame;
+    ASSERT_TRUE(r.bulge.has_value() && r.bulge->ok) << "frame " << r.processed.frame;
+    const double want = truth.SpecimenAt(r.processed.frame).PeakRadialDeviation().deviation_mm;
+    EXPECT_NEAR(r.bulge->amplitude_mm, want, 0.3) << "frame " << r.processed.frame;
   }
   EXPECT_NE(results[1].bulge_onset.find("bulge onset at frame 9"), std::string::npos)
       << results[1].bulge_onset;

@@ -21,8 +21,8 @@ std::vector<Measurement> SomeMeasurements(int frame, int n) {
   return out;
 }
 
-FrameResult Result(int frame, std::int64_t run, int measurements) {
-  FrameResult r;
+FrameRows Result(int frame, std::int64_t run, int measurements) {
+  FrameRows r;
   r.frame = frame;
   r.run_id = run;
   r.measurements = SomeMeasurements(frame, measurements);
@@ -41,7 +41,7 @@ TEST(ResultStore, FrameLifecycle) {
   ResultStore store(*db);
   runs.RegisterFrames({{0, 0.}, {1, 60.}, {2, 120.}});
   const auto run = runs.BeginRun({"process", "test", "{}"});
-  FrameResult r = Result(0, run, 6);
+  FrameRows r = Result(0, run, 6);
   r.timings = {{"sgbm", 0.2}};
   store.CommitFrame(r);
   store.MarkFrameFailed(1, run, "cam2: image missing");
@@ -76,7 +76,7 @@ TEST(ResultStore, KeepsEveryPairsStaggerAndTheCalibrationUsed) {
       "verdict, yaml_checksum) VALUES ('t', 'calibration.yaml', '{}', '{}', 'good', 'c')");
   const std::int64_t calibration = db->LastInsertRowId();
   const auto run = runs.BeginRun({"process", "test", "{}"});
-  FrameResult r = Result(0, run, 2);
+  FrameRows r = Result(0, run, 2);
   r.calibration_id = calibration;
   r.stagger = {{"C", "A", -0.5, 0.25, 0.11, 0.09, 10}, {"B", "A", 3.2, -2.4, 0.12, 0.1, 12}};
   r.cylinders = {{Method::kCorrected, {0., -1., 0.}, {1., 2., 3.}, 101.6, 0.2, 12000}};
@@ -126,7 +126,7 @@ TEST(ResultStore, MigratesVersion1DataForward) {
   ASSERT_EQ(runs.Runs().size(), 1u);
   EXPECT_EQ(runs.Runs()[0].info.options_json, "{\"jobs\":2}");
   // The later tables are usable after the migration.
-  FrameResult r = Result(1, 1, 2);
+  FrameRows r = Result(1, 1, 2);
   r.artifacts = {{"mesh", "meshes/000001.ply", 10, 20}};
   r.stagger = {{"B", "A", 1.5, -0.5, 0.1, 0.08, 8}};
   store.CommitFrame(r);

@@ -28,7 +28,7 @@ int main(int argc, char** argv) {
   const auto run = store.BeginRun({"result_store_writer", "test", "{}"});
   int committed = 0;
   for (int f : store.FramesWithStatus(FrameStatus::kPending)) {
-    FrameResult r;
+    FrameRows r;
     r.frame = f;
     r.run_id = run;
     for (int i = 0; i < per_frame; ++i) {

@@ -20,8 +20,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-FrameResult Result(int frame, std::int64_t run, double diameter) {
-  FrameResult r;
+FrameRows Result(int frame, std::int64_t run, double diameter) {
+  FrameRows r;
   r.frame = frame;
   r.run_id = run;
   r.measurements = {{frame, 300., diameter, Method::kCorrected, Estimator::kMesh, 0.05},

@@ -121,7 +121,7 @@ WarpStats MatchWarp(double k) {
       ++s.tried;
       const Eigen::Vector2d start(std::round(truth.x()), std::round(truth.y()));  // integer
       const EpipolarMatch m = dic.Refine(x, y, start, frame);
-      if (!m.converged) continue;
+      if (!m.ok) continue;
       // The disparity's error: the match's rectified column against the truth's.
       const double e = -((Ri * m.centre).x() - (Ri * truth).x());
       s.mean += e;

@@ -172,7 +172,7 @@ TEST(DicRefine, RecoversASubPixelDisparityRampWithoutPixelLocking) {
     for (int x = x0; x < x1; x += 3) {
       const double truth = disparity(x);
       const DicMatch m = dic.Refine(x, y, std::round(truth));  // an integer start
-      ASSERT_TRUE(m.converged) << x << "," << y << " zncc " << m.zncc << " iterations "
+      ASSERT_TRUE(m.ok) << x << "," << y << " zncc " << m.zncc << " iterations "
                                << m.iterations << " error " << m.disparity - truth;
       err.push_back(m.disparity - truth);
       sigma.push_back(m.sigma_px);
@@ -234,7 +234,7 @@ TEST(DicRefine, SecondOrderShapeFunctionMatchesACurvedDisparityWithoutBias) {
         const double truth = disparity(x);
         const DicMatch m = dic.Refine(x, y, std::round(truth));
         ++s.tried;
-        if (!m.converged) continue;
+        if (!m.ok) continue;
         s.mean += m.disparity - truth;
         s.rms += std::pow(m.disparity - truth, 2);
         s.sigma += m.sigma_px;
@@ -287,7 +287,7 @@ TEST(DicRefine, AffineSubsetsCurvatureBiasFollowsTheirOwnGradients) {
     for (int x = 64; x < cols - 30; x += 3) {
       const double truth = disparity(x);
       const DicMatch m = dic.Refine(x, y, std::round(truth));
-      if (!m.converged) continue;
+      if (!m.ok) continue;
       const double e = m.disparity - truth;
       raw += e;
       own2 += std::pow(e - m.curv_xx * k, 2);
@@ -337,11 +337,11 @@ MiddleburyRow RefineMiddlebury(const std::string& scene, const DicOptions& optio
       const double gt = t / 4.;
       if (std::abs(d0 - gt) >= 1.) continue;  // SGBM's inliers only
       const DicMatch m = dic.RefineFromMap(x, y, coarse);
-      const double d = m.converged ? m.disparity : d0;
+      const double d = m.ok ? m.disparity : d0;
       ++row.pixels;
       row.sgbm_rms += (d0 - gt) * (d0 - gt);
       row.final_rms += (d - gt) * (d - gt);
-      if (m.converged) {
+      if (m.ok) {
         ++row.refined;
         row.sgbm_rms_refined += (d0 - gt) * (d0 - gt);
         row.dic_rms += (d - gt) * (d - gt);

@@ -95,7 +95,7 @@ TEST(CylinderFit, RecoversTheUndeformedSpecimen) {
   std::vector<Eigen::Vector3f> merged;
   for (const PairCloud& c : f.clouds) merged.insert(merged.end(), c.points.begin(), c.points.end());
   const CylinderFit fit = FitCylinder(merged, {}, {}, {.prefer_direction = f.rig.rig().specimen.up_world});
-  ASSERT_TRUE(fit.converged) << fit.message;
+  ASSERT_TRUE(fit.ok) << fit.message;
   const sim::Specimen s = f.rig.SpecimenAt(0);
   const double angle_deg = std::acos(std::min(1., fit.axis.dot(s.axis))) * 180. / M_PI;
   // Distance of the fitted axis point from the true axis.
@@ -110,7 +110,7 @@ TEST(CylinderFit, RecoversTheUndeformedSpecimen) {
 
 TEST(CylinderFit, RejectsTooFewPoints) {
   const CylinderFit fit = FitCylinder({{0.f, 0.f, 0.f}, {1.f, 0.f, 0.f}});
-  EXPECT_FALSE(fit.converged);
+  EXPECT_FALSE(fit.ok);
   EXPECT_NE(fit.message.find("too few points"), std::string::npos);
 }
 

@@ -129,7 +129,7 @@ TEST(HeightFieldMesh, KeepsTheBulgesCurvatureAlongTheHeight) {
 }
 
 // RMS of the true surface's radial distance at the mesh's vertices (mesh in the specimen frame).
-double RadialErrorRms(const MethodOutput& m, const sim::Specimen& truth) {
+double RadialErrorRms(const MethodResult& m, const sim::Specimen& truth) {
   const Eigen::Isometry3d T_world_specimen = m.frame.T_specimen_world.inverse();
   double sq = 0.;
   for (const Eigen::Vector3f& v : m.mesh.mesh.vertices) {
@@ -153,7 +153,7 @@ TEST(HeightFieldMesh, AgainstPoissonOnARenderedFrame) {
     const std::string mesher = ToString(m);
     PipelineOptions o;
     o.mesher = m;
-    const FrameOutput out = ProcessFrame(images, cal, rig.rig(), o);
+    const FrameResult out = ProcessFrame(images, cal, rig.rig(), o);
     double mesh_s = 0.;
     for (const StageTiming& t : out.timings) {
       if (t.stage == "mesh_corrected") mesh_s = t.seconds;

@@ -22,7 +22,7 @@
 namespace tubescope {
 
 // Result of one method (stagger-corrected, or not).
-struct MethodOutput {
+struct MethodResult {
   Method method = Method::kCorrected;
   CylinderFit cylinder;
   SpecimenFrame frame;
@@ -32,7 +32,7 @@ struct MethodOutput {
   std::optional<double> radius_sigma_mm;  // issue 19: the cylinder radius's (calibration part)
 };
 
-struct FrameOutput {
+struct FrameResult {
   std::map<std::string, std::size_t> raw_points;       // per pair, from stereo
   std::map<std::string, std::size_t> filtered_points;  // per pair, after the filters
   std::string reference_pair;                          // the pair the others are moved onto
@@ -46,12 +46,12 @@ struct FrameOutput {
   // Issue 19: each shift's sigma (mm) along world x and z, the fit's and the calibration's
   // parts together; empty where not estimated.
   std::map<std::string, Eigen::Vector2d> stagger_sigma;
-  MethodOutput corrected, uncorrected;
+  MethodResult corrected, uncorrected;
   std::vector<StageTiming> timings;
   std::vector<std::string> warnings;
 };
 
 // Measurements of a processed frame as stored (corrected and uncorrected x mesh and fit).
-std::vector<Measurement> FrameMeasurements(int frame, const FrameOutput& out);
+std::vector<Measurement> FrameMeasurements(int frame, const FrameResult& out);
 
 }  // namespace tubescope

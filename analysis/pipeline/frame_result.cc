@@ -1,10 +1,10 @@
-#include "analysis/pipeline/frame_output.h"
+#include "analysis/pipeline/frame_result.h"
 
 namespace tubescope {
 
-std::vector<Measurement> FrameMeasurements(int frame, const FrameOutput& out) {
+std::vector<Measurement> FrameMeasurements(int frame, const FrameResult& out) {
   std::vector<Measurement> m;
-  for (const MethodOutput* mo : {&out.uncorrected, &out.corrected}) {
+  for (const MethodResult* mo : {&out.uncorrected, &out.corrected}) {
     for (const Section& s : mo->sections) {
       if (s.mesh_width_mm) {
         m.push_back({frame, s.height_mm, *s.mesh_width_mm, mo->method, Estimator::kMesh,
