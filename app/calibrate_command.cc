@@ -6,8 +6,8 @@
 #include "app/commands.h"
 #include "app/progress_bar.h"
 #include "calibration/record_calibration.h"
-#include "core/util/options_json.h"
 #include "core/database/run_store.h"
+#include "core/util/options_json.h"
 
 #include "core/util/version.h"
 

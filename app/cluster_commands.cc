@@ -1,5 +1,5 @@
 // `tubescope process --slurm` (the submission), `cluster-task` (one chunk, run by the array
-// job), `merge` and `status` (issue 22, docs/cluster.md).
+// job), `merge` and `status` (docs/cluster.md).
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
@@ -9,14 +9,14 @@
 #include <fmt/core.h>
 
 #include "analysis/processing/record_processing.h"
+#include "analysis/processing/slurm.h"
 #include "analysis/results/shard_store.h"
 #include "app/cluster_plan.h"
 #include "app/commands.h"
+#include "core/database/run_store.h"
 #include "core/util/checksum.h"
 #include "core/util/error.h"
 #include "core/util/log.h"
-#include "core/database/run_store.h"
-#include "analysis/processing/slurm.h"
 #include "core/util/version.h"
 
 namespace tubescope::app {

@@ -7,12 +7,12 @@
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
 
+#include "analysis/processing/slurm.h"
 #include "analysis/results/shard_store.h"
+#include "core/database/run_store.h"
 #include "core/util/atomic_file.h"
 #include "core/util/checksum.h"
 #include "core/util/error.h"
-#include "core/database/run_store.h"
-#include "analysis/processing/slurm.h"
 
 namespace tubescope::app {
 namespace fs = std::filesystem;

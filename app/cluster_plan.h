@@ -1,4 +1,4 @@
-// A record's frames sent to a Slurm cluster (issue 22, docs/cluster.md). One submission is a
+// A record's frames sent to a Slurm cluster (docs/cluster.md). One submission is a
 // folder results/slurm/sub-NNN/ holding its plan (plan.json: the options, the chunks of frames,
 // each chunk's shard database, the job ids), the sbatch scripts and the jobs' logs. The array
 // job runs `tubescope cluster-task` once per chunk, each into its own shard under

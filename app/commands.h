@@ -28,15 +28,15 @@ void RegisterExport(CLI::App& app, Action& action);
 void RegisterReport(CLI::App& app, Action& action);
 void RegisterView(CLI::App& app, Action& action);
 void RegisterAcquire(CLI::App& app, Action& action);
-void RegisterFakeCameras(CLI::App& app, Action& action);    // issue 16
-void RegisterConsole(CLI::App& app, Action& action);        // issue 17
-void RegisterRegister(CLI::App& app, Action& action);       // issue 8
-void RegisterRegisterViews(CLI::App& app, Action& action);  // issue 8
-void RegisterLoadHistory(CLI::App& app, Action& action);    // issue 20
-void RegisterTrainStagger(CLI::App& app, Action& action);   // issue 21
-void RegisterMerge(CLI::App& app, Action& action);          // issue 22
-void RegisterStatus(CLI::App& app, Action& action);         // issue 22
-void RegisterClusterTask(CLI::App& app, Action& action);    // issue 22
+void RegisterFakeCameras(CLI::App& app, Action& action);
+void RegisterConsole(CLI::App& app, Action& action);
+void RegisterRegister(CLI::App& app, Action& action);
+void RegisterRegisterViews(CLI::App& app, Action& action);
+void RegisterLoadHistory(CLI::App& app, Action& action);
+void RegisterTrainStagger(CLI::App& app, Action& action);
+void RegisterMerge(CLI::App& app, Action& action);
+void RegisterStatus(CLI::App& app, Action& action);
+void RegisterClusterTask(CLI::App& app, Action& action);
 }  // namespace tubescope::app
 namespace tubescope {
 class Database;

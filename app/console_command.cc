@@ -1,4 +1,4 @@
-// `tubescope console` (issue 17): the operator console window (app/console/).
+// `tubescope console`: the operator console window (app/console/).
 #include <CLI/CLI.hpp>
 
 #include <cstdio>

@@ -9,8 +9,8 @@
 #include "app/commands.h"
 #include "app/progress_bar.h"
 #include "core/database/database.h"
-#include "core/util/error.h"
 #include "core/record/test_record.h"
+#include "core/util/error.h"
 #include "reports/display.h"
 #include "reports/html_report.h"
 

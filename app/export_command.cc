@@ -6,10 +6,10 @@
 
 #include "app/commands.h"
 #include "app/progress_bar.h"
-#include "core/util/error.h"
 #include "core/database/load_history_store.h"
 #include "core/database/run_store.h"
 #include "core/record/test_record.h"
+#include "core/util/error.h"
 #include "reports/csv_export.h"
 #include "reports/frame_meshes.h"
 #include "reports/frames_export.h"

@@ -1,5 +1,5 @@
 // `tubescope fake-cameras`: a record's frames served through four GigE Vision fake cameras on
-// loopback (issue 16), so a lab can rehearse a test (and the tests run the live path) over
+// loopback, so a lab can rehearse a test (and the tests run the live path) over
 // real GVCP/GVSP without the rig.
 #include <CLI/CLI.hpp>
 
@@ -16,8 +16,8 @@
 #include "app/commands.h"
 #include "app/stop_signal.h"
 #include "calibration/image_io.h"
-#include "core/util/error.h"
 #include "core/record/test_record.h"
+#include "core/util/error.h"
 
 namespace tubescope::app {
 namespace {

@@ -13,10 +13,10 @@
 #include "analysis/surface/specimen_frame.h"
 #include "app/commands.h"
 #include "core/database/database.h"
-#include "core/util/error.h"
 #include "core/database/load_history_store.h"
 #include "core/database/run_store.h"
 #include "core/record/test_record.h"
+#include "core/util/error.h"
 #include "core/util/version.h"
 
 namespace tubescope::app {

@@ -17,8 +17,7 @@ CLI::Option* AddModeOption(CLI::App& cmd, const std::string& name, E& value,
                            const std::string& help) {
   return cmd
       .add_option_function<std::string>(
-          name, [&value, name](const std::string& s) { value = options::Parse<E>(s, name); },
-          help)
+          name, [&value, name](const std::string& s) { value = options::Parse<E>(s, name); }, help)
       ->check(CLI::IsMember(options::NameList<E>()))
       ->default_str(ToString(value));
 }

@@ -13,8 +13,8 @@
 #include "app/mode_option.h"
 #include "app/progress_bar.h"
 #include "app/stop_signal.h"
-#include "core/util/error.h"
 #include "core/database/run_store.h"
+#include "core/util/error.h"
 #include "core/util/version.h"
 #include "reports/csv_export.h"
 
@@ -127,6 +127,112 @@ int RunProcess(const std::string& record_dir, const std::string& results_dir,
   return summary.failures.empty() ? 0 : 3;
 }
 
+namespace {
+
+struct ProcessArgs {
+  std::string record, results, frames;
+  int jobs = 2;
+  bool force = false, mesh_uncorrected = false, no_mesh_files = false, save_clouds = false;
+  std::string reference_pair, stagger_model;
+  Mesher mesher = PipelineOptions{}.mesher;
+  Matcher matcher = StereoOptions{}.matcher;
+  DicImages dic_images = StereoOptions{}.dic_images;
+  FitWeights fit_weights = PipelineOptions{}.fit_weights;
+  StaggerMode stagger = PipelineOptions{}.stagger_method;
+  int uncertainty_samples = UncertaintyOptions{}.samples;
+  bool slurm = false;
+  SlurmSettings cluster;
+};
+
+// The record, the frames, the jobs, what is written and how a frame is matched and meshed.
+void AddProcessOptions(CLI::App& cmd, ProcessArgs& a) {
+  cmd.add_option("record", a.record, "Test record folder")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  cmd.add_option("--results", a.results, "Write results here instead of <record>/results");
+  cmd.add_option("--frames", a.frames, "Frame range A:B (inclusive; A:, :B and A also work)");
+  cmd.add_option("--jobs", a.jobs, "Frames processed at once (0 = one per 2 cores)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  cmd.add_flag("--force", a.force, "Redo frames that are already done");
+  cmd.add_flag("--mesh-uncorrected", a.mesh_uncorrected,
+               "Also mesh the uncorrected cloud (mesh-based uncorrected diameters; ~1 s more "
+               "per frame)");
+  cmd.add_flag("--no-mesh-files", a.no_mesh_files, "Do not write results/meshes/NNNNNN.ply");
+  AddModeOption(cmd, "--mesher", a.mesher,
+                "height_field (radius on an angle x height grid around the fitted axis, fast) or "
+                "poisson (PCL, ~1 s a frame)");
+  AddModeOption(cmd, "--matcher", a.matcher,
+                "dic (the default: SGBM on the pair downscaled by 2 as the start, each point "
+                "of a 2 mm grid refined by image correlation; diameter and stagger errors a "
+                "third to a quarter of SGBM's, no slower) or sgbm (OpenCV's semi-global "
+                "matching alone, 1/16 px; docs/analysis.md)");
+  AddModeOption(cmd, "--dic-images", a.dic_images,
+                "dic: match in the rectified images (the default; inside the live budget) or "
+                "in the raw ones, along the epipolar curve on the left camera's own pixels "
+                "(no resampling: diameter MAE lower on 4 of the 6 simulator presets, ~25 % "
+                "more time a frame; docs/analysis.md)");
+  AddModeOption(cmd, "--fit-weights", a.fit_weights,
+                "dic: weigh each point by its matching sigma in the cylinder and section "
+                "circle fits (fits, the default: the circle-fit diameters' largest error "
+                "lower on every preset), the stagger fit (stagger: worse on 5 of 6), both "
+                "(all) or none (docs/analysis.md)");
+}
+
+// The sigmas, the stagger correction, the clouds saved and the cluster.
+void AddProcessMoreOptions(CLI::App& cmd, ProcessArgs& a) {
+  cmd.add_option("--uncertainty-samples", a.uncertainty_samples,
+                 "Calibrations drawn from the calibration's covariance per frame for each "
+                 "diameter's sigma (0 = no sigma; each draw costs ~the frame's fits again; "
+                 "docs/uncertainty.md)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1000));
+  cmd.add_option("--reference-pair", a.reference_pair,
+                 "Pair that stays put; the others are moved onto it (default: the first pair)");
+  AddModeOption(cmd, "--stagger", a.stagger,
+                "Stagger correction: geometric (slices fitted with circles, the default), "
+                "learned (the PointNet++ network, --stagger-model) or both (both stored, "
+                "the geometric one applied; the report compares them; docs/stagger-learned.md)");
+  cmd.add_option("--stagger-model", a.stagger_model,
+                 "The learned stagger's model (.pt, from tubescope train-stagger; default: the "
+                 "model shipped in models/)")
+      ->check(CLI::ExistingFile);
+  cmd.add_flag("--save-clouds", a.save_clouds,
+               "Also write each pair's filtered cloud, results/clouds/NNNNNN_<pair>.pcd (the "
+               "training data of tubescope train-stagger)");
+  cmd.add_flag("--slurm", a.slurm,
+               "Process on a Slurm cluster instead: a job array (one task per chunk of frames, "
+               "each into its own shard under results/shards/), a merge job after it; prints "
+               "the job ids (tubescope status follows them; docs/cluster.md)");
+  cmd.add_option("--frames-per-task", a.cluster.frames_per_task,
+                 "With --slurm: frames per task (one chunk each)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  AddSlurmOptions(cmd, a.cluster, "With --slurm: ");
+}
+
+ProcessOptions ProcessOptionsOf(const ProcessArgs& a) {
+  ProcessOptions o;
+  o.save_clouds = a.save_clouds;
+  o.pipeline.stagger_method = a.stagger;
+  o.pipeline.stagger_model = a.stagger_model;
+  ParseFrameRange(a.frames, o);
+  o.jobs =
+      a.jobs > 0 ? a.jobs : std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / 2);
+  o.force = a.force;
+  o.save_mesh = !a.no_mesh_files;
+  o.pipeline.mesh_uncorrected = a.mesh_uncorrected;
+  o.pipeline.reference_pair = a.reference_pair;
+  o.pipeline.mesher = a.mesher;
+  o.pipeline.stereo.matcher = a.matcher;
+  o.pipeline.stereo.dic_images = a.dic_images;
+  o.pipeline.fit_weights = a.fit_weights;
+  o.pipeline.uncertainty.samples = a.uncertainty_samples;
+  return o;
+}
+
+}  // namespace
+
 void RegisterProcess(CLI::App& app, Action& action) {
   auto* cmd = app.add_subcommand(
       "process",
@@ -136,98 +242,12 @@ void RegisterProcess(CLI::App& app, Action& action) {
       "Exit status: 0 all frames done, 3 finished but some frames failed (listed with the "
       "reason; the others are stored), 1 error, 2 usage error. Needs results/calibration.yaml "
       "(tubescope calibrate). Details: docs/analysis.md");
-  struct Args {
-    std::string record, results, frames;
-    int jobs = 2;
-    bool force = false, mesh_uncorrected = false, no_mesh_files = false, save_clouds = false;
-    std::string reference_pair, stagger_model;
-    Mesher mesher = PipelineOptions{}.mesher;
-    Matcher matcher = StereoOptions{}.matcher;
-    DicImages dic_images = StereoOptions{}.dic_images;
-    FitWeights fit_weights = PipelineOptions{}.fit_weights;
-    StaggerMode stagger = PipelineOptions{}.stagger_method;
-    int uncertainty_samples = UncertaintyOptions{}.samples;
-    bool slurm = false;
-    SlurmSettings cluster;
-  };
-  auto a = std::make_shared<Args>();
-  cmd->add_option("record", a->record, "Test record folder")
-      ->required()
-      ->check(CLI::ExistingDirectory);
-  cmd->add_option("--results", a->results, "Write results here instead of <record>/results");
-  cmd->add_option("--frames", a->frames, "Frame range A:B (inclusive; A:, :B and A also work)");
-  cmd->add_option("--jobs", a->jobs, "Frames processed at once (0 = one per 2 cores)")
-      ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
-  cmd->add_flag("--force", a->force, "Redo frames that are already done");
-  cmd->add_flag("--mesh-uncorrected", a->mesh_uncorrected,
-                "Also mesh the uncorrected cloud (mesh-based uncorrected diameters; ~1 s more "
-                "per frame)");
-  cmd->add_flag("--no-mesh-files", a->no_mesh_files, "Do not write results/meshes/NNNNNN.ply");
-  AddModeOption(*cmd, "--mesher", a->mesher,
-                "height_field (radius on an angle x height grid around the fitted axis, fast) or "
-                "poisson (PCL, ~1 s a frame)");
-  AddModeOption(*cmd, "--matcher", a->matcher,
-                "dic (the default: SGBM on the pair downscaled by 2 as the start, each point "
-                "of a 2 mm grid refined by image correlation; diameter and stagger errors a "
-                "third to a quarter of SGBM's, no slower) or sgbm (OpenCV's semi-global "
-                "matching alone, 1/16 px; docs/analysis.md)");
-  AddModeOption(*cmd, "--dic-images", a->dic_images,
-                "dic: match in the rectified images (the default; inside the live budget) or "
-                "in the raw ones, along the epipolar curve on the left camera's own pixels "
-                "(no resampling: diameter MAE lower on 4 of the 6 simulator presets, ~25 % "
-                "more time a frame; docs/analysis.md)");
-  AddModeOption(*cmd, "--fit-weights", a->fit_weights,
-                "dic: weigh each point by its matching sigma in the cylinder and section "
-                "circle fits (fits, the default: the circle-fit diameters' largest error "
-                "lower on every preset), the stagger fit (stagger: worse on 5 of 6), both "
-                "(all) or none (docs/analysis.md)");
-  cmd->add_option("--uncertainty-samples", a->uncertainty_samples,
-                  "Calibrations drawn from the calibration's covariance per frame for each "
-                  "diameter's sigma (0 = no sigma; each draw costs ~the frame's fits again; "
-                  "docs/uncertainty.md)")
-      ->capture_default_str()
-      ->check(CLI::Range(0, 1000));
-  cmd->add_option("--reference-pair", a->reference_pair,
-                  "Pair that stays put; the others are moved onto it (default: the first pair)");
-  AddModeOption(*cmd, "--stagger", a->stagger,
-                "Stagger correction: geometric (slices fitted with circles, the default), "
-                "learned (the PointNet++ network, --stagger-model) or both (both stored, "
-                "the geometric one applied; the report compares them; docs/stagger-learned.md)");
-  cmd->add_option("--stagger-model", a->stagger_model,
-                  "The learned stagger's model (.pt, from tubescope train-stagger; default: the "
-                  "model shipped in models/)")
-      ->check(CLI::ExistingFile);
-  cmd->add_flag("--save-clouds", a->save_clouds,
-                "Also write each pair's filtered cloud, results/clouds/NNNNNN_<pair>.pcd (the "
-                "training data of tubescope train-stagger)");
-  cmd->add_flag("--slurm", a->slurm,
-                "Process on a Slurm cluster instead: a job array (one task per chunk of frames, "
-                "each into its own shard under results/shards/), a merge job after it; prints "
-                "the job ids (tubescope status follows them; docs/cluster.md)");
-  cmd->add_option("--frames-per-task", a->cluster.frames_per_task,
-                  "With --slurm: frames per task (one chunk each)")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  AddSlurmOptions(*cmd, a->cluster, "With --slurm: ");
+  auto a = std::make_shared<ProcessArgs>();
+  AddProcessOptions(*cmd, *a);
+  AddProcessMoreOptions(*cmd, *a);
   cmd->callback([&action, a] {
     action = [a] {
-      ProcessOptions o;
-      o.save_clouds = a->save_clouds;
-      o.pipeline.stagger_method = a->stagger;
-      o.pipeline.stagger_model = a->stagger_model;
-      ParseFrameRange(a->frames, o);
-      o.jobs = a->jobs > 0 ? a->jobs
-                           : std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / 2);
-      o.force = a->force;
-      o.save_mesh = !a->no_mesh_files;
-      o.pipeline.mesh_uncorrected = a->mesh_uncorrected;
-      o.pipeline.reference_pair = a->reference_pair;
-      o.pipeline.mesher = a->mesher;
-      o.pipeline.stereo.matcher = a->matcher;
-      o.pipeline.stereo.dic_images = a->dic_images;
-      o.pipeline.fit_weights = a->fit_weights;
-      o.pipeline.uncertainty.samples = a->uncertainty_samples;
+      const ProcessOptions o = ProcessOptionsOf(*a);
       if (a->slurm) return SubmitProcess(a->record, a->results, o, a->cluster);
       return RunProcess(a->record, a->results, o);
     };

@@ -1,5 +1,5 @@
 // `tubescope train-stagger`: the learned stagger correction's network from processed simulated
-// records (issue 21, docs/stagger-learned.md).
+// records (docs/stagger-learned.md).
 #include <CLI/CLI.hpp>
 
 #include <opencv2/imgcodecs.hpp>

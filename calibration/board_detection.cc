@@ -118,7 +118,7 @@ Detection DetectPattern(const cv::Mat& gray, const Board& board, const Detection
     d.sharpness_px = sharp[0];
     if (d.sharpness_px > o.max_edge_width_px) {
       d.message = fmt::format("blurred (edge width {:.1f} px > {:.1f} px)", d.sharpness_px,
-                             o.max_edge_width_px);
+                              o.max_edge_width_px);
       d.points.clear();
       return d;
     }

@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "core/util/options.h"
 #include "core/record/rig.h"
+#include "core/util/options.h"
 
 namespace tubescope {
 

@@ -5,8 +5,8 @@
 
 #include <cmath>
 
-#include "core/util/error.h"
 #include "core/record/pose.h"
+#include "core/util/error.h"
 #include "core/util/yaml_check.h"
 
 namespace tubescope {

@@ -36,7 +36,7 @@ struct PairCalibration {
   // Rectification (cv::stereoRectify, CALIB_ZERO_DISPARITY): R1, R2 3x3; P1, P2 3x4; Q 4x4,
   // all CV_64F (empty when the file has none).
   cv::Mat R1, R2, P1, P2, Q;
-  // Issue 19 (optional keys `covariance`, `corner_sigma_px`): the covariance (24 x 24 CV_64F)
+  // Optional keys `covariance`, `corner_sigma_px`: the covariance (24 x 24 CV_64F)
   // of left fx fy cx cy k1 k2 p1 p2 k3, right the same, R as an angle-axis vector (rad), T (mm)
   // (calibration_covariance.h), and the corner noise the calibration's residuals imply; empty
   // and 0 when the file has none.

@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <optional>
+#include <vector>
 
 namespace tubescope {
 namespace {
@@ -141,6 +143,47 @@ std::vector<ProjectionSigma> ProjectionUncertainty(const Eigen::VectorXd& parame
   return grid;
 }
 
+namespace {
+
+// The joint covariance of parameter blocks (each of `sizes`, at `starts` in an n-vector) at the
+// problem's solution, times `scale`; nullopt where the Jacobian is rank-deficient.
+std::optional<Eigen::MatrixXd> CovarianceOfBlocks(ceres::Problem& problem,
+                                                  const std::vector<const double*>& blocks,
+                                                  const std::vector<int>& sizes,
+                                                  const std::vector<int>& starts, int n,
+                                                  double scale) {
+  ceres::Covariance::Options co;
+  co.algorithm_type = ceres::DENSE_SVD;
+  ceres::Covariance covariance(co);
+  std::vector<std::pair<const double*, const double*>> pairs;
+  for (std::size_t a = 0; a < blocks.size(); ++a) {
+    for (std::size_t b = a; b < blocks.size(); ++b) pairs.emplace_back(blocks[a], blocks[b]);
+  }
+  if (!covariance.Compute(pairs, &problem)) return std::nullopt;
+  Eigen::MatrixXd joint = Eigen::MatrixXd::Zero(n, n);
+  for (std::size_t a = 0; a < blocks.size(); ++a) {
+    for (std::size_t b = a; b < blocks.size(); ++b) {
+      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> block(sizes[a],
+                                                                                   sizes[b]);
+      covariance.GetCovarianceBlock(blocks[a], blocks[b], block.data());
+      joint.block(starts[a], starts[b], sizes[a], sizes[b]) = scale * block;
+      joint.block(starts[b], starts[a], sizes[b], sizes[a]) = scale * block.transpose();
+    }
+  }
+  return joint;
+}
+
+// The largest |moved_i| / sigma_i under `covariance`.
+double LargestInSigmas(const Eigen::VectorXd& moved, const Eigen::MatrixXd& covariance) {
+  double largest = 0.;
+  for (int i = 0; i < moved.size(); ++i) {
+    largest = std::max(largest, std::abs(moved[i]) / std::sqrt(covariance(i, i)));
+  }
+  return largest;
+}
+
+}  // namespace
+
 PairCovariance StereoCovariance(const std::vector<std::vector<cv::Point3f>>& object,
                                 const std::vector<std::vector<cv::Point2f>>& left,
                                 const std::vector<std::vector<cv::Point2f>>& right,
@@ -183,9 +226,6 @@ PairCovariance StereoCovariance(const std::vector<std::vector<cv::Point3f>>& obj
   const double dof = out.observations - out.free_parameters;
   out.corner_sigma_px = std::sqrt(2. * summary.final_cost / dof);
 
-  ceres::Covariance::Options co;
-  co.algorithm_type = ceres::DENSE_SVD;
-  ceres::Covariance covariance(co);
   std::vector<const double*> blocks = {intr_l.data(), intr_r.data(), rot.data(), trans.data()};
   std::vector<int> sizes = {9, 9, 3, 3}, starts = {0, 9, 18, 21};
   const bool gauge = gauge_view >= 0 && gauge_view < static_cast<int>(poses.size());
@@ -193,26 +233,14 @@ PairCovariance StereoCovariance(const std::vector<std::vector<cv::Point3f>>& obj
     blocks.push_back(poses[static_cast<std::size_t>(gauge_view)].data());
     sizes.push_back(6), starts.push_back(kPairParameters);
   }
-  std::vector<std::pair<const double*, const double*>> pairs;
-  for (std::size_t a = 0; a < blocks.size(); ++a) {
-    for (std::size_t b = a; b < blocks.size(); ++b) pairs.emplace_back(blocks[a], blocks[b]);
-  }
-  if (!covariance.Compute(pairs, &problem)) {
+  const std::optional<Eigen::MatrixXd> covariance =
+      CovarianceOfBlocks(problem, blocks, sizes, starts, gauge ? kGaugeParameters : kPairParameters,
+                         out.corner_sigma_px * out.corner_sigma_px);
+  if (!covariance) {
     out.message = "the calibration's Jacobian is rank-deficient (too few or too similar views)";
     return out;
   }
-  const int n = gauge ? kGaugeParameters : kPairParameters;
-  Eigen::MatrixXd joint = Eigen::MatrixXd::Zero(n, n);
-  const double scale = out.corner_sigma_px * out.corner_sigma_px;
-  for (std::size_t a = 0; a < blocks.size(); ++a) {
-    for (std::size_t b = a; b < blocks.size(); ++b) {
-      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> block(sizes[a],
-                                                                                   sizes[b]);
-      covariance.GetCovarianceBlock(blocks[a], blocks[b], block.data());
-      joint.block(starts[a], starts[b], sizes[a], sizes[b]) = scale * block;
-      joint.block(starts[b], starts[a], sizes[b], sizes[a]) = scale * block.transpose();
-    }
-  }
+  const Eigen::MatrixXd& joint = *covariance;
   out.covariance = joint.topLeftCorner(kPairParameters, kPairParameters);
   if (gauge) {
     out.gauge_covariance = joint;
@@ -222,10 +250,7 @@ PairCovariance StereoCovariance(const std::vector<std::vector<cv::Point3f>>& obj
   for (int i = 0; i < 9; ++i) moved[i] = intr_l[i] - opencv_l[i], moved[9 + i] = intr_r[i] - opencv_r[i];
   moved.segment<3>(18) = rot - opencv_rot;
   moved.segment<3>(21) = trans - opencv_trans;
-  for (int i = 0; i < kPairParameters; ++i) {
-    out.max_polish_sigma = std::max(out.max_polish_sigma,
-                                    std::abs(moved[i]) / std::sqrt(out.covariance(i, i)));
-  }
+  out.max_polish_sigma = LargestInSigmas(moved, out.covariance);
   out.ok = true;
   return out;
 }

@@ -1,4 +1,4 @@
-// Issue 19, part 1: the uncertainty of a pair's stereo calibration from its own least-squares
+// The uncertainty of a pair's stereo calibration from its own least-squares
 // problem. The problem cv::stereoCalibrate solves (both cameras' pinhole + OpenCV 5-term
 // distortion, the right camera's pose relative to the left one, every board view's pose) is
 // rebuilt in Ceres at OpenCV's solution and polished there; the covariance of the 24 camera

@@ -17,7 +17,7 @@ namespace fs = std::filesystem;
 namespace tubescope {
 namespace {
 
-// Issue 19: what each pair's calibration covariance means for a disparity, over the image.
+// What each pair's calibration covariance means for a disparity, over the image.
 std::string UncertaintySection(const CalibrationSummary& run) {
   std::string html =
       "<h2>Calibration uncertainty</h2><p>From each pair's calibration covariance (its own "
@@ -47,7 +47,6 @@ std::string UncertaintySection(const CalibrationSummary& run) {
   }
   return html;
 }
-
 
 const char* VerdictColor(Verdict v) {
   switch (v) {

@@ -29,8 +29,8 @@ class CalibrationStore {
 
   std::int64_t AddCalibration(const CalibrationRow& row);
   std::optional<CalibrationRow> LatestCalibration() const;
-  // The newest calibration whose calibration.yaml had this checksum (core/util/checksum.h; the file a
-  // run uses is the one `calibrate` wrote), if any.
+  // The newest calibration whose calibration.yaml had this checksum (core/util/checksum.h; the file
+  // a run uses is the one `calibrate` wrote), if any.
   std::optional<CalibrationRow> CalibrationWithYaml(const std::string& yaml_checksum) const;
 
  private:

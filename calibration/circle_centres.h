@@ -1,4 +1,4 @@
-// Perspective correction of circle-grid centres (issue 18). Blob detection finds the centre of
+// Perspective correction of circle-grid centres. Blob detection finds the centre of
 // each disc's image, an ellipse, which is not the image of the disc's centre on an oblique
 // board: the offset grows with the disc's radius squared and with the tilt (~0.05 px for the
 // 18 mm discs of the small-lowres world board, the same sign over a whole view, so it biases

@@ -115,6 +115,31 @@ IntrinsicsResult CalibrateIntrinsics(const std::vector<ViewPoints>& views, cv::S
   return r;
 }
 
+namespace {
+
+// Epipolar error of the kept views: rectified corresponding corners should share their row.
+void EpipolarErrors(const std::vector<ViewPoints>& left, const std::vector<ViewPoints>& right,
+                    StereoResult& r) {
+  double sum2 = 0.;
+  std::size_t n = 0;
+  for (int i : r.kept) {
+    std::vector<cv::Point2f> lr, rr;
+    cv::undistortPoints(left[i].image, lr, r.K1, r.D1, r.R1, r.P1);
+    std::vector<cv::Point2f> ri = right[i].image;
+    MatchPartnerOrder(left[i].image, &ri);
+    cv::undistortPoints(ri, rr, r.K2, r.D2, r.R2, r.P2);
+    for (std::size_t k = 0; k < lr.size(); ++k) {
+      const double dy = lr[k].y - rr[k].y;
+      sum2 += dy * dy;
+      r.epipolar_max_px = std::max(r.epipolar_max_px, std::abs(dy));
+      ++n;
+    }
+  }
+  r.epipolar_rms_px = n ? std::sqrt(sum2 / n) : 0.;
+}
+
+}  // namespace
+
 StereoResult CalibrateStereo(const std::vector<ViewPoints>& left,
                              const std::vector<ViewPoints>& right, const cv::Mat& K1,
                              const cv::Mat& D1, const cv::Mat& K2, const cv::Mat& D2, cv::Size size,
@@ -159,8 +184,8 @@ StereoResult CalibrateStereo(const std::vector<ViewPoints>& left,
     if (!DropOutliers(errors, round, o, &active, &r.dropped)) break;
   }
   r.baseline_mm = r.T_right_left.translation().norm();
-  // Issue 19: the covariance of the final round's problem (the intrinsics free, as OpenCV had
-  // them; with fixed intrinsics or flags the problem differs and it is not computed).
+  // The covariance of the final round's problem (the intrinsics free, as OpenCV had them; with
+  // fixed intrinsics or flags the problem differs and it is not computed).
   if (o.stereo_refines_intrinsics && o.flags == 0) {
     // The world board's view (when it is one of the kept views) fixes the world frame: its
     // pose's covariance with the cameras' is kept too.
@@ -178,27 +203,10 @@ StereoResult CalibrateStereo(const std::vector<ViewPoints>& left,
   } else {
     r.covariance.message = "not computed with fixed intrinsics or calibration flags";
   }
-  const cv::Mat &K1r = r.K1, &D1r = r.D1, &K2r = r.K2, &D2r = r.D2;
-  cv::stereoRectify(K1r, D1r, K2r, D2r, size, RotationCv(r.T_right_left),
+  cv::stereoRectify(r.K1, r.D1, r.K2, r.D2, size, RotationCv(r.T_right_left),
                     TranslationCv(r.T_right_left), r.R1, r.R2, r.P1, r.P2, r.Q,
                     cv::CALIB_ZERO_DISPARITY, 0.);
-  // Epipolar error: rectified corresponding corners should share their row.
-  double sum2 = 0.;
-  std::size_t n = 0;
-  for (int i : r.kept) {
-    std::vector<cv::Point2f> lr, rr;
-    cv::undistortPoints(left[i].image, lr, K1r, D1r, r.R1, r.P1);
-    std::vector<cv::Point2f> ri = right[i].image;
-    MatchPartnerOrder(left[i].image, &ri);
-    cv::undistortPoints(ri, rr, K2r, D2r, r.R2, r.P2);
-    for (std::size_t k = 0; k < lr.size(); ++k) {
-      const double dy = lr[k].y - rr[k].y;
-      sum2 += dy * dy;
-      r.epipolar_max_px = std::max(r.epipolar_max_px, std::abs(dy));
-      ++n;
-    }
-  }
-  r.epipolar_rms_px = n ? std::sqrt(sum2 / n) : 0.;
+  EpipolarErrors(left, right, r);
   return r;
 }
 

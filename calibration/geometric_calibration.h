@@ -74,7 +74,7 @@ struct StereoResult {
   std::vector<std::pair<int, double>> dropped;
   cv::Mat R1, R2, P1, P2, Q;
   double epipolar_rms_px = 0., epipolar_max_px = 0.;  // |y_left - y_right| of rectified corners
-  PairCovariance covariance;  // of K1 D1 K2 D2 R T (issue 19)
+  PairCovariance covariance;                          // of K1 D1 K2 D2 R T
 };
 
 // `left` and `right` views are paired by index (same object points). Intrinsics are fixed.

@@ -6,15 +6,15 @@
 #include <string>
 #include <vector>
 
-#include "calibration/calibration_covariance.h"
 #include "calibration/board_detection.h"
 #include "calibration/calibration.h"
+#include "calibration/calibration_covariance.h"
 #include "calibration/calibration_store.h"
 #include "calibration/geometric_calibration.h"
 #include "calibration/verdict.h"
 #include "core/database/database.h"
-#include "core/util/progress.h"
 #include "core/record/test_record.h"
+#include "core/util/progress.h"
 
 namespace tubescope {
 
@@ -99,7 +99,7 @@ struct PairQuality {
   double rms_px = 0., baseline_mm = 0.;
   double epipolar_rms_px = 0., epipolar_max_px = 0.;
   double world_residual_rms_mm = 0., world_residual_max_mm = 0.;
-  // Issue 19: the corner noise the stereo residuals imply, and what the calibration's
+  // The corner noise the stereo residuals imply, and what the calibration's
   // covariance means for the right projection of a point at the depth of the world origin (the
   // specimen's base) over a 6 x 4 grid of the left image (empty without a covariance).
   double corner_sigma_px = 0.;
@@ -121,7 +121,7 @@ struct CalibrationSummary {
 // Throws InputError/Error naming the files for the fatal cases (too few views, no board in a
 // world image, images of different sizes in one camera).
 CalibrationSummary CalibrateRecord(const TestRecord& record, const CalibrateOptions& options = {},
-                               const ProgressCallback& progress = {});
+                                   const ProgressCallback& progress = {});
 
 // results/calibration.yaml, results/calibration/report.html (+ images) and a row in the
 // database (calibrations, with the yaml's checksum) with inputs and quality. Returns the

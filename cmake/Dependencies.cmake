@@ -20,7 +20,7 @@ find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel RenderingCor
              GUISupportQt)  # GUISupportQt: QVTKOpenGLNativeWidget for the console
 # The operator console (app/console/): Qt 5 widgets and VTK's Qt widget.
 find_package(Qt5 5.15 REQUIRED COMPONENTS Widgets Test)
-# The learned stagger correction (issue 21): libtorch, CPU, linked into analysis/stagger/stagger_net.cc
+# The learned stagger correction: libtorch, CPU, linked into analysis/stagger/stagger_net.cc
 # only. TorchConfig also appends its flags to CMAKE_CXX_FLAGS (the C++11 ABI, the default).
 find_package(Torch REQUIRED)
 
@@ -30,6 +30,7 @@ pkg_check_modules(YAML REQUIRED IMPORTED_TARGET yaml-0.1)  # strict YAML check b
 
 if(TUBESCOPE_BUILD_TESTS)
   find_package(GTest 1.12 REQUIRED)
+  find_package(Python3 COMPONENTS Interpreter REQUIRED)  # tests/architecture/function_lengths.py
 endif()
 if(TUBESCOPE_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)

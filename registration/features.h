@@ -14,8 +14,8 @@
 #include <utility>
 #include <vector>
 
-#include "registration/icp.h"
 #include "core/util/options.h"
+#include "registration/icp.h"
 
 namespace tubescope {
 

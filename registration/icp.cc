@@ -191,18 +191,17 @@ IcpResult AlignIcp(const Cloud& scan, const Cloud& design, const Eigen::Isometry
   }
   if (NeedsColour(o.flavour)) {
     if (scan_rgb.size() != scan.size()) {
-      throw Error(fmt::format(
-          "ICP flavour {} needs a colour for every scan point ({} points, {})", ToString(o.flavour),
-          scan.size(),
-          scan_rgb.empty() ? std::string("no colours")
-                           : std::to_string(scan_rgb.size()) + " colours"));
+      throw Error(fmt::format("ICP flavour {} needs a colour for every scan point ({} points, {})",
+                              ToString(o.flavour), scan.size(),
+                              scan_rgb.empty() ? std::string("no colours")
+                                               : std::to_string(scan_rgb.size()) + " colours"));
     }
     if (design_rgb.size() != design.size()) {
       throw Error(
           fmt::format("ICP flavour {} needs a colour for every design point ({} points, {})",
                       ToString(o.flavour), design.size(),
                       !design_rgb.empty() ? std::to_string(design_rgb.size()) + " colours"
-                                 : std::string("no colours")));
+                                          : std::string("no colours")));
     }
   }
   const auto t0 = std::chrono::steady_clock::now();

@@ -44,7 +44,7 @@ struct IcpOptions {
 
 struct IcpResult {
   bool ok = false;  // the criteria were met before max_iterations (PCL would also count
-                           // running into the limit as converged)
+                    // running into the limit as converged)
   Eigen::Isometry3d T_design_scan = Eigen::Isometry3d::Identity();  // scan points -> design
   double rmse_mm = 0.;  // PCL's fitness score (mean squared distance of pairs) as RMS
   double seconds = 0.;

@@ -11,8 +11,8 @@
 
 #include <fmt/core.h>
 
-#include "core/util/error.h"
 #include "core/record/pose.h"
+#include "core/util/error.h"
 
 namespace tubescope {
 namespace {

@@ -120,111 +120,129 @@ double PcfFile::PipeLengthMm() const {
   return len;
 }
 
-PcfFile ReadPcf(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw InputError(file, "", "a readable PCF file");
-  PcfFile pcf;
-  double coord_scale = 1., bore_scale = 1.;
-  std::string raw;
-  int line = 0;
-  PcfComponent* current = nullptr;
-  bool in_materials = false, skipping = false;
-  while (std::getline(in, raw)) {
-    ++line;
-    if (!raw.empty() && raw.back() == '\r') raw.pop_back();
-    if (raw.find_first_not_of(" \t") == std::string::npos) continue;
+namespace {
+
+// The PCF text line by line: top-level lines start a header value, a component or MATERIALS
+// (the rest of the file, ignored); indented lines are the current component's attributes.
+class PcfParser {
+ public:
+  explicit PcfParser(const std::filesystem::path& file) : file_(file) {}
+
+  void Line(const std::string& raw, int line) {
     const bool indented = raw[0] == ' ' || raw[0] == '\t';
     std::istringstream ss(raw);
     std::string key;
     ss >> key;
-    if (in_materials) continue;
+    if (in_materials_) return;
     if (!indented) {
-      current = nullptr;
-      skipping = false;
-      if (key == "MATERIALS") {
-        in_materials = true;
-        continue;
-      }
-      if (Headers().count(key)) {
-        std::string value;
-        std::getline(ss >> std::ws, value);
-        if (key == "UNITS-CO-ORDS") {
-          pcf.units_coords = value;
-          coord_scale = Scale(value, file, line, "UNITS-CO-ORDS");
-        } else if (key == "UNITS-BORE") {
-          pcf.units_bore = value;
-          bore_scale = Scale(value, file, line, "UNITS-BORE");
-        } else if (key == "PIPELINE-REFERENCE") {
-          pcf.pipeline_reference = value;
-        }
-        continue;
-      }
-      const auto it = Known().find(key);
-      if (it == Known().end()) {
-        pcf.skipped.push_back({key, line});
-        skipping = true;
-        continue;
-      }
-      pcf.components.push_back({});
-      current = &pcf.components.back();
-      current->type = key;
-      current->kind = it->second;
-      current->line = line;
-      continue;
+      TopLevel(key, ss, line);
+    } else if (!skipping_ && current_) {  // else: attributes of a header or skipped component
+      Attribute(key, ss, line);
     }
-    if (skipping || !current) continue;  // attributes of a header or skipped component
-    auto point = [&](bool with_bore) {
-      const auto v = Numbers(ss, with_bore ? 4 : 3, file, line, key);
-      PcfPoint p;
-      p.p = Eigen::Vector3d(v[0], v[1], v[2]) * coord_scale;
-      if (with_bore) {
-        p.bore_mm = v[3] * bore_scale;
-        if (p.bore_mm < 0. || p.bore_mm > kMaxBoreMm) {
-          throw InputError(file, line,
-                           key + ": expected a bore from 0 to " + std::to_string(kMaxBoreMm) +
-                               " mm, got " + std::to_string(p.bore_mm));
-        }
+  }
+  PcfFile& pcf() { return pcf_; }
+
+ private:
+  void TopLevel(const std::string& key, std::istringstream& ss, int line) {
+    current_ = nullptr;
+    skipping_ = false;
+    if (key == "MATERIALS") {
+      in_materials_ = true;
+      return;
+    }
+    if (Headers().count(key)) {
+      std::string value;
+      std::getline(ss >> std::ws, value);
+      if (key == "UNITS-CO-ORDS") {
+        pcf_.units_coords = value;
+        coord_scale_ = Scale(value, file_, line, "UNITS-CO-ORDS");
+      } else if (key == "UNITS-BORE") {
+        pcf_.units_bore = value;
+        bore_scale_ = Scale(value, file_, line, "UNITS-BORE");
+      } else if (key == "PIPELINE-REFERENCE") {
+        pcf_.pipeline_reference = value;
       }
-      return p;
-    };
+      return;
+    }
+    const auto it = Known().find(key);
+    if (it == Known().end()) {
+      pcf_.skipped.push_back({key, line});
+      skipping_ = true;
+      return;
+    }
+    pcf_.components.push_back({});
+    current_ = &pcf_.components.back();
+    current_->type = key;
+    current_->kind = it->second;
+    current_->line = line;
+  }
+
+  PcfPoint Point(std::istringstream& ss, bool with_bore, int line, const std::string& key) const {
+    const auto v = Numbers(ss, with_bore ? 4 : 3, file_, line, key);
+    PcfPoint p;
+    p.p = Eigen::Vector3d(v[0], v[1], v[2]) * coord_scale_;
+    if (with_bore) {
+      p.bore_mm = v[3] * bore_scale_;
+      if (p.bore_mm < 0. || p.bore_mm > kMaxBoreMm) {
+        throw InputError(file_, line,
+                         key + ": expected a bore from 0 to " + std::to_string(kMaxBoreMm) +
+                             " mm, got " + std::to_string(p.bore_mm));
+      }
+    }
+    return p;
+  }
+
+  void Attribute(const std::string& key, std::istringstream& ss, int line) {
     if (key == "END-POINT") {
-      current->end_points.push_back(point(true));
+      current_->end_points.push_back(Point(ss, true, line, key));
     } else if (key == "CENTRE-POINT") {
-      current->centre = point(false).p;
+      current_->centre = Point(ss, false, line, key).p;
     } else if (key == "BRANCH1-POINT") {
-      current->branch1 = point(true);
+      current_->branch1 = Point(ss, true, line, key);
     } else if (key == "CO-ORDS") {
       // SUPPORT and some instruments: a position with a bore (the bore is optional).
-      const auto v = Numbers(ss, 3, file, line, key);
+      const auto v = Numbers(ss, 3, file_, line, key);
       PcfPoint p;
-      p.p = Eigen::Vector3d(v[0], v[1], v[2]) * coord_scale;
+      p.p = Eigen::Vector3d(v[0], v[1], v[2]) * coord_scale_;
       double bore = 0.;
-      if (ss >> bore) p.bore_mm = bore * bore_scale;
-      current->co_ords = p;
+      if (ss >> bore) p.bore_mm = bore * bore_scale_;
+      current_->co_ords = p;
     } else {
       std::string value;
       std::getline(ss >> std::ws, value);
-      current->attributes[key] = value;
+      current_->attributes[key] = value;
     }
   }
-  if (pcf.components.empty()) {
-    std::map<std::string, int> unknown;
-    for (const PcfSkipped& s : pcf.skipped) ++unknown[s.type];
-    std::string list;
-    for (const auto& [type, n] : unknown) {
-      if (list.size() > 200) {
-        list += ", ...";
-        break;
-      }
-      list += (list.empty() ? "" : ", ") + type + (n > 1 ? " x" + std::to_string(n) : "");
+
+  const std::filesystem::path& file_;
+  PcfFile pcf_;
+  double coord_scale_ = 1., bore_scale_ = 1.;
+  PcfComponent* current_ = nullptr;
+  bool in_materials_ = false, skipping_ = false;
+};
+
+// InputError: a file of `lines` lines with no component PCF defines, its unknown keywords
+// listed.
+[[noreturn]] void NoComponents(const PcfFile& pcf, const std::filesystem::path& file, int lines) {
+  std::map<std::string, int> unknown;
+  for (const PcfSkipped& s : pcf.skipped) ++unknown[s.type];
+  std::string list;
+  for (const auto& [type, n] : unknown) {
+    if (list.size() > 200) {
+      list += ", ...";
+      break;
     }
-    throw InputError(file, "",
-                     "no piping component PCF defines (PIPE, ELBOW, BEND, TEE, FLANGE, VALVE, "
-                     "REDUCER-..., SUPPORT, ...) in " +
-                         std::to_string(line) + " lines" +
-                         (list.empty() ? "" : "; unknown keywords: " + list));
+    list += (list.empty() ? "" : ", ") + type + (n > 1 ? " x" + std::to_string(n) : "");
   }
-  // Components that need their points.
+  throw InputError(file, "",
+                   "no piping component PCF defines (PIPE, ELBOW, BEND, TEE, FLANGE, VALVE, "
+                   "REDUCER-..., SUPPORT, ...) in " +
+                       std::to_string(lines) + " lines" +
+                       (list.empty() ? "" : "; unknown keywords: " + list));
+}
+
+// Each component has the points its kind needs (InputError naming its line otherwise).
+void CheckComponents(const PcfFile& pcf, const std::filesystem::path& file) {
   for (const PcfComponent& c : pcf.components) {
     const bool two_ends = c.kind == PcfKind::kPipe || c.kind == PcfKind::kElbow ||
                           c.kind == PcfKind::kTee || c.kind == PcfKind::kFlange ||
@@ -252,7 +270,26 @@ PcfFile ReadPcf(const std::filesystem::path& file) {
       throw InputError(file, c.line, "TEE: expected a BRANCH1-POINT");
     }
   }
-  return pcf;
+}
+
+}  // namespace
+
+PcfFile ReadPcf(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw InputError(file, "", "a readable PCF file");
+  PcfParser parser(file);
+  std::string raw;
+  int line = 0;
+  while (std::getline(in, raw)) {
+    ++line;
+    if (!raw.empty() && raw.back() == '\r') raw.pop_back();
+    if (raw.find_first_not_of(" \t") == std::string::npos) continue;
+    parser.Line(raw, line);
+  }
+  PcfFile& pcf = parser.pcf();
+  if (pcf.components.empty()) NoComponents(pcf, file, line);
+  CheckComponents(pcf, file);
+  return std::move(pcf);
 }
 
 namespace {

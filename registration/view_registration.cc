@@ -79,24 +79,22 @@ void ViewRegistrationOptions::Check() const {
   }
 }
 
-ViewRegistration RegisterViews(const std::vector<ViewImage>& views,
-                               const ViewRegistrationOptions& o) {
-  o.Check();
+namespace {
+
+// Each consecutive pair of views (and the last and the first for a closed loop) linked by
+// reciprocal feature matches and RANSAC: the link's statistics in out.links, its inliers in the
+// graph; returns each consecutive link's T_from_to (identity where a board, or the optional
+// closing link, stands in for a link without enough inliers). Error naming the views where the
+// chain breaks.
+std::vector<Eigen::Isometry3d> LinkViews(const std::vector<ViewImage>& views,
+                                         const std::vector<FeatureCloud>& features,
+                                         const ViewRegistrationOptions& o, MultiView& graph,
+                                         ViewRegistration& out) {
   const int n = static_cast<int>(views.size());
-  if (n < 2) throw Error("view registration needs at least 2 views");
-  std::vector<FeatureCloud> features;
-  for (const ViewImage& v : views) features.push_back(ExtractFeatures(v.image, v.xyz, o.features));
-  MultiView graph;
-  for (const FeatureCloud& f : features) graph.views.push_back(f.points);
-  ViewRegistration out;
-  if (o.board) {
-    for (const ViewImage& v : views)
-      out.boards.push_back(BoardPoseFromXyz(v.image, v.xyz, *o.board));
-  }
   const auto has_board = [&](int v) {
     return o.board && out.boards[static_cast<std::size_t>(v)].ok;
   };
-  std::vector<Eigen::Isometry3d> pair_T;  // T_from_to of each consecutive link
+  std::vector<Eigen::Isometry3d> pair_T;
   const int links = o.closed_loop && n > 2 ? n : n - 1;
   for (int i = 0; i < links; ++i) {
     const int j = (i + 1) % n;
@@ -128,9 +126,44 @@ ViewRegistration RegisterViews(const std::vector<ViewImage>& views,
     if (j != 0) pair_T.push_back(T);
     graph.links.push_back({i, j, inliers});
   }
+  return pair_T;
+}
+
+// Keeps the matches on the object: both points inside the box in the model frame.
+void KeepMatchesInBox(const std::pair<Eigen::Vector3f, Eigen::Vector3f>& box,
+                      const std::vector<Eigen::Isometry3d>& T_model_view, MultiView& graph) {
+  const Eigen::Vector3f lo = box.first, hi = box.second;
+  const auto inside = [&](int v, int index) {
+    const Eigen::Vector3f p = Transformed({graph.views[v][index]}, T_model_view[v])[0];
+    return (p.array() >= lo.array()).all() && (p.array() <= hi.array()).all();
+  };
+  for (ViewLink& l : graph.links) {
+    std::erase_if(l.matches, [&](const auto& ab) {
+      return !inside(l.from, ab.first) || !inside(l.to, ab.second);
+    });
+  }
+}
+
+}  // namespace
+
+ViewRegistration RegisterViews(const std::vector<ViewImage>& views,
+                               const ViewRegistrationOptions& o) {
+  o.Check();
+  const int n = static_cast<int>(views.size());
+  if (n < 2) throw Error("view registration needs at least 2 views");
+  std::vector<FeatureCloud> features;
+  for (const ViewImage& v : views) features.push_back(ExtractFeatures(v.image, v.xyz, o.features));
+  MultiView graph;
+  for (const FeatureCloud& f : features) graph.views.push_back(f.points);
+  ViewRegistration out;
+  if (o.board) {
+    for (const ViewImage& v : views)
+      out.boards.push_back(BoardPoseFromXyz(v.image, v.xyz, *o.board));
+  }
+  const std::vector<Eigen::Isometry3d> pair_T = LinkViews(views, features, o, graph, out);
   // Initial poses: the board's where it is seen (model frame = board frame), else chained.
   for (int v = 0; v < n; ++v) {
-    if (has_board(v)) {
+    if (o.board && out.boards[static_cast<std::size_t>(v)].ok) {
       out.T_model_view_chained.push_back(
           out.boards[static_cast<std::size_t>(v)].T_view_board.inverse());
     } else if (v == 0) {
@@ -140,20 +173,7 @@ ViewRegistration RegisterViews(const std::vector<ViewImage>& views,
                                          pair_T[static_cast<std::size_t>(v - 1)]);
     }
   }
-  if (o.object_box) {
-    // Keep the matches on the object: both points inside the box in the model frame.
-    const Eigen::Vector3f lo = o.object_box->first, hi = o.object_box->second;
-    const auto inside = [&](int v, int index) {
-      const Eigen::Vector3f p =
-          Transformed({graph.views[v][index]}, out.T_model_view_chained[v])[0];
-      return (p.array() >= lo.array()).all() && (p.array() <= hi.array()).all();
-    };
-    for (ViewLink& l : graph.links) {
-      std::erase_if(l.matches, [&](const auto& ab) {
-        return !inside(l.from, ab.first) || !inside(l.to, ab.second);
-      });
-    }
-  }
+  if (o.object_box) KeepMatchesInBox(*o.object_box, out.T_model_view_chained, graph);
   graph.T_global_view = out.T_model_view_chained;
   out.match_rms_chained_mm = MatchRms(graph, out.T_model_view_chained);
   out.T_model_view = out.T_model_view_chained;

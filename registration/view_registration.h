@@ -15,10 +15,10 @@
 #include <utility>
 #include <vector>
 
+#include "core/record/rig.h"
+#include "core/util/options.h"
 #include "registration/features.h"
 #include "registration/multiview.h"
-#include "core/util/options.h"
-#include "core/record/rig.h"
 
 namespace tubescope {
 
@@ -35,7 +35,7 @@ struct BoardInView {
   bool ok = false;
   Eigen::Isometry3d T_view_board = Eigen::Isometry3d::Identity();
   int points = 0;
-  double rms_mm = 0.;  // fit residual
+  double rms_mm = 0.;   // fit residual
   std::string message;  // why not, when !ok
 };
 BoardInView BoardPoseFromXyz(const cv::Mat& image, const cv::Mat& xyz, const Board& board);

@@ -24,8 +24,7 @@ BulgeHistory ComputeBulgeHistory(const TestRecord& record, Database& db,
   for (const FrameMeshRef& f : meshes.frames()) {
     // The mesh as process wrote it: in the frame's own specimen frame.
     out.frames.push_back(
-        {f.frame, f.timestamp_s,
-         MeasureLocalBulge(LoadPly(f.file), reference, options)});
+        {f.frame, f.timestamp_s, MeasureLocalBulge(LoadPly(f.file), reference, options)});
     if (!reference && out.frames.back().bulge.ok) reference = out.frames.back().bulge.profile;
     if (progress) progress(static_cast<int>(out.frames.size()), total);
   }

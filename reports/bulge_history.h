@@ -1,4 +1,4 @@
-// Issue 20: the bulge amplitude of every processed frame about its local axis (analysis/
+// The bulge amplitude of every processed frame about its local axis (analysis/
 // local_bulge.h), against the first processed frame's undeformed radius profile, and the onset
 // of local buckling: what export --frames-csv / --cycles-csv, the report's Cycles section and
 // the console's event read. Computed from the stored meshes (results/meshes/), not stored.

@@ -4,7 +4,7 @@
 // diameter_fit_mm, uncorrected_diameter_mm (mesh if meshed, else fit), uncorrected_fit_mm,
 // stagger_px_mm, stagger_pz_mm, stagger_rms_mm, cylinder_rms_mm, fit_rms_mm,
 // laser_diameter_mm, error_mm (diameter - laser), uncorrected_error_mm, retry_failed, and
-// (issue 19; empty where not estimated) diameter_sigma_mm, diameter_fit_sigma_mm,
+// (empty where not estimated) diameter_sigma_mm, diameter_fit_sigma_mm,
 // stagger_sigma_px_mm, stagger_sigma_pz_mm, sigma_dominant (the budget's largest part).
 #pragma once
 

@@ -1,4 +1,4 @@
-// Issue 20: every frame of the record beside its place in the loading history, what the
+// Every frame of the record beside its place in the loading history, what the
 // cameras measured (each section's corrected diameter, the bulge about the local axis, every
 // pair's stagger), and the cycles built from them: what export --frames-csv / --cycles-csv and
 // the report's Cycles section show.
@@ -10,9 +10,9 @@
 #include <string>
 #include <vector>
 
-#include "core/record/measurement.h"
 #include "core/database/database.h"
 #include "core/record/load_history.h"
+#include "core/record/measurement.h"
 #include "core/record/test_record.h"
 #include "reports/bulge_history.h"
 

@@ -1,4 +1,4 @@
-// The report's Cycles section (issue 20): the bulge about the local axis over the frames with
+// The report's Cycles section: the bulge about the local axis over the frames with
 // its noise band and the onset marked, and, with a loading history imported, the hysteresis
 // loops (each section's diameter change and the bulge against displacement and load) and the
 // table of cycles.

@@ -1,4 +1,4 @@
-// Deformation rendering (issue 7, VTK offscreen; VTK stays inside deformation_render.cc): a
+// Deformation rendering (VTK offscreen; VTK stays inside deformation_render.cc): a
 // frame's mesh coloured by radial deviation with a diverging map centred at 0, a labelled
 // scalar bar in mm, the section heights as rings and a caption. Front, left, right and back
 // views are orthographic (so heights can be read off), the oblique one is a perspective.

@@ -1,6 +1,6 @@
 // The processed frames' meshes as the report and the viewer show them: every done frame with a
 // stored mesh (results/meshes/NNNNNN.ply), loaded and re-expressed against the first done
-// frame's cylinder (the deformation reference of issue 7; or against the nominal diameter).
+// frame's cylinder (the deformation reference; or against the nominal diameter).
 #pragma once
 
 #include <filesystem>

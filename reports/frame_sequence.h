@@ -1,4 +1,4 @@
-// The whole test as a sequence (issue 7): one PNG per processed frame (front and oblique views
+// The whole test as a sequence: one PNG per processed frame (front and oblique views
 // of the deformation against the same reference, one fixed colour range for all frames so
 // colours compare across frames), and an animated GIF and MP4 made from them by ffmpeg when
 // it is on the PATH (Debian's `ffmpeg`; without it the PNGs are the sequence and the result

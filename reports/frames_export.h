@@ -1,4 +1,4 @@
-// `tubescope export --frames-csv / --cycles-csv` (issue 20, docs/load-history.md).
+// `tubescope export --frames-csv / --cycles-csv` (docs/load-history.md).
 // Frames: one row per frame of the record's index: frame, timestamp_s, load_kN,
 // displacement_mm, drift_ratio, cycle, half_cycle (push / pull), peak (1 at its half-cycle's
 // largest |displacement|), bulge_amplitude_mm, bulge_height_mm, bulge_angle_deg,

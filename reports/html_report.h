@@ -13,9 +13,9 @@
 #include <vector>
 
 #include "core/database/database.h"
+#include "core/record/test_record.h"
 #include "core/util/options.h"
 #include "core/util/progress.h"
-#include "core/record/test_record.h"
 #include "reports/frame_meshes.h"
 
 namespace tubescope {

@@ -1,4 +1,4 @@
-// Unwrapped radial map of a frame (issue 7): the mesh's radial deviation from the fitted
+// Unwrapped radial map of a frame: the mesh's radial deviation from the fitted
 // cylinder, binned by angle around the axis (0-360°, from the specimen X axis towards Z) and
 // height, the bulge's peak located on it, and a PNG rendering with a diverging colour map.
 #pragma once
@@ -15,7 +15,7 @@
 namespace tubescope {
 
 struct BulgePeak {
-  bool ok = false;        // a window with enough data exists
+  bool ok = false;           // a window with enough data exists
   bool significant = false;  // amplitude >= the threshold given to FindBulgePeak
   double amplitude_mm = 0.;  // 5x5-bin mean deviation at the peak
   double height_mm = 0.;

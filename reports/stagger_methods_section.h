@@ -1,4 +1,4 @@
-// The report's comparison of the stagger estimates (issue 21): where a record was processed
+// The report's comparison of the stagger estimates: where a record was processed
 // with `--stagger both`, the geometric and the learned shift of each moved pair over time and a
 // table of their differences and costs.
 #pragma once

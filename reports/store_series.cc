@@ -32,7 +32,7 @@ std::vector<ChartSeries> DiameterSeries(Database& db, const std::vector<LaserRea
     cor.rgb[i] = kCorrectedRgb[i];
     las.rgb[i] = kLaserRgb[i];
   }
-  // Issue 19: the corrected curve's +-2 sigma, where its diameters have one.
+  // The corrected curve's +-2 sigma, where its diameters have one.
   ChartSeries band{"corrected +-2 sigma", {}, {}, {}, ChartStyle::kBand};
   for (int i = 0; i < 3; ++i) band.rgb[i] = kCorrectedRgb[i];
   auto pick = [](const std::map<std::pair<Method, Estimator>, Measurement>& v,

@@ -154,32 +154,10 @@ void ViewerOptions::Check() const {
   options::ExpectNonNegative("range_mm", range_mm);
 }
 
-Viewer::Viewer(const FrameMeshes& meshes, std::size_t start, const ViewerOptions& o)
-    : impl_(std::make_unique<Impl>(meshes, o)) {
-  o.Check();
-  RequireDisplay();
-  if (meshes.empty()) throw Error("view: no processed frame with a mesh (run tubescope process)");
-  Impl& v = *impl_;
-  const std::size_t n = meshes.frames().size();
-  if (v.options.range_mm <= 0.) {
-    // One colour range for every frame, from the last (most deformed) frame.
-    const TriangleMesh last = meshes.Load(n - 1);
-    std::vector<float> a;
-    for (float d : last.deviation_mm) a.push_back(std::abs(d));
-    std::nth_element(a.begin(), a.begin() + a.size() * 99 / 100, a.end());
-    v.options.range_mm = std::max(1., static_cast<double>(a[a.size() * 99 / 100]));
-  }
-  DeformationRenderOptions ro;
-  ro.width = o.width;
-  ro.height = o.height;
-  ro.range_mm = v.options.range_mm;
-  ro.sections_mm = o.sections_mm;
-  v.index = std::min(start, n - 1);
-  v.mesh = meshes.Load(v.index);
-  internal::BuildScene(v.scene, v.mesh, ro, /*offscreen=*/false);
-  v.scene.window->SetWindowName("TubeScope view");
-  v.scene.text->SetInput(v.Caption().c_str());
+namespace {
 
+// The frame caption's companions: the pick info and the key help, black, in the top left.
+void AddOverlays(Viewer::Impl& v) {
   for (vtkTextActor* t : {v.info.Get(), v.help.Get()}) {
     t->GetTextProperty()->SetColor(0., 0., 0.);
     t->GetTextProperty()->SetFontSize(14);
@@ -193,7 +171,10 @@ Viewer::Viewer(const FrameMeshes& meshes, std::size_t start, const ViewerOptions
   v.help->GetTextProperty()->SetFontSize(12);
   v.help->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
   v.help->SetPosition(0.01, 0.91);
+}
 
+// The picked point's marker (hidden until a pick) and the picker on the mesh alone.
+void AddPicking(Viewer::Impl& v) {
   vtkNew<vtkSphereSource> sphere;
   sphere->SetRadius(4.);
   vtkNew<vtkPolyDataMapper> sm;
@@ -203,16 +184,13 @@ Viewer::Viewer(const FrameMeshes& meshes, std::size_t start, const ViewerOptions
   v.marker->PickableOff();
   v.marker->VisibilityOff();
   v.scene.renderer->AddActor(v.marker);
-
   v.picker->SetTolerance(0.0005);
   v.picker->PickFromListOn();
   v.picker->AddPickList(v.scene.actor);
-  v.interactor->SetRenderWindow(v.scene.window);
-  v.interactor->SetPicker(v.picker);
-  v.style->viewer = &v;
-  v.interactor->SetInteractorStyle(v.style);
-  v.interactor->Initialize();
+}
 
+// The frame slider at the bottom (enabled with more than one frame): sliding shows the frame.
+void AddSlider(Viewer::Impl& v, std::size_t n) {
   v.slider_rep->SetMinimumValue(0.);
   v.slider_rep->SetMaximumValue(std::max<double>(1., static_cast<double>(n - 1)));
   v.slider_rep->SetValue(static_cast<double>(v.index));
@@ -239,7 +217,46 @@ Viewer::Viewer(const FrameMeshes& meshes, std::size_t start, const ViewerOptions
   });
   v.slider->AddObserver(vtkCommand::InteractionEvent, on_slide);
   if (n > 1) v.slider->EnabledOn();
+}
 
+// One colour range for every frame, from the last (most deformed) frame: its 99th percentile
+// |deviation|, at least 1 mm.
+double ColourRange(const FrameMeshes& meshes) {
+  const TriangleMesh last = meshes.Load(meshes.frames().size() - 1);
+  std::vector<float> a;
+  for (float d : last.deviation_mm) a.push_back(std::abs(d));
+  std::nth_element(a.begin(), a.begin() + a.size() * 99 / 100, a.end());
+  return std::max(1., static_cast<double>(a[a.size() * 99 / 100]));
+}
+
+}  // namespace
+
+Viewer::Viewer(const FrameMeshes& meshes, std::size_t start, const ViewerOptions& o)
+    : impl_(std::make_unique<Impl>(meshes, o)) {
+  o.Check();
+  RequireDisplay();
+  if (meshes.empty()) throw Error("view: no processed frame with a mesh (run tubescope process)");
+  Impl& v = *impl_;
+  const std::size_t n = meshes.frames().size();
+  if (v.options.range_mm <= 0.) v.options.range_mm = ColourRange(meshes);
+  DeformationRenderOptions ro;
+  ro.width = o.width;
+  ro.height = o.height;
+  ro.range_mm = v.options.range_mm;
+  ro.sections_mm = o.sections_mm;
+  v.index = std::min(start, n - 1);
+  v.mesh = meshes.Load(v.index);
+  internal::BuildScene(v.scene, v.mesh, ro, /*offscreen=*/false);
+  v.scene.window->SetWindowName("TubeScope view");
+  v.scene.text->SetInput(v.Caption().c_str());
+  AddOverlays(v);
+  AddPicking(v);
+  v.interactor->SetRenderWindow(v.scene.window);
+  v.interactor->SetPicker(v.picker);
+  v.style->viewer = &v;
+  v.interactor->SetInteractorStyle(v.style);
+  v.interactor->Initialize();
+  AddSlider(v, n);
   internal::PlaceCamera(v.scene, v.view);
   v.scene.window->Render();
 }

@@ -1,4 +1,4 @@
-// `tubescope view` (issue 7): an interactive VTK window on a record's processed frames. The
+// `tubescope view`: an interactive VTK window on a record's processed frames. The
 // mesh is coloured by radial deviation from the reference (the first frame's cylinder or the
 // nominal diameter), with the scalar bar, section rings and a caption (frame, time, position
 // in the sequence). Mouse: rotate (left drag), zoom (wheel / right drag), pan (middle drag);

@@ -19,7 +19,7 @@ target_compile_definitions(tubescope_sim_cache PRIVATE
   TUBESCOPE_SIM_LIBS="$<TARGET_FILE:tubescope_sim>|$<TARGET_FILE:tubescope_calibration>|$<TARGET_FILE:tubescope_database>|$<TARGET_FILE:tubescope_record>|$<TARGET_FILE:tubescope_util>")
 tubescope_warnings(tubescope_sim_cache)
 
-# A single-node Slurm for the cluster tests (issue 22).
+# A single-node Slurm for the cluster tests.
 add_library(tubescope_local_slurm STATIC testing/local_slurm.cc)
 target_link_libraries(tubescope_local_slurm PUBLIC tubescope_testing)
 tubescope_warnings(tubescope_local_slurm)
@@ -68,3 +68,9 @@ list(TRANSFORM no_aravis_tests REPLACE "(.+)" "$<TARGET_FILE:tubescope_\\1_tests
 add_test(NAME architecture.layering
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_layers.sh ${PROJECT_SOURCE_DIR}
                  --no-aravis ${no_aravis_tests})
+# No function body longer than 80 lines outside the data tables of long_functions.txt.
+add_test(NAME architecture.function_lengths
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/architecture/function_lengths.py
+                 --allow ${CMAKE_CURRENT_SOURCE_DIR}/architecture/long_functions.txt
+                 ${PROJECT_SOURCE_DIR} core calibration acquisition analysis registration reports
+                 app tests)

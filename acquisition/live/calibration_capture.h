@@ -1,4 +1,4 @@
-// `tubescope acquire-calibration` (issue 6): calibration views captured live. Each capture
+// `tubescope acquire-calibration`: calibration views captured live. Each capture
 // triggers the pair's two cameras (or every camera for the world view), detects the board in
 // each image at once and keeps the view only when every camera sees the whole board, written
 // as calibration/stereo/<PAIR>/<NNN>_<CAM>.png (NNN after the views already there) or

@@ -1,4 +1,4 @@
-// A camera the acquisition loop can trigger and read (issue 6). The GigE Vision implementation
+// A camera the acquisition loop can trigger and read. The GigE Vision implementation
 // (Aravis) lives in aravis_camera.cc; arv.h stays out of every header.
 #pragma once
 
@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "core/util/error.h"
 #include "core/record/rig.h"
+#include "core/util/error.h"
 
 namespace tubescope {
 

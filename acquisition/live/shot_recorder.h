@@ -1,4 +1,4 @@
-// Live acquisition into a test record (issue 6): every interval, trigger all the rig's
+// Live acquisition into a test record: every interval, trigger all the rig's
 // cameras, collect one buffer each with a timeout, check that the buffers' timestamps agree,
 // and write the shot as frames/NNNNNN/<cam>.png plus its row in frames/index.csv (columns
 // frame,timestamp_s,cameras,complete; the last two are extra columns the format allows).
@@ -21,9 +21,9 @@
 
 #include "acquisition/live/camera_source.h"
 #include "acquisition/live/shot_store.h"
+#include "core/record/rig.h"
 #include "core/util/options.h"
 #include "core/util/stop_flag.h"
-#include "core/record/rig.h"
 
 namespace tubescope {
 

@@ -1,7 +1,7 @@
-// A test shot before a live test starts (issue 17, the console's go/no-go): every rig camera is
+// A test shot before a live test starts (the console's go/no-go): every rig camera is
 // opened with the rig's acquisition settings, triggered and read (three times, for the
-// skew's median), and closed again; nothing is written to the record. The images give exposure and focus, the buffers' arrival
-// times the sync skew.
+// skew's median), and closed again; nothing is written to the record. The images give exposure and
+// focus, the buffers' arrival times the sync skew.
 #pragma once
 
 #include <opencv2/core/mat.hpp>

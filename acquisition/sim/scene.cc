@@ -242,20 +242,21 @@ void Scene::Prepare() {
   if (target) target->SetPose(target->T_world_board);
 }
 
-Hit Scene::Cast(const Ray& ray, double spread) const {
-  Hit best;
-  best.t = 1e30;
-  const Environment& env = environment;
-  // Backdrop plane.
-  {
-    const double denom = ray.dir.dot(env.backdrop_normal);
-    if (denom < -1e-9) {
-      const double t = (env.backdrop_point - ray.origin).dot(env.backdrop_normal) / denom;
-      if (t > 0. && t < best.t) {
-        best.t = t;
-        best.object = Hit::Object::kBackdrop;
-        best.normal = env.backdrop_normal;
-      }
+namespace {
+
+// The nearest of the backdrop, the foundation plate's top, the floor and the plate's sides
+// that `ray` hits before best.t.
+void CastEnvironment(const Scene& scene, const Ray& ray, Hit& best) {
+  const Environment& env = scene.environment;
+  const Eigen::Vector3d& up = scene.up;
+  const Eigen::Vector3d& base_point = scene.base_point;
+  const double denom_backdrop = ray.dir.dot(env.backdrop_normal);
+  if (denom_backdrop < -1e-9) {
+    const double t = (env.backdrop_point - ray.origin).dot(env.backdrop_normal) / denom_backdrop;
+    if (t > 0. && t < best.t) {
+      best.t = t;
+      best.object = Hit::Object::kBackdrop;
+      best.normal = env.backdrop_normal;
     }
   }
   // Foundation plate top (plane through base_point, normal up) and floor below it.
@@ -276,25 +277,80 @@ Hit Scene::Cast(const Ray& ray, double spread) const {
     best.normal = up;
   }
   // Plate sides (vertical faces of the box), seen below the plate's top edge.
-  {
-    const Eigen::Vector3d faces[4] = {plate_x, -plate_x, plate_z, -plate_z};
-    for (const Eigen::Vector3d& n0 : faces) {
-      const double denom = ray.dir.dot(n0);
-      if (denom >= -1e-9) continue;
-      const Eigen::Vector3d face = base_point + env.plate_half_size_mm * n0;
-      const double t = (face - ray.origin).dot(n0) / denom;
-      if (t <= 0. || t >= best.t) continue;
-      const Eigen::Vector3d off = ray.origin + t * ray.dir - base_point;
-      const double depth = -off.dot(up);
-      const Eigen::Vector3d lateral = off - off.dot(up) * up - off.dot(n0) * n0;
-      if (depth < 0. || depth > env.plate_thickness_mm || lateral.norm() > env.plate_half_size_mm) {
-        continue;
-      }
-      best.t = t;
-      best.object = Hit::Object::kPlate;
-      best.normal = n0;
+  const Eigen::Vector3d faces[4] = {scene.plate_x, -scene.plate_x, scene.plate_z, -scene.plate_z};
+  for (const Eigen::Vector3d& n0 : faces) {
+    const double denom = ray.dir.dot(n0);
+    if (denom >= -1e-9) continue;
+    const Eigen::Vector3d face = base_point + env.plate_half_size_mm * n0;
+    const double t = (face - ray.origin).dot(n0) / denom;
+    if (t <= 0. || t >= best.t) continue;
+    const Eigen::Vector3d off = ray.origin + t * ray.dir - base_point;
+    const double depth = -off.dot(up);
+    const Eigen::Vector3d lateral = off - off.dot(up) * up - off.dot(n0) * n0;
+    if (depth < 0. || depth > env.plate_thickness_mm || lateral.norm() > env.plate_half_size_mm) {
+      continue;
     }
+    best.t = t;
+    best.object = Hit::Object::kPlate;
+    best.normal = n0;
   }
+}
+
+// The specimen's surface when nearer than best.t: its angle and height there, the normal from
+// forward differences of the implicit function (zero at the hit).
+void CastSpecimen(const Specimen& specimen, const Ray& ray, Hit& best, double* theta, double* h) {
+  const auto t = specimen.Intersect(ray, best.t);
+  if (!t || *t >= best.t) return;
+  best.t = *t;
+  best.object = Hit::Object::kSpecimen;
+  const Eigen::Vector3d p = ray.origin + *t * ray.dir;
+  specimen.Implicit(p, theta, h);
+  const double e = 0.01, f0 = specimen.Implicit(p);
+  Eigen::Vector3d g;
+  for (int a = 0; a < 3; ++a) {
+    Eigen::Vector3d dp = Eigen::Vector3d::Zero();
+    dp[a] = e;
+    g[a] = (specimen.Implicit(p + dp) - f0) / e;
+  }
+  best.normal = g.normalized();
+}
+
+// The hit's albedo from its object's texture, band-limited to the sample's footprint `w` (mm).
+void SetAlbedo(const Scene& scene, Hit& best, double w, double theta, double h, double tu,
+               double tv) {
+  const Environment& env = scene.environment;
+  switch (best.object) {
+    case Hit::Object::kSpecimen: {
+      double th = theta < 0. ? theta + 2. * M_PI : theta;
+      best.albedo = scene.specimen->speckle.Albedo(th * scene.specimen->radius_mm, h, w);
+      break;
+    }
+    case Hit::Object::kTarget:
+      best.albedo = scene.target->Albedo(tu, tv, w);
+      break;
+    case Hit::Object::kBackdrop: {
+      best.albedo = env.backdrop.Albedo(best.point.x(), best.point.y(), w);
+      break;
+    }
+    case Hit::Object::kPlate: {
+      const Eigen::Vector3d off = best.point - scene.base_point;
+      best.albedo = env.plate.Albedo(off.x() + off.y(), off.z() + 0.5 * off.y(), w);
+      break;
+    }
+    case Hit::Object::kFloor:
+      best.albedo = env.floor.Albedo(best.point.x(), best.point.z(), w);
+      break;
+    case Hit::Object::kNone:
+      break;
+  }
+}
+
+}  // namespace
+
+Hit Scene::Cast(const Ray& ray, double spread) const {
+  Hit best;
+  best.t = 1e30;
+  CastEnvironment(*this, ray, best);
   double tu = 0., tv = 0.;
   if (target) {
     double u = 0., v = 0.;
@@ -308,51 +364,11 @@ Hit Scene::Cast(const Ray& ray, double spread) const {
     }
   }
   double theta = 0., h = 0.;
-  if (specimen) {
-    if (auto t = specimen->Intersect(ray, best.t); t && *t < best.t) {
-      best.t = *t;
-      best.object = Hit::Object::kSpecimen;
-      const Eigen::Vector3d p = ray.origin + *t * ray.dir;
-      specimen->Implicit(p, &theta, &h);
-      // Normal: forward differences of the implicit function (zero at p).
-      const double e = 0.01, f0 = specimen->Implicit(p);
-      Eigen::Vector3d g;
-      for (int a = 0; a < 3; ++a) {
-        Eigen::Vector3d dp = Eigen::Vector3d::Zero();
-        dp[a] = e;
-        g[a] = (specimen->Implicit(p + dp) - f0) / e;
-      }
-      best.normal = g.normalized();
-    }
-  }
+  if (specimen) CastSpecimen(*specimen, ray, best, &theta, &h);
   if (best.object == Hit::Object::kNone) return best;
   best.point = ray.origin + best.t * ray.dir;
   const double cos_inc = std::max(0.25, std::abs(best.normal.dot(ray.dir)));
-  const double w = best.t * spread / cos_inc;
-  switch (best.object) {
-    case Hit::Object::kSpecimen: {
-      double th = theta < 0. ? theta + 2. * M_PI : theta;
-      best.albedo = specimen->speckle.Albedo(th * specimen->radius_mm, h, w);
-      break;
-    }
-    case Hit::Object::kTarget:
-      best.albedo = target->Albedo(tu, tv, w);
-      break;
-    case Hit::Object::kBackdrop: {
-      best.albedo = env.backdrop.Albedo(best.point.x(), best.point.y(), w);
-      break;
-    }
-    case Hit::Object::kPlate: {
-      const Eigen::Vector3d off = best.point - base_point;
-      best.albedo = env.plate.Albedo(off.x() + off.y(), off.z() + 0.5 * off.y(), w);
-      break;
-    }
-    case Hit::Object::kFloor:
-      best.albedo = env.floor.Albedo(best.point.x(), best.point.z(), w);
-      break;
-    case Hit::Object::kNone:
-      break;
-  }
+  SetAlbedo(*this, best, best.t * spread / cos_inc, theta, h, tu, tv);
   return best;
 }
 

@@ -71,7 +71,7 @@ struct Specimen {
   double WidthAlongX(double h) const { return Radius(1., 0., h) + Radius(-1., 0., h); }
   double MaxRadialDeviation() const;  // a bound: |bulge| + |ovalization|
   // The largest r(theta, h) - R over the surface (0.5° x 1 mm grid, then refined), where it is:
-  // the bulge amplitude about the local axis as issue 20 defines it (ovalization included).
+  // the bulge amplitude about the local axis as local_bulge.h measures it (ovalization included).
   struct RadialPeak {
     double deviation_mm = 0., height_mm = 0., angle_rad = 0.;
   };

@@ -64,7 +64,7 @@ SimConfig Preset(const std::string& name) {
     c.shift_mm.setZero();
     return c;
   }
-  if (name == "small-lowres") {  // issue 18's hard rig: small tube, circle grids, fewer pixels
+  if (name == "small-lowres") {  // the hard rig: small tube, circle grids, fewer pixels
     c.nominal_diameter_mm = 159.;
     c.final_deformation.bulge_amplitude_mm = 6.;
     c.board = Board{BoardType::kCirclesAsymmetric, 4, 11, 15.};
@@ -73,7 +73,7 @@ SimConfig Preset(const std::string& name) {
     c.render.defocus_sigma_px = 0.7;  // a softer lens (the other presets' is perfect)
     return c;
   }
-  if (name == "buckling") {  // issue 20: no bulge before the 4th cycle, then a growing buckle
+  if (name == "buckling") {  // No bulge before the 4th cycle, then a growing buckle
     c.bulge_onset_cycle = 4;
     return c;
   }

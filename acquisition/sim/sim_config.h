@@ -57,7 +57,7 @@ struct SimConfig {
   double laser_noise_mm = 0.3;
   RenderOptions render;
 
-  // The loading frame's log (truth/controller_log.csv, issue 20): the lateral displacement
+  // The loading frame's log (truth/controller_log.csv): the lateral displacement
   // that sways the top, sampled every `controller_sample_s` on the controller's clock, which
   // this many seconds added give the cameras' clock; the force from it by a Bouc-Wen
   // hysteresis (SimRig::LateralForce): initial stiffness `lateral_stiffness_kN_mm`, yield at
@@ -67,7 +67,7 @@ struct SimConfig {
   double lateral_stiffness_kN_mm = 1.5;
   double lateral_yield_mm = 6.;
   double post_yield_ratio = 0.1;
-  // The onset of local buckling (issue 20): 0 = the bulge grows from the first frame as t^2;
+  // The onset of local buckling: 0 = the bulge grows from the first frame as t^2;
   // N >= 1 = no bulge before cycle N's first frame, then linear growth to its final amplitude.
   int bulge_onset_cycle = 0;
 

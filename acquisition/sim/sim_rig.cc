@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <initializer_list>
 #include <string>
 
 #include "core/record/board_layout.h"
@@ -22,6 +23,48 @@ Eigen::Vector2d PatternCenter(const Board& b) {
   double u0, v0, u1, v1;
   BoardPointExtent(b, &u0, &v0, &u1, &v1);
   return {0.5 * (u0 + u1), 0.5 * (v0 + v1)};
+}
+
+// A camera's intrinsics varied about the nominal ones (seeded by the camera's index), as a
+// batch of real cameras of one model differs.
+void VaryIntrinsics(const SimConfig& c, int index, Intrinsics& in) {
+  const std::uint64_t k = Hash(c.seed, 202, static_cast<std::uint64_t>(index));
+  in.fx *= 1. + Uniform(k, 1, 0, -0.01, 0.01);
+  in.fy = in.fx * (c.intrinsics.fy / c.intrinsics.fx) * (1. + Uniform(k, 2, 0, -5e-4, 5e-4));
+  in.cx += Uniform(k, 3, 0, -10., 10.);
+  in.cy += Uniform(k, 4, 0, -8., 8.);
+  in.dist[0] += Uniform(k, 5, 0, -0.02, 0.02);
+  in.dist[1] += Uniform(k, 6, 0, -0.03, 0.03);
+  in.dist[2] += Uniform(k, 7, 0, -3e-4, 3e-4);
+  in.dist[3] += Uniform(k, 8, 0, -3e-4, 3e-4);
+  in.dist[4] += Uniform(k, 9, 0, -0.02, 0.02);
+}
+
+// Whether the whole board (with its margin) lies inside both images, seen from the front (the
+// images' size: `in`'s).
+bool SeenWhole(const Target& t, const Eigen::Vector3d& p_center,
+               std::initializer_list<const SimCamera*> cams, const Intrinsics& in) {
+  double u0, v0, u1, v1;
+  t.Extent(&u0, &v0, &u1, &v1);
+  bool ok = true;
+  for (const SimCamera* cam : cams) {
+    const Eigen::Vector3d n = t.T_world_board.linear().col(2);
+    if (n.dot(p_center - cam->center_world()) <= 0.) ok = false;
+    for (const Eigen::Vector3d& corner :
+         {Eigen::Vector3d(u0, v0, 0.), Eigen::Vector3d(u1, v0, 0.), Eigen::Vector3d(u0, v1, 0.),
+          Eigen::Vector3d(u1, v1, 0.)}) {
+      const Eigen::Vector3d p_cam = cam->T_world_cam.inverse() * (t.T_world_board * corner);
+      if (p_cam.z() <= 0.) {
+        ok = false;
+        break;
+      }
+      const Eigen::Vector2d px = cam->intrinsics.Project(p_cam);
+      if (px.x() < 20. || px.y() < 20. || px.x() > in.width - 21. || px.y() > in.height - 21.) {
+        ok = false;
+      }
+    }
+  }
+  return ok;
 }
 
 }  // namespace
@@ -59,43 +102,7 @@ SimRig::SimRig(const SimConfig& c) : config_(c) {
   }
   rig_.world_board_given = true;
   const Eigen::Vector3d look_point = base + c.camera_height_mm * (-down);
-  for (int p = 0; p < c.pairs; ++p) {
-    const double az =
-        c.pairs == 1 ? 0.
-                     : (-c.pair_azimuth_deg + 2. * c.pair_azimuth_deg * p / (c.pairs - 1)) * kDeg;
-    // az < 0: to the left (-x) of the bisector.
-    const Eigen::Vector3d dir(std::sin(az), 0., -std::cos(az));  // from axis toward the pair
-    const Eigen::Vector3d center = look_point + c.distance_mm * dir;
-    const Eigen::Vector3d view = -dir;
-    const Eigen::Vector3d right = down.cross(view).normalized();
-    const Eigen::Vector3d converge = center + c.convergence_mm * view;
-    const std::string pair_id(1, static_cast<char>('A' + p));
-    for (int side = 0; side < 2; ++side) {
-      const int index = 2 * p + side;
-      SimCamera cam;
-      cam.id = "cam" + std::to_string(index);
-      cam.intrinsics = c.intrinsics;
-      if (c.vary_intrinsics) {
-        Intrinsics& in = cam.intrinsics;
-        const std::uint64_t k = Hash(c.seed, 202, static_cast<std::uint64_t>(index));
-        in.fx *= 1. + Uniform(k, 1, 0, -0.01, 0.01);
-        in.fy = in.fx * (c.intrinsics.fy / c.intrinsics.fx) * (1. + Uniform(k, 2, 0, -5e-4, 5e-4));
-        in.cx += Uniform(k, 3, 0, -10., 10.);
-        in.cy += Uniform(k, 4, 0, -8., 8.);
-        in.dist[0] += Uniform(k, 5, 0, -0.02, 0.02);
-        in.dist[1] += Uniform(k, 6, 0, -0.03, 0.03);
-        in.dist[2] += Uniform(k, 7, 0, -3e-4, 3e-4);
-        in.dist[3] += Uniform(k, 8, 0, -3e-4, 3e-4);
-        in.dist[4] += Uniform(k, 9, 0, -0.02, 0.02);
-      }
-      const Eigen::Vector3d position = center + (side == 0 ? -0.5 : 0.5) * c.baseline_mm * right;
-      cam.T_world_cam = LookAt(position, converge, down);
-      cameras_.push_back(cam);
-      rig_.cameras.push_back(Camera{cam.id, pair_id, side == 0 ? Side::kLeft : Side::kRight,
-                                    "SIM-" + std::to_string(index)});
-    }
-    lights_.push_back(Light{center + 150. * (-down), 0.55});
-  }
+  for (int p = 0; p < c.pairs; ++p) PlacePair(p, look_point, down);
   tubescope::Specimen& sp = rig_.specimen;
   sp.nominal_diameter_mm = c.nominal_diameter_mm;
   sp.up_world = -down;
@@ -114,6 +121,35 @@ SimRig::SimRig(const SimConfig& c) : config_(c) {
     rig_.pairs.push_back(StereoPair{std::string(1, static_cast<char>('A' + p)), 2 * p, 2 * p + 1});
   }
   rig_.Validate("simulated rig");
+}
+
+// Pair p's two cameras (spread symmetrically around the bisector, left to right as seen from
+// the cameras, converging in front of the pair) and its light.
+void SimRig::PlacePair(int p, const Eigen::Vector3d& look_point, const Eigen::Vector3d& down) {
+  const SimConfig& c = config_;
+  const double az =
+      c.pairs == 1 ? 0.
+                   : (-c.pair_azimuth_deg + 2. * c.pair_azimuth_deg * p / (c.pairs - 1)) * kDeg;
+  // az < 0: to the left (-x) of the bisector.
+  const Eigen::Vector3d dir(std::sin(az), 0., -std::cos(az));  // from axis toward the pair
+  const Eigen::Vector3d center = look_point + c.distance_mm * dir;
+  const Eigen::Vector3d view = -dir;
+  const Eigen::Vector3d right = down.cross(view).normalized();
+  const Eigen::Vector3d converge = center + c.convergence_mm * view;
+  const std::string pair_id(1, static_cast<char>('A' + p));
+  for (int side = 0; side < 2; ++side) {
+    const int index = 2 * p + side;
+    SimCamera cam;
+    cam.id = "cam" + std::to_string(index);
+    cam.intrinsics = c.intrinsics;
+    if (c.vary_intrinsics) VaryIntrinsics(c, index, cam.intrinsics);
+    const Eigen::Vector3d position = center + (side == 0 ? -0.5 : 0.5) * c.baseline_mm * right;
+    cam.T_world_cam = LookAt(position, converge, down);
+    cameras_.push_back(cam);
+    rig_.cameras.push_back(Camera{cam.id, pair_id, side == 0 ? Side::kLeft : Side::kRight,
+                                  "SIM-" + std::to_string(index)});
+  }
+  lights_.push_back(Light{center + 150. * (-down), 0.55});
 }
 
 Eigen::Vector3d SimRig::ShiftAt(int frame, const std::string& camera_id) const {
@@ -291,28 +327,7 @@ std::vector<Target> SimRig::StereoTargets(int pair_index) const {
       T.linear() = Rb;
       T.translation() = p_center - Rb * Eigen::Vector3d(pc.x(), pc.y(), 0.);
       t.SetPose(T);
-      // The whole board (with its margin) must be inside both images, seen from the front.
-      double u0, v0, u1, v1;
-      t.Extent(&u0, &v0, &u1, &v1);
-      bool ok = true;
-      for (const SimCamera* cam : {&left, &right}) {
-        const Eigen::Vector3d n = Rb.col(2);
-        if (n.dot(p_center - cam->center_world()) <= 0.) ok = false;
-        for (const Eigen::Vector3d& corner :
-             {Eigen::Vector3d(u0, v0, 0.), Eigen::Vector3d(u1, v0, 0.), Eigen::Vector3d(u0, v1, 0.),
-              Eigen::Vector3d(u1, v1, 0.)}) {
-          const Eigen::Vector3d p_cam = cam->T_world_cam.inverse() * (t.T_world_board * corner);
-          if (p_cam.z() <= 0.) {
-            ok = false;
-            break;
-          }
-          const Eigen::Vector2d px = cam->intrinsics.Project(p_cam);
-          if (px.x() < 20. || px.y() < 20. || px.x() > in.width - 21. || px.y() > in.height - 21.) {
-            ok = false;
-          }
-        }
-      }
-      if (ok) {
+      if (SeenWhole(t, p_center, {&left, &right}, in)) {
         targets.push_back(t);
         placed = true;
       }

@@ -51,6 +51,7 @@ class SimRig {
 
  private:
   double SwayTopAt(int frame) const;
+  void PlacePair(int p, const Eigen::Vector3d& look_point, const Eigen::Vector3d& down);
 
   SimConfig config_;
   Rig rig_;

@@ -82,59 +82,72 @@ fs::path DefaultTruthDir(const fs::path& record) {
   return r.parent_path() / (r.filename().string() + ".truth");
 }
 
-SimulateResult SimulateRecord(const SimConfig& config, const fs::path& record,
-                              const fs::path& truth, const ProgressCallback& progress) {
-  const auto start = std::chrono::steady_clock::now();
-  SimRig sim(config);
-  const Rig& rig = sim.rig();
-  RequireEmpty(record, "record");
-  RequireEmpty(truth, "truth");
+namespace {
 
-  const int n_pairs = static_cast<int>(rig.pairs.size());
-  const std::size_t total =
-      (config.calibration_images
-           ? static_cast<std::size_t>(n_pairs) * config.views_per_pair * 2 + rig.cameras.size()
-           : 0) +
-      static_cast<std::size_t>(config.frames) * rig.cameras.size();
-  SimulateResult result;
-  auto rendered = [&](const std::string& what) {
-    ++result.images;
-    Report(progress, {"render", static_cast<std::size_t>(result.images), total, what});
-  };
-
-  std::vector<RayGrid> grids;
-  for (const SimCamera& cam : sim.cameras())
-    grids.emplace_back(cam.intrinsics, config.render.supersampling);
-  auto render = [&](const Scene& scene, const SimCamera& cam, int cam_index, std::uint64_t key) {
-    RenderOptions o = config.render;
-    o.noise_key = Hash(config.seed, key, static_cast<std::uint64_t>(cam_index));
-    result.megapixels += cam.intrinsics.width * cam.intrinsics.height * 1e-6;
-    return Render(scene, cam, grids[cam_index], o);
-  };
-
-  rig.Save(record / "rig.yaml");
-  {
-    const fs::path tmp = truth / ".calibration.tmp.yaml";
-    TrueCalibration(sim).Save(tmp);
-    fs::rename(tmp, truth / "calibration.yaml");
+// One run of SimulateRecord: the rig, the ray grids, the folders and the tally of images.
+class Simulation {
+ public:
+  Simulation(const SimConfig& config, const fs::path& record, const fs::path& truth,
+             const ProgressCallback& progress)
+      : config_(config), sim_(config), record_(record), truth_(truth), progress_(progress) {
+    const Rig& rig = sim_.rig();
+    const int n_pairs = static_cast<int>(rig.pairs.size());
+    total_ =
+        (config.calibration_images
+             ? static_cast<std::size_t>(n_pairs) * config.views_per_pair * 2 + rig.cameras.size()
+             : 0) +
+        static_cast<std::size_t>(config.frames) * rig.cameras.size();
+    for (const SimCamera& cam : sim_.cameras())
+      grids_.emplace_back(cam.intrinsics, config.render.supersampling);
   }
+  const SimRig& sim() const { return sim_; }
+  SimulateResult& result() { return result_; }
 
-  // Stereo calibration views, per pair.
-  cv::FileStorage tfs((truth / "truth.yaml").string(), cv::FileStorage::WRITE);
-  tfs << "preset" << config.preset << "seed" << static_cast<int>(config.seed);
+  void StereoViews(cv::FileStorage& tfs);
+  void WorldViews();
+  void Frames(cv::FileStorage& tfs);
+  void TrueGeometry(cv::FileStorage& tfs);
+
+ private:
+  cv::Mat RenderView(const Scene& scene, const SimCamera& cam, int cam_index, std::uint64_t key) {
+    RenderOptions o = config_.render;
+    o.noise_key = Hash(config_.seed, key, static_cast<std::uint64_t>(cam_index));
+    result_.megapixels += cam.intrinsics.width * cam.intrinsics.height * 1e-6;
+    return Render(scene, cam, grids_[cam_index], o);
+  }
+  void Rendered(const std::string& what) {
+    ++result_.images;
+    Report(progress_, {"render", static_cast<std::size_t>(result_.images), total_, what});
+  }
+  void FrameTruth(cv::FileStorage& tfs, int f, double t, const Scene& scene, std::string& laser,
+                  std::string& diameters);
+
+  const SimConfig& config_;
+  SimRig sim_;
+  fs::path record_, truth_;
+  const ProgressCallback& progress_;
+  std::size_t total_ = 0;
+  std::vector<RayGrid> grids_;
+  SimulateResult result_;
+};
+
+// Stereo calibration views, per pair, each view's true board pose in the truth.
+void Simulation::StereoViews(cv::FileStorage& tfs) {
+  const Rig& rig = sim_.rig();
+  const int n_pairs = static_cast<int>(rig.pairs.size());
   tfs << "stereo_views"
       << "[";
-  for (int p = 0; p < (config.calibration_images ? n_pairs : 0); ++p) {
+  for (int p = 0; p < (config_.calibration_images ? n_pairs : 0); ++p) {
     const StereoPair& pair = rig.pairs[p];
-    const auto targets = sim.StereoTargets(p);
+    const auto targets = sim_.StereoTargets(p);
     for (std::size_t v = 0; v < targets.size(); ++v) {
-      const Scene scene = sim.CalibrationScene(targets[v]);
+      const Scene scene = sim_.CalibrationScene(targets[v]);
       for (int cam_index : {pair.left, pair.right}) {
-        const SimCamera& cam = sim.cameras()[cam_index];
-        const cv::Mat img = render(scene, cam, cam_index, Hash(1000 + p, v));
+        const SimCamera& cam = sim_.cameras()[cam_index];
+        const cv::Mat img = RenderView(scene, cam, cam_index, Hash(1000 + p, v));
         const std::string name = fmt::format("{:03d}_{}.png", v, cam.id);
-        WritePng(record / "calibration" / "stereo" / pair.id / name, img);
-        rendered("calibration/stereo/" + pair.id + "/" + name);
+        WritePng(record_ / "calibration" / "stereo" / pair.id / name, img);
+        Rendered("calibration/stereo/" + pair.id + "/" + name);
       }
       tfs << "{"
           << "pair" << pair.id << "view" << static_cast<int>(v) << "T_world_board"
@@ -142,80 +155,93 @@ SimulateResult SimulateRecord(const SimConfig& config, const fs::path& record,
     }
   }
   tfs << "]";
+}
 
-  // World board, seen by every camera at once.
-  if (config.calibration_images) {
-    const Scene scene = sim.CalibrationScene(sim.WorldTarget());
-    for (std::size_t i = 0; i < sim.cameras().size(); ++i) {
-      const SimCamera& cam = sim.cameras()[i];
-      WritePng(record / "calibration" / "world" / (cam.id + ".png"),
-               render(scene, cam, static_cast<int>(i), 2000));
-      rendered("calibration/world/" + cam.id + ".png");
-    }
+// The world board, seen by every camera at once.
+void Simulation::WorldViews() {
+  if (!config_.calibration_images) return;
+  const Scene scene = sim_.CalibrationScene(sim_.WorldTarget());
+  for (std::size_t i = 0; i < sim_.cameras().size(); ++i) {
+    const SimCamera& cam = sim_.cameras()[i];
+    WritePng(record_ / "calibration" / "world" / (cam.id + ".png"),
+             RenderView(scene, cam, static_cast<int>(i), 2000));
+    Rendered("calibration/world/" + cam.id + ".png");
   }
+}
 
-  // Frames.
+// A frame's truth: its deformation and bulge peak, each section's width and axis point (the
+// laser reading with its noise beside), each pair's shift.
+void Simulation::FrameTruth(cv::FileStorage& tfs, int f, double t, const Scene& scene,
+                            std::string& laser, std::string& diameters) {
+  const Specimen& s = *scene.specimen;
+  const Deformation& d = s.deformation;
+  tfs << "{"
+      << "frame" << f << "timestamp_s" << t << "bulge_amplitude_mm" << d.bulge_amplitude_mm
+      << "bulge_height_mm" << d.bulge_height_mm << "bulge_angle_deg"
+      << d.bulge_angle_rad * 180. / M_PI << "sway_top_mm" << d.sway_top_mm << "ovalization_mm"
+      << d.ovalization_mm << "cycle" << sim_.CycleAt(t);
+  const Specimen::RadialPeak peak = s.PeakRadialDeviation();
+  tfs << "bulge_peak_mm" << peak.deviation_mm << "bulge_peak_height_mm" << peak.height_mm
+      << "bulge_peak_angle_deg" << peak.angle_rad * 180. / M_PI;
+  tfs << "sections"
+      << "[";
+  for (double h : config_.sections_mm) {
+    const double D = s.WidthAlongX(h);
+    const Eigen::Vector3d axis_point = s.AxisPoint(h);
+    tfs << "{"
+        << "height_mm" << h << "diameter_mm" << D << "sway_mm" << s.Sway(h) << "axis_point_world"
+        << ToCv(axis_point) << "}";
+    diameters += fmt::format("{},{:.3f},{:g},{:.6f}\n", f, t, h, D);
+    const double noise =
+        config_.laser_noise_mm * Gaussian(Hash(config_.seed, 4000, static_cast<std::uint64_t>(f),
+                                               static_cast<std::uint64_t>(std::llround(h * 1000))));
+    laser += fmt::format("{:.3f},{:g},{:.3f}\n", t, h, D + noise);
+  }
+  tfs << "]";
+  tfs << "pair_shift_mm"
+      << "{";
+  for (const StereoPair& p : sim_.rig().pairs) {
+    tfs << p.id << ToCv(sim_.ShiftAt(f, sim_.rig().cameras[p.left].id));
+  }
+  tfs << "}"
+      << "}";
+}
+
+// Every frame's images, the index, the laser readings, the true diameters and the controller's
+// log.
+void Simulation::Frames(cv::FileStorage& tfs) {
   std::string index = "frame,timestamp_s\n";
   std::string laser = "timestamp_s,height_mm,diameter_mm\n";
   std::string diameters = "frame,timestamp_s,height_mm,diameter_mm\n";
   tfs << "frames"
       << "[";
-  for (int f = 0; f < config.frames; ++f) {
-    const Scene scene = sim.FrameScene(f);
-    const auto cams = sim.CamerasAt(f);
+  for (int f = 0; f < config_.frames; ++f) {
+    const Scene scene = sim_.FrameScene(f);
+    const auto cams = sim_.CamerasAt(f);
     for (std::size_t i = 0; i < cams.size(); ++i) {
-      const fs::path file = record / "frames" / fmt::format("{:06d}", f) / (cams[i].id + ".png");
-      WritePng(file, render(scene, cams[i], static_cast<int>(i), Hash(3000, f)));
-      rendered(fmt::format("frames/{:06d}/{}.png", f, cams[i].id));
+      const fs::path file = record_ / "frames" / fmt::format("{:06d}", f) / (cams[i].id + ".png");
+      WritePng(file, RenderView(scene, cams[i], static_cast<int>(i), Hash(3000, f)));
+      Rendered(fmt::format("frames/{:06d}/{}.png", f, cams[i].id));
     }
-    const double t = sim.TimestampAt(f);
+    const double t = sim_.TimestampAt(f);
     index += fmt::format("{},{:.3f}\n", f, t);
-    const Specimen& s = *scene.specimen;
-    const Deformation& d = s.deformation;
-    tfs << "{"
-        << "frame" << f << "timestamp_s" << t << "bulge_amplitude_mm" << d.bulge_amplitude_mm
-        << "bulge_height_mm" << d.bulge_height_mm << "bulge_angle_deg"
-        << d.bulge_angle_rad * 180. / M_PI << "sway_top_mm" << d.sway_top_mm << "ovalization_mm"
-        << d.ovalization_mm << "cycle" << sim.CycleAt(t);
-    const Specimen::RadialPeak peak = s.PeakRadialDeviation();
-    tfs << "bulge_peak_mm" << peak.deviation_mm << "bulge_peak_height_mm" << peak.height_mm
-        << "bulge_peak_angle_deg" << peak.angle_rad * 180. / M_PI;
-    tfs << "sections"
-        << "[";
-    for (double h : config.sections_mm) {
-      const double D = s.WidthAlongX(h);
-      const Eigen::Vector3d axis_point = s.AxisPoint(h);
-      tfs << "{"
-          << "height_mm" << h << "diameter_mm" << D << "sway_mm" << s.Sway(h) << "axis_point_world"
-          << ToCv(axis_point) << "}";
-      diameters += fmt::format("{},{:.3f},{:g},{:.6f}\n", f, t, h, D);
-      const double noise = config.laser_noise_mm *
-                           Gaussian(Hash(config.seed, 4000, static_cast<std::uint64_t>(f),
-                                         static_cast<std::uint64_t>(std::llround(h * 1000))));
-      laser += fmt::format("{:.3f},{:g},{:.3f}\n", t, h, D + noise);
-    }
-    tfs << "]";
-    tfs << "pair_shift_mm"
-        << "{";
-    for (const StereoPair& p : rig.pairs) {
-      tfs << p.id << ToCv(sim.ShiftAt(f, rig.cameras[p.left].id));
-    }
-    tfs << "}"
-        << "}";
+    FrameTruth(tfs, f, t, scene, laser, diameters);
   }
   tfs << "]";
-  WriteTextAtomically(record / "frames" / "index.csv", index);
-  WriteTextAtomically(record / "reference" / "laser.csv", laser);
-  WriteTextAtomically(truth / "diameters.csv", diameters);
-  WriteTextAtomically(truth / "controller_log.csv", ControllerLog(sim, config));
-  tfs << "controller_offset_s" << config.controller_offset_s;
-  tfs << "bulge_onset_cycle" << config.bulge_onset_cycle << "bulge_onset_frame"
-      << sim.BulgeOnsetFrame();
+  WriteTextAtomically(record_ / "frames" / "index.csv", index);
+  WriteTextAtomically(record_ / "reference" / "laser.csv", laser);
+  WriteTextAtomically(truth_ / "diameters.csv", diameters);
+  WriteTextAtomically(truth_ / "controller_log.csv", ControllerLog(sim_, config_));
+  tfs << "controller_offset_s" << config_.controller_offset_s;
+  tfs << "bulge_onset_cycle" << config_.bulge_onset_cycle << "bulge_onset_frame"
+      << sim_.BulgeOnsetFrame();
+}
 
-  // True cameras, pairs and specimen geometry.
+// True cameras, pairs and specimen geometry.
+void Simulation::TrueGeometry(cv::FileStorage& tfs) {
   tfs << "cameras"
       << "[";
-  for (const SimCamera& cam : sim.cameras()) {
+  for (const SimCamera& cam : sim_.cameras()) {
     const Intrinsics& in = cam.intrinsics;
     tfs << "{"
         << "id" << cam.id << "image_size"
@@ -227,9 +253,9 @@ SimulateResult SimulateRecord(const SimConfig& config, const fs::path& record,
   tfs << "]";
   tfs << "pairs"
       << "[";
-  for (const StereoPair& p : rig.pairs) {
-    const SimCamera& l = sim.cameras()[p.left];
-    const SimCamera& r = sim.cameras()[p.right];
+  for (const StereoPair& p : sim_.rig().pairs) {
+    const SimCamera& l = sim_.cameras()[p.left];
+    const SimCamera& r = sim_.cameras()[p.right];
     const Eigen::Isometry3d T_right_left = r.T_world_cam.inverse() * l.T_world_cam;
     tfs << "{"
         << "id" << p.id << "left" << l.id << "right" << r.id << "R" << ToCv(T_right_left.linear())
@@ -237,7 +263,7 @@ SimulateResult SimulateRecord(const SimConfig& config, const fs::path& record,
         << T_right_left.translation().norm() << "}";
   }
   tfs << "]";
-  const Specimen s0 = sim.SpecimenAt(0);
+  const Specimen s0 = sim_.SpecimenAt(0);
   tfs << "specimen"
       << "{"
       << "base_world" << ToCv(s0.base_world) << "axis_world" << ToCv(s0.axis) << "x_world"
@@ -246,8 +272,30 @@ SimulateResult SimulateRecord(const SimConfig& config, const fs::path& record,
       << "pair_shift_mm is the translation applied to that pair's cameras (world frame); a "
          "cloud reconstructed with the stale calibration appears moved by -shift, so the "
          "stagger correction P_M that moves pair B onto pair A equals +shift (x and z).";
-  tfs.release();
+}
 
+}  // namespace
+
+SimulateResult SimulateRecord(const SimConfig& config, const fs::path& record,
+                              const fs::path& truth, const ProgressCallback& progress) {
+  const auto start = std::chrono::steady_clock::now();
+  Simulation run(config, record, truth, progress);
+  RequireEmpty(record, "record");
+  RequireEmpty(truth, "truth");
+  run.sim().rig().Save(record / "rig.yaml");
+  {
+    const fs::path tmp = truth / ".calibration.tmp.yaml";
+    TrueCalibration(run.sim()).Save(tmp);
+    fs::rename(tmp, truth / "calibration.yaml");
+  }
+  cv::FileStorage tfs((truth / "truth.yaml").string(), cv::FileStorage::WRITE);
+  tfs << "preset" << config.preset << "seed" << static_cast<int>(config.seed);
+  run.StereoViews(tfs);
+  run.WorldViews();
+  run.Frames(tfs);
+  run.TrueGeometry(tfs);
+  tfs.release();
+  SimulateResult& result = run.result();
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
 }

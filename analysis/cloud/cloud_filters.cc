@@ -117,9 +117,9 @@ FilterResult FilterCloud(const std::vector<Eigen::Vector3f>& points, const Filte
   r.input = points.size();
   if (sigma.size() != points.size()) sigma = {};
   const bool with_sigma = !sigma.empty();
-  std::vector<float> sig =
-      with_sigma && o.voxel_mm <= 0. ? std::vector<float>(sigma.begin(), sigma.end())
-                                     : std::vector<float>();
+  std::vector<float> sig = with_sigma && o.voxel_mm <= 0.
+                               ? std::vector<float>(sigma.begin(), sigma.end())
+                               : std::vector<float>();
   std::vector<Eigen::Vector3f> cloud =
       o.voxel_mm > 0. ? VoxelCentroids(points, o.voxel_mm, sigma, sig) : points;
   r.after_voxel = cloud.size();

@@ -27,7 +27,7 @@ constexpr std::array<NamedValue<OutlierTest>, 3> Names(OutlierTest) {
 }
 
 struct FilterOptions {
-  double voxel_mm = 1.5;         // voxel grid leaf size; 0 = keep every point
+  double voxel_mm = 1.5;  // voxel grid leaf size; 0 = keep every point
   OutlierTest outlier = OutlierTest::kGrid;
   int grid_min_neighbours = 3;  // grid: fewer other points in the 27 voxels around = outlier
   int sor_neighbours = 20;      // sor: k nearest neighbours; 0 = off

@@ -23,7 +23,8 @@ CloudFile ReadCloudFile(const std::filesystem::path& file, double scale) {
   pcl::PCLPointCloud2 blob;
   const std::string ext = file.extension().string();
   int rc = -1;
-  // PCL trusts the header: it is checked against the file first (analysis/cloud/internal/cloud_file_check.h).
+  // PCL trusts the header: it is checked against the file first
+  // (analysis/cloud/internal/cloud_file_check.h).
   if (ext == ".pcd") {
     internal::CheckPcdFile(file);
     rc = pcl::io::loadPCDFile(file.string(), blob);

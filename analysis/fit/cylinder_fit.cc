@@ -72,6 +72,67 @@ void CylinderFitOptions::Check() const {
   options::ExpectNonNegative("trim_floor_mm", trim_floor_mm);
 }
 
+namespace {
+
+// Where the iterations start: the axis and a basis (u, v) perpendicular to it, the axis point's
+// offset (a, b) from the centroid c in that basis, the radius; from the prior's start, else from
+// PCA of the points and a circle fit (Kasa) of them in the (u, v) plane.
+struct CylinderSeed {
+  Eigen::Vector3d c, axis, u, v;
+  double ab[2] = {0., 0.};
+  double radius = 0.;
+};
+
+CylinderSeed SeedOf(const std::vector<Eigen::Vector3d>& pts, const CylinderPrior& prior) {
+  CylinderSeed seed;
+  seed.c = Eigen::Vector3d::Zero();
+  for (const auto& p : pts) seed.c += p;
+  seed.c /= static_cast<double>(pts.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& p : pts) cov += (p - seed.c) * (p - seed.c).transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  seed.axis = eig.eigenvectors().col(2);
+  seed.u = eig.eigenvectors().col(1), seed.v = eig.eigenvectors().col(0);
+  if (prior.start) {
+    seed.axis = prior.start->axis.normalized();
+    seed.u = seed.axis.unitOrthogonal();
+    seed.v = seed.axis.cross(seed.u);
+    seed.ab[0] = (prior.start->point - seed.c).dot(seed.u);
+    seed.ab[1] = (prior.start->point - seed.c).dot(seed.v);
+    seed.radius = prior.start->radius_mm;
+  } else {
+    KasaCircle kasa;
+    for (const auto& p : pts) kasa.Add({(p - seed.c).dot(seed.u), (p - seed.c).dot(seed.v)});
+    const Eigen::Vector3d circle = kasa.Solve();
+    seed.ab[0] = circle[0];
+    seed.ab[1] = circle[1];
+    seed.radius = circle[2];
+  }
+  return seed;
+}
+
+// The points of `pts` within max(trim_sigma * 1.4826 * MAD, trim_floor_mm) of the cylinder
+// (axis through p0 along dir), with their weights.
+void KeepNearSurface(const std::vector<Eigen::Vector3d>& pts, const std::vector<double>& weights,
+                     const Eigen::Vector3d& p0, const Eigen::Vector3d& dir, double radius,
+                     const CylinderFitOptions& o, std::vector<const Eigen::Vector3d*>& used,
+                     std::vector<double>& used_weights) {
+  std::vector<double> res(pts.size()), absdev;
+  for (std::size_t i = 0; i < pts.size(); ++i) res[i] = (pts[i] - p0).cross(dir).norm() - radius;
+  for (double r : res) absdev.push_back(std::abs(r));
+  std::nth_element(absdev.begin(), absdev.begin() + absdev.size() / 2, absdev.end());
+  const double limit = std::max(o.trim_sigma * 1.4826 * absdev[absdev.size() / 2], o.trim_floor_mm);
+  used.clear();
+  used_weights.clear();
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    if (std::abs(res[i]) > limit) continue;
+    used.push_back(&pts[i]);
+    if (!weights.empty()) used_weights.push_back(weights[i]);
+  }
+}
+
+}  // namespace
+
 CylinderFit FitCylinder(const std::vector<Eigen::Vector3f>& all, const CylinderFitOptions& o,
                         std::span<const float> sigma, const CylinderPrior& prior) {
   CylinderFit fit;
@@ -88,36 +149,11 @@ CylinderFit FitCylinder(const std::vector<Eigen::Vector3f>& all, const CylinderF
     for (std::size_t i = 0; i < w.size(); i += step) weights.push_back(w[i]);
   }
   fit.points_used = pts.size();
-
-  // PCA start.
-  Eigen::Vector3d c = Eigen::Vector3d::Zero();
-  for (const auto& p : pts) c += p;
-  c /= static_cast<double>(pts.size());
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (const auto& p : pts) cov += (p - c) * (p - c).transpose();
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
-  Eigen::Vector3d axis = eig.eigenvectors().col(2);
-  Eigen::Vector3d u = eig.eigenvectors().col(1), v = eig.eigenvectors().col(0);
-  double ab[2] = {0., 0.};
-  double radius = 0.;
-  if (prior.start) {
-    axis = prior.start->axis.normalized();
-    u = axis.unitOrthogonal();
-    v = axis.cross(u);
-    ab[0] = (prior.start->point - c).dot(u);
-    ab[1] = (prior.start->point - c).dot(v);
-    radius = prior.start->radius_mm;
-  } else {
-    // Circle fit (Kasa) in the (u, v) plane for the start centre and radius.
-    KasaCircle kasa;
-    for (const auto& p : pts) kasa.Add({(p - c).dot(u), (p - c).dot(v)});
-    const Eigen::Vector3d circle = kasa.Solve();
-    ab[0] = circle[0];
-    ab[1] = circle[1];
-    radius = circle[2];
-  }
-  double s[3] = {axis.x(), axis.y(), axis.z()};
-
+  CylinderSeed seed = SeedOf(pts, prior);
+  const Eigen::Vector3d &c = seed.c, &u = seed.u, &v = seed.v;
+  double* ab = seed.ab;
+  double& radius = seed.radius;
+  double s[3] = {seed.axis.x(), seed.axis.y(), seed.axis.z()};
   ceres::Solver::Summary summary;
   std::vector<const Eigen::Vector3d*> used;
   std::vector<double> used_weights = weights;
@@ -139,20 +175,7 @@ CylinderFit FitCylinder(const std::vector<Eigen::Vector3f>& all, const CylinderF
     if (round == o.trim_rounds) break;
     // Trim: robust spread of the residuals over all sampled points.
     const Eigen::Vector3d dir = Eigen::Vector3d(s[0], s[1], s[2]).normalized();
-    const Eigen::Vector3d p0 = c + ab[0] * u + ab[1] * v;
-    std::vector<double> res(pts.size()), absdev;
-    for (std::size_t i = 0; i < pts.size(); ++i) res[i] = (pts[i] - p0).cross(dir).norm() - radius;
-    for (double r : res) absdev.push_back(std::abs(r));
-    std::nth_element(absdev.begin(), absdev.begin() + absdev.size() / 2, absdev.end());
-    const double limit =
-        std::max(o.trim_sigma * 1.4826 * absdev[absdev.size() / 2], o.trim_floor_mm);
-    used.clear();
-    used_weights.clear();
-    for (std::size_t i = 0; i < pts.size(); ++i) {
-      if (std::abs(res[i]) > limit) continue;
-      used.push_back(&pts[i]);
-      if (!weights.empty()) used_weights.push_back(weights[i]);
-    }
+    KeepNearSurface(pts, weights, c + ab[0] * u + ab[1] * v, dir, radius, o, used, used_weights);
     if (used.size() < 10) break;
   }
   fit.ok = summary.IsSolutionUsable() && summary.termination_type == ceres::CONVERGENCE;

@@ -1,4 +1,4 @@
-// Fit weights from each point's matching sigma (issue 18, PipelineOptions::fit_weights):
+// Fit weights from each point's matching sigma (PipelineOptions::fit_weights):
 // median sigma / sigma, so that a typical point weighs 1 and a robust loss's threshold keeps
 // its meaning in mm. Used by the stagger, cylinder and section circle fits.
 #pragma once

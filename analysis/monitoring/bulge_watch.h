@@ -1,8 +1,8 @@
-// The live path's bulge watch (issue 20): each processed frame's bulge about the local axis
+// The live path's bulge watch: each processed frame's bulge about the local axis
 // against the first watched frame's shape, the noise band once its baseline frames are in, and
 // the onset raised once, when a second frame in a row beyond the band confirms it (the same
-// rules as export and the report: analysis/monitoring/local_bulge.h). Frames may come out of order (the
-// live processor backfills): the series is kept in frame order and judged whole each time.
+// rules as export and the report: analysis/monitoring/local_bulge.h). Frames may come out of order
+// (the live processor backfills): the series is kept in frame order and judged whole each time.
 #pragma once
 
 #include <map>
@@ -19,7 +19,7 @@ class BulgeWatch {
 
   struct Observation {
     LocalBulge bulge;
-    bool beyond = false;            // beyond the band (false while the baseline fills)
+    bool beyond = false;             // beyond the band (false while the baseline fills)
     std::optional<int> onset_frame;  // set once: the frame the onset was confirmed for
     std::string message;             // the event's text when onset_frame is set
   };

@@ -202,6 +202,134 @@ double RadiusProfile::At(double height_mm, double angle_deg) const {
   return n ? s / n : kNaN;
 }
 
+namespace {
+
+// The mesh's vertex indices per row of `g` between h_lo and h_hi.
+std::vector<std::vector<std::size_t>> RowVertices(const TriangleMesh& mesh, const Grid& g,
+                                                  double h_lo, double h_hi) {
+  std::vector<std::vector<std::size_t>> rows(g.rows);
+  for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
+    const Eigen::Vector3f& v = mesh.vertices[i];
+    if (v.y() < h_lo || v.y() > h_hi) continue;
+    const int r = g.Row(v.y());
+    if (r >= 0 && r < g.rows) rows[r].push_back(i);
+  }
+  return rows;
+}
+
+// Each row's centre: a robust circle through its vertices (rows with too few skipped).
+std::vector<RowCentre> RowCentres(const TriangleMesh& mesh, const Grid& g,
+                                  const std::vector<std::vector<std::size_t>>& row_vertices,
+                                  const LocalBulgeOptions& o) {
+  std::vector<RowCentre> centres;
+  CircleFitOptions co;
+  co.min_points = static_cast<std::size_t>(o.min_row_points);
+  for (int r = 0; r < g.rows; ++r) {
+    if (static_cast<int>(row_vertices[r].size()) < o.min_row_points) continue;
+    std::vector<Eigen::Vector2d> pts;
+    for (std::size_t i : row_vertices[r]) {
+      pts.emplace_back(mesh.vertices[i].x(), mesh.vertices[i].z());
+    }
+    const CircleFit fit = FitCircle(pts, co);
+    if (fit.ok) centres.push_back({g.height0 + (r + 0.5) * g.step, fit.centre});
+  }
+  return centres;
+}
+
+// The mesh about the local axis: each vertex moved by the axis' offset at its height, and its
+// radius from the axis.
+struct LocalMesh {
+  TriangleMesh mesh;
+  std::vector<double> rho;
+};
+
+LocalMesh AboutLocalAxis(const TriangleMesh& mesh,
+                         const std::vector<std::vector<std::size_t>>& row_vertices,
+                         const AxisCurve& axis) {
+  LocalMesh local;
+  for (const std::vector<std::size_t>& row : row_vertices) {
+    for (std::size_t i : row) {
+      const Eigen::Vector3f& v = mesh.vertices[i];
+      const Eigen::Vector2d q = Eigen::Vector2d(v.x(), v.z()) - axis.At(v.y());
+      local.mesh.vertices.emplace_back(static_cast<float>(q.x()), v.y(), static_cast<float>(q.y()));
+      local.rho.push_back(q.norm());
+    }
+  }
+  return local;
+}
+
+// The local mesh's radii binned as the radial map bins deviations: this frame's shape (a
+// reference for later frames); leaves `local`'s deviations from its median radius.
+RadiusProfile ShapeOf(LocalMesh& local, const RadialMapOptions& ro, int min_row_points) {
+  const double r0 = Median(local.rho);  // the map keeps deviations near 0: it drops |d| > limit
+  local.mesh.deviation_mm.resize(local.rho.size());
+  for (std::size_t k = 0; k < local.rho.size(); ++k) {
+    local.mesh.deviation_mm[k] = static_cast<float>(local.rho[k] - r0);
+  }
+  const RadialMap shape = UnwrapMesh(local.mesh, ro);
+  RadiusProfile profile;
+  profile.height0_mm = shape.height0_mm;
+  profile.height_step_mm = shape.height_step_mm;
+  profile.angle_step_deg = shape.angle_step_deg;
+  profile.cols = shape.cols;
+  for (float d : shape.deviation) profile.bin_radius_mm.push_back(d + r0);  // NaN stays
+  std::vector<std::vector<double>> radii(shape.rows);
+  for (std::size_t k = 0; k < local.rho.size(); ++k) {
+    const int r = static_cast<int>(
+        std::floor((local.mesh.vertices[k].y() - shape.height0_mm) / shape.height_step_mm));
+    if (r >= 0 && r < shape.rows) radii[r].push_back(local.rho[k]);
+  }
+  for (std::vector<double>& row : radii) {
+    profile.radius_mm.push_back(
+        static_cast<int>(row.size()) >= min_row_points ? Median(std::move(row)) : kNaN);
+  }
+  return profile;
+}
+
+// The bulge: the largest window mean of the deviations from `ref`'s shape, refined by a
+// parabola along each direction; !ok when too few windows are filled.
+void FindPeak(LocalMesh& local, const RadiusProfile& ref, const RadialMapOptions& ro, Grid g,
+              const LocalBulgeOptions& o, LocalBulge& out) {
+  for (std::size_t k = 0; k < local.rho.size(); ++k) {
+    const Eigen::Vector3f& v = local.mesh.vertices[k];
+    double a = std::atan2(v.z(), v.x()) * 180. / M_PI;
+    local.mesh.deviation_mm[k] =
+        static_cast<float>(local.rho[k] - ref.At(v.y(), a < 0. ? a + 360. : a));
+  }
+  const RadialMap map = UnwrapMesh(local.mesh, ro);
+  g.height0 = map.height0_mm;
+  g.rows = map.rows;
+  g.cols = map.cols;
+  const std::vector<double> filled(map.deviation.begin(), map.deviation.end());
+  const std::vector<double> win = WindowMeans(g, filled, o.window_rows, o.window_cols);
+  std::vector<double> values;
+  std::size_t best = 0;
+  for (std::size_t k = 0; k < win.size(); ++k) {
+    if (!std::isfinite(win[k])) continue;
+    if (values.empty() || win[k] > win[best]) best = k;
+    values.push_back(win[k]);
+  }
+  if (values.size() < 20) {
+    out.message = "too few filled windows on the radial map";
+    return;
+  }
+  const int br = static_cast<int>(best / g.cols), bc = static_cast<int>(best % g.cols);
+  auto at = [&](int r, int c) {
+    return r < 0 || r >= g.rows ? kNaN : win[g.Index(r, (c + g.cols) % g.cols)];
+  };
+  const Peak1d pr = ParabolaPeak(at(br - 1, bc), win[best], at(br + 1, bc), o.window_rows);
+  const Peak1d pc = ParabolaPeak(at(br, bc - 1), win[best], at(br, bc + 1), o.window_cols);
+  out.ok = true;
+  out.window_mm = win[best];
+  out.amplitude_mm = win[best] + pr.lift + pc.lift;
+  out.height_mm = g.height0 + (br + 0.5 + pr.offset) * g.step;
+  out.angle_deg = std::fmod((bc + 0.5 + pc.offset) * g.angle_step + 360., 360.);
+  out.median_mm = Median(values);
+  out.noise_mm = Mad(values, out.median_mm);
+}
+
+}  // namespace
+
 LocalBulge MeasureLocalBulge(const TriangleMesh& mesh,
                              const std::optional<RadiusProfile>& reference,
                              const LocalBulgeOptions& o) {
@@ -218,109 +346,24 @@ LocalBulge MeasureLocalBulge(const TriangleMesh& mesh,
   }
   g.height0 = std::floor(h_lo / g.step) * g.step;
   g.rows = static_cast<int>(std::ceil((h_hi - g.height0) / g.step));
-
-  // Each row's centre.
-  std::vector<std::vector<std::size_t>> row_vertices(g.rows);
-  for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
-    const Eigen::Vector3f& v = mesh.vertices[i];
-    if (v.y() < h_lo || v.y() > h_hi) continue;
-    const int r = g.Row(v.y());
-    if (r >= 0 && r < g.rows) row_vertices[r].push_back(i);
-  }
-  std::vector<RowCentre> centres;
-  CircleFitOptions co;
-  co.min_points = static_cast<std::size_t>(o.min_row_points);
-  for (int r = 0; r < g.rows; ++r) {
-    if (static_cast<int>(row_vertices[r].size()) < o.min_row_points) continue;
-    std::vector<Eigen::Vector2d> pts;
-    for (std::size_t i : row_vertices[r]) {
-      pts.emplace_back(mesh.vertices[i].x(), mesh.vertices[i].z());
-    }
-    const CircleFit fit = FitCircle(pts, co);
-    if (fit.ok) centres.push_back({g.height0 + (r + 0.5) * g.step, fit.centre});
-  }
+  const auto row_vertices = RowVertices(mesh, g, h_lo, h_hi);
+  const std::vector<RowCentre> centres = RowCentres(mesh, g, row_vertices, o);
   if (static_cast<int>(centres.size()) < 3 * (o.axis_degree + 1)) {
     out.message = "too few rows with a section's circle for the local axis";
     return out;
   }
   out.rows_used = static_cast<int>(centres.size());
-  const AxisCurve axis(centres, o.axis_degree);
-
-  // The mesh about the local axis (each vertex moved by the axis' offset at its height), its
-  // radii binned as the radial map bins deviations: this frame's shape (a reference for later
-  // frames), then the deviations from the reference's shape at each vertex.
-  TriangleMesh local;
-  std::vector<double> rho;
-  for (const std::vector<std::size_t>& row : row_vertices) {
-    for (std::size_t i : row) {
-      const Eigen::Vector3f& v = mesh.vertices[i];
-      const Eigen::Vector2d q = Eigen::Vector2d(v.x(), v.z()) - axis.At(v.y());
-      local.vertices.emplace_back(static_cast<float>(q.x()), v.y(), static_cast<float>(q.y()));
-      rho.push_back(q.norm());
-    }
-  }
+  LocalMesh local = AboutLocalAxis(mesh, row_vertices, AxisCurve(centres, o.axis_degree));
   RadialMapOptions ro;
   ro.angle_step_deg = o.angle_step_deg;
   ro.height_step_mm = o.height_step_mm;
   ro.min_height_mm = h_lo;
   ro.max_height_mm = h_hi + 1e-6;
   ro.max_abs_deviation_mm = o.max_abs_deviation_mm;
-  const double r0 = Median(rho);  // the map keeps deviations near 0: it drops |d| > the limit
-  local.deviation_mm.resize(rho.size());
-  for (std::size_t k = 0; k < rho.size(); ++k) local.deviation_mm[k] = static_cast<float>(rho[k] - r0);
-  const RadialMap shape = UnwrapMesh(local, ro);
-  out.profile.height0_mm = shape.height0_mm;
-  out.profile.height_step_mm = shape.height_step_mm;
-  out.profile.angle_step_deg = shape.angle_step_deg;
-  out.profile.cols = shape.cols;
-  for (float d : shape.deviation) out.profile.bin_radius_mm.push_back(d + r0);  // NaN stays
-  std::vector<std::vector<double>> radii(shape.rows);
-  for (std::size_t k = 0; k < rho.size(); ++k) {
-    const int r = static_cast<int>(std::floor((local.vertices[k].y() - shape.height0_mm) /
-                                              shape.height_step_mm));
-    if (r >= 0 && r < shape.rows) radii[r].push_back(rho[k]);
-  }
-  for (std::vector<double>& row : radii) {
-    out.profile.radius_mm.push_back(
-        static_cast<int>(row.size()) >= o.min_row_points ? Median(std::move(row)) : kNaN);
-  }
+  out.profile = ShapeOf(local, ro, o.min_row_points);
   out.is_reference = !reference || reference->empty();
   const RadiusProfile& ref = out.is_reference ? out.profile : *reference;
-  for (std::size_t k = 0; k < rho.size(); ++k) {
-    const Eigen::Vector3f& v = local.vertices[k];
-    double a = std::atan2(v.z(), v.x()) * 180. / M_PI;
-    local.deviation_mm[k] = static_cast<float>(rho[k] - ref.At(v.y(), a < 0. ? a + 360. : a));
-  }
-  const RadialMap map = UnwrapMesh(local, ro);
-  g.height0 = map.height0_mm;
-  g.rows = map.rows;
-  g.cols = map.cols;
-  const std::vector<double> filled(map.deviation.begin(), map.deviation.end());
-  const std::vector<double> win = WindowMeans(g, filled, o.window_rows, o.window_cols);
-  std::vector<double> values;
-  std::size_t best = 0;
-  for (std::size_t k = 0; k < win.size(); ++k) {
-    if (!std::isfinite(win[k])) continue;
-    if (values.empty() || win[k] > win[best]) best = k;
-    values.push_back(win[k]);
-  }
-  if (values.size() < 20) {
-    out.message = "too few filled windows on the radial map";
-    return out;
-  }
-  const int br = static_cast<int>(best / g.cols), bc = static_cast<int>(best % g.cols);
-  auto at = [&](int r, int c) {
-    return r < 0 || r >= g.rows ? kNaN : win[g.Index(r, (c + g.cols) % g.cols)];
-  };
-  const Peak1d pr = ParabolaPeak(at(br - 1, bc), win[best], at(br + 1, bc), o.window_rows);
-  const Peak1d pc = ParabolaPeak(at(br, bc - 1), win[best], at(br, bc + 1), o.window_cols);
-  out.ok = true;
-  out.window_mm = win[best];
-  out.amplitude_mm = win[best] + pr.lift + pc.lift;
-  out.height_mm = g.height0 + (br + 0.5 + pr.offset) * g.step;
-  out.angle_deg = std::fmod((bc + 0.5 + pc.offset) * g.angle_step + 360., 360.);
-  out.median_mm = Median(values);
-  out.noise_mm = Mad(values, out.median_mm);
+  FindPeak(local, ref, ro, g, o, out);
   return out;
 }
 

@@ -1,4 +1,4 @@
-// Issue 20: the bulge (local buckling) amplitude of a frame measured around the column's local,
+// The bulge (local buckling) amplitude of a frame measured around the column's local,
 // swayed axis, so that sway and tilt do not count as bulge, and the onset of local buckling in
 // a series of frames (docs/load-history.md "Bulge and its onset").
 //
@@ -26,11 +26,11 @@ struct LocalBulgeOptions {
   double height_step_mm = 5.;
   double min_height_mm = 20.;  // the mesh's trimmed lower border stays out
   double max_height_mm = 1e9;
-  int axis_degree = 3;              // of the local axis' polynomial in h
-  int min_row_points = 30;          // vertices for a row's circle
-  double max_abs_deviation_mm = 25.;  // farther from the local circle: not the specimen
+  int axis_degree = 3;                   // of the local axis' polynomial in h
+  int min_row_points = 30;               // vertices for a row's circle
+  double max_abs_deviation_mm = 25.;     // farther from the local circle: not the specimen
   int window_rows = 3, window_cols = 3;  // the amplitude's window (15 mm x 12°); odd
-  double noise_k = 5.;  // the noise band's width in robust sigmas (BulgeBand)
+  double noise_k = 5.;                   // the noise band's width in robust sigmas (BulgeBand)
 
   void Check() const;  // throws OptionError naming the field
 };
@@ -57,10 +57,10 @@ struct LocalBulge {
   double window_mm = 0.;
   double amplitude_mm = 0.;
   double height_mm = 0., angle_deg = 0.;  // of that window's centre (angle from X towards Z)
-  double median_mm = 0.;  // median window mean: the deviation field's level
-  double noise_mm = 0.;   // 1.4826 x MAD of the window means: its spread
-  int rows_used = 0;      // rows whose circle made the local axis
-  RadiusProfile profile;  // this frame's own shape (a reference for later frames)
+  double median_mm = 0.;                  // median window mean: the deviation field's level
+  double noise_mm = 0.;                   // 1.4826 x MAD of the window means: its spread
+  int rows_used = 0;                      // rows whose circle made the local axis
+  RadiusProfile profile;                  // this frame's own shape (a reference for later frames)
   // Measured against its own shape (no reference given): the undeformed state by definition,
   // its deviations all zero.
   bool is_reference = false;

@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "core/record/measurement.h"
-#include "core/util/options.h"
 #include "core/record/test_record.h"
+#include "core/util/options.h"
 
 namespace tubescope {
 

@@ -1,4 +1,4 @@
-// Rig drift alarms (issue 17 item 5): each measured shot's stagger shift of every pair
+// Rig drift alarms: each measured shot's stagger shift of every pair
 // (its movement against the reference pair since calibration) is watched for
 // * a pair that has moved more than `alarm_mm` since calibration: raised when |shift| first
 //   exceeds it, cleared (a message too) when it is back within, not repeated meanwhile;

@@ -1,5 +1,6 @@
 #include "analysis/pipeline/frame_pipeline.h"
 
+#include <array>
 #include <chrono>
 #include <future>
 
@@ -66,65 +67,76 @@ PreparedCalibration::PreparedCalibration(const Calibration& calibration, const R
   }
 }
 
-FrameResult ProcessFrame(const std::map<std::string, cv::Mat>& images,
-                         const PreparedCalibration& prepared, const Rig& rig,
-                         const PipelineOptions& o) {
-  FrameResult out;
-  const Calibration& cal = prepared.calibration();
-  const std::string ref = o.reference_pair.empty() ? rig.pairs.at(0).id : o.reference_pair;
-  bool have_ref = false;
-  for (const StereoPair& p : rig.pairs) have_ref |= p.id == ref;
-  if (!have_ref) throw Error("reference pair '" + ref + "' is not a pair of the rig");
-  out.reference_pair = ref;
+namespace {
 
-  // Stages 1-3 and 2: each pair on its own thread (SGBM and the filters are mostly serial).
-  auto t0 = Clock::now();
-  struct PairWork {
-    std::string id;
-    PairCloud cloud;
-    FilterResult filtered;
-    double stereo_s = 0., filter_s = 0.;
-  };
+// One pair's stereo points and filtered cloud, with the two stages' times.
+struct PairWork {
+  std::string id;
+  PairCloud cloud;
+  FilterResult filtered;
+  double stereo_s = 0., filter_s = 0.;
+};
+
+// The pair's left and right images; Error naming the camera when one is missing or not the
+// size its calibration expects.
+std::array<const cv::Mat*, 2> PairImages(const std::map<std::string, cv::Mat>& images,
+                                         const Calibration& cal, const StereoPair& p) {
+  const PairCalibration& pc = *cal.Pair(p.id);
+  std::array<const cv::Mat*, 2> img = {nullptr, nullptr};
+  for (int side = 0; side < 2; ++side) {
+    const std::string& cam = side == 0 ? pc.left : pc.right;
+    const auto it = images.find(cam);
+    if (it == images.end() || it->second.empty()) {
+      throw Error("camera " + cam + " (pair " + p.id + "): no image for this frame");
+    }
+    const cv::Size expected = cal.Camera(cam)->image_size;
+    if (it->second.size() != expected) {
+      throw Error(fmt::format(
+          "camera {} (pair {}): image is {} x {} px, the calibration expects "
+          "{} x {}",
+          cam, p.id, it->second.cols, it->second.rows, expected.width, expected.height));
+    }
+    img[side] = &it->second;
+  }
+  return img;
+}
+
+// Stages 1-3 and 2 for one pair: stereo, then the filters (with each point's matching sigma
+// along the surface normal where a fit is weighted).
+PairWork MeasurePair(const std::array<const cv::Mat*, 2>& img, const StereoPair& p,
+                     const PreparedCalibration& prepared, const Rig& rig,
+                     const PipelineOptions& o) {
+  const Calibration& cal = prepared.calibration();
+  PairWork w;
+  w.id = p.id;
+  auto t = Clock::now();
+  const PairCalibration& c = *cal.Pair(p.id);
+  w.cloud = ReconstructPair(*img[0], *img[1], *cal.Camera(c.left), *cal.Camera(c.right), c,
+                            rig.specimen.roi_world, o.stereo, prepared.maps(p.id));
+  w.stereo_s = Since(t);
+  t = Clock::now();
+  const std::vector<float> sigma =
+      o.WeighsFits() || o.WeighsStagger()
+          ? NormalSigmaMm(w.cloud, cal.Camera(c.left)->T_world_cam.translation(), rig)
+          : std::vector<float>();
+  w.filtered = FilterCloud(w.cloud.points, PairFilterOptions(o.filter, w.cloud), sigma);
+  w.filter_s = Since(t);
+  return w;
+}
+
+// Every pair on its own thread (SGBM and the filters are mostly serial): their filtered clouds,
+// their matches (for the matching uncertainty), the counts and timings in `out`. Error naming
+// the pair when one keeps fewer than min_pair_points.
+void MeasurePairs(const std::map<std::string, cv::Mat>& images, const PreparedCalibration& prepared,
+                  const Rig& rig, const PipelineOptions& o, FrameResult& out, PairClouds& clouds,
+                  std::map<std::string, PairCloud>& raw) {
+  const auto t0 = Clock::now();
   std::vector<std::future<PairWork>> work;
   for (const StereoPair& p : rig.pairs) {
-    const PairCalibration& pc = *cal.Pair(p.id);
-    const cv::Mat* img[2] = {nullptr, nullptr};
-    for (int side = 0; side < 2; ++side) {
-      const std::string& cam = side == 0 ? pc.left : pc.right;
-      const auto it = images.find(cam);
-      if (it == images.end() || it->second.empty()) {
-        throw Error("camera " + cam + " (pair " + p.id + "): no image for this frame");
-      }
-      const cv::Size expected = cal.Camera(cam)->image_size;
-      if (it->second.size() != expected) {
-        throw Error(fmt::format(
-            "camera {} (pair {}): image is {} x {} px, the calibration expects "
-            "{} x {}",
-            cam, p.id, it->second.cols, it->second.rows, expected.width, expected.height));
-      }
-      img[side] = &it->second;
-    }
-    work.push_back(std::async(std::launch::async, [&, img, p] {
-      PairWork w;
-      w.id = p.id;
-      auto t = Clock::now();
-      const PairCalibration& c = *cal.Pair(p.id);
-      w.cloud = ReconstructPair(*img[0], *img[1], *cal.Camera(c.left), *cal.Camera(c.right), c,
-                                rig.specimen.roi_world, o.stereo, prepared.maps(p.id));
-      w.stereo_s = Since(t);
-      t = Clock::now();
-      // Only sigma-weighted fits need them.
-      const std::vector<float> sigma =
-          o.WeighsFits() || o.WeighsStagger()
-              ? NormalSigmaMm(w.cloud, cal.Camera(c.left)->T_world_cam.translation(), rig)
-              : std::vector<float>();
-      w.filtered = FilterCloud(w.cloud.points, PairFilterOptions(o.filter, w.cloud), sigma);
-      w.filter_s = Since(t);
-      return w;
-    }));
+    const auto img = PairImages(images, prepared.calibration(), p);
+    work.push_back(std::async(std::launch::async,
+                              [&, img, p] { return MeasurePair(img, p, prepared, rig, o); }));
   }
-  PairClouds clouds;
-  std::map<std::string, PairCloud> raw;  // the matches, for the matching uncertainty
   for (auto& f : work) {
     PairWork w = f.get();
     out.timings.push_back({"stereo_" + w.id, w.stereo_s});
@@ -142,6 +154,31 @@ FrameResult ProcessFrame(const std::map<std::string, cv::Mat>& images,
     raw[w.id] = std::move(w.cloud);
   }
   out.timings.push_back({"stereo_and_filters", Since(t0)});
+}
+
+// The warnings of a measured frame: the corrected mesh's failure and each section's note.
+void CollectWarnings(FrameResult& out) {
+  if (!out.corrected.mesh.ok) out.warnings.push_back("mesh: " + out.corrected.mesh.message);
+  for (const Section& s : out.corrected.sections) {
+    if (!s.note.empty())
+      out.warnings.push_back(fmt::format("section {:g} mm: {}", s.height_mm, s.note));
+  }
+}
+
+}  // namespace
+
+FrameResult ProcessFrame(const std::map<std::string, cv::Mat>& images,
+                         const PreparedCalibration& prepared, const Rig& rig,
+                         const PipelineOptions& o) {
+  FrameResult out;
+  const std::string ref = o.reference_pair.empty() ? rig.pairs.at(0).id : o.reference_pair;
+  bool have_ref = false;
+  for (const StereoPair& p : rig.pairs) have_ref |= p.id == ref;
+  if (!have_ref) throw Error("reference pair '" + ref + "' is not a pair of the rig");
+  out.reference_pair = ref;
+  PairClouds clouds;
+  std::map<std::string, PairCloud> raw;
+  MeasurePairs(images, prepared, rig, o, out, clouds, raw);
 
   // The uncorrected method needs no stagger: measured on a thread of its own meanwhile.
   std::vector<Eigen::Vector3f> merged_raw = clouds[ref];
@@ -155,11 +192,10 @@ FrameResult ProcessFrame(const std::map<std::string, cv::Mat>& images,
     MeasureMethod(out.uncorrected, merged_raw, rig, o, o.mesh_uncorrected, "uncorrected",
                   uncorrected_timings, merged_raw_sigma);
   });
-
   try {
     MeasureCorrected(clouds, ref, rig, o, out, out.filtered_sigma);
     const auto t = Clock::now();
-    EstimateUncertainty(out, clouds, raw, cal, rig, o);
+    EstimateUncertainty(out, clouds, raw, prepared.calibration(), rig, o);
     if (o.uncertainty.samples > 0) out.timings.push_back({"uncertainty", Since(t)});
   } catch (...) {
     uncorrected.wait();  // it refers to this frame's data
@@ -168,11 +204,7 @@ FrameResult ProcessFrame(const std::map<std::string, cv::Mat>& images,
   uncorrected.get();
   out.filtered_clouds = std::move(clouds);
   out.timings.insert(out.timings.end(), uncorrected_timings.begin(), uncorrected_timings.end());
-  if (!out.corrected.mesh.ok) out.warnings.push_back("mesh: " + out.corrected.mesh.message);
-  for (const Section& s : out.corrected.sections) {
-    if (!s.note.empty())
-      out.warnings.push_back(fmt::format("section {:g} mm: {}", s.height_mm, s.note));
-  }
+  CollectWarnings(out);
   return out;
 }
 

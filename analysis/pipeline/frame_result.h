@@ -29,7 +29,7 @@ struct MethodResult {
   std::vector<Eigen::Vector3f> points;  // merged cloud, specimen frame
   MeshResult mesh;                      // specimen frame, deviation from `cylinder`
   std::vector<Section> sections;
-  std::optional<double> radius_sigma_mm;  // issue 19: the cylinder radius's (calibration part)
+  std::optional<double> radius_sigma_mm;  // The cylinder radius's (calibration part)
 };
 
 struct FrameResult {
@@ -37,13 +37,13 @@ struct FrameResult {
   std::map<std::string, std::size_t> filtered_points;  // per pair, after the filters
   std::string reference_pair;                          // the pair the others are moved onto
   std::map<std::string, StaggerResult> stagger;        // per non-reference pair (applied)
-  // Every estimate made of each pair's shift (issue 21: "geometric", "learned"), the applied
+  // Every estimate made of each pair's shift (geometric, learned), the applied
   // one among them.
   std::vector<StaggerEstimate> stagger_estimates;
   PairClouds filtered_clouds;  // each pair's cloud after the filters (world frame)
   // Each filtered point's matching sigma along the surface normal (mm; DIC clouds only).
   std::map<std::string, std::vector<float>> filtered_sigma;
-  // Issue 19: each shift's sigma (mm) along world x and z, the fit's and the calibration's
+  // Each shift's sigma (mm) along world x and z, the fit's and the calibration's
   // parts together; empty where not estimated.
   std::map<std::string, Eigen::Vector2d> stagger_sigma;
   MethodResult corrected, uncorrected;

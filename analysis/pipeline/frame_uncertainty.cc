@@ -249,85 +249,83 @@ double Root(double variance) { return std::sqrt(std::max(0., variance)); }
 
 }  // namespace
 
-void EstimateUncertainty(FrameResult& out, const PairClouds& clouds,
-                         const std::map<std::string, PairCloud>& raw, const Calibration& cal,
-                         const Rig& rig, const PipelineOptions& o) {
-  if (o.uncertainty.samples <= 0) return;
-  const DrawValues draws = RunDraws(out, clouds, cal, rig, o);
-  MethodResult& m = out.corrected;
-  if (draws.radius.size() < 2) return;  // no covariance, or the draws failed
-  m.radius_sigma_mm = DrawRms(m.cylinder.radius_mm, draws.radius);
+namespace {
 
-  // Which pair each merged point came from (MeasureCorrected's order).
+// What every section's budget needs: the merged points (specimen frame) and which pair each
+// came from, the raw matches' variances, how correlated neighbouring DIC points are, each
+// pair's shift covariance and the height field's window.
+struct BudgetInputs {
+  const std::vector<Eigen::Vector3f>& points;
   std::vector<const std::string*> pair_of;
-  pair_of.reserve(m.points.size());
-  auto label = [&](const std::string& id) {
-    pair_of.insert(pair_of.end(), clouds.at(id).size(), &id);
-  };
-  label(out.reference_pair);
-  for (const StereoPair& p : rig.pairs) {
-    if (p.id != out.reference_pair) label(p.id);
+  std::vector<MatchPoint> matches;
+  double correlated = 1.;
+  std::map<std::string, Eigen::Matrix2d> shift_cov;
+  WindowShape shape;
+};
+
+// The mesh width's budget at a section: its calibration part from the draws, the window
+// scatter split into matching and fit parts (both crossings), the stagger part from the pairs'
+// shares of each crossing's window.
+SigmaBudget MeshSigma(const BudgetInputs& in, const Section& sec, const Values& draws) {
+  const double h = sec.height_mm;
+  SigmaBudget b;
+  b.calibration_mm = DrawRms(*sec.mesh_width_mm, draws).value_or(0.);
+  double noise = 0., matching = 0., stagger = 0.;
+  std::map<std::string, double> fraction_difference;
+  for (int side : {1, -1}) {
+    const Window w = CrossingWindow(in.points, in.pair_of, h, side, in.shape);
+    if (w.factor > 0.) noise += in.correlated * w.scatter_variance * w.factor;
+    const auto [mv, mn] = MatchingVariance(in.matches, [&](const Eigen::Vector3f& q) {
+      return InCrossingWindow(q, h, side, in.shape);
+    });
+    // The matches' mean variance over their own count, inflated as the model's value is.
+    if (mn > 0 && w.factor > 0.)
+      matching +=
+          in.correlated * mv * w.factor * static_cast<double>(w.n) / static_cast<double>(mn);
+    for (const auto& [id, f] : w.fraction) fraction_difference[id] += side * f;
   }
-  if (pair_of.size() != m.points.size()) return;  // not MeasureCorrected's cloud
-  const std::vector<MatchPoint> matches = MatchPoints(out, raw, cal);
-  // Neighbouring DIC points share pixels (subsets of 2r + 1 px every `step` px): their errors
-  // are correlated, and the mean of n of them varies as that of n step^2 / (2r + 1)^2
-  // independent ones. SGBM's points (no grid) are taken as independent.
+  for (const auto& [id, c] : in.shift_cov) {
+    const double f = fraction_difference.count(id) ? fraction_difference[id] : 0.;
+    stagger += f * f * c(0, 0);  // the width is along X
+  }
+  b.matching_mm = Root(matching);
+  b.fit_mm = Root(noise - matching);
+  b.stagger_mm = Root(stagger);
+  return b;
+}
+
+// The circle fit diameter's budget at a section: calibration from the draws, the fit's own
+// variance split into matching and fit parts, the stagger part through the linearized fit.
+SigmaBudget FitSigma(const BudgetInputs& in, const Section& sec, const Values& draws,
+                     double slab_mm) {
+  const double h = sec.height_mm;
+  SigmaBudget b;
+  b.calibration_mm = DrawRms(*sec.fit_diameter_mm, draws).value_or(0.);
+  const double noise = in.correlated * 4. * sec.fit_rms_mm * sec.fit_rms_mm * sec.fit_radius_factor;
+  const auto [mv, mn] = MatchingVariance(
+      in.matches, [&](const Eigen::Vector3f& q) { return std::abs(q.y() - h) <= 0.5 * slab_mm; });
+  const double matching = mn > 0 ? in.correlated * 4. * mv * sec.fit_radius_factor : 0.;
+  b.matching_mm = Root(matching);
+  b.fit_mm = Root(noise - matching);
+  b.stagger_mm = Root(FitStaggerVariance(in.points, in.pair_of, h, slab_mm, in.shift_cov));
+  return b;
+}
+
+// Neighbouring DIC points share pixels (subsets of 2r + 1 px every `step` px): their errors
+// are correlated, and the mean of n of them varies as that of n step^2 / (2r + 1)^2
+// independent ones. SGBM's points (no grid) are taken as independent.
+double CorrelationFactor(const std::map<std::string, PairCloud>& raw, int subset_radius) {
   double correlated = 1.;
   for (const auto& [id, c] : raw) {
     if (c.grid_step_px <= 0) continue;
-    const double side = 2. * o.stereo.dic.subset_radius + 1.;
+    const double side = 2. * subset_radius + 1.;
     correlated = std::max(correlated, side * side / (c.grid_step_px * c.grid_step_px));
   }
-  const std::map<std::string, Eigen::Matrix2d> shift_cov = ShiftCovariances(out, rig);
-  const HeightFieldOptions& hf = o.height_field;
-  const bool quadratic = hf.keep_height_curvature && hf.smooth_cells > 0;
-  const WindowShape shape{((quadratic ? 2 : 1) * hf.smooth_cells + 0.5) * hf.cell_mm,
-                          (hf.smooth_cells + 0.5) * hf.cell_mm, m.cylinder.radius_mm, quadratic};
+  return correlated;
+}
 
-  for (std::size_t s = 0; s < m.sections.size(); ++s) {
-    Section& sec = m.sections[s];
-    const double h = sec.height_mm;
-    if (sec.mesh_width_mm) {
-      SigmaBudget b;
-      b.calibration_mm = DrawRms(*sec.mesh_width_mm, draws.mesh[s]).value_or(0.);
-      double noise = 0., matching = 0., stagger = 0.;
-      std::map<std::string, double> fraction_difference;
-      for (int side : {1, -1}) {
-        const Window w = CrossingWindow(m.points, pair_of, h, side, shape);
-        if (w.factor > 0.) noise += correlated * w.scatter_variance * w.factor;
-        const auto [mv, mn] = MatchingVariance(
-            matches, [&](const Eigen::Vector3f& q) { return InCrossingWindow(q, h, side, shape); });
-        // The matches' mean variance over their own count, inflated as the model's value is.
-        if (mn > 0 && w.factor > 0.)
-          matching +=
-              correlated * mv * w.factor * static_cast<double>(w.n) / static_cast<double>(mn);
-        for (const auto& [id, f] : w.fraction) fraction_difference[id] += side * f;
-      }
-      for (const auto& [id, c] : shift_cov) {
-        const double f = fraction_difference.count(id) ? fraction_difference[id] : 0.;
-        stagger += f * f * c(0, 0);  // the width is along X
-      }
-      b.matching_mm = Root(matching);
-      b.fit_mm = Root(noise - matching);
-      b.stagger_mm = Root(stagger);
-      sec.mesh_sigma = b;
-    }
-    if (sec.fit_diameter_mm && std::isfinite(sec.fit_radius_factor)) {
-      SigmaBudget b;
-      b.calibration_mm = DrawRms(*sec.fit_diameter_mm, draws.fit[s]).value_or(0.);
-      const double noise =
-          correlated * 4. * sec.fit_rms_mm * sec.fit_rms_mm * sec.fit_radius_factor;
-      const auto [mv, mn] = MatchingVariance(matches, [&](const Eigen::Vector3f& q) {
-        return std::abs(q.y() - h) <= 0.5 * o.section.slab_mm;
-      });
-      const double matching = mn > 0 ? correlated * 4. * mv * sec.fit_radius_factor : 0.;
-      b.matching_mm = Root(matching);
-      b.fit_mm = Root(noise - matching);
-      b.stagger_mm = Root(FitStaggerVariance(m.points, pair_of, h, o.section.slab_mm, shift_cov));
-      sec.fit_sigma = b;
-    }
-  }
+// Each shift's sigma along world x and z: the draws' part and the fit's together.
+void ShiftSigmas(const DrawValues& draws, FrameResult& out) {
   for (const auto& [id, st] : out.stagger) {
     const auto px = draws.px.find(id), pz = draws.pz.find(id);
     if (px == draws.px.end() || pz == draws.pz.end()) continue;
@@ -336,6 +334,44 @@ void EstimateUncertainty(FrameResult& out, const PairClouds& clouds,
     out.stagger_sigma[id] = Eigen::Vector2d(std::sqrt(cx * cx + st.fit_covariance(0, 0)),
                                             std::sqrt(cz * cz + st.fit_covariance(1, 1)));
   }
+}
+
+}  // namespace
+
+void EstimateUncertainty(FrameResult& out, const PairClouds& clouds,
+                         const std::map<std::string, PairCloud>& raw, const Calibration& cal,
+                         const Rig& rig, const PipelineOptions& o) {
+  if (o.uncertainty.samples <= 0) return;
+  const DrawValues draws = RunDraws(out, clouds, cal, rig, o);
+  MethodResult& m = out.corrected;
+  if (draws.radius.size() < 2) return;  // no covariance, or the draws failed
+  m.radius_sigma_mm = DrawRms(m.cylinder.radius_mm, draws.radius);
+  BudgetInputs in{m.points};
+  // Which pair each merged point came from (MeasureCorrected's order).
+  in.pair_of.reserve(m.points.size());
+  auto label = [&](const std::string& id) {
+    in.pair_of.insert(in.pair_of.end(), clouds.at(id).size(), &id);
+  };
+  label(out.reference_pair);
+  for (const StereoPair& p : rig.pairs) {
+    if (p.id != out.reference_pair) label(p.id);
+  }
+  if (in.pair_of.size() != m.points.size()) return;  // not MeasureCorrected's cloud
+  in.matches = MatchPoints(out, raw, cal);
+  in.correlated = CorrelationFactor(raw, o.stereo.dic.subset_radius);
+  in.shift_cov = ShiftCovariances(out, rig);
+  const HeightFieldOptions& hf = o.height_field;
+  const bool quadratic = hf.keep_height_curvature && hf.smooth_cells > 0;
+  in.shape = WindowShape{((quadratic ? 2 : 1) * hf.smooth_cells + 0.5) * hf.cell_mm,
+                         (hf.smooth_cells + 0.5) * hf.cell_mm, m.cylinder.radius_mm, quadratic};
+  for (std::size_t s = 0; s < m.sections.size(); ++s) {
+    Section& sec = m.sections[s];
+    if (sec.mesh_width_mm) sec.mesh_sigma = MeshSigma(in, sec, draws.mesh[s]);
+    if (sec.fit_diameter_mm && std::isfinite(sec.fit_radius_factor)) {
+      sec.fit_sigma = FitSigma(in, sec, draws.fit[s], o.section.slab_mm);
+    }
+  }
+  ShiftSigmas(draws, out);
 }
 
 }  // namespace tubescope

@@ -1,4 +1,4 @@
-// Issue 19: a processed frame's uncertainty (analysis/uncertainty/uncertainty.h has the parts): every
+// A processed frame's uncertainty (analysis/uncertainty/uncertainty.h has the parts): every
 // corrected section's mesh and fit diameter gets its SigmaBudget, every shift its sigma, the
 // corrected cylinder its radius sigma. Nothing is set where no pair's calibration has a
 // covariance or options.uncertainty.samples is 0. The nominal measurements are not changed.
@@ -18,7 +18,8 @@ namespace tubescope {
 // `clouds`: the pairs' filtered clouds the frame was measured on; `raw`: the pairs' matches
 // (DIC: with their sigma_px and disparity_px; other matchers: no matching part).
 void EstimateUncertainty(FrameResult& out, const PairClouds& clouds,
-                         const std::map<std::string, PairCloud>& raw, const Calibration& calibration,
-                         const Rig& rig, const PipelineOptions& options);
+                         const std::map<std::string, PairCloud>& raw,
+                         const Calibration& calibration, const Rig& rig,
+                         const PipelineOptions& options);
 
 }  // namespace tubescope

@@ -75,10 +75,11 @@ void MeasureMethod(MethodResult& m, const std::vector<Eigen::Vector3f>& merged, 
   if (mesh) {
     t = Clock::now();
     // In the specimen frame the axis is Y through the origin (the fitted cylinder).
-    m.mesh = o.mesher == Mesher::kPoisson ? BuildSurfaceMesh(m.points, Eigen::Vector3d::Zero(),
-                                                      Eigen::Vector3d::UnitY(), o.mesh)
-                                   : BuildHeightFieldMesh(m.points, Eigen::Vector3d::Zero(),
-                                                          Eigen::Vector3d::UnitY(), o.height_field);
+    m.mesh =
+        o.mesher == Mesher::kPoisson
+            ? BuildSurfaceMesh(m.points, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitY(), o.mesh)
+            : BuildHeightFieldMesh(m.points, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitY(),
+                                   o.height_field);
     if (m.mesh.ok) {
       SetRadialDeviation(m.mesh.mesh, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitY(),
                          m.cylinder.radius_mm);

@@ -6,11 +6,11 @@
 
 #include "analysis/results/result_store.h"
 #include "analysis/surface/surface_mesh.h"
-#include "core/util/error.h"
 #include "core/database/event_store.h"
 #include "core/database/load_history_store.h"
-#include "core/util/log.h"
 #include "core/database/run_store.h"
+#include "core/util/error.h"
+#include "core/util/log.h"
 
 namespace tubescope {
 
@@ -176,9 +176,9 @@ void LiveProcessor::FollowLog(LiveResult& r) {
     log_.problem = ec.message();
   }
   if (!log_.history) return;
-  const auto loads = JoinFrames(log_.history->samples, options_.log_offset_s,
-                                {{r.processed.frame, r.timestamp_s}},
-                                record_.rig().specimen.height_mm.value_or(0.));
+  const auto loads =
+      JoinFrames(log_.history->samples, options_.log_offset_s, {{r.processed.frame, r.timestamp_s}},
+                 record_.rig().specimen.height_mm.value_or(0.));
   if (!loads.empty() && loads.front().in_log) r.load = loads.front();
 }
 

@@ -1,4 +1,4 @@
-// The live path's processing stage (issue 16): shots are handed over as they land and
+// The live path's processing stage: shots are handed over as they land and
 // processed on a thread of their own, so acquisition never waits for a measurement. Between
 // the two, a bounded queue of fresh shots; when processing falls behind, the newest shot is
 // processed first and the ones pushed out of the queue become backlog, processed whenever no
@@ -19,8 +19,8 @@
 #include <thread>
 
 #include "analysis/monitoring/bulge_watch.h"
-#include "analysis/processing/record_processing.h"
 #include "analysis/monitoring/rig_drift.h"
+#include "analysis/processing/record_processing.h"
 #include "core/record/load_history.h"
 
 namespace tubescope {
@@ -31,7 +31,7 @@ struct LiveProcessingOptions {
   ProcessOptions process;          // frame range and jobs are ignored: one frame at a time
   std::size_t queue_capacity = 3;  // fresh shots waiting; older ones become backlog
   int nice = 10;  // the processing thread's niceness (acquisition keeps its schedule on 2 cores)
-  // Issue 20: each frame's bulge about the local axis watched (from its mesh), the onset raised
+  // Each frame's bulge about the local axis watched (from its mesh), the onset raised
   // as an event; the baseline of the noise band is this many frames after the first. A run
   // that resumes a record takes the reference and baseline from its first done frames.
   bool watch_bulge = true;
@@ -54,7 +54,7 @@ struct LiveResult {
   // Drift alarms this shot raised or cleared (rig.yaml drift.alarm_mm), also stored as events
   // with the frame's failure, if any (core/database/event_store.h).
   std::vector<DriftAlarm> alarms;
-  // Issue 20: the bulge of this frame (none when not watched or no mesh), whether it is beyond
+  // The bulge of this frame (none when not watched or no mesh), whether it is beyond
   // the noise band, the onset event's text when this shot confirmed it; the frame's place in
   // the followed controller log (none outside it or without one) and why it could not be read.
   std::optional<LocalBulge> bulge;

@@ -13,16 +13,16 @@
 #include <fmt/core.h>
 
 #include "analysis/cloud/cloud_io.h"
-#include "analysis/stagger/learned_stagger.h"
 #include "analysis/results/result_store.h"
+#include "analysis/stagger/learned_stagger.h"
 #include "analysis/stagger/stagger_net.h"
 #include "calibration/calibration_store.h"
 #include "calibration/image_io.h"
+#include "core/database/run_store.h"
 #include "core/util/checksum.h"
 #include "core/util/error.h"
 #include "core/util/log.h"
 #include "core/util/options_json.h"
-#include "core/database/run_store.h"
 
 namespace tubescope {
 namespace fs = std::filesystem;
@@ -151,7 +151,7 @@ double SecondsSince(std::chrono::steady_clock::time_point t) {
 }
 
 FrameRows ToFrameRows(int frame, std::int64_t run_id, std::optional<std::int64_t> cal_id,
-                          const FrameResult& out) {
+                      const FrameResult& out) {
   FrameRows r;
   r.frame = frame;
   r.run_id = run_id;

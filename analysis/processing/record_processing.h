@@ -13,12 +13,12 @@
 #include <vector>
 
 #include "analysis/pipeline/frame_pipeline.h"
-#include "core/record/measurement.h"
 #include "analysis/results/result_store.h"
-#include "core/util/stop_flag.h"
 #include "core/database/database.h"
-#include "core/util/progress.h"
+#include "core/record/measurement.h"
 #include "core/record/test_record.h"
+#include "core/util/progress.h"
+#include "core/util/stop_flag.h"
 
 namespace tubescope {
 
@@ -32,7 +32,7 @@ struct ProcessOptions {
   bool force = false;     // redo frames already done
   bool save_mesh = true;  // results/meshes/NNNNNN.ply (corrected, specimen frame)
   // results/clouds/NNNNNN_<pair>.pcd: each pair's filtered cloud (world frame), the training
-  // data of `tubescope train-stagger` (issue 21)
+  // data of `tubescope train-stagger`
   bool save_clouds = false;
 
   template <class Self, class Visit>

@@ -1,5 +1,5 @@
 // Slurm's own command-line tools (sbatch, squeue) behind a small interface: a lab's
-// cluster is driven through the scheduler it already runs (issue 22, docs/cluster.md). The
+// cluster is driven through the scheduler it already runs (docs/cluster.md). The
 // tools are found on $PATH; SLURM_CONF and the other SLURM_* variables pass through.
 #pragma once
 

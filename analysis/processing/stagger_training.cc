@@ -12,8 +12,8 @@
 
 #include "analysis/cloud/cloud_io.h"
 #include "analysis/processing/record_processing.h"
-#include "core/util/error.h"
 #include "core/record/test_record.h"
+#include "core/util/error.h"
 
 namespace tubescope {
 namespace {
@@ -31,8 +31,9 @@ std::map<int, std::map<std::string, Eigen::Vector3d>> TruthShifts(const fs::path
     for (auto it = shifts.begin(); it != shifts.end(); ++it) {
       cv::Mat m;
       (*it) >> m;
-      if (m.total() != 3) throw Error(fmt::format("{}: frame {}: pair_shift_mm is not 3 numbers",
-                                                  file.string(), frame));
+      if (m.total() != 3)
+        throw Error(
+            fmt::format("{}: frame {}: pair_shift_mm is not 3 numbers", file.string(), frame));
       m.convertTo(m, CV_64F);
       out[frame][(*it).name()] = {m.at<double>(0), m.at<double>(1), m.at<double>(2)};
     }
@@ -80,9 +81,10 @@ std::vector<StaggerSample> LoadStaggerSamples(const fs::path& record_dir,
   }
   const fs::path truth = fs::path(record_dir.string() + ".truth") / "truth.yaml";
   if (!fs::is_regular_file(truth)) {
-    throw Error(fmt::format("{}: no simulator truth ({}): training needs records with known "
-                            "shifts (tubescope simulate)",
-                            record_dir.string(), truth.string()));
+    throw Error(
+        fmt::format("{}: no simulator truth ({}): training needs records with known "
+                    "shifts (tubescope simulate)",
+                    record_dir.string(), truth.string()));
   }
   const auto shifts = TruthShifts(truth);
   const std::string& a = rig.pairs[0].id;
@@ -103,10 +105,10 @@ std::vector<StaggerSample> LoadStaggerSamples(const fs::path& record_dir,
     out.push_back(std::move(s));
   }
   if (out.empty()) {
-    throw Error(fmt::format("{}: no frame has both pairs' clouds in {} (run tubescope process {} "
-                            "--save-clouds)",
-                            record_dir.string(), record.ResultPath("clouds").string(),
-                            record_dir.string()));
+    throw Error(fmt::format(
+        "{}: no frame has both pairs' clouds in {} (run tubescope process {} "
+        "--save-clouds)",
+        record_dir.string(), record.ResultPath("clouds").string(), record_dir.string()));
   }
   return out;
 }
@@ -138,8 +140,8 @@ std::vector<double> StaggerErrors(const StaggerNet& net, const std::vector<Stagg
 }
 
 StaggerTrainingSummary TrainStagger(const std::vector<StaggerSample>& samples,
-                                const StaggerTrainOptions& o, const fs::path& out,
-                                const ProgressCallback& progress) {
+                                    const StaggerTrainOptions& o, const fs::path& out,
+                                    const ProgressCallback& progress) {
   if (samples.size() < 2) throw Error("train-stagger: at least 2 frames are needed");
   SetTorchThreads(o.threads);
   const auto start = std::chrono::steady_clock::now();
@@ -165,12 +167,14 @@ StaggerTrainingSummary TrainStagger(const std::vector<StaggerSample>& samples,
     double loss = 0.;
     for (int step = 0; step < o.steps_per_epoch; ++step) {
       const double progress_f = ((epoch - 1) * o.steps_per_epoch + step) / double(total_steps);
-      const double lr = o.learning_rate * (0.01 + 0.99 * 0.5 * (1. + std::cos(std::numbers::pi * progress_f)));
+      const double lr =
+          o.learning_rate * (0.01 + 0.99 * 0.5 * (1. + std::cos(std::numbers::pi * progress_f)));
       std::vector<Eigen::Vector2d> shifts;
       const std::vector<StaggerNetInput> batch = DrawBatch(train, o, rng, shifts);
       loss += net->TrainStep(batch, shifts, lr);
-      Report(progress, {"train", static_cast<std::size_t>((epoch - 1) * o.steps_per_epoch + step + 1),
-                        static_cast<std::size_t>(total_steps), fmt::format("epoch {}", epoch)});
+      Report(progress,
+             {"train", static_cast<std::size_t>((epoch - 1) * o.steps_per_epoch + step + 1),
+              static_cast<std::size_t>(total_steps), fmt::format("epoch {}", epoch)});
     }
     const std::vector<double> errors = StaggerErrors(*net, val, o.augment, o.validation_draws, 7u);
     EpochStats s;

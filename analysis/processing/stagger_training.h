@@ -1,4 +1,4 @@
-// Training the PointNet++ stagger network (issue 21, `tubescope train-stagger`): samples are
+// Training the PointNet++ stagger network (`tubescope train-stagger`): samples are
 // the processed frames of simulated records (each pair's filtered cloud, saved by
 // `process --save-clouds`, and the simulator's true shift), augmented afresh at every step
 // (learned_stagger.h); a validation split of the frames, drawn with fixed seeds, picks the
@@ -52,9 +52,9 @@ struct StaggerTrainingSummary {
 
 // Trains and saves the best epoch's model to `out` (atomically). Progress per step.
 StaggerTrainingSummary TrainStagger(const std::vector<StaggerSample>& samples,
-                                const StaggerTrainOptions& options,
-                                const std::filesystem::path& out,
-                                const ProgressCallback& progress = {});
+                                    const StaggerTrainOptions& options,
+                                    const std::filesystem::path& out,
+                                    const ProgressCallback& progress = {});
 
 // Shift errors (mm) of `net` on augmented draws of `samples` (seeded: the same draws for the
 // same seed), for validation and tests.

@@ -91,9 +91,10 @@ void ResultStore::ResetFrame(int frame) {
 
 std::vector<Measurement> ResultStore::Measurements(std::optional<int> frame) const {
   const std::string sql =
-      std::string("SELECT frame, height_mm, diameter_mm, method, estimator, fit_residual_mm, "
-                  "sigma_mm, sigma_calibration_mm, sigma_matching_mm, sigma_stagger_mm, "
-                  "sigma_fit_mm FROM measurements ") +
+      std::string(
+          "SELECT frame, height_mm, diameter_mm, method, estimator, fit_residual_mm, "
+          "sigma_mm, sigma_calibration_mm, sigma_matching_mm, sigma_stagger_mm, "
+          "sigma_fit_mm FROM measurements ") +
       (frame ? "WHERE frame = ? " : "") + "ORDER BY frame, height_mm, method, estimator";
   Statement st = db_.Prepare(sql.c_str());
   if (frame) st.Bind(*frame);

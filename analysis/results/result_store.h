@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "core/record/measurement.h"
 #include "core/database/database.h"
+#include "core/record/measurement.h"
 
 namespace tubescope {
 
@@ -31,7 +31,7 @@ class ResultStore {
   std::vector<Measurement> Measurements(std::optional<int> frame = std::nullopt) const;
   std::vector<Artifact> Artifacts(int frame) const;
   std::vector<Stagger> FrameStagger(int frame) const;  // ordered by pair
-  // Every frame's estimates by method (issue 21), ordered by frame, pair, method.
+  // Every frame's estimates by method, ordered by frame, pair, method.
   std::vector<std::pair<int, StaggerEstimateRow>> StaggerEstimates() const;
   std::vector<CylinderRow> Cylinders(int frame) const;
   // Stage timings of a run: of one frame, or (nullopt) those of the whole run.

@@ -70,8 +70,8 @@ std::vector<ShardFrame> ShardFrames(const Database& db) {
   std::vector<ShardFrame> frames;
   while (st.Step()) {
     ShardFrame f;
-    st.Read(f.frame, f.timestamp_s, f.status, f.reason, f.updated_utc, f.retry_failure,
-            f.retry_utc, f.run_id, f.retry_run_id, f.calibration_id);
+    st.Read(f.frame, f.timestamp_s, f.status, f.reason, f.updated_utc, f.retry_failure, f.retry_utc,
+            f.run_id, f.retry_run_id, f.calibration_id);
     frames.push_back(std::move(f));
   }
   return frames;
@@ -88,8 +88,8 @@ void MapRuns(Database& db, const std::string& name) {
     std::string command, version, options, started, status, host;
     std::optional<std::string> finished;
     runs.Read(id, command, version, options, started, finished, status, pid, host);
-    Statement known = db.Prepare(
-        "SELECT run_id FROM main.shard_runs WHERE shard = ? AND shard_run_id = ?");
+    Statement known =
+        db.Prepare("SELECT run_id FROM main.shard_runs WHERE shard = ? AND shard_run_id = ?");
     known.Bind(name, id);
     if (known.Step()) {
       db.Execute("UPDATE main.runs SET finished_utc = ?, status = ? WHERE id = ?", finished, status,
@@ -158,9 +158,9 @@ std::string Origin(const MainFrame& m) {
 std::string KeptNewer(const MainFrame& m, const std::string& name, const ShardFrame& f,
                       ShardMergeSummary& summary) {
   ++summary.kept_newer;
-  summary.log.push_back(fmt::format("frame {}: kept the newer {} result of {} ({}) over {}'s {} ({})",
-                                    f.frame, m.status, Origin(m), m.updated_utc, name, f.status,
-                                    f.updated_utc));
+  summary.log.push_back(
+      fmt::format("frame {}: kept the newer {} result of {} ({}) over {}'s {} ({})", f.frame,
+                  m.status, Origin(m), m.updated_utc, name, f.status, f.updated_utc));
   return "kept_newer";
 }
 
@@ -199,8 +199,8 @@ std::string Take(Database& db, const std::vector<std::string>& copy, const MainF
 // One shard frame into main; returns the outcome remembered in shard_frames. Done beats
 // failed whatever their times (a failure never removes a result); between two results of the
 // same kind the newer wins.
-std::string MergeFrame(Database& db, const std::vector<std::string>& copy,
-                       const std::string& name, const ShardFrame& f, ShardMergeSummary& summary) {
+std::string MergeFrame(Database& db, const std::vector<std::string>& copy, const std::string& name,
+                       const ShardFrame& f, ShardMergeSummary& summary) {
   db.Execute("INSERT OR IGNORE INTO main.frames (frame, timestamp_s) VALUES (?, ?)", f.frame,
              f.timestamp_s);
   const MainFrame m = *MainFrameRow(db, f.frame);
@@ -281,9 +281,8 @@ Database::Options ShardDatabaseOptions() {
 }
 
 const std::vector<std::string>& ShardFrameTables() {
-  static const std::vector<std::string> tables = {"measurements", "stage_timings", "artifacts",
-                                                  "stagger",      "stagger_estimates",
-                                                  "cylinders"};
+  static const std::vector<std::string> tables = {"measurements", "stage_timings",     "artifacts",
+                                                  "stagger",      "stagger_estimates", "cylinders"};
   return tables;
 }
 

@@ -1,4 +1,4 @@
-// Shard databases of a record processed on a cluster (issue 22, docs/cluster.md): every task
+// Shard databases of a record processed on a cluster (docs/cluster.md): every task
 // writes its frames into a database of its own under results/shards/ (many writers on one
 // SQLite file over a network filesystem are unsafe), with the same tables as
 // results/tubescope.db; MergeShards folds them into the record's database.
@@ -31,15 +31,15 @@ Database::Options ShardDatabaseOptions();
 // `main`: the schema, the record's identity (root, rig.yaml checksum) and main's calibrations
 // (so a task's frames name the calibration they were measured with). An existing shard is
 // left as it is (a requeued task resumes in it).
-void CreateShard(Database& main, const std::filesystem::path& shard,
-                 const std::string& record_root, const std::string& rig_sha256);
+void CreateShard(Database& main, const std::filesystem::path& shard, const std::string& record_root,
+                 const std::string& rig_sha256);
 
 struct ShardMergeSummary {
   int shards = 0;
-  int merged = 0;          // done frames copied in (new or newer)
-  int failures = 0;        // failed frames recorded (as failed, or beside a kept done result)
-  int unchanged = 0;       // (shard, frame) results merged before, not changed since
-  int kept_newer = 0;      // the record's database had a newer result: the shard's not taken
+  int merged = 0;                // done frames copied in (new or newer)
+  int failures = 0;              // failed frames recorded (as failed, or beside a kept done result)
+  int unchanged = 0;             // (shard, frame) results merged before, not changed since
+  int kept_newer = 0;            // the record's database had a newer result: the shard's not taken
   std::vector<std::string> log;  // "frame N: ..." for every replaced or kept-newer result
 };
 

@@ -1,6 +1,6 @@
-// The learned stagger correction (issue 21; seed 002's second method): a PointNet++ network
-// (analysis/stagger/stagger_net.cc, libtorch) regresses the shift P_M = (px, pz) that moves pair B's
-// cloud onto pair A's from the two pairs' points of the upper, little-deformed part of the
+// The learned stagger correction (seed 002's second method): a PointNet++ network
+// (analysis/stagger/stagger_net.cc, libtorch) regresses the shift P_M = (px, pz) that moves pair
+// B's cloud onto pair A's from the two pairs' points of the upper, little-deformed part of the
 // specimen. This header holds what needs no torch: the network's input (its normalization,
 // documented in docs/stagger-learned.md), the training samples and their augmentation.
 #pragma once

@@ -119,7 +119,7 @@ double MedianOf(std::vector<Eigen::Vector2d> v, int coordinate) {
   return x[x.size() / 2];
 }
 
-// The covariance of the shift (issue 19) from the last fit: the cluster-robust ("sandwich")
+// The covariance of the shift from the last fit: the cluster-robust ("sandwich")
 // estimate B M B, B = (J^T J)^-1, M = G / (G - 1) sum_c g_c g_c^T with g_c = J_c^T r_c over each
 // cluster c of G (`cluster_of`: one pair's arcs of covariance_cluster_slices neighbouring
 // slices). A stereo cloud's errors are correlated along the surface (subsets overlap, a
@@ -196,31 +196,32 @@ HorizontalBasis HorizontalBasisOf(const Eigen::Vector3d& up_in) {
   return b;
 }
 
-StaggerResult EstimateStagger(const std::vector<Eigen::Vector3f>& pair_a,
-                              const std::vector<Eigen::Vector3f>& pair_b,
-                              const Eigen::Vector3d& base, const Eigen::Vector3d& up_in,
-                              const StaggerOptions& o, const StaggerSigmas& sigmas,
-                              const std::optional<StaggerStart>& start) {
-  StaggerResult out;
-  const Eigen::Vector3d up = up_in.normalized();
-  const HorizontalBasis basis = HorizontalBasisOf(up);
-  const Eigen::Vector3d &ex = basis.ex, &ez = basis.ez;
+namespace {
+
+// One slice of the band: its height, each pair's points in the horizontal basis with their
+// weights (empty: unweighted), and its section circle (centre x, z and radius).
+struct Slice {
+  double h;
+  std::vector<Eigen::Vector2d> a, b;
+  std::vector<double> wa, wb;
+  double circle[3];
+};
+
+// The slices between the options' heights, each pair's points binned into those whose slab
+// holds them (the centres are evenly spaced: a point can only be in the few around its height).
+std::vector<Slice> BinSlices(const std::vector<Eigen::Vector3f>& pair_a,
+                             const std::vector<Eigen::Vector3f>& pair_b,
+                             const Eigen::Vector3d& base, const Eigen::Vector3d& up,
+                             const HorizontalBasis& basis, const StaggerOptions& o,
+                             const std::vector<double>& weight_a,
+                             const std::vector<double>& weight_b) {
   const int n = std::max(1, o.slices);
-  struct Slice {
-    double h;
-    std::vector<Eigen::Vector2d> a, b;
-    std::vector<double> wa, wb;  // their weights (empty: unweighted)
-    double circle[3];
-  };
-  const auto [weight_a, weight_b] = Weights(sigmas, pair_a.size(), pair_b.size());
   const bool weighted = !weight_a.empty();
-  double oval[2] = {0., 0.};  // shared by all slices
   std::vector<Slice> slices(n);
   for (int i = 0; i < n; ++i) {
     slices[i].h = n == 1 ? o.from_height_mm
                          : o.from_height_mm + (o.to_height_mm - o.from_height_mm) * i / (n - 1);
   }
-  // The slices' centres are evenly spaced: a point can only be in the few around its height.
   const double spacing = n == 1 ? 1. : (o.to_height_mm - o.from_height_mm) / (n - 1);
   const int reach = static_cast<int>(std::ceil(0.5 * o.thickness_mm / spacing));
   auto bin = [&](const std::vector<Eigen::Vector3f>& pts, bool is_b) {
@@ -234,7 +235,7 @@ StaggerResult EstimateStagger(const std::vector<Eigen::Vector3f>& pair_a,
       for (int i = first; i <= last; ++i) {
         Slice& s = slices[static_cast<std::size_t>(i)];
         if (std::abs(h - s.h) <= 0.5 * o.thickness_mm) {
-          (is_b ? s.b : s.a).emplace_back(d.dot(ex), d.dot(ez));
+          (is_b ? s.b : s.a).emplace_back(d.dot(basis.ex), d.dot(basis.ez));
           if (weighted) (is_b ? s.wb : s.wa).push_back((is_b ? weight_b : weight_a)[k]);
         }
       }
@@ -242,136 +243,200 @@ StaggerResult EstimateStagger(const std::vector<Eigen::Vector3f>& pair_a,
   };
   bin(pair_a, false);
   bin(pair_b, true);
+  return slices;
+}
 
-  // Start: each pair's arc of a slice fitted alone (algebraic, Kasa); the shift starts at
+// Keeps the middle of each arc of a slice (facing its pair): points more than max_angle (rad)
+// from the arc's mean direction seen from the slice's centre are left out.
+void KeepArcMiddles(Slice& s, const double shift[2], double max_angle) {
+  for (const bool is_b : {false, true}) {
+    std::vector<Eigen::Vector2d>& set = is_b ? s.b : s.a;
+    std::vector<double>& w = is_b ? s.wb : s.wa;
+    const Eigen::Vector2d offset =
+        is_b ? Eigen::Vector2d(shift[0], shift[1]) : Eigen::Vector2d::Zero();
+    const Eigen::Vector2d centre(s.circle[0], s.circle[1]);
+    Eigen::Vector2d mean_dir = Eigen::Vector2d::Zero();
+    for (const Eigen::Vector2d& p : set) mean_dir += (p + offset - centre).normalized();
+    const double mid = std::atan2(mean_dir.y(), mean_dir.x());
+    std::size_t kept = 0;
+    for (std::size_t i = 0; i < set.size(); ++i) {
+      const Eigen::Vector2d q = set[i] + offset - centre;
+      if (std::abs(std::remainder(std::atan2(q.y(), q.x()) - mid, 2. * M_PI)) > max_angle) continue;
+      if (!w.empty()) w[kept] = w[i];
+      set[kept++] = set[i];
+    }
+    set.resize(kept);
+    if (!w.empty()) w.resize(kept);
+  }
+}
+
+// The geometric fit of one frame's pairs: the slices and the shared unknowns (shift and oval
+// term in the horizontal basis), fitted in rounds.
+class StaggerFit {
+ public:
+  StaggerFit(std::vector<Slice> slices, const StaggerOptions& o)
+      : slices_(std::move(slices)), o_(o) {}
+
+  // The start: each pair's arc of a slice fitted alone (algebraic, Kasa); the shift starts at
   // the median over the slices of the two centres' difference (so round 0 starts near the
-  // answer instead of at zero), each slice's circle at the fit of both arcs with it applied.
-  std::vector<Eigen::Vector2d> centre_offsets;
-  for (Slice& s : slices) {
-    if (static_cast<int>(s.a.size()) < o.min_points_per_pair ||
-        static_cast<int>(s.b.size()) < o.min_points_per_pair) {
-      s.a.clear();
-      continue;
-    }
-    centre_offsets.push_back(KasaOf({&s.a}, {}).head<2>() - KasaOf({&s.b}, {}).head<2>());
-  }
-  if (centre_offsets.empty()) {
-    out.message = fmt::format("no slice between {:g} and {:g} mm has {} points from both pairs",
-                              o.from_height_mm, o.to_height_mm, o.min_points_per_pair);
-    return out;
-  }
-  double shift[2] = {MedianOf(centre_offsets, 0), MedianOf(centre_offsets, 1)};
-  if (start) {
-    shift[0] = start->shift.x(), shift[1] = start->shift.y();
-    if (o.ovalization) oval[0] = start->oval.x(), oval[1] = start->oval.y();
-  }
-  for (Slice& s : slices) {
-    if (s.a.empty()) continue;
-    const Eigen::Vector3d c = KasaOf({&s.a, &s.b}, Eigen::Vector2d(shift[0], shift[1]));
-    for (int k = 0; k < 3; ++k) s.circle[k] = c[k];
-    // Keep the middle of each arc (facing its pair).
-    const double max_angle = o.max_arc_angle_deg * M_PI / 180.;
-    for (const bool is_b : {false, true}) {
-      std::vector<Eigen::Vector2d>& set = is_b ? s.b : s.a;
-      std::vector<double>& w = is_b ? s.wb : s.wa;
-      const Eigen::Vector2d offset =
-          is_b ? Eigen::Vector2d(shift[0], shift[1]) : Eigen::Vector2d::Zero();
-      const Eigen::Vector2d centre(s.circle[0], s.circle[1]);
-      Eigen::Vector2d mean_dir = Eigen::Vector2d::Zero();
-      for (const Eigen::Vector2d& p : set) mean_dir += (p + offset - centre).normalized();
-      const double mid = std::atan2(mean_dir.y(), mean_dir.x());
-      std::size_t kept = 0;
-      for (std::size_t i = 0; i < set.size(); ++i) {
-        const Eigen::Vector2d q = set[i] + offset - centre;
-        if (std::abs(std::remainder(std::atan2(q.y(), q.x()) - mid, 2. * M_PI)) > max_angle)
-          continue;
-        if (!w.empty()) w[kept] = w[i];
-        set[kept++] = set[i];
-      }
-      set.resize(kept);
-      if (!w.empty()) w.resize(kept);
-    }
-    ++out.slices_used;
-  }
-  auto residual = [&](const Slice& s, const Eigen::Vector2d& p, bool moved) {
-    return SectionResidual(p.x(), p.y(), moved, o.ovalization, s.circle, oval, shift);
-  };
+  // answer instead of at zero) or at `start`, each slice's circle at the fit of both arcs with
+  // it applied, its arcs cut to their middles. Returns the slices used (0: none has
+  // min_points_per_pair of each pair).
+  int Start(const std::optional<StaggerStart>& start);
   // Rounds: fit, then leave out points far from their circle (stereo streaks at the
   // silhouettes sit on one side of each pair's arc and would bias the shift), fit again.
-  double limit = start ? start->limit_mm : 1e30;
-  ceres::Solver::Summary summary;
+  void Fit(const std::optional<StaggerStart>& start, StaggerResult& out);
+
+ private:
+  double Residual(const Slice& s, const Eigen::Vector2d& p, bool moved) const {
+    return SectionResidual(p.x(), p.y(), moved, o_.ovalization, s.circle, oval_, shift_);
+  }
+  ceres::Solver::Summary Round(int round, bool last, double limit, StaggerResult& out);
+  double NextLimit() const;
+
   struct Used {
     const Slice* slice;
     const Eigen::Vector2d* point;
     bool moved;
   };
-  std::vector<Used> used;  // the points of the round's fit
+  std::vector<Slice> slices_;
+  const StaggerOptions& o_;
+  double shift_[2] = {0., 0.};
+  double oval_[2] = {0., 0.};  // shared by all slices
+  std::vector<Used> used_;     // the points of the last round's fit
+};
+
+int StaggerFit::Start(const std::optional<StaggerStart>& start) {
+  std::vector<Eigen::Vector2d> centre_offsets;
+  for (Slice& s : slices_) {
+    if (static_cast<int>(s.a.size()) < o_.min_points_per_pair ||
+        static_cast<int>(s.b.size()) < o_.min_points_per_pair) {
+      s.a.clear();
+      continue;
+    }
+    centre_offsets.push_back(KasaOf({&s.a}, {}).head<2>() - KasaOf({&s.b}, {}).head<2>());
+  }
+  if (centre_offsets.empty()) return 0;
+  shift_[0] = MedianOf(centre_offsets, 0), shift_[1] = MedianOf(centre_offsets, 1);
+  if (start) {
+    shift_[0] = start->shift.x(), shift_[1] = start->shift.y();
+    if (o_.ovalization) oval_[0] = start->oval.x(), oval_[1] = start->oval.y();
+  }
+  int used = 0;
+  for (Slice& s : slices_) {
+    if (s.a.empty()) continue;
+    const Eigen::Vector3d c = KasaOf({&s.a, &s.b}, Eigen::Vector2d(shift_[0], shift_[1]));
+    for (int k = 0; k < 3; ++k) s.circle[k] = c[k];
+    KeepArcMiddles(s, shift_, o_.max_arc_angle_deg * M_PI / 180.);
+    ++used;
+  }
+  return used;
+}
+
+// One round's fit of the points within `limit` of their section (round 0: a quarter of them,
+// circles only); the last round also gives the shift's covariance.
+ceres::Solver::Summary StaggerFit::Round(int round, bool last, double limit, StaggerResult& out) {
+  ceres::Problem problem;
+  std::map<ceres::ResidualBlockId, int> cluster_of;  // the covariance's clusters
+  used_.clear();
+  for (std::size_t si = 0; si < slices_.size(); ++si) {
+    Slice& s = slices_[si];
+    if (s.a.empty()) continue;
+    for (int k = 0; k < 2; ++k) {
+      const auto& set = k == 0 ? s.a : s.b;
+      // Round 0 only finds the circles for the trimming: a quarter of the points.
+      const std::size_t cap = round == 0 ? std::max(3, o_.max_points_per_pair / 4)
+                                         : static_cast<std::size_t>(o_.max_points_per_pair);
+      const std::size_t step = std::max<std::size_t>(1, (set.size() + cap - 1) / cap);
+      const std::vector<double>& weights = k == 0 ? s.wa : s.wb;
+      std::vector<Eigen::Vector2d> arc;
+      std::vector<double> arc_weights;
+      for (std::size_t i = 0; i < set.size(); i += step) {
+        if (std::abs(Residual(s, set[i], k == 1)) > limit) continue;
+        used_.push_back({&s, &set[i], k == 1});
+        arc.push_back(set[i]);
+        if (!weights.empty()) arc_weights.push_back(weights[i]);
+      }
+      if (arc.empty()) continue;
+      const ceres::ResidualBlockId id = problem.AddResidualBlock(
+          new ArcCost(std::move(arc), std::move(arc_weights), k == 1, o_.ovalization, o_.huber_mm),
+          nullptr, s.circle, oval_, shift_);
+      cluster_of[id] = 2 * static_cast<int>(si / std::max(1, o_.covariance_cluster_slices)) + k;
+    }
+  }
+  if ((!o_.ovalization || round == 0) && problem.HasParameterBlock(oval_)) {
+    problem.SetParameterBlockConstant(oval_);
+  }
+  ceres::Solver::Options so;
+  // The circles are eliminated (Schur) and leave a 4x4 system: dense is fastest, and one
+  // thread, as the uncorrected method is measured on the other core meanwhile.
+  so.linear_solver_type = ceres::DENSE_SCHUR;
+  so.max_num_iterations = 100;
+  so.num_threads = 1;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+  if (o_.covariance && last) out.fit_covariance = ShiftCovariance(problem, shift_, cluster_of);
+  return summary;
+}
+
+// The next round's inlier limit: 3 robust sigmas (1.4826 MAD) of every point's residual, at
+// least 0.5 mm.
+double StaggerFit::NextLimit() const {
+  std::vector<double> dev;
+  for (const Slice& s : slices_) {
+    if (s.a.empty()) continue;
+    for (int k = 0; k < 2; ++k) {
+      for (const auto& p : k == 0 ? s.a : s.b) dev.push_back(std::abs(Residual(s, p, k == 1)));
+    }
+  }
+  std::nth_element(dev.begin(), dev.begin() + dev.size() / 2, dev.end());
+  return std::max(3. * 1.4826 * dev[dev.size() / 2], 0.5);
+}
+
+void StaggerFit::Fit(const std::optional<StaggerStart>& start, StaggerResult& out) {
+  double limit = start ? start->limit_mm : 1e30;
+  ceres::Solver::Summary summary;
   // Round 0 fits circles only (the ovalization held at 0): from a zero start the shift and
   // the oval term can trade for each other when the shift is large (a 6 mm shift converged
   // to 0.5 mm once); the later rounds free the oval term from that circle solution.
   // From a known start: the last round alone.
-  const int rounds = o.ovalization ? 4 : 3;
+  const int rounds = o_.ovalization ? 4 : 3;
   for (int round = start ? rounds - 1 : 0; round < rounds; ++round) {
-    ceres::Problem problem;
-    std::map<ceres::ResidualBlockId, int> cluster_of;  // the covariance's clusters
-    used.clear();
-    for (std::size_t si = 0; si < slices.size(); ++si) {
-      Slice& s = slices[si];
-      if (s.a.empty()) continue;
-      for (int k = 0; k < 2; ++k) {
-        const auto& set = k == 0 ? s.a : s.b;
-        // Round 0 only finds the circles for the trimming: a quarter of the points.
-        const std::size_t cap = round == 0 ? std::max(3, o.max_points_per_pair / 4)
-                                           : static_cast<std::size_t>(o.max_points_per_pair);
-        const std::size_t step = std::max<std::size_t>(1, (set.size() + cap - 1) / cap);
-        const std::vector<double>& weights = k == 0 ? s.wa : s.wb;
-        std::vector<Eigen::Vector2d> arc;
-        std::vector<double> arc_weights;
-        for (std::size_t i = 0; i < set.size(); i += step) {
-          if (std::abs(residual(s, set[i], k == 1)) > limit) continue;
-          used.push_back({&s, &set[i], k == 1});
-          arc.push_back(set[i]);
-          if (!weights.empty()) arc_weights.push_back(weights[i]);
-        }
-        if (arc.empty()) continue;
-        const ceres::ResidualBlockId id = problem.AddResidualBlock(
-            new ArcCost(std::move(arc), std::move(arc_weights), k == 1, o.ovalization, o.huber_mm),
-            nullptr, s.circle, oval, shift);
-        cluster_of[id] = 2 * static_cast<int>(si / std::max(1, o.covariance_cluster_slices)) + k;
-      }
-    }
-    if ((!o.ovalization || round == 0) && problem.HasParameterBlock(oval)) {
-      problem.SetParameterBlockConstant(oval);
-    }
-    ceres::Solver::Options so;
-    // The circles are eliminated (Schur) and leave a 4x4 system: dense is fastest, and one
-    // thread, as the uncorrected method is measured on the other core meanwhile.
-    so.linear_solver_type = ceres::DENSE_SCHUR;
-    so.max_num_iterations = 100;
-    so.num_threads = 1;
-    ceres::Solve(so, &problem, &summary);
-    if (o.covariance && round + 1 == rounds)
-      out.fit_covariance = ShiftCovariance(problem, shift, cluster_of);
+    summary = Round(round, round + 1 == rounds, limit, out);
     out.solution.limit_mm = limit;  // the limit this round's fit used
-    std::vector<double> dev;
-    for (const Slice& s : slices) {
-      if (s.a.empty()) continue;
-      for (int k = 0; k < 2; ++k) {
-        for (const auto& p : k == 0 ? s.a : s.b) dev.push_back(std::abs(residual(s, p, k == 1)));
-      }
-    }
-    std::nth_element(dev.begin(), dev.begin() + dev.size() / 2, dev.end());
-    limit = std::max(3. * 1.4826 * dev[dev.size() / 2], 0.5);
+    limit = NextLimit();
   }
   out.ok = summary.IsSolutionUsable();
   out.message = summary.BriefReport();
-  out.shift = shift[0] * ex + shift[1] * ez;
-  out.solution.shift = Eigen::Vector2d(shift[0], shift[1]);
-  out.solution.oval = Eigen::Vector2d(oval[0], oval[1]);
+  out.solution.shift = Eigen::Vector2d(shift_[0], shift_[1]);
+  out.solution.oval = Eigen::Vector2d(oval_[0], oval_[1]);
   double sum2 = 0.;
-  for (const Used& u : used) sum2 += std::pow(residual(*u.slice, *u.point, u.moved), 2);
-  out.rms_mm = std::sqrt(sum2 / static_cast<double>(std::max<std::size_t>(1, used.size())));
+  for (const Used& u : used_) sum2 += std::pow(Residual(*u.slice, *u.point, u.moved), 2);
+  out.rms_mm = std::sqrt(sum2 / static_cast<double>(std::max<std::size_t>(1, used_.size())));
   out.huber_cost_mm = std::sqrt(2. * summary.final_cost / std::max(1, summary.num_residuals));
+}
+
+}  // namespace
+
+StaggerResult EstimateStagger(const std::vector<Eigen::Vector3f>& pair_a,
+                              const std::vector<Eigen::Vector3f>& pair_b,
+                              const Eigen::Vector3d& base, const Eigen::Vector3d& up_in,
+                              const StaggerOptions& o, const StaggerSigmas& sigmas,
+                              const std::optional<StaggerStart>& start) {
+  StaggerResult out;
+  const Eigen::Vector3d up = up_in.normalized();
+  const HorizontalBasis basis = HorizontalBasisOf(up);
+  const auto [weight_a, weight_b] = Weights(sigmas, pair_a.size(), pair_b.size());
+  StaggerFit fit(BinSlices(pair_a, pair_b, base, up, basis, o, weight_a, weight_b), o);
+  out.slices_used = fit.Start(start);
+  if (out.slices_used == 0) {
+    out.message = fmt::format("no slice between {:g} and {:g} mm has {} points from both pairs",
+                              o.from_height_mm, o.to_height_mm, o.min_points_per_pair);
+    return out;
+  }
+  fit.Fit(start, out);
+  const Eigen::Vector2d& s = out.solution.shift;
+  out.shift = s.x() * basis.ex + s.y() * basis.ez;
   return out;
 }
 

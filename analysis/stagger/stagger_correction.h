@@ -73,7 +73,7 @@ struct StaggerResult {
   int slices_used = 0;
   double rms_mm = 0.;         // RMS (mm) of the section residuals of the points in the last fit
   double huber_cost_mm = 0.;  // sqrt(2 cost / residuals) of the robust (Huber) last fit
-  // Issue 19: the covariance (mm^2) of the shift's horizontal components (world x and z made
+  // The covariance (mm^2) of the shift's horizontal components (world x and z made
   // perpendicular to up) from the last fit, each pair's arc of a slice taken as an
   // independent cluster of correlated residuals (stagger_correction.cc); zero where it could
   // not be computed.

@@ -1,4 +1,4 @@
-// The PointNet++ stagger network (issue 21) behind an interface with no torch in it: libtorch
+// The PointNet++ stagger network behind an interface with no torch in it: libtorch
 // lives in stagger_torch.cc alone (its headers cost ~20 s a translation unit), a module opened
 // when the first network is made or read (stagger_backend.h): a process that never uses the
 // learned stagger does not load libtorch. A module that cannot be opened is an Error naming it.

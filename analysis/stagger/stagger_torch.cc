@@ -63,11 +63,11 @@ torch::Tensor BallQuery(const torch::Tensor& centres, const torch::Tensor& xyz, 
 struct PointMlpImpl : torch::nn::Module {
   explicit PointMlpImpl(const std::vector<int64_t>& widths, bool head = false) {
     for (std::size_t i = 0; i + 1 < widths.size(); ++i) {
-      linear.push_back(register_module(fmt::format("linear{}", i),
-                                       torch::nn::Linear(widths[i], widths[i + 1])));
-      norm.push_back(head ? nullptr
-                          : register_module(fmt::format("norm{}", i),
-                                            torch::nn::BatchNorm1d(widths[i + 1])));
+      linear.push_back(
+          register_module(fmt::format("linear{}", i), torch::nn::Linear(widths[i], widths[i + 1])));
+      norm.push_back(
+          head ? nullptr
+               : register_module(fmt::format("norm{}", i), torch::nn::BatchNorm1d(widths[i + 1])));
       relu.push_back(!head || i + 2 < widths.size());
     }
   }
@@ -112,8 +112,9 @@ TORCH_MODULE(SetAbstraction);
 struct NetImpl : torch::nn::Module {
   explicit NetImpl(const StaggerNetConfig& c) {
     const int64_t w = c.width;
-    sa1 = register_module("sa1", SetAbstraction(c.centroids1, c.radius1, c.neighbours,
-                                                std::vector<int64_t>{3 + kStaggerFeatures, w / 2, w / 2, w}));
+    sa1 = register_module(
+        "sa1", SetAbstraction(c.centroids1, c.radius1, c.neighbours,
+                              std::vector<int64_t>{3 + kStaggerFeatures, w / 2, w / 2, w}));
     sa2 = register_module("sa2", SetAbstraction(c.centroids2, c.radius2, c.neighbours,
                                                 std::vector<int64_t>{3 + w, w, w, 2 * w}));
     global = register_module("sa3", PointMlp(std::vector<int64_t>{3 + 2 * w, 2 * w, 4 * w}));
@@ -145,10 +146,10 @@ std::pair<torch::Tensor, torch::Tensor> Stack(const std::vector<StaggerNetInput>
 }
 
 torch::Tensor ConfigTensor(const StaggerNetConfig& c) {
-  return torch::tensor({static_cast<double>(c.points_per_pair), double(c.centroids1),
-                        double(c.centroids2), c.radius1, c.radius2, double(c.neighbours),
-                        double(c.width)},
-                       torch::kDouble);
+  return torch::tensor(
+      {static_cast<double>(c.points_per_pair), double(c.centroids1), double(c.centroids2),
+       c.radius1, c.radius2, double(c.neighbours), double(c.width)},
+      torch::kDouble);
 }
 
 StaggerNetConfig ConfigFrom(const torch::Tensor& t) {
@@ -247,8 +248,8 @@ std::unique_ptr<StaggerNet::Impl> Load(const std::filesystem::path& file,
     torch::Tensor magic, stored;
     if (!archive.try_read("magic", magic) || !archive.try_read("config", stored) ||
         std::string(static_cast<const char*>(magic.data_ptr()), magic.numel()) != kMagic) {
-      throw std::runtime_error(fmt::format("{}: not a TubeScope stagger model ({} expected)",
-                                           file.string(), kMagic));
+      throw std::runtime_error(
+          fmt::format("{}: not a TubeScope stagger model ({} expected)", file.string(), kMagic));
     }
     config = ConfigFrom(stored);
     auto impl = std::make_unique<TorchNet>(config);

@@ -1,4 +1,4 @@
-// An image as a cubic B-spline (issue 18): the coefficients are prefiltered once (Unser's
+// An image as a cubic B-spline: the coefficients are prefiltered once (Unser's
 // recursive filter, mirror boundaries), then the spline interpolates the image exactly at
 // the pixel centres and gives value and gradient anywhere, continuously differentiable.
 // Digital image correlation samples images this way: bilinear or 16-bit fixed-point

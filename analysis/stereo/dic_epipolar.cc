@@ -167,8 +167,7 @@ EpipolarMatch EpipolarDicMatcher::RefineShaped(int x, int y, const Eigen::Vector
   m.sigma_px = std::sqrt(2. * noise_ * noise_ * row[0]);
   const Eigen::RowVector3d c = row.transpose() * s.quadratic;
   m.curv_xx = c[0], m.curv_xy = c[1], m.curv_yy = c[2];
-  m.ok =
-      m.ok && m.zncc >= options_.min_zncc && std::abs(w.u) <= options_.max_update_px;
+  m.ok = m.ok && m.zncc >= options_.min_zncc && std::abs(w.u) <= options_.max_update_px;
   return m;
 }
 

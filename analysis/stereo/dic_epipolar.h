@@ -1,5 +1,5 @@
 // Sub-pixel matching of subsets between two unrectified images along the epipolar curve
-// (issue 18's raw-image variant): inverse-compositional Gauss-Newton on the zero-normalized
+// (the raw-image variant): inverse-compositional Gauss-Newton on the zero-normalized
 // SSD with the rectified matcher's shape function (dic_refine.h: affine along the epipolar
 // direction, one offset across it), acting in each camera's *locally* rectified frame: the
 // pair's rectification linearized at the match (`EpipolarFrame`, from the rectify maps). The
@@ -31,8 +31,8 @@ struct EpipolarMatch {
   double ux = 0., uy = 0.;
   double zncc = 0.;
   int iterations = 0;
-  bool ok = false;  // and zncc >= min_zncc, within max_update_px of the start
-  double sigma_px = 0.;    // matching standard deviation of the disparity (rectified px)
+  bool ok = false;       // and zncc >= min_zncc, within max_update_px of the start
+  double sigma_px = 0.;  // matching standard deviation of the disparity (rectified px)
   // How the disparity answers its second derivatives over the left raw pixels (the grid's):
   // it returns d + curv_xx d_xx + curv_xy d_xy + curv_yy d_yy (DicMatch::curv_*).
   double curv_xx = 0., curv_xy = 0., curv_yy = 0.;
@@ -54,8 +54,8 @@ class EpipolarDicMatcher {
   double noise_sigma() const { return noise_; }  // Immerkaer's, grey levels
 
  private:
-  EpipolarMatch RefineShaped(int x, int y, const Eigen::Vector2d& start,
-                             const EpipolarFrame& frame, const EpipolarMatch* shape) const;
+  EpipolarMatch RefineShaped(int x, int y, const Eigen::Vector2d& start, const EpipolarFrame& frame,
+                             const EpipolarMatch* shape) const;
   cv::Mat left_, left_gx_, left_gy_;  // CV_64F
   BsplineImage right_;
   cv::Point left_origin_, right_origin_;

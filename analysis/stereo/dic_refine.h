@@ -1,4 +1,4 @@
-// Sub-pixel refinement of stereo correspondences by digital image correlation (issue 18, first
+// Sub-pixel refinement of stereo correspondences by digital image correlation (first
 // part): each point of the rectified left image is matched in the rectified right image by
 // inverse-compositional Gauss-Newton (IC-GN) on the zero-normalized sum of squared differences
 // (ZNSSD), with a first-order shape function for rectified pairs (rows stay rows: an affine
@@ -49,7 +49,7 @@ struct DicMatch {
   double dy = 0.;         // y_right - y_left (0 for a perfect rectification)
   double zncc = 0.;
   int iterations = 0;
-  bool ok = false;      // and zncc >= min_zncc, within max_update_px of the start
+  bool ok = false;             // and zncc >= min_zncc, within max_update_px of the start
   double sigma_px = 0.;        // matching standard deviation of the disparity
   bool on_one_surface = true;  // RefineFromMap: the subset did not straddle a depth edge
   // The shape of the warp: x' = x + dx - disparity + ux dx + uy dy + uxx dx^2 / 2 + uxy dx dy +

@@ -110,6 +110,90 @@ int GridStep(const cv::Mat& coarse, const PairCalibration& pair, double spacing_
   return std::max(2, static_cast<int>(std::lround(spacing_mm * focal * d[d.size() / 2] / fb)));
 }
 
+// Pass 1 of the rectified DIC matcher: the grid (row i, column j: pixel (r + j step, r + i
+// step) of the matcher's left image) refined by IC-GN, each match started from its left
+// neighbour's where that one converged; disparities, sigmas and curvature responses, NaN (0)
+// where nothing matched.
+struct RefinedGrid {
+  cv::Mat disparity, sigma;  // CV_32F
+  CurvatureResponse response;
+};
+
+RefinedGrid RefineGrid(const DicMatcher& dic, const cv::Mat& coarse,
+                       const RectifiedToWorld& to_world, const Box& roi, int r, int step,
+                       const StereoOptions& o, PairCloud* out) {
+  const auto nan = std::numeric_limits<float>::quiet_NaN();
+  RefinedGrid g;
+  g.disparity = cv::Mat((coarse.rows - 2 * r + step - 1) / step,
+                        (coarse.cols - 2 * r + step - 1) / step, CV_32F, cv::Scalar(nan));
+  g.sigma = cv::Mat(g.disparity.size(), CV_32F, cv::Scalar(nan));
+  for (cv::Mat* m : {&g.response.xx, &g.response.xy, &g.response.yy})
+    *m = cv::Mat(g.disparity.size(), CV_32F, cv::Scalar(0));
+  Eigen::Vector3d p;
+  for (int i = 0; i < g.disparity.rows; ++i) {
+    const int y = r + i * step;
+    const float* d = coarse.ptr<float>(y);
+    const Eigen::Vector3d a = to_world.Row(y);
+    DicMatch previous;  // ok false: no neighbour
+    for (int j = 0; j < g.disparity.cols; ++j) {
+      const int x = r + j * step;
+      if (!(d[x] > 0.f) || !to_world.Point(a, x, d[x], &p) || !roi.Contains(p)) {
+        previous.ok = false;
+        continue;
+      }
+      ++out->refine_attempts;
+      const DicMatch m = dic.RefineFromMap(x, y, coarse, previous, step);
+      out->refine_iterations += static_cast<std::size_t>(m.iterations);
+      previous = m;
+      if (!m.ok || std::abs(m.dy) > o.max_dy_px) continue;
+      g.disparity.at<float>(i, j) = static_cast<float>(m.disparity);
+      g.sigma.at<float>(i, j) = static_cast<float>(m.sigma_px);
+      g.response.xx.at<float>(i, j) = static_cast<float>(m.curv_xx);
+      g.response.xy.at<float>(i, j) = static_cast<float>(m.curv_xy);
+      g.response.yy.at<float>(i, j) = static_cast<float>(m.curv_yy);
+    }
+  }
+  return g;
+}
+
+// Pass 2: wrong matches off (on the grid: the 3D outlier test downstream assumes a dense cloud
+// and took the sparse grazing ends of the arcs), the curvature bias off (a second-order subset
+// matches the curvature itself: no bias to remove), triangulated into `out` inside the ROI box,
+// with the grid's spacing on the surface.
+void TriangulateGrid(RefinedGrid& g, const RectifiedToWorld& to_world, const Box& roi,
+                     const cv::Mat& rl8, int x0, int r, int step, const PairCalibration& pair,
+                     const StereoOptions& o, PairCloud* out) {
+  const double fb = -pair.P2.at<double>(0, 3), focal = pair.P1.at<double>(0, 0);
+  out->grid_outliers = RemoveGridOutliers(g.disparity, o.dic_outlier_px);
+  std::vector<float> depth;
+  const bool correct = o.curvature_correction && o.dic.shape_order == 1;
+  const CurvatureResponse* own =
+      o.curvature_response == CurvatureModel::kSubset ? &g.response : nullptr;
+  const cv::Mat bias = correct ? CurvatureBias(g.disparity, own, step, r)
+                               : cv::Mat(g.disparity.size(), CV_32F, cv::Scalar(0));
+  Eigen::Vector3d p;
+  for (int i = 0; i < g.disparity.rows; ++i) {
+    const int y = r + i * step;
+    const Eigen::Vector3d a = to_world.Row(y);
+    for (int j = 0; j < g.disparity.cols; ++j) {
+      const float d = g.disparity.at<float>(i, j);
+      if (!std::isfinite(d)) continue;
+      const int x = r + j * step;
+      const double dc = d - bias.at<float>(i, j);
+      if (!to_world.Point(a, x, dc, &p) || !roi.Contains(p)) continue;
+      depth.push_back(static_cast<float>(fb / dc));
+      out->points.push_back(p.cast<float>());
+      out->intensity.push_back(rl8.at<unsigned char>(y, x0 + x));
+      out->sigma_px.push_back(g.sigma.at<float>(i, j));
+      out->disparity_px.push_back(static_cast<float>(dc));
+    }
+  }
+  if (!depth.empty()) {
+    std::nth_element(depth.begin(), depth.begin() + depth.size() / 2, depth.end());
+    out->grid_spacing_mm = step * depth[depth.size() / 2] / focal;
+  }
+}
+
 // The DIC matcher: float-map rectification with cubic interpolation, SGBM as the start, IC-GN
 // on a grid of left pixels, the shape function's curvature bias removed.
 void DicPoints(const cv::Mat& gl, const cv::Mat& gr, const CameraCalibration& left,
@@ -138,77 +222,15 @@ void DicPoints(const cv::Mat& gl, const cv::Mat& gr, const CameraCalibration& le
       o.dic_step_px > 0 ? o.dic_step_px : GridStep(coarse, pair, o.dic_spacing_mm, grid_focal);
   out->grid_step_px = step;
   if (o.dic_images == DicImages::kRaw) {
-    const internal::RawDicInput in{gl,   gr,   left, right,       pair,
-                                        maps, crop, box,  coarse_crop, step};
+    const internal::RawDicInput in{gl, gr, left, right, pair, maps, crop, box, coarse_crop, step};
     internal::RawDicPoints(in, roi, o, out);
     return;
   }
   const DicMatcher dic(rl.colRange(lc), rr.colRange(rc), o.dic, rc.start - lc.start);
   out->noise_sigma = dic.noise_sigma();
   const RectifiedToWorld to_world(left, pair, crop.tl() + cv::Point(lc.start, 0));
-  const double fb = -pair.P2.at<double>(0, 3), focal = pair.P1.at<double>(0, 0);
-  const auto nan = std::numeric_limits<float>::quiet_NaN();
-  // Pass 1: refine the grid (row i, column j: pixel (r + j step, r + i step)), each match
-  // started from its left neighbour's where that one converged.
-  cv::Mat grid((coarse.rows - 2 * r + step - 1) / step, (coarse.cols - 2 * r + step - 1) / step,
-               CV_32F, cv::Scalar(nan));
-  cv::Mat sigma(grid.size(), CV_32F, cv::Scalar(nan));
-  CurvatureResponse response;
-  for (cv::Mat* m : {&response.xx, &response.xy, &response.yy})
-    *m = cv::Mat(grid.size(), CV_32F, cv::Scalar(0));
-  Eigen::Vector3d p;
-  for (int i = 0; i < grid.rows; ++i) {
-    const int y = r + i * step;
-    const float* d = coarse.ptr<float>(y);
-    const Eigen::Vector3d a = to_world.Row(y);
-    DicMatch previous;  // ok false: no neighbour
-    for (int j = 0; j < grid.cols; ++j) {
-      const int x = r + j * step;
-      if (!(d[x] > 0.f) || !to_world.Point(a, x, d[x], &p) || !roi.Contains(p)) {
-        previous.ok = false;
-        continue;
-      }
-      ++out->refine_attempts;
-      const DicMatch m = dic.RefineFromMap(x, y, coarse, previous, step);
-      out->refine_iterations += static_cast<std::size_t>(m.iterations);
-      previous = m;
-      if (!m.ok || std::abs(m.dy) > o.max_dy_px) continue;
-      grid.at<float>(i, j) = static_cast<float>(m.disparity);
-      sigma.at<float>(i, j) = static_cast<float>(m.sigma_px);
-      response.xx.at<float>(i, j) = static_cast<float>(m.curv_xx);
-      response.xy.at<float>(i, j) = static_cast<float>(m.curv_xy);
-      response.yy.at<float>(i, j) = static_cast<float>(m.curv_yy);
-    }
-  }
-  // Pass 2: wrong matches off (on the grid: the 3D outlier test downstream assumes a dense
-  // cloud and took the sparse grazing ends of the arcs), the curvature bias off, triangulated.
-  out->grid_outliers = RemoveGridOutliers(grid, o.dic_outlier_px);
-  std::vector<float> depth;
-  // (A second-order subset matches the curvature itself: no bias to remove.)
-  const bool correct = o.curvature_correction && o.dic.shape_order == 1;
-  const CurvatureResponse* own = o.curvature_response == CurvatureModel::kSubset ? &response : nullptr;
-  const cv::Mat bias =
-      correct ? CurvatureBias(grid, own, step, r) : cv::Mat(grid.size(), CV_32F, cv::Scalar(0));
-  for (int i = 0; i < grid.rows; ++i) {
-    const int y = r + i * step;
-    const Eigen::Vector3d a = to_world.Row(y);
-    for (int j = 0; j < grid.cols; ++j) {
-      const float d = grid.at<float>(i, j);
-      if (!std::isfinite(d)) continue;
-      const int x = r + j * step;
-      const double dc = d - bias.at<float>(i, j);
-      if (!to_world.Point(a, x, dc, &p) || !roi.Contains(p)) continue;
-      depth.push_back(static_cast<float>(fb / dc));
-      out->points.push_back(p.cast<float>());
-      out->intensity.push_back(rl8.at<unsigned char>(y, lc.start + x));
-      out->sigma_px.push_back(sigma.at<float>(i, j));
-      out->disparity_px.push_back(static_cast<float>(dc));
-    }
-  }
-  if (!depth.empty()) {
-    std::nth_element(depth.begin(), depth.begin() + depth.size() / 2, depth.end());
-    out->grid_spacing_mm = step * depth[depth.size() / 2] / focal;
-  }
+  RefinedGrid grid = RefineGrid(dic, coarse, to_world, roi, r, step, o, out);
+  TriangulateGrid(grid, to_world, roi, rl8, lc.start, r, step, pair, o, out);
 }
 
 // ReconstructPair with `maps_in` or (null) maps of its own.
@@ -343,7 +365,6 @@ RectifyMaps MakeRectifyMaps(const CameraCalibration& left, const CameraCalibrati
                               m.right_fx, m.right_fy);
   return m;
 }
-
 
 PairCloud ReconstructPair(const cv::Mat& left_image, const cv::Mat& right_image,
                           const CameraCalibration& left, const CameraCalibration& right,

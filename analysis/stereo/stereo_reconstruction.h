@@ -5,8 +5,8 @@
 // With the DIC matcher (the default) SGBM only starts the match (optionally on the pair
 // downscaled by coarse_scale): the rectified images are built with float maps and cubic
 // interpolation, and on a grid of left pixels (dic_step_px apart) each correspondence is refined by
-// IC-GN (analysis/stereo/dic_refine.h); points that do not converge, match poorly or straddle a depth edge
-// are dropped, and every point carries its matching sigma.
+// IC-GN (analysis/stereo/dic_refine.h); points that do not converge, match poorly or straddle a
+// depth edge are dropped, and every point carries its matching sigma.
 #pragma once
 
 #include <Eigen/Core>
@@ -22,8 +22,8 @@
 
 #include "analysis/stereo/dic_refine.h"
 #include "calibration/calibration.h"
-#include "core/util/options.h"
 #include "core/record/rig.h"
+#include "core/util/options.h"
 
 namespace tubescope {
 
@@ -60,11 +60,11 @@ struct StereoOptions {
   bool crop_to_roi = true;          // match only where the ROI box appears (faster)
   int crop_margin_px = 32;          // around the ROI box's rectified image
   Matcher matcher = Matcher::kDic;
-  int dic_step_px = 0;              // dic: refined left pixels this far apart; 0: from
+  int dic_step_px = 0;          // dic: refined left pixels this far apart; 0: from
   double dic_spacing_mm = 2.0;  // dic: ... this spacing on the surface (4 px on the default rig)
   int coarse_scale = 2;         // dic: SGBM on the pair downscaled by 1 or 2
   DicImages dic_images = DicImages::kRectified;  // dic: where the subsets are matched
-  double max_dy_px = 0.5;            // dic: a refined vertical offset beyond: dropped
+  double max_dy_px = 0.5;                        // dic: a refined vertical offset beyond: dropped
   bool curvature_correction = true;  // dic: remove the affine subset's bias on curved surfaces
                                      // (shape_order 1; order 2 has none)
   CurvatureModel curvature_response = CurvatureModel::kSubset;  // dic: the bias's model

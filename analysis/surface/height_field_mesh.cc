@@ -77,8 +77,8 @@ void Smooth(Grid& g, int w, bool quadratic) {
       if (!g.seen[c]) continue;
       double sum = 0., weight = 0.;
       double m[5] = {0., 0., 0., 0., 0.};  // sum p dj^i
-      double mk[3] = {0., 0., 0.};          // sum p dk dj^i
-      double mr[3] = {0., 0., 0.};          // sum p r dj^i
+      double mk[3] = {0., 0., 0.};         // sum p dk dj^i
+      double mr[3] = {0., 0., 0.};         // sum p r dj^i
       double kk = 0., rk = 0.;
       bool below = false, above = false;
       for (int dj = -reach; dj <= reach; ++dj) {
@@ -94,19 +94,18 @@ void Smooth(Grid& g, int w, bool quadratic) {
           if (i < 3) mk[i] += a.pk * x, mr[i] += a.pr * x;
         }
         kk += a.pkk, rk += a.prk;
-        below |= dj < 0, above |= dj > 0;
+        below |= dj<0, above |= dj> 0;
       }
       out[c] = static_cast<float>(sum / weight);
       if (!(quadratic && below && above)) continue;
       Eigen::Matrix4d normal;
-      normal << m[0], m[1], m[2], mk[0],  //
-          m[1], m[2], m[3], mk[1],        //
-          m[2], m[3], m[4], mk[2],        //
-          mk[0], mk[1], mk[2], kk;
+      normal << m[0], m[1], m[2], mk[0], m[1], m[2], m[3], mk[1], m[2], m[3], m[4], mk[2], mk[0],
+          mk[1], mk[2], kk;
       const Eigen::Vector4d rhs(mr[0], mr[1], mr[2], rk);
       const Eigen::LDLT<Eigen::Matrix4d> ldlt(normal);
       const Eigen::Vector4d coef = ldlt.solve(rhs);
-      if (ldlt.info() == Eigen::Success && std::isfinite(coef[0])) out[c] = static_cast<float>(coef[0]);
+      if (ldlt.info() == Eigen::Success && std::isfinite(coef[0]))
+        out[c] = static_cast<float>(coef[0]);
     }
   }
   g.radius = std::move(out);

@@ -1,7 +1,7 @@
-// The unwrapped radial map (issue 7): a mesh's per-vertex radial deviation binned by angle
+// The unwrapped radial map: a mesh's per-vertex radial deviation binned by angle
 // around the Y axis (0-360°, from X towards Z) and height (Y), empty bins NaN, a row left empty
-// between two filled ones filled with their mean. The report's map (reports/radial_map_render.h) and
-// the bulge about the local axis (analysis/monitoring/local_bulge.h) are made from it.
+// between two filled ones filled with their mean. The report's map (reports/radial_map_render.h)
+// and the bulge about the local axis (analysis/monitoring/local_bulge.h) are made from it.
 #pragma once
 
 #include <utility>

@@ -15,8 +15,8 @@
 #include <vector>
 
 #include "analysis/fit/circle_fit.h"
-#include "core/record/measurement.h"
 #include "analysis/surface/surface_mesh.h"
+#include "core/record/measurement.h"
 
 namespace tubescope {
 

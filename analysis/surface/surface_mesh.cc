@@ -72,17 +72,13 @@ void MeshOptions::Check() const {
   options::ExpectInRange("threads", threads, 1, 1024);
 }
 
-MeshResult BuildSurfaceMesh(const std::vector<Eigen::Vector3f>& points,
-                            const Eigen::Vector3d& axis_point, const Eigen::Vector3d& axis_dir_in,
-                            const MeshOptions& o) {
-  MeshResult out;
-  if (points.size() < 100) {
-    out.message = fmt::format("{} points, too few to mesh", points.size());
-    return out;
-  }
-  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud =
-      internal::VoxelDownsample(internal::ToPcl(points), o.voxel_mm);
+namespace {
 
+// The cloud's points with their normals (k nearest neighbours) turned outward from the axis
+// through c along s; points without a finite normal are left out.
+pcl::PointCloud<pcl::PointNormal>::Ptr OrientedNormals(
+    const pcl::PointCloud<pcl::PointXYZ>::Ptr& cloud, const Eigen::Vector3f& c,
+    const Eigen::Vector3f& s, const MeshOptions& o) {
   pcl::PointCloud<pcl::Normal> normals;
   pcl::NormalEstimationOMP<pcl::PointXYZ, pcl::Normal> ne(o.threads);
   pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
@@ -90,9 +86,6 @@ MeshResult BuildSurfaceMesh(const std::vector<Eigen::Vector3f>& points,
   ne.setInputCloud(cloud);
   ne.setKSearch(o.normal_neighbours);
   ne.compute(normals);
-
-  const Eigen::Vector3f c = axis_point.cast<float>();
-  const Eigen::Vector3f s = axis_dir_in.normalized().cast<float>();
   pcl::PointCloud<pcl::PointNormal>::Ptr oriented(new pcl::PointCloud<pcl::PointNormal>);
   oriented->reserve(cloud->size());
   for (std::size_t i = 0; i < cloud->size(); ++i) {
@@ -107,27 +100,15 @@ MeshResult BuildSurfaceMesh(const std::vector<Eigen::Vector3f>& points,
     pn.getNormalVector3fMap() = n;
     oriented->push_back(pn);
   }
+  return oriented;
+}
 
-  pcl::Poisson<pcl::PointNormal> poisson;
-  poisson.setDepth(o.poisson_depth);
-  poisson.setSamplesPerNode(o.samples_per_node);
-  poisson.setPointWeight(o.point_weight);
-  poisson.setThreads(o.threads);
-  poisson.setManifold(false);  // the manifold polygon pass only prints warnings for triangles
-  poisson.setInputCloud(oriented);
-  pcl::PointCloud<pcl::PointNormal> verts;
-  std::vector<pcl::Vertices> polys;
-  {
-    QuietStdout quiet;
-    poisson.reconstruct(verts, polys);
-  }
-  out.faces_before_trim = polys.size();
-  if (verts.empty() || polys.empty()) {
-    out.message = "Poisson reconstruction returned an empty mesh";
-    return out;
-  }
-
-  // Trim: keep faces whose three vertices are all near an input point.
+// The triangles of Poisson's mesh whose three vertices all lie within trim_distance_mm of an
+// input point (every triangle when 0), with the vertices they use.
+void KeepTrimmedFaces(const pcl::PointCloud<pcl::PointXYZ>::Ptr& cloud,
+                      const pcl::PointCloud<pcl::PointNormal>& verts,
+                      const std::vector<pcl::Vertices>& polys, const MeshOptions& o,
+                      TriangleMesh& mesh) {
   std::vector<char> near(verts.size(), 1);
   if (o.trim_distance_mm > 0.) {
     pcl::KdTreeFLANN<pcl::PointXYZ> kd;
@@ -149,13 +130,48 @@ MeshResult BuildSurfaceMesh(const std::vector<Eigen::Vector3f>& points,
     for (int k = 0; k < 3; ++k) {
       const auto v = poly.vertices[k];
       if (remap[v] < 0) {
-        remap[v] = static_cast<int>(out.mesh.vertices.size());
-        out.mesh.vertices.push_back(verts[v].getVector3fMap());
+        remap[v] = static_cast<int>(mesh.vertices.size());
+        mesh.vertices.push_back(verts[v].getVector3fMap());
       }
       f[k] = remap[v];
     }
-    out.mesh.faces.push_back(f);
+    mesh.faces.push_back(f);
   }
+}
+
+}  // namespace
+
+MeshResult BuildSurfaceMesh(const std::vector<Eigen::Vector3f>& points,
+                            const Eigen::Vector3d& axis_point, const Eigen::Vector3d& axis_dir_in,
+                            const MeshOptions& o) {
+  MeshResult out;
+  if (points.size() < 100) {
+    out.message = fmt::format("{} points, too few to mesh", points.size());
+    return out;
+  }
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud =
+      internal::VoxelDownsample(internal::ToPcl(points), o.voxel_mm);
+  const auto oriented =
+      OrientedNormals(cloud, axis_point.cast<float>(), axis_dir_in.normalized().cast<float>(), o);
+  pcl::Poisson<pcl::PointNormal> poisson;
+  poisson.setDepth(o.poisson_depth);
+  poisson.setSamplesPerNode(o.samples_per_node);
+  poisson.setPointWeight(o.point_weight);
+  poisson.setThreads(o.threads);
+  poisson.setManifold(false);  // the manifold polygon pass only prints warnings for triangles
+  poisson.setInputCloud(oriented);
+  pcl::PointCloud<pcl::PointNormal> verts;
+  std::vector<pcl::Vertices> polys;
+  {
+    QuietStdout quiet;
+    poisson.reconstruct(verts, polys);
+  }
+  out.faces_before_trim = polys.size();
+  if (verts.empty() || polys.empty()) {
+    out.message = "Poisson reconstruction returned an empty mesh";
+    return out;
+  }
+  KeepTrimmedFaces(cloud, verts, polys, o, out.mesh);
   if (o.min_fragment_fraction > 0.) {
     std::tie(out.fragments_removed, out.fragment_faces_removed) =
         RemoveSmallFragments(out.mesh, o.min_fragment_fraction);

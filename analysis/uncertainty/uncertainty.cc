@@ -16,8 +16,8 @@ namespace tubescope {
 namespace {
 
 void CameraOf(const Eigen::VectorXd& p, int offset, cv::Mat* K, cv::Mat* D) {
-  *K = (cv::Mat_<double>(3, 3) << p[offset], 0., p[offset + 2], 0., p[offset + 1],
-        p[offset + 3], 0., 0., 1.);
+  *K = (cv::Mat_<double>(3, 3) << p[offset], 0., p[offset + 2], 0., p[offset + 1], p[offset + 3],
+        0., 0., 1.);
   *D = (cv::Mat_<double>(1, 5) << p[offset + 4], p[offset + 5], p[offset + 6], p[offset + 7],
         p[offset + 8]);
 }
@@ -58,13 +58,11 @@ std::vector<Eigen::Vector2d> Project(const std::vector<Eigen::Vector3f>& world,
 
 }  // namespace
 
-void UncertaintyOptions::Check() const {
-  options::ExpectInRange("samples", samples, 0, 1000);
-}
+void UncertaintyOptions::Check() const { options::ExpectInRange("samples", samples, 0, 1000); }
 
-std::vector<Eigen::Vector3d> TriangulateWithParameters(const Eigen::VectorXd& p,
-                                                       const std::vector<Eigen::Vector2d>& left_px,
-                                                       const std::vector<Eigen::Vector2d>& right_px) {
+std::vector<Eigen::Vector3d> TriangulateWithParameters(
+    const Eigen::VectorXd& p, const std::vector<Eigen::Vector2d>& left_px,
+    const std::vector<Eigen::Vector2d>& right_px) {
   cv::Mat K1, D1, K2, D2;
   CameraOf(p, 0, &K1, &D1);
   CameraOf(p, 9, &K2, &D2);
@@ -75,7 +73,8 @@ std::vector<Eigen::Vector3d> TriangulateWithParameters(const Eigen::VectorXd& p,
   const Eigen::Vector3d c = -R.transpose() * T.translation();
   std::vector<Eigen::Vector3d> out(l.size());
   for (std::size_t i = 0; i < l.size(); ++i) {
-    const Eigen::Vector3d u(l[i].x, l[i].y, 1.), v = R.transpose() * Eigen::Vector3d(r[i].x, r[i].y, 1.);
+    const Eigen::Vector3d u(l[i].x, l[i].y, 1.),
+        v = R.transpose() * Eigen::Vector3d(r[i].x, r[i].y, 1.);
     // s u = c + t v in the least-squares sense: the midpoint of the closest points.
     const double uu = u.dot(u), uv = u.dot(v), vv = v.dot(v), uc = u.dot(c), vc = v.dot(c);
     const double det = uu * vv - uv * uv;
@@ -160,9 +159,11 @@ void CalibrationSampler::SetClouds(const PairClouds& clouds) {
     const Eigen::Isometry3d T_right_left = RightFromLeft(m.nominal);
     m.left_px = Project(m.points, T_left_world, K1, D1);
     m.right_px = Project(m.points, T_right_left * T_left_world, K2, D2);
-    const std::vector<Eigen::Vector3d> left = TriangulateWithParameters(m.nominal, m.left_px, m.right_px);
+    const std::vector<Eigen::Vector3d> left =
+        TriangulateWithParameters(m.nominal, m.left_px, m.right_px);
     m.nominal_world.resize(left.size());
-    for (std::size_t i = 0; i < left.size(); ++i) m.nominal_world[i] = m.T_world_left_nominal * left[i];
+    for (std::size_t i = 0; i < left.size(); ++i)
+      m.nominal_world[i] = m.T_world_left_nominal * left[i];
   }
 }
 
@@ -178,7 +179,8 @@ CalibrationSampler::Drawn CalibrationSampler::DrawCalibration(std::mt19937_64& r
       d.gauge = x.tail<6>();
     } else if (m.corner_sigma_px > 0.) {
       d.board_noise_px.resize(static_cast<Eigen::Index>(4 * m.board.size()));
-      for (int k = 0; k < d.board_noise_px.size(); ++k) d.board_noise_px[k] = m.corner_sigma_px * normal(rng);
+      for (int k = 0; k < d.board_noise_px.size(); ++k)
+        d.board_noise_px[k] = m.corner_sigma_px * normal(rng);
     }
     out.pairs[id] = std::move(d);
   }

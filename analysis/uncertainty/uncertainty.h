@@ -1,4 +1,4 @@
-// Issue 19: the uncertainty of a frame's measurements (docs/uncertainty.md).
+// The uncertainty of a frame's measurements (docs/uncertainty.md).
 //  * calibration: Monte Carlo. Each pair's calibration is drawn from its covariance
 //    (calibration.yaml `covariance`), every point is moved to where the drawn calibration
 //    would triangulate the same two image points, in the world frame the drawn calibration
@@ -29,11 +29,11 @@
 #include <string>
 #include <vector>
 
-#include "core/record/measurement.h"
 #include "calibration/calibration.h"
 #include "calibration/calibration_covariance.h"
-#include "core/util/options.h"
+#include "core/record/measurement.h"
 #include "core/record/rig.h"
+#include "core/util/options.h"
 
 namespace tubescope {
 
@@ -117,9 +117,9 @@ class CalibrationSampler {
 
 // The two image points (raw pixels) triangulated with the pair's 24 parameters: the midpoint
 // of the two rays, in the left camera's frame (mm). Exposed for tests.
-std::vector<Eigen::Vector3d> TriangulateWithParameters(const Eigen::VectorXd& parameters,
-                                                       const std::vector<Eigen::Vector2d>& left_px,
-                                                       const std::vector<Eigen::Vector2d>& right_px);
+std::vector<Eigen::Vector3d> TriangulateWithParameters(
+    const Eigen::VectorXd& parameters, const std::vector<Eigen::Vector2d>& left_px,
+    const std::vector<Eigen::Vector2d>& right_px);
 
 // The RMS over the draws of (value in draw k - nominal value); nullopt values (an estimator
 // that failed in a draw) are left out; nullopt when fewer than 2 draws gave a value.

@@ -1,4 +1,4 @@
-# tubescope_console (app/console/): the operator console (issue 17), Qt 5 widgets and VTK's Qt
+# tubescope_console (app/console/): the operator console, Qt 5 widgets and VTK's Qt
 # widget on top of reports and the live engine. Qt and VTK headers stay in this folder.
 add_library(tubescope_console STATIC
   chart_widget.cc

@@ -1,4 +1,4 @@
-// `tubescope console`: the Qt application around the console window (issue 17).
+// `tubescope console`: the Qt application around the console window.
 #pragma once
 
 #include <filesystem>

@@ -26,8 +26,8 @@
 
 #include "app/console/chart_widget.h"
 #include "app/console/display_thread.h"
-#include "core/util/log.h"
 #include "core/record/test_record.h"
+#include "core/util/log.h"
 
 namespace tubescope::console {
 namespace {
@@ -103,7 +103,37 @@ void ConsoleWindow::BuildLayout() {
   banner_->setWordWrap(true);
   banner_->hide();
   v->addWidget(banner_);
+  v->addLayout(BuildTop(central));
 
+  body_split_ = new QSplitter(Qt::Vertical, central);
+  body_split_->setObjectName("body_split");
+  main_split_ = new QSplitter(Qt::Horizontal, body_split_);
+  main_split_->setObjectName("main_split");
+  const TestRecord record = TestRecord::Open(engine_->options().record_dir);
+  QWidget* tiles = BuildTiles(main_split_, record.rig());
+  QWidget* view = BuildView(main_split_);
+  QWidget* charts = BuildCharts(main_split_, record.rig());
+  main_split_->addWidget(tiles);
+  main_split_->addWidget(view);
+  main_split_->addWidget(charts);
+  main_split_->setStretchFactor(0, 3);
+  main_split_->setStretchFactor(1, 3);
+  main_split_->setStretchFactor(2, 3);
+
+  QWidget* log_box = BuildLog(body_split_);
+  body_split_->addWidget(main_split_);
+  body_split_->addWidget(log_box);
+  body_split_->setStretchFactor(0, 4);
+  body_split_->setStretchFactor(1, 1);
+  v->addWidget(body_split_, 1);
+  setCentralWidget(central);
+  status_ = new QLabel(this);
+  status_->setObjectName("status");
+  statusBar()->addWidget(status_, 1);
+  RestoreLayout();
+}
+
+QLayout* ConsoleWindow::BuildTop(QWidget* central) {
   auto* top = new QHBoxLayout;
   auto* checks_box = new QGroupBox("Go / no-go", central);
   auto* cl = new QVBoxLayout(checks_box);
@@ -119,19 +149,15 @@ void ConsoleWindow::BuildLayout() {
   auto* controls = new QGroupBox("Controls", central);
   BuildControls(controls);
   top->addWidget(controls, 2);
-  v->addLayout(top);
+  return top;
+}
 
-  body_split_ = new QSplitter(Qt::Vertical, central);
-  body_split_->setObjectName("body_split");
-  main_split_ = new QSplitter(Qt::Horizontal, body_split_);
-  main_split_->setObjectName("main_split");
-
-  auto* tiles = new QWidget(main_split_);
+QWidget* ConsoleWindow::BuildTiles(QWidget* parent, const Rig& rig) {
+  auto* tiles = new QWidget(parent);
   tiles->setObjectName("tiles");
   auto* grid = new QGridLayout(tiles);
-  const TestRecord record = TestRecord::Open(engine_->options().record_dir);
   int i = 0;
-  for (const Camera& c : record.rig().cameras) {
+  for (const Camera& c : rig.cameras) {
     auto* box = new QWidget(tiles);
     auto* bl = new QVBoxLayout(box);
     bl->setContentsMargins(2, 2, 2, 2);
@@ -150,8 +176,11 @@ void ConsoleWindow::BuildLayout() {
     tile_captions_.push_back(cap);
     ++i;
   }
+  return tiles;
+}
 
-  auto* view = new QWidget(main_split_);
+QWidget* ConsoleWindow::BuildView(QWidget* parent) {
+  auto* view = new QWidget(parent);
   auto* vl = new QVBoxLayout(view);
   view_stack_ = new QStackedWidget(view);
   scene_ = new SceneView(view_stack_);
@@ -176,12 +205,15 @@ void ConsoleWindow::BuildLayout() {
   connect(scene_, &SceneView::Picked, this, [this](double h, double a, double d, bool hit) {
     OnPick({hit, h, a, d});
   });
+  return view;
+}
 
-  auto* charts = new QWidget(main_split_);
+QWidget* ConsoleWindow::BuildCharts(QWidget* parent, const Rig& rig) {
+  auto* charts = new QWidget(parent);
   auto* chl = new QVBoxLayout(charts);
   section_ = new QComboBox(charts);
   section_->setObjectName("section");
-  for (double h : record.rig().specimen.sections_mm) {
+  for (double h : rig.specimen.sections_mm) {
     section_->addItem(QString::fromStdString(fmt::format("section {:g} mm", h)));
   }
   connect(section_, qOverload<int>(&QComboBox::currentIndexChanged), this,
@@ -197,14 +229,11 @@ void ConsoleWindow::BuildLayout() {
   chl->addWidget(diameter_chart_, 3);
   chl->addWidget(drift_chart_, 2);
   chl->addWidget(drift_text_);
-  main_split_->addWidget(tiles);
-  main_split_->addWidget(view);
-  main_split_->addWidget(charts);
-  main_split_->setStretchFactor(0, 3);
-  main_split_->setStretchFactor(1, 3);
-  main_split_->setStretchFactor(2, 3);
+  return charts;
+}
 
-  auto* log_box = new QWidget(body_split_);
+QWidget* ConsoleWindow::BuildLog(QWidget* parent) {
+  auto* log_box = new QWidget(parent);
   auto* ll = new QVBoxLayout(log_box);
   events_ = new QTableWidget(0, 5, log_box);
   events_->setObjectName("events");
@@ -212,6 +241,27 @@ void ConsoleWindow::BuildLayout() {
   events_->horizontalHeader()->setStretchLastSection(true);
   events_->setEditTriggers(QAbstractItemView::NoEditTriggers);
   ll->addWidget(events_, 1);
+  ll->addLayout(BuildNoteRow(log_box));
+  auto* slider_row = new QHBoxLayout;
+  slider_ = new QSlider(Qt::Horizontal, log_box);
+  slider_->setObjectName("time_slider");
+  slider_label_ = new QLabel(log_box);
+  slider_label_->setObjectName("time_label");
+  slider_row->addWidget(slider_, 1);
+  slider_row->addWidget(slider_label_);
+  ll->addLayout(slider_row);
+  const bool replay = engine_->options().mode == Mode::kRecord;
+  slider_->setVisible(replay);
+  slider_label_->setVisible(replay);
+  connect(slider_, &QSlider::valueChanged, this, [this](int index) {
+    if (index >= 0 && index < static_cast<int>(snapshot_.done_frames.size())) {
+      Refresh(snapshot_.done_frames[static_cast<std::size_t>(index)].first);
+    }
+  });
+  return log_box;
+}
+
+QLayout* ConsoleWindow::BuildNoteRow(QWidget* log_box) {
   auto* note_row = new QHBoxLayout;
   note_text_ = new QLineEdit(log_box);
   note_text_->setObjectName("note_text");
@@ -232,33 +282,11 @@ void ConsoleWindow::BuildLayout() {
   addAction(focus_note);
   note_row->addWidget(note_text_, 1);
   note_row->addWidget(add_note_);
-  ll->addLayout(note_row);
-  auto* slider_row = new QHBoxLayout;
-  slider_ = new QSlider(Qt::Horizontal, log_box);
-  slider_->setObjectName("time_slider");
-  slider_label_ = new QLabel(log_box);
-  slider_label_->setObjectName("time_label");
-  slider_row->addWidget(slider_, 1);
-  slider_row->addWidget(slider_label_);
-  ll->addLayout(slider_row);
-  const bool replay = engine_->options().mode == Mode::kRecord;
-  slider_->setVisible(replay);
-  slider_label_->setVisible(replay);
-  connect(slider_, &QSlider::valueChanged, this, [this](int index) {
-    if (index >= 0 && index < static_cast<int>(snapshot_.done_frames.size())) {
-      Refresh(snapshot_.done_frames[static_cast<std::size_t>(index)].first);
-    }
-  });
-  body_split_->addWidget(main_split_);
-  body_split_->addWidget(log_box);
-  body_split_->setStretchFactor(0, 4);
-  body_split_->setStretchFactor(1, 1);
-  v->addWidget(body_split_, 1);
-  setCentralWidget(central);
-  status_ = new QLabel(this);
-  status_->setObjectName("status");
-  statusBar()->addWidget(status_, 1);
+  return note_row;
+}
 
+// The window's geometry, splitters, section and map toggle as the user left them.
+void ConsoleWindow::RestoreLayout() {
   QSettings settings("TubeScope", "console");
   if (!restoreGeometry(settings.value("geometry").toByteArray())) resize(1500, 1000);
   main_split_->restoreState(settings.value("main_split").toByteArray());

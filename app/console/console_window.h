@@ -1,4 +1,4 @@
-// The operator console's window (issue 17, Qt + VTK): go/no-go list and controls on top, the
+// The operator console's window (Qt + VTK): go/no-go list and controls on top, the
 // four camera tiles, the 3D view of the latest mesh (or its unwrapped radial map), diameter
 // and drift charts, the event log with notes, and in record mode a time slider. The window
 // only reads what the engine's threads publish: a display thread of its own turns the
@@ -18,8 +18,10 @@
 #include "app/console/go_no_go.h"
 #include "app/console/scene_view.h"
 #include "app/console/snapshot.h"
+#include "core/record/rig.h"
 
 class QLabel;
+class QLayout;
 class QPushButton;
 class QDoubleSpinBox;
 class QLineEdit;
@@ -75,8 +77,17 @@ class ConsoleWindow : public QMainWindow {
   void closeEvent(QCloseEvent* event) override;
 
  private:
+  // The window's widgets, built once by the constructor (in this order: Qt's object tree and the
+  // focus order follow it).
   void BuildLayout();
+  QLayout* BuildTop(QWidget* central);  // go/no-go list and controls
   void BuildControls(QWidget* box);
+  QWidget* BuildTiles(QWidget* parent, const Rig& rig);   // one camera tile each
+  QWidget* BuildView(QWidget* parent);                    // 3D view, map, picking
+  QWidget* BuildCharts(QWidget* parent, const Rig& rig);  // section, diameter and drift charts
+  QWidget* BuildLog(QWidget* parent);                     // event log, notes, time slider
+  QLayout* BuildNoteRow(QWidget* log_box);
+  void RestoreLayout();
   void Apply(Snapshot s, double measured_at_ms);
   void ApplyTiles();
   void ApplyCharts();

@@ -66,8 +66,7 @@ void DisplayThread::Loop() {
       lock.unlock();
       try {
         // A new measurement is shown at once; new camera images follow in the next snapshot.
-        Snapshot snap =
-            reader_.Read(at, health, !measured, images);
+        Snapshot snap = reader_.Read(at, health, !measured, images);
         if (snap.tiles_pending) {
           std::lock_guard<std::mutex> again(mutex_);
           pending_ = true;

@@ -5,11 +5,11 @@
 #include <set>
 
 #include "acquisition/live/shot_store.h"
-#include "core/util/error.h"
 #include "core/database/event_store.h"
-#include "core/util/log.h"
 #include "core/database/run_store.h"
 #include "core/record/test_record.h"
+#include "core/util/error.h"
+#include "core/util/log.h"
 #include "core/util/version.h"
 
 namespace tubescope::console {
@@ -136,7 +136,9 @@ void Engine::Supervise() {
             std::lock_guard<std::mutex> stats_lock(mutex_);
             stats_.latency_s.push_back(r.latency_s);
           }
-          EngineEvent e{EngineEvent::kMeasured, r.processed.frame, {},
+          EngineEvent e{EngineEvent::kMeasured,
+                        r.processed.frame,
+                        {},
                         r.processed.ok ? "" : r.processed.message};
           e.alarms = r.alarms;
           Emit(std::move(e));

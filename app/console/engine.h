@@ -1,4 +1,4 @@
-// The console's live engine (issue 17): acquisition and processing on threads of their own,
+// The console's live engine: acquisition and processing on threads of their own,
 // controlled by Start / Pause / Stop, with marks and notes into the record's event log. The
 // GUI never waits for it: every control returns at once and the engine reports what
 // happened through `notify`, called on the engine's threads. No Qt here.
@@ -39,7 +39,7 @@ struct EngineOptions {
   CameraFactory factory;           // live: the cameras (AravisCameraFactory())
   double interval_s = 0.;          // 0 = rig.yaml acquisition.interval_s
   int count = 0;                   // shots before it stops by itself; 0 = until Stop
-  // Issue 20: the controller's log followed as it grows (LiveProcessingOptions), its offset.
+  // The controller's log followed as it grows (LiveProcessingOptions), its offset.
   std::filesystem::path controller_log;
   double log_offset_s = 0.;
 };

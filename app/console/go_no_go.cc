@@ -12,9 +12,9 @@
 
 #include "calibration/calibration_store.h"
 #include "calibration/record_calibration.h"
-#include "core/util/checksum.h"
 #include "core/database/database.h"
 #include "core/record/test_record.h"
+#include "core/util/checksum.h"
 
 namespace tubescope::console {
 namespace fs = std::filesystem;

@@ -1,4 +1,4 @@
-// The console's go/no-go list before the first shot (issue 17 item 1): calibration and its
+// The console's go/no-go list before the first shot: calibration and its
 // verdict, every rig camera found, exposure, focus, sync skew of a test shot, disk space for
 // the planned shots, the world-board residual. Each item is green, amber or red with its
 // reason; Start is allowed only when nothing is red (or with an override, which the console

@@ -8,13 +8,13 @@
 #include <cmath>
 
 #include "acquisition/live/shot_store.h"
-#include "analysis/results/result_store.h"
 #include "analysis/monitoring/rig_drift.h"
+#include "analysis/results/result_store.h"
 #include "core/database/database.h"
 #include "core/database/load_history_store.h"
-#include "core/util/log.h"
 #include "core/database/run_store.h"
 #include "core/record/test_record.h"
+#include "core/util/log.h"
 #include "reports/frame_meshes.h"
 #include "reports/store_series.h"
 
@@ -123,8 +123,8 @@ std::string CycleText(const TestRecord& record, Database& db, int frame, double 
 }
 
 // The pairs' shifts over the measured frames, and the drift alarms standing at the end: the
-// live path's rule (analysis/monitoring/rig_drift.h) replayed over the measured frames in frame order, so
-// a record processed offline shows the same alarms as one watched live.
+// live path's rule (analysis/monitoring/rig_drift.h) replayed over the measured frames in frame
+// order, so a record processed offline shows the same alarms as one watched live.
 void ReadDrift(Database& db, const std::vector<std::pair<int, double>>& done, double alarm_mm,
                std::map<int, std::vector<Stagger>>& cache, Snapshot& s) {
   const ResultStore results(db);
@@ -167,26 +167,11 @@ double MsSince(std::chrono::steady_clock::time_point t) {
 }
 }  // namespace
 
-Snapshot SnapshotReader::Read(std::optional<int> at_frame, const LiveHealth& health,
-                              bool decode_tiles, const ShotImages& images) {
-  const auto t0 = std::chrono::steady_clock::now();
-  Cache& c = *cache_;
-  if (!c.record) c.record = TestRecord::Open(dir_);
-  const TestRecord& record = *c.record;
-  Snapshot s;
-  s.sections_mm = record.rig().specimen.sections_mm;
-  const int limit = at_frame.value_or(std::numeric_limits<int>::max());
-  for (const FrameEntry& e : record.Frames()) {
-    if (e.frame > limit) break;
-    ++s.shots;
-    s.last_shot = e.frame;
-  }
-  if (!c.db && fs::exists(record.database_path())) c.db = Database::Open(record.database_path());
-  ReadTiles(record, c.db.get(), s.last_shot, health, decode_tiles, images, c.tiles, s);
-  const double tiles_ms = MsSince(t0);
-  if (!c.db) return s;
-  Database& db = *c.db;
+namespace {
 
+// The done and failed frames up to `limit`, the events up to it (a bulge onset alarm stands in
+// the banner, as the drift alarms do).
+void ReadFramesAndEvents(Database& db, int limit, Snapshot& s) {
   for (const FrameRow& f : RunStore(db).Frames()) {
     if (f.frame > limit) continue;
     if (f.status == FrameStatus::kDone) {
@@ -197,12 +182,16 @@ Snapshot SnapshotReader::Read(std::optional<int> at_frame, const LiveHealth& hea
   }
   for (Event& e : EventStore(db).Events()) {
     if (e.frame && *e.frame > limit) continue;
-    // The bulge onset (issue 20) stands in the banner, as the drift alarms do.
     if (e.kind == EventKind::kAlarm && e.message.rfind("bulge onset", 0) == 0) {
       s.alarms.push_back(e.message);
     }
     s.events.push_back(std::move(e));
   }
+}
+
+// Each section's diameter curves, cut at the slider's frame (`at_frame`) when there is one.
+void ReadDiameters(const TestRecord& record, Database& db, std::optional<int> at_frame,
+                   Snapshot& s) {
   const double until = s.done_frames.empty() ? 0. : s.done_frames.back().second;
   if (at_frame) s.cursor_time_s = until;
   const auto laser = record.LaserReadings().value_or(std::vector<LaserReading>{});
@@ -217,24 +206,20 @@ Snapshot SnapshotReader::Read(std::optional<int> at_frame, const LiveHealth& hea
     }
     s.diameters.push_back(std::move(chart));
   }
-  ReadDrift(db, s.done_frames, record.rig().drift.alarm_mm, c.stagger, s);
-  const double series_ms = MsSince(t0) - tiles_ms;
-  struct Timing {  // logged at debug level (tubescope -v console ...)
-    double tiles, series;
-    std::chrono::steady_clock::time_point t0;
-    ~Timing() {
-      log::Debug("console snapshot: tiles {:.1f} ms, series {:.1f} ms, mesh + map {:.1f} ms",
-                 tiles, series, MsSince(t0) - tiles - series);
-    }
-  } timing{tiles_ms, series_ms, t0};
+}
 
-  if (s.done_frames.empty()) return s;
+}  // namespace
+
+// The latest mesh up to `limit` for the 3D view, its radial map and bulge peak (read again only
+// when the shown frame changed; an unreadable mesh leaves the view empty).
+void SnapshotReader::ReadView(const TestRecord& record, Database& db, int limit, Snapshot& s) {
+  Cache& c = *cache_;
   const FrameMeshes meshes(record, db);
   std::optional<std::size_t> shown;
   for (std::size_t i = 0; i < meshes.frames().size(); ++i) {
     if (meshes.frames()[i].frame <= limit) shown = i;
   }
-  if (!shown) return s;
+  if (!shown) return;
   const FrameMeshRef& ref = meshes.frames()[*shown];
   if (ref.frame != c.mesh_frame) {
     try {
@@ -263,6 +248,40 @@ Snapshot SnapshotReader::Read(std::optional<int> at_frame, const LiveHealth& hea
   s.peak = c.peak;
   s.cycle = c.cycle;
   for (const auto& [f, a] : c.peaks) s.range_mm = std::max(s.range_mm, a);
+}
+
+Snapshot SnapshotReader::Read(std::optional<int> at_frame, const LiveHealth& health,
+                              bool decode_tiles, const ShotImages& images) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Cache& c = *cache_;
+  if (!c.record) c.record = TestRecord::Open(dir_);
+  const TestRecord& record = *c.record;
+  Snapshot s;
+  s.sections_mm = record.rig().specimen.sections_mm;
+  const int limit = at_frame.value_or(std::numeric_limits<int>::max());
+  for (const FrameEntry& e : record.Frames()) {
+    if (e.frame > limit) break;
+    ++s.shots;
+    s.last_shot = e.frame;
+  }
+  if (!c.db && fs::exists(record.database_path())) c.db = Database::Open(record.database_path());
+  ReadTiles(record, c.db.get(), s.last_shot, health, decode_tiles, images, c.tiles, s);
+  const double tiles_ms = MsSince(t0);
+  if (!c.db) return s;
+  Database& db = *c.db;
+  ReadFramesAndEvents(db, limit, s);
+  ReadDiameters(record, db, at_frame, s);
+  ReadDrift(db, s.done_frames, record.rig().drift.alarm_mm, c.stagger, s);
+  const double series_ms = MsSince(t0) - tiles_ms;
+  struct Timing {  // logged at debug level (tubescope -v console ...)
+    double tiles, series;
+    std::chrono::steady_clock::time_point t0;
+    ~Timing() {
+      log::Debug("console snapshot: tiles {:.1f} ms, series {:.1f} ms, mesh + map {:.1f} ms", tiles,
+                 series, MsSince(t0) - tiles - series);
+    }
+  } timing{tiles_ms, series_ms, t0};
+  if (!s.done_frames.empty()) ReadView(record, db, limit, s);
   return s;
 }
 

@@ -1,4 +1,4 @@
-// What the console shows, read from the record and its database (issue 17): the display
+// What the console shows, read from the record and its database: the display
 // stage reads what acquisition and processing publish (index.csv, the images, the store,
 // the meshes), never their internals, so every mode (live, follow, a finished record) shows
 // the same things the same way. No Qt here.
@@ -16,6 +16,7 @@
 #include "analysis/surface/surface_mesh.h"
 #include "app/console/go_no_go.h"
 #include "core/database/event_store.h"
+#include "core/record/test_record.h"
 #include "reports/chart.h"
 #include "reports/radial_map_render.h"
 
@@ -65,7 +66,7 @@ struct Snapshot {
   double cursor_time_s = -1.;                       // record mode: the slider's time
   // A tile shows an older shot: the newest one's images were not decoded for this snapshot.
   bool tiles_pending = false;
-  // Issue 20: the shown frame's place in the stored loading history ("cycle 4 push +9.55 mm,
+  // The shown frame's place in the stored loading history ("cycle 4 push +9.55 mm,
   // 14.3 kN"; empty without one or outside it).
   std::string cycle;
 };
@@ -94,6 +95,7 @@ class SnapshotReader {
 
  private:
   struct Cache;
+  void ReadView(const TestRecord& record, Database& db, int limit, Snapshot& s);
   std::filesystem::path dir_;
   std::unique_ptr<Cache> cache_;
 };

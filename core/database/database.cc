@@ -148,8 +148,8 @@ std::unique_ptr<Database> Database::Open(const std::filesystem::path& path,
   db->Exec("PRAGMA foreign_keys = ON");
   if (path != ":memory:") {
     const std::string mode = options.wal ? "wal" : "delete";
-    Statement journal = db->Prepare(options.wal ? "PRAGMA journal_mode = WAL"
-                                                : "PRAGMA journal_mode = DELETE");
+    Statement journal =
+        db->Prepare(options.wal ? "PRAGMA journal_mode = WAL" : "PRAGMA journal_mode = DELETE");
     if (!journal.Step() || journal.Text(0) != mode) {
       throw StoreError(name + ": cannot switch the database to journal mode " + mode);
     }

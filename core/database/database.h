@@ -2,8 +2,8 @@
 // connection, the schema's forward migrations (database_schema.cc, PRAGMA user_version), WAL
 // journal, foreign keys on, synchronous FULL, and `Statement`, the one helper through which
 // every domain store (core/database/run_store.h, calibration/calibration_store.h,
-// analysis/results/result_store.h, acquisition/live/shot_store.h) binds its values and maps its rows.
-// sqlite3.h stays inside database.cc. Schema: docs/database.md.
+// analysis/results/result_store.h, acquisition/live/shot_store.h) binds its values and maps its
+// rows. sqlite3.h stays inside database.cc. Schema: docs/database.md.
 #pragma once
 
 #include <cstdint>

@@ -160,7 +160,7 @@ CREATE TABLE events (
 );
 CREATE INDEX events_by_frame ON events(frame);
 )SQL"},
-      {8, "uncertainty (issue 19): each diameter's sigma and its budget, each shift's and radius's sigma",
+      {8, "uncertainty: each diameter's sigma and its budget, each shift's and radius's sigma",
        R"SQL(
 ALTER TABLE measurements ADD COLUMN sigma_mm REAL;
 ALTER TABLE measurements ADD COLUMN sigma_calibration_mm REAL;
@@ -171,7 +171,7 @@ ALTER TABLE stagger ADD COLUMN sigma_px_mm REAL;
 ALTER TABLE stagger ADD COLUMN sigma_pz_mm REAL;
 ALTER TABLE cylinders ADD COLUMN radius_sigma_mm REAL;
 )SQL"},
-      {9, "the loading frame's log (issue 20): its source, columns, units, clock offset, samples",
+      {9, "the loading frame's log: its source, columns, units, clock offset, samples",
        R"SQL(
 CREATE TABLE load_history (
   id                   INTEGER PRIMARY KEY CHECK (id = 1),
@@ -199,7 +199,7 @@ CREATE TABLE load_samples (
   cycle            INTEGER
 );
 )SQL"},
-      {10, "every stagger estimate per frame and pair by method (issue 21: geometric, learned)",
+      {10, "every stagger estimate per frame and pair by method (geometric, learned)",
        R"SQL(
 CREATE TABLE stagger_estimates (
   frame    INTEGER NOT NULL REFERENCES frames(frame) ON DELETE CASCADE,
@@ -211,7 +211,7 @@ CREATE TABLE stagger_estimates (
   PRIMARY KEY (frame, pair, method)
 );
 )SQL"},
-      {11, "cluster shards folded in by `tubescope merge` (issue 22): their runs and frames",
+      {11, "cluster shards folded in by `tubescope merge`: their runs and frames",
        R"SQL(
 CREATE TABLE shard_runs (
   shard         TEXT NOT NULL,

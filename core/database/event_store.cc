@@ -2,8 +2,8 @@
 
 #include <array>
 
-#include "core/util/error.h"
 #include "core/database/run_store.h"
+#include "core/util/error.h"
 
 namespace tubescope {
 namespace {

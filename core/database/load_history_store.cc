@@ -34,9 +34,9 @@ void LoadHistoryStore::Replace(const StoredLoadHistory& s, std::optional<std::in
         "INSERT INTO load_history (id, source, layout, title, time_column, displacement_column, "
         "load_column, cycle_column, time_unit, displacement_unit, load_unit, offset_s, sync, "
         "sync_note, imported_utc, run_id) VALUES (1, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
-        h.source, h.layout, JoinLines(h.title), h.time_column, h.displacement_column,
-        h.load_column, h.cycle_column, h.time_unit, h.displacement_unit, h.load_unit, s.offset_s,
-        s.sync, s.sync_note, NowUtc(), run_id);
+        h.source, h.layout, JoinLines(h.title), h.time_column, h.displacement_column, h.load_column,
+        h.cycle_column, h.time_unit, h.displacement_unit, h.load_unit, s.offset_s, s.sync,
+        s.sync_note, NowUtc(), run_id);
     Statement insert = db_.Prepare(
         "INSERT INTO load_samples (i, time_s, displacement_mm, load_kn, cycle) VALUES (?, ?, ?, "
         "?, ?)");

@@ -13,9 +13,9 @@ namespace tubescope {
 
 struct StoredLoadHistory {
   LoadHistory history;
-  double offset_s = 0.;       // controller clock + offset_s = the cameras' clock
+  double offset_s = 0.;         // controller clock + offset_s = the cameras' clock
   std::string sync = "offset";  // offset (given) or auto (estimated)
-  std::string sync_note;      // how well an estimated offset is determined
+  std::string sync_note;        // how well an estimated offset is determined
   std::string imported_utc;
 };
 

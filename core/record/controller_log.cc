@@ -39,7 +39,7 @@ std::vector<Line> ReadLines(const std::filesystem::path& file, bool growing) {
   std::vector<Line> lines;
   std::string text;
   for (int n = 1; std::getline(in, text); ++n) {
-    if (growing && in.eof()) break;  // no newline after it
+    if (growing && in.eof()) break;                                      // no newline after it
     if (n == 1 && text.rfind("\xEF\xBB\xBF", 0) == 0) text.erase(0, 3);  // UTF-8 BOM
     if (!text.empty() && text.back() == '\r') text.pop_back();
     lines.push_back({n, text});
@@ -103,7 +103,6 @@ bool AllNumbers(const std::vector<std::string>& cells, char decimal) {
 
 bool Blank(const std::string& s) { return Trim(s).empty(); }
 
-
 // The number of data lines at the end of the file with `delim` and `decimal` (the same count of
 // numeric cells, at least 2), and where they start.
 int DataLines(const std::vector<Line>& lines, char delim, char decimal, std::size_t* first) {
@@ -133,7 +132,8 @@ std::pair<std::string, std::string> NameAndUnit(const std::string& header) {
 
 std::string CleanUnit(std::string u) {
   u = Trim(u);
-  if (u.size() >= 2 && ((u.front() == '(' && u.back() == ')') || (u.front() == '[' && u.back() == ']'))) {
+  if (u.size() >= 2 &&
+      ((u.front() == '(' && u.back() == ')') || (u.front() == '[' && u.back() == ']'))) {
     u = Trim(u.substr(1, u.size() - 2));
   }
   return u;
@@ -167,7 +167,8 @@ std::optional<Layout> Mts793(const std::vector<Line>& lines, const std::filesyst
   if (f.size() < 6 || f[4].size() != 1 || f[4][0] < '0' || f[4][0] > '2' || f[5].size() != 1) {
     throw InputError(file, 1,
                      "an MTS793 header needs its delimiter (0, 1 or 2) and decimal separator "
-                     "as fields 5 and 6, got '" + lines[0].text + "'");
+                     "as fields 5 and 6, got '" +
+                         lines[0].text + "'");
   }
   Layout l;
   l.delim = f[4][0] == '0' ? ' ' : f[4][0] == '1' ? ',' : '\t';
@@ -180,16 +181,22 @@ Layout Detect(const std::vector<Line>& lines, const std::filesystem::path& file)
   if (auto l = Mts793(lines, file)) return *l;
   Layout best;
   int most = 0;
-  for (const auto& [delim, decimal] : {std::pair{',', '.'}, {'\t', '.'}, {'\t', ','}, {';', '.'},
-                                       {';', ','}, {' ', '.'}, {' ', ','}}) {
+  for (const auto& [delim, decimal] : {std::pair{',', '.'},
+                                       {'\t', '.'},
+                                       {'\t', ','},
+                                       {';', '.'},
+                                       {';', ','},
+                                       {' ', '.'},
+                                       {' ', ','}}) {
     std::size_t first = 0;
     const int n = DataLines(lines, delim, decimal, &first);
     if (n > most) most = n, best.delim = delim, best.decimal = decimal;
   }
   if (most == 0) {
-    throw InputError(file, "", "no data found: expected rows of numbers (time, displacement, "
-                               "...) separated by commas, tabs, semicolons or blanks at the "
-                               "end of the file");
+    throw InputError(file, "",
+                     "no data found: expected rows of numbers (time, displacement, "
+                     "...) separated by commas, tabs, semicolons or blanks at the "
+                     "end of the file");
   }
   return best;
 }
@@ -200,23 +207,26 @@ std::size_t PickColumn(const std::vector<std::string>& names, const std::string&
                        int header_line) {
   const std::string listed = [&] {
     std::string s;
-    for (std::size_t i = 0; i < names.size(); ++i) s += fmt::format("{}{}='{}'", i ? ", " : "", i + 1, names[i]);
+    for (std::size_t i = 0; i < names.size(); ++i)
+      s += fmt::format("{}{}='{}'", i ? ", " : "", i + 1, names[i]);
     return s;
   }();
   if (!spec.empty()) {
-    if (std::all_of(spec.begin(), spec.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)); })) {
+    if (std::all_of(spec.begin(), spec.end(),
+                    [](char c) { return std::isdigit(static_cast<unsigned char>(c)); })) {
       const std::size_t k = spec.size() > 6 ? 0 : std::stoul(spec);
       if (k < 1 || k > names.size()) {
-        throw InputError(file, header_line, fmt::format("{} {}: no column {} (the header has {}: {})",
-                                                  option, spec, spec, names.size(), listed));
+        throw InputError(file, header_line,
+                         fmt::format("{} {}: no column {} (the header has {}: {})", option, spec,
+                                     spec, names.size(), listed));
       }
       return k - 1;
     }
     for (std::size_t i = 0; i < names.size(); ++i) {
       if (Lower(names[i]) == Lower(Trim(spec))) return i;
     }
-    throw InputError(file, header_line, fmt::format("{} '{}': no such column (columns: {})", option,
-                                              spec, listed));
+    throw InputError(file, header_line,
+                     fmt::format("{} '{}': no such column (columns: {})", option, spec, listed));
   }
   for (const std::string& k : keywords) {
     for (std::size_t i = 0; i < names.size(); ++i) {
@@ -224,8 +234,9 @@ std::size_t PickColumn(const std::vector<std::string>& names, const std::string&
     }
   }
   if (required) {
-    throw InputError(file, header_line, fmt::format("no {} column found (columns: {}); name it with {}",
-                                              role, listed, option));
+    throw InputError(
+        file, header_line,
+        fmt::format("no {} column found (columns: {}); name it with {}", role, listed, option));
   }
   return std::string::npos;
 }
@@ -235,14 +246,37 @@ std::size_t PickColumn(const std::vector<std::string>& names, const std::string&
 std::optional<double> UnitFactor(const std::string& quantity, const std::string& unit_in) {
   const std::string u = Lower(CleanUnit(unit_in));
   static const std::map<std::string, std::map<std::string, double>> kUnits = {
-      {"time", {{"s", 1.}, {"sec", 1.}, {"secs", 1.}, {"second", 1.}, {"seconds", 1.},
-                {"ms", 1e-3}, {"msec", 1e-3}, {"min", 60.}, {"h", 3600.}, {"hr", 3600.},
-                {"hour", 3600.}, {"hours", 3600.}}},
-      {"displacement", {{"mm", 1.}, {"cm", 10.}, {"m", 1000.}, {"um", 1e-3}, {"µm", 1e-3},
-                        {"in", 25.4}, {"inch", 25.4}, {"inches", 25.4}}},
-      {"load", {{"kn", 1.}, {"n", 1e-3}, {"mn", 1e3}, {"lbf", 4.4482216152605e-3},
-                {"lb", 4.4482216152605e-3}, {"kip", 4.4482216152605}, {"kips", 4.4482216152605},
-                {"klbf", 4.4482216152605}}}};
+      {"time",
+       {{"s", 1.},
+        {"sec", 1.},
+        {"secs", 1.},
+        {"second", 1.},
+        {"seconds", 1.},
+        {"ms", 1e-3},
+        {"msec", 1e-3},
+        {"min", 60.},
+        {"h", 3600.},
+        {"hr", 3600.},
+        {"hour", 3600.},
+        {"hours", 3600.}}},
+      {"displacement",
+       {{"mm", 1.},
+        {"cm", 10.},
+        {"m", 1000.},
+        {"um", 1e-3},
+        {"µm", 1e-3},
+        {"in", 25.4},
+        {"inch", 25.4},
+        {"inches", 25.4}}},
+      {"load",
+       {{"kn", 1.},
+        {"n", 1e-3},
+        {"mn", 1e3},
+        {"lbf", 4.4482216152605e-3},
+        {"lb", 4.4482216152605e-3},
+        {"kip", 4.4482216152605},
+        {"kips", 4.4482216152605},
+        {"klbf", 4.4482216152605}}}};
   const auto q = kUnits.find(quantity);
   if (q == kUnits.end()) return std::nullopt;
   const auto f = q->second.find(u);
@@ -250,99 +284,145 @@ std::optional<double> UnitFactor(const std::string& quantity, const std::string&
   return f->second;
 }
 
+namespace {
+
+// The log's header above its data: the nearest line above the data with as many cells (a units
+// row may sit between it and the data), and that units row.
+struct LogHeader {
+  std::size_t index = 0;  // of the header line
+  std::vector<std::string> cells, units;
+};
+
+LogHeader FindHeader(const std::vector<Line>& lines, const Layout& layout, std::size_t data,
+                     std::size_t cols, const std::filesystem::path& file) {
+  std::size_t h = data;
+  while (h > 0 && Blank(lines[h - 1].text)) --h;
+  if (h == 0) throw InputError(file, "", "no header line above the data (expected column names)");
+  LogHeader out;
+  out.cells = Split(lines[h - 1].text, layout.delim);
+  out.index = h - 1;
+  if (out.cells.size() != cols) {
+    throw InputError(file, lines[out.index].number,
+                     fmt::format("expected a header of {} column names above the data, got {} "
+                                 "cells",
+                                 cols, out.cells.size()));
+  }
+  if (LooksLikeUnits(out.cells) && out.index > 0) {
+    std::size_t above = out.index;
+    while (above > 0 && Blank(lines[above - 1].text)) --above;
+    if (above > 0 && Split(lines[above - 1].text, layout.delim).size() == cols) {
+      out.units = out.cells;
+      out.index = above - 1;
+      out.cells = Split(lines[out.index].text, layout.delim);
+    }
+  }
+  return out;
+}
+
+// The chosen columns and the factors that take their units to s, mm and kN.
+struct LogColumns {
+  std::size_t time, displacement, load, cycle;
+  double time_factor = 1., displacement_factor = 1., load_factor = 1.;
+};
+
+LogColumns ChooseColumns(const std::vector<std::string>& names,
+                         const std::vector<std::string>& units, bool units_row,
+                         const LoadColumns& want, const std::filesystem::path& file, int hl) {
+  LogColumns c;
+  c.time = PickColumn(names, want.time, {"time"}, "time", "--time", true, file, hl);
+  c.displacement =
+      PickColumn(names, want.displacement,
+                 {"displacement", "disp", "position", "stroke", "extension", "deflection"},
+                 "displacement", "--displacement", true, file, hl);
+  c.load = PickColumn(names, want.load, {"load", "force"}, "load", "--load", false, file, hl);
+  c.cycle = PickColumn(names, want.cycle, {"cycle", "count"}, "cycle", "--cycle", false, file, hl);
+  auto factor = [&](std::size_t k, const std::string& quantity, const char* expected) {
+    const std::string& u = units[k];
+    if (u.empty()) return 1.;  // not given: s, mm, kN (docs/load-history.md)
+    const auto f = UnitFactor(quantity, u);
+    if (!f) {
+      throw InputError(file, units_row ? hl + 1 : hl,
+                       fmt::format("column '{}': unknown {} unit '{}' (expected {})", names[k],
+                                   quantity, u, expected));
+    }
+    return *f;
+  };
+  c.time_factor = factor(c.time, "time", "s, ms, min or h");
+  c.displacement_factor = factor(c.displacement, "displacement", "mm, cm, m, um or in");
+  c.load_factor =
+      c.load == std::string::npos ? 1. : factor(c.load, "load", "N, kN, MN, lbf or kip");
+  return c;
+}
+
+// The samples of the data lines from `data` on, in s, mm and kN; time must not go backwards.
+void ReadSamples(const std::vector<Line>& lines, std::size_t data, const Layout& layout,
+                 const LogColumns& c, const std::vector<std::string>& names,
+                 const std::filesystem::path& file, LoadHistory& out) {
+  for (std::size_t i = data; i < lines.size(); ++i) {
+    if (Blank(lines[i].text)) continue;
+    const auto cells = Split(lines[i].text, layout.delim);
+    double t = 0., d = 0., v = 0.;
+    ParseNumber(cells[c.time], layout.decimal, &t);
+    ParseNumber(cells[c.displacement], layout.decimal, &d);
+    LoadSample s{t * c.time_factor, d * c.displacement_factor, std::nullopt, std::nullopt};
+    if (c.load != std::string::npos && ParseNumber(cells[c.load], layout.decimal, &v)) {
+      s.load_kN = v * c.load_factor;
+    }
+    if (c.cycle != std::string::npos && ParseNumber(cells[c.cycle], layout.decimal, &v) &&
+        std::abs(v) < 1e9) {
+      s.cycle = static_cast<int>(std::lround(v));
+    }
+    if (!out.samples.empty() && s.time_s < out.samples.back().time_s) {
+      throw InputError(
+          file, lines[i].number,
+          fmt::format("time goes backwards ({} after {} in column '{}'): expected "
+                      "one test run in time order",
+                      cells[c.time], out.samples.back().time_s / c.time_factor, names[c.time]));
+    }
+    out.samples.push_back(s);
+  }
+}
+
+}  // namespace
+
 LoadHistory ReadControllerLog(const std::filesystem::path& file, const LoadColumns& want,
                               bool growing) {
   const std::vector<Line> lines = ReadLines(file, growing);
   const Layout layout = Detect(lines, file);
   std::size_t data = 0;
   if (DataLines(lines, layout.delim, layout.decimal, &data) == 0) {  // (an MTS793 line alone)
-    throw InputError(file, "", fmt::format("no data found: expected rows of numbers separated "
-                                           "by {} at the end of the file",
-                                           layout.delim == '\t'  ? "tabs"
-                                           : layout.delim == ' ' ? "blanks"
-                                                                 : std::string(1, layout.delim)));
+    throw InputError(file, "",
+                     fmt::format("no data found: expected rows of numbers separated "
+                                 "by {} at the end of the file",
+                                 layout.delim == '\t'  ? "tabs"
+                                 : layout.delim == ' ' ? "blanks"
+                                                       : std::string(1, layout.delim)));
   }
   const std::size_t cols = Split(lines[data].text, layout.delim).size();
-  // The header: the nearest line above the data with as many cells, not numbers; a units row
-  // may sit between it and the data.
-  std::size_t h = data;
-  while (h > 0 && Blank(lines[h - 1].text)) --h;
-  if (h == 0) throw InputError(file, "", "no header line above the data (expected column names)");
-  std::vector<std::string> header = Split(lines[h - 1].text, layout.delim), units;
-  std::size_t header_index = h - 1;
-  if (header.size() != cols) {
-    throw InputError(file, lines[header_index].number,
-                     fmt::format("expected a header of {} column names above the data, got {} "
-                                 "cells", cols, header.size()));
-  }
-  if (LooksLikeUnits(header) && header_index > 0) {
-    std::size_t above = header_index;
-    while (above > 0 && Blank(lines[above - 1].text)) --above;
-    if (above > 0 && Split(lines[above - 1].text, layout.delim).size() == cols) {
-      units = header;
-      header_index = above - 1;
-      header = Split(lines[header_index].text, layout.delim);
-    }
-  }
+  const LogHeader header = FindHeader(lines, layout, data, cols, file);
   LoadHistory out;
   out.source = file.filename().string();
   out.layout = layout.name;
-  for (std::size_t i = layout.name == "mts793" ? 1 : 0; i < header_index; ++i) {
+  for (std::size_t i = layout.name == "mts793" ? 1 : 0; i < header.index; ++i) {
     if (!Blank(lines[i].text)) out.title.push_back(Trim(lines[i].text));
   }
   std::vector<std::string> names(cols), header_units(cols);
   for (std::size_t i = 0; i < cols; ++i) {
-    std::tie(names[i], header_units[i]) = NameAndUnit(header[i]);
-    if (!units.empty() && !CleanUnit(units[i]).empty()) header_units[i] = CleanUnit(units[i]);
+    std::tie(names[i], header_units[i]) = NameAndUnit(header.cells[i]);
+    if (!header.units.empty() && !CleanUnit(header.units[i]).empty()) {
+      header_units[i] = CleanUnit(header.units[i]);
+    }
   }
-  const int hl = lines[header_index].number;
-  const std::size_t ct = PickColumn(names, want.time, {"time"}, "time", "--time", true, file, hl);
-  const std::size_t cd = PickColumn(names, want.displacement,
-                                    {"displacement", "disp", "position", "stroke", "extension",
-                                     "deflection"},
-                                    "displacement", "--displacement", true, file, hl);
-  const std::size_t cl =
-      PickColumn(names, want.load, {"load", "force"}, "load", "--load", false, file, hl);
-  const std::size_t cc =
-      PickColumn(names, want.cycle, {"cycle", "count"}, "cycle", "--cycle", false, file, hl);
-  auto factor = [&](std::size_t c, const std::string& quantity, const char* expected) {
-    const std::string& u = header_units[c];
-    if (u.empty()) return 1.;  // not given: s, mm, kN (docs/load-history.md)
-    const auto f = UnitFactor(quantity, u);
-    if (!f) {
-      throw InputError(file, units.empty() ? hl : hl + 1,
-                       fmt::format("column '{}': unknown {} unit '{}' (expected {})", names[c],
-                                   quantity, u, expected));
-    }
-    return *f;
-  };
-  const double ft = factor(ct, "time", "s, ms, min or h");
-  const double fd = factor(cd, "displacement", "mm, cm, m, um or in");
-  const double fl = cl == std::string::npos ? 1. : factor(cl, "load", "N, kN, MN, lbf or kip");
-  out.time_column = names[ct], out.time_unit = header_units[ct];
-  out.displacement_column = names[cd], out.displacement_unit = header_units[cd];
-  if (cl != std::string::npos) out.load_column = names[cl], out.load_unit = header_units[cl];
-  if (cc != std::string::npos) out.cycle_column = names[cc];
-  for (std::size_t i = data; i < lines.size(); ++i) {
-    if (Blank(lines[i].text)) continue;
-    const auto cells = Split(lines[i].text, layout.delim);
-    double t = 0., d = 0., v = 0.;
-    ParseNumber(cells[ct], layout.decimal, &t);
-    ParseNumber(cells[cd], layout.decimal, &d);
-    LoadSample s{t * ft, d * fd, std::nullopt, std::nullopt};
-    if (cl != std::string::npos && ParseNumber(cells[cl], layout.decimal, &v)) s.load_kN = v * fl;
-    if (cc != std::string::npos && ParseNumber(cells[cc], layout.decimal, &v) &&
-        std::abs(v) < 1e9) {
-      s.cycle = static_cast<int>(std::lround(v));
-    }
-    if (!out.samples.empty() && s.time_s < out.samples.back().time_s) {
-      throw InputError(file, lines[i].number,
-                       fmt::format("time goes backwards ({} after {} in column '{}'): expected "
-                                   "one test run in time order",
-                                   cells[ct], out.samples.back().time_s / ft, names[ct]));
-    }
-    out.samples.push_back(s);
+  const LogColumns c = ChooseColumns(names, header_units, !header.units.empty(), want, file,
+                                     lines[header.index].number);
+  out.time_column = names[c.time], out.time_unit = header_units[c.time];
+  out.displacement_column = names[c.displacement];
+  out.displacement_unit = header_units[c.displacement];
+  if (c.load != std::string::npos) {
+    out.load_column = names[c.load], out.load_unit = header_units[c.load];
   }
+  if (c.cycle != std::string::npos) out.cycle_column = names[c.cycle];
+  ReadSamples(lines, data, layout, c, names, file, out);
   return out;
 }
 

@@ -128,20 +128,24 @@ OffsetEstimate EstimateClockOffset(const std::vector<LoadSample>& samples,
   }
   const std::size_t need = std::max<std::size_t>(3, (frames.size() * 4 + 4) / 5);
   std::vector<double> dts;
-  for (std::size_t i = 1; i < samples.size(); ++i) dts.push_back(samples[i].time_s - samples[i - 1].time_s);
+  for (std::size_t i = 1; i < samples.size(); ++i)
+    dts.push_back(samples[i].time_s - samples[i - 1].time_s);
   std::nth_element(dts.begin(), dts.begin() + dts.size() / 2, dts.end());
   const double spacing = std::max(dts[dts.size() / 2], 1e-3);
   std::vector<double> gaps;
-  for (std::size_t i = 1; i < frames.size(); ++i) gaps.push_back(std::abs(frames[i].timestamp_s - frames[i - 1].timestamp_s));
+  for (std::size_t i = 1; i < frames.size(); ++i)
+    gaps.push_back(std::abs(frames[i].timestamp_s - frames[i - 1].timestamp_s));
   std::nth_element(gaps.begin(), gaps.begin() + gaps.size() / 2, gaps.end());
   const double interval = gaps[gaps.size() / 2];
   double t0 = 1e300, t1 = -1e300;
-  for (const FrameSignal& f : frames) t0 = std::min(t0, f.timestamp_s), t1 = std::max(t1, f.timestamp_s);
+  for (const FrameSignal& f : frames)
+    t0 = std::min(t0, f.timestamp_s), t1 = std::max(t1, f.timestamp_s);
   const double lo = t0 - samples.back().time_s, hi = t1 - samples.front().time_s;
   const double step = std::max(spacing, (hi - lo) / 20000.);  // at most 20 000 offsets
-  std::vector<std::pair<double, double>> scan;  // (tau, correlation)
+  std::vector<std::pair<double, double>> scan;                // (tau, correlation)
   for (double tau = lo; tau <= hi; tau += step) {
-    if (const auto r = CorrelationAt(samples, frames, tau, need, nullptr)) scan.emplace_back(tau, *r);
+    if (const auto r = CorrelationAt(samples, frames, tau, need, nullptr))
+      scan.emplace_back(tau, *r);
   }
   if (scan.empty()) {
     e.message = "no clock offset puts at least 80 % of the measured frames inside the log";

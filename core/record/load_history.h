@@ -1,4 +1,4 @@
-// The loading frame's log (issue 20): a controller's export read as it comes — title lines
+// The loading frame's log: a controller's export read as it comes — title lines
 // before the header, a units row under it or units in the header ("Load (kN)"), comma, tab,
 // semicolon or space separated, quoted or not, decimal point or comma, MTS 793's
 // "MTS793|MPT|..." first line naming its separators — converted to s, mm and kN, and joined to
@@ -30,12 +30,12 @@ struct LoadColumns {
 };
 
 struct LoadHistory {
-  std::string source;  // the file's name
-  std::string layout;  // "mts793", "table" (header [+ units row] + data)
+  std::string source;              // the file's name
+  std::string layout;              // "mts793", "table" (header [+ units row] + data)
   std::vector<std::string> title;  // the lines above the header
   std::string time_column, displacement_column, load_column, cycle_column;  // as in the header
   std::string time_unit, displacement_unit, load_unit;  // as in the file ("" where not given)
-  std::vector<LoadSample> samples;  // in time order, converted to s, mm, kN
+  std::vector<LoadSample> samples;                      // in time order, converted to s, mm, kN
 };
 
 // Throws InputError naming the file (and line, column or unit) and what was expected.

@@ -1,6 +1,6 @@
-// What processing measures, as stored per frame (analysis/results/result_store.h): section diameters
-// by method and estimator, the stagger shift of every moved pair, the fitted cylinders, the
-// files written and the time each stage took.
+// What processing measures, as stored per frame (analysis/results/result_store.h): section
+// diameters by method and estimator, the stagger shift of every moved pair, the fitted cylinders,
+// the files written and the time each stage took.
 #pragma once
 
 #include <cstdint>
@@ -20,7 +20,7 @@ std::string ToString(Estimator e);  // "mesh", "fit"
 Method ParseMethod(const std::string& s);
 Estimator ParseEstimator(const std::string& s);
 
-// Issue 19: the parts of an estimate's standard deviation (mm), taken as independent
+// The parts of an estimate's standard deviation (mm), taken as independent
 // (analysis/uncertainty/uncertainty.h says how each is found).
 struct SigmaBudget {
   double calibration_mm = 0., matching_mm = 0., stagger_mm = 0., fit_mm = 0.;
@@ -55,10 +55,10 @@ struct Stagger {
   std::optional<double> rms_mm;         // RMS of the slice residuals used (NULL before v5)
   std::optional<double> huber_cost_mm;  // sqrt(2 cost / residuals) of the robust fit
   int slices = 0;
-  std::optional<double> sigma_px_mm, sigma_pz_mm;  // issue 19 (NULL before schema v8)
+  std::optional<double> sigma_px_mm, sigma_pz_mm;  // NULL before schema v8
 };
 
-// One method's estimate of a pair's shift (schema v10, issue 21): every estimate made, the
+// One method's estimate of a pair's shift (schema v10): every estimate made, the
 // applied one (in `stagger`) among them.
 struct StaggerEstimateRow {
   std::string pair;
@@ -76,7 +76,7 @@ struct CylinderRow {
   double radius_mm = 0.;
   double rms_mm = 0.;
   std::int64_t points = 0;
-  std::optional<double> radius_sigma_mm;  // issue 19 (NULL before schema v8)
+  std::optional<double> radius_sigma_mm;  // NULL before schema v8
 };
 
 struct StageTiming {

@@ -199,16 +199,9 @@ Rig Rig::Parse(const std::string& yaml, const std::filesystem::path& name) {
 }
 
 namespace {
-Rig FromStorage(const cv::FileStorage& fs, const std::filesystem::path& file) {
-  Rig rig;
-  Reader r(file);
-  cv::FileNode root = fs.root();
 
-  if (cv::FileNode u = r.Optional(root, "units", "units"); !u.empty()) {
-    rig.units = r.String(u, "units");
-    if (rig.units != "mm") r.Fail("units", "expected 'mm', got '" + rig.units + "'");
-  }
-
+std::vector<Camera> ReadCameras(const Reader& r, const cv::FileNode& root) {
+  std::vector<Camera> cameras;
   cv::FileNode cams = r.Required(root, "cameras", "cameras");
   if (!cams.isSeq()) r.Fail("cameras", "expected a list of cameras");
   for (int i = 0; i < static_cast<int>(cams.size()); ++i) {
@@ -228,9 +221,14 @@ Rig FromStorage(const cv::FileStorage& fs, const std::filesystem::path& file) {
     }
     if (cv::FileNode s = r.Optional(c, "serial", key + ".serial"); !s.empty())
       cam.serial = r.String(s, key + ".serial");
-    rig.cameras.push_back(cam);
+    cameras.push_back(cam);
   }
+  return cameras;
+}
 
+// The stereo views' board (not the dual-circle world board) and the world board (the stereo
+// board when not given).
+void ReadBoards(const Reader& r, const cv::FileNode& root, Rig& rig) {
   rig.board = r.ParseBoard(r.Required(root, "board", "board"), "board");
   if (rig.board.type == BoardType::kDualCircles) {
     r.Fail("board.type",
@@ -243,10 +241,12 @@ Rig FromStorage(const cv::FileStorage& fs, const std::filesystem::path& file) {
   } else {
     rig.world_board = rig.board;
   }
+}
 
+Specimen ReadSpecimen(const Reader& r, const cv::FileNode& root) {
   cv::FileNode sp = r.Required(root, "specimen", "specimen");
   if (!sp.isMap()) r.Fail("specimen", "expected a map");
-  Specimen& s = rig.specimen;
+  Specimen s;
   s.nominal_diameter_mm =
       r.Number(r.Required(sp, "nominal_diameter_mm", "specimen.nominal_diameter_mm"),
                "specimen.nominal_diameter_mm");
@@ -269,52 +269,69 @@ Rig FromStorage(const cv::FileStorage& fs, const std::filesystem::path& file) {
   if (cv::FileNode h = r.Optional(sp, "height_mm", "specimen.height_mm"); !h.empty()) {
     s.height_mm = r.Number(h, "specimen.height_mm");
   }
+  return s;
+}
 
+// The optional acquisition: settings over their defaults.
+void ReadAcquisition(const Reader& r, const cv::FileNode& acq, Acquisition& a) {
+  auto number = [&](const char* name, auto& out) {
+    if (cv::FileNode n = r.Optional(acq, name, std::string("acquisition.") + name); !n.empty()) {
+      out = r.Number(n, std::string("acquisition.") + name);
+    }
+  };
+  auto integer = [&](const char* name, std::optional<int>& out) {
+    if (cv::FileNode n = r.Optional(acq, name, std::string("acquisition.") + name); !n.empty()) {
+      out = r.Integer(n, std::string("acquisition.") + name);
+    }
+  };
+  auto text = [&](const char* name, std::string& out) {
+    if (cv::FileNode n = r.Optional(acq, name, std::string("acquisition.") + name); !n.empty()) {
+      out = r.String(n, std::string("acquisition.") + name);
+    }
+  };
+  number("interval_s", a.interval_s);
+  number("exposure_us", a.exposure_us);
+  number("gain_db", a.gain_db);
+  number("timeout_s", a.timeout_s);
+  number("skew_tolerance_ms", a.skew_tolerance_ms);
+  text("pixel_format", a.pixel_format);
+  text("trigger", a.trigger);
+  text("trigger_line", a.trigger_line);
+  integer("width", a.width);
+  integer("height", a.height);
+  integer("packet_size", a.packet_size);
+  integer("socket_buffer_bytes", a.socket_buffer_bytes);
+}
+
+Rig FromStorage(const cv::FileStorage& fs, const std::filesystem::path& file) {
+  Rig rig;
+  Reader r(file);
+  cv::FileNode root = fs.root();
+  if (cv::FileNode u = r.Optional(root, "units", "units"); !u.empty()) {
+    rig.units = r.String(u, "units");
+    if (rig.units != "mm") r.Fail("units", "expected 'mm', got '" + rig.units + "'");
+  }
+  rig.cameras = ReadCameras(r, root);
+  ReadBoards(r, root, rig);
+  rig.specimen = ReadSpecimen(r, root);
   if (cv::FileNode lasers = r.Optional(root, "lasers", "lasers"); !lasers.empty()) {
     if (cv::FileNode axis = r.Optional(lasers, "axis_world", "lasers.axis_world"); !axis.empty()) {
       rig.lasers.axis_world = r.UnitVector(axis, "lasers.axis_world");
     }
   }
   if (cv::FileNode acq = r.Optional(root, "acquisition", "acquisition"); !acq.empty()) {
-    Acquisition& a = rig.acquisition;
-    auto number = [&](const char* name, auto& out) {
-      if (cv::FileNode n = r.Optional(acq, name, std::string("acquisition.") + name); !n.empty()) {
-        out = r.Number(n, std::string("acquisition.") + name);
-      }
-    };
-    auto integer = [&](const char* name, std::optional<int>& out) {
-      if (cv::FileNode n = r.Optional(acq, name, std::string("acquisition.") + name); !n.empty()) {
-        out = r.Integer(n, std::string("acquisition.") + name);
-      }
-    };
-    auto text = [&](const char* name, std::string& out) {
-      if (cv::FileNode n = r.Optional(acq, name, std::string("acquisition.") + name); !n.empty()) {
-        out = r.String(n, std::string("acquisition.") + name);
-      }
-    };
-    number("interval_s", a.interval_s);
-    number("exposure_us", a.exposure_us);
-    number("gain_db", a.gain_db);
-    number("timeout_s", a.timeout_s);
-    number("skew_tolerance_ms", a.skew_tolerance_ms);
-    text("pixel_format", a.pixel_format);
-    text("trigger", a.trigger);
-    text("trigger_line", a.trigger_line);
-    integer("width", a.width);
-    integer("height", a.height);
-    integer("packet_size", a.packet_size);
-    integer("socket_buffer_bytes", a.socket_buffer_bytes);
+    ReadAcquisition(r, acq, rig.acquisition);
   }
   if (cv::FileNode drift = r.Optional(root, "drift", "drift"); !drift.empty()) {
     if (cv::FileNode n = r.Optional(drift, "alarm_mm", "drift.alarm_mm"); !n.empty()) {
       rig.drift.alarm_mm = r.Number(n, "drift.alarm_mm");
     }
   }
-
   rig.pairs = DerivePairs(rig.cameras, file);
   rig.Validate(file);
   return rig;
 }
+
 }  // namespace
 
 void Rig::Validate(const std::filesystem::path& file) const {

@@ -12,7 +12,7 @@
 //
 // From that one list come the JSON stored with a run (core/util/options_json.h), reading it back
 // to reproduce a stored result, and ListsEveryField<T>(): whether the list names every
-// member (tests/core/options_test.cc and each layer's options test hold every struct to it).
+// member (tests/core/util/options_test.cc and each layer's options test hold every struct to it).
 #pragma once
 
 #include <fmt/format.h>
@@ -52,7 +52,9 @@ struct NamedValue {
 
 // An enum class with a table of names: `Names(E{})`, found by argument-dependent lookup.
 template <typename E>
-concept Mode = std::is_enum_v<E> && requires { Names(E{}); };
+concept Mode = std::is_enum_v<E> && requires {
+  Names(E{});
+};
 
 // The name of a mode's value.
 template <Mode E>

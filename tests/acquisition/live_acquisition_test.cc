@@ -21,10 +21,10 @@
 #include "acquisition/live/shot_recorder.h"
 #include "acquisition/live/shot_store.h"
 #include "analysis/results/result_store.h"
-#include "core/util/csv.h"
 #include "core/database/event_store.h"
 #include "core/database/run_store.h"
 #include "core/record/test_record.h"
+#include "core/util/csv.h"
 #include "tests/acquisition/live_test_support.h"
 #include "tests/testing/temp_dir.h"
 
@@ -215,18 +215,21 @@ TEST_F(LiveAcquisition, CameraStoppedMidRunIsMarkedAndReconnected) {
   const std::string victim = ids_[2];
   int incomplete_seen = 0, complete_after = 0;
   bool restarted = false;
-  const RecorderSummary s = RecordShots(rec, AravisCameraFactory(), o, [&](const ShotResult& r) {
-    if (r.frame == 1) fakes_.erase(victim);  // the camera goes away after shot 1
-    if (!r.missing.empty()) {
-      EXPECT_EQ(r.missing, std::vector<std::string>{victim}) << "frame " << r.frame;
-      if (++incomplete_seen == 3 && !restarted) {
-        StartFake(2);  // and comes back
-        restarted = true;
-      }
-    } else if (restarted && ++complete_after >= 2) {
-      stop = true;
-    }
-  }, StopFlag(stop));
+  const RecorderSummary s = RecordShots(
+      rec, AravisCameraFactory(), o,
+      [&](const ShotResult& r) {
+        if (r.frame == 1) fakes_.erase(victim);  // the camera goes away after shot 1
+        if (!r.missing.empty()) {
+          EXPECT_EQ(r.missing, std::vector<std::string>{victim}) << "frame " << r.frame;
+          if (++incomplete_seen == 3 && !restarted) {
+            StartFake(2);  // and comes back
+            restarted = true;
+          }
+        } else if (restarted && ++complete_after >= 2) {
+          stop = true;
+        }
+      },
+      StopFlag(stop));
   EXPECT_GE(incomplete_seen, 3);
   EXPECT_GE(complete_after, 2) << "the camera was not reconnected";
   CheckRecord(rec, false);

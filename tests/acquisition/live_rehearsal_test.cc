@@ -1,4 +1,4 @@
-// The whole live path on simulated images over real GVCP/GVSP (issue 16): `tubescope
+// The whole live path on simulated images over real GVCP/GVSP: `tubescope
 // fake-cameras` serves a simulated record through four fake cameras, `tubescope monitor`
 // takes 20 shots at 1 s and measures them on its processing thread. Every shot must be taken
 // on schedule and complete, every shot measured by the end, and the diameters within issue
@@ -14,8 +14,8 @@
 #include "acquisition/sim/sim_rig.h"
 #include "analysis/results/result_store.h"
 #include "core/database/event_store.h"
-#include "core/record/rig.h"
 #include "core/database/run_store.h"
+#include "core/record/rig.h"
 #include "core/record/test_record.h"
 #include "tests/acquisition/live_test_support.h"
 #include "tests/testing/sim_cache.h"
@@ -65,7 +65,7 @@ TEST(LiveRehearsal, FakeCamerasServeARecordAndMonitorMeasuresEveryShotOnSchedule
   EXPECT_NE(r.out.find("20 shots measured"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("0 failed, 0 left pending"), std::string::npos) << r.out;
 
-  // Every shot measured; shot n showed the record's frame n % 3: issue 5's bar per section.
+  // Every shot measured; shot n showed the record's frame n % 3: the accuracy bar per section.
   auto db = Database::Open(rec / "results" / "tubescope.db");
   EXPECT_EQ(RunStore(*db).CountFrames().done, 20);
   const sim::SimRig truth(testing::ThreeFrameConfig());

@@ -13,7 +13,7 @@ target_compile_definitions(tubescope_app_tests PRIVATE
   TUBESCOPE_DB_LOCKER="$<TARGET_FILE:db_locker>")
 add_dependencies(tubescope_app_tests tubescope db_locker)
 
-# The operator console, a real Qt window under Xvfb (issue 17); the live test serves
+# The operator console, a real Qt window under Xvfb; the live test serves
 # cameras on loopback like tests/acquisition and takes the same lock.
 tubescope_test(tubescope_console_tests
   SOURCES console_test.cc
@@ -21,7 +21,7 @@ tubescope_test(tubescope_console_tests
   RESOURCE_LOCK gige_loopback RUN_SERIAL TIMEOUT 300)
 add_dependencies(tubescope_console_tests tubescope)
 
-# Slurm for real (issue 22): a single-node cluster started by the test, a job array of 3
+# Slurm for real: a single-node cluster started by the test, a job array of 3
 # tasks; skipped with the reason where slurm-wlm / munge are not installed.
 tubescope_test(tubescope_cluster_tests
   SOURCES cluster_cli_test.cc

@@ -16,9 +16,9 @@
 
 #include "acquisition/sim/sim_config.h"
 #include "analysis/results/result_store.h"
+#include "core/database/run_store.h"
 #include "core/util/checksum.h"
 #include "core/util/error.h"
-#include "core/database/run_store.h"
 #include "tests/testing/sim_cache.h"
 #include "tests/testing/temp_dir.h"
 

@@ -4,8 +4,8 @@
 #include "acquisition/sim/simulate_record.h"
 #include "calibration/calibration.h"
 #include "calibration/calibration_store.h"
-#include "core/util/checksum.h"
 #include "core/database/run_store.h"
+#include "core/util/checksum.h"
 #include "tests/testing/temp_dir.h"
 
 namespace tubescope {

@@ -1,9 +1,9 @@
-// Issue 22 for real: a single-node Slurm started on this machine (munged, slurmctld, slurmd;
-// tests/testing/local_slurm.h), `tubescope process --slurm` submitting a job array of 3 tasks
-// over a 6-frame simulated record (pair B moved from frame 3), the merge job folding the shards in, and the merged
-// database compared with a local run's, value by value (every double to its last bit). A
-// failing chunk: the report job, `status` and `--resubmit-failed`. Skipped with the reason
-// where Slurm is not installed.
+// Cluster processing for real: a single-node Slurm started on this machine (munged, slurmctld,
+// slurmd; tests/testing/local_slurm.h), `tubescope process --slurm` submitting a job array of 3
+// tasks over a 6-frame simulated record (pair B moved from frame 3), the merge job folding the
+// shards in, and the merged database compared with a local run's, value by value (every double to
+// its last bit). A failing chunk: the report job, `status` and `--resubmit-failed`. Skipped with
+// the reason where Slurm is not installed.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>

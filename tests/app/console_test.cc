@@ -1,4 +1,4 @@
-// The operator console (issue 17), a real window under Xvfb driven by QTest:
+// The operator console, a real window under Xvfb driven by QTest:
 // * a processed record (replay mode): the go/no-go list, the tiles, the charts and the 3D
 //   view are read off the widgets and their pixels, the time slider steps back, picking,
 //   the unwrapped map, marks and notes land in the event log, the layout is kept;
@@ -115,29 +115,10 @@ int CorrectedPixels(ConsoleWindow& w) {
   return CountColour(im, kCorrectedRgb[0], kCorrectedRgb[1], kCorrectedRgb[2]);
 }
 
-TEST_F(Console, ReplaysAProcessedRecordAndReadsOffEveryPanel) {
-  testing::TempDir tmp;
-  const fs::path rec = tmp / "rec";
-  testing::CopyThreeFrameRecordCalibrated(rec);
-  const auto p = testing::RunTubescope({"process", rec.string()});
-  ASSERT_EQ(p.exit_code, 0) << p.out << p.err;
-  // The controller's log imported (issue 20): the status bar shows the frame's cycle.
-  const auto imp = testing::RunTubescope(
-      {"load-history", "import", rec.string(), "--csv",
-       testing::ThreeFrameRecord().string() + ".truth/controller_log.csv", "--offset", "-12.5"});
-  ASSERT_EQ(imp.exit_code, 0) << imp.out << imp.err;
-
-  EngineOptions eo;
-  eo.mode = Mode::kRecord;
-  eo.record_dir = rec;
-  ConsoleWindow w(eo);
-  w.resize(1500, 1000);
-  w.show();
-  ASSERT_TRUE(QTest::qWaitForWindowExposed(&w));
-  ASSERT_TRUE(QTest::qWaitFor([&] { return w.go_no_go_done() && w.snapshot().view_frame == 2; },
-                              30000));
-  EXPECT_TRUE(w.windowTitle().startsWith("TubeScope")) << w.windowTitle().toStdString();
-
+// The replayed record's go/no-go list, controls and status bar (frame 2 is the first cycle's
+// pull peak: the last of 3, the full 15 mm; the simulator's hysteretic force there,
+// SimRig::LateralForce).
+void CheckReplayGoNoGo(ConsoleWindow& w) {
   // Go/no-go: every item, and why. The simulator's calibration has no `calibrate` run.
   ASSERT_EQ(w.go_no_go().size(), 7u);
   EXPECT_EQ(Find(w.go_no_go(), "calibration")->light, Light::kAmber);
@@ -148,14 +129,15 @@ TEST_F(Console, ReplaysAProcessedRecordAndReadsOffEveryPanel) {
   EXPECT_EQ(Find(w.go_no_go(), "disk space")->light, Light::kGreen);
   // A finished record: nothing to start.
   EXPECT_FALSE(w.findChild<QPushButton*>("start")->isEnabled());
-  // Frame 2 is the first cycle's pull peak (the last of 3: the full 15 mm; the simulator's
-  // hysteretic force there, SimRig::LateralForce).
   const std::string status = w.findChild<QLabel*>("status")->text().toStdString();
   const sim::SimRig truth(testing::ThreeFrameConfig());
   const double force = truth.LateralForce({truth.TimestampAt(2)}).front();
   EXPECT_NE(status.find(fmt::format("frame 2: cycle 1 pull -15.00 mm, {:.1f} kN", force)),
             std::string::npos) << status;
+}
 
+// The camera tiles, the charts and the drift banner of the replayed record's last frame.
+void CheckReplayPanels(ConsoleWindow& w) {
   // Tiles: four images of the latest shot, the specimen bright in a dark lab.
   const Snapshot& s = w.snapshot();
   ASSERT_EQ(s.tiles.size(), 4u);
@@ -187,7 +169,10 @@ TEST_F(Console, ReplaysAProcessedRecordAndReadsOffEveryPanel) {
   EXPECT_TRUE(w.banner_shown());
   EXPECT_TRUE(w.banner_text().contains("pair B has moved")) << w.banner_text().toStdString();
   EXPECT_GT(CountColour(w.findChild<QLabel*>("banner")->grab().toImage(), 200, 20, 20), 500);
+}
 
+// The 3D view, picking, the unwrapped map and the slider back to frame 0.
+void CheckReplayViewAndSlider(ConsoleWindow& w) {
   // 3D view: the mesh in the report's diverging colours fills a good part of the view.
   const QImage view = w.Grab3D();
   EXPECT_GT(view.width(), 300);
@@ -217,8 +202,10 @@ TEST_F(Console, ReplaysAProcessedRecordAndReadsOffEveryPanel) {
   EXPECT_EQ(w.snapshot().diameters[0].series[1].x.size(), 1u);
   EXPECT_FALSE(w.banner_shown());
   EXPECT_EQ(w.findChild<QSlider*>("time_slider")->value(), 0);
+}
 
-  // A mark on the shown frame and a note, in the record's event log and the window's.
+// A mark on the shown frame and a note, in the record's event log and the window's.
+void CheckMarksAndNotes(ConsoleWindow& w, const fs::path& rec) {
   w.findChild<QLineEdit*>("mark_text")->setText("first load step");
   QTest::mouseClick(w.findChild<QPushButton*>("mark"), Qt::LeftButton);
   w.findChild<QLineEdit*>("note_text")->setText("strain gauge 3 off");
@@ -233,10 +220,97 @@ TEST_F(Console, ReplaysAProcessedRecordAndReadsOffEveryPanel) {
   EXPECT_EQ(events[1].kind, EventKind::kNote);
   EXPECT_EQ(events[1].frame, 0);
   EXPECT_EQ(w.findChild<QTableWidget*>("events")->rowCount(), 2);
+}
 
+TEST_F(Console, ReplaysAProcessedRecordAndReadsOffEveryPanel) {
+  testing::TempDir tmp;
+  const fs::path rec = tmp / "rec";
+  testing::CopyThreeFrameRecordCalibrated(rec);
+  const auto p = testing::RunTubescope({"process", rec.string()});
+  ASSERT_EQ(p.exit_code, 0) << p.out << p.err;
+  // The controller's log imported: the status bar shows the frame's cycle.
+  const auto imp = testing::RunTubescope(
+      {"load-history", "import", rec.string(), "--csv",
+       testing::ThreeFrameRecord().string() + ".truth/controller_log.csv", "--offset", "-12.5"});
+  ASSERT_EQ(imp.exit_code, 0) << imp.out << imp.err;
+  EngineOptions eo;
+  eo.mode = Mode::kRecord;
+  eo.record_dir = rec;
+  ConsoleWindow w(eo);
+  w.resize(1500, 1000);
+  w.show();
+  ASSERT_TRUE(QTest::qWaitForWindowExposed(&w));
+  ASSERT_TRUE(
+      QTest::qWaitFor([&] { return w.go_no_go_done() && w.snapshot().view_frame == 2; }, 30000));
+  EXPECT_TRUE(w.windowTitle().startsWith("TubeScope")) << w.windowTitle().toStdString();
+  ASSERT_NO_FATAL_FAILURE(CheckReplayGoNoGo(w));
+  ASSERT_NO_FATAL_FAILURE(CheckReplayPanels(w));
+  ASSERT_NO_FATAL_FAILURE(CheckReplayViewAndSlider(w));
+  ASSERT_NO_FATAL_FAILURE(CheckMarksAndNotes(w, rec));
   // The layout is kept between runs.
   w.close();
   EXPECT_TRUE(QSettings("TubeScope", "console").contains("main_split"));
+}
+
+// The live window after its 6 shots: every shot measured, the tiles, the chart, the 3D view;
+// the cameras loop over the record's frames 0, 1, 2 (pair B knocked in 1 and 2), one per
+// trigger, the test shot's included: the last shot shows B moved or jumped back.
+void CheckLiveWindow(ConsoleWindow& w, const Snapshot& s) {
+  EXPECT_EQ(s.shots, 6);
+  EXPECT_EQ(s.failed, 0);
+  EXPECT_EQ(s.view_frame, 5);
+  for (const CameraTile& t : s.tiles) {
+    EXPECT_TRUE(t.up) << t.id;
+    EXPECT_EQ(t.frame, 5) << t.id;
+    EXPECT_EQ(t.shots, 6) << t.id;
+    const QImage im = w.findChild<QLabel*>(QString::fromStdString("tile_" + t.id))
+                          ->pixmap(Qt::ReturnByValue)
+                          .toImage();
+    EXPECT_GT(MeanGrey(im), 20.) << t.id;
+  }
+  EXPECT_GT(CorrectedPixels(w), 40);
+  EXPECT_GT(CountColoured(w.Grab3D()), 2000);
+  EXPECT_TRUE(w.banner_shown());
+  EXPECT_TRUE(w.banner_text().contains("ALARM pair B")) << w.banner_text().toStdString();
+  // Shown within 100 ms of being stored (the last measured frame).
+  EXPECT_GE(w.last_update_ms(), 0.);
+  EXPECT_LE(w.last_update_ms(), 100.);
+  std::printf("console: last frame shown %.1f ms after it was stored\n", w.last_update_ms());
+}
+
+// The drift alarms and the mark in the record's event log, and the window's table of it.
+void CheckLiveEvents(ConsoleWindow& w, const fs::path& rec) {
+  auto db = Database::Open(rec / "results" / "tubescope.db");
+  int moved = 0, jumped = 0, marks = 0;
+  for (const Event& e : EventStore(*db).Events()) {
+    moved += e.kind == EventKind::kAlarm && e.message.find("pair B has moved") == 0;
+    jumped += e.kind == EventKind::kAlarm && e.message.find("pair B jumped") == 0;
+    if (e.kind == EventKind::kMark) {
+      ++marks;
+      EXPECT_EQ(e.message, "peak of cycle 1");
+      EXPECT_GE(e.frame.value_or(-1), 1);
+    }
+  }
+  EXPECT_GE(moved, 1);
+  EXPECT_GE(jumped, 1);
+  EXPECT_EQ(marks, 1);
+  EXPECT_EQ(w.findChild<QTableWidget*>("events")->rowCount(),
+            static_cast<int>(EventStore(*db).Events().size()));
+}
+
+// The window as a person sees it, through a PNG: the tiles, the chart and the 3D view.
+void CheckLiveScreenshot(ConsoleWindow& w, const Snapshot& s, const fs::path& png) {
+  ASSERT_TRUE(GrabWindow(w).save(QString::fromStdString(png.string())));
+  const QImage shot(QString::fromStdString(png.string()));
+  ASSERT_FALSE(shot.isNull());
+  for (const CameraTile& t : s.tiles) {
+    EXPECT_GT(MeanGrey(Region(shot, w, QString::fromStdString("tile_" + t.id))), 20.) << t.id;
+  }
+  const QImage chart = Region(shot, w, "chart_diameter");
+  EXPECT_GT(CountColour(chart, kCorrectedRgb[0], kCorrectedRgb[1], kCorrectedRgb[2]), 40);
+  EXPECT_GT(CountColoured(Region(shot, w, "view3d")), 2000);
+  EXPECT_GT(CountColour(Region(shot, w, "banner"), 200, 20, 20), 500);
+  if (const char* out = std::getenv("TUBESCOPE_CONSOLE_LIVE_SCREENSHOT")) shot.save(out);
 }
 
 TEST_F(Console, LiveOnFakeCamerasMeasuresEveryShotAndRaisesTheDriftAlarm) {
@@ -295,58 +369,9 @@ TEST_F(Console, LiveOnFakeCamerasMeasuresEveryShotAndRaisesTheDriftAlarm) {
     FAIL() << "engine " << ToString(w.engine().state()) << ", shots " << s.shots << ", measured "
            << w.applied_measured() << ", failed " << s.failed << ", events:" << log;
   }
-  EXPECT_EQ(s.shots, 6);
-  EXPECT_EQ(s.failed, 0);
-  EXPECT_EQ(s.view_frame, 5);
-  for (const CameraTile& t : s.tiles) {
-    EXPECT_TRUE(t.up) << t.id;
-    EXPECT_EQ(t.frame, 5) << t.id;
-    EXPECT_EQ(t.shots, 6) << t.id;
-    const QImage im = w.findChild<QLabel*>(QString::fromStdString("tile_" + t.id))
-                          ->pixmap(Qt::ReturnByValue)
-                          .toImage();
-    EXPECT_GT(MeanGrey(im), 20.) << t.id;
-  }
-  EXPECT_GT(CorrectedPixels(w), 40);
-  EXPECT_GT(CountColoured(w.Grab3D()), 2000);
-  // The cameras loop over the record's frames 0, 1, 2 (pair B knocked in 1 and 2), one per
-  // trigger, the test shot's included: the last shot shows B moved or jumped back.
-  EXPECT_TRUE(w.banner_shown());
-  EXPECT_TRUE(w.banner_text().contains("ALARM pair B")) << w.banner_text().toStdString();
-  // Shown within 100 ms of being stored (the last measured frame).
-  EXPECT_GE(w.last_update_ms(), 0.);
-  EXPECT_LE(w.last_update_ms(), 100.);
-  std::printf("console: last frame shown %.1f ms after it was stored\n", w.last_update_ms());
-
-  auto db = Database::Open(rec / "results" / "tubescope.db");
-  int moved = 0, jumped = 0, marks = 0;
-  for (const Event& e : EventStore(*db).Events()) {
-    moved += e.kind == EventKind::kAlarm && e.message.find("pair B has moved") == 0;
-    jumped += e.kind == EventKind::kAlarm && e.message.find("pair B jumped") == 0;
-    if (e.kind == EventKind::kMark) {
-      ++marks;
-      EXPECT_EQ(e.message, "peak of cycle 1");
-      EXPECT_GE(e.frame.value_or(-1), 1);
-    }
-  }
-  EXPECT_GE(moved, 1);
-  EXPECT_GE(jumped, 1);
-  EXPECT_EQ(marks, 1);
-  EXPECT_EQ(w.findChild<QTableWidget*>("events")->rowCount(),
-            static_cast<int>(EventStore(*db).Events().size()));
-  // The window as a person sees it, through a PNG: the tiles, the chart and the 3D view.
-  const fs::path png = tmp / "console.png";
-  ASSERT_TRUE(GrabWindow(w).save(QString::fromStdString(png.string())));
-  const QImage shot(QString::fromStdString(png.string()));
-  ASSERT_FALSE(shot.isNull());
-  for (const CameraTile& t : s.tiles) {
-    EXPECT_GT(MeanGrey(Region(shot, w, QString::fromStdString("tile_" + t.id))), 20.) << t.id;
-  }
-  const QImage chart = Region(shot, w, "chart_diameter");
-  EXPECT_GT(CountColour(chart, kCorrectedRgb[0], kCorrectedRgb[1], kCorrectedRgb[2]), 40);
-  EXPECT_GT(CountColoured(Region(shot, w, "view3d")), 2000);
-  EXPECT_GT(CountColour(Region(shot, w, "banner"), 200, 20, 20), 500);
-  if (const char* out = std::getenv("TUBESCOPE_CONSOLE_LIVE_SCREENSHOT")) shot.save(out);
+  ASSERT_NO_FATAL_FAILURE(CheckLiveWindow(w, s));
+  ASSERT_NO_FATAL_FAILURE(CheckLiveEvents(w, rec));
+  ASSERT_NO_FATAL_FAILURE(CheckLiveScreenshot(w, s, tmp / "console.png"));
   w.close();
 }
 

@@ -1,5 +1,5 @@
-// Issue 20's bar, end to end on simulated records: a column that starts to buckle in its 4th
-// cycle (the simulator's onset parameter; sway, tilt, ovalization and pair B's shift as in the
+// The bulge and its onset, end to end on simulated records: a column that starts to buckle in its
+// 4th cycle (the simulator's onset parameter; sway, tilt, ovalization and pair B's shift as in the
 // default test), processed, its controller log imported with the known offset, exported:
 // the bulge amplitude about the local axis within 0.3 mm of the truth (the largest r - R of
 // the simulated surface) on every frame, the onset within one cycle of the truth, the cycles

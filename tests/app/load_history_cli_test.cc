@@ -1,4 +1,4 @@
-// Issue 20, the loading history end to end: the simulator's controller log (MTS TestSuite-style
+// The loading history end to end: the simulator's controller log (MTS TestSuite-style
 // CSV beside the record, on a clock 12.5 s behind the cameras', force in N) imported with
 // `tubescope load-history import --offset`, joined to the frames by `export --frames-csv`:
 // every frame's displacement equals the history that swayed the simulated column (bar: 0.05

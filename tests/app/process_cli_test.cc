@@ -60,6 +60,38 @@ class ProcessCli : public ::testing::Test {
 testing::TempDir* ProcessCli::dir_ = nullptr;
 fs::path ProcessCli::source_;
 
+// Frame 2's cylinders (both methods, the axis along world up, the radius near the truth) and
+// frame 1's mesh (its file, faces and radial deviation).
+void CheckCylindersAndMesh(const fs::path& rec, Db& store) {
+  const auto cylinders = store.results.Cylinders(2);
+  ASSERT_EQ(cylinders.size(), 2u);  // corrected and uncorrected
+  for (const CylinderRow& c : cylinders) {
+    EXPECT_NEAR(c.axis[1], -1., 1e-3);  // world up is -y
+    EXPECT_NEAR(c.radius_mm, 101.65, c.method == Method::kCorrected ? 0.6 : 2.5);
+  }
+  const auto artifacts = store.results.Artifacts(1);
+  ASSERT_EQ(artifacts.size(), 1u);
+  const TriangleMesh mesh = LoadPly(rec / "results" / artifacts[0].path);
+  EXPECT_EQ(static_cast<std::int64_t>(mesh.faces.size()), artifacts[0].face_count);
+  EXPECT_GT(mesh.faces.size(), 5000u);
+  // Radial deviation of an almost undeformed frame: small everywhere except at the trimmed
+  // border.
+  std::vector<float> dev = mesh.deviation_mm;
+  std::nth_element(dev.begin(), dev.begin() + dev.size() / 2, dev.end(),
+                   [](float a, float b) { return std::abs(a) < std::abs(b); });
+  EXPECT_LT(std::abs(dev[dev.size() / 2]), 1.0);
+}
+
+// The CSV export: its header and a row per frame and section.
+void CheckExport(const fs::path& rec) {
+  const fs::path csv = rec / "out.csv";
+  const auto e = testing::RunTubescope({"export", rec.string(), "--csv", csv.string()});
+  ASSERT_EQ(e.exit_code, 0) << e.err;
+  const std::string text = testing::ReadFile(csv);
+  EXPECT_EQ(text.rfind("frame,timestamp_s,height_mm,diameter_mm,", 0), 0u) << text;
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 7) << text;  // header + 3 x 2
+}
+
 TEST_F(ProcessCli, MeasuresEveryFrameWithinTheBars) {
   const fs::path rec = Copy("full");
   const auto before = testing::ChecksumTree(rec, "results");
@@ -94,7 +126,7 @@ TEST_F(ProcessCli, MeasuresEveryFrameWithinTheBars) {
   ASSERT_EQ(n, 6);  // 3 frames x 2 sections
   std::printf("corrected mesh MAE %.3f mm, max %.3f mm; uncorrected (shifted frames) MAE %.3f\n",
               sum_corr / n, max_corr, sum_unc / n_unc);
-  // Issue 5's bars.
+  // The accuracy bars: max <= 1 mm, MAE <= 0.3 mm, uncorrected >= 5x corrected.
   EXPECT_LE(max_corr, 1.0);
   EXPECT_LE(sum_corr / n, 0.3);
   EXPECT_GT(sum_unc / n_unc, 5. * sum_corr / n);
@@ -104,7 +136,7 @@ TEST_F(ProcessCli, MeasuresEveryFrameWithinTheBars) {
   const Stagger& stagger = staggers[0];
   EXPECT_EQ(stagger.pair, "B");
   EXPECT_EQ(stagger.reference_pair, "A");
-  // Issue 5's bar: the estimated shift within 0.3 mm of the true one.
+  // The shift bar: the estimated shift within 0.3 mm of the true one.
   const double shift_error = std::hypot(stagger.px_mm - 3.2, stagger.pz_mm + 2.4);
   std::printf("frame 2 stagger (%.3f, %.3f), error %.3f mm, RMS %.3f mm\n", stagger.px_mm,
               stagger.pz_mm, shift_error, stagger.rms_mm.value_or(-1.));
@@ -116,36 +148,14 @@ TEST_F(ProcessCli, MeasuresEveryFrameWithinTheBars) {
   // The truth calibration was put there by hand: no calibrations row to point to.
   EXPECT_FALSE(store.runs.Frame(2)->calibration_id.has_value());
 
-  const auto cylinders = store.results.Cylinders(2);
-  ASSERT_EQ(cylinders.size(), 2u);  // corrected and uncorrected
-  for (const CylinderRow& c : cylinders) {
-    EXPECT_NEAR(c.axis[1], -1., 1e-3);  // world up is -y
-    EXPECT_NEAR(c.radius_mm, 101.65, c.method == Method::kCorrected ? 0.6 : 2.5);
-  }
-  const auto artifacts = store.results.Artifacts(1);
-  ASSERT_EQ(artifacts.size(), 1u);
-  const TriangleMesh mesh = LoadPly(rec / "results" / artifacts[0].path);
-  EXPECT_EQ(static_cast<std::int64_t>(mesh.faces.size()), artifacts[0].face_count);
-  EXPECT_GT(mesh.faces.size(), 5000u);
-  // Radial deviation of an almost undeformed frame: small everywhere except at the trimmed
-  // border.
-  std::vector<float> dev = mesh.deviation_mm;
-  std::nth_element(dev.begin(), dev.begin() + dev.size() / 2, dev.end(),
-                   [](float a, float b) { return std::abs(a) < std::abs(b); });
-  EXPECT_LT(std::abs(dev[dev.size() / 2]), 1.0);
-
-  const fs::path csv = rec / "out.csv";
-  const auto e = testing::RunTubescope({"export", rec.string(), "--csv", csv.string()});
-  ASSERT_EQ(e.exit_code, 0) << e.err;
-  const std::string text = testing::ReadFile(csv);
-  EXPECT_EQ(text.rfind("frame,timestamp_s,height_mm,diameter_mm,", 0), 0u) << text;
-  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 7) << text;  // header + 3 x 2
+  ASSERT_NO_FATAL_FAILURE(CheckCylindersAndMesh(rec, store));
+  CheckExport(rec);
 }
 
-// Issue 18: `--matcher dic` end to end (the true calibration), in the rectified images (the
+// `--matcher dic` end to end (the true calibration), in the rectified images (the
 // default) and in the raw ones (`--dic-images raw`): the options reach the pipeline and the
-// stored run, and issue 18's bars hold on this record: corrected mesh diameters MAE <= 0.10 mm,
-// max <= 0.40 mm, the stagger within 0.15 mm (the fit estimator is printed).
+// stored run, and the DIC matcher's bars hold on this record: corrected mesh diameters MAE <= 0.10
+// mm, max <= 0.40 mm, the stagger within 0.15 mm (the fit estimator is printed).
 void ProcessCli::CheckDicBars(const std::string& images) {
   const fs::path rec = Copy("dic-" + images);
   const auto r = testing::RunTubescope(
@@ -278,75 +288,68 @@ TEST_F(ProcessCli, NeedsACalibration) {
 
 // Provenance: the options stored with a run are complete, so a frame re-run from the run row
 // alone (nothing else known about how it was made) gives the stored numbers exactly.
-// Issue 19 end to end: a calibration with covariances gives every corrected diameter, shift
+// The sigmas end to end: a calibration with covariances gives every corrected diameter, shift
 // and cylinder its sigma, stored and exported; the same frame processed again draws the same
 // calibrations (the same digits); --uncertainty-samples 0 stores none. The covariance here is
 // set by hand (the true calibration has none): sigmas of 0.1 px on the principal points and
 // 1e-4 rad on the pair's rotation, a corner noise of 0.05 px.
-TEST_F(ProcessCli, StoresAndExportsEachDiametersSigma) {
-  const fs::path rec = Copy("sigma");
-  const fs::path yaml = rec / "results" / "calibration.yaml";
-  Calibration cal = Calibration::Load(yaml);
-  for (PairCalibration& p : cal.pairs) {
-    p.covariance = cv::Mat::zeros(24, 24, CV_64F);
-    for (int k : {2, 3, 11, 12}) p.covariance.at<double>(k, k) = 0.01;      // cx, cy (px^2)
-    for (int k : {18, 19, 20}) p.covariance.at<double>(k, k) = 1e-8;       // R (rad^2)
-    p.corner_sigma_px = 0.05;
+// Every corrected diameter, shift and cylinder has its sigma (the uncorrected ones none).
+void CheckSigmasStored(const fs::path& rec, std::vector<Measurement>* first) {
+  Db store(rec / "results" / "tubescope.db");
+  *first = store.results.Measurements();
+  int with_sigma = 0;
+  for (const Measurement& m : *first) {
+    if (m.method == Method::kUncorrected) {
+      EXPECT_FALSE(m.sigma.has_value());  // biased by the stagger by design: no sigma
+      continue;
+    }
+    ASSERT_TRUE(m.sigma.has_value()) << m.frame << " " << m.height_mm;
+    const SigmaBudget& b = *m.sigma;
+    std::printf(
+        "frame %d h %g %s: sigma %.4f (calibration %.4f matching %.4f stagger %.4f "
+        "fit %.4f) mm\n",
+        m.frame, m.height_mm, ToString(m.estimator).c_str(), b.Total(), b.calibration_mm,
+        b.matching_mm, b.stagger_mm, b.fit_mm);
+    EXPECT_GT(b.calibration_mm, 0.);
+    EXPECT_GT(b.stagger_mm, 0.);
+    EXPECT_GT(b.Total(), 0.005);
+    EXPECT_LT(b.Total(), 1.0);
+    ++with_sigma;
   }
-  cal.Save(yaml);
-  auto r = testing::RunTubescope({"process", rec.string(), "--uncertainty-samples", "6"});
-  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
-  std::vector<Measurement> first;
-  {
-    Db store(rec / "results" / "tubescope.db");
-    first = store.results.Measurements();
-    int with_sigma = 0;
-    for (const Measurement& m : first) {
-      if (m.method == Method::kUncorrected) {
-        EXPECT_FALSE(m.sigma.has_value());  // biased by the stagger by design: no sigma
-        continue;
-      }
-      ASSERT_TRUE(m.sigma.has_value()) << m.frame << " " << m.height_mm;
-      const SigmaBudget& b = *m.sigma;
-      std::printf("frame %d h %g %s: sigma %.4f (calibration %.4f matching %.4f stagger %.4f "
-                  "fit %.4f) mm\n", m.frame, m.height_mm, ToString(m.estimator).c_str(),
-                  b.Total(), b.calibration_mm, b.matching_mm, b.stagger_mm, b.fit_mm);
-      EXPECT_GT(b.calibration_mm, 0.);
-      EXPECT_GT(b.stagger_mm, 0.);
-      EXPECT_GT(b.Total(), 0.005);
-      EXPECT_LT(b.Total(), 1.0);
-      ++with_sigma;
-    }
-    EXPECT_EQ(with_sigma, 12);  // 3 frames x 2 sections x mesh and fit
-    const Stagger st = store.results.FrameStagger(2).at(0);
-    ASSERT_TRUE(st.sigma_px_mm && st.sigma_pz_mm);
-    EXPECT_GT(*st.sigma_px_mm, 0.);
-    EXPECT_LT(*st.sigma_px_mm, 1.);
-    for (const CylinderRow& c : store.results.Cylinders(2)) {
-      EXPECT_EQ(c.radius_sigma_mm.has_value(), c.method == Method::kCorrected);
-    }
+  EXPECT_EQ(with_sigma, 12);  // 3 frames x 2 sections x mesh and fit
+  const Stagger st = store.results.FrameStagger(2).at(0);
+  ASSERT_TRUE(st.sigma_px_mm && st.sigma_pz_mm);
+  EXPECT_GT(*st.sigma_px_mm, 0.);
+  EXPECT_LT(*st.sigma_px_mm, 1.);
+  for (const CylinderRow& c : store.results.Cylinders(2)) {
+    EXPECT_EQ(c.radius_sigma_mm.has_value(), c.method == Method::kCorrected);
   }
-  // The report's budget table: a row per section and estimator, each naming its dominant part.
-  {
-    const auto rep = testing::RunTubescope({"report", rec.string()});
-    ASSERT_EQ(rep.exit_code, 0) << rep.out << rep.err;
-    const std::string html = testing::ReadFile(rec / "results" / "report" / "report.html");
-    const std::size_t at = html.find("<h2>Uncertainty budget</h2>");
-    ASSERT_NE(at, std::string::npos);
-    const std::string table = html.substr(at, html.find("</table>", at) - at);
-    int rows = 0;
-    for (std::size_t k = table.find("<tr><td>"); k != std::string::npos;
-         k = table.find("<tr><td>", k + 1)) {
-      ++rows;
-    }
-    EXPECT_EQ(rows, 4) << table;  // 150 and 450 mm, mesh and fit
-    int named = 0;  // "stagger (2), fit (1)": the parts that dominate, with their frames
-    for (const char* part : {"calibration (", "matching (", "stagger (", "fit ("}) {
-      for (std::size_t k = table.find(part); k != std::string::npos; k = table.find(part, k + 1))
-        ++named;
-    }
-    EXPECT_GE(named, 4) << table;
+}
+
+// The report's budget table: a row per section and estimator, each naming its dominant part.
+void CheckBudgetTable(const fs::path& rec) {
+  const auto rep = testing::RunTubescope({"report", rec.string()});
+  ASSERT_EQ(rep.exit_code, 0) << rep.out << rep.err;
+  const std::string html = testing::ReadFile(rec / "results" / "report" / "report.html");
+  const std::size_t at = html.find("<h2>Uncertainty budget</h2>");
+  ASSERT_NE(at, std::string::npos);
+  const std::string table = html.substr(at, html.find("</table>", at) - at);
+  int rows = 0;
+  for (std::size_t k = table.find("<tr><td>"); k != std::string::npos;
+       k = table.find("<tr><td>", k + 1)) {
+    ++rows;
   }
+  EXPECT_EQ(rows, 4) << table;  // 150 and 450 mm, mesh and fit
+  int named = 0;  // "stagger (2), fit (1)": the parts that dominate, with their frames
+  for (const char* part : {"calibration (", "matching (", "stagger (", "fit ("}) {
+    for (std::size_t k = table.find(part); k != std::string::npos; k = table.find(part, k + 1))
+      ++named;
+  }
+  EXPECT_GE(named, 4) << table;
+}
+
+// The export's sigma columns, filled.
+void CheckSigmaColumns(const fs::path& rec) {
   const fs::path csv = rec / "out.csv";
   ASSERT_EQ(testing::RunTubescope({"export", rec.string(), "--csv", csv.string()}).exit_code, 0);
   const std::string text = testing::ReadFile(csv);
@@ -365,27 +368,48 @@ TEST_F(ProcessCli, StoresAndExportsEachDiametersSigma) {
   ASSERT_GE(fields.size(), 5u);
   for (std::size_t k = fields.size() - 5; k < fields.size(); ++k)
     EXPECT_FALSE(fields[k].empty()) << "column " << k << " of " << row;  // the sigma columns
+}
 
-  r = testing::RunTubescope(
+// Frame 1 processed again draws the same calibrations: the same calibration parts.
+void CheckSameDraws(const fs::path& rec, const std::vector<Measurement>& first) {
+  const auto r = testing::RunTubescope(
       {"process", rec.string(), "--uncertainty-samples", "6", "--force", "--frames", "1"});
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
-  {
-    Db store(rec / "results" / "tubescope.db");
-    const std::vector<Measurement> again = store.results.Measurements(1);
-    int compared = 0;
-    for (const Measurement& a : again) {
-      for (const Measurement& f : first) {
-        if (f.frame != 1 || f.height_mm != a.height_mm || f.method != a.method ||
-            f.estimator != a.estimator || !f.sigma) {
-          continue;
-        }
-        ASSERT_TRUE(a.sigma.has_value());
-        EXPECT_EQ(a.sigma->calibration_mm, f.sigma->calibration_mm);
-        ++compared;
+  Db store(rec / "results" / "tubescope.db");
+  const std::vector<Measurement> again = store.results.Measurements(1);
+  int compared = 0;
+  for (const Measurement& a : again) {
+    for (const Measurement& f : first) {
+      if (f.frame != 1 || f.height_mm != a.height_mm || f.method != a.method ||
+          f.estimator != a.estimator || !f.sigma) {
+        continue;
       }
+      ASSERT_TRUE(a.sigma.has_value());
+      EXPECT_EQ(a.sigma->calibration_mm, f.sigma->calibration_mm);
+      ++compared;
     }
-    EXPECT_EQ(compared, 4);
   }
+  EXPECT_EQ(compared, 4);
+}
+
+TEST_F(ProcessCli, StoresAndExportsEachDiametersSigma) {
+  const fs::path rec = Copy("sigma");
+  const fs::path yaml = rec / "results" / "calibration.yaml";
+  Calibration cal = Calibration::Load(yaml);
+  for (PairCalibration& p : cal.pairs) {
+    p.covariance = cv::Mat::zeros(24, 24, CV_64F);
+    for (int k : {2, 3, 11, 12}) p.covariance.at<double>(k, k) = 0.01;  // cx, cy (px^2)
+    for (int k : {18, 19, 20}) p.covariance.at<double>(k, k) = 1e-8;    // R (rad^2)
+    p.corner_sigma_px = 0.05;
+  }
+  cal.Save(yaml);
+  auto r = testing::RunTubescope({"process", rec.string(), "--uncertainty-samples", "6"});
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  std::vector<Measurement> first;
+  ASSERT_NO_FATAL_FAILURE(CheckSigmasStored(rec, &first));
+  ASSERT_NO_FATAL_FAILURE(CheckBudgetTable(rec));
+  ASSERT_NO_FATAL_FAILURE(CheckSigmaColumns(rec));
+  ASSERT_NO_FATAL_FAILURE(CheckSameDraws(rec, first));
   r = testing::RunTubescope(
       {"process", rec.string(), "--uncertainty-samples", "0", "--force", "--frames", "1"});
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;

@@ -1,5 +1,5 @@
-// Issue 21 end to end: `process --stagger both --save-clouds` on the buckling preset (a preset
-// and seed the shipped model was not trained on) stores both estimates of every frame, the
+// The learned stagger end to end: `process --stagger both --save-clouds` on the buckling preset (a
+// preset and seed the shipped model was not trained on) stores both estimates of every frame, the
 // learned one close to the truth; `train-stagger` trains on the saved clouds and writes the
 // model, its provenance and its loss curve; `process --stagger learned` uses that model; the
 // report compares the two estimates.
@@ -16,10 +16,10 @@
 #include <sstream>
 
 #include "acquisition/sim/sim_rig.h"
-#include "analysis/stagger/learned_stagger.h"
-#include "analysis/results/result_store.h"
-#include "analysis/stagger/stagger_net.h"
 #include "analysis/processing/stagger_training.h"
+#include "analysis/results/result_store.h"
+#include "analysis/stagger/learned_stagger.h"
+#include "analysis/stagger/stagger_net.h"
 #include "core/database/database.h"
 #include "tests/testing/sim_cache.h"
 #include "tests/testing/temp_dir.h"
@@ -29,7 +29,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Issue 21's bar: the learned estimate's median shift error on held-out records.
+// The learned stagger's bar: its estimate's median shift error on held-out records.
 constexpr double kLearnedMedianBarMm = 0.3;
 
 std::string ReadText(const fs::path& f) {

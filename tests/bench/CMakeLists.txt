@@ -15,7 +15,7 @@ target_include_directories(tubescope_bench_record PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(tubescope_bench_record PUBLIC tubescope::calibration tubescope::sim)
 tubescope_warnings(tubescope_bench_record)
 
-# Issue 19's validation: coverage of the sigmas on >= 20 records (tests/bench/uncertainty_bench.cc).
+# The sigmas' validation: coverage of the sigmas on >= 20 records (tests/bench/uncertainty_bench.cc).
 add_executable(tubescope_uncertainty_bench uncertainty_bench.cc)
 target_link_libraries(tubescope_uncertainty_bench PRIVATE tubescope_bench_record
                                                           tubescope::processing CLI11::CLI11)
@@ -45,8 +45,9 @@ add_test(NAME accuracy.disturbed_preset
 set_tests_properties(accuracy.default_preset accuracy.disturbed_preset PROPERTIES
                      LABELS accuracy TIMEOUT 1800)
 # The quick accuracy guard of the default run: the short demo record (4 frames, pair B moved
-# from frame 2), processed with the simulator's exact calibration and with our own, against
-# issue 5's bars. They share the rendered record, so they run one after the other.
+# from frame 2), processed with the simulator's exact calibration and with our own, against the
+# accuracy bars (MAE <= 0.3 mm, max <= 1.0 mm, >= 5x below uncorrected, shift within 0.3 mm).
+# They share the rendered record, so they run one after the other.
 foreach(calibration true calibrated)
   add_test(NAME accuracy_quick.demo_${calibration}_calibration
            COMMAND tubescope_process_bench --preset demo --check --calibration ${calibration}
@@ -78,7 +79,7 @@ target_link_libraries(tubescope_registration_bench PRIVATE tubescope_registratio
                                                            CLI11::CLI11)
 tubescope_warnings(tubescope_registration_bench)
 
-# Issue 22: local against Slurm processing of one record, timed in the same run (a single-node
+# Local against Slurm processing of one record, timed in the same run (a single-node
 # Slurm started by the bench; needs root, slurm-wlm and munge).
 add_executable(tubescope_cluster_bench cluster_bench.cc)
 target_include_directories(tubescope_cluster_bench PRIVATE ${PROJECT_SOURCE_DIR})
@@ -87,7 +88,7 @@ target_link_libraries(tubescope_cluster_bench PRIVATE tubescope_bench_record tub
 tubescope_warnings(tubescope_cluster_bench)
 add_dependencies(tubescope_cluster_bench tubescope)
 
-# Issue 18: the DIC matcher's disparity error by angle around the tube against the affine
+# The DIC matcher's disparity error by angle around the tube against the affine
 # subset's curvature bias (one frame of a bench record, exact calibration).
 add_executable(tubescope_dic_bias_probe dic_bias_probe.cc)
 target_include_directories(tubescope_dic_bias_probe PRIVATE ${PROJECT_SOURCE_DIR})
@@ -95,7 +96,7 @@ target_link_libraries(tubescope_dic_bias_probe PRIVATE tubescope::pipeline tubes
                                                        tubescope::sim CLI11::CLI11)
 tubescope_warnings(tubescope_dic_bias_probe)
 
-# Issue 21: the learned stagger's shift error on processed records, per way of applying it.
+# The learned stagger's shift error on processed records, per way of applying it.
 add_executable(tubescope_stagger_bench stagger_bench.cc)
 target_include_directories(tubescope_stagger_bench PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(tubescope_stagger_bench PRIVATE tubescope::processing CLI11::CLI11)

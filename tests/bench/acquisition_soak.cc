@@ -1,4 +1,4 @@
-// Soak bench of live acquisition (issue 6): four Aravis fake GigE Vision cameras on loopback
+// Soak bench of live acquisition: four Aravis fake GigE Vision cameras on loopback
 // serving the simulated rig's 1600 x 1200 Mono8 images, `RecordShots` at one shot per second
 // for --minutes (default 10). Prints the shots, lost / incomplete / late shots, CPU use and
 // per-camera statistics. Needs root (adds 127.0.0.2-4 to lo). Not in the default test run:

@@ -1,4 +1,4 @@
-// The speed-up of `tubescope process --slurm` (issue 22, docs/cluster.md): one simulated record
+// The speed-up of `tubescope process --slurm` (docs/cluster.md): one simulated record
 // processed locally (--jobs 1 and 2) and through a single-node Slurm started here (1 task, 2
 // tasks, ...), each from submission to the merged database, in the same run; the table also
 // says whether every measurement equals the local run's to the last digit.

@@ -2,7 +2,8 @@
 //   --table flavours  ICP flavours on a textured box from random starts (paper Table 1: not
 //                     converged / bad convergence / success / mean iterations), with timing;
 //   --table angles    success rate by initial rotation 10..50 degrees on a real piping design
-//                     (the Revit FVF line), per geometric flavour, with timing (issue 8's Table 2);
+//                     (the Revit FVF line), per geometric flavour, with timing (seed 001's Table
+//                     2);
 //   --table loop      LUM vs ELCH on a loop of views with injected translation or rotation
 //                     noise (paper Table 2: error after refinement).
 // Run: build/tests/bench/tubescope_registration_bench [--table all] [--trials N]
@@ -14,10 +15,10 @@
 #include <random>
 #include <string>
 
+#include "core/record/pose.h"
 #include "registration/icp.h"
 #include "registration/multiview.h"
 #include "registration/solid_model.h"
-#include "core/record/pose.h"
 #include "tests/registration/registration_scenes.h"
 
 namespace {

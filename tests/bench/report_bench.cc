@@ -1,7 +1,7 @@
 // `tubescope report` on a long test: a synthetic processed record of N frames (default 100;
 // meshes of a Poisson mesh's size, ~23k vertices, with a growing bulge; tests/reports/
 // synthetic_record.h), then the full report, with the frame sequence and its GIF / MP4 unless
-// --no-sequence. Prints a table; issue 7's bar is 2 minutes for 100 frames.
+// --no-sequence. Prints a table; the bar is 2 minutes for 100 frames.
 // Run (needs X): xvfb-run -a build/tests/bench/tubescope_report_bench [--frames N]
 #include <CLI/CLI.hpp>
 

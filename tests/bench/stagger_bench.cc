@@ -1,4 +1,4 @@
-// `tubescope_stagger_bench`: the learned stagger's shift error on processed records (issue 21),
+// `tubescope_stagger_bench`: the learned stagger's shift error on processed records,
 // per record and per way of applying the network (passes of iterative refinement x rotated
 // draws averaged, learned_stagger.h), with the time an estimate takes. The records need their
 // clouds (`tubescope process REC --save-clouds`) and the simulator's truth beside them
@@ -14,9 +14,9 @@
 
 #include <fmt/core.h>
 
+#include "analysis/processing/stagger_training.h"
 #include "analysis/stagger/learned_stagger.h"
 #include "analysis/stagger/stagger_net.h"
-#include "analysis/processing/stagger_training.h"
 
 namespace {
 

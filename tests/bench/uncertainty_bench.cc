@@ -1,4 +1,4 @@
-// `tubescope_uncertainty_bench`: issue 19's validation. Simulated records with different seeds
+// `tubescope_uncertainty_bench`: the sigmas' validation. Simulated records with different seeds
 // and presets are rendered, calibrated from their own views and processed; every corrected
 // diameter (mesh estimator, the export's diameter_mm) is compared with the simulator's truth
 // in units of its sigma, and every estimated shift likewise. Prints the coverage table
@@ -8,7 +8,7 @@
 //   tubescope_uncertainty_bench [--records 20] [--presets default,disturbed,...] [--frames 3]
 //                               [--seed 100] [--samples 12] [--dir DIR] [--csv FILE] [--check]
 //
-// --check: exit 1 unless issue 19's bars hold (2-sigma coverage of the diameters and of the
+// --check: exit 1 unless the bars hold (2-sigma coverage of the diameters and of the
 // shifts in [90, 98] %, median sigma on the default preset <= 0.15 mm).
 #include <CLI/CLI.hpp>
 
@@ -35,8 +35,8 @@
 #include "app/mode_option.h"
 #include "calibration/calibration.h"
 #include "calibration/calibration_covariance.h"
-#include "core/util/memory.h"
 #include "core/database/run_store.h"
+#include "core/util/memory.h"
 #include "core/util/version.h"
 #include "tests/bench/bench_record.h"
 
@@ -200,57 +200,9 @@ void PrintCoverage(const std::string& label, const Coverage& c) {
               c.Percent(c.in2), Median(c.sigma), Median(c.abs_error), dominant.c_str());
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  CLI::App cli{"Issue 19's validation: coverage of the diameters' and shifts' sigmas"};
-  int records = 20, frames = 3, samples = 12, jobs = 2;
-  std::uint64_t seed = 100;
-  std::string presets = "default,disturbed,small-tube,large-tube,circles-board";
-  std::string dir = "/tmp/tubescope-uncertainty", csv;
-  bool check = false;
-  cli.add_option("--records", records, "Records (presets in turn, one seed each)")
-      ->capture_default_str();
-  cli.add_option("--presets", presets, "Simulator presets, comma-separated")->capture_default_str();
-  cli.add_option("--frames", frames, "Frames per record")->capture_default_str();
-  cli.add_option("--seed", seed, "Seed of the first record (then +1 each)")->capture_default_str();
-  cli.add_option("--samples", samples, "Calibration draws per frame")->capture_default_str();
-  cli.add_option("--jobs", jobs, "Frames at once")->capture_default_str();
-  cli.add_option("--dir", dir, "Where the records are kept between runs")->capture_default_str();
-  cli.add_option("--csv", csv, "Write every diameter's error and sigma budget here");
-  FitWeights fit_weights = PipelineOptions{}.fit_weights;
-  app::AddModeOption(cli, "--fit-weights", fit_weights, "Sigma weights: fits, stagger, all or none");
-  int cluster_slices = StaggerOptions{}.covariance_cluster_slices;
-  cli.add_option("--stagger-cluster-slices", cluster_slices,
-                 "The stagger covariance's clusters: each pair's arcs of this many slices")
-      ->capture_default_str();
-  cli.add_flag("--check", check, "Exit 1 when a bar of issue 19 is not met");
-  CLI11_PARSE(cli, argc, argv);
-  ProcessOptions po;
-  po.jobs = jobs;
-  po.pipeline.uncertainty.samples = samples;
-  po.pipeline.fit_weights = fit_weights;
-  po.pipeline.stagger.covariance_cluster_slices = cluster_slices;
-  KeepFreedMemoryForReuse();
-  const std::vector<std::string> preset_list = Split(presets);
-  if (preset_list.empty()) {
-    std::fprintf(stderr, "--presets: no preset named\n");
-    return 2;
-  }
-
-  std::vector<Row> rows;
-  std::vector<ShiftRow> shifts;
-  for (int r = 0; r < records; ++r) {
-    const std::string& preset = preset_list[r % preset_list.size()];
-    const std::uint64_t s = seed + static_cast<std::uint64_t>(r);
-    std::printf("record %d/%d: %s, seed %llu\n", r + 1, records, preset.c_str(),
-                static_cast<unsigned long long>(s));
-    std::fflush(stdout);
-    RunRecord(preset, s, frames, po, fs::path(dir) / fmt::format("{}-{}-{}", preset, s, frames),
-              rows, shifts);
-  }
-
-  std::map<std::string, Coverage> by_preset;
+// The diameters' coverage per record, per preset and over all; returns the overall.
+Coverage PrintDiameterCoverage(const std::vector<Row>& rows,
+                               std::map<std::string, Coverage>& by_preset) {
   Coverage all;
   std::map<std::string, Coverage> by_record;
   for (const Row& x : rows) {
@@ -266,7 +218,11 @@ int main(int argc, char** argv) {
   std::printf("\n");
   for (const auto& [p, c] : by_preset) PrintCoverage(p, c);
   PrintCoverage("all", all);
+  return all;
+}
 
+// The shifts' coverage (both components) per preset and over all; returns the overall.
+Coverage PrintShiftCoverage(const std::vector<ShiftRow>& shifts) {
   Coverage shift_all;
   std::map<std::string, Coverage> shift_by_preset;
   for (const ShiftRow& s : shifts) {
@@ -281,7 +237,11 @@ int main(int argc, char** argv) {
               "median |e|");
   for (const auto& [p, c] : shift_by_preset) PrintCoverage(p, c);
   PrintCoverage("all", shift_all);
+  return shift_all;
+}
 
+// A histogram of error / sigma over every diameter, in bins of 0.5.
+void PrintHistogram(const std::vector<Row>& rows, int n) {
   std::printf("\n== error / sigma, all diameters (bins of 0.5) ==\n");
   std::map<int, int> hist;
   for (const Row& x : rows) {
@@ -291,21 +251,26 @@ int main(int argc, char** argv) {
   for (int b = -8; b <= 7; ++b) {
     const int k = hist.count(b) ? hist[b] : 0;
     std::printf("%5.1f..%5.1f %6d %s\n", b * 0.5, (b + 1) * 0.5, k,
-                std::string(static_cast<std::size_t>(all.n ? 60 * k / all.n : 0), '#').c_str());
+                std::string(static_cast<std::size_t>(n ? 60 * k / n : 0), '#').c_str());
   }
-  if (!csv.empty()) {
-    std::ofstream out(csv);
-    out << "preset,seed,frame,height_mm,error_mm,sigma_mm,calibration_mm,matching_mm,"
-           "stagger_mm,fit_mm\n";
-    for (const Row& x : rows) {
-      out << fmt::format("{},{},{},{:g},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f}\n", x.preset,
-                         x.seed, x.frame, x.height, x.error, x.sigma.Total(),
-                         x.sigma.calibration_mm, x.sigma.matching_mm, x.sigma.stagger_mm,
-                         x.sigma.fit_mm);
-    }
+}
+
+void WriteCsv(const std::string& csv, const std::vector<Row>& rows) {
+  std::ofstream out(csv);
+  out << "preset,seed,frame,height_mm,error_mm,sigma_mm,calibration_mm,matching_mm,"
+         "stagger_mm,fit_mm\n";
+  for (const Row& x : rows) {
+    out << fmt::format("{},{},{},{:g},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f}\n", x.preset,
+                       x.seed, x.frame, x.height, x.error, x.sigma.Total(), x.sigma.calibration_mm,
+                       x.sigma.matching_mm, x.sigma.stagger_mm, x.sigma.fit_mm);
   }
+}
+
+// The bars: 2-sigma coverage of the diameters and of the shifts in [90, 98] %, and the median
+// sigma on the default preset <= 0.15 mm (not measured, and not met, without its records).
+bool PrintBars(const Coverage& all, const Coverage& shift_all,
+               std::map<std::string, Coverage>& by_preset) {
   const double cov = all.Percent(all.in2), scov = shift_all.Percent(shift_all.in2);
-  // The sigma bar is the default preset's: not measured (and not met) without its records.
   const bool has_default = by_preset.count("default") > 0;
   const double median_default = has_default ? Median(by_preset["default"].sigma) : 0.;
   const bool sigma_met = has_default && median_default <= 0.15;
@@ -319,5 +284,73 @@ int main(int argc, char** argv) {
       "median sigma (default) %s\n",
       cov, cov >= 90. && cov <= 98. ? "met" : "NOT MET", scov,
       scov >= 90. && scov <= 98. ? "met" : "NOT MET", sigma_bar.c_str());
-  return check && !ok ? 1 : 0;
+  return ok;
+}
+
+struct BenchArgs {
+  int records = 20, frames = 3, samples = 12, jobs = 2;
+  std::uint64_t seed = 100;
+  std::string presets = "default,disturbed,small-tube,large-tube,circles-board";
+  std::string dir = "/tmp/tubescope-uncertainty", csv;
+  bool check = false;
+  FitWeights fit_weights = PipelineOptions{}.fit_weights;
+  int cluster_slices = StaggerOptions{}.covariance_cluster_slices;
+};
+
+void AddOptions(CLI::App& cli, BenchArgs& a) {
+  cli.add_option("--records", a.records, "Records (presets in turn, one seed each)")
+      ->capture_default_str();
+  cli.add_option("--presets", a.presets, "Simulator presets, comma-separated")
+      ->capture_default_str();
+  cli.add_option("--frames", a.frames, "Frames per record")->capture_default_str();
+  cli.add_option("--seed", a.seed, "Seed of the first record (then +1 each)")
+      ->capture_default_str();
+  cli.add_option("--samples", a.samples, "Calibration draws per frame")->capture_default_str();
+  cli.add_option("--jobs", a.jobs, "Frames at once")->capture_default_str();
+  cli.add_option("--dir", a.dir, "Where the records are kept between runs")->capture_default_str();
+  cli.add_option("--csv", a.csv, "Write every diameter's error and sigma budget here");
+  app::AddModeOption(cli, "--fit-weights", a.fit_weights,
+                     "Sigma weights: fits, stagger, all or none");
+  cli.add_option("--stagger-cluster-slices", a.cluster_slices,
+                 "The stagger covariance's clusters: each pair's arcs of this many slices")
+      ->capture_default_str();
+  cli.add_flag("--check", a.check, "Exit 1 when a bar of the sigmas' coverage is not met");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App cli{"The sigmas' validation: coverage of the diameters' and shifts' sigmas"};
+  BenchArgs a;
+  AddOptions(cli, a);
+  CLI11_PARSE(cli, argc, argv);
+  ProcessOptions po;
+  po.jobs = a.jobs;
+  po.pipeline.uncertainty.samples = a.samples;
+  po.pipeline.fit_weights = a.fit_weights;
+  po.pipeline.stagger.covariance_cluster_slices = a.cluster_slices;
+  KeepFreedMemoryForReuse();
+  const std::vector<std::string> preset_list = Split(a.presets);
+  if (preset_list.empty()) {
+    std::fprintf(stderr, "--presets: no preset named\n");
+    return 2;
+  }
+  std::vector<Row> rows;
+  std::vector<ShiftRow> shifts;
+  for (int r = 0; r < a.records; ++r) {
+    const std::string& preset = preset_list[r % preset_list.size()];
+    const std::uint64_t s = a.seed + static_cast<std::uint64_t>(r);
+    std::printf("record %d/%d: %s, seed %llu\n", r + 1, a.records, preset.c_str(),
+                static_cast<unsigned long long>(s));
+    std::fflush(stdout);
+    RunRecord(preset, s, a.frames, po,
+              fs::path(a.dir) / fmt::format("{}-{}-{}", preset, s, a.frames), rows, shifts);
+  }
+  std::map<std::string, Coverage> by_preset;
+  const Coverage all = PrintDiameterCoverage(rows, by_preset);
+  const Coverage shift_all = PrintShiftCoverage(shifts);
+  PrintHistogram(rows, all.n);
+  if (!a.csv.empty()) WriteCsv(a.csv, rows);
+  const bool ok = PrintBars(all, shift_all, by_preset);
+  return a.check && !ok ? 1 : 0;
 }

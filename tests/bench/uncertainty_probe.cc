@@ -1,4 +1,4 @@
-// `tubescope_uncertainty_probe`: where a bench record's diameter error comes from (issue 19's
+// `tubescope_uncertainty_probe`: where a bench record's diameter error comes from (the sigmas'
 // diagnostics, docs/uncertainty.md). On one frame of a record of tubescope_uncertainty_bench's
 // directory:
 //  * the world board's corners as detected against their exact projections (RMS, mean; with
@@ -32,15 +32,15 @@
 
 #include "acquisition/sim/sim_rig.h"
 #include "analysis/cloud/cloud_filters.h"
+#include "analysis/monitoring/metrics.h"
 #include "analysis/pipeline/frame_pipeline.h"
 #include "analysis/pipeline/measure_clouds.h"
-#include "analysis/monitoring/metrics.h"
 #include "analysis/surface/sections.h"
 #include "analysis/uncertainty/uncertainty.h"
-#include "calibration/circle_centres.h"
+#include "calibration/board_detection.h"
 #include "calibration/calibration.h"
 #include "calibration/calibration_covariance.h"
-#include "calibration/board_detection.h"
+#include "calibration/circle_centres.h"
 #include "calibration/geometric_calibration.h"
 #include "calibration/image_io.h"
 #include "core/record/test_record.h"
@@ -56,10 +56,9 @@ PairClouds Reconstruct(const std::map<std::string, cv::Mat>& images, const Calib
   PairClouds clouds;
   for (const StereoPair& p : rig.pairs) {
     const PairCalibration& c = *cal.Pair(p.id);
-    const PairCloud cloud =
-        ReconstructPair(images.at(c.left), images.at(c.right), *cal.Camera(c.left),
-                        *cal.Camera(c.right), c, rig.specimen.roi_world, o.stereo,
-                        prepared.maps(p.id));
+    const PairCloud cloud = ReconstructPair(images.at(c.left), images.at(c.right),
+                                            *cal.Camera(c.left), *cal.Camera(c.right), c,
+                                            rig.specimen.roi_world, o.stereo, prepared.maps(p.id));
     clouds[p.id] = FilterCloud(cloud.points, PairFilterOptions(o.filter, cloud)).points;
   }
   return clouds;
@@ -273,98 +272,101 @@ void SurfaceBias(const PairClouds& clouds, const sim::Specimen& specimen) {
   }
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  CLI::App cli{"Does the calibration draws' chain respond to a calibration error as the pipeline does?"};
+struct ProbeArgs {
   std::string dir;
   int frame = 0;
   std::string only, gauge = "board";
   double smoothing = DetectionOptions{}.subpix_smoothing_px;
   std::string preset, dump;
   std::uint64_t seed = 0;
-  cli.add_option("--dir", dir, "A bench record's directory (record/, results/, truth/)")->required();
-  cli.add_option("--frame", frame, "Frame")->capture_default_str();
-  cli.add_option("--only", only, "Exact parameters for this pair only (else every pair)");
-  cli.add_option("--gauge", gauge, "board: the chain's world frame re-fitted from the board; "
-                 "exact: the exact calibration's left camera pose")->capture_default_str();
-  cli.add_option("--smoothing", smoothing, "Detection's subpix_smoothing_px")->capture_default_str();
-  cli.add_option("--dump-corners", dump,
-                 "Write each camera's world corners (id, true x y, error x y) to PREFIX_CAM.csv");
-  cli.add_option("--preset", preset, "The record's simulator preset (with --seed: the surface bias)");
-  cli.add_option("--seed", seed, "The record's seed");
   bool no_curvature = false;
   int subset_radius = 0, shape_order = 1;
-  cli.add_option("--shape-order", shape_order, "Stereo: the DIC shape function's order (1, 2)");
-  cli.add_flag("--no-curvature-correction", no_curvature, "Stereo: without the DIC curvature correction");
-  cli.add_option("--subset-radius", subset_radius, "Stereo: the DIC subset radius (0: the default)");
-  CLI11_PARSE(cli, argc, argv);
-  const fs::path root(dir);
-  const TestRecord record = TestRecord::Open(root / "record", root / "results");
-  const Rig& rig = record.rig();
-  const Calibration own = Calibration::Load(root / "results" / "calibration.yaml");
-  const Calibration exact = Calibration::Load(root / "truth" / "calibration.yaml");
-  const auto truth = ReadDiameterCsv(root / "truth" / "diameters.csv");
-  const FrameEntry e = record.Frames().at(static_cast<std::size_t>(frame));
-  std::map<std::string, cv::Mat> images;
-  for (const auto& [camera, file] : e.images) images[camera] = ReadImage(file, cv::IMREAD_UNCHANGED);
-  PipelineOptions o;
-  if (no_curvature) o.stereo.curvature_correction = false;
-  if (subset_radius > 0) o.stereo.dic.subset_radius = subset_radius;
-  o.stereo.dic.shape_order = shape_order;
+};
 
-  const PairClouds own_clouds = Reconstruct(images, own, rig, o);
-  const FrameResult a = Measure(own_clouds, rig, o);
-  const PairClouds exact_clouds = Reconstruct(images, exact, rig, o);
-  const FrameResult b = Measure(exact_clouds, rig, o);
-  if (!preset.empty()) {
-    sim::SimConfig config = sim::Preset(preset);
-    config.seed = seed;
-    config.frames = static_cast<int>(record.Frames().size());
-    const sim::Specimen sp = sim::SimRig(config).SpecimenAt(frame);
-    SurfaceBias(exact_clouds, sp);
-    const SpecimenFrame& fr = b.corrected.frame;
-    std::printf("true base %s axis %s; rig base point %s; frame origin %s, axis %s\n",
-                fmt::format("{:.3f} {:.3f} {:.3f}", sp.base_world.x(), sp.base_world.y(), sp.base_world.z()).c_str(),
-                fmt::format("{:.5f} {:.5f} {:.5f}", sp.axis.x(), sp.axis.y(), sp.axis.z()).c_str(),
-                fmt::format("{:.3f} {:.3f} {:.3f}", rig.specimen.base_point_world.x(), rig.specimen.base_point_world.y(), rig.specimen.base_point_world.z()).c_str(),
-                fmt::format("{:.3f} {:.3f} {:.3f}", fr.origin_world.x(), fr.origin_world.y(), fr.origin_world.z()).c_str(),
-                fmt::format("{:.5f} {:.5f} {:.5f}", b.corrected.cylinder.axis.x(), b.corrected.cylinder.axis.y(), b.corrected.cylinder.axis.z()).c_str());
-    // The same mesh cut by planes perpendicular to the true (undeformed) axis instead of the
-    // fitted one (rotated about the frame's origin).
-    TriangleMesh turned = b.corrected.mesh.mesh;
-    const Eigen::Vector3d true_axis = (fr.T_specimen_world.linear() * sp.axis).normalized();
-    const Eigen::Matrix3d R =
-        Eigen::Quaterniond::FromTwoVectors(true_axis, Eigen::Vector3d::UnitY()).toRotationMatrix();
-    for (auto& v : turned.vertices) v = (R * v.cast<double>()).cast<float>();
-    std::printf("true axis in the specimen frame: %.5f %.5f %.5f\n", true_axis.x(), true_axis.y(), true_axis.z());
-    std::printf("mesh width (exact calibration) against the truth by height:\n");
-    for (double h = 100.; h <= 200.; h += 5.) {
-      const auto w = MeshWidthAlongX(b.corrected.mesh.mesh, h);
-      const auto wt = MeshWidthAlongX(turned, h);
-      if (!w || !wt) continue;
-      std::printf("  h %5.0f: measured %.4f, truth %.4f, error %+.4f (cut across the true axis "
-                  "%+.4f), truth slope %+.4f mm/mm\n", h, *w,
-                  sp.WidthAlongX(h), *w - sp.WidthAlongX(h), *wt - sp.WidthAlongX(h),
-                  (sp.WidthAlongX(h + 0.5) - sp.WidthAlongX(h - 0.5)));
-    }
+void AddOptions(CLI::App& cli, ProbeArgs& a) {
+  cli.add_option("--dir", a.dir, "A bench record's directory (record/, results/, truth/)")
+      ->required();
+  cli.add_option("--frame", a.frame, "Frame")->capture_default_str();
+  cli.add_option("--only", a.only, "Exact parameters for this pair only (else every pair)");
+  cli.add_option("--gauge", a.gauge,
+                 "board: the chain's world frame re-fitted from the board; "
+                 "exact: the exact calibration's left camera pose")
+      ->capture_default_str();
+  cli.add_option("--smoothing", a.smoothing, "Detection's subpix_smoothing_px")
+      ->capture_default_str();
+  cli.add_option("--dump-corners", a.dump,
+                 "Write each camera's world corners (id, true x y, error x y) to PREFIX_CAM.csv");
+  cli.add_option("--preset", a.preset,
+                 "The record's simulator preset (with --seed: the surface bias)");
+  cli.add_option("--seed", a.seed, "The record's seed");
+  cli.add_option("--shape-order", a.shape_order, "Stereo: the DIC shape function's order (1, 2)");
+  cli.add_flag("--no-curvature-correction", a.no_curvature,
+               "Stereo: without the DIC curvature correction");
+  cli.add_option("--subset-radius", a.subset_radius,
+                 "Stereo: the DIC subset radius (0: the default)");
+}
+
+// The exact calibration's frame against the simulator's specimen: the surface bias, the frame's
+// origin and axis, and the mesh width against the truth by height (also cut across the true
+// axis).
+void ProbeTrueAxis(const ProbeArgs& a, const TestRecord& record, const PairClouds& exact_clouds,
+                   const FrameResult& b) {
+  const Rig& rig = record.rig();
+  sim::SimConfig config = sim::Preset(a.preset);
+  config.seed = a.seed;
+  config.frames = static_cast<int>(record.Frames().size());
+  const sim::Specimen sp = sim::SimRig(config).SpecimenAt(a.frame);
+  SurfaceBias(exact_clouds, sp);
+  const SpecimenFrame& fr = b.corrected.frame;
+  const auto v3 = [](const Eigen::Vector3d& v, int digits) {
+    return fmt::format("{:.{}f} {:.{}f} {:.{}f}", v.x(), digits, v.y(), digits, v.z(), digits);
+  };
+  std::printf("true base %s axis %s; rig base point %s; frame origin %s, axis %s\n",
+              v3(sp.base_world, 3).c_str(), v3(sp.axis, 5).c_str(),
+              v3(rig.specimen.base_point_world, 3).c_str(), v3(fr.origin_world, 3).c_str(),
+              v3(b.corrected.cylinder.axis, 5).c_str());
+  // The same mesh cut by planes perpendicular to the true (undeformed) axis instead of the
+  // fitted one (rotated about the frame's origin).
+  TriangleMesh turned = b.corrected.mesh.mesh;
+  const Eigen::Vector3d true_axis = (fr.T_specimen_world.linear() * sp.axis).normalized();
+  const Eigen::Matrix3d R =
+      Eigen::Quaterniond::FromTwoVectors(true_axis, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  for (auto& v : turned.vertices) v = (R * v.cast<double>()).cast<float>();
+  std::printf("true axis in the specimen frame: %.5f %.5f %.5f\n", true_axis.x(), true_axis.y(),
+              true_axis.z());
+  std::printf("mesh width (exact calibration) against the truth by height:\n");
+  for (double h = 100.; h <= 200.; h += 5.) {
+    const auto w = MeshWidthAlongX(b.corrected.mesh.mesh, h);
+    const auto wt = MeshWidthAlongX(turned, h);
+    if (!w || !wt) continue;
+    std::printf(
+        "  h %5.0f: measured %.4f, truth %.4f, error %+.4f (cut across the true axis "
+        "%+.4f), truth slope %+.4f mm/mm\n",
+        h, *w, sp.WidthAlongX(h), *w - sp.WidthAlongX(h), *wt - sp.WidthAlongX(h),
+        (sp.WidthAlongX(h + 0.5) - sp.WidthAlongX(h - 0.5)));
   }
+}
+
+// The clouds the chain measures: the own clouds moved by the draws' chain with the exact
+// parameters (--only: one pair's), or (--gauge rigid-X) the own clouds of the pairs in X (a
+// pair's id, or "all") moved rigidly to where the exact world pose of their left camera would
+// put them, or (--gauge exact) with the exact gauge.
+FrameResult MeasureChain(const ProbeArgs& a, const PairClouds& own_clouds, const Calibration& own,
+                         const Calibration& exact, const Rig& rig, const PipelineOptions& o) {
   CalibrationSampler sampler(own, rig);
   sampler.SetClouds(own_clouds);
   CalibrationSampler::Drawn drawn;
   for (const std::string& id : sampler.pairs()) {
-    drawn.pairs[id] = {only.empty() || only == id ? Parameters(exact, id) : sampler.Nominal(id),
+    drawn.pairs[id] = {a.only.empty() || a.only == id ? Parameters(exact, id) : sampler.Nominal(id),
                        Eigen::VectorXd()};
   }
   PairClouds moved = sampler.Apply(drawn);
   for (const auto& [id, pts] : own_clouds) {
     if (!moved.count(id)) moved[id] = pts;
   }
-  // --gauge rigid-X: the own clouds of the pairs in X (a pair's id, or "all") moved rigidly to
-  // where the exact world pose of their left camera would put them (own parameters kept).
   PairClouds rigid = own_clouds;
-  if (gauge.rfind("rigid-", 0) == 0) {
-    const std::string which = gauge.substr(6);
+  if (a.gauge.rfind("rigid-", 0) == 0) {
+    const std::string which = a.gauge.substr(6);
     for (auto& [id, pts] : rigid) {
       if (which != "all" && which != id) continue;
       const Eigen::Isometry3d T = (exact.Camera(exact.Pair(id)->left)->T_world_cam *
@@ -372,13 +374,14 @@ int main(int argc, char** argv) {
       for (Eigen::Vector3f& q : pts) q = (T * q.cast<double>()).cast<float>();
     }
   }
-  const FrameResult c = gauge == "exact"                ? Measure(ExactGauge(own_clouds, own, exact), rig, o)
-                        : gauge.rfind("rigid-", 0) == 0 ? Measure(rigid, rig, o)
-                                                        : Measure(moved, rig, o);
+  return a.gauge == "exact"                ? Measure(ExactGauge(own_clouds, own, exact), rig, o)
+         : a.gauge.rfind("rigid-", 0) == 0 ? Measure(rigid, rig, o)
+                                           : Measure(moved, rig, o);
+}
 
-  DetectionOptions detection;
-  detection.subpix_smoothing_px = smoothing;
-  DetectionErrors(record, own, exact, detection, dump);
+// The radii, shifts and each section's error: own calibration, exact, and the chain.
+void PrintComparison(int frame, double timestamp_s, const std::vector<LaserReading>& truth,
+                     const FrameResult& a, const FrameResult& b, const FrameResult& c) {
   std::printf("frame %d: radius own %.4f, exact %.4f, chain %.4f mm\n", frame,
               a.corrected.cylinder.radius_mm, b.corrected.cylinder.radius_mm,
               c.corrected.cylinder.radius_mm);
@@ -391,7 +394,7 @@ int main(int argc, char** argv) {
               "exact-own", "chain-own");
   for (std::size_t s = 0; s < a.corrected.sections.size(); ++s) {
     const Section& x = a.corrected.sections[s];
-    const auto ref = ReferenceAt(truth, e.timestamp_s, x.height_mm);
+    const auto ref = ReferenceAt(truth, timestamp_s, x.height_mm);
     if (!ref || !x.mesh_width_mm || s >= b.corrected.sections.size() ||
         s >= c.corrected.sections.size())
       continue;
@@ -401,5 +404,39 @@ int main(int argc, char** argv) {
     std::printf("%8.0f %9.4f %9.4f %9.4f %9.4f %9.4f\n", x.height_mm, *x.mesh_width_mm - *ref,
                 *y - *ref, *z - *ref, *y - *x.mesh_width_mm, *z - *x.mesh_width_mm);
   }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App cli{
+      "Does the calibration draws' chain respond to a calibration error as the pipeline does?"};
+  ProbeArgs a;
+  AddOptions(cli, a);
+  CLI11_PARSE(cli, argc, argv);
+  const fs::path root(a.dir);
+  const TestRecord record = TestRecord::Open(root / "record", root / "results");
+  const Rig& rig = record.rig();
+  const Calibration own = Calibration::Load(root / "results" / "calibration.yaml");
+  const Calibration exact = Calibration::Load(root / "truth" / "calibration.yaml");
+  const auto truth = ReadDiameterCsv(root / "truth" / "diameters.csv");
+  const FrameEntry e = record.Frames().at(static_cast<std::size_t>(a.frame));
+  std::map<std::string, cv::Mat> images;
+  for (const auto& [camera, file] : e.images)
+    images[camera] = ReadImage(file, cv::IMREAD_UNCHANGED);
+  PipelineOptions o;
+  if (a.no_curvature) o.stereo.curvature_correction = false;
+  if (a.subset_radius > 0) o.stereo.dic.subset_radius = a.subset_radius;
+  o.stereo.dic.shape_order = a.shape_order;
+  const PairClouds own_clouds = Reconstruct(images, own, rig, o);
+  const FrameResult fa = Measure(own_clouds, rig, o);
+  const PairClouds exact_clouds = Reconstruct(images, exact, rig, o);
+  const FrameResult fb = Measure(exact_clouds, rig, o);
+  if (!a.preset.empty()) ProbeTrueAxis(a, record, exact_clouds, fb);
+  const FrameResult fc = MeasureChain(a, own_clouds, own, exact, rig, o);
+  DetectionOptions detection;
+  detection.subpix_smoothing_px = a.smoothing;
+  DetectionErrors(record, own, exact, detection, a.dump);
+  PrintComparison(a.frame, e.timestamp_s, truth, fa, fb, fc);
   return 0;
 }

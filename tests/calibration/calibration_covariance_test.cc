@@ -1,4 +1,4 @@
-// Issue 19, part 1: the pair covariance's propagation to the right projection (linear) against
+// The pair covariance's propagation to the right projection (linear) against
 // sampling calibrations from the same covariance (Monte Carlo), and its YAML round trip.
 #include "calibration/calibration_covariance.h"
 

@@ -15,7 +15,6 @@
 #include "acquisition/sim/render.h"
 #include "acquisition/sim/sim_rig.h"
 #include "acquisition/sim/simulate_record.h"
-#include "registration/view_registration.h"
 #include "calibration/board_detection.h"
 #include "calibration/geometric_calibration.h"
 #include "calibration/record_calibration.h"
@@ -23,6 +22,7 @@
 #include "core/record/pose.h"
 #include "core/record/rig.h"
 #include "core/record/test_record.h"
+#include "registration/view_registration.h"
 #include "tests/calibration/sim_truth.h"
 #include "tests/testing/temp_dir.h"
 

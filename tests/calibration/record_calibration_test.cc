@@ -23,7 +23,7 @@ namespace fs = std::filesystem;
 
 struct Errors {
   double f_rel = 0., c_px = 0., baseline_mm = 0., pose_mm = 0., pose_deg = 0.;
-  // Issue 19: the pairs' 24 parameters against the truth, in units of their covariance.
+  // The pairs' 24 parameters against the truth, in units of their covariance.
   double worst_mahalanobis2 = 0., worst_normalized = 0., worst_world_mahalanobis2 = 0.;
   bool every_pair_has_a_covariance = true, every_pair_has_a_world_covariance = true;
 };
@@ -74,7 +74,8 @@ void CompareWithCovariance(const PairCalibration& p, const Calibration& cal,
   e->worst_world_mahalanobis2 = std::max(e->worst_world_mahalanobis2, d30);
 }
 
-Errors CalibrateAndCompare(const std::string& preset, const fs::path& dir, CalibrationSummary* out) {
+Errors CalibrateAndCompare(const std::string& preset, const fs::path& dir,
+                           CalibrationSummary* out) {
   sim::SimConfig config = sim::Preset(preset);
   config.frames = 1;
   sim::SimulateRecord(config, dir / "rec", dir / "truth");
@@ -136,12 +137,12 @@ Errors ExpectAccurate(const std::string& preset) {
   return e;
 }
 
-// Issue 19: the estimate's error against the truth in units of the covariance. For a right
+// The estimate's error against the truth in units of the covariance. For a right
 // covariance of the 24 parameters (e^T C^-1 e) follows chi-square with 24 degrees of freedom:
 // 99.9 % of calibrations below 51.2. Measured on the chessboard record: 34.6 and 47.0 (pairs A,
 // B). Circle grids missed it by far (45.5 and 96.1: the circle centres' perspective bias is not
-// noise that the residuals show); with the centres corrected for it (issue 18,
-// calibration/circle_centres.h) 24.4 and 55.4 (30 parameters: 36.8, 73.4), pair B still above,
+// noise that the residuals show); with the centres corrected for it
+// (calibration/circle_centres.h) 24.4 and 55.4 (30 parameters: 36.8, 73.4), pair B still above,
 // so the circle-grid test below only prints it.
 void ExpectCovered(const Errors& e, const std::string& preset) {
   EXPECT_LE(e.worst_mahalanobis2, 51.2) << preset;

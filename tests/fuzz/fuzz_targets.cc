@@ -8,16 +8,16 @@
 #include <fstream>
 
 #include "analysis/cloud/cloud_io.h"
-#include "registration/pcf.h"
 #include "analysis/surface/surface_mesh.h"
 #include "calibration/calibration.h"
 #include "calibration/image_io.h"
 #include "core/database/database.h"
-#include "core/util/error.h"
+#include "core/database/run_store.h"
 #include "core/record/load_history.h"
 #include "core/record/rig.h"
-#include "core/database/run_store.h"
 #include "core/record/test_record.h"
+#include "core/util/error.h"
+#include "registration/pcf.h"
 
 namespace tubescope::fuzz {
 namespace {
@@ -132,7 +132,7 @@ void ImageTarget(const std::uint8_t* d, std::size_t n) {
   Guard([&] { ReadImage(f, cv::IMREAD_UNCHANGED); });
 }
 
-// A loading frame's export (issue 20), then the join and the offset's estimate on what it gave.
+// A loading frame's export, then the join and the offset's estimate on what it gave.
 void ControllerLogTarget(const std::uint8_t* d, std::size_t n) {
   const fs::path f = Write("controller.csv", d, n);
   Guard([&] {

@@ -10,11 +10,11 @@
 #include <sstream>
 
 #include "analysis/cloud/cloud_io.h"
-#include "registration/pcf.h"
 #include "analysis/surface/surface_mesh.h"
 #include "calibration/image_io.h"
 #include "core/database/database.h"
 #include "core/util/error.h"
+#include "registration/pcf.h"
 #include "tests/fuzz/fuzz_targets.h"
 #include "tests/testing/temp_dir.h"
 

@@ -11,10 +11,10 @@
 #include <filesystem>
 #include <limits>
 
+#include "core/record/pose.h"
+#include "core/util/error.h"
 #include "registration/features.h"
 #include "registration/icp.h"
-#include "core/util/error.h"
-#include "core/record/pose.h"
 
 namespace tubescope {
 namespace {

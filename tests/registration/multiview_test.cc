@@ -9,11 +9,11 @@
 #include <cstdio>
 #include <random>
 
+#include "core/record/pose.h"
+#include "core/util/error.h"
 #include "registration/icp.h"
 #include "registration/multiview.h"
 #include "registration/solid_model.h"
-#include "core/util/error.h"
-#include "core/record/pose.h"
 #include "tests/registration/registration_scenes.h"
 
 namespace tubescope {

@@ -6,8 +6,8 @@
 #include <cmath>
 #include <filesystem>
 
-#include "registration/pcf.h"
 #include "core/record/pose.h"
+#include "registration/pcf.h"
 
 namespace tubescope::testing {
 

@@ -1,4 +1,4 @@
-// Registration toolkit (issue 8, seeds 000/001): the real PCF files parse (counts, pipe
+// Registration toolkit (seeds 000/001): the real PCF files parse (counts, pipe
 // lengths and bend geometry against the numbers their own tools wrote), design-cloud pipe
 // points lie at the bore radius, ICP recovers a known rigid transform of a design cloud with
 // noise and 20 % of it removed, and the 125-region evaluation.
@@ -14,11 +14,11 @@
 #include <sstream>
 
 #include "analysis/cloud/cloud_io.h"
+#include "analysis/surface/surface_mesh.h"
+#include "core/record/pose.h"
+#include "core/util/error.h"
 #include "registration/icp.h"
 #include "registration/pcf.h"
-#include "analysis/surface/surface_mesh.h"
-#include "core/util/error.h"
-#include "core/record/pose.h"
 #include "tests/registration/registration_scenes.h"
 #include "tests/testing/temp_dir.h"
 
@@ -317,18 +317,18 @@ TEST(Register, EdgesColoursAndSolidFromTheCommandLine) {
   EXPECT_NEAR(std::stod(text.substr(at + 8)), 0.5, 0.1) << text;
 }
 
-TEST(RegisterViews, AModelFromFourViewsOfTheRealMugScan) {
-  // Four views made from PCL's organized coloured mug scan: each the scan with its own 0.5 mm
-  // noise, expressed in its own frame (true pose: a turn of 5 degrees per view about a
-  // vertical axis through the scene plus a shift). The command must recover the poses.
-  testing::TempDir tmp;
+// Four views made from PCL's organized coloured mug scan: each the scan with its own 0.5 mm
+// noise, expressed in its own frame (true pose: a turn of 5 degrees per view about a vertical
+// axis through the scene plus a shift), written to `tmp`; their true poses, and the command's
+// arguments.
+std::vector<Eigen::Isometry3d> WriteMugViews(const fs::path& tmp, std::vector<std::string>& args) {
   const CloudFile mug = ReadCloudFile(
       fs::path(TUBESCOPE_TEST_DATA_DIR) / "clouds" / "table_scene_mug_stereo_textured.pcd", 1000.);
-  ASSERT_FALSE(mug.bgr.empty());
+  EXPECT_FALSE(mug.bgr.empty());
   std::mt19937 rng(6);
   std::normal_distribution<float> noise(0.f, 0.5f);
   std::vector<Eigen::Isometry3d> truth;
-  std::vector<std::string> args = {"register-views"};
+  args = {"register-views"};
   for (int k = 0; k < 4; ++k) {
     const Eigen::Isometry3d T = PoseFromXyzAngles(0., 0., 700., 0., 0., 0.) *
                                 PoseFromXyzAngles(3. * k, -2. * k, 0., 0., 5. * k, 0.) *
@@ -352,12 +352,11 @@ TEST(RegisterViews, AModelFromFourViewsOfTheRealMugScan) {
     args.push_back("--view");
     args.push_back(file.string());
   }
-  args.push_back("--out");
-  args.push_back((tmp / "model").string());
-  const auto r = testing::RunTubescope(args);
-  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
-  EXPECT_NE(r.out.find("link 3 -> 0"), std::string::npos) << r.out;
-  std::printf("%s", r.out.c_str());
+  return truth;
+}
+
+// Each view's pose in poses.txt against the truth: within 0.1 degree and 1 mm.
+void CheckPoses(const fs::path& tmp, const std::vector<Eigen::Isometry3d>& truth) {
   const std::string poses = testing::ReadFile(tmp / "model" / "poses.txt");
   for (int k = 1; k < 4; ++k) {
     const auto at = poses.find("# view" + std::to_string(k) + ".pcd\n");
@@ -377,9 +376,11 @@ TEST(RegisterViews, AModelFromFourViewsOfTheRealMugScan) {
     EXPECT_LT(deg, 0.1) << k;
     EXPECT_LT(mm, 1.) << k;
   }
-  EXPECT_TRUE(fs::exists(tmp / "model" / "model.pcd"));
-  EXPECT_GT(ReadCloudFile(tmp / "model" / "model.pcd").points.size(), 4 * 200000u);
-  // No board in these views: with --board every view says so and the poses are chained.
+}
+
+// With --board on views without one every view says so and the poses are chained; a bad
+// --board, --box without --board and an unorganized view are refused.
+void CheckBoardOptions(const fs::path& tmp, const std::vector<std::string>& args) {
   std::vector<std::string> with_board(args.begin(), args.end() - 2);
   for (const char* extra :
        {"--board", "chessboard:9,6,25", "--box", "-1000,-1000,0,1000,1000,3000", "--out"}) {
@@ -404,6 +405,22 @@ TEST(RegisterViews, AModelFromFourViewsOfTheRealMugScan) {
        (tmp / "view0.pcd").string(), "--out", (tmp / "bad").string()});
   EXPECT_NE(bad.exit_code, 0);
   EXPECT_NE(bad.err.find("bun0.pcd"), std::string::npos) << bad.err;
+}
+
+TEST(RegisterViews, AModelFromFourViewsOfTheRealMugScan) {
+  testing::TempDir tmp;
+  std::vector<std::string> args;
+  const std::vector<Eigen::Isometry3d> truth = WriteMugViews(tmp.path(), args);
+  args.push_back("--out");
+  args.push_back((tmp / "model").string());
+  const auto r = testing::RunTubescope(args);
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("link 3 -> 0"), std::string::npos) << r.out;
+  std::printf("%s", r.out.c_str());
+  ASSERT_NO_FATAL_FAILURE(CheckPoses(tmp.path(), truth));
+  EXPECT_TRUE(fs::exists(tmp / "model" / "model.pcd"));
+  EXPECT_GT(ReadCloudFile(tmp / "model" / "model.pcd").points.size(), 4 * 200000u);
+  CheckBoardOptions(tmp.path(), args);
 }
 
 }  // namespace

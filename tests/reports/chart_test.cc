@@ -8,8 +8,8 @@
 #include <cstdlib>
 
 #include "analysis/results/result_store.h"
-#include "core/util/error.h"
 #include "core/database/run_store.h"
+#include "core/util/error.h"
 #include "reports/chart.h"
 #include "reports/store_series.h"
 #include "tests/reports/pixels.h"
@@ -84,7 +84,7 @@ TEST(Chart, DiameterSeriesFromTheStore) {
   EXPECT_EQ(s[2].style, ChartStyle::kMarkers);
 }
 
-// Issue 19's +-2 sigma band: a translucent area between its bounds around the curve, drawn
+// The +-2 sigma band: a translucent area between its bounds around the curve, drawn
 // where the diameters have a sigma (the store's band series), absent where none has.
 TEST(Chart, SigmaBandIsFilledBetweenItsBounds) {
   auto store = Database::Open(":memory:");

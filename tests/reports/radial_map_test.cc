@@ -1,5 +1,5 @@
 // The unwrapped radial map: a synthetic bump at a known place, and the bulge of a rendered,
-// reconstructed frame against the simulator's truth (issue 7's bar: peak within 10 mm in
+// reconstructed frame against the simulator's truth (the bar: peak within 10 mm in
 // height and 15° in angle).
 #include <gtest/gtest.h>
 
@@ -10,8 +10,8 @@
 #include "acquisition/sim/true_calibration.h"
 #include "analysis/pipeline/frame_pipeline.h"
 #include "reports/radial_map_render.h"
-#include "tests/testing/render_frame.h"
 #include "tests/reports/synthetic_record.h"
+#include "tests/testing/render_frame.h"
 #include "tests/testing/temp_dir.h"
 
 namespace tubescope {
@@ -61,7 +61,7 @@ TEST(RadialMap, BulgeOfAReconstructedFrameMatchesTheTruth) {
   const FrameResult first = ProcessFrame(testing::RenderFrame(rig, 0), cal, rig.rig());
   const FrameResult out = ProcessFrame(testing::RenderFrame(rig, frame), cal, rig.rig());
   ASSERT_TRUE(out.corrected.mesh.ok) << out.corrected.mesh.message;
-  // Deviations from the first frame's cylinder (the reference issue 7 asks for).
+  // Deviations from the first frame's cylinder (the deformation reference).
   const TriangleMesh mesh =
       InReferenceFrame(out.corrected.mesh.mesh, out.corrected.frame, first.corrected.frame,
                        first.corrected.cylinder.radius_mm);

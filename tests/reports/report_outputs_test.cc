@@ -14,11 +14,11 @@
 #include <fmt/core.h>
 
 #include "analysis/results/result_store.h"
-#include "core/util/error.h"
 #include "core/database/event_store.h"
 #include "core/database/run_store.h"
-#include "core/util/subprocess.h"
 #include "core/record/test_record.h"
+#include "core/util/error.h"
+#include "core/util/subprocess.h"
 #include "reports/chart.h"
 #include "reports/frame_meshes.h"
 #include "reports/frame_sequence.h"

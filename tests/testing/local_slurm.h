@@ -1,4 +1,4 @@
-// A single-node Slurm on this machine for the cluster tests (issue 22): munged, slurmctld and
+// A single-node Slurm on this machine for the cluster tests: munged, slurmctld and
 // slurmd started in the foreground as children of the test with a generated slurm.conf
 // (loopback only, ports of their own, every file under one folder), SLURM_CONF set for the
 // test and the programs it runs, everything stopped at the end. Recipe: ../shared's

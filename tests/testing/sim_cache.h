@@ -32,13 +32,13 @@ std::filesystem::path ThreeFrameRecord();
 // results/calibration.yaml, ready to process.
 void CopyThreeFrameRecordCalibrated(const std::filesystem::path& dest);
 
-// Issue 22: the default preset's first 6 frames (pair B shifted from frame 3, no calibration
+// The default preset's first 6 frames (pair B shifted from frame 3, no calibration
 // views), for the cluster tests, and a copy with the exact calibration.
 sim::SimConfig SixFrameConfig();
 std::filesystem::path SixFrameRecord();
 void CopySixFrameRecordCalibrated(const std::filesystem::path& dest);
 
-// Issue 20: the "buckling" preset's 12 frames (no bulge before cycle 4; no calibration views),
+// The "buckling" preset's 12 frames (no bulge before cycle 4; no calibration views),
 // shared by the cycles and live tests, and a copy with the exact calibration.
 sim::SimConfig BucklingConfig();
 std::filesystem::path BucklingRecord();

@@ -89,23 +89,19 @@ void CheckAsciiRows(std::ifstream& in, const fs::path& file, int first_line, std
   }
 }
 
-}  // namespace
+// A PCD header's keyword lines: keyword -> (line number, its words). PCL's reader misbehaves
+// on lines it does not know (a null read on a stray "FIEL" line found by fuzzing): only the
+// format's keywords are accepted, each once.
+using PcdKeys = std::map<std::string, std::pair<int, std::vector<std::string>>>;
 
-CloudHeader CheckPcdFile(const fs::path& file) {
-  const std::uint64_t size = FileSize(file);
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw InputError(file, "", "cannot be read");
-  std::vector<std::pair<int, std::string>> lines;
-  const std::uint64_t data_offset = ReadHeader(in, file, "DATA", &lines);
-  std::map<std::string, std::pair<int, std::vector<std::string>>> keys;
+PcdKeys ReadPcdKeys(const fs::path& file, const std::vector<std::pair<int, std::string>>& lines) {
+  static const std::set<std::string> kKeywords = {"VERSION", "FIELDS", "SIZE",   "TYPE",
+                                                  "COUNT",   "WIDTH",  "HEIGHT", "VIEWPOINT",
+                                                  "POINTS",  "DATA"};
+  PcdKeys keys;
   for (const auto& [number, line] : lines) {
     const auto w = Words(line);
     if (w.empty() || w[0][0] == '#') continue;
-    // PCL's reader misbehaves on lines it does not know (a null read on a stray "FIEL" line
-    // found by fuzzing): only the format's keywords, each once.
-    static const std::set<std::string> kKeywords = {"VERSION", "FIELDS", "SIZE",   "TYPE",
-                                                    "COUNT",   "WIDTH",  "HEIGHT", "VIEWPOINT",
-                                                    "POINTS",  "DATA"};
     if (!kKeywords.count(w[0])) {
       throw InputError(
           file, number,
@@ -114,12 +110,25 @@ CloudHeader CheckPcdFile(const fs::path& file) {
     if (keys.count(w[0])) throw InputError(file, number, w[0] + " given twice in the header");
     keys[w[0]] = {number, std::vector<std::string>(w.begin() + 1, w.end())};
   }
-  auto need = [&](const char* key) -> const std::vector<std::string>& {
-    const auto it = keys.find(key);
-    if (it == keys.end()) throw InputError(file, key, "missing from the PCD header");
-    return it->second.second;
-  };
-  const std::vector<std::string>& fields = need("FIELDS");
+  return keys;
+}
+
+const std::vector<std::string>& NeedKey(const PcdKeys& keys, const fs::path& file,
+                                        const char* key) {
+  const auto it = keys.find(key);
+  if (it == keys.end()) throw InputError(file, key, "missing from the PCD header");
+  return it->second.second;
+}
+
+// The fields' sizes, types and counts checked: bytes and values per point, and whether x, y, z
+// are single float fields.
+struct PcdLayout {
+  std::uint64_t point_bytes = 0, values = 0;
+  bool has_xyz = false;
+};
+
+PcdLayout ReadPcdLayout(const PcdKeys& keys, const fs::path& file) {
+  const std::vector<std::string>& fields = NeedKey(keys, file, "FIELDS");
   const std::size_t n = fields.size();
   if (n == 0 || n > 1024) throw InputError(file, "FIELDS", "expected 1 to 1024 field names");
   auto per_field = [&](const char* key, std::vector<std::string> fallback) {
@@ -133,18 +142,17 @@ CloudHeader CheckPcdFile(const fs::path& file) {
   const auto sizes = per_field("SIZE", {});
   const auto types = per_field("TYPE", {});
   const auto counts = per_field("COUNT", std::vector<std::string>(n, "1"));
-  std::uint64_t point_bytes = 0, values = 0;
-  CloudHeader h;
+  PcdLayout layout;
   int xyz = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    std::uint64_t s = 0, c = 0;
-    if (!ParseCount(sizes[i], 8, &s) || (s != 1 && s != 2 && s != 4 && s != 8)) {
+    std::uint64_t sz = 0, c = 0;
+    if (!ParseCount(sizes[i], 8, &sz) || (sz != 1 && sz != 2 && sz != 4 && sz != 8)) {
       throw InputError(file, "SIZE", "expected 1, 2, 4 or 8 bytes for field " + fields[i]);
     }
     if (types[i] != "I" && types[i] != "U" && types[i] != "F") {
       throw InputError(file, "TYPE", "expected I, U or F for field " + fields[i]);
     }
-    if (types[i] == "F" && s != 4 && s != 8) {
+    if (types[i] == "F" && sz != 4 && sz != 8) {
       throw InputError(file, "SIZE", "a float field (" + fields[i] + ") has 4 or 8 bytes");
     }
     if (!ParseCount(counts[i], 1'000'000, &c) || c == 0) {
@@ -153,12 +161,17 @@ CloudHeader CheckPcdFile(const fs::path& file) {
     if ((fields[i] == "x" || fields[i] == "y" || fields[i] == "z") && types[i] == "F" && c == 1) {
       ++xyz;
     }
-    point_bytes += s * c;
-    values += c;
+    layout.point_bytes += sz * c;
+    layout.values += c;
   }
-  h.has_xyz = xyz == 3;
-  if (!h.has_xyz) throw InputError(file, "FIELDS", "expected float fields x, y and z");
-  if (!ParseCount(need("WIDTH").empty() ? "" : need("WIDTH")[0], kMaxCloudPoints, &h.width) ||
+  layout.has_xyz = xyz == 3;
+  return layout;
+}
+
+// WIDTH x HEIGHT within the limit, and POINTS (when given) equal to it.
+void ReadPcdSize(PcdKeys& keys, const fs::path& file, CloudHeader& h) {
+  if (!ParseCount(NeedKey(keys, file, "WIDTH").empty() ? "" : NeedKey(keys, file, "WIDTH")[0],
+                  kMaxCloudPoints, &h.width) ||
       !ParseCount(
           keys.count("HEIGHT") && !keys["HEIGHT"].second.empty() ? keys["HEIGHT"].second[0] : "1",
           kMaxCloudPoints, &h.height)) {
@@ -178,66 +191,85 @@ CloudHeader CheckPcdFile(const fs::path& file) {
       throw InputError(file, "POINTS", fmt::format("expected WIDTH x HEIGHT = {}", h.points));
     }
   }
-  const std::vector<std::string>& data = need("DATA");
+}
+
+// binary_compressed: the two size words after the header match the points and the file.
+void CheckCompressedPcd(std::ifstream& in, const fs::path& file, std::uint64_t data_offset,
+                        std::uint64_t available, std::uint64_t points, std::uint64_t point_bytes) {
+  std::uint32_t sizes_le[2] = {0, 0};
+  in.clear();
+  in.seekg(static_cast<std::streamoff>(data_offset));
+  in.read(reinterpret_cast<char*>(sizes_le), sizeof sizes_le);
+  if (in.gcount() != sizeof sizes_le) {
+    throw InputError(file, "DATA", "binary_compressed data without its two size words");
+  }
+  if (sizes_le[1] != points * point_bytes) {
+    throw InputError(file, "DATA",
+                     fmt::format("compressed data expands to {} bytes; {} points x {} bytes "
+                                 "are {}",
+                                 sizes_le[1], points, point_bytes, points * point_bytes));
+  }
+  if (available < 8 + static_cast<std::uint64_t>(sizes_le[0])) {
+    throw InputError(file, "DATA",
+                     fmt::format("{} compressed bytes announced, {} in the file", sizes_le[0],
+                                 available < 8 ? 0 : available - 8));
+  }
+}
+
+}  // namespace
+
+CloudHeader CheckPcdFile(const fs::path& file) {
+  const std::uint64_t size = FileSize(file);
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw InputError(file, "", "cannot be read");
+  std::vector<std::pair<int, std::string>> lines;
+  const std::uint64_t data_offset = ReadHeader(in, file, "DATA", &lines);
+  PcdKeys keys = ReadPcdKeys(file, lines);
+  const PcdLayout layout = ReadPcdLayout(keys, file);
+  CloudHeader h;
+  h.has_xyz = layout.has_xyz;
+  if (!h.has_xyz) throw InputError(file, "FIELDS", "expected float fields x, y and z");
+  ReadPcdSize(keys, file, h);
+  const std::vector<std::string>& data = NeedKey(keys, file, "DATA");
   const std::string kind = data.empty() ? "" : data[0];
   const std::uint64_t available = size - std::min(size, data_offset);
   if (kind == "ascii") {
-    CheckAsciiRows(in, file, keys["DATA"].first, h.points, static_cast<std::size_t>(values));
+    CheckAsciiRows(in, file, keys["DATA"].first, h.points, static_cast<std::size_t>(layout.values));
   } else if (kind == "binary") {
-    if (available < h.points * point_bytes) {
-      throw InputError(file, "DATA",
-                       fmt::format("binary data of {} points x {} bytes needs {} bytes, the "
-                                   "file has {} after the header",
-                                   h.points, point_bytes, h.points * point_bytes, available));
+    if (available < h.points * layout.point_bytes) {
+      throw InputError(
+          file, "DATA",
+          fmt::format("binary data of {} points x {} bytes needs {} bytes, the "
+                      "file has {} after the header",
+                      h.points, layout.point_bytes, h.points * layout.point_bytes, available));
     }
   } else if (kind == "binary_compressed") {
-    std::uint32_t sizes_le[2] = {0, 0};
-    in.clear();
-    in.seekg(static_cast<std::streamoff>(data_offset));
-    in.read(reinterpret_cast<char*>(sizes_le), sizeof sizes_le);
-    if (in.gcount() != sizeof sizes_le) {
-      throw InputError(file, "DATA", "binary_compressed data without its two size words");
-    }
-    if (sizes_le[1] != h.points * point_bytes) {
-      throw InputError(file, "DATA",
-                       fmt::format("compressed data expands to {} bytes; {} points x {} bytes "
-                                   "are {}",
-                                   sizes_le[1], h.points, point_bytes, h.points * point_bytes));
-    }
-    if (available < 8 + static_cast<std::uint64_t>(sizes_le[0])) {
-      throw InputError(file, "DATA",
-                       fmt::format("{} compressed bytes announced, {} in the file", sizes_le[0],
-                                   available < 8 ? 0 : available - 8));
-    }
+    CheckCompressedPcd(in, file, data_offset, available, h.points, layout.point_bytes);
   } else {
     throw InputError(file, "DATA", "expected ascii, binary or binary_compressed");
   }
   return h;
 }
 
-CloudHeader CheckPlyFile(const fs::path& file) {
-  const std::uint64_t size = FileSize(file);
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw InputError(file, "", "cannot be read");
-  std::string first;
-  std::getline(in, first);
-  const std::uint64_t first_bytes = first.size() + 1;
-  if (!first.empty() && first.back() == '\r') first.pop_back();
-  if (first != "ply") throw InputError(file, 1, "expected 'ply' (not a PLY file)");
-  std::vector<std::pair<int, std::string>> lines;
-  const std::uint64_t data_offset = first_bytes + ReadHeader(in, file, "end_header", &lines);
+namespace {
+
+// A PLY element: its name, count, least bytes per item (lists counted as empty), properties.
+struct PlyElement {
+  std::string name;
+  std::uint64_t count = 0;
+  std::uint64_t min_bytes = 0;
+  std::vector<std::string> properties;
+};
+
+// The PLY header's format and elements; InputError naming the line of anything else.
+std::vector<PlyElement> ReadPlyElements(const fs::path& file,
+                                        const std::vector<std::pair<int, std::string>>& lines,
+                                        std::string& format) {
   static const std::map<std::string, int> kTypes = {
       {"char", 1},  {"uchar", 1},   {"int8", 1},   {"uint8", 1},  {"short", 2}, {"ushort", 2},
       {"int16", 2}, {"uint16", 2},  {"int", 4},    {"uint", 4},   {"int32", 4}, {"uint32", 4},
       {"float", 4}, {"float32", 4}, {"double", 8}, {"float64", 8}};
-  struct Element {
-    std::string name;
-    std::uint64_t count = 0;
-    std::uint64_t min_bytes = 0;  // per item (lists counted as empty)
-    std::vector<std::string> properties;
-  };
-  std::vector<Element> elements;
-  std::string format;
+  std::vector<PlyElement> elements;
   for (const auto& [number, line] : lines) {
     const auto w = Words(line);
     if (w.empty() || w[0] == "comment" || w[0] == "obj_info" || w[0] == "end_header") continue;
@@ -249,7 +281,7 @@ CloudHeader CheckPlyFile(const fs::path& file) {
       }
       format = w[1];
     } else if (w[0] == "element") {
-      Element e;
+      PlyElement e;
       if (w.size() != 3 || !ParseCount(w[2], 4 * kMaxCloudPoints, &e.count)) {
         throw InputError(
             file, number,
@@ -259,7 +291,7 @@ CloudHeader CheckPlyFile(const fs::path& file) {
       elements.push_back(e);
     } else if (w[0] == "property") {
       if (elements.empty()) throw InputError(file, number, "a property before any element");
-      Element& e = elements.back();
+      PlyElement& e = elements.back();
       if (w.size() == 5 && w[1] == "list" && kTypes.count(w[2]) && kTypes.count(w[3])) {
         e.min_bytes += static_cast<std::uint64_t>(kTypes.at(w[2]));
         e.properties.push_back(w[4]);
@@ -273,10 +305,28 @@ CloudHeader CheckPlyFile(const fs::path& file) {
       throw InputError(file, number, "unknown header line '" + w[0] + "'");
     }
   }
+  return elements;
+}
+
+}  // namespace
+
+CloudHeader CheckPlyFile(const fs::path& file) {
+  const std::uint64_t size = FileSize(file);
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw InputError(file, "", "cannot be read");
+  std::string first;
+  std::getline(in, first);
+  const std::uint64_t first_bytes = first.size() + 1;
+  if (!first.empty() && first.back() == '\r') first.pop_back();
+  if (first != "ply") throw InputError(file, 1, "expected 'ply' (not a PLY file)");
+  std::vector<std::pair<int, std::string>> lines;
+  const std::uint64_t data_offset = first_bytes + ReadHeader(in, file, "end_header", &lines);
+  std::string format;
+  const std::vector<PlyElement> elements = ReadPlyElements(file, lines, format);
   if (format.empty()) throw InputError(file, "format", "missing from the PLY header");
   CloudHeader h;
   std::uint64_t rows = 0, bytes = 0;
-  for (const Element& e : elements) {
+  for (const PlyElement& e : elements) {
     rows += e.count;
     bytes += e.count * e.min_bytes;
     if (e.name == "vertex") {

@@ -1,10 +1,10 @@
-// What the libtorch module (analysis/stagger/stagger_torch.cc, built as libtubescope_stagger_torch.so)
-// gives the rest of TubeScope: the network's implementation behind StaggerNet, made and read
-// by functions the module exports. The module is opened (dlopen) the first time a network is
-// made or read, so that the processes that never use the learned stagger (every command but
-// `process --stagger learned|both` and `train-stagger`) do not load libtorch at all (it cost
-// ~1 s and ~130 MiB at every start). No torch and no TubeScope library in here: the module
-// links libtorch alone and reports failures as std::runtime_error.
+// What the libtorch module (analysis/stagger/stagger_torch.cc, built as
+// libtubescope_stagger_torch.so) gives the rest of TubeScope: the network's implementation behind
+// StaggerNet, made and read by functions the module exports. The module is opened (dlopen) the
+// first time a network is made or read, so that the processes that never use the learned stagger
+// (every command but `process --stagger learned|both` and `train-stagger`) do not load libtorch at
+// all (it cost ~1 s and ~130 MiB at every start). No torch and no TubeScope library in here: the
+// module links libtorch alone and reports failures as std::runtime_error.
 #pragma once
 
 #include <Eigen/Core>

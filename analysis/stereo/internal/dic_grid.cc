@@ -29,15 +29,9 @@ namespace {
 
 // The affine shape function fitted to a curved disparity field d(x, y) returns, at the subset
 // centre, d + c_xx d_xx + c_xy d_xy + c_yy d_yy: on the tube's convex surface a bias inwards
-// that grows with r^2 (0.05 mm at r = 10, 0.02 mm at r = 5). Each subset's c come from its
-// own gradients (DicMatch::curv_*; for evenly textured pixels c_xx = c_yy = r (r + 1) / 6,
-// c_xy = 0; on the blurred low-resolution rig the uniform value overstated the bias towards
-// the arcs' grazing ends, docs/analysis.md). The curvatures come from second differences of the
-// refined disparities on the grid, averaged over a window of ~kCurvatureWindowPx (a second
-// difference alone is noisy; a second-order shape function would have to estimate them from one
-// subset's pixels): 5 x 5 cells of the default rig's 4 px grid, as many cells as make ~20 px at
-// any other step (5 x 5 cells of the raw variant's 2 px grid on small-lowres, 10 px: its stagger
-// 0.143 mm instead of 0.081; docs/analysis.md).
+// that grows with r^2. Each subset's c come from its own gradients (DicMatch::curv_*). The
+// curvatures come from second differences of the refined disparities on the grid, averaged over
+// a window of ~kCurvatureWindowPx at any grid step (the window's choice: docs/decisions.md).
 constexpr double kCurvatureWindowPx = 20.;
 
 // The window's half-width in cells for a grid `step` px apart: (2 cells + 1) step ~ 20 px.

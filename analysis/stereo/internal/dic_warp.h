@@ -1,6 +1,6 @@
 // Internal to analysis (its DIC matchers' .cc files): the warp of a subset in rectified
 // coordinates, shared by the rectified matcher (dic_refine.cc) and the raw-image one
-// (dic_affine.cc, where it acts in each camera's locally rectified frame).
+// (dic_epipolar.cc, where it acts in each camera's locally rectified frame).
 #pragma once
 
 #include <cmath>

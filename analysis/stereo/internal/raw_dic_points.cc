@@ -144,8 +144,8 @@ std::vector<EpipolarMatch> Refine(const EpipolarDicMatcher& dic, const std::vect
     };
     if (!predict(c.i, c.j - 1, {step, 0.})) predict(c.i - 1, c.j, {0., step});
     ++out->refine_attempts;
-    matches[k] = shape ? dic.Refine(c.x, c.y, start, c.frame, *shape)
-                       : dic.Refine(c.x, c.y, start, c.frame);
+    matches[k] =
+        shape ? dic.Refine(c.x, c.y, start, c.frame, *shape) : dic.Refine(c.x, c.y, start, c.frame);
     out->refine_iterations += static_cast<std::size_t>(matches[k].iterations);
     (*at)[static_cast<std::size_t>(c.i * size.width + c.j)] = static_cast<int>(k);
   }
@@ -241,7 +241,8 @@ void RawDicPoints(const RawDicInput& in, const Box& roi, const StereoOptions& o,
   MatchGrid g = Gridded(in, cells, matches, size, o.max_dy_px);
   out->grid_outliers = RemoveGridOutliers(g.disparity, o.dic_outlier_px);
   const bool correct = o.curvature_correction && o.dic.shape_order == 1;
-  const CurvatureResponse* own = o.curvature_response == CurvatureModel::kSubset ? &g.response : nullptr;
+  const CurvatureResponse* own =
+      o.curvature_response == CurvatureModel::kSubset ? &g.response : nullptr;
   const cv::Mat bias = correct ? CurvatureBias(g.disparity, own, in.step_px, r)
                                : cv::Mat(size, CV_32F, cv::Scalar(0));
   Triangulate(in, cells, at, g, bias, roi, out);

@@ -1,5 +1,5 @@
 // Internal to analysis (stereo_reconstruction.cc): the DIC matcher's raw-image variant
-// (StereoOptions::dic_images "raw", issue 18): subsets on a grid of the left camera's own
+// (StereoOptions::dic_images "raw"): subsets on a grid of the left camera's own
 // pixels, matched along the epipolar curve in the right camera's raw image (dic_epipolar.h: the
 // rectified matcher's shape function in the pair's rectification linearized at each match),
 // started from SGBM's rectified match carried into the raw images; the match's exact

@@ -7,8 +7,8 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "core/util/error.h"
 #include "core/record/test_record.h"
+#include "core/util/error.h"
 #include "tests/testing/temp_dir.h"
 
 namespace tubescope::sim {

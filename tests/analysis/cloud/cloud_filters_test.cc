@@ -59,8 +59,8 @@ TEST(VoxelIndex, NumbersCellsInTheOrderSeenAndFindsThemAfterGrowing) {
 
 TEST(CloudFilters, StatisticalOutlierRemovalMatchesPcl) {
   ASSERT_TRUE(std::filesystem::exists(kBun0)) << "no " << kBun0;
-  const FilterResult r =
-      FilterCloud(LoadCloud(kBun0), {.voxel_mm = 0., .outlier = OutlierTest::kSor, .sor_neighbours = 50});
+  const FilterResult r = FilterCloud(
+      LoadCloud(kBun0), {.voxel_mm = 0., .outlier = OutlierTest::kSor, .sor_neighbours = 50});
   EXPECT_EQ(r.after_sor, 352u);
   EXPECT_NEAR(r.points.back().x(), -0.034667, 1e-5);
   EXPECT_NEAR(r.points.back().y(), 0.15131, 1e-5);

@@ -31,9 +31,9 @@ TEST(CircleFit, RobustToOutliersAndPartialArcs) {
   EXPECT_FALSE(FitCircle({{0., 0.}, {1., 1.}}).ok);
 }
 
-// Issue 18's fit weights (sigma_weights.h): with unequal point noise, weighing each point by
+// The fit weights (sigma_weights.h): with unequal point noise, weighing each point by
 // median sigma / sigma shrinks the radius' spread, and the fit's variance formula (rms_mm^2 x
-// radius_variance_factor, what issue 19's sigma uses) still predicts the spread it has.
+// radius_variance_factor, what the fit's sigma uses) still predicts the spread it has.
 TEST(CircleFit, SigmaWeightsShrinkTheRadiusSpreadAndItsVarianceStaysHonest) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(0., 1.);
@@ -55,7 +55,8 @@ TEST(CircleFit, SigmaWeightsShrinkTheRadiusSpreadAndItsVarianceStaysHonest) {
     o.huber_mm = 0.;  // the variance formula is least squares'
     o.trim_rounds = 0;
     for (int k = 0; k < 2; ++k) {
-      const CircleFit f = FitCircle(pts, o, k == 1 ? std::span<const double>(w) : std::span<const double>());
+      const CircleFit f =
+          FitCircle(pts, o, k == 1 ? std::span<const double>(w) : std::span<const double>());
       ASSERT_TRUE(f.ok) << f.message;
       sum[k] += f.radius_mm;
       sum2[k] += f.radius_mm * f.radius_mm;
@@ -102,7 +103,8 @@ TEST(CylinderFit, SigmaWeightsDiscountPointsThatSayTheyArePoor) {
     sigma.push_back(poor ? 0.2f : 0.02f);
   }
   const CylinderPrior up{.prefer_direction = Eigen::Vector3d::UnitY()};
-  const CylinderFit plain = FitCylinder(pts, {}, {}, up), weighted = FitCylinder(pts, {}, sigma, up);
+  const CylinderFit plain = FitCylinder(pts, {}, {}, up),
+                    weighted = FitCylinder(pts, {}, sigma, up);
   ASSERT_TRUE(plain.ok && weighted.ok) << plain.message << weighted.message;
   const auto offset = [](const CylinderFit& f) {
     return Eigen::Vector2d(f.point.x(), f.point.z()).norm();

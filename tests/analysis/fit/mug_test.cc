@@ -35,7 +35,7 @@ TEST(MugScene, CylinderFitFindsTheMug) {
   o.fit.trim_floor_mm = 3.;
   const CylinderSearch s = FindCylinder(pts, o);
   ASSERT_TRUE(s.ok) << "plane " << s.plane_inliers << " cylinder " << s.cylinder_inliers
-                       << " ransac r " << s.ransac_radius << ": " << s.fit.message;
+                    << " ransac r " << s.ransac_radius << ": " << s.fit.message;
   const Eigen::Vector3d tutorial_axis = Eigen::Vector3d(0.20495, -0.721649, -0.661225).normalized();
   const double angle =
       std::acos(std::min(1., std::abs(s.fit.axis.dot(tutorial_axis)))) * 180. / M_PI;

@@ -1,4 +1,4 @@
-// Issue 20: the bulge amplitude about the local (swayed) axis. A synthetic tube surface seen
+// The bulge amplitude about the local (swayed) axis. A synthetic tube surface seen
 // over 200° (as two stereo pairs see it), with millimetre-scale stereo noise absent but the
 // geometry exact: a cantilever's sway (cubic in h), the frame's own fit's tilt and offset, and
 // a Gaussian bulge (ring + lobe, as the simulator's). Sway and tilt alone must not read as a
@@ -21,7 +21,8 @@ struct Surface {
   double noise = 0.;
   double Radius(double theta, double h) const {
     const double g = std::exp(-0.5 * std::pow((h - bulge_h) / bulge_sigma, 2));
-    return radius + bulge * g * (ring + (1. - ring) * std::cos(theta - bulge_angle_deg * M_PI / 180.));
+    return radius +
+           bulge * g * (ring + (1. - ring) * std::cos(theta - bulge_angle_deg * M_PI / 180.));
   }
   TriangleMesh Mesh(unsigned seed = 1) const {
     std::mt19937 rng(seed);
@@ -45,8 +46,8 @@ TEST(LocalBulge, SwayAndTiltAreNotABulge) {
   s.noise = 0.05;
   const LocalBulge ref = MeasureLocalBulge(s.Mesh(1), std::nullopt);
   ASSERT_TRUE(ref.ok) << ref.message;
-  s.sway_top = 30.;   // twice the simulator's largest
-  s.tilt = -0.02;     // the straight fit leans against the sway
+  s.sway_top = 30.;  // twice the simulator's largest
+  s.tilt = -0.02;    // the straight fit leans against the sway
   s.offset_x = 1.5;
   const LocalBulge swayed = MeasureLocalBulge(s.Mesh(2), ref.profile);
   ASSERT_TRUE(swayed.ok) << swayed.message;

@@ -1,5 +1,5 @@
-// Drift alarms (analysis/monitoring/rig_drift.h): moved since calibration (raised once, cleared once),
-// jumps against the nearest earlier measured shot, shots measured out of order.
+// Drift alarms (analysis/monitoring/rig_drift.h): moved since calibration (raised once, cleared
+// once), jumps against the nearest earlier measured shot, shots measured out of order.
 #include "analysis/monitoring/rig_drift.h"
 
 #include <gtest/gtest.h>

@@ -100,8 +100,8 @@ TEST_F(LiveProcessing, StopLeavesTheRestPending) {
   EXPECT_EQ(RunStore(*db).CountFrames().done, 3);
 }
 
-// Issue 20 on the live path: shots of a column that starts to buckle in its 4th cycle, one at a
-// time as an acquisition hands them over, while the controller's log grows beside them (the
+// The bulge watch on the live path: shots of a column that starts to buckle in its 4th cycle, one
+// at a time as an acquisition hands them over, while the controller's log grows beside them (the
 // lines up to each shot's time, the last one half written): every frame gets its cycle from
 // the log, the bulge is watched, and the onset is raised once, as an event, for the frame the
 // offline export finds (7), when the next frame confirms it.
@@ -111,8 +111,8 @@ TEST(LiveBulgeWatch, RaisesTheOnsetOnceAndFollowsTheGrowingControllerLog) {
   testing::CopyBucklingRecordCalibrated(rec);
   const sim::SimConfig config = testing::BucklingConfig();
   const sim::SimRig truth(config);
-  const std::string full = testing::ReadFile(testing::BucklingRecord().string() +
-                                             ".truth/controller_log.csv");
+  const std::string full =
+      testing::ReadFile(testing::BucklingRecord().string() + ".truth/controller_log.csv");
   const fs::path log = tmp / "growing.csv";
   // The log up to controller time t (its lines are "time",...; the header's 6 lines first).
   auto write_log_until = [&](double t_controller) {

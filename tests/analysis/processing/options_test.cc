@@ -126,10 +126,9 @@ TEST(ProcessingOptions, ModesAreStoredByNameAndOtherNamesAreRefused) {
   o.pipeline.stagger_method = StaggerMode::kBoth;
   o.pipeline.fit_weights = FitWeights::kAll;
   const std::string json = OptionsJson(o);
-  for (const char* stored :
-       {R"("mesher":"poisson")", R"("outlier":"none")", R"("matcher":"sgbm")",
-        R"("dic_images":"raw")", R"("curvature_response":"uniform")",
-        R"("stagger_method":"both")", R"("fit_weights":"all")"}) {
+  for (const char* stored : {R"("mesher":"poisson")", R"("outlier":"none")", R"("matcher":"sgbm")",
+                             R"("dic_images":"raw")", R"("curvature_response":"uniform")",
+                             R"("stagger_method":"both")", R"("fit_weights":"all")"}) {
     EXPECT_NE(json.find(stored), std::string::npos) << stored << " in " << json;
   }
   EXPECT_EQ(OptionsJson(ProcessOptionsFromJson(json)), json);

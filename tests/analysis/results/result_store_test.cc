@@ -5,8 +5,8 @@
 
 #include <gtest/gtest.h>
 
-#include "core/util/error.h"
 #include "core/database/run_store.h"
+#include "core/util/error.h"
 #include "tests/testing/temp_dir.h"
 
 namespace tubescope {

@@ -1,4 +1,4 @@
-// Shard databases and their merge (analysis/results/shard_store.h, issue 22) on real SQLite files:
+// Shard databases and their merge (analysis/results/shard_store.h) on real SQLite files:
 // results copied with every table and the task's run, a rerun merging nothing, the newer of
 // two results winning (and logged), a failure never removing a done result, a shard of
 // another rig refused, and every per-frame table of the schema either merged or named as not
@@ -11,8 +11,8 @@
 #include <set>
 
 #include "analysis/results/result_store.h"
-#include "core/util/error.h"
 #include "core/database/run_store.h"
+#include "core/util/error.h"
 #include "tests/testing/temp_dir.h"
 
 namespace tubescope {
@@ -42,8 +42,8 @@ class ShardStore : public ::testing::Test {
     RunStore(*main_).RegisterFrames({{0, 0.}, {1, 60.}, {2, 120.}});
   }
   // A shard with these frames done (diameter per frame) by one run, at time `utc`.
-  fs::path Shard(const std::string& name, const std::map<int, double>& done,
-                 const std::string& utc, const std::string& rig = "rig-sha") {
+  fs::path Shard(const std::string& name, const std::map<int, double>& done, const std::string& utc,
+                 const std::string& rig = "rig-sha") {
     const fs::path file = dir_ / "shards" / name;
     CreateShard(*main_, file, "/rec", rig);
     auto db = Database::Open(file, ShardDatabaseOptions());

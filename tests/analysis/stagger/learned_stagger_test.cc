@@ -1,17 +1,17 @@
-// The learned stagger's input, augmentation and network (issue 21), on synthetic arcs.
+// The learned stagger's input, augmentation and network, on synthetic arcs.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
-#include <algorithm>
 #include <random>
 
 #include "analysis/fit/circle_fit.h"
+#include "analysis/processing/stagger_training.h"
 #include "analysis/stagger/learned_stagger.h"
 #include "analysis/stagger/stagger_net.h"
-#include "analysis/processing/stagger_training.h"
 #include "core/util/error.h"
 
 namespace tubescope {
@@ -97,10 +97,11 @@ TEST(LearnedStagger, InputIsNormalizedByTheJointCircle) {
   ASSERT_EQ(in.features.size(), 512u * kStaggerFeatures);
   for (int i = 0; i < in.points; ++i) {
     const double r = std::hypot(in.xyz[3 * i], in.xyz[3 * i + 2]);
-    EXPECT_NEAR(r, 1., 0.002);                                    // unit radius
-    EXPECT_NEAR(in.features[kStaggerFeatures * i], i < 256 ? 1. : -1., 1e-9);    // pair sign
-    EXPECT_LT(std::abs(in.features[kStaggerFeatures * i + 1]), 0.15 / kResidualScaleMm);  // residual / scale
-    EXPECT_LE(std::abs(in.xyz[3 * i + 1]), 175. / 150. + 1e-3);   // height about the middle
+    EXPECT_NEAR(r, 1., 0.002);                                                 // unit radius
+    EXPECT_NEAR(in.features[kStaggerFeatures * i], i < 256 ? 1. : -1., 1e-9);  // pair sign
+    EXPECT_LT(std::abs(in.features[kStaggerFeatures * i + 1]),
+              0.15 / kResidualScaleMm);                          // residual / scale
+    EXPECT_LE(std::abs(in.xyz[3 * i + 1]), 175. / 150. + 1e-3);  // height about the middle
   }
 }
 

@@ -109,7 +109,7 @@ TEST(StaggerCorrection, AStartAtTheFramesSolutionGivesTheWholeFitsAnswer) {
   EXPECT_LT((started.solution.oval - whole.solution.oval).norm(), 0.02);
 }
 
-// Issue 18: each point's sigma as a fit weight. Half of pair B's arc pushed 0.3 mm outwards
+// Each point's sigma as a fit weight. Half of pair B's arc pushed 0.3 mm outwards
 // (a biased stretch of the arc) with a sigma ten times the rest: unweighted the shift follows
 // the biased half, weighted (median sigma / sigma) it all but ignores it.
 TEST(StaggerCorrection, SigmaWeightsDiscountPointsThatSayTheyArePoor) {
@@ -139,7 +139,7 @@ TEST(StaggerCorrection, SigmaWeightsDiscountPointsThatSayTheyArePoor) {
   EXPECT_LT((weighted.shift - t).norm(), 0.25 * (plain.shift - t).norm());
 }
 
-// Issue 19: the shift's sigma (fit_covariance) on points whose errors are correlated along the
+// The shift's sigma (fit_covariance) on points whose errors are correlated along the
 // surface over more than a slice, as a stereo cloud's are (subsets overlap; a speckle's
 // bias is shared by its neighbours): exact points of a shifted frame given white noise (0.02
 // mm) and a smooth radial error field (0.03 mm; white noise on a ~1 mm grid of arc length x
@@ -171,8 +171,8 @@ TEST(StaggerCorrection, ShiftSigmaCoversErrorsCorrelatedAcrossSlices) {
       const double h = d.dot(up);
       d -= h * up;
       const int row = std::clamp(static_cast<int>(h), 0, field.rows - 1);
-      const int col = std::clamp(static_cast<int>(100. * (std::atan2(d.z(), d.x()) + M_PI)), 0,
-                                 field.cols - 1);
+      const int col =
+          std::clamp(static_cast<int>(100. * (std::atan2(d.z(), d.x()) + M_PI)), 0, field.cols - 1);
       out.push_back(q + ((field.at<double>(row, col) + white(rng)) * d.normalized()).cast<float>());
     }
     return out;
@@ -193,9 +193,10 @@ TEST(StaggerCorrection, ShiftSigmaCoversErrorsCorrelatedAcrossSlices) {
     n += 2;
   }
   const double one = 100. * within[0] / n, four = 100. * within[1] / n;
-  std::printf("errors correlated over ~4 mm: %.1f %% of the shifts' components within 2 sigma "
-              "with each slice a cluster, %.1f %% with 4 slices a cluster\n",
-              one, four);
+  std::printf(
+      "errors correlated over ~4 mm: %.1f %% of the shifts' components within 2 sigma "
+      "with each slice a cluster, %.1f %% with 4 slices a cluster\n",
+      one, four);
   EXPECT_LT(one, 87.);
   EXPECT_GE(four, 88.);
   EXPECT_LE(four, 99.);

@@ -1,4 +1,4 @@
-// The raw-image DIC matcher (issue 18's epipolar variant): two unrectified cameras whose
+// The raw-image DIC matcher (the epipolar variant): two unrectified cameras whose
 // rectifications are known (a rotation and scale each, as the rectify maps give them locally),
 // a slanted patch between them (a disparity ramp along the rectified rows) with a sub-pixel
 // disparity: the epipolar IC-GN recovers the disparity from an integer start, its sigma is

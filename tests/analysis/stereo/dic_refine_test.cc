@@ -1,4 +1,4 @@
-// DIC refinement of stereo correspondences (issue 18, first part): the cubic B-spline image and
+// DIC refinement of stereo correspondences: the cubic B-spline image and
 // IC-GN on a speckle pair with a known sub-pixel disparity ramp (accuracy, no pixel locking, a
 // sigma that matches the error), and Middlebury's real pairs against their ground truth (SGBM's
 // disparities refined where the subset lies on one surface).
@@ -60,7 +60,8 @@ TEST(BsplineImage, PixelGradientsEqualTheSplinesGradientAtPixelCentres) {
     for (int x = 0; x < img.cols; ++x) {
       double ex = 0., ey = 0.;
       s.ValueGradient(x, y, &ex, &ey);
-      worst = std::max({worst, std::abs(gx.at<double>(y, x) - ex), std::abs(gy.at<double>(y, x) - ey)});
+      worst =
+          std::max({worst, std::abs(gx.at<double>(y, x) - ex), std::abs(gy.at<double>(y, x) - ey)});
     }
   }
   EXPECT_LT(worst, 1e-9);
@@ -133,12 +134,13 @@ struct Speckle {
     cv::Mat acc(rows, cols, CV_64F, cv::Scalar(40.));
     const double s2 = 2. * radius * radius;
     for (const cv::Point3d& d : dots) {
-      for (int y = std::max(0, int(d.y - 4 * radius)); y < std::min(rows, int(d.y + 4 * radius) + 1);
-           ++y) {
+      for (int y = std::max(0, int(d.y - 4 * radius));
+           y < std::min(rows, int(d.y + 4 * radius) + 1); ++y) {
         for (int x = 0; x < cols; ++x) {
           const double px = map_x(x);
           if (std::abs(px - d.x) > 4 * radius) continue;
-          acc.at<double>(y, x) += d.z * std::exp(-((px - d.x) * (px - d.x) + (y - d.y) * (y - d.y)) / s2);
+          acc.at<double>(y, x) +=
+              d.z * std::exp(-((px - d.x) * (px - d.x) + (y - d.y) * (y - d.y)) / s2);
         }
       }
     }
@@ -159,7 +161,8 @@ TEST(DicRefine, RecoversASubPixelDisparityRampWithoutPixelLocking) {
   const double span = x1 - x0;
   const auto disparity = [&](double xl) { return 6. + (xl - x0) / span; };
   const Speckle speckle(cols, rows, 11);
-  const cv::Mat left = speckle.Render(cols, rows, [](double x) { return x; }, 1.0, 1);
+  const cv::Mat left = speckle.Render(
+      cols, rows, [](double x) { return x; }, 1.0, 1);
   // x_right = x_left - d(x_left)  =>  x_left = (x_right + 6 - x0 / span) / (1 - 1 / span).
   const cv::Mat right = speckle.Render(
       cols, rows, [&](double xr) { return (xr + 6. - x0 / span) / (1. - 1. / span); }, 1.0, 2);
@@ -172,8 +175,8 @@ TEST(DicRefine, RecoversASubPixelDisparityRampWithoutPixelLocking) {
     for (int x = x0; x < x1; x += 3) {
       const double truth = disparity(x);
       const DicMatch m = dic.Refine(x, y, std::round(truth));  // an integer start
-      ASSERT_TRUE(m.ok) << x << "," << y << " zncc " << m.zncc << " iterations "
-                               << m.iterations << " error " << m.disparity - truth;
+      ASSERT_TRUE(m.ok) << x << "," << y << " zncc " << m.zncc << " iterations " << m.iterations
+                        << " error " << m.disparity - truth;
       err.push_back(m.disparity - truth);
       sigma.push_back(m.sigma_px);
       ++histogram[static_cast<int>((m.disparity - std::floor(m.disparity)) * 16.) % 16];
@@ -189,8 +192,10 @@ TEST(DicRefine, RecoversASubPixelDisparityRampWithoutPixelLocking) {
   mean /= err.size();
   rms = std::sqrt(rms / err.size());
   mean_sigma /= sigma.size();
-  std::printf("DIC on the speckle ramp: %zu points, mean error %+.4f px, RMS %.4f px, "
-              "predicted sigma %.4f px\n", err.size(), mean, rms, mean_sigma);
+  std::printf(
+      "DIC on the speckle ramp: %zu points, mean error %+.4f px, RMS %.4f px, "
+      "predicted sigma %.4f px\n",
+      err.size(), mean, rms, mean_sigma);
   EXPECT_LT(std::abs(mean), 0.005);
   EXPECT_LT(rms, 0.02);
   // The matching sigma is an honest prediction of the error, not merely large.
@@ -214,12 +219,16 @@ TEST(DicRefine, SecondOrderShapeFunctionMatchesACurvedDisparityWithoutBias) {
   const double k = 1e-3, xc = 0.5 * cols;
   const auto disparity = [&](double xl) { return 6. + 0.5 * k * (xl - xc) * (xl - xc); };
   const Speckle speckle(cols, rows, 12);
-  const cv::Mat left = speckle.Render(cols, rows, [](double x) { return x; }, 1.0, 3);
+  const cv::Mat left = speckle.Render(
+      cols, rows, [](double x) { return x; }, 1.0, 3);
   // x_right = x_left - d(x_left): with u = x_left - xc, u - k u^2 / 2 = x_right - xc + 6.
-  const cv::Mat right = speckle.Render(cols, rows, [&](double xr) {
-    const double w = xr - xc + 6.;
-    return xc + (1. - std::sqrt(std::max(0., 1. - 2. * k * w))) / k;
-  }, 1.0, 4);
+  const cv::Mat right = speckle.Render(
+      cols, rows,
+      [&](double xr) {
+        const double w = xr - xc + 6.;
+        return xc + (1. - std::sqrt(std::max(0., 1. - 2. * k * w))) / k;
+      },
+      1.0, 4);
   struct Stats {
     double mean = 0., rms = 0., sigma = 0.;
     int n = 0, tried = 0;
@@ -247,9 +256,10 @@ TEST(DicRefine, SecondOrderShapeFunctionMatchesACurvedDisparityWithoutBias) {
   const Stats a = run(1), b = run(2);
   const int r = DicOptions{}.subset_radius;
   const double predicted = 0.5 * k * r * (r + 1) / 3.;
-  std::printf("curved disparity (k = %g /px), %d points: order 1 mean error %+.4f px (predicted "
-              "%+.4f), RMS %.4f, sigma %.4f; order 2 mean %+.4f px, RMS %.4f, sigma %.4f\n",
-              k, a.n, a.mean, predicted, a.rms, a.sigma, b.mean, b.rms, b.sigma);
+  std::printf(
+      "curved disparity (k = %g /px), %d points: order 1 mean error %+.4f px (predicted "
+      "%+.4f), RMS %.4f, sigma %.4f; order 2 mean %+.4f px, RMS %.4f, sigma %.4f\n",
+      k, a.n, a.mean, predicted, a.rms, a.sigma, b.mean, b.rms, b.sigma);
   EXPECT_GT(a.n, 0.995 * a.tried);  // (2 of 6322 points stop at 20 iterations with order 2)
   EXPECT_GT(b.n, 0.995 * b.tried);
   EXPECT_NEAR(a.mean, predicted, 0.25 * predicted);
@@ -273,11 +283,15 @@ TEST(DicRefine, AffineSubsetsCurvatureBiasFollowsTheirOwnGradients) {
   for (cv::Point3d& d : speckle.dots) {
     if (std::fmod(d.x + 1000., 60.) >= 30.) d.z *= 0.15;
   }
-  const cv::Mat left = speckle.Render(cols, rows, [](double x) { return x; }, 0.3, 3);
-  const cv::Mat right = speckle.Render(cols, rows, [&](double xr) {
-    const double w = xr - xc + 6.;
-    return xc + (1. - std::sqrt(std::max(0., 1. - 2. * k * w))) / k;
-  }, 0.3, 4);
+  const cv::Mat left = speckle.Render(
+      cols, rows, [](double x) { return x; }, 0.3, 3);
+  const cv::Mat right = speckle.Render(
+      cols, rows,
+      [&](double xr) {
+        const double w = xr - xc + 6.;
+        return xc + (1. - std::sqrt(std::max(0., 1. - 2. * k * w))) / k;
+      },
+      0.3, 4);
   const DicMatcher dic(left, right, DicOptions{});
   const int r = DicOptions{}.subset_radius;
   const double uniform = 0.5 * k * r * (r + 1) / 3.;
@@ -298,10 +312,11 @@ TEST(DicRefine, AffineSubsetsCurvatureBiasFollowsTheirOwnGradients) {
   }
   ASSERT_GT(n, 5000);
   const double own_rms = std::sqrt(own2 / n), uniform_rms = std::sqrt(uniform2 / n);
-  std::printf("banded paint, %d points: mean error %+.4f px (uniform bias %+.4f), RMS after the "
-              "uniform correction %.4f px, after each subset's own %.4f px; mean curv_xx %.2f "
-              "(uniform %.2f)\n",
-              n, raw / n, uniform, uniform_rms, own_rms, response / n, r * (r + 1) / 6.);
+  std::printf(
+      "banded paint, %d points: mean error %+.4f px (uniform bias %+.4f), RMS after the "
+      "uniform correction %.4f px, after each subset's own %.4f px; mean curv_xx %.2f "
+      "(uniform %.2f)\n",
+      n, raw / n, uniform, uniform_rms, own_rms, response / n, r * (r + 1) / 6.);
   EXPECT_LT(own_rms, 0.8 * uniform_rms);
   // The responses also explain the mean: the faint bands pull it well below the uniform bias.
   EXPECT_NEAR(raw / n, k * response / n, 0.1 * uniform);
@@ -311,8 +326,8 @@ TEST(DicRefine, AffineSubsetsCurvatureBiasFollowsTheirOwnGradients) {
 // Middlebury 2003 (quarter size): ground truth disparities x 4 in disp2.pgm, 0 = unknown.
 struct MiddleburyRow {
   int pixels = 0, refined = 0;
-  double sgbm_rms = 0., final_rms = 0.;          // every SGBM inlier
-  double sgbm_rms_refined = 0., dic_rms = 0.;    // the refined ones
+  double sgbm_rms = 0., final_rms = 0.;        // every SGBM inlier
+  double sgbm_rms_refined = 0., dic_rms = 0.;  // the refined ones
 };
 
 MiddleburyRow RefineMiddlebury(const std::string& scene, const DicOptions& options) {
@@ -322,8 +337,8 @@ MiddleburyRow RefineMiddlebury(const std::string& scene, const DicOptions& optio
   const cv::Mat truth = cv::imread(dir + "disp2.pgm", cv::IMREAD_GRAYSCALE);
   EXPECT_FALSE(left.empty() || right.empty() || truth.empty()) << dir;
   const int block = 5;
-  auto sgbm = cv::StereoSGBM::create(0, 64, block, 8 * block * block, 32 * block * block, 1, 0,
-                                     10, 100, 2, cv::StereoSGBM::MODE_SGBM_3WAY);
+  auto sgbm = cv::StereoSGBM::create(0, 64, block, 8 * block * block, 32 * block * block, 1, 0, 10,
+                                     100, 2, cv::StereoSGBM::MODE_SGBM_3WAY);
   cv::Mat disp16, coarse;
   sgbm->compute(left, right, disp16);
   disp16.convertTo(coarse, CV_32F, 1. / 16.);
@@ -360,7 +375,9 @@ TEST(DicRefine, LowersSgbmsDisparityErrorOnMiddleburyPairs) {
   // (11 x 11) measured best there (9 x 9 to 21 x 21 tried, docs/analysis.md).
   DicOptions o;
   o.subset_radius = 5;
-  std::printf("| scene | SGBM inliers | refined | SGBM RMS | with refinement | on the refined: SGBM | DIC |\n");
+  std::printf(
+      "| scene | SGBM inliers | refined | SGBM RMS | with refinement | on the refined: SGBM | DIC "
+      "|\n");
   for (const char* scene : {"middlebury-2003-cones", "middlebury-2003-teddy"}) {
     const MiddleburyRow r = RefineMiddlebury(scene, o);
     std::printf("| %s | %d | %d | %.3f | %.3f | %.3f | %.3f |\n", scene, r.pixels, r.refined,

@@ -94,7 +94,8 @@ TEST(CylinderFit, RecoversTheUndeformedSpecimen) {
   const Frame0& f = Reconstructed();
   std::vector<Eigen::Vector3f> merged;
   for (const PairCloud& c : f.clouds) merged.insert(merged.end(), c.points.begin(), c.points.end());
-  const CylinderFit fit = FitCylinder(merged, {}, {}, {.prefer_direction = f.rig.rig().specimen.up_world});
+  const CylinderFit fit =
+      FitCylinder(merged, {}, {}, {.prefer_direction = f.rig.rig().specimen.up_world});
   ASSERT_TRUE(fit.ok) << fit.message;
   const sim::Specimen s = f.rig.SpecimenAt(0);
   const double angle_deg = std::acos(std::min(1., fit.axis.dot(s.axis))) * 180. / M_PI;
@@ -120,8 +121,8 @@ TEST(CylinderFit, RejectsTooFewPoints) {
 namespace tubescope {
 namespace {
 
-// Issue 18: the DIC matcher's points against the true surface (same frame, exact calibration):
-// no bias (issue 18's bar: median signed distance within +-0.01 mm), a narrow spread, a sigma
+// The DIC matcher's points against the true surface (same frame, exact calibration):
+// no bias (the bar: median signed distance within +-0.01 mm), a narrow spread, a sigma
 // per point, and the affine subset's curvature bias that the correction removes.
 struct DicCloudStats {
   std::size_t points = 0, attempts = 0;
@@ -130,9 +131,9 @@ struct DicCloudStats {
 
 DicCloudStats DicStats(const Frame0& f, const StereoPair& p, const StereoOptions& o) {
   const PairCalibration& pc = *f.cal.Pair(p.id);
-  const PairCloud c = ReconstructPair(f.images[p.left], f.images[p.right], *f.cal.Camera(pc.left),
-                                      *f.cal.Camera(pc.right), pc, f.rig.rig().specimen.roi_world,
-                                      o);
+  const PairCloud c =
+      ReconstructPair(f.images[p.left], f.images[p.right], *f.cal.Camera(pc.left),
+                      *f.cal.Camera(pc.right), pc, f.rig.rig().specimen.roi_world, o);
   EXPECT_EQ(c.sigma_px.size(), c.points.size());
   EXPECT_EQ(c.disparity_px.size(), c.points.size());
   DicCloudStats st;
@@ -152,13 +153,14 @@ DicCloudStats DicStats(const Frame0& f, const StereoPair& p, const StereoOptions
   st.p05 = e[e.size() / 20], st.median = e[e.size() / 2], st.p95 = e[e.size() * 19 / 20];
   st.rms = std::sqrt(st.rms / e.size());
   st.sigma_median = sig[sig.size() / 2];
-  std::printf("pair %s (dic, %s images%s): %zu of %zu grid points kept, signed distance 5%% %.3f, median "
-              "%+.4f, 95%% %.3f mm, RMS %.3f mm; sigma median %.4f px, noise %.2f; %.2f s, "
-              "%.1f iterations\n",
-              c.pair.c_str(), ToString(o.dic_images).c_str(),
-              o.curvature_correction ? "" : ", no curvature correction",
-              st.points, st.attempts, st.p05, st.median, st.p95, st.rms, st.sigma_median,
-              c.noise_sigma, c.seconds, double(c.refine_iterations) / c.refine_attempts);
+  std::printf(
+      "pair %s (dic, %s images%s): %zu of %zu grid points kept, signed distance 5%% %.3f, median "
+      "%+.4f, 95%% %.3f mm, RMS %.3f mm; sigma median %.4f px, noise %.2f; %.2f s, "
+      "%.1f iterations\n",
+      c.pair.c_str(), ToString(o.dic_images).c_str(),
+      o.curvature_correction ? "" : ", no curvature correction", st.points, st.attempts, st.p05,
+      st.median, st.p95, st.rms, st.sigma_median, c.noise_sigma, c.seconds,
+      double(c.refine_iterations) / c.refine_attempts);
   return st;
 }
 
@@ -188,8 +190,7 @@ TEST_P(DicImageVariant, DicPointsLieOnTheTrueSurface) {
   }
 }
 
-
-// Pixel locking against the truth (issue 18's bar): each point's disparity beside the true
+// Pixel locking against the truth (the bar): each point's disparity beside the true
 // disparity of its left rectified pixel (the pixel's ray through the point, intersected with the
 // simulator's surface). A matcher that locks pulls disparities towards integers (or its
 // quantization steps): the histogram of their fractional parts then departs from the true
@@ -197,7 +198,7 @@ TEST_P(DicImageVariant, DicPointsLieOnTheTrueSurface) {
 // not uniform, so the truth is the reference, not a flat histogram).
 struct LockingStats {
   std::size_t points = 0;
-  double worst_ratio_off = 0.;  // max over the 16 bins of |measured / true count - 1|
+  double worst_ratio_off = 0.;    // max over the 16 bins of |measured / true count - 1|
   double worst_bin_bias_px = 0.;  // max over the bins (by true fraction) of |mean error|
   double rms_px = 0.;
 };
@@ -233,14 +234,15 @@ LockingStats Locking(const Frame0& f, const StereoPair& p, const PairCloud& c, i
   }
   st.rms_px = std::sqrt(st.rms_px / std::max<std::size_t>(1, st.points));
   for (int b = 0; b < 16; ++b) {
-    st.worst_ratio_off = std::max(st.worst_ratio_off,
-                                  std::abs(double(measured[b]) / std::max(1, truth[b]) - 1.));
+    st.worst_ratio_off =
+        std::max(st.worst_ratio_off, std::abs(double(measured[b]) / std::max(1, truth[b]) - 1.));
     st.worst_bin_bias_px =
         std::max(st.worst_bin_bias_px, std::abs(bias[b] / std::max(1, in_bin[b])));
   }
-  std::printf("pair %s: %zu points, fractional-part histogram vs the truth's: worst bin %+.0f %%, "
-              "worst mean error of a bin %.4f px, RMS error %.4f px\n",
-              p.id.c_str(), st.points, 100. * st.worst_ratio_off, st.worst_bin_bias_px, st.rms_px);
+  std::printf(
+      "pair %s: %zu points, fractional-part histogram vs the truth's: worst bin %+.0f %%, "
+      "worst mean error of a bin %.4f px, RMS error %.4f px\n",
+      p.id.c_str(), st.points, 100. * st.worst_ratio_off, st.worst_bin_bias_px, st.rms_px);
   return st;
 }
 
@@ -252,9 +254,9 @@ TEST_P(DicImageVariant, DicDisparitiesDoNotLockToPixelsOnARenderedFrame) {
   for (std::size_t k = 0; k < f.rig.rig().pairs.size(); ++k) {
     const StereoPair& p = f.rig.rig().pairs[k];
     const PairCalibration& pc = *f.cal.Pair(p.id);
-    const PairCloud dic = ReconstructPair(f.images[p.left], f.images[p.right],
-                                          *f.cal.Camera(pc.left), *f.cal.Camera(pc.right), pc,
-                                          f.rig.rig().specimen.roi_world, o);
+    const PairCloud dic =
+        ReconstructPair(f.images[p.left], f.images[p.right], *f.cal.Camera(pc.left),
+                        *f.cal.Camera(pc.right), pc, f.rig.rig().specimen.roi_world, o);
     std::printf("DIC ");
     const LockingStats d = Locking(f, p, dic, 1);
     EXPECT_GT(d.points, 15000u) << p.id;
@@ -271,8 +273,8 @@ TEST_P(DicImageVariant, DicDisparitiesDoNotLockToPixelsOnARenderedFrame) {
 std::string VariantName(const ::testing::TestParamInfo<const char*>& variant) {
   return variant.param;
 }
-INSTANTIATE_TEST_SUITE_P(StereoReconstruction, DicImageVariant, ::testing::Values("rectified", "raw"),
-                         VariantName);
+INSTANTIATE_TEST_SUITE_P(StereoReconstruction, DicImageVariant,
+                         ::testing::Values("rectified", "raw"), VariantName);
 
 }  // namespace
 }  // namespace tubescope

@@ -99,7 +99,9 @@ TEST(HeightFieldMesh, WidthOfAFullRing) {
 // of 3 mm flattens the peak by about 9 mm^2 times the width's second derivative (-0.13 mm here)
 // and lifts the flank; the quadratic along the height keeps the curvature.
 TEST(HeightFieldMesh, KeepsTheBulgesCurvatureAlongTheHeight) {
-  const auto radius = [](double h) { return 137. + 9. * std::exp(-0.5 * std::pow((h - 110.) / 35., 2)); };
+  const auto radius = [](double h) {
+    return 137. + 9. * std::exp(-0.5 * std::pow((h - 110.) / 35., 2));
+  };
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> th(-M_PI, M_PI), hh(0., 300.);
   std::vector<Eigen::Vector3f> p;
@@ -110,7 +112,8 @@ TEST(HeightFieldMesh, KeepsTheBulgesCurvatureAlongTheHeight) {
   }
   HeightFieldOptions mean_only;
   mean_only.keep_height_curvature = false;
-  const MeshResult kept = BuildHeightFieldMesh(p, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitY());
+  const MeshResult kept =
+      BuildHeightFieldMesh(p, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitY());
   const MeshResult flat =
       BuildHeightFieldMesh(p, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitY(), mean_only);
   ASSERT_TRUE(kept.ok && flat.ok);
@@ -169,7 +172,7 @@ TEST(HeightFieldMesh, AgainstPoissonOnARenderedFrame) {
     std::printf("| %s | %.3f | %zu | %.4f | %s |\n", mesher.c_str(), mesh_s,
                 out.corrected.mesh.mesh.vertices.size(), rms[mesher], widths.c_str());
   }
-  // Issue 5's bar for every section, and no worse than Poisson against the true surface.
+  // The accuracy bar (1 mm) for every section, and no worse than Poisson against the true surface.
   EXPECT_LT(worst_width["height_field"], 1.0);
   EXPECT_LE(rms["height_field"], rms["poisson"] * 1.05);
 }

@@ -1,4 +1,4 @@
-// Issue 19: the calibration draws of analysis/uncertainty/uncertainty.h. The re-triangulation reproduces a
+// The calibration draws of analysis/uncertainty/uncertainty.h. The re-triangulation reproduces a
 // point exactly; a drawn calibration moves the points as the linearized triangulation predicts
 // from the covariance (the sampler's square root and its use are right); no covariance, no
 // movement.
@@ -70,7 +70,8 @@ PairSetup MakePairSetup(const Eigen::MatrixXd& covariance) {
 std::vector<Eigen::Vector3f> Patch() {
   std::vector<Eigen::Vector3f> pts;
   for (int i = -5; i <= 5; ++i) {
-    for (int j = -5; j <= 5; ++j) pts.emplace_back(100.f + 20.f * i, 62.5f + 30.f * j, 300.f + 2.f * i * i);
+    for (int j = -5; j <= 5; ++j)
+      pts.emplace_back(100.f + 20.f * i, 62.5f + 30.f * j, 300.f + 2.f * i * i);
   }
   return pts;
 }
@@ -118,8 +119,8 @@ TEST(Uncertainty, DrawsMoveThePointsAsTheLinearizedCovariancePredicts) {
   for (std::size_t i = 0; i < pts.size(); ++i) ASSERT_LT((same[i] - pts[i]).norm(), 1e-4f);
   // The linear prediction: the moved points' Jacobian (3 x 24 each) by central differences.
   const std::size_t probes[] = {0, 60, 120};
-  std::vector<Eigen::Matrix<double, 3, Eigen::Dynamic>> J(std::size(probes),
-                                                          Eigen::MatrixXd::Zero(3, kPairParameters));
+  std::vector<Eigen::Matrix<double, 3, Eigen::Dynamic>> J(
+      std::size(probes), Eigen::MatrixXd::Zero(3, kPairParameters));
   for (int k = 0; k < kPairParameters; ++k) {
     const double h = 1e-2 * std::sqrt(C(k, k));
     Eigen::VectorXd a = p, b = p;
@@ -144,7 +145,8 @@ TEST(Uncertainty, DrawsMoveThePointsAsTheLinearizedCovariancePredicts) {
     std::printf("point %zu: sigma x y z sampled %.4f %.4f %.4f, linear %.4f %.4f %.4f mm\n",
                 probes[i], sampled.x(), sampled.y(), sampled.z(), predicted.x(), predicted.y(),
                 predicted.z());
-    for (int c = 0; c < 3; ++c) EXPECT_NEAR(sampled[c], predicted[c], 0.08 * predicted[c] + 1e-4) << c;
+    for (int c = 0; c < 3; ++c)
+      EXPECT_NEAR(sampled[c], predicted[c], 0.08 * predicted[c] + 1e-4) << c;
   }
 }
 
@@ -154,8 +156,8 @@ TEST(Uncertainty, TheWorldBoardHoldsItsPlaceInEveryDraw) {
   const PairSetup s = MakePairSetup(Covariance());
   CalibrationSampler sampler(s.cal, s.rig);
   std::vector<Eigen::Vector3f> pts;
-  for (int i = 0; i <= 4; ++i) pts.emplace_back(50.f * i, 62.5f, 0.f);     // on the board
-  for (int i = 0; i <= 4; ++i) pts.emplace_back(50.f * i, 62.5f, 500.f);   // behind it
+  for (int i = 0; i <= 4; ++i) pts.emplace_back(50.f * i, 62.5f, 0.f);    // on the board
+  for (int i = 0; i <= 4; ++i) pts.emplace_back(50.f * i, 62.5f, 500.f);  // behind it
   sampler.SetClouds({{"A", pts}});
   std::mt19937_64 rng(3);
   double on = 0., off = 0.;
@@ -191,7 +193,8 @@ TEST(Uncertainty, WithAWorldCovarianceTheBoardsPoseIsDrawnWithTheCameras) {
     const auto d = sampler.Draw(rng).at("A");
     const Eigen::Vector3f first = d[0] - pts[0];
     sum2 += first.cast<double>().cwiseAbs2();
-    for (std::size_t i = 1; i < pts.size(); ++i) spread = std::max(spread, double((d[i] - pts[i] - first).norm()));
+    for (std::size_t i = 1; i < pts.size(); ++i)
+      spread = std::max(spread, double((d[i] - pts[i] - first).norm()));
   }
   const Eigen::Vector3d rms = (sum2 / n).cwiseSqrt();
   std::printf("rigid movement RMS %.4f %.4f %.4f mm, largest difference inside a draw %.2e mm\n",

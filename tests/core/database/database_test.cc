@@ -1,15 +1,15 @@
 // The database layer (core/database/database.h) and the core store of runs and frames
-// (core/database/run_store.h): schema, WAL, foreign keys, migrations, the row-mapping helper, nested
-// transactions, runs of dead processes, frame states. The results of frames are tested with
-// their store in tests/analysis/result_store_test.cc.
+// (core/database/run_store.h): schema, WAL, foreign keys, migrations, the row-mapping helper,
+// nested transactions, runs of dead processes, frame states. The results of frames are tested with
+// their store in tests/analysis/results/result_store_test.cc.
 #include "core/database/database.h"
 
 #include <gtest/gtest.h>
 #include <sqlite3.h>
 
-#include "core/util/error.h"
 #include "core/database/event_store.h"
 #include "core/database/run_store.h"
+#include "core/util/error.h"
 #include "tests/testing/temp_dir.h"
 
 namespace tubescope {

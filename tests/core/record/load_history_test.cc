@@ -1,4 +1,4 @@
-// The loading frame's log (issue 20): controller exports as they come, in the two layouts of
+// The loading frame's log: controller exports as they come, in the two layouts of
 // docs/load-history.md (MTS TestSuite's CSV export: title lines, quoted header, units row; MTS
 // 793 MPT's data file: its MTS793|... first line naming separator and decimal sign) and a
 // European one (semicolon, decimal comma, units in the header), units converted, clear errors;
@@ -10,9 +10,9 @@
 #include <cstdio>
 #include <fstream>
 
-#include "core/util/error.h"
-#include "core/record/load_history.h"
 #include "core/database/load_history_store.h"
+#include "core/record/load_history.h"
+#include "core/util/error.h"
 #include "tests/testing/temp_dir.h"
 
 namespace tubescope {
@@ -46,7 +46,8 @@ TEST(LoadHistory, ReadsAnMtsTestSuiteCsvExport) {
                           "\"1.000\",\"-2.500\",\"-3750.0\",\"2\"\r\n");
   const LoadHistory h = ReadControllerLog(file);
   EXPECT_EQ(h.layout, "table");
-  EXPECT_EQ(h.title, (std::vector<std::string>{"\"Test Run Name:\",\"Run 1\"", "\"Date:\",\"2026-12-18\""}));
+  EXPECT_EQ(h.title,
+            (std::vector<std::string>{"\"Test Run Name:\",\"Run 1\"", "\"Date:\",\"2026-12-18\""}));
   EXPECT_EQ(h.time_column, "Time");
   EXPECT_EQ(h.displacement_column, "Axial Displacement");
   EXPECT_EQ(h.load_column, "Axial Force");
@@ -76,7 +77,7 @@ TEST(LoadHistory, ReadsAnMts793DataFileWithTabsDecimalCommaInchesAndPounds) {
   EXPECT_EQ(h.time_unit, "Sec");
   ASSERT_EQ(h.samples.size(), 3u);
   EXPECT_DOUBLE_EQ(h.samples[1].time_s, 0.5);
-  EXPECT_NEAR(h.samples[1].displacement_mm, 2.54, 1e-12);    // in -> mm
+  EXPECT_NEAR(h.samples[1].displacement_mm, 2.54, 1e-12);     // in -> mm
   EXPECT_NEAR(*h.samples[2].load_kN, -8.896443230521, 1e-9);  // lbf -> kN
   EXPECT_FALSE(h.samples[0].cycle.has_value());
 }
@@ -110,12 +111,16 @@ TEST(LoadHistory, BadInputNamesTheFileLineColumnAndWhatWasExpected) {
   const auto named = Write(dir, "named.csv", "Time,Stroke\n0,0\n1,1\n");
   const std::string n = ErrorOf(named, {"", "Position", "", ""});
   EXPECT_NE(n.find("--displacement 'Position': no such column (columns: 1='Time', 2='Stroke')"),
-            std::string::npos) << n;
+            std::string::npos)
+      << n;
   // An MTS793 first line names the separators but the data may still be missing (this once
   // crashed the reader: tests/fuzz/regressions/controller_log/).
-  const auto header_only = Write(dir, "header.dat", "MTS793|MPT|ENU|1|2|,|/|:|1|0|0|A\nTime\tDisp\n");
-  EXPECT_NE(ErrorOf(header_only).find("header.dat: no data found: expected rows of numbers separated by tabs"),
-            std::string::npos) << ErrorOf(header_only);
+  const auto header_only =
+      Write(dir, "header.dat", "MTS793|MPT|ENU|1|2|,|/|:|1|0|0|A\nTime\tDisp\n");
+  EXPECT_NE(ErrorOf(header_only)
+                .find("header.dat: no data found: expected rows of numbers separated by tabs"),
+            std::string::npos)
+      << ErrorOf(header_only);
   const auto empty = Write(dir, "empty.csv", "just a title\n");
   EXPECT_NE(ErrorOf(empty).find("no data found"), std::string::npos) << ErrorOf(empty);
 }
@@ -126,7 +131,10 @@ TEST(LoadHistory, FramesGetLoadCycleHalfAndPeaks) {
   std::vector<LoadSample> s;
   for (int i = 0; i <= 40; ++i) {
     const double t = i;
-    const double d = t <= 10 ? 0.5 * t : t <= 20 ? 5. - 1.5 * (t - 10) : t <= 30 ? -10. + 2.5 * (t - 20) : 15.;
+    const double d = t <= 10   ? 0.5 * t
+                     : t <= 20 ? 5. - 1.5 * (t - 10)
+                     : t <= 30 ? -10. + 2.5 * (t - 20)
+                               : 15.;
     s.push_back({t, d, 2. * d, std::nullopt});
   }
   const std::vector<FrameTime> frames = {{0, 2.}, {1, 12.}, {2, 17.}, {3, 22.}, {4, 32.}, {5, 50.}};
@@ -144,7 +152,7 @@ TEST(LoadHistory, FramesGetLoadCycleHalfAndPeaks) {
   EXPECT_FALSE(j[2].peak);
   EXPECT_TRUE(j[3].peak);  // -10, the pull half's largest
   EXPECT_TRUE(j[4].peak);
-  EXPECT_EQ(j[0].half, "");  // within the dead band
+  EXPECT_EQ(j[0].half, "");   // within the dead band
   EXPECT_FALSE(j[5].in_log);  // 48 s on the controller: after its last sample
 }
 
@@ -161,16 +169,19 @@ TEST(LoadHistory, ClockOffsetFromTheMeasuredMotion) {
     return (1. - w) * peak(k) + w * peak(k + 1);
   };
   std::vector<LoadSample> s;
-  for (double t = 0.; t <= 720.; t += 0.5) s.push_back({t, history(t + truth), std::nullopt, std::nullopt});
+  for (double t = 0.; t <= 720.; t += 0.5)
+    s.push_back({t, history(t + truth), std::nullopt, std::nullopt});
   std::vector<FrameSignal> frames;
   for (int k = 0; k < 12; ++k) {
     frames.push_back({k * interval, 0.4 * history(k * interval) + 0.05 * ((k * 7) % 5 - 2) / 2.});
   }
   const OffsetEstimate e = EstimateClockOffset(s, frames);
   ASSERT_TRUE(e.ok) << e.message;
-  std::printf("offset %+.3f s (truth %+.1f), correlation %.5f, within 0.01: %+.2f..%+.2f s, "
-              "runner-up %.4f at %+.1f s\n", e.offset_s, truth, e.correlation, e.low_s, e.high_s,
-              e.runner_up_correlation, e.runner_up_offset_s);
+  std::printf(
+      "offset %+.3f s (truth %+.1f), correlation %.5f, within 0.01: %+.2f..%+.2f s, "
+      "runner-up %.4f at %+.1f s\n",
+      e.offset_s, truth, e.correlation, e.low_s, e.high_s, e.runner_up_correlation,
+      e.runner_up_offset_s);
   EXPECT_NEAR(e.offset_s, truth, 1.);
   EXPECT_GT(e.correlation, 0.99);
   // Determined, not ambiguous: one cycle on (120 s) the growing peaks correlate 0.992, but their

@@ -129,7 +129,7 @@ TEST(Rig, DualCircleWorldBoard) {
   }
 }
 
-// Issue 18: the discs' diameter of a circle board (optional; calibration corrects the centres
+// The discs' diameter of a circle board (optional; calibration corrects the centres
 // for perspective with it), kept by Save; named errors for a chessboard or a diameter the
 // spacing cannot hold.
 TEST(Rig, CircleDiameter) {

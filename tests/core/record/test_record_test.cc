@@ -3,9 +3,9 @@
 #include <fmt/core.h>
 #include <gtest/gtest.h>
 
-#include "core/util/error.h"
 #include "core/database/record_summary.h"
 #include "core/database/run_store.h"
+#include "core/util/error.h"
 #include "tests/testing/temp_dir.h"
 
 namespace tubescope {

@@ -1,5 +1,5 @@
-// Options machinery (core/util/options.h, core/util/options_json.h): every field listed once gives the
-// JSON stored with a run and reads it back; the member count catches a field left out; bad
+// Options machinery (core/util/options.h, core/util/options_json.h): every field listed once gives
+// the JSON stored with a run and reads it back; the member count catches a field left out; bad
 // values fail with one line naming the option.
 #include "core/util/options.h"
 
@@ -11,8 +11,8 @@
 #include <cmath>
 #include <limits>
 
-#include "core/util/options_json.h"
 #include "core/record/rig.h"
+#include "core/util/options_json.h"
 
 namespace tubescope {
 namespace {
