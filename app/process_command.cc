@@ -138,6 +138,7 @@ struct ProcessArgs {
   Matcher matcher = StereoOptions{}.matcher;
   DicImages dic_images = StereoOptions{}.dic_images;
   FitWeights fit_weights = PipelineOptions{}.fit_weights;
+  SectionAxis section_axis = PipelineOptions{}.section_axis;
   StaggerMode stagger = PipelineOptions{}.stagger_method;
   int uncertainty_samples = UncertaintyOptions{}.samples;
   bool slurm = false;
@@ -177,6 +178,11 @@ void AddProcessOptions(CLI::App& cmd, ProcessArgs& a) {
                 "circle fits (fits, the default: the circle-fit diameters' largest error "
                 "lower on every preset), the stagger fit (stagger: worse on 5 of 6), both "
                 "(all) or none (docs/analysis.md)");
+  AddModeOption(cmd, "--section-axis", a.section_axis,
+                "rest: every frame's sections perpendicular to the specimen's axis at rest (the "
+                "record's first frame), so a section's height stays put while the column "
+                "sways (the default); frame: perpendicular to each frame's own fitted axis "
+                "(docs/record-format.md)");
 }
 
 // The sigmas, the stagger correction, the clouds saved and the cluster.
@@ -227,6 +233,7 @@ ProcessOptions ProcessOptionsOf(const ProcessArgs& a) {
   o.pipeline.stereo.matcher = a.matcher;
   o.pipeline.stereo.dic_images = a.dic_images;
   o.pipeline.fit_weights = a.fit_weights;
+  o.pipeline.section_axis = a.section_axis;
   o.pipeline.uncertainty.samples = a.uncertainty_samples;
   return o;
 }

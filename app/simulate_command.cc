@@ -32,10 +32,8 @@ void RegisterSimulate(CLI::App& app, Action& action) {
   cmd->add_option("--truth", a->truth, "Ground-truth folder (default <record>/../<name>.truth)");
   cmd->callback([&action, a] {
     action = [a] {
-      sim::SimConfig config = sim::Preset(a->preset);
-      if (a->frames > 0) config.frames = a->frames;
+      sim::SimConfig config = sim::Preset(a->preset, a->seed, a->frames);
       if (a->views > 0) config.views_per_pair = a->views;
-      config.seed = a->seed;
       const std::filesystem::path truth =
           a->truth.empty() ? sim::DefaultTruthDir(a->out) : std::filesystem::path(a->truth);
       std::fputs(sim::DescribePreset(config).c_str(), stdout);

@@ -10,6 +10,7 @@
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
 
+#include "analysis/processing/stagger_rig.h"
 #include "analysis/processing/stagger_training.h"
 #include "app/commands.h"
 #include "app/progress_bar.h"
@@ -50,12 +51,15 @@ void WriteLossChart(const StaggerTrainingSummary& r, const fs::path& png) {
   });
 }
 
-nlohmann::json Provenance(const TrainArgs& a, const StaggerTrainingSummary& r) {
+nlohmann::json Provenance(const TrainArgs& a, const StaggerTrainingSummary& r,
+                          const StaggerRigEnvelope& rigs) {
   const StaggerTrainOptions& o = a.options;
   nlohmann::json j;
   j["software"] = SoftwareVersion();
   j["command"] = a.command_line;
   j["records"] = a.records;
+  // The rigs the model was trained for: process --stagger learned refuses others.
+  j["rig"] = nlohmann::json::parse(StaggerRigEnvelopeJson(rigs));
   j["seed"] = o.seed;
   j["epochs"] = o.epochs;
   j["steps_per_epoch"] = o.steps_per_epoch;
@@ -78,6 +82,7 @@ nlohmann::json Provenance(const TrainArgs& a, const StaggerTrainingSummary& r) {
 }
 
 int RunTrain(const TrainArgs& a) {
+  const StaggerRigEnvelope rigs = RecordsRigEnvelope(a.records);  // before hours of training
   std::vector<StaggerSample> samples;
   for (const std::string& r : a.records) {
     auto s = LoadStaggerSamples(r);
@@ -94,7 +99,7 @@ int RunTrain(const TrainArgs& a) {
                 e.validation_median_mm, e.validation_p90_mm, e.seconds);
   }
   const fs::path json = fs::path(out).replace_extension(".json");
-  WriteTextAtomically(json, Provenance(a, r).dump(2) + "\n");
+  WriteTextAtomically(json, Provenance(a, r, rigs).dump(2) + "\n");
   const fs::path png = fs::path(out).replace_extension(".loss.png");
   try {
     WriteLossChart(r, png);

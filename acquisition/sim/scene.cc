@@ -32,8 +32,9 @@ double Specimen::Radius(double c, double s, double h) const {
   if (d.bulge_amplitude_mm != 0.) {
     const double dh = (h - d.bulge_height_mm) / d.bulge_sigma_mm;
     const double cos_rel = c * cache_.bulge_c + s * cache_.bulge_s;
-    r += d.bulge_amplitude_mm * std::exp(-0.5 * dh * dh) *
-         (d.bulge_ring + (1. - d.bulge_ring) * cos_rel);
+    double profile = d.bulge_ring + (1. - d.bulge_ring) * cos_rel;
+    if (d.bulge_ovality != 0.) profile *= 1. + d.bulge_ovality * (2. * cos_rel * cos_rel - 1.);
+    r += d.bulge_amplitude_mm * std::exp(-0.5 * dh * dh) * profile;
   }
   if (d.ovalization_mm != 0.) {
     const double co = c * cache_.oval_c + s * cache_.oval_s;
@@ -65,7 +66,8 @@ double Specimen::Implicit(const Eigen::Vector3d& p, double* theta, double* h_out
 }
 
 double Specimen::MaxRadialDeviation() const {
-  return std::abs(deformation.bulge_amplitude_mm) + std::abs(deformation.ovalization_mm);
+  return std::abs(deformation.bulge_amplitude_mm) * (1. + std::abs(deformation.bulge_ovality)) +
+         std::abs(deformation.ovalization_mm);
 }
 
 Specimen::RadialPeak Specimen::PeakRadialDeviation() const {

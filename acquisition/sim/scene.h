@@ -29,6 +29,7 @@ struct Deformation {
   double sway_top_mm = 0.;         // lateral displacement of the top, along specimen X
   double ovalization_mm = 0.;      // radial amplitude of the cos(2 theta) mode
   double ovalization_angle_rad = 0.;
+  double bulge_ovality = 0.;  // the bulge's angular profile times 1 + e cos 2(theta - angle)
 
   template <class Self, class Visit>
   static void Fields(Self& s, Visit& v) {
@@ -40,6 +41,7 @@ struct Deformation {
     v("sway_top_mm", s.sway_top_mm);
     v("ovalization_mm", s.ovalization_mm);
     v("ovalization_angle_rad", s.ovalization_angle_rad);
+    v("bulge_ovality", s.bulge_ovality);
   }
 };
 

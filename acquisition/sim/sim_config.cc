@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "acquisition/sim/rig_family.h"
 #include "core/util/error.h"
 #include "core/util/options_json.h"
 
@@ -21,10 +22,12 @@ void ScaleImages(SimConfig* c, double factor) {
 
 std::vector<std::string> PresetNames() {
   return {"default",   "small-tube", "large-tube", "circles-board", "dual-board",
-          "disturbed", "undeformed", "small-lowres", "buckling", "demo"};
+          "disturbed", "undeformed", "small-lowres", "buckling", "demo",
+          "drawn"};
 }
 
-SimConfig Preset(const std::string& name) {
+namespace {
+SimConfig NamedPreset(const std::string& name) {
   SimConfig c;
   c.preset = name;
   // The default test: a 203 mm tube, pair B knocked 4 mm across the floor half-way.
@@ -86,6 +89,15 @@ SimConfig Preset(const std::string& name) {
   std::string known;
   for (const std::string& n : PresetNames()) known += (known.empty() ? "" : ", ") + n;
   throw Error("unknown simulator preset '" + name + "'; expected one of: " + known);
+}
+}  // namespace
+
+SimConfig Preset(const std::string& name, std::uint64_t seed, int frames) {
+  if (name == "drawn") return DrawnRig(seed, frames > 0 ? frames : 6);
+  SimConfig c = NamedPreset(name);
+  c.seed = seed;
+  if (frames > 0) c.frames = frames;
+  return c;
 }
 
 std::string DescribeConfig(const SimConfig& config) { return options::ToJson(config); }

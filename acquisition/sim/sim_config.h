@@ -27,6 +27,12 @@ struct SimConfig {
   std::vector<double> sections_mm{150., 450.};
   double tilt_deg = 0.25;  // installation tilt of the axis
   Deformation final_deformation{8.0, 110., 35., 1.92, 0.6, 15.0, 0.4, 0.6};
+  // Ovality of the tube as made (mm, cos 2 theta at final_deformation.ovalization_angle_rad):
+  // there from the first frame, the loading's ovalization grows on top of it.
+  double static_ovalization_mm = 0.;
+  // rig.yaml's base_point_world: the base plane's point this far from the axis (mm, along the
+  // specimen's X and Z at the base); the base plane is perpendicular to the axis at rest.
+  Eigen::Vector2d base_point_offset_mm = Eigen::Vector2d::Zero();
 
   // Targets.
   Board board{BoardType::kChessboard, 9, 6, 25.};
@@ -36,6 +42,7 @@ struct SimConfig {
   bool calibration_images = true;  // false: no calibration/ views (tests that use the truth
                                    // calibration; `tubescope calibrate` cannot run then)
   double max_tilt_deg = 35.;
+  Eigen::Vector2d calibration_depth_mm{650., 1000.};  // the stereo views' board distances
 
   // Rig: two (or more) pairs around the specimen.
   int pairs = 2;
@@ -56,6 +63,8 @@ struct SimConfig {
 
   double laser_noise_mm = 0.3;
   RenderOptions render;
+  double light_intensity = 0.55;  // each pair's lamp (Light::intensity)
+  double speckle_scale = 1.;      // the paint's dots and cells times this (1: 4 mm cells)
 
   // The loading frame's log (truth/controller_log.csv): the lateral displacement
   // that sways the top, sampled every `controller_sample_s` on the controller's clock, which
@@ -83,12 +92,15 @@ struct SimConfig {
     v("sections_mm", s.sections_mm);
     v("tilt_deg", s.tilt_deg);
     v("final_deformation", s.final_deformation);
+    v("static_ovalization_mm", s.static_ovalization_mm);
+    v("base_point_offset_mm", s.base_point_offset_mm);
     v("board", s.board);
     v("world_board", s.world_board);
     v("world_board_top_mm", s.world_board_top_mm);
     v("views_per_pair", s.views_per_pair);
     v("calibration_images", s.calibration_images);
     v("max_tilt_deg", s.max_tilt_deg);
+    v("calibration_depth_mm", s.calibration_depth_mm);
     v("pairs", s.pairs);
     v("pair_azimuth_deg", s.pair_azimuth_deg);
     v("distance_mm", s.distance_mm);
@@ -102,6 +114,8 @@ struct SimConfig {
     v("shift_mm", s.shift_mm);
     v("laser_noise_mm", s.laser_noise_mm);
     v("render", s.render);
+    v("light_intensity", s.light_intensity);
+    v("speckle_scale", s.speckle_scale);
     v("controller_offset_s", s.controller_offset_s);
     v("controller_sample_s", s.controller_sample_s);
     v("lateral_stiffness_kN_mm", s.lateral_stiffness_kN_mm);
@@ -116,8 +130,10 @@ struct SimConfig {
 void ScaleImages(SimConfig* config, double factor);
 
 std::vector<std::string> PresetNames();
-// Throws tubescope::Error naming the preset and listing the known ones.
-SimConfig Preset(const std::string& name);
+// The preset `name` with `seed` (its noise, views and lens batch) and `frames` (0: the
+// preset's); "drawn" draws the whole rig from the seed as well (rig_family.h). Throws
+// tubescope::Error naming the preset and listing the known ones.
+SimConfig Preset(const std::string& name, std::uint64_t seed = 1, int frames = 0);
 // One line per parameter for docs and `simulate --help`.
 std::string DescribePreset(const SimConfig& config);
 // Every parameter, as JSON (SimConfig::Fields): the simulator's inputs, e.g. for caches.

@@ -90,6 +90,11 @@ SimRig::SimRig(const SimConfig& c) : config_(c) {
   s.radius_mm = 0.5 * (c.nominal_diameter_mm + c.diameter_offset_mm);
   s.height_mm = c.specimen_height_mm;
   s.speckle.seed = Hash(c.seed, 101);
+  if (c.speckle_scale != 1.) {
+    s.speckle.cell_mm *= c.speckle_scale;
+    s.speckle.radius_min_mm *= c.speckle_scale;
+    s.speckle.radius_max_mm *= c.speckle_scale;
+  }
   s.speckle.period_u_mm = 2. * M_PI * s.radius_mm;
   s.Prepare();
 
@@ -106,7 +111,8 @@ SimRig::SimRig(const SimConfig& c) : config_(c) {
   tubescope::Specimen& sp = rig_.specimen;
   sp.nominal_diameter_mm = c.nominal_diameter_mm;
   sp.up_world = -down;
-  sp.base_point_world = base;
+  sp.base_point_world = base + c.base_point_offset_mm.x() * s.e_x +
+                        c.base_point_offset_mm.y() * s.e_x.cross(s.axis).normalized();
   sp.sections_mm = c.sections_mm;
   sp.height_mm = c.specimen_height_mm;
   const double half = 0.5 * c.nominal_diameter_mm + 60.;
@@ -149,7 +155,7 @@ void SimRig::PlacePair(int p, const Eigen::Vector3d& look_point, const Eigen::Ve
     rig_.cameras.push_back(Camera{cam.id, pair_id, side == 0 ? Side::kLeft : Side::kRight,
                                   "SIM-" + std::to_string(index)});
   }
-  lights_.push_back(Light{center + 150. * (-down), 0.55});
+  lights_.push_back(Light{center + 150. * (-down), c.light_intensity});
 }
 
 Eigen::Vector3d SimRig::ShiftAt(int frame, const std::string& camera_id) const {
@@ -192,7 +198,7 @@ Deformation SimRig::DeformationAt(int frame) const {
     d.bulge_amplitude_mm *= frame < on ? 0. : static_cast<double>(frame - on + 1) / (last - on + 1);
   }
   d.sway_top_mm = SwayTopAt(frame);  // cyclic lateral load
-  d.ovalization_mm *= t;
+  d.ovalization_mm = config_.static_ovalization_mm + d.ovalization_mm * t;
   return d;
 }
 
@@ -306,7 +312,8 @@ std::vector<Target> SimRig::StereoTargets(int pair_index) const {
       const double shrink = 1. - 0.6 * attempt / 500.;
       ox *= shrink;
       oy *= shrink;
-      const double depth = Uniform(k, 3, 0, 650., 1000.);
+      const double depth =
+          Uniform(k, 3, 0, config_.calibration_depth_mm.x(), config_.calibration_depth_mm.y());
       const Eigen::Vector3d p_center =
           center + depth * (view + ox * tan_h * x_p + oy * tan_v * y_p).normalized();
       const double max_tilt = config_.max_tilt_deg * kDeg;

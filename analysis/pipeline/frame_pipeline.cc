@@ -169,8 +169,10 @@ void CollectWarnings(FrameResult& out) {
 
 FrameResult ProcessFrame(const std::map<std::string, cv::Mat>& images,
                          const PreparedCalibration& prepared, const Rig& rig,
-                         const PipelineOptions& o) {
+                         const PipelineOptions& o,
+                         const std::optional<Eigen::Vector3d>& rest_axis) {
   FrameResult out;
+  out.rest_axis = rest_axis;
   const std::string ref = o.reference_pair.empty() ? rig.pairs.at(0).id : o.reference_pair;
   bool have_ref = false;
   for (const StereoPair& p : rig.pairs) have_ref |= p.id == ref;
@@ -190,10 +192,10 @@ FrameResult ProcessFrame(const std::map<std::string, cv::Mat>& images,
   std::vector<StageTiming> uncorrected_timings;
   auto uncorrected = std::async(std::launch::async, [&] {
     MeasureMethod(out.uncorrected, merged_raw, rig, o, o.mesh_uncorrected, "uncorrected",
-                  uncorrected_timings, merged_raw_sigma);
+                  uncorrected_timings, merged_raw_sigma, std::nullopt, rest_axis);
   });
   try {
-    MeasureCorrected(clouds, ref, rig, o, out, out.filtered_sigma);
+    MeasureCorrected(clouds, ref, rig, o, out, out.filtered_sigma, {}, rest_axis);
     const auto t = Clock::now();
     EstimateUncertainty(out, clouds, raw, prepared.calibration(), rig, o);
     if (o.uncertainty.samples > 0) out.timings.push_back({"uncertainty", Since(t)});

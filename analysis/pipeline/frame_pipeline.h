@@ -6,6 +6,7 @@
 #pragma once
 
 #include <map>
+#include <optional>
 #include <opencv2/core/mat.hpp>
 #include <string>
 
@@ -36,9 +37,12 @@ class PreparedCalibration {
 };
 
 // `images`: camera id -> image. Throws Error naming the pair/camera when the frame cannot be
-// measured (missing image, too few points, a fit that did not converge).
+// measured (missing image, too few points, a fit that did not converge). `rest_axis` (world):
+// the sections are perpendicular to it (the specimen's axis at rest, MakeSectionFrame);
+// without, to each method's fitted axis.
 FrameResult ProcessFrame(const std::map<std::string, cv::Mat>& images,
                          const PreparedCalibration& calibration, const Rig& rig,
-                         const PipelineOptions& options = {});
+                         const PipelineOptions& options = {},
+                         const std::optional<Eigen::Vector3d>& rest_axis = std::nullopt);
 
 }  // namespace tubescope

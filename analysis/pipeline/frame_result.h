@@ -47,6 +47,9 @@ struct FrameResult {
   // parts together; empty where not estimated.
   std::map<std::string, Eigen::Vector2d> stagger_sigma;
   MethodResult corrected, uncorrected;
+  // The axis the sections are perpendicular to (world; the specimen's axis at rest); empty:
+  // each method's own fitted axis.
+  std::optional<Eigen::Vector3d> rest_axis;
   std::vector<StageTiming> timings;
   std::vector<std::string> warnings;
 };

@@ -71,7 +71,7 @@ DrawValues RunDraws(const FrameResult& out, const PairClouds& clouds, const Cali
       FrameResult d;
       try {
         MeasureCorrected(moved, out.reference_pair, rig, draw_options, d, out.filtered_sigma,
-                         starts);
+                         starts, out.rest_axis);
         measured[k] = std::move(d);
       } catch (const Error&) {
         // a draw the chain cannot measure adds no value (DrawRms needs 2)
@@ -366,9 +366,19 @@ void EstimateUncertainty(FrameResult& out, const PairClouds& clouds,
                          (hf.smooth_cells + 0.5) * hf.cell_mm, m.cylinder.radius_mm, quadratic};
   for (std::size_t s = 0; s < m.sections.size(); ++s) {
     Section& sec = m.sections[s];
-    if (sec.mesh_width_mm) sec.mesh_sigma = MeshSigma(in, sec, draws.mesh[s]);
+    // A section measured in a frame of its own: its windows in that frame.
+    std::vector<Eigen::Vector3f> moved;
+    std::optional<BudgetInputs> own;
+    if (sec.from_specimen) {
+      moved.resize(m.points.size());
+      for (std::size_t i = 0; i < moved.size(); ++i) moved[i] = *sec.from_specimen * m.points[i];
+      own.emplace(BudgetInputs{moved, in.pair_of, in.matches, in.correlated, in.shift_cov, in.shape});
+      for (MatchPoint& p : own->matches) p.q = *sec.from_specimen * p.q;
+    }
+    const BudgetInputs& at = own ? *own : in;
+    if (sec.mesh_width_mm) sec.mesh_sigma = MeshSigma(at, sec, draws.mesh[s]);
     if (sec.fit_diameter_mm && std::isfinite(sec.fit_radius_factor)) {
-      sec.fit_sigma = FitSigma(in, sec, draws.fit[s], o.section.slab_mm);
+      sec.fit_sigma = FitSigma(at, sec, draws.fit[s], o.section.slab_mm);
     }
   }
   ShiftSigmas(draws, out);

@@ -56,12 +56,37 @@ StaggerResult EstimatePairStagger(const std::vector<Eigen::Vector3f>& reference,
   return o.stagger_method == StaggerMode::kLearned ? learned : geometric;
 }
 
+// Section h measured in its frame (SectionFromSpecimen): the points and the mesh moved into
+// it, then both estimators as in the specimen frame.
+Section MeasureRestSection(const MethodResult& m, const Eigen::Vector3d& rest_axis, double h,
+                           const Rig& rig, const PipelineOptions& o, bool mesh,
+                           std::span<const float> sigma) {
+  const Eigen::Isometry3f T = SectionFromSpecimen(m, rest_axis, h, rig);
+  std::vector<Eigen::Vector3f> points(m.points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) points[i] = T * m.points[i];
+  Section section;
+  if (mesh && m.mesh.ok) {
+    TriangleMesh moved;
+    moved.faces = m.mesh.mesh.faces;
+    moved.vertices.resize(m.mesh.mesh.vertices.size());
+    for (std::size_t i = 0; i < moved.vertices.size(); ++i) {
+      moved.vertices[i] = T * m.mesh.mesh.vertices[i];
+    }
+    section = MeasureSection(points, moved, h, o.section, sigma);
+  } else {
+    section = MeasureSection(points, h, o.section, sigma);
+  }
+  section.from_specimen = T;
+  return section;
+}
+
 }  // namespace
 
 void MeasureMethod(MethodResult& m, const std::vector<Eigen::Vector3f>& merged, const Rig& rig,
                    const PipelineOptions& o, bool mesh, const std::string& label,
                    std::vector<StageTiming>& timings, std::span<const float> sigma,
-                   const std::optional<CylinderStart>& start) {
+                   const std::optional<CylinderStart>& start,
+                   const std::optional<Eigen::Vector3d>& rest_axis) {
   auto t = Clock::now();
   m.cylinder = FitCylinder(merged, o.cylinder, sigma, {start, rig.specimen.up_world});
   if (!m.cylinder.ok) {
@@ -88,11 +113,23 @@ void MeasureMethod(MethodResult& m, const std::vector<Eigen::Vector3f>& merged, 
   }
   t = Clock::now();
   for (double h : rig.specimen.sections_mm) {
-    m.sections.push_back(mesh && m.mesh.ok
+    m.sections.push_back(rest_axis ? MeasureRestSection(m, *rest_axis, h, rig, o, mesh, sigma)
+                         : mesh && m.mesh.ok
                              ? MeasureSection(m.points, m.mesh.mesh, h, o.section, sigma)
                              : MeasureSection(m.points, h, o.section, sigma));
   }
   timings.push_back({"sections_" + label, Since(t)});
+}
+
+Eigen::Isometry3f SectionFromSpecimen(const MethodResult& m, const Eigen::Vector3d& rest_axis,
+                                      double h, const Rig& rig) {
+  const SpecimenFrame s = MakeSectionFrame(m.cylinder, rest_axis, rig.specimen, rig.lasers);
+  const Eigen::Vector3d p = s.T_specimen_world * m.cylinder.point;
+  const Eigen::Vector3d d = s.T_specimen_world.linear() * m.cylinder.axis;
+  const Eigen::Vector3d at = p + (h - p.y()) / d.y() * d;  // the fitted axis at height h
+  const Eigen::Isometry3d T = Eigen::Translation3d(-at.x(), 0., -at.z()) * s.T_specimen_world *
+                              m.frame.T_specimen_world.inverse();
+  return T.cast<float>();
 }
 
 std::vector<float> MergedSigma(const PairClouds& clouds, const std::string& ref, const Rig& rig,
@@ -115,7 +152,7 @@ std::vector<float> MergedSigma(const PairClouds& clouds, const std::string& ref,
 void MeasureCorrected(const PairClouds& clouds, const std::string& ref, const Rig& rig,
                       const PipelineOptions& o, FrameResult& out,
                       const std::map<std::string, std::vector<float>>& sigmas,
-                      const FitStarts& starts) {
+                      const FitStarts& starts, const std::optional<Eigen::Vector3d>& rest_axis) {
   // Stage 4: stagger of every other pair against the reference pair.
   auto t = Clock::now();
   const std::vector<Eigen::Vector3f>& reference = clouds.at(ref);
@@ -137,7 +174,7 @@ void MeasureCorrected(const PairClouds& clouds, const std::string& ref, const Ri
   out.timings.push_back({"stagger", Since(t)});
   out.corrected.method = Method::kCorrected;
   MeasureMethod(out.corrected, merged, rig, o, true, "corrected", out.timings, merged_sigma,
-                starts.cylinder);
+                starts.cylinder, rest_axis);
 }
 
 }  // namespace tubescope

@@ -28,11 +28,18 @@ struct FitStarts {
 // naming `label` when it does not converge), the specimen frame, the mesh when `mesh` (its
 // failure is m.mesh.message), the sections; each stage's time appended to `timings` as
 // "<stage>_<label>". `sigma` (empty, or one per merged point): the fits' weights. `start`: the
-// cylinder fit's start (CylinderPrior).
+// cylinder fit's start (CylinderPrior). `rest_axis` (world): the sections are planes
+// perpendicular to it (MakeSectionFrame); without, perpendicular to the frame's fitted axis.
 void MeasureMethod(MethodResult& m, const std::vector<Eigen::Vector3f>& merged, const Rig& rig,
                    const PipelineOptions& options, bool mesh, const std::string& label,
                    std::vector<StageTiming>& timings, std::span<const float> sigma,
-                   const std::optional<CylinderStart>& start = std::nullopt);
+                   const std::optional<CylinderStart>& start = std::nullopt,
+                   const std::optional<Eigen::Vector3d>& rest_axis = std::nullopt);
+
+// Section `height_mm`'s frame from `m`'s specimen frame: the section frame of `rest_axis`
+// (world), moved along its X and Z so that m's fitted axis crosses the height on its Y.
+Eigen::Isometry3f SectionFromSpecimen(const MethodResult& m, const Eigen::Vector3d& rest_axis,
+                                      double height_mm, const Rig& rig);
 
 // The sigmas of the merged cloud (the reference pair's points, then each other pair's in the
 // rig's order) when the cylinder and section fits are weighted; empty otherwise or when a pair
@@ -45,10 +52,11 @@ std::vector<float> MergedSigma(const PairClouds& clouds, const std::string& refe
 // fills out.stagger, out.stagger_estimates, out.corrected and the timings. Throws Error naming
 // the pair or method when a stagger estimate or the cylinder fit fails. `sigmas`: each cloud's
 // points' sigmas (FrameResult::filtered_sigma; a pair without: unweighted), the fit weights of
-// options.fit_weights.
+// options.fit_weights. `rest_axis`: as MeasureMethod's.
 void MeasureCorrected(const PairClouds& clouds, const std::string& reference_pair, const Rig& rig,
                       const PipelineOptions& options, FrameResult& out,
                       const std::map<std::string, std::vector<float>>& sigmas = {},
-                      const FitStarts& starts = {});
+                      const FitStarts& starts = {},
+                      const std::optional<Eigen::Vector3d>& rest_axis = std::nullopt);
 
 }  // namespace tubescope

@@ -46,6 +46,14 @@ constexpr std::array<NamedValue<FitWeights>, 4> Names(FitWeights) {
            {FitWeights::kAll, "all"}}};
 }
 
+// What the sections are perpendicular to: the specimen's axis at rest (the corrected cylinder
+// axis of the record's first frame), so that a section stays at its height above the base plate
+// while the column sways; or each frame's own fitted axis (the sections tilt with the sway).
+enum class SectionAxis { kRest, kFrame };
+constexpr std::array<NamedValue<SectionAxis>, 2> Names(SectionAxis) {
+  return {{{SectionAxis::kRest, "rest"}, {SectionAxis::kFrame, "frame"}}};
+}
+
 struct PipelineOptions {
   StereoOptions stereo;
   FilterOptions filter;
@@ -65,6 +73,7 @@ struct PipelineOptions {
   // .pt file; empty = the model shipped in models/ (DefaultStaggerModel)
   std::string stagger_model;
   FitWeights fit_weights = FitWeights::kFits;
+  SectionAxis section_axis = SectionAxis::kRest;
   bool WeighsFits() const {
     return fit_weights == FitWeights::kFits || fit_weights == FitWeights::kAll;
   }
@@ -89,6 +98,7 @@ struct PipelineOptions {
     v("stagger_method", s.stagger_method);
     v("stagger_model", s.stagger_model);
     v("fit_weights", s.fit_weights);
+    v("section_axis", s.section_axis);
   }
   // Also checks that the reference pair is one of the rig's.
   void Check(const Rig& rig) const;

@@ -5,6 +5,7 @@ tubescope_library(processing
     live_processing.cc
     record_processing.cc
     slurm.cc
+    stagger_rig.cc
     stagger_training.cc
   PUBLIC_DEPS
     tubescope::pipeline tubescope::monitoring tubescope::results tubescope::stagger

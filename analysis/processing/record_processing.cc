@@ -13,6 +13,7 @@
 #include <fmt/core.h>
 
 #include "analysis/cloud/cloud_io.h"
+#include "analysis/processing/stagger_rig.h"
 #include "analysis/results/result_store.h"
 #include "analysis/stagger/learned_stagger.h"
 #include "analysis/stagger/stagger_net.h"
@@ -59,7 +60,9 @@ void CheckProcessingInputs(const TestRecord& record, const ProcessOptions& o) {
                 record.root().string() + "` first");
   }
   if (o.pipeline.stagger_method != StaggerMode::kGeometric) {  // a bad model: one error, up front
-    StaggerNet::Shared(StaggerModelPath(o.pipeline.stagger_model));
+    const fs::path model = StaggerModelPath(o.pipeline.stagger_model);
+    StaggerNet::Shared(model);
+    CheckStaggerModelCoversRig(model, record.rig(), Calibration::Load(cal_file));
   }
 }
 
@@ -94,6 +97,7 @@ ProcessOptions ProcessOptionsFromJson(const std::string& json) {
   if (lacks("curvature_response")) o.pipeline.stereo.curvature_response = CurvatureModel::kUniform;
   if (lacks("fit_weights")) o.pipeline.fit_weights = FitWeights::kNone;
   if (lacks("covariance_cluster_slices")) o.pipeline.stagger.covariance_cluster_slices = 1;
+  if (lacks("section_axis")) o.pipeline.section_axis = SectionAxis::kFrame;
   return o;
 }
 
@@ -200,6 +204,33 @@ void RecordProcessor::SaveClouds(int frame, const FrameResult& out, FrameRows& r
   r.timings.push_back({"save_clouds", SecondsSince(t)});
 }
 
+int RestFrame(const TestRecord& record) {
+  const std::vector<FrameEntry> frames = record.Frames();
+  return frames.empty() ? 0 : frames.front().frame;
+}
+
+RestAxisResult MeasureRestAxis(const TestRecord& record, const PreparedCalibration& calibration,
+                               const PipelineOptions& pipeline) {
+  RestAxisResult r;
+  const std::vector<FrameEntry> frames = record.Frames();
+  if (frames.empty()) {
+    r.message = "the record's index lists no frame";
+    return r;
+  }
+  r.frame = frames.front().frame;
+  PipelineOptions o = pipeline;
+  o.uncertainty.samples = 0;  // the corrected cylinder's axis alone
+  try {
+    const FrameResult out =
+        ProcessFrame(LoadImages(record, frames.front()), calibration, record.rig(), o);
+    r.axis_world = out.corrected.frame.y_world;
+    r.ok = true;
+  } catch (const std::exception& ex) {
+    r.message = ex.what();
+  }
+  return r;
+}
+
 RecordProcessor::RecordProcessor(const TestRecord& record, Database& db, std::int64_t run_id,
                                  const ProcessOptions& o)
     : record_(record),
@@ -212,6 +243,21 @@ RecordProcessor::RecordProcessor(const TestRecord& record, Database& db, std::in
   if (o.save_mesh || o.save_clouds) record.PrepareResults();
 }
 
+std::optional<Eigen::Vector3d> RecordProcessor::RestAxisFor(const FrameEntry& e,
+                                                            std::string& warning) {
+  if (options_.pipeline.section_axis != SectionAxis::kRest) return std::nullopt;
+  std::call_once(rest_frame_once_, [this] { rest_frame_ = RestFrame(record_); });
+  if (rest_frame_ == e.frame) return std::nullopt;  // the axis at rest is this frame's own
+  std::call_once(rest_once_,
+                 [this] { rest_ = MeasureRestAxis(record_, calibration_, options_.pipeline); });
+  if (rest_.ok) return rest_.axis_world;
+  warning = fmt::format(
+      "the specimen's axis at rest (frame {}'s) cannot be measured ({}): the sections are "
+      "perpendicular to this frame's own fitted axis",
+      rest_.frame, rest_.message);
+  return std::nullopt;
+}
+
 FrameProcessResult RecordProcessor::Process(const FrameEntry& e) {
   FrameProcessResult a;
   a.frame = e.frame;
@@ -219,7 +265,10 @@ FrameProcessResult RecordProcessor::Process(const FrameEntry& e) {
     const auto t0 = std::chrono::steady_clock::now();
     const auto images = LoadImages(record_, e);
     const double load_s = SecondsSince(t0);
-    FrameResult out = ProcessFrame(images, calibration_, record_.rig(), options_.pipeline);
+    std::string rest_warning;
+    const auto rest = RestAxisFor(e, rest_warning);
+    FrameResult out = ProcessFrame(images, calibration_, record_.rig(), options_.pipeline, rest);
+    if (!rest_warning.empty()) out.warnings.push_back(rest_warning);
     out.timings.insert(out.timings.begin(), StageTiming{"load_images", load_s});
     FrameRows r = ToFrameRows(e.frame, run_id_, calibration_id_, out);
     if (options_.save_mesh && out.corrected.mesh.ok) {

@@ -85,9 +85,26 @@ struct FrameProcessResult {
   std::shared_ptr<const TriangleMesh> mesh;
 };
 
+// The specimen's axis at rest: the corrected cylinder axis (world, unit) of the record's first
+// frame in its index, measured from that frame's images with `pipeline` but no uncertainty
+// draws. !ok with the reason when the frame cannot be read or measured.
+struct RestAxisResult {
+  int frame = 0;
+  bool ok = false;
+  std::string message;
+  Eigen::Vector3d axis_world = Eigen::Vector3d::UnitY();
+};
+int RestFrame(const TestRecord& record);
+RestAxisResult MeasureRestAxis(const TestRecord& record, const PreparedCalibration& calibration,
+                               const PipelineOptions& pipeline);
+
 // Processes single frames of one record into its store: the calibration is loaded, checked and
 // its rectification maps prepared once, for `process` and for the live path (`monitor`).
-// Process() is thread-safe (frames at once share the store under a mutex).
+// Process() is thread-safe (frames at once share the store under a mutex). With
+// pipeline.section_axis = rest, every frame's sections are perpendicular to the specimen's axis
+// at rest (MeasureRestAxis, once per processor), so that a run, a resumed run and a cluster
+// task give the same digits; the first frame's own sections are in its own frame, which is
+// that one.
 class RecordProcessor {
  public:
   // Checks the options (OptionError) and loads the calibration (Error when there is none).
@@ -102,6 +119,9 @@ class RecordProcessor {
 
  private:
   void SaveClouds(int frame, const FrameResult& out, FrameRows& r) const;
+  // The axis at rest for a frame (empty for the first frame itself, with section_axis = frame,
+  // or when the first frame cannot be measured: then `warning` says so).
+  std::optional<Eigen::Vector3d> RestAxisFor(const FrameEntry& entry, std::string& warning);
   const TestRecord& record_;
   ProcessOptions options_;
   PreparedCalibration calibration_;
@@ -109,6 +129,9 @@ class RecordProcessor {
   std::int64_t run_id_;
   ResultStore results_;
   std::mutex store_mutex_;
+  std::once_flag rest_frame_once_, rest_once_;
+  int rest_frame_ = 0;
+  RestAxisResult rest_;
 };
 
 // Every option as JSON, stored with the run (provenance); ProcessOptionsFromJson reads it back

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include <optional>
 #include <span>
@@ -42,6 +43,10 @@ struct Section {
   // Each estimate's sigma (set by the pipeline where the calibration has covariances).
   std::optional<SigmaBudget> mesh_sigma, fit_sigma;
   std::string note;  // why an estimator gave no value
+  // The frame the section was measured in, from the specimen frame: a plane perpendicular to
+  // the specimen's axis at rest (MakeSectionFrame, moved so that the fitted axis's point at
+  // the height lies on its Y); empty: the specimen frame itself.
+  std::optional<Eigen::Isometry3f> from_specimen;
 };
 
 // Width of the mesh along X at Y = height (both in the mesh's frame, the specimen frame);

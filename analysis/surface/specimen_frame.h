@@ -29,4 +29,13 @@ struct SpecimenFrame {
 SpecimenFrame MakeSpecimenFrame(const CylinderFit& fit, const Specimen& specimen,
                                 const Lasers& lasers);
 
+// The frame a frame's sections are measured in: Y along `rest_axis` (world; the specimen's axis
+// at rest, sign from up_world), origin where the fitted axis crosses the base plane (the plane
+// through base_point_world perpendicular to `rest_axis`), X the laser axis made perpendicular
+// to Y. The base plate and the lasers do not move when the column sways, so a section at height
+// h is the plane Y = h of this frame whatever the frame's fitted axis does. Throws Error as
+// MakeSpecimenFrame does, or when the fitted axis is within 45 degrees of the base plane.
+SpecimenFrame MakeSectionFrame(const CylinderFit& fit, const Eigen::Vector3d& rest_axis,
+                               const Specimen& specimen, const Lasers& lasers);
+
 }  // namespace tubescope

@@ -449,7 +449,12 @@ TEST_F(ProcessCli, StoredOptionsAloneReproduceAFrame) {
   for (const Camera& c : record.rig().cameras) {
     images[c.id] = cv::imread(record.frame_image(1, c.id).string(), cv::IMREAD_UNCHANGED);
   }
-  const FrameResult again = ProcessFrame(images, calibration, record.rig(), stored.pipeline);
+  // Frame 1's sections are perpendicular to the axis at rest, frame 0's.
+  const RestAxisResult rest = MeasureRestAxis(record, calibration, stored.pipeline);
+  ASSERT_TRUE(rest.ok) << rest.message;
+  ASSERT_EQ(rest.frame, 0);
+  const FrameResult again =
+      ProcessFrame(images, calibration, record.rig(), stored.pipeline, rest.axis_world);
   std::vector<Measurement> expected = store.results.Measurements(1);
   std::vector<Measurement> got = FrameMeasurements(1, again);
   for (auto* v : {&expected, &got}) {

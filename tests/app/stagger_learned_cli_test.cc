@@ -55,6 +55,23 @@ double Median(std::vector<double> v) {
   return v.empty() ? 1e9 : v[v.size() / 2];
 }
 
+// The model `model` said to be trained for pairs 30° apart: `process` on `rec` (pairs 90° apart)
+// is refused with exit 2, naming the difference and train-stagger, before anything is written.
+void ExpectRefusedOnAnotherRig(const fs::path& rec, const fs::path& model) {
+  const fs::path tmp = model.parent_path();
+  fs::copy_file(model, tmp / "narrow.pt");
+  std::ofstream(tmp / "narrow.json")
+      << "{\"rig\": {\"rigs\": 1, \"pair_separation_deg\": [30, 30], \"distance_mm\": "
+         "[500, 2000], \"diameter_mm\": [100, 400]}}\n";
+  const auto r = testing::RunTubescope({"process", rec.string(), "--force", "--frames", "0",
+                                        "--stagger", "both", "--stagger-model",
+                                        (tmp / "narrow.pt").string()});
+  EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
+  EXPECT_NE(r.err.find("90° apart around the axis, the model's 30-30°"), std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("tubescope train-stagger"), std::string::npos) << r.err;
+}
+
 TEST(StaggerLearnedCli, BothEstimatesTrainAndCompare) {
   const sim::SimRig truth(testing::BucklingConfig());
   testing::TempDir tmp;
@@ -103,6 +120,7 @@ TEST(StaggerLearnedCli, BothEstimatesTrainAndCompare) {
   const std::string json = ReadText(tmp / "m.json");
   EXPECT_NE(json.find("\"history\""), std::string::npos) << json;
   EXPECT_NE(json.find("train-stagger --records"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"pair_separation_deg\""), std::string::npos) << json;  // its rig
   const cv::Mat loss = cv::imread((tmp / "m.loss.png").string());
   ASSERT_FALSE(loss.empty()) << "no loss curve";
   EXPECT_GT(cv::countNonZero(loss.reshape(1) < 200), 100);  // something drawn on white
@@ -112,6 +130,7 @@ TEST(StaggerLearnedCli, BothEstimatesTrainAndCompare) {
                              "--uncertainty-samples", "0", "--stagger", "learned",
                              "--stagger-model", model.string()});
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  ExpectRefusedOnAnotherRig(rec, model);  // the same model, said to be for another rig
 
   // A model file that is not one is named.
   std::ofstream(tmp / "junk.pt") << "junk";

@@ -20,6 +20,11 @@ add_executable(tubescope_uncertainty_bench uncertainty_bench.cc)
 target_link_libraries(tubescope_uncertainty_bench PRIVATE tubescope_bench_record
                                                           tubescope::processing CLI11::CLI11)
 tubescope_warnings(tubescope_uncertainty_bench)
+# Accuracy and uncertainty on the validation family's drawn rigs (tests/bench/rig_family_bench.cc).
+add_executable(tubescope_rig_family_bench rig_family_bench.cc)
+target_link_libraries(tubescope_rig_family_bench PRIVATE tubescope_bench_record
+                                                         tubescope::processing CLI11::CLI11)
+tubescope_warnings(tubescope_rig_family_bench)
 # Does the draws' chain respond to a calibration error as the pipeline does (one record's frame)?
 add_executable(tubescope_uncertainty_probe uncertainty_probe.cc)
 target_link_libraries(tubescope_uncertainty_probe PRIVATE tubescope_bench_record

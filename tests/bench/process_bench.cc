@@ -108,6 +108,7 @@ void PrintEstimateErrors(const std::vector<std::pair<int, StaggerEstimateRow>>& 
 struct BenchArgs {
   std::string preset = "default", calibration = "calibrated", dir;
   int frames = 0, jobs = 1;
+  std::uint64_t seed = 1;
   bool check = false, sgbm_full = false, return_memory = false;
   int block_size = 3;
   double smooth_radius = 0.;
@@ -126,6 +127,8 @@ struct BenchArgs {
 void AddRecordOptions(CLI::App& cli, BenchArgs& a) {
   cli.add_option("--preset", a.preset, "Simulator preset")->capture_default_str();
   cli.add_option("--frames", a.frames, "Frames to simulate (0 = the preset's)");
+  cli.add_option("--seed", a.seed, "Simulator seed (preset drawn: the rig's draw)")
+      ->capture_default_str();
   cli.add_option("--calibration", a.calibration, "calibrated (from the record's views) or true")
       ->check(CLI::IsMember({"calibrated", "true"}))
       ->capture_default_str();
@@ -308,10 +311,11 @@ int main(int argc, char** argv) {
   AddDicOptions(cli, a.stereo);
   CLI11_PARSE(cli, argc, argv);
   if (!a.return_memory) KeepFreedMemoryForReuse();  // as the tubescope command does
-  sim::SimConfig config = sim::Preset(a.preset);
-  if (a.frames > 0) config.frames = a.frames;
+  const sim::SimConfig config = sim::Preset(a.preset, a.seed, a.frames);
   const std::string dir =
-      a.dir.empty() ? fmt::format("/tmp/tubescope-bench/{}-{}", a.preset, config.frames) : a.dir;
+      !a.dir.empty() ? a.dir
+      : a.seed == 1  ? fmt::format("/tmp/tubescope-bench/{}-{}", a.preset, config.frames)
+                     : fmt::format("/tmp/tubescope-bench/{}-{}-s{}", a.preset, config.frames, a.seed);
   const fs::path record_dir = fs::path(dir) / "record", truth_dir = fs::path(dir) / "truth";
   bench::RenderOnce(config, dir);
   const fs::path results = fs::path(dir) / ("results-" + a.calibration);

@@ -150,9 +150,7 @@ void PrintRelativePoseErrors(const Calibration& own, const Calibration& truth, c
 // `po`: the processing options (jobs, draws, fit weights, stagger clusters).
 void RunRecord(const std::string& preset, std::uint64_t seed, int frames, const ProcessOptions& po,
                const fs::path& dir, std::vector<Row>& rows, std::vector<ShiftRow>& shifts) {
-  sim::SimConfig config = sim::Preset(preset);
-  config.seed = seed;
-  if (frames > 0) config.frames = frames;
+  const sim::SimConfig config = sim::Preset(preset, seed, frames);
   bench::RenderOnce(config, dir);
   const fs::path results = dir / "results";
   fs::remove_all(results);
