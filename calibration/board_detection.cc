@@ -1,6 +1,7 @@
 #include "calibration/board_detection.h"
 
 #include <opencv2/calib3d.hpp>
+#include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
@@ -90,6 +91,91 @@ void MatchPartnerOrder(const std::vector<cv::Point2f>& reference,
 namespace {
 
 // One chessboard or asymmetric circle grid (dark discs) in an 8-bit grey image.
+// The mask (255) of the image's largest bright region, the board's white with its dots closed
+// into it; empty when there is none.
+cv::Mat LargestBrightRegion(const cv::Mat& gray) {
+  cv::Mat bright;
+  cv::threshold(gray, bright, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
+  const int k = std::max(5, gray.cols / 30) | 1;  // wider than a dot
+  cv::morphologyEx(bright, bright, cv::MORPH_CLOSE,
+                   cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(k, k)));
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(bright, labels, stats, centroids);
+  int best = 0;
+  for (int i = 1; i < n; ++i) {
+    if (best == 0 || stats.at<int>(i, cv::CC_STAT_AREA) > stats.at<int>(best, cv::CC_STAT_AREA)) {
+      best = i;
+    }
+  }
+  return best > 0 ? cv::Mat(labels == best) : cv::Mat();
+}
+
+// The four corners of an upright quadrilateral region (the board, held roughly level): the
+// points of its outline farthest towards top left, top right, bottom right and bottom left.
+std::vector<cv::Point2f> RegionCorners(const cv::Mat& region) {
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(region.clone(), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+  if (contours.empty()) return {};
+  const auto largest = std::max_element(contours.begin(), contours.end(), [](auto& a, auto& b) {
+    return cv::contourArea(a) < cv::contourArea(b);
+  });
+  std::vector<cv::Point2f> corners;
+  for (const auto& [sx, sy] : {std::pair{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}) {
+    const auto far = std::max_element(largest->begin(), largest->end(), [&](auto& a, auto& b) {
+      return sx * a.x + sy * a.y < sx * b.x + sy * b.y;
+    });
+    corners.emplace_back(static_cast<float>(far->x), static_cast<float>(far->y));
+  }
+  return corners;
+}
+
+// The grid found in the board's region seen front on: the region's outline warped to a
+// rectangle (sides the outline's longer ones), the grid searched there, its centres mapped back
+// and each replaced by the nearest blob of the image itself (the centre a direct search gives).
+bool FindCirclesGridFrontOn(const cv::Mat& gray, const cv::Mat& region, const cv::Size& size,
+                            std::vector<cv::Point2f>& points) {
+  const std::vector<cv::Point2f> c = RegionCorners(region);
+  if (c.size() != 4) return false;
+  auto length = [&](int a, int b) { return std::hypot(c[a].x - c[b].x, c[a].y - c[b].y); };
+  const float w = static_cast<float>(std::max(length(0, 1), length(2, 3)));
+  const float h = static_cast<float>(std::max(length(1, 2), length(3, 0)));
+  const std::vector<cv::Point2f> front{{0.f, 0.f}, {w, 0.f}, {w, h}, {0.f, h}};
+  const cv::Mat H = cv::getPerspectiveTransform(c, front);
+  cv::Mat masked(gray.size(), gray.type(), cv::Scalar(255)), warped;
+  gray.copyTo(masked, region);
+  cv::warpPerspective(masked, warped, H, cv::Size(static_cast<int>(w), static_cast<int>(h)),
+                      cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(255));
+  std::vector<cv::Point2f> found;
+  if (!cv::findCirclesGrid(warped, size, found, cv::CALIB_CB_ASYMMETRIC_GRID)) return false;
+  cv::perspectiveTransform(found, points, H.inv());
+  std::vector<cv::KeyPoint> blobs;
+  cv::SimpleBlobDetector::create()->detect(masked, blobs);
+  for (cv::Point2f& p : points) {
+    double best = 1e30;
+    cv::Point2f at = p;
+    for (const cv::KeyPoint& b : blobs) {
+      const double d = std::hypot(b.pt.x - p.x, b.pt.y - p.y);
+      if (d < best && d < 0.5 * b.size) best = d, at = b.pt;
+    }
+    if (best > 1e29) return false;  // no blob of its own: not a centre to calibrate with
+    p = at;
+  }
+  return true;
+}
+
+// An asymmetric circle grid's centres: OpenCV's grid search, then with its clustering, then in
+// the board's bright region seen front on (strong perspective before a speckled background).
+bool FindCirclesGrid(const cv::Mat& gray, const cv::Size& size, std::vector<cv::Point2f>& points) {
+  auto find = [&](const cv::Mat& image) {
+    return cv::findCirclesGrid(image, size, points, cv::CALIB_CB_ASYMMETRIC_GRID) ||
+           cv::findCirclesGrid(image, size, points,
+                               cv::CALIB_CB_ASYMMETRIC_GRID | cv::CALIB_CB_CLUSTERING);
+  };
+  if (find(gray)) return true;
+  const cv::Mat region = LargestBrightRegion(gray);
+  return !region.empty() && FindCirclesGridFrontOn(gray, region, size, points);
+}
+
 Detection DetectPattern(const cv::Mat& gray, const Board& board, const DetectionOptions& o) {
   Detection d;
   const cv::Size size(board.cols, board.rows);
@@ -123,10 +209,7 @@ Detection DetectPattern(const cv::Mat& gray, const Board& board, const Detection
       return d;
     }
   } else {
-    bool ok = cv::findCirclesGrid(gray, size, d.points, cv::CALIB_CB_ASYMMETRIC_GRID) ||
-              cv::findCirclesGrid(gray, size, d.points,
-                                  cv::CALIB_CB_ASYMMETRIC_GRID | cv::CALIB_CB_CLUSTERING);
-    if (!ok) {
+    if (!FindCirclesGrid(gray, size, d.points)) {
       d.message =
           fmt::format("board not found (asymmetric circle grid {}x{})", board.cols, board.rows);
       return d;

@@ -13,6 +13,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "acquisition/sim/render.h"
+#include "acquisition/sim/rig_family.h"
 #include "acquisition/sim/sim_rig.h"
 #include "acquisition/sim/simulate_record.h"
 #include "calibration/board_detection.h"
@@ -178,6 +179,35 @@ TEST(DualBoard, RigYamlAndCommonPoints) {
   EXPECT_NEAR(DualOffsetMm(board), 9 * 25. + 25., 1e-9);
   EXPECT_EQ(BoardPoints(board).size(), 88u);
   EXPECT_EQ(ToString(BoardType::kDualCircles), "dual_circles");
+}
+
+}  // namespace
+}  // namespace tubescope
+
+namespace tubescope {
+namespace {
+
+// A circle-grid world board seen at ~55° by a camera whose view behind the board is a speckled
+// specimen and wall (drawn rig 1003's camera cam3): the dots around the board do not spoil the
+// grid search.
+TEST(CircleGrid, FoundBeforeASpeckledBackgroundAtAStrongAngle) {
+  const sim::SimConfig config = sim::DrawnRig(1003);
+  ASSERT_EQ(config.world_board.type, BoardType::kCirclesAsymmetric);
+  const sim::SimRig rig(config);
+  const sim::Scene scene = rig.CalibrationScene(rig.WorldTarget());
+  const sim::SimCamera& cam = rig.cameras()[3];
+  const cv::Mat image = sim::Render(scene, cam, sim::RayGrid(cam.intrinsics, 2), {});
+  const Detection d = DetectBoard(image, config.world_board);
+  ASSERT_TRUE(d.ok) << d.message;
+  ASSERT_EQ(d.points.size(), static_cast<std::size_t>(PatternPointCount(config.world_board)));
+  const std::vector<Eigen::Vector3d> truth = BoardPoints(config.world_board);
+  double worst_px = 0.;
+  for (std::size_t k = 0; k < d.points.size(); ++k) {
+    const Eigen::Vector2d p = cam.ProjectWorld(truth[static_cast<std::size_t>(d.point_ids[k])]);
+    worst_px = std::max(worst_px, std::hypot(d.points[k].x - p.x(), d.points[k].y - p.y()));
+  }
+  std::printf("%zu centres, worst %.3f px from the truth\n", d.points.size(), worst_px);
+  EXPECT_LT(worst_px, 0.5);
 }
 
 }  // namespace
