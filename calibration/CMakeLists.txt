@@ -9,6 +9,7 @@ tubescope_library(calibration
     calibration_report.cc
     geometric_calibration.cc
     record_calibration.cc
+    rectification.cc
   PUBLIC_DEPS
     tubescope::database tubescope::record tubescope::util opencv_core
   PRIVATE_DEPS

@@ -92,13 +92,12 @@ namespace {
 
 // One chessboard or asymmetric circle grid (dark discs) in an 8-bit grey image.
 // The mask (255) of the image's largest bright region, the board's white with its dots closed
-// into it; empty when there is none.
-cv::Mat LargestBrightRegion(const cv::Mat& gray) {
+// into it by a disc `k` px wide; empty when there is none.
+cv::Mat LargestBrightRegion(const cv::Mat& gray, int k) {
   cv::Mat bright;
   cv::threshold(gray, bright, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
-  const int k = std::max(5, gray.cols / 30) | 1;  // wider than a dot
   cv::morphologyEx(bright, bright, cv::MORPH_CLOSE,
-                   cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(k, k)));
+                   cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(k | 1, k | 1)));
   cv::Mat labels, stats, centroids;
   const int n = cv::connectedComponentsWithStats(bright, labels, stats, centroids);
   int best = 0;
@@ -172,8 +171,12 @@ bool FindCirclesGrid(const cv::Mat& gray, const cv::Size& size, std::vector<cv::
                                cv::CALIB_CB_ASYMMETRIC_GRID | cv::CALIB_CB_CLUSTERING);
   };
   if (find(gray)) return true;
-  const cv::Mat region = LargestBrightRegion(gray);
-  return !region.empty() && FindCirclesGridFrontOn(gray, region, size, points);
+  // Closing discs from small (a speckled wall's bright specks stay apart) to large (big dots).
+  for (int k : {gray.cols / 100, gray.cols / 60, gray.cols / 30}) {
+    const cv::Mat region = LargestBrightRegion(gray, std::max(5, k));
+    if (!region.empty() && FindCirclesGridFrontOn(gray, region, size, points)) return true;
+  }
+  return false;
 }
 
 Detection DetectPattern(const cv::Mat& gray, const Board& board, const DetectionOptions& o) {

@@ -10,6 +10,7 @@
 
 #include "calibration/board_detection.h"
 #include "calibration/calibration.h"
+#include "calibration/rectification.h"
 #include "core/util/error.h"
 #include "core/util/log.h"
 
@@ -203,9 +204,8 @@ StereoResult CalibrateStereo(const std::vector<ViewPoints>& left,
   } else {
     r.covariance.message = "not computed with fixed intrinsics or calibration flags";
   }
-  cv::stereoRectify(r.K1, r.D1, r.K2, r.D2, size, RotationCv(r.T_right_left),
-                    TranslationCv(r.T_right_left), r.R1, r.R2, r.P1, r.P2, r.Q,
-                    cv::CALIB_ZERO_DISPARITY, 0.);
+  Rectification rect = RectifyPair(r.K1, r.D1, r.K2, r.D2, size, r.T_right_left);
+  r.R1 = rect.R1, r.R2 = rect.R2, r.P1 = rect.P1, r.P2 = rect.P2, r.Q = rect.Q;
   EpipolarErrors(left, right, r);
   return r;
 }

@@ -3,6 +3,8 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 
+#include "calibration/rectification.h"
+
 namespace tubescope::sim {
 
 Calibration TrueCalibration(const SimRig& rig) {
@@ -25,9 +27,9 @@ Calibration TrueCalibration(const SimRig& rig) {
     pc.right = r.id;
     pc.T_right_left = r.T_world_cam.inverse() * l.T_world_cam;
     pc.baseline_mm = pc.T_right_left.translation().norm();
-    cv::stereoRectify(l.K, l.dist, r.K, r.dist, l.image_size, RotationCv(pc.T_right_left),
-                      TranslationCv(pc.T_right_left), pc.R1, pc.R2, pc.P1, pc.P2, pc.Q,
-                      cv::CALIB_ZERO_DISPARITY, 0.);
+    const Rectification rect =
+        RectifyPair(l.K, l.dist, r.K, r.dist, l.image_size, pc.T_right_left);
+    pc.R1 = rect.R1, pc.R2 = rect.R2, pc.P1 = rect.P1, pc.P2 = rect.P2, pc.Q = rect.Q;
     c.pairs.push_back(pc);
   }
   return c;

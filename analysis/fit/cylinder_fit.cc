@@ -13,6 +13,15 @@
 namespace tubescope {
 namespace {
 
+// Converged, or out of iterations with the cost no longer moving: the last 10 iterations took
+// less than 1e-6 of it off (a Huber loss over thousands of points can creep on).
+bool Settled(const ceres::Solver::Summary& s) {
+  if (s.termination_type == ceres::CONVERGENCE) return true;
+  if (s.termination_type != ceres::NO_CONVERGENCE || s.iterations.size() < 10) return false;
+  const double before = s.iterations[s.iterations.size() - 10].cost;
+  return before - s.final_cost <= 1e-6 * std::abs(s.final_cost);
+}
+
 // Residuals of the points: distance from the axis through p0 = c + a u + b v with direction s
 // (unit, on the sphere manifold), minus R. u, v are a fixed basis perpendicular to the start
 // axis (removes the gauge freedom of p0 along the axis). One block for all points, each with
@@ -178,7 +187,7 @@ CylinderFit FitCylinder(const std::vector<Eigen::Vector3f>& all, const CylinderF
     KeepNearSurface(pts, weights, c + ab[0] * u + ab[1] * v, dir, radius, o, used, used_weights);
     if (used.size() < 10) break;
   }
-  fit.ok = summary.IsSolutionUsable() && summary.termination_type == ceres::CONVERGENCE;
+  fit.ok = summary.IsSolutionUsable() && Settled(summary);
   fit.message = summary.BriefReport();
   fit.axis = Eigen::Vector3d(s[0], s[1], s[2]).normalized();
   if (prior.prefer_direction.squaredNorm() > 0. && fit.axis.dot(prior.prefer_direction) < 0.)

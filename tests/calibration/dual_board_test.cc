@@ -210,5 +210,20 @@ TEST(CircleGrid, FoundBeforeASpeckledBackgroundAtAStrongAngle) {
   EXPECT_LT(worst_px, 0.5);
 }
 
+// A stereo view of drawn rig 1005: a grey circle board before a wall speckled with dots of its
+// own size and brightness.
+TEST(CircleGrid, FoundBeforeAWallOfDotsLikeItsOwn) {
+  const sim::SimConfig config = sim::DrawnRig(1005);
+  ASSERT_EQ(config.board.type, BoardType::kCirclesAsymmetric);
+  const sim::SimRig rig(config);
+  const sim::Target target = rig.StereoTargets(0).front();
+  const sim::Scene scene = rig.CalibrationScene(target);
+  const sim::SimCamera& cam = rig.cameras()[0];
+  const cv::Mat image = sim::Render(scene, cam, sim::RayGrid(cam.intrinsics, 2), {});
+  const Detection d = DetectBoard(image, config.board);
+  ASSERT_TRUE(d.ok) << d.message;
+  EXPECT_EQ(d.points.size(), static_cast<std::size_t>(PatternPointCount(config.board)));
+}
+
 }  // namespace
 }  // namespace tubescope
