@@ -210,8 +210,8 @@ TEST(CircleGrid, FoundBeforeASpeckledBackgroundAtAStrongAngle) {
   EXPECT_LT(worst_px, 0.5);
 }
 
-// A stereo view of drawn rig 1005: a grey circle board before a wall speckled with dots of its
-// own size and brightness.
+// A stereo view of drawn rig 1005 (rendered without its noise, vignetting and exposure): a grey
+// circle board before a wall speckled with dots of its own size and brightness.
 TEST(CircleGrid, FoundBeforeAWallOfDotsLikeItsOwn) {
   const sim::SimConfig config = sim::DrawnRig(1005);
   ASSERT_EQ(config.board.type, BoardType::kCirclesAsymmetric);
