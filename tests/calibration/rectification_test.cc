@@ -22,17 +22,23 @@ cv::Point2d Rectified(const Calibration& cal, const PairCalibration& pc, const E
   return {p.at<double>(0) / p.at<double>(2), p.at<double>(1) / p.at<double>(2)};
 }
 
+// OpenCV's own rectification of a pair (valid pixels only), as RectifyPair starts from.
+Rectification OpenCVs(const Calibration& cal, const PairCalibration& pc) {
+  const CameraCalibration& l = *cal.Camera(pc.left);
+  const CameraCalibration& r = *cal.Camera(pc.right);
+  Rectification o;
+  cv::stereoRectify(l.K, l.dist, r.K, r.dist, l.image_size, RotationCv(pc.T_right_left),
+                    TranslationCv(pc.T_right_left), o.R1, o.R2, o.P1, o.P2, o.Q,
+                    cv::CALIB_ZERO_DISPARITY, 0.);
+  return o;
+}
+
 // Every pair's rectification is OpenCV's own.
 void ExpectOpenCVs(const Calibration& cal, const std::string& name) {
   for (const PairCalibration& pc : cal.pairs) {
-    const CameraCalibration& l = *cal.Camera(pc.left);
-    const CameraCalibration& r = *cal.Camera(pc.right);
-    cv::Mat R1, R2, P1, P2, Q;
-    cv::stereoRectify(l.K, l.dist, r.K, r.dist, l.image_size, RotationCv(pc.T_right_left),
-                      TranslationCv(pc.T_right_left), R1, R2, P1, P2, Q,
-                      cv::CALIB_ZERO_DISPARITY, 0.);
-    EXPECT_EQ(cv::norm(P1, pc.P1, cv::NORM_INF), 0.) << name << " " << pc.id;
-    EXPECT_EQ(cv::norm(Q, pc.Q, cv::NORM_INF), 0.) << name << " " << pc.id;
+    const Rectification o = OpenCVs(cal, pc);
+    EXPECT_EQ(cv::norm(o.P1, pc.P1, cv::NORM_INF), 0.) << name << " " << pc.id;
+    EXPECT_EQ(cv::norm(o.Q, pc.Q, cv::NORM_INF), 0.) << name << " " << pc.id;
   }
 }
 
@@ -43,14 +49,9 @@ TEST(Rectification, TheSpecimenStaysInViewBehindAStronglyDistortedLens) {
   const Specimen& s = rig.rig().specimen;
   for (const PairCalibration& pc : cal.pairs) {
     const CameraCalibration& l = *cal.Camera(pc.left);
-    const CameraCalibration& r = *cal.Camera(pc.right);
-    cv::Mat R1, R2, P1, P2, Q;
-    cv::stereoRectify(l.K, l.dist, r.K, r.dist, l.image_size, RotationCv(pc.T_right_left),
-                      TranslationCv(pc.T_right_left), R1, R2, P1, P2, Q,
-                      cv::CALIB_ZERO_DISPARITY, 0.);
     const double zoom = pc.P1.at<double>(0, 0) / l.K.at<double>(0, 0);
     std::printf("pair %s: rectified zoom %.3f (OpenCV's %.3f)\n", pc.id.c_str(), zoom,
-                P1.at<double>(0, 0) / l.K.at<double>(0, 0));
+                OpenCVs(cal, pc).P1.at<double>(0, 0) / l.K.at<double>(0, 0));
     EXPECT_LE(zoom, kMaxRectifiedZoom) << pc.id;
     for (double h : s.sections_mm) {
       const cv::Point2d p = Rectified(cal, pc, s.base_point_world + h * s.up_world);
