@@ -58,8 +58,9 @@ void PrintMeasured(const LiveResult& r) {
   } else {
     for (const Measurement& m : a.result.measurements) {
       if (m.method == Method::kCorrected && m.estimator == Estimator::kMesh) {
-        line += fmt::format("  D({:g}) = {:.2f}{} mm", m.height_mm, m.diameter_mm,
-                            m.sigma ? fmt::format(" ± {:.2f}", m.sigma->Total()) : "");
+        line += fmt::format("  D({:g}) = {:.2f}{} mm{}", m.height_mm, m.diameter_mm,
+                            m.sigma ? fmt::format(" ± {:.2f}", m.sigma->Total()) : "",
+                            m.flag.empty() ? "" : " WEAK (" + m.flag + ")");
       }
     }
     const auto pm = [](std::optional<double> sigma) {

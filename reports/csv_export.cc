@@ -18,6 +18,14 @@ std::string Num(std::optional<double> v, int digits = 3) {
   return v ? fmt::format("{:.{}f}", *v, digits) : "";
 }
 
+// A text field as RFC 4180 writes it: quoted where it holds a comma, a quote or a line break.
+std::string Field(const std::string& s) {
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
 }  // namespace
 
 std::string ExportCsv(Database& db, const std::vector<LaserReading>& laser,
@@ -27,7 +35,7 @@ std::string ExportCsv(Database& db, const std::vector<LaserReading>& laser,
       "uncorrected_diameter_mm,uncorrected_fit_mm,stagger_px_mm,stagger_pz_mm,stagger_rms_mm,"
       "cylinder_rms_mm,fit_rms_mm,laser_diameter_mm,error_mm,uncorrected_error_mm,"
       "retry_failed,diameter_sigma_mm,diameter_fit_sigma_mm,stagger_sigma_px_mm,"
-      "stagger_sigma_pz_mm,sigma_dominant\n";
+      "stagger_sigma_pz_mm,sigma_dominant,diameter_flag\n";
   std::map<int, std::map<double, std::map<std::pair<Method, Estimator>, Measurement>>> by_frame;
   const RunStore runs(db);
   const ResultStore results(db);
@@ -62,7 +70,7 @@ std::string ExportCsv(Database& db, const std::vector<LaserReading>& laser,
         return m && m->sigma ? std::optional<double>(m->sigma->Total()) : std::nullopt;
       };
       out += fmt::format(
-          "{},{:.3f},{:g},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", f.frame,
+          "{},{:.3f},{:g},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", f.frame,
           f.timestamp_s, h, Num(main->diameter_mm), cm ? "mesh" : "fit", Num(value(cf)),
           Num(value(unc)), Num(value(uf)), stagger ? Num(stagger->px_mm) : "",
           stagger ? Num(stagger->pz_mm) : "", stagger ? Num(stagger->rms_mm) : "",
@@ -70,7 +78,7 @@ std::string ExportCsv(Database& db, const std::vector<LaserReading>& laser,
           Num(error(main)), Num(error(unc)), f.retry_failure.empty() ? 0 : 1,
           Num(sigma(main), 4), Num(sigma(cf), 4), stagger ? Num(stagger->sigma_px_mm, 4) : "",
           stagger ? Num(stagger->sigma_pz_mm, 4) : "",
-          main->sigma ? main->sigma->Dominant() : "");
+          main->sigma ? main->sigma->Dominant() : "", Field(main->flag));
     }
   }
   return out;

@@ -85,6 +85,34 @@ std::string BudgetTable(const std::vector<Measurement>& measurements) {
   return h + "</table>\n";
 }
 
+// The corrected diameters whose sigma rests on weak geometry (measurements.flag), at most
+// kShown of them with the count (empty when none is flagged).
+std::string WeakGeometryTable(const std::vector<Measurement>& measurements) {
+  constexpr std::size_t kShown = 40;
+  std::vector<const Measurement*> flagged;
+  for (const Measurement& m : measurements) {
+    if (m.method == Method::kCorrected && !m.flag.empty()) flagged.push_back(&m);
+  }
+  if (flagged.empty()) return "";
+  std::string h = fmt::format(
+      "<h2>Weak geometry</h2><p>{} corrected diameter(s) rest on weak geometry: a laser-line "
+      "crossing of the mesh seen by too few points, so its sigma was taken from a wider window "
+      "or could not be estimated (docs/uncertainty.md). Read these values with their sigma.{}"
+      "</p>\n<table><tr><th>frame</th><th>height mm</th><th>estimator</th><th>diameter mm</th>"
+      "<th>sigma mm</th><th class=l>why</th></tr>\n",
+      flagged.size(),
+      flagged.size() > kShown ? fmt::format(" The first {} are listed.", kShown) : "");
+  for (std::size_t i = 0; i < flagged.size() && i < kShown; ++i) {
+    const Measurement& m = *flagged[i];
+    h += fmt::format(
+        "<tr><td>{}</td><td>{:g}</td><td class=l>{}</td><td>{:.3f}</td><td>{}</td>"
+        "<td class=l>{}</td></tr>\n",
+        m.frame, m.height_mm, ToString(m.estimator), m.diameter_mm,
+        m.sigma ? fmt::format("{:.3f}", m.sigma->Total()) : "", HtmlEscape(m.flag));
+  }
+  return h + "</table>\n";
+}
+
 }  // namespace
 
 void ReportOptions::Check() const {
@@ -429,6 +457,7 @@ ReportResult WriteReport(const TestRecord& record, Database& db, const ReportOpt
   std::string h = HeadSection(c) + FramesSection(c) + MetricsSection(c, measurements);
   h += DiameterCharts(c);
   h += BudgetTable(measurements);
+  h += WeakGeometryTable(measurements);
   Report(progress, {"report", 1, 4, "charts"});
   h += StaggerSection(c);
   h += StaggerMethodsSection(ResultStore(db).StaggerEstimates(), c.time_of, c.Writer());

@@ -5,6 +5,7 @@ tubescope_library(pipeline
     frame_pipeline.cc
     frame_result.cc
     frame_uncertainty.cc
+    internal/crossing_window.cc
     measure_clouds.cc
     pipeline_options.cc
   PUBLIC_DEPS

@@ -8,7 +8,7 @@ std::vector<Measurement> FrameMeasurements(int frame, const FrameResult& out) {
     for (const Section& s : mo->sections) {
       if (s.mesh_width_mm) {
         m.push_back({frame, s.height_mm, *s.mesh_width_mm, mo->method, Estimator::kMesh,
-                     mo->cylinder.rms_mm, s.mesh_sigma});
+                     mo->cylinder.rms_mm, s.mesh_sigma, s.mesh_flag});
       }
       if (s.fit_diameter_mm) {
         m.push_back({frame, s.height_mm, *s.fit_diameter_mm, mo->method, Estimator::kFit,

@@ -7,12 +7,17 @@
 #include <cstring>
 #include <future>
 
+#include "analysis/pipeline/internal/crossing_window.h"
 #include "analysis/pipeline/measure_clouds.h"
 #include "core/util/error.h"
 
 namespace tubescope {
 namespace {
 
+using internal::CrossingWindow;
+using internal::InCrossingWindow;
+using internal::Window;
+using internal::WindowShape;
 using Values = std::vector<std::optional<double>>;  // one per draw
 
 // The draws of frame `clouds`: seeded by the options' seed and the frame's own points, so a
@@ -138,59 +143,6 @@ std::vector<MatchPoint> MatchPoints(const FrameResult& out,
   return m;
 }
 
-// The height field's estimate at a mesh crossing (side +1: +X, -1: -X): its window (`half_h`
-// mm in height, `half_arc` mm along the surface) and its model, a plane in (arc, height) or,
-// where the smoothing keeps the height's curvature, a quadratic in height. The window's point
-// count, the variance of their radii about the model, the variance of the model's value at the
-// crossing per unit point variance (1/n for a mean), and the fraction from each pair.
-struct WindowShape {
-  double half_h = 0., half_arc = 0., radius = 0.;
-  bool quadratic = false;
-};
-
-struct Window {
-  std::size_t n = 0;
-  double scatter_variance = 0.;
-  double factor = 0.;
-  std::map<std::string, double> fraction;
-};
-
-bool InCrossingWindow(const Eigen::Vector3f& q, double h, int side, const WindowShape& s) {
-  if (std::abs(q.y() - h) > s.half_h || side * q.x() <= 0.f) return false;
-  return std::abs(std::atan2(q.z(), side * q.x())) * s.radius <= s.half_arc;
-}
-
-Window CrossingWindow(const std::vector<Eigen::Vector3f>& pts,
-                      const std::vector<const std::string*>& pair_of, double h, int side,
-                      const WindowShape& shape) {
-  Window w;
-  const int terms = shape.quadratic ? 4 : 3;
-  Eigen::Matrix4d normal = Eigen::Matrix4d::Zero();
-  Eigen::Vector4d rhs = Eigen::Vector4d::Zero();
-  double rr = 0.;
-  for (std::size_t i = 0; i < pts.size(); ++i) {
-    const Eigen::Vector3f& q = pts[i];
-    if (!InCrossingWindow(q, h, side, shape)) continue;
-    const double r = std::hypot(q.x(), q.z()), dh = q.y() - h;
-    Eigen::Vector4d row(1., std::atan2(q.z(), side * q.x()) * shape.radius, dh,
-                        shape.quadratic ? dh * dh : 0.);
-    normal += row * row.transpose(), rhs += row * r, rr += r * r;
-    ++w.n;
-    w.fraction[*pair_of[i]] += 1.;
-  }
-  if (w.n <= static_cast<std::size_t>(terms)) return w;
-  const auto N = normal.topLeftCorner(terms, terms);
-  const Eigen::LDLT<Eigen::MatrixXd> ldlt{Eigen::MatrixXd(N)};
-  const Eigen::VectorXd beta = ldlt.solve(rhs.head(terms));
-  w.scatter_variance =
-      std::max(0., (rr - beta.dot(rhs.head(terms))) / static_cast<double>(w.n - terms));
-  const Eigen::VectorXd e0 = Eigen::VectorXd::Unit(terms, 0);
-  w.factor = ldlt.solve(e0)[0];
-  if (!std::isfinite(w.factor) || w.factor <= 0.) w.factor = 1. / static_cast<double>(w.n);
-  for (auto& [id, f] : w.fraction) f /= static_cast<double>(w.n);
-  return w;
-}
-
 // Mean and count of the matching variance of the points a predicate takes.
 template <class Pred>
 std::pair<double, std::size_t> MatchingVariance(const std::vector<MatchPoint>& m, Pred take) {
@@ -266,17 +218,21 @@ struct BudgetInputs {
 // The mesh width's budget at a section: its calibration part from the draws, the window
 // scatter split into matching and fit parts (both crossings), the stagger part from the pairs'
 // shares of each crossing's window.
-SigmaBudget MeshSigma(const BudgetInputs& in, const Section& sec, const Values& draws) {
+SigmaBudget MeshSigma(const BudgetInputs& in, Section& sec, const Values& draws) {
   const double h = sec.height_mm;
   SigmaBudget b;
   b.calibration_mm = DrawRms(*sec.mesh_width_mm, draws).value_or(0.);
   double noise = 0., matching = 0., stagger = 0.;
   std::map<std::string, double> fraction_difference;
-  for (int side : {1, -1}) {
-    const Window w = CrossingWindow(in.points, in.pair_of, h, side, in.shape);
+  Window windows[2];
+  for (int k = 0; k < 2; ++k) {
+    const int side = k == 0 ? 1 : -1;
+    const Window& w = windows[k] = CrossingWindow(in.points, in.pair_of, h, side, in.shape);
+    WindowShape used = in.shape;
+    used.half_arc *= w.widened;
     if (w.factor > 0.) noise += in.correlated * w.scatter_variance * w.factor;
     const auto [mv, mn] = MatchingVariance(in.matches, [&](const Eigen::Vector3f& q) {
-      return InCrossingWindow(q, h, side, in.shape);
+      return InCrossingWindow(q, h, side, used);
     });
     // The matches' mean variance over their own count, inflated as the model's value is.
     if (mn > 0 && w.factor > 0.)
@@ -284,6 +240,7 @@ SigmaBudget MeshSigma(const BudgetInputs& in, const Section& sec, const Values& 
           in.correlated * mv * w.factor * static_cast<double>(w.n) / static_cast<double>(mn);
     for (const auto& [id, f] : w.fraction) fraction_difference[id] += side * f;
   }
+  sec.mesh_flag = internal::CrossingFlag(windows[0], windows[1], in.shape);
   for (const auto& [id, c] : in.shift_cov) {
     const double f = fraction_difference.count(id) ? fraction_difference[id] : 0.;
     stagger += f * f * c(0, 0);  // the width is along X

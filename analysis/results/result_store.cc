@@ -19,7 +19,7 @@ void ResultStore::CommitFrame(const FrameRows& r) {
     Statement m = db_.Prepare(
         "INSERT INTO measurements (frame, height_mm, diameter_mm, method, estimator, "
         "fit_residual_mm, sigma_mm, sigma_calibration_mm, sigma_matching_mm, sigma_stagger_mm, "
-        "sigma_fit_mm) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+        "sigma_fit_mm, flag) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
     for (const Measurement& x : r.measurements) {
       const auto part = [&](double SigmaBudget::*p) -> std::optional<double> {
         return x.sigma ? std::optional<double>((*x.sigma).*p) : std::nullopt;
@@ -27,7 +27,7 @@ void ResultStore::CommitFrame(const FrameRows& r) {
       m.Bind(r.frame, x.height_mm, x.diameter_mm, ToString(x.method), ToString(x.estimator),
              x.fit_residual_mm, x.sigma ? std::optional<double>(x.sigma->Total()) : std::nullopt,
              part(&SigmaBudget::calibration_mm), part(&SigmaBudget::matching_mm),
-             part(&SigmaBudget::stagger_mm), part(&SigmaBudget::fit_mm))
+             part(&SigmaBudget::stagger_mm), part(&SigmaBudget::fit_mm), x.flag)
           .Run();
     }
     Statement a = db_.Prepare(
@@ -94,7 +94,7 @@ std::vector<Measurement> ResultStore::Measurements(std::optional<int> frame) con
       std::string(
           "SELECT frame, height_mm, diameter_mm, method, estimator, fit_residual_mm, "
           "sigma_mm, sigma_calibration_mm, sigma_matching_mm, sigma_stagger_mm, "
-          "sigma_fit_mm FROM measurements ") +
+          "sigma_fit_mm, flag FROM measurements ") +
       (frame ? "WHERE frame = ? " : "") + "ORDER BY frame, height_mm, method, estimator";
   Statement st = db_.Prepare(sql.c_str());
   if (frame) st.Bind(*frame);
@@ -106,7 +106,7 @@ std::vector<Measurement> ResultStore::Measurements(std::optional<int> frame) con
     SigmaBudget b;
     std::optional<double> parts[4];
     st.Read(m.frame, m.height_mm, m.diameter_mm, method, estimator, m.fit_residual_mm, total,
-            parts[0], parts[1], parts[2], parts[3]);
+            parts[0], parts[1], parts[2], parts[3], m.flag);
     if (total) {
       b.calibration_mm = parts[0].value_or(0.), b.matching_mm = parts[1].value_or(0.);
       b.stagger_mm = parts[2].value_or(0.), b.fit_mm = parts[3].value_or(0.);

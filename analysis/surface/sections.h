@@ -43,6 +43,9 @@ struct Section {
   // Each estimate's sigma (set by the pipeline where the calibration has covariances).
   std::optional<SigmaBudget> mesh_sigma, fit_sigma;
   std::string note;  // why an estimator gave no value
+  // Why the mesh width's sigma rests on weak geometry (its laser-line crossings seen by too few
+  // points); empty: sound. Set with mesh_sigma.
+  std::string mesh_flag;
   // The frame the section was measured in, from the specimen frame: a plane perpendicular to
   // the specimen's axis at rest (MakeSectionFrame, moved so that the fitted axis's point at
   // the height lies on its Y); empty: the specimen frame itself.

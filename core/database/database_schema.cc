@@ -229,6 +229,9 @@ CREATE TABLE shard_frames (
   PRIMARY KEY (shard, frame)
 );
 )SQL"},
+      {12, "why a diameter or its sigma rests on weak geometry (empty: sound)", R"SQL(
+ALTER TABLE measurements ADD COLUMN flag TEXT NOT NULL DEFAULT '';
+)SQL"},
   };
   return migrations;
 }

@@ -36,6 +36,9 @@ struct Measurement {
   Estimator estimator = Estimator::kMesh;
   std::optional<double> fit_residual_mm;
   std::optional<SigmaBudget> sigma;  // none: not estimated (uncorrected, no covariance, old row)
+  // Why the value or its sigma rests on weak geometry, one line; empty: sound (and rows
+  // written before schema v12).
+  std::string flag;
 };
 
 // A cloud or mesh written for a frame (path relative to results/).

@@ -365,9 +365,12 @@ void CheckSigmaColumns(const fs::path& rec) {
     b = std::min(row.find(',', a), row.size());
     fields.push_back(row.substr(a, b - a));
   }
-  ASSERT_GE(fields.size(), 5u);
-  for (std::size_t k = fields.size() - 5; k < fields.size(); ++k)
+  // The five sigma columns, then the flag (empty: this rig's crossings are all well seen).
+  ASSERT_GE(fields.size(), 6u);
+  EXPECT_EQ(header.substr(header.rfind(',') + 1), "diameter_flag");
+  for (std::size_t k = fields.size() - 6; k + 1 < fields.size(); ++k)
     EXPECT_FALSE(fields[k].empty()) << "column " << k << " of " << row;  // the sigma columns
+  EXPECT_TRUE(fields.back().empty()) << row;
 }
 
 // Frame 1 processed again draws the same calibrations: the same calibration parts.

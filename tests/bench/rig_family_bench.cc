@@ -5,7 +5,14 @@
 // simulator's truth. Prints one row per rig and the pooled row, then the bars.
 //
 //   tubescope_rig_family_bench [--seeds 2000:2020] [--frames 6] [--jobs 2] [--samples 12]
-//                              [--dir DIR] [--csv FILE] [--check]
+//                              [--dir DIR] [--csv FILE] [--calibration calibrated|true]
+//                              [--list] [--check]
+//
+// --list prints each seed's rig without rendering; --calibration true processes with the
+// simulator's exact calibration (no sigma: it has no covariance), to tell the calibration's
+// part of an error from the reconstruction's. Columns: n diameters, their MAE, max and mean
+// (signed), the worst shift error, the share within 1 and 2 sigma, the worst |error| / sigma,
+// and how many diameters are flagged for weak geometry.
 //
 // Bars (per rig): diameter MAE <= 0.10 mm, max <= 0.40 mm, worst shift error <= 0.15 mm;
 // pooled: 2-sigma coverage in [90, 98] %, no diameter beyond 4 sigma. --check: exit 1 unless
@@ -40,6 +47,7 @@ namespace {
 struct Diameter {
   int frame = 0;
   double height = 0., error = 0., sigma = 0.;
+  bool weak = false;  // flagged for weak geometry
 };
 
 struct RigResult {
@@ -53,6 +61,16 @@ struct RigResult {
     double s = 0.;
     for (const Diameter& d : diameters) s += std::abs(d.error);
     return diameters.empty() ? 0. : s / diameters.size();
+  }
+  double Mean() const {
+    double s = 0.;
+    for (const Diameter& d : diameters) s += d.error;
+    return diameters.empty() ? 0. : s / diameters.size();
+  }
+  int Weak() const {
+    int n = 0;
+    for (const Diameter& d : diameters) n += d.weak;
+    return n;
   }
   double Max() const {
     double m = 0.;
@@ -89,7 +107,8 @@ void CollectRows(const sim::SimConfig& config, const fs::path& truth_dir, Databa
     if (m.method != Method::kCorrected || m.estimator != Estimator::kMesh) continue;
     const auto ref = ReferenceAt(truth, times[m.frame], m.height_mm);
     if (!ref) continue;
-    r.diameters.push_back({m.frame, m.height_mm, m.diameter_mm - *ref, m.sigma ? m.sigma->Total() : 0.});
+    r.diameters.push_back({m.frame, m.height_mm, m.diameter_mm - *ref,
+                           m.sigma ? m.sigma->Total() : 0., !m.flag.empty()});
   }
   const sim::SimRig rig(config);
   const std::string moved = rig.rig().cameras[rig.rig().pairs[1].left].id;
@@ -102,7 +121,8 @@ void CollectRows(const sim::SimConfig& config, const fs::path& truth_dir, Databa
 }
 
 // One drawn rig end to end; a failure anywhere is the rig's row, the others go on.
-RigResult RunRig(std::uint64_t seed, int frames, const ProcessOptions& po, const fs::path& dir) {
+RigResult RunRig(std::uint64_t seed, int frames, const ProcessOptions& po, const fs::path& dir,
+                 const std::string& calibration) {
   RigResult r;
   r.seed = seed;
   const sim::SimConfig config = sim::DrawnRig(seed, frames);
@@ -114,7 +134,7 @@ RigResult RunRig(std::uint64_t seed, int frames, const ProcessOptions& po, const
     const TestRecord record = TestRecord::Open(dir / "record", results);
     record.PrepareResults();
     auto db = Database::Open(record.database_path());
-    bench::CalibrateForBench(record, *db, "calibrated", dir / "truth");
+    bench::CalibrateForBench(record, *db, calibration, dir / "truth");
     const auto run_id = RunStore(*db).BeginRun({"process", SoftwareVersion(), OptionsJson(po)});
     const ProcessSummary s = ProcessRecord(record, *db, run_id, po);
     RunStore(*db).FinishRun(run_id, RunStatus::kFinished);
@@ -136,9 +156,10 @@ void PrintRow(const RigResult& r) {
     return;
   }
   const double n = std::max<std::size_t>(1, r.diameters.size());
-  std::printf("%-6llu %4zu %8.3f %8.3f %9.3f %7.1f %7.1f %8.1f  %s%s\n       %s\n",
+  std::printf("%-6llu %4zu %8.3f %8.3f %+8.3f %9.3f %7.1f %7.1f %8.1f %5d  %s%s\n       %s\n",
               static_cast<unsigned long long>(r.seed), r.diameters.size(), r.Mae(), r.Max(),
-              r.WorstShift(), 100. * r.Within(1.) / n, 100. * r.Within(2.) / n, r.WorstRatio(),
+              r.Mean(), r.WorstShift(), 100. * r.Within(1.) / n, 100. * r.Within(2.) / n,
+              r.WorstRatio(), r.Weak(),
               r.Meets() ? "met" : "NOT MET", r.failure.empty() ? "" : (" (" + r.failure + ")").c_str(),
               r.summary.c_str());
 }
@@ -154,9 +175,9 @@ bool PrintPooled(const std::vector<RigResult>& rigs) {
   }
   const double n = std::max<std::size_t>(1, all.diameters.size());
   const double in2 = 100. * all.Within(2.) / n;
-  std::printf("%-6s %4zu %8.3f %8.3f %9.3f %7.1f %7.1f %8.1f\n", "all", all.diameters.size(),
-              all.Mae(), all.Max(), all.WorstShift(), 100. * all.Within(1.) / n, in2,
-              all.WorstRatio());
+  std::printf("%-6s %4zu %8.3f %8.3f %+8.3f %9.3f %7.1f %7.1f %8.1f %5d\n", "all",
+              all.diameters.size(), all.Mae(), all.Max(), all.Mean(), all.WorstShift(),
+              100. * all.Within(1.) / n, in2, all.WorstRatio(), all.Weak());
   const bool coverage = in2 >= 90. && in2 <= 98.;
   const bool within4 = all.WorstRatio() <= 4.;
   std::printf(
@@ -169,10 +190,11 @@ bool PrintPooled(const std::vector<RigResult>& rigs) {
 
 void WriteCsv(const std::string& path, const std::vector<RigResult>& rigs) {
   std::ofstream out(path);
-  out << "seed,frame,height_mm,error_mm,sigma_mm\n";
+  out << "seed,frame,height_mm,error_mm,sigma_mm,weak\n";
   for (const RigResult& r : rigs) {
     for (const Diameter& d : r.diameters) {
-      out << fmt::format("{},{},{:g},{:.5f},{:.5f}\n", r.seed, d.frame, d.height, d.error, d.sigma);
+      out << fmt::format("{},{},{:g},{:.5f},{:.5f},{:d}\n", r.seed, d.frame, d.height, d.error,
+                         d.sigma, d.weak);
     }
   }
 }
@@ -182,8 +204,9 @@ void WriteCsv(const std::string& path, const std::vector<RigResult>& rigs) {
 int main(int argc, char** argv) {
   CLI::App cli{"Accuracy and uncertainty of `tubescope process` on rigs of the validation family"};
   std::string seeds = "2000:2020", dir = "/tmp/tubescope-family", csv, section_axis = "rest";
+  std::string calibration = "calibrated";
   int frames = 6, jobs = 2, samples = UncertaintyOptions{}.samples;
-  bool check = false;
+  bool check = false, list = false;
   cli.add_option("--seeds", seeds, "Rig seeds A:B (B excluded)")->capture_default_str();
   cli.add_option("--frames", frames, "Frames per record")->capture_default_str();
   cli.add_option("--jobs", jobs, "Frames at once")->capture_default_str();
@@ -192,6 +215,10 @@ int main(int argc, char** argv) {
   cli.add_option("--csv", csv, "Write every diameter's error and sigma here");
   cli.add_option("--section-axis", section_axis, "rest or frame (process --section-axis)")
       ->capture_default_str();
+  cli.add_option("--calibration", calibration, "calibrated (from the record's views) or true")
+      ->check(CLI::IsMember({"calibrated", "true"}))
+      ->capture_default_str();
+  cli.add_flag("--list", list, "Print each seed's rig without rendering");
   cli.add_flag("--check", check, "Exit 1 when a bar is not met");
   CLI11_PARSE(cli, argc, argv);
   KeepFreedMemoryForReuse();
@@ -206,16 +233,24 @@ int main(int argc, char** argv) {
   po.jobs = jobs;
   po.pipeline.uncertainty.samples = samples;
   po.pipeline.section_axis = options::Parse<SectionAxis>(section_axis, "--section-axis");
+  if (list) {
+    for (std::uint64_t seed = first; seed < last; ++seed) {
+      std::printf("%-6llu %s\n", static_cast<unsigned long long>(seed),
+                  sim::DrawnRigSummary(sim::DrawnRig(seed, frames)).c_str());
+    }
+    return 0;
+  }
   std::vector<RigResult> rigs;
   for (std::uint64_t seed = first; seed < last; ++seed) {
     std::printf("rig %llu (%llu of %llu) ...\n", static_cast<unsigned long long>(seed),
                 static_cast<unsigned long long>(seed - first + 1),
                 static_cast<unsigned long long>(last - first));
     std::fflush(stdout);
-    rigs.push_back(RunRig(seed, frames, po, fs::path(dir) / fmt::format("rig-{}-{}", seed, frames)));
+    rigs.push_back(RunRig(seed, frames, po, fs::path(dir) / fmt::format("rig-{}-{}", seed, frames),
+                          calibration));
   }
-  std::printf("\n%-6s %4s %8s %8s %9s %7s %7s %8s\n", "seed", "n", "MAE mm", "max mm",
-              "shift mm", "<=1s %", "<=2s %", "max e/s");
+  std::printf("\n%-6s %4s %8s %8s %8s %9s %7s %7s %8s %5s\n", "seed", "n", "MAE mm", "max mm",
+              "mean mm", "shift mm", "<=1s %", "<=2s %", "max e/s", "weak");
   for (const RigResult& r : rigs) PrintRow(r);
   const bool ok = PrintPooled(rigs);
   if (!csv.empty()) WriteCsv(csv, rigs);

@@ -204,6 +204,30 @@ TEST(ReportOutputs, VtpExportRoundTripAndCommand) {
   EXPECT_NE(none.err.find("give --csv FILE, --frames-csv FILE, --cycles-csv FILE and/or --vtp DIR"), std::string::npos) << none.err;
 }
 
+TEST(ReportOutputs, WeakGeometryFlagReachesTheExportAndTheReport) {
+  testing::TempDir tmp;
+  testing::SyntheticRecordOptions so;
+  so.weak_flag = "+X laser-line crossing: 2 points within ±7.5 mm (needs 9), sigma from ±30 mm";
+  const auto dir = testing::MakeSyntheticRecord(tmp / "rec", so);
+  const auto r = testing::RunTubescope({"export", dir.string(), "--csv", (tmp / "d.csv").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string csv = testing::ReadFile(tmp / "d.csv");
+  const std::string header = csv.substr(0, csv.find('\n'));
+  EXPECT_EQ(header.substr(header.rfind(',') + 1), "diameter_flag");
+  // The flag's commas are quoted (RFC 4180), on the last frame's 150 mm row only.
+  EXPECT_NE(csv.find("\n2,120.000,150,"), std::string::npos) << csv;
+  const std::string row = csv.substr(csv.find("\n2,120.000,150,") + 1);
+  EXPECT_EQ(row.substr(0, row.find('\n')).substr(row.find(",\"") + 1),
+            "\"" + so.weak_flag + "\"");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '"'), 2);
+
+  const TestRecord record = TestRecord::Open(dir);
+  auto store = Database::Open(record.database_path());
+  const std::string html = testing::ReadFile(WriteReport(record, *store, ReportOptions{}).html);
+  EXPECT_NE(html.find("<h2>Weak geometry</h2><p>1 corrected diameter(s)"), std::string::npos);
+  EXPECT_NE(html.find("sigma from ±30 mm"), std::string::npos);
+}
+
 TEST(ReportOutputs, NoBulgeOnAnUndeformedFrame) {
   const TriangleMesh flat = testing::BulgedCylinderMesh(101.5, 0.4, 300., 0., 180, 130);
   const BulgePeak small = FindBulgePeak(UnwrapMesh(flat));

@@ -58,6 +58,7 @@ fs::path MakeSyntheticRecord(const fs::path& dir, const SyntheticRecordOptions& 
     for (double h : {150., 450.}) {
       const double d = 2. * radius + (h == 150. ? 0.1 * amp : 0.);
       r.measurements.push_back({f, h, d, Method::kCorrected, Estimator::kMesh, {}});
+      if (f == o.frames - 1 && h == 150.) r.measurements.back().flag = o.weak_flag;
       r.measurements.push_back({f, h, d - 0.05, Method::kCorrected, Estimator::kFit, {}});
       r.measurements.push_back(
           {f, h, d - (f >= o.frames / 2 ? 3. : 0.), Method::kUncorrected, Estimator::kFit, {}});

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <filesystem>
+#include <string>
 
 #include "analysis/surface/surface_mesh.h"
 
@@ -18,6 +19,7 @@ struct SyntheticRecordOptions {
   double bulge_height_mm = 150.;
   double bulge_angle_deg = 90.;
   int mesh_columns = 180, mesh_rows = 130;  // ~23k vertices, ~47k faces: a Poisson mesh's size
+  std::string weak_flag;  // the last frame's corrected mesh diameter at 150 mm: this flag
 };
 
 // Cylinder of `radius` along Y from 0 to `length_mm` with a Gaussian bulge (standard

@@ -55,6 +55,15 @@ TEST(ResultStore, FrameLifecycle) {
   ASSERT_EQ(store.Timings(run, std::nullopt).size(), 1u);
   EXPECT_EQ(store.Timings(run, std::nullopt)[0].stage, "load_calibration");
 
+  // A flagged diameter keeps its flag.
+  FrameRows flagged = Result(2, run, 2);
+  flagged.measurements[1].flag = "-X laser-line crossing: 3 points, sigma from ±15 mm";
+  store.CommitFrame(flagged);
+  ASSERT_EQ(store.Measurements(2).size(), 2u);
+  EXPECT_EQ(store.Measurements(2)[0].flag, "");
+  EXPECT_EQ(store.Measurements(2)[1].flag, flagged.measurements[1].flag);
+  store.ResetFrame(2);
+
   // Committing again replaces the frame's results instead of adding to them.
   store.CommitFrame(Result(0, run, 2));
   EXPECT_EQ(store.Measurements(0).size(), 2u);
