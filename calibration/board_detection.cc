@@ -91,11 +91,11 @@ void MatchPartnerOrder(const std::vector<cv::Point2f>& reference,
 namespace {
 
 // One chessboard or asymmetric circle grid (dark discs) in an 8-bit grey image.
-// The mask (255) of the image's largest bright region, the board's white with its dots closed
-// into it by a disc `k` px wide; empty when there is none.
-cv::Mat LargestBrightRegion(const cv::Mat& gray, int k) {
+// The mask (255) of the image's largest region brighter than `threshold`, closed by a disc `k`
+// px wide, with its holes (the board's dots) filled; empty when there is none.
+cv::Mat LargestBrightRegion(const cv::Mat& gray, int k, double threshold) {
   cv::Mat bright;
-  cv::threshold(gray, bright, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
+  cv::threshold(gray, bright, threshold, 255, cv::THRESH_BINARY);
   cv::morphologyEx(bright, bright, cv::MORPH_CLOSE,
                    cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(k | 1, k | 1)));
   cv::Mat labels, stats, centroids;
@@ -106,7 +106,28 @@ cv::Mat LargestBrightRegion(const cv::Mat& gray, int k) {
       best = i;
     }
   }
-  return best > 0 ? cv::Mat(labels == best) : cv::Mat();
+  if (best == 0) return cv::Mat();
+  // Its outline filled: dots wider than the disc are inside the board too.
+  std::vector<std::vector<cv::Point>> outline;
+  cv::findContours(cv::Mat(labels == best), outline, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+  cv::Mat region = cv::Mat::zeros(gray.size(), CV_8U);
+  cv::drawContours(region, outline, -1, cv::Scalar(255), cv::FILLED);
+  return region;
+}
+
+// The grey levels that split the image into bright and dark: Otsu's threshold, and Otsu's
+// threshold of the pixels above it (a board brighter than a lamp's spot on the wall beside it,
+// which the first joins to the board).
+std::vector<double> BrightThresholds(const cv::Mat& gray) {
+  cv::Mat ignored;
+  const double t1 = cv::threshold(gray, ignored, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
+  std::vector<double> out{t1};
+  cv::Mat above;
+  gray.copyTo(above);
+  above.setTo(cv::Scalar(t1), gray <= t1);  // the dark part folded onto the threshold
+  const double t2 = cv::threshold(above, ignored, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
+  if (t2 > t1 + 1.) out.push_back(t2);
+  return out;
 }
 
 // The four corners of an upright quadrilateral region (the board, held roughly level): the
@@ -171,10 +192,13 @@ bool FindCirclesGrid(const cv::Mat& gray, const cv::Size& size, std::vector<cv::
                                cv::CALIB_CB_ASYMMETRIC_GRID | cv::CALIB_CB_CLUSTERING);
   };
   if (find(gray)) return true;
-  // Closing discs from small (a speckled wall's bright specks stay apart) to large (big dots).
-  for (int k : {gray.cols / 100, gray.cols / 60, gray.cols / 30}) {
-    const cv::Mat region = LargestBrightRegion(gray, std::max(5, k));
-    if (!region.empty() && FindCirclesGridFrontOn(gray, region, size, points)) return true;
+  // Closing discs from small (a speckled wall's bright specks stay apart) to large (big dots),
+  // at each bright threshold.
+  for (double t : BrightThresholds(gray)) {
+    for (int k : {gray.cols / 100, gray.cols / 60, gray.cols / 30}) {
+      const cv::Mat region = LargestBrightRegion(gray, std::max(5, k), t);
+      if (!region.empty() && FindCirclesGridFrontOn(gray, region, size, points)) return true;
+    }
   }
   return false;
 }

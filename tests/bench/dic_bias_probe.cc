@@ -114,9 +114,9 @@ int main(int argc, char** argv) {
   const TestRecord record = TestRecord::Open(root / "record", root / "results");
   const Calibration exact = Calibration::Load(root / "truth" / "calibration.yaml");
   const FrameEntry e = record.Frames().at(static_cast<std::size_t>(frame));
-  sim::SimConfig config = sim::Preset(preset);
-  config.seed = seed;
-  config.frames = static_cast<int>(record.Frames().size());
+  // The preset drawn with the seed ("drawn" draws the whole rig from it).
+  const sim::SimConfig config =
+      sim::Preset(preset, seed, static_cast<int>(record.Frames().size()));
   const sim::Specimen s = sim::SimRig(config).SpecimenAt(frame);
   for (const StereoPair& p : record.rig().pairs) {
     const PairCalibration& pc = *exact.Pair(p.id);

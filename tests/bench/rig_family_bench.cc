@@ -6,7 +6,7 @@
 //
 //   tubescope_rig_family_bench [--seeds 2000:2020] [--frames 6] [--jobs 2] [--samples 12]
 //                              [--dir DIR] [--csv FILE] [--calibration calibrated|true]
-//                              [--list] [--check]
+//                              [--cell-mm 3] [--smooth-cells 2] [--list] [--check]
 //
 // --list prints each seed's rig without rendering; --calibration true processes with the
 // simulator's exact calibration (no sigma: it has no covariance), to tell the calibration's
@@ -207,6 +207,7 @@ int main(int argc, char** argv) {
   std::string calibration = "calibrated";
   int frames = 6, jobs = 2, samples = UncertaintyOptions{}.samples;
   bool check = false, list = false;
+  ProcessOptions po;
   cli.add_option("--seeds", seeds, "Rig seeds A:B (B excluded)")->capture_default_str();
   cli.add_option("--frames", frames, "Frames per record")->capture_default_str();
   cli.add_option("--jobs", jobs, "Frames at once")->capture_default_str();
@@ -219,6 +220,10 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"calibrated", "true"}))
       ->capture_default_str();
   cli.add_flag("--list", list, "Print each seed's rig without rendering");
+  HeightFieldOptions& hf = po.pipeline.height_field;
+  cli.add_option("--cell-mm", hf.cell_mm, "The height field's cell (mm)")->capture_default_str();
+  cli.add_option("--smooth-cells", hf.smooth_cells, "The height field's smoothing half-width")
+      ->capture_default_str();
   cli.add_flag("--check", check, "Exit 1 when a bar is not met");
   CLI11_PARSE(cli, argc, argv);
   KeepFreedMemoryForReuse();
@@ -229,7 +234,6 @@ int main(int argc, char** argv) {
   }
   const std::uint64_t first = std::stoull(seeds.substr(0, colon));
   const std::uint64_t last = std::stoull(seeds.substr(colon + 1));
-  ProcessOptions po;
   po.jobs = jobs;
   po.pipeline.uncertainty.samples = samples;
   po.pipeline.section_axis = options::Parse<SectionAxis>(section_axis, "--section-axis");

@@ -312,9 +312,9 @@ void AddOptions(CLI::App& cli, ProbeArgs& a) {
 void ProbeTrueAxis(const ProbeArgs& a, const TestRecord& record, const PairClouds& exact_clouds,
                    const FrameResult& b) {
   const Rig& rig = record.rig();
-  sim::SimConfig config = sim::Preset(a.preset);
-  config.seed = a.seed;
-  config.frames = static_cast<int>(record.Frames().size());
+  // The preset drawn with the seed ("drawn" draws the whole rig from it).
+  const sim::SimConfig config =
+      sim::Preset(a.preset, a.seed, static_cast<int>(record.Frames().size()));
   const sim::Specimen sp = sim::SimRig(config).SpecimenAt(a.frame);
   SurfaceBias(exact_clouds, sp);
   const SpecimenFrame& fr = b.corrected.frame;

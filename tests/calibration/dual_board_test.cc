@@ -225,5 +225,20 @@ TEST(CircleGrid, FoundBeforeAWallOfDotsLikeItsOwn) {
   EXPECT_EQ(d.points.size(), static_cast<std::size_t>(PatternPointCount(config.board)));
 }
 
+// Drawn rig 1005's stereo view A/002 (rendered without its noise, vignetting and exposure):
+// the lamp's spot lights the wall beside the board as brightly as Otsu's split of the image
+// puts the board, and the board's dots are wider than the closing disc that joins its white.
+TEST(CircleGrid, FoundBesideALampsSpotOnTheWall) {
+  const sim::SimConfig config = sim::DrawnRig(1005);
+  const sim::SimRig rig(config);
+  const sim::Target target = rig.StereoTargets(0).at(2);
+  const sim::Scene scene = rig.CalibrationScene(target);
+  const sim::SimCamera& cam = rig.cameras()[0];
+  const cv::Mat image = sim::Render(scene, cam, sim::RayGrid(cam.intrinsics, 2), {});
+  const Detection d = DetectBoard(image, config.board);
+  ASSERT_TRUE(d.ok) << d.message;
+  EXPECT_EQ(d.points.size(), static_cast<std::size_t>(PatternPointCount(config.board)));
+}
+
 }  // namespace
 }  // namespace tubescope
