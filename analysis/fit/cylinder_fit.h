@@ -32,7 +32,7 @@ struct CylinderPrior {
 
 struct CylinderFitOptions {
   double huber_mm = 1.0;  // Huber loss scale; 0 = plain least squares
-  int max_iterations = 100;
+  int max_iterations = 400;
   std::size_t max_points = 60000;  // the fit uses an even subsample of at most this many
   // After a fit, points farther than max(trim_sigma * 1.4826 * MAD, trim_floor_mm) from the
   // surface are left out and the fit is redone (stereo clouds carry streaks at silhouettes).

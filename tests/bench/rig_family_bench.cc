@@ -1,18 +1,20 @@
 // `tubescope_rig_family_bench`: accuracy and uncertainty on rigs drawn from the validation
 // family (acquisition/sim/rig_family.h), one rig per seed: each is rendered (cached in DIR),
 // calibrated from its own views and processed with the defaults; every corrected diameter
-// (mesh estimator, the export's diameter_mm) and every frame's shift is compared with the
+// (the export's diameter_mm: the mesh width, or the circle fit where the mesh does not reach
+// the laser line; the `fit` column counts those) and every frame's shift is compared with the
 // simulator's truth. Prints one row per rig and the pooled row, then the bars.
 //
 //   tubescope_rig_family_bench [--seeds 2000:2020] [--frames 6] [--jobs 2] [--samples 12]
 //                              [--dir DIR] [--csv FILE] [--calibration calibrated|true]
-//                              [--cell-mm 3] [--smooth-cells 2] [--list] [--check]
+//                              [--cell-mm 3] [--smooth-cells 2] [--stagger-arc 180]
+//                              [--stagger-oval 1] [--list] [--check]
 //
 // --list prints each seed's rig without rendering; --calibration true processes with the
 // simulator's exact calibration (no sigma: it has no covariance), to tell the calibration's
 // part of an error from the reconstruction's. Columns: n diameters, their MAE, max and mean
 // (signed), the worst shift error, the share within 1 and 2 sigma, the worst |error| / sigma,
-// and how many diameters are flagged for weak geometry.
+// how many diameters are flagged for weak geometry and how many are the fit estimator's.
 //
 // Bars (per rig): diameter MAE <= 0.10 mm, max <= 0.40 mm, worst shift error <= 0.15 mm;
 // pooled: 2-sigma coverage in [90, 98] %, no diameter beyond 4 sigma. --check: exit 1 unless
@@ -48,6 +50,7 @@ struct Diameter {
   int frame = 0;
   double height = 0., error = 0., sigma = 0.;
   bool weak = false;  // flagged for weak geometry
+  bool fit = false;   // the fit estimator's (no mesh width at the section)
 };
 
 struct RigResult {
@@ -55,6 +58,7 @@ struct RigResult {
   std::string summary, failure;
   std::vector<Diameter> diameters;
   std::vector<double> shift_errors;  // every frame's |estimated - true| (mm)
+  int fits = 0;                      // diameters from the fit estimator
   double seconds = 0.;
 
   double Mae() const {
@@ -103,12 +107,20 @@ void CollectRows(const sim::SimConfig& config, const fs::path& truth_dir, Databa
   std::map<int, double> times;
   for (const FrameRow& f : RunStore(db).Frames()) times[f.frame] = f.timestamp_s;
   const ResultStore store(db);
+  // The export's diameter_mm: the mesh width, or the fit where the mesh gives none.
+  std::map<std::pair<int, double>, Measurement> chosen;
   for (const Measurement& m : store.Measurements()) {
-    if (m.method != Method::kCorrected || m.estimator != Estimator::kMesh) continue;
+    if (m.method != Method::kCorrected) continue;
+    const auto [it, fresh] = chosen.try_emplace({m.frame, m.height_mm}, m);
+    if (!fresh && m.estimator == Estimator::kMesh) it->second = m;
+  }
+  for (const auto& [key, m] : chosen) {
     const auto ref = ReferenceAt(truth, times[m.frame], m.height_mm);
     if (!ref) continue;
     r.diameters.push_back({m.frame, m.height_mm, m.diameter_mm - *ref,
-                           m.sigma ? m.sigma->Total() : 0., !m.flag.empty()});
+                           m.sigma ? m.sigma->Total() : 0., !m.flag.empty(),
+                           m.estimator == Estimator::kFit});
+    r.fits += m.estimator == Estimator::kFit;
   }
   const sim::SimRig rig(config);
   const std::string moved = rig.rig().cameras[rig.rig().pairs[1].left].id;
@@ -156,10 +168,10 @@ void PrintRow(const RigResult& r) {
     return;
   }
   const double n = std::max<std::size_t>(1, r.diameters.size());
-  std::printf("%-6llu %4zu %8.3f %8.3f %+8.3f %9.3f %7.1f %7.1f %8.1f %5d  %s%s\n       %s\n",
+  std::printf("%-6llu %4zu %8.3f %8.3f %+8.3f %9.3f %7.1f %7.1f %8.1f %5d %4d  %s%s\n       %s\n",
               static_cast<unsigned long long>(r.seed), r.diameters.size(), r.Mae(), r.Max(),
               r.Mean(), r.WorstShift(), 100. * r.Within(1.) / n, 100. * r.Within(2.) / n,
-              r.WorstRatio(), r.Weak(),
+              r.WorstRatio(), r.Weak(), r.fits,
               r.Meets() ? "met" : "NOT MET", r.failure.empty() ? "" : (" (" + r.failure + ")").c_str(),
               r.summary.c_str());
 }
@@ -171,13 +183,14 @@ bool PrintPooled(const std::vector<RigResult>& rigs) {
   for (const RigResult& r : rigs) {
     all.diameters.insert(all.diameters.end(), r.diameters.begin(), r.diameters.end());
     all.shift_errors.insert(all.shift_errors.end(), r.shift_errors.begin(), r.shift_errors.end());
+    all.fits += r.fits;
     met += r.Meets();
   }
   const double n = std::max<std::size_t>(1, all.diameters.size());
   const double in2 = 100. * all.Within(2.) / n;
-  std::printf("%-6s %4zu %8.3f %8.3f %+8.3f %9.3f %7.1f %7.1f %8.1f %5d\n", "all",
+  std::printf("%-6s %4zu %8.3f %8.3f %+8.3f %9.3f %7.1f %7.1f %8.1f %5d %4d\n", "all",
               all.diameters.size(), all.Mae(), all.Max(), all.Mean(), all.WorstShift(),
-              100. * all.Within(1.) / n, in2, all.WorstRatio(), all.Weak());
+              100. * all.Within(1.) / n, in2, all.WorstRatio(), all.Weak(), all.fits);
   const bool coverage = in2 >= 90. && in2 <= 98.;
   const bool within4 = all.WorstRatio() <= 4.;
   std::printf(
@@ -190,11 +203,11 @@ bool PrintPooled(const std::vector<RigResult>& rigs) {
 
 void WriteCsv(const std::string& path, const std::vector<RigResult>& rigs) {
   std::ofstream out(path);
-  out << "seed,frame,height_mm,error_mm,sigma_mm,weak\n";
+  out << "seed,frame,height_mm,error_mm,sigma_mm,weak,fit\n";
   for (const RigResult& r : rigs) {
     for (const Diameter& d : r.diameters) {
-      out << fmt::format("{},{},{:g},{:.5f},{:.5f},{:d}\n", r.seed, d.frame, d.height, d.error,
-                         d.sigma, d.weak);
+      out << fmt::format("{},{},{:g},{:.5f},{:.5f},{:d},{:d}\n", r.seed, d.frame, d.height,
+                         d.error, d.sigma, d.weak, d.fit);
     }
   }
 }
@@ -223,6 +236,14 @@ int main(int argc, char** argv) {
   HeightFieldOptions& hf = po.pipeline.height_field;
   cli.add_option("--cell-mm", hf.cell_mm, "The height field's cell (mm)")->capture_default_str();
   cli.add_option("--smooth-cells", hf.smooth_cells, "The height field's smoothing half-width")
+      ->capture_default_str();
+  StaggerOptions& so = po.pipeline.stagger;
+  cli.add_option("--stagger-arc", so.max_arc_angle_deg, "The stagger's arc half-angle (deg)")
+      ->capture_default_str();
+  cli.add_option("--stagger-oval", so.ovalization, "The stagger's ovalization term")
+      ->capture_default_str();
+  cli.add_option("--cylinder-iterations", po.pipeline.cylinder.max_iterations,
+                 "The cylinder fit's iteration limit")
       ->capture_default_str();
   cli.add_flag("--check", check, "Exit 1 when a bar is not met");
   CLI11_PARSE(cli, argc, argv);
@@ -253,8 +274,8 @@ int main(int argc, char** argv) {
     rigs.push_back(RunRig(seed, frames, po, fs::path(dir) / fmt::format("rig-{}-{}", seed, frames),
                           calibration));
   }
-  std::printf("\n%-6s %4s %8s %8s %8s %9s %7s %7s %8s %5s\n", "seed", "n", "MAE mm", "max mm",
-              "mean mm", "shift mm", "<=1s %", "<=2s %", "max e/s", "weak");
+  std::printf("\n%-6s %4s %8s %8s %8s %9s %7s %7s %8s %5s %4s\n", "seed", "n", "MAE mm",
+              "max mm", "mean mm", "shift mm", "<=1s %", "<=2s %", "max e/s", "weak", "fit");
   for (const RigResult& r : rigs) PrintRow(r);
   const bool ok = PrintPooled(rigs);
   if (!csv.empty()) WriteCsv(csv, rigs);

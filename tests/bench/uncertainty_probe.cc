@@ -306,6 +306,47 @@ void AddOptions(CLI::App& cli, ProbeArgs& a) {
                  "Stereo: the DIC subset radius (0: the default)");
 }
 
+// The mesh's outermost crossings of the laser line at height h (specimen frame): x of each.
+std::pair<double, double> Crossings(const TriangleMesh& mesh, double h) {
+  double x_pos = -1e30, x_neg = 1e30;
+  for (const Eigen::Vector3i& f : mesh.faces) {
+    Eigen::Vector2d pts[2];
+    int n = 0;
+    for (int k = 0; k < 3 && n < 2; ++k) {
+      const Eigen::Vector3d a = mesh.vertices[f[k]].cast<double>();
+      const Eigen::Vector3d b = mesh.vertices[f[(k + 1) % 3]].cast<double>();
+      const double da = a.y() - h, db = b.y() - h;
+      if ((da < 0.) == (db < 0.) || da == db) continue;
+      const Eigen::Vector3d p = a + da / (da - db) * (b - a);
+      pts[n++] = {p.x(), p.z()};
+    }
+    if (n < 2 || (pts[0].y() < 0.) == (pts[1].y() < 0.) || pts[0].y() == pts[1].y()) continue;
+    const double t = pts[0].y() / (pts[0].y() - pts[1].y());
+    const double x = pts[0].x() + t * (pts[1].x() - pts[0].x());
+    if (x >= 0.) x_pos = std::max(x_pos, x);
+    else x_neg = std::min(x_neg, x);
+  }
+  return {x_pos, x_neg};
+}
+
+// Each crossing against the true surface: its signed distance (mm), the true angle it lies at
+// (deg, 0 and 180 on the true laser line) and the true axis's offset from the laser line (Z).
+void PrintCrossings(const TriangleMesh& mesh, const SpecimenFrame& fr, const sim::Specimen& sp,
+                    double h) {
+  const auto [xp, xn] = Crossings(mesh, h);
+  const Eigen::Isometry3d world = fr.T_specimen_world.inverse();
+  std::string line = "        ";
+  for (double x : {xp, xn}) {
+    double theta = 0., hh = 0.;
+    const Eigen::Vector3d q = world * Eigen::Vector3d(x, h, 0.);
+    const double d = sp.Implicit(q, &theta, &hh);
+    const Eigen::Vector3d c = fr.T_specimen_world * sp.AxisPoint(hh);
+    line += fmt::format("{}X: surface {:+.4f} mm at {:.2f} deg, true centre z {:+.3f} mm; ",
+                        x > 0 ? "+" : "-", d, theta * 180. / M_PI, c.z());
+  }
+  std::printf("%s\n", line.c_str());
+}
+
 // The exact calibration's frame against the simulator's specimen: the surface bias, the frame's
 // origin and axis, and the mesh width against the truth by height (also cut across the true
 // axis).
@@ -344,6 +385,7 @@ void ProbeTrueAxis(const ProbeArgs& a, const TestRecord& record, const PairCloud
         "%+.4f), truth slope %+.4f mm/mm\n",
         h, *w, sp.WidthAlongX(h), *w - sp.WidthAlongX(h), *wt - sp.WidthAlongX(h),
         (sp.WidthAlongX(h + 0.5) - sp.WidthAlongX(h - 0.5)));
+    PrintCrossings(b.corrected.mesh.mesh, fr, sp, h);
   }
 }
 
