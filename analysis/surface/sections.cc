@@ -14,29 +14,26 @@ void SectionOptions::Check() const {
 }
 
 std::optional<double> MeshWidthAlongX(const TriangleMesh& mesh, double h) {
-  // Each triangle crossing the plane Y = h gives a segment; where the segment crosses Z = 0
-  // it meets the laser line.
+  // The laser line is the point (y, z) = (h, 0) of each triangle's projection on the YZ plane:
+  // a triangle whose projection holds it (inclusive by a hair, so that a line through a vertex
+  // or along an edge is met by the triangles there however they are rounded) meets the line at
+  // that point's x.
+  constexpr double kInside = -1e-9;
   double x_pos = -1e30, x_neg = 1e30;
   bool have_pos = false, have_neg = false;
   for (const Eigen::Vector3i& f : mesh.faces) {
-    Eigen::Vector3d v[3];
-    for (int k = 0; k < 3; ++k) v[k] = mesh.vertices[f[k]].cast<double>();
-    Eigen::Vector2d pts[3];  // (x, z) where edges cross the plane
-    int n = 0;
-    for (int k = 0; k < 3 && n < 2; ++k) {
-      const Eigen::Vector3d& a = v[k];
-      const Eigen::Vector3d& b = v[(k + 1) % 3];
-      const double da = a.y() - h, db = b.y() - h;
-      if ((da < 0.) == (db < 0.) || da == db) continue;
-      const double t = da / (da - db);
-      const Eigen::Vector3d p = a + t * (b - a);
-      pts[n++] = {p.x(), p.z()};
-    }
-    if (n < 2) continue;
-    const double za = pts[0].y(), zb = pts[1].y();
-    if ((za < 0.) == (zb < 0.) || za == zb) continue;
-    const double t = za / (za - zb);
-    const double x = pts[0].x() + t * (pts[1].x() - pts[0].x());
+    const Eigen::Vector3d a = mesh.vertices[f[0]].cast<double>();
+    const Eigen::Vector3d b = mesh.vertices[f[1]].cast<double>();
+    const Eigen::Vector3d c = mesh.vertices[f[2]].cast<double>();
+    const double ab_y = b.y() - a.y(), ab_z = b.z() - a.z();
+    const double ac_y = c.y() - a.y(), ac_z = c.z() - a.z();
+    const double det = ab_y * ac_z - ab_z * ac_y;
+    if (std::abs(det) < 1e-12) continue;  // seen edge-on from the laser's direction
+    const double ap_y = h - a.y(), ap_z = -a.z();
+    const double lb = (ap_y * ac_z - ap_z * ac_y) / det;
+    const double lc = (ab_y * ap_z - ab_z * ap_y) / det;
+    if (lb < kInside || lc < kInside || 1. - lb - lc < kInside) continue;
+    const double x = a.x() + lb * (b.x() - a.x()) + lc * (c.x() - a.x());
     if (x >= 0.) {
       x_pos = std::max(x_pos, x);
       have_pos = true;

@@ -65,5 +65,22 @@ TEST(SectionAxis, SectionHeightsStayPutWhileTheColumnSways) {
   }
 }
 
+// A frame cut across an axis at rest that is its own (the same images served again, as the
+// live path does with a still column): the same widths as cut across its own axis. The height
+// field puts mesh vertices on the laser line and rows at the section heights, and the section
+// frame, a rounding off the specimen frame, nudges them by ~1e-6 mm either way; the width must
+// not depend on which side they fell.
+TEST(SectionAxis, AnAxisAtRestEqualToTheFramesOwnGivesTheSameWidths) {
+  const sim::SimRig rig(sim::Preset("default", 3));
+  const MethodResult own = Measure(rig, 0, std::nullopt);
+  const MethodResult at_rest = Measure(rig, 0, own.frame.y_world);
+  ASSERT_EQ(own.sections.size(), at_rest.sections.size());
+  for (std::size_t i = 0; i < own.sections.size(); ++i) {
+    ASSERT_TRUE(own.sections[i].mesh_width_mm) << own.sections[i].note;
+    ASSERT_TRUE(at_rest.sections[i].mesh_width_mm) << at_rest.sections[i].note;
+    EXPECT_NEAR(*at_rest.sections[i].mesh_width_mm, *own.sections[i].mesh_width_mm, 1e-3);
+  }
+}
+
 }  // namespace
 }  // namespace tubescope
