@@ -36,9 +36,8 @@ struct StaggerOptions {
   double thickness_mm = 8.;  // slab thickness of a slice
   double huber_mm = 0.5;     // the fit's Huber loss scale (mm)
   // Only the part of each pair's arc that faces the pair is used: points more than this
-  // angle from the arc's middle (seen from the slice centre) are left out, the grazing views
-  // whose matches lean inwards (docs/decisions.md, "Stagger"). 180 = whole arc.
-  double max_arc_angle_deg = 60.;
+  // angle from the arc's middle (seen from the slice centre) are left out. 180 = whole arc.
+  double max_arc_angle_deg = 180.;
   int min_points_per_pair = 100;  // a slice needs this many points from each pair (DIC: ~130)
   // Each pair's points of a slice are thinned evenly to at most this many for the fit.
   int max_points_per_pair = 1000;

@@ -85,20 +85,14 @@ TEST(StaggerCorrection, ExactOnNoiselessOvalizedSections) {
 // The calibration draws start each fit at the frame's own solution (one solve): on points
 // moved a little, as a draw moves them, that gives what the whole fit from the arcs' centres
 // gives.
-// On the whole arc (max_arc_angle_deg 180) both fit the same points; with the default arc cut
-// each keeps the points within ±60° of its own start's arc middles, and a few points at the
-// cut differ (checked after).
 TEST(StaggerCorrection, AStartAtTheFramesSolutionGivesTheWholeFitsAnswer) {
   const sim::SimRig rig(sim::Preset("disturbed"));
   PairPoints p = ExactPoints(rig, 11);
-  StaggerOptions whole_arc;
-  whole_arc.max_arc_angle_deg = 180.;
-  const StaggerResult frame = Estimate(rig, p, whole_arc);
+  const StaggerResult frame = Estimate(rig, p, {});
   ASSERT_TRUE(frame.ok);
-  const PairPoints unmoved = p;
   for (Eigen::Vector3f& q : p.b) q += Eigen::Vector3f(0.12f, 0.f, -0.05f);  // a "draw"
-  const StaggerResult whole = Estimate(rig, p, whole_arc);
-  const StaggerResult started = Estimate(rig, p, whole_arc, frame.solution);
+  const StaggerResult whole = Estimate(rig, p, {});
+  const StaggerResult started = Estimate(rig, p, {}, frame.solution);
   ASSERT_TRUE(whole.ok && started.ok);
   std::printf(
       "moved by (0.12, -0.05) mm: whole fit (%+.4f, %+.4f), from the frame's solution "
@@ -113,22 +107,11 @@ TEST(StaggerCorrection, AStartAtTheFramesSolutionGivesTheWholeFitsAnswer) {
   // the previous round left it; why is not understood); a draw's spread is ~0.02 mm.
   EXPECT_LT((started.shift - whole.shift).norm(), 0.005);
   EXPECT_LT((started.solution.oval - whole.solution.oval).norm(), 0.02);
-
-  // The default arc: 0.009 mm apart when measured, under half a draw's spread.
-  const StaggerResult frame60 = Estimate(rig, unmoved, {});
-  const StaggerResult whole60 = Estimate(rig, p, {});
-  const StaggerResult started60 = Estimate(rig, p, {}, frame60.solution);
-  ASSERT_TRUE(frame60.ok && whole60.ok && started60.ok);
-  std::printf("default arc: whole fit and the one from the frame's solution %.4f mm apart\n",
-              (started60.shift - whole60.shift).norm());
-  EXPECT_LT((started60.shift - whole60.shift).norm(), 0.01);
 }
 
 // Each point's sigma as a fit weight. Half of pair B's arc pushed 0.3 mm outwards
 // (a biased stretch of the arc) with a sigma ten times the rest: unweighted the shift follows
-// the biased half, weighted (median sigma / sigma) it all but ignores it. On the whole arc:
-// with the default cut to ±60° the half left unweighted is too short an arc to place B's
-// section by itself (0.075 mm off weighted against 0.042 mm unweighted, when measured).
+// the biased half, weighted (median sigma / sigma) it all but ignores it.
 TEST(StaggerCorrection, SigmaWeightsDiscountPointsThatSayTheyArePoor) {
   const sim::SimRig rig(sim::Preset("disturbed"));
   const Eigen::Vector3d truth = rig.ShiftAt(11, "cam2");
@@ -146,11 +129,8 @@ TEST(StaggerCorrection, SigmaWeightsDiscountPointsThatSayTheyArePoor) {
     p.b[i] += (0.3 * r.normalized()).cast<float>();
     sigma_b[i] = 0.2f;
   }
-  StaggerOptions whole_arc;
-  whole_arc.max_arc_angle_deg = 180.;
-  const StaggerResult plain = Estimate(rig, p, whole_arc);
-  const StaggerResult weighted =
-      EstimateStagger(p.a, p.b, base, up, whole_arc, {sigma_a, sigma_b});
+  const StaggerResult plain = Estimate(rig, p, {});
+  const StaggerResult weighted = EstimateStagger(p.a, p.b, base, up, {}, {sigma_a, sigma_b});
   ASSERT_TRUE(plain.ok && weighted.ok);
   const Eigen::Vector3d t(truth.x(), 0., truth.z());
   std::printf("half of B's arc biased 0.3 mm: shift error %.4f mm unweighted, %.4f mm weighted\n",
