@@ -210,14 +210,13 @@ TEST(CircleGrid, FoundBeforeASpeckledBackgroundAtAStrongAngle) {
   EXPECT_LT(worst_px, 0.5);
 }
 
-// A stereo view of drawn rig 1005 (rendered without its noise, vignetting and exposure): a grey
-// circle board before a wall speckled with dots of its own size and brightness.
-TEST(CircleGrid, FoundBeforeAWallOfDotsLikeItsOwn) {
+// Drawn rig 1005's stereo view `view` of pair A seen by cam0, rendered without its noise,
+// vignetting and exposure, and the stereo board detected in it: found, with every centre.
+void ExpectFoundInView1005(std::size_t view) {
   const sim::SimConfig config = sim::DrawnRig(1005);
   ASSERT_EQ(config.board.type, BoardType::kCirclesAsymmetric);
   const sim::SimRig rig(config);
-  const sim::Target target = rig.StereoTargets(0).front();
-  const sim::Scene scene = rig.CalibrationScene(target);
+  const sim::Scene scene = rig.CalibrationScene(rig.StereoTargets(0).at(view));
   const sim::SimCamera& cam = rig.cameras()[0];
   const cv::Mat image = sim::Render(scene, cam, sim::RayGrid(cam.intrinsics, 2), {});
   const Detection d = DetectBoard(image, config.board);
@@ -225,20 +224,13 @@ TEST(CircleGrid, FoundBeforeAWallOfDotsLikeItsOwn) {
   EXPECT_EQ(d.points.size(), static_cast<std::size_t>(PatternPointCount(config.board)));
 }
 
-// Drawn rig 1005's stereo view A/002 (rendered without its noise, vignetting and exposure):
-// the lamp's spot lights the wall beside the board as brightly as Otsu's split of the image
-// puts the board, and the board's dots are wider than the closing disc that joins its white.
-TEST(CircleGrid, FoundBesideALampsSpotOnTheWall) {
-  const sim::SimConfig config = sim::DrawnRig(1005);
-  const sim::SimRig rig(config);
-  const sim::Target target = rig.StereoTargets(0).at(2);
-  const sim::Scene scene = rig.CalibrationScene(target);
-  const sim::SimCamera& cam = rig.cameras()[0];
-  const cv::Mat image = sim::Render(scene, cam, sim::RayGrid(cam.intrinsics, 2), {});
-  const Detection d = DetectBoard(image, config.board);
-  ASSERT_TRUE(d.ok) << d.message;
-  EXPECT_EQ(d.points.size(), static_cast<std::size_t>(PatternPointCount(config.board)));
-}
+// View 0: a grey circle board before a wall speckled with dots of its own size and brightness.
+TEST(CircleGrid, FoundBeforeAWallOfDotsLikeItsOwn) { ExpectFoundInView1005(0); }
+
+// View 2: the lamp's spot lights the wall beside the board as brightly as Otsu's split of the
+// image puts the board, and the board's dots are wider than the closing disc that joins its
+// white.
+TEST(CircleGrid, FoundBesideALampsSpotOnTheWall) { ExpectFoundInView1005(2); }
 
 }  // namespace
 }  // namespace tubescope
