@@ -14,6 +14,12 @@ void SectionOptions::Check() const {
 }
 
 std::optional<double> MeshWidthAlongX(const TriangleMesh& mesh, double h) {
+  const auto x = MeshCrossingsAlongX(mesh, h);
+  if (!x) return std::nullopt;
+  return x->first - x->second;
+}
+
+std::optional<std::pair<double, double>> MeshCrossingsAlongX(const TriangleMesh& mesh, double h) {
   // The laser line is the point (y, z) = (h, 0) of each triangle's projection on the YZ plane:
   // a triangle whose projection holds it (inclusive by a hair, so that a line through a vertex
   // or along an edge is met by the triangles there however they are rounded) meets the line at
@@ -43,7 +49,7 @@ std::optional<double> MeshWidthAlongX(const TriangleMesh& mesh, double h) {
     }
   }
   if (!have_pos || !have_neg) return std::nullopt;
-  return x_pos - x_neg;
+  return std::pair{x_pos, x_neg};
 }
 
 Section MeasureSection(const std::vector<Eigen::Vector3f>& points, double h,

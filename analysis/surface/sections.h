@@ -13,6 +13,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "analysis/fit/circle_fit.h"
@@ -55,6 +56,11 @@ struct Section {
 // Width of the mesh along X at Y = height (both in the mesh's frame, the specimen frame);
 // nullopt when the mesh does not reach the laser line on both sides.
 std::optional<double> MeshWidthAlongX(const TriangleMesh& mesh, double height_mm);
+
+// The mesh's outermost crossings of that line: x on the +X side and on the -X side (mm);
+// nullopt when it does not reach the line on both sides.
+std::optional<std::pair<double, double>> MeshCrossingsAlongX(const TriangleMesh& mesh,
+                                                            double height_mm);
 
 // The fit estimator at `height_mm`: `points` in the specimen frame. `sigma` (empty, or one per
 // point): the circle fit weighs the slab's points by the slab's median sigma / sigma (the fit

@@ -306,34 +306,13 @@ void AddOptions(CLI::App& cli, ProbeArgs& a) {
                  "Stereo: the DIC subset radius (0: the default)");
 }
 
-// The mesh's outermost crossings of the laser line at height h (specimen frame): x of each.
-std::pair<double, double> Crossings(const TriangleMesh& mesh, double h) {
-  double x_pos = -1e30, x_neg = 1e30;
-  for (const Eigen::Vector3i& f : mesh.faces) {
-    Eigen::Vector2d pts[2];
-    int n = 0;
-    for (int k = 0; k < 3 && n < 2; ++k) {
-      const Eigen::Vector3d a = mesh.vertices[f[k]].cast<double>();
-      const Eigen::Vector3d b = mesh.vertices[f[(k + 1) % 3]].cast<double>();
-      const double da = a.y() - h, db = b.y() - h;
-      if ((da < 0.) == (db < 0.) || da == db) continue;
-      const Eigen::Vector3d p = a + da / (da - db) * (b - a);
-      pts[n++] = {p.x(), p.z()};
-    }
-    if (n < 2 || (pts[0].y() < 0.) == (pts[1].y() < 0.) || pts[0].y() == pts[1].y()) continue;
-    const double t = pts[0].y() / (pts[0].y() - pts[1].y());
-    const double x = pts[0].x() + t * (pts[1].x() - pts[0].x());
-    if (x >= 0.) x_pos = std::max(x_pos, x);
-    else x_neg = std::min(x_neg, x);
-  }
-  return {x_pos, x_neg};
-}
-
 // Each crossing against the true surface: its signed distance (mm), the true angle it lies at
 // (deg, 0 and 180 on the true laser line) and the true axis's offset from the laser line (Z).
 void PrintCrossings(const TriangleMesh& mesh, const SpecimenFrame& fr, const sim::Specimen& sp,
                     double h) {
-  const auto [xp, xn] = Crossings(mesh, h);
+  const auto crossings = MeshCrossingsAlongX(mesh, h);
+  if (!crossings) return;
+  const auto [xp, xn] = *crossings;
   const Eigen::Isometry3d world = fr.T_specimen_world.inverse();
   std::string line = "        ";
   for (double x : {xp, xn}) {
