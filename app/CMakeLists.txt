@@ -22,7 +22,8 @@ add_executable(tubescope
   simulate_command.cc
   stop_signal.cc
   summary_format.cc
-  train_stagger_command.cc)
+  train_stagger_command.cc
+  train_stagger_like.cc)
 target_include_directories(tubescope PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(tubescope PRIVATE tubescope::console tubescope::reports tubescope::registration
                                         tubescope::processing tubescope::results

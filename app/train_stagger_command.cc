@@ -14,6 +14,9 @@
 #include "analysis/processing/stagger_training.h"
 #include "app/commands.h"
 #include "app/progress_bar.h"
+#include "app/train_stagger_like.h"
+#include "calibration/calibration.h"
+#include "core/record/test_record.h"
 #include "core/util/atomic_file.h"
 #include "core/util/error.h"
 #include "core/util/log.h"
@@ -27,6 +30,7 @@ namespace fs = std::filesystem;
 
 struct TrainArgs {
   std::vector<std::string> records;
+  LikeOptions like;  // like.record non-empty: train-stagger --like
   std::string out;
   StaggerTrainOptions options;
   std::string command_line;
@@ -57,7 +61,6 @@ nlohmann::json Provenance(const TrainArgs& a, const StaggerTrainingSummary& r,
   nlohmann::json j;
   j["software"] = SoftwareVersion();
   j["command"] = a.command_line;
-  j["records"] = a.records;
   // The rigs the model was trained for: process --stagger learned refuses others.
   j["rig"] = nlohmann::json::parse(StaggerRigEnvelopeJson(rigs));
   j["seed"] = o.seed;
@@ -81,10 +84,56 @@ nlohmann::json Provenance(const TrainArgs& a, const StaggerTrainingSummary& r,
   return j;
 }
 
+// The training records' rigs, and with --like the record's own (the model is for it).
+StaggerRigEnvelope TrainingRigs(const TrainArgs& a, const std::vector<std::string>& records) {
+  StaggerRigEnvelope rigs = RecordsRigEnvelope(records);
+  if (!a.like.record.empty()) {
+    const TestRecord like = TestRecord::Open(a.like.record);
+    rigs.Add(MeasureStaggerRigGeometry(like.rig(), Calibration::Load(like.calibration_yaml_path())));
+  }
+  return rigs;
+}
+
+void PrintEpochs(const StaggerTrainingSummary& r) {
+  std::printf("\n%-6s %12s %14s %12s %9s\n", "epoch", "train loss", "val median mm",
+              "val p90 mm", "seconds");
+  for (const EpochStats& e : r.epochs) {
+    std::printf("%-6d %12.5f %14.3f %12.3f %9.0f\n", e.epoch, e.train_loss,
+                e.validation_median_mm, e.validation_p90_mm, e.seconds);
+  }
+}
+
+// With --like: the held-out draws' table, printed and kept in the provenance.
+nlohmann::json ValidateLike(const TrainArgs& a, const LikeRecordSet& set, const fs::path& out,
+                            double train_s) {
+  const std::vector<LikeValidationRow> rows = ValidateLikeModel(out, set, a.options.augment);
+  std::printf("\nheld-out draws of %s's rig (never trained on; shift errors in mm):\n%s",
+              a.like.record.c_str(), FormatLikeValidation(rows).c_str());
+  std::printf("time on this machine: simulate %.0f s, process %.0f s, train %.0f s (%d of %zu "
+              "records reused from %s)\n",
+              set.simulate_s, set.process_s, train_s, set.reused,
+              set.train.size() + set.validation.size(), a.like.work.c_str());
+  return {{"record", a.like.record},
+          {"axis", set.axis_source},
+          {"work", a.like.work.string()},
+          {"records", a.like.records},
+          {"validation_records", set.validation},
+          {"frames", a.like.frames},
+          {"validation", nlohmann::json::parse(LikeValidationJson(rows))},
+          {"seconds", {{"simulate", set.simulate_s}, {"process", set.process_s},
+                       {"train", train_s}}}};
+}
+
 int RunTrain(const TrainArgs& a) {
-  const StaggerRigEnvelope rigs = RecordsRigEnvelope(a.records);  // before hours of training
+  LikeRecordSet like;
+  std::vector<std::string> records = a.records;
+  if (!a.like.record.empty()) {
+    like = PrepareLikeRecords(a.like);
+    records = like.train;
+  }
+  const StaggerRigEnvelope rigs = TrainingRigs(a, records);  // before hours of training
   std::vector<StaggerSample> samples;
-  for (const std::string& r : a.records) {
+  for (const std::string& r : records) {
     auto s = LoadStaggerSamples(r);
     std::printf("%s: %zu frames\n", r.c_str(), s.size());
     samples.insert(samples.end(), std::make_move_iterator(s.begin()),
@@ -92,14 +141,12 @@ int RunTrain(const TrainArgs& a) {
   }
   const fs::path out = a.out;
   const StaggerTrainingSummary r = TrainStagger(samples, a.options, out, MakeProgressBar());
-  std::printf("\n%-6s %12s %14s %12s %9s\n", "epoch", "train loss", "val median mm",
-              "val p90 mm", "seconds");
-  for (const EpochStats& e : r.epochs) {
-    std::printf("%-6d %12.5f %14.3f %12.3f %9.0f\n", e.epoch, e.train_loss,
-                e.validation_median_mm, e.validation_p90_mm, e.seconds);
-  }
+  PrintEpochs(r);
+  nlohmann::json provenance = Provenance(a, r, rigs);
+  provenance["records"] = records;
+  if (!a.like.record.empty()) provenance["like"] = ValidateLike(a, like, out, r.seconds);
   const fs::path json = fs::path(out).replace_extension(".json");
-  WriteTextAtomically(json, Provenance(a, r, rigs).dump(2) + "\n");
+  WriteTextAtomically(json, provenance.dump(2) + "\n");
   const fs::path png = fs::path(out).replace_extension(".loss.png");
   try {
     WriteLossChart(r, png);
@@ -121,14 +168,36 @@ void RegisterTrainStagger(CLI::App& app, Action& action) {
       "train-stagger",
       "Train the learned stagger correction (PointNet++) on processed simulated records");
   cmd->footer(
-      "Each record must be simulated (its truth beside it, <record>.truth/) and processed with "
-      "--save-clouds. Writes the model, <out>.json (provenance and the loss history) and "
+      "Each --records record must be simulated (its truth beside it, <record>.truth/) and "
+      "processed with --save-clouds; --like REC makes such records itself, like REC's rig. Writes the model, <out>.json (provenance and the loss history) and "
       "<out>.loss.png (needs an X display; xvfb-run). Details: docs/stagger-learned.md");
   auto a = std::make_shared<TrainArgs>();
   StaggerTrainOptions& o = a->options;
-  cmd->add_option("--records", a->records, "Processed simulated record folders")
-      ->required()
-      ->check(CLI::ExistingDirectory);
+  auto* records = cmd->add_option("--records", a->records, "Processed simulated record folders")
+                      ->check(CLI::ExistingDirectory);
+  auto* like = cmd->add_option("--like", a->like.record,
+                               "Instead of --records: simulate training and held-out records with "
+                               "this record's cameras (its results/calibration.yaml), specimen "
+                               "and sections, process them, train, and table the held-out draws")
+                   ->check(CLI::ExistingDirectory)
+                   ->excludes(records);
+  cmd->add_option("--like-records", a->like.records, "--like: training records to simulate")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000))
+      ->needs(like);
+  cmd->add_option("--like-validation", a->like.validation,
+                  "--like: held-out records (other seeds, never trained on)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000))
+      ->needs(like);
+  cmd->add_option("--like-frames", a->like.frames, "--like: frames a simulated record")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000))
+      ->needs(like);
+  cmd->add_option("--work", a->like.work,
+                  "--like: folder of the simulated records (default <out>.like/; a rerun "
+                  "reuses what it holds)")
+      ->needs(like);
   cmd->add_option("--out", a->out, "Model file to write (.pt)")->required();
   cmd->add_option("--epochs", o.epochs, "Epochs")->capture_default_str()->check(CLI::Range(1, 10000));
   cmd->add_option("--steps", o.steps_per_epoch, "Optimizer steps per epoch")
@@ -151,8 +220,19 @@ void RegisterTrainStagger(CLI::App& app, Action& action) {
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   cmd->callback([&action, a] {
+    if (a->records.empty() && a->like.record.empty()) {
+      throw CLI::RequiredError("--records or --like");
+    }
+    a->like.seed = a->options.seed;
+    if (a->like.work.empty()) a->like.work = fs::path(a->out).replace_extension(".like");
     a->command_line = "tubescope train-stagger";
     for (const std::string& r : a->records) a->command_line += " --records " + r;
+    if (!a->like.record.empty()) {
+      a->command_line += fmt::format(" --like {} --like-records {} --like-validation {} "
+                                     "--like-frames {} --work {}",
+                                     a->like.record, a->like.records, a->like.validation,
+                                     a->like.frames, a->like.work.string());
+    }
     a->command_line += fmt::format(" --out {} --epochs {} --steps {} --batch {} --seed {}", a->out,
                                    a->options.epochs, a->options.steps_per_epoch,
                                    a->options.batch, a->options.seed);

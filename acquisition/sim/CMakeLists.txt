@@ -1,6 +1,7 @@
 tubescope_library(sim
   SOURCES
     render.cc
+    like_record.cc
     rig_family.cc
     true_calibration.cc
     scene.cc

@@ -14,6 +14,22 @@
 
 namespace tubescope::sim {
 
+// A camera given whole instead of drawn from the layout parameters: its intrinsics (image size
+// included) and its pose in the simulator's world (the world board's frame: y down, the
+// specimen's base at (world board centre x, world_board_top_mm, 0), the lasers along x).
+struct PlacedCamera {
+  Intrinsics intrinsics;
+  Eigen::Vector3d position_world = Eigen::Vector3d::Zero();   // mm
+  Eigen::Vector3d rotation_world_cam = Eigen::Vector3d::Zero();  // angle-axis (rad)
+
+  template <class Self, class Visit>
+  static void Fields(Self& s, Visit& v) {
+    v("intrinsics", s.intrinsics);
+    v("position_world", s.position_world);
+    v("rotation_world_cam", s.rotation_world_cam);
+  }
+};
+
 struct SimConfig {
   std::string preset = "default";
   int frames = 12;
@@ -54,6 +70,10 @@ struct SimConfig {
   Intrinsics intrinsics{
       1600, 1200, 1500., 1500.75, 800., 600., {-0.10, 0.15, 0.0004, -0.0003, -0.05}};
   bool vary_intrinsics = true;  // each camera's lens differs slightly (seeded)
+  // Non-empty: exactly these cameras, two per pair in rig order (left, right), instead of the
+  // layout above (pair_azimuth_deg .. intrinsics, vary_intrinsics unused); e.g. a recorded
+  // rig's calibrated cameras (like_record.h).
+  std::vector<PlacedCamera> placed_cameras;
 
   // Disturbance: from `shift_from_frame` on, every camera of `shifted_pair` moves by
   // `shift_mm` (world) without recalibration. -1 = no disturbance.
@@ -109,6 +129,7 @@ struct SimConfig {
     v("convergence_mm", s.convergence_mm);
     v("intrinsics", s.intrinsics);
     v("vary_intrinsics", s.vary_intrinsics);
+    v("placed_cameras", s.placed_cameras);
     v("shifted_pair", s.shifted_pair);
     v("shift_from_frame", s.shift_from_frame);
     v("shift_mm", s.shift_mm);

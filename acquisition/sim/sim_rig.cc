@@ -1,5 +1,7 @@
 #include "acquisition/sim/sim_rig.h"
 
+#include <fmt/core.h>
+
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -107,6 +109,10 @@ SimRig::SimRig(const SimConfig& c) : config_(c) {
   }
   rig_.world_board_given = true;
   const Eigen::Vector3d look_point = base + c.camera_height_mm * (-down);
+  if (!c.placed_cameras.empty() && c.placed_cameras.size() != 2u * c.pairs) {
+    throw Error(fmt::format("simulator: {} placed cameras for {} pairs (expected two a pair)",
+                            c.placed_cameras.size(), c.pairs));
+  }
   for (int p = 0; p < c.pairs; ++p) PlacePair(p, look_point, down);
   tubescope::Specimen& sp = rig_.specimen;
   sp.nominal_diameter_mm = c.nominal_diameter_mm;
@@ -143,19 +149,36 @@ void SimRig::PlacePair(int p, const Eigen::Vector3d& look_point, const Eigen::Ve
   const Eigen::Vector3d right = down.cross(view).normalized();
   const Eigen::Vector3d converge = center + c.convergence_mm * view;
   const std::string pair_id(1, static_cast<char>('A' + p));
+  Eigen::Vector3d light_center = center;
+  if (!c.placed_cameras.empty()) {
+    light_center = 0.5 * (c.placed_cameras[2 * p].position_world +
+                          c.placed_cameras[2 * p + 1].position_world);
+  }
   for (int side = 0; side < 2; ++side) {
     const int index = 2 * p + side;
     SimCamera cam;
     cam.id = "cam" + std::to_string(index);
-    cam.intrinsics = c.intrinsics;
-    if (c.vary_intrinsics) VaryIntrinsics(c, index, cam.intrinsics);
-    const Eigen::Vector3d position = center + (side == 0 ? -0.5 : 0.5) * c.baseline_mm * right;
-    cam.T_world_cam = LookAt(position, converge, down);
+    if (c.placed_cameras.empty()) {
+      cam.intrinsics = c.intrinsics;
+      if (c.vary_intrinsics) VaryIntrinsics(c, index, cam.intrinsics);
+      const Eigen::Vector3d position = center + (side == 0 ? -0.5 : 0.5) * c.baseline_mm * right;
+      cam.T_world_cam = LookAt(position, converge, down);
+    } else {
+      const PlacedCamera& placed = c.placed_cameras[index];
+      cam.intrinsics = placed.intrinsics;
+      const double angle = placed.rotation_world_cam.norm();
+      cam.T_world_cam = Eigen::Isometry3d::Identity();
+      if (angle > 0.) {
+        cam.T_world_cam.linear() =
+            Eigen::AngleAxisd(angle, placed.rotation_world_cam / angle).toRotationMatrix();
+      }
+      cam.T_world_cam.translation() = placed.position_world;
+    }
     cameras_.push_back(cam);
     rig_.cameras.push_back(Camera{cam.id, pair_id, side == 0 ? Side::kLeft : Side::kRight,
                                   "SIM-" + std::to_string(index)});
   }
-  lights_.push_back(Light{center + 150. * (-down), c.light_intensity});
+  lights_.push_back(Light{light_center + 150. * (-down), c.light_intensity});
 }
 
 Eigen::Vector3d SimRig::ShiftAt(int frame, const std::string& camera_id) const {

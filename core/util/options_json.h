@@ -36,6 +36,14 @@ concept EigenVector = requires(const T& t) {
   t(0);
 };
 
+template <typename T>
+struct IsVector : std::false_type {};
+template <typename T>
+struct IsVector<std::vector<T>> : std::true_type {};
+// A list of options structs (e.g. one per camera): a JSON array of objects.
+template <typename T>
+concept StructList = IsVector<T>::value && OptionsStruct<typename T::value_type>;
+
 template <typename F>
 nlohmann::json ToValue(const F& f);
 
@@ -54,6 +62,10 @@ nlohmann::json ToValue(const F& f) {
     JsonWriter w{&o};
     F::Fields(f, w);
     return o;
+  } else if constexpr (StructList<F>) {
+    nlohmann::json a = nlohmann::json::array();
+    for (const auto& item : f) a.push_back(ToValue(item));
+    return a;
   } else if constexpr (IsOptional<F>::value) {
     return f ? ToValue(*f) : nlohmann::json();
   } else if constexpr (Mode<F>) {
@@ -93,6 +105,10 @@ void FromValue(const nlohmann::json& j, F& f, const std::string& name) {
     }
     JsonReader r{&j, name.empty() ? "" : name + "."};
     F::Fields(f, r);
+  } else if constexpr (StructList<F>) {
+    Expect(j.is_array(), name, j.dump(), "an array of objects");
+    f.assign(j.size(), typename F::value_type{});
+    for (std::size_t i = 0; i < j.size(); ++i) FromValue(j[i], f[i], fmt::format("{}[{}]", name, i));
   } else if constexpr (IsOptional<F>::value) {
     if (j.is_null()) {
       f.reset();

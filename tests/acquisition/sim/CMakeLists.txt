@@ -1,5 +1,5 @@
 # The simulated rig: camera model, scene, rendered calibration views, whole records.
 tubescope_test(tubescope_sim_tests
   SOURCES sim_camera_test.cc scene_test.cc sim_calibration_test.cc simulate_record_test.cc
-          rig_family_test.cc
+          rig_family_test.cc like_record_test.cc
   DEPS tubescope::sim opencv_calib3d opencv_imgcodecs)

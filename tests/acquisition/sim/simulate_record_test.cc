@@ -130,6 +130,7 @@ TEST(SimulatePresets, AllBuildAndUnknownNamesAreListed) {
 TEST(SimConfig, ListsEveryParameter) {
   EXPECT_TRUE(options::ListsEveryField<SimConfig>());
   EXPECT_TRUE(options::ListsEveryField<Deformation>());
+  EXPECT_TRUE(options::ListsEveryField<PlacedCamera>());
   EXPECT_TRUE(options::ListsEveryField<Intrinsics>());
   EXPECT_TRUE(options::ListsEveryField<RenderOptions>());
   SimConfig a = Preset("default"), b = a;

@@ -42,6 +42,7 @@ struct Outer {
   std::vector<double> heights{150., 450.};
   Eigen::Vector3d up{0., -1., 0.};
   Colour colour = Colour::kRed;
+  std::vector<Inner> list;  // e.g. one per camera
   template <class Self, class Visit>
   static void Fields(Self& s, Visit& v) {
     v("inner", s.inner);
@@ -52,6 +53,7 @@ struct Outer {
     v("heights", s.heights);
     v("up", s.up);
     v("colour", s.colour);
+    v("list", s.list);
   }
   void Check() const { options::CheckWithin("inner", inner); }
 };
@@ -66,7 +68,7 @@ struct Forgetful {  // lists one field fewer than it has
 
 TEST(Options, MemberCountSeesEveryKindOfMember) {
   EXPECT_EQ(options::MemberCount<Inner>(), 2u);
-  EXPECT_EQ(options::MemberCount<Outer>(), 8u);
+  EXPECT_EQ(options::MemberCount<Outer>(), 9u);
   EXPECT_TRUE(options::ListsEveryField<Outer>());
   EXPECT_FALSE(options::ListsEveryField<Forgetful>());
   EXPECT_TRUE(options::ListsEveryField<Board>());
@@ -83,6 +85,7 @@ TEST(Options, JsonRoundTripKeepsEveryValue) {
   o.heights = {1., 2., 3.};
   o.up = {0.25, -0.5, 1e-17};
   o.colour = Colour::kBlue;
+  o.list = {Inner{3, 0.5}, Inner{4, -1.}};
   const std::string json = options::ToJson(o);
   EXPECT_NE(json.find(R"("colour":"blue")"), std::string::npos) << json;
   const Outer back = options::FromJson<Outer>(json);
@@ -95,6 +98,9 @@ TEST(Options, JsonRoundTripKeepsEveryValue) {
   EXPECT_EQ(back.heights, o.heights);
   EXPECT_EQ(back.up, o.up);
   EXPECT_EQ(back.colour, Colour::kBlue);
+  ASSERT_EQ(back.list.size(), 2u);
+  EXPECT_EQ(back.list[1].a, 4);
+  EXPECT_EQ(back.list[1].b, -1.);
   EXPECT_EQ(options::ToJson(back), json);
   // Missing keys keep their defaults; null resets an optional.
   const Outer partial = options::FromJson<Outer>(R"({"inner": {"b": 9}, "first": null})");
@@ -118,6 +124,12 @@ TEST(Options, StoredJsonWithUnknownKeysOrWrongTypesNamesTheKey) {
     EXPECT_NE(std::string(e.what()).find("true or false"), std::string::npos) << e.what();
   }
   EXPECT_THROW(options::FromJson<Outer>(R"({"up": [1, 2]})"), OptionError);
+  try {
+    options::FromJson<Outer>(R"({"list": [{"a": 1}, {"c": 2}]})");
+    FAIL();
+  } catch (const OptionError& e) {
+    EXPECT_EQ(e.option(), "list[1].c") << e.what();
+  }
   try {
     options::FromJson<Outer>(R"({"colour": "green"})");
     FAIL();
