@@ -2,6 +2,7 @@
 # the stagger correction, the surface and its sections, uncertainty, monitoring, the frame
 # pipeline, the stored results and the processing of records.
 add_subdirectory(stereo)
+add_subdirectory(tracking)
 add_subdirectory(cloud)
 add_subdirectory(fit)
 add_subdirectory(stagger)

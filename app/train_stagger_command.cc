@@ -69,6 +69,7 @@ nlohmann::json Provenance(const TrainArgs& a, const StaggerTrainingSummary& r,
   j["batch"] = o.batch;
   j["learning_rate"] = o.learning_rate;
   j["threads"] = o.threads;
+  j["init"] = o.init;
   j["train_frames"] = r.train_frames;
   j["validation_frames"] = r.validation_frames;
   j["parameters"] = r.parameters;
@@ -214,6 +215,10 @@ void RegisterTrainStagger(CLI::App& app, Action& action) {
   cmd->add_option("--validation", o.validation_fraction, "Fraction of the frames held out")
       ->capture_default_str()
       ->check(CLI::Range(0.01, 0.9));
+  cmd->add_option("--init", o.init,
+                  "Start from this model's weights instead of random ones (e.g. "
+                  "models/stagger-pointnet2.pt, refined for one rig with --like)")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--threads", o.threads, "torch threads")->capture_default_str()->check(
       CLI::Range(1, 256));
   cmd->add_option("--max-shift", o.augment.max_shift_mm, "Largest random shift drawn (mm)")
@@ -236,6 +241,7 @@ void RegisterTrainStagger(CLI::App& app, Action& action) {
     a->command_line += fmt::format(" --out {} --epochs {} --steps {} --batch {} --seed {}", a->out,
                                    a->options.epochs, a->options.steps_per_epoch,
                                    a->options.batch, a->options.seed);
+    if (!a->options.init.empty()) a->command_line += " --init " + a->options.init;
     action = [a] { return RunTrain(*a); };
   });
 }

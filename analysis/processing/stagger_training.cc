@@ -156,7 +156,7 @@ StaggerTrainingSummary TrainStagger(const std::vector<StaggerSample>& samples,
   for (std::size_t i = 0; i < order.size(); ++i)
     (i < n_val ? val : train).push_back(samples[order[i]]);
 
-  auto net = StaggerNet::Create(o.net, o.seed);
+  auto net = o.init.empty() ? StaggerNet::Create(o.net, o.seed) : StaggerNet::Load(o.init);
   StaggerTrainingSummary report;
   report.train_frames = static_cast<int>(train.size());
   report.validation_frames = static_cast<int>(val.size());

@@ -32,6 +32,9 @@ struct StaggerTrainOptions {
   int threads = 2;
   AugmentOptions augment;
   StaggerNetConfig net;
+  // Non-empty: start from this model's weights (and its network shape) instead of random ones,
+  // e.g. the shipped model refined for one rig.
+  std::string init;
 };
 
 struct EpochStats {

@@ -1,5 +1,6 @@
 # One test binary per stage target, mirroring analysis/.
 add_subdirectory(stereo)
+add_subdirectory(tracking)
 add_subdirectory(cloud)
 add_subdirectory(fit)
 add_subdirectory(stagger)

@@ -23,6 +23,7 @@ declare -A allowed=(
   [acquisition/sim]="$core_all calibration"
   [acquisition/live]="$core_all calibration"
   [analysis/stereo]="core/util core/record calibration"
+  [analysis/tracking]="core/util analysis/stereo"
   [analysis/cloud]="core/util"
   [analysis/fit]="core/util"
   [analysis/stagger]="core/util analysis/fit"

@@ -1,0 +1,9 @@
+# tubescope_tracking: material points followed through a test in each camera's images (IC-GN
+# against the reference frame's subsets).
+tubescope_library(tracking
+  SOURCES
+    subset_tracker.cc
+  PUBLIC_DEPS
+    tubescope::stereo tubescope::util opencv_core
+  PRIVATE_DEPS
+    Eigen3::Eigen)

@@ -1,0 +1,163 @@
+#include "analysis/tracking/subset_tracker.h"
+
+#include <Eigen/Dense>
+
+#include <cmath>
+
+namespace tubescope {
+namespace {
+
+using Matrix6 = Eigen::Matrix<double, 6, 6>;
+using Vector6 = Eigen::Matrix<double, 6, 1>;
+
+// The warp as a 3 x 3 matrix acting on (dx, dy, 1) relative to the reference centre.
+Eigen::Matrix3d AsMatrix(const SubsetWarp& w) {
+  Eigen::Matrix3d m;
+  m << 1. + w.ux, w.uy, w.u, w.vx, 1. + w.vy, w.v, 0., 0., 1.;
+  return m;
+}
+
+SubsetWarp FromMatrix(const Eigen::Matrix3d& m) {
+  return {m(0, 2), m(1, 2), m(0, 0) - 1., m(0, 1), m(1, 0), m(1, 1) - 1.};
+}
+
+}  // namespace
+
+void TrackOptions::Check() const {
+  options::ExpectInRange("subset_radius", subset_radius, 3, 50);
+  options::ExpectInRange("max_iterations", max_iterations, 1, 1000);
+  options::ExpectPositive("tolerance", tolerance);
+  options::ExpectInRange("min_zncc", min_zncc, 0., 1.);
+  options::ExpectPositive("max_update_px", max_update_px);
+  options::ExpectNonNegative("min_contrast", min_contrast);
+}
+
+std::string ToString(TrackStatus s) {
+  switch (s) {
+    case TrackStatus::kOk: return "ok";
+    case TrackStatus::kOutside: return "outside the image";
+    case TrackStatus::kFlat: return "too little contrast";
+    case TrackStatus::kNotConverged: return "no convergence";
+    case TrackStatus::kJump: return "jumped beyond the search";
+    case TrackStatus::kLowCorrelation: return "low correlation";
+  }
+  return "?";
+}
+
+ReferenceSubsets::ReferenceSubsets(const cv::Mat& reference, std::vector<cv::Point> centres,
+                                   const TrackOptions& options)
+    : centres_(std::move(centres)), options_(options) {
+  options_.Check();
+  cv::Mat f64, gx, gy;
+  reference.convertTo(f64, CV_64F);
+  SplinePixelGradients(reference, &gx, &gy);  // as the reference's spline gives them
+  noise_ = EstimateNoiseSigma(reference);
+  const int r = options_.subset_radius, n = (2 * r + 1) * (2 * r + 1);
+  subsets_.resize(centres_.size());
+  for (std::size_t i = 0; i < centres_.size(); ++i) {
+    const cv::Point c = centres_[i];
+    Subset& s = subsets_[i];
+    if (c.x - r < 0 || c.y - r < 0 || c.x + r >= reference.cols || c.y + r >= reference.rows) {
+      continue;  // kOutside
+    }
+    s.f.resize(n);
+    s.sd.resize(n);
+    double mean = 0.;
+    for (int dy = -r, k = 0; dy <= r; ++dy) {
+      for (int dx = -r; dx <= r; ++dx, ++k) mean += s.f[k] = f64.at<double>(c.y + dy, c.x + dx);
+    }
+    mean /= n;
+    Matrix6 H = Matrix6::Zero();
+    double ss = 0.;
+    for (int dy = -r, k = 0; dy <= r; ++dy) {
+      for (int dx = -r; dx <= r; ++dx, ++k) {
+        s.f[k] -= mean;
+        ss += s.f[k] * s.f[k];
+        const double fx = gx.at<double>(c.y + dy, c.x + dx), fy = gy.at<double>(c.y + dy, c.x + dx);
+        s.sd[k] = {fx, fx * dx, fx * dy, fy, fy * dx, fy * dy};
+        const Eigen::Map<const Vector6> j(s.sd[k].data());
+        H.noalias() += j * j.transpose();
+      }
+    }
+    s.f_norm = std::sqrt(ss);
+    if (std::sqrt(ss / n) < options_.min_contrast) {
+      s.status = TrackStatus::kFlat;
+      continue;
+    }
+    Eigen::Map<Eigen::Matrix<double, 6, 6, Eigen::RowMajor>>(s.h_inv.data()) = H.inverse();
+    s.status = TrackStatus::kOk;
+  }
+}
+
+SubsetTracker::SubsetTracker(const ReferenceSubsets& reference, const cv::Mat& image)
+    : reference_(reference), image_(image) {
+  noise_ = 0.5 * (reference.noise_sigma() + EstimateNoiseSigma(image));
+}
+
+TrackedPoint SubsetTracker::Track(std::size_t i, const SubsetWarp& start) const {
+  const ReferenceSubsets::Subset& s = reference_.subsets_.at(i);
+  const TrackOptions& o = reference_.options_;
+  TrackedPoint out;
+  out.warp = start;
+  out.status = s.status;
+  if (s.status != TrackStatus::kOk) return out;
+  const int r = o.subset_radius, n = (2 * r + 1) * (2 * r + 1);
+  const cv::Point c = reference_.centre(i);
+  const Eigen::Map<const Eigen::Matrix<double, 6, 6, Eigen::RowMajor>> h_inv(s.h_inv.data());
+  thread_local std::vector<double> g;
+  g.resize(n);
+  Eigen::Matrix3d W = AsMatrix(start);
+  out.status = TrackStatus::kNotConverged;
+  for (int it = 1; it <= o.max_iterations; ++it) {
+    const double A[4] = {W(0, 0), W(0, 1), W(1, 0), W(1, 1)};
+    const double x = c.x + W(0, 2), y = c.y + W(1, 2);
+    if (!(x - 2. * r > 1. && y - 2. * r > 1. && x + 2. * r < image_.cols() - 3. &&
+          y + 2. * r < image_.rows() - 3.)) {
+      out.status = TrackStatus::kOutside;
+      break;
+    }
+    image_.SampleAffine(x, y, A, r, g.data());
+    double mean = 0.;
+    for (int k = 0; k < n; ++k) mean += g[k];
+    mean /= n;
+    double gg = 0.;
+    for (int k = 0; k < n; ++k) gg += (g[k] - mean) * (g[k] - mean);
+    const double g_norm = std::sqrt(gg), scale = s.f_norm / std::max(g_norm, 1e-12);
+    Vector6 b = Vector6::Zero();
+    double znssd = 0.;
+    for (int k = 0; k < n; ++k) {
+      const double e = s.f[k] - scale * (g[k] - mean);
+      b.noalias() += e * Eigen::Map<const Vector6>(s.sd[k].data());
+      znssd += e * e;
+    }
+    out.zncc = 1. - 0.5 * znssd / (s.f_norm * s.f_norm);
+    out.iterations = it;
+    const Vector6 d = -(h_inv * b);
+    Eigen::Matrix3d D;
+    D << 1. + d[1], d[2], d[0], d[4], 1. + d[5], d[3], 0., 0., 1.;
+    W = W * D.inverse();
+    const double move = std::sqrt(d[0] * d[0] + d[3] * d[3]) +
+                        r * (std::abs(d[1]) + std::abs(d[2]) + std::abs(d[4]) + std::abs(d[5]));
+    const SubsetWarp w = FromMatrix(W);
+    if (std::abs(w.ux) > 0.5 || std::abs(w.uy) > 0.5 || std::abs(w.vx) > 0.5 ||
+        std::abs(w.vy) > 0.5) {
+      break;  // folded or grazing: kNotConverged
+    }
+    if (move < o.tolerance) {
+      out.status = TrackStatus::kOk;
+      break;
+    }
+  }
+  out.warp = FromMatrix(W);
+  if (out.status != TrackStatus::kOk) return out;
+  if (std::hypot(out.warp.u - start.u, out.warp.v - start.v) > o.max_update_px) {
+    out.status = TrackStatus::kJump;
+  } else if (out.zncc < o.min_zncc) {
+    out.status = TrackStatus::kLowCorrelation;
+  }
+  out.sigma_u_px = std::sqrt(2. * h_inv(0, 0)) * noise_;
+  out.sigma_v_px = std::sqrt(2. * h_inv(3, 3)) * noise_;
+  return out;
+}
+
+}  // namespace tubescope

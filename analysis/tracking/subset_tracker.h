@@ -1,0 +1,110 @@
+// Following material points through a test in one camera's images: each point's subset of the
+// reference image is matched in a later image by inverse-compositional Gauss-Newton (IC-GN) on
+// the zero-normalized sum of squared differences, with a first-order (affine) shape function,
+// the later image interpolated as a cubic B-spline. The reference subsets' intensities,
+// gradients and Hessians are computed once (ReferenceSubsets) and serve every later image:
+// always against the reference, so no error accumulates from frame to frame; each frame starts
+// from a guess (typically the previous frame's solution). A point whose correlation fails is
+// lost with the reason, never guessed.
+#pragma once
+
+#include <opencv2/core/mat.hpp>
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "analysis/stereo/bspline_image.h"
+#include "core/util/options.h"
+
+namespace tubescope {
+
+struct TrackOptions {
+  int subset_radius = 10;  // subset (2r + 1)^2 pixels
+  int max_iterations = 30;
+  double tolerance = 1e-3;     // stop when the update moves the subset's corners less (px)
+  double min_zncc = 0.9;       // below: lost (a changed surface, flaking paint, occlusion)
+  double max_update_px = 3.;   // converged farther from the start than this: a jump, lost
+  double min_contrast = 2.;    // a subset's grey-level RMS about its mean below: too flat
+
+  template <class Self, class Visit>
+  static void Fields(Self& s, Visit& v) {
+    v("subset_radius", s.subset_radius);
+    v("max_iterations", s.max_iterations);
+    v("tolerance", s.tolerance);
+    v("min_zncc", s.min_zncc);
+    v("max_update_px", s.max_update_px);
+    v("min_contrast", s.min_contrast);
+  }
+  void Check() const;  // throws OptionError naming the field
+};
+
+// A subset's warp from the reference to a later image, on the offsets (dx, dy) from the
+// reference centre (x, y): x' = x + u + (1 + ux) dx + uy dy, y' = y + v + vx dx + (1 + vy) dy.
+struct SubsetWarp {
+  double u = 0., v = 0., ux = 0., uy = 0., vx = 0., vy = 0.;
+};
+
+enum class TrackStatus {
+  kOk,
+  kOutside,         // the reference subset or the warped one leaves the image
+  kFlat,            // the reference subset has too little contrast to be followed
+  kNotConverged,    // no convergence in max_iterations, or an implausible (folded) shape
+  kJump,            // converged beyond max_update_px from the start
+  kLowCorrelation,  // ZNCC below min_zncc
+};
+std::string ToString(TrackStatus s);
+
+struct TrackedPoint {
+  SubsetWarp warp;
+  double zncc = 0.;
+  int iterations = 0;
+  TrackStatus status = TrackStatus::kOutside;
+  // The position's matching standard deviation (px) from the image noise and the subset's
+  // gradients: sigma_u^2 = 2 sigma_n^2 (H^-1)_uu, likewise v.
+  double sigma_u_px = 0., sigma_v_px = 0.;
+  bool ok() const { return status == TrackStatus::kOk; }
+};
+
+// The reference image's subsets around `centres` (pixel positions), ready for IC-GN: each one's
+// zero-mean intensities, steepest-descent images and inverse Hessian. One channel, any depth.
+class ReferenceSubsets {
+ public:
+  ReferenceSubsets(const cv::Mat& reference, std::vector<cv::Point> centres,
+                   const TrackOptions& options = {});
+  std::size_t size() const { return centres_.size(); }
+  const cv::Point& centre(std::size_t i) const { return centres_[i]; }
+  // kOk, or why the subset cannot be followed at all (kOutside, kFlat).
+  TrackStatus usable(std::size_t i) const { return subsets_[i].status; }
+  const TrackOptions& options() const { return options_; }
+  double noise_sigma() const { return noise_; }
+
+ private:
+  friend class SubsetTracker;
+  struct Subset {
+    TrackStatus status = TrackStatus::kOutside;
+    std::vector<double> f;             // intensities minus their mean, row by row
+    std::vector<std::array<double, 6>> sd;  // steepest-descent images (u, ux, uy, v, vx, vy)
+    std::array<double, 36> h_inv{};    // inverse Hessian, row-major
+    double f_norm = 0.;                // sqrt(sum f^2)
+  };
+  std::vector<cv::Point> centres_;
+  std::vector<Subset> subsets_;
+  TrackOptions options_;
+  double noise_ = 0.;
+};
+
+// A later image against the reference subsets. Track() is thread-safe.
+class SubsetTracker {
+ public:
+  SubsetTracker(const ReferenceSubsets& reference, const cv::Mat& image);
+  // Subset i from `start` (e.g. its warp in the previous frame).
+  TrackedPoint Track(std::size_t i, const SubsetWarp& start) const;
+
+ private:
+  const ReferenceSubsets& reference_;
+  BsplineImage image_;
+  double noise_ = 0.;
+};
+
+}  // namespace tubescope

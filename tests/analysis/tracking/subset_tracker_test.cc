@@ -1,0 +1,154 @@
+// Material points followed by IC-GN against the reference: on a speckle image deformed by a
+// known smooth field, every point lands where the field moved it, its shape is the field's
+// gradient, its sigma is the spread that image noise gives, and points that cannot be followed
+// (painted over, at the edge, on a blank surface) are lost with their reason.
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include <cmath>
+#include <random>
+
+#include "analysis/tracking/subset_tracker.h"
+
+namespace tubescope {
+namespace {
+
+struct Blob {
+  double x, y, s, a;
+};
+
+std::vector<Blob> Speckle(int w, int h, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> ux(-10., w + 10.), uy(-10., h + 10.), us(1.2, 2.6),
+      ua(-90., 90.);
+  std::vector<Blob> b(static_cast<std::size_t>(w * h / 14));
+  for (Blob& k : b) k = {ux(rng), uy(rng), us(rng), ua(rng)};
+  return b;
+}
+
+// The paint at material point (X, Y) (reference pixels).
+double Paint(const std::vector<Blob>& blobs, double X, double Y) {
+  double v = 128.;
+  for (const Blob& k : blobs) {
+    const double dx = X - k.x, dy = Y - k.y;
+    if (std::abs(dx) > 4. * k.s || std::abs(dy) > 4. * k.s) continue;
+    v += k.a * std::exp(-(dx * dx + dy * dy) / (2. * k.s * k.s));
+  }
+  return std::clamp(v, 0., 255.);
+}
+
+// The deformation: x = X + t + A (X - c) + 0.5 q (X - cx)^2 along x.
+struct Field {
+  double tx = 3.3, ty = -1.7, a = 0.01, b = 0.004, c = -0.003, d = -0.006, q = 2e-5;
+  double cx = 150., cy = 110.;
+  Eigen::Vector2d Map(double X, double Y) const {
+    const double dx = X - cx, dy = Y - cy;
+    return {X + tx + a * dx + b * dy + 0.5 * q * dx * dx, Y + ty + c * dx + d * dy};
+  }
+  Eigen::Vector2d Inverse(double x, double y) const {  // fixed point: the field is small
+    Eigen::Vector2d P(x, y);
+    for (int i = 0; i < 50; ++i) P += Eigen::Vector2d(x, y) - Map(P.x(), P.y());
+    return P;
+  }
+};
+
+cv::Mat Render(const std::vector<Blob>& blobs, int w, int h, const Field* field, double noise,
+               unsigned seed) {
+  cv::Mat img(h, w, CV_32F);
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> n(0., noise);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      const Eigen::Vector2d P = field ? field->Inverse(x, y) : Eigen::Vector2d(x, y);
+      img.at<float>(y, x) = static_cast<float>(Paint(blobs, P.x(), P.y()) + (noise > 0. ? n(rng) : 0.));
+    }
+  }
+  return img;
+}
+
+std::vector<cv::Point> Grid(int w, int h, int margin, int step) {
+  std::vector<cv::Point> g;
+  for (int y = margin; y < h - margin; y += step)
+    for (int x = margin; x < w - margin; x += step) g.emplace_back(x, y);
+  return g;
+}
+
+constexpr int kW = 300, kH = 220;
+
+TEST(SubsetTracker, FollowsASmoothDeformationToAHundredthOfAPixel) {
+  const auto blobs = Speckle(kW, kH, 1);
+  const Field f;
+  const ReferenceSubsets ref(Render(blobs, kW, kH, nullptr, 0., 0), Grid(kW, kH, 30, 20));
+  const SubsetTracker tracker(ref, Render(blobs, kW, kH, &f, 0., 0));
+  const SubsetWarp start{3., -2.};  // e.g. the previous frame's solution, rounded
+  double worst = 0., worst_gradient = 0.;
+  for (std::size_t i = 0; i < ref.size(); ++i) {
+    const TrackedPoint p = tracker.Track(i, start);
+    ASSERT_TRUE(p.ok()) << i << ": " << ToString(p.status);
+    const cv::Point c = ref.centre(i);
+    const Eigen::Vector2d truth = f.Map(c.x, c.y);
+    worst = std::max(worst, std::hypot(c.x + p.warp.u - truth.x(), c.y + p.warp.v - truth.y()));
+    const double ux_true = f.a + f.q * (c.x - f.cx);
+    worst_gradient = std::max({worst_gradient, std::abs(p.warp.ux - ux_true),
+                               std::abs(p.warp.uy - f.b), std::abs(p.warp.vx - f.c),
+                               std::abs(p.warp.vy - f.d)});
+    EXPECT_GT(p.zncc, 0.999);
+  }
+  EXPECT_LT(worst, 0.01);
+  EXPECT_LT(worst_gradient, 1e-3);
+}
+
+TEST(SubsetTracker, SigmaIsTheSpreadThatImageNoiseGives) {
+  const auto blobs = Speckle(kW, kH, 2);
+  const Field f;
+  const ReferenceSubsets ref(Render(blobs, kW, kH, nullptr, 2., 11), Grid(kW, kH, 30, 12));
+  const SubsetTracker tracker(ref, Render(blobs, kW, kH, &f, 2., 12));
+  double sum_e2 = 0., sum_s2 = 0.;
+  int n = 0;
+  for (std::size_t i = 0; i < ref.size(); ++i) {
+    const TrackedPoint p = tracker.Track(i, SubsetWarp{3., -2.});
+    ASSERT_TRUE(p.ok()) << ToString(p.status);
+    const cv::Point c = ref.centre(i);
+    const Eigen::Vector2d truth = f.Map(c.x, c.y);
+    sum_e2 += std::pow(c.x + p.warp.u - truth.x(), 2) + std::pow(c.y + p.warp.v - truth.y(), 2);
+    sum_s2 += p.sigma_u_px * p.sigma_u_px + p.sigma_v_px * p.sigma_v_px;
+    ++n;
+  }
+  const double rms = std::sqrt(sum_e2 / n), sigma = std::sqrt(sum_s2 / n);
+  std::printf("noise 2 grey levels: RMS position error %.4f px, RMS sigma %.4f px (%d points)\n",
+              rms, sigma, n);
+  EXPECT_GT(rms, 0.5 * sigma);
+  EXPECT_LT(rms, 2. * sigma);
+  EXPECT_LT(rms, 0.05);
+}
+
+TEST(SubsetTracker, PointsThatCannotBeFollowedAreLostWithTheirReason) {
+  const auto blobs = Speckle(kW, kH, 3);
+  cv::Mat reference = Render(blobs, kW, kH, nullptr, 0., 0);
+  reference(cv::Rect(200, 20, 60, 60)).setTo(90.f);  // a blank patch: nothing to follow
+  const Field f;
+  cv::Mat later = Render(blobs, kW, kH, &f, 0., 0);
+  const auto other = Speckle(kW, kH, 99);  // flaked paint: another pattern there
+  for (int y = 120; y < 200; ++y)
+    for (int x = 40; x < 120; ++x) later.at<float>(y, x) = static_cast<float>(Paint(other, x, y));
+  const std::vector<cv::Point> points = {{50, 50}, {230, 50}, {80, 160}, {5, 100}};
+  const ReferenceSubsets ref(reference, points);
+  EXPECT_EQ(ref.usable(1), TrackStatus::kFlat);
+  EXPECT_EQ(ref.usable(3), TrackStatus::kOutside);
+  const SubsetTracker tracker(ref, later);
+  const SubsetWarp start{3., -2.};
+  EXPECT_TRUE(tracker.Track(0, start).ok());
+  EXPECT_EQ(tracker.Track(1, start).status, TrackStatus::kFlat);
+  const TrackedPoint flaked = tracker.Track(2, start);
+  EXPECT_FALSE(flaked.ok()) << flaked.zncc;
+  EXPECT_EQ(tracker.Track(3, start).status, TrackStatus::kOutside);
+  // A start far from the truth converges elsewhere or not at all: never reported as followed
+  // beyond the search.
+  const TrackedPoint far = tracker.Track(0, SubsetWarp{9., 4.});
+  EXPECT_FALSE(far.ok() && std::hypot(far.warp.u - 3.3, far.warp.v + 1.7) > 0.1);
+}
+
+}  // namespace
+}  // namespace tubescope
