@@ -158,7 +158,7 @@ void CheckStaggerModelCoversRig(const std::filesystem::path& model, const Rig& r
   throw OptionError(
       "stagger", "learned",
       fmt::format("a model trained for a rig like this record's, and {} was not: {}. Train one "
-                  "on simulated records of this rig (tubescope train-stagger, "
+                  "for this rig (tubescope train-stagger --like RECORD --out MODEL, "
                   "docs/stagger-learned.md) or use --stagger geometric",
                   model.string(), outside));
 }
