@@ -1,6 +1,7 @@
 #include "analysis/tracking/subset_tracker.h"
 
 #include <Eigen/Dense>
+#include <opencv2/imgproc.hpp>
 
 #include <cmath>
 
@@ -91,6 +92,7 @@ ReferenceSubsets::ReferenceSubsets(const cv::Mat& reference, std::vector<cv::Poi
 
 SubsetTracker::SubsetTracker(const ReferenceSubsets& reference, const cv::Mat& image)
     : reference_(reference), image_(image) {
+  image.convertTo(image_f_, CV_32F);
   noise_ = 0.5 * (reference.noise_sigma() + EstimateNoiseSigma(image));
 }
 
@@ -158,6 +160,35 @@ TrackedPoint SubsetTracker::Track(std::size_t i, const SubsetWarp& start) const 
   out.sigma_u_px = std::sqrt(2. * h_inv(0, 0)) * noise_;
   out.sigma_v_px = std::sqrt(2. * h_inv(3, 3)) * noise_;
   return out;
+}
+
+TrackedPoint SubsetTracker::Track(std::size_t i, const SubsetWarp& start, int search_px) const {
+  TrackedPoint p = Track(i, start);
+  if (p.ok() || search_px <= 0 || reference_.usable(i) != TrackStatus::kOk) return p;
+  const std::optional<SubsetWarp> found = Search(i, start, search_px);
+  if (!found) return p;
+  return Track(i, *found);
+}
+
+std::optional<SubsetWarp> SubsetTracker::Search(std::size_t i, const SubsetWarp& start,
+                                                int radius) const {
+  const ReferenceSubsets::Subset& s = reference_.subsets_.at(i);
+  const int r = reference_.options_.subset_radius, w = 2 * r + 1;
+  cv::Mat patch(w, w, CV_32F);
+  for (int k = 0; k < w * w; ++k) patch.at<float>(k / w, k % w) = static_cast<float>(s.f[k]);
+  const cv::Point c = reference_.centre(i);
+  const int x0 = static_cast<int>(std::lround(c.x + start.u)) - radius - r;
+  const int y0 = static_cast<int>(std::lround(c.y + start.v)) - radius - r;
+  const cv::Rect window(x0, y0, w + 2 * radius, w + 2 * radius);
+  if ((window & cv::Rect(0, 0, image_f_.cols, image_f_.rows)) != window) return std::nullopt;
+  cv::Mat score;
+  cv::matchTemplate(image_f_(window), patch, score, cv::TM_CCOEFF_NORMED);
+  cv::Point best;
+  cv::minMaxLoc(score, nullptr, nullptr, nullptr, &best);
+  SubsetWarp found = start;
+  found.u = x0 + best.x + r - c.x;
+  found.v = y0 + best.y + r - c.y;
+  return found;
 }
 
 }  // namespace tubescope

@@ -11,6 +11,7 @@
 #include <opencv2/core/mat.hpp>
 
 #include <array>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -100,9 +101,19 @@ class SubsetTracker {
   SubsetTracker(const ReferenceSubsets& reference, const cv::Mat& image);
   // Subset i from `start` (e.g. its warp in the previous frame).
   TrackedPoint Track(std::size_t i, const SubsetWarp& start) const;
+  // The same; where that start does not converge to a match, the subset is first searched for
+  // (normalized cross-correlation of the reference subset as it is, whole pixels) within
+  // `search_px` of it and tracked from the best place found: motions between frames larger
+  // than IC-GN's reach (a few pixels) are found, and the jump check is relative to that place.
+  TrackedPoint Track(std::size_t i, const SubsetWarp& start, int search_px) const;
 
  private:
+  // The best whole-pixel place of subset i within `radius` of `start` (its translation
+  // replaced), or nullopt where the window leaves the image.
+  std::optional<SubsetWarp> Search(std::size_t i, const SubsetWarp& start, int radius) const;
+
   const ReferenceSubsets& reference_;
+  cv::Mat image_f_;  // CV_32F, for the search
   BsplineImage image_;
   double noise_ = 0.;
 };

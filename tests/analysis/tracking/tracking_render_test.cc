@@ -1,0 +1,105 @@
+// Material points followed on rendered frames: the reference frame's pixels on the tube in one
+// camera are material points (the simulator's speckle is painted in material coordinates);
+// tracked into the later frames of the default preset (sway, bulge, ovality), each lands where
+// the camera sees that material point at that frame.
+#include <gtest/gtest.h>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "acquisition/sim/sim_rig.h"
+#include "analysis/tracking/subset_tracker.h"
+#include "core/record/test_record.h"
+#include "tests/testing/sim_cache.h"
+
+namespace tubescope {
+namespace {
+
+struct MaterialPoint {
+  cv::Point pixel;
+  double theta = 0., h = 0.;
+};
+
+// The material point a pixel of `cam` sees on `s`, when the surface faces the camera within
+// 60° and the subset's corners lie on the tube too.
+std::optional<MaterialPoint> Seen(const sim::SimCamera& cam, const sim::Specimen& s, cv::Point px,
+                                  int r) {
+  auto hit = [&](double x, double y) -> std::optional<Eigen::Vector3d> {
+    const Eigen::Vector3d d = cam.T_world_cam.linear() * cam.intrinsics.PixelRay({x, y});
+    const sim::Ray ray{cam.center_world(), d.normalized()};
+    const auto t = s.Intersect(ray, 1e5);
+    if (!t) return std::nullopt;
+    return ray.origin + *t * ray.dir;
+  };
+  for (const cv::Point c : {cv::Point(-r, -r), cv::Point(r, -r), cv::Point(-r, r), cv::Point(r, r)}) {
+    if (!hit(px.x + c.x, px.y + c.y)) return std::nullopt;
+  }
+  const auto p = hit(px.x, px.y);
+  if (!p) return std::nullopt;
+  MaterialPoint m{px};
+  s.Implicit(*p, &m.theta, &m.h);
+  const Eigen::Vector3d n = (*p - s.AxisPoint(m.h)).normalized();
+  if (n.dot((cam.center_world() - *p).normalized()) < std::cos(60. * M_PI / 180.)) return std::nullopt;
+  return m;
+}
+
+double Quantile(std::vector<double> v, double q) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 1e9 : v[static_cast<std::size_t>(q * (v.size() - 1))];
+}
+
+TEST(TrackingRender, MaterialPointsLandWhereTheCameraSeesThemAtEveryFrame) {
+  const sim::SimConfig config = testing::ThreeFrameConfig();
+  const sim::SimRig rig(config);
+  const TestRecord record = TestRecord::Open(testing::ThreeFrameRecord());
+  const sim::SimCamera& cam = rig.cameras().at(0);  // pair A: never knocked
+  const TrackOptions options;
+  const sim::Specimen s0 = rig.SpecimenAt(0);
+  std::vector<MaterialPoint> points;
+  std::vector<cv::Point> centres;
+  for (int y = 40; y < cam.intrinsics.height - 40; y += 24) {
+    for (int x = 40; x < cam.intrinsics.width - 40; x += 24) {
+      if (auto m = Seen(cam, s0, {x, y}, options.subset_radius)) {
+        points.push_back(*m);
+        centres.push_back(m->pixel);
+      }
+    }
+  }
+  ASSERT_GT(points.size(), 500u);
+  const ReferenceSubsets ref(cv::imread(record.frame_image(0, cam.id).string(), cv::IMREAD_GRAYSCALE),
+                             centres, options);
+  std::vector<SubsetWarp> previous(points.size());
+  for (int frame = 1; frame < config.frames; ++frame) {
+    const sim::Specimen st = rig.SpecimenAt(frame);
+    const SubsetTracker tracker(
+        ref, cv::imread(record.frame_image(frame, cam.id).string(), cv::IMREAD_GRAYSCALE));
+    std::vector<double> errors;
+    double largest_motion = 0.;
+    int lost = 0;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      const TrackedPoint p = tracker.Track(i, previous[i], 20);
+      if (!p.ok()) {
+        ++lost;
+        continue;
+      }
+      previous[i] = p.warp;
+      const Eigen::Vector2d truth = cam.ProjectWorld(st.SurfacePoint(points[i].theta, points[i].h));
+      const cv::Point c = points[i].pixel;
+      errors.push_back(std::hypot(c.x + p.warp.u - truth.x(), c.y + p.warp.v - truth.y()));
+      largest_motion = std::max(largest_motion, std::hypot(truth.x() - c.x, truth.y() - c.y));
+    }
+    const double median = Quantile(errors, 0.5), p95 = Quantile(errors, 0.95);
+    std::printf("frame %d: %zu points, %d lost, motion up to %.1f px; error median %.4f px, 95 %% "
+                "%.4f px, max %.4f px\n",
+                frame, points.size(), lost, largest_motion, median, p95, Quantile(errors, 1.));
+    EXPECT_LE(lost, static_cast<int>(points.size() / 100)) << "frame " << frame;
+    EXPECT_LT(median, 0.03) << "frame " << frame;
+    EXPECT_LT(p95, 0.1) << "frame " << frame;
+  }
+}
+
+}  // namespace
+}  // namespace tubescope
