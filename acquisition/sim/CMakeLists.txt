@@ -2,6 +2,7 @@ tubescope_library(sim
   SOURCES
     render.cc
     like_record.cc
+    material_truth.cc
     rig_family.cc
     true_calibration.cc
     scene.cc
