@@ -2,8 +2,9 @@
 # against the reference frame's subsets).
 tubescope_library(tracking
   SOURCES
+    camera_tracks.cc
     subset_tracker.cc
   PUBLIC_DEPS
     tubescope::stereo tubescope::util opencv_core
   PRIVATE_DEPS
-    Eigen3::Eigen)
+    Eigen3::Eigen opencv_imgproc)

@@ -10,7 +10,7 @@
 #include <cmath>
 #include <random>
 
-#include "analysis/tracking/subset_tracker.h"
+#include "analysis/tracking/camera_tracks.h"
 
 namespace tubescope {
 namespace {
@@ -148,6 +148,38 @@ TEST(SubsetTracker, PointsThatCannotBeFollowedAreLostWithTheirReason) {
   // beyond the search.
   const TrackedPoint far = tracker.Track(0, SubsetWarp{9., 4.});
   EXPECT_FALSE(far.ok() && std::hypot(far.warp.u - 3.3, far.warp.v + 1.7) > 0.1);
+}
+
+TEST(CameraTracks, AGridInTheMaskKeepsEverySubsetInsideIt) {
+  cv::Mat mask = cv::Mat::zeros(100, 120, CV_8U);
+  mask(cv::Rect(20, 10, 60, 50)).setTo(255);
+  const std::vector<cv::Point> grid = GridInMask(mask, 10, 5);
+  ASSERT_FALSE(grid.empty());
+  for (const cv::Point& p : grid) {
+    EXPECT_GE(p.x - 5, 20);
+    EXPECT_LE(p.x + 5, 79);
+    EXPECT_GE(p.y - 5, 10);
+    EXPECT_LE(p.y + 5, 59);
+  }
+  EXPECT_EQ(grid.size(), 5u * 4u);  // x 25..75, y 15..55 by 10
+}
+
+TEST(CameraTracks, ALostPointIsFoundAgainOnceItsPaintIsBack) {
+  const auto blobs = Speckle(kW, kH, 4);
+  const Field f;
+  const cv::Mat later = Render(blobs, kW, kH, &f, 0., 0);
+  cv::Mat covered = later.clone();
+  covered(cv::Rect(40, 40, 60, 60)).setTo(128.f);  // a hand in front of the specimen
+  CameraTracks tracks(Render(blobs, kW, kH, nullptr, 0., 0), {{70, 70}, {200, 120}});
+  const CameraTrackFrame a = tracks.Next(1, covered);
+  EXPECT_EQ(a.tracked, 1);
+  EXPECT_EQ(a.lost, 1);
+  EXPECT_FALSE(a.points[0].ok());
+  const CameraTrackFrame b = tracks.Next(2, later);
+  EXPECT_EQ(b.tracked, 2);
+  const Eigen::Vector2d truth = f.Map(70., 70.);
+  EXPECT_NEAR(70. + b.points[0].warp.u, truth.x(), 0.01);
+  EXPECT_NEAR(70. + b.points[0].warp.v, truth.y(), 0.01);
 }
 
 }  // namespace

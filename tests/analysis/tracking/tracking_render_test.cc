@@ -11,7 +11,7 @@
 #include <cstdio>
 
 #include "acquisition/sim/sim_rig.h"
-#include "analysis/tracking/subset_tracker.h"
+#include "analysis/tracking/camera_tracks.h"
 #include "core/record/test_record.h"
 #include "tests/testing/sim_cache.h"
 
@@ -69,28 +69,26 @@ TEST(TrackingRender, MaterialPointsLandWhereTheCameraSeesThemAtEveryFrame) {
     }
   }
   ASSERT_GT(points.size(), 500u);
-  const ReferenceSubsets ref(cv::imread(record.frame_image(0, cam.id).string(), cv::IMREAD_GRAYSCALE),
-                             centres, options);
-  std::vector<SubsetWarp> previous(points.size());
+  CameraTracks tracks(cv::imread(record.frame_image(0, cam.id).string(), cv::IMREAD_GRAYSCALE),
+                      centres, options);
   for (int frame = 1; frame < config.frames; ++frame) {
     const sim::Specimen st = rig.SpecimenAt(frame);
-    const SubsetTracker tracker(
-        ref, cv::imread(record.frame_image(frame, cam.id).string(), cv::IMREAD_GRAYSCALE));
+    const CameraTrackFrame f = tracks.Next(
+        frame, cv::imread(record.frame_image(frame, cam.id).string(), cv::IMREAD_GRAYSCALE));
+    ASSERT_EQ(f.points.size(), points.size());
     std::vector<double> errors;
     double largest_motion = 0.;
-    int lost = 0;
+    const int lost = f.lost;
     for (std::size_t i = 0; i < points.size(); ++i) {
-      const TrackedPoint p = tracker.Track(i, previous[i], 20);
-      if (!p.ok()) {
-        ++lost;
-        continue;
-      }
-      previous[i] = p.warp;
+      const TrackedPoint& p = f.points[i];
+      if (!p.ok()) continue;
       const Eigen::Vector2d truth = cam.ProjectWorld(st.SurfacePoint(points[i].theta, points[i].h));
       const cv::Point c = points[i].pixel;
       errors.push_back(std::hypot(c.x + p.warp.u - truth.x(), c.y + p.warp.v - truth.y()));
       largest_motion = std::max(largest_motion, std::hypot(truth.x() - c.x, truth.y() - c.y));
     }
+    EXPECT_EQ(f.tracked, static_cast<int>(errors.size()));
+    EXPECT_GT(f.median_zncc, 0.95);
     const double median = Quantile(errors, 0.5), p95 = Quantile(errors, 0.95);
     std::printf("frame %d: %zu points, %d lost, motion up to %.1f px; error median %.4f px, 95 %% "
                 "%.4f px, max %.4f px\n",
