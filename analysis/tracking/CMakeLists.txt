@@ -3,8 +3,9 @@
 tubescope_library(tracking
   SOURCES
     camera_tracks.cc
+    stereo_tracks.cc
     subset_tracker.cc
   PUBLIC_DEPS
-    tubescope::stereo tubescope::util opencv_core
+    tubescope::stereo tubescope::calibration tubescope::util opencv_core
   PRIVATE_DEPS
-    Eigen3::Eigen opencv_imgproc)
+    Eigen3::Eigen opencv_imgproc opencv_calib3d)

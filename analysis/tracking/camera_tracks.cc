@@ -23,9 +23,15 @@ std::vector<cv::Point> GridInMask(const cv::Mat& mask, int step, int r) {
 
 CameraTracks::CameraTracks(const cv::Mat& reference, std::vector<cv::Point> centres,
                            const TrackOptions& options, int search_px)
-    : reference_(std::make_unique<ReferenceSubsets>(reference, std::move(centres), options)),
+    : reference_(std::make_shared<const ReferenceSubsets>(reference, std::move(centres), options)),
       last_good_(reference_->size()),
       search_px_(search_px) {}
+
+CameraTracks::CameraTracks(std::shared_ptr<const ReferenceSubsets> reference,
+                           std::vector<SubsetWarp> start, int search_px)
+    : reference_(std::move(reference)), last_good_(std::move(start)), search_px_(search_px) {
+  last_good_.resize(reference_->size());
+}
 
 CameraTrackFrame CameraTracks::Next(int frame, const cv::Mat& image) {
   const SubsetTracker tracker(*reference_, image);

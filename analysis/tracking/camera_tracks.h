@@ -30,12 +30,17 @@ class CameraTracks {
   // `search_px`: how far from its last good place a point is searched for (px).
   CameraTracks(const cv::Mat& reference, std::vector<cv::Point> centres,
                const TrackOptions& options = {}, int search_px = 20);
+  // Subsets shared with another camera's tracks (e.g. a pair's left reference subsets followed
+  // in the right camera's images), each point starting from `start` (one per subset).
+  CameraTracks(std::shared_ptr<const ReferenceSubsets> reference, std::vector<SubsetWarp> start,
+               int search_px = 20);
   const ReferenceSubsets& reference() const { return *reference_; }
+  std::shared_ptr<const ReferenceSubsets> shared_reference() const { return reference_; }
   // The points in `image` (frame number `frame`), in parallel; deterministic.
   CameraTrackFrame Next(int frame, const cv::Mat& image);
 
  private:
-  std::unique_ptr<ReferenceSubsets> reference_;  // SubsetTracker keeps a reference to it
+  std::shared_ptr<const ReferenceSubsets> reference_;  // SubsetTracker keeps a reference to it
   std::vector<SubsetWarp> last_good_;
   int search_px_;
 };

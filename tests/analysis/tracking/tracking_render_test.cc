@@ -11,7 +11,10 @@
 #include <cstdio>
 
 #include "acquisition/sim/sim_rig.h"
+#include "acquisition/sim/material_truth.h"
+#include "acquisition/sim/true_calibration.h"
 #include "analysis/tracking/camera_tracks.h"
+#include "analysis/tracking/stereo_tracks.h"
 #include "core/record/test_record.h"
 #include "tests/testing/sim_cache.h"
 
@@ -96,6 +99,79 @@ TEST(TrackingRender, MaterialPointsLandWhereTheCameraSeesThemAtEveryFrame) {
     EXPECT_LE(lost, static_cast<int>(points.size() / 100)) << "frame " << frame;
     EXPECT_LT(median, 0.03) << "frame " << frame;
     EXPECT_LT(p95, 0.1) << "frame " << frame;
+  }
+}
+
+double Rms(const std::vector<double>& v) {
+  double s = 0.;
+  for (double x : v) s += x * x;
+  return v.empty() ? 1e9 : std::sqrt(s / v.size());
+}
+
+// A pair's material points triangulated at every frame: each lies near the true surface where
+// that material point is, and its displacement from the reference frame is the true one.
+TEST(TrackingRender, APairsMaterialPointsMoveAsTheTrueSurfaceDoes) {
+  const sim::SimConfig config = testing::ThreeFrameConfig();
+  const sim::SimRig rig(config);
+  const Calibration cal = sim::TrueCalibration(rig);
+  const TestRecord record = TestRecord::Open(testing::ThreeFrameRecord());
+  const sim::SimCamera& left = rig.cameras().at(0);
+  const sim::SimCamera& right = rig.cameras().at(1);
+  const sim::Specimen s0 = rig.SpecimenAt(0);
+  std::vector<MaterialPoint> points;
+  std::vector<cv::Point> centres;
+  std::vector<SubsetWarp> right_start;
+  for (int y = 40; y < left.intrinsics.height - 40; y += 24) {
+    for (int x = 40; x < left.intrinsics.width - 40; x += 24) {
+      const auto m = Seen(left, s0, {x, y}, 10);
+      if (!m) continue;
+      const Eigen::Vector3d p = s0.SurfacePoint(m->theta, m->h);
+      const Eigen::Vector3d n = (p - s0.AxisPoint(m->h)).normalized();
+      if (n.dot((right.center_world() - p).normalized()) < 0.5) continue;  // grazing for the right
+      // The reference frame's right match from a guess 1.4 px off (as a reconstructed surface
+      // would give it).
+      const Eigen::Vector2d r = right.ProjectWorld(p);
+      points.push_back(*m);
+      centres.push_back(m->pixel);
+      right_start.push_back({r.x() - x + 1.2, r.y() - y - 0.7});
+    }
+  }
+  ASSERT_GT(points.size(), 400u);
+  auto image = [&](int frame, const std::string& cam) {
+    return cv::imread(record.frame_image(frame, cam).string(), cv::IMREAD_GRAYSCALE);
+  };
+  StereoTracks tracks(image(0, left.id), centres, right_start, *cal.Camera(left.id),
+                      *cal.Camera(right.id));
+  std::vector<std::optional<Eigen::Vector3d>> reference;
+  for (int frame = 0; frame < config.frames; ++frame) {
+    const sim::Specimen st = rig.SpecimenAt(frame);
+    const StereoTrackFrame f = tracks.Next(frame, image(frame, left.id), image(frame, right.id));
+    if (frame == 0) reference = f.world;
+    std::vector<double> position, radial, dx, dy, dz;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      if (!f.world[i] || !reference[i]) continue;
+      const Eigen::Vector3d truth = st.SurfacePoint(points[i].theta, points[i].h);
+      position.push_back((*f.world[i] - truth).norm());
+      double th, h;
+      radial.push_back(st.Implicit(*f.world[i], &th, &h));
+      const Eigen::Vector3d d = (*f.world[i] - *reference[i]) -
+                                sim::MaterialDisplacement(s0, st, points[i].theta, points[i].h);
+      dx.push_back(d.x());
+      dy.push_back(d.y());
+      dz.push_back(d.z());
+    }
+    std::printf("frame %d: %d of %zu points triangulated; position error RMS %.4f mm, max "
+                "%.4f mm, off the surface median %+.4f mm; displacement error RMS x %.4f y %.4f "
+                "z %.4f mm\n",
+                frame, f.tracked, points.size(), Rms(position), Quantile(position, 1.),
+                Quantile(radial, 0.5), Rms(dx), Rms(dy), Rms(dz));
+    EXPECT_GE(f.tracked, static_cast<int>(0.99 * points.size())) << "frame " << frame;
+    // Positions carry the affine subsets' bias across the pair (on this rig 0.16 mm RMS, the
+    // points a median 0.095 mm inside the surface: no curvature correction or second-order shape
+    // yet); it is the same at every frame, so the displacements (the bar, 0.05 mm RMS
+    // per component) cancel it.
+    EXPECT_LT(Rms(position), 0.25) << "frame " << frame;
+    for (const auto* c : {&dx, &dy, &dz}) EXPECT_LT(Rms(*c), 0.05) << "frame " << frame;
   }
 }
 

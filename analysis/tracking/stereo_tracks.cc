@@ -1,0 +1,65 @@
+#include "analysis/tracking/stereo_tracks.h"
+
+#include <Eigen/Dense>
+#include <opencv2/calib3d.hpp>
+
+namespace tubescope {
+namespace {
+
+// The unit ray (world) through a raw pixel of `camera`.
+Eigen::Vector3d PixelRay(const CameraCalibration& camera, const Eigen::Vector2d& px) {
+  std::vector<cv::Point2d> in{{px.x(), px.y()}}, out;
+  cv::undistortPoints(in, out, camera.K, camera.dist);
+  return (camera.T_world_cam.linear() * Eigen::Vector3d(out[0].x, out[0].y, 1.)).normalized();
+}
+
+}  // namespace
+
+std::optional<RayPoint> TriangulatePixels(const CameraCalibration& left,
+                                          const CameraCalibration& right,
+                                          const Eigen::Vector2d& left_px,
+                                          const Eigen::Vector2d& right_px) {
+  const Eigen::Vector3d o1 = left.T_world_cam.translation(), o2 = right.T_world_cam.translation();
+  const Eigen::Vector3d d1 = PixelRay(left, left_px), d2 = PixelRay(right, right_px);
+  // Closest approach of o1 + s d1 and o2 + t d2.
+  const Eigen::Vector3d w = o1 - o2;
+  const double b = d1.dot(d2), d = d1.dot(w), e = d2.dot(w), den = 1. - b * b;
+  if (den < 1e-12) return std::nullopt;
+  const double s = (b * e - d) / den, t = (e - b * d) / den;
+  if (s <= 0. || t <= 0.) return std::nullopt;
+  const Eigen::Vector3d p1 = o1 + s * d1, p2 = o2 + t * d2;
+  return RayPoint{0.5 * (p1 + p2), (p1 - p2).norm()};
+}
+
+StereoTracks::StereoTracks(const cv::Mat& left_reference, std::vector<cv::Point> centres,
+                           std::vector<SubsetWarp> right_start, const CameraCalibration& left,
+                           const CameraCalibration& right, const TrackOptions& options,
+                           int search_px)
+    : left_(left_reference, std::move(centres), options, search_px),
+      right_(left_.shared_reference(), std::move(right_start), search_px),
+      left_cal_(left),
+      right_cal_(right) {}
+
+StereoTrackFrame StereoTracks::Next(int frame, const cv::Mat& left_image,
+                                    const cv::Mat& right_image) {
+  StereoTrackFrame out;
+  out.frame = frame;
+  out.left = left_.Next(frame, left_image);
+  out.right = right_.Next(frame, right_image);
+  out.world.resize(out.left.points.size());
+  const ReferenceSubsets& ref = left_.reference();
+  for (std::size_t i = 0; i < out.world.size(); ++i) {
+    const TrackedPoint& l = out.left.points[i];
+    const TrackedPoint& r = out.right.points[i];
+    if (!l.ok() || !r.ok()) continue;
+    const cv::Point c = ref.centre(i);
+    const auto p = TriangulatePixels(left_cal_, right_cal_, {c.x + l.warp.u, c.y + l.warp.v},
+                                     {c.x + r.warp.u, c.y + r.warp.v});
+    if (!p) continue;
+    out.world[i] = p->world;
+    ++out.tracked;
+  }
+  return out;
+}
+
+}  // namespace tubescope
