@@ -4,6 +4,7 @@ tubescope_library(tracking
   SOURCES
     camera_tracks.cc
     stereo_tracks.cc
+    surface_strain.cc
     subset_tracker.cc
   PUBLIC_DEPS
     tubescope::stereo tubescope::calibration tubescope::util opencv_core

@@ -15,6 +15,7 @@
 #include "acquisition/sim/true_calibration.h"
 #include "analysis/tracking/camera_tracks.h"
 #include "analysis/tracking/stereo_tracks.h"
+#include "analysis/tracking/surface_strain.h"
 #include "core/record/test_record.h"
 #include "tests/testing/sim_cache.h"
 
@@ -108,6 +109,35 @@ double Rms(const std::vector<double>& v) {
   return v.empty() ? 1e9 : std::sqrt(s / v.size());
 }
 
+// The strain of the tracked points at the last frame against the truth at their material
+// points: printed per component; the error's RMS bounded.
+void ExpectStrainsNearTheTruth(const std::vector<std::optional<Eigen::Vector3d>>& reference,
+                               const std::vector<std::optional<Eigen::Vector3d>>& current,
+                               const std::vector<MaterialPoint>& points, const sim::Specimen& s0,
+                               const sim::Specimen& st) {
+  const StrainOptions o;
+  const auto strains = SurfaceStrains(reference, current, s0.base_world, s0.axis, o);
+  std::vector<double> hoop, axial, shear, truth_hoop;
+  int within = 0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (!strains[i].ok) continue;
+    const sim::SurfaceStrain t = sim::MaterialStrain(s0, st, points[i].theta, points[i].h);
+    hoop.push_back(strains[i].e_hoop - t.e_hoop);
+    axial.push_back(strains[i].e_axial - t.e_axial);
+    shear.push_back(strains[i].e_shear - t.e_shear);
+    truth_hoop.push_back(t.e_hoop);
+    within += std::abs(hoop.back()) <= 200e-6 + 0.03 * std::abs(t.e_hoop) &&
+              std::abs(axial.back()) <= 200e-6 + 0.03 * std::abs(t.e_axial);
+  }
+  std::printf("strain (window %.0f mm) at %zu points: error RMS hoop %.0f, axial %.0f, shear %.0f "
+              "microstrain (true hoop RMS %.0f); %d within 200 microstrain + 3 %%\n",
+              o.window_mm, hoop.size(), 1e6 * Rms(hoop), 1e6 * Rms(axial), 1e6 * Rms(shear),
+              1e6 * Rms(truth_hoop), within);
+  EXPECT_GT(hoop.size(), points.size() / 2);
+  EXPECT_LT(Rms(hoop), 2e-3);
+  EXPECT_LT(Rms(axial), 2e-3);
+}
+
 // A pair's material points triangulated at every frame: each lies near the true surface where
 // that material point is, and its displacement from the reference frame is the true one.
 TEST(TrackingRender, APairsMaterialPointsMoveAsTheTrueSurfaceDoes) {
@@ -121,8 +151,8 @@ TEST(TrackingRender, APairsMaterialPointsMoveAsTheTrueSurfaceDoes) {
   std::vector<MaterialPoint> points;
   std::vector<cv::Point> centres;
   std::vector<SubsetWarp> right_start;
-  for (int y = 40; y < left.intrinsics.height - 40; y += 24) {
-    for (int x = 40; x < left.intrinsics.width - 40; x += 24) {
+  for (int y = 40; y < left.intrinsics.height - 40; y += 14) {
+    for (int x = 40; x < left.intrinsics.width - 40; x += 14) {
       const auto m = Seen(left, s0, {x, y}, 10);
       if (!m) continue;
       const Eigen::Vector3d p = s0.SurfacePoint(m->theta, m->h);
@@ -136,7 +166,7 @@ TEST(TrackingRender, APairsMaterialPointsMoveAsTheTrueSurfaceDoes) {
       right_start.push_back({r.x() - x + 1.2, r.y() - y - 0.7});
     }
   }
-  ASSERT_GT(points.size(), 400u);
+  ASSERT_GT(points.size(), 1200u);
   auto image = [&](int frame, const std::string& cam) {
     return cv::imread(record.frame_image(frame, cam).string(), cv::IMREAD_GRAYSCALE);
   };
@@ -166,6 +196,7 @@ TEST(TrackingRender, APairsMaterialPointsMoveAsTheTrueSurfaceDoes) {
                 frame, f.tracked, points.size(), Rms(position), Quantile(position, 1.),
                 Quantile(radial, 0.5), Rms(dx), Rms(dy), Rms(dz));
     EXPECT_GE(f.tracked, static_cast<int>(0.99 * points.size())) << "frame " << frame;
+    if (frame + 1 == config.frames) ExpectStrainsNearTheTruth(reference, f.world, points, s0, st);
     // Positions carry the affine subsets' bias across the pair (on this rig 0.16 mm RMS, the
     // points a median 0.095 mm inside the surface: no curvature correction or second-order shape
     // yet); it is the same at every frame, so the displacements (the bar, 0.05 mm RMS

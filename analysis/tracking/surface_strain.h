@@ -1,0 +1,46 @@
+// Strain of the tube's surface from its tracked material points: at each point, the points of
+// the reference frame within a strain window (mm, on the reference surface) give the surface's
+// deformation gradient by a least-squares fit of their current positions against their
+// reference positions in the point's tangent plane (linear plus quadratic terms, so that the
+// tube's curvature and a bulge's do not leak into the gradient), and from it the Green-Lagrange
+// strain in the reference surface's hoop / axial basis. Hoop runs along increasing angle about
+// the axis, n x a (n the outward normal, a the axis); axial along a.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <optional>
+#include <vector>
+
+#include "core/util/options.h"
+
+namespace tubescope {
+
+struct StrainOptions {
+  double window_mm = 20.;  // radius of the strain window on the reference surface
+  int min_points = 10;     // fewer tracked neighbours in the window: no strain there
+
+  template <class Self, class Visit>
+  static void Fields(Self& s, Visit& v) {
+    v("window_mm", s.window_mm);
+    v("min_points", s.min_points);
+  }
+  void Check() const;  // throws OptionError naming the field
+};
+
+struct PointStrain {
+  bool ok = false;  // enough neighbours, a well-posed fit
+  double e_hoop = 0., e_axial = 0., e_shear = 0.;  // Green-Lagrange; e_shear the tensor term
+  double e1 = 0., e2 = 0., angle_rad = 0.;  // principal (e1 >= e2), e1's angle from hoop
+  int points = 0;                           // neighbours used (the point itself included)
+};
+
+// One value per material point (`reference` and `current` index the same points; none where a
+// point was not followed). `axis_point`, `axis` (unit): the specimen's axis at the reference.
+std::vector<PointStrain> SurfaceStrains(const std::vector<std::optional<Eigen::Vector3d>>& reference,
+                                        const std::vector<std::optional<Eigen::Vector3d>>& current,
+                                        const Eigen::Vector3d& axis_point,
+                                        const Eigen::Vector3d& axis,
+                                        const StrainOptions& options = {});
+
+}  // namespace tubescope
