@@ -90,17 +90,18 @@ StaggerRigEnvelope TrainingRigs(const TrainArgs& a, const std::vector<std::strin
   StaggerRigEnvelope rigs = RecordsRigEnvelope(records);
   if (!a.like.record.empty()) {
     const TestRecord like = TestRecord::Open(a.like.record);
-    rigs.Add(MeasureStaggerRigGeometry(like.rig(), Calibration::Load(like.calibration_yaml_path())));
+    rigs.Add(
+        MeasureStaggerRigGeometry(like.rig(), Calibration::Load(like.calibration_yaml_path())));
   }
   return rigs;
 }
 
 void PrintEpochs(const StaggerTrainingSummary& r) {
-  std::printf("\n%-6s %12s %14s %12s %9s\n", "epoch", "train loss", "val median mm",
-              "val p90 mm", "seconds");
+  std::printf("\n%-6s %12s %14s %12s %9s\n", "epoch", "train loss", "val median mm", "val p90 mm",
+              "seconds");
   for (const EpochStats& e : r.epochs) {
-    std::printf("%-6d %12.5f %14.3f %12.3f %9.0f\n", e.epoch, e.train_loss,
-                e.validation_median_mm, e.validation_p90_mm, e.seconds);
+    std::printf("%-6d %12.5f %14.3f %12.3f %9.0f\n", e.epoch, e.train_loss, e.validation_median_mm,
+                e.validation_p90_mm, e.seconds);
   }
 }
 
@@ -110,19 +111,20 @@ nlohmann::json ValidateLike(const TrainArgs& a, const LikeRecordSet& set, const 
   const std::vector<LikeValidationRow> rows = ValidateLikeModel(out, set, a.options.augment);
   std::printf("\nheld-out draws of %s's rig (never trained on; shift errors in mm):\n%s",
               a.like.record.c_str(), FormatLikeValidation(rows).c_str());
-  std::printf("time on this machine: simulate %.0f s, process %.0f s, train %.0f s (%d of %zu "
-              "records reused from %s)\n",
-              set.simulate_s, set.process_s, train_s, set.reused,
-              set.train.size() + set.validation.size(), a.like.work.c_str());
-  return {{"record", a.like.record},
-          {"axis", set.axis_source},
-          {"work", a.like.work.string()},
-          {"records", a.like.records},
-          {"validation_records", set.validation},
-          {"frames", a.like.frames},
-          {"validation", nlohmann::json::parse(LikeValidationJson(rows))},
-          {"seconds", {{"simulate", set.simulate_s}, {"process", set.process_s},
-                       {"train", train_s}}}};
+  std::printf(
+      "time on this machine: simulate %.0f s, process %.0f s, train %.0f s (%d of %zu "
+      "records reused from %s)\n",
+      set.simulate_s, set.process_s, train_s, set.reused, set.train.size() + set.validation.size(),
+      a.like.work.c_str());
+  return {
+      {"record", a.like.record},
+      {"axis", set.axis_source},
+      {"work", a.like.work.string()},
+      {"records", a.like.records},
+      {"validation_records", set.validation},
+      {"frames", a.like.frames},
+      {"validation", nlohmann::json::parse(LikeValidationJson(rows))},
+      {"seconds", {{"simulate", set.simulate_s}, {"process", set.process_s}, {"train", train_s}}}};
 }
 
 int RunTrain(const TrainArgs& a) {
@@ -154,12 +156,42 @@ int RunTrain(const TrainArgs& a) {
   } catch (const std::exception& e) {
     log::Warn("the loss curve was not drawn ({}); the numbers are in {}", e.what(), json.string());
   }
-  std::printf("\n%s: best epoch %d of %d (validation median %.3f mm), %zu parameters, %d train / "
-              "%d validation frames, %.0f s; provenance %s, loss curve %s\n",
-              out.string().c_str(), r.best_epoch, static_cast<int>(r.epochs.size()),
-              r.epochs.at(r.best_epoch - 1).validation_median_mm, r.parameters, r.train_frames,
-              r.validation_frames, r.seconds, json.string().c_str(), png.string().c_str());
+  std::printf(
+      "\n%s: best epoch %d of %d (validation median %.3f mm), %zu parameters, %d train / "
+      "%d validation frames, %.0f s; provenance %s, loss curve %s\n",
+      out.string().c_str(), r.best_epoch, static_cast<int>(r.epochs.size()),
+      r.epochs.at(r.best_epoch - 1).validation_median_mm, r.parameters, r.train_frames,
+      r.validation_frames, r.seconds, json.string().c_str(), png.string().c_str());
   return 0;
+}
+
+// Where the training records come from: --records, or --like and its records.
+void AddRecordOptions(CLI::App& cmd, TrainArgs& a) {
+  auto* records = cmd.add_option("--records", a.records, "Processed simulated record folders")
+                      ->check(CLI::ExistingDirectory);
+  auto* like = cmd.add_option("--like", a.like.record,
+                              "Instead of --records: simulate training and held-out records with "
+                              "this record's cameras (its results/calibration.yaml), specimen "
+                              "and sections, process them, train, and table the held-out draws")
+                   ->check(CLI::ExistingDirectory)
+                   ->excludes(records);
+  cmd.add_option("--like-records", a.like.records, "--like: training records to simulate")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000))
+      ->needs(like);
+  cmd.add_option("--like-validation", a.like.validation,
+                 "--like: held-out records (other seeds, never trained on)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000))
+      ->needs(like);
+  cmd.add_option("--like-frames", a.like.frames, "--like: frames a simulated record")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000))
+      ->needs(like);
+  cmd.add_option("--work", a.like.work,
+                 "--like: folder of the simulated records (default <out>.like/; a rerun "
+                 "reuses what it holds)")
+      ->needs(like);
 }
 
 }  // namespace
@@ -170,37 +202,16 @@ void RegisterTrainStagger(CLI::App& app, Action& action) {
       "Train the learned stagger correction (PointNet++) on processed simulated records");
   cmd->footer(
       "Each --records record must be simulated (its truth beside it, <record>.truth/) and "
-      "processed with --save-clouds; --like REC makes such records itself, like REC's rig. Writes the model, <out>.json (provenance and the loss history) and "
-      "<out>.loss.png (needs an X display; xvfb-run). Details: docs/stagger-learned.md");
+      "processed with --save-clouds; --like REC makes such records itself, like REC's rig. "
+      "Writes the model, <out>.json (provenance and the loss history) and <out>.loss.png (needs an "
+      "X display; xvfb-run). Details: docs/stagger-learned.md");
   auto a = std::make_shared<TrainArgs>();
   StaggerTrainOptions& o = a->options;
-  auto* records = cmd->add_option("--records", a->records, "Processed simulated record folders")
-                      ->check(CLI::ExistingDirectory);
-  auto* like = cmd->add_option("--like", a->like.record,
-                               "Instead of --records: simulate training and held-out records with "
-                               "this record's cameras (its results/calibration.yaml), specimen "
-                               "and sections, process them, train, and table the held-out draws")
-                   ->check(CLI::ExistingDirectory)
-                   ->excludes(records);
-  cmd->add_option("--like-records", a->like.records, "--like: training records to simulate")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 1000))
-      ->needs(like);
-  cmd->add_option("--like-validation", a->like.validation,
-                  "--like: held-out records (other seeds, never trained on)")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 1000))
-      ->needs(like);
-  cmd->add_option("--like-frames", a->like.frames, "--like: frames a simulated record")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 1000))
-      ->needs(like);
-  cmd->add_option("--work", a->like.work,
-                  "--like: folder of the simulated records (default <out>.like/; a rerun "
-                  "reuses what it holds)")
-      ->needs(like);
+  AddRecordOptions(*cmd, *a);
   cmd->add_option("--out", a->out, "Model file to write (.pt)")->required();
-  cmd->add_option("--epochs", o.epochs, "Epochs")->capture_default_str()->check(CLI::Range(1, 10000));
+  cmd->add_option("--epochs", o.epochs, "Epochs")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 10000));
   cmd->add_option("--steps", o.steps_per_epoch, "Optimizer steps per epoch")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
@@ -219,8 +230,9 @@ void RegisterTrainStagger(CLI::App& app, Action& action) {
                   "Start from this model's weights instead of random ones (e.g. "
                   "models/stagger-pointnet2.pt, refined for one rig with --like)")
       ->check(CLI::ExistingFile);
-  cmd->add_option("--threads", o.threads, "torch threads")->capture_default_str()->check(
-      CLI::Range(1, 256));
+  cmd->add_option("--threads", o.threads, "torch threads")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 256));
   cmd->add_option("--max-shift", o.augment.max_shift_mm, "Largest random shift drawn (mm)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
@@ -233,14 +245,15 @@ void RegisterTrainStagger(CLI::App& app, Action& action) {
     a->command_line = "tubescope train-stagger";
     for (const std::string& r : a->records) a->command_line += " --records " + r;
     if (!a->like.record.empty()) {
-      a->command_line += fmt::format(" --like {} --like-records {} --like-validation {} "
-                                     "--like-frames {} --work {}",
-                                     a->like.record, a->like.records, a->like.validation,
-                                     a->like.frames, a->like.work.string());
+      a->command_line += fmt::format(
+          " --like {} --like-records {} --like-validation {} "
+          "--like-frames {} --work {}",
+          a->like.record, a->like.records, a->like.validation, a->like.frames,
+          a->like.work.string());
     }
     a->command_line += fmt::format(" --out {} --epochs {} --steps {} --batch {} --seed {}", a->out,
-                                   a->options.epochs, a->options.steps_per_epoch,
-                                   a->options.batch, a->options.seed);
+                                   a->options.epochs, a->options.steps_per_epoch, a->options.batch,
+                                   a->options.seed);
     if (!a->options.init.empty()) a->command_line += " --init " + a->options.init;
     action = [a] { return RunTrain(*a); };
   });

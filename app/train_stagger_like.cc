@@ -197,15 +197,15 @@ std::vector<LikeValidationRow> ValidateLikeModel(const fs::path& model, const Li
 }
 
 std::string FormatLikeValidation(const std::vector<LikeValidationRow>& rows) {
-  std::string out = fmt::format(
-      "{:<15} {:>6} {:>10} | {:>22} | {:>16} | {:>18}\n", "held-out record", "frames",
-      "max shift", "learned med/p90/max mm", "geometric med/max", "augmented med/p90");
+  std::string out =
+      fmt::format("{:<15} {:>6} {:>10} | {:>22} | {:>16} | {:>18}\n", "held-out record", "frames",
+                  "max shift", "learned med/p90/max mm", "geometric med/max", "augmented med/p90");
   for (const LikeValidationRow& r : rows) {
-    out += fmt::format("{:<15} {:>6} {:>10.2f} | {:>6.3f} {:>7.3f} {:>7.3f} | {:>7.3f} {:>8.3f} | "
-                       "{:>8.3f} {:>9.3f}\n",
-                       r.record, r.frames, r.max_shift_mm, r.learned_median, r.learned_p90,
-                       r.learned_max, r.geometric_median, r.geometric_max, r.augmented_median,
-                       r.augmented_p90);
+    out += fmt::format(
+        "{:<15} {:>6} {:>10.2f} | {:>6.3f} {:>7.3f} {:>7.3f} | {:>7.3f} {:>8.3f} | "
+        "{:>8.3f} {:>9.3f}\n",
+        r.record, r.frames, r.max_shift_mm, r.learned_median, r.learned_p90, r.learned_max,
+        r.geometric_median, r.geometric_max, r.augmented_median, r.augmented_p90);
   }
   return out;
 }
@@ -235,8 +235,8 @@ LikeRecordSet PrepareLikeRecords(const LikeOptions& o) {
   }
   LikeRecordSet set;
   const auto axis = ProcessedAxis(record, set.axis_source);
-  const sim::SimConfig like = sim::LikeRecord(
-      record.rig(), Calibration::Load(record.calibration_yaml_path()), axis);
+  const sim::SimConfig like =
+      sim::LikeRecord(record.rig(), Calibration::Load(record.calibration_yaml_path()), axis);
   ClaimWorkFolder(o, like);
   std::printf("simulating %d + %d records like %s (specimen axis from %s) in %s\n", o.records,
               o.validation, o.record.c_str(), set.axis_source.c_str(), o.work.c_str());

@@ -30,8 +30,9 @@ Eigen::Isometry3d SimFromRecord(const Rig& rig, const Eigen::Vector3d& foot,
   const Eigen::Vector3d up = rig.specimen.up_world.normalized();
   Eigen::Vector3d ex = rig.lasers.axis_world - rig.lasers.axis_world.dot(up) * up;
   if (ex.norm() < 1e-6) {
-    throw Error("rig.yaml: lasers.axis_world is along specimen.up_world; a rig like it cannot be "
-                "laid out (expected the lasers across the specimen)");
+    throw Error(
+        "rig.yaml: lasers.axis_world is along specimen.up_world; a rig like it cannot be "
+        "laid out (expected the lasers across the specimen)");
   }
   ex.normalize();
   Eigen::Matrix3d R;
@@ -108,7 +109,8 @@ SimConfig LikeRecord(const Rig& rig, const Calibration& calibration,
       mid += 0.5 * cc->T_world_cam.translation();
     }
     const auto n = c.placed_cameras.size();
-    baseline += (c.placed_cameras[n - 1].position_world - c.placed_cameras[n - 2].position_world).norm();
+    baseline +=
+        (c.placed_cameras[n - 1].position_world - c.placed_cameras[n - 2].position_world).norm();
     const Eigen::Vector3d d = mid - foot;
     distance += (d - d.dot(up) * up).norm();
   }

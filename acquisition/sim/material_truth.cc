@@ -12,8 +12,8 @@ constexpr double kDTheta = 1e-4, kDh = 0.05;
 // The covariant base vectors dX/dtheta and dX/dh at (theta, h).
 Eigen::Matrix<double, 3, 2> Tangents(const Specimen& s, double theta, double h) {
   Eigen::Matrix<double, 3, 2> t;
-  t.col(0) = (s.SurfacePoint(theta + kDTheta, h) - s.SurfacePoint(theta - kDTheta, h)) /
-             (2. * kDTheta);
+  t.col(0) =
+      (s.SurfacePoint(theta + kDTheta, h) - s.SurfacePoint(theta - kDTheta, h)) / (2. * kDTheta);
   t.col(1) = (s.SurfacePoint(theta, h + kDh) - s.SurfacePoint(theta, h - kDh)) / (2. * kDh);
   return t;
 }
@@ -44,8 +44,7 @@ SurfaceStrain MaterialStrain(const Specimen& reference, const Specimen& current,
   Eigen::Matrix2d C;
   C << A.col(0).dot(hoop), A.col(1).dot(hoop), A.col(0).dot(axial), A.col(1).dot(axial);
   const Eigen::Matrix2d Ci = C.inverse();
-  const Eigen::Matrix2d E =
-      0.5 * Ci.transpose() * (a.transpose() * a - A.transpose() * A) * Ci;
+  const Eigen::Matrix2d E = 0.5 * Ci.transpose() * (a.transpose() * a - A.transpose() * A) * Ci;
   SurfaceStrain s;
   s.e_hoop = E(0, 0);
   s.e_axial = E(1, 1);

@@ -35,12 +35,18 @@ void TrackOptions::Check() const {
 
 std::string ToString(TrackStatus s) {
   switch (s) {
-    case TrackStatus::kOk: return "ok";
-    case TrackStatus::kOutside: return "outside the image";
-    case TrackStatus::kFlat: return "too little contrast";
-    case TrackStatus::kNotConverged: return "no convergence";
-    case TrackStatus::kJump: return "jumped beyond the search";
-    case TrackStatus::kLowCorrelation: return "low correlation";
+    case TrackStatus::kOk:
+      return "ok";
+    case TrackStatus::kOutside:
+      return "outside the image";
+    case TrackStatus::kFlat:
+      return "too little contrast";
+    case TrackStatus::kNotConverged:
+      return "no convergence";
+    case TrackStatus::kJump:
+      return "jumped beyond the search";
+    case TrackStatus::kLowCorrelation:
+      return "low correlation";
   }
   return "?";
 }

@@ -23,10 +23,10 @@ namespace tubescope {
 struct TrackOptions {
   int subset_radius = 10;  // subset (2r + 1)^2 pixels
   int max_iterations = 30;
-  double tolerance = 1e-3;     // stop when the update moves the subset's corners less (px)
-  double min_zncc = 0.9;       // below: lost (a changed surface, flaking paint, occlusion)
-  double max_update_px = 3.;   // converged farther from the start than this: a jump, lost
-  double min_contrast = 2.;    // a subset's grey-level RMS about its mean below: too flat
+  double tolerance = 1e-3;    // stop when the update moves the subset's corners less (px)
+  double min_zncc = 0.9;      // below: lost (a changed surface, flaking paint, occlusion)
+  double max_update_px = 3.;  // converged farther from the start than this: a jump, lost
+  double min_contrast = 2.;   // a subset's grey-level RMS about its mean below: too flat
 
   template <class Self, class Visit>
   static void Fields(Self& s, Visit& v) {
@@ -84,10 +84,10 @@ class ReferenceSubsets {
   friend class SubsetTracker;
   struct Subset {
     TrackStatus status = TrackStatus::kOutside;
-    std::vector<double> f;             // intensities minus their mean, row by row
+    std::vector<double> f;                  // intensities minus their mean, row by row
     std::vector<std::array<double, 6>> sd;  // steepest-descent images (u, ux, uy, v, vx, vy)
-    std::array<double, 36> h_inv{};    // inverse Hessian, row-major
-    double f_norm = 0.;                // sqrt(sum f^2)
+    std::array<double, 36> h_inv{};         // inverse Hessian, row-major
+    double f_norm = 0.;                     // sqrt(sum f^2)
   };
   std::vector<cv::Point> centres_;
   std::vector<Subset> subsets_;

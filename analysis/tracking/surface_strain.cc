@@ -58,10 +58,10 @@ void StrainOptions::Check() const {
   options::ExpectInRange("min_points", min_points, 8, 100000);
 }
 
-std::vector<PointStrain> SurfaceStrains(const std::vector<std::optional<Eigen::Vector3d>>& reference,
-                                        const std::vector<std::optional<Eigen::Vector3d>>& current,
-                                        const Eigen::Vector3d& axis_point,
-                                        const Eigen::Vector3d& axis, const StrainOptions& o) {
+std::vector<PointStrain> SurfaceStrains(
+    const std::vector<std::optional<Eigen::Vector3d>>& reference,
+    const std::vector<std::optional<Eigen::Vector3d>>& current, const Eigen::Vector3d& axis_point,
+    const Eigen::Vector3d& axis, const StrainOptions& o) {
   o.Check();
   std::vector<Eigen::Vector3d> X, x;
   std::vector<std::size_t> index;

@@ -29,18 +29,17 @@ struct StrainOptions {
 };
 
 struct PointStrain {
-  bool ok = false;  // enough neighbours, a well-posed fit
+  bool ok = false;                                 // enough neighbours, a well-posed fit
   double e_hoop = 0., e_axial = 0., e_shear = 0.;  // Green-Lagrange; e_shear the tensor term
-  double e1 = 0., e2 = 0., angle_rad = 0.;  // principal (e1 >= e2), e1's angle from hoop
-  int points = 0;                           // neighbours used (the point itself included)
+  double e1 = 0., e2 = 0., angle_rad = 0.;         // principal (e1 >= e2), e1's angle from hoop
+  int points = 0;                                  // neighbours used (the point itself included)
 };
 
 // One value per material point (`reference` and `current` index the same points; none where a
 // point was not followed). `axis_point`, `axis` (unit): the specimen's axis at the reference.
-std::vector<PointStrain> SurfaceStrains(const std::vector<std::optional<Eigen::Vector3d>>& reference,
-                                        const std::vector<std::optional<Eigen::Vector3d>>& current,
-                                        const Eigen::Vector3d& axis_point,
-                                        const Eigen::Vector3d& axis,
-                                        const StrainOptions& options = {});
+std::vector<PointStrain> SurfaceStrains(
+    const std::vector<std::optional<Eigen::Vector3d>>& reference,
+    const std::vector<std::optional<Eigen::Vector3d>>& current, const Eigen::Vector3d& axis_point,
+    const Eigen::Vector3d& axis, const StrainOptions& options = {});
 
 }  // namespace tubescope

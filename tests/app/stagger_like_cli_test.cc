@@ -24,17 +24,30 @@ TEST(StaggerLikeCli, TrainsOnRecordsSimulatedLikeTheRecordAndTablesTheHeldOutDra
   const fs::path rec = tmp / "rec";
   testing::CopyThreeFrameRecordCalibrated(rec);
   const fs::path model = tmp / "m.pt";
-  const std::vector<std::string> args = {
-      "train-stagger", "--like", rec.string(), "--out", model.string(), "--like-records", "1",
-      "--like-validation", "1", "--like-frames", "2", "--epochs", "1", "--steps", "2",
-      "--batch", "2"};
+  const std::vector<std::string> args = {"train-stagger",
+                                         "--like",
+                                         rec.string(),
+                                         "--out",
+                                         model.string(),
+                                         "--like-records",
+                                         "1",
+                                         "--like-validation",
+                                         "1",
+                                         "--like-frames",
+                                         "2",
+                                         "--epochs",
+                                         "1",
+                                         "--steps",
+                                         "2",
+                                         "--batch",
+                                         "2"};
   auto r = testing::RunTubescope(args);
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   EXPECT_NE(r.out.find("specimen axis from rig.yaml's base_point_world"), std::string::npos)
       << r.out;
   EXPECT_NE(r.out.find("held-out draws of"), std::string::npos) << r.out;
-  EXPECT_TRUE(fs::is_regular_file(tmp / "m.like" / "train-00" / "results" / "clouds" /
-                                  "000001_B.pcd"));
+  EXPECT_TRUE(
+      fs::is_regular_file(tmp / "m.like" / "train-00" / "results" / "clouds" / "000001_B.pcd"));
   EXPECT_TRUE(fs::is_regular_file(tmp / "m.like" / "validation-00.truth" / "truth.yaml"));
 
   std::ifstream in(tmp / "m.json");

@@ -26,8 +26,8 @@ Eigen::Isometry3d SpecimenFrame(const Rig& rig, const Eigen::Vector3d& foot) {
 
 Eigen::Vector3d Foot(const Rig& rig, const Specimen& s) {
   const Eigen::Vector3d up = rig.specimen.up_world.normalized();
-  return s.base_world + (rig.specimen.base_point_world - s.base_world).dot(up) / s.axis.dot(up) *
-                            s.axis;
+  return s.base_world +
+         (rig.specimen.base_point_world - s.base_world).dot(up) / s.axis.dot(up) * s.axis;
 }
 
 // The record moved into another world frame by `M` (as another world board would give).

@@ -62,7 +62,8 @@ cv::Mat Render(const std::vector<Blob>& blobs, int w, int h, const Field* field,
   for (int y = 0; y < h; ++y) {
     for (int x = 0; x < w; ++x) {
       const Eigen::Vector2d P = field ? field->Inverse(x, y) : Eigen::Vector2d(x, y);
-      img.at<float>(y, x) = static_cast<float>(Paint(blobs, P.x(), P.y()) + (noise > 0. ? n(rng) : 0.));
+      img.at<float>(y, x) =
+          static_cast<float>(Paint(blobs, P.x(), P.y()) + (noise > 0. ? n(rng) : 0.));
     }
   }
   return img;
@@ -91,9 +92,9 @@ TEST(SubsetTracker, FollowsASmoothDeformationToAHundredthOfAPixel) {
     const Eigen::Vector2d truth = f.Map(c.x, c.y);
     worst = std::max(worst, std::hypot(c.x + p.warp.u - truth.x(), c.y + p.warp.v - truth.y()));
     const double ux_true = f.a + f.q * (c.x - f.cx);
-    worst_gradient = std::max({worst_gradient, std::abs(p.warp.ux - ux_true),
-                               std::abs(p.warp.uy - f.b), std::abs(p.warp.vx - f.c),
-                               std::abs(p.warp.vy - f.d)});
+    worst_gradient =
+        std::max({worst_gradient, std::abs(p.warp.ux - ux_true), std::abs(p.warp.uy - f.b),
+                  std::abs(p.warp.vx - f.c), std::abs(p.warp.vy - f.d)});
     EXPECT_GT(p.zncc, 0.999);
   }
   EXPECT_LT(worst, 0.01);

@@ -10,8 +10,8 @@
 #include <cmath>
 #include <cstdio>
 
-#include "acquisition/sim/sim_rig.h"
 #include "acquisition/sim/material_truth.h"
+#include "acquisition/sim/sim_rig.h"
 #include "acquisition/sim/true_calibration.h"
 #include "analysis/tracking/camera_tracks.h"
 #include "analysis/tracking/stereo_tracks.h"
@@ -38,7 +38,8 @@ std::optional<MaterialPoint> Seen(const sim::SimCamera& cam, const sim::Specimen
     if (!t) return std::nullopt;
     return ray.origin + *t * ray.dir;
   };
-  for (const cv::Point c : {cv::Point(-r, -r), cv::Point(r, -r), cv::Point(-r, r), cv::Point(r, r)}) {
+  for (const cv::Point c :
+       {cv::Point(-r, -r), cv::Point(r, -r), cv::Point(-r, r), cv::Point(r, r)}) {
     if (!hit(px.x + c.x, px.y + c.y)) return std::nullopt;
   }
   const auto p = hit(px.x, px.y);
@@ -46,7 +47,8 @@ std::optional<MaterialPoint> Seen(const sim::SimCamera& cam, const sim::Specimen
   MaterialPoint m{px};
   s.Implicit(*p, &m.theta, &m.h);
   const Eigen::Vector3d n = (*p - s.AxisPoint(m.h)).normalized();
-  if (n.dot((cam.center_world() - *p).normalized()) < std::cos(60. * M_PI / 180.)) return std::nullopt;
+  if (n.dot((cam.center_world() - *p).normalized()) < std::cos(60. * M_PI / 180.))
+    return std::nullopt;
   return m;
 }
 
@@ -94,9 +96,10 @@ TEST(TrackingRender, MaterialPointsLandWhereTheCameraSeesThemAtEveryFrame) {
     EXPECT_EQ(f.tracked, static_cast<int>(errors.size()));
     EXPECT_GT(f.median_zncc, 0.95);
     const double median = Quantile(errors, 0.5), p95 = Quantile(errors, 0.95);
-    std::printf("frame %d: %zu points, %d lost, motion up to %.1f px; error median %.4f px, 95 %% "
-                "%.4f px, max %.4f px\n",
-                frame, points.size(), lost, largest_motion, median, p95, Quantile(errors, 1.));
+    std::printf(
+        "frame %d: %zu points, %d lost, motion up to %.1f px; error median %.4f px, 95 %% "
+        "%.4f px, max %.4f px\n",
+        frame, points.size(), lost, largest_motion, median, p95, Quantile(errors, 1.));
     EXPECT_LE(lost, static_cast<int>(points.size() / 100)) << "frame " << frame;
     EXPECT_LT(median, 0.03) << "frame " << frame;
     EXPECT_LT(p95, 0.1) << "frame " << frame;
@@ -129,10 +132,11 @@ void ExpectStrainsNearTheTruth(const std::vector<std::optional<Eigen::Vector3d>>
     within += std::abs(hoop.back()) <= 200e-6 + 0.03 * std::abs(t.e_hoop) &&
               std::abs(axial.back()) <= 200e-6 + 0.03 * std::abs(t.e_axial);
   }
-  std::printf("strain (window %.0f mm) at %zu points: error RMS hoop %.0f, axial %.0f, shear %.0f "
-              "microstrain (true hoop RMS %.0f); %d within 200 microstrain + 3 %%\n",
-              o.window_mm, hoop.size(), 1e6 * Rms(hoop), 1e6 * Rms(axial), 1e6 * Rms(shear),
-              1e6 * Rms(truth_hoop), within);
+  std::printf(
+      "strain (window %.0f mm) at %zu points: error RMS hoop %.0f, axial %.0f, shear %.0f "
+      "microstrain (true hoop RMS %.0f); %d within 200 microstrain + 3 %%\n",
+      o.window_mm, hoop.size(), 1e6 * Rms(hoop), 1e6 * Rms(axial), 1e6 * Rms(shear),
+      1e6 * Rms(truth_hoop), within);
   EXPECT_GT(hoop.size(), points.size() / 2);
   EXPECT_LT(Rms(hoop), 2e-3);
   EXPECT_LT(Rms(axial), 2e-3);
@@ -190,11 +194,12 @@ TEST(TrackingRender, APairsMaterialPointsMoveAsTheTrueSurfaceDoes) {
       dy.push_back(d.y());
       dz.push_back(d.z());
     }
-    std::printf("frame %d: %d of %zu points triangulated; position error RMS %.4f mm, max "
-                "%.4f mm, off the surface median %+.4f mm; displacement error RMS x %.4f y %.4f "
-                "z %.4f mm\n",
-                frame, f.tracked, points.size(), Rms(position), Quantile(position, 1.),
-                Quantile(radial, 0.5), Rms(dx), Rms(dy), Rms(dz));
+    std::printf(
+        "frame %d: %d of %zu points triangulated; position error RMS %.4f mm, max "
+        "%.4f mm, off the surface median %+.4f mm; displacement error RMS x %.4f y %.4f "
+        "z %.4f mm\n",
+        frame, f.tracked, points.size(), Rms(position), Quantile(position, 1.),
+        Quantile(radial, 0.5), Rms(dx), Rms(dy), Rms(dz));
     EXPECT_GE(f.tracked, static_cast<int>(0.99 * points.size())) << "frame " << frame;
     if (frame + 1 == config.frames) ExpectStrainsNearTheTruth(reference, f.world, points, s0, st);
     // Positions carry the affine subsets' bias across the pair (on this rig 0.16 mm RMS, the
