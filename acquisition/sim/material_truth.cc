@@ -53,4 +53,35 @@ SurfaceStrain MaterialStrain(const Specimen& reference, const Specimen& current,
   return s;
 }
 
+bool FacesCamera(const SimCamera& camera, const Specimen& specimen, const Eigen::Vector3d& p,
+                 double h, double max_incidence_deg) {
+  const Eigen::Vector3d n = (p - specimen.AxisPoint(h)).normalized();
+  return n.dot((camera.center_world() - p).normalized()) >=
+         std::cos(max_incidence_deg * M_PI / 180.);
+}
+
+std::optional<SeenPoint> SeenMaterialPoint(const SimCamera& camera, const Specimen& specimen,
+                                           const Eigen::Vector2d& pixel, int r,
+                                           double max_incidence_deg) {
+  auto hit = [&](double x, double y) -> std::optional<Eigen::Vector3d> {
+    const Eigen::Vector3d d = camera.T_world_cam.linear() * camera.intrinsics.PixelRay({x, y});
+    const Ray ray{camera.center_world(), d.normalized()};
+    const auto t = specimen.Intersect(ray, 1e5);
+    if (!t) return std::nullopt;
+    return ray.origin + *t * ray.dir;
+  };
+  for (const double dx : {-r, r}) {
+    for (const double dy : {-r, r}) {
+      if (!hit(pixel.x() + dx, pixel.y() + dy)) return std::nullopt;
+    }
+  }
+  const auto p = hit(pixel.x(), pixel.y());
+  if (!p) return std::nullopt;
+  SeenPoint m;
+  m.world = *p;
+  specimen.Implicit(*p, &m.theta, &m.h);
+  if (!FacesCamera(camera, specimen, *p, m.h, max_incidence_deg)) return std::nullopt;
+  return m;
+}
+
 }  // namespace tubescope::sim

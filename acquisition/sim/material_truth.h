@@ -6,7 +6,10 @@
 
 #include <Eigen/Core>
 
+#include <optional>
+
 #include "acquisition/sim/scene.h"
+#include "acquisition/sim/sim_camera.h"
 
 namespace tubescope::sim {
 
@@ -26,6 +29,21 @@ struct SurfaceStrain {
 };
 SurfaceStrain MaterialStrain(const Specimen& reference, const Specimen& current, double theta,
                              double h);
+
+// The material point a pixel of `camera` sees on `specimen` where the surface faces the camera
+// within `max_incidence_deg` and the pixels `r` away (the corners of a subset of radius r) see
+// the tube too: its material coordinates (theta, h). Nullopt elsewhere.
+struct SeenPoint {
+  double theta = 0., h = 0.;
+  Eigen::Vector3d world = Eigen::Vector3d::Zero();
+};
+std::optional<SeenPoint> SeenMaterialPoint(const SimCamera& camera, const Specimen& specimen,
+                                           const Eigen::Vector2d& pixel, int r,
+                                           double max_incidence_deg = 60.);
+// Whether `camera` sees the surface at world point p of `specimen` (material height h) within
+// `max_incidence_deg` of its normal.
+bool FacesCamera(const SimCamera& camera, const Specimen& specimen, const Eigen::Vector3d& p,
+                 double h, double max_incidence_deg);
 
 // Principal values and angle of a 2D strain tensor given in the hoop/axial basis.
 void Principal(SurfaceStrain& s);

@@ -26,12 +26,16 @@ PointStrain StrainAt(std::size_t i, const std::vector<Eigen::Vector3d>& X,
   if (out.points < std::max(o.min_points, 8)) return out;
   Eigen::MatrixXd M(near.size(), 6);
   Eigen::MatrixXd Y(near.size(), 3);
+  Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
   for (std::size_t k = 0; k < near.size(); ++k) {
     const Eigen::Vector3d d = X[near[k]] - X[i];
     const double u = d.dot(hoop) / o.window_mm, v = d.dot(a) / o.window_mm;  // scaled
     M.row(static_cast<Eigen::Index>(k)) << 1., u, v, u * u, u * v, v * v;
     Y.row(static_cast<Eigen::Index>(k)) = (x[near[k]] - x[i]).transpose();
+    centroid += Eigen::Vector2d(u, v) / static_cast<double>(near.size());
   }
+  // A window cut by the edge of what was followed: the fit would extrapolate to the point.
+  if (centroid.norm() > o.max_offcentre) return out;
   const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(M);
   if (qr.rank() < 6) return out;
   const Eigen::MatrixXd C = qr.solve(Y);  // 6 x 3
@@ -56,6 +60,7 @@ PointStrain StrainAt(std::size_t i, const std::vector<Eigen::Vector3d>& X,
 void StrainOptions::Check() const {
   options::ExpectPositive("window_mm", window_mm);
   options::ExpectInRange("min_points", min_points, 8, 100000);
+  options::ExpectInRange("max_offcentre", max_offcentre, 0., 1.);
 }
 
 std::vector<PointStrain> SurfaceStrains(

@@ -19,11 +19,15 @@ namespace tubescope {
 struct StrainOptions {
   double window_mm = 20.;  // radius of the strain window on the reference surface
   int min_points = 10;     // fewer tracked neighbours in the window: no strain there
+  // The neighbours' centroid farther from the point than this (in windows): the window is cut
+  // by the edge of the followed region and the fit would extrapolate; no strain there.
+  double max_offcentre = 0.25;
 
   template <class Self, class Visit>
   static void Fields(Self& s, Visit& v) {
     v("window_mm", s.window_mm);
     v("min_points", s.min_points);
+    v("max_offcentre", s.max_offcentre);
   }
   void Check() const;  // throws OptionError naming the field
 };

@@ -106,3 +106,11 @@ add_executable(tubescope_stagger_bench stagger_bench.cc)
 target_include_directories(tubescope_stagger_bench PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(tubescope_stagger_bench PRIVATE tubescope::processing CLI11::CLI11)
 tubescope_warnings(tubescope_stagger_bench)
+
+# Material points and strain of one pair against the simulator's truth (tests/bench/tracking_bench.cc).
+add_executable(tubescope_tracking_bench tracking_bench.cc)
+target_include_directories(tubescope_tracking_bench PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(tubescope_tracking_bench PRIVATE tubescope_bench_record tubescope::tracking
+                                                       tubescope::sim opencv_imgcodecs CLI11::CLI11
+                                                       fmt::fmt)
+tubescope_warnings(tubescope_tracking_bench)

@@ -27,29 +27,11 @@ struct MaterialPoint {
   double theta = 0., h = 0.;
 };
 
-// The material point a pixel of `cam` sees on `s`, when the surface faces the camera within
-// 60° and the subset's corners lie on the tube too.
 std::optional<MaterialPoint> Seen(const sim::SimCamera& cam, const sim::Specimen& s, cv::Point px,
                                   int r) {
-  auto hit = [&](double x, double y) -> std::optional<Eigen::Vector3d> {
-    const Eigen::Vector3d d = cam.T_world_cam.linear() * cam.intrinsics.PixelRay({x, y});
-    const sim::Ray ray{cam.center_world(), d.normalized()};
-    const auto t = s.Intersect(ray, 1e5);
-    if (!t) return std::nullopt;
-    return ray.origin + *t * ray.dir;
-  };
-  for (const cv::Point c :
-       {cv::Point(-r, -r), cv::Point(r, -r), cv::Point(-r, r), cv::Point(r, r)}) {
-    if (!hit(px.x + c.x, px.y + c.y)) return std::nullopt;
-  }
-  const auto p = hit(px.x, px.y);
-  if (!p) return std::nullopt;
-  MaterialPoint m{px};
-  s.Implicit(*p, &m.theta, &m.h);
-  const Eigen::Vector3d n = (*p - s.AxisPoint(m.h)).normalized();
-  if (n.dot((cam.center_world() - *p).normalized()) < std::cos(60. * M_PI / 180.))
-    return std::nullopt;
-  return m;
+  const auto m = sim::SeenMaterialPoint(cam, s, Eigen::Vector2d(px.x, px.y), r);
+  if (!m) return std::nullopt;
+  return MaterialPoint{px, m->theta, m->h};
 }
 
 double Quantile(std::vector<double> v, double q) {
@@ -160,8 +142,7 @@ TEST(TrackingRender, APairsMaterialPointsMoveAsTheTrueSurfaceDoes) {
       const auto m = Seen(left, s0, {x, y}, 10);
       if (!m) continue;
       const Eigen::Vector3d p = s0.SurfacePoint(m->theta, m->h);
-      const Eigen::Vector3d n = (p - s0.AxisPoint(m->h)).normalized();
-      if (n.dot((right.center_world() - p).normalized()) < 0.5) continue;  // grazing for the right
+      if (!sim::FacesCamera(right, s0, p, m->h, 60.)) continue;  // grazing for the right
       // The reference frame's right match from a guess 1.4 px off (as a reconstructed surface
       // would give it).
       const Eigen::Vector2d r = right.ProjectWorld(p);
