@@ -13,7 +13,46 @@ Eigen::Vector3d PixelRay(const CameraCalibration& camera, const Eigen::Vector2d&
   return (camera.T_world_cam.linear() * Eigen::Vector3d(out[0].x, out[0].y, 1.)).normalized();
 }
 
+// The near intersection of the ray o + t d (d unit) with the cylinder, t > 0.
+std::optional<Eigen::Vector3d> HitCylinder(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
+                                           const Eigen::Vector3d& c, const Eigen::Vector3d& a,
+                                           double r) {
+  const Eigen::Vector3d w = o - c;
+  const Eigen::Vector3d dp = d - d.dot(a) * a, wp = w - w.dot(a) * a;
+  const double A = dp.squaredNorm(), B = 2. * dp.dot(wp), C = wp.squaredNorm() - r * r;
+  const double disc = B * B - 4. * A * C;
+  if (A < 1e-12 || disc < 0.) return std::nullopt;
+  const double t = (-B - std::sqrt(disc)) / (2. * A);
+  if (t <= 0.) return std::nullopt;
+  return o + t * d;
+}
+
 }  // namespace
+
+std::vector<SubsetWarp> RightStartsFromCylinder(const CameraCalibration& left,
+                                                const CameraCalibration& right,
+                                                const std::vector<cv::Point>& centres,
+                                                const Eigen::Vector3d& axis_point,
+                                                const Eigen::Vector3d& axis, double radius_mm) {
+  const Eigen::Vector3d a = axis.normalized();
+  std::vector<SubsetWarp> out(centres.size());
+  const Eigen::Isometry3d right_from_world = right.T_world_cam.inverse();
+  for (std::size_t i = 0; i < centres.size(); ++i) {
+    const cv::Point c = centres[i];
+    const auto p = HitCylinder(left.T_world_cam.translation(), PixelRay(left, {c.x, c.y}),
+                               axis_point, a, radius_mm);
+    if (!p) continue;
+    const Eigen::Vector3d q = right_from_world * *p;
+    if (q.z() <= 0.) continue;
+    std::vector<cv::Point3d> object{{q.x(), q.y(), q.z()}};
+    std::vector<cv::Point2d> image;
+    cv::projectPoints(object, cv::Vec3d(0., 0., 0.), cv::Vec3d(0., 0., 0.), right.K, right.dist,
+                      image);
+    out[i].u = image[0].x - c.x;
+    out[i].v = image[0].y - c.y;
+  }
+  return out;
+}
 
 std::optional<RayPoint> TriangulatePixels(const CameraCalibration& left,
                                           const CameraCalibration& right,

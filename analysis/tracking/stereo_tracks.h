@@ -29,6 +29,17 @@ std::optional<RayPoint> TriangulatePixels(const CameraCalibration& left,
                                           const Eigen::Vector2d& left_px,
                                           const Eigen::Vector2d& right_px);
 
+// The reference frame's left -> right warp guesses from a fitted cylinder (world: a point on the
+// axis, its direction, the radius): each left subset centre's ray meets the cylinder's near side,
+// and that point projected into the right camera (its lens included) is the start. A centre
+// whose ray misses the cylinder gets the warp of zero (its right track then starts far off and
+// is lost unless the search finds it).
+std::vector<SubsetWarp> RightStartsFromCylinder(const CameraCalibration& left,
+                                                const CameraCalibration& right,
+                                                const std::vector<cv::Point>& centres,
+                                                const Eigen::Vector3d& axis_point,
+                                                const Eigen::Vector3d& axis, double radius_mm);
+
 struct StereoTrackFrame {
   int frame = 0;
   CameraTrackFrame left, right;

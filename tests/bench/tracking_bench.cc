@@ -103,11 +103,11 @@ void PrintStrain(const std::vector<Material>& pts,
     within += std::abs(hoop.back()) <= 200e-6 + 0.03 * std::abs(t.e_hoop) &&
               std::abs(axial.back()) <= 200e-6 + 0.03 * std::abs(t.e_axial);
   }
-  std::printf("    window %4.0f mm: %5zu points, hoop RMS %6.0f max %6.0f, axial RMS %6.0f max %6.0f "
-              "(true hoop RMS %6.0f) microstrain; %5.1f %% within the bar\n",
-              window, hoop.size(), 1e6 * Rms(hoop), 1e6 * MaxAbs(hoop), 1e6 * Rms(axial),
-              1e6 * MaxAbs(axial), 1e6 * Rms(true_hoop),
-              hoop.empty() ? 0. : 100. * within / hoop.size());
+  std::printf(
+      "    window %4.0f mm: %5zu points, hoop RMS %6.0f max %6.0f, axial RMS %6.0f max %6.0f "
+      "(true hoop RMS %6.0f) microstrain; %5.1f %% within the bar\n",
+      window, hoop.size(), 1e6 * Rms(hoop), 1e6 * MaxAbs(hoop), 1e6 * Rms(axial),
+      1e6 * MaxAbs(axial), 1e6 * Rms(true_hoop), hoop.empty() ? 0. : 100. * within / hoop.size());
 }
 
 cv::Mat Image(const TestRecord& record, int frame, const std::string& camera) {
@@ -132,7 +132,8 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   try {
     const sim::SimConfig config = sim::Preset(preset, seed, frames);
-    if (dir.empty()) dir = fmt::format("/tmp/tubescope-bench/tracking-{}-{}-{}", preset, seed, config.frames);
+    if (dir.empty())
+      dir = fmt::format("/tmp/tubescope-bench/tracking-{}-{}-{}", preset, seed, config.frames);
     bench::RenderOnce(config, dir);
     const TestRecord record = TestRecord::Open(fs::path(dir) / "record");
     const sim::SimRig rig(config);
@@ -143,18 +144,18 @@ int main(int argc, char** argv) {
     const TrackOptions options;
     const std::vector<Material> pts = Grid(left, right, s0, grid_px, options.subset_radius);
     std::vector<cv::Point> centres;
-    std::vector<SubsetWarp> start;
-    for (const Material& m : pts) {
-      centres.push_back(m.pixel);
-      const Eigen::Vector2d r = right.ProjectWorld(s0.SurfacePoint(m.theta, m.h));
-      start.push_back({r.x() - m.pixel.x + 1.2, r.y() - m.pixel.y - 0.7});  // a guess 1.4 px off
-    }
+    for (const Material& m : pts) centres.push_back(m.pixel);
+    // The right matches start from the nominal cylinder on the axis at rest.
+    const std::vector<SubsetWarp> start =
+        RightStartsFromCylinder(*cal.Camera(left.id), *cal.Camera(right.id), centres, s0.base_world,
+                                s0.axis, 0.5 * config.nominal_diameter_mm);
     std::printf("%s seed %llu, pair %d, %zu grid points every %d px\n", preset.c_str(),
                 static_cast<unsigned long long>(seed), pair, pts.size(), grid_px);
     auto t0 = std::chrono::steady_clock::now();
     StereoTracks tracks(Image(record, 0, left.id), centres, start, *cal.Camera(left.id),
                         *cal.Camera(right.id), options);
-    const double setup_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double setup_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::printf("reference subsets: %.2f s\n", setup_s);
     std::printf("%5s %8s %6s %10s | %-30s\n", "frame", "followed", "lost", "track s",
                 "displacement error RMS mm (radial tangential axial)");

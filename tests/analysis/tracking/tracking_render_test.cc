@@ -143,15 +143,15 @@ TEST(TrackingRender, APairsMaterialPointsMoveAsTheTrueSurfaceDoes) {
       if (!m) continue;
       const Eigen::Vector3d p = s0.SurfacePoint(m->theta, m->h);
       if (!sim::FacesCamera(right, s0, p, m->h, 60.)) continue;  // grazing for the right
-      // The reference frame's right match from a guess 1.4 px off (as a reconstructed surface
-      // would give it).
-      const Eigen::Vector2d r = right.ProjectWorld(p);
       points.push_back(*m);
       centres.push_back(m->pixel);
-      right_start.push_back({r.x() - x + 1.2, r.y() - y - 0.7});
     }
   }
   ASSERT_GT(points.size(), 1200u);
+  // The reference frame's right matches start from a cylinder of the nominal diameter (not the
+  // true one) on the axis at rest, as the reference frame's cylinder fit would give it.
+  right_start = RightStartsFromCylinder(*cal.Camera(left.id), *cal.Camera(right.id), centres,
+                                        s0.base_world, s0.axis, 0.5 * config.nominal_diameter_mm);
   auto image = [&](int frame, const std::string& cam) {
     return cv::imread(record.frame_image(frame, cam).string(), cv::IMREAD_GRAYSCALE);
   };
