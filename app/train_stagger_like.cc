@@ -7,7 +7,6 @@
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "acquisition/sim/like_record.h"
 #include "acquisition/sim/sim_rig.h"
@@ -16,13 +15,13 @@
 #include "analysis/processing/stagger_training.h"
 #include "analysis/results/result_store.h"
 #include "analysis/stagger/stagger_net.h"
+#include "app/commands.h"
 #include "app/progress_bar.h"
 #include "calibration/calibration.h"
 #include "core/database/database.h"
 #include "core/database/run_store.h"
 #include "core/util/atomic_file.h"
 #include "core/util/error.h"
-#include "core/util/version.h"
 
 namespace tubescope::app {
 namespace {
@@ -95,7 +94,8 @@ void SimulateWhole(const sim::SimConfig& config, const fs::path& record) {
   fs::rename(tmp, record);
 }
 
-// Processes what is not done yet: exact calibration, each pair's cloud saved, no sigmas.
+// Processes what is not done yet: exact calibration, each pair's cloud saved, no sigmas (as
+// `tubescope process` does: the run recorded, a signal leaving the rest pending).
 void ProcessForTraining(const fs::path& dir) {
   const TestRecord record = TestRecord::Open(dir);
   record.PrepareResults();
@@ -107,13 +107,9 @@ void ProcessForTraining(const fs::path& dir) {
   o.save_mesh = false;
   o.pipeline.uncertainty.samples = 0;
   auto db = Database::Open(record.database_path());
-  RunStore runs(*db);
-  const auto run_id = runs.BeginRun({"process", SoftwareVersion(), OptionsJson(o)});
-  const ProcessSummary s = ProcessRecord(record, *db, run_id, o, MakeProgressBar());
-  runs.FinishRun(run_id, RunStatus::kFinished);
-  for (const auto& [frame, why] : s.failures) {
-    std::fprintf(stderr, "%s: frame %d failed (left out of training): %s\n", dir.c_str(), frame,
-                 why.c_str());
+  if (RunProcessing(record, *db, o).not_started > 0) {
+    throw Error(fmt::format("{}: stopped by a signal; run the same command again to continue",
+                            dir.string()));
   }
 }
 
