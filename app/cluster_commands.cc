@@ -8,6 +8,7 @@
 
 #include <fmt/core.h>
 
+#include "analysis/processing/field_processing.h"
 #include "analysis/processing/record_processing.h"
 #include "analysis/processing/slurm.h"
 #include "analysis/results/shard_store.h"
@@ -181,14 +182,23 @@ int RunMerge(const std::string& record_dir, const std::string& results_dir) {
   RegisterRecordFrames(record, *db);
   const auto run_id = runs.BeginRun({"merge", SoftwareVersion(), "{}"});
   ShardMergeSummary m;
+  std::string field_report;
   try {
     m = MergeShards(*db, shards, names, FileChecksum(record.rig_path()));
+    // The fields follow the points through every merged frame, with the newest plan's options.
+    const std::vector<ClusterPlan> plans = LoadPlans(record);
+    const ProcessOptions o =
+        plans.empty() ? ProcessOptions{} : ProcessOptionsFromJson(plans.back().options_json);
+    if (o.fields.enabled && runs.CountFrames().done > 0) {
+      field_report = FieldReport(ProcessFields(record, *db, run_id, o));
+    }
     runs.FinishRun(run_id, RunStatus::kFinished);
   } catch (...) {
     runs.FinishRun(run_id, RunStatus::kFailed);
     throw;
   }
   for (const std::string& line : m.log) std::printf("%s\n", line.c_str());
+  std::fputs(field_report.c_str(), stdout);
   const FrameCounts c = runs.CountFrames();
   std::printf(
       "merged %d shards into %s: %d results and %d failures new, %d unchanged since the last "
@@ -213,6 +223,7 @@ int RunClusterTask(const std::string& plan_file, std::optional<int> task_index) 
   const TestRecord record = TestRecord::Open(plan.record, plan.results);
   ProcessOptions o = ProcessOptionsFromJson(plan.options_json);
   o.frame_list = task->frames;
+  o.fields.enabled = false;  // a chunk cannot follow points through the test: the merge does
   o.Check(record.rig());
   const fs::path shard = record.ResultPath(task->shard);
   std::error_code ec;

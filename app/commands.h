@@ -64,10 +64,16 @@ void AddSlurmOptions(CLI::App& cmd, SlurmSettings& settings, const std::string& 
 // `tubescope process --slurm`: the frames to do sent to Slurm (app/cluster_plan.h).
 int SubmitProcess(const std::string& record, const std::string& results_dir,
                   const tubescope::ProcessOptions& options, const SlurmSettings& slurm);
-// Writes the CSV (when `csv` is set) and, when `vtp_dir` is set, every done frame's mesh as
-// .vtp in the first frame's specimen frame with the deviation from its cylinder.
-int RunExport(const std::string& record, const std::string& results_dir, const std::string& csv,
-              const std::string& vtp_dir = "", const std::string& frames_csv = "",
-              const std::string& cycles_csv = "", double bulge_k = LocalBulgeOptions{}.noise_k);
+// What `tubescope export` writes (each when its path is set).
+struct ExportPaths {
+  std::string csv;          // the diameters, one row per frame and section
+  std::string vtp_dir;      // meshes NNNNNN.vtp + meshes.pvd; fields_NNNNNN.vtp + fields.pvd
+  std::string frames_csv;   // one row per frame
+  std::string cycles_csv;   // one row per cycle
+  std::string strain_csv;   // the fields, one row per frame and material point
+  std::string fields_h5;    // the fields as HDF5
+  double bulge_k = LocalBulgeOptions{}.noise_k;
+};
+int RunExport(const std::string& record, const std::string& results_dir, const ExportPaths& out);
 
 }  // namespace tubescope::app

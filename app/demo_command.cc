@@ -58,7 +58,7 @@ void RegisterDemo(CLI::App& app, Action& action) {
       const TestRecord rec = TestRecord::Open(record);
       const fs::path csv = rec.results_dir() / "diameters.csv";
       std::printf("\n4/4 exporting and reporting\n");
-      RunExport(record.string(), "", csv.string());
+      RunExport(record.string(), "", ExportPaths{.csv = csv.string()});
       if (HaveDisplay()) {
         auto db = Database::Open(rec.database_path());
         const ReportResult rr = WriteReport(rec, *db, {}, MakeProgressBar());

@@ -10,12 +10,16 @@
 #include "core/database/run_store.h"
 #include "core/record/test_record.h"
 #include "core/util/error.h"
+#include "analysis/results/field_store.h"
+#include "core/util/atomic_file.h"
 #include "reports/csv_export.h"
+#include "reports/field_export.h"
 #include "reports/frame_meshes.h"
 #include "reports/frames_export.h"
 #include "reports/mesh_export.h"
 
 namespace tubescope::app {
+namespace fs = std::filesystem;
 
 void RegisterExport(CLI::App& app, Action& action) {
   auto* cmd = app.add_subcommand(
@@ -24,42 +28,50 @@ void RegisterExport(CLI::App& app, Action& action) {
       "per frame and section; columns in docs/analysis.md) and/or every frame's mesh as VTK "
       ".vtp with the radial deviation, which ParaView opens (docs/reports.md)");
   struct Args {
-    std::string record, results, csv, vtp, frames_csv, cycles_csv;
-    double bulge_k = LocalBulgeOptions{}.noise_k;
+    std::string record, results;
+    ExportPaths out;
   };
   auto a = std::make_shared<Args>();
   cmd->add_option("record", a->record, "Test record folder")
       ->required()
       ->check(CLI::ExistingDirectory);
   cmd->add_option("--results", a->results, "Results folder used instead of <record>/results");
-  cmd->add_option("--csv", a->csv, "CSV file to write");
-  cmd->add_option("--vtp", a->vtp,
+  cmd->add_option("--csv", a->out.csv, "CSV file to write");
+  cmd->add_option("--vtp", a->out.vtp_dir,
                   "Folder for NNNNNN.vtp meshes (first frame's specimen frame, deviation_mm "
-                  "from its cylinder)");
-  cmd->add_option("--frames-csv", a->frames_csv,
+                  "from its cylinder) with meshes.pvd, and, where the record has fields, "
+                  "fields_NNNNNN.vtp (the material points with their displacement and strain) "
+                  "with fields.pvd: ParaView plays either as the test");
+  cmd->add_option("--strain-csv", a->out.strain_csv,
+                  "CSV of the displacement and strain fields: one row per frame and material "
+                  "point (columns in docs/tracking.md)");
+  cmd->add_option("--fields-h5", a->out.fields_h5,
+                  "HDF5 file of the fields: a group per frame, a dataset per column (h5py, "
+                  "MATLAB h5read; layout in docs/record-format.md)");
+  cmd->add_option("--frames-csv", a->out.frames_csv,
                   "CSV with one row per frame: its load, displacement, drift ratio, cycle and "
                   "half-cycle from the imported loading history (tubescope load-history import) "
                   ", the bulge amplitude about the local axis with its height, angle and noise "
                   "band, the onset of local buckling, every section's diameter and every "
                   "pair's stagger (docs/load-history.md)");
-  cmd->add_option("--cycles-csv", a->cycles_csv,
+  cmd->add_option("--cycles-csv", a->out.cycles_csv,
                   "CSV with one row per cycle of the imported loading history: peak "
                   "displacements and loads, each section's peak diameter change and residual "
                   "at zero load, the largest bulge, the onset cycle (docs/load-history.md)");
-  cmd->add_option("--bulge-k", a->bulge_k,
+  cmd->add_option("--bulge-k", a->out.bulge_k,
                   "The bulge's noise band in robust sigmas above the baseline (the first "
                   "cycle's amplitudes): beyond it on two measured frames in a row is the onset")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   cmd->callback([&action, a] {
-    if (a->csv.empty() && a->vtp.empty() && a->frames_csv.empty() && a->cycles_csv.empty()) {
-      throw CLI::ValidationError(
-          "export", "give --csv FILE, --frames-csv FILE, --cycles-csv FILE and/or --vtp DIR");
+    const ExportPaths& o = a->out;
+    if (o.csv.empty() && o.vtp_dir.empty() && o.frames_csv.empty() && o.cycles_csv.empty() &&
+        o.strain_csv.empty() && o.fields_h5.empty()) {
+      throw CLI::ValidationError("export",
+                                 "give --csv FILE, --frames-csv FILE, --cycles-csv FILE, "
+                                 "--strain-csv FILE, --fields-h5 FILE and/or --vtp DIR");
     }
-    action = [a] {
-      return RunExport(a->record, a->results, a->csv, a->vtp, a->frames_csv, a->cycles_csv,
-                       a->bulge_k);
-    };
+    action = [a] { return RunExport(a->record, a->results, a->out); };
   });
 }
 
@@ -102,9 +114,49 @@ void ExportCycles(const TestRecord& record, Database& db, const std::string& fra
 
 }  // namespace
 
-int RunExport(const std::string& record_dir, const std::string& results_dir, const std::string& csv,
-              const std::string& vtp_dir, const std::string& frames_csv,
-              const std::string& cycles_csv, double bulge_k) {
+namespace {
+
+// Every done frame's mesh as .vtp, with a .pvd of them.
+void ExportMeshes(const TestRecord& record, Database& db, const fs::path& dir) {
+  const FrameMeshes meshes(record, db);
+  if (meshes.empty()) throw Error(record.root().string() + ": no processed frame has a mesh to export");
+  const auto progress = MakeProgressBar();
+  const std::size_t n = meshes.frames().size();
+  std::string pvd =
+      "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n<Collection>\n";
+  for (std::size_t i = 0; i < n; ++i) {
+    const int frame = meshes.frames()[i].frame;
+    const std::string name = fmt::format("{:06d}.vtp", frame);
+    SaveVtp(meshes.Load(i), dir / name);
+    pvd += fmt::format("  <DataSet timestep=\"{:.6f}\" part=\"0\" file=\"{}\"/>\n",
+                       meshes.frames()[i].timestamp_s, name);
+    Report(progress, {"export", i + 1, n, fmt::format("frame {}", frame)});
+  }
+  WriteTextAtomically(dir / "meshes.pvd", pvd + "</Collection>\n</VTKFile>\n");
+  std::printf("wrote %zu meshes to %s (meshes.pvd)\n", n, dir.c_str());
+}
+
+bool HasFields(Database& db) { return !FieldStore(db).Frames().empty(); }
+
+void ExportFields(const TestRecord& record, Database& db, const ExportPaths& o) {
+  if (!o.strain_csv.empty()) {
+    const int n = WriteStrainCsv(record, db, o.strain_csv);
+    std::printf("wrote %s: the fields of %d frames\n", o.strain_csv.c_str(), n);
+  }
+  if (!o.fields_h5.empty()) {
+    const int n = WriteFieldsH5(record, db, o.fields_h5);
+    std::printf("wrote %s: the fields of %d frames\n", o.fields_h5.c_str(), n);
+  }
+  if (!o.vtp_dir.empty() && HasFields(db)) {
+    const int n = WriteFieldsVtp(record, db, o.vtp_dir);
+    std::printf("wrote the fields of %d frames to %s (fields.pvd)\n", n, o.vtp_dir.c_str());
+  }
+}
+
+}  // namespace
+
+int RunExport(const std::string& record_dir, const std::string& results_dir,
+              const ExportPaths& o) {
   const TestRecord record = TestRecord::Open(record_dir, results_dir);
   const DatabaseStatus status = Database::Inspect(record.database_path());
   if (!status.exists) {
@@ -112,24 +164,16 @@ int RunExport(const std::string& record_dir, const std::string& results_dir, con
                 record_dir + "` first");
   }
   auto db = Database::Open(record.database_path());
-  if (!csv.empty()) {
-    const int rows = WriteExportCsv(record, *db, csv);
-    std::printf("wrote %s: %d rows (%d frames done)\n", csv.c_str(), rows,
+  if (!o.csv.empty()) {
+    const int rows = WriteExportCsv(record, *db, o.csv);
+    std::printf("wrote %s: %d rows (%d frames done)\n", o.csv.c_str(), rows,
                 RunStore(*db).CountFrames().done);
   }
-  if (!frames_csv.empty() || !cycles_csv.empty()) ExportCycles(record, *db, frames_csv, cycles_csv, bulge_k);
-  if (!vtp_dir.empty()) {
-    const FrameMeshes meshes(record, *db);
-    if (meshes.empty()) throw Error(record_dir + ": no processed frame has a mesh to export");
-    const auto progress = MakeProgressBar();
-    const std::size_t n = meshes.frames().size();
-    for (std::size_t i = 0; i < n; ++i) {
-      const int frame = meshes.frames()[i].frame;
-      SaveVtp(meshes.Load(i), std::filesystem::path(vtp_dir) / fmt::format("{:06d}.vtp", frame));
-      Report(progress, {"export", i + 1, n, fmt::format("frame {}", frame)});
-    }
-    std::printf("wrote %zu meshes to %s\n", n, vtp_dir.c_str());
+  if (!o.frames_csv.empty() || !o.cycles_csv.empty()) {
+    ExportCycles(record, *db, o.frames_csv, o.cycles_csv, o.bulge_k);
   }
+  if (!o.vtp_dir.empty()) ExportMeshes(record, *db, o.vtp_dir);
+  ExportFields(record, *db, o);
   return 0;
 }
 

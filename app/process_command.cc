@@ -6,6 +6,7 @@
 #include <fmt/core.h>
 
 #include "analysis/monitoring/metrics.h"
+#include "analysis/processing/field_processing.h"
 #include "analysis/processing/record_processing.h"
 #include "analysis/results/result_store.h"
 #include "app/cluster_plan.h"
@@ -95,6 +96,12 @@ ProcessSummary RunProcessing(const TestRecord& record, Database& db,
   StopOnSignal stop;  // SIGINT/SIGTERM: finish the frames in flight, leave the rest pending
   try {
     summary = ProcessRecord(record, db, run_id, options, MakeProgressBar(), StopFlag(g_stop));
+    if (options.fields.enabled && summary.not_started == 0) {
+      const FieldSummary fields =
+          ProcessFields(record, db, run_id, options, MakeProgressBar(), StopFlag(g_stop));
+      summary.not_started += fields.not_started;
+      summary.field_report = FieldReport(fields);
+    }
     runs.FinishRun(run_id,
                    summary.not_started > 0 ? RunStatus::kInterrupted : RunStatus::kFinished);
   } catch (...) {
@@ -102,6 +109,7 @@ ProcessSummary RunProcessing(const TestRecord& record, Database& db,
     throw;
   }
   std::fputs(ProcessReport(summary).c_str(), stdout);
+  std::fputs(summary.field_report.c_str(), stdout);
   return summary;
 }
 
@@ -141,6 +149,9 @@ struct ProcessArgs {
   SectionAxis section_axis = PipelineOptions{}.section_axis;
   StaggerMode stagger = PipelineOptions{}.stagger_method;
   int uncertainty_samples = UncertaintyOptions{}.samples;
+  bool no_fields = false;
+  std::optional<int> reference_frame;
+  FieldOptions fields;
   bool slurm = false;
   SlurmSettings cluster;
 };
@@ -185,6 +196,27 @@ void AddProcessOptions(CLI::App& cmd, ProcessArgs& a) {
                 "(docs/record-format.md)");
 }
 
+// The displacement and strain fields (docs/tracking.md).
+void AddFieldOptions(CLI::App& cmd, ProcessArgs& a) {
+  cmd.add_flag("--no-fields", a.no_fields,
+               "Do not follow material points: no displacement or strain fields (they are made "
+               "by default after the frames, results/fields/NNNNNN.field)");
+  cmd.add_option("--reference", a.reference_frame,
+                 "The fields' reference frame, where displacement and strain are zero (default: "
+                 "the first done frame)")
+      ->check(CLI::NonNegativeNumber);
+  cmd.add_option("--field-step", a.fields.grid_step_px,
+                 "Material points every this many pixels of each pair's left image")
+      ->capture_default_str();
+  cmd.add_option("--field-subset", a.fields.track.subset_radius,
+                 "Half-size of a material point's subset (px; the subset is 2r+1 square)")
+      ->capture_default_str();
+  cmd.add_option("--strain-window", a.fields.strain.window_mm,
+                 "Radius of the strain window on the reference surface (mm; larger: less noise, "
+                 "less detail; the measured trade-off in docs/tracking.md)")
+      ->capture_default_str();
+}
+
 // The sigmas, the stagger correction, the clouds saved and the cluster.
 void AddProcessMoreOptions(CLI::App& cmd, ProcessArgs& a) {
   cmd.add_option("--uncertainty-samples", a.uncertainty_samples,
@@ -206,6 +238,7 @@ void AddProcessMoreOptions(CLI::App& cmd, ProcessArgs& a) {
   cmd.add_flag("--save-clouds", a.save_clouds,
                "Also write each pair's filtered cloud, results/clouds/NNNNNN_<pair>.pcd (the "
                "training data of tubescope train-stagger)");
+  AddFieldOptions(cmd, a);
   cmd.add_flag("--slurm", a.slurm,
                "Process on a Slurm cluster instead: a job array (one task per chunk of frames, "
                "each into its own shard under results/shards/), a merge job after it; prints "
@@ -235,6 +268,9 @@ ProcessOptions ProcessOptionsOf(const ProcessArgs& a) {
   o.pipeline.fit_weights = a.fit_weights;
   o.pipeline.section_axis = a.section_axis;
   o.pipeline.uncertainty.samples = a.uncertainty_samples;
+  o.fields = a.fields;
+  o.fields.enabled = !a.no_fields;
+  o.fields.reference_frame = a.reference_frame;
   return o;
 }
 

@@ -10,6 +10,7 @@ find_package(fmt REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)
+find_package(HDF5 1.10 REQUIRED COMPONENTS C)  # field exports (export --fields-h5)
 
 # PCL pulls in VTK; both are only linked PRIVATE into analysis/ and reports/.
 find_package(PCL 1.13 REQUIRED COMPONENTS common io kdtree search filters features

@@ -9,6 +9,9 @@ tubescope_library(reports
     cloud_render.cc
     csv_export.cc
     deformation_render.cc
+    field_export.cc
+    field_frames.cc
+    field_h5.cc
     frame_meshes.cc
     frames_export.cc
     frame_sequence.cc
@@ -23,7 +26,7 @@ tubescope_library(reports
     tubescope::monitoring tubescope::surface tubescope::database tubescope::record
     tubescope::util opencv_core
   PRIVATE_DEPS
-    tubescope::results tubescope::calibration opencv_imgproc opencv_imgcodecs
+    tubescope::fields HDF5::HDF5 tubescope::results tubescope::calibration opencv_imgproc opencv_imgcodecs
     VTK::CommonCore VTK::CommonDataModel VTK::RenderingCore VTK::RenderingOpenGL2
     VTK::FiltersSources VTK::RenderingAnnotation VTK::RenderingFreeType
     VTK::InteractionStyle VTK::InteractionWidgets VTK::IOExport VTK::IOXML VTK::ChartsCore VTK::ViewsContext2D VTK::RenderingContextOpenGL2)

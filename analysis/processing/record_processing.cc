@@ -40,6 +40,7 @@ void ProcessOptions::Check(const Rig& rig) const {
   options::Expect(!first_frame || !last_frame || *last_frame >= *first_frame, "last_frame",
                   last_frame.value_or(0), "a frame number >= first_frame");
   options::ExpectInRange("jobs", jobs, 1, 1024);
+  options::CheckWithin("fields", fields);
   for (const int f : frame_list) {
     options::Expect(f >= 0, "frame_list", f, "frame numbers >= 0");
   }
@@ -101,9 +102,7 @@ ProcessOptions ProcessOptionsFromJson(const std::string& json) {
   return o;
 }
 
-namespace {
-
-std::map<std::string, cv::Mat> LoadImages(const TestRecord& record, const FrameEntry& e) {
+std::map<std::string, cv::Mat> LoadFrameImages(const TestRecord& record, const FrameEntry& e) {
   if (!e.missing.empty()) {
     std::string list;
     for (const std::string& c : e.missing) {
@@ -131,6 +130,8 @@ std::map<std::string, cv::Mat> LoadImages(const TestRecord& record, const FrameE
   }
   return images;
 }
+
+namespace {
 
 // The record's calibration, checked to exist (named in the error).
 Calibration LoadRecordCalibration(const TestRecord& record, const ProcessOptions& o) {
@@ -222,7 +223,7 @@ RestAxisResult MeasureRestAxis(const TestRecord& record, const PreparedCalibrati
   o.uncertainty.samples = 0;  // the corrected cylinder's axis alone
   try {
     const FrameResult out =
-        ProcessFrame(LoadImages(record, frames.front()), calibration, record.rig(), o);
+        ProcessFrame(LoadFrameImages(record, frames.front()), calibration, record.rig(), o);
     r.axis_world = out.corrected.frame.y_world;
     r.ok = true;
   } catch (const std::exception& ex) {
@@ -263,7 +264,7 @@ FrameProcessResult RecordProcessor::Process(const FrameEntry& e) {
   a.frame = e.frame;
   try {
     const auto t0 = std::chrono::steady_clock::now();
-    const auto images = LoadImages(record_, e);
+    const auto images = LoadFrameImages(record_, e);
     const double load_s = SecondsSince(t0);
     std::string rest_warning;
     const auto rest = RestAxisFor(e, rest_warning);

@@ -12,6 +12,7 @@
 #include <utility>
 #include <vector>
 
+#include "analysis/fields/field_options.h"
 #include "analysis/pipeline/frame_pipeline.h"
 #include "analysis/results/result_store.h"
 #include "core/database/database.h"
@@ -34,10 +35,14 @@ struct ProcessOptions {
   // results/clouds/NNNNNN_<pair>.pcd: each pair's filtered cloud (world frame), the training
   // data of `tubescope train-stagger`
   bool save_clouds = false;
+  // The displacement and strain fields of every done frame, after the frames themselves
+  // (analysis/processing/field_processing.h).
+  FieldOptions fields;
 
   template <class Self, class Visit>
   static void Fields(Self& s, Visit& v) {
     v("pipeline", s.pipeline);
+    v("fields", s.fields);
     v("first_frame", s.first_frame);
     v("last_frame", s.last_frame);
     v("frame_list", s.frame_list);
@@ -57,6 +62,10 @@ struct ProcessOptions {
 // model (one error naming the file). For `process`, the live path and `process --slurm`.
 void CheckProcessingInputs(const TestRecord& record, const ProcessOptions& options);
 
+// A frame's images by camera id, as stored (any depth); Error naming the missing or unreadable
+// file.
+std::map<std::string, cv::Mat> LoadFrameImages(const TestRecord& record, const FrameEntry& e);
+
 // The record's frames from its index, registered in `db` (new ones pending); Error when the
 // index lists none.
 std::vector<FrameEntry> RegisterRecordFrames(const TestRecord& record, Database& db);
@@ -70,6 +79,7 @@ struct ProcessSummary {
   double seconds = 0.;
   std::vector<StageTiming> mean_timings;  // per stage, over the frames processed
   int not_started = 0;                    // frames left pending because `stop` was set
+  std::string field_report;               // the fields' lines (FieldReport), when made
 };
 
 // One frame's outcome (for the caller's summary and the live display).

@@ -2,6 +2,7 @@
 # databases of cluster tasks with their merge (ShardStore).
 tubescope_library(results
   SOURCES
+    field_store.cc
     result_store.cc
     shard_store.cc
   PUBLIC_DEPS

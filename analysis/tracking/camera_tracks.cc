@@ -5,6 +5,10 @@
 
 #include <algorithm>
 
+#include <fmt/core.h>
+
+#include "core/util/error.h"
+
 namespace tubescope {
 
 std::vector<cv::Point> GridInMask(const cv::Mat& mask, int step, int r) {
@@ -31,6 +35,14 @@ CameraTracks::CameraTracks(std::shared_ptr<const ReferenceSubsets> reference,
                            std::vector<SubsetWarp> start, int search_px)
     : reference_(std::move(reference)), last_good_(std::move(start)), search_px_(search_px) {
   last_good_.resize(reference_->size());
+}
+
+void CameraTracks::set_seeds(std::vector<SubsetWarp> seeds) {
+  if (seeds.size() != last_good_.size()) {
+    throw Error(fmt::format("tracking seeds: {} points given, {} expected", seeds.size(),
+                            last_good_.size()));
+  }
+  last_good_ = std::move(seeds);
 }
 
 CameraTrackFrame CameraTracks::Next(int frame, const cv::Mat& image) {

@@ -38,6 +38,10 @@ class CameraTracks {
   std::shared_ptr<const ReferenceSubsets> shared_reference() const { return reference_; }
   // The points in `image` (frame number `frame`), in parallel; deterministic.
   CameraTrackFrame Next(int frame, const cv::Mat& image);
+  // Each point's start for the next frame (its last good warp): saved with a frame's results
+  // and restored, a resumed run continues exactly where the previous one stopped.
+  const std::vector<SubsetWarp>& seeds() const { return last_good_; }
+  void set_seeds(std::vector<SubsetWarp> seeds);  // throws Error when the count differs
 
  private:
   std::shared_ptr<const ReferenceSubsets> reference_;  // SubsetTracker keeps a reference to it

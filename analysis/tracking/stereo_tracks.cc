@@ -2,6 +2,9 @@
 
 #include <Eigen/Dense>
 #include <opencv2/calib3d.hpp>
+#include <opencv2/core/utility.hpp>
+
+#include <cmath>
 
 namespace tubescope {
 namespace {
@@ -29,6 +32,14 @@ std::optional<Eigen::Vector3d> HitCylinder(const Eigen::Vector3d& o, const Eigen
 
 }  // namespace
 
+std::optional<Eigen::Vector3d> PixelHitsCylinder(const CameraCalibration& camera,
+                                                 const Eigen::Vector2d& px,
+                                                 const Eigen::Vector3d& axis_point,
+                                                 const Eigen::Vector3d& axis, double radius_mm) {
+  return HitCylinder(camera.T_world_cam.translation(), PixelRay(camera, px), axis_point,
+                     axis.normalized(), radius_mm);
+}
+
 std::vector<SubsetWarp> RightStartsFromCylinder(const CameraCalibration& left,
                                                 const CameraCalibration& right,
                                                 const std::vector<cv::Point>& centres,
@@ -39,8 +50,7 @@ std::vector<SubsetWarp> RightStartsFromCylinder(const CameraCalibration& left,
   const Eigen::Isometry3d right_from_world = right.T_world_cam.inverse();
   for (std::size_t i = 0; i < centres.size(); ++i) {
     const cv::Point c = centres[i];
-    const auto p = HitCylinder(left.T_world_cam.translation(), PixelRay(left, {c.x, c.y}),
-                               axis_point, a, radius_mm);
+    const auto p = PixelHitsCylinder(left, {c.x, c.y}, axis_point, a, radius_mm);
     if (!p) continue;
     const Eigen::Vector3d q = right_from_world * *p;
     if (q.z() <= 0.) continue;
@@ -70,32 +80,63 @@ std::optional<RayPoint> TriangulatePixels(const CameraCalibration& left,
   return RayPoint{0.5 * (p1 + p2), (p1 - p2).norm()};
 }
 
-StereoTracks::StereoTracks(const cv::Mat& left_reference, std::vector<cv::Point> centres,
-                           std::vector<SubsetWarp> right_start, const CameraCalibration& left,
-                           const CameraCalibration& right, const TrackOptions& options,
-                           int search_px)
+StereoTracks::StereoTracks(const cv::Mat& left_reference, const cv::Mat& right_reference,
+                           std::vector<cv::Point> centres,
+                           const std::vector<SubsetWarp>& right_start,
+                           const CameraCalibration& left, const CameraCalibration& right,
+                           const TrackOptions& options, int search_px)
     : left_(left_reference, std::move(centres), options, search_px),
-      right_(left_.shared_reference(), std::move(right_start), search_px),
       left_cal_(left),
-      right_cal_(right) {}
+      right_cal_(right) {
+  const ReferenceSubsets& ref = left_.reference();
+  cross_.resize(ref.size());
+  const SubsetTracker across(ref, right_reference);
+  cv::parallel_for_(cv::Range(0, static_cast<int>(ref.size())), [&](const cv::Range& r) {
+    for (int i = r.start; i < r.end; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      cross_[k] = across.Track(k, k < right_start.size() ? right_start[k] : SubsetWarp{},
+                               search_px);
+    }
+  });
+  std::vector<cv::Point> right_centres(ref.size());
+  right_offset_.assign(ref.size(), Eigen::Vector2d::Zero());
+  for (std::size_t i = 0; i < ref.size(); ++i) {
+    const cv::Point c = ref.centre(i);
+    right_centres[i] = c;  // a failed match keeps a placeholder subset, never used
+    if (!cross_[i].ok()) continue;
+    const Eigen::Vector2d m(c.x + cross_[i].warp.u, c.y + cross_[i].warp.v);
+    right_centres[i] = {static_cast<int>(std::lround(m.x())), static_cast<int>(std::lround(m.y()))};
+    right_offset_[i] = m - Eigen::Vector2d(right_centres[i].x, right_centres[i].y);
+  }
+  right_ = std::make_unique<CameraTracks>(right_reference, std::move(right_centres), options,
+                                          search_px);
+}
 
 StereoTrackFrame StereoTracks::Next(int frame, const cv::Mat& left_image,
                                     const cv::Mat& right_image) {
   StereoTrackFrame out;
   out.frame = frame;
   out.left = left_.Next(frame, left_image);
-  out.right = right_.Next(frame, right_image);
+  out.right = right_->Next(frame, right_image);
   out.world.resize(out.left.points.size());
-  const ReferenceSubsets& ref = left_.reference();
+  out.left_px.assign(out.world.size(), Eigen::Vector2d::Zero());
+  out.right_px.assign(out.world.size(), Eigen::Vector2d::Zero());
+  const ReferenceSubsets& lref = left_.reference();
+  const ReferenceSubsets& rref = right_->reference();
   for (std::size_t i = 0; i < out.world.size(); ++i) {
     const TrackedPoint& l = out.left.points[i];
     const TrackedPoint& r = out.right.points[i];
-    if (!l.ok() || !r.ok()) continue;
-    const cv::Point c = ref.centre(i);
-    const auto p = TriangulatePixels(left_cal_, right_cal_, {c.x + l.warp.u, c.y + l.warp.v},
-                                     {c.x + r.warp.u, c.y + r.warp.v});
+    if (!cross_[i].ok() || !l.ok() || !r.ok()) continue;
+    const cv::Point cl = lref.centre(i), cr = rref.centre(i);
+    const Eigen::Vector2d& d = right_offset_[i];
+    const Eigen::Vector2d right_px(cr.x + r.warp.u + (1. + r.warp.ux) * d.x() + r.warp.uy * d.y(),
+                                   cr.y + r.warp.v + r.warp.vx * d.x() + (1. + r.warp.vy) * d.y());
+    const Eigen::Vector2d left_px(cl.x + l.warp.u, cl.y + l.warp.v);
+    const auto p = TriangulatePixels(left_cal_, right_cal_, left_px, right_px);
     if (!p) continue;
     out.world[i] = p->world;
+    out.left_px[i] = left_px;
+    out.right_px[i] = right_px;
     ++out.tracked;
   }
   return out;

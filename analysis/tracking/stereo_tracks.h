@@ -1,9 +1,10 @@
-// A stereo pair's material points through a test: the left camera's reference subsets are
-// followed in the left camera's images (reference -> frame) and in the right camera's (the same
-// subsets, matched across the pair with the affine shape absorbing the views' difference), and
-// each pair of positions is triangulated in the world frame of the calibration. The left-right
-// correspondence of the reference frame is the right track's first frame, started from a guess
-// (e.g. the reference frame's reconstructed surface projected into the right camera).
+// A stereo pair's material points through a test, as stereo-DIC follows them: at the reference
+// frame each left subset is matched across the pair once (the affine shape absorbing the views'
+// difference), and the matched place gets its own subset in the right reference image. From
+// then on each camera follows its own subsets against its own reference image (left: reference
+// -> frame, right: reference -> frame), so the cross-pair match's bias is the same in every
+// frame and leaves the displacements; each pair of positions is triangulated in the world frame
+// of the calibration.
 #pragma once
 
 #include <Eigen/Core>
@@ -29,6 +30,13 @@ std::optional<RayPoint> TriangulatePixels(const CameraCalibration& left,
                                           const Eigen::Vector2d& left_px,
                                           const Eigen::Vector2d& right_px);
 
+// Where the ray through raw pixel `px` of `camera` first meets the cylinder (world: a point on
+// the axis, its unit direction, the radius), in front of the camera; nullopt when it misses.
+std::optional<Eigen::Vector3d> PixelHitsCylinder(const CameraCalibration& camera,
+                                                 const Eigen::Vector2d& px,
+                                                 const Eigen::Vector3d& axis_point,
+                                                 const Eigen::Vector3d& axis, double radius_mm);
+
 // The reference frame's left -> right warp guesses from a fitted cylinder (world: a point on the
 // axis, its direction, the radius): each left subset centre's ray meets the cylinder's near side,
 // and that point projected into the right camera (its lens included) is the start. A centre
@@ -45,23 +53,33 @@ struct StereoTrackFrame {
   CameraTrackFrame left, right;
   // Per material point: its world position (mm) where both cameras followed it, else none.
   std::vector<std::optional<Eigen::Vector3d>> world;
+  // The raw pixel positions triangulated (where `world` is set).
+  std::vector<Eigen::Vector2d> left_px, right_px;
   int tracked = 0;  // points with a world position
 };
 
 class StereoTracks {
  public:
-  // `left_reference`: the left camera's reference image; `centres` its subset centres;
-  // `right_start`: each subset's left -> right warp guess at the reference frame.
-  StereoTracks(const cv::Mat& left_reference, std::vector<cv::Point> centres,
-               std::vector<SubsetWarp> right_start, const CameraCalibration& left,
-               const CameraCalibration& right, const TrackOptions& options = {},
-               int search_px = 20);
-  // The pair's images of frame `frame` (the reference frame's first).
+  // The pair's reference images; `centres` the left subset centres; `right_start` each
+  // subset's left -> right warp guess for the cross-pair match (searched within search_px).
+  StereoTracks(const cv::Mat& left_reference, const cv::Mat& right_reference,
+               std::vector<cv::Point> centres, const std::vector<SubsetWarp>& right_start,
+               const CameraCalibration& left, const CameraCalibration& right,
+               const TrackOptions& options = {}, int search_px = 20);
+  // The pair's images of frame `frame` (any frame; the reference frame gives zero motion).
   StereoTrackFrame Next(int frame, const cv::Mat& left_image, const cv::Mat& right_image);
   const ReferenceSubsets& reference() const { return left_.reference(); }
+  // The reference frame's left -> right matches (one per left subset; a failed one leaves its
+  // point without a world position in every frame).
+  const std::vector<TrackedPoint>& cross() const { return cross_; }
+  CameraTracks& left() { return left_; }
+  CameraTracks& right() { return *right_; }
 
  private:
-  CameraTracks left_, right_;
+  CameraTracks left_;
+  std::vector<TrackedPoint> cross_;
+  std::vector<Eigen::Vector2d> right_offset_;  // the cross match minus its right subset's centre
+  std::unique_ptr<CameraTracks> right_;        // the right reference subsets at the matches
   CameraCalibration left_cal_, right_cal_;
 };
 

@@ -1,16 +1,62 @@
 #include "analysis/tracking/surface_strain.h"
 
 #include <Eigen/Dense>
+#include <opencv2/core/utility.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <map>
 
 namespace tubescope {
 namespace {
 
 // The strain at point i from its neighbours (indices into the points with both positions).
-PointStrain StrainAt(std::size_t i, const std::vector<Eigen::Vector3d>& X,
-                     const std::vector<Eigen::Vector3d>& x, const Eigen::Vector3d& axis_point,
-                     const Eigen::Vector3d& a, const StrainOptions& o) {
+struct StrainInput {
+  std::vector<Eigen::Vector3d> X, x;  // reference and current positions
+  std::vector<Eigen::Vector2d> sigma;  // hoop, axial displacement sigma (mm); empty: none
+  std::vector<int> group;              // the pair of each point; empty: one
+};
+
+// The groups other than point i's own among `near` with at least 3 points (each gets an offset
+// column); points of smaller groups are dropped from `near`.
+std::vector<int> OtherGroups(std::size_t i, const StrainInput& in, std::vector<std::size_t>& near) {
+  if (in.group.empty()) return {};
+  std::map<int, int> count;
+  for (std::size_t k : near) ++count[in.group[k]];
+  std::vector<int> others;
+  for (const auto& [g, n] : count) {
+    if (g != in.group[i] && n >= 3) others.push_back(g);
+  }
+  std::erase_if(near, [&](std::size_t k) {
+    return in.group[k] != in.group[i] &&
+           std::find(others.begin(), others.end(), in.group[k]) == others.end();
+  });
+  return others;
+}
+
+// The strains' sigmas at a fit: the displacement noise (the neighbours' mean variance) through
+// the least-squares gradient terms; dE_hh ~ dF_hh and dE_aa ~ dF_aa for small strains.
+void StrainSigmas(const Eigen::MatrixXd& cov, const std::vector<std::size_t>& near,
+                  const StrainInput& in, double window_mm, PointStrain& out) {
+  if (in.sigma.empty()) return;
+  Eigen::Vector2d var = Eigen::Vector2d::Zero();
+  for (std::size_t k : near) var += in.sigma[k].cwiseAbs2() / static_cast<double>(near.size());
+  const double c_u = cov(1, 1) / (window_mm * window_mm), c_v = cov(2, 2) / (window_mm * window_mm);
+  out.sigma_e_hoop = std::sqrt(var.x() * c_u);
+  out.sigma_e_axial = std::sqrt(var.y() * c_v);
+  out.sigma_e_shear = 0.5 * std::sqrt(var.x() * c_v + var.y() * c_u);
+}
+
+// A fit whose gradient is this many times noisier than a full window's (4 / N in window units)
+// is ill-posed (the points bunched, an offset column nearly collinear with the gradient).
+constexpr double kMaxInflation = 4.;
+
+// `mix`: the other pairs' points join the window with their own offsets; else the point's own
+// pair's alone.
+PointStrain StrainAt(std::size_t i, const StrainInput& in, const Eigen::Vector3d& axis_point,
+                     const Eigen::Vector3d& a, const StrainOptions& o, bool mix) {
+  const std::vector<Eigen::Vector3d>& X = in.X;
+  const std::vector<Eigen::Vector3d>& x = in.x;
   PointStrain out;
   Eigen::Vector3d n = X[i] - axis_point;
   n -= n.dot(a) * a;
@@ -20,24 +66,34 @@ PointStrain StrainAt(std::size_t i, const std::vector<Eigen::Vector3d>& X,
   std::vector<std::size_t> near;
   const double w2 = o.window_mm * o.window_mm;
   for (std::size_t j = 0; j < X.size(); ++j) {
-    if ((X[j] - X[i]).squaredNorm() <= w2) near.push_back(j);
+    if ((X[j] - X[i]).squaredNorm() > w2) continue;
+    if (mix || in.group.empty() || in.group[j] == in.group[i]) near.push_back(j);
   }
+  const std::vector<int> others = mix ? OtherGroups(i, in, near) : std::vector<int>{};
   out.points = static_cast<int>(near.size());
   if (out.points < std::max(o.min_points, 8)) return out;
-  Eigen::MatrixXd M(near.size(), 6);
+  const auto cols = static_cast<Eigen::Index>(6 + others.size());
+  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(near.size()), cols);
   Eigen::MatrixXd Y(near.size(), 3);
   Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
   for (std::size_t k = 0; k < near.size(); ++k) {
     const Eigen::Vector3d d = X[near[k]] - X[i];
     const double u = d.dot(hoop) / o.window_mm, v = d.dot(a) / o.window_mm;  // scaled
-    M.row(static_cast<Eigen::Index>(k)) << 1., u, v, u * u, u * v, v * v;
+    const auto row = static_cast<Eigen::Index>(k);
+    M.block<1, 6>(row, 0) << 1., u, v, u * u, u * v, v * v;
+    for (std::size_t g = 0; g < others.size(); ++g) {
+      if (in.group[near[k]] == others[g]) M(row, static_cast<Eigen::Index>(6 + g)) = 1.;
+    }
     Y.row(static_cast<Eigen::Index>(k)) = (x[near[k]] - x[i]).transpose();
     centroid += Eigen::Vector2d(u, v) / static_cast<double>(near.size());
   }
   // A window cut by the edge of what was followed: the fit would extrapolate to the point.
   if (centroid.norm() > o.max_offcentre) return out;
   const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(M);
-  if (qr.rank() < 6) return out;
+  if (qr.rank() < cols) return out;
+  const Eigen::MatrixXd cov = (M.transpose() * M).inverse();
+  const double full = 4. / static_cast<double>(near.size());
+  if (cov(1, 1) > kMaxInflation * full || cov(2, 2) > kMaxInflation * full) return out;
   const Eigen::MatrixXd C = qr.solve(Y);  // 6 x 3
   Eigen::Matrix<double, 3, 2> F;
   F.col(0) = C.row(1).transpose() / o.window_mm;
@@ -51,6 +107,7 @@ PointStrain StrainAt(std::size_t i, const std::vector<Eigen::Vector3d>& X,
   out.e1 = mean + radius;
   out.e2 = mean - radius;
   out.angle_rad = 0.5 * std::atan2(2. * out.e_shear, out.e_hoop - out.e_axial);
+  StrainSigmas(cov, near, in, o.window_mm, out);
   out.ok = true;
   return out;
 }
@@ -66,19 +123,31 @@ void StrainOptions::Check() const {
 std::vector<PointStrain> SurfaceStrains(
     const std::vector<std::optional<Eigen::Vector3d>>& reference,
     const std::vector<std::optional<Eigen::Vector3d>>& current, const Eigen::Vector3d& axis_point,
-    const Eigen::Vector3d& axis, const StrainOptions& o) {
+    const Eigen::Vector3d& axis, const StrainOptions& o,
+    const std::vector<Eigen::Vector2d>& sigma_mm, const std::vector<int>& group) {
   o.Check();
-  std::vector<Eigen::Vector3d> X, x;
+  StrainInput in;
   std::vector<std::size_t> index;
   for (std::size_t i = 0; i < reference.size() && i < current.size(); ++i) {
     if (!reference[i] || !current[i]) continue;
-    X.push_back(*reference[i]);
-    x.push_back(*current[i]);
+    in.X.push_back(*reference[i]);
+    in.x.push_back(*current[i]);
+    if (i < sigma_mm.size()) in.sigma.push_back(sigma_mm[i]);
+    if (i < group.size()) in.group.push_back(group[i]);
     index.push_back(i);
   }
+  if (in.sigma.size() != in.X.size()) in.sigma.clear();
+  if (in.group.size() != in.X.size()) in.group.clear();
   std::vector<PointStrain> out(reference.size());
   const Eigen::Vector3d a = axis.normalized();
-  for (std::size_t k = 0; k < X.size(); ++k) out[index[k]] = StrainAt(k, X, x, axis_point, a, o);
+  cv::parallel_for_(cv::Range(0, static_cast<int>(in.X.size())), [&](const cv::Range& r) {
+    for (int k = r.start; k < r.end; ++k) {
+      const auto i = static_cast<std::size_t>(k);
+      PointStrain s = StrainAt(i, in, axis_point, a, o, true);
+      if (!s.ok && !in.group.empty()) s = StrainAt(i, in, axis_point, a, o, false);
+      out[index[i]] = s;
+    }
+  });
   return out;
 }
 

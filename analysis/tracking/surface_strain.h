@@ -36,14 +36,23 @@ struct PointStrain {
   bool ok = false;                                 // enough neighbours, a well-posed fit
   double e_hoop = 0., e_axial = 0., e_shear = 0.;  // Green-Lagrange; e_shear the tensor term
   double e1 = 0., e2 = 0., angle_rad = 0.;         // principal (e1 >= e2), e1's angle from hoop
+  // Standard deviations from the points' displacement noise through the window's fit (0 when
+  // no noise was given).
+  double sigma_e_hoop = 0., sigma_e_axial = 0., sigma_e_shear = 0.;
   int points = 0;                                  // neighbours used (the point itself included)
 };
 
 // One value per material point (`reference` and `current` index the same points; none where a
 // point was not followed). `axis_point`, `axis` (unit): the specimen's axis at the reference.
+// `sigma_mm` (optional, one per point): the standard deviation of its displacement along hoop
+// and axial (mm), taken as independent between points; the strains' sigmas follow from it.
+// `group` (optional, one per point): which stereo pair measured it. A window holding several
+// pairs' points fits each further pair's own offset (translation) beside the shared gradient,
+// so a residual shift between the pairs (the stagger correction's error) leaves the strain.
 std::vector<PointStrain> SurfaceStrains(
     const std::vector<std::optional<Eigen::Vector3d>>& reference,
     const std::vector<std::optional<Eigen::Vector3d>>& current, const Eigen::Vector3d& axis_point,
-    const Eigen::Vector3d& axis, const StrainOptions& options = {});
+    const Eigen::Vector3d& axis, const StrainOptions& options = {},
+    const std::vector<Eigen::Vector2d>& sigma_mm = {}, const std::vector<int>& group = {});
 
 }  // namespace tubescope

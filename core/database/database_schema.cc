@@ -232,6 +232,33 @@ CREATE TABLE shard_frames (
       {12, "why a diameter or its sigma rests on weak geometry (empty: sound)", R"SQL(
 ALTER TABLE measurements ADD COLUMN flag TEXT NOT NULL DEFAULT '';
 )SQL"},
+      {13, "displacement and strain fields: one row per frame and per camera, the field files",
+       R"SQL(
+CREATE TABLE field_frames (
+  frame            INTEGER PRIMARY KEY REFERENCES frames(frame) ON DELETE CASCADE,
+  reference_frame  INTEGER NOT NULL,
+  run_id           INTEGER REFERENCES runs(id) ON DELETE SET NULL,
+  frame_run_id     INTEGER,
+  signature        TEXT NOT NULL,
+  path             TEXT NOT NULL,
+  points           INTEGER NOT NULL,
+  followed         INTEGER NOT NULL,
+  with_strain      INTEGER NOT NULL,
+  peak_e_hoop      REAL,
+  peak_height_mm   REAL,
+  peak_angle_deg   REAL,
+  seconds          REAL NOT NULL DEFAULT 0,
+  updated_utc      TEXT NOT NULL
+);
+CREATE TABLE field_cameras (
+  frame        INTEGER NOT NULL REFERENCES field_frames(frame) ON DELETE CASCADE,
+  camera       TEXT NOT NULL,
+  tracked      INTEGER NOT NULL,
+  lost         INTEGER NOT NULL,
+  median_zncc  REAL NOT NULL,
+  PRIMARY KEY (frame, camera)
+);
+)SQL"},
   };
   return migrations;
 }

@@ -24,6 +24,8 @@ declare -A allowed=(
   [acquisition/live]="$core_all calibration"
   [analysis/stereo]="core/util core/record calibration"
   [analysis/tracking]="core/util calibration analysis/stereo"
+  [analysis/fields]="core/util core/record calibration analysis/stereo analysis/tracking
+                     analysis/fit analysis/cloud analysis/surface"
   [analysis/cloud]="core/util"
   [analysis/fit]="core/util"
   [analysis/stagger]="core/util analysis/fit"
@@ -34,9 +36,11 @@ declare -A allowed=(
                        analysis/stagger analysis/surface analysis/uncertainty"
   [analysis/results]="$core_all"
   [analysis/processing]="$core_all calibration analysis/cloud analysis/fit analysis/stagger
-                         analysis/surface analysis/monitoring analysis/pipeline analysis/results"
+                         analysis/surface analysis/monitoring analysis/pipeline analysis/results
+                         analysis/stereo analysis/tracking analysis/fields"
   [registration]="core/util core/record calibration"
-  [reports]="$core_all calibration analysis/fit analysis/surface analysis/monitoring analysis/results"
+  [reports]="$core_all calibration analysis/fit analysis/surface analysis/monitoring analysis/results
+             analysis/stereo analysis/tracking analysis/cloud analysis/fields"
 )
 folder_of() {  # the target folder a file belongs to (its internal/ headers included)
   case $1 in

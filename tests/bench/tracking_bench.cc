@@ -152,8 +152,8 @@ int main(int argc, char** argv) {
     std::printf("%s seed %llu, pair %d, %zu grid points every %d px\n", preset.c_str(),
                 static_cast<unsigned long long>(seed), pair, pts.size(), grid_px);
     auto t0 = std::chrono::steady_clock::now();
-    StereoTracks tracks(Image(record, 0, left.id), centres, start, *cal.Camera(left.id),
-                        *cal.Camera(right.id), options);
+    StereoTracks tracks(Image(record, 0, left.id), Image(record, 0, right.id), centres, start,
+                        *cal.Camera(left.id), *cal.Camera(right.id), options);
     const double setup_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::printf("reference subsets: %.2f s\n", setup_s);

@@ -155,8 +155,8 @@ TEST(TrackingRender, APairsMaterialPointsMoveAsTheTrueSurfaceDoes) {
   auto image = [&](int frame, const std::string& cam) {
     return cv::imread(record.frame_image(frame, cam).string(), cv::IMREAD_GRAYSCALE);
   };
-  StereoTracks tracks(image(0, left.id), centres, right_start, *cal.Camera(left.id),
-                      *cal.Camera(right.id));
+  StereoTracks tracks(image(0, left.id), image(0, right.id), centres, right_start,
+                      *cal.Camera(left.id), *cal.Camera(right.id));
   std::vector<std::optional<Eigen::Vector3d>> reference;
   for (int frame = 0; frame < config.frames; ++frame) {
     const sim::Specimen st = rig.SpecimenAt(frame);

@@ -1,0 +1,14 @@
+#include "analysis/fields/field_options.h"
+
+namespace tubescope {
+
+void FieldOptions::Check() const {
+  if (reference_frame) options::ExpectNonNegative("reference_frame", *reference_frame);
+  options::ExpectInRange("grid_step_px", grid_step_px, 2, 500);
+  options::ExpectInRange("search_px", search_px, 0, 500);
+  options::ExpectInRange("max_incidence_deg", max_incidence_deg, 1., 89.);
+  options::CheckWithin("track", track);
+  options::CheckWithin("strain", strain);
+}
+
+}  // namespace tubescope

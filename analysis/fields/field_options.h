@@ -1,0 +1,38 @@
+// Options of the displacement and strain fields (docs/tracking.md): which frame is the
+// reference, the grid of material points on each pair's left camera, the tracking and the
+// strain window.
+#pragma once
+
+#include <optional>
+
+#include "analysis/tracking/subset_tracker.h"
+#include "analysis/tracking/surface_strain.h"
+#include "core/util/options.h"
+
+namespace tubescope {
+
+struct FieldOptions {
+  bool enabled = true;                 // `process` computes the fields (--no-fields: off)
+  std::optional<int> reference_frame;  // none: the first done frame (--reference N)
+  int grid_step_px = 14;               // material points every this many px of the left image
+  int search_px = 20;                  // how far a point is searched for from its last place
+  // A point is followed only where the fitted cylinder's normal is within this angle of both
+  // cameras' rays (grazing views match poorly).
+  double max_incidence_deg = 45.;
+  TrackOptions track;
+  StrainOptions strain;
+
+  template <class Self, class Visit>
+  static void Fields(Self& s, Visit& v) {
+    v("enabled", s.enabled);
+    v("reference_frame", s.reference_frame);
+    v("grid_step_px", s.grid_step_px);
+    v("search_px", s.search_px);
+    v("max_incidence_deg", s.max_incidence_deg);
+    v("track", s.track);
+    v("strain", s.strain);
+  }
+  void Check() const;  // throws OptionError naming the field
+};
+
+}  // namespace tubescope

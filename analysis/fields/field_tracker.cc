@@ -1,0 +1,308 @@
+#include "analysis/fields/field_tracker.h"
+
+#include <Eigen/Dense>
+#include <opencv2/imgproc.hpp>
+
+#include <cmath>
+#include <limits>
+#include <optional>
+
+#include <fmt/core.h>
+
+#include "analysis/tracking/stereo_tracks.h"
+#include "analysis/tracking/surface_strain.h"
+#include "core/util/error.h"
+
+namespace tubescope {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+const CameraCalibration& CameraOf(const Calibration& cal, const std::string& id) {
+  const CameraCalibration* c = cal.Camera(id);
+  if (!c) throw Error("camera " + id + ": not in the calibration");
+  return *c;
+}
+
+// The frame's image of `camera` as one channel.
+cv::Mat Gray(const std::map<std::string, cv::Mat>& images, const std::string& camera,
+             int frame) {
+  const auto it = images.find(camera);
+  if (it == images.end() || it->second.empty()) {
+    throw Error(fmt::format("camera {}: no image for frame {}", camera, frame));
+  }
+  if (it->second.channels() == 1) return it->second;
+  cv::Mat gray;
+  cv::cvtColor(it->second, gray, cv::COLOR_BGR2GRAY);
+  return gray;
+}
+
+bool InBox(const Box& box, const Eigen::Vector3d& p) {
+  if (!(box.max.array() > box.min.array()).all()) return true;  // no box given
+  return (p.array() >= box.min.array()).all() && (p.array() <= box.max.array()).all();
+}
+
+// Whether the fitted cylinder at world point p faces `camera` within `max_deg`.
+bool Faces(const CameraCalibration& camera, const FieldReference& ref, const Eigen::Vector3d& p,
+           double max_deg) {
+  const Eigen::Vector3d a = ref.cylinder.axis.normalized();
+  Eigen::Vector3d n = p - ref.cylinder.point;
+  n -= n.dot(a) * a;
+  const Eigen::Vector3d v = (camera.T_world_cam.translation() - p).normalized();
+  return n.normalized().dot(v) >= std::cos(max_deg * M_PI / 180.);
+}
+
+// The left camera's subset centres on the tube: every grid_step_px where the subset's centre
+// and corners meet the fitted cylinder inside the specimen's box and above the base plane, and
+// the surface there faces both cameras within max_incidence_deg.
+std::vector<cv::Point> PairGrid(const CameraCalibration& left, const CameraCalibration& right,
+                                const FieldReference& ref, const Rig& rig, cv::Size size,
+                                const FieldOptions& o) {
+  const int r = o.track.subset_radius, step = o.grid_step_px;
+  const double top = rig.specimen.height_mm.value_or(std::numeric_limits<double>::infinity());
+  auto on_tube = [&](double x, double y) -> std::optional<Eigen::Vector3d> {
+    const auto p = PixelHitsCylinder(left, {x, y}, ref.cylinder.point, ref.cylinder.axis,
+                                     ref.cylinder.radius_mm);
+    if (!p || !InBox(rig.specimen.roi_world, *p)) return std::nullopt;
+    const double h = ref.specimen.Height(*p);
+    if (h < 0. || h > top) return std::nullopt;
+    return p;
+  };
+  std::vector<cv::Point> out;
+  for (int y = r + 1; y < size.height - r - 1; y += step) {
+    for (int x = r + 1; x < size.width - r - 1; x += step) {
+      const auto p = on_tube(x, y);
+      if (!p || !Faces(left, ref, *p, o.max_incidence_deg) ||
+          !Faces(right, ref, *p, o.max_incidence_deg)) {
+        continue;
+      }
+      if (!on_tube(x - r, y - r) || !on_tube(x + r, y - r) || !on_tube(x - r, y + r) ||
+          !on_tube(x + r, y + r)) {
+        continue;
+      }
+      out.emplace_back(x, y);
+    }
+  }
+  return out;
+}
+
+// The covariance (world, mm^2) of a triangulated point from its two matches' sigmas.
+Eigen::Matrix3d PositionCovariance(const CameraCalibration& l, const CameraCalibration& r,
+                                   const Eigen::Vector2d& lp, const Eigen::Vector2d& rp,
+                                   const TrackedPoint& tl, const TrackedPoint& tr,
+                                   const Eigen::Vector3d& p) {
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  const Eigen::Vector2d steps[4] = {{tl.sigma_u_px, 0.}, {0., tl.sigma_v_px},
+                                    {tr.sigma_u_px, 0.}, {0., tr.sigma_v_px}};
+  for (int k = 0; k < 4; ++k) {
+    if (steps[k].squaredNorm() == 0.) continue;
+    const auto q = k < 2 ? TriangulatePixels(l, r, lp + steps[k], rp)
+                         : TriangulatePixels(l, r, lp, rp + steps[k]);
+    if (!q) continue;
+    const Eigen::Vector3d d = q->world - p;
+    cov += d * d.transpose();
+  }
+  return cov;
+}
+
+double Sd(const Eigen::Matrix3d& cov, const Eigen::Vector3d& dir) {
+  return std::sqrt(std::max(0., dir.dot(cov * dir)));
+}
+
+}  // namespace
+
+struct FieldTracker::PairTracks {
+  int pair_index = 0;
+  std::string id;
+  CameraCalibration left, right;
+  std::unique_ptr<StereoTracks> tracks;
+  int first_id = 0;
+  std::vector<std::optional<Eigen::Vector3d>> ref_pos;  // specimen frame of the reference
+  std::vector<Eigen::Matrix3d> ref_cov;                 // likewise
+  std::vector<Eigen::Matrix3d> cov;                     // the last frame's
+};
+
+FieldTracker::~FieldTracker() = default;
+
+FieldTracker::FieldTracker(const Calibration& calibration, const Rig& rig,
+                           const FieldReference& reference,
+                           const std::map<std::string, cv::Mat>& images, const PairShifts& shifts,
+                           const FieldOptions& options)
+    : options_(options), reference_(reference) {
+  options_.Check();
+  int next_id = 0;
+  for (std::size_t k = 0; k < rig.pairs.size(); ++k) {
+    const StereoPair& pair = rig.pairs[k];
+    auto t = std::make_unique<PairTracks>();
+    t->pair_index = static_cast<int>(k);
+    t->id = pair.id;
+    t->left = CameraOf(calibration, rig.cameras.at(pair.left).id);
+    t->right = CameraOf(calibration, rig.cameras.at(pair.right).id);
+    const cv::Mat left = Gray(images, t->left.id, reference.frame);
+    std::vector<cv::Point> centres = PairGrid(t->left, t->right, reference, rig, left.size(), options_);
+    if (centres.empty()) continue;
+    std::vector<SubsetWarp> start =
+        RightStartsFromCylinder(t->left, t->right, centres, reference.cylinder.point,
+                                reference.cylinder.axis, reference.cylinder.radius_mm);
+    t->first_id = next_id;
+    next_id += static_cast<int>(centres.size());
+    t->tracks = std::make_unique<StereoTracks>(left, Gray(images, t->right.id, reference.frame),
+                                               std::move(centres), start, t->left, t->right,
+                                               options_.track, options_.search_px);
+    pairs_.push_back(std::move(t));
+  }
+  if (pairs_.empty()) {
+    throw Error(fmt::format("frame {}: no material point to follow (the fitted cylinder faces no "
+                            "pair's cameras within {} degrees inside the specimen's box)",
+                            reference.frame, options_.max_incidence_deg));
+  }
+  reference_field_ = Track(reference.frame, images, shifts, true);
+}
+
+FrameField FieldTracker::Next(int frame, const std::map<std::string, cv::Mat>& images,
+                              const PairShifts& shifts) {
+  return Track(frame, images, shifts, false);
+}
+
+void FieldTracker::Resume(const FrameField& previous) {
+  if (previous.points.size() != size()) {
+    throw Error(fmt::format("frame {}: its stored field has {} points, the reference frame {} "
+                            "gives {}",
+                            previous.frame, previous.points.size(), reference_.frame, size()));
+  }
+  for (const auto& pair : pairs_) {
+    const std::size_t n = pair->tracks->reference().size();
+    std::vector<SubsetWarp> left(n), right(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const FieldPoint& p = previous.points[static_cast<std::size_t>(pair->first_id) + i];
+      left[i] = p.seed_left;
+      right[i] = p.seed_right;
+    }
+    pair->tracks->left().set_seeds(std::move(left));
+    pair->tracks->right().set_seeds(std::move(right));
+  }
+}
+
+namespace {
+
+CameraFieldStats Stats(const std::string& camera, const CameraTrackFrame& f) {
+  return {camera, f.tracked, f.lost, f.median_zncc};
+}
+
+double Zncc(const TrackedPoint& p) { return p.ok() ? p.zncc : kNaN; }
+
+}  // namespace
+
+FrameField FieldTracker::Track(int frame, const std::map<std::string, cv::Mat>& images,
+                               const PairShifts& shifts, bool reference) {
+  FrameField field;
+  field.frame = frame;
+  field.reference_frame = reference_.frame;
+  const Eigen::Matrix3d R = reference_.specimen.T_specimen_world.linear();
+  for (const auto& pair : pairs_) {
+    const StereoTrackFrame st = pair->tracks->Next(frame, Gray(images, pair->left.id, frame),
+                                                   Gray(images, pair->right.id, frame));
+    field.cameras.push_back(Stats(pair->left.id, st.left));
+    field.cameras.push_back(Stats(pair->right.id, st.right));
+    Eigen::Vector3d shift = Eigen::Vector3d::Zero();
+    if (const auto it = shifts.find(pair->id); it != shifts.end()) {
+      shift = {it->second.x(), 0., it->second.y()};
+    }
+    const std::size_t n = st.world.size();
+    if (reference) {
+      pair->ref_pos.assign(n, std::nullopt);
+      pair->ref_cov.assign(n, Eigen::Matrix3d::Zero());
+    }
+    pair->cov.assign(n, Eigen::Matrix3d::Zero());
+    const ReferenceSubsets& subsets = pair->tracks->reference();
+    for (std::size_t i = 0; i < n; ++i) {
+      FieldPoint p;
+      p.id = pair->first_id + static_cast<int>(i);
+      p.pair = pair->pair_index;
+      p.left_x_px = subsets.centre(i).x;
+      p.left_y_px = subsets.centre(i).y;
+      p.seed_left = pair->tracks->left().seeds()[i];
+      p.seed_right = pair->tracks->right().seeds()[i];
+      const TrackedPoint& tl = st.left.points[i];
+      const TrackedPoint& tr = st.right.points[i];
+      p.zncc_left = Zncc(tl);
+      p.zncc_right = Zncc(tr);
+      std::optional<Eigen::Vector3d> now;
+      if (st.world[i]) {
+        now = reference_.specimen.ToSpecimen(*st.world[i] + shift);
+        pair->cov[i] = R *
+                       PositionCovariance(pair->left, pair->right, st.left_px[i], st.right_px[i],
+                                          tl, tr, *st.world[i]) *
+                       R.transpose();
+        if (reference) {
+          pair->ref_pos[i] = now;
+          pair->ref_cov[i] = pair->cov[i];
+        }
+      }
+      const auto& ref = pair->ref_pos[i];
+      p.x_ref = ref ? ref->x() : kNaN;
+      p.y_ref = ref ? ref->y() : kNaN;
+      p.z_ref = ref ? ref->z() : kNaN;
+      const bool followed = ref && now;
+      p.x = followed ? now->x() : kNaN;
+      p.y = followed ? now->y() : kNaN;
+      p.z = followed ? now->z() : kNaN;
+      field.points.push_back(p);
+    }
+  }
+  Measure(field);
+  return field;
+}
+
+void FieldTracker::Measure(FrameField& field) const {
+  const std::size_t n = field.points.size();
+  std::vector<std::optional<Eigen::Vector3d>> ref(n), now(n);
+  std::vector<Eigen::Vector2d> sigma_ta(n, Eigen::Vector2d::Zero());
+  const Eigen::Vector3d a = Eigen::Vector3d::UnitY();
+  for (const auto& pair : pairs_) {
+    for (std::size_t i = 0; i < pair->cov.size(); ++i) {
+      const std::size_t k = static_cast<std::size_t>(pair->first_id) + i;
+      FieldPoint& p = field.points[k];
+      p.angle_deg = p.u_radial_mm = p.u_tangential_mm = p.u_axial_mm = kNaN;
+      p.sigma_u_radial_mm = p.sigma_u_tangential_mm = p.sigma_u_axial_mm = kNaN;
+      if (!std::isfinite(p.x_ref)) continue;
+      ref[k] = Eigen::Vector3d(p.x_ref, p.y_ref, p.z_ref);
+      double angle = std::atan2(p.z_ref, p.x_ref) * 180. / M_PI;
+      p.angle_deg = angle < 0. ? angle + 360. : angle;
+      const Eigen::Vector3d radial = Eigen::Vector3d(p.x_ref, 0., p.z_ref).normalized();
+      const Eigen::Vector3d hoop = radial.cross(a);
+      const Eigen::Matrix3d cov = pair->cov[i] + pair->ref_cov[i];
+      p.sigma_u_radial_mm = Sd(cov, radial);
+      p.sigma_u_tangential_mm = Sd(cov, hoop);
+      p.sigma_u_axial_mm = Sd(cov, a);
+      sigma_ta[k] = {p.sigma_u_tangential_mm, p.sigma_u_axial_mm};
+      if (!p.followed()) continue;
+      now[k] = Eigen::Vector3d(p.x, p.y, p.z);
+      const Eigen::Vector3d d = *now[k] - *ref[k];
+      p.u_radial_mm = d.dot(radial);
+      p.u_tangential_mm = d.dot(hoop);
+      p.u_axial_mm = d.dot(a);
+    }
+  }
+  std::vector<int> group(n);
+  for (std::size_t k = 0; k < n; ++k) group[k] = field.points[k].pair;
+  const std::vector<PointStrain> strains =
+      SurfaceStrains(ref, now, Eigen::Vector3d::Zero(), a, options_.strain, sigma_ta, group);
+  for (std::size_t k = 0; k < n; ++k) {
+    FieldPoint& p = field.points[k];
+    const PointStrain& s = strains[k];
+    const double v = s.ok ? 1. : kNaN;  // NaN propagates to every strain column
+    p.e_hoop = v * s.e_hoop;
+    p.e_axial = v * s.e_axial;
+    p.e_shear = v * s.e_shear;
+    p.e1 = v * s.e1;
+    p.e2 = v * s.e2;
+    p.e_angle_deg = v * s.angle_rad * 180. / M_PI;
+    p.e_hoop_engineering = v * (std::sqrt(1. + 2. * s.e_hoop) - 1.);
+    p.sigma_e_hoop = v * s.sigma_e_hoop;
+    p.sigma_e_axial = v * s.sigma_e_axial;
+    p.sigma_e_shear = v * s.sigma_e_shear;
+  }
+}
+
+}  // namespace tubescope

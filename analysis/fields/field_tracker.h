@@ -1,0 +1,73 @@
+// Material points of the whole rig through a test (docs/tracking.md): on each pair's left camera
+// a grid over the tube (where the reference frame's fitted cylinder faces both cameras, inside
+// the specimen's box), followed by IC-GN in the left and right images against the reference
+// frame's subsets, triangulated, moved by the frame's stagger correction (pairs other than the
+// reference pair) and expressed in the specimen frame of the reference frame, which stays fixed
+// in the lab while the column sways. Displacement and strain are then measured over all pairs'
+// points together, so a strain window spanning the pairs' overlap has no seam.
+#pragma once
+
+#include <Eigen/Core>
+#include <opencv2/core/mat.hpp>
+
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "analysis/fields/field_options.h"
+#include "analysis/fields/frame_field.h"
+#include "analysis/fit/cylinder_fit.h"
+#include "analysis/surface/specimen_frame.h"
+#include "calibration/calibration.h"
+#include "core/record/rig.h"
+
+namespace tubescope {
+
+// What the reference frame's processing measured: its corrected cylinder fit and specimen
+// frame (world).
+struct FieldReference {
+  int frame = 0;
+  CylinderFit cylinder;
+  SpecimenFrame specimen;
+};
+
+// Per pair id, the world translation (x, z) its stagger correction applied in a frame (pairs
+// not listed: none).
+using PairShifts = std::map<std::string, Eigen::Vector2d>;
+
+class FieldTracker {
+ public:
+  // Builds the grid and follows the points at the reference frame (`images` and `shifts` are
+  // the reference frame's): reference_field() is its field (zero displacement and strain).
+  // Throws Error naming the camera when an image or a camera's calibration is missing, or when
+  // no pair has a point to follow.
+  FieldTracker(const Calibration& calibration, const Rig& rig, const FieldReference& reference,
+               const std::map<std::string, cv::Mat>& images, const PairShifts& shifts,
+               const FieldOptions& options);
+  ~FieldTracker();
+  FieldTracker(const FieldTracker&) = delete;
+  FieldTracker& operator=(const FieldTracker&) = delete;
+
+  const FrameField& reference_field() const { return reference_field_; }
+  // Frame `frame`: each point seeded by its last good place (the previous call, or Resume()).
+  FrameField Next(int frame, const std::map<std::string, cv::Mat>& images,
+                  const PairShifts& shifts);
+  // Continue from a stored frame's seeds (ReadFieldFile of a field made with this reference
+  // and these options); throws Error naming the frame when its points are not this grid's.
+  void Resume(const FrameField& previous);
+  std::size_t size() const { return reference_field_.points.size(); }
+
+ private:
+  struct PairTracks;
+  FrameField Track(int frame, const std::map<std::string, cv::Mat>& images,
+                   const PairShifts& shifts, bool reference);
+  void Measure(FrameField& field) const;
+
+  FieldOptions options_;
+  FieldReference reference_;
+  std::vector<std::unique_ptr<PairTracks>> pairs_;
+  FrameField reference_field_;
+};
+
+}  // namespace tubescope

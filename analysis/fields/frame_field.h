@@ -1,0 +1,73 @@
+// One frame's displacement and strain field (docs/tracking.md): per material point its place at
+// the reference frame and now, in the specimen frame of the reference frame (mm), its
+// displacement as radial / tangential / axial components, and the surface's Green-Lagrange
+// strain there in the hoop / axial basis, each with its standard deviation. A value that could
+// not be measured (a point lost, a strain window too empty) is NaN, never a guess. Stored as
+// results/fields/NNNNNN.field (the layout in docs/record-format.md).
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "analysis/tracking/subset_tracker.h"
+
+namespace tubescope {
+
+struct FieldPoint {
+  int id = 0;    // the material point, the same in every frame of a reference
+  int pair = 0;  // the stereo pair that follows it (index into rig.yaml's pairs)
+  // At the reference frame (specimen frame of the reference, mm): x, y (height), z, and the
+  // angle from X towards Z in [0, 360) degrees.
+  double x_ref = 0., y_ref = 0., z_ref = 0., angle_deg = 0.;
+  double left_x_px = 0., left_y_px = 0.;  // its subset's centre in the pair's left reference image
+  double x = 0., y = 0., z = 0.;  // now (NaN: not followed in this frame)
+  double u_radial_mm = 0., u_tangential_mm = 0., u_axial_mm = 0.;
+  double sigma_u_radial_mm = 0., sigma_u_tangential_mm = 0., sigma_u_axial_mm = 0.;
+  // Green-Lagrange (mm/mm; e_shear the tensor component), principal e1 >= e2, e1's angle from
+  // the hoop direction (degrees), and the engineering hoop strain sqrt(1 + 2 e_hoop) - 1.
+  double e_hoop = 0., e_axial = 0., e_shear = 0., e1 = 0., e2 = 0., e_angle_deg = 0.;
+  double e_hoop_engineering = 0.;
+  double sigma_e_hoop = 0., sigma_e_axial = 0., sigma_e_shear = 0.;
+  double zncc_left = 0., zncc_right = 0.;  // the match in each camera (NaN: lost there)
+  // Where each camera's track starts in the next frame (the resume state).
+  SubsetWarp seed_left, seed_right;
+
+  bool followed() const;  // a position in this frame
+  bool has_strain() const;
+};
+
+// One camera's tracking in a frame.
+struct CameraFieldStats {
+  std::string camera;
+  int tracked = 0, lost = 0;
+  double median_zncc = 0.;
+};
+
+struct FrameField {
+  int frame = 0;
+  int reference_frame = 0;
+  std::vector<FieldPoint> points;
+  std::vector<CameraFieldStats> cameras;
+
+  int followed() const;      // points with a position
+  int with_strain() const;   // points with a strain
+  // The point with the largest hoop strain (none when no point has a strain).
+  const FieldPoint* PeakHoop() const;
+};
+
+// The value columns an export writes, in order (name, unit, the member), beside `frame`,
+// `point` and `pair`.
+struct FieldColumn {
+  const char* name;
+  const char* unit;  // "mm", "deg", "px", "1" (dimensionless)
+  double FieldPoint::*member;
+};
+const std::vector<FieldColumn>& FieldColumns();
+
+// Writes atomically (temporary name, then renamed); Error naming the file on failure.
+void WriteFieldFile(const std::filesystem::path& file, const FrameField& field);
+// InputError naming the file and what was expected when it is not a field file of this layout.
+FrameField ReadFieldFile(const std::filesystem::path& file);
+
+}  // namespace tubescope

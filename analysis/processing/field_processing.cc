@@ -1,0 +1,274 @@
+#include "analysis/processing/field_processing.h"
+
+#include <chrono>
+#include <climits>
+#include <map>
+#include <memory>
+
+#include <fmt/core.h>
+
+#include "analysis/fields/field_tracker.h"
+#include "analysis/results/field_store.h"
+#include "analysis/results/result_store.h"
+#include "core/database/run_store.h"
+#include "core/util/error.h"
+#include "core/util/log.h"
+#include "core/util/options_json.h"
+
+namespace tubescope {
+namespace fs = std::filesystem;
+
+std::string FieldPath(int frame) { return fmt::format("fields/{:06d}.field", frame); }
+
+namespace {
+
+double SecondsSince(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+// The reference frame's corrected cylinder and its specimen frame; Error when it has none.
+FieldReference LoadReference(const Rig& rig, const ResultStore& results, int frame) {
+  for (const CylinderRow& c : results.Cylinders(frame)) {
+    if (c.method != Method::kCorrected) continue;
+    FieldReference ref;
+    ref.frame = frame;
+    ref.cylinder.ok = true;
+    ref.cylinder.axis = Eigen::Vector3d(c.axis[0], c.axis[1], c.axis[2]).normalized();
+    ref.cylinder.point = Eigen::Vector3d(c.origin[0], c.origin[1], c.origin[2]);
+    ref.cylinder.radius_mm = c.radius_mm;
+    ref.specimen = MakeSpecimenFrame(ref.cylinder, rig.specimen, rig.lasers);
+    return ref;
+  }
+  throw Error(fmt::format("reference frame {}: no corrected cylinder stored", frame));
+}
+
+PairShifts Shifts(const ResultStore& results, int frame) {
+  PairShifts out;
+  for (const Stagger& s : results.FrameStagger(frame)) out[s.pair] = {s.px_mm, s.pz_mm};
+  return out;
+}
+
+// What makes a field: the options, the reference frame and the run that measured it.
+std::string Signature(const FieldOptions& o, int reference, std::optional<std::int64_t> ref_run) {
+  FieldOptions f = o;
+  f.enabled = true;
+  f.reference_frame = reference;
+  return options::ToJson(f) + fmt::format(" reference run {}", ref_run.value_or(-1));
+}
+
+FieldFrameRow ToRow(const FrameField& field, std::int64_t run_id,
+                    std::optional<std::int64_t> frame_run, const std::string& signature,
+                    double seconds) {
+  FieldFrameRow r;
+  r.frame = field.frame;
+  r.reference_frame = field.reference_frame;
+  r.run_id = run_id;
+  r.frame_run_id = frame_run;
+  r.signature = signature;
+  r.path = FieldPath(field.frame);
+  r.points = static_cast<int>(field.points.size());
+  r.followed = field.followed();
+  r.with_strain = field.with_strain();
+  if (const FieldPoint* p = field.PeakHoop()) {
+    r.peak_e_hoop = p->e_hoop;
+    r.peak_height_mm = p->y_ref;
+    r.peak_angle_deg = p->angle_deg;
+  }
+  r.seconds = seconds;
+  for (const CameraFieldStats& c : field.cameras) {
+    r.cameras.push_back({c.camera, c.tracked, c.lost, c.median_zncc});
+  }
+  return r;
+}
+
+// The frames in tracking order: the reference, the later done frames ascending, then the
+// earlier ones descending (each sequence seeded from the reference).
+std::vector<std::vector<int>> Sequences(const std::map<int, FrameRow>& done, int reference) {
+  std::vector<int> forward{reference}, backward;
+  for (const auto& [f, row] : done) {
+    if (f > reference) forward.push_back(f);
+  }
+  for (auto it = done.rbegin(); it != done.rend(); ++it) {
+    if (it->first < reference) backward.push_back(it->first);
+  }
+  return {forward, backward};
+}
+
+// The summary's figures of the last frame (in frame order) that has a field.
+void SummarizeLast(const FieldStore& store, FieldSummary& s) {
+  const std::vector<FieldFrameRow> rows = store.Frames();
+  for (auto it = rows.rbegin(); it != rows.rend(); ++it) {
+    if (it->reference_frame != s.reference_frame) continue;
+    s.last_frame = it->frame;
+    s.last_followed = it->followed;
+    s.points = it->points;
+    s.has_peak = it->peak_e_hoop.has_value();
+    s.peak_e_hoop = it->peak_e_hoop.value_or(0.);
+    s.peak_height_mm = it->peak_height_mm.value_or(0.);
+    s.peak_angle_deg = it->peak_angle_deg.value_or(0.);
+    return;
+  }
+}
+
+}  // namespace
+
+namespace {
+
+// One run of the fields: the tracker made when the first field is to be computed.
+class FieldRun {
+ public:
+  FieldRun(const TestRecord& record, Database& db, std::int64_t run_id, const ProcessOptions& o,
+           FieldReference reference, std::map<int, FrameEntry> entries)
+      : record_(record),
+        db_(db),
+        run_id_(run_id),
+        options_(o),
+        reference_(std::move(reference)),
+        entries_(std::move(entries)) {}
+
+  // The frame's field is current: made from this signature and the frame's present result.
+  bool Current(int frame, const FrameRow& row) const {
+    if (options_.force) return false;
+    const auto stored = FieldStore(db_).Frame(frame);
+    std::error_code ec;
+    return stored && stored->signature == signature && stored->frame_run_id == row.run_id &&
+           fs::exists(record_.ResultPath(stored->path), ec);
+  }
+
+  // Computes and stores the field of `frame`, the tracker seeded from frame `seed`'s field.
+  void Compute(int frame, const FrameRow& row, int seed) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const ResultStore results(db_);
+    if (!tracker_) {
+      const Calibration cal = Calibration::Load(record_.calibration_yaml_path());
+      tracker_ = std::make_unique<FieldTracker>(
+          cal, record_.rig(), reference_,
+          LoadFrameImages(record_, entries_.at(reference_.frame)),
+          Shifts(results, reference_.frame), options_.fields);
+      seeds_of_ = reference_.frame;
+    }
+    FrameField field;
+    if (frame == reference_.frame) {
+      field = tracker_->reference_field();
+    } else {
+      if (seeds_of_ != seed) {
+        tracker_->Resume(seed == reference_.frame
+                             ? tracker_->reference_field()
+                             : ReadFieldFile(record_.ResultPath(FieldPath(seed))));
+      }
+      seeds_of_ = INT_MIN;  // a failure below leaves the tracker's seeds undefined
+      field = tracker_->Next(frame, LoadFrameImages(record_, entries_.at(frame)),
+                             Shifts(results, frame));
+    }
+    seeds_of_ = frame;
+    WriteFieldFile(record_.ResultPath(FieldPath(frame)), field);
+    const double seconds = SecondsSince(t0);
+    FieldStore(db_).Commit(ToRow(field, run_id_, row.run_id, signature, seconds));
+    total_seconds_ += seconds;
+  }
+
+  std::size_t points() const { return tracker_ ? tracker_->size() : 0; }
+  double total_seconds() const { return total_seconds_; }
+  std::string signature;
+
+ private:
+  const TestRecord& record_;
+  Database& db_;
+  std::int64_t run_id_;
+  const ProcessOptions& options_;
+  FieldReference reference_;
+  std::map<int, FrameEntry> entries_;
+  std::unique_ptr<FieldTracker> tracker_;
+  int seeds_of_ = INT_MIN;  // the frame whose seeds the tracker holds
+  double total_seconds_ = 0.;
+};
+
+}  // namespace
+
+FieldSummary ProcessFields(const TestRecord& record, Database& db, std::int64_t run_id,
+                           const ProcessOptions& o, const ProgressCallback& progress,
+                           StopFlag stop) {
+  FieldSummary s;
+  std::map<int, FrameEntry> entries;
+  for (FrameEntry& e : RegisterRecordFrames(record, db)) entries.emplace(e.frame, std::move(e));
+  std::map<int, FrameRow> done;
+  for (const FrameRow& f : RunStore(db).Frames()) {
+    if (f.status == FrameStatus::kDone && entries.count(f.frame)) done.emplace(f.frame, f);
+  }
+  if (done.empty()) {
+    s.why_not = "no frame is done";
+    return s;
+  }
+  s.reference_frame = o.fields.reference_frame.value_or(done.begin()->first);
+  if (!done.count(s.reference_frame)) {
+    s.why_not = fmt::format("the reference frame {} is not done (--reference)", s.reference_frame);
+    return s;
+  }
+  FieldReference reference;
+  try {
+    reference = LoadReference(record.rig(), ResultStore(db), s.reference_frame);
+  } catch (const Error& e) {
+    s.why_not = e.what();
+    return s;
+  }
+  FieldRun run(record, db, run_id, o, reference, std::move(entries));
+  run.signature = Signature(o.fields, s.reference_frame, done.at(s.reference_frame).run_id);
+  std::size_t finished = 0;
+  for (const std::vector<int>& sequence : Sequences(done, s.reference_frame)) {
+    int seed = s.reference_frame;
+    for (const int f : sequence) {
+      if (run.Current(f, done.at(f))) {
+        ++s.reused;
+        seed = f;
+      } else if (stop.Requested()) {
+        ++s.not_started;
+      } else {
+        try {
+          run.Compute(f, done.at(f), seed);
+          ++s.computed;
+          seed = f;
+        } catch (const StoreError&) {
+          throw;
+        } catch (const std::exception& e) {
+          if (f == s.reference_frame) {
+            s.why_not = e.what();
+            return s;
+          }
+          s.failures.emplace_back(f, e.what());
+          log::Warn("frame {}: no field: {}", f, e.what());
+        }
+      }
+      Report(progress, {"fields", ++finished, done.size(), fmt::format("frame {}", f)});
+    }
+  }
+  s.ran = true;
+  s.seconds = run.total_seconds();
+  s.seconds_per_frame = s.computed > 0 ? s.seconds / s.computed : 0.;
+  SummarizeLast(FieldStore(db), s);
+  return s;
+}
+
+std::string FieldReport(const FieldSummary& s) {
+  if (!s.ran) return "fields: none made: " + s.why_not + "\n";
+  std::string out = fmt::format(
+      "fields (reference frame {}, {} material points): {} made, {} current (kept), {} failed",
+      s.reference_frame, s.points, s.computed, s.reused, s.failures.size());
+  if (s.computed > 0) out += fmt::format(", {:.2f} s per frame", s.seconds_per_frame);
+  out += "\n";
+  if (s.last_frame >= 0) {
+    out += fmt::format("  frame {}: {} of {} points followed", s.last_frame, s.last_followed,
+                       s.points);
+    if (s.has_peak) {
+      out += fmt::format("; peak hoop strain {:.0f} microstrain at {:.0f} mm, {:.0f} deg",
+                         1e6 * s.peak_e_hoop, s.peak_height_mm, s.peak_angle_deg);
+    }
+    out += "\n";
+  }
+  for (const auto& [frame, reason] : s.failures) {
+    out += fmt::format("NO FIELD frame {}: {}\n", frame, reason);
+  }
+  if (s.not_started > 0) out += fmt::format("  {} fields left for the next run\n", s.not_started);
+  return out;
+}
+
+}  // namespace tubescope

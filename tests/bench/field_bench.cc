@@ -1,0 +1,252 @@
+// `tubescope_field_bench`: the displacement and strain fields of `tubescope process` (every pair,
+// the stagger correction applied, the specimen frame of the reference frame) against the
+// simulator's truth for each material point: per frame the points followed, the displacement
+// error per component (RMS), the hoop and axial strain error (RMS, max) against the bar
+// (200 microstrain + 3 % of the true RMS, RMS over points) at the default strain window and at
+// other windows recomputed from the same points, per pair, and the time the fields took beside
+// the frames' own. Material truth: the subset centre's material point on the reference frame's
+// specimen (the left camera's pixel), its displacement and Green strain at each frame.
+//
+//   tubescope_field_bench [--preset default] [--seed 1] [--frames 0] [--calibration true]
+//                         [--windows 15,20,30] [--dir D]
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <map>
+
+#include <fmt/core.h>
+
+#include "acquisition/sim/material_truth.h"
+#include "acquisition/sim/sim_rig.h"
+#include "analysis/fields/frame_field.h"
+#include "analysis/processing/field_processing.h"
+#include "analysis/processing/record_processing.h"
+#include "analysis/results/field_store.h"
+#include "analysis/results/result_store.h"
+#include "analysis/surface/specimen_frame.h"
+#include "core/database/run_store.h"
+#include "core/util/version.h"
+#include "tests/bench/bench_record.h"
+
+namespace {
+
+using namespace tubescope;
+namespace fs = std::filesystem;
+
+double Rms(const std::vector<double>& v) {
+  double s = 0.;
+  for (double x : v) s += x * x;
+  return v.empty() ? NAN : std::sqrt(s / v.size());
+}
+
+// The q-quantile of |v|.
+double AbsQuantile(std::vector<double> v, double q) {
+  if (v.empty()) return NAN;
+  for (double& x : v) x = std::abs(x);
+  const auto k = static_cast<std::ptrdiff_t>(q * static_cast<double>(v.size() - 1));
+  std::nth_element(v.begin(), v.begin() + k, v.end());
+  return v[static_cast<std::size_t>(k)];
+}
+
+double MaxAbs(const std::vector<double>& v) {
+  double m = 0.;
+  for (double x : v) m = std::max(m, std::abs(x));
+  return m;
+}
+
+// A field point's material coordinates on the simulated specimen at the reference frame.
+struct Truth {
+  bool ok = false;
+  double theta = 0., h = 0.;
+};
+
+std::vector<Truth> MaterialOf(const FrameField& ref, const sim::SimRig& rig, int frame, int r) {
+  const sim::Specimen s0 = rig.SpecimenAt(frame);
+  std::vector<Truth> out(ref.points.size());
+  for (std::size_t i = 0; i < ref.points.size(); ++i) {
+    const FieldPoint& p = ref.points[i];
+    const auto& cam = rig.cameras().at(static_cast<std::size_t>(2 * p.pair));
+    const auto m = sim::SeenMaterialPoint(cam, s0, {p.left_x_px, p.left_y_px}, r, 89.);
+    if (m) out[i] = {true, m->theta, m->h};
+  }
+  return out;
+}
+
+struct Errors {
+  std::vector<double> u[3], hoop, axial, true_hoop, true_axial;
+  std::vector<const FieldPoint*> strain_points;  // the points of `hoop` and `axial`
+  int followed = 0, points = 0;
+};
+
+// One frame's errors, pair `pair` (-1: all pairs).
+Errors FrameErrors(const FrameField& f, const std::vector<Truth>& truth, const sim::SimRig& rig,
+                   int ref_frame, const Eigen::Matrix3d& R, int pair) {
+  const sim::Specimen s0 = rig.SpecimenAt(ref_frame), st = rig.SpecimenAt(f.frame);
+  Errors e;
+  for (std::size_t i = 0; i < f.points.size(); ++i) {
+    const FieldPoint& p = f.points[i];
+    if ((pair >= 0 && p.pair != pair) || !truth[i].ok || !std::isfinite(p.x_ref)) continue;
+    ++e.points;
+    if (!p.followed()) continue;
+    ++e.followed;
+    const Eigen::Vector3d d = R * sim::MaterialDisplacement(s0, st, truth[i].theta, truth[i].h);
+    const Eigen::Vector3d radial = Eigen::Vector3d(p.x_ref, 0., p.z_ref).normalized();
+    const Eigen::Vector3d hoop = radial.cross(Eigen::Vector3d::UnitY());
+    e.u[0].push_back(p.u_radial_mm - d.dot(radial));
+    e.u[1].push_back(p.u_tangential_mm - d.dot(hoop));
+    e.u[2].push_back(p.u_axial_mm - d.y());
+    if (!p.has_strain()) continue;
+    const sim::SurfaceStrain t = sim::MaterialStrain(s0, st, truth[i].theta, truth[i].h);
+    e.hoop.push_back(p.e_hoop - t.e_hoop);
+    e.axial.push_back(p.e_axial - t.e_axial);
+    e.true_hoop.push_back(t.e_hoop);
+    e.true_axial.push_back(t.e_axial);
+    e.strain_points.push_back(&p);
+  }
+  return e;
+}
+
+bool PrintErrors(const char* label, const Errors& e) {
+  const double bar_h = 200e-6 + 0.03 * Rms(e.true_hoop), bar_a = 200e-6 + 0.03 * Rms(e.true_axial);
+  const bool strain_ok = !(Rms(e.hoop) > bar_h) && !(Rms(e.axial) > bar_a);
+  const bool disp_ok = !(Rms(e.u[0]) > 0.05 || Rms(e.u[1]) > 0.05 || Rms(e.u[2]) > 0.05);
+  std::printf(
+      "  %-6s %5d/%5d | %7.4f %7.4f %7.4f | hoop %6.0f (p50 %5.0f p95 %5.0f max %6.0f, bar %5.0f) "
+      "axial %6.0f (p50 %5.0f max %6.0f, bar %5.0f) true hoop RMS %6.0f | %s\n",
+      label, e.followed, e.points, Rms(e.u[0]), Rms(e.u[1]), Rms(e.u[2]), 1e6 * Rms(e.hoop),
+      1e6 * AbsQuantile(e.hoop, 0.5), 1e6 * AbsQuantile(e.hoop, 0.95), 1e6 * MaxAbs(e.hoop),
+      1e6 * bar_h, 1e6 * Rms(e.axial), 1e6 * AbsQuantile(e.axial, 0.5), 1e6 * MaxAbs(e.axial),
+      1e6 * bar_a,
+      1e6 * Rms(e.true_hoop), strain_ok && disp_ok ? "met" : "NOT MET");
+  return strain_ok && disp_ok;
+}
+
+// Per strain point: pair, height, angle, the errors and the true values (CSV).
+void Dump(const std::string& file, const Errors& e) {
+  std::FILE* out = std::fopen(file.c_str(), "w");
+  if (!out) throw std::runtime_error(file + ": cannot write");
+  std::fprintf(out, "pair,height_mm,angle_deg,e_hoop_error,e_axial_error,true_hoop,true_axial\n");
+  for (std::size_t i = 0; i < e.hoop.size(); ++i) {
+    const FieldPoint& p = *e.strain_points[i];
+    std::fprintf(out, "%d,%.2f,%.2f,%.6g,%.6g,%.6g,%.6g\n", p.pair, p.y_ref, p.angle_deg,
+                 e.hoop[i], e.axial[i], e.true_hoop[i], e.true_axial[i]);
+  }
+  std::fclose(out);
+}
+
+// The field's strains recomputed at another window from the same points.
+FrameField AtWindow(FrameField f, double window) {
+  std::vector<std::optional<Eigen::Vector3d>> ref(f.points.size()), now(f.points.size());
+  std::vector<int> group(f.points.size());
+  for (std::size_t i = 0; i < f.points.size(); ++i) {
+    const FieldPoint& p = f.points[i];
+    group[i] = p.pair;
+    if (std::isfinite(p.x_ref)) ref[i] = Eigen::Vector3d(p.x_ref, p.y_ref, p.z_ref);
+    if (p.followed()) now[i] = Eigen::Vector3d(p.x, p.y, p.z);
+  }
+  StrainOptions o;
+  o.window_mm = window;
+  const auto s =
+      SurfaceStrains(ref, now, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitY(), o, {}, group);
+  for (std::size_t i = 0; i < f.points.size(); ++i) {
+    f.points[i].e_hoop = s[i].ok ? s[i].e_hoop : NAN;
+    f.points[i].e_axial = s[i].ok ? s[i].e_axial : NAN;
+  }
+  return f;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App cli{"The displacement and strain fields of `tubescope process` against the truth"};
+  std::string preset = "default", dir, calibration = "true";
+  std::uint64_t seed = 1;
+  int frames = 0;
+  std::vector<double> windows{15., 30.};
+  cli.add_option("--preset", preset, "Simulator preset")->capture_default_str();
+  cli.add_option("--seed", seed, "Preset seed")->capture_default_str();
+  cli.add_option("--frames", frames, "Frames (0: the preset's)")->capture_default_str();
+  cli.add_option("--calibration", calibration, "true or calibrated")->capture_default_str();
+  cli.add_option("--windows", windows, "Other strain windows to compare (mm)")->delimiter(',');
+  cli.add_option("--dir", dir, "Where the record is rendered once (default under /tmp)");
+  FieldOptions fo;
+  cli.add_option("--max-incidence", fo.max_incidence_deg, "Points' largest view angle (deg)")
+      ->capture_default_str();
+  cli.add_option("--grid-px", fo.grid_step_px, "Grid step (px)")->capture_default_str();
+  cli.add_option("--window", fo.strain.window_mm, "Strain window (mm)")->capture_default_str();
+  int dump_frame = -1;
+  std::string dump_file;
+  cli.add_option("--dump-frame", dump_frame, "Write this frame's per-point strain errors...");
+  cli.add_option("--dump", dump_file, "...to this CSV");
+  CLI11_PARSE(cli, argc, argv);
+  try {
+    const sim::SimConfig config = sim::Preset(preset, seed, frames);
+    if (dir.empty())
+      dir = fmt::format("/tmp/tubescope-bench/fields-{}-{}-{}", preset, seed, config.frames);
+    bench::RenderOnce(config, dir);
+    const fs::path results = fs::path(dir) / ("results-" + calibration);
+    fs::remove_all(results);
+    const TestRecord record = TestRecord::Open(fs::path(dir) / "record", results);
+    record.PrepareResults();
+    auto db = Database::Open(record.database_path());
+    bench::CalibrateForBench(record, *db, calibration, fs::path(dir) / "truth");
+    ProcessOptions po;
+    po.pipeline.uncertainty.samples = 0;  // the fields do not use the diameters' sigmas
+    po.fields = fo;
+    const auto run_id = RunStore(*db).BeginRun({"process", SoftwareVersion(), OptionsJson(po)});
+    const ProcessSummary ps = ProcessRecord(record, *db, run_id, po);
+    const FieldSummary fs_ = ProcessFields(record, *db, run_id, po);
+    RunStore(*db).FinishRun(run_id, RunStatus::kFinished);
+    std::printf("%s seed %llu, %d frames, calibration %s\n", preset.c_str(),
+                static_cast<unsigned long long>(seed), config.frames, calibration.c_str());
+    std::fputs(FieldReport(fs_).c_str(), stdout);
+    if (!fs_.ran) return 1;
+    double frame_s = 0.;
+    for (const StageTiming& t : ps.mean_timings) {
+      if (t.stage == "frame_total") frame_s = t.seconds;
+    }
+    std::printf("time per frame: frame pipeline %.2f s, fields %.2f s (%.0f %% of it)\n", frame_s,
+                fs_.seconds_per_frame, 100. * fs_.seconds_per_frame / std::max(frame_s, 1e-9));
+    const FrameField ref = ReadFieldFile(results / FieldPath(fs_.reference_frame));
+    const std::vector<Truth> truth =
+        MaterialOf(ref, sim::SimRig(config), fs_.reference_frame, po.fields.track.subset_radius);
+    Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+    for (const CylinderRow& c : ResultStore(*db).Cylinders(fs_.reference_frame)) {
+      if (c.method != Method::kCorrected) continue;
+      CylinderFit fit;
+      fit.axis = Eigen::Vector3d(c.axis[0], c.axis[1], c.axis[2]);
+      fit.point = Eigen::Vector3d(c.origin[0], c.origin[1], c.origin[2]);
+      R = MakeSpecimenFrame(fit, record.rig().specimen, record.rig().lasers)
+              .T_specimen_world.linear();
+    }
+    const sim::SimRig rig(config);
+    std::printf("%5s %-6s %11s | %-23s | strain error RMS microstrain at %.0f mm\n", "frame",
+                "pairs", "followed", "u error RMS mm (r t a)", po.fields.strain.window_mm);
+    bool all_met = true;
+    for (const FieldFrameRow& row : FieldStore(*db).Frames()) {
+      const FrameField f = ReadFieldFile(results / row.path);
+      std::printf("%5d\n", f.frame);
+      const Errors all = FrameErrors(f, truth, rig, fs_.reference_frame, R, -1);
+      all_met &= PrintErrors("all", all);
+      if (f.frame == dump_frame && !dump_file.empty()) Dump(dump_file, all);
+      for (int p = 0; p < static_cast<int>(record.rig().pairs.size()); ++p) {
+        PrintErrors(record.rig().pairs[static_cast<std::size_t>(p)].id.c_str(),
+                    FrameErrors(f, truth, rig, fs_.reference_frame, R, p));
+      }
+      for (double w : windows) {
+        const std::string label = fmt::format("{:.0f}mm", w);
+        PrintErrors(label.c_str(),
+                    FrameErrors(AtWindow(f, w), truth, rig, fs_.reference_frame, R, -1));
+      }
+    }
+    std::printf("\nevery frame within the bars at the default window: %s\n",
+                all_met ? "met" : "NOT MET");
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "tubescope_field_bench: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
