@@ -116,10 +116,18 @@ void ExportCycles(const TestRecord& record, Database& db, const std::string& fra
 
 namespace {
 
+bool HasFields(Database& db) { return !FieldStore(db).Frames().empty(); }
+
 // Every done frame's mesh as .vtp, with a .pvd of them.
 void ExportMeshes(const TestRecord& record, Database& db, const fs::path& dir) {
   const FrameMeshes meshes(record, db);
-  if (meshes.empty()) throw Error(record.root().string() + ": no processed frame has a mesh to export");
+  if (meshes.empty()) {
+    if (!HasFields(db)) {
+      throw Error(record.root().string() + ": no processed frame has a mesh or a field to export");
+    }
+    std::printf("no meshes to export (processed with --no-mesh-files): the fields only\n");
+    return;
+  }
   const auto progress = MakeProgressBar();
   const std::size_t n = meshes.frames().size();
   std::string pvd =
@@ -135,8 +143,6 @@ void ExportMeshes(const TestRecord& record, Database& db, const fs::path& dir) {
   WriteTextAtomically(dir / "meshes.pvd", pvd + "</Collection>\n</VTKFile>\n");
   std::printf("wrote %zu meshes to %s (meshes.pvd)\n", n, dir.c_str());
 }
-
-bool HasFields(Database& db) { return !FieldStore(db).Frames().empty(); }
 
 void ExportFields(const TestRecord& record, Database& db, const ExportPaths& o) {
   if (!o.strain_csv.empty()) {

@@ -1,6 +1,7 @@
 # One test binary per stage target, mirroring analysis/.
 add_subdirectory(stereo)
 add_subdirectory(tracking)
+add_subdirectory(fields)
 add_subdirectory(cloud)
 add_subdirectory(fit)
 add_subdirectory(stagger)

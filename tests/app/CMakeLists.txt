@@ -6,8 +6,8 @@ tubescope_warnings(db_locker)
 tubescope_test(tubescope_app_tests
   SOURCES cli_test.cc calibrate_cli_test.cc process_cli_test.cc bad_input_cli_test.cc
     faults_cli_test.cc load_history_cli_test.cc cycles_cli_test.cc
-    stagger_learned_cli_test.cc stagger_like_cli_test.cc
-  DEPS tubescope::sim tubescope::calibration tubescope::processing tubescope::surface tubescope_sim_cache
+    stagger_learned_cli_test.cc stagger_like_cli_test.cc fields_cli_test.cc
+  DEPS tubescope::sim tubescope::calibration tubescope::processing tubescope::fields tubescope::surface tubescope_sim_cache
        opencv_imgcodecs opencv_imgproc)
 target_compile_definitions(tubescope_app_tests PRIVATE
   TUBESCOPE_DB_LOCKER="$<TARGET_FILE:db_locker>")

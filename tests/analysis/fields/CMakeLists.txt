@@ -1,0 +1,3 @@
+tubescope_test(tubescope_fields_tests
+  SOURCES frame_field_test.cc
+  DEPS tubescope::fields)

@@ -1,0 +1,187 @@
+// The displacement and strain fields end to end: `process` on the six-frame record (pair B
+// knocked from frame 3, so its points carry the stagger correction) with the simulator's exact
+// calibration follows the rig's material points, matches the simulator's truth of each point's
+// displacement, resumes to the same bytes, and `export` writes them as CSV, HDF5 (read back by
+// h5py, as a user's script would) and VTK with a ParaView time collection.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "acquisition/sim/material_truth.h"
+#include "acquisition/sim/sim_rig.h"
+#include "analysis/fields/frame_field.h"
+#include "analysis/processing/field_processing.h"
+#include "analysis/results/field_store.h"
+#include "analysis/results/result_store.h"
+#include "analysis/surface/specimen_frame.h"
+#include "core/database/database.h"
+#include "core/record/test_record.h"
+#include "tests/testing/sim_cache.h"
+#include "tests/testing/temp_dir.h"
+
+namespace tubescope {
+namespace {
+
+namespace fs = std::filesystem;
+
+double Rms(const std::vector<double>& v) {
+  double s = 0.;
+  for (double x : v) s += x * x;
+  return v.empty() ? 1e9 : std::sqrt(s / v.size());
+}
+
+// The specimen frame's rotation (world -> specimen) of the reference frame, as the fields use.
+Eigen::Matrix3d ReferenceRotation(const TestRecord& record, Database& db, int frame) {
+  for (const CylinderRow& c : ResultStore(db).Cylinders(frame)) {
+    if (c.method != Method::kCorrected) continue;
+    CylinderFit fit;
+    fit.axis = Eigen::Vector3d(c.axis[0], c.axis[1], c.axis[2]);
+    fit.point = Eigen::Vector3d(c.origin[0], c.origin[1], c.origin[2]);
+    return MakeSpecimenFrame(fit, record.rig().specimen, record.rig().lasers)
+        .T_specimen_world.linear();
+  }
+  ADD_FAILURE() << "no corrected cylinder for frame " << frame;
+  return Eigen::Matrix3d::Identity();
+}
+
+// Displacement error RMS per component (radial, tangential, axial) of one frame's field against
+// the truth of each point's material point (seen by the pair's left camera at the reference).
+std::array<double, 3> DisplacementErrors(const FrameField& ref, const FrameField& f,
+                                         const sim::SimRig& rig, const Eigen::Matrix3d& R) {
+  const sim::Specimen s0 = rig.SpecimenAt(ref.frame), st = rig.SpecimenAt(f.frame);
+  std::vector<double> e[3];
+  for (std::size_t i = 0; i < f.points.size(); ++i) {
+    const FieldPoint& p = f.points[i];
+    if (!p.followed()) continue;
+    const auto& cam = rig.cameras().at(static_cast<std::size_t>(2 * p.pair));
+    const auto m = sim::SeenMaterialPoint(cam, s0, {p.left_x_px, p.left_y_px}, 10, 89.);
+    if (!m) continue;
+    const Eigen::Vector3d d = R * sim::MaterialDisplacement(s0, st, m->theta, m->h);
+    const Eigen::Vector3d radial = Eigen::Vector3d(p.x_ref, 0., p.z_ref).normalized();
+    e[0].push_back(p.u_radial_mm - d.dot(radial));
+    e[1].push_back(p.u_tangential_mm - d.dot(radial.cross(Eigen::Vector3d::UnitY())));
+    e[2].push_back(p.u_axial_mm - d.y());
+  }
+  return {Rms(e[0]), Rms(e[1]), Rms(e[2])};
+}
+
+class FieldsCli : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new testing::TempDir;
+    rec_ = *dir_ / "rec";
+    testing::CopySixFrameRecordCalibrated(rec_);
+    const auto r = testing::RunTubescope(
+        {"process", rec_.string(), "--uncertainty-samples", "0", "--no-mesh-files"});
+    ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+    out_ = new std::string(r.out);
+  }
+  static void TearDownTestSuite() {
+    delete dir_;
+    delete out_;
+  }
+  static testing::TempDir* dir_;
+  static fs::path rec_;
+  static std::string* out_;
+};
+testing::TempDir* FieldsCli::dir_ = nullptr;
+fs::path FieldsCli::rec_;
+std::string* FieldsCli::out_ = nullptr;
+
+TEST_F(FieldsCli, FollowsTheRigsPointsWithinTheDisplacementBar) {
+  EXPECT_NE(out_->find("fields (reference frame 0, "), std::string::npos) << *out_;
+  EXPECT_NE(out_->find("6 made, 0 current"), std::string::npos) << *out_;
+  const TestRecord record = TestRecord::Open(rec_);
+  auto db = Database::Open(record.database_path());
+  const std::vector<FieldFrameRow> rows = FieldStore(*db).Frames();
+  ASSERT_EQ(rows.size(), 6u);
+  const FrameField ref = ReadFieldFile(record.ResultPath(rows[0].path));
+  const sim::SimRig rig(testing::SixFrameConfig());
+  const Eigen::Matrix3d R = ReferenceRotation(record, *db, 0);
+  for (const FieldFrameRow& row : rows) {
+    EXPECT_EQ(row.reference_frame, 0);
+    EXPECT_GT(row.points, 1500);
+    EXPECT_GE(row.followed, 0.95 * row.points) << "frame " << row.frame;
+    EXPECT_GE(row.with_strain, 0.8 * row.points) << "frame " << row.frame;
+    ASSERT_EQ(row.cameras.size(), 4u);
+    for (const FieldCameraRow& c : row.cameras) EXPECT_GT(c.median_zncc, 0.95) << c.camera;
+    const FrameField f = ReadFieldFile(record.ResultPath(row.path));
+    const auto e = DisplacementErrors(ref, f, rig, R);
+    std::printf("frame %d: %d/%d followed, displacement error RMS %.4f %.4f %.4f mm\n", f.frame,
+                row.followed, row.points, e[0], e[1], e[2]);
+    for (double x : e) EXPECT_LE(x, 0.05) << "frame " << f.frame;  // the bar
+    // Sigmas where measured: positive and of the matching's size (0.002-0.05 mm).
+    for (const FieldPoint& p : f.points) {
+      if (!p.followed() || f.frame == 0) continue;
+      EXPECT_GT(p.sigma_u_radial_mm, 0.001);
+      EXPECT_LT(p.sigma_u_radial_mm, 0.1);
+      break;
+    }
+  }
+}
+
+TEST_F(FieldsCli, AResumedRunGivesTheSameFieldsAndNoFieldsLeavesThemAlone) {
+  const TestRecord record = TestRecord::Open(rec_);
+  const fs::path last = record.ResultPath(FieldPath(5)), fourth = record.ResultPath(FieldPath(4));
+  const std::string before5 = testing::ReadFile(last), before4 = testing::ReadFile(fourth);
+  {
+    auto db = Database::Open(record.database_path());
+    db->Execute("DELETE FROM field_frames WHERE frame >= 4");
+  }
+  fs::remove(last);
+  fs::remove(fourth);
+  const auto r = testing::RunTubescope({"process", rec_.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("2 made, 4 current (kept)"), std::string::npos) << r.out;
+  EXPECT_EQ(testing::ReadFile(fourth), before4) << "frame 4 seeded from frame 3's stored seeds";
+  EXPECT_EQ(testing::ReadFile(last), before5);
+  const auto n = testing::RunTubescope({"process", rec_.string(), "--no-fields"});
+  ASSERT_EQ(n.exit_code, 0) << n.out << n.err;
+  EXPECT_EQ(n.out.find("fields"), std::string::npos) << n.out;
+  EXPECT_EQ(testing::ReadFile(last), before5);
+}
+
+TEST_F(FieldsCli, ExportsTheFieldsAsCsvHdf5AndVtk) {
+  const fs::path csv = *dir_ / "strain.csv", h5 = *dir_ / "fields.h5", vtp = *dir_ / "vtp";
+  const auto e = testing::RunTubescope({"export", rec_.string(), "--strain-csv", csv.string(),
+                                        "--fields-h5", h5.string(), "--vtp", vtp.string()});
+  ASSERT_EQ(e.exit_code, 0) << e.out << e.err;
+  const std::string text = testing::ReadFile(csv);
+  std::vector<std::string> columns;
+  std::stringstream header(text.substr(0, text.find('\n')));
+  for (std::string c; std::getline(header, c, ',');) columns.push_back(c);
+  for (const char* c : {"frame", "point", "height_mm", "angle_deg", "u_radial_mm",
+                        "u_tangential_mm", "u_axial_mm", "e_hoop", "e_axial", "e_shear", "e1",
+                        "e2", "sigma_u_radial_mm", "sigma_e_hoop", "sigma_e_axial"}) {
+    EXPECT_NE(std::find(columns.begin(), columns.end(), c), columns.end()) << c;
+  }
+  const TestRecord record = TestRecord::Open(rec_);
+  const FrameField f5 = ReadFieldFile(record.ResultPath(FieldPath(5)));
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'),
+            static_cast<std::ptrdiff_t>(1 + 6 * f5.points.size()));
+  // h5py reads the HDF5 export: six frame groups, the columns, frame 5's hoop strain of a point.
+  std::size_t k = 0;
+  while (k < f5.points.size() && !f5.points[k].has_strain()) ++k;
+  ASSERT_LT(k, f5.points.size());
+  const fs::path script = *dir_ / "read.py";
+  std::ofstream(script) << "import h5py, sys\n"
+                        << "f = h5py.File(sys.argv[1], 'r')\n"
+                        << "g = f['frames/000005']\n"
+                        << "print(len(f['frames']), int(g.attrs['frame']), len(g['e_hoop']), "
+                        << "'%.9g' % g['e_hoop'][" << k << "], g['u_radial_mm'].attrs['units'].decode())\n";
+  const auto py = testing::RunCommand({"/usr/bin/python3", script.string(), h5.string()});
+  ASSERT_EQ(py.exit_code, 0) << py.out << py.err;
+  char expected[128];
+  std::snprintf(expected, sizeof expected, "6 5 %zu %.9g mm", f5.points.size(), f5.points[k].e_hoop);
+  EXPECT_EQ(py.out.substr(0, py.out.find('\n')), expected);
+  const std::string pvd = testing::ReadFile(vtp / "fields.pvd");
+  EXPECT_EQ(std::count(pvd.begin(), pvd.end(), '\n'), 11) << pvd;  // 5 lines + 6 data sets
+  EXPECT_NE(pvd.find("file=\"fields_000005.vtp\""), std::string::npos) << pvd;
+  EXPECT_GT(fs::file_size(vtp / "fields_000005.vtp"), 10000u);
+}
+
+}  // namespace
+}  // namespace tubescope
