@@ -158,6 +158,41 @@ FrameField AtWindow(FrameField f, double window) {
   return f;
 }
 
+Eigen::Matrix3d ReferenceRotation(const TestRecord& record, Database& db, int frame) {
+  for (const CylinderRow& c : ResultStore(db).Cylinders(frame)) {
+    if (c.method != Method::kCorrected) continue;
+    CylinderFit fit;
+    fit.axis = Eigen::Vector3d(c.axis[0], c.axis[1], c.axis[2]);
+    fit.point = Eigen::Vector3d(c.origin[0], c.origin[1], c.origin[2]);
+    return MakeSpecimenFrame(fit, record.rig().specimen, record.rig().lasers)
+        .T_specimen_world.linear();
+  }
+  throw std::runtime_error("no corrected cylinder in the reference frame");
+}
+
+// Every frame's rows: all pairs, each pair, the other windows; whether every frame met the bars.
+bool PrintFrames(const TestRecord& record, Database& db, const sim::SimRig& rig,
+                 const std::vector<Truth>& truth, int ref, const Eigen::Matrix3d& R,
+                 const std::vector<double>& windows, int dump_frame, const std::string& dump) {
+  bool all_met = true;
+  for (const FieldFrameRow& row : FieldStore(db).Frames()) {
+    const FrameField f = ReadFieldFile(record.ResultPath(row.path));
+    std::printf("%5d\n", f.frame);
+    const Errors all = FrameErrors(f, truth, rig, ref, R, -1);
+    all_met &= PrintErrors("all", all);
+    if (f.frame == dump_frame && !dump.empty()) Dump(dump, all);
+    for (int p = 0; p < static_cast<int>(record.rig().pairs.size()); ++p) {
+      PrintErrors(record.rig().pairs[static_cast<std::size_t>(p)].id.c_str(),
+                  FrameErrors(f, truth, rig, ref, R, p));
+    }
+    for (double w : windows) {
+      const std::string label = fmt::format("{:.0f}mm", w);
+      PrintErrors(label.c_str(), FrameErrors(AtWindow(f, w), truth, rig, ref, R, -1));
+    }
+  }
+  return all_met;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -213,35 +248,11 @@ int main(int argc, char** argv) {
     const FrameField ref = ReadFieldFile(results / FieldPath(fs_.reference_frame));
     const std::vector<Truth> truth =
         MaterialOf(ref, sim::SimRig(config), fs_.reference_frame, po.fields.track.subset_radius);
-    Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
-    for (const CylinderRow& c : ResultStore(*db).Cylinders(fs_.reference_frame)) {
-      if (c.method != Method::kCorrected) continue;
-      CylinderFit fit;
-      fit.axis = Eigen::Vector3d(c.axis[0], c.axis[1], c.axis[2]);
-      fit.point = Eigen::Vector3d(c.origin[0], c.origin[1], c.origin[2]);
-      R = MakeSpecimenFrame(fit, record.rig().specimen, record.rig().lasers)
-              .T_specimen_world.linear();
-    }
-    const sim::SimRig rig(config);
+    const Eigen::Matrix3d R = ReferenceRotation(record, *db, fs_.reference_frame);
     std::printf("%5s %-6s %11s | %-23s | strain error RMS microstrain at %.0f mm\n", "frame",
                 "pairs", "followed", "u error RMS mm (r t a)", po.fields.strain.window_mm);
-    bool all_met = true;
-    for (const FieldFrameRow& row : FieldStore(*db).Frames()) {
-      const FrameField f = ReadFieldFile(results / row.path);
-      std::printf("%5d\n", f.frame);
-      const Errors all = FrameErrors(f, truth, rig, fs_.reference_frame, R, -1);
-      all_met &= PrintErrors("all", all);
-      if (f.frame == dump_frame && !dump_file.empty()) Dump(dump_file, all);
-      for (int p = 0; p < static_cast<int>(record.rig().pairs.size()); ++p) {
-        PrintErrors(record.rig().pairs[static_cast<std::size_t>(p)].id.c_str(),
-                    FrameErrors(f, truth, rig, fs_.reference_frame, R, p));
-      }
-      for (double w : windows) {
-        const std::string label = fmt::format("{:.0f}mm", w);
-        PrintErrors(label.c_str(),
-                    FrameErrors(AtWindow(f, w), truth, rig, fs_.reference_frame, R, -1));
-      }
-    }
+    const bool all_met = PrintFrames(record, *db, sim::SimRig(config), truth, fs_.reference_frame,
+                                     R, windows, dump_frame, dump_file);
     std::printf("\nevery frame within the bars at the default window: %s\n",
                 all_met ? "met" : "NOT MET");
   } catch (const std::exception& e) {
