@@ -211,6 +211,11 @@ void AddFieldOptions(CLI::App& cmd, ProcessArgs& a) {
   cmd.add_option("--field-subset", a.fields.track.subset_radius,
                  "Half-size of a material point's subset (px; the subset is 2r+1 square)")
       ->capture_default_str();
+  cmd.add_option("--field-max-incidence", a.fields.max_incidence_deg,
+                 "Follow points only where the tube faces both cameras of the pair within this "
+                 "angle (deg; larger: more of the tube, noisier strain at the edges of each "
+                 "pair's view; docs/tracking.md)")
+      ->capture_default_str();
   cmd.add_option("--strain-window", a.fields.strain.window_mm,
                  "Radius of the strain window on the reference surface (mm; larger: less noise, "
                  "less detail; the measured trade-off in docs/tracking.md)")

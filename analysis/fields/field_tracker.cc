@@ -111,6 +111,17 @@ double Sd(const Eigen::Matrix3d& cov, const Eigen::Vector3d& dir) {
 
 }  // namespace
 
+FieldReference MakeFieldReference(int frame, const CylinderRow& c, const Rig& rig) {
+  FieldReference ref;
+  ref.frame = frame;
+  ref.cylinder.ok = true;
+  ref.cylinder.axis = Eigen::Vector3d(c.axis[0], c.axis[1], c.axis[2]).normalized();
+  ref.cylinder.point = Eigen::Vector3d(c.origin[0], c.origin[1], c.origin[2]);
+  ref.cylinder.radius_mm = c.radius_mm;
+  ref.specimen = MakeSpecimenFrame(ref.cylinder, rig.specimen, rig.lasers);
+  return ref;
+}
+
 struct FieldTracker::PairTracks {
   int pair_index = 0;
   std::string id;

@@ -20,6 +20,7 @@
 #include "analysis/fit/cylinder_fit.h"
 #include "analysis/surface/specimen_frame.h"
 #include "calibration/calibration.h"
+#include "core/record/measurement.h"
 #include "core/record/rig.h"
 
 namespace tubescope {
@@ -31,6 +32,10 @@ struct FieldReference {
   CylinderFit cylinder;
   SpecimenFrame specimen;
 };
+
+// The reference of `frame` from its stored corrected cylinder (world) and the rig's base plane
+// and lasers; Error when the lasers are along the axis (MakeSpecimenFrame).
+FieldReference MakeFieldReference(int frame, const CylinderRow& corrected, const Rig& rig);
 
 // Per pair id, the world translation (x, z) its stagger correction applied in a frame (pairs
 // not listed: none).

@@ -29,15 +29,7 @@ double SecondsSince(std::chrono::steady_clock::time_point t) {
 // The reference frame's corrected cylinder and its specimen frame; Error when it has none.
 FieldReference LoadReference(const Rig& rig, const ResultStore& results, int frame) {
   for (const CylinderRow& c : results.Cylinders(frame)) {
-    if (c.method != Method::kCorrected) continue;
-    FieldReference ref;
-    ref.frame = frame;
-    ref.cylinder.ok = true;
-    ref.cylinder.axis = Eigen::Vector3d(c.axis[0], c.axis[1], c.axis[2]).normalized();
-    ref.cylinder.point = Eigen::Vector3d(c.origin[0], c.origin[1], c.origin[2]);
-    ref.cylinder.radius_mm = c.radius_mm;
-    ref.specimen = MakeSpecimenFrame(ref.cylinder, rig.specimen, rig.lasers);
-    return ref;
+    if (c.method == Method::kCorrected) return MakeFieldReference(frame, c, rig);
   }
   throw Error(fmt::format("reference frame {}: no corrected cylinder stored", frame));
 }

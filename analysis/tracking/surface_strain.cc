@@ -47,10 +47,6 @@ void StrainSigmas(const Eigen::MatrixXd& cov, const std::vector<std::size_t>& ne
   out.sigma_e_shear = 0.5 * std::sqrt(var.x() * c_v + var.y() * c_u);
 }
 
-// A fit whose gradient is this many times noisier than a full window's (4 / N in window units)
-// is ill-posed (the points bunched, an offset column nearly collinear with the gradient).
-constexpr double kMaxInflation = 4.;
-
 // `mix`: the other pairs' points join the window with their own offsets; else the point's own
 // pair's alone.
 PointStrain StrainAt(std::size_t i, const StrainInput& in, const Eigen::Vector3d& axis_point,
@@ -72,7 +68,8 @@ PointStrain StrainAt(std::size_t i, const StrainInput& in, const Eigen::Vector3d
   const std::vector<int> others = mix ? OtherGroups(i, in, near) : std::vector<int>{};
   out.points = static_cast<int>(near.size());
   if (out.points < std::max(o.min_points, 8)) return out;
-  const auto cols = static_cast<Eigen::Index>(6 + others.size());
+  const Eigen::Index base = o.quadratic ? 6 : 3;
+  const auto cols = base + static_cast<Eigen::Index>(others.size());
   Eigen::MatrixXd M = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(near.size()), cols);
   Eigen::MatrixXd Y(near.size(), 3);
   Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
@@ -80,11 +77,14 @@ PointStrain StrainAt(std::size_t i, const StrainInput& in, const Eigen::Vector3d
     const Eigen::Vector3d d = X[near[k]] - X[i];
     const double u = d.dot(hoop) / o.window_mm, v = d.dot(a) / o.window_mm;  // scaled
     const auto row = static_cast<Eigen::Index>(k);
-    M.block<1, 6>(row, 0) << 1., u, v, u * u, u * v, v * v;
+    M.block<1, 3>(row, 0) << 1., u, v;
+    if (o.quadratic) M.block<1, 3>(row, 3) << u * u, u * v, v * v;
     for (std::size_t g = 0; g < others.size(); ++g) {
-      if (in.group[near[k]] == others[g]) M(row, static_cast<Eigen::Index>(6 + g)) = 1.;
+      if (in.group[near[k]] == others[g]) M(row, base + static_cast<Eigen::Index>(g)) = 1.;
     }
-    Y.row(static_cast<Eigen::Index>(k)) = (x[near[k]] - x[i]).transpose();
+    // The displacement: the reference surface's own shape (its curvature, the noise of the
+    // reference places) stays out of the fit.
+    Y.row(static_cast<Eigen::Index>(k)) = (x[near[k]] - X[near[k]]).transpose();
     centroid += Eigen::Vector2d(u, v) / static_cast<double>(near.size());
   }
   // A window cut by the edge of what was followed: the fit would extrapolate to the point.
@@ -93,11 +93,13 @@ PointStrain StrainAt(std::size_t i, const StrainInput& in, const Eigen::Vector3d
   if (qr.rank() < cols) return out;
   const Eigen::MatrixXd cov = (M.transpose() * M).inverse();
   const double full = 4. / static_cast<double>(near.size());
-  if (cov(1, 1) > kMaxInflation * full || cov(2, 2) > kMaxInflation * full) return out;
+  // A full window's gradient variance is 4 / N (in window units).
+  if (cov(1, 1) > o.max_inflation * full || cov(2, 2) > o.max_inflation * full) return out;
   const Eigen::MatrixXd C = qr.solve(Y);  // 6 x 3
+  // F = dx/dS = the reference surface's tangents + the displacement's gradient.
   Eigen::Matrix<double, 3, 2> F;
-  F.col(0) = C.row(1).transpose() / o.window_mm;
-  F.col(1) = C.row(2).transpose() / o.window_mm;
+  F.col(0) = hoop + C.row(1).transpose() / o.window_mm;
+  F.col(1) = a + C.row(2).transpose() / o.window_mm;
   const Eigen::Matrix2d E = 0.5 * (F.transpose() * F - Eigen::Matrix2d::Identity());
   out.e_hoop = E(0, 0);
   out.e_axial = E(1, 1);
@@ -112,12 +114,31 @@ PointStrain StrainAt(std::size_t i, const StrainInput& in, const Eigen::Vector3d
   return out;
 }
 
+// The first well-posed fit of: every pair's points with the quadratic terms, then linear only
+// (a lopsided window at the edge of the followed region, where the quadratic terms would
+// amplify the noise), then the point's own pair's points the same two ways.
+PointStrain StrainWithFallbacks(std::size_t i, const StrainInput& in,
+                                const Eigen::Vector3d& axis_point, const Eigen::Vector3d& a,
+                                const StrainOptions& o) {
+  StrainOptions linear = o;
+  linear.quadratic = false;
+  PointStrain s;
+  for (const bool mix : {true, false}) {
+    if (!mix && in.group.empty()) break;
+    s = StrainAt(i, in, axis_point, a, o, mix);
+    if (!s.ok && o.quadratic && o.linear_fallback) s = StrainAt(i, in, axis_point, a, linear, mix);
+    if (s.ok) return s;
+  }
+  return s;
+}
+
 }  // namespace
 
 void StrainOptions::Check() const {
   options::ExpectPositive("window_mm", window_mm);
   options::ExpectInRange("min_points", min_points, 8, 100000);
   options::ExpectInRange("max_offcentre", max_offcentre, 0., 1.);
+  options::ExpectInRange("max_inflation", max_inflation, 1., 1000.);
 }
 
 std::vector<PointStrain> SurfaceStrains(
@@ -143,9 +164,7 @@ std::vector<PointStrain> SurfaceStrains(
   cv::parallel_for_(cv::Range(0, static_cast<int>(in.X.size())), [&](const cv::Range& r) {
     for (int k = r.start; k < r.end; ++k) {
       const auto i = static_cast<std::size_t>(k);
-      PointStrain s = StrainAt(i, in, axis_point, a, o, true);
-      if (!s.ok && !in.group.empty()) s = StrainAt(i, in, axis_point, a, o, false);
-      out[index[i]] = s;
+      out[index[i]] = StrainWithFallbacks(i, in, axis_point, a, o);
     }
   });
   return out;

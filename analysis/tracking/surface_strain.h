@@ -1,9 +1,9 @@
 // Strain of the tube's surface from its tracked material points: at each point, the points of
 // the reference frame within a strain window (mm, on the reference surface) give the surface's
-// deformation gradient by a least-squares fit of their current positions against their
-// reference positions in the point's tangent plane (linear plus quadratic terms, so that the
-// tube's curvature and a bulge's do not leak into the gradient), and from it the Green-Lagrange
-// strain in the reference surface's hoop / axial basis. Hoop runs along increasing angle about
+// deformation gradient by a least-squares fit of their displacements over their reference
+// positions in the point's tangent plane (linear plus quadratic terms; fitting the displacement
+// keeps the tube's own curvature out of the gradient), F = the reference tangents + the
+// displacement's gradient, and from it the Green-Lagrange strain in the reference surface's hoop / axial basis. Hoop runs along increasing angle about
 // the axis, n x a (n the outward normal, a the axis); axial along a.
 #pragma once
 
@@ -22,12 +22,22 @@ struct StrainOptions {
   // The neighbours' centroid farther from the point than this (in windows): the window is cut
   // by the edge of the followed region and the fit would extrapolate; no strain there.
   double max_offcentre = 0.25;
+  // A fit whose gradient terms are this many times noisier than a full window's (the points
+  // bunched, an offset column nearly collinear with the gradient) is ill-posed: no strain.
+  double max_inflation = 1.5;
+  // The displacement fitted with linear and quadratic terms (a bulge's curvature stays out of
+  // the gradient where the window is lopsided) or linear ones only.
+  bool quadratic = true;
+  bool linear_fallback = true;  // where the quadratic fit is ill-posed, the linear one
 
   template <class Self, class Visit>
   static void Fields(Self& s, Visit& v) {
     v("window_mm", s.window_mm);
     v("min_points", s.min_points);
     v("max_offcentre", s.max_offcentre);
+    v("max_inflation", s.max_inflation);
+    v("quadratic", s.quadratic);
+    v("linear_fallback", s.linear_fallback);
   }
   void Check() const;  // throws OptionError naming the field
 };

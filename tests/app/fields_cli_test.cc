@@ -12,6 +12,7 @@
 
 #include "acquisition/sim/material_truth.h"
 #include "acquisition/sim/sim_rig.h"
+#include "analysis/fields/field_tracker.h"
 #include "analysis/fields/frame_field.h"
 #include "analysis/processing/field_processing.h"
 #include "analysis/results/field_store.h"
@@ -37,11 +38,7 @@ double Rms(const std::vector<double>& v) {
 Eigen::Matrix3d ReferenceRotation(const TestRecord& record, Database& db, int frame) {
   for (const CylinderRow& c : ResultStore(db).Cylinders(frame)) {
     if (c.method != Method::kCorrected) continue;
-    CylinderFit fit;
-    fit.axis = Eigen::Vector3d(c.axis[0], c.axis[1], c.axis[2]);
-    fit.point = Eigen::Vector3d(c.origin[0], c.origin[1], c.origin[2]);
-    return MakeSpecimenFrame(fit, record.rig().specimen, record.rig().lasers)
-        .T_specimen_world.linear();
+    return MakeFieldReference(frame, c, record.rig()).specimen.T_specimen_world.linear();
   }
   ADD_FAILURE() << "no corrected cylinder for frame " << frame;
   return Eigen::Matrix3d::Identity();

@@ -15,12 +15,14 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <array>
 #include <map>
 
 #include <fmt/core.h>
 
 #include "acquisition/sim/material_truth.h"
 #include "acquisition/sim/sim_rig.h"
+#include "analysis/fields/field_tracker.h"
 #include "analysis/fields/frame_field.h"
 #include "analysis/processing/field_processing.h"
 #include "analysis/processing/record_processing.h"
@@ -78,6 +80,7 @@ std::vector<Truth> MaterialOf(const FrameField& ref, const sim::SimRig& rig, int
 struct Errors {
   std::vector<double> u[3], hoop, axial, true_hoop, true_axial;
   std::vector<const FieldPoint*> strain_points;  // the points of `hoop` and `axial`
+  std::vector<std::array<double, 3>> strain_u;    // their displacement errors
   int followed = 0, points = 0;
 };
 
@@ -99,6 +102,7 @@ Errors FrameErrors(const FrameField& f, const std::vector<Truth>& truth, const s
     e.u[1].push_back(p.u_tangential_mm - d.dot(hoop));
     e.u[2].push_back(p.u_axial_mm - d.y());
     if (!p.has_strain()) continue;
+    e.strain_u.push_back({e.u[0].back(), e.u[1].back(), e.u[2].back()});
     const sim::SurfaceStrain t = sim::MaterialStrain(s0, st, truth[i].theta, truth[i].h);
     e.hoop.push_back(p.e_hoop - t.e_hoop);
     e.axial.push_back(p.e_axial - t.e_axial);
@@ -114,9 +118,9 @@ bool PrintErrors(const char* label, const Errors& e) {
   const bool strain_ok = !(Rms(e.hoop) > bar_h) && !(Rms(e.axial) > bar_a);
   const bool disp_ok = !(Rms(e.u[0]) > 0.05 || Rms(e.u[1]) > 0.05 || Rms(e.u[2]) > 0.05);
   std::printf(
-      "  %-6s %5d/%5d | %7.4f %7.4f %7.4f | hoop %6.0f (p50 %5.0f p95 %5.0f max %6.0f, bar %5.0f) "
+      "  %-6s %5d/%5d %5zu | %7.4f %7.4f %7.4f | hoop %6.0f (p50 %5.0f p95 %5.0f max %6.0f, bar %5.0f) "
       "axial %6.0f (p50 %5.0f max %6.0f, bar %5.0f) true hoop RMS %6.0f | %s\n",
-      label, e.followed, e.points, Rms(e.u[0]), Rms(e.u[1]), Rms(e.u[2]), 1e6 * Rms(e.hoop),
+      label, e.followed, e.points, e.hoop.size(), Rms(e.u[0]), Rms(e.u[1]), Rms(e.u[2]), 1e6 * Rms(e.hoop),
       1e6 * AbsQuantile(e.hoop, 0.5), 1e6 * AbsQuantile(e.hoop, 0.95), 1e6 * MaxAbs(e.hoop),
       1e6 * bar_h, 1e6 * Rms(e.axial), 1e6 * AbsQuantile(e.axial, 0.5), 1e6 * MaxAbs(e.axial),
       1e6 * bar_a,
@@ -128,11 +132,14 @@ bool PrintErrors(const char* label, const Errors& e) {
 void Dump(const std::string& file, const Errors& e) {
   std::FILE* out = std::fopen(file.c_str(), "w");
   if (!out) throw std::runtime_error(file + ": cannot write");
-  std::fprintf(out, "pair,height_mm,angle_deg,e_hoop_error,e_axial_error,true_hoop,true_axial\n");
+  std::fprintf(out,
+               "pair,height_mm,angle_deg,e_hoop_error,e_axial_error,true_hoop,true_axial,"
+               "u_radial_error_mm,u_tangential_error_mm,u_axial_error_mm\n");
   for (std::size_t i = 0; i < e.hoop.size(); ++i) {
     const FieldPoint& p = *e.strain_points[i];
-    std::fprintf(out, "%d,%.2f,%.2f,%.6g,%.6g,%.6g,%.6g\n", p.pair, p.y_ref, p.angle_deg,
-                 e.hoop[i], e.axial[i], e.true_hoop[i], e.true_axial[i]);
+    std::fprintf(out, "%d,%.2f,%.2f,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n", p.pair, p.y_ref,
+                 p.angle_deg, e.hoop[i], e.axial[i], e.true_hoop[i], e.true_axial[i],
+                 e.strain_u[i][0], e.strain_u[i][1], e.strain_u[i][2]);
   }
   std::fclose(out);
 }
@@ -161,11 +168,7 @@ FrameField AtWindow(FrameField f, double window) {
 Eigen::Matrix3d ReferenceRotation(const TestRecord& record, Database& db, int frame) {
   for (const CylinderRow& c : ResultStore(db).Cylinders(frame)) {
     if (c.method != Method::kCorrected) continue;
-    CylinderFit fit;
-    fit.axis = Eigen::Vector3d(c.axis[0], c.axis[1], c.axis[2]);
-    fit.point = Eigen::Vector3d(c.origin[0], c.origin[1], c.origin[2]);
-    return MakeSpecimenFrame(fit, record.rig().specimen, record.rig().lasers)
-        .T_specimen_world.linear();
+    return MakeFieldReference(frame, c, record.rig()).specimen.T_specimen_world.linear();
   }
   throw std::runtime_error("no corrected cylinder in the reference frame");
 }
@@ -212,6 +215,14 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   cli.add_option("--grid-px", fo.grid_step_px, "Grid step (px)")->capture_default_str();
   cli.add_option("--window", fo.strain.window_mm, "Strain window (mm)")->capture_default_str();
+  cli.add_option("--max-offcentre", fo.strain.max_offcentre, "Strain window's off-centre limit")
+      ->capture_default_str();
+  cli.add_option("--max-inflation", fo.strain.max_inflation, "Strain fit's variance limit")
+      ->capture_default_str();
+  cli.add_option("--quadratic", fo.strain.quadratic, "Strain fit's quadratic terms (0 / 1)")
+      ->capture_default_str();
+  cli.add_option("--linear-fallback", fo.strain.linear_fallback, "Linear where ill-posed (0/1)")
+      ->capture_default_str();
   int dump_frame = -1;
   std::string dump_file;
   cli.add_option("--dump-frame", dump_frame, "Write this frame's per-point strain errors...");

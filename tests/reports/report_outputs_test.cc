@@ -201,7 +201,13 @@ TEST(ReportOutputs, VtpExportRoundTripAndCommand) {
   EXPECT_TRUE(fs::exists(tmp / "d.csv"));
   const auto none = testing::RunTubescope({"export", dir.string()});
   EXPECT_NE(none.exit_code, 0);
-  EXPECT_NE(none.err.find("give --csv FILE, --frames-csv FILE, --cycles-csv FILE and/or --vtp DIR"), std::string::npos) << none.err;
+  EXPECT_NE(none.err.find("give --csv FILE, --frames-csv FILE, --cycles-csv FILE, --strain-csv "
+                          "FILE, --fields-h5 FILE and/or --vtp DIR"),
+            std::string::npos)
+      << none.err;
+  // The meshes' time collection for ParaView, one data set a frame.
+  const std::string pvd = testing::ReadFile(tmp / "vtp" / "meshes.pvd");
+  EXPECT_NE(pvd.find("file=\"000002.vtp\""), std::string::npos) << pvd;
 }
 
 TEST(ReportOutputs, WeakGeometryFlagReachesTheExportAndTheReport) {

@@ -160,8 +160,10 @@ TEST_F(ShardStore, RefusesAShardOfAnotherRig) {
 
 TEST_F(ShardStore, EveryPerFrameTableIsMergedOrIsNotProcessings) {
   // Tables with a frame column that processing does not write: its frame state (merged by
-  // itself), the live path's shots and events, and the merge's own bookkeeping.
-  const std::set<std::string> not_results = {"frames", "shots", "events", "shard_frames"};
+  // itself), the live path's shots and events, the merge's own bookkeeping, and the fields,
+  // which a cluster task does not make (the merge job makes them over the merged frames).
+  const std::set<std::string> not_results = {"frames",       "shots",        "events",
+                                             "shard_frames", "field_frames", "field_cameras"};
   Statement st = main_->Prepare(
       "SELECT m.name FROM sqlite_master m, pragma_table_info(m.name) p "
       "WHERE m.type = 'table' AND p.name = 'frame' ORDER BY m.name");
