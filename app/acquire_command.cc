@@ -75,6 +75,16 @@ void PrintMeasured(const LiveResult& r) {
     line += fmt::format("  cycle {}{} {:+.2f} mm", r.load->cycle,
                         r.load->half.empty() ? "" : " " + r.load->half, r.load->displacement_mm);
   }
+  if (r.field) {
+    line += fmt::format("  fields {}/{} followed", r.field->followed, r.field->points);
+    if (r.field->peak_e_hoop) {
+      line += fmt::format(", peak hoop {:.0f} microstrain at {:.0f} mm, {:.0f} deg",
+                          1e6 * *r.field->peak_e_hoop, r.field->peak_height_mm.value_or(0.),
+                          r.field->peak_angle_deg.value_or(0.));
+    }
+  } else if (!r.field_problem.empty()) {
+    line += "  no field: " + r.field_problem;
+  }
   if (r.bulge && r.bulge->ok) {
     line += fmt::format("  bulge {:.2f} mm at {:.0f} mm{}", r.bulge->amplitude_mm,
                         r.bulge->height_mm, r.bulge_beyond ? " (beyond the noise band)" : "");
@@ -260,6 +270,7 @@ struct MonitorArgs {
   AcquireArgs acquire;
   std::string follow;
   Matcher matcher = StereoOptions{}.matcher;
+  bool no_fields = false;
   std::string controller_log;
   double log_offset_s = 0.;
 };
@@ -294,6 +305,7 @@ int RunMonitor(const MonitorArgs& m) {
   RunStore runs(*db);
   LiveProcessingOptions lo;
   lo.process.pipeline.stereo.matcher = m.matcher;
+  lo.process.fields.enabled = !m.no_fields;
   lo.controller_log = m.controller_log;
   lo.log_offset_s = m.log_offset_s;
   const auto run = runs.BeginRun({"monitor", SoftwareVersion(), OptionsJson(lo.process)});
@@ -339,6 +351,9 @@ void RegisterMonitor(CLI::App& app, Action& action) {
   AddModeOption(*cmd, "--matcher", m->matcher,
                 "dic (the default: image correlation on a 2 mm grid) or sgbm (semi-global "
                 "matching alone, denser and less accurate), as in `process`");
+  cmd->add_flag("--no-fields", m->no_fields,
+                "Do not follow material points: no displacement or strain per shot (made by "
+                "default from the first measured shot, ~0.3 s a shot; docs/tracking.md)");
   cmd->add_option("--controller-log", m->controller_log,
                   "The loading frame's log as the controller writes it during the test: read "
                   "again when it grows, stored as the record's loading history, each frame's "

@@ -104,119 +104,125 @@ void SummarizeLast(const FieldStore& store, FieldSummary& s) {
 
 }  // namespace
 
-namespace {
+FieldMaker::FieldMaker(const TestRecord& record, Database& db, std::int64_t run_id,
+                       const ProcessOptions& o, FieldReference reference,
+                       std::optional<std::int64_t> reference_run)
+    : record_(record),
+      db_(db),
+      run_id_(run_id),
+      options_(o),
+      reference_(std::move(reference)),
+      signature_(Signature(o.fields, reference_.frame, reference_run)) {}
 
-// One run of the fields: the tracker made when the first field is to be computed.
-class FieldRun {
- public:
-  FieldRun(const TestRecord& record, Database& db, std::int64_t run_id, const ProcessOptions& o,
-           FieldReference reference, std::map<int, FrameEntry> entries)
-      : record_(record),
-        db_(db),
-        run_id_(run_id),
-        options_(o),
-        reference_(std::move(reference)),
-        entries_(std::move(entries)) {}
+FieldMaker::~FieldMaker() = default;
 
-  // The frame's field is current: made from this signature and the frame's present result.
-  bool Current(int frame, const FrameRow& row) const {
-    if (options_.force) return false;
-    const auto stored = FieldStore(db_).Frame(frame);
-    std::error_code ec;
-    return stored && stored->signature == signature && stored->frame_run_id == row.run_id &&
-           fs::exists(record_.ResultPath(stored->path), ec);
+bool FieldMaker::Current(int frame, const FrameRow& row) const {
+  if (options_.force) return false;
+  const auto stored = FieldStore(db_).Frame(frame);
+  std::error_code ec;
+  return stored && stored->signature == signature_ && stored->frame_run_id == row.run_id &&
+         fs::exists(record_.ResultPath(stored->path), ec);
+}
+
+std::optional<int> FieldMaker::LatestCurrentBefore(int frame) const {
+  std::optional<int> best;
+  for (const FieldFrameRow& r : FieldStore(db_).Frames()) {
+    if (r.frame < frame && r.frame >= reference_.frame && r.signature == signature_) best = r.frame;
   }
+  return best;
+}
 
-  // Computes and stores the field of `frame`, the tracker seeded from frame `seed`'s field.
-  void Compute(int frame, const FrameRow& row, int seed) {
-    const auto t0 = std::chrono::steady_clock::now();
-    const ResultStore results(db_);
-    if (!tracker_) {
-      const Calibration cal = Calibration::Load(record_.calibration_yaml_path());
-      tracker_ = std::make_unique<FieldTracker>(
-          cal, record_.rig(), reference_,
-          LoadFrameImages(record_, entries_.at(reference_.frame)),
-          Shifts(results, reference_.frame), options_.fields);
-      seeds_of_ = reference_.frame;
-    }
-    FrameField field;
-    if (frame == reference_.frame) {
-      field = tracker_->reference_field();
-    } else {
-      if (seeds_of_ != seed) {
-        tracker_->Resume(seed == reference_.frame
-                             ? tracker_->reference_field()
-                             : ReadFieldFile(record_.ResultPath(FieldPath(seed))));
-      }
-      seeds_of_ = INT_MIN;  // a failure below leaves the tracker's seeds undefined
-      field = tracker_->Next(frame, LoadFrameImages(record_, entries_.at(frame)),
-                             Shifts(results, frame));
-    }
-    seeds_of_ = frame;
-    WriteFieldFile(record_.ResultPath(FieldPath(frame)), field);
-    const double seconds = SecondsSince(t0);
-    FieldStore(db_).Commit(ToRow(field, run_id_, row.run_id, signature, seconds));
-    total_seconds_ += seconds;
+const FrameEntry& FieldMaker::Entry(int frame) {
+  if (!entries_.count(frame)) {
+    for (FrameEntry& e : record_.Frames()) entries_.insert_or_assign(e.frame, std::move(e));
   }
+  const auto it = entries_.find(frame);
+  if (it == entries_.end()) throw Error(fmt::format("frame {} is not in the index", frame));
+  return it->second;
+}
 
-  std::size_t points() const { return tracker_ ? tracker_->size() : 0; }
-  double total_seconds() const { return total_seconds_; }
-  std::string signature;
+FieldFrameRow FieldMaker::Compute(int frame, const FrameRow& row, int seed) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const ResultStore results(db_);
+  if (!tracker_) {
+    const Calibration cal = Calibration::Load(record_.calibration_yaml_path());
+    tracker_ = std::make_unique<FieldTracker>(cal, record_.rig(), reference_,
+                                              LoadFrameImages(record_, Entry(reference_.frame)),
+                                              Shifts(results, reference_.frame), options_.fields);
+    seeds_of_ = reference_.frame;
+  }
+  FrameField field;
+  if (frame == reference_.frame) {
+    field = tracker_->reference_field();
+  } else {
+    if (seeds_of_ != seed) {
+      tracker_->Resume(seed == reference_.frame
+                           ? tracker_->reference_field()
+                           : ReadFieldFile(record_.ResultPath(FieldPath(seed))));
+    }
+    seeds_of_ = -1;  // a failure below leaves the tracker's seeds undefined
+    field = tracker_->Next(frame, LoadFrameImages(record_, Entry(frame)), Shifts(results, frame));
+  }
+  seeds_of_ = frame;
+  WriteFieldFile(record_.ResultPath(FieldPath(frame)), field);
+  const double seconds = SecondsSince(t0);
+  const FieldFrameRow stored = ToRow(field, run_id_, row.run_id, signature_, seconds);
+  FieldStore(db_).Commit(stored);
+  total_seconds_ += seconds;
+  return stored;
+}
 
- private:
-  const TestRecord& record_;
-  Database& db_;
-  std::int64_t run_id_;
-  const ProcessOptions& options_;
-  FieldReference reference_;
-  std::map<int, FrameEntry> entries_;
-  std::unique_ptr<FieldTracker> tracker_;
-  int seeds_of_ = INT_MIN;  // the frame whose seeds the tracker holds
-  double total_seconds_ = 0.;
-};
+std::size_t FieldMaker::points() const { return tracker_ ? tracker_->size() : 0; }
 
-}  // namespace
+std::optional<FieldReference> FindFieldReference(Database& db, const Rig& rig,
+                                                 const FieldOptions& o, std::string& why,
+                                                 std::optional<std::int64_t>* reference_run) {
+  std::optional<FrameRow> first;
+  for (const FrameRow& f : RunStore(db).Frames()) {
+    if (f.status != FrameStatus::kDone) continue;
+    if (o.reference_frame ? f.frame == *o.reference_frame : !first) first = f;
+  }
+  if (!first) {
+    why = o.reference_frame
+              ? fmt::format("the reference frame {} is not done (--reference)", *o.reference_frame)
+              : "no frame is done";
+    return std::nullopt;
+  }
+  if (reference_run) *reference_run = first->run_id;
+  try {
+    return LoadReference(rig, ResultStore(db), first->frame);
+  } catch (const Error& e) {
+    why = e.what();
+    return std::nullopt;
+  }
+}
 
 FieldSummary ProcessFields(const TestRecord& record, Database& db, std::int64_t run_id,
                            const ProcessOptions& o, const ProgressCallback& progress,
                            StopFlag stop) {
   FieldSummary s;
-  std::map<int, FrameEntry> entries;
-  for (FrameEntry& e : RegisterRecordFrames(record, db)) entries.emplace(e.frame, std::move(e));
+  RegisterRecordFrames(record, db);
   std::map<int, FrameRow> done;
   for (const FrameRow& f : RunStore(db).Frames()) {
-    if (f.status == FrameStatus::kDone && entries.count(f.frame)) done.emplace(f.frame, f);
+    if (f.status == FrameStatus::kDone) done.emplace(f.frame, f);
   }
-  if (done.empty()) {
-    s.why_not = "no frame is done";
-    return s;
-  }
-  s.reference_frame = o.fields.reference_frame.value_or(done.begin()->first);
-  if (!done.count(s.reference_frame)) {
-    s.why_not = fmt::format("the reference frame {} is not done (--reference)", s.reference_frame);
-    return s;
-  }
-  FieldReference reference;
-  try {
-    reference = LoadReference(record.rig(), ResultStore(db), s.reference_frame);
-  } catch (const Error& e) {
-    s.why_not = e.what();
-    return s;
-  }
-  FieldRun run(record, db, run_id, o, reference, std::move(entries));
-  run.signature = Signature(o.fields, s.reference_frame, done.at(s.reference_frame).run_id);
+  std::optional<std::int64_t> reference_run;
+  const auto reference = FindFieldReference(db, record.rig(), o.fields, s.why_not, &reference_run);
+  if (!reference) return s;
+  s.reference_frame = reference->frame;
+  FieldMaker maker(record, db, run_id, o, *reference, reference_run);
   std::size_t finished = 0;
   for (const std::vector<int>& sequence : Sequences(done, s.reference_frame)) {
     int seed = s.reference_frame;
     for (const int f : sequence) {
-      if (run.Current(f, done.at(f))) {
+      if (maker.Current(f, done.at(f))) {
         ++s.reused;
         seed = f;
       } else if (stop.Requested()) {
         ++s.not_started;
       } else {
         try {
-          run.Compute(f, done.at(f), seed);
+          maker.Compute(f, done.at(f), seed);
           ++s.computed;
           seed = f;
         } catch (const StoreError&) {
@@ -234,7 +240,7 @@ FieldSummary ProcessFields(const TestRecord& record, Database& db, std::int64_t 
     }
   }
   s.ran = true;
-  s.seconds = run.total_seconds();
+  s.seconds = maker.total_seconds();
   s.seconds_per_frame = s.computed > 0 ? s.seconds / s.computed : 0.;
   SummarizeLast(FieldStore(db), s);
   return s;

@@ -9,11 +9,17 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
+#include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "analysis/fields/field_tracker.h"
 #include "analysis/processing/record_processing.h"
+#include "analysis/results/field_store.h"
+#include "core/database/run_store.h"
 #include "core/database/database.h"
 #include "core/record/test_record.h"
 #include "core/util/progress.h"
@@ -41,6 +47,50 @@ struct FieldSummary {
 
 // Relative path (inside results/) of a frame's field file.
 std::string FieldPath(int frame);
+
+// The fields' reference: the done frame `o.reference_frame` (or the first done frame) with its
+// stored corrected cylinder, and (`reference_run`) the run that measured it; none with the
+// reason in `why`.
+std::optional<FieldReference> FindFieldReference(Database& db, const Rig& rig,
+                                                 const FieldOptions& o, std::string& why,
+                                                 std::optional<std::int64_t>* reference_run);
+
+// Makes and stores single frames' fields against one reference, for `process` and the live
+// path: the tracker is made (the reference frame's images read) when the first field is.
+class FieldMaker {
+ public:
+  FieldMaker(const TestRecord& record, Database& db, std::int64_t run_id, const ProcessOptions& o,
+             FieldReference reference, std::optional<std::int64_t> reference_run);
+  ~FieldMaker();
+  FieldMaker(const FieldMaker&) = delete;
+  FieldMaker& operator=(const FieldMaker&) = delete;
+
+  // Its stored field was made with this reference and these options from the frame's present
+  // result (`row`), and its file is there.
+  bool Current(int frame, const FrameRow& row) const;
+  // The latest frame before `frame` (not before the reference) with a field of this signature.
+  std::optional<int> LatestCurrentBefore(int frame) const;
+  // Tracks `frame` from frame `seed`'s stored seeds (the reference's own for the reference),
+  // writes its file and commits its rows; returns them. Throws Error for the frame (images,
+  // tracking), StoreError for the database.
+  FieldFrameRow Compute(int frame, const FrameRow& row, int seed);
+  std::size_t points() const;
+  double total_seconds() const { return total_seconds_; }
+  int reference_frame() const { return reference_.frame; }
+
+ private:
+  const FrameEntry& Entry(int frame);  // from the index, read again for a frame not yet seen
+  const TestRecord& record_;
+  Database& db_;
+  std::int64_t run_id_;
+  const ProcessOptions& options_;
+  FieldReference reference_;
+  std::string signature_;
+  std::map<int, FrameEntry> entries_;
+  std::unique_ptr<FieldTracker> tracker_;
+  int seeds_of_ = -1;  // the frame whose seeds the tracker holds (-1: none)
+  double total_seconds_ = 0.;
+};
 
 // Throws StoreError when the database fails; every other failure is a frame's (listed) or, for
 // the reference frame, the reason no field was made (why_not).

@@ -182,6 +182,35 @@ void LiveProcessor::FollowLog(LiveResult& r) {
   if (!loads.empty() && loads.front().in_log) r.load = loads.front();
 }
 
+void LiveProcessor::MakeField(LiveResult& r) {
+  const FieldOptions& o = options_.process.fields;
+  if (!o.enabled) return;
+  try {
+    if (!fields_) {
+      std::optional<std::int64_t> reference_run;
+      const auto reference = FindFieldReference(*db_, record_.rig(), o, r.field_problem,
+                                                &reference_run);
+      if (!reference) return;
+      fields_ = std::make_unique<FieldMaker>(record_, *db_, run_id_, options_.process, *reference,
+                                             reference_run);
+    }
+    const int frame = r.processed.frame;
+    if (frame < fields_->reference_frame()) {
+      r.field_problem = fmt::format("before the reference frame {}", fields_->reference_frame());
+      return;
+    }
+    const auto row = RunStore(*db_).Frame(frame);
+    if (!row) return;
+    // The latest earlier field seeds it (shots skipped or back-filled are searched for).
+    const int seed = fields_->LatestCurrentBefore(frame).value_or(fields_->reference_frame());
+    r.field = fields_->Compute(frame, *row, seed);
+  } catch (const StoreError&) {
+    throw;
+  } catch (const std::exception& e) {
+    r.field_problem = e.what();
+  }
+}
+
 void LiveProcessor::Run() {
   // Lower this thread's priority (and that of the pair threads it starts, which inherit it):
   // on a 2-core machine the shot loop must keep its schedule while a frame is measured.
@@ -220,6 +249,7 @@ void LiveProcessor::Run() {
       r.processed.message = e.what();
     }
     try {
+      if (r.processed.ok) MakeField(r);
       RecordEvents(r);
     } catch (const StoreError& e) {
       std::lock_guard<std::mutex> lock(mutex_);

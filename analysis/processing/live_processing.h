@@ -20,6 +20,7 @@
 
 #include "analysis/monitoring/bulge_watch.h"
 #include "analysis/monitoring/rig_drift.h"
+#include "analysis/processing/field_processing.h"
 #include "analysis/processing/record_processing.h"
 #include "core/record/load_history.h"
 
@@ -62,6 +63,10 @@ struct LiveResult {
   std::string bulge_onset;
   std::optional<FrameLoad> load;
   std::string log_problem;
+  // The frame's displacement and strain field (process.fields.enabled): its stored row (points
+  // followed, the peak hoop strain and where), or why there is none.
+  std::optional<FieldFrameRow> field;
+  std::string field_problem;
 };
 using LiveResultCallback = std::function<void(const LiveResult&)>;
 
@@ -97,6 +102,7 @@ class LiveProcessor {
   void SeedBulgeWatch(int first_live_frame);
   std::optional<TriangleMesh> StoredMesh(int frame) const;
   void FollowLog(LiveResult& r);
+  void MakeField(LiveResult& r);  // throws StoreError only
 
   struct LogState {
     std::filesystem::file_time_type mtime{};
@@ -115,6 +121,7 @@ class LiveProcessor {
   LogState log_;
   std::unique_ptr<Database> db_;
   std::unique_ptr<RecordProcessor> processor_;
+  std::unique_ptr<FieldMaker> fields_;  // made at the first done frame (the reference)
 
   mutable std::mutex mutex_;
   std::condition_variable wake_;

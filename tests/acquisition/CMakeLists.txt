@@ -10,6 +10,6 @@ target_link_libraries(tubescope_live_test_support PUBLIC tubescope_sim_cache tub
 tubescope_warnings(tubescope_live_test_support)
 tubescope_test(tubescope_live_acquisition_tests
   SOURCES live_acquisition_test.cc live_rehearsal_test.cc host_interfaces_test.cc
-  DEPS tubescope::acquisition tubescope::results tubescope_live_test_support opencv_imgcodecs
+  DEPS tubescope::acquisition tubescope::results tubescope::fields tubescope_live_test_support opencv_imgcodecs
   RESOURCE_LOCK gige_loopback RUN_SERIAL TIMEOUT 300)
 add_dependencies(tubescope_live_acquisition_tests tubescope)

@@ -17,6 +17,8 @@
 #include "core/database/run_store.h"
 #include "core/record/rig.h"
 #include "core/record/test_record.h"
+#include "analysis/fields/frame_field.h"
+#include "analysis/results/field_store.h"
 #include "tests/acquisition/live_test_support.h"
 #include "tests/testing/sim_cache.h"
 #include "tests/testing/temp_dir.h"
@@ -77,6 +79,27 @@ TEST(LiveRehearsal, FakeCamerasServeARecordAndMonitorMeasuresEveryShotOnSchedule
     ++checked;
   }
   EXPECT_EQ(checked, 20 * static_cast<int>(rig.specimen.sections_mm.size()));
+
+  // Every shot's displacement and strain field, from shot 0 on; shot 3 showed shot 0's images
+  // again: no point moved (to the matcher's convergence, 1e-3 px, from shot 2's seeds).
+  EXPECT_NE(r.out.find(" followed, peak hoop "), std::string::npos) << r.out;
+  const std::vector<FieldFrameRow> fields = FieldStore(*db).Frames();
+  EXPECT_EQ(fields.size(), 20u);
+  for (const FieldFrameRow& f : fields) {
+    EXPECT_EQ(f.reference_frame, 0);
+    EXPECT_GE(f.followed, 0.9 * f.points) << "shot " << f.frame;
+    if (f.frame != 3) continue;
+    const FrameField same = ReadFieldFile(rec / "results" / f.path);
+    int followed = 0;
+    for (const FieldPoint& p : same.points) {
+      if (!p.followed()) continue;
+      ++followed;
+      EXPECT_LT(std::abs(p.u_radial_mm) + std::abs(p.u_tangential_mm) + std::abs(p.u_axial_mm),
+                1e-3)
+          << "point " << p.id;
+    }
+    EXPECT_GT(followed, 1000);
+  }
 
   // The served record's pair B is knocked 4 mm from its frame 1 on (frames 0, 1, 2 looping):
   // monitor prints the drift alarm and stores it in the event log.
