@@ -19,6 +19,7 @@ tubescope_library(reports
     mesh_export.cc
     radial_map_render.cc
     stagger_methods_section.cc
+    strain_section.cc
     store_series.cc
     viewer.cc
     vtk_capture.cc

@@ -27,6 +27,7 @@
 #include "reports/frame_sequence.h"
 #include "reports/radial_map_render.h"
 #include "reports/stagger_methods_section.h"
+#include "reports/strain_section.h"
 #include "reports/store_series.h"
 
 namespace tubescope {
@@ -468,7 +469,12 @@ ReportResult WriteReport(const TestRecord& record, Database& db, const ReportOpt
   double range = 1.;
   h += DeformationSection(c, deformation, &range);
   if (o.sequence && !meshes.empty()) h += SequenceSection(c, meshes, range, progress);
-  h += CyclesSection(BuildCycleTable(record, db, ComputeBulgeHistory(record, db)), c.Writer());
+  const CycleTable cycles = BuildCycleTable(record, db, ComputeBulgeHistory(record, db));
+  h += CyclesSection(cycles, c.Writer());
+  h += StrainSection(record, db, cycles, o.frames, c.Writer(),
+                     [&c](const std::string& stem, const cv::Mat& img, const std::string& title) {
+                       return Img(c.Save(stem + ".png", img), title);
+                     });
   const auto timing = TimingSeries(db);
   if (AnyPoints(timing)) {
     h += "<h2>Processing time</h2>\n";

@@ -92,16 +92,20 @@ cv::Vec3b Diverging(double t) {
 
 }  // namespace
 
-cv::Mat RenderRadialMap(const RadialMap& map, double range_mm, const BulgePeak& peak) {
+namespace {
+
+// The map with its axes and colour bar; `top`, `left`, `h` give where the grid was drawn.
+cv::Mat RenderGrid(const RadialMap& map, double range, const std::string& unit, int* left_out,
+                   int* top_out, int* cell_w_out, int* cell_h_out) {
   const int cell_w = 3, cell_h = std::max(1, 600 / std::max(1, map.rows));
   const int left = 70, top = 56, bar_w = 20;
   const int w = map.cols * cell_w, h = map.rows * cell_h;
-  cv::Mat img(h + top + 60, w + left + 110, CV_8UC3, cv::Scalar(255, 255, 255));
+  cv::Mat img(h + top + 60, w + left + 130, CV_8UC3, cv::Scalar(255, 255, 255));
   const cv::Vec3b grey(200, 200, 200);
   for (int r = 0; r < map.rows; ++r) {
     for (int c = 0; c < map.cols; ++c) {
       const float v = map.at(r, c);
-      const cv::Vec3b col = std::isfinite(v) ? Diverging(v / range_mm) : grey;
+      const cv::Vec3b col = std::isfinite(v) ? Diverging(v / range) : grey;
       const int y0 = top + (map.rows - 1 - r) * cell_h;  // height upwards
       cv::rectangle(img, cv::Rect(left + c * cell_w, y0, cell_w, cell_h), cv::Scalar(col), -1);
     }
@@ -122,17 +126,39 @@ cv::Mat RenderRadialMap(const RadialMap& map, double range_mm, const BulgePeak& 
                 font, 0.4, black);
   }
   cv::putText(img, "height mm", {8, top - 10}, font, 0.45, black);
-  // Colour bar.
-  const int bx = left + w + 25;
+  const int bx = left + w + 25;  // the colour bar
   for (int y = 0; y < h; ++y) {
     const double t = 1. - 2. * y / std::max(1, h - 1);
     cv::line(img, {bx, top + y}, {bx + bar_w, top + y}, cv::Scalar(Diverging(t)));
   }
   cv::rectangle(img, cv::Rect(bx, top, bar_w, h), black, 1);
-  cv::putText(img, fmt::format("+{:.1f}", range_mm), {bx + bar_w + 4, top + 8}, font, 0.4, black);
+  cv::putText(img, fmt::format("+{:.3g}", range), {bx + bar_w + 4, top + 8}, font, 0.4, black);
   cv::putText(img, "0", {bx + bar_w + 4, top + h / 2 + 4}, font, 0.4, black);
-  cv::putText(img, fmt::format("-{:.1f}", range_mm), {bx + bar_w + 4, top + h}, font, 0.4, black);
-  cv::putText(img, "mm", {bx, top - 10}, font, 0.45, black);
+  cv::putText(img, fmt::format("-{:.3g}", range), {bx + bar_w + 4, top + h}, font, 0.4, black);
+  cv::putText(img, unit, {bx, top - 10}, font, 0.45, black);
+  *left_out = left;
+  *top_out = top;
+  *cell_w_out = cell_w;
+  *cell_h_out = cell_h;
+  return img;
+}
+
+}  // namespace
+
+cv::Mat RenderAngleHeightMap(const RadialMap& map, double range, const std::string& unit,
+                             const std::string& caption) {
+  int left = 0, top = 0, cw = 0, ch = 0;
+  cv::Mat img = RenderGrid(map, range, unit, &left, &top, &cw, &ch);
+  cv::putText(img, caption, {left, top - 34}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0));
+  return img;
+}
+
+cv::Mat RenderRadialMap(const RadialMap& map, double range_mm, const BulgePeak& peak) {
+  int left = 0, top = 0, cell_w = 0, cell_h = 0;
+  cv::Mat img = RenderGrid(map, range_mm, "mm", &left, &top, &cell_w, &cell_h);
+  const int h = map.rows * cell_h;
+  const auto font = cv::FONT_HERSHEY_SIMPLEX;
+  const cv::Scalar black(0, 0, 0);
   if (peak.ok && !peak.significant) {
     cv::putText(img, fmt::format("no bulge (largest {:+.2f} mm)", peak.amplitude_mm),
                 {left, top - 34}, font, 0.5, black);

@@ -6,6 +6,7 @@
 #include <opencv2/core/mat.hpp>
 
 #include <filesystem>
+#include <string>
 #include <vector>
 
 #include "analysis/surface/radial_map.h"
@@ -42,6 +43,10 @@ BulgePeak FindBulgePeak(const RadialMap& map, double significant_mm = 1.0);
 // red (outward) over ±range_mm, grey where empty, the peak circled, axes and a colour bar
 // labelled in mm; a significant peak is circled, otherwise the caption says there is none.
 cv::Mat RenderRadialMap(const RadialMap& map, double range_mm, const BulgePeak& peak);
+// The same map of another quantity (e.g. a strain in microstrain): the colour bar over ±range
+// labelled in `unit`, `caption` above the map, no peak.
+cv::Mat RenderAngleHeightMap(const RadialMap& map, double range, const std::string& unit,
+                             const std::string& caption);
 void WritePng(const std::filesystem::path& file, const cv::Mat& image);
 
 }  // namespace tubescope

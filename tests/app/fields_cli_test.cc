@@ -10,6 +10,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <opencv2/imgcodecs.hpp>
+
 #include "acquisition/sim/material_truth.h"
 #include "acquisition/sim/sim_rig.h"
 #include "analysis/fields/field_tracker.h"
@@ -178,6 +180,30 @@ TEST_F(FieldsCli, ExportsTheFieldsAsCsvHdf5AndVtk) {
   EXPECT_EQ(std::count(pvd.begin(), pvd.end(), '\n'), 11) << pvd;  // 5 lines + 6 data sets
   EXPECT_NE(pvd.find("file=\"fields_000005.vtp\""), std::string::npos) << pvd;
   EXPECT_GT(fs::file_size(vtp / "fields_000005.vtp"), 10000u);
+}
+
+TEST_F(FieldsCli, TheReportShowsTheStrainOverTimeAndItsMaps) {
+  const fs::path out = *dir_ / "report";
+  const auto r = testing::RunTubescope({"report", rec_.string(), "--out", out.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  const std::string html = testing::ReadFile(out / "report.html");
+  EXPECT_NE(html.find("<h2 id=strain>Displacement and strain</h2>"), std::string::npos);
+  EXPECT_NE(html.find("strain_hoop_time.png"), std::string::npos);
+  // The maps of the first and last frames; the last frame's hoop map is coloured where the
+  // points were followed (not only grey and white).
+  for (const char* f : {"strain_hoop_000000.png", "strain_axial_000005.png"}) {
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  }
+  const cv::Mat map = cv::imread((out / "strain_hoop_000005.png").string());
+  ASSERT_FALSE(map.empty());
+  int coloured = 0;
+  for (int y = 0; y < map.rows; ++y) {
+    for (int x = 0; x < map.cols; ++x) {
+      const cv::Vec3b p = map.at<cv::Vec3b>(y, x);
+      coloured += std::abs(p[2] - p[0]) > 40;  // red or blue, not grey or white
+    }
+  }
+  EXPECT_GT(coloured, 5000) << "the hoop map shows no strain";
 }
 
 }  // namespace
