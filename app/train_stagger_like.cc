@@ -106,6 +106,7 @@ void ProcessForTraining(const fs::path& dir) {
   o.save_clouds = true;
   o.save_mesh = false;
   o.pipeline.uncertainty.samples = 0;
+  o.fields.enabled = false;  // training reads the clouds only
   auto db = Database::Open(record.database_path());
   if (RunProcessing(record, *db, o).not_started > 0) {
     throw Error(fmt::format("{}: stopped by a signal; run the same command again to continue",

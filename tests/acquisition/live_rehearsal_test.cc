@@ -27,6 +27,29 @@ namespace tubescope {
 namespace {
 namespace fs = std::filesystem;
 
+// Every shot's displacement and strain field, from shot 0 on; shot 3 showed shot 0's images
+// again: no point moved (to the matcher's convergence, 1e-3 px, from shot 2's seeds).
+void CheckShotFields(const std::string& out, Database& db, const fs::path& rec) {
+  EXPECT_NE(out.find(" followed, peak hoop "), std::string::npos) << out;
+  const std::vector<FieldFrameRow> fields = FieldStore(db).Frames();
+  EXPECT_EQ(fields.size(), 20u);
+  for (const FieldFrameRow& f : fields) {
+    EXPECT_EQ(f.reference_frame, 0);
+    EXPECT_GE(f.followed, 0.9 * f.points) << "shot " << f.frame;
+    if (f.frame != 3) continue;
+    const FrameField same = ReadFieldFile(rec / "results" / f.path);
+    int followed = 0;
+    for (const FieldPoint& p : same.points) {
+      if (!p.followed()) continue;
+      ++followed;
+      EXPECT_LT(std::abs(p.u_radial_mm) + std::abs(p.u_tangential_mm) + std::abs(p.u_axial_mm),
+                1e-3)
+          << "point " << p.id;
+    }
+    EXPECT_GT(followed, 1000);
+  }
+}
+
 TEST(LiveRehearsal, FakeCamerasServeARecordAndMonitorMeasuresEveryShotOnSchedule) {
   const fs::path source = testing::ThreeFrameRecord();
   testing::TempDir tmp;
@@ -80,26 +103,7 @@ TEST(LiveRehearsal, FakeCamerasServeARecordAndMonitorMeasuresEveryShotOnSchedule
   }
   EXPECT_EQ(checked, 20 * static_cast<int>(rig.specimen.sections_mm.size()));
 
-  // Every shot's displacement and strain field, from shot 0 on; shot 3 showed shot 0's images
-  // again: no point moved (to the matcher's convergence, 1e-3 px, from shot 2's seeds).
-  EXPECT_NE(r.out.find(" followed, peak hoop "), std::string::npos) << r.out;
-  const std::vector<FieldFrameRow> fields = FieldStore(*db).Frames();
-  EXPECT_EQ(fields.size(), 20u);
-  for (const FieldFrameRow& f : fields) {
-    EXPECT_EQ(f.reference_frame, 0);
-    EXPECT_GE(f.followed, 0.9 * f.points) << "shot " << f.frame;
-    if (f.frame != 3) continue;
-    const FrameField same = ReadFieldFile(rec / "results" / f.path);
-    int followed = 0;
-    for (const FieldPoint& p : same.points) {
-      if (!p.followed()) continue;
-      ++followed;
-      EXPECT_LT(std::abs(p.u_radial_mm) + std::abs(p.u_tangential_mm) + std::abs(p.u_axial_mm),
-                1e-3)
-          << "point " << p.id;
-    }
-    EXPECT_GT(followed, 1000);
-  }
+  CheckShotFields(r.out, *db, rec);
 
   // The served record's pair B is knocked 4 mm from its frame 1 on (frames 0, 1, 2 looping):
   // monitor prints the drift alarm and stores it in the event log.
