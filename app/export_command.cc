@@ -11,7 +11,6 @@
 #include "core/record/test_record.h"
 #include "core/util/error.h"
 #include "analysis/results/field_store.h"
-#include "core/util/atomic_file.h"
 #include "reports/csv_export.h"
 #include "reports/field_export.h"
 #include "reports/frame_meshes.h"
@@ -130,17 +129,15 @@ void ExportMeshes(const TestRecord& record, Database& db, const fs::path& dir) {
   }
   const auto progress = MakeProgressBar();
   const std::size_t n = meshes.frames().size();
-  std::string pvd =
-      "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n<Collection>\n";
+  std::vector<std::pair<double, std::string>> datasets;
   for (std::size_t i = 0; i < n; ++i) {
     const int frame = meshes.frames()[i].frame;
     const std::string name = fmt::format("{:06d}.vtp", frame);
     SaveVtp(meshes.Load(i), dir / name);
-    pvd += fmt::format("  <DataSet timestep=\"{:.6f}\" part=\"0\" file=\"{}\"/>\n",
-                       meshes.frames()[i].timestamp_s, name);
+    datasets.emplace_back(meshes.frames()[i].timestamp_s, name);
     Report(progress, {"export", i + 1, n, fmt::format("frame {}", frame)});
   }
-  WriteTextAtomically(dir / "meshes.pvd", pvd + "</Collection>\n</VTKFile>\n");
+  SavePvd(dir / "meshes.pvd", datasets);
   std::printf("wrote %zu meshes to %s (meshes.pvd)\n", n, dir.c_str());
 }
 

@@ -20,6 +20,7 @@
 #include "core/util/atomic_file.h"
 #include "core/util/error.h"
 #include "reports/field_frames.h"
+#include "reports/mesh_export.h"
 
 namespace tubescope {
 namespace fs = std::filesystem;
@@ -86,16 +87,13 @@ int WriteStrainCsv(const TestRecord& record, Database& db, const fs::path& file)
 
 int WriteFieldsVtp(const TestRecord& record, Database& db, const fs::path& dir) {
   const FieldFrames frames(record, db);
-  std::string pvd =
-      "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n<Collection>\n";
+  std::vector<std::pair<double, std::string>> datasets;
   for (const FieldFrameRef& f : frames.frames()) {
     const std::string name = fmt::format("fields_{:06d}.vtp", f.frame);
     WriteVtpFrame(frames.Load(f), dir / name);
-    pvd += fmt::format("  <DataSet timestep=\"{:.6f}\" part=\"0\" file=\"{}\"/>\n", f.timestamp_s,
-                       name);
+    datasets.emplace_back(f.timestamp_s, name);
   }
-  pvd += "</Collection>\n</VTKFile>\n";
-  WriteTextAtomically(dir / "fields.pvd", pvd);
+  SavePvd(dir / "fields.pvd", datasets);
   return static_cast<int>(frames.frames().size());
 }
 

@@ -10,10 +10,22 @@
 #include <vtkXMLPolyDataReader.h>
 #include <vtkXMLPolyDataWriter.h>
 
+#include <fmt/core.h>
+
 #include "core/util/atomic_file.h"
 #include "core/util/error.h"
 
 namespace tubescope {
+
+void SavePvd(const std::filesystem::path& file,
+             const std::vector<std::pair<double, std::string>>& datasets) {
+  std::string pvd =
+      "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n<Collection>\n";
+  for (const auto& [t, name] : datasets) {
+    pvd += fmt::format("  <DataSet timestep=\"{:.6f}\" part=\"0\" file=\"{}\"/>\n", t, name);
+  }
+  WriteTextAtomically(file, pvd + "</Collection>\n</VTKFile>\n");
+}
 
 void SaveVtp(const TriangleMesh& mesh, const std::filesystem::path& file) {
   vtkNew<vtkPoints> points;

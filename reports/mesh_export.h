@@ -4,10 +4,18 @@
 #pragma once
 
 #include <filesystem>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "analysis/surface/surface_mesh.h"
 
 namespace tubescope {
+
+// A ParaView time collection: `datasets` (timestamp s, file name beside the .pvd) written to
+// `file` atomically.
+void SavePvd(const std::filesystem::path& file,
+             const std::vector<std::pair<double, std::string>>& datasets);
 
 // Written atomically. Throws Error naming the file on failure.
 void SaveVtp(const TriangleMesh& mesh, const std::filesystem::path& file);

@@ -125,11 +125,7 @@ bool FieldMaker::Current(int frame, const FrameRow& row) const {
 }
 
 std::optional<int> FieldMaker::LatestCurrentBefore(int frame) const {
-  std::optional<int> best;
-  for (const FieldFrameRow& r : FieldStore(db_).Frames()) {
-    if (r.frame < frame && r.frame >= reference_.frame && r.signature == signature_) best = r.frame;
-  }
-  return best;
+  return FieldStore(db_).LatestBefore(frame, reference_.frame, signature_);
 }
 
 const FrameEntry& FieldMaker::Entry(int frame) {

@@ -65,4 +65,14 @@ std::optional<FieldFrameRow> FieldStore::Frame(int frame) const {
   return rows.front();
 }
 
+std::optional<int> FieldStore::LatestBefore(int before, int first,
+                                            const std::string& signature) const {
+  Statement st = db_.Prepare(
+      "SELECT MAX(frame) FROM field_frames WHERE frame < ? AND frame >= ? AND signature = ?");
+  st.Bind(before, first, signature);
+  std::optional<int> frame;
+  if (st.Step()) st.Read(frame);
+  return frame;
+}
+
 }  // namespace tubescope

@@ -41,6 +41,8 @@ class FieldStore {
   // Every frame's row (cameras included), ordered by frame.
   std::vector<FieldFrameRow> Frames() const;
   std::optional<FieldFrameRow> Frame(int frame) const;
+  // The latest frame in [first, before) whose field has `signature` (one query).
+  std::optional<int> LatestBefore(int before, int first, const std::string& signature) const;
 
  private:
   Database& db_;
