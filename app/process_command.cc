@@ -216,6 +216,15 @@ void AddFieldOptions(CLI::App& cmd, ProcessArgs& a) {
                  "angle (deg; larger: more of the tube, noisier strain at the edges of each "
                  "pair's view; docs/tracking.md)")
       ->capture_default_str();
+  cmd.add_option("--field-update-lost", a.fields.update_lost_fraction,
+                 "Move a pair's reference to the previous frame when more than this share of "
+                 "the points it followed there is lost (kept when that follows more points; "
+                 "1: never)")
+      ->capture_default_str();
+  cmd.add_option("--field-reanchor-load", a.fields.reanchor_load_fraction,
+                 "Frames at most this share of the loading history's largest load are at zero "
+                 "load: a pair whose reference moved returns to the first one there (0: never)")
+      ->capture_default_str();
   cmd.add_option("--strain-window", a.fields.strain.window_mm,
                  "Radius of the strain window on the reference surface (mm; larger: less noise, "
                  "less detail; the measured trade-off in docs/tracking.md)")

@@ -324,7 +324,15 @@ void SetAlbedo(const Scene& scene, Hit& best, double w, double theta, double h, 
   switch (best.object) {
     case Hit::Object::kSpecimen: {
       double th = theta < 0. ? theta + 2. * M_PI : theta;
-      best.albedo = scene.specimen->speckle.Albedo(th * scene.specimen->radius_mm, h, w);
+      const Specimen& sp = *scene.specimen;
+      const double u = th * sp.radius_mm;
+      best.albedo = sp.speckle.Albedo(u, h, w);
+      const Deformation& d = sp.deformation;
+      if (d.flaking > 0. && std::abs(h - d.bulge_height_mm) < 2. * d.bulge_sigma_mm) {
+        SpeckleTexture under = sp.speckle;
+        under.seed = Hash(sp.speckle.seed, 5);
+        best.albedo = (1. - d.flaking) * best.albedo + d.flaking * under.Albedo(u, h, w);
+      }
       break;
     }
     case Hit::Object::kTarget:

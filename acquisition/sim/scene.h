@@ -30,6 +30,10 @@ struct Deformation {
   double ovalization_mm = 0.;      // radial amplitude of the cos(2 theta) mode
   double ovalization_angle_rad = 0.;
   double bulge_ovality = 0.;  // the bulge's angular profile times 1 + e cos 2(theta - angle)
+  // The paint within two bulge sigmas of the bulge's height flaking off (0..1): its speckle
+  // blends towards an independent one (another seed) by this weight. Paint, not geometry: the
+  // material points do not move for it.
+  double flaking = 0.;
 
   template <class Self, class Visit>
   static void Fields(Self& s, Visit& v) {
@@ -42,6 +46,7 @@ struct Deformation {
     v("ovalization_mm", s.ovalization_mm);
     v("ovalization_angle_rad", s.ovalization_angle_rad);
     v("bulge_ovality", s.bulge_ovality);
+    v("flaking", s.flaking);
   }
 };
 

@@ -22,8 +22,8 @@ void ScaleImages(SimConfig* c, double factor) {
 
 std::vector<std::string> PresetNames() {
   return {"default",   "small-tube", "large-tube", "circles-board", "dual-board",
-          "disturbed", "undeformed", "small-lowres", "buckling", "demo",
-          "drawn"};
+          "disturbed", "undeformed", "small-lowres", "buckling", "flaking",
+          "demo",      "drawn"};
 }
 
 namespace {
@@ -78,6 +78,11 @@ SimConfig NamedPreset(const std::string& name) {
   }
   if (name == "buckling") {  // No bulge before the 4th cycle, then a growing buckle
     c.bulge_onset_cycle = 4;
+    return c;
+  }
+  if (name == "flaking") {  // the buckling test, its paint flaking off at the bulge
+    c.bulge_onset_cycle = 4;
+    c.flaking_per_frame = 0.06;
     return c;
   }
   if (name == "demo") {  // short record for scripts/demo

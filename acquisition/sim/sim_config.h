@@ -99,6 +99,8 @@ struct SimConfig {
   // The onset of local buckling: 0 = the bulge grows from the first frame as t^2;
   // N >= 1 = no bulge before cycle N's first frame, then linear growth to its final amplitude.
   int bulge_onset_cycle = 0;
+  // The paint at the bulge flaking off: Deformation::flaking grows by this much a frame (to 1).
+  double flaking_per_frame = 0.;
 
   template <class Self, class Visit>
   static void Fields(Self& s, Visit& v) {
@@ -143,6 +145,7 @@ struct SimConfig {
     v("lateral_yield_mm", s.lateral_yield_mm);
     v("post_yield_ratio", s.post_yield_ratio);
     v("bulge_onset_cycle", s.bulge_onset_cycle);
+    v("flaking_per_frame", s.flaking_per_frame);
   }
 };
 

@@ -222,6 +222,7 @@ Deformation SimRig::DeformationAt(int frame) const {
   }
   d.sway_top_mm = SwayTopAt(frame);  // cyclic lateral load
   d.ovalization_mm = config_.static_ovalization_mm + d.ovalization_mm * t;
+  d.flaking = std::min(1., config_.flaking_per_frame * frame);
   return d;
 }
 

@@ -7,6 +7,8 @@ void FieldOptions::Check() const {
   options::ExpectInRange("grid_step_px", grid_step_px, 2, 500);
   options::ExpectInRange("search_px", search_px, 0, 500);
   options::ExpectInRange("max_incidence_deg", max_incidence_deg, 1., 89.);
+  options::ExpectInRange("update_lost_fraction", update_lost_fraction, 0., 1.);
+  options::ExpectInRange("reanchor_load_fraction", reanchor_load_fraction, 0., 1.);
   options::CheckWithin("track", track);
   options::CheckWithin("strain", strain);
 }

@@ -19,6 +19,14 @@ struct FieldOptions {
   // A point is followed only where the fitted cylinder's normal is within this angle of both
   // cameras' rays (grazing views match poorly).
   double max_incidence_deg = 45.;
+  // When more than this share of the points a pair followed in the previous frame is lost in
+  // this one, the pair's reference moves to the previous frame (kept when that follows more
+  // points); 1: never.
+  double update_lost_fraction = 0.05;
+  // A frame is at zero load when its |load| (|displacement| where the log has no load) is at
+  // most this share of the loading history's largest; there a pair whose reference moved
+  // returns to the first reference when that follows as many points. 0: never.
+  double reanchor_load_fraction = 0.02;
   TrackOptions track;
   StrainOptions strain;
 
@@ -29,6 +37,8 @@ struct FieldOptions {
     v("grid_step_px", s.grid_step_px);
     v("search_px", s.search_px);
     v("max_incidence_deg", s.max_incidence_deg);
+    v("update_lost_fraction", s.update_lost_fraction);
+    v("reanchor_load_fraction", s.reanchor_load_fraction);
     v("track", s.track);
     v("strain", s.strain);
   }

@@ -9,7 +9,6 @@
 
 #include <fmt/core.h>
 
-#include "analysis/tracking/stereo_tracks.h"
 #include "analysis/tracking/surface_strain.h"
 #include "core/util/error.h"
 
@@ -128,6 +127,10 @@ struct FieldTracker::PairTracks {
   CameraCalibration left, right;
   std::unique_ptr<StereoTracks> tracks;
   int first_id = 0;
+  // The previous call's frame, its images and which points it placed (for a reference update).
+  int last_frame = -1;
+  cv::Mat last_left, last_right;
+  std::vector<char> last_world;
   std::vector<std::optional<Eigen::Vector3d>> ref_pos;  // specimen frame of the reference
   std::vector<Eigen::Matrix3d> ref_cov;                 // likewise
   std::vector<Eigen::Matrix3d> cov;                     // the last frame's
@@ -159,7 +162,8 @@ FieldTracker::FieldTracker(const Calibration& calibration, const Rig& rig,
     next_id += static_cast<int>(centres.size());
     t->tracks = std::make_unique<StereoTracks>(left, Gray(images, t->right.id, reference.frame),
                                                std::move(centres), start, t->left, t->right,
-                                               options_.track, options_.search_px);
+                                               options_.track, options_.search_px,
+                                               reference.frame);
     pairs_.push_back(std::move(t));
   }
   if (pairs_.empty()) {
@@ -167,54 +171,167 @@ FieldTracker::FieldTracker(const Calibration& calibration, const Rig& rig,
                             "pair's cameras within {} degrees inside the specimen's box)",
                             reference.frame, options_.max_incidence_deg));
   }
-  reference_field_ = Track(reference.frame, images, shifts, true);
+  reference_field_ = Track(reference.frame, images, shifts, true, false);
 }
 
 FrameField FieldTracker::Next(int frame, const std::map<std::string, cv::Mat>& images,
-                              const PairShifts& shifts) {
-  return Track(frame, images, shifts, false);
+                              const PairShifts& shifts, bool zero_load) {
+  return Track(frame, images, shifts, false, zero_load);
 }
 
-void FieldTracker::Resume(const FrameField& previous) {
+void FieldTracker::Resume(const FrameField& previous, const ImagesOf& images_of) {
   if (previous.points.size() != size()) {
     throw Error(fmt::format("frame {}: its stored field has {} points, the reference frame {} "
                             "gives {}",
                             previous.frame, previous.points.size(), reference_.frame, size()));
   }
-  for (const auto& pair : pairs_) {
-    const std::size_t n = pair->tracks->reference().size();
-    std::vector<SubsetWarp> left(n), right(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      const FieldPoint& p = previous.points[static_cast<std::size_t>(pair->first_id) + i];
-      left[i] = p.seed_left;
-      right[i] = p.seed_right;
-    }
-    pair->tracks->left().set_seeds(std::move(left));
-    pair->tracks->right().set_seeds(std::move(right));
-  }
+  for (const auto& pair : pairs_) ResumePair(*pair, previous, images_of);
+  reference_updates_ = previous.reference_updates;
+  reanchors_ = previous.reanchors;
 }
 
 namespace {
 
-CameraFieldStats Stats(const std::string& camera, const CameraTrackFrame& f) {
-  return {camera, f.tracked, f.lost, f.median_zncc};
+// The reference frame of `camera`'s chain in a stored field (the field's reference when the
+// camera is not listed).
+int ChainFrame(const FrameField& field, const std::string& camera) {
+  for (const CameraFieldStats& c : field.cameras) {
+    if (c.camera == camera) return c.reference_frame;
+  }
+  return field.reference_frame;
+}
+
+// A camera's chain, seeds and last sigmas from the stored links of points [first, first + n).
+struct StoredCamera {
+  TrackChain chain;
+  std::vector<SubsetWarp> seeds;
+  std::vector<Eigen::Vector2d> sigma;
+};
+StoredCamera FromLinks(const FrameField& field, std::size_t first, std::size_t n, bool left,
+                       int chain_frame) {
+  StoredCamera out;
+  out.chain.reference_frame = chain_frame;
+  for (std::size_t i = 0; i < n; ++i) {
+    const FieldPoint& p = field.points[first + i];
+    const TrackLink& l = left ? p.link_left : p.link_right;
+    out.chain.anchors.emplace_back(l.anchor_x_px, l.anchor_y_px);
+    out.chain.sigma_px.emplace_back(l.chain_sigma_u_px, l.chain_sigma_v_px);
+    out.seeds.push_back(left ? p.seed_left : p.seed_right);
+    // A file without links: a camera that matched the point has its (unknown) sigma as zero.
+    const bool matched = std::isfinite(left ? p.zncc_left : p.zncc_right);
+    const Eigen::Vector2d sigma(l.sigma_u_px, l.sigma_v_px);
+    out.sigma.push_back(sigma.allFinite() || !matched ? sigma : Eigen::Vector2d::Zero());
+  }
+  return out;
+}
+
+}  // namespace
+
+void FieldTracker::ResumePair(PairTracks& pair, const FrameField& previous,
+                              const ImagesOf& images_of) {
+  const std::size_t first = static_cast<std::size_t>(pair.first_id);
+  const std::size_t n = pair.tracks->reference().size();
+  pair.tracks->ResetToOrigin();
+  const int left_frame = ChainFrame(previous, pair.left.id);
+  const int right_frame = ChainFrame(previous, pair.right.id);
+  StoredCamera l = FromLinks(previous, first, n, true, left_frame);
+  StoredCamera r = FromLinks(previous, first, n, false, right_frame);
+  std::map<std::string, cv::Mat> chained;
+  if (left_frame != reference_.frame || right_frame != reference_.frame) {
+    chained = images_of(left_frame);
+    if (right_frame != left_frame) throw Error(fmt::format(
+        "frame {}: pair {}'s cameras track against different frames ({} and {})", previous.frame,
+        pair.id, left_frame, right_frame));
+    pair.tracks->left().SetChain(Gray(chained, pair.left.id, left_frame), std::move(l.chain));
+    pair.tracks->right().SetChain(Gray(chained, pair.right.id, right_frame), std::move(r.chain));
+  }
+  pair.tracks->left().set_seeds(std::move(l.seeds));
+  pair.tracks->right().set_seeds(std::move(r.seeds));
+  pair.tracks->left().set_last_sigma_px(std::move(l.sigma));
+  pair.tracks->right().set_last_sigma_px(std::move(r.sigma));
+  pair.last_world.assign(n, 0);
+  for (std::size_t i = 0; i < n; ++i) pair.last_world[i] = previous.points[first + i].followed();
+  pair.last_frame = previous.frame;
+  pair.last_left = pair.last_right = cv::Mat();
+  if (previous.frame == reference_.frame) return;  // no update to the reference itself
+  const std::map<std::string, cv::Mat> last = images_of(previous.frame);
+  pair.last_left = Gray(last, pair.left.id, previous.frame).clone();
+  pair.last_right = Gray(last, pair.right.id, previous.frame).clone();
+}
+
+namespace {
+
+CameraFieldStats Stats(const std::string& camera, const CameraTrackFrame& f,
+                       const CameraTracks& tracks) {
+  return {camera, f.tracked, f.lost, f.median_zncc, tracks.chain().reference_frame};
+}
+
+TrackLink Link(const CameraTracks& tracks, std::size_t i) {
+  TrackLink l;
+  l.anchor_x_px = tracks.chain().anchors[i].x();
+  l.anchor_y_px = tracks.chain().anchors[i].y();
+  l.chain_sigma_u_px = tracks.chain().sigma_px[i].x();
+  l.chain_sigma_v_px = tracks.chain().sigma_px[i].y();
+  l.sigma_u_px = tracks.last_sigma_px()[i].x();
+  l.sigma_v_px = tracks.last_sigma_px()[i].y();
+  return l;
+}
+
+// Whether more than `fraction` of the points placed in the previous frame are not in `now`.
+bool TooManyLost(const std::vector<char>& before, const StereoTrackFrame& now, double fraction) {
+  int had = 0, lost = 0;
+  for (std::size_t i = 0; i < before.size() && i < now.world.size(); ++i) {
+    if (!before[i]) continue;
+    ++had;
+    if (!now.world[i]) ++lost;
+  }
+  return had > 0 && lost > fraction * had;
 }
 
 double Zncc(const TrackedPoint& p) { return p.ok() ? p.zncc : kNaN; }
 
 }  // namespace
 
+StereoTrackFrame FieldTracker::Follow(PairTracks& pair, int frame, const cv::Mat& left,
+                                      const cv::Mat& right, bool reference, bool zero_load) {
+  const StereoTracks prior = *pair.tracks;
+  StereoTrackFrame st = pair.tracks->Next(frame, left, right);
+  if (!reference && zero_load && options_.reanchor_load_fraction > 0. &&
+      !pair.tracks->at_origin()) {
+    if (pair.tracks->Reanchor(frame, left, right, st)) ++reanchors_;
+  } else if (!reference && !pair.last_left.empty() && pair.last_frame != reference_.frame &&
+             TooManyLost(pair.last_world, st, options_.update_lost_fraction)) {
+    StereoTracks trial = prior;
+    trial.Rebase(pair.last_left, pair.last_right, pair.last_frame);
+    StereoTrackFrame moved = trial.Next(frame, left, right);
+    if (moved.tracked > st.tracked) {
+      *pair.tracks = std::move(trial);
+      st = std::move(moved);
+      ++reference_updates_;
+    }
+  }
+  pair.last_frame = frame;
+  pair.last_left = left.clone();
+  pair.last_right = right.clone();
+  pair.last_world.assign(st.world.size(), 0);
+  for (std::size_t i = 0; i < st.world.size(); ++i) {
+    pair.last_world[i] = st.world[i] && (reference || (i < pair.ref_pos.size() && pair.ref_pos[i]));
+  }
+  return st;
+}
+
 FrameField FieldTracker::Track(int frame, const std::map<std::string, cv::Mat>& images,
-                               const PairShifts& shifts, bool reference) {
+                               const PairShifts& shifts, bool reference, bool zero_load) {
   FrameField field;
   field.frame = frame;
   field.reference_frame = reference_.frame;
   const Eigen::Matrix3d R = reference_.specimen.T_specimen_world.linear();
   for (const auto& pair : pairs_) {
-    const StereoTrackFrame st = pair->tracks->Next(frame, Gray(images, pair->left.id, frame),
-                                                   Gray(images, pair->right.id, frame));
-    field.cameras.push_back(Stats(pair->left.id, st.left));
-    field.cameras.push_back(Stats(pair->right.id, st.right));
+    const StereoTrackFrame st =
+        Follow(*pair, frame, Gray(images, pair->left.id, frame),
+               Gray(images, pair->right.id, frame), reference, zero_load);
+    field.cameras.push_back(Stats(pair->left.id, st.left, pair->tracks->left()));
+    field.cameras.push_back(Stats(pair->right.id, st.right, pair->tracks->right()));
     Eigen::Vector3d shift = Eigen::Vector3d::Zero();
     if (const auto it = shifts.find(pair->id); it != shifts.end()) {
       shift = {it->second.x(), 0., it->second.y()};
@@ -234,6 +351,8 @@ FrameField FieldTracker::Track(int frame, const std::map<std::string, cv::Mat>& 
       p.left_y_px = subsets.centre(i).y;
       p.seed_left = pair->tracks->left().seeds()[i];
       p.seed_right = pair->tracks->right().seeds()[i];
+      p.link_left = Link(pair->tracks->left(), i);
+      p.link_right = Link(pair->tracks->right(), i);
       const TrackedPoint& tl = st.left.points[i];
       const TrackedPoint& tr = st.right.points[i];
       p.zncc_left = Zncc(tl);
@@ -261,6 +380,8 @@ FrameField FieldTracker::Track(int frame, const std::map<std::string, cv::Mat>& 
       field.points.push_back(p);
     }
   }
+  field.reference_updates = reference_updates_;
+  field.reanchors = reanchors_;
   Measure(field);
   return field;
 }

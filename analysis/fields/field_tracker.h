@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 #include <opencv2/core/mat.hpp>
 
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -19,6 +20,7 @@
 #include "analysis/fields/frame_field.h"
 #include "analysis/fit/cylinder_fit.h"
 #include "analysis/surface/specimen_frame.h"
+#include "analysis/tracking/stereo_tracks.h"
 #include "calibration/calibration.h"
 #include "core/record/measurement.h"
 #include "core/record/rig.h"
@@ -56,23 +58,35 @@ class FieldTracker {
 
   const FrameField& reference_field() const { return reference_field_; }
   // Frame `frame`: each point seeded by its last good place (the previous call, or Resume()).
+  // A pair that loses more than options.update_lost_fraction of the points it followed in the
+  // previous call moves its reference to that call's frame when that follows more points;
+  // at a `zero_load` frame a pair whose reference moved returns to the first reference when
+  // that follows as many points (docs/tracking.md).
   FrameField Next(int frame, const std::map<std::string, cv::Mat>& images,
-                  const PairShifts& shifts);
-  // Continue from a stored frame's seeds (ReadFieldFile of a field made with this reference
-  // and these options); throws Error naming the frame when its points are not this grid's.
-  void Resume(const FrameField& previous);
+                  const PairShifts& shifts, bool zero_load = false);
+  // A frame's images by camera id (throws Error naming the frame when they cannot be read).
+  using ImagesOf = std::function<std::map<std::string, cv::Mat>(int frame)>;
+  // Continue from a stored frame's seeds and chains (ReadFieldFile of a field made with this
+  // reference and these options): `images_of` gives the images of a moved reference's frame
+  // and of `previous`'s frame (for a later update). Throws Error naming the frame when its
+  // points are not this grid's or those images cannot be read.
+  void Resume(const FrameField& previous, const ImagesOf& images_of);
   std::size_t size() const { return reference_field_.points.size(); }
 
  private:
   struct PairTracks;
   FrameField Track(int frame, const std::map<std::string, cv::Mat>& images,
-                   const PairShifts& shifts, bool reference);
+                   const PairShifts& shifts, bool reference, bool zero_load);
+  StereoTrackFrame Follow(PairTracks& pair, int frame, const cv::Mat& left, const cv::Mat& right,
+                          bool reference, bool zero_load);
+  void ResumePair(PairTracks& pair, const FrameField& previous, const ImagesOf& images_of);
   void Measure(FrameField& field) const;
 
   FieldOptions options_;
   FieldReference reference_;
   std::vector<std::unique_ptr<PairTracks>> pairs_;
   FrameField reference_field_;
+  int reference_updates_ = 0, reanchors_ = 0;
 };
 
 }  // namespace tubescope

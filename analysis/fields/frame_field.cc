@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <map>
 
 #include "core/util/atomic_file.h"
@@ -17,9 +18,11 @@ namespace {
 
 constexpr const char* kMagic = "tubescope-field 1";
 
-// Every column of the file: the point's id and pair, the value columns, the seeds.
+// Every column of the file: the point's id and pair, the value columns, the seeds, the links.
+// The links' columns came later: a file without them reads as tracked against the reference.
 struct FileColumns {
   std::vector<std::string> names;
+  std::size_t required = 0;  // the first `required` names must be in a file
   std::vector<double> Row(const FieldPoint& p) const;
   void Set(FieldPoint& p, const std::vector<double>& row,
            const std::vector<std::ptrdiff_t>& index) const;
@@ -31,12 +34,24 @@ std::array<double SubsetWarp::*, 6> WarpMembers() {
 }
 constexpr std::array<const char*, 6> kWarpNames{"u", "v", "ux", "uy", "vx", "vy"};
 
+std::array<double TrackLink::*, 6> LinkMembers() {
+  return {&TrackLink::anchor_x_px,      &TrackLink::anchor_y_px, &TrackLink::chain_sigma_u_px,
+          &TrackLink::chain_sigma_v_px, &TrackLink::sigma_u_px,  &TrackLink::sigma_v_px};
+}
+constexpr std::array<const char*, 6> kLinkNames{"anchor_x_px",      "anchor_y_px",
+                                                "chain_sigma_u_px", "chain_sigma_v_px",
+                                                "sigma_u_px",       "sigma_v_px"};
+
 FileColumns AllColumns() {
   FileColumns c;
   c.names = {"point", "pair"};
   for (const FieldColumn& f : FieldColumns()) c.names.emplace_back(f.name);
   for (const char* cam : {"left", "right"}) {
     for (const char* w : kWarpNames) c.names.push_back(std::string("seed_") + cam + "_" + w);
+  }
+  c.required = c.names.size();
+  for (const char* cam : {"left", "right"}) {
+    for (const char* w : kLinkNames) c.names.push_back(std::string("link_") + cam + "_" + w);
   }
   return c;
 }
@@ -47,18 +62,27 @@ std::vector<double> FileColumns::Row(const FieldPoint& p) const {
   for (const SubsetWarp* w : {&p.seed_left, &p.seed_right}) {
     for (auto m : WarpMembers()) row.push_back(w->*m);
   }
+  for (const TrackLink* l : {&p.link_left, &p.link_right}) {
+    for (auto m : LinkMembers()) row.push_back(l->*m);
+  }
   return row;
 }
 
 void FileColumns::Set(FieldPoint& p, const std::vector<double>& row,
                       const std::vector<std::ptrdiff_t>& index) const {
   std::size_t k = 0;
-  auto next = [&] { return row[static_cast<std::size_t>(index[k++])]; };
+  auto next = [&] {
+    const std::ptrdiff_t i = index[k++];
+    return i < 0 ? std::numeric_limits<double>::quiet_NaN() : row[static_cast<std::size_t>(i)];
+  };
   p.id = static_cast<int>(next());
   p.pair = static_cast<int>(next());
   for (const FieldColumn& f : FieldColumns()) p.*f.member = next();
   for (SubsetWarp* w : {&p.seed_left, &p.seed_right}) {
     for (auto m : WarpMembers()) w->*m = next();
+  }
+  for (TrackLink* l : {&p.link_left, &p.link_right}) {
+    for (auto m : LinkMembers()) l->*m = next();
   }
 }
 
@@ -68,10 +92,13 @@ nlohmann::json Header(const FrameField& field, const FileColumns& columns) {
     cameras.push_back({{"camera", c.camera},
                        {"tracked", c.tracked},
                        {"lost", c.lost},
-                       {"median_zncc", c.median_zncc}});
+                       {"median_zncc", c.median_zncc},
+                       {"reference_frame", c.reference_frame}});
   }
   return {{"frame", field.frame},
           {"reference_frame", field.reference_frame},
+          {"reference_updates", field.reference_updates},
+          {"reanchors", field.reanchors},
           {"points", field.points.size()},
           {"columns", columns.names},
           {"byte_order", "little-endian float64, row by row"},
@@ -164,17 +191,23 @@ FrameField ReadFieldFile(const std::filesystem::path& file) {
   const auto names = header["columns"].get<std::vector<std::string>>();
   const FileColumns columns = AllColumns();
   std::vector<std::ptrdiff_t> index;
-  for (const std::string& n : columns.names) {
+  for (std::size_t k = 0; k < columns.names.size(); ++k) {
+    const std::string& n = columns.names[k];
     const auto it = std::find(names.begin(), names.end(), n);
-    if (it == names.end()) throw InputError(file, "columns", "a column '" + n + "'");
-    index.push_back(it - names.begin());
+    if (it == names.end() && k < columns.required) {
+      throw InputError(file, "columns", "a column '" + n + "'");
+    }
+    index.push_back(it == names.end() ? -1 : it - names.begin());
   }
   FrameField field;
   field.frame = header.value("frame", 0);
   field.reference_frame = header.value("reference_frame", 0);
+  field.reference_updates = header.value("reference_updates", 0);
+  field.reanchors = header.value("reanchors", 0);
   for (const auto& c : header.value("cameras", nlohmann::json::array())) {
     field.cameras.push_back({c.value("camera", ""), c.value("tracked", 0), c.value("lost", 0),
-                             c.value("median_zncc", 0.)});
+                             c.value("median_zncc", 0.),
+                             c.value("reference_frame", field.reference_frame)});
   }
   const auto n = header["points"].get<std::size_t>();
   std::vector<double> row(names.size());

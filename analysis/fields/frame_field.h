@@ -14,6 +14,15 @@
 
 namespace tubescope {
 
+// One camera's chain state of a material point (the resume state after reference updates).
+struct TrackLink {
+  // The point's place in the image its subset is taken from (px; NaN: dropped or unknown) and
+  // that place's standard deviation carried from earlier links (px).
+  double anchor_x_px = 0., anchor_y_px = 0.;
+  double chain_sigma_u_px = 0., chain_sigma_v_px = 0.;
+  double sigma_u_px = 0., sigma_v_px = 0.;  // this frame's match, chain included (NaN: lost)
+};
+
 struct FieldPoint {
   int id = 0;    // the material point, the same in every frame of a reference
   int pair = 0;  // the stereo pair that follows it (index into rig.yaml's pairs)
@@ -32,6 +41,7 @@ struct FieldPoint {
   double zncc_left = 0., zncc_right = 0.;  // the match in each camera (NaN: lost there)
   // Where each camera's track starts in the next frame (the resume state).
   SubsetWarp seed_left, seed_right;
+  TrackLink link_left, link_right;
 
   bool followed() const;  // a position in this frame
   bool has_strain() const;
@@ -42,11 +52,15 @@ struct CameraFieldStats {
   std::string camera;
   int tracked = 0, lost = 0;
   double median_zncc = 0.;
+  int reference_frame = 0;  // the frame its subsets are taken from (the reference, or an update's)
 };
 
 struct FrameField {
   int frame = 0;
   int reference_frame = 0;
+  // Since the reference: how often a pair's reference moved to a later frame because too many
+  // points were lost, and how often a pair returned to the reference at a zero-load frame.
+  int reference_updates = 0, reanchors = 0;
   std::vector<FieldPoint> points;
   std::vector<CameraFieldStats> cameras;
 

@@ -1,7 +1,9 @@
 #include "analysis/processing/field_processing.h"
 
 #include <chrono>
+#include <algorithm>
 #include <climits>
+#include <cmath>
 #include <map>
 #include <memory>
 
@@ -10,6 +12,7 @@
 #include "analysis/fields/field_tracker.h"
 #include "analysis/results/field_store.h"
 #include "analysis/results/result_store.h"
+#include "core/database/load_history_store.h"
 #include "core/database/run_store.h"
 #include "core/util/error.h"
 #include "core/util/log.h"
@@ -67,8 +70,10 @@ FieldFrameRow ToRow(const FrameField& field, std::int64_t run_id,
     r.peak_angle_deg = p->angle_deg;
   }
   r.seconds = seconds;
+  r.reference_updates = field.reference_updates;
+  r.reanchors = field.reanchors;
   for (const CameraFieldStats& c : field.cameras) {
-    r.cameras.push_back({c.camera, c.tracked, c.lost, c.median_zncc});
+    r.cameras.push_back({c.camera, c.tracked, c.lost, c.median_zncc, c.reference_frame});
   }
   return r;
 }
@@ -152,12 +157,16 @@ FieldFrameRow FieldMaker::Compute(int frame, const FrameRow& row, int seed) {
     field = tracker_->reference_field();
   } else {
     if (seeds_of_ != seed) {
+      seeds_of_ = -1;  // a failure below leaves the tracker's seeds undefined
       tracker_->Resume(seed == reference_.frame
                            ? tracker_->reference_field()
-                           : ReadFieldFile(record_.ResultPath(FieldPath(seed))));
+                           : ReadFieldFile(record_.ResultPath(FieldPath(seed))),
+                       [this](int f) { return LoadFrameImages(record_, Entry(f)); });
     }
-    seeds_of_ = -1;  // a failure below leaves the tracker's seeds undefined
-    field = tracker_->Next(frame, LoadFrameImages(record_, Entry(frame)), Shifts(results, frame));
+    seeds_of_ = -1;
+    const FrameEntry& entry = Entry(frame);
+    field = tracker_->Next(frame, LoadFrameImages(record_, entry), Shifts(results, frame),
+                           AtZeroLoad(entry.timestamp_s));
   }
   seeds_of_ = frame;
   WriteFieldFile(record_.ResultPath(FieldPath(frame)), field);
@@ -166,6 +175,25 @@ FieldFrameRow FieldMaker::Compute(int frame, const FrameRow& row, int seed) {
   FieldStore(db_).Commit(stored);
   total_seconds_ += seconds;
   return stored;
+}
+
+bool FieldMaker::AtZeroLoad(double timestamp_s) {
+  const double fraction = options_.fields.reanchor_load_fraction;
+  if (fraction <= 0.) return false;
+  if (!history_) {
+    history_ = LoadHistoryStore(db_).Load();
+    if (!*history_) return false;
+    for (const LoadSample& s : (*history_)->history.samples) {
+      largest_load_ = std::max(largest_load_, std::abs(s.load_kN.value_or(0.)));
+      largest_displacement_ = std::max(largest_displacement_, std::abs(s.displacement_mm));
+    }
+  }
+  if (!*history_) return false;
+  const auto at = InterpolateLoad((*history_)->history.samples, timestamp_s, (*history_)->offset_s);
+  if (!at) return false;
+  if (at->load_kN && largest_load_ > 0.) return std::abs(*at->load_kN) <= fraction * largest_load_;
+  return largest_displacement_ > 0. &&
+         std::abs(at->displacement_mm) <= fraction * largest_displacement_;
 }
 
 std::size_t FieldMaker::points() const { return tracker_ ? tracker_->size() : 0; }

@@ -19,6 +19,7 @@
 #include "analysis/fields/field_tracker.h"
 #include "analysis/processing/record_processing.h"
 #include "analysis/results/field_store.h"
+#include "core/database/load_history_store.h"
 #include "core/database/run_store.h"
 #include "core/database/database.h"
 #include "core/record/test_record.h"
@@ -80,6 +81,8 @@ class FieldMaker {
 
  private:
   const FrameEntry& Entry(int frame);  // from the index, read again for a frame not yet seen
+  // Whether the loading history puts the camera time at zero load (FieldOptions).
+  bool AtZeroLoad(double timestamp_s);
   const TestRecord& record_;
   Database& db_;
   std::int64_t run_id_;
@@ -89,6 +92,8 @@ class FieldMaker {
   std::map<int, FrameEntry> entries_;
   std::unique_ptr<FieldTracker> tracker_;
   int seeds_of_ = -1;  // the frame whose seeds the tracker holds (-1: none)
+  std::optional<std::optional<StoredLoadHistory>> history_;  // read once
+  double largest_load_ = 0., largest_displacement_ = 0.;
   double total_seconds_ = 0.;
 };
 

@@ -9,8 +9,8 @@ std::vector<FieldFrameRow> ReadFrames(Database& db, std::optional<int> frame) {
   const std::string sql =
       std::string(
           "SELECT frame, reference_frame, run_id, frame_run_id, signature, path, points, "
-          "followed, with_strain, peak_e_hoop, peak_height_mm, peak_angle_deg, seconds "
-          "FROM field_frames ") +
+          "followed, with_strain, peak_e_hoop, peak_height_mm, peak_angle_deg, seconds, "
+          "reference_updates, reanchors FROM field_frames ") +
       (frame ? "WHERE frame = ? " : "") + "ORDER BY frame";
   Statement st = db.Prepare(sql.c_str());
   if (frame) st.Bind(*frame);
@@ -19,17 +19,20 @@ std::vector<FieldFrameRow> ReadFrames(Database& db, std::optional<int> frame) {
     FieldFrameRow r;
     st.Read(r.frame, r.reference_frame, r.run_id, r.frame_run_id, r.signature, r.path, r.points,
             r.followed, r.with_strain, r.peak_e_hoop, r.peak_height_mm, r.peak_angle_deg,
-            r.seconds);
+            r.seconds, r.reference_updates, r.reanchors);
     out.push_back(std::move(r));
   }
   for (FieldFrameRow& r : out) {
     Statement cams = db.Prepare(
-        "SELECT camera, tracked, lost, median_zncc FROM field_cameras WHERE frame = ? "
+        "SELECT camera, tracked, lost, median_zncc, reference_frame FROM field_cameras "
+        "WHERE frame = ? "
         "ORDER BY camera");
     cams.Bind(r.frame);
     while (cams.Step()) {
       FieldCameraRow c;
-      cams.Read(c.camera, c.tracked, c.lost, c.median_zncc);
+      std::optional<int> reference;
+      cams.Read(c.camera, c.tracked, c.lost, c.median_zncc, reference);
+      c.reference_frame = reference.value_or(r.reference_frame);
       r.cameras.push_back(c);
     }
   }
@@ -44,15 +47,16 @@ void FieldStore::Commit(const FieldFrameRow& r) {
     db_.Execute(
         "INSERT INTO field_frames (frame, reference_frame, run_id, frame_run_id, signature, "
         "path, points, followed, with_strain, peak_e_hoop, peak_height_mm, peak_angle_deg, "
-        "seconds, updated_utc) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+        "seconds, reference_updates, reanchors, updated_utc) "
+        "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
         r.frame, r.reference_frame, r.run_id, r.frame_run_id, r.signature, r.path, r.points,
         r.followed, r.with_strain, r.peak_e_hoop, r.peak_height_mm, r.peak_angle_deg, r.seconds,
-        NowUtc());
+        r.reference_updates, r.reanchors, NowUtc());
     Statement c = db_.Prepare(
-        "INSERT INTO field_cameras (frame, camera, tracked, lost, median_zncc) "
-        "VALUES (?, ?, ?, ?, ?)");
+        "INSERT INTO field_cameras (frame, camera, tracked, lost, median_zncc, reference_frame) "
+        "VALUES (?, ?, ?, ?, ?, ?)");
     for (const FieldCameraRow& x : r.cameras) {
-      c.Bind(r.frame, x.camera, x.tracked, x.lost, x.median_zncc).Run();
+      c.Bind(r.frame, x.camera, x.tracked, x.lost, x.median_zncc, x.reference_frame).Run();
     }
   });
 }

@@ -1,6 +1,7 @@
-// The fields' part of results/tubescope.db (schema v13): per frame where its field file is,
+// The fields' part of results/tubescope.db (schema v13, v14): per frame where its field file is,
 // which reference and options made it, how many points were followed, the peak hoop strain and
-// where, and per camera the points tracked / lost and the median ZNCC. The field files
+// where, the reference updates so far, and per camera the points tracked / lost, the median
+// ZNCC and the frame its subsets are taken from. The field files
 // themselves (results/fields/NNNNNN.field) hold the per-point values.
 #pragma once
 
@@ -17,6 +18,7 @@ struct FieldCameraRow {
   std::string camera;
   int tracked = 0, lost = 0;
   double median_zncc = 0.;
+  int reference_frame = 0;  // the frame its subsets were taken from (a reference update's)
 };
 
 struct FieldFrameRow {
@@ -30,6 +32,7 @@ struct FieldFrameRow {
   int points = 0, followed = 0, with_strain = 0;
   std::optional<double> peak_e_hoop, peak_height_mm, peak_angle_deg;
   double seconds = 0.;
+  int reference_updates = 0, reanchors = 0;  // since the reference (FrameField)
   std::vector<FieldCameraRow> cameras;
 };
 

@@ -4,6 +4,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 
 #include <fmt/core.h>
 
@@ -25,16 +27,56 @@ std::vector<cv::Point> GridInMask(const cv::Mat& mask, int step, int r) {
   return out;
 }
 
-CameraTracks::CameraTracks(const cv::Mat& reference, std::vector<cv::Point> centres,
-                           const TrackOptions& options, int search_px)
-    : reference_(std::make_shared<const ReferenceSubsets>(reference, std::move(centres), options)),
-      last_good_(reference_->size()),
-      search_px_(search_px) {}
+namespace {
 
-CameraTracks::CameraTracks(std::shared_ptr<const ReferenceSubsets> reference,
-                           std::vector<SubsetWarp> start, int search_px)
-    : reference_(std::move(reference)), last_good_(std::move(start)), search_px_(search_px) {
-  last_good_.resize(reference_->size());
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+cv::Point Nearest(const Eigen::Vector2d& p) {
+  if (!p.allFinite()) return {0, 0};  // a dropped point: a placeholder subset, never used
+  return {static_cast<int>(std::lround(p.x())), static_cast<int>(std::lround(p.y()))};
+}
+
+std::vector<cv::Point> NearestPixels(const std::vector<Eigen::Vector2d>& anchors) {
+  std::vector<cv::Point> out;
+  out.reserve(anchors.size());
+  for (const Eigen::Vector2d& a : anchors) out.push_back(Nearest(a));
+  return out;
+}
+
+std::vector<Eigen::Vector2d> AsAnchors(const std::vector<cv::Point>& centres) {
+  std::vector<Eigen::Vector2d> out;
+  out.reserve(centres.size());
+  for (const cv::Point& c : centres) out.emplace_back(c.x, c.y);
+  return out;
+}
+
+}  // namespace
+
+CameraTracks::CameraTracks(const cv::Mat& reference, std::vector<cv::Point> centres,
+                           const TrackOptions& options, int search_px, int reference_frame)
+    : CameraTracks(reference, AsAnchors(centres), options, search_px, reference_frame) {}
+
+CameraTracks::CameraTracks(const cv::Mat& reference, const std::vector<Eigen::Vector2d>& anchors,
+                           const TrackOptions& options, int search_px, int reference_frame)
+    : options_(options), search_px_(search_px) {
+  TrackChain chain;
+  chain.reference_frame = reference_frame;
+  chain.anchors = anchors;
+  chain.sigma_px.assign(anchors.size(), Eigen::Vector2d::Zero());
+  SetChain(reference, std::move(chain));
+}
+
+void CameraTracks::SetChain(const cv::Mat& image, TrackChain chain) {
+  if (reference_ && chain.anchors.size() != reference_->size()) {
+    throw Error(fmt::format("tracking chain: {} points given, {} expected", chain.anchors.size(),
+                            reference_->size()));
+  }
+  chain.sigma_px.resize(chain.anchors.size(), Eigen::Vector2d::Zero());
+  reference_ = std::make_shared<const ReferenceSubsets>(image, NearestPixels(chain.anchors),
+                                                        options_);
+  chain_ = std::move(chain);
+  last_good_.assign(chain_.anchors.size(), SubsetWarp{});
+  last_sigma_.assign(chain_.anchors.size(), Eigen::Vector2d::Zero());
 }
 
 void CameraTracks::set_seeds(std::vector<SubsetWarp> seeds) {
@@ -45,6 +87,34 @@ void CameraTracks::set_seeds(std::vector<SubsetWarp> seeds) {
   last_good_ = std::move(seeds);
 }
 
+void CameraTracks::set_last_sigma_px(std::vector<Eigen::Vector2d> sigma) {
+  if (sigma.size() != last_sigma_.size()) {
+    throw Error(fmt::format("tracking sigmas: {} points given, {} expected", sigma.size(),
+                            last_sigma_.size()));
+  }
+  last_sigma_ = std::move(sigma);
+}
+
+Eigen::Vector2d CameraTracks::Position(std::size_t i, const SubsetWarp& w) const {
+  const cv::Point c = reference_->centre(i);
+  const Eigen::Vector2d d = chain_.anchors[i] - Eigen::Vector2d(c.x, c.y);
+  return {c.x + w.u + (1. + w.ux) * d.x() + w.uy * d.y(),
+          c.y + w.v + w.vx * d.x() + (1. + w.vy) * d.y()};
+}
+
+void CameraTracks::Rebase(const cv::Mat& image, int frame) {
+  TrackChain next;
+  next.reference_frame = frame;
+  next.anchors.resize(chain_.anchors.size());
+  next.sigma_px.resize(chain_.anchors.size());
+  for (std::size_t i = 0; i < chain_.anchors.size(); ++i) {
+    const bool followed = last_sigma_[i].allFinite() && chain_.anchors[i].allFinite();
+    next.anchors[i] = followed ? Position(i, last_good_[i]) : Eigen::Vector2d(kNaN, kNaN);
+    next.sigma_px[i] = followed ? last_sigma_[i] : Eigen::Vector2d::Zero();
+  }
+  SetChain(image, std::move(next));
+}
+
 CameraTrackFrame CameraTracks::Next(int frame, const cv::Mat& image) {
   const SubsetTracker tracker(*reference_, image);
   CameraTrackFrame out;
@@ -53,17 +123,26 @@ CameraTrackFrame CameraTracks::Next(int frame, const cv::Mat& image) {
   cv::parallel_for_(cv::Range(0, static_cast<int>(reference_->size())), [&](const cv::Range& r) {
     for (int i = r.start; i < r.end; ++i) {
       const auto k = static_cast<std::size_t>(i);
+      if (!chain_.anchors[k].allFinite()) {
+        out.points[k].status = TrackStatus::kDropped;
+        continue;
+      }
       out.points[k] = tracker.Track(k, last_good_[k], search_px_);
     }
   });
   std::vector<double> zncc;
   for (std::size_t k = 0; k < out.points.size(); ++k) {
-    if (!out.points[k].ok()) {
+    TrackedPoint& p = out.points[k];
+    if (!p.ok()) {
+      last_sigma_[k] = {kNaN, kNaN};
       ++out.lost;
       continue;
     }
-    last_good_[k] = out.points[k].warp;
-    zncc.push_back(out.points[k].zncc);
+    p.sigma_u_px = std::hypot(p.sigma_u_px, chain_.sigma_px[k].x());
+    p.sigma_v_px = std::hypot(p.sigma_v_px, chain_.sigma_px[k].y());
+    last_good_[k] = p.warp;
+    last_sigma_[k] = {p.sigma_u_px, p.sigma_v_px};
+    zncc.push_back(p.zncc);
     ++out.tracked;
   }
   if (!zncc.empty()) {

@@ -5,6 +5,7 @@
 // and is looked for again in the next frame from its last good warp.
 #pragma once
 
+#include <Eigen/Core>
 #include <opencv2/core/mat.hpp>
 
 #include <memory>
@@ -25,27 +26,53 @@ struct CameraTrackFrame {
   double median_zncc = 0.;  // over the tracked points
 };
 
+// Where each material point lies in the image its subset is taken from (the chain of
+// references): the frame of that image, per point its place there (px; NaN where the point was
+// dropped, being lost when the reference moved) and that place's standard deviation carried
+// from the earlier links (px; zero at the first reference).
+struct TrackChain {
+  int reference_frame = 0;
+  std::vector<Eigen::Vector2d> anchors;
+  std::vector<Eigen::Vector2d> sigma_px;
+};
+
 class CameraTracks {
  public:
   // `search_px`: how far from its last good place a point is searched for (px).
   CameraTracks(const cv::Mat& reference, std::vector<cv::Point> centres,
-               const TrackOptions& options = {}, int search_px = 20);
-  // Subsets shared with another camera's tracks (e.g. a pair's left reference subsets followed
-  // in the right camera's images), each point starting from `start` (one per subset).
-  CameraTracks(std::shared_ptr<const ReferenceSubsets> reference, std::vector<SubsetWarp> start,
-               int search_px = 20);
+               const TrackOptions& options = {}, int search_px = 20, int reference_frame = 0);
+  // Points at sub-pixel places of the reference image: each subset is centred on the nearest
+  // pixel and the point's position follows the subset's affine warp from there.
+  CameraTracks(const cv::Mat& reference, const std::vector<Eigen::Vector2d>& anchors,
+               const TrackOptions& options = {}, int search_px = 20, int reference_frame = 0);
   const ReferenceSubsets& reference() const { return *reference_; }
-  std::shared_ptr<const ReferenceSubsets> shared_reference() const { return reference_; }
-  // The points in `image` (frame number `frame`), in parallel; deterministic.
+  // The points in `image` (frame number `frame`), in parallel; deterministic. Each point's
+  // sigma includes the carried sigma of its chain.
   CameraTrackFrame Next(int frame, const cv::Mat& image);
-  // Each point's start for the next frame (its last good warp): saved with a frame's results
-  // and restored, a resumed run continues exactly where the previous one stopped.
+  // Point i's position (raw px of the frame) under `warp`, a warp of its subset.
+  Eigen::Vector2d Position(std::size_t i, const SubsetWarp& warp) const;
+  // Moves the reference to the last frame given to Next() (`image`, frame `frame`): the points
+  // it followed are taken from there with the sigma they had, the others are dropped; the next
+  // frame starts from zero motion.
+  void Rebase(const cv::Mat& image, int frame);
+  const TrackChain& chain() const { return chain_; }
+  // Restores a chain (its reference frame's `image`), e.g. when resuming; throws Error when the
+  // count differs.
+  void SetChain(const cv::Mat& image, TrackChain chain);
+  // Each point's start for the next frame (its last good warp) and whether (and how well) the
+  // last frame followed it: saved with a frame's results and restored, a resumed run continues
+  // exactly where the previous one stopped.
   const std::vector<SubsetWarp>& seeds() const { return last_good_; }
   void set_seeds(std::vector<SubsetWarp> seeds);  // throws Error when the count differs
+  const std::vector<Eigen::Vector2d>& last_sigma_px() const { return last_sigma_; }  // NaN: lost
+  void set_last_sigma_px(std::vector<Eigen::Vector2d> sigma);  // throws Error likewise
 
  private:
   std::shared_ptr<const ReferenceSubsets> reference_;  // SubsetTracker keeps a reference to it
+  TrackOptions options_;
+  TrackChain chain_;
   std::vector<SubsetWarp> last_good_;
+  std::vector<Eigen::Vector2d> last_sigma_;
   int search_px_;
 };
 

@@ -5,6 +5,7 @@
 #include <opencv2/core/utility.hpp>
 
 #include <cmath>
+#include <limits>
 
 namespace tubescope {
 namespace {
@@ -80,58 +81,116 @@ std::optional<RayPoint> TriangulatePixels(const CameraCalibration& left,
   return RayPoint{0.5 * (p1 + p2), (p1 - p2).norm()};
 }
 
-StereoTracks::StereoTracks(const cv::Mat& left_reference, const cv::Mat& right_reference,
-                           std::vector<cv::Point> centres,
-                           const std::vector<SubsetWarp>& right_start,
-                           const CameraCalibration& left, const CameraCalibration& right,
-                           const TrackOptions& options, int search_px)
-    : left_(left_reference, std::move(centres), options, search_px),
-      left_cal_(left),
-      right_cal_(right) {
-  const ReferenceSubsets& ref = left_.reference();
-  cross_.resize(ref.size());
+namespace {
+
+// The reference frame's left -> right matches of `left`'s subsets (into `cross`) and the right
+// anchors there (NaN where the match failed).
+std::vector<Eigen::Vector2d> MatchAcross(const CameraTracks& left, const cv::Mat& right_reference,
+                                         const std::vector<SubsetWarp>& right_start,
+                                         int search_px, std::vector<TrackedPoint>& cross) {
+  const ReferenceSubsets& ref = left.reference();
+  cross.resize(ref.size());
   const SubsetTracker across(ref, right_reference);
   cv::parallel_for_(cv::Range(0, static_cast<int>(ref.size())), [&](const cv::Range& r) {
     for (int i = r.start; i < r.end; ++i) {
       const auto k = static_cast<std::size_t>(i);
-      cross_[k] = across.Track(k, k < right_start.size() ? right_start[k] : SubsetWarp{},
-                               search_px);
+      cross[k] = across.Track(k, k < right_start.size() ? right_start[k] : SubsetWarp{},
+                              search_px);
     }
   });
-  std::vector<cv::Point> right_centres(ref.size());
-  right_offset_.assign(ref.size(), Eigen::Vector2d::Zero());
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::vector<Eigen::Vector2d> anchors(ref.size(), Eigen::Vector2d(nan, nan));
   for (std::size_t i = 0; i < ref.size(); ++i) {
-    const cv::Point c = ref.centre(i);
-    right_centres[i] = c;  // a failed match keeps a placeholder subset, never used
-    if (!cross_[i].ok()) continue;
-    const Eigen::Vector2d m(c.x + cross_[i].warp.u, c.y + cross_[i].warp.v);
-    right_centres[i] = {static_cast<int>(std::lround(m.x())), static_cast<int>(std::lround(m.y()))};
-    right_offset_[i] = m - Eigen::Vector2d(right_centres[i].x, right_centres[i].y);
+    if (cross[i].ok()) anchors[i] = left.Position(i, cross[i].warp);
   }
-  right_ = std::make_unique<CameraTracks>(right_reference, std::move(right_centres), options,
-                                          search_px);
+  return anchors;
+}
+
+// Warps that start each point of `origin` (tracks at the first reference) at `positions` (px of
+// the frame) where `world` has the point, its last good warp elsewhere.
+std::vector<SubsetWarp> StartsAt(const CameraTracks& origin,
+                                 const std::vector<std::optional<Eigen::Vector3d>>& world,
+                                 const std::vector<Eigen::Vector2d>& positions) {
+  std::vector<SubsetWarp> out = origin.seeds();
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    const Eigen::Vector2d& a = origin.chain().anchors[i];
+    if (!world[i] || !a.allFinite()) continue;
+    out[i] = SubsetWarp{};
+    out[i].u = positions[i].x() - a.x();
+    out[i].v = positions[i].y() - a.y();
+  }
+  return out;
+}
+
+}  // namespace
+
+StereoTracks::StereoTracks(const cv::Mat& left_reference, const cv::Mat& right_reference,
+                           std::vector<cv::Point> centres,
+                           const std::vector<SubsetWarp>& right_start,
+                           const CameraCalibration& left, const CameraCalibration& right,
+                           const TrackOptions& options, int search_px, int reference_frame)
+    : left_(left_reference, std::move(centres), options, search_px, reference_frame),
+      right_(right_reference, MatchAcross(left_, right_reference, right_start, search_px, cross_),
+             options, search_px, reference_frame),
+      origin_left_(left_),
+      origin_right_(right_),
+      left_cal_(left),
+      right_cal_(right) {}
+
+bool StereoTracks::at_origin() const {
+  return left_.chain().reference_frame == origin_left_.chain().reference_frame &&
+         right_.chain().reference_frame == origin_right_.chain().reference_frame;
+}
+
+void StereoTracks::ResetToOrigin() {
+  left_ = origin_left_;
+  right_ = origin_right_;
+}
+
+void StereoTracks::Rebase(const cv::Mat& left_image, const cv::Mat& right_image, int frame) {
+  left_.Rebase(left_image, frame);
+  right_.Rebase(right_image, frame);
 }
 
 StereoTrackFrame StereoTracks::Next(int frame, const cv::Mat& left_image,
                                     const cv::Mat& right_image) {
+  CameraTrackFrame l = left_.Next(frame, left_image);
+  CameraTrackFrame r = right_.Next(frame, right_image);
+  return Triangulate(frame, std::move(l), std::move(r), left_, right_);
+}
+
+bool StereoTracks::Reanchor(int frame, const cv::Mat& left_image, const cv::Mat& right_image,
+                            StereoTrackFrame& chained) {
+  CameraTracks left = origin_left_, right = origin_right_;
+  left.set_seeds(StartsAt(left, chained.world, chained.left_px));
+  right.set_seeds(StartsAt(right, chained.world, chained.right_px));
+  CameraTrackFrame l = left.Next(frame, left_image);
+  CameraTrackFrame r = right.Next(frame, right_image);
+  StereoTrackFrame out = Triangulate(frame, std::move(l), std::move(r), left, right);
+  if (out.tracked < chained.tracked) return false;
+  left_ = std::move(left);
+  right_ = std::move(right);
+  chained = std::move(out);
+  return true;
+}
+
+StereoTrackFrame StereoTracks::Triangulate(int frame, CameraTrackFrame left,
+                                           CameraTrackFrame right,
+                                           const CameraTracks& left_tracks,
+                                           const CameraTracks& right_tracks) const {
   StereoTrackFrame out;
   out.frame = frame;
-  out.left = left_.Next(frame, left_image);
-  out.right = right_->Next(frame, right_image);
+  out.left = std::move(left);
+  out.right = std::move(right);
   out.world.resize(out.left.points.size());
   out.left_px.assign(out.world.size(), Eigen::Vector2d::Zero());
   out.right_px.assign(out.world.size(), Eigen::Vector2d::Zero());
-  const ReferenceSubsets& lref = left_.reference();
-  const ReferenceSubsets& rref = right_->reference();
   for (std::size_t i = 0; i < out.world.size(); ++i) {
     const TrackedPoint& l = out.left.points[i];
     const TrackedPoint& r = out.right.points[i];
     if (!cross_[i].ok() || !l.ok() || !r.ok()) continue;
-    const cv::Point cl = lref.centre(i), cr = rref.centre(i);
-    const Eigen::Vector2d& d = right_offset_[i];
-    const Eigen::Vector2d right_px(cr.x + r.warp.u + (1. + r.warp.ux) * d.x() + r.warp.uy * d.y(),
-                                   cr.y + r.warp.v + r.warp.vx * d.x() + (1. + r.warp.vy) * d.y());
-    const Eigen::Vector2d left_px(cl.x + l.warp.u, cl.y + l.warp.v);
+    const Eigen::Vector2d left_px = left_tracks.Position(i, l.warp);
+    const Eigen::Vector2d right_px = right_tracks.Position(i, r.warp);
     const auto p = TriangulatePixels(left_cal_, right_cal_, left_px, right_px);
     if (!p) continue;
     out.world[i] = p->world;

@@ -47,6 +47,8 @@ std::string ToString(TrackStatus s) {
       return "jumped beyond the search";
     case TrackStatus::kLowCorrelation:
       return "low correlation";
+    case TrackStatus::kDropped:
+      return "dropped at a reference update";
   }
   return "?";
 }

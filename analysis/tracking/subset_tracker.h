@@ -53,6 +53,7 @@ enum class TrackStatus {
   kNotConverged,    // no convergence in max_iterations, or an implausible (folded) shape
   kJump,            // converged beyond max_update_px from the start
   kLowCorrelation,  // ZNCC below min_zncc
+  kDropped,         // lost when the reference moved to a later frame (CameraTracks::Rebase)
 };
 std::string ToString(TrackStatus s);
 

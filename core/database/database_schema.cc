@@ -259,6 +259,12 @@ CREATE TABLE field_cameras (
   PRIMARY KEY (frame, camera)
 );
 )SQL"},
+      {14, "the fields' reference updates: per frame how many, per camera its reference",
+       R"SQL(
+ALTER TABLE field_frames ADD COLUMN reference_updates INTEGER NOT NULL DEFAULT 0;
+ALTER TABLE field_frames ADD COLUMN reanchors INTEGER NOT NULL DEFAULT 0;
+ALTER TABLE field_cameras ADD COLUMN reference_frame INTEGER;
+)SQL"},
   };
   return migrations;
 }

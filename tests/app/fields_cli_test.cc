@@ -143,6 +143,43 @@ TEST_F(FieldsCli, AResumedRunGivesTheSameFieldsAndNoFieldsLeavesThemAlone) {
   EXPECT_EQ(testing::ReadFile(last), before5);
 }
 
+// Paint flaking off at the bulge: matches against frame 0 fail there, so the pairs' references
+// move to later frames (counted), the points stay followed, and a run resumed after a chained
+// frame gives the same bytes (the chain's reference images read again).
+TEST(FieldsFlaking, ThePairsReferencesMoveAndAResumedChainGivesTheSameFields) {
+  testing::TempDir dir;
+  const fs::path rec = dir / "rec";
+  testing::CopyFlakingRecordCalibrated(rec);
+  const auto r = testing::RunTubescope(
+      {"process", rec.string(), "--uncertainty-samples", "0", "--no-mesh-files"});
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  const TestRecord record = TestRecord::Open(rec);
+  const int last = testing::FlakingConfig().frames - 1;
+  std::string before[2];
+  {
+    auto db = Database::Open(record.database_path());
+    const auto rows = FieldStore(*db).Frames();
+    ASSERT_EQ(rows.size(), static_cast<std::size_t>(last + 1));
+    const FieldFrameRow& end = rows.back();
+    std::printf("last frame: %d of %d followed, %d reference updates\n", end.followed,
+                end.points, end.reference_updates);
+    EXPECT_GE(end.reference_updates, 2);
+    EXPECT_GE(end.followed, 0.95 * end.points);
+    for (const FieldCameraRow& c : end.cameras) EXPECT_GT(c.reference_frame, 0) << c.camera;
+    for (int k = 0; k < 2; ++k) before[k] = testing::ReadFile(record.ResultPath(FieldPath(last - 1 + k)));
+    db->Execute("DELETE FROM field_frames WHERE frame >= ?", last - 1);
+  }
+  fs::remove(record.ResultPath(FieldPath(last - 1)));
+  fs::remove(record.ResultPath(FieldPath(last)));
+  const auto again = testing::RunTubescope({"process", rec.string()});
+  ASSERT_EQ(again.exit_code, 0) << again.out << again.err;
+  EXPECT_NE(again.out.find("2 made"), std::string::npos) << again.out;
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_EQ(testing::ReadFile(record.ResultPath(FieldPath(last - 1 + k))), before[k])
+        << "frame " << last - 1 + k;
+  }
+}
+
 TEST_F(FieldsCli, ExportsTheFieldsAsCsvHdf5AndVtk) {
   const fs::path csv = *dir_ / "strain.csv", h5 = *dir_ / "fields.h5", vtp = *dir_ / "vtp";
   const auto e = testing::RunTubescope({"export", rec_.string(), "--strain-csv", csv.string(),

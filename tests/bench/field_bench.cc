@@ -29,6 +29,7 @@
 #include "analysis/results/field_store.h"
 #include "analysis/results/result_store.h"
 #include "analysis/surface/specimen_frame.h"
+#include "core/database/load_history_store.h"
 #include "core/database/run_store.h"
 #include "core/util/version.h"
 #include "tests/bench/bench_record.h"
@@ -180,7 +181,10 @@ bool PrintFrames(const TestRecord& record, Database& db, const sim::SimRig& rig,
   bool all_met = true;
   for (const FieldFrameRow& row : FieldStore(db).Frames()) {
     const FrameField f = ReadFieldFile(record.ResultPath(row.path));
-    std::printf("%5d\n", f.frame);
+    std::printf("%5d  reference updates %d, re-anchored %d, subsets from frame", f.frame,
+                f.reference_updates, f.reanchors);
+    for (const CameraFieldStats& c : f.cameras) std::printf(" %s:%d", c.camera.c_str(), c.reference_frame);
+    std::printf("\n");
     const Errors all = FrameErrors(f, truth, rig, ref, R, -1);
     all_met &= PrintErrors("all", all);
     if (f.frame == dump_frame && !dump.empty()) Dump(dump, all);
@@ -214,6 +218,14 @@ int main(int argc, char** argv) {
   cli.add_option("--max-incidence", fo.max_incidence_deg, "Points' largest view angle (deg)")
       ->capture_default_str();
   cli.add_option("--grid-px", fo.grid_step_px, "Grid step (px)")->capture_default_str();
+  cli.add_option("--update-lost", fo.update_lost_fraction, "Reference update's lost share")
+      ->capture_default_str();
+  cli.add_option("--min-zncc", fo.track.min_zncc, "A match's lowest ZNCC")->capture_default_str();
+  cli.add_option("--reanchor-load", fo.reanchor_load_fraction, "Zero load's share of the largest")
+      ->capture_default_str();
+  bool load_history = true;
+  cli.add_option("--load-history", load_history, "Import the controller log (0 / 1)")
+      ->capture_default_str();
   cli.add_option("--window", fo.strain.window_mm, "Strain window (mm)")->capture_default_str();
   cli.add_option("--max-offcentre", fo.strain.max_offcentre, "Strain window's off-centre limit")
       ->capture_default_str();
@@ -244,6 +256,12 @@ int main(int argc, char** argv) {
     po.fields = fo;
     const auto run_id = RunStore(*db).BeginRun({"process", SoftwareVersion(), OptionsJson(po)});
     const ProcessSummary ps = ProcessRecord(record, *db, run_id, po);
+    if (load_history) {  // the zero-load frames re-anchor a pair whose reference moved
+      StoredLoadHistory h;
+      h.history = ReadControllerLog(fs::path(dir) / "truth" / "controller_log.csv");
+      h.offset_s = config.controller_offset_s;
+      LoadHistoryStore(*db).Replace(h, run_id);
+    }
     const FieldSummary fs_ = ProcessFields(record, *db, run_id, po);
     RunStore(*db).FinishRun(run_id, RunStatus::kFinished);
     std::printf("%s seed %llu, %d frames, calibration %s\n", preset.c_str(),

@@ -116,4 +116,18 @@ fs::path BucklingRecord() { return CachedSimRecord("buckling-12", BucklingConfig
 
 void CopyBucklingRecordCalibrated(const fs::path& dest) { CopyCalibrated(BucklingRecord(), dest); }
 
+sim::SimConfig FlakingConfig() {
+  sim::SimConfig c = sim::Preset("flaking");
+  c.frames = 5;
+  c.flaking_per_frame = 0.15;
+  c.shift_from_frame = -1;
+  c.shift_mm.setZero();
+  c.calibration_images = false;
+  return c;
+}
+
+void CopyFlakingRecordCalibrated(const fs::path& dest) {
+  CopyCalibrated(CachedSimRecord("flaking-5", FlakingConfig()), dest);
+}
+
 }  // namespace tubescope::testing

@@ -44,4 +44,10 @@ sim::SimConfig BucklingConfig();
 std::filesystem::path BucklingRecord();
 void CopyBucklingRecordCalibrated(const std::filesystem::path& dest);
 
+// The "flaking" preset's first 5 frames with the paint at the bulge flaking fast (0.15 a frame,
+// so matches against frame 0 fail there from frame 3 on; no calibration views), and a copy with
+// the exact calibration.
+sim::SimConfig FlakingConfig();
+void CopyFlakingRecordCalibrated(const std::filesystem::path& dest);
+
 }  // namespace tubescope::testing

@@ -171,7 +171,8 @@ TEST(CameraTracks, ALostPointIsFoundAgainOnceItsPaintIsBack) {
   const cv::Mat later = Render(blobs, kW, kH, &f, 0., 0);
   cv::Mat covered = later.clone();
   covered(cv::Rect(40, 40, 60, 60)).setTo(128.f);  // a hand in front of the specimen
-  CameraTracks tracks(Render(blobs, kW, kH, nullptr, 0., 0), {{70, 70}, {200, 120}});
+  CameraTracks tracks(Render(blobs, kW, kH, nullptr, 0., 0),
+                      std::vector<cv::Point>{{70, 70}, {200, 120}});
   const CameraTrackFrame a = tracks.Next(1, covered);
   EXPECT_EQ(a.tracked, 1);
   EXPECT_EQ(a.lost, 1);
@@ -181,6 +182,51 @@ TEST(CameraTracks, ALostPointIsFoundAgainOnceItsPaintIsBack) {
   const Eigen::Vector2d truth = f.Map(70., 70.);
   EXPECT_NEAR(70. + b.points[0].warp.u, truth.x(), 0.01);
   EXPECT_NEAR(70. + b.points[0].warp.v, truth.y(), 0.01);
+}
+
+}  // namespace
+}  // namespace tubescope
+
+namespace tubescope {
+namespace {
+
+// A reference update: the points followed into a middle frame are taken from its image, so the
+// last frame is matched against the middle one, and every point still lands where the field
+// moved it from the first reference, with a larger sigma (the middle's carried on). A point
+// lost in the middle frame is dropped.
+TEST(CameraTracks, AReferenceUpdateChainsThePointsThroughTheFrameItMovesTo) {
+  const auto blobs = Speckle(kW, kH, 5);
+  Field full;
+  full.tx = 6.1;
+  full.a = 0.03;
+  Field half = full;
+  half.tx *= 0.5, half.ty *= 0.5, half.a *= 0.5, half.b *= 0.5, half.c *= 0.5, half.d *= 0.5,
+      half.q *= 0.5;
+  const std::vector<cv::Point> centres = Grid(kW, kH, 40, 30);
+  CameraTracks tracks(Render(blobs, kW, kH, nullptr, 1., 1), centres);
+  cv::Mat middle = Render(blobs, kW, kH, &half, 1., 2);
+  cv::Mat covered = middle.clone();
+  covered(cv::Rect(centres[0].x - 15, centres[0].y - 15, 30, 30)).setTo(128.f);
+  const CameraTrackFrame at_middle = tracks.Next(1, covered);
+  ASSERT_FALSE(at_middle.points[0].ok());
+  ASSERT_EQ(at_middle.tracked, static_cast<int>(centres.size()) - 1);
+  const CameraTracks direct = tracks;
+  tracks.Rebase(covered, 1);
+  EXPECT_EQ(tracks.chain().reference_frame, 1);
+  const cv::Mat last = Render(blobs, kW, kH, &full, 1., 3);
+  CameraTracks direct_copy = direct;
+  const CameraTrackFrame straight = direct_copy.Next(2, last);
+  const CameraTrackFrame chained = tracks.Next(2, last);
+  EXPECT_EQ(chained.points[0].status, TrackStatus::kDropped);
+  double worst = 0.;
+  for (std::size_t i = 1; i < centres.size(); ++i) {
+    ASSERT_TRUE(chained.points[i].ok()) << i;
+    const Eigen::Vector2d truth = full.Map(centres[i].x, centres[i].y);
+    worst = std::max(worst, (tracks.Position(i, chained.points[i].warp) - truth).norm());
+    ASSERT_TRUE(straight.points[i].ok()) << i;
+    EXPECT_GT(chained.points[i].sigma_u_px, straight.points[i].sigma_u_px) << i;
+  }
+  EXPECT_LT(worst, 0.05);
 }
 
 }  // namespace

@@ -126,6 +126,37 @@ void ExpectStrainsNearTheTruth(const std::vector<std::optional<Eigen::Vector3d>>
 
 // A pair's material points triangulated at every frame: each lies near the true surface where
 // that material point is, and its displacement from the reference frame is the true one.
+// Pair A's left grid on the three-frame record where the right camera sees the tube within 60°,
+// with each point's material coordinates and its cross-pair start from a nominal cylinder.
+struct PairGrid {
+  std::vector<MaterialPoint> points;
+  std::vector<cv::Point> centres;
+  std::vector<SubsetWarp> right_start;
+};
+PairGrid MakePairGrid(const sim::SimConfig& config, const sim::SimRig& rig,
+                      const Calibration& cal) {
+  const sim::SimCamera& left = rig.cameras().at(0);
+  const sim::SimCamera& right = rig.cameras().at(1);
+  const sim::Specimen s0 = rig.SpecimenAt(0);
+  PairGrid g;
+  for (int y = 40; y < left.intrinsics.height - 40; y += 14) {
+    for (int x = 40; x < left.intrinsics.width - 40; x += 14) {
+      const auto m = Seen(left, s0, {x, y}, 10);
+      if (!m) continue;
+      const Eigen::Vector3d p = s0.SurfacePoint(m->theta, m->h);
+      if (!sim::FacesCamera(right, s0, p, m->h, 60.)) continue;  // grazing for the right
+      g.points.push_back(*m);
+      g.centres.push_back(m->pixel);
+    }
+  }
+  // The reference frame's right matches start from a cylinder of the nominal diameter (not the
+  // true one) on the axis at rest, as the reference frame's cylinder fit would give it.
+  g.right_start = RightStartsFromCylinder(*cal.Camera(left.id), *cal.Camera(right.id), g.centres,
+                                          s0.base_world, s0.axis,
+                                          0.5 * config.nominal_diameter_mm);
+  return g;
+}
+
 TEST(TrackingRender, APairsMaterialPointsMoveAsTheTrueSurfaceDoes) {
   const sim::SimConfig config = testing::ThreeFrameConfig();
   const sim::SimRig rig(config);
@@ -134,28 +165,13 @@ TEST(TrackingRender, APairsMaterialPointsMoveAsTheTrueSurfaceDoes) {
   const sim::SimCamera& left = rig.cameras().at(0);
   const sim::SimCamera& right = rig.cameras().at(1);
   const sim::Specimen s0 = rig.SpecimenAt(0);
-  std::vector<MaterialPoint> points;
-  std::vector<cv::Point> centres;
-  std::vector<SubsetWarp> right_start;
-  for (int y = 40; y < left.intrinsics.height - 40; y += 14) {
-    for (int x = 40; x < left.intrinsics.width - 40; x += 14) {
-      const auto m = Seen(left, s0, {x, y}, 10);
-      if (!m) continue;
-      const Eigen::Vector3d p = s0.SurfacePoint(m->theta, m->h);
-      if (!sim::FacesCamera(right, s0, p, m->h, 60.)) continue;  // grazing for the right
-      points.push_back(*m);
-      centres.push_back(m->pixel);
-    }
-  }
+  const PairGrid grid = MakePairGrid(config, rig, cal);
+  const std::vector<MaterialPoint>& points = grid.points;
   ASSERT_GT(points.size(), 1200u);
-  // The reference frame's right matches start from a cylinder of the nominal diameter (not the
-  // true one) on the axis at rest, as the reference frame's cylinder fit would give it.
-  right_start = RightStartsFromCylinder(*cal.Camera(left.id), *cal.Camera(right.id), centres,
-                                        s0.base_world, s0.axis, 0.5 * config.nominal_diameter_mm);
   auto image = [&](int frame, const std::string& cam) {
     return cv::imread(record.frame_image(frame, cam).string(), cv::IMREAD_GRAYSCALE);
   };
-  StereoTracks tracks(image(0, left.id), image(0, right.id), centres, right_start,
+  StereoTracks tracks(image(0, left.id), image(0, right.id), grid.centres, grid.right_start,
                       *cal.Camera(left.id), *cal.Camera(right.id));
   std::vector<std::optional<Eigen::Vector3d>> reference;
   for (int frame = 0; frame < config.frames; ++frame) {
@@ -190,6 +206,46 @@ TEST(TrackingRender, APairsMaterialPointsMoveAsTheTrueSurfaceDoes) {
     EXPECT_LT(Rms(position), 0.25) << "frame " << frame;
     for (const auto* c : {&dx, &dy, &dz}) EXPECT_LT(Rms(*c), 0.05) << "frame " << frame;
   }
+}
+
+// A reference update to frame 1 chains the points into frame 2 with the displacements of the
+// unchained tracks (within the matching's noise); re-anchoring frame 2 against frame 0 returns
+// the pair to its first reference with the unchained tracks' positions.
+TEST(TrackingRender, AReferenceUpdateChainsThePointsAndReanchoringReturnsToTheFirst) {
+  const sim::SimConfig config = testing::ThreeFrameConfig();
+  const sim::SimRig rig(config);
+  const Calibration cal = sim::TrueCalibration(rig);
+  const TestRecord record = TestRecord::Open(testing::ThreeFrameRecord());
+  const std::string l = rig.cameras().at(0).id, r = rig.cameras().at(1).id;
+  const PairGrid grid = MakePairGrid(config, rig, cal);
+  auto image = [&](int frame, const std::string& cam) {
+    return cv::imread(record.frame_image(frame, cam).string(), cv::IMREAD_GRAYSCALE);
+  };
+  StereoTracks direct(image(0, l), image(0, r), grid.centres, grid.right_start, *cal.Camera(l),
+                      *cal.Camera(r));
+  for (int frame = 0; frame < 2; ++frame) direct.Next(frame, image(frame, l), image(frame, r));
+  StereoTracks chained = direct;
+  const StereoTrackFrame straight = direct.Next(2, image(2, l), image(2, r));
+  chained.Rebase(image(1, l), image(1, r), 1);
+  EXPECT_FALSE(chained.at_origin());
+  StereoTrackFrame via = chained.Next(2, image(2, l), image(2, r));
+  EXPECT_GE(via.tracked, static_cast<int>(0.99 * straight.tracked));
+  std::vector<double> apart;
+  for (std::size_t i = 0; i < via.world.size(); ++i) {
+    if (via.world[i] && straight.world[i]) apart.push_back((*via.world[i] - *straight.world[i]).norm());
+  }
+  std::printf("chained through frame 1: %d points, %.4f mm RMS from the unchained positions\n",
+              via.tracked, Rms(apart));
+  EXPECT_LT(Rms(apart), 0.03);
+  ASSERT_TRUE(chained.Reanchor(2, image(2, l), image(2, r), via));
+  EXPECT_TRUE(chained.at_origin());
+  EXPECT_EQ(via.tracked, straight.tracked);
+  double worst = 0.;
+  for (std::size_t i = 0; i < via.world.size(); ++i) {
+    ASSERT_EQ(via.world[i].has_value(), straight.world[i].has_value()) << i;
+    if (via.world[i]) worst = std::max(worst, (*via.world[i] - *straight.world[i]).norm());
+  }
+  EXPECT_LT(worst, 0.005);
 }
 
 }  // namespace
