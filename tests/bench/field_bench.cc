@@ -200,6 +200,27 @@ bool PrintFrames(const TestRecord& record, Database& db, const sim::SimRig& rig,
   return all_met;
 }
 
+// The field options a run of the bench may change.
+void AddFieldOptions(CLI::App& cli, FieldOptions& fo) {
+  cli.add_option("--max-incidence", fo.max_incidence_deg, "Points' largest view angle (deg)")
+      ->capture_default_str();
+  cli.add_option("--grid-px", fo.grid_step_px, "Grid step (px)")->capture_default_str();
+  cli.add_option("--update-lost", fo.update_lost_fraction, "Reference update's lost share")
+      ->capture_default_str();
+  cli.add_option("--min-zncc", fo.track.min_zncc, "A match's lowest ZNCC")->capture_default_str();
+  cli.add_option("--reanchor-load", fo.reanchor_load_fraction, "Zero load's share of the largest")
+      ->capture_default_str();
+  cli.add_option("--window", fo.strain.window_mm, "Strain window (mm)")->capture_default_str();
+  cli.add_option("--max-offcentre", fo.strain.max_offcentre, "Strain window's off-centre limit")
+      ->capture_default_str();
+  cli.add_option("--max-inflation", fo.strain.max_inflation, "Strain fit's variance limit")
+      ->capture_default_str();
+  cli.add_option("--quadratic", fo.strain.quadratic, "Strain fit's quadratic terms (0 / 1)")
+      ->capture_default_str();
+  cli.add_option("--linear-fallback", fo.strain.linear_fallback, "Linear where ill-posed (0/1)")
+      ->capture_default_str();
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -215,25 +236,9 @@ int main(int argc, char** argv) {
   cli.add_option("--windows", windows, "Other strain windows to compare (mm)")->delimiter(',');
   cli.add_option("--dir", dir, "Where the record is rendered once (default under /tmp)");
   FieldOptions fo;
-  cli.add_option("--max-incidence", fo.max_incidence_deg, "Points' largest view angle (deg)")
-      ->capture_default_str();
-  cli.add_option("--grid-px", fo.grid_step_px, "Grid step (px)")->capture_default_str();
-  cli.add_option("--update-lost", fo.update_lost_fraction, "Reference update's lost share")
-      ->capture_default_str();
-  cli.add_option("--min-zncc", fo.track.min_zncc, "A match's lowest ZNCC")->capture_default_str();
-  cli.add_option("--reanchor-load", fo.reanchor_load_fraction, "Zero load's share of the largest")
-      ->capture_default_str();
+  AddFieldOptions(cli, fo);
   bool load_history = true;
   cli.add_option("--load-history", load_history, "Import the controller log (0 / 1)")
-      ->capture_default_str();
-  cli.add_option("--window", fo.strain.window_mm, "Strain window (mm)")->capture_default_str();
-  cli.add_option("--max-offcentre", fo.strain.max_offcentre, "Strain window's off-centre limit")
-      ->capture_default_str();
-  cli.add_option("--max-inflation", fo.strain.max_inflation, "Strain fit's variance limit")
-      ->capture_default_str();
-  cli.add_option("--quadratic", fo.strain.quadratic, "Strain fit's quadratic terms (0 / 1)")
-      ->capture_default_str();
-  cli.add_option("--linear-fallback", fo.strain.linear_fallback, "Linear where ill-posed (0/1)")
       ->capture_default_str();
   int dump_frame = -1;
   std::string dump_file;
