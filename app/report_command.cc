@@ -5,6 +5,7 @@
 
 #include "app/commands.h"
 #include "app/progress_bar.h"
+#include "analysis/results/field_store.h"
 #include "core/database/database.h"
 #include "core/record/test_record.h"
 #include "core/util/error.h"
@@ -81,14 +82,16 @@ void RegisterReport(CLI::App& app, Action& action) {
 void RegisterView(CLI::App& app, Action& action) {
   auto* cmd = app.add_subcommand(
       "view",
-      "Interactive 3D view of a processed record's meshes coloured by radial deviation: drag "
-      "to rotate, wheel to zoom, click to read height/angle/deviation, Left/Right (or p/n, "
-      "the slider) to step frames, f b l r o for views, q to quit");
+      "Interactive 3D view of a processed record's meshes coloured by radial deviation (or, "
+      "keys d h a u, by hoop strain, axial strain or radial displacement from the fields): "
+      "drag to rotate, wheel to zoom, click to read height/angle/deviation and the colour's "
+      "value, Left/Right (or p/n, the slider) to step frames, f b l r o for views, q to quit");
   cmd->footer(
       "Needs an X display. --screenshot renders (after --keys) into a PNG and exits without "
       "waiting for the user (scripts, tests).");
   struct Args {
     std::string record, results, reference = "first-frame", screenshot, keys;
+    std::string colour = "deviation";
     int frame = -1;
     double range = 0.;
   };
@@ -100,7 +103,13 @@ void RegisterView(CLI::App& app, Action& action) {
   cmd->add_option("--frame", a->frame, "Frame to show first (default: the first done)");
   cmd->add_option("--reference", a->reference, "Deviation reference: first-frame or nominal")
       ->check(CLI::IsMember({"first-frame", "nominal"}));
-  cmd->add_option("--range", a->range, "Colour range ± mm (default from the last frame)");
+  cmd->add_option("--range", a->range,
+                  "Deviation colour range ± mm (default from the last frame)");
+  cmd->add_option("--colour", a->colour,
+                  "Colour by: deviation, hoop (strain), axial (strain) or displacement (radial; "
+                  "the last three from the fields `process` makes)")
+      ->check(CLI::IsMember({"deviation", "hoop", "axial", "displacement"}))
+      ->capture_default_str();
   cmd->add_option("--keys", a->keys, "Comma-separated keys to press first, e.g. Right,Right,f");
   cmd->add_option("--screenshot", a->screenshot, "Write the window to this PNG and exit");
   cmd->callback([&action, a] {
@@ -125,7 +134,12 @@ void RegisterView(CLI::App& app, Action& action) {
       ViewerOptions vo;
       vo.range_mm = a->range;
       vo.sections_mm = record.rig().specimen.sections_mm;
-      Viewer viewer(meshes, start, vo);
+      vo.quantity = *ParseMeshQuantity(a->colour);
+      std::map<int, std::filesystem::path> fields;
+      for (const FieldFrameRow& f : FieldStore(*store).Frames()) {
+        fields[f.frame] = record.ResultPath(f.path);
+      }
+      Viewer viewer(meshes, start, vo, std::move(fields));
       std::string keys = a->keys;
       for (std::size_t p = 0; !keys.empty() && p != std::string::npos;) {
         const std::size_t q = keys.find(',', p);

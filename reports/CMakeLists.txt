@@ -17,6 +17,7 @@ tubescope_library(reports
     frame_sequence.cc
     html_report.cc
     mesh_export.cc
+    mesh_values.cc
     radial_map_render.cc
     stagger_methods_section.cc
     strain_section.cc
@@ -24,10 +25,10 @@ tubescope_library(reports
     viewer.cc
     vtk_capture.cc
   PUBLIC_DEPS
-    tubescope::monitoring tubescope::surface tubescope::database tubescope::record
-    tubescope::util opencv_core
+    tubescope::monitoring tubescope::surface tubescope::fields tubescope::database
+    tubescope::record tubescope::util opencv_core
   PRIVATE_DEPS
-    tubescope::fields HDF5::HDF5 tubescope::results tubescope::calibration opencv_imgproc opencv_imgcodecs
+    HDF5::HDF5 tubescope::results tubescope::calibration opencv_imgproc opencv_imgcodecs
     VTK::CommonCore VTK::CommonDataModel VTK::RenderingCore VTK::RenderingOpenGL2
     VTK::FiltersSources VTK::RenderingAnnotation VTK::RenderingFreeType
     VTK::InteractionStyle VTK::InteractionWidgets VTK::IOExport VTK::IOXML VTK::ChartsCore VTK::ViewsContext2D VTK::RenderingContextOpenGL2)

@@ -51,6 +51,23 @@ std::string ToString(View v) {
 }
 
 namespace internal {
+namespace {
+
+// The diverging map over [-range, range] (NaN grey) and the scalar bar's title and labels.
+void SetColourRange(DeformationScene& scene, double range, const std::string& unit,
+                    const std::string& format) {
+  scene.range = range;
+  scene.lut->RemoveAllPoints();
+  scene.lut->AddRGBPoint(-range, 0.230, 0.299, 0.754);
+  scene.lut->AddRGBPoint(0., 0.865, 0.865, 0.865);
+  scene.lut->AddRGBPoint(range, 0.706, 0.016, 0.150);
+  scene.lut->SetNanColor(0.55, 0.55, 0.55);
+  if (scene.actor->GetMapper()) scene.actor->GetMapper()->SetScalarRange(-range, range);
+  scene.bar->SetTitle(unit.c_str());
+  scene.bar->SetLabelFormat(format.c_str());
+}
+
+}  // namespace
 
 void SetSceneMesh(DeformationScene& scene, const TriangleMesh& mesh, double range_mm) {
   if (mesh.vertices.empty() || mesh.faces.empty()) throw Error("render: the mesh is empty");
@@ -89,12 +106,7 @@ void SetSceneMesh(DeformationScene& scene, const TriangleMesh& mesh, double rang
   scene.poly->GetPointData()->SetScalars(scalars);
   scene.poly->Modified();
 
-  scene.range = range;
-  scene.lut->RemoveAllPoints();
-  scene.lut->AddRGBPoint(-range, 0.230, 0.299, 0.754);
-  scene.lut->AddRGBPoint(0., 0.865, 0.865, 0.865);
-  scene.lut->AddRGBPoint(range, 0.706, 0.016, 0.150);
-  scene.actor->GetMapper()->SetScalarRange(-range, range);
+  SetColourRange(scene, range, "mm", "%+.1f");
 
   for (const auto& ring : scene.rings) scene.renderer->RemoveActor(ring);
   scene.rings.clear();
@@ -119,6 +131,19 @@ void SetSceneMesh(DeformationScene& scene, const TriangleMesh& mesh, double rang
   scene.span = y1 - y0;
 }
 
+void SetSceneValues(DeformationScene& scene, const MeshValues& v) {
+  if (static_cast<vtkIdType>(v.values.size()) != scene.poly->GetNumberOfPoints()) {
+    throw Error(fmt::format("render: {} values for a mesh of {} vertices", v.values.size(),
+                            scene.poly->GetNumberOfPoints()));
+  }
+  vtkNew<vtkFloatArray> scalars;
+  scalars->SetName(ToString(v.quantity).c_str());
+  for (float x : v.values) scalars->InsertNextValue(x);
+  scene.poly->GetPointData()->SetScalars(scalars);
+  scene.poly->Modified();
+  SetColourRange(scene, v.range, v.unit, v.format);
+}
+
 void BuildScene(DeformationScene& scene, const TriangleMesh& mesh,
                 const DeformationRenderOptions& o, bool offscreen) {
   RequireDisplay();
@@ -136,11 +161,9 @@ void BuildScene(DeformationScene& scene, const TriangleMesh& mesh,
   vtkRenderer* renderer = scene.renderer;
   renderer->SetBackground(1., 1., 1.);
   renderer->AddActor(scene.actor);
-  vtkNew<vtkScalarBarActor> bar;
+  vtkScalarBarActor* bar = scene.bar;
   bar->SetLookupTable(scene.lut);
-  bar->SetTitle("mm");
   bar->SetNumberOfLabels(5);
-  bar->SetLabelFormat("%+.1f");
   bar->SetPosition(0.86, 0.1);
   bar->SetWidth(0.12);
   bar->SetHeight(0.8);

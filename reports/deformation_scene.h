@@ -10,12 +10,14 @@
 #include <vtkPolyData.h>
 #include <vtkRenderWindow.h>
 #include <vtkRenderer.h>
+#include <vtkScalarBarActor.h>
 #include <vtkSmartPointer.h>
 #include <vtkTextActor.h>
 
 #include <vector>
 
 #include "reports/deformation_render.h"
+#include "reports/mesh_values.h"
 
 namespace tubescope::internal {
 
@@ -27,6 +29,7 @@ struct DeformationScene {
   vtkNew<vtkActor> actor;  // the mesh
   vtkNew<vtkPolyData> poly;
   vtkNew<vtkColorTransferFunction> lut;
+  vtkNew<vtkScalarBarActor> bar;
   std::vector<vtkSmartPointer<vtkActor>> rings;
   std::vector<double> sections_mm;
   double hm = 0., span = 1., radius = 100., range = 1.;
@@ -38,6 +41,9 @@ void BuildScene(DeformationScene& scene, const TriangleMesh& mesh,
 // Replaces the mesh (and the section rings' radius). range_mm <= 0: the 99th percentile of
 // |deviation|. Throws Error for an empty mesh or one without deviation.
 void SetSceneMesh(DeformationScene& scene, const TriangleMesh& mesh, double range_mm);
+// Colours the mesh last set by `values` (one per vertex; NaN grey), the scalar bar titled with
+// their unit. Throws Error when the count is not the mesh's.
+void SetSceneValues(DeformationScene& scene, const MeshValues& values);
 // Places the camera for `view` (orthographic except the oblique one).
 void PlaceCamera(DeformationScene& scene, View view);
 

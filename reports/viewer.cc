@@ -15,6 +15,7 @@
 #include <vtkTextProperty.h>
 
 #include <algorithm>
+#include <optional>
 #include <cmath>
 
 #include <fmt/core.h>
@@ -50,6 +51,9 @@ vtkStandardNewMacro(ViewerStyle);
 struct Viewer::Impl {
   FrameMeshes meshes;
   ViewerOptions options;
+  std::map<int, std::filesystem::path> field_files;
+  std::map<MeshQuantity, double> ranges;  // one colour range per quantity for every frame
+  MeshValues values;
   internal::DeformationScene scene;
   vtkNew<vtkRenderWindowInteractor> interactor;
   vtkNew<ViewerStyle> style;
@@ -64,18 +68,53 @@ struct Viewer::Impl {
   View view = View::kOblique;
   bool quit = false, running = false;
 
-  Impl(const FrameMeshes& m, const ViewerOptions& o) : meshes(m), options(o) {}
+  Impl(const FrameMeshes& m, const ViewerOptions& o, std::map<int, std::filesystem::path> f)
+      : meshes(m), options(o), field_files(std::move(f)) {}
 
   std::string Caption() const {
     const FrameMeshRef& f = meshes.frames()[index];
-    return fmt::format("frame {}  t = {:g} s   ({} of {})", f.frame, f.timestamp_s, index + 1,
-                       meshes.frames().size());
+    std::string c = fmt::format("frame {}  t = {:g} s   ({} of {})   colour: {}", f.frame,
+                                f.timestamp_s, index + 1, meshes.frames().size(),
+                                Describe(options.quantity));
+    if (options.quantity != MeshQuantity::kDeviation && values.measured == 0) {
+      c += field_files.count(f.frame) ? " (none measured on this mesh)" : " (no field for this frame)";
+    }
+    return c;
+  }
+
+  std::optional<FrameField> FieldOf(int frame) const {
+    const auto it = field_files.find(frame);
+    if (it == field_files.end()) return std::nullopt;
+    return ReadFieldFile(it->second);
+  }
+
+  // The field colour range of the quantity: from the last frame with a field, fixed after.
+  double FieldRange(MeshQuantity q) {
+    if (const auto it = ranges.find(q); it != ranges.end()) return it->second;
+    double range = 0.;
+    for (auto it = meshes.frames().rbegin(); it != meshes.frames().rend() && range <= 0.; ++it) {
+      if (const auto f = FieldOf(it->frame)) {
+        const std::size_t k = static_cast<std::size_t>(meshes.frames().rend() - it - 1);
+        range = ValuesOnMesh(meshes.Load(k), q, &*f).range;
+      }
+    }
+    return ranges[q] = range;
+  }
+
+  void Colour() {
+    values = MeshValues{};
+    values.values = mesh.deviation_mm;
+    if (options.quantity == MeshQuantity::kDeviation) return;
+    const auto f = FieldOf(meshes.frames()[index].frame);
+    values = ValuesOnMesh(mesh, options.quantity, f ? &*f : nullptr, FieldRange(options.quantity));
+    internal::SetSceneValues(scene, values);
   }
 
   void Show(std::size_t i) {
     index = std::min(i, meshes.frames().size() - 1);
     mesh = meshes.Load(index);
     internal::SetSceneMesh(scene, mesh, options.range_mm);
+    Colour();
     scene.text->SetInput(Caption().c_str());
     slider_rep->SetValue(static_cast<double>(index));
     marker->VisibilityOff();
@@ -101,6 +140,12 @@ struct Viewer::Impl {
                           : View::kOblique;
       internal::PlaceCamera(scene, view);
       scene.window->Render();
+    } else if (key == "d" || key == "h" || key == "a" || key == "u") {
+      options.quantity = key == "d"   ? MeshQuantity::kDeviation
+                         : key == "h" ? MeshQuantity::kHoopStrain
+                         : key == "a" ? MeshQuantity::kAxialStrain
+                                      : MeshQuantity::kDisplacement;
+      Show(index);
     } else if (key == "q" || key == "Escape") {
       quit = true;
       if (running) interactor->TerminateApp();
@@ -122,12 +167,19 @@ struct Viewer::Impl {
       const vtkIdType id = picker->GetPointId();
       if (id >= 0 && static_cast<std::size_t>(id) < mesh.deviation_mm.size()) {
         pick.deviation_mm = mesh.deviation_mm[static_cast<std::size_t>(id)];
+        pick.value = values.values[static_cast<std::size_t>(id)];
       }
       marker->SetPosition(p);
       marker->VisibilityOn();
-      info->SetInput(fmt::format("height {:.1f} mm   angle {:.1f} deg   deviation {:+.2f} mm",
-                                 pick.height_mm, pick.angle_deg, pick.deviation_mm)
-                         .c_str());
+      std::string text = fmt::format("height {:.1f} mm   angle {:.1f} deg   deviation {:+.2f} mm",
+                                     pick.height_mm, pick.angle_deg, pick.deviation_mm);
+      if (options.quantity != MeshQuantity::kDeviation) {
+        text += std::isfinite(pick.value)
+                    ? fmt::format("   {} {:+.{}f} {}", Describe(options.quantity), pick.value,
+                                  values.unit == "mm" ? 3 : 0, values.unit)
+                    : fmt::format("   {}: not measured here", Describe(options.quantity));
+      }
+      info->SetInput(text.c_str());
     } else {
       marker->VisibilityOff();
       info->SetInput("no surface under the cursor");
@@ -167,7 +219,8 @@ void AddOverlays(Viewer::Impl& v) {
   v.info->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
   v.info->SetPosition(0.01, 0.95);
   v.help->SetInput(
-      "Left/Right or p/n: frame   Home/End   f b l r o: views   drag: rotate   q: quit");
+      "Left/Right or p/n: frame   Home/End   f b l r o: views   d h a u: deviation, hoop, "
+      "axial, displacement   drag: rotate   q: quit");
   v.help->GetTextProperty()->SetFontSize(12);
   v.help->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
   v.help->SetPosition(0.01, 0.91);
@@ -231,8 +284,9 @@ double ColourRange(const FrameMeshes& meshes) {
 
 }  // namespace
 
-Viewer::Viewer(const FrameMeshes& meshes, std::size_t start, const ViewerOptions& o)
-    : impl_(std::make_unique<Impl>(meshes, o)) {
+Viewer::Viewer(const FrameMeshes& meshes, std::size_t start, const ViewerOptions& o,
+               std::map<int, std::filesystem::path> field_files)
+    : impl_(std::make_unique<Impl>(meshes, o, std::move(field_files))) {
   o.Check();
   RequireDisplay();
   if (meshes.empty()) throw Error("view: no processed frame with a mesh (run tubescope process)");
@@ -247,6 +301,7 @@ Viewer::Viewer(const FrameMeshes& meshes, std::size_t start, const ViewerOptions
   v.index = std::min(start, n - 1);
   v.mesh = meshes.Load(v.index);
   internal::BuildScene(v.scene, v.mesh, ro, /*offscreen=*/false);
+  v.Colour();
   v.scene.window->SetWindowName("TubeScope view");
   v.scene.text->SetInput(v.Caption().c_str());
   AddOverlays(v);
@@ -269,6 +324,8 @@ Viewer::~Viewer() {
 }
 
 std::size_t Viewer::current() const { return impl_->index; }
+
+MeshQuantity Viewer::quantity() const { return impl_->options.quantity; }
 
 bool Viewer::PressKey(const std::string& keysym) {
   vtkRenderWindowInteractor* i = impl_->interactor;

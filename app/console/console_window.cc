@@ -199,12 +199,20 @@ QWidget* ConsoleWindow::BuildView(QWidget* parent) {
   connect(toggle_map_, &QPushButton::toggled, this, [this](bool on) { ShowRadialMap(on); });
   pick_ = new QLabel("click the surface: height, angle, deviation", view);
   pick_->setObjectName("pick");
+  colour_ = new QComboBox(view);
+  colour_->setObjectName("colour");
+  colour_->setToolTip("What the 3D view is coloured by (strain and displacement: the frame's "
+                      "field, grey where no material point was followed)");
+  for (MeshQuantity q : MeshQuantities()) {
+    colour_->addItem(QString::fromStdString(Describe(q)), static_cast<int>(q));
+  }
+  connect(colour_, QOverload<int>::of(&QComboBox::currentIndexChanged), this,
+          [this](int) { ShowMesh(); });
+  vrow->addWidget(colour_);
   vrow->addWidget(toggle_map_);
   vrow->addWidget(pick_, 1);
   vl->addLayout(vrow);
-  connect(scene_, &SceneView::Picked, this, [this](double h, double a, double d, bool hit) {
-    OnPick({hit, h, a, d});
-  });
+  connect(scene_, &SceneView::Picked, this, [this](const PickInfo& p) { OnPick(p); });
   return view;
 }
 
@@ -474,10 +482,8 @@ void ConsoleWindow::Apply(Snapshot s, double measured_at_ms) {
   const auto t0 = Clock::now();
   ApplyTiles();
   const auto t1 = Clock::now();
-  if (snapshot_.mesh && snapshot_.view_frame != previous_view) {
-    scene_->SetMesh(snapshot_.mesh, snapshot_.sections_mm, snapshot_.range_mm,
-                    fmt::format("frame {}  t = {:g} s", snapshot_.view_frame,
-                                snapshot_.view_time_s));
+  if (snapshot_.mesh && (snapshot_.view_frame != previous_view || snapshot_.field != shown_field_)) {
+    ShowMesh();
     if (!snapshot_.radial_map.empty()) {
       map_->setPixmap(QPixmap::fromImage(ToQImage(snapshot_.radial_map))
                           .scaled(map_->size(), Qt::KeepAspectRatio, Qt::SmoothTransformation));
@@ -584,11 +590,39 @@ void ConsoleWindow::ApplyBanner() {
 bool ConsoleWindow::banner_shown() const { return banner_->isVisible(); }
 QString ConsoleWindow::banner_text() const { return banner_->text(); }
 
+void ConsoleWindow::ShowMesh() {
+  if (!snapshot_.mesh) return;
+  const auto q = static_cast<MeshQuantity>(colour_->currentData().toInt());
+  const MeshValues values = ValuesOnMesh(*snapshot_.mesh, q, snapshot_.field.get());
+  std::string caption =
+      fmt::format("frame {}  t = {:g} s", snapshot_.view_frame, snapshot_.view_time_s);
+  if (q != MeshQuantity::kDeviation) {
+    caption += "   " + Describe(q) +
+               (snapshot_.field ? values.measured > 0 ? "" : " (none measured on this mesh)"
+                                : " (no field for this frame)");
+  }
+  scene_->SetMesh(snapshot_.mesh, values, snapshot_.sections_mm, snapshot_.range_mm, caption);
+  shown_field_ = snapshot_.field;
+}
+
+void ConsoleWindow::SetColour(MeshQuantity q) {
+  colour_->setCurrentIndex(colour_->findData(static_cast<int>(q)));
+}
+
 void ConsoleWindow::OnPick(PickInfo pick) {
-  pick_->setText(pick.hit ? QString::fromStdString(fmt::format(
-                                "height {:.1f} mm   angle {:.1f} deg   deviation {:+.2f} mm",
-                                pick.height_mm, pick.angle_deg, pick.deviation_mm))
-                          : "no surface under the cursor");
+  std::string text = "no surface under the cursor";
+  if (pick.hit) {
+    text = fmt::format("height {:.1f} mm   angle {:.1f} deg   deviation {:+.2f} mm",
+                       pick.height_mm, pick.angle_deg, pick.deviation_mm);
+    const MeshValues& v = scene_->values();
+    if (v.quantity != MeshQuantity::kDeviation) {
+      text += std::isfinite(pick.value)
+                  ? fmt::format("   {} {:+.{}f} {}", Describe(v.quantity), pick.value,
+                                v.unit == "mm" ? 3 : 0, v.unit)
+                  : "   " + Describe(v.quantity) + ": not measured here";
+    }
+  }
+  pick_->setText(QString::fromStdString(text));
 }
 
 PickInfo ConsoleWindow::PickAt(int x, int y) { return scene_->Pick(x, y); }

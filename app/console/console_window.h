@@ -69,6 +69,9 @@ class ConsoleWindow : public QMainWindow {
   void Override(const QString& reason);  // Start despite red items; the reason is logged
   void ShowRadialMap(bool on);
   void SeekFrame(int frame);  // record mode: the slider
+  // Colours the 3D view by `q` (the "colour" selector): the shown frame's field where it has
+  // one, grey where not.
+  void SetColour(MeshQuantity q);
 
  signals:
   void SnapshotApplied();
@@ -98,6 +101,7 @@ class ConsoleWindow : public QMainWindow {
   void RunGoNoGo();
   void ApplyGoNoGo(std::vector<GoNoGoItem> items);
   void OnPick(PickInfo pick);
+  void ShowMesh();  // the snapshot's mesh in the 3D view, coloured by the selector's quantity
   void Refresh(std::optional<int> at_frame = std::nullopt);
   std::optional<int> ShownFrame() const;  // record mode: the slider's frame
 
@@ -105,6 +109,7 @@ class ConsoleWindow : public QMainWindow {
   WindowOptions options_;
   std::unique_ptr<DisplayThread> display_;
   Snapshot snapshot_;
+  std::shared_ptr<const FrameField> shown_field_;  // the field the 3D view is coloured with
   std::vector<GoNoGoItem> go_no_go_;
   bool go_no_go_done_ = false, overridden_ = false;
   double last_update_ms_ = -1.;
@@ -128,6 +133,7 @@ class ConsoleWindow : public QMainWindow {
   QLabel* map_ = nullptr;
   QLabel* pick_ = nullptr;
   QComboBox* section_ = nullptr;
+  QComboBox* colour_ = nullptr;
   ChartWidget *diameter_chart_ = nullptr, *drift_chart_ = nullptr;
   QLabel* drift_text_ = nullptr;
   QTableWidget* events_ = nullptr;

@@ -27,6 +27,7 @@ struct SceneView::Impl {
   vtkNew<vtkCellPicker> picker;
   vtkNew<vtkActor> marker;
   std::shared_ptr<const TriangleMesh> mesh;
+  MeshValues values;
   bool built = false;
   QPoint press;
 };
@@ -64,7 +65,7 @@ SceneView::SceneView(QWidget* parent) : QWidget(parent), impl_(std::make_unique<
 
 SceneView::~SceneView() = default;
 
-void SceneView::SetMesh(std::shared_ptr<const TriangleMesh> mesh,
+void SceneView::SetMesh(std::shared_ptr<const TriangleMesh> mesh, const MeshValues& values,
                         const std::vector<double>& sections_mm, double range_mm,
                         const std::string& caption) {
   if (!mesh || mesh->vertices.empty()) return;
@@ -81,6 +82,8 @@ void SceneView::SetMesh(std::shared_ptr<const TriangleMesh> mesh,
   } else {
     internal::SetSceneMesh(v.scene, *mesh, range_mm);
   }
+  if (values.quantity != MeshQuantity::kDeviation) internal::SetSceneValues(v.scene, values);
+  v.values = values;
   v.mesh = std::move(mesh);
   v.scene.text->SetInput(caption.c_str());
   if (first) internal::PlaceCamera(v.scene, View::kOblique);
@@ -105,6 +108,9 @@ PickInfo SceneView::Pick(int x, int y) {
     const vtkIdType id = v.picker->GetPointId();
     if (id >= 0 && static_cast<std::size_t>(id) < v.mesh->deviation_mm.size()) {
       pick.deviation_mm = v.mesh->deviation_mm[static_cast<std::size_t>(id)];
+      if (static_cast<std::size_t>(id) < v.values.values.size()) {
+        pick.value = v.values.values[static_cast<std::size_t>(id)];
+      }
     }
     v.marker->SetPosition(p);
     v.marker->VisibilityOn();
@@ -113,9 +119,11 @@ PickInfo SceneView::Pick(int x, int y) {
   }
   v.widget->renderWindow()->Render();
   v.widget->update();
-  emit Picked(pick.height_mm, pick.angle_deg, pick.deviation_mm, pick.hit);
+  emit Picked(pick);
   return pick;
 }
+
+const MeshValues& SceneView::values() const { return impl_->values; }
 
 QImage SceneView::Grab() { return impl_->widget->grabFramebuffer(); }
 

@@ -7,8 +7,11 @@
 #include <future>
 #include <cmath>
 
+#include <fmt/core.h>
+
 #include "acquisition/live/shot_store.h"
 #include "analysis/monitoring/rig_drift.h"
+#include "analysis/results/field_store.h"
 #include "analysis/results/result_store.h"
 #include "core/database/database.h"
 #include "core/database/load_history_store.h"
@@ -41,9 +44,11 @@ struct SnapshotReader::Cache {
   int mesh_frame = -1;
   std::string cycle;  // the mesh frame's place in the loading history
   std::shared_ptr<const TriangleMesh> mesh;
+  std::shared_ptr<const FrameField> field;
   cv::Mat map;
   BulgePeak peak;
   std::map<int, double> peaks;  // |peak amplitude| of the frames shown so far
+  std::string field_key;        // the cached field's frame and stored row
 };
 
 SnapshotReader::SnapshotReader(fs::path record_dir)
@@ -210,6 +215,23 @@ void ReadDiameters(const TestRecord& record, Database& db, std::optional<int> at
 
 }  // namespace
 
+// The field of `frame` into the cache (read again when its stored row changed; none when it has
+// no field or its file cannot be read).
+void SnapshotReader::ReadField(const TestRecord& record, Database& db, int frame) {
+  Cache& c = *cache_;
+  const auto row = FieldStore(db).Frame(frame);
+  const std::string key = row ? fmt::format("{} {} {}", frame, row->path, row->seconds) : "";
+  if (key == c.field_key) return;
+  c.field_key = key;
+  c.field.reset();
+  if (!row) return;
+  try {
+    c.field = std::make_shared<const FrameField>(ReadFieldFile(record.ResultPath(row->path)));
+  } catch (const std::exception& e) {
+    log::Debug("console snapshot: frame {}'s field: {}", frame, e.what());
+  }
+}
+
 // The latest mesh up to `limit` for the 3D view, its radial map and bulge peak (read again only
 // when the shown frame changed; an unreadable mesh leaves the view empty).
 void SnapshotReader::ReadView(const TestRecord& record, Database& db, int limit, Snapshot& s) {
@@ -237,13 +259,16 @@ void SnapshotReader::ReadView(const TestRecord& record, Database& db, int limit,
       c.cycle = CycleText(record, db, ref.frame, ref.timestamp_s);
     } catch (const std::exception&) {
       c.mesh.reset();
+      c.field.reset();
       c.map = cv::Mat();
       c.mesh_frame = ref.frame;
     }
   }
+  ReadField(record, db, ref.frame);
   s.view_frame = ref.frame;
   s.view_time_s = ref.timestamp_s;
   s.mesh = c.mesh;
+  s.field = c.field;
   s.radial_map = c.map;
   s.peak = c.peak;
   s.cycle = c.cycle;

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "analysis/fields/frame_field.h"
 #include "analysis/surface/surface_mesh.h"
 #include "app/console/go_no_go.h"
 #include "core/database/event_store.h"
@@ -58,6 +59,7 @@ struct Snapshot {
   std::vector<std::string> alarms;
   std::vector<Event> events;
   std::shared_ptr<const TriangleMesh> mesh;  // in the first frame's specimen frame
+  std::shared_ptr<const FrameField> field;   // the view frame's field (none: not made)
   cv::Mat radial_map;                        // BGR
   BulgePeak peak;
   double range_mm = 1.;  // colour scale: the report's rule (max(1 mm, |largest peak|))
@@ -96,6 +98,7 @@ class SnapshotReader {
  private:
   struct Cache;
   void ReadView(const TestRecord& record, Database& db, int limit, Snapshot& s);
+  void ReadField(const TestRecord& record, Database& db, int frame);
   std::filesystem::path dir_;
   std::unique_ptr<Cache> cache_;
 };

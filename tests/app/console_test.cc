@@ -189,6 +189,27 @@ void CheckReplayViewAndSlider(ConsoleWindow& w) {
   EXPECT_LT(pick.height_mm, 700.);
   EXPECT_TRUE(w.findChild<QLabel*>("pick")->text().startsWith("height"));
 
+  // Coloured by the frame's hoop strain (the field `process` made): red and blue where points
+  // were followed, the "not measured" grey elsewhere; a pick reads the strain; back to the
+  // deviation.
+  ASSERT_TRUE(w.snapshot().field);
+  w.SetColour(MeshQuantity::kHoopStrain);
+  QTest::qWait(50);
+  const QImage hoop = w.Grab3D();
+  std::printf("console hoop strain colouring: %d coloured pixels (deviation %d)\n",
+              CountColoured(hoop), CountColoured(view));
+  EXPECT_GT(CountColoured(hoop), 1000);
+  EXPECT_NE(hoop, view);
+  w.PickAt(gl->width() / 2, gl->height() / 2);
+  EXPECT_TRUE(w.findChild<QLabel*>("pick")->text().contains("hoop strain"))
+      << w.findChild<QLabel*>("pick")->text().toStdString();
+  if (const char* out = std::getenv("TUBESCOPE_CONSOLE_SCREENSHOT_HOOP")) GrabWindow(w).save(out);
+  w.SetColour(MeshQuantity::kDeviation);
+  QTest::qWait(50);
+  const QImage back = w.Grab3D();
+  EXPECT_NE(back, hoop);
+  EXPECT_GT(CountColoured(back), 2000);
+
   // The unwrapped radial map.
   w.ShowRadialMap(true);
   QTest::qWait(50);

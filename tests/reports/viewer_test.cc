@@ -10,6 +10,7 @@
 #include "analysis/results/result_store.h"
 #include "core/database/run_store.h"
 #include "core/record/test_record.h"
+#include "analysis/fields/frame_field.h"
 #include "reports/frame_meshes.h"
 #include "reports/viewer.h"
 #include "tests/reports/synthetic_record.h"
@@ -110,6 +111,76 @@ TEST(Viewer, CommandScreenshotAfterKeys) {
   const auto bad = testing::RunTubescope({"view", dir.string(), "--frame", "7"});
   EXPECT_NE(bad.exit_code, 0);
   EXPECT_NE(bad.err.find("frame 7 has no mesh"), std::string::npos) << bad.err;
+}
+
+// Pixels of the "not measured" grey (0.55): B, G, R all near 140.
+int CountGrey(const cv::Mat& bgr) {
+  int n = 0;
+  for (int y = 0; y < bgr.rows; ++y) {
+    for (int x = 0; x < bgr.cols * 8 / 10; ++x) {
+      const cv::Vec3b p = bgr.at<cv::Vec3b>(y, x);
+      if (std::abs(p[0] - p[1]) < 12 && std::abs(p[1] - p[2]) < 12 && p[1] > 60 && p[1] < 200) ++n;
+    }
+  }
+  return n;
+}
+
+// The field colourings: with a field whose hoop strain follows the last frame's bulge, `h`
+// colours the bulge red and leaves the mesh away from the field's points grey; a frame without
+// a field is all grey; `d` returns to the deviation; a pick reads the strain there.
+TEST(Viewer, ColoursByAFramesFieldOnKeys) {
+  testing::TempDir tmp;
+  testing::SyntheticRecordOptions so;
+  so.frames = 3;
+  so.final_bulge_mm = 6.;
+  so.bulge_height_mm = 150.;
+  so.bulge_angle_deg = 90.;
+  const auto dir = testing::MakeSyntheticRecord(tmp / "rec", so);
+  const TestRecord record = TestRecord::Open(dir);
+  auto store = Database::Open(record.database_path());
+  const FrameMeshes meshes(record, *store);
+  const TriangleMesh last = meshes.Load(2);
+  FrameField field;
+  field.frame = meshes.frames()[2].frame;
+  for (std::size_t i = 0; i < last.vertices.size(); i += 7) {
+    const Eigen::Vector3f& v = last.vertices[i];
+    if (v.y() > 300.f) continue;  // the field covers the lower part only
+    FieldPoint p;
+    p.id = static_cast<int>(field.points.size());
+    p.x_ref = p.x = v.x(), p.y_ref = p.y = v.y(), p.z_ref = p.z = v.z();
+    p.e_hoop = 0.01 * last.deviation_mm[i] / 6.;  // 10 000 microstrain at the bulge's top
+    p.e_axial = p.u_radial_mm = 0.;
+    field.points.push_back(p);
+  }
+  const auto file = tmp / "field.field";
+  WriteFieldFile(file, field);
+  ViewerOptions vo;
+  vo.width = 800;
+  vo.height = 700;
+  Viewer viewer(meshes, 2, vo, {{field.frame, file}});
+  EXPECT_TRUE(viewer.PressKey("f"));
+  const int red_deviation = CountRed(viewer.Capture());
+  EXPECT_TRUE(viewer.PressKey("h"));
+  EXPECT_EQ(viewer.quantity(), MeshQuantity::kHoopStrain);
+  cv::Point at;
+  const cv::Mat hoop = viewer.Capture();
+  const int red = CountRed(hoop, &at), grey = CountGrey(hoop);
+  std::printf("hoop strain colouring: %d red, %d grey pixels (deviation: %d red)\n", red, grey,
+              red_deviation);
+  if (const char* keep = std::getenv("TUBESCOPE_KEEP_RENDERINGS")) {
+    cv::imwrite(std::string(keep) + "/viewer_hoop.png", hoop);
+  }
+  EXPECT_GT(red, 500);
+  EXPECT_GT(grey, 5000);  // the upper part has no field point
+  const ViewerPick pick = viewer.ClickAt(at.x, at.y);
+  ASSERT_TRUE(pick.hit);
+  EXPECT_NEAR(pick.value, 1e4 * pick.deviation_mm / 6., 1500.);
+  EXPECT_GT(pick.value, 5000.);
+  EXPECT_TRUE(viewer.PressKey("Left"));  // frame 1: no field
+  EXPECT_LT(CountRed(viewer.Capture()), 50);
+  EXPECT_TRUE(viewer.PressKey("Right"));
+  EXPECT_TRUE(viewer.PressKey("d"));
+  EXPECT_EQ(CountRed(viewer.Capture()), red_deviation);
 }
 
 }  // namespace
