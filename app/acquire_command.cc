@@ -77,6 +77,9 @@ void PrintMeasured(const LiveResult& r) {
   }
   if (r.field) {
     line += fmt::format("  fields {}/{} followed", r.field->followed, r.field->points);
+    if (r.field->reference_updates > 0) {
+      line += fmt::format(" ({} reference updates)", r.field->reference_updates);
+    }
     if (r.field->peak_e_hoop) {
       line += fmt::format(", peak hoop {:.0f} microstrain at {:.0f} mm, {:.0f} deg",
                           1e6 * *r.field->peak_e_hoop, r.field->peak_height_mm.value_or(0.),

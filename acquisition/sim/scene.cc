@@ -17,18 +17,56 @@ void Specimen::Prepare() {
   cache_.ready = true;
 }
 
-double Specimen::Sway(double h) const {
-  const double x = std::clamp(h / height_mm, 0., 1.);
+double Specimen::Sway(double z) const {
+  const double x = std::clamp(z / height_mm, 0., 1.);
   return deformation.sway_top_mm * x * x * (3. - x) * 0.5;
 }
 
+double Specimen::SwaySlope(double z) const {
+  const double x = std::clamp(z / height_mm, 0., 1.);
+  return deformation.sway_top_mm * (3. * x - 1.5 * x * x) / height_mm;
+}
+
+double Specimen::SwayCurvature(double z) const {
+  const double x = std::clamp(z / height_mm, 0., 1.);
+  return deformation.sway_top_mm * 3. * (1. - x) / (height_mm * height_mm);
+}
+
+Eigen::Vector3d Specimen::AxisPointAt(double z) const {
+  return base_world + z * axis + Sway(z) * e_x;
+}
+
 Eigen::Vector3d Specimen::AxisPoint(double h) const {
-  return base_world + h * axis + Sway(h) * e_x;
+  return AxisPointAt(h * (1. + deformation.axial_strain));
+}
+
+Eigen::Vector3d Specimen::SectionX(double h) const {
+  if (!deformation.rotate_sections || deformation.sway_top_mm == 0.) return e_x;
+  const double slope = SwaySlope(h * (1. + deformation.axial_strain));
+  const double c = 1. / std::sqrt(1. + slope * slope);  // cos(atan(slope))
+  return c * e_x - (slope * c) * axis;
+}
+
+double Specimen::WidthAlongX(double Y) const {
+  // Each side's fibre (theta 0 and pi) where it crosses the plane: solve z(h) . a = Y for the
+  // material height (a fixed point: the section's tilt moves it by r sin(phi) at most).
+  auto side = [&](double c) {
+    double h = Y / (1. + deformation.axial_strain);
+    Eigen::Vector3d p = SurfacePoint(c > 0. ? 0. : M_PI, h);
+    for (int i = 0; i < 20; ++i) {
+      const double miss = (p - base_world).dot(axis) - Y;
+      if (std::abs(miss) < 1e-10) break;
+      h -= miss / (1. + deformation.axial_strain);
+      p = SurfacePoint(c > 0. ? 0. : M_PI, h);
+    }
+    return (p - base_world).dot(e_x);
+  };
+  return side(1.) - side(-1.);
 }
 
 double Specimen::Radius(double c, double s, double h) const {
   const Deformation& d = deformation;
-  double r = radius_mm;
+  double r = radius_mm * (1. + d.radial_strain);
   if (d.bulge_amplitude_mm != 0.) {
     const double dh = (h - d.bulge_height_mm) / d.bulge_sigma_mm;
     const double cos_rel = c * cache_.bulge_c + s * cache_.bulge_s;
@@ -49,20 +87,58 @@ double Specimen::Radius(double theta, double h) const {
 
 Eigen::Vector3d Specimen::SurfacePoint(double theta, double h) const {
   const double c = std::cos(theta), s = std::sin(theta);
-  return AxisPoint(h) + Radius(c, s, h) * (c * e_x + s * e_z());
+  return AxisPoint(h) + Radius(c, s, h) * (c * SectionX(h) + s * e_z());
 }
 
 double Specimen::Implicit(const Eigen::Vector3d& p, double* theta, double* h_out) const {
   TS_CHECK(cache_.ready, "Specimen::Prepare() was not called");
   const Eigen::Vector3d d = p - base_world;
-  const double h = d.dot(axis);
-  // q = d - h axis - sway e_x; its components along e_x and e_z (both perpendicular to axis).
-  const double qx = d.dot(e_x) - Sway(h), qz = d.dot(cache_.e_z);
-  const double rho = std::sqrt(qx * qx + qz * qz);
-  if (theta) *theta = std::atan2(qz, qx);
-  if (h_out) *h_out = h;
-  if (rho < 1e-9) return -radius_mm;
-  return rho - Radius(qx / rho, qz / rho, h);
+  const double da = d.dot(axis), dx = d.dot(e_x), dz = d.dot(cache_.e_z);
+  const double k = 1. + deformation.axial_strain;
+  // The material section through p: its place z along a where p - c(z) lies in the section's
+  // plane, m(z) = cos(phi) (da - z) + sin(phi) (dx - s(z)) = 0 with phi = atan s'(z); exact at
+  // once without the rotation. With it: one step, enough (~0.01 mm) where p is more than
+  // 0.05 mm off the surface (the ray marcher's long steps); nearer, a Newton step more (the
+  // curvature included: quadratic, from ~0.01 to ~1e-10 mm). In the (a, e_x, e_z) components.
+  double z = da, s = Sway(z), c = 1., sn = 0.;
+  auto value = [&] {
+    const double qx = c * (dx - s) - sn * (da - z), qz = dz;
+    const double rho = std::sqrt(qx * qx + qz * qz);
+    if (theta) *theta = std::atan2(qz, qx);
+    if (h_out) *h_out = z / k;
+    if (rho < 1e-9) return -radius_mm;
+    return rho - Radius(qx / rho, qz / rho, z / k);
+  };
+  if (!deformation.rotate_sections || deformation.sway_top_mm == 0.) return value();
+  const double inv_h = 1. / height_mm, a_top = deformation.sway_top_mm;
+  // |slope| <= 0.05 here: cos(atan(slope)) and 1 / m' by their series (errors below 1e-11).
+  auto step = [&](bool newton) {
+    const double x = std::clamp(z * inv_h, 0., 1.);
+    s = a_top * x * x * (3. - x) * 0.5;
+    const double slope = a_top * (3. * x - 1.5 * x * x) * inv_h, q = slope * slope;
+    c = 1. - q * (0.5 - q * (0.375 - q * 0.3125));
+    sn = slope * c;
+    const double m = c * (da - z) + sn * (dx - s);
+    // m' = -1/c + e, e = s'' c^3 ((dx - s) - slope (da - z)); -1/m' = c (1 + c e + (c e)^2).
+    const double ce =
+        newton ? 3. * a_top * (1. - x) * inv_h * inv_h * c * c * c * c * ((dx - s) - slope * (da - z))
+               : 0.;
+    return m * c * (1. + ce * (1. + ce));
+  };
+  auto settle = [&] {  // the slope and sway at the final z, for the section's axes
+    const double x = std::clamp(z * inv_h, 0., 1.);
+    s = a_top * x * x * (3. - x) * 0.5;
+    const double slope = a_top * (3. * x - 1.5 * x * x) * inv_h, q = slope * slope;
+    c = 1. - q * (0.5 - q * (0.375 - q * 0.3125));
+    sn = slope * c;
+  };
+  z += step(false);
+  settle();
+  const double rough = value();
+  if (std::abs(rough) > 0.05) return rough;
+  z += step(true);
+  settle();
+  return value();
 }
 
 double Specimen::MaxRadialDeviation() const {

@@ -34,6 +34,11 @@ struct Deformation {
   // blends towards an independent one (another seed) by this weight. Paint, not geometry: the
   // material points do not move for it.
   double flaking = 0.;
+  // Axial strain of the axis (negative: shortening under the axial load) and the radius's
+  // strain with it (Poisson); sections rotating with the deflected axis (Euler-Bernoulli
+  // bending: the axial strain varies across the section) or translating only (shear).
+  double axial_strain = 0., radial_strain = 0.;
+  bool rotate_sections = false;
 
   template <class Self, class Visit>
   static void Fields(Self& s, Visit& v) {
@@ -47,14 +52,20 @@ struct Deformation {
     v("ovalization_angle_rad", s.ovalization_angle_rad);
     v("bulge_ovality", s.bulge_ovality);
     v("flaking", s.flaking);
+    v("axial_strain", s.axial_strain);
+    v("radial_strain", s.radial_strain);
+    v("rotate_sections", s.rotate_sections);
   }
 };
 
 // Specimen geometry: material point (theta, h) sits at
-//   base + h a + s(h) e_x + r(theta, h) (cos theta e_x + sin theta e_z)
-// with a the (tilted) axis, s(h) = sway_top (h/H)^2 (3 - h/H) / 2 the cantilever deflection
-// and r = R + bulge + ovalization. Sections perpendicular to a stay planar, so the true width
-// of a section along e_x is r(0, h) + r(pi, h).
+//   c(h) + r(theta, h) (cos theta n(h) + sin theta e_z),  c(h) = base + z a + s(z) e_x,
+// z = h (1 + axial_strain) its section's place along a (the tilted axis, base to top),
+// s(z) = sway_top (z/H)^2 (3 - z/H) / 2 the cantilever deflection, n(h) = e_x, or with
+// rotate_sections e_x turned towards -a by the deflection's slope atan(s'(z)) (the section
+// stays perpendicular to the deflected axis), and r = R (1 + radial_strain) + bulge +
+// ovalization. The true width of the tube at a height Y along a is measured along e_x in the
+// plane perpendicular to a (WidthAlongX).
 struct Specimen {
   Eigen::Vector3d base_world = Eigen::Vector3d::Zero();
   Eigen::Vector3d axis = Eigen::Vector3d(0., -1., 0.);  // unit, base to top
@@ -67,15 +78,21 @@ struct Specimen {
   // Caches derived values (e_z, angle cosines); call after changing any field above.
   void Prepare();
   Eigen::Vector3d e_z() const { return cache_.e_z; }
-  double Sway(double h) const;
-  Eigen::Vector3d AxisPoint(double h) const;
+  double Sway(double z) const;  // at the place z (mm) along the axis
+  double SwaySlope(double z) const;  // ds/dz
+  double SwayCurvature(double z) const;  // d2s/dz2
+  Eigen::Vector3d AxisPoint(double h) const;  // the centre of material section h
+  Eigen::Vector3d AxisPointAt(double z) const;  // the deflected axis at the place z along a
+  // The section's in-plane direction of theta = 0 (e_x, turned with rotate_sections).
+  Eigen::Vector3d SectionX(double h) const;
   // r(theta, h) from cos/sin of theta.
   double Radius(double cos_t, double sin_t, double h) const;
   double Radius(double theta, double h) const;
   Eigen::Vector3d SurfacePoint(double theta, double h) const;
   // rho - r at p (zero on the surface, positive outside); also the material coordinates.
   double Implicit(const Eigen::Vector3d& p, double* theta = nullptr, double* h = nullptr) const;
-  double WidthAlongX(double h) const { return Radius(1., 0., h) + Radius(-1., 0., h); }
+  // The tube's width along e_x in the plane perpendicular to a at the place Y along a.
+  double WidthAlongX(double Y) const;
   double MaxRadialDeviation() const;  // a bound: |bulge| + |ovalization|
   // The largest r(theta, h) - R over the surface (0.5° x 1 mm grid, then refined), where it is:
   // the bulge amplitude about the local axis as local_bulge.h measures it (ovalization included).

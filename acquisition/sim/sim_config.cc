@@ -63,6 +63,7 @@ SimConfig NamedPreset(const std::string& name) {
   }
   if (name == "undeformed") {
     c.final_deformation = Deformation{0., 110., 35., 1.92, 0.6, 0., 0., 0.};
+    c.axial_strain_final = 0.;
     c.shift_from_frame = -1;
     c.shift_mm.setZero();
     return c;

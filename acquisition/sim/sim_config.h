@@ -101,6 +101,13 @@ struct SimConfig {
   int bulge_onset_cycle = 0;
   // The paint at the bulge flaking off: Deformation::flaking grows by this much a frame (to 1).
   double flaking_per_frame = 0.;
+  // The column shortening under its axial load: the axis's strain grows linearly to this at
+  // the last frame, the radius's with it by -poisson_ratio times it (steel); and the sections
+  // rotate with the deflected axis (bending: axial strain across each section) unless
+  // rotate_sections is false.
+  double axial_strain_final = -0.0015;
+  double poisson_ratio = 0.3;
+  bool rotate_sections = true;
 
   template <class Self, class Visit>
   static void Fields(Self& s, Visit& v) {
@@ -146,6 +153,9 @@ struct SimConfig {
     v("post_yield_ratio", s.post_yield_ratio);
     v("bulge_onset_cycle", s.bulge_onset_cycle);
     v("flaking_per_frame", s.flaking_per_frame);
+    v("axial_strain_final", s.axial_strain_final);
+    v("poisson_ratio", s.poisson_ratio);
+    v("rotate_sections", s.rotate_sections);
   }
 };
 

@@ -223,6 +223,9 @@ Deformation SimRig::DeformationAt(int frame) const {
   d.sway_top_mm = SwayTopAt(frame);  // cyclic lateral load
   d.ovalization_mm = config_.static_ovalization_mm + d.ovalization_mm * t;
   d.flaking = std::min(1., config_.flaking_per_frame * frame);
+  d.axial_strain = config_.axial_strain_final * t;
+  d.radial_strain = -config_.poisson_ratio * d.axial_strain;
+  d.rotate_sections = config_.rotate_sections;
   return d;
 }
 

@@ -187,7 +187,7 @@ void Simulation::FrameTruth(cv::FileStorage& tfs, int f, double t, const Scene& 
       << "[";
   for (double h : config_.sections_mm) {
     const double D = s.WidthAlongX(h);
-    const Eigen::Vector3d axis_point = s.AxisPoint(h);
+    const Eigen::Vector3d axis_point = s.AxisPointAt(h);
     tfs << "{"
         << "height_mm" << h << "diameter_mm" << D << "sway_mm" << s.Sway(h) << "axis_point_world"
         << ToCv(axis_point) << "}";

@@ -98,6 +98,8 @@ void SummarizeLast(const FieldStore& store, FieldSummary& s) {
     if (it->reference_frame != s.reference_frame) continue;
     s.last_frame = it->frame;
     s.last_followed = it->followed;
+    s.last_reference_updates = it->reference_updates;
+    s.last_reanchors = it->reanchors;
     s.points = it->points;
     s.has_peak = it->peak_e_hoop.has_value();
     s.peak_e_hoop = it->peak_e_hoop.value_or(0.);
@@ -180,8 +182,12 @@ FieldFrameRow FieldMaker::Compute(int frame, const FrameRow& row, int seed) {
 bool FieldMaker::AtZeroLoad(double timestamp_s) {
   const double fraction = options_.fields.reanchor_load_fraction;
   if (fraction <= 0.) return false;
-  if (!history_) {
+  // Read once, and again for a frame past the log's end (live: the controller still writes).
+  const bool past = history_ && *history_ && !(*history_)->history.samples.empty() &&
+                    timestamp_s - (*history_)->offset_s > (*history_)->history.samples.back().time_s;
+  if (!history_ || past) {
     history_ = LoadHistoryStore(db_).Load();
+    largest_load_ = largest_displacement_ = 0.;
     if (!*history_) return false;
     for (const LoadSample& s : (*history_)->history.samples) {
       largest_load_ = std::max(largest_load_, std::abs(s.load_kN.value_or(0.)));
@@ -280,6 +286,10 @@ std::string FieldReport(const FieldSummary& s) {
   if (s.last_frame >= 0) {
     out += fmt::format("  frame {}: {} of {} points followed", s.last_frame, s.last_followed,
                        s.points);
+    if (s.last_reference_updates > 0 || s.last_reanchors > 0) {
+      out += fmt::format(" ({} reference updates, {} re-anchored)", s.last_reference_updates,
+                         s.last_reanchors);
+    }
     if (s.has_peak) {
       out += fmt::format("; peak hoop strain {:.0f} microstrain at {:.0f} mm, {:.0f} deg",
                          1e6 * s.peak_e_hoop, s.peak_height_mm, s.peak_angle_deg);

@@ -42,6 +42,7 @@ struct FieldSummary {
   // The last frame in order with a field: its followed share and peak hoop strain.
   int last_frame = -1;
   int last_followed = 0;
+  int last_reference_updates = 0, last_reanchors = 0;  // counted up to the last frame
   double peak_e_hoop = 0., peak_height_mm = 0., peak_angle_deg = 0.;
   bool has_peak = false;
 };

@@ -153,6 +153,7 @@ TEST(FieldsFlaking, ThePairsReferencesMoveAndAResumedChainGivesTheSameFields) {
   const auto r = testing::RunTubescope(
       {"process", rec.string(), "--uncertainty-samples", "0", "--no-mesh-files"});
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find(" reference updates, 0 re-anchored)"), std::string::npos) << r.out;
   const TestRecord record = TestRecord::Open(rec);
   const int last = testing::FlakingConfig().frames - 1;
   std::string before[2];

@@ -53,6 +53,21 @@ void BM_RenderFrame(benchmark::State& state) {
 }
 BENCHMARK(BM_RenderFrame)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// The same frame with sections that translate only (no bending rotation): the cost of the
+// bending kinematics, in the same run.
+void BM_RenderFrameStraightSections(benchmark::State& state) {
+  SimConfig c = Preset("default");
+  c.rotate_sections = false;
+  const SimRig rig(c);
+  const Scene scene = rig.FrameScene(11);
+  for (auto _ : state) {
+    cv::Mat img = Render(scene, rig.cameras()[0], Grid(), RenderOptions{});
+    benchmark::DoNotOptimize(img.data);
+  }
+  SetPixels(state, rig.cameras()[0].intrinsics);
+}
+BENCHMARK(BM_RenderFrameStraightSections)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 void BM_EncodePng(benchmark::State& state) {
   const cv::Mat img = Render(Rig().FrameScene(0), Rig().cameras()[0], Grid(), RenderOptions{});
   std::vector<unsigned char> buf;

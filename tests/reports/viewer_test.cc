@@ -36,15 +36,20 @@ int CountRed(const cv::Mat& bgr, cv::Point* reddest = nullptr) {
   return n;
 }
 
-TEST(Viewer, StepsFramesPicksAndCloses) {
-  testing::TempDir tmp;
+// Three frames of a synthetic record whose 6 mm bulge at 150 mm faces the cameras (+Z: the
+// front view looks at it).
+std::filesystem::path BulgeRecord(const testing::TempDir& tmp) {
   testing::SyntheticRecordOptions so;
   so.frames = 3;
   so.final_bulge_mm = 6.;
   so.bulge_height_mm = 150.;
-  so.bulge_angle_deg = 90.;  // faces the cameras (+Z): the front view looks at it
-  const auto dir = testing::MakeSyntheticRecord(tmp / "rec", so);
-  const TestRecord record = TestRecord::Open(dir);
+  so.bulge_angle_deg = 90.;
+  return testing::MakeSyntheticRecord(tmp / "rec", so);
+}
+
+TEST(Viewer, StepsFramesPicksAndCloses) {
+  testing::TempDir tmp;
+  const TestRecord record = TestRecord::Open(BulgeRecord(tmp));
   auto store = Database::Open(record.database_path());
   const FrameMeshes meshes(record, *store);
   ASSERT_EQ(meshes.frames().size(), 3u);
@@ -130,13 +135,7 @@ int CountGrey(const cv::Mat& bgr) {
 // a field is all grey; `d` returns to the deviation; a pick reads the strain there.
 TEST(Viewer, ColoursByAFramesFieldOnKeys) {
   testing::TempDir tmp;
-  testing::SyntheticRecordOptions so;
-  so.frames = 3;
-  so.final_bulge_mm = 6.;
-  so.bulge_height_mm = 150.;
-  so.bulge_angle_deg = 90.;
-  const auto dir = testing::MakeSyntheticRecord(tmp / "rec", so);
-  const TestRecord record = TestRecord::Open(dir);
+  const TestRecord record = TestRecord::Open(BulgeRecord(tmp));
   auto store = Database::Open(record.database_path());
   const FrameMeshes meshes(record, *store);
   const TriangleMesh last = meshes.Load(2);

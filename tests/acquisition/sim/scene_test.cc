@@ -93,10 +93,23 @@ TEST(SimScene, TrueDiametersMatchTheSurfaceModel) {
     EXPECT_NEAR(s0.WidthAlongX(h), c.nominal_diameter_mm + c.diameter_offset_mm, 1e-9);
   }
   const Specimen s = rig.SpecimenAt(c.frames - 1);
+  // Where the fibre at theta crosses the plane perpendicular to the axis at Y, along e_x:
+  // bisection on the material height (the fibre's place along the axis grows with it).
+  auto crossing = [&](double theta, double Y) {
+    double lo = 0., hi = c.specimen_height_mm;
+    for (int i = 0; i < 200; ++i) {
+      const double mid = 0.5 * (lo + hi);
+      ((s.SurfacePoint(theta, mid) - s.base_world).dot(s.axis) < Y ? lo : hi) = mid;
+    }
+    return (s.SurfacePoint(theta, lo) - s.base_world).dot(s.e_x);
+  };
   for (double h : c.sections_mm) {
-    // Width along X through the axis = distance between the surface points at 0 and pi.
-    const double width = (s.SurfacePoint(0., h) - s.SurfacePoint(M_PI, h)).norm();
-    EXPECT_NEAR(s.WidthAlongX(h), width, 1e-9);
+    // Width along X in the plane at h = the two fibres' crossings (theta 0 and pi) apart.
+    EXPECT_NEAR(s.WidthAlongX(h), crossing(0., h) - crossing(M_PI, h), 1e-7);
+    // The material section at h: tilted by the bending and moved by the shortening, so its
+    // own width differs a little (well under the 0.1 mm the diameters are judged at).
+    const double section = (s.SurfacePoint(0., h) - s.SurfacePoint(M_PI, h)).norm();
+    EXPECT_NEAR(s.WidthAlongX(h), section, 0.05);
     // Both surface points are on the surface.
     EXPECT_NEAR(s.Implicit(s.SurfacePoint(0., h)), 0., 1e-9);
     EXPECT_NEAR(s.Implicit(s.SurfacePoint(M_PI, h)), 0., 1e-9);
