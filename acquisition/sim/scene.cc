@@ -112,25 +112,23 @@ double Specimen::Implicit(const Eigen::Vector3d& p, double* theta, double* h_out
   if (!deformation.rotate_sections || deformation.sway_top_mm == 0.) return value();
   const double inv_h = 1. / height_mm, a_top = deformation.sway_top_mm;
   // |slope| <= 0.05 here: cos(atan(slope)) and 1 / m' by their series (errors below 1e-11).
-  auto step = [&](bool newton) {
-    const double x = std::clamp(z * inv_h, 0., 1.);
+  double x = 0., slope = 0.;
+  auto settle = [&] {  // the sway, slope and section axes at z
+    x = std::clamp(z * inv_h, 0., 1.);
     s = a_top * x * x * (3. - x) * 0.5;
-    const double slope = a_top * (3. * x - 1.5 * x * x) * inv_h, q = slope * slope;
+    slope = a_top * (3. * x - 1.5 * x * x) * inv_h;
+    const double q = slope * slope;
     c = 1. - q * (0.5 - q * (0.375 - q * 0.3125));
     sn = slope * c;
+  };
+  auto step = [&](bool newton) {  // the change of z that zeroes m
+    settle();
     const double m = c * (da - z) + sn * (dx - s);
     // m' = -1/c + e, e = s'' c^3 ((dx - s) - slope (da - z)); -1/m' = c (1 + c e + (c e)^2).
     const double ce =
         newton ? 3. * a_top * (1. - x) * inv_h * inv_h * c * c * c * c * ((dx - s) - slope * (da - z))
                : 0.;
     return m * c * (1. + ce * (1. + ce));
-  };
-  auto settle = [&] {  // the slope and sway at the final z, for the section's axes
-    const double x = std::clamp(z * inv_h, 0., 1.);
-    s = a_top * x * x * (3. - x) * 0.5;
-    const double slope = a_top * (3. * x - 1.5 * x * x) * inv_h, q = slope * slope;
-    c = 1. - q * (0.5 - q * (0.375 - q * 0.3125));
-    sn = slope * c;
   };
   z += step(false);
   settle();
