@@ -434,6 +434,8 @@ void FieldTracker::Measure(FrameField& field) const {
     p.sigma_e_hoop = v * s.sigma_e_hoop;
     p.sigma_e_axial = v * s.sigma_e_axial;
     p.sigma_e_shear = v * s.sigma_e_shear;
+    p.sigma_e1 = v * s.sigma_e1;
+    p.sigma_e2 = v * s.sigma_e2;
   }
 }
 

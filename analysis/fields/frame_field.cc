@@ -22,7 +22,7 @@ constexpr const char* kMagic = "tubescope-field 1";
 // The links' columns came later: a file without them reads as tracked against the reference.
 struct FileColumns {
   std::vector<std::string> names;
-  std::size_t required = 0;  // the first `required` names must be in a file
+  std::vector<bool> required;  // per name: must be in a file
   std::vector<double> Row(const FieldPoint& p) const;
   void Set(FieldPoint& p, const std::vector<double>& row,
            const std::vector<std::ptrdiff_t>& index) const;
@@ -44,14 +44,18 @@ constexpr std::array<const char*, 6> kLinkNames{"anchor_x_px",      "anchor_y_px
 
 FileColumns AllColumns() {
   FileColumns c;
-  c.names = {"point", "pair"};
-  for (const FieldColumn& f : FieldColumns()) c.names.emplace_back(f.name);
+  auto add = [&](std::string name, bool required) {
+    c.names.push_back(std::move(name));
+    c.required.push_back(required);
+  };
+  add("point", true);
+  add("pair", true);
+  for (const FieldColumn& f : FieldColumns()) add(f.name, !f.since_v14);
   for (const char* cam : {"left", "right"}) {
-    for (const char* w : kWarpNames) c.names.push_back(std::string("seed_") + cam + "_" + w);
+    for (const char* w : kWarpNames) add(std::string("seed_") + cam + "_" + w, true);
   }
-  c.required = c.names.size();
   for (const char* cam : {"left", "right"}) {
-    for (const char* w : kLinkNames) c.names.push_back(std::string("link_") + cam + "_" + w);
+    for (const char* w : kLinkNames) add(std::string("link_") + cam + "_" + w, false);
   }
   return c;
 }
@@ -156,6 +160,8 @@ const std::vector<FieldColumn>& FieldColumns() {
       {"sigma_e_hoop", "1", &P::sigma_e_hoop},
       {"sigma_e_axial", "1", &P::sigma_e_axial},
       {"sigma_e_shear", "1", &P::sigma_e_shear},
+      {"sigma_e1", "1", &P::sigma_e1, true},
+      {"sigma_e2", "1", &P::sigma_e2, true},
       {"zncc_left", "1", &P::zncc_left},
       {"zncc_right", "1", &P::zncc_right},
   };
@@ -194,7 +200,7 @@ FrameField ReadFieldFile(const std::filesystem::path& file) {
   for (std::size_t k = 0; k < columns.names.size(); ++k) {
     const std::string& n = columns.names[k];
     const auto it = std::find(names.begin(), names.end(), n);
-    if (it == names.end() && k < columns.required) {
+    if (it == names.end() && columns.required[k]) {
       throw InputError(file, "columns", "a column '" + n + "'");
     }
     index.push_back(it == names.end() ? -1 : it - names.begin());

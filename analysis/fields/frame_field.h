@@ -38,6 +38,7 @@ struct FieldPoint {
   double e_hoop = 0., e_axial = 0., e_shear = 0., e1 = 0., e2 = 0., e_angle_deg = 0.;
   double e_hoop_engineering = 0.;
   double sigma_e_hoop = 0., sigma_e_axial = 0., sigma_e_shear = 0.;
+  double sigma_e1 = 0., sigma_e2 = 0.;
   double zncc_left = 0., zncc_right = 0.;  // the match in each camera (NaN: lost there)
   // Where each camera's track starts in the next frame (the resume state).
   SubsetWarp seed_left, seed_right;
@@ -76,6 +77,7 @@ struct FieldColumn {
   const char* name;
   const char* unit;  // "mm", "deg", "px", "1" (dimensionless)
   double FieldPoint::*member;
+  bool since_v14 = false;  // added later: a field file without it reads it as NaN
 };
 const std::vector<FieldColumn>& FieldColumns();
 

@@ -45,6 +45,21 @@ void StrainSigmas(const Eigen::MatrixXd& cov, const std::vector<std::size_t>& ne
   out.sigma_e_hoop = std::sqrt(var.x() * c_u);
   out.sigma_e_axial = std::sqrt(var.y() * c_v);
   out.sigma_e_shear = 0.5 * std::sqrt(var.x() * c_v + var.y() * c_u);
+  // The principal strains' through their derivatives, the three components taken as
+  // independent; where e1 = e2 (radius 0) the derivatives' bounds (|d radius| <= the
+  // components' own).
+  const double half = 0.5 * (out.e_hoop - out.e_axial);
+  const double radius = std::max(std::hypot(half, out.e_shear), 1e-12);
+  const double dh = 0.5 * half / radius, ds = out.e_shear / radius;
+  const double common = 0.25 * (out.sigma_e_hoop * out.sigma_e_hoop +
+                                out.sigma_e_axial * out.sigma_e_axial);
+  const double spread = dh * dh * (out.sigma_e_hoop * out.sigma_e_hoop +
+                                   out.sigma_e_axial * out.sigma_e_axial) +
+                        ds * ds * out.sigma_e_shear * out.sigma_e_shear;
+  const double cross = dh * (out.sigma_e_hoop * out.sigma_e_hoop -
+                             out.sigma_e_axial * out.sigma_e_axial);
+  out.sigma_e1 = std::sqrt(std::max(0., common + spread + cross));
+  out.sigma_e2 = std::sqrt(std::max(0., common + spread - cross));
 }
 
 // `mix`: the other pairs' points join the window with their own offsets; else the point's own

@@ -49,6 +49,7 @@ struct PointStrain {
   // Standard deviations from the points' displacement noise through the window's fit (0 when
   // no noise was given).
   double sigma_e_hoop = 0., sigma_e_axial = 0., sigma_e_shear = 0.;
+  double sigma_e1 = 0., sigma_e2 = 0.;  // through e1, e2's derivatives (components independent)
   int points = 0;                                  // neighbours used (the point itself included)
 };
 

@@ -119,6 +119,17 @@ TEST_F(FieldsCli, FollowsTheRigsPointsWithinTheDisplacementBar) {
       EXPECT_LT(p.sigma_u_radial_mm, 0.1);
       break;
     }
+    // The principal strains' sigmas: positive, and no larger than the components' together.
+    for (const FieldPoint& p : f.points) {
+      if (!p.has_strain() || f.frame == 0) continue;
+      const double all = std::sqrt(p.sigma_e_hoop * p.sigma_e_hoop +
+                                   p.sigma_e_axial * p.sigma_e_axial +
+                                   p.sigma_e_shear * p.sigma_e_shear);
+      EXPECT_GT(p.sigma_e1, 0.);
+      EXPECT_GT(p.sigma_e2, 0.);
+      EXPECT_LE(p.sigma_e1, all * (1. + 1e-9));
+      EXPECT_LE(p.sigma_e2, all * (1. + 1e-9));
+    }
   }
 }
 

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <fstream>
 
+#include <nlohmann/json.hpp>
+
 #include "analysis/fields/frame_field.h"
 #include "core/util/error.h"
 #include "tests/testing/temp_dir.h"
@@ -60,6 +62,49 @@ TEST(FieldFile, RoundTripsEveryColumnAndTheSeeds) {
   EXPECT_FALSE(g.points[3].followed());
   EXPECT_FALSE(g.points[3].has_strain());
   EXPECT_EQ(g.followed(), 11);
+}
+
+// A file of the first layout (no sigma_e1 / sigma_e2, no link columns, no reference updates)
+// reads as tracked against the reference: those values NaN, the rest as written.
+TEST(FieldFile, ReadsTheFirstLayoutWithTheLaterColumnsNaN) {
+  testing::TempDir dir;
+  const FrameField f = Example();
+  std::vector<std::string> names{"point", "pair"};
+  for (const FieldColumn& c : FieldColumns()) {
+    if (!c.since_v14) names.emplace_back(c.name);
+  }
+  for (const char* cam : {"left", "right"}) {
+    for (const char* w : {"u", "v", "ux", "uy", "vx", "vy"}) {
+      names.push_back(std::string("seed_") + cam + "_" + w);
+    }
+  }
+  const auto file = dir / "old.field";
+  {
+    std::ofstream out(file, std::ios::binary);
+    out << "tubescope-field 1\n"
+        << nlohmann::json{{"frame", 7}, {"reference_frame", 2}, {"points", f.points.size()},
+                          {"columns", names}}
+               .dump()
+        << "\n";
+    for (const FieldPoint& p : f.points) {
+      std::vector<double> row{static_cast<double>(p.id), static_cast<double>(p.pair)};
+      for (const FieldColumn& c : FieldColumns()) {
+        if (!c.since_v14) row.push_back(p.*c.member);
+      }
+      for (const SubsetWarp* w : {&p.seed_left, &p.seed_right}) {
+        for (double v : {w->u, w->v, w->ux, w->uy, w->vx, w->vy}) row.push_back(v);
+      }
+      out.write(reinterpret_cast<const char*>(row.data()),
+                static_cast<std::streamsize>(row.size() * sizeof(double)));
+    }
+  }
+  const FrameField g = ReadFieldFile(file);
+  ASSERT_EQ(g.points.size(), f.points.size());
+  EXPECT_EQ(g.reference_updates, 0);
+  EXPECT_EQ(g.points[5].e_axial, f.points[5].e_axial);
+  EXPECT_EQ(g.points[5].seed_right.vy, f.points[5].seed_right.vy);
+  EXPECT_TRUE(std::isnan(g.points[5].sigma_e1));
+  EXPECT_TRUE(std::isnan(g.points[5].link_left.anchor_x_px));
 }
 
 TEST(FieldFile, RefusesAnotherFileNamingIt) {
