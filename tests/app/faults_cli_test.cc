@@ -50,8 +50,9 @@ class Faults : public ::testing::Test {
 };
 
 TEST_F(Faults, DiskFullWhileWritingMeshesFailsThoseFramesAndResumes) {
-  // 300 KiB: the database fits, no 360 KB mesh does.
-  const auto r = ProcessWithFileLimit(300);
+  // 600 KiB: the database and its write-ahead log (~310 KB when every frame fails) fit, no
+  // mesh (~1 MB) does.
+  const auto r = ProcessWithFileLimit(600);
   EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
   EXPECT_NE(r.out.find("FAILED frame 0: " + (rec_ / "results" / "meshes" / "000000.ply").string()),
             std::string::npos)
