@@ -236,12 +236,13 @@ void FieldTracker::ResumePair(PairTracks& pair, const FrameField& previous,
   const int right_frame = ChainFrame(previous, pair.right.id);
   StoredCamera l = FromLinks(previous, first, n, true, left_frame);
   StoredCamera r = FromLinks(previous, first, n, false, right_frame);
-  std::map<std::string, cv::Mat> chained;
-  if (left_frame != reference_.frame || right_frame != reference_.frame) {
-    chained = images_of(left_frame);
-    if (right_frame != left_frame) throw Error(fmt::format(
-        "frame {}: pair {}'s cameras track against different frames ({} and {})", previous.frame,
-        pair.id, left_frame, right_frame));
+  if (right_frame != left_frame) {
+    throw Error(fmt::format("frame {}: pair {}'s cameras track against different frames ({} and "
+                            "{})",
+                            previous.frame, pair.id, left_frame, right_frame));
+  }
+  if (left_frame != reference_.frame) {
+    const std::map<std::string, cv::Mat> chained = images_of(left_frame);
     pair.tracks->left().SetChain(Gray(chained, pair.left.id, left_frame), std::move(l.chain));
     pair.tracks->right().SetChain(Gray(chained, pair.right.id, right_frame), std::move(r.chain));
   }
@@ -253,7 +254,8 @@ void FieldTracker::ResumePair(PairTracks& pair, const FrameField& previous,
   for (std::size_t i = 0; i < n; ++i) pair.last_world[i] = previous.points[first + i].followed();
   pair.last_frame = previous.frame;
   pair.last_left = pair.last_right = cv::Mat();
-  if (previous.frame == reference_.frame) return;  // no update to the reference itself
+  // No update to the reference itself, nor when updates are off.
+  if (previous.frame == reference_.frame || options_.update_lost_fraction >= 1.) return;
   const std::map<std::string, cv::Mat> last = images_of(previous.frame);
   pair.last_left = Gray(last, pair.left.id, previous.frame).clone();
   pair.last_right = Gray(last, pair.right.id, previous.frame).clone();
@@ -294,14 +296,18 @@ double Zncc(const TrackedPoint& p) { return p.ok() ? p.zncc : kNaN; }
 
 StereoTrackFrame FieldTracker::Follow(PairTracks& pair, int frame, const cv::Mat& left,
                                       const cv::Mat& right, bool reference, bool zero_load) {
-  const StereoTracks prior = *pair.tracks;
+  const bool updates = options_.update_lost_fraction < 1.;
+  const bool can_update = updates && !reference && !pair.last_left.empty() &&
+                          pair.last_frame != reference_.frame;
+  // The state before this frame, kept only where an update may be tried from it.
+  std::optional<StereoTracks> prior;
+  if (can_update) prior = *pair.tracks;
   StereoTrackFrame st = pair.tracks->Next(frame, left, right);
   if (!reference && zero_load && options_.reanchor_load_fraction > 0. &&
       !pair.tracks->at_origin()) {
     if (pair.tracks->Reanchor(frame, left, right, st)) ++reanchors_;
-  } else if (!reference && !pair.last_left.empty() && pair.last_frame != reference_.frame &&
-             TooManyLost(pair.last_world, st, options_.update_lost_fraction)) {
-    StereoTracks trial = prior;
+  } else if (can_update && TooManyLost(pair.last_world, st, options_.update_lost_fraction)) {
+    StereoTracks trial = std::move(*prior);
     trial.Rebase(pair.last_left, pair.last_right, pair.last_frame);
     StereoTrackFrame moved = trial.Next(frame, left, right);
     if (moved.tracked > st.tracked) {
@@ -311,8 +317,8 @@ StereoTrackFrame FieldTracker::Follow(PairTracks& pair, int frame, const cv::Mat
     }
   }
   pair.last_frame = frame;
-  pair.last_left = left.clone();
-  pair.last_right = right.clone();
+  pair.last_left = updates ? left.clone() : cv::Mat();
+  pair.last_right = updates ? right.clone() : cv::Mat();
   pair.last_world.assign(st.world.size(), 0);
   for (std::size_t i = 0; i < st.world.size(); ++i) {
     pair.last_world[i] = st.world[i] && (reference || (i < pair.ref_pos.size() && pair.ref_pos[i]));

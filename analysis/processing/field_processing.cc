@@ -1,7 +1,7 @@
 #include "analysis/processing/field_processing.h"
 
-#include <chrono>
 #include <algorithm>
+#include <chrono>
 #include <climits>
 #include <cmath>
 #include <map>
@@ -188,13 +188,14 @@ bool FieldMaker::AtZeroLoad(double timestamp_s) {
   if (!history_ || past) {
     history_ = LoadHistoryStore(db_).Load();
     largest_load_ = largest_displacement_ = 0.;
-    if (!*history_) return false;
-    for (const LoadSample& s : (*history_)->history.samples) {
-      largest_load_ = std::max(largest_load_, std::abs(s.load_kN.value_or(0.)));
-      largest_displacement_ = std::max(largest_displacement_, std::abs(s.displacement_mm));
+    if (*history_) {
+      for (const LoadSample& s : (*history_)->history.samples) {
+        largest_load_ = std::max(largest_load_, std::abs(s.load_kN.value_or(0.)));
+        largest_displacement_ = std::max(largest_displacement_, std::abs(s.displacement_mm));
+      }
     }
   }
-  if (!*history_) return false;
+  if (!*history_) return false;  // none imported
   const auto at = InterpolateLoad((*history_)->history.samples, timestamp_s, (*history_)->offset_s);
   if (!at) return false;
   if (at->load_kN && largest_load_ > 0.) return std::abs(*at->load_kN) <= fraction * largest_load_;
