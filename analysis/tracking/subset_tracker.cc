@@ -31,6 +31,7 @@ void TrackOptions::Check() const {
   options::ExpectInRange("min_zncc", min_zncc, 0., 1.);
   options::ExpectPositive("max_update_px", max_update_px);
   options::ExpectNonNegative("min_contrast", min_contrast);
+  options::ExpectInRange("prefilter_sigma_px", prefilter_sigma_px, 0., 5.);
 }
 
 std::string ToString(TrackStatus s) {
@@ -53,14 +54,31 @@ std::string ToString(TrackStatus s) {
   return "?";
 }
 
-ReferenceSubsets::ReferenceSubsets(const cv::Mat& reference, std::vector<cv::Point> centres,
+namespace {
+
+// `image` smoothed by a Gaussian of sigma_px (CV_32F), or itself for 0.
+cv::Mat Prefiltered(const cv::Mat& image, double sigma_px) {
+  if (sigma_px <= 0.) return image;
+  cv::Mat f;
+  image.convertTo(f, CV_32F);
+  cv::GaussianBlur(f, f, cv::Size(0, 0), sigma_px, sigma_px, cv::BORDER_REFLECT);
+  return f;
+}
+
+}  // namespace
+
+ReferenceSubsets::ReferenceSubsets(const cv::Mat& image, std::vector<cv::Point> centres,
                                    const TrackOptions& options)
     : centres_(std::move(centres)), options_(options) {
   options_.Check();
+  const cv::Mat reference = Prefiltered(image, options_.prefilter_sigma_px);
   cv::Mat f64, gx, gy;
   reference.convertTo(f64, CV_64F);
   SplinePixelGradients(reference, &gx, &gy);  // as the reference's spline gives them
-  noise_ = EstimateNoiseSigma(reference);
+  // The raw image's noise: with the filtered gradients it gives the matching sigma (a filtered
+  // noise's correlations sum to the raw variance where the gradients vary slower than the
+  // filter).
+  noise_ = EstimateNoiseSigma(image);
   const int r = options_.subset_radius, n = (2 * r + 1) * (2 * r + 1);
   subsets_.resize(centres_.size());
   for (std::size_t i = 0; i < centres_.size(); ++i) {
@@ -99,8 +117,10 @@ ReferenceSubsets::ReferenceSubsets(const cv::Mat& reference, std::vector<cv::Poi
 }
 
 SubsetTracker::SubsetTracker(const ReferenceSubsets& reference, const cv::Mat& image)
-    : reference_(reference), image_(image) {
-  image.convertTo(image_f_, CV_32F);
+    : reference_(reference),
+      image_f_(Prefiltered(image, reference.options().prefilter_sigma_px)),
+      image_(image_f_) {
+  if (image_f_.depth() != CV_32F) image_f_.convertTo(image_f_, CV_32F);  // raw images
   noise_ = 0.5 * (reference.noise_sigma() + EstimateNoiseSigma(image));
 }
 

@@ -1,7 +1,8 @@
 // Following material points through a test in one camera's images: each point's subset of the
 // reference image is matched in a later image by inverse-compositional Gauss-Newton (IC-GN) on
 // the zero-normalized sum of squared differences, with a first-order (affine) shape function,
-// the later image interpolated as a cubic B-spline. The reference subsets' intensities,
+// both images lightly smoothed (TrackOptions::prefilter_sigma_px), the later one interpolated as
+// a cubic B-spline. The reference subsets' intensities,
 // gradients and Hessians are computed once (ReferenceSubsets) and serve every later image:
 // always against the reference, so no error accumulates from frame to frame; each frame starts
 // from a guess (typically the previous frame's solution). A point whose correlation fails is
@@ -27,6 +28,9 @@ struct TrackOptions {
   double min_zncc = 0.9;      // below: lost (a changed surface, flaking paint, occlusion)
   double max_update_px = 3.;  // converged farther from the start than this: a jump, lost
   double min_contrast = 2.;   // a subset's grey-level RMS about its mean below: too flat
+  // Both images smoothed by a Gaussian of this standard deviation (px) before matching: the
+  // cubic spline's sub-pixel interpolation bias and the noise fall; 0: the raw images.
+  double prefilter_sigma_px = 0.6;
 
   template <class Self, class Visit>
   static void Fields(Self& s, Visit& v) {
@@ -36,6 +40,7 @@ struct TrackOptions {
     v("min_zncc", s.min_zncc);
     v("max_update_px", s.max_update_px);
     v("min_contrast", s.min_contrast);
+    v("prefilter_sigma_px", s.prefilter_sigma_px);
   }
   void Check() const;  // throws OptionError naming the field
 };
@@ -114,7 +119,7 @@ class SubsetTracker {
   std::optional<SubsetWarp> Search(std::size_t i, const SubsetWarp& start, int radius) const;
 
   const ReferenceSubsets& reference_;
-  cv::Mat image_f_;  // CV_32F, for the search
+  cv::Mat image_f_;  // CV_32F (prefiltered), for the search
   BsplineImage image_;
   double noise_ = 0.;
 };

@@ -4,6 +4,7 @@
 #include <opencv2/core/utility.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 
@@ -34,17 +35,15 @@ std::vector<int> OtherGroups(std::size_t i, const StrainInput& in, std::vector<s
   return others;
 }
 
-// The strains' sigmas at a fit: the displacement noise (the neighbours' mean variance) through
-// the least-squares gradient terms; dE_hh ~ dF_hh and dE_aa ~ dF_aa for small strains.
-void StrainSigmas(const Eigen::MatrixXd& cov, const std::vector<std::size_t>& near,
-                  const StrainInput& in, double window_mm, PointStrain& out) {
-  if (in.sigma.empty()) return;
-  Eigen::Vector2d var = Eigen::Vector2d::Zero();
-  for (std::size_t k : near) var += in.sigma[k].cwiseAbs2() / static_cast<double>(near.size());
-  const double c_u = cov(1, 1) / (window_mm * window_mm), c_v = cov(2, 2) / (window_mm * window_mm);
-  out.sigma_e_hoop = std::sqrt(var.x() * c_u);
-  out.sigma_e_axial = std::sqrt(var.y() * c_v);
-  out.sigma_e_shear = 0.5 * std::sqrt(var.x() * c_v + var.y() * c_u);
+// The strains' sigmas at a fit: `var_hoop`, `var_axial` the gradient terms' absolute
+// covariances (mm^2 per window^2) of the displacement's hoop and axial components;
+// dE_hh ~ dF_hh and dE_aa ~ dF_aa for small strains.
+void StrainSigmas(const Eigen::MatrixXd& var_hoop, const Eigen::MatrixXd& var_axial,
+                  double window_mm, PointStrain& out) {
+  const double w2 = window_mm * window_mm;
+  out.sigma_e_hoop = std::sqrt(var_hoop(1, 1) / w2);
+  out.sigma_e_axial = std::sqrt(var_axial(2, 2) / w2);
+  out.sigma_e_shear = 0.5 * std::sqrt((var_hoop(2, 2) + var_axial(1, 1)) / w2);
   // The principal strains' through their derivatives, the three components taken as
   // independent; where e1 = e2 (radius 0) the derivatives' bounds (|d radius| <= the
   // components' own).
@@ -62,59 +61,123 @@ void StrainSigmas(const Eigen::MatrixXd& cov, const std::vector<std::size_t>& ne
   out.sigma_e2 = std::sqrt(std::max(0., common + spread - cross));
 }
 
+// A point's strain window: its neighbours (indices into the points with both positions), their
+// reference offsets in the point's tangent plane (hoop, axial; in windows) and displacements.
+struct Window {
+  std::vector<std::size_t> near;
+  std::vector<int> others;  // the other pairs' groups, each with its offset column
+  std::vector<Eigen::Vector2d> uv;
+  Eigen::MatrixXd Y;  // N x 3 displacements (mm)
+  Eigen::Vector3d hoop;
+};
+
+// The window of point i, or nullopt where the point has no hoop direction, too few neighbours
+// or a lopsided window (cut by the edge of what was followed: the fit would extrapolate).
 // `mix`: the other pairs' points join the window with their own offsets; else the point's own
 // pair's alone.
-PointStrain StrainAt(std::size_t i, const StrainInput& in, const Eigen::Vector3d& axis_point,
-                     const Eigen::Vector3d& a, const StrainOptions& o, bool mix) {
-  const std::vector<Eigen::Vector3d>& X = in.X;
-  const std::vector<Eigen::Vector3d>& x = in.x;
-  PointStrain out;
-  Eigen::Vector3d n = X[i] - axis_point;
+std::optional<Window> GatherWindow(std::size_t i, const StrainInput& in,
+                                   const Eigen::Vector3d& axis_point, const Eigen::Vector3d& a,
+                                   const StrainOptions& o, bool mix, PointStrain& out) {
+  Eigen::Vector3d n = in.X[i] - axis_point;
   n -= n.dot(a) * a;
-  if (n.norm() < 1e-9) return out;
-  n.normalize();
-  const Eigen::Vector3d hoop = n.cross(a);
-  std::vector<std::size_t> near;
+  if (n.norm() < 1e-9) return std::nullopt;
+  Window w;
+  w.hoop = n.normalized().cross(a);
   const double w2 = o.window_mm * o.window_mm;
-  for (std::size_t j = 0; j < X.size(); ++j) {
-    if ((X[j] - X[i]).squaredNorm() > w2) continue;
-    if (mix || in.group.empty() || in.group[j] == in.group[i]) near.push_back(j);
+  for (std::size_t j = 0; j < in.X.size(); ++j) {
+    if ((in.X[j] - in.X[i]).squaredNorm() > w2) continue;
+    if (mix || in.group.empty() || in.group[j] == in.group[i]) w.near.push_back(j);
   }
-  const std::vector<int> others = mix ? OtherGroups(i, in, near) : std::vector<int>{};
-  out.points = static_cast<int>(near.size());
-  if (out.points < std::max(o.min_points, 8)) return out;
-  const Eigen::Index base = o.quadratic ? 6 : 3;
-  const auto cols = base + static_cast<Eigen::Index>(others.size());
-  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(near.size()), cols);
-  Eigen::MatrixXd Y(near.size(), 3);
+  if (mix) w.others = OtherGroups(i, in, w.near);
+  out.points = static_cast<int>(w.near.size());
+  if (out.points < std::max(o.min_points, 8)) return std::nullopt;
+  w.Y.resize(static_cast<Eigen::Index>(w.near.size()), 3);
   Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
-  for (std::size_t k = 0; k < near.size(); ++k) {
-    const Eigen::Vector3d d = X[near[k]] - X[i];
-    const double u = d.dot(hoop) / o.window_mm, v = d.dot(a) / o.window_mm;  // scaled
-    const auto row = static_cast<Eigen::Index>(k);
-    M.block<1, 3>(row, 0) << 1., u, v;
-    if (o.quadratic) M.block<1, 3>(row, 3) << u * u, u * v, v * v;
-    for (std::size_t g = 0; g < others.size(); ++g) {
-      if (in.group[near[k]] == others[g]) M(row, base + static_cast<Eigen::Index>(g)) = 1.;
-    }
+  for (std::size_t k = 0; k < w.near.size(); ++k) {
+    const Eigen::Vector3d d = in.X[w.near[k]] - in.X[i];
+    w.uv.emplace_back(d.dot(w.hoop) / o.window_mm, d.dot(a) / o.window_mm);
     // The displacement: the reference surface's own shape (its curvature, the noise of the
     // reference places) stays out of the fit.
-    Y.row(static_cast<Eigen::Index>(k)) = (x[near[k]] - X[near[k]]).transpose();
-    centroid += Eigen::Vector2d(u, v) / static_cast<double>(near.size());
+    w.Y.row(static_cast<Eigen::Index>(k)) = (in.x[w.near[k]] - in.X[w.near[k]]).transpose();
+    centroid += w.uv.back() / static_cast<double>(w.near.size());
   }
-  // A window cut by the edge of what was followed: the fit would extrapolate to the point.
-  if (centroid.norm() > o.max_offcentre) return out;
+  if (centroid.norm() > o.max_offcentre) return std::nullopt;
+  return w;
+}
+
+// The least-squares fit of a window's displacements by a polynomial of `order` (1-3) in (u, v)
+// plus the other pairs' offsets: coefficients (terms x 3 world components; rows 1 and 2 the
+// gradient along hoop and axial, per window) and, per displacement component along hoop,
+// axial and normal, the coefficients' covariance (mm^2; zero without the points' sigmas).
+struct WindowFit {
+  Eigen::MatrixXd C;
+  std::array<Eigen::MatrixXd, 3> cov;
+  int order = 0;
+};
+
+Eigen::Index Terms(int order) { return order == 1 ? 3 : order == 2 ? 6 : 10; }
+
+Eigen::MatrixXd Design(const Window& w, const StrainInput& in, int order) {
+  const Eigen::Index base = Terms(order);
+  const auto rows = static_cast<Eigen::Index>(w.near.size());
+  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(rows, base + static_cast<Eigen::Index>(w.others.size()));
+  for (Eigen::Index k = 0; k < rows; ++k) {
+    const std::size_t j = static_cast<std::size_t>(k);
+    const double u = w.uv[j].x(), v = w.uv[j].y();
+    M.block<1, 3>(k, 0) << 1., u, v;
+    if (order >= 2) M.block<1, 3>(k, 3) << u * u, u * v, v * v;
+    if (order >= 3) M.block<1, 4>(k, 6) << u * u * u, u * u * v, u * v * v, v * v * v;
+    for (std::size_t g = 0; g < w.others.size(); ++g) {
+      if (in.group[w.near[j]] == w.others[g]) M(k, base + static_cast<Eigen::Index>(g)) = 1.;
+    }
+  }
+  return M;
+}
+
+// nullopt where the fit is rank-deficient or its gradient terms more than `inflation` times
+// noisier than a full window's linear fit (4 / N in window units, unweighted).
+std::optional<WindowFit> FitWindow(const Window& w, const StrainInput& in, int order,
+                                   double inflation) {
+  const Eigen::MatrixXd M = Design(w, in, order);
+  if (M.rows() <= M.cols()) return std::nullopt;
   const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(M);
-  if (qr.rank() < cols) return out;
+  if (qr.rank() < M.cols()) return std::nullopt;
   const Eigen::MatrixXd cov = (M.transpose() * M).inverse();
-  const double full = 4. / static_cast<double>(near.size());
-  // A full window's gradient variance is 4 / N (in window units).
-  if (cov(1, 1) > o.max_inflation * full || cov(2, 2) > o.max_inflation * full) return out;
-  const Eigen::MatrixXd C = qr.solve(Y);  // 6 x 3
-  // F = dx/dS = the reference surface's tangents + the displacement's gradient.
+  const double limit = inflation * 4. / static_cast<double>(M.rows());
+  if (cov(1, 1) > limit || cov(2, 2) > limit) return std::nullopt;
+  WindowFit f;
+  f.order = order;
+  f.C = qr.solve(w.Y);
+  // Each component's covariance from the neighbours' mean variance.
+  Eigen::Vector2d var = Eigen::Vector2d::Zero();
+  for (std::size_t k : w.near) {
+    if (!in.sigma.empty()) var += in.sigma[k].cwiseAbs2() / static_cast<double>(w.near.size());
+  }
+  f.cov = {var.x() * cov, var.y() * cov, var.x() * cov};
+  return f;
+}
+
+// The window's displacements less their third-order part, taken from a cubic fit over the
+// wider window `wide` (same point, same tangent plane): the strain window's quadratic fit then keeps its
+// noise but loses the bias a third-order field (a bulge's flank) gives its gradient. Unchanged
+// where the wide window is cut or its cubic fit ill-posed.
+void RemoveThirdOrder(Window& w, const Window& wide, const StrainInput& in, double ratio) {
+  const std::optional<WindowFit> cubic = FitWindow(wide, in, 3, 1e6);
+  if (!cubic) return;
+  for (std::size_t k = 0; k < w.near.size(); ++k) {
+    const double u = w.uv[k].x() * ratio, v = w.uv[k].y() * ratio;  // in wide windows
+    const Eigen::Vector4d t(u * u * u, u * u * v, u * v * v, v * v * v);
+    w.Y.row(static_cast<Eigen::Index>(k)) -= t.transpose() * cubic->C.middleRows(6, 4);
+  }
+}
+
+// The Green-Lagrange strain from a fit's gradient: F = dx/dS = the reference surface's
+// tangents + the displacement's gradient.
+void StrainFromFit(const WindowFit& f, const Window& w, const StrainInput& in,
+                   const Eigen::Vector3d& a, const StrainOptions& o, PointStrain& out) {
   Eigen::Matrix<double, 3, 2> F;
-  F.col(0) = hoop + C.row(1).transpose() / o.window_mm;
-  F.col(1) = a + C.row(2).transpose() / o.window_mm;
+  F.col(0) = w.hoop + f.C.row(1).transpose() / o.window_mm;
+  F.col(1) = a + f.C.row(2).transpose() / o.window_mm;
   const Eigen::Matrix2d E = 0.5 * (F.transpose() * F - Eigen::Matrix2d::Identity());
   out.e_hoop = E(0, 0);
   out.e_axial = E(1, 1);
@@ -124,8 +187,28 @@ PointStrain StrainAt(std::size_t i, const StrainInput& in, const Eigen::Vector3d
   out.e1 = mean + radius;
   out.e2 = mean - radius;
   out.angle_rad = 0.5 * std::atan2(2. * out.e_shear, out.e_hoop - out.e_axial);
-  StrainSigmas(cov, near, in, o.window_mm, out);
+  StrainSigmas(f.cov[0], f.cov[1], o.window_mm, out);
+  out.order = f.order;
   out.ok = true;
+}
+
+PointStrain StrainAt(std::size_t i, const StrainInput& in, const Eigen::Vector3d& axis_point,
+                     const Eigen::Vector3d& a, const StrainOptions& o, bool mix) {
+  PointStrain out;
+  std::optional<Window> w = GatherWindow(i, in, axis_point, a, o, mix, out);
+  if (!w) return out;
+  if (o.quadratic && o.cubic_window_mm > o.window_mm) {
+    StrainOptions wide_options = o;
+    wide_options.window_mm = o.cubic_window_mm;
+    PointStrain unused;
+    const std::optional<Window> wide =
+        GatherWindow(i, in, axis_point, a, wide_options, mix, unused);
+    if (wide) RemoveThirdOrder(*w, *wide, in, o.window_mm / o.cubic_window_mm);
+  }
+  const std::optional<WindowFit> fit =
+      FitWindow(*w, in, o.quadratic ? 2 : 1, o.max_inflation);
+  if (!fit) return out;
+  StrainFromFit(*fit, *w, in, a, o, out);
   return out;
 }
 
@@ -154,6 +237,7 @@ void StrainOptions::Check() const {
   options::ExpectInRange("min_points", min_points, 8, 100000);
   options::ExpectInRange("max_offcentre", max_offcentre, 0., 1.);
   options::ExpectInRange("max_inflation", max_inflation, 1., 1000.);
+  options::ExpectInRange("cubic_window_mm", cubic_window_mm, 0., 1e4);
 }
 
 std::vector<PointStrain> SurfaceStrains(

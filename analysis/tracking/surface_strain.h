@@ -29,6 +29,10 @@ struct StrainOptions {
   // the gradient where the window is lopsided) or linear ones only.
   bool quadratic = true;
   bool linear_fallback = true;  // where the quadratic fit is ill-posed, the linear one
+  // The third-order part of the displacement, from a cubic fit over this wider window (mm),
+  // is taken out before the quadratic fit: a bulge's flank then biases the gradient far less
+  // for about the same noise. 0 (or not wider than the window): not.
+  double cubic_window_mm = 50.;
 
   template <class Self, class Visit>
   static void Fields(Self& s, Visit& v) {
@@ -38,6 +42,7 @@ struct StrainOptions {
     v("max_inflation", s.max_inflation);
     v("quadratic", s.quadratic);
     v("linear_fallback", s.linear_fallback);
+    v("cubic_window_mm", s.cubic_window_mm);
   }
   void Check() const;  // throws OptionError naming the field
 };
@@ -51,6 +56,7 @@ struct PointStrain {
   double sigma_e_hoop = 0., sigma_e_axial = 0., sigma_e_shear = 0.;
   double sigma_e1 = 0., sigma_e2 = 0.;  // through e1, e2's derivatives (components independent)
   int points = 0;                                  // neighbours used (the point itself included)
+  int order = 0;  // the fitted polynomial's order (1 linear, 2 quadratic, 3 cubic)
 };
 
 // One value per material point (`reference` and `current` index the same points; none where a

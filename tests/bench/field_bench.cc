@@ -135,12 +135,14 @@ void Dump(const std::string& file, const Errors& e) {
   if (!out) throw std::runtime_error(file + ": cannot write");
   std::fprintf(out,
                "pair,height_mm,angle_deg,e_hoop_error,e_axial_error,true_hoop,true_axial,"
-               "u_radial_error_mm,u_tangential_error_mm,u_axial_error_mm\n");
+               "u_radial_error_mm,u_tangential_error_mm,u_axial_error_mm,sigma_u_tangential_mm,"
+               "sigma_u_axial_mm,sigma_e_hoop,sigma_e_axial\n");
   for (std::size_t i = 0; i < e.hoop.size(); ++i) {
     const FieldPoint& p = *e.strain_points[i];
-    std::fprintf(out, "%d,%.2f,%.2f,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n", p.pair, p.y_ref,
-                 p.angle_deg, e.hoop[i], e.axial[i], e.true_hoop[i], e.true_axial[i],
-                 e.strain_u[i][0], e.strain_u[i][1], e.strain_u[i][2]);
+    std::fprintf(out, "%d,%.2f,%.2f,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n",
+                 p.pair, p.y_ref, p.angle_deg, e.hoop[i], e.axial[i], e.true_hoop[i],
+                 e.true_axial[i], e.strain_u[i][0], e.strain_u[i][1], e.strain_u[i][2],
+                 p.sigma_u_tangential_mm, p.sigma_u_axial_mm, p.sigma_e_hoop, p.sigma_e_axial);
   }
   std::fclose(out);
 }
@@ -207,6 +209,10 @@ void AddFieldOptions(CLI::App& cli, FieldOptions& fo) {
   cli.add_option("--grid-px", fo.grid_step_px, "Grid step (px)")->capture_default_str();
   cli.add_option("--update-lost", fo.update_lost_fraction, "Reference update's lost share")
       ->capture_default_str();
+  cli.add_option("--subset-radius", fo.track.subset_radius, "Subset radius (px)")
+      ->capture_default_str();
+  cli.add_option("--prefilter", fo.track.prefilter_sigma_px, "Images' Gaussian prefilter (px)")
+      ->capture_default_str();
   cli.add_option("--min-zncc", fo.track.min_zncc, "A match's lowest ZNCC")->capture_default_str();
   cli.add_option("--reanchor-load", fo.reanchor_load_fraction, "Zero load's share of the largest")
       ->capture_default_str();
@@ -217,6 +223,7 @@ void AddFieldOptions(CLI::App& cli, FieldOptions& fo) {
       ->capture_default_str();
   cli.add_option("--quadratic", fo.strain.quadratic, "Strain fit's quadratic terms (0 / 1)")
       ->capture_default_str();
+  cli.add_option("--cubic-window", fo.strain.cubic_window_mm, "Third order's window (mm; 0 none)");
   cli.add_option("--linear-fallback", fo.strain.linear_fallback, "Linear where ill-posed (0/1)")
       ->capture_default_str();
 }

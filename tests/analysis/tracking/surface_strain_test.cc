@@ -67,6 +67,52 @@ TEST(SurfaceStrain, ClosedFormsOnATube) {
   EXPECT_NEAR(std::abs(twist.angle_rad), M_PI / 4, 1e-3);
 }
 
+// A bulge: the radial displacement a Gaussian along the height (2 mm, 30 mm standard
+// deviation), so at its flank the field is strongly third-order. Hoop stretch (R + w) / R,
+// axial stretch sqrt(1 + w'^2): the closed-form Green strains.
+TEST(SurfaceStrain, TheThirdOrderPartLeavesABulgesFlank) {
+  const double amplitude = 2., width = 30., centre = 200.;
+  const auto w = [&](double h) {
+    return amplitude * std::exp(-0.5 * (h - centre) * (h - centre) / (width * width));
+  };
+  const auto motion = [&](double t, double h) {
+    const double r = kR + w(h);
+    return Eigen::Vector3d(r * std::cos(t), h, r * std::sin(t));
+  };
+  std::vector<std::optional<Eigen::Vector3d>> ref, cur;
+  Tube(motion, ref, cur);
+  StrainOptions with, without;
+  without.cubic_window_mm = 0.;
+  const auto a = SurfaceStrains(ref, cur, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitY(), with);
+  const auto b =
+      SurfaceStrains(ref, cur, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitY(), without);
+  // Over the bulge's generator at theta = 0, from 2.5 standard deviations below to above.
+  double hoop_with = 0., hoop_without = 0., axial_with = 0., axial_without = 0., worst = 0.;
+  int n = 0;
+  for (std::size_t i = 0; i < ref.size(); ++i) {
+    const double h = ref[i]->y();
+    if (std::abs(ref[i]->z()) > 1e-9 || std::abs(h - centre) > 2.5 * width) continue;
+    ASSERT_TRUE(a[i].ok && b[i].ok) << h;
+    const double slope = -w(h) * (h - centre) / (width * width);
+    const double hoop = 0.5 * (std::pow((kR + w(h)) / kR, 2) - 1.), axial = 0.5 * slope * slope;
+    hoop_with += std::pow(a[i].e_hoop - hoop, 2);
+    hoop_without += std::pow(b[i].e_hoop - hoop, 2);
+    axial_with += std::pow(a[i].e_axial - axial, 2);
+    axial_without += std::pow(b[i].e_axial - axial, 2);
+    worst = std::max(worst, std::abs(a[i].e_hoop - hoop));
+    ++n;
+  }
+  ASSERT_GT(n, 20);
+  std::printf("hoop RMS error %.1f (without %.1f), axial %.1f (%.1f), worst hoop %.1f microstrain\n",
+              1e6 * std::sqrt(hoop_with / n), 1e6 * std::sqrt(hoop_without / n),
+              1e6 * std::sqrt(axial_with / n), 1e6 * std::sqrt(axial_without / n), 1e6 * worst);
+  // Measured: hoop 101 against 330, axial 23 against 65, worst hoop 198 (1 % of the peak).
+  EXPECT_LT(hoop_with, 0.4 * 0.4 * hoop_without);
+  EXPECT_LT(axial_with, 0.5 * 0.5 * axial_without);
+  const double peak = 0.5 * (std::pow((kR + amplitude) / kR, 2) - 1.);
+  EXPECT_LT(worst, 0.015 * peak);
+}
+
 TEST(SurfaceStrain, APointWithTooFewNeighboursHasNone) {
   std::vector<std::optional<Eigen::Vector3d>> ref{Eigen::Vector3d(kR, 0., 0.),
                                                   Eigen::Vector3d(kR, 5., 0.)};
