@@ -211,6 +211,10 @@ void AddFieldOptions(CLI::App& cmd, ProcessArgs& a) {
   cmd.add_option("--field-subset", a.fields.track.subset_radius,
                  "Half-size of a material point's subset (px; the subset is 2r+1 square)")
       ->capture_default_str();
+  cmd.add_option("--field-prefilter", a.fields.track.prefilter_sigma_px,
+                 "Gaussian smoothing of the images before matching (px; 0: none; less "
+                 "interpolation bias and noise)")
+      ->capture_default_str();
   cmd.add_option("--field-max-incidence", a.fields.max_incidence_deg,
                  "Follow points only where the tube faces both cameras of the pair within this "
                  "angle (deg; larger: more of the tube, noisier strain at the edges of each "
@@ -228,6 +232,10 @@ void AddFieldOptions(CLI::App& cmd, ProcessArgs& a) {
   cmd.add_option("--strain-window", a.fields.strain.window_mm,
                  "Radius of the strain window on the reference surface (mm; larger: less noise, "
                  "less detail; the measured trade-off in docs/tracking.md)")
+      ->capture_default_str();
+  cmd.add_option("--strain-cubic-window", a.fields.strain.cubic_window_mm,
+                 "The displacement's third-order part, which biases the strain at a bulge's "
+                 "flank, is taken from a cubic fit over this wider window (mm; 0: not)")
       ->capture_default_str();
 }
 

@@ -65,6 +65,20 @@ cv::Mat Prefiltered(const cv::Mat& image, double sigma_px) {
   return f;
 }
 
+// The share of white noise's variance a Gaussian of sigma_px keeps per pixel: the 2D kernel's
+// sum of squares (1 for 0).
+double KeptVariance(double sigma_px) {
+  if (sigma_px <= 0.) return 1.;
+  const int half = static_cast<int>(std::ceil(4. * sigma_px));
+  double sum = 0., squares = 0.;
+  for (int k = -half; k <= half; ++k) {
+    const double g = std::exp(-0.5 * k * k / (sigma_px * sigma_px));
+    sum += g;
+    squares += g * g;
+  }
+  return std::pow(squares / (sum * sum), 2);
+}
+
 }  // namespace
 
 ReferenceSubsets::ReferenceSubsets(const cv::Mat& image, std::vector<cv::Point> centres,
@@ -75,10 +89,19 @@ ReferenceSubsets::ReferenceSubsets(const cv::Mat& image, std::vector<cv::Point> 
   cv::Mat f64, gx, gy;
   reference.convertTo(f64, CV_64F);
   SplinePixelGradients(reference, &gx, &gy);  // as the reference's spline gives them
-  // The raw image's noise: with the filtered gradients it gives the matching sigma (a filtered
-  // noise's correlations sum to the raw variance where the gradients vary slower than the
-  // filter).
-  noise_ = EstimateNoiseSigma(image);
+  // The matching covariance with filtered noise: H^-1 (J^T C J) H^-1 sigma_n^2, C = G * G the
+  // filtered noise's correlation, so C J is the gradient of the image filtered by a Gaussian
+  // of sqrt(3) sigma (the raw image's gradients for no filter: C = I).
+  const double sigma = options_.prefilter_sigma_px;
+  cv::Mat cx, cy;
+  if (sigma > 0.) {
+    SplinePixelGradients(Prefiltered(image, std::sqrt(3.) * sigma), &cx, &cy);
+  } else {
+    cx = gx;  // read only
+    cy = gy;
+  }
+  noise_ = EstimateNoiseSigma(image);  // the raw image's
+  kept_variance_ = KeptVariance(sigma);
   const int r = options_.subset_radius, n = (2 * r + 1) * (2 * r + 1);
   subsets_.resize(centres_.size());
   for (std::size_t i = 0; i < centres_.size(); ++i) {
@@ -94,7 +117,7 @@ ReferenceSubsets::ReferenceSubsets(const cv::Mat& image, std::vector<cv::Point> 
       for (int dx = -r; dx <= r; ++dx, ++k) mean += s.f[k] = f64.at<double>(c.y + dy, c.x + dx);
     }
     mean /= n;
-    Matrix6 H = Matrix6::Zero();
+    Matrix6 H = Matrix6::Zero(), JCJ = Matrix6::Zero();
     double ss = 0.;
     for (int dy = -r, k = 0; dy <= r; ++dy) {
       for (int dx = -r; dx <= r; ++dx, ++k) {
@@ -104,6 +127,9 @@ ReferenceSubsets::ReferenceSubsets(const cv::Mat& image, std::vector<cv::Point> 
         s.sd[k] = {fx, fx * dx, fx * dy, fy, fy * dx, fy * dy};
         const Eigen::Map<const Vector6> j(s.sd[k].data());
         H.noalias() += j * j.transpose();
+        const double qx = cx.at<double>(c.y + dy, c.x + dx), qy = cy.at<double>(c.y + dy, c.x + dx);
+        const Vector6 q(qx, qx * dx, qx * dy, qy, qy * dx, qy * dy);
+        JCJ.noalias() += j * q.transpose();
       }
     }
     s.f_norm = std::sqrt(ss);
@@ -111,7 +137,11 @@ ReferenceSubsets::ReferenceSubsets(const cv::Mat& image, std::vector<cv::Point> 
       s.status = TrackStatus::kFlat;
       continue;
     }
-    Eigen::Map<Eigen::Matrix<double, 6, 6, Eigen::RowMajor>>(s.h_inv.data()) = H.inverse();
+    const Matrix6 h_inv = H.inverse();
+    Eigen::Map<Eigen::Matrix<double, 6, 6, Eigen::RowMajor>>(s.h_inv.data()) = h_inv;
+    const Matrix6 cov = h_inv * (0.5 * (JCJ + JCJ.transpose())) * h_inv;
+    s.var_u = std::max(cov(0, 0), 0.);
+    s.var_v = std::max(cov(3, 3), 0.);
     s.status = TrackStatus::kOk;
   }
 }
@@ -185,8 +215,13 @@ TrackedPoint SubsetTracker::Track(std::size_t i, const SubsetWarp& start) const 
   } else if (out.zncc < o.min_zncc) {
     out.status = TrackStatus::kLowCorrelation;
   }
-  out.sigma_u_px = std::sqrt(2. * h_inv(0, 0)) * noise_;
-  out.sigma_v_px = std::sqrt(2. * h_inv(3, 3)) * noise_;
+  // The residual beyond what both images' filtered noise explains (a changed pattern: flaking
+  // paint, a shadow) inflates the sigma by the ratio.
+  const double expected = 2. * (n - 6) * noise_ * noise_ * reference_.kept_variance_;
+  const double residual = 2. * (1. - out.zncc) * s.f_norm * s.f_norm;  // the ZNSSD
+  const double inflation = expected > 0. ? std::sqrt(std::max(1., residual / expected)) : 1.;
+  out.sigma_u_px = std::sqrt(2. * s.var_u) * noise_ * inflation;
+  out.sigma_v_px = std::sqrt(2. * s.var_v) * noise_ * inflation;
   return out;
 }
 

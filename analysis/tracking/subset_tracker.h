@@ -22,7 +22,7 @@
 namespace tubescope {
 
 struct TrackOptions {
-  int subset_radius = 10;  // subset (2r + 1)^2 pixels
+  int subset_radius = 12;  // subset (2r + 1)^2 pixels
   int max_iterations = 30;
   double tolerance = 1e-3;    // stop when the update moves the subset's corners less (px)
   double min_zncc = 0.9;      // below: lost (a changed surface, flaking paint, occlusion)
@@ -68,7 +68,8 @@ struct TrackedPoint {
   int iterations = 0;
   TrackStatus status = TrackStatus::kOutside;
   // The position's matching standard deviation (px) from the image noise and the subset's
-  // gradients: sigma_u^2 = 2 sigma_n^2 (H^-1)_uu, likewise v.
+  // gradients: sigma_u^2 = 2 sigma_n^2 (H^-1 J^T C J H^-1)_uu (C the prefiltered noise's
+  // correlation), likewise v; inflated where the match's residual exceeds the noise's.
   double sigma_u_px = 0., sigma_v_px = 0.;
   bool ok() const { return status == TrackStatus::kOk; }
 };
@@ -94,11 +95,15 @@ class ReferenceSubsets {
     std::vector<std::array<double, 6>> sd;  // steepest-descent images (u, ux, uy, v, vx, vy)
     std::array<double, 36> h_inv{};         // inverse Hessian, row-major
     double f_norm = 0.;                     // sqrt(sum f^2)
+    // The translation's variance per image noise variance (px^2 per grey level^2), the
+    // prefilter's noise correlation included.
+    double var_u = 0., var_v = 0.;
   };
   std::vector<cv::Point> centres_;
   std::vector<Subset> subsets_;
   TrackOptions options_;
   double noise_ = 0.;
+  double kept_variance_ = 1.;  // the prefilter's share of white noise's variance per pixel
 };
 
 // A later image against the reference subsets. Track() is thread-safe.
