@@ -99,6 +99,8 @@ ProcessOptions ProcessOptionsFromJson(const std::string& json) {
   if (lacks("fit_weights")) o.pipeline.fit_weights = FitWeights::kNone;
   if (lacks("covariance_cluster_slices")) o.pipeline.stagger.covariance_cluster_slices = 1;
   if (lacks("section_axis")) o.pipeline.section_axis = SectionAxis::kFrame;
+  if (lacks("prefilter_sigma_px")) o.fields.track.prefilter_sigma_px = 0.;
+  if (lacks("cubic_window_mm")) o.fields.strain.cubic_window_mm = 0.;
   return o;
 }
 
