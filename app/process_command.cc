@@ -208,6 +208,10 @@ void AddFieldOptions(CLI::App& cmd, ProcessArgs& a) {
   cmd.add_option("--field-step", a.fields.grid_step_px,
                  "Material points every this many pixels of each pair's left image")
       ->capture_default_str();
+  cmd.add_option("--field-max-spacing", a.fields.max_spacing_mm,
+                 "...or a smaller step, so the points are at most this far apart on the tube "
+                 "(mm; 0: the step alone)")
+      ->capture_default_str();
   cmd.add_option("--field-subset", a.fields.track.subset_radius,
                  "Half-size of a material point's subset (px; the subset is 2r+1 square)")
       ->capture_default_str();

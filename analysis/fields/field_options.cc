@@ -5,6 +5,7 @@ namespace tubescope {
 void FieldOptions::Check() const {
   if (reference_frame) options::ExpectNonNegative("reference_frame", *reference_frame);
   options::ExpectInRange("grid_step_px", grid_step_px, 2, 500);
+  options::ExpectInRange("max_spacing_mm", max_spacing_mm, 0., 1000.);
   options::ExpectInRange("search_px", search_px, 0, 500);
   options::ExpectInRange("max_incidence_deg", max_incidence_deg, 1., 89.);
   options::ExpectInRange("update_lost_fraction", update_lost_fraction, 0., 1.);

@@ -15,6 +15,9 @@ struct FieldOptions {
   bool enabled = true;                 // `process` computes the fields (--no-fields: off)
   std::optional<int> reference_frame;  // none: the first done frame (--reference N)
   int grid_step_px = 14;               // material points every this many px of the left image
+  // ... or closer, so that they are at most this far apart on the tube (mm; the strain
+  // window needs its neighbours; 0: the step alone).
+  double max_spacing_mm = 8.5;
   int search_px = 20;                  // how far a point is searched for from its last place
   // A point is followed only where the fitted cylinder's normal is within this angle of both
   // cameras' rays (grazing views match poorly).
@@ -35,6 +38,7 @@ struct FieldOptions {
     v("enabled", s.enabled);
     v("reference_frame", s.reference_frame);
     v("grid_step_px", s.grid_step_px);
+    v("max_spacing_mm", s.max_spacing_mm);
     v("search_px", s.search_px);
     v("max_incidence_deg", s.max_incidence_deg);
     v("update_lost_fraction", s.update_lost_fraction);

@@ -54,10 +54,30 @@ bool Faces(const CameraCalibration& camera, const FieldReference& ref, const Eig
 // The left camera's subset centres on the tube: every grid_step_px where the subset's centre
 // and corners meet the fitted cylinder inside the specimen's box and above the base plane, and
 // the surface there faces both cameras within max_incidence_deg.
+// The left camera's pixels per mm where the fitted cylinder is nearest to it: the focal
+// length over that point's depth.
+double PixelsPerMm(const CameraCalibration& cam, const CylinderFit& c) {
+  const Eigen::Vector3d centre = cam.T_world_cam.translation();
+  const Eigen::Vector3d a = c.axis.normalized();
+  const Eigen::Vector3d foot = c.point + a * a.dot(centre - c.point);
+  const Eigen::Vector3d nearest = foot + (centre - foot).normalized() * c.radius_mm;
+  const double depth = (cam.T_world_cam.inverse() * nearest).z();
+  return depth > 0. ? cam.K.at<double>(0, 0) / depth : 0.;
+}
+
+// The grid step (px): grid_step_px, or smaller where that would leave the points more than
+// max_spacing_mm apart on the tube (a rig with fewer pixels per mm).
+int GridStep(const CameraCalibration& left, const FieldReference& ref, const FieldOptions& o) {
+  const double px_per_mm = PixelsPerMm(left, ref.cylinder);
+  if (o.max_spacing_mm <= 0. || px_per_mm <= 0.) return o.grid_step_px;
+  const int fit = static_cast<int>(std::floor(o.max_spacing_mm * px_per_mm));
+  return std::clamp(fit, 2, o.grid_step_px);
+}
+
 std::vector<cv::Point> PairGrid(const CameraCalibration& left, const CameraCalibration& right,
                                 const FieldReference& ref, const Rig& rig, cv::Size size,
                                 const FieldOptions& o) {
-  const int r = o.track.subset_radius, step = o.grid_step_px;
+  const int r = o.track.subset_radius, step = GridStep(left, ref, o);
   const double top = rig.specimen.height_mm.value_or(std::numeric_limits<double>::infinity());
   auto on_tube = [&](double x, double y) -> std::optional<Eigen::Vector3d> {
     const auto p = PixelHitsCylinder(left, {x, y}, ref.cylinder.point, ref.cylinder.axis,

@@ -101,6 +101,7 @@ ProcessOptions ProcessOptionsFromJson(const std::string& json) {
   if (lacks("section_axis")) o.pipeline.section_axis = SectionAxis::kFrame;
   if (lacks("prefilter_sigma_px")) o.fields.track.prefilter_sigma_px = 0.;
   if (lacks("cubic_window_mm")) o.fields.strain.cubic_window_mm = 0.;
+  if (lacks("max_spacing_mm")) o.fields.max_spacing_mm = 0.;
   return o;
 }
 
