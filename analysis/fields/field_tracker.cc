@@ -51,9 +51,6 @@ bool Faces(const CameraCalibration& camera, const FieldReference& ref, const Eig
   return n.normalized().dot(v) >= std::cos(max_deg * M_PI / 180.);
 }
 
-// The left camera's subset centres on the tube: every grid_step_px where the subset's centre
-// and corners meet the fitted cylinder inside the specimen's box and above the base plane, and
-// the surface there faces both cameras within max_incidence_deg.
 // The left camera's pixels per mm where the fitted cylinder is nearest to it: the focal
 // length over that point's depth.
 double PixelsPerMm(const CameraCalibration& cam, const CylinderFit& c) {
@@ -74,6 +71,9 @@ int GridStep(const CameraCalibration& left, const FieldReference& ref, const Fie
   return std::clamp(fit, 2, o.grid_step_px);
 }
 
+// The left camera's subset centres on the tube: every GridStep px where the subset's centre
+// and corners meet the fitted cylinder inside the specimen's box and above the base plane, and
+// the surface there faces both cameras within max_incidence_deg.
 std::vector<cv::Point> PairGrid(const CameraCalibration& left, const CameraCalibration& right,
                                 const FieldReference& ref, const Rig& rig, cv::Size size,
                                 const FieldOptions& o) {

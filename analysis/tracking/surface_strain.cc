@@ -4,7 +4,6 @@
 #include <opencv2/core/utility.hpp>
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <map>
 
@@ -13,7 +12,7 @@ namespace {
 
 // The strain at point i from its neighbours (indices into the points with both positions).
 struct StrainInput {
-  std::vector<Eigen::Vector3d> X, x;  // reference and current positions
+  std::vector<Eigen::Vector3d> X, x;   // reference and current positions
   std::vector<Eigen::Vector2d> sigma;  // hoop, axial displacement sigma (mm); empty: none
   std::vector<int> group;              // the pair of each point; empty: one
 };
@@ -50,13 +49,13 @@ void StrainSigmas(const Eigen::MatrixXd& var_hoop, const Eigen::MatrixXd& var_ax
   const double half = 0.5 * (out.e_hoop - out.e_axial);
   const double radius = std::max(std::hypot(half, out.e_shear), 1e-12);
   const double dh = 0.5 * half / radius, ds = out.e_shear / radius;
-  const double common = 0.25 * (out.sigma_e_hoop * out.sigma_e_hoop +
-                                out.sigma_e_axial * out.sigma_e_axial);
-  const double spread = dh * dh * (out.sigma_e_hoop * out.sigma_e_hoop +
-                                   out.sigma_e_axial * out.sigma_e_axial) +
-                        ds * ds * out.sigma_e_shear * out.sigma_e_shear;
-  const double cross = dh * (out.sigma_e_hoop * out.sigma_e_hoop -
-                             out.sigma_e_axial * out.sigma_e_axial);
+  const double common =
+      0.25 * (out.sigma_e_hoop * out.sigma_e_hoop + out.sigma_e_axial * out.sigma_e_axial);
+  const double spread =
+      dh * dh * (out.sigma_e_hoop * out.sigma_e_hoop + out.sigma_e_axial * out.sigma_e_axial) +
+      ds * ds * out.sigma_e_shear * out.sigma_e_shear;
+  const double cross =
+      dh * (out.sigma_e_hoop * out.sigma_e_hoop - out.sigma_e_axial * out.sigma_e_axial);
   out.sigma_e1 = std::sqrt(std::max(0., common + spread + cross));
   out.sigma_e2 = std::sqrt(std::max(0., common + spread - cross));
 }
@@ -107,12 +106,10 @@ std::optional<Window> GatherWindow(std::size_t i, const StrainInput& in,
 
 // The least-squares fit of a window's displacements by a polynomial of `order` (1-3) in (u, v)
 // plus the other pairs' offsets: coefficients (terms x 3 world components; rows 1 and 2 the
-// gradient along hoop and axial, per window) and, per displacement component along hoop,
-// axial and normal, the coefficients' covariance (mm^2; zero without the points' sigmas).
+// gradient along hoop and axial, per window) and the coefficients' covariance for the
+// displacement's hoop and axial components (mm^2; zero without the points' sigmas).
 struct WindowFit {
-  Eigen::MatrixXd C;
-  std::array<Eigen::MatrixXd, 3> cov;
-  int order = 0;
+  Eigen::MatrixXd C, cov_hoop, cov_axial;
 };
 
 Eigen::Index Terms(int order) { return order == 1 ? 3 : order == 2 ? 6 : 10; }
@@ -120,7 +117,8 @@ Eigen::Index Terms(int order) { return order == 1 ? 3 : order == 2 ? 6 : 10; }
 Eigen::MatrixXd Design(const Window& w, const StrainInput& in, int order) {
   const Eigen::Index base = Terms(order);
   const auto rows = static_cast<Eigen::Index>(w.near.size());
-  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(rows, base + static_cast<Eigen::Index>(w.others.size()));
+  Eigen::MatrixXd M =
+      Eigen::MatrixXd::Zero(rows, base + static_cast<Eigen::Index>(w.others.size()));
   for (Eigen::Index k = 0; k < rows; ++k) {
     const std::size_t j = static_cast<std::size_t>(k);
     const double u = w.uv[j].x(), v = w.uv[j].y();
@@ -146,21 +144,22 @@ std::optional<WindowFit> FitWindow(const Window& w, const StrainInput& in, int o
   const double limit = inflation * 4. / static_cast<double>(M.rows());
   if (cov(1, 1) > limit || cov(2, 2) > limit) return std::nullopt;
   WindowFit f;
-  f.order = order;
   f.C = qr.solve(w.Y);
   // Each component's covariance from the neighbours' mean variance.
   Eigen::Vector2d var = Eigen::Vector2d::Zero();
-  for (std::size_t k : w.near) {
-    if (!in.sigma.empty()) var += in.sigma[k].cwiseAbs2() / static_cast<double>(w.near.size());
+  if (!in.sigma.empty()) {
+    for (std::size_t k : w.near)
+      var += in.sigma[k].cwiseAbs2() / static_cast<double>(w.near.size());
   }
-  f.cov = {var.x() * cov, var.y() * cov, var.x() * cov};
+  f.cov_hoop = var.x() * cov;
+  f.cov_axial = var.y() * cov;
   return f;
 }
 
 // The window's displacements less their third-order part, taken from a cubic fit over the
-// wider window `wide` (same point, same tangent plane): the strain window's quadratic fit then keeps its
-// noise but loses the bias a third-order field (a bulge's flank) gives its gradient. Unchanged
-// where the wide window is cut or its cubic fit ill-posed.
+// wider window `wide` (same point, same tangent plane): the strain window's quadratic fit then
+// keeps its noise but loses the bias a third-order field (a bulge's flank) gives its gradient.
+// Unchanged where the wide window is cut or its cubic fit ill-posed.
 void RemoveThirdOrder(Window& w, const Window& wide, const StrainInput& in, double ratio) {
   const std::optional<WindowFit> cubic = FitWindow(wide, in, 3, 1e6);
   if (!cubic) return;
@@ -187,8 +186,7 @@ void StrainFromFit(const WindowFit& f, const Window& w, const StrainInput& in,
   out.e1 = mean + radius;
   out.e2 = mean - radius;
   out.angle_rad = 0.5 * std::atan2(2. * out.e_shear, out.e_hoop - out.e_axial);
-  StrainSigmas(f.cov[0], f.cov[1], o.window_mm, out);
-  out.order = f.order;
+  StrainSigmas(f.cov_hoop, f.cov_axial, o.window_mm, out);
   out.ok = true;
 }
 
@@ -205,8 +203,7 @@ PointStrain StrainAt(std::size_t i, const StrainInput& in, const Eigen::Vector3d
         GatherWindow(i, in, axis_point, a, wide_options, mix, unused);
     if (wide) RemoveThirdOrder(*w, *wide, in, o.window_mm / o.cubic_window_mm);
   }
-  const std::optional<WindowFit> fit =
-      FitWindow(*w, in, o.quadratic ? 2 : 1, o.max_inflation);
+  const std::optional<WindowFit> fit = FitWindow(*w, in, o.quadratic ? 2 : 1, o.max_inflation);
   if (!fit) return out;
   StrainFromFit(*fit, *w, in, a, o, out);
   return out;

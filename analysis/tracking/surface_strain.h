@@ -56,7 +56,6 @@ struct PointStrain {
   double sigma_e_hoop = 0., sigma_e_axial = 0., sigma_e_shear = 0.;
   double sigma_e1 = 0., sigma_e2 = 0.;  // through e1, e2's derivatives (components independent)
   int points = 0;                                  // neighbours used (the point itself included)
-  int order = 0;  // the fitted polynomial's order (1 linear, 2 quadratic, 3 cubic)
 };
 
 // One value per material point (`reference` and `current` index the same points; none where a

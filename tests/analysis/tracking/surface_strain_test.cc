@@ -103,9 +103,10 @@ TEST(SurfaceStrain, TheThirdOrderPartLeavesABulgesFlank) {
     ++n;
   }
   ASSERT_GT(n, 20);
-  std::printf("hoop RMS error %.1f (without %.1f), axial %.1f (%.1f), worst hoop %.1f microstrain\n",
-              1e6 * std::sqrt(hoop_with / n), 1e6 * std::sqrt(hoop_without / n),
-              1e6 * std::sqrt(axial_with / n), 1e6 * std::sqrt(axial_without / n), 1e6 * worst);
+  std::printf(
+      "hoop RMS error %.1f (without %.1f), axial %.1f (%.1f), worst hoop %.1f microstrain\n",
+      1e6 * std::sqrt(hoop_with / n), 1e6 * std::sqrt(hoop_without / n),
+      1e6 * std::sqrt(axial_with / n), 1e6 * std::sqrt(axial_without / n), 1e6 * worst);
   // Measured: hoop 101 against 330, axial 23 against 65, worst hoop 198 (1 % of the peak).
   EXPECT_LT(hoop_with, 0.4 * 0.4 * hoop_without);
   EXPECT_LT(axial_with, 0.5 * 0.5 * axial_without);
