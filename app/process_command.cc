@@ -241,6 +241,14 @@ void AddFieldOptions(CLI::App& cmd, ProcessArgs& a) {
                  "The displacement's third-order part, which biases the strain at a bulge's "
                  "flank, is taken from a cubic fit over this wider window (mm; 0: not)")
       ->capture_default_str();
+  cmd.add_option("--strain-sigma-target", a.fields.strain.sigma_target,
+                 "Where a point's hoop or axial strain sigma exceeds this (mm/mm), its window "
+                 "grows to bring it there, up to --strain-max-window, unless the wider reading "
+                 "disagrees (a bulge; 0: the window everywhere)")
+      ->capture_default_str();
+  cmd.add_option("--strain-max-window", a.fields.strain.max_window_mm,
+                 "The largest grown strain window (mm)")
+      ->capture_default_str();
 }
 
 // The sigmas, the stagger correction, the clouds saved and the cluster.

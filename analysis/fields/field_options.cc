@@ -10,6 +10,7 @@ void FieldOptions::Check() const {
   options::ExpectInRange("max_incidence_deg", max_incidence_deg, 1., 89.);
   options::ExpectInRange("update_lost_fraction", update_lost_fraction, 0., 1.);
   options::ExpectInRange("reanchor_load_fraction", reanchor_load_fraction, 0., 1.);
+  options::ExpectInRange("smoothing_window_mm", smoothing_window_mm, 0., 1e4);
   options::CheckWithin("track", track);
   options::CheckWithin("strain", strain);
 }

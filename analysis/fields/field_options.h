@@ -18,7 +18,7 @@ struct FieldOptions {
   // ... or closer, so that they are at most this far apart on the tube (mm; the strain
   // window needs its neighbours; 0: the step alone).
   double max_spacing_mm = 8.5;
-  int search_px = 20;                  // how far a point is searched for from its last place
+  int search_px = 20;  // how far a point is searched for from its last place
   // A point is followed only where the fitted cylinder's normal is within this angle of both
   // cameras' rays (grazing views match poorly).
   double max_incidence_deg = 45.;
@@ -30,6 +30,10 @@ struct FieldOptions {
   // most this share of the loading history's largest; there a pair whose reference moved
   // returns to the first reference when that follows as many points. 0: never.
   double reanchor_load_fraction = 0.02;
+  // A first-order subset reads a curved displacement smoothed over its footprint (a bulge's
+  // peak under-read, its flanks over-read); that smoothing is undone with the displacement's
+  // curvature from a cubic fit over this window (mm; 0: not).
+  double smoothing_window_mm = 30.;
   TrackOptions track;
   StrainOptions strain;
 
@@ -43,6 +47,7 @@ struct FieldOptions {
     v("max_incidence_deg", s.max_incidence_deg);
     v("update_lost_fraction", s.update_lost_fraction);
     v("reanchor_load_fraction", s.reanchor_load_fraction);
+    v("smoothing_window_mm", s.smoothing_window_mm);
     v("track", s.track);
     v("strain", s.strain);
   }

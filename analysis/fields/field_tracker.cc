@@ -24,8 +24,7 @@ const CameraCalibration& CameraOf(const Calibration& cal, const std::string& id)
 }
 
 // The frame's image of `camera` as one channel.
-cv::Mat Gray(const std::map<std::string, cv::Mat>& images, const std::string& camera,
-             int frame) {
+cv::Mat Gray(const std::map<std::string, cv::Mat>& images, const std::string& camera, int frame) {
   const auto it = images.find(camera);
   if (it == images.end() || it->second.empty()) {
     throw Error(fmt::format("camera {}: no image for frame {}", camera, frame));
@@ -111,8 +110,8 @@ Eigen::Matrix3d PositionCovariance(const CameraCalibration& l, const CameraCalib
                                    const TrackedPoint& tl, const TrackedPoint& tr,
                                    const Eigen::Vector3d& p) {
   Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  const Eigen::Vector2d steps[4] = {{tl.sigma_u_px, 0.}, {0., tl.sigma_v_px},
-                                    {tr.sigma_u_px, 0.}, {0., tr.sigma_v_px}};
+  const Eigen::Vector2d steps[4] = {
+      {tl.sigma_u_px, 0.}, {0., tl.sigma_v_px}, {tr.sigma_u_px, 0.}, {0., tr.sigma_v_px}};
   for (int k = 0; k < 4; ++k) {
     if (steps[k].squaredNorm() == 0.) continue;
     const auto q = k < 2 ? TriangulatePixels(l, r, lp + steps[k], rp)
@@ -173,7 +172,8 @@ FieldTracker::FieldTracker(const Calibration& calibration, const Rig& rig,
     t->left = CameraOf(calibration, rig.cameras.at(pair.left).id);
     t->right = CameraOf(calibration, rig.cameras.at(pair.right).id);
     const cv::Mat left = Gray(images, t->left.id, reference.frame);
-    std::vector<cv::Point> centres = PairGrid(t->left, t->right, reference, rig, left.size(), options_);
+    std::vector<cv::Point> centres =
+        PairGrid(t->left, t->right, reference, rig, left.size(), options_);
     if (centres.empty()) continue;
     std::vector<SubsetWarp> start =
         RightStartsFromCylinder(t->left, t->right, centres, reference.cylinder.point,
@@ -182,14 +182,14 @@ FieldTracker::FieldTracker(const Calibration& calibration, const Rig& rig,
     next_id += static_cast<int>(centres.size());
     t->tracks = std::make_unique<StereoTracks>(left, Gray(images, t->right.id, reference.frame),
                                                std::move(centres), start, t->left, t->right,
-                                               options_.track, options_.search_px,
-                                               reference.frame);
+                                               options_.track, options_.search_px, reference.frame);
     pairs_.push_back(std::move(t));
   }
   if (pairs_.empty()) {
-    throw Error(fmt::format("frame {}: no material point to follow (the fitted cylinder faces no "
-                            "pair's cameras within {} degrees inside the specimen's box)",
-                            reference.frame, options_.max_incidence_deg));
+    throw Error(
+        fmt::format("frame {}: no material point to follow (the fitted cylinder faces no "
+                    "pair's cameras within {} degrees inside the specimen's box)",
+                    reference.frame, options_.max_incidence_deg));
   }
   reference_field_ = Track(reference.frame, images, shifts, true, false);
 }
@@ -201,9 +201,10 @@ FrameField FieldTracker::Next(int frame, const std::map<std::string, cv::Mat>& i
 
 void FieldTracker::Resume(const FrameField& previous, const ImagesOf& images_of) {
   if (previous.points.size() != size()) {
-    throw Error(fmt::format("frame {}: its stored field has {} points, the reference frame {} "
-                            "gives {}",
-                            previous.frame, previous.points.size(), reference_.frame, size()));
+    throw Error(
+        fmt::format("frame {}: its stored field has {} points, the reference frame {} "
+                    "gives {}",
+                    previous.frame, previous.points.size(), reference_.frame, size()));
   }
   for (const auto& pair : pairs_) ResumePair(*pair, previous, images_of);
   reference_updates_ = previous.reference_updates;
@@ -257,9 +258,10 @@ void FieldTracker::ResumePair(PairTracks& pair, const FrameField& previous,
   StoredCamera l = FromLinks(previous, first, n, true, left_frame);
   StoredCamera r = FromLinks(previous, first, n, false, right_frame);
   if (right_frame != left_frame) {
-    throw Error(fmt::format("frame {}: pair {}'s cameras track against different frames ({} and "
-                            "{})",
-                            previous.frame, pair.id, left_frame, right_frame));
+    throw Error(
+        fmt::format("frame {}: pair {}'s cameras track against different frames ({} and "
+                    "{})",
+                    previous.frame, pair.id, left_frame, right_frame));
   }
   if (left_frame != reference_.frame) {
     const std::map<std::string, cv::Mat> chained = images_of(left_frame);
@@ -317,8 +319,8 @@ double Zncc(const TrackedPoint& p) { return p.ok() ? p.zncc : kNaN; }
 StereoTrackFrame FieldTracker::Follow(PairTracks& pair, int frame, const cv::Mat& left,
                                       const cv::Mat& right, bool reference, bool zero_load) {
   const bool updates = options_.update_lost_fraction < 1.;
-  const bool can_update = updates && !reference && !pair.last_left.empty() &&
-                          pair.last_frame != reference_.frame;
+  const bool can_update =
+      updates && !reference && !pair.last_left.empty() && pair.last_frame != reference_.frame;
   // The state before this frame, kept only where an update may be tried from it.
   std::optional<StereoTracks> prior;
   if (can_update) prior = *pair.tracks;
@@ -353,9 +355,8 @@ FrameField FieldTracker::Track(int frame, const std::map<std::string, cv::Mat>& 
   field.reference_frame = reference_.frame;
   const Eigen::Matrix3d R = reference_.specimen.T_specimen_world.linear();
   for (const auto& pair : pairs_) {
-    const StereoTrackFrame st =
-        Follow(*pair, frame, Gray(images, pair->left.id, frame),
-               Gray(images, pair->right.id, frame), reference, zero_load);
+    const StereoTrackFrame st = Follow(*pair, frame, Gray(images, pair->left.id, frame),
+                                       Gray(images, pair->right.id, frame), reference, zero_load);
     field.cameras.push_back(Stats(pair->left.id, st.left, pair->tracks->left()));
     field.cameras.push_back(Stats(pair->right.id, st.right, pair->tracks->right()));
     Eigen::Vector3d shift = Eigen::Vector3d::Zero();
@@ -412,8 +413,45 @@ FrameField FieldTracker::Track(int frame, const std::map<std::string, cv::Mat>& 
   return field;
 }
 
+namespace {
+
+// Each followed point's place moved by the shift undoing its subsets' smoothing of a curved
+// displacement (SubsetSmoothingShifts; nothing with FieldOptions::smoothing_window_mm 0).
+void UndoSubsetSmoothing(FrameField& field, const FieldOptions& o) {
+  if (o.smoothing_window_mm <= 0.) return;
+  const std::size_t n = field.points.size();
+  std::vector<std::optional<Eigen::Vector3d>> ref(n), now(n);
+  std::vector<Eigen::Vector2d> px(n);
+  std::vector<int> group(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const FieldPoint& p = field.points[k];
+    group[k] = p.pair;
+    px[k] = {p.left_x_px, p.left_y_px};
+    if (!std::isfinite(p.x_ref) || !p.followed()) continue;
+    ref[k] = Eigen::Vector3d(p.x_ref, p.y_ref, p.z_ref);
+    now[k] = Eigen::Vector3d(p.x, p.y, p.z);
+  }
+  // A square subset's second moment per axis, the prefilter's own added.
+  const double side = 2. * o.track.subset_radius + 1.;
+  const double variance =
+      (side * side - 1.) / 12. + o.track.prefilter_sigma_px * o.track.prefilter_sigma_px;
+  const std::vector<Eigen::Vector3d> shift =
+      SubsetSmoothingShifts(ref, now, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitY(), px,
+                            variance, o.smoothing_window_mm, group);
+  for (std::size_t k = 0; k < n; ++k) {
+    FieldPoint& p = field.points[k];
+    if (!now[k]) continue;
+    p.x += shift[k].x();
+    p.y += shift[k].y();
+    p.z += shift[k].z();
+  }
+}
+
+}  // namespace
+
 void FieldTracker::Measure(FrameField& field) const {
   const std::size_t n = field.points.size();
+  UndoSubsetSmoothing(field, options_);
   std::vector<std::optional<Eigen::Vector3d>> ref(n), now(n);
   std::vector<Eigen::Vector2d> sigma_ta(n, Eigen::Vector2d::Zero());
   const Eigen::Vector3d a = Eigen::Vector3d::UnitY();
@@ -462,6 +500,7 @@ void FieldTracker::Measure(FrameField& field) const {
     p.sigma_e_shear = v * s.sigma_e_shear;
     p.sigma_e1 = v * s.sigma_e1;
     p.sigma_e2 = v * s.sigma_e2;
+    p.strain_window_mm = v * s.window_mm;
   }
 }
 

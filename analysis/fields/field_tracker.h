@@ -62,8 +62,8 @@ class FieldTracker {
   // previous call moves its reference to that call's frame when that follows more points;
   // at a `zero_load` frame a pair whose reference moved returns to the first reference when
   // that follows as many points (docs/tracking.md).
-  FrameField Next(int frame, const std::map<std::string, cv::Mat>& images,
-                  const PairShifts& shifts, bool zero_load = false);
+  FrameField Next(int frame, const std::map<std::string, cv::Mat>& images, const PairShifts& shifts,
+                  bool zero_load = false);
   // A frame's images by camera id (throws Error naming the frame when they cannot be read).
   using ImagesOf = std::function<std::map<std::string, cv::Mat>(int frame)>;
   // Continue from a stored frame's seeds and chains (ReadFieldFile of a field made with this

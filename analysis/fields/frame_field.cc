@@ -29,7 +29,7 @@ struct FileColumns {
 };
 
 std::array<double SubsetWarp::*, 6> WarpMembers() {
-  return {&SubsetWarp::u, &SubsetWarp::v, &SubsetWarp::ux,
+  return {&SubsetWarp::u,  &SubsetWarp::v,  &SubsetWarp::ux,
           &SubsetWarp::uy, &SubsetWarp::vx, &SubsetWarp::vy};
 }
 constexpr std::array<const char*, 6> kWarpNames{"u", "v", "ux", "uy", "vx", "vy"};
@@ -162,6 +162,7 @@ const std::vector<FieldColumn>& FieldColumns() {
       {"sigma_e_shear", "1", &P::sigma_e_shear},
       {"sigma_e1", "1", &P::sigma_e1, true},
       {"sigma_e2", "1", &P::sigma_e2, true},
+      {"strain_window_mm", "mm", &P::strain_window_mm, true},
       {"zncc_left", "1", &P::zncc_left},
       {"zncc_right", "1", &P::zncc_right},
   };

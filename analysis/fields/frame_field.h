@@ -30,7 +30,7 @@ struct FieldPoint {
   // angle from X towards Z in [0, 360) degrees.
   double x_ref = 0., y_ref = 0., z_ref = 0., angle_deg = 0.;
   double left_x_px = 0., left_y_px = 0.;  // its subset's centre in the pair's left reference image
-  double x = 0., y = 0., z = 0.;  // now (NaN: not followed in this frame)
+  double x = 0., y = 0., z = 0.;          // now (NaN: not followed in this frame)
   double u_radial_mm = 0., u_tangential_mm = 0., u_axial_mm = 0.;
   double sigma_u_radial_mm = 0., sigma_u_tangential_mm = 0., sigma_u_axial_mm = 0.;
   // Green-Lagrange (mm/mm; e_shear the tensor component), principal e1 >= e2, e1's angle from
@@ -39,6 +39,7 @@ struct FieldPoint {
   double e_hoop_engineering = 0.;
   double sigma_e_hoop = 0., sigma_e_axial = 0., sigma_e_shear = 0.;
   double sigma_e1 = 0., sigma_e2 = 0.;
+  double strain_window_mm = 0.;            // the strain window's radius it was read over (mm)
   double zncc_left = 0., zncc_right = 0.;  // the match in each camera (NaN: lost there)
   // Where each camera's track starts in the next frame (the resume state).
   SubsetWarp seed_left, seed_right;
@@ -65,8 +66,8 @@ struct FrameField {
   std::vector<FieldPoint> points;
   std::vector<CameraFieldStats> cameras;
 
-  int followed() const;      // points with a position
-  int with_strain() const;   // points with a strain
+  int followed() const;     // points with a position
+  int with_strain() const;  // points with a strain
   // The point with the largest hoop strain (none when no point has a strain).
   const FieldPoint* PeakHoop() const;
 };
@@ -77,7 +78,7 @@ struct FieldColumn {
   const char* name;
   const char* unit;  // "mm", "deg", "px", "1" (dimensionless)
   double FieldPoint::*member;
-  bool since_v14 = false;  // added later: a field file without it reads it as NaN
+  bool since_v14 = false;  // added later (v14 or after): a field file without it reads it as NaN
 };
 const std::vector<FieldColumn>& FieldColumns();
 

@@ -102,6 +102,8 @@ ProcessOptions ProcessOptionsFromJson(const std::string& json) {
   if (lacks("prefilter_sigma_px")) o.fields.track.prefilter_sigma_px = 0.;
   if (lacks("cubic_window_mm")) o.fields.strain.cubic_window_mm = 0.;
   if (lacks("max_spacing_mm")) o.fields.max_spacing_mm = 0.;
+  if (lacks("sigma_target")) o.fields.strain.sigma_target = 0.;
+  if (lacks("smoothing_window_mm")) o.fields.smoothing_window_mm = 0.;
   return o;
 }
 

@@ -15,7 +15,30 @@ struct StrainInput {
   std::vector<Eigen::Vector3d> X, x;   // reference and current positions
   std::vector<Eigen::Vector2d> sigma;  // hoop, axial displacement sigma (mm); empty: none
   std::vector<int> group;              // the pair of each point; empty: one
+  std::vector<Eigen::Vector2d> px;     // each point's place in its pair's left image; empty: none
 };
+
+// The points with both positions (and their other inputs where given for every point), and
+// their indices into the inputs.
+StrainInput Followed(const std::vector<std::optional<Eigen::Vector3d>>& reference,
+                     const std::vector<std::optional<Eigen::Vector3d>>& current,
+                     const std::vector<Eigen::Vector2d>& sigma_mm, const std::vector<int>& group,
+                     const std::vector<Eigen::Vector2d>& px, std::vector<std::size_t>& index) {
+  StrainInput in;
+  for (std::size_t i = 0; i < reference.size() && i < current.size(); ++i) {
+    if (!reference[i] || !current[i]) continue;
+    in.X.push_back(*reference[i]);
+    in.x.push_back(*current[i]);
+    if (i < sigma_mm.size()) in.sigma.push_back(sigma_mm[i]);
+    if (i < group.size()) in.group.push_back(group[i]);
+    if (i < px.size()) in.px.push_back(px[i]);
+    index.push_back(i);
+  }
+  if (in.sigma.size() != in.X.size()) in.sigma.clear();
+  if (in.group.size() != in.X.size()) in.group.clear();
+  if (in.px.size() != in.X.size()) in.px.clear();
+  return in;
+}
 
 // The groups other than point i's own among `near` with at least 3 points (each gets an offset
 // column); points of smaller groups are dropped from `near`.
@@ -212,9 +235,8 @@ PointStrain StrainAt(std::size_t i, const StrainInput& in, const Eigen::Vector3d
 // The first well-posed fit of: every pair's points with the quadratic terms, then linear only
 // (a lopsided window at the edge of the followed region, where the quadratic terms would
 // amplify the noise), then the point's own pair's points the same two ways.
-PointStrain StrainWithFallbacks(std::size_t i, const StrainInput& in,
-                                const Eigen::Vector3d& axis_point, const Eigen::Vector3d& a,
-                                const StrainOptions& o) {
+PointStrain FirstWellPosed(std::size_t i, const StrainInput& in, const Eigen::Vector3d& axis_point,
+                           const Eigen::Vector3d& a, const StrainOptions& o) {
   StrainOptions linear = o;
   linear.quadratic = false;
   PointStrain s;
@@ -227,7 +249,80 @@ PointStrain StrainWithFallbacks(std::size_t i, const StrainInput& in,
   return s;
 }
 
+// The strain at the options' window; where its hoop or axial sigma exceeds `sigma_target`, at
+// the window grown (the third-order window with it, up to `max_window_mm`) by the square root
+// of the excess (a gradient's noise falls as the window's area at a fixed point density).
+PointStrain StrainWithFallbacks(std::size_t i, const StrainInput& in,
+                                const Eigen::Vector3d& axis_point, const Eigen::Vector3d& a,
+                                const StrainOptions& o) {
+  PointStrain s = FirstWellPosed(i, in, axis_point, a, o);
+  s.window_mm = o.window_mm;
+  if (!s.ok || o.sigma_target <= 0. || o.max_window_mm <= o.window_mm) return s;
+  const double excess = std::max(s.sigma_e_hoop, s.sigma_e_axial) / o.sigma_target;
+  if (excess <= 1.) return s;
+  StrainOptions grown = o;
+  grown.window_mm = std::min(o.max_window_mm, o.window_mm * std::sqrt(excess));
+  grown.cubic_window_mm = o.cubic_window_mm * grown.window_mm / o.window_mm;
+  PointStrain wide = FirstWellPosed(i, in, axis_point, a, grown);
+  if (!wide.ok) return s;
+  if (std::abs(wide.e_hoop - s.e_hoop) > o.grow_consistency * s.sigma_e_hoop ||
+      std::abs(wide.e_axial - s.e_axial) > o.grow_consistency * s.sigma_e_axial)
+    return s;
+  wide.window_mm = grown.window_mm;
+  return wide;
+}
+
+// The shift undoing the subsets' smoothing at point i (see SubsetSmoothingShifts).
+Eigen::Vector3d SmoothingShift(std::size_t i, const StrainInput& in,
+                               const Eigen::Vector3d& axis_point, const Eigen::Vector3d& a,
+                               double window_mm, double subset_variance_px2) {
+  StrainOptions o;
+  o.window_mm = window_mm;
+  o.min_points = 20;
+  PointStrain unused;
+  const std::optional<Window> w = GatherWindow(i, in, axis_point, a, o, false, unused);
+  if (!w) return Eigen::Vector3d::Zero();
+  // The left image's place about the point: px = c + J (hoop, axial) mm.
+  const auto rows = static_cast<Eigen::Index>(w->near.size());
+  Eigen::MatrixXd A(rows, 3), B(rows, 2);
+  for (Eigen::Index k = 0; k < rows; ++k) {
+    const std::size_t j = static_cast<std::size_t>(k);
+    A.row(k) << 1., w->uv[j].x() * window_mm, w->uv[j].y() * window_mm;
+    B.row(k) = in.px[w->near[j]].transpose();
+  }
+  const Eigen::Matrix2d J = A.colPivHouseholderQr().solve(B).bottomRows<2>().transpose();
+  const Eigen::Matrix2d JtJ = J.transpose() * J;
+  if (JtJ.determinant() < 1e-6) return Eigen::Vector3d::Zero();
+  const Eigen::Matrix2d M = subset_variance_px2 * JtJ.inverse();  // footprint's moments, mm^2
+  const std::optional<WindowFit> cubic = FitWindow(*w, in, 3, 1e6);
+  if (!cubic) return Eigen::Vector3d::Zero();
+  const double w2 = window_mm * window_mm;
+  const Eigen::Vector3d hh = 2. * cubic->C.row(3).transpose() / w2;
+  const Eigen::Vector3d ha = cubic->C.row(4).transpose() / w2;
+  const Eigen::Vector3d aa = 2. * cubic->C.row(5).transpose() / w2;
+  return -0.5 * (M(0, 0) * hh + 2. * M(0, 1) * ha + M(1, 1) * aa);
+}
+
 }  // namespace
+
+std::vector<Eigen::Vector3d> SubsetSmoothingShifts(
+    const std::vector<std::optional<Eigen::Vector3d>>& reference,
+    const std::vector<std::optional<Eigen::Vector3d>>& current, const Eigen::Vector3d& axis_point,
+    const Eigen::Vector3d& axis, const std::vector<Eigen::Vector2d>& left_px,
+    double subset_variance_px2, double window_mm, const std::vector<int>& group) {
+  std::vector<std::size_t> index;
+  const StrainInput in = Followed(reference, current, {}, group, left_px, index);
+  std::vector<Eigen::Vector3d> out(reference.size(), Eigen::Vector3d::Zero());
+  if (in.px.empty() || window_mm <= 0.) return out;
+  const Eigen::Vector3d a = axis.normalized();
+  cv::parallel_for_(cv::Range(0, static_cast<int>(in.X.size())), [&](const cv::Range& r) {
+    for (int k = r.start; k < r.end; ++k) {
+      const auto i = static_cast<std::size_t>(k);
+      out[index[i]] = SmoothingShift(i, in, axis_point, a, window_mm, subset_variance_px2);
+    }
+  });
+  return out;
+}
 
 void StrainOptions::Check() const {
   options::ExpectPositive("window_mm", window_mm);
@@ -235,6 +330,9 @@ void StrainOptions::Check() const {
   options::ExpectInRange("max_offcentre", max_offcentre, 0., 1.);
   options::ExpectInRange("max_inflation", max_inflation, 1., 1000.);
   options::ExpectInRange("cubic_window_mm", cubic_window_mm, 0., 1e4);
+  options::ExpectInRange("sigma_target", sigma_target, 0., 1.);
+  options::ExpectInRange("max_window_mm", max_window_mm, 0., 1e4);
+  options::ExpectInRange("grow_consistency", grow_consistency, 0., 100.);
 }
 
 std::vector<PointStrain> SurfaceStrains(
@@ -243,18 +341,8 @@ std::vector<PointStrain> SurfaceStrains(
     const Eigen::Vector3d& axis, const StrainOptions& o,
     const std::vector<Eigen::Vector2d>& sigma_mm, const std::vector<int>& group) {
   o.Check();
-  StrainInput in;
   std::vector<std::size_t> index;
-  for (std::size_t i = 0; i < reference.size() && i < current.size(); ++i) {
-    if (!reference[i] || !current[i]) continue;
-    in.X.push_back(*reference[i]);
-    in.x.push_back(*current[i]);
-    if (i < sigma_mm.size()) in.sigma.push_back(sigma_mm[i]);
-    if (i < group.size()) in.group.push_back(group[i]);
-    index.push_back(i);
-  }
-  if (in.sigma.size() != in.X.size()) in.sigma.clear();
-  if (in.group.size() != in.X.size()) in.group.clear();
+  const StrainInput in = Followed(reference, current, sigma_mm, group, {}, index);
   std::vector<PointStrain> out(reference.size());
   const Eigen::Vector3d a = axis.normalized();
   cv::parallel_for_(cv::Range(0, static_cast<int>(in.X.size())), [&](const cv::Range& r) {

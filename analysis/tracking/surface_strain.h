@@ -3,8 +3,9 @@
 // deformation gradient by a least-squares fit of their displacements over their reference
 // positions in the point's tangent plane (linear plus quadratic terms; fitting the displacement
 // keeps the tube's own curvature out of the gradient), F = the reference tangents + the
-// displacement's gradient, and from it the Green-Lagrange strain in the reference surface's hoop / axial basis. Hoop runs along increasing angle about
-// the axis, n x a (n the outward normal, a the axis); axial along a.
+// displacement's gradient, and from it the Green-Lagrange strain in the reference surface's hoop /
+// axial basis. Hoop runs along increasing angle about the axis, n x a (n the outward normal, a the
+// axis); axial along a.
 #pragma once
 
 #include <Eigen/Core>
@@ -33,6 +34,14 @@ struct StrainOptions {
   // is taken out before the quadratic fit: a bulge's flank then biases the gradient far less
   // for about the same noise. 0 (or not wider than the window): not.
   double cubic_window_mm = 50.;
+  // Where a point's hoop or axial strain sigma at the window exceeds this (mm/mm), its window
+  // grows, up to `max_window_mm`, to bring it there: a noisier place (a steep view, the edge of
+  // what was followed) is read over a wider gauge rather than noisier. 0: the window alone.
+  double sigma_target = 1.2e-4;
+  double max_window_mm = 32.;
+  // The grown window's reading is kept only within this many of the window's sigmas of the
+  // window's own (a strain that varies across the wider window, a bulge, keeps the window).
+  double grow_consistency = 2.;
 
   template <class Self, class Visit>
   static void Fields(Self& s, Visit& v) {
@@ -43,6 +52,9 @@ struct StrainOptions {
     v("quadratic", s.quadratic);
     v("linear_fallback", s.linear_fallback);
     v("cubic_window_mm", s.cubic_window_mm);
+    v("sigma_target", s.sigma_target);
+    v("max_window_mm", s.max_window_mm);
+    v("grow_consistency", s.grow_consistency);
   }
   void Check() const;  // throws OptionError naming the field
 };
@@ -55,7 +67,8 @@ struct PointStrain {
   // no noise was given).
   double sigma_e_hoop = 0., sigma_e_axial = 0., sigma_e_shear = 0.;
   double sigma_e1 = 0., sigma_e2 = 0.;  // through e1, e2's derivatives (components independent)
-  int points = 0;                                  // neighbours used (the point itself included)
+  int points = 0;                       // neighbours used (the point itself included)
+  double window_mm = 0.;                // the strain window it was read over (mm)
 };
 
 // One value per material point (`reference` and `current` index the same points; none where a
@@ -70,5 +83,19 @@ std::vector<PointStrain> SurfaceStrains(
     const std::vector<std::optional<Eigen::Vector3d>>& current, const Eigen::Vector3d& axis_point,
     const Eigen::Vector3d& axis, const StrainOptions& options = {},
     const std::vector<Eigen::Vector2d>& sigma_mm = {}, const std::vector<int>& group = {});
+
+// Per point (`reference`, `current` as above; zero where not followed): the shift (mm) that
+// undoes the smoothing of a curved displacement by the first-order subsets that tracked it. A
+// subset's match reads the displacement averaged over its footprint on the surface, to second
+// order u + 1/2 M:grad^2 u (M the footprint's second moments, mm^2: `subset_variance_px2`, the
+// subset's second moment per image axis, through the left image's px per mm about the point from
+// `left_px`, each point's place in its pair's left reference image), so the place read is moved
+// by -1/2 M:grad^2 u, grad^2 u at the point from a cubic fit of its own pair's (`group`)
+// displacements over `window_mm`. Zero where that window is cut or the fit ill-posed.
+std::vector<Eigen::Vector3d> SubsetSmoothingShifts(
+    const std::vector<std::optional<Eigen::Vector3d>>& reference,
+    const std::vector<std::optional<Eigen::Vector3d>>& current, const Eigen::Vector3d& axis_point,
+    const Eigen::Vector3d& axis, const std::vector<Eigen::Vector2d>& left_px,
+    double subset_variance_px2, double window_mm, const std::vector<int>& group);
 
 }  // namespace tubescope

@@ -12,10 +12,10 @@
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <array>
 #include <map>
 
 #include <fmt/core.h>
@@ -81,7 +81,7 @@ std::vector<Truth> MaterialOf(const FrameField& ref, const sim::SimRig& rig, int
 struct Errors {
   std::vector<double> u[3], hoop, axial, true_hoop, true_axial;
   std::vector<const FieldPoint*> strain_points;  // the points of `hoop` and `axial`
-  std::vector<std::array<double, 3>> strain_u;    // their displacement errors
+  std::vector<std::array<double, 3>> strain_u;   // their displacement errors
   int followed = 0, points = 0;
 };
 
@@ -119,13 +119,14 @@ bool PrintErrors(const char* label, const Errors& e) {
   const bool strain_ok = !(Rms(e.hoop) > bar_h) && !(Rms(e.axial) > bar_a);
   const bool disp_ok = !(Rms(e.u[0]) > 0.05 || Rms(e.u[1]) > 0.05 || Rms(e.u[2]) > 0.05);
   std::printf(
-      "  %-6s %5d/%5d %5zu | %7.4f %7.4f %7.4f | hoop %6.0f (p50 %5.0f p95 %5.0f max %6.0f, bar %5.0f) "
+      "  %-6s %5d/%5d %5zu | %7.4f %7.4f %7.4f | hoop %6.0f (p50 %5.0f p95 %5.0f max %6.0f, bar "
+      "%5.0f) "
       "axial %6.0f (p50 %5.0f max %6.0f, bar %5.0f) true hoop RMS %6.0f | %s\n",
-      label, e.followed, e.points, e.hoop.size(), Rms(e.u[0]), Rms(e.u[1]), Rms(e.u[2]), 1e6 * Rms(e.hoop),
-      1e6 * AbsQuantile(e.hoop, 0.5), 1e6 * AbsQuantile(e.hoop, 0.95), 1e6 * MaxAbs(e.hoop),
-      1e6 * bar_h, 1e6 * Rms(e.axial), 1e6 * AbsQuantile(e.axial, 0.5), 1e6 * MaxAbs(e.axial),
-      1e6 * bar_a,
-      1e6 * Rms(e.true_hoop), strain_ok && disp_ok ? "met" : "NOT MET");
+      label, e.followed, e.points, e.hoop.size(), Rms(e.u[0]), Rms(e.u[1]), Rms(e.u[2]),
+      1e6 * Rms(e.hoop), 1e6 * AbsQuantile(e.hoop, 0.5), 1e6 * AbsQuantile(e.hoop, 0.95),
+      1e6 * MaxAbs(e.hoop), 1e6 * bar_h, 1e6 * Rms(e.axial), 1e6 * AbsQuantile(e.axial, 0.5),
+      1e6 * MaxAbs(e.axial), 1e6 * bar_a, 1e6 * Rms(e.true_hoop),
+      strain_ok && disp_ok ? "met" : "NOT MET");
   return strain_ok && disp_ok;
 }
 
@@ -185,7 +186,8 @@ bool PrintFrames(const TestRecord& record, Database& db, const sim::SimRig& rig,
     const FrameField f = ReadFieldFile(record.ResultPath(row.path));
     std::printf("%5d  reference updates %d, re-anchored %d, subsets from frame", f.frame,
                 f.reference_updates, f.reanchors);
-    for (const CameraFieldStats& c : f.cameras) std::printf(" %s:%d", c.camera.c_str(), c.reference_frame);
+    for (const CameraFieldStats& c : f.cameras)
+      std::printf(" %s:%d", c.camera.c_str(), c.reference_frame);
     std::printf("\n");
     const Errors all = FrameErrors(f, truth, rig, ref, R, -1);
     all_met &= PrintErrors("all", all);
@@ -224,6 +226,13 @@ void AddFieldOptions(CLI::App& cli, FieldOptions& fo) {
   cli.add_option("--quadratic", fo.strain.quadratic, "Strain fit's quadratic terms (0 / 1)")
       ->capture_default_str();
   cli.add_option("--cubic-window", fo.strain.cubic_window_mm, "Third order's window (mm; 0 none)");
+  cli.add_option("--smoothing-window", fo.smoothing_window_mm,
+                 "Subsets' smoothing undone over (mm; 0 not)");
+  cli.add_option("--sigma-target", fo.strain.sigma_target,
+                 "Strain sigma a window grows to (0 none)");
+  cli.add_option("--max-window", fo.strain.max_window_mm, "Largest grown window (mm)");
+  cli.add_option("--grow-consistency", fo.strain.grow_consistency,
+                 "Grown window's agreement (sigmas)");
   cli.add_option("--linear-fallback", fo.strain.linear_fallback, "Linear where ill-posed (0/1)")
       ->capture_default_str();
 }

@@ -1,6 +1,7 @@
 // Strain from material points: on exact points of a tube, a radial expansion is pure hoop strain,
 // an axial stretch pure axial strain and a twist a shear, at the closed-form Green-Lagrange
-// values; a point without enough neighbours has none.
+// values; a bulge's flank and its reading through subsets; the window grown where the noise is
+// high; a point without enough neighbours has none.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -112,6 +113,132 @@ TEST(SurfaceStrain, TheThirdOrderPartLeavesABulgesFlank) {
   EXPECT_LT(axial_with, 0.5 * 0.5 * axial_without);
   const double peak = 0.5 * (std::pow((kR + amplitude) / kR, 2) - 1.);
   EXPECT_LT(worst, 0.015 * peak);
+}
+
+// A bulge read through subsets: each point's radial displacement is the true one averaged over
+// a 15 mm square footprint (what a first-order subset of 24 px at 1.6 px/mm reads), so the peak is
+// under-read and the flanks over-read; the shifts put the points back near the truth.
+TEST(SurfaceStrain, SubsetSmoothingIsUndoneAtABulge) {
+  const double amplitude = 4., width = 30., centre = 200., side = 15., scale = 1.6;
+  const auto w = [&](double h) {
+    return amplitude * std::exp(-0.5 * (h - centre) * (h - centre) / (width * width));
+  };
+  const auto read = [&](double h) {  // the box average along the height (w is constant in theta)
+    double sum = 0.;
+    for (int k = 0; k < 301; ++k) sum += w(h - 0.5 * side + side * k / 300.);
+    return sum / 301.;
+  };
+  std::vector<std::optional<Eigen::Vector3d>> ref, cur;
+  Tube(
+      [&](double t, double h) {
+        const double r = kR + read(h);
+        return Eigen::Vector3d(r * std::cos(t), h, r * std::sin(t));
+      },
+      ref, cur);
+  std::vector<Eigen::Vector2d> px;
+  for (const auto& X : ref)
+    px.emplace_back(scale * kR * std::atan2(X->z(), X->x()), scale * X->y());
+  const double variance = std::pow(side * scale, 2) / 12.;
+  const auto shift = SubsetSmoothingShifts(ref, cur, Eigen::Vector3d::Zero(),
+                                           Eigen::Vector3d::UnitY(), px, variance, 30., {});
+  double before = 0., after = 0.;
+  int n = 0;
+  for (std::size_t i = 0; i < ref.size(); ++i) {
+    const double h = ref[i]->y();
+    if (std::abs(ref[i]->z()) > 1e-9 || std::abs(h - centre) > 2.5 * width) continue;
+    const Eigen::Vector3d radial = Eigen::Vector3d(ref[i]->x(), 0., ref[i]->z()).normalized();
+    before += std::pow(read(h) - w(h), 2);
+    after += std::pow((*cur[i] + shift[i] - *ref[i]).dot(radial) - w(h), 2);
+    ++n;
+  }
+  ASSERT_GT(n, 20);
+  std::printf("radial RMS error %.4f mm, %.4f mm read through the subsets\n", std::sqrt(after / n),
+              std::sqrt(before / n));
+  EXPECT_LT(after, 0.2 * 0.2 * before);
+}
+
+// Where a point's strain sigma is above the target its window grows: a noisy uniform stretch
+// reads closer to the truth; over a bulge, the bias the wider window adds stays within the
+// noise it removes.
+TEST(SurfaceStrain, TheWindowGrowsWhereTheNoiseIsHigh) {
+  const double e = 2e-3, noise = 0.01;
+  std::uint32_t state = 12345u;
+  const auto gauss = [&] {  // Box-Muller on a small LCG, reproducible
+    const auto uniform = [&] {
+      state = state * 1664525u + 1013904223u;
+      return (state + 0.5) / 4294967296.;
+    };
+    return std::sqrt(-2. * std::log(uniform())) * std::cos(2. * M_PI * uniform());
+  };
+  std::vector<std::optional<Eigen::Vector3d>> ref, cur;
+  Tube(
+      [&](double t, double h) {
+        const double r = (1. + e) * kR;
+        const double nx = gauss(), ny = gauss(), nz = gauss();
+        return Eigen::Vector3d(r * std::cos(t) + noise * nx, h + noise * ny,
+                               r * std::sin(t) + noise * nz);
+      },
+      ref, cur);
+  const std::vector<Eigen::Vector2d> sigma(ref.size(), Eigen::Vector2d(noise, noise));
+  StrainOptions fixed, grown;
+  fixed.sigma_target = 0.;
+  grown.sigma_target = 1e-4;
+  grown.max_window_mm = 32.;
+  const auto a =
+      SurfaceStrains(ref, cur, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitY(), fixed, sigma);
+  const auto b =
+      SurfaceStrains(ref, cur, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitY(), grown, sigma);
+  const double truth = 0.5 * ((1. + e) * (1. + e) - 1.);
+  double err_fixed = 0., err_grown = 0., window = 0.;
+  int n = 0;
+  for (std::size_t i = 0; i < ref.size(); ++i) {
+    if (!a[i].ok || !b[i].ok) continue;
+    err_fixed += std::pow(a[i].e_hoop - truth, 2);
+    err_grown += std::pow(b[i].e_hoop - truth, 2);
+    window += b[i].window_mm;
+    ++n;
+  }
+  ASSERT_GT(n, 100);
+  std::printf("hoop RMS error %.0f microstrain grown (mean window %.1f mm), %.0f at 20 mm\n",
+              1e6 * std::sqrt(err_grown / n), window / n, 1e6 * std::sqrt(err_fixed / n));
+  EXPECT_GT(window / n, 22.);
+  EXPECT_LT(err_grown, 0.8 * 0.8 * err_fixed);
+
+  // The bulge of TheThirdOrderPartLeavesABulgesFlank, exact, with the same sigmas.
+  const double amplitude = 2., width = 30., centre = 200.;
+  std::vector<std::optional<Eigen::Vector3d>> bref, bcur;
+  Tube(
+      [&](double t, double h) {
+        const double r = kR + amplitude * std::exp(-0.5 * std::pow((h - centre) / width, 2));
+        return Eigen::Vector3d(r * std::cos(t), h, r * std::sin(t));
+      },
+      bref, bcur);
+  const auto c =
+      SurfaceStrains(bref, bcur, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitY(), grown, sigma);
+  const auto d =
+      SurfaceStrains(bref, bcur, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitY(), fixed, sigma);
+  double bulge_grown = 0., bulge_fixed = 0., peak_window = 0., sigma_fixed = 0.;
+  int m = 0;
+  for (std::size_t i = 0; i < bref.size(); ++i) {
+    const double h = bref[i]->y();
+    if (std::abs(bref[i]->z()) > 1e-9 || std::abs(h - centre) > 2.5 * width) continue;
+    ASSERT_TRUE(c[i].ok && d[i].ok) << h;
+    const double r = kR + amplitude * std::exp(-0.5 * std::pow((h - centre) / width, 2));
+    const double hoop = 0.5 * (std::pow(r / kR, 2) - 1.);
+    bulge_grown += std::pow(c[i].e_hoop - hoop, 2);
+    bulge_fixed += std::pow(d[i].e_hoop - hoop, 2);
+    sigma_fixed += d[i].sigma_e_hoop * d[i].sigma_e_hoop;
+    if (std::abs(h - centre) < 2.5) peak_window = c[i].window_mm;
+    ++m;
+  }
+  std::printf(
+      "bulge: hoop RMS error %.0f microstrain grown (window at the peak %.1f mm), %.0f at 20 mm "
+      "(its sigma %.0f)\n",
+      1e6 * std::sqrt(bulge_grown / m), peak_window, 1e6 * std::sqrt(bulge_fixed / m),
+      1e6 * std::sqrt(sigma_fixed / m));
+  // Measured: 198 against 101 (sigma 145): the bias a wider window adds stays within the noise
+  // it was traded against (grow_consistency sigmas).
+  EXPECT_LT(bulge_grown, std::pow(grown.grow_consistency, 2) * sigma_fixed);
 }
 
 TEST(SurfaceStrain, APointWithTooFewNeighboursHasNone) {
