@@ -31,10 +31,17 @@ std::string SummaryText(const CalibrationSummary& run) {
   }
   for (const auto& w : run.warnings) s += "warning: " + w + "\n";
   s += fmt::format("\nVERDICT: {}  ({:.1f} s)\n", ToString(run.verdict), run.seconds);
+  // Why not good: each camera's and pair's criteria missed.
+  for (const CameraQuality& q : run.cameras) {
+    for (const auto& n : q.notes) s += fmt::format("  why: camera {}: {}\n", q.id, n);
+  }
+  for (const PairQuality& q : run.pairs) {
+    for (const auto& n : q.notes) s += fmt::format("  why: pair {}: {}\n", q.id, n);
+  }
   return s;
 }
 
-int RunCalibrate(const std::string& record_dir, const std::string& results_dir) {
+int RunCalibrate(const std::string& record_dir, const std::string& results_dir, int* verdict) {
   const TestRecord record = TestRecord::Open(record_dir, results_dir);
   record.PrepareResults();
   const CalibrateOptions options;
@@ -47,6 +54,7 @@ int RunCalibrate(const std::string& record_dir, const std::string& results_dir) 
     WriteCalibration(record, run, options, *db, run_id);
     runs.FinishRun(run_id, RunStatus::kFinished);
     std::fputs(SummaryText(run).c_str(), stdout);
+    if (verdict) *verdict = static_cast<int>(run.verdict);
     std::printf("wrote %s and %s\n", record.calibration_yaml_path().c_str(),
                 (record.results_dir() / "calibration" / "report.html").c_str());
   } catch (...) {

@@ -59,8 +59,8 @@ void PrintSubmitted(const ClusterPlan& p) {
       p.report_job.c_str(), p.folder.string().c_str(), p.record.c_str());
 }
 
-std::map<std::string, std::string> AskQueue(const std::vector<ClusterPlan>& plans,
-                                             std::string& problem) {
+std::map<std::string, slurm::QueueEntry> AskQueue(const std::vector<ClusterPlan>& plans,
+                                                  std::string& problem) {
   std::vector<std::string> jobs;
   for (const ClusterPlan& p : plans) {
     if (!p.array_job.empty()) jobs.push_back(p.array_job);
@@ -78,6 +78,13 @@ std::map<std::string, std::string> AskQueue(const std::vector<ClusterPlan>& plan
   }
 }
 
+// " (Slurm: REASON: what it means)" for a pending task with a reason, else "".
+std::string PendingReason(const TaskStatus& s) {
+  if (s.queue != "PENDING" || s.reason.empty() || s.reason == "None") return "";
+  const std::string meaning = slurm::ReasonMeaning(s.reason);
+  return " (Slurm: " + s.reason + (meaning.empty() ? "" : ": " + meaning) + ")";
+}
+
 std::string StatusTable(const std::vector<ClusterPlan>& plans,
                         const std::map<std::string, std::vector<TaskStatus>>& status) {
   std::string out;
@@ -91,10 +98,11 @@ std::string StatusTable(const std::vector<ClusterPlan>& plans,
     const auto& rows = status.at(p.name);
     for (std::size_t i = 0; i < p.tasks.size(); ++i) {
       const TaskStatus& s = rows[i];
-      out += fmt::format("  {:>4}  {:<14} {:>5} {:>6} {:>7} {:>6}  {:<10} {}{}\n",
-                         p.tasks[i].index, FrameRanges(p.tasks[i].frames), s.done, s.failed,
-                         s.pending, s.merged, s.queue.empty() ? "-" : s.queue, s.state,
-                         s.resubmitted.empty() ? "" : " (sent again in " + s.resubmitted + ")");
+      out +=
+          fmt::format("  {:>4}  {:<14} {:>5} {:>6} {:>7} {:>6}  {:<10} {}{}{}\n", p.tasks[i].index,
+                      FrameRanges(p.tasks[i].frames), s.done, s.failed, s.pending, s.merged,
+                      s.queue.empty() ? "-" : s.queue, s.state, PendingReason(s),
+                      s.resubmitted.empty() ? "" : " (sent again in " + s.resubmitted + ")");
     }
   }
   return out;
@@ -152,9 +160,10 @@ int ShowStatus(const std::string& record_dir, const std::string& results_dir, bo
   const auto status = PlansStatus(record, *db, plans, queue);
   std::fputs(StatusTable(plans, status).c_str(), stdout);
   const FrameCounts c = RunStore(*db).CountFrames();
-  std::printf("record database: %d frames done, %d failed, %d pending (tubescope merge %s folds "
-              "in what the shards have)\n",
-              c.done, c.failed, c.pending, record_dir.c_str());
+  std::printf(
+      "record database: %d frames done, %d failed, %d pending (tubescope merge %s folds "
+      "in what the shards have)\n",
+      c.done, c.failed, c.pending, record_dir.c_str());
   if (!resubmit) return 0;
   if (!problem.empty()) {
     throw Error("--resubmit-failed needs the queue (" + problem +
@@ -211,14 +220,16 @@ int RunMerge(const std::string& record_dir, const std::string& results_dir) {
 int RunClusterTask(const std::string& plan_file, std::optional<int> task_index) {
   if (!task_index) {  // the array job's own
     const char* env = std::getenv("SLURM_ARRAY_TASK_ID");
-    if (!env) throw Error("no --task and no $SLURM_ARRAY_TASK_ID: which task of " + plan_file + "?");
+    if (!env)
+      throw Error("no --task and no $SLURM_ARRAY_TASK_ID: which task of " + plan_file + "?");
     task_index = std::atoi(env);
   }
   const ClusterPlan plan = LoadPlan(plan_file);
   const auto task = std::find_if(plan.tasks.begin(), plan.tasks.end(),
                                  [&](const ClusterTask& t) { return t.index == *task_index; });
   if (task == plan.tasks.end()) {
-    throw Error(fmt::format("{}: no task {} (it has {})", plan_file, *task_index, plan.tasks.size()));
+    throw Error(
+        fmt::format("{}: no task {} (it has {})", plan_file, *task_index, plan.tasks.size()));
   }
   const TestRecord record = TestRecord::Open(plan.record, plan.results);
   ProcessOptions o = ProcessOptionsFromJson(plan.options_json);
@@ -228,7 +239,8 @@ int RunClusterTask(const std::string& plan_file, std::optional<int> task_index) 
   const fs::path shard = record.ResultPath(task->shard);
   std::error_code ec;
   if (!fs::exists(shard, ec)) {
-    throw Error(shard.string() + ": the task's shard is missing (the submission made it); send "
+    throw Error(shard.string() +
+                ": the task's shard is missing (the submission made it); send "
                 "the chunk again with tubescope status --resubmit-failed");
   }
   auto db = Database::Open(shard, ShardDatabaseOptions());
@@ -250,8 +262,9 @@ void AddSlurmOptions(CLI::App& cmd, SlurmSettings& s, const std::string& when) {
                  when + "cores per task (default: 2 per frame at once, 2 x --jobs)")
       ->check(CLI::PositiveNumber);
   cmd.add_option("--sbatch-arg", s.sbatch_args,
-                 when + "one more argument for every sbatch, as it is (repeatable, e.g. "
-                        "--sbatch-arg=--account=lab)")
+                 when +
+                     "one more argument for every sbatch, as it is (repeatable, e.g. "
+                     "--sbatch-arg=--account=lab)")
       ->allow_extra_args(false);
 }
 
@@ -292,8 +305,9 @@ void RegisterMerge(CLI::App& app, Action& action) {
       "Fold the cluster tasks' shard databases (results/shards/*.db) into results/tubescope.db: "
       "idempotent (a rerun merges only what is new); a frame with two results keeps the newer, "
       "and each such case is printed");
-  cmd->footer("Run by the merge job of `tubescope process --slurm`; safe to run by hand at any "
-              "time. Details: docs/cluster.md");
+  cmd->footer(
+      "Run by the merge job of `tubescope process --slurm`; safe to run by hand at any "
+      "time. Details: docs/cluster.md");
   auto record = std::make_shared<std::string>();
   auto results = std::make_shared<std::string>();
   AddRecordArguments(*cmd, *record, *results);
@@ -307,8 +321,9 @@ void RegisterStatus(CLI::App& app, Action& action) {
       "status",
       "Show every cluster submission's tasks: frames done / failed / pending in each shard, "
       "merged, and the queue's state (squeue)");
-  cmd->footer("A task is failed when it left the queue with frames not done (failed frames, a "
-              "killed or timed-out task). Details: docs/cluster.md");
+  cmd->footer(
+      "A task is failed when it left the queue with frames not done (failed frames, a "
+      "killed or timed-out task). Details: docs/cluster.md");
   struct Args {
     std::string record, results;
     bool resubmit = false;
@@ -332,12 +347,15 @@ void RegisterClusterTask(CLI::App& app, Action& action) {
       "cluster-task",
       "Process one chunk of a cluster submission into its shard (run by the array job that "
       "`tubescope process --slurm` submits)");
-  cmd->footer("Exit status: 0 every frame done, 3 some frames failed (stored in the shard), 130 "
-              "stopped by a signal (the frames in flight finished), 1 error. Details: "
-              "docs/cluster.md");
+  cmd->footer(
+      "Exit status: 0 every frame done, 3 some frames failed (stored in the shard), 130 "
+      "stopped by a signal (the frames in flight finished), 1 error. Details: "
+      "docs/cluster.md");
   auto plan = std::make_shared<std::string>();
   auto task = std::make_shared<int>(-1);
-  cmd->add_option("plan", *plan, "The submission's plan.json")->required()->check(CLI::ExistingFile);
+  cmd->add_option("plan", *plan, "The submission's plan.json")
+      ->required()
+      ->check(CLI::ExistingFile);
   cmd->add_option("--task", *task, "The task's index (default: $SLURM_ARRAY_TASK_ID)")
       ->check(CLI::NonNegativeNumber);
   cmd->callback([&action, plan, task] {

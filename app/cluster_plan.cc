@@ -13,6 +13,7 @@
 #include "core/util/atomic_file.h"
 #include "core/util/checksum.h"
 #include "core/util/error.h"
+#include "core/util/options.h"
 
 namespace tubescope::app {
 namespace fs = std::filesystem;
@@ -128,6 +129,28 @@ int FramesAtOnce(const ClusterPlan& p) {
   return std::max(1, options.value("jobs", 1));
 }
 
+// The CPUs a task asks for checked against the partition's largest node (sinfo) before
+// anything is written or queued: a request no node can meet would stay pending for ever. An
+// explicit --cpus-per-task above it is refused (OptionError: exit 2); the default (2 per frame
+// processed at once) is lowered to the node's CPUs. Unchecked where sinfo cannot tell.
+void FitPartition(ClusterPlan& p) {
+  const std::optional<slurm::NodeSize> node = slurm::LargestNode(p.slurm.partition);
+  if (!node || node->cpus <= 0) return;
+  const std::string where = fmt::format("partition {}'s largest node has {} CPUs and {} MB",
+                                        node->partition, node->cpus, node->memory_mb);
+  if (p.slurm.cpus_per_task > node->cpus) {
+    throw OptionError("--cpus-per-task", std::to_string(p.slurm.cpus_per_task),
+                      fmt::format("at most {} ({}): no node could run a task; lower "
+                                  "--cpus-per-task or choose another --partition",
+                                  node->cpus, where));
+  }
+  if (p.slurm.cpus_per_task == 0 && 2 * FramesAtOnce(p) > node->cpus) {
+    p.slurm.cpus_per_task = node->cpus;
+    std::printf("cpus per task: %d (%s; 2 per frame at once would ask %d)\n", node->cpus,
+                where.c_str(), 2 * FramesAtOnce(p));
+  }
+}
+
 }  // namespace
 
 ClusterPlan LoadPlan(const fs::path& plan_json) {
@@ -138,8 +161,8 @@ ClusterPlan LoadPlan(const fs::path& plan_json) {
     p.folder = plan_json.parent_path();
     return p;
   } catch (const json::exception& e) {
-    throw Error(plan_json.string() + ": not a plan written by `tubescope process --slurm`: " +
-                e.what());
+    throw Error(plan_json.string() +
+                ": not a plan written by `tubescope process --slurm`: " + e.what());
   }
 }
 
@@ -192,6 +215,7 @@ void SubmitPlan(ClusterPlan& p, const TestRecord& record, Database& main,
     p.tasks.push_back(std::move(t));
   }
   if (p.tasks.empty()) throw Error("internal: a submission without frames");
+  FitPartition(p);
   fs::create_directories(p.folder);
   const std::string rig = FileChecksum(record.rig_path());
   for (const ClusterTask& t : p.tasks) {
@@ -216,8 +240,9 @@ void SubmitPlan(ClusterPlan& p, const TestRecord& record, Database& main,
   const std::string job = "tubescope-" + record.root().filename().string() + "-" + p.name;
   std::vector<std::string> array_args = CommonArgs(p, job, (p.folder / "task-%a.out").string());
   array_args.push_back(fmt::format("--array=0-{}", p.tasks.size() - 1));
-  array_args.push_back(fmt::format(
-      "--cpus-per-task={}", p.slurm.cpus_per_task > 0 ? p.slurm.cpus_per_task : 2 * FramesAtOnce(p)));
+  array_args.push_back(fmt::format("--cpus-per-task={}", p.slurm.cpus_per_task > 0
+                                                             ? p.slurm.cpus_per_task
+                                                             : 2 * FramesAtOnce(p)));
   if (!p.slurm.time.empty()) array_args.push_back("--time=" + p.slurm.time);
   p.array_job = slurm::Submit((p.folder / "task.sbatch").string(), array_args);
   SavePlan(p);
@@ -238,7 +263,7 @@ void SubmitPlan(ClusterPlan& p, const TestRecord& record, Database& main,
 
 std::map<std::string, std::vector<TaskStatus>> PlansStatus(
     const TestRecord& record, Database& db, const std::vector<ClusterPlan>& plans,
-    const std::map<std::string, std::string>& queue) {
+    const std::map<std::string, slurm::QueueEntry>& queue) {
   std::map<std::string, std::string> resubmitted;  // "sub-001/1" -> "sub-002"
   for (const ClusterPlan& p : plans) {
     for (const std::string& r : p.resubmits) resubmitted[r] = p.name;
@@ -262,7 +287,8 @@ std::map<std::string, std::vector<TaskStatus>> PlansStatus(
       }
       if (!p.array_job.empty()) {
         if (const auto q = queue.find(slurm::TaskId(p.array_job, t.index)); q != queue.end()) {
-          s.queue = q->second;
+          s.queue = q->second.state;
+          s.reason = q->second.reason;
         }
       }
       if (p.array_job.empty()) {

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "analysis/processing/slurm.h"
 #include "core/database/database.h"
 #include "core/record/test_record.h"
 
@@ -54,8 +55,8 @@ ClusterPlan LoadPlan(const std::filesystem::path& plan_json);
 std::vector<std::vector<int>> Chunks(const std::vector<int>& frames, int per_task);
 
 // One task per chunk with its shard: writes the shards (CreateShard), the plan and the
-// scripts, submits the array, merge and report jobs and stores their ids in the plan. `main` is the record's database (its calibrations go into the
-// shards).
+// scripts, submits the array, merge and report jobs and stores their ids in the plan. `main` is the
+// record's database (its calibrations go into the shards).
 void SubmitPlan(ClusterPlan& plan, const TestRecord& record, Database& main,
                 const std::vector<std::vector<int>>& chunks);
 
@@ -66,10 +67,11 @@ ClusterPlan NewPlan(const TestRecord& record, const std::string& options_json,
 // The state of one task: its frames in its shard, the queue's word and what they add up to.
 struct TaskStatus {
   int done = 0, failed = 0, pending = 0;
-  int merged = 0;           // its frames merged into results/tubescope.db from its shard
-  std::string queue;        // squeue's state, empty when it is not in the queue
-  std::string state;        // queued, running, done, failed, not submitted
-  std::string resubmitted;  // the submission that sent it again, if any
+  int merged = 0;             // its frames merged into results/tubescope.db from its shard
+  std::string queue;          // squeue's state, empty when it is not in the queue
+  std::string reason;         // squeue's reason while it is pending ("Resources", ...)
+  std::string state;          // queued, running, done, failed, not submitted
+  std::string resubmitted;    // the submission that sent it again, if any
   std::vector<int> not_done;  // its frames not done in the shard nor in the record's database
 };
 
@@ -77,6 +79,6 @@ struct TaskStatus {
 // `queue` from slurm::QueueStates.
 std::map<std::string, std::vector<TaskStatus>> PlansStatus(
     const TestRecord& record, Database& db, const std::vector<ClusterPlan>& plans,
-    const std::map<std::string, std::string>& queue);
+    const std::map<std::string, slurm::QueueEntry>& queue);
 
 }  // namespace tubescope::app

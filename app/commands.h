@@ -21,8 +21,9 @@ void RegisterInfo(CLI::App& app, Action& action);
 void RegisterSimulate(CLI::App& app, Action& action);
 void RegisterDemo(CLI::App& app, Action& action);
 void RegisterCalibrate(CLI::App& app, Action& action);
-// Runs `tubescope calibrate` on a record (also used by demo).
-int RunCalibrate(const std::string& record, const std::string& results_dir);
+// Runs `tubescope calibrate` on a record (also used by demo); `verdict`, when given, gets the
+// run's verdict (0 good, 1 marginal, 2 bad).
+int RunCalibrate(const std::string& record, const std::string& results_dir, int* verdict = nullptr);
 void RegisterProcess(CLI::App& app, Action& action);
 void RegisterExport(CLI::App& app, Action& action);
 void RegisterReport(CLI::App& app, Action& action);
@@ -43,7 +44,7 @@ class Database;
 class TestRecord;
 struct ProcessOptions;
 struct ProcessSummary;
-}
+}  // namespace tubescope
 namespace tubescope::app {
 // The record argument and --results of a command that works on a processed record.
 void AddRecordArguments(CLI::App& cmd, std::string& record, std::string& results);
@@ -66,12 +67,12 @@ int SubmitProcess(const std::string& record, const std::string& results_dir,
                   const tubescope::ProcessOptions& options, const SlurmSettings& slurm);
 // What `tubescope export` writes (each when its path is set).
 struct ExportPaths {
-  std::string csv;          // the diameters, one row per frame and section
-  std::string vtp_dir;      // meshes NNNNNN.vtp + meshes.pvd; fields_NNNNNN.vtp + fields.pvd
-  std::string frames_csv;   // one row per frame
-  std::string cycles_csv;   // one row per cycle
-  std::string strain_csv;   // the fields, one row per frame and material point
-  std::string fields_h5;    // the fields as HDF5
+  std::string csv;         // the diameters, one row per frame and section
+  std::string vtp_dir;     // meshes NNNNNN.vtp + meshes.pvd; fields_NNNNNN.vtp + fields.pvd
+  std::string frames_csv;  // one row per frame
+  std::string cycles_csv;  // one row per cycle
+  std::string strain_csv;  // the fields, one row per frame and material point
+  std::string fields_h5;   // the fields as HDF5
   double bulge_k = LocalBulgeOptions{}.noise_k;
 };
 int RunExport(const std::string& record, const std::string& results_dir, const ExportPaths& out);

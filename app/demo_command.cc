@@ -8,6 +8,7 @@
 #include "analysis/processing/record_processing.h"
 #include "app/commands.h"
 #include "app/progress_bar.h"
+#include "calibration/record_calibration.h"
 #include "core/database/database.h"
 #include "core/record/test_record.h"
 #include "core/util/error.h"
@@ -48,7 +49,17 @@ void RegisterDemo(CLI::App& app, Action& action) {
                   r.megapixels / r.seconds);
       std::printf("2/4 calibrating both pairs and the world frame\n");
       std::fflush(stdout);
-      RunCalibrate(record.string(), "");
+      int verdict = 0;
+      RunCalibrate(record.string(), "", &verdict);
+      if (verdict != 0) {
+        std::printf(
+            "    (the demo renders only %d calibration views per pair, to stay quick: the `why` "
+            "lines above say which criteria that misses. A real calibration wants at least %d "
+            "views per camera, the board over most of each image and tilted in several "
+            "directions: `tubescope acquire-calibration`, then `tubescope calibrate`; "
+            "docs/calibration.md)\n",
+            config.views_per_pair, CalibrateOptions{}.thresholds.views_good);
+      }
       std::printf(
           "\n3/4 processing every frame (stereo, stagger correction, cylinder, mesh, "
           "sections)\n");

@@ -45,6 +45,14 @@ struct ScanPoints {
   std::size_t loaded = 0;
 };
 
+// InputError naming `file` where a cloud has fewer points than ICP needs.
+void ExpectIcpPoints(const std::string& file, std::size_t points, const std::string& which) {
+  if (points >= 10) return;
+  throw InputError(file, "",
+                   fmt::format("{} has {} points{}; ICP needs at least 10", which, points,
+                               points == 0 ? " (an empty cloud)" : ""));
+}
+
 ScanPoints ReadScan(const RegisterArgs& a) {
   const CloudFile file = ReadCloudFile(a.scan, a.scan_scale);
   ScanPoints s{file.points, file.colours, file.points.size()};
@@ -66,7 +74,7 @@ ScanPoints ReadScan(const RegisterArgs& a) {
     s.points = CropBox(s.points, lo, hi, &s.colours);
     std::printf("ROI: %zu points inside\n", s.points.size());
   }
-  return s;
+return s;
 }
 
 // --solid: the scan against a solid of known size, written to solid.txt.
@@ -94,6 +102,7 @@ DesignCloud ReadDesign(const RegisterArgs& a, Colours& colours) {
   }
   if (IsCloudFile(a.design)) {
     const CloudFile ref = ReadCloudFile(a.design, a.design_scale);
+    ExpectIcpPoints(a.design, ref.points.size(), "the design cloud");
     colours = ref.colours;
     DesignCloud design;
     design.points = ref.points;
@@ -166,7 +175,15 @@ int RunRegister(const RegisterArgs& a) {
   const ScanPoints scan = ReadScan(a);
   fs::create_directories(a.out);
   const fs::path out(a.out);
-  if (!a.solid.empty()) MeasureAgainstSolid(a, scan.points, out);
+  const auto expect_scan_points = [&] {
+    ExpectIcpPoints(a.scan, scan.points.size(),
+                    a.edges > 0. || !a.roi.empty() ? "the scan, after --edges / --roi,"
+                                                   : "the scan");
+  };
+  if (!a.solid.empty()) {
+    expect_scan_points();
+    MeasureAgainstSolid(a, scan.points, out);
+  }
   if (a.design.empty()) {
     std::printf("wrote %s\n", a.out.c_str());
     return 0;
@@ -187,6 +204,7 @@ int RunRegister(const RegisterArgs& a) {
                     ToString(o.flavour), scan.colours.empty() ? "lacks" : "has",
                     design_rgb.empty() ? "lacks" : "has"));
   }
+  expect_scan_points();
   std::printf("scan: %zu points loaded, %zu used; design: %zu points\n", scan.loaded,
               scan.points.size(), d.size());
   const IcpResult r = AlignIcp(scan.points, d, init, o, scan.colours, design_rgb);

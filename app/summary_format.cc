@@ -1,5 +1,7 @@
 #include "app/summary_format.h"
 
+#include "core/util/version.h"
+
 #include <fmt/core.h>
 
 namespace tubescope::app {
@@ -73,6 +75,13 @@ std::string FormatSummary(const Rig& rig, const RecordSummary& s) {
   const DatabaseStatus& db = s.database;
   if (!db.exists) {
     line("Database   none yet (results/tubescope.db is created by the first run)");
+  } else if (db.newer()) {
+    line(fmt::format(
+        "Database   schema v{}, written by a newer TubeScope{} than this one ({}, schema v{}): "
+        "it only reads what it knows of it; `process` and the other commands that write refuse "
+        "it (use that TubeScope or a later one); integrity {}",
+        db.schema_version, db.written_by.empty() ? "" : " (" + db.written_by + ")",
+        SoftwareVersion(), db.latest_schema_version, db.integrity));
   } else {
     line(fmt::format(
         "Database   schema v{}{}, integrity {}", db.schema_version,

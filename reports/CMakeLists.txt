@@ -16,6 +16,7 @@ tubescope_library(reports
     frames_export.cc
     frame_sequence.cc
     html_report.cc
+    report_summary.cc
     mesh_export.cc
     mesh_values.cc
     radial_map_render.cc

@@ -26,9 +26,10 @@
 #include "reports/deformation_render.h"
 #include "reports/frame_sequence.h"
 #include "reports/radial_map_render.h"
+#include "reports/report_summary.h"
 #include "reports/stagger_methods_section.h"
-#include "reports/strain_section.h"
 #include "reports/store_series.h"
+#include "reports/strain_section.h"
 
 namespace tubescope {
 namespace fs = std::filesystem;
@@ -79,9 +80,8 @@ std::string BudgetTable(const std::vector<Measurement>& measurements) {
     h += fmt::format(
         "<tr><td>{:g}</td><td class=l>{}</td><td>{}</td><td>{:.3f}</td><td>{:.3f}</td>"
         "<td>{:.3f}</td><td>{:.3f}</td><td>{:.3f}</td><td class=l>{}</td></tr>\n",
-        key.first, ToString(key.second), p.total.size(), MedianOf(p.total),
-        MedianOf(p.calibration), MedianOf(p.matching), MedianOf(p.stagger), MedianOf(p.fit),
-        dominant);
+        key.first, ToString(key.second), p.total.size(), MedianOf(p.total), MedianOf(p.calibration),
+        MedianOf(p.matching), MedianOf(p.stagger), MedianOf(p.fit), dominant);
   }
   return h + "</table>\n";
 }
@@ -167,19 +167,27 @@ struct ReportContext {
   }
 };
 
-// The page's head, title, rig and calibration.
+// The page's head and title.
 std::string HeadSection(ReportContext& c) {
-  const Rig& rig = c.record.rig();
   std::string h =
       R"(<!DOCTYPE html><html><head><meta charset="utf-8"><title>TubeScope report</title>
 <style>body{font-family:sans-serif;margin:2em;max-width:1400px}table{border-collapse:collapse;margin:1em 0}
 td,th{border:1px solid #ccc;padding:4px 8px;text-align:right}th{background:#f4f4f4}td.l{text-align:left}
-img{max-width:100%;margin:4px 0}.half img{max-width:49%}tr.alarm td{background:#fde2e2}</style></head><body>
+img{max-width:100%;margin:4px 0}.half img{max-width:49%}tr.alarm td{background:#fde2e2}
+th.l{text-align:left}code{word-break:break-all}
+.summary{background:#eef4fb;border:1px solid #9bbbe0;padding:0 1em;margin:1em 0}
+.summary table{margin:0.5em 0 1em}#contents{margin:1em 0;line-height:1.6}</style></head><body>
 )";
   h += fmt::format("<h1>TubeScope report: {}</h1>\n<p>Record {}<br>TubeScope {}</p>\n",
                    HtmlEscape(c.record.root().filename().string()),
                    HtmlEscape(c.record.root().string()), HtmlEscape(SoftwareVersion()));
-  h += fmt::format(
+  return h;
+}
+
+// The rig and the calibration.
+std::string RigSection(ReportContext& c) {
+  const Rig& rig = c.record.rig();
+  std::string h = fmt::format(
       "<h2>Rig</h2><p>{} cameras in {} stereo pairs; specimen nominal diameter {:g} mm; "
       "sections at",
       rig.cameras.size(), rig.pairs.size(), rig.specimen.nominal_diameter_mm);
@@ -241,16 +249,12 @@ std::string MetricsSection(ReportContext& c, const std::vector<Measurement>& mea
         m.rmse_mm);
   }
   h += "</table>\n";
-  h += "<div class=half>\n";
-  for (Metric m : {Metric::kMaxAbs, Metric::kMae, Metric::kMre, Metric::kRmse}) {
-    const MetricChart mc = MetricSeries(rows, m);
-    if (!AnyPoints(mc.series)) continue;
-    const std::string name = ToString(m);
-    const std::string stem = "metric_" + name.substr(0, name.find(' '));
-    h +=
-        c.Chart(stem, mc.series, {name + " per section", "section", name, 700, 400, mc.categories});
-  }
-  return h + "</div>\n";
+  // One chart: the mean absolute error per section (the table has the other metrics).
+  const MetricChart mc = MetricSeries(rows, Metric::kMae);
+  if (!AnyPoints(mc.series)) return h;
+  const std::string name = ToString(Metric::kMae);
+  return h + c.Chart("metric_MAE", mc.series,
+                     {name + " per section", "section", name, 700, 400, mc.categories});
 }
 
 // Each section's diameter over time (with the laser where it has one).
@@ -431,6 +435,62 @@ std::string RunsSection(ReportContext& c) {
   return h + "</table>\n";
 }
 
+// Each section's corrected diameter change, first to last done frame (the mesh's, else the
+// fit's), with its sigma where both frames have one.
+std::vector<ReportSummary::Section> DiameterChanges(const std::vector<Measurement>& measurements) {
+  std::map<double, std::map<int, const Measurement*>> by_height;  // height -> frame -> best
+  for (const Measurement& m : measurements) {
+    if (m.method != Method::kCorrected) continue;
+    const Measurement*& slot = by_height[m.height_mm][m.frame];
+    if (!slot || (m.estimator == Estimator::kMesh && slot->estimator != Estimator::kMesh)) {
+      slot = &m;
+    }
+  }
+  std::vector<ReportSummary::Section> out;
+  for (const auto& [height, frames] : by_height) {
+    const Measurement& a = *frames.begin()->second;
+    const Measurement& b = *frames.rbegin()->second;
+    ReportSummary::Section s{height, a.frame, b.frame, b.diameter_mm - a.diameter_mm, {}};
+    if (a.sigma && b.sigma) s.sigma_mm = std::hypot(a.sigma->Total(), b.sigma->Total());
+    out.push_back(s);
+  }
+  return out;
+}
+
+ReportSummary Summarize(ReportContext& c, const std::vector<Measurement>& measurements,
+                        const CycleTable& cycles) {
+  ReportSummary s;
+  for (const FrameRow& f : c.frames) {
+    if (f.status == FrameStatus::kDone) {
+      ++s.done;
+      if (!s.first_s || f.timestamp_s < *s.first_s) s.first_s = f.timestamp_s;
+      if (!s.last_s || f.timestamp_s > *s.last_s) s.last_s = f.timestamp_s;
+    } else if (f.status == FrameStatus::kFailed) {
+      ++s.failed;
+      s.failed_frames.push_back(f.frame);
+    } else {
+      ++s.pending;
+    }
+  }
+  s.sections = DiameterChanges(measurements);
+  for (const FrameBulge& b : cycles.bulge.frames) {
+    if (!b.bulge.ok || b.bulge.is_reference) continue;
+    if (!s.largest_bulge || b.bulge.amplitude_mm > s.largest_bulge->amplitude_mm) {
+      s.largest_bulge =
+          ReportSummary::Bulge{b.frame, b.bulge.amplitude_mm, b.bulge.height_mm, b.bulge.angle_deg};
+    }
+  }
+  if (cycles.bulge.onset) s.onset_frame = cycles.bulge.onset->frame;
+  s.loading_history = std::any_of(cycles.frames.begin(), cycles.frames.end(),
+                                  [](const FrameRecordRow& f) { return f.load.has_value(); });
+  s.cycles = static_cast<int>(cycles.cycles.size());
+  for (const Event& e : EventStore(c.db).Events()) s.alarms += e.kind == EventKind::kAlarm;
+  if (const auto cal = CalibrationStore(c.db).LatestCalibration()) {
+    s.calibration = ToString(cal->verdict);
+  }
+  return s;
+}
+
 // The frames, their times and the laser readings, for every section.
 void LoadReportInputs(ReportContext& c) {
   const auto laser = c.record.LaserReadings();
@@ -455,7 +515,8 @@ ReportResult WriteReport(const TestRecord& record, Database& db, const ReportOpt
   ReportContext c{record, db, o, dir, result};
   LoadReportInputs(c);
   const auto measurements = ResultStore(db).Measurements();
-  std::string h = HeadSection(c) + FramesSection(c) + MetricsSection(c, measurements);
+  const CycleTable cycles = BuildCycleTable(record, db, ComputeBulgeHistory(record, db));
+  std::string h = RigSection(c) + FramesSection(c) + MetricsSection(c, measurements);
   h += DiameterCharts(c);
   h += BudgetTable(measurements);
   h += WeakGeometryTable(measurements);
@@ -469,7 +530,6 @@ ReportResult WriteReport(const TestRecord& record, Database& db, const ReportOpt
   double range = 1.;
   h += DeformationSection(c, deformation, &range);
   if (o.sequence && !meshes.empty()) h += SequenceSection(c, meshes, range, progress);
-  const CycleTable cycles = BuildCycleTable(record, db, ComputeBulgeHistory(record, db));
   h += CyclesSection(cycles, c.Writer());
   h += StrainSection(record, db, cycles, o.frames, c.Writer(),
                      [&c](const std::string& stem, const cv::Mat& img, const std::string& title) {
@@ -483,6 +543,8 @@ ReportResult WriteReport(const TestRecord& record, Database& db, const ReportOpt
   }
   Report(progress, {"report", 3, 4, "renderings"});
   h += EventsSection(c) + RunsSection(c);
+  const std::string contents = TableOfContents(h);
+  h = HeadSection(c) + SummaryHtml(Summarize(c, measurements, cycles)) + contents + h;
   h += "</body></html>\n";
   result.html = dir / "report.html";
   WriteTextAtomically(result.html, h);

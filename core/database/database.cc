@@ -213,6 +213,10 @@ DatabaseStatus Database::Inspect(const std::filesystem::path& path) {
     }
     status.runs = CountRows(db, name, "SELECT COUNT(*) FROM runs");
     status.measurements = CountRows(db, name, "SELECT COUNT(*) FROM measurements");
+    if (status.runs > 0) {
+      Statement last(db, name, "SELECT software_version FROM runs ORDER BY id DESC LIMIT 1");
+      if (last.Step()) status.written_by = last.Text(0);
+    }
   }
   if (status.schema_version >= 2) {
     status.calibrations = CountRows(db, name, "SELECT COUNT(*) FROM calibrations");

@@ -108,6 +108,9 @@ struct DatabaseStatus {
   int calibrations = 0;
   int measurements = 0;
   int retry_failures = 0;  // done frames whose later retry failed (their result kept; v6)
+  // The TubeScope version of the latest run stored (empty: no run, or unreadable).
+  std::string written_by;
+  bool newer() const { return schema_version > latest_schema_version; }
 };
 
 class Database {

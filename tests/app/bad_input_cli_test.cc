@@ -322,6 +322,13 @@ std::vector<Case> Cases() {
                },
                scan("scan.ply"), 1, "scan.ply"});
   c.push_back({"RegisterScanMissing", none, scan("nothing.pcd"), 2, "nothing.pcd"});
+  c.push_back({"RegisterPlyWithoutVertices",
+               [](const fs::path&, const fs::path& tmp) {
+                 Write(tmp / "scan.ply",
+                       "ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\n"
+                       "property float y\nproperty float z\nend_header\n");
+               },
+               scan("scan.ply"), 1, "scan.ply: the scan has 0 points (an empty cloud)"});
   c.push_back({"RegisterPcfWithoutComponents",
                [](const fs::path&, const fs::path& tmp) {
                  std::string t = "UNITS-BORE MM\nUNITS-CO-ORDS MM\n";

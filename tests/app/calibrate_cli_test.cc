@@ -29,6 +29,8 @@ TEST(CalibrateCli, WritesYamlReportAndStoreRow) {
   // 7 views per pair are fewer than the 10 a "good" camera needs: marginal, and it says why.
   EXPECT_NE(r.out.find("VERDICT: marginal"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("cam3"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("  why: camera cam0: 7 views used (want >= 10)"), std::string::npos)
+      << r.out;
   const fs::path results = dir / "rec" / "results";
   const Calibration cal = Calibration::Load(results / "calibration.yaml");
   EXPECT_EQ(cal.cameras.size(), 4u);
@@ -72,6 +74,22 @@ TEST(CalibrateCli, MissingWorldImageFailsOnOneLine) {
   EXPECT_EQ(std::count(last.begin(), last.end(), '\n'), 1) << last;
   auto db = Database::Open(dir / "rec" / "results" / "tubescope.db");
   EXPECT_EQ(RunStore(*db).Runs().at(0).status, RunStatus::kFailed);
+}
+
+// `tubescope demo` as a newcomer runs it: its calibration is marginal (8 views per pair, for
+// speed) and it says why and what a real calibration needs.
+TEST(Demo, ExplainsItsCalibrationVerdict) {
+  testing::TempDir dir;
+  const auto r = testing::RunTubescope({"demo", "--out", (dir / "demo").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("VERDICT: marginal"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("why: camera cam0: 8 views used (want >= 10)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("the demo renders only 8 calibration views per pair, to stay quick"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("A real calibration wants at least 10 views per camera"), std::string::npos)
+      << r.out;
+  EXPECT_TRUE(fs::exists(dir / "demo" / "results" / "diameters.csv"));
 }
 
 }  // namespace

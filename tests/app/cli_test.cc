@@ -4,6 +4,7 @@
 #include "analysis/results/result_store.h"
 #include "core/database/run_store.h"
 #include "core/util/version.h"
+#include "tests/testing/sim_cache.h"
 #include "tests/testing/temp_dir.h"
 
 namespace tubescope {
@@ -24,9 +25,9 @@ TEST(Cli, Version) {
 TEST(Cli, HelpListsEveryCommand) {
   auto r = RunTubescope({"--help"});
   EXPECT_EQ(r.exit_code, 0);
-  for (const char* cmd : {"demo", "simulate", "calibrate", "process", "export", "report", "view",
-                          "acquire", "monitor", "cameras", "acquire-calibration", "info", "merge",
-                          "status", "cluster-task"}) {
+  for (const char* cmd :
+       {"demo", "simulate", "calibrate", "process", "export", "report", "view", "acquire",
+        "monitor", "cameras", "acquire-calibration", "info", "merge", "status", "cluster-task"}) {
     EXPECT_NE(r.out.find(cmd), std::string::npos) << cmd;
     auto sub = RunTubescope({cmd, "--help"});
     EXPECT_EQ(sub.exit_code, 0) << cmd;
@@ -113,6 +114,30 @@ TEST(Cli, RuntimeErrorsExitWith1NamingTheFault) {
   EXPECT_NE(r.err.find(rig.string()), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("'cameras[3].side'"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("expected 'left' or 'right', got 'up'"), std::string::npos) << r.err;
+}
+
+// A database a later TubeScope wrote (a higher schema version): `info` says which TubeScope
+// wrote it and that this one only reads it; `process` refuses it, naming the file.
+TEST(Info, ANewerDatabaseSaysWhoWroteItAndThatThisOneOnlyReadsIt) {
+  testing::TempDir tmp;
+  const fs::path rec = tmp / "rec";
+  testing::CopyThreeFrameRecordCalibrated(rec);
+  {
+    auto db = Database::Open(rec / "results" / "tubescope.db");
+    RunStore(*db).BeginRun({"process", "9.9.0", "{}"});
+    db->Execute("PRAGMA user_version = 999");
+  }
+  const auto info = testing::RunTubescope({"info", rec.string()});
+  EXPECT_EQ(info.exit_code, 0) << info.err;
+  EXPECT_NE(info.out.find("schema v999, written by a newer TubeScope (9.9.0) than this one"),
+            std::string::npos)
+      << info.out;
+  EXPECT_NE(info.out.find("it only reads what it knows of it"), std::string::npos) << info.out;
+  const auto process = testing::RunTubescope({"process", rec.string()});
+  EXPECT_EQ(process.exit_code, 1);
+  EXPECT_NE(process.err.find("tubescope.db: database schema version 999 is newer"),
+            std::string::npos)
+      << process.err;
 }
 
 }  // namespace

@@ -8,8 +8,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include <chrono>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 #include "core/database/database.h"
 #include "core/database/run_store.h"
@@ -39,8 +41,9 @@ std::vector<std::string> Rows(const Database& db, const std::string& table, int 
   }
   std::string expr;
   for (const std::string& c : columns) {
-    expr += (expr.empty() ? "" : " || '|' || ") + ("CASE typeof(" + c + ") WHEN 'real' THEN printf('%!.17g', " + c +
-                                                    ") ELSE quote(" + c + ") END");
+    expr += (expr.empty() ? "" : " || '|' || ") +
+            ("CASE typeof(" + c + ") WHEN 'real' THEN printf('%!.17g', " + c + ") ELSE quote(" + c +
+             ") END");
   }
   const std::string sql =
       "SELECT " + expr + " FROM " + table + " WHERE frame BETWEEN ? AND ? ORDER BY 1";
@@ -125,7 +128,8 @@ TEST_F(ClusterCli, ThreeTasksMergeIntoTheDatabaseOfALocalRun) {
   }
   EXPECT_EQ(task_runs, 3) << "every task's run (host, pid, options) is kept";
   for (int f = 0; f < 6; ++f) {
-    EXPECT_TRUE(fs::exists(cluster / "results" / "meshes" / ("00000" + std::to_string(f) + ".ply")));
+    EXPECT_TRUE(
+        fs::exists(cluster / "results" / "meshes" / ("00000" + std::to_string(f) + ".ply")));
   }
 
   const auto again = testing::RunTubescope({"merge", cluster.string()});
@@ -149,9 +153,9 @@ TEST_F(ClusterCli, AFailedChunkIsReportedAndSentAgain) {
   const std::string good = testing::ReadFile(image);
   testing::WriteFile(image, "not a PNG");
 
-  const auto s = testing::RunTubescope({"process", rec.string(), "--slurm", "--frames", "2:5",
-                                        "--jobs", "1", "--frames-per-task", "2",
-                                        "--cpus-per-task", "1"});
+  const auto s =
+      testing::RunTubescope({"process", rec.string(), "--slurm", "--frames", "2:5", "--jobs", "1",
+                             "--frames-per-task", "2", "--cpus-per-task", "1"});
   ASSERT_EQ(s.exit_code, 0) << s.out << s.err;
   ASSERT_TRUE(slurm_->WaitUntilGone(Jobs(Plan(rec, "sub-001")), 400)) << slurm_->Logs();
   const fs::path sub = rec / "results" / "slurm" / "sub-001";
@@ -189,6 +193,48 @@ TEST_F(ClusterCli, AFailedChunkIsReportedAndSentAgain) {
   EXPECT_NE(none.out.find("no failed chunks to send again"), std::string::npos) << none.out;
 }
 
+// The node has 2 CPUs: a task asking for 4 is refused before anything is written or queued,
+// naming the partition's largest node; the defaults (2 CPUs per frame at once, --jobs 2)
+// are lowered to fit and run; a pending task's reason is shown with what it means.
+TEST_F(ClusterCli, ARequestNoNodeCanMeetIsRefusedAndTheDefaultsFit) {
+  const fs::path rec = dir_ / "rec";
+  testing::CopySixFrameRecordCalibrated(rec);
+  const auto big = testing::RunTubescope(
+      {"process", rec.string(), "--slurm", "--frames", "0:1", "--cpus-per-task", "4"});
+  EXPECT_EQ(big.exit_code, 2) << big.out << big.err;
+  EXPECT_NE(big.err.find("--cpus-per-task = 4: expected at most 2 (partition "), std::string::npos)
+      << big.err;
+  EXPECT_NE(big.err.find("largest node has 2 CPUs"), std::string::npos) << big.err;
+  EXPECT_FALSE(fs::exists(rec / "results" / "slurm" / "sub-001")) << "nothing submitted";
+
+  const auto s =
+      testing::RunTubescope({"process", rec.string(), "--slurm", "--frames", "0:1", "--jobs", "2"});
+  ASSERT_EQ(s.exit_code, 0) << s.out << s.err;
+  EXPECT_NE(s.out.find("cpus per task: 2 ("), std::string::npos) << s.out;
+  const auto plan = Plan(rec, "sub-001");
+  EXPECT_EQ(plan["slurm"]["cpus_per_task"], 2) << plan.dump();
+  ASSERT_TRUE(slurm_->WaitUntilGone(Jobs(plan), 400)) << "the default request never ran\n"
+                                                      << slurm_->Logs();
+  auto db = Database::Open(rec / "results" / "tubescope.db");
+  EXPECT_EQ(RunStore(*db).CountFrames().done, 2);
+
+  // A task that may not start for an hour: pending, and status says why.
+  const auto later =
+      testing::RunTubescope({"process", rec.string(), "--slurm", "--frames", "2:2",
+                             "--cpus-per-task", "1", "--sbatch-arg=--begin=now+3600"});
+  ASSERT_EQ(later.exit_code, 0) << later.out << later.err;
+  // The controller gives a new job its reason at its next scheduling pass: asked until then.
+  const std::string expected =
+      "PENDING    queued (Slurm: BeginTime: it is not to start before its begin time)";
+  testing::CommandResult status;
+  for (int tries = 0; tries < 60; ++tries) {
+    status = testing::RunTubescope({"status", rec.string()});
+    if (status.out.find(expected) != std::string::npos) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  }
+  EXPECT_NE(status.out.find(expected), std::string::npos) << status.out;
+}
+
 // Without a cluster: each mistake named on one line, nothing submitted or merged.
 TEST(ClusterCliErrors, NoSlurmABadPlanAndNothingToMergeAreSaidPlainly) {
   testing::TempDir dir;
@@ -204,7 +250,8 @@ TEST(ClusterCliErrors, NoSlurmABadPlanAndNothingToMergeAreSaidPlainly) {
   EXPECT_FALSE(fs::exists(rec / "results" / "slurm"));
 
   testing::WriteFile(dir / "plan.json", "{\"name\": 3}");
-  const auto bad = testing::RunTubescope({"cluster-task", (dir / "plan.json").string(), "--task", "0"});
+  const auto bad =
+      testing::RunTubescope({"cluster-task", (dir / "plan.json").string(), "--task", "0"});
   EXPECT_EQ(bad.exit_code, 1);
   EXPECT_NE(bad.err.find("plan.json: not a plan written by `tubescope process --slurm`"),
             std::string::npos)

@@ -158,8 +158,8 @@ TEST_F(ProcessCli, MeasuresEveryFrameWithinTheBars) {
 // mm, max <= 0.40 mm, the stagger within 0.15 mm (the fit estimator is printed).
 void ProcessCli::CheckDicBars(const std::string& images) {
   const fs::path rec = Copy("dic-" + images);
-  const auto r = testing::RunTubescope(
-      {"process", rec.string(), "--matcher", "dic", "--dic-images", images});
+  const auto r =
+      testing::RunTubescope({"process", rec.string(), "--matcher", "dic", "--dic-images", images});
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   Db store(rec / "results" / "tubescope.db");
   const std::string options = store.runs.Runs().back().info.options_json;
@@ -187,10 +187,11 @@ void ProcessCli::CheckDicBars(const std::string& images) {
   const auto staggers = store.results.FrameStagger(2);
   ASSERT_EQ(staggers.size(), 1u);
   const double shift_error = std::hypot(staggers[0].px_mm - 3.2, staggers[0].pz_mm + 2.4);
-  std::printf("dic (%s images): corrected mesh MAE %.3f / max %.3f mm (%zu), fit MAE %.3f / max %.3f mm "
-              "(%zu); frame 2 shift error %.3f mm\n",
-              images.c_str(), mae(mesh), worst(mesh), mesh.size(), mae(fit), worst(fit), fit.size(),
-              shift_error);
+  std::printf(
+      "dic (%s images): corrected mesh MAE %.3f / max %.3f mm (%zu), fit MAE %.3f / max %.3f mm "
+      "(%zu); frame 2 shift error %.3f mm\n",
+      images.c_str(), mae(mesh), worst(mesh), mesh.size(), mae(fit), worst(fit), fit.size(),
+      shift_error);
   ASSERT_EQ(mesh.size(), 6u);  // 3 frames x 2 sections
   ASSERT_EQ(fit.size(), 6u);
   EXPECT_LE(mae(mesh), 0.10);
@@ -331,7 +332,7 @@ void CheckBudgetTable(const fs::path& rec) {
   const auto rep = testing::RunTubescope({"report", rec.string()});
   ASSERT_EQ(rep.exit_code, 0) << rep.out << rep.err;
   const std::string html = testing::ReadFile(rec / "results" / "report" / "report.html");
-  const std::size_t at = html.find("<h2>Uncertainty budget</h2>");
+  const std::size_t at = html.find("<h2 id=uncertainty-budget>Uncertainty budget</h2>");
   ASSERT_NE(at, std::string::npos);
   const std::string table = html.substr(at, html.find("</table>", at) - at);
   int rows = 0;
@@ -358,8 +359,8 @@ void CheckSigmaColumns(const fs::path& rec) {
                         "stagger_sigma_pz_mm,sigma_dominant"),
             std::string::npos)
       << header;
-  const std::string row = text.substr(header.size() + 1, text.find('\n', header.size() + 1) -
-                                                             header.size() - 1);
+  const std::string row =
+      text.substr(header.size() + 1, text.find('\n', header.size() + 1) - header.size() - 1);
   std::vector<std::string> fields;
   for (std::size_t a = 0, b; a <= row.size(); a = b + 1) {
     b = std::min(row.find(',', a), row.size());

@@ -55,7 +55,7 @@ TEST(ReportOutputs, HtmlLoadsInHeadlessChromium) {
   ASSERT_TRUE(fs::exists(r.html));
   EXPECT_EQ(r.frames_done, 3);
   // The event log lists the alarm, escaped.
-  EXPECT_NE(testing::ReadFile(r.html).find("<h2>Event log</h2>"), std::string::npos);
+  EXPECT_NE(testing::ReadFile(r.html).find("<h2 id=event-log>Event log</h2>"), std::string::npos);
   EXPECT_NE(testing::ReadFile(r.html).find("jumped 4.00 mm &lt;between&gt; frames"),
             std::string::npos);
   // Every image the page refers to is there.
@@ -95,6 +95,53 @@ TEST(ReportOutputs, HtmlLoadsInHeadlessChromium) {
   if (const char* keep = std::getenv("TUBESCOPE_KEEP_RENDERINGS")) {
     cv::imwrite(std::string(keep) + "/report_page.png", page);
   }
+}
+
+// The report as an analyst opens it in a 1400 px window: the summary first (inside the first
+// 900 px screen), then the contents, then the details, and nothing wider than the window.
+// Chromium lays the page out and writes what it measured into the title (--dump-dom).
+TEST(ReportOutputs, OpensWithTheSummaryInsideTheFirstScreenAndNoSideScroll) {
+  const auto chromium = FindOnPath("chromium");
+  ASSERT_TRUE(chromium) << "chromium is not installed (scripts/install-deps installs it)";
+  testing::TempDir tmp;
+  const auto dir = testing::MakeSyntheticRecord(tmp / "rec");
+  const TestRecord record = TestRecord::Open(dir);
+  auto store = Database::Open(record.database_path());
+  EventStore(*store).Add({EventKind::kAlarm, 2, "B", "pair B jumped 4.00 mm between frames", {}});
+  const ReportResult r = WriteReport(record, *store, ReportOptions{});
+  std::string html = testing::ReadFile(r.html);
+  const auto summary = html.find("id=summary"), contents = html.find("id=contents"),
+             details = html.find("<h2 id=rig>");
+  ASSERT_NE(summary, std::string::npos);
+  EXPECT_LT(summary, contents);
+  EXPECT_LT(contents, details) << "the contents before the details";
+  EXPECT_NE(html.find("<th class=l>rig alarms</th><td class=l><b>1</b>"), std::string::npos);
+  EXPECT_NE(html.find("<a href=\"#event-log\">Event log</a>"), std::string::npos);
+  EXPECT_EQ(html.find("metric_MRE"), std::string::npos) << "one metric chart, not four";
+
+  const std::string probe =
+      "<script>const e = document.documentElement;"
+      "document.title = e.scrollWidth + ' ' + e.clientWidth + ' ' + "
+      "Math.round(document.getElementById('summary').getBoundingClientRect().bottom);</script>";
+  html.insert(html.rfind("</body>"), probe);
+  const fs::path page = r.html.parent_path() / "probe.html";
+  testing::WriteFile(page, html);
+  const int rc = RunProgram(
+      {"timeout", "180", chromium->string(), "--headless", "--no-sandbox", "--disable-gpu",
+       "--no-first-run", "--user-data-dir=" + (tmp / "profile").string(), "--window-size=1400,900",
+       "--virtual-time-budget=10000", "--dump-dom", "file://" + fs::absolute(page).string()},
+      tmp / "dom.html", tmp / "chromium.err");
+  ASSERT_EQ(rc, 0) << testing::ReadFile(tmp / "chromium.err");
+  const std::string dom = testing::ReadFile(tmp / "dom.html");
+  std::smatch m;
+  const std::regex title("<title>(\\d+) (\\d+) (\\d+)</title>");
+  ASSERT_TRUE(std::regex_search(dom, m, title)) << dom.substr(0, 400);
+  const int scroll_width = std::stoi(m[1]), client_width = std::stoi(m[2]),
+            summary_bottom = std::stoi(m[3]);
+  std::printf("page %d px wide in a %d px window; the summary ends at %d px\n", scroll_width,
+              client_width, summary_bottom);
+  EXPECT_LE(scroll_width, client_width) << "the page scrolls sideways";
+  EXPECT_LE(summary_bottom, 900) << "the summary is not inside the first screen";
 }
 
 TEST(ReportOutputs, ChartSvgBarsAndTimings) {
@@ -223,14 +270,14 @@ TEST(ReportOutputs, WeakGeometryFlagReachesTheExportAndTheReport) {
   // The flag's commas are quoted (RFC 4180), on the last frame's 150 mm row only.
   EXPECT_NE(csv.find("\n2,120.000,150,"), std::string::npos) << csv;
   const std::string row = csv.substr(csv.find("\n2,120.000,150,") + 1);
-  EXPECT_EQ(row.substr(0, row.find('\n')).substr(row.find(",\"") + 1),
-            "\"" + so.weak_flag + "\"");
+  EXPECT_EQ(row.substr(0, row.find('\n')).substr(row.find(",\"") + 1), "\"" + so.weak_flag + "\"");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '"'), 2);
 
   const TestRecord record = TestRecord::Open(dir);
   auto store = Database::Open(record.database_path());
   const std::string html = testing::ReadFile(WriteReport(record, *store, ReportOptions{}).html);
-  EXPECT_NE(html.find("<h2>Weak geometry</h2><p>1 corrected diameter(s)"), std::string::npos);
+  EXPECT_NE(html.find("<h2 id=weak-geometry>Weak geometry</h2><p>1 corrected diameter(s)"),
+            std::string::npos);
   EXPECT_NE(html.find("sigma from ±30 mm"), std::string::npos);
 }
 
