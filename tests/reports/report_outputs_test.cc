@@ -42,16 +42,20 @@ std::string Hex(const unsigned char rgb[3]) {
   return buf;
 }
 
+// The synthetic record's report with one rig alarm in its event log (its text to be escaped).
+ReportResult ReportWithAnAlarm(const fs::path& where) {
+  const auto dir = testing::MakeSyntheticRecord(where);
+  const TestRecord record = TestRecord::Open(dir);
+  auto store = Database::Open(record.database_path());
+  EventStore(*store).Add({EventKind::kAlarm, 2, "B", "pair B jumped 4.00 mm <between> frames", {}});
+  return WriteReport(record, *store, ReportOptions{});
+}
+
 TEST(ReportOutputs, HtmlLoadsInHeadlessChromium) {
   const auto chromium = FindOnPath("chromium");
   ASSERT_TRUE(chromium) << "chromium is not installed (scripts/install-deps installs it)";
   testing::TempDir tmp;
-  const auto dir = testing::MakeSyntheticRecord(tmp / "rec");
-  const TestRecord record = TestRecord::Open(dir);
-  auto store = Database::Open(record.database_path());
-  EventStore(*store).Add({EventKind::kAlarm, 2, "B", "pair B jumped 4.00 mm <between> frames", {}});
-  ReportOptions o;
-  const ReportResult r = WriteReport(record, *store, o);
+  const ReportResult r = ReportWithAnAlarm(tmp / "rec");
   ASSERT_TRUE(fs::exists(r.html));
   EXPECT_EQ(r.frames_done, 3);
   // The event log lists the alarm, escaped.
@@ -104,11 +108,7 @@ TEST(ReportOutputs, OpensWithTheSummaryInsideTheFirstScreenAndNoSideScroll) {
   const auto chromium = FindOnPath("chromium");
   ASSERT_TRUE(chromium) << "chromium is not installed (scripts/install-deps installs it)";
   testing::TempDir tmp;
-  const auto dir = testing::MakeSyntheticRecord(tmp / "rec");
-  const TestRecord record = TestRecord::Open(dir);
-  auto store = Database::Open(record.database_path());
-  EventStore(*store).Add({EventKind::kAlarm, 2, "B", "pair B jumped 4.00 mm between frames", {}});
-  const ReportResult r = WriteReport(record, *store, ReportOptions{});
+  const ReportResult r = ReportWithAnAlarm(tmp / "rec");
   std::string html = testing::ReadFile(r.html);
   const auto summary = html.find("id=summary"), contents = html.find("id=contents"),
              details = html.find("<h2 id=rig>");
