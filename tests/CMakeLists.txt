@@ -68,6 +68,9 @@ list(TRANSFORM no_aravis_tests REPLACE "(.+)" "$<TARGET_FILE:tubescope_\\1_tests
 add_test(NAME architecture.layering
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_layers.sh ${PROJECT_SOURCE_DIR}
                  --no-aravis ${no_aravis_tests})
+# The README and docs/ stand alone in a clone (tests/architecture/check_docs.sh).
+add_test(NAME architecture.docs_stand_alone
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_docs.sh ${PROJECT_SOURCE_DIR})
 # No function body longer than 80 lines outside the data tables of long_functions.txt.
 add_test(NAME architecture.function_lengths
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/architecture/function_lengths.py
