@@ -251,7 +251,8 @@ PointStrain FirstWellPosed(std::size_t i, const StrainInput& in, const Eigen::Ve
 
 // The strain at the options' window; where its hoop or axial sigma exceeds `sigma_target`, at
 // the window grown (the third-order window with it, up to `max_window_mm`) by the square root
-// of the excess (a gradient's noise falls as the window's area at a fixed point density).
+// of the excess (a gradient's noise falls as the window's area at a fixed point density), kept
+// only where both components agree with the window's within `grow_consistency` of its sigmas.
 PointStrain StrainWithFallbacks(std::size_t i, const StrainInput& in,
                                 const Eigen::Vector3d& axis_point, const Eigen::Vector3d& a,
                                 const StrainOptions& o) {
