@@ -9,23 +9,19 @@
 namespace tubescope {
 namespace {
 
-// Height -> the corrected diameter a frame reports: the mesh width where there is one, else
-// the circle fit.
+// Height -> the corrected diameter a frame reports (ReportedMeasurements).
 std::map<int, std::map<double, double>> ReportedDiameters(const ResultStore& results) {
-  std::map<int, std::map<double, double>> mesh, fit;
-  for (const Measurement& m : results.Measurements()) {
-    if (m.method != Method::kCorrected || !std::isfinite(m.height_mm)) continue;
-    (m.estimator == Estimator::kMesh ? mesh : fit)[m.frame][m.height_mm] = m.diameter_mm;
+  const std::vector<Measurement> measurements = results.Measurements();
+  std::map<int, std::map<double, double>> out;
+  for (const auto& [frame, by_height] : ReportedMeasurements(measurements)) {
+    for (const auto& [h, m] : by_height) out[frame][h] = m->diameter_mm;
   }
-  for (auto& [frame, by_height] : mesh) {
-    for (auto& [h, d] : by_height) fit[frame][h] = d;
-  }
-  return fit;
+  return out;
 }
 
 // The diameter change at the load's zero crossing between rows a and b (load of opposite signs).
-std::optional<double> ChangeAtZeroLoad(const FrameRecordRow& a, const FrameRecordRow& b,
-                                       double h, double d0) {
+std::optional<double> ChangeAtZeroLoad(const FrameRecordRow& a, const FrameRecordRow& b, double h,
+                                       double d0) {
   if (!a.load || !b.load || !a.load->load_kN || !b.load->load_kN) return std::nullopt;
   const double la = *a.load->load_kN, lb = *b.load->load_kN;
   if (!(la * lb <= 0.) || la == lb) return std::nullopt;
@@ -85,6 +81,19 @@ void BuildCycles(CycleTable* t) {
 }
 
 }  // namespace
+
+std::map<int, std::map<double, const Measurement*>> ReportedMeasurements(
+    const std::vector<Measurement>& measurements) {
+  std::map<int, std::map<double, const Measurement*>> out;
+  for (const Measurement& m : measurements) {
+    if (m.method != Method::kCorrected || !std::isfinite(m.height_mm)) continue;
+    const Measurement*& slot = out[m.frame][m.height_mm];
+    if (!slot || (m.estimator == Estimator::kMesh && slot->estimator != Estimator::kMesh)) {
+      slot = &m;
+    }
+  }
+  return out;
+}
 
 CycleTable BuildCycleTable(const TestRecord& record, Database& db, BulgeHistory bulge) {
   CycleTable t;

@@ -21,9 +21,9 @@ namespace tubescope {
 struct FrameRecordRow {
   int frame = 0;
   double timestamp_s = 0.;
-  std::optional<FrameLoad> load;          // inside an imported log
-  std::map<double, double> diameter_mm;   // height -> corrected diameter (mesh, else fit)
-  const FrameBulge* bulge = nullptr;      // into CycleTable::bulge
+  std::optional<FrameLoad> load;         // inside an imported log
+  std::map<double, double> diameter_mm;  // height -> corrected diameter (mesh, else fit)
+  const FrameBulge* bulge = nullptr;     // into CycleTable::bulge
   std::vector<Stagger> staggers;
 };
 
@@ -50,14 +50,19 @@ struct CycleTable {
   CycleTable& operator=(const CycleTable&) = delete;
 
   BulgeHistory bulge;
-  std::vector<FrameRecordRow> frames;  // every frame of the record's index
-  std::vector<double> heights;         // sections with a diameter on some frame
-  std::set<std::string> pairs;         // pairs with a stagger on some frame
+  std::vector<FrameRecordRow> frames;              // every frame of the record's index
+  std::vector<double> heights;                     // sections with a diameter on some frame
+  std::set<std::string> pairs;                     // pairs with a stagger on some frame
   std::map<double, double> reference_diameter_mm;  // the first processed frame's
-  std::vector<CycleRow> cycles;        // empty without an imported log
-  const FrameRecordRow* onset = nullptr;  // the onset frame's row
+  std::vector<CycleRow> cycles;                    // empty without an imported log
+  const FrameRecordRow* onset = nullptr;           // the onset frame's row
 };
 
 CycleTable BuildCycleTable(const TestRecord& record, Database& db, BulgeHistory bulge);
+
+// Frame -> height -> the corrected measurement a frame reports: the mesh width where there is
+// one, else the circle fit (pointers into `measurements`).
+std::map<int, std::map<double, const Measurement*>> ReportedMeasurements(
+    const std::vector<Measurement>& measurements);
 
 }  // namespace tubescope

@@ -438,13 +438,9 @@ std::string RunsSection(ReportContext& c) {
 // Each section's corrected diameter change, first to last done frame (the mesh's, else the
 // fit's), with its sigma where both frames have one.
 std::vector<ReportSummary::Section> DiameterChanges(const std::vector<Measurement>& measurements) {
-  std::map<double, std::map<int, const Measurement*>> by_height;  // height -> frame -> best
-  for (const Measurement& m : measurements) {
-    if (m.method != Method::kCorrected) continue;
-    const Measurement*& slot = by_height[m.height_mm][m.frame];
-    if (!slot || (m.estimator == Estimator::kMesh && slot->estimator != Estimator::kMesh)) {
-      slot = &m;
-    }
+  std::map<double, std::map<int, const Measurement*>> by_height;  // height -> frame -> reported
+  for (const auto& [frame, heights] : ReportedMeasurements(measurements)) {
+    for (const auto& [h, m] : heights) by_height[h][frame] = m;
   }
   std::vector<ReportSummary::Section> out;
   for (const auto& [height, frames] : by_height) {
