@@ -219,6 +219,11 @@ void AddFieldOptions(CLI::App& cmd, ProcessArgs& a) {
                  "Gaussian smoothing of the images before matching (px; 0: none; less "
                  "interpolation bias and noise)")
       ->capture_default_str();
+  cmd.add_option("--field-max-residual", a.fields.track.max_residual_ratio,
+                 "Lose a match whose residual exceeds this many times the image noise's (a "
+                 "changed pattern: flaking paint; holes instead of noisy strain there; 0: no "
+                 "limit; docs/tracking.md)")
+      ->capture_default_str();
   cmd.add_option("--field-max-incidence", a.fields.max_incidence_deg,
                  "Follow points only where the tube faces both cameras of the pair within this "
                  "angle (deg; larger: more of the tube, noisier strain at the edges of each "
@@ -236,6 +241,11 @@ void AddFieldOptions(CLI::App& cmd, ProcessArgs& a) {
   cmd.add_option("--strain-window", a.fields.strain.window_mm,
                  "Radius of the strain window on the reference surface (mm; larger: less noise, "
                  "less detail; the measured trade-off in docs/tracking.md)")
+      ->capture_default_str();
+  cmd.add_option("--strain-min-window-px", a.fields.min_window_px,
+                 "Every strain window spans at least this many pixels of the images where the "
+                 "tube is nearest: a rig with fewer pixels per mm gets proportionally wider "
+                 "windows (the same noise; 0: the windows in mm as given)")
       ->capture_default_str();
   cmd.add_option("--strain-cubic-window", a.fields.strain.cubic_window_mm,
                  "The displacement's third-order part, which biases the strain at a bulge's "

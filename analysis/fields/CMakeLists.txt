@@ -9,4 +9,4 @@ tubescope_library(fields
     tubescope::tracking tubescope::surface tubescope::fit tubescope::calibration
     tubescope::record tubescope::util opencv_core Eigen3::Eigen
   PRIVATE_DEPS
-    opencv_imgproc nlohmann_json::nlohmann_json)
+    tubescope::uncertainty opencv_imgproc nlohmann_json::nlohmann_json)

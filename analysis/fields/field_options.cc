@@ -11,8 +11,21 @@ void FieldOptions::Check() const {
   options::ExpectInRange("update_lost_fraction", update_lost_fraction, 0., 1.);
   options::ExpectInRange("reanchor_load_fraction", reanchor_load_fraction, 0., 1.);
   options::ExpectInRange("smoothing_window_mm", smoothing_window_mm, 0., 1e4);
+  options::ExpectInRange("min_window_px", min_window_px, 0., 1e4);
   options::CheckWithin("track", track);
   options::CheckWithin("strain", strain);
+}
+
+FieldOptions FieldOptions::ForImageScale(double px_per_mm) const {
+  FieldOptions o = *this;
+  if (min_window_px <= 0. || !(px_per_mm > 0.)) return o;
+  const double k = min_window_px / (px_per_mm * strain.window_mm);
+  if (k <= 1.) return o;
+  o.strain.window_mm *= k;
+  o.strain.max_window_mm *= k;
+  o.strain.cubic_window_mm *= k;
+  o.smoothing_window_mm *= k;
+  return o;
 }
 
 }  // namespace tubescope

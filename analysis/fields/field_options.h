@@ -34,6 +34,11 @@ struct FieldOptions {
   // peak under-read, its flanks over-read); that smoothing is undone with the displacement's
   // curvature from a cubic fit over this window (mm; 0: not).
   double smoothing_window_mm = 30.;
+  // Every window (the strain window, its grown and third-order ones, the smoothing's) spans at
+  // least this many pixels of each pair's left image where the tube is nearest it: a rig with
+  // fewer pixels per mm reads strain over proportionally wider windows (the same pixels, so
+  // the same noise) rather than noisier ones (ForImageScale). 0: the windows as given in mm.
+  double min_window_px = 33.;
   TrackOptions track;
   StrainOptions strain;
 
@@ -48,10 +53,14 @@ struct FieldOptions {
     v("update_lost_fraction", s.update_lost_fraction);
     v("reanchor_load_fraction", s.reanchor_load_fraction);
     v("smoothing_window_mm", s.smoothing_window_mm);
+    v("min_window_px", s.min_window_px);
     v("track", s.track);
     v("strain", s.strain);
   }
   void Check() const;  // throws OptionError naming the field
+  // These options with every window widened by one factor so that the strain window spans
+  // min_window_px at `px_per_mm` (the image scale on the tube); unchanged where it already does.
+  FieldOptions ForImageScale(double px_per_mm) const;
 };
 
 }  // namespace tubescope

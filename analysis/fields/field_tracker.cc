@@ -10,6 +10,7 @@
 #include <fmt/core.h>
 
 #include "analysis/tracking/surface_strain.h"
+#include "analysis/uncertainty/uncertainty.h"
 #include "core/util/error.h"
 
 namespace tubescope {
@@ -150,9 +151,11 @@ struct FieldTracker::PairTracks {
   int last_frame = -1;
   cv::Mat last_left, last_right;
   std::vector<char> last_world;
-  std::vector<std::optional<Eigen::Vector3d>> ref_pos;  // specimen frame of the reference
-  std::vector<Eigen::Matrix3d> ref_cov;                 // likewise
-  std::vector<Eigen::Matrix3d> cov;                     // the last frame's
+  std::vector<std::optional<Eigen::Vector3d>> ref_pos;    // specimen frame of the reference
+  std::vector<std::optional<Eigen::Vector3d>> ref_world;  // world, before the stagger shift
+  std::vector<Eigen::Matrix3d> ref_cov;                   // likewise
+  std::vector<Eigen::Matrix3d> cov;                       // the last frame's
+  std::vector<Eigen::Matrix3d> cal_cov;  // its displacement's calibration part (specimen)
 };
 
 FieldTracker::~FieldTracker() = default;
@@ -171,6 +174,8 @@ FieldTracker::FieldTracker(const Calibration& calibration, const Rig& rig,
     t->id = pair.id;
     t->left = CameraOf(calibration, rig.cameras.at(pair.left).id);
     t->right = CameraOf(calibration, rig.cameras.at(pair.right).id);
+    const double scale = PixelsPerMm(t->left, reference.cylinder);
+    if (scale > 0. && (px_per_mm_ <= 0. || scale < px_per_mm_)) px_per_mm_ = scale;
     const cv::Mat left = Gray(images, t->left.id, reference.frame);
     std::vector<cv::Point> centres =
         PairGrid(t->left, t->right, reference, rig, left.size(), options_);
@@ -191,12 +196,47 @@ FieldTracker::FieldTracker(const Calibration& calibration, const Rig& rig,
                     "pair's cameras within {} degrees inside the specimen's box)",
                     reference.frame, options_.max_incidence_deg));
   }
+  options_ = options_.ForImageScale(px_per_mm_);
+  sampler_ = std::make_unique<CalibrationSampler>(calibration, rig);
   reference_field_ = Track(reference.frame, images, shifts, true, false);
 }
 
 FrameField FieldTracker::Next(int frame, const std::map<std::string, cv::Mat>& images,
                               const PairShifts& shifts, bool zero_load) {
   return Track(frame, images, shifts, false, zero_load);
+}
+
+void FieldTracker::DrawCalibrations(int samples, std::uint64_t seed) {
+  calibration_samples_ = samples;
+  calibration_seed_ = seed;
+}
+
+void FieldTracker::CalibrationPart(int frame, const std::vector<StereoTrackFrame>& frames) {
+  for (const auto& pair : pairs_)
+    pair->cal_cov.assign(pair->ref_pos.size(), Eigen::Matrix3d::Zero());
+  if (calibration_samples_ < 2 || sampler_->pairs().empty()) return;
+  std::map<std::string, PlacePairs> places;
+  std::map<std::string, std::vector<std::size_t>> which;
+  for (std::size_t k = 0; k < pairs_.size(); ++k) {
+    const PairTracks& pair = *pairs_[k];
+    const auto& world = frames[k].world;
+    for (std::size_t i = 0; i < world.size() && i < pair.ref_world.size(); ++i) {
+      if (!world[i] || !pair.ref_world[i]) continue;
+      places[pair.id].reference.push_back(*pair.ref_world[i]);
+      places[pair.id].current.push_back(*world[i]);
+      which[pair.id].push_back(i);
+    }
+  }
+  const auto cov = DisplacementCovariances(*sampler_, places, calibration_samples_,
+                                           calibration_seed_ + static_cast<std::uint64_t>(frame));
+  const Eigen::Matrix3d R = reference_.specimen.T_specimen_world.linear();
+  for (const auto& pair : pairs_) {
+    const auto it = cov.find(pair->id);
+    if (it == cov.end()) continue;
+    const std::vector<std::size_t>& index = which[pair->id];
+    for (std::size_t j = 0; j < index.size(); ++j)
+      pair->cal_cov[index[j]] = R * it->second[j] * R.transpose();
+  }
 }
 
 void FieldTracker::Resume(const FrameField& previous, const ImagesOf& images_of) {
@@ -354,9 +394,12 @@ FrameField FieldTracker::Track(int frame, const std::map<std::string, cv::Mat>& 
   field.frame = frame;
   field.reference_frame = reference_.frame;
   const Eigen::Matrix3d R = reference_.specimen.T_specimen_world.linear();
+  std::vector<StereoTrackFrame> frames;
+  frames.reserve(pairs_.size());
   for (const auto& pair : pairs_) {
-    const StereoTrackFrame st = Follow(*pair, frame, Gray(images, pair->left.id, frame),
-                                       Gray(images, pair->right.id, frame), reference, zero_load);
+    frames.push_back(Follow(*pair, frame, Gray(images, pair->left.id, frame),
+                            Gray(images, pair->right.id, frame), reference, zero_load));
+    const StereoTrackFrame& st = frames.back();
     field.cameras.push_back(Stats(pair->left.id, st.left, pair->tracks->left()));
     field.cameras.push_back(Stats(pair->right.id, st.right, pair->tracks->right()));
     Eigen::Vector3d shift = Eigen::Vector3d::Zero();
@@ -366,6 +409,7 @@ FrameField FieldTracker::Track(int frame, const std::map<std::string, cv::Mat>& 
     const std::size_t n = st.world.size();
     if (reference) {
       pair->ref_pos.assign(n, std::nullopt);
+      pair->ref_world.assign(st.world.begin(), st.world.end());
       pair->ref_cov.assign(n, Eigen::Matrix3d::Zero());
     }
     pair->cov.assign(n, Eigen::Matrix3d::Zero());
@@ -409,6 +453,7 @@ FrameField FieldTracker::Track(int frame, const std::map<std::string, cv::Mat>& 
   }
   field.reference_updates = reference_updates_;
   field.reanchors = reanchors_;
+  CalibrationPart(frame, frames);
   Measure(field);
   return field;
 }
@@ -467,11 +512,14 @@ void FieldTracker::Measure(FrameField& field) const {
       p.angle_deg = angle < 0. ? angle + 360. : angle;
       const Eigen::Vector3d radial = Eigen::Vector3d(p.x_ref, 0., p.z_ref).normalized();
       const Eigen::Vector3d hoop = radial.cross(a);
+      // The matching part, independent between points, for the strain; the calibration's too
+      // for the displacement.
       const Eigen::Matrix3d cov = pair->cov[i] + pair->ref_cov[i];
-      p.sigma_u_radial_mm = Sd(cov, radial);
-      p.sigma_u_tangential_mm = Sd(cov, hoop);
-      p.sigma_u_axial_mm = Sd(cov, a);
-      sigma_ta[k] = {p.sigma_u_tangential_mm, p.sigma_u_axial_mm};
+      sigma_ta[k] = {Sd(cov, hoop), Sd(cov, a)};
+      const Eigen::Matrix3d all = cov + pair->cal_cov[i];
+      p.sigma_u_radial_mm = Sd(all, radial);
+      p.sigma_u_tangential_mm = Sd(all, hoop);
+      p.sigma_u_axial_mm = Sd(all, a);
       if (!p.followed()) continue;
       now[k] = Eigen::Vector3d(p.x, p.y, p.z);
       const Eigen::Vector3d d = *now[k] - *ref[k];

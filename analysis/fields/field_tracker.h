@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 #include <opencv2/core/mat.hpp>
 
+#include <cstdint>
 #include <functional>
 #include <map>
 #include <memory>
@@ -26,6 +27,8 @@
 #include "core/record/rig.h"
 
 namespace tubescope {
+
+class CalibrationSampler;
 
 // What the reference frame's processing measured: its corrected cylinder fit and specimen
 // frame (world).
@@ -71,7 +74,19 @@ class FieldTracker {
   // and of `previous`'s frame (for a later update). Throws Error naming the frame when its
   // points are not this grid's or those images cannot be read.
   void Resume(const FrameField& previous, const ImagesOf& images_of);
+  // From the next frame on, each displacement's sigma holds the calibration's part too: the
+  // RMS change of the displacement over `samples` calibrations drawn from the calibration's
+  // covariance (DisplacementCovariances; generator seeded seed + frame, so a resumed run gives
+  // the same digits). The strain's sigma keeps the matching part alone (a calibration error
+  // moves neighbouring points alike). 0 or a calibration without covariance: none (default).
+  void DrawCalibrations(int samples, std::uint64_t seed);
   std::size_t size() const { return reference_field_.points.size(); }
+  // The options in use: those given, the windows widened for the image scale
+  // (FieldOptions::ForImageScale at px_per_mm()).
+  const FieldOptions& options() const { return options_; }
+  // The fewest pixels per mm on the tube among the pairs' left cameras (where the tube is
+  // nearest each; 0 when unknown).
+  double px_per_mm() const { return px_per_mm_; }
 
  private:
   struct PairTracks;
@@ -81,12 +96,17 @@ class FieldTracker {
                           bool reference, bool zero_load);
   void ResumePair(PairTracks& pair, const FrameField& previous, const ImagesOf& images_of);
   void Measure(FrameField& field) const;
+  void CalibrationPart(int frame, const std::vector<StereoTrackFrame>& frames);
 
   FieldOptions options_;
   FieldReference reference_;
   std::vector<std::unique_ptr<PairTracks>> pairs_;
   FrameField reference_field_;
   int reference_updates_ = 0, reanchors_ = 0;
+  double px_per_mm_ = 0.;
+  std::unique_ptr<CalibrationSampler> sampler_;
+  int calibration_samples_ = 0;
+  std::uint64_t calibration_seed_ = 0;
 };
 
 }  // namespace tubescope

@@ -152,7 +152,13 @@ FieldFrameRow FieldMaker::Compute(int frame, const FrameRow& row, int seed) {
     tracker_ = std::make_unique<FieldTracker>(cal, record_.rig(), reference_,
                                               LoadFrameImages(record_, Entry(reference_.frame)),
                                               Shifts(results, reference_.frame), options_.fields);
+    tracker_->DrawCalibrations(options_.pipeline.uncertainty.samples,
+                               options_.pipeline.uncertainty.seed);
     seeds_of_ = reference_.frame;
+    const StrainOptions& strain = tracker_->options().strain;
+    log::Info("fields: {} material points, strain window {:.1f} mm ({:.0f} px at {:.2f} px/mm)",
+              tracker_->size(), strain.window_mm, strain.window_mm * tracker_->px_per_mm(),
+              tracker_->px_per_mm());
   }
   FrameField field;
   if (frame == reference_.frame) {
@@ -183,8 +189,9 @@ bool FieldMaker::AtZeroLoad(double timestamp_s) {
   const double fraction = options_.fields.reanchor_load_fraction;
   if (fraction <= 0.) return false;
   // Read once, and again for a frame past the log's end (live: the controller still writes).
-  const bool past = history_ && *history_ && !(*history_)->history.samples.empty() &&
-                    timestamp_s - (*history_)->offset_s > (*history_)->history.samples.back().time_s;
+  const bool past =
+      history_ && *history_ && !(*history_)->history.samples.empty() &&
+      timestamp_s - (*history_)->offset_s > (*history_)->history.samples.back().time_s;
   if (!history_ || past) {
     history_ = LoadHistoryStore(db_).Load();
     largest_load_ = largest_displacement_ = 0.;

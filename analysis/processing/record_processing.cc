@@ -104,6 +104,7 @@ ProcessOptions ProcessOptionsFromJson(const std::string& json) {
   if (lacks("max_spacing_mm")) o.fields.max_spacing_mm = 0.;
   if (lacks("sigma_target")) o.fields.strain.sigma_target = 0.;
   if (lacks("smoothing_window_mm")) o.fields.smoothing_window_mm = 0.;
+  if (lacks("min_window_px")) o.fields.min_window_px = 0.;
   return o;
 }
 

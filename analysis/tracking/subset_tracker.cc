@@ -32,6 +32,7 @@ void TrackOptions::Check() const {
   options::ExpectPositive("max_update_px", max_update_px);
   options::ExpectNonNegative("min_contrast", min_contrast);
   options::ExpectInRange("prefilter_sigma_px", prefilter_sigma_px, 0., 5.);
+  options::ExpectInRange("max_residual_ratio", max_residual_ratio, 0., 1000.);
 }
 
 std::string ToString(TrackStatus s) {
@@ -50,6 +51,8 @@ std::string ToString(TrackStatus s) {
       return "low correlation";
     case TrackStatus::kDropped:
       return "dropped at a reference update";
+    case TrackStatus::kChanged:
+      return "pattern changed";
   }
   return "?";
 }
@@ -220,6 +223,9 @@ TrackedPoint SubsetTracker::Track(std::size_t i, const SubsetWarp& start) const 
   const double expected = 2. * (n - 6) * noise_ * noise_ * reference_.kept_variance_;
   const double residual = 2. * (1. - out.zncc) * s.f_norm * s.f_norm;  // the ZNSSD
   const double inflation = expected > 0. ? std::sqrt(std::max(1., residual / expected)) : 1.;
+  if (out.ok() && o.max_residual_ratio > 0. && inflation > o.max_residual_ratio) {
+    out.status = TrackStatus::kChanged;
+  }
   out.sigma_u_px = std::sqrt(2. * s.var_u) * noise_ * inflation;
   out.sigma_v_px = std::sqrt(2. * s.var_v) * noise_ * inflation;
   return out;

@@ -31,6 +31,10 @@ struct TrackOptions {
   // Both images smoothed by a Gaussian of this standard deviation (px) before matching: the
   // cubic spline's sub-pixel interpolation bias and the noise fall; 0: the raw images.
   double prefilter_sigma_px = 0.6;
+  // A match whose residual (ZNSSD) exceeds this many times the one both images' noise
+  // explains, in standard deviations, is lost: the pattern itself changed there (flaking
+  // paint, a shadow), and its place would carry that change's texture as error. 0: no limit.
+  double max_residual_ratio = 0.;
 
   template <class Self, class Visit>
   static void Fields(Self& s, Visit& v) {
@@ -41,6 +45,7 @@ struct TrackOptions {
     v("max_update_px", s.max_update_px);
     v("min_contrast", s.min_contrast);
     v("prefilter_sigma_px", s.prefilter_sigma_px);
+    v("max_residual_ratio", s.max_residual_ratio);
   }
   void Check() const;  // throws OptionError naming the field
 };
@@ -59,6 +64,7 @@ enum class TrackStatus {
   kJump,            // converged beyond max_update_px from the start
   kLowCorrelation,  // ZNCC below min_zncc
   kDropped,         // lost when the reference moved to a later frame (CameraTracks::Rebase)
+  kChanged,         // residual beyond TrackOptions::max_residual_ratio: the pattern changed
 };
 std::string ToString(TrackStatus s);
 

@@ -201,17 +201,55 @@ PairClouds CalibrationSampler::Apply(const Drawn& drawn) const {
   return out;
 }
 
-std::vector<Eigen::Vector3f> CalibrationSampler::Moved(const std::string& pair,
-                                                       const DrawnPair& drawn) const {
+std::vector<Eigen::Vector3d> CalibrationSampler::Shifts(const std::string& pair,
+                                                        const DrawnPair& drawn) const {
   const PairModel& m = models_.at(pair);
   const std::vector<Eigen::Vector3d> moved =
       TriangulateWithParameters(drawn.parameters, m.left_px, m.right_px);
   const Eigen::Isometry3d T = WorldFromBoard(m, drawn);
+  std::vector<Eigen::Vector3d> out(m.points.size());
+  for (std::size_t i = 0; i < out.size(); ++i) out[i] = T * moved[i] - m.nominal_world[i];
+  return out;
+}
+
+std::vector<Eigen::Vector3f> CalibrationSampler::Moved(const std::string& pair,
+                                                       const DrawnPair& drawn) const {
+  const PairModel& m = models_.at(pair);
+  const std::vector<Eigen::Vector3d> shifts = Shifts(pair, drawn);
   std::vector<Eigen::Vector3f> pts(m.points.size());
-  for (std::size_t i = 0; i < pts.size(); ++i) {
-    pts[i] = m.points[i] + (T * moved[i] - m.nominal_world[i]).cast<float>();
-  }
+  for (std::size_t i = 0; i < pts.size(); ++i) pts[i] = m.points[i] + shifts[i].cast<float>();
   return pts;
+}
+
+std::map<std::string, std::vector<Eigen::Matrix3d>> DisplacementCovariances(
+    CalibrationSampler& sampler, const std::map<std::string, PlacePairs>& places, int samples,
+    std::uint64_t seed) {
+  std::map<std::string, std::vector<Eigen::Matrix3d>> out;
+  PairClouds clouds;  // per pair the reference places, then the current ones
+  for (const auto& [id, p] : places) {
+    out[id].assign(p.reference.size(), Eigen::Matrix3d::Zero());
+    std::vector<Eigen::Vector3f>& c = clouds[id];
+    for (const Eigen::Vector3d& x : p.reference) c.push_back(x.cast<float>());
+    for (const Eigen::Vector3d& x : p.current) c.push_back(x.cast<float>());
+  }
+  if (samples < 2 || sampler.pairs().empty()) return out;
+  sampler.SetClouds(clouds);
+  std::mt19937_64 rng(seed);
+  for (int k = 0; k < samples; ++k) {
+    const CalibrationSampler::Drawn drawn = sampler.DrawCalibration(rng);
+    for (const auto& [id, d] : drawn.pairs) {
+      const auto it = places.find(id);
+      if (it == places.end()) continue;
+      const std::vector<Eigen::Vector3d> shift = sampler.Shifts(id, d);
+      const std::size_t n = it->second.reference.size();
+      std::vector<Eigen::Matrix3d>& cov = out[id];
+      for (std::size_t i = 0; i < n && n + i < shift.size(); ++i) {
+        const Eigen::Vector3d e = shift[n + i] - shift[i];
+        cov[i] += e * e.transpose() / static_cast<double>(samples);
+      }
+    }
+  }
+  return out;
 }
 
 std::optional<double> DrawRms(double nominal, const std::vector<std::optional<double>>& draws) {

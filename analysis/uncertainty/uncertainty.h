@@ -84,6 +84,8 @@ class CalibrationSampler {
   // One pair's cloud as a drawn calibration would have measured it; the nominal one
   // (parameters Nominal(pair), no noise, no gauge change) gives the cloud back.
   std::vector<Eigen::Vector3f> Moved(const std::string& pair, const DrawnPair& drawn) const;
+  // How far (world mm) each of the pair's points moves under `drawn` (Moved less the cloud).
+  std::vector<Eigen::Vector3d> Shifts(const std::string& pair, const DrawnPair& drawn) const;
   // The same with `parameters` and the world board's corners found `board_noise_px` (left then
   // right camera's, 2 per corner; empty = none) off.
   std::vector<Eigen::Vector3f> Moved(const std::string& pair, const Eigen::VectorXd& parameters,
@@ -114,6 +116,21 @@ class CalibrationSampler {
   std::map<std::string, PairModel> models_;
   std::vector<std::string> sampled_;
 };
+
+// Each point's reference and current world places (mm), as the nominal calibration
+// triangulated them from its pixels in the reference frame and in a later one.
+struct PlacePairs {
+  std::vector<Eigen::Vector3d> reference, current;  // one per point
+};
+
+// Per pair of `places`, the covariance (world, mm^2) of each point's displacement (current less
+// reference place) over `samples` calibrations drawn from the pairs' covariances (generator
+// seeded `seed`): each draw moves both places to where it would have triangulated the same
+// pixels, so what moves both alike (the world frame, a scale common to both) largely cancels.
+// Zero for pairs without a covariance or with samples < 2. Replaces the sampler's clouds.
+std::map<std::string, std::vector<Eigen::Matrix3d>> DisplacementCovariances(
+    CalibrationSampler& sampler, const std::map<std::string, PlacePairs>& places, int samples,
+    std::uint64_t seed);
 
 // The two image points (raw pixels) triangulated with the pair's 24 parameters: the midpoint
 // of the two rays, in the left camera's frame (mm). Exposed for tests.

@@ -25,7 +25,7 @@ declare -A allowed=(
   [analysis/stereo]="core/util core/record calibration"
   [analysis/tracking]="core/util calibration analysis/stereo"
   [analysis/fields]="core/util core/record calibration analysis/stereo analysis/tracking
-                     analysis/fit analysis/cloud analysis/surface"
+                     analysis/fit analysis/cloud analysis/surface analysis/uncertainty"
   [analysis/cloud]="core/util"
   [analysis/fit]="core/util"
   [analysis/stagger]="core/util analysis/fit"

@@ -137,13 +137,14 @@ void Dump(const std::string& file, const Errors& e) {
   std::fprintf(out,
                "pair,height_mm,angle_deg,e_hoop_error,e_axial_error,true_hoop,true_axial,"
                "u_radial_error_mm,u_tangential_error_mm,u_axial_error_mm,sigma_u_tangential_mm,"
-               "sigma_u_axial_mm,sigma_e_hoop,sigma_e_axial\n");
+               "sigma_u_axial_mm,sigma_e_hoop,sigma_e_axial,sigma_u_radial_mm\n");
   for (std::size_t i = 0; i < e.hoop.size(); ++i) {
     const FieldPoint& p = *e.strain_points[i];
-    std::fprintf(out, "%d,%.2f,%.2f,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n",
+    std::fprintf(out, "%d,%.2f,%.2f,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n",
                  p.pair, p.y_ref, p.angle_deg, e.hoop[i], e.axial[i], e.true_hoop[i],
                  e.true_axial[i], e.strain_u[i][0], e.strain_u[i][1], e.strain_u[i][2],
-                 p.sigma_u_tangential_mm, p.sigma_u_axial_mm, p.sigma_e_hoop, p.sigma_e_axial);
+                 p.sigma_u_tangential_mm, p.sigma_u_axial_mm, p.sigma_e_hoop, p.sigma_e_axial,
+                 p.sigma_u_radial_mm);
   }
   std::fclose(out);
 }
@@ -213,6 +214,8 @@ void AddFieldOptions(CLI::App& cli, FieldOptions& fo) {
       ->capture_default_str();
   cli.add_option("--subset-radius", fo.track.subset_radius, "Subset radius (px)")
       ->capture_default_str();
+  cli.add_option("--max-residual-ratio", fo.track.max_residual_ratio,
+                 "A match's largest residual over the noise's (0: none)");
   cli.add_option("--prefilter", fo.track.prefilter_sigma_px, "Images' Gaussian prefilter (px)")
       ->capture_default_str();
   cli.add_option("--min-zncc", fo.track.min_zncc, "A match's lowest ZNCC")->capture_default_str();
@@ -230,6 +233,7 @@ void AddFieldOptions(CLI::App& cli, FieldOptions& fo) {
                  "Subsets' smoothing undone over (mm; 0 not)");
   cli.add_option("--sigma-target", fo.strain.sigma_target,
                  "Strain sigma a window grows to (0 none)");
+  cli.add_option("--min-window-px", fo.min_window_px, "Windows' least span (px; 0: mm as given)");
   cli.add_option("--max-window", fo.strain.max_window_mm, "Largest grown window (mm)");
   cli.add_option("--grow-consistency", fo.strain.grow_consistency,
                  "Grown window's agreement (sigmas)");
@@ -260,6 +264,10 @@ int main(int argc, char** argv) {
   std::string dump_file;
   cli.add_option("--dump-frame", dump_frame, "Write this frame's per-point strain errors...");
   cli.add_option("--dump", dump_file, "...to this CSV");
+  int calibration_draws = 0;
+  cli.add_option("--calibration-draws", calibration_draws,
+                 "Calibrations drawn per frame (the displacement sigma's calibration part)")
+      ->capture_default_str();
   CLI11_PARSE(cli, argc, argv);
   try {
     const sim::SimConfig config = sim::Preset(preset, seed, frames);
@@ -273,7 +281,9 @@ int main(int argc, char** argv) {
     auto db = Database::Open(record.database_path());
     bench::CalibrateForBench(record, *db, calibration, fs::path(dir) / "truth");
     ProcessOptions po;
-    po.pipeline.uncertainty.samples = 0;  // the fields do not use the diameters' sigmas
+    // Calibration draws cost the frame's fits again per draw; they give the displacements' sigma
+    // its calibration part (with a calibration that has a covariance: `calibrated`).
+    po.pipeline.uncertainty.samples = calibration_draws;
     po.fields = fo;
     const auto run_id = RunStore(*db).BeginRun({"process", SoftwareVersion(), OptionsJson(po)});
     const ProcessSummary ps = ProcessRecord(record, *db, run_id, po);

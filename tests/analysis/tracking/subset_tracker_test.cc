@@ -151,6 +151,39 @@ TEST(SubsetTracker, PointsThatCannotBeFollowedAreLostWithTheirReason) {
   EXPECT_FALSE(far.ok() && std::hypot(far.warp.u - 3.3, far.warp.v + 1.7) > 0.1);
 }
 
+// Paint partly flaked (a quarter of another pattern blended in) still correlates above the ZNCC
+// limit, but its residual is far beyond the noise's: with a residual limit it is lost as a
+// changed pattern, while a point on intact paint stays followed.
+TEST(SubsetTracker, AChangedPatternIsLostByItsResidualWithALimitSet) {
+  const auto blobs = Speckle(kW, kH, 6);
+  const Field f;
+  cv::Mat later = Render(blobs, kW, kH, &f, 2., 22);
+  const auto other = Speckle(kW, kH, 98);
+  for (int y = 120; y < 200; ++y) {
+    for (int x = 40; x < 120; ++x) {
+      float& v = later.at<float>(y, x);
+      v = static_cast<float>(0.75 * v + 0.25 * Paint(other, x, y));
+    }
+  }
+  const std::vector<cv::Point> points = {{200, 60}, {80, 160}};
+  const cv::Mat reference = Render(blobs, kW, kH, nullptr, 2., 21);
+  const SubsetWarp start{3., -2.};
+  const ReferenceSubsets plain(reference, points);
+  const SubsetTracker without(plain, later);
+  const TrackedPoint blended = without.Track(1, start);
+  ASSERT_TRUE(blended.ok()) << ToString(blended.status) << " " << blended.zncc;
+  EXPECT_TRUE(without.Track(0, start).ok());
+  TrackOptions limited;
+  limited.max_residual_ratio = 2.;
+  const ReferenceSubsets strict(reference, points, limited);
+  const SubsetTracker with(strict, later);
+  EXPECT_TRUE(with.Track(0, start).ok());
+  EXPECT_EQ(with.Track(1, start).status, TrackStatus::kChanged);
+  // Its sigma without the limit says how far beyond the noise its residual was.
+  const TrackedPoint intact = without.Track(0, start);
+  EXPECT_GT(blended.sigma_u_px, 2. * intact.sigma_u_px);
+}
+
 TEST(CameraTracks, AGridInTheMaskKeepsEverySubsetInsideIt) {
   cv::Mat mask = cv::Mat::zeros(100, 120, CV_8U);
   mask(cv::Rect(20, 10, 60, 50)).setTo(255);

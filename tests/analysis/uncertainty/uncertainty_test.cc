@@ -203,6 +203,52 @@ TEST(Uncertainty, WithAWorldCovarianceTheBoardsPoseIsDrawnWithTheCameras) {
   EXPECT_LT(spread, 1e-3);
 }
 
+// A displacement's calibration part: both places are moved by the same drawn calibration, so a
+// point that did not move has none, the part grows with the displacement (what moves both
+// places alike cancels), and it stays far below the places' own calibration sigma.
+TEST(Uncertainty, ADisplacementsCalibrationPartGrowsWithItAndCancelsTheCommonPart) {
+  const PairSetup s = MakePairSetup(Covariance());
+  CalibrationSampler sampler(s.cal, s.rig);
+  const std::vector<Eigen::Vector3f> pts = Patch();
+  std::map<std::string, PlacePairs> still, small, large;
+  for (const Eigen::Vector3f& q : pts) {
+    const Eigen::Vector3d x = q.cast<double>();
+    for (auto* m : {&still, &small, &large}) (*m)["A"].reference.push_back(x);
+    still["A"].current.push_back(x);
+    small["A"].current.push_back(x + Eigen::Vector3d(1., 0.5, -2.));
+    large["A"].current.push_back(x + Eigen::Vector3d(4., 2., -8.));
+  }
+  const int n = 400;
+  auto rms = [&](const std::map<std::string, PlacePairs>& m) {
+    const auto cov = DisplacementCovariances(sampler, m, n, 11).at("A");
+    double t = 0.;
+    for (const Eigen::Matrix3d& c : cov) t += c.trace();
+    return std::sqrt(t / static_cast<double>(cov.size()));
+  };
+  const double none = rms(still), a = rms(small), b = rms(large);
+  // The places' own calibration sigma, for scale.
+  sampler.SetClouds({{"A", pts}});
+  std::mt19937_64 rng(11);
+  double own = 0.;
+  for (int k = 0; k < n; ++k) {
+    const auto d = sampler.Draw(rng).at("A");
+    for (std::size_t i = 0; i < pts.size(); ++i) own += (d[i] - pts[i]).squaredNorm();
+  }
+  own = std::sqrt(own / (n * static_cast<double>(pts.size())));
+  std::printf(
+      "displacement calibration sigma: still %.2e, 2.3 mm %.2e, 9.2 mm %.2e; places %.4f mm\n",
+      none, a, b, own);
+  EXPECT_LT(none, 1e-9);
+  EXPECT_GT(a, 0.);
+  EXPECT_NEAR(b / a, 4., 0.4);  // linear in the displacement
+  EXPECT_LT(b, 0.1 * own);
+  // No covariance, or fewer than two draws: zero.
+  const PairSetup bare = MakePairSetup({});
+  CalibrationSampler none_sampler(bare.cal, bare.rig);
+  EXPECT_EQ(DisplacementCovariances(none_sampler, large, n, 11).at("A")[0].trace(), 0.);
+  EXPECT_EQ(DisplacementCovariances(sampler, large, 1, 11).at("A")[0].trace(), 0.);
+}
+
 TEST(Uncertainty, WithoutACovarianceNothingIsDrawn) {
   const PairSetup s = MakePairSetup({});
   CalibrationSampler sampler(s.cal, s.rig);
