@@ -14,6 +14,7 @@ add_executable(tubescope
   live_summary.cc
   load_history_command.cc
   process_command.cc
+  noise_floor_command.cc
   number_list.cc
   register_command.cc
   register_views_command.cc
@@ -26,7 +27,7 @@ add_executable(tubescope
   train_stagger_like.cc)
 target_include_directories(tubescope PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(tubescope PRIVATE tubescope::console tubescope::reports tubescope::registration
-                                        tubescope::processing tubescope::results
+                                        tubescope::processing tubescope::results tubescope::fields
                                         tubescope::monitoring tubescope::surface tubescope::cloud
                                         tubescope::acquisition
                                         tubescope::sim tubescope::calibration tubescope::database

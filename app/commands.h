@@ -38,6 +38,7 @@ void RegisterTrainStagger(CLI::App& app, Action& action);
 void RegisterMerge(CLI::App& app, Action& action);
 void RegisterStatus(CLI::App& app, Action& action);
 void RegisterClusterTask(CLI::App& app, Action& action);
+void RegisterNoiseFloor(CLI::App& app, Action& action);
 }  // namespace tubescope::app
 namespace tubescope {
 class Database;

@@ -58,6 +58,7 @@ int main(int argc, char** argv) {
   app::RegisterMerge(cli, action);
   app::RegisterStatus(cli, action);
   app::RegisterClusterTask(cli, action);
+  app::RegisterNoiseFloor(cli, action);
 
   try {
     cli.parse(argc, argv);

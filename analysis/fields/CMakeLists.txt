@@ -5,6 +5,7 @@ tubescope_library(fields
     field_options.cc
     field_tracker.cc
     frame_field.cc
+    noise_floor.cc
   PUBLIC_DEPS
     tubescope::tracking tubescope::surface tubescope::fit tubescope::calibration
     tubescope::record tubescope::util opencv_core Eigen3::Eigen

@@ -231,6 +231,41 @@ TEST_F(FieldsCli, ExportsTheFieldsAsCsvHdf5AndVtk) {
   EXPECT_GT(fs::file_size(vtp / "fields_000005.vtp"), 10000u);
 }
 
+// The noise floor from the command line: its table and the JSON a script reads (the keys the
+// docs name, every figure positive), and a malformed range or one without fields is refused
+// naming it.
+TEST_F(FieldsCli, TheNoiseFloorCommandPrintsItsTableAndWritesItsJson) {
+  const fs::path json = *dir_ / "noise.json";
+  const auto r = testing::RunTubescope(
+      {"noise-floor", rec_.string(), "--frames", "0:2", "--json", json.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("noise floor over 2 stationary frames (1-2"), std::string::npos) << r.out;
+  const fs::path script = *dir_ / "read_noise.py";
+  std::ofstream(script) << "import json, sys\n"
+                        << "j = json.load(open(sys.argv[1]))\n"
+                        << "d, s = j['displacement_std_mm'], j['strain_std']\n"
+                        << "v = [d['radial'], d['tangential'], d['axial'], s['e_hoop'], "
+                        << "s['e_axial'], s['e_shear']]\n"
+                        << "print(len(j['frames']), all(x > 0 for x in v), len(j['rows']), "
+                        << "'%7.4f' % d['radial'])\n";
+  const auto py = testing::RunCommand({"/usr/bin/python3", script.string(), json.string()});
+  ASSERT_EQ(py.exit_code, 0) << py.out << py.err;
+  ASSERT_GT(py.out.size(), 12u) << py.out;
+  EXPECT_EQ(py.out.substr(0, 12), "2 True 20  0") << py.out;  // 4 scopes x (stored + 4 windows)
+  // The table's first row (all points, the stored strain) prints the JSON's radial figure.
+  const std::string radial = py.out.substr(10, 7);
+  const std::size_t all = r.out.find("\nall ");
+  ASSERT_NE(all, std::string::npos) << r.out;
+  EXPECT_NE(r.out.substr(all, r.out.find('\n', all + 1) - all).find(radial), std::string::npos)
+      << radial << " in " << r.out;
+  const auto bad = testing::RunTubescope({"noise-floor", rec_.string(), "--frames", "3:1"});
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.err.find("option --frames = 3:1: expected A:B"), std::string::npos) << bad.err;
+  const auto beyond = testing::RunTubescope({"noise-floor", rec_.string(), "--frames", "4:9"});
+  EXPECT_NE(beyond.exit_code, 0);
+  EXPECT_NE(beyond.err.find("2 of frames 4-9 have a field"), std::string::npos) << beyond.err;
+}
+
 TEST_F(FieldsCli, TheReportShowsTheStrainOverTimeAndItsMaps) {
   const fs::path out = *dir_ / "report";
   const auto r = testing::RunTubescope({"report", rec_.string(), "--out", out.string()});

@@ -1,3 +1,3 @@
 tubescope_test(tubescope_fields_tests
-  SOURCES frame_field_test.cc field_options_test.cc
+  SOURCES frame_field_test.cc field_options_test.cc noise_floor_test.cc
   DEPS tubescope::fields)
