@@ -37,7 +37,9 @@ std::pair<int, int> FrameRange(const std::string& s) {
   }
 }
 
-std::string Micro(double x) { return std::isfinite(x) ? fmt::format("{:6.0f}", 1e6 * x) : "     -"; }
+std::string Micro(double x) {
+  return std::isfinite(x) ? fmt::format("{:6.0f}", 1e6 * x) : "     -";
+}
 std::string Mm(double x) { return std::isfinite(x) ? fmt::format("{:7.4f}", x) : "      -"; }
 
 void PrintTable(const NoiseFloor& n) {
@@ -61,8 +63,9 @@ void PrintTable(const NoiseFloor& n) {
                 Micro(r.e_axial).c_str(), Micro(r.e_shear).c_str());
   }
   if (no_overlap) std::printf("overlap: no point lies in two pairs' angular ranges\n");
-  std::printf("* the stored strain (the run's own windows, their median); the others are the same "
-              "points' strain at fixed windows (radius)\n");
+  std::printf(
+      "* the stored strain (the run's own windows, their median); the others are the same "
+      "points' strain at fixed windows (radius)\n");
 }
 
 }  // namespace
@@ -98,9 +101,10 @@ void RegisterNoiseFloor(CLI::App& app, Action& action) {
         fields.push_back(ReadFieldFile(record.ResultPath(r.path)));
       }
       if (static_cast<int>(fields.size()) != last - first + 1) {
-        throw Error(fmt::format("{}: {} of frames {}-{} have a field; run `tubescope process` "
-                                "on them first",
-                                record.root().string(), fields.size(), first, last));
+        throw Error(
+            fmt::format("{}: {} of frames {}-{} have a field; run `tubescope process` "
+                        "on them first",
+                        record.root().string(), fields.size(), first, last));
       }
       std::vector<std::string> pairs;
       for (const StereoPair& p : record.rig().pairs) pairs.push_back(p.id);

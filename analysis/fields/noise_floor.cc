@@ -6,9 +6,9 @@
 #include <limits>
 #include <optional>
 
-#include "analysis/tracking/surface_strain.h"
 #include <nlohmann/json.hpp>
 
+#include "analysis/tracking/surface_strain.h"
 #include "core/util/error.h"
 
 namespace tubescope {
@@ -85,38 +85,16 @@ std::vector<double> Values(const FrameField& f, const std::vector<char>& member,
   return v;
 }
 
-// The field's strains recomputed from its points at a fixed window.
-FrameField AtWindow(FrameField f, double window_mm) {
-  const std::size_t n = f.points.size();
-  std::vector<std::optional<Eigen::Vector3d>> ref(n), now(n);
-  std::vector<int> group(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const FieldPoint& p = f.points[i];
-    group[i] = p.pair;
-    if (std::isfinite(p.x_ref)) ref[i] = Eigen::Vector3d(p.x_ref, p.y_ref, p.z_ref);
-    if (p.followed()) now[i] = Eigen::Vector3d(p.x, p.y, p.z);
-  }
-  StrainOptions o;
-  o.window_mm = window_mm;
-  o.cubic_window_mm = 2.5 * window_mm;
-  o.sigma_target = 0.;
-  const std::vector<PointStrain> s =
-      SurfaceStrains(ref, now, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitY(), o, {}, group);
-  for (std::size_t i = 0; i < n; ++i) {
-    FieldPoint& p = f.points[i];
-    p.e_hoop = s[i].ok ? s[i].e_hoop : kNaN;
-    p.e_axial = s[i].ok ? s[i].e_axial : kNaN;
-    p.e_shear = s[i].ok ? s[i].e_shear : kNaN;
-  }
-  return f;
-}
-
 // The rows of one window (0: the stored strain) over every scope.
 std::vector<NoiseFloorRow> Rows(const std::vector<const FrameField*>& frames, const Scopes& s,
                                 double window_mm) {
   std::vector<std::array<Pool, 3>> disp(s.names.size()), strain(s.names.size());
   for (const FrameField* stored : frames) {
-    const FrameField f = window_mm > 0. ? AtWindow(*stored, window_mm) : *stored;
+    StrainOptions o;
+    o.window_mm = window_mm;
+    o.cubic_window_mm = 2.5 * window_mm;
+    o.sigma_target = 0.;
+    const FrameField f = window_mm > 0. ? StrainsAt(*stored, o) : *stored;
     for (std::size_t k = 0; k < s.names.size(); ++k) {
       for (int c = 0; c < 3; ++c) {
         disp[k][c].Add(Values(f, s.member[k], kDisplacement[c]));
@@ -145,6 +123,27 @@ std::vector<NoiseFloorRow> Rows(const std::vector<const FrameField*>& frames, co
 
 }  // namespace
 
+FrameField StrainsAt(FrameField f, const StrainOptions& o) {
+  const std::size_t n = f.points.size();
+  std::vector<std::optional<Eigen::Vector3d>> ref(n), now(n);
+  std::vector<int> group(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const FieldPoint& p = f.points[i];
+    group[i] = p.pair;
+    if (std::isfinite(p.x_ref)) ref[i] = Eigen::Vector3d(p.x_ref, p.y_ref, p.z_ref);
+    if (p.followed()) now[i] = Eigen::Vector3d(p.x, p.y, p.z);
+  }
+  const std::vector<PointStrain> s =
+      SurfaceStrains(ref, now, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitY(), o, {}, group);
+  for (std::size_t i = 0; i < n; ++i) {
+    FieldPoint& p = f.points[i];
+    p.e_hoop = s[i].ok ? s[i].e_hoop : kNaN;
+    p.e_axial = s[i].ok ? s[i].e_axial : kNaN;
+    p.e_shear = s[i].ok ? s[i].e_shear : kNaN;
+  }
+  return f;
+}
+
 NoiseFloor MeasureNoiseFloor(const std::vector<FrameField>& fields,
                              const std::vector<std::string>& pair_ids,
                              const std::vector<double>& windows_mm) {
@@ -156,8 +155,9 @@ NoiseFloor MeasureNoiseFloor(const std::vector<FrameField>& fields,
     out.frames.push_back(f.frame);
   }
   if (frames.empty()) {
-    throw Error("noise floor: no frame besides the reference frame (its displacement is zero by "
-                "construction); give stationary frames after it");
+    throw Error(
+        "noise floor: no frame besides the reference frame (its displacement is zero by "
+        "construction); give stationary frames after it");
   }
   std::vector<double> windows;
   for (const FieldPoint& p : frames.front()->points)
@@ -188,8 +188,8 @@ nlohmann::json DisplacementJson(const NoiseFloorRow& r) {
 }
 
 nlohmann::json StrainJson(const NoiseFloorRow& r) {
-  return {{"e_hoop", Number(r.e_hoop)}, {"e_axial", Number(r.e_axial)},
-          {"e_shear", Number(r.e_shear)}};
+  return {
+      {"e_hoop", Number(r.e_hoop)}, {"e_axial", Number(r.e_axial)}, {"e_shear", Number(r.e_shear)}};
 }
 
 }  // namespace
@@ -203,15 +203,15 @@ std::string NoiseFloorJson(const NoiseFloor& n) {
       j["displacement_std_mm"] = DisplacementJson(r);
       j["strain_std"] = StrainJson(r);
     }
-    j["rows"].push_back({{"scope", r.scope},
-                         {"window_mm", r.window_mm > 0. ? Number(r.window_mm)
-                                                        : Number(n.stored_window_mm)},
-                         {"stored_strain", r.window_mm == 0.},
-                         {"frames", r.frames},
-                         {"samples", r.samples},
-                         {"strain_samples", r.strain_samples},
-                         {"displacement_std_mm", DisplacementJson(r)},
-                         {"strain_std", StrainJson(r)}});
+    j["rows"].push_back(
+        {{"scope", r.scope},
+         {"window_mm", r.window_mm > 0. ? Number(r.window_mm) : Number(n.stored_window_mm)},
+         {"stored_strain", r.window_mm == 0.},
+         {"frames", r.frames},
+         {"samples", r.samples},
+         {"strain_samples", r.strain_samples},
+         {"displacement_std_mm", DisplacementJson(r)},
+         {"strain_std", StrainJson(r)}});
   }
   return j.dump(2) + "\n";
 }

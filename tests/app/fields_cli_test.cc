@@ -122,9 +122,9 @@ TEST_F(FieldsCli, FollowsTheRigsPointsWithinTheDisplacementBar) {
     // The principal strains' sigmas: positive, and no larger than the components' together.
     for (const FieldPoint& p : f.points) {
       if (!p.has_strain() || f.frame == 0) continue;
-      const double all = std::sqrt(p.sigma_e_hoop * p.sigma_e_hoop +
-                                   p.sigma_e_axial * p.sigma_e_axial +
-                                   p.sigma_e_shear * p.sigma_e_shear);
+      const double all =
+          std::sqrt(p.sigma_e_hoop * p.sigma_e_hoop + p.sigma_e_axial * p.sigma_e_axial +
+                    p.sigma_e_shear * p.sigma_e_shear);
       EXPECT_GT(p.sigma_e1, 0.);
       EXPECT_GT(p.sigma_e2, 0.);
       EXPECT_LE(p.sigma_e1, all * (1. + 1e-9));
@@ -173,12 +173,13 @@ TEST(FieldsFlaking, ThePairsReferencesMoveAndAResumedChainGivesTheSameFields) {
     const auto rows = FieldStore(*db).Frames();
     ASSERT_EQ(rows.size(), static_cast<std::size_t>(last + 1));
     const FieldFrameRow& end = rows.back();
-    std::printf("last frame: %d of %d followed, %d reference updates\n", end.followed,
-                end.points, end.reference_updates);
+    std::printf("last frame: %d of %d followed, %d reference updates\n", end.followed, end.points,
+                end.reference_updates);
     EXPECT_GE(end.reference_updates, 2);
     EXPECT_GE(end.followed, 0.95 * end.points);
     for (const FieldCameraRow& c : end.cameras) EXPECT_GT(c.reference_frame, 0) << c.camera;
-    for (int k = 0; k < 2; ++k) before[k] = testing::ReadFile(record.ResultPath(FieldPath(last - 1 + k)));
+    for (int k = 0; k < 2; ++k)
+      before[k] = testing::ReadFile(record.ResultPath(FieldPath(last - 1 + k)));
     db->Execute("DELETE FROM field_frames WHERE frame >= ?", last - 1);
   }
   fs::remove(record.ResultPath(FieldPath(last - 1)));
@@ -202,8 +203,8 @@ TEST_F(FieldsCli, ExportsTheFieldsAsCsvHdf5AndVtk) {
   std::stringstream header(text.substr(0, text.find('\n')));
   for (std::string c; std::getline(header, c, ',');) columns.push_back(c);
   for (const char* c : {"frame", "point", "height_mm", "angle_deg", "u_radial_mm",
-                        "u_tangential_mm", "u_axial_mm", "e_hoop", "e_axial", "e_shear", "e1",
-                        "e2", "sigma_u_radial_mm", "sigma_e_hoop", "sigma_e_axial"}) {
+                        "u_tangential_mm", "u_axial_mm", "e_hoop", "e_axial", "e_shear", "e1", "e2",
+                        "sigma_u_radial_mm", "sigma_e_hoop", "sigma_e_axial"}) {
     EXPECT_NE(std::find(columns.begin(), columns.end(), c), columns.end()) << c;
   }
   const TestRecord record = TestRecord::Open(rec_);
@@ -219,11 +220,13 @@ TEST_F(FieldsCli, ExportsTheFieldsAsCsvHdf5AndVtk) {
                         << "f = h5py.File(sys.argv[1], 'r')\n"
                         << "g = f['frames/000005']\n"
                         << "print(len(f['frames']), int(g.attrs['frame']), len(g['e_hoop']), "
-                        << "'%.9g' % g['e_hoop'][" << k << "], g['u_radial_mm'].attrs['units'].decode())\n";
+                        << "'%.9g' % g['e_hoop'][" << k
+                        << "], g['u_radial_mm'].attrs['units'].decode())\n";
   const auto py = testing::RunCommand({"/usr/bin/python3", script.string(), h5.string()});
   ASSERT_EQ(py.exit_code, 0) << py.out << py.err;
   char expected[128];
-  std::snprintf(expected, sizeof expected, "6 5 %zu %.9g mm", f5.points.size(), f5.points[k].e_hoop);
+  std::snprintf(expected, sizeof expected, "6 5 %zu %.9g mm", f5.points.size(),
+                f5.points[k].e_hoop);
   EXPECT_EQ(py.out.substr(0, py.out.find('\n')), expected);
   const std::string pvd = testing::ReadFile(vtp / "fields.pvd");
   EXPECT_EQ(std::count(pvd.begin(), pvd.end(), '\n'), 11) << pvd;  // 5 lines + 6 data sets

@@ -24,6 +24,7 @@
 #include "acquisition/sim/sim_rig.h"
 #include "analysis/fields/field_tracker.h"
 #include "analysis/fields/frame_field.h"
+#include "analysis/fields/noise_floor.h"
 #include "analysis/processing/field_processing.h"
 #include "analysis/processing/record_processing.h"
 #include "analysis/results/field_store.h"
@@ -151,23 +152,9 @@ void Dump(const std::string& file, const Errors& e) {
 
 // The field's strains recomputed at another window from the same points.
 FrameField AtWindow(FrameField f, double window) {
-  std::vector<std::optional<Eigen::Vector3d>> ref(f.points.size()), now(f.points.size());
-  std::vector<int> group(f.points.size());
-  for (std::size_t i = 0; i < f.points.size(); ++i) {
-    const FieldPoint& p = f.points[i];
-    group[i] = p.pair;
-    if (std::isfinite(p.x_ref)) ref[i] = Eigen::Vector3d(p.x_ref, p.y_ref, p.z_ref);
-    if (p.followed()) now[i] = Eigen::Vector3d(p.x, p.y, p.z);
-  }
   StrainOptions o;
   o.window_mm = window;
-  const auto s =
-      SurfaceStrains(ref, now, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitY(), o, {}, group);
-  for (std::size_t i = 0; i < f.points.size(); ++i) {
-    f.points[i].e_hoop = s[i].ok ? s[i].e_hoop : NAN;
-    f.points[i].e_axial = s[i].ok ? s[i].e_axial : NAN;
-  }
-  return f;
+  return StrainsAt(std::move(f), o);
 }
 
 Eigen::Matrix3d ReferenceRotation(const TestRecord& record, Database& db, int frame) {

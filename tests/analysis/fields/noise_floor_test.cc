@@ -56,9 +56,8 @@ FrameField Stationary(const FrameField& ref, int frame, std::mt19937& rng) {
     p.u_radial_mm = 0.01 * n(rng);
     p.u_tangential_mm = 0.005 * n(rng) + offset;
     p.u_axial_mm = 0.003 * n(rng);
-    const Eigen::Vector3d x = Eigen::Vector3d(p.x_ref, p.y_ref, p.z_ref) +
-                              p.u_radial_mm * radial + p.u_tangential_mm * hoop +
-                              p.u_axial_mm * Eigen::Vector3d::UnitY();
+    const Eigen::Vector3d x = Eigen::Vector3d(p.x_ref, p.y_ref, p.z_ref) + p.u_radial_mm * radial +
+                              p.u_tangential_mm * hoop + p.u_axial_mm * Eigen::Vector3d::UnitY();
     p.x = x.x(), p.y = x.y(), p.z = x.z();
     p.e_hoop = 1e-4 * n(rng);
     p.e_axial = 1e-4 * n(rng);
