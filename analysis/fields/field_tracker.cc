@@ -153,7 +153,7 @@ struct FieldTracker::PairTracks {
   std::vector<char> last_world;
   std::vector<std::optional<Eigen::Vector3d>> ref_pos;    // specimen frame of the reference
   std::vector<std::optional<Eigen::Vector3d>> ref_world;  // world, before the stagger shift
-  std::vector<Eigen::Matrix3d> ref_cov;                   // likewise
+  std::vector<Eigen::Matrix3d> ref_cov;                   // specimen frame of the reference
   std::vector<Eigen::Matrix3d> cov;                       // the last frame's
   std::vector<Eigen::Matrix3d> cal_cov;  // its displacement's calibration part (specimen)
 };
