@@ -1,11 +1,13 @@
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <limits>
 
 #include <fmt/core.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include "analysis/fields/noise_floor.h"
 #include "analysis/results/field_store.h"
@@ -14,6 +16,7 @@
 #include "core/record/test_record.h"
 #include "core/util/error.h"
 #include "core/util/options.h"
+#include "reports/chart.h"
 
 namespace tubescope::app {
 namespace {
@@ -68,6 +71,34 @@ void PrintTable(const NoiseFloor& n) {
       "points' strain at fixed windows (radius)\n");
 }
 
+// The strain's spread (all points) against the fixed windows: resolution against spatial
+// resolution, one line per component.
+void WritePlot(const NoiseFloor& n, const std::string& file) {
+  const char* names[3] = {"hoop", "axial", "shear"};
+  const unsigned char colours[3][3] = {{30, 100, 220}, {230, 120, 20}, {20, 160, 60}};
+  std::vector<ChartSeries> series(3);
+  for (int c = 0; c < 3; ++c) {
+    series[c].name = names[c];
+    std::copy(colours[c], colours[c] + 3, series[c].rgb);
+  }
+  for (const NoiseFloorRow& r : n.rows) {
+    if (r.scope != "all" || r.window_mm <= 0.) continue;
+    const double v[3] = {r.e_hoop, r.e_axial, r.e_shear};
+    for (int c = 0; c < 3; ++c) {
+      if (!std::isfinite(v[c])) continue;
+      series[c].x.push_back(r.window_mm);
+      series[c].y.push_back(1e6 * v[c]);
+    }
+  }
+  std::erase_if(series, [](const ChartSeries& c) { return c.x.empty(); });
+  if (series.empty()) throw Error(file + ": no fixed window gave a strain to plot");
+  ChartOptions o;
+  o.title = fmt::format("Strain noise floor over {} stationary frames", n.frames.size());
+  o.x_title = "strain window radius (mm)";
+  o.y_title = "spread (microstrain)";
+  if (!cv::imwrite(file, RenderChart(series, o))) throw Error(file + ": cannot write the plot");
+}
+
 }  // namespace
 
 void RegisterNoiseFloor(CLI::App& app, Action& action) {
@@ -78,7 +109,7 @@ void RegisterNoiseFloor(CLI::App& app, Action& action) {
       "points, each pair and the pairs' overlap, at the run's strain window and at fixed "
       "windows (docs/tracking.md, \"The noise floor\")");
   struct Args {
-    std::string record, results, frames, json;
+    std::string record, results, frames, json, plot;
     std::vector<double> windows{15., 20., 30., 40.};
   };
   auto a = std::make_shared<Args>();
@@ -90,6 +121,9 @@ void RegisterNoiseFloor(CLI::App& app, Action& action) {
       ->delimiter(',')
       ->capture_default_str();
   cmd->add_option("--json", a->json, "Write the figures as JSON to this file");
+  cmd->add_option("--plot", a->plot,
+                  "Draw the strain's spread against the fixed windows to this PNG (needs a "
+                  "display: xvfb-run)");
   cmd->callback([&action, a] {
     action = [a] {
       const auto [first, last] = FrameRange(a->frames);
@@ -115,6 +149,10 @@ void RegisterNoiseFloor(CLI::App& app, Action& action) {
         out << NoiseFloorJson(n);
         if (!out) throw Error(a->json + ": cannot write");
         std::printf("wrote %s\n", a->json.c_str());
+      }
+      if (!a->plot.empty()) {
+        WritePlot(n, a->plot);
+        std::printf("wrote %s\n", a->plot.c_str());
       }
       return 0;
     };

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <sstream>
 
+#include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "acquisition/sim/material_truth.h"
@@ -239,9 +240,19 @@ TEST_F(FieldsCli, ExportsTheFieldsAsCsvHdf5AndVtk) {
 // naming it.
 TEST_F(FieldsCli, TheNoiseFloorCommandPrintsItsTableAndWritesItsJson) {
   const fs::path json = *dir_ / "noise.json";
-  const auto r = testing::RunTubescope(
-      {"noise-floor", rec_.string(), "--frames", "0:2", "--json", json.string()});
+  const fs::path plot = *dir_ / "noise.png";
+  const auto r = testing::RunTubescope({"noise-floor", rec_.string(), "--frames", "0:2", "--json",
+                                        json.string(), "--plot", plot.string()});
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  // The plot: the chart's size, its three curves' colours present.
+  const cv::Mat img = cv::imread(plot.string());
+  ASSERT_EQ(img.cols, 900);
+  ASSERT_EQ(img.rows, 500);
+  for (const cv::Vec3b& bgr : {cv::Vec3b(220, 100, 30), cv::Vec3b(20, 120, 230)}) {
+    cv::Mat near;
+    cv::inRange(img, bgr - cv::Vec3b(30, 30, 30), bgr + cv::Vec3b(30, 30, 30), near);
+    EXPECT_GT(cv::countNonZero(near), 100) << bgr;
+  }
   EXPECT_NE(r.out.find("noise floor over 2 stationary frames (1-2"), std::string::npos) << r.out;
   const fs::path script = *dir_ / "read_noise.py";
   std::ofstream(script) << "import json, sys\n"
