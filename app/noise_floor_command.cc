@@ -12,6 +12,7 @@
 #include "analysis/fields/noise_floor.h"
 #include "analysis/results/field_store.h"
 #include "app/commands.h"
+#include "app/number_list.h"
 #include "core/database/database.h"
 #include "core/record/test_record.h"
 #include "core/util/error.h"
@@ -23,21 +24,19 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-// "A:B" as the first and last frame.
+// "A:B" as the first and last frame (both given).
 std::pair<int, int> FrameRange(const std::string& s) {
-  const auto colon = s.find(':');
+  const auto expected = [&] {
+    return OptionError("--frames", s, "A:B, the first and last stationary frame (0 <= A <= B)");
+  };
+  FrameBounds b;
   try {
-    if (colon == std::string::npos) throw std::invalid_argument(s);
-    std::size_t used = 0;
-    const int a = std::stoi(s.substr(0, colon), &used);
-    if (used != colon) throw std::invalid_argument(s);
-    const std::string rest = s.substr(colon + 1);
-    const int b = std::stoi(rest, &used);
-    if (used != rest.size() || b < a || a < 0) throw std::invalid_argument(s);
-    return {a, b};
-  } catch (const std::exception&) {
-    throw OptionError("--frames", s, "A:B, the first and last stationary frame (0 <= A <= B)");
+    b = ParseFrameRange(s);
+  } catch (const Error&) {
+    throw expected();
   }
+  if (s.find(':') == std::string::npos || !b.first || !b.last) throw expected();
+  return {*b.first, *b.last};
 }
 
 std::string Micro(double x) {

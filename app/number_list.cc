@@ -31,4 +31,33 @@ std::vector<double> ParseNumberList(const std::string& s, std::size_t count,
   return v;
 }
 
+FrameBounds ParseFrameRange(const std::string& s) {
+  FrameBounds o;
+  if (s.empty()) return o;
+  auto number = [&](const std::string& part) {
+    std::size_t used = 0;
+    int v = -1;
+    try {
+      v = std::stoi(part, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != part.size() || v < 0) {
+      throw Error("--frames '" + s + "': expected A:B with frame numbers >= 0 (A:, :B or A too)");
+    }
+    return v;
+  };
+  const auto colon = s.find(':');
+  if (colon == std::string::npos) {
+    o.first = o.last = number(s);
+    return o;
+  }
+  if (colon > 0) o.first = number(s.substr(0, colon));
+  if (colon + 1 < s.size()) o.last = number(s.substr(colon + 1));
+  if (o.first && o.last && *o.first > *o.last) {
+    throw Error("--frames '" + s + "': the first frame is after the last");
+  }
+  return o;
+}
+
 }  // namespace tubescope::app

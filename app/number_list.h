@@ -1,7 +1,9 @@
-// Comma-separated numbers on the command line (--init, --roi, --box, --board, ...).
+// Numbers on the command line: comma-separated lists (--init, --roi, --box, --board, ...) and
+// frame ranges (--frames).
 #pragma once
 
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -11,5 +13,12 @@ namespace tubescope::app {
 // and what was expected.
 std::vector<double> ParseNumberList(const std::string& s, std::size_t count,
                                     const std::string& option);
+
+// An inclusive frame range: "A:B", "A:", ":B" or "A" (frames >= 0); "" has no bounds. Throws
+// Error naming --frames and what was expected (a malformed number, A after B).
+struct FrameBounds {
+  std::optional<int> first, last;
+};
+FrameBounds ParseFrameRange(const std::string& s);
 
 }  // namespace tubescope::app

@@ -12,6 +12,7 @@
 #include "app/cluster_plan.h"
 #include "app/commands.h"
 #include "app/mode_option.h"
+#include "app/number_list.h"
 #include "app/progress_bar.h"
 #include "app/stop_signal.h"
 #include "core/database/run_store.h"
@@ -20,37 +21,7 @@
 #include "reports/csv_export.h"
 
 namespace tubescope::app {
-namespace {
-
-// "A:B", "A:", ":B" or "A" (inclusive).
-void ParseFrameRange(const std::string& s, ProcessOptions& o) {
-  if (s.empty()) return;
-  auto number = [&](const std::string& part) {
-    std::size_t used = 0;
-    int v = -1;
-    try {
-      v = std::stoi(part, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used != part.size() || v < 0) {
-      throw Error("--frames '" + s + "': expected A:B with frame numbers >= 0 (A:, :B or A too)");
-    }
-    return v;
-  };
-  const auto colon = s.find(':');
-  if (colon == std::string::npos) {
-    o.first_frame = o.last_frame = number(s);
-    return;
-  }
-  if (colon > 0) o.first_frame = number(s.substr(0, colon));
-  if (colon + 1 < s.size()) o.last_frame = number(s.substr(colon + 1));
-  if (o.first_frame && o.last_frame && *o.first_frame > *o.last_frame) {
-    throw Error("--frames '" + s + "': the first frame is after the last");
-  }
-}
-
-}  // namespace
+namespace {}  // namespace
 
 std::string ProcessReport(const ProcessSummary& s) {
   std::string out = fmt::format(
@@ -299,7 +270,9 @@ ProcessOptions ProcessOptionsOf(const ProcessArgs& a) {
   o.save_clouds = a.save_clouds;
   o.pipeline.stagger_method = a.stagger;
   o.pipeline.stagger_model = a.stagger_model;
-  ParseFrameRange(a.frames, o);
+  const FrameBounds frames = ParseFrameRange(a.frames);
+  o.first_frame = frames.first;
+  o.last_frame = frames.last;
   o.jobs =
       a.jobs > 0 ? a.jobs : std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / 2);
   o.force = a.force;

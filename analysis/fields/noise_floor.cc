@@ -89,11 +89,11 @@ std::vector<double> Values(const FrameField& f, const std::vector<char>& member,
 std::vector<NoiseFloorRow> Rows(const std::vector<const FrameField*>& frames, const Scopes& s,
                                 double window_mm) {
   std::vector<std::array<Pool, 3>> disp(s.names.size()), strain(s.names.size());
+  StrainOptions o;
+  o.window_mm = window_mm;
+  o.cubic_window_mm = 2.5 * window_mm;
+  o.sigma_target = 0.;
   for (const FrameField* stored : frames) {
-    StrainOptions o;
-    o.window_mm = window_mm;
-    o.cubic_window_mm = 2.5 * window_mm;
-    o.sigma_target = 0.;
     const FrameField f = window_mm > 0. ? StrainsAt(*stored, o) : *stored;
     for (std::size_t k = 0; k < s.names.size(); ++k) {
       for (int c = 0; c < 3; ++c) {
