@@ -7,6 +7,7 @@
 
 #include <functional>
 #include <string>
+#include <vector>
 
 namespace CLI {
 class App;
@@ -74,6 +75,8 @@ struct ExportPaths {
   std::string cycles_csv;  // one row per cycle
   std::string strain_csv;  // the fields, one row per frame and material point
   std::string fields_h5;   // the fields as HDF5
+  std::string gauges_csv;  // the virtual gauges, one row per frame
+  std::vector<std::string> gauges;  // NAME:HEIGHT_MM:ANGLE_DEG:hoop|axial:LENGTH_MM each
   double bulge_k = LocalBulgeOptions{}.noise_k;
 };
 int RunExport(const std::string& record, const std::string& results_dir, const ExportPaths& out);

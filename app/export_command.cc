@@ -4,17 +4,19 @@
 
 #include <fmt/core.h>
 
+#include "analysis/results/field_store.h"
 #include "app/commands.h"
 #include "app/progress_bar.h"
 #include "core/database/load_history_store.h"
 #include "core/database/run_store.h"
 #include "core/record/test_record.h"
 #include "core/util/error.h"
-#include "analysis/results/field_store.h"
 #include "reports/csv_export.h"
 #include "reports/field_export.h"
+#include "reports/field_frames.h"
 #include "reports/frame_meshes.h"
 #include "reports/frames_export.h"
+#include "reports/gauge_export.h"
 #include "reports/mesh_export.h"
 
 namespace tubescope::app {
@@ -47,6 +49,14 @@ void RegisterExport(CLI::App& app, Action& action) {
   cmd->add_option("--fields-h5", a->out.fields_h5,
                   "HDF5 file of the fields: a group per frame, a dataset per column (h5py, "
                   "MATLAB h5read; layout in docs/record-format.md)");
+  cmd->add_option("--gauge", a->out.gauges,
+                  "A virtual strain gauge, NAME:HEIGHT_MM:ANGLE_DEG:hoop|axial:LENGTH_MM (the "
+                  "material line of that length centred there at the reference frame, angle "
+                  "from X towards Z as --strain-csv's); repeat for more")
+      ->take_all();
+  cmd->add_option("--gauges-csv", a->out.gauges_csv,
+                  "CSV of the --gauge readings: one row per frame (engineering strain mm/mm, "
+                  "its sigma, the points fitted, why a gauge has no value; docs/tracking.md)");
   cmd->add_option("--frames-csv", a->out.frames_csv,
                   "CSV with one row per frame: its load, displacement, drift ratio, cycle and "
                   "half-cycle from the imported loading history (tubescope load-history import) "
@@ -65,10 +75,14 @@ void RegisterExport(CLI::App& app, Action& action) {
   cmd->callback([&action, a] {
     const ExportPaths& o = a->out;
     if (o.csv.empty() && o.vtp_dir.empty() && o.frames_csv.empty() && o.cycles_csv.empty() &&
-        o.strain_csv.empty() && o.fields_h5.empty()) {
+        o.strain_csv.empty() && o.fields_h5.empty() && o.gauges_csv.empty()) {
       throw CLI::ValidationError("export",
                                  "give --csv FILE, --frames-csv FILE, --cycles-csv FILE, "
-                                 "--strain-csv FILE, --fields-h5 FILE and/or --vtp DIR");
+                                 "--strain-csv FILE, --fields-h5 FILE, --gauges-csv FILE "
+                                 "and/or --vtp DIR");
+    }
+    if (o.gauges_csv.empty() != o.gauges.empty()) {
+      throw CLI::ValidationError("export", "--gauges-csv FILE and --gauge NAME:... go together");
     }
     action = [a] { return RunExport(a->record, a->results, a->out); };
   });
@@ -105,9 +119,10 @@ void ExportCycles(const TestRecord& record, Database& db, const std::string& fra
   } else if (table.bulge.band.baseline_frames == 0) {
     std::printf("no bulge onset: too few measured frames for the noise band\n");
   } else {
-    std::printf("no bulge onset: no two measured frames in a row beyond the noise band "
-                "(baseline %.3f mm of %d frames, %g robust sigmas)\n",
-                table.bulge.band.baseline_mm, table.bulge.band.baseline_frames, bulge_k);
+    std::printf(
+        "no bulge onset: no two measured frames in a row beyond the noise band "
+        "(baseline %.3f mm of %d frames, %g robust sigmas)\n",
+        table.bulge.band.baseline_mm, table.bulge.band.baseline_frames, bulge_k);
   }
 }
 
@@ -141,6 +156,25 @@ void ExportMeshes(const TestRecord& record, Database& db, const fs::path& dir) {
   std::printf("wrote %zu meshes to %s (meshes.pvd)\n", n, dir.c_str());
 }
 
+// The gauges' CSV, and each gauge's reading at the last frame (or why it has none).
+void ExportGauges(const TestRecord& record, Database& db, const ExportPaths& o) {
+  std::vector<GaugeSpec> gauges;
+  for (const std::string& text : o.gauges) gauges.push_back(ParseGauge(text));
+  const int n = WriteGaugesCsv(record, db, gauges, o.gauges_csv);
+  std::printf("wrote %s: %zu gauges over %d frames\n", o.gauges_csv.c_str(), gauges.size(), n);
+  const FieldFrames frames(record, db);
+  const FrameField last = frames.Load(frames.frames().back());
+  for (const GaugeSpec& g : gauges) {
+    const GaugeReading r = ReadGauge(g, last);
+    if (r.strain) {
+      std::printf("  %s at frame %d: %.0f +- %.0f microstrain (%d points)\n", g.name.c_str(),
+                  last.frame, *r.strain * 1e6, r.sigma * 1e6, r.points);
+    } else {
+      std::printf("  %s at frame %d: no value, %s\n", g.name.c_str(), last.frame, r.reason.c_str());
+    }
+  }
+}
+
 void ExportFields(const TestRecord& record, Database& db, const ExportPaths& o) {
   if (!o.strain_csv.empty()) {
     const int n = WriteStrainCsv(record, db, o.strain_csv);
@@ -150,6 +184,7 @@ void ExportFields(const TestRecord& record, Database& db, const ExportPaths& o) 
     const int n = WriteFieldsH5(record, db, o.fields_h5);
     std::printf("wrote %s: the fields of %d frames\n", o.fields_h5.c_str(), n);
   }
+  if (!o.gauges_csv.empty()) ExportGauges(record, db, o);
   if (!o.vtp_dir.empty() && HasFields(db)) {
     const int n = WriteFieldsVtp(record, db, o.vtp_dir);
     std::printf("wrote the fields of %d frames to %s (fields.pvd)\n", n, o.vtp_dir.c_str());
@@ -158,8 +193,7 @@ void ExportFields(const TestRecord& record, Database& db, const ExportPaths& o) 
 
 }  // namespace
 
-int RunExport(const std::string& record_dir, const std::string& results_dir,
-              const ExportPaths& o) {
+int RunExport(const std::string& record_dir, const std::string& results_dir, const ExportPaths& o) {
   const TestRecord record = TestRecord::Open(record_dir, results_dir);
   const DatabaseStatus status = Database::Inspect(record.database_path());
   if (!status.exists) {

@@ -11,6 +11,7 @@ tubescope_library(reports
     deformation_render.cc
     field_export.cc
     field_frames.cc
+    gauge_export.cc
     field_h5.cc
     frame_meshes.cc
     frames_export.cc

@@ -6,6 +6,7 @@ tubescope_library(fields
     field_tracker.cc
     frame_field.cc
     noise_floor.cc
+    virtual_gauge.cc
   PUBLIC_DEPS
     tubescope::tracking tubescope::surface tubescope::fit tubescope::calibration
     tubescope::record tubescope::util opencv_core Eigen3::Eigen

@@ -341,13 +341,17 @@ TrackLink Link(const CameraTracks& tracks, std::size_t i) {
   return l;
 }
 
-// Whether more than `fraction` of the points placed in the previous frame are not in `now`.
+// Whether more than `fraction` of the points placed in the previous frame are not in `now`,
+// not counting those whose pattern changed (a moved reference would carry the change's texture
+// into them as error).
 bool TooManyLost(const std::vector<char>& before, const StereoTrackFrame& now, double fraction) {
   int had = 0, lost = 0;
   for (std::size_t i = 0; i < before.size() && i < now.world.size(); ++i) {
     if (!before[i]) continue;
     ++had;
-    if (!now.world[i]) ++lost;
+    const bool changed = now.left.points[i].status == TrackStatus::kChanged ||
+                         now.right.points[i].status == TrackStatus::kChanged;
+    if (!now.world[i] && !changed) ++lost;
   }
   return had > 0 && lost > fraction * had;
 }

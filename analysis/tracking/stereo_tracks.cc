@@ -86,16 +86,15 @@ namespace {
 // The reference frame's left -> right matches of `left`'s subsets (into `cross`) and the right
 // anchors there (NaN where the match failed).
 std::vector<Eigen::Vector2d> MatchAcross(const CameraTracks& left, const cv::Mat& right_reference,
-                                         const std::vector<SubsetWarp>& right_start,
-                                         int search_px, std::vector<TrackedPoint>& cross) {
+                                         const std::vector<SubsetWarp>& right_start, int search_px,
+                                         std::vector<TrackedPoint>& cross) {
   const ReferenceSubsets& ref = left.reference();
   cross.resize(ref.size());
-  const SubsetTracker across(ref, right_reference);
+  const SubsetTracker across(ref, right_reference, false);
   cv::parallel_for_(cv::Range(0, static_cast<int>(ref.size())), [&](const cv::Range& r) {
     for (int i = r.start; i < r.end; ++i) {
       const auto k = static_cast<std::size_t>(i);
-      cross[k] = across.Track(k, k < right_start.size() ? right_start[k] : SubsetWarp{},
-                              search_px);
+      cross[k] = across.Track(k, k < right_start.size() ? right_start[k] : SubsetWarp{}, search_px);
     }
   });
   const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -174,8 +173,7 @@ bool StereoTracks::Reanchor(int frame, const cv::Mat& left_image, const cv::Mat&
   return true;
 }
 
-StereoTrackFrame StereoTracks::Triangulate(int frame, CameraTrackFrame left,
-                                           CameraTrackFrame right,
+StereoTrackFrame StereoTracks::Triangulate(int frame, CameraTrackFrame left, CameraTrackFrame right,
                                            const CameraTracks& left_tracks,
                                            const CameraTracks& right_tracks) const {
   StereoTrackFrame out;

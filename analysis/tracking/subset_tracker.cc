@@ -149,10 +149,12 @@ ReferenceSubsets::ReferenceSubsets(const cv::Mat& image, std::vector<cv::Point> 
   }
 }
 
-SubsetTracker::SubsetTracker(const ReferenceSubsets& reference, const cv::Mat& image)
+SubsetTracker::SubsetTracker(const ReferenceSubsets& reference, const cv::Mat& image,
+                             bool residual_limit)
     : reference_(reference),
       image_f_(Prefiltered(image, reference.options().prefilter_sigma_px)),
-      image_(image_f_) {
+      image_(image_f_),
+      residual_limit_(residual_limit) {
   if (image_f_.depth() != CV_32F) image_f_.convertTo(image_f_, CV_32F);  // raw images
   noise_ = 0.5 * (reference.noise_sigma() + EstimateNoiseSigma(image));
 }
@@ -223,7 +225,8 @@ TrackedPoint SubsetTracker::Track(std::size_t i, const SubsetWarp& start) const 
   const double expected = 2. * (n - 6) * noise_ * noise_ * reference_.kept_variance_;
   const double residual = 2. * (1. - out.zncc) * s.f_norm * s.f_norm;  // the ZNSSD
   const double inflation = expected > 0. ? std::sqrt(std::max(1., residual / expected)) : 1.;
-  if (out.ok() && o.max_residual_ratio > 0. && inflation > o.max_residual_ratio) {
+  if (out.ok() && residual_limit_ && o.max_residual_ratio > 0. &&
+      inflation > o.max_residual_ratio) {
     out.status = TrackStatus::kChanged;
   }
   out.sigma_u_px = std::sqrt(2. * s.var_u) * noise_ * inflation;

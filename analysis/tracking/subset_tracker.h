@@ -34,7 +34,9 @@ struct TrackOptions {
   // A match whose residual (ZNSSD) exceeds this many times the one both images' noise
   // explains, in standard deviations, is lost: the pattern itself changed there (flaking
   // paint, a shadow), and its place would carry that change's texture as error. 0: no limit.
-  double max_residual_ratio = 0.;
+  // (A deformation the affine shape cannot follow raises the residual too: a lower limit loses
+  // points at a bulge seen with few pixels; docs/tracking.md.)
+  double max_residual_ratio = 2.5;
 
   template <class Self, class Visit>
   static void Fields(Self& s, Visit& v) {
@@ -115,7 +117,10 @@ class ReferenceSubsets {
 // A later image against the reference subsets. Track() is thread-safe.
 class SubsetTracker {
  public:
-  SubsetTracker(const ReferenceSubsets& reference, const cv::Mat& image);
+  // `residual_limit` false: no match is lost by TrackOptions::max_residual_ratio (a match
+  // across a stereo pair, whose residual holds the views' perspective difference).
+  SubsetTracker(const ReferenceSubsets& reference, const cv::Mat& image,
+                bool residual_limit = true);
   // Subset i from `start` (e.g. its warp in the previous frame).
   TrackedPoint Track(std::size_t i, const SubsetWarp& start) const;
   // The same; where that start does not converge to a match, the subset is first searched for
@@ -133,6 +138,7 @@ class SubsetTracker {
   cv::Mat image_f_;  // CV_32F (prefiltered), for the search
   BsplineImage image_;
   double noise_ = 0.;
+  bool residual_limit_ = true;
 };
 
 }  // namespace tubescope

@@ -8,8 +8,10 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
+#include <fmt/core.h>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -17,6 +19,7 @@
 #include "acquisition/sim/sim_rig.h"
 #include "analysis/fields/field_tracker.h"
 #include "analysis/fields/frame_field.h"
+#include "analysis/fields/virtual_gauge.h"
 #include "analysis/processing/field_processing.h"
 #include "analysis/results/field_store.h"
 #include "analysis/results/result_store.h"
@@ -155,15 +158,15 @@ TEST_F(FieldsCli, AResumedRunGivesTheSameFieldsAndNoFieldsLeavesThemAlone) {
   EXPECT_EQ(testing::ReadFile(last), before5);
 }
 
-// Paint flaking off at the bulge: matches against frame 0 fail there, so the pairs' references
-// move to later frames (counted), the points stay followed, and a run resumed after a chained
-// frame gives the same bytes (the chain's reference images read again).
+// Paint flaking off at the bulge, with no residual limit: matches against frame 0 fail there,
+// so the pairs' references move to later frames (counted), the points stay followed, and a run
+// resumed after a chained frame gives the same bytes (the chain's reference images read again).
 TEST(FieldsFlaking, ThePairsReferencesMoveAndAResumedChainGivesTheSameFields) {
   testing::TempDir dir;
   const fs::path rec = dir / "rec";
   testing::CopyFlakingRecordCalibrated(rec);
-  const auto r = testing::RunTubescope(
-      {"process", rec.string(), "--uncertainty-samples", "0", "--no-mesh-files"});
+  const auto r = testing::RunTubescope({"process", rec.string(), "--uncertainty-samples", "0",
+                                        "--no-mesh-files", "--field-max-residual", "0"});
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   EXPECT_NE(r.out.find(" reference updates, 0 re-anchored)"), std::string::npos) << r.out;
   const TestRecord record = TestRecord::Open(rec);
@@ -185,13 +188,46 @@ TEST(FieldsFlaking, ThePairsReferencesMoveAndAResumedChainGivesTheSameFields) {
   }
   fs::remove(record.ResultPath(FieldPath(last - 1)));
   fs::remove(record.ResultPath(FieldPath(last)));
-  const auto again = testing::RunTubescope({"process", rec.string()});
+  const auto again = testing::RunTubescope({"process", rec.string(), "--field-max-residual", "0"});
   ASSERT_EQ(again.exit_code, 0) << again.out << again.err;
   EXPECT_NE(again.out.find("2 made"), std::string::npos) << again.out;
   for (int k = 0; k < 2; ++k) {
     EXPECT_EQ(testing::ReadFile(record.ResultPath(FieldPath(last - 1 + k))), before[k])
         << "frame " << last - 1 + k;
   }
+}
+
+// The same paint with the default residual limit: the changed matches are lost ("pattern
+// changed") rather than followed with the new paint's texture as error, they move no reference,
+// and the points lost are those of the flaking band (40-180 mm up the tube on this record).
+TEST(FieldsFlaking, ChangedPaintIsLostByTheResidualLimitAndMovesNoReference) {
+  testing::TempDir dir;
+  const fs::path rec = dir / "rec";
+  testing::CopyFlakingRecordCalibrated(rec);
+  const auto r = testing::RunTubescope(
+      {"process", rec.string(), "--uncertainty-samples", "0", "--no-mesh-files"});
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  const TestRecord record = TestRecord::Open(rec);
+  const FrameField first = ReadFieldFile(record.ResultPath(FieldPath(0)));
+  const FrameField end =
+      ReadFieldFile(record.ResultPath(FieldPath(testing::FlakingConfig().frames - 1)));
+  ASSERT_EQ(first.points.size(), end.points.size());
+  EXPECT_EQ(end.reference_updates, 0);
+  for (const CameraFieldStats& c : end.cameras) EXPECT_EQ(c.reference_frame, 0) << c.camera;
+  int placed = 0, lost = 0, in_band = 0;
+  for (std::size_t i = 0; i < end.points.size(); ++i) {
+    if (!first.points[i].followed()) continue;
+    ++placed;
+    if (end.points[i].followed()) continue;
+    ++lost;
+    const double h = end.points[i].y_ref;
+    if (h > 30. && h < 190.) ++in_band;
+  }
+  std::printf("last frame: %d of %d placed points lost, %d of them in the band\n", lost, placed,
+              in_band);
+  EXPECT_GT(lost, placed / 10);
+  EXPECT_LT(lost, placed / 2);
+  EXPECT_GE(in_band, 0.9 * lost);
 }
 
 TEST_F(FieldsCli, ExportsTheFieldsAsCsvHdf5AndVtk) {
@@ -233,6 +269,70 @@ TEST_F(FieldsCli, ExportsTheFieldsAsCsvHdf5AndVtk) {
   EXPECT_EQ(std::count(pvd.begin(), pvd.end(), '\n'), 11) << pvd;  // 5 lines + 6 data sets
   EXPECT_NE(pvd.find("file=\"fields_000005.vtp\""), std::string::npos) << pvd;
   EXPECT_GT(fs::file_size(vtp / "fields_000005.vtp"), 10000u);
+}
+
+// Virtual gauges from the command line: one at the last frame's peak hoop strain reads a
+// hoop strain there (zero at the reference), one where no pair sees the tube has no value and
+// says why in its note column, and a malformed gauge is refused naming it.
+TEST_F(FieldsCli, ExportsVirtualGaugesAndSaysWhyOneHasNoValue) {
+  const TestRecord record = TestRecord::Open(rec_);
+  const FrameField f5 = ReadFieldFile(record.ResultPath(FieldPath(5)));
+  // The largest hoop strain where a 30 mm hoop gauge has points enough.
+  const FieldPoint* peak = nullptr;
+  for (const FieldPoint& p : f5.points) {
+    if (!p.has_strain() || (peak && p.e_hoop <= peak->e_hoop)) continue;
+    const GaugeReading r =
+        ReadGauge({"peak", p.y_ref, p.angle_deg, GaugeDirection::kHoop, 30.}, f5);
+    if (r.strain) peak = &p;
+  }
+  ASSERT_NE(peak, nullptr);
+  double unseen = -1.;  // an angle with no followed point within 30 degrees
+  for (double a = 0.; a < 360. && unseen < 0.; a += 5.) {
+    const bool near = std::any_of(f5.points.begin(), f5.points.end(), [&](const FieldPoint& p) {
+      return p.followed() && std::abs(std::remainder(p.angle_deg - a, 360.)) < 30.;
+    });
+    if (!near) unseen = a;
+  }
+  ASSERT_GE(unseen, 0.);
+  const fs::path csv = *dir_ / "gauges.csv";
+  const std::string at_peak =
+      fmt::format("peak:{:.1f}:{:.1f}:hoop:30", peak->y_ref, peak->angle_deg);
+  const std::string behind = fmt::format("behind:{:.1f}:{:.1f}:axial:30", peak->y_ref, unseen);
+  const std::optional<double> expected = ReadGauge(ParseGauge(at_peak), f5).strain;
+  ASSERT_TRUE(expected);
+  const auto e = testing::RunTubescope({"export", rec_.string(), "--gauges-csv", csv.string(),
+                                        "--gauge", at_peak, "--gauge", behind});
+  ASSERT_EQ(e.exit_code, 0) << e.out << e.err;
+  std::printf("%s", e.out.c_str());
+  std::vector<std::vector<std::string>> rows;
+  std::stringstream in(testing::ReadFile(csv));
+  for (std::string line; std::getline(in, line);) {
+    rows.emplace_back();
+    std::stringstream cells(line);
+    for (std::string c; std::getline(cells, c, ',');) rows.back().push_back(c);
+    if (!line.empty() && line.back() == ',') rows.back().push_back("");
+  }
+  ASSERT_EQ(rows.size(), 7u);  // the header and six frames
+  const std::vector<std::string> header = {"frame",         "timestamp_s", "peak",   "peak_sigma",
+                                           "peak_points",   "peak_note",   "behind", "behind_sigma",
+                                           "behind_points", "behind_note"};
+  EXPECT_EQ(rows[0], header);
+  EXPECT_EQ(std::stod(rows[1][2]), 0.) << "the reference frame reads zero";
+  const double strain = std::stod(rows[6][2]), sigma = std::stod(rows[6][3]);
+  EXPECT_GT(strain, 3. * sigma) << "a hoop strain at the peak, beyond its sigma";
+  EXPECT_NEAR(strain, *expected, 1e-8) << "the library's reading of the same gauge";
+  EXPECT_GT(sigma, 0.);
+  EXPECT_EQ(rows[6][6], "") << "no value behind the tube";
+  EXPECT_EQ(rows[6][8], "0");
+  EXPECT_NE(rows[6][9].find("only 0 followed points"), std::string::npos) << rows[6][9];
+  EXPECT_NE(e.out.find("behind at frame 5: no value"), std::string::npos) << e.out;
+  const auto bad = testing::RunTubescope(
+      {"export", rec_.string(), "--gauges-csv", csv.string(), "--gauge", "SG1:100:90:diagonal:5"});
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.err.find("gauge 'SG1:100:90:diagonal:5': direction 'diagonal' is not hoop or "
+                         "axial"),
+            std::string::npos)
+      << bad.err;
 }
 
 // The noise floor from the command line: its table and the JSON a script reads (the keys the

@@ -25,6 +25,7 @@
 #include "analysis/fields/field_tracker.h"
 #include "analysis/fields/frame_field.h"
 #include "analysis/fields/noise_floor.h"
+#include "analysis/fields/virtual_gauge.h"
 #include "analysis/processing/field_processing.h"
 #include "analysis/processing/record_processing.h"
 #include "analysis/results/field_store.h"
@@ -165,10 +166,65 @@ Eigen::Matrix3d ReferenceRotation(const TestRecord& record, Database& db, int fr
   throw std::runtime_error("no corrected cylinder in the reference frame");
 }
 
+// The true engineering strain of the material line of length L (mm) centred at material point
+// (theta, h), along the hoop or the axis: its length at `st` over its length at `s0`, minus 1
+// (a polyline of 40 segments).
+double TrueLineStrain(const sim::Specimen& s0, const sim::Specimen& st, double theta, double h,
+                      bool hoop, double L) {
+  double before = 0., after = 0.;
+  Eigen::Vector3d p0 = Eigen::Vector3d::Zero(), p1 = Eigen::Vector3d::Zero();
+  for (int k = 0; k <= 40; ++k) {
+    const double f = (k / 40. - 0.5) * L;
+    const double th = hoop ? theta + f / s0.radius_mm : theta, hh = hoop ? h : h + f;
+    const Eigen::Vector3d q0 = s0.SurfacePoint(th, hh);
+    const Eigen::Vector3d q1 = q0 + sim::MaterialDisplacement(s0, st, th, hh);
+    if (k > 0) before += (q0 - p0).norm(), after += (q1 - p1).norm();
+    p0 = q0, p1 = q1;
+  }
+  return after / before - 1.;
+}
+
+// Virtual gauges centred at every 25th point with a strain (hoop and axial, 20 and 40 mm)
+// against their material lines' truth: per kind, how many read a value, the error's RMS and
+// largest, the share within 200 microstrain + 3 % of the truth, the z-score RMS. Whether every
+// gauge with a value met its bar.
+bool PrintGaugeErrors(const FrameField& f, const std::vector<Truth>& truth, const sim::SimRig& rig,
+                      int ref_frame) {
+  const sim::Specimen s0 = rig.SpecimenAt(ref_frame), st = rig.SpecimenAt(f.frame);
+  bool all_met = true;
+  for (const bool hoop : {true, false}) {
+    for (const double L : {20., 40.}) {
+      std::vector<double> err, z;
+      int asked = 0, within = 0;
+      for (std::size_t i = 0; i < f.points.size(); i += 25) {
+        const FieldPoint& p = f.points[i];
+        if (!truth[i].ok || !p.has_strain()) continue;
+        ++asked;
+        const GaugeSpec g{"g", p.y_ref, p.angle_deg,
+                          hoop ? GaugeDirection::kHoop : GaugeDirection::kAxial, L};
+        const GaugeReading r = ReadGauge(g, f);
+        if (!r.strain) continue;
+        const double t = TrueLineStrain(s0, st, truth[i].theta, truth[i].h, hoop, L);
+        err.push_back(*r.strain - t);
+        z.push_back(r.sigma > 0. ? err.back() / r.sigma : 0.);
+        if (std::abs(err.back()) <= 200e-6 + 0.03 * std::abs(t)) ++within;
+      }
+      all_met &= within == static_cast<int>(err.size());
+      std::printf(
+          "  gauge %s %2.0fmm  %3zu/%3d read | error RMS %5.0f max %6.0f | within bar "
+          "%3d/%3zu | z RMS %4.2f\n",
+          hoop ? "hoop " : "axial", L, err.size(), asked, 1e6 * Rms(err), 1e6 * MaxAbs(err), within,
+          err.size(), Rms(z));
+    }
+  }
+  return all_met;
+}
+
 // Every frame's rows: all pairs, each pair, the other windows; whether every frame met the bars.
 bool PrintFrames(const TestRecord& record, Database& db, const sim::SimRig& rig,
                  const std::vector<Truth>& truth, int ref, const Eigen::Matrix3d& R,
-                 const std::vector<double>& windows, int dump_frame, const std::string& dump) {
+                 const std::vector<double>& windows, int dump_frame, const std::string& dump,
+                 bool gauges) {
   bool all_met = true;
   for (const FieldFrameRow& row : FieldStore(db).Frames()) {
     const FrameField f = ReadFieldFile(record.ResultPath(row.path));
@@ -179,6 +235,7 @@ bool PrintFrames(const TestRecord& record, Database& db, const sim::SimRig& rig,
     std::printf("\n");
     const Errors all = FrameErrors(f, truth, rig, ref, R, -1);
     all_met &= PrintErrors("all", all);
+    if (gauges) PrintGaugeErrors(f, truth, rig, ref);
     if (f.frame == dump_frame && !dump.empty()) Dump(dump, all);
     for (int p = 0; p < static_cast<int>(record.rig().pairs.size()); ++p) {
       PrintErrors(record.rig().pairs[static_cast<std::size_t>(p)].id.c_str(),
@@ -251,6 +308,8 @@ int main(int argc, char** argv) {
   std::string dump_file;
   cli.add_option("--dump-frame", dump_frame, "Write this frame's per-point strain errors...");
   cli.add_option("--dump", dump_file, "...to this CSV");
+  bool gauges = true;
+  cli.add_option("--gauges", gauges, "Virtual gauges against their lines' truth (0 / 1)");
   int calibration_draws = 0;
   cli.add_option("--calibration-draws", calibration_draws,
                  "Calibrations drawn per frame (the displacement sigma's calibration part)")
@@ -299,7 +358,7 @@ int main(int argc, char** argv) {
     std::printf("%5s %-6s %11s | %-23s | strain error RMS microstrain at %.0f mm\n", "frame",
                 "pairs", "followed", "u error RMS mm (r t a)", po.fields.strain.window_mm);
     const bool all_met = PrintFrames(record, *db, sim::SimRig(config), truth, fs_.reference_frame,
-                                     R, windows, dump_frame, dump_file);
+                                     R, windows, dump_frame, dump_file, gauges);
     std::printf("\nevery frame within the bars at the default window: %s\n",
                 all_met ? "met" : "NOT MET");
   } catch (const std::exception& e) {

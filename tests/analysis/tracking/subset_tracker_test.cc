@@ -168,7 +168,9 @@ TEST(SubsetTracker, AChangedPatternIsLostByItsResidualWithALimitSet) {
   const std::vector<cv::Point> points = {{200, 60}, {80, 160}};
   const cv::Mat reference = Render(blobs, kW, kH, nullptr, 2., 21);
   const SubsetWarp start{3., -2.};
-  const ReferenceSubsets plain(reference, points);
+  TrackOptions unlimited;
+  unlimited.max_residual_ratio = 0.;
+  const ReferenceSubsets plain(reference, points, unlimited);
   const SubsetTracker without(plain, later);
   const TrackedPoint blended = without.Track(1, start);
   ASSERT_TRUE(blended.ok()) << ToString(blended.status) << " " << blended.zncc;

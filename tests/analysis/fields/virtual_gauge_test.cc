@@ -1,0 +1,104 @@
+// Virtual strain gauges read the engineering strain of their material line from the followed
+// points' displacements: on a tube whose field is known (a radial expansion, a hoop stretch, an
+// axial shortening, with noise) each gauge reads its line's strain within its sigma, and a
+// gauge over lost points has no value and says why.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "analysis/fields/virtual_gauge.h"
+#include "core/util/error.h"
+
+namespace tubescope {
+namespace {
+
+constexpr double kR = 100.;
+
+// Points every 4 degrees and 7 mm on a 100 mm tube, 0-600 mm high; u_r = 0.002 R, u_t = 0.0005
+// s (s the arc length from 0 degrees, -180 to 180), u_a = -0.001 (y - 300), each with noise of
+// `noise` mm.
+FrameField Tube(double noise, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> n(0., noise);
+  FrameField f;
+  for (double y = 0.; y <= 600.; y += 7.) {
+    for (double deg = 0.; deg < 360.; deg += 4.) {
+      FieldPoint p;
+      const double th = deg * M_PI / 180.;
+      p.x_ref = kR * std::cos(th), p.y_ref = y, p.z_ref = kR * std::sin(th), p.angle_deg = deg;
+      const double s = kR * std::remainder(th, 2. * M_PI);
+      p.u_radial_mm = 0.002 * kR + n(rng);
+      p.u_tangential_mm = 0.0005 * s + n(rng);
+      p.u_axial_mm = -0.001 * (y - 300.) + n(rng);
+      p.sigma_u_radial_mm = p.sigma_u_tangential_mm = p.sigma_u_axial_mm = noise;
+      p.x = p.x_ref, p.y = p.y_ref, p.z = p.z_ref;  // followed
+      f.points.push_back(p);
+    }
+  }
+  return f;
+}
+
+TEST(VirtualGauge, ReadsItsLinesEngineeringStrainWithinItsSigma) {
+  const FrameField field = Tube(0.005, 3);
+  const GaugeReading hoop = ReadGauge(ParseGauge("H1:300:0:hoop:40"), field);
+  ASSERT_TRUE(hoop.strain) << hoop.reason;
+  const double true_hoop = 0.0025;  // (1 + 0.0005 + u_r / R) - 1, the rest second order
+  EXPECT_NEAR(*hoop.strain, true_hoop, 4. * hoop.sigma);
+  EXPECT_GT(hoop.sigma, 0.);
+  EXPECT_LT(hoop.sigma, 300e-6);
+  EXPECT_GE(hoop.points, 6);
+  const GaugeReading axial = ReadGauge(ParseGauge("A1:150:90:axial:50"), field);
+  ASSERT_TRUE(axial.strain) << axial.reason;
+  EXPECT_NEAR(*axial.strain, -0.001, 4. * axial.sigma);
+  EXPECT_LT(axial.sigma, 300e-6);
+  // Without noise the readings are the field's to a microstrain.
+  const FrameField exact = Tube(0., 0);
+  EXPECT_NEAR(*ReadGauge(ParseGauge("H2:300:90:hoop:40"), exact).strain, true_hoop, 1e-6);
+  EXPECT_NEAR(*ReadGauge(ParseGauge("A2:300:270:axial:60"), exact).strain, -0.001, 1e-6);
+}
+
+TEST(VirtualGauge, AGaugeOverLostPointsHasNoValueAndSaysWhy) {
+  FrameField field = Tube(0., 0);
+  for (FieldPoint& p : field.points) {
+    // Lost: everything above 400 mm, and the half of the hoop line at 200 mm past 90 degrees.
+    if (p.y_ref > 400. ||
+        (std::abs(p.y_ref - 200.) < 15. && p.angle_deg > 90. && p.angle_deg < 120.)) {
+      p.x = p.y = p.z = std::nan("");
+    }
+  }
+  const GaugeReading above = ReadGauge(ParseGauge("top:500:0:axial:30"), field);
+  EXPECT_FALSE(above.strain);
+  EXPECT_NE(above.reason.find("only 0 followed points"), std::string::npos) << above.reason;
+  const GaugeReading half = ReadGauge(ParseGauge("half:200:90:hoop:40"), field);
+  EXPECT_FALSE(half.strain);
+  EXPECT_NE(half.reason.find("second half"), std::string::npos) << half.reason;
+  EXPECT_TRUE(ReadGauge(ParseGauge("whole:200:45:hoop:40"), field).strain);
+}
+
+TEST(VirtualGauge, ASpecThatCannotBeReadNamesThePartThatIsWrong) {
+  const GaugeSpec g = ParseGauge("SG3:150.5:-90:axial:5");
+  EXPECT_EQ(g.name, "SG3");
+  EXPECT_EQ(g.height_mm, 150.5);
+  EXPECT_EQ(g.angle_deg, -90.);
+  EXPECT_EQ(g.direction, GaugeDirection::kAxial);
+  EXPECT_EQ(g.length_mm, 5.);
+  auto message = [](const std::string& text) {
+    try {
+      ParseGauge(text);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message("SG3:150:90:diagonal:5").find("'diagonal' is not hoop or axial"),
+            std::string::npos);
+  EXPECT_NE(message("SG3:1x0:90:hoop:5").find("the height '1x0' is not a number"),
+            std::string::npos);
+  EXPECT_NE(message("SG3:150:90:hoop").find("expected NAME:HEIGHT_MM"), std::string::npos);
+  EXPECT_NE(message("SG3:150:90:hoop:0").find("not positive"), std::string::npos);
+  EXPECT_NE(message("S G:150:90:hoop:5").find("commas, spaces"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace tubescope
