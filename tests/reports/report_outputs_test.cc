@@ -249,7 +249,7 @@ TEST(ReportOutputs, VtpExportRoundTripAndCommand) {
   const auto none = testing::RunTubescope({"export", dir.string()});
   EXPECT_NE(none.exit_code, 0);
   EXPECT_NE(none.err.find("give --csv FILE, --frames-csv FILE, --cycles-csv FILE, --strain-csv "
-                          "FILE, --fields-h5 FILE and/or --vtp DIR"),
+                          "FILE, --fields-h5 FILE, --gauges-csv FILE and/or --vtp DIR"),
             std::string::npos)
       << none.err;
   // The meshes' time collection for ParaView, one data set a frame.
