@@ -13,7 +13,6 @@
 #include "core/util/error.h"
 #include "reports/csv_export.h"
 #include "reports/field_export.h"
-#include "reports/field_frames.h"
 #include "reports/frame_meshes.h"
 #include "reports/frames_export.h"
 #include "reports/gauge_export.h"
@@ -160,17 +159,17 @@ void ExportMeshes(const TestRecord& record, Database& db, const fs::path& dir) {
 void ExportGauges(const TestRecord& record, Database& db, const ExportPaths& o) {
   std::vector<GaugeSpec> gauges;
   for (const std::string& text : o.gauges) gauges.push_back(ParseGauge(text));
-  const int n = WriteGaugesCsv(record, db, gauges, o.gauges_csv);
-  std::printf("wrote %s: %zu gauges over %d frames\n", o.gauges_csv.c_str(), gauges.size(), n);
-  const FieldFrames frames(record, db);
-  const FrameField last = frames.Load(frames.frames().back());
-  for (const GaugeSpec& g : gauges) {
-    const GaugeReading r = ReadGauge(g, last);
+  const GaugesWritten w = WriteGaugesCsv(record, db, gauges, o.gauges_csv);
+  std::printf("wrote %s: %zu gauges over %d frames\n", o.gauges_csv.c_str(), gauges.size(),
+              w.frames);
+  for (std::size_t k = 0; k < gauges.size(); ++k) {
+    const GaugeReading& r = w.last[k];
+    const char* name = gauges[k].name.c_str();
     if (r.strain) {
-      std::printf("  %s at frame %d: %.0f +- %.0f microstrain (%d points)\n", g.name.c_str(),
-                  last.frame, *r.strain * 1e6, r.sigma * 1e6, r.points);
+      std::printf("  %s at frame %d: %.0f +- %.0f microstrain (%d points)\n", name, w.last_frame,
+                  *r.strain * 1e6, r.sigma * 1e6, r.points);
     } else {
-      std::printf("  %s at frame %d: no value, %s\n", g.name.c_str(), last.frame, r.reason.c_str());
+      std::printf("  %s at frame %d: no value, %s\n", name, w.last_frame, r.reason.c_str());
     }
   }
 }

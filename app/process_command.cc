@@ -21,8 +21,6 @@
 #include "reports/csv_export.h"
 
 namespace tubescope::app {
-namespace {}  // namespace
-
 std::string ProcessReport(const ProcessSummary& s) {
   std::string out = fmt::format(
       "frames in range {}: {} processed, {} already done (skipped), {} failed  ({:.1f} s",

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <map>
+#include <optional>
 #include <string>
 
 #include "core/database/load_history_store.h"
@@ -17,9 +18,9 @@ namespace fs = std::filesystem;
 namespace {
 
 // Each field frame's place in the imported loading history (none without one).
-std::map<int, FrameLoad> Loads(Database& db, const std::vector<FieldFrameRef>& frames) {
+std::map<int, FrameLoad> Loads(const std::optional<StoredLoadHistory>& stored,
+                               const std::vector<FieldFrameRef>& frames) {
   std::map<int, FrameLoad> out;
-  const auto stored = LoadHistoryStore(db).Load();
   if (!stored) return out;
   std::vector<FrameTime> times;
   for (const FieldFrameRef& f : frames) times.push_back({f.frame, f.timestamp_s});
@@ -39,21 +40,23 @@ std::string LoadCells(const std::map<int, FrameLoad>& loads, int frame) {
 
 }  // namespace
 
-int WriteGaugesCsv(const TestRecord& record, Database& db, const std::vector<GaugeSpec>& gauges,
-                   const fs::path& file) {
+GaugesWritten WriteGaugesCsv(const TestRecord& record, Database& db,
+                             const std::vector<GaugeSpec>& gauges, const fs::path& file) {
   const FieldFrames frames(record, db);
-  const std::map<int, FrameLoad> loads = Loads(db, frames.frames());
-  const bool history = LoadHistoryStore(db).Load().has_value();
+  const auto stored = LoadHistoryStore(db).Load();
+  const std::map<int, FrameLoad> loads = Loads(stored, frames.frames());
   std::string out = "frame,timestamp_s";
-  if (history) out += ",load_kN,displacement_mm,cycle";
+  if (stored) out += ",load_kN,displacement_mm,cycle";
   for (const GaugeSpec& g : gauges) {
     out += fmt::format(",{0},{0}_sigma,{0}_points,{0}_note", g.name);
   }
   out += "\n";
+  GaugesWritten written;
   for (const FieldFrameRef& f : frames.frames()) {
     const FrameField field = frames.Load(f);
     out += fmt::format("{},{:.6f}", f.frame, f.timestamp_s);
-    if (history) out += LoadCells(loads, f.frame);
+    if (stored) out += LoadCells(loads, f.frame);
+    written.last.clear();
     for (const GaugeSpec& g : gauges) {
       const GaugeReading r = ReadGauge(g, field);
       if (r.strain) {
@@ -61,11 +64,14 @@ int WriteGaugesCsv(const TestRecord& record, Database& db, const std::vector<Gau
       } else {
         out += fmt::format(",,,{},{}", r.points, r.reason);
       }
+      written.last.push_back(r);
     }
     out += "\n";
+    written.last_frame = f.frame;
   }
   WriteTextAtomically(file, out);
-  return static_cast<int>(frames.frames().size());
+  written.frames = static_cast<int>(frames.frames().size());
+  return written;
 }
 
 }  // namespace tubescope

@@ -13,9 +13,16 @@
 
 namespace tubescope {
 
-// Writes atomically; returns the frames written. Error naming the record when no frame has a
-// field, or the file that cannot be written.
-int WriteGaugesCsv(const TestRecord& record, Database& db, const std::vector<GaugeSpec>& gauges,
-                   const std::filesystem::path& file);
+// What was written: the frames, and the last frame with each gauge's reading there.
+struct GaugesWritten {
+  int frames = 0;
+  int last_frame = 0;
+  std::vector<GaugeReading> last;  // one per gauge, in order
+};
+// Writes atomically. Error naming the record when no frame has a field, or the file that
+// cannot be written.
+GaugesWritten WriteGaugesCsv(const TestRecord& record, Database& db,
+                             const std::vector<GaugeSpec>& gauges,
+                             const std::filesystem::path& file);
 
 }  // namespace tubescope
