@@ -10,6 +10,7 @@ add_executable(tubescope
   export_command.cc
   fake_cameras_command.cc
   main.cc
+  measurement_report_command.cc
   info_command.cc
   live_summary.cc
   load_history_command.cc

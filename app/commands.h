@@ -40,6 +40,7 @@ void RegisterMerge(CLI::App& app, Action& action);
 void RegisterStatus(CLI::App& app, Action& action);
 void RegisterClusterTask(CLI::App& app, Action& action);
 void RegisterNoiseFloor(CLI::App& app, Action& action);
+void RegisterMeasurementReport(CLI::App& app, Action& action);
 }  // namespace tubescope::app
 namespace tubescope {
 class Database;
@@ -75,8 +76,9 @@ struct ExportPaths {
   std::string cycles_csv;  // one row per cycle
   std::string strain_csv;  // the fields, one row per frame and material point
   std::string fields_h5;   // the fields as HDF5
-  std::string gauges_csv;  // the virtual gauges, one row per frame
-  std::vector<std::string> gauges;  // NAME:HEIGHT_MM:ANGLE_DEG:hoop|axial:LENGTH_MM each
+  std::string gauges_csv;  // the virtual gauges and extensometers, one row per frame
+  std::vector<std::string> gauges;         // NAME:HEIGHT_MM:ANGLE_DEG:hoop|axial:LENGTH_MM each
+  std::vector<std::string> extensometers;  // NAME:HEIGHT1_MM:ANGLE1_DEG:HEIGHT2_MM:ANGLE2_DEG
   double bulge_k = LocalBulgeOptions{}.noise_k;
 };
 int RunExport(const std::string& record, const std::string& results_dir, const ExportPaths& out);

@@ -53,9 +53,16 @@ void RegisterExport(CLI::App& app, Action& action) {
                   "material line of that length centred there at the reference frame, angle "
                   "from X towards Z as --strain-csv's); repeat for more")
       ->take_all();
+  cmd->add_option("--extensometer", a->out.extensometers,
+                  "A virtual extensometer, NAME:HEIGHT1_MM:ANGLE1_DEG:HEIGHT2_MM:ANGLE2_DEG (two "
+                  "material points at the reference frame; one angle twice: along a generator); "
+                  "repeat for more")
+      ->take_all();
   cmd->add_option("--gauges-csv", a->out.gauges_csv,
-                  "CSV of the --gauge readings: one row per frame (engineering strain mm/mm, "
-                  "its sigma, the points fitted, why a gauge has no value; docs/tracking.md)");
+                  "CSV of the virtual instruments' readings, rig.yaml's gauges: and "
+                  "extensometers: and those given here: one row per frame (a gauge's "
+                  "engineering strain mm/mm, an extensometer's change of length mm and strain, "
+                  "their sigmas, the points fitted, why one has no value; docs/tracking.md)");
   cmd->add_option("--frames-csv", a->out.frames_csv,
                   "CSV with one row per frame: its load, displacement, drift ratio, cycle and "
                   "half-cycle from the imported loading history (tubescope load-history import) "
@@ -80,8 +87,9 @@ void RegisterExport(CLI::App& app, Action& action) {
                                  "--strain-csv FILE, --fields-h5 FILE, --gauges-csv FILE "
                                  "and/or --vtp DIR");
     }
-    if (o.gauges_csv.empty() != o.gauges.empty()) {
-      throw CLI::ValidationError("export", "--gauges-csv FILE and --gauge NAME:... go together");
+    if (o.gauges_csv.empty() && !(o.gauges.empty() && o.extensometers.empty())) {
+      throw CLI::ValidationError("export",
+                                 "--gauge and --extensometer are written by --gauges-csv FILE");
     }
     action = [a] { return RunExport(a->record, a->results, a->out); };
   });
@@ -155,16 +163,11 @@ void ExportMeshes(const TestRecord& record, Database& db, const fs::path& dir) {
   std::printf("wrote %zu meshes to %s (meshes.pvd)\n", n, dir.c_str());
 }
 
-// The gauges' CSV, and each gauge's reading at the last frame (or why it has none).
-void ExportGauges(const TestRecord& record, Database& db, const ExportPaths& o) {
-  std::vector<GaugeSpec> gauges;
-  for (const std::string& text : o.gauges) gauges.push_back(ParseGauge(text));
-  const GaugesWritten w = WriteGaugesCsv(record, db, gauges, o.gauges_csv);
-  std::printf("wrote %s: %zu gauges over %d frames\n", o.gauges_csv.c_str(), gauges.size(),
-              w.frames);
-  for (std::size_t k = 0; k < gauges.size(); ++k) {
+// Each instrument's reading at the last frame, or why it has none.
+void PrintLast(const VirtualInstruments& in, const GaugesWritten& w) {
+  for (std::size_t k = 0; k < in.gauges.size(); ++k) {
     const GaugeReading& r = w.last[k];
-    const char* name = gauges[k].name.c_str();
+    const char* name = in.gauges[k].name.c_str();
     if (r.strain) {
       std::printf("  %s at frame %d: %.0f +- %.0f microstrain (%d points)\n", name, w.last_frame,
                   *r.strain * 1e6, r.sigma * 1e6, r.points);
@@ -172,6 +175,32 @@ void ExportGauges(const TestRecord& record, Database& db, const ExportPaths& o) 
       std::printf("  %s at frame %d: no value, %s\n", name, w.last_frame, r.reason.c_str());
     }
   }
+  for (std::size_t k = 0; k < in.extensometers.size(); ++k) {
+    const ExtensometerReading& r = w.last_extensometers[k];
+    const char* name = in.extensometers[k].name.c_str();
+    if (r.change_mm) {
+      std::printf("  %s at frame %d: %+.4f +- %.4f mm over %.1f mm (%.0f microstrain)\n", name,
+                  w.last_frame, *r.change_mm, r.sigma_mm, r.length_mm,
+                  *r.change_mm / r.length_mm * 1e6);
+    } else {
+      std::printf("  %s at frame %d: no value, %s\n", name, w.last_frame, r.reason.c_str());
+    }
+  }
+}
+
+// The instruments' CSV (rig.yaml's and the command line's), and each one's last reading.
+void ExportGauges(const TestRecord& record, Database& db, const ExportPaths& o) {
+  const VirtualInstruments in =
+      CollectInstruments(record.rig(), record.rig_path(), o.gauges, o.extensometers);
+  if (in.empty()) {
+    throw Error(record.rig_path().string() +
+                ": no gauges: or extensometers: and none given (--gauge, --extensometer) for "
+                "--gauges-csv");
+  }
+  const GaugesWritten w = WriteGaugesCsv(record, db, in, o.gauges_csv);
+  std::printf("wrote %s: %zu gauges and %zu extensometers over %d frames\n", o.gauges_csv.c_str(),
+              in.gauges.size(), in.extensometers.size(), w.frames);
+  PrintLast(in, w);
 }
 
 void ExportFields(const TestRecord& record, Database& db, const ExportPaths& o) {

@@ -59,6 +59,7 @@ int main(int argc, char** argv) {
   app::RegisterStatus(cli, action);
   app::RegisterClusterTask(cli, action);
   app::RegisterNoiseFloor(cli, action);
+  app::RegisterMeasurementReport(cli, action);
 
   try {
     cli.parse(argc, argv);

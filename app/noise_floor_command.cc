@@ -24,21 +24,6 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-// "A:B" as the first and last frame (both given).
-std::pair<int, int> FrameRange(const std::string& s) {
-  const auto expected = [&] {
-    return OptionError("--frames", s, "A:B, the first and last stationary frame (0 <= A <= B)");
-  };
-  FrameBounds b;
-  try {
-    b = ParseFrameRange(s);
-  } catch (const Error&) {
-    throw expected();
-  }
-  if (s.find(':') == std::string::npos || !b.first || !b.last) throw expected();
-  return {*b.first, *b.last};
-}
-
 std::string Micro(double x) {
   return std::isfinite(x) ? fmt::format("{:6.0f}", 1e6 * x) : "     -";
 }
@@ -125,7 +110,8 @@ void RegisterNoiseFloor(CLI::App& app, Action& action) {
                   "display: xvfb-run)");
   cmd->callback([&action, a] {
     action = [a] {
-      const auto [first, last] = FrameRange(a->frames);
+      const auto [first, last] =
+          ParseClosedFrameRange(a->frames, "--frames", "the first and last stationary frame");
       const TestRecord record = TestRecord::Open(a->record, a->results);
       auto db = Database::Open(record.database_path());
       std::vector<FrameField> fields;

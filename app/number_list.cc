@@ -5,6 +5,7 @@
 #include <fmt/core.h>
 
 #include "core/util/error.h"
+#include "core/util/options.h"
 
 namespace tubescope::app {
 
@@ -58,6 +59,19 @@ FrameBounds ParseFrameRange(const std::string& s) {
     throw Error("--frames '" + s + "': the first frame is after the last");
   }
   return o;
+}
+
+std::pair<int, int> ParseClosedFrameRange(const std::string& s, const std::string& option,
+                                          const std::string& what) {
+  const auto expected = [&] { return OptionError(option, s, "A:B, " + what + " (0 <= A <= B)"); };
+  FrameBounds b;
+  try {
+    b = ParseFrameRange(s);
+  } catch (const Error&) {
+    throw expected();
+  }
+  if (s.find(':') == std::string::npos || !b.first || !b.last) throw expected();
+  return {*b.first, *b.last};
 }
 
 }  // namespace tubescope::app

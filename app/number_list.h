@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace tubescope::app {
@@ -20,5 +21,9 @@ struct FrameBounds {
   std::optional<int> first, last;
 };
 FrameBounds ParseFrameRange(const std::string& s);
+
+// "A:B" with both bounds, as (A, B); throws OptionError naming `option` and what was expected.
+std::pair<int, int> ParseClosedFrameRange(const std::string& s, const std::string& option,
+                                          const std::string& what);
 
 }  // namespace tubescope::app

@@ -17,6 +17,9 @@ tubescope_library(reports
     frames_export.cc
     frame_sequence.cc
     html_report.cc
+    measurement_field_tables.cc
+    measurement_report.cc
+    measurement_tables.cc
     report_summary.cc
     mesh_export.cc
     mesh_values.cc

@@ -38,17 +38,31 @@ std::string LoadCells(const std::map<int, FrameLoad>& loads, int frame) {
                      l.displacement_mm, l.cycle);
 }
 
+std::string GaugeCells(const GaugeReading& r) {
+  if (!r.strain) return fmt::format(",,,{},{}", r.points, r.reason);
+  return fmt::format(",{:.9g},{:.3g},{},", *r.strain, r.sigma, r.points);
+}
+
+std::string ExtensometerCells(const ExtensometerReading& r) {
+  if (!r.change_mm) return fmt::format(",,,,,{},{}", r.points, r.reason);
+  return fmt::format(",{:.6g},{:.3g},{:.9g},{:.3g},{},", *r.change_mm, r.sigma_mm,
+                     *r.change_mm / r.length_mm, r.sigma_mm / r.length_mm, r.points);
+}
+
 }  // namespace
 
 GaugesWritten WriteGaugesCsv(const TestRecord& record, Database& db,
-                             const std::vector<GaugeSpec>& gauges, const fs::path& file) {
+                             const VirtualInstruments& instruments, const fs::path& file) {
   const FieldFrames frames(record, db);
   const auto stored = LoadHistoryStore(db).Load();
   const std::map<int, FrameLoad> loads = Loads(stored, frames.frames());
   std::string out = "frame,timestamp_s";
   if (stored) out += ",load_kN,displacement_mm,cycle";
-  for (const GaugeSpec& g : gauges) {
+  for (const GaugeSpec& g : instruments.gauges) {
     out += fmt::format(",{0},{0}_sigma,{0}_points,{0}_note", g.name);
+  }
+  for (const ExtensometerSpec& e : instruments.extensometers) {
+    out += fmt::format(",{0}_mm,{0}_mm_sigma,{0},{0}_sigma,{0}_points,{0}_note", e.name);
   }
   out += "\n";
   GaugesWritten written;
@@ -57,14 +71,14 @@ GaugesWritten WriteGaugesCsv(const TestRecord& record, Database& db,
     out += fmt::format("{},{:.6f}", f.frame, f.timestamp_s);
     if (stored) out += LoadCells(loads, f.frame);
     written.last.clear();
-    for (const GaugeSpec& g : gauges) {
-      const GaugeReading r = ReadGauge(g, field);
-      if (r.strain) {
-        out += fmt::format(",{:.9g},{:.3g},{},", *r.strain, r.sigma, r.points);
-      } else {
-        out += fmt::format(",,,{},{}", r.points, r.reason);
-      }
-      written.last.push_back(r);
+    for (const GaugeSpec& g : instruments.gauges) {
+      written.last.push_back(ReadGauge(g, field));
+      out += GaugeCells(written.last.back());
+    }
+    written.last_extensometers.clear();
+    for (const ExtensometerSpec& e : instruments.extensometers) {
+      written.last_extensometers.push_back(ReadExtensometer(e, field));
+      out += ExtensometerCells(written.last_extensometers.back());
     }
     out += "\n";
     written.last_frame = f.frame;

@@ -6,7 +6,12 @@ tubescope_library(fields
     field_tracker.cc
     frame_field.cc
     noise_floor.cc
+    pair_bias.cc
+    instrument_spec.cc
+    surface_fit.cc
+    virtual_extensometer.cc
     virtual_gauge.cc
+    virtual_instruments.cc
   PUBLIC_DEPS
     tubescope::tracking tubescope::surface tubescope::fit tubescope::calibration
     tubescope::record tubescope::util opencv_core Eigen3::Eigen

@@ -303,6 +303,18 @@ void ReadAcquisition(const Reader& r, const cv::FileNode& acq, Acquisition& a) {
   integer("socket_buffer_bytes", a.socket_buffer_bytes);
 }
 
+// root[key] as a list of strings (empty when absent).
+std::vector<std::string> ReadTexts(const Reader& r, const cv::FileNode& root, const char* key) {
+  std::vector<std::string> out;
+  const cv::FileNode n = r.Optional(root, key, key);
+  if (n.empty() || n.isNone()) return out;
+  if (!n.isSeq()) r.Fail(key, "expected a list of strings");
+  for (int i = 0; i < static_cast<int>(n.size()); ++i) {
+    out.push_back(r.String(n[i], fmt::format("{}[{}]", key, i)));
+  }
+  return out;
+}
+
 Rig FromStorage(const cv::FileStorage& fs, const std::filesystem::path& file) {
   Rig rig;
   Reader r(file);
@@ -327,6 +339,8 @@ Rig FromStorage(const cv::FileStorage& fs, const std::filesystem::path& file) {
       rig.drift.alarm_mm = r.Number(n, "drift.alarm_mm");
     }
   }
+  rig.gauges = ReadTexts(r, root, "gauges");
+  rig.extensometers = ReadTexts(r, root, "extensometers");
   rig.pairs = DerivePairs(rig.cameras, file);
   rig.Validate(file);
   return rig;
@@ -475,6 +489,14 @@ void Rig::Save(const std::filesystem::path& file) const {
   fs << "drift"
      << "{"
      << "alarm_mm" << drift.alarm_mm << "}";
+  auto write_texts = [&fs](const char* key, const std::vector<std::string>& texts) {
+    if (texts.empty()) return;
+    fs << key << "[";
+    for (const std::string& t : texts) fs << t;
+    fs << "]";
+  };
+  write_texts("gauges", gauges);
+  write_texts("extensometers", extensometers);
   fs.release();
 }
 

@@ -119,6 +119,11 @@ struct Rig {
   Lasers lasers;
   Acquisition acquisition;
   Drift drift;
+  // rig.yaml `gauges:` and `extensometers:` (optional, docs/tracking.md): the virtual strain
+  // gauges ("NAME:HEIGHT_MM:ANGLE_DEG:hoop|axial:LENGTH_MM") and extensometers
+  // ("NAME:HEIGHT1_MM:ANGLE1_DEG:HEIGHT2_MM:ANGLE2_DEG") read off the fields, as written; the
+  // fields' stage checks their parts.
+  std::vector<std::string> gauges, extensometers;
 
   // Loads and validates; throws InputError naming the file and key on any problem.
   static Rig Load(const std::filesystem::path& file);

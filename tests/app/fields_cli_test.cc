@@ -19,11 +19,12 @@
 #include "acquisition/sim/sim_rig.h"
 #include "analysis/fields/field_tracker.h"
 #include "analysis/fields/frame_field.h"
-#include "analysis/fields/virtual_gauge.h"
+#include "analysis/fields/virtual_instruments.h"
 #include "analysis/processing/field_processing.h"
 #include "analysis/results/field_store.h"
 #include "analysis/results/result_store.h"
 #include "analysis/surface/specimen_frame.h"
+#include "calibration/calibration.h"
 #include "core/database/database.h"
 #include "core/record/test_record.h"
 #include "tests/testing/sim_cache.h"
@@ -69,6 +70,19 @@ std::array<double, 3> DisplacementErrors(const FrameField& ref, const FrameField
     e[2].push_back(p.u_axial_mm - d.y());
   }
   return {Rms(e[0]), Rms(e[1]), Rms(e[2])};
+}
+
+// The CSV's rows, split at commas (a trailing empty cell kept).
+std::vector<std::vector<std::string>> CsvRows(const fs::path& file) {
+  std::vector<std::vector<std::string>> rows;
+  std::stringstream in(testing::ReadFile(file));
+  for (std::string line; std::getline(in, line);) {
+    rows.emplace_back();
+    std::stringstream cells(line);
+    for (std::string c; std::getline(cells, c, ',');) rows.back().push_back(c);
+    if (!line.empty() && line.back() == ',') rows.back().push_back("");
+  }
+  return rows;
 }
 
 class FieldsCli : public ::testing::Test {
@@ -304,14 +318,7 @@ TEST_F(FieldsCli, ExportsVirtualGaugesAndSaysWhyOneHasNoValue) {
                                         "--gauge", at_peak, "--gauge", behind});
   ASSERT_EQ(e.exit_code, 0) << e.out << e.err;
   std::printf("%s", e.out.c_str());
-  std::vector<std::vector<std::string>> rows;
-  std::stringstream in(testing::ReadFile(csv));
-  for (std::string line; std::getline(in, line);) {
-    rows.emplace_back();
-    std::stringstream cells(line);
-    for (std::string c; std::getline(cells, c, ',');) rows.back().push_back(c);
-    if (!line.empty() && line.back() == ',') rows.back().push_back("");
-  }
+  const auto rows = CsvRows(csv);
   ASSERT_EQ(rows.size(), 7u);  // the header and six frames
   const std::vector<std::string> header = {"frame",         "timestamp_s", "peak",   "peak_sigma",
                                            "peak_points",   "peak_note",   "behind", "behind_sigma",
@@ -333,6 +340,120 @@ TEST_F(FieldsCli, ExportsVirtualGaugesAndSaysWhyOneHasNoValue) {
                          "axial"),
             std::string::npos)
       << bad.err;
+}
+
+// rig.yaml's gauges: and extensometers: are read beside the command line's: a record folder
+// whose rig.yaml names a gauge and an extensometer (the same results through --results) exports
+// them with an extensometer given on the command line, each as the library reads it; an
+// extensometer with an end where no pair sees the tube has no value and says which end.
+TEST_F(FieldsCli, ExportsTheRigsGaugesAndExtensometersBesideTheCommandLines) {
+  const TestRecord record = TestRecord::Open(rec_);
+  const FrameField f5 = ReadFieldFile(record.ResultPath(FieldPath(5)));
+  const FieldPoint* mid = nullptr;  // a point with a strain, the median height's
+  for (const FieldPoint& p : f5.points) {
+    if (p.has_strain() && (!mid || std::abs(p.y_ref - 300.) < std::abs(mid->y_ref - 300.))) {
+      mid = &p;
+    }
+  }
+  ASSERT_NE(mid, nullptr);
+  const double h = mid->y_ref, a = mid->angle_deg;
+  Rig rig = record.rig();
+  rig.gauges = {fmt::format("SG1:{:.1f}:{:.1f}:axial:40", h, a)};
+  rig.extensometers = {fmt::format("E1:{:.1f}:{:.1f}:{:.1f}:{:.1f}", h - 60., a, h + 60., a)};
+  const std::string far = fmt::format("far:{:.1f}:{:.1f}:{:.1f}:{:.1f}", h, a, h, a + 180.);
+  const fs::path copy = *dir_ / "rec-with-gauges";
+  fs::create_directories(copy);
+  fs::create_directory_symlink(fs::absolute(rec_ / "frames"), copy / "frames");
+  rig.Save(copy / "rig.yaml");
+  const fs::path csv = *dir_ / "instruments.csv";
+  const auto e =
+      testing::RunTubescope({"export", copy.string(), "--results", (rec_ / "results").string(),
+                             "--gauges-csv", csv.string(), "--extensometer", far});
+  ASSERT_EQ(e.exit_code, 0) << e.out << e.err;
+  std::printf("%s", e.out.c_str());
+  const auto rows = CsvRows(csv);
+  ASSERT_EQ(rows.size(), 7u);
+  const std::vector<std::string> header = {
+      "frame",  "timestamp_s",  "SG1", "SG1_sigma", "SG1_points", "SG1_note",
+      "E1_mm",  "E1_mm_sigma",  "E1",  "E1_sigma",  "E1_points",  "E1_note",
+      "far_mm", "far_mm_sigma", "far", "far_sigma", "far_points", "far_note"};
+  EXPECT_EQ(rows[0], header);
+  const VirtualInstruments in = CollectInstruments(rig, "rig.yaml", {}, {far});
+  const GaugeReading g = ReadGauge(in.gauges[0], f5);
+  const ExtensometerReading x = ReadExtensometer(in.extensometers[0], f5);
+  ASSERT_TRUE(g.strain && x.change_mm) << g.reason << x.reason;
+  EXPECT_NEAR(std::stod(rows[6][2]), *g.strain, 1e-8);
+  EXPECT_EQ(std::stod(rows[1][6]), 0.) << "the reference frame reads zero";
+  EXPECT_NEAR(std::stod(rows[6][6]), *x.change_mm, 1e-5);
+  EXPECT_NEAR(std::stod(rows[6][8]), *x.change_mm / x.length_mm, 1e-8);
+  EXPECT_GT(std::stod(rows[6][7]), 0.);
+  EXPECT_NEAR(x.length_mm, 120., 0.01);
+  EXPECT_EQ(rows[6][12], "") << "no value for an end behind the tube";
+  EXPECT_NE(rows[6][17].find("second end"), std::string::npos) << rows[6][17];
+  EXPECT_NE(e.out.find("1 gauges and 2 extensometers over 6 frames"), std::string::npos) << e.out;
+  // A bad entry in rig.yaml is named by its file and key.
+  rig.extensometers.push_back("E2:100:90:100:90");
+  rig.Save(copy / "rig.yaml");
+  const auto bad =
+      testing::RunTubescope({"export", copy.string(), "--results", (rec_ / "results").string(),
+                             "--gauges-csv", csv.string()});
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.err.find("rig.yaml: extensometers[1]: extensometer 'E2:100:90:100:90': its two "
+                         "ends are the same point"),
+            std::string::npos)
+      << bad.err;
+}
+
+// The measurement report from the command line: its Markdown's tables and a CSV per table, each
+// figure the record's own (the calibration's focal lengths and baselines, the run's subset, the
+// noise floor's command's figures, one agreement row per field frame: pair B, knocked by
+// millimetres, is off the common cylinder until the stagger correction).
+TEST_F(FieldsCli, TheMeasurementReportFillsItsTablesFromTheRecord) {
+  const fs::path md = *dir_ / "mr" / "measurement.md";
+  fs::create_directories(md.parent_path());
+  const auto r = testing::RunTubescope(
+      {"measurement-report", rec_.string(), "--out", md.string(), "--stationary", "0:2"});
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  std::printf("%s", r.out.c_str());
+  const std::string text = testing::ReadFile(md);
+  for (const char* heading : {"## Cameras and lenses", "## Stereo geometry", "## Analysis settings",
+                              "## Noise floor", "## The pairs' agreement", "## Bias between"}) {
+    EXPECT_NE(text.find(heading), std::string::npos) << heading;
+  }
+  const Calibration cal = Calibration::Load(TestRecord::Open(rec_).calibration_yaml_path());
+  const auto cameras = CsvRows(md.parent_path() / "measurement_cameras.csv");
+  ASSERT_EQ(cameras.size(), 5u);
+  EXPECT_EQ(cameras[1][0], "cam0");
+  EXPECT_NEAR(std::stod(cameras[1][5]), cal.Camera("cam0")->K.at<double>(0, 0), 0.05);
+  const auto pairs = CsvRows(md.parent_path() / "measurement_pairs.csv");
+  ASSERT_EQ(pairs.size(), 3u);
+  EXPECT_NEAR(std::stod(pairs[1][1]), cal.pairs[0].baseline_mm, 0.05);
+  EXPECT_GT(std::stod(pairs[1][2]), 1.);  // a stereo angle
+  EXPECT_GT(std::stod(pairs[1][5]), 0.);  // an image scale
+  EXPECT_NE(text.find("| subset size | 25 px ("), std::string::npos);
+  const auto noise = CsvRows(md.parent_path() / "measurement_noise_floor.csv");
+  ASSERT_GE(noise.size(), 4u);
+  const auto nf = testing::RunTubescope({"noise-floor", rec_.string(), "--frames", "0:2"});
+  const std::size_t all = nf.out.find("\nall ");
+  ASSERT_NE(all, std::string::npos) << nf.out;
+  EXPECT_EQ(noise[1][0], "all");
+  EXPECT_NE(nf.out.substr(all, nf.out.find('\n', all + 1) - all).find(noise[1][3]),
+            std::string::npos)
+      << noise[1][3] << " in " << nf.out;
+  const auto agreement = CsvRows(md.parent_path() / "measurement_pair_agreement.csv");
+  ASSERT_EQ(agreement.size(), 7u);  // the header and six frames
+  EXPECT_EQ(agreement[6][0], "5");
+  EXPECT_GT(std::stod(agreement[6][1]), 2. * std::stod(agreement[6][2]))
+      << "pair B knocked: its points off the cylinder until the stagger correction";
+  EXPECT_GT(std::stod(agreement[6][5]), 1.) << "the knock's shift, mm";
+  // This rig's pairs follow no point in common (each point within 45 degrees of both cameras'
+  // rays): the bias table says so rather than printing a number.
+  EXPECT_EQ(CsvRows(md.parent_path() / "measurement_pair_bias.csv").size(), 1u);
+  EXPECT_NE(text.find("the pairs' views do not overlap on the tube"), std::string::npos);
+  const auto bad = testing::RunTubescope(
+      {"measurement-report", rec_.string(), "--out", md.string(), "--stationary", "2"});
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.err.find("option --stationary = 2: expected A:B"), std::string::npos) << bad.err;
 }
 
 // The noise floor from the command line: its table and the JSON a script reads (the keys the

@@ -25,6 +25,7 @@
 #include "analysis/fields/field_tracker.h"
 #include "analysis/fields/frame_field.h"
 #include "analysis/fields/noise_floor.h"
+#include "analysis/fields/virtual_extensometer.h"
 #include "analysis/fields/virtual_gauge.h"
 #include "analysis/processing/field_processing.h"
 #include "analysis/processing/record_processing.h"
@@ -220,6 +221,44 @@ bool PrintGaugeErrors(const FrameField& f, const std::vector<Truth>& truth, cons
   return all_met;
 }
 
+// The true change of distance (mm) between material points (theta, h) and (theta, h + L).
+double TrueGeneratorChange(const sim::Specimen& s0, const sim::Specimen& st, double theta, double h,
+                           double L) {
+  const Eigen::Vector3d a0 = s0.SurfacePoint(theta, h), b0 = s0.SurfacePoint(theta, h + L);
+  const Eigen::Vector3d a1 = a0 + sim::MaterialDisplacement(s0, st, theta, h),
+                        b1 = b0 + sim::MaterialDisplacement(s0, st, theta, h + L);
+  return (b1 - a1).norm() - (b0 - a0).norm();
+}
+
+// Virtual extensometers along the generator from every 25th point with a strain, 50 and 100 mm
+// up, against their material points' truth: how many read a value, the error's RMS and
+// largest, the share within 0.01 mm, the z-score RMS. (The upper end's material point is taken
+// 50 or 100 mm up the simulator's axis from the lower's: the specimen frame's axis is the fitted
+// one, a few hundredths of a degree off, which moves the end by well under the grid step.)
+void PrintExtensometerErrors(const FrameField& f, const std::vector<Truth>& truth,
+                             const sim::SimRig& rig, int ref_frame) {
+  const sim::Specimen s0 = rig.SpecimenAt(ref_frame), st = rig.SpecimenAt(f.frame);
+  for (const double L : {50., 100.}) {
+    std::vector<double> err, z;
+    int asked = 0, within = 0;
+    for (std::size_t i = 0; i < f.points.size(); i += 25) {
+      const FieldPoint& p = f.points[i];
+      if (!truth[i].ok || !p.has_strain()) continue;
+      ++asked;
+      const ExtensometerSpec e{"e", p.y_ref, p.angle_deg, p.y_ref + L, p.angle_deg};
+      const ExtensometerReading r = ReadExtensometer(e, f);
+      if (!r.change_mm) continue;
+      err.push_back(*r.change_mm - TrueGeneratorChange(s0, st, truth[i].theta, truth[i].h, L));
+      z.push_back(r.sigma_mm > 0. ? err.back() / r.sigma_mm : 0.);
+      if (std::abs(err.back()) <= 0.01) ++within;
+    }
+    std::printf(
+        "  extensometer %3.0fmm %3zu/%3d read | error RMS %.4f max %.4f mm | within 0.01 mm "
+        "%3d/%3zu | z RMS %4.2f\n",
+        L, err.size(), asked, Rms(err), MaxAbs(err), within, err.size(), Rms(z));
+  }
+}
+
 // Every frame's rows: all pairs, each pair, the other windows; whether every frame met the bars.
 bool PrintFrames(const TestRecord& record, Database& db, const sim::SimRig& rig,
                  const std::vector<Truth>& truth, int ref, const Eigen::Matrix3d& R,
@@ -236,6 +275,7 @@ bool PrintFrames(const TestRecord& record, Database& db, const sim::SimRig& rig,
     const Errors all = FrameErrors(f, truth, rig, ref, R, -1);
     all_met &= PrintErrors("all", all);
     if (gauges) PrintGaugeErrors(f, truth, rig, ref);
+    if (gauges) PrintExtensometerErrors(f, truth, rig, ref);
     if (f.frame == dump_frame && !dump.empty()) Dump(dump, all);
     for (int p = 0; p < static_cast<int>(record.rig().pairs.size()); ++p) {
       PrintErrors(record.rig().pairs[static_cast<std::size_t>(p)].id.c_str(),

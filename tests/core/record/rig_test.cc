@@ -181,6 +181,22 @@ TEST(Rig, SaveRoundTrips) {
   EXPECT_DOUBLE_EQ(back.drift.alarm_mm, 0.75);
 }
 
+TEST(Rig, VirtualInstrumentsAreKeptAsWrittenAndRoundTrip) {
+  testing::TempDir dir;
+  Rig rig = Rig::Parse(Yaml() +
+                           "gauges: [ \"SG1:150:90:hoop:10\", SG2:300:0:axial:20 ]\n"
+                           "extensometers:\n  - \"E1:100:90:500:90\"\n",
+                       "rig.yaml");
+  ASSERT_EQ(rig.gauges, (std::vector<std::string>{"SG1:150:90:hoop:10", "SG2:300:0:axial:20"}));
+  ASSERT_EQ(rig.extensometers, std::vector<std::string>{"E1:100:90:500:90"});
+  rig.Save(dir / "rig.yaml");
+  const Rig back = Rig::Load(dir / "rig.yaml");
+  EXPECT_EQ(back.gauges, rig.gauges);
+  EXPECT_EQ(back.extensometers, rig.extensometers);
+  EXPECT_TRUE(Rig::Parse(Yaml(), "rig.yaml").gauges.empty());  // optional
+  ExpectError(Yaml() + "gauges: 5\n", "gauges", "expected a list of strings");
+}
+
 TEST(RigErrors, MissingFile) {
   try {
     Rig::Load("/nonexistent/rig.yaml");
