@@ -7,6 +7,7 @@
 #include "analysis/processing/record_processing.h"
 #include "analysis/results/field_store.h"
 #include "app/commands.h"
+#include "app/measurement_inputs.h"
 #include "app/number_list.h"
 #include "core/database/run_store.h"
 #include "core/record/test_record.h"
@@ -16,32 +17,11 @@
 namespace tubescope::app {
 namespace {
 
-// The options and software version of the run that made the record's last field.
-void FieldRun(Database& db, const TestRecord& record, MeasurementReportInputs& in) {
-  const auto frames = FieldStore(db).Frames();
-  if (frames.empty()) {
-    throw Error(record.root().string() +
-                ": no frame has a field; run `tubescope process` (without --no-fields) first");
-  }
-  const auto run = frames.back().run_id ? RunStore(db).Run(*frames.back().run_id) : std::nullopt;
-  if (!run) {
-    throw Error(fmt::format("{}: the run that made frame {}'s field is not recorded",
-                            record.database_path().string(), frames.back().frame));
-  }
-  in.fields = ProcessOptionsFromJson(run->info.options_json).fields;
-  in.software_version = run->info.software_version;
-}
-
 int Run(const std::string& record_dir, const std::string& results, const std::string& out,
         const std::string& stationary) {
   const TestRecord record = TestRecord::Open(record_dir, results);
   auto db = Database::Open(record.database_path());
-  MeasurementReportInputs in;
-  FieldRun(*db, record, in);
-  if (!stationary.empty()) {
-    in.stationary =
-        ParseClosedFrameRange(stationary, "--stationary", "the first and last stationary frame");
-  }
+  const MeasurementReportInputs in = MeasurementInputs(record, *db, stationary);
   const MeasurementReport report = BuildMeasurementReport(record, *db, in);
   const auto csvs = WriteMeasurementReport(report, out);
   std::printf("wrote %s and %zu tables as CSV beside it (%s ...)\n", out.c_str(), csvs.size(),
@@ -54,6 +34,38 @@ int Run(const std::string& record_dir, const std::string& results, const std::st
 }
 
 }  // namespace
+
+MeasurementReportInputs MeasurementInputs(const TestRecord& record, Database& db,
+                                          const std::string& stationary) {
+  const auto frames = FieldStore(db).Frames();
+  if (frames.empty()) {
+    throw Error(record.root().string() +
+                ": no frame has a field; run `tubescope process` (without --no-fields) first");
+  }
+  const auto run = frames.back().run_id ? RunStore(db).Run(*frames.back().run_id) : std::nullopt;
+  if (!run) {
+    throw Error(fmt::format("{}: the run that made frame {}'s field is not recorded",
+                            record.database_path().string(), frames.back().frame));
+  }
+  MeasurementReportInputs in;
+  in.fields = ProcessOptionsFromJson(run->info.options_json).fields;
+  in.software_version = run->info.software_version;
+  if (!stationary.empty()) {
+    in.stationary =
+        ParseClosedFrameRange(stationary, "--stationary", "the first and last stationary frame");
+  }
+  return in;
+}
+
+std::optional<MeasurementReportInputs> MeasurementInputsIfAny(const TestRecord& record,
+                                                              Database& db,
+                                                              const std::string& stationary) {
+  if (FieldStore(db).Frames().empty() ||
+      !std::filesystem::is_regular_file(record.calibration_yaml_path())) {
+    return std::nullopt;
+  }
+  return MeasurementInputs(record, db, stationary);
+}
 
 void RegisterMeasurementReport(CLI::App& app, Action& action) {
   auto* cmd = app.add_subcommand(

@@ -3,9 +3,10 @@
 #include <cstdio>
 #include <map>
 
-#include "app/commands.h"
-#include "app/progress_bar.h"
 #include "analysis/results/field_store.h"
+#include "app/commands.h"
+#include "app/measurement_inputs.h"
+#include "app/progress_bar.h"
 #include "core/database/database.h"
 #include "core/record/test_record.h"
 #include "core/util/error.h"
@@ -37,7 +38,7 @@ void RegisterReport(CLI::App& app, Action& action) {
       "charts (PNG + SVG), deformation renderings, failed frames, provenance (docs/reports.md)");
   cmd->footer("Needs an X display for the renderings (e.g. run under xvfb-run).");
   struct Args {
-    std::string record, results, out, reference = "first-frame";
+    std::string record, results, out, reference = "first-frame", stationary;
     bool sequence = false, no_svg = false;
     std::vector<int> frames;
   };
@@ -58,6 +59,9 @@ void RegisterReport(CLI::App& app, Action& action) {
                 "Also render every frame into sequence/ (PNG) and, with ffmpeg installed, "
                 "deformation.gif / .mp4");
   cmd->add_flag("--no-svg", a->no_svg, "Charts as PNG only");
+  cmd->add_option("--stationary", a->stationary,
+                  "A:B, stationary shots taken before loading (each with a field): the "
+                  "measurement report's noise floor");
   cmd->callback([&action, a] {
     action = [a] {
       const TestRecord record = TestRecord::Open(a->record, a->results);
@@ -68,6 +72,7 @@ void RegisterReport(CLI::App& app, Action& action) {
       o.sequence = a->sequence;
       o.svg = !a->no_svg;
       o.frames = a->frames;
+      o.measurement = MeasurementInputsIfAny(record, *store, a->stationary);
       const ReportResult r = WriteReport(record, *store, o, MakeProgressBar());
       std::printf("wrote %s (%d images, %d frames done)\n", r.html.c_str(), r.images,
                   r.frames_done);
@@ -103,8 +108,7 @@ void RegisterView(CLI::App& app, Action& action) {
   cmd->add_option("--frame", a->frame, "Frame to show first (default: the first done)");
   cmd->add_option("--reference", a->reference, "Deviation reference: first-frame or nominal")
       ->check(CLI::IsMember({"first-frame", "nominal"}));
-  cmd->add_option("--range", a->range,
-                  "Deviation colour range ± mm (default from the last frame)");
+  cmd->add_option("--range", a->range, "Deviation colour range ± mm (default from the last frame)");
   cmd->add_option("--colour", a->colour,
                   "Colour by: deviation, hoop (strain), axial (strain) or displacement (radial; "
                   "the last three from the fields `process` makes)")

@@ -420,6 +420,16 @@ std::string EventsSection(ReportContext& c) {
   return h + "</table>\n";
 }
 
+// The measurement report's tables, or why they could not be made.
+std::string MeasurementSection(const TestRecord& record, Database& db,
+                               const MeasurementReportInputs& in) {
+  try {
+    return ToHtml(BuildMeasurementReport(record, db, in));
+  } catch (const Error& e) {
+    return "<h2>Measurement report</h2>\n<p>Not made: " + HtmlEscape(e.what()) + "</p>\n";
+  }
+}
+
 // Provenance: every run with its command, status, version and complete options.
 std::string RunsSection(ReportContext& c) {
   std::string h =
@@ -531,6 +541,7 @@ ReportResult WriteReport(const TestRecord& record, Database& db, const ReportOpt
                      [&c](const std::string& stem, const cv::Mat& img, const std::string& title) {
                        return Img(c.Save(stem + ".png", img), title);
                      });
+  if (o.measurement) h += MeasurementSection(record, db, *o.measurement);
   const auto timing = TimingSeries(db);
   if (AnyPoints(timing)) {
     h += "<h2>Processing time</h2>\n";

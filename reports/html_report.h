@@ -9,6 +9,7 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -17,6 +18,7 @@
 #include "core/util/options.h"
 #include "core/util/progress.h"
 #include "reports/frame_meshes.h"
+#include "reports/measurement_report.h"
 
 namespace tubescope {
 
@@ -26,6 +28,8 @@ struct ReportOptions {
   bool sequence = false;    // also the per-frame PNG sequence (+ GIF / MP4 with ffmpeg)
   bool svg = true;          // every chart also as SVG beside its PNG
   std::vector<int> frames;  // frames rendered in detail; empty = the first and last done
+  // The measurement report's inputs (measurement_report.h): its tables in the report; none: not.
+  std::optional<MeasurementReportInputs> measurement;
 
   void Check() const;  // throws OptionError naming the field
 };

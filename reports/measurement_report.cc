@@ -10,6 +10,7 @@
 #include "calibration/calibration.h"
 #include "core/util/atomic_file.h"
 #include "core/util/error.h"
+#include "core/util/html.h"
 #include "reports/field_frames.h"
 #include "reports/measurement_tables.h"
 
@@ -123,6 +124,29 @@ std::string ToMarkdown(const MeasurementReport& r) {
     for (const std::string& n : t.notes) out += n + "\n\n";
   }
   return out;
+}
+
+std::string ToHtml(const MeasurementReport& r) {
+  std::string h =
+      "<h2>Measurement report</h2>\n<p>The tables of the iDICs Good Practices Guide for DIC "
+      "(2018), from this record (also <code>tubescope measurement-report</code>: Markdown and "
+      "CSV).</p>\n";
+  for (const ReportTable& t : r.tables) {
+    h += "<h3>" + HtmlEscape(t.title) + "</h3>\n";
+    if (!t.rows.empty()) {
+      h += "<table><tr>";
+      for (const std::string& c : t.columns) h += "<th class=l>" + HtmlEscape(c) + "</th>";
+      h += "</tr>\n";
+      for (const auto& row : t.rows) {
+        h += "<tr>";
+        for (const std::string& c : row) h += "<td class=l>" + HtmlEscape(c) + "</td>";
+        h += "</tr>\n";
+      }
+      h += "</table>\n";
+    }
+    for (const std::string& n : t.notes) h += "<p>" + HtmlEscape(n) + "</p>\n";
+  }
+  return h;
 }
 
 std::vector<fs::path> WriteMeasurementReport(const MeasurementReport& r, const fs::path& file) {

@@ -45,6 +45,8 @@ MeasurementReport BuildMeasurementReport(const TestRecord& record, Database& db,
                                          const MeasurementReportInputs& in);
 
 std::string ToMarkdown(const MeasurementReport& report);
+// The tables as an HTML section of the report (<h2>, a table and its notes per table).
+std::string ToHtml(const MeasurementReport& report);
 std::string ToCsv(const ReportTable& table);
 
 // Writes `file` (Markdown) and beside it <stem>_<table>.csv per table, atomically each; returns

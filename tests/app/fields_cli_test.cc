@@ -503,10 +503,15 @@ TEST_F(FieldsCli, TheNoiseFloorCommandPrintsItsTableAndWritesItsJson) {
 
 TEST_F(FieldsCli, TheReportShowsTheStrainOverTimeAndItsMaps) {
   const fs::path out = *dir_ / "report";
-  const auto r = testing::RunTubescope({"report", rec_.string(), "--out", out.string()});
+  const auto r = testing::RunTubescope(
+      {"report", rec_.string(), "--out", out.string(), "--stationary", "0:2"});
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   const std::string html = testing::ReadFile(out / "report.html");
   EXPECT_NE(html.find("<h2 id=strain>Displacement and strain</h2>"), std::string::npos);
+  // The measurement report's tables, the noise floor of the given frames among them.
+  EXPECT_NE(html.find("Measurement report</h2>"), std::string::npos);
+  EXPECT_NE(html.find("<h3>Stereo geometry</h3>"), std::string::npos);
+  EXPECT_NE(html.find("over frames 0-2 (the reference frame left out)"), std::string::npos);
   EXPECT_NE(html.find("strain_hoop_time.png"), std::string::npos);
   // The maps of the first and last frames; the last frame's hoop map is coloured where the
   // points were followed (not only grey and white).
