@@ -9,6 +9,7 @@ add_executable(tubescope
   demo_command.cc
   export_command.cc
   fake_cameras_command.cc
+  gauge_log_command.cc
   main.cc
   measurement_report_command.cc
   info_command.cc

@@ -41,6 +41,7 @@ void RegisterStatus(CLI::App& app, Action& action);
 void RegisterClusterTask(CLI::App& app, Action& action);
 void RegisterNoiseFloor(CLI::App& app, Action& action);
 void RegisterMeasurementReport(CLI::App& app, Action& action);
+void RegisterGaugeLog(CLI::App& app, Action& action);
 }  // namespace tubescope::app
 namespace tubescope {
 class Database;

@@ -60,6 +60,7 @@ int main(int argc, char** argv) {
   app::RegisterClusterTask(cli, action);
   app::RegisterNoiseFloor(cli, action);
   app::RegisterMeasurementReport(cli, action);
+  app::RegisterGaugeLog(cli, action);
 
   try {
     cli.parse(argc, argv);

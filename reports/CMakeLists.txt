@@ -12,6 +12,7 @@ tubescope_library(reports
     field_export.cc
     field_frames.cc
     gauge_export.cc
+    gauge_section.cc
     field_h5.cc
     frame_meshes.cc
     frames_export.cc

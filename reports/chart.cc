@@ -18,6 +18,7 @@
 #include <vtkTextProperty.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "core/util/atomic_file.h"
 #include "core/util/error.h"
@@ -163,6 +164,21 @@ cv::Mat RenderChart(const std::vector<ChartSeries>& series, const ChartOptions& 
   cv::Mat image = internal::CaptureWindow(view->GetRenderWindow());
   if (!svg.empty()) ExportSvg(view->GetRenderWindow(), o.title, svg);
   return image;
+}
+
+ChartSeries SeriesOf(const std::string& name, const std::vector<double>& x,
+                     const std::vector<double>& y, const unsigned char rgb[3], ChartStyle style) {
+  ChartSeries s;
+  s.name = name;
+  s.style = style;
+  std::copy(rgb, rgb + 3, s.rgb);
+  for (std::size_t i = 0; i < std::min(x.size(), y.size()); ++i) {
+    if (std::isfinite(x[i]) && std::isfinite(y[i])) {
+      s.x.push_back(x[i]);
+      s.y.push_back(y[i]);
+    }
+  }
+  return s;
 }
 
 }  // namespace tubescope

@@ -40,6 +40,11 @@ struct ChartOptions {
 cv::Mat RenderChart(const std::vector<ChartSeries>& series, const ChartOptions& options,
                     const std::filesystem::path& svg = {});
 
+// A series of the points where both x and y are finite (NaN: no value there).
+ChartSeries SeriesOf(const std::string& name, const std::vector<double>& x,
+                     const std::vector<double>& y, const unsigned char rgb[3],
+                     ChartStyle style = ChartStyle::kLine);
+
 // Colours used for the paper's three curves (Fig. 20): uncorrected, corrected, laser.
 constexpr unsigned char kUncorrectedRgb[3] = {230, 120, 20};  // orange
 constexpr unsigned char kCorrectedRgb[3] = {30, 100, 220};    // blue

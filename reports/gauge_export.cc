@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 
+#include "core/database/gauge_log_store.h"
 #include "core/database/load_history_store.h"
 #include "core/record/load_history.h"
 #include "core/util/atomic_file.h"
@@ -38,6 +39,27 @@ std::string LoadCells(const std::map<int, FrameLoad>& loads, int frame) {
                      l.displacement_mm, l.cycle);
 }
 
+// Per gauge, the logger channel of its name (npos: none).
+std::vector<std::size_t> ChannelOf(const VirtualInstruments& in,
+                                   const std::optional<StoredGaugeLog>& log) {
+  std::vector<std::size_t> out(in.gauges.size(), std::string::npos);
+  if (!log) return out;
+  for (std::size_t g = 0; g < in.gauges.size(); ++g) {
+    for (std::size_t c = 0; c < log->log.channels.size(); ++c) {
+      if (log->log.channels[c].name == in.gauges[g].name) out[g] = c;
+    }
+  }
+  return out;
+}
+
+// The logger's reading at the frame's time and the virtual gauge's difference from it.
+std::string LoggerCells(const StoredGaugeLog& log, std::size_t channel, double t,
+                        const GaugeReading& r) {
+  const double v = ChannelAt(log.log, channel, t, log.offset_s);
+  if (!std::isfinite(v)) return ",,";
+  return fmt::format(",{:.9g},{}", v, r.strain ? fmt::format("{:.9g}", *r.strain - v) : "");
+}
+
 std::string GaugeCells(const GaugeReading& r) {
   if (!r.strain) return fmt::format(",,,{},{}", r.points, r.reason);
   return fmt::format(",{:.9g},{:.3g},{},", *r.strain, r.sigma, r.points);
@@ -56,10 +78,15 @@ GaugesWritten WriteGaugesCsv(const TestRecord& record, Database& db,
   const FieldFrames frames(record, db);
   const auto stored = LoadHistoryStore(db).Load();
   const std::map<int, FrameLoad> loads = Loads(stored, frames.frames());
+  const auto logger = GaugeLogStore(db).Load();
+  const std::vector<std::size_t> channel = ChannelOf(instruments, logger);
   std::string out = "frame,timestamp_s";
   if (stored) out += ",load_kN,displacement_mm,cycle";
-  for (const GaugeSpec& g : instruments.gauges) {
-    out += fmt::format(",{0},{0}_sigma,{0}_points,{0}_note", g.name);
+  for (std::size_t g = 0; g < instruments.gauges.size(); ++g) {
+    out += fmt::format(",{0},{0}_sigma,{0}_points,{0}_note", instruments.gauges[g].name);
+    if (channel[g] != std::string::npos) {
+      out += fmt::format(",{0}_logger,{0}_difference", instruments.gauges[g].name);
+    }
   }
   for (const ExtensometerSpec& e : instruments.extensometers) {
     out += fmt::format(",{0}_mm,{0}_mm_sigma,{0},{0}_sigma,{0}_points,{0}_note", e.name);
@@ -71,9 +98,12 @@ GaugesWritten WriteGaugesCsv(const TestRecord& record, Database& db,
     out += fmt::format("{},{:.6f}", f.frame, f.timestamp_s);
     if (stored) out += LoadCells(loads, f.frame);
     written.last.clear();
-    for (const GaugeSpec& g : instruments.gauges) {
-      written.last.push_back(ReadGauge(g, field));
+    for (std::size_t g = 0; g < instruments.gauges.size(); ++g) {
+      written.last.push_back(ReadGauge(instruments.gauges[g], field));
       out += GaugeCells(written.last.back());
+      if (channel[g] != std::string::npos) {
+        out += LoggerCells(*logger, channel[g], f.timestamp_s, written.last.back());
+      }
     }
     written.last_extensometers.clear();
     for (const ExtensometerSpec& e : instruments.extensometers) {

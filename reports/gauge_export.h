@@ -2,7 +2,9 @@
 // row per frame with a field, its timestamp (and, where a loading history is imported, the load,
 // the displacement and the cycle), then per gauge its engineering strain (mm/mm), its sigma, the
 // points it was fitted to and, where it has no value, why; per extensometer its change of length
-// (mm) and sigma, its strain and sigma, its points and why it has no value.
+// (mm) and sigma, its strain and sigma, its points and why it has no value. A gauge whose name
+// is a channel of the imported gauge log (tubescope gauge-log import) also gets that physical
+// gauge's reading at the frame's time and the virtual one's difference from it.
 #pragma once
 
 #include <filesystem>

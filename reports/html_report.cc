@@ -25,6 +25,7 @@
 #include "reports/cycles_section.h"
 #include "reports/deformation_render.h"
 #include "reports/frame_sequence.h"
+#include "reports/gauge_section.h"
 #include "reports/radial_map_render.h"
 #include "reports/report_summary.h"
 #include "reports/stagger_methods_section.h"
@@ -541,6 +542,7 @@ ReportResult WriteReport(const TestRecord& record, Database& db, const ReportOpt
                      [&c](const std::string& stem, const cv::Mat& img, const std::string& title) {
                        return Img(c.Save(stem + ".png", img), title);
                      });
+  h += GaugeSection(record, db, cycles, c.Writer());
   if (o.measurement) h += MeasurementSection(record, db, *o.measurement);
   const auto timing = TimingSeries(db);
   if (AnyPoints(timing)) {

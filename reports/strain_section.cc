@@ -91,36 +91,6 @@ History HoopHistory(const FieldFrames& frames, const CycleTable& table, int* bul
   return h;
 }
 
-// The series with the NaN points left out.
-ChartSeries Finite(ChartSeries s) {
-  ChartSeries out = s;
-  out.x.clear();
-  out.y.clear();
-  for (std::size_t i = 0; i < s.x.size(); ++i) {
-    if (std::isfinite(s.x[i]) && std::isfinite(s.y[i])) {
-      out.x.push_back(s.x[i]);
-      out.y.push_back(s.y[i]);
-    }
-  }
-  return out;
-}
-
-}  // namespace
-
-namespace {
-
-ChartSeries Series(const std::string& name, const std::vector<double>& x,
-                   const std::vector<double>& y, const unsigned char rgb[3],
-                   ChartStyle style = ChartStyle::kLine) {
-  ChartSeries s;
-  s.name = name;
-  s.x = x;
-  s.y = y;
-  std::copy(rgb, rgb + 3, s.rgb);
-  s.style = style;
-  return Finite(std::move(s));
-}
-
 std::string SummaryTable(const FieldFrames& frames, Database& db, const History& h) {
   const std::vector<FieldFrameRow> rows = FieldStore(db).Frames();
   const FieldFrameRow& last = rows.back();
@@ -142,17 +112,17 @@ std::string SummaryTable(const FieldFrames& frames, Database& db, const History&
 
 std::string Charts(const History& h, int bulge_point, const ChartWriter& chart) {
   std::string out = chart("strain_hoop_time",
-                          {Series("peak hoop strain", h.t, h.peak, kHoopRgb),
-                           Series("median hoop strain", h.t, h.median, kMedianRgb),
-                           Series(fmt::format("at the bulge (point {})", bulge_point), h.t,
-                                  h.at_bulge, kCorrectedRgb, ChartStyle::kMarkers)},
+                          {SeriesOf("peak hoop strain", h.t, h.peak, kHoopRgb),
+                           SeriesOf("median hoop strain", h.t, h.median, kMedianRgb),
+                           SeriesOf(fmt::format("at the bulge (point {})", bulge_point), h.t,
+                                    h.at_bulge, kCorrectedRgb, ChartStyle::kMarkers)},
                           {"hoop strain over time", "time (s)", "microstrain", 900, 420});
   if (std::any_of(h.load.begin(), h.load.end(), [](double v) { return std::isfinite(v); })) {
-    out += chart("strain_hoop_load",
-                 {Series("peak hoop strain", h.load, h.peak, kHoopRgb),
-                  Series("at the bulge", h.load, h.at_bulge, kCorrectedRgb)},
-                 {"hoop strain against the load (hysteresis)", "load (kN)", "microstrain", 900,
-                  420});
+    out +=
+        chart("strain_hoop_load",
+              {SeriesOf("peak hoop strain", h.load, h.peak, kHoopRgb),
+               SeriesOf("at the bulge", h.load, h.at_bulge, kCorrectedRgb)},
+              {"hoop strain against the load (hysteresis)", "load (kN)", "microstrain", 900, 420});
   }
   return out;
 }
@@ -186,7 +156,8 @@ std::string Maps(const FieldFrames& frames, const std::vector<int>& wanted,
          {std::pair{"hoop", &FieldPoint::e_hoop}, std::pair{"axial", &FieldPoint::e_axial}}) {
       const RadialMap map = StrainMap(field, member);
       if (map.rows == 0) continue;
-      const std::string caption = fmt::format("frame {}: {} strain (Green-Lagrange)", f->frame, name);
+      const std::string caption =
+          fmt::format("frame {}: {} strain (Green-Lagrange)", f->frame, name);
       out += image(fmt::format("strain_{}_{:06d}", name, f->frame),
                    RenderAngleHeightMap(map, MapRange(map), "microstrain", caption), caption);
     }
@@ -204,9 +175,10 @@ std::string StrainSection(const TestRecord& record, Database& db, const CycleTab
   int bulge_point = -1;
   const History h = HoopHistory(fields, table, &bulge_point);
   std::string out = "<h2 id=strain>Displacement and strain</h2>\n";
-  out += "<p>Material points followed from the reference frame by image correlation in each "
-         "camera, strain from a local fit of their displacement (docs/tracking.md). Hoop: "
-         "along the circumference, axial: along the axis; Green-Lagrange, in microstrain.</p>\n";
+  out +=
+      "<p>Material points followed from the reference frame by image correlation in each "
+      "camera, strain from a local fit of their displacement (docs/tracking.md). Hoop: "
+      "along the circumference, axial: along the axis; Green-Lagrange, in microstrain.</p>\n";
   out += SummaryTable(fields, db, h);
   if (!h.t.empty()) out += Charts(h, bulge_point, chart);
   out += Maps(fields, frames, image);

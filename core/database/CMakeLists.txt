@@ -6,6 +6,7 @@ tubescope_library(database
     database.cc
     database_schema.cc
     event_store.cc
+    gauge_log_store.cc
     load_history_store.cc
     record_summary.cc
     run_store.cc

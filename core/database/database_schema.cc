@@ -265,6 +265,36 @@ ALTER TABLE field_frames ADD COLUMN reference_updates INTEGER NOT NULL DEFAULT 0
 ALTER TABLE field_frames ADD COLUMN reanchors INTEGER NOT NULL DEFAULT 0;
 ALTER TABLE field_cameras ADD COLUMN reference_frame INTEGER;
 )SQL"},
+      {15, "a strain gauge logger's export: its source, clock offset, channels and samples",
+       R"SQL(
+CREATE TABLE gauge_log (
+  id            INTEGER PRIMARY KEY CHECK (id = 1),
+  source        TEXT NOT NULL,
+  layout        TEXT NOT NULL,
+  title         TEXT NOT NULL DEFAULT '',
+  time_column   TEXT NOT NULL,
+  time_unit     TEXT NOT NULL DEFAULT '',
+  offset_s      REAL NOT NULL,
+  sync          TEXT NOT NULL CHECK (sync IN ('offset', 'auto')),
+  sync_note     TEXT NOT NULL DEFAULT '',
+  imported_utc  TEXT NOT NULL
+);
+CREATE TABLE gauge_channels (
+  channel  INTEGER PRIMARY KEY,
+  name     TEXT NOT NULL,
+  unit     TEXT NOT NULL DEFAULT ''
+);
+CREATE TABLE gauge_samples (
+  i       INTEGER PRIMARY KEY,
+  time_s  REAL NOT NULL
+);
+CREATE TABLE gauge_values (
+  channel  INTEGER NOT NULL REFERENCES gauge_channels(channel) ON DELETE CASCADE,
+  i        INTEGER NOT NULL REFERENCES gauge_samples(i) ON DELETE CASCADE,
+  strain   REAL,
+  PRIMARY KEY (channel, i)
+);
+)SQL"},
   };
   return migrations;
 }

@@ -5,6 +5,7 @@ tubescope_library(record
   SOURCES
     board_layout.cc
     controller_log.cc
+    gauge_log.cc
     log_table.cc
     load_history.cc
     measurement.cc

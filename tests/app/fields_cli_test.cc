@@ -26,6 +26,7 @@
 #include "analysis/surface/specimen_frame.h"
 #include "calibration/calibration.h"
 #include "core/database/database.h"
+#include "core/database/run_store.h"
 #include "core/record/test_record.h"
 #include "tests/testing/sim_cache.h"
 #include "tests/testing/temp_dir.h"
@@ -402,6 +403,93 @@ TEST_F(FieldsCli, ExportsTheRigsGaugesAndExtensometersBesideTheCommandLines) {
                          "ends are the same point"),
             std::string::npos)
       << bad.err;
+}
+
+// A data logger's export beside the virtual gauges: a logger CSV (title lines, a units row in
+// µε, a temperature column that is no channel) recording the virtual gauge SG1's strain on a
+// clock 7.3 s behind the cameras' is imported with --sync auto; the offset found joins it
+// within a frame (well within: 0.5 s), `export --gauges-csv` writes the logger's reading beside
+// SG1's with their difference, the report draws them together; a file without a strain unit is
+// refused naming it.
+TEST_F(FieldsCli, AGaugeLoggersExportIsJoinedBesideItsVirtualGauge) {
+  const TestRecord record = TestRecord::Open(rec_);
+  Rig rig = record.rig();
+  const FrameField f5 = ReadFieldFile(record.ResultPath(FieldPath(5)));
+  const FieldPoint* peak = f5.PeakHoop();
+  ASSERT_NE(peak, nullptr);
+  rig.gauges = {fmt::format("SG1:{:.1f}:{:.1f}:hoop:40", peak->y_ref, peak->angle_deg)};
+  const fs::path copy = *dir_ / "rec-with-logger";
+  fs::create_directories(copy);
+  fs::create_directory_symlink(fs::absolute(rec_ / "frames"), copy / "frames");
+  fs::copy(rec_ / "results", copy / "results", fs::copy_options::recursive);
+  rig.Save(copy / "rig.yaml");
+  // The virtual gauge's readings at the frames' times, then the log: 10 samples a second,
+  // linear between the frames (held 10 s before the first and after the last), on the logger's
+  // clock (the cameras' minus 7.3 s).
+  const GaugeSpec sg1 = ParseGauge(rig.gauges[0]);
+  const TestRecord rec = TestRecord::Open(copy);
+  auto db = Database::Open(rec.database_path());
+  std::vector<std::pair<double, double>> reading;  // camera time, µε
+  for (const FieldFrameRow& r : FieldStore(*db).Frames()) {
+    const auto strain = ReadGauge(sg1, ReadFieldFile(rec.ResultPath(r.path))).strain;
+    ASSERT_TRUE(strain);
+    reading.emplace_back(RunStore(*db).Frames()[static_cast<std::size_t>(r.frame)].timestamp_s,
+                         1e6 * *strain);
+  }
+  db.reset();
+  const double offset = 7.3, interval = reading[1].first - reading[0].first;
+  std::string csv = "Data logger export\nSpecimen CFST-1\nTime,SG1,Temp\ns,µε,°C\n";
+  for (double t = reading.front().first - 10.; t <= reading.back().first + 10.; t += 0.1) {
+    std::size_t k = 1;
+    while (k + 1 < reading.size() && reading[k].first < t) ++k;
+    const auto& [t0, v0] = reading[k - 1];
+    const auto& [t1, v1] = reading[k];
+    const double v = v0 + (v1 - v0) * std::clamp((t - t0) / (t1 - t0), 0., 1.);
+    csv += fmt::format("{:.2f},{:.3f},21.5\n", t - offset, v);
+  }
+  const fs::path log = *dir_ / "logger.csv";
+  std::ofstream(log) << csv;
+  const auto imp = testing::RunTubescope(
+      {"gauge-log", "import", copy.string(), "--csv", log.string(), "--sync", "auto"});
+  ASSERT_EQ(imp.exit_code, 0) << imp.out << imp.err;
+  std::printf("%s", imp.out.c_str());
+  const std::size_t at = imp.out.find("frames at ");
+  ASSERT_NE(at, std::string::npos) << imp.out;
+  const double found = std::stod(imp.out.substr(at + 10));
+  EXPECT_LT(std::abs(found - offset), std::min(0.5, interval)) << imp.out;
+  EXPECT_NE(imp.out.find("SG1 (µε, beside its virtual gauge)"), std::string::npos) << imp.out;
+  EXPECT_EQ(imp.out.find("Temp ("), std::string::npos) << "a temperature is no channel";
+  const fs::path out = *dir_ / "with-logger.csv";
+  const auto e = testing::RunTubescope({"export", copy.string(), "--gauges-csv", out.string()});
+  ASSERT_EQ(e.exit_code, 0) << e.out << e.err;
+  const auto rows = CsvRows(out);
+  ASSERT_EQ(rows.size(), 7u);
+  EXPECT_EQ(rows[0][6], "SG1_logger");
+  EXPECT_EQ(rows[0][7], "SG1_difference");
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    ASSERT_FALSE(rows[i][6].empty()) << "frame " << rows[i][0] << " inside the log";
+    EXPECT_NEAR(std::stod(rows[i][6]), std::stod(rows[i][2]), 20e-6) << "frame " << rows[i][0];
+    EXPECT_NEAR(std::stod(rows[i][7]), 0., 20e-6) << "frame " << rows[i][0];
+  }
+  // The report draws SG1 beside its logger (both colours in its chart) with their difference.
+  const fs::path report = *dir_ / "logger-report";
+  const auto rep = testing::RunTubescope({"report", copy.string(), "--out", report.string()});
+  ASSERT_EQ(rep.exit_code, 0) << rep.out << rep.err;
+  const std::string html = testing::ReadFile(report / "report.html");
+  EXPECT_NE(html.find("Virtual gauges</h2>"), std::string::npos);
+  EXPECT_NE(html.find("SG1: virtual against logger, RMS difference"), std::string::npos);
+  const cv::Mat chart = cv::imread((report / "gauge_SG1_time.png").string());
+  ASSERT_FALSE(chart.empty());
+  for (const cv::Vec3b& bgr : {cv::Vec3b(220, 100, 30), cv::Vec3b(20, 120, 230)}) {
+    cv::Mat near;
+    cv::inRange(chart, bgr - cv::Vec3b(30, 30, 30), bgr + cv::Vec3b(30, 30, 30), near);
+    EXPECT_GT(cv::countNonZero(near), 50) << bgr;
+  }
+  std::ofstream(log) << "Time,SG1\n0,1\n1,2\n2,3\n";
+  const auto bad = testing::RunTubescope(
+      {"gauge-log", "import", copy.string(), "--csv", log.string(), "--offset", "0"});
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.err.find("logger.csv:1: no strain channel found"), std::string::npos) << bad.err;
 }
 
 // The measurement report from the command line: its Markdown's tables and a CSV per table, each
