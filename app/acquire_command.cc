@@ -88,6 +88,14 @@ void PrintMeasured(const LiveResult& r) {
   } else if (!r.field_problem.empty()) {
     line += "  no field: " + r.field_problem;
   }
+  for (const auto& [name, g] : r.gauges) {
+    line += g.strain ? fmt::format("  {} {:.0f} ± {:.0f} µε", name, 1e6 * *g.strain, 1e6 * g.sigma)
+                     : fmt::format("  {} no value", name);
+  }
+  for (const auto& [name, e] : r.extensometers) {
+    line += e.change_mm ? fmt::format("  {} {:+.3f} ± {:.3f} mm", name, *e.change_mm, e.sigma_mm)
+                        : fmt::format("  {} no value", name);
+  }
   if (r.bulge && r.bulge->ok) {
     line += fmt::format("  bulge {:.2f} mm at {:.0f} mm{}", r.bulge->amplitude_mm,
                         r.bulge->height_mm, r.bulge_beyond ? " (beyond the noise band)" : "");

@@ -21,7 +21,8 @@ LiveProcessor::LiveProcessor(const TestRecord& record, std::int64_t run_id,
       on_result_(std::move(on_result)),
       run_id_(run_id),
       drift_(record.rig().drift.alarm_mm),
-      bulge_(options.bulge_baseline_frames) {
+      bulge_(options.bulge_baseline_frames),
+      instruments_(CollectInstruments(record.rig(), record.rig_path(), {}, {})) {
   options_.process.first_frame.reset();
   options_.process.last_frame.reset();
   options_.process.jobs = 1;
@@ -188,8 +189,8 @@ void LiveProcessor::MakeField(LiveResult& r) {
   try {
     if (!fields_) {
       std::optional<std::int64_t> reference_run;
-      const auto reference = FindFieldReference(*db_, record_.rig(), o, r.field_problem,
-                                                &reference_run);
+      const auto reference =
+          FindFieldReference(*db_, record_.rig(), o, r.field_problem, &reference_run);
       if (!reference) return;
       fields_ = std::make_unique<FieldMaker>(record_, *db_, run_id_, options_.process, *reference,
                                              reference_run);
@@ -204,10 +205,20 @@ void LiveProcessor::MakeField(LiveResult& r) {
     // The latest earlier field seeds it (shots skipped or back-filled are searched for).
     const int seed = fields_->LatestCurrentBefore(frame).value_or(fields_->reference_frame());
     r.field = fields_->Compute(frame, *row, seed);
+    ReadInstruments(r);
   } catch (const StoreError&) {
     throw;
   } catch (const std::exception& e) {
     r.field_problem = e.what();
+  }
+}
+
+void LiveProcessor::ReadInstruments(LiveResult& r) const {
+  if (instruments_.empty() || !r.field) return;
+  const FrameField field = ReadFieldFile(record_.ResultPath(r.field->path));
+  for (const GaugeSpec& g : instruments_.gauges) r.gauges.emplace_back(g.name, ReadGauge(g, field));
+  for (const ExtensometerSpec& e : instruments_.extensometers) {
+    r.extensometers.emplace_back(e.name, ReadExtensometer(e, field));
   }
 }
 

@@ -18,6 +18,7 @@
 #include <string>
 #include <thread>
 
+#include "analysis/fields/virtual_instruments.h"
 #include "analysis/monitoring/bulge_watch.h"
 #include "analysis/monitoring/rig_drift.h"
 #include "analysis/processing/field_processing.h"
@@ -67,6 +68,10 @@ struct LiveResult {
   // followed, the peak hoop strain and where), or why there is none.
   std::optional<FieldFrameRow> field;
   std::string field_problem;
+  // rig.yaml's virtual gauges and extensometers read off that field (in the rig's order; empty
+  // without a field or instruments).
+  std::vector<std::pair<std::string, GaugeReading>> gauges;
+  std::vector<std::pair<std::string, ExtensometerReading>> extensometers;
 };
 using LiveResultCallback = std::function<void(const LiveResult&)>;
 
@@ -74,7 +79,8 @@ class LiveProcessor {
  public:
   using Clock = std::chrono::steady_clock;
   // Opens its own connection to the record's database; `on_result` runs on the processing
-  // thread. Throws like RecordProcessor (no calibration, bad options).
+  // thread. Throws like RecordProcessor (no calibration, bad options) and on a bad rig.yaml
+  // gauge or extensometer (naming the file and key).
   LiveProcessor(const TestRecord& record, std::int64_t run_id, const LiveProcessingOptions& options,
                 LiveResultCallback on_result);
   ~LiveProcessor();  // as Finish(stop = true)
@@ -122,6 +128,8 @@ class LiveProcessor {
   std::unique_ptr<Database> db_;
   std::unique_ptr<RecordProcessor> processor_;
   std::unique_ptr<FieldMaker> fields_;  // made at the first done frame (the reference)
+  VirtualInstruments instruments_;      // rig.yaml's
+  void ReadInstruments(LiveResult& r) const;
 
   mutable std::mutex mutex_;
   std::condition_variable wake_;

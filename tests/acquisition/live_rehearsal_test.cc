@@ -5,20 +5,23 @@
 // 5's bar of the simulator's truth for the frame each shot showed.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <memory>
 #include <regex>
 #include <thread>
 
+#include <fmt/core.h>
+
 #include "acquisition/sim/sim_rig.h"
+#include "analysis/fields/frame_field.h"
+#include "analysis/results/field_store.h"
 #include "analysis/results/result_store.h"
 #include "core/database/event_store.h"
 #include "core/database/run_store.h"
 #include "core/record/rig.h"
 #include "core/record/test_record.h"
-#include "analysis/fields/frame_field.h"
-#include "analysis/results/field_store.h"
 #include "tests/acquisition/live_test_support.h"
 #include "tests/testing/sim_cache.h"
 #include "tests/testing/temp_dir.h"
@@ -50,6 +53,26 @@ void CheckShotFields(const std::string& out, Database& db, const fs::path& rec) 
   }
 }
 
+// Each measured shot's line carries the rig's gauges; shot 3 showed shot 0's images again, so a
+// gauge that reads there reads zero within its sigma (and some gauge reads there).
+void CheckShotGauges(const std::string& out) {
+  const auto at = out.find("  frame 3");
+  ASSERT_NE(at, std::string::npos) << out;
+  const std::string line = out.substr(at, out.find('\n', at) - at);
+  std::printf("%s\n", line.c_str());
+  const std::regex reading("  (G[0-9]+) (-?[0-9]+) ± ([0-9]+) µε");
+  int read = 0;
+  for (std::sregex_iterator it(line.begin(), line.end(), reading), end; it != end; ++it) {
+    EXPECT_LE(std::abs(std::stod((*it)[2])), 3. * std::stod((*it)[3]) + 5.) << (*it)[0];
+    ++read;
+  }
+  EXPECT_GE(read, 1) << line;
+  int named = 0;  // every gauge, with a value or without
+  for (std::size_t k = line.find("  G"); k != std::string::npos; k = line.find("  G", k + 1))
+    ++named;
+  EXPECT_EQ(named, 8) << line;
+}
+
 TEST(LiveRehearsal, FakeCamerasServeARecordAndMonitorMeasuresEveryShotOnSchedule) {
   const fs::path source = testing::ThreeFrameRecord();
   testing::TempDir tmp;
@@ -63,6 +86,9 @@ TEST(LiveRehearsal, FakeCamerasServeARecordAndMonitorMeasuresEveryShotOnSchedule
   rig.acquisition.height = 1200;
   rig.acquisition.timeout_s = 2.;
   rig.acquisition.interval_s = 1.;
+  // Virtual hoop gauges every 45 degrees at 250 mm: monitor prints each shot's readings.
+  const double h = 250.;
+  for (int a = 0; a < 360; a += 45) rig.gauges.push_back(fmt::format("G{}:{}:{}:hoop:40", a, h, a));
   const fs::path rig_yaml = tmp / "rig.yaml", rec = tmp / "rec";
   rig.Save(rig_yaml);
   fs::create_directories(rec / "results");
@@ -104,6 +130,7 @@ TEST(LiveRehearsal, FakeCamerasServeARecordAndMonitorMeasuresEveryShotOnSchedule
   EXPECT_EQ(checked, 20 * static_cast<int>(rig.specimen.sections_mm.size()));
 
   CheckShotFields(r.out, *db, rec);
+  CheckShotGauges(r.out);
 
   // The served record's pair B is knocked 4 mm from its frame 1 on (frames 0, 1, 2 looping):
   // monitor prints the drift alarm and stores it in the event log.
