@@ -34,13 +34,47 @@ ChartSeries LoggerSeries(const StoredGaugeLog& g, std::size_t c, double from, do
   return SeriesOf(g.log.channels[c].name + " (logger)", t, v, kLoggerRgb);
 }
 
-// One gauge's charts: over time (beside its physical gauge), against the load.
+// The spread (standard deviation, µε) of a gauge's readings over the stationary frames other
+// than the reference; NaN with fewer than 2.
+double NoiseFloor(const std::vector<int>& frames, const std::vector<double>& strain,
+                  const std::pair<int, int>& stationary, int reference) {
+  std::vector<double> v;
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    if (frames[k] >= stationary.first && frames[k] <= stationary.second && frames[k] != reference &&
+        std::isfinite(strain[k])) {
+      v.push_back(strain[k]);
+    }
+  }
+  if (v.size() < 2) return std::nan("");
+  double mean = 0., ss = 0.;
+  for (double x : v) mean += x / static_cast<double>(v.size());
+  for (double x : v) ss += (x - mean) * (x - mean);
+  return std::sqrt(ss / static_cast<double>(v.size() - 1));
+}
+
+// One gauge's charts: over time (beside its physical gauge, with its noise floor as a band of
+// +-2 `noise` about zero where measured), against the load.
 std::string GaugeCharts(const GaugeSpec& gauge, const std::vector<double>& t,
                         const std::vector<double>& strain, const std::vector<double>& load,
-                        const std::optional<StoredGaugeLog>& log, const ChartWriter& chart) {
-  std::vector<ChartSeries> series = {
-      SeriesOf(gauge.name + " (virtual)", t, strain, kVirtualRgb, ChartStyle::kMarkers)};
+                        const std::optional<StoredGaugeLog>& log, double noise,
+                        const ChartWriter& chart) {
+  std::vector<ChartSeries> series;
   std::string note;
+  if (std::isfinite(noise)) {
+    note = fmt::format(
+        "<p>{}: noise floor {:.0f} µε (the spread of its readings over the "
+        "stationary frames).</p>\n",
+        HtmlEscape(gauge.name), noise);
+    ChartSeries band{fmt::format("noise floor +-2 sigma ({:.0f} µε)", noise),
+                     {t.front(), t.back()},
+                     {-2. * noise, -2. * noise},
+                     {170, 170, 170},
+                     ChartStyle::kBand};
+    band.y_upper = {2. * noise, 2. * noise};
+    series.push_back(band);
+  }
+  series.push_back(
+      SeriesOf(gauge.name + " (virtual)", t, strain, kVirtualRgb, ChartStyle::kMarkers));
   if (log) {
     for (std::size_t c = 0; c < log->log.channels.size(); ++c) {
       if (log->log.channels[c].name != gauge.name) continue;
@@ -55,7 +89,7 @@ std::string GaugeCharts(const GaugeSpec& gauge, const std::vector<double>& t,
         if (std::isfinite(x)) sum += x * x, ++n;
       }
       if (n > 0) {
-        note = fmt::format(
+        note += fmt::format(
             "<p>{}: virtual against logger, RMS difference {:.0f} µε over {} "
             "frames.</p>\n",
             HtmlEscape(gauge.name), std::sqrt(sum / n), n);
@@ -79,7 +113,8 @@ std::string GaugeCharts(const GaugeSpec& gauge, const std::vector<double>& t,
 }  // namespace
 
 std::string GaugeSection(const TestRecord& record, Database& db, const CycleTable& table,
-                         const ChartWriter& chart) {
+                         const ChartWriter& chart,
+                         const std::optional<std::pair<int, int>>& stationary) {
   VirtualInstruments in;
   try {
     in = CollectInstruments(record.rig(), record.rig_path(), {}, {});
@@ -93,10 +128,12 @@ std::string GaugeSection(const TestRecord& record, Database& db, const CycleTabl
     if (r.load && r.load->in_log && r.load->load_kN) load_of[r.frame] = *r.load->load_kN;
   }
   std::vector<double> t, load;
+  std::vector<int> ids;
   std::vector<std::vector<double>> strain(in.gauges.size());
   for (const FieldFrameRef& f : frames.frames()) {
     const FrameField field = frames.Load(f);
     t.push_back(f.timestamp_s);
+    ids.push_back(f.frame);
     load.push_back(load_of.count(f.frame) ? load_of.at(f.frame) : std::nan(""));
     for (std::size_t g = 0; g < in.gauges.size(); ++g) {
       const GaugeReading r = ReadGauge(in.gauges[g], field);
@@ -112,8 +149,11 @@ std::string GaugeSection(const TestRecord& record, Database& db, const CycleTabl
             "import, clock offset " +
                 fmt::format("{:+.3f} s", log->offset_s) + ")"
           : "");
+  const int reference = frames.frames().front().reference_frame;
   for (std::size_t g = 0; g < in.gauges.size(); ++g) {
-    h += GaugeCharts(in.gauges[g], t, strain[g], load, log, chart);
+    const double noise =
+        stationary ? NoiseFloor(ids, strain[g], *stationary, reference) : std::nan("");
+    h += GaugeCharts(in.gauges[g], t, strain[g], load, log, noise, chart);
   }
   return h;
 }

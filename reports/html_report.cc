@@ -542,7 +542,8 @@ ReportResult WriteReport(const TestRecord& record, Database& db, const ReportOpt
                      [&c](const std::string& stem, const cv::Mat& img, const std::string& title) {
                        return Img(c.Save(stem + ".png", img), title);
                      });
-  h += GaugeSection(record, db, cycles, c.Writer());
+  h += GaugeSection(record, db, cycles, c.Writer(),
+                    o.measurement ? o.measurement->stationary : std::nullopt);
   if (o.measurement) h += MeasurementSection(record, db, *o.measurement);
   const auto timing = TimingSeries(db);
   if (AnyPoints(timing)) {

@@ -473,11 +473,13 @@ TEST_F(FieldsCli, AGaugeLoggersExportIsJoinedBesideItsVirtualGauge) {
   }
   // The report draws SG1 beside its logger (both colours in its chart) with their difference.
   const fs::path report = *dir_ / "logger-report";
-  const auto rep = testing::RunTubescope({"report", copy.string(), "--out", report.string()});
+  const auto rep = testing::RunTubescope(
+      {"report", copy.string(), "--out", report.string(), "--stationary", "0:2"});
   ASSERT_EQ(rep.exit_code, 0) << rep.out << rep.err;
   const std::string html = testing::ReadFile(report / "report.html");
   EXPECT_NE(html.find("Virtual gauges</h2>"), std::string::npos);
   EXPECT_NE(html.find("SG1: virtual against logger, RMS difference"), std::string::npos);
+  EXPECT_NE(html.find("SG1: noise floor "), std::string::npos) << "frames 1-2 as stationary";
   const cv::Mat chart = cv::imread((report / "gauge_SG1_time.png").string());
   ASSERT_FALSE(chart.empty());
   for (const cv::Vec3b& bgr : {cv::Vec3b(220, 100, 30), cv::Vec3b(20, 120, 230)}) {
