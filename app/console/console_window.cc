@@ -41,7 +41,7 @@ QImage ToQImage(const cv::Mat& bgr) {
 }
 
 QColor LightColor(Light l) {
-  return l == Light::kGreen ? QColor(40, 160, 60)
+  return l == Light::kGreen   ? QColor(40, 160, 60)
          : l == Light::kAmber ? QColor(230, 150, 0)
                               : QColor(210, 30, 30);
 }
@@ -62,14 +62,15 @@ ConsoleWindow::ConsoleWindow(EngineOptions engine, WindowOptions options, QWidge
   // The display thread first: the engine's threads notify it (it reads the record lazily).
   display_ = std::make_unique<DisplayThread>(
       dir, [this](Snapshot s, std::optional<Clock::time_point> measured) {
-        const double t0 = measured ? std::chrono::duration<double, std::milli>(
-                                         measured->time_since_epoch())
-                                         .count()
-                                   : -1.;
+        const double t0 =
+            measured
+                ? std::chrono::duration<double, std::milli>(measured->time_since_epoch()).count()
+                : -1.;
         if (t0 >= 0.) {
-          log::Debug("console: snapshot read {:.1f} ms after the store",
-                     std::chrono::duration<double, std::milli>(Clock::now().time_since_epoch())
-                             .count() - t0);
+          log::Debug(
+              "console: snapshot read {:.1f} ms after the store",
+              std::chrono::duration<double, std::milli>(Clock::now().time_since_epoch()).count() -
+                  t0);
         }
         QMetaObject::invokeMethod(
             this, [this, s = std::move(s), t0]() mutable { Apply(std::move(s), t0); },
@@ -77,9 +78,9 @@ ConsoleWindow::ConsoleWindow(EngineOptions engine, WindowOptions options, QWidge
       });
   engine_ = std::make_unique<Engine>(std::move(engine),
                                      [this](const EngineEvent& e) { OnEngineEvent(e); });
-  setWindowTitle(QString::fromStdString(fmt::format(
-      "TubeScope console - {} ({})", std::filesystem::absolute(dir).filename().string(),
-      ModeName(mode))));
+  setWindowTitle(QString::fromStdString(
+      fmt::format("TubeScope console - {} ({})", std::filesystem::absolute(dir).filename().string(),
+                  ModeName(mode))));
   BuildLayout();
   Refresh();
   RunGoNoGo();
@@ -201,8 +202,9 @@ QWidget* ConsoleWindow::BuildView(QWidget* parent) {
   pick_->setObjectName("pick");
   colour_ = new QComboBox(view);
   colour_->setObjectName("colour");
-  colour_->setToolTip("What the 3D view is coloured by (strain and displacement: the frame's "
-                      "field, grey where no material point was followed)");
+  colour_->setToolTip(
+      "What the 3D view is coloured by (strain and displacement: the frame's "
+      "field, grey where no material point was followed)");
   for (MeshQuantity q : MeshQuantities()) {
     colour_->addItem(QString::fromStdString(Describe(q)), static_cast<int>(q));
   }
@@ -346,9 +348,9 @@ void ConsoleWindow::BuildControls(QWidget* box) {
   override_->setObjectName("override");
   connect(override_, &QPushButton::clicked, this, [this] {
     bool ok = false;
-    const QString reason = QInputDialog::getText(
-        this, "Start despite red checks", "Why (this goes into the event log):",
-        QLineEdit::Normal, "", &ok);
+    const QString reason =
+        QInputDialog::getText(this, "Start despite red checks",
+                              "Why (this goes into the event log):", QLineEdit::Normal, "", &ok);
     if (ok) Override(reason);
   });
   recheck_ = new QPushButton("Re-check", box);
@@ -413,8 +415,8 @@ void ConsoleWindow::RunGoNoGo() {
   const Mode mode = engine_->options().mode;
   display_->Run([this, mode] {
     GoNoGoInputs in;
-    in.planned_shots = engine_->options().count > 0 ? engine_->options().count
-                                                    : options_.planned_shots;
+    in.planned_shots =
+        engine_->options().count > 0 ? engine_->options().count : options_.planned_shots;
     if (mode == Mode::kLive && options_.check_cameras) in.discovered = ListCameras();
     in.shot = engine_->GoNoGoShot();
     const TestRecord record = TestRecord::Open(engine_->options().record_dir);
@@ -461,17 +463,19 @@ void ConsoleWindow::ApplyControls() {
   const bool go = go_no_go_done_ && (StartAllowed(go_no_go_) || overridden_);
   start_->setEnabled(acquiring && go && (s == RunState::kIdle || s == RunState::kPaused));
   pause_->setEnabled(acquiring && s == RunState::kRunning);
-  stop_->setEnabled(acquiring && (s == RunState::kRunning || s == RunState::kPaused ||
-                                  s == RunState::kIdle));
+  stop_->setEnabled(acquiring &&
+                    (s == RunState::kRunning || s == RunState::kPaused || s == RunState::kIdle));
   interval_->setEnabled(engine_->options().mode == Mode::kLive && s != RunState::kStopped);
-  override_->setEnabled(go_no_go_done_ && !StartAllowed(go_no_go_) && !overridden_ &&
-                        acquiring);
+  override_->setEnabled(go_no_go_done_ && !StartAllowed(go_no_go_) && !overridden_ && acquiring);
   recheck_->setEnabled(s != RunState::kRunning);
   std::string text = fmt::format("{}  |  shots {}  measured {}  failed {}",
                                  acquiring ? ToString(s) : "finished record", snapshot_.shots,
                                  snapshot_.measured, snapshot_.failed);
-  if (!snapshot_.cycle.empty()) text += "  |  frame " + std::to_string(snapshot_.view_frame) + ": " + snapshot_.cycle;
-  if (last_update_ms_ >= 0.) text += fmt::format("  |  shown {:.0f} ms after storing", last_update_ms_);
+  if (!snapshot_.cycle.empty())
+    text += "  |  frame " + std::to_string(snapshot_.view_frame) + ": " + snapshot_.cycle;
+  if (!snapshot_.instruments.empty()) text += "  |  " + snapshot_.instruments;
+  if (last_update_ms_ >= 0.)
+    text += fmt::format("  |  shown {:.0f} ms after storing", last_update_ms_);
   if (!engine_message_.empty() && engine_message_ != ToString(s)) text += "  |  " + engine_message_;
   status_->setText(QString::fromStdString(text));
 }
@@ -482,7 +486,8 @@ void ConsoleWindow::Apply(Snapshot s, double measured_at_ms) {
   const auto t0 = Clock::now();
   ApplyTiles();
   const auto t1 = Clock::now();
-  if (snapshot_.mesh && (snapshot_.view_frame != previous_view || snapshot_.field != shown_field_)) {
+  if (snapshot_.mesh &&
+      (snapshot_.view_frame != previous_view || snapshot_.field != shown_field_)) {
     ShowMesh();
     if (!snapshot_.radial_map.empty()) {
       map_->setPixmap(QPixmap::fromImage(ToQImage(snapshot_.radial_map))
@@ -531,10 +536,10 @@ void ConsoleWindow::ApplyTiles() {
     if (t.failures > 0 || t.reconnects > 0) {
       state += fmt::format(" ({} missed, {} reconnects)", t.failures, t.reconnects);
     }
-    tile_captions_[i]->setText(QString::fromStdString(fmt::format(
-        "{} ({})  shot {}  |  {:.2f} % saturated, mean {:.0f}  |  focus {:.0f}  |  {}", t.id,
-        t.serial, t.frame, 100. * t.figures.saturated_share, t.figures.mean, t.figures.focus,
-        state)));
+    tile_captions_[i]->setText(QString::fromStdString(
+        fmt::format("{} ({})  shot {}  |  {:.2f} % saturated, mean {:.0f}  |  focus {:.0f}  |  {}",
+                    t.id, t.serial, t.frame, 100. * t.figures.saturated_share, t.figures.mean,
+                    t.figures.focus, state)));
     tile_captions_[i]->setStyleSheet(t.up ? "" : "QLabel { color: rgb(200,20,20); }");
   }
 }
@@ -552,8 +557,8 @@ void ConsoleWindow::ApplyCharts() {
     ChartSeries cs{"pair " + d.pair, d.t_s, d.shift_mm};
     for (int k = 0; k < 3; ++k) cs.rgb[k] = kPairRgb[p % 4][k];
     drift.push_back(std::move(cs));
-    text += fmt::format("{}pair {}: shift {:+.2f}, {:+.2f} mm{}", text.empty() ? "" : "\n",
-                        d.pair, d.px_mm, d.pz_mm, d.alarm ? "  ALARM" : "");
+    text += fmt::format("{}pair {}: shift {:+.2f}, {:+.2f} mm{}", text.empty() ? "" : "\n", d.pair,
+                        d.px_mm, d.pz_mm, d.alarm ? "  ALARM" : "");
   }
   drift_chart_->SetSeries(std::move(drift), {}, snapshot_.cursor_time_s);
   drift_text_->setText(QString::fromStdString(text));
@@ -612,14 +617,13 @@ void ConsoleWindow::SetColour(MeshQuantity q) {
 void ConsoleWindow::OnPick(PickInfo pick) {
   std::string text = "no surface under the cursor";
   if (pick.hit) {
-    text = fmt::format("height {:.1f} mm   angle {:.1f} deg   deviation {:+.2f} mm",
-                       pick.height_mm, pick.angle_deg, pick.deviation_mm);
+    text = fmt::format("height {:.1f} mm   angle {:.1f} deg   deviation {:+.2f} mm", pick.height_mm,
+                       pick.angle_deg, pick.deviation_mm);
     const MeshValues& v = scene_->values();
     if (v.quantity != MeshQuantity::kDeviation) {
-      text += std::isfinite(pick.value)
-                  ? fmt::format("   {} {:+.{}f} {}", Describe(v.quantity), pick.value,
-                                v.unit == "mm" ? 3 : 0, v.unit)
-                  : "   " + Describe(v.quantity) + ": not measured here";
+      text += std::isfinite(pick.value) ? fmt::format("   {} {:+.{}f} {}", Describe(v.quantity),
+                                                      pick.value, v.unit == "mm" ? 3 : 0, v.unit)
+                                        : "   " + Describe(v.quantity) + ": not measured here";
     }
   }
   pick_->setText(QString::fromStdString(text));

@@ -4,12 +4,13 @@
 
 #include <algorithm>
 #include <chrono>
-#include <future>
 #include <cmath>
+#include <future>
 
 #include <fmt/core.h>
 
 #include "acquisition/live/shot_store.h"
+#include "analysis/fields/virtual_instruments.h"
 #include "analysis/monitoring/rig_drift.h"
 #include "analysis/results/field_store.h"
 #include "analysis/results/result_store.h"
@@ -17,6 +18,7 @@
 #include "core/database/load_history_store.h"
 #include "core/database/run_store.h"
 #include "core/record/test_record.h"
+#include "core/util/error.h"
 #include "core/util/log.h"
 #include "reports/frame_meshes.h"
 #include "reports/store_series.h"
@@ -215,6 +217,31 @@ void ReadDiameters(const TestRecord& record, Database& db, std::optional<int> at
 
 }  // namespace
 
+// rig.yaml's instruments' readings in `field` as one line (a bad rig.yaml entry: its message).
+std::string InstrumentsText(const TestRecord& record, const FrameField* field) {
+  if (!field) return "";
+  VirtualInstruments in;
+  try {
+    in = CollectInstruments(record.rig(), record.rig_path(), {}, {});
+  } catch (const Error& e) {
+    return e.what();
+  }
+  std::string out;
+  for (const GaugeSpec& g : in.gauges) {
+    const GaugeReading r = ReadGauge(g, *field);
+    out += (out.empty() ? "" : "  ") +
+           (r.strain ? fmt::format("{} {:.0f} ± {:.0f} µε", g.name, 1e6 * *r.strain, 1e6 * r.sigma)
+                     : g.name + " no value");
+  }
+  for (const ExtensometerSpec& e : in.extensometers) {
+    const ExtensometerReading r = ReadExtensometer(e, *field);
+    out += (out.empty() ? "" : "  ") +
+           (r.change_mm ? fmt::format("{} {:+.3f} ± {:.3f} mm", e.name, *r.change_mm, r.sigma_mm)
+                        : e.name + " no value");
+  }
+  return out;
+}
+
 // The field of `frame` into the cache (read again when its stored row changed; none when it has
 // no field or its file cannot be read).
 void SnapshotReader::ReadField(const TestRecord& record, Database& db, int frame) {
@@ -272,6 +299,7 @@ void SnapshotReader::ReadView(const TestRecord& record, Database& db, int limit,
   s.radial_map = c.map;
   s.peak = c.peak;
   s.cycle = c.cycle;
+  s.instruments = InstrumentsText(record, c.field.get());
   for (const auto& [f, a] : c.peaks) s.range_mm = std::max(s.range_mm, a);
 }
 

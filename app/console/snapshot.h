@@ -71,6 +71,9 @@ struct Snapshot {
   // The shown frame's place in the stored loading history ("cycle 4 push +9.55 mm,
   // 14.3 kN"; empty without one or outside it).
   std::string cycle;
+  // rig.yaml's virtual gauges and extensometers read off the shown frame's field ("SG1 -310 ±
+  // 86 µε  E1 -0.380 ± 0.003 mm"; empty without instruments or a field).
+  std::string instruments;
 };
 
 // Connection state from the live recorder (camera id -> up), when the console acquires.

@@ -133,7 +133,10 @@ void CheckReplayGoNoGo(ConsoleWindow& w) {
   const sim::SimRig truth(testing::ThreeFrameConfig());
   const double force = truth.LateralForce({truth.TimestampAt(2)}).front();
   EXPECT_NE(status.find(fmt::format("frame 2: cycle 1 pull -15.00 mm, {:.1f} kN", force)),
-            std::string::npos) << status;
+            std::string::npos)
+      << status;
+  EXPECT_NE(status.find("G45 "), std::string::npos) << status;
+  EXPECT_NE(status.find(" µε"), std::string::npos) << "a gauge with a value: " << status;
 }
 
 // The camera tiles, the charts and the drift banner of the replayed record's last frame.
@@ -247,6 +250,10 @@ TEST_F(Console, ReplaysAProcessedRecordAndReadsOffEveryPanel) {
   testing::TempDir tmp;
   const fs::path rec = tmp / "rec";
   testing::CopyThreeFrameRecordCalibrated(rec);
+  // Virtual hoop gauges every 45 degrees at 250 mm: the status bar reads them off the field.
+  Rig rig = Rig::Load(rec / "rig.yaml");
+  for (int a = 0; a < 360; a += 45) rig.gauges.push_back(fmt::format("G{}:250:{}:hoop:40", a, a));
+  rig.Save(rec / "rig.yaml");
   const auto p = testing::RunTubescope({"process", rec.string()});
   ASSERT_EQ(p.exit_code, 0) << p.out << p.err;
   // The controller's log imported: the status bar shows the frame's cycle.
@@ -381,8 +388,7 @@ TEST_F(Console, LiveOnFakeCamerasMeasuresEveryShotAndRaisesTheDriftAlarm) {
   ASSERT_TRUE(QTest::qWaitForWindowActive(&w));
   QTest::keyClick(&w, Qt::Key_M, Qt::ControlModifier);  // the shortcut
   const bool done = QTest::qWaitFor(
-      [&] { return w.engine().state() == RunState::kStopped && w.applied_measured() == 6; },
-      90000);
+      [&] { return w.engine().state() == RunState::kStopped && w.applied_measured() == 6; }, 90000);
   const Snapshot& s = w.snapshot();
   if (!done) {  // what the window shows, to tell a lost camera from a stuck display
     std::string log;
@@ -444,8 +450,7 @@ TEST_F(Console, FollowsARecordAnotherProcessWritesAndMeasuresEachNewShot) {
     QTest::qWait(1000);
   }
   ASSERT_TRUE(QTest::qWaitFor(
-      [&] { return w.engine().state() == RunState::kStopped && w.applied_measured() == 3; },
-      60000))
+      [&] { return w.engine().state() == RunState::kStopped && w.applied_measured() == 3; }, 60000))
       << "measured " << w.applied_measured() << ", " << ToString(w.engine().state());
   const Snapshot& s = w.snapshot();
   EXPECT_EQ(s.shots, 3);
