@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <optional>
+#include <utility>
 #include <vector>
 
 #include "analysis/fields/instrument_spec.h"
@@ -13,6 +15,30 @@
 #include "core/util/error.h"
 
 namespace tubescope {
+namespace {
+
+// The mean engineering strain along the gauge of the followed points' own strains (their
+// windows' fits) within its line and band, with the mean of their sigmas (their windows overlap,
+// so their errors are not independent); none with fewer than 2 such points.
+std::optional<std::pair<double, double>> MeanPointStrain(const GaugeSpec& g,
+                                                         const FrameField& field, double R) {
+  const bool hoop = g.direction == GaugeDirection::kHoop;
+  double sum = 0., sigma = 0.;
+  int n = 0;
+  for (const FieldPoint& p : field.points) {
+    SurfaceSample k;
+    if (!p.has_strain() || !SampleAbout(p, g.height_mm, g.angle_deg, R, hoop, k)) continue;
+    if (std::abs(k.along) > 0.5 * g.length_mm || std::abs(k.across) > kGaugeBandMm) continue;
+    const double e = hoop ? p.e_hoop : p.e_axial;
+    sum += std::sqrt(1. + 2. * e) - 1.;
+    sigma += hoop ? p.sigma_e_hoop : p.sigma_e_axial;
+    ++n;
+  }
+  if (n < 2 || !std::isfinite(sum) || !std::isfinite(sigma)) return std::nullopt;
+  return std::pair{sum / n, sigma / n};
+}
+
+}  // namespace
 
 GaugeSpec ParseGauge(const std::string& text) {
   const std::vector<std::string> parts =
@@ -69,6 +95,13 @@ GaugeReading ReadGauge(const GaugeSpec& g, const FrameField& field) {
            : Eigen::Vector3d(1. + a.slope, r.slope, t.slope);
   out.strain = stretched.norm() - 1.;
   out.sigma = hoop ? std::sqrt(t.var_slope + r.var_mean / (R * R)) : std::sqrt(a.var_slope);
+  // The points' own strains are far less noisy but read over their windows; kept where they
+  // agree with the line's fit (a strain varying across the windows, a bulge, keeps the fit).
+  if (const auto mean = MeanPointStrain(g, field, R);
+      mean && std::abs(mean->first - *out.strain) <= kGaugeConsistency * out.sigma) {
+    out.strain = mean->first;
+    out.sigma = mean->second;
+  }
   return out;
 }
 

@@ -38,12 +38,18 @@ struct GaugeReading {
 // and a half grid spacings (8.5 mm), so that a line has two rows of points beside it.
 constexpr double kGaugeBandMm = 12.;
 
+// A reading from the points' own strains is kept only within this many of the line fit's sigmas
+// of that fit (as the strain window's growth, StrainOptions::grow_consistency).
+constexpr double kGaugeConsistency = 2.;
+
 // The gauge's reading in `field`: each displacement component fitted (weighted by its sigma)
 // over the followed points within the line's length and kGaugeBandMm across it, as a function
 // of the distance along the line and across it (second order from 10 points, else linear); the
 // line's stretch from the mean slopes along it (and, along the hoop, the mean radial
-// displacement over the radius). No value with fewer than 6 points or where either half of the
-// line has fewer than 2.
+// displacement over the radius). Where the mean engineering strain of those points' own strains
+// (at least 2) lies within kGaugeConsistency of the fit's sigmas of it, that mean is the reading
+// instead, with the mean of their sigmas. No value with fewer than 6 points or where either half
+// of the line has fewer than 2.
 GaugeReading ReadGauge(const GaugeSpec& gauge, const FrameField& field);
 
 }  // namespace tubescope

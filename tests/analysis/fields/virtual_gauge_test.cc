@@ -58,6 +58,24 @@ TEST(VirtualGauge, ReadsItsLinesEngineeringStrainWithinItsSigma) {
   EXPECT_NEAR(*ReadGauge(ParseGauge("A2:300:270:axial:60"), exact).strain, -0.001, 1e-6);
 }
 
+// Where the points' own strains agree with the line's fit, their mean is the reading (far less
+// noisy than a fit of noisy displacements); where they do not (a strain that varies across their
+// windows), the fit stays.
+TEST(VirtualGauge, ReadsThePointsOwnStrainsWhereTheyAgreeWithTheLinesFit) {
+  FrameField field = Tube(0.02, 7);
+  const double true_hoop = 0.0025, green = ((1. + true_hoop) * (1. + true_hoop) - 1.) / 2.;
+  for (FieldPoint& p : field.points) p.e_hoop = green, p.sigma_e_hoop = 20e-6;
+  const GaugeReading agree = ReadGauge(ParseGauge("H:300:0:hoop:40"), field);
+  ASSERT_TRUE(agree.strain) << agree.reason;
+  EXPECT_NEAR(*agree.strain, true_hoop, 1e-9);
+  EXPECT_DOUBLE_EQ(agree.sigma, 20e-6);
+  for (FieldPoint& p : field.points) p.e_hoop = 0.02;  // far from what the displacements say
+  const GaugeReading fit = ReadGauge(ParseGauge("H:300:0:hoop:40"), field);
+  ASSERT_TRUE(fit.strain);
+  EXPECT_NEAR(*fit.strain, true_hoop, 4. * fit.sigma);
+  EXPECT_GT(fit.sigma, 100e-6) << "the line fit's sigma, from 0.02 mm of displacement noise";
+}
+
 TEST(VirtualGauge, AGaugeOverLostPointsHasNoValueAndSaysWhy) {
   FrameField field = Tube(0., 0);
   for (FieldPoint& p : field.points) {
