@@ -325,7 +325,7 @@ TEST_F(FieldsCli, ExportsVirtualGaugesAndSaysWhyOneHasNoValue) {
                                            "peak_points",   "peak_note",   "behind", "behind_sigma",
                                            "behind_points", "behind_note"};
   EXPECT_EQ(rows[0], header);
-  EXPECT_EQ(std::stod(rows[1][2]), 0.) << "the reference frame reads zero";
+  EXPECT_NEAR(std::stod(rows[1][2]), 0., 1e-12) << "the reference frame reads zero (to rounding)";
   const double strain = std::stod(rows[6][2]), sigma = std::stod(rows[6][3]);
   EXPECT_GT(strain, 3. * sigma) << "a hoop strain at the peak, beyond its sigma";
   EXPECT_NEAR(strain, *expected, 1e-8) << "the library's reading of the same gauge";
@@ -405,6 +405,22 @@ TEST_F(FieldsCli, ExportsTheRigsGaugesAndExtensometersBesideTheCommandLines) {
       << bad.err;
 }
 
+// A data logger's export of `reading` (camera time s, µε): 10 samples a second, linear between
+// the readings (held 10 s before the first and after the last), on a clock `offset` s behind the
+// cameras', with title lines, a units row and a temperature column.
+std::string LoggerCsv(const std::vector<std::pair<double, double>>& reading, double offset) {
+  std::string csv = "Data logger export\nSpecimen CFST-1\nTime,SG1,Temp\ns,µε,°C\n";
+  for (double t = reading.front().first - 10.; t <= reading.back().first + 10.; t += 0.1) {
+    std::size_t k = 1;
+    while (k + 1 < reading.size() && reading[k].first < t) ++k;
+    const auto& [t0, v0] = reading[k - 1];
+    const auto& [t1, v1] = reading[k];
+    const double v = v0 + (v1 - v0) * std::clamp((t - t0) / (t1 - t0), 0., 1.);
+    csv += fmt::format("{:.2f},{:.3f},21.5\n", t - offset, v);
+  }
+  return csv;
+}
+
 // A data logger's export beside the virtual gauges: a logger CSV (title lines, a units row in
 // µε, a temperature column that is no channel) recording the virtual gauge SG1's strain on a
 // clock 7.3 s behind the cameras' is imported with --sync auto; the offset found joins it
@@ -423,9 +439,7 @@ TEST_F(FieldsCli, AGaugeLoggersExportIsJoinedBesideItsVirtualGauge) {
   fs::create_directory_symlink(fs::absolute(rec_ / "frames"), copy / "frames");
   fs::copy(rec_ / "results", copy / "results", fs::copy_options::recursive);
   rig.Save(copy / "rig.yaml");
-  // The virtual gauge's readings at the frames' times, then the log: 10 samples a second,
-  // linear between the frames (held 10 s before the first and after the last), on the logger's
-  // clock (the cameras' minus 7.3 s).
+  // The virtual gauge's readings at the frames' times, then the log (LoggerCsv).
   const GaugeSpec sg1 = ParseGauge(rig.gauges[0]);
   const TestRecord rec = TestRecord::Open(copy);
   auto db = Database::Open(rec.database_path());
@@ -438,15 +452,7 @@ TEST_F(FieldsCli, AGaugeLoggersExportIsJoinedBesideItsVirtualGauge) {
   }
   db.reset();
   const double offset = 7.3, interval = reading[1].first - reading[0].first;
-  std::string csv = "Data logger export\nSpecimen CFST-1\nTime,SG1,Temp\ns,µε,°C\n";
-  for (double t = reading.front().first - 10.; t <= reading.back().first + 10.; t += 0.1) {
-    std::size_t k = 1;
-    while (k + 1 < reading.size() && reading[k].first < t) ++k;
-    const auto& [t0, v0] = reading[k - 1];
-    const auto& [t1, v1] = reading[k];
-    const double v = v0 + (v1 - v0) * std::clamp((t - t0) / (t1 - t0), 0., 1.);
-    csv += fmt::format("{:.2f},{:.3f},21.5\n", t - offset, v);
-  }
+  const std::string csv = LoggerCsv(reading, offset);
   const fs::path log = *dir_ / "logger.csv";
   std::ofstream(log) << csv;
   const auto imp = testing::RunTubescope(
