@@ -14,9 +14,6 @@
 namespace tubescope {
 namespace {
 
-std::string F(double v, int digits) {
-  return std::isfinite(v) ? fmt::format("{:.{}f}", v, digits) : "";
-}
 std::string Micro(double v) { return std::isfinite(v) ? fmt::format("{:.0f}", 1e6 * v) : ""; }
 
 std::vector<std::string> PairIds(const Rig& rig) {
@@ -54,7 +51,7 @@ ReportTable NoiseFloorTable(const TestRecord& record, Database& db,
   for (const NoiseFloorRow& r : n.rows) {
     if (r.samples == 0) continue;
     t.rows.push_back({r.scope, std::to_string(r.frames), std::to_string(r.samples),
-                      F(r.u_radial_mm, 4), F(r.u_tangential_mm, 4), F(r.u_axial_mm, 4),
+                      Fixed(r.u_radial_mm, 4), Fixed(r.u_tangential_mm, 4), Fixed(r.u_axial_mm, 4),
                       Micro(r.e_hoop), Micro(r.e_axial), Micro(r.e_shear)});
   }
   t.notes = {fmt::format(
@@ -82,8 +79,8 @@ ReportTable CylinderAgreementTable(const TestRecord& record, Database& db) {
     std::string cells[4];
     for (const CylinderRow& c : results.Cylinders(f.frame)) {
       const int k = c.method == Method::kCorrected ? 1 : 0;
-      cells[k] = F(c.rms_mm, 4);
-      cells[2 + k] = F(c.radius_mm, 3);
+      cells[k] = Fixed(c.rms_mm, 4);
+      cells[2 + k] = Fixed(c.radius_mm, 3);
       sum[k] += c.rms_mm;
     }
     double shift = 0.;
@@ -91,7 +88,7 @@ ReportTable CylinderAgreementTable(const TestRecord& record, Database& db) {
       shift = std::max(shift, std::hypot(s.px_mm, s.pz_mm));
     }
     t.rows.push_back(
-        {std::to_string(f.frame), cells[0], cells[1], cells[2], cells[3], F(shift, 4)});
+        {std::to_string(f.frame), cells[0], cells[1], cells[2], cells[3], Fixed(shift, 4)});
   }
   const double n = static_cast<double>(t.rows.size());
   t.notes = {fmt::format(
@@ -122,7 +119,7 @@ ReportTable PairBiasTable(const TestRecord& record, Database& db, const Eigen::M
     }
     for (const PairBiasRow& r : MeasurePairBias(frames.Load(f), ids, shift)) {
       t.rows.push_back({std::to_string(r.frame), r.pair, r.other, std::to_string(r.points),
-                        F(r.before_mm, 4), F(r.after_mm, 4), F(r.after_sd_mm, 4)});
+                        Fixed(r.before_mm, 4), Fixed(r.after_mm, 4), Fixed(r.after_sd_mm, 4)});
       sum_before += std::abs(r.before_mm), sum_after += std::abs(r.after_mm), ++n;
     }
   }

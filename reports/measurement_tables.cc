@@ -8,13 +8,13 @@
 namespace tubescope {
 namespace {
 
-std::string F(double v, int digits) {
-  return std::isfinite(v) ? fmt::format("{:.{}f}", v, digits) : "";
-}
-
 double Deg(double rad) { return rad * 180. / M_PI; }
 
 }  // namespace
+
+std::string Fixed(double v, int digits) {
+  return std::isfinite(v) ? fmt::format("{:.{}f}", v, digits) : "";
+}
 
 double StandOffMm(const CameraCalibration& c, const ReferenceCylinder& tube) {
   const Eigen::Vector3d d = c.T_world_cam.translation() - tube.origin;
@@ -36,9 +36,9 @@ ReportTable CamerasTable(const Rig& rig, const Calibration& cal) {
     if (!c) continue;
     t.rows.push_back({cam.id, cam.serial, cam.pair, ToString(cam.side),
                       fmt::format("{}x{}", c->image_size.width, c->image_size.height),
-                      F(c->K.at<double>(0, 0), 1), F(c->K.at<double>(1, 1), 1),
-                      F(c->K.at<double>(0, 2), 1), F(c->K.at<double>(1, 2), 1),
-                      F(c->dist.at<double>(0, 0), 4), F(c->rms_px, 3)});
+                      Fixed(c->K.at<double>(0, 0), 1), Fixed(c->K.at<double>(1, 1), 1),
+                      Fixed(c->K.at<double>(0, 2), 1), Fixed(c->K.at<double>(1, 2), 1),
+                      Fixed(c->dist.at<double>(0, 0), 4), Fixed(c->rms_px, 3)});
   }
   t.notes = {
       "Focal lengths in pixels, from the calibration (results/calibration.yaml). A lens's focal "
@@ -66,8 +66,8 @@ ReportTable PairsTable(const Calibration& cal, const ReferenceCylinder& tube) {
     const double fx = l->K.at<double>(0, 0), fy = l->K.at<double>(1, 1);
     const std::string fov =
         fmt::format("{:.0f} x {:.0f}", l->image_size.width * d / fx, l->image_size.height * d / fy);
-    t.rows.push_back(
-        {p.id, F(p.baseline_mm, 1), F(angle, 1), F(d, 0), fov, F(d / fx, 4), F(p.rms_px, 3)});
+    t.rows.push_back({p.id, Fixed(p.baseline_mm, 1), Fixed(angle, 1), Fixed(d, 0), fov,
+                      Fixed(d / fx, 4), Fixed(p.rms_px, 3)});
   }
   t.notes = {fmt::format(
       "Measured from the left camera against the reference frame's fitted cylinder (radius "

@@ -18,6 +18,9 @@ struct ReferenceCylinder {
   double radius_mm = 0.;
 };
 
+// `v` with `digits` decimals; "" for NaN (a cell without a value).
+std::string Fixed(double v, int digits);
+
 // A camera's distance from the tube's nearest surface (mm) and its image scale there (mm/px).
 double StandOffMm(const CameraCalibration& camera, const ReferenceCylinder& tube);
 double ImageScaleMmPerPx(const CameraCalibration& camera, const ReferenceCylinder& tube);

@@ -82,7 +82,9 @@ TEST(FieldFile, ReadsTheFirstLayoutWithTheLaterColumnsNaN) {
   {
     std::ofstream out(file, std::ios::binary);
     out << "tubescope-field 1\n"
-        << nlohmann::json{{"frame", 7}, {"reference_frame", 2}, {"points", f.points.size()},
+        << nlohmann::json{{"frame", 7},
+                          {"reference_frame", 2},
+                          {"points", f.points.size()},
                           {"columns", names}}
                .dump()
         << "\n";

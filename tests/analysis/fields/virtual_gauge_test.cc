@@ -9,35 +9,13 @@
 
 #include "analysis/fields/virtual_gauge.h"
 #include "core/util/error.h"
+#include "tests/analysis/fields/tube_field.h"
 
 namespace tubescope {
 namespace {
 
-constexpr double kR = 100.;
-
-// Points every 4 degrees and 7 mm on a 100 mm tube, 0-600 mm high; u_r = 0.002 R, u_t = 0.0005
-// s (s the arc length from 0 degrees, -180 to 180), u_a = -0.001 (y - 300), each with noise of
-// `noise` mm.
-FrameField Tube(double noise, unsigned seed) {
-  std::mt19937 rng(seed);
-  std::normal_distribution<double> n(0., noise);
-  FrameField f;
-  for (double y = 0.; y <= 600.; y += 7.) {
-    for (double deg = 0.; deg < 360.; deg += 4.) {
-      FieldPoint p;
-      const double th = deg * M_PI / 180.;
-      p.x_ref = kR * std::cos(th), p.y_ref = y, p.z_ref = kR * std::sin(th), p.angle_deg = deg;
-      const double s = kR * std::remainder(th, 2. * M_PI);
-      p.u_radial_mm = 0.002 * kR + n(rng);
-      p.u_tangential_mm = 0.0005 * s + n(rng);
-      p.u_axial_mm = -0.001 * (y - 300.) + n(rng);
-      p.sigma_u_radial_mm = p.sigma_u_tangential_mm = p.sigma_u_axial_mm = noise;
-      p.x = p.x_ref, p.y = p.y_ref, p.z = p.z_ref;  // followed
-      f.points.push_back(p);
-    }
-  }
-  return f;
-}
+constexpr double kR = testing::kTubeRadiusMm;
+using testing::Tube;
 
 TEST(VirtualGauge, ReadsItsLinesEngineeringStrainWithinItsSigma) {
   const FrameField field = Tube(0.005, 3);
