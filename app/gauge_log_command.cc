@@ -39,9 +39,8 @@ std::vector<LoadSample> ChannelSamples(const GaugeLog& log, std::size_t c) {
 
 // The offset that best lines a channel up with its virtual gauge (rig.yaml gauges: of the same
 // name) over the frames with a field; the best-correlated of the channels that have one.
-OffsetEstimate AutoOffset(const TestRecord& record, Database& db, const GaugeLog& log,
-                          std::string* channel) {
-  const VirtualInstruments in = CollectInstruments(record.rig(), record.rig_path(), {}, {});
+OffsetEstimate AutoOffset(const TestRecord& record, Database& db, const VirtualInstruments& in,
+                          const GaugeLog& log, std::string* channel) {
   const FieldFrames frames(record, db);
   std::vector<FrameField> fields;
   for (const FieldFrameRef& f : frames.frames()) fields.push_back(frames.Load(f));
@@ -70,11 +69,12 @@ int RunGaugeImport(const GaugeImportArgs& a) {
   s.offset_s = a.offset_s;
   const GaugeLog& log = s.log;
   if (log.time_s.empty()) throw Error(a.csv + ": the gauge log has no data rows");
+  const VirtualInstruments in = CollectInstruments(record.rig(), record.rig_path(), {}, {});
   record.PrepareResults();
   auto db = Database::Open(record.database_path());
   if (a.sync == "auto") {
     std::string channel;
-    const OffsetEstimate e = AutoOffset(record, *db, log, &channel);
+    const OffsetEstimate e = AutoOffset(record, *db, in, log, &channel);
     if (!e.ok) throw Error(a.record + ": --sync auto " + e.message + " (or give --offset)");
     s.offset_s = e.offset_s, s.sync = "auto";
     s.sync_note = fmt::format(
@@ -87,7 +87,6 @@ int RunGaugeImport(const GaugeImportArgs& a) {
   std::printf("%s (%s layout): %zu samples over %.1f s of the logger's clock, %zu channels:",
               log.source.c_str(), log.layout.c_str(), log.time_s.size(),
               log.time_s.back() - log.time_s.front(), log.channels.size());
-  const VirtualInstruments in = CollectInstruments(record.rig(), record.rig_path(), {}, {});
   for (const GaugeChannel& c : log.channels) {
     const bool mapped = std::any_of(in.gauges.begin(), in.gauges.end(),
                                     [&](const GaugeSpec& g) { return g.name == c.name; });

@@ -79,14 +79,11 @@ std::string GaugeCharts(const GaugeSpec& gauge, const std::vector<double>& t,
     for (std::size_t c = 0; c < log->log.channels.size(); ++c) {
       if (log->log.channels[c].name != gauge.name) continue;
       series.push_back(LoggerSeries(*log, c, t.front(), t.back()));
-      std::vector<double> d;
-      for (std::size_t k = 0; k < t.size(); ++k) {
-        d.push_back(std::abs(strain[k] - 1e6 * ChannelAt(log->log, c, t[k], log->offset_s)));
-      }
       double sum = 0.;
       int n = 0;
-      for (double x : d) {
-        if (std::isfinite(x)) sum += x * x, ++n;
+      for (std::size_t k = 0; k < t.size(); ++k) {
+        const double d = strain[k] - 1e6 * ChannelAt(log->log, c, t[k], log->offset_s);
+        if (std::isfinite(d)) sum += d * d, ++n;
       }
       if (n > 0) {
         note += fmt::format(

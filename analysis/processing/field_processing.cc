@@ -144,7 +144,7 @@ const FrameEntry& FieldMaker::Entry(int frame) {
   return it->second;
 }
 
-FieldFrameRow FieldMaker::Compute(int frame, const FrameRow& row, int seed) {
+FieldFrameRow FieldMaker::Compute(int frame, const FrameRow& row, int seed, FrameField* out) {
   const auto t0 = std::chrono::steady_clock::now();
   const ResultStore results(db_);
   if (!tracker_) {
@@ -182,6 +182,7 @@ FieldFrameRow FieldMaker::Compute(int frame, const FrameRow& row, int seed) {
   const FieldFrameRow stored = ToRow(field, run_id_, row.run_id, signature_, seconds);
   FieldStore(db_).Commit(stored);
   total_seconds_ += seconds;
+  if (out) *out = std::move(field);
   return stored;
 }
 

@@ -19,9 +19,9 @@
 #include "analysis/fields/field_tracker.h"
 #include "analysis/processing/record_processing.h"
 #include "analysis/results/field_store.h"
+#include "core/database/database.h"
 #include "core/database/load_history_store.h"
 #include "core/database/run_store.h"
-#include "core/database/database.h"
 #include "core/record/test_record.h"
 #include "core/util/progress.h"
 #include "core/util/stop_flag.h"
@@ -29,15 +29,15 @@
 namespace tubescope {
 
 struct FieldSummary {
-  bool ran = false;  // there was a done reference frame to start from
+  bool ran = false;     // there was a done reference frame to start from
   std::string why_not;  // when !ran
   int reference_frame = -1;
-  int points = 0;    // material points of the reference's grid
-  int computed = 0;  // fields made in this run
-  int reused = 0;    // current fields left alone
+  int points = 0;       // material points of the reference's grid
+  int computed = 0;     // fields made in this run
+  int reused = 0;       // current fields left alone
   int not_started = 0;  // left for the next run because `stop` was set
   std::vector<std::pair<int, std::string>> failures;  // frame, reason
-  double seconds = 0.;        // this run's field work
+  double seconds = 0.;                                // this run's field work
   double seconds_per_frame = 0.;
   // The last frame in order with a field: its followed share and peak hoop strain.
   int last_frame = -1;
@@ -73,9 +73,9 @@ class FieldMaker {
   // The latest frame before `frame` (not before the reference) with a field of this signature.
   std::optional<int> LatestCurrentBefore(int frame) const;
   // Tracks `frame` from frame `seed`'s stored seeds (the reference's own for the reference),
-  // writes its file and commits its rows; returns them. Throws Error for the frame (images,
-  // tracking), StoreError for the database.
-  FieldFrameRow Compute(int frame, const FrameRow& row, int seed);
+  // writes its file and commits its rows; returns them (and, with `field`, the field itself).
+  // Throws Error for the frame (images, tracking), StoreError for the database.
+  FieldFrameRow Compute(int frame, const FrameRow& row, int seed, FrameField* field = nullptr);
   std::size_t points() const;
   double total_seconds() const { return total_seconds_; }
   int reference_frame() const { return reference_.frame; }

@@ -204,8 +204,9 @@ void LiveProcessor::MakeField(LiveResult& r) {
     if (!row) return;
     // The latest earlier field seeds it (shots skipped or back-filled are searched for).
     const int seed = fields_->LatestCurrentBefore(frame).value_or(fields_->reference_frame());
-    r.field = fields_->Compute(frame, *row, seed);
-    ReadInstruments(r);
+    FrameField field;
+    r.field = fields_->Compute(frame, *row, seed, instruments_.empty() ? nullptr : &field);
+    ReadInstruments(field, r);
   } catch (const StoreError&) {
     throw;
   } catch (const std::exception& e) {
@@ -213,9 +214,8 @@ void LiveProcessor::MakeField(LiveResult& r) {
   }
 }
 
-void LiveProcessor::ReadInstruments(LiveResult& r) const {
-  if (instruments_.empty() || !r.field) return;
-  const FrameField field = ReadFieldFile(record_.ResultPath(r.field->path));
+void LiveProcessor::ReadInstruments(const FrameField& field, LiveResult& r) const {
+  if (instruments_.empty()) return;
   for (const GaugeSpec& g : instruments_.gauges) r.gauges.emplace_back(g.name, ReadGauge(g, field));
   for (const ExtensometerSpec& e : instruments_.extensometers) {
     r.extensometers.emplace_back(e.name, ReadExtensometer(e, field));

@@ -129,7 +129,7 @@ class LiveProcessor {
   std::unique_ptr<RecordProcessor> processor_;
   std::unique_ptr<FieldMaker> fields_;  // made at the first done frame (the reference)
   VirtualInstruments instruments_;      // rig.yaml's
-  void ReadInstruments(LiveResult& r) const;
+  void ReadInstruments(const FrameField& field, LiveResult& r) const;
 
   mutable std::mutex mutex_;
   std::condition_variable wake_;

@@ -9,10 +9,10 @@
 
 #include "analysis/stagger/stagger_correction.h"
 #include "calibration/calibration.h"
+#include "core/record/test_record.h"
 #include "core/util/error.h"
 #include "core/util/log.h"
 #include "core/util/options.h"
-#include "core/record/test_record.h"
 
 namespace tubescope {
 namespace {
@@ -94,7 +94,8 @@ std::string StaggerRigEnvelope::Outside(const StaggerRigGeometry& g) const {
                          d, distance_mm[0], distance_mm[1]));
     }
   }
-  if (g.diameter_mm < diameter_mm[0] / kRatioSlack || g.diameter_mm > diameter_mm[1] * kRatioSlack) {
+  if (g.diameter_mm < diameter_mm[0] / kRatioSlack ||
+      g.diameter_mm > diameter_mm[1] * kRatioSlack) {
     clause(fmt::format("the tube is {:.0f} mm across, the model's {:.0f}-{:.0f} mm", g.diameter_mm,
                        diameter_mm[0], diameter_mm[1]));
   }
@@ -148,9 +149,10 @@ void CheckStaggerModelCoversRig(const std::filesystem::path& model, const Rig& r
                                 const Calibration& calibration) {
   const std::optional<StaggerRigEnvelope> envelope = ReadStaggerRigEnvelope(model);
   if (!envelope) {
-    log::Warn("{} records no training rig ({} has no \"rig\"): whether it suits this rig is "
-              "not checked",
-              model.string(), ProvenanceOf(model).string());
+    log::Warn(
+        "{} records no training rig ({} has no \"rig\"): whether it suits this rig is "
+        "not checked",
+        model.string(), ProvenanceOf(model).string());
     return;
   }
   const std::string outside = envelope->Outside(MeasureStaggerRigGeometry(rig, calibration));

@@ -51,6 +51,7 @@ struct SnapshotReader::Cache {
   BulgePeak peak;
   std::map<int, double> peaks;  // |peak amplitude| of the frames shown so far
   std::string field_key;        // the cached field's frame and stored row
+  std::string instruments;      // rig.yaml's instruments read off `field`
 };
 
 SnapshotReader::SnapshotReader(fs::path record_dir)
@@ -251,9 +252,11 @@ void SnapshotReader::ReadField(const TestRecord& record, Database& db, int frame
   if (key == c.field_key) return;
   c.field_key = key;
   c.field.reset();
+  c.instruments.clear();
   if (!row) return;
   try {
     c.field = std::make_shared<const FrameField>(ReadFieldFile(record.ResultPath(row->path)));
+    c.instruments = InstrumentsText(record, c.field.get());
   } catch (const std::exception& e) {
     log::Debug("console snapshot: frame {}'s field: {}", frame, e.what());
   }
@@ -299,7 +302,7 @@ void SnapshotReader::ReadView(const TestRecord& record, Database& db, int limit,
   s.radial_map = c.map;
   s.peak = c.peak;
   s.cycle = c.cycle;
-  s.instruments = InstrumentsText(record, c.field.get());
+  s.instruments = c.field ? c.instruments : "";
   for (const auto& [f, a] : c.peaks) s.range_mm = std::max(s.range_mm, a);
 }
 
