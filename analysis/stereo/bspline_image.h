@@ -28,6 +28,8 @@ class BsplineImage {
   // The spline at the (2r + 1)^2 points (x, y) + A (dx, dy), dx and dy from -r to r, row by
   // row (dy outer) into out: an affine DIC subset's samples, as Value gives them.
   void SampleAffine(double x, double y, const double A[4], int r, double* out) const;
+  // The spline's coefficients (CV_64F, the image's size).
+  const cv::Mat& coefficients() const { return coeff_; }
 
  private:
   // The 4 x 4 coefficients around (ix, iy) need no mirroring.

@@ -3,6 +3,7 @@
 tubescope_library(tracking
   SOURCES
     camera_tracks.cc
+    internal/frame_starts.cc
     stereo_tracks.cc
     surface_strain.cc
     subset_tracker.cc

@@ -4,11 +4,14 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include <fmt/core.h>
 
+#include "analysis/tracking/internal/frame_starts.h"
 #include "core/util/error.h"
 
 namespace tubescope {
@@ -72,8 +75,8 @@ void CameraTracks::SetChain(const cv::Mat& image, TrackChain chain) {
                             reference_->size()));
   }
   chain.sigma_px.resize(chain.anchors.size(), Eigen::Vector2d::Zero());
-  reference_ = std::make_shared<const ReferenceSubsets>(image, NearestPixels(chain.anchors),
-                                                        options_);
+  reference_ =
+      std::make_shared<const ReferenceSubsets>(image, NearestPixels(chain.anchors), options_);
   chain_ = std::move(chain);
   last_good_.assign(chain_.anchors.size(), SubsetWarp{});
   last_sigma_.assign(chain_.anchors.size(), Eigen::Vector2d::Zero());
@@ -120,16 +123,16 @@ CameraTrackFrame CameraTracks::Next(int frame, const cv::Mat& image) {
   CameraTrackFrame out;
   out.frame = frame;
   out.points.resize(reference_->size());
-  cv::parallel_for_(cv::Range(0, static_cast<int>(reference_->size())), [&](const cv::Range& r) {
-    for (int i = r.start; i < r.end; ++i) {
-      const auto k = static_cast<std::size_t>(i);
-      if (!chain_.anchors[k].allFinite()) {
-        out.points[k].status = TrackStatus::kDropped;
-        continue;
-      }
-      out.points[k] = tracker.Track(k, last_good_[k], search_px_);
-    }
-  });
+  std::vector<bool> follow(reference_->size());
+  for (std::size_t k = 0; k < follow.size(); ++k) {
+    follow[k] = chain_.anchors[k].allFinite();
+    if (!follow[k]) out.points[k].status = TrackStatus::kDropped;
+  }
+  const StartCounts counts =
+      TrackFromStarts(tracker, *reference_, last_good_, follow, search_px_, out.points);
+  out.from_neighbours = counts.from_neighbours;
+  out.searched = counts.searched;
+  for (const TrackedPoint& p : out.points) out.iterations += p.iterations;
   std::vector<double> zncc;
   for (std::size_t k = 0; k < out.points.size(); ++k) {
     TrackedPoint& p = out.points[k];

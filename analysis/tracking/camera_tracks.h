@@ -1,6 +1,7 @@
 // One camera's material points through a test: a grid of subset centres over the specimen's
 // region of the reference image, tracked into each later image against the reference (no drift),
-// each point seeded by its last good warp and searched for where that start does not converge.
+// each point seeded by its last good warp; where that start does not converge, started again
+// where its followed neighbours' motion puts it, and searched for where that fails too.
 // A point lost in a frame (occluded, painted over) has no position there, never a guessed one,
 // and is looked for again in the next frame from its last good warp.
 #pragma once
@@ -24,6 +25,10 @@ struct CameraTrackFrame {
   std::vector<TrackedPoint> points;  // one per grid point, in the grid's order
   int tracked = 0, lost = 0;
   double median_zncc = 0.;  // over the tracked points
+  // The cost: IC-GN iterations over every attempt, the points started from their neighbours'
+  // motion and the points searched for.
+  long long iterations = 0;
+  int from_neighbours = 0, searched = 0;
 };
 
 // Where each material point lies in the image its subset is taken from (the chain of

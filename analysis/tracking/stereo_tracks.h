@@ -101,7 +101,7 @@ class StereoTracks {
 
   CameraTracks left_;
   std::vector<TrackedPoint> cross_;
-  CameraTracks right_;  // the right reference subsets at the matches
+  CameraTracks right_;                       // the right reference subsets at the matches
   CameraTracks origin_left_, origin_right_;  // as they were at the first reference
   CameraCalibration left_cal_, right_cal_;
 };

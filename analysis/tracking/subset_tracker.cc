@@ -235,11 +235,20 @@ TrackedPoint SubsetTracker::Track(std::size_t i, const SubsetWarp& start) const 
 }
 
 TrackedPoint SubsetTracker::Track(std::size_t i, const SubsetWarp& start, int search_px) const {
-  TrackedPoint p = Track(i, start);
+  const TrackedPoint p = Track(i, start);
   if (p.ok() || search_px <= 0 || reference_.usable(i) != TrackStatus::kOk) return p;
   const std::optional<SubsetWarp> found = Search(i, start, search_px);
   if (!found) return p;
-  return Track(i, *found);
+  TrackedPoint q = Track(i, *found);
+  q.iterations += p.iterations;
+  return q;
+}
+
+TrackedPoint SubsetTracker::Find(std::size_t i, const SubsetWarp& start, int search_px) const {
+  const std::optional<SubsetWarp> found = search_px > 0 && reference_.usable(i) == TrackStatus::kOk
+                                              ? Search(i, start, search_px)
+                                              : std::nullopt;
+  return Track(i, found ? *found : start);
 }
 
 std::optional<SubsetWarp> SubsetTracker::Search(std::size_t i, const SubsetWarp& start,

@@ -73,7 +73,7 @@ std::string ToString(TrackStatus s);
 struct TrackedPoint {
   SubsetWarp warp;
   double zncc = 0.;
-  int iterations = 0;
+  int iterations = 0;  // IC-GN iterations over every attempt that led here (a cost)
   TrackStatus status = TrackStatus::kOutside;
   // The position's matching standard deviation (px) from the image noise and the subset's
   // gradients: sigma_u^2 = 2 sigma_n^2 (H^-1 J^T C J H^-1)_uu (C the prefiltered noise's
@@ -128,6 +128,11 @@ class SubsetTracker {
   // `search_px` of it and tracked from the best place found: motions between frames larger
   // than IC-GN's reach (a few pixels) are found, and the jump check is relative to that place.
   TrackedPoint Track(std::size_t i, const SubsetWarp& start, int search_px) const;
+  // The search alone: subset i searched for within `search_px` of `start` and tracked from the
+  // best place found (the result from `start` as it is where the window leaves the image).
+  TrackedPoint Find(std::size_t i, const SubsetWarp& start, int search_px) const;
+  // The later image's cubic B-spline coefficients (CV_64F).
+  const cv::Mat& coefficients() const { return image_.coefficients(); }
 
  private:
   // The best whole-pixel place of subset i within `radius` of `start` (its translation

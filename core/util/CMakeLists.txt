@@ -11,6 +11,7 @@ tubescope_library(util
     log.cc
     memory.cc
     options.cc
+    simd.cc
     subprocess.cc
     temp_file.cc
     yaml_check.cc

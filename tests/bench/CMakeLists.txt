@@ -122,3 +122,12 @@ target_link_libraries(tubescope_field_bench PRIVATE tubescope_bench_record tubes
                                                     tubescope::fields tubescope::sim CLI11::CLI11
                                                     fmt::fmt)
 tubescope_warnings(tubescope_field_bench)
+
+# The IC-GN matcher's points per second per core against its arithmetic floor
+# (tests/bench/matcher_bench.cc).
+add_executable(tubescope_matcher_bench matcher_bench.cc)
+target_include_directories(tubescope_matcher_bench PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(tubescope_matcher_bench PRIVATE tubescope_bench_record tubescope::tracking
+                                                      tubescope::sim tubescope::util
+                                                      opencv_imgcodecs CLI11::CLI11 fmt::fmt)
+tubescope_warnings(tubescope_matcher_bench)
