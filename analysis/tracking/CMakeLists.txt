@@ -11,3 +11,5 @@ tubescope_library(tracking
     tubescope::stereo tubescope::calibration tubescope::util opencv_core
   PRIVATE_DEPS
     Eigen3::Eigen opencv_imgproc opencv_calib3d)
+# The matcher's sums vectorize as reductions (#pragma omp simd; no OpenMP runtime).
+target_compile_options(tubescope_tracking PRIVATE -fopenmp-simd)

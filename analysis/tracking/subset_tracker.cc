@@ -3,7 +3,10 @@
 #include <Eigen/Dense>
 #include <opencv2/imgproc.hpp>
 
+#include <array>
 #include <cmath>
+
+#include "core/util/simd.h"
 
 namespace tubescope {
 namespace {
@@ -20,6 +23,31 @@ Eigen::Matrix3d AsMatrix(const SubsetWarp& w) {
 
 SubsetWarp FromMatrix(const Eigen::Matrix3d& m) {
   return {m(0, 2), m(1, 2), m(0, 0) - 1., m(0, 1), m(1, 0), m(1, 1) - 1.};
+}
+
+// The sums of one IC-GN iteration over a subset's n pixels: of the warped samples g, their
+// squares, their products with the reference f and with each steepest-descent image.
+struct Sums {
+  double g = 0., gg = 0., fg = 0.;
+  std::array<double, 6> sd_g{};
+};
+
+TUBESCOPE_SIMD_CLONES Sums SumOver(const double* f, const double* sd, const double* g, int n) {
+  double sg = 0., sgg = 0., sfg = 0., b0 = 0., b1 = 0., b2 = 0., b3 = 0., b4 = 0., b5 = 0.;
+#pragma omp simd reduction(+ : sg, sgg, sfg, b0, b1, b2, b3, b4, b5)
+  for (int k = 0; k < n; ++k) {
+    const double v = g[k];
+    sg += v;
+    sgg += v * v;
+    sfg += f[k] * v;
+    b0 += sd[k] * v;
+    b1 += sd[n + k] * v;
+    b2 += sd[2 * n + k] * v;
+    b3 += sd[3 * n + k] * v;
+    b4 += sd[4 * n + k] * v;
+    b5 += sd[5 * n + k] * v;
+  }
+  return {sg, sgg, sfg, {b0, b1, b2, b3, b4, b5}};
 }
 
 }  // namespace
@@ -114,7 +142,7 @@ ReferenceSubsets::ReferenceSubsets(const cv::Mat& image, std::vector<cv::Point> 
       continue;  // kOutside
     }
     s.f.resize(n);
-    s.sd.resize(n);
+    s.sd.resize(6 * n);
     double mean = 0.;
     for (int dy = -r, k = 0; dy <= r; ++dy) {
       for (int dx = -r; dx <= r; ++dx, ++k) mean += s.f[k] = f64.at<double>(c.y + dy, c.x + dx);
@@ -127,8 +155,8 @@ ReferenceSubsets::ReferenceSubsets(const cv::Mat& image, std::vector<cv::Point> 
         s.f[k] -= mean;
         ss += s.f[k] * s.f[k];
         const double fx = gx.at<double>(c.y + dy, c.x + dx), fy = gy.at<double>(c.y + dy, c.x + dx);
-        s.sd[k] = {fx, fx * dx, fx * dy, fy, fy * dx, fy * dy};
-        const Eigen::Map<const Vector6> j(s.sd[k].data());
+        const Vector6 j(fx, fx * dx, fx * dy, fy, fy * dx, fy * dy);
+        for (int m = 0; m < 6; ++m) s.sd[m * n + k] = j[m];
         H.noalias() += j * j.transpose();
         const double qx = cx.at<double>(c.y + dy, c.x + dx), qy = cy.at<double>(c.y + dy, c.x + dx);
         const Vector6 q(qx, qx * dx, qx * dy, qy, qy * dx, qy * dy);
@@ -136,6 +164,12 @@ ReferenceSubsets::ReferenceSubsets(const cv::Mat& image, std::vector<cv::Point> 
       }
     }
     s.f_norm = std::sqrt(ss);
+    for (int m = 0; m < 6; ++m) {
+      for (int k = 0; k < n; ++k) {
+        s.sd_f[m] += s.sd[m * n + k] * s.f[k];
+        s.sd_sum[m] += s.sd[m * n + k];
+      }
+    }
     if (std::sqrt(ss / n) < options_.min_contrast) {
       s.status = TrackStatus::kFlat;
       continue;
@@ -182,20 +216,17 @@ TrackedPoint SubsetTracker::Track(std::size_t i, const SubsetWarp& start) const 
       break;
     }
     image_.SampleAffine(x, y, A, r, g.data());
-    double mean = 0.;
-    for (int k = 0; k < n; ++k) mean += g[k];
-    mean /= n;
-    double gg = 0.;
-    for (int k = 0; k < n; ++k) gg += (g[k] - mean) * (g[k] - mean);
+    const Sums sums = SumOver(s.f.data(), s.sd.data(), g.data(), n);
+    const double mean = sums.g / n;
+    const double gg = std::max(sums.gg - n * mean * mean, 0.);
     const double g_norm = std::sqrt(gg), scale = s.f_norm / std::max(g_norm, 1e-12);
-    Vector6 b = Vector6::Zero();
-    double znssd = 0.;
-    for (int k = 0; k < n; ++k) {
-      const double e = s.f[k] - scale * (g[k] - mean);
-      b.noalias() += e * Eigen::Map<const Vector6>(s.sd[k].data());
-      znssd += e * e;
-    }
-    out.zncc = 1. - 0.5 * znssd / (s.f_norm * s.f_norm);
+    // The residual e = f - scale (g - mean) summed against the steepest-descent images, and
+    // its ZNSSD (f is zero-mean): sum e^2 = ff - 2 scale sum f g + scale^2 gg.
+    Vector6 b;
+    for (int m = 0; m < 6; ++m) b[m] = s.sd_f[m] - scale * (sums.sd_g[m] - mean * s.sd_sum[m]);
+    const double ff = s.f_norm * s.f_norm;
+    const double znssd = std::max(ff - 2. * scale * sums.fg + scale * scale * gg, 0.);
+    out.zncc = 1. - 0.5 * znssd / ff;
     out.iterations = it;
     const Vector6 d = -(h_inv * b);
     Eigen::Matrix3d D;

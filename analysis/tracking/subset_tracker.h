@@ -99,10 +99,14 @@ class ReferenceSubsets {
   friend class SubsetTracker;
   struct Subset {
     TrackStatus status = TrackStatus::kOutside;
-    std::vector<double> f;                  // intensities minus their mean, row by row
-    std::vector<std::array<double, 6>> sd;  // steepest-descent images (u, ux, uy, v, vx, vy)
-    std::array<double, 36> h_inv{};         // inverse Hessian, row-major
-    double f_norm = 0.;                     // sqrt(sum f^2)
+    std::vector<double> f;  // intensities minus their mean, row by row
+    // The steepest-descent images (u, ux, uy, v, vx, vy) one after the other: image j's pixel
+    // k at [j * n + k].
+    std::vector<double> sd;
+    std::array<double, 6> sd_f{};    // sum over the pixels of sd f, per image
+    std::array<double, 6> sd_sum{};  // sum of sd, per image
+    std::array<double, 36> h_inv{};  // inverse Hessian, row-major
+    double f_norm = 0.;              // sqrt(sum f^2)
     // The translation's variance per image noise variance (px^2 per grey level^2), the
     // prefilter's noise correlation included.
     double var_u = 0., var_v = 0.;
