@@ -1,13 +1,15 @@
 // `tubescope_matcher_bench`: the IC-GN matcher's cost per point on one core against the
 // arithmetic floor measured in the same run. One camera of a simulated record: the grid of
-// subsets on the tube (every --grid-px pixels, as the fields' grid) is followed from the
-// reference image frame by frame up to frame --frame - 1 (the seeds), then timed into frame --frame
-// from those seeds on one thread, as a frame of a test is (a point not converging from its seed
-// searched for within 20 px and tried again). The floor: the same number of subset interpolations
-// (iterations x subset pixels, each a 4 x 4 cubic B-spline sum at an affinely warped place) done by
-// a plain loop over the same coefficients, compiled for the same instruction set the matcher runs
-// with. Their ratio is what the matcher spends beyond interpolating (the correlation, the
-// Gauss-Newton update, the checks).
+// subsets on the tube (every --grid-px pixels where it faces the camera within 45°, as the
+// fields' grid) is followed from the reference image frame by frame up to frame --frame - 1
+// (the seeds), then frame --frame is timed on one thread as a test tracks it (CameraTracks::Next:
+// pilots, starts from their motion, the lost found again). The floor: the same number of subset
+// interpolations (IC-GN iterations x subset pixels, each a 4 x 4 cubic B-spline sum at an
+// affinely warped place) done by a plain loop over the same coefficients, compiled for
+// x86-64-v3 (AVX2, FMA) where the processor has it, as the matcher's sums are. Their ratio is
+// what the matcher spends beyond interpolating (the correlation, the Gauss-Newton update, the
+// searches, the checks). Beside it, the same frame tracked the plain way: every point from its
+// own seed, searched for within 20 px where that fails.
 //
 //   tubescope_matcher_bench [--preset default] [--seed 1] [--frame 6] [--camera 0]
 //                           [--grid-px 14] [--repeat 5]
@@ -99,6 +101,48 @@ cv::Mat Image(const TestRecord& record, int frame, const std::string& camera) {
   return m;
 }
 
+struct Timed {
+  double prepare_s = 1e9, next_s = 1e9, plain_s = 1e9, floor_s = 1e9, sink = 0.;
+  int plain_tracked = 0;
+  CameraTrackFrame result;
+};
+
+// The fastest of `repeat` runs of: the image prepared, the frame tracked by a copy of `tracks`
+// (CameraTracks::Next), the plain way, and the floor over the iterations the frame took.
+Timed TimeFrame(const ReferenceSubsets& reference, const CameraTracks& tracks, const cv::Mat& image,
+                const std::vector<cv::Point>& centres, int frame, int repeat) {
+  const int r = reference.options().subset_radius;
+  Timed m;
+  std::vector<Work> work;
+  for (int k = 0; k < repeat; ++k) {
+    auto t = Clock::now();
+    const SubsetTracker tracker(reference, image);
+    m.prepare_s = std::min(m.prepare_s, Since(t));
+    CameraTracks trial = tracks;
+    t = Clock::now();
+    m.result = trial.Next(frame, image);
+    m.next_s = std::min(m.next_s, Since(t));
+    if (k == 0) {
+      for (std::size_t i = 0; i < centres.size(); ++i) {
+        const TrackedPoint& p = m.result.points[i];
+        if (p.iterations > 0) work.push_back({centres[i], p.warp, p.iterations});
+      }
+    }
+    // The plain way, for comparison: every point from its own seed, searched where that fails.
+    t = Clock::now();
+    int plain_followed = 0;
+    for (std::size_t i = 0; i < centres.size(); ++i) {
+      plain_followed += tracker.Track(i, tracks.seeds()[i], kSearchPx).ok();
+    }
+    m.plain_s = std::min(m.plain_s, Since(t) + m.prepare_s);
+    m.plain_tracked = plain_followed;
+    t = Clock::now();
+    m.sink += FloorLoop(tracker.coefficients(), work, r);
+    m.floor_s = std::min(m.floor_s, Since(t));
+  }
+  return m;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -134,37 +178,9 @@ int main(int argc, char** argv) {
     for (int f = 1; f < frame; ++f) tracks.Next(f, Image(record, f, cam.id));
     const cv::Mat image = Image(record, frame, cam.id);
     cv::setNumThreads(1);  // one core
-    double prepare_s = 1e9, next_s = 1e9, plain_s = 1e9, floor_s = 1e9, sink = 0.;
-    int plain_tracked = 0;
-    std::vector<Work> work;
-    CameraTrackFrame result;
-    for (int k = 0; k < repeat; ++k) {
-      t = Clock::now();
-      const SubsetTracker tracker(reference, image);
-      prepare_s = std::min(prepare_s, Since(t));
-      CameraTracks trial = tracks;
-      t = Clock::now();
-      result = trial.Next(frame, image);
-      next_s = std::min(next_s, Since(t));
-      if (k == 0) {
-        for (std::size_t i = 0; i < centres.size(); ++i) {
-          const TrackedPoint& p = result.points[i];
-          if (p.iterations > 0) work.push_back({centres[i], p.warp, p.iterations});
-        }
-      }
-      // The plain way, for comparison: every point from its own seed, searched where that fails.
-      t = Clock::now();
-      int plain_followed = 0;
-      for (std::size_t i = 0; i < centres.size(); ++i) {
-        plain_followed += tracker.Track(i, tracks.seeds()[i], kSearchPx).ok();
-      }
-      plain_s = std::min(plain_s, Since(t) + prepare_s);
-      plain_tracked = plain_followed;
-      t = Clock::now();
-      sink += FloorLoop(tracker.coefficients(), work, r);
-      floor_s = std::min(floor_s, Since(t));
-    }
-    const double match_s = next_s - prepare_s;
+    const Timed m = TimeFrame(reference, tracks, image, centres, frame, repeat);
+    const CameraTrackFrame& result = m.result;
+    const double match_s = m.next_s - m.prepare_s;
     const double interpolations = static_cast<double>(result.iterations) * n;
     std::printf("%s seed %llu, camera %s, frame %d from frame %d's seeds; instruction set %s\n",
                 preset.c_str(), static_cast<unsigned long long>(seed), cam.id.c_str(), frame,
@@ -177,18 +193,18 @@ int main(int argc, char** argv) {
     std::printf("%-34s %12.2f\n", "IC-GN iterations per subset",
                 static_cast<double>(result.iterations) / centres.size());
     std::printf("%-34s %12.4f\n", "reference subsets s", reference_s);
-    std::printf("%-34s %12.4f\n", "image prepared s (filter, spline)", prepare_s);
-    std::printf("%-34s %12.4f\n", "frame s (one core)", next_s);
+    std::printf("%-34s %12.4f\n", "image prepared s (filter, spline)", m.prepare_s);
+    std::printf("%-34s %12.4f\n", "frame s (one core)", m.next_s);
     std::printf("%-34s %12.4f\n", "  matching s", match_s);
     std::printf("%-34s %12.4f  (%d followed; %.2fx the time)\n",
-                "  each from its seed, else searched", plain_s, plain_tracked, plain_s / next_s);
+                "  each from its seed, else searched", m.plain_s, m.plain_tracked,
+                m.plain_s / m.next_s);
     std::printf("%-34s %12.0f\n", "points per second per core", centres.size() / match_s);
     std::printf("%-34s %12.1f\n", "interpolations per s (M)", 1e-6 * interpolations / match_s);
     std::printf("%-34s %12.1f\n", "floor interpolations per s (M)",
-                1e-6 * interpolations / floor_s);
-    std::printf("%-34s %12.2f  (matching / floor, same instruction set)\n", "ratio to the floor",
-                match_s / floor_s);
-    if (sink == 12345.) std::printf(" \n");
+                1e-6 * interpolations / m.floor_s);
+    std::printf("%-34s %12.2f  (matching / floor)\n", "ratio to the floor", match_s / m.floor_s);
+    if (m.sink == 12345.) std::printf(" \n");
   } catch (const std::exception& e) {
     std::fprintf(stderr, "tubescope_matcher_bench: %s\n", e.what());
     return 1;

@@ -219,6 +219,30 @@ TEST(CameraTracks, ALostPointIsFoundAgainOnceItsPaintIsBack) {
   EXPECT_NEAR(70. + b.points[0].warp.v, truth.y(), 0.01);
 }
 
+// A motion between frames beyond IC-GN's reach (9 px, three times the jump limit): the pilots
+// (one point per 48 px cell) are searched for, every other point starts from their motion, so
+// every point lands where the field moved it and only the pilots were searched.
+TEST(CameraTracks, AMotionBeyondIcgnsReachIsFollowedFromAFewSearchedPilots) {
+  const auto blobs = Speckle(kW, kH, 6);
+  Field f;
+  f.tx = 9.3;
+  f.ty = -6.2;
+  const std::vector<cv::Point> centres = Grid(kW, kH, 40, 10);
+  CameraTracks tracks(Render(blobs, kW, kH, nullptr, 0., 0), centres);
+  const CameraTrackFrame out = tracks.Next(1, Render(blobs, kW, kH, &f, 0., 0));
+  ASSERT_EQ(out.tracked, static_cast<int>(centres.size()));
+  const int cells = (kW / 48 + 1) * (kH / 48 + 1);
+  EXPECT_GT(out.searched, 0);
+  EXPECT_LE(out.searched, cells);
+  EXPECT_LT(5 * out.searched, static_cast<int>(centres.size()));
+  EXPECT_LT(out.iterations, 10 * static_cast<long long>(centres.size()));
+  for (std::size_t i = 0; i < centres.size(); ++i) {
+    const Eigen::Vector2d truth = f.Map(centres[i].x, centres[i].y);
+    EXPECT_NEAR(centres[i].x + out.points[i].warp.u, truth.x(), 0.01) << i;
+    EXPECT_NEAR(centres[i].y + out.points[i].warp.v, truth.y(), 0.01) << i;
+  }
+}
+
 }  // namespace
 }  // namespace tubescope
 
