@@ -12,6 +12,7 @@ tubescope_library(acquisition
     live/loopback_addresses.cc
     live/shot_recorder.cc
     live/shot_store.cc
+    live/streamed_frames.cc
     live/test_shot.cc
   PUBLIC_DEPS
     tubescope::calibration tubescope::database tubescope::record tubescope::util opencv_core

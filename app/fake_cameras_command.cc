@@ -13,17 +13,15 @@
 
 #include "acquisition/live/fake_camera.h"
 #include "acquisition/live/loopback_addresses.h"
+#include "acquisition/live/streamed_frames.h"
 #include "app/commands.h"
 #include "app/stop_signal.h"
-#include "calibration/image_io.h"
 #include "core/record/test_record.h"
 #include "core/util/error.h"
 
 namespace tubescope::app {
 namespace {
 namespace fs = std::filesystem;
-
-constexpr std::size_t kMaxBytes = std::size_t{2} << 30;  // images held in memory
 
 struct Args {
   std::string record;
@@ -32,26 +30,19 @@ struct Args {
   double duration = 0.;
 };
 
-// Every camera's images of the record's complete frames, in index order (Mono8).
-std::map<std::string, std::vector<cv::Mat>> LoadSequences(const TestRecord& record) {
-  std::map<std::string, std::vector<cv::Mat>> seq;
-  std::size_t bytes = 0;
+// Every camera's image files of the record's complete frames, in index order, read as they
+// are served (StreamedFrames).
+std::map<std::string, std::shared_ptr<StreamedFrames>> StreamSequences(const TestRecord& record) {
+  std::map<std::string, std::vector<fs::path>> files;
   for (const FrameEntry& e : record.Frames()) {
     if (!e.missing.empty()) continue;
-    for (const Camera& c : record.rig().cameras) {
-      const fs::path file = record.frame_image(e.frame, c.id);
-      cv::Mat m = ReadImage(file, cv::IMREAD_GRAYSCALE);
-      bytes += m.total();
-      if (bytes > kMaxBytes) {
-        throw Error(
-            fmt::format("{}: frames up to {} are {} MB, more than fake-cameras holds; "
-                        "serve a shorter record",
-                        record.root().string(), e.frame, bytes >> 20));
-      }
-      seq[c.id].push_back(m);
-    }
+    for (const Camera& c : record.rig().cameras)
+      files[c.id].push_back(record.frame_image(e.frame, c.id));
   }
-  if (seq.empty()) throw Error(record.index_csv().string() + ": no complete frame to serve");
+  if (files.empty()) throw Error(record.index_csv().string() + ": no complete frame to serve");
+  std::map<std::string, std::shared_ptr<StreamedFrames>> seq;
+  for (auto& [camera, list] : files)
+    seq[camera] = std::make_shared<StreamedFrames>(std::move(list));
   return seq;
 }
 
@@ -74,7 +65,7 @@ void PrintAcquisitionBlock(const TestRecord& record, const cv::Size& size,
 
 int Serve(const Args& a) {
   const TestRecord record = TestRecord::Open(a.record);
-  auto sequences = LoadSequences(record);
+  const auto sequences = StreamSequences(record);
   std::vector<std::string> addresses;
   for (std::size_t i = 0; i < record.rig().cameras.size(); ++i) {
     addresses.push_back(FakeCameraAddress(static_cast<int>(i)));
@@ -83,7 +74,7 @@ int Serve(const Args& a) {
   if (!lo.error().empty()) throw Error(lo.error());
   StopOnSignal stop;
   std::vector<std::unique_ptr<FakeGigECamera>> cams;
-  const std::size_t frames = sequences.begin()->second.size();
+  const std::size_t frames = sequences.begin()->second->size();
   for (std::size_t i = 0; i < record.rig().cameras.size(); ++i) {
     const Camera& c = record.rig().cameras[i];
     cams.push_back(std::make_unique<FakeGigECamera>(addresses[i], c.serial));
@@ -91,7 +82,7 @@ int Serve(const Args& a) {
     // Without --interval each camera serves the next frame at every trigger.
     if (a.interval <= 0.) cams.back()->SetSequence(sequences.at(c.id));
   }
-  PrintAcquisitionBlock(record, sequences.begin()->second.front().size(), cams);
+  PrintAcquisitionBlock(record, sequences.begin()->second->image_size(), cams);
   std::fprintf(stderr, "serving %zu frames of %s %s; Ctrl-C stops\n", frames,
                record.root().string().c_str(),
                a.interval > 0. ? fmt::format("(next frame every {:g} s)", a.interval).c_str()
@@ -106,7 +97,10 @@ int Serve(const Args& a) {
       const std::size_t k = static_cast<std::size_t>(t / a.interval) % frames;
       if (k != shown) {
         for (std::size_t i = 0; i < cams.size(); ++i) {
-          cams[i]->SetImage(sequences.at(record.rig().cameras[i].id)[k]);
+          StreamedFrames& f = *sequences.at(record.rig().cameras[i].id);
+          const cv::Mat image = f.Frame(k);
+          if (image.empty()) throw Error(f.error());
+          cams[i]->SetImage(image);
         }
         shown = k;
       }
@@ -129,7 +123,8 @@ void RegisterFakeCameras(CLI::App& app, Action& action) {
       "`monitor` without the rig; prints the rig.yaml block to use (docs/acquisition.md)");
   cmd->footer(
       "Adds the loopback addresses it needs (root) and removes them at exit. The record's "
-      "complete frames are held in memory (at most 2 GB).");
+      "complete frames are read from disk as they are served, a few decoded ahead per camera "
+      "(memory stays bounded however long the record); any image size (5 MP and more).");
   auto a = std::make_shared<Args>();
   cmd->add_option("--record", a->record, "Record whose frames to serve")
       ->required()

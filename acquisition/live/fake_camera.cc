@@ -5,6 +5,7 @@
 #include <opencv2/core.hpp>
 
 #include <cstring>
+#include <utility>
 
 #include "core/util/error.h"
 
@@ -14,7 +15,8 @@ struct FakeGigECamera::Impl {
   ArvGvFakeCamera* camera = nullptr;
   std::mutex mutex;
   cv::Mat image;
-  std::vector<cv::Mat> sequence;  // when not empty: frame n is sequence[n % size]
+  std::vector<cv::Mat> sequence;             // when not empty: frame n is sequence[n % size]
+  std::shared_ptr<StreamedFrames> streamed;  // else when set: frame n is its Frame(n)
   std::uint64_t sent = 0;
 
   // Aravis calls this from the fake camera's thread for every frame it sends.
@@ -27,7 +29,11 @@ struct FakeGigECamera::Impl {
     const int w = arv_buffer_get_image_width(buffer), h = arv_buffer_get_image_height(buffer);
     std::lock_guard<std::mutex> lock(self->mutex);
     if (!out || w <= 0 || h <= 0) return;
-    if (!self->sequence.empty()) self->image = self->sequence[self->sent % self->sequence.size()];
+    if (!self->sequence.empty()) {
+      self->image = self->sequence[self->sent % self->sequence.size()];
+    } else if (self->streamed) {
+      self->image = self->streamed->Frame(self->sent);
+    }
     ++self->sent;
     const std::size_t need = static_cast<std::size_t>(w) * h;
     if (need > arv_fake_camera_get_payload(arv_gv_fake_camera_get_fake_camera(self->camera))) {
@@ -63,18 +69,43 @@ FakeGigECamera::~FakeGigECamera() {
 
 void FakeGigECamera::SetImage(const cv::Mat& mono8) {
   if (mono8.type() != CV_8UC1) throw Error("fake camera " + serial_ + ": expected a Mono8 image");
+  FitSensor(mono8.size());
   std::lock_guard<std::mutex> lock(impl_->mutex);
   impl_->image = mono8.clone();
   impl_->sequence.clear();
+  impl_->streamed.reset();
 }
 
 void FakeGigECamera::SetSequence(std::vector<cv::Mat> mono8) {
   for (const cv::Mat& m : mono8) {
     if (m.type() != CV_8UC1) throw Error("fake camera " + serial_ + ": expected Mono8 images");
   }
+  for (const cv::Mat& m : mono8) FitSensor(m.size());
   std::lock_guard<std::mutex> lock(impl_->mutex);
   impl_->sequence = std::move(mono8);
+  impl_->streamed.reset();
   impl_->sent = 0;
+}
+
+void FakeGigECamera::SetSequence(std::shared_ptr<StreamedFrames> frames) {
+  if (!frames) throw Error("fake camera " + serial_ + ": no frames");
+  FitSensor(frames->image_size());
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  impl_->sequence.clear();
+  impl_->streamed = std::move(frames);
+  impl_->sent = 0;
+}
+
+void FakeGigECamera::FitSensor(const cv::Size& size) {
+  ArvFakeCamera* fake = arv_gv_fake_camera_get_fake_camera(impl_->camera);
+  const std::pair<guint32, int> sides[2] = {{ARV_FAKE_CAMERA_REGISTER_SENSOR_WIDTH, size.width},
+                                            {ARV_FAKE_CAMERA_REGISTER_SENSOR_HEIGHT, size.height}};
+  for (const auto& [address, need] : sides) {
+    guint32 now = 0;
+    if (arv_fake_camera_read_register(fake, address, &now) && now < static_cast<guint32>(need)) {
+      arv_fake_camera_write_register(fake, address, static_cast<guint32>(need));
+    }
+  }
 }
 
 std::uint64_t FakeGigECamera::frames_sent() const {

@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "acquisition/live/streamed_frames.h"
+
 namespace tubescope {
 
 class FakeGigECamera {
@@ -21,12 +23,16 @@ class FakeGigECamera {
   FakeGigECamera(const FakeGigECamera&) = delete;
   FakeGigECamera& operator=(const FakeGigECamera&) = delete;
 
-  // The image every following shot delivers (Mono8, any size up to 2048 x 2048; the client
-  // must set Width/Height to match, as rig.yaml acquisition.width/height do). Thread-safe.
+  // The image every following shot delivers (Mono8, any size: the camera's sensor grows to
+  // fit it from 2048 x 2048; the client must set Width/Height to match, as rig.yaml
+  // acquisition.width/height do). Thread-safe.
   void SetImage(const cv::Mat& mono8);
   // A sequence instead: the n-th frame the camera sends is images[n % size] (four cameras
   // given the same sequence stay in step as long as each gets every trigger). Thread-safe.
   void SetSequence(std::vector<cv::Mat> mono8);
+  // The same, read from disk as the frames are sent (StreamedFrames): memory stays bounded
+  // however long the record. Thread-safe.
+  void SetSequence(std::shared_ptr<StreamedFrames> frames);
   std::uint64_t frames_sent() const;
   // Fraction (0..1) of GVSP packets the camera drops (the client must ask for resends).
   void SetLostPacketRatio(double ratio);
@@ -36,6 +42,7 @@ class FakeGigECamera {
   struct Impl;  // opaque
 
  private:
+  void FitSensor(const cv::Size& size);  // the sensor at least this large (its registers)
   std::string address_, serial_;
   std::unique_ptr<Impl> impl_;
 };

@@ -21,9 +21,9 @@ void ScaleImages(SimConfig* c, double factor) {
 }
 
 std::vector<std::string> PresetNames() {
-  return {"default",   "small-tube", "large-tube", "circles-board", "dual-board",
-          "disturbed", "undeformed", "small-lowres", "buckling", "flaking",
-          "demo",      "drawn"};
+  return {"default",   "small-tube",  "large-tube",   "circles-board", "dual-board",
+          "disturbed", "undeformed",  "small-lowres", "buckling",      "flaking",
+          "demo",      "default-5mp", "drawn"};
 }
 
 namespace {
@@ -86,6 +86,13 @@ SimConfig NamedPreset(const std::string& name) {
     c.flaking_per_frame = 0.06;
     return c;
   }
+  if (name == "default-5mp") {       // the default rig with 5 MP cameras (2448 x 2048 px)
+    ScaleImages(&c, 2448. / 1600.);  // the same horizontal field of view: 2.54 px/mm
+    c.intrinsics.height = 2048;      // taller sensor: a little more of the tube's height
+    c.intrinsics.cy = 1024.;
+    c.speckle_scale = 1600. / 2448.;  // the paint's dots as many pixels wide as at 2 MP
+    return c;
+  }
   if (name == "demo") {  // short record for scripts/demo
     c.frames = 4;
     c.views_per_pair = 8;
@@ -125,8 +132,9 @@ std::string DescribePreset(const SimConfig& c) {
   s += fmt::format("  rig: {} pairs at +-{:g} deg, {:g} mm away, baseline {:g} mm, f {:g} px\n",
                    c.pairs, c.pair_azimuth_deg, c.distance_mm, c.baseline_mm, c.intrinsics.fx);
   if (c.bulge_onset_cycle > 0) {
-    s += fmt::format("  bulge onset: none before cycle {}, then growing linearly to the last frame\n",
-                     c.bulge_onset_cycle);
+    s += fmt::format(
+        "  bulge onset: none before cycle {}, then growing linearly to the last frame\n",
+        c.bulge_onset_cycle);
   }
   if (c.shift_from_frame >= 0) {
     s += fmt::format("  disturbance: pair {} moves by [{:g}, {:g}, {:g}] mm from frame {}\n",

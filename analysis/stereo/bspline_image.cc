@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
 #include "core/util/error.h"
@@ -262,10 +263,38 @@ void SplinePixelGradients(const cv::Mat& image, cv::Mat* gx, cv::Mat* gy) {
   }
 }
 
+namespace {
+// sum |I * M| over the inner pixels of an 8-bit image, in integers: each response is an integer
+// of at most 16 x 255, so this is exactly the sum the float filter gives, at a fraction of its
+// cost (no conversion, no second image).
+double MaskSum8(const cv::Mat& image) {
+  const int w = image.cols;
+  double total = 0.;
+  for (int y = 1; y + 1 < image.rows; ++y) {
+    const std::uint8_t* a = image.ptr<std::uint8_t>(y - 1);
+    const std::uint8_t* b = image.ptr<std::uint8_t>(y);
+    const std::uint8_t* c = image.ptr<std::uint8_t>(y + 1);
+    std::int64_t row = 0;
+    for (int x = 1; x + 1 < w; ++x) {
+      const int top = a[x - 1] - 2 * a[x] + a[x + 1];
+      const int mid = b[x - 1] - 2 * b[x] + b[x + 1];
+      const int bottom = c[x - 1] - 2 * c[x] + c[x + 1];
+      row += std::abs(top - 2 * mid + bottom);
+    }
+    total += static_cast<double>(row);
+  }
+  return total;
+}
+}  // namespace
+
 double EstimateNoiseSigma(const cv::Mat& image) {
   // Immerkaer (1996): sigma = sqrt(pi / 2) / (6 (W - 2)(H - 2)) * sum |I * M|,
   // M = [1 -2 1; -2 4 -2; 1 -2 1] = [1 -2 1]^T [1 -2 1] (applied separably).
   if (image.rows < 3 || image.cols < 3) return 0.;
+  if (image.type() == CV_8UC1) {
+    const double inner = static_cast<double>(image.rows - 2) * (image.cols - 2);
+    return std::sqrt(M_PI / 2.) / (6. * inner) * MaskSum8(image);
+  }
   cv::Mat f;
   image.convertTo(f, CV_32F);
   const cv::Mat k = (cv::Mat_<float>(3, 1) << 1.f, -2.f, 1.f);

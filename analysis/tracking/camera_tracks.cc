@@ -118,8 +118,24 @@ void CameraTracks::Rebase(const cv::Mat& image, int frame) {
   SetChain(image, std::move(next));
 }
 
+cv::Rect CameraTracks::Region() const {
+  // A subset reaches 2r from its centre under the folds IC-GN allows, is searched for within
+  // search_px of its seed, and a neighbour's start may put it a few px beyond.
+  const int reach = 2 * options_.subset_radius + search_px_ + 8;
+  cv::Rect box;
+  for (std::size_t k = 0; k < last_good_.size(); ++k) {
+    if (!chain_.anchors[k].allFinite() || reference_->usable(k) != TrackStatus::kOk) continue;
+    const cv::Point c = reference_->centre(k);
+    const cv::Rect around(static_cast<int>(std::floor(c.x + last_good_[k].u)) - reach,
+                          static_cast<int>(std::floor(c.y + last_good_[k].v)) - reach,
+                          2 * reach + 1, 2 * reach + 1);
+    box = box.empty() ? around : (box | around);
+  }
+  return box;
+}
+
 CameraTrackFrame CameraTracks::Next(int frame, const cv::Mat& image) {
-  const SubsetTracker tracker(*reference_, image);
+  const SubsetTracker tracker(*reference_, image, true, Region());
   CameraTrackFrame out;
   out.frame = frame;
   out.points.resize(reference_->size());

@@ -71,6 +71,9 @@ class CameraTracks {
   void set_seeds(std::vector<SubsetWarp> seeds);  // throws Error when the count differs
   const std::vector<Eigen::Vector2d>& last_sigma_px() const { return last_sigma_; }  // NaN: lost
   void set_last_sigma_px(std::vector<Eigen::Vector2d> sigma);  // throws Error likewise
+  // Where (px of a later image) the followed points' subsets can lie in the next frame: around
+  // their seeds, as far as the search and the subsets reach (empty when none can be followed).
+  cv::Rect Region() const;
 
  private:
   std::shared_ptr<const ReferenceSubsets> reference_;  // SubsetTracker keeps a reference to it

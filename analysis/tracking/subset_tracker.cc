@@ -110,13 +110,39 @@ double KeptVariance(double sigma_px) {
   return std::pow(squares / (sum * sum), 2);
 }
 
+// Only the part of an image the subsets can touch is prepared (prefiltered, turned into spline
+// coefficients), with this guard band around it: the spline prefilter's mirrored edge changes
+// the coefficients by 0.268^d of the edge's grey levels d px inside (below 1e-6 grey levels
+// here), the Gaussian's by nothing beyond 4 sigma; so a match is the whole image's.
+constexpr int kGuardPx = 16;
+
+// `region` grown by the guard band and cut to an image of `size` (the whole image for an
+// empty region).
+cv::Rect Guarded(const cv::Rect& region, const cv::Size& size) {
+  const cv::Rect all(0, 0, size.width, size.height);
+  if (region.empty()) return all;
+  return cv::Rect(region.x - kGuardPx, region.y - kGuardPx, region.width + 2 * kGuardPx,
+                  region.height + 2 * kGuardPx) &
+         all;
+}
+
+// The bounding box of the subsets of radius r around `centres`.
+cv::Rect SubsetsBox(const std::vector<cv::Point>& centres, int r) {
+  if (centres.empty()) return {};
+  cv::Rect box(centres[0], centres[0]);
+  for (const cv::Point& c : centres) box |= cv::Rect(c.x - r, c.y - r, 2 * r + 1, 2 * r + 1);
+  return box;
+}
+
 }  // namespace
 
 ReferenceSubsets::ReferenceSubsets(const cv::Mat& image, std::vector<cv::Point> centres,
                                    const TrackOptions& options)
     : centres_(std::move(centres)), options_(options) {
   options_.Check();
-  const cv::Mat reference = Prefiltered(image, options_.prefilter_sigma_px);
+  const cv::Rect crop = Guarded(SubsetsBox(centres_, options_.subset_radius), image.size());
+  const cv::Point o = crop.tl();
+  const cv::Mat reference = Prefiltered(image(crop), options_.prefilter_sigma_px);
   cv::Mat f64, gx, gy;
   reference.convertTo(f64, CV_64F);
   SplinePixelGradients(reference, &gx, &gy);  // as the reference's spline gives them
@@ -126,26 +152,27 @@ ReferenceSubsets::ReferenceSubsets(const cv::Mat& image, std::vector<cv::Point> 
   const double sigma = options_.prefilter_sigma_px;
   cv::Mat cx, cy;
   if (sigma > 0.) {
-    SplinePixelGradients(Prefiltered(image, std::sqrt(3.) * sigma), &cx, &cy);
+    SplinePixelGradients(Prefiltered(image(crop), std::sqrt(3.) * sigma), &cx, &cy);
   } else {
     cx = gx;  // read only
     cy = gy;
   }
-  noise_ = EstimateNoiseSigma(image);  // the raw image's
+  noise_ = EstimateNoiseSigma(image);  // the raw image's, all of it
   kept_variance_ = KeptVariance(sigma);
   const int r = options_.subset_radius, n = (2 * r + 1) * (2 * r + 1);
   subsets_.resize(centres_.size());
   for (std::size_t i = 0; i < centres_.size(); ++i) {
     const cv::Point c = centres_[i];
     Subset& s = subsets_[i];
-    if (c.x - r < 0 || c.y - r < 0 || c.x + r >= reference.cols || c.y + r >= reference.rows) {
+    if (c.x - r < 0 || c.y - r < 0 || c.x + r >= image.cols || c.y + r >= image.rows) {
       continue;  // kOutside
     }
+    const int x0 = c.x - o.x, y0 = c.y - o.y;  // in the prepared part
     s.f.resize(n);
     s.sd.resize(6 * n);
     double mean = 0.;
     for (int dy = -r, k = 0; dy <= r; ++dy) {
-      for (int dx = -r; dx <= r; ++dx, ++k) mean += s.f[k] = f64.at<double>(c.y + dy, c.x + dx);
+      for (int dx = -r; dx <= r; ++dx, ++k) mean += s.f[k] = f64.at<double>(y0 + dy, x0 + dx);
     }
     mean /= n;
     Matrix6 H = Matrix6::Zero(), JCJ = Matrix6::Zero();
@@ -154,11 +181,11 @@ ReferenceSubsets::ReferenceSubsets(const cv::Mat& image, std::vector<cv::Point> 
       for (int dx = -r; dx <= r; ++dx, ++k) {
         s.f[k] -= mean;
         ss += s.f[k] * s.f[k];
-        const double fx = gx.at<double>(c.y + dy, c.x + dx), fy = gy.at<double>(c.y + dy, c.x + dx);
+        const double fx = gx.at<double>(y0 + dy, x0 + dx), fy = gy.at<double>(y0 + dy, x0 + dx);
         const Vector6 j(fx, fx * dx, fx * dy, fy, fy * dx, fy * dy);
         for (int m = 0; m < 6; ++m) s.sd[m * n + k] = j[m];
         H.noalias() += j * j.transpose();
-        const double qx = cx.at<double>(c.y + dy, c.x + dx), qy = cy.at<double>(c.y + dy, c.x + dx);
+        const double qx = cx.at<double>(y0 + dy, x0 + dx), qy = cy.at<double>(y0 + dy, x0 + dx);
         const Vector6 q(qx, qx * dx, qx * dy, qy, qy * dx, qy * dy);
         JCJ.noalias() += j * q.transpose();
       }
@@ -184,13 +211,15 @@ ReferenceSubsets::ReferenceSubsets(const cv::Mat& image, std::vector<cv::Point> 
 }
 
 SubsetTracker::SubsetTracker(const ReferenceSubsets& reference, const cv::Mat& image,
-                             bool residual_limit)
+                             bool residual_limit, const cv::Rect& region)
     : reference_(reference),
-      image_f_(Prefiltered(image, reference.options().prefilter_sigma_px)),
+      origin_(Guarded(region, image.size()).tl()),
+      image_f_(Prefiltered(image(Guarded(region, image.size())),
+                           reference.options().prefilter_sigma_px)),
       image_(image_f_),
       residual_limit_(residual_limit) {
   if (image_f_.depth() != CV_32F) image_f_.convertTo(image_f_, CV_32F);  // raw images
-  noise_ = 0.5 * (reference.noise_sigma() + EstimateNoiseSigma(image));
+  noise_ = 0.5 * (reference.noise_sigma() + EstimateNoiseSigma(image));  // all of it
 }
 
 TrackedPoint SubsetTracker::Track(std::size_t i, const SubsetWarp& start) const {
@@ -209,7 +238,7 @@ TrackedPoint SubsetTracker::Track(std::size_t i, const SubsetWarp& start) const 
   out.status = TrackStatus::kNotConverged;
   for (int it = 1; it <= o.max_iterations; ++it) {
     const double A[4] = {W(0, 0), W(0, 1), W(1, 0), W(1, 1)};
-    const double x = c.x + W(0, 2), y = c.y + W(1, 2);
+    const double x = c.x + W(0, 2) - origin_.x, y = c.y + W(1, 2) - origin_.y;
     if (!(x - 2. * r > 1. && y - 2. * r > 1. && x + 2. * r < image_.cols() - 3. &&
           y + 2. * r < image_.rows() - 3.)) {
       out.status = TrackStatus::kOutside;
@@ -289,8 +318,8 @@ std::optional<SubsetWarp> SubsetTracker::Search(std::size_t i, const SubsetWarp&
   cv::Mat patch(w, w, CV_32F);
   for (int k = 0; k < w * w; ++k) patch.at<float>(k / w, k % w) = static_cast<float>(s.f[k]);
   const cv::Point c = reference_.centre(i);
-  const int x0 = static_cast<int>(std::lround(c.x + start.u)) - radius - r;
-  const int y0 = static_cast<int>(std::lround(c.y + start.v)) - radius - r;
+  const int x0 = static_cast<int>(std::lround(c.x + start.u)) - radius - r - origin_.x;
+  const int y0 = static_cast<int>(std::lround(c.y + start.v)) - radius - r - origin_.y;
   const cv::Rect window(x0, y0, w + 2 * radius, w + 2 * radius);
   if ((window & cv::Rect(0, 0, image_f_.cols, image_f_.rows)) != window) return std::nullopt;
   cv::Mat score;
@@ -298,8 +327,8 @@ std::optional<SubsetWarp> SubsetTracker::Search(std::size_t i, const SubsetWarp&
   cv::Point best;
   cv::minMaxLoc(score, nullptr, nullptr, nullptr, &best);
   SubsetWarp found = start;
-  found.u = x0 + best.x + r - c.x;
-  found.v = y0 + best.y + r - c.y;
+  found.u = x0 + origin_.x + best.x + r - c.x;
+  found.v = y0 + origin_.y + best.y + r - c.y;
   return found;
 }
 

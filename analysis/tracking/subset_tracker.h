@@ -122,9 +122,11 @@ class ReferenceSubsets {
 class SubsetTracker {
  public:
   // `residual_limit` false: no match is lost by TrackOptions::max_residual_ratio (a match
-  // across a stereo pair, whose residual holds the views' perspective difference).
-  SubsetTracker(const ReferenceSubsets& reference, const cv::Mat& image,
-                bool residual_limit = true);
+  // across a stereo pair, whose residual holds the views' perspective difference). `region`
+  // (px of `image`): where the subsets can lie in it; only that part is prepared, so a subset
+  // leaving it is kOutside (empty: the whole image).
+  SubsetTracker(const ReferenceSubsets& reference, const cv::Mat& image, bool residual_limit = true,
+                const cv::Rect& region = {});
   // Subset i from `start` (e.g. its warp in the previous frame).
   TrackedPoint Track(std::size_t i, const SubsetWarp& start) const;
   // The same; where that start does not converge to a match, the subset is first searched for
@@ -135,8 +137,9 @@ class SubsetTracker {
   // The search alone: subset i searched for within `search_px` of `start` and tracked from the
   // best place found (the result from `start` as it is where the window leaves the image).
   TrackedPoint Find(std::size_t i, const SubsetWarp& start, int search_px) const;
-  // The later image's cubic B-spline coefficients (CV_64F).
+  // The later image's cubic B-spline coefficients (CV_64F; its prepared part, from origin()).
   const cv::Mat& coefficients() const { return image_.coefficients(); }
+  const cv::Point& origin() const { return origin_; }
 
  private:
   // The best whole-pixel place of subset i within `radius` of `start` (its translation
@@ -144,7 +147,8 @@ class SubsetTracker {
   std::optional<SubsetWarp> Search(std::size_t i, const SubsetWarp& start, int radius) const;
 
   const ReferenceSubsets& reference_;
-  cv::Mat image_f_;  // CV_32F (prefiltered), for the search
+  cv::Point origin_;  // the prepared part's top left corner in the image
+  cv::Mat image_f_;   // CV_32F (prefiltered), for the search
   BsplineImage image_;
   double noise_ = 0.;
   bool residual_limit_ = true;

@@ -3,7 +3,8 @@
 // software over GVCP, receives GVSP and writes the record. Checked: bit-identical images and a
 // complete index; lost packets recovered by resends; a camera stopped mid-run (its shots kept
 // incomplete, the others saved, the camera reconnected when it comes back); a process killed
-// with SIGKILL leaves every indexed shot readable and the record resumable.
+// with SIGKILL leaves every indexed shot readable and the record resumable; 5 MP frames streamed
+// from disk.
 #include <gtest/gtest.h>
 
 #include <fcntl.h>
@@ -16,6 +17,8 @@
 #include <chrono>
 #include <thread>
 
+#include <fmt/core.h>
+
 #include "acquisition/live/camera_source.h"
 #include "acquisition/live/fake_camera.h"
 #include "acquisition/live/shot_recorder.h"
@@ -25,6 +28,7 @@
 #include "core/database/run_store.h"
 #include "core/record/test_record.h"
 #include "core/util/csv.h"
+#include "core/util/error.h"
 #include "tests/acquisition/live_test_support.h"
 #include "tests/testing/temp_dir.h"
 
@@ -165,6 +169,54 @@ TEST_F(LiveAcquisition, ShotsAreBitIdenticalAndIndexed) {
     EXPECT_EQ(c.shots_ok, 1) << c.camera << ": " << c.last_error;
   }
   EXPECT_EQ(CheckRecord(rec, true), 4);
+}
+
+// 5 MP cameras (2448 x 2048, beyond the fake camera's own 2048 x 2048 sensor) serving frames
+// read from disk as they are sent: every shot is one of the served files, bit for bit, and each
+// camera holds at most a few frames decoded.
+TEST_F(LiveAcquisition, FiveMegapixelFramesStreamedFromDiskArriveBitIdentical) {
+  Rig rig = Rig::Load(live_.rig_yaml);
+  rig.acquisition.width = 2448;
+  rig.acquisition.height = 2048;
+  const fs::path rig_yaml = tmp_ / "rig-5mp.yaml";
+  rig.Save(rig_yaml);
+  std::map<std::string, std::vector<cv::Mat>> served;
+  std::map<std::string, std::shared_ptr<StreamedFrames>> streams;
+  for (std::size_t i = 0; i < ids_.size(); ++i) {
+    std::vector<fs::path> files;
+    for (int k = 0; k < 3; ++k) {
+      cv::Mat m(2048, 2448, CV_8UC1);
+      cv::randu(m, 0, 256);
+      files.push_back(tmp_ / fmt::format("{}-{}.png", ids_[i], k));
+      ASSERT_TRUE(cv::imwrite(files.back().string(), m));
+      served[ids_[i]].push_back(m);
+    }
+    streams[ids_[i]] = std::make_shared<StreamedFrames>(files, 2);
+    fakes_[ids_[i]]->SetSequence(streams[ids_[i]]);
+  }
+  const fs::path rec = tmp_ / "rec5";
+  PrepareRecordForAcquisition(rec, rig_yaml);
+  RecorderOptions o;
+  o.interval_s = 0.6;
+  o.count = 3;
+  const RecorderSummary s = RecordShots(rec, AravisCameraFactory(), o);
+  EXPECT_EQ(s.complete, 3);
+  int shots = 0;
+  for (const FrameEntry& e : TestRecord::Open(rec).Frames()) {
+    for (const auto& [cam, file] : e.images) {
+      const cv::Mat got = cv::imread(file.string(), cv::IMREAD_UNCHANGED);
+      ASSERT_EQ(got.size(), cv::Size(2448, 2048)) << file;
+      bool one_of_them = false;
+      for (const cv::Mat& m : served[cam]) one_of_them |= cv::norm(got, m, cv::NORM_INF) == 0.;
+      EXPECT_TRUE(one_of_them) << file << " is none of the served frames";
+      ++shots;
+    }
+  }
+  EXPECT_EQ(shots, 12);
+  for (const auto& [cam, f] : streams) {
+    EXPECT_LE(f->held(), 3u) << cam;
+    EXPECT_TRUE(f->error().empty()) << f->error();
+  }
 }
 
 // Aravis 0.8.26's fake camera drops GVSP packets at the set ratio but answers the stream's
@@ -431,6 +483,35 @@ TEST(LiveCalibrationCapture, KeepsViewsWithTheBoardAndReportsCoverage) {
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   EXPECT_NE(r.out.find("not kept: camera cam1: board not found"), std::string::npos) << r.out;
   EXPECT_EQ(TestRecord::Open(rec).StereoViews("A").size(), 2u);
+}
+
+// Frames read as they are served: in order, looping, a few ahead; a file that cannot be read
+// is named.
+TEST(StreamedFrames, ServesTheFilesInOrderLoopingAndNamesAnUnreadableOne) {
+  testing::TempDir tmp;
+  std::vector<fs::path> files;
+  for (int k = 0; k < 4; ++k) {
+    files.push_back(tmp / fmt::format("f{}.png", k));
+    ASSERT_TRUE(cv::imwrite(files.back().string(), cv::Mat(8, 10, CV_8UC1, cv::Scalar(10 * k))));
+  }
+  StreamedFrames frames(files, 2);
+  EXPECT_EQ(frames.image_size(), cv::Size(10, 8));
+  for (std::uint64_t n = 0; n < 10; ++n) {
+    const cv::Mat m = frames.Frame(n);
+    ASSERT_FALSE(m.empty()) << n;
+    EXPECT_EQ(m.at<std::uint8_t>(0, 0), 10 * (n % 4)) << n;
+    EXPECT_LE(frames.held(), 3u);
+  }
+  fs::remove(files[1]);
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  EXPECT_TRUE(frames.Frame(13).empty());  // file 1, removed
+  EXPECT_NE(frames.error().find("f1.png"), std::string::npos) << frames.error();
+  try {
+    StreamedFrames none({tmp / "missing.png"});
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("missing.png"), std::string::npos) << e.what();
+  }
 }
 
 TEST(RecorderOptions, ListEveryFieldAndCheckValues) {

@@ -62,14 +62,20 @@ struct Work {
 };
 
 // The floor: each work item's subset interpolated `iterations` times at its warp, a plain
-// cubic B-spline sum per pixel over `coeff` (CV_64F), the sums kept so nothing is elided.
-TUBESCOPE_SIMD_CLONES double FloorLoop(const cv::Mat& coeff, const std::vector<Work>& work, int r) {
+// cubic B-spline sum per pixel over `coeff` (CV_64F, its pixel (0, 0) at `origin` of the image),
+// the sums kept so nothing is elided.
+TUBESCOPE_SIMD_CLONES double FloorLoop(const cv::Mat& coeff, const cv::Point& origin,
+                                       const std::vector<Work>& work, int r) {
   const int stride = static_cast<int>(coeff.step1());
   const double* base = coeff.ptr<double>(0);
   double total = 0.;
   for (const Work& w : work) {
     const double a0 = 1. + w.warp.ux, a1 = w.warp.uy, a2 = w.warp.vx, a3 = 1. + w.warp.vy;
-    const double x = w.centre.x + w.warp.u, y = w.centre.y + w.warp.v;
+    const double x = w.centre.x + w.warp.u - origin.x, y = w.centre.y + w.warp.v - origin.y;
+    if (!(x - 2. * r > 1. && y - 2. * r > 1. && x + 2. * r < coeff.cols - 3. &&
+          y + 2. * r < coeff.rows - 3.)) {
+      continue;  // left the prepared part (a lost point): as the matcher, not sampled
+    }
     for (int it = 0; it < w.iterations; ++it) {
       double sum = 0.;
       for (int dy = -r; dy <= r; ++dy) {
@@ -116,7 +122,7 @@ Timed TimeFrame(const ReferenceSubsets& reference, const CameraTracks& tracks, c
   std::vector<Work> work;
   for (int k = 0; k < repeat; ++k) {
     auto t = Clock::now();
-    const SubsetTracker tracker(reference, image);
+    const SubsetTracker tracker(reference, image, true, tracks.Region());
     m.prepare_s = std::min(m.prepare_s, Since(t));
     CameraTracks trial = tracks;
     t = Clock::now();
@@ -137,7 +143,7 @@ Timed TimeFrame(const ReferenceSubsets& reference, const CameraTracks& tracks, c
     m.plain_s = std::min(m.plain_s, Since(t) + m.prepare_s);
     m.plain_tracked = plain_followed;
     t = Clock::now();
-    m.sink += FloorLoop(tracker.coefficients(), work, r);
+    m.sink += FloorLoop(tracker.coefficients(), tracker.origin(), work, r);
     m.floor_s = std::min(m.floor_s, Since(t));
   }
   return m;

@@ -116,6 +116,10 @@ TEST(SimulatePresets, AllBuildAndUnknownNamesAreListed) {
   EXPECT_EQ(hard.intrinsics.width, 1200);
   EXPECT_EQ(hard.world_board.type, BoardType::kCirclesAsymmetric);
   EXPECT_GT(hard.render.defocus_sigma_px, 0.);
+  const SimConfig five = Preset("default-5mp");
+  EXPECT_EQ(five.intrinsics.width, 2448);
+  EXPECT_EQ(five.intrinsics.height, 2048);
+  EXPECT_NEAR(five.speckle_scale * five.intrinsics.fx, Preset("default").intrinsics.fx, 1e-9);
   try {
     Preset("huge");
     FAIL();

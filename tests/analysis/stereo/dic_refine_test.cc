@@ -118,6 +118,17 @@ TEST(BsplineImage, NoiseEstimateOfAFlatNoisyImage) {
   EXPECT_NEAR(EstimateNoiseSigma(img), 2., 0.15);
 }
 
+// An 8-bit image's estimate (summed in integers) is the float filter's.
+TEST(BsplineImage, NoiseEstimateOfAnEightBitImageIsTheFloatFiltersToRounding) {
+  cv::Mat img(1201, 1603, CV_8UC1);
+  cv::randu(img, 0, 256);
+  cv::Mat f;
+  img.convertTo(f, CV_32F);
+  const double fast = EstimateNoiseSigma(img), generic = EstimateNoiseSigma(f);
+  std::printf("8-bit %.17g, float %.17g\n", fast, generic);
+  EXPECT_NEAR(fast, generic, 1e-9 * generic);
+}
+
 // A continuous speckle pattern: Gaussian dots of radius ~2.5 px at random places.
 struct Speckle {
   std::vector<cv::Point3d> dots;  // x, y, amplitude
