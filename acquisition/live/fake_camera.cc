@@ -7,6 +7,7 @@
 #include <cstring>
 #include <utility>
 
+#include "acquisition/live/streamed_frames.h"
 #include "core/util/error.h"
 
 namespace tubescope {
@@ -79,8 +80,8 @@ void FakeGigECamera::SetImage(const cv::Mat& mono8) {
 void FakeGigECamera::SetSequence(std::vector<cv::Mat> mono8) {
   for (const cv::Mat& m : mono8) {
     if (m.type() != CV_8UC1) throw Error("fake camera " + serial_ + ": expected Mono8 images");
+    FitSensor(m.size());
   }
-  for (const cv::Mat& m : mono8) FitSensor(m.size());
   std::lock_guard<std::mutex> lock(impl_->mutex);
   impl_->sequence = std::move(mono8);
   impl_->streamed.reset();

@@ -10,9 +10,9 @@
 #include <string>
 #include <vector>
 
-#include "acquisition/live/streamed_frames.h"
-
 namespace tubescope {
+
+class StreamedFrames;  // acquisition/live/streamed_frames.h
 
 class FakeGigECamera {
  public:

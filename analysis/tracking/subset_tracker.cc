@@ -301,6 +301,7 @@ TrackedPoint SubsetTracker::Track(std::size_t i, const SubsetWarp& start, int se
   if (!found) return p;
   TrackedPoint q = Track(i, *found);
   q.iterations += p.iterations;
+  q.searched = true;
   return q;
 }
 
@@ -308,7 +309,9 @@ TrackedPoint SubsetTracker::Find(std::size_t i, const SubsetWarp& start, int sea
   const std::optional<SubsetWarp> found = search_px > 0 && reference_.usable(i) == TrackStatus::kOk
                                               ? Search(i, start, search_px)
                                               : std::nullopt;
-  return Track(i, found ? *found : start);
+  TrackedPoint p = Track(i, found ? *found : start);
+  p.searched = found.has_value();
+  return p;
 }
 
 std::optional<SubsetWarp> SubsetTracker::Search(std::size_t i, const SubsetWarp& start,

@@ -73,7 +73,8 @@ std::string ToString(TrackStatus s);
 struct TrackedPoint {
   SubsetWarp warp;
   double zncc = 0.;
-  int iterations = 0;  // IC-GN iterations over every attempt that led here (a cost)
+  int iterations = 0;     // IC-GN iterations over every attempt that led here (a cost)
+  bool searched = false;  // started from the place the search found (Find)
   TrackStatus status = TrackStatus::kOutside;
   // The position's matching standard deviation (px) from the image noise and the subset's
   // gradients: sigma_u^2 = 2 sigma_n^2 (H^-1 J^T C J H^-1)_uu (C the prefiltered noise's

@@ -23,6 +23,7 @@
 #include "acquisition/live/fake_camera.h"
 #include "acquisition/live/shot_recorder.h"
 #include "acquisition/live/shot_store.h"
+#include "acquisition/live/streamed_frames.h"
 #include "analysis/results/result_store.h"
 #include "core/database/event_store.h"
 #include "core/database/run_store.h"

@@ -177,18 +177,8 @@ StartCounts TrackFromStarts(const SubsetTracker& tracker, const ReferenceSubsets
     if (k != SIZE_MAX) pilots.push_back(k), is_pilot[k] = true;
   }
   counts.pilots = static_cast<int>(pilots.size());
-  std::vector<int> searched(follow.size(), 0);
-  TryAll(pilots, points, [&](std::size_t k) {
-    TrackedPoint p = tracker.Track(k, seeds[k]);
-    if (!p.ok()) {
-      const int tried = p.iterations;
-      p = tracker.Find(k, seeds[k], search_px);
-      p.iterations += tried;
-      ++searched[k];
-    }
-    return p;
-  });
-  for (std::size_t k : pilots) counts.searched += searched[k];
+  TryAll(pilots, points, [&](std::size_t k) { return tracker.Track(k, seeds[k], search_px); });
+  for (std::size_t k : pilots) counts.searched += points[k].searched;
   // The others: their seeds moved as the followed pilots near them moved.
   const auto pilot_followed = [&](std::size_t j) { return is_pilot[j] && points[j].ok(); };
   const auto moved = [&](std::size_t j, const cv::Point&) {
