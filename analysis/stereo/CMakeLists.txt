@@ -11,4 +11,6 @@ tubescope_library(stereo
   PUBLIC_DEPS
     tubescope::calibration tubescope::record opencv_core
   PRIVATE_DEPS
-    opencv_calib3d opencv_imgproc)
+    tubescope::util opencv_calib3d opencv_imgproc)
+# The matcher's sums vectorize as reductions (#pragma omp simd; no OpenMP runtime).
+target_compile_options(tubescope_stereo PRIVATE -fopenmp-simd)

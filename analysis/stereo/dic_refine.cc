@@ -8,6 +8,7 @@
 
 #include "analysis/stereo/internal/dic_warp.h"
 #include "core/util/error.h"
+#include "core/util/simd.h"
 
 namespace tubescope {
 
@@ -53,19 +54,35 @@ DicMatch DicMatcher::RefineShaped(int x, int y, double d0, const DicMatch* shape
 namespace {
 
 // The reference subset of the left image around (x, y) for shape order N (4: affine, 7: with
-// the second-order terms): zero-mean intensities, their norm, the steepest-descent images and
-// the Gauss-Newton Hessian; for N = 4 also the quadratic terms' columns against the affine ones
+// the second-order terms): zero-mean intensities, their norm, the steepest-descent images (row
+// m of the subset's n pixels at sd[m n]), their sums and their sums against the intensities, the
+// Gauss-Newton Hessian; for N = 4 also the quadratic terms' columns against the affine ones
 // (the curvature response).
 template <int N>
 struct RowSubset {
   using VecN = Eigen::Matrix<double, N, 1>;
   using MatN = Eigen::Matrix<double, N, N>;
   std::vector<double> f;
-  std::vector<VecN> sd;
+  std::vector<double> sd;
+  VecN sd_f = VecN::Zero(), sd_sum = VecN::Zero();
   double df = 0.;
   MatN h = MatN::Zero();
   Eigen::Matrix<double, N, 3> h_quadratic = Eigen::Matrix<double, N, 3>::Zero();
 };
+
+// sum_k a[k] b[k] and sum_k a[k] (a vectorized reduction).
+TUBESCOPE_SIMD_CLONES double Dot(const double* a, const double* b, int n) {
+  double sum = 0.;
+#pragma omp simd reduction(+ : sum)
+  for (int k = 0; k < n; ++k) sum += a[k] * b[k];
+  return sum;
+}
+TUBESCOPE_SIMD_CLONES double Sum(const double* a, int n) {
+  double sum = 0.;
+#pragma omp simd reduction(+ : sum)
+  for (int k = 0; k < n; ++k) sum += a[k];
+  return sum;
+}
 
 template <int N>
 RowSubset<N> ReadRowSubset(const cv::Mat& left, const cv::Mat& gx_image, const cv::Mat& gy_image,
@@ -73,8 +90,10 @@ RowSubset<N> ReadRowSubset(const cv::Mat& left, const cv::Mat& gx_image, const c
   const int n = (2 * r + 1) * (2 * r + 1);
   RowSubset<N> s;
   s.f.resize(n);
-  s.sd.resize(n);
-  double fm = 0.;
+  s.sd.resize(static_cast<std::size_t>(N) * n);
+  // The quadratic terms' steepest-descent rows (order 2's last three; N = 4: for the response).
+  std::vector<double> quadratic(N == 4 ? 3 * n : 0);
+  double* const q = N == 4 ? quadratic.data() : s.sd.data() + 4 * n;
   int k = 0;
   for (int dy = -r; dy <= r; ++dy) {
     const double* fr = left.ptr<double>(y + dy) + x;
@@ -83,63 +102,70 @@ RowSubset<N> ReadRowSubset(const cv::Mat& left, const cv::Mat& gx_image, const c
     for (int dx = -r; dx <= r; ++dx, ++k) {
       const double gx = gxr[dx];
       s.f[k] = fr[dx];
-      fm += s.f[k];
-      s.sd[k].template head<4>() << gx, gx * dx, gx * dy, gyr[dx];
-      if constexpr (N == 7)
-        s.sd[k].template tail<3>() << 0.5 * gx * dx * dx, gx * dx * dy, 0.5 * gx * dy * dy;
+      s.sd[k] = gx, s.sd[n + k] = gx * dx, s.sd[2 * n + k] = gx * dy, s.sd[3 * n + k] = gyr[dx];
+      q[k] = 0.5 * gx * dx * dx, q[n + k] = gx * dx * dy, q[2 * n + k] = 0.5 * gx * dy * dy;
     }
   }
-  fm /= n;
-  double fss = 0.;
-  k = 0;
-  for (int dy = -r; dy <= r; ++dy) {
-    for (int dx = -r; dx <= r; ++dx, ++k) {
-      s.f[k] -= fm;
-      fss += s.f[k] * s.f[k];
-      s.h.noalias() += s.sd[k] * s.sd[k].transpose();
-      if constexpr (N == 4) {
-        // The quadratic terms' steepest-descent columns (as order 2's) against the affine ones.
-        const double gx = s.sd[k][0];
-        s.h_quadratic.noalias() +=
-            s.sd[k] * Eigen::RowVector3d(0.5 * gx * dx * dx, gx * dx * dy, 0.5 * gx * dy * dy);
-      }
+  const double fm = Sum(s.f.data(), n) / n;
+  for (double& v : s.f) v -= fm;
+  s.df = std::sqrt(Dot(s.f.data(), s.f.data(), n));
+  for (int a = 0; a < N; ++a) {
+    const double* sa = s.sd.data() + a * n;
+    s.sd_sum[a] = Sum(sa, n);
+    s.sd_f[a] = Dot(sa, s.f.data(), n);
+    for (int b = 0; b <= a; ++b) s.h(a, b) = s.h(b, a) = Dot(sa, s.sd.data() + b * n, n);
+    if constexpr (N == 4) {
+      for (int c = 0; c < 3; ++c) s.h_quadratic(a, c) = Dot(sa, q + c * n, n);
     }
   }
-  s.df = std::sqrt(fss);
   return s;
 }
 
-// The right image's spline at the warped subset, zero-mean, in `g`; returns its norm. `row` is
-// a buffer for one row of the spline, wide enough for any plausible shape.
+// The right image's spline at the warped subset, in `g` (not zero-mean). `row` is a buffer for
+// one row of the spline, wide enough for any plausible shape.
 template <int N>
-double SampleWarped(const BsplineImage& right, const internal::RowWarp& w, int x, int y, int r,
-                    int right_x0, std::vector<double>& row, std::vector<double>& g) {
-  const int n = (2 * r + 1) * (2 * r + 1);
-  double gm = 0.;
+void SampleWarped(const BsplineImage& right, const internal::RowWarp& w, int x, int y, int r,
+                  int right_x0, std::vector<double>& row, std::vector<double>& g) {
   int k = 0;
   for (int dy = -r; dy <= r; ++dy) {
     const double base = x - right_x0;
     const double first = base + w.u + w.b * dy - w.a * r;  // dx = -r, affine part
-    // The row's leftmost sample: an end of the affine row, a bound of the quadratic one.
-    const double lo =
-        N == 4 ? std::min(first, first + 2 * r * w.a)
-               : base + w.X(0, dy) - (w.a + std::abs(w.e * dy)) * r - 0.5 * std::abs(w.c) * r * r;
+    // The row's ends: of the affine row, or bounds of the quadratic one.
+    const double spread = (w.a + std::abs(w.e * dy)) * r + 0.5 * std::abs(w.c) * r * r;
+    const double lo = N == 4 ? std::min(first, first + 2 * r * w.a) : base + w.X(0, dy) - spread;
+    const double hi = N == 4 ? std::max(first, first + 2 * r * w.a) : base + w.X(0, dy) + spread;
     const int x0 = static_cast<int>(std::floor(lo)) - 1;
-    right.SampleRow(y + dy + w.v, x0, static_cast<int>(row.size()), row.data());
+    const int width =
+        std::min(static_cast<int>(row.size()), static_cast<int>(std::floor(hi)) + 3 - x0);
+    right.SampleRow(y + dy + w.v, x0, width, row.data());
     for (int dx = -r; dx <= r; ++dx, ++k) {
       const double xp = N == 4 ? first + w.a * (dx + r) : base + w.X(dx, dy);
       const int ix = static_cast<int>(std::floor(xp));
       g[k] = Interpolate1D(&row[ix - 1 - x0], xp - ix);
-      gm += g[k];
     }
   }
-  gm /= n;
-  double gss = 0.;
-  for (double& v : g) {
-    v -= gm;
-    gss += v * v;
+}
+
+// One iteration's sums of the sampled subset g against the reference: its mean and norm about
+// it, the ZNCC and the Gauss-Newton right-hand side sum sd (f - df / dg (g - mean)).
+template <int N>
+struct IterationSums {
+  double dg = 0., zncc = 0.;
+  Eigen::Matrix<double, N, 1> b;
+};
+template <int N>
+IterationSums<N> SumsAgainst(const RowSubset<N>& s, const std::vector<double>& g) {
+  const int n = static_cast<int>(g.size());
+  IterationSums<N> out;
+  const double mean = Sum(g.data(), n) / n;
+  out.dg = std::sqrt(std::max(Dot(g.data(), g.data(), n) - n * mean * mean, 0.));
+  if (out.dg < 1e-6) return out;
+  const double scale = s.df / out.dg;
+  for (int m = 0; m < N; ++m) {
+    out.b[m] = s.sd_f[m] - scale * (Dot(s.sd.data() + m * n, g.data(), n) - mean * s.sd_sum[m]);
   }
-  return std::sqrt(gss);
+  out.zncc = Dot(s.f.data(), g.data(), n) / (s.df * out.dg);  // f is zero-mean
+  return out;
 }
 
 // How far an update moves the subset's corners (px).
@@ -156,15 +182,9 @@ double CornerMove(const Eigen::Matrix<double, N, 1>& dp, int r) {
 // Hessian, the curvature response (N = 4).
 template <int N>
 void FillMatch(const RowSubset<N>& s, const Eigen::LDLT<typename RowSubset<N>::MatN>& solver,
-               const std::vector<double>& g, double dg, const internal::RowWarp& w, double noise,
-               DicMatch& m) {
+               double zncc, const internal::RowWarp& w, double noise, DicMatch& m) {
   using VecN = typename RowSubset<N>::VecN;
-  double znssd = 0.;
-  for (std::size_t i = 0; i < s.f.size(); ++i) {
-    const double e = s.f[i] / s.df - g[i] / dg;
-    znssd += e * e;
-  }
-  m.zncc = 1. - 0.5 * znssd;
+  m.zncc = zncc;
   m.disparity = -w.u;
   m.dy = w.v;
   m.ux = w.a - 1., m.uy = w.b;
@@ -202,13 +222,12 @@ DicMatch DicMatcher::RefineWith(int x, int y, double d0, const DicMatch* shape) 
   // shape (|a - 1| <= 0.9 and each second-order term moving the ends by at most r / 2).
   std::vector<double> row(static_cast<std::size_t>(7 * r + 8));
   std::vector<double> g(n);
-  double dg = 0.;
+  IterationSums<N> sums;
   for (m.iterations = 1; m.iterations <= options_.max_iterations; ++m.iterations) {
-    dg = SampleWarped<N>(right_, w, x, y, r, right_x0_, row, g);
-    if (dg < 1e-6) return m;
-    VecN b = VecN::Zero();
-    for (int i = 0; i < n; ++i) b.noalias() += s.sd[i] * (s.f[i] - s.df / dg * g[i]);
-    const VecN dp = -solver.solve(b);
+    SampleWarped<N>(right_, w, x, y, r, right_x0_, row, g);
+    sums = SumsAgainst<N>(s, g);
+    if (sums.dg < 1e-6) return m;
+    const VecN dp = -solver.solve(sums.b);
     w.ComposeInverse(dp.data(), N);
     const bool finite = std::isfinite(w.a + w.b + w.u + w.v + w.c + w.e + w.f);
     if (!finite || std::abs(-w.u - d0) > 2. * options_.max_update_px ||
@@ -221,7 +240,7 @@ DicMatch DicMatcher::RefineWith(int x, int y, double d0, const DicMatch* shape) 
     }
   }
   m.iterations = std::min(m.iterations, options_.max_iterations);
-  FillMatch<N>(s, solver, g, dg, w, noise_, m);
+  FillMatch<N>(s, solver, sums.zncc, w, noise_, m);
   m.ok =
       m.ok && m.zncc >= options_.min_zncc && std::abs(m.disparity - d0) <= options_.max_update_px;
   return m;
