@@ -116,7 +116,7 @@ target_link_libraries(tubescope_tracking_bench PRIVATE tubescope_bench_record tu
 tubescope_warnings(tubescope_tracking_bench)
 
 # The fields of `tubescope process` against the simulator's truth (tests/bench/field_bench.cc).
-add_executable(tubescope_field_bench field_bench.cc)
+add_executable(tubescope_field_bench field_bench.cc shape_from_tracks.cc)
 target_include_directories(tubescope_field_bench PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(tubescope_field_bench PRIVATE tubescope_bench_record tubescope::processing
                                                     tubescope::fields tubescope::sim CLI11::CLI11

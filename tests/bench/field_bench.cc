@@ -36,6 +36,7 @@
 #include "core/database/run_store.h"
 #include "core/util/version.h"
 #include "tests/bench/bench_record.h"
+#include "tests/bench/shape_from_tracks.h"
 
 namespace {
 
@@ -325,6 +326,28 @@ void AddFieldOptions(CLI::App& cli, FieldOptions& fo) {
       ->capture_default_str();
 }
 
+// What a run of the bench prints and imports beside the fields' errors.
+struct BenchOutputs {
+  bool load_history = true;  // the zero-load frames re-anchor a pair whose reference moved
+  int dump_frame = -1;
+  std::string dump_file;
+  bool gauges = true;
+  bool shape = false;
+  int shape_neighbours = 6;
+};
+
+void AddOutputOptions(CLI::App& cli, BenchOutputs& o) {
+  cli.add_option("--load-history", o.load_history, "Import the controller log (0 / 1)")
+      ->capture_default_str();
+  cli.add_option("--dump-frame", o.dump_frame, "Write this frame's per-point strain errors...");
+  cli.add_option("--dump", o.dump_file, "...to this CSV");
+  cli.add_option("--gauges", o.gauges, "Virtual gauges against their lines' truth (0 / 1)");
+  cli.add_option("--shape", o.shape,
+                 "Also the shape from the reference's stereo cloud moved by the tracks (0 / 1)");
+  cli.add_option("--shape-neighbours", o.shape_neighbours, "... followed points per interpolation")
+      ->capture_default_str();
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -341,15 +364,8 @@ int main(int argc, char** argv) {
   cli.add_option("--dir", dir, "Where the record is rendered once (default under /tmp)");
   FieldOptions fo;
   AddFieldOptions(cli, fo);
-  bool load_history = true;
-  cli.add_option("--load-history", load_history, "Import the controller log (0 / 1)")
-      ->capture_default_str();
-  int dump_frame = -1;
-  std::string dump_file;
-  cli.add_option("--dump-frame", dump_frame, "Write this frame's per-point strain errors...");
-  cli.add_option("--dump", dump_file, "...to this CSV");
-  bool gauges = true;
-  cli.add_option("--gauges", gauges, "Virtual gauges against their lines' truth (0 / 1)");
+  BenchOutputs out;
+  AddOutputOptions(cli, out);
   int calibration_draws = 0;
   cli.add_option("--calibration-draws", calibration_draws,
                  "Calibrations drawn per frame (the displacement sigma's calibration part)")
@@ -371,9 +387,10 @@ int main(int argc, char** argv) {
     // its calibration part (with a calibration that has a covariance: `calibrated`).
     po.pipeline.uncertainty.samples = calibration_draws;
     po.fields = fo;
+    po.save_clouds = out.shape;  // the reference frame's stereo clouds, moved by the tracks
     const auto run_id = RunStore(*db).BeginRun({"process", SoftwareVersion(), OptionsJson(po)});
     const ProcessSummary ps = ProcessRecord(record, *db, run_id, po);
-    if (load_history) {  // the zero-load frames re-anchor a pair whose reference moved
+    if (out.load_history) {  // the zero-load frames re-anchor a pair whose reference moved
       StoredLoadHistory h;
       h.history = ReadControllerLog(fs::path(dir) / "truth" / "controller_log.csv");
       h.offset_s = config.controller_offset_s;
@@ -398,9 +415,12 @@ int main(int argc, char** argv) {
     std::printf("%5s %-6s %11s | %-23s | strain error RMS microstrain at %.0f mm\n", "frame",
                 "pairs", "followed", "u error RMS mm (r t a)", po.fields.strain.window_mm);
     const bool all_met = PrintFrames(record, *db, sim::SimRig(config), truth, fs_.reference_frame,
-                                     R, windows, dump_frame, dump_file, gauges);
+                                     R, windows, out.dump_frame, out.dump_file, out.gauges);
     std::printf("\nevery frame within the bars at the default window: %s\n",
                 all_met ? "met" : "NOT MET");
+    if (out.shape)
+      bench::PrintShapeFromTracks(record, *db, sim::SimRig(config), fs::path(dir) / "truth",
+                                  po.pipeline, out.shape_neighbours);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "tubescope_field_bench: %s\n", e.what());
     return 1;
