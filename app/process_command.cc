@@ -118,6 +118,7 @@ struct ProcessArgs {
   SectionAxis section_axis = PipelineOptions{}.section_axis;
   StaggerMode stagger = PipelineOptions{}.stagger_method;
   int uncertainty_samples = UncertaintyOptions{}.samples;
+  int uncertainty_draw_stride = UncertaintyOptions{}.draw_stride;
   bool no_fields = false;
   std::optional<int> reference_frame;
   FieldOptions fields;
@@ -238,6 +239,12 @@ void AddProcessMoreOptions(CLI::App& cmd, ProcessArgs& a) {
                  "docs/uncertainty.md)")
       ->capture_default_str()
       ->check(CLI::Range(0, 1000));
+  cmd.add_option("--uncertainty-draw-stride", a.uncertainty_draw_stride,
+                 "Every Nth point of each pair's cloud is moved by the draws (1 = all; fewer "
+                 "points cost less, the draws' changes then taken from those points; "
+                 "docs/uncertainty.md)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100));
   cmd.add_option("--reference-pair", a.reference_pair,
                  "Pair that stays put; the others are moved onto it (default: the first pair)");
   AddModeOption(cmd, "--stagger", a.stagger,
@@ -283,6 +290,7 @@ ProcessOptions ProcessOptionsOf(const ProcessArgs& a) {
   o.pipeline.fit_weights = a.fit_weights;
   o.pipeline.section_axis = a.section_axis;
   o.pipeline.uncertainty.samples = a.uncertainty_samples;
+  o.pipeline.uncertainty.draw_stride = a.uncertainty_draw_stride;
   o.fields = a.fields;
   o.fields.enabled = !a.no_fields;
   o.fields.reference_frame = a.reference_frame;

@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <future>
@@ -42,6 +43,70 @@ struct DrawValues {
   Values radius;
 };
 
+// Every `stride`-th element of each entry (all of them with stride 1).
+template <class Map>
+Map EveryNth(const Map& in, int stride) {
+  Map out;
+  for (const auto& [id, values] : in) {
+    auto& kept = out[id];
+    for (std::size_t i = 0; i < values.size(); i += static_cast<std::size_t>(stride))
+      kept.push_back(values[i]);
+  }
+  return out;
+}
+
+// The points the draws move: every uncertainty.draw_stride-th point of each pair's cloud, with
+// their sigmas, and (stride > 1) the chain measured on them with the nominal calibration, from
+// which the draws' changes are then taken.
+struct DrawnPoints {
+  PairClouds clouds;
+  std::map<std::string, std::vector<float>> sigmas;
+  std::optional<FrameResult> nominal;
+};
+
+// `value` of a draw measured on the drawn points, carried to the frame's own: its change from
+// the drawn points' nominal value added to the frame's value (none where either is missing).
+std::optional<double> Carried(std::optional<double> value, std::optional<double> nominal,
+                              std::optional<double> frame) {
+  if (!value || !nominal || !frame) return std::nullopt;
+  return *frame + (*value - *nominal);
+}
+
+// One draw's measurements, carried to the frame's values when the draws ran on fewer points.
+void AddDraw(const FrameResult& d, const FrameResult& out, const FrameResult* nominal,
+             DrawValues& v) {
+  const auto carry = [&](std::optional<double> value, std::optional<double> at_nominal,
+                         std::optional<double> at_frame) {
+    return nominal ? Carried(value, at_nominal, at_frame) : value;
+  };
+  const std::size_t n_sections = v.mesh.size();
+  for (std::size_t s = 0; s < n_sections && s < d.corrected.sections.size(); ++s) {
+    const Section* ns = nominal && s < nominal->corrected.sections.size()
+                            ? &nominal->corrected.sections[s]
+                            : nullptr;
+    const Section& fs = out.corrected.sections[s];
+    const Section& ds = d.corrected.sections[s];
+    v.mesh[s].push_back(
+        carry(ds.mesh_width_mm, ns ? ns->mesh_width_mm : std::nullopt, fs.mesh_width_mm));
+    v.fit[s].push_back(
+        carry(ds.fit_diameter_mm, ns ? ns->fit_diameter_mm : std::nullopt, fs.fit_diameter_mm));
+  }
+  for (const auto& [id, st] : d.stagger) {
+    const auto ns = nominal ? nominal->stagger.find(id) : d.stagger.end();
+    const auto fs = out.stagger.find(id);
+    const bool both = nominal && ns != nominal->stagger.end() && fs != out.stagger.end();
+    if (nominal && !both) continue;
+    v.px[id].push_back(nominal ? fs->second.shift.x() + st.shift.x() - ns->second.shift.x()
+                               : st.shift.x());
+    v.pz[id].push_back(nominal ? fs->second.shift.z() + st.shift.z() - ns->second.shift.z()
+                               : st.shift.z());
+  }
+  v.radius.push_back(
+      carry(d.corrected.cylinder.radius_mm,
+            nominal ? std::optional<double>(nominal->corrected.cylinder.radius_mm) : std::nullopt,
+            out.corrected.cylinder.radius_mm));
+}
+
 DrawValues RunDraws(const FrameResult& out, const PairClouds& clouds, const Calibration& cal,
                     const Rig& rig, const PipelineOptions& o) {
   CalibrationSampler sampler(cal, rig);
@@ -49,7 +114,15 @@ DrawValues RunDraws(const FrameResult& out, const PairClouds& clouds, const Cali
   const std::size_t n_sections = out.corrected.sections.size();
   v.mesh.resize(n_sections), v.fit.resize(n_sections);
   if (sampler.pairs().empty()) return v;
-  sampler.SetClouds(clouds);
+  const int stride = o.uncertainty.draw_stride;
+  DrawnPoints points;
+  if (stride > 1) {
+    points.clouds = EveryNth(clouds, stride);
+    points.sigmas = EveryNth(out.filtered_sigma, stride);
+  }
+  const PairClouds& drawn_clouds = stride > 1 ? points.clouds : clouds;
+  const auto& sigmas = stride > 1 ? points.sigmas : out.filtered_sigma;
+  sampler.SetClouds(drawn_clouds);
   PipelineOptions draw_options = o;
   draw_options.stagger.covariance = false;  // the draws' spread is what is wanted
   // Each draw moves the frame's points a little: its fits start at the frame's own solutions
@@ -61,6 +134,20 @@ DrawValues RunDraws(const FrameResult& out, const PairClouds& clouds, const Cali
   for (const auto& [id, st] : out.stagger) starts.stagger[id] = st.solution;
   // The applied method's spread only ("both" applies the geometric one).
   if (o.stagger_method == StaggerMode::kBoth) draw_options.stagger_method = StaggerMode::kGeometric;
+  if (stride > 1) {
+    // A stride-th of the points: a slice of the stagger fit needs as many fewer, and the
+    // height field's cells grow to hold as many points as before.
+    StaggerOptions& st = draw_options.stagger;
+    st.min_points_per_pair = std::max(10, st.min_points_per_pair / stride);
+    draw_options.height_field.cell_mm *= std::sqrt(static_cast<double>(stride));
+    try {
+      points.nominal.emplace();
+      MeasureCorrected(drawn_clouds, out.reference_pair, rig, draw_options, *points.nominal, sigmas,
+                       starts, out.rest_axis);
+    } catch (const Error&) {
+      return v;  // the fewer points cannot be measured: no draws
+    }
+  }
   // The draws in order (the same digits on every run), measured on two threads (a frame's
   // latency; the chain is single-threaded), collected in order.
   std::mt19937_64 rng(FrameSeed(o.uncertainty.seed, clouds));
@@ -70,13 +157,13 @@ DrawValues RunDraws(const FrameResult& out, const PairClouds& clouds, const Cali
   auto measure = [&](std::size_t first, std::size_t step) {
     for (std::size_t k = first; k < drawn.size(); k += step) {
       PairClouds moved = sampler.Apply(drawn[k]);
-      for (const auto& [id, pts] : clouds) {
+      for (const auto& [id, pts] : drawn_clouds) {
         if (!moved.count(id)) moved[id] = pts;
       }
       FrameResult d;
       try {
-        MeasureCorrected(moved, out.reference_pair, rig, draw_options, d, out.filtered_sigma,
-                         starts, out.rest_axis);
+        MeasureCorrected(moved, out.reference_pair, rig, draw_options, d, sigmas, starts,
+                         out.rest_axis);
         measured[k] = std::move(d);
       } catch (const Error&) {
         // a draw the chain cannot measure adds no value (DrawRms needs 2)
@@ -86,18 +173,9 @@ DrawValues RunDraws(const FrameResult& out, const PairClouds& clouds, const Cali
   auto other = std::async(std::launch::async, measure, 1, 2);
   measure(0, 2);
   other.get();
+  const FrameResult* nominal = points.nominal ? &*points.nominal : nullptr;
   for (const std::optional<FrameResult>& m : measured) {
-    if (!m) continue;
-    const FrameResult& d = *m;
-    for (std::size_t s = 0; s < n_sections && s < d.corrected.sections.size(); ++s) {
-      v.mesh[s].push_back(d.corrected.sections[s].mesh_width_mm);
-      v.fit[s].push_back(d.corrected.sections[s].fit_diameter_mm);
-    }
-    for (const auto& [id, st] : d.stagger) {
-      v.px[id].push_back(st.shift.x());
-      v.pz[id].push_back(st.shift.z());
-    }
-    v.radius.push_back(d.corrected.cylinder.radius_mm);
+    if (m) AddDraw(*m, out, nominal, v);
   }
   return v;
 }
@@ -231,9 +309,8 @@ SigmaBudget MeshSigma(const BudgetInputs& in, Section& sec, const Values& draws)
     WindowShape used = in.shape;
     used.half_arc *= w.widened;
     if (w.factor > 0.) noise += in.correlated * w.scatter_variance * w.factor;
-    const auto [mv, mn] = MatchingVariance(in.matches, [&](const Eigen::Vector3f& q) {
-      return InCrossingWindow(q, h, side, used);
-    });
+    const auto [mv, mn] = MatchingVariance(
+        in.matches, [&](const Eigen::Vector3f& q) { return InCrossingWindow(q, h, side, used); });
     // The matches' mean variance over their own count, inflated as the model's value is.
     if (mn > 0 && w.factor > 0.)
       matching +=
@@ -329,7 +406,8 @@ void EstimateUncertainty(FrameResult& out, const PairClouds& clouds,
     if (sec.from_specimen) {
       moved.resize(m.points.size());
       for (std::size_t i = 0; i < moved.size(); ++i) moved[i] = *sec.from_specimen * m.points[i];
-      own.emplace(BudgetInputs{moved, in.pair_of, in.matches, in.correlated, in.shift_cov, in.shape});
+      own.emplace(
+          BudgetInputs{moved, in.pair_of, in.matches, in.correlated, in.shift_cov, in.shape});
       for (MatchPoint& p : own->matches) p.q = *sec.from_specimen * p.q;
     }
     const BudgetInputs& at = own ? *own : in;

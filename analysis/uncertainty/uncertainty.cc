@@ -58,7 +58,10 @@ std::vector<Eigen::Vector2d> Project(const std::vector<Eigen::Vector3f>& world,
 
 }  // namespace
 
-void UncertaintyOptions::Check() const { options::ExpectInRange("samples", samples, 0, 1000); }
+void UncertaintyOptions::Check() const {
+  options::ExpectInRange("samples", samples, 0, 1000);
+  options::ExpectInRange("draw_stride", draw_stride, 1, 100);
+}
 
 std::vector<Eigen::Vector3d> TriangulateWithParameters(
     const Eigen::VectorXd& p, const std::vector<Eigen::Vector2d>& left_px,

@@ -42,11 +42,16 @@ struct UncertaintyOptions {
   // the sigma a relative error of ~20 % (docs/decisions.md, "Uncertainty").
   int samples = 12;
   std::uint64_t seed = 19;  // the draws of frame f use seed + f: a rerun gives the same digits
+  // Every draw_stride-th point of each pair's cloud is moved by the draws (1: every point);
+  // with fewer points the draws' changes are taken from those points measured with the nominal
+  // calibration (docs/uncertainty.md, "Cost").
+  int draw_stride = 3;
 
   template <class Self, class Visit>
   static void Fields(Self& s, Visit& v) {
     v("samples", s.samples);
     v("seed", s.seed);
+    v("draw_stride", s.draw_stride);
   }
   void Check() const;
 };

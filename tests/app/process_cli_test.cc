@@ -396,6 +396,33 @@ void CheckSameDraws(const fs::path& rec, const std::vector<Measurement>& first) 
   EXPECT_EQ(compared, 4);
 }
 
+// Frame 1 with the draws moving every point instead of a third (the default): the same draws
+// measure the same calibration parts to within a quarter (a third's changes taken from those
+// points' own nominal measurement).
+void CheckStridedDraws(const fs::path& rec, const std::vector<Measurement>& first) {
+  const auto r =
+      testing::RunTubescope({"process", rec.string(), "--uncertainty-samples", "6",
+                             "--uncertainty-draw-stride", "1", "--force", "--frames", "1"});
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  Db store(rec / "results" / "tubescope.db");
+  int compared = 0;
+  for (const Measurement& a : store.results.Measurements(1)) {
+    for (const Measurement& f : first) {
+      if (f.frame != 1 || f.height_mm != a.height_mm || f.method != a.method ||
+          f.estimator != a.estimator || !f.sigma) {
+        continue;
+      }
+      ASSERT_TRUE(a.sigma.has_value());
+      std::printf("frame 1 h %g %s: calibration part %.4f mm (a third of the points %.4f)\n",
+                  a.height_mm, ToString(a.estimator).c_str(), a.sigma->calibration_mm,
+                  f.sigma->calibration_mm);
+      EXPECT_NEAR(a.sigma->calibration_mm, f.sigma->calibration_mm, 0.25 * a.sigma->calibration_mm);
+      ++compared;
+    }
+  }
+  EXPECT_EQ(compared, 4);
+}
+
 TEST_F(ProcessCli, StoresAndExportsEachDiametersSigma) {
   const fs::path rec = Copy("sigma");
   const fs::path yaml = rec / "results" / "calibration.yaml";
@@ -414,6 +441,7 @@ TEST_F(ProcessCli, StoresAndExportsEachDiametersSigma) {
   ASSERT_NO_FATAL_FAILURE(CheckBudgetTable(rec));
   ASSERT_NO_FATAL_FAILURE(CheckSigmaColumns(rec));
   ASSERT_NO_FATAL_FAILURE(CheckSameDraws(rec, first));
+  ASSERT_NO_FATAL_FAILURE(CheckStridedDraws(rec, first));
   r = testing::RunTubescope(
       {"process", rec.string(), "--uncertainty-samples", "0", "--force", "--frames", "1"});
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;

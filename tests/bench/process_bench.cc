@@ -122,6 +122,7 @@ struct BenchArgs {
   StaggerMode stagger_method = PipelineOptions{}.stagger_method;
   FitWeights fit_weights = PipelineOptions{}.fit_weights;
   int uncertainty_samples = UncertaintyOptions{}.samples;
+  int uncertainty_draw_stride = UncertaintyOptions{}.draw_stride;
 };
 
 void AddRecordOptions(CLI::App& cli, BenchArgs& a) {
@@ -138,6 +139,9 @@ void AddRecordOptions(CLI::App& cli, BenchArgs& a) {
   cli.add_option("--process-frames", a.max_frames, "Process only frames 0..N-1 of the record");
   cli.add_option("--uncertainty-samples", a.uncertainty_samples,
                  "Calibration draws per frame for the sigmas (0 = none)")
+      ->capture_default_str();
+  cli.add_option("--uncertainty-draw-stride", a.uncertainty_draw_stride,
+                 "Every Nth point of each pair's cloud moved by the draws")
       ->capture_default_str();
   cli.add_flag("--return-memory", a.return_memory,
                "Let freed memory go back to the kernel (glibc's default; tubescope keeps it)");
@@ -201,6 +205,7 @@ ProcessOptions ProcessOptionsOf(const BenchArgs& a) {
   po.jobs = a.jobs;
   po.pipeline.stereo = a.stereo;
   po.pipeline.uncertainty.samples = a.uncertainty_samples;
+  po.pipeline.uncertainty.draw_stride = a.uncertainty_draw_stride;
   po.pipeline.stereo.block_size = a.block_size;
   po.pipeline.stereo.three_way = !a.sgbm_full;
   po.pipeline.filter.smooth_radius_mm = a.smooth_radius;
@@ -314,8 +319,9 @@ int main(int argc, char** argv) {
   const sim::SimConfig config = sim::Preset(a.preset, a.seed, a.frames);
   const std::string dir =
       !a.dir.empty() ? a.dir
-      : a.seed == 1  ? fmt::format("/tmp/tubescope-bench/{}-{}", a.preset, config.frames)
-                     : fmt::format("/tmp/tubescope-bench/{}-{}-s{}", a.preset, config.frames, a.seed);
+      : a.seed == 1
+          ? fmt::format("/tmp/tubescope-bench/{}-{}", a.preset, config.frames)
+          : fmt::format("/tmp/tubescope-bench/{}-{}-s{}", a.preset, config.frames, a.seed);
   const fs::path record_dir = fs::path(dir) / "record", truth_dir = fs::path(dir) / "truth";
   bench::RenderOnce(config, dir);
   const fs::path results = fs::path(dir) / ("results-" + a.calibration);

@@ -6,7 +6,8 @@
 // histogram of error / sigma; --csv writes every diameter's row.
 //
 //   tubescope_uncertainty_bench [--records 20] [--presets default,disturbed,...] [--frames 3]
-//                               [--seed 100] [--samples 12] [--dir DIR] [--csv FILE] [--check]
+//                               [--seed 100] [--samples 12] [--draw-stride 1] [--dir DIR]
+//                               [--csv FILE] [--check]
 //
 // --check: exit 1 unless the bars hold (2-sigma coverage of the diameters and of the
 // shifts in [90, 98] %, median sigma on the default preset <= 0.15 mm).
@@ -286,7 +287,7 @@ bool PrintBars(const Coverage& all, const Coverage& shift_all,
 }
 
 struct BenchArgs {
-  int records = 20, frames = 3, samples = 12, jobs = 2;
+  int records = 20, frames = 3, samples = 12, jobs = 2, draw_stride = 1;
   std::uint64_t seed = 100;
   std::string presets = "default,disturbed,small-tube,large-tube,circles-board";
   std::string dir = "/tmp/tubescope-uncertainty", csv;
@@ -304,6 +305,8 @@ void AddOptions(CLI::App& cli, BenchArgs& a) {
   cli.add_option("--seed", a.seed, "Seed of the first record (then +1 each)")
       ->capture_default_str();
   cli.add_option("--samples", a.samples, "Calibration draws per frame")->capture_default_str();
+  cli.add_option("--draw-stride", a.draw_stride, "Every Nth point moved by the draws")
+      ->capture_default_str();
   cli.add_option("--jobs", a.jobs, "Frames at once")->capture_default_str();
   cli.add_option("--dir", a.dir, "Where the records are kept between runs")->capture_default_str();
   cli.add_option("--csv", a.csv, "Write every diameter's error and sigma budget here");
@@ -325,6 +328,7 @@ int main(int argc, char** argv) {
   ProcessOptions po;
   po.jobs = a.jobs;
   po.pipeline.uncertainty.samples = a.samples;
+  po.pipeline.uncertainty.draw_stride = a.draw_stride;
   po.pipeline.fit_weights = a.fit_weights;
   po.pipeline.stagger.covariance_cluster_slices = a.cluster_slices;
   KeepFreedMemoryForReuse();
