@@ -92,14 +92,17 @@ void AddDraw(const FrameResult& d, const FrameResult& out, const FrameResult* no
         carry(ds.fit_diameter_mm, ns ? ns->fit_diameter_mm : std::nullopt, fs.fit_diameter_mm));
   }
   for (const auto& [id, st] : d.stagger) {
-    const auto ns = nominal ? nominal->stagger.find(id) : d.stagger.end();
-    const auto fs = out.stagger.find(id);
-    const bool both = nominal && ns != nominal->stagger.end() && fs != out.stagger.end();
-    if (nominal && !both) continue;
-    v.px[id].push_back(nominal ? fs->second.shift.x() + st.shift.x() - ns->second.shift.x()
-                               : st.shift.x());
-    v.pz[id].push_back(nominal ? fs->second.shift.z() + st.shift.z() - ns->second.shift.z()
-                               : st.shift.z());
+    const auto shift = [&](const FrameResult* r, int k) -> std::optional<double> {
+      if (!r) return std::nullopt;
+      const auto it = r->stagger.find(id);
+      if (it == r->stagger.end()) return std::nullopt;
+      return it->second.shift[k];
+    };
+    const auto x = carry(st.shift.x(), shift(nominal, 0), shift(&out, 0));
+    const auto z = carry(st.shift.z(), shift(nominal, 2), shift(&out, 2));
+    if (!x || !z) continue;
+    v.px[id].push_back(x);
+    v.pz[id].push_back(z);
   }
   v.radius.push_back(
       carry(d.corrected.cylinder.radius_mm,

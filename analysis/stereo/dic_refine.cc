@@ -55,9 +55,9 @@ namespace {
 
 // The reference subset of the left image around (x, y) for shape order N (4: affine, 7: with
 // the second-order terms): zero-mean intensities, their norm, the steepest-descent images (row
-// m of the subset's n pixels at sd[m n]), their sums and their sums against the intensities, the
-// Gauss-Newton Hessian; for N = 4 also the quadratic terms' columns against the affine ones
-// (the curvature response).
+// m of the subset's n pixels at sd[m n]; rows N.. unused but by the curvature response), their sums
+// and their sums against the intensities, the Gauss-Newton Hessian; for N = 4 also the quadratic
+// terms' columns against the affine ones (the curvature response).
 template <int N>
 struct RowSubset {
   using VecN = Eigen::Matrix<double, N, 1>;
@@ -90,10 +90,10 @@ RowSubset<N> ReadRowSubset(const cv::Mat& left, const cv::Mat& gx_image, const c
   const int n = (2 * r + 1) * (2 * r + 1);
   RowSubset<N> s;
   s.f.resize(n);
-  s.sd.resize(static_cast<std::size_t>(N) * n);
-  // The quadratic terms' steepest-descent rows (order 2's last three; N = 4: for the response).
-  std::vector<double> quadratic(N == 4 ? 3 * n : 0);
-  double* const q = N == 4 ? quadratic.data() : s.sd.data() + 4 * n;
+  // Seven rows whatever N: the quadratic terms' (rows 4-6) are order 2's last steepest-descent
+  // images, and with N = 4 they give the curvature response.
+  s.sd.resize(7 * static_cast<std::size_t>(n));
+  double* const q = s.sd.data() + 4 * n;
   int k = 0;
   for (int dy = -r; dy <= r; ++dy) {
     const double* fr = left.ptr<double>(y + dy) + x;
