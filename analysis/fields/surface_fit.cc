@@ -31,8 +31,8 @@ bool SampleAbout(const FieldPoint& p, double height_mm, double angle_deg, double
   return true;
 }
 
-LineFit FitComponent(const std::vector<SurfaceSample>& s, int c, bool quadratic, double L) {
-  const int m = quadratic ? 6 : 3;
+LineFit FitComponent(const std::vector<SurfaceSample>& s, int c, FitTerms terms, double L) {
+  const int m = terms == FitTerms::kQuadratic ? 6 : terms == FitTerms::kAcrossQuadratic ? 4 : 3;
   Eigen::MatrixXd N = Eigen::MatrixXd::Zero(m, m);
   Eigen::VectorXd y = Eigen::VectorXd::Zero(m);
   for (const SurfaceSample& k : s) {
@@ -40,7 +40,10 @@ LineFit FitComponent(const std::vector<SurfaceSample>& s, int c, bool quadratic,
     const double w = 1. / (sd * sd);
     Eigen::VectorXd row(m);
     row.head<3>() << 1., k.along, k.across;
-    if (quadratic) row.tail<3>() << k.along * k.along, k.across * k.across, k.along * k.across;
+    if (terms == FitTerms::kAcrossQuadratic) row[3] = k.across * k.across;
+    if (terms == FitTerms::kQuadratic) {
+      row.tail<3>() << k.along * k.along, k.across * k.across, k.along * k.across;
+    }
     N += w * row * row.transpose();
     y += w * row * k.u[static_cast<std::size_t>(c)];
   }
@@ -48,7 +51,7 @@ LineFit FitComponent(const std::vector<SurfaceSample>& s, int c, bool quadratic,
   const Eigen::VectorXd x = cov * y;
   Eigen::VectorXd mean = Eigen::VectorXd::Zero(m);  // the mean along the line, as a row
   mean[0] = 1.;
-  if (quadratic) mean[3] = L * L / 12.;
+  if (terms == FitTerms::kQuadratic) mean[3] = L * L / 12.;
   return {mean.dot(x), x[1], mean.dot(cov * mean), cov(1, 1)};
 }
 

@@ -25,14 +25,18 @@ struct SurfaceSample {
 bool SampleAbout(const FieldPoint& p, double height_mm, double angle_deg, double R, bool hoop,
                  SurfaceSample& out);
 
-// One displacement component fitted over the samples, u = a + b along + c across (+ d along^2
-// + e across^2 + f along across where `quadratic`), weighted by 1 / sigma^2: its mean over a
-// line of length L along (a + d L^2 / 12; L = 0: the value at the centre), its mean slope along
-// (b), and their variances.
+// Which terms a fit has beyond u = a + b along + c across: none, e across^2 (a quantity that
+// varies across the line, a bulge's flank, without its curvature biasing the line's value), or
+// the full second order d along^2 + e across^2 + f along across.
+enum class FitTerms { kLinear, kAcrossQuadratic, kQuadratic };
+
+// One displacement component fitted over the samples with those terms, weighted by 1 / sigma^2:
+// its mean over a line of length L along (a + d L^2 / 12; L = 0: the value at the centre), its
+// mean slope along (b), and their variances.
 struct LineFit {
   double mean = 0., slope = 0., var_mean = 0., var_slope = 0.;
 };
-LineFit FitComponent(const std::vector<SurfaceSample>& s, int component, bool quadratic, double L);
+LineFit FitComponent(const std::vector<SurfaceSample>& s, int component, FitTerms terms, double L);
 
 // From this many points on the displacement is fitted to second order (a bulge's curvature
 // stays out of the mean and the slope).

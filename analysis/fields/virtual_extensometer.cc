@@ -44,11 +44,12 @@ EndFit FitEnd(const FrameField& field, double height_mm, double angle_deg, doubl
   EndFit out;
   out.points = static_cast<int>(samples.size());
   if (samples.size() < 4) return out;
-  const bool quadratic = samples.size() >= kQuadraticPoints;
+  const FitTerms terms =
+      samples.size() >= kQuadraticPoints ? FitTerms::kQuadratic : FitTerms::kLinear;
   const SurfacePlace place = PlaceOf(height_mm, angle_deg, R);
   const Eigen::Vector3d dirs[3] = {place.radial, place.hoop, Eigen::Vector3d::UnitY()};
   for (int c = 0; c < 3; ++c) {
-    const LineFit f = FitComponent(samples, c, quadratic, 0.);
+    const LineFit f = FitComponent(samples, c, terms, 0.);
     out.u += f.mean * dirs[c];
     out.cov += f.var_mean * dirs[c] * dirs[c].transpose();
   }

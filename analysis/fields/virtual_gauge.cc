@@ -17,25 +17,44 @@
 namespace tubescope {
 namespace {
 
-// The mean engineering strain along the gauge of the followed points' own strains (their
-// windows' fits) within its line and band, with the mean of their sigmas (their windows overlap,
-// so their errors are not independent); none with fewer than 2 such points.
+// Whether the samples lie at three levels across the line (below a third of the band, within
+// it, above it), two at least at each: a second order across is then determined.
+bool SpansAcross(const std::vector<SurfaceSample>& s) {
+  int levels[3] = {0, 0, 0};
+  for (const SurfaceSample& k : s) {
+    ++levels[k.across < -kGaugeBandMm / 3. ? 0 : k.across > kGaugeBandMm / 3. ? 2 : 1];
+  }
+  return levels[0] >= 2 && levels[1] >= 2 && levels[2] >= 2;
+}
+
+// The engineering strain along the gauge's line of the followed points' own strains (their
+// windows' fits) within its length and band: fitted across the band where they lie in three rows
+// (a strain varying across the line read at the line), else their mean; with the mean of their
+// sigmas (their windows overlap, so their errors are not independent); none with fewer than 2.
 std::optional<std::pair<double, double>> MeanPointStrain(const GaugeSpec& g,
                                                          const FrameField& field, double R) {
   const bool hoop = g.direction == GaugeDirection::kHoop;
   double sum = 0., sigma = 0.;
-  int n = 0;
+  std::vector<SurfaceSample> strains;
   for (const FieldPoint& p : field.points) {
     SurfaceSample k;
     if (!p.has_strain() || !SampleAbout(p, g.height_mm, g.angle_deg, R, hoop, k)) continue;
     if (std::abs(k.along) > 0.5 * g.length_mm || std::abs(k.across) > kGaugeBandMm) continue;
     const double e = hoop ? p.e_hoop : p.e_axial;
-    sum += std::sqrt(1. + 2. * e) - 1.;
-    sigma += hoop ? p.sigma_e_hoop : p.sigma_e_axial;
-    ++n;
+    const double sd = hoop ? p.sigma_e_hoop : p.sigma_e_axial;
+    k.u[0] = 1e6 * (std::sqrt(1. + 2. * e) - 1.);  // microstrain: FitComponent's weights
+    k.sigma[0] = 1e6 * sd;
+    sum += k.u[0];
+    sigma += sd;
+    strains.push_back(k);
   }
+  const int n = static_cast<int>(strains.size());
   if (n < 2 || !std::isfinite(sum) || !std::isfinite(sigma)) return std::nullopt;
-  return std::pair{sum / n, sigma / n};
+  if (!SpansAcross(strains)) return std::pair{1e-6 * sum / n, sigma / n};
+  const FitTerms terms =
+      strains.size() >= kQuadraticPoints ? FitTerms::kQuadratic : FitTerms::kAcrossQuadratic;
+  const LineFit fit = FitComponent(strains, 0, terms, g.length_mm);
+  return std::pair{1e-6 * fit.mean, sigma / n};
 }
 
 }  // namespace
@@ -84,11 +103,12 @@ GaugeReading ReadGauge(const GaugeSpec& g, const FrameField& field) {
                              halves[0] < 2 ? "first" : "second", std::min(halves[0], halves[1]));
     return out;
   }
-  const bool quadratic = samples.size() >= kQuadraticPoints;
+  const FitTerms terms = samples.size() >= kQuadraticPoints ? FitTerms::kQuadratic
+                         : SpansAcross(samples)              ? FitTerms::kAcrossQuadratic
+                                                             : FitTerms::kLinear;
   const double L = g.length_mm;
-  const LineFit r = FitComponent(samples, 0, quadratic, L),
-                t = FitComponent(samples, 1, quadratic, L),
-                a = FitComponent(samples, 2, quadratic, L);
+  const LineFit r = FitComponent(samples, 0, terms, L), t = FitComponent(samples, 1, terms, L),
+                a = FitComponent(samples, 2, terms, L);
   // The line's unit tangent, deformed (cylindrical components), on average along the line.
   const Eigen::Vector3d stretched =
       hoop ? Eigen::Vector3d(1. + t.slope + r.mean / R, r.slope - t.mean / R, a.slope)

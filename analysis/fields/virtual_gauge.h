@@ -44,12 +44,13 @@ constexpr double kGaugeConsistency = 2.;
 
 // The gauge's reading in `field`: each displacement component fitted (weighted by its sigma)
 // over the followed points within the line's length and kGaugeBandMm across it, as a function
-// of the distance along the line and across it (second order from 10 points, else linear); the
-// line's stretch from the mean slopes along it (and, along the hoop, the mean radial
-// displacement over the radius). Where the mean engineering strain of those points' own strains
-// (at least 2) lies within kGaugeConsistency of the fit's sigmas of it, that mean is the reading
-// instead, with the mean of their sigmas. No value with fewer than 6 points or where either half
-// of the line has fewer than 2.
+// of the distance along the line and across it (second order from 10 points; second order across
+// only where they lie in three rows beside the line; else linear); the line's stretch from the
+// mean slopes along it (and, along the hoop, the mean radial displacement over the radius).
+// Where those points' own engineering strains (at least 2), fitted the same way and taken along
+// the line (their mean where they are not in three rows), lie within kGaugeConsistency of the
+// fit's sigmas of it, they are the reading instead, with the mean of their sigmas. No value with
+// fewer than 6 points or where either half of the line has fewer than 2.
 GaugeReading ReadGauge(const GaugeSpec& gauge, const FrameField& field);
 
 }  // namespace tubescope

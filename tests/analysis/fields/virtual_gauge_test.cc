@@ -54,6 +54,25 @@ TEST(VirtualGauge, ReadsThePointsOwnStrainsWhereTheyAgreeWithTheLinesFit) {
   EXPECT_GT(fit.sigma, 100e-6) << "the line fit's sigma, from 0.02 mm of displacement noise";
 }
 
+// A strain that varies across the line (a bulge's flank: here second order in the height) is
+// read at the line, not as the mean over the band beside it (which the curvature would bias by
+// about 800 microstrain), for a short gauge (three points a row: second order across only) and a
+// long one (the full second order).
+TEST(VirtualGauge, ReadsAStrainThatVariesAcrossTheLineAtTheLine) {
+  FrameField field = Tube(0.02, 11);
+  const double at_line = 0.0025, curvature = 25e-6;  // mm/mm, per mm^2 of height
+  for (FieldPoint& p : field.points) {
+    const double dh = p.y_ref - 301., e = at_line + curvature * dh * dh;
+    p.e_hoop = ((1. + e) * (1. + e) - 1.) / 2., p.sigma_e_hoop = 20e-6;
+  }
+  for (const char* spec : {"short:301:0:hoop:20", "long:301:0:hoop:40"}) {
+    const GaugeReading r = ReadGauge(ParseGauge(spec), field);
+    ASSERT_TRUE(r.strain) << spec << ": " << r.reason;
+    EXPECT_NEAR(*r.strain, at_line, 1e-9) << spec;
+    EXPECT_DOUBLE_EQ(r.sigma, 20e-6) << spec << ": the points' reading";
+  }
+}
+
 TEST(VirtualGauge, AGaugeOverLostPointsHasNoValueAndSaysWhy) {
   FrameField field = Tube(0., 0);
   for (FieldPoint& p : field.points) {
