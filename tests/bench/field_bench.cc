@@ -25,6 +25,7 @@
 #include "analysis/fields/field_tracker.h"
 #include "analysis/fields/frame_field.h"
 #include "analysis/fields/noise_floor.h"
+#include "analysis/fields/pair_bias.h"
 #include "analysis/fields/virtual_extensometer.h"
 #include "analysis/fields/virtual_gauge.h"
 #include "analysis/processing/field_processing.h"
@@ -260,6 +261,26 @@ void PrintExtensometerErrors(const FrameField& f, const std::vector<Truth>& trut
   }
 }
 
+// The bias between the pairs where their points overlap (the measurement report's table), per
+// pair against each earlier one: the true surfaces coincide, so after the stagger correction it
+// is the measurement's own disagreement (truth 0); before, the correction taken back out.
+void PrintPairBias(const FrameField& f, const TestRecord& record, Database& db,
+                   const Eigen::Matrix3d& R) {
+  std::vector<std::string> ids;
+  for (const StereoPair& p : record.rig().pairs) ids.push_back(p.id);
+  std::vector<Eigen::Vector3d> shift(ids.size(), Eigen::Vector3d::Zero());
+  for (const Stagger& s : ResultStore(db).FrameStagger(f.frame)) {
+    for (std::size_t k = 0; k < ids.size(); ++k) {
+      if (ids[k] == s.pair) shift[k] = R * Eigen::Vector3d(s.px_mm, 0., s.pz_mm);
+    }
+  }
+  for (const PairBiasRow& r : MeasurePairBias(f, ids, shift)) {
+    std::printf(
+        "  pair bias %s on %s %5d points | after %+.4f mm (sd %.4f; truth 0) | before %+.4f mm\n",
+        r.pair.c_str(), r.other.c_str(), r.points, r.after_mm, r.after_sd_mm, r.before_mm);
+  }
+}
+
 // Every frame's rows: all pairs, each pair, the other windows; whether every frame met the bars.
 bool PrintFrames(const TestRecord& record, Database& db, const sim::SimRig& rig,
                  const std::vector<Truth>& truth, int ref, const Eigen::Matrix3d& R,
@@ -277,6 +298,7 @@ bool PrintFrames(const TestRecord& record, Database& db, const sim::SimRig& rig,
     all_met &= PrintErrors("all", all);
     if (gauges) PrintGaugeErrors(f, truth, rig, ref);
     if (gauges) PrintExtensometerErrors(f, truth, rig, ref);
+    PrintPairBias(f, record, db, R);
     if (f.frame == dump_frame && !dump.empty()) Dump(dump, all);
     for (int p = 0; p < static_cast<int>(record.rig().pairs.size()); ++p) {
       PrintErrors(record.rig().pairs[static_cast<std::size_t>(p)].id.c_str(),
