@@ -107,6 +107,7 @@ ProcessOptions ProcessOptionsFromJson(const std::string& json) {
   if (lacks("min_window_px")) o.fields.min_window_px = 0.;
   if (lacks("max_residual_ratio")) o.fields.track.max_residual_ratio = 0.;
   if (lacks("draw_stride")) o.pipeline.uncertainty.draw_stride = 1;
+  if (lacks("widen_by_misfit")) o.fields.strain.widen_by_misfit = false;
   return o;
 }
 

@@ -60,15 +60,10 @@ std::vector<int> OtherGroups(std::size_t i, const StrainInput& in, std::vector<s
 // The strains' sigmas at a fit: `var_hoop`, `var_axial` the gradient terms' absolute
 // covariances (mm^2 per window^2) of the displacement's hoop and axial components;
 // dE_hh ~ dF_hh and dE_aa ~ dF_aa for small strains.
-void StrainSigmas(const Eigen::MatrixXd& var_hoop, const Eigen::MatrixXd& var_axial,
-                  double window_mm, PointStrain& out) {
-  const double w2 = window_mm * window_mm;
-  out.sigma_e_hoop = std::sqrt(var_hoop(1, 1) / w2);
-  out.sigma_e_axial = std::sqrt(var_axial(2, 2) / w2);
-  out.sigma_e_shear = 0.5 * std::sqrt((var_hoop(2, 2) + var_axial(1, 1)) / w2);
-  // The principal strains' through their derivatives, the three components taken as
-  // independent; where e1 = e2 (radius 0) the derivatives' bounds (|d radius| <= the
-  // components' own).
+// The principal strains' sigmas from the components', through their derivatives, the three
+// components taken as independent; where e1 = e2 (radius 0) the derivatives' bounds (|d radius|
+// <= the components' own).
+void PrincipalSigmas(PointStrain& out) {
   const double half = 0.5 * (out.e_hoop - out.e_axial);
   const double radius = std::max(std::hypot(half, out.e_shear), 1e-12);
   const double dh = 0.5 * half / radius, ds = out.e_shear / radius;
@@ -83,6 +78,25 @@ void StrainSigmas(const Eigen::MatrixXd& var_hoop, const Eigen::MatrixXd& var_ax
   out.sigma_e2 = std::sqrt(std::max(0., common + spread - cross));
 }
 
+void StrainSigmas(const Eigen::MatrixXd& var_hoop, const Eigen::MatrixXd& var_axial,
+                  double window_mm, PointStrain& out) {
+  const double w2 = window_mm * window_mm;
+  out.sigma_e_hoop = std::sqrt(var_hoop(1, 1) / w2);
+  out.sigma_e_axial = std::sqrt(var_axial(2, 2) / w2);
+  out.sigma_e_shear = 0.5 * std::sqrt((var_hoop(2, 2) + var_axial(1, 1)) / w2);
+  PrincipalSigmas(out);
+}
+
+// The sigmas widened by the fit's misfit: the hoop and axial components by the square roots of
+// their ratios, the shear (half the hoop gradient along the axis and half the axial one along
+// the hoop) by that of their mean, the principal strains through them.
+void WidenByMisfit(PointStrain& s) {
+  s.sigma_e_hoop *= std::sqrt(s.misfit_hoop);
+  s.sigma_e_axial *= std::sqrt(s.misfit_axial);
+  s.sigma_e_shear *= std::sqrt(0.5 * (s.misfit_hoop + s.misfit_axial));
+  PrincipalSigmas(s);
+}
+
 // A point's strain window: its neighbours (indices into the points with both positions), their
 // reference offsets in the point's tangent plane (hoop, axial; in windows) and displacements.
 struct Window {
@@ -90,7 +104,7 @@ struct Window {
   std::vector<int> others;  // the other pairs' groups, each with its offset column
   std::vector<Eigen::Vector2d> uv;
   Eigen::MatrixXd Y;  // N x 3 displacements (mm)
-  Eigen::Vector3d hoop;
+  Eigen::Vector3d hoop, axis;
 };
 
 // The window of point i, or nullopt where the point has no hoop direction, too few neighbours
@@ -105,6 +119,7 @@ std::optional<Window> GatherWindow(std::size_t i, const StrainInput& in,
   if (n.norm() < 1e-9) return std::nullopt;
   Window w;
   w.hoop = n.normalized().cross(a);
+  w.axis = a;
   const double w2 = o.window_mm * o.window_mm;
   for (std::size_t j = 0; j < in.X.size(); ++j) {
     if ((in.X[j] - in.X[i]).squaredNorm() > w2) continue;
@@ -133,6 +148,7 @@ std::optional<Window> GatherWindow(std::size_t i, const StrainInput& in,
 // displacement's hoop and axial components (mm^2; zero without the points' sigmas).
 struct WindowFit {
   Eigen::MatrixXd C, cov_hoop, cov_axial;
+  Eigen::Vector2d misfit{1., 1.};  // residual over stated variance, hoop and axial (>= 1)
 };
 
 Eigen::Index Terms(int order) { return order == 1 ? 3 : order == 2 ? 6 : 10; }
@@ -176,6 +192,12 @@ std::optional<WindowFit> FitWindow(const Window& w, const StrainInput& in, int o
   }
   f.cov_hoop = var.x() * cov;
   f.cov_axial = var.y() * cov;
+  if (var.minCoeff() > 0.) {
+    const Eigen::MatrixXd R = w.Y - M * f.C;
+    const double dof = static_cast<double>(M.rows() - M.cols());
+    const Eigen::Vector2d residual((R * w.hoop).squaredNorm(), (R * w.axis).squaredNorm());
+    f.misfit = (residual / dof).cwiseQuotient(var).cwiseMax(1.);
+  }
   return f;
 }
 
@@ -210,6 +232,8 @@ void StrainFromFit(const WindowFit& f, const Window& w, const StrainInput& in,
   out.e2 = mean - radius;
   out.angle_rad = 0.5 * std::atan2(2. * out.e_shear, out.e_hoop - out.e_axial);
   StrainSigmas(f.cov_hoop, f.cov_axial, o.window_mm, out);
+  out.misfit_hoop = f.misfit.x();
+  out.misfit_axial = f.misfit.y();
   out.ok = true;
 }
 
@@ -350,6 +374,7 @@ std::vector<PointStrain> SurfaceStrains(
     for (int k = r.start; k < r.end; ++k) {
       const auto i = static_cast<std::size_t>(k);
       out[index[i]] = StrainWithFallbacks(i, in, axis_point, a, o);
+      if (o.widen_by_misfit && out[index[i]].ok) WidenByMisfit(out[index[i]]);
     }
   });
   return out;

@@ -42,6 +42,11 @@ struct StrainOptions {
   // The grown window's reading is kept only within this many of the window's sigmas of the
   // window's own (a strain that varies across the wider window, a bulge, keeps the window).
   double grow_consistency = 2.;
+  // Where the window's fit leaves residuals larger than the points' own sigmas explain (a shape
+  // the polynomial cannot follow, points noisier than stated), the strain's sigmas are widened
+  // by the square root of the ratio (residual variance over the points' mean variance, per hoop
+  // and axial component, at least 1). The window's growth reads the unwidened sigmas.
+  bool widen_by_misfit = true;
 
   template <class Self, class Visit>
   static void Fields(Self& s, Visit& v) {
@@ -55,6 +60,7 @@ struct StrainOptions {
     v("sigma_target", s.sigma_target);
     v("max_window_mm", s.max_window_mm);
     v("grow_consistency", s.grow_consistency);
+    v("widen_by_misfit", s.widen_by_misfit);
   }
   void Check() const;  // throws OptionError naming the field
 };
@@ -64,11 +70,13 @@ struct PointStrain {
   double e_hoop = 0., e_axial = 0., e_shear = 0.;  // Green-Lagrange; e_shear the tensor term
   double e1 = 0., e2 = 0., angle_rad = 0.;         // principal (e1 >= e2), e1's angle from hoop
   // Standard deviations from the points' displacement noise through the window's fit (0 when
-  // no noise was given).
+  // no noise was given), widened by the fit's misfit (StrainOptions::widen_by_misfit).
   double sigma_e_hoop = 0., sigma_e_axial = 0., sigma_e_shear = 0.;
   double sigma_e1 = 0., sigma_e2 = 0.;  // through e1, e2's derivatives (components independent)
-  int points = 0;                       // neighbours used (the point itself included)
-  double window_mm = 0.;                // the strain window it was read over (mm)
+  // The fit's residual variance over the points' stated variance, hoop and axial (>= 1).
+  double misfit_hoop = 1., misfit_axial = 1.;
+  int points = 0;         // neighbours used (the point itself included)
+  double window_mm = 0.;  // the strain window it was read over (mm)
 };
 
 // One value per material point (`reference` and `current` index the same points; none where a

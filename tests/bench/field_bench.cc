@@ -333,6 +333,9 @@ void AddFieldOptions(CLI::App& cli, FieldOptions& fo) {
       ->capture_default_str();
   cli.add_option("--max-inflation", fo.strain.max_inflation, "Strain fit's variance limit")
       ->capture_default_str();
+  cli.add_option("--widen-misfit", fo.strain.widen_by_misfit,
+                 "Strain sigmas widened by the fit's misfit (0 / 1)")
+      ->capture_default_str();
   cli.add_option("--quadratic", fo.strain.quadratic, "Strain fit's quadratic terms (0 / 1)")
       ->capture_default_str();
   cli.add_option("--cubic-window", fo.strain.cubic_window_mm, "Third order's window (mm; 0 none)");

@@ -241,6 +241,83 @@ TEST(SurfaceStrain, TheWindowGrowsWhereTheNoiseIsHigh) {
   EXPECT_LT(bulge_grown, std::pow(grown.grow_consistency, 2) * sigma_fixed);
 }
 
+// A displacement the window's polynomial cannot follow (a bulge narrower than the window) leaves
+// residuals far above the points' stated noise: the strain's sigmas are widened by them (the
+// strains themselves unchanged), and where the stated noise is the real one they stay as they
+// were.
+TEST(SurfaceStrain, SigmasWidenWhereTheFitCannotFollowTheDisplacement) {
+  const double amplitude = 0.4, width = 6., centre = 200., noise = 0.002;
+  std::vector<std::optional<Eigen::Vector3d>> ref, cur;
+  Tube(
+      [&](double t, double h) {
+        const double r = kR + amplitude * std::exp(-0.5 * std::pow((h - centre) / width, 2));
+        return Eigen::Vector3d(r * std::cos(t), h, r * std::sin(t));
+      },
+      ref, cur);
+  const std::vector<Eigen::Vector2d> sigma(ref.size(), Eigen::Vector2d(noise, noise));
+  StrainOptions widened, stated;
+  stated.widen_by_misfit = false;
+  const auto a =
+      SurfaceStrains(ref, cur, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitY(), widened, sigma);
+  const auto b =
+      SurfaceStrains(ref, cur, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitY(), stated, sigma);
+  double z_widened = 0., z_stated = 0.;
+  int n = 0;
+  for (std::size_t i = 0; i < ref.size(); ++i) {
+    const double h = ref[i]->y();
+    if (std::abs(ref[i]->z()) > 30. || std::abs(h - centre) > 3. * width) continue;
+    ASSERT_TRUE(a[i].ok && b[i].ok) << h;
+    EXPECT_EQ(a[i].e_hoop, b[i].e_hoop);
+    EXPECT_EQ(a[i].window_mm, b[i].window_mm);
+    const double r = kR + amplitude * std::exp(-0.5 * std::pow((h - centre) / width, 2));
+    const double error = a[i].e_hoop - 0.5 * (std::pow(r / kR, 2) - 1.);
+    z_widened += std::pow(error / a[i].sigma_e_hoop, 2);
+    z_stated += std::pow(error / b[i].sigma_e_hoop, 2);
+    EXPECT_GT(a[i].misfit_hoop, 1.);
+    ++n;
+  }
+  ASSERT_GT(n, 50);
+  z_widened = std::sqrt(z_widened / n), z_stated = std::sqrt(z_stated / n);
+  std::printf("hoop z-score RMS at the bulge %.1f widened, %.1f from the stated noise\n", z_widened,
+              z_stated);
+  EXPECT_GT(z_stated, 5.) << "the stated noise alone does not cover a bulge the fit misses";
+  EXPECT_LT(z_widened, 0.5 * z_stated);
+
+  // Pure noise of the stated size: the residuals are the noise, so the sigmas hardly move.
+  std::uint32_t state = 777u;
+  const auto gauss = [&] {
+    const auto uniform = [&] {
+      state = state * 1664525u + 1013904223u;
+      return (state + 0.5) / 4294967296.;
+    };
+    return std::sqrt(-2. * std::log(uniform())) * std::cos(2. * M_PI * uniform());
+  };
+  std::vector<std::optional<Eigen::Vector3d>> nref, ncur;
+  const double stated_noise = 0.01;
+  Tube(
+      [&](double t, double h) {
+        return Eigen::Vector3d(kR * std::cos(t) + stated_noise * gauss(),
+                               h + stated_noise * gauss(),
+                               kR * std::sin(t) + stated_noise * gauss());
+      },
+      nref, ncur);
+  const std::vector<Eigen::Vector2d> nsigma(nref.size(),
+                                            Eigen::Vector2d(stated_noise, stated_noise));
+  const auto c = SurfaceStrains(nref, ncur, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitY(),
+                                widened, nsigma);
+  const auto d =
+      SurfaceStrains(nref, ncur, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitY(), stated, nsigma);
+  double ratio = 0.;
+  int m = 0;
+  for (std::size_t i = 0; i < nref.size(); ++i) {
+    if (!c[i].ok) continue;
+    ratio += c[i].sigma_e_hoop / d[i].sigma_e_hoop;
+    ++m;
+  }
+  ASSERT_GT(m, 100);
+  EXPECT_LT(ratio / m, 1.15) << "mean widening where the stated noise is the real one";
+}
+
 TEST(SurfaceStrain, APointWithTooFewNeighboursHasNone) {
   std::vector<std::optional<Eigen::Vector3d>> ref{Eigen::Vector3d(kR, 0., 0.),
                                                   Eigen::Vector3d(kR, 5., 0.)};
