@@ -229,6 +229,10 @@ void AddFieldOptions(CLI::App& cmd, ProcessArgs& a) {
   cmd.add_option("--strain-max-window", a.fields.strain.max_window_mm,
                  "The largest grown strain window (mm)")
       ->capture_default_str();
+  cmd.add_option("--strain-widen-misfit", a.fields.strain.widen_by_misfit,
+                 "Widen each strain's sigma where its window's fit leaves residuals above the "
+                 "points' own sigmas (a shape the fit cannot follow; 0: from those sigmas alone)")
+      ->capture_default_str();
 }
 
 // The sigmas, the stagger correction, the clouds saved and the cluster.
