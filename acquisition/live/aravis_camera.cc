@@ -37,6 +37,27 @@ std::string ToString(GrabStatus s) {
 
 namespace {
 
+// What an incomplete buffer's status means, for the shot's log and the camera's last error.
+std::string BufferStatusText(ArvBufferStatus st, guint retention_us) {
+  switch (st) {
+    case ARV_BUFFER_STATUS_TIMEOUT:
+      return fmt::format(
+          "packets still missing when none had come for the frame retention ({} ms; rig.yaml "
+          "acquisition.frame_retention_ms): lost on the way and not resent in time",
+          retention_us / 1000u);
+    case ARV_BUFFER_STATUS_MISSING_PACKETS:
+      return "packets missing (a later frame arrived first)";
+    case ARV_BUFFER_STATUS_WRONG_PACKET_ID:
+      return "a packet of another frame in the buffer";
+    case ARV_BUFFER_STATUS_SIZE_MISMATCH:
+      return "the image did not fit the buffer (the camera's payload size changed)";
+    case ARV_BUFFER_STATUS_ABORTED:
+      return "the acquisition was stopped while the frame was filling";
+    default:
+      return fmt::format("buffer status {}", static_cast<int>(st));
+  }
+}
+
 std::mutex& DiscoveryMutex() {  // Aravis' device list is global; opening cameras too
   static std::mutex m;
   return m;
@@ -165,6 +186,11 @@ class AravisCamera : public CameraSource {
         g_object_set(stream_, "socket-buffer", ARV_GV_STREAM_SOCKET_BUFFER_AUTO, nullptr);
       }
       g_object_set(stream_, "packet-resend", ARV_GV_STREAM_PACKET_RESEND_ALWAYS, nullptr);
+      if (a.frame_retention_ms) {
+        g_object_set(stream_, "frame-retention", static_cast<guint>(*a.frame_retention_ms) * 1000u,
+                     nullptr);
+      }
+      g_object_get(stream_, "frame-retention", &retention_us_, nullptr);
     }
     for (int i = 0; i < 8; ++i) arv_stream_push_buffer(stream_, arv_buffer_new(payload, nullptr));
     arv_camera_start_acquisition(camera_, &error);
@@ -223,7 +249,7 @@ class AravisCamera : public CameraSource {
     const ArvBufferStatus st = arv_buffer_get_status(buffer);
     if (st != ARV_BUFFER_STATUS_SUCCESS) {
       g.status = GrabStatus::kIncomplete;
-      g.message = fmt::format("buffer status {}", static_cast<int>(st));
+      g.message = BufferStatusText(st, retention_us_);
     } else {
       const int w = arv_buffer_get_image_width(buffer), h = arv_buffer_get_image_height(buffer);
       const ArvPixelFormat pf = arv_buffer_get_image_pixel_format(buffer);
@@ -298,6 +324,7 @@ class AravisCamera : public CameraSource {
   std::atomic<bool> lost_{false};
   bool started_ = false, hardware_ = false;
   guint payload_ = 0;
+  guint retention_us_ = 0;  // the GVSP stream's frame retention (0: not a GigE Vision stream)
   std::uint64_t bytes_ = 0, late_buffers_ = 0, trigger_ns_ = 0;
 };
 

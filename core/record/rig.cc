@@ -301,6 +301,7 @@ void ReadAcquisition(const Reader& r, const cv::FileNode& acq, Acquisition& a) {
   integer("height", a.height);
   integer("packet_size", a.packet_size);
   integer("socket_buffer_bytes", a.socket_buffer_bytes);
+  integer("frame_retention_ms", a.frame_retention_ms);
 }
 
 // root[key] as a list of strings (empty when absent).
@@ -420,6 +421,9 @@ void Rig::Validate(const std::filesystem::path& file) const {
                                std::pair{"acquisition.packet_size", acquisition.packet_size}}) {
     if (v && *v <= 0) fail(key, "expected a positive number of pixels / bytes");
   }
+  if (acquisition.frame_retention_ms && *acquisition.frame_retention_ms <= 0) {
+    fail("acquisition.frame_retention_ms", "expected a time > 0 ms");
+  }
   if (!(drift.alarm_mm > 0.)) fail("drift.alarm_mm", "expected a distance > 0 mm");
 }
 
@@ -484,6 +488,9 @@ void Rig::Save(const std::filesystem::path& file) const {
   if (acquisition.packet_size) fs << "packet_size" << *acquisition.packet_size;
   if (acquisition.socket_buffer_bytes) {
     fs << "socket_buffer_bytes" << *acquisition.socket_buffer_bytes;
+  }
+  if (acquisition.frame_retention_ms) {
+    fs << "frame_retention_ms" << *acquisition.frame_retention_ms;
   }
   fs << "}";
   fs << "drift"

@@ -94,7 +94,10 @@ struct Acquisition {
   std::optional<int> width, height;        // sensor region; default: the camera's
   std::optional<int> packet_size;          // GVSP packet size in bytes; default: negotiated
   std::optional<int> socket_buffer_bytes;  // receive buffer; default: Aravis' automatic size
-  double timeout_s = 5.;                   // wait for each camera's buffer after the trigger
+  // A frame still missing packets is given up after this long without one (GVSP frame
+  // retention, ms); resends need it to arrive. Default: Aravis' 100 ms.
+  std::optional<int> frame_retention_ms;
+  double timeout_s = 5.;  // wait for each camera's buffer after the trigger
   // Shots whose buffers' host arrival times spread more are flagged (not dropped). Arrival,
   // not exposure: four 1.9 MB images share one GigE link, so ~60 ms spread is normal.
   double skew_tolerance_ms = 100.;

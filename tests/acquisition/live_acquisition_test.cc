@@ -229,7 +229,11 @@ TEST_F(LiveAcquisition, FiveMegapixelFramesStreamedFromDiskArriveBitIdentical) {
 TEST_F(LiveAcquisition, LostPacketsNeverGiveCorruptImages) {
   fakes_[ids_[1]]->SetLostPacketRatio(0.02);
   const fs::path rec = tmp_ / "rec";
-  PrepareRecordForAcquisition(rec, live_.rig_yaml);
+  Rig rig = Rig::Load(live_.rig_yaml);
+  rig.acquisition.frame_retention_ms = 250;  // the stream's setting, named in the error
+  const fs::path rig_yaml = tmp_ / "rig-retention.yaml";
+  rig.Save(rig_yaml);
+  PrepareRecordForAcquisition(rec, rig_yaml);
   RecorderOptions o;
   o.interval_s = 0.3;
   o.count = 3;
@@ -248,6 +252,7 @@ TEST_F(LiveAcquisition, LostPacketsNeverGiveCorruptImages) {
                 static_cast<long long>(c.incomplete_buffers), c.last_error.c_str());
     if (c.camera == ids_[1]) {
       EXPECT_EQ(c.incomplete_buffers, 3);
+      EXPECT_NE(c.last_error.find("frame retention (250 ms"), std::string::npos) << c.last_error;
       EXPECT_GT(c.missing_packets, 10);
       EXPECT_EQ(c.shots_ok, 0);
     } else {

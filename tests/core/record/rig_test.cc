@@ -364,6 +364,20 @@ TEST(RigErrors, DriftAlarmMustBePositive) {
   ExpectError(Yaml() + "drift: { alarm_mm: near }\n", "drift.alarm_mm", "expected a number");
 }
 
+TEST(Rig, FrameRetentionIsReadKeptAndMustBePositive) {
+  const std::string yaml = Replace(Yaml(), "acquisition:\n   interval_s: 60.\n",
+                                   "acquisition:\n   interval_s: 1.\n   frame_retention_ms: 400\n");
+  const Rig rig = Rig::Parse(yaml, "rig.yaml");
+  ASSERT_TRUE(rig.acquisition.frame_retention_ms);
+  EXPECT_EQ(*rig.acquisition.frame_retention_ms, 400);
+  EXPECT_FALSE(Rig::Parse(Yaml(), "rig.yaml").acquisition.frame_retention_ms);
+  testing::TempDir tmp;
+  rig.Save(tmp / "rig.yaml");
+  EXPECT_EQ(Rig::Load(tmp / "rig.yaml").acquisition.frame_retention_ms, 400);
+  ExpectError(Replace(yaml, "frame_retention_ms: 400", "frame_retention_ms: 0"),
+              "acquisition.frame_retention_ms", "expected a time > 0 ms");
+}
+
 TEST(RigErrors, AcquisitionNotAMap) {
   ExpectError(Replace(Yaml(), "acquisition:\n   interval_s: 60.\n", "acquisition: 5\n"),
               "acquisition", "expected a map");
