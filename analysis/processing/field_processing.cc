@@ -144,14 +144,18 @@ const FrameEntry& FieldMaker::Entry(int frame) {
   return it->second;
 }
 
-FieldFrameRow FieldMaker::Compute(int frame, const FrameRow& row, int seed, FrameField* out) {
+FieldFrameRow FieldMaker::Compute(int frame, const FrameRow& row, int seed, FrameField* out,
+                                  const std::map<std::string, cv::Mat>* images) {
   const auto t0 = std::chrono::steady_clock::now();
   const ResultStore results(db_);
+  const auto images_of = [&](int f) {
+    return images && f == frame ? *images : LoadFrameImages(record_, Entry(f));
+  };
   if (!tracker_) {
     const Calibration cal = Calibration::Load(record_.calibration_yaml_path());
-    tracker_ = std::make_unique<FieldTracker>(cal, record_.rig(), reference_,
-                                              LoadFrameImages(record_, Entry(reference_.frame)),
-                                              Shifts(results, reference_.frame), options_.fields);
+    tracker_ =
+        std::make_unique<FieldTracker>(cal, record_.rig(), reference_, images_of(reference_.frame),
+                                       Shifts(results, reference_.frame), options_.fields);
     tracker_->DrawCalibrations(options_.pipeline.uncertainty.samples,
                                options_.pipeline.uncertainty.seed);
     seeds_of_ = reference_.frame;
@@ -173,7 +177,7 @@ FieldFrameRow FieldMaker::Compute(int frame, const FrameRow& row, int seed, Fram
     }
     seeds_of_ = -1;
     const FrameEntry& entry = Entry(frame);
-    field = tracker_->Next(frame, LoadFrameImages(record_, entry), Shifts(results, frame),
+    field = tracker_->Next(frame, images_of(frame), Shifts(results, frame),
                            AtZeroLoad(entry.timestamp_s));
   }
   seeds_of_ = frame;

@@ -74,8 +74,10 @@ class FieldMaker {
   std::optional<int> LatestCurrentBefore(int frame) const;
   // Tracks `frame` from frame `seed`'s stored seeds (the reference's own for the reference),
   // writes its file and commits its rows; returns them (and, with `field`, the field itself).
+  // `images`: the frame's images already decoded (else they are read from the record).
   // Throws Error for the frame (images, tracking), StoreError for the database.
-  FieldFrameRow Compute(int frame, const FrameRow& row, int seed, FrameField* field = nullptr);
+  FieldFrameRow Compute(int frame, const FrameRow& row, int seed, FrameField* field = nullptr,
+                        const std::map<std::string, cv::Mat>* images = nullptr);
   std::size_t points() const;
   double total_seconds() const { return total_seconds_; }
   int reference_frame() const { return reference_.frame; }

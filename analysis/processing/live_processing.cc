@@ -183,7 +183,7 @@ void LiveProcessor::FollowLog(LiveResult& r) {
   if (!loads.empty() && loads.front().in_log) r.load = loads.front();
 }
 
-void LiveProcessor::MakeField(LiveResult& r) {
+void LiveProcessor::MakeField(LiveResult& r, const std::map<std::string, cv::Mat>& images) {
   const FieldOptions& o = options_.process.fields;
   if (!o.enabled) return;
   try {
@@ -205,7 +205,8 @@ void LiveProcessor::MakeField(LiveResult& r) {
     // The latest earlier field seeds it (shots skipped or back-filled are searched for).
     const int seed = fields_->LatestCurrentBefore(frame).value_or(fields_->reference_frame());
     FrameField field;
-    r.field = fields_->Compute(frame, *row, seed, instruments_.empty() ? nullptr : &field);
+    r.field = fields_->Compute(frame, *row, seed, instruments_.empty() ? nullptr : &field,
+                               images.empty() ? nullptr : &images);
     ReadInstruments(field, r);
   } catch (const StoreError&) {
     throw;
@@ -236,6 +237,7 @@ void LiveProcessor::Run() {
   while (Next(&frame, &shot_time, &backfill)) {
     LiveResult r;
     r.backfilled = backfill;
+    std::map<std::string, cv::Mat> images;  // the frame's, decoded once for both stages
     try {
       // index.csv is read again only when a frame is not in the copy read last.
       if (!index.count(frame)) {
@@ -247,7 +249,7 @@ void LiveProcessor::Run() {
       }
       runs.RegisterFrame(entry->second.frame, entry->second.timestamp_s);
       r.timestamp_s = entry->second.timestamp_s;
-      r.processed = processor_->Process(entry->second);
+      r.processed = processor_->Process(entry->second, &images);
     } catch (const StoreError& e) {
       // The database itself is broken: nothing more can be stored; Finish() reports it.
       std::lock_guard<std::mutex> lock(mutex_);
@@ -260,7 +262,8 @@ void LiveProcessor::Run() {
       r.processed.message = e.what();
     }
     try {
-      if (r.processed.ok) MakeField(r);
+      if (r.processed.ok) MakeField(r, images);
+      images.clear();
       RecordEvents(r);
     } catch (const StoreError& e) {
       std::lock_guard<std::mutex> lock(mutex_);

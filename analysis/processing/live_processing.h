@@ -108,7 +108,8 @@ class LiveProcessor {
   void SeedBulgeWatch(int first_live_frame);
   std::optional<TriangleMesh> StoredMesh(int frame) const;
   void FollowLog(LiveResult& r);
-  void MakeField(LiveResult& r);  // throws StoreError only
+  // The frame's field from its decoded images (read again where empty); throws StoreError only.
+  void MakeField(LiveResult& r, const std::map<std::string, cv::Mat>& images);
 
   struct LogState {
     std::filesystem::file_time_type mtime{};

@@ -268,16 +268,18 @@ std::optional<Eigen::Vector3d> RecordProcessor::RestAxisFor(const FrameEntry& e,
   return std::nullopt;
 }
 
-FrameProcessResult RecordProcessor::Process(const FrameEntry& e) {
+FrameProcessResult RecordProcessor::Process(const FrameEntry& e,
+                                            std::map<std::string, cv::Mat>* images_out) {
   FrameProcessResult a;
   a.frame = e.frame;
   try {
     const auto t0 = std::chrono::steady_clock::now();
-    const auto images = LoadFrameImages(record_, e);
+    auto images = LoadFrameImages(record_, e);
     const double load_s = SecondsSince(t0);
     std::string rest_warning;
     const auto rest = RestAxisFor(e, rest_warning);
     FrameResult out = ProcessFrame(images, calibration_, record_.rig(), options_.pipeline, rest);
+    if (images_out) *images_out = std::move(images);
     if (!rest_warning.empty()) out.warnings.push_back(rest_warning);
     out.timings.insert(out.timings.begin(), StageTiming{"load_images", load_s});
     FrameRows r = ToFrameRows(e.frame, run_id_, calibration_id_, out);

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <atomic>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -125,7 +126,10 @@ class RecordProcessor {
 
   // Load the images, measure, commit in one transaction (results, mesh file, timings); on
   // failure the frame is marked failed and an earlier result kept. Throws StoreError only.
-  FrameProcessResult Process(const FrameEntry& entry);
+  // With `images`, the decoded images are handed over there (for the frame's fields; left
+  // empty when they could not be read).
+  FrameProcessResult Process(const FrameEntry& entry,
+                             std::map<std::string, cv::Mat>* images = nullptr);
 
  private:
   void SaveClouds(int frame, const FrameResult& out, FrameRows& r) const;
