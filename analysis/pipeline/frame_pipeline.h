@@ -6,8 +6,8 @@
 #pragma once
 
 #include <map>
-#include <optional>
 #include <opencv2/core/mat.hpp>
+#include <optional>
 #include <string>
 
 #include "analysis/cloud/cloud_filters.h"
@@ -25,8 +25,9 @@ FilterOptions PairFilterOptions(const FilterOptions& base, const PairCloud& clou
 // Calibration with its rectification maps, prepared once for many frames.
 class PreparedCalibration {
  public:
-  // `float_maps`: also the float rectification maps the DIC matcher (the default) needs (~15 MB
-  // a camera); false saves them for SGBM-only processing.
+  // `float_maps`: also the float rectification maps the raw-image DIC matcher needs (8 bytes a
+  // pixel: ~15 MB a 2 MP camera, 40 MB at 5 MP); the rectified matcher and SGBM use the
+  // fixed-point maps alone.
   PreparedCalibration(const Calibration& calibration, const Rig& rig, bool float_maps = true);
   const Calibration& calibration() const { return calibration_; }
   const RectifyMaps& maps(const std::string& pair) const { return maps_.at(pair); }

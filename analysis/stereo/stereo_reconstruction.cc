@@ -203,8 +203,8 @@ void DicPoints(const cv::Mat& gl, const cv::Mat& gr, const CameraCalibration& le
   cv::Mat fl, fr, rl, rr, rl8, rr8;
   gl.convertTo(fl, CV_32F);
   gr.convertTo(fr, CV_32F);
-  cv::remap(fl, rl, maps.left_fx(crop), maps.left_fy(crop), cv::INTER_CUBIC);
-  cv::remap(fr, rr, maps.right_fx(crop), maps.right_fy(crop), cv::INTER_CUBIC);
+  cv::remap(fl, rl, maps.left_x(crop), maps.left_y(crop), cv::INTER_CUBIC);
+  cv::remap(fr, rr, maps.right_x(crop), maps.right_y(crop), cv::INTER_CUBIC);
   rl.convertTo(rl8, CV_8U);
   rr.convertTo(rr8, CV_8U);
   const cv::Mat coarse_crop = CoarseDisparity(rl8, rr8, *out, o);
@@ -265,8 +265,8 @@ PairCloud Reconstruct(const cv::Mat& left_image, const cv::Mat& right_image,
     if (crop.empty()) throw Error("pair " + pair.id + ": the ROI box is outside the images");
   }
   if (o.matcher == Matcher::kDic) {
-    if (maps.left_fx.empty()) {
-      throw Error("pair " + pair.id + ": the DIC matcher needs float rectification maps");
+    if (o.dic_images == DicImages::kRaw && maps.left_fx.empty()) {
+      throw Error("pair " + pair.id + ": the raw-image DIC matcher needs float rectification maps");
     }
     const cv::Rect box = RoiRectifiedRect(left, pair, roi, o.crop_margin_px);
     DicPoints(gl, gr, left, right, pair, maps, crop, box - crop.tl(), roi, o, &out);

@@ -139,7 +139,7 @@ void RoiDisparityRange(const CameraCalibration& left, const PairCalibration& pai
 // and reused for every frame (~60 ms per pair saved).
 struct RectifyMaps {
   cv::Mat left_x, left_y, right_x, right_y;      // CV_16SC2 + CV_16UC1 (fixed point, fast)
-  cv::Mat left_fx, left_fy, right_fx, right_fy;  // CV_32FC1 (the DIC matcher's)
+  cv::Mat left_fx, left_fy, right_fx, right_fy;  // CV_32FC1 (the raw-image DIC matcher's)
 };
 RectifyMaps MakeRectifyMaps(const CameraCalibration& left, const CameraCalibration& right,
                             const PairCalibration& pair, bool float_maps = true);
