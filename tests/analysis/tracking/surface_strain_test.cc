@@ -28,6 +28,19 @@ void Tube(const std::function<Eigen::Vector3d(double, double)>& motion,
   }
 }
 
+// The tube of Tube() with an axisymmetric Gaussian bulge of `amplitude` (mm, radial) and
+// standard deviation `width` (mm) at height `centre`, positions exact.
+void BulgedTube(double amplitude, double width, double centre,
+                std::vector<std::optional<Eigen::Vector3d>>& ref,
+                std::vector<std::optional<Eigen::Vector3d>>& cur) {
+  Tube(
+      [&](double t, double h) {
+        const double r = kR + amplitude * std::exp(-0.5 * std::pow((h - centre) / width, 2));
+        return Eigen::Vector3d(r * std::cos(t), h, r * std::sin(t));
+      },
+      ref, cur);
+}
+
 PointStrain Middle(const std::function<Eigen::Vector3d(double, double)>& motion) {
   std::vector<std::optional<Eigen::Vector3d>> ref, cur;
   Tube(motion, ref, cur);
@@ -207,12 +220,7 @@ TEST(SurfaceStrain, TheWindowGrowsWhereTheNoiseIsHigh) {
   // The bulge of TheThirdOrderPartLeavesABulgesFlank, exact, with the same sigmas.
   const double amplitude = 2., width = 30., centre = 200.;
   std::vector<std::optional<Eigen::Vector3d>> bref, bcur;
-  Tube(
-      [&](double t, double h) {
-        const double r = kR + amplitude * std::exp(-0.5 * std::pow((h - centre) / width, 2));
-        return Eigen::Vector3d(r * std::cos(t), h, r * std::sin(t));
-      },
-      bref, bcur);
+  BulgedTube(amplitude, width, centre, bref, bcur);
   const auto c =
       SurfaceStrains(bref, bcur, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitY(), grown, sigma);
   const auto d =
@@ -248,12 +256,7 @@ TEST(SurfaceStrain, TheWindowGrowsWhereTheNoiseIsHigh) {
 TEST(SurfaceStrain, SigmasWidenWhereTheFitCannotFollowTheDisplacement) {
   const double amplitude = 0.4, width = 6., centre = 200., noise = 0.002;
   std::vector<std::optional<Eigen::Vector3d>> ref, cur;
-  Tube(
-      [&](double t, double h) {
-        const double r = kR + amplitude * std::exp(-0.5 * std::pow((h - centre) / width, 2));
-        return Eigen::Vector3d(r * std::cos(t), h, r * std::sin(t));
-      },
-      ref, cur);
+  BulgedTube(amplitude, width, centre, ref, cur);
   const std::vector<Eigen::Vector2d> sigma(ref.size(), Eigen::Vector2d(noise, noise));
   StrainOptions widened, stated;
   stated.widen_by_misfit = false;
