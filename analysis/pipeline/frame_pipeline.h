@@ -28,7 +28,7 @@ class PreparedCalibration {
   // `float_maps`: also the float rectification maps the raw-image DIC matcher needs (8 bytes a
   // pixel: ~15 MB a 2 MP camera, 40 MB at 5 MP); the rectified matcher and SGBM use the
   // fixed-point maps alone.
-  PreparedCalibration(const Calibration& calibration, const Rig& rig, bool float_maps = true);
+  PreparedCalibration(const Calibration& calibration, const Rig& rig, bool float_maps = false);
   const Calibration& calibration() const { return calibration_; }
   const RectifyMaps& maps(const std::string& pair) const { return maps_.at(pair); }
 

@@ -263,7 +263,6 @@ void LiveProcessor::Run() {
     }
     try {
       if (r.processed.ok) MakeField(r, images);
-      images.clear();
       RecordEvents(r);
     } catch (const StoreError& e) {
       std::lock_guard<std::mutex> lock(mutex_);

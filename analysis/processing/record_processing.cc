@@ -246,8 +246,7 @@ RecordProcessor::RecordProcessor(const TestRecord& record, Database& db, std::in
     : record_(record),
       options_(o),
       calibration_(LoadRecordCalibration(record, o), record.rig(),
-                   o.pipeline.stereo.matcher == Matcher::kDic &&
-                       o.pipeline.stereo.dic_images == DicImages::kRaw),
+                   NeedsFloatMaps(o.pipeline.stereo)),
       calibration_id_(CalibrationId(record, db)),
       run_id_(run_id),
       results_(db) {

@@ -248,7 +248,7 @@ PairCloud Reconstruct(const cv::Mat& left_image, const cv::Mat& right_image,
   const cv::Mat gl = Gray8(left_image), gr = Gray8(right_image);
 
   RectifyMaps own;
-  if (!maps_in) own = MakeRectifyMaps(left, right, pair, o.matcher == Matcher::kDic);
+  if (!maps_in) own = MakeRectifyMaps(left, right, pair, NeedsFloatMaps(o));
   const RectifyMaps& maps = maps_in ? *maps_in : own;
   PairCloud out;
   out.pair = pair.id;
@@ -265,7 +265,7 @@ PairCloud Reconstruct(const cv::Mat& left_image, const cv::Mat& right_image,
     if (crop.empty()) throw Error("pair " + pair.id + ": the ROI box is outside the images");
   }
   if (o.matcher == Matcher::kDic) {
-    if (o.dic_images == DicImages::kRaw && maps.left_fx.empty()) {
+    if (NeedsFloatMaps(o) && maps.left_fx.empty()) {
       throw Error("pair " + pair.id + ": the raw-image DIC matcher needs float rectification maps");
     }
     const cv::Rect box = RoiRectifiedRect(left, pair, roi, o.crop_margin_px);
@@ -348,6 +348,10 @@ void RoiDisparityRange(const CameraCalibration& left, const PairCalibration& pai
   *min_disparity = static_cast<int>(std::floor(dmin - margin_px));
   const int span = static_cast<int>(std::ceil(dmax + margin_px)) - *min_disparity;
   *num_disparities = std::max(16, (span + 15) / 16 * 16);
+}
+
+bool NeedsFloatMaps(const StereoOptions& o) {
+  return o.matcher == Matcher::kDic && o.dic_images == DicImages::kRaw;
 }
 
 RectifyMaps MakeRectifyMaps(const CameraCalibration& left, const CameraCalibration& right,

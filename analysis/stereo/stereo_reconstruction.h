@@ -143,6 +143,8 @@ struct RectifyMaps {
 };
 RectifyMaps MakeRectifyMaps(const CameraCalibration& left, const CameraCalibration& right,
                             const PairCalibration& pair, bool float_maps = true);
+// Whether the options' matcher needs the float maps (the raw-image DIC matcher alone).
+bool NeedsFloatMaps(const StereoOptions& o);
 
 // Throws Error naming the pair if the images do not match the calibration. The rectification
 // maps are built for this call.
