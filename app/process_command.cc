@@ -194,6 +194,11 @@ void AddFieldOptions(CLI::App& cmd, ProcessArgs& a) {
                  "changed pattern: flaking paint; holes instead of noisy strain there; 0: no "
                  "limit; docs/tracking.md)")
       ->capture_default_str();
+  cmd.add_option("--field-stagger-hold", a.fields.stagger_hold_mm,
+                 "Hold a pair's stagger shift in the fields while each frame's estimate stays "
+                 "within this distance of it (the rig unmoved: its estimates' scatter is no "
+                 "displacement; mm; 0: every frame's own estimate; docs/tracking.md)")
+      ->capture_default_str();
   cmd.add_option("--field-max-incidence", a.fields.max_incidence_deg,
                  "Follow points only where the tube faces both cameras of the pair within this "
                  "angle (deg; larger: more of the tube, noisier strain at the edges of each "

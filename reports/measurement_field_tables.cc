@@ -111,13 +111,11 @@ ReportTable PairBiasTable(const TestRecord& record, Database& db, const Eigen::M
   double sum_before = 0., sum_after = 0.;
   int n = 0;
   for (const FieldFrameRef& f : frames.frames()) {
-    std::vector<Eigen::Vector3d> shift(ids.size(), Eigen::Vector3d::Zero());
-    for (const Stagger& s : results.FrameStagger(f.frame)) {
-      for (std::size_t k = 0; k < ids.size(); ++k) {
-        if (ids[k] == s.pair) shift[k] = R_sw * Eigen::Vector3d(s.px_mm, 0., s.pz_mm);
-      }
-    }
-    for (const PairBiasRow& r : MeasurePairBias(frames.Load(f), ids, shift)) {
+    PairShifts estimated;
+    for (const Stagger& s : results.FrameStagger(f.frame)) estimated[s.pair] = {s.px_mm, s.pz_mm};
+    const FrameField field = frames.Load(f);
+    const auto shift = AppliedShiftsSpecimen(field, ids, R_sw, estimated);
+    for (const PairBiasRow& r : MeasurePairBias(field, ids, shift)) {
       t.rows.push_back({std::to_string(r.frame), r.pair, r.other, std::to_string(r.points),
                         Fixed(r.before_mm, 4), Fixed(r.after_mm, 4), Fixed(r.after_sd_mm, 4)});
       sum_before += std::abs(r.before_mm), sum_after += std::abs(r.after_mm), ++n;

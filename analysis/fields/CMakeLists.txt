@@ -7,6 +7,7 @@ tubescope_library(fields
     frame_field.cc
     noise_floor.cc
     pair_bias.cc
+    stagger_hold.cc
     instrument_spec.cc
     surface_fit.cc
     virtual_extensometer.cc

@@ -12,6 +12,7 @@ void FieldOptions::Check() const {
   options::ExpectInRange("reanchor_load_fraction", reanchor_load_fraction, 0., 1.);
   options::ExpectInRange("smoothing_window_mm", smoothing_window_mm, 0., 1e4);
   options::ExpectInRange("min_window_px", min_window_px, 0., 1e4);
+  options::ExpectInRange("stagger_hold_mm", stagger_hold_mm, 0., 100.);
   options::CheckWithin("track", track);
   options::CheckWithin("strain", strain);
 }

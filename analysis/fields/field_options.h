@@ -39,6 +39,10 @@ struct FieldOptions {
   // fewer pixels per mm reads strain over proportionally wider windows (the same pixels, so
   // the same noise) rather than noisier ones (ForImageScale). 0: the windows as given in mm.
   double min_window_px = 33.;
+  // A pair's stagger shift is held while each frame's estimate stays within this distance of
+  // the shift applied before (the rig taken as unmoved; stagger_hold.h); mm, 0: every frame's
+  // own estimate.
+  double stagger_hold_mm = 0.15;
   TrackOptions track;
   StrainOptions strain;
 
@@ -54,6 +58,7 @@ struct FieldOptions {
     v("reanchor_load_fraction", s.reanchor_load_fraction);
     v("smoothing_window_mm", s.smoothing_window_mm);
     v("min_window_px", s.min_window_px);
+    v("stagger_hold_mm", s.stagger_hold_mm);
     v("track", s.track);
     v("strain", s.strain);
   }

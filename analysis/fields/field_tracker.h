@@ -19,6 +19,7 @@
 
 #include "analysis/fields/field_options.h"
 #include "analysis/fields/frame_field.h"
+#include "analysis/fields/stagger_hold.h"
 #include "analysis/fit/cylinder_fit.h"
 #include "analysis/surface/specimen_frame.h"
 #include "analysis/tracking/stereo_tracks.h"
@@ -41,10 +42,6 @@ struct FieldReference {
 // The reference of `frame` from its stored corrected cylinder (world) and the rig's base plane
 // and lasers; Error when the lasers are along the axis (MakeSpecimenFrame).
 FieldReference MakeFieldReference(int frame, const CylinderRow& corrected, const Rig& rig);
-
-// Per pair id, the world translation (x, z) its stagger correction applied in a frame (pairs
-// not listed: none).
-using PairShifts = std::map<std::string, Eigen::Vector2d>;
 
 class FieldTracker {
  public:

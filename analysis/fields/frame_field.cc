@@ -99,14 +99,26 @@ nlohmann::json Header(const FrameField& field, const FileColumns& columns) {
                        {"median_zncc", c.median_zncc},
                        {"reference_frame", c.reference_frame}});
   }
-  return {{"frame", field.frame},
-          {"reference_frame", field.reference_frame},
-          {"reference_updates", field.reference_updates},
-          {"reanchors", field.reanchors},
-          {"points", field.points.size()},
-          {"columns", columns.names},
-          {"byte_order", "little-endian float64, row by row"},
-          {"cameras", cameras}};
+  nlohmann::json header = {{"frame", field.frame},
+                           {"reference_frame", field.reference_frame},
+                           {"reference_updates", field.reference_updates},
+                           {"reanchors", field.reanchors},
+                           {"points", field.points.size()},
+                           {"columns", columns.names},
+                           {"byte_order", "little-endian float64, row by row"},
+                           {"cameras", cameras}};
+  if (field.shifts) {
+    nlohmann::json shifts = nlohmann::json::array();
+    for (const AppliedShift& a : *field.shifts) {
+      shifts.push_back({{"pair", a.pair},
+                        {"x_mm", a.x_mm},
+                        {"z_mm", a.z_mm},
+                        {"since_frame", a.since_frame},
+                        {"frames", a.frames}});
+    }
+    header["stagger_shifts"] = shifts;
+  }
+  return header;
 }
 
 }  // namespace
@@ -215,6 +227,14 @@ FrameField ReadFieldFile(const std::filesystem::path& file) {
     field.cameras.push_back({c.value("camera", ""), c.value("tracked", 0), c.value("lost", 0),
                              c.value("median_zncc", 0.),
                              c.value("reference_frame", field.reference_frame)});
+  }
+  if (header.contains("stagger_shifts")) {
+    field.shifts.emplace();
+    for (const auto& a : header["stagger_shifts"]) {
+      field.shifts->push_back({a.value("pair", ""), a.value("x_mm", 0.), a.value("z_mm", 0.),
+                               a.value("since_frame", field.reference_frame),
+                               a.value("frames", 1)});
+    }
   }
   const auto n = header["points"].get<std::size_t>();
   std::vector<double> row(names.size());

@@ -7,9 +7,11 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "analysis/fields/stagger_hold.h"
 #include "analysis/tracking/subset_tracker.h"
 
 namespace tubescope {
@@ -65,6 +67,9 @@ struct FrameField {
   int reference_updates = 0, reanchors = 0;
   std::vector<FieldPoint> points;
   std::vector<CameraFieldStats> cameras;
+  // The stagger shift applied to each pair's points (HoldShifts); none: a field file written
+  // before it was stored, whose shifts were each frame's own estimates.
+  std::optional<std::vector<AppliedShift>> shifts;
 
   int followed() const;     // points with a position
   int with_strain() const;  // points with a strain

@@ -55,6 +55,20 @@ PairBiasRow Compare(const FrameField& f, int k, int j, const std::vector<Eigen::
 
 }  // namespace
 
+std::vector<Eigen::Vector3d> AppliedShiftsSpecimen(const FrameField& field,
+                                                   const std::vector<std::string>& pair_ids,
+                                                   const Eigen::Matrix3d& R_specimen_world,
+                                                   const PairShifts& estimated) {
+  const PairShifts applied = field.shifts ? ShiftsOf(*field.shifts) : estimated;
+  std::vector<Eigen::Vector3d> out(pair_ids.size(), Eigen::Vector3d::Zero());
+  for (std::size_t k = 0; k < pair_ids.size(); ++k) {
+    if (const auto it = applied.find(pair_ids[k]); it != applied.end()) {
+      out[k] = R_specimen_world * Eigen::Vector3d(it->second.x(), 0., it->second.y());
+    }
+  }
+  return out;
+}
+
 std::vector<PairBiasRow> MeasurePairBias(const FrameField& field,
                                          const std::vector<std::string>& pair_ids,
                                          const std::vector<Eigen::Vector3d>& shift_specimen) {

@@ -33,6 +33,14 @@ struct PairBiasRow {
 // index; `shift_specimen`: per pair index the stagger shift applied to its points in this frame
 // (specimen frame of the reference, mm; zero for the pair the others are moved onto, and for
 // pairs past its end).
+// Per pair index (`pair_ids`' order), the stagger shift `field` applied to its points (world
+// x, z), turned into the specimen frame by `R_specimen_world`; a field file that does not hold
+// them applied each frame's own estimates, `estimated`.
+std::vector<Eigen::Vector3d> AppliedShiftsSpecimen(const FrameField& field,
+                                                   const std::vector<std::string>& pair_ids,
+                                                   const Eigen::Matrix3d& R_specimen_world,
+                                                   const PairShifts& estimated);
+
 std::vector<PairBiasRow> MeasurePairBias(const FrameField& field,
                                          const std::vector<std::string>& pair_ids,
                                          const std::vector<Eigen::Vector3d>& shift_specimen);

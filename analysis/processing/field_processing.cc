@@ -151,35 +151,45 @@ FieldFrameRow FieldMaker::Compute(int frame, const FrameRow& row, int seed, Fram
   const auto images_of = [&](int f) {
     return images && f == frame ? *images : LoadFrameImages(record_, Entry(f));
   };
+  const double hold_mm = options_.fields.stagger_hold_mm;
   if (!tracker_) {
     const Calibration cal = Calibration::Load(record_.calibration_yaml_path());
+    reference_shifts_ = HoldShifts(Shifts(results, reference_.frame), reference_.frame, {},
+                                   reference_.frame, hold_mm);
     tracker_ =
         std::make_unique<FieldTracker>(cal, record_.rig(), reference_, images_of(reference_.frame),
-                                       Shifts(results, reference_.frame), options_.fields);
+                                       ShiftsOf(reference_shifts_), options_.fields);
     tracker_->DrawCalibrations(options_.pipeline.uncertainty.samples,
                                options_.pipeline.uncertainty.seed);
     seeds_of_ = reference_.frame;
+    held_ = reference_shifts_;
     const StrainOptions& strain = tracker_->options().strain;
     log::Info("fields: {} material points, strain window {:.1f} mm ({:.0f} px at {:.2f} px/mm)",
               tracker_->size(), strain.window_mm, strain.window_mm * tracker_->px_per_mm(),
               tracker_->px_per_mm());
   }
   FrameField field;
+  std::vector<AppliedShift> applied = reference_shifts_;
   if (frame == reference_.frame) {
     field = tracker_->reference_field();
   } else {
     if (seeds_of_ != seed) {
       seeds_of_ = -1;  // a failure below leaves the tracker's seeds undefined
-      tracker_->Resume(seed == reference_.frame
-                           ? tracker_->reference_field()
-                           : ReadFieldFile(record_.ResultPath(FieldPath(seed))),
-                       [this](int f) { return LoadFrameImages(record_, Entry(f)); });
+      const FrameField previous = seed == reference_.frame
+                                      ? tracker_->reference_field()
+                                      : ReadFieldFile(record_.ResultPath(FieldPath(seed)));
+      tracker_->Resume(previous, [this](int f) { return LoadFrameImages(record_, Entry(f)); });
+      held_ = seed == reference_.frame ? reference_shifts_
+                                       : previous.shifts.value_or(std::vector<AppliedShift>{});
     }
     seeds_of_ = -1;
     const FrameEntry& entry = Entry(frame);
-    field = tracker_->Next(frame, images_of(frame), Shifts(results, frame),
-                           AtZeroLoad(entry.timestamp_s));
+    applied = HoldShifts(Shifts(results, frame), frame, held_, reference_.frame, hold_mm);
+    field =
+        tracker_->Next(frame, images_of(frame), ShiftsOf(applied), AtZeroLoad(entry.timestamp_s));
   }
+  field.shifts = applied;
+  held_ = applied;
   seeds_of_ = frame;
   WriteFieldFile(record_.ResultPath(FieldPath(frame)), field);
   const double seconds = SecondsSince(t0);

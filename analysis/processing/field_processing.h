@@ -95,6 +95,8 @@ class FieldMaker {
   std::map<int, FrameEntry> entries_;
   std::unique_ptr<FieldTracker> tracker_;
   int seeds_of_ = -1;  // the frame whose seeds the tracker holds (-1: none)
+  // The stagger shifts applied at the reference and at seeds_of_'s frame (HoldShifts).
+  std::vector<AppliedShift> reference_shifts_, held_;
   std::optional<std::optional<StoredLoadHistory>> history_;  // read once
   double largest_load_ = 0., largest_displacement_ = 0.;
   double total_seconds_ = 0.;

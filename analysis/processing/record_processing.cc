@@ -108,6 +108,7 @@ ProcessOptions ProcessOptionsFromJson(const std::string& json) {
   if (lacks("max_residual_ratio")) o.fields.track.max_residual_ratio = 0.;
   if (lacks("draw_stride")) o.pipeline.uncertainty.draw_stride = 1;
   if (lacks("widen_by_misfit")) o.fields.strain.widen_by_misfit = false;
+  if (lacks("stagger_hold_mm")) o.fields.stagger_hold_mm = 0.;
   return o;
 }
 

@@ -268,13 +268,12 @@ void PrintPairBias(const FrameField& f, const TestRecord& record, Database& db,
                    const Eigen::Matrix3d& R) {
   std::vector<std::string> ids;
   for (const StereoPair& p : record.rig().pairs) ids.push_back(p.id);
-  std::vector<Eigen::Vector3d> shift(ids.size(), Eigen::Vector3d::Zero());
+  PairShifts estimated;
   for (const Stagger& s : ResultStore(db).FrameStagger(f.frame)) {
-    for (std::size_t k = 0; k < ids.size(); ++k) {
-      if (ids[k] == s.pair) shift[k] = R * Eigen::Vector3d(s.px_mm, 0., s.pz_mm);
-    }
+    estimated[s.pair] = {s.px_mm, s.pz_mm};
   }
-  for (const PairBiasRow& r : MeasurePairBias(f, ids, shift)) {
+  for (const PairBiasRow& r :
+       MeasurePairBias(f, ids, AppliedShiftsSpecimen(f, ids, R, estimated))) {
     std::printf(
         "  pair bias %s on %s %5d points | after %+.4f mm (sd %.4f; truth 0) | before %+.4f mm\n",
         r.pair.c_str(), r.other.c_str(), r.points, r.after_mm, r.after_sd_mm, r.before_mm);
@@ -333,6 +332,9 @@ void AddFieldOptions(CLI::App& cli, FieldOptions& fo) {
       ->capture_default_str();
   cli.add_option("--max-inflation", fo.strain.max_inflation, "Strain fit's variance limit")
       ->capture_default_str();
+  cli.add_option("--stagger-hold", fo.stagger_hold_mm,
+                 "Hold a pair's stagger shift while the frames' estimates stay within this (mm; "
+                 "0: each frame's own)");
   cli.add_option("--widen-misfit", fo.strain.widen_by_misfit,
                  "Strain sigmas widened by the fit's misfit (0 / 1)")
       ->capture_default_str();

@@ -1,5 +1,6 @@
 // The per-frame field file: every column and the seeds round-trip exactly, a value not measured
-// stays NaN, and a file of another kind is refused naming the file.
+// stays NaN, the stagger shifts applied are kept, and a file of another kind is refused naming the
+// file.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -19,6 +20,7 @@ FrameField Example() {
   f.frame = 7;
   f.reference_frame = 2;
   f.cameras = {{"cam0", 10, 2, 0.97}, {"cam1", 9, 3, 0.95}};
+  f.shifts = std::vector<AppliedShift>{{"B", 3.25, -2.375, 5, 3}};
   for (int i = 0; i < 12; ++i) {
     FieldPoint p;
     p.id = i;
@@ -43,6 +45,13 @@ TEST(FieldFile, RoundTripsEveryColumnAndTheSeeds) {
   ASSERT_EQ(g.cameras.size(), 2u);
   EXPECT_EQ(g.cameras[1].camera, "cam1");
   EXPECT_EQ(g.cameras[1].lost, 3);
+  ASSERT_TRUE(g.shifts.has_value());
+  ASSERT_EQ(g.shifts->size(), 1u);
+  EXPECT_EQ((*g.shifts)[0].pair, "B");
+  EXPECT_EQ((*g.shifts)[0].x_mm, 3.25);
+  EXPECT_EQ((*g.shifts)[0].z_mm, -2.375);
+  EXPECT_EQ((*g.shifts)[0].since_frame, 5);
+  EXPECT_EQ((*g.shifts)[0].frames, 3);
   ASSERT_EQ(g.points.size(), f.points.size());
   for (std::size_t i = 0; i < f.points.size(); ++i) {
     EXPECT_EQ(g.points[i].id, f.points[i].id);
@@ -103,6 +112,7 @@ TEST(FieldFile, ReadsTheFirstLayoutWithTheLaterColumnsNaN) {
   const FrameField g = ReadFieldFile(file);
   ASSERT_EQ(g.points.size(), f.points.size());
   EXPECT_EQ(g.reference_updates, 0);
+  EXPECT_FALSE(g.shifts.has_value());  // each frame's own estimates were applied
   EXPECT_EQ(g.points[5].e_axial, f.points[5].e_axial);
   EXPECT_EQ(g.points[5].seed_right.vy, f.points[5].seed_right.vy);
   EXPECT_TRUE(std::isnan(g.points[5].sigma_e1));
