@@ -1,5 +1,6 @@
 // The displacement and strain fields end to end: `process` on the six-frame record (pair B
-// knocked from frame 3, so its points carry the stagger correction) with the simulator's exact
+// knocked from frame 3, so its points carry the stagger correction, held at the reference's
+// shift until the knock) with the simulator's exact
 // calibration follows the rig's material points, matches the simulator's truth of each point's
 // displacement, resumes to the same bytes, and `export` writes them as CSV, HDF5 (read back by
 // h5py, as a user's script would) and VTK with a ParaView time collection.
@@ -127,6 +128,16 @@ TEST_F(FieldsCli, FollowsTheRigsPointsWithinTheDisplacementBar) {
     ASSERT_EQ(row.cameras.size(), 4u);
     for (const FieldCameraRow& c : row.cameras) EXPECT_GT(c.median_zncc, 0.95) << c.camera;
     const FrameField f = ReadFieldFile(record.ResultPath(row.path));
+    // Pair B's stagger shift: the reference's own until the knock, a new hold from frame 3.
+    ASSERT_TRUE(f.shifts.has_value()) << "frame " << f.frame;
+    ASSERT_EQ(f.shifts->size(), 1u);
+    const AppliedShift& b = f.shifts->front();
+    EXPECT_EQ(b.pair, "B");
+    EXPECT_EQ(b.since_frame, f.frame < 3 ? 0 : 3) << "frame " << f.frame;
+    EXPECT_EQ(b.frames, f.frame < 3 ? f.frame + 1 : f.frame - 2) << "frame " << f.frame;
+    if (f.frame < 3) {
+      EXPECT_EQ(b.x_mm, ref.shifts->front().x_mm) << "frame " << f.frame;
+    }
     const auto e = DisplacementErrors(ref, f, rig, R);
     std::printf("frame %d: %d/%d followed, displacement error RMS %.4f %.4f %.4f mm\n", f.frame,
                 row.followed, row.points, e[0], e[1], e[2]);
