@@ -238,28 +238,54 @@ void BsplineImage::SampleAffine(double x, double y, const double A[4], int r, do
   }
 }
 
-void SplinePixelGradients(const cv::Mat& image, cv::Mat* gx, cv::Mat* gy) {
+namespace {
+
+// Writes one row of gradient values (double) into row y of `out` (CV_64F or CV_32F).
+void StoreRow(const double* v, int w, cv::Mat& out, int y, int x0 = 0) {
+  if (out.depth() == CV_64F) {
+    std::copy(v, v + w, out.ptr<double>(y) + x0);
+  } else {
+    float* o = out.ptr<float>(y) + x0;
+    for (int x = 0; x < w; ++x) o[x] = static_cast<float>(v[x]);
+  }
+}
+
+}  // namespace
+
+void SplinePixelGradients(const cv::Mat& image, cv::Mat* gx, cv::Mat* gy, int depth) {
   if (image.empty() || image.channels() != 1) {
     throw Error("SplinePixelGradients: expected a non-empty one-channel image");
   }
-  // The derivative of the 1D spline at a knot: (c[i + 1] - c[i - 1]) / 2 of its coefficients.
-  cv::Mat along_rows, along_columns;
-  image.convertTo(along_rows, CV_64F);
-  along_columns = along_rows.clone();
+  if (depth != CV_64F && depth != CV_32F) {
+    throw Error("SplinePixelGradients: expected CV_64F or CV_32F gradients");
+  }
+  // The derivative of the 1D spline at a knot: (c[i + 1] - c[i - 1]) / 2 of its coefficients,
+  // computed in double a row (x) or a strip of columns (y) at a time.
   const int w = image.cols, h = image.rows;
-  for (int y = 0; y < h; ++y) Prefilter(along_rows.ptr<double>(y), w, 1);
-  PrefilterColumns(along_columns);
-  gx->create(h, w, CV_64F);
-  gy->create(h, w, CV_64F);
+  gx->create(h, w, depth);
+  gy->create(h, w, depth);
+  cv::Mat row(1, w, CV_64F);
+  std::vector<double> out(static_cast<std::size_t>(w));
   for (int y = 0; y < h; ++y) {
-    const double* c = along_rows.ptr<double>(y);
-    const double* up = along_columns.ptr<double>(Mirror(y - 1, h));
-    const double* down = along_columns.ptr<double>(Mirror(y + 1, h));
-    double* ox = gx->ptr<double>(y);
-    double* oy = gy->ptr<double>(y);
-    for (int x = 1; x + 1 < w; ++x) ox[x] = 0.5 * (c[x + 1] - c[x - 1]);
-    ox[0] = ox[w - 1] = 0.;  // mirrored: c[-1] = c[1], c[w] = c[w - 2]
-    for (int x = 0; x < w; ++x) oy[x] = 0.5 * (down[x] - up[x]);
+    image.row(y).convertTo(row, CV_64F);
+    const double* c = row.ptr<double>();
+    Prefilter(row.ptr<double>(), w, 1);
+    for (int x = 1; x + 1 < w; ++x) out[x] = 0.5 * (c[x + 1] - c[x - 1]);
+    out[0] = out[w - 1] = 0.;  // mirrored: c[-1] = c[1], c[w] = c[w - 2]
+    StoreRow(out.data(), w, *gx, y);
+  }
+  constexpr int kStrip = 64;
+  cv::Mat strip;
+  for (int x0 = 0; x0 < w; x0 += kStrip) {
+    const int sw = std::min(kStrip, w - x0);
+    image(cv::Rect(x0, 0, sw, h)).convertTo(strip, CV_64F);
+    PrefilterColumns(strip);
+    for (int y = 0; y < h; ++y) {
+      const double* up = strip.ptr<double>(Mirror(y - 1, h));
+      const double* down = strip.ptr<double>(Mirror(y + 1, h));
+      for (int x = 0; x < sw; ++x) out[x] = 0.5 * (down[x] - up[x]);
+      StoreRow(out.data(), sw, *gy, y, x0);
+    }
   }
 }
 

@@ -39,11 +39,12 @@ class BsplineImage {
   cv::Mat coeff_;  // CV_64F
 };
 
-// The gradient of `image`'s cubic B-spline at every pixel centre (CV_64F each), as
+// The gradient of `image`'s cubic B-spline at every pixel centre (of `depth`, CV_64F or CV_32F;
+// computed in double either way, with buffers of a row and a strip of columns), as
 // BsplineImage(image).ValueGradient gives it there, without the 2D prefilter: at a knot the
 // interpolation across a direction is the identity, so each component is the 1D spline's
 // derivative along its own direction.
-void SplinePixelGradients(const cv::Mat& image, cv::Mat* gx, cv::Mat* gy);
+void SplinePixelGradients(const cv::Mat& image, cv::Mat* gx, cv::Mat* gy, int depth = CV_64F);
 
 // The cubic B-spline through four consecutive coefficients c[0..3] at c[1] + t (0 <= t < 1).
 inline double Interpolate1D(const double* c, double t) {

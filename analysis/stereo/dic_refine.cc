@@ -30,8 +30,8 @@ DicMatcher::DicMatcher(const cv::Mat& left, const cv::Mat& right, const DicOptio
       right.channels() != 1) {
     throw Error("DIC refinement: expected two one-channel images with the same rows");
   }
-  left.convertTo(left_, CV_64F);
-  SplinePixelGradients(left, &left_gx_, &left_gy_);
+  left.convertTo(left_, CV_32F);
+  SplinePixelGradients(left, &left_gx_, &left_gy_, CV_32F);
   right_ = BsplineImage(right);
   noise_ = 0.5 * (EstimateNoiseSigma(left) + EstimateNoiseSigma(right));
 }
@@ -96,9 +96,9 @@ RowSubset<N> ReadRowSubset(const cv::Mat& left, const cv::Mat& gx_image, const c
   double* const q = s.sd.data() + 4 * n;
   int k = 0;
   for (int dy = -r; dy <= r; ++dy) {
-    const double* fr = left.ptr<double>(y + dy) + x;
-    const double* gxr = gx_image.ptr<double>(y + dy) + x;
-    const double* gyr = gy_image.ptr<double>(y + dy) + x;
+    const float* fr = left.ptr<float>(y + dy) + x;
+    const float* gxr = gx_image.ptr<float>(y + dy) + x;
+    const float* gyr = gy_image.ptr<float>(y + dy) + x;
     for (int dx = -r; dx <= r; ++dx, ++k) {
       const double gx = gxr[dx];
       s.f[k] = fr[dx];

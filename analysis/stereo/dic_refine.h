@@ -101,7 +101,7 @@ class DicMatcher {
   DicMatch RefineFromMapWith(int x, int y, const cv::Mat& coarse, const DicMatch* neighbour,
                              int neighbour_dx) const;
 
-  cv::Mat left_, left_gx_, left_gy_;  // CV_64F: the reference image and its gradients
+  cv::Mat left_, left_gx_, left_gy_;  // CV_32F: the reference image and its gradients
   BsplineImage right_;
   DicOptions options_;
   double noise_ = 0.;

@@ -200,11 +200,14 @@ void DicPoints(const cv::Mat& gl, const cv::Mat& gr, const CameraCalibration& le
                const CameraCalibration& right, const PairCalibration& pair, const RectifyMaps& maps,
                cv::Rect crop, cv::Rect box, const Box& roi, const StereoOptions& o,
                PairCloud* out) {
-  cv::Mat fl, fr, rl, rr, rl8, rr8;
-  gl.convertTo(fl, CV_32F);
-  gr.convertTo(fr, CV_32F);
-  cv::remap(fl, rl, maps.left_x(crop), maps.left_y(crop), cv::INTER_CUBIC);
-  cv::remap(fr, rr, maps.right_x(crop), maps.right_y(crop), cv::INTER_CUBIC);
+  cv::Mat rl, rr, rl8, rr8;
+  {
+    cv::Mat fl, fr;  // the whole images in float, only until they are rectified
+    gl.convertTo(fl, CV_32F);
+    gr.convertTo(fr, CV_32F);
+    cv::remap(fl, rl, maps.left_x(crop), maps.left_y(crop), cv::INTER_CUBIC);
+    cv::remap(fr, rr, maps.right_x(crop), maps.right_y(crop), cv::INTER_CUBIC);
+  }
   rl.convertTo(rl8, CV_8U);
   rr.convertTo(rr8, CV_8U);
   const cv::Mat coarse_crop = CoarseDisparity(rl8, rr8, *out, o);
@@ -227,6 +230,8 @@ void DicPoints(const cv::Mat& gl, const cv::Mat& gr, const CameraCalibration& le
     return;
   }
   const DicMatcher dic(rl.colRange(lc), rr.colRange(rc), o.dic, rc.start - lc.start);
+  rl.release();  // the matcher holds its own copies
+  rr.release();
   out->noise_sigma = dic.noise_sigma();
   const RectifiedToWorld to_world(left, pair, crop.tl() + cv::Point(lc.start, 0));
   RefinedGrid grid = RefineGrid(dic, coarse, to_world, roi, r, step, o, out);

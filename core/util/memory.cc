@@ -15,6 +15,10 @@ void KeepFreedMemoryForReuse() {
   // than 1 GiB lies free at its top.
   mallopt(M_MMAP_THRESHOLD, 32 << 20);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  // Two arenas for every thread (glibc's default is up to eight per core): each arena keeps its
+  // own freed blocks, so with a frame's many worker threads the blocks one thread freed were
+  // not there for the next; docs/analysis.md, "Memory".
+  mallopt(M_ARENA_MAX, 2);
 #endif
 }
 

@@ -8,7 +8,8 @@ namespace tubescope {
 // kernel, so the next frame pays a page fault per 4 KiB page on first touch: measured on this
 // project's build machine (a VM), ~2.5 ms per MiB, 0.1 s of the DIC matcher's 0.15 s set-up per
 // pair. This keeps freed blocks (below 32 MiB) in the process for reuse: the resident size stays
-// near its peak instead of falling between frames. Call once at the start of main.
+// near its peak instead of falling between frames. The threads share two arenas, so the
+// blocks freed by one serve the others. Call once at the start of main.
 void KeepFreedMemoryForReuse();
 
 }  // namespace tubescope

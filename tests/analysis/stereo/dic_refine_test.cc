@@ -47,9 +47,10 @@ TEST(BsplineImage, InterpolatesPixelsExactlyAndSmoothFunctionsClosely) {
 }
 
 // The whole-image gradients (the DIC reference subset's, from 1D prefilters) equal the 2D
-// spline's ValueGradient at every pixel centre, borders (mirrored) included.
+// spline's ValueGradient at every pixel centre, borders (mirrored) and the column strips'
+// seams included; in float they are those values rounded.
 TEST(BsplineImage, PixelGradientsEqualTheSplinesGradientAtPixelCentres) {
-  cv::Mat img(37, 53, CV_8U);
+  cv::Mat img(37, 153, CV_8U);
   cv::randu(img, 0, 256);
   const BsplineImage s(img);
   cv::Mat gx, gy;
@@ -65,6 +66,15 @@ TEST(BsplineImage, PixelGradientsEqualTheSplinesGradientAtPixelCentres) {
     }
   }
   EXPECT_LT(worst, 1e-9);
+  cv::Mat fx, fy;
+  SplinePixelGradients(img, &fx, &fy, CV_32F);
+  ASSERT_EQ(fx.type(), CV_32F);
+  for (int y = 0; y < img.rows; ++y) {
+    for (int x = 0; x < img.cols; ++x) {
+      ASSERT_EQ(fx.at<float>(y, x), static_cast<float>(gx.at<double>(y, x)));
+      ASSERT_EQ(fy.at<float>(y, x), static_cast<float>(gy.at<double>(y, x)));
+    }
+  }
 }
 
 // A row of the spline (vertical interpolation only, then the 1D spline along it) is the 2D
