@@ -105,9 +105,11 @@ BsplineImage::BsplineImage(const cv::Mat& image) {
   if (image.empty() || image.channels() != 1) {
     throw Error("BsplineImage: expected a non-empty one-channel image");
   }
-  image.convertTo(coeff_, CV_64F);
-  for (int r = 0; r < coeff_.rows; ++r) Prefilter(coeff_.ptr<double>(r), coeff_.cols, 1);
-  PrefilterColumns(coeff_);
+  cv::Mat c;  // prefiltered in double, stored in float
+  image.convertTo(c, CV_64F);
+  for (int r = 0; r < c.rows; ++r) Prefilter(c.ptr<double>(r), c.cols, 1);
+  PrefilterColumns(c);
+  c.convertTo(coeff_, CV_32F);
 }
 
 namespace {
@@ -128,13 +130,13 @@ double BsplineImage::Value(double x, double y) const {
   double v = 0.;
   if (Inside(ix, iy)) {  // the common case: no mirroring
     for (int j = 0; j < 4; ++j) {
-      const double* c = coeff_.ptr<double>(iy - 1 + j) + ix - 1;
+      const float* c = coeff_.ptr<float>(iy - 1 + j) + ix - 1;
       v += wy[j] * (wx[0] * c[0] + wx[1] * c[1] + wx[2] * c[2] + wx[3] * c[3]);
     }
     return v;
   }
   for (int j = 0; j < 4; ++j) {
-    const double* row = coeff_.ptr<double>(Mirror(iy - 1 + j, coeff_.rows));
+    const float* row = coeff_.ptr<float>(Mirror(iy - 1 + j, coeff_.rows));
     double s = 0.;
     for (int i = 0; i < 4; ++i) s += wx[i] * row[Mirror(ix - 1 + i, coeff_.cols)];
     v += wy[j] * s;
@@ -152,7 +154,7 @@ double BsplineImage::ValueGradient(double x, double y, double* gx, double* gy) c
   double v = 0., vx = 0., vy = 0.;
   const bool inside = Inside(ix, iy);
   for (int j = 0; j < 4; ++j) {
-    const double* row = coeff_.ptr<double>(inside ? iy - 1 + j : Mirror(iy - 1 + j, coeff_.rows));
+    const float* row = coeff_.ptr<float>(inside ? iy - 1 + j : Mirror(iy - 1 + j, coeff_.rows));
     double s = 0., sx = 0.;
     for (int i = 0; i < 4; ++i) {
       const double c = row[inside ? ix - 1 + i : Mirror(ix - 1 + i, coeff_.cols)];
@@ -173,8 +175,8 @@ void BsplineImage::SampleRow(double y, int x0, int n, double* out) const {
   const int iy = static_cast<int>(std::floor(y));
   double wy[4];
   Weights(y - iy, wy, nullptr);
-  const double* c[4];
-  for (int j = 0; j < 4; ++j) c[j] = coeff_.ptr<double>(Mirror(iy - 1 + j, coeff_.rows));
+  const float* c[4];
+  for (int j = 0; j < 4; ++j) c[j] = coeff_.ptr<float>(Mirror(iy - 1 + j, coeff_.rows));
   const bool inside = x0 >= 0 && x0 + n <= coeff_.cols;
   for (int k = 0; k < n; ++k) {
     const int x = inside ? x0 + k : Mirror(x0 + k, coeff_.cols);
@@ -226,9 +228,9 @@ void BsplineImage::SampleAffine(double x, double y, const double A[4], int r, do
   }
   CubicWeights(tx, n, wx);
   CubicWeights(ty, n, wy);
-  const double* base = coeff_.ptr<double>(0);
+  const float* base = coeff_.ptr<float>(0);
   for (int k = 0; k < n; ++k) {
-    const double* c = base + index[k];
+    const float* c = base + index[k];
     double v = 0.;
     for (int j = 0; j < 4; ++j, c += stride) {
       v += wy[j * n + k] *

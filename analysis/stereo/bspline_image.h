@@ -28,7 +28,7 @@ class BsplineImage {
   // The spline at the (2r + 1)^2 points (x, y) + A (dx, dy), dx and dy from -r to r, row by
   // row (dy outer) into out: an affine DIC subset's samples, as Value gives them.
   void SampleAffine(double x, double y, const double A[4], int r, double* out) const;
-  // The spline's coefficients (CV_64F, the image's size).
+  // The spline's coefficients (CV_32F, the image's size; prefiltered in double).
   const cv::Mat& coefficients() const { return coeff_; }
 
  private:
@@ -36,7 +36,7 @@ class BsplineImage {
   bool Inside(int ix, int iy) const {
     return ix >= 1 && iy >= 1 && ix + 2 < coeff_.cols && iy + 2 < coeff_.rows;
   }
-  cv::Mat coeff_;  // CV_64F
+  cv::Mat coeff_;  // CV_32F: exact to float rounding (~1e-5 grey levels)
 };
 
 // The gradient of `image`'s cubic B-spline at every pixel centre (of `depth`, CV_64F or CV_32F;

@@ -67,7 +67,7 @@ struct Work {
 TUBESCOPE_SIMD_CLONES double FloorLoop(const cv::Mat& coeff, const cv::Point& origin,
                                        const std::vector<Work>& work, int r) {
   const int stride = static_cast<int>(coeff.step1());
-  const double* base = coeff.ptr<double>(0);
+  const float* base = coeff.ptr<float>(0);
   double total = 0.;
   for (const Work& w : work) {
     const double a0 = 1. + w.warp.ux, a1 = w.warp.uy, a2 = w.warp.vx, a3 = 1. + w.warp.vy;
@@ -87,7 +87,7 @@ TUBESCOPE_SIMD_CLONES double FloorLoop(const cv::Mat& coeff, const cv::Point& or
                                 ((-3. * tx + 3.) * tx + 3.) * tx + 1., tx * tx * tx};
           const double wy[4] = {sy * sy * sy, (3. * ty - 6.) * ty * ty + 4.,
                                 ((-3. * ty + 3.) * ty + 3.) * ty + 1., ty * ty * ty};
-          const double* c = base + (iy - 1) * stride + ix - 1;
+          const float* c = base + (iy - 1) * stride + ix - 1;
           double v = 0.;
           for (int j = 0; j < 4; ++j, c += stride) {
             v += wy[j] * (wx[0] * c[0] + wx[1] * c[1] + wx[2] * c[2] + wx[3] * c[3]);

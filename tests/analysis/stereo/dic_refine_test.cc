@@ -41,14 +41,17 @@ TEST(BsplineImage, InterpolatesPixelsExactlyAndSmoothFunctionsClosely) {
       worst_gx = std::max(worst_gx, std::abs(gx - want_gx));
     }
   }
-  EXPECT_LT(worst_node, 1e-9);  // an interpolating spline
-  EXPECT_LT(worst, 0.05);       // of 50 grey levels amplitude
-  EXPECT_LT(worst_gx, 0.1);     // of 15 / px
+  // An interpolating spline, to the float rounding of its coefficients (a few 1e-6 of these
+  // 150 grey levels; the images' own noise is about 1).
+  EXPECT_LT(worst_node, 1e-4);
+  EXPECT_LT(worst, 0.05);    // of 50 grey levels amplitude
+  EXPECT_LT(worst_gx, 0.1);  // of 15 / px
 }
 
 // The whole-image gradients (the DIC reference subset's, from 1D prefilters) equal the 2D
 // spline's ValueGradient at every pixel centre, borders (mirrored) and the column strips'
-// seams included; in float they are those values rounded.
+// seams included (to the float rounding of the spline's coefficients); in float they are those
+// values rounded.
 TEST(BsplineImage, PixelGradientsEqualTheSplinesGradientAtPixelCentres) {
   cv::Mat img(37, 153, CV_8U);
   cv::randu(img, 0, 256);
@@ -65,7 +68,7 @@ TEST(BsplineImage, PixelGradientsEqualTheSplinesGradientAtPixelCentres) {
           std::max({worst, std::abs(gx.at<double>(y, x) - ex), std::abs(gy.at<double>(y, x) - ey)});
     }
   }
-  EXPECT_LT(worst, 1e-9);
+  EXPECT_LT(worst, 1e-4);  // grey levels / px, of gradients up to 255
   cv::Mat fx, fy;
   SplinePixelGradients(img, &fx, &fy, CV_32F);
   ASSERT_EQ(fx.type(), CV_32F);
