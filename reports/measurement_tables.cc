@@ -102,6 +102,12 @@ ReportTable AnalysisTable(const MeasurementReportInputs& in, double scale, doubl
                    o.track.min_zncc, o.track.max_residual_ratio, o.track.max_update_px)},
       {"stereo correspondence",
        "the pair's left and right tracks, matched across at the reference"},
+      {"stagger shift between the pairs",
+       o.stagger_hold_mm > 0.
+           ? fmt::format("each frame's estimate, held while it stays within {:.2f} mm of the "
+                         "shift applied before (the rig unmoved)",
+                         o.stagger_hold_mm)
+           : std::string("each frame's own estimate")},
       {"reference",
        fmt::format("frame {}; moved to the last good frame when more than {:.0f} % of a "
                    "pair's points are lost; back at zero load (<= {:.0f} % of the "

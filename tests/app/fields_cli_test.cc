@@ -538,6 +538,9 @@ TEST_F(FieldsCli, TheMeasurementReportFillsItsTablesFromTheRecord) {
   EXPECT_GT(std::stod(pairs[1][2]), 1.);  // a stereo angle
   EXPECT_GT(std::stod(pairs[1][5]), 0.);  // an image scale
   EXPECT_NE(text.find("| subset size | 25 px ("), std::string::npos);
+  EXPECT_NE(text.find("| stagger shift between the pairs | each frame's estimate, held while it "
+                      "stays within 0.15 mm"),
+            std::string::npos);
   const auto noise = CsvRows(md.parent_path() / "measurement_noise_floor.csv");
   ASSERT_GE(noise.size(), 4u);
   const auto nf = testing::RunTubescope({"noise-floor", rec_.string(), "--frames", "0:2"});
