@@ -111,10 +111,9 @@ ReportTable PairBiasTable(const TestRecord& record, Database& db, const Eigen::M
   double sum_before = 0., sum_after = 0.;
   int n = 0;
   for (const FieldFrameRef& f : frames.frames()) {
-    PairShifts estimated;
-    for (const Stagger& s : results.FrameStagger(f.frame)) estimated[s.pair] = {s.px_mm, s.pz_mm};
     const FrameField field = frames.Load(f);
-    const auto shift = AppliedShiftsSpecimen(field, ids, R_sw, estimated);
+    const auto shift =
+        AppliedShiftsSpecimen(field, ids, R_sw, EstimatedShifts(results.FrameStagger(f.frame)));
     for (const PairBiasRow& r : MeasurePairBias(field, ids, shift)) {
       t.rows.push_back({std::to_string(r.frame), r.pair, r.other, std::to_string(r.points),
                         Fixed(r.before_mm, 4), Fixed(r.after_mm, 4), Fixed(r.after_sd_mm, 4)});

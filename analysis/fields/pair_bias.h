@@ -29,10 +29,6 @@ struct PairBiasRow {
   double after_sd_mm = 0.;  // the offsets' standard deviation about that mean (mm)
 };
 
-// Every pair against every earlier pair that overlaps it. `pair_ids`: the rig's pair ids by
-// index; `shift_specimen`: per pair index the stagger shift applied to its points in this frame
-// (specimen frame of the reference, mm; zero for the pair the others are moved onto, and for
-// pairs past its end).
 // Per pair index (`pair_ids`' order), the stagger shift `field` applied to its points (world
 // x, z), turned into the specimen frame by `R_specimen_world`; a field file that does not hold
 // them applied each frame's own estimates, `estimated`.
@@ -41,6 +37,10 @@ std::vector<Eigen::Vector3d> AppliedShiftsSpecimen(const FrameField& field,
                                                    const Eigen::Matrix3d& R_specimen_world,
                                                    const PairShifts& estimated);
 
+// Every pair against every earlier pair that overlaps it. `pair_ids`: the rig's pair ids by
+// index; `shift_specimen`: per pair index the stagger shift applied to its points in this frame
+// (specimen frame of the reference, mm; zero for the pair the others are moved onto, and for
+// pairs past its end).
 std::vector<PairBiasRow> MeasurePairBias(const FrameField& field,
                                          const std::vector<std::string>& pair_ids,
                                          const std::vector<Eigen::Vector3d>& shift_specimen);

@@ -26,6 +26,12 @@ std::vector<AppliedShift> HoldShifts(const PairShifts& estimated, int frame,
   return out;
 }
 
+PairShifts EstimatedShifts(const std::vector<Stagger>& rows) {
+  PairShifts out;
+  for (const Stagger& s : rows) out[s.pair] = {s.px_mm, s.pz_mm};
+  return out;
+}
+
 PairShifts ShiftsOf(const std::vector<AppliedShift>& applied) {
   PairShifts out;
   for (const AppliedShift& a : applied) out[a.pair] = {a.x_mm, a.z_mm};

@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "core/record/measurement.h"
+
 namespace tubescope {
 
 // Per pair id, a world translation (x, z; mm) of a stagger correction (pairs not listed: none).
@@ -35,6 +37,9 @@ struct AppliedShift {
 std::vector<AppliedShift> HoldShifts(const PairShifts& estimated, int frame,
                                      const std::vector<AppliedShift>& previous, int reference_frame,
                                      double hold_mm);
+
+// A frame's stored stagger rows by pair id (each row's world x, z): the frame's own estimates.
+PairShifts EstimatedShifts(const std::vector<Stagger>& rows);
 
 // The translations of `applied` by pair id.
 PairShifts ShiftsOf(const std::vector<AppliedShift>& applied);

@@ -37,12 +37,6 @@ FieldReference LoadReference(const Rig& rig, const ResultStore& results, int fra
   throw Error(fmt::format("reference frame {}: no corrected cylinder stored", frame));
 }
 
-PairShifts Shifts(const ResultStore& results, int frame) {
-  PairShifts out;
-  for (const Stagger& s : results.FrameStagger(frame)) out[s.pair] = {s.px_mm, s.pz_mm};
-  return out;
-}
-
 // What makes a field: the options, the reference frame and the run that measured it.
 std::string Signature(const FieldOptions& o, int reference, std::optional<std::int64_t> ref_run) {
   FieldOptions f = o;
@@ -154,8 +148,8 @@ FieldFrameRow FieldMaker::Compute(int frame, const FrameRow& row, int seed, Fram
   const double hold_mm = options_.fields.stagger_hold_mm;
   if (!tracker_) {
     const Calibration cal = Calibration::Load(record_.calibration_yaml_path());
-    reference_shifts_ = HoldShifts(Shifts(results, reference_.frame), reference_.frame, {},
-                                   reference_.frame, hold_mm);
+    reference_shifts_ = HoldShifts(EstimatedShifts(results.FrameStagger(reference_.frame)),
+                                   reference_.frame, {}, reference_.frame, hold_mm);
     tracker_ =
         std::make_unique<FieldTracker>(cal, record_.rig(), reference_, images_of(reference_.frame),
                                        ShiftsOf(reference_shifts_), options_.fields);
@@ -175,16 +169,17 @@ FieldFrameRow FieldMaker::Compute(int frame, const FrameRow& row, int seed, Fram
   } else {
     if (seeds_of_ != seed) {
       seeds_of_ = -1;  // a failure below leaves the tracker's seeds undefined
-      const FrameField previous = seed == reference_.frame
-                                      ? tracker_->reference_field()
-                                      : ReadFieldFile(record_.ResultPath(FieldPath(seed)));
+      FrameField stored;
+      if (seed != reference_.frame) stored = ReadFieldFile(record_.ResultPath(FieldPath(seed)));
+      const FrameField& previous = seed == reference_.frame ? tracker_->reference_field() : stored;
       tracker_->Resume(previous, [this](int f) { return LoadFrameImages(record_, Entry(f)); });
       held_ = seed == reference_.frame ? reference_shifts_
-                                       : previous.shifts.value_or(std::vector<AppliedShift>{});
+                                       : stored.shifts.value_or(std::vector<AppliedShift>{});
     }
     seeds_of_ = -1;
     const FrameEntry& entry = Entry(frame);
-    applied = HoldShifts(Shifts(results, frame), frame, held_, reference_.frame, hold_mm);
+    applied = HoldShifts(EstimatedShifts(results.FrameStagger(frame)), frame, held_,
+                         reference_.frame, hold_mm);
     field =
         tracker_->Next(frame, images_of(frame), ShiftsOf(applied), AtZeroLoad(entry.timestamp_s));
   }

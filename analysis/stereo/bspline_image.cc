@@ -270,8 +270,8 @@ void SplinePixelGradients(const cv::Mat& image, cv::Mat* gx, cv::Mat* gy, int de
   std::vector<double> out(static_cast<std::size_t>(w));
   for (int y = 0; y < h; ++y) {
     image.row(y).convertTo(row, CV_64F);
-    const double* c = row.ptr<double>();
     Prefilter(row.ptr<double>(), w, 1);
+    const double* c = row.ptr<double>();
     for (int x = 1; x + 1 < w; ++x) out[x] = 0.5 * (c[x + 1] - c[x - 1]);
     out[0] = out[w - 1] = 0.;  // mirrored: c[-1] = c[1], c[w] = c[w - 2]
     StoreRow(out.data(), w, *gx, y);

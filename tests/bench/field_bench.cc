@@ -268,10 +268,7 @@ void PrintPairBias(const FrameField& f, const TestRecord& record, Database& db,
                    const Eigen::Matrix3d& R) {
   std::vector<std::string> ids;
   for (const StereoPair& p : record.rig().pairs) ids.push_back(p.id);
-  PairShifts estimated;
-  for (const Stagger& s : ResultStore(db).FrameStagger(f.frame)) {
-    estimated[s.pair] = {s.px_mm, s.pz_mm};
-  }
+  const PairShifts estimated = EstimatedShifts(ResultStore(db).FrameStagger(f.frame));
   for (const PairBiasRow& r :
        MeasurePairBias(f, ids, AppliedShiftsSpecimen(f, ids, R, estimated))) {
     std::printf(
